@@ -1,0 +1,98 @@
+//! Test cases as the engine sees them: demonstrations (before and after) and scenarios (before
+//! only), with objects resolved against the catalog. The ground-truth sentence travels with the
+//! case for evaluators; the learner is handed demonstrations and a scenario, never the case.
+
+use crate::fridge::{FridgeState, ObjectId};
+use crate::preference::{text, Preference};
+
+/// The benchmark's five groups (spec §5), named as the dataset's `type` field names them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Group {
+    SpecificLocation,
+    GeneralLocation,
+    RelativePosition,
+    SubcategoryException,
+    Conditional,
+}
+
+impl Group {
+    pub const ALL: [Group; 5] = [
+        Group::SpecificLocation,
+        Group::GeneralLocation,
+        Group::RelativePosition,
+        Group::SubcategoryException,
+        Group::Conditional,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Group::SpecificLocation => "specific_location",
+            Group::GeneralLocation => "general_location",
+            Group::RelativePosition => "relative_position",
+            Group::SubcategoryException => "subcategory_exception",
+            Group::Conditional => "conditional",
+        }
+    }
+
+    pub fn parse(text: &str) -> Option<Group> {
+        Group::ALL.into_iter().find(|g| g.name() == text.trim())
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Demonstration {
+    /// In the order the person placed them.
+    pub objects_to_put_away: Vec<ObjectId>,
+    pub initial: FridgeState,
+    pub final_state: FridgeState,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    pub objects_to_put_away: Vec<ObjectId>,
+    pub initial: FridgeState,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Case {
+    pub id: String,
+    pub group: Group,
+    pub gt_preference: String,
+    pub demonstrations: Vec<Demonstration>,
+    pub scenarios: Vec<Scenario>,
+}
+
+impl Case {
+    /// The ground truth as rules. For evaluators and simulated users only.
+    pub fn ground_truth(&self) -> Result<Preference, text::ParseError> {
+        text::parse(&self.gt_preference)
+    }
+}
+
+impl Demonstration {
+    /// The person's placements as a plan: each object put away, in order, at the half-shelf
+    /// where the final state shows it newly standing. Fails (naming the object) when the final
+    /// state does not show it, which makes the demonstration impossible to replay.
+    pub fn as_plan(&self, catalog: &crate::fridge::Catalog) -> Result<crate::plan::SemanticPlan, String> {
+        use crate::fridge::{Location, Region};
+        let mut extra = [[0usize; 6]; 0].to_vec();
+        extra.resize(catalog.len(), [0; 6]);
+        for (l, it) in self.final_state.items() {
+            extra[it.object.0 as usize][l.index()] += 1;
+        }
+        for (l, it) in self.initial.items() {
+            let slot = &mut extra[it.object.0 as usize][l.index()];
+            *slot = slot.saturating_sub(1);
+        }
+        let mut actions = Vec::with_capacity(self.objects_to_put_away.len());
+        for &object in &self.objects_to_put_away {
+            let counts = &mut extra[object.0 as usize];
+            let Some(l) = Location::ALL.into_iter().find(|l| counts[l.index()] > 0) else {
+                return Err(format!("'{}' is put away but the final state does not show it", catalog.name(object)));
+            };
+            counts[l.index()] -= 1;
+            actions.push(crate::plan::Action { object, region: Region::Specific(l) });
+        }
+        Ok(crate::plan::SemanticPlan { actions })
+    }
+}

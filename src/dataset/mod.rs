@@ -1,0 +1,7 @@
+//! Datasets of test cases: the in-memory case types, and the reference JSON format.
+
+pub mod case;
+pub mod format;
+
+pub use case::{Case, Demonstration, Group, Scenario};
+pub use format::{load, load_case, DatasetError};

@@ -1,0 +1,10 @@
+//! apricot: active preference learning and constraint-aware task planning for a robot that puts
+//! groceries away in a fridge. Layers, lowest first: `fridge` → `preference` → `dataset`/`plan`
+//! → `reasoner` → `learner` → the faces (`cli`, `bench`). Lower layers never import higher ones,
+//! and the learner never sees a simulated user's ground truth.
+
+pub mod dataset;
+pub mod fridge;
+pub mod plan;
+pub mod preference;
+pub mod rng;

@@ -1,0 +1,34 @@
+//! Semantic plans: ordered `pickandplace(object, location)` actions, before any geometry.
+
+use crate::fridge::{Catalog, Location, ObjectId, Region};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Action {
+    pub object: ObjectId,
+    pub region: Region,
+}
+
+impl Action {
+    /// The half-shelf the object ends up on. A placement at a general location lands on its
+    /// first half-shelf in canonical order (top before bottom, left before right); our own
+    /// planners always name a half-shelf, so this only matters for plans read from outside.
+    pub fn landing(&self) -> Location {
+        self.region.members().iter().next().expect("every region has a half-shelf")
+    }
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub struct SemanticPlan {
+    pub actions: Vec<Action>,
+}
+
+impl SemanticPlan {
+    /// `pickandplace(apple, left side of top shelf); …` for logs and transcripts.
+    pub fn describe(&self, catalog: &Catalog) -> String {
+        self.actions
+            .iter()
+            .map(|a| format!("pickandplace({}, {})", catalog.name(a.object), a.region))
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
+}

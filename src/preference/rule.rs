@@ -1,0 +1,159 @@
+//! The preference language's meaning: one rule per category, and which half-shelves a rule
+//! allows for an object given the fridge as it is at that moment (spec §3).
+
+use crate::fridge::{Catalog, Category, FridgeState, GeneralLocation, Location, LocationSet, ObjectId, Subcategory};
+
+/// How one category's objects should be placed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Rule {
+    /// Always at this half-shelf.
+    Specific(Location),
+    /// Anywhere within this general location.
+    General(GeneralLocation),
+    /// Next to objects of the same category already in the fridge, wherever they are.
+    Together,
+    /// Next to objects of another category already in the fridge, wherever they are.
+    NextTo(Category),
+    /// At `usual`, except objects with `attribute`, which go to `other`.
+    Except { usual: Location, attribute: Subcategory, other: Location },
+    /// At `first` while it holds fewer than `limit` objects (of any category), else at `otherwise`.
+    IfSpace { limit: u8, first: Location, otherwise: Location },
+}
+
+/// The kinds of rule, used for priors and for grouping in reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum RuleKind {
+    Specific,
+    General,
+    Together,
+    NextTo,
+    Except,
+    IfSpace,
+}
+
+impl RuleKind {
+    pub const ALL: [RuleKind; 6] = [
+        RuleKind::Specific,
+        RuleKind::General,
+        RuleKind::Together,
+        RuleKind::NextTo,
+        RuleKind::Except,
+        RuleKind::IfSpace,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            RuleKind::Specific => "specific",
+            RuleKind::General => "general",
+            RuleKind::Together => "together",
+            RuleKind::NextTo => "next_to",
+            RuleKind::Except => "except",
+            RuleKind::IfSpace => "if_space",
+        }
+    }
+}
+
+impl Rule {
+    pub fn kind(&self) -> RuleKind {
+        match self {
+            Rule::Specific(_) => RuleKind::Specific,
+            Rule::General(_) => RuleKind::General,
+            Rule::Together => RuleKind::Together,
+            Rule::NextTo(_) => RuleKind::NextTo,
+            Rule::Except { .. } => RuleKind::Except,
+            Rule::IfSpace { .. } => RuleKind::IfSpace,
+        }
+    }
+
+    /// The half-shelves where placing `object` (of this rule's category `own`) satisfies the rule,
+    /// judged against `state` as it is just before the placement.
+    pub fn allowed(&self, catalog: &Catalog, own: Category, object: ObjectId, state: &FridgeState) -> LocationSet {
+        let near = |c: Category| {
+            let there = state.locations_of(catalog, c);
+            if there.is_empty() { LocationSet::ALL } else { there }
+        };
+        match *self {
+            Rule::Specific(l) => LocationSet::single(l),
+            Rule::General(g) => g.members(),
+            Rule::Together => near(own),
+            Rule::NextTo(d) => near(d),
+            Rule::Except { usual, attribute, other } => {
+                if catalog.get(object).subcategory == Some(attribute) {
+                    LocationSet::single(other)
+                } else {
+                    LocationSet::single(usual)
+                }
+            }
+            Rule::IfSpace { limit, first, otherwise } => {
+                if state.count(first) < limit as usize {
+                    LocationSet::single(first)
+                } else {
+                    LocationSet::single(otherwise)
+                }
+            }
+        }
+    }
+
+    /// Whether the rule is well formed for its category (an exception names an attribute of
+    /// that category and two different places; a conditional names two places and a limit ≥ 1;
+    /// a next-to rule names another category).
+    pub fn is_valid_for(&self, own: Category) -> bool {
+        match *self {
+            Rule::Except { usual, attribute, other } => {
+                usual != other && attribute.category() == own
+            }
+            Rule::IfSpace { limit, first, otherwise } => limit >= 1 && first != otherwise,
+            Rule::NextTo(d) => d != own,
+            _ => true,
+        }
+    }
+}
+
+/// A preference: a rule for each category it covers. A complete preference covers all five;
+/// a partial one (a hypothesis about a single category, say) covers fewer.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Preference {
+    rules: [Option<Rule>; 5],
+}
+
+impl Preference {
+    pub fn new() -> Preference {
+        Preference::default()
+    }
+
+    pub fn single(c: Category, rule: Rule) -> Preference {
+        let mut p = Preference::new();
+        p.set(c, rule);
+        p
+    }
+
+    pub fn set(&mut self, c: Category, rule: Rule) {
+        self.rules[c.index()] = Some(rule);
+    }
+
+    pub fn with(mut self, c: Category, rule: Rule) -> Preference {
+        self.set(c, rule);
+        self
+    }
+
+    pub fn rule(&self, c: Category) -> Option<Rule> {
+        self.rules[c.index()]
+    }
+
+    pub fn is_complete(&self) -> bool {
+        self.rules.iter().all(Option::is_some)
+    }
+
+    /// The covered categories with their rules, in canonical category order.
+    pub fn rules(&self) -> impl Iterator<Item = (Category, Rule)> + '_ {
+        Category::ALL.into_iter().filter_map(|c| self.rule(c).map(|r| (c, r)))
+    }
+
+    /// Combines two preferences; rules of `other` win where both speak.
+    pub fn merged(mut self, other: &Preference) -> Preference {
+        for (c, r) in other.rules() {
+            self.set(c, r);
+        }
+        self
+    }
+}

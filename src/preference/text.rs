@@ -1,0 +1,189 @@
+//! The preference language as text: canonical sentences (spec §3) rendered from rules, and a
+//! parser that reads them back, plus the variants people naturally write.
+
+use super::rule::{Preference, Rule};
+use crate::fridge::location::normalize;
+use crate::fridge::{Category, Location, Region, Subcategory};
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("cannot read the clause '{clause}': {reason}")]
+pub struct ParseError {
+    pub clause: String,
+    pub reason: String,
+}
+
+const REGARDLESS: &str = "regardless of which shelf they are on";
+
+/// The clause for one category, e.g. `fruits on the top shelf`.
+pub fn render_clause(c: Category, rule: &Rule) -> String {
+    match *rule {
+        Rule::Specific(l) => format!("{c} on the {l}"),
+        Rule::General(g) => format!("{c} on the {}", g.name()),
+        Rule::Together => format!("{c} together next to existing {c} {REGARDLESS}"),
+        Rule::NextTo(d) => format!("{c} next to {d} {REGARDLESS}"),
+        Rule::Except { usual, attribute, other } => {
+            format!("{c} on the {usual} but {attribute} on the {other}")
+        }
+        Rule::IfSpace { limit, first, otherwise } => format!(
+            "{c} on the {first} if it holds fewer than {limit} objects otherwise on the {otherwise}"
+        ),
+    }
+}
+
+/// The whole sentence: `I want ` + clauses joined by `, ` + `.`
+pub fn render(p: &Preference) -> String {
+    let clauses: Vec<String> = p.rules().map(|(c, r)| render_clause(c, &r)).collect();
+    format!("I want {}.", clauses.join(", "))
+}
+
+/// Reads a preference sentence. Every clause must be readable and no category may appear twice;
+/// the result may be partial if the sentence leaves categories out (check `is_complete`).
+pub fn parse(sentence: &str) -> Result<Preference, ParseError> {
+    let mut body = sentence.trim().trim_end_matches('.').trim();
+    for prefix in ["I want", "i want", "I would like", "i would like"] {
+        if let Some(rest) = body.strip_prefix(prefix) {
+            body = rest.trim();
+            break;
+        }
+    }
+    let mut pref = Preference::new();
+    for raw in body.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let clause = raw.strip_prefix("and ").unwrap_or(raw);
+        let (c, rule) = parse_clause(clause)?;
+        if pref.rule(c).is_some() {
+            return Err(ParseError { clause: raw.to_string(), reason: format!("{c} already has a rule") });
+        }
+        pref.set(c, rule);
+    }
+    if pref.rules().next().is_none() {
+        return Err(ParseError { clause: sentence.to_string(), reason: "no clause found".into() });
+    }
+    Ok(pref)
+}
+
+/// Reads one clause such as `dairy products on the top shelf`.
+pub fn parse_clause(clause: &str) -> Result<(Category, Rule), ParseError> {
+    let fail = |reason: &str| ParseError { clause: clause.trim().to_string(), reason: reason.to_string() };
+    let t = normalize(clause);
+    let t = t.strip_suffix(REGARDLESS).map(str::trim).unwrap_or(&t).to_string();
+    let category = |s: &str| Category::parse(s).ok_or_else(|| fail(&format!("unknown category '{s}'")));
+    let place = |s: &str| {
+        let s = s.trim();
+        let s = s.strip_prefix("on ").or_else(|| s.strip_prefix("in ")).unwrap_or(s);
+        Location::parse(s).ok_or_else(|| fail(&format!("'{s}' is not a half-shelf")))
+    };
+
+    if let Some((c, _)) = t.split_once(" together") {
+        return Ok((category(c)?, Rule::Together));
+    }
+    if let Some((c, d)) = t.split_once(" next to ") {
+        let (c, d) = (category(c)?, category(d.trim_start_matches("existing ").trim())?);
+        let rule = if c == d { Rule::Together } else { Rule::NextTo(d) };
+        return Ok((c, rule));
+    }
+    let Some((c, rest)) = t.split_once(" on ").or_else(|| t.split_once(" in ")) else {
+        return Err(fail("expected '<category> on <location>'"));
+    };
+    let c = category(c)?;
+    if let Some((first, cond)) = rest.split_once(" if it holds ").or_else(|| rest.split_once(" if it has ")) {
+        let (count, otherwise) = cond
+            .split_once(" otherwise ")
+            .ok_or_else(|| fail("a conditional needs 'otherwise on <location>'"))?;
+        let count = count.trim_start_matches("fewer than ").trim_start_matches("less than ");
+        let number = count.split_whitespace().next().unwrap_or("");
+        let limit = parse_count(number).ok_or_else(|| fail(&format!("'{number}' is not a count")))?;
+        let rule = Rule::IfSpace { limit, first: place(first)?, otherwise: place(otherwise)? };
+        return valid(c, rule).ok_or_else(|| fail("the two places of a conditional must differ"));
+    }
+    if let Some((usual, exception)) = rest.split_once(" but ") {
+        let (attr, other) = exception
+            .split_once(" on ")
+            .or_else(|| exception.split_once(" in "))
+            .ok_or_else(|| fail("an exception needs '<attribute> on <location>'"))?;
+        let attribute = Subcategory::parse(attr).ok_or_else(|| fail(&format!("unknown attribute '{attr}'")))?;
+        if attribute.category() != c {
+            return Err(fail(&format!("{attribute} are not {c}")));
+        }
+        let rule = Rule::Except { usual: place(usual)?, attribute, other: place(&format!("on {other}"))? };
+        return valid(c, rule).ok_or_else(|| fail("the two places of an exception must differ"));
+    }
+    match Region::parse(rest) {
+        Some(Region::Specific(l)) => Ok((c, Rule::Specific(l))),
+        Some(Region::General(g)) => Ok((c, Rule::General(g))),
+        None => Err(fail(&format!("'{rest}' is not a location"))),
+    }
+}
+
+fn valid(c: Category, rule: Rule) -> Option<(Category, Rule)> {
+    rule.is_valid_for(c).then_some((c, rule))
+}
+
+fn parse_count(word: &str) -> Option<u8> {
+    let n = match word {
+        "one" => 1,
+        "two" => 2,
+        "three" => 3,
+        "four" => 4,
+        "five" => 5,
+        w => w.parse().ok()?,
+    };
+    (n >= 1).then_some(n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fridge::GeneralLocation;
+
+    #[test]
+    fn every_rule_round_trips_through_its_canonical_clause() {
+        for c in Category::ALL {
+            for rule in crate::preference::all_rules(c) {
+                let text = render_clause(c, &rule);
+                assert_eq!(parse_clause(&text), Ok((c, rule)), "{text}");
+                assert!(!text.contains(','), "{text}");
+            }
+        }
+    }
+
+    #[test]
+    fn natural_variants_are_accepted() {
+        let cases = [
+            ("dairy product on top shelf", Category::DairyProducts, Rule::General(GeneralLocation::TopShelf)),
+            ("drinks on the right side of the middle shelf", Category::JuiceAndSoftDrinks, Rule::Specific(Location::MiddleRight)),
+            (
+                "fruit on the left side of top shelf if it holds less than two objects otherwise on the right side of bottom shelf",
+                Category::Fruits,
+                Rule::IfSpace { limit: 2, first: Location::TopLeft, otherwise: Location::BottomRight },
+            ),
+            (
+                "condiments on left side of bottom shelf but sweet condiment on right side of the top shelf",
+                Category::Condiments,
+                Rule::Except { usual: Location::BottomLeft, attribute: Subcategory::SweetCondiments, other: Location::TopRight },
+            ),
+            ("vegetables together", Category::Vegetables, Rule::Together),
+        ];
+        for (text, c, rule) in cases {
+            assert_eq!(parse_clause(text), Ok((c, rule)), "{text}");
+        }
+    }
+
+    #[test]
+    fn errors_name_the_clause() {
+        let err = parse("I want fruits on the top shelf, meat on the bottom shelf.").unwrap_err();
+        assert_eq!(err.clause, "meat on the bottom shelf");
+        assert!(err.to_string().contains("unknown category 'meat'"), "{err}");
+        let err = parse("I want fruits on the roof.").unwrap_err();
+        assert!(err.to_string().contains("'roof' is not a location"), "{err}");
+        let err = parse("I want fruits on the top shelf but milk on the bottom shelf.").unwrap_err();
+        assert!(err.to_string().contains("milk are not fruits"), "{err}");
+    }
+
+    #[test]
+    fn sentences_round_trip() {
+        let s = "I want fruits on the right side of middle shelf, dairy products on the left side of middle shelf, juice and soft drinks on the right side of bottom shelf, condiments on the left side of bottom shelf, vegetables on the left side of top shelf.";
+        let p = parse(s).unwrap();
+        assert!(p.is_complete());
+        assert_eq!(parse(&render(&p)), Ok(p));
+    }
+}
