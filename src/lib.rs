@@ -3,8 +3,14 @@
 //! → `reasoner` → `learner` → the faces (`cli`, `bench`). Lower layers never import higher ones,
 //! and the learner never sees a simulated user's ground truth.
 
+pub mod bench;
+pub mod cli;
 pub mod dataset;
 pub mod fridge;
+pub mod learner;
 pub mod plan;
 pub mod preference;
+pub mod question;
+pub mod reasoner;
 pub mod rng;
+pub mod user;

@@ -2,6 +2,7 @@
 
 pub mod case;
 pub mod format;
+pub mod generate;
 
 pub use case::{Case, Demonstration, Group, Scenario};
 pub use format::{load, load_case, DatasetError};

@@ -1,0 +1,108 @@
+//! The methods compared by the benchmark, each one reasoner configuration plus one learner
+//! configuration, and how one of them solves one scenario with one user.
+
+use std::time::Instant;
+
+use crate::dataset::{Case, Scenario};
+use crate::fridge::Catalog;
+use crate::learner::{Answer, LearnerConfig, Selection, Session, StopReason};
+use crate::plan::SemanticPlan;
+use crate::preference::Preference;
+use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
+use crate::reasoner::{Context, Reasoner, ReasonerError};
+use crate::user::User;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Method {
+    /// The full hypothesis space of the embedded engine.
+    Apricot,
+    /// The paper's hyperparameters: N = 5 candidates, M = 2 questions per pair, ε = 0.07.
+    ApricotPaper,
+    /// APRICOT's candidates and termination, questions chosen at random.
+    RandomQuestions,
+    /// The most probable preference from the demonstrations; no questions.
+    NonInteractive,
+}
+
+impl Method {
+    pub const ALL: [Method; 4] = [Method::Apricot, Method::ApricotPaper, Method::RandomQuestions, Method::NonInteractive];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Apricot => "apricot",
+            Method::ApricotPaper => "apricot-paper",
+            Method::RandomQuestions => "random-questions",
+            Method::NonInteractive => "non-interactive",
+        }
+    }
+
+    pub fn parse(text: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == text.trim())
+    }
+
+    pub fn reasoner(self, base: &EmbeddedConfig) -> Embedded {
+        let mut config = base.clone();
+        if self == Method::ApricotPaper {
+            config.candidates = Some(5);
+        }
+        Embedded::new(config)
+    }
+
+    pub fn learner(self, base: LearnerConfig, seed: u64) -> LearnerConfig {
+        match self {
+            Method::Apricot | Method::NonInteractive => base,
+            Method::ApricotPaper => LearnerConfig { questions_per_pair: 2, epsilon: 0.07, ..base },
+            Method::RandomQuestions => LearnerConfig { selection: Selection::Random { seed }, ..base },
+        }
+    }
+}
+
+/// What one method did on one scenario.
+#[derive(Clone, Debug)]
+pub struct Solved {
+    pub queries: Vec<(String, Option<Answer>)>,
+    pub preference: Preference,
+    pub plan: SemanticPlan,
+    pub stop: Option<StopReason>,
+    pub expected_disadvantage: f64,
+    pub seconds: f64,
+}
+
+/// Runs a prepared learner against a user until it stops. Only question text goes to the user.
+pub async fn converse<R: Reasoner>(session: &mut Session, reasoner: &R, ctx: Context<'_>, user: &mut dyn User) -> Result<(), ReasonerError> {
+    while let Some(q) = session.next_question() {
+        let text = session.questions[q].question.text.clone();
+        let answer = user.answer(&text);
+        session.answer(reasoner, ctx, q, answer).await?;
+    }
+    Ok(())
+}
+
+pub async fn solve(
+    method: Method,
+    reasoner_config: &EmbeddedConfig,
+    learner_config: LearnerConfig,
+    case: &Case,
+    scenario: &Scenario,
+    user: &mut dyn User,
+    seed: u64,
+) -> Result<Solved, ReasonerError> {
+    let start = Instant::now();
+    let reasoner = method.reasoner(reasoner_config);
+    let ctx = Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario };
+    let mut session = Session::prepare(&reasoner, ctx, method.learner(learner_config, seed)).await?;
+    let outcome = if method == Method::NonInteractive {
+        session.map_outcome()
+    } else {
+        converse(&mut session, &reasoner, ctx, user).await?;
+        session.outcome()
+    };
+    Ok(Solved {
+        queries: session.transcript().map(|(q, a)| (q.text.clone(), a)).collect(),
+        preference: outcome.preference,
+        plan: outcome.plan,
+        stop: session.stop_reason(),
+        expected_disadvantage: outcome.expected_disadvantage,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}

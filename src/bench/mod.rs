@@ -1,0 +1,7 @@
+//! The headless benchmark: every method on every scenario of a dataset, side by side, with
+//! simulated users; correctness judged against the ground truth here, outside the learner.
+
+pub mod methods;
+pub mod report;
+
+pub use methods::{solve, Method, Solved};

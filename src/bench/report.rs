@@ -1,0 +1,121 @@
+//! Benchmark results: per-case records in the `results.json` shape, and the per-method,
+//! per-group summary table.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use super::methods::Solved;
+use crate::dataset::{Case, Group};
+use crate::fridge::Catalog;
+use crate::preference::{reward, text};
+
+#[derive(Clone, Debug, Serialize)]
+pub struct QueryRecord {
+    pub question: String,
+    pub answer: String,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct PlacementRecord {
+    pub object: String,
+    pub location: String,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseRecord {
+    pub id: String,
+    #[serde(rename = "type")]
+    pub group: String,
+    pub scenario: usize,
+    pub num_queries: usize,
+    pub queries: Vec<QueryRecord>,
+    pub preference: String,
+    pub plan: Vec<PlacementRecord>,
+    pub correct: bool,
+    pub reward: f64,
+    pub expected_disadvantage: f64,
+    pub stop: String,
+    pub seconds: f64,
+}
+
+impl CaseRecord {
+    /// Judges the plan against the ground truth: correct when R(plan, θ*) = 1.
+    pub fn new(case: &Case, scenario: usize, solved: &Solved) -> Result<CaseRecord, text::ParseError> {
+        let catalog = Catalog::builtin();
+        let truth = case.ground_truth()?;
+        let r = reward(catalog, &truth, &case.scenarios[scenario].initial, &solved.plan);
+        Ok(CaseRecord {
+            id: case.id.clone(),
+            group: case.group.name().to_string(),
+            scenario,
+            num_queries: solved.queries.len(),
+            queries: solved
+                .queries
+                .iter()
+                .map(|(q, a)| QueryRecord { question: q.clone(), answer: a.map_or("skipped", |a| a.word()).to_string() })
+                .collect(),
+            preference: text::render(&solved.preference),
+            plan: solved
+                .plan
+                .actions
+                .iter()
+                .map(|a| PlacementRecord { object: catalog.name(a.object).to_string(), location: a.region.name().to_string() })
+                .collect(),
+            correct: r == 1.0,
+            reward: r,
+            expected_disadvantage: solved.expected_disadvantage,
+            stop: solved.stop.map_or("no questions asked".to_string(), |s| s.to_string()),
+            seconds: solved.seconds,
+        })
+    }
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct MethodRecord {
+    pub cases: Vec<CaseRecord>,
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Results {
+    pub methods: BTreeMap<String, MethodRecord>,
+}
+
+/// One row of the summary: accuracy, mean questions and time over some cases.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    pub cases: usize,
+    pub accuracy: f64,
+    pub mean_queries: f64,
+    pub seconds: f64,
+}
+
+pub fn summarize<'a>(records: impl Iterator<Item = &'a CaseRecord>) -> Summary {
+    let rs: Vec<&CaseRecord> = records.collect();
+    let n = rs.len().max(1) as f64;
+    Summary {
+        cases: rs.len(),
+        accuracy: rs.iter().filter(|r| r.correct).count() as f64 / n,
+        mean_queries: rs.iter().map(|r| r.num_queries as f64).sum::<f64>() / n,
+        seconds: rs.iter().map(|r| r.seconds).sum(),
+    }
+}
+
+/// The table printed after a run: per method, per group and overall.
+pub fn table(results: &Results) -> String {
+    let mut out = format!("{:<18} {:<22} {:>5} {:>9} {:>9} {:>9}\n", "method", "group", "cases", "accuracy", "queries", "time (s)");
+    for (name, m) in &results.methods {
+        let groups = Group::ALL.iter().map(|g| (g.name(), Some(*g))).chain(std::iter::once(("all", None)));
+        for (label, g) in groups {
+            let s = summarize(m.cases.iter().filter(|r| g.is_none_or(|g| r.group == g.name())));
+            if s.cases == 0 {
+                continue;
+            }
+            out += &format!(
+                "{:<18} {:<22} {:>5} {:>8.1}% {:>9.2} {:>9.3}\n",
+                name, label, s.cases, 100.0 * s.accuracy, s.mean_queries, s.seconds
+            );
+        }
+    }
+    out
+}

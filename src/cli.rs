@@ -1,0 +1,237 @@
+//! The command line: `learn` (one case, with a transcript), `bench` (every method on a dataset)
+//! and `dataset generate`. Parses arguments and prints; the work happens in the library.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{bail, Context as _, Result};
+use clap::{Args, Parser, Subcommand};
+
+use crate::bench::report::{table, CaseRecord, Results};
+use crate::bench::{solve, Method};
+use crate::dataset::{self, Case};
+use crate::fridge::Catalog;
+use crate::learner::LearnerConfig;
+use crate::reasoner::embedded::{EmbeddedConfig, KindPrior};
+use crate::rng::Rng;
+use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
+
+/// A bundled case, so that `apricot learn` works with no arguments.
+pub const BUNDLED_DATASET: &str = "assets/benchmark-seed1.json";
+
+#[derive(Parser)]
+#[command(name = "apricot", version, about = "Learn where a person wants their groceries, and plan where to put them")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Learn a preference for one case, asking a user, and print the transcript and the plan.
+    Learn(LearnArgs),
+    /// Run every method on a dataset with simulated users and report accuracy and questions.
+    Bench(BenchArgs),
+    /// Datasets in the reference format.
+    Dataset {
+        #[command(subcommand)]
+        command: DatasetCommand,
+    },
+}
+
+#[derive(Args, Clone)]
+pub struct EngineArgs {
+    /// Stop asking once some plan's expected disadvantage is at most this.
+    #[arg(long, default_value_t = 0.07)]
+    pub epsilon: f64,
+    /// The most questions to ask in one case.
+    #[arg(long, default_value_t = 10)]
+    pub max_questions: usize,
+    /// The answer model's noise: P(a person answers against their preference).
+    #[arg(long, default_value_t = 0.1)]
+    pub answer_noise: f64,
+    /// Prior over rule kinds: `builtin` (assets/prior.toml) or `uniform`.
+    #[arg(long, default_value = "builtin")]
+    pub prior: String,
+}
+
+impl EngineArgs {
+    fn reasoner(&self) -> Result<EmbeddedConfig> {
+        let prior = match self.prior.as_str() {
+            "builtin" => KindPrior::builtin(),
+            "uniform" => KindPrior::uniform(),
+            other => bail!("--prior: unknown prior '{other}' (use builtin or uniform)"),
+        };
+        if !(0.0..0.5).contains(&self.answer_noise) {
+            bail!("--answer-noise must be in [0, 0.5), got {}", self.answer_noise);
+        }
+        Ok(EmbeddedConfig { prior, answer_noise: self.answer_noise, candidates: None })
+    }
+
+    fn learner(&self) -> Result<LearnerConfig> {
+        Ok(LearnerConfig { epsilon: self.epsilon, max_questions: self.max_questions, ..LearnerConfig::default() })
+    }
+}
+
+#[derive(Args)]
+pub struct LearnArgs {
+    /// The case: FILE or FILE:ID (default: the bundled dataset's first case).
+    #[arg(long, default_value = BUNDLED_DATASET)]
+    pub case: String,
+    /// Which scenario of the case to solve.
+    #[arg(long, default_value_t = 0)]
+    pub scenario: usize,
+    /// Who answers: interactive, oracle, noisy:P or coin.
+    #[arg(long, default_value = "oracle")]
+    pub user: String,
+    /// Which method learns.
+    #[arg(long, default_value = "apricot")]
+    pub method: String,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+}
+
+#[derive(Args)]
+pub struct BenchArgs {
+    #[arg(long)]
+    pub dataset: PathBuf,
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Probability that the simulated user flips an answer.
+    #[arg(long, default_value_t = 0.0)]
+    pub noise: f64,
+    /// Answer by coin flip instead (a user who tells nothing).
+    #[arg(long)]
+    pub coin: bool,
+    /// Methods to run, comma-separated (default: all).
+    #[arg(long, value_delimiter = ',')]
+    pub methods: Vec<String>,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+}
+
+#[derive(Subcommand)]
+pub enum DatasetCommand {
+    /// Write a dataset following the spec's groups and invariants.
+    Generate {
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long, default_value_t = 20)]
+        per_group: usize,
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+pub async fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Learn(args) => learn(args).await,
+        Command::Bench(args) => bench(args).await,
+        Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out } } => {
+            let cases = dataset::generate::generate(seed, per_group);
+            write_json(&out, &dataset::format::to_json(&cases))?;
+            println!("wrote {} cases to {}", cases.len(), out.display());
+            Ok(())
+        }
+    }
+}
+
+fn parse_method(name: &str) -> Result<Method> {
+    Method::parse(name).with_context(|| {
+        let known: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        format!("unknown method '{name}' (known: {})", known.join(", "))
+    })
+}
+
+fn make_user(spec: &str, case: &Case, seed: u64) -> Result<Box<dyn User>> {
+    let truth = || case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id));
+    Ok(match spec {
+        "interactive" => Box::new(TerminalUser::new(std::io::stdin().lock(), std::io::stdout())),
+        "oracle" => Box::new(SimulatedUser::oracle(truth()?)),
+        "coin" => Box::new(CoinFlipUser(Rng::new(seed))),
+        s => match s.strip_prefix("noisy:").map(str::parse::<f64>) {
+            Some(Ok(p)) if (0.0..=1.0).contains(&p) => Box::new(SimulatedUser::noisy(truth()?, p, seed)),
+            _ => bail!("--user: expected interactive, oracle, coin or noisy:P with P in [0, 1], got '{spec}'"),
+        },
+    })
+}
+
+async fn learn(args: LearnArgs) -> Result<()> {
+    let case = dataset::load_case(&args.case)?;
+    let method = parse_method(&args.method)?;
+    let Some(scenario) = case.scenarios.get(args.scenario) else {
+        bail!("{}: case {} has {} scenarios, no scenario {}", args.case, case.id, case.scenarios.len(), args.scenario);
+    };
+    let mut user = make_user(&args.user, &case, args.seed)?;
+    let catalog = Catalog::builtin();
+    println!("case {} ({}), scenario {}: put away {}", case.id, case.group.name(), args.scenario,
+        scenario.objects_to_put_away.iter().map(|&o| catalog.name(o)).collect::<Vec<_>>().join(", "));
+    let solved = solve(method, &args.engine.reasoner()?, args.engine.learner()?, &case, scenario, user.as_mut(), args.seed).await?;
+    for (i, (q, a)) in solved.queries.iter().enumerate() {
+        println!("Q{}: {q}\n    answer: {}", i + 1, a.map_or("skipped", |a| a.word()));
+    }
+    if let Some(stop) = solved.stop {
+        println!("stopped: {stop}");
+    }
+    println!("preference: {}", crate::preference::text::render(&solved.preference));
+    println!("plan:");
+    for a in &solved.plan.actions {
+        println!("  pickandplace({}, {})", catalog.name(a.object), a.region);
+    }
+    if args.user != "interactive" {
+        let record = CaseRecord::new(&case, args.scenario, &solved)?;
+        println!("judged against the ground truth: R = {:.3} ({})", record.reward, if record.correct { "correct" } else { "wrong" });
+    }
+    Ok(())
+}
+
+async fn bench(args: BenchArgs) -> Result<()> {
+    let cases = dataset::load(&args.dataset)?;
+    let methods: Vec<Method> = if args.methods.is_empty() {
+        Method::ALL.to_vec()
+    } else {
+        args.methods.iter().map(|m| parse_method(m)).collect::<Result<_>>()?
+    };
+    if !(0.0..=1.0).contains(&args.noise) {
+        bail!("--noise must be in [0, 1], got {}", args.noise);
+    }
+    let reasoner = args.engine.reasoner()?;
+    let mut results = Results::default();
+    let started = std::time::Instant::now();
+    for &method in &methods {
+        let record = results.methods.entry(method.name().to_string()).or_default();
+        for (ci, case) in cases.iter().enumerate() {
+            for si in 0..case.scenarios.len() {
+                let seed = Rng::new(args.seed).fork(ci as u64 * 1000 + si as u64).next_u64();
+                let truth = case.ground_truth().with_context(|| format!("{}: case {}: gt_preference", args.dataset.display(), case.id))?;
+                let mut user: Box<dyn User> = if args.coin {
+                    Box::new(CoinFlipUser(Rng::new(seed)))
+                } else {
+                    Box::new(SimulatedUser::noisy(truth, args.noise, seed))
+                };
+                let solved = solve(method, &reasoner, args.engine.learner()?, case, &case.scenarios[si], user.as_mut(), seed)
+                    .await
+                    .with_context(|| format!("{}: case {} scenario {si}: {}", args.dataset.display(), case.id, method.name()))?;
+                record.cases.push(CaseRecord::new(case, si, &solved)?);
+            }
+        }
+    }
+    print!("{}", table(&results));
+    println!("total wall time: {:.2} s", started.elapsed().as_secs_f64());
+    if let Some(out) = &args.out {
+        write_json(out, &serde_json::to_value(&results)?)?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<()> {
+    let mut f = std::fs::File::create(path).with_context(|| format!("{}: cannot create", path.display()))?;
+    serde_json::to_writer_pretty(&mut f, value)?;
+    writeln!(f)?;
+    Ok(())
+}

@@ -1,0 +1,70 @@
+//! Bayesian active preference learning (the paper's Algorithm 1): beliefs over candidate
+//! preferences, a plan library, expected disadvantage for termination, and greedy
+//! information-gain question choice. Talks to a `Reasoner`; never to a user directly.
+
+pub mod belief;
+pub mod session;
+
+pub use session::{Outcome, QuestionEntry, Session};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Answer {
+    Yes,
+    No,
+}
+
+impl Answer {
+    pub fn word(self) -> &'static str {
+        match self {
+            Answer::Yes => "yes",
+            Answer::No => "no",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Selection {
+    /// Greedy expected information gain (the paper).
+    InfoGain,
+    /// Uniformly among the informative questions (a baseline).
+    Random { seed: u64 },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LearnerConfig {
+    /// Stop once some plan's expected disadvantage is at most this.
+    pub epsilon: f64,
+    pub max_questions: usize,
+    /// Questions generated per pair of candidate groups.
+    pub questions_per_pair: usize,
+    pub selection: Selection,
+}
+
+impl Default for LearnerConfig {
+    fn default() -> Self {
+        LearnerConfig { epsilon: 0.07, max_questions: 10, questions_per_pair: usize::MAX, selection: Selection::InfoGain }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StopReason {
+    Confident { expected_disadvantage: f64, epsilon: f64 },
+    QuestionCap { asked: usize, expected_disadvantage: f64 },
+    NothingToAsk { expected_disadvantage: f64 },
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            StopReason::Confident { expected_disadvantage, epsilon } => {
+                write!(f, "confident: expected disadvantage {expected_disadvantage:.3} ≤ ε = {epsilon}")
+            }
+            StopReason::QuestionCap { asked, expected_disadvantage } => {
+                write!(f, "question limit reached after {asked} questions (expected disadvantage {expected_disadvantage:.3})")
+            }
+            StopReason::NothingToAsk { expected_disadvantage } => {
+                write!(f, "no question left that could change the plan (expected disadvantage {expected_disadvantage:.3})")
+            }
+        }
+    }
+}

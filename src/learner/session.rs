@@ -1,0 +1,307 @@
+//! One run of Algorithm 1 for a scenario: prepare candidates, plans, rewards, questions and
+//! answer likelihoods through a `Reasoner`; then, answer by answer, update the posterior, test
+//! termination (some plan's expected disadvantage ≤ ε) and choose the next question.
+
+use std::collections::HashMap;
+
+use futures::future::join_all;
+
+use super::belief::{FactorBelief, Group};
+use super::{Answer, LearnerConfig, Selection, StopReason};
+use crate::fridge::ObjectId;
+use crate::plan::SemanticPlan;
+use crate::preference::Preference;
+use crate::reasoner::{Context, Question, Reasoner, ReasonerError};
+use crate::rng::Rng;
+
+#[derive(Clone, Debug)]
+pub struct QuestionEntry {
+    pub question: Question,
+    pub factor: usize,
+    /// P(yes | hypothesis) for each hypothesis of the factor.
+    pub p_yes: Vec<f64>,
+}
+
+#[derive(Clone, Debug)]
+struct LogEntry {
+    question: usize,
+    answer: Option<Answer>,
+    library_before: usize,
+}
+
+/// The plan the learner settles on, and the preference that produced it.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    pub plan: SemanticPlan,
+    pub preference: Preference,
+    pub expected_disadvantage: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Session {
+    pub factors: Vec<FactorBelief>,
+    pub plans: Vec<SemanticPlan>,
+    pub plan_preferences: Vec<Preference>,
+    /// `reward[f][j][h]` = R(plan j, hypothesis h of factor f).
+    reward: Vec<Vec<Vec<f64>>>,
+    pub questions: Vec<QuestionEntry>,
+    log: Vec<LogEntry>,
+    config: LearnerConfig,
+    rng: Rng,
+}
+
+impl Session {
+    pub async fn prepare<R: Reasoner>(reasoner: &R, ctx: Context<'_>, config: LearnerConfig) -> Result<Session, ReasonerError> {
+        let space = reasoner.propose(ctx).await?;
+        let mut factors: Vec<FactorBelief> = Vec::new();
+        for f in space.factors {
+            let total: f64 = f.hypotheses.iter().map(|h| h.prior).sum();
+            if f.hypotheses.is_empty() || !(total > 0.0) {
+                return Err(ReasonerError::Failed { role: "propose", message: format!("no candidate for {}", f.label) });
+            }
+            let prior: Vec<f64> = f.hypotheses.iter().map(|h| h.prior / total).collect();
+            factors.push(FactorBelief {
+                label: f.label,
+                hypotheses: f.hypotheses.into_iter().map(|h| h.preference).collect(),
+                weight: prior.clone(),
+                prior,
+                groups: Vec::new(),
+            });
+        }
+        let rng = Rng::new(match config.selection {
+            Selection::Random { seed } => seed,
+            Selection::InfoGain => 0,
+        });
+        let mut session = Session { factors, plans: Vec::new(), plan_preferences: Vec::new(), reward: Vec::new(), questions: Vec::new(), log: Vec::new(), config, rng };
+        session.reward = vec![Vec::new(); session.factors.len()];
+        session.build_groups(reasoner, ctx).await?;
+        session.build_questions(reasoner, ctx).await?;
+        session.extend_library(reasoner, ctx).await?;
+        Ok(session)
+    }
+
+    /// The MAP hypothesis of every factor, merged into one preference.
+    pub fn map_preference(&self) -> Preference {
+        self.factors.iter().fold(Preference::new(), |p, f| p.merged(&f.hypotheses[f.map_hypothesis()]))
+    }
+
+    /// Plans every hypothesis in the context of the others' most probable ones, groups the
+    /// hypotheses of each factor by the placements they lead to, and puts each group's plan in
+    /// the library.
+    async fn build_groups<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>) -> Result<(), ReasonerError> {
+        let base = self.map_preference();
+        for fi in 0..self.factors.len() {
+            let prefs: Vec<Preference> = self.factors[fi].hypotheses.iter().map(|h| base.merged(h)).collect();
+            let plans = join_all(prefs.iter().map(|p| reasoner.plan(ctx, p, None))).await;
+            let mut by_signature: HashMap<Vec<(ObjectId, crate::fridge::Region)>, usize> = HashMap::new();
+            let mut order: Vec<usize> = (0..prefs.len()).collect();
+            let prior = self.factors[fi].prior.clone();
+            order.sort_by(|&a, &b| prior[b].total_cmp(&prior[a]));
+            let mut groups: Vec<Group> = Vec::new();
+            let mut results: Vec<Option<SemanticPlan>> = plans.into_iter().map(|r| r.map(Some)).collect::<Result<_, _>>()?;
+            for h in order {
+                let plan = results[h].take().unwrap_or_default();
+                let own = &self.factors[fi].hypotheses[h];
+                let signature: Vec<_> = plan
+                    .actions
+                    .iter()
+                    .filter(|a| own.rule(ctx.catalog.category(a.object)).is_some())
+                    .map(|a| (a.object, a.region))
+                    .collect();
+                match by_signature.get(&signature) {
+                    Some(&g) => groups[g].members.push(h),
+                    None => {
+                        let j = self.add_plan(reasoner, ctx, plan, prefs[h]).await?;
+                        by_signature.insert(signature, groups.len());
+                        groups.push(Group { members: vec![h], plan: j });
+                    }
+                }
+            }
+            self.factors[fi].groups = groups;
+        }
+        Ok(())
+    }
+
+    /// Adds a plan to the library (if new) with its rewards under every hypothesis.
+    async fn add_plan<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>, plan: SemanticPlan, source: Preference) -> Result<usize, ReasonerError> {
+        if let Some(j) = self.plans.iter().position(|p| *p == plan) {
+            return Ok(j);
+        }
+        for fi in 0..self.factors.len() {
+            let scores = join_all(self.factors[fi].hypotheses.iter().map(|h| reasoner.score(ctx, &plan, h))).await;
+            let row = scores.into_iter().collect::<Result<Vec<f64>, _>>()?;
+            self.reward[fi].push(row);
+        }
+        self.plans.push(plan);
+        self.plan_preferences.push(source);
+        Ok(self.plans.len() - 1)
+    }
+
+    /// Questions for every pair of groups within a factor, with their answer likelihoods.
+    async fn build_questions<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>) -> Result<(), ReasonerError> {
+        let mut seen: HashMap<String, ()> = HashMap::new();
+        for fi in 0..self.factors.len() {
+            let f = &self.factors[fi];
+            let reps: Vec<Preference> = f.groups.iter().map(|g| f.hypotheses[g.members[0]]).collect();
+            let mut pairs = Vec::new();
+            for a in 0..reps.len() {
+                for b in a + 1..reps.len() {
+                    pairs.push(reasoner.questions(ctx, &reps[a], &reps[b], self.config.questions_per_pair));
+                }
+            }
+            let mut fresh = Vec::new();
+            for qs in join_all(pairs).await {
+                for q in qs? {
+                    if seen.insert(q.text.clone(), ()).is_none() {
+                        fresh.push(q);
+                    }
+                }
+            }
+            let hyps = &self.factors[fi].hypotheses;
+            let likelihoods = join_all(fresh.iter().map(|q| join_all(hyps.iter().map(move |h| reasoner.p_yes(ctx, q, h))))).await;
+            for (question, ps) in fresh.into_iter().zip(likelihoods) {
+                let p_yes = ps.into_iter().collect::<Result<Vec<f64>, _>>()?;
+                self.questions.push(QuestionEntry { question, factor: fi, p_yes });
+            }
+        }
+        Ok(())
+    }
+
+    /// Adds the plan of the currently best group of every factor, so that the library always
+    /// holds a plan for the combination the posterior points to.
+    async fn extend_library<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>) -> Result<(), ReasonerError> {
+        let best = self.best_groups();
+        if self.factors.len() < 2 {
+            return Ok(());
+        }
+        let pref = self.factors.iter().zip(&best).fold(Preference::new(), |p, (f, &g)| {
+            p.merged(&f.hypotheses[f.representative(&f.groups[g])])
+        });
+        let plan = reasoner.plan(ctx, &pref, None).await?;
+        self.add_plan(reasoner, ctx, plan, pref).await?;
+        Ok(())
+    }
+
+    /// Per factor, the group whose plan has the lowest expected disadvantage for that factor.
+    fn best_groups(&self) -> Vec<usize> {
+        (0..self.factors.len())
+            .map(|fi| {
+                let f = &self.factors[fi];
+                (0..f.groups.len())
+                    .min_by(|&a, &b| self.factor_disadvantage(fi, f.groups[a].plan).total_cmp(&self.factor_disadvantage(fi, f.groups[b].plan)))
+                    .unwrap_or(0)
+            })
+            .collect()
+    }
+
+    fn factor_disadvantage(&self, fi: usize, plan: usize) -> f64 {
+        let f = &self.factors[fi];
+        let rows = &self.reward[fi];
+        (0..f.hypotheses.len())
+            .map(|h| {
+                let best = rows.iter().map(|r| r[h]).fold(0.0, f64::max);
+                f.weight[h] * (best - rows[plan][h])
+            })
+            .sum()
+    }
+
+    /// Σ_θ P(θ) DisAdv(ξ_j, θ) for every plan j. With several factors, max_ξ R(ξ, θ) is taken
+    /// factor by factor, which equals the paper's definition whenever the library holds a
+    /// perfect plan for θ and is conservative otherwise.
+    pub fn expected_disadvantages(&self) -> Vec<f64> {
+        (0..self.plans.len()).map(|j| (0..self.factors.len()).map(|fi| self.factor_disadvantage(fi, j)).sum()).collect()
+    }
+
+    pub fn outcome(&self) -> Outcome {
+        let eds = self.expected_disadvantages();
+        let j = (0..eds.len()).min_by(|&a, &b| eds[a].total_cmp(&eds[b])).unwrap_or(0);
+        Outcome { plan: self.plans[j].clone(), preference: self.plan_preferences[j], expected_disadvantage: eds[j] }
+    }
+
+    /// The plan of the MAP preference, before any question (the non-interactive answer).
+    pub fn map_outcome(&self) -> Outcome {
+        let pref = self.map_preference();
+        let eds = self.expected_disadvantages();
+        let j = self.plan_preferences.iter().position(|p| *p == pref).unwrap_or(0);
+        Outcome { plan: self.plans[j].clone(), preference: pref, expected_disadvantage: eds[j] }
+    }
+
+    pub fn asked(&self) -> usize {
+        self.log.len()
+    }
+
+    /// `Some(reason)` when the learner should stop asking.
+    pub fn stop_reason(&self) -> Option<StopReason> {
+        let ed = self.outcome().expected_disadvantage;
+        if ed <= self.config.epsilon {
+            return Some(StopReason::Confident { expected_disadvantage: ed, epsilon: self.config.epsilon });
+        }
+        if self.log.len() >= self.config.max_questions {
+            return Some(StopReason::QuestionCap { asked: self.log.len(), expected_disadvantage: ed });
+        }
+        if self.candidate_questions().next().is_none() {
+            return Some(StopReason::NothingToAsk { expected_disadvantage: ed });
+        }
+        None
+    }
+
+    fn candidate_questions(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        (0..self.questions.len())
+            .filter(|q| !self.log.iter().any(|e| e.question == *q))
+            .map(|q| (q, self.gain(q)))
+            .filter(|(_, g)| *g > 1e-9)
+    }
+
+    /// Expected information gain of a question, over the groups of its factor.
+    pub fn gain(&self, q: usize) -> f64 {
+        let entry = &self.questions[q];
+        self.factors[entry.factor].information_gain(&entry.p_yes)
+    }
+
+    /// The next question to ask, or `None` when the learner should stop.
+    pub fn next_question(&mut self) -> Option<usize> {
+        if self.stop_reason().is_some() {
+            return None;
+        }
+        let options: Vec<(usize, f64)> = self.candidate_questions().collect();
+        match self.config.selection {
+            Selection::InfoGain => options.iter().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0))).map(|o| o.0),
+            Selection::Random { .. } => (!options.is_empty()).then(|| self.rng.pick(&options).0),
+        }
+    }
+
+    /// Records the person's answer (`None` = skipped), updates the posterior and the library.
+    pub async fn answer<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>, q: usize, answer: Option<Answer>) -> Result<(), ReasonerError> {
+        self.log.push(LogEntry { question: q, answer, library_before: self.plans.len() });
+        if let Some(a) = answer {
+            let entry = &self.questions[q];
+            self.factors[entry.factor].update(&entry.p_yes, a == Answer::Yes);
+        }
+        self.extend_library(reasoner, ctx).await
+    }
+
+    /// Takes back the last answer: the posterior and the library return exactly to before it.
+    pub fn undo(&mut self) -> Option<usize> {
+        let last = self.log.pop()?;
+        for fi in 0..self.factors.len() {
+            self.reward[fi].truncate(last.library_before);
+        }
+        self.plans.truncate(last.library_before);
+        self.plan_preferences.truncate(last.library_before);
+        for f in &mut self.factors {
+            f.weight.clone_from(&f.prior);
+        }
+        for e in &self.log {
+            if let Some(a) = e.answer {
+                let entry = &self.questions[e.question];
+                self.factors[entry.factor].update(&entry.p_yes, a == Answer::Yes);
+            }
+        }
+        Some(last.question)
+    }
+
+    /// Questions asked so far with their answers, in order.
+    pub fn transcript(&self) -> impl Iterator<Item = (&Question, Option<Answer>)> {
+        self.log.iter().map(|e| (&self.questions[e.question].question, e.answer))
+    }
+}

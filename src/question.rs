@@ -1,0 +1,217 @@
+//! Yes/no questions about categories and attributes, in words a person can answer without
+//! having seen the robot's candidates: the structured form, its text, a parser for that text,
+//! and what the truthful answer is under a rule. The learner's answer model and the simulated
+//! user both read meaning from here; only the text passes between them.
+
+use std::fmt;
+
+use crate::fridge::location::normalize;
+use crate::fridge::{Category, GeneralLocation, Location, LocationSet, Region, Subcategory};
+use crate::preference::{Preference, Rule};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Query {
+    /// Do all the category's objects, whatever else is in the fridge, end up within the region?
+    Within { category: Category, region: Region },
+    /// Is the whole general location fine (any spot on it) for the category?
+    AnySpot { category: Category, general: GeneralLocation },
+    /// Are objects with the attribute kept apart from the rest of their category?
+    Apart { attribute: Subcategory },
+    /// Do objects with the attribute always go to this half-shelf?
+    AttributeAt { attribute: Subcategory, location: Location },
+    /// Do the category's objects without the attribute always go to this half-shelf?
+    OthersAt { attribute: Subcategory, location: Location },
+    /// Does the category go next to its own kind wherever that already is?
+    Together { category: Category },
+    /// Does the category go next to another category wherever that already is?
+    NextTo { category: Category, other: Category },
+    /// Does the category move elsewhere when this half-shelf gets full?
+    Overflow { category: Category, location: Location },
+    /// Once this half-shelf holds `count` or more objects, does the category go elsewhere?
+    FullAt { category: Category, location: Location, count: u8 },
+    /// When `location` is full, does the category go to `other`?
+    OverflowTo { category: Category, location: Location, other: Location },
+}
+
+impl Query {
+    pub fn category(&self) -> Category {
+        match *self {
+            Query::Within { category, .. }
+            | Query::AnySpot { category, .. }
+            | Query::Together { category }
+            | Query::NextTo { category, .. }
+            | Query::Overflow { category, .. }
+            | Query::FullAt { category, .. }
+            | Query::OverflowTo { category, .. } => category,
+            Query::Apart { attribute } | Query::AttributeAt { attribute, .. } | Query::OthersAt { attribute, .. } => {
+                attribute.category()
+            }
+        }
+    }
+
+    /// The truthful answer of a person whose rule for the question's category is `rule`.
+    pub fn truth(&self, rule: &Rule) -> bool {
+        match (*self, *rule) {
+            (Query::Within { region, .. }, r) => home(&r).is_subset(region.members()),
+            (Query::AnySpot { general, .. }, Rule::General(g)) => g == general,
+            (Query::Apart { attribute }, Rule::Except { attribute: a, .. }) => a == attribute,
+            (Query::AttributeAt { attribute, location }, r) => match r {
+                Rule::Specific(l) => l == location,
+                Rule::Except { usual, attribute: a, other } => {
+                    location == if a == attribute { other } else { usual }
+                }
+                _ => false,
+            },
+            (Query::OthersAt { attribute, location }, r) => match r {
+                Rule::Specific(l) => l == location,
+                Rule::Except { usual, attribute: a, .. } => a == attribute && usual == location,
+                _ => false,
+            },
+            (Query::Together { .. }, Rule::Together) => true,
+            (Query::NextTo { other, .. }, Rule::NextTo(d)) => d == other,
+            (Query::Overflow { location, .. }, Rule::IfSpace { first, .. }) => first == location,
+            (Query::FullAt { location, count, .. }, Rule::IfSpace { limit, first, .. }) => {
+                first == location && limit <= count
+            }
+            (Query::OverflowTo { location, other, .. }, Rule::IfSpace { first, otherwise, .. }) => {
+                first == location && otherwise == other
+            }
+            _ => false,
+        }
+    }
+
+    /// The truthful answer under a preference; `None` if it has no rule for the category.
+    pub fn truth_for(&self, pref: &Preference) -> Option<bool> {
+        pref.rule(self.category()).map(|r| self.truth(&r))
+    }
+
+    /// Every question the language can ask about a category.
+    pub fn all_for(c: Category) -> Vec<Query> {
+        let mut qs: Vec<Query> = Region::all().map(|region| Query::Within { category: c, region }).collect();
+        qs.extend(GeneralLocation::ALL.into_iter().map(|general| Query::AnySpot { category: c, general }));
+        for &attribute in c.subcategories() {
+            qs.push(Query::Apart { attribute });
+            qs.extend(Location::ALL.into_iter().map(|location| Query::AttributeAt { attribute, location }));
+            qs.extend(Location::ALL.into_iter().map(|location| Query::OthersAt { attribute, location }));
+        }
+        qs.push(Query::Together { category: c });
+        qs.extend(Category::ALL.into_iter().filter(|&d| d != c).map(|other| Query::NextTo { category: c, other }));
+        for location in Location::ALL {
+            qs.push(Query::Overflow { category: c, location });
+            qs.extend((1..=3).map(|count| Query::FullAt { category: c, location, count }));
+            qs.extend(
+                Location::ALL
+                    .into_iter()
+                    .filter(|&o| o != location)
+                    .map(|other| Query::OverflowTo { category: c, location, other }),
+            );
+        }
+        qs
+    }
+
+    /// Reads a question written by `Display` (case, spacing and `the` do not matter).
+    pub fn parse(text: &str) -> Option<Query> {
+        let key = |t: &str| normalize(&t.replace([',', '?'], " "));
+        let t = key(text);
+        Query::all_for_every_category().into_iter().find(|q| key(&q.to_string()) == t)
+    }
+
+    fn all_for_every_category() -> Vec<Query> {
+        Category::ALL.into_iter().flat_map(Query::all_for).collect()
+    }
+}
+
+/// Where a rule can ever send its category's objects, whatever the fridge holds.
+fn home(rule: &Rule) -> LocationSet {
+    match *rule {
+        Rule::Specific(l) => LocationSet::single(l),
+        Rule::General(g) => g.members(),
+        Rule::Except { usual, other, .. } => [usual, other].into_iter().collect(),
+        Rule::IfSpace { first, otherwise, .. } => [first, otherwise].into_iter().collect(),
+        Rule::Together | Rule::NextTo(_) => LocationSet::ALL,
+    }
+}
+
+impl fmt::Display for Query {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Query::Within { category, region } => {
+                write!(f, "Do all of your {category} always go on the {region}, whatever else is in the fridge?")
+            }
+            Query::AnySpot { category, general } => {
+                write!(f, "Is any spot on the {} fine for your {category}?", general.name())
+            }
+            Query::Apart { attribute } => write!(
+                f,
+                "Do you keep {attribute} in a different place from your other {}?",
+                attribute.category()
+            ),
+            Query::AttributeAt { attribute, location } => {
+                write!(f, "Do your {attribute} always go on the {location}?")
+            }
+            Query::OthersAt { attribute, location } => write!(
+                f,
+                "Do your {} other than {attribute} always go on the {location}?",
+                attribute.category()
+            ),
+            Query::Together { category } => write!(
+                f,
+                "Do you put {category} next to the {category} already in the fridge, whichever shelf they are on?"
+            ),
+            Query::NextTo { category, other } => {
+                write!(f, "Do you put {category} next to the {other}, whichever shelf those are on?")
+            }
+            Query::Overflow { category, location } => {
+                write!(f, "When the {location} gets full, do your {category} go somewhere else?")
+            }
+            Query::FullAt { category, location, count } => write!(
+                f,
+                "Once the {location} holds {count} or more objects, do your {category} go somewhere else?"
+            ),
+            Query::OverflowTo { category, location, other } => {
+                write!(f, "When the {location} is full, do your {category} go on the {other}?")
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::preference::all_rules;
+
+    #[test]
+    fn every_question_parses_back_from_its_text() {
+        for c in Category::ALL {
+            for q in Query::all_for(c) {
+                assert_eq!(Query::parse(&q.to_string()), Some(q), "{q}");
+            }
+        }
+        assert_eq!(Query::parse("Do you like pizza?"), None);
+    }
+
+    #[test]
+    fn every_pair_of_behaviourally_different_rules_is_separated_by_some_question() {
+        for c in Category::ALL {
+            let rules = all_rules(c);
+            let qs = Query::all_for(c);
+            for (i, a) in rules.iter().enumerate() {
+                for b in &rules[i + 1..] {
+                    assert!(qs.iter().any(|q| q.truth(a) != q.truth(b)), "{c}: {a:?} vs {b:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn answers_follow_the_rule() {
+        let rule = Rule::Except { usual: Location::TopLeft, attribute: Subcategory::HeavyFruits, other: Location::BottomRight };
+        assert!(Query::Apart { attribute: Subcategory::HeavyFruits }.truth(&rule));
+        assert!(Query::AttributeAt { attribute: Subcategory::HeavyFruits, location: Location::BottomRight }.truth(&rule));
+        assert!(!Query::Within { category: Category::Fruits, region: Region::Specific(Location::TopLeft) }.truth(&rule));
+        let cond = Rule::IfSpace { limit: 2, first: Location::MiddleLeft, otherwise: Location::TopRight };
+        let full = |count| Query::FullAt { category: Category::Fruits, location: Location::MiddleLeft, count };
+        assert!(!full(1).truth(&cond));
+        assert!(full(2).truth(&cond) && full(3).truth(&cond));
+    }
+}

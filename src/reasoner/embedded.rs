@@ -1,0 +1,368 @@
+//! The embedded offline reasoner, the default: exact and deterministic, no network. It does not
+//! sample a handful of guesses: it enumerates every rule of the preference language for every
+//! category, keeps those consistent with the demonstrations, and weighs them by a prior over
+//! rule kinds (`assets/prior.toml`) times how well they explain what was seen (`evidence`).
+
+use std::collections::BTreeMap;
+
+use super::{evidence, Context, Factor, Hypothesis, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError};
+use crate::fridge::{Category, Item, Location, LocationSet, Region};
+use crate::plan::{Action, SemanticPlan};
+use crate::preference::{all_rules, reward, Preference, Rule, RuleKind};
+use crate::question::Query;
+
+/// P(rule kind) for one category; within a kind rules are equally likely.
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+pub struct KindPrior {
+    pub specific: f64,
+    pub general: f64,
+    pub together: f64,
+    pub next_to: f64,
+    pub except: f64,
+    pub if_space: f64,
+    /// Relative prior weight of two categories having the same specific location.
+    pub shared_location: f64,
+    /// P(some special rule changes where this scenario's objects go), as scenarios are chosen.
+    pub discriminating: f64,
+}
+
+impl KindPrior {
+    /// The shipped prior, derived from the benchmark's design (see the file's comments).
+    pub fn builtin() -> KindPrior {
+        toml::from_str(include_str!("../../assets/prior.toml")).expect("assets/prior.toml is valid (checked by a test)")
+    }
+
+    /// Every rule equally likely, whatever its kind.
+    pub fn uniform() -> KindPrior {
+        KindPrior { specific: 1.0, general: 1.0, together: 1.0, next_to: 1.0, except: 1.0, if_space: 1.0, shared_location: 1.0, discriminating: 0.0 }
+    }
+
+    fn kind(&self, k: RuleKind) -> f64 {
+        match k {
+            RuleKind::Specific => self.specific,
+            RuleKind::General => self.general,
+            RuleKind::Together => self.together,
+            RuleKind::NextTo => self.next_to,
+            RuleKind::Except => self.except,
+            RuleKind::IfSpace => self.if_space,
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct EmbeddedConfig {
+    pub prior: KindPrior,
+    /// P(a person answers against their own preference): the answer model's noise.
+    pub answer_noise: f64,
+    /// `None`: the full factored hypothesis space. `Some(n)`: the n most probable complete
+    /// preferences as one factor with a uniform prior, as the paper samples N candidates.
+    pub candidates: Option<usize>,
+}
+
+impl Default for EmbeddedConfig {
+    fn default() -> Self {
+        EmbeddedConfig { prior: KindPrior::builtin(), answer_noise: 0.1, candidates: None }
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Embedded {
+    pub config: EmbeddedConfig,
+}
+
+impl Embedded {
+    pub fn new(config: EmbeddedConfig) -> Embedded {
+        Embedded { config }
+    }
+
+    /// Every consistent rule of category `c`, with normalized posterior weights given the evidence.
+    fn category_hypotheses(&self, ctx: Context<'_>, demos: &[(crate::dataset::Demonstration, SemanticPlan)], c: Category) -> Vec<(Rule, f64)> {
+        let rules = all_rules(c);
+        let mut per_kind: BTreeMap<RuleKind, usize> = BTreeMap::new();
+        for r in &rules {
+            *per_kind.entry(r.kind()).or_default() += 1;
+        }
+        let mut standing: Vec<&crate::fridge::FridgeState> = ctx.demonstrations.iter().map(|d| &d.initial).collect();
+        standing.push(&ctx.scenario.initial);
+        let mut weighted: Vec<(Rule, f64)> = rules
+            .into_iter()
+            .map(|r| {
+                let prior = self.config.prior.kind(r.kind()) / per_kind[&r.kind()] as f64;
+                (r, prior * evidence::likelihood(ctx.catalog, c, &r, demos, &standing))
+            })
+            .filter(|(_, w)| *w > 0.0)
+            .collect();
+        normalize(&mut weighted);
+        weighted
+    }
+
+    /// Raises the weight of special rules that would move some of this scenario's objects away
+    /// from the naive guess, by one common factor, until P(at least one category has such a
+    /// rule) reaches the configured `discriminating` level (never lowering it).
+    async fn calibrate_to_selection(
+        &self,
+        ctx: Context<'_>,
+        demos: &[(crate::dataset::Demonstration, SemanticPlan)],
+        per_category: &mut [(Category, Vec<(Rule, f64)>)],
+    ) -> Result<(), ReasonerError> {
+        let target = self.config.prior.discriminating;
+        if target <= 0.0 {
+            return Ok(());
+        }
+        let base = per_category.iter().fold(Preference::new(), |p, (c, hyps)| p.with(*c, hyps[0].0));
+        let mut flags: Vec<Vec<bool>> = Vec::with_capacity(per_category.len());
+        for (c, hyps) in per_category.iter() {
+            let naive = naive_location(ctx, demos, *c);
+            let mut row = Vec::with_capacity(hyps.len());
+            for (r, _) in hyps {
+                let moved = match (r.kind(), naive) {
+                    (RuleKind::Specific, _) => false,
+                    (_, None) => false,
+                    (_, Some(naive)) => {
+                        let plan = self.plan(ctx, &base.with(*c, *r), None).await?;
+                        plan.actions.iter().any(|a| ctx.catalog.category(a.object) == *c && a.region != Region::Specific(naive))
+                    }
+                };
+                row.push(moved);
+            }
+            flags.push(row);
+        }
+        let mass: Vec<f64> = per_category
+            .iter()
+            .zip(&flags)
+            .map(|((_, hyps), f)| hyps.iter().zip(f).filter(|(_, m)| **m).map(|((_, w), _)| w).sum())
+            .collect();
+        let p_any = |k: f64| 1.0 - mass.iter().map(|&d| 1.0 - k * d / (k * d + 1.0 - d)).product::<f64>();
+        if mass.iter().all(|&d| d <= 0.0) || mass.iter().any(|&d| d >= 1.0) || p_any(1.0) >= target {
+            return Ok(());
+        }
+        let (mut lo, mut hi) = (1.0_f64, 1.0_f64);
+        while p_any(hi) < target && hi < 1e12 {
+            hi *= 2.0;
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if p_any(mid) < target { lo = mid } else { hi = mid }
+        }
+        for ((_, hyps), f) in per_category.iter_mut().zip(&flags) {
+            for ((_, w), moved) in hyps.iter_mut().zip(f) {
+                if *moved {
+                    *w *= hi;
+                }
+            }
+            normalize(hyps);
+            hyps.sort_by(|a, b| b.1.total_cmp(&a.1));
+        }
+        Ok(())
+    }
+
+    /// How often the evidence shows category `c` at each half-shelf: the planner's tie-break
+    /// when a rule allows several places, so that plans agree with the habit seen.
+    fn habit(ctx: Context<'_>, c: Category) -> [usize; 6] {
+        let mut counts = [0usize; 6];
+        let states = ctx.demonstrations.iter().map(|d| &d.final_state).chain(std::iter::once(&ctx.scenario.initial));
+        for s in states {
+            for (l, it) in s.items() {
+                if ctx.catalog.category(it.object) == c {
+                    counts[l.index()] += 1;
+                }
+            }
+        }
+        counts
+    }
+}
+
+fn normalize(weighted: &mut [(Rule, f64)]) {
+    let total: f64 = weighted.iter().map(|(_, w)| w).sum();
+    if total > 0.0 {
+        weighted.iter_mut().for_each(|(_, w)| *w /= total);
+    }
+}
+
+/// Rounds of the mean-field approximation of the distinct-locations coupling; it settles in a few.
+const COUPLING_ROUNDS: usize = 8;
+
+/// Couples the categories through the prior that plain specific locations are distinct:
+/// a mean-field approximation in which each category's `Specific(l)` weight is scaled by the
+/// expected penalty from the other categories' current weights on `Specific(l)`. Exact joint
+/// inference would multiply the factors together; this keeps them independent afterwards.
+fn couple_specific_locations(base: &[(Category, Vec<(Rule, f64)>)], shared: f64) -> Vec<(Category, Vec<(Rule, f64)>)> {
+    let specific_mass = |hyps: &[(Rule, f64)], l: Location| -> f64 {
+        hyps.iter().filter(|(r, _)| *r == Rule::Specific(l)).map(|(_, w)| w).sum()
+    };
+    let mut current: Vec<(Category, Vec<(Rule, f64)>)> = base.to_vec();
+    for _ in 0..COUPLING_ROUNDS {
+        let next: Vec<(Category, Vec<(Rule, f64)>)> = base
+            .iter()
+            .enumerate()
+            .map(|(ci, (c, hyps))| {
+                let mut hyps = hyps.clone();
+                for (r, w) in hyps.iter_mut() {
+                    if let Rule::Specific(l) = *r {
+                        for (di, (_, other)) in current.iter().enumerate() {
+                            if di != ci {
+                                *w *= 1.0 - (1.0 - shared) * specific_mass(other, l);
+                            }
+                        }
+                    }
+                }
+                normalize(&mut hyps);
+                (*c, hyps)
+            })
+            .collect();
+        current = next;
+    }
+    for (_, hyps) in current.iter_mut() {
+        hyps.retain(|(_, w)| *w > 0.0);
+        hyps.sort_by(|a, b| b.1.total_cmp(&a.1));
+    }
+    current
+}
+
+/// The half-shelf where the demonstrations' final states most often show category `c`.
+fn naive_location(ctx: Context<'_>, demos: &[(crate::dataset::Demonstration, SemanticPlan)], c: Category) -> Option<Location> {
+    let mut counts = [0usize; 6];
+    for (d, _) in demos {
+        for (l, it) in d.final_state.items() {
+            if ctx.catalog.category(it.object) == c {
+                counts[l.index()] += 1;
+            }
+        }
+    }
+    Location::ALL.into_iter().filter(|l| counts[l.index()] > 0).max_by_key(|l| (counts[l.index()], std::cmp::Reverse(l.index())))
+}
+
+/// The n most probable complete preferences from independent per-category weights.
+fn top_joint(per_category: &[(Category, Vec<(Rule, f64)>)], n: usize) -> Vec<(Preference, f64)> {
+    let mut beam = vec![(Preference::new(), 1.0)];
+    for (c, hyps) in per_category {
+        let mut next: Vec<(Preference, f64)> = beam
+            .iter()
+            .flat_map(|(p, w)| hyps.iter().take(n).map(move |(r, wr)| (p.with(*c, *r), w * wr)))
+            .collect();
+        next.sort_by(|a, b| b.1.total_cmp(&a.1));
+        next.truncate(n);
+        beam = next;
+    }
+    beam
+}
+
+fn failed(role: &'static str, message: impl Into<String>) -> ReasonerError {
+    ReasonerError::Failed { role, message: message.into() }
+}
+
+impl Reasoner for Embedded {
+    async fn propose(&self, ctx: Context<'_>) -> Result<HypothesisSpace, ReasonerError> {
+        let demos = ctx
+            .demonstrations
+            .iter()
+            .enumerate()
+            .map(|(i, d)| d.as_plan(ctx.catalog).map(|p| (d.clone(), p)).map_err(|e| failed("propose", format!("demonstration {i}: {e}"))))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut per_category = Vec::new();
+        for c in Category::ALL {
+            let hyps = self.category_hypotheses(ctx, &demos, c);
+            if hyps.is_empty() {
+                return Err(failed("propose", format!("no rule for {c} explains the demonstrations")));
+            }
+            per_category.push((c, hyps));
+        }
+        let mut per_category = couple_specific_locations(&per_category, self.config.prior.shared_location);
+        self.calibrate_to_selection(ctx, &demos, &mut per_category).await?;
+        let factors = match self.config.candidates {
+            None => per_category
+                .into_iter()
+                .map(|(c, hyps)| Factor {
+                    label: c.name().to_string(),
+                    hypotheses: hyps.into_iter().map(|(r, w)| Hypothesis { preference: Preference::single(c, r), prior: w }).collect(),
+                })
+                .collect(),
+            Some(n) => {
+                let joint = top_joint(&per_category, n.max(1));
+                let uniform = 1.0 / joint.len() as f64;
+                vec![Factor {
+                    label: "preference".into(),
+                    hypotheses: joint.into_iter().map(|(p, _)| Hypothesis { preference: p, prior: uniform }).collect(),
+                }]
+            }
+        };
+        Ok(HypothesisSpace { factors })
+    }
+
+    async fn plan(&self, ctx: Context<'_>, pref: &Preference, feedback: Option<&PlanFeedback>) -> Result<SemanticPlan, ReasonerError> {
+        let catalog = ctx.catalog;
+        // A next-to rule is easiest to honour once its anchor category is in the fridge.
+        let anchors: Vec<Category> = pref.rules().filter_map(|(_, r)| if let Rule::NextTo(d) = r { Some(d) } else { None }).collect();
+        let mut order = ctx.scenario.objects_to_put_away.clone();
+        order.sort_by_key(|&o| {
+            let c = catalog.category(o);
+            (!anchors.contains(&c), matches!(pref.rule(c), Some(Rule::NextTo(_))))
+        });
+        let mut state = ctx.scenario.initial.clone();
+        let mut actions = Vec::with_capacity(order.len());
+        for object in order {
+            let c = catalog.category(object);
+            let mut allowed = pref.rule(c).map_or(LocationSet::ALL, |r| r.allowed(catalog, c, object, &state));
+            if let Some(fb) = feedback {
+                let fits: LocationSet = allowed.iter().filter(|&l| !fb.did_not_fit.contains(&(object, l))).collect();
+                // Move to another allowed place when one is left; otherwise keep the preferred one.
+                if !fits.is_empty() {
+                    allowed = fits;
+                }
+            }
+            let habit = Embedded::habit(ctx, c);
+            let at = allowed
+                .iter()
+                .max_by_key(|l| (habit[l.index()], std::cmp::Reverse(l.index())))
+                .unwrap_or(Location::TopLeft);
+            state.add(at, Item { object, position: None });
+            actions.push(Action { object, region: Region::Specific(at) });
+        }
+        Ok(SemanticPlan { actions })
+    }
+
+    async fn score(&self, ctx: Context<'_>, plan: &SemanticPlan, pref: &Preference) -> Result<f64, ReasonerError> {
+        Ok(reward(ctx.catalog, pref, &ctx.scenario.initial, plan))
+    }
+
+    async fn questions(&self, _ctx: Context<'_>, a: &Preference, b: &Preference, max: usize) -> Result<Vec<Question>, ReasonerError> {
+        let mut out = Vec::new();
+        for c in Category::ALL {
+            let (Some(ra), Some(rb)) = (a.rule(c), b.rule(c)) else { continue };
+            if ra == rb {
+                continue;
+            }
+            for q in Query::all_for(c) {
+                if out.len() >= max {
+                    return Ok(out);
+                }
+                if q.truth(&ra) != q.truth(&rb) {
+                    out.push(Question::from_query(q));
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    async fn p_yes(&self, _ctx: Context<'_>, question: &Question, pref: &Preference) -> Result<f64, ReasonerError> {
+        let eta = self.config.answer_noise;
+        Ok(match question.meaning().and_then(|q| q.truth_for(pref)) {
+            Some(true) => 1.0 - eta,
+            Some(false) => eta,
+            None => 0.5,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shipped_prior_parses_and_sums_to_one() {
+        let p = KindPrior::builtin();
+        let total = p.specific + p.general + p.together + p.next_to + p.except + p.if_space;
+        assert!(p.shared_location > 0.0 && p.shared_location <= 1.0);
+        assert!((total - 1.0).abs() < 1e-9, "{total}");
+    }
+}

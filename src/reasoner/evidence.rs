@@ -1,0 +1,95 @@
+//! How strongly the demonstrations and the fridge's visible contents support each rule for a
+//! category: P(evidence | rule). Put-away placements are replayed in order and must satisfy the
+//! rule (the spec guarantees R(demo, θ*) = 1); among the places a rule allows, the person is
+//! taken to choose uniformly, so broad rules explain a consistent habit less well than narrow
+//! ones (the size principle). Objects already standing in a fridge were put there by the same
+//! preference in an unknown order: weaker evidence, judged by where a rule could ever put them.
+
+use crate::dataset::Demonstration;
+use crate::fridge::{Catalog, Category, FridgeState, Item, Location, LocationSet};
+use crate::preference::Rule;
+
+/// Likelihood of an already-standing object at a place its rule could not have put it. Not zero,
+/// so that one odd object (moved by hand, misread by a camera) cannot rule a preference out.
+const STANDING_VIOLATION: f64 = 1e-3;
+
+/// Likelihood of an object standing away from the category a next-to rule follows: possible
+/// when it went in before any of that category did, or when their half-shelf was emptied.
+const NEXT_TO_STRAY: f64 = 0.25;
+
+/// P(evidence | rule) for category `c`: the demonstrations' placements, then every state's
+/// standing objects (the demonstrations' initial states and the scenario's).
+pub fn likelihood(
+    catalog: &Catalog,
+    c: Category,
+    rule: &Rule,
+    demos: &[(Demonstration, crate::plan::SemanticPlan)],
+    standing: &[&FridgeState],
+) -> f64 {
+    let mut p = 1.0;
+    for (demo, plan) in demos {
+        let mut state = demo.initial.clone();
+        for action in &plan.actions {
+            let at = action.landing();
+            if catalog.category(action.object) == c {
+                let allowed = rule.allowed(catalog, c, action.object, &state);
+                if !allowed.contains(at) {
+                    return 0.0;
+                }
+                p /= allowed.len() as f64;
+            }
+            state.add(at, Item { object: action.object, position: None });
+        }
+    }
+    for state in standing {
+        p *= standing_likelihood(catalog, c, rule, state);
+    }
+    p
+}
+
+fn standing_likelihood(catalog: &Catalog, c: Category, rule: &Rule, state: &FridgeState) -> f64 {
+    let own: Vec<(Location, &Item)> = state.items().filter(|(_, it)| catalog.category(it.object) == c).collect();
+    if own.is_empty() {
+        return 1.0;
+    }
+    match *rule {
+        Rule::Together => {
+            // Filled one by one, a together-rule puts every object of c at the first one's place.
+            let mut counts = [0usize; 6];
+            own.iter().for_each(|(l, _)| counts[l.index()] += 1);
+            let modal = counts.iter().max().copied().unwrap_or(0);
+            let strays = own.len() - modal;
+            (1.0 / 6.0) * STANDING_VIOLATION.powi(strays as i32)
+        }
+        Rule::NextTo(d) => {
+            let near = state.locations_of(catalog, d);
+            own.iter()
+                .map(|(l, _)| match () {
+                    _ if near.is_empty() => 1.0 / 6.0,
+                    _ if near.contains(*l) => 1.0 / near.len() as f64,
+                    _ => NEXT_TO_STRAY / 6.0,
+                })
+                .product()
+        }
+        _ => own
+            .iter()
+            .map(|(l, it)| {
+                let home = standing_home(catalog, rule, it);
+                if home.contains(*l) { 1.0 / home.len() as f64 } else { STANDING_VIOLATION }
+            })
+            .product(),
+    }
+}
+
+/// Where a location rule could have put this particular object, whatever the order of filling.
+fn standing_home(catalog: &Catalog, rule: &Rule, item: &Item) -> LocationSet {
+    match *rule {
+        Rule::Specific(l) => LocationSet::single(l),
+        Rule::General(g) => g.members(),
+        Rule::Except { usual, attribute, other } => {
+            LocationSet::single(if catalog.get(item.object).subcategory == Some(attribute) { other } else { usual })
+        }
+        Rule::IfSpace { first, otherwise, .. } => [first, otherwise].into_iter().collect(),
+        Rule::Together | Rule::NextTo(_) => LocationSet::ALL,
+    }
+}

@@ -1,0 +1,115 @@
+//! The reasoning roles the paper gives an LLM, behind one trait: propose candidate preferences,
+//! plan for a preference, score a plan, propose questions that separate two candidates, and
+//! estimate how a person with a given preference would answer. `embedded` is the exact offline
+//! engine; an HTTP-backed implementation plugs in beside it. Methods take `&self` and return
+//! futures, so callers can issue many calls at once (`futures::future::join_all`).
+
+pub mod embedded;
+pub mod evidence;
+
+use crate::dataset::{Demonstration, Scenario};
+use crate::fridge::{Catalog, Category, Location, ObjectId};
+use crate::plan::SemanticPlan;
+use crate::preference::Preference;
+use crate::question::Query;
+
+/// What every role sees: the demonstrations and the scenario to solve. Never the ground truth.
+#[derive(Clone, Copy)]
+pub struct Context<'a> {
+    pub catalog: &'a Catalog,
+    pub demonstrations: &'a [Demonstration],
+    pub scenario: &'a Scenario,
+}
+
+/// One candidate: a (possibly partial) preference and its prior weight.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hypothesis {
+    pub preference: Preference,
+    pub prior: f64,
+}
+
+/// Candidates that are mutually exclusive; exactly one of them is the person's. A factor may
+/// cover a single category (the embedded engine's factors) or whole preferences (an LLM's N
+/// sampled candidates form one factor).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Factor {
+    pub label: String,
+    pub hypotheses: Vec<Hypothesis>,
+}
+
+/// Independent factors: a complete candidate preference picks one hypothesis from each.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct HypothesisSpace {
+    pub factors: Vec<Factor>,
+}
+
+/// A yes/no question: the text a person reads and, when the asker built it from the question
+/// language, its structured form.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Question {
+    pub text: String,
+    pub query: Option<Query>,
+}
+
+impl Question {
+    pub fn from_query(query: Query) -> Question {
+        Question { text: query.to_string(), query: Some(query) }
+    }
+
+    /// The structured form, read from the text when the asker did not supply it.
+    pub fn meaning(&self) -> Option<Query> {
+        self.query.or_else(|| Query::parse(&self.text))
+    }
+}
+
+/// What the planner learned from a failed attempt: objects that did not fit where planned.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PlanFeedback {
+    pub did_not_fit: Vec<(ObjectId, Location)>,
+}
+
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum ReasonerError {
+    #[error("{role}: {message}")]
+    Failed { role: &'static str, message: String },
+}
+
+/// The reasoning roles. Implementations must be deterministic for the embedded engine and may
+/// be stochastic for LLM back ends.
+#[allow(async_fn_in_trait)]
+pub trait Reasoner {
+    /// Candidate preferences consistent with the demonstrations, as independent factors.
+    async fn propose(&self, ctx: Context<'_>) -> Result<HypothesisSpace, ReasonerError>;
+
+    /// A semantic plan for the scenario that satisfies `pref` as well as possible.
+    async fn plan(
+        &self,
+        ctx: Context<'_>,
+        pref: &Preference,
+        feedback: Option<&PlanFeedback>,
+    ) -> Result<SemanticPlan, ReasonerError>;
+
+    /// R(plan, pref): satisfied placements over all placements; placements of categories a
+    /// partial preference does not cover count as unsatisfied.
+    async fn score(&self, ctx: Context<'_>, plan: &SemanticPlan, pref: &Preference) -> Result<f64, ReasonerError>;
+
+    /// Up to `max` yes/no questions whose answers differ between `a` and `b`.
+    async fn questions(
+        &self,
+        ctx: Context<'_>,
+        a: &Preference,
+        b: &Preference,
+        max: usize,
+    ) -> Result<Vec<Question>, ReasonerError>;
+
+    /// P(yes | question, pref): how likely a person holding `pref` answers yes.
+    async fn p_yes(&self, ctx: Context<'_>, question: &Question, pref: &Preference) -> Result<f64, ReasonerError>;
+}
+
+/// The categories of the objects a scenario asks to put away, in canonical order.
+pub fn scenario_categories(ctx: Context<'_>) -> Vec<Category> {
+    Category::ALL
+        .into_iter()
+        .filter(|&c| ctx.scenario.objects_to_put_away.iter().any(|&o| ctx.catalog.category(o) == c))
+        .collect()
+}

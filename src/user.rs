@@ -1,0 +1,110 @@
+//! The people who answer the robot's questions: a person at the terminal, and simulated users
+//! for benchmarks. A simulated user knows only the ground-truth preference and reads only the
+//! question's text; it never sees the learner's candidates.
+
+use std::io::{BufRead, Write};
+
+use crate::learner::Answer;
+use crate::preference::Preference;
+use crate::question::Query;
+use crate::rng::Rng;
+
+/// What a user says to a question: an answer, or nothing (skipped / not understood).
+pub trait User {
+    fn answer(&mut self, question: &str) -> Option<Answer>;
+}
+
+/// Answers truthfully from the ground truth; questions it cannot read are skipped. With
+/// `flip > 0` each answer is flipped with that probability (seeded).
+pub struct SimulatedUser {
+    truth: Preference,
+    flip: f64,
+    rng: Rng,
+}
+
+impl SimulatedUser {
+    pub fn oracle(truth: Preference) -> SimulatedUser {
+        SimulatedUser { truth, flip: 0.0, rng: Rng::new(0) }
+    }
+
+    pub fn noisy(truth: Preference, flip: f64, seed: u64) -> SimulatedUser {
+        SimulatedUser { truth, flip, rng: Rng::new(seed) }
+    }
+}
+
+impl User for SimulatedUser {
+    fn answer(&mut self, question: &str) -> Option<Answer> {
+        let truthful = Query::parse(question)?.truth_for(&self.truth)?;
+        let said = truthful != self.rng.chance(self.flip);
+        Some(if said { Answer::Yes } else { Answer::No })
+    }
+}
+
+/// Answers every question by a fair coin: a user who tells the learner nothing.
+pub struct CoinFlipUser(pub Rng);
+
+impl User for CoinFlipUser {
+    fn answer(&mut self, _question: &str) -> Option<Answer> {
+        Some(if self.0.chance(0.5) { Answer::Yes } else { Answer::No })
+    }
+}
+
+/// A person at a terminal: prints the question, reads `y`, `n` or `s` (skip).
+pub struct TerminalUser<R, W> {
+    input: R,
+    output: W,
+}
+
+impl<R: BufRead, W: Write> TerminalUser<R, W> {
+    pub fn new(input: R, output: W) -> Self {
+        TerminalUser { input, output }
+    }
+}
+
+impl<R: BufRead, W: Write> User for TerminalUser<R, W> {
+    fn answer(&mut self, question: &str) -> Option<Answer> {
+        loop {
+            let _ = write!(self.output, "{question} [y/n/s] ");
+            let _ = self.output.flush();
+            let mut line = String::new();
+            match self.input.read_line(&mut line) {
+                Ok(0) | Err(_) => return None,
+                Ok(_) => {}
+            }
+            match line.trim().to_lowercase().as_str() {
+                "y" | "yes" => return Some(Answer::Yes),
+                "n" | "no" => return Some(Answer::No),
+                "s" | "skip" => return None,
+                _ => {
+                    let _ = writeln!(self.output, "please answer y (yes), n (no) or s (skip)");
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fridge::{Category, Location};
+    use crate::preference::Rule;
+
+    #[test]
+    fn oracle_answers_from_the_text_alone() {
+        let truth = Preference::single(Category::Fruits, Rule::Specific(Location::TopLeft));
+        let mut user = SimulatedUser::oracle(truth);
+        assert_eq!(user.answer("Do your fruits always go on the left side of top shelf?"), None);
+        let q = Query::Within { category: Category::Fruits, region: crate::fridge::Region::Specific(Location::TopLeft) };
+        assert_eq!(user.answer(&q.to_string()), Some(Answer::Yes));
+        assert_eq!(user.answer("What is your name?"), None);
+    }
+
+    #[test]
+    fn terminal_user_reads_keys_and_reprompts() {
+        let input = std::io::Cursor::new(b"maybe\ny\n".to_vec());
+        let mut out = Vec::new();
+        let mut user = TerminalUser::new(input, &mut out);
+        assert_eq!(user.answer("Q?"), Some(Answer::Yes));
+        assert!(String::from_utf8(out).unwrap().contains("please answer"));
+    }
+}
