@@ -171,8 +171,11 @@ async fn learn(args: LearnArgs) -> Result<()> {
     println!("case {} ({}), scenario {}: put away {}", case.id, case.group.name(), args.scenario,
         scenario.objects_to_put_away.iter().map(|&o| catalog.name(o)).collect::<Vec<_>>().join(", "));
     let solved = solve(method, &args.engine.reasoner()?, args.engine.learner()?, &case, scenario, user.as_mut(), args.seed).await?;
-    for (i, (q, a)) in solved.queries.iter().enumerate() {
-        println!("Q{}: {q}\n    answer: {}", i + 1, a.map_or("skipped", |a| a.word()));
+    for (i, step) in solved.queries.iter().enumerate() {
+        println!("Q{}: {}\n    answer: {}", i + 1, step.question, step.answer.map_or("skipped", |a| a.word()));
+        for (candidate, p) in step.posterior.iter().take(3) {
+            println!("    {:>5.1}%  {candidate}", 100.0 * p);
+        }
     }
     if let Some(stop) = solved.stop {
         println!("stopped: {stop}");

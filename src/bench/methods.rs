@@ -57,10 +57,18 @@ impl Method {
     }
 }
 
+/// One question asked, its answer, and the asked-about factor's posterior right after it.
+#[derive(Clone, Debug)]
+pub struct Step {
+    pub question: String,
+    pub answer: Option<Answer>,
+    pub posterior: Vec<(String, f64)>,
+}
+
 /// What one method did on one scenario.
 #[derive(Clone, Debug)]
 pub struct Solved {
-    pub queries: Vec<(String, Option<Answer>)>,
+    pub queries: Vec<Step>,
     pub preference: Preference,
     pub plan: SemanticPlan,
     pub stop: Option<StopReason>,
@@ -69,13 +77,16 @@ pub struct Solved {
 }
 
 /// Runs a prepared learner against a user until it stops. Only question text goes to the user.
-pub async fn converse<R: Reasoner>(session: &mut Session, reasoner: &R, ctx: Context<'_>, user: &mut dyn User) -> Result<(), ReasonerError> {
+pub async fn converse<R: Reasoner>(session: &mut Session, reasoner: &R, ctx: Context<'_>, user: &mut dyn User) -> Result<Vec<Step>, ReasonerError> {
+    let mut steps = Vec::new();
     while let Some(q) = session.next_question() {
-        let text = session.questions[q].question.text.clone();
-        let answer = user.answer(&text);
+        let question = session.questions[q].question.text.clone();
+        let answer = user.answer(&question);
         session.answer(reasoner, ctx, q, answer).await?;
+        let posterior = session.candidates(session.questions[q].factor);
+        steps.push(Step { question, answer, posterior });
     }
-    Ok(())
+    Ok(steps)
 }
 
 pub async fn solve(
@@ -91,14 +102,14 @@ pub async fn solve(
     let reasoner = method.reasoner(reasoner_config);
     let ctx = Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario };
     let mut session = Session::prepare(&reasoner, ctx, method.learner(learner_config, seed)).await?;
-    let outcome = if method == Method::NonInteractive {
-        session.map_outcome()
+    let (outcome, queries) = if method == Method::NonInteractive {
+        (session.map_outcome(), Vec::new())
     } else {
-        converse(&mut session, &reasoner, ctx, user).await?;
-        session.outcome()
+        let steps = converse(&mut session, &reasoner, ctx, user).await?;
+        (session.outcome(), steps)
     };
     Ok(Solved {
-        queries: session.transcript().map(|(q, a)| (q.text.clone(), a)).collect(),
+        queries,
         preference: outcome.preference,
         plan: outcome.plan,
         stop: session.stop_reason(),

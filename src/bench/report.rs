@@ -14,6 +14,8 @@ use crate::preference::{reward, text};
 pub struct QueryRecord {
     pub question: String,
     pub answer: String,
+    /// The asked-about category's candidates and their probabilities after the answer.
+    pub posterior: Vec<(String, f64)>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -53,7 +55,11 @@ impl CaseRecord {
             queries: solved
                 .queries
                 .iter()
-                .map(|(q, a)| QueryRecord { question: q.clone(), answer: a.map_or("skipped", |a| a.word()).to_string() })
+                .map(|s| QueryRecord {
+                    question: s.question.clone(),
+                    answer: s.answer.map_or("skipped", |a| a.word()).to_string(),
+                    posterior: s.posterior.clone(),
+                })
                 .collect(),
             preference: text::render(&solved.preference),
             plan: solved

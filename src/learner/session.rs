@@ -6,7 +6,7 @@ use std::collections::HashMap;
 
 use futures::future::join_all;
 
-use super::belief::{FactorBelief, Group};
+use super::belief::{FactorBelief, Group, Mixture};
 use super::{Answer, LearnerConfig, Selection, StopReason};
 use crate::fridge::ObjectId;
 use crate::plan::SemanticPlan;
@@ -45,6 +45,8 @@ pub struct Session {
     /// `reward[f][j][h]` = R(plan j, hypothesis h of factor f).
     reward: Vec<Vec<Vec<f64>>>,
     pub questions: Vec<QuestionEntry>,
+    mixture: Mixture,
+    prior_mixture: Mixture,
     log: Vec<LogEntry>,
     config: LearnerConfig,
     rng: Rng,
@@ -68,11 +70,27 @@ impl Session {
                 groups: Vec::new(),
             });
         }
+        let mixture = prior_mixture(&space.components, &factors);
         let rng = Rng::new(match config.selection {
             Selection::Random { seed } => seed,
             Selection::InfoGain => 0,
         });
-        let mut session = Session { factors, plans: Vec::new(), plan_preferences: Vec::new(), reward: Vec::new(), questions: Vec::new(), log: Vec::new(), config, rng };
+        let mut session = Session {
+            factors,
+            plans: Vec::new(),
+            plan_preferences: Vec::new(),
+            reward: Vec::new(),
+            questions: Vec::new(),
+            prior_mixture: mixture.clone(),
+            mixture,
+            log: Vec::new(),
+            config,
+            rng,
+        };
+        session.refresh_marginals();
+        for f in &mut session.factors {
+            f.prior.clone_from(&f.weight);
+        }
         session.reward = vec![Vec::new(); session.factors.len()];
         session.build_groups(reasoner, ctx).await?;
         session.build_questions(reasoner, ctx).await?;
@@ -246,16 +264,21 @@ impl Session {
     }
 
     fn candidate_questions(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let masses = self.mixture.group_masses(&self.factors);
         (0..self.questions.len())
             .filter(|q| !self.log.iter().any(|e| e.question == *q))
-            .map(|q| (q, self.gain(q)))
+            .map(move |q| {
+                let e = &self.questions[q];
+                (q, self.mixture.information_gain(&self.factors, &masses, e.factor, &e.p_yes))
+            })
             .filter(|(_, g)| *g > 1e-9)
     }
 
-    /// Expected information gain of a question, over the groups of its factor.
-    pub fn gain(&self, q: usize) -> f64 {
-        let entry = &self.questions[q];
-        self.factors[entry.factor].information_gain(&entry.p_yes)
+    /// The factors' weights are the mixture's marginals.
+    fn refresh_marginals(&mut self) {
+        for fi in 0..self.factors.len() {
+            self.factors[fi].weight = self.mixture.marginal(fi);
+        }
     }
 
     /// The next question to ask, or `None` when the learner should stop.
@@ -275,7 +298,8 @@ impl Session {
         self.log.push(LogEntry { question: q, answer, library_before: self.plans.len() });
         if let Some(a) = answer {
             let entry = &self.questions[q];
-            self.factors[entry.factor].update(&entry.p_yes, a == Answer::Yes);
+            self.mixture.update(entry.factor, &entry.p_yes, a == Answer::Yes);
+            self.refresh_marginals();
         }
         self.extend_library(reasoner, ctx).await
     }
@@ -288,20 +312,56 @@ impl Session {
         }
         self.plans.truncate(last.library_before);
         self.plan_preferences.truncate(last.library_before);
-        for f in &mut self.factors {
-            f.weight.clone_from(&f.prior);
-        }
+        self.mixture = self.prior_mixture.clone();
         for e in &self.log {
             if let Some(a) = e.answer {
                 let entry = &self.questions[e.question];
-                self.factors[entry.factor].update(&entry.p_yes, a == Answer::Yes);
+                self.mixture.update(entry.factor, &entry.p_yes, a == Answer::Yes);
             }
         }
+        self.refresh_marginals();
         Some(last.question)
+    }
+
+    /// A factor's groups as (description, posterior mass), most probable first. A group is
+    /// described by its most probable hypothesis' clause for the factor's category.
+    pub fn candidates(&self, factor: usize) -> Vec<(String, f64)> {
+        let f = &self.factors[factor];
+        let mut out: Vec<(String, f64)> = f
+            .groups
+            .iter()
+            .map(|g| {
+                let rep = f.hypotheses[f.representative(g)];
+                let text: Vec<String> = rep.rules().map(|(c, r)| crate::preference::text::render_clause(c, &r)).collect();
+                (text.join(", "), f.group_mass(g))
+            })
+            .collect();
+        out.sort_by(|a, b| b.1.total_cmp(&a.1));
+        out
     }
 
     /// Questions asked so far with their answers, in order.
     pub fn transcript(&self) -> impl Iterator<Item = (&Question, Option<Answer>)> {
         self.log.iter().map(|e| (&self.questions[e.question].question, e.answer))
+    }
+}
+
+/// The reasoner's mixture prior, or one component holding every factor's own prior.
+fn prior_mixture(components: &[crate::reasoner::Component], factors: &[FactorBelief]) -> Mixture {
+    let normalized = |row: &[f64]| {
+        let t: f64 = row.iter().sum();
+        row.iter().map(|w| if t > 0.0 { w / t } else { 0.0 }).collect::<Vec<f64>>()
+    };
+    let usable: Vec<&crate::reasoner::Component> = components
+        .iter()
+        .filter(|c| c.weight > 0.0 && c.factor_weights.len() == factors.len())
+        .filter(|c| c.factor_weights.iter().zip(factors).all(|(w, f)| w.len() == f.hypotheses.len() && w.iter().sum::<f64>() > 0.0))
+        .collect();
+    if usable.is_empty() {
+        return Mixture { pi: vec![1.0], w: vec![factors.iter().map(|f| f.prior.clone()).collect()] };
+    }
+    Mixture {
+        pi: normalized(&usable.iter().map(|c| c.weight).collect::<Vec<_>>()),
+        w: usable.iter().map(|c| c.factor_weights.iter().map(|w| normalized(w)).collect()).collect(),
     }
 }

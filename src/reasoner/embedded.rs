@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use super::{evidence, Context, Factor, Hypothesis, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError};
+use super::{evidence, Component, Context, Factor, Hypothesis, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError};
 use crate::fridge::{Category, Item, Location, LocationSet, Region};
 use crate::plan::{Action, SemanticPlan};
 use crate::preference::{all_rules, reward, Preference, Rule, RuleKind};
@@ -96,28 +96,30 @@ impl Embedded {
         weighted
     }
 
-    /// Raises the weight of special rules that would move some of this scenario's objects away
-    /// from the naive guess, by one common factor, until P(at least one category has such a
-    /// rule) reaches the configured `discriminating` level (never lowering it).
-    async fn calibrate_to_selection(
+    /// The benchmark's scenario selection as a mixture prior. With `d_c` the weight of
+    /// category c's special rules that would move some of this scenario's objects away from the
+    /// naive guess, the tilted prior P(θ) ∝ B(θ)·(α if some category has such a rule, else β)
+    /// is written exactly as disjoint factorized components: "c is the first such category"
+    /// for each c, and "none". α/β is set so that P(some) reaches the configured
+    /// `discriminating` level (never lowered). Returns no components when it does not apply.
+    async fn selection_components(
         &self,
         ctx: Context<'_>,
         demos: &[(crate::dataset::Demonstration, SemanticPlan)],
-        per_category: &mut [(Category, Vec<(Rule, f64)>)],
-    ) -> Result<(), ReasonerError> {
+        per_category: &[(Category, Vec<(Rule, f64)>)],
+    ) -> Result<Vec<Component>, ReasonerError> {
         let target = self.config.prior.discriminating;
         if target <= 0.0 {
-            return Ok(());
+            return Ok(Vec::new());
         }
         let base = per_category.iter().fold(Preference::new(), |p, (c, hyps)| p.with(*c, hyps[0].0));
         let mut flags: Vec<Vec<bool>> = Vec::with_capacity(per_category.len());
-        for (c, hyps) in per_category.iter() {
+        for (c, hyps) in per_category {
             let naive = naive_location(ctx, demos, *c);
             let mut row = Vec::with_capacity(hyps.len());
             for (r, _) in hyps {
                 let moved = match (r.kind(), naive) {
-                    (RuleKind::Specific, _) => false,
-                    (_, None) => false,
+                    (RuleKind::Specific, _) | (_, None) => false,
                     (_, Some(naive)) => {
                         let plan = self.plan(ctx, &base.with(*c, *r), None).await?;
                         plan.actions.iter().any(|a| ctx.catalog.category(a.object) == *c && a.region != Region::Specific(naive))
@@ -127,33 +129,39 @@ impl Embedded {
             }
             flags.push(row);
         }
-        let mass: Vec<f64> = per_category
+        let d: Vec<f64> = per_category
             .iter()
             .zip(&flags)
             .map(|((_, hyps), f)| hyps.iter().zip(f).filter(|(_, m)| **m).map(|((_, w), _)| w).sum())
             .collect();
-        let p_any = |k: f64| 1.0 - mass.iter().map(|&d| 1.0 - k * d / (k * d + 1.0 - d)).product::<f64>();
-        if mass.iter().all(|&d| d <= 0.0) || mass.iter().any(|&d| d >= 1.0) || p_any(1.0) >= target {
-            return Ok(());
+        let none: f64 = d.iter().map(|x| 1.0 - x).product();
+        let some = 1.0 - none;
+        if some <= 0.0 || none <= 0.0 || some >= target {
+            return Ok(Vec::new());
         }
-        let (mut lo, mut hi) = (1.0_f64, 1.0_f64);
-        while p_any(hi) < target && hi < 1e12 {
-            hi *= 2.0;
-        }
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if p_any(mid) < target { lo = mid } else { hi = mid }
-        }
-        for ((_, hyps), f) in per_category.iter_mut().zip(&flags) {
-            for ((_, w), moved) in hyps.iter_mut().zip(f) {
-                if *moved {
-                    *w *= hi;
-                }
+        let alpha = target * none / ((1.0 - target) * some);
+        let restrict = |ci: usize, want: bool| -> Vec<f64> {
+            per_category[ci].1.iter().zip(&flags[ci]).map(|((_, w), &m)| if m == want { *w } else { 0.0 }).collect()
+        };
+        let full = |ci: usize| -> Vec<f64> { per_category[ci].1.iter().map(|(_, w)| *w).collect() };
+        let n = per_category.len();
+        let mut components = Vec::with_capacity(n + 1);
+        for first in 0..n {
+            if d[first] <= 0.0 {
+                continue;
             }
-            normalize(hyps);
-            hyps.sort_by(|a, b| b.1.total_cmp(&a.1));
+            let weight = alpha * d[first] * (0..first).map(|j| 1.0 - d[j]).product::<f64>();
+            let factor_weights = (0..n)
+                .map(|j| match j.cmp(&first) {
+                    std::cmp::Ordering::Less => restrict(j, false),
+                    std::cmp::Ordering::Equal => restrict(j, true),
+                    std::cmp::Ordering::Greater => full(j),
+                })
+                .collect();
+            components.push(Component { weight, factor_weights });
         }
-        Ok(())
+        components.push(Component { weight: none, factor_weights: (0..n).map(|j| restrict(j, false)).collect() });
+        Ok(components)
     }
 
     /// How often the evidence shows category `c` at each half-shelf: the planner's tie-break
@@ -268,7 +276,16 @@ impl Reasoner for Embedded {
             per_category.push((c, hyps));
         }
         let mut per_category = couple_specific_locations(&per_category, self.config.prior.shared_location);
-        self.calibrate_to_selection(ctx, &demos, &mut per_category).await?;
+        let components = self.selection_components(ctx, &demos, &per_category).await?;
+        if !components.is_empty() {
+            // Each hypothesis' own prior becomes its marginal under the mixture.
+            let total: f64 = components.iter().map(|c| c.weight).sum();
+            for (ci, (_, hyps)) in per_category.iter_mut().enumerate() {
+                for (h, (_, w)) in hyps.iter_mut().enumerate() {
+                    *w = components.iter().map(|c| c.weight * c.factor_weights[ci][h]).sum::<f64>() / total;
+                }
+            }
+        }
         let factors = match self.config.candidates {
             None => per_category
                 .into_iter()
@@ -276,8 +293,11 @@ impl Reasoner for Embedded {
                     label: c.name().to_string(),
                     hypotheses: hyps.into_iter().map(|(r, w)| Hypothesis { preference: Preference::single(c, r), prior: w }).collect(),
                 })
-                .collect(),
+                .collect::<Vec<_>>(),
             Some(n) => {
+                for (_, hyps) in per_category.iter_mut() {
+                    hyps.sort_by(|a, b| b.1.total_cmp(&a.1));
+                }
                 let joint = top_joint(&per_category, n.max(1));
                 let uniform = 1.0 / joint.len() as f64;
                 vec![Factor {
@@ -286,7 +306,8 @@ impl Reasoner for Embedded {
                 }]
             }
         };
-        Ok(HypothesisSpace { factors })
+        let components = if self.config.candidates.is_some() { Vec::new() } else { components };
+        Ok(HypothesisSpace { factors, components })
     }
 
     async fn plan(&self, ctx: Context<'_>, pref: &Preference, feedback: Option<&PlanFeedback>) -> Result<SemanticPlan, ReasonerError> {

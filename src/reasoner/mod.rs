@@ -37,10 +37,20 @@ pub struct Factor {
     pub hypotheses: Vec<Hypothesis>,
 }
 
-/// Independent factors: a complete candidate preference picks one hypothesis from each.
+/// One component of a mixture prior: its weight and, per factor, a weight per hypothesis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Component {
+    pub weight: f64,
+    pub factor_weights: Vec<Vec<f64>>,
+}
+
+/// Factors of candidates: a complete candidate preference picks one hypothesis from each. The
+/// prior is either independent per factor (no components: each hypothesis' `prior`) or a
+/// mixture of independent components, which can state joint knowledge exactly.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct HypothesisSpace {
     pub factors: Vec<Factor>,
+    pub components: Vec<Component>,
 }
 
 /// A yes/no question: the text a person reads and, when the asker built it from the question
