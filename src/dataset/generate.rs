@@ -174,19 +174,17 @@ fn draw_preference(rng: &mut Rng, variant: Variant) -> Preference {
         Variant::Except(k) => {
             for (&c, &usual) in cats.iter().zip(&homes).take(k) {
                 let attribute = *rng.pick(c.subcategories());
-                let other = pick_location(rng, Location::ALL.into_iter().filter(|&l| l != usual).collect());
-                pref.set(c, Rule::Except { usual, attribute, other: other.unwrap_or(usual) });
+                let others: Vec<Location> = Location::ALL.into_iter().filter(|&l| l != usual).collect();
+                pref.set(c, Rule::Except { usual, attribute, other: *rng.pick(&others) });
             }
         }
         Variant::IfSpace(k) => {
-            let firsts: LocationSet = homes[..k].iter().copied().collect();
+            // Overflow never lands on a conditional's first place, so each limit counts only its
+            // own category's objects and one conditional does not trip the other.
+            let spill: Vec<Location> = Location::ALL.into_iter().filter(|l| !homes[..k].contains(l)).collect();
             for (&c, &first) in cats.iter().zip(&homes).take(k) {
                 let limit = 1 + rng.below(3) as u8;
-                // Overflow never lands on a conditional's first place, so each limit counts only
-                // its own category's objects and one conditional does not trip the other.
-                let spill: LocationSet = Location::ALL.into_iter().filter(|&l| !firsts.contains(l)).collect();
-                let otherwise = pick_location(rng, spill).unwrap_or(first);
-                pref.set(c, Rule::IfSpace { limit, first, otherwise });
+                pref.set(c, Rule::IfSpace { limit, first, otherwise: *rng.pick(&spill) });
             }
         }
     }
@@ -243,9 +241,10 @@ fn draw_demonstration(rng: &mut Rng, catalog: &Catalog, truth: &Preference, inde
         }
     }
     rng.shuffle(&mut put_away);
-    let (ids, homes): (Vec<ObjectId>, Vec<LocationSet>) =
+    // Each object goes back where it stood; the search only finds an order that works.
+    let (ids, spots): (Vec<ObjectId>, Vec<LocationSet>) =
         put_away.iter().map(|&(o, l)| (o, LocationSet::single(l))).unzip();
-    let mut search = Search::new(catalog, truth, &ids, homes, None);
+    let mut search = Search::new(catalog, truth, &ids, spots, None);
     search.run(&initial).then(|| Demonstration {
         objects_to_put_away: search.steps.iter().map(|&(i, _)| ids[i]).collect(),
         initial,
