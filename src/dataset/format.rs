@@ -1,5 +1,10 @@
 //! Reading and writing datasets in the reference implementation's JSON format (spec §4).
 //! Every problem is reported as one line naming the file, the case id and the field.
+//!
+//! Loading checks more than the shape: each demonstration must be possible (its final state keeps
+//! every object of its initial state where it was, shows each object put away newly standing
+//! somewhere, and nothing else), and the ground-truth sentence must read as a complete
+//! preference, so that later steps never meet a broken case.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -7,12 +12,13 @@ use std::path::Path;
 use serde_json::{json, Map, Value};
 
 use super::case::{Case, Demonstration, Group, Scenario};
-use crate::fridge::{Catalog, FridgeState, Item, Location};
+use crate::fridge::{Catalog, Category, FridgeState, Item, Location};
 
 #[derive(Debug, thiserror::Error)]
 pub enum DatasetError {
-    #[error("{file}: cannot read: {source}")]
-    Io { file: String, source: std::io::Error },
+    // Not a `source`: the message already carries the reason, and `{:#}` would repeat it.
+    #[error("{file}: cannot read: {error}")]
+    Io { file: String, error: std::io::Error },
     #[error("{file}: malformed JSON: {message}")]
     Json { file: String, message: String },
     #[error("{file}: case {case}: {field}: {message}")]
@@ -24,7 +30,7 @@ pub enum DatasetError {
 /// Loads every case of a dataset file, in numeric id order.
 pub fn load(path: &Path) -> Result<Vec<Case>, DatasetError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| DatasetError::Io { file: file.clone(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|error| DatasetError::Io { file: file.clone(), error })?;
     parse(&file, &text)
 }
 
@@ -38,6 +44,9 @@ pub fn parse(file: &str, text: &str) -> Result<Vec<Case>, DatasetError> {
     let catalog = Catalog::builtin();
     let mut out = Vec::with_capacity(cases.len());
     for (id, value) in &cases {
+        if id.trim().is_empty() {
+            return Err(DatasetError::Other { file: file.into(), message: "a case has an empty id".into() });
+        }
         let mut reader = Reader { file, case: id, catalog };
         out.push(reader.case(value)?);
     }
@@ -46,17 +55,24 @@ pub fn parse(file: &str, text: &str) -> Result<Vec<Case>, DatasetError> {
 }
 
 /// Picks one case from a file given `FILE` or `FILE:ID` (the first case when no id is given).
+/// A spec that names an existing file as a whole is that file, even if its name holds a `:`.
 pub fn load_case(spec: &str) -> Result<Case, DatasetError> {
-    let (path, id) = split_case_spec(spec);
+    if let Some(path) = spec.strip_suffix(':') {
+        return Err(DatasetError::Other { file: path.into(), message: "no case id after ':' (use FILE or FILE:ID)".into() });
+    }
+    let (path, id) = if Path::new(spec).is_file() { (spec, None) } else { split_case_spec(spec) };
     let cases = load(Path::new(path))?;
     match id {
         None => cases.into_iter().next().ok_or_else(|| DatasetError::Other { file: path.into(), message: "the dataset has no cases".into() }),
         Some(id) => {
-            let known = cases.len();
-            cases.into_iter().find(|c| c.id == id).ok_or_else(|| DatasetError::Other {
-                file: path.into(),
-                message: format!("no case with id '{id}' ({known} cases in the file)"),
-            })
+            let ids: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
+            let listed = match ids.as_slice() {
+                [] => "the file has no cases".to_string(),
+                few if few.len() <= 10 => format!("cases in the file: {}", few.join(", ")),
+                many => format!("{} cases in the file, {} to {}", many.len(), many[0], many[many.len() - 1]),
+            };
+            let message = format!("no case with id '{id}' ({listed})");
+            cases.into_iter().find(|c| c.id == id).ok_or(DatasetError::Other { file: path.into(), message })
         }
     }
 }
@@ -82,16 +98,30 @@ impl Reader<'_> {
 
     fn get<'v>(&self, obj: &'v Value, field: &str, path: &str) -> Result<&'v Value, DatasetError> {
         let Value::Object(map) = obj else {
-            return Err(self.fail(path, "expected an object"));
+            return Err(self.fail(path, format!("expected an object, found {}", kind_of(obj))));
         };
         map.get(field).ok_or_else(|| self.fail(&join(path, field), "missing field"))
     }
 
     fn case(&mut self, v: &Value) -> Result<Case, DatasetError> {
+        if !v.is_object() {
+            return Err(DatasetError::Other {
+                file: self.file.into(),
+                message: format!(
+                    "case {}: expected an object with type, gt_preference, demonstrations and scenarios, found {}",
+                    self.case,
+                    kind_of(v)
+                ),
+            });
+        }
         let kind = self.string(self.get(v, "type", "")?, "type")?;
         let group = Group::parse(kind).ok_or_else(|| self.fail("type", format!("unknown case type '{kind}'")))?;
         let gt = self.string(self.get(v, "gt_preference", "")?, "gt_preference")?.to_string();
+        self.ground_truth(&gt)?;
         let demos = self.array(self.get(v, "demonstrations", "")?, "demonstrations")?;
+        if demos.is_empty() {
+            return Err(self.fail("demonstrations", "a case needs at least one demonstration"));
+        }
         let demonstrations = demos
             .iter()
             .enumerate()
@@ -104,6 +134,9 @@ impl Reader<'_> {
                 })
             })
             .collect::<Result<Vec<_>, DatasetError>>()?;
+        for (i, d) in demonstrations.iter().enumerate() {
+            self.check_demonstration(&format!("demonstrations[{i}]"), d)?;
+        }
         let scen = self.array(self.get(v, "scenarios", "")?, "scenarios")?;
         if scen.is_empty() {
             return Err(self.fail("scenarios", "a case needs at least one scenario"));
@@ -120,6 +153,51 @@ impl Reader<'_> {
             })
             .collect::<Result<Vec<_>, DatasetError>>()?;
         Ok(Case { id: self.case.to_string(), group, gt_preference: gt, demonstrations, scenarios })
+    }
+
+    /// The sentence must read as a preference that gives every category a rule (spec §3).
+    fn ground_truth(&self, sentence: &str) -> Result<(), DatasetError> {
+        let truth = crate::preference::text::parse(sentence).map_err(|e| self.fail("gt_preference", e.to_string()))?;
+        let missing: Vec<String> = Category::ALL.into_iter().filter(|&c| truth.rule(c).is_none()).map(|c| c.to_string()).collect();
+        if !missing.is_empty() {
+            return Err(self.fail("gt_preference", format!("gives no rule for {} (every category needs one)", missing.join(", "))));
+        }
+        Ok(())
+    }
+
+    /// A demonstration must be possible to replay: the final state keeps every object of the
+    /// initial state where it stood, shows each object put away newly standing somewhere, and
+    /// shows nothing else.
+    fn check_demonstration(&self, path: &str, d: &Demonstration) -> Result<(), DatasetError> {
+        use crate::fridge::{ObjectId, Region};
+        let field = join(path, "final_state");
+        let name = |o: ObjectId| self.catalog.name(o);
+        // What the final state shows beyond the initial state, per half-shelf.
+        let mut added: Vec<(Location, ObjectId)> = Vec::new();
+        for l in Location::ALL {
+            let mut left: Vec<ObjectId> = d.final_state.at(l).iter().map(|it| it.object).collect();
+            for it in d.initial.at(l) {
+                let Some(k) = left.iter().position(|&o| o == it.object) else {
+                    return Err(self.fail(
+                        &field,
+                        format!("'{}' was on the {l} in the initial state but the final state does not show it there", name(it.object)),
+                    ));
+                };
+                left.remove(k);
+            }
+            added.extend(left.into_iter().map(|o| (l, o)));
+        }
+        let plan = d.as_plan(self.catalog).map_err(|m| self.fail(&field, m))?;
+        for a in &plan.actions {
+            let Region::Specific(l) = a.region else { continue };
+            if let Some(k) = added.iter().position(|&p| p == (l, a.object)) {
+                added.remove(k);
+            }
+        }
+        if let Some(&(l, o)) = added.first() {
+            return Err(self.fail(&field, format!("'{}' on the {l} is neither in the initial state nor among objects_to_put_away", name(o))));
+        }
+        Ok(())
     }
 
     fn string<'v>(&self, v: &'v Value, path: &str) -> Result<&'v str, DatasetError> {
@@ -161,9 +239,19 @@ impl Reader<'_> {
                     self.fail(&item_path, "expected a position [x, y]")
                 })?;
                 let coord = |k: usize| {
-                    pos[k].as_f64().filter(|x| x.is_finite()).ok_or_else(|| self.fail(&item_path, "position coordinates must be numbers"))
+                    pos[k].as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                        self.fail(&item_path, format!("position coordinates must be numbers, found {}", kind_of(&pos[k])))
+                    })
                 };
-                state.add(at, Item { object, position: Some([coord(0)?, coord(1)?]) });
+                let (x, y) = (coord(0)?, coord(1)?);
+                if !(0.0..=1.0).contains(&x) {
+                    return Err(self.fail(&item_path, format!("x = {x} is outside the fridge (0 to 1)")));
+                }
+                let floor = at.shelf().floor();
+                if (y - floor).abs() > 1e-6 {
+                    return Err(self.fail(&item_path, format!("y = {y} is not the floor of the {} ({floor})", at.shelf().name())));
+                }
+                state.add(at, Item { object, position: Some([x, y]) });
             }
         }
         Ok(state)

@@ -1,0 +1,417 @@
+//! Every kind of bad input gives one clear line naming the file, the case id and the field (or
+//! the step), from the library and from the binary, with a non-zero exit and never a panic.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use apricot::dataset::{self, format::split_case_spec};
+use serde_json::{json, Value};
+
+const GT: &str = "I want fruits on the right side of middle shelf, dairy products on the left side of middle shelf, \
+juice and soft drinks on the right side of bottom shelf, condiments on the left side of bottom shelf, \
+vegetables on the left side of top shelf.";
+
+/// A small valid case (id 7, so that the id is not confused with a list index).
+fn good_case() -> Value {
+    json!({
+        "type": "specific_location",
+        "gt_preference": GT,
+        "demonstrations": [
+            {
+                "objects_to_put_away": ["mango", "coke bottle"],
+                "initial_state": {"left side of middle shelf": [["butter", [0.2, 0.33]]]},
+                "final_state": {
+                    "left side of middle shelf": [["butter", [0.2, 0.33]]],
+                    "right side of middle shelf": [["mango", [0.85, 0.33]]],
+                    "right side of bottom shelf": [["coke bottle", [0.86, 0.0]]]
+                }
+            },
+            {
+                "objects_to_put_away": ["corn", "yogurt"],
+                "initial_state": {"right side of middle shelf": [["cherries", [0.86, 0.33]]], "right side of top shelf": []},
+                "final_state": {
+                    "right side of middle shelf": [["cherries", [0.86, 0.33]]],
+                    "left side of top shelf": [["corn", [0.42, 0.66]]],
+                    "left side of middle shelf": [["yogurt", [0.27, 0.33]]]
+                }
+            }
+        ],
+        "scenarios": [
+            {
+                "objects_to_put_away": ["apple juice", "ketchup"],
+                "initial_state": {"left side of top shelf": [["carrot", [0.3, 0.66]]], "right side of top shelf": []}
+            }
+        ]
+    })
+}
+
+/// A fresh folder under the system's temp dir, unique to this process and call.
+fn temp_dir() -> PathBuf {
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let dir = std::env::temp_dir().join(format!("apricot-bad-input-{}-{}", std::process::id(), NEXT.fetch_add(1, Ordering::SeqCst)));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A written file; its folder is removed when this is dropped.
+struct Written(PathBuf);
+
+impl std::ops::Deref for Written {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Written {
+    fn drop(&mut self) {
+        if let Some(dir) = self.0.parent() {
+            let _ = std::fs::remove_dir_all(dir);
+        }
+    }
+}
+
+/// Writes `text` to a fresh folder; returns the file and its name as messages show it.
+fn write(name: &str, text: &str) -> (Written, String) {
+    let path = temp_dir().join(name);
+    std::fs::write(&path, text).unwrap();
+    let shown = path.display().to_string();
+    (Written(path), shown)
+}
+
+/// Writes `{"7": case}` after `edit` changes the good case.
+fn write_case(name: &str, edit: impl FnOnce(&mut Value)) -> (Written, String) {
+    let mut case = good_case();
+    edit(&mut case);
+    write(name, &json!({ "7": case }).to_string())
+}
+
+fn load_error(path: &Path) -> String {
+    match dataset::load(path) {
+        Ok(cases) => panic!("{} loaded {} cases; expected an error", path.display(), cases.len()),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// Runs the binary and returns its stderr, after checking the failure is one `error:` line
+/// with a non-zero exit and no panic.
+fn run_fails(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_apricot")).args(args).output().expect("run apricot");
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "apricot {args:?} succeeded; stderr: {stderr}");
+    assert_eq!(out.status.code(), Some(1), "apricot {args:?}: {stderr}");
+    assert!(!stderr.contains("panicked"), "apricot {args:?} panicked: {stderr}");
+    let line = stderr.trim_end();
+    assert!(!line.contains('\n'), "apricot {args:?}: more than one line on stderr: {stderr}");
+    assert!(line.starts_with("error: "), "apricot {args:?}: {stderr}");
+    line.to_string()
+}
+
+fn spec(file: &str, id: &str) -> String {
+    format!("{file}:{id}")
+}
+
+#[test]
+fn the_good_case_loads() {
+    let (path, file) = write_case("good.json", |_| {});
+    let cases = dataset::load(&path).unwrap();
+    assert_eq!(cases.len(), 1);
+    assert_eq!(cases[0].id, "7");
+    assert_eq!(dataset::load_case(&spec(&file, "7")).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&file).unwrap().id, "7");
+}
+
+#[test]
+fn an_empty_scenario_is_legal() {
+    let (path, _) = write_case("empty-scenario.json", |c| c["scenarios"][0]["objects_to_put_away"] = json!([]));
+    let cases = dataset::load(&path).unwrap();
+    assert!(cases[0].scenarios[0].objects_to_put_away.is_empty());
+}
+
+// ---- the file and its top level ----
+
+#[test]
+fn malformed_json_names_the_file_and_serdes_line_and_column() {
+    let (path, file) = write("malformed.json", "{\"7\": {\"type\": \"specific_location\",\n  \"gt_preference\": }");
+    assert_eq!(load_error(&path), format!("{file}: malformed JSON: expected value at line 2 column 20"));
+    let err = run_fails(&["bench", "--dataset", &file]);
+    assert_eq!(err, format!("error: {file}: malformed JSON: expected value at line 2 column 20"));
+}
+
+#[test]
+fn the_top_level_must_be_an_object() {
+    let (path, file) = write("top-list.json", "[1, 2]");
+    assert_eq!(load_error(&path), format!("{file}: the top level must be an object keyed by case id"));
+}
+
+#[test]
+fn a_case_must_be_an_object() {
+    let (path, file) = write("case-list.json", r#"{"7": [1]}"#);
+    assert_eq!(
+        load_error(&path),
+        format!("{file}: case 7: expected an object with type, gt_preference, demonstrations and scenarios, found a list")
+    );
+}
+
+#[test]
+fn a_case_id_must_not_be_empty() {
+    let (path, file) = write("empty-id.json", &json!({ "": good_case() }).to_string());
+    assert_eq!(load_error(&path), format!("{file}: a case has an empty id"));
+}
+
+#[test]
+fn a_missing_file_is_named() {
+    let dir = Written(temp_dir().join("absent.json"));
+    let path = dir.to_path_buf();
+    let file = path.display().to_string();
+    let err = load_error(&path);
+    assert!(err.starts_with(&format!("{file}: cannot read: ")), "{err}");
+    assert!(err.contains("No such file"), "{err}");
+    let line = run_fails(&["learn", "--case", &spec(&file, "7"), "--user", "oracle"]);
+    assert!(line.starts_with(&format!("error: {file}: cannot read: ")), "{line}");
+    // The reason appears once, not once more from the error's source chain.
+    assert_eq!(line.matches("No such file").count(), 1, "{line}");
+    run_fails(&["bench", "--dataset", &file]);
+}
+
+// ---- fields of a case ----
+
+#[test]
+fn a_missing_field_is_named_with_its_path() {
+    let (path, file) = write_case("missing-initial.json", |c| {
+        c["scenarios"][0].as_object_mut().unwrap().remove("initial_state");
+    });
+    assert_eq!(load_error(&path), format!("{file}: case 7: scenarios[0].initial_state: missing field"));
+    let line = run_fails(&["learn", "--case", &spec(&file, "7"), "--user", "oracle"]);
+    assert_eq!(line, format!("error: {file}: case 7: scenarios[0].initial_state: missing field"));
+
+    let (path, file) = write_case("missing-type.json", |c| {
+        c.as_object_mut().unwrap().remove("type");
+    });
+    assert_eq!(load_error(&path), format!("{file}: case 7: type: missing field"));
+}
+
+#[test]
+fn a_wrong_type_is_named_with_what_was_found() {
+    let (path, file) = write_case("demos-object.json", |c| c["demonstrations"] = json!({}));
+    assert_eq!(load_error(&path), format!("{file}: case 7: demonstrations: expected a list, found an object"));
+    let line = run_fails(&["bench", "--dataset", &file]);
+    assert_eq!(line, format!("error: {file}: case 7: demonstrations: expected a list, found an object"));
+
+    let (path, file) = write_case("gt-number.json", |c| c["gt_preference"] = json!(3));
+    assert_eq!(load_error(&path), format!("{file}: case 7: gt_preference: expected a string, found a number"));
+
+    let (path, file) = write_case("demo-string.json", |c| c["demonstrations"][1] = json!("a demonstration"));
+    assert_eq!(load_error(&path), format!("{file}: case 7: demonstrations[1]: expected an object, found a string"));
+
+    let (path, file) = write_case("state-list.json", |c| c["scenarios"][0]["initial_state"] = json!([]));
+    assert_eq!(
+        load_error(&path),
+        format!("{file}: case 7: scenarios[0].initial_state: expected an object keyed by location, found a list")
+    );
+}
+
+#[test]
+fn an_unknown_object_name_is_named() {
+    let (path, file) = write_case("durian.json", |c| c["demonstrations"][1]["objects_to_put_away"][0] = json!("durian"));
+    let expected = format!("{file}: case 7: demonstrations[1].objects_to_put_away[0]: unknown object 'durian' (not in assets/objects.tsv)");
+    assert_eq!(load_error(&path), expected);
+    assert_eq!(run_fails(&["learn", "--case", &spec(&file, "7"), "--user", "oracle"]), format!("error: {expected}"));
+
+    let (path, file) = write_case("durian-in-state.json", |c| {
+        c["scenarios"][0]["initial_state"]["left side of top shelf"][0][0] = json!("durian");
+    });
+    assert_eq!(
+        load_error(&path),
+        format!("{file}: case 7: scenarios[0].initial_state.left side of top shelf[0]: unknown object 'durian' (not in assets/objects.tsv)")
+    );
+
+    let (path, file) = write_case("scenario-number.json", |c| c["scenarios"][0]["objects_to_put_away"][1] = json!(5));
+    assert_eq!(load_error(&path), format!("{file}: case 7: scenarios[0].objects_to_put_away[1]: expected a string, found a number"));
+}
+
+#[test]
+fn an_unknown_location_name_is_named() {
+    let (path, file) = write_case("freezer.json", |c| c["scenarios"][0]["initial_state"]["freezer"] = json!([]));
+    let expected = format!("{file}: case 7: scenarios[0].initial_state.freezer: unknown location 'freezer'");
+    assert_eq!(load_error(&path), expected);
+    assert_eq!(run_fails(&["bench", "--dataset", &file]), format!("error: {expected}"));
+}
+
+#[test]
+fn a_bad_position_is_named() {
+    let at = "scenarios[0].initial_state.left side of top shelf[0]";
+    let cases: [(&str, Value, String); 5] = [
+        ("one-coordinate.json", json!(["carrot", [0.3]]), "expected a position [x, y]".into()),
+        ("no-position.json", json!(["carrot"]), "expected [name, [x, y]]".into()),
+        ("string-coordinate.json", json!(["carrot", ["0.3", 0.66]]), "position coordinates must be numbers, found a string".into()),
+        ("outside.json", json!(["carrot", [1.5, 0.66]]), "x = 1.5 is outside the fridge (0 to 1)".into()),
+        ("wrong-floor.json", json!(["carrot", [0.3, 0.33]]), "y = 0.33 is not the floor of the top shelf (0.66)".into()),
+    ];
+    for (name, item, reason) in cases {
+        let (path, file) = write_case(name, |c| c["scenarios"][0]["initial_state"]["left side of top shelf"][0] = item);
+        assert_eq!(load_error(&path), format!("{file}: case 7: {at}: {reason}"), "{name}");
+    }
+    let (_written, file) = write_case("wrong-floor-bin.json", |c| {
+        c["scenarios"][0]["initial_state"]["left side of top shelf"][0] = json!(["carrot", [0.3, 0.0]]);
+    });
+    let line = run_fails(&["learn", "--case", &file, "--user", "oracle"]);
+    assert_eq!(line, format!("error: {file}: case 7: {at}: y = 0 is not the floor of the top shelf (0.66)"));
+}
+
+#[test]
+fn an_unknown_case_type_is_named() {
+    let (path, file) = write_case("fancy.json", |c| c["type"] = json!("fancy"));
+    assert_eq!(load_error(&path), format!("{file}: case 7: type: unknown case type 'fancy'"));
+}
+
+#[test]
+fn a_case_needs_scenarios_and_demonstrations() {
+    let (path, file) = write_case("no-scenarios.json", |c| c["scenarios"] = json!([]));
+    assert_eq!(load_error(&path), format!("{file}: case 7: scenarios: a case needs at least one scenario"));
+
+    let (path, file) = write_case("no-demos.json", |c| c["demonstrations"] = json!([]));
+    let expected = format!("{file}: case 7: demonstrations: a case needs at least one demonstration");
+    assert_eq!(load_error(&path), expected);
+    assert_eq!(run_fails(&["bench", "--dataset", &file, "--methods", "non-interactive"]), format!("error: {expected}"));
+}
+
+// ---- impossible demonstrations ----
+
+#[test]
+fn a_put_away_object_the_final_state_does_not_show() {
+    let (path, file) = write_case("no-corn.json", |c| {
+        c["demonstrations"][1]["final_state"].as_object_mut().unwrap().remove("left side of top shelf");
+    });
+    let expected = format!("{file}: case 7: demonstrations[1].final_state: 'corn' is put away but the final state does not show it");
+    assert_eq!(load_error(&path), expected);
+    assert_eq!(run_fails(&["learn", "--case", &spec(&file, "7"), "--user", "oracle"]), format!("error: {expected}"));
+
+    // Put away twice but shown once.
+    let (path, file) = write_case("mango-twice.json", |c| c["demonstrations"][0]["objects_to_put_away"] = json!(["mango", "coke bottle", "mango"]));
+    assert_eq!(
+        load_error(&path),
+        format!("{file}: case 7: demonstrations[0].final_state: 'mango' is put away but the final state does not show it")
+    );
+}
+
+#[test]
+fn a_final_state_that_lost_an_initial_object() {
+    let (path, file) = write_case("no-butter.json", |c| {
+        c["demonstrations"][0]["final_state"].as_object_mut().unwrap().remove("left side of middle shelf");
+    });
+    let expected = format!(
+        "{file}: case 7: demonstrations[0].final_state: 'butter' was on the left side of middle shelf in the initial state but the final state does not show it there"
+    );
+    assert_eq!(load_error(&path), expected);
+    assert_eq!(run_fails(&["bench", "--dataset", &file]), format!("error: {expected}"));
+
+    // Moved rather than lost: still not where the initial state had it.
+    let (path, file) = write_case("butter-moved.json", |c| {
+        let fin = c["demonstrations"][0]["final_state"].as_object_mut().unwrap();
+        fin.remove("left side of middle shelf");
+        fin.insert("left side of bottom shelf".into(), json!([["butter", [0.2, 0.0]]]));
+    });
+    assert_eq!(
+        load_error(&path),
+        format!("{file}: case 7: demonstrations[0].final_state: 'butter' was on the left side of middle shelf in the initial state but the final state does not show it there")
+    );
+}
+
+#[test]
+fn a_final_state_object_from_nowhere() {
+    let (path, file) = write_case("extra-pear.json", |c| {
+        c["demonstrations"][0]["final_state"]["right side of top shelf"] = json!([["pear", [0.6, 0.66]]]);
+    });
+    assert_eq!(
+        load_error(&path),
+        format!("{file}: case 7: demonstrations[0].final_state: 'pear' on the right side of top shelf is neither in the initial state nor among objects_to_put_away")
+    );
+}
+
+// ---- the ground truth ----
+
+#[test]
+fn an_unreadable_ground_truth_is_named() {
+    let (path, file) = write_case("bad-gt.json", |c| c["gt_preference"] = json!("I want fruits in the freezer."));
+    let expected = format!("{file}: case 7: gt_preference: cannot read the clause 'fruits in the freezer': 'freezer' is not a location");
+    assert_eq!(load_error(&path), expected);
+    let with_id = spec(&file, "7");
+    for args in [
+        vec!["learn", "--case", &with_id, "--user", "oracle"],
+        vec!["learn", "--case", &file, "--user", "coin"],
+        vec!["bench", "--dataset", &file, "--methods", "non-interactive"],
+    ] {
+        assert_eq!(run_fails(&args), format!("error: {expected}"), "{args:?}");
+    }
+}
+
+#[test]
+fn an_incomplete_ground_truth_is_named() {
+    let (path, file) = write_case("partial-gt.json", |c| c["gt_preference"] = json!("I want fruits on the top shelf."));
+    assert_eq!(
+        load_error(&path),
+        format!("{file}: case 7: gt_preference: gives no rule for vegetables, juice and soft drinks, dairy products, condiments (every category needs one)")
+    );
+}
+
+// ---- choosing a case: FILE:ID ----
+
+#[test]
+fn case_specs_split_at_the_last_colon() {
+    assert_eq!(split_case_spec("data.json:7"), ("data.json", Some("7")));
+    assert_eq!(split_case_spec("data.json"), ("data.json", None));
+    assert_eq!(split_case_spec("dir:x/data.json"), ("dir:x/data.json", None));
+    assert_eq!(split_case_spec("a:b.json:12"), ("a:b.json", Some("12")));
+}
+
+#[test]
+fn an_unknown_case_id_is_named() {
+    let (_written, file) = write_case("ids.json", |_| {});
+    let err = dataset::load_case(&spec(&file, "99")).unwrap_err().to_string();
+    assert_eq!(err, format!("{file}: no case with id '99' (cases in the file: 7)"));
+    assert_eq!(run_fails(&["learn", "--case", &spec(&file, "99"), "--user", "oracle"]), format!("error: {err}"));
+
+    let err = dataset::load_case(&format!("{file}:")).unwrap_err().to_string();
+    assert_eq!(err, format!("{file}: no case id after ':' (use FILE or FILE:ID)"));
+
+    let (_empty, empty) = write("no-cases.json", "{}");
+    assert_eq!(dataset::load_case(&empty).unwrap_err().to_string(), format!("{empty}: the dataset has no cases"));
+}
+
+#[test]
+fn a_file_name_with_a_colon_still_loads() {
+    let (_written, file) = write_case("cases:v2.json", |_| {});
+    assert_eq!(dataset::load_case(&file).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&spec(&file, "7")).unwrap().id, "7");
+}
+
+// ---- command-line values ----
+
+#[test]
+fn a_bad_user_value_is_named() {
+    let (_written, file) = write_case("user.json", |_| {});
+    for user in ["noisy:2", "noisy:x", "bob"] {
+        let line = run_fails(&["learn", "--case", &spec(&file, "7"), "--user", user]);
+        assert!(line.starts_with("error: --user: "), "{line}");
+        assert!(line.contains(&format!("'{user}'")), "{line}");
+    }
+}
+
+#[test]
+fn an_unknown_method_is_named() {
+    let (_written, file) = write_case("methods.json", |_| {});
+    let line = run_fails(&["bench", "--dataset", &file, "--methods", "apricot,telepathy"]);
+    assert!(line.starts_with("error: unknown method 'telepathy' (known: apricot, "), "{line}");
+    let line = run_fails(&["learn", "--case", &file, "--method", "telepathy"]);
+    assert!(line.starts_with("error: unknown method 'telepathy' (known: apricot, "), "{line}");
+}
+
+#[test]
+fn a_scenario_out_of_range_is_named() {
+    let (_written, file) = write_case("scenario.json", |_| {});
+    let line = run_fails(&["learn", "--case", &spec(&file, "7"), "--scenario", "9", "--user", "oracle"]);
+    assert!(line.starts_with(&format!("error: {file}")), "{line}");
+    assert!(line.contains("case 7") && line.contains("scenario 9"), "{line}");
+}
