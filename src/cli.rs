@@ -16,8 +16,10 @@ use crate::reasoner::embedded::{EmbeddedConfig, KindPrior};
 use crate::rng::Rng;
 use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
 
-/// A bundled case, so that `apricot learn` works with no arguments.
-pub const BUNDLED_DATASET: &str = "assets/benchmark-seed1.json";
+/// The bundled dataset (100 generated cases), built into the binary so that `apricot learn`
+/// works with no arguments from any folder.
+const BUNDLED_NAME: &str = "assets/benchmark-seed1.json (bundled)";
+const BUNDLED_TEXT: &str = include_str!("../assets/benchmark-seed1.json");
 
 #[derive(Parser)]
 #[command(name = "apricot", version, about = "Learn where a person wants their groceries, and plan where to put them")]
@@ -76,8 +78,8 @@ impl EngineArgs {
 #[derive(Args)]
 pub struct LearnArgs {
     /// The case: FILE or FILE:ID (default: the bundled dataset's first case).
-    #[arg(long, default_value = BUNDLED_DATASET)]
-    pub case: String,
+    #[arg(long)]
+    pub case: Option<String>,
     /// Which scenario of the case to solve.
     #[arg(long, default_value_t = 0)]
     pub scenario: usize,
@@ -161,10 +163,14 @@ fn make_user(spec: &str, case: &Case, seed: u64) -> Result<Box<dyn User>> {
 }
 
 async fn learn(args: LearnArgs) -> Result<()> {
-    let case = dataset::load_case(&args.case)?;
+    let case = match &args.case {
+        Some(spec) => dataset::load_case(spec)?,
+        None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT)?.into_iter().next().context("the bundled dataset is empty")?,
+    };
+    let case_name = args.case.as_deref().unwrap_or(BUNDLED_NAME);
     let method = parse_method(&args.method)?;
     let Some(scenario) = case.scenarios.get(args.scenario) else {
-        bail!("{}: case {} has {} scenarios, no scenario {}", args.case, case.id, case.scenarios.len(), args.scenario);
+        bail!("{case_name}: case {} has {} scenarios, no scenario {}", case.id, case.scenarios.len(), args.scenario);
     };
     let mut user = make_user(&args.user, &case, args.seed)?;
     let catalog = Catalog::builtin();
