@@ -1,0 +1,106 @@
+//! The learner's behaviour end to end: it learns from an oracle, gains nothing from a coin,
+//! undoes exactly, and the benchmark writes results in the promised shape.
+
+use std::path::Path;
+
+use apricot::bench::report::CaseRecord;
+use apricot::bench::{solve, Method};
+use apricot::dataset::{self, Case};
+use apricot::fridge::Catalog;
+use apricot::learner::{Answer, LearnerConfig, Session};
+use apricot::reasoner::embedded::{Embedded, EmbeddedConfig};
+use apricot::reasoner::Context;
+use apricot::rng::Rng;
+use apricot::user::{CoinFlipUser, SimulatedUser, User};
+
+fn dev_sample() -> Vec<Case> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/dev/cases.json");
+    dataset::load(&path).unwrap().into_iter().step_by(4).collect()
+}
+
+fn accuracy(method: Method, cases: &[Case], coin: bool) -> (f64, f64) {
+    let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
+    let (mut correct, mut queries) = (0usize, 0usize);
+    for (i, case) in cases.iter().enumerate() {
+        let mut user: Box<dyn User> = if coin {
+            Box::new(CoinFlipUser(Rng::new(i as u64)))
+        } else {
+            Box::new(SimulatedUser::oracle(case.ground_truth().unwrap()))
+        };
+        let solved = rt
+            .block_on(solve(method, &EmbeddedConfig::default(), LearnerConfig::default(), case, &case.scenarios[0], user.as_mut(), i as u64))
+            .unwrap();
+        let record = CaseRecord::new(case, 0, &solved).unwrap();
+        correct += record.correct as usize;
+        queries += record.num_queries;
+    }
+    (correct as f64 / cases.len() as f64, queries as f64 / cases.len() as f64)
+}
+
+#[test]
+fn learns_from_an_oracle_with_few_questions() {
+    let cases = dev_sample();
+    let (acc, q) = accuracy(Method::Apricot, &cases, false);
+    let (base, _) = accuracy(Method::NonInteractive, &cases, false);
+    assert!(acc >= 0.9, "accuracy {acc}");
+    assert!(q <= 2.5, "mean questions {q}");
+    assert!(acc > base, "asking must help: {acc} vs non-interactive {base}");
+}
+
+#[test]
+fn a_coin_flipping_user_teaches_nothing() {
+    let cases = dev_sample();
+    let (coin, _) = accuracy(Method::Apricot, &cases, true);
+    let (base, _) = accuracy(Method::NonInteractive, &cases, false);
+    assert!(coin <= base, "coin-flip answers {coin} must not beat non-interactive {base}");
+}
+
+#[test]
+fn undo_restores_the_posterior_exactly() {
+    let cases = dev_sample();
+    let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
+    let case = cases.iter().find(|c| c.group == dataset::Group::Conditional).unwrap();
+    let reasoner = Embedded::new(EmbeddedConfig::default());
+    let ctx = Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+    let mut session = rt.block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())).unwrap();
+    let before: Vec<_> = (0..session.factors.len()).map(|f| session.candidates(f)).collect();
+    let ed_before = session.outcome().expected_disadvantage;
+    let q = session.next_question().expect("a conditional case asks something");
+    rt.block_on(session.answer(&reasoner, ctx, q, Some(Answer::Yes))).unwrap();
+    let during: Vec<_> = (0..session.factors.len()).map(|f| session.candidates(f)).collect();
+    assert_ne!(before, during, "an answer moves the posterior");
+    assert_eq!(session.undo(), Some(q));
+    let after: Vec<_> = (0..session.factors.len()).map(|f| session.candidates(f)).collect();
+    assert_eq!(before, after);
+    assert_eq!(session.outcome().expected_disadvantage, ed_before);
+}
+
+#[test]
+fn bench_writes_results_in_the_promised_shape() {
+    let dir = std::env::temp_dir().join(format!("apricot-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("results.json");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/reference/specific_location_tests.json");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["bench", "--dataset"])
+        .arg(&data)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    for m in ["apricot", "apricot-paper", "random-questions", "non-interactive"] {
+        let cases = v["methods"][m]["cases"].as_array().unwrap_or_else(|| panic!("{m}"));
+        assert!(!cases.is_empty());
+        for c in cases {
+            for key in ["id", "type", "scenario", "num_queries", "queries", "preference", "plan", "correct"] {
+                assert!(c.get(key).is_some(), "{m}: missing {key}");
+            }
+            assert_eq!(c["num_queries"].as_u64().unwrap() as usize, c["queries"].as_array().unwrap().len());
+            let plan = c["plan"].as_array().unwrap();
+            assert!(plan.iter().all(|p| p["object"].is_string() && p["location"].is_string()));
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
