@@ -34,6 +34,13 @@ pub enum Command {
     Learn(LearnArgs),
     /// Run every method on a dataset with simulated users and report accuracy and questions.
     Bench(BenchArgs),
+    /// Time the learner's steps (prepare, choose a question, answer) on a dataset's cases.
+    BenchSpeed {
+        #[arg(long)]
+        dataset: PathBuf,
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+    },
     /// Datasets in the reference format.
     Dataset {
         #[command(subcommand)]
@@ -133,6 +140,11 @@ pub async fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Learn(args) => learn(args).await,
         Command::Bench(args) => bench(args).await,
+        Command::BenchSpeed { dataset: path, repeats } => {
+            let cases = dataset::load(&path)?;
+            print!("{}", crate::bench::speed::measure(&cases, repeats.max(1)).await?.table());
+            Ok(())
+        }
         Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out } } => {
             let cases = dataset::generate::generate(seed, per_group);
             write_json(&out, &dataset::format::to_json(&cases))?;

@@ -3,5 +3,6 @@
 
 pub mod methods;
 pub mod report;
+pub mod speed;
 
 pub use methods::{solve, Method, Solved};

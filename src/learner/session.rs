@@ -205,29 +205,34 @@ impl Session {
         (0..self.factors.len())
             .map(|fi| {
                 let f = &self.factors[fi];
+                let best = self.best_rewards(fi);
                 (0..f.groups.len())
-                    .min_by(|&a, &b| self.factor_disadvantage(fi, f.groups[a].plan).total_cmp(&self.factor_disadvantage(fi, f.groups[b].plan)))
+                    .min_by(|&a, &b| {
+                        self.factor_disadvantage(fi, &best, f.groups[a].plan).total_cmp(&self.factor_disadvantage(fi, &best, f.groups[b].plan))
+                    })
                     .unwrap_or(0)
             })
             .collect()
     }
 
-    fn factor_disadvantage(&self, fi: usize, plan: usize) -> f64 {
-        let f = &self.factors[fi];
+    /// max_ξ R_f(ξ, h) over the library, for every hypothesis h of factor f.
+    fn best_rewards(&self, fi: usize) -> Vec<f64> {
         let rows = &self.reward[fi];
-        (0..f.hypotheses.len())
-            .map(|h| {
-                let best = rows.iter().map(|r| r[h]).fold(0.0, f64::max);
-                f.weight[h] * (best - rows[plan][h])
-            })
-            .sum()
+        (0..self.factors[fi].hypotheses.len()).map(|h| rows.iter().map(|r| r[h]).fold(0.0, f64::max)).collect()
+    }
+
+    fn factor_disadvantage(&self, fi: usize, best: &[f64], plan: usize) -> f64 {
+        let f = &self.factors[fi];
+        let row = &self.reward[fi][plan];
+        f.weight.iter().zip(best).zip(row).map(|((w, b), r)| w * (b - r)).sum()
     }
 
     /// Σ_θ P(θ) DisAdv(ξ_j, θ) for every plan j. With several factors, max_ξ R(ξ, θ) is taken
     /// factor by factor, which equals the paper's definition whenever the library holds a
     /// perfect plan for θ and is conservative otherwise.
     pub fn expected_disadvantages(&self) -> Vec<f64> {
-        (0..self.plans.len()).map(|j| (0..self.factors.len()).map(|fi| self.factor_disadvantage(fi, j)).sum()).collect()
+        let best: Vec<Vec<f64>> = (0..self.factors.len()).map(|fi| self.best_rewards(fi)).collect();
+        (0..self.plans.len()).map(|j| (0..self.factors.len()).map(|fi| self.factor_disadvantage(fi, &best[fi], j)).sum()).collect()
     }
 
     pub fn outcome(&self) -> Outcome {
