@@ -75,8 +75,7 @@ impl Demonstration {
     /// state does not show it, which makes the demonstration impossible to replay.
     pub fn as_plan(&self, catalog: &crate::fridge::Catalog) -> Result<crate::plan::SemanticPlan, String> {
         use crate::fridge::{Location, Region};
-        let mut extra = [[0usize; 6]; 0].to_vec();
-        extra.resize(catalog.len(), [0; 6]);
+        let mut extra = vec![[0usize; 6]; catalog.len()];
         for (l, it) in self.final_state.items() {
             extra[it.object.0 as usize][l.index()] += 1;
         }

@@ -319,6 +319,7 @@ impl Reasoner for Embedded {
             let c = catalog.category(o);
             (!anchors.contains(&c), matches!(pref.rule(c), Some(Rule::NextTo(_))))
         });
+        let habits: Vec<[usize; 6]> = Category::ALL.into_iter().map(|c| Embedded::habit(ctx, c)).collect();
         let mut state = ctx.scenario.initial.clone();
         let mut actions = Vec::with_capacity(order.len());
         for object in order {
@@ -331,7 +332,7 @@ impl Reasoner for Embedded {
                     allowed = fits;
                 }
             }
-            let habit = Embedded::habit(ctx, c);
+            let habit = &habits[c.index()];
             let at = allowed
                 .iter()
                 .max_by_key(|l| (habit[l.index()], std::cmp::Reverse(l.index())))
