@@ -1,6 +1,6 @@
 //! Semantic plans: ordered `pickandplace(object, location)` actions, before any geometry.
 
-use crate::fridge::{Catalog, Location, ObjectId, Region};
+use crate::fridge::{Location, ObjectId, Region};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Action {
@@ -22,13 +22,3 @@ pub struct SemanticPlan {
     pub actions: Vec<Action>,
 }
 
-impl SemanticPlan {
-    /// `pickandplace(apple, left side of top shelf); …` for logs and transcripts.
-    pub fn describe(&self, catalog: &Catalog) -> String {
-        self.actions
-            .iter()
-            .map(|a| format!("pickandplace({}, {})", catalog.name(a.object), a.region))
-            .collect::<Vec<_>>()
-            .join("; ")
-    }
-}

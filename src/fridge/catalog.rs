@@ -239,10 +239,6 @@ impl Catalog {
         (0..self.objects.len()).map(|i| ObjectId(i as u16))
     }
 
-    /// Objects of a category, optionally only those with (or without) an attribute.
-    pub fn in_category(&self, c: Category) -> impl Iterator<Item = ObjectId> + '_ {
-        self.ids().filter(move |&id| self.category(id) == c)
-    }
 }
 
 #[cfg(test)]

@@ -54,7 +54,4 @@ impl FridgeState {
             .collect()
     }
 
-    pub fn contains_object(&self, id: ObjectId) -> bool {
-        self.items().any(|(_, it)| it.object == id)
-    }
 }

@@ -345,10 +345,6 @@ impl Session {
         out
     }
 
-    /// Questions asked so far with their answers, in order.
-    pub fn transcript(&self) -> impl Iterator<Item = (&Question, Option<Answer>)> {
-        self.log.iter().map(|e| (&self.questions[e.question].question, e.answer))
-    }
 }
 
 /// The reasoner's mixture prior, or one component holding every factor's own prior.

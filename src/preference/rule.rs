@@ -41,16 +41,6 @@ impl RuleKind {
         RuleKind::IfSpace,
     ];
 
-    pub fn name(self) -> &'static str {
-        match self {
-            RuleKind::Specific => "specific",
-            RuleKind::General => "general",
-            RuleKind::Together => "together",
-            RuleKind::NextTo => "next_to",
-            RuleKind::Except => "except",
-            RuleKind::IfSpace => "if_space",
-        }
-    }
 }
 
 impl Rule {

@@ -8,7 +8,7 @@ pub mod embedded;
 pub mod evidence;
 
 use crate::dataset::{Demonstration, Scenario};
-use crate::fridge::{Catalog, Category, Location, ObjectId};
+use crate::fridge::{Catalog, Location, ObjectId};
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
 use crate::question::Query;
@@ -116,10 +116,3 @@ pub trait Reasoner {
     async fn p_yes(&self, ctx: Context<'_>, question: &Question, pref: &Preference) -> Result<f64, ReasonerError>;
 }
 
-/// The categories of the objects a scenario asks to put away, in canonical order.
-pub fn scenario_categories(ctx: Context<'_>) -> Vec<Category> {
-    Category::ALL
-        .into_iter()
-        .filter(|&c| ctx.scenario.objects_to_put_away.iter().any(|&o| ctx.catalog.category(o) == c))
-        .collect()
-}
