@@ -6,7 +6,7 @@
 use std::fmt;
 
 use crate::fridge::location::normalize;
-use crate::fridge::{Category, GeneralLocation, Location, LocationSet, Region, Subcategory};
+use crate::fridge::{Category, GeneralLocation, Location, Region, Subcategory};
 use crate::preference::{Preference, Rule};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -52,7 +52,7 @@ impl Query {
     /// The truthful answer of a person whose rule for the question's category is `rule`.
     pub fn truth(&self, rule: &Rule) -> bool {
         match (*self, *rule) {
-            (Query::Within { region, .. }, r) => home(&r).is_subset(region.members()),
+            (Query::Within { region, .. }, r) => r.reachable(None).is_subset(region.members()),
             (Query::AnySpot { general, .. }, Rule::General(g)) => g == general,
             (Query::Apart { attribute }, Rule::Except { attribute: a, .. }) => a == attribute,
             (Query::AttributeAt { attribute, location }, r) => match r {
@@ -118,17 +118,6 @@ impl Query {
 
     fn all_for_every_category() -> Vec<Query> {
         Category::ALL.into_iter().flat_map(Query::all_for).collect()
-    }
-}
-
-/// Where a rule can ever send its category's objects, whatever the fridge holds.
-fn home(rule: &Rule) -> LocationSet {
-    match *rule {
-        Rule::Specific(l) => LocationSet::single(l),
-        Rule::General(g) => g.members(),
-        Rule::Except { usual, other, .. } => [usual, other].into_iter().collect(),
-        Rule::IfSpace { first, otherwise, .. } => [first, otherwise].into_iter().collect(),
-        Rule::Together | Rule::NextTo(_) => LocationSet::ALL,
     }
 }
 

@@ -84,6 +84,22 @@ impl Rule {
         }
     }
 
+    /// Where the rule could ever send an object of its category, whatever the fridge holds.
+    /// `subcategory` narrows it to one object's attribute (`Some(None)`: an object without one);
+    /// `None` means any object of the category.
+    pub fn reachable(&self, subcategory: Option<Option<Subcategory>>) -> LocationSet {
+        match *self {
+            Rule::Specific(l) => LocationSet::single(l),
+            Rule::General(g) => g.members(),
+            Rule::Except { usual, attribute, other } => match subcategory {
+                None => [usual, other].into_iter().collect(),
+                Some(s) => LocationSet::single(if s == Some(attribute) { other } else { usual }),
+            },
+            Rule::IfSpace { first, otherwise, .. } => [first, otherwise].into_iter().collect(),
+            Rule::Together | Rule::NextTo(_) => LocationSet::ALL,
+        }
+    }
+
     /// Whether the rule is well formed for its category (an exception names an attribute of
     /// that category and two different places; a conditional names two places and a limit ≥ 1;
     /// a next-to rule names another category).

@@ -167,16 +167,8 @@ impl Embedded {
     /// How often the evidence shows category `c` at each half-shelf: the planner's tie-break
     /// when a rule allows several places, so that plans agree with the habit seen.
     fn habit(ctx: Context<'_>, c: Category) -> [usize; 6] {
-        let mut counts = [0usize; 6];
         let states = ctx.demonstrations.iter().map(|d| &d.final_state).chain(std::iter::once(&ctx.scenario.initial));
-        for s in states {
-            for (l, it) in s.items() {
-                if ctx.catalog.category(it.object) == c {
-                    counts[l.index()] += 1;
-                }
-            }
-        }
-        counts
+        category_counts(ctx, states, c)
     }
 }
 
@@ -227,16 +219,22 @@ fn couple_specific_locations(base: &[(Category, Vec<(Rule, f64)>)], shared: f64)
     current
 }
 
-/// The half-shelf where the demonstrations' final states most often show category `c`.
-fn naive_location(ctx: Context<'_>, demos: &[(crate::dataset::Demonstration, SemanticPlan)], c: Category) -> Option<Location> {
+/// How many objects of category `c` the given states show at each half-shelf.
+fn category_counts<'a>(ctx: Context<'_>, states: impl Iterator<Item = &'a crate::fridge::FridgeState>, c: Category) -> [usize; 6] {
     let mut counts = [0usize; 6];
-    for (d, _) in demos {
-        for (l, it) in d.final_state.items() {
+    for s in states {
+        for (l, it) in s.items() {
             if ctx.catalog.category(it.object) == c {
                 counts[l.index()] += 1;
             }
         }
     }
+    counts
+}
+
+/// The half-shelf where the demonstrations' final states most often show category `c`.
+fn naive_location(ctx: Context<'_>, demos: &[(crate::dataset::Demonstration, SemanticPlan)], c: Category) -> Option<Location> {
+    let counts = category_counts(ctx, demos.iter().map(|(d, _)| &d.final_state), c);
     Location::ALL.into_iter().filter(|l| counts[l.index()] > 0).max_by_key(|l| (counts[l.index()], std::cmp::Reverse(l.index())))
 }
 

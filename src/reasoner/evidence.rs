@@ -6,7 +6,7 @@
 //! preference in an unknown order: weaker evidence, judged by where a rule could ever put them.
 
 use crate::dataset::Demonstration;
-use crate::fridge::{Catalog, Category, FridgeState, Item, Location, LocationSet};
+use crate::fridge::{Catalog, Category, FridgeState, Item, Location};
 use crate::preference::Rule;
 
 /// Likelihood of an already-standing object at a place its rule could not have put it. Not zero,
@@ -74,22 +74,9 @@ fn standing_likelihood(catalog: &Catalog, c: Category, rule: &Rule, state: &Frid
         _ => own
             .iter()
             .map(|(l, it)| {
-                let home = standing_home(catalog, rule, it);
+                let home = rule.reachable(Some(catalog.get(it.object).subcategory));
                 if home.contains(*l) { 1.0 / home.len() as f64 } else { STANDING_VIOLATION }
             })
             .product(),
-    }
-}
-
-/// Where a location rule could have put this particular object, whatever the order of filling.
-fn standing_home(catalog: &Catalog, rule: &Rule, item: &Item) -> LocationSet {
-    match *rule {
-        Rule::Specific(l) => LocationSet::single(l),
-        Rule::General(g) => g.members(),
-        Rule::Except { usual, attribute, other } => {
-            LocationSet::single(if catalog.get(item.object).subcategory == Some(attribute) { other } else { usual })
-        }
-        Rule::IfSpace { first, otherwise, .. } => [first, otherwise].into_iter().collect(),
-        Rule::Together | Rule::NextTo(_) => LocationSet::ALL,
     }
 }
