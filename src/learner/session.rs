@@ -2,7 +2,7 @@
 //! answer likelihoods through a `Reasoner`; then, answer by answer, update the posterior, test
 //! termination (some plan's expected disadvantage ≤ ε) and choose the next question.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use futures::future::join_all;
 
@@ -116,9 +116,9 @@ impl Session {
             let prior = self.factors[fi].prior.clone();
             order.sort_by(|&a, &b| prior[b].total_cmp(&prior[a]));
             let mut groups: Vec<Group> = Vec::new();
-            let mut results: Vec<Option<SemanticPlan>> = plans.into_iter().map(|r| r.map(Some)).collect::<Result<_, _>>()?;
+            let mut plans: Vec<SemanticPlan> = plans.into_iter().collect::<Result<_, _>>()?;
             for h in order {
-                let plan = results[h].take().unwrap_or_default();
+                let plan = std::mem::take(&mut plans[h]);
                 let own = &self.factors[fi].hypotheses[h];
                 let signature: Vec<_> = plan
                     .actions
@@ -157,7 +157,7 @@ impl Session {
 
     /// Questions for every pair of groups within a factor, with their answer likelihoods.
     async fn build_questions<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>) -> Result<(), ReasonerError> {
-        let mut seen: HashMap<String, ()> = HashMap::new();
+        let mut seen: HashSet<String> = HashSet::new();
         for fi in 0..self.factors.len() {
             let f = &self.factors[fi];
             let reps: Vec<Preference> = f.groups.iter().map(|g| f.hypotheses[g.members[0]]).collect();
@@ -170,7 +170,7 @@ impl Session {
             let mut fresh = Vec::new();
             for qs in join_all(pairs).await {
                 for q in qs? {
-                    if seen.insert(q.text.clone(), ()).is_none() {
+                    if seen.insert(q.text.clone()) {
                         fresh.push(q);
                     }
                 }
@@ -188,10 +188,10 @@ impl Session {
     /// Adds the plan of the currently best group of every factor, so that the library always
     /// holds a plan for the combination the posterior points to.
     async fn extend_library<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>) -> Result<(), ReasonerError> {
-        let best = self.best_groups();
         if self.factors.len() < 2 {
             return Ok(());
         }
+        let best = self.best_groups();
         let pref = self.factors.iter().zip(&best).fold(Preference::new(), |p, (f, &g)| {
             p.merged(&f.hypotheses[f.representative(&f.groups[g])])
         });
@@ -255,6 +255,11 @@ impl Session {
 
     /// `Some(reason)` when the learner should stop asking.
     pub fn stop_reason(&self) -> Option<StopReason> {
+        self.stop_given(&self.candidate_questions().collect::<Vec<_>>())
+    }
+
+    /// The stop test, given the informative questions still available.
+    fn stop_given(&self, options: &[(usize, f64)]) -> Option<StopReason> {
         let ed = self.outcome().expected_disadvantage;
         if ed <= self.config.epsilon {
             return Some(StopReason::Confident { expected_disadvantage: ed, epsilon: self.config.epsilon });
@@ -262,7 +267,7 @@ impl Session {
         if self.log.len() >= self.config.max_questions {
             return Some(StopReason::QuestionCap { asked: self.log.len(), expected_disadvantage: ed });
         }
-        if self.candidate_questions().next().is_none() {
+        if options.is_empty() {
             return Some(StopReason::NothingToAsk { expected_disadvantage: ed });
         }
         None
@@ -288,10 +293,10 @@ impl Session {
 
     /// The next question to ask, or `None` when the learner should stop.
     pub fn next_question(&mut self) -> Option<usize> {
-        if self.stop_reason().is_some() {
+        let options: Vec<(usize, f64)> = self.candidate_questions().collect();
+        if self.stop_given(&options).is_some() {
             return None;
         }
-        let options: Vec<(usize, f64)> = self.candidate_questions().collect();
         match self.config.selection {
             Selection::InfoGain => options.iter().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0))).map(|o| o.0),
             Selection::Random { .. } => (!options.is_empty()).then(|| self.rng.pick(&options).0),
