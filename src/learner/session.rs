@@ -255,22 +255,24 @@ impl Session {
 
     /// `Some(reason)` when the learner should stop asking.
     pub fn stop_reason(&self) -> Option<StopReason> {
-        self.stop_given(&self.candidate_questions().collect::<Vec<_>>())
+        self.stop_unless(|| self.candidate_questions().collect()).err()
     }
 
-    /// The stop test, given the informative questions still available.
-    fn stop_given(&self, options: &[(usize, f64)]) -> Option<StopReason> {
+    /// The stop test. The informative questions are needed only when the cheap tests (ε, the
+    /// question cap) pass, so they come from `options` on demand and are returned for choosing.
+    fn stop_unless(&self, options: impl FnOnce() -> Vec<(usize, f64)>) -> Result<Vec<(usize, f64)>, StopReason> {
         let ed = self.outcome().expected_disadvantage;
         if ed <= self.config.epsilon {
-            return Some(StopReason::Confident { expected_disadvantage: ed, epsilon: self.config.epsilon });
+            return Err(StopReason::Confident { expected_disadvantage: ed, epsilon: self.config.epsilon });
         }
         if self.log.len() >= self.config.max_questions {
-            return Some(StopReason::QuestionCap { asked: self.log.len(), expected_disadvantage: ed });
+            return Err(StopReason::QuestionCap { asked: self.log.len(), expected_disadvantage: ed });
         }
+        let options = options();
         if options.is_empty() {
-            return Some(StopReason::NothingToAsk { expected_disadvantage: ed });
+            return Err(StopReason::NothingToAsk { expected_disadvantage: ed });
         }
-        None
+        Ok(options)
     }
 
     fn candidate_questions(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
@@ -293,13 +295,10 @@ impl Session {
 
     /// The next question to ask, or `None` when the learner should stop.
     pub fn next_question(&mut self) -> Option<usize> {
-        let options: Vec<(usize, f64)> = self.candidate_questions().collect();
-        if self.stop_given(&options).is_some() {
-            return None;
-        }
+        let options = self.stop_unless(|| self.candidate_questions().collect()).ok()?;
         match self.config.selection {
             Selection::InfoGain => options.iter().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0))).map(|o| o.0),
-            Selection::Random { .. } => (!options.is_empty()).then(|| self.rng.pick(&options).0),
+            Selection::Random { .. } => Some(self.rng.pick(&options).0),
         }
     }
 
