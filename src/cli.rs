@@ -12,7 +12,8 @@ use crate::bench::{solve, Method};
 use crate::dataset::{self, Case};
 use crate::fridge::Catalog;
 use crate::learner::LearnerConfig;
-use crate::reasoner::embedded::{EmbeddedConfig, KindPrior};
+use crate::reasoner::embedded::EmbeddedConfig;
+use crate::reasoner::prior::Prior;
 use crate::rng::Rng;
 use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
 
@@ -51,15 +52,15 @@ pub enum Command {
 #[derive(Args, Clone)]
 pub struct EngineArgs {
     /// Stop asking once some plan's expected disadvantage is at most this.
-    #[arg(long, default_value_t = 0.07)]
+    #[arg(long, default_value_t = crate::learner::DEFAULT_EPSILON)]
     pub epsilon: f64,
     /// The most questions to ask in one case.
     #[arg(long, default_value_t = 10)]
     pub max_questions: usize,
     /// The answer model's noise: P(a person answers against their preference).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = crate::reasoner::embedded::DEFAULT_ANSWER_NOISE)]
     pub answer_noise: f64,
-    /// Prior over rule kinds: `builtin` (assets/prior.toml) or `uniform`.
+    /// Prior over preferences: `builtin` (assets/prior.toml), `uniform`, or a TOML file like it.
     #[arg(long, default_value = "builtin")]
     pub prior: String,
 }
@@ -67,9 +68,9 @@ pub struct EngineArgs {
 impl EngineArgs {
     fn reasoner(&self) -> Result<EmbeddedConfig> {
         let prior = match self.prior.as_str() {
-            "builtin" => KindPrior::builtin(),
-            "uniform" => KindPrior::uniform(),
-            other => bail!("--prior: unknown prior '{other}' (use builtin or uniform)"),
+            "builtin" => Prior::builtin(),
+            "uniform" => Prior::uniform(),
+            path => Prior::load(std::path::Path::new(path)).map_err(|e| anyhow::anyhow!("--prior: {e}"))?,
         };
         if !(0.0..0.5).contains(&self.answer_noise) {
             bail!("--answer-noise must be in [0, 0.5), got {}", self.answer_noise);

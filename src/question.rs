@@ -31,6 +31,7 @@ pub enum Query {
     FullAt { category: Category, location: Location, count: u8 },
     /// When `location` is full, does the category go to `other`?
     OverflowTo { category: Category, location: Location, other: Location },
+    OverflowWithin { category: Category, location: Location, general: GeneralLocation },
 }
 
 impl Query {
@@ -42,7 +43,8 @@ impl Query {
             | Query::NextTo { category, .. }
             | Query::Overflow { category, .. }
             | Query::FullAt { category, .. }
-            | Query::OverflowTo { category, .. } => category,
+            | Query::OverflowTo { category, .. }
+            | Query::OverflowWithin { category, .. } => category,
             Query::Apart { attribute } | Query::AttributeAt { attribute, .. } | Query::OthersAt { attribute, .. } => {
                 attribute.category()
             }
@@ -76,6 +78,9 @@ impl Query {
             (Query::OverflowTo { location, other, .. }, Rule::IfSpace { first, otherwise, .. }) => {
                 first == location && otherwise == other
             }
+            (Query::OverflowWithin { location, general, .. }, Rule::IfSpace { first, otherwise, .. }) => {
+                first == location && general.members().contains(otherwise)
+            }
             _ => false,
         }
     }
@@ -105,6 +110,7 @@ impl Query {
                     .filter(|&o| o != location)
                     .map(|other| Query::OverflowTo { category: c, location, other }),
             );
+            qs.extend(GeneralLocation::ALL.into_iter().map(|general| Query::OverflowWithin { category: c, location, general }));
         }
         qs
     }
@@ -159,6 +165,9 @@ impl fmt::Display for Query {
             ),
             Query::OverflowTo { category, location, other } => {
                 write!(f, "When the {location} is full, do your {category} go on the {other}?")
+            }
+            Query::OverflowWithin { category, location, general } => {
+                write!(f, "When the {location} is full, do your {category} go somewhere on the {}?", general.name())
             }
         }
     }

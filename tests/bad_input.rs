@@ -415,3 +415,15 @@ fn a_scenario_out_of_range_is_named() {
     assert!(line.starts_with(&format!("error: {file}")), "{line}");
     assert!(line.contains("case 7") && line.contains("scenario 9"), "{line}");
 }
+
+#[test]
+fn a_bad_prior_file_names_the_file_and_the_structure() {
+    let (file, path) = write("prior.toml", "shared_location = 0.5\ndiscriminating = 0.2\n[[structure]]\nspecial = \"general\"\nweight = 1\n");
+    let err = run_fails(&["learn", "--user", "oracle", "--prior", &path]);
+    assert!(err.contains("prior.toml") && err.contains("structure 1: count 0"), "{err}");
+    drop(file);
+    let (file, path) = write("prior2.toml", "shared_location = 0.5\n[[structure]]\nspecial = \"sometimes\"\nweight = 1\n");
+    let err = run_fails(&["learn", "--user", "oracle", "--prior", &path]);
+    assert!(err.contains("prior2.toml") && err.contains("sometimes"), "{err}");
+    drop(file);
+}

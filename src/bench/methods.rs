@@ -51,7 +51,7 @@ impl Method {
     pub fn learner(self, base: LearnerConfig, seed: u64) -> LearnerConfig {
         match self {
             Method::Apricot | Method::NonInteractive => base,
-            Method::ApricotPaper => LearnerConfig { questions_per_pair: 2, epsilon: 0.07, ..base },
+            Method::ApricotPaper => LearnerConfig { questions_per_pair: 2, epsilon: crate::learner::PAPER_EPSILON, ..base },
             Method::RandomQuestions => LearnerConfig { selection: Selection::Random { seed }, ..base },
         }
     }

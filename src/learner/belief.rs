@@ -2,6 +2,8 @@
 //! weights, and the groups of hypotheses that lead to the same plan for the scenario. Pure
 //! arithmetic: entropy, Bayesian updates and information gain over groups.
 
+use std::collections::HashMap;
+
 use crate::preference::Preference;
 
 #[derive(Clone, Debug)]
@@ -78,61 +80,158 @@ impl Mixture {
         }
     }
 
-    /// Group masses per component: `[m][f][g]`.
-    pub fn group_masses(&self, factors: &[FactorBelief]) -> Vec<Vec<Vec<f64>>> {
-        self.w
+    /// Group masses per component, with the components that agree on a factor pooled; computed
+    /// once per choice of question.
+    pub fn group_masses(&self, factors: &[FactorBelief]) -> GroupMasses {
+        let per_factor: Vec<FactorMasses> = (0..factors.len())
+            .map(|f| {
+                let rows = classes(self.w.iter().map(|comp| &comp[f]));
+                let masses = classes(self.w.iter().map(|comp| {
+                    factors[f].groups.iter().map(|g| g.members.iter().map(|&h| comp[f][h]).sum::<f64>()).collect::<Vec<f64>>()
+                }));
+                let row_masses =
+                    rows.vectors.iter().map(|row| factors[f].groups.iter().map(|g| g.members.iter().map(|&h| row[h]).sum()).collect()).collect();
+                let mut group_of = vec![usize::MAX; factors[f].hypotheses.len()];
+                for (k, g) in factors[f].groups.iter().enumerate() {
+                    g.members.iter().for_each(|&h| group_of[h] = k);
+                }
+                let mut row_weight = vec![0.0; rows.vectors.len()];
+                self.pi.iter().zip(&rows.class_of).for_each(|(p, &c)| row_weight[c] += p);
+                FactorMasses { rows, masses, row_masses, group_of, row_weight }
+            })
+            .collect();
+        let entropy_now = per_factor.iter().map(|fm| entropy(&fm.masses.mix(&self.pi))).collect();
+        let joint = per_factor
             .iter()
-            .map(|comp| {
-                factors
+            .map(|ff| {
+                per_factor
                     .iter()
-                    .zip(comp)
-                    .map(|(fb, row)| fb.groups.iter().map(|g| g.members.iter().map(|&h| row[h]).sum()).collect())
+                    .map(|fg| {
+                        let mut table = vec![vec![0.0; fg.masses.vectors.len()]; ff.rows.vectors.len()];
+                        for (m, p) in self.pi.iter().enumerate() {
+                            table[ff.rows.class_of[m]][fg.masses.class_of[m]] += p;
+                        }
+                        table
+                    })
                     .collect()
             })
-            .collect()
+            .collect();
+        GroupMasses { per_factor, entropy_now, joint }
     }
 
     /// Expected reduction of Σ_f H(groups of f) from asking a question about factor `f`.
-    /// `masses` is `group_masses(factors)`, computed once per choice.
-    pub fn information_gain(&self, factors: &[FactorBelief], masses: &[Vec<Vec<f64>>], f: usize, p_yes: &[f64]) -> f64 {
-        let total_entropy = |pi: &[f64], own: &[f64]| -> f64 {
-            (0..factors.len())
-                .map(|g| {
-                    if g == f {
-                        entropy(own)
-                    } else {
-                        let n = masses[0][g].len();
-                        let m: Vec<f64> = (0..n).map(|k| pi.iter().zip(masses).map(|(p, c)| p * c[g][k]).sum()).collect();
-                        entropy(&m)
-                    }
-                })
-                .sum()
-        };
-        let own_now: Vec<f64> = (0..factors[f].groups.len()).map(|k| self.pi.iter().zip(masses).map(|(p, c)| p * c[f][k]).sum()).collect();
-        let before = total_entropy(&self.pi, &own_now);
+    /// An answer reweighs the components only through their rows for factor f, so everything is
+    /// computed per distinct row of f (see `GroupMasses`); a factor on which all components
+    /// agree is skipped: its entropy cannot change.
+    pub fn information_gain(&self, factors: &[FactorBelief], masses: &GroupMasses, f: usize, p_yes: &[f64]) -> f64 {
+        let coupled: Vec<usize> = (0..factors.len()).filter(|&g| g != f && masses.per_factor[g].masses.vectors.len() > 1).collect();
+        let before: f64 = masses.entropy_now[f] + coupled.iter().map(|&g| masses.entropy_now[g]).sum::<f64>();
+        let fm = &masses.per_factor[f];
+        // P(yes | h) takes one common value for most hypotheses: start every group from that
+        // value times its mass and correct only for the hypotheses that differ.
+        let common = most_common(p_yes);
+        let differing: Vec<usize> = (0..p_yes.len()).filter(|&h| p_yes[h] != common && fm.group_of[h] != usize::MAX).collect();
         let mut after = 0.0;
+        let mut own = vec![0.0; factors[f].groups.len()];
+        let mut part = vec![0.0; own.len()];
+        let mut evidence = vec![0.0; fm.rows.vectors.len()];
         for yes in [true, false] {
             let like = |p: f64| if yes { p } else { 1.0 - p };
-            let mut pi = Vec::with_capacity(self.pi.len());
-            let mut own = vec![0.0; factors[f].groups.len()];
-            for (m, comp) in self.w.iter().enumerate() {
-                let mut l = 0.0;
-                for (k, g) in factors[f].groups.iter().enumerate() {
-                    let part: f64 = g.members.iter().map(|&h| comp[f][h] * like(p_yes[h])).sum();
-                    own[k] += self.pi[m] * part;
-                    l += part;
+            own.iter_mut().for_each(|o| *o = 0.0);
+            for (c, (row, mass)) in fm.rows.vectors.iter().zip(&fm.row_masses).enumerate() {
+                part.iter_mut().zip(mass).for_each(|(p, m)| *p = m * like(common));
+                for &h in &differing {
+                    part[fm.group_of[h]] += row[h] * (like(p_yes[h]) - like(common));
                 }
-                pi.push(self.pi[m] * l);
+                evidence[c] = part.iter().sum();
+                own.iter_mut().zip(&part).for_each(|(o, p)| *o += fm.row_weight[c] * p);
             }
-            let p_answer: f64 = pi.iter().sum();
+            let p_answer: f64 = own.iter().sum();
             if p_answer <= 0.0 {
                 continue;
             }
-            pi.iter_mut().for_each(|p| *p /= p_answer);
             own.iter_mut().for_each(|o| *o /= p_answer);
-            after += p_answer * total_entropy(&pi, &own);
+            let mut h = entropy(&own);
+            for &g in &coupled {
+                let classes = &masses.per_factor[g].masses;
+                let joint = &masses.joint[f][g];
+                let mut marginal = vec![0.0; classes.vectors[0].len()];
+                for (d, v) in classes.vectors.iter().enumerate() {
+                    let w: f64 = joint.iter().zip(&evidence).map(|(row, e)| row[d] * e).sum::<f64>() / p_answer;
+                    marginal.iter_mut().zip(v).for_each(|(o, x)| *o += w * x);
+                }
+                h += entropy(&marginal);
+            }
+            after += p_answer * h;
         }
         before - after
+    }
+}
+
+/// Per factor, the components' distinct rows and distinct group masses: what an information-gain
+/// computation needs, pooled so that its cost grows with the distinct ones, not the components.
+pub struct GroupMasses {
+    per_factor: Vec<FactorMasses>,
+    /// Each factor's group entropy under the current component weights.
+    entropy_now: Vec<f64>,
+    /// `joint[f][g][c][d]`: the weight of the components whose row for f is f's distinct row c
+    /// and whose group masses for g are g's distinct masses d.
+    joint: Vec<Vec<Vec<Vec<f64>>>>,
+}
+
+struct FactorMasses {
+    rows: Classes,
+    masses: Classes,
+    /// Group masses of each distinct row.
+    row_masses: Vec<Vec<f64>>,
+    /// The group of each hypothesis (`usize::MAX` for one in no group).
+    group_of: Vec<usize>,
+    /// The weight of the components sharing each distinct row.
+    row_weight: Vec<f64>,
+}
+
+/// The value most entries of `ps` share (the first one on a tie).
+fn most_common(ps: &[f64]) -> f64 {
+    let first = ps.first().copied().unwrap_or(0.5);
+    let same = ps.iter().filter(|&&p| p == first).count();
+    if 2 * same >= ps.len() { first } else { ps.iter().copied().find(|&p| p != first).unwrap_or(first) }
+}
+
+/// Vectors, one per component, stored once per distinct value.
+struct Classes {
+    class_of: Vec<usize>,
+    vectors: Vec<Vec<f64>>,
+}
+
+fn classes<'a, V: AsRef<[f64]> + 'a>(per_component: impl Iterator<Item = V>) -> Classes {
+    let mut vectors: Vec<Vec<f64>> = Vec::new();
+    let mut seen: HashMap<Vec<u64>, usize> = HashMap::new();
+    let class_of = per_component
+        .map(|v| {
+            let key: Vec<u64> = v.as_ref().iter().map(|x| x.to_bits()).collect();
+            *seen.entry(key).or_insert_with(|| {
+                vectors.push(v.as_ref().to_vec());
+                vectors.len() - 1
+            })
+        })
+        .collect();
+    Classes { class_of, vectors }
+}
+
+impl Classes {
+    /// Σ_m pi[m] · vector(m).
+    fn mix(&self, pi: &[f64]) -> Vec<f64> {
+        let mut weight = vec![0.0; self.vectors.len()];
+        for (p, &c) in pi.iter().zip(&self.class_of) {
+            weight[c] += p;
+        }
+        let mut out = vec![0.0; self.vectors[0].len()];
+        for (w, v) in weight.iter().zip(&self.vectors) {
+            for (o, x) in out.iter_mut().zip(v) {
+                *o += w * x;
+            }
+        }
+        out
     }
 }
 
@@ -188,5 +287,41 @@ mod tests {
         m.update(0, &[0.0, 1.0], false); // A is not special…
         assert!(m.marginal(1)[1] > before); // …so B must be.
         assert!((m.marginal(1)[1] - 1.0).abs() < 1e-12);
+    }
+
+    /// The pooled computation agrees with the definition: updating a copy of the mixture for
+    /// each answer and measuring the groups' entropy afterwards.
+    #[test]
+    fn information_gain_matches_updating_for_each_answer() {
+        let mut factors = vec![factor(3), factor(3)];
+        factors[1].groups = vec![Group { members: vec![0, 1], plan: 0 }, Group { members: vec![2], plan: 1 }];
+        let m = Mixture {
+            pi: vec![0.5, 0.3, 0.2],
+            w: vec![
+                vec![vec![0.2, 0.3, 0.5], vec![0.6, 0.2, 0.2]],
+                vec![vec![0.2, 0.3, 0.5], vec![0.1, 0.1, 0.8]],
+                vec![vec![0.7, 0.2, 0.1], vec![0.6, 0.2, 0.2]],
+            ],
+        };
+        let group_entropy = |m: &Mixture| -> f64 {
+            (0..2)
+                .map(|f| {
+                    let marg = m.marginal(f);
+                    entropy(&factors[f].groups.iter().map(|g| g.members.iter().map(|&h| marg[h]).sum()).collect::<Vec<f64>>())
+                })
+                .sum()
+        };
+        let p_yes = [0.9, 0.1, 0.1];
+        let p_answer_yes: f64 = (0..3).map(|h| m.marginal(0)[h] * p_yes[h]).sum();
+        let mut after = 0.0;
+        for (yes, p) in [(true, p_answer_yes), (false, 1.0 - p_answer_yes)] {
+            let mut copy = m.clone();
+            copy.update(0, &p_yes, yes);
+            after += p * group_entropy(&copy);
+        }
+        let expected = group_entropy(&m) - after;
+        let masses = m.group_masses(&factors);
+        let gain = m.information_gain(&factors, &masses, 0, &p_yes);
+        assert!(expected > 0.0 && (gain - expected).abs() < 1e-12, "{gain} vs {expected}");
     }
 }

@@ -30,6 +30,15 @@ pub enum Selection {
     Random { seed: u64 },
 }
 
+/// The paper's stopping threshold, chosen by its rule ε ≤ P(θ̂)·x: with N = 5 uniform
+/// candidates P(θ̂) ≥ 1/5, and x = 0.35 the least disadvantage of a wrong plan it observed.
+pub const PAPER_EPSILON: f64 = 0.07;
+
+/// The same rule for this benchmark's scenarios, where a wrong plan can misplace a single object
+/// of six (x = 1/6) and the full hypothesis space leaves a correct preference at P(θ̂) ≈ 0.25
+/// when the engine is about to stop: ε = 0.25 / 6 ≈ 0.04 (docs/engine.md shows the trade-off).
+pub const DEFAULT_EPSILON: f64 = 0.04;
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LearnerConfig {
     /// Stop once some plan's expected disadvantage is at most this.
@@ -42,7 +51,7 @@ pub struct LearnerConfig {
 
 impl Default for LearnerConfig {
     fn default() -> Self {
-        LearnerConfig { epsilon: 0.07, max_questions: 10, questions_per_pair: usize::MAX, selection: Selection::InfoGain }
+        LearnerConfig { epsilon: DEFAULT_EPSILON, max_questions: 10, questions_per_pair: usize::MAX, selection: Selection::InfoGain }
     }
 }
 

@@ -5,53 +5,20 @@
 
 use std::collections::BTreeMap;
 
-use super::{evidence, Component, Context, Factor, Hypothesis, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError};
+use super::prior::Prior;
+use super::{evidence, Context, Factor, Hypothesis, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError};
 use crate::fridge::{Category, Item, Location, LocationSet, Region};
 use crate::plan::{Action, SemanticPlan};
 use crate::preference::{all_rules, reward, Preference, Rule, RuleKind};
 use crate::question::Query;
 
-/// P(rule kind) for one category; within a kind rules are equally likely.
-#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
-pub struct KindPrior {
-    pub specific: f64,
-    pub general: f64,
-    pub together: f64,
-    pub next_to: f64,
-    pub except: f64,
-    pub if_space: f64,
-    /// Relative prior weight of two categories having the same specific location.
-    pub shared_location: f64,
-    /// P(some special rule changes where this scenario's objects go), as scenarios are chosen.
-    pub discriminating: f64,
-}
-
-impl KindPrior {
-    /// The shipped prior, derived from the benchmark's design (see the file's comments).
-    pub fn builtin() -> KindPrior {
-        toml::from_str(include_str!("../../assets/prior.toml")).expect("assets/prior.toml is valid (checked by a test)")
-    }
-
-    /// Every rule equally likely, whatever its kind.
-    pub fn uniform() -> KindPrior {
-        KindPrior { specific: 1.0, general: 1.0, together: 1.0, next_to: 1.0, except: 1.0, if_space: 1.0, shared_location: 1.0, discriminating: 0.0 }
-    }
-
-    fn kind(&self, k: RuleKind) -> f64 {
-        match k {
-            RuleKind::Specific => self.specific,
-            RuleKind::General => self.general,
-            RuleKind::Together => self.together,
-            RuleKind::NextTo => self.next_to,
-            RuleKind::Except => self.except,
-            RuleKind::IfSpace => self.if_space,
-        }
-    }
-}
+/// P(a person answers a question against their own preference), as the answer model assumes
+/// unless told otherwise: a careful person, one slip in twenty.
+pub const DEFAULT_ANSWER_NOISE: f64 = 0.05;
 
 #[derive(Clone, Debug)]
 pub struct EmbeddedConfig {
-    pub prior: KindPrior,
+    pub prior: Prior,
     /// P(a person answers against their own preference): the answer model's noise.
     pub answer_noise: f64,
     /// `None`: the full factored hypothesis space. `Some(n)`: the n most probable complete
@@ -61,7 +28,7 @@ pub struct EmbeddedConfig {
 
 impl Default for EmbeddedConfig {
     fn default() -> Self {
-        EmbeddedConfig { prior: KindPrior::builtin(), answer_noise: 0.1, candidates: None }
+        EmbeddedConfig { prior: Prior::builtin(), answer_noise: DEFAULT_ANSWER_NOISE, candidates: None }
     }
 }
 
@@ -87,7 +54,7 @@ impl Embedded {
         let mut weighted: Vec<(Rule, f64)> = rules
             .into_iter()
             .map(|r| {
-                let prior = self.config.prior.kind(r.kind()) / per_kind[&r.kind()] as f64;
+                let prior = self.config.prior.rule_weight(r.kind(), per_kind[&r.kind()], Category::ALL.len());
                 (r, prior * evidence::likelihood(ctx.catalog, c, &r, demos, &standing))
             })
             .filter(|(_, w)| *w > 0.0)
@@ -96,22 +63,15 @@ impl Embedded {
         weighted
     }
 
-    /// The benchmark's scenario selection as a mixture prior. With `d_c` the weight of
-    /// category c's special rules that would move some of this scenario's objects away from the
-    /// naive guess, the tilted prior P(θ) ∝ B(θ)·(α if some category has such a rule, else β)
-    /// is written exactly as disjoint factorized components: "c is the first such category"
-    /// for each c, and "none". α/β is set so that P(some) reaches the configured
-    /// `discriminating` level (never lowered). Returns no components when it does not apply.
-    async fn selection_components(
+    /// Which hypotheses would move some of this scenario's objects away from the naive guess
+    /// (each category at the half-shelf the demonstrations most often show it): the special
+    /// rules that make a scenario discriminating. `moving[c][h]` for hypothesis h of category c.
+    async fn moving(
         &self,
         ctx: Context<'_>,
         demos: &[(crate::dataset::Demonstration, SemanticPlan)],
         per_category: &[(Category, Vec<(Rule, f64)>)],
-    ) -> Result<Vec<Component>, ReasonerError> {
-        let target = self.config.prior.discriminating;
-        if target <= 0.0 {
-            return Ok(Vec::new());
-        }
+    ) -> Result<Vec<Vec<bool>>, ReasonerError> {
         let base = per_category.iter().fold(Preference::new(), |p, (c, hyps)| p.with(*c, hyps[0].0));
         let mut flags: Vec<Vec<bool>> = Vec::with_capacity(per_category.len());
         for (c, hyps) in per_category {
@@ -129,39 +89,7 @@ impl Embedded {
             }
             flags.push(row);
         }
-        let d: Vec<f64> = per_category
-            .iter()
-            .zip(&flags)
-            .map(|((_, hyps), f)| hyps.iter().zip(f).filter(|(_, m)| **m).map(|((_, w), _)| w).sum())
-            .collect();
-        let none: f64 = d.iter().map(|x| 1.0 - x).product();
-        let some = 1.0 - none;
-        if some <= 0.0 || none <= 0.0 || some >= target {
-            return Ok(Vec::new());
-        }
-        let alpha = target * none / ((1.0 - target) * some);
-        let restrict = |ci: usize, want: bool| -> Vec<f64> {
-            per_category[ci].1.iter().zip(&flags[ci]).map(|((_, w), &m)| if m == want { *w } else { 0.0 }).collect()
-        };
-        let full = |ci: usize| -> Vec<f64> { per_category[ci].1.iter().map(|(_, w)| *w).collect() };
-        let n = per_category.len();
-        let mut components = Vec::with_capacity(n + 1);
-        for first in 0..n {
-            if d[first] <= 0.0 {
-                continue;
-            }
-            let weight = alpha * d[first] * (0..first).map(|j| 1.0 - d[j]).product::<f64>();
-            let factor_weights = (0..n)
-                .map(|j| match j.cmp(&first) {
-                    std::cmp::Ordering::Less => restrict(j, false),
-                    std::cmp::Ordering::Equal => restrict(j, true),
-                    std::cmp::Ordering::Greater => full(j),
-                })
-                .collect();
-            components.push(Component { weight, factor_weights });
-        }
-        components.push(Component { weight: none, factor_weights: (0..n).map(|j| restrict(j, false)).collect() });
-        Ok(components)
+        Ok(flags)
     }
 
     /// How often the evidence shows category `c` at each half-shelf: the planner's tie-break
@@ -274,7 +202,15 @@ impl Reasoner for Embedded {
             per_category.push((c, hyps));
         }
         let mut per_category = couple_specific_locations(&per_category, self.config.prior.shared_location);
-        let components = self.selection_components(ctx, &demos, &per_category).await?;
+        let prior = &self.config.prior;
+        let rows: Vec<Vec<(Rule, f64)>> = per_category.iter().map(|(_, hyps)| hyps.clone()).collect();
+        let eligible: Vec<bool> =
+            per_category.iter().map(|(c, _)| ctx.scenario.objects_to_put_away.iter().any(|&o| ctx.catalog.category(o) == *c)).collect();
+        let moving = if prior.discriminating > 0.0 { self.moving(ctx, &demos, &per_category).await? } else { Vec::new() };
+        let mut components = prior.components(&rows, &eligible, &moving);
+        if components.len() == 1 {
+            components.clear();
+        }
         if !components.is_empty() {
             // Each hypothesis' own prior becomes its marginal under the mixture.
             let total: f64 = components.iter().map(|c| c.weight).sum();
@@ -371,18 +307,5 @@ impl Reasoner for Embedded {
             Some(false) => eta,
             None => 0.5,
         })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn shipped_prior_parses_and_sums_to_one() {
-        let p = KindPrior::builtin();
-        let total = p.specific + p.general + p.together + p.next_to + p.except + p.if_space;
-        assert!(p.shared_location > 0.0 && p.shared_location <= 1.0);
-        assert!((total - 1.0).abs() < 1e-9, "{total}");
     }
 }

@@ -17,6 +17,10 @@ const STANDING_VIOLATION: f64 = 1e-3;
 /// when it went in before any of that category did, or when their half-shelf was emptied.
 const NEXT_TO_STRAY: f64 = 0.25;
 
+/// Under a conditional rule, the chance that a standing object is one that overflowed to the
+/// second place rather than one at the first: most objects of a category fit where it wants them.
+const OVERFLOW_SHARE: f64 = 0.25;
+
 /// P(evidence | rule) for category `c`: the demonstrations' placements, then every state's
 /// standing objects (the demonstrations' initial states and the scenario's).
 pub fn likelihood(
@@ -71,6 +75,20 @@ fn standing_likelihood(catalog: &Catalog, c: Category, rule: &Rule, state: &Frid
                 })
                 .product()
         }
+        Rule::IfSpace { limit, first, otherwise } => {
+            // Most objects of c stand at the first place; only those that came once it was full
+            // went on. The rule never puts more than `limit` of them at the first place.
+            let at_first = own.iter().filter(|(l, _)| *l == first).count();
+            let excess = at_first.saturating_sub(limit as usize);
+            own.iter()
+                .map(|(l, _)| match *l {
+                    l if l == first => 1.0 - OVERFLOW_SHARE,
+                    l if l == otherwise => OVERFLOW_SHARE,
+                    _ => STANDING_VIOLATION,
+                })
+                .product::<f64>()
+                * STANDING_VIOLATION.powi(excess as i32)
+        }
         _ => own
             .iter()
             .map(|(l, it)| {
@@ -78,5 +96,30 @@ fn standing_likelihood(catalog: &Catalog, c: Category, rule: &Rule, state: &Frid
                 if home.contains(*l) { 1.0 / home.len() as f64 } else { STANDING_VIOLATION }
             })
             .product(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Apples standing at a conditional rule's first place support it more than apples at its
+    /// second place, and more of them at the first place than its limit allows rule it out.
+    #[test]
+    fn standing_objects_weigh_a_conditional_rule_by_where_they_stand() {
+        let catalog = Catalog::builtin();
+        let apple = catalog.id("apple").unwrap();
+        let rule = Rule::IfSpace { limit: 2, first: Location::TopLeft, otherwise: Location::BottomRight };
+        let standing = |places: &[Location]| {
+            let mut s = FridgeState::new();
+            places.iter().for_each(|&l| s.add(l, Item { object: apple, position: None }));
+            standing_likelihood(&catalog, Category::Fruits, &rule, &s)
+        };
+        let at_first = standing(&[Location::TopLeft]);
+        let overflowed = standing(&[Location::BottomRight]);
+        assert!(at_first > overflowed && overflowed > STANDING_VIOLATION);
+        assert!(standing(&[Location::MiddleLeft]) <= STANDING_VIOLATION);
+        let too_many = standing(&[Location::TopLeft; 3]);
+        assert!(too_many < standing(&[Location::TopLeft; 2]) * STANDING_VIOLATION * 1.01);
     }
 }

@@ -6,6 +6,7 @@
 
 pub mod embedded;
 pub mod evidence;
+pub mod prior;
 
 use crate::dataset::{Demonstration, Scenario};
 use crate::fridge::{Catalog, Location, ObjectId};
