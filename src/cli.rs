@@ -9,13 +9,15 @@ use clap::{Args, Parser, Subcommand};
 
 use crate::bench::report::{table, CaseRecord, Results};
 use crate::bench::{solve, Method};
-use crate::dataset::{self, Case};
+use crate::dataset::{self, Case, Scenario};
 use crate::fridge::Catalog;
 use crate::learner::LearnerConfig;
-use crate::reasoner::embedded::EmbeddedConfig;
+use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
+use crate::reasoner::Context;
 use crate::reasoner::prior::Prior;
 use crate::rng::Rng;
 use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
+use crate::world::{grounding, refine, Fridge2D, World};
 
 /// The bundled dataset (100 generated cases), built into the binary so that `apricot learn`
 /// works with no arguments from any folder.
@@ -33,6 +35,8 @@ pub struct Cli {
 pub enum Command {
     /// Learn a preference for one case, asking a user, and print the transcript and the plan.
     Learn(LearnArgs),
+    /// Plan where a case's scenario objects go and ground the plan in the fridge's geometry.
+    Plan(PlanArgs),
     /// Run every method on a dataset with simulated users and report accuracy and questions.
     Bench(BenchArgs),
     /// Time the learner's steps (prepare, choose a question, answer) on a dataset's cases.
@@ -104,6 +108,21 @@ pub struct LearnArgs {
 }
 
 #[derive(Args)]
+pub struct PlanArgs {
+    /// The case: FILE or FILE:ID (default: the bundled dataset's first case).
+    #[arg(long)]
+    pub case: Option<String>,
+    #[arg(long, default_value_t = 0)]
+    pub scenario: usize,
+    /// Whose preference to plan for: `gt` (the case's ground truth) or `learned` (what apricot
+    /// learns from a noise-free simulated user).
+    #[arg(long, default_value = "gt")]
+    pub preference: String,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+}
+
+#[derive(Args)]
 pub struct BenchArgs {
     #[arg(long)]
     pub dataset: PathBuf,
@@ -140,6 +159,7 @@ pub enum DatasetCommand {
 pub async fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Learn(args) => learn(args).await,
+        Command::Plan(args) => plan(args).await,
         Command::Bench(args) => bench(args).await,
         Command::BenchSpeed { dataset: path, repeats } => {
             let cases = dataset::load(&path)?;
@@ -175,16 +195,23 @@ fn make_user(spec: &str, case: &Case, seed: u64) -> Result<Box<dyn User>> {
     })
 }
 
-async fn learn(args: LearnArgs) -> Result<()> {
-    let case = match &args.case {
+/// The case a `--case` flag names (the bundled dataset's first case without one) and its
+/// scenario `index`.
+fn case_and_scenario(spec: Option<&str>, index: usize) -> Result<(Case, Scenario)> {
+    let case = match spec {
         Some(spec) => dataset::load_case(spec)?,
         None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT)?.into_iter().next().context("the bundled dataset is empty")?,
     };
-    let case_name = args.case.as_deref().unwrap_or(BUNDLED_NAME);
-    let method = parse_method(&args.method)?;
-    let Some(scenario) = case.scenarios.get(args.scenario) else {
-        bail!("{case_name}: case {} has {} scenarios, no scenario {}", case.id, case.scenarios.len(), args.scenario);
+    let Some(scenario) = case.scenarios.get(index).cloned() else {
+        bail!("{}: case {} has {} scenarios, no scenario {index}", spec.unwrap_or(BUNDLED_NAME), case.id, case.scenarios.len());
     };
+    Ok((case, scenario))
+}
+
+async fn learn(args: LearnArgs) -> Result<()> {
+    let (case, scenario) = case_and_scenario(args.case.as_deref(), args.scenario)?;
+    let scenario = &scenario;
+    let method = parse_method(&args.method)?;
     let mut user = make_user(&args.user, &case, args.seed)?;
     let catalog = Catalog::builtin();
     println!("case {} ({}), scenario {}: put away {}", case.id, case.group.name(), args.scenario,
@@ -207,6 +234,39 @@ async fn learn(args: LearnArgs) -> Result<()> {
     if args.user != "interactive" {
         let record = CaseRecord::new(&case, args.scenario, &solved)?;
         println!("judged against the ground truth: R = {:.3} ({})", record.reward, if record.correct { "correct" } else { "wrong" });
+    }
+    Ok(())
+}
+
+async fn plan(args: PlanArgs) -> Result<()> {
+    let (case, scenario) = case_and_scenario(args.case.as_deref(), args.scenario)?;
+    let catalog = Catalog::builtin();
+    let reasoner = Embedded::new(args.engine.reasoner()?);
+    let preference = match args.preference.as_str() {
+        "gt" => case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id))?,
+        "learned" => {
+            let truth = case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id))?;
+            let mut user = SimulatedUser::oracle(truth);
+            solve(Method::Apricot, &reasoner.config, args.engine.learner()?, &case, &scenario, &mut user, 0).await?.preference
+        }
+        other => bail!("--preference: expected gt or learned, got '{other}'"),
+    };
+    let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &scenario };
+    let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).with_context(|| format!("case {}: scenario {}", case.id, args.scenario))?;
+    let refined = refine::plan_and_ground(&reasoner, ctx, &preference, &world, refine::ATTEMPTS).await?;
+    let grounded = &refined.grounded;
+    println!("case {} ({}), scenario {}, {} objects already in the fridge", case.id, case.group.name(), args.scenario, world.placed.len());
+    println!("attempts: {} (beam search, beam {}, {} positions per region)", refined.attempts, grounding::BEAM, grounding::SAMPLES);
+    println!("preference ({}): {}", args.preference, crate::preference::text::render(&preference));
+    println!("placements (x = left edge, y = shelf floor):");
+    for p in &grounded.placements {
+        println!("  {:<16} {:<26} x = {:.3}  y = {:.2}  ({} × {})", catalog.name(p.object), p.location.name(), p.rect.x, p.rect.y, p.rect.w, p.rect.h);
+    }
+    if grounded.unplaced.is_empty() {
+        println!("every object fits");
+    } else {
+        let names: Vec<&str> = grounded.unplaced.iter().map(|&o| catalog.name(o)).collect();
+        println!("did not fit: {}", names.join(", "));
     }
     Ok(())
 }

@@ -14,3 +14,4 @@ pub mod question;
 pub mod reasoner;
 pub mod rng;
 pub mod user;
+pub mod world;

@@ -27,3 +27,23 @@ fn reference_and_dev_demonstrations_replay_with_full_reward() {
         }
     }
 }
+
+/// Spec §1: every state in the reference generator's files and the development set is physically
+/// valid in the world model (no overlaps, inside the walls, below the shelf above), including the
+/// objects that stick out of their half-shelf.
+#[test]
+fn every_reference_and_dev_state_is_collision_free_in_the_world_model() {
+    use apricot::world::{Fridge2D, World};
+    let catalog = Catalog::builtin();
+    let mut checked = 0;
+    for file in ["reference/specific_location_tests.json", "reference/generated_specific_location_tests.json", "dev/cases.json"] {
+        for case in dataset::load(&shared(file)).unwrap() {
+            for state in case.states() {
+                let world = World::from_state(Fridge2D::benchmark(), catalog, state).unwrap_or_else(|e| panic!("{file} case {}: {e}", case.id));
+                assert!(world.violations().is_empty(), "{file} case {}: {:?}", case.id, world.violations());
+                checked += world.placed.len();
+            }
+        }
+    }
+    assert!(checked > 2000, "{checked}");
+}

@@ -20,12 +20,15 @@ use crate::dataset::Case;
 use crate::fridge::Catalog;
 use crate::learner::{Answer, LearnerConfig, Session};
 use crate::reasoner::embedded::EmbeddedConfig;
-use crate::reasoner::{Context, ReasonerError};
+use crate::reasoner::{Context, Reasoner, ReasonerError};
+use crate::world::{grounding, Fridge2D, World};
 
 /// Timed next_question calls per case and repeat.
 pub const NEXT_QUESTION_SAMPLES: usize = 20;
 /// Timed answer calls per case and repeat.
 pub const ANSWER_SAMPLES: usize = 5;
+/// Timed groundings per case and repeat.
+pub const GROUND_SAMPLES: usize = 5;
 
 /// One measurement over all its samples, in microseconds. All zero when `count` is 0.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -119,6 +122,9 @@ pub struct SpeedReport {
     pub next_question_stopped: Timing,
     /// answer(yes) to the question chosen, on asking cases only.
     pub answer: Timing,
+    /// Grounding the ground truth's semantic plan for the scenario by beam search (beam 10,
+    /// 10 positions per region), on cases whose scenario states have positions.
+    pub ground: Timing,
     /// Sizes of the prepared session, per case.
     pub factors: Size,
     /// Per factor, over all factors of all cases.
@@ -158,6 +164,7 @@ impl SpeedReport {
             ("Session::next_question (chose one)", &self.next_question),
             ("Session::next_question (stopped)", &self.next_question_stopped),
             ("Session::answer (yes, chosen question)", &self.answer),
+            ("world::ground (beam 10, 10 per region)", &self.ground),
         ];
         for (name, t) in rows {
             if t.count == 0 {
@@ -200,6 +207,7 @@ pub async fn measure(cases: &[Case], repeats: usize) -> Result<SpeedReport, Reas
     let repeats = repeats.max(1);
 
     let (mut prepare, mut chose, mut stopped, mut answer) = (Samples::default(), Samples::default(), Samples::default(), Samples::default());
+    let mut ground = Samples::default();
     let (mut factors, mut hyps_per_factor, mut groups_per_factor, mut hyps, mut questions, mut plans, mut plans_after) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let (mut measured, mut skipped, mut asking) = (0, 0, 0);
@@ -269,6 +277,18 @@ pub async fn measure(cases: &[Case], repeats: usize) -> Result<SpeedReport, Reas
             answer.case(&case.id, &times);
             plans_after.push(library);
         }
+
+        if let (Ok(truth), Ok(world)) = (case.ground_truth(), World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)) {
+            let plan = reasoner.plan(ctx, &truth, None).await?;
+            let times: Vec<Duration> = (0..GROUND_SAMPLES * repeats)
+                .map(|_| {
+                    let start = Instant::now();
+                    black_box(grounding::ground(&world, catalog, &plan, grounding::BEAM, grounding::SAMPLES));
+                    start.elapsed()
+                })
+                .collect();
+            ground.case(&case.id, &times);
+        }
     }
 
     Ok(SpeedReport {
@@ -280,6 +300,7 @@ pub async fn measure(cases: &[Case], repeats: usize) -> Result<SpeedReport, Reas
         next_question: chose.timing(),
         next_question_stopped: stopped.timing(),
         answer: answer.timing(),
+        ground: ground.timing(),
         factors: Size::of(&factors),
         hypotheses_per_factor: Size::of(&hyps_per_factor),
         groups_per_factor: Size::of(&groups_per_factor),

@@ -67,6 +67,12 @@ impl Case {
     pub fn ground_truth(&self) -> Result<Preference, text::ParseError> {
         text::parse(&self.gt_preference)
     }
+
+    /// Every fridge state the case shows: each demonstration's before and after, then each
+    /// scenario's start.
+    pub fn states(&self) -> impl Iterator<Item = &FridgeState> {
+        self.demonstrations.iter().flat_map(|d| [&d.initial, &d.final_state]).chain(self.scenarios.iter().map(|s| &s.initial))
+    }
 }
 
 impl Demonstration {

@@ -890,12 +890,7 @@ mod tests {
     #[test]
     fn every_state_is_laid_out_without_overlaps() {
         for case in all_cases() {
-            let states = case
-                .demonstrations
-                .iter()
-                .flat_map(|d| [&d.initial, &d.final_state])
-                .chain(case.scenarios.iter().map(|s| &s.initial));
-            for state in states {
+            for state in case.states() {
                 assert_eq!(layout_problems(state), Vec::<String>::new(), "case {}", case.id);
             }
         }

@@ -113,7 +113,7 @@ mod tests {
         let standing = |places: &[Location]| {
             let mut s = FridgeState::new();
             places.iter().for_each(|&l| s.add(l, Item { object: apple, position: None }));
-            standing_likelihood(&catalog, Category::Fruits, &rule, &s)
+            standing_likelihood(catalog, Category::Fruits, &rule, &s)
         };
         let at_first = standing(&[Location::TopLeft]);
         let overflowed = standing(&[Location::BottomRight]);

@@ -1,0 +1,119 @@
+//! Grounding a semantic plan by beam search, as the paper does: objects in the plan's order,
+//! each tried at evenly spaced positions inside the half-shelves its action names; the `beam`
+//! best partial plans survive each step, ranked by how many objects they placed and then by how
+//! much room they leave for the rest. Objects with no free position are reported, not forced.
+
+use super::{Placement, World};
+use crate::fridge::{Catalog, Location, ObjectId};
+use crate::plan::SemanticPlan;
+
+/// The paper's settings: a beam of 10, 10 positions per region.
+pub const BEAM: usize = 10;
+pub const SAMPLES: usize = 10;
+
+/// A grounded plan: positions for the objects that fit, in the order placed, and the rest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grounded {
+    pub placements: Vec<Placement>,
+    pub unplaced: Vec<ObjectId>,
+}
+
+#[derive(Clone)]
+struct Partial {
+    world: World,
+    placements: Vec<Placement>,
+    unplaced: Vec<ObjectId>,
+    room: f64,
+}
+
+/// Positions for every action of `plan` that fits in `world`, by beam search.
+pub fn ground(world: &World, catalog: &Catalog, plan: &SemanticPlan, beam: usize, samples: usize) -> Grounded {
+    let start = Partial { world: world.clone(), placements: Vec::new(), unplaced: Vec::new(), room: room(world) };
+    let mut frontier = vec![start];
+    for action in &plan.actions {
+        let info = catalog.get(action.object);
+        let mut next: Vec<Partial> = Vec::new();
+        for partial in &frontier {
+            let mut any = false;
+            for location in action.region.members().iter() {
+                for rect in partial.world.grid(location, info.width, info.height, samples) {
+                    if !partial.world.fits(&rect) {
+                        continue;
+                    }
+                    any = true;
+                    let mut child = partial.clone();
+                    let placement = Placement { object: action.object, location, rect };
+                    child.world.placed.push(placement);
+                    child.placements.push(placement);
+                    child.room = room(&child.world);
+                    next.push(child);
+                }
+            }
+            if !any {
+                let mut child = partial.clone();
+                child.unplaced.push(action.object);
+                next.push(child);
+            }
+        }
+        // Most placed first, then most room left; ties keep the earlier (leftmost) candidate.
+        next.sort_by(|a, b| b.placements.len().cmp(&a.placements.len()).then(b.room.total_cmp(&a.room)));
+        next.truncate(beam.max(1));
+        frontier = next;
+    }
+    let best = frontier.swap_remove(0);
+    Grounded { placements: best.placements, unplaced: best.unplaced }
+}
+
+/// Room left for objects still to come: the widest free stretch of every half-shelf, summed.
+fn room(world: &World) -> f64 {
+    Location::ALL.into_iter().map(|l| world.widest_gap(l)).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fridge::Region;
+    use crate::plan::Action;
+    use crate::world::{Fridge2D, Rect};
+
+    fn action(catalog: &Catalog, name: &str, l: Location) -> Action {
+        Action { object: catalog.id(name).unwrap(), region: Region::Specific(l) }
+    }
+
+    #[test]
+    fn objects_that_fit_are_placed_without_overlap_and_the_rest_are_reported() {
+        let catalog = Catalog::builtin();
+        let mut world = World::empty(Fridge2D::benchmark());
+        let melon = catalog.id("watermelon").unwrap();
+        // A 0.2-wide watermelon in the middle of the left bottom half-shelf leaves two 0.15 gaps.
+        world.placed.push(Placement { object: melon, location: Location::BottomLeft, rect: Rect { x: 0.15, y: 0.0, w: 0.2, h: 0.25 } });
+        let plan = SemanticPlan {
+            actions: vec![
+                action(catalog, "apple", Location::BottomLeft),
+                action(catalog, "apple", Location::BottomLeft),
+                action(catalog, "watermelon", Location::BottomLeft),
+            ],
+        };
+        let g = ground(&world, catalog, &plan, BEAM, SAMPLES);
+        assert_eq!(g.placements.len(), 2);
+        assert_eq!(g.unplaced, vec![melon]);
+        let mut check = world.clone();
+        check.placed.extend(g.placements.iter().copied());
+        assert!(check.violations().is_empty(), "{:?}", check.violations());
+    }
+
+    #[test]
+    fn a_general_location_lands_on_whichever_of_its_half_shelves_has_room() {
+        let catalog = Catalog::builtin();
+        let apple = catalog.id("apple").unwrap();
+        let mut world = World::empty(Fridge2D::benchmark());
+        for i in 0..5 {
+            let rect = Rect { x: 0.1 * i as f64, y: 0.66, w: 0.1, h: 0.1 };
+            world.placed.push(Placement { object: apple, location: Location::TopLeft, rect });
+        }
+        let plan = SemanticPlan { actions: vec![Action { object: apple, region: Region::General(crate::fridge::GeneralLocation::TopShelf) }] };
+        let g = ground(&world, catalog, &plan, BEAM, SAMPLES);
+        assert_eq!(g.placements.len(), 1);
+        assert_eq!(g.placements[0].location, Location::TopRight);
+    }
+}

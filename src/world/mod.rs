@@ -1,0 +1,237 @@
+//! The world model: the benchmark fridge's geometry (spec §1) and what physically fits in it.
+//! Objects are rectangles standing on shelf floors; collisions are checked with parry3d (each
+//! rectangle a box of unit depth), so touching is fine and any overlap of interiors is not. The
+//! walls and the shelf above are hard limits. Planners in `grounding` ask this module where an
+//! object can go; nothing here knows about preferences.
+
+pub mod grounding;
+pub mod refine;
+
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::query;
+use parry3d_f64::shape::Cuboid;
+
+use crate::fridge::{Catalog, FridgeState, Location, ObjectId, Shelf, Side};
+
+/// Overlaps smaller than this are touching (the data's positions are written to 3 decimals).
+const TOUCH: f64 = 1e-9;
+
+/// The benchmark fridge: `width` × `ceiling`, three shelf floors, each shelf split at `split`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fridge2D {
+    pub width: f64,
+    pub ceiling: f64,
+    /// Floors of the bottom, middle and top shelves.
+    pub floors: [f64; 3],
+    pub split: f64,
+}
+
+/// A half-shelf's extent: x from `left` to `right`, standing on `floor`, below `top`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Area {
+    pub left: f64,
+    pub right: f64,
+    pub floor: f64,
+    pub top: f64,
+}
+
+/// An object's rectangle: `x` its left edge and `y` the floor it stands on, as in the dataset.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rect {
+    pub x: f64,
+    pub y: f64,
+    pub w: f64,
+    pub h: f64,
+}
+
+impl Rect {
+    fn cuboid(&self) -> (Pose, Cuboid) {
+        let centre = Pose::translation(self.x + self.w / 2.0, self.y + self.h / 2.0, 0.0);
+        (centre, Cuboid::new(Vector::new(self.w / 2.0, self.h / 2.0, 0.5)))
+    }
+
+    /// Whether the interiors of the two rectangles overlap (parry3d's contact query).
+    pub fn overlaps(&self, other: &Rect) -> bool {
+        let (p1, s1) = self.cuboid();
+        let (p2, s2) = other.cuboid();
+        matches!(query::contact(&p1, &s1, &p2, &s2, 0.0), Ok(Some(c)) if c.dist < -TOUCH)
+    }
+}
+
+/// One object standing in the world.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placement {
+    pub object: ObjectId,
+    pub location: Location,
+    pub rect: Rect,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum WorldError {
+    #[error("{object} on the {location} has no position")]
+    Unpositioned { object: String, location: Location },
+    #[error("{object} on the {location} stands at y = {y}, which is not that shelf's floor")]
+    OffShelf { object: String, location: Location, y: f64 },
+}
+
+impl Fridge2D {
+    /// The fridge of spec §1: 1 × 1, floors at 0, 0.33 and 0.66, split at x = 0.5.
+    pub fn benchmark() -> Fridge2D {
+        Fridge2D { width: 1.0, ceiling: 1.0, floors: [0.0, 0.33, 0.66], split: 0.5 }
+    }
+
+    pub fn area(&self, l: Location) -> Area {
+        let (floor, top) = match l.shelf() {
+            Shelf::Bottom => (self.floors[0], self.floors[1]),
+            Shelf::Middle => (self.floors[1], self.floors[2]),
+            Shelf::Top => (self.floors[2], self.ceiling),
+        };
+        let (left, right) = match l.side() {
+            Side::Left => (0.0, self.split),
+            Side::Right => (self.split, self.width),
+        };
+        Area { left, right, floor, top }
+    }
+
+    /// Whether a rectangle stays inside the walls and below the shelf above its floor.
+    pub fn contains(&self, r: &Rect) -> bool {
+        let top = if (r.y - self.floors[0]).abs() < TOUCH {
+            self.floors[1]
+        } else if (r.y - self.floors[1]).abs() < TOUCH {
+            self.floors[2]
+        } else if (r.y - self.floors[2]).abs() < TOUCH {
+            self.ceiling
+        } else {
+            return false;
+        };
+        r.x >= -TOUCH && r.x + r.w <= self.width + TOUCH && r.y + r.h <= top + TOUCH
+    }
+}
+
+/// The fridge with the objects standing in it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct World {
+    pub fridge: Fridge2D,
+    pub placed: Vec<Placement>,
+}
+
+impl World {
+    pub fn empty(fridge: Fridge2D) -> World {
+        World { fridge, placed: Vec::new() }
+    }
+
+    /// The world of a dataset state; every object must have a position on its shelf's floor.
+    /// Objects already there are taken as they are, even if they stick out of their half-shelf.
+    pub fn from_state(fridge: Fridge2D, catalog: &Catalog, state: &FridgeState) -> Result<World, WorldError> {
+        let mut world = World::empty(fridge);
+        for (location, item) in state.items() {
+            let name = || catalog.get(item.object).name.clone();
+            let [x, y] = item.position.ok_or_else(|| WorldError::Unpositioned { object: name(), location })?;
+            if (y - fridge.area(location).floor).abs() > 1e-6 {
+                return Err(WorldError::OffShelf { object: name(), location, y });
+            }
+            let info = catalog.get(item.object);
+            let (w, h) = (info.width, info.height);
+            world.placed.push(Placement { object: item.object, location, rect: Rect { x, y, w, h } });
+        }
+        Ok(world)
+    }
+
+    /// Whether `r` can stand here now: inside the fridge and overlapping nothing.
+    pub fn fits(&self, r: &Rect) -> bool {
+        self.fridge.contains(r) && !self.placed.iter().any(|p| (p.rect.y - r.y).abs() < TOUCH && p.rect.overlaps(r))
+    }
+
+    /// Up to `samples` positions for a `w` × `h` object evenly spread along x inside the
+    /// half-shelf `l` (the object wholly inside it), whether or not they are free.
+    pub fn grid(&self, l: Location, w: f64, h: f64, samples: usize) -> Vec<Rect> {
+        let a = self.fridge.area(l);
+        let span = a.right - a.left - w;
+        if span < -TOUCH || h > a.top - a.floor + TOUCH || samples == 0 {
+            return Vec::new();
+        }
+        let span = span.max(0.0);
+        let n = if span <= TOUCH { 1 } else { samples };
+        (0..n)
+            .map(|i| {
+                let t = if n == 1 { 0.0 } else { i as f64 / (n - 1) as f64 };
+                Rect { x: a.left + t * span, y: a.floor, w, h }
+            })
+            .collect()
+    }
+
+    /// The widest free stretch of floor on half-shelf `l` (inside its bounds): how much room is
+    /// left there for one more object.
+    pub fn widest_gap(&self, l: Location) -> f64 {
+        let a = self.fridge.area(l);
+        let mut taken: Vec<(f64, f64)> = self
+            .placed
+            .iter()
+            .filter(|p| (p.rect.y - a.floor).abs() < TOUCH)
+            .map(|p| (p.rect.x.max(a.left), (p.rect.x + p.rect.w).min(a.right)))
+            .filter(|(s, e)| e > s)
+            .collect();
+        taken.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let (mut widest, mut cursor) = (0.0f64, a.left);
+        for (s, e) in taken {
+            widest = widest.max(s - cursor);
+            cursor = cursor.max(e);
+        }
+        widest.max(a.right - cursor)
+    }
+
+    /// Every pair of objects that overlap, and every object outside the fridge: an independent
+    /// check of a finished plan.
+    pub fn violations(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (i, p) in self.placed.iter().enumerate() {
+            if !self.fridge.contains(&p.rect) {
+                out.push(format!("object {} at x = {:.3}, y = {:.3} is outside the fridge", i, p.rect.x, p.rect.y));
+            }
+            for (j, q) in self.placed.iter().enumerate().skip(i + 1) {
+                if (p.rect.y - q.rect.y).abs() < TOUCH && p.rect.overlaps(&q.rect) {
+                    out.push(format!("objects {i} and {j} overlap"));
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rect(x: f64, w: f64) -> Rect {
+        Rect { x, y: 0.33, w, h: 0.1 }
+    }
+
+    #[test]
+    fn touching_is_fine_and_overlapping_is_not() {
+        assert!(!rect(0.1, 0.1).overlaps(&rect(0.2, 0.1)));
+        assert!(rect(0.1, 0.1).overlaps(&rect(0.19, 0.1)));
+        assert!(rect(0.1, 0.3).overlaps(&rect(0.15, 0.05)));
+    }
+
+    #[test]
+    fn walls_and_the_shelf_above_are_limits() {
+        let f = Fridge2D::benchmark();
+        assert!(f.contains(&Rect { x: 0.9, y: 0.0, w: 0.1, h: 0.33 }));
+        assert!(!f.contains(&Rect { x: 0.95, y: 0.0, w: 0.1, h: 0.1 }));
+        assert!(!f.contains(&Rect { x: 0.1, y: 0.33, w: 0.1, h: 0.34 }));
+        assert!(!f.contains(&Rect { x: 0.1, y: 0.2, w: 0.1, h: 0.1 }));
+    }
+
+    #[test]
+    fn the_grid_spreads_samples_inside_the_half_shelf_and_gaps_shrink_as_it_fills() {
+        let mut world = World::empty(Fridge2D::benchmark());
+        let grid = world.grid(Location::MiddleRight, 0.1, 0.1, 10);
+        assert_eq!(grid.len(), 10);
+        assert!((grid[0].x - 0.5).abs() < 1e-12 && (grid[9].x - 0.9).abs() < 1e-12);
+        assert!(world.grid(Location::MiddleRight, 0.6, 0.1, 10).is_empty());
+        assert!((world.widest_gap(Location::MiddleRight) - 0.5).abs() < 1e-12);
+        world.placed.push(Placement { object: ObjectId(0), location: Location::MiddleRight, rect: rect(0.7, 0.1) });
+        assert!((world.widest_gap(Location::MiddleRight) - 0.2).abs() < 1e-12);
+        assert!(!world.fits(&rect(0.75, 0.1)) && world.fits(&rect(0.8, 0.1)));
+    }
+}

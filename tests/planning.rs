@@ -1,0 +1,56 @@
+//! The world model and the beam-search grounding on the development set: every grounded plan is
+//! physically valid when re-checked independently, and `apricot plan` prints it.
+
+use std::path::Path;
+use std::process::Command;
+
+use apricot::dataset;
+use apricot::fridge::Catalog;
+use apricot::reasoner::embedded::Embedded;
+use apricot::reasoner::Context;
+use apricot::world::{refine, Fridge2D, World};
+
+fn dev() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/dev/cases.json")
+}
+
+#[tokio::test]
+async fn refined_ground_truth_plans_are_collision_free_and_account_for_every_object() {
+    let catalog = Catalog::builtin();
+    let reasoner = Embedded::default();
+    let (mut placed, mut total) = (0, 0);
+    for case in dataset::load(&dev()).unwrap() {
+        let truth = case.ground_truth().unwrap();
+        for scenario in &case.scenarios {
+            let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
+            let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).unwrap();
+            let refined = refine::plan_and_ground(&reasoner, ctx, &truth, &world, refine::ATTEMPTS).await.unwrap();
+            let (plan, g) = (&refined.semantic, &refined.grounded);
+            assert_eq!(g.placements.len() + g.unplaced.len(), plan.actions.len(), "case {}", case.id);
+            let mut after = world.clone();
+            after.placed.extend(g.placements.iter().copied());
+            assert!(after.violations().is_empty(), "case {}: {:?}", case.id, after.violations());
+            for (p, a) in g.placements.iter().zip(plan.actions.iter().filter(|a| !g.unplaced.contains(&a.object))) {
+                assert!(a.region.members().contains(p.location), "case {}: placed off its region", case.id);
+            }
+            placed += g.placements.len();
+            total += plan.actions.len();
+        }
+    }
+    eprintln!("placed {placed} of {total}");
+    // The spec guarantees each scenario a plan with R = 1 that fits; beam search with refinement
+    // finds nearly all of them (measured: see docs/planner.md).
+    assert!(placed * 100 >= total * 93, "{placed} of {total} placed");
+}
+
+#[test]
+fn the_plan_command_prints_positions_and_rejects_an_unknown_preference_source() {
+    let dev = dev();
+    let out = Command::new(env!("CARGO_BIN_EXE_apricot")).args(["plan", "--case", &format!("{}:81", dev.display())]).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("mustard") && text.contains("x = ") && text.contains("every object fits"), "{text}");
+    let out = Command::new(env!("CARGO_BIN_EXE_apricot")).args(["plan", "--preference", "mine"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--preference"));
+}
