@@ -7,7 +7,7 @@ use std::process::Command;
 use apricot::dataset;
 use apricot::fridge::Catalog;
 use apricot::reasoner::embedded::Embedded;
-use apricot::reasoner::Context;
+use apricot::reasoner::{Context, Reasoner};
 use apricot::world::{refine, Fridge2D, World};
 
 fn dev() -> std::path::PathBuf {
@@ -53,4 +53,32 @@ fn the_plan_command_prints_positions_and_rejects_an_unknown_preference_source() 
     let out = Command::new(env!("CARGO_BIN_EXE_apricot")).args(["plan", "--preference", "mine"]).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--preference"));
+}
+
+/// The spec guarantees every scenario a plan that fits with R = 1; the complete planner must find
+/// it, and the placements must pass the independent check.
+#[tokio::test]
+async fn the_complete_planner_finds_a_fitting_r_equal_one_plan_for_every_dev_scenario() {
+    use apricot::world::complete;
+    let catalog = Catalog::builtin();
+    let reasoner = Embedded::default();
+    for case in dataset::load(&dev()).unwrap() {
+        let truth = case.ground_truth().unwrap();
+        for scenario in &case.scenarios {
+            let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
+            let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).unwrap();
+            let hint = reasoner.plan(ctx, &truth, None).await.unwrap();
+            let result = complete::plan(&world, catalog, &truth, &scenario.objects_to_put_away, Some(&hint), complete::NODE_BUDGET);
+            assert_eq!(result.satisfied, scenario.objects_to_put_away.len(), "case {}: {:?}", case.id, result.verdict);
+            assert!(result.unplaced.is_empty(), "case {}", case.id);
+            let mut after = world.clone();
+            after.placed.extend(result.placements.iter().copied());
+            assert!(after.violations().is_empty(), "case {}: {:?}", case.id, after.violations());
+            // Judged again by the reward, in the order placed: R = 1.
+            let placed = apricot::plan::SemanticPlan {
+                actions: result.placements.iter().map(|p| apricot::plan::Action { object: p.object, region: apricot::fridge::Region::Specific(p.location) }).collect(),
+            };
+            assert_eq!(apricot::preference::reward(catalog, &truth, &scenario.initial, &placed), 1.0, "case {}", case.id);
+        }
+    }
 }

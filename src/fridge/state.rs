@@ -27,6 +27,17 @@ impl FridgeState {
         self.slots[at.index()].push(item);
     }
 
+    /// Takes away the object added last at `l` (a planner undoing a tentative placement).
+    pub fn remove_last(&mut self, l: Location) -> Option<Item> {
+        self.slots[l.index()].pop()
+    }
+
+    /// Takes away one object `object` from `l`, if there is one: a person took it out.
+    pub fn remove(&mut self, l: Location, object: ObjectId) -> Option<Item> {
+        let slot = &mut self.slots[l.index()];
+        slot.iter().position(|it| it.object == object).map(|i| slot.remove(i))
+    }
+
     pub fn at(&self, l: Location) -> &[Item] {
         &self.slots[l.index()]
     }

@@ -4,6 +4,7 @@
 //! walls and the shelf above are hard limits. Planners in `grounding` ask this module where an
 //! object can go; nothing here knows about preferences.
 
+pub mod complete;
 pub mod grounding;
 pub mod refine;
 

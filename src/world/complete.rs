@@ -1,0 +1,350 @@
+//! The complete planner (the paper's stated future work): a search over the half-shelves each
+//! object may go to and over exact positions. If a collision-free plan with R = 1 exists, it
+//! finds one. Otherwise it maximizes the number of objects placed where the preference allows,
+//! then the number placed at all. The search is bounded by a node budget and says when it gave up.
+//!
+//! Geometry is exact, not sampled. Objects stand side by side on a shelf floor, so whether a set
+//! of objects fits on a half-shelf is a one-dimensional bin packing of their widths into the
+//! free stretches of floor. Any packing can be realized by pushing each object left against its
+//! neighbour, which gives the positions.
+
+use std::collections::HashMap;
+
+use super::{Placement, Rect, World};
+use crate::fridge::{Catalog, FridgeState, Item, Location, LocationSet, ObjectId};
+use crate::plan::SemanticPlan;
+use crate::preference::{Preference, RuleKind};
+
+/// Search nodes before the planner gives up and returns the best plan found so far.
+pub const NODE_BUDGET: usize = 200_000;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Verdict {
+    /// The plan is the best there is: every object placed where the preference allows, or no plan
+    /// does better (the search was exhaustive).
+    Optimal,
+    /// The budget ran out; the plan is the best found in `nodes` nodes.
+    GaveUp { nodes: usize },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct CompletePlan {
+    /// In the order placed.
+    pub placements: Vec<Placement>,
+    pub unplaced: Vec<ObjectId>,
+    /// Placements that satisfy the preference when they are made.
+    pub satisfied: usize,
+    pub verdict: Verdict,
+    pub nodes: usize,
+}
+
+/// Plans `objects` into `world` for `preference`. `hint` (the reasoner's semantic plan, if any)
+/// orders the search so that a good plan is usually found first.
+pub fn plan(world: &World, catalog: &Catalog, preference: &Preference, objects: &[ObjectId], hint: Option<&SemanticPlan>, budget: usize) -> CompletePlan {
+    let mut order: Vec<ObjectId> = objects.to_vec();
+    if let Some(h) = hint {
+        order.sort_by_key(|o| h.actions.iter().position(|a| a.object == *o).unwrap_or(usize::MAX));
+    }
+    let hinted: HashMap<ObjectId, Location> = hint.map(|h| h.actions.iter().map(|a| (a.object, a.landing())).collect()).unwrap_or_default();
+    // Order matters only for rules that look at what is already in the fridge.
+    let order_matters = order.iter().any(|&o| {
+        let c = catalog.category(o);
+        matches!(preference.rule(c).map(|r| r.kind()), Some(RuleKind::IfSpace | RuleKind::Together | RuleKind::NextTo))
+            || preference.rules().any(|(_, r)| matches!(r, crate::preference::Rule::NextTo(d) if d == c))
+    });
+    let mut state = FridgeState::new();
+    for p in &world.placed {
+        state.add(p.location, Item { object: p.object, position: Some([p.rect.x, p.rect.y]) });
+    }
+    let mut search = Search {
+        world,
+        catalog,
+        preference,
+        order,
+        hinted,
+        order_matters,
+        budget,
+        nodes: 0,
+        seen: HashMap::new(),
+        best: None,
+        state,
+        added: [const { Vec::new() }; 6],
+        path: Vec::new(),
+    };
+    let n = search.order.len();
+    search.dfs(vec![false; n], 0, 0);
+    let gave_up = search.nodes >= budget;
+    let (path, satisfied) = search.best.take().map(|b| (b.path, b.satisfied)).unwrap_or_default();
+    let placements = realize(world, catalog, &path);
+    let placed: Vec<ObjectId> = path.iter().filter_map(|s| s.location.map(|_| s.object)).collect();
+    let mut unplaced = objects.to_vec();
+    for o in &placed {
+        if let Some(i) = unplaced.iter().position(|u| u == o) {
+            unplaced.remove(i);
+        }
+    }
+    CompletePlan {
+        placements,
+        unplaced,
+        satisfied,
+        verdict: if gave_up { Verdict::GaveUp { nodes: search.nodes } } else { Verdict::Optimal },
+        nodes: search.nodes,
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Step {
+    object: ObjectId,
+    /// `None`: left out.
+    location: Option<Location>,
+}
+
+struct Best {
+    path: Vec<Step>,
+    satisfied: usize,
+    placed: usize,
+}
+
+struct Search<'a> {
+    world: &'a World,
+    catalog: &'a Catalog,
+    preference: &'a Preference,
+    order: Vec<ObjectId>,
+    hinted: HashMap<ObjectId, Location>,
+    order_matters: bool,
+    budget: usize,
+    nodes: usize,
+    /// Best (satisfied, placed) seen on reaching a state: a path that arrives no better is cut.
+    seen: HashMap<(Vec<bool>, [Vec<ObjectId>; 6]), (usize, usize)>,
+    best: Option<Best>,
+    state: FridgeState,
+    /// The objects this search has put on each half-shelf.
+    added: [Vec<ObjectId>; 6],
+    path: Vec<Step>,
+}
+
+impl Search<'_> {
+    fn done(&self) -> bool {
+        self.nodes >= self.budget || self.best.as_ref().is_some_and(|b| b.satisfied == self.order.len())
+    }
+
+    fn dfs(&mut self, used: Vec<bool>, satisfied: usize, placed: usize) {
+        if self.done() {
+            return;
+        }
+        self.nodes += 1;
+        let left = used.iter().filter(|u| !**u).count();
+        if let Some(b) = &self.best {
+            if (satisfied + left, placed + left) <= (b.satisfied, b.placed) {
+                return;
+            }
+        }
+        if left == 0 {
+            self.best = Some(Best { path: self.path.clone(), satisfied, placed });
+            return;
+        }
+        let mut key_added = self.added.clone();
+        key_added.iter_mut().for_each(|v| v.sort());
+        let key = (used.clone(), key_added);
+        match self.seen.get(&key) {
+            Some(&(s, p)) if (satisfied, placed) <= (s, p) => return,
+            _ => {
+                self.seen.insert(key, (satisfied, placed));
+            }
+        }
+        // Which object goes next: the first one left, or (when order matters) any of them,
+        // trying each distinct kind of object once.
+        let mut tried: Vec<ObjectId> = Vec::new();
+        for i in 0..self.order.len() {
+            if used[i] || tried.contains(&self.order[i]) {
+                continue;
+            }
+            let object = self.order[i];
+            tried.push(object);
+            let c = self.catalog.category(object);
+            let allowed = self.preference.rule(c).map_or(LocationSet::ALL, |r| r.allowed(self.catalog, c, object, &self.state));
+            let mut next = used.clone();
+            next[i] = true;
+            for (location, ok) in self.candidates(object, allowed) {
+                if !self.fits(location, object) {
+                    continue;
+                }
+                self.state.add(location, Item { object, position: None });
+                self.added[location.index()].push(object);
+                self.path.push(Step { object, location: Some(location) });
+                self.dfs(next.clone(), satisfied + ok as usize, placed + 1);
+                self.path.pop();
+                self.added[location.index()].pop();
+                self.state.remove_last(location);
+                if self.done() {
+                    return;
+                }
+            }
+            self.path.push(Step { object, location: None });
+            self.dfs(next, satisfied, placed);
+            self.path.pop();
+            if !self.order_matters || self.done() {
+                return;
+            }
+        }
+    }
+
+    /// Half-shelves to try for `object`: the hinted one first, then the others the preference
+    /// allows, then the rest (a placement that breaks the preference still counts as placed).
+    fn candidates(&self, object: ObjectId, allowed: LocationSet) -> Vec<(Location, bool)> {
+        let first = self.hinted.get(&object).copied().filter(|h| allowed.contains(*h));
+        let mut out: Vec<(Location, bool)> = first.map(|h| (h, true)).into_iter().collect();
+        out.extend(allowed.iter().filter(|l| Some(*l) != first).map(|l| (l, true)));
+        out.extend(Location::ALL.into_iter().filter(|l| !allowed.contains(*l)).map(|l| (l, false)));
+        out
+    }
+
+    /// Whether the objects this search put on half-shelf `l`, plus `object`, fit there.
+    fn fits(&self, l: Location, object: ObjectId) -> bool {
+        let mut widths: Vec<f64> = self.added[l.index()].iter().map(|&o| self.catalog.get(o).width).collect();
+        widths.push(self.catalog.get(object).width);
+        let area = self.world.fridge.area(l);
+        if self.catalog.get(object).height > area.top - area.floor + 1e-9 {
+            return false;
+        }
+        pack(&gaps(self.world, l), &widths).is_some()
+    }
+}
+
+/// The free stretches of floor on half-shelf `l`, as (start, length), left to right.
+fn gaps(world: &World, l: Location) -> Vec<(f64, f64)> {
+    let a = world.fridge.area(l);
+    let mut taken: Vec<(f64, f64)> = world
+        .placed
+        .iter()
+        .filter(|p| (p.rect.y - a.floor).abs() < 1e-9)
+        .map(|p| (p.rect.x.max(a.left), (p.rect.x + p.rect.w).min(a.right)))
+        .filter(|(s, e)| e > s)
+        .collect();
+    taken.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut out = Vec::new();
+    let mut cursor = a.left;
+    for (s, e) in taken {
+        if s > cursor + 1e-12 {
+            out.push((cursor, s - cursor));
+        }
+        cursor = cursor.max(e);
+    }
+    if a.right > cursor + 1e-12 {
+        out.push((cursor, a.right - cursor));
+    }
+    out
+}
+
+/// Assigns each width to a gap so that no gap overflows (exact, widest first), or `None`.
+fn pack(gaps: &[(f64, f64)], widths: &[f64]) -> Option<Vec<usize>> {
+    let mut idx: Vec<usize> = (0..widths.len()).collect();
+    idx.sort_by(|&a, &b| widths[b].total_cmp(&widths[a]));
+    let mut room: Vec<f64> = gaps.iter().map(|g| g.1).collect();
+    let mut assign = vec![0usize; widths.len()];
+    fn go(k: usize, idx: &[usize], widths: &[f64], room: &mut [f64], assign: &mut [usize]) -> bool {
+        if k == idx.len() {
+            return true;
+        }
+        let w = widths[idx[k]];
+        let mut tried: Vec<f64> = Vec::new();
+        for g in 0..room.len() {
+            // Gaps with the same room left are interchangeable.
+            if room[g] + 1e-9 < w || tried.iter().any(|t| (t - room[g]).abs() < 1e-12) {
+                continue;
+            }
+            tried.push(room[g]);
+            room[g] -= w;
+            assign[idx[k]] = g;
+            if go(k + 1, idx, widths, room, assign) {
+                return true;
+            }
+            room[g] += w;
+        }
+        false
+    }
+    go(0, &idx, widths, &mut room, &mut assign).then_some(assign)
+}
+
+/// Positions for a path: each half-shelf's objects packed into its gaps, each pushed left.
+fn realize(world: &World, catalog: &Catalog, path: &[Step]) -> Vec<Placement> {
+    let mut at: HashMap<(Location, usize), Rect> = HashMap::new();
+    for l in Location::ALL {
+        let members: Vec<(usize, ObjectId)> =
+            path.iter().enumerate().filter(|(_, s)| s.location == Some(l)).map(|(i, s)| (i, s.object)).collect();
+        if members.is_empty() {
+            continue;
+        }
+        let widths: Vec<f64> = members.iter().map(|(_, o)| catalog.get(*o).width).collect();
+        let gaps = gaps(world, l);
+        let Some(assign) = pack(&gaps, &widths) else { continue };
+        let mut cursor: Vec<f64> = gaps.iter().map(|g| g.0).collect();
+        let floor = world.fridge.area(l).floor;
+        for (k, (i, o)) in members.iter().enumerate() {
+            let info = catalog.get(*o);
+            let g = assign[k];
+            at.insert((l, *i), Rect { x: cursor[g], y: floor, w: info.width, h: info.height });
+            cursor[g] += info.width;
+        }
+    }
+    path.iter()
+        .enumerate()
+        .filter_map(|(i, s)| s.location.and_then(|l| at.get(&(l, i)).map(|&rect| Placement { object: s.object, location: l, rect })))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fridge::{Category, GeneralLocation};
+    use crate::preference::Rule;
+    use crate::world::Fridge2D;
+
+    #[test]
+    fn packing_is_exact() {
+        assert!(pack(&[(0.0, 0.5)], &[0.2, 0.2, 0.1]).is_some());
+        assert!(pack(&[(0.0, 0.5)], &[0.2, 0.2, 0.15]).is_none());
+        // Two gaps of 0.3: widths 0.2 + 0.1 and 0.15 + 0.15 only in one arrangement.
+        assert!(pack(&[(0.0, 0.3), (0.5, 0.3)], &[0.2, 0.15, 0.15, 0.1]).is_some());
+    }
+
+    /// Where beam search on a 10-point grid may fail, the complete planner packs exactly: five
+    /// 0.1-wide apples fill a half-shelf.
+    #[test]
+    fn fills_a_half_shelf_exactly_and_finds_r_equal_one_when_it_exists() {
+        let catalog = Catalog::builtin();
+        let apple = catalog.id("apple").unwrap();
+        let world = World::empty(Fridge2D::benchmark());
+        let pref = Preference::new().with(Category::Fruits, Rule::Specific(Location::TopLeft));
+        let result = plan(&world, catalog, &pref, &[apple; 5], None, NODE_BUDGET);
+        assert_eq!(result.verdict, Verdict::Optimal);
+        assert_eq!((result.placements.len(), result.satisfied), (5, 5));
+        let mut check = world.clone();
+        check.placed.extend(result.placements.iter().copied());
+        assert!(check.violations().is_empty());
+        // A sixth apple cannot go there: it is placed elsewhere, breaking the preference.
+        let result = plan(&world, catalog, &pref, &[apple; 6], None, NODE_BUDGET);
+        assert_eq!((result.placements.len(), result.satisfied, result.unplaced.len()), (6, 5, 0));
+    }
+
+    #[test]
+    fn a_general_rule_spreads_objects_over_its_half_shelves() {
+        let catalog = Catalog::builtin();
+        let melon = catalog.id("watermelon").unwrap();
+        let world = World::empty(Fridge2D::benchmark());
+        let pref = Preference::new().with(Category::Fruits, Rule::General(GeneralLocation::BottomShelf));
+        let result = plan(&world, catalog, &pref, &[melon; 4], None, NODE_BUDGET);
+        assert_eq!(result.satisfied, 4);
+        assert!(result.placements.iter().all(|p| p.location.shelf() == crate::fridge::Shelf::Bottom));
+    }
+
+    #[test]
+    fn a_tiny_budget_gives_up_and_says_so() {
+        let catalog = Catalog::builtin();
+        let apple = catalog.id("apple").unwrap();
+        let world = World::empty(Fridge2D::benchmark());
+        let pref = Preference::new().with(Category::Fruits, Rule::Specific(Location::TopLeft));
+        let result = plan(&world, catalog, &pref, &[apple; 6], None, 3);
+        assert!(matches!(result.verdict, Verdict::GaveUp { nodes: 3 }), "{:?}", result.verdict);
+    }
+}
