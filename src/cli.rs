@@ -37,8 +37,9 @@ pub enum Command {
     Learn(LearnArgs),
     /// Plan where a case's scenario objects go and ground the plan in the fridge's geometry.
     Plan(PlanArgs),
-    /// Run every method on a dataset with simulated users and report accuracy and questions.
-    Bench(BenchArgs),
+    /// Run every method on a dataset with simulated users and report accuracy and questions;
+    /// `bench planner` compares the task planners instead.
+    Bench(BenchCmd),
     /// Time the learner's steps (prepare, choose a question, answer) on a dataset's cases.
     BenchSpeed {
         #[arg(long)]
@@ -123,9 +124,38 @@ pub struct PlanArgs {
 }
 
 #[derive(Args)]
-pub struct BenchArgs {
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct BenchCmd {
+    #[command(subcommand)]
+    pub which: Option<BenchWhich>,
+    #[command(flatten)]
+    pub args: BenchArgs,
+}
+
+#[derive(Subcommand)]
+pub enum BenchWhich {
+    /// Feasibility-Only, Preference-Only, APRICOT and the complete planner on every scenario.
+    Planner(PlannerBenchArgs),
+}
+
+#[derive(Args)]
+pub struct PlannerBenchArgs {
     #[arg(long)]
     pub dataset: PathBuf,
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Plan for `gt` (each case's ground truth) or `learned` (what apricot learns from a
+    /// noise-free simulated user); placements are judged against the same preference.
+    #[arg(long, default_value = "gt")]
+    pub preference: String,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+}
+
+#[derive(Args)]
+pub struct BenchArgs {
+    #[arg(long, required = true)]
+    pub dataset: Option<PathBuf>,
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Probability that the simulated user flips an answer.
@@ -153,6 +183,12 @@ pub enum DatasetCommand {
         per_group: usize,
         #[arg(long)]
         out: PathBuf,
+        /// Write the planner benchmark's dataset instead (easy, medium and hard scenarios).
+        #[arg(long)]
+        planner: bool,
+        /// Cases per level, with --planner.
+        #[arg(long, default_value_t = 10)]
+        per_level: usize,
     },
 }
 
@@ -160,13 +196,20 @@ pub async fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Learn(args) => learn(args).await,
         Command::Plan(args) => plan(args).await,
-        Command::Bench(args) => bench(args).await,
+        Command::Bench(BenchCmd { which: Some(BenchWhich::Planner(args)), .. }) => bench_planner(args).await,
+        Command::Bench(BenchCmd { args, .. }) => bench(args).await,
         Command::BenchSpeed { dataset: path, repeats } => {
             let cases = dataset::load(&path)?;
             print!("{}", crate::bench::speed::measure(&cases, repeats.max(1)).await?.table());
             Ok(())
         }
-        Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out } } => {
+        Command::Dataset { command: DatasetCommand::Generate { seed, out, planner: true, per_level, .. } } => {
+            let cases = dataset::planner_cases::generate(seed, per_level);
+            write_json(&out, &dataset::planner_cases::to_json(&cases))?;
+            println!("wrote {} planner cases ({per_level} per level) to {}", cases.len(), out.display());
+            Ok(())
+        }
+        Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out, .. } } => {
             let cases = dataset::generate::generate(seed, per_group);
             write_json(&out, &dataset::format::to_json(&cases))?;
             println!("wrote {} cases to {}", cases.len(), out.display());
@@ -271,8 +314,41 @@ async fn plan(args: PlanArgs) -> Result<()> {
     Ok(())
 }
 
-async fn bench(args: BenchArgs) -> Result<()> {
+async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
+    use crate::bench::planner::{self, PlannerMethod};
     let cases = dataset::load(&args.dataset)?;
+    let text = std::fs::read_to_string(&args.dataset).with_context(|| format!("{}: cannot read", args.dataset.display()))?;
+    let levels = dataset::planner_cases::levels(&serde_json::from_str(&text)?);
+    let reasoner = Embedded::new(args.engine.reasoner()?);
+    let mut preferences = Vec::with_capacity(cases.len());
+    for case in &cases {
+        let truth = case.ground_truth().with_context(|| format!("{}: case {}: gt_preference", args.dataset.display(), case.id))?;
+        preferences.push(match args.preference.as_str() {
+            "gt" => truth,
+            "learned" => {
+                let Some(scenario) = case.scenarios.first() else { bail!("{}: case {} has no scenario", args.dataset.display(), case.id) };
+                let mut user = SimulatedUser::oracle(truth);
+                solve(Method::Apricot, &reasoner.config, args.engine.learner()?, case, scenario, &mut user, 0).await?.preference
+            }
+            other => bail!("--preference: expected gt or learned, got '{other}'"),
+        });
+    }
+    let started = std::time::Instant::now();
+    let results = planner::bench(&cases, &levels, &PlannerMethod::ALL, &reasoner, &preferences)
+        .await
+        .map_err(|(at, e)| anyhow::anyhow!("{}: {at}: {e}", args.dataset.display()))?;
+    print!("{}", planner::table(&results));
+    println!("total wall time: {:.2} s", started.elapsed().as_secs_f64());
+    if let Some(out) = &args.out {
+        write_json(out, &serde_json::to_value(&results)?)?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+async fn bench(args: BenchArgs) -> Result<()> {
+    let dataset = args.dataset.clone().context("--dataset is required")?;
+    let cases = dataset::load(&dataset)?;
     let methods: Vec<Method> = if args.methods.is_empty() {
         Method::ALL.to_vec()
     } else {
@@ -289,7 +365,7 @@ async fn bench(args: BenchArgs) -> Result<()> {
         for (ci, case) in cases.iter().enumerate() {
             for si in 0..case.scenarios.len() {
                 let seed = Rng::new(args.seed).fork(ci as u64 * 1000 + si as u64).next_u64();
-                let truth = case.ground_truth().with_context(|| format!("{}: case {}: gt_preference", args.dataset.display(), case.id))?;
+                let truth = case.ground_truth().with_context(|| format!("{}: case {}: gt_preference", dataset.display(), case.id))?;
                 let mut user: Box<dyn User> = if args.coin {
                     Box::new(CoinFlipUser(Rng::new(seed)))
                 } else {
@@ -297,7 +373,7 @@ async fn bench(args: BenchArgs) -> Result<()> {
                 };
                 let solved = solve(method, &reasoner, args.engine.learner()?, case, &case.scenarios[si], user.as_mut(), seed)
                     .await
-                    .with_context(|| format!("{}: case {} scenario {si}: {}", args.dataset.display(), case.id, method.name()))?;
+                    .with_context(|| format!("{}: case {} scenario {si}: {}", dataset.display(), case.id, method.name()))?;
                 record.cases.push(CaseRecord::new(case, si, &solved)?);
             }
         }

@@ -299,7 +299,7 @@ fn naive_guess(catalog: &Catalog, demos: &[Demonstration]) -> [LocationSet; 5] {
 /// a chosen half-shelf when it allows that one and there is room, or deliberately off the
 /// preference (an object someone else left in the wrong place).
 #[derive(Clone, Copy, Debug)]
-enum Steer {
+pub(super) enum Steer {
     Free,
     Prefer(Location),
     Force(Location),
@@ -452,14 +452,17 @@ fn pick_location(rng: &mut Rng, set: LocationSet) -> Option<Location> {
 
 /// Draws distinct objects from the catalog.
 #[derive(Default)]
-struct Picker {
+pub(super) struct Picker {
     taken: Vec<ObjectId>,
 }
 
 impl Picker {
-    fn pick(&mut self, rng: &mut Rng, catalog: &Catalog, keep: impl Fn(&ObjectInfo) -> bool) -> Option<ObjectId> {
-        let options: Vec<ObjectId> =
-            catalog.ids().filter(|id| !self.taken.contains(id) && keep(catalog.get(*id))).collect();
+    pub(super) fn pick(&mut self, rng: &mut Rng, catalog: &Catalog, keep: impl Fn(&ObjectInfo) -> bool) -> Option<ObjectId> {
+        self.pick_where(rng, catalog, |id| keep(catalog.get(id)))
+    }
+
+    pub(super) fn pick_where(&mut self, rng: &mut Rng, catalog: &Catalog, keep: impl Fn(ObjectId) -> bool) -> Option<ObjectId> {
+        let options: Vec<ObjectId> = catalog.ids().filter(|id| !self.taken.contains(id) && keep(*id)).collect();
         if options.is_empty() {
             return None;
         }
@@ -472,7 +475,7 @@ impl Picker {
 /// Puts `object` into `state` the way a person following `truth` would: at a half-shelf the
 /// preference allows at this moment and that has room (the steered one if it qualifies, else one
 /// at random), at a random free position there. `None` when no allowed half-shelf has room.
-fn place(rng: &mut Rng, catalog: &Catalog, truth: &Preference, state: &mut FridgeState, object: ObjectId, steer: Steer) -> Option<()> {
+pub(super) fn place(rng: &mut Rng, catalog: &Catalog, truth: &Preference, state: &mut FridgeState, object: ObjectId, steer: Steer) -> Option<()> {
     let info = catalog.get(object);
     let allowed = match steer {
         Steer::Force(l) => LocationSet::single(l),
@@ -502,7 +505,7 @@ fn x_range(l: Location) -> (f64, f64) {
 
 /// The stretches of a half-shelf no object covers, left to right. Objects without a position
 /// take no room: there is nothing to lay out around.
-fn free_spans(catalog: &Catalog, state: &FridgeState, l: Location) -> Vec<(f64, f64)> {
+pub(super) fn free_spans(catalog: &Catalog, state: &FridgeState, l: Location) -> Vec<(f64, f64)> {
     let (lo, hi) = x_range(l);
     let mut covered: Vec<(f64, f64)> = state
         .at(l)

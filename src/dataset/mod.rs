@@ -3,6 +3,7 @@
 pub mod case;
 pub mod format;
 pub mod generate;
+pub mod planner_cases;
 
 pub use case::{Case, Demonstration, Group, Scenario};
 pub use format::{load, load_case, DatasetError};

@@ -227,6 +227,9 @@ impl LocationSet {
     pub fn is_subset(self, other: LocationSet) -> bool {
         self.0 & !other.0 == 0
     }
+    pub fn union(self, other: LocationSet) -> LocationSet {
+        LocationSet(self.0 | other.0)
+    }
     pub fn len(self) -> usize {
         self.0.count_ones() as usize
     }

@@ -260,10 +260,19 @@ impl Reasoner for Embedded {
             let c = catalog.category(object);
             let mut allowed = pref.rule(c).map_or(LocationSet::ALL, |r| r.allowed(catalog, c, object, &state));
             if let Some(fb) = feedback {
-                let fits: LocationSet = allowed.iter().filter(|&l| !fb.did_not_fit.contains(&(object, l))).collect();
-                // Move to another allowed place when one is left; otherwise keep the preferred one.
-                if !fits.is_empty() {
+                let untried = |set: LocationSet| -> LocationSet { set.iter().filter(|&l| !fb.did_not_fit.contains(&(object, l))).collect() };
+                // Move to another allowed place when one is left, leaving free the places others
+                // need; when every allowed place is full, to the roomiest other place (in the
+                // fridge, though not where wanted).
+                let fits = untried(allowed);
+                let elsewhere = untried(LocationSet::ALL);
+                let spare: LocationSet = fits.iter().filter(|&l| !fb.keep_free.contains(l)).collect();
+                if !spare.is_empty() {
+                    allowed = spare;
+                } else if !fits.is_empty() {
                     allowed = fits;
+                } else if let Some(roomiest) = elsewhere.iter().max_by(|a, b| fb.room[a.index()].total_cmp(&fb.room[b.index()])) {
+                    allowed = LocationSet::single(roomiest);
                 }
             }
             let habit = &habits[c.index()];

@@ -9,7 +9,7 @@ pub mod evidence;
 pub mod prior;
 
 use crate::dataset::{Demonstration, Scenario};
-use crate::fridge::{Catalog, Location, ObjectId};
+use crate::fridge::{Catalog, Location, LocationSet, ObjectId};
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
 use crate::question::Query;
@@ -73,10 +73,16 @@ impl Question {
     }
 }
 
-/// What the planner learned from a failed attempt: objects that did not fit where planned.
+/// What the planner learned from a failed attempt: objects that did not fit where planned, and
+/// how much room the world model found on each half-shelf (the widest free stretch of floor, in
+/// `Location::index` order) before the attempt.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PlanFeedback {
     pub did_not_fit: Vec<(ObjectId, Location)>,
+    pub room: [f64; 6],
+    /// Half-shelves that an object needed (the only places its rule allowed) but found taken:
+    /// objects with a choice should go elsewhere.
+    pub keep_free: LocationSet,
 }
 
 #[derive(Debug, Clone, thiserror::Error)]

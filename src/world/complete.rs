@@ -207,33 +207,8 @@ impl Search<'_> {
         if self.catalog.get(object).height > area.top - area.floor + 1e-9 {
             return false;
         }
-        pack(&gaps(self.world, l), &widths).is_some()
+        pack(&self.world.free_stretches(l), &widths).is_some()
     }
-}
-
-/// The free stretches of floor on half-shelf `l`, as (start, length), left to right.
-fn gaps(world: &World, l: Location) -> Vec<(f64, f64)> {
-    let a = world.fridge.area(l);
-    let mut taken: Vec<(f64, f64)> = world
-        .placed
-        .iter()
-        .filter(|p| (p.rect.y - a.floor).abs() < 1e-9)
-        .map(|p| (p.rect.x.max(a.left), (p.rect.x + p.rect.w).min(a.right)))
-        .filter(|(s, e)| e > s)
-        .collect();
-    taken.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let mut out = Vec::new();
-    let mut cursor = a.left;
-    for (s, e) in taken {
-        if s > cursor + 1e-12 {
-            out.push((cursor, s - cursor));
-        }
-        cursor = cursor.max(e);
-    }
-    if a.right > cursor + 1e-12 {
-        out.push((cursor, a.right - cursor));
-    }
-    out
 }
 
 /// Assigns each width to a gap so that no gap overflows (exact, widest first), or `None`.
@@ -276,7 +251,7 @@ fn realize(world: &World, catalog: &Catalog, path: &[Step]) -> Vec<Placement> {
             continue;
         }
         let widths: Vec<f64> = members.iter().map(|(_, o)| catalog.get(*o).width).collect();
-        let gaps = gaps(world, l);
+        let gaps = world.free_stretches(l);
         let Some(assign) = pack(&gaps, &widths) else { continue };
         let mut cursor: Vec<f64> = gaps.iter().map(|g| g.0).collect();
         let floor = world.fridge.area(l).floor;

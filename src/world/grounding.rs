@@ -4,7 +4,7 @@
 //! much room they leave for the rest. Objects with no free position are reported, not forced.
 
 use super::{Placement, World};
-use crate::fridge::{Catalog, Location, ObjectId};
+use crate::fridge::{Catalog, Location, LocationSet, ObjectId};
 use crate::plan::SemanticPlan;
 
 /// The paper's settings: a beam of 10, 10 positions per region.
@@ -28,21 +28,27 @@ struct Partial {
 
 /// Positions for every action of `plan` that fits in `world`, by beam search.
 pub fn ground(world: &World, catalog: &Catalog, plan: &SemanticPlan, beam: usize, samples: usize) -> Grounded {
+    let steps: Vec<(ObjectId, LocationSet)> = plan.actions.iter().map(|a| (a.object, a.region.members())).collect();
+    ground_steps(world, catalog, &steps, beam, samples)
+}
+
+/// Beam search over `steps`: each object, in order, tried on every half-shelf of its set.
+pub fn ground_steps(world: &World, catalog: &Catalog, steps: &[(ObjectId, LocationSet)], beam: usize, samples: usize) -> Grounded {
     let start = Partial { world: world.clone(), placements: Vec::new(), unplaced: Vec::new(), room: room(world) };
     let mut frontier = vec![start];
-    for action in &plan.actions {
-        let info = catalog.get(action.object);
+    for &(object, locations) in steps {
+        let info = catalog.get(object);
         let mut next: Vec<Partial> = Vec::new();
         for partial in &frontier {
             let mut any = false;
-            for location in action.region.members().iter() {
-                for rect in partial.world.grid(location, info.width, info.height, samples) {
+            for location in locations.iter() {
+                for rect in candidates(&partial.world, location, info.width, info.height, samples) {
                     if !partial.world.fits(&rect) {
                         continue;
                     }
                     any = true;
                     let mut child = partial.clone();
-                    let placement = Placement { object: action.object, location, rect };
+                    let placement = Placement { object, location, rect };
                     child.world.placed.push(placement);
                     child.placements.push(placement);
                     child.room = room(&child.world);
@@ -51,7 +57,7 @@ pub fn ground(world: &World, catalog: &Catalog, plan: &SemanticPlan, beam: usize
             }
             if !any {
                 let mut child = partial.clone();
-                child.unplaced.push(action.object);
+                child.unplaced.push(object);
                 next.push(child);
             }
         }
@@ -62,6 +68,21 @@ pub fn ground(world: &World, catalog: &Catalog, plan: &SemanticPlan, beam: usize
     }
     let best = frontier.swap_remove(0);
     Grounded { placements: best.placements, unplaced: best.unplaced }
+}
+
+/// Where to try an object on half-shelf `l`: the paper's even grid of `samples` positions, plus
+/// the positions flush against either end of each free stretch wide enough for it. A grid alone
+/// misses a gap that is just wide enough; the flush positions find it.
+fn candidates(world: &World, l: Location, w: f64, h: f64, samples: usize) -> Vec<super::Rect> {
+    let mut out = world.grid(l, w, h, samples);
+    let Some(first) = world.grid(l, w, h, 1).first().copied() else { return out };
+    for (start, len) in world.free_stretches(l) {
+        if len + 1e-9 >= w {
+            out.push(super::Rect { x: start, ..first });
+            out.push(super::Rect { x: start + len - w, ..first });
+        }
+    }
+    out
 }
 
 /// Room left for objects still to come: the widest free stretch of every half-shelf, summed.

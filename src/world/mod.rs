@@ -5,7 +5,10 @@
 //! object can go; nothing here knows about preferences.
 
 pub mod complete;
+pub mod fridge3d;
 pub mod grounding;
+pub mod ply;
+pub mod picture;
 pub mod refine;
 
 use parry3d_f64::math::{Pose, Vector};
@@ -161,9 +164,9 @@ impl World {
             .collect()
     }
 
-    /// The widest free stretch of floor on half-shelf `l` (inside its bounds): how much room is
-    /// left there for one more object.
-    pub fn widest_gap(&self, l: Location) -> f64 {
+    /// The free stretches of floor on half-shelf `l` (inside its bounds), as (start, length),
+    /// left to right.
+    pub fn free_stretches(&self, l: Location) -> Vec<(f64, f64)> {
         let a = self.fridge.area(l);
         let mut taken: Vec<(f64, f64)> = self
             .placed
@@ -173,12 +176,24 @@ impl World {
             .filter(|(s, e)| e > s)
             .collect();
         taken.sort_by(|x, y| x.0.total_cmp(&y.0));
-        let (mut widest, mut cursor) = (0.0f64, a.left);
+        let mut out = Vec::new();
+        let mut cursor = a.left;
         for (s, e) in taken {
-            widest = widest.max(s - cursor);
+            if s > cursor + 1e-12 {
+                out.push((cursor, s - cursor));
+            }
             cursor = cursor.max(e);
         }
-        widest.max(a.right - cursor)
+        if a.right > cursor + 1e-12 {
+            out.push((cursor, a.right - cursor));
+        }
+        out
+    }
+
+    /// The widest free stretch of floor on half-shelf `l`: how much room is left there for one
+    /// more object.
+    pub fn widest_gap(&self, l: Location) -> f64 {
+        self.free_stretches(l).iter().map(|g| g.1).fold(0.0, f64::max)
     }
 
     /// Every pair of objects that overlap, and every object outside the fridge: an independent

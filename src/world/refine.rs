@@ -8,7 +8,7 @@ use super::World;
 use crate::plan::{Action, SemanticPlan};
 use crate::preference::{reward, Preference};
 use crate::reasoner::{Context, PlanFeedback, Reasoner, ReasonerError};
-use crate::fridge::Region;
+use crate::fridge::{Item, LocationSet, Region};
 
 /// The paper's limit on attempts.
 pub const ATTEMPTS: usize = 4;
@@ -24,7 +24,7 @@ pub struct Refined {
 }
 
 pub async fn plan_and_ground<R: Reasoner>(reasoner: &R, ctx: Context<'_>, preference: &Preference, world: &World, attempts: usize) -> Result<Refined, ReasonerError> {
-    let mut feedback = PlanFeedback::default();
+    let mut feedback = PlanFeedback { room: crate::fridge::Location::ALL.map(|l| world.widest_gap(l)), ..PlanFeedback::default() };
     let mut best: Option<Refined> = None;
     for attempt in 1..=attempts.max(1) {
         let semantic = reasoner.plan(ctx, preference, (attempt > 1).then_some(&feedback)).await?;
@@ -35,7 +35,7 @@ pub async fn plan_and_ground<R: Reasoner>(reasoner: &R, ctx: Context<'_>, prefer
         };
         let r = reward(ctx.catalog, preference, &ctx.scenario.initial, &placed);
         let better = best.as_ref().is_none_or(|b| (grounded.placements.len(), r) > (b.grounded.placements.len(), b.reward));
-        let done = grounded.unplaced.is_empty();
+        let done = grounded.unplaced.is_empty() && r >= 1.0;
         for &object in &grounded.unplaced {
             if let Some(a) = semantic.actions.iter().find(|a| a.object == object) {
                 for l in a.region.members().iter() {
@@ -45,6 +45,7 @@ pub async fn plan_and_ground<R: Reasoner>(reasoner: &R, ctx: Context<'_>, prefer
                 }
             }
         }
+        feedback.keep_free = feedback.keep_free.union(needed_but_taken(ctx, preference, &placed));
         if better {
             best = Some(Refined { semantic, grounded, reward: r, attempts: attempt });
         }
@@ -56,4 +57,22 @@ pub async fn plan_and_ground<R: Reasoner>(reasoner: &R, ctx: Context<'_>, prefer
         }
     }
     Ok(best.expect("at least one attempt"))
+}
+
+/// The places the preference allowed for each placement that broke it (the object went
+/// elsewhere because they were full).
+fn needed_but_taken(ctx: Context<'_>, preference: &Preference, placed: &SemanticPlan) -> LocationSet {
+    let mut state = ctx.scenario.initial.clone();
+    let mut out = LocationSet::EMPTY;
+    for a in &placed.actions {
+        let c = ctx.catalog.category(a.object);
+        if let Some(rule) = preference.rule(c) {
+            let allowed = rule.allowed(ctx.catalog, c, a.object, &state);
+            if !allowed.contains(a.landing()) {
+                out = out.union(allowed);
+            }
+        }
+        state.add(a.landing(), Item { object: a.object, position: None });
+    }
+    out
 }

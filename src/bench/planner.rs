@@ -1,0 +1,215 @@
+//! The planner benchmark: four task planners side by side on every scenario of a dataset, for
+//! a given preference per case. Reported per method and level: the share of objects with a
+//! collision-free placement, and the share placed where the preference allows (judged
+//! placement by placement, in the order placed). Writes per-case placements in the
+//! `planner.json` shape so that feasibility can be checked again outside this program.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::dataset::planner_cases::Level;
+use crate::dataset::{Case, Scenario};
+use crate::fridge::{Catalog, LocationSet, ObjectId, Region};
+use crate::plan::{Action, SemanticPlan};
+use crate::preference::{judge, Preference};
+use crate::reasoner::embedded::Embedded;
+use crate::reasoner::{Context, Reasoner, ReasonerError};
+use crate::world::{complete, grounding, refine, Fridge2D, Placement, World, WorldError};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum PlannerMethod {
+    /// Beam search over every half-shelf, the preference ignored.
+    FeasibilityOnly,
+    /// The reasoner's semantic plan straight to coordinates, no feedback.
+    PreferenceOnly,
+    /// Beam search plus refinement with feedback (the paper's planner).
+    Apricot,
+    /// The complete search of `world::complete`.
+    Complete,
+}
+
+impl PlannerMethod {
+    pub const ALL: [PlannerMethod; 4] = [PlannerMethod::FeasibilityOnly, PlannerMethod::PreferenceOnly, PlannerMethod::Apricot, PlannerMethod::Complete];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            PlannerMethod::FeasibilityOnly => "feasibility-only",
+            PlannerMethod::PreferenceOnly => "preference-only",
+            PlannerMethod::Apricot => "apricot",
+            PlannerMethod::Complete => "complete",
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct PlacementOut {
+    pub object: String,
+    pub location: String,
+    pub x: f64,
+    pub y: f64,
+    pub width: f64,
+    pub height: f64,
+    /// Whether this placement satisfies the preference when it is made.
+    pub satisfies: bool,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct PlannerCase {
+    pub id: String,
+    pub scenario: usize,
+    pub level: String,
+    pub placements: Vec<PlacementOut>,
+    pub unplaced: Vec<String>,
+    /// Only for `complete`: whether the search was exhaustive.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exhaustive: Option<bool>,
+    pub seconds: f64,
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct MethodCases {
+    pub cases: Vec<PlannerCase>,
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct PlannerResults {
+    pub methods: BTreeMap<String, MethodCases>,
+}
+
+/// One method's plan for one scenario.
+pub async fn run(
+    method: PlannerMethod,
+    reasoner: &Embedded,
+    catalog: &Catalog,
+    case: &Case,
+    scenario: &Scenario,
+    preference: &Preference,
+) -> Result<(Vec<Placement>, Vec<ObjectId>, Option<bool>), PlanError> {
+    let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)?;
+    let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
+    Ok(match method {
+        PlannerMethod::FeasibilityOnly => {
+            let steps: Vec<(ObjectId, LocationSet)> = scenario.objects_to_put_away.iter().map(|&o| (o, LocationSet::ALL)).collect();
+            let g = grounding::ground_steps(&world, catalog, &steps, grounding::BEAM, grounding::SAMPLES);
+            (g.placements, g.unplaced, None)
+        }
+        PlannerMethod::PreferenceOnly => {
+            let plan = reasoner.plan(ctx, preference, None).await?;
+            let g = grounding::ground(&world, catalog, &plan, grounding::BEAM, grounding::SAMPLES);
+            (g.placements, g.unplaced, None)
+        }
+        PlannerMethod::Apricot => {
+            let r = refine::plan_and_ground(reasoner, ctx, preference, &world, refine::ATTEMPTS).await?;
+            (r.grounded.placements, r.grounded.unplaced, None)
+        }
+        PlannerMethod::Complete => {
+            let hint = reasoner.plan(ctx, preference, None).await?;
+            let r = complete::plan(&world, catalog, preference, &scenario.objects_to_put_away, Some(&hint), complete::NODE_BUDGET);
+            let exhaustive = r.verdict == complete::Verdict::Optimal;
+            (r.placements, r.unplaced, Some(exhaustive))
+        }
+    })
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    #[error("the scenario's fridge: {0}")]
+    World(#[from] WorldError),
+    #[error(transparent)]
+    Reasoner(#[from] ReasonerError),
+}
+
+/// The record of one method's plan: positions, and whether each placement satisfies the
+/// preference when made.
+pub fn record(catalog: &Catalog, case: &Case, si: usize, level: &str, preference: &Preference, placements: &[Placement], unplaced: &[ObjectId], exhaustive: Option<bool>, seconds: f64) -> PlannerCase {
+    let plan = SemanticPlan { actions: placements.iter().map(|p| Action { object: p.object, region: Region::Specific(p.location) }).collect() };
+    let verdicts = judge(catalog, preference, &case.scenarios[si].initial, &plan);
+    PlannerCase {
+        id: case.id.clone(),
+        scenario: si,
+        level: level.to_string(),
+        placements: placements
+            .iter()
+            .zip(verdicts)
+            .map(|(p, v)| PlacementOut {
+                object: catalog.name(p.object).to_string(),
+                location: p.location.name().to_string(),
+                x: p.rect.x,
+                y: p.rect.y,
+                width: p.rect.w,
+                height: p.rect.h,
+                satisfies: v == Some(true),
+            })
+            .collect(),
+        unplaced: unplaced.iter().map(|&o| catalog.name(o).to_string()).collect(),
+        exhaustive,
+        seconds,
+    }
+}
+
+/// Runs every method on every scenario, case i planned for `preferences[i]`.
+pub async fn bench(
+    cases: &[Case],
+    levels: &std::collections::HashMap<String, Level>,
+    methods: &[PlannerMethod],
+    reasoner: &Embedded,
+    preferences: &[Preference],
+) -> Result<PlannerResults, (String, PlanError)> {
+    let catalog = Catalog::builtin();
+    let mut results = PlannerResults::default();
+    for &method in methods {
+        let out = results.methods.entry(method.name().to_string()).or_default();
+        for (case, preference) in cases.iter().zip(preferences) {
+            let level = levels.get(&case.id).map_or("all", |l| l.name());
+            for (si, scenario) in case.scenarios.iter().enumerate() {
+                let start = Instant::now();
+                let (placements, unplaced, exhaustive) =
+                    run(method, reasoner, catalog, case, scenario, preference).await.map_err(|e| (format!("case {} scenario {si}: {}", case.id, method.name()), e))?;
+                let seconds = start.elapsed().as_secs_f64();
+                out.cases.push(record(catalog, case, si, level, preference, &placements, &unplaced, exhaustive, seconds));
+            }
+        }
+    }
+    Ok(results)
+}
+
+/// Per method and level: objects, % with a collision-free placement, % where the preference
+/// allows, time; then how many scenarios the complete planner proved have a fitting R = 1 plan.
+pub fn table(results: &PlannerResults) -> String {
+    let mut out = format!("{:<18} {:<8} {:>6} {:>8} {:>12} {:>9}\n", "method", "level", "cases", "feasible", "preference", "time (s)");
+    for (name, m) in &results.methods {
+        let mut by_level: BTreeMap<String, Vec<&PlannerCase>> = BTreeMap::new();
+        for c in &m.cases {
+            by_level.entry(c.level.clone()).or_default().push(c);
+        }
+        if by_level.len() > 1 {
+            by_level.insert("~all".into(), m.cases.iter().collect());
+        }
+        for (level, cs) in &by_level {
+            let placed: usize = cs.iter().map(|c| c.placements.len()).sum();
+            let total: usize = cs.iter().map(|c| c.placements.len() + c.unplaced.len()).sum();
+            let ok: usize = cs.iter().map(|c| c.placements.iter().filter(|p| p.satisfies).count()).sum();
+            let secs: f64 = cs.iter().map(|c| c.seconds).sum();
+            let pct = |n: usize| if total == 0 { 0.0 } else { 100.0 * n as f64 / total as f64 };
+            out += &format!(
+                "{name:<18} {:<8} {:>6} {:>7.1}% {:>11.1}% {:>9.3}\n",
+                level.trim_start_matches('~'),
+                cs.len(),
+                pct(placed),
+                pct(ok),
+                secs
+            );
+        }
+    }
+    if let Some(c) = results.methods.get(PlannerMethod::Complete.name()) {
+        let full = c.cases.iter().filter(|k| k.unplaced.is_empty() && k.placements.iter().all(|p| p.satisfies)).count();
+        let open = c.cases.iter().filter(|k| k.exhaustive == Some(false) && !(k.unplaced.is_empty() && k.placements.iter().all(|p| p.satisfies))).count();
+        out += &format!(
+            "scenarios with a collision-free plan that has R = 1: {full} of {} (found by the complete planner; {open} undecided when its budget ran out)\n",
+            c.cases.len()
+        );
+    }
+    out
+}

@@ -1,0 +1,574 @@
+//! Drawing the fridge as a PNG: the shelves, the objects already there and the planned
+//! placements coloured by category, and a legend with the objects that did not fit. Owns its
+//! own tiny 5 × 7 bitmap font, so no font files or extra crates are needed. Every drawing
+//! primitive clips to the image, so no input (objects outside the fridge, odd sizes, long
+//! names, unknown ids) can make it panic.
+
+use std::path::Path;
+
+use image::{Rgb, RgbImage};
+
+use crate::fridge::{Catalog, Category, ObjectId};
+
+use super::{Fridge2D, Placement, Rect, World};
+
+/// Pixels per fridge unit; the picture is laid out for the benchmark 1 × 1 fridge.
+const SCALE: f64 = 600.0;
+const MARGIN: i64 = 40;
+const LEGEND_WIDTH: i64 = 340;
+/// Width of the whole picture: margin, fridge, margin, legend.
+pub const WIDTH: u32 = (MARGIN + SCALE as i64 + MARGIN + LEGEND_WIDTH) as u32;
+/// Height of the whole picture: margin, fridge, margin.
+pub const HEIGHT: u32 = (MARGIN + SCALE as i64 + MARGIN) as u32;
+const LEGEND_X: i64 = MARGIN + SCALE as i64 + MARGIN;
+
+/// Pixel coordinates are clamped to this range, so arithmetic on them cannot overflow.
+const PX_LIMIT: f64 = 1.0e6;
+
+const WHITE: Rgb<u8> = Rgb([255, 255, 255]);
+const BLACK: Rgb<u8> = Rgb([0, 0, 0]);
+const DARK: Rgb<u8> = Rgb([60, 60, 60]);
+const INTERIOR: Rgb<u8> = Rgb([244, 244, 244]);
+const SPLIT: Rgb<u8> = Rgb([130, 130, 130]);
+/// The colour of objects the catalog does not know, and of the legend's style swatches.
+const NEUTRAL: Rgb<u8> = Rgb([170, 170, 170]);
+
+const WALL_THICKNESS: i64 = 3;
+const FLOOR_THICKNESS: i64 = 4;
+const DASH_ON: i64 = 8;
+const DASH_OFF: i64 = 6;
+const SPLIT_THICKNESS: i64 = 2;
+/// Space between an object's edge and its label.
+const LABEL_PAD: i64 = 6;
+/// Label sizes tried in turn: the font at 2×, then at 1× for small objects.
+const LABEL_SCALES: [i64; 2] = [2, 1];
+const TEXT_SCALE: i64 = 2;
+const SWATCH: i64 = 20;
+const LEGEND_ROW: i64 = 28;
+const LEGEND_GAP: i64 = 16;
+const LIST_INDENT: i64 = 12;
+
+/// The five category colours (Okabe–Ito, chosen to stay distinct for colour-blind viewers).
+fn category_colour(c: Category) -> Rgb<u8> {
+    match c {
+        Category::Fruits => Rgb([230, 159, 0]),
+        Category::Vegetables => Rgb([0, 158, 115]),
+        Category::JuiceAndSoftDrinks => Rgb([86, 180, 233]),
+        Category::DairyProducts => Rgb([240, 228, 66]),
+        Category::Condiments => Rgb([204, 121, 167]),
+    }
+}
+
+/// How an object is drawn: already standing in the fridge, or placed by the plan.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Style {
+    Before,
+    Planned,
+}
+
+impl Style {
+    /// The fill for an object of colour `c`: the colour itself, or a lighter tint if planned.
+    fn fill(self, c: Rgb<u8>) -> Rgb<u8> {
+        match self {
+            Style::Before => c,
+            Style::Planned => Rgb(c.0.map(|v| v + (255 - v) / 2)),
+        }
+    }
+
+    fn outline(self) -> (Rgb<u8>, i64) {
+        match self {
+            Style::Before => (DARK, 2),
+            Style::Planned => (BLACK, 4),
+        }
+    }
+}
+
+/// Renders the fridge: `before`'s shelves and objects, the `planned` placements on top and a
+/// legend listing the `unplaced` objects.
+pub fn render(catalog: &Catalog, before: &World, planned: &[Placement], unplaced: &[ObjectId]) -> RgbImage {
+    let mut img = RgbImage::from_pixel(WIDTH, HEIGHT, WHITE);
+    draw_fridge(&mut img, &before.fridge);
+    for p in &before.placed {
+        draw_placement(&mut img, catalog, p, Style::Before);
+    }
+    for p in planned {
+        draw_placement(&mut img, catalog, p, Style::Planned);
+    }
+    let names: Vec<&str> = unplaced.iter().map(|&id| object_name(catalog, id)).collect();
+    draw_legend(&mut img, &names);
+    img
+}
+
+/// Writes `img` to `path` as a PNG.
+pub fn save_png(path: &Path, img: &RgbImage) -> Result<(), String> {
+    img.save_with_format(path, image::ImageFormat::Png)
+        .map_err(|e| format!("cannot write the picture to {}: {e}", path.display()))
+}
+
+// ---- catalog look-ups that tolerate unknown ids ----
+
+fn object_name(catalog: &Catalog, id: ObjectId) -> &str {
+    if (id.0 as usize) < catalog.len() { catalog.name(id) } else { "?" }
+}
+
+fn object_colour(catalog: &Catalog, id: ObjectId) -> Rgb<u8> {
+    if (id.0 as usize) < catalog.len() { category_colour(catalog.category(id)) } else { NEUTRAL }
+}
+
+// ---- geometry: fridge units to pixels ----
+
+/// A pixel box, half-open: columns `x0..x1`, rows `y0..y1`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PxBox {
+    x0: i64,
+    y0: i64,
+    x1: i64,
+    y1: i64,
+}
+
+impl PxBox {
+    fn new(x: i64, y: i64, w: i64, h: i64) -> PxBox {
+        PxBox { x0: x, y0: y, x1: x + w, y1: y + h }
+    }
+
+    fn width(&self) -> i64 {
+        self.x1 - self.x0
+    }
+
+    fn height(&self) -> i64 {
+        self.y1 - self.y0
+    }
+
+    fn grow(&self, by: i64) -> PxBox {
+        PxBox { x0: self.x0 - by, y0: self.y0 - by, x1: self.x1 + by, y1: self.y1 + by }
+    }
+}
+
+/// A length in fridge units as pixels, clamped (NaN becomes 0).
+fn px(v: f64) -> i64 {
+    (v * SCALE).round().clamp(-PX_LIMIT, PX_LIMIT) as i64
+}
+
+fn column(x: f64) -> i64 {
+    MARGIN + px(x)
+}
+
+/// The image row of height `y` (y points up in the fridge, rows point down).
+fn row(y: f64) -> i64 {
+    MARGIN + px(1.0) - px(y)
+}
+
+/// The pixel box of a rectangle in fridge units; negative sizes are normalised.
+fn rect_box(r: &Rect) -> PxBox {
+    let (xa, xb) = (column(r.x), column(r.x + r.w));
+    let (ya, yb) = (row(r.y), row(r.y + r.h));
+    PxBox { x0: xa.min(xb), y0: ya.min(yb), x1: xa.max(xb), y1: ya.max(yb) }
+}
+
+// ---- drawing primitives, all clipped to the image ----
+
+fn fill(img: &mut RgbImage, b: PxBox, colour: Rgb<u8>) {
+    let (w, h) = (img.width() as i64, img.height() as i64);
+    let (x0, x1) = (b.x0.clamp(0, w), b.x1.clamp(0, w));
+    let (y0, y1) = (b.y0.clamp(0, h), b.y1.clamp(0, h));
+    for y in y0..y1 {
+        for x in x0..x1 {
+            img.put_pixel(x as u32, y as u32, colour);
+        }
+    }
+}
+
+/// A frame `thickness` pixels wide just inside `b`.
+fn frame(img: &mut RgbImage, b: PxBox, thickness: i64, colour: Rgb<u8>) {
+    let t = thickness.min(b.width()).min(b.height()).max(0);
+    fill(img, PxBox { y1: b.y0 + t, ..b }, colour);
+    fill(img, PxBox { y0: b.y1 - t, ..b }, colour);
+    fill(img, PxBox { x1: b.x0 + t, ..b }, colour);
+    fill(img, PxBox { x0: b.x1 - t, ..b }, colour);
+}
+
+/// A dashed vertical line `thickness` wide, centred on column `x`, from row `top` to `bottom`.
+fn dashed_vline(img: &mut RgbImage, x: i64, top: i64, bottom: i64, thickness: i64, colour: Rgb<u8>) {
+    let (top, bottom) = (top.min(bottom), top.max(bottom).min(img.height() as i64));
+    let period = DASH_ON + DASH_OFF;
+    let first = top.max(-period);
+    let mut y = first - (first - top).rem_euclid(period);
+    while y < bottom {
+        let dash = PxBox::new(x - thickness / 2, y, thickness, DASH_ON.min(bottom - y));
+        fill(img, PxBox { y0: dash.y0.max(top), ..dash }, colour);
+        y += period;
+    }
+}
+
+/// An object's rectangle (or a legend swatch) in the given style.
+fn draw_box(img: &mut RgbImage, b: PxBox, colour: Rgb<u8>, style: Style) {
+    fill(img, b, style.fill(colour));
+    let (edge, thickness) = style.outline();
+    frame(img, b, thickness, edge);
+}
+
+// ---- the fridge and its objects ----
+
+fn draw_fridge(img: &mut RgbImage, fridge: &Fridge2D) {
+    let inside = rect_box(&Rect { x: 0.0, y: 0.0, w: fridge.width, h: fridge.ceiling });
+    fill(img, inside, INTERIOR);
+    for (i, &floor) in fridge.floors.iter().enumerate() {
+        let top = fridge.floors.get(i + 1).copied().unwrap_or(fridge.ceiling);
+        dashed_vline(img, column(fridge.split), row(top), row(floor), SPLIT_THICKNESS, SPLIT);
+        let y = row(floor);
+        fill(img, PxBox { y0: y, y1: y + FLOOR_THICKNESS, ..inside }, DARK);
+    }
+    frame(img, inside.grow(WALL_THICKNESS), WALL_THICKNESS, DARK);
+}
+
+fn draw_placement(img: &mut RgbImage, catalog: &Catalog, p: &Placement, style: Style) {
+    let b = rect_box(&p.rect);
+    draw_box(img, b, object_colour(catalog, p.object), style);
+    draw_label(img, b, object_name(catalog, p.object));
+}
+
+/// Writes `name` inside `b`, top-left, word-wrapped, if it fits at one of the label sizes.
+fn draw_label(img: &mut RgbImage, b: PxBox, name: &str) {
+    let inner = b.grow(-LABEL_PAD);
+    let Some((scale, lines)) = fit_label(name, inner.width(), inner.height()) else { return };
+    for (i, line) in lines.iter().enumerate() {
+        draw_text(img, inner.x0, inner.y0 + i as i64 * line_height(scale), line, scale, BLACK);
+    }
+}
+
+/// The largest label size at which `name`, wrapped at spaces, fits a `w` × `h` pixel area.
+fn fit_label(name: &str, w: i64, h: i64) -> Option<(i64, Vec<String>)> {
+    if name.trim().is_empty() || w <= 0 || h <= 0 {
+        return None;
+    }
+    LABEL_SCALES.into_iter().find_map(|scale| {
+        let lines = wrap(name, chars_that_fit(w, scale))?;
+        let height = lines.len() as i64 * line_height(scale) - LINE_GAP * scale;
+        (height <= h).then_some((scale, lines))
+    })
+}
+
+/// Greedy word wrap to lines of at most `max_chars` characters; `None` if a word is longer.
+fn wrap(text: &str, max_chars: usize) -> Option<Vec<String>> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split_whitespace() {
+        let len = word.chars().count();
+        if len > max_chars {
+            return None;
+        }
+        match lines.last_mut() {
+            Some(line) if line.chars().count() + 1 + len <= max_chars => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    Some(lines)
+}
+
+// ---- the legend ----
+
+fn draw_legend(img: &mut RgbImage, unplaced: &[&str]) {
+    let mut y = MARGIN;
+    for c in Category::ALL {
+        draw_legend_row(img, y, category_colour(c), Style::Before, c.name());
+        y += LEGEND_ROW;
+    }
+    y += LEGEND_GAP;
+    draw_legend_row(img, y, NEUTRAL, Style::Before, "already there");
+    y += LEGEND_ROW;
+    draw_legend_row(img, y, NEUTRAL, Style::Planned, "planned");
+    y += LEGEND_ROW + LEGEND_GAP;
+    draw_unplaced(img, y, unplaced);
+}
+
+/// A swatch with its explanation beside it.
+fn draw_legend_row(img: &mut RgbImage, y: i64, colour: Rgb<u8>, style: Style, text: &str) {
+    draw_box(img, PxBox::new(LEGEND_X, y, SWATCH, SWATCH), colour, style);
+    let text_y = y + (SWATCH - GLYPH_HEIGHT * TEXT_SCALE) / 2;
+    draw_text(img, LEGEND_X + SWATCH + 10, text_y, text, TEXT_SCALE, BLACK);
+}
+
+/// "did not fit:" and one name a line from row `y`, or "every object fits"; when the names
+/// run past the bottom of the picture the last line counts the rest.
+fn draw_unplaced(img: &mut RgbImage, y: i64, names: &[&str]) {
+    if names.is_empty() {
+        draw_text(img, LEGEND_X, y, "every object fits", TEXT_SCALE, BLACK);
+        return;
+    }
+    draw_text(img, LEGEND_X, y, "did not fit:", TEXT_SCALE, BLACK);
+    let step = line_height(TEXT_SCALE);
+    let first = y + step;
+    let room = ((img.height() as i64 - MARGIN / 2 - first + LINE_GAP * TEXT_SCALE) / step).max(0) as usize;
+    let shown = if names.len() <= room { names.len() } else { room.saturating_sub(1) };
+    for (i, name) in names.iter().take(shown).enumerate() {
+        draw_text(img, LEGEND_X + LIST_INDENT, first + i as i64 * step, name, TEXT_SCALE, BLACK);
+    }
+    if shown < names.len() && room > 0 {
+        let more = format!("(+{} more)", names.len() - shown);
+        draw_text(img, LEGEND_X + LIST_INDENT, first + shown as i64 * step, &more, TEXT_SCALE, BLACK);
+    }
+}
+
+// ---- the built-in bitmap font ----
+
+const GLYPH_WIDTH: i64 = 5;
+const GLYPH_HEIGHT: i64 = 7;
+/// Blank columns between characters and blank rows between lines, before scaling.
+const CHAR_GAP: i64 = 1;
+const LINE_GAP: i64 = 3;
+
+/// One glyph: seven rows top to bottom, the low five bits of each a row, bit 4 the leftmost.
+type Glyph = [u8; 7];
+
+/// Every character with a glyph of its own (besides the blank space); letters of either case
+/// share one glyph.
+#[cfg(test)]
+const SUPPORTED: &str = "abcdefghijklmnopqrstuvwxyz0123456789:,.-()'/×+";
+
+/// Drawn for any character the font lacks: a hollow box.
+const PLACEHOLDER: Glyph = [0b11111, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b11111];
+
+fn glyph(c: char) -> Glyph {
+    letter_glyph(c.to_ascii_lowercase())
+        .or_else(|| digit_glyph(c))
+        .or_else(|| punctuation_glyph(c))
+        .unwrap_or(PLACEHOLDER)
+}
+
+fn letter_glyph(c: char) -> Option<Glyph> {
+    Some(match c {
+        'a' => [0b01110, 0b10001, 0b10001, 0b11111, 0b10001, 0b10001, 0b10001],
+        'b' => [0b11110, 0b10001, 0b10001, 0b11110, 0b10001, 0b10001, 0b11110],
+        'c' => [0b01110, 0b10001, 0b10000, 0b10000, 0b10000, 0b10001, 0b01110],
+        'd' => [0b11110, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b11110],
+        'e' => [0b11111, 0b10000, 0b10000, 0b11110, 0b10000, 0b10000, 0b11111],
+        'f' => [0b11111, 0b10000, 0b10000, 0b11110, 0b10000, 0b10000, 0b10000],
+        'g' => [0b01110, 0b10001, 0b10000, 0b10111, 0b10001, 0b10001, 0b01111],
+        'h' => [0b10001, 0b10001, 0b10001, 0b11111, 0b10001, 0b10001, 0b10001],
+        'i' => [0b01110, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110],
+        'j' => [0b00111, 0b00010, 0b00010, 0b00010, 0b00010, 0b10010, 0b01100],
+        'k' => [0b10001, 0b10010, 0b10100, 0b11000, 0b10100, 0b10010, 0b10001],
+        'l' => [0b10000, 0b10000, 0b10000, 0b10000, 0b10000, 0b10000, 0b11111],
+        'm' => [0b10001, 0b11011, 0b10101, 0b10101, 0b10001, 0b10001, 0b10001],
+        'n' => [0b10001, 0b10001, 0b11001, 0b10101, 0b10011, 0b10001, 0b10001],
+        'o' => [0b01110, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01110],
+        'p' => [0b11110, 0b10001, 0b10001, 0b11110, 0b10000, 0b10000, 0b10000],
+        'q' => [0b01110, 0b10001, 0b10001, 0b10001, 0b10101, 0b10010, 0b01101],
+        'r' => [0b11110, 0b10001, 0b10001, 0b11110, 0b10100, 0b10010, 0b10001],
+        's' => [0b01111, 0b10000, 0b10000, 0b01110, 0b00001, 0b00001, 0b11110],
+        't' => [0b11111, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100],
+        'u' => [0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01110],
+        'v' => [0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01010, 0b00100],
+        'w' => [0b10001, 0b10001, 0b10001, 0b10101, 0b10101, 0b10101, 0b01010],
+        'x' => [0b10001, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001, 0b10001],
+        'y' => [0b10001, 0b10001, 0b01010, 0b00100, 0b00100, 0b00100, 0b00100],
+        'z' => [0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b10000, 0b11111],
+        _ => return None,
+    })
+}
+
+fn digit_glyph(c: char) -> Option<Glyph> {
+    Some(match c {
+        '0' => [0b01110, 0b10001, 0b10011, 0b10101, 0b11001, 0b10001, 0b01110],
+        '1' => [0b00100, 0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110],
+        '2' => [0b01110, 0b10001, 0b00001, 0b00010, 0b00100, 0b01000, 0b11111],
+        '3' => [0b11111, 0b00010, 0b00100, 0b00010, 0b00001, 0b10001, 0b01110],
+        '4' => [0b00010, 0b00110, 0b01010, 0b10010, 0b11111, 0b00010, 0b00010],
+        '5' => [0b11111, 0b10000, 0b11110, 0b00001, 0b00001, 0b10001, 0b01110],
+        '6' => [0b00110, 0b01000, 0b10000, 0b11110, 0b10001, 0b10001, 0b01110],
+        '7' => [0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b01000, 0b01000],
+        '8' => [0b01110, 0b10001, 0b10001, 0b01110, 0b10001, 0b10001, 0b01110],
+        '9' => [0b01110, 0b10001, 0b10001, 0b01111, 0b00001, 0b00010, 0b01100],
+        _ => return None,
+    })
+}
+
+fn punctuation_glyph(c: char) -> Option<Glyph> {
+    Some(match c {
+        ' ' => [0; 7],
+        ':' => [0b00000, 0b01100, 0b01100, 0b00000, 0b01100, 0b01100, 0b00000],
+        ',' => [0b00000, 0b00000, 0b00000, 0b00000, 0b01100, 0b00100, 0b01000],
+        '.' => [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b01100, 0b01100],
+        '-' => [0b00000, 0b00000, 0b00000, 0b11111, 0b00000, 0b00000, 0b00000],
+        '(' => [0b00010, 0b00100, 0b01000, 0b01000, 0b01000, 0b00100, 0b00010],
+        ')' => [0b01000, 0b00100, 0b00010, 0b00010, 0b00010, 0b00100, 0b01000],
+        '\'' => [0b00100, 0b00100, 0b01000, 0b00000, 0b00000, 0b00000, 0b00000],
+        '/' => [0b00000, 0b00001, 0b00010, 0b00100, 0b01000, 0b10000, 0b00000],
+        '×' => [0b00000, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001, 0b00000],
+        '+' => [0b00000, 0b00100, 0b00100, 0b11111, 0b00100, 0b00100, 0b00000],
+        _ => return None,
+    })
+}
+
+fn advance(scale: i64) -> i64 {
+    (GLYPH_WIDTH + CHAR_GAP) * scale
+}
+
+fn line_height(scale: i64) -> i64 {
+    (GLYPH_HEIGHT + LINE_GAP) * scale
+}
+
+/// How many characters fit on a line `w` pixels wide.
+fn chars_that_fit(w: i64, scale: i64) -> usize {
+    ((w + CHAR_GAP * scale) / advance(scale)).max(0) as usize
+}
+
+fn draw_glyph(img: &mut RgbImage, x: i64, y: i64, g: Glyph, scale: i64, colour: Rgb<u8>) {
+    for (r, bits) in g.iter().enumerate() {
+        for col in 0..GLYPH_WIDTH {
+            if bits & (1 << (GLYPH_WIDTH - 1 - col)) != 0 {
+                fill(img, PxBox::new(x + col * scale, y + r as i64 * scale, scale, scale), colour);
+            }
+        }
+    }
+}
+
+/// Writes one line of text with its top-left corner at (`x`, `y`); clipped at the image edge.
+fn draw_text(img: &mut RgbImage, x: i64, y: i64, text: &str, scale: i64, colour: Rgb<u8>) {
+    let right = img.width() as i64;
+    let mut cx = x;
+    for c in text.chars() {
+        if cx >= right {
+            break;
+        }
+        draw_glyph(img, cx, y, glyph(c), scale, colour);
+        cx += advance(scale);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fridge::Location;
+
+    fn catalog() -> &'static Catalog {
+        Catalog::builtin()
+    }
+
+    fn id(name: &str) -> ObjectId {
+        catalog().id(name).unwrap()
+    }
+
+    fn placement(name: &str, location: Location, x: f64, y: f64) -> Placement {
+        let info = catalog().get(id(name));
+        Placement { object: id(name), location, rect: Rect { x, y, w: info.width, h: info.height } }
+    }
+
+    fn empty_world() -> World {
+        World::empty(Fridge2D::benchmark())
+    }
+
+    /// A pixel well inside the rectangle, near its bottom-right corner (away from the label).
+    fn inner_pixel(img: &RgbImage, r: &Rect) -> Rgb<u8> {
+        let b = rect_box(r);
+        *img.get_pixel((b.x1 - 10) as u32, (b.y1 - 10) as u32)
+    }
+
+    fn lit_pixels(text: &str) -> usize {
+        let mut img = RgbImage::from_pixel(40, 20, WHITE);
+        draw_text(&mut img, 2, 2, text, TEXT_SCALE, BLACK);
+        img.pixels().filter(|p| **p == BLACK).count()
+    }
+
+    #[test]
+    fn the_picture_has_the_fixed_size() {
+        let img = render(catalog(), &empty_world(), &[], &[]);
+        assert_eq!(img.dimensions(), (WIDTH, HEIGHT));
+        assert_eq!((WIDTH, HEIGHT), (1020, 680));
+    }
+
+    #[test]
+    fn a_planned_object_is_filled_with_its_category_colour() {
+        let apple = placement("apple", Location::MiddleLeft, 0.1, 0.33);
+        let img = render(catalog(), &empty_world(), &[apple], &[]);
+        let expected = Style::Planned.fill(category_colour(Category::Fruits));
+        assert_eq!(inner_pixel(&img, &apple.rect), expected);
+    }
+
+    #[test]
+    fn already_there_and_planned_objects_look_different() {
+        let before = placement("apple", Location::BottomLeft, 0.1, 0.0);
+        let planned = placement("orange", Location::BottomLeft, 0.3, 0.0);
+        let mut world = empty_world();
+        world.placed.push(before);
+        let img = render(catalog(), &world, &[planned], &[]);
+        assert_eq!(inner_pixel(&img, &before.rect), category_colour(Category::Fruits));
+        assert_ne!(inner_pixel(&img, &before.rect), inner_pixel(&img, &planned.rect));
+    }
+
+    #[test]
+    fn two_categories_get_different_colours() {
+        let apple = placement("apple", Location::TopLeft, 0.1, 0.66);
+        let tomato = placement("tomato", Location::TopRight, 0.6, 0.66);
+        let img = render(catalog(), &empty_world(), &[apple, tomato], &[]);
+        assert_ne!(inner_pixel(&img, &apple.rect), inner_pixel(&img, &tomato.rect));
+        for (i, a) in Category::ALL.iter().enumerate() {
+            for b in &Category::ALL[i + 1..] {
+                assert_ne!(category_colour(*a), category_colour(*b), "{a} and {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_font_lights_every_supported_character_and_leaves_space_blank() {
+        for c in SUPPORTED.chars().chain(SUPPORTED.to_uppercase().chars()) {
+            assert_ne!(glyph(c), PLACEHOLDER, "'{c}' falls back to the placeholder");
+            assert!(lit_pixels(&c.to_string()) > 0, "'{c}' renders nothing");
+        }
+        assert_eq!(lit_pixels(" "), 0);
+    }
+
+    #[test]
+    fn an_unsupported_character_renders_a_visible_placeholder() {
+        for c in ['#', 'é', '€', '\u{0}'] {
+            assert_eq!(glyph(c), PLACEHOLDER);
+            assert!(lit_pixels(&c.to_string()) > 0, "'{c}' renders nothing");
+        }
+    }
+
+    #[test]
+    fn labels_wrap_at_spaces_and_are_left_out_when_they_do_not_fit() {
+        assert_eq!(wrap("cranberry juice", 9), Some(vec!["cranberry".to_string(), "juice".to_string()]));
+        assert_eq!(wrap("oat milk", 8), Some(vec!["oat milk".to_string()]));
+        assert_eq!(wrap("watermelon", 5), None);
+        assert_eq!(fit_label("apple", 200, 100).map(|(s, _)| s), Some(2));
+        assert_eq!(fit_label("apple", 40, 20).map(|(s, _)| s), Some(1));
+        assert_eq!(fit_label("apple", 10, 10), None);
+    }
+
+    #[test]
+    fn odd_input_is_clipped_instead_of_panicking() {
+        let mut world = empty_world();
+        let mut outside = placement("watermelon", Location::TopRight, 0.95, 0.9);
+        world.placed.push(outside);
+        outside.rect = Rect { x: -5.0, y: f64::NAN, w: 1e300, h: -3.0 };
+        let unknown = Placement { object: ObjectId(u16::MAX), ..outside };
+        let mut all: Vec<ObjectId> = catalog().ids().collect();
+        all.push(ObjectId(u16::MAX));
+        let img = render(catalog(), &world, &[outside, unknown], &all);
+        assert_eq!(img.dimensions(), (WIDTH, HEIGHT));
+        let mut tiny = RgbImage::new(3, 3);
+        draw_text(&mut tiny, -7, -3, &"long name ".repeat(1000), 2, BLACK);
+        dashed_vline(&mut tiny, 1, i64::from(i32::MIN), i64::from(i32::MAX), 2, BLACK);
+    }
+
+    #[test]
+    fn save_png_writes_a_file_that_reads_back() {
+        let img = render(catalog(), &empty_world(), &[], &[id("apple")]);
+        let path = std::env::temp_dir().join(format!("apricot-picture-test-{}.png", std::process::id()));
+        save_png(&path, &img).unwrap();
+        let read = image::open(&path).map(|r| (r.width(), r.height()));
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(read.unwrap(), (WIDTH, HEIGHT));
+    }
+
+    #[test]
+    fn save_png_names_the_path_it_cannot_write() {
+        let img = RgbImage::new(2, 2);
+        let path = std::env::temp_dir().join("apricot-no-such-dir").join("x").join("p.png");
+        let err = save_png(&path, &img).unwrap_err();
+        assert!(err.contains(&path.display().to_string()), "{err}");
+    }
+}

@@ -1,0 +1,94 @@
+//! `apricot bench planner` on the shipped planner dataset, with feasibility re-checked here from
+//! the written JSON alone: object sizes from the shared objects.tsv, the fridge of spec §1, and
+//! plain interval arithmetic (no code of the world model).
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::process::Command;
+
+use serde_json::Value;
+
+fn sizes() -> HashMap<String, (f64, f64)> {
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/objects.tsv")).unwrap();
+    text.lines()
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            Some((f.first()?.to_string(), (f.get(3)?.parse().ok()?, f.get(4)?.parse().ok()?)))
+        })
+        .collect()
+}
+
+/// (x, y, w, h) of every object in a scenario's initial state.
+fn initial(case: &Value, sizes: &HashMap<String, (f64, f64)>) -> Vec<(f64, f64, f64, f64)> {
+    let state = case["scenarios"][0]["initial_state"].as_object().unwrap();
+    state
+        .values()
+        .flat_map(|items| items.as_array().unwrap().iter())
+        .map(|item| {
+            let (w, h) = sizes[item[0].as_str().unwrap()];
+            (item[1][0].as_f64().unwrap(), item[1][1].as_f64().unwrap(), w, h)
+        })
+        .collect()
+}
+
+fn feasible(all: &[(f64, f64, f64, f64)]) -> Result<(), String> {
+    for (i, a) in all.iter().enumerate() {
+        let top = if a.1 < 0.3 { 0.33 } else if a.1 < 0.6 { 0.66 } else { 1.0 };
+        if a.0 < -1e-9 || a.0 + a.2 > 1.0 + 1e-9 || a.1 + a.3 > top + 1e-9 {
+            return Err(format!("object {i} outside the fridge: {a:?}"));
+        }
+        for b in &all[i + 1..] {
+            let same_floor = (a.1 - b.1).abs() < 1e-9;
+            let overlap = a.0.max(b.0) < (a.0 + a.2).min(b.0 + b.2) - 1e-9;
+            if same_floor && overlap {
+                return Err(format!("{a:?} overlaps {b:?}"));
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn every_method_s_placements_are_really_collision_free_and_complete_places_everything() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dataset = root.join("assets/planner-seed1.json");
+    let out = std::env::temp_dir().join(format!("apricot-planner-{}.json", std::process::id()));
+    let run = Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["bench", "planner", "--dataset", dataset.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let table = String::from_utf8_lossy(&run.stdout);
+    assert!(table.contains("hard") && table.contains("R = 1"), "{table}");
+    let results: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    std::fs::remove_file(&out).ok();
+    let cases: Value = serde_json::from_str(&std::fs::read_to_string(&dataset).unwrap()).unwrap();
+    let sizes = sizes();
+    for method in ["feasibility-only", "preference-only", "apricot", "complete"] {
+        let records = results["methods"][method]["cases"].as_array().unwrap_or_else(|| panic!("{method} missing"));
+        assert_eq!(records.len(), 30, "{method}");
+        for r in records {
+            let id = r["id"].as_str().unwrap();
+            let mut all = initial(&cases[id], &sizes);
+            for p in r["placements"].as_array().unwrap() {
+                let (w, h) = sizes[p["object"].as_str().unwrap()];
+                assert_eq!((p["width"].as_f64().unwrap(), p["height"].as_f64().unwrap()), (w, h));
+                all.push((p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap(), w, h));
+            }
+            feasible(&all).unwrap_or_else(|e| panic!("{method} case {id}: {e}"));
+            let put_away = cases[id]["scenarios"][0]["objects_to_put_away"].as_array().unwrap().len();
+            assert_eq!(r["placements"].as_array().unwrap().len() + r["unplaced"].as_array().unwrap().len(), put_away);
+            if method == "complete" {
+                assert!(r["unplaced"].as_array().unwrap().is_empty(), "complete left objects out in case {id}");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_independent_check_catches_an_overlap() {
+    assert!(feasible(&[(0.1, 0.0, 0.1, 0.1), (0.15, 0.0, 0.1, 0.1)]).is_err());
+    assert!(feasible(&[(0.1, 0.0, 0.1, 0.1), (0.2, 0.0, 0.1, 0.1)]).is_ok());
+    assert!(feasible(&[(0.95, 0.33, 0.1, 0.1)]).is_err());
+}
