@@ -13,11 +13,11 @@ use crate::dataset::{self, Case, Scenario};
 use crate::fridge::Catalog;
 use crate::learner::LearnerConfig;
 use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
-use crate::reasoner::Context;
+use crate::reasoner::{Context, Reasoner};
 use crate::reasoner::prior::Prior;
 use crate::rng::Rng;
 use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
-use crate::world::{grounding, refine, Fridge2D, World};
+use crate::world::{complete, grounding, picture, refine, Fridge2D, World};
 
 /// The bundled dataset (100 generated cases), built into the binary so that `apricot learn`
 /// works with no arguments from any folder.
@@ -119,6 +119,12 @@ pub struct PlanArgs {
     /// learns from a noise-free simulated user).
     #[arg(long, default_value = "gt")]
     pub preference: String,
+    /// Plan with the complete planner instead of beam search with refinement.
+    #[arg(long)]
+    pub complete: bool,
+    /// Also draw the fridge, its objects and the planned placements to this PNG file.
+    #[arg(long)]
+    pub png: Option<PathBuf>,
     #[command(flatten)]
     pub engine: EngineArgs,
 }
@@ -296,10 +302,20 @@ async fn plan(args: PlanArgs) -> Result<()> {
     };
     let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &scenario };
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).with_context(|| format!("case {}: scenario {}", case.id, args.scenario))?;
-    let refined = refine::plan_and_ground(&reasoner, ctx, &preference, &world, refine::ATTEMPTS).await?;
-    let grounded = &refined.grounded;
     println!("case {} ({}), scenario {}, {} objects already in the fridge", case.id, case.group.name(), args.scenario, world.placed.len());
-    println!("attempts: {} (beam search, beam {}, {} positions per region)", refined.attempts, grounding::BEAM, grounding::SAMPLES);
+    let grounded = if args.complete {
+        let hint = reasoner.plan(ctx, &preference, None).await?;
+        let r = complete::plan(&world, catalog, &preference, &scenario.objects_to_put_away, Some(&hint), complete::NODE_BUDGET);
+        match r.verdict {
+            complete::Verdict::Optimal => println!("complete planner: best possible plan ({} search nodes)", r.nodes),
+            complete::Verdict::GaveUp { nodes } => println!("complete planner: gave up after {nodes} search nodes; best plan found so far"),
+        }
+        grounding::Grounded { placements: r.placements, unplaced: r.unplaced }
+    } else {
+        let refined = refine::plan_and_ground(&reasoner, ctx, &preference, &world, refine::ATTEMPTS).await?;
+        println!("attempts: {} (beam search, beam {}, {} positions per region)", refined.attempts, grounding::BEAM, grounding::SAMPLES);
+        refined.grounded
+    };
     println!("preference ({}): {}", args.preference, crate::preference::text::render(&preference));
     println!("placements (x = left edge, y = shelf floor):");
     for p in &grounded.placements {
@@ -310,6 +326,10 @@ async fn plan(args: PlanArgs) -> Result<()> {
     } else {
         let names: Vec<&str> = grounded.unplaced.iter().map(|&o| catalog.name(o)).collect();
         println!("did not fit: {}", names.join(", "));
+    }
+    if let Some(path) = &args.png {
+        picture::save_png(path, &picture::render(catalog, &world, &grounded.placements, &grounded.unplaced)).map_err(anyhow::Error::msg)?;
+        println!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -82,3 +82,21 @@ async fn the_complete_planner_finds_a_fitting_r_equal_one_plan_for_every_dev_sce
         }
     }
 }
+
+#[test]
+fn the_plan_command_draws_a_png_and_can_use_the_complete_planner() {
+    let dev = dev();
+    let png = std::env::temp_dir().join(format!("apricot-plan-{}.png", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["plan", "--complete", "--case", &format!("{}:81", dev.display()), "--png", png.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("complete planner: best possible plan"));
+    let img = image::open(&png).unwrap();
+    std::fs::remove_file(&png).ok();
+    assert_eq!((img.width(), img.height()), (apricot::world::picture::WIDTH, apricot::world::picture::HEIGHT));
+    let bad = Command::new(env!("CARGO_BIN_EXE_apricot")).args(["plan", "--png", "/nonexistent-dir/x.png"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("/nonexistent-dir/x.png"));
+}

@@ -10,6 +10,7 @@ pub mod grounding;
 pub mod ply;
 pub mod picture;
 pub mod refine;
+pub mod replan;
 
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query;

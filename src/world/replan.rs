@@ -1,0 +1,34 @@
+//! Closed-loop replanning: the fridge as it is now (a person may have added or taken out
+//! objects since the plan was made) and the objects still to put away give a new scenario, and
+//! the planner runs again on it. Nothing of the old plan is trusted except what is in the fridge.
+
+use super::refine::{self, Refined};
+use super::{Fridge2D, World, WorldError};
+use crate::dataset::{Demonstration, Scenario};
+use crate::fridge::{Catalog, FridgeState, ObjectId};
+use crate::preference::Preference;
+use crate::reasoner::{Context, Reasoner, ReasonerError};
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReplanError {
+    #[error("the fridge as observed: {0}")]
+    World(#[from] WorldError),
+    #[error(transparent)]
+    Reasoner(#[from] ReasonerError),
+}
+
+/// A new plan for `remaining` in the fridge as `now` shows it (every object with its position).
+pub async fn replan<R: Reasoner>(
+    reasoner: &R,
+    catalog: &Catalog,
+    demonstrations: &[Demonstration],
+    preference: &Preference,
+    now: &FridgeState,
+    remaining: &[ObjectId],
+) -> Result<(Scenario, Refined), ReplanError> {
+    let world = World::from_state(Fridge2D::benchmark(), catalog, now)?;
+    let scenario = Scenario { objects_to_put_away: remaining.to_vec(), initial: now.clone() };
+    let ctx = Context { catalog, demonstrations, scenario: &scenario };
+    let refined = refine::plan_and_ground(reasoner, ctx, preference, &world, refine::ATTEMPTS).await?;
+    Ok((scenario, refined))
+}
