@@ -78,6 +78,14 @@ pub struct PlannerResults {
     pub methods: BTreeMap<String, MethodCases>,
 }
 
+/// What a method made of one scenario.
+pub struct Outcome {
+    pub placements: Vec<Placement>,
+    pub unplaced: Vec<ObjectId>,
+    /// Only for `complete`: whether the search was exhaustive.
+    pub exhaustive: Option<bool>,
+}
+
 /// One method's plan for one scenario.
 pub async fn run(
     method: PlannerMethod,
@@ -86,10 +94,10 @@ pub async fn run(
     case: &Case,
     scenario: &Scenario,
     preference: &Preference,
-) -> Result<(Vec<Placement>, Vec<ObjectId>, Option<bool>), PlanError> {
+) -> Result<Outcome, PlanError> {
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)?;
     let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
-    Ok(match method {
+    let (placements, unplaced, exhaustive) = match method {
         PlannerMethod::FeasibilityOnly => {
             let steps: Vec<(ObjectId, LocationSet)> = scenario.objects_to_put_away.iter().map(|&o| (o, LocationSet::ALL)).collect();
             let g = grounding::ground_steps(&world, catalog, &steps, grounding::BEAM, grounding::SAMPLES);
@@ -110,7 +118,8 @@ pub async fn run(
             let exhaustive = r.verdict == complete::Verdict::Optimal;
             (r.placements, r.unplaced, Some(exhaustive))
         }
-    })
+    };
+    Ok(Outcome { placements, unplaced, exhaustive })
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -123,7 +132,8 @@ pub enum PlanError {
 
 /// The record of one method's plan: positions, and whether each placement satisfies the
 /// preference when made.
-pub fn record(catalog: &Catalog, case: &Case, si: usize, level: &str, preference: &Preference, placements: &[Placement], unplaced: &[ObjectId], exhaustive: Option<bool>, seconds: f64) -> PlannerCase {
+pub fn record(catalog: &Catalog, case: &Case, si: usize, level: &str, preference: &Preference, outcome: &Outcome, seconds: f64) -> PlannerCase {
+    let Outcome { placements, unplaced, exhaustive } = outcome;
     let plan = SemanticPlan { actions: placements.iter().map(|p| Action { object: p.object, region: Region::Specific(p.location) }).collect() };
     let verdicts = judge(catalog, preference, &case.scenarios[si].initial, &plan);
     PlannerCase {
@@ -144,7 +154,7 @@ pub fn record(catalog: &Catalog, case: &Case, si: usize, level: &str, preference
             })
             .collect(),
         unplaced: unplaced.iter().map(|&o| catalog.name(o).to_string()).collect(),
-        exhaustive,
+        exhaustive: *exhaustive,
         seconds,
     }
 }
@@ -165,10 +175,10 @@ pub async fn bench(
             let level = levels.get(&case.id).map_or("all", |l| l.name());
             for (si, scenario) in case.scenarios.iter().enumerate() {
                 let start = Instant::now();
-                let (placements, unplaced, exhaustive) =
+                let outcome =
                     run(method, reasoner, catalog, case, scenario, preference).await.map_err(|e| (format!("case {} scenario {si}: {}", case.id, method.name()), e))?;
                 let seconds = start.elapsed().as_secs_f64();
-                out.cases.push(record(catalog, case, si, level, preference, &placements, &unplaced, exhaustive, seconds));
+                out.cases.push(record(catalog, case, si, level, preference, &outcome, seconds));
             }
         }
     }

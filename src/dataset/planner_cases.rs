@@ -58,7 +58,7 @@ pub fn generate(seed: u64, per_level: usize) -> Vec<(Case, Level)> {
     let catalog = Catalog::builtin();
     let base = generate::generate(seed, per_level.max(1));
     let groups = base.len() / per_level.max(1);
-    let root = Rng::new(seed ^ 0x706c_616e_6e65_72);
+    let root = Rng::new(seed ^ 0x0070_6c61_6e6e_6572);
     let mut out = Vec::with_capacity(3 * per_level);
     for (k, level) in Level::ALL.into_iter().enumerate() {
         // Successive preferences (groups mixed) until the level has its cases; a preference for

@@ -58,7 +58,7 @@ impl Session {
         let mut factors: Vec<FactorBelief> = Vec::new();
         for f in space.factors {
             let total: f64 = f.hypotheses.iter().map(|h| h.prior).sum();
-            if f.hypotheses.is_empty() || !(total > 0.0) {
+            if f.hypotheses.is_empty() || total.is_nan() || total <= 0.0 {
                 return Err(ReasonerError::Failed { role: "propose", message: format!("no candidate for {}", f.label) });
             }
             let prior: Vec<f64> = f.hypotheses.iter().map(|h| h.prior / total).collect();

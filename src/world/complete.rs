@@ -105,6 +105,10 @@ struct Best {
     placed: usize,
 }
 
+/// A search state: which objects are placed or left out, and what this search put on each
+/// half-shelf (sorted).
+type StateKey = (Vec<bool>, [Vec<ObjectId>; 6]);
+
 struct Search<'a> {
     world: &'a World,
     catalog: &'a Catalog,
@@ -115,7 +119,7 @@ struct Search<'a> {
     budget: usize,
     nodes: usize,
     /// Best (satisfied, placed) seen on reaching a state: a path that arrives no better is cut.
-    seen: HashMap<(Vec<bool>, [Vec<ObjectId>; 6]), (usize, usize)>,
+    seen: HashMap<StateKey, (usize, usize)>,
     best: Option<Best>,
     state: FridgeState,
     /// The objects this search has put on each half-shelf.
@@ -134,10 +138,8 @@ impl Search<'_> {
         }
         self.nodes += 1;
         let left = used.iter().filter(|u| !**u).count();
-        if let Some(b) = &self.best {
-            if (satisfied + left, placed + left) <= (b.satisfied, b.placed) {
-                return;
-            }
+        if self.best.as_ref().is_some_and(|b| (satisfied + left, placed + left) <= (b.satisfied, b.placed)) {
+            return;
         }
         if left == 0 {
             self.best = Some(Best { path: self.path.clone(), satisfied, placed });
