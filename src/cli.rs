@@ -142,6 +142,13 @@ pub struct BenchCmd {
 pub enum BenchWhich {
     /// Feasibility-Only, Preference-Only, APRICOT and the complete planner on every scenario.
     Planner(PlannerBenchArgs),
+    /// The complete planner's cost for 6, 12, 24 and 48 objects in larger fridges.
+    Scaling {
+        #[arg(long, default_value_t = 10)]
+        instances: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
 }
 
 #[derive(Args)]
@@ -203,6 +210,10 @@ pub async fn run(cli: Cli) -> Result<()> {
         Command::Learn(args) => learn(args).await,
         Command::Plan(args) => plan(args).await,
         Command::Bench(BenchCmd { which: Some(BenchWhich::Planner(args)), .. }) => bench_planner(args).await,
+        Command::Bench(BenchCmd { which: Some(BenchWhich::Scaling { instances, seed }), .. }) => {
+            print!("{}", crate::bench::scaling::table(&crate::bench::scaling::measure(instances, seed)));
+            Ok(())
+        }
         Command::Bench(BenchCmd { args, .. }) => bench(args).await,
         Command::BenchSpeed { dataset: path, repeats } => {
             let cases = dataset::load(&path)?;

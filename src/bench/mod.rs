@@ -4,6 +4,7 @@
 pub mod methods;
 pub mod planner;
 pub mod report;
+pub mod scaling;
 pub mod speed;
 
 pub use methods::{solve, Method, Solved};

@@ -1,0 +1,133 @@
+//! How the complete planner's cost grows with the number of objects: `apricot bench scaling`.
+//! For n objects to put away the fridge is n/6 units wide (the benchmark fridge at n = 6), each
+//! category owns one half-shelf, and objects already standing leave each half-shelf between 20%
+//! less and 20% more room than the objects bound for it need: some objects must go elsewhere,
+//! and the search has to prove how few.
+
+use std::time::Instant;
+
+use crate::fridge::{Catalog, Category, Location, ObjectId};
+use crate::preference::{Preference, Rule};
+use crate::rng::Rng;
+use crate::world::{complete, Fridge2D, Placement, Rect, World};
+
+/// The sizes measured.
+pub const SIZES: [usize; 4] = [6, 12, 24, 48];
+
+/// Spare floor left on each half-shelf beyond what its objects need, as a share of that need:
+/// drawn uniformly from ±this.
+const SPARE: f64 = 0.2;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    pub objects: usize,
+    pub fridge_width: f64,
+    pub instances: usize,
+    /// Median and largest over instances.
+    pub median_ms: f64,
+    pub max_ms: f64,
+    pub median_nodes: usize,
+    pub max_nodes: usize,
+    /// Instances searched to the end (the rest hit the node budget).
+    pub exhaustive: usize,
+    /// Share of objects placed where the preference allows, over all instances.
+    pub satisfied: f64,
+}
+
+/// One random instance with `n` objects to put away.
+pub fn instance(catalog: &Catalog, n: usize, rng: &mut Rng) -> (World, Preference, Vec<ObjectId>) {
+    let width = n as f64 / 6.0;
+    let fridge = Fridge2D { width, ceiling: 1.0, floors: [0.0, 0.33, 0.66], split: width / 2.0 };
+    let mut homes: Vec<Location> = Location::ALL.to_vec();
+    rng.shuffle(&mut homes);
+    let pref = Category::ALL.into_iter().zip(&homes).fold(Preference::new(), |p, (c, &l)| p.with(c, Rule::Specific(l)));
+    let all: Vec<ObjectId> = catalog.ids().collect();
+    let objects: Vec<ObjectId> = (0..n).map(|_| *rng.pick(&all)).collect();
+    let mut world = World::empty(fridge);
+    for l in Location::ALL {
+        let need: f64 = objects.iter().filter(|&&o| pref.rule(catalog.category(o)) == Some(Rule::Specific(l))).map(|&o| catalog.get(o).width).sum();
+        let area = fridge.area(l);
+        // One block of standing objects from the left end, leaving about `need × (1 ± SPARE)` free.
+        let free = need * (1.0 + SPARE * (2.0 * rng.unit() - 1.0));
+        let mut x = area.left;
+        while let Some(&o) = Some(rng.pick(&all)).filter(|&&o| x + catalog.get(o).width <= area.right - free - 1e-9) {
+            let info = catalog.get(o);
+            world.placed.push(Placement { object: o, location: l, rect: Rect { x, y: area.floor, w: info.width, h: info.height } });
+            x += info.width;
+        }
+    }
+    (world, pref, objects)
+}
+
+/// Measures `instances` random instances per size.
+pub fn measure(instances: usize, seed: u64) -> Vec<Row> {
+    let catalog = Catalog::builtin();
+    let root = Rng::new(seed);
+    SIZES
+        .iter()
+        .map(|&n| {
+            let mut times = Vec::new();
+            let mut nodes = Vec::new();
+            let (mut exhaustive, mut ok, mut total) = (0, 0, 0);
+            for i in 0..instances.max(1) {
+                let mut rng = root.fork((n * 1000 + i) as u64);
+                let (world, pref, objects) = instance(catalog, n, &mut rng);
+                let start = Instant::now();
+                let r = complete::plan(&world, catalog, &pref, &objects, None, complete::NODE_BUDGET);
+                times.push(start.elapsed().as_secs_f64() * 1000.0);
+                nodes.push(r.nodes);
+                exhaustive += usize::from(r.verdict == complete::Verdict::Optimal);
+                ok += r.satisfied;
+                total += objects.len();
+            }
+            times.sort_by(f64::total_cmp);
+            nodes.sort();
+            Row {
+                objects: n,
+                fridge_width: n as f64 / 6.0,
+                instances: times.len(),
+                median_ms: times[times.len() / 2],
+                max_ms: times[times.len() - 1],
+                median_nodes: nodes[nodes.len() / 2],
+                max_nodes: nodes[nodes.len() - 1],
+                exhaustive,
+                satisfied: ok as f64 / total.max(1) as f64,
+            }
+        })
+        .collect()
+}
+
+pub fn table(rows: &[Row]) -> String {
+    let mut out = format!(
+        "complete planner, node budget {}; fridge n/6 units wide, each half-shelf within ±{:.0}% of the room its objects need\n",
+        complete::NODE_BUDGET,
+        100.0 * SPARE
+    );
+    out += &format!("{:>8} {:>7} {:>10} {:>10} {:>10} {:>12} {:>12} {:>11} {:>10}\n", "objects", "width", "instances", "median ms", "max ms", "median nodes", "max nodes", "exhaustive", "satisfied");
+    for r in rows {
+        out += &format!(
+            "{:>8} {:>7.1} {:>10} {:>10.2} {:>10.2} {:>12} {:>12} {:>11} {:>9.1}%\n",
+            r.objects, r.fridge_width, r.instances, r.median_ms, r.max_ms, r.median_nodes, r.max_nodes, r.exhaustive, 100.0 * r.satisfied
+        );
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn instances_are_valid_worlds_with_the_requested_size_and_the_planner_solves_small_ones() {
+        let catalog = Catalog::builtin();
+        for n in SIZES {
+            let (world, _, objects) = instance(catalog, n, &mut Rng::new(n as u64));
+            assert_eq!(objects.len(), n);
+            assert!(world.violations().is_empty());
+        }
+        let rows = measure(2, 1);
+        assert_eq!(rows.len(), SIZES.len());
+        // Six objects are always searched to the end; most of them find their place.
+        assert!(rows[0].exhaustive == 2 && rows[0].satisfied > 0.5, "{rows:?}");
+    }
+}
