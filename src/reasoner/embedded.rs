@@ -254,32 +254,44 @@ impl Reasoner for Embedded {
             (!anchors.contains(&c), matches!(pref.rule(c), Some(Rule::NextTo(_))))
         });
         let habits: Vec<[usize; 6]> = Category::ALL.into_iter().map(|c| Embedded::habit(ctx, c)).collect();
+        // With feedback, the room the world model reported, used up as this plan fills it, and
+        // the width of each category's objects still to place.
+        let mut room = feedback.map(|fb| fb.room);
+        let mut pending = [0.0f64; 5];
+        order.iter().for_each(|&o| pending[catalog.category(o).index()] += catalog.get(o).width);
         let mut state = ctx.scenario.initial.clone();
         let mut actions = Vec::with_capacity(order.len());
         for object in order {
             let c = catalog.category(object);
             let mut allowed = pref.rule(c).map_or(LocationSet::ALL, |r| r.allowed(catalog, c, object, &state));
-            if let Some(fb) = feedback {
+            if let (Some(fb), Some(room)) = (feedback, room) {
                 let untried = |set: LocationSet| -> LocationSet { set.iter().filter(|&l| !fb.did_not_fit.contains(&(object, l))).collect() };
                 // Move to another allowed place when one is left, leaving free the places others
                 // need; when every allowed place is full, to the roomiest other place (in the
                 // fridge, though not where wanted).
                 let fits = untried(allowed);
-                let elsewhere = untried(LocationSet::ALL);
                 let spare: LocationSet = fits.iter().filter(|&l| !fb.keep_free.contains(l)).collect();
                 if !spare.is_empty() {
                     allowed = spare;
                 } else if !fits.is_empty() {
                     allowed = fits;
-                } else if let Some(roomiest) = elsewhere.iter().max_by(|a, b| fb.room[a.index()].total_cmp(&fb.room[b.index()])) {
+                } else if let Some(roomiest) = untried(LocationSet::ALL).iter().max_by(|a, b| room[a.index()].total_cmp(&room[b.index()])) {
                     allowed = LocationSet::single(roomiest);
                 }
             }
+            // Among the places left: one with room for the rest of the category (when the room is
+            // known), then the habit seen in the evidence.
             let habit = &habits[c.index()];
+            let roomy = |l: Location| room.is_none_or(|r| r[l.index()] + 1e-9 >= pending[c.index()]);
             let at = allowed
                 .iter()
-                .max_by_key(|l| (habit[l.index()], std::cmp::Reverse(l.index())))
+                .max_by_key(|&l| (roomy(l), habit[l.index()], std::cmp::Reverse(l.index())))
                 .unwrap_or(Location::TopLeft);
+            let width = catalog.get(object).width;
+            if let Some(r) = room.as_mut() {
+                r[at.index()] -= width;
+            }
+            pending[c.index()] -= width;
             state.add(at, Item { object, position: None });
             actions.push(Action { object, region: Region::Specific(at) });
         }
