@@ -76,3 +76,35 @@ fn needed_but_taken(ctx: Context<'_>, preference: &Preference, placed: &Semantic
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::Scenario;
+    use crate::fridge::{Catalog, Category, FridgeState, GeneralLocation, Location};
+    use crate::preference::Rule;
+    use crate::reasoner::embedded::Embedded;
+    use crate::world::Fridge2D;
+
+    /// The habit says the left side of the top shelf, which is full; the rule allows the whole
+    /// top shelf, so after one failed attempt the apple goes to the right side.
+    #[tokio::test]
+    async fn feedback_moves_an_object_to_another_place_its_rule_allows() {
+        let catalog = Catalog::builtin();
+        let apple = catalog.id("apple").unwrap();
+        let mut initial = FridgeState::new();
+        for i in 0..5 {
+            initial.add(Location::TopLeft, Item { object: apple, position: Some([0.1 * i as f64, 0.66]) });
+        }
+        let scenario = Scenario { objects_to_put_away: vec![apple], initial };
+        let ctx = Context { catalog, demonstrations: &[], scenario: &scenario };
+        let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).unwrap();
+        let pref = Preference::new().with(Category::Fruits, Rule::General(GeneralLocation::TopShelf));
+        let first = Embedded::default().plan(ctx, &pref, None).await.unwrap();
+        assert_eq!(first.actions[0].region, Region::Specific(Location::TopLeft));
+        let r = plan_and_ground(&Embedded::default(), ctx, &pref, &world, ATTEMPTS).await.unwrap();
+        assert_eq!(r.attempts, 2);
+        assert_eq!(r.grounded.placements[0].location, Location::TopRight);
+        assert_eq!(r.reward, 1.0);
+    }
+}
