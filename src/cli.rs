@@ -47,6 +47,8 @@ pub enum Command {
         #[arg(long, default_value_t = 3)]
         repeats: usize,
     },
+    /// Where an object can stand in a scanned fridge: its box checked against a PLY point cloud.
+    Scan(ScanArgs),
     /// Datasets in the reference format.
     Dataset {
         #[command(subcommand)]
@@ -106,6 +108,28 @@ pub struct LearnArgs {
     pub seed: u64,
     #[command(flatten)]
     pub engine: EngineArgs,
+}
+
+#[derive(Args)]
+pub struct ScanArgs {
+    /// The point cloud (PLY, ASCII or binary).
+    #[arg(long, default_value = "assets/sample_fridge.ply")]
+    pub cloud: PathBuf,
+    /// The fridge model (default: assets/fridge3d.toml, built in).
+    #[arg(long)]
+    pub fridge: Option<PathBuf>,
+    /// The object to place, by catalog name.
+    #[arg(long)]
+    pub object: String,
+    /// Grid of candidate feet per half-shelf: across × front-to-back.
+    #[arg(long, default_value_t = 10)]
+    pub nx: usize,
+    #[arg(long, default_value_t = 5)]
+    pub nz: usize,
+    /// Points closer than this to the box's faces do not count (metres): the shelf it stands on,
+    /// sensor noise.
+    #[arg(long, default_value_t = 0.005)]
+    pub margin: f64,
 }
 
 #[derive(Args)]
@@ -209,6 +233,7 @@ pub async fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Learn(args) => learn(args).await,
         Command::Plan(args) => plan(args).await,
+        Command::Scan(args) => scan(&args),
         Command::Bench(BenchCmd { which: Some(BenchWhich::Planner(args)), .. }) => bench_planner(args).await,
         Command::Bench(BenchCmd { which: Some(BenchWhich::Scaling { instances, seed }), .. }) => {
             print!("{}", crate::bench::scaling::table(&crate::bench::scaling::measure(instances, seed)));
@@ -341,6 +366,29 @@ async fn plan(args: PlanArgs) -> Result<()> {
     if let Some(path) = &args.png {
         picture::save_png(path, &picture::render(catalog, &world, &grounded.placements, &grounded.unplaced)).map_err(anyhow::Error::msg)?;
         println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn scan(args: &ScanArgs) -> Result<()> {
+    use crate::world::fridge3d::{Depths, Fridge3D, PointCloud};
+    let catalog = Catalog::builtin();
+    let fridge = match &args.fridge {
+        Some(path) => Fridge3D::load(path)?,
+        None => Fridge3D::builtin()?,
+    };
+    let object = catalog.id(&args.object).with_context(|| format!("--object: '{}' is not in the catalog", args.object))?;
+    let shape = fridge.object_box(catalog, &Depths::builtin()?, object)?;
+    let cloud = PointCloud::load_ply(&args.cloud)?;
+    let size = shape.size;
+    println!("{} points from {}; {} is {:.3} × {:.3} × {:.3} m", cloud.len(), args.cloud.display(), args.object, size.x, size.y, size.z);
+    for l in crate::fridge::Location::ALL {
+        let grid = fridge.grid(l, &shape, args.nx, args.nz).len();
+        let free = fridge.free_placements(&cloud, l, &shape, args.nx, args.nz, args.margin);
+        match free.first() {
+            Some(f) => println!("  {:<26} {:>3} of {:>3} free, e.g. foot at x = {:.3}, y = {:.3}, z = {:.3}", l.name(), free.len(), grid, f.x, f.y, f.z),
+            None => println!("  {:<26} {:>3} of {:>3} free", l.name(), 0, grid),
+        }
     }
     Ok(())
 }

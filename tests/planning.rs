@@ -100,3 +100,26 @@ fn the_plan_command_draws_a_png_and_can_use_the_complete_planner() {
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("/nonexistent-dir/x.png"));
 }
+
+#[test]
+fn scan_finds_the_sample_clouds_objects_and_names_a_bad_cloud() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cloud = root.join("assets/sample_fridge.ply");
+    let out = Command::new(env!("CARGO_BIN_EXE_apricot")).args(["scan", "--object", "whole milk", "--cloud", cloud.to_str().unwrap()]).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // The sample has a milk carton on the left of the middle shelf and apples on the right of the
+    // bottom shelf: those half-shelves have fewer free feet than the empty ones.
+    let free = |name: &str| -> usize {
+        let line = text.lines().find(|l| l.trim_start().starts_with(name)).unwrap_or_else(|| panic!("{text}"));
+        line[name.len() + 2..].split_whitespace().next().unwrap().parse().unwrap()
+    };
+    assert!(free("left side of middle shelf") < free("left side of top shelf"), "{text}");
+    assert!(free("right side of bottom shelf") < free("left side of bottom shelf"), "{text}");
+    let bad = std::env::temp_dir().join(format!("apricot-bad-{}.ply", std::process::id()));
+    std::fs::write(&bad, "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nend_header\n1\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_apricot")).args(["scan", "--object", "apple", "--cloud", bad.to_str().unwrap()]).output().unwrap();
+    std::fs::remove_file(&bad).ok();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains(bad.file_name().unwrap().to_str().unwrap()));
+}
