@@ -552,27 +552,8 @@ fn tidy(x: f64) -> f64 {
 /// to a span (largest first, backtracking) so that no span is overfilled, and objects in a span
 /// stand side by side from its left end; exact for the handful of objects a half-shelf holds.
 fn pack(spans: &[(f64, f64)], widths: &[f64]) -> Option<Vec<f64>> {
-    fn assign(k: usize, order: &[usize], widths: &[f64], free: &mut [f64], slot: &mut [usize]) -> bool {
-        let Some(&i) = order.get(k) else { return true };
-        for s in 0..free.len() {
-            if widths[i] <= free[s] + EPS {
-                free[s] -= widths[i];
-                slot[i] = s;
-                if assign(k + 1, order, widths, free, slot) {
-                    return true;
-                }
-                free[s] += widths[i];
-            }
-        }
-        false
-    }
-    let mut order: Vec<usize> = (0..widths.len()).collect();
-    order.sort_by(|&a, &b| widths[b].total_cmp(&widths[a]));
-    let mut free: Vec<f64> = spans.iter().map(|&(a, b)| b - a).collect();
-    let mut slot = vec![0; widths.len()];
-    if !assign(0, &order, widths, &mut free, &mut slot) {
-        return None;
-    }
+    let room: Vec<f64> = spans.iter().map(|&(a, b)| b - a).collect();
+    let slot = crate::world::packing::assign(&room, widths)?;
     let mut cursor: Vec<f64> = spans.iter().map(|s| s.0).collect();
     Some(
         (0..widths.len())

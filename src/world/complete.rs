@@ -10,7 +10,7 @@
 
 use std::collections::HashMap;
 
-use super::{Placement, Rect, World};
+use super::{packing, Placement, Rect, World};
 use crate::fridge::{Catalog, FridgeState, Item, Location, LocationSet, ObjectId};
 use crate::plan::SemanticPlan;
 use crate::preference::{Preference, RuleKind};
@@ -209,38 +209,12 @@ impl Search<'_> {
         if self.catalog.get(object).height > area.top - area.floor + 1e-9 {
             return false;
         }
-        pack(&self.world.free_stretches(l), &widths).is_some()
+        packing::assign(&lengths(&self.world.free_stretches(l)), &widths).is_some()
     }
 }
 
-/// Assigns each width to a gap so that no gap overflows (exact, widest first), or `None`.
-fn pack(gaps: &[(f64, f64)], widths: &[f64]) -> Option<Vec<usize>> {
-    let mut idx: Vec<usize> = (0..widths.len()).collect();
-    idx.sort_by(|&a, &b| widths[b].total_cmp(&widths[a]));
-    let mut room: Vec<f64> = gaps.iter().map(|g| g.1).collect();
-    let mut assign = vec![0usize; widths.len()];
-    fn go(k: usize, idx: &[usize], widths: &[f64], room: &mut [f64], assign: &mut [usize]) -> bool {
-        if k == idx.len() {
-            return true;
-        }
-        let w = widths[idx[k]];
-        let mut tried: Vec<f64> = Vec::new();
-        for g in 0..room.len() {
-            // Gaps with the same room left are interchangeable.
-            if room[g] + 1e-9 < w || tried.iter().any(|t| (t - room[g]).abs() < 1e-12) {
-                continue;
-            }
-            tried.push(room[g]);
-            room[g] -= w;
-            assign[idx[k]] = g;
-            if go(k + 1, idx, widths, room, assign) {
-                return true;
-            }
-            room[g] += w;
-        }
-        false
-    }
-    go(0, &idx, widths, &mut room, &mut assign).then_some(assign)
+fn lengths(stretches: &[(f64, f64)]) -> Vec<f64> {
+    stretches.iter().map(|s| s.1).collect()
 }
 
 /// Positions for a path: each half-shelf's objects packed into its gaps, each pushed left.
@@ -254,7 +228,7 @@ fn realize(world: &World, catalog: &Catalog, path: &[Step]) -> Vec<Placement> {
         }
         let widths: Vec<f64> = members.iter().map(|(_, o)| catalog.get(*o).width).collect();
         let gaps = world.free_stretches(l);
-        let Some(assign) = pack(&gaps, &widths) else { continue };
+        let Some(assign) = packing::assign(&lengths(&gaps), &widths) else { continue };
         let mut cursor: Vec<f64> = gaps.iter().map(|g| g.0).collect();
         let floor = world.fridge.area(l).floor;
         for (k, (i, o)) in members.iter().enumerate() {
@@ -276,14 +250,6 @@ mod tests {
     use crate::fridge::{Category, GeneralLocation};
     use crate::preference::Rule;
     use crate::world::Fridge2D;
-
-    #[test]
-    fn packing_is_exact() {
-        assert!(pack(&[(0.0, 0.5)], &[0.2, 0.2, 0.1]).is_some());
-        assert!(pack(&[(0.0, 0.5)], &[0.2, 0.2, 0.15]).is_none());
-        // Two gaps of 0.3: widths 0.2 + 0.1 and 0.15 + 0.15 only in one arrangement.
-        assert!(pack(&[(0.0, 0.3), (0.5, 0.3)], &[0.2, 0.15, 0.15, 0.1]).is_some());
-    }
 
     /// Where beam search on a 10-point grid may fail, the complete planner packs exactly: five
     /// 0.1-wide apples fill a half-shelf.

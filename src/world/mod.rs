@@ -7,6 +7,7 @@
 pub mod complete;
 pub mod fridge3d;
 pub mod grounding;
+pub mod packing;
 pub mod ply;
 pub mod picture;
 pub mod refine;
