@@ -27,12 +27,15 @@ const BUNDLED_TEXT: &str = include_str!("../assets/benchmark-seed1.json");
 #[derive(Parser)]
 #[command(name = "apricot", version, about = "Learn where a person wants their groceries, and plan where to put them")]
 pub struct Cli {
+    /// Without a command: the operator console on the bundled case (`apricot tui`).
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
 }
 
 #[derive(Subcommand)]
 pub enum Command {
+    /// The operator console: answer the robot's questions, see the plan, send it to the robot.
+    Tui(TuiArgs),
     /// Learn a preference for one case, asking a user, and print the transcript and the plan.
     Learn(LearnArgs),
     /// Plan where a case's scenario objects go and ground the plan in the fridge's geometry.
@@ -106,6 +109,33 @@ pub struct LearnArgs {
     pub method: String,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+}
+
+#[derive(Args)]
+pub struct TuiArgs {
+    /// The case: FILE or FILE:ID (default: the bundled dataset's first case).
+    #[arg(long)]
+    pub case: Option<String>,
+    #[arg(long, default_value_t = 0)]
+    pub scenario: usize,
+    /// Line by line, no full-screen drawing: for screen readers and logs (also used when there
+    /// is no terminal).
+    #[arg(long)]
+    pub plain: bool,
+    /// `default`, `light`, `mono` or a theme file; NO_COLOR forces `mono`.
+    #[arg(long, default_value = "default")]
+    pub theme: String,
+    /// Bring back the last session from its journal: the case and every answer.
+    #[arg(long)]
+    pub resume: bool,
+    /// The session journal (default: $XDG_STATE_HOME/apricot/journal.json).
+    #[arg(long)]
+    pub journal: Option<PathBuf>,
+    /// The simulated robot's time per placement, in milliseconds.
+    #[arg(long, default_value_t = 400)]
+    pub robot_step_ms: u64,
     #[command(flatten)]
     pub engine: EngineArgs,
 }
@@ -230,7 +260,13 @@ pub enum DatasetCommand {
 }
 
 pub async fn run(cli: Cli) -> Result<()> {
-    match cli.command {
+    let Some(command) = cli.command else {
+        let defaults = Cli::parse_from(["apricot", "tui"]);
+        let Some(Command::Tui(args)) = defaults.command else { unreachable!("tui parses") };
+        return tui(args).await;
+    };
+    match command {
+        Command::Tui(args) => tui(args).await,
         Command::Learn(args) => learn(args).await,
         Command::Plan(args) => plan(args).await,
         Command::Scan(args) => scan(&args),
@@ -278,6 +314,34 @@ fn make_user(spec: &str, case: &Case, seed: u64) -> Result<Box<dyn User>> {
             _ => bail!("--user: expected interactive, oracle, coin or noisy:P with P in [0, 1], got '{spec}'"),
         },
     })
+}
+
+async fn tui(args: TuiArgs) -> Result<()> {
+    use std::io::IsTerminal;
+    let journal = args.journal.clone().unwrap_or_else(crate::tui::journal::default_path);
+    let (spec, scenario, replay) = if args.resume {
+        let (j, answers) = crate::tui::journal::read(&journal).map_err(anyhow::Error::msg)?;
+        (if j.case.is_empty() { None } else { Some(j.case) }, j.scenario, answers)
+    } else {
+        (args.case.clone(), args.scenario, Vec::new())
+    };
+    let (case, _) = case_and_scenario(spec.as_deref(), scenario)?;
+    let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
+    let theme = crate::tui::theme::Theme::choose(&args.theme, no_color).map_err(anyhow::Error::msg)?;
+    let plain = args.plain || !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal();
+    crate::tui::run(crate::tui::Options {
+        case,
+        case_spec: spec.unwrap_or_default(),
+        scenario,
+        reasoner: Embedded::new(args.engine.reasoner()?),
+        learner: args.engine.learner()?,
+        theme,
+        plain,
+        journal,
+        replay,
+        robot_step: std::time::Duration::from_millis(args.robot_step_ms),
+    })
+    .await
 }
 
 /// The case a `--case` flag names (the bundled dataset's first case without one) and its

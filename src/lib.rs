@@ -13,5 +13,6 @@ pub mod preference;
 pub mod question;
 pub mod reasoner;
 pub mod rng;
+pub mod tui;
 pub mod user;
 pub mod world;

@@ -1,0 +1,296 @@
+//! The console's state and the only place it changes: `update(state, action)`. Slow work
+//! (preparing the learner, answering, planning, the robot) is described as an `Effect` that the
+//! loop runs as a task; its result comes back as another `Action`. Nothing here draws.
+
+use std::time::Duration;
+
+use crate::dataset::{Case, Scenario};
+use crate::fridge::{Catalog, ObjectId};
+use crate::learner::{Answer, Session, StopReason};
+use crate::world::{Placement, World};
+
+use super::keys::Command;
+
+/// Where the console is in its work.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Phase {
+    /// The engine is reading the demonstrations and building its candidates.
+    Preparing,
+    /// A question waits for the operator's answer.
+    Asking(usize),
+    /// An answer is being taken into account.
+    Thinking,
+    /// The engine has stopped asking; the plan is being grounded.
+    Planning(StopReason),
+    /// The plan is on the map, waiting to be accepted.
+    PlanShown(StopReason),
+    /// The robot is putting objects away: `done` of the plan's placements are in.
+    Executing { done: usize },
+    /// Every placement is done.
+    Done,
+}
+
+/// One question asked, and what the operator said (`None`: skipped).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Exchange {
+    pub question: String,
+    pub answer: Option<Answer>,
+}
+
+/// A finished plan: positions for what fits, and the rest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanView {
+    pub placements: Vec<Placement>,
+    pub unplaced: Vec<ObjectId>,
+}
+
+#[derive(Clone, Debug)]
+pub enum Action {
+    Command(Command),
+    Prepared(Result<Session, String>),
+    Answered(Result<Session, String>),
+    Planned(Result<PlanView, String>),
+    /// The robot finished placement `index` of the plan.
+    RobotStep(usize),
+    /// The robot stopped: every placement done, or an error.
+    RobotFinished(Result<(), String>),
+    /// The journal could not be written: the session goes on, but says so.
+    JournalFailed(String),
+    Tick,
+}
+
+/// Work the loop must start for the state to move on.
+#[derive(Clone, Debug)]
+pub enum Effect {
+    Prepare,
+    Answer { session: Box<Session>, question: usize, answer: Option<Answer> },
+    Plan { session: Box<Session> },
+    Execute { plan: PlanView },
+    /// Write the answers so far to the session journal.
+    Journal,
+}
+
+pub struct App {
+    pub case: Case,
+    pub scenario: usize,
+    pub catalog: &'static Catalog,
+    pub world: World,
+    pub session: Option<Session>,
+    pub phase: Phase,
+    pub transcript: Vec<Exchange>,
+    pub plan: Option<PlanView>,
+    pub log: Vec<String>,
+    pub error: Option<String>,
+    pub help: bool,
+    /// `q` was pressed while the robot works: the next `y` quits.
+    pub confirm_quit: bool,
+    pub quit: bool,
+    /// Ticks since the start, for the spinner and the elapsed time.
+    pub ticks: u64,
+    pub tick: Duration,
+}
+
+impl App {
+    pub fn new(case: Case, scenario: usize, catalog: &'static Catalog, world: World, tick: Duration) -> App {
+        App {
+            case,
+            scenario,
+            catalog,
+            world,
+            session: None,
+            phase: Phase::Preparing,
+            transcript: Vec::new(),
+            plan: None,
+            log: vec!["reading the demonstrations".into()],
+            error: None,
+            help: false,
+            confirm_quit: false,
+            quit: false,
+            ticks: 0,
+            tick,
+        }
+    }
+
+    pub fn scenario(&self) -> &Scenario {
+        &self.case.scenarios[self.scenario]
+    }
+
+    pub fn asked(&self) -> usize {
+        self.transcript.len()
+    }
+
+    /// Whether something is in progress (the spinner turns and the clock runs).
+    pub fn busy(&self) -> bool {
+        matches!(self.phase, Phase::Preparing | Phase::Thinking | Phase::Planning(_) | Phase::Executing { .. })
+    }
+
+    pub fn elapsed(&self) -> Duration {
+        self.tick * self.ticks as u32
+    }
+
+    fn say(&mut self, line: impl Into<String>) {
+        self.log.push(line.into());
+    }
+
+    fn fail(&mut self, what: &str, message: String) {
+        self.say(format!("error: {what}: {message}"));
+        self.error = Some(format!("{what}: {message}"));
+    }
+
+    /// After the session changed: the next question, or stop and plan.
+    fn next_step(&mut self) -> Vec<Effect> {
+        let Some(session) = self.session.as_mut() else { return Vec::new() };
+        match session.next_question() {
+            Some(q) => {
+                self.phase = Phase::Asking(q);
+                Vec::new()
+            }
+            None => {
+                let reason = session.stop_reason().unwrap_or(StopReason::NothingToAsk { expected_disadvantage: 0.0 });
+                let effect = Effect::Plan { session: Box::new(session.clone()) };
+                self.say(format!("stopped: {reason}"));
+                self.phase = Phase::Planning(reason);
+                vec![effect]
+            }
+        }
+    }
+}
+
+/// The one place the state changes. Returns the work to start.
+pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
+    match action {
+        Action::Tick => {
+            app.ticks += 1;
+            Vec::new()
+        }
+        Action::Prepared(Ok(session)) => {
+            let hypotheses: usize = session.factors.iter().map(|f| f.hypotheses.len()).sum();
+            app.say(format!("{hypotheses} candidate rules, {} questions, {} plans", session.questions.len(), session.plans.len()));
+            app.session = Some(session);
+            app.next_step()
+        }
+        Action::Prepared(Err(e)) => {
+            app.fail("preparing", e);
+            Vec::new()
+        }
+        Action::Answered(Ok(session)) => {
+            app.session = Some(session);
+            app.next_step()
+        }
+        Action::Answered(Err(e)) => {
+            app.fail("taking the answer", e);
+            Vec::new()
+        }
+        Action::Planned(Ok(plan)) => {
+            let reason = match &app.phase {
+                Phase::Planning(r) => *r,
+                _ => return Vec::new(),
+            };
+            app.say(format!("plan: {} placements, {} did not fit", plan.placements.len(), plan.unplaced.len()));
+            app.plan = Some(plan);
+            app.phase = Phase::PlanShown(reason);
+            Vec::new()
+        }
+        Action::Planned(Err(e)) => {
+            app.fail("planning", e);
+            Vec::new()
+        }
+        Action::RobotStep(i) => {
+            if let (Phase::Executing { done }, Some(plan)) = (&mut app.phase, &app.plan) {
+                *done = (i + 1).max(*done);
+                if let Some(p) = plan.placements.get(i) {
+                    let line = format!("robot: placed {} on the {}", app.catalog.name(p.object), p.location);
+                    app.log.push(line);
+                }
+            }
+            Vec::new()
+        }
+        Action::RobotFinished(Ok(())) => {
+            app.say("robot: every placement done");
+            app.phase = Phase::Done;
+            Vec::new()
+        }
+        Action::RobotFinished(Err(e)) => {
+            app.fail("robot", e);
+            Vec::new()
+        }
+        Action::JournalFailed(e) => {
+            app.say(format!("warning: {e}; answers are not being saved"));
+            Vec::new()
+        }
+        Action::Command(c) => command(app, c),
+    }
+}
+
+fn command(app: &mut App, c: Command) -> Vec<Effect> {
+    if app.confirm_quit {
+        app.confirm_quit = false;
+        if c == Command::Yes {
+            app.quit = true;
+        } else {
+            app.say("carrying on");
+        }
+        return Vec::new();
+    }
+    match c {
+        Command::Help => {
+            app.help = !app.help;
+            Vec::new()
+        }
+        Command::Close => {
+            app.help = false;
+            app.error = None;
+            Vec::new()
+        }
+        Command::Quit => {
+            if matches!(app.phase, Phase::Executing { .. }) {
+                app.confirm_quit = true;
+                app.say("the robot is working: quit anyway? (y / n)");
+            } else {
+                app.quit = true;
+            }
+            Vec::new()
+        }
+        Command::ForceQuit => {
+            app.quit = true;
+            Vec::new()
+        }
+        Command::Yes | Command::No | Command::Skip => {
+            let Phase::Asking(q) = app.phase else { return Vec::new() };
+            let Some(session) = &app.session else { return Vec::new() };
+            let answer = match c {
+                Command::Yes => Some(Answer::Yes),
+                Command::No => Some(Answer::No),
+                _ => None,
+            };
+            let question = session.questions[q].question.text.clone();
+            let effect = Effect::Answer { session: Box::new(session.clone()), question: q, answer };
+            app.say(format!("Q{}: {question} — {}", app.asked() + 1, answer.map_or("skipped", |a| a.word())));
+            app.transcript.push(Exchange { question, answer });
+            app.phase = Phase::Thinking;
+            vec![effect, Effect::Journal]
+        }
+        Command::Undo => {
+            let undoable = matches!(app.phase, Phase::Asking(_) | Phase::PlanShown(_));
+            let Some(session) = app.session.as_mut().filter(|_| undoable) else { return Vec::new() };
+            if session.undo().is_none() {
+                return Vec::new();
+            }
+            let gone = app.transcript.pop();
+            app.plan = None;
+            if let Some(e) = gone {
+                app.say(format!("undone: {}", e.question));
+            }
+            let mut effects = app.next_step();
+            effects.push(Effect::Journal);
+            effects
+        }
+        Command::Accept => {
+            let (Phase::PlanShown(_), Some(plan)) = (&app.phase, &app.plan) else { return Vec::new() };
+            let plan = plan.clone();
+            app.say(format!("accepted: sending {} placements to the robot", plan.placements.len()));
+            app.phase = Phase::Executing { done: 0 };
+            vec![Effect::Execute { plan }]
+        }
+    }
+}

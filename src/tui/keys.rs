@@ -1,0 +1,76 @@
+//! The console's keys, declared once: the table below both handles key presses and is what the
+//! help overlay and the status line show, so help never drifts from the real bindings.
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+use super::app::{App, Phase};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Command {
+    Yes,
+    No,
+    Skip,
+    Undo,
+    Accept,
+    Help,
+    Close,
+    Quit,
+    ForceQuit,
+}
+
+pub struct Binding {
+    pub key: char,
+    /// How the key is written in help ("y", "Esc", "Ctrl-C").
+    pub label: &'static str,
+    pub command: Command,
+    /// One word for the status line.
+    pub hint: &'static str,
+    pub does: &'static str,
+    /// Whether the key does something now.
+    pub active: fn(&App) -> bool,
+}
+
+fn asking(app: &App) -> bool {
+    matches!(app.phase, Phase::Asking(_)) || app.confirm_quit
+}
+fn can_undo(app: &App) -> bool {
+    !app.transcript.is_empty() && matches!(app.phase, Phase::Asking(_) | Phase::PlanShown(_))
+}
+fn plan_shown(app: &App) -> bool {
+    matches!(app.phase, Phase::PlanShown(_))
+}
+fn always(_: &App) -> bool {
+    true
+}
+fn overlay(app: &App) -> bool {
+    app.help || app.error.is_some()
+}
+
+/// Every key the console knows. `\u{1b}` stands for Esc and `\u{3}` for Ctrl-C.
+pub const KEYS: &[Binding] = &[
+    Binding { key: 'y', label: "y", command: Command::Yes, hint: "yes", does: "answer yes", active: asking },
+    Binding { key: 'n', label: "n", command: Command::No, hint: "no", does: "answer no", active: asking },
+    Binding { key: 's', label: "s", command: Command::Skip, hint: "skip", does: "skip the question", active: asking },
+    Binding { key: 'u', label: "u", command: Command::Undo, hint: "undo", does: "undo the last answer", active: can_undo },
+    Binding { key: 'a', label: "a", command: Command::Accept, hint: "accept", does: "accept the plan and send it to the robot", active: plan_shown },
+    Binding { key: '?', label: "?", command: Command::Help, hint: "help", does: "show or hide this help", active: always },
+    Binding { key: '\u{1b}', label: "Esc", command: Command::Close, hint: "close", does: "close help or an error message", active: overlay },
+    Binding { key: 'q', label: "q", command: Command::Quit, hint: "quit", does: "quit (asks first while the robot works)", active: always },
+    Binding { key: '\u{3}', label: "Ctrl-C", command: Command::ForceQuit, hint: "quit", does: "quit at once, restoring the terminal", active: always },
+];
+
+/// The command a key press means now, if any.
+pub fn command_for(app: &App, key: KeyEvent) -> Option<Command> {
+    let ch = match key.code {
+        KeyCode::Char('c') if key.modifiers.contains(KeyModifiers::CONTROL) => '\u{3}',
+        KeyCode::Char(c) => c.to_ascii_lowercase(),
+        KeyCode::Esc => '\u{1b}',
+        _ => return None,
+    };
+    KEYS.iter().find(|b| b.key == ch && (b.active)(app)).map(|b| b.command)
+}
+
+/// The keys that do something now, as "y yes · n no · …" for the status line.
+pub fn hints(app: &App) -> Vec<(&'static str, &'static str)> {
+    KEYS.iter().filter(|b| (b.active)(app) && b.command != Command::ForceQuit).map(|b| (b.label, b.hint)).collect()
+}

@@ -1,0 +1,256 @@
+//! The operator console. `run` owns the terminal: one loop over key events, the results of
+//! background work and a tick, redrawing only when something changed. The state and its update
+//! live in `app`, the keys in `keys`, the drawing in `view`, the colours in `theme`. `--plain`
+//! (or no terminal) runs the same state machine line by line, for screen readers and logs.
+
+pub mod app;
+pub mod journal;
+pub mod keys;
+pub mod theme;
+pub mod view;
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::{Context as _, Result};
+use crossterm::event::{Event, EventStream, KeyEventKind};
+use futures::StreamExt;
+use tokio::sync::mpsc;
+
+use crate::dataset::Case;
+use crate::fridge::Catalog;
+use crate::learner::{LearnerConfig, Session};
+use crate::reasoner::embedded::Embedded;
+use crate::reasoner::Context;
+use crate::world::{refine, Fridge2D, World};
+use app::{Action, App, Effect, PlanView};
+use theme::Theme;
+
+/// How the console is started.
+pub struct Options {
+    pub case: Case,
+    /// How to name the case in the journal (FILE:ID, or the bundled set).
+    pub case_spec: String,
+    pub scenario: usize,
+    pub reasoner: Embedded,
+    pub learner: LearnerConfig,
+    pub theme: Theme,
+    pub plain: bool,
+    /// Where answers are written as they are given.
+    pub journal: PathBuf,
+    /// Answers to replay first (from `--resume`).
+    pub replay: Vec<Option<crate::learner::Answer>>,
+    /// The simulated robot's time per placement.
+    pub robot_step: Duration,
+}
+
+const TICK: Duration = Duration::from_millis(250);
+
+pub async fn run(opts: Options) -> Result<()> {
+    let catalog = Catalog::builtin();
+    let scenario = opts.case.scenarios.get(opts.scenario).context("the case has no such scenario")?;
+    let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).with_context(|| format!("case {}: scenario {}", opts.case.id, opts.scenario))?;
+    let mut app = App::new(opts.case.clone(), opts.scenario, catalog, world, TICK);
+    let worker = Worker { reasoner: opts.reasoner.clone(), learner: opts.learner, case: opts.case.clone(), scenario: opts.scenario, robot_step: opts.robot_step };
+    if opts.plain {
+        plain(&mut app, &worker, &opts).await
+    } else {
+        console(&mut app, &worker, &opts).await
+    }
+}
+
+/// Runs the effects' work. Every piece of work owns what it needs, so it can run as a task.
+#[derive(Clone)]
+struct Worker {
+    reasoner: Embedded,
+    learner: LearnerConfig,
+    case: Case,
+    scenario: usize,
+    robot_step: Duration,
+}
+
+impl Worker {
+    async fn prepare(&self) -> Action {
+        let scenario = &self.case.scenarios[self.scenario];
+        let ctx = Context { catalog: Catalog::builtin(), demonstrations: &self.case.demonstrations, scenario };
+        Action::Prepared(Session::prepare(&self.reasoner, ctx, self.learner).await.map_err(|e| e.to_string()))
+    }
+
+    async fn answer(&self, mut session: Session, q: usize, answer: Option<crate::learner::Answer>) -> Action {
+        let scenario = &self.case.scenarios[self.scenario];
+        let ctx = Context { catalog: Catalog::builtin(), demonstrations: &self.case.demonstrations, scenario };
+        Action::Answered(session.answer(&self.reasoner, ctx, q, answer).await.map(|()| session).map_err(|e| e.to_string()))
+    }
+
+    async fn plan(&self, session: Session) -> Action {
+        let catalog = Catalog::builtin();
+        let scenario = &self.case.scenarios[self.scenario];
+        let ctx = Context { catalog, demonstrations: &self.case.demonstrations, scenario };
+        let preference = session.outcome().preference;
+        let result = async {
+            let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).map_err(|e| e.to_string())?;
+            let r = refine::plan_and_ground(&self.reasoner, ctx, &preference, &world, refine::ATTEMPTS).await.map_err(|e| e.to_string())?;
+            Ok(PlanView { placements: r.grounded.placements, unplaced: r.grounded.unplaced })
+        };
+        Action::Planned(result.await)
+    }
+
+    /// The simulated robot: one placement per step, reported as it goes.
+    async fn execute(&self, plan: PlanView, tx: mpsc::UnboundedSender<Action>) {
+        for i in 0..plan.placements.len() {
+            tokio::time::sleep(self.robot_step).await;
+            if tx.send(Action::RobotStep(i)).is_err() {
+                return;
+            }
+        }
+        let _ = tx.send(Action::RobotFinished(Ok(())));
+    }
+}
+
+/// Starts each effect as a task that reports back on `tx`; the journal is written at once.
+fn start(effects: Vec<Effect>, app: &App, worker: &Worker, opts: &Options, tx: &mpsc::UnboundedSender<Action>) {
+    for effect in effects {
+        let (w, tx) = (worker.clone(), tx.clone());
+        match effect {
+            Effect::Prepare => {
+                tokio::spawn(async move { tx.send(w.prepare().await).ok() });
+            }
+            Effect::Answer { session, question, answer } => {
+                tokio::spawn(async move { tx.send(w.answer(*session, question, answer).await).ok() });
+            }
+            Effect::Plan { session } => {
+                tokio::spawn(async move { tx.send(w.plan(*session).await).ok() });
+            }
+            Effect::Execute { plan } => {
+                tokio::spawn(async move { w.execute(plan, tx).await });
+            }
+            Effect::Journal => {
+                if let Err(e) = journal::write(&opts.journal, &opts.case_spec, app.scenario, &app.transcript) {
+                    let _ = tx.send(Action::JournalFailed(e));
+                }
+            }
+        }
+    }
+}
+
+async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
+    let mut terminal = ratatui::init();
+    let (tx, mut rx) = mpsc::unbounded_channel();
+    let mut replay = opts.replay.clone().into_iter();
+    start(vec![Effect::Prepare], app, worker, opts, &tx);
+    let mut events = EventStream::new();
+    let mut ticks = tokio::time::interval(TICK);
+    let result: Result<()> = async {
+        let mut dirty = true;
+        loop {
+            if dirty {
+                terminal.draw(|f| view::draw(f, app, &opts.theme))?;
+                dirty = false;
+            }
+            if app.quit {
+                return Ok(());
+            }
+            let action = tokio::select! {
+                Some(event) = events.next() => match event? {
+                    Event::Key(k) if k.kind == KeyEventKind::Press => keys::command_for(app, k).map(Action::Command),
+                    Event::Resize(..) => { dirty = true; None }
+                    _ => None,
+                },
+                Some(a) = rx.recv() => Some(a),
+                _ = ticks.tick() => app.busy().then_some(Action::Tick),
+            };
+            if let Some(a) = action {
+                let effects = app::update(app, a);
+                start(effects, app, worker, opts, &tx);
+                start(replay_next(app, &mut replay), app, worker, opts, &tx);
+                dirty = true;
+            }
+        }
+    }
+    .await;
+    ratatui::restore();
+    result
+}
+
+/// While replaying a journal: the next saved answer, once a question is waiting.
+fn replay_next(app: &mut App, replay: &mut impl Iterator<Item = Option<crate::learner::Answer>>) -> Vec<Effect> {
+    if !matches!(app.phase, app::Phase::Asking(_)) {
+        return Vec::new();
+    }
+    match replay.next() {
+        Some(answer) => {
+            let c = match answer {
+                Some(crate::learner::Answer::Yes) => keys::Command::Yes,
+                Some(crate::learner::Answer::No) => keys::Command::No,
+                None => keys::Command::Skip,
+            };
+            app::update(app, Action::Command(c))
+        }
+        None => Vec::new(),
+    }
+}
+
+/// The line-oriented console: the same states and keys, printed and read a line at a time.
+async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
+    use tokio::io::{AsyncBufReadExt, BufReader};
+    let (tx, mut rx) = mpsc::unbounded_channel();
+    let mut replay = opts.replay.clone().into_iter();
+    let mut input = BufReader::new(tokio::io::stdin()).lines();
+    let mut printed = 0;
+    start(vec![Effect::Prepare], app, worker, opts, &tx);
+    loop {
+        for line in &app.log[printed..] {
+            println!("{line}");
+        }
+        printed = app.log.len();
+        if app.quit || matches!(app.phase, app::Phase::Done) || app.error.is_some() {
+            return app.error.clone().map_or(Ok(()), |e| Err(anyhow::anyhow!(e)));
+        }
+        let waiting = matches!(app.phase, app::Phase::Asking(_) | app::Phase::PlanShown(_)) || app.confirm_quit;
+        let action = if waiting && replay_pending(app, &replay) {
+            None
+        } else if waiting {
+            if let (app::Phase::Asking(q), Some(s)) = (&app.phase, &app.session) {
+                println!("Q{}: {}  [y/n/s/u/q/?]", app.asked() + 1, s.questions[*q].question.text);
+            } else if !app.confirm_quit {
+                print_plan(app);
+                println!("accept the plan? [a/u/q/?]");
+            }
+            let Some(line) = input.next_line().await? else { return Ok(()) };
+            let key = line.trim().chars().next().unwrap_or(' ');
+            let event = crossterm::event::KeyEvent::from(crossterm::event::KeyCode::Char(key));
+            match keys::command_for(app, event) {
+                Some(keys::Command::Help) => {
+                    keys::KEYS.iter().for_each(|b| println!("  {:>7}  {}", b.label, b.does));
+                    None
+                }
+                Some(c) => Some(Action::Command(c)),
+                None => {
+                    println!("'{}' does nothing now; ? lists the keys", line.trim());
+                    None
+                }
+            }
+        } else {
+            rx.recv().await
+        };
+        if let Some(a) = action {
+            let effects = app::update(app, a);
+            start(effects, app, worker, opts, &tx);
+        }
+        start(replay_next(app, &mut replay), app, worker, opts, &tx);
+    }
+}
+
+fn replay_pending(app: &App, replay: &std::vec::IntoIter<Option<crate::learner::Answer>>) -> bool {
+    matches!(app.phase, app::Phase::Asking(_)) && replay.len() > 0
+}
+
+fn print_plan(app: &App) {
+    let Some(plan) = &app.plan else { return };
+    for (i, p) in plan.placements.iter().enumerate() {
+        println!("  {}. {} → {} (x = {:.3})", i + 1, app.catalog.name(p.object), p.location, p.rect.x);
+    }
+    for &o in &plan.unplaced {
+        println!("  did not fit: {}", app.catalog.name(o));
+    }
+}

@@ -1,0 +1,153 @@
+//! Colours and styles of the console, read from `themes/*.toml` (semantic keys, ANSI colour names
+//! or #rrggbb). `default` follows the terminal's palette, `light` suits pale backgrounds, and
+//! `mono` (chosen whenever NO_COLOR is set) uses no colour: every panel also carries its meaning
+//! in glyphs, numbers and modifiers, so nothing is lost.
+
+use std::str::FromStr;
+
+use ratatui::style::{Color, Modifier, Style};
+use serde::Deserialize;
+
+use crate::fridge::Category;
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ThemeFile {
+    #[serde(default)]
+    monochrome: bool,
+    border: String,
+    title: String,
+    accent: String,
+    text: String,
+    dim: String,
+    bar_high: String,
+    bar_low: String,
+    error: String,
+    fruits: String,
+    vegetables: String,
+    juice_and_soft_drinks: String,
+    dairy_products: String,
+    condiments: String,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Theme {
+    pub name: String,
+    pub monochrome: bool,
+    pub border: Color,
+    pub title: Color,
+    pub accent: Color,
+    pub text: Color,
+    pub dim: Color,
+    pub bar_high: Color,
+    pub bar_low: Color,
+    pub error: Color,
+    categories: [Color; 5],
+}
+
+/// The themes built into the binary, by name.
+pub const BUILTIN: [(&str, &str); 3] = [
+    ("default", include_str!("../../themes/default.toml")),
+    ("light", include_str!("../../themes/light.toml")),
+    ("mono", include_str!("../../themes/mono.toml")),
+];
+
+impl Theme {
+    /// A built-in theme by name, or a theme file by path; `NO_COLOR` forces `mono`.
+    pub fn choose(name: &str, no_color: bool) -> Result<Theme, String> {
+        if no_color {
+            return Theme::builtin("mono");
+        }
+        match BUILTIN.iter().find(|(n, _)| *n == name) {
+            Some(_) => Theme::builtin(name),
+            None => {
+                let text = std::fs::read_to_string(name).map_err(|e| format!("theme '{name}': not a built-in theme (default, light, mono) and not a readable file: {e}"))?;
+                Theme::parse(name, &text)
+            }
+        }
+    }
+
+    pub fn builtin(name: &str) -> Result<Theme, String> {
+        let (_, text) = BUILTIN.iter().find(|(n, _)| *n == name).ok_or_else(|| format!("no built-in theme '{name}'"))?;
+        Theme::parse(name, text)
+    }
+
+    pub fn parse(name: &str, text: &str) -> Result<Theme, String> {
+        let f: ThemeFile = toml::from_str(text).map_err(|e| format!("theme {name}: {}", e.message()))?;
+        let colour = |key: &str, v: &str| Color::from_str(v).map_err(|_| format!("theme {name}: {key} = '{v}' is not a colour"));
+        Ok(Theme {
+            name: name.to_string(),
+            monochrome: f.monochrome,
+            border: colour("border", &f.border)?,
+            title: colour("title", &f.title)?,
+            accent: colour("accent", &f.accent)?,
+            text: colour("text", &f.text)?,
+            dim: colour("dim", &f.dim)?,
+            bar_high: colour("bar_high", &f.bar_high)?,
+            bar_low: colour("bar_low", &f.bar_low)?,
+            error: colour("error", &f.error)?,
+            categories: [
+                colour("fruits", &f.fruits)?,
+                colour("vegetables", &f.vegetables)?,
+                colour("juice_and_soft_drinks", &f.juice_and_soft_drinks)?,
+                colour("dairy_products", &f.dairy_products)?,
+                colour("condiments", &f.condiments)?,
+            ],
+        })
+    }
+
+    pub fn category(&self, c: Category) -> Style {
+        Style::default().fg(self.categories[c.index()])
+    }
+
+    pub fn border(&self) -> Style {
+        Style::default().fg(self.border)
+    }
+
+    pub fn title(&self) -> Style {
+        Style::default().fg(self.title).add_modifier(Modifier::BOLD)
+    }
+
+    /// What the operator should look at: the favoured candidate, the current question.
+    pub fn accent(&self) -> Style {
+        Style::default().fg(self.accent).add_modifier(Modifier::BOLD)
+    }
+
+    pub fn text(&self) -> Style {
+        Style::default().fg(self.text)
+    }
+
+    pub fn dim(&self) -> Style {
+        let s = Style::default().fg(self.dim);
+        if self.monochrome { s.add_modifier(Modifier::DIM) } else { s }
+    }
+
+    pub fn error(&self) -> Style {
+        Style::default().fg(self.error).add_modifier(Modifier::BOLD)
+    }
+
+    pub fn bar(&self, high: bool) -> Style {
+        Style::default().fg(if high { self.bar_high } else { self.bar_low })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_theme_parses_and_no_color_means_mono() {
+        for (name, _) in BUILTIN {
+            Theme::builtin(name).unwrap();
+        }
+        assert!(Theme::choose("default", true).unwrap().monochrome);
+        assert!(!Theme::choose("default", false).unwrap().monochrome);
+    }
+
+    #[test]
+    fn a_bad_theme_names_the_key() {
+        let text = BUILTIN[0].1.replace("border = \"darkgray\"", "border = \"plaid\"");
+        assert!(Theme::parse("t", &text).unwrap_err().contains("border = 'plaid'"));
+        assert!(Theme::choose("no-such-theme", false).unwrap_err().contains("no-such-theme"));
+    }
+}

@@ -1,0 +1,154 @@
+//! The text panels: the demonstrations, the candidate preferences with their posterior bars, the
+//! current question (or why the engine stopped), and the log.
+
+use ratatui::layout::Rect;
+use ratatui::style::Modifier;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Paragraph, Wrap};
+use ratatui::Frame;
+
+use super::{panel, SPINNER};
+use crate::fridge::{Category, Location};
+use crate::tui::app::{App, Phase};
+use crate::tui::theme::Theme;
+
+/// Short names for half-shelves, so a demonstration fits on a line per half-shelf.
+fn short(l: Location) -> &'static str {
+    match l {
+        Location::TopLeft => "top L",
+        Location::TopRight => "top R",
+        Location::MiddleLeft => "mid L",
+        Location::MiddleRight => "mid R",
+        Location::BottomLeft => "bot L",
+        Location::BottomRight => "bot R",
+    }
+}
+
+/// Each demonstration's fridge after, per half-shelf; `+` marks what the person put away, so
+/// the rest is the fridge before.
+pub fn demonstrations(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+    let catalog = app.catalog;
+    let mut lines = Vec::new();
+    for (i, d) in app.case.demonstrations.iter().enumerate() {
+        lines.push(Line::from(Span::styled(format!("Demo {} (+ put away)", i + 1), theme.accent())));
+        for l in Location::ALL {
+            let items = d.final_state.at(l);
+            if items.is_empty() {
+                continue;
+            }
+            let mut spans = vec![Span::styled(format!(" {} ", short(l)), theme.dim())];
+            for it in items {
+                let put = d.objects_to_put_away.contains(&it.object);
+                let style = theme.category(catalog.category(it.object));
+                let style = if put { style.add_modifier(Modifier::BOLD) } else { style };
+                spans.push(Span::styled(format!("{}{} ", if put { "+" } else { "" }, catalog.name(it.object)), style));
+            }
+            lines.push(Line::from(spans));
+        }
+    }
+    let title = format!("Demonstrations (case {})", app.case.id);
+    frame.render_widget(Paragraph::new(lines).block(panel(&title, theme)), area);
+}
+
+const BAR: usize = 10;
+
+fn bar(p: f64, theme: &Theme, favoured: bool) -> Vec<Span<'static>> {
+    let filled = ((p * BAR as f64).round() as usize).min(BAR);
+    vec![
+        Span::styled("█".repeat(filled), theme.bar(favoured)),
+        Span::styled("░".repeat(BAR - filled), theme.bar(false)),
+        Span::styled(format!(" {:>3.0}% ", 100.0 * p), if favoured { theme.accent() } else { theme.text() }),
+    ]
+}
+
+/// The candidates per category, grouped as the engine groups them (by where they put this
+/// scenario's objects): the category being asked about first, then the undecided ones, then
+/// one line for each settled one. `▶` marks the favoured group.
+pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+    let Some(session) = &app.session else {
+        let spin = SPINNER[(app.ticks % 4) as usize];
+        let text = Line::from(Span::styled(format!("{spin} building the candidates…"), theme.dim()));
+        frame.render_widget(Paragraph::new(text).block(panel("Candidates", theme)), area);
+        return;
+    };
+    let asked = match app.phase {
+        Phase::Asking(q) => Some(session.questions[q].factor),
+        _ => None,
+    };
+    let mut order: Vec<usize> = (0..session.factors.len()).collect();
+    let top = |f: usize| session.candidates(f).first().map_or(1.0, |c| c.1);
+    order.sort_by(|&a, &b| (Some(b) == asked).cmp(&(Some(a) == asked)).then(top(a).total_cmp(&top(b))));
+    let mut lines = Vec::new();
+    for f in order {
+        let label = &session.factors[f].label;
+        let groups = session.candidates(f);
+        let strip = |text: &str| text.strip_prefix(label.as_str()).map(|t| t.trim_start().to_string()).unwrap_or_else(|| text.to_string());
+        let settled = groups.first().is_some_and(|g| g.1 >= 0.99) && Some(f) != asked;
+        let style = Category::ALL.iter().find(|c| c.name() == label).map_or(theme.text(), |&c| theme.category(c));
+        if settled {
+            let mut spans = vec![Span::styled(format!("{label}: "), style)];
+            spans.push(Span::styled(strip(&groups[0].0), theme.text()));
+            spans.push(Span::styled(format!(" ({:.0}%)", 100.0 * groups[0].1), theme.dim()));
+            lines.push(Line::from(spans));
+            continue;
+        }
+        let mark = if Some(f) == asked { " ◀ asked" } else { "" };
+        lines.push(Line::from(vec![Span::styled(label.clone(), style.add_modifier(Modifier::BOLD)), Span::styled(mark, theme.accent())]));
+        for (i, (text, p)) in groups.iter().take(3).enumerate() {
+            let favoured = i == 0;
+            let mut spans = vec![Span::styled(if favoured { " ▶ " } else { "   " }, theme.accent())];
+            spans.extend(bar(*p, theme, favoured));
+            let t = if favoured { theme.text().add_modifier(Modifier::BOLD) } else { theme.text() };
+            spans.push(Span::styled(strip(text), t));
+            lines.push(Line::from(spans));
+        }
+    }
+    frame.render_widget(Paragraph::new(lines).block(panel("Candidates", theme)), area);
+}
+
+/// The current question and its keys; or what the engine is doing; or why it stopped.
+pub fn question(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+    let n = app.asked();
+    let (title, lines) = match (&app.phase, &app.session) {
+        (Phase::Asking(q), Some(s)) => (
+            format!("Question {}", n + 1),
+            vec![
+                Line::from(Span::styled(s.questions[*q].question.text.clone(), theme.accent())),
+                Line::from(Span::styled("[y] yes   [n] no   [s] skip   [u] undo the last answer", theme.dim())),
+            ],
+        ),
+        (Phase::Preparing, _) => ("Question".to_string(), vec![Line::from(Span::styled("Reading the demonstrations and weighing every rule…", theme.dim()))]),
+        (Phase::Thinking, _) => ("Question".to_string(), vec![Line::from(Span::styled("Taking the answer into account…", theme.dim()))]),
+        (Phase::Planning(r) | Phase::PlanShown(r), _) => (
+            format!("Stopped after {n} question{}", if n == 1 { "" } else { "s" }),
+            vec![
+                Line::from(Span::styled(format!("✓ {r}"), theme.text())),
+                Line::from(Span::styled(
+                    if matches!(app.phase, Phase::PlanShown(_)) { "[a] accept the plan and send it to the robot   [u] undo the last answer" } else { "planning where everything goes…" },
+                    theme.dim(),
+                )),
+            ],
+        ),
+        (Phase::Executing { done }, _) => {
+            let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
+            ("Robot".to_string(), vec![Line::from(Span::styled(format!("placing: {done} of {total} done"), theme.accent()))])
+        }
+        (Phase::Done, _) => {
+            let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
+            ("Done".to_string(), vec![Line::from(Span::styled(format!("✓ the robot placed all {total} objects of the plan"), theme.accent()))])
+        }
+        (Phase::Asking(_), None) => ("Question".to_string(), Vec::new()),
+    };
+    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: true }).block(panel(&title, theme)), area);
+}
+
+/// The latest lines of the log: what the engine did, the transcript, errors.
+pub fn log(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+    let room = area.height.saturating_sub(2) as usize;
+    let start = app.log.len().saturating_sub(room);
+    let lines: Vec<Line> = app.log[start..]
+        .iter()
+        .map(|l| Line::from(Span::styled(l.clone(), if l.starts_with("error") { theme.error() } else { theme.text() })))
+        .collect();
+    frame.render_widget(Paragraph::new(lines).block(panel("Log", theme)), area);
+}

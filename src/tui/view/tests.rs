@@ -1,0 +1,259 @@
+//! Headless snapshots of every panel and state at 80×24 and 120×40 (ratatui's TestBackend and
+//! insta; the `.snap` files are committed and CI only compares), plus cell checks where colour
+//! or style carries meaning.
+
+use std::time::Duration;
+
+use ratatui::backend::TestBackend;
+use ratatui::buffer::Buffer;
+use ratatui::style::{Color, Modifier};
+use ratatui::Terminal;
+
+use super::draw;
+use crate::dataset::format::parse;
+use crate::fridge::Catalog;
+use crate::learner::{LearnerConfig, Session};
+use crate::reasoner::embedded::Embedded;
+use crate::reasoner::Context;
+use crate::tui::app::{update, Action, App, Effect, Phase, PlanView};
+use crate::tui::keys::Command;
+use crate::tui::theme::Theme;
+use crate::world::{refine, Fridge2D, World};
+
+const SIZES: [(u16, u16); 2] = [(80, 24), (120, 40)];
+
+fn bundled_case() -> crate::dataset::Case {
+    parse("bundled", include_str!("../../../assets/benchmark-seed1.json")).unwrap().swap_remove(0)
+}
+
+fn new_app() -> App {
+    let catalog = Catalog::builtin();
+    let case = bundled_case();
+    let world = World::from_state(Fridge2D::benchmark(), catalog, &case.scenarios[0].initial).unwrap();
+    App::new(case, 0, catalog, world, Duration::from_millis(250))
+}
+
+/// Runs an effect the way the console's worker does, and feeds its result back.
+fn run(app: &mut App, effects: Vec<Effect>) {
+    let catalog = Catalog::builtin();
+    let reasoner = Embedded::default();
+    for e in effects {
+        let case = app.case.clone();
+        let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+        let action = match e {
+            Effect::Prepare => Action::Prepared(futures::executor::block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())).map_err(|e| e.to_string())),
+            Effect::Answer { mut session, question, answer } => {
+                futures::executor::block_on(session.answer(&reasoner, ctx, question, answer)).unwrap();
+                Action::Answered(Ok(*session))
+            }
+            Effect::Plan { session } => {
+                let pref = session.outcome().preference;
+                let r = futures::executor::block_on(refine::plan_and_ground(&reasoner, ctx, &pref, &app.world, refine::ATTEMPTS)).unwrap();
+                Action::Planned(Ok(PlanView { placements: r.grounded.placements, unplaced: r.grounded.unplaced }))
+            }
+            Effect::Execute { .. } | Effect::Journal => continue,
+        };
+        let more = update(app, action);
+        run(app, more);
+    }
+}
+
+fn prepared() -> App {
+    let mut app = new_app();
+    run(&mut app, vec![Effect::Prepare]);
+    assert!(matches!(app.phase, Phase::Asking(_)), "{:?}", app.phase);
+    app
+}
+
+fn press(app: &mut App, c: Command) {
+    let effects = update(app, Action::Command(c));
+    run(app, effects);
+}
+
+/// Answers yes until the engine stops; the plan is then on the map.
+fn stopped() -> App {
+    let mut app = prepared();
+    while matches!(app.phase, Phase::Asking(_)) {
+        press(&mut app, Command::Yes);
+    }
+    assert!(matches!(app.phase, Phase::PlanShown(_)), "{:?}", app.phase);
+    app
+}
+
+fn render(app: &App, theme: &Theme, (w, h): (u16, u16)) -> Terminal<TestBackend> {
+    let mut terminal = Terminal::new(TestBackend::new(w, h)).unwrap();
+    terminal.draw(|f| draw(f, app, theme)).unwrap();
+    terminal
+}
+
+fn snapshot(name: &str, app: &App) {
+    let theme = Theme::builtin("default").unwrap();
+    for size in SIZES {
+        let terminal = render(app, &theme, size);
+        insta::assert_snapshot!(format!("{name}_{}x{}", size.0, size.1), terminal.backend());
+    }
+}
+
+#[test]
+fn preparing() {
+    let mut app = new_app();
+    app.ticks = 3;
+    snapshot("preparing", &app);
+}
+
+#[test]
+fn asking() {
+    snapshot("asking", &prepared());
+}
+
+#[test]
+fn after_an_answer() {
+    let mut app = prepared();
+    press(&mut app, Command::No);
+    snapshot("after_answer", &app);
+}
+
+#[test]
+fn after_undo_the_screen_is_the_one_before_the_answer() {
+    let before = prepared();
+    let mut app = prepared();
+    press(&mut app, Command::No);
+    press(&mut app, Command::Undo);
+    snapshot("after_undo", &app);
+    let theme = Theme::builtin("default").unwrap();
+    for size in SIZES {
+        // The log keeps the history; every other panel is as it was.
+        let (a, b) = (render(&before, &theme, size), render(&app, &theme, size));
+        let rows = |t: &Terminal<TestBackend>| -> Vec<String> { text_rows(t.backend().buffer()) };
+        let log_start = rows(&a).iter().position(|r| r.contains(" Log ")).unwrap();
+        assert_eq!(rows(&a)[..log_start], rows(&b)[..log_start], "{size:?}");
+    }
+}
+
+#[test]
+fn stopped_while_planning() {
+    // The moment between the stop and the plan: what `update` leaves before `Planned` arrives.
+    let mut app = stopped();
+    let Phase::PlanShown(reason) = app.phase.clone() else { unreachable!() };
+    app.phase = Phase::Planning(reason);
+    app.plan = None;
+    app.ticks = 1;
+    snapshot("stopped", &app);
+}
+
+#[test]
+fn plan_shown() {
+    snapshot("plan_shown", &stopped());
+}
+
+#[test]
+fn executing_and_done() {
+    let mut app = stopped();
+    press(&mut app, Command::Accept);
+    assert!(matches!(app.phase, Phase::Executing { done: 0 }));
+    update(&mut app, Action::RobotStep(0));
+    update(&mut app, Action::RobotStep(1));
+    snapshot("executing", &app);
+    let n = app.plan.as_ref().unwrap().placements.len();
+    for i in 2..n {
+        update(&mut app, Action::RobotStep(i));
+    }
+    update(&mut app, Action::RobotFinished(Ok(())));
+    assert_eq!(app.phase, Phase::Done);
+    snapshot("done", &app);
+}
+
+#[test]
+fn help_overlay() {
+    let mut app = prepared();
+    press(&mut app, Command::Help);
+    snapshot("help", &app);
+}
+
+#[test]
+fn error_message() {
+    let mut app = prepared();
+    update(&mut app, Action::Planned(Err("the world model could not read the fridge".into())));
+    update(&mut app, Action::Answered(Err("reasoner: the LLM server returned garbage".into())));
+    snapshot("error", &app);
+}
+
+#[test]
+fn too_small_says_so_at_any_size_without_panicking() {
+    let app = prepared();
+    let theme = Theme::builtin("default").unwrap();
+    insta::assert_snapshot!("too_small_60x20", render(&app, &theme, (60, 20)).backend());
+    for w in 0..90 {
+        for h in [0, 1, 5, 23, 24, 30] {
+            render(&app, &theme, (w, h));
+        }
+    }
+}
+
+fn text_rows(buf: &Buffer) -> Vec<String> {
+    (0..buf.area.height).map(|y| (0..buf.area.width).map(|x| buf[(x, y)].symbol().to_string()).collect()).collect()
+}
+
+/// The cell where `needle` starts, if it is on screen.
+fn find(buf: &Buffer, needle: &str) -> Option<(u16, u16)> {
+    let rows = text_rows(buf);
+    rows.iter().enumerate().find_map(|(y, r)| {
+        let chars: Vec<char> = r.chars().collect();
+        let n: Vec<char> = needle.chars().collect();
+        (0..chars.len().saturating_sub(n.len() - 1)).find(|&x| chars[x..x + n.len()] == n[..]).map(|x| (x as u16, y as u16))
+    })
+}
+
+#[test]
+fn the_favoured_candidate_is_marked_by_a_glyph_and_the_accent_colour() {
+    let app = prepared();
+    let theme = Theme::builtin("default").unwrap();
+    let t = render(&app, &theme, (120, 40));
+    let buf = t.backend().buffer();
+    let (x, y) = find(buf, "▶").expect("a favoured candidate");
+    assert_eq!(buf[(x, y)].fg, theme.accent);
+    assert!(buf[(x, y)].modifier.contains(Modifier::BOLD));
+}
+
+#[test]
+fn planned_objects_are_reversed_and_placed_ones_underlined_in_their_category_colour() {
+    let mut app = stopped();
+    let theme = Theme::builtin("default").unwrap();
+    let first = app.plan.as_ref().unwrap().placements[0];
+    let name = app.catalog.name(first.object).to_string();
+    let colour = theme.category(app.catalog.category(first.object)).fg.unwrap();
+    let cell = |app: &App| {
+        let t = render(app, &theme, (120, 40));
+        let buf = t.backend().buffer().clone();
+        // The name on the map (left panel), not in the plan list.
+        let rows = text_rows(&buf);
+        let map_start = rows.iter().position(|r| r.contains(" Shelf map ")).unwrap();
+        let (x, y) = (map_start..rows.len())
+            .find_map(|y| rows[y].find(&name).filter(|&x| x < 70).map(|x| (rows[y][..x].chars().count() as u16, y as u16)))
+            .expect("the planned object on the map");
+        buf[(x, y)].clone()
+    };
+    let shown = cell(&app);
+    assert_eq!(shown.fg, colour);
+    assert!(shown.modifier.contains(Modifier::REVERSED));
+    press(&mut app, Command::Accept);
+    update(&mut app, Action::RobotStep(0));
+    let placed = cell(&app);
+    assert!(placed.modifier.contains(Modifier::UNDERLINED) && !placed.modifier.contains(Modifier::REVERSED));
+}
+
+#[test]
+fn the_monochrome_theme_uses_no_colour_but_keeps_the_glyphs_and_modifiers() {
+    let app = stopped();
+    let theme = Theme::builtin("mono").unwrap();
+    let t = render(&app, &theme, (120, 40));
+    let buf = t.backend().buffer();
+    for y in 0..buf.area.height {
+        for x in 0..buf.area.width {
+            assert!(matches!(buf[(x, y)].fg, Color::Reset), "colour at {x},{y}");
+        }
+    }
+    assert!(find(buf, "▶").is_some() && find(buf, "%").is_some());
+    let reversed = (0..buf.area.height).any(|y| (0..buf.area.width).any(|x| buf[(x, y)].modifier.contains(Modifier::REVERSED)));
+    assert!(reversed, "planned objects still stand out");
+}
