@@ -196,6 +196,13 @@ pub struct BenchCmd {
 pub enum BenchWhich {
     /// Feasibility-Only, Preference-Only, APRICOT and the complete planner on every scenario.
     Planner(PlannerBenchArgs),
+    /// How fast the console draws (200×60) and what it costs while it waits.
+    Console {
+        #[arg(long, default_value_t = 2000)]
+        frames: usize,
+        #[arg(long, default_value_t = 5.0)]
+        idle_seconds: f64,
+    },
     /// The complete planner's cost for 6, 12, 24 and 48 objects in larger fridges.
     Scaling {
         #[arg(long, default_value_t = 10)]
@@ -271,6 +278,18 @@ pub async fn run(cli: Cli) -> Result<()> {
         Command::Plan(args) => plan(args).await,
         Command::Scan(args) => scan(&args),
         Command::Bench(BenchCmd { which: Some(BenchWhich::Planner(args)), .. }) => bench_planner(args).await,
+        Command::Bench(BenchCmd { which: Some(BenchWhich::Console { frames, idle_seconds }), .. }) => {
+            use crate::bench::console;
+            let (case, _) = case_and_scenario(None, 0)?;
+            let app = console::plan_shown(case).await.map_err(anyhow::Error::msg)?;
+            for size in [(200, 60), (120, 40), (80, 24)] {
+                let t = console::render(&app, frames, size);
+                println!("render {}×{}: median {:.1} µs, p90 {:.1} µs over {} frames (plan shown, every panel filled)", size.0, size.1, t.median_us, t.p90_us, t.frames);
+            }
+            let idle = console::idle(idle_seconds).map_err(anyhow::Error::msg)?;
+            println!("idle console waiting on a question: {:.2}% of one core over {:.0} s; resident memory {:.1} MB", idle.cpu_percent, idle.seconds, idle.rss_mb);
+            Ok(())
+        }
         Command::Bench(BenchCmd { which: Some(BenchWhich::Scaling { instances, seed }), .. }) => {
             print!("{}", crate::bench::scaling::table(&crate::bench::scaling::measure(instances, seed)));
             Ok(())

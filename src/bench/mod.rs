@@ -1,6 +1,7 @@
 //! The headless benchmark: every method on every scenario of a dataset, side by side, with
 //! simulated users; correctness judged against the ground truth here, outside the learner.
 
+pub mod console;
 pub mod methods;
 pub mod planner;
 pub mod report;

@@ -51,7 +51,7 @@ pub async fn run(opts: Options) -> Result<()> {
     let scenario = opts.case.scenarios.get(opts.scenario).context("the case has no such scenario")?;
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).with_context(|| format!("case {}: scenario {}", opts.case.id, opts.scenario))?;
     let mut app = App::new(opts.case.clone(), opts.scenario, catalog, world, TICK);
-    let worker = Worker { reasoner: opts.reasoner.clone(), learner: opts.learner, case: opts.case.clone(), scenario: opts.scenario, robot_step: opts.robot_step };
+    let worker = Worker::new(opts.reasoner.clone(), opts.learner, opts.case.clone(), opts.scenario, opts.robot_step);
     if opts.plain {
         plain(&mut app, &worker, &opts).await
     } else {
@@ -61,7 +61,7 @@ pub async fn run(opts: Options) -> Result<()> {
 
 /// Runs the effects' work. Every piece of work owns what it needs, so it can run as a task.
 #[derive(Clone)]
-struct Worker {
+pub struct Worker {
     reasoner: Embedded,
     learner: LearnerConfig,
     case: Case,
@@ -70,6 +70,21 @@ struct Worker {
 }
 
 impl Worker {
+    pub fn new(reasoner: Embedded, learner: LearnerConfig, case: Case, scenario: usize, robot_step: Duration) -> Worker {
+        Worker { reasoner, learner, case, scenario, robot_step }
+    }
+
+    /// The result of one piece of engine work; `None` for the robot and the journal, which the
+    /// loop handles itself.
+    pub async fn perform(&self, effect: Effect) -> Option<Action> {
+        Some(match effect {
+            Effect::Prepare => self.prepare().await,
+            Effect::Answer { session, question, answer } => self.answer(*session, question, answer).await,
+            Effect::Plan { session } => self.plan(*session).await,
+            Effect::Execute { .. } | Effect::Journal => return None,
+        })
+    }
+
     async fn prepare(&self) -> Action {
         let scenario = &self.case.scenarios[self.scenario];
         let ctx = Context { catalog: Catalog::builtin(), demonstrations: &self.case.demonstrations, scenario };
@@ -112,14 +127,8 @@ fn start(effects: Vec<Effect>, app: &App, worker: &Worker, opts: &Options, tx: &
     for effect in effects {
         let (w, tx) = (worker.clone(), tx.clone());
         match effect {
-            Effect::Prepare => {
-                tokio::spawn(async move { tx.send(w.prepare().await).ok() });
-            }
-            Effect::Answer { session, question, answer } => {
-                tokio::spawn(async move { tx.send(w.answer(*session, question, answer).await).ok() });
-            }
-            Effect::Plan { session } => {
-                tokio::spawn(async move { tx.send(w.plan(*session).await).ok() });
+            Effect::Prepare | Effect::Answer { .. } | Effect::Plan { .. } => {
+                tokio::spawn(async move { w.perform(effect).await.map(|a| tx.send(a)) });
             }
             Effect::Execute { plan } => {
                 tokio::spawn(async move { w.execute(plan, tx).await });
@@ -170,6 +179,17 @@ async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
     .await;
     ratatui::restore();
     result
+}
+
+/// Runs `effects` and everything they lead to, one after another, until the state is still
+/// (the robot and the journal aside): for tests and benchmarks that need a state without a loop.
+pub async fn settle(app: &mut App, worker: &Worker, effects: Vec<Effect>) {
+    let mut queue = effects;
+    while let Some(effect) = queue.pop() {
+        if let Some(action) = worker.perform(effect).await {
+            queue.extend(app::update(app, action));
+        }
+    }
 }
 
 /// While replaying a journal: the next saved answer, once a question is waiting.

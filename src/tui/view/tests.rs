@@ -12,13 +12,13 @@ use ratatui::Terminal;
 use super::draw;
 use crate::dataset::format::parse;
 use crate::fridge::Catalog;
-use crate::learner::{LearnerConfig, Session};
+use crate::learner::LearnerConfig;
 use crate::reasoner::embedded::Embedded;
-use crate::reasoner::Context;
-use crate::tui::app::{update, Action, App, Effect, Phase, PlanView};
+use crate::tui::app::{update, Action, App, Effect, Phase};
 use crate::tui::keys::Command;
 use crate::tui::theme::Theme;
-use crate::world::{refine, Fridge2D, World};
+use crate::tui::{settle, Worker};
+use crate::world::{Fridge2D, World};
 
 const SIZES: [(u16, u16); 2] = [(80, 24), (120, 40)];
 
@@ -33,29 +33,10 @@ fn new_app() -> App {
     App::new(case, 0, catalog, world, Duration::from_millis(250))
 }
 
-/// Runs an effect the way the console's worker does, and feeds its result back.
+/// Runs effects the way the console's worker does, and feeds their results back.
 fn run(app: &mut App, effects: Vec<Effect>) {
-    let catalog = Catalog::builtin();
-    let reasoner = Embedded::default();
-    for e in effects {
-        let case = app.case.clone();
-        let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
-        let action = match e {
-            Effect::Prepare => Action::Prepared(futures::executor::block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())).map_err(|e| e.to_string())),
-            Effect::Answer { mut session, question, answer } => {
-                futures::executor::block_on(session.answer(&reasoner, ctx, question, answer)).unwrap();
-                Action::Answered(Ok(*session))
-            }
-            Effect::Plan { session } => {
-                let pref = session.outcome().preference;
-                let r = futures::executor::block_on(refine::plan_and_ground(&reasoner, ctx, &pref, &app.world, refine::ATTEMPTS)).unwrap();
-                Action::Planned(Ok(PlanView { placements: r.grounded.placements, unplaced: r.grounded.unplaced }))
-            }
-            Effect::Execute { .. } | Effect::Journal => continue,
-        };
-        let more = update(app, action);
-        run(app, more);
-    }
+    let worker = Worker::new(Embedded::default(), LearnerConfig::default(), app.case.clone(), app.scenario, Duration::ZERO);
+    futures::executor::block_on(settle(app, &worker, effects));
 }
 
 fn prepared() -> App {
