@@ -464,6 +464,16 @@ fn scan(args: &ScanArgs) -> Result<()> {
     let shape = fridge.object_box(catalog, &Depths::builtin()?, object)?;
     let cloud = PointCloud::load_ply(&args.cloud)?;
     let size = shape.size;
+    if args.nx == 0 || args.nz == 0 {
+        bail!("--nx and --nz must be at least 1 (got {} × {})", args.nx, args.nz);
+    }
+    let smallest_half = size.x.min(size.y).min(size.z) / 2.0;
+    if args.margin.is_nan() || args.margin >= smallest_half {
+        bail!("--margin {} must be smaller than half the object's smallest side ({smallest_half:.3} m), or no point could ever hit it", args.margin);
+    }
+    if cloud.is_empty() {
+        eprintln!("warning: {} has no points: every place looks free", args.cloud.display());
+    }
     println!("{} points from {}; {} is {:.3} × {:.3} × {:.3} m", cloud.len(), args.cloud.display(), args.object, size.x, size.y, size.z);
     for l in crate::fridge::Location::ALL {
         let grid = fridge.grid(l, &shape, args.nx, args.nz).len();

@@ -34,7 +34,9 @@ fn initial(case: &Value, sizes: &HashMap<String, (f64, f64)>) -> Vec<(f64, f64, 
 
 fn feasible(all: &[(f64, f64, f64, f64)]) -> Result<(), String> {
     for (i, a) in all.iter().enumerate() {
-        let top = if a.1 < 0.3 { 0.33 } else if a.1 < 0.6 { 0.66 } else { 1.0 };
+        let Some(top) = [(0.0, 0.33), (0.33, 0.66), (0.66, 1.0)].iter().find(|(floor, _)| (a.1 - floor).abs() < 1e-9).map(|f| f.1) else {
+            return Err(format!("object {i} does not stand on a shelf floor: {a:?}"));
+        };
         if a.0 < -1e-9 || a.0 + a.2 > 1.0 + 1e-9 || a.1 + a.3 > top + 1e-9 {
             return Err(format!("object {i} outside the fridge: {a:?}"));
         }
@@ -74,16 +76,55 @@ fn every_method_s_placements_are_really_collision_free_and_complete_places_every
             for p in r["placements"].as_array().unwrap() {
                 let (w, h) = sizes[p["object"].as_str().unwrap()];
                 assert_eq!((p["width"].as_f64().unwrap(), p["height"].as_f64().unwrap()), (w, h));
-                all.push((p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap(), w, h));
+                let (x, y) = (p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap());
+                // The named half-shelf holds the whole object, on its floor.
+                let location = p["location"].as_str().unwrap();
+                let (left, floor) = half_shelf(location);
+                assert!(x >= left - 1e-9 && x + w <= left + 0.5 + 1e-9 && (y - floor).abs() < 1e-9, "{method} case {id}: {p} is not inside the {location}");
+                all.push((x, y, w, h));
             }
             feasible(&all).unwrap_or_else(|e| panic!("{method} case {id}: {e}"));
             let put_away = cases[id]["scenarios"][0]["objects_to_put_away"].as_array().unwrap().len();
             assert_eq!(r["placements"].as_array().unwrap().len() + r["unplaced"].as_array().unwrap().len(), put_away);
             if method == "complete" {
                 assert!(r["unplaced"].as_array().unwrap().is_empty(), "complete left objects out in case {id}");
+                // Easy and medium scenarios are made to have a fitting R = 1 plan: complete finds it.
+                if r["level"] != "hard" {
+                    assert!(r["placements"].as_array().unwrap().iter().all(|p| p["satisfies"] == true), "case {id}");
+                }
             }
         }
     }
+}
+
+/// The left edge and floor of a half-shelf, from its name (spec §1).
+fn half_shelf(name: &str) -> (f64, f64) {
+    let left = if name.starts_with("left") { 0.0 } else { 0.5 };
+    let floor = if name.ends_with("top shelf") { 0.66 } else if name.ends_with("middle shelf") { 0.33 } else { 0.0 };
+    (left, floor)
+}
+
+/// The bar for the shipped planner set's hard level: APRICOT (beam search and
+/// refinement) at least the paper's 96% feasible and 89% satisfied. A regression guard on this
+/// one set; other seeds' hard levels are harder (docs/planner.md).
+#[test]
+fn apricot_meets_the_papers_bar_on_the_shipped_hard_level() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dataset = root.join("assets/planner-seed1.json");
+    let out = std::env::temp_dir().join(format!("apricot-planner-bar-{}.json", std::process::id()));
+    let run = Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["bench", "planner", "--dataset", dataset.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(run.status.success());
+    let results: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    std::fs::remove_file(&out).ok();
+    let hard: Vec<&Value> = results["methods"]["apricot"]["cases"].as_array().unwrap().iter().filter(|c| c["level"] == "hard").collect();
+    let total: usize = hard.iter().map(|c| c["placements"].as_array().unwrap().len() + c["unplaced"].as_array().unwrap().len()).sum();
+    let count = |key: &str| -> usize { hard.iter().map(|c| c["placements"].as_array().unwrap().iter().filter(|p| p[key] == true && p["feasible"] == true).count()).sum() };
+    let feasible = hard.iter().map(|c| c["placements"].as_array().unwrap().iter().filter(|p| p["feasible"] == true).count()).sum::<usize>();
+    assert!(feasible * 100 >= total * 96, "{feasible} of {total} feasible");
+    assert!(count("satisfies") * 100 >= total * 89, "{} of {total} satisfied", count("satisfies"));
 }
 
 #[test]
@@ -91,4 +132,5 @@ fn the_independent_check_catches_an_overlap() {
     assert!(feasible(&[(0.1, 0.0, 0.1, 0.1), (0.15, 0.0, 0.1, 0.1)]).is_err());
     assert!(feasible(&[(0.1, 0.0, 0.1, 0.1), (0.2, 0.0, 0.1, 0.1)]).is_ok());
     assert!(feasible(&[(0.95, 0.33, 0.1, 0.1)]).is_err());
+    assert!(feasible(&[(0.1, 0.2, 0.1, 0.1)]).is_err(), "floating between shelves");
 }

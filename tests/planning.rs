@@ -37,10 +37,9 @@ async fn refined_ground_truth_plans_are_collision_free_and_account_for_every_obj
             total += plan.actions.len();
         }
     }
-    eprintln!("placed {placed} of {total}");
-    // The spec guarantees each scenario a plan with R = 1 that fits; beam search with refinement
-    // finds nearly all of them (measured: see docs/planner.md).
-    assert!(placed * 100 >= total * 93, "{placed} of {total} placed");
+    // The spec guarantees each scenario a plan with R = 1 that fits; beam search (with its flush
+    // positions) and refinement place every object of the development set.
+    assert_eq!(placed, total, "{placed} of {total} placed");
 }
 
 #[test]

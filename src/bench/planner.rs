@@ -51,8 +51,13 @@ pub struct PlacementOut {
     pub y: f64,
     pub width: f64,
     pub height: f64,
-    /// Whether this placement satisfies the preference when it is made.
+    /// Whether this placement satisfies the preference planned for when it is made.
     pub satisfies: bool,
+    /// The same, judged against the case's ground truth.
+    pub satisfies_truth: bool,
+    /// Whether it is collision-free, inside the fridge and inside its half-shelf, checked here
+    /// again against everything placed before it.
+    pub feasible: bool,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -134,8 +139,11 @@ pub enum PlanError {
 /// preference when made.
 pub fn record(catalog: &Catalog, case: &Case, si: usize, level: &str, preference: &Preference, outcome: &Outcome, seconds: f64) -> PlannerCase {
     let Outcome { placements, unplaced, exhaustive } = outcome;
+    let initial = &case.scenarios[si].initial;
     let plan = SemanticPlan { actions: placements.iter().map(|p| Action { object: p.object, region: Region::Specific(p.location) }).collect() };
-    let verdicts = judge(catalog, preference, &case.scenarios[si].initial, &plan);
+    let verdicts = judge(catalog, preference, initial, &plan);
+    let truth = case.ground_truth().map(|t| judge(catalog, &t, initial, &plan)).unwrap_or_else(|_| vec![None; plan.actions.len()]);
+    let feasible = feasibility(catalog, initial, placements);
     PlannerCase {
         id: case.id.clone(),
         scenario: si,
@@ -143,7 +151,8 @@ pub fn record(catalog: &Catalog, case: &Case, si: usize, level: &str, preference
         placements: placements
             .iter()
             .zip(verdicts)
-            .map(|(p, v)| PlacementOut {
+            .zip(truth.into_iter().zip(feasible))
+            .map(|((p, v), (t, f))| PlacementOut {
                 object: catalog.name(p.object).to_string(),
                 location: p.location.name().to_string(),
                 x: p.rect.x,
@@ -151,12 +160,30 @@ pub fn record(catalog: &Catalog, case: &Case, si: usize, level: &str, preference
                 width: p.rect.w,
                 height: p.rect.h,
                 satisfies: v == Some(true),
+                satisfies_truth: t == Some(true),
+                feasible: f,
             })
             .collect(),
         unplaced: unplaced.iter().map(|&o| catalog.name(o).to_string()).collect(),
         exhaustive: *exhaustive,
         seconds,
     }
+}
+
+/// Per placement, in order: whether it fits where it was put, given the fridge and everything
+/// placed before it, and stays inside its named half-shelf.
+fn feasibility(catalog: &Catalog, initial: &crate::fridge::FridgeState, placements: &[Placement]) -> Vec<bool> {
+    let Ok(mut world) = World::from_state(Fridge2D::benchmark(), catalog, initial) else { return vec![false; placements.len()] };
+    placements
+        .iter()
+        .map(|p| {
+            let area = world.fridge.area(p.location);
+            let inside = p.rect.x >= area.left - 1e-9 && p.rect.x + p.rect.w <= area.right + 1e-9 && (p.rect.y - area.floor).abs() < 1e-9;
+            let ok = inside && world.fits(&p.rect);
+            world.placed.push(*p);
+            ok
+        })
+        .collect()
 }
 
 /// Runs every method on every scenario, case i planned for `preferences[i]`.
@@ -188,7 +215,7 @@ pub async fn bench(
 /// Per method and level: objects, % with a collision-free placement, % where the preference
 /// allows, time; then how many scenarios the complete planner proved have a fitting R = 1 plan.
 pub fn table(results: &PlannerResults) -> String {
-    let mut out = format!("{:<18} {:<8} {:>6} {:>8} {:>12} {:>9}\n", "method", "level", "cases", "feasible", "preference", "time (s)");
+    let mut out = format!("{:<18} {:<8} {:>6} {:>8} {:>12} {:>7} {:>9}\n", "method", "level", "cases", "feasible", "preference", "truth", "time (s)");
     for (name, m) in &results.methods {
         let mut by_level: BTreeMap<String, Vec<&PlannerCase>> = BTreeMap::new();
         for c in &m.cases {
@@ -198,17 +225,19 @@ pub fn table(results: &PlannerResults) -> String {
             by_level.insert("~all".into(), m.cases.iter().collect());
         }
         for (level, cs) in &by_level {
-            let placed: usize = cs.iter().map(|c| c.placements.len()).sum();
+            let placed: usize = cs.iter().map(|c| c.placements.iter().filter(|p| p.feasible).count()).sum();
             let total: usize = cs.iter().map(|c| c.placements.len() + c.unplaced.len()).sum();
-            let ok: usize = cs.iter().map(|c| c.placements.iter().filter(|p| p.satisfies).count()).sum();
+            let ok: usize = cs.iter().map(|c| c.placements.iter().filter(|p| p.satisfies && p.feasible).count()).sum();
+            let true_ok: usize = cs.iter().map(|c| c.placements.iter().filter(|p| p.satisfies_truth && p.feasible).count()).sum();
             let secs: f64 = cs.iter().map(|c| c.seconds).sum();
             let pct = |n: usize| if total == 0 { 0.0 } else { 100.0 * n as f64 / total as f64 };
             out += &format!(
-                "{name:<18} {:<8} {:>6} {:>7.1}% {:>11.1}% {:>9.3}\n",
+                "{name:<18} {:<8} {:>6} {:>7.1}% {:>11.1}% {:>6.1}% {:>9.3}\n",
                 level.trim_start_matches('~'),
                 cs.len(),
                 pct(placed),
                 pct(ok),
+                pct(true_ok),
                 secs
             );
         }

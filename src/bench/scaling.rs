@@ -47,13 +47,20 @@ pub fn instance(catalog: &Catalog, n: usize, rng: &mut Rng) -> (World, Preferenc
     for l in Location::ALL {
         let need: f64 = objects.iter().filter(|&&o| pref.rule(catalog.category(o)) == Some(Rule::Specific(l))).map(|&o| catalog.get(o).width).sum();
         let area = fridge.area(l);
-        // One block of standing objects from the left end, leaving about `need × (1 ± SPARE)` free.
-        let free = need * (1.0 + SPARE * (2.0 * rng.unit() - 1.0));
+        // One block of standing objects from the left end, then one filler of the exact width
+        // left over, so that `need × (1 ± SPARE)` stays free.
+        let free = (need * (1.0 + SPARE * (2.0 * rng.unit() - 1.0))).min(area.right - area.left);
+        let end = area.right - free;
         let mut x = area.left;
-        while let Some(&o) = Some(rng.pick(&all)).filter(|&&o| x + catalog.get(o).width <= area.right - free - 1e-9) {
+        while let Some(&o) = (0..20).map(|_| rng.pick(&all)).find(|&&o| x + catalog.get(o).width <= end + 1e-9) {
             let info = catalog.get(o);
             world.placed.push(Placement { object: o, location: l, rect: Rect { x, y: area.floor, w: info.width, h: info.height } });
             x += info.width;
+        }
+        if end - x > 1e-9 {
+            // The filler stands for whatever else is on the shelf: any object, cut to size.
+            let o = *rng.pick(&all);
+            world.placed.push(Placement { object: o, location: l, rect: Rect { x, y: area.floor, w: end - x, h: 0.1 } });
         }
     }
     (world, pref, objects)
@@ -121,9 +128,15 @@ mod tests {
     fn instances_are_valid_worlds_with_the_requested_size_and_the_planner_solves_small_ones() {
         let catalog = Catalog::builtin();
         for n in SIZES {
-            let (world, _, objects) = instance(catalog, n, &mut Rng::new(n as u64));
+            let (world, pref, objects) = instance(catalog, n, &mut Rng::new(n as u64));
             assert_eq!(objects.len(), n);
             assert!(world.violations().is_empty());
+            // Each half-shelf's free floor is within ±SPARE of what its objects need.
+            for l in Location::ALL {
+                let need: f64 = objects.iter().filter(|&&o| pref.rule(catalog.category(o)) == Some(Rule::Specific(l))).map(|&o| catalog.get(o).width).sum();
+                let free = world.widest_gap(l);
+                assert!(free <= need * (1.0 + SPARE) + 1e-9 && (free >= need * (1.0 - SPARE) - 1e-9 || need * (1.0 - SPARE) > world.fridge.area(l).right - world.fridge.area(l).left), "{n} objects, {l}: free {free}, need {need}");
+            }
         }
         let rows = measure(2, 1);
         assert_eq!(rows.len(), SIZES.len());

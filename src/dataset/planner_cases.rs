@@ -225,6 +225,29 @@ mod tests {
         assert_eq!(cases.iter().filter(|(_, l)| *l == Level::Hard).count(), 4);
     }
 
+    /// Checked with the world model's own free-floor computation: in every hard scenario some
+    /// half-shelf has less than SLACK of free floor beyond what the objects bound for it need.
+    #[test]
+    fn hard_scenarios_have_a_nearly_full_preferred_half_shelf() {
+        let catalog = Catalog::builtin();
+        let empty = FridgeState::new();
+        for (case, level) in generate(4, 3).into_iter().filter(|(_, l)| *l == Level::Hard) {
+            let truth = case.ground_truth().unwrap();
+            let s = &case.scenarios[0];
+            let world = World::from_state(Fridge2D::benchmark(), catalog, &s.initial).unwrap();
+            let tight = Location::ALL.into_iter().any(|l| {
+                let need: f64 = s
+                    .objects_to_put_away
+                    .iter()
+                    .filter(|&&o| truth.rule(catalog.category(o)).and_then(|r| r.allowed(catalog, catalog.category(o), o, &empty).iter().next()) == Some(l))
+                    .map(|&o| catalog.get(o).width)
+                    .sum();
+                need > 0.0 && world.widest_gap(l) < need + SLACK
+            });
+            assert!(tight, "case {} ({level:?}) has room to spare everywhere", case.id);
+        }
+    }
+
     #[test]
     fn the_json_carries_levels_and_reads_back() {
         let cases = generate(5, 2);

@@ -128,7 +128,11 @@ fn start(effects: Vec<Effect>, app: &App, worker: &Worker, opts: &Options, tx: &
         let (w, tx) = (worker.clone(), tx.clone());
         match effect {
             Effect::Prepare | Effect::Answer { .. } | Effect::Plan { .. } => {
-                tokio::spawn(async move { w.perform(effect).await.map(|a| tx.send(a)) });
+                tokio::spawn(async move {
+                    if let Some(a) = w.perform(effect).await {
+                        let _ = tx.send(a);
+                    }
+                });
             }
             Effect::Execute { plan } => {
                 tokio::spawn(async move { w.execute(plan, tx).await });

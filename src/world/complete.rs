@@ -70,10 +70,21 @@ pub fn plan(world: &World, catalog: &Catalog, preference: &Preference, objects: 
         state,
         added: [const { Vec::new() }; 6],
         path: Vec::new(),
+        home: Vec::new(),
+        ruled: Vec::new(),
+        floor: Location::ALL.map(|l| world.free_stretches(l).iter().map(|s| s.1).sum()),
     };
+    let empty = FridgeState::new();
+    for &o in &search.order {
+        let c = catalog.category(o);
+        let rule = preference.rule(c);
+        search.ruled.push(rule.is_some());
+        search.home.push(rule.filter(|r| matches!(r.kind(), RuleKind::Specific | RuleKind::Except)).and_then(|r| r.allowed(catalog, c, o, &empty).iter().next()));
+    }
     let n = search.order.len();
     search.dfs(vec![false; n], 0, 0);
-    let gave_up = search.nodes >= budget;
+    let perfect = search.best.as_ref().is_some_and(|b| b.satisfied == n);
+    let gave_up = search.nodes >= budget && !perfect;
     let (path, satisfied) = search.best.take().map(|b| (b.path, b.satisfied)).unwrap_or_default();
     let placements = realize(world, catalog, &path);
     let placed: Vec<ObjectId> = path.iter().filter_map(|s| s.location.map(|_| s.object)).collect();
@@ -125,6 +136,13 @@ struct Search<'a> {
     /// The objects this search has put on each half-shelf.
     added: [Vec<ObjectId>; 6],
     path: Vec<Step>,
+    /// Per object of `order`: the one half-shelf that can satisfy it whatever else is in the
+    /// fridge (specific and exception rules), `None` otherwise.
+    home: Vec<Option<Location>>,
+    /// Per object: whether it can satisfy the preference at all (its category has a rule).
+    ruled: Vec<bool>,
+    /// Total free floor of each half-shelf before the search.
+    floor: [f64; 6],
 }
 
 impl Search<'_> {
@@ -138,7 +156,7 @@ impl Search<'_> {
         }
         self.nodes += 1;
         let left = used.iter().filter(|u| !**u).count();
-        if self.best.as_ref().is_some_and(|b| (satisfied + left, placed + left) <= (b.satisfied, b.placed)) {
+        if self.best.as_ref().is_some_and(|b| (satisfied + self.could_still_satisfy(&used), placed + left) <= (b.satisfied, b.placed)) {
             return;
         }
         if left == 0 {
@@ -164,7 +182,10 @@ impl Search<'_> {
             let object = self.order[i];
             tried.push(object);
             let c = self.catalog.category(object);
-            let allowed = self.preference.rule(c).map_or(LocationSet::ALL, |r| r.allowed(self.catalog, c, object, &self.state));
+            // Without a rule for its category an object can go anywhere, but (as the reward
+            // judges it) never counts as satisfying the preference.
+            let rule = self.preference.rule(c);
+            let allowed = rule.map_or(LocationSet::ALL, |r| r.allowed(self.catalog, c, object, &self.state));
             let mut next = used.clone();
             next[i] = true;
             for (location, ok) in self.candidates(object, allowed) {
@@ -174,7 +195,7 @@ impl Search<'_> {
                 self.state.add(location, Item { object, position: None });
                 self.added[location.index()].push(object);
                 self.path.push(Step { object, location: Some(location) });
-                self.dfs(next.clone(), satisfied + ok as usize, placed + 1);
+                self.dfs(next.clone(), satisfied + usize::from(ok && rule.is_some()), placed + 1);
                 self.path.pop();
                 self.added[location.index()].pop();
                 self.state.remove_last(location);
@@ -189,6 +210,34 @@ impl Search<'_> {
                 return;
             }
         }
+    }
+
+    /// An upper bound on how many of the objects left can still satisfy the preference: those
+    /// with a single possible half-shelf count only as many as could fit on its free floor (the
+    /// narrowest first), the others all count, objects without a rule never do.
+    fn could_still_satisfy(&self, used: &[bool]) -> usize {
+        let mut bound = 0;
+        let mut widths: [Vec<f64>; 6] = Default::default();
+        for (i, &o) in self.order.iter().enumerate().filter(|(i, _)| !used[*i] && self.ruled[*i]) {
+            match self.home[i] {
+                Some(l) => widths[l.index()].push(self.catalog.get(o).width),
+                None => bound += 1,
+            }
+        }
+        for l in Location::ALL {
+            let w = &mut widths[l.index()];
+            let taken: f64 = self.added[l.index()].iter().map(|&o| self.catalog.get(o).width).sum();
+            let mut room = self.floor[l.index()] - taken + 1e-9;
+            w.sort_by(f64::total_cmp);
+            for x in w.iter() {
+                if *x > room {
+                    break;
+                }
+                room -= x;
+                bound += 1;
+            }
+        }
+        bound
     }
 
     /// Half-shelves to try for `object`: the hinted one first, then the others the preference

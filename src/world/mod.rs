@@ -133,12 +133,14 @@ impl World {
         for (location, item) in state.items() {
             let name = || catalog.get(item.object).name.clone();
             let [x, y] = item.position.ok_or_else(|| WorldError::Unpositioned { object: name(), location })?;
-            if (y - fridge.area(location).floor).abs() > 1e-6 {
+            let floor = fridge.area(location).floor;
+            if (y - floor).abs() > 1e-6 {
                 return Err(WorldError::OffShelf { object: name(), location, y });
             }
             let info = catalog.get(item.object);
             let (w, h) = (info.width, info.height);
-            world.placed.push(Placement { object: item.object, location, rect: Rect { x, y, w, h } });
+            // Stood on the floor exactly, so every check below compares floors alike.
+            world.placed.push(Placement { object: item.object, location, rect: Rect { x, y: floor, w, h } });
         }
         Ok(world)
     }

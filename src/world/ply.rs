@@ -287,6 +287,13 @@ fn read_body(header: &Header, body: &[u8]) -> Result<Vec<Point3<f64>>, PlyProble
     let mut data = Data { bytes: body, pos: 0, format: header.format };
     let mut points = Vec::new();
     for element in &header.elements {
+        // Rows of no properties take no bytes: a huge count of them would only spin.
+        if element.properties.is_empty() {
+            if element.count > 0 && std::ptr::eq(element, vertex) {
+                return Err(PlyProblem::MissingProperty("x"));
+            }
+            continue;
+        }
         let is_vertex = std::ptr::eq(element, vertex);
         if is_vertex {
             points.reserve(element.count.min(body.len() as u64) as usize);
@@ -481,6 +488,14 @@ mod tests {
         let want = vec![Point3::new(1.0, 2.0, 3.0), Point3::new(4.0, 5.0, 6.0)];
         assert_eq!(parse(&bin, "bin.ply").unwrap(), want);
         assert_eq!(parse(ascii, "ascii.ply").unwrap(), want);
+    }
+
+    /// An element without properties takes no bytes, so even 2^64 − 1 of them end at once.
+    #[test]
+    fn a_huge_count_of_empty_rows_is_skipped_at_once() {
+        let mut bytes = b"ply\nformat binary_little_endian 1.0\nelement junk 18446744073709551615\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n".to_vec();
+        bytes.extend_from_slice(&[0u8; 12]);
+        assert_eq!(parse(&bytes, "junk.ply").unwrap().len(), 1);
     }
 
     #[test]
