@@ -124,18 +124,24 @@ pub struct TuiArgs {
     /// is no terminal).
     #[arg(long)]
     pub plain: bool,
-    /// `default`, `light`, `mono` or a theme file; NO_COLOR forces `mono`.
-    #[arg(long, default_value = "default")]
-    pub theme: String,
+    /// `default`, `light`, `mono` or a theme file; NO_COLOR forces `mono` (config: theme).
+    #[arg(long)]
+    pub theme: Option<String>,
     /// Bring back the last session from its journal: the case and every answer.
     #[arg(long)]
     pub resume: bool,
-    /// The session journal (default: $XDG_STATE_HOME/apricot/journal.json).
+    /// The session journal (config: journal; default $XDG_STATE_HOME/apricot/journal.json).
     #[arg(long)]
     pub journal: Option<PathBuf>,
-    /// The simulated robot's time per placement, in milliseconds.
-    #[arg(long, default_value_t = 400)]
-    pub robot_step_ms: u64,
+    /// The simulated robot's time per placement, in milliseconds (config: robot_step_ms).
+    #[arg(long)]
+    pub robot_step_ms: Option<u64>,
+    /// The log file (config: log_file; default $XDG_STATE_HOME/apricot/console.log).
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+    /// The settings file (default: $APRICOT_CONFIG, else $XDG_CONFIG_HOME/apricot/config.toml).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
     #[command(flatten)]
     pub engine: EngineArgs,
 }
@@ -336,18 +342,38 @@ fn make_user(spec: &str, case: &Case, seed: u64) -> Result<Box<dyn User>> {
 }
 
 async fn tui(args: TuiArgs) -> Result<()> {
+    use crate::tui::config::Config;
     use std::io::IsTerminal;
-    let journal = args.journal.clone().unwrap_or_else(crate::tui::journal::default_path);
+    let config = Config::load(args.config.clone().or_else(crate::tui::config::user_path).as_deref()).map_err(anyhow::Error::msg)?;
+    let journal = args.journal.clone().unwrap_or_else(|| Config::state_path(&config.journal, "journal.json"));
+    let log = args.log.clone().unwrap_or_else(|| Config::state_path(&config.log_file, "console.log"));
+    let _log_guard = start_log(&log, config.level().unwrap_or(tracing::Level::INFO))?;
+    tracing::info!(journal = %journal.display(), "console starting");
     let (spec, scenario, replay) = if args.resume {
         let (j, answers) = crate::tui::journal::read(&journal).map_err(anyhow::Error::msg)?;
         (if j.case.is_empty() { None } else { Some(j.case) }, j.scenario, answers)
     } else {
         (args.case.clone(), args.scenario, Vec::new())
     };
-    let (case, _) = case_and_scenario(spec.as_deref(), scenario)?;
     let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
-    let theme = crate::tui::theme::Theme::choose(&args.theme, no_color).map_err(anyhow::Error::msg)?;
+    let theme = crate::tui::theme::Theme::choose(args.theme.as_deref().unwrap_or(&config.theme), no_color).map_err(anyhow::Error::msg)?;
     let plain = args.plain || !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal();
+    // A file of several cases without an id: let the operator choose one.
+    let spec = match spec {
+        Some(s) if dataset::format::split_case_spec(&s).1.is_none() => {
+            let cases = dataset::load(std::path::Path::new(&s))?;
+            let chosen = match cases.len() {
+                0 => bail!("{s}: the file holds no case"),
+                1 => Some(0),
+                _ if plain => crate::tui::picker::choose_plain(&s, &cases)?,
+                _ => crate::tui::picker::choose(&s, &cases, &theme).await?,
+            };
+            let Some(i) = chosen else { return Ok(()) };
+            Some(format!("{s}:{}", cases[i].id))
+        }
+        other => other,
+    };
+    let (case, _) = case_and_scenario(spec.as_deref(), scenario)?;
     crate::tui::run(crate::tui::Options {
         case,
         case_spec: spec.unwrap_or_default(),
@@ -358,9 +384,20 @@ async fn tui(args: TuiArgs) -> Result<()> {
         plain,
         journal,
         replay,
-        robot_step: std::time::Duration::from_millis(args.robot_step_ms),
+        robot_step: std::time::Duration::from_millis(args.robot_step_ms.unwrap_or(config.robot_step_ms)),
     })
     .await
+}
+
+/// Logs go to a file, never to the terminal the console draws on.
+fn start_log(path: &std::path::Path, level: tracing::Level) -> Result<tracing_appender::non_blocking::WorkerGuard> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    std::fs::create_dir_all(dir).with_context(|| format!("log {}: cannot create its folder", path.display()))?;
+    let file = std::fs::OpenOptions::new().create(true).append(true).open(path).with_context(|| format!("log {}: cannot open", path.display()))?;
+    let (writer, guard) = tracing_appender::non_blocking(file);
+    // A second console in the same process (tests) keeps the first subscriber.
+    let _ = tracing_subscriber::fmt().with_writer(writer).with_max_level(level).with_ansi(false).try_init();
+    Ok(guard)
 }
 
 /// The case a `--case` flag names (the bundled dataset's first case without one) and its

@@ -14,7 +14,13 @@ impl Tmux {
         let bin = env!("CARGO_BIN_EXE_apricot");
         let name = format!("{name}-{}", std::process::id());
         let _ = Command::new("tmux").args(["kill-session", "-t", &name]).output();
-        let cmd = std::iter::once(bin.to_string()).chain(args.iter().map(|a| a.to_string())).collect::<Vec<_>>().join(" ");
+        // Logs go to a temporary file, never to the tester's home.
+        let log = std::env::temp_dir().join(format!("{name}.log"));
+        let cmd = std::iter::once(bin.to_string())
+            .chain(args.iter().map(|a| a.to_string()))
+            .chain(["--log".to_string(), log.display().to_string()])
+            .collect::<Vec<_>>()
+            .join(" ");
         let ok = Command::new("tmux")
             .args(["new-session", "-d", "-s", &name, "-x", "120", "-y", "40", &format!("{cmd}; sleep 60")])
             .env("TERM", "xterm-256color")

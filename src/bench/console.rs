@@ -68,7 +68,8 @@ pub fn idle(seconds: f64) -> Result<Idle, String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let journal = std::env::temp_dir().join(format!("apricot-bench-console-{}.json", std::process::id()));
     let session = format!("apricot-bench-{}", std::process::id());
-    let cmd = format!("exec {} tui --journal {}", exe.display(), journal.display());
+    let log = journal.with_extension("log");
+    let cmd = format!("exec {} tui --journal {} --log {}", exe.display(), journal.display(), log.display());
     let tmux = |args: &[&str]| std::process::Command::new("tmux").args(args).output().map_err(|e| format!("tmux: {e} (is tmux installed?)"));
     tmux(&["new-session", "-d", "-s", &session, "-x", "120", "-y", "40", &cmd])?;
     let result = (|| {
@@ -97,5 +98,6 @@ pub fn idle(seconds: f64) -> Result<Idle, String> {
     })();
     let _ = tmux(&["kill-session", "-t", &session]);
     std::fs::remove_file(&journal).ok();
+    std::fs::remove_file(&log).ok();
     result
 }

@@ -2,7 +2,7 @@
 //! temporary file), so that `apricot tui --resume` brings a session back after a crash or a
 //! closed terminal with the same answers and so the same posterior.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
@@ -16,16 +16,6 @@ pub struct Journal {
     pub scenario: usize,
     /// "yes", "no" or "skip", in the order given.
     pub answers: Vec<String>,
-}
-
-/// Where the journal lives unless `--journal` says otherwise: `$XDG_STATE_HOME/apricot`, else
-/// `~/.local/state/apricot`, else the current folder.
-pub fn default_path() -> PathBuf {
-    let base = std::env::var_os("XDG_STATE_HOME")
-        .map(PathBuf::from)
-        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/state")))
-        .unwrap_or_else(|| PathBuf::from("."));
-    base.join("apricot").join("journal.json")
 }
 
 pub fn write(path: &Path, case: &str, scenario: usize, transcript: &[Exchange]) -> Result<(), String> {

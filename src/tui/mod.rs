@@ -4,8 +4,10 @@
 //! (or no terminal) runs the same state machine line by line, for screen readers and logs.
 
 pub mod app;
+pub mod config;
 pub mod journal;
 pub mod keys;
+pub mod picker;
 pub mod theme;
 pub mod view;
 
@@ -155,6 +157,7 @@ async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
     let mut ticks = tokio::time::interval(TICK);
     let result: Result<()> = async {
         let mut dirty = true;
+        let mut logged = 0;
         loop {
             if dirty {
                 terminal.draw(|f| view::draw(f, app, &opts.theme))?;
@@ -176,6 +179,7 @@ async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
                 let effects = app::update(app, a);
                 start(effects, app, worker, opts, &tx);
                 start(replay_next(app, &mut replay), app, worker, opts, &tx);
+                logged = trace_new_lines(app, logged);
                 dirty = true;
             }
         }
@@ -194,6 +198,18 @@ pub async fn settle(app: &mut App, worker: &Worker, effects: Vec<Effect>) {
             queue.extend(app::update(app, action));
         }
     }
+}
+
+/// Sends the log lines from `from` on to the log file; returns how many are now logged.
+fn trace_new_lines(app: &App, from: usize) -> usize {
+    for line in &app.log[from.min(app.log.len())..] {
+        if line.starts_with("error") {
+            tracing::error!("{line}");
+        } else {
+            tracing::info!("{line}");
+        }
+    }
+    app.log.len()
 }
 
 /// While replaying a journal: the next saved answer, once a question is waiting.
@@ -226,7 +242,7 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
         for line in &app.log[printed..] {
             println!("{line}");
         }
-        printed = app.log.len();
+        printed = trace_new_lines(app, printed);
         if app.quit || matches!(app.phase, app::Phase::Done) || app.error.is_some() {
             return app.error.clone().map_or(Ok(()), |e| Err(anyhow::anyhow!(e)));
         }
