@@ -51,20 +51,25 @@ fn feasible(all: &[(f64, f64, f64, f64)]) -> Result<(), String> {
     Ok(())
 }
 
-#[test]
-fn every_method_s_placements_are_really_collision_free_and_complete_places_everything() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let dataset = root.join("assets/planner-seed1.json");
-    let out = std::env::temp_dir().join(format!("apricot-planner-{}.json", std::process::id()));
+/// Runs `apricot bench planner` on the shipped set: its table and its JSON.
+fn bench_planner(tag: &str) -> (String, Value) {
+    let dataset = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/planner-seed1.json");
+    let out = std::env::temp_dir().join(format!("apricot-planner-{tag}-{}.json", std::process::id()));
     let run = Command::new(env!("CARGO_BIN_EXE_apricot"))
         .args(["bench", "planner", "--dataset", dataset.to_str().unwrap(), "--out", out.to_str().unwrap()])
         .output()
         .unwrap();
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
-    let table = String::from_utf8_lossy(&run.stdout);
-    assert!(table.contains("hard") && table.contains("R = 1"), "{table}");
     let results: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     std::fs::remove_file(&out).ok();
+    (String::from_utf8_lossy(&run.stdout).to_string(), results)
+}
+
+#[test]
+fn every_method_s_placements_are_really_collision_free_and_complete_places_everything() {
+    let (table, results) = bench_planner("all");
+    assert!(table.contains("hard") && table.contains("R = 1"), "{table}");
+    let dataset = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/planner-seed1.json");
     let cases: Value = serde_json::from_str(&std::fs::read_to_string(&dataset).unwrap()).unwrap();
     let sizes = sizes();
     for method in ["feasibility-only", "preference-only", "apricot", "complete"] {
@@ -109,16 +114,7 @@ fn half_shelf(name: &str) -> (f64, f64) {
 /// one set; other seeds' hard levels are harder (docs/planner.md).
 #[test]
 fn apricot_meets_the_papers_bar_on_the_shipped_hard_level() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let dataset = root.join("assets/planner-seed1.json");
-    let out = std::env::temp_dir().join(format!("apricot-planner-bar-{}.json", std::process::id()));
-    let run = Command::new(env!("CARGO_BIN_EXE_apricot"))
-        .args(["bench", "planner", "--dataset", dataset.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(run.status.success());
-    let results: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
-    std::fs::remove_file(&out).ok();
+    let (_, results) = bench_planner("bar");
     let hard: Vec<&Value> = results["methods"]["apricot"]["cases"].as_array().unwrap().iter().filter(|c| c["level"] == "hard").collect();
     let total: usize = hard.iter().map(|c| c["placements"].as_array().unwrap().len() + c["unplaced"].as_array().unwrap().len()).sum();
     let count = |key: &str| -> usize { hard.iter().map(|c| c["placements"].as_array().unwrap().iter().filter(|p| p[key] == true && p["feasible"] == true).count()).sum() };
