@@ -139,6 +139,9 @@ pub struct TuiArgs {
     /// The log file (config: log_file; default $XDG_STATE_HOME/apricot/console.log).
     #[arg(long)]
     pub log: Option<PathBuf>,
+    /// error, warn, info, debug or trace (config: log_level).
+    #[arg(long)]
+    pub log_level: Option<String>,
     /// The settings file (default: $APRICOT_CONFIG, else $XDG_CONFIG_HOME/apricot/config.toml).
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -341,16 +344,51 @@ fn make_user(spec: &str, case: &Case, seed: u64) -> Result<Box<dyn User>> {
     })
 }
 
-async fn tui(args: TuiArgs) -> Result<()> {
+impl EngineArgs {
+    /// The settings as (flag, value) pairs, for the session journal.
+    fn settings(&self) -> Vec<(String, String)> {
+        vec![
+            ("epsilon".into(), self.epsilon.to_string()),
+            ("max_questions".into(), self.max_questions.to_string()),
+            ("answer_noise".into(), self.answer_noise.to_string()),
+            ("prior".into(), self.prior.clone()),
+        ]
+    }
+
+    /// Takes the settings a journal recorded (resuming asks the same questions as before).
+    fn apply(&mut self, settings: &[(String, String)]) -> Result<()> {
+        for (key, value) in settings {
+            let bad = || anyhow::anyhow!("journal: engine setting {key} = '{value}' is not valid");
+            match key.as_str() {
+                "epsilon" => self.epsilon = value.parse().map_err(|_| bad())?,
+                "max_questions" => self.max_questions = value.parse().map_err(|_| bad())?,
+                "answer_noise" => self.answer_noise = value.parse().map_err(|_| bad())?,
+                "prior" => self.prior = value.clone(),
+                _ => return Err(bad()),
+            }
+        }
+        Ok(())
+    }
+}
+
+async fn tui(mut args: TuiArgs) -> Result<()> {
     use crate::tui::config::Config;
     use std::io::IsTerminal;
     let config = Config::load(args.config.clone().or_else(crate::tui::config::user_path).as_deref()).map_err(anyhow::Error::msg)?;
     let journal = args.journal.clone().unwrap_or_else(|| Config::state_path(&config.journal, "journal.json"));
     let log = args.log.clone().unwrap_or_else(|| Config::state_path(&config.log_file, "console.log"));
-    let _log_guard = start_log(&log, config.level().unwrap_or(tracing::Level::INFO))?;
+    let level = match &args.log_level {
+        Some(l) => l.parse().map_err(|_| anyhow::anyhow!("--log-level: '{l}' is not error, warn, info, debug or trace"))?,
+        None => config.level().unwrap_or(tracing::Level::INFO),
+    };
+    let _log_guard = start_log(&log, level)?;
     tracing::info!(journal = %journal.display(), "console starting");
     let (spec, scenario, replay) = if args.resume {
         let (j, answers) = crate::tui::journal::read(&journal).map_err(anyhow::Error::msg)?;
+        if args.case.is_some() {
+            eprintln!("warning: --resume takes the case from the journal; --case is ignored");
+        }
+        args.engine.apply(&j.engine)?;
         (if j.case.is_empty() { None } else { Some(j.case) }, j.scenario, answers)
     } else {
         (args.case.clone(), args.scenario, Vec::new())
@@ -384,6 +422,7 @@ async fn tui(args: TuiArgs) -> Result<()> {
         plain,
         journal,
         replay,
+        engine_settings: args.engine.settings(),
         robot_step: std::time::Duration::from_millis(args.robot_step_ms.unwrap_or(config.robot_step_ms)),
     })
     .await

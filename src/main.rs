@@ -2,7 +2,8 @@
 
 use clap::Parser;
 
-#[tokio::main(flavor = "current_thread")]
+// Two workers: the console's loop stays responsive while the engine works on the other.
+#[tokio::main(flavor = "multi_thread", worker_threads = 2)]
 async fn main() -> std::process::ExitCode {
     // Output piped into `head` and closed early ends the program quietly, as for any Unix
     // tool, instead of a panic on the next print.

@@ -18,8 +18,8 @@ pub enum Phase {
     Preparing,
     /// A question waits for the operator's answer.
     Asking(usize),
-    /// An answer is being taken into account.
-    Thinking,
+    /// The answer to question `0` is being taken into account.
+    Thinking(usize),
     /// The engine has stopped asking; the plan is being grounded.
     Planning(StopReason),
     /// The plan is on the map, waiting to be accepted.
@@ -28,6 +28,8 @@ pub enum Phase {
     Executing { done: usize },
     /// Every placement is done.
     Done,
+    /// The work cannot go on (the engine could not prepare, the robot failed): only quitting.
+    Failed,
 }
 
 /// One question asked, and what the operator said (`None`: skipped).
@@ -56,6 +58,8 @@ pub enum Action {
     RobotFinished(Result<(), String>),
     /// The journal could not be written: the session goes on, but says so.
     JournalFailed(String),
+    /// A piece of background work died without an answer (it panicked).
+    WorkFailed(String),
     Tick,
 }
 
@@ -121,7 +125,7 @@ impl App {
 
     /// Whether something is in progress (the spinner turns and the clock runs).
     pub fn busy(&self) -> bool {
-        matches!(self.phase, Phase::Preparing | Phase::Thinking | Phase::Planning(_) | Phase::Executing { .. })
+        matches!(self.phase, Phase::Preparing | Phase::Thinking(_) | Phase::Planning(_) | Phase::Executing { .. })
     }
 
     pub fn elapsed(&self) -> Duration {
@@ -170,16 +174,37 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             app.next_step()
         }
         Action::Prepared(Err(e)) => {
+            app.phase = Phase::Failed;
             app.fail("preparing", e);
             Vec::new()
         }
+        Action::WorkFailed(e) => {
+            // Back to the last place the operator can act from.
+            match app.phase {
+                Phase::Thinking(q) => {
+                    app.transcript.pop();
+                    app.phase = Phase::Asking(q);
+                }
+                Phase::Planning(r) => app.phase = Phase::PlanShown(r),
+                Phase::Preparing | Phase::Executing { .. } => app.phase = Phase::Failed,
+                _ => {}
+            }
+            app.fail("background work", e);
+            vec![Effect::Journal]
+        }
         Action::Answered(Ok(session)) => {
             app.session = Some(session);
+            app.error = None;
             app.next_step()
         }
         Action::Answered(Err(e)) => {
+            // The session was not changed: ask the same question again.
+            if let Phase::Thinking(q) = app.phase {
+                app.transcript.pop();
+                app.phase = Phase::Asking(q);
+            }
             app.fail("taking the answer", e);
-            Vec::new()
+            vec![Effect::Journal]
         }
         Action::Planned(Ok(plan)) => {
             let reason = match &app.phase {
@@ -192,6 +217,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             Vec::new()
         }
         Action::Planned(Err(e)) => {
+            // No plan to accept; the operator can still undo the last answer and try again.
+            if let Phase::Planning(r) = app.phase {
+                app.phase = Phase::PlanShown(r);
+            }
             app.fail("planning", e);
             Vec::new()
         }
@@ -208,9 +237,12 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
         Action::RobotFinished(Ok(())) => {
             app.say("robot: every placement done");
             app.phase = Phase::Done;
+            app.confirm_quit = false;
             Vec::new()
         }
         Action::RobotFinished(Err(e)) => {
+            app.phase = Phase::Failed;
+            app.confirm_quit = false;
             app.fail("robot", e);
             Vec::new()
         }
@@ -223,6 +255,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
 }
 
 fn command(app: &mut App, c: Command) -> Vec<Effect> {
+    if c == Command::ForceQuit {
+        app.quit = true;
+        return Vec::new();
+    }
     if app.confirm_quit {
         app.confirm_quit = false;
         if c == Command::Yes {
@@ -267,7 +303,7 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
             let effect = Effect::Answer { session: Box::new(session.clone()), question: q, answer };
             app.say(format!("Q{}: {question} — {}", app.asked() + 1, answer.map_or("skipped", |a| a.word())));
             app.transcript.push(Exchange { question, answer });
-            app.phase = Phase::Thinking;
+            app.phase = Phase::Thinking(q);
             vec![effect, Effect::Journal]
         }
         Command::Undo => {
@@ -287,6 +323,10 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
         }
         Command::Accept => {
             let (Phase::PlanShown(_), Some(plan)) = (&app.phase, &app.plan) else { return Vec::new() };
+            if plan.placements.is_empty() {
+                app.say("nothing to send: no object of the plan fits");
+                return Vec::new();
+            }
             let plan = plan.clone();
             app.say(format!("accepted: sending {} placements to the robot", plan.placements.len()));
             app.phase = Phase::Executing { done: 0 };

@@ -16,13 +16,21 @@ pub struct Journal {
     pub scenario: usize,
     /// "yes", "no" or "skip", in the order given.
     pub answers: Vec<String>,
+    /// The question each answer was for, so that a replay can check it is asked the same.
+    #[serde(default)]
+    pub questions: Vec<String>,
+    /// The engine's settings (`--epsilon` and the like), so that a resume asks the same.
+    #[serde(default)]
+    pub engine: Vec<(String, String)>,
 }
 
-pub fn write(path: &Path, case: &str, scenario: usize, transcript: &[Exchange]) -> Result<(), String> {
+pub fn write(path: &Path, case: &str, scenario: usize, engine: &[(String, String)], transcript: &[Exchange]) -> Result<(), String> {
     let journal = Journal {
         case: case.to_string(),
         scenario,
         answers: transcript.iter().map(|e| e.answer.map_or("skip", |a| a.word()).to_string()).collect(),
+        questions: transcript.iter().map(|e| e.question.clone()).collect(),
+        engine: engine.to_vec(),
     };
     let fail = |e: std::io::Error| format!("journal {}: {e}", path.display());
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -34,18 +42,25 @@ pub fn write(path: &Path, case: &str, scenario: usize, transcript: &[Exchange]) 
     std::fs::rename(&tmp, path).map_err(fail)
 }
 
-pub fn read(path: &Path) -> Result<(Journal, Vec<Option<Answer>>), String> {
+/// A recorded answer with the question it was for (empty if the journal did not record it).
+pub type Recorded = (String, Option<Answer>);
+
+/// The journal and its answers.
+pub fn read(path: &Path) -> Result<(Journal, Vec<Recorded>), String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("journal {}: {e} (nothing to resume)", path.display()))?;
     let journal: Journal = serde_json::from_str(&text).map_err(|e| format!("journal {}: {e}", path.display()))?;
     let answers = journal
         .answers
         .iter()
         .enumerate()
-        .map(|(i, a)| match a.as_str() {
-            "yes" => Ok(Some(Answer::Yes)),
-            "no" => Ok(Some(Answer::No)),
-            "skip" => Ok(None),
-            other => Err(format!("journal {}: answer {}: '{other}' is not yes, no or skip", path.display(), i + 1)),
+        .map(|(i, a)| {
+            let answer = match a.as_str() {
+                "yes" => Some(Answer::Yes),
+                "no" => Some(Answer::No),
+                "skip" => None,
+                other => return Err(format!("journal {}: answer {}: '{other}' is not yes, no or skip", path.display(), i + 1)),
+            };
+            Ok((journal.questions.get(i).cloned().unwrap_or_default(), answer))
         })
         .collect::<Result<_, _>>()?;
     Ok((journal, answers))
@@ -63,9 +78,11 @@ mod tests {
             Exchange { question: "q1".into(), answer: Some(Answer::Yes) },
             Exchange { question: "q2".into(), answer: None },
         ];
-        write(&path, "cases.json:7", 0, &t).unwrap();
+        let engine = vec![("epsilon".to_string(), "0.03".to_string())];
+        write(&path, "cases.json:7", 0, &engine, &t).unwrap();
         let (j, answers) = read(&path).unwrap();
-        assert_eq!((j.case.as_str(), answers), ("cases.json:7", vec![Some(Answer::Yes), None]));
+        assert_eq!((j.case.as_str(), j.engine), ("cases.json:7", engine));
+        assert_eq!(answers, vec![("q1".to_string(), Some(Answer::Yes)), ("q2".to_string(), None)]);
         std::fs::write(&path, r#"{"case": "", "scenario": 0, "answers": ["maybe"]}"#).unwrap();
         assert!(read(&path).unwrap_err().contains("'maybe'"));
         std::fs::remove_dir_all(&dir).ok();

@@ -30,14 +30,18 @@ pub struct Binding {
     pub active: fn(&App) -> bool,
 }
 
+/// Keys that act on what is on screen do nothing while an overlay hides it.
+fn visible(app: &App) -> bool {
+    !app.help && app.error.is_none()
+}
 fn asking(app: &App) -> bool {
-    matches!(app.phase, Phase::Asking(_)) || app.confirm_quit
+    (matches!(app.phase, Phase::Asking(_)) && visible(app)) || app.confirm_quit
 }
 fn can_undo(app: &App) -> bool {
-    !app.transcript.is_empty() && matches!(app.phase, Phase::Asking(_) | Phase::PlanShown(_))
+    !app.transcript.is_empty() && matches!(app.phase, Phase::Asking(_) | Phase::PlanShown(_)) && visible(app) && !app.confirm_quit
 }
 fn plan_shown(app: &App) -> bool {
-    matches!(app.phase, Phase::PlanShown(_))
+    matches!(app.phase, Phase::PlanShown(_)) && app.plan.as_ref().is_some_and(|p| !p.placements.is_empty()) && visible(app) && !app.confirm_quit
 }
 fn always(_: &App) -> bool {
     true

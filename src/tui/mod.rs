@@ -40,8 +40,10 @@ pub struct Options {
     pub plain: bool,
     /// Where answers are written as they are given.
     pub journal: PathBuf,
-    /// Answers to replay first (from `--resume`).
-    pub replay: Vec<Option<crate::learner::Answer>>,
+    /// Answers to replay first (from `--resume`), each with the question it was for.
+    pub replay: Vec<journal::Recorded>,
+    /// The engine's settings, written to the journal so that a resume asks the same questions.
+    pub engine_settings: Vec<(String, String)>,
     /// The simulated robot's time per placement.
     pub robot_step: Duration,
 }
@@ -124,23 +126,31 @@ impl Worker {
     }
 }
 
-/// Starts each effect as a task that reports back on `tx`; the journal is written at once.
-fn start(effects: Vec<Effect>, app: &App, worker: &Worker, opts: &Options, tx: &mpsc::UnboundedSender<Action>) {
+/// Starts each effect as a task that reports back on `tx` (a task that dies reports that too);
+/// the journal is written at once, except while a journal is being replayed.
+fn start(effects: Vec<Effect>, app: &App, worker: &Worker, opts: &Options, tx: &mpsc::UnboundedSender<Action>, replaying: bool) {
     for effect in effects {
         let (w, tx) = (worker.clone(), tx.clone());
         match effect {
             Effect::Prepare | Effect::Answer { .. } | Effect::Plan { .. } => {
-                tokio::spawn(async move {
+                let report = tx.clone();
+                let task = tokio::spawn(async move {
                     if let Some(a) = w.perform(effect).await {
-                        let _ = tx.send(a);
+                        let _ = report.send(a);
+                    }
+                });
+                tokio::spawn(async move {
+                    if let Err(e) = task.await {
+                        let _ = tx.send(Action::WorkFailed(e.to_string()));
                     }
                 });
             }
+            Effect::Journal if replaying => {}
             Effect::Execute { plan } => {
                 tokio::spawn(async move { w.execute(plan, tx).await });
             }
             Effect::Journal => {
-                if let Err(e) = journal::write(&opts.journal, &opts.case_spec, app.scenario, &app.transcript) {
+                if let Err(e) = journal::write(&opts.journal, &opts.case_spec, app.scenario, &opts.engine_settings, &app.transcript) {
                     let _ = tx.send(Action::JournalFailed(e));
                 }
             }
@@ -152,7 +162,7 @@ async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
     let mut terminal = ratatui::init();
     let (tx, mut rx) = mpsc::unbounded_channel();
     let mut replay = opts.replay.clone().into_iter();
-    start(vec![Effect::Prepare], app, worker, opts, &tx);
+    start(vec![Effect::Prepare], app, worker, opts, &tx, false);
     let mut events = EventStream::new();
     let mut ticks = tokio::time::interval(TICK);
     let result: Result<()> = async {
@@ -177,8 +187,9 @@ async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
             };
             if let Some(a) = action {
                 let effects = app::update(app, a);
-                start(effects, app, worker, opts, &tx);
-                start(replay_next(app, &mut replay), app, worker, opts, &tx);
+                start(effects, app, worker, opts, &tx, replay.len() > 0);
+                let next = replay_next(app, &mut replay);
+                start(next, app, worker, opts, &tx, replay.len() > 0);
                 logged = trace_new_lines(app, logged);
                 dirty = true;
             }
@@ -212,13 +223,19 @@ fn trace_new_lines(app: &App, from: usize) -> usize {
     app.log.len()
 }
 
-/// While replaying a journal: the next saved answer, once a question is waiting.
-fn replay_next(app: &mut App, replay: &mut impl Iterator<Item = Option<crate::learner::Answer>>) -> Vec<Effect> {
-    if !matches!(app.phase, app::Phase::Asking(_)) {
-        return Vec::new();
-    }
+/// While replaying a journal: the next saved answer, once a question is waiting. If the engine
+/// asks something else than the journal recorded, the replay stops there and says so.
+fn replay_next(app: &mut App, replay: &mut std::vec::IntoIter<journal::Recorded>) -> Vec<Effect> {
+    let (app::Phase::Asking(q), Some(session)) = (&app.phase, &app.session) else { return Vec::new() };
+    let asked = session.questions[*q].question.text.clone();
     match replay.next() {
-        Some(answer) => {
+        Some((recorded, _)) if !recorded.is_empty() && recorded != asked => {
+            let left = replay.len() + 1;
+            replay.for_each(drop);
+            app.log.push(format!("warning: resume stopped: the journal's next question was \"{recorded}\", the engine now asks \"{asked}\"; {left} answers not replayed"));
+            Vec::new()
+        }
+        Some((_, answer)) => {
             let c = match answer {
                 Some(crate::learner::Answer::Yes) => keys::Command::Yes,
                 Some(crate::learner::Answer::No) => keys::Command::No,
@@ -237,7 +254,7 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
     let mut replay = opts.replay.clone().into_iter();
     let mut input = BufReader::new(tokio::io::stdin()).lines();
     let mut printed = 0;
-    start(vec![Effect::Prepare], app, worker, opts, &tx);
+    start(vec![Effect::Prepare], app, worker, opts, &tx, false);
     loop {
         for line in &app.log[printed..] {
             println!("{line}");
@@ -251,6 +268,10 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
             None
         } else if waiting {
             if let (app::Phase::Asking(q), Some(s)) = (&app.phase, &app.session) {
+                // What the candidates panel shows, in words: the asked category's leading groups.
+                let f = s.questions[*q].factor;
+                let top: Vec<String> = s.candidates(f).iter().take(3).map(|(text, p)| format!("{:.0}% {text}", 100.0 * p)).collect();
+                println!("candidates for {}: {}", s.factors[f].label, top.join("; "));
                 println!("Q{}: {}  [y/n/s/u/q/?]", app.asked() + 1, s.questions[*q].question.text);
             } else if !app.confirm_quit {
                 print_plan(app);
@@ -275,13 +296,14 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
         };
         if let Some(a) = action {
             let effects = app::update(app, a);
-            start(effects, app, worker, opts, &tx);
+            start(effects, app, worker, opts, &tx, replay.len() > 0);
         }
-        start(replay_next(app, &mut replay), app, worker, opts, &tx);
+        let next = replay_next(app, &mut replay);
+                start(next, app, worker, opts, &tx, replay.len() > 0);
     }
 }
 
-fn replay_pending(app: &App, replay: &std::vec::IntoIter<Option<crate::learner::Answer>>) -> bool {
+fn replay_pending(app: &App, replay: &std::vec::IntoIter<journal::Recorded>) -> bool {
     matches!(app.phase, app::Phase::Asking(_)) && replay.len() > 0
 }
 

@@ -95,11 +95,17 @@ pub fn choose_plain(file: &str, cases: &[Case]) -> std::io::Result<Option<usize>
     for c in cases {
         println!("{}", describe(c));
     }
-    println!("which case? (an id; empty to quit)");
-    let mut line = String::new();
-    std::io::stdin().read_line(&mut line)?;
-    let id = line.trim();
-    Ok(cases.iter().position(|c| c.id == id))
+    loop {
+        println!("which case? (an id; empty to quit)");
+        let mut line = String::new();
+        if std::io::stdin().read_line(&mut line)? == 0 || line.trim().is_empty() {
+            return Ok(None);
+        }
+        match cases.iter().position(|c| c.id == line.trim()) {
+            Some(i) => return Ok(Some(i)),
+            None => println!("no case '{}' in {file}", line.trim()),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -63,11 +63,12 @@ fn stage(app: &App) -> (String, bool) {
     match &app.phase {
         Phase::Preparing => ("preparing".into(), true),
         Phase::Asking(_) => ("asking".into(), false),
-        Phase::Thinking => ("updating beliefs".into(), true),
+        Phase::Thinking(_) => ("updating beliefs".into(), true),
         Phase::Planning(_) => ("planning".into(), true),
         Phase::PlanShown(_) => ("plan ready".into(), false),
         Phase::Executing { done } => (format!("robot working ({done} done)"), true),
         Phase::Done => ("done".into(), false),
+        Phase::Failed => ("stopped by an error".into(), false),
     }
 }
 

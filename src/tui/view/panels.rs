@@ -118,7 +118,7 @@ pub fn question(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             ],
         ),
         (Phase::Preparing, _) => ("Question".to_string(), vec![Line::from(Span::styled("Reading the demonstrations and weighing every rule…", theme.dim()))]),
-        (Phase::Thinking, _) => ("Question".to_string(), vec![Line::from(Span::styled("Taking the answer into account…", theme.dim()))]),
+        (Phase::Thinking(_), _) => ("Question".to_string(), vec![Line::from(Span::styled("Taking the answer into account…", theme.dim()))]),
         (Phase::Planning(r) | Phase::PlanShown(r), _) => (
             format!("Stopped after {n} question{}", if n == 1 { "" } else { "s" }),
             vec![
@@ -138,6 +138,7 @@ pub fn question(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             ("Done".to_string(), vec![Line::from(Span::styled(format!("✓ the robot placed all {total} objects of the plan"), theme.accent()))])
         }
         (Phase::Asking(_), None) => ("Question".to_string(), Vec::new()),
+        (Phase::Failed, _) => ("Stopped".to_string(), vec![Line::from(Span::styled("✗ the work cannot go on (see the log); q quits", theme.error()))]),
     };
     frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: true }).block(panel(&title, theme)), area);
 }

@@ -153,10 +153,25 @@ fn help_overlay() {
 
 #[test]
 fn error_message() {
+    // A reachable error: the engine fails to take an answer; the same question waits under it.
     let mut app = prepared();
-    update(&mut app, Action::Planned(Err("the world model could not read the fridge".into())));
+    update(&mut app, Action::Command(Command::Yes));
     update(&mut app, Action::Answered(Err("reasoner: the LLM server returned garbage".into())));
     snapshot("error", &app);
+}
+
+#[test]
+fn a_failed_answer_asks_the_same_question_again_and_keeps_the_transcript_honest() {
+    let mut app = prepared();
+    let Phase::Asking(q) = app.phase else { unreachable!() };
+    let effects = update(&mut app, Action::Command(Command::Yes));
+    assert!(matches!(app.phase, Phase::Thinking(_)) && app.asked() == 1 && !effects.is_empty());
+    update(&mut app, Action::Answered(Err("the reasoner timed out".into())));
+    assert_eq!((app.phase.clone(), app.asked()), (Phase::Asking(q), 0));
+    assert!(app.error.is_some());
+    press(&mut app, Command::Close);
+    press(&mut app, Command::No);
+    assert_eq!(app.asked(), 1);
 }
 
 #[test]
@@ -237,4 +252,38 @@ fn the_monochrome_theme_uses_no_colour_but_keeps_the_glyphs_and_modifiers() {
     assert!(find(buf, "▶").is_some() && find(buf, "%").is_some());
     let reversed = (0..buf.area.height).any(|y| (0..buf.area.width).any(|x| buf[(x, y)].modifier.contains(Modifier::REVERSED)));
     assert!(reversed, "planned objects still stand out");
+}
+
+#[test]
+fn keys_only_act_where_they_make_sense() {
+    use crate::tui::keys::command_for;
+    use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+    let key = |c: char| KeyEvent::from(KeyCode::Char(c));
+    let ctrl_c = KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL);
+    // Under the help overlay the question cannot be answered; Esc and q still work.
+    let mut app = prepared();
+    press(&mut app, Command::Help);
+    assert_eq!(command_for(&app, key('y')), None);
+    assert_eq!(command_for(&app, KeyEvent::from(KeyCode::Esc)), Some(Command::Close));
+    press(&mut app, Command::Close);
+    assert_eq!(command_for(&app, key('y')), Some(Command::Yes));
+    // While an answer is being taken in, nothing can be undone or answered again.
+    update(&mut app, Action::Command(Command::Yes));
+    assert!(matches!(app.phase, Phase::Thinking(_)));
+    assert_eq!((command_for(&app, key('u')), command_for(&app, key('n'))), (None, None));
+    // Accepting twice sends the plan once; during the robot's work q asks, Ctrl-C quits at once.
+    let mut app = stopped();
+    assert_eq!(update(&mut app, Action::Command(Command::Accept)).len(), 1);
+    assert!(update(&mut app, Action::Command(Command::Accept)).is_empty());
+    press(&mut app, Command::Quit);
+    assert!(app.confirm_quit && !app.quit);
+    let c = command_for(&app, ctrl_c).unwrap();
+    press(&mut app, c);
+    assert!(app.quit);
+    // A robot that finishes while the question is open clears it.
+    let mut app = stopped();
+    press(&mut app, Command::Accept);
+    press(&mut app, Command::Quit);
+    update(&mut app, Action::RobotFinished(Ok(())));
+    assert!(!app.confirm_quit && app.phase == Phase::Done);
 }
