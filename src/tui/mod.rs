@@ -183,7 +183,7 @@ async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
                     _ => None,
                 },
                 Some(a) = rx.recv() => Some(a),
-                _ = ticks.tick() => app.busy().then_some(Action::Tick),
+                _ = ticks.tick(), if app.busy() => Some(Action::Tick),
             };
             if let Some(a) = action {
                 let effects = app::update(app, a);
