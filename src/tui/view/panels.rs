@@ -28,6 +28,10 @@ fn short(l: Location) -> &'static str {
 /// the rest is the fridge before.
 pub fn demonstrations(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let catalog = app.catalog;
+    let needed: usize = app.case.demonstrations.iter().map(|d| 1 + Location::ALL.iter().filter(|&&l| !d.final_state.at(l).is_empty()).count()).sum();
+    if needed > area.height.saturating_sub(2) as usize {
+        return demonstrations_compact(frame, area, app, theme);
+    }
     let mut lines = Vec::new();
     for (i, d) in app.case.demonstrations.iter().enumerate() {
         lines.push(Line::from(Span::styled(format!("Demo {} (+ put away)", i + 1), theme.accent())));
@@ -48,6 +52,34 @@ pub fn demonstrations(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     }
     let title = format!("Demonstrations (case {})", app.case.id);
     frame.render_widget(Paragraph::new(lines).block(panel(&title, theme)), area);
+}
+
+/// When there is no room for every half-shelf: one line per demonstration with only what the
+/// person put away, and where.
+fn demonstrations_compact(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+    let catalog = app.catalog;
+    let lines: Vec<Line> = app
+        .case
+        .demonstrations
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            let mut spans = vec![Span::styled(format!("Demo {}: ", i + 1), theme.accent())];
+            for l in Location::ALL {
+                let put: Vec<_> = d.final_state.at(l).iter().filter(|it| d.objects_to_put_away.contains(&it.object)).collect();
+                if put.is_empty() {
+                    continue;
+                }
+                for it in put {
+                    spans.push(Span::styled(format!("+{} ", catalog.name(it.object)), theme.category(catalog.category(it.object)).add_modifier(Modifier::BOLD)));
+                }
+                spans.push(Span::styled(format!("→ {}  ", short(l)), theme.dim()));
+            }
+            Line::from(spans)
+        })
+        .collect();
+    let title = format!("Demonstrations (case {}, put away)", app.case.id);
+    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: true }).block(panel(&title, theme)), area);
 }
 
 const BAR: usize = 10;
