@@ -5,7 +5,7 @@
 use ratatui::layout::Rect;
 use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::Paragraph;
+use ratatui::widgets::{Paragraph, Wrap};
 use ratatui::Frame;
 
 use super::panel;
@@ -64,14 +64,15 @@ pub fn map(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         let rest = inner_w.saturating_sub(name.chars().count());
         lines.push(Line::from(Span::styled(format!("{name}{}", "▔".repeat(rest)), theme.dim())));
     }
-    let mut legend: Vec<Span> = Category::ALL.iter().map(|&c| Span::styled(format!("■ {}  ", c.name()), theme.category(c))).collect();
-    legend.push(Span::styled("reversed: planned · underlined: placed", theme.dim()));
-    lines.push(Line::from(legend));
+    // What did not fit comes first: it must show even when the legend is cut off.
     if let Some(plan) = app.plan.as_ref().filter(|p| !p.unplaced.is_empty()) {
         let names: Vec<&str> = plan.unplaced.iter().map(|&o| catalog.name(o)).collect();
         lines.push(Line::from(Span::styled(format!("⚠ did not fit: {}", names.join(", ")), theme.error())));
     }
-    frame.render_widget(Paragraph::new(lines).block(panel("Shelf map", theme)), area);
+    let mut legend: Vec<Span> = Category::ALL.iter().map(|&c| Span::styled(format!("■ {}  ", c.name()), theme.category(c))).collect();
+    legend.push(Span::styled("reversed: planned · underlined: placed", theme.dim()));
+    lines.push(Line::from(legend));
+    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }).block(panel("Shelf map", theme)), area);
 }
 
 /// The plan in the order the robot places it: `✓` placed, `…` next, and what did not fit.

@@ -287,3 +287,17 @@ fn keys_only_act_where_they_make_sense() {
     update(&mut app, Action::RobotFinished(Ok(())));
     assert!(!app.confirm_quit && app.phase == Phase::Done);
 }
+
+#[test]
+fn objects_that_do_not_fit_are_flagged_on_the_map_even_at_80x24() {
+    let mut app = stopped();
+    let melon = app.catalog.id("watermelon").unwrap();
+    app.plan.as_mut().unwrap().unplaced.push(melon);
+    let theme = Theme::builtin("default").unwrap();
+    for size in SIZES {
+        let t = render(&app, &theme, size);
+        let (x, y) = find(t.backend().buffer(), "⚠ did not fit: watermelon").unwrap_or_else(|| panic!("{size:?}:\n{}", t.backend()));
+        assert_eq!(t.backend().buffer()[(x, y)].fg, theme.error, "{size:?}");
+        assert!(find(t.backend().buffer(), "✗ watermelon: did not fit").is_some(), "{size:?}: the plan list says so too");
+    }
+}
