@@ -1,6 +1,6 @@
 //! The shelf map: the fridge's three shelves drawn to scale in characters, the objects already
 //! in it, the planned placements at their positions (reversed until the robot has placed them,
-//! then underlined), coloured by category with a legend; and the plan as a numbered list.
+//! then underlined), coloured and filled by category with a legend; and the plan as a list.
 
 use ratatui::layout::Rect;
 use ratatui::style::{Modifier, Style};
@@ -20,6 +20,18 @@ fn done(app: &App) -> usize {
         Phase::Executing { done } => done,
         Phase::Done => usize::MAX,
         _ => 0,
+    }
+}
+
+/// Each category's fill on the map and in the legend, so that categories can be told apart
+/// without colour (the mono theme, NO_COLOR).
+fn fill(c: Category) -> char {
+    match c {
+        Category::Fruits => '▒',
+        Category::Vegetables => '░',
+        Category::JuiceAndSoftDrinks => '≈',
+        Category::DairyProducts => '▓',
+        Category::Condiments => '#',
     }
 }
 
@@ -51,12 +63,12 @@ pub fn map(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         let col = |x: f64| ((x.clamp(0.0, 1.0)) * inner_w as f64).round() as usize;
         for p in app.world.placed.iter().filter(|p| (p.rect.y - floor).abs() < 1e-6) {
             let style = theme.category(catalog.category(p.object));
-            paint(&mut row, col(p.rect.x), col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1), catalog.name(p.object), style, '▒');
+            paint(&mut row, col(p.rect.x), col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1), catalog.name(p.object), style, fill(catalog.category(p.object)));
         }
         for (i, p) in planned.iter().enumerate().filter(|(_, p)| (p.rect.y - floor).abs() < 1e-6) {
             let base = theme.category(catalog.category(p.object));
             let style = if i < done { base.add_modifier(Modifier::UNDERLINED | Modifier::BOLD) } else { base.add_modifier(Modifier::REVERSED) };
-            paint(&mut row, col(p.rect.x), col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1), catalog.name(p.object), style, '█');
+            paint(&mut row, col(p.rect.x), col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1), catalog.name(p.object), style, fill(catalog.category(p.object)));
         }
         lines.push(Line::from(row.into_iter().map(|(c, s)| Span::styled(c.to_string(), s)).collect::<Vec<_>>()));
         // The shelf's floor, with its name on it.
@@ -69,7 +81,7 @@ pub fn map(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         let names: Vec<&str> = plan.unplaced.iter().map(|&o| catalog.name(o)).collect();
         lines.push(Line::from(Span::styled(format!("⚠ did not fit: {}", names.join(", ")), theme.error())));
     }
-    let mut legend: Vec<Span> = Category::ALL.iter().map(|&c| Span::styled(format!("■ {}  ", c.name()), theme.category(c))).collect();
+    let mut legend: Vec<Span> = Category::ALL.iter().map(|&c| Span::styled(format!("{} {}  ", fill(c), c.name()), theme.category(c))).collect();
     legend.push(Span::styled("reversed: planned · underlined: placed", theme.dim()));
     lines.push(Line::from(legend));
     frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }).block(panel("Shelf map", theme)), area);
