@@ -74,9 +74,7 @@ async fn the_complete_planner_finds_a_fitting_r_equal_one_plan_for_every_dev_sce
             after.placed.extend(result.placements.iter().copied());
             assert!(after.violations().is_empty(), "case {}: {:?}", case.id, after.violations());
             // Judged again by the reward, in the order placed: R = 1.
-            let placed = apricot::plan::SemanticPlan {
-                actions: result.placements.iter().map(|p| apricot::plan::Action { object: p.object, region: apricot::fridge::Region::Specific(p.location) }).collect(),
-            };
+            let placed = apricot::world::as_plan(&result.placements);
             assert_eq!(apricot::preference::reward(catalog, &truth, &scenario.initial, &placed), 1.0, "case {}", case.id);
         }
     }

@@ -11,8 +11,7 @@ use serde::Serialize;
 
 use crate::dataset::planner_cases::Level;
 use crate::dataset::{Case, Scenario};
-use crate::fridge::{Catalog, LocationSet, ObjectId, Region};
-use crate::plan::{Action, SemanticPlan};
+use crate::fridge::{Catalog, LocationSet, ObjectId};
 use crate::preference::{judge, Preference};
 use crate::reasoner::embedded::Embedded;
 use crate::reasoner::{Context, Reasoner, ReasonerError};
@@ -140,7 +139,7 @@ pub enum PlanError {
 pub fn record(catalog: &Catalog, case: &Case, si: usize, level: &str, preference: &Preference, outcome: &Outcome, seconds: f64) -> PlannerCase {
     let Outcome { placements, unplaced, exhaustive } = outcome;
     let initial = &case.scenarios[si].initial;
-    let plan = SemanticPlan { actions: placements.iter().map(|p| Action { object: p.object, region: Region::Specific(p.location) }).collect() };
+    let plan = crate::world::as_plan(placements);
     let verdicts = judge(catalog, preference, initial, &plan);
     let truth = case.ground_truth().map(|t| judge(catalog, &t, initial, &plan)).unwrap_or_else(|_| vec![None; plan.actions.len()]);
     let feasible = feasibility(catalog, initial, placements);

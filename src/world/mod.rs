@@ -72,6 +72,13 @@ pub struct Placement {
     pub rect: Rect,
 }
 
+/// Placements as the semantic plan they carry out (each at its half-shelf, in order), for the
+/// reward to judge.
+pub fn as_plan(placements: &[Placement]) -> crate::plan::SemanticPlan {
+    let actions = placements.iter().map(|p| crate::plan::Action { object: p.object, region: crate::fridge::Region::Specific(p.location) }).collect();
+    crate::plan::SemanticPlan { actions }
+}
+
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum WorldError {
     #[error("{object} on the {location} has no position")]

@@ -5,10 +5,10 @@
 
 use super::grounding::{self, Grounded};
 use super::World;
-use crate::plan::{Action, SemanticPlan};
+use crate::plan::SemanticPlan;
 use crate::preference::{reward, Preference};
 use crate::reasoner::{Context, PlanFeedback, Reasoner, ReasonerError};
-use crate::fridge::{Item, LocationSet, Region};
+use crate::fridge::{Item, LocationSet};
 
 /// The paper's limit on attempts.
 pub const ATTEMPTS: usize = 4;
@@ -30,9 +30,7 @@ pub async fn plan_and_ground<R: Reasoner>(reasoner: &R, ctx: Context<'_>, prefer
         let semantic = reasoner.plan(ctx, preference, (attempt > 1).then_some(&feedback)).await?;
         let grounded = grounding::ground(world, ctx.catalog, &semantic, grounding::BEAM, grounding::SAMPLES);
         // The reward of the placements made, at the half-shelves they landed on.
-        let placed = SemanticPlan {
-            actions: grounded.placements.iter().map(|p| Action { object: p.object, region: Region::Specific(p.location) }).collect(),
-        };
+        let placed = super::as_plan(&grounded.placements);
         let r = reward(ctx.catalog, preference, &ctx.scenario.initial, &placed);
         let better = best.as_ref().is_none_or(|b| (grounded.placements.len(), r) > (b.grounded.placements.len(), b.reward));
         let done = grounded.unplaced.is_empty() && r >= 1.0;
@@ -81,7 +79,7 @@ fn needed_but_taken(ctx: Context<'_>, preference: &Preference, placed: &Semantic
 mod tests {
     use super::*;
     use crate::dataset::Scenario;
-    use crate::fridge::{Catalog, Category, FridgeState, GeneralLocation, Location};
+    use crate::fridge::{Catalog, Category, FridgeState, GeneralLocation, Location, Region};
     use crate::preference::Rule;
     use crate::reasoner::embedded::Embedded;
     use crate::world::Fridge2D;
