@@ -89,25 +89,24 @@ impl Worker {
         })
     }
 
+    /// The case's demonstrations and scenario, as every engine call needs them.
+    fn ctx(&self) -> Context<'_> {
+        Context { catalog: Catalog::builtin(), demonstrations: &self.case.demonstrations, scenario: &self.case.scenarios[self.scenario] }
+    }
+
     async fn prepare(&self) -> Action {
-        let scenario = &self.case.scenarios[self.scenario];
-        let ctx = Context { catalog: Catalog::builtin(), demonstrations: &self.case.demonstrations, scenario };
-        Action::Prepared(Session::prepare(&self.reasoner, ctx, self.learner).await.map_err(|e| e.to_string()))
+        Action::Prepared(Session::prepare(&self.reasoner, self.ctx(), self.learner).await.map_err(|e| e.to_string()))
     }
 
     async fn answer(&self, mut session: Session, q: usize, answer: Option<crate::learner::Answer>) -> Action {
-        let scenario = &self.case.scenarios[self.scenario];
-        let ctx = Context { catalog: Catalog::builtin(), demonstrations: &self.case.demonstrations, scenario };
-        Action::Answered(session.answer(&self.reasoner, ctx, q, answer).await.map(|()| session).map_err(|e| e.to_string()))
+        Action::Answered(session.answer(&self.reasoner, self.ctx(), q, answer).await.map(|()| session).map_err(|e| e.to_string()))
     }
 
     async fn plan(&self, session: Session) -> Action {
-        let catalog = Catalog::builtin();
-        let scenario = &self.case.scenarios[self.scenario];
-        let ctx = Context { catalog, demonstrations: &self.case.demonstrations, scenario };
+        let ctx = self.ctx();
         let preference = session.outcome().preference;
         let result = async {
-            let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).map_err(|e| e.to_string())?;
+            let world = World::from_state(Fridge2D::benchmark(), ctx.catalog, &ctx.scenario.initial).map_err(|e| e.to_string())?;
             let r = refine::plan_and_ground(&self.reasoner, ctx, &preference, &world, refine::ATTEMPTS).await.map_err(|e| e.to_string())?;
             Ok(PlanView { placements: r.grounded.placements, unplaced: r.grounded.unplaced })
         };

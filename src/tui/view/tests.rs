@@ -53,10 +53,7 @@ fn press(app: &mut App, c: Command) {
 
 /// Answers yes until the engine stops; the plan is then on the map.
 fn stopped() -> App {
-    let mut app = prepared();
-    while matches!(app.phase, Phase::Asking(_)) {
-        press(&mut app, Command::Yes);
-    }
+    let app = futures::executor::block_on(crate::bench::console::plan_shown(bundled_case())).unwrap();
     assert!(matches!(app.phase, Phase::PlanShown(_)), "{:?}", app.phase);
     app
 }
