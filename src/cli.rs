@@ -4,20 +4,20 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::{bail, Context as _, Result};
+use anyhow::{Context as _, Result, bail};
 use clap::{Args, Parser, Subcommand};
 
-use crate::bench::report::{table, CaseRecord, Results};
-use crate::bench::{solve, Method};
+use crate::bench::report::{CaseRecord, Results, table};
+use crate::bench::{Method, solve};
 use crate::dataset::{self, Case, Scenario};
 use crate::fridge::Catalog;
 use crate::learner::LearnerConfig;
 use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
-use crate::reasoner::{Context, Reasoner};
 use crate::reasoner::prior::Prior;
+use crate::reasoner::{Context, Reasoner};
 use crate::rng::Rng;
 use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
-use crate::world::{complete, grounding, picture, refine, Fridge2D, World};
+use crate::world::{Fridge2D, World, complete, grounding, picture, refine};
 
 /// The bundled dataset (100 generated cases), built into the binary so that `apricot learn`
 /// works with no arguments from any folder.
@@ -293,10 +293,16 @@ pub async fn run(cli: Cli) -> Result<()> {
             let app = console::plan_shown(case).await.map_err(anyhow::Error::msg)?;
             for size in [(200, 60), (120, 40), (80, 24)] {
                 let t = console::render(&app, frames, size);
-                println!("render {}×{}: median {:.1} µs, p90 {:.1} µs over {} frames (plan shown, every panel filled)", size.0, size.1, t.median_us, t.p90_us, t.frames);
+                println!(
+                    "render {}×{}: median {:.1} µs, p90 {:.1} µs over {} frames (plan shown, every panel filled)",
+                    size.0, size.1, t.median_us, t.p90_us, t.frames
+                );
             }
             let idle = console::idle(idle_seconds).map_err(anyhow::Error::msg)?;
-            println!("idle console waiting on a question: {:.2}% of one core over {:.0} s; resident memory {:.1} MB", idle.cpu_percent, idle.seconds, idle.rss_mb);
+            println!(
+                "idle console waiting on a question: {:.2}% of one core over {:.0} s; resident memory {:.1} MB",
+                idle.cpu_percent, idle.seconds, idle.rss_mb
+            );
             Ok(())
         }
         Command::Bench(BenchCmd { which: Some(BenchWhich::Scaling { instances, seed }), .. }) => {
@@ -374,11 +380,14 @@ impl EngineArgs {
 async fn tui(mut args: TuiArgs) -> Result<()> {
     use crate::tui::config::Config;
     use std::io::IsTerminal;
-    let config = Config::load(args.config.clone().or_else(crate::tui::config::user_path).as_deref()).map_err(anyhow::Error::msg)?;
+    let config = Config::load(args.config.clone().or_else(crate::tui::config::user_path).as_deref())
+        .map_err(anyhow::Error::msg)?;
     let journal = args.journal.clone().unwrap_or_else(|| Config::state_path(&config.journal, "journal.json"));
     let log = args.log.clone().unwrap_or_else(|| Config::state_path(&config.log_file, "console.log"));
     let level = match &args.log_level {
-        Some(l) => l.parse().map_err(|_| anyhow::anyhow!("--log-level: '{l}' is not error, warn, info, debug or trace"))?,
+        Some(l) => {
+            l.parse().map_err(|_| anyhow::anyhow!("--log-level: '{l}' is not error, warn, info, debug or trace"))?
+        }
         None => config.level().unwrap_or(tracing::Level::INFO),
     };
     let _log_guard = start_log(&log, level)?;
@@ -394,7 +403,8 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         (args.case.clone(), args.scenario, Vec::new())
     };
     let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
-    let theme = crate::tui::theme::Theme::choose(args.theme.as_deref().unwrap_or(&config.theme), no_color).map_err(anyhow::Error::msg)?;
+    let theme = crate::tui::theme::Theme::choose(args.theme.as_deref().unwrap_or(&config.theme), no_color)
+        .map_err(anyhow::Error::msg)?;
     let plain = args.plain || !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal();
     // A file of several cases without an id: let the operator choose one.
     let spec = match spec {
@@ -432,7 +442,11 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
 fn start_log(path: &std::path::Path, level: tracing::Level) -> Result<tracing_appender::non_blocking::WorkerGuard> {
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
     std::fs::create_dir_all(dir).with_context(|| format!("log {}: cannot create its folder", path.display()))?;
-    let file = std::fs::OpenOptions::new().create(true).append(true).open(path).with_context(|| format!("log {}: cannot open", path.display()))?;
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)
+        .with_context(|| format!("log {}: cannot open", path.display()))?;
     let (writer, guard) = tracing_appender::non_blocking(file);
     // A second console in the same process (tests) keeps the first subscriber.
     let _ = tracing_subscriber::fmt().with_writer(writer).with_max_level(level).with_ansi(false).try_init();
@@ -444,10 +458,18 @@ fn start_log(path: &std::path::Path, level: tracing::Level) -> Result<tracing_ap
 fn case_and_scenario(spec: Option<&str>, index: usize) -> Result<(Case, Scenario)> {
     let case = match spec {
         Some(spec) => dataset::load_case(spec)?,
-        None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT)?.into_iter().next().context("the bundled dataset is empty")?,
+        None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT)?
+            .into_iter()
+            .next()
+            .context("the bundled dataset is empty")?,
     };
     let Some(scenario) = case.scenarios.get(index).cloned() else {
-        bail!("{}: case {} has {} scenarios, no scenario {index}", spec.unwrap_or(BUNDLED_NAME), case.id, case.scenarios.len());
+        bail!(
+            "{}: case {} has {} scenarios, no scenario {index}",
+            spec.unwrap_or(BUNDLED_NAME),
+            case.id,
+            case.scenarios.len()
+        );
     };
     Ok((case, scenario))
 }
@@ -458,9 +480,16 @@ async fn learn(args: LearnArgs) -> Result<()> {
     let method = parse_method(&args.method)?;
     let mut user = make_user(&args.user, &case, args.seed)?;
     let catalog = Catalog::builtin();
-    println!("case {} ({}), scenario {}: put away {}", case.id, case.group.name(), args.scenario,
-        scenario.objects_to_put_away.iter().map(|&o| catalog.name(o)).collect::<Vec<_>>().join(", "));
-    let solved = solve(method, &args.engine.reasoner()?, args.engine.learner()?, &case, scenario, user.as_mut(), args.seed).await?;
+    println!(
+        "case {} ({}), scenario {}: put away {}",
+        case.id,
+        case.group.name(),
+        args.scenario,
+        scenario.objects_to_put_away.iter().map(|&o| catalog.name(o)).collect::<Vec<_>>().join(", ")
+    );
+    let solved =
+        solve(method, &args.engine.reasoner()?, args.engine.learner()?, &case, scenario, user.as_mut(), args.seed)
+            .await?;
     for (i, step) in solved.queries.iter().enumerate() {
         println!("Q{}: {}\n    answer: {}", i + 1, step.question, step.answer.map_or("skipped", |a| a.word()));
         for (candidate, p) in step.posterior.iter().take(3) {
@@ -477,7 +506,11 @@ async fn learn(args: LearnArgs) -> Result<()> {
     }
     if args.user != "interactive" {
         let record = CaseRecord::new(&case, args.scenario, &solved)?;
-        println!("judged against the ground truth: R = {:.3} ({})", record.reward, if record.correct { "correct" } else { "wrong" });
+        println!(
+            "judged against the ground truth: R = {:.3} ({})",
+            record.reward,
+            if record.correct { "correct" } else { "wrong" }
+        );
     }
     Ok(())
 }
@@ -491,30 +524,61 @@ async fn plan(args: PlanArgs) -> Result<()> {
         "learned" => {
             let truth = case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id))?;
             let mut user = SimulatedUser::oracle(truth);
-            solve(Method::Apricot, &reasoner.config, args.engine.learner()?, &case, &scenario, &mut user, 0).await?.preference
+            solve(Method::Apricot, &reasoner.config, args.engine.learner()?, &case, &scenario, &mut user, 0)
+                .await?
+                .preference
         }
         other => bail!("--preference: expected gt or learned, got '{other}'"),
     };
     let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &scenario };
-    let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).with_context(|| format!("case {}: scenario {}", case.id, args.scenario))?;
-    println!("case {} ({}), scenario {}, {} objects already in the fridge", case.id, case.group.name(), args.scenario, world.placed.len());
+    let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
+        .with_context(|| format!("case {}: scenario {}", case.id, args.scenario))?;
+    println!(
+        "case {} ({}), scenario {}, {} objects already in the fridge",
+        case.id,
+        case.group.name(),
+        args.scenario,
+        world.placed.len()
+    );
     let grounded = if args.complete {
         let hint = reasoner.plan(ctx, &preference, None).await?;
-        let r = complete::plan(&world, catalog, &preference, &scenario.objects_to_put_away, Some(&hint), complete::NODE_BUDGET);
+        let r = complete::plan(
+            &world,
+            catalog,
+            &preference,
+            &scenario.objects_to_put_away,
+            Some(&hint),
+            complete::NODE_BUDGET,
+        );
         match r.verdict {
             complete::Verdict::Optimal => println!("complete planner: best possible plan ({} search nodes)", r.nodes),
-            complete::Verdict::GaveUp { nodes } => println!("complete planner: gave up after {nodes} search nodes; best plan found so far"),
+            complete::Verdict::GaveUp { nodes } => {
+                println!("complete planner: gave up after {nodes} search nodes; best plan found so far")
+            }
         }
         grounding::Grounded { placements: r.placements, unplaced: r.unplaced }
     } else {
         let refined = refine::plan_and_ground(&reasoner, ctx, &preference, &world, refine::ATTEMPTS).await?;
-        println!("attempts: {} (beam search, beam {}, {} positions per region)", refined.attempts, grounding::BEAM, grounding::SAMPLES);
+        println!(
+            "attempts: {} (beam search, beam {}, {} positions per region)",
+            refined.attempts,
+            grounding::BEAM,
+            grounding::SAMPLES
+        );
         refined.grounded
     };
     println!("preference ({}): {}", args.preference, crate::preference::text::render(&preference));
     println!("placements (x = left edge, y = shelf floor):");
     for p in &grounded.placements {
-        println!("  {:<16} {:<26} x = {:.3}  y = {:.2}  ({} × {})", catalog.name(p.object), p.location.name(), p.rect.x, p.rect.y, p.rect.w, p.rect.h);
+        println!(
+            "  {:<16} {:<26} x = {:.3}  y = {:.2}  ({} × {})",
+            catalog.name(p.object),
+            p.location.name(),
+            p.rect.x,
+            p.rect.y,
+            p.rect.w,
+            p.rect.h
+        );
     }
     if grounded.unplaced.is_empty() {
         println!("every object fits");
@@ -523,7 +587,8 @@ async fn plan(args: PlanArgs) -> Result<()> {
         println!("did not fit: {}", names.join(", "));
     }
     if let Some(path) = &args.png {
-        picture::save_png(path, &picture::render(catalog, &world, &grounded.placements, &grounded.unplaced)).map_err(anyhow::Error::msg)?;
+        picture::save_png(path, &picture::render(catalog, &world, &grounded.placements, &grounded.unplaced))
+            .map_err(anyhow::Error::msg)?;
         println!("wrote {}", path.display());
     }
     Ok(())
@@ -536,7 +601,8 @@ fn scan(args: &ScanArgs) -> Result<()> {
         Some(path) => Fridge3D::load(path)?,
         None => Fridge3D::builtin()?,
     };
-    let object = catalog.id(&args.object).with_context(|| format!("--object: '{}' is not in the catalog", args.object))?;
+    let object =
+        catalog.id(&args.object).with_context(|| format!("--object: '{}' is not in the catalog", args.object))?;
     let shape = fridge.object_box(catalog, &Depths::builtin()?, object)?;
     let cloud = PointCloud::load_ply(&args.cloud)?;
     let size = shape.size;
@@ -545,17 +611,36 @@ fn scan(args: &ScanArgs) -> Result<()> {
     }
     let smallest_half = size.x.min(size.y).min(size.z) / 2.0;
     if args.margin.is_nan() || args.margin >= smallest_half {
-        bail!("--margin {} must be smaller than half the object's smallest side ({smallest_half:.3} m), or no point could ever hit it", args.margin);
+        bail!(
+            "--margin {} must be smaller than half the object's smallest side ({smallest_half:.3} m), or no point could ever hit it",
+            args.margin
+        );
     }
     if cloud.is_empty() {
         eprintln!("warning: {} has no points: every place looks free", args.cloud.display());
     }
-    println!("{} points from {}; {} is {:.3} × {:.3} × {:.3} m", cloud.len(), args.cloud.display(), args.object, size.x, size.y, size.z);
+    println!(
+        "{} points from {}; {} is {:.3} × {:.3} × {:.3} m",
+        cloud.len(),
+        args.cloud.display(),
+        args.object,
+        size.x,
+        size.y,
+        size.z
+    );
     for l in crate::fridge::Location::ALL {
         let grid = fridge.grid(l, &shape, args.nx, args.nz).len();
         let free = fridge.free_placements(&cloud, l, &shape, args.nx, args.nz, args.margin);
         match free.first() {
-            Some(f) => println!("  {:<26} {:>3} of {:>3} free, e.g. foot at x = {:.3}, y = {:.3}, z = {:.3}", l.name(), free.len(), grid, f.x, f.y, f.z),
+            Some(f) => println!(
+                "  {:<26} {:>3} of {:>3} free, e.g. foot at x = {:.3}, y = {:.3}, z = {:.3}",
+                l.name(),
+                free.len(),
+                grid,
+                f.x,
+                f.y,
+                f.z
+            ),
             None => println!("  {:<26} {:>3} of {:>3} free", l.name(), 0, grid),
         }
     }
@@ -565,18 +650,25 @@ fn scan(args: &ScanArgs) -> Result<()> {
 async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
     use crate::bench::planner::{self, PlannerMethod};
     let cases = dataset::load(&args.dataset)?;
-    let text = std::fs::read_to_string(&args.dataset).with_context(|| format!("{}: cannot read", args.dataset.display()))?;
+    let text =
+        std::fs::read_to_string(&args.dataset).with_context(|| format!("{}: cannot read", args.dataset.display()))?;
     let levels = dataset::planner_cases::levels(&serde_json::from_str(&text)?);
     let reasoner = Embedded::new(args.engine.reasoner()?);
     let mut preferences = Vec::with_capacity(cases.len());
     for case in &cases {
-        let truth = case.ground_truth().with_context(|| format!("{}: case {}: gt_preference", args.dataset.display(), case.id))?;
+        let truth = case
+            .ground_truth()
+            .with_context(|| format!("{}: case {}: gt_preference", args.dataset.display(), case.id))?;
         preferences.push(match args.preference.as_str() {
             "gt" => truth,
             "learned" => {
-                let Some(scenario) = case.scenarios.first() else { bail!("{}: case {} has no scenario", args.dataset.display(), case.id) };
+                let Some(scenario) = case.scenarios.first() else {
+                    bail!("{}: case {} has no scenario", args.dataset.display(), case.id)
+                };
                 let mut user = SimulatedUser::oracle(truth);
-                solve(Method::Apricot, &reasoner.config, args.engine.learner()?, case, scenario, &mut user, 0).await?.preference
+                solve(Method::Apricot, &reasoner.config, args.engine.learner()?, case, scenario, &mut user, 0)
+                    .await?
+                    .preference
             }
             other => bail!("--preference: expected gt or learned, got '{other}'"),
         });
@@ -613,15 +705,20 @@ async fn bench(args: BenchArgs) -> Result<()> {
         for (ci, case) in cases.iter().enumerate() {
             for si in 0..case.scenarios.len() {
                 let seed = Rng::new(args.seed).fork(ci as u64 * 1000 + si as u64).next_u64();
-                let truth = case.ground_truth().with_context(|| format!("{}: case {}: gt_preference", dataset.display(), case.id))?;
+                let truth = case
+                    .ground_truth()
+                    .with_context(|| format!("{}: case {}: gt_preference", dataset.display(), case.id))?;
                 let mut user: Box<dyn User> = if args.coin {
                     Box::new(CoinFlipUser(Rng::new(seed)))
                 } else {
                     Box::new(SimulatedUser::noisy(truth, args.noise, seed))
                 };
-                let solved = solve(method, &reasoner, args.engine.learner()?, case, &case.scenarios[si], user.as_mut(), seed)
-                    .await
-                    .with_context(|| format!("{}: case {} scenario {si}: {}", dataset.display(), case.id, method.name()))?;
+                let solved =
+                    solve(method, &reasoner, args.engine.learner()?, case, &case.scenarios[si], user.as_mut(), seed)
+                        .await
+                        .with_context(|| {
+                            format!("{}: case {} scenario {si}: {}", dataset.display(), case.id, method.name())
+                        })?;
                 record.cases.push(CaseRecord::new(case, si, &solved)?);
             }
         }

@@ -21,4 +21,3 @@ impl Action {
 pub struct SemanticPlan {
     pub actions: Vec<Action>,
 }
-

@@ -12,26 +12,60 @@ use crate::preference::{Preference, Rule};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Query {
     /// Do all the category's objects, whatever else is in the fridge, end up within the region?
-    Within { category: Category, region: Region },
+    Within {
+        category: Category,
+        region: Region,
+    },
     /// Is the whole general location fine (any spot on it) for the category?
-    AnySpot { category: Category, general: GeneralLocation },
+    AnySpot {
+        category: Category,
+        general: GeneralLocation,
+    },
     /// Are objects with the attribute kept apart from the rest of their category?
-    Apart { attribute: Subcategory },
+    Apart {
+        attribute: Subcategory,
+    },
     /// Do objects with the attribute always go to this half-shelf?
-    AttributeAt { attribute: Subcategory, location: Location },
+    AttributeAt {
+        attribute: Subcategory,
+        location: Location,
+    },
     /// Do the category's objects without the attribute always go to this half-shelf?
-    OthersAt { attribute: Subcategory, location: Location },
+    OthersAt {
+        attribute: Subcategory,
+        location: Location,
+    },
     /// Does the category go next to its own kind wherever that already is?
-    Together { category: Category },
+    Together {
+        category: Category,
+    },
     /// Does the category go next to another category wherever that already is?
-    NextTo { category: Category, other: Category },
+    NextTo {
+        category: Category,
+        other: Category,
+    },
     /// Does the category move elsewhere when this half-shelf gets full?
-    Overflow { category: Category, location: Location },
+    Overflow {
+        category: Category,
+        location: Location,
+    },
     /// Once this half-shelf holds `count` or more objects, does the category go elsewhere?
-    FullAt { category: Category, location: Location, count: u8 },
+    FullAt {
+        category: Category,
+        location: Location,
+        count: u8,
+    },
     /// When `location` is full, does the category go to `other`?
-    OverflowTo { category: Category, location: Location, other: Location },
-    OverflowWithin { category: Category, location: Location, general: GeneralLocation },
+    OverflowTo {
+        category: Category,
+        location: Location,
+        other: Location,
+    },
+    OverflowWithin {
+        category: Category,
+        location: Location,
+        general: GeneralLocation,
+    },
 }
 
 impl Query {
@@ -59,9 +93,7 @@ impl Query {
             (Query::Apart { attribute }, Rule::Except { attribute: a, .. }) => a == attribute,
             (Query::AttributeAt { attribute, location }, r) => match r {
                 Rule::Specific(l) => l == location,
-                Rule::Except { usual, attribute: a, other } => {
-                    location == if a == attribute { other } else { usual }
-                }
+                Rule::Except { usual, attribute: a, other } => location == if a == attribute { other } else { usual },
                 _ => false,
             },
             (Query::OthersAt { attribute, location }, r) => match r {
@@ -104,13 +136,16 @@ impl Query {
         for location in Location::ALL {
             qs.push(Query::Overflow { category: c, location });
             qs.extend((1..=3).map(|count| Query::FullAt { category: c, location, count }));
-            qs.extend(
-                Location::ALL
-                    .into_iter()
-                    .filter(|&o| o != location)
-                    .map(|other| Query::OverflowTo { category: c, location, other }),
-            );
-            qs.extend(GeneralLocation::ALL.into_iter().map(|general| Query::OverflowWithin { category: c, location, general }));
+            qs.extend(Location::ALL.into_iter().filter(|&o| o != location).map(|other| Query::OverflowTo {
+                category: c,
+                location,
+                other,
+            }));
+            qs.extend(GeneralLocation::ALL.into_iter().map(|general| Query::OverflowWithin {
+                category: c,
+                location,
+                general,
+            }));
         }
         qs
     }
@@ -136,19 +171,15 @@ impl fmt::Display for Query {
             Query::AnySpot { category, general } => {
                 write!(f, "Is any spot on the {} fine for your {category}?", general.name())
             }
-            Query::Apart { attribute } => write!(
-                f,
-                "Do you keep {attribute} in a different place from your other {}?",
-                attribute.category()
-            ),
+            Query::Apart { attribute } => {
+                write!(f, "Do you keep {attribute} in a different place from your other {}?", attribute.category())
+            }
             Query::AttributeAt { attribute, location } => {
                 write!(f, "Do your {attribute} always go on the {location}?")
             }
-            Query::OthersAt { attribute, location } => write!(
-                f,
-                "Do your {} other than {attribute} always go on the {location}?",
-                attribute.category()
-            ),
+            Query::OthersAt { attribute, location } => {
+                write!(f, "Do your {} other than {attribute} always go on the {location}?", attribute.category())
+            }
             Query::Together { category } => write!(
                 f,
                 "Do you put {category} next to the {category} already in the fridge, whichever shelf they are on?"
@@ -159,10 +190,9 @@ impl fmt::Display for Query {
             Query::Overflow { category, location } => {
                 write!(f, "When the {location} gets full, do your {category} go somewhere else?")
             }
-            Query::FullAt { category, location, count } => write!(
-                f,
-                "Once the {location} holds {count} or more objects, do your {category} go somewhere else?"
-            ),
+            Query::FullAt { category, location, count } => {
+                write!(f, "Once the {location} holds {count} or more objects, do your {category} go somewhere else?")
+            }
             Query::OverflowTo { category, location, other } => {
                 write!(f, "When the {location} is full, do your {category} go on the {other}?")
             }
@@ -203,10 +233,18 @@ mod tests {
 
     #[test]
     fn answers_follow_the_rule() {
-        let rule = Rule::Except { usual: Location::TopLeft, attribute: Subcategory::HeavyFruits, other: Location::BottomRight };
+        let rule = Rule::Except {
+            usual: Location::TopLeft,
+            attribute: Subcategory::HeavyFruits,
+            other: Location::BottomRight,
+        };
         assert!(Query::Apart { attribute: Subcategory::HeavyFruits }.truth(&rule));
-        assert!(Query::AttributeAt { attribute: Subcategory::HeavyFruits, location: Location::BottomRight }.truth(&rule));
-        assert!(!Query::Within { category: Category::Fruits, region: Region::Specific(Location::TopLeft) }.truth(&rule));
+        assert!(
+            Query::AttributeAt { attribute: Subcategory::HeavyFruits, location: Location::BottomRight }.truth(&rule)
+        );
+        assert!(
+            !Query::Within { category: Category::Fruits, region: Region::Specific(Location::TopLeft) }.truth(&rule)
+        );
         let cond = Rule::IfSpace { limit: 2, first: Location::MiddleLeft, otherwise: Location::TopRight };
         let full = |count| Query::FullAt { category: Category::Fruits, location: Location::MiddleLeft, count };
         assert!(!full(1).truth(&cond));

@@ -94,7 +94,8 @@ mod tests {
         let truth = Preference::single(Category::Fruits, Rule::Specific(Location::TopLeft));
         let mut user = SimulatedUser::oracle(truth);
         assert_eq!(user.answer("Do your fruits always go on the left side of top shelf?"), None);
-        let q = Query::Within { category: Category::Fruits, region: crate::fridge::Region::Specific(Location::TopLeft) };
+        let q =
+            Query::Within { category: Category::Fruits, region: crate::fridge::Region::Specific(Location::TopLeft) };
         assert_eq!(user.answer(&q.to_string()), Some(Answer::Yes));
         assert_eq!(user.answer("What is your name?"), None);
     }

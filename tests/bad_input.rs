@@ -6,7 +6,7 @@ use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use apricot::dataset::{self, format::split_case_spec};
-use serde_json::{json, Value};
+use serde_json::{Value, json};
 
 const GT: &str = "I want fruits on the right side of middle shelf, dairy products on the left side of middle shelf, \
 juice and soft drinks on the right side of bottom shelf, condiments on the left side of bottom shelf, \
@@ -49,7 +49,11 @@ fn good_case() -> Value {
 /// A fresh folder under the system's temp dir, unique to this process and call.
 fn temp_dir() -> PathBuf {
     static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let dir = std::env::temp_dir().join(format!("apricot-bad-input-{}-{}", std::process::id(), NEXT.fetch_add(1, Ordering::SeqCst)));
+    let dir = std::env::temp_dir().join(format!(
+        "apricot-bad-input-{}-{}",
+        std::process::id(),
+        NEXT.fetch_add(1, Ordering::SeqCst)
+    ));
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
@@ -150,7 +154,9 @@ fn a_case_must_be_an_object() {
     let (path, file) = write("case-list.json", r#"{"7": [1]}"#);
     assert_eq!(
         load_error(&path),
-        format!("{file}: case 7: expected an object with type, gt_preference, demonstrations and scenarios, found a list")
+        format!(
+            "{file}: case 7: expected an object with type, gt_preference, demonstrations and scenarios, found a list"
+        )
     );
 }
 
@@ -214,8 +220,11 @@ fn a_wrong_type_is_named_with_what_was_found() {
 
 #[test]
 fn an_unknown_object_name_is_named() {
-    let (path, file) = write_case("durian.json", |c| c["demonstrations"][1]["objects_to_put_away"][0] = json!("durian"));
-    let expected = format!("{file}: case 7: demonstrations[1].objects_to_put_away[0]: unknown object 'durian' (not in assets/objects.tsv)");
+    let (path, file) =
+        write_case("durian.json", |c| c["demonstrations"][1]["objects_to_put_away"][0] = json!("durian"));
+    let expected = format!(
+        "{file}: case 7: demonstrations[1].objects_to_put_away[0]: unknown object 'durian' (not in assets/objects.tsv)"
+    );
     assert_eq!(load_error(&path), expected);
     assert_eq!(run_fails(&["learn", "--case", &spec(&file, "7"), "--user", "oracle"]), format!("error: {expected}"));
 
@@ -224,11 +233,16 @@ fn an_unknown_object_name_is_named() {
     });
     assert_eq!(
         load_error(&path),
-        format!("{file}: case 7: scenarios[0].initial_state.left side of top shelf[0]: unknown object 'durian' (not in assets/objects.tsv)")
+        format!(
+            "{file}: case 7: scenarios[0].initial_state.left side of top shelf[0]: unknown object 'durian' (not in assets/objects.tsv)"
+        )
     );
 
     let (path, file) = write_case("scenario-number.json", |c| c["scenarios"][0]["objects_to_put_away"][1] = json!(5));
-    assert_eq!(load_error(&path), format!("{file}: case 7: scenarios[0].objects_to_put_away[1]: expected a string, found a number"));
+    assert_eq!(
+        load_error(&path),
+        format!("{file}: case 7: scenarios[0].objects_to_put_away[1]: expected a string, found a number")
+    );
 }
 
 #[test]
@@ -245,9 +259,17 @@ fn a_bad_position_is_named() {
     let cases: [(&str, Value, String); 5] = [
         ("one-coordinate.json", json!(["carrot", [0.3]]), "expected a position [x, y]".into()),
         ("no-position.json", json!(["carrot"]), "expected [name, [x, y]]".into()),
-        ("string-coordinate.json", json!(["carrot", ["0.3", 0.66]]), "position coordinates must be numbers, found a string".into()),
+        (
+            "string-coordinate.json",
+            json!(["carrot", ["0.3", 0.66]]),
+            "position coordinates must be numbers, found a string".into(),
+        ),
         ("outside.json", json!(["carrot", [1.5, 0.66]]), "x = 1.5 is outside the fridge (0 to 1)".into()),
-        ("wrong-floor.json", json!(["carrot", [0.3, 0.33]]), "y = 0.33 is not the floor of the top shelf (0.66)".into()),
+        (
+            "wrong-floor.json",
+            json!(["carrot", [0.3, 0.33]]),
+            "y = 0.33 is not the floor of the top shelf (0.66)".into(),
+        ),
     ];
     for (name, item, reason) in cases {
         let (path, file) = write_case(name, |c| c["scenarios"][0]["initial_state"]["left side of top shelf"][0] = item);
@@ -284,15 +306,21 @@ fn a_put_away_object_the_final_state_does_not_show() {
     let (path, file) = write_case("no-corn.json", |c| {
         c["demonstrations"][1]["final_state"].as_object_mut().unwrap().remove("left side of top shelf");
     });
-    let expected = format!("{file}: case 7: demonstrations[1].final_state: 'corn' is put away but the final state does not show it");
+    let expected = format!(
+        "{file}: case 7: demonstrations[1].final_state: 'corn' is put away but the final state does not show it"
+    );
     assert_eq!(load_error(&path), expected);
     assert_eq!(run_fails(&["learn", "--case", &spec(&file, "7"), "--user", "oracle"]), format!("error: {expected}"));
 
     // Put away twice but shown once.
-    let (path, file) = write_case("mango-twice.json", |c| c["demonstrations"][0]["objects_to_put_away"] = json!(["mango", "coke bottle", "mango"]));
+    let (path, file) = write_case("mango-twice.json", |c| {
+        c["demonstrations"][0]["objects_to_put_away"] = json!(["mango", "coke bottle", "mango"])
+    });
     assert_eq!(
         load_error(&path),
-        format!("{file}: case 7: demonstrations[0].final_state: 'mango' is put away but the final state does not show it")
+        format!(
+            "{file}: case 7: demonstrations[0].final_state: 'mango' is put away but the final state does not show it"
+        )
     );
 }
 
@@ -315,7 +343,9 @@ fn a_final_state_that_lost_an_initial_object() {
     });
     assert_eq!(
         load_error(&path),
-        format!("{file}: case 7: demonstrations[0].final_state: 'butter' was on the left side of middle shelf in the initial state but the final state does not show it there")
+        format!(
+            "{file}: case 7: demonstrations[0].final_state: 'butter' was on the left side of middle shelf in the initial state but the final state does not show it there"
+        )
     );
 }
 
@@ -326,7 +356,9 @@ fn a_final_state_object_from_nowhere() {
     });
     assert_eq!(
         load_error(&path),
-        format!("{file}: case 7: demonstrations[0].final_state: 'pear' on the right side of top shelf is neither in the initial state nor among objects_to_put_away")
+        format!(
+            "{file}: case 7: demonstrations[0].final_state: 'pear' on the right side of top shelf is neither in the initial state nor among objects_to_put_away"
+        )
     );
 }
 
@@ -335,7 +367,9 @@ fn a_final_state_object_from_nowhere() {
 #[test]
 fn an_unreadable_ground_truth_is_named() {
     let (path, file) = write_case("bad-gt.json", |c| c["gt_preference"] = json!("I want fruits in the freezer."));
-    let expected = format!("{file}: case 7: gt_preference: cannot read the clause 'fruits in the freezer': 'freezer' is not a location");
+    let expected = format!(
+        "{file}: case 7: gt_preference: cannot read the clause 'fruits in the freezer': 'freezer' is not a location"
+    );
     assert_eq!(load_error(&path), expected);
     let with_id = spec(&file, "7");
     for args in [
@@ -352,7 +386,9 @@ fn an_incomplete_ground_truth_is_named() {
     let (path, file) = write_case("partial-gt.json", |c| c["gt_preference"] = json!("I want fruits on the top shelf."));
     assert_eq!(
         load_error(&path),
-        format!("{file}: case 7: gt_preference: gives no rule for vegetables, juice and soft drinks, dairy products, condiments (every category needs one)")
+        format!(
+            "{file}: case 7: gt_preference: gives no rule for vegetables, juice and soft drinks, dairy products, condiments (every category needs one)"
+        )
     );
 }
 
@@ -418,11 +454,15 @@ fn a_scenario_out_of_range_is_named() {
 
 #[test]
 fn a_bad_prior_file_names_the_file_and_the_structure() {
-    let (file, path) = write("prior.toml", "shared_location = 0.5\ndiscriminating = 0.2\n[[structure]]\nspecial = \"general\"\nweight = 1\n");
+    let (file, path) = write(
+        "prior.toml",
+        "shared_location = 0.5\ndiscriminating = 0.2\n[[structure]]\nspecial = \"general\"\nweight = 1\n",
+    );
     let err = run_fails(&["learn", "--user", "oracle", "--prior", &path]);
     assert!(err.contains("prior.toml") && err.contains("structure 1: count 0"), "{err}");
     drop(file);
-    let (file, path) = write("prior2.toml", "shared_location = 0.5\n[[structure]]\nspecial = \"sometimes\"\nweight = 1\n");
+    let (file, path) =
+        write("prior2.toml", "shared_location = 0.5\n[[structure]]\nspecial = \"sometimes\"\nweight = 1\n");
     let err = run_fails(&["learn", "--user", "oracle", "--prior", &path]);
     assert!(err.contains("prior2.toml") && err.contains("sometimes"), "{err}");
     drop(file);

@@ -4,12 +4,12 @@
 use std::path::Path;
 
 use apricot::bench::report::CaseRecord;
-use apricot::bench::{solve, Method};
+use apricot::bench::{Method, solve};
 use apricot::dataset::{self, Case};
 use apricot::fridge::Catalog;
 use apricot::learner::{Answer, LearnerConfig, Session};
-use apricot::reasoner::embedded::{Embedded, EmbeddedConfig};
 use apricot::reasoner::Context;
+use apricot::reasoner::embedded::{Embedded, EmbeddedConfig};
 use apricot::rng::Rng;
 use apricot::user::{CoinFlipUser, SimulatedUser, User};
 
@@ -28,7 +28,15 @@ fn accuracy(method: Method, cases: &[Case], coin: bool) -> (f64, f64) {
             Box::new(SimulatedUser::oracle(case.ground_truth().unwrap()))
         };
         let solved = rt
-            .block_on(solve(method, &EmbeddedConfig::default(), LearnerConfig::default(), case, &case.scenarios[0], user.as_mut(), i as u64))
+            .block_on(solve(
+                method,
+                &EmbeddedConfig::default(),
+                LearnerConfig::default(),
+                case,
+                &case.scenarios[0],
+                user.as_mut(),
+                i as u64,
+            ))
             .unwrap();
         let record = CaseRecord::new(case, 0, &solved).unwrap();
         correct += record.correct as usize;
@@ -61,7 +69,8 @@ fn undo_restores_the_posterior_exactly() {
     let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
     let case = cases.iter().find(|c| c.group == dataset::Group::Conditional).unwrap();
     let reasoner = Embedded::new(EmbeddedConfig::default());
-    let ctx = Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+    let ctx =
+        Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
     let mut session = rt.block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())).unwrap();
     let before: Vec<_> = (0..session.factors.len()).map(|f| session.candidates(f)).collect();
     let ed_before = session.outcome().expected_disadvantage;

@@ -9,7 +9,8 @@ use std::process::Command;
 use serde_json::Value;
 
 fn sizes() -> HashMap<String, (f64, f64)> {
-    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/objects.tsv")).unwrap();
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/objects.tsv")).unwrap();
     text.lines()
         .skip(1)
         .filter_map(|l| {
@@ -34,7 +35,9 @@ fn initial(case: &Value, sizes: &HashMap<String, (f64, f64)>) -> Vec<(f64, f64, 
 
 fn feasible(all: &[(f64, f64, f64, f64)]) -> Result<(), String> {
     for (i, a) in all.iter().enumerate() {
-        let Some(top) = [(0.0, 0.33), (0.33, 0.66), (0.66, 1.0)].iter().find(|(floor, _)| (a.1 - floor).abs() < 1e-9).map(|f| f.1) else {
+        let Some(top) =
+            [(0.0, 0.33), (0.33, 0.66), (0.66, 1.0)].iter().find(|(floor, _)| (a.1 - floor).abs() < 1e-9).map(|f| f.1)
+        else {
             return Err(format!("object {i} does not stand on a shelf floor: {a:?}"));
         };
         if a.0 < -1e-9 || a.0 + a.2 > 1.0 + 1e-9 || a.1 + a.3 > top + 1e-9 {
@@ -85,7 +88,10 @@ fn every_method_s_placements_are_really_collision_free_and_complete_places_every
                 // The named half-shelf holds the whole object, on its floor.
                 let location = p["location"].as_str().unwrap();
                 let (left, floor) = half_shelf(location);
-                assert!(x >= left - 1e-9 && x + w <= left + 0.5 + 1e-9 && (y - floor).abs() < 1e-9, "{method} case {id}: {p} is not inside the {location}");
+                assert!(
+                    x >= left - 1e-9 && x + w <= left + 0.5 + 1e-9 && (y - floor).abs() < 1e-9,
+                    "{method} case {id}: {p} is not inside the {location}"
+                );
                 all.push((x, y, w, h));
             }
             feasible(&all).unwrap_or_else(|e| panic!("{method} case {id}: {e}"));
@@ -105,7 +111,13 @@ fn every_method_s_placements_are_really_collision_free_and_complete_places_every
 /// The left edge and floor of a half-shelf, from its name (spec §1).
 fn half_shelf(name: &str) -> (f64, f64) {
     let left = if name.starts_with("left") { 0.0 } else { 0.5 };
-    let floor = if name.ends_with("top shelf") { 0.66 } else if name.ends_with("middle shelf") { 0.33 } else { 0.0 };
+    let floor = if name.ends_with("top shelf") {
+        0.66
+    } else if name.ends_with("middle shelf") {
+        0.33
+    } else {
+        0.0
+    };
     (left, floor)
 }
 
@@ -115,10 +127,21 @@ fn half_shelf(name: &str) -> (f64, f64) {
 #[test]
 fn apricot_meets_the_papers_bar_on_the_shipped_hard_level() {
     let (_, results) = bench_planner("bar");
-    let hard: Vec<&Value> = results["methods"]["apricot"]["cases"].as_array().unwrap().iter().filter(|c| c["level"] == "hard").collect();
-    let total: usize = hard.iter().map(|c| c["placements"].as_array().unwrap().len() + c["unplaced"].as_array().unwrap().len()).sum();
-    let count = |key: &str| -> usize { hard.iter().map(|c| c["placements"].as_array().unwrap().iter().filter(|p| p[key] == true && p["feasible"] == true).count()).sum() };
-    let feasible = hard.iter().map(|c| c["placements"].as_array().unwrap().iter().filter(|p| p["feasible"] == true).count()).sum::<usize>();
+    let hard: Vec<&Value> =
+        results["methods"]["apricot"]["cases"].as_array().unwrap().iter().filter(|c| c["level"] == "hard").collect();
+    let total: usize =
+        hard.iter().map(|c| c["placements"].as_array().unwrap().len() + c["unplaced"].as_array().unwrap().len()).sum();
+    let count = |key: &str| -> usize {
+        hard.iter()
+            .map(|c| {
+                c["placements"].as_array().unwrap().iter().filter(|p| p[key] == true && p["feasible"] == true).count()
+            })
+            .sum()
+    };
+    let feasible = hard
+        .iter()
+        .map(|c| c["placements"].as_array().unwrap().iter().filter(|p| p["feasible"] == true).count())
+        .sum::<usize>();
     assert!(feasible * 100 >= total * 96, "{feasible} of {total} feasible");
     assert!(count("satisfies") * 100 >= total * 89, "{} of {total} satisfied", count("satisfies"));
 }

@@ -8,7 +8,7 @@ use apricot::dataset;
 use apricot::fridge::Catalog;
 use apricot::reasoner::embedded::Embedded;
 use apricot::reasoner::{Context, Reasoner};
-use apricot::world::{refine, Fridge2D, World};
+use apricot::world::{Fridge2D, World, refine};
 
 fn dev() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/dev/cases.json")
@@ -45,7 +45,10 @@ async fn refined_ground_truth_plans_are_collision_free_and_account_for_every_obj
 #[test]
 fn the_plan_command_prints_positions_and_rejects_an_unknown_preference_source() {
     let dev = dev();
-    let out = Command::new(env!("CARGO_BIN_EXE_apricot")).args(["plan", "--case", &format!("{}:81", dev.display())]).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["plan", "--case", &format!("{}:81", dev.display())])
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(text.contains("mustard") && text.contains("x = ") && text.contains("every object fits"), "{text}");
@@ -67,7 +70,14 @@ async fn the_complete_planner_finds_a_fitting_r_equal_one_plan_for_every_dev_sce
             let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
             let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).unwrap();
             let hint = reasoner.plan(ctx, &truth, None).await.unwrap();
-            let result = complete::plan(&world, catalog, &truth, &scenario.objects_to_put_away, Some(&hint), complete::NODE_BUDGET);
+            let result = complete::plan(
+                &world,
+                catalog,
+                &truth,
+                &scenario.objects_to_put_away,
+                Some(&hint),
+                complete::NODE_BUDGET,
+            );
             assert_eq!(result.satisfied, scenario.objects_to_put_away.len(), "case {}: {:?}", case.id, result.verdict);
             assert!(result.unplaced.is_empty(), "case {}", case.id);
             let mut after = world.clone();
@@ -75,7 +85,12 @@ async fn the_complete_planner_finds_a_fitting_r_equal_one_plan_for_every_dev_sce
             assert!(after.violations().is_empty(), "case {}: {:?}", case.id, after.violations());
             // Judged again by the reward, in the order placed: R = 1.
             let placed = apricot::world::as_plan(&result.placements);
-            assert_eq!(apricot::preference::reward(catalog, &truth, &scenario.initial, &placed), 1.0, "case {}", case.id);
+            assert_eq!(
+                apricot::preference::reward(catalog, &truth, &scenario.initial, &placed),
+                1.0,
+                "case {}",
+                case.id
+            );
         }
     }
 }
@@ -93,7 +108,8 @@ fn the_plan_command_draws_a_png_and_can_use_the_complete_planner() {
     let img = image::open(&png).unwrap();
     std::fs::remove_file(&png).ok();
     assert_eq!((img.width(), img.height()), (apricot::world::picture::WIDTH, apricot::world::picture::HEIGHT));
-    let bad = Command::new(env!("CARGO_BIN_EXE_apricot")).args(["plan", "--png", "/nonexistent-dir/x.png"]).output().unwrap();
+    let bad =
+        Command::new(env!("CARGO_BIN_EXE_apricot")).args(["plan", "--png", "/nonexistent-dir/x.png"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("/nonexistent-dir/x.png"));
 }
@@ -102,7 +118,10 @@ fn the_plan_command_draws_a_png_and_can_use_the_complete_planner() {
 fn scan_finds_the_sample_clouds_objects_and_names_a_bad_cloud() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let cloud = root.join("assets/sample_fridge.ply");
-    let out = Command::new(env!("CARGO_BIN_EXE_apricot")).args(["scan", "--object", "whole milk", "--cloud", cloud.to_str().unwrap()]).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["scan", "--object", "whole milk", "--cloud", cloud.to_str().unwrap()])
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     // The sample has a milk carton on the left of the middle shelf and apples on the right of the
@@ -115,7 +134,10 @@ fn scan_finds_the_sample_clouds_objects_and_names_a_bad_cloud() {
     assert!(free("right side of bottom shelf") < free("left side of bottom shelf"), "{text}");
     let bad = std::env::temp_dir().join(format!("apricot-bad-{}.ply", std::process::id()));
     std::fs::write(&bad, "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nend_header\n1\n").unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_apricot")).args(["scan", "--object", "apple", "--cloud", bad.to_str().unwrap()]).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["scan", "--object", "apple", "--cloud", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
     std::fs::remove_file(&bad).ok();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains(bad.file_name().unwrap().to_str().unwrap()));

@@ -14,7 +14,9 @@ fn shared(rel: &str) -> std::path::PathBuf {
 #[test]
 fn reference_and_dev_demonstrations_replay_with_full_reward() {
     let catalog = Catalog::builtin();
-    for file in ["reference/specific_location_tests.json", "reference/generated_specific_location_tests.json", "dev/cases.json"] {
+    for file in
+        ["reference/specific_location_tests.json", "reference/generated_specific_location_tests.json", "dev/cases.json"]
+    {
         let cases = dataset::load(&shared(file)).unwrap_or_else(|e| panic!("{e}"));
         assert!(!cases.is_empty(), "{file}");
         for case in &cases {
@@ -36,10 +38,13 @@ fn every_reference_and_dev_state_is_collision_free_in_the_world_model() {
     use apricot::world::{Fridge2D, World};
     let catalog = Catalog::builtin();
     let mut checked = 0;
-    for file in ["reference/specific_location_tests.json", "reference/generated_specific_location_tests.json", "dev/cases.json"] {
+    for file in
+        ["reference/specific_location_tests.json", "reference/generated_specific_location_tests.json", "dev/cases.json"]
+    {
         for case in dataset::load(&shared(file)).unwrap() {
             for state in case.states() {
-                let world = World::from_state(Fridge2D::benchmark(), catalog, state).unwrap_or_else(|e| panic!("{file} case {}: {e}", case.id));
+                let world = World::from_state(Fridge2D::benchmark(), catalog, state)
+                    .unwrap_or_else(|e| panic!("{file} case {}: {e}", case.id));
                 assert!(world.violations().is_empty(), "{file} case {}: {:?}", case.id, world.violations());
                 checked += world.placed.len();
             }

@@ -14,7 +14,12 @@ fn put(state: &mut FridgeState, catalog: &Catalog, name: &str, at: Location, x: 
 
 fn location_of(plan: &apricot::world::refine::Refined, catalog: &Catalog, name: &str) -> Location {
     let id = catalog.id(name).unwrap();
-    plan.grounded.placements.iter().find(|p| p.object == id).map(|p| p.location).unwrap_or_else(|| panic!("{name} not placed"))
+    plan.grounded
+        .placements
+        .iter()
+        .find(|p| p.object == id)
+        .map(|p| p.location)
+        .unwrap_or_else(|| panic!("{name} not placed"))
 }
 
 fn assert_fits(now: &FridgeState, catalog: &Catalog, plan: &apricot::world::refine::Refined) {
@@ -53,7 +58,10 @@ async fn added_vegetables_push_the_bell_pepper_to_another_allowed_place() {
 async fn removed_bottles_free_the_preferred_place_for_the_relish() {
     let catalog = Catalog::builtin();
     let reasoner = Embedded::default();
-    let pref = Preference::new().with(Category::Condiments, Rule::IfSpace { limit: 1, first: Location::TopRight, otherwise: Location::MiddleRight });
+    let pref = Preference::new().with(
+        Category::Condiments,
+        Rule::IfSpace { limit: 1, first: Location::TopRight, otherwise: Location::MiddleRight },
+    );
     let mut now = FridgeState::new();
     put(&mut now, catalog, "coke bottle", Location::TopRight, 0.5);
     put(&mut now, catalog, "pepsi", Location::TopRight, 0.65);

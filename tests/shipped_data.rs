@@ -5,7 +5,8 @@ use std::path::Path;
 use std::process::Command;
 
 fn regenerates(args: &[&str], shipped: &str) {
-    let out = std::env::temp_dir().join(format!("apricot-regen-{}-{}.json", std::process::id(), shipped.replace('/', "-")));
+    let out =
+        std::env::temp_dir().join(format!("apricot-regen-{}-{}.json", std::process::id(), shipped.replace('/', "-")));
     let mut full: Vec<&str> = vec!["dataset", "generate"];
     full.extend_from_slice(args);
     let out_str = out.to_str().unwrap().to_string();

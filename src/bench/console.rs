@@ -5,17 +5,17 @@
 
 use std::time::{Duration, Instant};
 
-use ratatui::backend::TestBackend;
 use ratatui::Terminal;
+use ratatui::backend::TestBackend;
 
 use crate::dataset::Case;
 use crate::fridge::Catalog;
 use crate::learner::LearnerConfig;
 use crate::reasoner::embedded::Embedded;
-use crate::tui::app::{update, Action, App, Effect, Phase};
+use crate::tui::app::{Action, App, Effect, Phase, update};
 use crate::tui::keys::Command;
 use crate::tui::theme::Theme;
-use crate::tui::{settle, view, Worker};
+use crate::tui::{Worker, settle, view};
 use crate::world::{Fridge2D, World};
 
 pub struct RenderTiming {
@@ -70,10 +70,14 @@ pub fn idle(seconds: f64) -> Result<Idle, String> {
     let session = format!("apricot-bench-{}", std::process::id());
     let log = journal.with_extension("log");
     let cmd = format!("exec {} tui --journal {} --log {}", exe.display(), journal.display(), log.display());
-    let tmux = |args: &[&str]| std::process::Command::new("tmux").args(args).output().map_err(|e| format!("tmux: {e} (is tmux installed?)"));
+    let tmux = |args: &[&str]| {
+        std::process::Command::new("tmux").args(args).output().map_err(|e| format!("tmux: {e} (is tmux installed?)"))
+    };
     tmux(&["new-session", "-d", "-s", &session, "-x", "120", "-y", "40", &cmd])?;
     let result = (|| {
-        let pid = String::from_utf8_lossy(&tmux(&["list-panes", "-t", &session, "-F", "#{pane_pid}"])?.stdout).trim().to_string();
+        let pid = String::from_utf8_lossy(&tmux(&["list-panes", "-t", &session, "-F", "#{pane_pid}"])?.stdout)
+            .trim()
+            .to_string();
         let started = Instant::now();
         while !String::from_utf8_lossy(&tmux(&["capture-pane", "-p", "-t", &session])?.stdout).contains("Question 1") {
             if started.elapsed() > Duration::from_secs(20) {
@@ -83,16 +87,23 @@ pub fn idle(seconds: f64) -> Result<Idle, String> {
         }
         std::thread::sleep(Duration::from_millis(500));
         let cpu = |pid: &str| -> Result<u64, String> {
-            let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).map_err(|e| format!("/proc/{pid}/stat: {e}"))?;
+            let stat =
+                std::fs::read_to_string(format!("/proc/{pid}/stat")).map_err(|e| format!("/proc/{pid}/stat: {e}"))?;
             let fields: Vec<&str> = stat.rsplit(')').next().unwrap_or("").split_whitespace().collect();
-            let field = |i: usize| fields.get(i).and_then(|v| v.parse::<u64>().ok()).ok_or("unexpected /proc stat format");
+            let field =
+                |i: usize| fields.get(i).and_then(|v| v.parse::<u64>().ok()).ok_or("unexpected /proc stat format");
             Ok(field(11)? + field(12)?)
         };
         let before = cpu(&pid)?;
         std::thread::sleep(Duration::from_secs_f64(seconds));
         let used = cpu(&pid)? - before;
         let status = std::fs::read_to_string(format!("/proc/{pid}/status")).map_err(|e| e.to_string())?;
-        let rss_kb: f64 = status.lines().find(|l| l.starts_with("VmRSS:")).and_then(|l| l.split_whitespace().nth(1)).and_then(|v| v.parse().ok()).unwrap_or(0.0);
+        let rss_kb: f64 = status
+            .lines()
+            .find(|l| l.starts_with("VmRSS:"))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0.0);
         // Clock ticks are 1/100 s on Linux.
         Ok(Idle { seconds, cpu_percent: used as f64 / (seconds * 100.0) * 100.0, rss_mb: rss_kb / 1024.0 })
     })();

@@ -25,7 +25,8 @@ pub enum Method {
 }
 
 impl Method {
-    pub const ALL: [Method; 4] = [Method::Apricot, Method::ApricotPaper, Method::RandomQuestions, Method::NonInteractive];
+    pub const ALL: [Method; 4] =
+        [Method::Apricot, Method::ApricotPaper, Method::RandomQuestions, Method::NonInteractive];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -51,7 +52,9 @@ impl Method {
     pub fn learner(self, base: LearnerConfig, seed: u64) -> LearnerConfig {
         match self {
             Method::Apricot | Method::NonInteractive => base,
-            Method::ApricotPaper => LearnerConfig { questions_per_pair: 2, epsilon: crate::learner::PAPER_EPSILON, ..base },
+            Method::ApricotPaper => {
+                LearnerConfig { questions_per_pair: 2, epsilon: crate::learner::PAPER_EPSILON, ..base }
+            }
             Method::RandomQuestions => LearnerConfig { selection: Selection::Random { seed }, ..base },
         }
     }
@@ -77,7 +80,12 @@ pub struct Solved {
 }
 
 /// Runs a prepared learner against a user until it stops. Only question text goes to the user.
-pub async fn converse<R: Reasoner>(session: &mut Session, reasoner: &R, ctx: Context<'_>, user: &mut dyn User) -> Result<Vec<Step>, ReasonerError> {
+pub async fn converse<R: Reasoner>(
+    session: &mut Session,
+    reasoner: &R,
+    ctx: Context<'_>,
+    user: &mut dyn User,
+) -> Result<Vec<Step>, ReasonerError> {
     let mut steps = Vec::new();
     while let Some(q) = session.next_question() {
         let question = session.questions[q].question.text.clone();

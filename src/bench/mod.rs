@@ -8,4 +8,4 @@ pub mod report;
 pub mod scaling;
 pub mod speed;
 
-pub use methods::{solve, Method, Solved};
+pub use methods::{Method, Solved, solve};

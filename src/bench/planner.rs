@@ -12,10 +12,10 @@ use serde::Serialize;
 use crate::dataset::planner_cases::Level;
 use crate::dataset::{Case, Scenario};
 use crate::fridge::{Catalog, LocationSet, ObjectId};
-use crate::preference::{judge, Preference};
+use crate::preference::{Preference, judge};
 use crate::reasoner::embedded::Embedded;
 use crate::reasoner::{Context, Reasoner, ReasonerError};
-use crate::world::{complete, grounding, refine, Fridge2D, Placement, World, WorldError};
+use crate::world::{Fridge2D, Placement, World, WorldError, complete, grounding, refine};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum PlannerMethod {
@@ -30,7 +30,12 @@ pub enum PlannerMethod {
 }
 
 impl PlannerMethod {
-    pub const ALL: [PlannerMethod; 4] = [PlannerMethod::FeasibilityOnly, PlannerMethod::PreferenceOnly, PlannerMethod::Apricot, PlannerMethod::Complete];
+    pub const ALL: [PlannerMethod; 4] = [
+        PlannerMethod::FeasibilityOnly,
+        PlannerMethod::PreferenceOnly,
+        PlannerMethod::Apricot,
+        PlannerMethod::Complete,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -103,7 +108,8 @@ pub async fn run(
     let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
     let (placements, unplaced, exhaustive) = match method {
         PlannerMethod::FeasibilityOnly => {
-            let steps: Vec<(ObjectId, LocationSet)> = scenario.objects_to_put_away.iter().map(|&o| (o, LocationSet::ALL)).collect();
+            let steps: Vec<(ObjectId, LocationSet)> =
+                scenario.objects_to_put_away.iter().map(|&o| (o, LocationSet::ALL)).collect();
             let g = grounding::ground_steps(&world, catalog, &steps, grounding::BEAM, grounding::SAMPLES);
             (g.placements, g.unplaced, None)
         }
@@ -118,7 +124,14 @@ pub async fn run(
         }
         PlannerMethod::Complete => {
             let hint = reasoner.plan(ctx, preference, None).await?;
-            let r = complete::plan(&world, catalog, preference, &scenario.objects_to_put_away, Some(&hint), complete::NODE_BUDGET);
+            let r = complete::plan(
+                &world,
+                catalog,
+                preference,
+                &scenario.objects_to_put_away,
+                Some(&hint),
+                complete::NODE_BUDGET,
+            );
             let exhaustive = r.verdict == complete::Verdict::Optimal;
             (r.placements, r.unplaced, Some(exhaustive))
         }
@@ -136,12 +149,23 @@ pub enum PlanError {
 
 /// The record of one method's plan: positions, and whether each placement satisfies the
 /// preference when made.
-pub fn record(catalog: &Catalog, case: &Case, si: usize, level: &str, preference: &Preference, outcome: &Outcome, seconds: f64) -> PlannerCase {
+pub fn record(
+    catalog: &Catalog,
+    case: &Case,
+    si: usize,
+    level: &str,
+    preference: &Preference,
+    outcome: &Outcome,
+    seconds: f64,
+) -> PlannerCase {
     let Outcome { placements, unplaced, exhaustive } = outcome;
     let initial = &case.scenarios[si].initial;
     let plan = crate::world::as_plan(placements);
     let verdicts = judge(catalog, preference, initial, &plan);
-    let truth = case.ground_truth().map(|t| judge(catalog, &t, initial, &plan)).unwrap_or_else(|_| vec![None; plan.actions.len()]);
+    let truth = case
+        .ground_truth()
+        .map(|t| judge(catalog, &t, initial, &plan))
+        .unwrap_or_else(|_| vec![None; plan.actions.len()]);
     let feasible = feasibility(catalog, initial, placements);
     PlannerCase {
         id: case.id.clone(),
@@ -172,12 +196,16 @@ pub fn record(catalog: &Catalog, case: &Case, si: usize, level: &str, preference
 /// Per placement, in order: whether it fits where it was put, given the fridge and everything
 /// placed before it, and stays inside its named half-shelf.
 fn feasibility(catalog: &Catalog, initial: &crate::fridge::FridgeState, placements: &[Placement]) -> Vec<bool> {
-    let Ok(mut world) = World::from_state(Fridge2D::benchmark(), catalog, initial) else { return vec![false; placements.len()] };
+    let Ok(mut world) = World::from_state(Fridge2D::benchmark(), catalog, initial) else {
+        return vec![false; placements.len()];
+    };
     placements
         .iter()
         .map(|p| {
             let area = world.fridge.area(p.location);
-            let inside = p.rect.x >= area.left - 1e-9 && p.rect.x + p.rect.w <= area.right + 1e-9 && (p.rect.y - area.floor).abs() < 1e-9;
+            let inside = p.rect.x >= area.left - 1e-9
+                && p.rect.x + p.rect.w <= area.right + 1e-9
+                && (p.rect.y - area.floor).abs() < 1e-9;
             let ok = inside && world.fits(&p.rect);
             world.placed.push(*p);
             ok
@@ -201,8 +229,9 @@ pub async fn bench(
             let level = levels.get(&case.id).map_or("all", |l| l.name());
             for (si, scenario) in case.scenarios.iter().enumerate() {
                 let start = Instant::now();
-                let outcome =
-                    run(method, reasoner, catalog, case, scenario, preference).await.map_err(|e| (format!("case {} scenario {si}: {}", case.id, method.name()), e))?;
+                let outcome = run(method, reasoner, catalog, case, scenario, preference)
+                    .await
+                    .map_err(|e| (format!("case {} scenario {si}: {}", case.id, method.name()), e))?;
                 let seconds = start.elapsed().as_secs_f64();
                 out.cases.push(record(catalog, case, si, level, preference, &outcome, seconds));
             }
@@ -214,7 +243,10 @@ pub async fn bench(
 /// Per method and level: objects, % with a collision-free placement, % where the preference
 /// allows, time; then how many scenarios the complete planner proved have a fitting R = 1 plan.
 pub fn table(results: &PlannerResults) -> String {
-    let mut out = format!("{:<18} {:<8} {:>6} {:>8} {:>12} {:>7} {:>9}\n", "method", "level", "cases", "feasible", "preference", "truth", "time (s)");
+    let mut out = format!(
+        "{:<18} {:<8} {:>6} {:>8} {:>12} {:>7} {:>9}\n",
+        "method", "level", "cases", "feasible", "preference", "truth", "time (s)"
+    );
     for (name, m) in &results.methods {
         let mut by_level: BTreeMap<String, Vec<&PlannerCase>> = BTreeMap::new();
         for c in &m.cases {
@@ -227,7 +259,8 @@ pub fn table(results: &PlannerResults) -> String {
             let placed: usize = cs.iter().map(|c| c.placements.iter().filter(|p| p.feasible).count()).sum();
             let total: usize = cs.iter().map(|c| c.placements.len() + c.unplaced.len()).sum();
             let ok: usize = cs.iter().map(|c| c.placements.iter().filter(|p| p.satisfies && p.feasible).count()).sum();
-            let true_ok: usize = cs.iter().map(|c| c.placements.iter().filter(|p| p.satisfies_truth && p.feasible).count()).sum();
+            let true_ok: usize =
+                cs.iter().map(|c| c.placements.iter().filter(|p| p.satisfies_truth && p.feasible).count()).sum();
             let secs: f64 = cs.iter().map(|c| c.seconds).sum();
             let pct = |n: usize| if total == 0 { 0.0 } else { 100.0 * n as f64 / total as f64 };
             out += &format!(
@@ -243,7 +276,13 @@ pub fn table(results: &PlannerResults) -> String {
     }
     if let Some(c) = results.methods.get(PlannerMethod::Complete.name()) {
         let full = c.cases.iter().filter(|k| k.unplaced.is_empty() && k.placements.iter().all(|p| p.satisfies)).count();
-        let open = c.cases.iter().filter(|k| k.exhaustive == Some(false) && !(k.unplaced.is_empty() && k.placements.iter().all(|p| p.satisfies))).count();
+        let open = c
+            .cases
+            .iter()
+            .filter(|k| {
+                k.exhaustive == Some(false) && !(k.unplaced.is_empty() && k.placements.iter().all(|p| p.satisfies))
+            })
+            .count();
         out += &format!(
             "scenarios with a collision-free plan that has R = 1: {full} of {} (found by the complete planner; {open} undecided when its budget ran out)\n",
             c.cases.len()

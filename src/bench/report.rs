@@ -66,7 +66,10 @@ impl CaseRecord {
                 .plan
                 .actions
                 .iter()
-                .map(|a| PlacementRecord { object: catalog.name(a.object).to_string(), location: a.region.name().to_string() })
+                .map(|a| PlacementRecord {
+                    object: catalog.name(a.object).to_string(),
+                    location: a.region.name().to_string(),
+                })
                 .collect(),
             correct: r == 1.0,
             reward: r,
@@ -109,7 +112,10 @@ pub fn summarize<'a>(records: impl Iterator<Item = &'a CaseRecord>) -> Summary {
 
 /// The table printed after a run: per method, per group and overall.
 pub fn table(results: &Results) -> String {
-    let mut out = format!("{:<18} {:<22} {:>5} {:>9} {:>9} {:>9}\n", "method", "group", "cases", "accuracy", "queries", "time (s)");
+    let mut out = format!(
+        "{:<18} {:<22} {:>5} {:>9} {:>9} {:>9}\n",
+        "method", "group", "cases", "accuracy", "queries", "time (s)"
+    );
     for (name, m) in &results.methods {
         let groups = Group::ALL.iter().map(|g| (g.name(), Some(*g))).chain(std::iter::once(("all", None)));
         for (label, g) in groups {
@@ -119,7 +125,12 @@ pub fn table(results: &Results) -> String {
             }
             out += &format!(
                 "{:<18} {:<22} {:>5} {:>8.1}% {:>9.2} {:>9.3}\n",
-                name, label, s.cases, 100.0 * s.accuracy, s.mean_queries, s.seconds
+                name,
+                label,
+                s.cases,
+                100.0 * s.accuracy,
+                s.mean_queries,
+                s.seconds
             );
         }
     }

@@ -9,7 +9,7 @@ use std::time::Instant;
 use crate::fridge::{Catalog, Category, Location, ObjectId};
 use crate::preference::{Preference, Rule};
 use crate::rng::Rng;
-use crate::world::{complete, Fridge2D, Placement, Rect, World};
+use crate::world::{Fridge2D, Placement, Rect, World, complete};
 
 /// The sizes measured.
 pub const SIZES: [usize; 4] = [6, 12, 24, 48];
@@ -45,7 +45,11 @@ pub fn instance(catalog: &Catalog, n: usize, rng: &mut Rng) -> (World, Preferenc
     let objects: Vec<ObjectId> = (0..n).map(|_| *rng.pick(&all)).collect();
     let mut world = World::empty(fridge);
     for l in Location::ALL {
-        let need: f64 = objects.iter().filter(|&&o| pref.rule(catalog.category(o)) == Some(Rule::Specific(l))).map(|&o| catalog.get(o).width).sum();
+        let need: f64 = objects
+            .iter()
+            .filter(|&&o| pref.rule(catalog.category(o)) == Some(Rule::Specific(l)))
+            .map(|&o| catalog.get(o).width)
+            .sum();
         let area = fridge.area(l);
         // One block of standing objects from the left end, then one filler of the exact width
         // left over, so that `need × (1 ± SPARE)` stays free.
@@ -54,13 +58,21 @@ pub fn instance(catalog: &Catalog, n: usize, rng: &mut Rng) -> (World, Preferenc
         let mut x = area.left;
         while let Some(&o) = (0..20).map(|_| rng.pick(&all)).find(|&&o| x + catalog.get(o).width <= end + 1e-9) {
             let info = catalog.get(o);
-            world.placed.push(Placement { object: o, location: l, rect: Rect { x, y: area.floor, w: info.width, h: info.height } });
+            world.placed.push(Placement {
+                object: o,
+                location: l,
+                rect: Rect { x, y: area.floor, w: info.width, h: info.height },
+            });
             x += info.width;
         }
         if end - x > 1e-9 {
             // The filler stands for whatever else is on the shelf: any object, cut to size.
             let o = *rng.pick(&all);
-            world.placed.push(Placement { object: o, location: l, rect: Rect { x, y: area.floor, w: end - x, h: 0.1 } });
+            world.placed.push(Placement {
+                object: o,
+                location: l,
+                rect: Rect { x, y: area.floor, w: end - x, h: 0.1 },
+            });
         }
     }
     (world, pref, objects)
@@ -110,11 +122,22 @@ pub fn table(rows: &[Row]) -> String {
         complete::NODE_BUDGET,
         100.0 * SPARE
     );
-    out += &format!("{:>8} {:>7} {:>10} {:>10} {:>10} {:>12} {:>12} {:>11} {:>10}\n", "objects", "width", "instances", "median ms", "max ms", "median nodes", "max nodes", "exhaustive", "satisfied");
+    out += &format!(
+        "{:>8} {:>7} {:>10} {:>10} {:>10} {:>12} {:>12} {:>11} {:>10}\n",
+        "objects", "width", "instances", "median ms", "max ms", "median nodes", "max nodes", "exhaustive", "satisfied"
+    );
     for r in rows {
         out += &format!(
             "{:>8} {:>7.1} {:>10} {:>10.2} {:>10.2} {:>12} {:>12} {:>11} {:>9.1}%\n",
-            r.objects, r.fridge_width, r.instances, r.median_ms, r.max_ms, r.median_nodes, r.max_nodes, r.exhaustive, 100.0 * r.satisfied
+            r.objects,
+            r.fridge_width,
+            r.instances,
+            r.median_ms,
+            r.max_ms,
+            r.median_nodes,
+            r.max_nodes,
+            r.exhaustive,
+            100.0 * r.satisfied
         );
     }
     out
@@ -133,9 +156,18 @@ mod tests {
             assert!(world.violations().is_empty());
             // Each half-shelf's free floor is within ±SPARE of what its objects need.
             for l in Location::ALL {
-                let need: f64 = objects.iter().filter(|&&o| pref.rule(catalog.category(o)) == Some(Rule::Specific(l))).map(|&o| catalog.get(o).width).sum();
+                let need: f64 = objects
+                    .iter()
+                    .filter(|&&o| pref.rule(catalog.category(o)) == Some(Rule::Specific(l)))
+                    .map(|&o| catalog.get(o).width)
+                    .sum();
                 let free = world.widest_gap(l);
-                assert!(free <= need * (1.0 + SPARE) + 1e-9 && (free >= need * (1.0 - SPARE) - 1e-9 || need * (1.0 - SPARE) > world.fridge.area(l).right - world.fridge.area(l).left), "{n} objects, {l}: free {free}, need {need}");
+                assert!(
+                    free <= need * (1.0 + SPARE) + 1e-9
+                        && (free >= need * (1.0 - SPARE) - 1e-9
+                            || need * (1.0 - SPARE) > world.fridge.area(l).right - world.fridge.area(l).left),
+                    "{n} objects, {l}: free {free}, need {need}"
+                );
             }
         }
         let rows = measure(2, 1);

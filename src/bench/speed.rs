@@ -21,7 +21,7 @@ use crate::fridge::Catalog;
 use crate::learner::{Answer, LearnerConfig, Session};
 use crate::reasoner::embedded::EmbeddedConfig;
 use crate::reasoner::{Context, Reasoner, ReasonerError};
-use crate::world::{grounding, Fridge2D, World};
+use crate::world::{Fridge2D, World, grounding};
 
 /// Timed next_question calls per case and repeat.
 pub const NEXT_QUESTION_SAMPLES: usize = 20;
@@ -92,7 +92,10 @@ impl Size {
         if values.is_empty() {
             return Size::default();
         }
-        Size { mean: values.iter().sum::<usize>() as f64 / values.len() as f64, max: values.iter().copied().max().unwrap_or(0) }
+        Size {
+            mean: values.iter().sum::<usize>() as f64 / values.len() as f64,
+            max: values.iter().copied().max().unwrap_or(0),
+        }
     }
 }
 
@@ -206,7 +209,8 @@ pub async fn measure(cases: &[Case], repeats: usize) -> Result<SpeedReport, Reas
     let catalog = Catalog::builtin();
     let repeats = repeats.max(1);
 
-    let (mut prepare, mut chose, mut stopped, mut answer) = (Samples::default(), Samples::default(), Samples::default(), Samples::default());
+    let (mut prepare, mut chose, mut stopped, mut answer) =
+        (Samples::default(), Samples::default(), Samples::default(), Samples::default());
     let mut ground = Samples::default();
     let (mut factors, mut hyps_per_factor, mut groups_per_factor, mut hyps, mut questions, mut plans, mut plans_after) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -255,7 +259,11 @@ pub async fn measure(cases: &[Case], repeats: usize) -> Result<SpeedReport, Reas
             let start = Instant::now();
             let q = black_box(s.next_question());
             let elapsed = start.elapsed();
-            if q.is_some() { some.push(elapsed) } else { none.push(elapsed) }
+            if q.is_some() {
+                some.push(elapsed)
+            } else {
+                none.push(elapsed)
+            }
             chosen = q;
             drop(s);
         }
@@ -278,7 +286,9 @@ pub async fn measure(cases: &[Case], repeats: usize) -> Result<SpeedReport, Reas
             plans_after.push(library);
         }
 
-        if let (Ok(truth), Ok(world)) = (case.ground_truth(), World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)) {
+        if let (Ok(truth), Ok(world)) =
+            (case.ground_truth(), World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial))
+        {
             let plan = reasoner.plan(ctx, &truth, None).await?;
             let times: Vec<Duration> = (0..GROUND_SAMPLES * repeats)
                 .map(|_| {
@@ -337,7 +347,10 @@ mod tests {
         let r = futures::executor::block_on(measure(two, 1)).unwrap();
         assert_eq!((r.cases, r.skipped, r.repeats), (2, 0, 1));
         assert_eq!(r.prepare.count, 2);
-        assert_eq!(r.per_case.iter().map(|c| c.id.as_str()).collect::<Vec<_>>(), [two[0].id.as_str(), two[1].id.as_str()]);
+        assert_eq!(
+            r.per_case.iter().map(|c| c.id.as_str()).collect::<Vec<_>>(),
+            [two[0].id.as_str(), two[1].id.as_str()]
+        );
         assert_eq!(r.per_case.iter().map(|c| c.questions).max(), Some(r.questions.max));
         assert_eq!(r.per_case.iter().map(|c| c.max_hypotheses_per_factor).max(), Some(r.hypotheses_per_factor.max));
         assert_eq!(r.next_question.count + r.next_question_stopped.count, 2 * NEXT_QUESTION_SAMPLES);
@@ -348,7 +361,9 @@ mod tests {
             assert!(sane(t), "{t:?}");
         }
         assert!(r.factors.mean >= 1.0 && r.factors.max >= 1);
-        assert!(r.hypotheses_per_factor.mean >= 1.0 && r.hypotheses_per_factor.max as f64 >= r.hypotheses_per_factor.mean);
+        assert!(
+            r.hypotheses_per_factor.mean >= 1.0 && r.hypotheses_per_factor.max as f64 >= r.hypotheses_per_factor.mean
+        );
         assert!(r.groups_per_factor.mean >= 1.0 && r.groups_per_factor.max <= r.hypotheses_per_factor.max);
         assert!(r.hypotheses.max >= r.hypotheses_per_factor.max);
         assert!(r.plans.mean >= 1.0 && r.plans.max as f64 >= r.plans.mean);

@@ -3,7 +3,7 @@
 //! case for evaluators; the learner is handed demonstrations and a scenario, never the case.
 
 use crate::fridge::{FridgeState, ObjectId};
-use crate::preference::{text, Preference};
+use crate::preference::{Preference, text};
 
 /// The benchmark's five groups (spec §5), named as the dataset's `type` field names them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -71,7 +71,10 @@ impl Case {
     /// Every fridge state the case shows: each demonstration's before and after, then each
     /// scenario's start.
     pub fn states(&self) -> impl Iterator<Item = &FridgeState> {
-        self.demonstrations.iter().flat_map(|d| [&d.initial, &d.final_state]).chain(self.scenarios.iter().map(|s| &s.initial))
+        self.demonstrations
+            .iter()
+            .flat_map(|d| [&d.initial, &d.final_state])
+            .chain(self.scenarios.iter().map(|s| &s.initial))
     }
 }
 

@@ -9,7 +9,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde_json::{json, Map, Value};
+use serde_json::{Map, Value, json};
 
 use super::case::{Case, Demonstration, Group, Scenario};
 use crate::fridge::{Catalog, Category, FridgeState, Item, Location};
@@ -39,7 +39,10 @@ pub fn parse(file: &str, text: &str) -> Result<Vec<Case>, DatasetError> {
     let root: Value = serde_json::from_str(text)
         .map_err(|e| DatasetError::Json { file: file.to_string(), message: e.to_string() })?;
     let Value::Object(cases) = root else {
-        return Err(DatasetError::Other { file: file.into(), message: "the top level must be an object keyed by case id".into() });
+        return Err(DatasetError::Other {
+            file: file.into(),
+            message: "the top level must be an object keyed by case id".into(),
+        });
     };
     let catalog = Catalog::builtin();
     let mut out = Vec::with_capacity(cases.len());
@@ -58,12 +61,18 @@ pub fn parse(file: &str, text: &str) -> Result<Vec<Case>, DatasetError> {
 /// A spec that names an existing file as a whole is that file, even if its name holds a `:`.
 pub fn load_case(spec: &str) -> Result<Case, DatasetError> {
     if let Some(path) = spec.strip_suffix(':') {
-        return Err(DatasetError::Other { file: path.into(), message: "no case id after ':' (use FILE or FILE:ID)".into() });
+        return Err(DatasetError::Other {
+            file: path.into(),
+            message: "no case id after ':' (use FILE or FILE:ID)".into(),
+        });
     }
     let (path, id) = if Path::new(spec).is_file() { (spec, None) } else { split_case_spec(spec) };
     let cases = load(Path::new(path))?;
     match id {
-        None => cases.into_iter().next().ok_or_else(|| DatasetError::Other { file: path.into(), message: "the dataset has no cases".into() }),
+        None => cases
+            .into_iter()
+            .next()
+            .ok_or_else(|| DatasetError::Other { file: path.into(), message: "the dataset has no cases".into() }),
         Some(id) => {
             let ids: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
             let listed = match ids.as_slice() {
@@ -93,7 +102,12 @@ struct Reader<'a> {
 
 impl Reader<'_> {
     fn fail(&self, field: &str, message: impl Into<String>) -> DatasetError {
-        DatasetError::Field { file: self.file.into(), case: self.case.into(), field: field.into(), message: message.into() }
+        DatasetError::Field {
+            file: self.file.into(),
+            case: self.case.into(),
+            field: field.into(),
+            message: message.into(),
+        }
     }
 
     fn get<'v>(&self, obj: &'v Value, field: &str, path: &str) -> Result<&'v Value, DatasetError> {
@@ -128,7 +142,8 @@ impl Reader<'_> {
             .map(|(i, d)| {
                 let path = format!("demonstrations[{i}]");
                 Ok(Demonstration {
-                    objects_to_put_away: self.names(self.get(d, "objects_to_put_away", &path)?, &join(&path, "objects_to_put_away"))?,
+                    objects_to_put_away: self
+                        .names(self.get(d, "objects_to_put_away", &path)?, &join(&path, "objects_to_put_away"))?,
                     initial: self.state(self.get(d, "initial_state", &path)?, &join(&path, "initial_state"))?,
                     final_state: self.state(self.get(d, "final_state", &path)?, &join(&path, "final_state"))?,
                 })
@@ -147,7 +162,8 @@ impl Reader<'_> {
             .map(|(i, s)| {
                 let path = format!("scenarios[{i}]");
                 Ok(Scenario {
-                    objects_to_put_away: self.names(self.get(s, "objects_to_put_away", &path)?, &join(&path, "objects_to_put_away"))?,
+                    objects_to_put_away: self
+                        .names(self.get(s, "objects_to_put_away", &path)?, &join(&path, "objects_to_put_away"))?,
                     initial: self.state(self.get(s, "initial_state", &path)?, &join(&path, "initial_state"))?,
                 })
             })
@@ -158,9 +174,13 @@ impl Reader<'_> {
     /// The sentence must read as a preference that gives every category a rule (spec §3).
     fn ground_truth(&self, sentence: &str) -> Result<(), DatasetError> {
         let truth = crate::preference::text::parse(sentence).map_err(|e| self.fail("gt_preference", e.to_string()))?;
-        let missing: Vec<String> = Category::ALL.into_iter().filter(|&c| truth.rule(c).is_none()).map(|c| c.to_string()).collect();
+        let missing: Vec<String> =
+            Category::ALL.into_iter().filter(|&c| truth.rule(c).is_none()).map(|c| c.to_string()).collect();
         if !missing.is_empty() {
-            return Err(self.fail("gt_preference", format!("gives no rule for {} (every category needs one)", missing.join(", "))));
+            return Err(self.fail(
+                "gt_preference",
+                format!("gives no rule for {} (every category needs one)", missing.join(", ")),
+            ));
         }
         Ok(())
     }
@@ -180,7 +200,10 @@ impl Reader<'_> {
                 let Some(k) = left.iter().position(|&o| o == it.object) else {
                     return Err(self.fail(
                         &field,
-                        format!("'{}' was on the {l} in the initial state but the final state does not show it there", name(it.object)),
+                        format!(
+                            "'{}' was on the {l} in the initial state but the final state does not show it there",
+                            name(it.object)
+                        ),
                     ));
                 };
                 left.remove(k);
@@ -195,7 +218,10 @@ impl Reader<'_> {
             }
         }
         if let Some(&(l, o)) = added.first() {
-            return Err(self.fail(&field, format!("'{}' on the {l} is neither in the initial state nor among objects_to_put_away", name(o))));
+            return Err(self.fail(
+                &field,
+                format!("'{}' on the {l} is neither in the initial state nor among objects_to_put_away", name(o)),
+            ));
         }
         Ok(())
     }
@@ -210,15 +236,13 @@ impl Reader<'_> {
 
     fn object_id(&self, v: &Value, path: &str) -> Result<crate::fridge::ObjectId, DatasetError> {
         let name = self.string(v, path)?;
-        self.catalog.id(name).ok_or_else(|| self.fail(path, format!("unknown object '{name}' (not in assets/objects.tsv)")))
+        self.catalog
+            .id(name)
+            .ok_or_else(|| self.fail(path, format!("unknown object '{name}' (not in assets/objects.tsv)")))
     }
 
     fn names(&self, v: &Value, path: &str) -> Result<Vec<crate::fridge::ObjectId>, DatasetError> {
-        self.array(v, path)?
-            .iter()
-            .enumerate()
-            .map(|(i, n)| self.object_id(n, &format!("{path}[{i}]")))
-            .collect()
+        self.array(v, path)?.iter().enumerate().map(|(i, n)| self.object_id(n, &format!("{path}[{i}]"))).collect()
     }
 
     fn state(&self, v: &Value, path: &str) -> Result<FridgeState, DatasetError> {
@@ -228,19 +252,25 @@ impl Reader<'_> {
         let mut state = FridgeState::new();
         for (loc_name, items) in map {
             let loc_path = join(path, loc_name);
-            let at = Location::parse(loc_name).ok_or_else(|| self.fail(&loc_path, format!("unknown location '{loc_name}'")))?;
+            let at = Location::parse(loc_name)
+                .ok_or_else(|| self.fail(&loc_path, format!("unknown location '{loc_name}'")))?;
             for (i, item) in self.array(items, &loc_path)?.iter().enumerate() {
                 let item_path = format!("{loc_path}[{i}]");
-                let pair = item.as_array().filter(|a| a.len() == 2).ok_or_else(|| {
-                    self.fail(&item_path, "expected [name, [x, y]]")
-                })?;
+                let pair = item
+                    .as_array()
+                    .filter(|a| a.len() == 2)
+                    .ok_or_else(|| self.fail(&item_path, "expected [name, [x, y]]"))?;
                 let object = self.object_id(&pair[0], &item_path)?;
-                let pos = pair[1].as_array().filter(|p| p.len() == 2).ok_or_else(|| {
-                    self.fail(&item_path, "expected a position [x, y]")
-                })?;
+                let pos = pair[1]
+                    .as_array()
+                    .filter(|p| p.len() == 2)
+                    .ok_or_else(|| self.fail(&item_path, "expected a position [x, y]"))?;
                 let coord = |k: usize| {
                     pos[k].as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
-                        self.fail(&item_path, format!("position coordinates must be numbers, found {}", kind_of(&pos[k])))
+                        self.fail(
+                            &item_path,
+                            format!("position coordinates must be numbers, found {}", kind_of(&pos[k])),
+                        )
                     })
                 };
                 let (x, y) = (coord(0)?, coord(1)?);
@@ -249,7 +279,8 @@ impl Reader<'_> {
                 }
                 let floor = at.shelf().floor();
                 if (y - floor).abs() > 1e-6 {
-                    return Err(self.fail(&item_path, format!("y = {y} is not the floor of the {} ({floor})", at.shelf().name())));
+                    return Err(self
+                        .fail(&item_path, format!("y = {y} is not the floor of the {} ({floor})", at.shelf().name())));
                 }
                 state.add(at, Item { object, position: Some([x, y]) });
             }

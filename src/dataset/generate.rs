@@ -10,7 +10,7 @@ use crate::fridge::{
     Catalog, Category, FridgeState, GeneralLocation, Item, Location, LocationSet, ObjectId, ObjectInfo, Region, Side,
 };
 use crate::plan::{Action, SemanticPlan};
-use crate::preference::{text, Preference, Rule};
+use crate::preference::{Preference, Rule, text};
 use crate::rng::Rng;
 
 const DEMONSTRATIONS: usize = 2;
@@ -129,16 +129,9 @@ fn draw_case(rng: &mut Rng, catalog: &Catalog, id: String, group: Group, variant
         let truth = draw_preference(rng, variant);
         let Some(demonstrations) = draw_demonstrations(rng, catalog, &truth) else { continue };
         let naive = naive_guess(catalog, &demonstrations);
-        let scenario =
-            (0..SCENARIO_TRIES).find_map(|_| draw_scenario(rng, catalog, &truth, &naive, discriminating));
+        let scenario = (0..SCENARIO_TRIES).find_map(|_| draw_scenario(rng, catalog, &truth, &naive, discriminating));
         if let Some(scenario) = scenario {
-            return Case {
-                id,
-                group,
-                gt_preference: text::render(&truth),
-                demonstrations,
-                scenarios: vec![scenario],
-            };
+            return Case { id, group, gt_preference: text::render(&truth), demonstrations, scenarios: vec![scenario] };
         }
     }
 }
@@ -198,9 +191,8 @@ fn special_rules(truth: &Preference) -> Vec<(Category, Rule)> {
 
 fn draw_demonstrations(rng: &mut Rng, catalog: &Catalog, truth: &Preference) -> Option<Vec<Demonstration>> {
     (0..DEMO_TRIES).find_map(|_| {
-        let demos = (0..DEMONSTRATIONS)
-            .map(|i| draw_demonstration(rng, catalog, truth, i))
-            .collect::<Option<Vec<_>>>()?;
+        let demos =
+            (0..DEMONSTRATIONS).map(|i| draw_demonstration(rng, catalog, truth, i)).collect::<Option<Vec<_>>>()?;
         shows_enough(catalog, truth, &demos).then_some(demos)
     })
 }
@@ -215,8 +207,9 @@ fn draw_demonstration(rng: &mut Rng, catalog: &Catalog, truth: &Preference, inde
     // the second.
     for (c, rule) in special_rules(truth) {
         match rule {
-            Rule::Except { attribute, .. } => picker
-                .pick(rng, catalog, |o| o.category == c && (o.subcategory == Some(attribute)) == (index == 0))?,
+            Rule::Except { attribute, .. } => {
+                picker.pick(rng, catalog, |o| o.category == c && (o.subcategory == Some(attribute)) == (index == 0))?
+            }
             _ => picker.pick(rng, catalog, |o| o.category == c)?,
         };
     }
@@ -457,11 +450,21 @@ pub(super) struct Picker {
 }
 
 impl Picker {
-    pub(super) fn pick(&mut self, rng: &mut Rng, catalog: &Catalog, keep: impl Fn(&ObjectInfo) -> bool) -> Option<ObjectId> {
+    pub(super) fn pick(
+        &mut self,
+        rng: &mut Rng,
+        catalog: &Catalog,
+        keep: impl Fn(&ObjectInfo) -> bool,
+    ) -> Option<ObjectId> {
         self.pick_where(rng, catalog, |id| keep(catalog.get(id)))
     }
 
-    pub(super) fn pick_where(&mut self, rng: &mut Rng, catalog: &Catalog, keep: impl Fn(ObjectId) -> bool) -> Option<ObjectId> {
+    pub(super) fn pick_where(
+        &mut self,
+        rng: &mut Rng,
+        catalog: &Catalog,
+        keep: impl Fn(ObjectId) -> bool,
+    ) -> Option<ObjectId> {
         let options: Vec<ObjectId> = catalog.ids().filter(|id| !self.taken.contains(id) && keep(*id)).collect();
         if options.is_empty() {
             return None;
@@ -475,7 +478,14 @@ impl Picker {
 /// Puts `object` into `state` the way a person following `truth` would: at a half-shelf the
 /// preference allows at this moment and that has room (the steered one if it qualifies, else one
 /// at random), at a random free position there. `None` when no allowed half-shelf has room.
-pub(super) fn place(rng: &mut Rng, catalog: &Catalog, truth: &Preference, state: &mut FridgeState, object: ObjectId, steer: Steer) -> Option<()> {
+pub(super) fn place(
+    rng: &mut Rng,
+    catalog: &Catalog,
+    truth: &Preference,
+    state: &mut FridgeState,
+    object: ObjectId,
+    steer: Steer,
+) -> Option<()> {
     let info = catalog.get(object);
     let allowed = match steer {
         Steer::Force(l) => LocationSet::single(l),
@@ -507,11 +517,8 @@ fn x_range(l: Location) -> (f64, f64) {
 /// take no room: there is nothing to lay out around.
 pub(super) fn free_spans(catalog: &Catalog, state: &FridgeState, l: Location) -> Vec<(f64, f64)> {
     let (lo, hi) = x_range(l);
-    let mut covered: Vec<(f64, f64)> = state
-        .at(l)
-        .iter()
-        .filter_map(|it| it.position.map(|[x, _]| (x, x + catalog.get(it.object).width)))
-        .collect();
+    let mut covered: Vec<(f64, f64)> =
+        state.at(l).iter().filter_map(|it| it.position.map(|[x, _]| (x, x + catalog.get(it.object).width))).collect();
     covered.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut spans = Vec::new();
     let mut cursor = lo;
@@ -607,8 +614,23 @@ struct Search<'a> {
 }
 
 impl<'a> Search<'a> {
-    fn new(catalog: &'a Catalog, truth: &'a Preference, objects: &'a [ObjectId], options: Vec<LocationSet>, room: Option<Room>) -> Search<'a> {
-        Search { catalog, truth, objects, options, room, used: vec![false; objects.len()], steps: Vec::new(), budget: SEARCH_BUDGET }
+    fn new(
+        catalog: &'a Catalog,
+        truth: &'a Preference,
+        objects: &'a [ObjectId],
+        options: Vec<LocationSet>,
+        room: Option<Room>,
+    ) -> Search<'a> {
+        Search {
+            catalog,
+            truth,
+            objects,
+            options,
+            room,
+            used: vec![false; objects.len()],
+            steps: Vec::new(),
+            budget: SEARCH_BUDGET,
+        }
     }
 
     /// Whether a plan was found (then in `steps`); false also when the budget ran out.
@@ -710,7 +732,7 @@ fn naive_fails(catalog: &Catalog, truth: &Preference, naive: &[LocationSet; 5], 
 mod tests {
     use super::*;
     use crate::dataset::format;
-    use crate::preference::{reward, RuleKind};
+    use crate::preference::{RuleKind, reward};
     use std::collections::HashSet;
     use std::sync::OnceLock;
 
@@ -836,7 +858,9 @@ mod tests {
                 }
                 if let Rule::IfSpace { limit, otherwise, .. } = rule {
                     assert!((1..=3).contains(&limit));
-                    let first_of_other = t.rules().any(|(d, r)| d != c && matches!(r, Rule::IfSpace { first, .. } if first == otherwise));
+                    let first_of_other = t
+                        .rules()
+                        .any(|(d, r)| d != c && matches!(r, Rule::IfSpace { first, .. } if first == otherwise));
                     assert!(!first_of_other, "case {}: overflow onto another conditional", case.id);
                 }
             }

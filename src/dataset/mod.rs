@@ -6,4 +6,4 @@ pub mod generate;
 pub mod planner_cases;
 
 pub use case::{Case, Demonstration, Group, Scenario};
-pub use format::{load, load_case, DatasetError};
+pub use format::{DatasetError, load, load_case};

@@ -9,11 +9,11 @@
 //! somewhere, and the best plan leaves at most one object away from where the preference wants it.
 
 use super::case::{Case, Scenario};
-use super::generate::{self, free_spans, place, Picker, Steer};
+use super::generate::{self, Picker, Steer, free_spans, place};
 use crate::fridge::{Catalog, FridgeState, Location, LocationSet};
 use crate::preference::Preference;
 use crate::rng::Rng;
-use crate::world::{complete, Fridge2D, World};
+use crate::world::{Fridge2D, World, complete};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Level {
@@ -131,7 +131,13 @@ fn draw(rng: &mut Rng, catalog: &Catalog, truth: &Preference, level: Level) -> O
 
 /// The floor left on half-shelf `l`'s widest free stretch beyond what the objects to put away
 /// whose place it is (in the empty fridge) need side by side; negative when they cannot all fit.
-fn spare_room(catalog: &Catalog, truth: &Preference, state: &FridgeState, objects: &[crate::fridge::ObjectId], l: Location) -> f64 {
+fn spare_room(
+    catalog: &Catalog,
+    truth: &Preference,
+    state: &FridgeState,
+    objects: &[crate::fridge::ObjectId],
+    l: Location,
+) -> f64 {
     let empty = FridgeState::new();
     let bound: f64 = objects
         .iter()
@@ -166,7 +172,8 @@ fn crowd_preferred_places(
         demand[at] += catalog.get(o).width;
         largest[at] = largest[at].max(catalog.get(o).width);
     }
-    let widest = |state: &FridgeState, l: Location| free_spans(catalog, state, l).iter().map(|(a, b)| b - a).fold(0.0, f64::max);
+    let widest =
+        |state: &FridgeState, l: Location| free_spans(catalog, state, l).iter().map(|(a, b)| b - a).fold(0.0, f64::max);
     // The half-shelf most objects are bound for is the one made tight.
     let target = Location::ALL.into_iter().max_by(|a, b| demand[a.index()].total_cmp(&demand[b.index()]))?;
     for l in [target] {
@@ -194,8 +201,10 @@ fn crowd_preferred_places(
 /// somewhere; `None` when they cannot all fit or the complete planner could not decide.
 fn best_possible(catalog: &Catalog, scenario: &Scenario, preference: &Preference) -> Option<usize> {
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).ok()?;
-    let result = complete::plan(&world, catalog, preference, &scenario.objects_to_put_away, None, complete::NODE_BUDGET);
-    let decided = result.verdict == complete::Verdict::Optimal || result.satisfied == scenario.objects_to_put_away.len();
+    let result =
+        complete::plan(&world, catalog, preference, &scenario.objects_to_put_away, None, complete::NODE_BUDGET);
+    let decided =
+        result.verdict == complete::Verdict::Optimal || result.satisfied == scenario.objects_to_put_away.len();
     (decided && result.unplaced.is_empty()).then(|| scenario.objects_to_put_away.len() - result.satisfied)
 }
 
@@ -239,7 +248,12 @@ mod tests {
                 let need: f64 = s
                     .objects_to_put_away
                     .iter()
-                    .filter(|&&o| truth.rule(catalog.category(o)).and_then(|r| r.allowed(catalog, catalog.category(o), o, &empty).iter().next()) == Some(l))
+                    .filter(|&&o| {
+                        truth
+                            .rule(catalog.category(o))
+                            .and_then(|r| r.allowed(catalog, catalog.category(o), o, &empty).iter().next())
+                            == Some(l)
+                    })
                     .map(|&o| catalog.get(o).width)
                     .sum();
                 need > 0.0 && world.widest_gap(l) < need + SLACK

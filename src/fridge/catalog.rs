@@ -56,9 +56,7 @@ impl Category {
         let found = match t.as_str() {
             "fruits" | "fruit" => Category::Fruits,
             "vegetables" | "vegetable" | "veggies" => Category::Vegetables,
-            "juice and soft drinks" | "juices and soft drinks" | "drinks" | "beverages" => {
-                Category::JuiceAndSoftDrinks
-            }
+            "juice and soft drinks" | "juices and soft drinks" | "drinks" | "beverages" => Category::JuiceAndSoftDrinks,
             "dairy products" | "dairy product" | "dairy" => Category::DairyProducts,
             "condiments" | "condiment" => Category::Condiments,
             _ => return None,
@@ -182,8 +180,7 @@ impl Catalog {
             if cols.len() != 5 {
                 return Err(err(format!("expected 5 columns, found {}", cols.len())));
             }
-            let category = Category::parse(cols[1])
-                .ok_or_else(|| err(format!("unknown category '{}'", cols[1])))?;
+            let category = Category::parse(cols[1]).ok_or_else(|| err(format!("unknown category '{}'", cols[1])))?;
             let subcategory = match cols[2].trim() {
                 "" => None,
                 s => Some(Subcategory::parse(s).ok_or_else(|| err(format!("unknown subcategory '{s}'")))?),
@@ -238,7 +235,6 @@ impl Catalog {
     pub fn ids(&self) -> impl Iterator<Item = ObjectId> + '_ {
         (0..self.objects.len()).map(|i| ObjectId(i as u16))
     }
-
 }
 
 #[cfg(test)]

@@ -79,10 +79,7 @@ impl Location {
     }
 
     pub fn at(shelf: Shelf, side: Side) -> Location {
-        Location::ALL
-            .into_iter()
-            .find(|l| l.shelf() == shelf && l.side() == side)
-            .expect("every shelf has both sides")
+        Location::ALL.into_iter().find(|l| l.shelf() == shelf && l.side() == side).expect("every shelf has both sides")
     }
 
     /// The name the dataset and the preference language use, e.g. `left side of top shelf`.
@@ -198,16 +195,11 @@ impl Region {
 
     /// Every region: the six specific locations, then the five general ones.
     pub fn all() -> impl Iterator<Item = Region> {
-        Location::ALL
-            .into_iter()
-            .map(Region::Specific)
-            .chain(GeneralLocation::ALL.into_iter().map(Region::General))
+        Location::ALL.into_iter().map(Region::Specific).chain(GeneralLocation::ALL.into_iter().map(Region::General))
     }
 
     pub fn parse(text: &str) -> Option<Region> {
-        Location::parse(text)
-            .map(Region::Specific)
-            .or_else(|| GeneralLocation::parse(text).map(Region::General))
+        Location::parse(text).map(Region::Specific).or_else(|| GeneralLocation::parse(text).map(Region::General))
     }
 }
 
@@ -266,11 +258,7 @@ impl fmt::Display for Region {
 /// Lower-cases, collapses whitespace and drops every standalone `the`, so that
 /// `Right side of the Middle shelf` and `right side of middle shelf` compare equal.
 pub fn normalize(text: &str) -> String {
-    text.split_whitespace()
-        .map(|w| w.to_lowercase())
-        .filter(|w| w != "the")
-        .collect::<Vec<_>>()
-        .join(" ")
+    text.split_whitespace().map(|w| w.to_lowercase()).filter(|w| w != "the").collect::<Vec<_>>().join(" ")
 }
 
 #[cfg(test)]
@@ -282,14 +270,8 @@ mod tests {
         for l in Location::ALL {
             assert_eq!(Location::parse(l.name()), Some(l));
         }
-        assert_eq!(
-            Location::parse("right side of the middle shelf"),
-            Some(Location::MiddleRight)
-        );
-        assert_eq!(
-            Region::parse("the left side of the fridge"),
-            Some(Region::General(GeneralLocation::LeftSide))
-        );
+        assert_eq!(Location::parse("right side of the middle shelf"), Some(Location::MiddleRight));
+        assert_eq!(Region::parse("the left side of the fridge"), Some(Region::General(GeneralLocation::LeftSide)));
         assert_eq!(Region::parse("left side of the shelf"), None);
     }
 

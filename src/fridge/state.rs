@@ -52,17 +52,11 @@ impl FridgeState {
 
     /// Every object with the location it stands at, in canonical location order.
     pub fn items(&self) -> impl Iterator<Item = (Location, &Item)> {
-        Location::ALL
-            .into_iter()
-            .flat_map(move |l| self.slots[l.index()].iter().map(move |it| (l, it)))
+        Location::ALL.into_iter().flat_map(move |l| self.slots[l.index()].iter().map(move |it| (l, it)))
     }
 
     /// The half-shelves that hold at least one object of category `c`.
     pub fn locations_of(&self, catalog: &Catalog, c: Category) -> LocationSet {
-        Location::ALL
-            .into_iter()
-            .filter(|&l| self.at(l).iter().any(|it| catalog.category(it.object) == c))
-            .collect()
+        Location::ALL.into_iter().filter(|&l| self.at(l).iter().any(|it| catalog.category(it.object) == c)).collect()
     }
-
 }

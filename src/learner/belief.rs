@@ -36,7 +36,6 @@ impl FactorBelief {
     pub fn map_hypothesis(&self) -> usize {
         (0..self.weight.len()).max_by(|&a, &b| self.weight[a].total_cmp(&self.weight[b])).unwrap_or(0)
     }
-
 }
 
 /// The posterior as a mixture of factorized components: P(θ) = Σ_m π_m Π_f w[m][f](θ_f).
@@ -87,10 +86,17 @@ impl Mixture {
             .map(|f| {
                 let rows = classes(self.w.iter().map(|comp| &comp[f]));
                 let masses = classes(self.w.iter().map(|comp| {
-                    factors[f].groups.iter().map(|g| g.members.iter().map(|&h| comp[f][h]).sum::<f64>()).collect::<Vec<f64>>()
+                    factors[f]
+                        .groups
+                        .iter()
+                        .map(|g| g.members.iter().map(|&h| comp[f][h]).sum::<f64>())
+                        .collect::<Vec<f64>>()
                 }));
-                let row_masses =
-                    rows.vectors.iter().map(|row| factors[f].groups.iter().map(|g| g.members.iter().map(|&h| row[h]).sum()).collect()).collect();
+                let row_masses = rows
+                    .vectors
+                    .iter()
+                    .map(|row| factors[f].groups.iter().map(|g| g.members.iter().map(|&h| row[h]).sum()).collect())
+                    .collect();
                 let mut group_of = vec![usize::MAX; factors[f].hypotheses.len()];
                 for (k, g) in factors[f].groups.iter().enumerate() {
                     g.members.iter().for_each(|&h| group_of[h] = k);
@@ -124,13 +130,15 @@ impl Mixture {
     /// computed per distinct row of f (see `GroupMasses`); a factor on which all components
     /// agree is skipped: its entropy cannot change.
     pub fn information_gain(&self, factors: &[FactorBelief], masses: &GroupMasses, f: usize, p_yes: &[f64]) -> f64 {
-        let coupled: Vec<usize> = (0..factors.len()).filter(|&g| g != f && masses.per_factor[g].masses.vectors.len() > 1).collect();
+        let coupled: Vec<usize> =
+            (0..factors.len()).filter(|&g| g != f && masses.per_factor[g].masses.vectors.len() > 1).collect();
         let before: f64 = masses.entropy_now[f] + coupled.iter().map(|&g| masses.entropy_now[g]).sum::<f64>();
         let fm = &masses.per_factor[f];
         // P(yes | h) takes one common value for most hypotheses: start every group from that
         // value times its mass and correct only for the hypotheses that differ.
         let common = most_common(p_yes);
-        let differing: Vec<usize> = (0..p_yes.len()).filter(|&h| p_yes[h] != common && fm.group_of[h] != usize::MAX).collect();
+        let differing: Vec<usize> =
+            (0..p_yes.len()).filter(|&h| p_yes[h] != common && fm.group_of[h] != usize::MAX).collect();
         let mut after = 0.0;
         let mut own = vec![0.0; factors[f].groups.len()];
         let mut part = vec![0.0; own.len()];
@@ -239,7 +247,6 @@ fn entropy(ps: &[f64]) -> f64 {
     ps.iter().filter(|&&p| p > 0.0).map(|&p| -p * p.ln()).sum()
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -307,7 +314,13 @@ mod tests {
             (0..2)
                 .map(|f| {
                     let marg = m.marginal(f);
-                    entropy(&factors[f].groups.iter().map(|g| g.members.iter().map(|&h| marg[h]).sum()).collect::<Vec<f64>>())
+                    entropy(
+                        &factors[f]
+                            .groups
+                            .iter()
+                            .map(|g| g.members.iter().map(|&h| marg[h]).sum())
+                            .collect::<Vec<f64>>(),
+                    )
                 })
                 .sum()
         };

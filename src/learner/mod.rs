@@ -51,7 +51,12 @@ pub struct LearnerConfig {
 
 impl Default for LearnerConfig {
     fn default() -> Self {
-        LearnerConfig { epsilon: DEFAULT_EPSILON, max_questions: 10, questions_per_pair: usize::MAX, selection: Selection::InfoGain }
+        LearnerConfig {
+            epsilon: DEFAULT_EPSILON,
+            max_questions: 10,
+            questions_per_pair: usize::MAX,
+            selection: Selection::InfoGain,
+        }
     }
 }
 
@@ -69,10 +74,16 @@ impl std::fmt::Display for StopReason {
                 write!(f, "confident: expected disadvantage {expected_disadvantage:.3} ≤ ε = {epsilon}")
             }
             StopReason::QuestionCap { asked, expected_disadvantage } => {
-                write!(f, "question limit reached after {asked} questions (expected disadvantage {expected_disadvantage:.3})")
+                write!(
+                    f,
+                    "question limit reached after {asked} questions (expected disadvantage {expected_disadvantage:.3})"
+                )
             }
             StopReason::NothingToAsk { expected_disadvantage } => {
-                write!(f, "no question left that could change the plan (expected disadvantage {expected_disadvantage:.3})")
+                write!(
+                    f,
+                    "no question left that could change the plan (expected disadvantage {expected_disadvantage:.3})"
+                )
             }
         }
     }

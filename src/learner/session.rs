@@ -53,13 +53,20 @@ pub struct Session {
 }
 
 impl Session {
-    pub async fn prepare<R: Reasoner>(reasoner: &R, ctx: Context<'_>, config: LearnerConfig) -> Result<Session, ReasonerError> {
+    pub async fn prepare<R: Reasoner>(
+        reasoner: &R,
+        ctx: Context<'_>,
+        config: LearnerConfig,
+    ) -> Result<Session, ReasonerError> {
         let space = reasoner.propose(ctx).await?;
         let mut factors: Vec<FactorBelief> = Vec::new();
         for f in space.factors {
             let total: f64 = f.hypotheses.iter().map(|h| h.prior).sum();
             if f.hypotheses.is_empty() || total.is_nan() || total <= 0.0 {
-                return Err(ReasonerError::Failed { role: "propose", message: format!("no candidate for {}", f.label) });
+                return Err(ReasonerError::Failed {
+                    role: "propose",
+                    message: format!("no candidate for {}", f.label),
+                });
             }
             let prior: Vec<f64> = f.hypotheses.iter().map(|h| h.prior / total).collect();
             factors.push(FactorBelief {
@@ -141,7 +148,13 @@ impl Session {
     }
 
     /// Adds a plan to the library (if new) with its rewards under every hypothesis.
-    async fn add_plan<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>, plan: SemanticPlan, source: Preference) -> Result<usize, ReasonerError> {
+    async fn add_plan<R: Reasoner>(
+        &mut self,
+        reasoner: &R,
+        ctx: Context<'_>,
+        plan: SemanticPlan,
+        source: Preference,
+    ) -> Result<usize, ReasonerError> {
         if let Some(j) = self.plans.iter().position(|p| *p == plan) {
             return Ok(j);
         }
@@ -176,7 +189,8 @@ impl Session {
                 }
             }
             let hyps = &self.factors[fi].hypotheses;
-            let likelihoods = join_all(fresh.iter().map(|q| join_all(hyps.iter().map(move |h| reasoner.p_yes(ctx, q, h))))).await;
+            let likelihoods =
+                join_all(fresh.iter().map(|q| join_all(hyps.iter().map(move |h| reasoner.p_yes(ctx, q, h))))).await;
             for (question, ps) in fresh.into_iter().zip(likelihoods) {
                 let p_yes = ps.into_iter().collect::<Result<Vec<f64>, _>>()?;
                 self.questions.push(QuestionEntry { question, factor: fi, p_yes });
@@ -192,9 +206,11 @@ impl Session {
             return Ok(());
         }
         let best = self.best_groups();
-        let pref = self.factors.iter().zip(&best).fold(Preference::new(), |p, (f, &g)| {
-            p.merged(&f.hypotheses[f.representative(&f.groups[g])])
-        });
+        let pref = self
+            .factors
+            .iter()
+            .zip(&best)
+            .fold(Preference::new(), |p, (f, &g)| p.merged(&f.hypotheses[f.representative(&f.groups[g])]));
         let plan = reasoner.plan(ctx, &pref, None).await?;
         self.add_plan(reasoner, ctx, plan, pref).await?;
         Ok(())
@@ -208,7 +224,11 @@ impl Session {
                 let best = self.best_rewards(fi);
                 (0..f.groups.len())
                     .min_by(|&a, &b| {
-                        self.factor_disadvantage(fi, &best, f.groups[a].plan).total_cmp(&self.factor_disadvantage(fi, &best, f.groups[b].plan))
+                        self.factor_disadvantage(fi, &best, f.groups[a].plan).total_cmp(&self.factor_disadvantage(
+                            fi,
+                            &best,
+                            f.groups[b].plan,
+                        ))
                     })
                     .unwrap_or(0)
             })
@@ -232,7 +252,9 @@ impl Session {
     /// perfect plan for θ and is conservative otherwise.
     pub fn expected_disadvantages(&self) -> Vec<f64> {
         let best: Vec<Vec<f64>> = (0..self.factors.len()).map(|fi| self.best_rewards(fi)).collect();
-        (0..self.plans.len()).map(|j| (0..self.factors.len()).map(|fi| self.factor_disadvantage(fi, &best[fi], j)).sum()).collect()
+        (0..self.plans.len())
+            .map(|j| (0..self.factors.len()).map(|fi| self.factor_disadvantage(fi, &best[fi], j)).sum())
+            .collect()
     }
 
     pub fn outcome(&self) -> Outcome {
@@ -303,7 +325,13 @@ impl Session {
     }
 
     /// Records the person's answer (`None` = skipped), updates the posterior and the library.
-    pub async fn answer<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>, q: usize, answer: Option<Answer>) -> Result<(), ReasonerError> {
+    pub async fn answer<R: Reasoner>(
+        &mut self,
+        reasoner: &R,
+        ctx: Context<'_>,
+        q: usize,
+        answer: Option<Answer>,
+    ) -> Result<(), ReasonerError> {
         self.log.push(LogEntry { question: q, answer, library_before: self.plans.len() });
         if let Some(a) = answer {
             let entry = &self.questions[q];
@@ -341,14 +369,14 @@ impl Session {
             .iter()
             .map(|g| {
                 let rep = f.hypotheses[f.representative(g)];
-                let text: Vec<String> = rep.rules().map(|(c, r)| crate::preference::text::render_clause(c, &r)).collect();
+                let text: Vec<String> =
+                    rep.rules().map(|(c, r)| crate::preference::text::render_clause(c, &r)).collect();
                 (text.join(", "), f.group_mass(g))
             })
             .collect();
         out.sort_by(|a, b| b.1.total_cmp(&a.1));
         out
     }
-
 }
 
 /// The reasoner's mixture prior, or one component holding every factor's own prior.
@@ -360,7 +388,12 @@ fn prior_mixture(components: &[crate::reasoner::Component], factors: &[FactorBel
     let usable: Vec<&crate::reasoner::Component> = components
         .iter()
         .filter(|c| c.weight > 0.0 && c.factor_weights.len() == factors.len())
-        .filter(|c| c.factor_weights.iter().zip(factors).all(|(w, f)| w.len() == f.hypotheses.len() && w.iter().sum::<f64>() > 0.0))
+        .filter(|c| {
+            c.factor_weights
+                .iter()
+                .zip(factors)
+                .all(|(w, f)| w.len() == f.hypotheses.len() && w.iter().sum::<f64>() > 0.0)
+        })
         .collect();
     if usable.is_empty() {
         return Mixture { pi: vec![1.0], w: vec![factors.iter().map(|f| f.prior.clone()).collect()] };

@@ -71,7 +71,8 @@ mod tests {
     fn together_allows_anywhere_until_the_first_object_lands() {
         let cat = Catalog::builtin();
         let pref = Preference::single(Category::Vegetables, Rule::Together);
-        let p = plan(&[("onion", Location::MiddleRight), ("carrot", Location::MiddleRight), ("potato", Location::TopLeft)]);
+        let p =
+            plan(&[("onion", Location::MiddleRight), ("carrot", Location::MiddleRight), ("potato", Location::TopLeft)]);
         assert_eq!(judge(cat, &pref, &FridgeState::new(), &p), vec![Some(true), Some(true), Some(false)]);
     }
 
@@ -80,7 +81,10 @@ mod tests {
         let cat = Catalog::builtin();
         let pref = Preference::single(Category::Fruits, Rule::General(crate::fridge::GeneralLocation::TopShelf));
         let mut p = plan(&[("apple", Location::TopRight)]);
-        p.actions.push(Action { object: cat.id("pear").unwrap(), region: Region::General(crate::fridge::GeneralLocation::LeftSide) });
+        p.actions.push(Action {
+            object: cat.id("pear").unwrap(),
+            region: Region::General(crate::fridge::GeneralLocation::LeftSide),
+        });
         assert_eq!(judge(cat, &pref, &FridgeState::new(), &p), vec![Some(true), Some(false)]);
         assert_eq!(judge(cat, &Preference::new(), &FridgeState::new(), &p), vec![None, None]);
     }

@@ -40,7 +40,6 @@ impl RuleKind {
         RuleKind::Except,
         RuleKind::IfSpace,
     ];
-
 }
 
 impl Rule {
@@ -105,9 +104,7 @@ impl Rule {
     /// a next-to rule names another category).
     pub fn is_valid_for(&self, own: Category) -> bool {
         match *self {
-            Rule::Except { usual, attribute, other } => {
-                usual != other && attribute.category() == own
-            }
+            Rule::Except { usual, attribute, other } => usual != other && attribute.category() == own,
             Rule::IfSpace { limit, first, otherwise } => limit >= 1 && first != otherwise,
             Rule::NextTo(d) => d != own,
             _ => true,

@@ -24,9 +24,9 @@ pub fn render_clause(c: Category, rule: &Rule) -> String {
         Rule::Except { usual, attribute, other } => {
             format!("{c} on the {usual} but {attribute} on the {other}")
         }
-        Rule::IfSpace { limit, first, otherwise } => format!(
-            "{c} on the {first} if it holds fewer than {limit} objects otherwise on the {otherwise}"
-        ),
+        Rule::IfSpace { limit, first, otherwise } => {
+            format!("{c} on the {first} if it holds fewer than {limit} objects otherwise on the {otherwise}")
+        }
     }
 }
 
@@ -86,9 +86,8 @@ pub fn parse_clause(clause: &str) -> Result<(Category, Rule), ParseError> {
     };
     let c = category(c)?;
     if let Some((first, cond)) = rest.split_once(" if it holds ").or_else(|| rest.split_once(" if it has ")) {
-        let (count, otherwise) = cond
-            .split_once(" otherwise ")
-            .ok_or_else(|| fail("a conditional needs 'otherwise on <location>'"))?;
+        let (count, otherwise) =
+            cond.split_once(" otherwise ").ok_or_else(|| fail("a conditional needs 'otherwise on <location>'"))?;
         let count = count.trim_start_matches("fewer than ").trim_start_matches("less than ");
         let number = count.split_whitespace().next().unwrap_or("");
         let limit = parse_count(number).ok_or_else(|| fail(&format!("'{number}' is not a count")))?;
@@ -150,7 +149,11 @@ mod tests {
     fn natural_variants_are_accepted() {
         let cases = [
             ("dairy product on top shelf", Category::DairyProducts, Rule::General(GeneralLocation::TopShelf)),
-            ("drinks on the right side of the middle shelf", Category::JuiceAndSoftDrinks, Rule::Specific(Location::MiddleRight)),
+            (
+                "drinks on the right side of the middle shelf",
+                Category::JuiceAndSoftDrinks,
+                Rule::Specific(Location::MiddleRight),
+            ),
             (
                 "fruit on the left side of top shelf if it holds less than two objects otherwise on the right side of bottom shelf",
                 Category::Fruits,
@@ -159,7 +162,11 @@ mod tests {
             (
                 "condiments on left side of bottom shelf but sweet condiment on right side of the top shelf",
                 Category::Condiments,
-                Rule::Except { usual: Location::BottomLeft, attribute: Subcategory::SweetCondiments, other: Location::TopRight },
+                Rule::Except {
+                    usual: Location::BottomLeft,
+                    attribute: Subcategory::SweetCondiments,
+                    other: Location::TopRight,
+                },
             ),
             ("vegetables together", Category::Vegetables, Rule::Together),
         ];

@@ -6,10 +6,10 @@
 use std::collections::BTreeMap;
 
 use super::prior::Prior;
-use super::{evidence, Context, Factor, Hypothesis, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError};
+use super::{Context, Factor, Hypothesis, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError, evidence};
 use crate::fridge::{Category, Item, Location, LocationSet, Region};
 use crate::plan::{Action, SemanticPlan};
-use crate::preference::{all_rules, reward, Preference, Rule, RuleKind};
+use crate::preference::{Preference, Rule, RuleKind, all_rules, reward};
 use crate::question::Query;
 
 /// P(a person answers a question against their own preference), as the answer model assumes
@@ -43,7 +43,12 @@ impl Embedded {
     }
 
     /// Every consistent rule of category `c`, with normalized posterior weights given the evidence.
-    fn category_hypotheses(&self, ctx: Context<'_>, demos: &[(crate::dataset::Demonstration, SemanticPlan)], c: Category) -> Vec<(Rule, f64)> {
+    fn category_hypotheses(
+        &self,
+        ctx: Context<'_>,
+        demos: &[(crate::dataset::Demonstration, SemanticPlan)],
+        c: Category,
+    ) -> Vec<(Rule, f64)> {
         let rules = all_rules(c);
         let mut per_kind: BTreeMap<RuleKind, usize> = BTreeMap::new();
         for r in &rules {
@@ -82,7 +87,9 @@ impl Embedded {
                     (RuleKind::Specific, _) | (_, None) => false,
                     (_, Some(naive)) => {
                         let plan = self.plan(ctx, &base.with(*c, *r), None).await?;
-                        plan.actions.iter().any(|a| ctx.catalog.category(a.object) == *c && a.region != Region::Specific(naive))
+                        plan.actions
+                            .iter()
+                            .any(|a| ctx.catalog.category(a.object) == *c && a.region != Region::Specific(naive))
                     }
                 };
                 row.push(moved);
@@ -148,7 +155,11 @@ fn couple_specific_locations(base: &[(Category, Vec<(Rule, f64)>)], shared: f64)
 }
 
 /// How many objects of category `c` the given states show at each half-shelf.
-fn category_counts<'a>(ctx: Context<'_>, states: impl Iterator<Item = &'a crate::fridge::FridgeState>, c: Category) -> [usize; 6] {
+fn category_counts<'a>(
+    ctx: Context<'_>,
+    states: impl Iterator<Item = &'a crate::fridge::FridgeState>,
+    c: Category,
+) -> [usize; 6] {
     let mut counts = [0usize; 6];
     for s in states {
         for (l, it) in s.items() {
@@ -161,19 +172,24 @@ fn category_counts<'a>(ctx: Context<'_>, states: impl Iterator<Item = &'a crate:
 }
 
 /// The half-shelf where the demonstrations' final states most often show category `c`.
-fn naive_location(ctx: Context<'_>, demos: &[(crate::dataset::Demonstration, SemanticPlan)], c: Category) -> Option<Location> {
+fn naive_location(
+    ctx: Context<'_>,
+    demos: &[(crate::dataset::Demonstration, SemanticPlan)],
+    c: Category,
+) -> Option<Location> {
     let counts = category_counts(ctx, demos.iter().map(|(d, _)| &d.final_state), c);
-    Location::ALL.into_iter().filter(|l| counts[l.index()] > 0).max_by_key(|l| (counts[l.index()], std::cmp::Reverse(l.index())))
+    Location::ALL
+        .into_iter()
+        .filter(|l| counts[l.index()] > 0)
+        .max_by_key(|l| (counts[l.index()], std::cmp::Reverse(l.index())))
 }
 
 /// The n most probable complete preferences from independent per-category weights.
 fn top_joint(per_category: &[(Category, Vec<(Rule, f64)>)], n: usize) -> Vec<(Preference, f64)> {
     let mut beam = vec![(Preference::new(), 1.0)];
     for (c, hyps) in per_category {
-        let mut next: Vec<(Preference, f64)> = beam
-            .iter()
-            .flat_map(|(p, w)| hyps.iter().take(n).map(move |(r, wr)| (p.with(*c, *r), w * wr)))
-            .collect();
+        let mut next: Vec<(Preference, f64)> =
+            beam.iter().flat_map(|(p, w)| hyps.iter().take(n).map(move |(r, wr)| (p.with(*c, *r), w * wr))).collect();
         next.sort_by(|a, b| b.1.total_cmp(&a.1));
         next.truncate(n);
         beam = next;
@@ -191,7 +207,11 @@ impl Reasoner for Embedded {
             .demonstrations
             .iter()
             .enumerate()
-            .map(|(i, d)| d.as_plan(ctx.catalog).map(|p| (d.clone(), p)).map_err(|e| failed("propose", format!("demonstration {i}: {e}"))))
+            .map(|(i, d)| {
+                d.as_plan(ctx.catalog)
+                    .map(|p| (d.clone(), p))
+                    .map_err(|e| failed("propose", format!("demonstration {i}: {e}")))
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let mut per_category = Vec::new();
         for c in Category::ALL {
@@ -204,9 +224,12 @@ impl Reasoner for Embedded {
         let mut per_category = couple_specific_locations(&per_category, self.config.prior.shared_location);
         let prior = &self.config.prior;
         let rows: Vec<Vec<(Rule, f64)>> = per_category.iter().map(|(_, hyps)| hyps.clone()).collect();
-        let eligible: Vec<bool> =
-            per_category.iter().map(|(c, _)| ctx.scenario.objects_to_put_away.iter().any(|&o| ctx.catalog.category(o) == *c)).collect();
-        let moving = if prior.discriminating > 0.0 { self.moving(ctx, &demos, &per_category).await? } else { Vec::new() };
+        let eligible: Vec<bool> = per_category
+            .iter()
+            .map(|(c, _)| ctx.scenario.objects_to_put_away.iter().any(|&o| ctx.catalog.category(o) == *c))
+            .collect();
+        let moving =
+            if prior.discriminating > 0.0 { self.moving(ctx, &demos, &per_category).await? } else { Vec::new() };
         let mut components = prior.components(&rows, &eligible, &moving);
         if components.len() == 1 {
             components.clear();
@@ -225,7 +248,10 @@ impl Reasoner for Embedded {
                 .into_iter()
                 .map(|(c, hyps)| Factor {
                     label: c.name().to_string(),
-                    hypotheses: hyps.into_iter().map(|(r, w)| Hypothesis { preference: Preference::single(c, r), prior: w }).collect(),
+                    hypotheses: hyps
+                        .into_iter()
+                        .map(|(r, w)| Hypothesis { preference: Preference::single(c, r), prior: w })
+                        .collect(),
                 })
                 .collect::<Vec<_>>(),
             Some(n) => {
@@ -244,10 +270,16 @@ impl Reasoner for Embedded {
         Ok(HypothesisSpace { factors, components })
     }
 
-    async fn plan(&self, ctx: Context<'_>, pref: &Preference, feedback: Option<&PlanFeedback>) -> Result<SemanticPlan, ReasonerError> {
+    async fn plan(
+        &self,
+        ctx: Context<'_>,
+        pref: &Preference,
+        feedback: Option<&PlanFeedback>,
+    ) -> Result<SemanticPlan, ReasonerError> {
         let catalog = ctx.catalog;
         // A next-to rule is easiest to honour once its anchor category is in the fridge.
-        let anchors: Vec<Category> = pref.rules().filter_map(|(_, r)| if let Rule::NextTo(d) = r { Some(d) } else { None }).collect();
+        let anchors: Vec<Category> =
+            pref.rules().filter_map(|(_, r)| if let Rule::NextTo(d) = r { Some(d) } else { None }).collect();
         let mut order = ctx.scenario.objects_to_put_away.clone();
         order.sort_by_key(|&o| {
             let c = catalog.category(o);
@@ -265,7 +297,9 @@ impl Reasoner for Embedded {
             let c = catalog.category(object);
             let mut allowed = pref.rule(c).map_or(LocationSet::ALL, |r| r.allowed(catalog, c, object, &state));
             if let (Some(fb), Some(room)) = (feedback, room) {
-                let untried = |set: LocationSet| -> LocationSet { set.iter().filter(|&l| !fb.did_not_fit.contains(&(object, l))).collect() };
+                let untried = |set: LocationSet| -> LocationSet {
+                    set.iter().filter(|&l| !fb.did_not_fit.contains(&(object, l))).collect()
+                };
                 // Move to another allowed place when one is left, leaving free the places others
                 // need; when every allowed place is full, to the roomiest other place (in the
                 // fridge, though not where wanted).
@@ -275,7 +309,9 @@ impl Reasoner for Embedded {
                     allowed = spare;
                 } else if !fits.is_empty() {
                     allowed = fits;
-                } else if let Some(roomiest) = untried(LocationSet::ALL).iter().max_by(|a, b| room[a.index()].total_cmp(&room[b.index()])) {
+                } else if let Some(roomiest) =
+                    untried(LocationSet::ALL).iter().max_by(|a, b| room[a.index()].total_cmp(&room[b.index()]))
+                {
                     allowed = LocationSet::single(roomiest);
                 }
             }
@@ -302,7 +338,13 @@ impl Reasoner for Embedded {
         Ok(reward(ctx.catalog, pref, &ctx.scenario.initial, plan))
     }
 
-    async fn questions(&self, _ctx: Context<'_>, a: &Preference, b: &Preference, max: usize) -> Result<Vec<Question>, ReasonerError> {
+    async fn questions(
+        &self,
+        _ctx: Context<'_>,
+        a: &Preference,
+        b: &Preference,
+        max: usize,
+    ) -> Result<Vec<Question>, ReasonerError> {
         let mut out = Vec::new();
         for c in Category::ALL {
             let (Some(ra), Some(rb)) = (a.rule(c), b.rule(c)) else { continue };

@@ -122,4 +122,3 @@ pub trait Reasoner {
     /// P(yes | question, pref): how likely a person holding `pref` answers yes.
     async fn p_yes(&self, ctx: Context<'_>, question: &Question, pref: &Preference) -> Result<f64, ReasonerError>;
 }
-

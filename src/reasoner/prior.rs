@@ -188,13 +188,19 @@ impl Prior {
     fn tilt(&self, components: Vec<Component>, moving: &[Vec<bool>]) -> Vec<Component> {
         let target = self.discriminating;
         let d = |c: &Component| -> Vec<f64> {
-            c.factor_weights.iter().zip(moving).map(|(row, m)| row.iter().zip(m).filter(|(_, m)| **m).map(|(w, _)| w).sum()).collect()
+            c.factor_weights
+                .iter()
+                .zip(moving)
+                .map(|(row, m)| row.iter().zip(m).filter(|(_, m)| **m).map(|(w, _)| w).sum())
+                .collect()
         };
         let total: f64 = components.iter().map(|c| c.weight).sum();
         if total <= 0.0 {
             return components;
         }
-        let some: f64 = components.iter().map(|c| c.weight * (1.0 - d(c).iter().map(|x| 1.0 - x).product::<f64>())).sum::<f64>() / total;
+        let some: f64 =
+            components.iter().map(|c| c.weight * (1.0 - d(c).iter().map(|x| 1.0 - x).product::<f64>())).sum::<f64>()
+                / total;
         if target <= 0.0 || some <= 0.0 || some >= target || some >= 1.0 {
             return components;
         }
@@ -203,7 +209,11 @@ impl Prior {
         for comp in &components {
             let dm = d(comp);
             let keep = |ci: usize, want: bool| -> Vec<f64> {
-                comp.factor_weights[ci].iter().zip(&moving[ci]).map(|(w, &m)| if m == want { *w } else { 0.0 }).collect()
+                comp.factor_weights[ci]
+                    .iter()
+                    .zip(&moving[ci])
+                    .map(|(w, &m)| if m == want { *w } else { 0.0 })
+                    .collect()
             };
             for first in 0..dm.len() {
                 if dm[first] <= 0.0 {

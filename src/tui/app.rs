@@ -67,9 +67,17 @@ pub enum Action {
 #[derive(Clone, Debug)]
 pub enum Effect {
     Prepare,
-    Answer { session: Box<Session>, question: usize, answer: Option<Answer> },
-    Plan { session: Box<Session> },
-    Execute { plan: PlanView },
+    Answer {
+        session: Box<Session>,
+        question: usize,
+        answer: Option<Answer>,
+    },
+    Plan {
+        session: Box<Session>,
+    },
+    Execute {
+        plan: PlanView,
+    },
     /// Write the answers so far to the session journal.
     Journal,
 }
@@ -169,7 +177,11 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
         }
         Action::Prepared(Ok(session)) => {
             let hypotheses: usize = session.factors.iter().map(|f| f.hypotheses.len()).sum();
-            app.say(format!("{hypotheses} candidate rules, {} questions, {} plans", session.questions.len(), session.plans.len()));
+            app.say(format!(
+                "{hypotheses} candidate rules, {} questions, {} plans",
+                session.questions.len(),
+                session.plans.len()
+            ));
             app.session = Some(session);
             app.next_step()
         }

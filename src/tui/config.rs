@@ -23,17 +23,21 @@ pub fn user_path() -> Option<PathBuf> {
     if let Some(p) = std::env::var_os("APRICOT_CONFIG") {
         return Some(PathBuf::from(p));
     }
-    let base = std::env::var_os("XDG_CONFIG_HOME").map(PathBuf::from).or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config")))?;
+    let base = std::env::var_os("XDG_CONFIG_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config")))?;
     Some(base.join("apricot").join("config.toml")).filter(|p| p.exists())
 }
 
 impl Config {
     /// The built-in settings with the file at `path` (if any) merged over them.
     pub fn load(path: Option<&Path>) -> Result<Config, String> {
-        let mut merged: toml::Table = toml::from_str(DEFAULTS).map_err(|e| format!("built-in console settings: {e}"))?;
+        let mut merged: toml::Table =
+            toml::from_str(DEFAULTS).map_err(|e| format!("built-in console settings: {e}"))?;
         if let Some(path) = path {
             let text = std::fs::read_to_string(path).map_err(|e| format!("config {}: {e}", path.display()))?;
-            let user: toml::Table = toml::from_str(&text).map_err(|e| format!("config {}: {}", path.display(), e.message()))?;
+            let user: toml::Table =
+                toml::from_str(&text).map_err(|e| format!("config {}: {}", path.display(), e.message()))?;
             for (key, value) in user {
                 if !merged.contains_key(&key) {
                     return Err(format!("config {}: unknown setting '{key}'", path.display()));
@@ -42,8 +46,12 @@ impl Config {
             }
         }
         let name = path.map_or("built-in console settings".to_string(), |p| format!("config {}", p.display()));
-        let config: Config = toml::Value::Table(merged).try_into().map_err(|e: toml::de::Error| format!("{name}: {}", e.message()))?;
-        config.level().map(|_| config.clone()).ok_or_else(|| format!("{name}: log_level '{}' is not error, warn, info, debug or trace", config.log_level))
+        let config: Config =
+            toml::Value::Table(merged).try_into().map_err(|e: toml::de::Error| format!("{name}: {}", e.message()))?;
+        config
+            .level()
+            .map(|_| config.clone())
+            .ok_or_else(|| format!("{name}: log_level '{}' is not error, warn, info, debug or trace", config.log_level))
     }
 
     pub fn level(&self) -> Option<tracing::Level> {

@@ -24,7 +24,13 @@ pub struct Journal {
     pub engine: Vec<(String, String)>,
 }
 
-pub fn write(path: &Path, case: &str, scenario: usize, engine: &[(String, String)], transcript: &[Exchange]) -> Result<(), String> {
+pub fn write(
+    path: &Path,
+    case: &str,
+    scenario: usize,
+    engine: &[(String, String)],
+    transcript: &[Exchange],
+) -> Result<(), String> {
     let journal = Journal {
         case: case.to_string(),
         scenario,
@@ -47,7 +53,8 @@ pub type Recorded = (String, Option<Answer>);
 
 /// The journal and its answers.
 pub fn read(path: &Path) -> Result<(Journal, Vec<Recorded>), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("journal {}: {e} (nothing to resume)", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| format!("journal {}: {e} (nothing to resume)", path.display()))?;
     let journal: Journal = serde_json::from_str(&text).map_err(|e| format!("journal {}: {e}", path.display()))?;
     let answers = journal
         .answers
@@ -58,7 +65,13 @@ pub fn read(path: &Path) -> Result<(Journal, Vec<Recorded>), String> {
                 "yes" => Some(Answer::Yes),
                 "no" => Some(Answer::No),
                 "skip" => None,
-                other => return Err(format!("journal {}: answer {}: '{other}' is not yes, no or skip", path.display(), i + 1)),
+                other => {
+                    return Err(format!(
+                        "journal {}: answer {}: '{other}' is not yes, no or skip",
+                        path.display(),
+                        i + 1
+                    ));
+                }
             };
             Ok((journal.questions.get(i).cloned().unwrap_or_default(), answer))
         })

@@ -38,10 +38,16 @@ fn asking(app: &App) -> bool {
     (matches!(app.phase, Phase::Asking(_)) && visible(app)) || app.confirm_quit
 }
 fn can_undo(app: &App) -> bool {
-    !app.transcript.is_empty() && matches!(app.phase, Phase::Asking(_) | Phase::PlanShown(_)) && visible(app) && !app.confirm_quit
+    !app.transcript.is_empty()
+        && matches!(app.phase, Phase::Asking(_) | Phase::PlanShown(_))
+        && visible(app)
+        && !app.confirm_quit
 }
 fn plan_shown(app: &App) -> bool {
-    matches!(app.phase, Phase::PlanShown(_)) && app.plan.as_ref().is_some_and(|p| !p.placements.is_empty()) && visible(app) && !app.confirm_quit
+    matches!(app.phase, Phase::PlanShown(_))
+        && app.plan.as_ref().is_some_and(|p| !p.placements.is_empty())
+        && visible(app)
+        && !app.confirm_quit
 }
 fn always(_: &App) -> bool {
     true
@@ -55,12 +61,54 @@ pub const KEYS: &[Binding] = &[
     Binding { key: 'y', label: "y", command: Command::Yes, hint: "yes", does: "answer yes", active: asking },
     Binding { key: 'n', label: "n", command: Command::No, hint: "no", does: "answer no", active: asking },
     Binding { key: 's', label: "s", command: Command::Skip, hint: "skip", does: "skip the question", active: asking },
-    Binding { key: 'u', label: "u", command: Command::Undo, hint: "undo", does: "undo the last answer", active: can_undo },
-    Binding { key: 'a', label: "a", command: Command::Accept, hint: "accept", does: "accept the plan and send it to the robot", active: plan_shown },
-    Binding { key: '?', label: "?", command: Command::Help, hint: "help", does: "show or hide this help", active: always },
-    Binding { key: '\u{1b}', label: "Esc", command: Command::Close, hint: "close", does: "close help or an error message", active: overlay },
-    Binding { key: 'q', label: "q", command: Command::Quit, hint: "quit", does: "quit (asks first while the robot works)", active: always },
-    Binding { key: '\u{3}', label: "Ctrl-C", command: Command::ForceQuit, hint: "quit", does: "quit at once, restoring the terminal", active: always },
+    Binding {
+        key: 'u',
+        label: "u",
+        command: Command::Undo,
+        hint: "undo",
+        does: "undo the last answer",
+        active: can_undo,
+    },
+    Binding {
+        key: 'a',
+        label: "a",
+        command: Command::Accept,
+        hint: "accept",
+        does: "accept the plan and send it to the robot",
+        active: plan_shown,
+    },
+    Binding {
+        key: '?',
+        label: "?",
+        command: Command::Help,
+        hint: "help",
+        does: "show or hide this help",
+        active: always,
+    },
+    Binding {
+        key: '\u{1b}',
+        label: "Esc",
+        command: Command::Close,
+        hint: "close",
+        does: "close help or an error message",
+        active: overlay,
+    },
+    Binding {
+        key: 'q',
+        label: "q",
+        command: Command::Quit,
+        hint: "quit",
+        does: "quit (asks first while the robot works)",
+        active: always,
+    },
+    Binding {
+        key: '\u{3}',
+        label: "Ctrl-C",
+        command: Command::ForceQuit,
+        hint: "quit",
+        does: "quit at once, restoring the terminal",
+        active: always,
+    },
 ];
 
 /// The command a key press means now, if any.

@@ -22,9 +22,9 @@ use tokio::sync::mpsc;
 use crate::dataset::Case;
 use crate::fridge::Catalog;
 use crate::learner::{LearnerConfig, Session};
-use crate::reasoner::embedded::Embedded;
 use crate::reasoner::Context;
-use crate::world::{refine, Fridge2D, World};
+use crate::reasoner::embedded::Embedded;
+use crate::world::{Fridge2D, World, refine};
 use app::{Action, App, Effect, PlanView};
 use theme::Theme;
 
@@ -53,14 +53,11 @@ const TICK: Duration = Duration::from_millis(250);
 pub async fn run(opts: Options) -> Result<()> {
     let catalog = Catalog::builtin();
     let scenario = opts.case.scenarios.get(opts.scenario).context("the case has no such scenario")?;
-    let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).with_context(|| format!("case {}: scenario {}", opts.case.id, opts.scenario))?;
+    let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
+        .with_context(|| format!("case {}: scenario {}", opts.case.id, opts.scenario))?;
     let mut app = App::new(opts.case.clone(), opts.scenario, catalog, world, TICK);
     let worker = Worker::new(opts.reasoner.clone(), opts.learner, opts.case.clone(), opts.scenario, opts.robot_step);
-    if opts.plain {
-        plain(&mut app, &worker, &opts).await
-    } else {
-        console(&mut app, &worker, &opts).await
-    }
+    if opts.plain { plain(&mut app, &worker, &opts).await } else { console(&mut app, &worker, &opts).await }
 }
 
 /// Runs the effects' work. Every piece of work owns what it needs, so it can run as a task.
@@ -74,7 +71,13 @@ pub struct Worker {
 }
 
 impl Worker {
-    pub fn new(reasoner: Embedded, learner: LearnerConfig, case: Case, scenario: usize, robot_step: Duration) -> Worker {
+    pub fn new(
+        reasoner: Embedded,
+        learner: LearnerConfig,
+        case: Case,
+        scenario: usize,
+        robot_step: Duration,
+    ) -> Worker {
         Worker { reasoner, learner, case, scenario, robot_step }
     }
 
@@ -91,7 +94,11 @@ impl Worker {
 
     /// The case's demonstrations and scenario, as every engine call needs them.
     fn ctx(&self) -> Context<'_> {
-        Context { catalog: Catalog::builtin(), demonstrations: &self.case.demonstrations, scenario: &self.case.scenarios[self.scenario] }
+        Context {
+            catalog: Catalog::builtin(),
+            demonstrations: &self.case.demonstrations,
+            scenario: &self.case.scenarios[self.scenario],
+        }
     }
 
     async fn prepare(&self) -> Action {
@@ -99,15 +106,20 @@ impl Worker {
     }
 
     async fn answer(&self, mut session: Session, q: usize, answer: Option<crate::learner::Answer>) -> Action {
-        Action::Answered(session.answer(&self.reasoner, self.ctx(), q, answer).await.map(|()| session).map_err(|e| e.to_string()))
+        Action::Answered(
+            session.answer(&self.reasoner, self.ctx(), q, answer).await.map(|()| session).map_err(|e| e.to_string()),
+        )
     }
 
     async fn plan(&self, session: Session) -> Action {
         let ctx = self.ctx();
         let preference = session.outcome().preference;
         let result = async {
-            let world = World::from_state(Fridge2D::benchmark(), ctx.catalog, &ctx.scenario.initial).map_err(|e| e.to_string())?;
-            let r = refine::plan_and_ground(&self.reasoner, ctx, &preference, &world, refine::ATTEMPTS).await.map_err(|e| e.to_string())?;
+            let world = World::from_state(Fridge2D::benchmark(), ctx.catalog, &ctx.scenario.initial)
+                .map_err(|e| e.to_string())?;
+            let r = refine::plan_and_ground(&self.reasoner, ctx, &preference, &world, refine::ATTEMPTS)
+                .await
+                .map_err(|e| e.to_string())?;
             Ok(PlanView { placements: r.grounded.placements, unplaced: r.grounded.unplaced })
         };
         Action::Planned(result.await)
@@ -127,7 +139,14 @@ impl Worker {
 
 /// Starts each effect as a task that reports back on `tx` (a task that dies reports that too);
 /// the journal is written at once, except while a journal is being replayed.
-fn start(effects: Vec<Effect>, app: &App, worker: &Worker, opts: &Options, tx: &mpsc::UnboundedSender<Action>, replaying: bool) {
+fn start(
+    effects: Vec<Effect>,
+    app: &App,
+    worker: &Worker,
+    opts: &Options,
+    tx: &mpsc::UnboundedSender<Action>,
+    replaying: bool,
+) {
     for effect in effects {
         let (w, tx) = (worker.clone(), tx.clone());
         match effect {
@@ -149,7 +168,9 @@ fn start(effects: Vec<Effect>, app: &App, worker: &Worker, opts: &Options, tx: &
                 tokio::spawn(async move { w.execute(plan, tx).await });
             }
             Effect::Journal => {
-                if let Err(e) = journal::write(&opts.journal, &opts.case_spec, app.scenario, &opts.engine_settings, &app.transcript) {
+                if let Err(e) =
+                    journal::write(&opts.journal, &opts.case_spec, app.scenario, &opts.engine_settings, &app.transcript)
+                {
                     let _ = tx.send(Action::JournalFailed(e));
                 }
             }
@@ -269,7 +290,8 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
             if let (app::Phase::Asking(q), Some(s)) = (&app.phase, &app.session) {
                 // What the candidates panel shows, in words: the asked category's leading groups.
                 let f = s.questions[*q].factor;
-                let top: Vec<String> = s.candidates(f).iter().take(3).map(|(text, p)| format!("{:.0}% {text}", 100.0 * p)).collect();
+                let top: Vec<String> =
+                    s.candidates(f).iter().take(3).map(|(text, p)| format!("{:.0}% {text}", 100.0 * p)).collect();
                 println!("candidates for {}: {}", s.factors[f].label, top.join("; "));
                 println!("Q{}: {}  [y/n/s/u/q/?]", app.asked() + 1, s.questions[*q].question.text);
             } else if !app.confirm_quit {
@@ -298,7 +320,7 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
             start(effects, app, worker, opts, &tx, replay.len() > 0);
         }
         let next = replay_next(app, &mut replay);
-                start(next, app, worker, opts, &tx, replay.len() > 0);
+        start(next, app, worker, opts, &tx, replay.len() > 0);
     }
 }
 

@@ -4,11 +4,11 @@
 
 use crossterm::event::{Event, EventStream, KeyCode, KeyEventKind, KeyModifiers};
 use futures::StreamExt;
+use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Borders, Paragraph};
-use ratatui::Frame;
 
 use super::theme::Theme;
 use crate::dataset::Case;
@@ -23,7 +23,11 @@ pub struct Picker<'a> {
 /// One line per case: id, group, and the first scenario's objects to put away.
 fn describe(case: &Case) -> String {
     let catalog = Catalog::builtin();
-    let objects: Vec<&str> = case.scenarios.first().map(|s| s.objects_to_put_away.iter().map(|&o| catalog.name(o)).collect()).unwrap_or_default();
+    let objects: Vec<&str> = case
+        .scenarios
+        .first()
+        .map(|s| s.objects_to_put_away.iter().map(|&o| catalog.name(o)).collect())
+        .unwrap_or_default();
     format!("{:>4}  {:<22} put away: {}", case.id, case.group.name(), objects.join(", "))
 }
 
@@ -39,7 +43,8 @@ pub fn draw(frame: &mut Frame, picker: &Picker, theme: &Theme) {
         lines.push(Line::from(Span::styled(format!("{} {}", if chosen { "▶" } else { " " }, describe(case)), style)));
     }
     let title = format!(" {} — {} cases ", picker.file, picker.cases.len());
-    let block = Block::default().borders(Borders::ALL).border_style(theme.border()).title(Span::styled(title, theme.title()));
+    let block =
+        Block::default().borders(Borders::ALL).border_style(theme.border()).title(Span::styled(title, theme.title()));
     frame.render_widget(Paragraph::new(lines).block(block), area);
 }
 
@@ -111,12 +116,13 @@ pub fn choose_plain(file: &str, cases: &[Case]) -> std::io::Result<Option<usize>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ratatui::backend::TestBackend;
     use ratatui::Terminal;
+    use ratatui::backend::TestBackend;
 
     #[test]
     fn the_picker_lists_cases_without_their_truth_and_moves_the_selection() {
-        let cases = crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json")).unwrap();
+        let cases =
+            crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json")).unwrap();
         let mut picker = Picker { file: "benchmark-seed1.json", cases: &cases, selected: 0 };
         for _ in 0..25 {
             key(&mut picker, KeyCode::Down, KeyModifiers::NONE);

@@ -61,20 +61,24 @@ impl Theme {
         match BUILTIN.iter().find(|(n, _)| *n == name) {
             Some(_) => Theme::builtin(name),
             None => {
-                let text = std::fs::read_to_string(name).map_err(|e| format!("theme '{name}': not a built-in theme (default, light, mono) and not a readable file: {e}"))?;
+                let text = std::fs::read_to_string(name).map_err(|e| {
+                    format!("theme '{name}': not a built-in theme (default, light, mono) and not a readable file: {e}")
+                })?;
                 Theme::parse(name, &text)
             }
         }
     }
 
     pub fn builtin(name: &str) -> Result<Theme, String> {
-        let (_, text) = BUILTIN.iter().find(|(n, _)| *n == name).ok_or_else(|| format!("no built-in theme '{name}'"))?;
+        let (_, text) =
+            BUILTIN.iter().find(|(n, _)| *n == name).ok_or_else(|| format!("no built-in theme '{name}'"))?;
         Theme::parse(name, text)
     }
 
     pub fn parse(name: &str, text: &str) -> Result<Theme, String> {
         let f: ThemeFile = toml::from_str(text).map_err(|e| format!("theme {name}: {}", e.message()))?;
-        let colour = |key: &str, v: &str| Color::from_str(v).map_err(|_| format!("theme {name}: {key} = '{v}' is not a colour"));
+        let colour =
+            |key: &str, v: &str| Color::from_str(v).map_err(|_| format!("theme {name}: {key} = '{v}' is not a colour"));
         Ok(Theme {
             name: name.to_string(),
             monochrome: f.monochrome,

@@ -10,7 +10,7 @@
 
 use std::collections::HashMap;
 
-use super::{packing, Placement, Rect, World};
+use super::{Placement, Rect, World, packing};
 use crate::fridge::{Catalog, FridgeState, Item, Location, LocationSet, ObjectId};
 use crate::plan::SemanticPlan;
 use crate::preference::{Preference, RuleKind};
@@ -40,12 +40,20 @@ pub struct CompletePlan {
 
 /// Plans `objects` into `world` for `preference`. `hint` (the reasoner's semantic plan, if any)
 /// orders the search so that a good plan is usually found first.
-pub fn plan(world: &World, catalog: &Catalog, preference: &Preference, objects: &[ObjectId], hint: Option<&SemanticPlan>, budget: usize) -> CompletePlan {
+pub fn plan(
+    world: &World,
+    catalog: &Catalog,
+    preference: &Preference,
+    objects: &[ObjectId],
+    hint: Option<&SemanticPlan>,
+    budget: usize,
+) -> CompletePlan {
     let mut order: Vec<ObjectId> = objects.to_vec();
     if let Some(h) = hint {
         order.sort_by_key(|o| h.actions.iter().position(|a| a.object == *o).unwrap_or(usize::MAX));
     }
-    let hinted: HashMap<ObjectId, Location> = hint.map(|h| h.actions.iter().map(|a| (a.object, a.landing())).collect()).unwrap_or_default();
+    let hinted: HashMap<ObjectId, Location> =
+        hint.map(|h| h.actions.iter().map(|a| (a.object, a.landing())).collect()).unwrap_or_default();
     // Order matters only for rules that look at what is already in the fridge.
     let order_matters = order.iter().any(|&o| {
         let c = catalog.category(o);
@@ -79,7 +87,10 @@ pub fn plan(world: &World, catalog: &Catalog, preference: &Preference, objects: 
         let c = catalog.category(o);
         let rule = preference.rule(c);
         search.ruled.push(rule.is_some());
-        search.home.push(rule.filter(|r| matches!(r.kind(), RuleKind::Specific | RuleKind::Except)).and_then(|r| r.allowed(catalog, c, o, &empty).iter().next()));
+        search.home.push(
+            rule.filter(|r| matches!(r.kind(), RuleKind::Specific | RuleKind::Except))
+                .and_then(|r| r.allowed(catalog, c, o, &empty).iter().next()),
+        );
     }
     let n = search.order.len();
     search.dfs(vec![false; n], 0, 0);
@@ -156,7 +167,11 @@ impl Search<'_> {
         }
         self.nodes += 1;
         let left = used.iter().filter(|u| !**u).count();
-        if self.best.as_ref().is_some_and(|b| (satisfied + self.could_still_satisfy(&used), placed + left) <= (b.satisfied, b.placed)) {
+        if self
+            .best
+            .as_ref()
+            .is_some_and(|b| (satisfied + self.could_still_satisfy(&used), placed + left) <= (b.satisfied, b.placed))
+        {
             return;
         }
         if left == 0 {
@@ -289,7 +304,9 @@ fn realize(world: &World, catalog: &Catalog, path: &[Step]) -> Vec<Placement> {
     }
     path.iter()
         .enumerate()
-        .filter_map(|(i, s)| s.location.and_then(|l| at.get(&(l, i)).map(|&rect| Placement { object: s.object, location: l, rect })))
+        .filter_map(|(i, s)| {
+            s.location.and_then(|l| at.get(&(l, i)).map(|&rect| Placement { object: s.object, location: l, rect }))
+        })
         .collect()
 }
 

@@ -33,7 +33,13 @@ pub fn ground(world: &World, catalog: &Catalog, plan: &SemanticPlan, beam: usize
 }
 
 /// Beam search over `steps`: each object, in order, tried on every half-shelf of its set.
-pub fn ground_steps(world: &World, catalog: &Catalog, steps: &[(ObjectId, LocationSet)], beam: usize, samples: usize) -> Grounded {
+pub fn ground_steps(
+    world: &World,
+    catalog: &Catalog,
+    steps: &[(ObjectId, LocationSet)],
+    beam: usize,
+    samples: usize,
+) -> Grounded {
     let start = Partial { world: world.clone(), placements: Vec::new(), unplaced: Vec::new(), room: room(world) };
     let mut frontier = vec![start];
     for &(object, locations) in steps {
@@ -107,7 +113,11 @@ mod tests {
         let mut world = World::empty(Fridge2D::benchmark());
         let melon = catalog.id("watermelon").unwrap();
         // A 0.2-wide watermelon in the middle of the left bottom half-shelf leaves two 0.15 gaps.
-        world.placed.push(Placement { object: melon, location: Location::BottomLeft, rect: Rect { x: 0.15, y: 0.0, w: 0.2, h: 0.25 } });
+        world.placed.push(Placement {
+            object: melon,
+            location: Location::BottomLeft,
+            rect: Rect { x: 0.15, y: 0.0, w: 0.2, h: 0.25 },
+        });
         let plan = SemanticPlan {
             actions: vec![
                 action(catalog, "apple", Location::BottomLeft),
@@ -132,7 +142,9 @@ mod tests {
             let rect = Rect { x: 0.1 * i as f64, y: 0.66, w: 0.1, h: 0.1 };
             world.placed.push(Placement { object: apple, location: Location::TopLeft, rect });
         }
-        let plan = SemanticPlan { actions: vec![Action { object: apple, region: Region::General(crate::fridge::GeneralLocation::TopShelf) }] };
+        let plan = SemanticPlan {
+            actions: vec![Action { object: apple, region: Region::General(crate::fridge::GeneralLocation::TopShelf) }],
+        };
         let g = ground(&world, catalog, &plan, BEAM, SAMPLES);
         assert_eq!(g.placements.len(), 1);
         assert_eq!(g.placements[0].location, Location::TopRight);

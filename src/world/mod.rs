@@ -8,8 +8,8 @@ pub mod complete;
 pub mod fridge3d;
 pub mod grounding;
 pub mod packing;
-pub mod ply;
 pub mod picture;
+pub mod ply;
 pub mod refine;
 pub mod replan;
 
@@ -75,7 +75,10 @@ pub struct Placement {
 /// Placements as the semantic plan they carry out (each at its half-shelf, in order), for the
 /// reward to judge.
 pub fn as_plan(placements: &[Placement]) -> crate::plan::SemanticPlan {
-    let actions = placements.iter().map(|p| crate::plan::Action { object: p.object, region: crate::fridge::Region::Specific(p.location) }).collect();
+    let actions = placements
+        .iter()
+        .map(|p| crate::plan::Action { object: p.object, region: crate::fridge::Region::Specific(p.location) })
+        .collect();
     crate::plan::SemanticPlan { actions }
 }
 

@@ -3,12 +3,12 @@
 //! failed and plans again, up to a number of attempts. The best attempt is kept: most objects
 //! placed, then the highest reward under the preference.
 
-use super::grounding::{self, Grounded};
 use super::World;
-use crate::plan::SemanticPlan;
-use crate::preference::{reward, Preference};
-use crate::reasoner::{Context, PlanFeedback, Reasoner, ReasonerError};
+use super::grounding::{self, Grounded};
 use crate::fridge::{Item, LocationSet};
+use crate::plan::SemanticPlan;
+use crate::preference::{Preference, reward};
+use crate::reasoner::{Context, PlanFeedback, Reasoner, ReasonerError};
 
 /// The paper's limit on attempts.
 pub const ATTEMPTS: usize = 4;
@@ -23,8 +23,15 @@ pub struct Refined {
     pub attempts: usize,
 }
 
-pub async fn plan_and_ground<R: Reasoner>(reasoner: &R, ctx: Context<'_>, preference: &Preference, world: &World, attempts: usize) -> Result<Refined, ReasonerError> {
-    let mut feedback = PlanFeedback { room: crate::fridge::Location::ALL.map(|l| world.widest_gap(l)), ..PlanFeedback::default() };
+pub async fn plan_and_ground<R: Reasoner>(
+    reasoner: &R,
+    ctx: Context<'_>,
+    preference: &Preference,
+    world: &World,
+    attempts: usize,
+) -> Result<Refined, ReasonerError> {
+    let mut feedback =
+        PlanFeedback { room: crate::fridge::Location::ALL.map(|l| world.widest_gap(l)), ..PlanFeedback::default() };
     let mut best: Option<Refined> = None;
     for attempt in 1..=attempts.max(1) {
         let semantic = reasoner.plan(ctx, preference, (attempt > 1).then_some(&feedback)).await?;
@@ -32,7 +39,8 @@ pub async fn plan_and_ground<R: Reasoner>(reasoner: &R, ctx: Context<'_>, prefer
         // The reward of the placements made, at the half-shelves they landed on.
         let placed = super::as_plan(&grounded.placements);
         let r = reward(ctx.catalog, preference, &ctx.scenario.initial, &placed);
-        let better = best.as_ref().is_none_or(|b| (grounded.placements.len(), r) > (b.grounded.placements.len(), b.reward));
+        let better =
+            best.as_ref().is_none_or(|b| (grounded.placements.len(), r) > (b.grounded.placements.len(), b.reward));
         let done = grounded.unplaced.is_empty() && r >= 1.0;
         for &object in &grounded.unplaced {
             if let Some(a) = semantic.actions.iter().find(|a| a.object == object) {

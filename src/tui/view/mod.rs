@@ -4,11 +4,11 @@
 mod panels;
 mod shelf;
 
+use ratatui::Frame;
 use ratatui::layout::{Constraint, Direction, Layout, Rect};
 use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Borders, Clear, Paragraph, Wrap};
-use ratatui::Frame;
 
 use super::app::{App, Phase};
 use super::keys::{self, KEYS};
@@ -37,8 +37,14 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
             Constraint::Length(1),
         ])
         .split(area);
-    let top = Layout::default().direction(Direction::Horizontal).constraints([Constraint::Percentage(42), Constraint::Percentage(58)]).split(rows[0]);
-    let bottom = Layout::default().direction(Direction::Horizontal).constraints([Constraint::Percentage(62), Constraint::Percentage(38)]).split(rows[2]);
+    let top = Layout::default()
+        .direction(Direction::Horizontal)
+        .constraints([Constraint::Percentage(42), Constraint::Percentage(58)])
+        .split(rows[0]);
+    let bottom = Layout::default()
+        .direction(Direction::Horizontal)
+        .constraints([Constraint::Percentage(62), Constraint::Percentage(38)])
+        .split(rows[2]);
     panels::demonstrations(frame, top[0], app, theme);
     panels::candidates(frame, top[1], app, theme);
     panels::question(frame, rows[1], app, theme);
@@ -55,7 +61,10 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
 
 /// A bordered block with a title, in the theme's colours.
 fn panel<'a>(title: &'a str, theme: &Theme) -> Block<'a> {
-    Block::default().borders(Borders::ALL).border_style(theme.border()).title(Span::styled(format!(" {title} "), theme.title()))
+    Block::default()
+        .borders(Borders::ALL)
+        .border_style(theme.border())
+        .title(Span::styled(format!(" {title} "), theme.title()))
 }
 
 /// What the engine is doing, in a word, with a spinner while it works.
@@ -97,7 +106,10 @@ fn help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         .iter()
         .map(|b| {
             let now = if (b.active)(app) { "" } else { "  (not now)" };
-            Line::from(vec![Span::styled(format!(" {:>7}  ", b.label), theme.accent()), Span::styled(format!("{}{now}", b.does), theme.text())])
+            Line::from(vec![
+                Span::styled(format!(" {:>7}  ", b.label), theme.accent()),
+                Span::styled(format!("{}{now}", b.does), theme.text()),
+            ])
         })
         .collect();
     let rect = centred(area, 64, lines.len() as u16 + 2);
@@ -108,7 +120,11 @@ fn help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
 fn error(frame: &mut Frame, area: Rect, message: &str, theme: &Theme) {
     let rect = centred(area, 70, 7);
     frame.render_widget(Clear, rect);
-    let text = vec![Line::from(Span::styled(format!("✗ {message}"), theme.error())), Line::from(""), Line::from(Span::styled("Esc closes this; your answers so far are kept.", theme.dim()))];
+    let text = vec![
+        Line::from(Span::styled(format!("✗ {message}"), theme.error())),
+        Line::from(""),
+        Line::from(Span::styled("Esc closes this; your answers so far are kept.", theme.dim())),
+    ];
     frame.render_widget(Paragraph::new(text).wrap(Wrap { trim: true }).block(panel("Error", theme)), rect);
 }
 

@@ -1,13 +1,13 @@
 //! The text panels: the demonstrations, the candidate preferences with their posterior bars, the
 //! current question (or why the engine stopped), and the log.
 
+use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
-use ratatui::Frame;
 
-use super::{panel, SPINNER};
+use super::{SPINNER, panel};
 use crate::fridge::{Category, Location};
 use crate::tui::app::{App, Phase};
 use crate::tui::theme::Theme;
@@ -28,7 +28,12 @@ fn short(l: Location) -> &'static str {
 /// the rest is the fridge before.
 pub fn demonstrations(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let catalog = app.catalog;
-    let needed: usize = app.case.demonstrations.iter().map(|d| 1 + Location::ALL.iter().filter(|&&l| !d.final_state.at(l).is_empty()).count()).sum();
+    let needed: usize = app
+        .case
+        .demonstrations
+        .iter()
+        .map(|d| 1 + Location::ALL.iter().filter(|&&l| !d.final_state.at(l).is_empty()).count())
+        .sum();
     if needed > area.height.saturating_sub(2) as usize {
         return demonstrations_compact(frame, area, app, theme);
     }
@@ -66,12 +71,16 @@ fn demonstrations_compact(frame: &mut Frame, area: Rect, app: &App, theme: &Them
         .map(|(i, d)| {
             let mut spans = vec![Span::styled(format!("Demo {}: ", i + 1), theme.accent())];
             for l in Location::ALL {
-                let put: Vec<_> = d.final_state.at(l).iter().filter(|it| d.objects_to_put_away.contains(&it.object)).collect();
+                let put: Vec<_> =
+                    d.final_state.at(l).iter().filter(|it| d.objects_to_put_away.contains(&it.object)).collect();
                 if put.is_empty() {
                     continue;
                 }
                 for it in put {
-                    spans.push(Span::styled(format!("+{} ", catalog.name(it.object)), theme.category(catalog.category(it.object)).add_modifier(Modifier::BOLD)));
+                    spans.push(Span::styled(
+                        format!("+{} ", catalog.name(it.object)),
+                        theme.category(catalog.category(it.object)).add_modifier(Modifier::BOLD),
+                    ));
                 }
                 spans.push(Span::styled(format!("→ {}  ", short(l)), theme.dim()));
             }
@@ -114,7 +123,9 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     for f in order {
         let label = &session.factors[f].label;
         let groups = session.candidates(f);
-        let strip = |text: &str| text.strip_prefix(label.as_str()).map(|t| t.trim_start().to_string()).unwrap_or_else(|| text.to_string());
+        let strip = |text: &str| {
+            text.strip_prefix(label.as_str()).map(|t| t.trim_start().to_string()).unwrap_or_else(|| text.to_string())
+        };
         let settled = groups.first().is_some_and(|g| g.1 >= 0.99) && Some(f) != asked;
         let style = Category::ALL.iter().find(|c| c.name() == label).map_or(theme.text(), |&c| theme.category(c));
         if settled {
@@ -125,7 +136,10 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             continue;
         }
         let mark = if Some(f) == asked { " ◀ asked" } else { "" };
-        lines.push(Line::from(vec![Span::styled(label.clone(), style.add_modifier(Modifier::BOLD)), Span::styled(mark, theme.accent())]));
+        lines.push(Line::from(vec![
+            Span::styled(label.clone(), style.add_modifier(Modifier::BOLD)),
+            Span::styled(mark, theme.accent()),
+        ]));
         for (i, (text, p)) in groups.iter().take(3).enumerate() {
             let favoured = i == 0;
             let mut spans = vec![Span::styled(if favoured { " ▶ " } else { "   " }, theme.accent())];
@@ -149,28 +163,49 @@ pub fn question(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
                 Line::from(Span::styled("[y] yes   [n] no   [s] skip   [u] undo the last answer", theme.dim())),
             ],
         ),
-        (Phase::Preparing, _) => ("Question".to_string(), vec![Line::from(Span::styled("Reading the demonstrations and weighing every rule…", theme.dim()))]),
-        (Phase::Thinking(_), _) => ("Question".to_string(), vec![Line::from(Span::styled("Taking the answer into account…", theme.dim()))]),
+        (Phase::Preparing, _) => (
+            "Question".to_string(),
+            vec![Line::from(Span::styled("Reading the demonstrations and weighing every rule…", theme.dim()))],
+        ),
+        (Phase::Thinking(_), _) => {
+            ("Question".to_string(), vec![Line::from(Span::styled("Taking the answer into account…", theme.dim()))])
+        }
         (Phase::Planning(r) | Phase::PlanShown(r), _) => (
             format!("Stopped after {n} question{}", if n == 1 { "" } else { "s" }),
             vec![
                 Line::from(Span::styled(format!("✓ {r}"), theme.text())),
                 Line::from(Span::styled(
-                    if matches!(app.phase, Phase::PlanShown(_)) { "[a] accept the plan and send it to the robot   [u] undo the last answer" } else { "planning where everything goes…" },
+                    if matches!(app.phase, Phase::PlanShown(_)) {
+                        "[a] accept the plan and send it to the robot   [u] undo the last answer"
+                    } else {
+                        "planning where everything goes…"
+                    },
                     theme.dim(),
                 )),
             ],
         ),
         (Phase::Executing { done }, _) => {
             let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
-            ("Robot".to_string(), vec![Line::from(Span::styled(format!("placing: {done} of {total} done"), theme.accent()))])
+            (
+                "Robot".to_string(),
+                vec![Line::from(Span::styled(format!("placing: {done} of {total} done"), theme.accent()))],
+            )
         }
         (Phase::Done, _) => {
             let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
-            ("Done".to_string(), vec![Line::from(Span::styled(format!("✓ the robot placed all {total} objects of the plan"), theme.accent()))])
+            (
+                "Done".to_string(),
+                vec![Line::from(Span::styled(
+                    format!("✓ the robot placed all {total} objects of the plan"),
+                    theme.accent(),
+                ))],
+            )
         }
         (Phase::Asking(_), None) => ("Question".to_string(), Vec::new()),
-        (Phase::Failed, _) => ("Stopped".to_string(), vec![Line::from(Span::styled("✗ the work cannot go on (see the log); q quits", theme.error()))]),
+        (Phase::Failed, _) => (
+            "Stopped".to_string(),
+            vec![Line::from(Span::styled("✗ the work cannot go on (see the log); q quits", theme.error()))],
+        ),
     };
     frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: true }).block(panel(&title, theme)), area);
 }

@@ -2,11 +2,11 @@
 //! in it, the planned placements at their positions (reversed until the robot has placed them,
 //! then underlined), coloured and filled by category with a legend; and the plan as a list.
 
+use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
-use ratatui::Frame;
 
 use super::panel;
 use crate::fridge::{Category, Shelf};
@@ -63,12 +63,30 @@ pub fn map(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         let col = |x: f64| ((x.clamp(0.0, 1.0)) * inner_w as f64).round() as usize;
         for p in app.world.placed.iter().filter(|p| (p.rect.y - floor).abs() < 1e-6) {
             let style = theme.category(catalog.category(p.object));
-            paint(&mut row, col(p.rect.x), col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1), catalog.name(p.object), style, fill(catalog.category(p.object)));
+            paint(
+                &mut row,
+                col(p.rect.x),
+                col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1),
+                catalog.name(p.object),
+                style,
+                fill(catalog.category(p.object)),
+            );
         }
         for (i, p) in planned.iter().enumerate().filter(|(_, p)| (p.rect.y - floor).abs() < 1e-6) {
             let base = theme.category(catalog.category(p.object));
-            let style = if i < done { base.add_modifier(Modifier::UNDERLINED | Modifier::BOLD) } else { base.add_modifier(Modifier::REVERSED) };
-            paint(&mut row, col(p.rect.x), col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1), catalog.name(p.object), style, fill(catalog.category(p.object)));
+            let style = if i < done {
+                base.add_modifier(Modifier::UNDERLINED | Modifier::BOLD)
+            } else {
+                base.add_modifier(Modifier::REVERSED)
+            };
+            paint(
+                &mut row,
+                col(p.rect.x),
+                col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1),
+                catalog.name(p.object),
+                style,
+                fill(catalog.category(p.object)),
+            );
         }
         lines.push(Line::from(row.into_iter().map(|(c, s)| Span::styled(c.to_string(), s)).collect::<Vec<_>>()));
         // The shelf's floor, with its name on it.
@@ -81,7 +99,8 @@ pub fn map(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         let names: Vec<&str> = plan.unplaced.iter().map(|&o| catalog.name(o)).collect();
         lines.push(Line::from(Span::styled(format!("⚠ did not fit: {}", names.join(", ")), theme.error())));
     }
-    let mut legend: Vec<Span> = Category::ALL.iter().map(|&c| Span::styled(format!("{} {}  ", fill(c), c.name()), theme.category(c))).collect();
+    let mut legend: Vec<Span> =
+        Category::ALL.iter().map(|&c| Span::styled(format!("{} {}  ", fill(c), c.name()), theme.category(c))).collect();
     legend.push(Span::styled("reversed: planned · underlined: placed", theme.dim()));
     lines.push(Line::from(legend));
     frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }).block(panel("Shelf map", theme)), area);
@@ -100,7 +119,13 @@ pub fn plan_list(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let mark = if i < done { "✓" } else if i == done && matches!(app.phase, Phase::Executing { .. }) { "…" } else { " " };
+            let mark = if i < done {
+                "✓"
+            } else if i == done && matches!(app.phase, Phase::Executing { .. }) {
+                "…"
+            } else {
+                " "
+            };
             Line::from(vec![
                 Span::styled(format!("{mark} {}. ", i + 1), theme.accent()),
                 Span::styled(app.catalog.name(p.object).to_string(), theme.category(app.catalog.category(p.object))),

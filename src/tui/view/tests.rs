@@ -4,20 +4,20 @@
 
 use std::time::Duration;
 
+use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
 use ratatui::style::{Color, Modifier};
-use ratatui::Terminal;
 
 use super::draw;
 use crate::dataset::format::parse;
 use crate::fridge::Catalog;
 use crate::learner::LearnerConfig;
 use crate::reasoner::embedded::Embedded;
-use crate::tui::app::{update, Action, App, Effect, Phase};
+use crate::tui::app::{Action, App, Effect, Phase, update};
 use crate::tui::keys::Command;
 use crate::tui::theme::Theme;
-use crate::tui::{settle, Worker};
+use crate::tui::{Worker, settle};
 use crate::world::{Fridge2D, World};
 
 const SIZES: [(u16, u16); 2] = [(80, 24), (120, 40)];
@@ -35,7 +35,8 @@ fn new_app() -> App {
 
 /// Runs effects the way the console's worker does, and feeds their results back.
 fn run(app: &mut App, effects: Vec<Effect>) {
-    let worker = Worker::new(Embedded::default(), LearnerConfig::default(), app.case.clone(), app.scenario, Duration::ZERO);
+    let worker =
+        Worker::new(Embedded::default(), LearnerConfig::default(), app.case.clone(), app.scenario, Duration::ZERO);
     futures::executor::block_on(settle(app, &worker, effects));
 }
 
@@ -193,7 +194,9 @@ fn find(buf: &Buffer, needle: &str) -> Option<(u16, u16)> {
     rows.iter().enumerate().find_map(|(y, r)| {
         let chars: Vec<char> = r.chars().collect();
         let n: Vec<char> = needle.chars().collect();
-        (0..chars.len().saturating_sub(n.len() - 1)).find(|&x| chars[x..x + n.len()] == n[..]).map(|x| (x as u16, y as u16))
+        (0..chars.len().saturating_sub(n.len() - 1))
+            .find(|&x| chars[x..x + n.len()] == n[..])
+            .map(|x| (x as u16, y as u16))
     })
 }
 
@@ -222,7 +225,9 @@ fn planned_objects_are_reversed_and_placed_ones_underlined_in_their_category_col
         let rows = text_rows(&buf);
         let map_start = rows.iter().position(|r| r.contains(" Shelf map ")).unwrap();
         let (x, y) = (map_start..rows.len())
-            .find_map(|y| rows[y].find(&name).filter(|&x| x < 70).map(|x| (rows[y][..x].chars().count() as u16, y as u16)))
+            .find_map(|y| {
+                rows[y].find(&name).filter(|&x| x < 70).map(|x| (rows[y][..x].chars().count() as u16, y as u16))
+            })
             .expect("the planned object on the map");
         buf[(x, y)].clone()
     };
@@ -247,7 +252,8 @@ fn the_monochrome_theme_uses_no_colour_but_keeps_the_glyphs_and_modifiers() {
         }
     }
     assert!(find(buf, "▶").is_some() && find(buf, "%").is_some());
-    let reversed = (0..buf.area.height).any(|y| (0..buf.area.width).any(|x| buf[(x, y)].modifier.contains(Modifier::REVERSED)));
+    let reversed =
+        (0..buf.area.height).any(|y| (0..buf.area.width).any(|x| buf[(x, y)].modifier.contains(Modifier::REVERSED)));
     assert!(reversed, "planned objects still stand out");
 }
 
@@ -293,8 +299,12 @@ fn objects_that_do_not_fit_are_flagged_on_the_map_even_at_80x24() {
     let theme = Theme::builtin("default").unwrap();
     for size in SIZES {
         let t = render(&app, &theme, size);
-        let (x, y) = find(t.backend().buffer(), "⚠ did not fit: watermelon").unwrap_or_else(|| panic!("{size:?}:\n{}", t.backend()));
+        let (x, y) = find(t.backend().buffer(), "⚠ did not fit: watermelon")
+            .unwrap_or_else(|| panic!("{size:?}:\n{}", t.backend()));
         assert_eq!(t.backend().buffer()[(x, y)].fg, theme.error, "{size:?}");
-        assert!(find(t.backend().buffer(), "✗ watermelon: did not fit").is_some(), "{size:?}: the plan list says so too");
+        assert!(
+            find(t.backend().buffer(), "✗ watermelon: did not fit").is_some(),
+            "{size:?}: the plan list says so too"
+        );
     }
 }
