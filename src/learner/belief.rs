@@ -30,12 +30,24 @@ impl FactorBelief {
 
     /// The most probable hypothesis of the group (its representative in plans and reports).
     pub fn representative(&self, g: &Group) -> usize {
-        g.members.iter().copied().max_by(|&a, &b| self.weight[a].total_cmp(&self.weight[b])).unwrap_or(0)
+        first_max(g.members.iter().copied(), &self.weight)
     }
 
     pub fn map_hypothesis(&self) -> usize {
-        (0..self.weight.len()).max_by(|&a, &b| self.weight[a].total_cmp(&self.weight[b])).unwrap_or(0)
+        first_max(0..self.weight.len(), &self.weight)
     }
+}
+
+/// The index with the greatest weight; among tied maxima, the first. Every "most probable"
+/// choice breaks ties this way, so the MAP hypothesis, a group's representative and the order
+/// groups are built in agree.
+pub fn first_max(indices: impl Iterator<Item = usize>, weight: &[f64]) -> usize {
+    indices
+        .fold(None, |best: Option<usize>, i| match best {
+            Some(b) if weight[b] >= weight[i] => Some(b),
+            _ => Some(i),
+        })
+        .unwrap_or(0)
 }
 
 /// The posterior as a mixture of factorized components: P(θ) = Σ_m π_m Π_f w[m][f](θ_f).

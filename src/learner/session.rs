@@ -42,6 +42,8 @@ pub struct Session {
     pub factors: Vec<FactorBelief>,
     pub plans: Vec<SemanticPlan>,
     pub plan_preferences: Vec<Preference>,
+    /// The library index of the plan made for the most probable preference before any answer.
+    map_plan: usize,
     /// `reward[f][j][h]` = R(plan j, hypothesis h of factor f).
     reward: Vec<Vec<Vec<f64>>>,
     pub questions: Vec<QuestionEntry>,
@@ -59,10 +61,25 @@ impl Session {
         config: LearnerConfig,
     ) -> Result<Session, ReasonerError> {
         let space = reasoner.propose(ctx).await?;
+        if space.factors.is_empty() {
+            return Err(ReasonerError::Failed {
+                role: "propose",
+                message: "no candidate preference was proposed".into(),
+            });
+        }
+        for c in &space.components {
+            checked("propose", "a mixture component's weight", c.weight, f64::INFINITY)?;
+            for w in c.factor_weights.iter().flatten() {
+                checked("propose", "a mixture component's hypothesis weight", *w, f64::INFINITY)?;
+            }
+        }
         let mut factors: Vec<FactorBelief> = Vec::new();
         for f in space.factors {
+            for h in &f.hypotheses {
+                checked("propose", &format!("the prior of a candidate for {}", f.label), h.prior, f64::INFINITY)?;
+            }
             let total: f64 = f.hypotheses.iter().map(|h| h.prior).sum();
-            if f.hypotheses.is_empty() || total.is_nan() || total <= 0.0 {
+            if f.hypotheses.is_empty() || !total.is_finite() || total <= 0.0 {
                 return Err(ReasonerError::Failed {
                     role: "propose",
                     message: format!("no candidate for {}", f.label),
@@ -86,6 +103,7 @@ impl Session {
             factors,
             plans: Vec::new(),
             plan_preferences: Vec::new(),
+            map_plan: 0,
             reward: Vec::new(),
             questions: Vec::new(),
             prior_mixture: mixture.clone(),
@@ -100,6 +118,9 @@ impl Session {
         }
         session.reward = vec![Vec::new(); session.factors.len()];
         session.build_groups(reasoner, ctx).await?;
+        let map = session.map_preference();
+        let map_plan = reasoner.plan(ctx, &map, None).await?;
+        session.map_plan = session.add_plan(reasoner, ctx, map_plan, map).await?;
         session.build_questions(reasoner, ctx).await?;
         session.extend_library(reasoner, ctx).await?;
         Ok(session)
@@ -160,7 +181,10 @@ impl Session {
         }
         for fi in 0..self.factors.len() {
             let scores = join_all(self.factors[fi].hypotheses.iter().map(|h| reasoner.score(ctx, &plan, h))).await;
-            let row = scores.into_iter().collect::<Result<Vec<f64>, _>>()?;
+            let row = scores
+                .into_iter()
+                .map(|s| s.and_then(|s| checked("score", "a plan's reward", s, 1.0)))
+                .collect::<Result<Vec<f64>, _>>()?;
             self.reward[fi].push(row);
         }
         self.plans.push(plan);
@@ -192,7 +216,10 @@ impl Session {
             let likelihoods =
                 join_all(fresh.iter().map(|q| join_all(hyps.iter().map(move |h| reasoner.p_yes(ctx, q, h))))).await;
             for (question, ps) in fresh.into_iter().zip(likelihoods) {
-                let p_yes = ps.into_iter().collect::<Result<Vec<f64>, _>>()?;
+                let p_yes = ps
+                    .into_iter()
+                    .map(|p| p.and_then(|p| checked("p_yes", "an answer likelihood", p, 1.0)))
+                    .collect::<Result<Vec<f64>, _>>()?;
                 self.questions.push(QuestionEntry { question, factor: fi, p_yes });
             }
         }
@@ -263,12 +290,22 @@ impl Session {
         Outcome { plan: self.plans[j].clone(), preference: self.plan_preferences[j], expected_disadvantage: eds[j] }
     }
 
-    /// The plan of the MAP preference, before any question (the non-interactive answer).
+    /// The plan made for the preference that was most probable before any question (the
+    /// non-interactive answer).
     pub fn map_outcome(&self) -> Outcome {
-        let pref = self.map_preference();
-        let eds = self.expected_disadvantages();
-        let j = self.plan_preferences.iter().position(|p| *p == pref).unwrap_or(0);
-        Outcome { plan: self.plans[j].clone(), preference: pref, expected_disadvantage: eds[j] }
+        let j = self.map_plan;
+        Outcome {
+            plan: self.plans[j].clone(),
+            preference: self.prior_map_preference(),
+            expected_disadvantage: self.expected_disadvantages()[j],
+        }
+    }
+
+    /// The most probable hypothesis of every factor under the prior, merged.
+    fn prior_map_preference(&self) -> Preference {
+        self.factors.iter().fold(Preference::new(), |p, f| {
+            p.merged(&f.hypotheses[super::belief::first_max(0..f.prior.len(), &f.prior)])
+        })
     }
 
     pub fn asked(&self) -> usize {
@@ -376,6 +413,17 @@ impl Session {
             .collect();
         out.sort_by(|a, b| b.1.total_cmp(&a.1));
         out
+    }
+}
+
+/// A number a reasoner returned, checked to be finite and in [0, `max`]: a bad value is a
+/// clear error naming the role, never a panic or a silent NaN further on.
+fn checked(role: &'static str, what: &str, value: f64, max: f64) -> Result<f64, ReasonerError> {
+    if value.is_finite() && (0.0..=max).contains(&value) {
+        Ok(value)
+    } else {
+        let range = if max.is_finite() { format!("between 0 and {max}") } else { "finite and not negative".into() };
+        Err(ReasonerError::Failed { role, message: format!("{what} is {value}; it must be {range}") })
     }
 }
 

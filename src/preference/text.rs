@@ -73,8 +73,19 @@ pub fn parse_clause(clause: &str) -> Result<(Category, Rule), ParseError> {
         Location::parse(s).ok_or_else(|| fail(&format!("'{s}' is not a half-shelf")))
     };
 
-    if let Some((c, _)) = t.split_once(" together") {
-        return Ok((category(c)?, Rule::Together));
+    if let Some((c, rest)) = t.split_once(" together") {
+        // `{c} together next to existing {c}` (canonical, `regardless …` already stripped) or
+        // plain `{c} together`; any other wording with "together" is not ours to guess.
+        let c = category(c)?;
+        let rest = rest.trim();
+        let same = match rest.strip_prefix("next to ") {
+            Some(d) => category(d.trim_start_matches("existing ").trim())? == c,
+            None => rest.is_empty(),
+        };
+        if !same {
+            return Err(fail(&format!("expected '{c} together next to existing {c}'")));
+        }
+        return Ok((c, Rule::Together));
     }
     if let Some((c, d)) = t.split_once(" next to ") {
         let (c, d) = (category(c)?, category(d.trim_start_matches("existing ").trim())?);
@@ -184,6 +195,15 @@ mod tests {
         assert!(err.to_string().contains("'roof' is not a location"), "{err}");
         let err = parse("I want fruits on the top shelf but milk on the bottom shelf.").unwrap_err();
         assert!(err.to_string().contains("milk are not fruits"), "{err}");
+        // "together" in other wording is not a together rule.
+        for clause in
+            ["fruits together with vegetables on the top shelf", "fruits together next to existing vegetables"]
+        {
+            let err = parse_clause(clause).unwrap_err();
+            assert_eq!(err.clause, clause);
+            assert!(err.to_string().contains("expected 'fruits together next to existing fruits'"), "{err}");
+        }
+        assert_eq!(parse_clause("fruits kept together").unwrap_err().clause, "fruits kept together");
     }
 
     #[test]

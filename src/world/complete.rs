@@ -97,14 +97,7 @@ pub fn plan(
     let perfect = search.best.as_ref().is_some_and(|b| b.satisfied == n);
     let gave_up = search.nodes >= budget && !perfect;
     let (path, satisfied) = search.best.take().map(|b| (b.path, b.satisfied)).unwrap_or_default();
-    let placements = realize(world, catalog, &path);
-    let placed: Vec<ObjectId> = path.iter().filter_map(|s| s.location.map(|_| s.object)).collect();
-    let mut unplaced = objects.to_vec();
-    for o in &placed {
-        if let Some(i) = unplaced.iter().position(|u| u == o) {
-            unplaced.remove(i);
-        }
-    }
+    let (placements, unplaced) = realize(world, catalog, &path, objects);
     CompletePlan {
         placements,
         unplaced,
@@ -282,7 +275,10 @@ fn lengths(stretches: &[(f64, f64)]) -> Vec<f64> {
 }
 
 /// Positions for a path: each half-shelf's objects packed into its gaps, each pushed left.
-fn realize(world: &World, catalog: &Catalog, path: &[Step]) -> Vec<Placement> {
+/// Every one of `objects` ends up either placed or unplaced: those the path leaves out, and
+/// those of a half-shelf whose packing fails (the search checks every placement, so that
+/// happens only for a path it did not make).
+fn realize(world: &World, catalog: &Catalog, path: &[Step], objects: &[ObjectId]) -> (Vec<Placement>, Vec<ObjectId>) {
     let mut at: HashMap<(Location, usize), Rect> = HashMap::new();
     for l in Location::ALL {
         let members: Vec<(usize, ObjectId)> =
@@ -302,12 +298,20 @@ fn realize(world: &World, catalog: &Catalog, path: &[Step]) -> Vec<Placement> {
             cursor[g] += info.width;
         }
     }
-    path.iter()
+    let placements: Vec<Placement> = path
+        .iter()
         .enumerate()
         .filter_map(|(i, s)| {
             s.location.and_then(|l| at.get(&(l, i)).map(|&rect| Placement { object: s.object, location: l, rect }))
         })
-        .collect()
+        .collect();
+    let mut unplaced = objects.to_vec();
+    for p in &placements {
+        if let Some(i) = unplaced.iter().position(|u| *u == p.object) {
+            unplaced.remove(i);
+        }
+    }
+    (placements, unplaced)
 }
 
 #[cfg(test)]
@@ -334,6 +338,25 @@ mod tests {
         // A sixth apple cannot go there: it is placed elsewhere, breaking the preference.
         let result = plan(&world, catalog, &pref, &[apple; 6], None, NODE_BUDGET);
         assert_eq!((result.placements.len(), result.satisfied, result.unplaced.len()), (6, 5, 0));
+    }
+
+    /// A path that overfills a half-shelf (the search never makes one) still accounts for every
+    /// object: what cannot be packed is reported unplaced, not dropped.
+    #[test]
+    fn every_object_is_placed_or_reported_unplaced() {
+        let catalog = Catalog::builtin();
+        let (apple, melon) = (catalog.id("apple").unwrap(), catalog.id("watermelon").unwrap());
+        let world = World::empty(Fridge2D::benchmark());
+        let objects = [apple; 7];
+        let mut path: Vec<Step> =
+            objects.iter().map(|&o| Step { object: o, location: Some(Location::TopLeft) }).collect();
+        path.push(Step { object: melon, location: None });
+        let (placements, unplaced) = realize(&world, catalog, &path, &[&objects[..], &[melon]].concat());
+        assert!(placements.is_empty(), "seven 0.1-wide apples do not pack into 0.5");
+        assert_eq!(unplaced.len(), 8);
+        path.truncate(3);
+        let (placements, unplaced) = realize(&world, catalog, &path, &[apple, apple, apple, melon]);
+        assert_eq!((placements.len(), unplaced), (3, vec![melon]));
     }
 
     #[test]
