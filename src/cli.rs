@@ -178,9 +178,11 @@ pub struct PlanArgs {
     pub case: Option<String>,
     #[arg(long, default_value_t = 0)]
     pub scenario: usize,
-    /// Whose preference to plan for: `gt` (the case's ground truth) or `learned` (what apricot
-    /// learns from a noise-free simulated user).
-    #[arg(long, default_value = "gt")]
+    /// Whose preference to plan for: `gt` (the case's ground truth), `learned` (what apricot
+    /// learns from a noise-free simulated user), `map` (the most probable preference given the
+    /// demonstrations alone, no questions) or `auto` (`gt` when the case has an answer key,
+    /// else `map`).
+    #[arg(long, default_value = "auto")]
     pub preference: String,
     /// Plan with the complete planner instead of beam search with refinement.
     #[arg(long)]
@@ -483,7 +485,7 @@ async fn learn(args: LearnArgs) -> Result<()> {
     println!(
         "case {} ({}), scenario {}: put away {}",
         case.id,
-        case.group.name(),
+        case.group_name(),
         args.scenario,
         scenario.objects_to_put_away.iter().map(|&o| catalog.name(o)).collect::<Vec<_>>().join(", ")
     );
@@ -519,8 +521,17 @@ async fn plan(args: PlanArgs) -> Result<()> {
     let (case, scenario) = case_and_scenario(args.case.as_deref(), args.scenario)?;
     let catalog = Catalog::builtin();
     let reasoner = Embedded::new(args.engine.reasoner()?);
-    let preference = match args.preference.as_str() {
+    let choice = match args.preference.as_str() {
+        "auto" if case.gt_preference.is_none() => "map",
+        "auto" => "gt",
+        other => other,
+    };
+    let preference = match choice {
         "gt" => case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id))?,
+        "map" => {
+            let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &scenario };
+            crate::learner::Session::prepare(&reasoner, ctx, args.engine.learner()?).await?.map_outcome().preference
+        }
         "learned" => {
             let truth = case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id))?;
             let mut user = SimulatedUser::oracle(truth);
@@ -528,7 +539,7 @@ async fn plan(args: PlanArgs) -> Result<()> {
                 .await?
                 .preference
         }
-        other => bail!("--preference: expected gt or learned, got '{other}'"),
+        other => bail!("--preference: expected auto, gt, learned or map, got '{other}'"),
     };
     let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &scenario };
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
@@ -536,7 +547,7 @@ async fn plan(args: PlanArgs) -> Result<()> {
     println!(
         "case {} ({}), scenario {}, {} objects already in the fridge",
         case.id,
-        case.group.name(),
+        case.group_name(),
         args.scenario,
         world.placed.len()
     );
@@ -696,6 +707,13 @@ async fn bench(args: BenchArgs) -> Result<()> {
     };
     if !(0.0..=1.0).contains(&args.noise) {
         bail!("--noise must be in [0, 1], got {}", args.noise);
+    }
+    if let Some(case) = cases.iter().find(|c| c.gt_preference.is_none()) {
+        bail!(
+            "{}: case {} has no gt_preference (answer key): the benchmark judges every case against its truth",
+            dataset.display(),
+            case.id
+        );
     }
     let reasoner = args.engine.reasoner()?;
     let mut results = Results::default();

@@ -155,7 +155,7 @@ fn a_case_must_be_an_object() {
     assert_eq!(
         load_error(&path),
         format!(
-            "{file}: case 7: expected an object with type, gt_preference, demonstrations and scenarios, found a list"
+            "{file}: case 7: expected an object with demonstrations and scenarios (and optionally type, group and gt_preference), found a list"
         )
     );
 }
@@ -192,10 +192,10 @@ fn a_missing_field_is_named_with_its_path() {
     let line = run_fails(&["learn", "--case", &spec(&file, "7"), "--user", "oracle"]);
     assert_eq!(line, format!("error: {file}: case 7: scenarios[0].initial_state: missing field"));
 
-    let (path, file) = write_case("missing-type.json", |c| {
-        c.as_object_mut().unwrap().remove("type");
+    let (path, file) = write_case("missing-demonstrations.json", |c| {
+        c.as_object_mut().unwrap().remove("demonstrations");
     });
-    assert_eq!(load_error(&path), format!("{file}: case 7: type: missing field"));
+    assert_eq!(load_error(&path), format!("{file}: case 7: demonstrations: missing field"));
 }
 
 #[test]

@@ -67,7 +67,7 @@ fn a_coin_flipping_user_teaches_nothing() {
 fn undo_restores_the_posterior_exactly() {
     let cases = dev_sample();
     let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
-    let case = cases.iter().find(|c| c.group == dataset::Group::Conditional).unwrap();
+    let case = cases.iter().find(|c| c.kind == Some(dataset::Group::Conditional)).unwrap();
     let reasoner = Embedded::new(EmbeddedConfig::default());
     let ctx =
         Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use super::methods::Solved;
-use crate::dataset::{Case, Group};
+use crate::dataset::{Case, TruthError};
 use crate::fridge::Catalog;
 use crate::preference::{reward, text};
 
@@ -43,13 +43,13 @@ pub struct CaseRecord {
 
 impl CaseRecord {
     /// Judges the plan against the ground truth: correct when R(plan, θ*) = 1.
-    pub fn new(case: &Case, scenario: usize, solved: &Solved) -> Result<CaseRecord, text::ParseError> {
+    pub fn new(case: &Case, scenario: usize, solved: &Solved) -> Result<CaseRecord, TruthError> {
         let catalog = Catalog::builtin();
         let truth = case.ground_truth()?;
         let r = reward(catalog, &truth, &case.scenarios[scenario].initial, &solved.plan);
         Ok(CaseRecord {
             id: case.id.clone(),
-            group: case.group.name().to_string(),
+            group: case.group_name().to_string(),
             scenario,
             num_queries: solved.queries.len(),
             queries: solved
@@ -117,9 +117,16 @@ pub fn table(results: &Results) -> String {
         "method", "group", "cases", "accuracy", "queries", "time (s)"
     );
     for (name, m) in &results.methods {
-        let groups = Group::ALL.iter().map(|g| (g.name(), Some(*g))).chain(std::iter::once(("all", None)));
-        for (label, g) in groups {
-            let s = summarize(m.cases.iter().filter(|r| g.is_none_or(|g| r.group == g.name())));
+        let mut names: Vec<&str> = Vec::new();
+        for r in &m.cases {
+            if !names.contains(&r.group.as_str()) {
+                names.push(&r.group);
+            }
+        }
+        let groups = names.into_iter().map(Some).chain(std::iter::once(None));
+        for g in groups {
+            let label = g.unwrap_or("all");
+            let s = summarize(m.cases.iter().filter(|r| g.is_none_or(|g| r.group == g)));
             if s.cases == 0 {
                 continue;
             }

@@ -56,16 +56,35 @@ pub struct Scenario {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Case {
     pub id: String,
-    pub group: Group,
-    pub gt_preference: String,
+    /// The file's `type`: the benchmark group the case was drawn for, when it says.
+    pub kind: Option<Group>,
+    /// The file's `group`: a finer label for reports (a generator profile's group), when it says.
+    pub label: Option<String>,
+    /// The answer key. A household's own case has none: it can be learned and planned, not judged.
+    pub gt_preference: Option<String>,
     pub demonstrations: Vec<Demonstration>,
     pub scenarios: Vec<Scenario>,
 }
 
+/// Why a case cannot say what its person wants.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TruthError {
+    #[error("case {0} has no gt_preference (answer key), so it cannot be judged")]
+    Missing(String),
+    #[error(transparent)]
+    Unreadable(#[from] text::ParseError),
+}
+
 impl Case {
     /// The ground truth as rules. For evaluators and simulated users only.
-    pub fn ground_truth(&self) -> Result<Preference, text::ParseError> {
-        text::parse(&self.gt_preference)
+    pub fn ground_truth(&self) -> Result<Preference, TruthError> {
+        let sentence = self.gt_preference.as_deref().ok_or_else(|| TruthError::Missing(self.id.clone()))?;
+        Ok(text::parse(sentence)?)
+    }
+
+    /// The name reports group the case under: its label, else its type, else `unlabelled`.
+    pub fn group_name(&self) -> &str {
+        self.label.as_deref().or(self.kind.map(Group::name)).unwrap_or("unlabelled")
     }
 
     /// Every fridge state the case shows: each demonstration's before and after, then each

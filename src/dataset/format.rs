@@ -122,16 +122,23 @@ impl Reader<'_> {
             return Err(DatasetError::Other {
                 file: self.file.into(),
                 message: format!(
-                    "case {}: expected an object with type, gt_preference, demonstrations and scenarios, found {}",
+                    "case {}: expected an object with demonstrations and scenarios (and optionally type, group and gt_preference), found {}",
                     self.case,
                     kind_of(v)
                 ),
             });
         }
-        let kind = self.string(self.get(v, "type", "")?, "type")?;
-        let group = Group::parse(kind).ok_or_else(|| self.fail("type", format!("unknown case type '{kind}'")))?;
-        let gt = self.string(self.get(v, "gt_preference", "")?, "gt_preference")?.to_string();
-        self.ground_truth(&gt)?;
+        let kind = match self.optional_string(v, "type")? {
+            Some(kind) => {
+                Some(Group::parse(kind).ok_or_else(|| self.fail("type", format!("unknown case type '{kind}'")))?)
+            }
+            None => None,
+        };
+        let label = self.optional_string(v, "group")?.map(str::to_string);
+        let gt = self.optional_string(v, "gt_preference")?.map(str::to_string);
+        if let Some(gt) = &gt {
+            self.ground_truth(gt)?;
+        }
         let demos = self.array(self.get(v, "demonstrations", "")?, "demonstrations")?;
         if demos.is_empty() {
             return Err(self.fail("demonstrations", "a case needs at least one demonstration"));
@@ -168,7 +175,7 @@ impl Reader<'_> {
                 })
             })
             .collect::<Result<Vec<_>, DatasetError>>()?;
-        Ok(Case { id: self.case.to_string(), group, gt_preference: gt, demonstrations, scenarios })
+        Ok(Case { id: self.case.to_string(), kind, label, gt_preference: gt, demonstrations, scenarios })
     }
 
     /// The sentence must read as a preference that gives every category a rule (spec §3).
@@ -224,6 +231,14 @@ impl Reader<'_> {
             ));
         }
         Ok(())
+    }
+
+    /// A string field that may be left out (or given as null).
+    fn optional_string<'v>(&self, obj: &'v Value, field: &str) -> Result<Option<&'v str>, DatasetError> {
+        match obj.get(field) {
+            None | Some(Value::Null) => Ok(None),
+            Some(v) => self.string(v, field).map(Some),
+        }
     }
 
     fn string<'v>(&self, v: &'v Value, path: &str) -> Result<&'v str, DatasetError> {
@@ -330,15 +345,19 @@ pub fn to_json(cases: &[Case]) -> Value {
                 })
             })
             .collect();
-        root.insert(
-            case.id.clone(),
-            json!({
-                "type": case.group.name(),
-                "gt_preference": case.gt_preference,
-                "demonstrations": demos,
-                "scenarios": scenarios,
-            }),
-        );
+        let mut entry = Map::new();
+        if let Some(kind) = case.kind {
+            entry.insert("type".into(), json!(kind.name()));
+        }
+        if let Some(label) = &case.label {
+            entry.insert("group".into(), json!(label));
+        }
+        if let Some(gt) = &case.gt_preference {
+            entry.insert("gt_preference".into(), json!(gt));
+        }
+        entry.insert("demonstrations".into(), json!(demos));
+        entry.insert("scenarios".into(), json!(scenarios));
+        root.insert(case.id.clone(), Value::Object(entry));
     }
     Value::Object(root)
 }

@@ -131,7 +131,14 @@ fn draw_case(rng: &mut Rng, catalog: &Catalog, id: String, group: Group, variant
         let naive = naive_guess(catalog, &demonstrations);
         let scenario = (0..SCENARIO_TRIES).find_map(|_| draw_scenario(rng, catalog, &truth, &naive, discriminating));
         if let Some(scenario) = scenario {
-            return Case { id, group, gt_preference: text::render(&truth), demonstrations, scenarios: vec![scenario] };
+            return Case {
+                id,
+                kind: Some(group),
+                label: None,
+                gt_preference: Some(text::render(&truth)),
+                demonstrations,
+                scenarios: vec![scenario],
+            };
         }
     }
 }
@@ -794,7 +801,7 @@ mod tests {
             assert_eq!(cases.len(), 5 * PER_GROUP);
             for (i, case) in cases.iter().enumerate() {
                 assert_eq!(case.id, i.to_string());
-                assert_eq!(case.group, Group::ALL[i / PER_GROUP]);
+                assert_eq!(case.kind.unwrap(), Group::ALL[i / PER_GROUP]);
                 assert_eq!(case.demonstrations.len(), 2);
                 for d in &case.demonstrations {
                     assert_eq!((d.initial.total(), d.final_state.total(), d.objects_to_put_away.len()), (3, 7, 4));
@@ -825,7 +832,7 @@ mod tests {
                     let mut kinds: Vec<RuleKind> =
                         truth(case).rules().map(|(_, r)| r.kind()).filter(|&k| k != RuleKind::Specific).collect();
                     kinds.sort();
-                    (case.group, kinds)
+                    (case.kind.unwrap(), kinds)
                 })
                 .collect();
             seen.sort();
@@ -906,11 +913,11 @@ mod tests {
 
     #[test]
     fn scenarios_defeat_the_naive_guess() {
-        for case in all_cases().filter(|c| c.group != Group::SpecificLocation) {
-            assert!(is_discriminating(case, 0), "case {} ({})", case.id, case.gt_preference);
+        for case in all_cases().filter(|c| c.kind != Some(Group::SpecificLocation)) {
+            assert!(is_discriminating(case, 0), "case {} ({})", case.id, case.gt_preference.as_deref().unwrap_or(""));
         }
         // Where every rule is a specific location the demonstrations show it exactly.
-        for case in all_cases().filter(|c| c.group == Group::SpecificLocation) {
+        for case in all_cases().filter(|c| c.kind == Some(Group::SpecificLocation)) {
             assert!(!is_discriminating(case, 0), "case {}", case.id);
         }
     }
@@ -920,7 +927,7 @@ mod tests {
         for case in all_cases() {
             let t = truth(case);
             assert!(t.is_complete(), "case {}", case.id);
-            assert_eq!(text::render(&t), case.gt_preference);
+            assert_eq!(Some(text::render(&t)), case.gt_preference);
         }
     }
 
@@ -949,7 +956,7 @@ mod tests {
         );
         let cases = generate(3, 3);
         assert_eq!(cases.len(), 15);
-        assert_eq!(cases.iter().map(|c| c.group).collect::<Vec<_>>()[3..6], [Group::GeneralLocation; 3]);
+        assert_eq!(cases.iter().map(|c| c.kind).collect::<Vec<_>>()[3..6], [Some(Group::GeneralLocation); 3]);
     }
 
     #[test]

@@ -28,7 +28,7 @@ fn describe(case: &Case) -> String {
         .first()
         .map(|s| s.objects_to_put_away.iter().map(|&o| catalog.name(o)).collect())
         .unwrap_or_default();
-    format!("{:>4}  {:<22} put away: {}", case.id, case.group.name(), objects.join(", "))
+    format!("{:>4}  {:<22} put away: {}", case.id, case.group_name(), objects.join(", "))
 }
 
 pub fn draw(frame: &mut Frame, picker: &Picker, theme: &Theme) {
