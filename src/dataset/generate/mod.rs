@@ -1,0 +1,457 @@
+//! Synthetic benchmark cases drawn to spec §4–§5: a ground-truth preference for each group and
+//! sub-variant, two demonstrations whose fridges the preference filled before some half-shelves
+//! were emptied, and a discriminating scenario that has a witness plan.
+//! Owns the drawing, the layout of positions on half-shelves and the searches that check a case
+//! (a witness plan, the naive guess). It decides no rule semantics — what a placement may do is
+//! `Rule::allowed`'s call — and reads nothing from disk.
+
+use super::case::{Case, Demonstration, Group, Scenario};
+use crate::fridge::{Catalog, Category, FridgeState, GeneralLocation, Location, LocationSet, ObjectId, ObjectInfo};
+use crate::plan::SemanticPlan;
+use crate::preference::{Preference, Rule, text};
+use crate::rng::Rng;
+
+mod layout;
+mod search;
+#[cfg(test)]
+mod tests;
+
+pub(super) use layout::{Steer, free_spans, place};
+use search::{Search, find_witness, naive_fails, naive_guess};
+
+const DEMONSTRATIONS: usize = 2;
+const DEMO_OBJECTS: usize = 7;
+const DEMO_PUT_AWAY: usize = 4;
+const SCENARIO_INITIAL: usize = 4;
+const SCENARIO_PUT_AWAY: usize = 6;
+/// Draws of a pair of demonstrations, then of a scenario for them, before the case starts over
+/// with a fresh preference.
+const DEMO_TRIES: usize = 100;
+const SCENARIO_TRIES: usize = 60;
+/// `5 * per_group` cases with ids `"0"`, `"1"`, … in group order, the same for the same seed.
+pub fn generate(seed: u64, per_group: usize) -> Vec<Case> {
+    let root = Rng::new(seed);
+    let catalog = Catalog::builtin();
+    let mut cases = Vec::with_capacity(Group::ALL.len() * per_group);
+    for (g, group) in Group::ALL.into_iter().enumerate() {
+        let mut order = variants(group, per_group);
+        // Shuffled so that a case's id says nothing about its sub-variant.
+        root.fork(u64::MAX - g as u64).shuffle(&mut order);
+        for variant in order {
+            let id = cases.len();
+            cases.push(draw_case(&mut root.fork(id as u64), catalog, id.to_string(), group, variant));
+        }
+    }
+    cases
+}
+
+/// A plan for one scenario that scores R = 1 under the case's ground truth, with the fridge it
+/// leaves behind (positions included, every object inside its half-shelf, none overlapping).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Witness {
+    pub plan: SemanticPlan,
+    pub final_state: FridgeState,
+}
+
+/// Searches for a witness for `case.scenarios[scenario]`. `None` when the ground truth does not
+/// parse, the scenario does not exist, or no plan both satisfies the truth and fits.
+pub fn witness(case: &Case, scenario: usize) -> Option<Witness> {
+    let truth = case.ground_truth().ok()?;
+    find_witness(Catalog::builtin(), &truth, case.scenarios.get(scenario)?)
+}
+
+/// The plan of [`witness`].
+pub fn witness_plan(case: &Case, scenario: usize) -> Option<SemanticPlan> {
+    witness(case, scenario).map(|w| w.plan)
+}
+
+/// Whether the naive guess — every category at the half-shelf where the demonstrations most
+/// often show it, ties broken any way — cannot put the scenario's objects away with R = 1 in a
+/// way that fits, whatever the order.
+pub fn is_discriminating(case: &Case, scenario: usize) -> bool {
+    let catalog = Catalog::builtin();
+    match (case.ground_truth(), case.scenarios.get(scenario)) {
+        (Ok(truth), Some(s)) => naive_fails(catalog, &truth, &naive_guess(catalog, &case.demonstrations), s),
+        _ => false,
+    }
+}
+
+/// The shape of a group's preferences: which rule its special categories get, and how many.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Variant {
+    Specific,
+    General(usize),
+    Together(usize),
+    NextTo,
+    Except(usize),
+    IfSpace(usize),
+}
+
+/// The spec's proportions per group (of 20: 10/10, or 10/5/5 for relative position).
+fn variant_weights(group: Group) -> &'static [(Variant, usize)] {
+    match group {
+        Group::SpecificLocation => &[(Variant::Specific, 1)],
+        Group::GeneralLocation => &[(Variant::General(1), 1), (Variant::General(2), 1)],
+        Group::RelativePosition => &[(Variant::Together(1), 2), (Variant::Together(2), 1), (Variant::NextTo, 1)],
+        Group::SubcategoryException => &[(Variant::Except(1), 1), (Variant::Except(2), 1)],
+        Group::Conditional => &[(Variant::IfSpace(1), 1), (Variant::IfSpace(2), 1)],
+    }
+}
+
+/// The sub-variants of `n` cases, in the spec's proportions scaled to `n`: case i takes the
+/// variant whose share of the weights covers i/n, so n = 20 gives the spec's counts exactly and
+/// the first variant is never left out.
+fn variants(group: Group, n: usize) -> Vec<Variant> {
+    let weights = variant_weights(group);
+    let total: usize = weights.iter().map(|w| w.1).sum();
+    (0..n)
+        .map(|i| {
+            let mut covered = 0;
+            weights
+                .iter()
+                .find(|&&(_, w)| {
+                    covered += w;
+                    i * total < covered * n
+                })
+                .map_or(weights[0].0, |&(v, _)| v)
+        })
+        .collect()
+}
+
+/// Rejection sampling: each attempt draws a fresh preference, demonstrations and scenarios, and
+/// a fair share of attempts succeed, so the loop ends (the tests generate hundreds of cases).
+fn draw_case(rng: &mut Rng, catalog: &Catalog, id: String, group: Group, variant: Variant) -> Case {
+    let discriminating = group != Group::SpecificLocation;
+    loop {
+        let truth = draw_preference(rng, variant);
+        let Some(demonstrations) = draw_demonstrations(rng, catalog, &truth) else { continue };
+        let naive = naive_guess(catalog, &demonstrations);
+        let scenario = (0..SCENARIO_TRIES).find_map(|_| draw_scenario(rng, catalog, &truth, &naive, discriminating));
+        if let Some(scenario) = scenario {
+            return Case {
+                id,
+                kind: Some(group),
+                label: None,
+                gt_preference: Some(text::render(&truth)),
+                demonstrations,
+                scenarios: vec![scenario],
+            };
+        }
+    }
+}
+
+/// A complete preference of the variant's shape. Every category first gets its own half-shelf
+/// (its "home"); the special categories then replace that rule, an exception keeping the home as
+/// its usual place and a conditional as its first place. So the categories not named by the
+/// special rule sit on distinct half-shelves, and no two homes collide.
+fn draw_preference(rng: &mut Rng, variant: Variant) -> Preference {
+    let mut cats = Category::ALL;
+    rng.shuffle(&mut cats);
+    let mut homes = Location::ALL;
+    rng.shuffle(&mut homes);
+    let mut pref = Preference::new();
+    for (&c, &home) in cats.iter().zip(&homes) {
+        pref.set(c, Rule::Specific(home));
+    }
+    match variant {
+        Variant::Specific => {}
+        Variant::General(k) => {
+            let mut places = GeneralLocation::ALL;
+            rng.shuffle(&mut places);
+            for (&c, &g) in cats.iter().zip(&places).take(k) {
+                pref.set(c, Rule::General(g));
+            }
+        }
+        Variant::Together(k) => {
+            for &c in &cats[..k] {
+                pref.set(c, Rule::Together);
+            }
+        }
+        Variant::NextTo => pref.set(cats[0], Rule::NextTo(cats[1])),
+        Variant::Except(k) => {
+            for (&c, &usual) in cats.iter().zip(&homes).take(k) {
+                let attribute = *rng.pick(c.subcategories());
+                let others: Vec<Location> = Location::ALL.into_iter().filter(|&l| l != usual).collect();
+                pref.set(c, Rule::Except { usual, attribute, other: *rng.pick(&others) });
+            }
+        }
+        Variant::IfSpace(k) => {
+            // Overflow never lands on a conditional's first place, so each limit counts only its
+            // own category's objects and one conditional does not trip the other.
+            let spill: Vec<Location> = Location::ALL.into_iter().filter(|l| !homes[..k].contains(l)).collect();
+            for (&c, &first) in cats.iter().zip(&homes).take(k) {
+                let limit = 1 + rng.below(3) as u8;
+                pref.set(c, Rule::IfSpace { limit, first, otherwise: *rng.pick(&spill) });
+            }
+        }
+    }
+    pref
+}
+
+/// The categories whose rule is not a plain specific location.
+fn special_rules(truth: &Preference) -> Vec<(Category, Rule)> {
+    truth.rules().filter(|(_, r)| !matches!(r, Rule::Specific(_))).collect()
+}
+
+fn draw_demonstrations(rng: &mut Rng, catalog: &Catalog, truth: &Preference) -> Option<Vec<Demonstration>> {
+    (0..DEMO_TRIES).find_map(|_| {
+        let demos =
+            (0..DEMONSTRATIONS).map(|i| draw_demonstration(rng, catalog, truth, i)).collect::<Option<Vec<_>>>()?;
+        shows_enough(catalog, truth, &demos).then_some(demos)
+    })
+}
+
+/// One demonstration (spec §4): the preference fills a fridge with seven objects one by one,
+/// then whole half-shelves holding four objects in all are emptied, and the person puts those
+/// four back, in an order in which each placement satisfies the preference.
+fn draw_demonstration(rng: &mut Rng, catalog: &Catalog, truth: &Preference, index: usize) -> Option<Demonstration> {
+    let mut picker = Picker::default();
+    // One object of each special category per demonstration, so that its rule shows; an
+    // exception's attribute shows in the first demonstration and the rest of its category in
+    // the second.
+    for (c, rule) in special_rules(truth) {
+        match rule {
+            Rule::Except { attribute, .. } => {
+                picker.pick(rng, catalog, |o| o.category == c && (o.subcategory == Some(attribute)) == (index == 0))?
+            }
+            _ => picker.pick(rng, catalog, |o| o.category == c)?,
+        };
+    }
+    while picker.taken.len() < DEMO_OBJECTS {
+        picker.pick(rng, catalog, |_| true)?;
+    }
+    let mut objects = picker.taken;
+    rng.shuffle(&mut objects);
+    let mut full = FridgeState::new();
+    for &object in &objects {
+        place(rng, catalog, truth, &mut full, object, Steer::Free)?;
+    }
+
+    let emptied = pick_emptied(rng, &full)?;
+    let mut initial = FridgeState::new();
+    let mut put_away = Vec::new();
+    for (l, item) in full.items() {
+        if emptied.contains(l) {
+            put_away.push((item.object, l));
+        } else {
+            initial.add(l, *item);
+        }
+    }
+    rng.shuffle(&mut put_away);
+    // Each object goes back where it stood; the search only finds an order that works.
+    let (ids, spots): (Vec<ObjectId>, Vec<LocationSet>) =
+        put_away.iter().map(|&(o, l)| (o, LocationSet::single(l))).unzip();
+    let mut search = Search::new(catalog, truth, &ids, spots, None);
+    search.run(&initial).then(|| Demonstration {
+        objects_to_put_away: search.steps.iter().map(|&(i, _)| ids[i]).collect(),
+        initial,
+        final_state: full,
+    })
+}
+
+/// A random set of occupied half-shelves holding exactly the objects to put away.
+fn pick_emptied(rng: &mut Rng, state: &FridgeState) -> Option<LocationSet> {
+    let occupied: Vec<Location> = Location::ALL.into_iter().filter(|&l| state.count(l) > 0).collect();
+    let choices: Vec<LocationSet> = (1u32..1 << occupied.len())
+        .map(|mask| occupied.iter().enumerate().filter(|(i, _)| mask >> i & 1 == 1).map(|(_, &l)| l).collect())
+        .filter(|set: &LocationSet| set.iter().map(|l| state.count(l)).sum::<usize>() == DEMO_PUT_AWAY)
+        .collect();
+    (!choices.is_empty()).then(|| *rng.pick(&choices))
+}
+
+/// Whether the demonstrations give a learner something to go on: every category shows (so the
+/// naive guess is defined for each), each special category at least twice, and an exception
+/// both with and without its attribute.
+fn shows_enough(catalog: &Catalog, truth: &Preference, demos: &[Demonstration]) -> bool {
+    let shown: Vec<&ObjectInfo> =
+        demos.iter().flat_map(|d| d.final_state.items().map(|(_, it)| catalog.get(it.object))).collect();
+    let count = |keep: &dyn Fn(&ObjectInfo) -> bool| shown.iter().filter(|o| keep(o)).count();
+    Category::ALL.into_iter().all(|c| count(&|o| o.category == c) > 0)
+        && special_rules(truth).into_iter().all(|(c, rule)| {
+            count(&|o| o.category == c) >= 2
+                && match rule {
+                    Rule::Except { attribute, .. } => {
+                        count(&|o| o.category == c && o.subcategory == Some(attribute)) > 0
+                            && count(&|o| o.category == c && o.subcategory != Some(attribute)) > 0
+                    }
+                    _ => true,
+                }
+        })
+}
+
+/// What a scenario holds before it is laid out: the objects already in the fridge, in the
+/// order they are placed (steered ones first), and the objects to put away.
+struct Recipe {
+    initial: Vec<(ObjectId, Steer)>,
+    put_away: Vec<ObjectId>,
+}
+
+/// A scenario: a fridge holding four objects, laid out by the preference (steered where the
+/// recipe says), and six objects to put away; accepted once it has a witness and, outside the
+/// specific-location group, defeats the naive guess.
+fn draw_scenario(
+    rng: &mut Rng,
+    catalog: &Catalog,
+    truth: &Preference,
+    naive: &[LocationSet; 5],
+    discriminating: bool,
+) -> Option<Scenario> {
+    let recipe = recipe(rng, catalog, truth, naive)?;
+    let mut initial = FridgeState::new();
+    for (object, steer) in recipe.initial {
+        place(rng, catalog, truth, &mut initial, object, steer)?;
+    }
+    let scenario = Scenario { objects_to_put_away: recipe.put_away, initial };
+    find_witness(catalog, truth, &scenario)?;
+    if discriminating && !naive_fails(catalog, truth, naive, &scenario) {
+        return None;
+    }
+    Some(scenario)
+}
+
+/// Chooses the scenario's objects so that one special category is likely to defeat the naive
+/// guess; the final word is `naive_fails`. The rest are random objects.
+fn recipe(rng: &mut Rng, catalog: &Catalog, truth: &Preference, naive: &[LocationSet; 5]) -> Option<Recipe> {
+    let mut picker = Picker::default();
+    let mut initial = Vec::new();
+    let mut put_away = Vec::new();
+    // A category that must not appear beyond what the recipe places (a next-to rule's neighbour).
+    let mut banned = None;
+    let specials = special_rules(truth);
+    if !specials.is_empty() {
+        let (c, rule) = *rng.pick(&specials);
+        let guess = naive[c.index()];
+        let of_c = |o: &ObjectInfo| o.category == c;
+        match rule {
+            Rule::Specific(_) => {}
+            Rule::General(_) => {
+                // A general location satisfies every guess inside it, so only room can defeat
+                // the guess: crowd the guessed half-shelf so that one of the category's objects
+                // no longer fits there, while the rest of the general location has room.
+                let crowded = only(guess)?;
+                for _ in 0..3 {
+                    initial.push((picker.pick(rng, catalog, of_c)?, Steer::Prefer(crowded)));
+                }
+                for _ in 0..2 {
+                    put_away.push(picker.pick(rng, catalog, of_c)?);
+                }
+            }
+            Rule::Together => {
+                // The category already stands away from where the demonstrations showed it, so
+                // its new objects must join it there.
+                let spot = pick_location(rng, minus(LocationSet::ALL, guess))?;
+                for _ in 0..1 + rng.below(2) {
+                    initial.push((picker.pick(rng, catalog, of_c)?, Steer::Prefer(spot)));
+                }
+                for _ in 0..1 + rng.below(2) {
+                    put_away.push(picker.pick(rng, catalog, of_c)?);
+                }
+            }
+            Rule::NextTo(d) => {
+                // Someone left the neighbour category off its own half-shelf: the category must
+                // follow it there, not go where the demonstrations showed it (next to the
+                // neighbour at home). No other object of the neighbour may show up, or home
+                // would be next to it again.
+                let Some(Rule::Specific(home)) = truth.rule(d) else { return None };
+                let spot = pick_location(rng, minus(minus(LocationSet::ALL, guess), LocationSet::single(home)))?;
+                for _ in 0..1 + rng.below(2) {
+                    initial.push((picker.pick(rng, catalog, |o| o.category == d)?, Steer::Force(spot)));
+                }
+                if rng.chance(0.5) {
+                    initial.push((picker.pick(rng, catalog, of_c)?, Steer::Free));
+                }
+                for _ in 0..1 + rng.below(2) {
+                    put_away.push(picker.pick(rng, catalog, of_c)?);
+                }
+                banned = Some(d);
+            }
+            Rule::Except { usual, attribute, other } => {
+                // Put away objects whose place is not the one the demonstrations mostly show.
+                let misplaced = |o: &ObjectInfo| {
+                    let place = if o.subcategory == Some(attribute) { other } else { usual };
+                    o.category == c && !guess.contains(place)
+                };
+                for _ in 0..1 + rng.below(2) {
+                    put_away.push(picker.pick(rng, catalog, misplaced)?);
+                }
+            }
+            Rule::IfSpace { limit, first, otherwise } => {
+                let limit = limit as usize;
+                let (before, after) = if guess == LocationSet::single(first) {
+                    // The guess is the first place: bring one object more than it may hold.
+                    let before = rng.below(limit + 1);
+                    (before, limit - before + 1)
+                } else if guess == LocationSet::single(otherwise) {
+                    // The guess is the overflow place: leave the first place room for one.
+                    (rng.below(limit), 1 + rng.below(2))
+                } else {
+                    return None;
+                };
+                for _ in 0..before {
+                    initial.push((picker.pick(rng, catalog, of_c)?, Steer::Free));
+                }
+                for _ in 0..after {
+                    put_away.push(picker.pick(rng, catalog, of_c)?);
+                }
+            }
+        }
+    }
+    if initial.len() > SCENARIO_INITIAL || put_away.len() > SCENARIO_PUT_AWAY {
+        return None;
+    }
+    let other = |o: &ObjectInfo| Some(o.category) != banned;
+    while initial.len() < SCENARIO_INITIAL {
+        initial.push((picker.pick(rng, catalog, other)?, Steer::Free));
+    }
+    while put_away.len() < SCENARIO_PUT_AWAY {
+        put_away.push(picker.pick(rng, catalog, other)?);
+    }
+    rng.shuffle(&mut put_away);
+    Some(Recipe { initial, put_away })
+}
+
+fn minus(a: LocationSet, b: LocationSet) -> LocationSet {
+    a.iter().filter(|&l| !b.contains(l)).collect()
+}
+
+/// The one half-shelf of a singleton set.
+fn only(set: LocationSet) -> Option<Location> {
+    (set.len() == 1).then(|| set.iter().next()).flatten()
+}
+
+fn pick_location(rng: &mut Rng, set: LocationSet) -> Option<Location> {
+    let options: Vec<Location> = set.iter().collect();
+    (!options.is_empty()).then(|| *rng.pick(&options))
+}
+
+/// Draws distinct objects from the catalog.
+#[derive(Default)]
+pub(super) struct Picker {
+    taken: Vec<ObjectId>,
+}
+
+impl Picker {
+    pub(super) fn pick(
+        &mut self,
+        rng: &mut Rng,
+        catalog: &Catalog,
+        keep: impl Fn(&ObjectInfo) -> bool,
+    ) -> Option<ObjectId> {
+        self.pick_where(rng, catalog, |id| keep(catalog.get(id)))
+    }
+
+    pub(super) fn pick_where(
+        &mut self,
+        rng: &mut Rng,
+        catalog: &Catalog,
+        keep: impl Fn(ObjectId) -> bool,
+    ) -> Option<ObjectId> {
+        let options: Vec<ObjectId> = catalog.ids().filter(|id| !self.taken.contains(id) && keep(*id)).collect();
+        if options.is_empty() {
+            return None;
+        }
+        let id = *rng.pick(&options);
+        self.taken.push(id);
+        Some(id)
+    }
+}
