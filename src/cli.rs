@@ -324,7 +324,7 @@ pub async fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out, .. } } => {
-            let cases = dataset::generate::generate(seed, per_group);
+            let cases = dataset::generate::generate(dataset::generate::Profile::Benchmark, seed, per_group);
             write_json(&out, &dataset::format::to_json(&cases))?;
             println!("wrote {} cases to {}", cases.len(), out.display());
             Ok(())

@@ -56,7 +56,7 @@ const SLACK: f64 = 0.05;
 /// `per_level` cases per level, ids `"0"`, `"1"`, … in level order; the same for the same seed.
 pub fn generate(seed: u64, per_level: usize) -> Vec<(Case, Level)> {
     let catalog = Catalog::builtin();
-    let base = generate::generate(seed, per_level.max(1));
+    let base = generate::generate(generate::Profile::Benchmark, seed, per_level.max(1));
     let groups = base.len() / per_level.max(1);
     let root = Rng::new(seed ^ 0x0070_6c61_6e6e_6572);
     let mut out = Vec::with_capacity(3 * per_level);

@@ -1,6 +1,8 @@
-//! Synthetic benchmark cases drawn to spec §4–§5: a ground-truth preference for each group and
-//! sub-variant, two demonstrations whose fridges the preference filled before some half-shelves
-//! were emptied, and a discriminating scenario that has a witness plan.
+//! Synthetic cases that keep spec §4's invariants: a ground-truth preference of a variant's
+//! shape, two demonstrations whose fridges the preference filled before some half-shelves were
+//! emptied, and a scenario that has a witness plan (and, where the group wants it, defeats the
+//! naive guess). Two profiles share this one code path: `benchmark` draws spec §5's groups and
+//! proportions, `households` (households.rs) five groups that break that design.
 //! Owns the drawing, the layout of positions on half-shelves and the searches that check a case
 //! (a witness plan, the naive guess). It decides no rule semantics — what a placement may do is
 //! `Rule::allowed`'s call — and reads nothing from disk.
@@ -8,38 +10,79 @@
 use super::case::{Case, Demonstration, Group, Scenario};
 use crate::fridge::{Catalog, Category, FridgeState, GeneralLocation, Location, LocationSet, ObjectId, ObjectInfo};
 use crate::plan::SemanticPlan;
-use crate::preference::{Preference, Rule, text};
+use crate::preference::{Preference, Rule, RuleKind, text};
 use crate::rng::Rng;
 
+mod households;
 mod layout;
 mod search;
 #[cfg(test)]
 mod tests;
 
+use households::HouseholdGroup;
 pub(super) use layout::{Steer, free_spans, place};
 use search::{Search, find_witness, naive_fails, naive_guess};
 
 const DEMONSTRATIONS: usize = 2;
-const DEMO_OBJECTS: usize = 7;
-const DEMO_PUT_AWAY: usize = 4;
 const SCENARIO_INITIAL: usize = 4;
 const SCENARIO_PUT_AWAY: usize = 6;
 /// Draws of a pair of demonstrations, then of a scenario for them, before the case starts over
 /// with a fresh preference.
 const DEMO_TRIES: usize = 100;
 const SCENARIO_TRIES: usize = 60;
-/// `5 * per_group` cases with ids `"0"`, `"1"`, … in group order, the same for the same seed.
-pub fn generate(seed: u64, per_group: usize) -> Vec<Case> {
-    let root = Rng::new(seed);
+
+/// Which groups a dataset is drawn from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Profile {
+    /// Spec §5's five groups in its proportions, each case with its `type`.
+    Benchmark,
+    /// Five groups that break §5's design as real households do (households.rs), each case with
+    /// a `group` label and no `type`.
+    Households,
+}
+
+impl Profile {
+    pub const ALL: [Profile; 2] = [Profile::Benchmark, Profile::Households];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Profile::Benchmark => "benchmark",
+            Profile::Households => "households",
+        }
+    }
+
+    pub fn parse(text: &str) -> Option<Profile> {
+        Profile::ALL.into_iter().find(|p| p.name() == text.trim())
+    }
+
+    fn designs(self) -> [Design; 5] {
+        match self {
+            Profile::Benchmark => Group::ALL.map(Design::Benchmark),
+            Profile::Households => HouseholdGroup::ALL.map(Design::Households),
+        }
+    }
+
+    /// The generator all of a dataset's draws come from. The households' is salted so that its
+    /// case i does not start from the benchmark's case i (same categories on the same homes).
+    fn root(self, seed: u64) -> Rng {
+        match self {
+            Profile::Benchmark => Rng::new(seed),
+            Profile::Households => Rng::new(seed).fork(0x686f_7573_6568_6f6c),
+        }
+    }
+}
+
+/// `5 * per_group` cases with ids `"0"`, `"1"`, … in group order, the same for the same profile
+/// and seed.
+pub fn generate(profile: Profile, seed: u64, per_group: usize) -> Vec<Case> {
+    let root = profile.root(seed);
     let catalog = Catalog::builtin();
-    let mut cases = Vec::with_capacity(Group::ALL.len() * per_group);
-    for (g, group) in Group::ALL.into_iter().enumerate() {
-        let mut order = variants(group, per_group);
-        // Shuffled so that a case's id says nothing about its sub-variant.
-        root.fork(u64::MAX - g as u64).shuffle(&mut order);
-        for variant in order {
+    let designs = profile.designs();
+    let mut cases = Vec::with_capacity(designs.len() * per_group);
+    for (g, design) in designs.into_iter().enumerate() {
+        for variant in design.variants(&mut root.fork(u64::MAX - g as u64), per_group) {
             let id = cases.len();
-            cases.push(draw_case(&mut root.fork(id as u64), catalog, id.to_string(), group, variant));
+            cases.push(draw_case(&mut root.fork(id as u64), catalog, id.to_string(), design, &variant));
         }
     }
     cases
@@ -76,25 +119,69 @@ pub fn is_discriminating(case: &Case, scenario: usize) -> bool {
     }
 }
 
-/// The shape of a group's preferences: which rule its special categories get, and how many.
+/// How one group of cases is drawn: a benchmark group (spec §5) or a households group.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Variant {
-    Specific,
-    General(usize),
-    Together(usize),
-    NextTo,
-    Except(usize),
-    IfSpace(usize),
+enum Design {
+    Benchmark(Group),
+    Households(HouseholdGroup),
 }
 
-/// The spec's proportions per group (of 20: 10/10, or 10/5/5 for relative position).
-fn variant_weights(group: Group) -> &'static [(Variant, usize)] {
+impl Design {
+    /// The variants of the group's `n` cases, in id order, drawn with the group's own generator.
+    fn variants(self, rng: &mut Rng, n: usize) -> Vec<Variant> {
+        match self {
+            Design::Benchmark(group) => {
+                let mut order = variants(group, n);
+                // Shuffled so that a case's id says nothing about its sub-variant.
+                rng.shuffle(&mut order);
+                order
+            }
+            Design::Households(group) => group.variants(rng, n),
+        }
+    }
+
+    fn demos(self) -> DemoShape {
+        match self {
+            Design::Benchmark(_) => SPEC_DEMOS,
+            Design::Households(group) => group.demos(),
+        }
+    }
+
+    /// Whether a scenario must defeat the naive guess when the preference has a special rule
+    /// (without one the demonstrations show every rule exactly, and nothing can defeat it).
+    fn discriminating(self) -> bool {
+        match self {
+            Design::Benchmark(_) => true,
+            Design::Households(group) => group.discriminating(),
+        }
+    }
+}
+
+/// The shape of a case's preference: the rule kind of each special category (the shuffled
+/// categories take them in order; none: every rule is a specific location), and whether two
+/// plain categories share one half-shelf.
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct Variant {
+    specials: Vec<RuleKind>,
+    shared_home: bool,
+}
+
+impl Variant {
+    fn of(specials: &[RuleKind]) -> Variant {
+        Variant { specials: specials.to_vec(), shared_home: false }
+    }
+}
+
+/// The spec's sub-variants and proportions per group (of 20: 10/10, or 10/5/5 for relative
+/// position), as the special categories' kinds.
+fn variant_weights(group: Group) -> &'static [(&'static [RuleKind], usize)] {
+    use RuleKind as K;
     match group {
-        Group::SpecificLocation => &[(Variant::Specific, 1)],
-        Group::GeneralLocation => &[(Variant::General(1), 1), (Variant::General(2), 1)],
-        Group::RelativePosition => &[(Variant::Together(1), 2), (Variant::Together(2), 1), (Variant::NextTo, 1)],
-        Group::SubcategoryException => &[(Variant::Except(1), 1), (Variant::Except(2), 1)],
-        Group::Conditional => &[(Variant::IfSpace(1), 1), (Variant::IfSpace(2), 1)],
+        Group::SpecificLocation => &[(&[], 1)],
+        Group::GeneralLocation => &[(&[K::General], 1), (&[K::General; 2], 1)],
+        Group::RelativePosition => &[(&[K::Together], 2), (&[K::Together; 2], 1), (&[K::NextTo], 1)],
+        Group::SubcategoryException => &[(&[K::Except], 1), (&[K::Except; 2], 1)],
+        Group::Conditional => &[(&[K::IfSpace], 1), (&[K::IfSpace; 2], 1)],
     }
 }
 
@@ -107,31 +194,63 @@ fn variants(group: Group, n: usize) -> Vec<Variant> {
     (0..n)
         .map(|i| {
             let mut covered = 0;
-            weights
+            let (kinds, _) = weights
                 .iter()
                 .find(|&&(_, w)| {
                     covered += w;
                     i * total < covered * n
                 })
-                .map_or(weights[0].0, |&(v, _)| v)
+                .unwrap_or(&weights[0]);
+            Variant::of(kinds)
         })
         .collect()
 }
 
+/// One of the benchmark's sub-variants at random: a group uniformly, then a sub-variant in the
+/// group's proportions (`variants` of the weights' total lists each as often as its weight).
+fn random_benchmark_variant(rng: &mut Rng) -> Variant {
+    let group = *rng.pick(&Group::ALL);
+    let total = variant_weights(group).iter().map(|w| w.1).sum();
+    variants(group, total).swap_remove(rng.below(total))
+}
+
+/// The size of each demonstration: objects in its final state and how many of them are put
+/// away, each drawn from its range (inclusive) per demonstration; and whether the pair must show
+/// every category.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct DemoShape {
+    objects: (usize, usize),
+    put_away: (usize, usize),
+    every_category: bool,
+}
+
+/// Spec §5: seven objects, four of them put away; together the two show every category.
+const SPEC_DEMOS: DemoShape = DemoShape { objects: (7, 7), put_away: (4, 4), every_category: true };
+
+/// A count in `lo..=hi`. A fixed count draws nothing, so that the benchmark's fixed sizes leave
+/// its draws, and so its cases, as they were before sizes could vary.
+fn draw_count(rng: &mut Rng, (lo, hi): (usize, usize)) -> usize {
+    if lo == hi { lo } else { lo + rng.below(hi - lo + 1) }
+}
+
 /// Rejection sampling: each attempt draws a fresh preference, demonstrations and scenarios, and
 /// a fair share of attempts succeed, so the loop ends (the tests generate hundreds of cases).
-fn draw_case(rng: &mut Rng, catalog: &Catalog, id: String, group: Group, variant: Variant) -> Case {
-    let discriminating = group != Group::SpecificLocation;
+fn draw_case(rng: &mut Rng, catalog: &Catalog, id: String, design: Design, variant: &Variant) -> Case {
+    let discriminating = design.discriminating() && !variant.specials.is_empty();
     loop {
         let truth = draw_preference(rng, variant);
-        let Some(demonstrations) = draw_demonstrations(rng, catalog, &truth) else { continue };
+        let Some(demonstrations) = draw_demonstrations(rng, catalog, &truth, design.demos()) else { continue };
         let naive = naive_guess(catalog, &demonstrations);
         let scenario = (0..SCENARIO_TRIES).find_map(|_| draw_scenario(rng, catalog, &truth, &naive, discriminating));
         if let Some(scenario) = scenario {
+            let (kind, label) = match design {
+                Design::Benchmark(group) => (Some(group), None),
+                Design::Households(group) => (None, Some(group.name().to_string())),
+            };
             return Case {
                 id,
-                kind: Some(group),
-                label: None,
+                kind,
+                label,
                 gt_preference: Some(text::render(&truth)),
                 demonstrations,
                 scenarios: vec![scenario],
@@ -142,9 +261,10 @@ fn draw_case(rng: &mut Rng, catalog: &Catalog, id: String, group: Group, variant
 
 /// A complete preference of the variant's shape. Every category first gets its own half-shelf
 /// (its "home"); the special categories then replace that rule, an exception keeping the home as
-/// its usual place and a conditional as its first place. So the categories not named by the
-/// special rule sit on distinct half-shelves, and no two homes collide.
-fn draw_preference(rng: &mut Rng, variant: Variant) -> Preference {
+/// its usual place and a conditional as its first place. So the categories not named by a
+/// special rule sit on distinct half-shelves, and no two homes collide, unless the variant has
+/// the last two categories (plain ones: at most three are special) share one.
+fn draw_preference(rng: &mut Rng, variant: &Variant) -> Preference {
     let mut cats = Category::ALL;
     rng.shuffle(&mut cats);
     let mut homes = Location::ALL;
@@ -153,37 +273,39 @@ fn draw_preference(rng: &mut Rng, variant: Variant) -> Preference {
     for (&c, &home) in cats.iter().zip(&homes) {
         pref.set(c, Rule::Specific(home));
     }
-    match variant {
-        Variant::Specific => {}
-        Variant::General(k) => {
-            let mut places = GeneralLocation::ALL;
-            rng.shuffle(&mut places);
-            for (&c, &g) in cats.iter().zip(&places).take(k) {
-                pref.set(c, Rule::General(g));
-            }
-        }
-        Variant::Together(k) => {
-            for &c in &cats[..k] {
-                pref.set(c, Rule::Together);
-            }
-        }
-        Variant::NextTo => pref.set(cats[0], Rule::NextTo(cats[1])),
-        Variant::Except(k) => {
-            for (&c, &usual) in cats.iter().zip(&homes).take(k) {
+    if variant.shared_home {
+        pref.set(cats[4], Rule::Specific(homes[3]));
+    }
+    let k = variant.specials.len();
+    let mut places = GeneralLocation::ALL;
+    if variant.specials.contains(&RuleKind::General) {
+        rng.shuffle(&mut places);
+    }
+    // General rules in one case take different general locations.
+    let mut places = places.into_iter();
+    // Overflow never lands on a conditional's first place, so that one conditional does not
+    // trip the other.
+    let firsts: Vec<Location> =
+        variant.specials.iter().zip(homes).filter(|(kind, _)| **kind == RuleKind::IfSpace).map(|(_, l)| l).collect();
+    let spill: Vec<Location> = Location::ALL.into_iter().filter(|l| !firsts.contains(l)).collect();
+    for (i, (&kind, (&c, &home))) in variant.specials.iter().zip(cats.iter().zip(&homes)).enumerate() {
+        let rule = match kind {
+            RuleKind::Specific => Rule::Specific(home),
+            RuleKind::General => Rule::General(places.next().expect("at most five general rules")),
+            RuleKind::Together => Rule::Together,
+            // A plain category, whose rule is specific; several next-to rules take turns.
+            RuleKind::NextTo => Rule::NextTo(cats[k + i % (cats.len() - k)]),
+            RuleKind::Except => {
                 let attribute = *rng.pick(c.subcategories());
-                let others: Vec<Location> = Location::ALL.into_iter().filter(|&l| l != usual).collect();
-                pref.set(c, Rule::Except { usual, attribute, other: *rng.pick(&others) });
+                let others: Vec<Location> = Location::ALL.into_iter().filter(|&l| l != home).collect();
+                Rule::Except { usual: home, attribute, other: *rng.pick(&others) }
             }
-        }
-        Variant::IfSpace(k) => {
-            // Overflow never lands on a conditional's first place, so each limit counts only its
-            // own category's objects and one conditional does not trip the other.
-            let spill: Vec<Location> = Location::ALL.into_iter().filter(|l| !homes[..k].contains(l)).collect();
-            for (&c, &first) in cats.iter().zip(&homes).take(k) {
+            RuleKind::IfSpace => {
                 let limit = 1 + rng.below(3) as u8;
-                pref.set(c, Rule::IfSpace { limit, first, otherwise: *rng.pick(&spill) });
+                Rule::IfSpace { limit, first: home, otherwise: *rng.pick(&spill) }
             }
-        }
+        };
+        pref.set(c, rule);
     }
     pref
 }
@@ -193,18 +315,33 @@ fn special_rules(truth: &Preference) -> Vec<(Category, Rule)> {
     truth.rules().filter(|(_, r)| !matches!(r, Rule::Specific(_))).collect()
 }
 
-fn draw_demonstrations(rng: &mut Rng, catalog: &Catalog, truth: &Preference) -> Option<Vec<Demonstration>> {
+fn draw_demonstrations(
+    rng: &mut Rng,
+    catalog: &Catalog,
+    truth: &Preference,
+    shape: DemoShape,
+) -> Option<Vec<Demonstration>> {
     (0..DEMO_TRIES).find_map(|_| {
-        let demos =
-            (0..DEMONSTRATIONS).map(|i| draw_demonstration(rng, catalog, truth, i)).collect::<Option<Vec<_>>>()?;
-        shows_enough(catalog, truth, &demos).then_some(demos)
+        let demos = (0..DEMONSTRATIONS)
+            .map(|i| draw_demonstration(rng, catalog, truth, shape, i))
+            .collect::<Option<Vec<_>>>()?;
+        shows_enough(catalog, truth, &demos, shape.every_category).then_some(demos)
     })
 }
 
-/// One demonstration (spec §4): the preference fills a fridge with seven objects one by one,
-/// then whole half-shelves holding four objects in all are emptied, and the person puts those
-/// four back, in an order in which each placement satisfies the preference.
-fn draw_demonstration(rng: &mut Rng, catalog: &Catalog, truth: &Preference, index: usize) -> Option<Demonstration> {
+/// One demonstration (spec §4): the preference fills a fridge with the shape's objects (seven
+/// in the spec) one by one, then whole half-shelves holding the objects to put away (four) are
+/// emptied, and the person puts those back, in an order in which each placement satisfies the
+/// preference.
+fn draw_demonstration(
+    rng: &mut Rng,
+    catalog: &Catalog,
+    truth: &Preference,
+    shape: DemoShape,
+    index: usize,
+) -> Option<Demonstration> {
+    let size = draw_count(rng, shape.objects);
+    let put_away_count = draw_count(rng, shape.put_away);
     let mut picker = Picker::default();
     // One object of each special category per demonstration, so that its rule shows; an
     // exception's attribute shows in the first demonstration and the rest of its category in
@@ -217,7 +354,7 @@ fn draw_demonstration(rng: &mut Rng, catalog: &Catalog, truth: &Preference, inde
             _ => picker.pick(rng, catalog, |o| o.category == c)?,
         };
     }
-    while picker.taken.len() < DEMO_OBJECTS {
+    while picker.taken.len() < size {
         picker.pick(rng, catalog, |_| true)?;
     }
     let mut objects = picker.taken;
@@ -227,7 +364,7 @@ fn draw_demonstration(rng: &mut Rng, catalog: &Catalog, truth: &Preference, inde
         place(rng, catalog, truth, &mut full, object, Steer::Free)?;
     }
 
-    let emptied = pick_emptied(rng, &full)?;
+    let emptied = pick_emptied(rng, &full, put_away_count)?;
     let mut initial = FridgeState::new();
     let mut put_away = Vec::new();
     for (l, item) in full.items() {
@@ -249,24 +386,24 @@ fn draw_demonstration(rng: &mut Rng, catalog: &Catalog, truth: &Preference, inde
     })
 }
 
-/// A random set of occupied half-shelves holding exactly the objects to put away.
-fn pick_emptied(rng: &mut Rng, state: &FridgeState) -> Option<LocationSet> {
+/// A random set of occupied half-shelves holding exactly `count` objects, to put away.
+fn pick_emptied(rng: &mut Rng, state: &FridgeState, count: usize) -> Option<LocationSet> {
     let occupied: Vec<Location> = Location::ALL.into_iter().filter(|&l| state.count(l) > 0).collect();
     let choices: Vec<LocationSet> = (1u32..1 << occupied.len())
         .map(|mask| occupied.iter().enumerate().filter(|(i, _)| mask >> i & 1 == 1).map(|(_, &l)| l).collect())
-        .filter(|set: &LocationSet| set.iter().map(|l| state.count(l)).sum::<usize>() == DEMO_PUT_AWAY)
+        .filter(|set: &LocationSet| set.iter().map(|l| state.count(l)).sum::<usize>() == count)
         .collect();
     (!choices.is_empty()).then(|| *rng.pick(&choices))
 }
 
 /// Whether the demonstrations give a learner something to go on: every category shows (so the
-/// naive guess is defined for each), each special category at least twice, and an exception
-/// both with and without its attribute.
-fn shows_enough(catalog: &Catalog, truth: &Preference, demos: &[Demonstration]) -> bool {
+/// naive guess is defined for each) when `every_category` asks it, each special category at
+/// least twice, and an exception both with and without its attribute.
+fn shows_enough(catalog: &Catalog, truth: &Preference, demos: &[Demonstration], every_category: bool) -> bool {
     let shown: Vec<&ObjectInfo> =
         demos.iter().flat_map(|d| d.final_state.items().map(|(_, it)| catalog.get(it.object))).collect();
     let count = |keep: &dyn Fn(&ObjectInfo) -> bool| shown.iter().filter(|o| keep(o)).count();
-    Category::ALL.into_iter().all(|c| count(&|o| o.category == c) > 0)
+    (!every_category || Category::ALL.into_iter().all(|c| count(&|o| o.category == c) > 0))
         && special_rules(truth).into_iter().all(|(c, rule)| {
             count(&|o| o.category == c) >= 2
                 && match rule {
@@ -287,8 +424,8 @@ struct Recipe {
 }
 
 /// A scenario: a fridge holding four objects, laid out by the preference (steered where the
-/// recipe says), and six objects to put away; accepted once it has a witness and, outside the
-/// specific-location group, defeats the naive guess.
+/// recipe says), and six objects to put away; accepted once it has a witness and, when it must
+/// be `discriminating`, defeats the naive guess.
 fn draw_scenario(
     rng: &mut Rng,
     catalog: &Catalog,
@@ -296,7 +433,7 @@ fn draw_scenario(
     naive: &[LocationSet; 5],
     discriminating: bool,
 ) -> Option<Scenario> {
-    let recipe = recipe(rng, catalog, truth, naive)?;
+    let recipe = recipe(rng, catalog, truth, naive, discriminating)?;
     let mut initial = FridgeState::new();
     for (object, steer) in recipe.initial {
         place(rng, catalog, truth, &mut initial, object, steer)?;
@@ -309,15 +446,22 @@ fn draw_scenario(
     Some(scenario)
 }
 
-/// Chooses the scenario's objects so that one special category is likely to defeat the naive
-/// guess; the final word is `naive_fails`. The rest are random objects.
-fn recipe(rng: &mut Rng, catalog: &Catalog, truth: &Preference, naive: &[LocationSet; 5]) -> Option<Recipe> {
+/// Chooses the scenario's objects: when it must be `discriminating`, so that one special
+/// category is likely to defeat the naive guess (the final word is `naive_fails`); the rest, or
+/// all, are random objects.
+fn recipe(
+    rng: &mut Rng,
+    catalog: &Catalog,
+    truth: &Preference,
+    naive: &[LocationSet; 5],
+    discriminating: bool,
+) -> Option<Recipe> {
     let mut picker = Picker::default();
     let mut initial = Vec::new();
     let mut put_away = Vec::new();
     // A category that must not appear beyond what the recipe places (a next-to rule's neighbour).
     let mut banned = None;
-    let specials = special_rules(truth);
+    let specials = if discriminating { special_rules(truth) } else { Vec::new() };
     if !specials.is_empty() {
         let (c, rule) = *rng.pick(&specials);
         let guess = naive[c.index()];
