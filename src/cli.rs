@@ -9,6 +9,7 @@ use clap::{Args, Parser, Subcommand};
 
 use crate::bench::report::{CaseRecord, Results, table};
 use crate::bench::{Method, solve};
+use crate::dataset::generate::Profile;
 use crate::dataset::{self, Case, Scenario};
 use crate::fridge::Catalog;
 use crate::learner::LearnerConfig;
@@ -260,14 +261,21 @@ pub struct BenchArgs {
 
 #[derive(Subcommand)]
 pub enum DatasetCommand {
-    /// Write a dataset following the spec's groups and invariants.
+    /// Write a dataset that keeps the spec's invariants, drawn to the spec's groups (`--profile
+    /// benchmark`) or to five groups that break that design (`households`).
     Generate {
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Cases per group (1 to 1000).
         #[arg(long, default_value_t = 20)]
         per_group: usize,
         #[arg(long)]
         out: PathBuf,
+        /// `benchmark`: spec §5's groups and proportions, each case with its `type`.
+        /// `households`: mixed_kinds, shared_homes, three_of_a_kind, random_scenarios and
+        /// sparse_demonstrations, each case with a `group` label (docs/benchmark.md).
+        #[arg(long, default_value = "benchmark", conflicts_with = "planner", value_parser = parse_profile)]
+        profile: Profile,
         /// Write the planner benchmark's dataset instead (easy, medium and hard scenarios).
         #[arg(long)]
         planner: bool,
@@ -323,13 +331,27 @@ pub async fn run(cli: Cli) -> Result<()> {
             println!("wrote {} planner cases ({per_level} per level) to {}", cases.len(), out.display());
             Ok(())
         }
-        Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out, .. } } => {
-            let cases = dataset::generate::generate(dataset::generate::Profile::Benchmark, seed, per_group);
+        Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out, profile, .. } } => {
+            if !(1..=MAX_PER_GROUP).contains(&per_group) {
+                bail!("--per-group must be in 1..={MAX_PER_GROUP}, got {per_group}");
+            }
+            let cases = dataset::generate::generate(profile, seed, per_group);
             write_json(&out, &dataset::format::to_json(&cases))?;
-            println!("wrote {} cases to {}", cases.len(), out.display());
+            println!("wrote {} {} cases to {}", cases.len(), profile.name(), out.display());
             Ok(())
         }
     }
+}
+
+/// The most cases per group `dataset generate` draws: enough for any benchmark, few enough that
+/// a typo does not keep the machine busy for hours.
+const MAX_PER_GROUP: usize = 1000;
+
+fn parse_profile(name: &str) -> std::result::Result<Profile, String> {
+    Profile::parse(name).ok_or_else(|| {
+        let known: Vec<&str> = Profile::ALL.iter().map(|p| p.name()).collect();
+        format!("unknown profile '{name}' (known: {})", known.join(", "))
+    })
 }
 
 fn parse_method(name: &str) -> Result<Method> {

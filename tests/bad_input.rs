@@ -445,6 +445,17 @@ fn an_unknown_method_is_named() {
 }
 
 #[test]
+fn a_group_size_out_of_range_is_refused_before_anything_is_written() {
+    let out = temp_dir().join("never.json");
+    let out = out.to_str().unwrap();
+    for (n, profile) in [("0", "benchmark"), ("1001", "households")] {
+        let line = run_fails(&["dataset", "generate", "--profile", profile, "--per-group", n, "--out", out]);
+        assert_eq!(line, format!("error: --per-group must be in 1..=1000, got {n}"));
+    }
+    assert!(!Path::new(out).exists());
+}
+
+#[test]
 fn a_scenario_out_of_range_is_named() {
     let (_written, file) = write_case("scenario.json", |_| {});
     let line = run_fails(&["learn", "--case", &spec(&file, "7"), "--scenario", "9", "--user", "oracle"]);
