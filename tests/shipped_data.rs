@@ -25,6 +25,11 @@ fn the_bundled_preference_dataset_regenerates_from_seed_1() {
 }
 
 #[test]
+fn the_households_dataset_regenerates_from_seed_1() {
+    regenerates(&["--profile", "households", "--seed", "1", "--per-group", "20"], "assets/households-seed1.json");
+}
+
+#[test]
 fn the_planner_dataset_regenerates_from_seed_1() {
     regenerates(&["--planner", "--seed", "1", "--per-level", "10"], "assets/planner-seed1.json");
 }
