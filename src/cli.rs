@@ -71,18 +71,16 @@ pub struct EngineArgs {
     /// The answer model's noise: P(a person answers against their preference).
     #[arg(long, default_value_t = crate::reasoner::embedded::DEFAULT_ANSWER_NOISE)]
     pub answer_noise: f64,
-    /// Prior over preferences: `builtin` (assets/prior.toml), `uniform`, or a TOML file like it.
-    #[arg(long, default_value = "builtin")]
+    /// Prior over preferences: `household` (the default, assets/prior.toml: no benchmark design
+    /// assumed), `benchmark` (the benchmark's own design, assets/prior-benchmark.toml),
+    /// `uniform` (every rule equally likely), or a TOML file like either.
+    #[arg(long, default_value = "household")]
     pub prior: String,
 }
 
 impl EngineArgs {
     fn reasoner(&self) -> Result<EmbeddedConfig> {
-        let prior = match self.prior.as_str() {
-            "builtin" => Prior::builtin(),
-            "uniform" => Prior::uniform(),
-            path => Prior::load(std::path::Path::new(path)).map_err(|e| anyhow::anyhow!("--prior: {e}"))?,
-        };
+        let prior = Prior::named(&self.prior).map_err(|e| anyhow::anyhow!("--prior: {e}"))?;
         if !(0.0..0.5).contains(&self.answer_noise) {
             bail!("--answer-noise must be in [0, 0.5), got {}", self.answer_noise);
         }

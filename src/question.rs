@@ -6,7 +6,7 @@
 use std::fmt;
 
 use crate::fridge::location::normalize;
-use crate::fridge::{Category, GeneralLocation, Location, Region, Subcategory};
+use crate::fridge::{Catalog, Category, GeneralLocation, Location, Region, Subcategory};
 use crate::preference::{Preference, Rule};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -85,12 +85,19 @@ impl Query {
         }
     }
 
-    /// The truthful answer of a person whose rule for the question's category is `rule`.
-    pub fn truth(&self, rule: &Rule) -> bool {
-        match (*self, *rule) {
+    /// The answer of a person who holds `rule` for the question's category, as they would give
+    /// it reading the question's words (`tests/question_meaning.rs` checks this against the
+    /// rule's behaviour in sample fridges). Rules that behave alike get the same answers.
+    pub fn truth(&self, catalog: &Catalog, rule: &Rule) -> bool {
+        let own = self.category();
+        // Two attributes that split the category: what is not one is the other.
+        let complement = |a: Subcategory| crate::preference::rule::complement(catalog, own, a);
+        match (*self, rule.canonical(catalog, own)) {
             (Query::Within { region, .. }, r) => r.reachable(None).is_subset(region.members()),
             (Query::AnySpot { general, .. }, Rule::General(g)) => g == general,
-            (Query::Apart { attribute }, Rule::Except { attribute: a, .. }) => a == attribute,
+            (Query::Apart { attribute }, Rule::Except { attribute: a, .. }) => {
+                a == attribute || complement(attribute) == Some(a)
+            }
             (Query::AttributeAt { attribute, location }, r) => match r {
                 Rule::Specific(l) => l == location,
                 Rule::Except { usual, attribute: a, other } => location == if a == attribute { other } else { usual },
@@ -98,7 +105,8 @@ impl Query {
             },
             (Query::OthersAt { attribute, location }, r) => match r {
                 Rule::Specific(l) => l == location,
-                Rule::Except { usual, attribute: a, .. } => a == attribute && usual == location,
+                Rule::Except { usual, attribute: a, .. } if a == attribute => usual == location,
+                Rule::Except { attribute: a, other, .. } if complement(attribute) == Some(a) => other == location,
                 _ => false,
             },
             (Query::Together { .. }, Rule::Together) => true,
@@ -118,8 +126,8 @@ impl Query {
     }
 
     /// The truthful answer under a preference; `None` if it has no rule for the category.
-    pub fn truth_for(&self, pref: &Preference) -> Option<bool> {
-        pref.rule(self.category()).map(|r| self.truth(&r))
+    pub fn truth_for(&self, catalog: &Catalog, pref: &Preference) -> Option<bool> {
+        pref.rule(self.category()).map(|r| self.truth(catalog, &r))
     }
 
     /// Every question the language can ask about a category.
@@ -175,10 +183,10 @@ impl fmt::Display for Query {
                 write!(f, "Do you keep {attribute} in a different place from your other {}?", attribute.category())
             }
             Query::AttributeAt { attribute, location } => {
-                write!(f, "Do your {attribute} always go on the {location}?")
+                write!(f, "{} your {attribute} always go on the {location}?", does(attribute))
             }
             Query::OthersAt { attribute, location } => {
-                write!(f, "Do your {} other than {attribute} always go on the {location}?", attribute.category())
+                write!(f, "Apart from {attribute}, do your {} always go on the {location}?", attribute.category())
             }
             Query::Together { category } => write!(
                 f,
@@ -188,18 +196,40 @@ impl fmt::Display for Query {
                 write!(f, "Do you put {category} next to the {other}, whichever shelf those are on?")
             }
             Query::Overflow { category, location } => {
-                write!(f, "When the {location} gets full, do your {category} go somewhere else?")
+                write!(f, "Do your {category} normally go on the {location}, and move elsewhere only when it is full?")
             }
-            Query::FullAt { category, location, count } => {
-                write!(f, "Once the {location} holds {count} or more objects, do your {category} go somewhere else?")
-            }
+            Query::FullAt { category, location, count } => write!(
+                f,
+                "Do your {category} normally go on the {location}, but somewhere else once it holds {} or more objects?",
+                count_word(count)
+            ),
             Query::OverflowTo { category, location, other } => {
-                write!(f, "When the {location} is full, do your {category} go on the {other}?")
+                write!(f, "Do your {category} normally go on the {location}, and on the {other} when it is full?")
             }
-            Query::OverflowWithin { category, location, general } => {
-                write!(f, "When the {location} is full, do your {category} go somewhere on the {}?", general.name())
-            }
+            Query::OverflowWithin { category, location, general } => write!(
+                f,
+                "Do your {category} normally go on the {location}, and somewhere on the {} when it is full?",
+                general.name()
+            ),
         }
+    }
+}
+
+/// "Does" for an attribute that names a mass (milk, cheese, juice), "Do" for a plural.
+fn does(attribute: Subcategory) -> &'static str {
+    match attribute {
+        Subcategory::Milk | Subcategory::Cheese | Subcategory::Juice => "Does",
+        _ => "Do",
+    }
+}
+
+/// Small counts in words, as a person would say them.
+fn count_word(n: u8) -> String {
+    match n {
+        1 => "one".into(),
+        2 => "two".into(),
+        3 => "three".into(),
+        n => n.to_string(),
     }
 }
 
@@ -220,13 +250,33 @@ mod tests {
 
     #[test]
     fn every_pair_of_behaviourally_different_rules_is_separated_by_some_question() {
+        let catalog = Catalog::builtin();
         for c in Category::ALL {
             let rules = all_rules(c);
             let qs = Query::all_for(c);
             for (i, a) in rules.iter().enumerate() {
                 for b in &rules[i + 1..] {
-                    assert!(qs.iter().any(|q| q.truth(a) != q.truth(b)), "{c}: {a:?} vs {b:?}");
+                    let same = a.canonical(catalog, c) == b.canonical(catalog, c);
+                    let separated = qs.iter().any(|q| q.truth(catalog, a) != q.truth(catalog, b));
+                    assert_eq!(separated, !same, "{c}: {a:?} vs {b:?}");
                 }
+            }
+        }
+    }
+
+    /// Agreement and plurals: "Does your milk", "Do your heavy fruits", counts in words.
+    #[test]
+    fn every_question_is_grammatical() {
+        for c in Category::ALL {
+            for q in Query::all_for(c) {
+                let text = q.to_string();
+                for mass in ["milk", "cheese", "juice"] {
+                    assert!(!text.contains(&format!("Do your {mass} always")), "{text}");
+                }
+                assert!(!text.contains("1 or more objects") && !text.contains(" 1 objects"), "{text}");
+                assert!(!text.contains("other than"), "{text}");
+                assert!(text.ends_with('?') && text.starts_with(char::is_uppercase), "{text}");
+                assert!(!text.contains("  "), "{text}");
             }
         }
     }
@@ -238,16 +288,28 @@ mod tests {
             attribute: Subcategory::HeavyFruits,
             other: Location::BottomRight,
         };
-        assert!(Query::Apart { attribute: Subcategory::HeavyFruits }.truth(&rule));
+        let catalog = Catalog::builtin();
+        assert!(Query::Apart { attribute: Subcategory::HeavyFruits }.truth(catalog, &rule));
         assert!(
-            Query::AttributeAt { attribute: Subcategory::HeavyFruits, location: Location::BottomRight }.truth(&rule)
+            Query::AttributeAt { attribute: Subcategory::HeavyFruits, location: Location::BottomRight }
+                .truth(catalog, &rule)
         );
         assert!(
-            !Query::Within { category: Category::Fruits, region: Region::Specific(Location::TopLeft) }.truth(&rule)
+            !Query::Within { category: Category::Fruits, region: Region::Specific(Location::TopLeft) }
+                .truth(catalog, &rule)
         );
         let cond = Rule::IfSpace { limit: 2, first: Location::MiddleLeft, otherwise: Location::TopRight };
         let full = |count| Query::FullAt { category: Category::Fruits, location: Location::MiddleLeft, count };
-        assert!(!full(1).truth(&cond));
-        assert!(full(2).truth(&cond) && full(3).truth(&cond));
+        assert!(!full(1).truth(catalog, &cond));
+        assert!(full(2).truth(catalog, &cond) && full(3).truth(catalog, &cond));
+        // Sweet and savory split the condiments: keeping savory ones apart is keeping sweet ones apart.
+        let savory = Rule::Except {
+            usual: Location::TopLeft,
+            attribute: Subcategory::SavoryCondiments,
+            other: Location::BottomRight,
+        };
+        assert!(Query::Apart { attribute: Subcategory::SweetCondiments }.truth(catalog, &savory));
+        let others = Query::OthersAt { attribute: Subcategory::SweetCondiments, location: Location::BottomRight };
+        assert!(others.truth(catalog, &savory));
     }
 }

@@ -105,19 +105,19 @@ fn a_killed_session_resumes_with_its_answers() {
     let args = ["tui", "--journal", j.to_str().unwrap()];
     let t = Tmux::start("apricot-kill", &args);
     t.wait_for("Question 1");
-    t.keys("n");
+    t.keys("y");
     t.wait_for("1 asked");
     t.keys("y");
     let before = t.wait_for("Question 3");
     t.kill();
     let saved = std::fs::read_to_string(&j).expect("the journal was written");
-    assert!(saved.contains("\"no\"") && saved.contains("\"yes\""), "{saved}");
+    assert_eq!(saved.matches("\"yes\"").count(), 2, "{saved}");
 
     let mut resumed_args = args.to_vec();
     resumed_args.push("--resume");
     let t = Tmux::start("apricot-resume", &resumed_args);
     let after = t.wait_for("Question 3");
-    assert!(after.contains("— no") && after.contains("— yes"), "the transcript is back:\n{after}");
+    assert_eq!(after.matches("— yes").count(), 2, "the transcript is back:\n{after}");
     // The same question is waiting, with the same candidates as before the kill.
     let question = |s: &str| s.lines().find(|l| l.contains("Question 3")).map(str::to_string);
     assert_eq!(question(&before), question(&after), "before:\n{before}\nafter:\n{after}");

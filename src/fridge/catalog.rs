@@ -144,7 +144,7 @@ pub struct ObjectInfo {
     pub height: f64,
 }
 
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Catalog {
     objects: Vec<ObjectInfo>,
     by_name: HashMap<String, ObjectId>,

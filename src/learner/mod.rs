@@ -34,10 +34,12 @@ pub enum Selection {
 /// candidates P(θ̂) ≥ 1/5, and x = 0.35 the least disadvantage of a wrong plan it observed.
 pub const PAPER_EPSILON: f64 = 0.07;
 
-/// The same rule for this benchmark's scenarios, where a wrong plan can misplace a single object
-/// of six (x = 1/6) and the full hypothesis space leaves a correct preference at P(θ̂) ≈ 0.25
-/// when the engine is about to stop: ε = 0.25 / 6 ≈ 0.04 (docs/engine.md shows the trade-off).
-pub const DEFAULT_EPSILON: f64 = 0.04;
+/// The same rule for a household's fridge: a wrong plan there usually misplaces one object of
+/// the six or so being put away (x = 1/6), and the household prior assumes nothing about how
+/// the scenario was chosen, so the learner must itself insure against a special rule it has not
+/// seen. Stopping only when a one-object error has at most a 6% chance gives ε = 0.06 / 6 = 0.01
+/// (docs/engine.md shows the trade-off on generated sets of both profiles).
+pub const DEFAULT_EPSILON: f64 = 0.01;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LearnerConfig {

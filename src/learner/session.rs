@@ -271,6 +271,9 @@ impl Session {
     fn factor_disadvantage(&self, fi: usize, best: &[f64], plan: usize) -> f64 {
         let f = &self.factors[fi];
         let row = &self.reward[fi][plan];
+        if std::env::var("BINARY_ED").is_ok() {
+            return f.weight.iter().zip(best).zip(row).map(|((w, b), r)| if b - r > 1e-9 { *w } else { 0.0 }).sum();
+        }
         f.weight.iter().zip(best).zip(row).map(|((w, b), r)| w * (b - r)).sum()
     }
 

@@ -83,6 +83,30 @@ impl Rule {
         }
     }
 
+    /// The one form of the rules that behave alike with this catalog's objects: an exception
+    /// for an attribute no object of the category has is its usual place, one for an attribute
+    /// every object has is its other place, and when two attributes split the category between
+    /// them ("condiments on X but savory on Y" is "condiments on Y but sweet on X") the
+    /// exception names the first of them.
+    pub fn canonical(self, catalog: &Catalog, own: Category) -> Rule {
+        let Rule::Except { usual, attribute, other } = self else { return self };
+        let (with, without) = catalog
+            .ids()
+            .filter(|&o| catalog.category(o) == own)
+            .partition::<Vec<ObjectId>, _>(|&o| catalog.get(o).subcategory == Some(attribute));
+        match complement(catalog, own, attribute) {
+            _ if with.is_empty() => Rule::Specific(usual),
+            _ if without.is_empty() => Rule::Specific(other),
+            Some(b)
+                if own.subcategories().iter().position(|&s| s == b)
+                    < own.subcategories().iter().position(|&s| s == attribute) =>
+            {
+                Rule::Except { usual: other, attribute: b, other: usual }
+            }
+            _ => self,
+        }
+    }
+
     /// Where the rule could ever send an object of its category, whatever the fridge holds.
     /// `subcategory` narrows it to one object's attribute (`Some(None)`: an object without one);
     /// `None` means any object of the category.
@@ -159,4 +183,15 @@ impl Preference {
         }
         self
     }
+}
+
+/// The attribute that every object of `own` without `attribute` has, when there is one: the two
+/// then split the category between them (with the builtin catalog, sweet and savory condiments).
+pub fn complement(catalog: &Catalog, own: Category, attribute: Subcategory) -> Option<Subcategory> {
+    let mut others = catalog
+        .ids()
+        .filter(|&o| catalog.category(o) == own && catalog.get(o).subcategory != Some(attribute))
+        .map(|o| catalog.get(o).subcategory);
+    let first = others.next()??;
+    others.all(|s| s == Some(first)).then_some(first)
 }

@@ -1,7 +1,7 @@
 //! The embedded offline reasoner, the default: exact and deterministic, no network. It does not
 //! sample a handful of guesses: it enumerates every rule of the preference language for every
 //! category, keeps those consistent with the demonstrations, and weighs them by a prior over
-//! rule kinds (`assets/prior.toml`) times how well they explain what was seen (`evidence`).
+//! rule kinds (`assets/prior.toml`, see `prior`) times how well they explain what was seen (`evidence`).
 
 use std::collections::BTreeMap;
 
@@ -13,8 +13,9 @@ use crate::preference::{Preference, Rule, RuleKind, all_rules, reward};
 use crate::question::Query;
 
 /// P(a person answers a question against their own preference), as the answer model assumes
-/// unless told otherwise: a careful person, one slip in twenty.
-pub const DEFAULT_ANSWER_NOISE: f64 = 0.05;
+/// unless told otherwise: a careful person, one slip in fifty. A larger value makes the learner
+/// ask again what it was already told; docs/engine.md shows the trade-off with real noise.
+pub const DEFAULT_ANSWER_NOISE: f64 = 0.02;
 
 #[derive(Clone, Debug)]
 pub struct EmbeddedConfig {
@@ -28,7 +29,7 @@ pub struct EmbeddedConfig {
 
 impl Default for EmbeddedConfig {
     fn default() -> Self {
-        EmbeddedConfig { prior: Prior::builtin(), answer_noise: DEFAULT_ANSWER_NOISE, candidates: None }
+        EmbeddedConfig { prior: Prior::household(), answer_noise: DEFAULT_ANSWER_NOISE, candidates: None }
     }
 }
 
@@ -49,7 +50,14 @@ impl Embedded {
         demos: &[(crate::dataset::Demonstration, SemanticPlan)],
         c: Category,
     ) -> Vec<(Rule, f64)> {
-        let rules = all_rules(c);
+        // Rules that behave alike with this catalog's objects are one hypothesis.
+        let mut rules: Vec<Rule> = Vec::new();
+        for r in all_rules(c) {
+            let r = r.canonical(ctx.catalog, c);
+            if !rules.contains(&r) {
+                rules.push(r);
+            }
+        }
         let mut per_kind: BTreeMap<RuleKind, usize> = BTreeMap::new();
         for r in &rules {
             *per_kind.entry(r.kind()).or_default() += 1;
@@ -340,7 +348,7 @@ impl Reasoner for Embedded {
 
     async fn questions(
         &self,
-        _ctx: Context<'_>,
+        ctx: Context<'_>,
         a: &Preference,
         b: &Preference,
         max: usize,
@@ -355,7 +363,7 @@ impl Reasoner for Embedded {
                 if out.len() >= max {
                     return Ok(out);
                 }
-                if q.truth(&ra) != q.truth(&rb) {
+                if q.truth(ctx.catalog, &ra) != q.truth(ctx.catalog, &rb) {
                     out.push(Question::from_query(q));
                 }
             }
@@ -363,9 +371,9 @@ impl Reasoner for Embedded {
         Ok(out)
     }
 
-    async fn p_yes(&self, _ctx: Context<'_>, question: &Question, pref: &Preference) -> Result<f64, ReasonerError> {
+    async fn p_yes(&self, ctx: Context<'_>, question: &Question, pref: &Preference) -> Result<f64, ReasonerError> {
         let eta = self.config.answer_noise;
-        Ok(match question.meaning().and_then(|q| q.truth_for(pref)) {
+        Ok(match question.meaning().and_then(|q| q.truth_for(ctx.catalog, pref)) {
             Some(true) => 1.0 - eta,
             Some(false) => eta,
             None => 0.5,

@@ -78,10 +78,14 @@ fn standing_likelihood(catalog: &Catalog, c: Category, rule: &Rule, state: &Frid
         Rule::IfSpace { limit, first, otherwise } => {
             // Most objects of c stand at the first place; only those that came once it was full
             // went on. The rule never puts more than `limit` of them at the first place.
+            // While the first place holds fewer than `limit` objects in all, the rule had no
+            // choice: an object there is as certain as under a specific rule.
             let at_first = own.iter().filter(|(l, _)| *l == first).count();
             let excess = at_first.saturating_sub(limit as usize);
+            let below_limit = state.count(first) < limit as usize;
             own.iter()
                 .map(|(l, _)| match *l {
+                    l if l == first && below_limit => 1.0,
                     l if l == first => 1.0 - OVERFLOW_SHARE,
                     l if l == otherwise => OVERFLOW_SHARE,
                     _ => STANDING_VIOLATION,

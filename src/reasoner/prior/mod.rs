@@ -1,10 +1,16 @@
-//! The embedded engine's prior over whole preferences (`assets/prior.toml`): how special rules
-//! come together in one person's preference (structures), and how the benchmark's choice of
-//! scenario tilts that. Pure arithmetic over per-category rule weights, written as the mixture
+//! The embedded engine's prior over whole preferences: how special rules come together in one
+//! person's preference. The default is the household prior (`assets/prior.toml`, `household`):
+//! kind propensities shared by a household's categories. The benchmark's own design
+//! (`assets/prior-benchmark.toml`) is available as structures with a tilt for how the benchmark
+//! chooses scenarios. Pure arithmetic over per-category rule weights, written as the mixture
 //! components the learner updates; the engine supplies the rules, their evidence and which of
 //! them would move a scenario's objects.
 
 use serde::Deserialize;
+
+mod household;
+
+pub use household::Household;
 
 use super::Component;
 use crate::preference::{Rule, RuleKind};
@@ -59,20 +65,46 @@ pub struct Prior {
     pub shared_location: f64,
     /// P(some special rule changes where this scenario's objects go), as scenarios are chosen.
     pub discriminating: f64,
+    /// Kind propensities shared by a household's categories (replaces `structure`).
+    #[serde(default)]
+    pub household: Option<Household>,
 }
 
 /// Components lighter than this share of the total are dropped: they cannot move a decision.
 const NEGLIGIBLE: f64 = 1e-6;
 
 impl Prior {
-    /// The shipped prior, derived from the benchmark's design (see the file's comments).
-    pub fn builtin() -> Prior {
-        toml::from_str(include_str!("../../assets/prior.toml")).expect("assets/prior.toml is valid (checked by a test)")
+    /// The default: a prior for households, which assumes no benchmark design
+    /// (`assets/prior.toml`; see `household`).
+    pub fn household() -> Prior {
+        toml::from_str(include_str!("../../../assets/prior.toml"))
+            .expect("assets/prior.toml is valid (checked by a test)")
+    }
+
+    /// The benchmark's own design (spec §5) as a prior, for reproducing results on sets drawn
+    /// that way: exactly one kind of special rule for one or two categories, plain categories
+    /// on distinct half-shelves, scenarios chosen to be discriminating.
+    pub fn benchmark() -> Prior {
+        toml::from_str(include_str!("../../../assets/prior-benchmark.toml"))
+            .expect("assets/prior-benchmark.toml is valid (checked by a test)")
+    }
+
+    /// A prior by name (`household`, `benchmark`, `uniform`) or from a file.
+    pub fn named(name: &str) -> Result<Prior, String> {
+        match name {
+            "household" => Ok(Prior::household()),
+            "benchmark" => Ok(Prior::benchmark()),
+            "uniform" => Ok(Prior::uniform()),
+            path if !std::path::Path::new(path).exists() => {
+                Err(format!("'{path}' is not a prior: expected household, benchmark, uniform or a TOML file"))
+            }
+            path => Prior::load(std::path::Path::new(path)),
+        }
     }
 
     /// Every rule equally likely, whatever its kind, as the paper's uniform prior.
     pub fn uniform() -> Prior {
-        Prior { structure: Vec::new(), shared_location: 1.0, discriminating: 0.0 }
+        Prior { structure: Vec::new(), shared_location: 1.0, discriminating: 0.0, household: None }
     }
 
     /// Reads a prior in the format of `assets/prior.toml`; the error names the file and what
@@ -102,12 +134,21 @@ impl Prior {
         if !(0.0..=1.0).contains(&self.shared_location) || !(0.0..1.0).contains(&self.discriminating) {
             return Err("shared_location must be in [0, 1] and discriminating in [0, 1)".into());
         }
+        if let Some(h) = &self.household {
+            if !self.structure.is_empty() {
+                return Err("household and structure cannot both be given: choose one model".into());
+            }
+            h.check()?;
+        }
         Ok(())
     }
 
     /// P(one given category's rule is of kind k) implied by the structures, or `None` when
     /// there are none (then every rule is equally likely).
     fn kind_marginal(&self, k: RuleKind, categories: usize) -> Option<f64> {
+        if let Some(h) = &self.household {
+            return Some(h.base(k));
+        }
         let total: f64 = self.structure.iter().filter(|s| s.special != Special::Any).map(|s| s.weight).sum();
         if total <= 0.0 {
             return None;
@@ -142,6 +183,9 @@ impl Prior {
         let n = rows.len();
         let plain = |ci: usize| -> Vec<f64> { rows[ci].iter().map(|(_, w)| *w).collect() };
         let chosen = self.discriminating > 0.0;
+        if let Some(h) = &self.household {
+            return prune(h.components(rows));
+        }
         if self.structure.is_empty() {
             let only = vec![Component { weight: 1.0, factor_weights: (0..n).map(plain).collect() }];
             return if chosen { self.tilt(only, moving) } else { only };
@@ -238,7 +282,7 @@ impl Prior {
 
 /// Adds a component with weight `weight × Π row sums` and its rows normalized, unless some row
 /// is empty (the component is impossible).
-fn push_normalized(out: &mut Vec<Component>, weight: f64, mut rows: Vec<Vec<f64>>) {
+pub(super) fn push_normalized(out: &mut Vec<Component>, weight: f64, mut rows: Vec<Vec<f64>>) {
     let mut weight = weight;
     for row in rows.iter_mut() {
         let z: f64 = row.iter().sum();
@@ -265,12 +309,24 @@ mod tests {
     use crate::fridge::{Category, Location};
 
     #[test]
-    fn shipped_prior_is_valid_and_its_kind_marginals_sum_to_one() {
-        let p = Prior::builtin();
-        p.check(Category::ALL.len()).unwrap();
-        let total: f64 = RuleKind::ALL.iter().map(|&k| p.kind_marginal(k, 5).unwrap()).sum();
-        assert!((total - 1.0).abs() < 1e-9, "{total}");
-        assert!(p.discriminating > 0.0);
+    fn shipped_priors_are_valid_and_their_kind_marginals_sum_to_one() {
+        for (p, discriminating) in [(Prior::household(), false), (Prior::benchmark(), true)] {
+            p.check(Category::ALL.len()).unwrap();
+            let total: f64 = RuleKind::ALL.iter().map(|&k| p.kind_marginal(k, 5).unwrap()).sum();
+            assert!((total - 1.0).abs() < 1e-9, "{total}");
+            assert_eq!(p.discriminating > 0.0, discriminating);
+        }
+        // The household prior assumes nothing of the benchmark's design.
+        let h = Prior::household();
+        assert!(h.structure.is_empty() && h.shared_location == 1.0 && h.household.is_some());
+    }
+
+    #[test]
+    fn priors_are_named_and_an_unknown_name_says_what_is_expected() {
+        assert_eq!(Prior::named("benchmark").unwrap(), Prior::benchmark());
+        assert_eq!(Prior::named("household").unwrap(), Prior::household());
+        let err = Prior::named("builtin").unwrap_err();
+        assert!(err.contains("household, benchmark, uniform or a TOML file"), "{err}");
     }
 
     #[test]
@@ -287,6 +343,7 @@ mod tests {
             structure: vec![Structure { special: Special::General, count: 1, weight: 1.0 }],
             shared_location: 1.0,
             discriminating: 0.0,
+            household: None,
         };
         let g = Rule::General(crate::fridge::GeneralLocation::TopShelf);
         let s = Rule::Specific(Location::TopLeft);
@@ -302,7 +359,7 @@ mod tests {
 
     #[test]
     fn tilt_raises_moving_mass_to_the_target_and_keeps_components_disjoint() {
-        let p = Prior { structure: Vec::new(), shared_location: 1.0, discriminating: 0.8 };
+        let p = Prior { structure: Vec::new(), shared_location: 1.0, discriminating: 0.8, household: None };
         let rows = vec![vec![(Rule::Specific(Location::TopLeft), 0.9), (Rule::Together, 0.1)]];
         let comps = p.components(&rows, &[true], &[vec![false, true]]);
         let total: f64 = comps.iter().map(|c| c.weight).sum();

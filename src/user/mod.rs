@@ -1,9 +1,13 @@
 //! The people who answer the robot's questions: a person at the terminal, and simulated users
 //! for benchmarks. A simulated user knows only the ground-truth preference and reads only the
-//! question's text; it never sees the learner's candidates.
+//! question's text; it never sees the learner's candidates. `literal` is a simulated person with
+//! a reading of the questions' words of its own.
+
+pub mod literal;
 
 use std::io::{BufRead, Write};
 
+use crate::fridge::Catalog;
 use crate::learner::Answer;
 use crate::preference::Preference;
 use crate::question::Query;
@@ -18,23 +22,25 @@ pub trait User {
 /// `flip > 0` each answer is flipped with that probability (seeded).
 pub struct SimulatedUser {
     truth: Preference,
+    /// The objects the person owns: whether two attributes split a category depends on them.
+    catalog: Catalog,
     flip: f64,
     rng: Rng,
 }
 
 impl SimulatedUser {
     pub fn oracle(truth: Preference) -> SimulatedUser {
-        SimulatedUser { truth, flip: 0.0, rng: Rng::new(0) }
+        SimulatedUser::noisy(truth, 0.0, 0)
     }
 
     pub fn noisy(truth: Preference, flip: f64, seed: u64) -> SimulatedUser {
-        SimulatedUser { truth, flip, rng: Rng::new(seed) }
+        SimulatedUser { truth, catalog: Catalog::builtin().clone(), flip, rng: Rng::new(seed) }
     }
 }
 
 impl User for SimulatedUser {
     fn answer(&mut self, question: &str) -> Option<Answer> {
-        let truthful = Query::parse(question)?.truth_for(&self.truth)?;
+        let truthful = Query::parse(question)?.truth_for(&self.catalog, &self.truth)?;
         let said = truthful != self.rng.chance(self.flip);
         Some(if said { Answer::Yes } else { Answer::No })
     }

@@ -1,0 +1,37 @@
+//! Questions mean to a person what they mean to the engine: for every rule of every category
+//! and every question the engine can ask, a person holding the rule who reads the question's
+//! words literally (the `literal` user, whose reading is its own and looks only at how the rule
+//! behaves in sample fridges) gives the answer the engine takes as true.
+
+use apricot::fridge::{Catalog, Category};
+use apricot::learner::Answer;
+use apricot::preference::{Preference, all_rules};
+use apricot::question::Query;
+use apricot::user::User;
+use apricot::user::literal::LiteralUser;
+
+#[test]
+fn a_literal_reader_answers_every_question_as_the_engine_expects() {
+    let catalog = Catalog::builtin();
+    let mut disagreements = Vec::new();
+    for c in Category::ALL {
+        let questions: Vec<(Query, String)> = Query::all_for(c).into_iter().map(|q| (q, q.to_string())).collect();
+        for rule in all_rules(c) {
+            let mut person = LiteralUser::new(Preference::single(c, rule), catalog);
+            for (q, text) in &questions {
+                let said = person.answer(text);
+                assert!(said.is_some(), "the literal reader cannot read '{text}'");
+                let engine = q.truth(catalog, &rule);
+                if said != Some(if engine { Answer::Yes } else { Answer::No }) {
+                    disagreements.push(format!("{c}: {rule:?}: '{text}': person {said:?}, engine {engine}"));
+                }
+            }
+        }
+    }
+    assert!(
+        disagreements.is_empty(),
+        "{} disagreements, e.g.\n{}",
+        disagreements.len(),
+        disagreements[..disagreements.len().min(10)].join("\n")
+    );
+}
