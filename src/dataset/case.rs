@@ -123,3 +123,18 @@ impl Demonstration {
         Ok(crate::plan::SemanticPlan { actions })
     }
 }
+
+/// The naive guess, per category: the half-shelves where the demonstrations' final states most
+/// often show it, ties kept (empty when it never shows). The engine takes the first in canonical
+/// order; the generator tries every tie when it checks that a scenario defeats the guess.
+pub fn naive_guess(catalog: &crate::fridge::Catalog, demos: &[Demonstration]) -> [crate::fridge::LocationSet; 5] {
+    use crate::fridge::Location;
+    let mut counts = [[0usize; 6]; 5];
+    for (l, it) in demos.iter().flat_map(|d| d.final_state.items()) {
+        counts[catalog.category(it.object).index()][l.index()] += 1;
+    }
+    counts.map(|row| {
+        let best = row.iter().copied().max().unwrap_or(0);
+        Location::ALL.into_iter().filter(|l| best > 0 && row[l.index()] == best).collect()
+    })
+}

@@ -5,5 +5,5 @@ pub mod format;
 pub mod generate;
 pub mod planner_cases;
 
-pub use case::{Case, Demonstration, Group, Scenario, TruthError};
+pub use case::{Case, Demonstration, Group, Scenario, TruthError, naive_guess};
 pub use format::{DatasetError, load, load_case};

@@ -102,24 +102,41 @@ impl Location {
     }
 }
 
+/// The benchmark fridge's geometry (spec §1), defined once: 1 × 1 units, shelf floors at these
+/// heights (bottom, middle, top), each shelf split into halves at `SPLIT`.
+pub const WIDTH: f64 = 1.0;
+pub const CEILING: f64 = 1.0;
+pub const FLOORS: [f64; 3] = [0.0, 0.33, 0.66];
+pub const SPLIT: f64 = 0.5;
+
+impl Location {
+    /// The x-range of this half-shelf in the benchmark fridge.
+    pub fn x_range(self) -> (f64, f64) {
+        match self.side() {
+            Side::Left => (0.0, SPLIT),
+            Side::Right => (SPLIT, WIDTH),
+        }
+    }
+}
+
 impl Shelf {
     pub const ALL: [Shelf; 3] = [Shelf::Top, Shelf::Middle, Shelf::Bottom];
 
     /// Height of the shelf floor in the benchmark's 1 × 1 fridge.
     pub fn floor(self) -> f64 {
         match self {
-            Shelf::Top => 0.66,
-            Shelf::Middle => 0.33,
-            Shelf::Bottom => 0.0,
+            Shelf::Top => FLOORS[2],
+            Shelf::Middle => FLOORS[1],
+            Shelf::Bottom => FLOORS[0],
         }
     }
 
     /// Height of the limit above this shelf (the next floor, or the fridge's ceiling).
     pub fn ceiling(self) -> f64 {
         match self {
-            Shelf::Top => 1.0,
-            Shelf::Middle => 0.66,
-            Shelf::Bottom => 0.33,
+            Shelf::Top => CEILING,
+            Shelf::Middle => FLOORS[2],
+            Shelf::Bottom => FLOORS[1],
         }
     }
 

@@ -82,13 +82,13 @@ impl Embedded {
     async fn moving(
         &self,
         ctx: Context<'_>,
-        demos: &[(crate::dataset::Demonstration, SemanticPlan)],
         per_category: &[(Category, Vec<(Rule, f64)>)],
     ) -> Result<Vec<Vec<bool>>, ReasonerError> {
         let base = per_category.iter().fold(Preference::new(), |p, (c, hyps)| p.with(*c, hyps[0].0));
+        let naive_guess = crate::dataset::naive_guess(ctx.catalog, ctx.demonstrations);
         let mut flags: Vec<Vec<bool>> = Vec::with_capacity(per_category.len());
         for (c, hyps) in per_category {
-            let naive = naive_location(ctx, demos, *c);
+            let naive = naive_guess[c.index()].iter().next();
             let mut row = Vec::with_capacity(hyps.len());
             for (r, _) in hyps {
                 let moved = match (r.kind(), naive) {
@@ -179,19 +179,6 @@ fn category_counts<'a>(
     counts
 }
 
-/// The half-shelf where the demonstrations' final states most often show category `c`.
-fn naive_location(
-    ctx: Context<'_>,
-    demos: &[(crate::dataset::Demonstration, SemanticPlan)],
-    c: Category,
-) -> Option<Location> {
-    let counts = category_counts(ctx, demos.iter().map(|(d, _)| &d.final_state), c);
-    Location::ALL
-        .into_iter()
-        .filter(|l| counts[l.index()] > 0)
-        .max_by_key(|l| (counts[l.index()], std::cmp::Reverse(l.index())))
-}
-
 /// The n most probable complete preferences from independent per-category weights.
 fn top_joint(per_category: &[(Category, Vec<(Rule, f64)>)], n: usize) -> Vec<(Preference, f64)> {
     let mut beam = vec![(Preference::new(), 1.0)];
@@ -236,8 +223,7 @@ impl Reasoner for Embedded {
             .iter()
             .map(|(c, _)| ctx.scenario.objects_to_put_away.iter().any(|&o| ctx.catalog.category(o) == *c))
             .collect();
-        let moving =
-            if prior.discriminating > 0.0 { self.moving(ctx, &demos, &per_category).await? } else { Vec::new() };
+        let moving = if prior.discriminating > 0.0 { self.moving(ctx, &per_category).await? } else { Vec::new() };
         let mut components = prior.components(&rows, &eligible, &moving);
         if components.len() == 1 {
             components.clear();

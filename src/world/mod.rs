@@ -93,7 +93,8 @@ pub enum WorldError {
 impl Fridge2D {
     /// The fridge of spec §1: 1 × 1, floors at 0, 0.33 and 0.66, split at x = 0.5.
     pub fn benchmark() -> Fridge2D {
-        Fridge2D { width: 1.0, ceiling: 1.0, floors: [0.0, 0.33, 0.66], split: 0.5 }
+        use crate::fridge::location::{CEILING, FLOORS, SPLIT, WIDTH};
+        Fridge2D { width: WIDTH, ceiling: CEILING, floors: FLOORS, split: SPLIT }
     }
 
     pub fn area(&self, l: Location) -> Area {

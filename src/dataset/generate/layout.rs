@@ -2,7 +2,7 @@
 //! preference would, the free stretches of a half-shelf, and packing widths into them exactly.
 //! Knows positions and widths; which half-shelves a rule allows is `Rule::allowed`'s call.
 
-use crate::fridge::{Catalog, FridgeState, Item, Location, LocationSet, ObjectId, Side};
+use crate::fridge::{Catalog, FridgeState, Item, Location, LocationSet, ObjectId};
 use crate::preference::Preference;
 use crate::rng::Rng;
 
@@ -50,18 +50,10 @@ pub(in crate::dataset) fn place(
     Some(())
 }
 
-/// The x-range of a half-shelf.
-pub(super) fn x_range(l: Location) -> (f64, f64) {
-    match l.side() {
-        Side::Left => (0.0, 0.5),
-        Side::Right => (0.5, 1.0),
-    }
-}
-
 /// The stretches of a half-shelf no object covers, left to right. Objects without a position
 /// take no room: there is nothing to lay out around.
 pub(in crate::dataset) fn free_spans(catalog: &Catalog, state: &FridgeState, l: Location) -> Vec<(f64, f64)> {
-    let (lo, hi) = x_range(l);
+    let (lo, hi) = l.x_range();
     let mut covered: Vec<(f64, f64)> =
         state.at(l).iter().filter_map(|it| it.position.map(|[x, _]| (x, x + catalog.get(it.object).width))).collect();
     covered.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -12,18 +12,12 @@ use crate::preference::Preference;
 /// Search nodes before a search gives up; a search that gives up counts as failed, so the
 /// generator redraws rather than spending long on an awkward fridge.
 const SEARCH_BUDGET: usize = 200_000;
-/// For each category, the half-shelves where the demonstrations' final states most often show
-/// it, ties kept (all six when it never shows).
+
+/// The naive guess with a category that never shows allowed anywhere.
 pub(super) fn naive_guess(catalog: &Catalog, demos: &[Demonstration]) -> [LocationSet; 5] {
-    let mut counts = [[0usize; 6]; 5];
-    for (l, it) in demos.iter().flat_map(|d| d.final_state.items()) {
-        counts[catalog.category(it.object).index()][l.index()] += 1;
-    }
-    counts.map(|row| {
-        let best = row.iter().copied().max().unwrap_or(0);
-        Location::ALL.into_iter().filter(|l| best == 0 || row[l.index()] == best).collect()
-    })
+    crate::dataset::naive_guess(catalog, demos).map(|s| if s.is_empty() { LocationSet::ALL } else { s })
 }
+
 /// A depth-first search for an order of `objects`, and a half-shelf for each among its
 /// `options`, in which every placement satisfies `truth` at the moment it is made and, with a
 /// `room`, everything fits. Objects are tried in list order first, so a list that already works

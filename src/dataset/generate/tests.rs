@@ -2,7 +2,7 @@
 //! households.rs for the households), checked on every case of two seeds.
 
 use super::households::HouseholdGroup as H;
-use super::layout::{EPS, pack, x_range};
+use super::layout::{EPS, pack};
 use super::*;
 use crate::dataset::format;
 use crate::preference::reward;
@@ -71,7 +71,7 @@ fn layout_problems(state: &FridgeState) -> Vec<String> {
     let catalog = Catalog::builtin();
     let mut problems = Vec::new();
     for l in Location::ALL {
-        let (lo, hi) = x_range(l);
+        let (lo, hi) = l.x_range();
         let mut boxes = Vec::new();
         for it in state.at(l) {
             let info = catalog.get(it.object);
