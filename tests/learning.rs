@@ -1,5 +1,6 @@
 //! The learner's behaviour end to end: it learns from an oracle, gains nothing from a coin,
-//! undoes exactly, and the benchmark writes results in the promised shape.
+//! undoes exactly, and the benchmark writes results in the promised shape. Runs on the shipped
+//! dataset and on one the project's generator writes, so it needs nothing outside the repository.
 
 use std::path::Path;
 
@@ -13,8 +14,9 @@ use apricot::reasoner::embedded::{Embedded, EmbeddedConfig};
 use apricot::rng::Rng;
 use apricot::user::{CoinFlipUser, SimulatedUser, User};
 
-fn dev_sample() -> Vec<Case> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/dev/cases.json");
+/// Every fourth case of the shipped dataset (`assets/benchmark-seed1.json`): all five groups.
+fn shipped_sample() -> Vec<Case> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
     dataset::load(&path).unwrap().into_iter().step_by(4).collect()
 }
 
@@ -47,7 +49,7 @@ fn accuracy(method: Method, cases: &[Case], coin: bool) -> (f64, f64) {
 
 #[test]
 fn learns_from_an_oracle_with_few_questions() {
-    let cases = dev_sample();
+    let cases = shipped_sample();
     let (acc, q) = accuracy(Method::Apricot, &cases, false);
     let (base, _) = accuracy(Method::NonInteractive, &cases, false);
     assert!(acc >= 0.9, "accuracy {acc}");
@@ -57,7 +59,7 @@ fn learns_from_an_oracle_with_few_questions() {
 
 #[test]
 fn a_coin_flipping_user_teaches_nothing() {
-    let cases = dev_sample();
+    let cases = shipped_sample();
     let (coin, _) = accuracy(Method::Apricot, &cases, true);
     let (base, _) = accuracy(Method::NonInteractive, &cases, false);
     assert!(coin <= base, "coin-flip answers {coin} must not beat non-interactive {base}");
@@ -65,7 +67,7 @@ fn a_coin_flipping_user_teaches_nothing() {
 
 #[test]
 fn undo_restores_the_posterior_exactly() {
-    let cases = dev_sample();
+    let cases = shipped_sample();
     let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
     let case = cases.iter().find(|c| c.group == dataset::Group::Conditional).unwrap();
     let reasoner = Embedded::new(EmbeddedConfig::default());
@@ -89,7 +91,14 @@ fn bench_writes_results_in_the_promised_shape() {
     let dir = std::env::temp_dir().join(format!("apricot-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("results.json");
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/reference/specific_location_tests.json");
+    // A small dataset from the project's own generator: one case per group.
+    let data = dir.join("cases.json");
+    let generated = std::process::Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["dataset", "generate", "--seed", "2", "--per-group", "1", "--out"])
+        .arg(&data)
+        .output()
+        .unwrap();
+    assert!(generated.status.success(), "{}", String::from_utf8_lossy(&generated.stderr));
     let status = std::process::Command::new(env!("CARGO_BIN_EXE_apricot"))
         .args(["bench", "--dataset"])
         .arg(&data)
@@ -101,7 +110,7 @@ fn bench_writes_results_in_the_promised_shape() {
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     for m in ["apricot", "apricot-paper", "random-questions", "non-interactive"] {
         let cases = v["methods"][m]["cases"].as_array().unwrap_or_else(|| panic!("{m}"));
-        assert!(!cases.is_empty());
+        assert_eq!(cases.len(), 5, "{m}: one record per generated case");
         for c in cases {
             for key in ["id", "type", "scenario", "num_queries", "queries", "preference", "plan", "correct"] {
                 assert!(c.get(key).is_some(), "{m}: missing {key}");

@@ -1,6 +1,6 @@
 //! `apricot bench planner` on the shipped planner dataset, with feasibility re-checked here from
-//! the written JSON alone: object sizes from the shared objects.tsv, the fridge of spec §1, and
-//! plain interval arithmetic (no code of the world model).
+//! the written JSON alone: object sizes read straight from `assets/objects.tsv`, the fridge of
+//! spec §1, and plain interval arithmetic (no code of the world model).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -9,8 +9,7 @@ use std::process::Command;
 use serde_json::Value;
 
 fn sizes() -> HashMap<String, (f64, f64)> {
-    let text =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/objects.tsv")).unwrap();
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/objects.tsv")).unwrap();
     text.lines()
         .skip(1)
         .filter_map(|l| {

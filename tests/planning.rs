@@ -1,5 +1,6 @@
-//! The world model and the beam-search grounding on the development set: every grounded plan is
-//! physically valid when re-checked independently, and `apricot plan` prints it.
+//! The world model and the beam-search grounding on the shipped dataset
+//! (`assets/benchmark-seed1.json`, whose every scenario has a plan that fits with R = 1): every
+//! grounded plan is physically valid when re-checked independently, and `apricot plan` prints it.
 
 use std::path::Path;
 use std::process::Command;
@@ -10,8 +11,15 @@ use apricot::reasoner::embedded::Embedded;
 use apricot::reasoner::{Context, Reasoner};
 use apricot::world::{Fridge2D, World, refine};
 
-fn dev() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/dev/cases.json")
+fn shipped() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json")
+}
+
+/// The case the `plan` command tests use, and the name of an object its scenario puts away.
+fn planned_case() -> (String, String) {
+    let case = dataset::load_case(&format!("{}:81", shipped().display())).unwrap();
+    let object = Catalog::builtin().name(case.scenarios[0].objects_to_put_away[0]).to_string();
+    (format!("{}:81", shipped().display()), object)
 }
 
 #[tokio::test]
@@ -19,7 +27,7 @@ async fn refined_ground_truth_plans_are_collision_free_and_account_for_every_obj
     let catalog = Catalog::builtin();
     let reasoner = Embedded::default();
     let (mut placed, mut total) = (0, 0);
-    for case in dataset::load(&dev()).unwrap() {
+    for case in dataset::load(&shipped()).unwrap() {
         let truth = case.ground_truth().unwrap();
         for scenario in &case.scenarios {
             let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
@@ -37,34 +45,31 @@ async fn refined_ground_truth_plans_are_collision_free_and_account_for_every_obj
             total += plan.actions.len();
         }
     }
-    // The spec guarantees each scenario a plan with R = 1 that fits; beam search (with its flush
-    // positions) and refinement place every object of the development set.
+    // The generator guarantees each scenario a plan with R = 1 that fits; beam search (with its
+    // flush positions) and refinement place every object of the shipped set.
     assert_eq!(placed, total, "{placed} of {total} placed");
 }
 
 #[test]
 fn the_plan_command_prints_positions_and_rejects_an_unknown_preference_source() {
-    let dev = dev();
-    let out = Command::new(env!("CARGO_BIN_EXE_apricot"))
-        .args(["plan", "--case", &format!("{}:81", dev.display())])
-        .output()
-        .unwrap();
+    let (case, object) = planned_case();
+    let out = Command::new(env!("CARGO_BIN_EXE_apricot")).args(["plan", "--case", &case]).output().unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(text.contains("mustard") && text.contains("x = ") && text.contains("every object fits"), "{text}");
+    assert!(text.contains(&object) && text.contains("x = ") && text.contains("every object fits"), "{text}");
     let out = Command::new(env!("CARGO_BIN_EXE_apricot")).args(["plan", "--preference", "mine"]).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--preference"));
 }
 
-/// The spec guarantees every scenario a plan that fits with R = 1; the complete planner must find
-/// it, and the placements must pass the independent check.
+/// The generator guarantees every scenario a plan that fits with R = 1 (spec §4); the complete
+/// planner must find it, and the placements must pass the independent check.
 #[tokio::test]
-async fn the_complete_planner_finds_a_fitting_r_equal_one_plan_for_every_dev_scenario() {
+async fn the_complete_planner_finds_a_fitting_r_equal_one_plan_for_every_shipped_scenario() {
     use apricot::world::complete;
     let catalog = Catalog::builtin();
     let reasoner = Embedded::default();
-    for case in dataset::load(&dev()).unwrap() {
+    for case in dataset::load(&shipped()).unwrap() {
         let truth = case.ground_truth().unwrap();
         for scenario in &case.scenarios {
             let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
@@ -97,10 +102,10 @@ async fn the_complete_planner_finds_a_fitting_r_equal_one_plan_for_every_dev_sce
 
 #[test]
 fn the_plan_command_draws_a_png_and_can_use_the_complete_planner() {
-    let dev = dev();
+    let (case, _) = planned_case();
     let png = std::env::temp_dir().join(format!("apricot-plan-{}.png", std::process::id()));
     let out = Command::new(env!("CARGO_BIN_EXE_apricot"))
-        .args(["plan", "--complete", "--case", &format!("{}:81", dev.display()), "--png", png.to_str().unwrap()])
+        .args(["plan", "--complete", "--case", &case, "--png", png.to_str().unwrap()])
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

@@ -1,54 +1,68 @@
-//! The shared reference and development datasets load, and every demonstration replays with
-//! R = 1 under its case's ground truth (spec §4 invariant).
+//! Datasets in the reference format load, every demonstration replays with R = 1 under its
+//! case's ground truth (spec §4 invariant), and every state is collision-free in the world model.
+//! The default suite checks the shipped sets and one the generator writes afresh; the reference
+//! generator's files and the development set live outside the repository and are checked by hand:
+//! `cargo test --release --test reference_data -- --ignored` (reads `../shared/data`).
 
 use std::path::Path;
 
-use apricot::dataset;
+use apricot::dataset::{self, Case};
 use apricot::fridge::Catalog;
 use apricot::preference::reward;
+use apricot::world::{Fridge2D, World};
 
-fn shared(rel: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data").join(rel)
+/// Checks `cases` (named `file` in failures); returns how many placements its states hold.
+fn check(file: &str, cases: &[Case]) -> usize {
+    let catalog = Catalog::builtin();
+    assert!(!cases.is_empty(), "{file}");
+    let mut placed = 0;
+    for case in cases {
+        let truth = case.ground_truth().unwrap_or_else(|e| panic!("{file} case {}: {e}", case.id));
+        assert!(truth.is_complete(), "{file} case {}", case.id);
+        for demo in &case.demonstrations {
+            let plan = demo.as_plan(catalog).unwrap();
+            assert_eq!(reward(catalog, &truth, &demo.initial, &plan), 1.0, "{file} case {}", case.id);
+        }
+        // Spec §1: no overlaps, inside the walls, below the shelf above, including objects that
+        // stick out of their half-shelf.
+        for state in case.states() {
+            let world = World::from_state(Fridge2D::benchmark(), catalog, state)
+                .unwrap_or_else(|e| panic!("{file} case {}: {e}", case.id));
+            assert!(world.violations().is_empty(), "{file} case {}: {:?}", case.id, world.violations());
+            placed += world.placed.len();
+        }
+    }
+    placed
+}
+
+fn load(path: &Path) -> Vec<Case> {
+    dataset::load(path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]
-fn reference_and_dev_demonstrations_replay_with_full_reward() {
-    let catalog = Catalog::builtin();
-    for file in
-        ["reference/specific_location_tests.json", "reference/generated_specific_location_tests.json", "dev/cases.json"]
-    {
-        let cases = dataset::load(&shared(file)).unwrap_or_else(|e| panic!("{e}"));
-        assert!(!cases.is_empty(), "{file}");
-        for case in &cases {
-            let truth = case.ground_truth().unwrap_or_else(|e| panic!("{file} case {}: {e}", case.id));
-            assert!(truth.is_complete(), "{file} case {}", case.id);
-            for demo in &case.demonstrations {
-                let plan = demo.as_plan(catalog).unwrap();
-                assert_eq!(reward(catalog, &truth, &demo.initial, &plan), 1.0, "{file} case {}", case.id);
-            }
-        }
+fn shipped_and_freshly_generated_sets_replay_and_are_collision_free() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut placed = 0;
+    for file in ["assets/benchmark-seed1.json", "assets/planner-seed1.json"] {
+        placed += check(file, &load(&root.join(file)));
     }
+    // Written and read back as any user would: the text of the reference format.
+    let fresh = dataset::generate::generate(3, 2);
+    let text = dataset::format::to_json(&fresh).to_string();
+    placed += check("generated seed 3", &dataset::format::parse("generated seed 3", &text).unwrap());
+    assert!(placed > 2000, "{placed}");
 }
 
-/// Spec §1: every state in the reference generator's files and the development set is physically
-/// valid in the world model (no overlaps, inside the walls, below the shelf above), including the
-/// objects that stick out of their half-shelf.
+/// By hand, where `../shared/data` exists: the reference generator's files and the development set.
 #[test]
-fn every_reference_and_dev_state_is_collision_free_in_the_world_model() {
-    use apricot::world::{Fridge2D, World};
-    let catalog = Catalog::builtin();
-    let mut checked = 0;
+#[ignore = "reads ../shared/data, outside the repository"]
+fn reference_and_dev_sets_replay_and_are_collision_free() {
+    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    let mut placed = 0;
     for file in
         ["reference/specific_location_tests.json", "reference/generated_specific_location_tests.json", "dev/cases.json"]
     {
-        for case in dataset::load(&shared(file)).unwrap() {
-            for state in case.states() {
-                let world = World::from_state(Fridge2D::benchmark(), catalog, state)
-                    .unwrap_or_else(|e| panic!("{file} case {}: {e}", case.id));
-                assert!(world.violations().is_empty(), "{file} case {}: {:?}", case.id, world.violations());
-                checked += world.placed.len();
-            }
-        }
+        placed += check(file, &load(&shared.join(file)));
     }
-    assert!(checked > 2000, "{checked}");
+    assert!(placed > 2000, "{placed}");
 }

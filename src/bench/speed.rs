@@ -326,9 +326,10 @@ pub async fn measure(cases: &[Case], repeats: usize) -> Result<SpeedReport, Reas
 mod tests {
     use super::*;
 
-    fn dev_cases() -> Vec<Case> {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/dev/cases.json");
-        crate::dataset::load(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"))
+    /// The shipped dataset (`assets/benchmark-seed1.json`).
+    fn shipped_cases() -> Vec<Case> {
+        let text = include_str!("../../assets/benchmark-seed1.json");
+        crate::dataset::format::parse("assets/benchmark-seed1.json", text).unwrap_or_else(|e| panic!("{e}"))
     }
 
     fn sane(t: &Timing) -> bool {
@@ -342,7 +343,7 @@ mod tests {
 
     #[test]
     fn measure_counts_samples_and_sizes() {
-        let cases = dev_cases();
+        let cases = shipped_cases();
         let two = &cases[..2];
         let r = futures::executor::block_on(measure(two, 1)).unwrap();
         assert_eq!((r.cases, r.skipped, r.repeats), (2, 0, 1));
@@ -378,8 +379,8 @@ mod tests {
     /// The measurement itself: `cargo test --release --lib bench::speed -- --ignored --nocapture`.
     #[test]
     #[ignore]
-    fn print_speed_table_for_dev_cases() {
-        let cases = dev_cases();
+    fn print_speed_table_for_shipped_cases() {
+        let cases = shipped_cases();
         let r = futures::executor::block_on(measure(&cases, 3)).unwrap();
         println!("{}", r.table());
     }
