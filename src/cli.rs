@@ -151,9 +151,9 @@ pub struct TuiArgs {
 
 #[derive(Args)]
 pub struct ScanArgs {
-    /// The point cloud (PLY, ASCII or binary).
-    #[arg(long, default_value = "assets/sample_fridge.ply")]
-    pub cloud: PathBuf,
+    /// The point cloud (PLY, ASCII or binary; default: assets/sample_fridge.ply, built in).
+    #[arg(long)]
+    pub cloud: Option<PathBuf>,
     /// The fridge model (default: assets/fridge3d.toml, built in).
     #[arg(long)]
     pub fridge: Option<PathBuf>,
@@ -604,7 +604,10 @@ fn scan(args: &ScanArgs) -> Result<()> {
     let object =
         catalog.id(&args.object).with_context(|| format!("--object: '{}' is not in the catalog", args.object))?;
     let shape = fridge.object_box(catalog, &Depths::builtin()?, object)?;
-    let cloud = PointCloud::load_ply(&args.cloud)?;
+    let (cloud, cloud_name) = match &args.cloud {
+        Some(path) => (PointCloud::load_ply(path)?, path.display().to_string()),
+        None => (PointCloud::sample()?, crate::world::fridge3d::SAMPLE_NAME.to_string()),
+    };
     let size = shape.size;
     if args.nx == 0 || args.nz == 0 {
         bail!("--nx and --nz must be at least 1 (got {} × {})", args.nx, args.nz);
@@ -617,12 +620,12 @@ fn scan(args: &ScanArgs) -> Result<()> {
         );
     }
     if cloud.is_empty() {
-        eprintln!("warning: {} has no points: every place looks free", args.cloud.display());
+        eprintln!("warning: {cloud_name} has no points: every place looks free");
     }
     println!(
         "{} points from {}; {} is {:.3} × {:.3} × {:.3} m",
         cloud.len(),
-        args.cloud.display(),
+        cloud_name,
         args.object,
         size.x,
         size.y,

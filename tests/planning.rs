@@ -147,3 +147,19 @@ fn scan_finds_the_sample_clouds_objects_and_names_a_bad_cloud() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains(bad.file_name().unwrap().to_str().unwrap()));
 }
+
+/// Without `--cloud`, scan uses the sample cloud built into the binary, from any folder.
+#[test]
+fn scan_without_a_cloud_uses_the_built_in_sample_from_any_folder() {
+    let elsewhere = std::env::temp_dir();
+    let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_apricot")).args(args).current_dir(&elsewhere).output();
+    let built_in = run(&["scan", "--object", "whole milk"]).unwrap();
+    assert!(built_in.status.success(), "{}", String::from_utf8_lossy(&built_in.stderr));
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sample_fridge.ply");
+    let from_file = run(&["scan", "--object", "whole milk", "--cloud", shipped.to_str().unwrap()]).unwrap();
+    let text = String::from_utf8_lossy(&built_in.stdout);
+    assert!(text.starts_with("4158 points from assets/sample_fridge.ply (built in)"), "{text}");
+    // The same counts per half-shelf as the shipped file gives.
+    let counts = |out: &[u8]| String::from_utf8_lossy(out).lines().skip(1).map(str::to_string).collect::<Vec<_>>();
+    assert_eq!(counts(&built_in.stdout), counts(&from_file.stdout));
+}

@@ -45,6 +45,9 @@ const POINT_PAD: f64 = 1e-6;
 /// The shelves in the TOML file, bottom first (the order of `Fridge3D::shelves`).
 const SHELF_KEYS: [&str; 3] = ["bottom", "middle", "top"];
 
+/// How messages name the sample cloud built into the binary.
+pub const SAMPLE_NAME: &str = "assets/sample_fridge.ply (built in)";
+
 /// The seed of the shipped `assets/sample_fridge.ply`.
 pub const SAMPLE_SEED: u64 = 1;
 /// Sample points per square metre on the fridge's walls and shelves.
@@ -479,6 +482,12 @@ impl PointCloud {
 
     pub fn load_ply(path: impl AsRef<Path>) -> Result<PointCloud, PlyError> {
         Ok(PointCloud::from_points(ply::read(path.as_ref())?))
+    }
+
+    /// The sample cloud shipped as `assets/sample_fridge. py`, built into the binary so that
+    /// `apricot scan` works from any folder.
+    pub fn sample() -> Result<PointCloud, PlyError> {
+        Ok(PointCloud::from_points(ply::parse(include_bytes!("../../assets/sample_fridge.ply"), SAMPLE_NAME)?))
     }
 
     pub fn points(&self) -> &[Point3<f64>] {
