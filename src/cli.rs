@@ -19,6 +19,8 @@ use crate::rng::Rng;
 use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
 use crate::world::{Fridge2D, World, complete, grounding, picture, refine};
 
+mod values;
+
 /// The bundled dataset (100 generated cases), built into the binary so that `apricot learn`
 /// works with no arguments from any folder.
 const BUNDLED_NAME: &str = "assets/benchmark-seed1.json (bundled)";
@@ -47,7 +49,8 @@ pub enum Command {
     BenchSpeed {
         #[arg(long)]
         dataset: PathBuf,
-        #[arg(long, default_value_t = 3)]
+        /// How many times each case is measured (from 1 to 100).
+        #[arg(long, default_value_t = 3, value_parser = values::REPEATS.parser(), allow_negative_numbers = true)]
         repeats: usize,
     },
     /// Where an object can stand in a scanned fridge: its box checked against a PLY point cloud.
@@ -61,14 +64,15 @@ pub enum Command {
 
 #[derive(Args, Clone)]
 pub struct EngineArgs {
-    /// Stop asking once some plan's expected disadvantage is at most this.
-    #[arg(long, default_value_t = crate::learner::DEFAULT_EPSILON)]
+    /// Stop asking once some plan's expected disadvantage is at most this (from 0 to 1).
+    #[arg(long, default_value_t = crate::learner::DEFAULT_EPSILON, value_parser = values::EPSILON.parser(), allow_negative_numbers = true)]
     pub epsilon: f64,
-    /// The most questions to ask in one case.
-    #[arg(long, default_value_t = 10)]
+    /// The most questions to ask in one case (from 0 to 100).
+    #[arg(long, default_value_t = 10, value_parser = values::MAX_QUESTIONS.parser(), allow_negative_numbers = true)]
     pub max_questions: usize,
-    /// The answer model's noise: P(a person answers against their preference).
-    #[arg(long, default_value_t = crate::reasoner::embedded::DEFAULT_ANSWER_NOISE)]
+    /// The answer model's noise: P(a person answers against their preference) (at least 0 and
+    /// below 0.5).
+    #[arg(long, default_value_t = crate::reasoner::embedded::DEFAULT_ANSWER_NOISE, value_parser = values::ANSWER_NOISE.parser(), allow_negative_numbers = true)]
     pub answer_noise: f64,
     /// Prior over preferences: `builtin` (assets/prior.toml), `uniform`, or a TOML file like it.
     #[arg(long, default_value = "builtin")]
@@ -82,9 +86,6 @@ impl EngineArgs {
             "uniform" => Prior::uniform(),
             path => Prior::load(std::path::Path::new(path)).map_err(|e| anyhow::anyhow!("--prior: {e}"))?,
         };
-        if !(0.0..0.5).contains(&self.answer_noise) {
-            bail!("--answer-noise must be in [0, 0.5), got {}", self.answer_noise);
-        }
         Ok(EmbeddedConfig { prior, answer_noise: self.answer_noise, candidates: None })
     }
 
@@ -133,9 +134,10 @@ pub struct TuiArgs {
     /// The session journal (config: journal; default $XDG_STATE_HOME/apricot/journal.json).
     #[arg(long)]
     pub journal: Option<PathBuf>,
-    /// The simulated robot's time per placement, in milliseconds (config: robot_step_ms).
-    #[arg(long)]
-    pub robot_step_ms: Option<u64>,
+    /// The simulated robot's time per placement, in milliseconds (config: robot_step_ms) (from 0
+    /// to 60000).
+    #[arg(long, value_parser = values::ROBOT_STEP_MS.parser(), allow_negative_numbers = true)]
+    pub robot_step_ms: Option<usize>,
     /// The log file (config: log_file; default $XDG_STATE_HOME/apricot/console.log).
     #[arg(long)]
     pub log: Option<PathBuf>,
@@ -160,14 +162,15 @@ pub struct ScanArgs {
     /// The object to place, by catalog name.
     #[arg(long)]
     pub object: String,
-    /// Grid of candidate feet per half-shelf: across × front-to-back.
-    #[arg(long, default_value_t = 10)]
+    /// Candidate feet per half-shelf across (from 1 to 1000).
+    #[arg(long, default_value_t = 10, value_parser = values::GRID.parser(), allow_negative_numbers = true)]
     pub nx: usize,
-    #[arg(long, default_value_t = 5)]
+    /// Candidate feet per half-shelf front to back (from 1 to 1000).
+    #[arg(long, default_value_t = 5, value_parser = values::GRID.parser(), allow_negative_numbers = true)]
     pub nz: usize,
     /// Points closer than this to the box's faces do not count (metres): the shelf it stands on,
-    /// sensor noise.
-    #[arg(long, default_value_t = 0.005)]
+    /// sensor noise (from 0 to 0.1, and below half the object's smallest side).
+    #[arg(long, default_value_t = 0.005, value_parser = values::MARGIN.parser(), allow_negative_numbers = true)]
     pub margin: f64,
 }
 
@@ -207,14 +210,17 @@ pub enum BenchWhich {
     Planner(PlannerBenchArgs),
     /// How fast the console draws (200×60) and what it costs while it waits.
     Console {
-        #[arg(long, default_value_t = 2000)]
+        /// Frames drawn per size (from 1 to 100000).
+        #[arg(long, default_value_t = 2000, value_parser = values::FRAMES.parser(), allow_negative_numbers = true)]
         frames: usize,
-        #[arg(long, default_value_t = 5.0)]
+        /// How long the idle console is watched, in seconds (above 0 and at most 600).
+        #[arg(long, default_value_t = 5.0, value_parser = values::IDLE_SECONDS.parser(), allow_negative_numbers = true)]
         idle_seconds: f64,
     },
     /// The complete planner's cost for 6, 12, 24 and 48 objects in larger fridges.
     Scaling {
-        #[arg(long, default_value_t = 10)]
+        /// Instances per size (from 1 to 100).
+        #[arg(long, default_value_t = 10, value_parser = values::INSTANCES.parser(), allow_negative_numbers = true)]
         instances: usize,
         #[arg(long, default_value_t = 1)]
         seed: u64,
@@ -241,8 +247,8 @@ pub struct BenchArgs {
     pub dataset: Option<PathBuf>,
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Probability that the simulated user flips an answer.
-    #[arg(long, default_value_t = 0.0)]
+    /// Probability that the simulated user flips an answer (from 0 to 1).
+    #[arg(long, default_value_t = 0.0, value_parser = values::NOISE.parser(), allow_negative_numbers = true)]
     pub noise: f64,
     /// Answer by coin flip instead (a user who tells nothing).
     #[arg(long)]
@@ -262,15 +268,16 @@ pub enum DatasetCommand {
     Generate {
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        #[arg(long, default_value_t = 20)]
+        /// Cases per group (from 1 to 1000).
+        #[arg(long, default_value_t = 20, value_parser = values::PER_GROUP.parser(), allow_negative_numbers = true)]
         per_group: usize,
         #[arg(long)]
         out: PathBuf,
         /// Write the planner benchmark's dataset instead (easy, medium and hard scenarios).
         #[arg(long)]
         planner: bool,
-        /// Cases per level, with --planner.
-        #[arg(long, default_value_t = 10)]
+        /// Cases per level, with --planner (from 1 to 1000).
+        #[arg(long, default_value_t = 10, value_parser = values::PER_LEVEL.parser(), allow_negative_numbers = true)]
         per_level: usize,
     },
 }
@@ -312,7 +319,7 @@ pub async fn run(cli: Cli) -> Result<()> {
         Command::Bench(BenchCmd { args, .. }) => bench(args).await,
         Command::BenchSpeed { dataset: path, repeats } => {
             let cases = dataset::load(&path)?;
-            print!("{}", crate::bench::speed::measure(&cases, repeats.max(1)).await?.table());
+            print!("{}", crate::bench::speed::measure(&cases, repeats).await?.table());
             Ok(())
         }
         Command::Dataset { command: DatasetCommand::Generate { seed, out, planner: true, per_level, .. } } => {
@@ -343,9 +350,12 @@ fn make_user(spec: &str, case: &Case, seed: u64) -> Result<Box<dyn User>> {
         "interactive" => Box::new(TerminalUser::new(std::io::stdin().lock(), std::io::stdout())),
         "oracle" => Box::new(SimulatedUser::oracle(truth()?)),
         "coin" => Box::new(CoinFlipUser(Rng::new(seed))),
-        s => match s.strip_prefix("noisy:").map(str::parse::<f64>) {
-            Some(Ok(p)) if (0.0..=1.0).contains(&p) => Box::new(SimulatedUser::noisy(truth()?, p, seed)),
-            _ => bail!("--user: expected interactive, oracle, coin or noisy:P with P in [0, 1], got '{spec}'"),
+        s => match s.strip_prefix("noisy:").map(|p| values::NOISE.parse(p)) {
+            Some(Ok(p)) => Box::new(SimulatedUser::noisy(truth()?, p, seed)),
+            _ => bail!(
+                "--user: expected interactive, oracle, coin or noisy:P with P {}, got '{spec}'",
+                values::NOISE.describe()
+            ),
         },
     })
 }
@@ -364,13 +374,13 @@ impl EngineArgs {
     /// Takes the settings a journal recorded (resuming asks the same questions as before).
     fn apply(&mut self, settings: &[(String, String)]) -> Result<()> {
         for (key, value) in settings {
-            let bad = || anyhow::anyhow!("journal: engine setting {key} = '{value}' is not valid");
+            let bad = |why: String| anyhow::anyhow!("journal: engine setting {key} = '{value}': {why}");
             match key.as_str() {
-                "epsilon" => self.epsilon = value.parse().map_err(|_| bad())?,
-                "max_questions" => self.max_questions = value.parse().map_err(|_| bad())?,
-                "answer_noise" => self.answer_noise = value.parse().map_err(|_| bad())?,
+                "epsilon" => self.epsilon = values::EPSILON.parse(value).map_err(bad)?,
+                "max_questions" => self.max_questions = values::MAX_QUESTIONS.parse(value).map_err(bad)?,
+                "answer_noise" => self.answer_noise = values::ANSWER_NOISE.parse(value).map_err(bad)?,
                 "prior" => self.prior = value.clone(),
-                _ => return Err(bad()),
+                _ => return Err(bad("not an engine setting".into())),
             }
         }
         Ok(())
@@ -380,8 +390,17 @@ impl EngineArgs {
 async fn tui(mut args: TuiArgs) -> Result<()> {
     use crate::tui::config::Config;
     use std::io::IsTerminal;
-    let config = Config::load(args.config.clone().or_else(crate::tui::config::user_path).as_deref())
-        .map_err(anyhow::Error::msg)?;
+    let config_path = args.config.clone().or_else(crate::tui::config::user_path);
+    let config = Config::load(config_path.as_deref()).map_err(anyhow::Error::msg)?;
+    let robot_step_ms = match args.robot_step_ms {
+        Some(ms) => ms,
+        None => values::ROBOT_STEP_MS.check(config.robot_step_ms).map_err(|why| {
+            let file =
+                config_path.as_ref().map_or("built-in console settings".into(), |p| format!("config {}", p.display()));
+            anyhow::anyhow!("{file}: robot_step_ms = {}: {why}", config.robot_step_ms)
+        })?,
+    };
+    let robot_step = std::time::Duration::from_millis(robot_step_ms as u64);
     let journal = args.journal.clone().unwrap_or_else(|| Config::state_path(&config.journal, "journal.json"));
     let log = args.log.clone().unwrap_or_else(|| Config::state_path(&config.log_file, "console.log"));
     let level = match &args.log_level {
@@ -433,7 +452,7 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         journal,
         replay,
         engine_settings: args.engine.settings(),
-        robot_step: std::time::Duration::from_millis(args.robot_step_ms.unwrap_or(config.robot_step_ms)),
+        robot_step,
     })
     .await
 }
@@ -609,11 +628,8 @@ fn scan(args: &ScanArgs) -> Result<()> {
         None => (PointCloud::sample()?, crate::world::fridge3d::SAMPLE_NAME.to_string()),
     };
     let size = shape.size;
-    if args.nx == 0 || args.nz == 0 {
-        bail!("--nx and --nz must be at least 1 (got {} × {})", args.nx, args.nz);
-    }
     let smallest_half = size.x.min(size.y).min(size.z) / 2.0;
-    if args.margin.is_nan() || args.margin >= smallest_half {
+    if args.margin >= smallest_half {
         bail!(
             "--margin {} must be smaller than half the object's smallest side ({smallest_half:.3} m), or no point could ever hit it",
             args.margin
@@ -697,9 +713,6 @@ async fn bench(args: BenchArgs) -> Result<()> {
     } else {
         args.methods.iter().map(|m| parse_method(m)).collect::<Result<_>>()?
     };
-    if !(0.0..=1.0).contains(&args.noise) {
-        bail!("--noise must be in [0, 1], got {}", args.noise);
-    }
     let reasoner = args.engine.reasoner()?;
     let mut results = Results::default();
     let started = std::time::Instant::now();

@@ -63,8 +63,13 @@ pub struct Idle {
 }
 
 /// Starts `apricot tui` in a detached tmux session, waits for it to settle on a question, and
-/// measures its CPU use over `seconds` and its resident memory.
+/// measures its CPU use over `seconds` and its resident memory. `seconds` must be a positive
+/// duration; it is checked before tmux starts, so a bad value leaves nothing running.
 pub fn idle(seconds: f64) -> Result<Idle, String> {
+    let watch = Duration::try_from_secs_f64(seconds)
+        .ok()
+        .filter(|d| !d.is_zero())
+        .ok_or_else(|| format!("the idle console is watched for a positive number of seconds, not {seconds}"))?;
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let journal = std::env::temp_dir().join(format!("apricot-bench-console-{}.json", std::process::id()));
     let session = format!("apricot-bench-{}", std::process::id());
@@ -95,7 +100,7 @@ pub fn idle(seconds: f64) -> Result<Idle, String> {
             Ok(field(11)? + field(12)?)
         };
         let before = cpu(&pid)?;
-        std::thread::sleep(Duration::from_secs_f64(seconds));
+        std::thread::sleep(watch);
         let used = cpu(&pid)? - before;
         let status = std::fs::read_to_string(format!("/proc/{pid}/status")).map_err(|e| e.to_string())?;
         let rss_kb: f64 = status
@@ -111,4 +116,16 @@ pub fn idle(seconds: f64) -> Result<Idle, String> {
     std::fs::remove_file(&journal).ok();
     std::fs::remove_file(&log).ok();
     result
+}
+
+#[cfg(test)]
+mod tests {
+    /// A bad duration is refused before tmux starts (it once panicked with the session running).
+    #[test]
+    fn a_bad_idle_duration_is_an_error_and_starts_nothing() {
+        for seconds in [-1.0, 0.0, f64::NAN, f64::INFINITY] {
+            let err = super::idle(seconds).err().unwrap_or_else(|| panic!("{seconds} was accepted"));
+            assert!(err.contains("positive number of seconds"), "{err}");
+        }
+    }
 }
