@@ -515,6 +515,12 @@ async fn learn(args: LearnArgs) -> Result<()> {
             println!("    {:>5.1}%  {candidate}", 100.0 * p);
         }
     }
+    if solved.user_gone {
+        bail!(
+            "standard input ended before question {} was answered: the session stops here, without a plan",
+            solved.queries.len() + 1
+        );
+    }
     if let Some(stop) = solved.stop {
         println!("stopped: {stop}");
     }

@@ -9,10 +9,15 @@ use crate::preference::Preference;
 use crate::question::Query;
 use crate::rng::Rng;
 
-/// What a user says to a question: an answer, or nothing (skipped / not understood).
+/// What a user says to a question: an answer, or nothing (skipped / not understood); or
+/// [`Gone`] when they can no longer answer at all (their input ended), so nothing more is asked.
 pub trait User {
-    fn answer(&mut self, question: &str) -> Option<Answer>;
+    fn answer(&mut self, question: &str) -> Result<Option<Answer>, Gone>;
 }
+
+/// The user can no longer answer: their input ended or cannot be read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Gone;
 
 /// Answers truthfully from the ground truth; questions it cannot read are skipped. With
 /// `flip > 0` each answer is flipped with that probability (seeded).
@@ -33,10 +38,10 @@ impl SimulatedUser {
 }
 
 impl User for SimulatedUser {
-    fn answer(&mut self, question: &str) -> Option<Answer> {
-        let truthful = Query::parse(question)?.truth_for(&self.truth)?;
+    fn answer(&mut self, question: &str) -> Result<Option<Answer>, Gone> {
+        let Some(truthful) = Query::parse(question).and_then(|q| q.truth_for(&self.truth)) else { return Ok(None) };
         let said = truthful != self.rng.chance(self.flip);
-        Some(if said { Answer::Yes } else { Answer::No })
+        Ok(Some(if said { Answer::Yes } else { Answer::No }))
     }
 }
 
@@ -44,12 +49,13 @@ impl User for SimulatedUser {
 pub struct CoinFlipUser(pub Rng);
 
 impl User for CoinFlipUser {
-    fn answer(&mut self, _question: &str) -> Option<Answer> {
-        Some(if self.0.chance(0.5) { Answer::Yes } else { Answer::No })
+    fn answer(&mut self, _question: &str) -> Result<Option<Answer>, Gone> {
+        Ok(Some(if self.0.chance(0.5) { Answer::Yes } else { Answer::No }))
     }
 }
 
-/// A person at a terminal: prints the question, reads `y`, `n` or `s` (skip).
+/// A person at a terminal: prints the question, reads `y`, `n` or `s` (skip). The end of the
+/// input (or an input that cannot be read) means the person is gone.
 pub struct TerminalUser<R, W> {
     input: R,
     output: W,
@@ -62,19 +68,23 @@ impl<R: BufRead, W: Write> TerminalUser<R, W> {
 }
 
 impl<R: BufRead, W: Write> User for TerminalUser<R, W> {
-    fn answer(&mut self, question: &str) -> Option<Answer> {
+    fn answer(&mut self, question: &str) -> Result<Option<Answer>, Gone> {
         loop {
             let _ = write!(self.output, "{question} [y/n/s] ");
             let _ = self.output.flush();
             let mut line = String::new();
             match self.input.read_line(&mut line) {
-                Ok(0) | Err(_) => return None,
+                Ok(0) | Err(_) => {
+                    // The prompt's line is ended, so what follows starts on a line of its own.
+                    let _ = writeln!(self.output);
+                    return Err(Gone);
+                }
                 Ok(_) => {}
             }
             match line.trim().to_lowercase().as_str() {
-                "y" | "yes" => return Some(Answer::Yes),
-                "n" | "no" => return Some(Answer::No),
-                "s" | "skip" => return None,
+                "y" | "yes" => return Ok(Some(Answer::Yes)),
+                "n" | "no" => return Ok(Some(Answer::No)),
+                "s" | "skip" => return Ok(None),
                 _ => {
                     let _ = writeln!(self.output, "please answer y (yes), n (no) or s (skip)");
                 }
@@ -93,11 +103,11 @@ mod tests {
     fn oracle_answers_from_the_text_alone() {
         let truth = Preference::single(Category::Fruits, Rule::Specific(Location::TopLeft));
         let mut user = SimulatedUser::oracle(truth);
-        assert_eq!(user.answer("Do your fruits always go on the left side of top shelf?"), None);
+        assert_eq!(user.answer("Do your fruits always go on the left side of top shelf?"), Ok(None));
         let q =
             Query::Within { category: Category::Fruits, region: crate::fridge::Region::Specific(Location::TopLeft) };
-        assert_eq!(user.answer(&q.to_string()), Some(Answer::Yes));
-        assert_eq!(user.answer("What is your name?"), None);
+        assert_eq!(user.answer(&q.to_string()), Ok(Some(Answer::Yes)));
+        assert_eq!(user.answer("What is your name?"), Ok(None));
     }
 
     #[test]
@@ -105,7 +115,16 @@ mod tests {
         let input = std::io::Cursor::new(b"maybe\ny\n".to_vec());
         let mut out = Vec::new();
         let mut user = TerminalUser::new(input, &mut out);
-        assert_eq!(user.answer("Q?"), Some(Answer::Yes));
+        assert_eq!(user.answer("Q?"), Ok(Some(Answer::Yes)));
         assert!(String::from_utf8(out).unwrap().contains("please answer"));
+    }
+
+    #[test]
+    fn the_end_of_the_input_means_the_person_is_gone_not_a_skip() {
+        let mut out = Vec::new();
+        let mut user = TerminalUser::new(std::io::Cursor::new(b"s\nmaybe\n".to_vec()), &mut out);
+        assert_eq!(user.answer("Q1?"), Ok(None));
+        assert_eq!(user.answer("Q2?"), Err(Gone));
+        assert_eq!(user.answer("Q3?"), Err(Gone));
     }
 }

@@ -467,3 +467,41 @@ fn a_bad_prior_file_names_the_file_and_the_structure() {
     assert!(err.contains("prior2.toml") && err.contains("sometimes"), "{err}");
     drop(file);
 }
+
+// ---- a person at the terminal ----
+
+/// Runs `learn --user interactive` on the bundled case with `input` as standard input.
+fn learn_interactively(input: &str) -> std::process::Output {
+    use std::io::Write as _;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["learn", "--user", "interactive"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn the_end_of_the_input_stops_an_interactive_session_with_an_error() {
+    for (input, asked) in [("", 1), ("y\n", 2)] {
+        let out = learn_interactively(input);
+        let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+        assert_eq!(out.status.code(), Some(1), "{input:?}: {stderr}");
+        assert_eq!(
+            stderr.trim_end(),
+            format!(
+                "error: standard input ended before question {asked} was answered: the session stops here, without a plan"
+            )
+        );
+        // Nothing more is asked once the input has ended, and no plan is given.
+        assert_eq!(stdout.matches("[y/n/s]").count(), asked, "{stdout}");
+        assert!(!stdout.contains("skipped") && !stdout.contains("pickandplace"), "{stdout}");
+    }
+    // Answering every question still ends with a plan.
+    let out = learn_interactively(&"y\n".repeat(20));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("pickandplace"));
+}

@@ -72,6 +72,9 @@ pub struct Step {
 #[derive(Clone, Debug)]
 pub struct Solved {
     pub queries: Vec<Step>,
+    /// The user was gone (their input ended) when question `queries.len() + 1` was put: the
+    /// session stopped there, short of its own termination test.
+    pub user_gone: bool,
     pub preference: Preference,
     pub plan: SemanticPlan,
     pub stop: Option<StopReason>,
@@ -79,22 +82,23 @@ pub struct Solved {
     pub seconds: f64,
 }
 
-/// Runs a prepared learner against a user until it stops. Only question text goes to the user.
+/// Runs a prepared learner against a user until it stops or the user is gone (then the flag is
+/// true). Only question text goes to the user.
 pub async fn converse<R: Reasoner>(
     session: &mut Session,
     reasoner: &R,
     ctx: Context<'_>,
     user: &mut dyn User,
-) -> Result<Vec<Step>, ReasonerError> {
+) -> Result<(Vec<Step>, bool), ReasonerError> {
     let mut steps = Vec::new();
     while let Some(q) = session.next_question() {
         let question = session.questions[q].question.text.clone();
-        let answer = user.answer(&question);
+        let Ok(answer) = user.answer(&question) else { return Ok((steps, true)) };
         session.answer(reasoner, ctx, q, answer).await?;
         let posterior = session.candidates(session.questions[q].factor);
         steps.push(Step { question, answer, posterior });
     }
-    Ok(steps)
+    Ok((steps, false))
 }
 
 pub async fn solve(
@@ -110,14 +114,15 @@ pub async fn solve(
     let reasoner = method.reasoner(reasoner_config);
     let ctx = Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario };
     let mut session = Session::prepare(&reasoner, ctx, method.learner(learner_config, seed)).await?;
-    let (outcome, queries) = if method == Method::NonInteractive {
-        (session.map_outcome(), Vec::new())
+    let (outcome, queries, user_gone) = if method == Method::NonInteractive {
+        (session.map_outcome(), Vec::new(), false)
     } else {
-        let steps = converse(&mut session, &reasoner, ctx, user).await?;
-        (session.outcome(), steps)
+        let (steps, gone) = converse(&mut session, &reasoner, ctx, user).await?;
+        (session.outcome(), steps, gone)
     };
     Ok(Solved {
         queries,
+        user_gone,
         preference: outcome.preference,
         plan: outcome.plan,
         stop: session.stop_reason(),
