@@ -323,12 +323,14 @@ pub async fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Dataset { command: DatasetCommand::Generate { seed, out, planner: true, per_level, .. } } => {
+            check_writable(&out)?;
             let cases = dataset::planner_cases::generate(seed, per_level);
             write_json(&out, &dataset::planner_cases::to_json(&cases))?;
             println!("wrote {} planner cases ({per_level} per level) to {}", cases.len(), out.display());
             Ok(())
         }
         Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out, .. } } => {
+            check_writable(&out)?;
             let cases = dataset::generate::generate(seed, per_group);
             write_json(&out, &dataset::format::to_json(&cases))?;
             println!("wrote {} cases to {}", cases.len(), out.display());
@@ -430,7 +432,6 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         Some(s) if dataset::format::split_case_spec(&s).1.is_none() => {
             let cases = dataset::load(std::path::Path::new(&s))?;
             let chosen = match cases.len() {
-                0 => bail!("{s}: the file holds no case"),
                 1 => Some(0),
                 _ if plain => crate::tui::picker::choose_plain(&s, &cases)?,
                 _ => crate::tui::picker::choose(&s, &cases, &theme).await?,
@@ -541,6 +542,9 @@ async fn learn(args: LearnArgs) -> Result<()> {
 }
 
 async fn plan(args: PlanArgs) -> Result<()> {
+    if let Some(png) = &args.png {
+        check_writable(png)?;
+    }
     let (case, scenario) = case_and_scenario(args.case.as_deref(), args.scenario)?;
     let catalog = Catalog::builtin();
     let reasoner = Embedded::new(args.engine.reasoner()?);
@@ -674,6 +678,9 @@ fn scan(args: &ScanArgs) -> Result<()> {
 
 async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
     use crate::bench::planner::{self, PlannerMethod};
+    if let Some(out) = &args.out {
+        check_writable(out)?;
+    }
     let cases = dataset::load(&args.dataset)?;
     let text =
         std::fs::read_to_string(&args.dataset).with_context(|| format!("{}: cannot read", args.dataset.display()))?;
@@ -713,6 +720,9 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
 
 async fn bench(args: BenchArgs) -> Result<()> {
     let dataset = args.dataset.clone().context("--dataset is required")?;
+    if let Some(out) = &args.out {
+        check_writable(out)?;
+    }
     let cases = dataset::load(&dataset)?;
     let methods: Vec<Method> = if args.methods.is_empty() {
         Method::ALL.to_vec()
@@ -754,8 +764,28 @@ async fn bench(args: BenchArgs) -> Result<()> {
     Ok(())
 }
 
+fn cannot_create(path: &std::path::Path) -> String {
+    format!("{}: cannot create", path.display())
+}
+
+/// Fails now, naming `path`, if the file could not be written later, so that no work is done for
+/// nothing. Neither creates nor changes the file.
+fn check_writable(path: &std::path::Path) -> Result<()> {
+    let cannot = || cannot_create(path);
+    if path.is_dir() {
+        bail!("{}: it is a folder", cannot());
+    }
+    if path.exists() {
+        std::fs::OpenOptions::new().append(true).open(path).with_context(cannot)?;
+    } else {
+        std::fs::OpenOptions::new().write(true).create_new(true).open(path).with_context(cannot)?;
+        std::fs::remove_file(path).with_context(cannot)?;
+    }
+    Ok(())
+}
+
 fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<()> {
-    let mut f = std::fs::File::create(path).with_context(|| format!("{}: cannot create", path.display()))?;
+    let mut f = std::fs::File::create(path).with_context(|| cannot_create(path))?;
     serde_json::to_writer_pretty(&mut f, value)?;
     writeln!(f)?;
     Ok(())

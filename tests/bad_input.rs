@@ -505,3 +505,56 @@ fn the_end_of_the_input_stops_an_interactive_session_with_an_error() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stdout).contains("pickandplace"));
 }
+
+// ---- empty datasets and output paths ----
+
+#[test]
+fn an_empty_dataset_is_an_error_for_every_command() {
+    let (path, file) = write("empty.json", "{}");
+    let expected = format!("error: {file}: the dataset has no cases");
+    assert_eq!(load_error(&path), format!("{file}: the dataset has no cases"));
+    for args in [
+        vec!["bench", "--dataset", &file],
+        vec!["bench", "planner", "--dataset", &file],
+        vec!["bench-speed", "--dataset", &file],
+        vec!["learn", "--case", &file],
+        vec!["plan", "--case", &file],
+        vec!["tui", "--plain", "--case", &file],
+    ] {
+        assert_eq!(run_fails(&args), expected, "{args:?}");
+    }
+}
+
+/// An output path that cannot be written is named before any work is done (nothing printed),
+/// and an existing file is not touched by the check.
+#[test]
+fn an_unwritable_output_path_fails_before_the_work() {
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/benchmark-seed1.json");
+    let planner = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/planner-seed1.json");
+    let dir = Written(temp_dir().join("x"));
+    let folder = dir.parent().unwrap().display().to_string();
+    for (args, out) in [
+        (vec!["bench", "--dataset", shipped, "--out"], "/no/such/dir/r.json"),
+        (vec!["bench", "planner", "--dataset", planner, "--out"], "/no/such/dir/p.json"),
+        (vec!["dataset", "generate", "--out"], "/no/such/dir/c.json"),
+        (vec!["dataset", "generate", "--planner", "--out"], "/no/such/dir/c.json"),
+        (vec!["plan", "--png"], "/no/such/dir/plan.png"),
+        (vec!["bench", "--dataset", shipped, "--out"], folder.as_str()),
+    ] {
+        let mut full = args.clone();
+        full.push(out);
+        let out_run = Command::new(env!("CARGO_BIN_EXE_apricot")).args(&full).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out_run.stderr);
+        assert_eq!(out_run.status.code(), Some(1), "{full:?}: {stderr}");
+        assert!(stderr.starts_with(&format!("error: {out}: cannot create: ")), "{full:?}: {stderr}");
+        assert!(out_run.stdout.is_empty(), "{full:?} worked first: {}", String::from_utf8_lossy(&out_run.stdout));
+    }
+    // A writable path is checked without creating or changing anything.
+    let (kept, kept_name) = write("kept.json", "old");
+    let run = run_fails(&["bench", "--dataset", "/no/such/cases.json", "--out", &kept_name]);
+    assert!(run.contains("/no/such/cases.json"), "{run}");
+    assert_eq!(std::fs::read_to_string(&*kept).unwrap(), "old");
+    let fresh = dir.parent().unwrap().join("fresh.json");
+    run_fails(&["bench", "--dataset", "/no/such/cases.json", "--out", fresh.to_str().unwrap()]);
+    assert!(!fresh.exists());
+}

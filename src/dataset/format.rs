@@ -27,7 +27,7 @@ pub enum DatasetError {
     Other { file: String, message: String },
 }
 
-/// Loads every case of a dataset file, in numeric id order.
+/// Loads every case of a dataset file, in numeric id order; a file without cases is an error.
 pub fn load(path: &Path) -> Result<Vec<Case>, DatasetError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|error| DatasetError::Io { file: file.clone(), error })?;
@@ -44,6 +44,9 @@ pub fn parse(file: &str, text: &str) -> Result<Vec<Case>, DatasetError> {
             message: "the top level must be an object keyed by case id".into(),
         });
     };
+    if cases.is_empty() {
+        return Err(DatasetError::Other { file: file.into(), message: "the dataset has no cases".into() });
+    }
     let catalog = Catalog::builtin();
     let mut out = Vec::with_capacity(cases.len());
     for (id, value) in &cases {
@@ -76,7 +79,6 @@ pub fn load_case(spec: &str) -> Result<Case, DatasetError> {
         Some(id) => {
             let ids: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
             let listed = match ids.as_slice() {
-                [] => "the file has no cases".to_string(),
                 few if few.len() <= 10 => format!("cases in the file: {}", few.join(", ")),
                 many => format!("{} cases in the file, {} to {}", many.len(), many[0], many[many.len() - 1]),
             };
