@@ -17,6 +17,7 @@ use crate::reasoner::prior::Prior;
 use crate::reasoner::{Context, Reasoner};
 use crate::rng::Rng;
 use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
+use crate::words::count;
 use crate::world::{Fridge2D, World, complete, grounding, picture, refine};
 
 mod values;
@@ -301,8 +302,12 @@ pub async fn run(cli: Cli) -> Result<()> {
             for size in [(200, 60), (120, 40), (80, 24)] {
                 let t = console::render(&app, frames, size);
                 println!(
-                    "render {}×{}: median {:.1} µs, p90 {:.1} µs over {} frames (plan shown, every panel filled)",
-                    size.0, size.1, t.median_us, t.p90_us, t.frames
+                    "render {}×{}: median {:.1} µs, p90 {:.1} µs over {} (plan shown, every panel filled)",
+                    size.0,
+                    size.1,
+                    t.median_us,
+                    t.p90_us,
+                    count(t.frames, "frame")
                 );
             }
             let idle = console::idle(idle_seconds).map_err(anyhow::Error::msg)?;
@@ -326,14 +331,14 @@ pub async fn run(cli: Cli) -> Result<()> {
             check_writable(&out)?;
             let cases = dataset::planner_cases::generate(seed, per_level);
             write_json(&out, &dataset::planner_cases::to_json(&cases))?;
-            println!("wrote {} planner cases ({per_level} per level) to {}", cases.len(), out.display());
+            println!("wrote {} ({per_level} per level) to {}", count(cases.len(), "planner case"), out.display());
             Ok(())
         }
         Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out, .. } } => {
             check_writable(&out)?;
             let cases = dataset::generate::generate(seed, per_group);
             write_json(&out, &dataset::format::to_json(&cases))?;
-            println!("wrote {} cases to {}", cases.len(), out.display());
+            println!("wrote {} to {}", count(cases.len(), "case"), out.display());
             Ok(())
         }
     }
@@ -485,10 +490,10 @@ fn case_and_scenario(spec: Option<&str>, index: usize) -> Result<(Case, Scenario
     };
     let Some(scenario) = case.scenarios.get(index).cloned() else {
         bail!(
-            "{}: case {} has {} scenarios, no scenario {index}",
+            "{}: case {} has {}, no scenario {index}",
             spec.unwrap_or(BUNDLED_NAME),
             case.id,
-            case.scenarios.len()
+            count(case.scenarios.len(), "scenario")
         );
     };
     Ok((case, scenario))
@@ -563,11 +568,11 @@ async fn plan(args: PlanArgs) -> Result<()> {
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
         .with_context(|| format!("case {}: scenario {}", case.id, args.scenario))?;
     println!(
-        "case {} ({}), scenario {}, {} objects already in the fridge",
+        "case {} ({}), scenario {}, {} already in the fridge",
         case.id,
         case.group.name(),
         args.scenario,
-        world.placed.len()
+        count(world.placed.len(), "object")
     );
     let grounded = if args.complete {
         let hint = reasoner.plan(ctx, &preference, None).await?;
@@ -580,9 +585,11 @@ async fn plan(args: PlanArgs) -> Result<()> {
             complete::NODE_BUDGET,
         );
         match r.verdict {
-            complete::Verdict::Optimal => println!("complete planner: best possible plan ({} search nodes)", r.nodes),
+            complete::Verdict::Optimal => {
+                println!("complete planner: best possible plan ({})", count(r.nodes, "search node"))
+            }
             complete::Verdict::GaveUp { nodes } => {
-                println!("complete planner: gave up after {nodes} search nodes; best plan found so far")
+                println!("complete planner: gave up after {}; best plan found so far", count(nodes, "search node"))
             }
         }
         grounding::Grounded { placements: r.placements, unplaced: r.unplaced }
@@ -649,8 +656,8 @@ fn scan(args: &ScanArgs) -> Result<()> {
         eprintln!("warning: {cloud_name} has no points: every place looks free");
     }
     println!(
-        "{} points from {}; {} is {:.3} × {:.3} × {:.3} m",
-        cloud.len(),
+        "{} from {}; {} is {:.3} × {:.3} × {:.3} m",
+        count(cloud.len(), "point"),
         cloud_name,
         args.object,
         size.x,

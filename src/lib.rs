@@ -15,4 +15,5 @@ pub mod reasoner;
 pub mod rng;
 pub mod tui;
 pub mod user;
+pub mod words;
 pub mod world;

@@ -558,3 +558,30 @@ fn an_unwritable_output_path_fails_before_the_work() {
     run_fails(&["bench", "--dataset", "/no/such/cases.json", "--out", fresh.to_str().unwrap()]);
     assert!(!fresh.exists());
 }
+
+// ---- counts in messages ----
+
+#[test]
+fn counts_in_messages_are_grammatical() {
+    let (_written, file) = write_case("one-scenario.json", |_| {});
+    let line = run_fails(&["learn", "--case", &spec(&file, "7"), "--scenario", "1"]);
+    assert_eq!(line, format!("error: {file}:7: case 7 has 1 scenario, no scenario 1"));
+
+    let run = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_apricot")).args(args).output().unwrap();
+        assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8_lossy(&out.stdout).to_string()
+    };
+    let text = run(&["learn", "--max-questions", "1"]);
+    assert!(text.contains("question limit reached after 1 question ("), "{text}");
+    // The good case's scenario has one object standing in the fridge.
+    let text = run(&["plan", "--case", &file]);
+    assert!(text.contains("scenario 0, 1 object already in the fridge"), "{text}");
+
+    let (_cloud, cloud) = write(
+        "one.ply",
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n",
+    );
+    let text = run(&["scan", "--object", "apple", "--cloud", &cloud]);
+    assert!(text.starts_with(&format!("1 point from {cloud}")), "{text}");
+}

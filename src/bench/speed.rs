@@ -21,6 +21,7 @@ use crate::fridge::Catalog;
 use crate::learner::{Answer, LearnerConfig, Session};
 use crate::reasoner::embedded::EmbeddedConfig;
 use crate::reasoner::{Context, Reasoner, ReasonerError};
+use crate::words::count;
 use crate::world::{Fridge2D, World, grounding};
 
 /// Timed next_question calls per case and repeat.
@@ -149,10 +150,14 @@ impl SpeedReport {
     pub fn table(&self) -> String {
         let profile = if cfg!(debug_assertions) { "debug" } else { "release" };
         let mut out = format!(
-            "speed: {} cases (first scenario each{}), repeats = {}, method apricot (embedded reasoner, default configuration), {} build\n\
-             {} of {} prepared sessions ask a question\n\n",
-            self.cases,
-            if self.skipped > 0 { format!("; {} without a scenario skipped", self.skipped) } else { String::new() },
+            "speed: {} (first scenario each{}), repeats = {}, method apricot (embedded reasoner, default configuration), {} build\n\
+             prepared sessions that ask a question: {} of {}\n\n",
+            count(self.cases, "case"),
+            if self.skipped > 0 {
+                format!("; {} without a scenario skipped", count(self.skipped, "case"))
+            } else {
+                String::new()
+            },
             self.repeats,
             profile,
             self.asking_cases,
@@ -174,7 +179,12 @@ impl SpeedReport {
                 out += &format!("{name:<40} {:>7} {:>11} {:>11} {:>11}   -\n", 0, "-", "-", "-");
             } else {
                 let sizes = match self.per_case.iter().find(|c| c.id == t.slowest_case) {
-                    Some(c) => format!(": {} hypotheses, {} questions, {} plans", c.hypotheses, c.questions, c.plans),
+                    Some(c) => format!(
+                        ": {}, {}, {}",
+                        count(c.hypotheses, "hypothesis"),
+                        count(c.questions, "question"),
+                        count(c.plans, "plan")
+                    ),
                     None => String::new(),
                 };
                 out += &format!(

@@ -80,7 +80,12 @@ pub fn load_case(spec: &str) -> Result<Case, DatasetError> {
             let ids: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
             let listed = match ids.as_slice() {
                 few if few.len() <= 10 => format!("cases in the file: {}", few.join(", ")),
-                many => format!("{} cases in the file, {} to {}", many.len(), many[0], many[many.len() - 1]),
+                many => format!(
+                    "{} in the file, {} to {}",
+                    crate::words::count(many.len(), "case"),
+                    many[0],
+                    many[many.len() - 1]
+                ),
             };
             let message = format!("no case with id '{id}' ({listed})");
             cases.into_iter().find(|c| c.id == id).ok_or(DatasetError::Other { file: path.into(), message })

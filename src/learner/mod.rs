@@ -76,7 +76,8 @@ impl std::fmt::Display for StopReason {
             StopReason::QuestionCap { asked, expected_disadvantage } => {
                 write!(
                     f,
-                    "question limit reached after {asked} questions (expected disadvantage {expected_disadvantage:.3})"
+                    "question limit reached after {} (expected disadvantage {expected_disadvantage:.3})",
+                    crate::words::count(asked, "question")
                 )
             }
             StopReason::NothingToAsk { expected_disadvantage } => {
