@@ -93,7 +93,9 @@ fn write_case(name: &str, edit: impl FnOnce(&mut Value)) -> (Written, String) {
 
 fn load_error(path: &Path) -> String {
     match dataset::load(path) {
-        Ok(cases) => panic!("{} loaded {} cases; expected an error", path.display(), cases.len()),
+        Ok(cases) => {
+            panic!("{} loaded {}; expected an error", path.display(), apricot::words::count(cases.len(), "case"))
+        }
         Err(e) => e.to_string(),
     }
 }
@@ -584,4 +586,48 @@ fn counts_in_messages_are_grammatical() {
     );
     let text = run(&["scan", "--object", "apple", "--cloud", &cloud]);
     assert!(text.starts_with(&format!("1 point from {cloud}")), "{text}");
+}
+
+// ---- objects that overlap (spec §1) ----
+
+#[test]
+fn overlapping_objects_are_named_with_the_state_and_their_positions() {
+    // The carrot (0.1 wide) at x = 0.3 and the corn at x = 0.35 share floor: they overlap.
+    let (path, file) = write_case("overlap.json", |c| {
+        c["scenarios"][0]["initial_state"]["left side of top shelf"] =
+            json!([["carrot", [0.3, 0.66]], ["corn", [0.35, 0.66]]]);
+    });
+    let expected = format!(
+        "{file}: case 7: scenarios[0].initial_state: 'carrot' at [0.3, 0.66] on the left side of top shelf and 'corn' at [0.35, 0.66] on the left side of top shelf overlap"
+    );
+    assert_eq!(load_error(&path), expected);
+    assert_eq!(run_fails(&["learn", "--case", &file]), format!("error: {expected}"));
+
+    // Across the half-shelves' split: the butter (0.2 wide) sticks out past x = 0.5.
+    let (path, file) = write_case("overlap-split.json", |c| {
+        let fin = &mut c["demonstrations"][0]["final_state"];
+        fin["left side of middle shelf"] = json!([["butter", [0.35, 0.33]]]);
+        fin["right side of middle shelf"] = json!([["mango", [0.5, 0.33]]]);
+        c["demonstrations"][0]["initial_state"]["left side of middle shelf"] = json!([["butter", [0.35, 0.33]]]);
+    });
+    assert_eq!(
+        load_error(&path),
+        format!(
+            "{file}: case 7: demonstrations[0].final_state: 'butter' at [0.35, 0.33] on the left side of middle shelf and 'mango' at [0.5, 0.33] on the right side of middle shelf overlap"
+        )
+    );
+}
+
+#[test]
+fn touching_objects_and_objects_sticking_out_past_the_split_are_fine() {
+    let (path, _) = write_case("touching.json", |c| {
+        c["scenarios"][0]["initial_state"]["left side of top shelf"] =
+            json!([["carrot", [0.3, 0.66]], ["corn", [0.4, 0.66]]]);
+        // Sticking out of its half-shelf, touching the mango on the right (spec §1 allows it).
+        let fin = &mut c["demonstrations"][0]["final_state"];
+        fin["left side of middle shelf"] = json!([["butter", [0.35, 0.33]]]);
+        fin["right side of middle shelf"] = json!([["mango", [0.55, 0.33]]]);
+        c["demonstrations"][0]["initial_state"]["left side of middle shelf"] = json!([["butter", [0.35, 0.33]]]);
+    });
+    assert_eq!(dataset::load(&path).unwrap().len(), 1);
 }

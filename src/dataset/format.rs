@@ -3,8 +3,9 @@
 //!
 //! Loading checks more than the shape: each demonstration must be possible (its final state keeps
 //! every object of its initial state where it was, shows each object put away newly standing
-//! somewhere, and nothing else), and the ground-truth sentence must read as a complete
-//! preference, so that later steps never meet a broken case.
+//! somewhere, and nothing else), no two objects of a state may overlap (spec §1, judged by
+//! `crate::geometry` as the world model judges it), and the ground-truth sentence must read as a
+//! complete preference, so that later steps never meet a broken case.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -12,7 +13,8 @@ use std::path::Path;
 use serde_json::{Map, Value, json};
 
 use super::case::{Case, Demonstration, Group, Scenario};
-use crate::fridge::{Catalog, Category, FridgeState, Item, Location};
+use crate::fridge::{Catalog, Category, FridgeState, Item, Location, ObjectId};
+use crate::geometry::{Rect, collisions};
 
 #[derive(Debug, thiserror::Error)]
 pub enum DatasetError {
@@ -196,7 +198,7 @@ impl Reader<'_> {
     /// initial state where it stood, shows each object put away newly standing somewhere, and
     /// shows nothing else.
     fn check_demonstration(&self, path: &str, d: &Demonstration) -> Result<(), DatasetError> {
-        use crate::fridge::{ObjectId, Region};
+        use crate::fridge::Region;
         let field = join(path, "final_state");
         let name = |o: ObjectId| self.catalog.name(o);
         // What the final state shows beyond the initial state, per half-shelf.
@@ -241,14 +243,14 @@ impl Reader<'_> {
         v.as_array().ok_or_else(|| self.fail(path, format!("expected a list, found {}", kind_of(v))))
     }
 
-    fn object_id(&self, v: &Value, path: &str) -> Result<crate::fridge::ObjectId, DatasetError> {
+    fn object_id(&self, v: &Value, path: &str) -> Result<ObjectId, DatasetError> {
         let name = self.string(v, path)?;
         self.catalog
             .id(name)
             .ok_or_else(|| self.fail(path, format!("unknown object '{name}' (not in assets/objects.tsv)")))
     }
 
-    fn names(&self, v: &Value, path: &str) -> Result<Vec<crate::fridge::ObjectId>, DatasetError> {
+    fn names(&self, v: &Value, path: &str) -> Result<Vec<ObjectId>, DatasetError> {
         self.array(v, path)?.iter().enumerate().map(|(i, n)| self.object_id(n, &format!("{path}[{i}]"))).collect()
     }
 
@@ -257,6 +259,7 @@ impl Reader<'_> {
             return Err(self.fail(path, format!("expected an object keyed by location, found {}", kind_of(v))));
         };
         let mut state = FridgeState::new();
+        let mut standing = Vec::new();
         for (loc_name, items) in map {
             let loc_path = join(path, loc_name);
             let at = Location::parse(loc_name)
@@ -290,9 +293,28 @@ impl Reader<'_> {
                         .fail(&item_path, format!("y = {y} is not the floor of the {} ({floor})", at.shelf().name())));
                 }
                 state.add(at, Item { object, position: Some([x, y]) });
+                standing.push((at, object, [x, y]));
             }
         }
+        self.check_overlaps(path, &standing)?;
         Ok(state)
+    }
+
+    /// No two objects standing in a state overlap (touching is fine, and so is sticking out past
+    /// the half-shelf's edge: spec §1).
+    fn check_overlaps(&self, path: &str, standing: &[(Location, ObjectId, [f64; 2])]) -> Result<(), DatasetError> {
+        let rects: Vec<Rect> = standing
+            .iter()
+            .map(|&(at, object, [x, _])| {
+                let info = self.catalog.get(object);
+                Rect { x, y: at.shelf().floor(), w: info.width, h: info.height }
+            })
+            .collect();
+        let Some((i, j)) = collisions(&rects).next() else { return Ok(()) };
+        let describe = |(at, object, [x, y]): (Location, ObjectId, [f64; 2])| {
+            format!("'{}' at [{x}, {y}] on the {at}", self.catalog.name(object))
+        };
+        Err(self.fail(path, format!("{} and {} overlap", describe(standing[i]), describe(standing[j]))))
     }
 }
 
@@ -350,7 +372,7 @@ pub fn to_json(cases: &[Case]) -> Value {
     Value::Object(root)
 }
 
-fn names_json(catalog: &Catalog, ids: &[crate::fridge::ObjectId]) -> Value {
+fn names_json(catalog: &Catalog, ids: &[ObjectId]) -> Value {
     Value::Array(ids.iter().map(|&id| Value::String(catalog.name(id).to_string())).collect())
 }
 

@@ -1,7 +1,7 @@
 //! The world model: the benchmark fridge's geometry (spec §1) and what physically fits in it.
-//! Objects are rectangles standing on shelf floors; collisions are checked with parry3d (each
-//! rectangle a box of unit depth), so touching is fine and any overlap of interiors is not. The
-//! walls and the shelf above are hard limits. Planners in `grounding` ask this module where an
+//! Objects are rectangles standing on shelf floors; when two collide is `crate::geometry`'s call
+//! (parry3d, touching is fine and any overlap of interiors is not), shared with the dataset
+//! loader. The walls and the shelf above are hard limits. Planners in `grounding` ask this module where an
 //! object can go; nothing here knows about preferences.
 
 pub mod complete;
@@ -13,14 +13,10 @@ pub mod ply;
 pub mod refine;
 pub mod replan;
 
-use parry3d_f64::math::{Pose, Vector};
-use parry3d_f64::query;
-use parry3d_f64::shape::Cuboid;
-
 use crate::fridge::{Catalog, FridgeState, Location, ObjectId, Shelf, Side};
+use crate::geometry::{TOUCH, collisions};
 
-/// Overlaps smaller than this are touching (the data's positions are written to 3 decimals).
-const TOUCH: f64 = 1e-9;
+pub use crate::geometry::Rect;
 
 /// The benchmark fridge: `width` × `ceiling`, three shelf floors, each shelf split at `split`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,29 +35,6 @@ pub struct Area {
     pub right: f64,
     pub floor: f64,
     pub top: f64,
-}
-
-/// An object's rectangle: `x` its left edge and `y` the floor it stands on, as in the dataset.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Rect {
-    pub x: f64,
-    pub y: f64,
-    pub w: f64,
-    pub h: f64,
-}
-
-impl Rect {
-    fn cuboid(&self) -> (Pose, Cuboid) {
-        let centre = Pose::translation(self.x + self.w / 2.0, self.y + self.h / 2.0, 0.0);
-        (centre, Cuboid::new(Vector::new(self.w / 2.0, self.h / 2.0, 0.5)))
-    }
-
-    /// Whether the interiors of the two rectangles overlap (parry3d's contact query).
-    pub fn overlaps(&self, other: &Rect) -> bool {
-        let (p1, s1) = self.cuboid();
-        let (p2, s2) = other.cuboid();
-        matches!(query::contact(&p1, &s1, &p2, &s2, 0.0), Ok(Some(c)) if c.dist < -TOUCH)
-    }
 }
 
 /// One object standing in the world.
@@ -157,7 +130,7 @@ impl World {
 
     /// Whether `r` can stand here now: inside the fridge and overlapping nothing.
     pub fn fits(&self, r: &Rect) -> bool {
-        self.fridge.contains(r) && !self.placed.iter().any(|p| (p.rect.y - r.y).abs() < TOUCH && p.rect.overlaps(r))
+        self.fridge.contains(r) && !self.placed.iter().any(|p| p.rect.collides(r))
     }
 
     /// Up to `samples` positions for a `w` × `h` object evenly spread along x inside the
@@ -218,12 +191,9 @@ impl World {
             if !self.fridge.contains(&p.rect) {
                 out.push(format!("object {} at x = {:.3}, y = {:.3} is outside the fridge", i, p.rect.x, p.rect.y));
             }
-            for (j, q) in self.placed.iter().enumerate().skip(i + 1) {
-                if (p.rect.y - q.rect.y).abs() < TOUCH && p.rect.overlaps(&q.rect) {
-                    out.push(format!("objects {i} and {j} overlap"));
-                }
-            }
         }
+        let rects: Vec<Rect> = self.placed.iter().map(|p| p.rect).collect();
+        out.extend(collisions(&rects).map(|(i, j)| format!("objects {i} and {j} overlap")));
         out
     }
 }
@@ -234,13 +204,6 @@ mod tests {
 
     fn rect(x: f64, w: f64) -> Rect {
         Rect { x, y: 0.33, w, h: 0.1 }
-    }
-
-    #[test]
-    fn touching_is_fine_and_overlapping_is_not() {
-        assert!(!rect(0.1, 0.1).overlaps(&rect(0.2, 0.1)));
-        assert!(rect(0.1, 0.1).overlaps(&rect(0.19, 0.1)));
-        assert!(rect(0.1, 0.3).overlaps(&rect(0.15, 0.05)));
     }
 
     #[test]
