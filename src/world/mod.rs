@@ -202,10 +202,6 @@ impl World {
 mod tests {
     use super::*;
 
-    fn rect(x: f64, w: f64) -> Rect {
-        Rect { x, y: 0.33, w, h: 0.1 }
-    }
-
     #[test]
     fn walls_and_the_shelf_above_are_limits() {
         let f = Fridge2D::benchmark();
@@ -223,8 +219,10 @@ mod tests {
         assert!((grid[0].x - 0.5).abs() < 1e-12 && (grid[9].x - 0.9).abs() < 1e-12);
         assert!(world.grid(Location::MiddleRight, 0.6, 0.1, 10).is_empty());
         assert!((world.widest_gap(Location::MiddleRight) - 0.5).abs() < 1e-12);
-        world.placed.push(Placement { object: ObjectId(0), location: Location::MiddleRight, rect: rect(0.7, 0.1) });
+        // A 0.1-wide object on the middle shelf's floor at `x`.
+        let at = |x| Rect { x, y: 0.33, w: 0.1, h: 0.1 };
+        world.placed.push(Placement { object: ObjectId(0), location: Location::MiddleRight, rect: at(0.7) });
         assert!((world.widest_gap(Location::MiddleRight) - 0.2).abs() < 1e-12);
-        assert!(!world.fits(&rect(0.75, 0.1)) && world.fits(&rect(0.8, 0.1)));
+        assert!(!world.fits(&at(0.75)) && world.fits(&at(0.8)));
     }
 }
