@@ -18,7 +18,10 @@ use crate::reasoner::prior::Prior;
 use crate::reasoner::{Context, Reasoner};
 use crate::rng::Rng;
 use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
+use crate::words::count;
 use crate::world::{Fridge2D, World, complete, grounding, picture, refine};
+
+mod values;
 
 /// The bundled dataset (100 generated cases), built into the binary so that `apricot learn`
 /// works with no arguments from any folder.
@@ -48,7 +51,8 @@ pub enum Command {
     BenchSpeed {
         #[arg(long)]
         dataset: PathBuf,
-        #[arg(long, default_value_t = 3)]
+        /// How many times each case is measured (from 1 to 100).
+        #[arg(long, default_value_t = 3, value_parser = values::REPEATS.parser(), allow_negative_numbers = true)]
         repeats: usize,
     },
     /// Where an object can stand in a scanned fridge: its box checked against a PLY point cloud.
@@ -62,14 +66,15 @@ pub enum Command {
 
 #[derive(Args, Clone)]
 pub struct EngineArgs {
-    /// Stop asking once some plan's expected disadvantage is at most this.
-    #[arg(long, default_value_t = crate::learner::DEFAULT_EPSILON)]
+    /// Stop asking once some plan's expected disadvantage is at most this (from 0 to 1).
+    #[arg(long, default_value_t = crate::learner::DEFAULT_EPSILON, value_parser = values::EPSILON.parser(), allow_negative_numbers = true)]
     pub epsilon: f64,
-    /// The most questions to ask in one case.
-    #[arg(long, default_value_t = 10)]
+    /// The most questions to ask in one case (from 0 to 100).
+    #[arg(long, default_value_t = 10, value_parser = values::MAX_QUESTIONS.parser(), allow_negative_numbers = true)]
     pub max_questions: usize,
-    /// The answer model's noise: P(a person answers against their preference).
-    #[arg(long, default_value_t = crate::reasoner::embedded::DEFAULT_ANSWER_NOISE)]
+    /// The answer model's noise: P(a person answers against their preference) (at least 0 and
+    /// below 0.5).
+    #[arg(long, default_value_t = crate::reasoner::embedded::DEFAULT_ANSWER_NOISE, value_parser = values::ANSWER_NOISE.parser(), allow_negative_numbers = true)]
     pub answer_noise: f64,
     /// Prior over preferences: `household` (the default, assets/prior.toml: no benchmark design
     /// assumed), `benchmark` (the benchmark's own design, assets/prior-benchmark.toml),
@@ -81,9 +86,6 @@ pub struct EngineArgs {
 impl EngineArgs {
     fn reasoner(&self) -> Result<EmbeddedConfig> {
         let prior = Prior::named(&self.prior).map_err(|e| anyhow::anyhow!("--prior: {e}"))?;
-        if !(0.0..0.5).contains(&self.answer_noise) {
-            bail!("--answer-noise must be in [0, 0.5), got {}", self.answer_noise);
-        }
         Ok(EmbeddedConfig { prior, answer_noise: self.answer_noise, candidates: None })
     }
 
@@ -132,9 +134,10 @@ pub struct TuiArgs {
     /// The session journal (config: journal; default $XDG_STATE_HOME/apricot/journal.json).
     #[arg(long)]
     pub journal: Option<PathBuf>,
-    /// The simulated robot's time per placement, in milliseconds (config: robot_step_ms).
-    #[arg(long)]
-    pub robot_step_ms: Option<u64>,
+    /// The simulated robot's time per placement, in milliseconds (config: robot_step_ms) (from 0
+    /// to 60000).
+    #[arg(long, value_parser = values::ROBOT_STEP_MS.parser(), allow_negative_numbers = true)]
+    pub robot_step_ms: Option<usize>,
     /// The log file (config: log_file; default $XDG_STATE_HOME/apricot/console.log).
     #[arg(long)]
     pub log: Option<PathBuf>,
@@ -150,23 +153,24 @@ pub struct TuiArgs {
 
 #[derive(Args)]
 pub struct ScanArgs {
-    /// The point cloud (PLY, ASCII or binary).
-    #[arg(long, default_value = "assets/sample_fridge.ply")]
-    pub cloud: PathBuf,
+    /// The point cloud (PLY, ASCII or binary; default: assets/sample_fridge.ply, built in).
+    #[arg(long)]
+    pub cloud: Option<PathBuf>,
     /// The fridge model (default: assets/fridge3d.toml, built in).
     #[arg(long)]
     pub fridge: Option<PathBuf>,
     /// The object to place, by catalog name.
     #[arg(long)]
     pub object: String,
-    /// Grid of candidate feet per half-shelf: across × front-to-back.
-    #[arg(long, default_value_t = 10)]
+    /// Candidate feet per half-shelf across (from 1 to 1000).
+    #[arg(long, default_value_t = 10, value_parser = values::GRID.parser(), allow_negative_numbers = true)]
     pub nx: usize,
-    #[arg(long, default_value_t = 5)]
+    /// Candidate feet per half-shelf front to back (from 1 to 1000).
+    #[arg(long, default_value_t = 5, value_parser = values::GRID.parser(), allow_negative_numbers = true)]
     pub nz: usize,
     /// Points closer than this to the box's faces do not count (metres): the shelf it stands on,
-    /// sensor noise.
-    #[arg(long, default_value_t = 0.005)]
+    /// sensor noise (from 0 to 0.1, and below half the object's smallest side).
+    #[arg(long, default_value_t = 0.005, value_parser = values::MARGIN.parser(), allow_negative_numbers = true)]
     pub margin: f64,
 }
 
@@ -208,14 +212,17 @@ pub enum BenchWhich {
     Planner(PlannerBenchArgs),
     /// How fast the console draws (200×60) and what it costs while it waits.
     Console {
-        #[arg(long, default_value_t = 2000)]
+        /// Frames drawn per size (from 1 to 100000).
+        #[arg(long, default_value_t = 2000, value_parser = values::FRAMES.parser(), allow_negative_numbers = true)]
         frames: usize,
-        #[arg(long, default_value_t = 5.0)]
+        /// How long the idle console is watched, in seconds (above 0 and at most 600).
+        #[arg(long, default_value_t = 5.0, value_parser = values::IDLE_SECONDS.parser(), allow_negative_numbers = true)]
         idle_seconds: f64,
     },
     /// The complete planner's cost for 6, 12, 24 and 48 objects in larger fridges.
     Scaling {
-        #[arg(long, default_value_t = 10)]
+        /// Instances per size (from 1 to 100).
+        #[arg(long, default_value_t = 10, value_parser = values::INSTANCES.parser(), allow_negative_numbers = true)]
         instances: usize,
         #[arg(long, default_value_t = 1)]
         seed: u64,
@@ -242,8 +249,8 @@ pub struct BenchArgs {
     pub dataset: Option<PathBuf>,
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Probability that the simulated user flips an answer.
-    #[arg(long, default_value_t = 0.0)]
+    /// Probability that the simulated user flips an answer (from 0 to 1).
+    #[arg(long, default_value_t = 0.0, value_parser = values::NOISE.parser(), allow_negative_numbers = true)]
     pub noise: f64,
     /// Answer by coin flip instead (a user who tells nothing).
     #[arg(long)]
@@ -264,8 +271,8 @@ pub enum DatasetCommand {
     Generate {
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Cases per group (1 to 1000).
-        #[arg(long, default_value_t = 20)]
+        /// Cases per group (from 1 to 1000).
+        #[arg(long, default_value_t = 20, value_parser = values::PER_GROUP.parser(), allow_negative_numbers = true)]
         per_group: usize,
         #[arg(long)]
         out: PathBuf,
@@ -277,8 +284,8 @@ pub enum DatasetCommand {
         /// Write the planner benchmark's dataset instead (easy, medium and hard scenarios).
         #[arg(long)]
         planner: bool,
-        /// Cases per level, with --planner.
-        #[arg(long, default_value_t = 10)]
+        /// Cases per level, with --planner (from 1 to 1000).
+        #[arg(long, default_value_t = 10, value_parser = values::PER_LEVEL.parser(), allow_negative_numbers = true)]
         per_level: usize,
     },
 }
@@ -302,8 +309,12 @@ pub async fn run(cli: Cli) -> Result<()> {
             for size in [(200, 60), (120, 40), (80, 24)] {
                 let t = console::render(&app, frames, size);
                 println!(
-                    "render {}×{}: median {:.1} µs, p90 {:.1} µs over {} frames (plan shown, every panel filled)",
-                    size.0, size.1, t.median_us, t.p90_us, t.frames
+                    "render {}×{}: median {:.1} µs, p90 {:.1} µs over {} (plan shown, every panel filled)",
+                    size.0,
+                    size.1,
+                    t.median_us,
+                    t.p90_us,
+                    count(t.frames, "frame")
                 );
             }
             let idle = console::idle(idle_seconds).map_err(anyhow::Error::msg)?;
@@ -320,30 +331,25 @@ pub async fn run(cli: Cli) -> Result<()> {
         Command::Bench(BenchCmd { args, .. }) => bench(args).await,
         Command::BenchSpeed { dataset: path, repeats } => {
             let cases = dataset::load(&path)?;
-            print!("{}", crate::bench::speed::measure(&cases, repeats.max(1)).await?.table());
+            print!("{}", crate::bench::speed::measure(&cases, repeats).await?.table());
             Ok(())
         }
         Command::Dataset { command: DatasetCommand::Generate { seed, out, planner: true, per_level, .. } } => {
+            check_writable(&out)?;
             let cases = dataset::planner_cases::generate(seed, per_level);
             write_json(&out, &dataset::planner_cases::to_json(&cases))?;
-            println!("wrote {} planner cases ({per_level} per level) to {}", cases.len(), out.display());
+            println!("wrote {} ({per_level} per level) to {}", count(cases.len(), "planner case"), out.display());
             Ok(())
         }
         Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out, profile, .. } } => {
-            if !(1..=MAX_PER_GROUP).contains(&per_group) {
-                bail!("--per-group must be in 1..={MAX_PER_GROUP}, got {per_group}");
-            }
+            check_writable(&out)?;
             let cases = dataset::generate::generate(profile, seed, per_group);
             write_json(&out, &dataset::format::to_json(&cases))?;
-            println!("wrote {} {} cases to {}", cases.len(), profile.name(), out.display());
+            println!("wrote {} to {}", count(cases.len(), &format!("{} case", profile.name())), out.display());
             Ok(())
         }
     }
 }
-
-/// The most cases per group `dataset generate` draws: enough for any benchmark, few enough that
-/// a typo does not keep the machine busy for hours.
-const MAX_PER_GROUP: usize = 1000;
 
 fn parse_profile(name: &str) -> std::result::Result<Profile, String> {
     Profile::parse(name).ok_or_else(|| {
@@ -365,9 +371,12 @@ fn make_user(spec: &str, case: &Case, seed: u64) -> Result<Box<dyn User>> {
         "interactive" => Box::new(TerminalUser::new(std::io::stdin().lock(), std::io::stdout())),
         "oracle" => Box::new(SimulatedUser::oracle(truth()?)),
         "coin" => Box::new(CoinFlipUser(Rng::new(seed))),
-        s => match s.strip_prefix("noisy:").map(str::parse::<f64>) {
-            Some(Ok(p)) if (0.0..=1.0).contains(&p) => Box::new(SimulatedUser::noisy(truth()?, p, seed)),
-            _ => bail!("--user: expected interactive, oracle, coin or noisy:P with P in [0, 1], got '{spec}'"),
+        s => match s.strip_prefix("noisy:").map(|p| values::NOISE.parse(p)) {
+            Some(Ok(p)) => Box::new(SimulatedUser::noisy(truth()?, p, seed)),
+            _ => bail!(
+                "--user: expected interactive, oracle, coin or noisy:P with P {}, got '{spec}'",
+                values::NOISE.describe()
+            ),
         },
     })
 }
@@ -386,13 +395,13 @@ impl EngineArgs {
     /// Takes the settings a journal recorded (resuming asks the same questions as before).
     fn apply(&mut self, settings: &[(String, String)]) -> Result<()> {
         for (key, value) in settings {
-            let bad = || anyhow::anyhow!("journal: engine setting {key} = '{value}' is not valid");
+            let bad = |why: String| anyhow::anyhow!("journal: engine setting {key} = '{value}': {why}");
             match key.as_str() {
-                "epsilon" => self.epsilon = value.parse().map_err(|_| bad())?,
-                "max_questions" => self.max_questions = value.parse().map_err(|_| bad())?,
-                "answer_noise" => self.answer_noise = value.parse().map_err(|_| bad())?,
+                "epsilon" => self.epsilon = values::EPSILON.parse(value).map_err(bad)?,
+                "max_questions" => self.max_questions = values::MAX_QUESTIONS.parse(value).map_err(bad)?,
+                "answer_noise" => self.answer_noise = values::ANSWER_NOISE.parse(value).map_err(bad)?,
                 "prior" => self.prior = value.clone(),
-                _ => return Err(bad()),
+                _ => return Err(bad("not an engine setting".into())),
             }
         }
         Ok(())
@@ -402,8 +411,17 @@ impl EngineArgs {
 async fn tui(mut args: TuiArgs) -> Result<()> {
     use crate::tui::config::Config;
     use std::io::IsTerminal;
-    let config = Config::load(args.config.clone().or_else(crate::tui::config::user_path).as_deref())
-        .map_err(anyhow::Error::msg)?;
+    let config_path = args.config.clone().or_else(crate::tui::config::user_path);
+    let config = Config::load(config_path.as_deref()).map_err(anyhow::Error::msg)?;
+    let robot_step_ms = match args.robot_step_ms {
+        Some(ms) => ms,
+        None => values::ROBOT_STEP_MS.check(config.robot_step_ms).map_err(|why| {
+            let file =
+                config_path.as_ref().map_or("built-in console settings".into(), |p| format!("config {}", p.display()));
+            anyhow::anyhow!("{file}: robot_step_ms = {}: {why}", config.robot_step_ms)
+        })?,
+    };
+    let robot_step = std::time::Duration::from_millis(robot_step_ms as u64);
     let journal = args.journal.clone().unwrap_or_else(|| Config::state_path(&config.journal, "journal.json"));
     let log = args.log.clone().unwrap_or_else(|| Config::state_path(&config.log_file, "console.log"));
     let level = match &args.log_level {
@@ -433,7 +451,6 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         Some(s) if dataset::format::split_case_spec(&s).1.is_none() => {
             let cases = dataset::load(std::path::Path::new(&s))?;
             let chosen = match cases.len() {
-                0 => bail!("{s}: the file holds no case"),
                 1 => Some(0),
                 _ if plain => crate::tui::picker::choose_plain(&s, &cases)?,
                 _ => crate::tui::picker::choose(&s, &cases, &theme).await?,
@@ -455,7 +472,7 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         journal,
         replay,
         engine_settings: args.engine.settings(),
-        robot_step: std::time::Duration::from_millis(args.robot_step_ms.unwrap_or(config.robot_step_ms)),
+        robot_step,
     })
     .await
 }
@@ -487,10 +504,10 @@ fn case_and_scenario(spec: Option<&str>, index: usize) -> Result<(Case, Scenario
     };
     let Some(scenario) = case.scenarios.get(index).cloned() else {
         bail!(
-            "{}: case {} has {} scenarios, no scenario {index}",
+            "{}: case {} has {}, no scenario {index}",
             spec.unwrap_or(BUNDLED_NAME),
             case.id,
-            case.scenarios.len()
+            count(case.scenarios.len(), "scenario")
         );
     };
     Ok((case, scenario))
@@ -518,6 +535,12 @@ async fn learn(args: LearnArgs) -> Result<()> {
             println!("    {:>5.1}%  {candidate}", 100.0 * p);
         }
     }
+    if solved.user_gone {
+        bail!(
+            "standard input ended before question {} was answered: the session stops here, without a plan",
+            solved.queries.len() + 1
+        );
+    }
     if let Some(stop) = solved.stop {
         println!("stopped: {stop}");
     }
@@ -538,6 +561,9 @@ async fn learn(args: LearnArgs) -> Result<()> {
 }
 
 async fn plan(args: PlanArgs) -> Result<()> {
+    if let Some(png) = &args.png {
+        check_writable(png)?;
+    }
     let (case, scenario) = case_and_scenario(args.case.as_deref(), args.scenario)?;
     let catalog = Catalog::builtin();
     let reasoner = Embedded::new(args.engine.reasoner()?);
@@ -565,11 +591,11 @@ async fn plan(args: PlanArgs) -> Result<()> {
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
         .with_context(|| format!("case {}: scenario {}", case.id, args.scenario))?;
     println!(
-        "case {} ({}), scenario {}, {} objects already in the fridge",
+        "case {} ({}), scenario {}, {} already in the fridge",
         case.id,
         case.group_name(),
         args.scenario,
-        world.placed.len()
+        count(world.placed.len(), "object")
     );
     let grounded = if args.complete {
         let hint = reasoner.plan(ctx, &preference, None).await?;
@@ -582,9 +608,11 @@ async fn plan(args: PlanArgs) -> Result<()> {
             complete::NODE_BUDGET,
         );
         match r.verdict {
-            complete::Verdict::Optimal => println!("complete planner: best possible plan ({} search nodes)", r.nodes),
+            complete::Verdict::Optimal => {
+                println!("complete planner: best possible plan ({})", count(r.nodes, "search node"))
+            }
             complete::Verdict::GaveUp { nodes } => {
-                println!("complete planner: gave up after {nodes} search nodes; best plan found so far")
+                println!("complete planner: gave up after {}; best plan found so far", count(nodes, "search node"))
             }
         }
         grounding::Grounded { placements: r.placements, unplaced: r.unplaced }
@@ -635,25 +663,25 @@ fn scan(args: &ScanArgs) -> Result<()> {
     let object =
         catalog.id(&args.object).with_context(|| format!("--object: '{}' is not in the catalog", args.object))?;
     let shape = fridge.object_box(catalog, &Depths::builtin()?, object)?;
-    let cloud = PointCloud::load_ply(&args.cloud)?;
+    let (cloud, cloud_name) = match &args.cloud {
+        Some(path) => (PointCloud::load_ply(path)?, path.display().to_string()),
+        None => (PointCloud::sample()?, crate::world::fridge3d::SAMPLE_NAME.to_string()),
+    };
     let size = shape.size;
-    if args.nx == 0 || args.nz == 0 {
-        bail!("--nx and --nz must be at least 1 (got {} × {})", args.nx, args.nz);
-    }
     let smallest_half = size.x.min(size.y).min(size.z) / 2.0;
-    if args.margin.is_nan() || args.margin >= smallest_half {
+    if args.margin >= smallest_half {
         bail!(
             "--margin {} must be smaller than half the object's smallest side ({smallest_half:.3} m), or no point could ever hit it",
             args.margin
         );
     }
     if cloud.is_empty() {
-        eprintln!("warning: {} has no points: every place looks free", args.cloud.display());
+        eprintln!("warning: {cloud_name} has no points: every place looks free");
     }
     println!(
-        "{} points from {}; {} is {:.3} × {:.3} × {:.3} m",
-        cloud.len(),
-        args.cloud.display(),
+        "{} from {}; {} is {:.3} × {:.3} × {:.3} m",
+        count(cloud.len(), "point"),
+        cloud_name,
         args.object,
         size.x,
         size.y,
@@ -680,6 +708,9 @@ fn scan(args: &ScanArgs) -> Result<()> {
 
 async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
     use crate::bench::planner::{self, PlannerMethod};
+    if let Some(out) = &args.out {
+        check_writable(out)?;
+    }
     let cases = dataset::load(&args.dataset)?;
     let text =
         std::fs::read_to_string(&args.dataset).with_context(|| format!("{}: cannot read", args.dataset.display()))?;
@@ -719,15 +750,15 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
 
 async fn bench(args: BenchArgs) -> Result<()> {
     let dataset = args.dataset.clone().context("--dataset is required")?;
+    if let Some(out) = &args.out {
+        check_writable(out)?;
+    }
     let cases = dataset::load(&dataset)?;
     let methods: Vec<Method> = if args.methods.is_empty() {
         Method::ALL.to_vec()
     } else {
         args.methods.iter().map(|m| parse_method(m)).collect::<Result<_>>()?
     };
-    if !(0.0..=1.0).contains(&args.noise) {
-        bail!("--noise must be in [0, 1], got {}", args.noise);
-    }
     if let Some(case) = cases.iter().find(|c| c.gt_preference.is_none()) {
         bail!(
             "{}: case {} has no gt_preference (answer key): the benchmark judges every case against its truth",
@@ -770,8 +801,28 @@ async fn bench(args: BenchArgs) -> Result<()> {
     Ok(())
 }
 
+fn cannot_create(path: &std::path::Path) -> String {
+    format!("{}: cannot create", path.display())
+}
+
+/// Fails now, naming `path`, if the file could not be written later, so that no work is done for
+/// nothing. Neither creates nor changes the file.
+fn check_writable(path: &std::path::Path) -> Result<()> {
+    let cannot = || cannot_create(path);
+    if path.is_dir() {
+        bail!("{}: it is a folder", cannot());
+    }
+    if path.exists() {
+        std::fs::OpenOptions::new().append(true).open(path).with_context(cannot)?;
+    } else {
+        std::fs::OpenOptions::new().write(true).create_new(true).open(path).with_context(cannot)?;
+        std::fs::remove_file(path).with_context(cannot)?;
+    }
+    Ok(())
+}
+
 fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<()> {
-    let mut f = std::fs::File::create(path).with_context(|| format!("{}: cannot create", path.display()))?;
+    let mut f = std::fs::File::create(path).with_context(|| cannot_create(path))?;
     serde_json::to_writer_pretty(&mut f, value)?;
     writeln!(f)?;
     Ok(())

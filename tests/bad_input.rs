@@ -93,7 +93,9 @@ fn write_case(name: &str, edit: impl FnOnce(&mut Value)) -> (Written, String) {
 
 fn load_error(path: &Path) -> String {
     match dataset::load(path) {
-        Ok(cases) => panic!("{} loaded {} cases; expected an error", path.display(), cases.len()),
+        Ok(cases) => {
+            panic!("{} loaded {}; expected an error", path.display(), apricot::words::count(cases.len(), "case"))
+        }
         Err(e) => e.to_string(),
     }
 }
@@ -449,8 +451,13 @@ fn a_group_size_out_of_range_is_refused_before_anything_is_written() {
     let out = temp_dir().join("never.json");
     let out = out.to_str().unwrap();
     for (n, profile) in [("0", "benchmark"), ("1001", "households")] {
-        let line = run_fails(&["dataset", "generate", "--profile", profile, "--per-group", n, "--out", out]);
-        assert_eq!(line, format!("error: --per-group must be in 1..=1000, got {n}"));
+        let run = Command::new(env!("CARGO_BIN_EXE_apricot"))
+            .args(["dataset", "generate", "--profile", profile, "--per-group", n, "--out", out])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(!run.status.success(), "{stderr}");
+        assert!(stderr.contains("expected a whole number from 1 to 1000"), "{stderr}");
     }
     assert!(!Path::new(out).exists());
 }
@@ -477,4 +484,166 @@ fn a_bad_prior_file_names_the_file_and_the_structure() {
     let err = run_fails(&["learn", "--user", "oracle", "--prior", &path]);
     assert!(err.contains("prior2.toml") && err.contains("sometimes"), "{err}");
     drop(file);
+}
+
+// ---- a person at the terminal ----
+
+/// Runs `learn --user interactive` on the bundled case with `input` as standard input.
+fn learn_interactively(input: &str) -> std::process::Output {
+    use std::io::Write as _;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["learn", "--user", "interactive"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn the_end_of_the_input_stops_an_interactive_session_with_an_error() {
+    for (input, asked) in [("", 1), ("y\n", 2)] {
+        let out = learn_interactively(input);
+        let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+        assert_eq!(out.status.code(), Some(1), "{input:?}: {stderr}");
+        assert_eq!(
+            stderr.trim_end(),
+            format!(
+                "error: standard input ended before question {asked} was answered: the session stops here, without a plan"
+            )
+        );
+        // Nothing more is asked once the input has ended, and no plan is given.
+        assert_eq!(stdout.matches("[y/n/s]").count(), asked, "{stdout}");
+        assert!(!stdout.contains("skipped") && !stdout.contains("pickandplace"), "{stdout}");
+    }
+    // Answering every question still ends with a plan.
+    let out = learn_interactively(&"y\n".repeat(20));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("pickandplace"));
+}
+
+// ---- empty datasets and output paths ----
+
+#[test]
+fn an_empty_dataset_is_an_error_for_every_command() {
+    let (path, file) = write("empty.json", "{}");
+    let expected = format!("error: {file}: the dataset has no cases");
+    assert_eq!(load_error(&path), format!("{file}: the dataset has no cases"));
+    for args in [
+        vec!["bench", "--dataset", &file],
+        vec!["bench", "planner", "--dataset", &file],
+        vec!["bench-speed", "--dataset", &file],
+        vec!["learn", "--case", &file],
+        vec!["plan", "--case", &file],
+        vec!["tui", "--plain", "--case", &file],
+    ] {
+        assert_eq!(run_fails(&args), expected, "{args:?}");
+    }
+}
+
+/// An output path that cannot be written is named before any work is done (nothing printed),
+/// and an existing file is not touched by the check.
+#[test]
+fn an_unwritable_output_path_fails_before_the_work() {
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/benchmark-seed1.json");
+    let planner = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/planner-seed1.json");
+    let dir = Written(temp_dir().join("x"));
+    let folder = dir.parent().unwrap().display().to_string();
+    for (args, out) in [
+        (vec!["bench", "--dataset", shipped, "--out"], "/no/such/dir/r.json"),
+        (vec!["bench", "planner", "--dataset", planner, "--out"], "/no/such/dir/p.json"),
+        (vec!["dataset", "generate", "--out"], "/no/such/dir/c.json"),
+        (vec!["dataset", "generate", "--planner", "--out"], "/no/such/dir/c.json"),
+        (vec!["plan", "--png"], "/no/such/dir/plan.png"),
+        (vec!["bench", "--dataset", shipped, "--out"], folder.as_str()),
+    ] {
+        let mut full = args.clone();
+        full.push(out);
+        let out_run = Command::new(env!("CARGO_BIN_EXE_apricot")).args(&full).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out_run.stderr);
+        assert_eq!(out_run.status.code(), Some(1), "{full:?}: {stderr}");
+        assert!(stderr.starts_with(&format!("error: {out}: cannot create: ")), "{full:?}: {stderr}");
+        assert!(out_run.stdout.is_empty(), "{full:?} worked first: {}", String::from_utf8_lossy(&out_run.stdout));
+    }
+    // A writable path is checked without creating or changing anything.
+    let (kept, kept_name) = write("kept.json", "old");
+    let run = run_fails(&["bench", "--dataset", "/no/such/cases.json", "--out", &kept_name]);
+    assert!(run.contains("/no/such/cases.json"), "{run}");
+    assert_eq!(std::fs::read_to_string(&*kept).unwrap(), "old");
+    let fresh = dir.parent().unwrap().join("fresh.json");
+    run_fails(&["bench", "--dataset", "/no/such/cases.json", "--out", fresh.to_str().unwrap()]);
+    assert!(!fresh.exists());
+}
+
+// ---- counts in messages ----
+
+#[test]
+fn counts_in_messages_are_grammatical() {
+    let (_written, file) = write_case("one-scenario.json", |_| {});
+    let line = run_fails(&["learn", "--case", &spec(&file, "7"), "--scenario", "1"]);
+    assert_eq!(line, format!("error: {file}:7: case 7 has 1 scenario, no scenario 1"));
+
+    let run = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_apricot")).args(args).output().unwrap();
+        assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8_lossy(&out.stdout).to_string()
+    };
+    let text = run(&["learn", "--max-questions", "1"]);
+    assert!(text.contains("question limit reached after 1 question ("), "{text}");
+    // The good case's scenario has one object standing in the fridge.
+    let text = run(&["plan", "--case", &file]);
+    assert!(text.contains("scenario 0, 1 object already in the fridge"), "{text}");
+
+    let (_cloud, cloud) = write(
+        "one.ply",
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n",
+    );
+    let text = run(&["scan", "--object", "apple", "--cloud", &cloud]);
+    assert!(text.starts_with(&format!("1 point from {cloud}")), "{text}");
+}
+
+// ---- objects that overlap (spec §1) ----
+
+#[test]
+fn overlapping_objects_are_named_with_the_state_and_their_positions() {
+    // The carrot (0.1 wide) at x = 0.3 and the corn at x = 0.35 share floor: they overlap.
+    let (path, file) = write_case("overlap.json", |c| {
+        c["scenarios"][0]["initial_state"]["left side of top shelf"] =
+            json!([["carrot", [0.3, 0.66]], ["corn", [0.35, 0.66]]]);
+    });
+    let expected = format!(
+        "{file}: case 7: scenarios[0].initial_state: 'carrot' at [0.3, 0.66] on the left side of top shelf and 'corn' at [0.35, 0.66] on the left side of top shelf overlap"
+    );
+    assert_eq!(load_error(&path), expected);
+    assert_eq!(run_fails(&["learn", "--case", &file]), format!("error: {expected}"));
+
+    // Across the half-shelves' split: the butter (0.2 wide) sticks out past x = 0.5.
+    let (path, file) = write_case("overlap-split.json", |c| {
+        let fin = &mut c["demonstrations"][0]["final_state"];
+        fin["left side of middle shelf"] = json!([["butter", [0.35, 0.33]]]);
+        fin["right side of middle shelf"] = json!([["mango", [0.5, 0.33]]]);
+        c["demonstrations"][0]["initial_state"]["left side of middle shelf"] = json!([["butter", [0.35, 0.33]]]);
+    });
+    assert_eq!(
+        load_error(&path),
+        format!(
+            "{file}: case 7: demonstrations[0].final_state: 'butter' at [0.35, 0.33] on the left side of middle shelf and 'mango' at [0.5, 0.33] on the right side of middle shelf overlap"
+        )
+    );
+}
+
+#[test]
+fn touching_objects_and_objects_sticking_out_past_the_split_are_fine() {
+    let (path, _) = write_case("touching.json", |c| {
+        c["scenarios"][0]["initial_state"]["left side of top shelf"] =
+            json!([["carrot", [0.3, 0.66]], ["corn", [0.4, 0.66]]]);
+        // Sticking out of its half-shelf, touching the mango on the right (spec §1 allows it).
+        let fin = &mut c["demonstrations"][0]["final_state"];
+        fin["left side of middle shelf"] = json!([["butter", [0.35, 0.33]]]);
+        fin["right side of middle shelf"] = json!([["mango", [0.55, 0.33]]]);
+        c["demonstrations"][0]["initial_state"]["left side of middle shelf"] = json!([["butter", [0.35, 0.33]]]);
+    });
+    assert_eq!(dataset::load(&path).unwrap().len(), 1);
 }

@@ -19,7 +19,7 @@ fn a_literal_reader_answers_every_question_as_the_engine_expects() {
         for rule in all_rules(c) {
             let mut person = LiteralUser::new(Preference::single(c, rule), catalog);
             for (q, text) in &questions {
-                let said = person.answer(text);
+                let said = person.answer(text).expect("a simulated person is never gone");
                 assert!(said.is_some(), "the literal reader cannot read '{text}'");
                 let engine = q.truth(catalog, &rule);
                 if said != Some(if engine { Answer::Yes } else { Answer::No }) {

@@ -5,7 +5,7 @@
 //! idea of a true answer ever differs from what a person holding the rule would say, this user
 //! exposes it (`tests/question_meaning.rs` compares the two for every rule and question).
 
-use super::User;
+use super::{Gone, User};
 use crate::fridge::Subcategory;
 use crate::fridge::{Catalog, Category, FridgeState, GeneralLocation, Item, Location, LocationSet, ObjectId, Region};
 use crate::learner::Answer;
@@ -23,11 +23,13 @@ impl LiteralUser {
 }
 
 impl User for LiteralUser {
-    fn answer(&mut self, question: &str) -> Option<Answer> {
-        let meaning = Meaning::read(question)?;
-        let rule = self.truth.rule(meaning.category())?;
+    fn answer(&mut self, question: &str) -> Result<Option<Answer>, Gone> {
+        let Some((meaning, rule)) = Meaning::read(question).and_then(|m| Some((m, self.truth.rule(m.category())?)))
+        else {
+            return Ok(None);
+        };
         let behaviour = Behaviour::of(&self.catalog, meaning.category(), &rule);
-        Some(if meaning.holds(&behaviour) { Answer::Yes } else { Answer::No })
+        Ok(Some(if meaning.holds(&behaviour) { Answer::Yes } else { Answer::No }))
     }
 }
 
@@ -89,6 +91,7 @@ fn sample_states(catalog: &Catalog, own: Category) -> Vec<FridgeState> {
 }
 
 /// A question as this person understands it.
+#[derive(Clone, Copy)]
 enum Meaning {
     /// Every object, whatever is in the fridge, goes somewhere within the region.
     AlwaysWithin(Category, LocationSet),
