@@ -9,9 +9,9 @@ use clap::{Args, Parser, Subcommand};
 
 use crate::bench::report::{CaseRecord, Results, table};
 use crate::bench::{Method, solve};
-use crate::dataset::generate::Profile;
 use crate::dataset::{self, Case, Scenario};
 use crate::fridge::Catalog;
+use crate::generator::Profile;
 use crate::learner::LearnerConfig;
 use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
 use crate::reasoner::prior::Prior;
@@ -336,14 +336,14 @@ pub async fn run(cli: Cli) -> Result<()> {
         }
         Command::Dataset { command: DatasetCommand::Generate { seed, out, planner: true, per_level, .. } } => {
             check_writable(&out)?;
-            let cases = dataset::planner_cases::generate(seed, per_level);
-            write_json(&out, &dataset::planner_cases::to_json(&cases))?;
+            let cases = crate::generator::planner::generate(seed, per_level);
+            write_json(&out, &crate::generator::planner::to_json(&cases))?;
             println!("wrote {} ({per_level} per level) to {}", count(cases.len(), "planner case"), out.display());
             Ok(())
         }
         Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out, profile, .. } } => {
             check_writable(&out)?;
-            let cases = dataset::generate::generate(profile, seed, per_group);
+            let cases = crate::generator::generate(profile, seed, per_group);
             write_json(&out, &dataset::format::to_json(&cases))?;
             println!("wrote {} to {}", count(cases.len(), &format!("{} case", profile.name())), out.display());
             Ok(())
@@ -714,7 +714,7 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
     let cases = dataset::load(&args.dataset)?;
     let text =
         std::fs::read_to_string(&args.dataset).with_context(|| format!("{}: cannot read", args.dataset.display()))?;
-    let levels = dataset::planner_cases::levels(&serde_json::from_str(&text)?);
+    let levels = crate::generator::planner::levels(&serde_json::from_str(&text)?);
     let reasoner = Embedded::new(args.engine.reasoner()?);
     let mut preferences = Vec::with_capacity(cases.len());
     for case in &cases {

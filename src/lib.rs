@@ -1,13 +1,15 @@
 //! apricot: active preference learning and constraint-aware task planning for a robot that puts
 //! groceries away in a fridge. Layers, lowest first: `fridge`, `geometry` (rectangles and their
 //! collisions) and `words` → `preference` → `dataset`/`plan` → `reasoner` → `learner`, `world` →
-//! the faces (`cli`, `bench`, `tui`). Lower layers never import higher ones,
+//! `generator` (synthetic datasets, checked with the world model) → the faces (`cli`, `bench`,
+//! `tui`). Lower layers never import higher ones,
 //! and the learner never sees a simulated user's ground truth.
 
 pub mod bench;
 pub mod cli;
 pub mod dataset;
 pub mod fridge;
+pub mod generator;
 pub mod geometry;
 pub mod learner;
 pub mod plan;

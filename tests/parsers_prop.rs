@@ -7,8 +7,9 @@
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use apricot::dataset::{self, planner_cases};
+use apricot::dataset;
 use apricot::fridge::Category;
+use apricot::generator::planner as planner_cases;
 use apricot::learner::Answer;
 use apricot::preference::{Preference, Rule, all_rules, text};
 use apricot::question::Query;
@@ -232,7 +233,7 @@ proptest! {
     /// Generated datasets written in the reference format read back as the same cases.
     #[test]
     fn a_written_dataset_reads_back_equal(seed in any::<u64>()) {
-        let cases = dataset::generate::generate(dataset::generate::Profile::Households, seed, 1);
+        let cases = apricot::generator::generate(apricot::generator::Profile::Households, seed, 1);
         let text = dataset::format::to_json(&cases).to_string();
         prop_assert_eq!(dataset::format::parse("generated.json", &text).unwrap(), cases);
     }

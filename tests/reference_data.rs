@@ -47,7 +47,7 @@ fn shipped_and_freshly_generated_sets_replay_and_are_collision_free() {
         placed += check(file, &load(&root.join(file)));
     }
     // Written and read back as any user would: the text of the reference format.
-    let fresh = dataset::generate::generate(dataset::generate::Profile::Benchmark, 3, 2);
+    let fresh = apricot::generator::generate(apricot::generator::Profile::Benchmark, 3, 2);
     let text = dataset::format::to_json(&fresh).to_string();
     placed += check("generated seed 3", &dataset::format::parse("generated seed 3", &text).unwrap());
     assert!(placed > 2000, "{placed}");

@@ -9,9 +9,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::dataset::planner_cases::Level;
 use crate::dataset::{Case, Scenario};
 use crate::fridge::{Catalog, LocationSet, ObjectId};
+use crate::generator::planner::Level;
 use crate::preference::{Preference, judge};
 use crate::reasoner::embedded::Embedded;
 use crate::reasoner::{Context, Reasoner, ReasonerError};

@@ -2,8 +2,6 @@
 
 pub mod case;
 pub mod format;
-pub mod generate;
-pub mod planner_cases;
 
 pub use case::{Case, Demonstration, Group, Scenario, TruthError, naive_guess};
 pub use format::{DatasetError, load, load_case};

@@ -302,7 +302,7 @@ fn same_seed_same_cases_other_seed_differs() {
 fn the_benchmark_profile_still_draws_the_shipped_set() {
     let cases = generate(Profile::Benchmark, 1, PER_GROUP);
     let written = serde_json::to_string_pretty(&format::to_json(&cases)).expect("JSON") + "\n";
-    assert!(written == include_str!("../../../assets/benchmark-seed1.json"), "assets/benchmark-seed1.json differs");
+    assert!(written == include_str!("../../assets/benchmark-seed1.json"), "assets/benchmark-seed1.json differs");
 }
 
 #[test]

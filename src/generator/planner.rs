@@ -8,8 +8,8 @@
 //! slightly too little), so that space and preference are in tension: every object still fits
 //! somewhere, and the best plan leaves at most one object away from where the preference wants it.
 
-use super::case::{Case, Scenario};
-use super::generate::{self, Picker, Steer, free_spans, place};
+use super::{self as generate, Picker, Steer, free_spans, place};
+use crate::dataset::{Case, Scenario};
 use crate::fridge::{Catalog, FridgeState, Location, LocationSet};
 use crate::preference::Preference;
 use crate::rng::Rng;
@@ -83,7 +83,7 @@ pub fn generate(seed: u64, per_level: usize) -> Vec<(Case, Level)> {
 /// The dataset as reference-format JSON, with each case's `level`.
 pub fn to_json(cases: &[(Case, Level)]) -> serde_json::Value {
     let plain: Vec<Case> = cases.iter().map(|(c, _)| c.clone()).collect();
-    let mut value = super::format::to_json(&plain);
+    let mut value = crate::dataset::format::to_json(&plain);
     if let Some(map) = value.as_object_mut() {
         for (case, level) in cases {
             if let Some(obj) = map.get_mut(&case.id).and_then(|v| v.as_object_mut()) {
@@ -266,7 +266,7 @@ mod tests {
     fn the_json_carries_levels_and_reads_back() {
         let cases = generate(5, 2);
         let json = to_json(&cases);
-        let back = super::super::format::parse("planner.json", &json.to_string()).unwrap();
+        let back = crate::dataset::format::parse("planner.json", &json.to_string()).unwrap();
         assert_eq!(back.len(), cases.len());
         let levels = levels(&json);
         assert!(cases.iter().all(|(c, l)| levels.get(&c.id) == Some(l)));

@@ -5,6 +5,7 @@
 use crate::fridge::{Catalog, FridgeState, Item, Location, LocationSet, ObjectId};
 use crate::preference::Preference;
 use crate::rng::Rng;
+use crate::world::{Fridge2D, Placement, Rect, World};
 
 /// Gaps between objects are drawn on this grid. Every catalog width is a multiple of it, so
 /// packed edges meet exactly and positions print as short decimals.
@@ -15,7 +16,7 @@ pub(super) const EPS: f64 = 1e-9;
 /// a chosen half-shelf when it allows that one and there is room, or deliberately off the
 /// preference (an object someone else left in the wrong place).
 #[derive(Clone, Copy, Debug)]
-pub(in crate::dataset) enum Steer {
+pub(super) enum Steer {
     Free,
     Prefer(Location),
     Force(Location),
@@ -23,7 +24,7 @@ pub(in crate::dataset) enum Steer {
 /// Puts `object` into `state` the way a person following `truth` would: at a half-shelf the
 /// preference allows at this moment and that has room (the steered one if it qualifies, else one
 /// at random), at a random free position there. `None` when no allowed half-shelf has room.
-pub(in crate::dataset) fn place(
+pub(super) fn place(
     rng: &mut Rng,
     catalog: &Catalog,
     truth: &Preference,
@@ -50,25 +51,27 @@ pub(in crate::dataset) fn place(
     Some(())
 }
 
-/// The stretches of a half-shelf no object covers, left to right. Objects without a position
-/// take no room: there is nothing to lay out around.
-pub(in crate::dataset) fn free_spans(catalog: &Catalog, state: &FridgeState, l: Location) -> Vec<(f64, f64)> {
-    let (lo, hi) = l.x_range();
-    let mut covered: Vec<(f64, f64)> =
-        state.at(l).iter().filter_map(|it| it.position.map(|[x, _]| (x, x + catalog.get(it.object).width))).collect();
-    covered.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut spans = Vec::new();
-    let mut cursor = lo;
-    for (start, end) in covered {
-        if start.min(hi) > cursor + EPS {
-            spans.push((cursor, start.min(hi)));
+/// The stretches of a half-shelf no object covers, left to right, as the world model sees them
+/// (an object sticking out of the half-shelf next door takes room here too). Objects without a
+/// position take no room: there is nothing to lay out around.
+pub(super) fn free_spans(catalog: &Catalog, state: &FridgeState, l: Location) -> Vec<(f64, f64)> {
+    let mut world = World::empty(Fridge2D::benchmark());
+    for (at, it) in state.items() {
+        if let Some([x, y]) = it.position {
+            let info = catalog.get(it.object);
+            world.placed.push(Placement {
+                object: it.object,
+                location: at,
+                rect: Rect { x, y, w: info.width, h: info.height },
+            });
         }
-        cursor = cursor.max(end);
     }
-    if hi > cursor + EPS {
-        spans.push((cursor, hi));
-    }
-    spans
+    world
+        .free_stretches(l)
+        .into_iter()
+        .map(|(start, length)| (start, start + length))
+        .filter(|(a, b)| b - a > EPS)
+        .collect()
 }
 
 /// A left edge in a span wide enough: flush against one end of it, give or take up to two grid

@@ -7,7 +7,7 @@
 //! (a witness plan, the naive guess). It decides no rule semantics — what a placement may do is
 //! `Rule::allowed`'s call — and reads nothing from disk.
 
-use super::case::{Case, Demonstration, Group, Scenario};
+use crate::dataset::{Case, Demonstration, Group, Scenario};
 use crate::fridge::{Catalog, Category, FridgeState, GeneralLocation, Location, LocationSet, ObjectId, ObjectInfo};
 use crate::plan::SemanticPlan;
 use crate::preference::{Preference, Rule, RuleKind, text};
@@ -15,12 +15,13 @@ use crate::rng::Rng;
 
 mod households;
 mod layout;
+pub mod planner;
 mod search;
 #[cfg(test)]
 mod tests;
 
 use households::HouseholdGroup;
-pub(super) use layout::{Steer, free_spans, place};
+use layout::{Steer, free_spans, place};
 use search::{Search, find_witness, naive_fails, naive_guess};
 
 const DEMONSTRATIONS: usize = 2;

@@ -4,7 +4,7 @@
 
 use super::Witness;
 use super::layout::Room;
-use crate::dataset::case::{Demonstration, Scenario};
+use crate::dataset::{Demonstration, Scenario};
 use crate::fridge::{Catalog, Category, FridgeState, Item, Location, LocationSet, ObjectId, Region};
 use crate::plan::{Action, SemanticPlan};
 use crate::preference::Preference;
