@@ -82,6 +82,7 @@ pub enum Effect {
     Journal,
 }
 
+#[derive(Clone)]
 pub struct App {
     pub case: Case,
     pub scenario: usize,

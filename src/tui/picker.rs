@@ -8,9 +8,9 @@ use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Borders, Paragraph};
 
 use super::theme::Theme;
+use super::view::{fit::Overflow, show};
 use crate::dataset::Case;
 use crate::fridge::Catalog;
 
@@ -42,10 +42,8 @@ pub fn draw(frame: &mut Frame, picker: &Picker, theme: &Theme) {
         let style = if chosen { theme.accent().add_modifier(Modifier::REVERSED) } else { theme.text() };
         lines.push(Line::from(Span::styled(format!("{} {}", if chosen { "▶" } else { " " }, describe(case)), style)));
     }
-    let title = format!(" {} — {} cases ", picker.file, picker.cases.len());
-    let block =
-        Block::default().borders(Borders::ALL).border_style(theme.border()).title(Span::styled(title, theme.title()));
-    frame.render_widget(Paragraph::new(lines).block(block), area);
+    let title = format!("{} — {} cases", picker.file, picker.cases.len());
+    show(frame, area, &title, lines, Overflow::Cut, theme);
 }
 
 /// The picker's answer to a key: move, choose, or give up.

@@ -1,6 +1,7 @@
 //! Drawing the console: a pure function of the state (`draw`), one function per panel. The
 //! layout fits 80×24 and shows everything at 120×40; smaller terminals get a message instead.
 
+pub mod fit;
 mod panels;
 mod shelf;
 
@@ -8,11 +9,13 @@ use ratatui::Frame;
 use ratatui::layout::{Constraint, Direction, Layout, Rect};
 use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Borders, Clear, Paragraph, Wrap};
+use ratatui::widgets::{Block, Borders, Clear, Paragraph};
 
 use super::app::{App, Phase};
 use super::keys::{self, KEYS};
 use super::theme::Theme;
+use crate::fridge::Location;
+use fit::Overflow;
 
 /// The smallest terminal the console draws in.
 pub const MIN_WIDTH: u16 = 80;
@@ -27,11 +30,13 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
         return;
     }
     let tall = area.height >= 36;
+    // The question panel is as tall as the question and its keys need: they always show.
+    let (question_title, question) = panels::question(app, theme, area.width.saturating_sub(2) as usize);
     let rows = Layout::default()
         .direction(Direction::Vertical)
         .constraints([
             Constraint::Min(5),
-            Constraint::Length(4),
+            Constraint::Length((question.len() as u16 + 2).max(4)),
             Constraint::Length(if tall { 12 } else { 10 }),
             Constraint::Length(if tall { 7 } else { 3 }),
             Constraint::Length(1),
@@ -47,7 +52,7 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
         .split(rows[2]);
     panels::demonstrations(frame, top[0], app, theme);
     panels::candidates(frame, top[1], app, theme);
-    panels::question(frame, rows[1], app, theme);
+    show(frame, rows[1], &question_title, question, Overflow::Wrap, theme);
     shelf::map(frame, bottom[0], app, theme);
     shelf::plan_list(frame, bottom[1], app, theme);
     panels::log(frame, rows[3], app, theme);
@@ -59,12 +64,38 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     }
 }
 
-/// A bordered block with a title, in the theme's colours.
-fn panel<'a>(title: &'a str, theme: &Theme) -> Block<'a> {
-    Block::default()
-        .borders(Borders::ALL)
-        .border_style(theme.border())
-        .title(Span::styled(format!(" {title} "), theme.title()))
+/// A bordered block with a title that fits its width, in the theme's colours.
+fn panel(title: &str, width: u16, theme: &Theme) -> Block<'static> {
+    let title = fit::cut(&format!(" {title} "), width.saturating_sub(2) as usize);
+    Block::default().borders(Borders::ALL).border_style(theme.border()).title(Span::styled(title, theme.title()))
+}
+
+/// Draws `lines` in a panel, wrapped or cut to its inner width and clipped to its inner height
+/// (see `fit`): the one way every panel puts text on screen.
+pub(in crate::tui) fn show(
+    frame: &mut Frame,
+    area: Rect,
+    title: &str,
+    lines: Vec<Line>,
+    overflow: Overflow,
+    theme: &Theme,
+) {
+    let block = panel(title, area.width, theme);
+    let inner = block.inner(area);
+    let lines = fit::fit(lines, inner.width as usize, inner.height as usize, overflow);
+    frame.render_widget(Paragraph::new(lines).block(block), area);
+}
+
+/// Short names for half-shelves, for where the full ones do not fit.
+fn short(l: Location) -> &'static str {
+    match l {
+        Location::TopLeft => "top L",
+        Location::TopRight => "top R",
+        Location::MiddleLeft => "mid L",
+        Location::MiddleRight => "mid R",
+        Location::BottomLeft => "bot L",
+        Location::BottomRight => "bot R",
+    }
 }
 
 /// What the engine is doing, in a word, with a spinner while it works.
@@ -92,7 +123,8 @@ fn status(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         spans.push(Span::styled(format!(" {key}"), theme.accent()));
         spans.push(Span::styled(format!(" {hint}"), theme.dim()));
     }
-    frame.render_widget(Paragraph::new(Line::from(spans)), area);
+    let lines = fit::fit(vec![Line::from(spans)], area.width as usize, area.height as usize, Overflow::Cut);
+    frame.render_widget(Paragraph::new(lines), area);
 }
 
 fn centred(area: Rect, width: u16, height: u16) -> Rect {
@@ -114,18 +146,21 @@ fn help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         .collect();
     let rect = centred(area, 64, lines.len() as u16 + 2);
     frame.render_widget(Clear, rect);
-    frame.render_widget(Paragraph::new(lines).block(panel("Keys (? or Esc to close)", theme)), rect);
+    show(frame, rect, "Keys (? or Esc to close)", lines, Overflow::Cut, theme);
 }
 
 fn error(frame: &mut Frame, area: Rect, message: &str, theme: &Theme) {
-    let rect = centred(area, 70, 7);
-    frame.render_widget(Clear, rect);
-    let text = vec![
+    let text = [
         Line::from(Span::styled(format!("✗ {message}"), theme.error())),
         Line::from(""),
         Line::from(Span::styled("Esc closes this; your answers so far are kept.", theme.dim())),
     ];
-    frame.render_widget(Paragraph::new(text).wrap(Wrap { trim: true }).block(panel("Error", theme)), rect);
+    // As tall as the message needs, so that none of it is cut while the screen has room.
+    let room = 70.min(area.width).saturating_sub(2) as usize;
+    let lines: Vec<Line> = text.iter().flat_map(|l| fit::wrap(l, room)).collect();
+    let rect = centred(area, 70, lines.len() as u16 + 2);
+    frame.render_widget(Clear, rect);
+    show(frame, rect, "Error", lines, Overflow::Wrap, theme);
 }
 
 fn too_small(frame: &mut Frame, area: Rect, theme: &Theme) {
@@ -133,7 +168,13 @@ fn too_small(frame: &mut Frame, area: Rect, theme: &Theme) {
         "The terminal is {}×{}; the console needs at least {MIN_WIDTH}×{MIN_HEIGHT}. Make the window larger (or run with --plain).",
         area.width, area.height
     );
-    frame.render_widget(Paragraph::new(text).style(theme.error()).wrap(Wrap { trim: true }), area);
+    let lines = fit::fit(
+        vec![Line::from(Span::styled(text, theme.error()))],
+        area.width as usize,
+        area.height as usize,
+        Overflow::Wrap,
+    );
+    frame.render_widget(Paragraph::new(lines), area);
 }
 
 #[cfg(test)]

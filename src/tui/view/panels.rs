@@ -5,24 +5,12 @@ use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Paragraph, Wrap};
 
-use super::{SPINNER, panel};
+use super::fit::{self, Overflow};
+use super::{SPINNER, short, show};
 use crate::fridge::{Category, Location};
 use crate::tui::app::{App, Phase};
 use crate::tui::theme::Theme;
-
-/// Short names for half-shelves, so a demonstration fits on a line per half-shelf.
-fn short(l: Location) -> &'static str {
-    match l {
-        Location::TopLeft => "top L",
-        Location::TopRight => "top R",
-        Location::MiddleLeft => "mid L",
-        Location::MiddleRight => "mid R",
-        Location::BottomLeft => "bot L",
-        Location::BottomRight => "bot R",
-    }
-}
 
 /// Each demonstration's fridge after, per half-shelf; `+` marks what the person put away, so
 /// the rest is the fridge before.
@@ -34,8 +22,9 @@ pub fn demonstrations(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         .iter()
         .map(|d| 1 + Location::ALL.iter().filter(|&&l| !d.final_state.at(l).is_empty()).count())
         .sum();
+    let title = format!("Demonstrations (case {})", app.case.id);
     if needed > area.height.saturating_sub(2) as usize {
-        return demonstrations_compact(frame, area, app, theme);
+        return show(frame, area, &title, demonstrations_compact(app, theme), Overflow::Wrap, theme);
     }
     let mut lines = Vec::new();
     for (i, d) in app.case.demonstrations.iter().enumerate() {
@@ -55,16 +44,14 @@ pub fn demonstrations(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             lines.push(Line::from(spans));
         }
     }
-    let title = format!("Demonstrations (case {})", app.case.id);
-    frame.render_widget(Paragraph::new(lines).block(panel(&title, theme)), area);
+    show(frame, area, &title, lines, Overflow::Cut, theme);
 }
 
 /// When there is no room for every half-shelf: one line per demonstration with only what the
 /// person put away, and where.
-fn demonstrations_compact(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+fn demonstrations_compact(app: &App, theme: &Theme) -> Vec<Line<'static>> {
     let catalog = app.catalog;
-    let lines: Vec<Line> = app
-        .case
+    app.case
         .demonstrations
         .iter()
         .enumerate()
@@ -86,9 +73,7 @@ fn demonstrations_compact(frame: &mut Frame, area: Rect, app: &App, theme: &Them
             }
             Line::from(spans)
         })
-        .collect();
-    let title = format!("Demonstrations (case {}, put away)", app.case.id);
-    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: true }).block(panel(&title, theme)), area);
+        .collect()
 }
 
 const BAR: usize = 10;
@@ -102,6 +87,20 @@ fn bar(p: f64, theme: &Theme, favoured: bool) -> Vec<Span<'static>> {
     ]
 }
 
+/// The candidates' texts as they fit in `room` cells: in full if they all fit, else with short
+/// names for the half-shelves; and never two alike (see `fit::distinct`).
+fn candidate_texts(texts: Vec<String>, room: usize) -> Vec<String> {
+    let texts = if texts.iter().all(|t| fit::width(t) <= room) {
+        texts
+    } else {
+        texts
+            .into_iter()
+            .map(|t| Location::ALL.iter().fold(t, |t, &l| t.replace(&format!("the {}", l.name()), short(l))))
+            .collect()
+    };
+    fit::distinct(&texts, room)
+}
+
 /// The candidates per category, grouped as the engine groups them (by where they put this
 /// scenario's objects): the category being asked about first, then the undecided ones, then
 /// one line for each settled one. `▶` marks the favoured group.
@@ -109,7 +108,7 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let Some(session) = &app.session else {
         let spin = SPINNER[(app.ticks % 4) as usize];
         let text = Line::from(Span::styled(format!("{spin} building the candidates…"), theme.dim()));
-        frame.render_widget(Paragraph::new(text).block(panel("Candidates", theme)), area);
+        show(frame, area, "Candidates", vec![text], Overflow::Cut, theme);
         return;
     };
     let asked = match app.phase {
@@ -119,6 +118,8 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let mut order: Vec<usize> = (0..session.factors.len()).collect();
     let top = |f: usize| session.candidates(f).first().map_or(1.0, |c| c.1);
     order.sort_by(|&a, &b| (Some(b) == asked).cmp(&(Some(a) == asked)).then(top(a).total_cmp(&top(b))));
+    // What is left of a row for the text after the mark, the bar and the percentage.
+    let room = (area.width.saturating_sub(2) as usize).saturating_sub(3 + BAR + 6);
     let mut lines = Vec::new();
     for f in order {
         let label = &session.factors[f].label;
@@ -130,8 +131,8 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         let style = Category::ALL.iter().find(|c| c.name() == label).map_or(theme.text(), |&c| theme.category(c));
         if settled {
             let mut spans = vec![Span::styled(format!("{label}: "), style)];
+            spans.push(Span::styled(format!("({:.0}%) ", 100.0 * groups[0].1), theme.dim()));
             spans.push(Span::styled(strip(&groups[0].0), theme.text()));
-            spans.push(Span::styled(format!(" ({:.0}%)", 100.0 * groups[0].1), theme.dim()));
             lines.push(Line::from(spans));
             continue;
         }
@@ -140,74 +141,87 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             Span::styled(label.clone(), style.add_modifier(Modifier::BOLD)),
             Span::styled(mark, theme.accent()),
         ]));
-        for (i, (text, p)) in groups.iter().take(3).enumerate() {
+        let shown: Vec<&(String, f64)> = groups.iter().take(3).collect();
+        let texts = candidate_texts(shown.iter().map(|(text, _)| strip(text)).collect(), room);
+        for (i, ((_, p), text)) in shown.into_iter().zip(texts).enumerate() {
             let favoured = i == 0;
             let mut spans = vec![Span::styled(if favoured { " ▶ " } else { "   " }, theme.accent())];
             spans.extend(bar(*p, theme, favoured));
             let t = if favoured { theme.text().add_modifier(Modifier::BOLD) } else { theme.text() };
-            spans.push(Span::styled(strip(text), t));
+            spans.push(Span::styled(text, t));
             lines.push(Line::from(spans));
         }
     }
-    frame.render_widget(Paragraph::new(lines).block(panel("Candidates", theme)), area);
+    show(frame, area, "Candidates", lines, Overflow::Cut, theme);
 }
 
-/// The current question and its keys; or what the engine is doing; or why it stopped.
-pub fn question(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+/// The current question and its keys (or what the engine is doing, or why it stopped), as a
+/// title and lines wrapped to `room` cells: the caller sizes the panel to them.
+pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'static>>) {
     let n = app.asked();
-    let (title, lines) = match (&app.phase, &app.session) {
+    let (title, text, keys): (String, Line, Option<Line>) = match (&app.phase, &app.session) {
         (Phase::Asking(q), Some(s)) => (
             format!("Question {}", n + 1),
-            vec![
-                Line::from(Span::styled(s.questions[*q].question.text.clone(), theme.accent())),
-                Line::from(Span::styled("[y] yes   [n] no   [s] skip   [u] undo the last answer", theme.dim())),
-            ],
+            Line::from(Span::styled(s.questions[*q].question.text.clone(), theme.accent())),
+            Some(Line::from(Span::styled("[y] yes  [n] no  [s] skip  [u] undo", theme.dim()))),
         ),
         (Phase::Preparing, _) => (
             "Question".to_string(),
-            vec![Line::from(Span::styled("Reading the demonstrations and weighing every rule…", theme.dim()))],
+            Line::from(Span::styled("Reading the demonstrations and weighing every rule…", theme.dim())),
+            None,
         ),
         (Phase::Thinking(_), _) => {
-            ("Question".to_string(), vec![Line::from(Span::styled("Taking the answer into account…", theme.dim()))])
+            ("Question".to_string(), Line::from(Span::styled("Taking the answer into account…", theme.dim())), None)
         }
         (Phase::Planning(r) | Phase::PlanShown(r), _) => (
             format!("Stopped after {n} question{}", if n == 1 { "" } else { "s" }),
-            vec![
-                Line::from(Span::styled(format!("✓ {r}"), theme.text())),
-                Line::from(Span::styled(
-                    if matches!(app.phase, Phase::PlanShown(_)) {
-                        "[a] accept the plan and send it to the robot   [u] undo the last answer"
-                    } else {
-                        "planning where everything goes…"
-                    },
-                    theme.dim(),
-                )),
-            ],
+            Line::from(Span::styled(format!("✓ {r}"), theme.text())),
+            Some(Line::from(Span::styled(
+                if matches!(app.phase, Phase::PlanShown(_)) {
+                    "[a] accept the plan and send it to the robot  [u] undo"
+                } else {
+                    "planning where everything goes…"
+                },
+                theme.dim(),
+            ))),
         ),
         (Phase::Executing { done }, _) => {
             let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
             (
                 "Robot".to_string(),
-                vec![Line::from(Span::styled(format!("placing: {done} of {total} done"), theme.accent()))],
+                Line::from(Span::styled(format!("placing: {done} of {total} done"), theme.accent())),
+                None,
             )
         }
         (Phase::Done, _) => {
             let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
             (
                 "Done".to_string(),
-                vec![Line::from(Span::styled(
-                    format!("✓ the robot placed all {total} objects of the plan"),
-                    theme.accent(),
-                ))],
+                Line::from(Span::styled(format!("✓ the robot placed all {total} objects of the plan"), theme.accent())),
+                None,
             )
         }
-        (Phase::Asking(_), None) => ("Question".to_string(), Vec::new()),
+        (Phase::Asking(_), None) => ("Question".to_string(), Line::default(), None),
         (Phase::Failed, _) => (
             "Stopped".to_string(),
-            vec![Line::from(Span::styled("✗ the work cannot go on (see the log); q quits", theme.error()))],
+            Line::from(Span::styled("✗ the work cannot go on (see the log); q quits", theme.error())),
+            None,
         ),
     };
-    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: true }).block(panel(&title, theme)), area);
+    let mut lines = fit::wrap(&text, room);
+    if let Some(keys) = keys {
+        // On a line of their own, unless that would make the panel taller than its two lines
+        // and the text's last line has room for them.
+        let rows = lines.len();
+        match lines.last_mut() {
+            Some(last) if rows >= 2 && last.width() + 3 + keys.width() <= room => {
+                last.spans.push(Span::raw("   "));
+                last.spans.extend(keys.spans);
+            }
+            _ => lines.extend(fit::wrap(&keys, room)),
+        }
+    }
+    (title, lines)
 }
 
 /// The latest lines of the log: what the engine did, the transcript, errors.
@@ -218,5 +232,5 @@ pub fn log(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         .iter()
         .map(|l| Line::from(Span::styled(l.clone(), if l.starts_with("error") { theme.error() } else { theme.text() })))
         .collect();
-    frame.render_widget(Paragraph::new(lines).block(panel("Log", theme)), area);
+    show(frame, area, "Log", lines, Overflow::Cut, theme);
 }

@@ -6,9 +6,9 @@ use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Paragraph, Wrap};
 
-use super::panel;
+use super::fit::{self, Overflow};
+use super::{short, show};
 use crate::fridge::{Category, Shelf};
 use crate::tui::app::{App, Phase};
 use crate::tui::theme::Theme;
@@ -38,10 +38,13 @@ fn fill(c: Category) -> char {
 /// One character cell of a shelf row: its text and style.
 type Cell = (char, Style);
 
-/// Paints `name` over the cells of [from, to), padded with the object's fill.
+/// Paints `name` over the cells of [from, to), padded with the object's fill; a name longer
+/// than the object is cut with `…`, and an object too narrow for that shows only its fill.
 fn paint(row: &mut [Cell], from: usize, to: usize, name: &str, style: Style, fill: char) {
     let to = to.min(row.len());
-    let mut letters = name.chars();
+    let room = to.saturating_sub(from);
+    let label = if room >= 3 { fit::cut(name, room) } else { String::new() };
+    let mut letters = label.chars();
     for cell in row.iter_mut().take(to).skip(from) {
         *cell = (letters.next().unwrap_or(fill), style);
     }
@@ -99,21 +102,49 @@ pub fn map(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         let names: Vec<&str> = plan.unplaced.iter().map(|&o| catalog.name(o)).collect();
         lines.push(Line::from(Span::styled(format!("⚠ did not fit: {}", names.join(", ")), theme.error())));
     }
-    let mut legend: Vec<Span> =
-        Category::ALL.iter().map(|&c| Span::styled(format!("{} {}  ", fill(c), c.name()), theme.category(c))).collect();
-    legend.push(Span::styled("reversed: planned · underlined: placed", theme.dim()));
-    lines.push(Line::from(legend));
-    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }).block(panel("Shelf map", theme)), area);
+    let room = (area.height.saturating_sub(2) as usize).saturating_sub(lines.len());
+    lines.extend(legend(inner_w, room, theme));
+    show(frame, area, "Shelf map", lines, Overflow::Wrap, theme);
 }
 
-/// The plan in the order the robot places it: `✓` placed, `…` next, and what did not fit.
+/// The categories' fills and what reversed and underlined mean, in words where `room` lines
+/// of `width` cells allow, else shorter: the styles shown on the words themselves.
+fn legend(width: usize, room: usize, theme: &Theme) -> Vec<Line<'static>> {
+    // A no-break space keeps each fill with its name when the legend wraps.
+    let entry = |c: Category, name: &str| Span::styled(format!("{}\u{a0}{name}  ", fill(c)), theme.category(c));
+    let full: Vec<Span> = Category::ALL
+        .iter()
+        .map(|&c| entry(c, c.name()))
+        .chain([Span::styled("reversed: planned · underlined: placed", theme.dim())])
+        .collect();
+    let short_name = |c: Category| match c {
+        Category::JuiceAndSoftDrinks => "drinks",
+        Category::DairyProducts => "dairy",
+        other => other.name(),
+    };
+    let brief: Vec<Span> = Category::ALL
+        .iter()
+        .map(|&c| entry(c, short_name(c)))
+        .chain([
+            Span::styled("planned", theme.dim().add_modifier(Modifier::REVERSED)),
+            Span::raw(" "),
+            Span::styled("placed", theme.dim().add_modifier(Modifier::UNDERLINED)),
+        ])
+        .collect();
+    let full = fit::wrap(&Line::from(full), width);
+    if full.len() <= room { full } else { fit::wrap(&Line::from(brief), width) }
+}
+
+/// The plan in the order the robot places it: `✓` placed, `…` next, and what did not fit. A
+/// half-shelf's short name stands in for its full one where that does not fit.
 pub fn plan_list(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let Some(plan) = &app.plan else {
         let text = Line::from(Span::styled("no plan yet: the engine plans once it stops asking", theme.dim()));
-        frame.render_widget(Paragraph::new(text).block(panel("Plan", theme)), area);
+        show(frame, area, "Plan", vec![text], Overflow::Wrap, theme);
         return;
     };
     let done = done(app);
+    let room = area.width.saturating_sub(2) as usize;
     let mut lines: Vec<Line> = plan
         .placements
         .iter()
@@ -126,15 +157,21 @@ pub fn plan_list(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             } else {
                 " "
             };
-            Line::from(vec![
-                Span::styled(format!("{mark} {}. ", i + 1), theme.accent()),
-                Span::styled(app.catalog.name(p.object).to_string(), theme.category(app.catalog.category(p.object))),
-                Span::styled(format!(" → {}", p.location), theme.text()),
-            ])
+            let row = |place: &str| {
+                Line::from(vec![
+                    Span::styled(format!("{mark} {}. ", i + 1), theme.accent()),
+                    Span::styled(
+                        app.catalog.name(p.object).to_string(),
+                        theme.category(app.catalog.category(p.object)),
+                    ),
+                    Span::styled(format!(" → {place}"), theme.text()),
+                ])
+            };
+            fit::first_fitting(&[row(p.location.name()), row(short(p.location))], room)
         })
         .collect();
     for &o in &plan.unplaced {
         lines.push(Line::from(Span::styled(format!("✗ {}: did not fit", app.catalog.name(o)), theme.error())));
     }
-    frame.render_widget(Paragraph::new(lines).block(panel("Plan", theme)), area);
+    show(frame, area, "Plan", lines, Overflow::Cut, theme);
 }

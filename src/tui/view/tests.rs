@@ -308,3 +308,115 @@ fn objects_that_do_not_fit_are_flagged_on_the_map_even_at_80x24() {
         );
     }
 }
+
+/// The rows of the panel whose top border holds `title`, inside its borders.
+fn panel_rows(buf: &Buffer, title: &str) -> Vec<String> {
+    let rows = text_rows(buf);
+    let Some((top, x0)) = rows.iter().enumerate().find_map(|(y, r)| {
+        let chars: Vec<char> = r.chars().collect();
+        let t: Vec<char> = format!("┌ {title}").chars().collect();
+        (0..chars.len().saturating_sub(t.len() - 1)).find(|&x| chars[x..x + t.len()] == t[..]).map(|x| (y, x))
+    }) else {
+        return Vec::new();
+    };
+    let chars = |y: usize| rows[y].chars().collect::<Vec<char>>();
+    let x1 = (x0 + 1..chars(top).len()).find(|&x| chars(top)[x] == '┐').unwrap_or(chars(top).len());
+    (top + 1..rows.len()).take_while(|&y| chars(y)[x0] == '│').map(|y| chars(y)[x0 + 1..x1].iter().collect()).collect()
+}
+
+/// Every state the console can be in while it asks, for a few cases and ways of answering.
+fn asking_states() -> Vec<App> {
+    let cases = parse("bundled", include_str!("../../../assets/benchmark-seed1.json")).unwrap();
+    let mut states = Vec::new();
+    for case in cases.into_iter().take(12) {
+        for answers in [[Command::Yes; 3], [Command::No; 3], [Command::No, Command::Yes, Command::No]] {
+            let catalog = Catalog::builtin();
+            let world = World::from_state(Fridge2D::benchmark(), catalog, &case.scenarios[0].initial).unwrap();
+            let mut app = App::new(case.clone(), 0, catalog, world, Duration::from_millis(250));
+            run(&mut app, vec![Effect::Prepare]);
+            for a in answers {
+                if !matches!(app.phase, Phase::Asking(_)) {
+                    break;
+                }
+                states.push(app.clone());
+                press(&mut app, a);
+            }
+        }
+    }
+    states
+}
+
+#[test]
+fn two_different_candidates_never_look_alike() {
+    let theme = Theme::builtin("default").unwrap();
+    let mut checked = 0;
+    for app in asking_states() {
+        for size in SIZES {
+            let t = render(&app, &theme, size);
+            let mut seen: Vec<String> = Vec::new();
+            for row in panel_rows(t.backend().buffer(), "Candidates") {
+                if !row.starts_with(' ') {
+                    seen.clear(); // a category's heading: its candidates follow
+                } else if let Some((_, text)) = row.split_once("% ") {
+                    let text = text.trim_end().to_string();
+                    assert!(
+                        !seen.contains(&text),
+                        "case {} at {size:?}: {text:?} twice:\n{}",
+                        app.case.id,
+                        t.backend()
+                    );
+                    seen.push(text);
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked > 100, "{checked} candidate rows checked");
+}
+
+#[test]
+fn the_question_and_its_keys_always_show_whole_at_80x24() {
+    let theme = Theme::builtin("default").unwrap();
+    let app = prepared();
+    let session = app.session.clone().unwrap();
+    for q in 0..session.questions.len() {
+        let mut app = app.clone();
+        app.phase = Phase::Asking(q);
+        let t = render(&app, &theme, (80, 24));
+        let shown = panel_rows(t.backend().buffer(), &format!("Question {}", app.asked() + 1)).join(" ");
+        let words = |s: &str| s.split_whitespace().map(str::to_string).collect::<Vec<_>>().join(" ");
+        let text = &session.questions[q].question.text;
+        assert!(words(&shown).contains(&words(text)), "{text:?} is not whole:\n{}", t.backend());
+        assert!(shown.contains("[y] yes") && shown.contains("[n] no"), "the keys:\n{}", t.backend());
+    }
+}
+
+#[test]
+fn cut_text_ends_in_a_mark_at_80x24() {
+    let theme = Theme::builtin("default").unwrap();
+    let app = stopped();
+    let t = render(&app, &theme, (80, 24));
+    let buf = t.backend().buffer();
+    // Each plan row ends with a whole place (its full or short name) or with the mark.
+    let places: Vec<String> = crate::fridge::Location::ALL
+        .iter()
+        .flat_map(|l| [l.name().to_string(), super::short(*l).to_string()])
+        .collect();
+    for row in panel_rows(buf, "Plan").iter().map(|r| r.trim_end()).filter(|r| r.contains('→')) {
+        assert!(places.iter().any(|p| row.ends_with(p.as_str())) || row.ends_with('…'), "{row:?}:\n{}", t.backend());
+    }
+    // The legend's last line says what planned and placed objects look like, or is marked.
+    let map = panel_rows(buf, "Shelf map");
+    let last = map.iter().rev().map(|r| r.trim_end()).find(|r| !r.is_empty()).unwrap();
+    assert!(last.ends_with("placed") || last.ends_with('…'), "{last:?}:\n{}", t.backend());
+    // Each log row is its whole line, or the line's beginning and the mark.
+    let mut app = prepared();
+    app.log.push(format!("a long line that cannot fit in the log at this width {}", "and goes on ".repeat(6)));
+    let t = render(&app, &theme, (80, 24));
+    for row in panel_rows(t.backend().buffer(), "Log") {
+        let row = row.trim_end();
+        let whole = app.log.iter().any(|l| l == row);
+        let marked = row.strip_suffix('…').is_some_and(|r| app.log.iter().any(|l| l.starts_with(r)));
+        assert!(whole || marked, "{row:?}:\n{}", t.backend());
+    }
+}
