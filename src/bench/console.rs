@@ -30,7 +30,7 @@ pub async fn plan_shown(case: Case) -> Result<App, String> {
     let scenario = case.scenarios.first().ok_or("the case has no scenario")?;
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).map_err(|e| e.to_string())?;
     let worker = Worker::new(Embedded::default(), LearnerConfig::default(), case.clone(), 0, Duration::ZERO);
-    let mut app = App::new(case, 0, catalog, world, Duration::from_millis(250));
+    let mut app = App::new(case, 0, catalog, world);
     settle(&mut app, &worker, vec![Effect::Prepare]).await;
     while matches!(app.phase, Phase::Asking(_)) {
         let effects = update(&mut app, Action::Command(Command::Yes));

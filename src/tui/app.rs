@@ -60,6 +60,8 @@ pub enum Action {
     JournalFailed(String),
     /// A piece of background work died without an answer (it panicked).
     WorkFailed(String),
+    /// How long a piece of engine work took (sent just before its result).
+    EngineTime(Duration),
     Tick,
 }
 
@@ -98,13 +100,15 @@ pub struct App {
     /// `q` was pressed while the robot works: the next `y` quits.
     pub confirm_quit: bool,
     pub quit: bool,
-    /// Ticks since the start, for the spinner and the elapsed time.
+    /// Ticks while work is in progress: they turn the spinner.
     pub ticks: u64,
-    pub tick: Duration,
+    /// The time the engine has worked so far (preparing, answering, planning): what the
+    /// status line shows, never the operator's own thinking time.
+    pub engine_time: Duration,
 }
 
 impl App {
-    pub fn new(case: Case, scenario: usize, catalog: &'static Catalog, world: World, tick: Duration) -> App {
+    pub fn new(case: Case, scenario: usize, catalog: &'static Catalog, world: World) -> App {
         App {
             case,
             scenario,
@@ -120,7 +124,7 @@ impl App {
             confirm_quit: false,
             quit: false,
             ticks: 0,
-            tick,
+            engine_time: Duration::ZERO,
         }
     }
 
@@ -132,13 +136,9 @@ impl App {
         self.transcript.len()
     }
 
-    /// Whether something is in progress (the spinner turns and the clock runs).
+    /// Whether something is in progress (the spinner turns).
     pub fn busy(&self) -> bool {
         matches!(self.phase, Phase::Preparing | Phase::Thinking(_) | Phase::Planning(_) | Phase::Executing { .. })
-    }
-
-    pub fn elapsed(&self) -> Duration {
-        self.tick * self.ticks as u32
     }
 
     fn say(&mut self, line: impl Into<String>) {
@@ -174,6 +174,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
     match action {
         Action::Tick => {
             app.ticks += 1;
+            Vec::new()
+        }
+        Action::EngineTime(took) => {
+            app.engine_time += took;
             Vec::new()
         }
         Action::Prepared(Ok(session)) => {

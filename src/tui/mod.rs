@@ -55,7 +55,7 @@ pub async fn run(opts: Options) -> Result<()> {
     let scenario = opts.case.scenarios.get(opts.scenario).context("the case has no such scenario")?;
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
         .with_context(|| format!("case {}: scenario {}", opts.case.id, opts.scenario))?;
-    let mut app = App::new(opts.case.clone(), opts.scenario, catalog, world, TICK);
+    let mut app = App::new(opts.case.clone(), opts.scenario, catalog, world);
     let worker = Worker::new(opts.reasoner.clone(), opts.learner, opts.case.clone(), opts.scenario, opts.robot_step);
     if opts.plain { plain(&mut app, &worker, &opts).await } else { console(&mut app, &worker, &opts).await }
 }
@@ -153,7 +153,9 @@ fn start(
             Effect::Prepare | Effect::Answer { .. } | Effect::Plan { .. } => {
                 let report = tx.clone();
                 let task = tokio::spawn(async move {
+                    let began = std::time::Instant::now();
                     if let Some(a) = w.perform(effect).await {
+                        let _ = report.send(Action::EngineTime(began.elapsed()));
                         let _ = report.send(a);
                     }
                 });
@@ -185,6 +187,8 @@ async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
     start(vec![Effect::Prepare], app, worker, opts, &tx, false);
     let mut events = EventStream::new();
     let mut ticks = tokio::time::interval(TICK);
+    // The tick only turns the spinner: after an idle spell it must not fire the missed ones.
+    ticks.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let result: Result<()> = async {
         let mut dirty = true;
         let mut logged = 0;

@@ -117,7 +117,7 @@ fn status(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let spin = if busy { SPINNER[(app.ticks % 4) as usize] } else { " " };
     let mut spans = vec![
         Span::styled(format!(" {spin} {word} "), theme.accent().add_modifier(Modifier::REVERSED)),
-        Span::styled(format!(" {} asked · {:.1} s ", app.asked(), app.elapsed().as_secs_f64()), theme.text()),
+        Span::styled(format!(" {} asked · engine {} ", app.asked(), duration(app.engine_time)), theme.text()),
     ];
     for (key, hint) in keys::hints(app) {
         spans.push(Span::styled(format!(" {key}"), theme.accent()));
@@ -125,6 +125,11 @@ fn status(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     }
     let lines = fit::fit(vec![Line::from(spans)], area.width as usize, area.height as usize, Overflow::Cut);
     frame.render_widget(Paragraph::new(lines), area);
+}
+
+/// A duration as the operator reads it: milliseconds below a second, else tenths of seconds.
+fn duration(d: std::time::Duration) -> String {
+    if d.as_millis() < 1000 { format!("{} ms", d.as_millis()) } else { format!("{:.1} s", d.as_secs_f64()) }
 }
 
 fn centred(area: Rect, width: u16, height: u16) -> Rect {

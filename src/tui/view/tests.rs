@@ -30,7 +30,7 @@ fn new_app() -> App {
     let catalog = Catalog::builtin();
     let case = bundled_case();
     let world = World::from_state(Fridge2D::benchmark(), catalog, &case.scenarios[0].initial).unwrap();
-    App::new(case, 0, catalog, world, Duration::from_millis(250))
+    App::new(case, 0, catalog, world)
 }
 
 /// Runs effects the way the console's worker does, and feeds their results back.
@@ -332,7 +332,7 @@ fn asking_states() -> Vec<App> {
         for answers in [[Command::Yes; 3], [Command::No; 3], [Command::No, Command::Yes, Command::No]] {
             let catalog = Catalog::builtin();
             let world = World::from_state(Fridge2D::benchmark(), catalog, &case.scenarios[0].initial).unwrap();
-            let mut app = App::new(case.clone(), 0, catalog, world, Duration::from_millis(250));
+            let mut app = App::new(case.clone(), 0, catalog, world);
             run(&mut app, vec![Effect::Prepare]);
             for a in answers {
                 if !matches!(app.phase, Phase::Asking(_)) {
@@ -419,4 +419,20 @@ fn cut_text_ends_in_a_mark_at_80x24() {
         let marked = row.strip_suffix('…').is_some_and(|r| app.log.iter().any(|l| l.starts_with(r)));
         assert!(whole || marked, "{row:?}:\n{}", t.backend());
     }
+}
+
+#[test]
+fn the_status_line_counts_engine_time_not_the_operators_idle_time() {
+    let theme = Theme::builtin("default").unwrap();
+    let status = |app: &App| text_rows(render(app, &theme, (120, 40)).backend().buffer()).pop().unwrap();
+    let mut app = prepared();
+    let before = status(&app);
+    // The operator thinks for a long while: ticks pass, the engine does nothing.
+    for _ in 0..120 {
+        update(&mut app, Action::Tick);
+    }
+    assert_eq!(status(&app), before);
+    assert!(before.contains("engine 0 ms"), "the time says what it measures: {before}");
+    update(&mut app, Action::EngineTime(Duration::from_millis(1500)));
+    assert!(status(&app).contains("engine 1.5 s"), "{}", status(&app));
 }
