@@ -126,3 +126,27 @@ fn a_killed_session_resumes_with_its_answers() {
     t.keys("q");
     std::fs::remove_file(&j).ok();
 }
+
+#[test]
+fn answers_typed_ahead_are_all_kept_or_refused_visibly() {
+    let j = journal("ahead");
+    let t = Tmux::start("apricot-ahead", &["tui", "--journal", j.to_str().unwrap()]);
+    t.wait_for("Question 1");
+    // Twelve answers at once: the engine is still working on the first when the others arrive.
+    t.keys("nnnnnnnnnnnn");
+    let s = t.wait_for("Stopped after");
+    let asked: usize = s
+        .split("Stopped after ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("how many were asked?\n{s}"));
+    let saved = std::fs::read_to_string(&j).expect("the journal was written");
+    let journal: serde_json::Value = serde_json::from_str(&saved).unwrap();
+    assert_eq!(journal["answers"].as_array().unwrap().len(), asked, "every answer used is saved:\n{saved}");
+    assert!(journal["answers"].as_array().unwrap().iter().all(|a| a == "no"), "{saved}");
+    // The default limit is 10 questions: what was typed past the stop is said, not lost.
+    t.wait_for(&format!("{} answers typed ahead were not used", 12 - asked));
+    t.keys("q");
+    std::fs::remove_file(&j).ok();
+}

@@ -9,6 +9,7 @@ use crate::fridge::{Catalog, ObjectId};
 use crate::learner::{Answer, Session, StopReason};
 use crate::world::{Placement, World};
 
+use super::ahead::Ahead;
 use super::keys::Command;
 
 /// Where the console is in its work.
@@ -94,6 +95,8 @@ pub struct App {
     pub phase: Phase,
     pub transcript: Vec<Exchange>,
     pub plan: Option<PlanView>,
+    /// Answers waiting for their questions (typed ahead, or replayed from the journal).
+    pub ahead: Ahead,
     pub log: Vec<String>,
     pub error: Option<String>,
     pub help: bool,
@@ -118,6 +121,7 @@ impl App {
             phase: Phase::Preparing,
             transcript: Vec::new(),
             plan: None,
+            ahead: Ahead::default(),
             log: vec!["reading the demonstrations".into()],
             error: None,
             help: false,
@@ -150,18 +154,52 @@ impl App {
         self.error = Some(format!("{what}: {message}"));
     }
 
-    /// After the session changed: the next question, or stop and plan.
+    /// The journal is written after each change, except while it is being replayed.
+    fn journal(&self) -> Vec<Effect> {
+        if self.ahead.replaying() { Vec::new() } else { vec![Effect::Journal] }
+    }
+
+    /// Drops the answers that wait, saying so.
+    fn refuse_waiting(&mut self, why: &str) {
+        for line in self.ahead.drop_all(why) {
+            self.say(line);
+        }
+    }
+
+    /// Gives answer `answer` to question `q`: the engine takes it in while the console thinks.
+    fn answer(&mut self, q: usize, answer: Option<Answer>) -> Vec<Effect> {
+        let Some(session) = &self.session else { return Vec::new() };
+        let question = session.questions[q].question.text.clone();
+        let mut effects = vec![Effect::Answer { session: Box::new(session.clone()), question: q, answer }];
+        self.say(format!("Q{}: {question} — {}", self.asked() + 1, answer.map_or("skipped", |a| a.word())));
+        self.transcript.push(Exchange { question, answer });
+        self.phase = Phase::Thinking(q);
+        effects.extend(self.journal());
+        effects
+    }
+
+    /// After the session changed: the next question (answered at once if an answer waits for
+    /// it), or stop and plan.
     fn next_step(&mut self) -> Vec<Effect> {
         let Some(session) = self.session.as_mut() else { return Vec::new() };
         match session.next_question() {
             Some(q) => {
+                let asked = session.questions[q].question.text.clone();
                 self.phase = Phase::Asking(q);
-                Vec::new()
+                match self.ahead.next_for(&asked) {
+                    Ok(Some(answer)) => self.answer(q, answer),
+                    Ok(None) => Vec::new(),
+                    Err(lines) => {
+                        lines.into_iter().for_each(|l| self.say(l));
+                        Vec::new()
+                    }
+                }
             }
             None => {
                 let reason = session.stop_reason().unwrap_or(StopReason::NothingToAsk { expected_disadvantage: 0.0 });
                 let effect = Effect::Plan { session: Box::new(session.clone()) };
                 self.say(format!("stopped: {reason}"));
+                self.refuse_waiting("the engine stopped asking");
                 self.phase = Phase::Planning(reason);
                 vec![effect]
             }
@@ -193,6 +231,7 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
         Action::Prepared(Err(e)) => {
             app.phase = Phase::Failed;
             app.fail("preparing", e);
+            app.refuse_waiting("the engine could not prepare");
             Vec::new()
         }
         Action::WorkFailed(e) => {
@@ -207,7 +246,9 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
                 _ => {}
             }
             app.fail("background work", e);
-            vec![Effect::Journal]
+            let effects = app.journal();
+            app.refuse_waiting("the work before them failed");
+            effects
         }
         Action::Answered(Ok(session)) => {
             app.session = Some(session);
@@ -221,7 +262,9 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
                 app.phase = Phase::Asking(q);
             }
             app.fail("taking the answer", e);
-            vec![Effect::Journal]
+            let effects = app.journal();
+            app.refuse_waiting("the answer before them failed");
+            effects
         }
         Action::Planned(Ok(plan)) => {
             let reason = match &app.phase {
@@ -309,19 +352,27 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
             Vec::new()
         }
         Command::Yes | Command::No | Command::Skip => {
-            let Phase::Asking(q) = app.phase else { return Vec::new() };
-            let Some(session) = &app.session else { return Vec::new() };
             let answer = match c {
                 Command::Yes => Some(Answer::Yes),
                 Command::No => Some(Answer::No),
                 _ => None,
             };
-            let question = session.questions[q].question.text.clone();
-            let effect = Effect::Answer { session: Box::new(session.clone()), question: q, answer };
-            app.say(format!("Q{}: {question} — {}", app.asked() + 1, answer.map_or("skipped", |a| a.word())));
-            app.transcript.push(Exchange { question, answer });
-            app.phase = Phase::Thinking(q);
-            vec![effect, Effect::Journal]
+            match app.phase {
+                Phase::Asking(q) => app.answer(q, answer),
+                Phase::Preparing | Phase::Thinking(_) => {
+                    app.ahead.type_ahead(answer);
+                    let word = answer.map_or("skip", |a| a.word());
+                    app.say(format!("typed ahead: {word} ({} waiting for their questions)", app.ahead.len()));
+                    Vec::new()
+                }
+                _ => Vec::new(),
+            }
+        }
+        Command::Undo if matches!(app.phase, Phase::Preparing | Phase::Thinking(_)) => {
+            if app.ahead.take_back().is_some() {
+                app.say(format!("taken back: the last answer typed ahead ({} waiting)", app.ahead.len()));
+            }
+            Vec::new()
         }
         Command::Undo => {
             let undoable = matches!(app.phase, Phase::Asking(_) | Phase::PlanShown(_));
@@ -335,7 +386,7 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
                 app.say(format!("undone: {}", e.question));
             }
             let mut effects = app.next_step();
-            effects.push(Effect::Journal);
+            effects.extend(app.journal());
             effects
         }
         Command::Accept => {

@@ -34,14 +34,15 @@ pub struct Binding {
 fn visible(app: &App) -> bool {
     !app.help && app.error.is_none()
 }
+/// Answers are taken while a question waits, and queued while the engine works towards one.
 fn asking(app: &App) -> bool {
-    (matches!(app.phase, Phase::Asking(_)) && visible(app)) || app.confirm_quit
+    (matches!(app.phase, Phase::Asking(_) | Phase::Thinking(_) | Phase::Preparing) && visible(app)) || app.confirm_quit
 }
+/// Undo takes back the last answer given, or the last one typed ahead.
 fn can_undo(app: &App) -> bool {
-    !app.transcript.is_empty()
-        && matches!(app.phase, Phase::Asking(_) | Phase::PlanShown(_))
-        && visible(app)
-        && !app.confirm_quit
+    let given = !app.transcript.is_empty() && matches!(app.phase, Phase::Asking(_) | Phase::PlanShown(_));
+    let typed = app.ahead.typed_last() && matches!(app.phase, Phase::Thinking(_) | Phase::Preparing);
+    (given || typed) && visible(app) && !app.confirm_quit
 }
 fn plan_shown(app: &App) -> bool {
     matches!(app.phase, Phase::PlanShown(_))

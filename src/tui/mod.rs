@@ -3,6 +3,7 @@
 //! live in `app`, the keys in `keys`, the drawing in `view`, the colours in `theme`. `--plain`
 //! (or no terminal) runs the same state machine line by line, for screen readers and logs.
 
+pub mod ahead;
 pub mod app;
 pub mod config;
 pub mod journal;
@@ -56,6 +57,7 @@ pub async fn run(opts: Options) -> Result<()> {
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
         .with_context(|| format!("case {}: scenario {}", opts.case.id, opts.scenario))?;
     let mut app = App::new(opts.case.clone(), opts.scenario, catalog, world);
+    app.ahead.replay(opts.replay.clone());
     let worker = Worker::new(opts.reasoner.clone(), opts.learner, opts.case.clone(), opts.scenario, opts.robot_step);
     if opts.plain { plain(&mut app, &worker, &opts).await } else { console(&mut app, &worker, &opts).await }
 }
@@ -138,15 +140,8 @@ impl Worker {
 }
 
 /// Starts each effect as a task that reports back on `tx` (a task that dies reports that too);
-/// the journal is written at once, except while a journal is being replayed.
-fn start(
-    effects: Vec<Effect>,
-    app: &App,
-    worker: &Worker,
-    opts: &Options,
-    tx: &mpsc::UnboundedSender<Action>,
-    replaying: bool,
-) {
+/// the journal is written at once.
+fn start(effects: Vec<Effect>, app: &App, worker: &Worker, opts: &Options, tx: &mpsc::UnboundedSender<Action>) {
     for effect in effects {
         let (w, tx) = (worker.clone(), tx.clone());
         match effect {
@@ -165,7 +160,6 @@ fn start(
                     }
                 });
             }
-            Effect::Journal if replaying => {}
             Effect::Execute { plan } => {
                 tokio::spawn(async move { w.execute(plan, tx).await });
             }
@@ -183,8 +177,7 @@ fn start(
 async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
     let mut terminal = ratatui::init();
     let (tx, mut rx) = mpsc::unbounded_channel();
-    let mut replay = opts.replay.clone().into_iter();
-    start(vec![Effect::Prepare], app, worker, opts, &tx, false);
+    start(vec![Effect::Prepare], app, worker, opts, &tx);
     let mut events = EventStream::new();
     let mut ticks = tokio::time::interval(TICK);
     // The tick only turns the spinner: after an idle spell it must not fire the missed ones.
@@ -211,9 +204,7 @@ async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
             };
             if let Some(a) = action {
                 let effects = app::update(app, a);
-                start(effects, app, worker, opts, &tx, replay.len() > 0);
-                let next = replay_next(app, &mut replay);
-                start(next, app, worker, opts, &tx, replay.len() > 0);
+                start(effects, app, worker, opts, &tx);
                 logged = trace_new_lines(app, logged);
                 dirty = true;
             }
@@ -247,38 +238,13 @@ fn trace_new_lines(app: &App, from: usize) -> usize {
     app.log.len()
 }
 
-/// While replaying a journal: the next saved answer, once a question is waiting. If the engine
-/// asks something else than the journal recorded, the replay stops there and says so.
-fn replay_next(app: &mut App, replay: &mut std::vec::IntoIter<journal::Recorded>) -> Vec<Effect> {
-    let (app::Phase::Asking(q), Some(session)) = (&app.phase, &app.session) else { return Vec::new() };
-    let asked = session.questions[*q].question.text.clone();
-    match replay.next() {
-        Some((recorded, _)) if !recorded.is_empty() && recorded != asked => {
-            let left = replay.len() + 1;
-            replay.for_each(drop);
-            app.log.push(format!("warning: resume stopped: the journal's next question was \"{recorded}\", the engine now asks \"{asked}\"; {left} answers not replayed"));
-            Vec::new()
-        }
-        Some((_, answer)) => {
-            let c = match answer {
-                Some(crate::learner::Answer::Yes) => keys::Command::Yes,
-                Some(crate::learner::Answer::No) => keys::Command::No,
-                None => keys::Command::Skip,
-            };
-            app::update(app, Action::Command(c))
-        }
-        None => Vec::new(),
-    }
-}
-
 /// The line-oriented console: the same states and keys, printed and read a line at a time.
 async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
     use tokio::io::{AsyncBufReadExt, BufReader};
     let (tx, mut rx) = mpsc::unbounded_channel();
-    let mut replay = opts.replay.clone().into_iter();
     let mut input = BufReader::new(tokio::io::stdin()).lines();
     let mut printed = 0;
-    start(vec![Effect::Prepare], app, worker, opts, &tx, false);
+    start(vec![Effect::Prepare], app, worker, opts, &tx);
     loop {
         for line in &app.log[printed..] {
             println!("{line}");
@@ -288,9 +254,7 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
             return app.error.clone().map_or(Ok(()), |e| Err(anyhow::anyhow!(e)));
         }
         let waiting = matches!(app.phase, app::Phase::Asking(_) | app::Phase::PlanShown(_)) || app.confirm_quit;
-        let action = if waiting && replay_pending(app, &replay) {
-            None
-        } else if waiting {
+        let action = if waiting {
             if let (app::Phase::Asking(q), Some(s)) = (&app.phase, &app.session) {
                 // What the candidates panel shows, in words: the asked category's leading groups.
                 let f = s.questions[*q].factor;
@@ -321,15 +285,9 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
         };
         if let Some(a) = action {
             let effects = app::update(app, a);
-            start(effects, app, worker, opts, &tx, replay.len() > 0);
+            start(effects, app, worker, opts, &tx);
         }
-        let next = replay_next(app, &mut replay);
-        start(next, app, worker, opts, &tx, replay.len() > 0);
     }
-}
-
-fn replay_pending(app: &App, replay: &std::vec::IntoIter<journal::Recorded>) -> bool {
-    matches!(app.phase, app::Phase::Asking(_)) && replay.len() > 0
 }
 
 fn print_plan(app: &App) {

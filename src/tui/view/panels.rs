@@ -165,13 +165,17 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
             Line::from(Span::styled(s.questions[*q].question.text.clone(), theme.accent())),
             Some(Line::from(Span::styled("[y] yes  [n] no  [s] skip  [u] undo", theme.dim()))),
         ),
-        (Phase::Preparing, _) => (
-            "Question".to_string(),
-            Line::from(Span::styled("Reading the demonstrations and weighing every rule…", theme.dim())),
-            None,
-        ),
-        (Phase::Thinking(_), _) => {
-            ("Question".to_string(), Line::from(Span::styled("Taking the answer into account…", theme.dim())), None)
+        (Phase::Preparing | Phase::Thinking(_), _) => {
+            let doing = if app.phase == Phase::Preparing {
+                "Reading the demonstrations and weighing every rule…"
+            } else {
+                "Taking the answer into account…"
+            };
+            let waiting = match app.ahead.len() {
+                0 => String::new(),
+                n => format!("   {n} answers typed ahead wait for their questions"),
+            };
+            ("Question".to_string(), Line::from(Span::styled(format!("{doing}{waiting}"), theme.dim())), None)
         }
         (Phase::Planning(r) | Phase::PlanShown(r), _) => (
             format!("Stopped after {n} question{}", if n == 1 { "" } else { "s" }),

@@ -270,10 +270,14 @@ fn keys_only_act_where_they_make_sense() {
     assert_eq!(command_for(&app, KeyEvent::from(KeyCode::Esc)), Some(Command::Close));
     press(&mut app, Command::Close);
     assert_eq!(command_for(&app, key('y')), Some(Command::Yes));
-    // While an answer is being taken in, nothing can be undone or answered again.
+    // While an answer is being taken in, the next one is queued, and only that can be undone.
     update(&mut app, Action::Command(Command::Yes));
     assert!(matches!(app.phase, Phase::Thinking(_)));
-    assert_eq!((command_for(&app, key('u')), command_for(&app, key('n'))), (None, None));
+    assert_eq!((command_for(&app, key('u')), command_for(&app, key('n'))), (None, Some(Command::No)));
+    update(&mut app, Action::Command(Command::No));
+    assert_eq!(command_for(&app, key('u')), Some(Command::Undo));
+    update(&mut app, Action::Command(Command::Undo));
+    assert!(app.ahead.is_empty() && app.asked() == 1);
     // Accepting twice sends the plan once; during the robot's work q asks, Ctrl-C quits at once.
     let mut app = stopped();
     assert_eq!(update(&mut app, Action::Command(Command::Accept)).len(), 1);
@@ -435,4 +439,40 @@ fn the_status_line_counts_engine_time_not_the_operators_idle_time() {
     assert!(before.contains("engine 0 ms"), "the time says what it measures: {before}");
     update(&mut app, Action::EngineTime(Duration::from_millis(1500)));
     assert!(status(&app).contains("engine 1.5 s"), "{}", status(&app));
+}
+
+#[test]
+fn answers_typed_while_the_engine_works_are_queued_and_applied_in_order() {
+    use crate::learner::Answer;
+    use crate::tui::keys::command_for;
+    use crossterm::event::{KeyCode, KeyEvent};
+    let mut app = prepared();
+    let mut effects = update(&mut app, Action::Command(Command::Yes));
+    assert!(matches!(app.phase, Phase::Thinking(_)));
+    for c in ['n', 's', 'n'] {
+        let command = command_for(&app, KeyEvent::from(KeyCode::Char(c))).expect("an answer key works while thinking");
+        effects.extend(update(&mut app, Action::Command(command)));
+    }
+    assert_eq!(app.asked(), 1, "typed-ahead answers wait for their questions");
+    run(&mut app, effects);
+    let answers: Vec<Option<Answer>> = app.transcript.iter().map(|e| e.answer).collect();
+    assert_eq!(answers[..4], [Some(Answer::Yes), Some(Answer::No), None, Some(Answer::No)]);
+    assert!(app.log.iter().any(|l| l.starts_with("typed ahead")), "{:?}", app.log);
+}
+
+#[test]
+fn answers_typed_ahead_past_the_last_question_are_refused_visibly() {
+    use crate::tui::keys::command_for;
+    use crossterm::event::{KeyCode, KeyEvent};
+    let mut app = prepared();
+    let mut effects = update(&mut app, Action::Command(Command::Yes));
+    for _ in 0..15 {
+        let command = command_for(&app, KeyEvent::from(KeyCode::Char('y'))).expect("queued");
+        effects.extend(update(&mut app, Action::Command(command)));
+    }
+    run(&mut app, effects);
+    assert!(matches!(app.phase, Phase::PlanShown(_)), "{:?}", app.phase);
+    let unused = 16 - app.asked();
+    let said = format!("{unused} answers typed ahead were not used");
+    assert!(app.log.iter().any(|l| l.contains(&said)), "{said:?} not in {:?}", app.log);
 }
