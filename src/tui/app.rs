@@ -100,7 +100,7 @@ pub struct App {
     pub log: Vec<String>,
     pub error: Option<String>,
     pub help: bool,
-    /// `q` was pressed while the robot works: the next `y` quits.
+    /// `q` was pressed while the robot works: a box asks whether to quit, with its own keys.
     pub confirm_quit: bool,
     pub quit: bool,
     /// Ticks while work is in progress: they turn the spinner.
@@ -319,15 +319,6 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
         app.quit = true;
         return Vec::new();
     }
-    if app.confirm_quit {
-        app.confirm_quit = false;
-        if c == Command::Yes {
-            app.quit = true;
-        } else {
-            app.say("carrying on");
-        }
-        return Vec::new();
-    }
     match c {
         Command::Help => {
             app.help = !app.help;
@@ -341,7 +332,6 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
         Command::Quit => {
             if matches!(app.phase, Phase::Executing { .. }) {
                 app.confirm_quit = true;
-                app.say("the robot is working: quit anyway? (y / n)");
             } else {
                 app.quit = true;
             }
@@ -351,6 +341,17 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
             app.quit = true;
             Vec::new()
         }
+        Command::QuitNow if app.confirm_quit => {
+            app.say("quitting while the robot works");
+            app.quit = true;
+            Vec::new()
+        }
+        Command::KeepWorking if app.confirm_quit => {
+            app.confirm_quit = false;
+            app.say("not quitting: the robot carries on");
+            Vec::new()
+        }
+        Command::QuitNow | Command::KeepWorking => Vec::new(),
         Command::Yes | Command::No | Command::Skip => {
             let answer = match c {
                 Command::Yes => Some(Answer::Yes),

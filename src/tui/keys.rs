@@ -15,6 +15,10 @@ pub enum Command {
     Help,
     Close,
     Quit,
+    /// Quit after all, while the robot works.
+    QuitNow,
+    /// Do not quit: the robot carries on.
+    KeepWorking,
     ForceQuit,
 }
 
@@ -32,29 +36,35 @@ pub struct Binding {
 
 /// Keys that act on what is on screen do nothing while an overlay hides it.
 fn visible(app: &App) -> bool {
-    !app.help && app.error.is_none()
+    !app.help && app.error.is_none() && !app.confirm_quit
+}
+/// The box that asks whether to quit while the robot works takes only its own keys.
+fn confirming(app: &App) -> bool {
+    app.confirm_quit
 }
 /// Answers are taken while a question waits, and queued while the engine works towards one.
 fn asking(app: &App) -> bool {
-    (matches!(app.phase, Phase::Asking(_) | Phase::Thinking(_) | Phase::Preparing) && visible(app)) || app.confirm_quit
+    matches!(app.phase, Phase::Asking(_) | Phase::Thinking(_) | Phase::Preparing) && visible(app)
 }
 /// Undo takes back the last answer given, or the last one typed ahead.
 fn can_undo(app: &App) -> bool {
     let given = !app.transcript.is_empty() && matches!(app.phase, Phase::Asking(_) | Phase::PlanShown(_));
     let typed = app.ahead.typed_last() && matches!(app.phase, Phase::Thinking(_) | Phase::Preparing);
-    (given || typed) && visible(app) && !app.confirm_quit
+    (given || typed) && visible(app)
 }
 fn plan_shown(app: &App) -> bool {
     matches!(app.phase, Phase::PlanShown(_))
         && app.plan.as_ref().is_some_and(|p| !p.placements.is_empty())
         && visible(app)
-        && !app.confirm_quit
 }
 fn always(_: &App) -> bool {
     true
 }
+fn unless_confirming(app: &App) -> bool {
+    !app.confirm_quit
+}
 fn overlay(app: &App) -> bool {
-    app.help || app.error.is_some()
+    (app.help || app.error.is_some()) && !app.confirm_quit
 }
 
 /// Every key the console knows. `\u{1b}` stands for Esc and `\u{3}` for Ctrl-C.
@@ -84,7 +94,7 @@ pub const KEYS: &[Binding] = &[
         command: Command::Help,
         hint: "help",
         does: "show or hide this help",
-        active: always,
+        active: unless_confirming,
     },
     Binding {
         key: '\u{1b}',
@@ -100,7 +110,7 @@ pub const KEYS: &[Binding] = &[
         command: Command::Quit,
         hint: "quit",
         does: "quit (asks first while the robot works)",
-        active: always,
+        active: unless_confirming,
     },
     Binding {
         key: '\u{3}',
@@ -109,6 +119,30 @@ pub const KEYS: &[Binding] = &[
         hint: "quit",
         does: "quit at once, restoring the terminal",
         active: always,
+    },
+    Binding {
+        key: 'y',
+        label: "y",
+        command: Command::QuitNow,
+        hint: "quit now",
+        does: "quit after all (when q asks)",
+        active: confirming,
+    },
+    Binding {
+        key: 'n',
+        label: "n",
+        command: Command::KeepWorking,
+        hint: "keep working",
+        does: "do not quit (when q asks)",
+        active: confirming,
+    },
+    Binding {
+        key: '\u{1b}',
+        label: "Esc",
+        command: Command::KeepWorking,
+        hint: "keep working",
+        does: "do not quit (when q asks)",
+        active: confirming,
     },
 ];
 
@@ -123,7 +157,27 @@ pub fn command_for(app: &App, key: KeyEvent) -> Option<Command> {
     KEYS.iter().find(|b| b.key == ch && (b.active)(app)).map(|b| b.command)
 }
 
-/// The keys that do something now, as "y yes · n no · …" for the status line.
-pub fn hints(app: &App) -> Vec<(&'static str, &'static str)> {
-    KEYS.iter().filter(|b| (b.active)(app) && b.command != Command::ForceQuit).map(|b| (b.label, b.hint)).collect()
+/// The keys that do something now and pass `keep`, with the labels of keys for the same command
+/// joined ("n/Esc"), each with its hint.
+fn grouped(app: &App, keep: impl Fn(&Binding) -> bool) -> Vec<(String, &'static str)> {
+    let mut entries: Vec<(Command, Vec<&str>, &'static str)> = Vec::new();
+    for b in KEYS.iter().filter(|b| keep(b) && (b.active)(app)) {
+        match entries.iter_mut().find(|(c, ..)| *c == b.command) {
+            Some((_, labels, _)) => labels.push(b.label),
+            None => entries.push((b.command, vec![b.label], b.hint)),
+        }
+    }
+    entries.into_iter().map(|(_, labels, hint)| (labels.join("/"), hint)).collect()
+}
+
+/// The keys among `commands` that do something now, as "[y] yes  [n/Esc] no" for a panel.
+pub fn offered(app: &App, commands: &[Command]) -> String {
+    let keys: Vec<String> =
+        grouped(app, |b| commands.contains(&b.command)).iter().map(|(k, hint)| format!("[{k}] {hint}")).collect();
+    keys.join("  ")
+}
+
+/// The keys that do something now, as ("y", "yes") pairs for the status line.
+pub fn hints(app: &App) -> Vec<(String, &'static str)> {
+    grouped(app, |b| b.command != Command::ForceQuit)
 }

@@ -12,7 +12,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Borders, Clear, Paragraph};
 
 use super::app::{App, Phase};
-use super::keys::{self, KEYS};
+use super::keys::{self, Command, KEYS};
 use super::theme::Theme;
 use crate::fridge::Location;
 use fit::Overflow;
@@ -57,7 +57,9 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     shelf::plan_list(frame, bottom[1], app, theme);
     panels::log(frame, rows[3], app, theme);
     status(frame, rows[4], app, theme);
-    if app.help {
+    if app.confirm_quit {
+        confirm_quit(frame, area, app, theme);
+    } else if app.help {
         help(frame, area, app, theme);
     } else if let Some(e) = &app.error {
         error(frame, area, e, theme);
@@ -154,18 +156,40 @@ fn help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     show(frame, rect, "Keys (? or Esc to close)", lines, Overflow::Cut, theme);
 }
 
+/// A box over the middle of the screen, as tall as its text needs (while the screen has room).
+fn message_box(frame: &mut Frame, area: Rect, title: &str, text: &[Line], theme: &Theme) {
+    let room = 70.min(area.width).saturating_sub(2) as usize;
+    let lines: Vec<Line> = text.iter().flat_map(|l| fit::wrap(l, room)).collect();
+    let rect = centred(area, 70, lines.len() as u16 + 2);
+    frame.render_widget(Clear, rect);
+    show(frame, rect, title, lines, Overflow::Wrap, theme);
+}
+
 fn error(frame: &mut Frame, area: Rect, message: &str, theme: &Theme) {
     let text = [
         Line::from(Span::styled(format!("✗ {message}"), theme.error())),
         Line::from(""),
         Line::from(Span::styled("Esc closes this; your answers so far are kept.", theme.dim())),
     ];
-    // As tall as the message needs, so that none of it is cut while the screen has room.
-    let room = 70.min(area.width).saturating_sub(2) as usize;
-    let lines: Vec<Line> = text.iter().flat_map(|l| fit::wrap(l, room)).collect();
-    let rect = centred(area, 70, lines.len() as u16 + 2);
-    frame.render_widget(Clear, rect);
-    show(frame, rect, "Error", lines, Overflow::Wrap, theme);
+    message_box(frame, area, "Error", &text, theme);
+}
+
+/// Asks whether to quit while the robot works; the robot's progress goes on under it.
+fn confirm_quit(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+    let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
+    let done = match app.phase {
+        Phase::Executing { done } => done,
+        _ => total,
+    };
+    let text = [
+        Line::from(Span::styled(
+            format!("The robot has placed {done} of {total} objects; quitting stops it where it is."),
+            theme.text(),
+        )),
+        Line::from(""),
+        Line::from(Span::styled(keys::offered(app, &[Command::QuitNow, Command::KeepWorking]), theme.accent())),
+    ];
+    message_box(frame, area, "Quit while the robot works?", &text, theme);
 }
 
 fn too_small(frame: &mut Frame, area: Rect, theme: &Theme) {

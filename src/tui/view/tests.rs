@@ -476,3 +476,45 @@ fn answers_typed_ahead_past_the_last_question_are_refused_visibly() {
     let said = format!("{unused} answers typed ahead were not used");
     assert!(app.log.iter().any(|l| l.contains(&said)), "{said:?} not in {:?}", app.log);
 }
+
+#[test]
+fn quitting_while_the_robot_works_asks_in_a_box_with_its_own_keys() {
+    use crate::tui::keys::command_for;
+    use crossterm::event::{KeyCode, KeyEvent};
+    let key = |c: char| KeyEvent::from(KeyCode::Char(c));
+    let mut app = stopped();
+    press(&mut app, Command::Accept);
+    let q = command_for(&app, key('q')).unwrap();
+    press(&mut app, q);
+    assert!(!app.quit);
+    // The robot goes on working and logging; the question stays on screen.
+    for i in 0..3 {
+        update(&mut app, Action::RobotStep(i));
+    }
+    let theme = Theme::builtin("default").unwrap();
+    for size in SIZES {
+        let t = render(&app, &theme, size);
+        let box_rows = panel_rows(t.backend().buffer(), "Quit while the robot works?").join("\n");
+        assert!(
+            box_rows.contains("[y] quit now") && box_rows.contains("[n/Esc] keep working"),
+            "{size:?}:\n{}",
+            t.backend()
+        );
+    }
+    snapshot("quit_confirm", &app);
+    // Only its keys act: s, u or a do nothing, n and Esc carry on, y quits.
+    for other in ['s', 'u', 'a', 'q', '?'] {
+        assert_eq!(command_for(&app, key(other)), None, "{other}");
+    }
+    let n = command_for(&app, key('n')).unwrap();
+    press(&mut app, n);
+    assert!(!app.confirm_quit && !app.quit);
+    press(&mut app, q);
+    let esc = command_for(&app, KeyEvent::from(KeyCode::Esc)).unwrap();
+    press(&mut app, esc);
+    assert!(!app.confirm_quit && !app.quit);
+    press(&mut app, q);
+    let y = command_for(&app, key('y')).unwrap();
+    press(&mut app, y);
+    assert!(app.quit);
+}
