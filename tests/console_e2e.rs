@@ -85,7 +85,7 @@ fn an_operator_answers_accepts_and_watches_the_robot_finish() {
         }
     }
     let s = t.wait_for("plan ready");
-    assert!(s.contains("[a] accept the plan"), "{s}");
+    assert!(s.contains("[a] accept"), "{s}");
     t.keys("a");
     let s = t.wait_for("✓ the robot placed all");
     assert!(s.contains("robot: every placement done"), "{s}");

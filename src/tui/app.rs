@@ -33,6 +33,12 @@ pub enum Phase {
     Failed,
 }
 
+/// Whether the engine stopped because it was sure enough (not at a limit, nor out of questions
+/// with the plan still in doubt).
+pub fn confident(reason: &StopReason) -> bool {
+    matches!(reason, StopReason::Confident { .. })
+}
+
 /// One question asked, and what the operator said (`None`: skipped).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Exchange {
@@ -198,7 +204,8 @@ impl App {
             None => {
                 let reason = session.stop_reason().unwrap_or(StopReason::NothingToAsk { expected_disadvantage: 0.0 });
                 let effect = Effect::Plan { session: Box::new(session.clone()) };
-                self.say(format!("stopped: {reason}"));
+                let stopped = if confident(&reason) { "stopped" } else { "warning: stopped before being sure" };
+                self.say(format!("{stopped}: {reason}"));
                 self.refuse_waiting("the engine stopped asking");
                 self.phase = Phase::Planning(reason);
                 vec![effect]

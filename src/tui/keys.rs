@@ -158,8 +158,8 @@ pub fn command_for(app: &App, key: KeyEvent) -> Option<Command> {
 }
 
 /// The keys that do something now and pass `keep`, with the labels of keys for the same command
-/// joined ("n/Esc"), each with its hint.
-fn grouped(app: &App, keep: impl Fn(&Binding) -> bool) -> Vec<(String, &'static str)> {
+/// joined ("n/Esc"), each with its command and hint.
+fn grouped(app: &App, keep: impl Fn(&Binding) -> bool) -> Vec<(Command, String, &'static str)> {
     let mut entries: Vec<(Command, Vec<&str>, &'static str)> = Vec::new();
     for b in KEYS.iter().filter(|b| keep(b) && (b.active)(app)) {
         match entries.iter_mut().find(|(c, ..)| *c == b.command) {
@@ -167,17 +167,23 @@ fn grouped(app: &App, keep: impl Fn(&Binding) -> bool) -> Vec<(String, &'static 
             None => entries.push((b.command, vec![b.label], b.hint)),
         }
     }
-    entries.into_iter().map(|(_, labels, hint)| (labels.join("/"), hint)).collect()
+    entries.into_iter().map(|(c, labels, hint)| (c, labels.join("/"), hint)).collect()
 }
 
-/// The keys among `commands` that do something now, as "[y] yes  [n/Esc] no" for a panel.
+/// The keys for `commands` that do something now, in that order, as "[y] yes  [n/Esc] no".
 pub fn offered(app: &App, commands: &[Command]) -> String {
-    let keys: Vec<String> =
-        grouped(app, |b| commands.contains(&b.command)).iter().map(|(k, hint)| format!("[{k}] {hint}")).collect();
-    keys.join("  ")
+    let mut keys = grouped(app, |b| commands.contains(&b.command));
+    keys.sort_by_key(|(c, ..)| commands.iter().position(|x| x == c));
+    keys.iter().map(|(_, k, hint)| format!("[{k}] {hint}")).collect::<Vec<_>>().join("  ")
+}
+
+/// The keys that do something now, as "[y/n/s/?/q]" for the line-by-line console's prompt.
+pub fn prompt(app: &App) -> String {
+    let keys: Vec<String> = hints(app).into_iter().map(|(k, _)| k).collect();
+    format!("[{}]", keys.join("/"))
 }
 
 /// The keys that do something now, as ("y", "yes") pairs for the status line.
 pub fn hints(app: &App) -> Vec<(String, &'static str)> {
-    grouped(app, |b| b.command != Command::ForceQuit)
+    grouped(app, |b| b.command != Command::ForceQuit).into_iter().map(|(_, k, hint)| (k, hint)).collect()
 }

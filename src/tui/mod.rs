@@ -253,7 +253,9 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
         if app.quit || matches!(app.phase, app::Phase::Done) || app.error.is_some() {
             return app.error.clone().map_or(Ok(()), |e| Err(anyhow::anyhow!(e)));
         }
-        let waiting = matches!(app.phase, app::Phase::Asking(_) | app::Phase::PlanShown(_)) || app.confirm_quit;
+        // The robot's work is watched, not interrupted: input is read only when a question or
+        // the plan waits.
+        let waiting = matches!(app.phase, app::Phase::Asking(_) | app::Phase::PlanShown(_));
         let action = if waiting {
             if let (app::Phase::Asking(q), Some(s)) = (&app.phase, &app.session) {
                 // What the candidates panel shows, in words: the asked category's leading groups.
@@ -261,10 +263,15 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
                 let top: Vec<String> =
                     s.candidates(f).iter().take(3).map(|(text, p)| format!("{:.0}% {text}", 100.0 * p)).collect();
                 println!("candidates for {}: {}", s.factors[f].label, top.join("; "));
-                println!("Q{}: {}  [y/n/s/u/q/?]", app.asked() + 1, s.questions[*q].question.text);
-            } else if !app.confirm_quit {
+                println!("Q{}: {}  {}", app.asked() + 1, s.questions[*q].question.text, keys::prompt(app));
+            } else {
                 print_plan(app);
-                println!("accept the plan? [a/u/q/?]");
+                match &app.plan {
+                    Some(p) if p.placements.is_empty() => {
+                        println!("nothing to send: no object of the plan fits {}", keys::prompt(app))
+                    }
+                    _ => println!("accept the plan? {}", keys::prompt(app)),
+                }
             }
             let Some(line) = input.next_line().await? else { return Ok(()) };
             let key = line.trim().chars().next().unwrap_or(' ');

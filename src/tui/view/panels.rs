@@ -9,7 +9,8 @@ use ratatui::text::{Line, Span};
 use super::fit::{self, Overflow};
 use super::{SPINNER, short, show};
 use crate::fridge::{Category, Location};
-use crate::tui::app::{App, Phase};
+use crate::tui::app::{App, Phase, confident};
+use crate::tui::keys::{self, Command};
 use crate::tui::theme::Theme;
 
 /// Each demonstration's fridge after, per half-shelf; `+` marks what the person put away, so
@@ -163,7 +164,10 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
         (Phase::Asking(q), Some(s)) => (
             format!("Question {}", n + 1),
             Line::from(Span::styled(s.questions[*q].question.text.clone(), theme.accent())),
-            Some(Line::from(Span::styled("[y] yes  [n] no  [s] skip  [u] undo", theme.dim()))),
+            Some(Line::from(Span::styled(
+                keys::offered(app, &[Command::Yes, Command::No, Command::Skip, Command::Undo]),
+                theme.dim(),
+            ))),
         ),
         (Phase::Preparing | Phase::Thinking(_), _) => {
             let doing = if app.phase == Phase::Preparing {
@@ -177,18 +181,27 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
             };
             ("Question".to_string(), Line::from(Span::styled(format!("{doing}{waiting}"), theme.dim())), None)
         }
-        (Phase::Planning(r) | Phase::PlanShown(r), _) => (
-            format!("Stopped after {n} question{}", if n == 1 { "" } else { "s" }),
-            Line::from(Span::styled(format!("✓ {r}"), theme.text())),
-            Some(Line::from(Span::styled(
-                if matches!(app.phase, Phase::PlanShown(_)) {
-                    "[a] accept the plan and send it to the robot  [u] undo"
-                } else {
-                    "planning where everything goes…"
-                },
-                theme.dim(),
-            ))),
-        ),
+        (Phase::Planning(r) | Phase::PlanShown(r), _) => {
+            // A stop short of confidence (the question limit, or nothing left to ask while the
+            // plan is still in doubt) is a warning, not a success.
+            let reason = if confident(r) {
+                Span::styled(format!("✓ {r}"), theme.text())
+            } else {
+                Span::styled(format!("⚠ {r}"), theme.error())
+            };
+            let next = if matches!(app.phase, Phase::Planning(_)) {
+                "planning where everything goes…".to_string()
+            } else if app.plan.as_ref().is_some_and(|p| p.placements.is_empty()) {
+                format!("nothing to send: no object of the plan fits   {}", keys::offered(app, &[Command::Undo]))
+            } else {
+                keys::offered(app, &[Command::Accept, Command::Undo])
+            };
+            (
+                format!("Stopped after {n} question{}", if n == 1 { "" } else { "s" }),
+                Line::from(reason),
+                Some(Line::from(Span::styled(next, theme.dim()))),
+            )
+        }
         (Phase::Executing { done }, _) => {
             let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
             (

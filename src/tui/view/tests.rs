@@ -518,3 +518,40 @@ fn quitting_while_the_robot_works_asks_in_a_box_with_its_own_keys() {
     press(&mut app, y);
     assert!(app.quit);
 }
+
+#[test]
+fn when_no_object_of_the_plan_fits_accepting_is_not_offered() {
+    let mut app = stopped();
+    let plan = app.plan.as_mut().unwrap();
+    plan.unplaced.extend(plan.placements.drain(..).map(|p| p.object));
+    let theme = Theme::builtin("default").unwrap();
+    for size in SIZES {
+        let t = render(&app, &theme, size);
+        let screen = format!("{}", t.backend());
+        assert!(!screen.contains("[a]") && !screen.contains(" a accept"), "{size:?}:\n{screen}");
+        assert!(screen.contains("[u] undo") && screen.contains("no object of the plan fits"), "{size:?}:\n{screen}");
+    }
+    assert_eq!(crate::tui::keys::prompt(&app), "[u/?/q]", "the line-by-line prompt offers the same");
+    let stopped = stopped();
+    assert_eq!(crate::tui::keys::prompt(&stopped), "[u/a/?/q]");
+}
+
+#[test]
+fn a_stop_at_the_question_limit_is_marked_as_a_warning() {
+    use crate::learner::StopReason;
+    let theme = Theme::builtin("default").unwrap();
+    let mut app = stopped();
+    let row = |app: &App| {
+        let t = render(app, &theme, (120, 40));
+        let y = text_rows(t.backend().buffer()).iter().position(|r| r.contains("Stopped after")).unwrap() + 1;
+        (text_rows(t.backend().buffer())[y].clone(), t.backend().buffer()[(1, y as u16)].clone())
+    };
+    let (text, _) = row(&app);
+    assert!(text.contains("│✓ confident"), "{text}");
+    app.phase = Phase::PlanShown(StopReason::QuestionCap { asked: 10, expected_disadvantage: 0.16 });
+    let (text, cell) = row(&app);
+    assert!(text.contains("│⚠ question limit reached") && !text.contains('✓'), "{text}");
+    assert_eq!(cell.fg, theme.error, "a warning looks like one");
+    app.phase = Phase::PlanShown(StopReason::NothingToAsk { expected_disadvantage: 0.16 });
+    assert!(row(&app).0.contains("│⚠ no question left"));
+}
