@@ -63,8 +63,10 @@ pub enum Action {
     RobotStep(usize),
     /// The robot stopped: every placement done, or an error.
     RobotFinished(Result<(), String>),
-    /// The journal could not be written: the session goes on, but says so.
+    /// The journal could not be written: the session goes on, but says so (once).
     JournalFailed(String),
+    /// The journal was written again after it had failed.
+    JournalSaved,
     /// A piece of background work died without an answer (it panicked).
     WorkFailed(String),
     /// How long a piece of engine work took (sent just before its result).
@@ -108,6 +110,8 @@ pub struct App {
     pub help: bool,
     /// `q` was pressed while the robot works: a box asks whether to quit, with its own keys.
     pub confirm_quit: bool,
+    /// The journal cannot be written: the operator's answers are not being saved.
+    pub unsaved: bool,
     pub quit: bool,
     /// Ticks while work is in progress: they turn the spinner.
     pub ticks: u64,
@@ -132,6 +136,7 @@ impl App {
             error: None,
             help: false,
             confirm_quit: false,
+            unsaved: false,
             quit: false,
             ticks: 0,
             engine_time: Duration::ZERO,
@@ -314,7 +319,17 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             Vec::new()
         }
         Action::JournalFailed(e) => {
-            app.say(format!("warning: {e}; answers are not being saved"));
+            if !app.unsaved {
+                app.say(format!("warning: {e}; answers are not being saved"));
+            }
+            app.unsaved = true;
+            Vec::new()
+        }
+        Action::JournalSaved => {
+            if app.unsaved {
+                app.say("the journal is written again: answers are being saved");
+            }
+            app.unsaved = false;
             Vec::new()
         }
         Action::Command(c) => command(app, c),

@@ -38,14 +38,28 @@ pub fn write(
         questions: transcript.iter().map(|e| e.question.clone()).collect(),
         engine: engine.to_vec(),
     };
-    let fail = |e: std::io::Error| format!("journal {}: {e}", path.display());
+    let text = serde_json::to_string_pretty(&journal).map_err(|e| format!("journal: {e}"))?;
+    let tmp = write_temporary(path, &text)?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("journal {}: cannot replace it: {e}", path.display()))
+}
+
+/// Writes `text` to the temporary file beside `path` (its folder made if need be); returns it.
+fn write_temporary(path: &Path, text: &str) -> Result<std::path::PathBuf, String> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(fail)?;
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("journal {}: cannot make its folder {}: {e}", path.display(), dir.display()))?;
     }
     let tmp = path.with_extension("json.tmp");
-    let text = serde_json::to_string_pretty(&journal).map_err(|e| format!("journal: {e}"))?;
-    std::fs::write(&tmp, text).map_err(fail)?;
-    std::fs::rename(&tmp, path).map_err(fail)
+    std::fs::write(&tmp, text)
+        .map_err(|e| format!("journal {}: cannot write {}: {e}", path.display(), tmp.display()))?;
+    Ok(tmp)
+}
+
+/// Whether a journal can be written at `path`, tried before the first question (with the
+/// temporary file a write uses, so an existing journal is left as it is).
+pub fn check(path: &Path) -> Result<(), String> {
+    let tmp = write_temporary(path, "")?;
+    std::fs::remove_file(&tmp).map_err(|e| format!("journal {}: cannot remove {}: {e}", path.display(), tmp.display()))
 }
 
 /// A recorded answer with the question it was for (empty if the journal did not record it).

@@ -58,6 +58,10 @@ pub async fn run(opts: Options) -> Result<()> {
         .with_context(|| format!("case {}: scenario {}", opts.case.id, opts.scenario))?;
     let mut app = App::new(opts.case.clone(), opts.scenario, catalog, world);
     app.ahead.replay(opts.replay.clone());
+    // Said before the first question, not after the first answer is lost.
+    if let Err(e) = journal::check(&opts.journal) {
+        app::update(&mut app, Action::JournalFailed(e));
+    }
     let worker = Worker::new(opts.reasoner.clone(), opts.learner, opts.case.clone(), opts.scenario, opts.robot_step);
     if opts.plain { plain(&mut app, &worker, &opts).await } else { console(&mut app, &worker, &opts).await }
 }
@@ -164,10 +168,16 @@ fn start(effects: Vec<Effect>, app: &App, worker: &Worker, opts: &Options, tx: &
                 tokio::spawn(async move { w.execute(plan, tx).await });
             }
             Effect::Journal => {
-                if let Err(e) =
-                    journal::write(&opts.journal, &opts.case_spec, app.scenario, &opts.engine_settings, &app.transcript)
-                {
-                    let _ = tx.send(Action::JournalFailed(e));
+                match journal::write(
+                    &opts.journal,
+                    &opts.case_spec,
+                    app.scenario,
+                    &opts.engine_settings,
+                    &app.transcript,
+                ) {
+                    Err(e) => drop(tx.send(Action::JournalFailed(e))),
+                    Ok(()) if app.unsaved => drop(tx.send(Action::JournalSaved)),
+                    Ok(()) => {}
                 }
             }
         }
@@ -246,6 +256,12 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
     let mut printed = 0;
     start(vec![Effect::Prepare], app, worker, opts, &tx);
     loop {
+        // What has already come back (a journal that failed, say) is taken in before anything
+        // is printed or asked.
+        while let Ok(a) = rx.try_recv() {
+            let effects = app::update(app, a);
+            start(effects, app, worker, opts, &tx);
+        }
         for line in &app.log[printed..] {
             println!("{line}");
         }

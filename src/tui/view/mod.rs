@@ -121,6 +121,9 @@ fn status(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         Span::styled(format!(" {spin} {word} "), theme.accent().add_modifier(Modifier::REVERSED)),
         Span::styled(format!(" {} asked · engine {} ", app.asked(), duration(app.engine_time)), theme.text()),
     ];
+    if app.unsaved {
+        spans.push(Span::styled(" ⚠ answers not saved ", theme.error()));
+    }
     for (key, hint) in keys::hints(app) {
         spans.push(Span::styled(format!(" {key}"), theme.accent()));
         spans.push(Span::styled(format!(" {hint}"), theme.dim()));

@@ -555,3 +555,17 @@ fn a_stop_at_the_question_limit_is_marked_as_a_warning() {
     app.phase = Phase::PlanShown(StopReason::NothingToAsk { expected_disadvantage: 0.16 });
     assert!(row(&app).0.contains("│⚠ no question left"));
 }
+
+#[test]
+fn a_journal_that_cannot_be_written_is_said_once_and_stays_on_the_status_line() {
+    let theme = Theme::builtin("default").unwrap();
+    let status = |app: &App| text_rows(render(app, &theme, (80, 24)).backend().buffer()).pop().unwrap();
+    let mut app = prepared();
+    for _ in 0..3 {
+        update(&mut app, Action::JournalFailed("journal /x/j.json: Not a directory".into()));
+    }
+    assert_eq!(app.log.iter().filter(|l| l.contains("answers are not being saved")).count(), 1);
+    assert!(status(&app).contains("⚠ answers not saved"), "{}", status(&app));
+    update(&mut app, Action::JournalSaved);
+    assert!(!status(&app).contains("not saved") && app.log.last().unwrap().contains("written again"));
+}
