@@ -175,3 +175,65 @@ fn plain_mode_warns_that_answers_are_not_saved_before_the_first_question() {
     std::fs::remove_file(&blocker).ok();
     std::fs::remove_file(&log).ok();
 }
+
+/// Runs the console line by line in `dir` with `input`; returns its exit status, output and errors.
+fn plain_in(dir: &std::path::Path, args: &[&str], input: &str) -> (bool, String, String) {
+    use std::io::Write;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["tui", "--plain"])
+        .args(args)
+        .current_dir(dir)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+#[test]
+fn a_session_resumes_from_another_folder_and_a_moved_or_changed_case_is_named() {
+    let root = std::env::temp_dir().join(format!("apricot-e2e-where-{}", std::process::id()));
+    let (work, elsewhere) = (root.join("work"), root.join("elsewhere"));
+    std::fs::create_dir_all(&work).unwrap();
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let shipped = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/benchmark-seed1.json")).unwrap();
+    std::fs::write(work.join("cases.json"), &shipped).unwrap();
+    let journal = root.join("journal.json");
+    let log = root.join("console.log");
+    let common = ["--journal", journal.to_str().unwrap(), "--log", log.to_str().unwrap()];
+    let with = |extra: &[&'static str]| -> Vec<String> {
+        extra.iter().map(|s| s.to_string()).chain(common.iter().map(|s| s.to_string())).collect()
+    };
+    let run = |dir: &std::path::Path, args: Vec<String>| {
+        plain_in(dir, &args.iter().map(String::as_str).collect::<Vec<_>>(), "n\n")
+    };
+    // Started with a relative path, answered once.
+    let (ok, _, err) = run(&work, with(&["--case", "cases.json:3"]));
+    assert!(ok, "{err}");
+    // Resumed from another folder: the same case, the answer replayed.
+    let (ok, out, err) = run(&elsewhere, with(&["--resume"]));
+    assert!(ok && out.contains("Q1:") && out.contains("— no"), "{out}\n{err}");
+    // Another case of the file changed: still the same case, still resumes.
+    let mut cases: serde_json::Value = serde_json::from_str(&shipped).unwrap();
+    let reverse = |cases: &mut serde_json::Value, id: &str| {
+        let objects = cases[id]["scenarios"][0]["objects_to_put_away"].as_array_mut().unwrap();
+        objects.reverse();
+    };
+    reverse(&mut cases, "4");
+    std::fs::write(work.join("cases.json"), cases.to_string()).unwrap();
+    let (ok, _, err) = run(&elsewhere, with(&["--resume"]));
+    assert!(ok, "{err}");
+    // The case itself changed: said, naming the journal, and nothing is replayed.
+    reverse(&mut cases, "3");
+    std::fs::write(work.join("cases.json"), cases.to_string()).unwrap();
+    let (ok, out, err) = run(&elsewhere, with(&["--resume"]));
+    assert!(!ok && err.contains(journal.to_str().unwrap()) && err.contains("changed"), "{out}\n{err}");
+    // The file moved away: said, naming the journal and where the case was.
+    std::fs::rename(work.join("cases.json"), root.join("moved.json")).unwrap();
+    let (ok, out, err) = run(&elsewhere, with(&["--resume"]));
+    assert!(!ok && err.contains(journal.to_str().unwrap()) && err.contains("cases.json:3"), "{out}\n{err}");
+    std::fs::remove_dir_all(&root).ok();
+}

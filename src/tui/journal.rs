@@ -1,18 +1,26 @@
 //! The session journal: the case and every answer, written as each is given (atomically, via a
 //! temporary file), so that `apricot tui --resume` brings a session back after a crash or a
-//! closed terminal with the same answers and so the same posterior.
+//! closed terminal with the same answers and so the same posterior. The case is stored by its
+//! absolute path and its content's hash, so a resume works from any folder and a case that
+//! changed since is reported instead of being replayed.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use super::app::Exchange;
+use crate::dataset::Case;
+use crate::dataset::format::{load_case, split_case_spec, to_json};
 use crate::learner::Answer;
 
 #[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Journal {
-    /// The case as given to `--case` (FILE:ID), or empty for the bundled one.
+    /// The case as FILE:ID with FILE absolute (journals before the hash kept it as typed), or
+    /// empty for the bundled one.
     pub case: String,
+    /// The case's content hash (`fingerprint`); journals written before it have none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub case_hash: Option<String>,
     pub scenario: usize,
     /// "yes", "no" or "skip", in the order given.
     pub answers: Vec<String>,
@@ -24,23 +32,79 @@ pub struct Journal {
     pub engine: Vec<(String, String)>,
 }
 
-pub fn write(
-    path: &Path,
-    case: &str,
+/// A hash of the case's content (FNV-1a over its JSON form): it changes when the case does.
+pub fn fingerprint(case: &Case) -> String {
+    let text = to_json(std::slice::from_ref(case)).to_string();
+    let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+    format!("fnv1a64:{hash:016x}")
+}
+
+/// `FILE:ID` with FILE made absolute, so the journal can be resumed from another folder.
+fn absolute(spec: &str) -> String {
+    if spec.is_empty() {
+        return String::new();
+    }
+    let (file, id) = if Path::new(spec).is_file() { (spec, None) } else { split_case_spec(spec) };
+    let path = std::fs::canonicalize(file).or_else(|_| std::path::absolute(file)).unwrap_or_else(|_| file.into());
+    match id {
+        Some(id) => format!("{}:{id}", path.display()),
+        None => path.display().to_string(),
+    }
+}
+
+/// Where the console journals, and the session's fixed part: made once when it starts.
+pub struct Target {
+    pub path: PathBuf,
+    case: String,
+    case_hash: String,
     scenario: usize,
-    engine: &[(String, String)],
-    transcript: &[Exchange],
-) -> Result<(), String> {
-    let journal = Journal {
-        case: case.to_string(),
-        scenario,
-        answers: transcript.iter().map(|e| e.answer.map_or("skip", |a| a.word()).to_string()).collect(),
-        questions: transcript.iter().map(|e| e.question.clone()).collect(),
-        engine: engine.to_vec(),
-    };
-    let text = serde_json::to_string_pretty(&journal).map_err(|e| format!("journal: {e}"))?;
-    let tmp = write_temporary(path, &text)?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("journal {}: cannot replace it: {e}", path.display()))
+    engine: Vec<(String, String)>,
+}
+
+impl Target {
+    /// `spec` is the case as given (FILE:ID, or empty for the bundled one).
+    pub fn new(path: PathBuf, spec: &str, case: &Case, scenario: usize, engine: Vec<(String, String)>) -> Target {
+        Target { path, case: absolute(spec), case_hash: fingerprint(case), scenario, engine }
+    }
+
+    /// Writes the answers so far.
+    pub fn write(&self, transcript: &[Exchange]) -> Result<(), String> {
+        let journal = Journal {
+            case: self.case.clone(),
+            case_hash: Some(self.case_hash.clone()),
+            scenario: self.scenario,
+            answers: transcript.iter().map(|e| e.answer.map_or("skip", |a| a.word()).to_string()).collect(),
+            questions: transcript.iter().map(|e| e.question.clone()).collect(),
+            engine: self.engine.clone(),
+        };
+        let text = serde_json::to_string_pretty(&journal).map_err(|e| format!("journal: {e}"))?;
+        let tmp = write_temporary(&self.path, &text)?;
+        std::fs::rename(&tmp, &self.path)
+            .map_err(|e| format!("journal {}: cannot replace it: {e}", self.path.display()))
+    }
+
+    /// Whether a journal can be written here, tried before the first question (with the
+    /// temporary file a write uses, so an existing journal is left as it is).
+    pub fn check(&self) -> Result<(), String> {
+        let tmp = write_temporary(&self.path, "")?;
+        std::fs::remove_file(&tmp)
+            .map_err(|e| format!("journal {}: cannot remove {}: {e}", self.path.display(), tmp.display()))
+    }
+
+    /// On resume: the journal's answers were given for this very case. A journal from before
+    /// the hash was kept passes (its replay still stops at the first question that differs).
+    pub fn same_case(&self) -> Result<(), String> {
+        match parse(&self.path)?.case_hash {
+            Some(hash) if hash != self.case_hash => Err(format!(
+                "journal {}: case {} has changed since the session was saved (content {hash}, now {}); its answers \
+                 may not fit it. Restore the file, or start a new session without --resume",
+                self.path.display(),
+                if self.case.is_empty() { "(the bundled one)" } else { &self.case },
+                self.case_hash
+            )),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// Writes `text` to the temporary file beside `path` (its folder made if need be); returns it.
@@ -55,21 +119,28 @@ fn write_temporary(path: &Path, text: &str) -> Result<std::path::PathBuf, String
     Ok(tmp)
 }
 
-/// Whether a journal can be written at `path`, tried before the first question (with the
-/// temporary file a write uses, so an existing journal is left as it is).
-pub fn check(path: &Path) -> Result<(), String> {
-    let tmp = write_temporary(path, "")?;
-    std::fs::remove_file(&tmp).map_err(|e| format!("journal {}: cannot remove {}: {e}", path.display(), tmp.display()))
-}
-
 /// A recorded answer with the question it was for (empty if the journal did not record it).
 pub type Recorded = (String, Option<Answer>);
 
-/// The journal and its answers.
-pub fn read(path: &Path) -> Result<(Journal, Vec<Recorded>), String> {
+fn parse(path: &Path) -> Result<Journal, String> {
     let text =
         std::fs::read_to_string(path).map_err(|e| format!("journal {}: {e} (nothing to resume)", path.display()))?;
-    let journal: Journal = serde_json::from_str(&text).map_err(|e| format!("journal {}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("journal {}: {e}", path.display()))
+}
+
+/// The journal and its answers, once its case is known to load (an error names the journal).
+pub fn read(path: &Path) -> Result<(Journal, Vec<Recorded>), String> {
+    let journal = parse(path)?;
+    if !journal.case.is_empty() {
+        load_case(&journal.case).map_err(|e| {
+            let hint = if Path::new(split_case_spec(&journal.case).0).is_absolute() {
+                "was it moved or deleted? Put it back, or start a new session without --resume"
+            } else {
+                "this journal is older and kept the path as typed: resume from the folder the session started in"
+            };
+            format!("journal {}: its case {} cannot be loaded ({e}); {hint}", path.display(), journal.case)
+        })?;
+    }
     let answers = journal
         .answers
         .iter()
@@ -97,8 +168,12 @@ pub fn read(path: &Path) -> Result<(Journal, Vec<Recorded>), String> {
 mod tests {
     use super::*;
 
+    fn bundled() -> Vec<Case> {
+        crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json")).unwrap()
+    }
+
     #[test]
-    fn a_written_journal_reads_back_and_a_bad_one_is_named() {
+    fn a_written_journal_reads_back_with_an_absolute_case_and_a_bad_one_is_named() {
         let dir = std::env::temp_dir().join(format!("apricot-journal-{}", std::process::id()));
         let path = dir.join("j.json");
         let t = vec![
@@ -106,12 +181,37 @@ mod tests {
             Exchange { question: "q2".into(), answer: None },
         ];
         let engine = vec![("epsilon".to_string(), "0.03".to_string())];
-        write(&path, "cases.json:7", 0, &engine, &t).unwrap();
+        let case = bundled().swap_remove(3);
+        // Tests run in the crate's folder, so the relative path names the shipped file.
+        let target = Target::new(path.clone(), "assets/benchmark-seed1.json:3", &case, 0, engine.clone());
+        target.check().unwrap();
+        target.write(&t).unwrap();
         let (j, answers) = read(&path).unwrap();
-        assert_eq!((j.case.as_str(), j.engine), ("cases.json:7", engine));
+        assert!(Path::new(&j.case).is_absolute() && j.case.ends_with("assets/benchmark-seed1.json:3"), "{}", j.case);
+        assert_eq!((j.case_hash, j.engine), (Some(fingerprint(&case)), engine));
         assert_eq!(answers, vec![("q1".to_string(), Some(Answer::Yes)), ("q2".to_string(), None)]);
+        target.same_case().unwrap();
+        let other = Target::new(path.clone(), "assets/benchmark-seed1.json:4", &bundled()[4], 0, Vec::new());
+        assert!(other.same_case().unwrap_err().contains("has changed"));
+        // A journal from before the hash reads, and so does its replay.
+        std::fs::write(&path, r#"{"case": "", "scenario": 0, "answers": ["no"]}"#).unwrap();
+        assert_eq!(read(&path).unwrap().1, vec![(String::new(), Some(Answer::No))]);
+        other.same_case().unwrap();
         std::fs::write(&path, r#"{"case": "", "scenario": 0, "answers": ["maybe"]}"#).unwrap();
         assert!(read(&path).unwrap_err().contains("'maybe'"));
+        std::fs::write(&path, r#"{"case": "gone.json:3", "scenario": 0, "answers": []}"#).unwrap();
+        let e = read(&path).unwrap_err();
+        assert!(e.contains(&path.display().to_string()) && e.contains("gone.json:3") && e.contains("older"), "{e}");
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn the_fingerprint_follows_the_content() {
+        let mut cases = bundled();
+        assert_eq!(fingerprint(&cases[0]), fingerprint(&cases[0].clone()));
+        assert_ne!(fingerprint(&cases[0]), fingerprint(&cases[1]));
+        let before = fingerprint(&cases[0]);
+        cases[0].scenarios[0].objects_to_put_away.reverse();
+        assert_ne!(fingerprint(&cases[0]), before);
     }
 }

@@ -57,13 +57,27 @@ pub async fn run(opts: Options) -> Result<()> {
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
         .with_context(|| format!("case {}: scenario {}", opts.case.id, opts.scenario))?;
     let mut app = App::new(opts.case.clone(), opts.scenario, catalog, world);
+    let journal = journal::Target::new(
+        opts.journal.clone(),
+        &opts.case_spec,
+        &opts.case,
+        opts.scenario,
+        opts.engine_settings.clone(),
+    );
+    if !opts.replay.is_empty() {
+        journal.same_case().map_err(anyhow::Error::msg)?;
+    }
     app.ahead.replay(opts.replay.clone());
     // Said before the first question, not after the first answer is lost.
-    if let Err(e) = journal::check(&opts.journal) {
+    if let Err(e) = journal.check() {
         app::update(&mut app, Action::JournalFailed(e));
     }
     let worker = Worker::new(opts.reasoner.clone(), opts.learner, opts.case.clone(), opts.scenario, opts.robot_step);
-    if opts.plain { plain(&mut app, &worker, &opts).await } else { console(&mut app, &worker, &opts).await }
+    if opts.plain {
+        plain(&mut app, &worker, &journal).await
+    } else {
+        console(&mut app, &worker, &journal, &opts.theme).await
+    }
 }
 
 /// Runs the effects' work. Every piece of work owns what it needs, so it can run as a task.
@@ -145,7 +159,13 @@ impl Worker {
 
 /// Starts each effect as a task that reports back on `tx` (a task that dies reports that too);
 /// the journal is written at once.
-fn start(effects: Vec<Effect>, app: &App, worker: &Worker, opts: &Options, tx: &mpsc::UnboundedSender<Action>) {
+fn start(
+    effects: Vec<Effect>,
+    app: &App,
+    worker: &Worker,
+    journal: &journal::Target,
+    tx: &mpsc::UnboundedSender<Action>,
+) {
     for effect in effects {
         let (w, tx) = (worker.clone(), tx.clone());
         match effect {
@@ -167,27 +187,19 @@ fn start(effects: Vec<Effect>, app: &App, worker: &Worker, opts: &Options, tx: &
             Effect::Execute { plan } => {
                 tokio::spawn(async move { w.execute(plan, tx).await });
             }
-            Effect::Journal => {
-                match journal::write(
-                    &opts.journal,
-                    &opts.case_spec,
-                    app.scenario,
-                    &opts.engine_settings,
-                    &app.transcript,
-                ) {
-                    Err(e) => drop(tx.send(Action::JournalFailed(e))),
-                    Ok(()) if app.unsaved => drop(tx.send(Action::JournalSaved)),
-                    Ok(()) => {}
-                }
-            }
+            Effect::Journal => match journal.write(&app.transcript) {
+                Err(e) => drop(tx.send(Action::JournalFailed(e))),
+                Ok(()) if app.unsaved => drop(tx.send(Action::JournalSaved)),
+                Ok(()) => {}
+            },
         }
     }
 }
 
-async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
+async fn console(app: &mut App, worker: &Worker, journal: &journal::Target, theme: &Theme) -> Result<()> {
     let mut terminal = ratatui::init();
     let (tx, mut rx) = mpsc::unbounded_channel();
-    start(vec![Effect::Prepare], app, worker, opts, &tx);
+    start(vec![Effect::Prepare], app, worker, journal, &tx);
     let mut events = EventStream::new();
     let mut ticks = tokio::time::interval(TICK);
     // The tick only turns the spinner: after an idle spell it must not fire the missed ones.
@@ -197,7 +209,7 @@ async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
         let mut logged = 0;
         loop {
             if dirty {
-                terminal.draw(|f| view::draw(f, app, &opts.theme))?;
+                terminal.draw(|f| view::draw(f, app, theme))?;
                 dirty = false;
             }
             if app.quit {
@@ -214,7 +226,7 @@ async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
             };
             if let Some(a) = action {
                 let effects = app::update(app, a);
-                start(effects, app, worker, opts, &tx);
+                start(effects, app, worker, journal, &tx);
                 logged = trace_new_lines(app, logged);
                 dirty = true;
             }
@@ -249,18 +261,18 @@ fn trace_new_lines(app: &App, from: usize) -> usize {
 }
 
 /// The line-oriented console: the same states and keys, printed and read a line at a time.
-async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
+async fn plain(app: &mut App, worker: &Worker, journal: &journal::Target) -> Result<()> {
     use tokio::io::{AsyncBufReadExt, BufReader};
     let (tx, mut rx) = mpsc::unbounded_channel();
     let mut input = BufReader::new(tokio::io::stdin()).lines();
     let mut printed = 0;
-    start(vec![Effect::Prepare], app, worker, opts, &tx);
+    start(vec![Effect::Prepare], app, worker, journal, &tx);
     loop {
         // What has already come back (a journal that failed, say) is taken in before anything
         // is printed or asked.
         while let Ok(a) = rx.try_recv() {
             let effects = app::update(app, a);
-            start(effects, app, worker, opts, &tx);
+            start(effects, app, worker, journal, &tx);
         }
         for line in &app.log[printed..] {
             println!("{line}");
@@ -308,7 +320,7 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
         };
         if let Some(a) = action {
             let effects = app::update(app, a);
-            start(effects, app, worker, opts, &tx);
+            start(effects, app, worker, journal, &tx);
         }
     }
 }
