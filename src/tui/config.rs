@@ -32,22 +32,12 @@ pub fn user_path() -> Option<PathBuf> {
 impl Config {
     /// The built-in settings with the file at `path` (if any) merged over them.
     pub fn load(path: Option<&Path>) -> Result<Config, String> {
-        let mut merged: toml::Table =
-            toml::from_str(DEFAULTS).map_err(|e| format!("built-in console settings: {e}"))?;
-        if let Some(path) = path {
-            let text = std::fs::read_to_string(path).map_err(|e| format!("config {}: {e}", path.display()))?;
-            let user: toml::Table =
-                toml::from_str(&text).map_err(|e| format!("config {}: {}", path.display(), e.message()))?;
-            for (key, value) in user {
-                if !merged.contains_key(&key) {
-                    return Err(format!("config {}: unknown setting '{key}'", path.display()));
-                }
-                merged.insert(key, value);
-            }
-        }
         let name = path.map_or("built-in console settings".to_string(), |p| format!("config {}", p.display()));
-        let config: Config =
-            toml::Value::Table(merged).try_into().map_err(|e: toml::de::Error| format!("{name}: {}", e.message()))?;
+        let user = match path {
+            Some(path) => std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?,
+            None => String::new(),
+        };
+        let config: Config = merged(DEFAULTS, &user, &name, "setting")?;
         config
             .level()
             .map(|_| config.clone())
@@ -69,6 +59,21 @@ impl Config {
             .unwrap_or_else(|| PathBuf::from("."));
         base.join("apricot").join(file)
     }
+}
+
+/// `user`'s TOML over `defaults`' (built in, and known to be complete), read as a `T`: what the
+/// user leaves out keeps its default, and a key the defaults do not have is an error naming it
+/// (`name` says where, `noun` what a key is: "setting").
+pub fn merged<T: serde::de::DeserializeOwned>(defaults: &str, user: &str, name: &str, noun: &str) -> Result<T, String> {
+    let mut table: toml::Table = toml::from_str(defaults).map_err(|e| format!("{name}: the built-in {noun}s: {e}"))?;
+    let user: toml::Table = toml::from_str(user).map_err(|e| format!("{name}: {}", e.message()))?;
+    for (key, value) in user {
+        if !table.contains_key(&key) {
+            return Err(format!("{name}: unknown {noun} '{key}'"));
+        }
+        table.insert(key, value);
+    }
+    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| format!("{name}: {}", e.message()))
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@ use serde::Deserialize;
 
 use crate::fridge::Category;
 
+/// A theme file's keys; a file may leave any out (they fall back to `themes/default.toml`).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ThemeFile {
@@ -75,8 +76,9 @@ impl Theme {
         Theme::parse(name, text)
     }
 
+    /// A theme from its file's text; keys it leaves out are the default theme's.
     pub fn parse(name: &str, text: &str) -> Result<Theme, String> {
-        let f: ThemeFile = toml::from_str(text).map_err(|e| format!("theme {name}: {}", e.message()))?;
+        let f: ThemeFile = super::config::merged(BUILTIN[0].1, text, &format!("theme {name}"), "key")?;
         let colour =
             |key: &str, v: &str| Color::from_str(v).map_err(|_| format!("theme {name}: {key} = '{v}' is not a colour"));
         Ok(Theme {
@@ -153,5 +155,14 @@ mod tests {
         let text = BUILTIN[0].1.replace("border = \"darkgray\"", "border = \"plaid\"");
         assert!(Theme::parse("t", &text).unwrap_err().contains("border = 'plaid'"));
         assert!(Theme::choose("no-such-theme", false).unwrap_err().contains("no-such-theme"));
+        assert!(Theme::parse("t", "sparkle = \"red\"").unwrap_err().contains("sparkle"), "unknown keys are named");
+    }
+
+    #[test]
+    fn a_theme_file_names_only_what_it_changes() {
+        let theme = Theme::parse("mine.toml", "accent = \"magenta\"\n").unwrap();
+        let default = Theme::builtin("default").unwrap();
+        assert_eq!(theme.accent, Color::Magenta);
+        assert_eq!((theme.border, theme.categories), (default.border, default.categories));
     }
 }
