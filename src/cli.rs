@@ -279,10 +279,10 @@ pub async fn run(cli: Cli) -> Result<()> {
     let Some(command) = cli.command else {
         let defaults = Cli::parse_from(["apricot", "tui"]);
         let Some(Command::Tui(args)) = defaults.command else { unreachable!("tui parses") };
-        return tui(args).await;
+        return crate::tui::exit_if_interrupted(tui(args).await);
     };
     match command {
-        Command::Tui(args) => tui(args).await,
+        Command::Tui(args) => crate::tui::exit_if_interrupted(tui(args).await),
         Command::Learn(args) => learn(args).await,
         Command::Plan(args) => plan(args).await,
         Command::Scan(args) => scan(&args),

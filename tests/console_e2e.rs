@@ -22,7 +22,17 @@ impl Tmux {
             .collect::<Vec<_>>()
             .join(" ");
         let ok = Command::new("tmux")
-            .args(["new-session", "-d", "-s", &name, "-x", "120", "-y", "40", &format!("{cmd}; sleep 60")])
+            .args([
+                "new-session",
+                "-d",
+                "-s",
+                &name,
+                "-x",
+                "120",
+                "-y",
+                "40",
+                &format!("{cmd}; echo exit status $?; sleep 60"),
+            ])
             .env("TERM", "xterm-256color")
             .status()
             .expect("tmux must be installed for this test (.ci/run installs it)");
@@ -91,11 +101,7 @@ fn an_operator_answers_accepts_and_watches_the_robot_finish() {
     assert!(s.contains("robot: every placement done"), "{s}");
     assert!(s.contains("✓ 1."), "the plan list marks placed objects:\n{s}");
     t.keys("q");
-    let start = Instant::now();
-    while t.screen().contains("Shelf map") {
-        assert!(start.elapsed() < Duration::from_secs(10), "did not quit");
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    t.wait_for("exit status 0");
     std::fs::remove_file(&j).ok();
 }
 
@@ -236,4 +242,21 @@ fn a_session_resumes_from_another_folder_and_a_moved_or_changed_case_is_named() 
     let (ok, out, err) = run(&elsewhere, with(&["--resume"]));
     assert!(!ok && err.contains(journal.to_str().unwrap()) && err.contains("cases.json:3"), "{out}\n{err}");
     std::fs::remove_dir_all(&root).ok();
+}
+
+#[test]
+fn ctrl_c_ends_the_console_and_the_picker_as_an_interrupt() {
+    let j = journal("ctrl-c");
+    let t = Tmux::start("apricot-ctrl-c", &["tui", "--journal", j.to_str().unwrap()]);
+    t.wait_for("Question 1");
+    t.keys("C-c");
+    t.wait_for("exit status 130");
+    let cases = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/benchmark-seed1.json");
+    let t = Tmux::start("apricot-ctrl-c-picker", &["tui", "--case", cases, "--journal", j.to_str().unwrap()]);
+    t.wait_for("Enter open");
+    t.keys("End");
+    t.wait_for("▶   99");
+    t.keys("C-c");
+    t.wait_for("exit status 130");
+    std::fs::remove_file(&j).ok();
 }

@@ -113,6 +113,8 @@ pub struct App {
     /// The journal cannot be written: the operator's answers are not being saved.
     pub unsaved: bool,
     pub quit: bool,
+    /// Quit with Ctrl-C: the program ends as an interrupted one.
+    pub interrupted: bool,
     /// Ticks while work is in progress: they turn the spinner.
     pub ticks: u64,
     /// The time the engine has worked so far (preparing, answering, planning): what the
@@ -138,6 +140,7 @@ impl App {
             confirm_quit: false,
             unsaved: false,
             quit: false,
+            interrupted: false,
             ticks: 0,
             engine_time: Duration::ZERO,
         }
@@ -337,10 +340,6 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
 }
 
 fn command(app: &mut App, c: Command) -> Vec<Effect> {
-    if c == Command::ForceQuit {
-        app.quit = true;
-        return Vec::new();
-    }
     match c {
         Command::Help => {
             app.help = !app.help;
@@ -361,6 +360,7 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
         }
         Command::ForceQuit => {
             app.quit = true;
+            app.interrupted = true;
             Vec::new()
         }
         Command::QuitNow if app.confirm_quit => {

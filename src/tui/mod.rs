@@ -29,6 +29,20 @@ use crate::world::{Fridge2D, World, refine};
 use app::{Action, App, Effect, PlanView};
 use theme::Theme;
 
+/// The operator pressed Ctrl-C: the program ends as an interrupted one does (status 130).
+#[derive(Debug, thiserror::Error)]
+#[error("interrupted (Ctrl-C)")]
+pub struct Interrupted;
+
+/// Ends the program with status 130 if `result` is an interrupt, once everything the console
+/// holds (its terminal, its log) is put back; else hands `result` back.
+pub fn exit_if_interrupted(result: Result<()>) -> Result<()> {
+    if result.as_ref().is_err_and(|e| e.is::<Interrupted>()) {
+        std::process::exit(130);
+    }
+    result
+}
+
 /// How the console is started.
 pub struct Options {
     pub case: Case,
@@ -213,7 +227,7 @@ async fn console(app: &mut App, worker: &Worker, journal: &journal::Target, them
                 dirty = false;
             }
             if app.quit {
-                return Ok(());
+                return if app.interrupted { Err(Interrupted.into()) } else { Ok(()) };
             }
             let action = tokio::select! {
                 Some(event) = events.next() => match event? {

@@ -1,6 +1,6 @@
 //! The case picker, shown before the console when `--case FILE` names a file of several cases
-//! without an id: the cases listed with their group and what they put away; ↑/↓ (or k/j) to
-//! move, Enter to open, q to quit. It never shows a case's ground truth.
+//! without an id: the cases listed with their group and what they put away, moved through with
+//! the keys of `KEYS` (which also make its help). It never shows a case's ground truth.
 
 use crossterm::event::{Event, EventStream, KeyCode, KeyEventKind, KeyModifiers};
 use futures::StreamExt;
@@ -8,9 +8,10 @@ use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
+use ratatui::widgets::Clear;
 
 use super::theme::Theme;
-use super::view::{fit::Overflow, show};
+use super::view::{centred, fit::Overflow, show};
 use crate::dataset::Case;
 use crate::fridge::Catalog;
 
@@ -18,7 +19,60 @@ pub struct Picker<'a> {
     pub file: &'a str,
     pub cases: &'a [Case],
     pub selected: usize,
+    /// The keys are shown over the list.
+    pub help: bool,
 }
+
+/// What a picker key does.
+#[derive(Clone, Copy)]
+enum Act {
+    Up(usize),
+    Down(usize),
+    First,
+    Last,
+    Open,
+    Help,
+    Quit,
+}
+
+/// A picker key: how help writes it, what it does, the key codes that mean it.
+struct Key {
+    label: &'static str,
+    does: &'static str,
+    codes: &'static [KeyCode],
+    act: Act,
+    /// Its word on the line above the list, if it is named there.
+    hint: Option<&'static str>,
+}
+
+/// Every key the picker knows (Ctrl-C aside: it always interrupts).
+const KEYS: &[Key] = &[
+    Key {
+        label: "↑/k", does: "previous case", codes: &[KeyCode::Up, KeyCode::Char('k')], act: Act::Up(1), hint: None
+    },
+    Key {
+        label: "↓/j", does: "next case", codes: &[KeyCode::Down, KeyCode::Char('j')], act: Act::Down(1), hint: None
+    },
+    Key { label: "PgUp", does: "ten cases up", codes: &[KeyCode::PageUp], act: Act::Up(10), hint: None },
+    Key { label: "PgDn", does: "ten cases down", codes: &[KeyCode::PageDown], act: Act::Down(10), hint: None },
+    Key { label: "Home", does: "the first case", codes: &[KeyCode::Home], act: Act::First, hint: None },
+    Key { label: "End", does: "the last case", codes: &[KeyCode::End], act: Act::Last, hint: None },
+    Key { label: "Enter", does: "open the case", codes: &[KeyCode::Enter], act: Act::Open, hint: Some("open") },
+    Key {
+        label: "?",
+        does: "show or hide these keys",
+        codes: &[KeyCode::Char('?')],
+        act: Act::Help,
+        hint: Some("keys"),
+    },
+    Key {
+        label: "q/Esc",
+        does: "quit",
+        codes: &[KeyCode::Char('q'), KeyCode::Esc],
+        act: Act::Quit,
+        hint: Some("quit"),
+    },
+];
 
 /// One line per case: id, group, and the first scenario's objects to put away.
 fn describe(case: &Case) -> String {
@@ -36,7 +90,9 @@ pub fn draw(frame: &mut Frame, picker: &Picker, theme: &Theme) {
     let room = area.height.saturating_sub(4) as usize;
     // Keep the selection on screen.
     let first = picker.selected.saturating_sub(room.saturating_sub(1));
-    let mut lines = vec![Line::from(Span::styled("↑/↓ choose · Enter open · q quit", theme.dim()))];
+    let named: Vec<String> = KEYS.iter().filter_map(|k| k.hint.map(|h| format!("{} {h}", k.label))).collect();
+    let headline = format!("↑/↓ choose · {}", named.join(" · "));
+    let mut lines = vec![Line::from(Span::styled(headline, theme.dim()))];
     for (i, case) in picker.cases.iter().enumerate().skip(first).take(room) {
         let chosen = i == picker.selected;
         let style = if chosen { theme.accent().add_modifier(Modifier::REVERSED) } else { theme.text() };
@@ -44,47 +100,75 @@ pub fn draw(frame: &mut Frame, picker: &Picker, theme: &Theme) {
     }
     let title = format!("{} — {} cases", picker.file, picker.cases.len());
     show(frame, area, &title, lines, Overflow::Cut, theme);
+    if picker.help {
+        let mut keys: Vec<Line> = KEYS
+            .iter()
+            .map(|k| {
+                Line::from(vec![
+                    Span::styled(format!(" {:>6}  ", k.label), theme.accent()),
+                    Span::styled(k.does, theme.text()),
+                ])
+            })
+            .collect();
+        keys.push(Line::from(vec![
+            Span::styled(format!(" {:>6}  ", "Ctrl-C"), theme.accent()),
+            Span::styled("quit at once", theme.text()),
+        ]));
+        let rect = centred(area, 44, keys.len() as u16 + 2);
+        frame.render_widget(Clear, rect);
+        show(frame, rect, "Keys (? or Esc to close)", keys, Overflow::Cut, theme);
+    }
 }
 
-/// The picker's answer to a key: move, choose, or give up.
+/// The picker's answer to a key: move, choose, give up, or stop at once (Ctrl-C).
 pub enum Step {
     Stay,
     Open(usize),
     Quit,
+    Interrupt,
 }
 
 pub fn key(picker: &mut Picker, code: KeyCode, modifiers: KeyModifiers) -> Step {
+    if code == KeyCode::Char('c') && modifiers.contains(KeyModifiers::CONTROL) {
+        return Step::Interrupt;
+    }
+    // Esc closes the help before it quits.
+    if picker.help && code == KeyCode::Esc {
+        picker.help = false;
+        return Step::Stay;
+    }
     let last = picker.cases.len().saturating_sub(1);
-    match code {
-        KeyCode::Up | KeyCode::Char('k') => picker.selected = picker.selected.saturating_sub(1),
-        KeyCode::Down | KeyCode::Char('j') => picker.selected = (picker.selected + 1).min(last),
-        KeyCode::PageUp => picker.selected = picker.selected.saturating_sub(10),
-        KeyCode::PageDown => picker.selected = (picker.selected + 10).min(last),
-        KeyCode::Enter if !picker.cases.is_empty() => return Step::Open(picker.selected),
-        KeyCode::Char('c') if modifiers.contains(KeyModifiers::CONTROL) => return Step::Quit,
-        KeyCode::Char('q') | KeyCode::Esc => return Step::Quit,
-        _ => {}
+    match KEYS.iter().find(|k| k.codes.contains(&code)).map(|k| k.act) {
+        Some(Act::Up(n)) => picker.selected = picker.selected.saturating_sub(n),
+        Some(Act::Down(n)) => picker.selected = (picker.selected + n).min(last),
+        Some(Act::First) => picker.selected = 0,
+        Some(Act::Last) => picker.selected = last,
+        Some(Act::Open) if !picker.cases.is_empty() => return Step::Open(picker.selected),
+        Some(Act::Help) => picker.help = !picker.help,
+        Some(Act::Quit) => return Step::Quit,
+        Some(Act::Open) | None => {}
     }
     Step::Stay
 }
 
-/// Runs the picker full screen; `None` when the operator quits.
-pub async fn choose(file: &str, cases: &[Case], theme: &Theme) -> std::io::Result<Option<usize>> {
+/// Runs the picker full screen; `None` when the operator quits, `Interrupted` for Ctrl-C.
+pub async fn choose(file: &str, cases: &[Case], theme: &Theme) -> anyhow::Result<Option<usize>> {
     let mut terminal = ratatui::init();
-    let mut picker = Picker { file, cases, selected: 0 };
+    let mut picker = Picker { file, cases, selected: 0, help: false };
     let mut events = EventStream::new();
     let result = loop {
         if let Err(e) = terminal.draw(|f| draw(f, &picker, theme)) {
-            break Err(e);
+            break Err(e.into());
         }
         match events.next().await {
             Some(Ok(Event::Key(k))) if k.kind == KeyEventKind::Press => match key(&mut picker, k.code, k.modifiers) {
                 Step::Stay => {}
                 Step::Open(i) => break Ok(Some(i)),
                 Step::Quit => break Ok(None),
+                Step::Interrupt => break Err(anyhow::Error::new(super::Interrupted)),
             },
             Some(Ok(_)) => {}
-            Some(Err(e)) => break Err(e),
+            Some(Err(e)) => break Err(e.into()),
             None => break Ok(None),
         }
     };
@@ -121,7 +205,7 @@ mod tests {
     fn the_picker_lists_cases_without_their_truth_and_moves_the_selection() {
         let cases =
             crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json")).unwrap();
-        let mut picker = Picker { file: "benchmark-seed1.json", cases: &cases, selected: 0 };
+        let mut picker = Picker { file: "benchmark-seed1.json", cases: &cases, selected: 0, help: false };
         for _ in 0..25 {
             key(&mut picker, KeyCode::Down, KeyModifiers::NONE);
         }
@@ -135,5 +219,28 @@ mod tests {
         assert!(screen.contains("▶   24") && !screen.contains("I want"), "{screen}");
         assert!(matches!(key(&mut picker, KeyCode::Enter, KeyModifiers::NONE), Step::Open(24)));
         assert!(matches!(key(&mut picker, KeyCode::Char('q'), KeyModifiers::NONE), Step::Quit));
+    }
+
+    #[test]
+    fn home_end_and_help_work_and_ctrl_c_is_an_interrupt() {
+        let cases =
+            crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json")).unwrap();
+        let mut picker = Picker { file: "benchmark-seed1.json", cases: &cases, selected: 3, help: false };
+        key(&mut picker, KeyCode::End, KeyModifiers::NONE);
+        assert_eq!(picker.selected, cases.len() - 1);
+        key(&mut picker, KeyCode::Home, KeyModifiers::NONE);
+        assert_eq!(picker.selected, 0);
+        key(&mut picker, KeyCode::Char('?'), KeyModifiers::NONE);
+        let theme = Theme::builtin("default").unwrap();
+        let mut terminal = Terminal::new(TestBackend::new(80, 24)).unwrap();
+        terminal.draw(|f| draw(f, &picker, &theme)).unwrap();
+        insta::assert_snapshot!("picker_help_80x24", terminal.backend());
+        let screen = format!("{}", terminal.backend());
+        for label in ["Home", "End", "Enter", "Ctrl-C"] {
+            assert!(screen.contains(label), "{label}:\n{screen}");
+        }
+        // Esc closes the help first; Ctrl-C is not an ordinary quit.
+        assert!(matches!(key(&mut picker, KeyCode::Esc, KeyModifiers::NONE), Step::Stay) && !picker.help);
+        assert!(matches!(key(&mut picker, KeyCode::Char('c'), KeyModifiers::CONTROL), Step::Interrupt));
     }
 }
