@@ -159,20 +159,13 @@ fn answers_typed_ahead_are_all_kept_or_refused_visibly() {
 
 #[test]
 fn plain_mode_warns_that_answers_are_not_saved_before_the_first_question() {
-    use std::io::Write;
     // A journal under a regular file can never be written, whoever runs the test.
     let blocker = std::env::temp_dir().join(format!("apricot-e2e-blocker-{}", std::process::id()));
     std::fs::write(&blocker, "").unwrap();
     let log = blocker.with_extension("log");
     let journal = blocker.join("journal.json");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_apricot"))
-        .args(["tui", "--plain", "--journal", journal.to_str().unwrap(), "--log", log.to_str().unwrap()])
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(b"n\n").unwrap();
-    let out = String::from_utf8(child.wait_with_output().unwrap().stdout).unwrap();
+    let args = ["--journal", journal.to_str().unwrap(), "--log", log.to_str().unwrap()];
+    let (_, out, _) = plain_in(&std::env::temp_dir(), &args, "n\n");
     let warning = out.find("answers are not being saved").unwrap_or_else(|| panic!("no warning:\n{out}"));
     let first = out.find("Q1:").unwrap_or_else(|| panic!("no question:\n{out}"));
     assert!(warning < first, "the warning comes before the first question:\n{out}");

@@ -441,18 +441,24 @@ fn the_status_line_counts_engine_time_not_the_operators_idle_time() {
     assert!(status(&app).contains("engine 1.5 s"), "{}", status(&app));
 }
 
+/// Answers yes, then types `keys` as keys while the engine takes that in; returns the work to run.
+fn answer_and_type_ahead(app: &mut App, keys: &str) -> Vec<Effect> {
+    use crate::tui::keys::command_for;
+    use crossterm::event::{KeyCode, KeyEvent};
+    let mut effects = update(app, Action::Command(Command::Yes));
+    assert!(matches!(app.phase, Phase::Thinking(_)));
+    for c in keys.chars() {
+        let command = command_for(app, KeyEvent::from(KeyCode::Char(c))).expect("an answer key works while thinking");
+        effects.extend(update(app, Action::Command(command)));
+    }
+    effects
+}
+
 #[test]
 fn answers_typed_while_the_engine_works_are_queued_and_applied_in_order() {
     use crate::learner::Answer;
-    use crate::tui::keys::command_for;
-    use crossterm::event::{KeyCode, KeyEvent};
     let mut app = prepared();
-    let mut effects = update(&mut app, Action::Command(Command::Yes));
-    assert!(matches!(app.phase, Phase::Thinking(_)));
-    for c in ['n', 's', 'n'] {
-        let command = command_for(&app, KeyEvent::from(KeyCode::Char(c))).expect("an answer key works while thinking");
-        effects.extend(update(&mut app, Action::Command(command)));
-    }
+    let effects = answer_and_type_ahead(&mut app, "nsn");
     assert_eq!(app.asked(), 1, "typed-ahead answers wait for their questions");
     run(&mut app, effects);
     let answers: Vec<Option<Answer>> = app.transcript.iter().map(|e| e.answer).collect();
@@ -462,14 +468,8 @@ fn answers_typed_while_the_engine_works_are_queued_and_applied_in_order() {
 
 #[test]
 fn answers_typed_ahead_past_the_last_question_are_refused_visibly() {
-    use crate::tui::keys::command_for;
-    use crossterm::event::{KeyCode, KeyEvent};
     let mut app = prepared();
-    let mut effects = update(&mut app, Action::Command(Command::Yes));
-    for _ in 0..15 {
-        let command = command_for(&app, KeyEvent::from(KeyCode::Char('y'))).expect("queued");
-        effects.extend(update(&mut app, Action::Command(command)));
-    }
+    let effects = answer_and_type_ahead(&mut app, &"y".repeat(15));
     run(&mut app, effects);
     assert!(matches!(app.phase, Phase::PlanShown(_)), "{:?}", app.phase);
     let unused = 16 - app.asked();
