@@ -80,18 +80,20 @@ fn marked(cells: &[Cell], room: usize) -> Vec<Cell> {
 }
 
 /// A line in at most `room` cells, cut like `cut`.
-pub fn cut_line(line: &Line, room: usize) -> Line<'static> {
-    let cells = flatten(line);
-    if cells_width(&cells) <= room { join(&cells) } else { join(&marked(&cells, room)) }
+pub fn cut_line(line: Line, room: usize) -> Line {
+    if line.width() <= room {
+        return line;
+    }
+    join(&marked(&flatten(&line), room))
 }
 
 /// A line word-wrapped to `room` cells. Runs of spaces inside a line are kept, spaces at a
 /// break are dropped, and a word longer than a whole line is broken (never lost).
-pub fn wrap(line: &Line, room: usize) -> Vec<Line<'static>> {
-    let cells = flatten(line);
-    if room == 0 || cells_width(&cells) <= room {
-        return vec![join(&cells)];
+pub fn wrap(line: Line, room: usize) -> Vec<Line> {
+    if room == 0 || line.width() <= room {
+        return vec![line];
     }
+    let cells = flatten(&line);
     let mut lines: Vec<Vec<Cell>> = vec![Vec::new()];
     let mut i = 0;
     while i < cells.len() {
@@ -130,7 +132,7 @@ pub fn wrap(line: &Line, room: usize) -> Vec<Line<'static>> {
 
 /// At most `height` lines of at most `room` cells; when lines are left out, the last one kept
 /// ends in `…`.
-pub fn clip(mut lines: Vec<Line<'static>>, room: usize, height: usize) -> Vec<Line<'static>> {
+pub fn clip(mut lines: Vec<Line>, room: usize, height: usize) -> Vec<Line> {
     if lines.len() <= height {
         return lines;
     }
@@ -152,20 +154,21 @@ pub enum Overflow {
 
 /// Lines for an inner area of `room` × `height` cells: each wrapped or cut to the width, then
 /// clipped to the height.
-pub fn fit(lines: Vec<Line>, room: usize, height: usize, overflow: Overflow) -> Vec<Line<'static>> {
+pub fn fit(lines: Vec<Line>, room: usize, height: usize, overflow: Overflow) -> Vec<Line> {
     let lines = match overflow {
-        Overflow::Wrap => lines.iter().flat_map(|l| wrap(l, room)).collect(),
-        Overflow::Cut => lines.iter().map(|l| cut_line(l, room)).collect(),
+        Overflow::Wrap => lines.into_iter().flat_map(|l| wrap(l, room)).collect(),
+        Overflow::Cut => lines.into_iter().map(|l| cut_line(l, room)).collect(),
     };
     clip(lines, room, height)
 }
 
 /// The first of `variants` that fits in `room` cells, else the last one cut.
 pub fn first_fitting(variants: &[Line<'static>], room: usize) -> Line<'static> {
-    variants.iter().find(|l| l.width() <= room).cloned().unwrap_or_else(|| {
-        let last = variants.last().cloned().unwrap_or_default();
-        cut_line(&last, room)
-    })
+    variants
+        .iter()
+        .find(|l| l.width() <= room)
+        .cloned()
+        .unwrap_or_else(|| cut_line(variants.last().cloned().unwrap_or_default(), room))
 }
 
 fn common_prefix(a: &[char], b: &[char]) -> usize {
@@ -212,7 +215,7 @@ mod tests {
         assert_eq!(cut("top L", 0), "");
         assert_eq!(width(&cut("▶ █ 70% ≈ drinks", 7)), 7);
         let line = Line::from(vec![Span::raw("1. "), Span::styled("fanta", Style::new().bold()), Span::raw(" → top")]);
-        let cut = cut_line(&line, 8);
+        let cut = cut_line(line, 8);
         assert_eq!(text(&cut), "1. fant…");
         assert_eq!(cut.spans.last().unwrap().style, Style::new().bold(), "the mark takes the cut text's style");
     }
@@ -220,11 +223,11 @@ mod tests {
     #[test]
     fn wrapping_keeps_every_word_and_clipping_marks_what_is_left_out() {
         let line = Line::from("Do all of your condiments always go on the left side of middle shelf?");
-        let lines = wrap(&line, 20);
+        let lines = wrap(line.clone(), 20);
         assert!(lines.iter().all(|l| l.width() <= 20));
         let joined: Vec<String> = lines.iter().map(text).collect();
         assert_eq!(joined.join(" "), text(&line));
-        assert_eq!(text(&wrap(&Line::from("abcdefghij"), 4)[2]), "ij", "a long word is broken, not lost");
+        assert_eq!(text(&wrap(Line::from("abcdefghij"), 4)[2]), "ij", "a long word is broken, not lost");
         let clipped = clip(lines, 20, 2);
         assert_eq!(clipped.len(), 2);
         assert!(text(&clipped[1]).ends_with('…'), "{:?}", text(&clipped[1]));

@@ -162,7 +162,7 @@ fn help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
 /// A box over the middle of the screen, as tall as its text needs (while the screen has room).
 fn message_box(frame: &mut Frame, area: Rect, title: &str, text: &[Line], theme: &Theme) {
     let room = 70.min(area.width).saturating_sub(2) as usize;
-    let lines: Vec<Line> = text.iter().flat_map(|l| fit::wrap(l, room)).collect();
+    let lines: Vec<Line> = text.iter().flat_map(|l| fit::wrap(l.clone(), room)).collect();
     let rect = centred(area, 70, lines.len() as u16 + 2);
     frame.render_widget(Clear, rect);
     show(frame, rect, title, lines, Overflow::Wrap, theme);

@@ -225,7 +225,7 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
             None,
         ),
     };
-    let mut lines = fit::wrap(&text, room);
+    let mut lines = fit::wrap(text, room);
     if let Some(keys) = keys {
         // On a line of their own, unless that would make the panel taller than its two lines
         // and the text's last line has room for them.
@@ -235,7 +235,7 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
                 last.spans.push(Span::raw("   "));
                 last.spans.extend(keys.spans);
             }
-            _ => lines.extend(fit::wrap(&keys, room)),
+            _ => lines.extend(fit::wrap(keys, room)),
         }
     }
     (title, lines)

@@ -131,8 +131,8 @@ fn legend(width: usize, room: usize, theme: &Theme) -> Vec<Line<'static>> {
             Span::styled("placed", theme.dim().add_modifier(Modifier::UNDERLINED)),
         ])
         .collect();
-    let full = fit::wrap(&Line::from(full), width);
-    if full.len() <= room { full } else { fit::wrap(&Line::from(brief), width) }
+    let full = fit::wrap(Line::from(full), width);
+    if full.len() <= room { full } else { fit::wrap(Line::from(brief), width) }
 }
 
 /// The plan in the order the robot places it: `✓` placed, `…` next, and what did not fit. A
