@@ -22,7 +22,17 @@ impl Tmux {
             .collect::<Vec<_>>()
             .join(" ");
         let ok = Command::new("tmux")
-            .args(["new-session", "-d", "-s", &name, "-x", "120", "-y", "40", &format!("{cmd}; sleep 60")])
+            .args([
+                "new-session",
+                "-d",
+                "-s",
+                &name,
+                "-x",
+                "120",
+                "-y",
+                "40",
+                &format!("{cmd}; echo exit status $?; sleep 60"),
+            ])
             .env("TERM", "xterm-256color")
             .status()
             .expect("tmux must be installed for this test (.ci/run installs it)");
@@ -85,17 +95,13 @@ fn an_operator_answers_accepts_and_watches_the_robot_finish() {
         }
     }
     let s = t.wait_for("plan ready");
-    assert!(s.contains("[a] accept the plan"), "{s}");
+    assert!(s.contains("[a] accept"), "{s}");
     t.keys("a");
     let s = t.wait_for("✓ the robot placed all");
     assert!(s.contains("robot: every placement done"), "{s}");
     assert!(s.contains("✓ 1."), "the plan list marks placed objects:\n{s}");
     t.keys("q");
-    let start = Instant::now();
-    while t.screen().contains("Shelf map") {
-        assert!(start.elapsed() < Duration::from_secs(10), "did not quit");
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    t.wait_for("exit status 0");
     std::fs::remove_file(&j).ok();
 }
 
@@ -124,5 +130,126 @@ fn a_killed_session_resumes_with_its_answers() {
     let candidates = |s: &str| s.lines().take(13).map(|l| l.chars().skip(50).collect::<String>()).collect::<Vec<_>>();
     assert_eq!(candidates(&before), candidates(&after));
     t.keys("q");
+    std::fs::remove_file(&j).ok();
+}
+
+#[test]
+fn answers_typed_ahead_are_all_kept_or_refused_visibly() {
+    let j = journal("ahead");
+    let t = Tmux::start("apricot-ahead", &["tui", "--journal", j.to_str().unwrap()]);
+    t.wait_for("Question 1");
+    // Twelve answers at once: the engine is still working on the first when the others arrive.
+    t.keys("nnnnnnnnnnnn");
+    let s = t.wait_for("Stopped after");
+    let asked: usize = s
+        .split("Stopped after ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("how many were asked?\n{s}"));
+    let saved = std::fs::read_to_string(&j).expect("the journal was written");
+    let journal: serde_json::Value = serde_json::from_str(&saved).unwrap();
+    assert_eq!(journal["answers"].as_array().unwrap().len(), asked, "every answer used is saved:\n{saved}");
+    assert!(journal["answers"].as_array().unwrap().iter().all(|a| a == "no"), "{saved}");
+    // The default limit is 10 questions: what was typed past the stop is said, not lost.
+    t.wait_for(&format!("{} answers typed ahead were not used", 12 - asked));
+    t.keys("q");
+    std::fs::remove_file(&j).ok();
+}
+
+#[test]
+fn plain_mode_warns_that_answers_are_not_saved_before_the_first_question() {
+    // A journal under a regular file can never be written, whoever runs the test.
+    let blocker = std::env::temp_dir().join(format!("apricot-e2e-blocker-{}", std::process::id()));
+    std::fs::write(&blocker, "").unwrap();
+    let log = blocker.with_extension("log");
+    let journal = blocker.join("journal.json");
+    let args = ["--journal", journal.to_str().unwrap(), "--log", log.to_str().unwrap()];
+    let (_, out, _) = plain_in(&std::env::temp_dir(), &args, "n\n");
+    let warning = out.find("answers are not being saved").unwrap_or_else(|| panic!("no warning:\n{out}"));
+    let first = out.find("Q1:").unwrap_or_else(|| panic!("no question:\n{out}"));
+    assert!(warning < first, "the warning comes before the first question:\n{out}");
+    assert!(out[..warning].contains(journal.to_str().unwrap()), "it names the journal:\n{out}");
+    assert_eq!(out.matches("answers are not being saved").count(), 1, "said once:\n{out}");
+    std::fs::remove_file(&blocker).ok();
+    std::fs::remove_file(&log).ok();
+}
+
+/// Runs the console line by line in `dir` with `input`; returns its exit status, output and errors.
+fn plain_in(dir: &std::path::Path, args: &[&str], input: &str) -> (bool, String, String) {
+    use std::io::Write;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["tui", "--plain"])
+        .args(args)
+        .current_dir(dir)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+#[test]
+fn a_session_resumes_from_another_folder_and_a_moved_or_changed_case_is_named() {
+    let root = std::env::temp_dir().join(format!("apricot-e2e-where-{}", std::process::id()));
+    let (work, elsewhere) = (root.join("work"), root.join("elsewhere"));
+    std::fs::create_dir_all(&work).unwrap();
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let shipped = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/benchmark-seed1.json")).unwrap();
+    std::fs::write(work.join("cases.json"), &shipped).unwrap();
+    let journal = root.join("journal.json");
+    let log = root.join("console.log");
+    let common = ["--journal", journal.to_str().unwrap(), "--log", log.to_str().unwrap()];
+    let with = |extra: &[&'static str]| -> Vec<String> {
+        extra.iter().map(|s| s.to_string()).chain(common.iter().map(|s| s.to_string())).collect()
+    };
+    let run = |dir: &std::path::Path, args: Vec<String>| {
+        plain_in(dir, &args.iter().map(String::as_str).collect::<Vec<_>>(), "n\n")
+    };
+    // Started with a relative path, answered once.
+    let (ok, _, err) = run(&work, with(&["--case", "cases.json:3"]));
+    assert!(ok, "{err}");
+    // Resumed from another folder: the same case, the answer replayed.
+    let (ok, out, err) = run(&elsewhere, with(&["--resume"]));
+    assert!(ok && out.contains("Q1:") && out.contains("— no"), "{out}\n{err}");
+    // Another case of the file changed: still the same case, still resumes.
+    let mut cases: serde_json::Value = serde_json::from_str(&shipped).unwrap();
+    let reverse = |cases: &mut serde_json::Value, id: &str| {
+        let objects = cases[id]["scenarios"][0]["objects_to_put_away"].as_array_mut().unwrap();
+        objects.reverse();
+    };
+    reverse(&mut cases, "4");
+    std::fs::write(work.join("cases.json"), cases.to_string()).unwrap();
+    let (ok, _, err) = run(&elsewhere, with(&["--resume"]));
+    assert!(ok, "{err}");
+    // The case itself changed: said, naming the journal, and nothing is replayed.
+    reverse(&mut cases, "3");
+    std::fs::write(work.join("cases.json"), cases.to_string()).unwrap();
+    let (ok, out, err) = run(&elsewhere, with(&["--resume"]));
+    assert!(!ok && err.contains(journal.to_str().unwrap()) && err.contains("changed"), "{out}\n{err}");
+    // The file moved away: said, naming the journal and where the case was.
+    std::fs::rename(work.join("cases.json"), root.join("moved.json")).unwrap();
+    let (ok, out, err) = run(&elsewhere, with(&["--resume"]));
+    assert!(!ok && err.contains(journal.to_str().unwrap()) && err.contains("cases.json:3"), "{out}\n{err}");
+    std::fs::remove_dir_all(&root).ok();
+}
+
+#[test]
+fn ctrl_c_ends_the_console_and_the_picker_as_an_interrupt() {
+    let j = journal("ctrl-c");
+    let t = Tmux::start("apricot-ctrl-c", &["tui", "--journal", j.to_str().unwrap()]);
+    t.wait_for("Question 1");
+    t.keys("C-c");
+    t.wait_for("exit status 130");
+    let cases = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/benchmark-seed1.json");
+    let t = Tmux::start("apricot-ctrl-c-picker", &["tui", "--case", cases, "--journal", j.to_str().unwrap()]);
+    t.wait_for("Enter open");
+    t.keys("End");
+    t.wait_for("▶   99");
+    t.keys("C-c");
+    t.wait_for("exit status 130");
     std::fs::remove_file(&j).ok();
 }

@@ -355,6 +355,11 @@ proptest! {
 // ---- theme and settings TOML, and the journal ----
 
 /// A fresh file path under the system's temp folder, unique to this process and call.
+/// The first case of the shipped benchmark set.
+fn bundled() -> dataset::Case {
+    dataset::format::parse("bundled", include_str!("../assets/benchmark-seed1.json")).unwrap().swap_remove(0)
+}
+
 fn temp_file(name: &str) -> PathBuf {
     static NEXT: AtomicUsize = AtomicUsize::new(0);
     let dir = std::env::temp_dir().join(format!("apricot-prop-{}", std::process::id()));
@@ -385,11 +390,10 @@ proptest! {
         }
     }
 
-    /// What the console writes to its journal reads back equal: case, scenario, settings and
-    /// every question with its answer.
+    /// What the console writes to its journal reads back equal: scenario, settings and every
+    /// question with its answer (for the bundled case, whose spec is empty).
     #[test]
     fn a_written_journal_reads_back_equal(
-        case in "\\PC{0,30}",
         scenario in any::<usize>(),
         engine in proptest::collection::vec(("[a-z_]{1,12}", "\\PC{0,12}"), 0..4),
         transcript in proptest::collection::vec(("\\PC{0,40}", answer()), 0..6),
@@ -397,10 +401,11 @@ proptest! {
         let path = temp_file("journal.json");
         let exchanges: Vec<Exchange> =
             transcript.iter().map(|(question, answer)| Exchange { question: question.clone(), answer: *answer }).collect();
-        journal::write(&path, &case, scenario, &engine, &exchanges).unwrap();
+        journal::Target::new(path.clone(), "", &bundled(), scenario, engine.clone()).write(&exchanges).unwrap();
         let (read, answers) = journal::read(&path).unwrap();
         std::fs::remove_file(&path).ok();
-        prop_assert_eq!((read.case, read.scenario, read.engine), (case, scenario, engine));
+        prop_assert_eq!((read.case, read.scenario, read.engine), (String::new(), scenario, engine));
+        prop_assert_eq!(read.case_hash, Some(journal::fingerprint(&bundled())));
         prop_assert_eq!(answers, transcript);
     }
 
@@ -412,7 +417,9 @@ proptest! {
         let path = temp_file("journal.json");
         let exchanges: Vec<Exchange> =
             transcript.into_iter().map(|(question, answer)| Exchange { question, answer }).collect();
-        journal::write(&path, "cases.json:7", 0, &[("epsilon".into(), "0.04".into())], &exchanges).unwrap();
+        journal::Target::new(path.clone(), "", &bundled(), 0, vec![("epsilon".into(), "0.04".into())])
+            .write(&exchanges)
+            .unwrap();
         let written = std::fs::read(&path).unwrap();
         std::fs::write(&path, mutate_bytes(&written, &edits)).unwrap();
         let _ = journal::read(&path);

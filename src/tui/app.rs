@@ -9,6 +9,7 @@ use crate::fridge::{Catalog, ObjectId};
 use crate::learner::{Answer, Session, StopReason};
 use crate::world::{Placement, World};
 
+use super::ahead::Ahead;
 use super::keys::Command;
 
 /// Where the console is in its work.
@@ -30,6 +31,12 @@ pub enum Phase {
     Done,
     /// The work cannot go on (the engine could not prepare, the robot failed): only quitting.
     Failed,
+}
+
+/// Whether the engine stopped because it was sure enough (not at a limit, nor out of questions
+/// with the plan still in doubt).
+pub fn confident(reason: &StopReason) -> bool {
+    matches!(reason, StopReason::Confident { .. })
 }
 
 /// One question asked, and what the operator said (`None`: skipped).
@@ -56,10 +63,14 @@ pub enum Action {
     RobotStep(usize),
     /// The robot stopped: every placement done, or an error.
     RobotFinished(Result<(), String>),
-    /// The journal could not be written: the session goes on, but says so.
+    /// The journal could not be written: the session goes on, but says so (once).
     JournalFailed(String),
+    /// The journal was written again after it had failed.
+    JournalSaved,
     /// A piece of background work died without an answer (it panicked).
     WorkFailed(String),
+    /// How long a piece of engine work took (sent just before its result).
+    EngineTime(Duration),
     Tick,
 }
 
@@ -82,6 +93,7 @@ pub enum Effect {
     Journal,
 }
 
+#[derive(Clone)]
 pub struct App {
     pub case: Case,
     pub scenario: usize,
@@ -91,19 +103,27 @@ pub struct App {
     pub phase: Phase,
     pub transcript: Vec<Exchange>,
     pub plan: Option<PlanView>,
+    /// Answers waiting for their questions (typed ahead, or replayed from the journal).
+    pub ahead: Ahead,
     pub log: Vec<String>,
     pub error: Option<String>,
     pub help: bool,
-    /// `q` was pressed while the robot works: the next `y` quits.
+    /// `q` was pressed while the robot works: a box asks whether to quit, with its own keys.
     pub confirm_quit: bool,
+    /// The journal cannot be written: the operator's answers are not being saved.
+    pub unsaved: bool,
     pub quit: bool,
-    /// Ticks since the start, for the spinner and the elapsed time.
+    /// Quit with Ctrl-C: the program ends as an interrupted one.
+    pub interrupted: bool,
+    /// Ticks while work is in progress: they turn the spinner.
     pub ticks: u64,
-    pub tick: Duration,
+    /// The time the engine has worked so far (preparing, answering, planning): what the
+    /// status line shows, never the operator's own thinking time.
+    pub engine_time: Duration,
 }
 
 impl App {
-    pub fn new(case: Case, scenario: usize, catalog: &'static Catalog, world: World, tick: Duration) -> App {
+    pub fn new(case: Case, scenario: usize, catalog: &'static Catalog, world: World) -> App {
         App {
             case,
             scenario,
@@ -113,13 +133,16 @@ impl App {
             phase: Phase::Preparing,
             transcript: Vec::new(),
             plan: None,
+            ahead: Ahead::default(),
             log: vec!["reading the demonstrations".into()],
             error: None,
             help: false,
             confirm_quit: false,
+            unsaved: false,
             quit: false,
+            interrupted: false,
             ticks: 0,
-            tick,
+            engine_time: Duration::ZERO,
         }
     }
 
@@ -131,13 +154,9 @@ impl App {
         self.transcript.len()
     }
 
-    /// Whether something is in progress (the spinner turns and the clock runs).
+    /// Whether something is in progress (the spinner turns).
     pub fn busy(&self) -> bool {
         matches!(self.phase, Phase::Preparing | Phase::Thinking(_) | Phase::Planning(_) | Phase::Executing { .. })
-    }
-
-    pub fn elapsed(&self) -> Duration {
-        self.tick * self.ticks as u32
     }
 
     fn say(&mut self, line: impl Into<String>) {
@@ -149,18 +168,53 @@ impl App {
         self.error = Some(format!("{what}: {message}"));
     }
 
-    /// After the session changed: the next question, or stop and plan.
+    /// The journal is written after each change, except while it is being replayed.
+    fn journal(&self) -> Vec<Effect> {
+        if self.ahead.replaying() { Vec::new() } else { vec![Effect::Journal] }
+    }
+
+    /// Drops the answers that wait, saying so.
+    fn refuse_waiting(&mut self, why: &str) {
+        for line in self.ahead.drop_all(why) {
+            self.say(line);
+        }
+    }
+
+    /// Gives answer `answer` to question `q`: the engine takes it in while the console thinks.
+    fn answer(&mut self, q: usize, answer: Option<Answer>) -> Vec<Effect> {
+        let Some(session) = &self.session else { return Vec::new() };
+        let question = session.questions[q].question.text.clone();
+        let mut effects = vec![Effect::Answer { session: Box::new(session.clone()), question: q, answer }];
+        self.say(format!("Q{}: {question} — {}", self.asked() + 1, answer.map_or("skipped", |a| a.word())));
+        self.transcript.push(Exchange { question, answer });
+        self.phase = Phase::Thinking(q);
+        effects.extend(self.journal());
+        effects
+    }
+
+    /// After the session changed: the next question (answered at once if an answer waits for
+    /// it), or stop and plan.
     fn next_step(&mut self) -> Vec<Effect> {
         let Some(session) = self.session.as_mut() else { return Vec::new() };
         match session.next_question() {
             Some(q) => {
+                let asked = session.questions[q].question.text.clone();
                 self.phase = Phase::Asking(q);
-                Vec::new()
+                match self.ahead.next_for(&asked) {
+                    Ok(Some(answer)) => self.answer(q, answer),
+                    Ok(None) => Vec::new(),
+                    Err(lines) => {
+                        lines.into_iter().for_each(|l| self.say(l));
+                        Vec::new()
+                    }
+                }
             }
             None => {
                 let reason = session.stop_reason().unwrap_or(StopReason::NothingToAsk { expected_disadvantage: 0.0 });
                 let effect = Effect::Plan { session: Box::new(session.clone()) };
-                self.say(format!("stopped: {reason}"));
+                let stopped = if confident(&reason) { "stopped" } else { "warning: stopped before being sure" };
+                self.say(format!("{stopped}: {reason}"));
+                self.refuse_waiting("the engine stopped asking");
                 self.phase = Phase::Planning(reason);
                 vec![effect]
             }
@@ -173,6 +227,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
     match action {
         Action::Tick => {
             app.ticks += 1;
+            Vec::new()
+        }
+        Action::EngineTime(took) => {
+            app.engine_time += took;
             Vec::new()
         }
         Action::Prepared(Ok(session)) => {
@@ -188,6 +246,7 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
         Action::Prepared(Err(e)) => {
             app.phase = Phase::Failed;
             app.fail("preparing", e);
+            app.refuse_waiting("the engine could not prepare");
             Vec::new()
         }
         Action::WorkFailed(e) => {
@@ -202,7 +261,9 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
                 _ => {}
             }
             app.fail("background work", e);
-            vec![Effect::Journal]
+            let effects = app.journal();
+            app.refuse_waiting("the work before them failed");
+            effects
         }
         Action::Answered(Ok(session)) => {
             app.session = Some(session);
@@ -216,7 +277,9 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
                 app.phase = Phase::Asking(q);
             }
             app.fail("taking the answer", e);
-            vec![Effect::Journal]
+            let effects = app.journal();
+            app.refuse_waiting("the answer before them failed");
+            effects
         }
         Action::Planned(Ok(plan)) => {
             let reason = match &app.phase {
@@ -259,7 +322,17 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             Vec::new()
         }
         Action::JournalFailed(e) => {
-            app.say(format!("warning: {e}; answers are not being saved"));
+            if !app.unsaved {
+                app.say(format!("warning: {e}; answers are not being saved"));
+            }
+            app.unsaved = true;
+            Vec::new()
+        }
+        Action::JournalSaved => {
+            if app.unsaved {
+                app.say("the journal is written again: answers are being saved");
+            }
+            app.unsaved = false;
             Vec::new()
         }
         Action::Command(c) => command(app, c),
@@ -267,19 +340,6 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
 }
 
 fn command(app: &mut App, c: Command) -> Vec<Effect> {
-    if c == Command::ForceQuit {
-        app.quit = true;
-        return Vec::new();
-    }
-    if app.confirm_quit {
-        app.confirm_quit = false;
-        if c == Command::Yes {
-            app.quit = true;
-        } else {
-            app.say("carrying on");
-        }
-        return Vec::new();
-    }
     match c {
         Command::Help => {
             app.help = !app.help;
@@ -293,7 +353,6 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
         Command::Quit => {
             if matches!(app.phase, Phase::Executing { .. }) {
                 app.confirm_quit = true;
-                app.say("the robot is working: quit anyway? (y / n)");
             } else {
                 app.quit = true;
             }
@@ -301,22 +360,42 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
         }
         Command::ForceQuit => {
             app.quit = true;
+            app.interrupted = true;
             Vec::new()
         }
+        Command::QuitNow if app.confirm_quit => {
+            app.say("quitting while the robot works");
+            app.quit = true;
+            Vec::new()
+        }
+        Command::KeepWorking if app.confirm_quit => {
+            app.confirm_quit = false;
+            app.say("not quitting: the robot carries on");
+            Vec::new()
+        }
+        Command::QuitNow | Command::KeepWorking => Vec::new(),
         Command::Yes | Command::No | Command::Skip => {
-            let Phase::Asking(q) = app.phase else { return Vec::new() };
-            let Some(session) = &app.session else { return Vec::new() };
             let answer = match c {
                 Command::Yes => Some(Answer::Yes),
                 Command::No => Some(Answer::No),
                 _ => None,
             };
-            let question = session.questions[q].question.text.clone();
-            let effect = Effect::Answer { session: Box::new(session.clone()), question: q, answer };
-            app.say(format!("Q{}: {question} — {}", app.asked() + 1, answer.map_or("skipped", |a| a.word())));
-            app.transcript.push(Exchange { question, answer });
-            app.phase = Phase::Thinking(q);
-            vec![effect, Effect::Journal]
+            match app.phase {
+                Phase::Asking(q) => app.answer(q, answer),
+                Phase::Preparing | Phase::Thinking(_) => {
+                    app.ahead.type_ahead(answer);
+                    let word = answer.map_or("skip", |a| a.word());
+                    app.say(format!("typed ahead: {word} ({} waiting for their questions)", app.ahead.len()));
+                    Vec::new()
+                }
+                _ => Vec::new(),
+            }
+        }
+        Command::Undo if matches!(app.phase, Phase::Preparing | Phase::Thinking(_)) => {
+            if app.ahead.take_back().is_some() {
+                app.say(format!("taken back: the last answer typed ahead ({} waiting)", app.ahead.len()));
+            }
+            Vec::new()
         }
         Command::Undo => {
             let undoable = matches!(app.phase, Phase::Asking(_) | Phase::PlanShown(_));
@@ -330,7 +409,7 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
                 app.say(format!("undone: {}", e.question));
             }
             let mut effects = app.next_step();
-            effects.push(Effect::Journal);
+            effects.extend(app.journal());
             effects
         }
         Command::Accept => {

@@ -3,6 +3,7 @@
 //! live in `app`, the keys in `keys`, the drawing in `view`, the colours in `theme`. `--plain`
 //! (or no terminal) runs the same state machine line by line, for screen readers and logs.
 
+pub mod ahead;
 pub mod app;
 pub mod config;
 pub mod journal;
@@ -27,6 +28,20 @@ use crate::reasoner::embedded::Embedded;
 use crate::world::{Fridge2D, World, refine};
 use app::{Action, App, Effect, PlanView};
 use theme::Theme;
+
+/// The operator pressed Ctrl-C: the program ends as an interrupted one does (status 130).
+#[derive(Debug, thiserror::Error)]
+#[error("interrupted (Ctrl-C)")]
+pub struct Interrupted;
+
+/// Ends the program with status 130 if `result` is an interrupt, once everything the console
+/// holds (its terminal, its log) is put back; else hands `result` back.
+pub fn exit_if_interrupted(result: Result<()>) -> Result<()> {
+    if result.as_ref().is_err_and(|e| e.is::<Interrupted>()) {
+        std::process::exit(130);
+    }
+    result
+}
 
 /// How the console is started.
 pub struct Options {
@@ -55,9 +70,28 @@ pub async fn run(opts: Options) -> Result<()> {
     let scenario = opts.case.scenarios.get(opts.scenario).context("the case has no such scenario")?;
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
         .with_context(|| format!("case {}: scenario {}", opts.case.id, opts.scenario))?;
-    let mut app = App::new(opts.case.clone(), opts.scenario, catalog, world, TICK);
+    let mut app = App::new(opts.case.clone(), opts.scenario, catalog, world);
+    let journal = journal::Target::new(
+        opts.journal.clone(),
+        &opts.case_spec,
+        &opts.case,
+        opts.scenario,
+        opts.engine_settings.clone(),
+    );
+    if !opts.replay.is_empty() {
+        journal.same_case().map_err(anyhow::Error::msg)?;
+    }
+    app.ahead.replay(opts.replay.clone());
+    // Said before the first question, not after the first answer is lost.
+    if let Err(e) = journal.check() {
+        app::update(&mut app, Action::JournalFailed(e));
+    }
     let worker = Worker::new(opts.reasoner.clone(), opts.learner, opts.case.clone(), opts.scenario, opts.robot_step);
-    if opts.plain { plain(&mut app, &worker, &opts).await } else { console(&mut app, &worker, &opts).await }
+    if opts.plain {
+        plain(&mut app, &worker, &journal).await
+    } else {
+        console(&mut app, &worker, &journal, &opts.theme).await
+    }
 }
 
 /// Runs the effects' work. Every piece of work owns what it needs, so it can run as a task.
@@ -138,14 +172,13 @@ impl Worker {
 }
 
 /// Starts each effect as a task that reports back on `tx` (a task that dies reports that too);
-/// the journal is written at once, except while a journal is being replayed.
+/// the journal is written at once.
 fn start(
     effects: Vec<Effect>,
     app: &App,
     worker: &Worker,
-    opts: &Options,
+    journal: &journal::Target,
     tx: &mpsc::UnboundedSender<Action>,
-    replaying: bool,
 ) {
     for effect in effects {
         let (w, tx) = (worker.clone(), tx.clone());
@@ -153,7 +186,9 @@ fn start(
             Effect::Prepare | Effect::Answer { .. } | Effect::Plan { .. } => {
                 let report = tx.clone();
                 let task = tokio::spawn(async move {
+                    let began = std::time::Instant::now();
                     if let Some(a) = w.perform(effect).await {
+                        let _ = report.send(Action::EngineTime(began.elapsed()));
                         let _ = report.send(a);
                     }
                 });
@@ -163,38 +198,36 @@ fn start(
                     }
                 });
             }
-            Effect::Journal if replaying => {}
             Effect::Execute { plan } => {
                 tokio::spawn(async move { w.execute(plan, tx).await });
             }
-            Effect::Journal => {
-                if let Err(e) =
-                    journal::write(&opts.journal, &opts.case_spec, app.scenario, &opts.engine_settings, &app.transcript)
-                {
-                    let _ = tx.send(Action::JournalFailed(e));
-                }
-            }
+            Effect::Journal => match journal.write(&app.transcript) {
+                Err(e) => drop(tx.send(Action::JournalFailed(e))),
+                Ok(()) if app.unsaved => drop(tx.send(Action::JournalSaved)),
+                Ok(()) => {}
+            },
         }
     }
 }
 
-async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
+async fn console(app: &mut App, worker: &Worker, journal: &journal::Target, theme: &Theme) -> Result<()> {
     let mut terminal = ratatui::init();
     let (tx, mut rx) = mpsc::unbounded_channel();
-    let mut replay = opts.replay.clone().into_iter();
-    start(vec![Effect::Prepare], app, worker, opts, &tx, false);
+    start(vec![Effect::Prepare], app, worker, journal, &tx);
     let mut events = EventStream::new();
     let mut ticks = tokio::time::interval(TICK);
+    // The tick only turns the spinner: after an idle spell it must not fire the missed ones.
+    ticks.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let result: Result<()> = async {
         let mut dirty = true;
         let mut logged = 0;
         loop {
             if dirty {
-                terminal.draw(|f| view::draw(f, app, &opts.theme))?;
+                terminal.draw(|f| view::draw(f, app, theme))?;
                 dirty = false;
             }
             if app.quit {
-                return Ok(());
+                return if app.interrupted { Err(Interrupted.into()) } else { Ok(()) };
             }
             let action = tokio::select! {
                 Some(event) = events.next() => match event? {
@@ -207,9 +240,7 @@ async fn console(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
             };
             if let Some(a) = action {
                 let effects = app::update(app, a);
-                start(effects, app, worker, opts, &tx, replay.len() > 0);
-                let next = replay_next(app, &mut replay);
-                start(next, app, worker, opts, &tx, replay.len() > 0);
+                start(effects, app, worker, journal, &tx);
                 logged = trace_new_lines(app, logged);
                 dirty = true;
             }
@@ -243,39 +274,20 @@ fn trace_new_lines(app: &App, from: usize) -> usize {
     app.log.len()
 }
 
-/// While replaying a journal: the next saved answer, once a question is waiting. If the engine
-/// asks something else than the journal recorded, the replay stops there and says so.
-fn replay_next(app: &mut App, replay: &mut std::vec::IntoIter<journal::Recorded>) -> Vec<Effect> {
-    let (app::Phase::Asking(q), Some(session)) = (&app.phase, &app.session) else { return Vec::new() };
-    let asked = session.questions[*q].question.text.clone();
-    match replay.next() {
-        Some((recorded, _)) if !recorded.is_empty() && recorded != asked => {
-            let left = replay.len() + 1;
-            replay.for_each(drop);
-            app.log.push(format!("warning: resume stopped: the journal's next question was \"{recorded}\", the engine now asks \"{asked}\"; {left} answers not replayed"));
-            Vec::new()
-        }
-        Some((_, answer)) => {
-            let c = match answer {
-                Some(crate::learner::Answer::Yes) => keys::Command::Yes,
-                Some(crate::learner::Answer::No) => keys::Command::No,
-                None => keys::Command::Skip,
-            };
-            app::update(app, Action::Command(c))
-        }
-        None => Vec::new(),
-    }
-}
-
 /// The line-oriented console: the same states and keys, printed and read a line at a time.
-async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
+async fn plain(app: &mut App, worker: &Worker, journal: &journal::Target) -> Result<()> {
     use tokio::io::{AsyncBufReadExt, BufReader};
     let (tx, mut rx) = mpsc::unbounded_channel();
-    let mut replay = opts.replay.clone().into_iter();
     let mut input = BufReader::new(tokio::io::stdin()).lines();
     let mut printed = 0;
-    start(vec![Effect::Prepare], app, worker, opts, &tx, false);
+    start(vec![Effect::Prepare], app, worker, journal, &tx);
     loop {
+        // What has already come back (a journal that failed, say) is taken in before anything
+        // is printed or asked.
+        while let Ok(a) = rx.try_recv() {
+            let effects = app::update(app, a);
+            start(effects, app, worker, journal, &tx);
+        }
         for line in &app.log[printed..] {
             println!("{line}");
         }
@@ -283,20 +295,25 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
         if app.quit || matches!(app.phase, app::Phase::Done) || app.error.is_some() {
             return app.error.clone().map_or(Ok(()), |e| Err(anyhow::anyhow!(e)));
         }
-        let waiting = matches!(app.phase, app::Phase::Asking(_) | app::Phase::PlanShown(_)) || app.confirm_quit;
-        let action = if waiting && replay_pending(app, &replay) {
-            None
-        } else if waiting {
+        // The robot's work is watched, not interrupted: input is read only when a question or
+        // the plan waits.
+        let waiting = matches!(app.phase, app::Phase::Asking(_) | app::Phase::PlanShown(_));
+        let action = if waiting {
             if let (app::Phase::Asking(q), Some(s)) = (&app.phase, &app.session) {
                 // What the candidates panel shows, in words: the asked category's leading groups.
                 let f = s.questions[*q].factor;
                 let top: Vec<String> =
                     s.candidates(f).iter().take(3).map(|(text, p)| format!("{:.0}% {text}", 100.0 * p)).collect();
                 println!("candidates for {}: {}", s.factors[f].label, top.join("; "));
-                println!("Q{}: {}  [y/n/s/u/q/?]", app.asked() + 1, s.questions[*q].question.text);
-            } else if !app.confirm_quit {
+                println!("Q{}: {}  {}", app.asked() + 1, s.questions[*q].question.text, keys::prompt(app));
+            } else {
                 print_plan(app);
-                println!("accept the plan? [a/u/q/?]");
+                match &app.plan {
+                    Some(p) if p.placements.is_empty() => {
+                        println!("nothing to send: no object of the plan fits {}", keys::prompt(app))
+                    }
+                    _ => println!("accept the plan? {}", keys::prompt(app)),
+                }
             }
             let Some(line) = input.next_line().await? else { return Ok(()) };
             let key = line.trim().chars().next().unwrap_or(' ');
@@ -317,15 +334,9 @@ async fn plain(app: &mut App, worker: &Worker, opts: &Options) -> Result<()> {
         };
         if let Some(a) = action {
             let effects = app::update(app, a);
-            start(effects, app, worker, opts, &tx, replay.len() > 0);
+            start(effects, app, worker, journal, &tx);
         }
-        let next = replay_next(app, &mut replay);
-        start(next, app, worker, opts, &tx, replay.len() > 0);
     }
-}
-
-fn replay_pending(app: &App, replay: &std::vec::IntoIter<journal::Recorded>) -> bool {
-    matches!(app.phase, app::Phase::Asking(_)) && replay.len() > 0
 }
 
 fn print_plan(app: &App) {

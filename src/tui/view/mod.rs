@@ -1,6 +1,7 @@
 //! Drawing the console: a pure function of the state (`draw`), one function per panel. The
 //! layout fits 80×24 and shows everything at 120×40; smaller terminals get a message instead.
 
+pub mod fit;
 mod panels;
 mod shelf;
 
@@ -8,11 +9,13 @@ use ratatui::Frame;
 use ratatui::layout::{Constraint, Direction, Layout, Rect};
 use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Borders, Clear, Paragraph, Wrap};
+use ratatui::widgets::{Block, Borders, Clear, Paragraph};
 
 use super::app::{App, Phase};
-use super::keys::{self, KEYS};
+use super::keys::{self, Command, KEYS};
 use super::theme::Theme;
+use crate::fridge::Location;
+use fit::Overflow;
 
 /// The smallest terminal the console draws in.
 pub const MIN_WIDTH: u16 = 80;
@@ -27,11 +30,13 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
         return;
     }
     let tall = area.height >= 36;
+    // The question panel is as tall as the question and its keys need: they always show.
+    let (question_title, question) = panels::question(app, theme, area.width.saturating_sub(2) as usize);
     let rows = Layout::default()
         .direction(Direction::Vertical)
         .constraints([
             Constraint::Min(5),
-            Constraint::Length(4),
+            Constraint::Length((question.len() as u16 + 2).max(4)),
             Constraint::Length(if tall { 12 } else { 10 }),
             Constraint::Length(if tall { 7 } else { 3 }),
             Constraint::Length(1),
@@ -47,24 +52,52 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
         .split(rows[2]);
     panels::demonstrations(frame, top[0], app, theme);
     panels::candidates(frame, top[1], app, theme);
-    panels::question(frame, rows[1], app, theme);
+    show(frame, rows[1], &question_title, question, Overflow::Wrap, theme);
     shelf::map(frame, bottom[0], app, theme);
     shelf::plan_list(frame, bottom[1], app, theme);
     panels::log(frame, rows[3], app, theme);
     status(frame, rows[4], app, theme);
-    if app.help {
+    if app.confirm_quit {
+        confirm_quit(frame, area, app, theme);
+    } else if app.help {
         help(frame, area, app, theme);
     } else if let Some(e) = &app.error {
         error(frame, area, e, theme);
     }
 }
 
-/// A bordered block with a title, in the theme's colours.
-fn panel<'a>(title: &'a str, theme: &Theme) -> Block<'a> {
-    Block::default()
-        .borders(Borders::ALL)
-        .border_style(theme.border())
-        .title(Span::styled(format!(" {title} "), theme.title()))
+/// A bordered block with a title that fits its width, in the theme's colours.
+fn panel(title: &str, width: u16, theme: &Theme) -> Block<'static> {
+    let title = fit::cut(&format!(" {title} "), width.saturating_sub(2) as usize);
+    Block::default().borders(Borders::ALL).border_style(theme.border()).title(Span::styled(title, theme.title()))
+}
+
+/// Draws `lines` in a panel, wrapped or cut to its inner width and clipped to its inner height
+/// (see `fit`): the one way every panel puts text on screen.
+pub(in crate::tui) fn show(
+    frame: &mut Frame,
+    area: Rect,
+    title: &str,
+    lines: Vec<Line>,
+    overflow: Overflow,
+    theme: &Theme,
+) {
+    let block = panel(title, area.width, theme);
+    let inner = block.inner(area);
+    let lines = fit::fit(lines, inner.width as usize, inner.height as usize, overflow);
+    frame.render_widget(Paragraph::new(lines).block(block), area);
+}
+
+/// Short names for half-shelves, for where the full ones do not fit.
+fn short(l: Location) -> &'static str {
+    match l {
+        Location::TopLeft => "top L",
+        Location::TopRight => "top R",
+        Location::MiddleLeft => "mid L",
+        Location::MiddleRight => "mid R",
+        Location::BottomLeft => "bot L",
+        Location::BottomRight => "bot R",
+    }
 }
 
 /// What the engine is doing, in a word, with a spinner while it works.
@@ -86,16 +119,25 @@ fn status(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let spin = if busy { SPINNER[(app.ticks % 4) as usize] } else { " " };
     let mut spans = vec![
         Span::styled(format!(" {spin} {word} "), theme.accent().add_modifier(Modifier::REVERSED)),
-        Span::styled(format!(" {} asked · {:.1} s ", app.asked(), app.elapsed().as_secs_f64()), theme.text()),
+        Span::styled(format!(" {} asked · engine {} ", app.asked(), duration(app.engine_time)), theme.text()),
     ];
+    if app.unsaved {
+        spans.push(Span::styled(" ⚠ answers not saved ", theme.error()));
+    }
     for (key, hint) in keys::hints(app) {
         spans.push(Span::styled(format!(" {key}"), theme.accent()));
         spans.push(Span::styled(format!(" {hint}"), theme.dim()));
     }
-    frame.render_widget(Paragraph::new(Line::from(spans)), area);
+    let lines = fit::fit(vec![Line::from(spans)], area.width as usize, area.height as usize, Overflow::Cut);
+    frame.render_widget(Paragraph::new(lines), area);
 }
 
-fn centred(area: Rect, width: u16, height: u16) -> Rect {
+/// A duration as the operator reads it: milliseconds below a second, else tenths of seconds.
+fn duration(d: std::time::Duration) -> String {
+    if d.as_millis() < 1000 { format!("{} ms", d.as_millis()) } else { format!("{:.1} s", d.as_secs_f64()) }
+}
+
+pub(in crate::tui) fn centred(area: Rect, width: u16, height: u16) -> Rect {
     let w = width.min(area.width);
     let h = height.min(area.height);
     Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h }
@@ -114,18 +156,43 @@ fn help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         .collect();
     let rect = centred(area, 64, lines.len() as u16 + 2);
     frame.render_widget(Clear, rect);
-    frame.render_widget(Paragraph::new(lines).block(panel("Keys (? or Esc to close)", theme)), rect);
+    show(frame, rect, "Keys (? or Esc to close)", lines, Overflow::Cut, theme);
+}
+
+/// A box over the middle of the screen, as tall as its text needs (while the screen has room).
+fn message_box(frame: &mut Frame, area: Rect, title: &str, text: &[Line], theme: &Theme) {
+    let room = 70.min(area.width).saturating_sub(2) as usize;
+    let lines: Vec<Line> = text.iter().flat_map(|l| fit::wrap(l.clone(), room)).collect();
+    let rect = centred(area, 70, lines.len() as u16 + 2);
+    frame.render_widget(Clear, rect);
+    show(frame, rect, title, lines, Overflow::Wrap, theme);
 }
 
 fn error(frame: &mut Frame, area: Rect, message: &str, theme: &Theme) {
-    let rect = centred(area, 70, 7);
-    frame.render_widget(Clear, rect);
-    let text = vec![
+    let text = [
         Line::from(Span::styled(format!("✗ {message}"), theme.error())),
         Line::from(""),
         Line::from(Span::styled("Esc closes this; your answers so far are kept.", theme.dim())),
     ];
-    frame.render_widget(Paragraph::new(text).wrap(Wrap { trim: true }).block(panel("Error", theme)), rect);
+    message_box(frame, area, "Error", &text, theme);
+}
+
+/// Asks whether to quit while the robot works; the robot's progress goes on under it.
+fn confirm_quit(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+    let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
+    let done = match app.phase {
+        Phase::Executing { done } => done,
+        _ => total,
+    };
+    let text = [
+        Line::from(Span::styled(
+            format!("The robot has placed {done} of {total} objects; quitting stops it where it is."),
+            theme.text(),
+        )),
+        Line::from(""),
+        Line::from(Span::styled(keys::offered(app, &[Command::QuitNow, Command::KeepWorking]), theme.accent())),
+    ];
+    message_box(frame, area, "Quit while the robot works?", &text, theme);
 }
 
 fn too_small(frame: &mut Frame, area: Rect, theme: &Theme) {
@@ -133,7 +200,13 @@ fn too_small(frame: &mut Frame, area: Rect, theme: &Theme) {
         "The terminal is {}×{}; the console needs at least {MIN_WIDTH}×{MIN_HEIGHT}. Make the window larger (or run with --plain).",
         area.width, area.height
     );
-    frame.render_widget(Paragraph::new(text).style(theme.error()).wrap(Wrap { trim: true }), area);
+    let lines = fit::fit(
+        vec![Line::from(Span::styled(text, theme.error()))],
+        area.width as usize,
+        area.height as usize,
+        Overflow::Wrap,
+    );
+    frame.render_widget(Paragraph::new(lines), area);
 }
 
 #[cfg(test)]

@@ -30,7 +30,7 @@ fn new_app() -> App {
     let catalog = Catalog::builtin();
     let case = bundled_case();
     let world = World::from_state(Fridge2D::benchmark(), catalog, &case.scenarios[0].initial).unwrap();
-    App::new(case, 0, catalog, world, Duration::from_millis(250))
+    App::new(case, 0, catalog, world)
 }
 
 /// Runs effects the way the console's worker does, and feeds their results back.
@@ -270,10 +270,14 @@ fn keys_only_act_where_they_make_sense() {
     assert_eq!(command_for(&app, KeyEvent::from(KeyCode::Esc)), Some(Command::Close));
     press(&mut app, Command::Close);
     assert_eq!(command_for(&app, key('y')), Some(Command::Yes));
-    // While an answer is being taken in, nothing can be undone or answered again.
+    // While an answer is being taken in, the next one is queued, and only that can be undone.
     update(&mut app, Action::Command(Command::Yes));
     assert!(matches!(app.phase, Phase::Thinking(_)));
-    assert_eq!((command_for(&app, key('u')), command_for(&app, key('n'))), (None, None));
+    assert_eq!((command_for(&app, key('u')), command_for(&app, key('n'))), (None, Some(Command::No)));
+    update(&mut app, Action::Command(Command::No));
+    assert_eq!(command_for(&app, key('u')), Some(Command::Undo));
+    update(&mut app, Action::Command(Command::Undo));
+    assert!(app.ahead.is_empty() && app.asked() == 1);
     // Accepting twice sends the plan once; during the robot's work q asks, Ctrl-C quits at once.
     let mut app = stopped();
     assert_eq!(update(&mut app, Action::Command(Command::Accept)).len(), 1);
@@ -307,4 +311,261 @@ fn objects_that_do_not_fit_are_flagged_on_the_map_even_at_80x24() {
             "{size:?}: the plan list says so too"
         );
     }
+}
+
+/// The rows of the panel whose top border holds `title`, inside its borders.
+fn panel_rows(buf: &Buffer, title: &str) -> Vec<String> {
+    let rows = text_rows(buf);
+    let Some((top, x0)) = rows.iter().enumerate().find_map(|(y, r)| {
+        let chars: Vec<char> = r.chars().collect();
+        let t: Vec<char> = format!("┌ {title}").chars().collect();
+        (0..chars.len().saturating_sub(t.len() - 1)).find(|&x| chars[x..x + t.len()] == t[..]).map(|x| (y, x))
+    }) else {
+        return Vec::new();
+    };
+    let chars = |y: usize| rows[y].chars().collect::<Vec<char>>();
+    let x1 = (x0 + 1..chars(top).len()).find(|&x| chars(top)[x] == '┐').unwrap_or(chars(top).len());
+    (top + 1..rows.len()).take_while(|&y| chars(y)[x0] == '│').map(|y| chars(y)[x0 + 1..x1].iter().collect()).collect()
+}
+
+/// Every state the console can be in while it asks, for a few cases and ways of answering.
+fn asking_states() -> Vec<App> {
+    let cases = parse("bundled", include_str!("../../../assets/benchmark-seed1.json")).unwrap();
+    let mut states = Vec::new();
+    for case in cases.into_iter().take(12) {
+        for answers in [[Command::Yes; 3], [Command::No; 3], [Command::No, Command::Yes, Command::No]] {
+            let catalog = Catalog::builtin();
+            let world = World::from_state(Fridge2D::benchmark(), catalog, &case.scenarios[0].initial).unwrap();
+            let mut app = App::new(case.clone(), 0, catalog, world);
+            run(&mut app, vec![Effect::Prepare]);
+            for a in answers {
+                if !matches!(app.phase, Phase::Asking(_)) {
+                    break;
+                }
+                states.push(app.clone());
+                press(&mut app, a);
+            }
+        }
+    }
+    states
+}
+
+#[test]
+fn two_different_candidates_never_look_alike() {
+    let theme = Theme::builtin("default").unwrap();
+    let mut checked = 0;
+    for app in asking_states() {
+        for size in SIZES {
+            let t = render(&app, &theme, size);
+            let mut seen: Vec<String> = Vec::new();
+            for row in panel_rows(t.backend().buffer(), "Candidates") {
+                if !row.starts_with(' ') {
+                    seen.clear(); // a category's heading: its candidates follow
+                } else if let Some((_, text)) = row.split_once("% ") {
+                    let text = text.trim_end().to_string();
+                    assert!(
+                        !seen.contains(&text),
+                        "case {} at {size:?}: {text:?} twice:\n{}",
+                        app.case.id,
+                        t.backend()
+                    );
+                    seen.push(text);
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked > 100, "{checked} candidate rows checked");
+}
+
+#[test]
+fn the_question_and_its_keys_always_show_whole_at_80x24() {
+    let theme = Theme::builtin("default").unwrap();
+    let app = prepared();
+    let session = app.session.clone().unwrap();
+    for q in 0..session.questions.len() {
+        let mut app = app.clone();
+        app.phase = Phase::Asking(q);
+        let t = render(&app, &theme, (80, 24));
+        let shown = panel_rows(t.backend().buffer(), &format!("Question {}", app.asked() + 1)).join(" ");
+        let words = |s: &str| s.split_whitespace().map(str::to_string).collect::<Vec<_>>().join(" ");
+        let text = &session.questions[q].question.text;
+        assert!(words(&shown).contains(&words(text)), "{text:?} is not whole:\n{}", t.backend());
+        assert!(shown.contains("[y] yes") && shown.contains("[n] no"), "the keys:\n{}", t.backend());
+    }
+}
+
+#[test]
+fn cut_text_ends_in_a_mark_at_80x24() {
+    let theme = Theme::builtin("default").unwrap();
+    let app = stopped();
+    let t = render(&app, &theme, (80, 24));
+    let buf = t.backend().buffer();
+    // Each plan row ends with a whole place (its full or short name) or with the mark.
+    let places: Vec<String> = crate::fridge::Location::ALL
+        .iter()
+        .flat_map(|l| [l.name().to_string(), super::short(*l).to_string()])
+        .collect();
+    for row in panel_rows(buf, "Plan").iter().map(|r| r.trim_end()).filter(|r| r.contains('→')) {
+        assert!(places.iter().any(|p| row.ends_with(p.as_str())) || row.ends_with('…'), "{row:?}:\n{}", t.backend());
+    }
+    // The legend's last line says what planned and placed objects look like, or is marked.
+    let map = panel_rows(buf, "Shelf map");
+    let last = map.iter().rev().map(|r| r.trim_end()).find(|r| !r.is_empty()).unwrap();
+    assert!(last.ends_with("placed") || last.ends_with('…'), "{last:?}:\n{}", t.backend());
+    // Each log row is its whole line, or the line's beginning and the mark.
+    let mut app = prepared();
+    app.log.push(format!("a long line that cannot fit in the log at this width {}", "and goes on ".repeat(6)));
+    let t = render(&app, &theme, (80, 24));
+    for row in panel_rows(t.backend().buffer(), "Log") {
+        let row = row.trim_end();
+        let whole = app.log.iter().any(|l| l == row);
+        let marked = row.strip_suffix('…').is_some_and(|r| app.log.iter().any(|l| l.starts_with(r)));
+        assert!(whole || marked, "{row:?}:\n{}", t.backend());
+    }
+}
+
+#[test]
+fn the_status_line_counts_engine_time_not_the_operators_idle_time() {
+    let theme = Theme::builtin("default").unwrap();
+    let status = |app: &App| text_rows(render(app, &theme, (120, 40)).backend().buffer()).pop().unwrap();
+    let mut app = prepared();
+    let before = status(&app);
+    // The operator thinks for a long while: ticks pass, the engine does nothing.
+    for _ in 0..120 {
+        update(&mut app, Action::Tick);
+    }
+    assert_eq!(status(&app), before);
+    assert!(before.contains("engine 0 ms"), "the time says what it measures: {before}");
+    update(&mut app, Action::EngineTime(Duration::from_millis(1500)));
+    assert!(status(&app).contains("engine 1.5 s"), "{}", status(&app));
+}
+
+/// Answers yes, then types `keys` as keys while the engine takes that in; returns the work to run.
+fn answer_and_type_ahead(app: &mut App, keys: &str) -> Vec<Effect> {
+    use crate::tui::keys::command_for;
+    use crossterm::event::{KeyCode, KeyEvent};
+    let mut effects = update(app, Action::Command(Command::Yes));
+    assert!(matches!(app.phase, Phase::Thinking(_)));
+    for c in keys.chars() {
+        let command = command_for(app, KeyEvent::from(KeyCode::Char(c))).expect("an answer key works while thinking");
+        effects.extend(update(app, Action::Command(command)));
+    }
+    effects
+}
+
+#[test]
+fn answers_typed_while_the_engine_works_are_queued_and_applied_in_order() {
+    use crate::learner::Answer;
+    let mut app = prepared();
+    let effects = answer_and_type_ahead(&mut app, "nsn");
+    assert_eq!(app.asked(), 1, "typed-ahead answers wait for their questions");
+    run(&mut app, effects);
+    let answers: Vec<Option<Answer>> = app.transcript.iter().map(|e| e.answer).collect();
+    assert_eq!(answers[..4], [Some(Answer::Yes), Some(Answer::No), None, Some(Answer::No)]);
+    assert!(app.log.iter().any(|l| l.starts_with("typed ahead")), "{:?}", app.log);
+}
+
+#[test]
+fn answers_typed_ahead_past_the_last_question_are_refused_visibly() {
+    let mut app = prepared();
+    let effects = answer_and_type_ahead(&mut app, &"y".repeat(15));
+    run(&mut app, effects);
+    assert!(matches!(app.phase, Phase::PlanShown(_)), "{:?}", app.phase);
+    let unused = 16 - app.asked();
+    let said = format!("{unused} answers typed ahead were not used");
+    assert!(app.log.iter().any(|l| l.contains(&said)), "{said:?} not in {:?}", app.log);
+}
+
+#[test]
+fn quitting_while_the_robot_works_asks_in_a_box_with_its_own_keys() {
+    use crate::tui::keys::command_for;
+    use crossterm::event::{KeyCode, KeyEvent};
+    let key = |c: char| KeyEvent::from(KeyCode::Char(c));
+    let mut app = stopped();
+    press(&mut app, Command::Accept);
+    let q = command_for(&app, key('q')).unwrap();
+    press(&mut app, q);
+    assert!(!app.quit);
+    // The robot goes on working and logging; the question stays on screen.
+    for i in 0..3 {
+        update(&mut app, Action::RobotStep(i));
+    }
+    let theme = Theme::builtin("default").unwrap();
+    for size in SIZES {
+        let t = render(&app, &theme, size);
+        let box_rows = panel_rows(t.backend().buffer(), "Quit while the robot works?").join("\n");
+        assert!(
+            box_rows.contains("[y] quit now") && box_rows.contains("[n/Esc] keep working"),
+            "{size:?}:\n{}",
+            t.backend()
+        );
+    }
+    snapshot("quit_confirm", &app);
+    // Only its keys act: s, u or a do nothing, n and Esc carry on, y quits.
+    for other in ['s', 'u', 'a', 'q', '?'] {
+        assert_eq!(command_for(&app, key(other)), None, "{other}");
+    }
+    let n = command_for(&app, key('n')).unwrap();
+    press(&mut app, n);
+    assert!(!app.confirm_quit && !app.quit);
+    press(&mut app, q);
+    let esc = command_for(&app, KeyEvent::from(KeyCode::Esc)).unwrap();
+    press(&mut app, esc);
+    assert!(!app.confirm_quit && !app.quit);
+    press(&mut app, q);
+    let y = command_for(&app, key('y')).unwrap();
+    press(&mut app, y);
+    assert!(app.quit);
+}
+
+#[test]
+fn when_no_object_of_the_plan_fits_accepting_is_not_offered() {
+    let mut app = stopped();
+    let plan = app.plan.as_mut().unwrap();
+    plan.unplaced.extend(plan.placements.drain(..).map(|p| p.object));
+    let theme = Theme::builtin("default").unwrap();
+    for size in SIZES {
+        let t = render(&app, &theme, size);
+        let screen = format!("{}", t.backend());
+        assert!(!screen.contains("[a]") && !screen.contains(" a accept"), "{size:?}:\n{screen}");
+        assert!(screen.contains("[u] undo") && screen.contains("no object of the plan fits"), "{size:?}:\n{screen}");
+    }
+    assert_eq!(crate::tui::keys::prompt(&app), "[u/?/q]", "the line-by-line prompt offers the same");
+    let stopped = stopped();
+    assert_eq!(crate::tui::keys::prompt(&stopped), "[u/a/?/q]");
+}
+
+#[test]
+fn a_stop_at_the_question_limit_is_marked_as_a_warning() {
+    use crate::learner::StopReason;
+    let theme = Theme::builtin("default").unwrap();
+    let mut app = stopped();
+    let row = |app: &App| {
+        let t = render(app, &theme, (120, 40));
+        let y = text_rows(t.backend().buffer()).iter().position(|r| r.contains("Stopped after")).unwrap() + 1;
+        (text_rows(t.backend().buffer())[y].clone(), t.backend().buffer()[(1, y as u16)].clone())
+    };
+    let (text, _) = row(&app);
+    assert!(text.contains("│✓ confident"), "{text}");
+    app.phase = Phase::PlanShown(StopReason::QuestionCap { asked: 10, expected_disadvantage: 0.16 });
+    let (text, cell) = row(&app);
+    assert!(text.contains("│⚠ question limit reached") && !text.contains('✓'), "{text}");
+    assert_eq!(cell.fg, theme.error, "a warning looks like one");
+    app.phase = Phase::PlanShown(StopReason::NothingToAsk { expected_disadvantage: 0.16 });
+    assert!(row(&app).0.contains("│⚠ no question left"));
+}
+
+#[test]
+fn a_journal_that_cannot_be_written_is_said_once_and_stays_on_the_status_line() {
+    let theme = Theme::builtin("default").unwrap();
+    let status = |app: &App| text_rows(render(app, &theme, (80, 24)).backend().buffer()).pop().unwrap();
+    let mut app = prepared();
+    for _ in 0..3 {
+        update(&mut app, Action::JournalFailed("journal /x/j.json: Not a directory".into()));
+    }
+    assert_eq!(app.log.iter().filter(|l| l.contains("answers are not being saved")).count(), 1);
+    assert!(status(&app).contains("⚠ answers not saved"), "{}", status(&app));
+    update(&mut app, Action::JournalSaved);
+    assert!(!status(&app).contains("not saved") && app.log.last().unwrap().contains("written again"));
 }
