@@ -17,6 +17,7 @@ use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
 use crate::reasoner::prior::Prior;
 use crate::reasoner::{Context, Reasoner};
 use crate::rng::Rng;
+use crate::user::literal::LiteralUser;
 use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
 use crate::words::count;
 use crate::world::{Fridge2D, World, complete, grounding, picture, refine};
@@ -102,7 +103,7 @@ pub struct LearnArgs {
     /// Which scenario of the case to solve.
     #[arg(long, default_value_t = 0)]
     pub scenario: usize,
-    /// Who answers: interactive, oracle, noisy:P or coin.
+    /// Who answers: interactive, oracle, literal (reads the words with its own semantics), noisy:P or coin.
     #[arg(long, default_value = "oracle")]
     pub user: String,
     /// Which method learns.
@@ -255,6 +256,10 @@ pub struct BenchArgs {
     /// Answer by coin flip instead (a user who tells nothing).
     #[arg(long)]
     pub coin: bool,
+    /// Answer as a person who reads each question's words literally, with a reading of its own
+    /// (`user::literal`), instead of the engine's question language.
+    #[arg(long, conflicts_with = "coin")]
+    pub literal: bool,
     /// Methods to run, comma-separated (default: all).
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<String>,
@@ -371,10 +376,11 @@ fn make_user(spec: &str, case: &Case, seed: u64) -> Result<Box<dyn User>> {
         "interactive" => Box::new(TerminalUser::new(std::io::stdin().lock(), std::io::stdout())),
         "oracle" => Box::new(SimulatedUser::oracle(truth()?)),
         "coin" => Box::new(CoinFlipUser(Rng::new(seed))),
+        "literal" => Box::new(LiteralUser::new(truth()?, Catalog::builtin())),
         s => match s.strip_prefix("noisy:").map(|p| values::NOISE.parse(p)) {
             Some(Ok(p)) => Box::new(SimulatedUser::noisy(truth()?, p, seed)),
             _ => bail!(
-                "--user: expected interactive, oracle, coin or noisy:P with P {}, got '{spec}'",
+                "--user: expected interactive, oracle, literal, coin or noisy:P with P {}, got '{spec}'",
                 values::NOISE.describe()
             ),
         },
@@ -779,6 +785,8 @@ async fn bench(args: BenchArgs) -> Result<()> {
                     .with_context(|| format!("{}: case {}: gt_preference", dataset.display(), case.id))?;
                 let mut user: Box<dyn User> = if args.coin {
                     Box::new(CoinFlipUser(Rng::new(seed)))
+                } else if args.literal {
+                    Box::new(LiteralUser::new(truth, Catalog::builtin()))
                 } else {
                     Box::new(SimulatedUser::noisy(truth, args.noise, seed))
                 };
