@@ -11,7 +11,7 @@ use apricot::learner::{LearnerConfig, Session};
 use apricot::plan::SemanticPlan;
 use apricot::preference::Preference;
 use apricot::reasoner::embedded::{Embedded, EmbeddedConfig};
-use apricot::reasoner::{Context, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError};
+use apricot::reasoner::{Context, ErrorKind, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError, Usage};
 
 fn shipped() -> Vec<Case> {
     dataset::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json")).unwrap()
@@ -54,6 +54,7 @@ enum Fault {
     NoFactors,
     NanPrior,
     ScoreAboveOne,
+    ShortBatch,
     NanLikelihood,
 }
 
@@ -77,9 +78,18 @@ impl Reasoner for Faulty {
         self.inner.plan(ctx, pref, feedback).await
     }
 
-    async fn score(&self, ctx: Context<'_>, plan: &SemanticPlan, pref: &Preference) -> Result<f64, ReasonerError> {
-        let s = self.inner.score(ctx, plan, pref).await?;
-        Ok(if matches!(self.fault, Fault::ScoreAboveOne) { s + 1.5 } else { s })
+    async fn score(
+        &self,
+        ctx: Context<'_>,
+        plan: &SemanticPlan,
+        prefs: &[Preference],
+    ) -> Result<Vec<f64>, ReasonerError> {
+        let s = self.inner.score(ctx, plan, prefs).await?;
+        Ok(match self.fault {
+            Fault::ScoreAboveOne => s.into_iter().map(|s| s + 1.5).collect(),
+            Fault::ShortBatch => s[1..].to_vec(),
+            _ => s,
+        })
     }
 
     async fn questions(
@@ -92,9 +102,18 @@ impl Reasoner for Faulty {
         self.inner.questions(ctx, a, b, max).await
     }
 
-    async fn p_yes(&self, ctx: Context<'_>, question: &Question, pref: &Preference) -> Result<f64, ReasonerError> {
-        let p = self.inner.p_yes(ctx, question, pref).await?;
-        Ok(if matches!(self.fault, Fault::NanLikelihood) { f64::NAN } else { p })
+    async fn p_yes(
+        &self,
+        ctx: Context<'_>,
+        question: &Question,
+        prefs: &[Preference],
+    ) -> Result<Vec<f64>, ReasonerError> {
+        let p = self.inner.p_yes(ctx, question, prefs).await?;
+        Ok(if matches!(self.fault, Fault::NanLikelihood) { vec![f64::NAN; p.len()] } else { p })
+    }
+
+    fn usage(&self) -> Usage {
+        self.inner.usage()
     }
 }
 
@@ -108,7 +127,8 @@ fn a_reasoners_bad_numbers_are_errors_that_name_the_role() {
         (Fault::NoFactors, "propose", "no candidate"),
         (Fault::NanPrior, "propose", "NaN"),
         (Fault::ScoreAboveOne, "score", "between 0 and 1"),
-        (Fault::NanLikelihood, "p_yes", "NaN"),
+        (Fault::ShortBatch, "score", "for"),
+        (Fault::NanLikelihood, "likelihood", "NaN"),
     ] {
         let reasoner = Faulty { inner: Embedded::new(EmbeddedConfig::default()), fault };
         let err = match block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())) {
@@ -116,5 +136,37 @@ fn a_reasoners_bad_numbers_are_errors_that_name_the_role() {
             Err(e) => e.to_string(),
         };
         assert!(err.starts_with(role) && err.contains(words), "{err}");
+        let kind = block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())).err().map(|e| e.kind);
+        assert_eq!(kind, Some(ErrorKind::InvalidOutput));
     }
+}
+
+/// Preparing a session is a `Send` future, so it can be spawned on a multi-threaded runtime, and
+/// the reasoner's meter counts what it cost.
+#[test]
+fn preparing_is_send_and_metered() {
+    fn assert_send<T: Send>(t: T) -> T {
+        t
+    }
+    let cases = shipped();
+    let case = cases[0].clone();
+    let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).build().unwrap();
+    let reasoner = std::sync::Arc::new(Embedded::new(EmbeddedConfig::default()));
+    let spawned = reasoner.clone();
+    let prepared = rt.block_on(async move {
+        tokio::spawn(assert_send(async move {
+            let ctx = Context {
+                catalog: Catalog::builtin(),
+                demonstrations: &case.demonstrations,
+                scenario: &case.scenarios[0],
+            };
+            Session::prepare(spawned.as_ref(), ctx, LearnerConfig::default()).await.map(|s| s.plans.len())
+        }))
+        .await
+        .unwrap()
+    });
+    assert!(prepared.unwrap() > 0);
+    let usage = reasoner.usage();
+    assert_eq!(usage.roles[&apricot::reasoner::Role::Propose].calls, 1);
+    assert!(usage.roles[&apricot::reasoner::Role::Score].calls > 0);
 }

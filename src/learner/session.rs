@@ -11,7 +11,7 @@ use super::{Answer, LearnerConfig, Selection, StopReason};
 use crate::fridge::ObjectId;
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
-use crate::reasoner::{Context, Question, Reasoner, ReasonerError};
+use crate::reasoner::{Context, ErrorKind, Question, Reasoner, ReasonerError, Role};
 use crate::rng::Rng;
 
 #[derive(Clone, Debug)]
@@ -62,28 +62,30 @@ impl Session {
     ) -> Result<Session, ReasonerError> {
         let space = reasoner.propose(ctx).await?;
         if space.factors.is_empty() {
-            return Err(ReasonerError::Failed {
-                role: "propose",
-                message: "no candidate preference was proposed".into(),
-            });
+            return Err(ReasonerError::new(
+                Role::Propose,
+                ErrorKind::InvalidOutput,
+                "no candidate preference was proposed",
+            ));
         }
         for c in &space.components {
-            checked("propose", "a mixture component's weight", c.weight, f64::INFINITY)?;
+            checked(Role::Propose, "a mixture component's weight", c.weight, f64::INFINITY)?;
             for w in c.factor_weights.iter().flatten() {
-                checked("propose", "a mixture component's hypothesis weight", *w, f64::INFINITY)?;
+                checked(Role::Propose, "a mixture component's hypothesis weight", *w, f64::INFINITY)?;
             }
         }
         let mut factors: Vec<FactorBelief> = Vec::new();
         for f in space.factors {
             for h in &f.hypotheses {
-                checked("propose", &format!("the prior of a candidate for {}", f.label), h.prior, f64::INFINITY)?;
+                checked(Role::Propose, &format!("the prior of a candidate for {}", f.label), h.prior, f64::INFINITY)?;
             }
             let total: f64 = f.hypotheses.iter().map(|h| h.prior).sum();
             if f.hypotheses.is_empty() || !total.is_finite() || total <= 0.0 {
-                return Err(ReasonerError::Failed {
-                    role: "propose",
-                    message: format!("no candidate for {}", f.label),
-                });
+                return Err(ReasonerError::new(
+                    Role::Propose,
+                    ErrorKind::InvalidOutput,
+                    format!("no candidate for {}", f.label),
+                ));
             }
             let prior: Vec<f64> = f.hypotheses.iter().map(|h| h.prior / total).collect();
             factors.push(FactorBelief {
@@ -180,10 +182,11 @@ impl Session {
             return Ok(j);
         }
         for fi in 0..self.factors.len() {
-            let scores = join_all(self.factors[fi].hypotheses.iter().map(|h| reasoner.score(ctx, &plan, h))).await;
-            let row = scores
+            let hyps = &self.factors[fi].hypotheses;
+            let row = reasoner.score(ctx, &plan, hyps).await?;
+            let row = answers_for(Role::Score, "reward", row, hyps.len())?
                 .into_iter()
-                .map(|s| s.and_then(|s| checked("score", "a plan's reward", s, 1.0)))
+                .map(|s| checked(Role::Score, "a plan's reward", s, 1.0))
                 .collect::<Result<Vec<f64>, _>>()?;
             self.reward[fi].push(row);
         }
@@ -213,12 +216,11 @@ impl Session {
                 }
             }
             let hyps = &self.factors[fi].hypotheses;
-            let likelihoods =
-                join_all(fresh.iter().map(|q| join_all(hyps.iter().map(move |h| reasoner.p_yes(ctx, q, h))))).await;
+            let likelihoods = join_all(fresh.iter().map(|q| reasoner.p_yes(ctx, q, hyps))).await;
             for (question, ps) in fresh.into_iter().zip(likelihoods) {
-                let p_yes = ps
+                let p_yes = answers_for(Role::Likelihood, "answer likelihood", ps?, hyps.len())?
                     .into_iter()
-                    .map(|p| p.and_then(|p| checked("p_yes", "an answer likelihood", p, 1.0)))
+                    .map(|p| checked(Role::Likelihood, "an answer likelihood", p, 1.0))
                     .collect::<Result<Vec<f64>, _>>()?;
                 self.questions.push(QuestionEntry { question, factor: fi, p_yes });
             }
@@ -421,12 +423,25 @@ impl Session {
 
 /// A number a reasoner returned, checked to be finite and in [0, `max`]: a bad value is a
 /// clear error naming the role, never a panic or a silent NaN further on.
-fn checked(role: &'static str, what: &str, value: f64, max: f64) -> Result<f64, ReasonerError> {
+fn checked(role: Role, what: &str, value: f64, max: f64) -> Result<f64, ReasonerError> {
     if value.is_finite() && (0.0..=max).contains(&value) {
         Ok(value)
     } else {
         let range = if max.is_finite() { format!("between 0 and {max}") } else { "finite and not negative".into() };
-        Err(ReasonerError::Failed { role, message: format!("{what} is {value}; it must be {range}") })
+        Err(ReasonerError::new(role, ErrorKind::InvalidOutput, format!("{what} is {value}; it must be {range}")))
+    }
+}
+
+/// A batched role's answers, checked to be one per candidate asked about.
+fn answers_for(role: Role, what: &str, values: Vec<f64>, asked: usize) -> Result<Vec<f64>, ReasonerError> {
+    if values.len() == asked {
+        Ok(values)
+    } else {
+        Err(ReasonerError::new(
+            role,
+            ErrorKind::InvalidOutput,
+            format!("{} for {}", crate::words::count(values.len(), what), crate::words::count(asked, "candidate")),
+        ))
     }
 }
 

@@ -6,7 +6,10 @@
 use std::collections::BTreeMap;
 
 use super::prior::Prior;
-use super::{Context, Factor, Hypothesis, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError, evidence};
+use super::{
+    Context, ErrorKind, Factor, Hypothesis, HypothesisSpace, Meter, PlanFeedback, Question, Reasoner, ReasonerError,
+    Role, Usage, evidence,
+};
 use crate::fridge::{Category, Item, Location, LocationSet, Region};
 use crate::plan::{Action, SemanticPlan};
 use crate::preference::{Preference, Rule, RuleKind, all_rules, reward};
@@ -36,11 +39,20 @@ impl Default for EmbeddedConfig {
 #[derive(Clone, Debug, Default)]
 pub struct Embedded {
     pub config: EmbeddedConfig,
+    meter: Meter,
 }
 
 impl Embedded {
     pub fn new(config: EmbeddedConfig) -> Embedded {
-        Embedded { config }
+        Embedded { config, meter: Meter::default() }
+    }
+
+    /// Runs one role's work (`calls` answers at once), timing it on the meter.
+    fn metered<T>(&self, role: Role, calls: usize, work: impl FnOnce() -> T) -> T {
+        let started = std::time::Instant::now();
+        let out = work();
+        self.meter.record(role, calls as u64, started.elapsed(), 0, 0);
+        out
     }
 
     /// Every consistent rule of category `c`, with normalized posterior weights given the evidence.
@@ -79,7 +91,7 @@ impl Embedded {
     /// Which hypotheses would move some of this scenario's objects away from the naive guess
     /// (each category at the half-shelf the demonstrations most often show it): the special
     /// rules that make a scenario discriminating. `moving[c][h]` for hypothesis h of category c.
-    async fn moving(
+    fn moving(
         &self,
         ctx: Context<'_>,
         per_category: &[(Category, Vec<(Rule, f64)>)],
@@ -94,7 +106,7 @@ impl Embedded {
                 let moved = match (r.kind(), naive) {
                     (RuleKind::Specific, _) | (_, None) => false,
                     (_, Some(naive)) => {
-                        let plan = self.plan(ctx, &base.with(*c, *r), None).await?;
+                        let plan = self.plan_now(ctx, &base.with(*c, *r), None)?;
                         plan.actions
                             .iter()
                             .any(|a| ctx.catalog.category(a.object) == *c && a.region != Region::Specific(naive))
@@ -192,12 +204,14 @@ fn top_joint(per_category: &[(Category, Vec<(Rule, f64)>)], n: usize) -> Vec<(Pr
     beam
 }
 
-fn failed(role: &'static str, message: impl Into<String>) -> ReasonerError {
-    ReasonerError::Failed { role, message: message.into() }
+/// The case cannot be reasoned about as given (the engine itself does not fail otherwise).
+fn failed(role: Role, message: impl Into<String>) -> ReasonerError {
+    ReasonerError::new(role, ErrorKind::Input, message)
 }
 
-impl Reasoner for Embedded {
-    async fn propose(&self, ctx: Context<'_>) -> Result<HypothesisSpace, ReasonerError> {
+/// The roles' work, done at once (the engine never waits on anything).
+impl Embedded {
+    fn propose_now(&self, ctx: Context<'_>) -> Result<HypothesisSpace, ReasonerError> {
         let demos = ctx
             .demonstrations
             .iter()
@@ -205,14 +219,14 @@ impl Reasoner for Embedded {
             .map(|(i, d)| {
                 d.as_plan(ctx.catalog)
                     .map(|p| (d.clone(), p))
-                    .map_err(|e| failed("propose", format!("demonstration {i}: {e}")))
+                    .map_err(|e| failed(Role::Propose, format!("demonstration {i}: {e}")))
             })
             .collect::<Result<Vec<_>, _>>()?;
         let mut per_category = Vec::new();
         for c in Category::ALL {
             let hyps = self.category_hypotheses(ctx, &demos, c);
             if hyps.is_empty() {
-                return Err(failed("propose", format!("no rule for {c} explains the demonstrations")));
+                return Err(failed(Role::Propose, format!("no rule for {c} explains the demonstrations")));
             }
             per_category.push((c, hyps));
         }
@@ -223,7 +237,7 @@ impl Reasoner for Embedded {
             .iter()
             .map(|(c, _)| ctx.scenario.objects_to_put_away.iter().any(|&o| ctx.catalog.category(o) == *c))
             .collect();
-        let moving = if prior.discriminating > 0.0 { self.moving(ctx, &per_category).await? } else { Vec::new() };
+        let moving = if prior.discriminating > 0.0 { self.moving(ctx, &per_category)? } else { Vec::new() };
         let mut components = prior.components(&rows, &eligible, &moving);
         if components.len() == 1 {
             components.clear();
@@ -264,7 +278,7 @@ impl Reasoner for Embedded {
         Ok(HypothesisSpace { factors, components })
     }
 
-    async fn plan(
+    pub fn plan_now(
         &self,
         ctx: Context<'_>,
         pref: &Preference,
@@ -328,11 +342,11 @@ impl Reasoner for Embedded {
         Ok(SemanticPlan { actions })
     }
 
-    async fn score(&self, ctx: Context<'_>, plan: &SemanticPlan, pref: &Preference) -> Result<f64, ReasonerError> {
-        Ok(reward(ctx.catalog, pref, &ctx.scenario.initial, plan))
+    fn score_now(&self, ctx: Context<'_>, plan: &SemanticPlan, pref: &Preference) -> f64 {
+        reward(ctx.catalog, pref, &ctx.scenario.initial, plan)
     }
 
-    async fn questions(
+    fn questions_now(
         &self,
         ctx: Context<'_>,
         a: &Preference,
@@ -357,12 +371,62 @@ impl Reasoner for Embedded {
         Ok(out)
     }
 
-    async fn p_yes(&self, ctx: Context<'_>, question: &Question, pref: &Preference) -> Result<f64, ReasonerError> {
+    fn p_yes_now(&self, ctx: Context<'_>, question: &Question, pref: &Preference) -> f64 {
         let eta = self.config.answer_noise;
-        Ok(match question.meaning().and_then(|q| q.truth_for(ctx.catalog, pref)) {
+        match question.meaning().and_then(|q| q.truth_for(ctx.catalog, pref)) {
             Some(true) => 1.0 - eta,
             Some(false) => eta,
             None => 0.5,
+        }
+    }
+}
+
+/// Each role runs the work at once and meters it.
+impl Reasoner for Embedded {
+    async fn propose(&self, ctx: Context<'_>) -> Result<HypothesisSpace, ReasonerError> {
+        self.metered(Role::Propose, 1, || self.propose_now(ctx))
+    }
+
+    async fn plan(
+        &self,
+        ctx: Context<'_>,
+        pref: &Preference,
+        feedback: Option<&PlanFeedback>,
+    ) -> Result<SemanticPlan, ReasonerError> {
+        self.metered(Role::Plan, 1, || self.plan_now(ctx, pref, feedback))
+    }
+
+    async fn score(
+        &self,
+        ctx: Context<'_>,
+        plan: &SemanticPlan,
+        prefs: &[Preference],
+    ) -> Result<Vec<f64>, ReasonerError> {
+        self.metered(Role::Score, prefs.len(), || Ok(prefs.iter().map(|p| self.score_now(ctx, plan, p)).collect()))
+    }
+
+    async fn questions(
+        &self,
+        ctx: Context<'_>,
+        a: &Preference,
+        b: &Preference,
+        max: usize,
+    ) -> Result<Vec<Question>, ReasonerError> {
+        self.metered(Role::Questions, 1, || self.questions_now(ctx, a, b, max))
+    }
+
+    async fn p_yes(
+        &self,
+        ctx: Context<'_>,
+        question: &Question,
+        prefs: &[Preference],
+    ) -> Result<Vec<f64>, ReasonerError> {
+        self.metered(Role::Likelihood, prefs.len(), || {
+            Ok(prefs.iter().map(|p| self.p_yes_now(ctx, question, p)).collect())
         })
+    }
+
+    fn usage(&self) -> Usage {
+        self.meter.snapshot()
     }
 }

@@ -2,11 +2,15 @@
 //! plan for a preference, score a plan, propose questions that separate two candidates, and
 //! estimate how a person with a given preference would answer. `embedded` is the exact offline
 //! engine; an HTTP-backed implementation plugs in beside it. Methods take `&self` and return
-//! futures, so callers can issue many calls at once (`futures::future::join_all`).
+//! `Send` futures, so callers can issue many calls at once and spawn them on the runtime; errors
+//! say which role failed and what kind of failure it was, and every back end meters its calls.
 
 pub mod embedded;
 pub mod evidence;
 pub mod prior;
+pub mod usage;
+
+pub use usage::{Meter, Role, RoleUsage, Usage};
 
 use crate::dataset::{Demonstration, Scenario};
 use crate::fridge::{Catalog, Location, LocationSet, ObjectId};
@@ -85,40 +89,83 @@ pub struct PlanFeedback {
     pub keep_free: LocationSet,
 }
 
-#[derive(Debug, Clone, thiserror::Error)]
-pub enum ReasonerError {
-    #[error("{role}: {message}")]
-    Failed { role: &'static str, message: String },
+/// What kind of failure a reasoning role met: what an operator can do about it differs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// The back end could not be reached, or the connection broke.
+    Transport,
+    /// The back end did not answer in time.
+    Timeout,
+    /// The back end asked us to slow down (or the quota is used up).
+    RateLimited,
+    /// The back end answered, but not with something usable (unreadable, unknown objects, numbers
+    /// out of range, no candidate at all).
+    InvalidOutput,
+    /// The back end declined the request.
+    Refused,
+    /// The back end is set up wrongly (key, model name, URL).
+    Configuration,
+    /// The case itself cannot be reasoned about (e.g. a demonstration that cannot be replayed).
+    Input,
+}
+
+/// A reasoning role's failure: which role, what kind, and a message for the operator.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{role}: {message}")]
+pub struct ReasonerError {
+    pub role: Role,
+    pub kind: ErrorKind,
+    pub message: String,
+}
+
+impl ReasonerError {
+    pub fn new(role: Role, kind: ErrorKind, message: impl Into<String>) -> ReasonerError {
+        ReasonerError { role, kind, message: message.into() }
+    }
 }
 
 /// The reasoning roles. Implementations must be deterministic for the embedded engine and may
-/// be stochastic for LLM back ends.
-#[allow(async_fn_in_trait)]
-pub trait Reasoner {
+/// be stochastic for LLM back ends. Every future is `Send`, so a caller can spawn the work on the
+/// runtime; the roles the learner asks many times at once (rewards, answer likelihoods) take a
+/// slice of candidates, so that a remote back end can answer them in one request.
+pub trait Reasoner: Sync {
     /// Candidate preferences consistent with the demonstrations, as independent factors.
-    async fn propose(&self, ctx: Context<'_>) -> Result<HypothesisSpace, ReasonerError>;
+    fn propose(&self, ctx: Context<'_>) -> impl Future<Output = Result<HypothesisSpace, ReasonerError>> + Send;
 
     /// A semantic plan for the scenario that satisfies `pref` as well as possible.
-    async fn plan(
+    fn plan(
         &self,
         ctx: Context<'_>,
         pref: &Preference,
         feedback: Option<&PlanFeedback>,
-    ) -> Result<SemanticPlan, ReasonerError>;
+    ) -> impl Future<Output = Result<SemanticPlan, ReasonerError>> + Send;
 
-    /// R(plan, pref): satisfied placements over all placements; placements of categories a
-    /// partial preference does not cover count as unsatisfied.
-    async fn score(&self, ctx: Context<'_>, plan: &SemanticPlan, pref: &Preference) -> Result<f64, ReasonerError>;
+    /// R(plan, pref) for each of `prefs`: satisfied placements over all placements; placements
+    /// of categories a partial preference does not cover count as unsatisfied.
+    fn score(
+        &self,
+        ctx: Context<'_>,
+        plan: &SemanticPlan,
+        prefs: &[Preference],
+    ) -> impl Future<Output = Result<Vec<f64>, ReasonerError>> + Send;
 
     /// Up to `max` yes/no questions whose answers differ between `a` and `b`.
-    async fn questions(
+    fn questions(
         &self,
         ctx: Context<'_>,
         a: &Preference,
         b: &Preference,
         max: usize,
-    ) -> Result<Vec<Question>, ReasonerError>;
+    ) -> impl Future<Output = Result<Vec<Question>, ReasonerError>> + Send;
 
-    /// P(yes | question, pref): how likely a person holding `pref` answers yes.
-    async fn p_yes(&self, ctx: Context<'_>, question: &Question, pref: &Preference) -> Result<f64, ReasonerError>;
+    /// P(yes | question, pref) for each of `prefs`: how likely a person holding it answers yes.
+    fn p_yes(
+        &self,
+        ctx: Context<'_>,
+        question: &Question,
+        prefs: &[Preference],
+    ) -> impl Future<Output = Result<Vec<f64>, ReasonerError>> + Send;
+
+    /// What the roles have cost so far.
+    fn usage(&self) -> Usage;
 }
