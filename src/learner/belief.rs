@@ -54,20 +54,64 @@ pub fn first_max(indices: impl Iterator<Item = usize>, weight: &[f64]) -> usize 
 /// One component is an ordinary factorized belief; several let a reasoner state joint
 /// knowledge ("at least one of these categories has a special rule") exactly, and let an
 /// answer about one category move belief about the others (explaining away).
+///
+/// Components share rows: many hold the same weights for a factor (all the household
+/// components that give a category the same kind), so each factor's distinct rows are stored
+/// once, and an answer updates each distinct row once, whatever the number of components.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mixture {
     pub pi: Vec<f64>,
-    /// `w[m][f][h]`: component m's weight on hypothesis h of factor f (each row sums to 1).
-    pub w: Vec<Vec<Vec<f64>>>,
+    /// `rows[f][c][h]`: factor f's distinct row c, a weight per hypothesis h (each sums to 1).
+    rows: Vec<Vec<Vec<f64>>>,
+    /// `class[m][f]`: which of factor f's rows component m holds.
+    class: Vec<Vec<usize>>,
 }
 
 impl Mixture {
+    /// A mixture from component weights and, per component, a row per factor; equal rows are
+    /// stored once.
+    pub fn new(pi: Vec<f64>, w: Vec<Vec<Vec<f64>>>) -> Mixture {
+        let factors = w.first().map_or(0, Vec::len);
+        let mut rows: Vec<Vec<Vec<f64>>> = vec![Vec::new(); factors];
+        let mut seen: Vec<HashMap<Vec<u64>, usize>> = vec![HashMap::new(); factors];
+        let class = w
+            .into_iter()
+            .map(|comp| {
+                comp.into_iter()
+                    .enumerate()
+                    .map(|(f, row)| {
+                        let key: Vec<u64> = row.iter().map(|x| x.to_bits()).collect();
+                        *seen[f].entry(key).or_insert_with(|| {
+                            rows[f].push(row);
+                            rows[f].len() - 1
+                        })
+                    })
+                    .collect()
+            })
+            .collect();
+        Mixture { pi, rows, class }
+    }
+
+    /// Component m's weights for factor f.
+    pub fn row(&self, m: usize, f: usize) -> &[f64] {
+        &self.rows[f][self.class[m][f]]
+    }
+
+    /// The total component weight holding each of factor f's rows.
+    fn row_weight(&self, f: usize) -> Vec<f64> {
+        let mut weight = vec![0.0; self.rows[f].len()];
+        for (p, classes) in self.pi.iter().zip(&self.class) {
+            weight[classes[f]] += p;
+        }
+        weight
+    }
+
     /// P(hypothesis h of factor f), summed over components.
     pub fn marginal(&self, f: usize) -> Vec<f64> {
-        let mut out = vec![0.0; self.w[0][f].len()];
-        for (pi, comp) in self.pi.iter().zip(&self.w) {
-            for (o, w) in out.iter_mut().zip(&comp[f]) {
-                *o += pi * w;
+        let mut out = vec![0.0; self.rows[f].first().map_or(0, Vec::len)];
+        for (w, row) in self.row_weight(f).iter().zip(&self.rows[f]) {
+            for (o, x) in out.iter_mut().zip(row) {
+                *o += w * x;
             }
         }
         out
@@ -76,18 +120,19 @@ impl Mixture {
     /// Bayes' rule for an answer to a question about factor f; `p_yes[h]` = P(yes | h).
     pub fn update(&mut self, f: usize, p_yes: &[f64], yes: bool) {
         let like = |p: f64| if yes { p } else { 1.0 - p };
-        let mut evidence = Vec::with_capacity(self.pi.len());
-        for comp in &mut self.w {
-            let row = &mut comp[f];
-            let l: f64 = row.iter().zip(p_yes).map(|(w, &p)| w * like(p)).sum();
-            if l > 0.0 {
-                row.iter_mut().zip(p_yes).for_each(|(w, &p)| *w *= like(p) / l);
-            }
-            evidence.push(l);
-        }
-        let total: f64 = self.pi.iter().zip(&evidence).map(|(p, l)| p * l).sum();
+        let evidence: Vec<f64> = self.rows[f]
+            .iter_mut()
+            .map(|row| {
+                let l: f64 = row.iter().zip(p_yes).map(|(w, &p)| w * like(p)).sum();
+                if l > 0.0 {
+                    row.iter_mut().zip(p_yes).for_each(|(w, &p)| *w *= like(p) / l);
+                }
+                l
+            })
+            .collect();
+        let total: f64 = self.pi.iter().zip(&self.class).map(|(p, c)| p * evidence[c[f]]).sum();
         if total > 0.0 {
-            self.pi.iter_mut().zip(&evidence).for_each(|(p, l)| *p *= l / total);
+            self.pi.iter_mut().zip(&self.class).for_each(|(p, c)| *p *= evidence[c[f]] / total);
         }
     }
 
@@ -96,26 +141,26 @@ impl Mixture {
     pub fn group_masses(&self, factors: &[FactorBelief]) -> GroupMasses {
         let per_factor: Vec<FactorMasses> = (0..factors.len())
             .map(|f| {
-                let rows = classes(self.w.iter().map(|comp| &comp[f]));
-                let masses = classes(self.w.iter().map(|comp| {
-                    factors[f]
-                        .groups
-                        .iter()
-                        .map(|g| g.members.iter().map(|&h| comp[f][h]).sum::<f64>())
-                        .collect::<Vec<f64>>()
-                }));
-                let row_masses = rows
-                    .vectors
+                let row_masses: Vec<Vec<f64>> = self.rows[f]
                     .iter()
                     .map(|row| factors[f].groups.iter().map(|g| g.members.iter().map(|&h| row[h]).sum()).collect())
                     .collect();
+                let mass_classes = classes(row_masses.iter());
+                let masses = Classes {
+                    class_of: self.class.iter().map(|c| mass_classes.class_of[c[f]]).collect(),
+                    vectors: mass_classes.vectors,
+                };
                 let mut group_of = vec![usize::MAX; factors[f].hypotheses.len()];
                 for (k, g) in factors[f].groups.iter().enumerate() {
                     g.members.iter().for_each(|&h| group_of[h] = k);
                 }
-                let mut row_weight = vec![0.0; rows.vectors.len()];
-                self.pi.iter().zip(&rows.class_of).for_each(|(p, &c)| row_weight[c] += p);
-                FactorMasses { rows, masses, row_masses, group_of, row_weight }
+                FactorMasses {
+                    class_of: self.class.iter().map(|c| c[f]).collect(),
+                    masses,
+                    row_masses,
+                    group_of,
+                    row_weight: self.row_weight(f),
+                }
             })
             .collect();
         let entropy_now = per_factor.iter().map(|fm| entropy(&fm.masses.mix(&self.pi))).collect();
@@ -125,9 +170,9 @@ impl Mixture {
                 per_factor
                     .iter()
                     .map(|fg| {
-                        let mut table = vec![vec![0.0; fg.masses.vectors.len()]; ff.rows.vectors.len()];
+                        let mut table = vec![vec![0.0; fg.masses.vectors.len()]; ff.row_masses.len()];
                         for (m, p) in self.pi.iter().enumerate() {
-                            table[ff.rows.class_of[m]][fg.masses.class_of[m]] += p;
+                            table[ff.class_of[m]][fg.masses.class_of[m]] += p;
                         }
                         table
                     })
@@ -154,11 +199,11 @@ impl Mixture {
         let mut after = 0.0;
         let mut own = vec![0.0; factors[f].groups.len()];
         let mut part = vec![0.0; own.len()];
-        let mut evidence = vec![0.0; fm.rows.vectors.len()];
+        let mut evidence = vec![0.0; fm.row_masses.len()];
         for yes in [true, false] {
             let like = |p: f64| if yes { p } else { 1.0 - p };
             own.iter_mut().for_each(|o| *o = 0.0);
-            for (c, (row, mass)) in fm.rows.vectors.iter().zip(&fm.row_masses).enumerate() {
+            for (c, (row, mass)) in self.rows[f].iter().zip(&fm.row_masses).enumerate() {
                 part.iter_mut().zip(mass).for_each(|(p, m)| *p = m * like(common));
                 for &h in &differing {
                     part[fm.group_of[h]] += row[h] * (like(p_yes[h]) - like(common));
@@ -200,7 +245,8 @@ pub struct GroupMasses {
 }
 
 struct FactorMasses {
-    rows: Classes,
+    /// Each component's row of this factor.
+    class_of: Vec<usize>,
     masses: Classes,
     /// Group masses of each distinct row.
     row_masses: Vec<Vec<f64>>,
@@ -276,7 +322,7 @@ mod tests {
     #[test]
     fn a_question_that_splits_evenly_gains_one_bit() {
         let factors = vec![factor(2)];
-        let m = Mixture { pi: vec![1.0], w: vec![vec![vec![0.5, 0.5]]] };
+        let m = Mixture::new(vec![1.0], vec![vec![vec![0.5, 0.5]]]);
         let masses = m.group_masses(&factors);
         let gain = m.information_gain(&factors, &masses, 0, &[1.0, 0.0]);
         assert!((gain - std::f64::consts::LN_2).abs() < 1e-12, "{gain}");
@@ -285,7 +331,7 @@ mod tests {
 
     #[test]
     fn update_is_bayes_rule() {
-        let mut m = Mixture { pi: vec![1.0], w: vec![vec![vec![0.5, 0.5]]] };
+        let mut m = Mixture::new(vec![1.0], vec![vec![vec![0.5, 0.5]]]);
         m.update(0, &[0.9, 0.1], true);
         assert!((m.marginal(0)[0] - 0.9).abs() < 1e-12);
         m.update(0, &[0.9, 0.1], false);
@@ -296,10 +342,10 @@ mod tests {
     fn an_answer_about_one_factor_explains_away_the_other() {
         // "At least one of A, B is special (h = 1)": components A special, or A plain and B special.
         let factors = vec![factor(2), factor(2)];
-        let mut m = Mixture {
-            pi: vec![0.5, 0.5],
-            w: vec![vec![vec![0.0, 1.0], vec![0.5, 0.5]], vec![vec![1.0, 0.0], vec![0.0, 1.0]]],
-        };
+        let mut m = Mixture::new(
+            vec![0.5, 0.5],
+            vec![vec![vec![0.0, 1.0], vec![0.5, 0.5]], vec![vec![1.0, 0.0], vec![0.0, 1.0]]],
+        );
         let before = m.marginal(1)[1];
         let masses = m.group_masses(&factors);
         assert!(m.information_gain(&factors, &masses, 0, &[0.0, 1.0]) > 0.0);
@@ -314,14 +360,14 @@ mod tests {
     fn information_gain_matches_updating_for_each_answer() {
         let mut factors = vec![factor(3), factor(3)];
         factors[1].groups = vec![Group { members: vec![0, 1], plan: 0 }, Group { members: vec![2], plan: 1 }];
-        let m = Mixture {
-            pi: vec![0.5, 0.3, 0.2],
-            w: vec![
+        let m = Mixture::new(
+            vec![0.5, 0.3, 0.2],
+            vec![
                 vec![vec![0.2, 0.3, 0.5], vec![0.6, 0.2, 0.2]],
                 vec![vec![0.2, 0.3, 0.5], vec![0.1, 0.1, 0.8]],
                 vec![vec![0.7, 0.2, 0.1], vec![0.6, 0.2, 0.2]],
             ],
-        };
+        );
         let group_entropy = |m: &Mixture| -> f64 {
             (0..2)
                 .map(|f| {

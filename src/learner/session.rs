@@ -462,10 +462,10 @@ fn prior_mixture(components: &[crate::reasoner::Component], factors: &[FactorBel
         })
         .collect();
     if usable.is_empty() {
-        return Mixture { pi: vec![1.0], w: vec![factors.iter().map(|f| f.prior.clone()).collect()] };
+        return Mixture::new(vec![1.0], vec![factors.iter().map(|f| f.prior.clone()).collect()]);
     }
-    Mixture {
-        pi: normalized(&usable.iter().map(|c| c.weight).collect::<Vec<_>>()),
-        w: usable.iter().map(|c| c.factor_weights.iter().map(|w| normalized(w)).collect()).collect(),
-    }
+    Mixture::new(
+        normalized(&usable.iter().map(|c| c.weight).collect::<Vec<_>>()),
+        usable.iter().map(|c| c.factor_weights.iter().map(|w| normalized(w)).collect()).collect(),
+    )
 }
