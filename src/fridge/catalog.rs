@@ -148,64 +148,106 @@ pub struct ObjectInfo {
 pub struct Catalog {
     objects: Vec<ObjectInfo>,
     by_name: HashMap<String, ObjectId>,
+    /// The operator's own file merged over the builtin objects (`--catalog`), named in messages.
+    own: Option<String>,
 }
 
-#[derive(Debug, thiserror::Error)]
-#[error("objects.tsv line {line}: {message}")]
+/// The columns of a catalog file, in order; its first line names them.
+pub const COLUMNS: [&str; 5] = ["name", "category", "subcategory", "width", "height"];
+
+/// Where the builtin objects come from, as messages name it.
+const BUILTIN_FILE: &str = "assets/objects.tsv";
+
+/// A catalog file that cannot be read: the file, the line (from 1; 0 when the file as a whole
+/// cannot be read), the column when one is at fault (from 0, an index into [`COLUMNS`]) and what
+/// is wrong.
+#[derive(Clone, Debug, PartialEq)]
 pub struct CatalogError {
+    pub file: String,
     pub line: usize,
+    pub column: Option<usize>,
     pub message: String,
 }
 
+impl fmt::Display for CatalogError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file)?;
+        if self.line > 0 {
+            write!(f, ": line {}", self.line)?;
+        }
+        if let Some(c) = self.column {
+            write!(f, ", column {} ({})", c + 1, COLUMNS.get(c).copied().unwrap_or("extra"))?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for CatalogError {}
+
 impl Catalog {
-    /// The catalog shipped in `assets/objects.tsv`, parsed once.
+    /// The catalog shipped in `assets/objects.tsv`, parsed once: the default wherever no
+    /// catalog file is given.
     pub fn builtin() -> &'static Catalog {
         static CATALOG: OnceLock<Catalog> = OnceLock::new();
         CATALOG.get_or_init(|| {
-            Catalog::parse(include_str!("../../assets/objects.tsv"))
+            Catalog::parse(BUILTIN_FILE, include_str!("../../assets/objects.tsv"))
                 .expect("the bundled objects.tsv is valid (checked by a test)")
         })
     }
 
-    /// Parses the tab-separated catalog: `name category subcategory width height`, header first.
-    pub fn parse(text: &str) -> Result<Catalog, CatalogError> {
-        let mut objects = Vec::new();
-        let mut by_name = HashMap::new();
-        for (i, line) in text.lines().enumerate().skip(1) {
-            if line.trim().is_empty() {
-                continue;
+    /// Parses a catalog file on its own; `file` names it in errors.
+    pub fn parse(file: &str, text: &str) -> Result<Catalog, CatalogError> {
+        Catalog { objects: Vec::new(), by_name: HashMap::new(), own: None }.merge(file, text)
+    }
+
+    /// The builtin catalog with the operator's file at `path` merged over it (see [`Catalog::with_file`]).
+    pub fn load(path: &std::path::Path) -> Result<Catalog, CatalogError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| CatalogError {
+            file: file.clone(),
+            line: 0,
+            column: None,
+            message: format!("cannot read: {e}"),
+        })?;
+        Catalog::builtin().with_file(&file, &text)
+    }
+
+    /// This catalog with the objects of a catalog file merged over it: an object whose name it
+    /// already holds is replaced and keeps its id (so cases read before still mean the same
+    /// objects), a new name is appended. Messages about unknown objects then name `file`.
+    pub fn with_file(&self, file: &str, text: &str) -> Result<Catalog, CatalogError> {
+        let mut merged = self.clone().merge(file, text)?;
+        merged.own = Some(file.to_string());
+        Ok(merged)
+    }
+
+    fn merge(mut self, file: &str, text: &str) -> Result<Catalog, CatalogError> {
+        let mut seen: HashMap<String, usize> = HashMap::new();
+        for (line, info) in rows(file, text)? {
+            let err = |message: String| CatalogError { file: file.to_string(), line, column: Some(0), message };
+            if let Some(first) = seen.insert(info.name.clone(), line) {
+                return Err(err(format!("object '{}' is listed twice (first on line {first})", info.name)));
             }
-            let err = |message: String| CatalogError { line: i + 1, message };
-            let cols: Vec<&str> = line.split('\t').collect();
-            if cols.len() != 5 {
-                return Err(err(format!("expected 5 columns, found {}", cols.len())));
+            match self.by_name.get(&info.name) {
+                Some(&id) => self.objects[id.0 as usize] = info,
+                None => {
+                    let id = u16::try_from(self.objects.len())
+                        .map(ObjectId)
+                        .map_err(|_| err(format!("more than {} objects in all", u16::MAX as usize + 1)))?;
+                    self.by_name.insert(info.name.clone(), id);
+                    self.objects.push(info);
+                }
             }
-            let category = Category::parse(cols[1]).ok_or_else(|| err(format!("unknown category '{}'", cols[1])))?;
-            let subcategory = match cols[2].trim() {
-                "" => None,
-                s => Some(Subcategory::parse(s).ok_or_else(|| err(format!("unknown subcategory '{s}'")))?),
-            };
-            let number = |s: &str, what: &str| {
-                s.trim()
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|v| *v > 0.0 && v.is_finite())
-                    .ok_or_else(|| err(format!("{what} '{s}' is not a positive number")))
-            };
-            let info = ObjectInfo {
-                name: cols[0].trim().to_string(),
-                category,
-                subcategory,
-                width: number(cols[3], "width")?,
-                height: number(cols[4], "height")?,
-            };
-            let id = ObjectId(objects.len() as u16);
-            if by_name.insert(info.name.clone(), id).is_some() {
-                return Err(err(format!("object '{}' listed twice", info.name)));
-            }
-            objects.push(info);
         }
-        Ok(Catalog { objects, by_name })
+        Ok(self)
+    }
+
+    /// What to say when a case names an object this catalog does not hold, and what to do.
+    pub fn unknown(&self, name: &str) -> String {
+        match &self.own {
+            None => format!("unknown object '{name}' (not in the builtin catalog; add it with --catalog FILE)"),
+            Some(file) => format!("unknown object '{name}' (not in the builtin catalog or {file}; add it to {file})"),
+        }
     }
 
     pub fn id(&self, name: &str) -> Option<ObjectId> {
@@ -237,6 +279,75 @@ impl Catalog {
     }
 }
 
+/// The objects of a catalog file with their line numbers: the header naming [`COLUMNS`] first,
+/// then one object a line, its columns separated by tabs; blank lines are skipped.
+fn rows(file: &str, text: &str) -> Result<Vec<(usize, ObjectInfo)>, CatalogError> {
+    let fail = |line: usize, column: Option<usize>, message: String| CatalogError {
+        file: file.to_string(),
+        line,
+        column,
+        message,
+    };
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
+    let expected = format!("the header '{}' (tab-separated)", COLUMNS.join("<TAB>"));
+    match lines.next() {
+        None => return Err(fail(1, None, format!("the file is empty; expected {expected}"))),
+        Some((_, first)) => {
+            let cols: Vec<&str> = first.split('\t').map(str::trim).collect();
+            if cols.len() != COLUMNS.len() {
+                return Err(fail(1, None, format!("expected {expected}, found '{first}'")));
+            }
+            if let Some(c) = (0..COLUMNS.len()).find(|&c| !cols[c].eq_ignore_ascii_case(COLUMNS[c])) {
+                return Err(fail(1, Some(c), format!("expected '{}' in the header, found '{}'", COLUMNS[c], cols[c])));
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for (n, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let at = |c: usize, message: String| fail(n, Some(c), message);
+        let cols: Vec<&str> = line.split('\t').map(str::trim).collect();
+        if cols.len() != COLUMNS.len() {
+            let hint = if cols.len() == 1 { " (columns are separated by tabs)" } else { "" };
+            return Err(fail(n, None, format!("expected {} columns, found {}{hint}", COLUMNS.len(), cols.len())));
+        }
+        if cols[0].is_empty() {
+            return Err(at(0, "the name is empty".into()));
+        }
+        let category = Category::parse(cols[1]).ok_or_else(|| {
+            let known: Vec<&str> = Category::ALL.iter().map(|c| c.name()).collect();
+            at(1, format!("unknown category '{}' (known: {})", cols[1], known.join(", ")))
+        })?;
+        let own: Vec<&str> = category.subcategories().iter().map(|s| s.name()).collect();
+        let subcategory = match cols[2] {
+            "" => None,
+            s => match Subcategory::parse(s) {
+                Some(sub) if sub.category() == category => Some(sub),
+                _ => {
+                    return Err(at(
+                        2,
+                        format!("'{s}' is not a subcategory of {category} ({}, or empty for none)", own.join(", ")),
+                    ));
+                }
+            },
+        };
+        let size = |c: usize| {
+            let value = cols[c].parse::<f64>().map_err(|_| at(c, format!("'{}' is not a number", cols[c])))?;
+            if value > 0.0 && value <= 1.0 {
+                Ok(value)
+            } else {
+                Err(at(c, format!("{value} must be above 0 and at most 1 (the fridge is 1 × 1)")))
+            }
+        };
+        let (width, height) = (size(3)?, size(4)?);
+        out.push((n, ObjectInfo { name: cols[0].to_string(), category, subcategory, width, height }));
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -263,11 +374,82 @@ mod tests {
         assert_eq!(Category::parse("meat"), None);
     }
 
+    const HEADER: &str = "name\tcategory\tsubcategory\twidth\theight\n";
+
+    fn own(rows: &str) -> Result<Catalog, CatalogError> {
+        Catalog::builtin().with_file("mine.tsv", &format!("{HEADER}{rows}"))
+    }
+
     #[test]
-    fn bad_catalog_lines_name_the_line() {
-        let err = Catalog::parse("h\napple\tfruits\t\t0.1\n").unwrap_err();
-        assert_eq!(err.line, 2);
-        let err = Catalog::parse("h\napple\tmeat\t\t0.1\t0.1\n").unwrap_err();
-        assert!(err.to_string().contains("unknown category 'meat'"), "{err}");
+    fn an_own_file_overrides_by_name_and_appends_new_names() {
+        let base = Catalog::builtin();
+        let cat =
+            own("kombucha\tjuice and soft drinks\tsoft drinks\t0.1\t0.25\n\napple\tfruits\t\t0.3\t0.1\n").unwrap();
+        assert_eq!(cat.len(), base.len() + 1);
+        let apple = base.id("apple").unwrap();
+        assert_eq!((cat.id("apple"), cat.get(apple).width), (Some(apple), 0.3));
+        assert_eq!(base.get(apple).width, 0.1, "the builtin catalog is left as it was");
+        let kombucha = cat.id("kombucha").unwrap();
+        assert_eq!(kombucha, ObjectId(base.len() as u16));
+        assert_eq!(cat.get(kombucha).subcategory, Some(Subcategory::SoftDrinks));
+        assert_eq!(cat.name(base.id("tomato").unwrap()), "tomato");
+        // Windows line ends and a byte-order mark, as spreadsheets write them.
+        let crlf = format!("\u{feff}{}kombucha\tdrinks\t\t0.1\t0.25\r\n", HEADER.replace('\n', "\r\n"));
+        assert_eq!(base.with_file("mine.tsv", &crlf).unwrap().get(kombucha).subcategory, None);
+    }
+
+    #[test]
+    fn an_unknown_object_is_named_with_where_to_add_it() {
+        assert_eq!(
+            Catalog::builtin().unknown("kombucha"),
+            "unknown object 'kombucha' (not in the builtin catalog; add it with --catalog FILE)"
+        );
+        assert_eq!(
+            own("").unwrap().unknown("kefir"),
+            "unknown object 'kefir' (not in the builtin catalog or mine.tsv; add it to mine.tsv)"
+        );
+    }
+
+    #[test]
+    fn bad_catalog_lines_name_the_file_line_and_column() {
+        let err = |rows: &str| own(rows).unwrap_err().to_string();
+        assert_eq!(err("apple\tfruits\t\t0.1\n"), "mine.tsv: line 2: expected 5 columns, found 4");
+        assert_eq!(
+            err("apple fruits 0.1 0.1\n"),
+            "mine.tsv: line 2: expected 5 columns, found 1 (columns are separated by tabs)"
+        );
+        assert_eq!(
+            err("\npear\tmeat\t\t0.1\t0.1\n"),
+            "mine.tsv: line 3, column 2 (category): unknown category 'meat' (known: fruits, vegetables, juice and soft drinks, dairy products, condiments)"
+        );
+        assert_eq!(
+            err("kombucha\tjuice and soft drinks\tmilk\t0.1\t0.25\n"),
+            "mine.tsv: line 2, column 3 (subcategory): 'milk' is not a subcategory of juice and soft drinks (juice, soft drinks, or empty for none)"
+        );
+        assert_eq!(err("kombucha\tdrinks\t\t0,1\t0.25\n"), "mine.tsv: line 2, column 4 (width): '0,1' is not a number");
+        assert_eq!(
+            err("kombucha\tdrinks\t\t0.1\t0\n"),
+            "mine.tsv: line 2, column 5 (height): 0 must be above 0 and at most 1 (the fridge is 1 × 1)"
+        );
+        assert!(err("kombucha\tdrinks\t\t0.1\tNaN\n").contains("column 5 (height): NaN must be above 0"));
+        assert_eq!(err("\tdrinks\t\t0.1\t0.2\n"), "mine.tsv: line 2, column 1 (name): the name is empty");
+        assert_eq!(
+            err("kombucha\tdrinks\t\t0.1\t0.2\nkombucha\tdrinks\t\t0.1\t0.2\n"),
+            "mine.tsv: line 3, column 1 (name): object 'kombucha' is listed twice (first on line 2)"
+        );
+        let no_header = Catalog::builtin().with_file("mine.tsv", "kombucha\tdrinks\t\t0.1\t0.25\n");
+        assert_eq!(
+            no_header.unwrap_err().to_string(),
+            "mine.tsv: line 1, column 1 (name): expected 'name' in the header, found 'kombucha'"
+        );
+        assert!(
+            Catalog::builtin()
+                .with_file("mine.tsv", "")
+                .unwrap_err()
+                .to_string()
+                .starts_with("mine.tsv: line 1: the file is empty")
+        );
+        let missing = Catalog::load(std::path::Path::new("/nonexistent/mine.tsv")).unwrap_err().to_string();
+        assert!(missing.starts_with("/nonexistent/mine.tsv: cannot read:"), "{missing}");
     }
 }

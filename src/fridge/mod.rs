@@ -5,6 +5,6 @@ pub mod catalog;
 pub mod location;
 pub mod state;
 
-pub use catalog::{Catalog, Category, ObjectId, ObjectInfo, Subcategory};
+pub use catalog::{Catalog, CatalogError, Category, ObjectId, ObjectInfo, Subcategory};
 pub use location::{GeneralLocation, Location, LocationSet, Region, Shelf, Side};
 pub use state::{FridgeState, Item};
