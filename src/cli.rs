@@ -54,6 +54,8 @@ pub enum Command {
         /// How many times each case is measured (from 1 to 100).
         #[arg(long, default_value_t = 3, value_parser = values::REPEATS.parser(), allow_negative_numbers = true)]
         repeats: usize,
+        #[command(flatten)]
+        objects: CatalogArgs,
     },
     /// Where an object can stand in a scanned fridge: its box checked against a PLY point cloud.
     Scan(ScanArgs),
@@ -81,6 +83,33 @@ pub struct EngineArgs {
     /// `uniform` (every rule equally likely), or a TOML file like either.
     #[arg(long, default_value = "household")]
     pub prior: String,
+    #[command(flatten)]
+    pub objects: CatalogArgs,
+}
+
+/// `--catalog`: the operator's own objects, over the builtin ones.
+#[derive(Args, Clone, Default)]
+pub struct CatalogArgs {
+    /// Your own objects: a TSV file with the columns of assets/objects.tsv (name, category,
+    /// subcategory, width, height; that header line first). A name the builtin catalog holds is
+    /// overridden, a new name is added.
+    #[arg(long, value_name = "FILE")]
+    pub catalog: Option<PathBuf>,
+}
+
+impl CatalogArgs {
+    /// The run's catalog: the builtin one, or the builtin one with the file merged over it. It
+    /// is kept for the rest of the run, as the builtin one is, so that the console's state and
+    /// its background work can borrow it (one catalog a command, so leaking it costs nothing).
+    fn load(&self) -> Result<&'static Catalog> {
+        match &self.catalog {
+            None => Ok(Catalog::builtin()),
+            Some(path) => {
+                let catalog = Catalog::load(path).map_err(|e| anyhow::anyhow!("catalog {e}"))?;
+                Ok(Box::leak(Box::new(catalog)))
+            }
+        }
+    }
 }
 
 impl EngineArgs {
@@ -172,6 +201,8 @@ pub struct ScanArgs {
     /// sensor noise (from 0 to 0.1, and below half the object's smallest side).
     #[arg(long, default_value_t = 0.005, value_parser = values::MARGIN.parser(), allow_negative_numbers = true)]
     pub margin: f64,
+    #[command(flatten)]
+    pub objects: CatalogArgs,
 }
 
 #[derive(Args)]
@@ -287,6 +318,8 @@ pub enum DatasetCommand {
         /// Cases per level, with --planner (from 1 to 1000).
         #[arg(long, default_value_t = 10, value_parser = values::PER_LEVEL.parser(), allow_negative_numbers = true)]
         per_level: usize,
+        #[command(flatten)]
+        objects: CatalogArgs,
     },
 }
 
@@ -304,8 +337,10 @@ pub async fn run(cli: Cli) -> Result<()> {
         Command::Bench(BenchCmd { which: Some(BenchWhich::Planner(args)), .. }) => bench_planner(args).await,
         Command::Bench(BenchCmd { which: Some(BenchWhich::Console { frames, idle_seconds }), .. }) => {
             use crate::bench::console;
-            let (case, _) = case_and_scenario(None, 0)?;
-            let app = console::plan_shown(case).await.map_err(anyhow::Error::msg)?;
+            // Fixed inputs (the bundled case, the builtin objects), so that runs compare.
+            let catalog = Catalog::builtin();
+            let (case, _) = case_and_scenario(catalog, None, 0)?;
+            let app = console::plan_shown(case, catalog).await.map_err(anyhow::Error::msg)?;
             for size in [(200, 60), (120, 40), (80, 24)] {
                 let t = console::render(&app, frames, size);
                 println!(
@@ -325,26 +360,31 @@ pub async fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Bench(BenchCmd { which: Some(BenchWhich::Scaling { instances, seed }), .. }) => {
-            print!("{}", crate::bench::scaling::table(&crate::bench::scaling::measure(instances, seed)));
+            // Random instances of the builtin objects, so that runs compare.
+            let rows = crate::bench::scaling::measure(Catalog::builtin(), instances, seed);
+            print!("{}", crate::bench::scaling::table(&rows));
             Ok(())
         }
         Command::Bench(BenchCmd { args, .. }) => bench(args).await,
-        Command::BenchSpeed { dataset: path, repeats } => {
-            let cases = dataset::load(&path)?;
-            print!("{}", crate::bench::speed::measure(&cases, repeats).await?.table());
+        Command::BenchSpeed { dataset: path, repeats, objects } => {
+            let catalog = objects.load()?;
+            let cases = dataset::load(&path, catalog)?;
+            print!("{}", crate::bench::speed::measure(catalog, &cases, repeats).await?.table());
             Ok(())
         }
-        Command::Dataset { command: DatasetCommand::Generate { seed, out, planner: true, per_level, .. } } => {
+        Command::Dataset { command: DatasetCommand::Generate { seed, out, planner: true, per_level, objects, .. } } => {
             check_writable(&out)?;
-            let cases = dataset::planner_cases::generate(seed, per_level);
-            write_json(&out, &dataset::planner_cases::to_json(&cases))?;
+            let catalog = objects.load()?;
+            let cases = dataset::planner_cases::generate(seed, per_level, catalog)?;
+            write_json(&out, &dataset::planner_cases::to_json(&cases, catalog))?;
             println!("wrote {} ({per_level} per level) to {}", count(cases.len(), "planner case"), out.display());
             Ok(())
         }
-        Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out, profile, .. } } => {
+        Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out, profile, objects, .. } } => {
             check_writable(&out)?;
-            let cases = dataset::generate::generate(profile, seed, per_group);
-            write_json(&out, &dataset::format::to_json(&cases))?;
+            let catalog = objects.load()?;
+            let cases = dataset::generate::generate(profile, seed, per_group, catalog)?;
+            write_json(&out, &dataset::format::to_json(&cases, catalog))?;
             println!("wrote {} to {}", count(cases.len(), &format!("{} case", profile.name())), out.display());
             Ok(())
         }
@@ -365,14 +405,14 @@ fn parse_method(name: &str) -> Result<Method> {
     })
 }
 
-fn make_user(spec: &str, case: &Case, seed: u64) -> Result<Box<dyn User>> {
+fn make_user(spec: &str, case: &Case, catalog: &Catalog, seed: u64) -> Result<Box<dyn User>> {
     let truth = || case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id));
     Ok(match spec {
         "interactive" => Box::new(TerminalUser::new(std::io::stdin().lock(), std::io::stdout())),
-        "oracle" => Box::new(SimulatedUser::oracle(truth()?)),
+        "oracle" => Box::new(SimulatedUser::oracle(truth()?, catalog)),
         "coin" => Box::new(CoinFlipUser(Rng::new(seed))),
         s => match s.strip_prefix("noisy:").map(|p| values::NOISE.parse(p)) {
-            Some(Ok(p)) => Box::new(SimulatedUser::noisy(truth()?, p, seed)),
+            Some(Ok(p)) => Box::new(SimulatedUser::noisy(truth()?, catalog, p, seed)),
             _ => bail!(
                 "--user: expected interactive, oracle, coin or noisy:P with P {}, got '{spec}'",
                 values::NOISE.describe()
@@ -389,6 +429,13 @@ impl EngineArgs {
             ("max_questions".into(), self.max_questions.to_string()),
             ("answer_noise".into(), self.answer_noise.to_string()),
             ("prior".into(), self.prior.clone()),
+            // Absolute, so that a resume from another folder finds it; empty for the builtin one.
+            (
+                "catalog".into(),
+                self.objects.catalog.as_deref().map_or(String::new(), |p| {
+                    std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf()).display().to_string()
+                }),
+            ),
         ]
     }
 
@@ -401,6 +448,7 @@ impl EngineArgs {
                 "max_questions" => self.max_questions = values::MAX_QUESTIONS.parse(value).map_err(bad)?,
                 "answer_noise" => self.answer_noise = values::ANSWER_NOISE.parse(value).map_err(bad)?,
                 "prior" => self.prior = value.clone(),
+                "catalog" => self.objects.catalog = Some(value).filter(|v| !v.is_empty()).map(PathBuf::from),
                 _ => return Err(bad("not an engine setting".into())),
             }
         }
@@ -432,6 +480,9 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
     };
     let _log_guard = start_log(&log, level)?;
     tracing::info!(journal = %journal.display(), "console starting");
+    if args.engine.objects.catalog.is_none() && !config.catalog.is_empty() {
+        args.engine.objects.catalog = Some(PathBuf::from(&config.catalog));
+    }
     let (spec, scenario, replay) = if args.resume {
         let (j, answers) = crate::tui::journal::read(&journal).map_err(anyhow::Error::msg)?;
         if args.case.is_some() {
@@ -446,23 +497,25 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
     let theme = crate::tui::theme::Theme::choose(args.theme.as_deref().unwrap_or(&config.theme), no_color)
         .map_err(anyhow::Error::msg)?;
     let plain = args.plain || !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal();
+    let catalog = args.engine.objects.load()?;
     // A file of several cases without an id: let the operator choose one.
     let spec = match spec {
         Some(s) if dataset::format::split_case_spec(&s).1.is_none() => {
-            let cases = dataset::load(std::path::Path::new(&s))?;
+            let cases = dataset::load(std::path::Path::new(&s), catalog)?;
             let chosen = match cases.len() {
                 1 => Some(0),
-                _ if plain => crate::tui::picker::choose_plain(&s, &cases)?,
-                _ => crate::tui::picker::choose(&s, &cases, &theme).await?,
+                _ if plain => crate::tui::picker::choose_plain(&s, &cases, catalog)?,
+                _ => crate::tui::picker::choose(&s, &cases, catalog, &theme).await?,
             };
             let Some(i) = chosen else { return Ok(()) };
             Some(format!("{s}:{}", cases[i].id))
         }
         other => other,
     };
-    let (case, _) = case_and_scenario(spec.as_deref(), scenario)?;
+    let (case, _) = case_and_scenario(catalog, spec.as_deref(), scenario)?;
     crate::tui::run(crate::tui::Options {
         case,
+        catalog,
         case_spec: spec.unwrap_or_default(),
         scenario,
         reasoner: Embedded::new(args.engine.reasoner()?),
@@ -492,12 +545,12 @@ fn start_log(path: &std::path::Path, level: tracing::Level) -> Result<tracing_ap
     Ok(guard)
 }
 
-/// The case a `--case` flag names (the bundled dataset's first case without one) and its
-/// scenario `index`.
-fn case_and_scenario(spec: Option<&str>, index: usize) -> Result<(Case, Scenario)> {
+/// The case a `--case` flag names (the bundled dataset's first case without one), its objects
+/// named in `catalog`, and its scenario `index`.
+fn case_and_scenario(catalog: &Catalog, spec: Option<&str>, index: usize) -> Result<(Case, Scenario)> {
     let case = match spec {
-        Some(spec) => dataset::load_case(spec)?,
-        None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT)?
+        Some(spec) => dataset::load_case(spec, catalog)?,
+        None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, catalog)?
             .into_iter()
             .next()
             .context("the bundled dataset is empty")?,
@@ -514,11 +567,11 @@ fn case_and_scenario(spec: Option<&str>, index: usize) -> Result<(Case, Scenario
 }
 
 async fn learn(args: LearnArgs) -> Result<()> {
-    let (case, scenario) = case_and_scenario(args.case.as_deref(), args.scenario)?;
+    let catalog = args.engine.objects.load()?;
+    let (case, scenario) = case_and_scenario(catalog, args.case.as_deref(), args.scenario)?;
     let scenario = &scenario;
     let method = parse_method(&args.method)?;
-    let mut user = make_user(&args.user, &case, args.seed)?;
-    let catalog = Catalog::builtin();
+    let mut user = make_user(&args.user, &case, catalog, args.seed)?;
     println!(
         "case {} ({}), scenario {}: put away {}",
         case.id,
@@ -526,9 +579,8 @@ async fn learn(args: LearnArgs) -> Result<()> {
         args.scenario,
         scenario.objects_to_put_away.iter().map(|&o| catalog.name(o)).collect::<Vec<_>>().join(", ")
     );
-    let solved =
-        solve(method, &args.engine.reasoner()?, args.engine.learner()?, &case, scenario, user.as_mut(), args.seed)
-            .await?;
+    let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
+    let solved = solve(method, &args.engine.reasoner()?, args.engine.learner()?, ctx, user.as_mut(), args.seed).await?;
     for (i, step) in solved.queries.iter().enumerate() {
         println!("Q{}: {}\n    answer: {}", i + 1, step.question, step.answer.map_or("skipped", |a| a.word()));
         for (candidate, p) in step.posterior.iter().take(3) {
@@ -550,7 +602,7 @@ async fn learn(args: LearnArgs) -> Result<()> {
         println!("  pickandplace({}, {})", catalog.name(a.object), a.region);
     }
     if args.user != "interactive" {
-        let record = CaseRecord::new(&case, args.scenario, &solved)?;
+        let record = CaseRecord::new(catalog, &case, args.scenario, &solved)?;
         println!(
             "judged against the ground truth: R = {:.3} ({})",
             record.reward,
@@ -564,9 +616,10 @@ async fn plan(args: PlanArgs) -> Result<()> {
     if let Some(png) = &args.png {
         check_writable(png)?;
     }
-    let (case, scenario) = case_and_scenario(args.case.as_deref(), args.scenario)?;
-    let catalog = Catalog::builtin();
+    let catalog = args.engine.objects.load()?;
+    let (case, scenario) = case_and_scenario(catalog, args.case.as_deref(), args.scenario)?;
     let reasoner = Embedded::new(args.engine.reasoner()?);
+    let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &scenario };
     let choice = match args.preference.as_str() {
         "auto" if case.gt_preference.is_none() => "map",
         "auto" => "gt",
@@ -575,19 +628,15 @@ async fn plan(args: PlanArgs) -> Result<()> {
     let preference = match choice {
         "gt" => case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id))?,
         "map" => {
-            let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &scenario };
             crate::learner::Session::prepare(&reasoner, ctx, args.engine.learner()?).await?.map_outcome().preference
         }
         "learned" => {
             let truth = case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id))?;
-            let mut user = SimulatedUser::oracle(truth);
-            solve(Method::Apricot, &reasoner.config, args.engine.learner()?, &case, &scenario, &mut user, 0)
-                .await?
-                .preference
+            let mut user = SimulatedUser::oracle(truth, catalog);
+            solve(Method::Apricot, &reasoner.config, args.engine.learner()?, ctx, &mut user, 0).await?.preference
         }
         other => bail!("--preference: expected auto, gt, learned or map, got '{other}'"),
     };
-    let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &scenario };
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
         .with_context(|| format!("case {}: scenario {}", case.id, args.scenario))?;
     println!(
@@ -655,13 +704,12 @@ async fn plan(args: PlanArgs) -> Result<()> {
 
 fn scan(args: &ScanArgs) -> Result<()> {
     use crate::world::fridge3d::{Depths, Fridge3D, PointCloud};
-    let catalog = Catalog::builtin();
+    let catalog = args.objects.load()?;
     let fridge = match &args.fridge {
         Some(path) => Fridge3D::load(path)?,
         None => Fridge3D::builtin()?,
     };
-    let object =
-        catalog.id(&args.object).with_context(|| format!("--object: '{}' is not in the catalog", args.object))?;
+    let object = catalog.id(&args.object).with_context(|| format!("--object: {}", catalog.unknown(&args.object)))?;
     let shape = fridge.object_box(catalog, &Depths::builtin()?, object)?;
     let (cloud, cloud_name) = match &args.cloud {
         Some(path) => (PointCloud::load_ply(path)?, path.display().to_string()),
@@ -711,7 +759,8 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
     if let Some(out) = &args.out {
         check_writable(out)?;
     }
-    let cases = dataset::load(&args.dataset)?;
+    let catalog = args.engine.objects.load()?;
+    let cases = dataset::load(&args.dataset, catalog)?;
     let text =
         std::fs::read_to_string(&args.dataset).with_context(|| format!("{}: cannot read", args.dataset.display()))?;
     let levels = dataset::planner_cases::levels(&serde_json::from_str(&text)?);
@@ -727,16 +776,15 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
                 let Some(scenario) = case.scenarios.first() else {
                     bail!("{}: case {} has no scenario", args.dataset.display(), case.id)
                 };
-                let mut user = SimulatedUser::oracle(truth);
-                solve(Method::Apricot, &reasoner.config, args.engine.learner()?, case, scenario, &mut user, 0)
-                    .await?
-                    .preference
+                let mut user = SimulatedUser::oracle(truth, catalog);
+                let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
+                solve(Method::Apricot, &reasoner.config, args.engine.learner()?, ctx, &mut user, 0).await?.preference
             }
             other => bail!("--preference: expected gt or learned, got '{other}'"),
         });
     }
     let started = std::time::Instant::now();
-    let results = planner::bench(&cases, &levels, &PlannerMethod::ALL, &reasoner, &preferences)
+    let results = planner::bench(&cases, &levels, &PlannerMethod::ALL, &reasoner, catalog, &preferences)
         .await
         .map_err(|(at, e)| anyhow::anyhow!("{}: {at}: {e}", args.dataset.display()))?;
     print!("{}", planner::table(&results));
@@ -753,7 +801,8 @@ async fn bench(args: BenchArgs) -> Result<()> {
     if let Some(out) = &args.out {
         check_writable(out)?;
     }
-    let cases = dataset::load(&dataset)?;
+    let catalog = args.engine.objects.load()?;
+    let cases = dataset::load(&dataset, catalog)?;
     let methods: Vec<Method> = if args.methods.is_empty() {
         Method::ALL.to_vec()
     } else {
@@ -780,15 +829,14 @@ async fn bench(args: BenchArgs) -> Result<()> {
                 let mut user: Box<dyn User> = if args.coin {
                     Box::new(CoinFlipUser(Rng::new(seed)))
                 } else {
-                    Box::new(SimulatedUser::noisy(truth, args.noise, seed))
+                    Box::new(SimulatedUser::noisy(truth, catalog, args.noise, seed))
                 };
+                let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &case.scenarios[si] };
                 let solved =
-                    solve(method, &reasoner, args.engine.learner()?, case, &case.scenarios[si], user.as_mut(), seed)
-                        .await
-                        .with_context(|| {
-                            format!("{}: case {} scenario {si}: {}", dataset.display(), case.id, method.name())
-                        })?;
-                record.cases.push(CaseRecord::new(case, si, &solved)?);
+                    solve(method, &reasoner, args.engine.learner()?, ctx, user.as_mut(), seed).await.with_context(
+                        || format!("{}: case {} scenario {si}: {}", dataset.display(), case.id, method.name()),
+                    )?;
+                record.cases.push(CaseRecord::new(catalog, case, si, &solved)?);
             }
         }
     }

@@ -6,6 +6,7 @@ use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use apricot::dataset::{self, format::split_case_spec};
+use apricot::fridge::Catalog;
 use serde_json::{Value, json};
 
 const GT: &str = "I want fruits on the right side of middle shelf, dairy products on the left side of middle shelf, \
@@ -92,7 +93,7 @@ fn write_case(name: &str, edit: impl FnOnce(&mut Value)) -> (Written, String) {
 }
 
 fn load_error(path: &Path) -> String {
-    match dataset::load(path) {
+    match dataset::load(path, Catalog::builtin()) {
         Ok(cases) => {
             panic!("{} loaded {}; expected an error", path.display(), apricot::words::count(cases.len(), "case"))
         }
@@ -121,17 +122,17 @@ fn spec(file: &str, id: &str) -> String {
 #[test]
 fn the_good_case_loads() {
     let (path, file) = write_case("good.json", |_| {});
-    let cases = dataset::load(&path).unwrap();
+    let cases = dataset::load(&path, Catalog::builtin()).unwrap();
     assert_eq!(cases.len(), 1);
     assert_eq!(cases[0].id, "7");
-    assert_eq!(dataset::load_case(&spec(&file, "7")).unwrap().id, "7");
-    assert_eq!(dataset::load_case(&file).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&spec(&file, "7"), Catalog::builtin()).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&file, Catalog::builtin()).unwrap().id, "7");
 }
 
 #[test]
 fn an_empty_scenario_is_legal() {
     let (path, _) = write_case("empty-scenario.json", |c| c["scenarios"][0]["objects_to_put_away"] = json!([]));
-    let cases = dataset::load(&path).unwrap();
+    let cases = dataset::load(&path, Catalog::builtin()).unwrap();
     assert!(cases[0].scenarios[0].objects_to_put_away.is_empty());
 }
 
@@ -225,7 +226,7 @@ fn an_unknown_object_name_is_named() {
     let (path, file) =
         write_case("durian.json", |c| c["demonstrations"][1]["objects_to_put_away"][0] = json!("durian"));
     let expected = format!(
-        "{file}: case 7: demonstrations[1].objects_to_put_away[0]: unknown object 'durian' (not in assets/objects.tsv)"
+        "{file}: case 7: demonstrations[1].objects_to_put_away[0]: unknown object 'durian' (not in the builtin catalog; add it with --catalog FILE)"
     );
     assert_eq!(load_error(&path), expected);
     assert_eq!(run_fails(&["learn", "--case", &spec(&file, "7"), "--user", "oracle"]), format!("error: {expected}"));
@@ -236,7 +237,7 @@ fn an_unknown_object_name_is_named() {
     assert_eq!(
         load_error(&path),
         format!(
-            "{file}: case 7: scenarios[0].initial_state.left side of top shelf[0]: unknown object 'durian' (not in assets/objects.tsv)"
+            "{file}: case 7: scenarios[0].initial_state.left side of top shelf[0]: unknown object 'durian' (not in the builtin catalog; add it with --catalog FILE)"
         )
     );
 
@@ -407,22 +408,25 @@ fn case_specs_split_at_the_last_colon() {
 #[test]
 fn an_unknown_case_id_is_named() {
     let (_written, file) = write_case("ids.json", |_| {});
-    let err = dataset::load_case(&spec(&file, "99")).unwrap_err().to_string();
+    let err = dataset::load_case(&spec(&file, "99"), Catalog::builtin()).unwrap_err().to_string();
     assert_eq!(err, format!("{file}: no case with id '99' (cases in the file: 7)"));
     assert_eq!(run_fails(&["learn", "--case", &spec(&file, "99"), "--user", "oracle"]), format!("error: {err}"));
 
-    let err = dataset::load_case(&format!("{file}:")).unwrap_err().to_string();
+    let err = dataset::load_case(&format!("{file}:"), Catalog::builtin()).unwrap_err().to_string();
     assert_eq!(err, format!("{file}: no case id after ':' (use FILE or FILE:ID)"));
 
     let (_empty, empty) = write("no-cases.json", "{}");
-    assert_eq!(dataset::load_case(&empty).unwrap_err().to_string(), format!("{empty}: the dataset has no cases"));
+    assert_eq!(
+        dataset::load_case(&empty, Catalog::builtin()).unwrap_err().to_string(),
+        format!("{empty}: the dataset has no cases")
+    );
 }
 
 #[test]
 fn a_file_name_with_a_colon_still_loads() {
     let (_written, file) = write_case("cases:v2.json", |_| {});
-    assert_eq!(dataset::load_case(&file).unwrap().id, "7");
-    assert_eq!(dataset::load_case(&spec(&file, "7")).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&file, Catalog::builtin()).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&spec(&file, "7"), Catalog::builtin()).unwrap().id, "7");
 }
 
 // ---- command-line values ----
@@ -645,5 +649,5 @@ fn touching_objects_and_objects_sticking_out_past_the_split_are_fine() {
         fin["right side of middle shelf"] = json!([["mango", [0.55, 0.33]]]);
         c["demonstrations"][0]["initial_state"]["left side of middle shelf"] = json!([["butter", [0.35, 0.33]]]);
     });
-    assert_eq!(dataset::load(&path).unwrap().len(), 1);
+    assert_eq!(dataset::load(&path, Catalog::builtin()).unwrap().len(), 1);
 }

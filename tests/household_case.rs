@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use apricot::dataset;
+use apricot::fridge::Catalog;
 use serde_json::Value;
 
 /// The shipped set's first case without its type and answer key, written to a temp file.
@@ -42,7 +43,7 @@ fn run(args: &[&str], input: &str) -> (bool, String, String) {
 #[test]
 fn a_case_without_an_answer_key_loads_with_neither_field() {
     let path = case_without_truth("load.json");
-    let cases = dataset::load(&path).unwrap();
+    let cases = dataset::load(&path, Catalog::builtin()).unwrap();
     assert_eq!((cases[0].kind, cases[0].gt_preference.as_deref()), (None, None));
     assert_eq!(cases[0].group_name(), "unlabelled");
     let err = cases[0].ground_truth().unwrap_err().to_string();

@@ -17,7 +17,7 @@ use apricot::user::{CoinFlipUser, SimulatedUser, User};
 /// Every fourth case of the shipped dataset (`assets/benchmark-seed1.json`): all five groups.
 fn shipped_sample() -> Vec<Case> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
-    dataset::load(&path).unwrap().into_iter().step_by(4).collect()
+    dataset::load(&path, Catalog::builtin()).unwrap().into_iter().step_by(4).collect()
 }
 
 fn accuracy(method: Method, cases: &[Case], coin: bool) -> (f64, f64) {
@@ -27,20 +27,23 @@ fn accuracy(method: Method, cases: &[Case], coin: bool) -> (f64, f64) {
         let mut user: Box<dyn User> = if coin {
             Box::new(CoinFlipUser(Rng::new(i as u64)))
         } else {
-            Box::new(SimulatedUser::oracle(case.ground_truth().unwrap()))
+            Box::new(SimulatedUser::oracle(case.ground_truth().unwrap(), Catalog::builtin()))
         };
         let solved = rt
             .block_on(solve(
                 method,
                 &EmbeddedConfig::default(),
                 LearnerConfig::default(),
-                case,
-                &case.scenarios[0],
+                Context {
+                    catalog: Catalog::builtin(),
+                    demonstrations: &case.demonstrations,
+                    scenario: &case.scenarios[0],
+                },
                 user.as_mut(),
                 i as u64,
             ))
             .unwrap();
-        let record = CaseRecord::new(case, 0, &solved).unwrap();
+        let record = CaseRecord::new(Catalog::builtin(), case, 0, &solved).unwrap();
         correct += record.correct as usize;
         queries += record.num_queries;
     }

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use apricot::dataset::{self, planner_cases};
-use apricot::fridge::Category;
+use apricot::fridge::{Catalog, Category};
 use apricot::learner::Answer;
 use apricot::preference::{Preference, Rule, all_rules, text};
 use apricot::question::Query;
@@ -232,17 +232,17 @@ proptest! {
     /// Generated datasets written in the reference format read back as the same cases.
     #[test]
     fn a_written_dataset_reads_back_equal(seed in any::<u64>()) {
-        let cases = dataset::generate::generate(dataset::generate::Profile::Households, seed, 1);
-        let text = dataset::format::to_json(&cases).to_string();
-        prop_assert_eq!(dataset::format::parse("generated.json", &text).unwrap(), cases);
+        let cases = dataset::generate::generate(dataset::generate::Profile::Households, seed, 1, Catalog::builtin()).unwrap();
+        let text = dataset::format::to_json(&cases, Catalog::builtin()).to_string();
+        prop_assert_eq!(dataset::format::parse("generated.json", &text, Catalog::builtin()).unwrap(), cases);
     }
 
     /// The planner dataset reads back as the same cases and the same levels.
     #[test]
     fn a_written_planner_dataset_reads_back_equal(seed in 0..1000u64) {
-        let cases = planner_cases::generate(seed, 1);
-        let json = planner_cases::to_json(&cases);
-        let read = dataset::format::parse("planner.json", &json.to_string()).unwrap();
+        let cases = planner_cases::generate(seed, 1, Catalog::builtin()).unwrap();
+        let json = planner_cases::to_json(&cases, Catalog::builtin());
+        let read = dataset::format::parse("planner.json", &json.to_string(), Catalog::builtin()).unwrap();
         prop_assert_eq!(&read, &cases.iter().map(|(c, _)| c.clone()).collect::<Vec<_>>());
         let levels = planner_cases::levels(&json);
         for (case, level) in &cases {
@@ -256,11 +256,11 @@ proptest! {
 
     #[test]
     fn any_or_mutated_text_is_a_dataset_or_an_error(edits in edits(), s in "\\PC{0,80}") {
-        let _ = dataset::format::parse("random.json", &s);
+        let _ = dataset::format::parse("random.json", &s, Catalog::builtin());
         // A small part of the shipped set, so that mutations reach every kind of field.
         let root: Value = serde_json::from_str(SHIPPED).unwrap();
         let one = serde_json::json!({ "3": root["3"] }).to_string();
-        let _ = dataset::format::parse("mutated.json", &mutate_text(&one, &edits));
+        let _ = dataset::format::parse("mutated.json", &mutate_text(&one, &edits), Catalog::builtin());
     }
 
     /// Any JSON value put anywhere in a valid case: a case or an error naming the file.
@@ -273,7 +273,7 @@ proptest! {
         let root: Value = serde_json::from_str(SHIPPED).unwrap();
         let mut one = serde_json::json!({ id: root[id] });
         replace_node(&mut one, &path, with);
-        if let Err(e) = dataset::format::parse("replaced.json", &one.to_string()) {
+        if let Err(e) = dataset::format::parse("replaced.json", &one.to_string(), Catalog::builtin()) {
             prop_assert!(e.to_string().starts_with("replaced.json: "), "{}", e);
         }
     }
@@ -287,7 +287,7 @@ proptest! {
         let mut root: Value = serde_json::from_str(PLANNER).unwrap();
         replace_node(&mut root, &path, with);
         let _ = planner_cases::levels(&root);
-        let _ = dataset::format::parse("planner.json", &root.to_string());
+        let _ = dataset::format::parse("planner.json", &root.to_string(), Catalog::builtin());
     }
 }
 

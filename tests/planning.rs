@@ -17,7 +17,7 @@ fn shipped() -> std::path::PathBuf {
 
 /// The case the `plan` command tests use, and the name of an object its scenario puts away.
 fn planned_case() -> (String, String) {
-    let case = dataset::load_case(&format!("{}:81", shipped().display())).unwrap();
+    let case = dataset::load_case(&format!("{}:81", shipped().display()), Catalog::builtin()).unwrap();
     let object = Catalog::builtin().name(case.scenarios[0].objects_to_put_away[0]).to_string();
     (format!("{}:81", shipped().display()), object)
 }
@@ -27,7 +27,7 @@ async fn refined_ground_truth_plans_are_collision_free_and_account_for_every_obj
     let catalog = Catalog::builtin();
     let reasoner = Embedded::default();
     let (mut placed, mut total) = (0, 0);
-    for case in dataset::load(&shipped()).unwrap() {
+    for case in dataset::load(&shipped(), Catalog::builtin()).unwrap() {
         let truth = case.ground_truth().unwrap();
         for scenario in &case.scenarios {
             let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
@@ -69,7 +69,7 @@ async fn the_complete_planner_finds_a_fitting_r_equal_one_plan_for_every_shipped
     use apricot::world::complete;
     let catalog = Catalog::builtin();
     let reasoner = Embedded::default();
-    for case in dataset::load(&shipped()).unwrap() {
+    for case in dataset::load(&shipped(), Catalog::builtin()).unwrap() {
         let truth = case.ground_truth().unwrap();
         for scenario in &case.scenarios {
             let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };

@@ -36,7 +36,7 @@ fn check(file: &str, cases: &[Case]) -> usize {
 }
 
 fn load(path: &Path) -> Vec<Case> {
-    dataset::load(path).unwrap_or_else(|e| panic!("{e}"))
+    dataset::load(path, Catalog::builtin()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]
@@ -47,9 +47,10 @@ fn shipped_and_freshly_generated_sets_replay_and_are_collision_free() {
         placed += check(file, &load(&root.join(file)));
     }
     // Written and read back as any user would: the text of the reference format.
-    let fresh = dataset::generate::generate(dataset::generate::Profile::Benchmark, 3, 2);
-    let text = dataset::format::to_json(&fresh).to_string();
-    placed += check("generated seed 3", &dataset::format::parse("generated seed 3", &text).unwrap());
+    let fresh = dataset::generate::generate(dataset::generate::Profile::Benchmark, 3, 2, Catalog::builtin()).unwrap();
+    let text = dataset::format::to_json(&fresh, Catalog::builtin()).to_string();
+    placed +=
+        check("generated seed 3", &dataset::format::parse("generated seed 3", &text, Catalog::builtin()).unwrap());
     assert!(placed > 2000, "{placed}");
 }
 

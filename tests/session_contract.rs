@@ -14,7 +14,8 @@ use apricot::reasoner::embedded::{Embedded, EmbeddedConfig};
 use apricot::reasoner::{Context, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError};
 
 fn shipped() -> Vec<Case> {
-    dataset::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json")).unwrap()
+    dataset::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json"), Catalog::builtin())
+        .unwrap()
 }
 
 fn block_on<T>(f: impl std::future::Future<Output = T>) -> T {

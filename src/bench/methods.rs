@@ -3,8 +3,6 @@
 
 use std::time::Instant;
 
-use crate::dataset::{Case, Scenario};
-use crate::fridge::Catalog;
 use crate::learner::{Answer, LearnerConfig, Selection, Session, StopReason};
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
@@ -101,18 +99,18 @@ pub async fn converse<R: Reasoner>(
     Ok((steps, false))
 }
 
+/// Solves the scenario of `ctx` (a case's demonstrations and one of its scenarios, objects named
+/// in the run's catalog) with `method`, asking `user`.
 pub async fn solve(
     method: Method,
     reasoner_config: &EmbeddedConfig,
     learner_config: LearnerConfig,
-    case: &Case,
-    scenario: &Scenario,
+    ctx: Context<'_>,
     user: &mut dyn User,
     seed: u64,
 ) -> Result<Solved, ReasonerError> {
     let start = Instant::now();
     let reasoner = method.reasoner(reasoner_config);
-    let ctx = Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario };
     let mut session = Session::prepare(&reasoner, ctx, method.learner(learner_config, seed)).await?;
     let (outcome, queries, user_gone) = if method == Method::NonInteractive {
         (session.map_outcome(), Vec::new(), false)

@@ -219,9 +219,9 @@ pub async fn bench(
     levels: &std::collections::HashMap<String, Level>,
     methods: &[PlannerMethod],
     reasoner: &Embedded,
+    catalog: &Catalog,
     preferences: &[Preference],
 ) -> Result<PlannerResults, (String, PlanError)> {
-    let catalog = Catalog::builtin();
     let mut results = PlannerResults::default();
     for &method in methods {
         let out = results.methods.entry(method.name().to_string()).or_default();

@@ -43,8 +43,7 @@ pub struct CaseRecord {
 
 impl CaseRecord {
     /// Judges the plan against the ground truth: correct when R(plan, θ*) = 1.
-    pub fn new(case: &Case, scenario: usize, solved: &Solved) -> Result<CaseRecord, TruthError> {
-        let catalog = Catalog::builtin();
+    pub fn new(catalog: &Catalog, case: &Case, scenario: usize, solved: &Solved) -> Result<CaseRecord, TruthError> {
         let truth = case.ground_truth()?;
         let r = reward(catalog, &truth, &case.scenarios[scenario].initial, &solved.plan);
         Ok(CaseRecord {

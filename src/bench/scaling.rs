@@ -79,8 +79,7 @@ pub fn instance(catalog: &Catalog, n: usize, rng: &mut Rng) -> (World, Preferenc
 }
 
 /// Measures `instances` random instances per size.
-pub fn measure(instances: usize, seed: u64) -> Vec<Row> {
-    let catalog = Catalog::builtin();
+pub fn measure(catalog: &Catalog, instances: usize, seed: u64) -> Vec<Row> {
     let root = Rng::new(seed);
     SIZES
         .iter()
@@ -170,7 +169,7 @@ mod tests {
                 );
             }
         }
-        let rows = measure(2, 1);
+        let rows = measure(Catalog::builtin(), 2, 1);
         assert_eq!(rows.len(), SIZES.len());
         // Six objects are always searched to the end; most of them find their place.
         assert!(rows[0].exhaustive == 2 && rows[0].satisfied > 0.5, "{rows:?}");

@@ -212,11 +212,10 @@ impl SpeedReport {
 
 /// Times prepare `repeats` times per case, next_question `NEXT_QUESTION_SAMPLES × repeats` times
 /// and answer `ANSWER_SAMPLES × repeats` times, each on the case's first scenario.
-pub async fn measure(cases: &[Case], repeats: usize) -> Result<SpeedReport, ReasonerError> {
+pub async fn measure(catalog: &Catalog, cases: &[Case], repeats: usize) -> Result<SpeedReport, ReasonerError> {
     let method = Method::Apricot;
     let reasoner = method.reasoner(&EmbeddedConfig::default());
     let config = method.learner(LearnerConfig::default(), 0);
-    let catalog = Catalog::builtin();
     let repeats = repeats.max(1);
 
     let (mut prepare, mut chose, mut stopped, mut answer) =
@@ -339,7 +338,8 @@ mod tests {
     /// The shipped dataset (`assets/benchmark-seed1.json`).
     fn shipped_cases() -> Vec<Case> {
         let text = include_str!("../../assets/benchmark-seed1.json");
-        crate::dataset::format::parse("assets/benchmark-seed1.json", text).unwrap_or_else(|e| panic!("{e}"))
+        crate::dataset::format::parse("assets/benchmark-seed1.json", text, Catalog::builtin())
+            .unwrap_or_else(|e| panic!("{e}"))
     }
 
     fn sane(t: &Timing) -> bool {
@@ -355,7 +355,7 @@ mod tests {
     fn measure_counts_samples_and_sizes() {
         let cases = shipped_cases();
         let two = &cases[..2];
-        let r = futures::executor::block_on(measure(two, 1)).unwrap();
+        let r = futures::executor::block_on(measure(Catalog::builtin(), two, 1)).unwrap();
         assert_eq!((r.cases, r.skipped, r.repeats), (2, 0, 1));
         assert_eq!(r.prepare.count, 2);
         assert_eq!(
@@ -391,7 +391,7 @@ mod tests {
     #[ignore]
     fn print_speed_table_for_shipped_cases() {
         let cases = shipped_cases();
-        let r = futures::executor::block_on(measure(&cases, 3)).unwrap();
+        let r = futures::executor::block_on(measure(Catalog::builtin(), &cases, 3)).unwrap();
         println!("{}", r.table());
     }
 }

@@ -29,15 +29,16 @@ pub enum DatasetError {
     Other { file: String, message: String },
 }
 
-/// Loads every case of a dataset file, in numeric id order; a file without cases is an error.
-pub fn load(path: &Path) -> Result<Vec<Case>, DatasetError> {
+/// Loads every case of a dataset file, in numeric id order, its objects named in `catalog`; a
+/// file without cases is an error.
+pub fn load(path: &Path, catalog: &Catalog) -> Result<Vec<Case>, DatasetError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|error| DatasetError::Io { file: file.clone(), error })?;
-    parse(&file, &text)
+    parse(&file, &text, catalog)
 }
 
 /// Parses dataset text; `file` names it in errors.
-pub fn parse(file: &str, text: &str) -> Result<Vec<Case>, DatasetError> {
+pub fn parse(file: &str, text: &str, catalog: &Catalog) -> Result<Vec<Case>, DatasetError> {
     let root: Value = serde_json::from_str(text)
         .map_err(|e| DatasetError::Json { file: file.to_string(), message: e.to_string() })?;
     let Value::Object(cases) = root else {
@@ -49,7 +50,6 @@ pub fn parse(file: &str, text: &str) -> Result<Vec<Case>, DatasetError> {
     if cases.is_empty() {
         return Err(DatasetError::Other { file: file.into(), message: "the dataset has no cases".into() });
     }
-    let catalog = Catalog::builtin();
     let mut out = Vec::with_capacity(cases.len());
     for (id, value) in &cases {
         if id.trim().is_empty() {
@@ -64,7 +64,7 @@ pub fn parse(file: &str, text: &str) -> Result<Vec<Case>, DatasetError> {
 
 /// Picks one case from a file given `FILE` or `FILE:ID` (the first case when no id is given).
 /// A spec that names an existing file as a whole is that file, even if its name holds a `:`.
-pub fn load_case(spec: &str) -> Result<Case, DatasetError> {
+pub fn load_case(spec: &str, catalog: &Catalog) -> Result<Case, DatasetError> {
     if let Some(path) = spec.strip_suffix(':') {
         return Err(DatasetError::Other {
             file: path.into(),
@@ -72,7 +72,7 @@ pub fn load_case(spec: &str) -> Result<Case, DatasetError> {
         });
     }
     let (path, id) = if Path::new(spec).is_file() { (spec, None) } else { split_case_spec(spec) };
-    let cases = load(Path::new(path))?;
+    let cases = load(Path::new(path), catalog)?;
     match id {
         None => cases
             .into_iter()
@@ -260,9 +260,7 @@ impl Reader<'_> {
 
     fn object_id(&self, v: &Value, path: &str) -> Result<ObjectId, DatasetError> {
         let name = self.string(v, path)?;
-        self.catalog
-            .id(name)
-            .ok_or_else(|| self.fail(path, format!("unknown object '{name}' (not in assets/objects.tsv)")))
+        self.catalog.id(name).ok_or_else(|| self.fail(path, self.catalog.unknown(name)))
     }
 
     fn names(&self, v: &Value, path: &str) -> Result<Vec<ObjectId>, DatasetError> {
@@ -348,9 +346,8 @@ fn kind_of(v: &Value) -> &'static str {
     }
 }
 
-/// Writes cases in the reference format (keys are the case ids).
-pub fn to_json(cases: &[Case]) -> Value {
-    let catalog = Catalog::builtin();
+/// Writes cases in the reference format (keys are the case ids), naming objects as `catalog` does.
+pub fn to_json(cases: &[Case], catalog: &Catalog) -> Value {
     let mut root = Map::new();
     for case in cases {
         let demos: Vec<Value> = case

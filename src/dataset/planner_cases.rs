@@ -53,10 +53,10 @@ const TRIES: usize = 60;
 /// A hard scenario's tight half-shelf has less spare floor than this beyond what its objects need.
 const SLACK: f64 = 0.05;
 
-/// `per_level` cases per level, ids `"0"`, `"1"`, … in level order; the same for the same seed.
-pub fn generate(seed: u64, per_level: usize) -> Vec<(Case, Level)> {
-    let catalog = Catalog::builtin();
-    let base = generate::generate(generate::Profile::Benchmark, seed, per_level.max(1));
+/// `per_level` cases per level, ids `"0"`, `"1"`, … in level order, objects drawn from
+/// `catalog`; the same for the same seed and catalog.
+pub fn generate(seed: u64, per_level: usize, catalog: &Catalog) -> Result<Vec<(Case, Level)>, generate::DrawError> {
+    let base = generate::generate(generate::Profile::Benchmark, seed, per_level.max(1), catalog)?;
     let groups = base.len() / per_level.max(1);
     let root = Rng::new(seed ^ 0x0070_6c61_6e6e_6572);
     let mut out = Vec::with_capacity(3 * per_level);
@@ -77,13 +77,13 @@ pub fn generate(seed: u64, per_level: usize) -> Vec<(Case, Level)> {
             made += 1;
         }
     }
-    out
+    Ok(out)
 }
 
 /// The dataset as reference-format JSON, with each case's `level`.
-pub fn to_json(cases: &[(Case, Level)]) -> serde_json::Value {
+pub fn to_json(cases: &[(Case, Level)], catalog: &Catalog) -> serde_json::Value {
     let plain: Vec<Case> = cases.iter().map(|(c, _)| c.clone()).collect();
-    let mut value = super::format::to_json(&plain);
+    let mut value = super::format::to_json(&plain, catalog);
     if let Some(map) = value.as_object_mut() {
         for (case, level) in cases {
             if let Some(obj) = map.get_mut(&case.id).and_then(|v| v.as_object_mut()) {
@@ -215,7 +215,7 @@ mod tests {
 
     #[test]
     fn levels_have_their_counts_and_every_object_fits() {
-        let cases = generate(3, 4);
+        let cases = generate(3, 4, Catalog::builtin()).unwrap();
         assert_eq!(cases.len(), 12);
         let catalog = Catalog::builtin();
         for (case, level) in &cases {
@@ -240,7 +240,8 @@ mod tests {
     fn hard_scenarios_have_a_nearly_full_preferred_half_shelf() {
         let catalog = Catalog::builtin();
         let empty = FridgeState::new();
-        for (case, level) in generate(4, 3).into_iter().filter(|(_, l)| *l == Level::Hard) {
+        for (case, level) in generate(4, 3, Catalog::builtin()).unwrap().into_iter().filter(|(_, l)| *l == Level::Hard)
+        {
             let truth = case.ground_truth().unwrap();
             let s = &case.scenarios[0];
             let world = World::from_state(Fridge2D::benchmark(), catalog, &s.initial).unwrap();
@@ -264,9 +265,9 @@ mod tests {
 
     #[test]
     fn the_json_carries_levels_and_reads_back() {
-        let cases = generate(5, 2);
-        let json = to_json(&cases);
-        let back = super::super::format::parse("planner.json", &json.to_string()).unwrap();
+        let cases = generate(5, 2, Catalog::builtin()).unwrap();
+        let json = to_json(&cases, Catalog::builtin());
+        let back = super::super::format::parse("planner.json", &json.to_string(), Catalog::builtin()).unwrap();
         assert_eq!(back.len(), cases.len());
         let levels = levels(&json);
         assert!(cases.iter().all(|(c, l)| levels.get(&c.id) == Some(l)));

@@ -16,6 +16,8 @@ pub struct Config {
     pub journal: String,
     pub log_file: String,
     pub log_level: String,
+    /// The operator's own objects (`--catalog`), empty for the builtin ones.
+    pub catalog: String,
 }
 
 /// The user's config file, if one is set or exists in the usual place.

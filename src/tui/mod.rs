@@ -31,6 +31,8 @@ use theme::Theme;
 /// How the console is started.
 pub struct Options {
     pub case: Case,
+    /// The run's catalog (`--catalog`, or the builtin one): the case's objects are named in it.
+    pub catalog: &'static Catalog,
     /// How to name the case in the journal (FILE:ID, or the bundled set).
     pub case_spec: String,
     pub scenario: usize,
@@ -51,12 +53,13 @@ pub struct Options {
 const TICK: Duration = Duration::from_millis(250);
 
 pub async fn run(opts: Options) -> Result<()> {
-    let catalog = Catalog::builtin();
+    let catalog = opts.catalog;
     let scenario = opts.case.scenarios.get(opts.scenario).context("the case has no such scenario")?;
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
         .with_context(|| format!("case {}: scenario {}", opts.case.id, opts.scenario))?;
     let mut app = App::new(opts.case.clone(), opts.scenario, catalog, world, TICK);
-    let worker = Worker::new(opts.reasoner.clone(), opts.learner, opts.case.clone(), opts.scenario, opts.robot_step);
+    let worker =
+        Worker::new(opts.reasoner.clone(), opts.learner, catalog, opts.case.clone(), opts.scenario, opts.robot_step);
     if opts.plain { plain(&mut app, &worker, &opts).await } else { console(&mut app, &worker, &opts).await }
 }
 
@@ -65,6 +68,7 @@ pub async fn run(opts: Options) -> Result<()> {
 pub struct Worker {
     reasoner: Embedded,
     learner: LearnerConfig,
+    catalog: &'static Catalog,
     case: Case,
     scenario: usize,
     robot_step: Duration,
@@ -74,11 +78,12 @@ impl Worker {
     pub fn new(
         reasoner: Embedded,
         learner: LearnerConfig,
+        catalog: &'static Catalog,
         case: Case,
         scenario: usize,
         robot_step: Duration,
     ) -> Worker {
-        Worker { reasoner, learner, case, scenario, robot_step }
+        Worker { reasoner, learner, catalog, case, scenario, robot_step }
     }
 
     /// The result of one piece of engine work; `None` for the robot and the journal, which the
@@ -95,7 +100,7 @@ impl Worker {
     /// The case's demonstrations and scenario, as every engine call needs them.
     fn ctx(&self) -> Context<'_> {
         Context {
-            catalog: Catalog::builtin(),
+            catalog: self.catalog,
             demonstrations: &self.case.demonstrations,
             scenario: &self.case.scenarios[self.scenario],
         }

@@ -17,12 +17,13 @@ use crate::fridge::Catalog;
 pub struct Picker<'a> {
     pub file: &'a str,
     pub cases: &'a [Case],
+    /// The catalog the cases' objects are named in.
+    pub catalog: &'a Catalog,
     pub selected: usize,
 }
 
 /// One line per case: id, group, and the first scenario's objects to put away.
-fn describe(case: &Case) -> String {
-    let catalog = Catalog::builtin();
+fn describe(catalog: &Catalog, case: &Case) -> String {
     let objects: Vec<&str> = case
         .scenarios
         .first()
@@ -40,7 +41,10 @@ pub fn draw(frame: &mut Frame, picker: &Picker, theme: &Theme) {
     for (i, case) in picker.cases.iter().enumerate().skip(first).take(room) {
         let chosen = i == picker.selected;
         let style = if chosen { theme.accent().add_modifier(Modifier::REVERSED) } else { theme.text() };
-        lines.push(Line::from(Span::styled(format!("{} {}", if chosen { "▶" } else { " " }, describe(case)), style)));
+        lines.push(Line::from(Span::styled(
+            format!("{} {}", if chosen { "▶" } else { " " }, describe(picker.catalog, case)),
+            style,
+        )));
     }
     let title = format!(" {} — {} cases ", picker.file, picker.cases.len());
     let block =
@@ -71,9 +75,9 @@ pub fn key(picker: &mut Picker, code: KeyCode, modifiers: KeyModifiers) -> Step 
 }
 
 /// Runs the picker full screen; `None` when the operator quits.
-pub async fn choose(file: &str, cases: &[Case], theme: &Theme) -> std::io::Result<Option<usize>> {
+pub async fn choose(file: &str, cases: &[Case], catalog: &Catalog, theme: &Theme) -> std::io::Result<Option<usize>> {
     let mut terminal = ratatui::init();
-    let mut picker = Picker { file, cases, selected: 0 };
+    let mut picker = Picker { file, cases, catalog, selected: 0 };
     let mut events = EventStream::new();
     let result = loop {
         if let Err(e) = terminal.draw(|f| draw(f, &picker, theme)) {
@@ -95,10 +99,10 @@ pub async fn choose(file: &str, cases: &[Case], theme: &Theme) -> std::io::Resul
 }
 
 /// The line-by-line picker: the list, then a case id read from standard input.
-pub fn choose_plain(file: &str, cases: &[Case]) -> std::io::Result<Option<usize>> {
+pub fn choose_plain(file: &str, cases: &[Case], catalog: &Catalog) -> std::io::Result<Option<usize>> {
     println!("{file}: {} cases", cases.len());
     for c in cases {
-        println!("{}", describe(c));
+        println!("{}", describe(catalog, c));
     }
     loop {
         println!("which case? (an id; empty to quit)");
@@ -121,9 +125,11 @@ mod tests {
 
     #[test]
     fn the_picker_lists_cases_without_their_truth_and_moves_the_selection() {
+        let catalog = Catalog::builtin();
         let cases =
-            crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json")).unwrap();
-        let mut picker = Picker { file: "benchmark-seed1.json", cases: &cases, selected: 0 };
+            crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json"), catalog)
+                .unwrap();
+        let mut picker = Picker { file: "benchmark-seed1.json", cases: &cases, catalog, selected: 0 };
         for _ in 0..25 {
             key(&mut picker, KeyCode::Down, KeyModifiers::NONE);
         }

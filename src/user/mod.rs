@@ -34,12 +34,13 @@ pub struct SimulatedUser {
 }
 
 impl SimulatedUser {
-    pub fn oracle(truth: Preference) -> SimulatedUser {
-        SimulatedUser::noisy(truth, 0.0, 0)
+    /// A person who owns the objects of `catalog` (the run's catalog) and never slips.
+    pub fn oracle(truth: Preference, catalog: &Catalog) -> SimulatedUser {
+        SimulatedUser::noisy(truth, catalog, 0.0, 0)
     }
 
-    pub fn noisy(truth: Preference, flip: f64, seed: u64) -> SimulatedUser {
-        SimulatedUser { truth, catalog: Catalog::builtin().clone(), flip, rng: Rng::new(seed) }
+    pub fn noisy(truth: Preference, catalog: &Catalog, flip: f64, seed: u64) -> SimulatedUser {
+        SimulatedUser { truth, catalog: catalog.clone(), flip, rng: Rng::new(seed) }
     }
 }
 
@@ -110,7 +111,7 @@ mod tests {
     #[test]
     fn oracle_answers_from_the_text_alone() {
         let truth = Preference::single(Category::Fruits, Rule::Specific(Location::TopLeft));
-        let mut user = SimulatedUser::oracle(truth);
+        let mut user = SimulatedUser::oracle(truth, Catalog::builtin());
         assert_eq!(user.answer("Do your fruits always go on the left side of top shelf?"), Ok(None));
         let q =
             Query::Within { category: Category::Fruits, region: crate::fridge::Region::Specific(Location::TopLeft) };

@@ -30,6 +30,20 @@ const SCENARIO_PUT_AWAY: usize = 6;
 /// with a fresh preference.
 const DEMO_TRIES: usize = 100;
 const SCENARIO_TRIES: usize = 60;
+/// Fresh preferences tried for one case before the generator gives up on the catalog. The
+/// builtin catalog never needed more than 10 (both profiles, seeds 1, 2, 3 and 7); objects too
+/// large for the half-shelves would otherwise keep it drawing for ever.
+const CASE_TRIES: usize = 1000;
+
+/// The generator could not draw a case from this catalog.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "case {case} ({group}): no case could be drawn in {CASE_TRIES} attempts; are the catalog's objects too large for the half-shelves?"
+)]
+pub struct DrawError {
+    pub case: String,
+    pub group: String,
+}
 
 /// Which groups a dataset is drawn from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -72,20 +86,19 @@ impl Profile {
     }
 }
 
-/// `5 * per_group` cases with ids `"0"`, `"1"`, … in group order, the same for the same profile
-/// and seed.
-pub fn generate(profile: Profile, seed: u64, per_group: usize) -> Vec<Case> {
+/// `5 * per_group` cases with ids `"0"`, `"1"`, … in group order, their objects drawn from
+/// `catalog`, the same for the same profile, seed and catalog.
+pub fn generate(profile: Profile, seed: u64, per_group: usize, catalog: &Catalog) -> Result<Vec<Case>, DrawError> {
     let root = profile.root(seed);
-    let catalog = Catalog::builtin();
     let designs = profile.designs();
     let mut cases = Vec::with_capacity(designs.len() * per_group);
     for (g, design) in designs.into_iter().enumerate() {
         for variant in design.variants(&mut root.fork(u64::MAX - g as u64), per_group) {
             let id = cases.len();
-            cases.push(draw_case(&mut root.fork(id as u64), catalog, id.to_string(), design, &variant));
+            cases.push(draw_case(&mut root.fork(id as u64), catalog, id.to_string(), design, &variant)?);
         }
     }
-    cases
+    Ok(cases)
 }
 
 /// A plan for one scenario that scores R = 1 under the case's ground truth, with the fridge it
@@ -98,21 +111,20 @@ pub struct Witness {
 
 /// Searches for a witness for `case.scenarios[scenario]`. `None` when the ground truth does not
 /// parse, the scenario does not exist, or no plan both satisfies the truth and fits.
-pub fn witness(case: &Case, scenario: usize) -> Option<Witness> {
+pub fn witness(catalog: &Catalog, case: &Case, scenario: usize) -> Option<Witness> {
     let truth = case.ground_truth().ok()?;
-    find_witness(Catalog::builtin(), &truth, case.scenarios.get(scenario)?)
+    find_witness(catalog, &truth, case.scenarios.get(scenario)?)
 }
 
 /// The plan of [`witness`].
-pub fn witness_plan(case: &Case, scenario: usize) -> Option<SemanticPlan> {
-    witness(case, scenario).map(|w| w.plan)
+pub fn witness_plan(catalog: &Catalog, case: &Case, scenario: usize) -> Option<SemanticPlan> {
+    witness(catalog, case, scenario).map(|w| w.plan)
 }
 
 /// Whether the naive guess — every category at the half-shelf where the demonstrations most
 /// often show it, ties broken any way — cannot put the scenario's objects away with R = 1 in a
 /// way that fits, whatever the order.
-pub fn is_discriminating(case: &Case, scenario: usize) -> bool {
-    let catalog = Catalog::builtin();
+pub fn is_discriminating(catalog: &Catalog, case: &Case, scenario: usize) -> bool {
     match (case.ground_truth(), case.scenarios.get(scenario)) {
         (Ok(truth), Some(s)) => naive_fails(catalog, &truth, &naive_guess(catalog, &case.demonstrations), s),
         _ => false,
@@ -233,11 +245,18 @@ fn draw_count(rng: &mut Rng, (lo, hi): (usize, usize)) -> usize {
     if lo == hi { lo } else { lo + rng.below(hi - lo + 1) }
 }
 
-/// Rejection sampling: each attempt draws a fresh preference, demonstrations and scenarios, and
-/// a fair share of attempts succeed, so the loop ends (the tests generate hundreds of cases).
-fn draw_case(rng: &mut Rng, catalog: &Catalog, id: String, design: Design, variant: &Variant) -> Case {
+/// Rejection sampling: each attempt draws a fresh preference, demonstrations and scenarios. With
+/// the builtin catalog a fair share of attempts succeed (the tests generate hundreds of cases);
+/// a catalog that leaves no room gives up after [`CASE_TRIES`].
+fn draw_case(
+    rng: &mut Rng,
+    catalog: &Catalog,
+    id: String,
+    design: Design,
+    variant: &Variant,
+) -> Result<Case, DrawError> {
     let discriminating = design.discriminating() && !variant.specials.is_empty();
-    loop {
+    for _ in 0..CASE_TRIES {
         let truth = draw_preference(rng, variant);
         let Some(demonstrations) = draw_demonstrations(rng, catalog, &truth, design.demos()) else { continue };
         let naive = naive_guess(catalog, &demonstrations);
@@ -247,16 +266,21 @@ fn draw_case(rng: &mut Rng, catalog: &Catalog, id: String, design: Design, varia
                 Design::Benchmark(group) => (Some(group), None),
                 Design::Households(group) => (None, Some(group.name().to_string())),
             };
-            return Case {
+            return Ok(Case {
                 id,
                 kind,
                 label,
                 gt_preference: Some(text::render(&truth)),
                 demonstrations,
                 scenarios: vec![scenario],
-            };
+            });
         }
     }
+    let group = match design {
+        Design::Benchmark(group) => group.name(),
+        Design::Households(group) => group.name(),
+    };
+    Err(DrawError { case: id, group: group.to_string() })
 }
 
 /// A complete preference of the variant's shape. Every category first gets its own half-shelf

@@ -25,7 +25,10 @@ fn per_group(profile: Profile) -> usize {
 fn dataset(profile: Profile, seed: u64) -> &'static [Case] {
     static SETS: OnceLock<Vec<Vec<Case>>> = OnceLock::new();
     let sets = SETS.get_or_init(|| {
-        Profile::ALL.iter().flat_map(|&p| SEEDS.iter().map(move |&s| generate(p, s, per_group(p)))).collect()
+        Profile::ALL
+            .iter()
+            .flat_map(|&p| SEEDS.iter().map(move |&s| generate(p, s, per_group(p), Catalog::builtin()).unwrap()))
+            .collect()
     });
     let p = Profile::ALL.iter().position(|&p| p == profile).expect("a profile");
     &sets[p * SEEDS.len() + SEEDS.iter().position(|&s| s == seed).expect("a seed of SEEDS")]
@@ -246,12 +249,12 @@ fn every_scenario_has_a_witness_that_scores_one_and_fits() {
     let catalog = Catalog::builtin();
     for case in all_cases() {
         let s = &case.scenarios[0];
-        let w = witness(case, 0).unwrap_or_else(|| panic!("{}: no witness", who(case)));
+        let w = witness(catalog, case, 0).unwrap_or_else(|| panic!("{}: no witness", who(case)));
         assert_eq!(w.plan.actions.len(), s.objects_to_put_away.len());
         assert_eq!(reward(catalog, &truth(case), &s.initial, &w.plan), 1.0, "{}", who(case));
         assert_eq!(w.final_state.total(), s.initial.total() + s.objects_to_put_away.len());
         assert_eq!(layout_problems(&w.final_state), Vec::<String>::new(), "{}", who(case));
-        assert_eq!(witness_plan(case, 0), Some(w.plan));
+        assert_eq!(witness_plan(catalog, case, 0), Some(w.plan));
     }
 }
 
@@ -268,15 +271,23 @@ fn every_state_is_laid_out_without_overlaps() {
 fn scenarios_defeat_the_naive_guess() {
     let random = |c: &Case| c.label.as_deref() == Some(H::RandomScenarios.name());
     for case in all_cases().filter(|c| !special_kinds(c).is_empty() && !random(c)) {
-        assert!(is_discriminating(case, 0), "{} ({})", who(case), case.gt_preference.as_deref().unwrap_or(""));
+        assert!(
+            is_discriminating(Catalog::builtin(), case, 0),
+            "{} ({})",
+            who(case),
+            case.gt_preference.as_deref().unwrap_or("")
+        );
     }
     // Where every rule is a specific location the demonstrations show it exactly (or, for a
     // category they never show, leave every half-shelf a guess).
     for case in all_cases().filter(|c| special_kinds(c).is_empty()) {
-        assert!(!is_discriminating(case, 0), "{}", who(case));
+        assert!(!is_discriminating(Catalog::builtin(), case, 0), "{}", who(case));
     }
     // Scenarios not chosen to discriminate sometimes do not, even with a special rule.
-    assert!(in_group(H::RandomScenarios).any(|c| !special_kinds(c).is_empty() && !is_discriminating(c, 0)));
+    assert!(
+        in_group(H::RandomScenarios)
+            .any(|c| !special_kinds(c).is_empty() && !is_discriminating(Catalog::builtin(), c, 0))
+    );
 }
 
 #[test]
@@ -291,7 +302,10 @@ fn ground_truth_sentences_round_trip() {
 #[test]
 fn same_seed_same_cases_other_seed_differs() {
     for profile in Profile::ALL {
-        assert_eq!(generate(profile, SEEDS[0], per_group(profile)), dataset(profile, SEEDS[0]));
+        assert_eq!(
+            generate(profile, SEEDS[0], per_group(profile), Catalog::builtin()).unwrap(),
+            dataset(profile, SEEDS[0])
+        );
         assert_ne!(dataset(profile, SEEDS[0]), dataset(profile, SEEDS[1]));
     }
 }
@@ -300,8 +314,8 @@ fn same_seed_same_cases_other_seed_differs() {
 /// (tests/shipped_data.rs checks the command; this catches a change without building it).
 #[test]
 fn the_benchmark_profile_still_draws_the_shipped_set() {
-    let cases = generate(Profile::Benchmark, 1, PER_GROUP);
-    let written = serde_json::to_string_pretty(&format::to_json(&cases)).expect("JSON") + "\n";
+    let cases = generate(Profile::Benchmark, 1, PER_GROUP, Catalog::builtin()).unwrap();
+    let written = serde_json::to_string_pretty(&format::to_json(&cases, Catalog::builtin())).expect("JSON") + "\n";
     assert!(written == include_str!("../../../assets/benchmark-seed1.json"), "assets/benchmark-seed1.json differs");
 }
 
@@ -309,8 +323,8 @@ fn the_benchmark_profile_still_draws_the_shipped_set() {
 fn written_cases_read_back_equal() {
     for profile in Profile::ALL {
         for seed in SEEDS {
-            let text = format::to_json(dataset(profile, seed)).to_string();
-            let back = format::parse("generated.json", &text).expect("the written dataset parses");
+            let text = format::to_json(dataset(profile, seed), Catalog::builtin()).to_string();
+            let back = format::parse("generated.json", &text, Catalog::builtin()).expect("the written dataset parses");
             assert_eq!(back, dataset(profile, seed));
         }
     }
@@ -319,13 +333,13 @@ fn written_cases_read_back_equal() {
 #[test]
 fn other_group_sizes_scale_the_proportions() {
     use RuleKind as K;
-    assert!(generate(Profile::Benchmark, 1, 0).is_empty());
+    assert!(generate(Profile::Benchmark, 1, 0, Catalog::builtin()).unwrap().is_empty());
     assert_eq!(variants(Group::RelativePosition, 1), vec![Variant::of(&[K::Together])]);
     assert_eq!(
         variants(Group::RelativePosition, 4),
         [&[K::Together][..], &[K::Together], &[K::Together; 2], &[K::NextTo]].map(Variant::of)
     );
-    let cases = generate(Profile::Benchmark, 3, 3);
+    let cases = generate(Profile::Benchmark, 3, 3, Catalog::builtin()).unwrap();
     assert_eq!(cases.len(), 15);
     assert_eq!(cases.iter().map(|c| c.kind).collect::<Vec<_>>()[3..6], [Some(Group::GeneralLocation); 3]);
 }

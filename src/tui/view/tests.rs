@@ -23,7 +23,7 @@ use crate::world::{Fridge2D, World};
 const SIZES: [(u16, u16); 2] = [(80, 24), (120, 40)];
 
 fn bundled_case() -> crate::dataset::Case {
-    parse("bundled", include_str!("../../../assets/benchmark-seed1.json")).unwrap().swap_remove(0)
+    parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Catalog::builtin()).unwrap().swap_remove(0)
 }
 
 fn new_app() -> App {
@@ -35,8 +35,14 @@ fn new_app() -> App {
 
 /// Runs effects the way the console's worker does, and feeds their results back.
 fn run(app: &mut App, effects: Vec<Effect>) {
-    let worker =
-        Worker::new(Embedded::default(), LearnerConfig::default(), app.case.clone(), app.scenario, Duration::ZERO);
+    let worker = Worker::new(
+        Embedded::default(),
+        LearnerConfig::default(),
+        app.catalog,
+        app.case.clone(),
+        app.scenario,
+        Duration::ZERO,
+    );
     futures::executor::block_on(settle(app, &worker, effects));
 }
 
@@ -54,7 +60,8 @@ fn press(app: &mut App, c: Command) {
 
 /// Answers yes until the engine stops; the plan is then on the map.
 fn stopped() -> App {
-    let app = futures::executor::block_on(crate::bench::console::plan_shown(bundled_case())).unwrap();
+    let app =
+        futures::executor::block_on(crate::bench::console::plan_shown(bundled_case(), Catalog::builtin())).unwrap();
     assert!(matches!(app.phase, Phase::PlanShown(_)), "{:?}", app.phase);
     app
 }

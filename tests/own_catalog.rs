@@ -1,0 +1,290 @@
+//! The operator's own objects (`--catalog FILE`): a new object makes a case that holds it load,
+//! learn and plan through the real binary; without the file the error names the object, the
+//! case and the flag; an override of a builtin object's size is what the loader's geometry and
+//! the world model use; the console's journal keeps the catalog for `--resume`, and its settings
+//! file may name one.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use apricot::dataset;
+use apricot::fridge::{Catalog, Category, Subcategory};
+use apricot::world::{Fridge2D, World};
+use serde_json::{Value, json};
+
+const HEADER: &str = "name\tcategory\tsubcategory\twidth\theight\n";
+const KOMBUCHA: &str = "kombucha\tjuice and soft drinks\tsoft drinks\t0.1\t0.25\n";
+
+const GT: &str = "I want fruits on the right side of middle shelf, dairy products on the left side of middle shelf, \
+juice and soft drinks on the right side of bottom shelf, condiments on the left side of bottom shelf, \
+vegetables on the left side of top shelf.";
+
+/// A small case (id 7) whose first demonstration puts away a kombucha and whose scenario puts
+/// away another, beside an apple.
+fn kombucha_case() -> Value {
+    json!({"7": {
+        "type": "specific_location",
+        "gt_preference": GT,
+        "demonstrations": [
+            {
+                "objects_to_put_away": ["mango", "kombucha"],
+                "initial_state": {"left side of middle shelf": [["butter", [0.2, 0.33]]]},
+                "final_state": {
+                    "left side of middle shelf": [["butter", [0.2, 0.33]]],
+                    "right side of middle shelf": [["mango", [0.85, 0.33]]],
+                    "right side of bottom shelf": [["kombucha", [0.86, 0.0]]]
+                }
+            },
+            {
+                "objects_to_put_away": ["corn", "yogurt"],
+                "initial_state": {"right side of middle shelf": [["cherries", [0.86, 0.33]]]},
+                "final_state": {
+                    "right side of middle shelf": [["cherries", [0.86, 0.33]]],
+                    "left side of top shelf": [["corn", [0.42, 0.66]]],
+                    "left side of middle shelf": [["yogurt", [0.27, 0.33]]]
+                }
+            }
+        ],
+        "scenarios": [
+            {
+                "objects_to_put_away": ["kombucha", "apple", "ketchup"],
+                "initial_state": {"left side of top shelf": [["carrot", [0.3, 0.66]]]}
+            }
+        ]
+    }})
+}
+
+/// A fresh folder under the system's temp dir, unique to this process and call.
+fn temp_dir() -> PathBuf {
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let dir = std::env::temp_dir().join(format!(
+        "apricot-own-catalog-{}-{}",
+        std::process::id(),
+        NEXT.fetch_add(1, Ordering::SeqCst)
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The catalog `rows` and the kombucha case, written into `dir`; (catalog, case) paths.
+fn write_inputs(dir: &Path, rows: &str) -> (String, String) {
+    let catalog = dir.join("my-objects.tsv");
+    std::fs::write(&catalog, format!("{HEADER}{rows}")).unwrap();
+    let case = dir.join("cases.json");
+    std::fs::write(&case, kombucha_case().to_string()).unwrap();
+    (catalog.display().to_string(), case.display().to_string())
+}
+
+/// Runs the binary in `dir` with `input` on stdin and no user settings; (success, stdout, stderr).
+fn run(dir: &Path, args: &[&str], input: &str) -> (bool, String, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(args)
+        .current_dir(dir)
+        .env("XDG_STATE_HOME", dir)
+        .env("XDG_CONFIG_HOME", dir)
+        .env_remove("APRICOT_CONFIG")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+#[test]
+fn a_new_object_loads_and_the_binary_learns_and_plans_with_it() {
+    let dir = temp_dir();
+    let (catalog, case) = write_inputs(&dir, KOMBUCHA);
+    let objects = Catalog::load(Path::new(&catalog)).unwrap();
+    let kombucha = objects.id("kombucha").unwrap();
+    let info = objects.get(kombucha);
+    assert_eq!((info.category, info.subcategory), (Category::JuiceAndSoftDrinks, Some(Subcategory::SoftDrinks)));
+    let cases = dataset::load(Path::new(&case), &objects).unwrap();
+    assert_eq!(cases[0].scenarios[0].objects_to_put_away[0], kombucha);
+    // What is written names the object as the file does, and reads back equal.
+    let written = dataset::format::to_json(&cases, &objects).to_string();
+    assert!(written.contains("kombucha"));
+    assert_eq!(dataset::format::parse("again.json", &written, &objects).unwrap(), cases);
+
+    let spec = format!("{case}:7");
+    let (ok, out, err) = run(&dir, &["learn", "--case", &spec, "--user", "oracle", "--catalog", &catalog], "");
+    assert!(ok, "learn failed: {err}");
+    assert!(out.contains("put away kombucha, apple, ketchup"), "{out}");
+    assert!(out.contains("pickandplace(kombucha, right side of bottom shelf)"), "{out}");
+    assert!(out.contains("(correct)"), "{out}");
+
+    let (ok, out, err) = run(&dir, &["plan", "--case", &spec, "--catalog", &catalog], "");
+    assert!(ok, "plan failed: {err}");
+    let line = out.lines().find(|l| l.trim_start().starts_with("kombucha")).unwrap_or_else(|| panic!("{out}"));
+    assert!(line.contains("right side of bottom shelf") && line.contains("(0.1 × 0.25)"), "{line}");
+    assert!(out.contains("every object fits"), "{out}");
+
+    // The benchmark judges it too.
+    let (ok, out, err) = run(&dir, &["bench", "--dataset", &case, "--catalog", &catalog, "--methods", "apricot"], "");
+    assert!(ok, "bench failed: {err}");
+    assert!(out.contains("apricot"), "{out}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn without_the_catalog_the_error_names_the_object_the_case_and_the_flag() {
+    let dir = temp_dir();
+    let (catalog, case) = write_inputs(&dir, KOMBUCHA);
+    let expected = format!(
+        "{case}: case 7: demonstrations[0].objects_to_put_away[1]: unknown object 'kombucha' (not in the builtin catalog; add it with --catalog FILE)"
+    );
+    assert_eq!(dataset::load(Path::new(&case), Catalog::builtin()).unwrap_err().to_string(), expected);
+    for command in ["learn", "plan", "tui"] {
+        let args: Vec<&str> = match command {
+            "tui" => vec!["tui", "--plain", "--case", &case],
+            other => vec![other, "--case", &case],
+        };
+        let (ok, _, err) = run(&dir, &args, "");
+        assert!(!ok, "{command} should fail");
+        assert_eq!(err.trim(), format!("error: {expected}"), "{command}");
+    }
+    let (ok, _, err) = run(&dir, &["bench", "--dataset", &case], "");
+    assert!(!ok && err.contains(&expected), "{err}");
+
+    // With a catalog that lacks it, the message points at that file.
+    std::fs::write(&catalog, HEADER).unwrap();
+    let (ok, _, err) = run(&dir, &["plan", "--case", &case, "--catalog", &catalog], "");
+    assert!(!ok);
+    assert!(
+        err.contains(&format!(
+            "unknown object 'kombucha' (not in the builtin catalog or {catalog}; add it to {catalog})"
+        )),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_bad_catalog_row_is_named_with_its_file_line_and_column() {
+    let dir = temp_dir();
+    let (catalog, case) = write_inputs(&dir, &format!("{KOMBUCHA}kefir\tdairy\t\t0,1\t0.2\n"));
+    for args in [
+        vec!["learn", "--case", &case, "--catalog", &catalog],
+        vec!["plan", "--case", &case, "--catalog", &catalog],
+        vec!["bench", "--dataset", &case, "--catalog", &catalog],
+        vec!["dataset", "generate", "--out", "out.json", "--catalog", &catalog],
+    ] {
+        let (ok, _, err) = run(&dir, &args, "");
+        assert!(!ok, "{args:?}");
+        assert_eq!(err.trim(), format!("error: catalog {catalog}: line 3, column 4 (width): '0,1' is not a number"));
+    }
+    let (ok, _, err) = run(&dir, &["plan", "--case", &case, "--catalog", "missing.tsv"], "");
+    assert!(!ok && err.starts_with("error: catalog missing.tsv: cannot read"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn an_override_changes_a_builtin_objects_size_for_the_loader_and_the_world_model() {
+    let dir = temp_dir();
+    let (catalog, case) = write_inputs(&dir, &format!("{KOMBUCHA}apple\tfruits\t\t0.3\t0.1\n"));
+    let objects = Catalog::load(Path::new(&catalog)).unwrap();
+    let apple = objects.id("apple").unwrap();
+    assert_eq!(Catalog::builtin().id("apple"), Some(apple), "an override keeps the object's id");
+    assert_eq!(objects.get(apple).width, 0.3);
+
+    // The world model stands the apple with its new width.
+    let mut state = apricot::fridge::FridgeState::new();
+    let at = apricot::fridge::Location::MiddleRight;
+    state.add(at, apricot::fridge::Item { object: apple, position: Some([0.55, 0.33]) });
+    let world = World::from_state(Fridge2D::benchmark(), &objects, &state).unwrap();
+    assert_eq!(world.placed[0].rect.w, 0.3);
+    let builtin_world = World::from_state(Fridge2D::benchmark(), Catalog::builtin(), &state).unwrap();
+    assert_eq!(builtin_world.placed[0].rect.w, 0.1);
+
+    // The loader's geometry too: apples 0.15 apart overlap once they are 0.3 wide.
+    let mut two = kombucha_case();
+    two["7"]["scenarios"][0]["initial_state"]["right side of middle shelf"] =
+        json!([["apple", [0.55, 0.33]], ["apple", [0.7, 0.33]]]);
+    let two_path = dir.join("two-apples.json");
+    std::fs::write(&two_path, two.to_string()).unwrap();
+    assert!(dataset::load(&two_path, Catalog::builtin()).is_err(), "kombucha is unknown without the file");
+    let err = dataset::load(&two_path, &objects).unwrap_err().to_string();
+    assert!(
+        err.contains("'apple' at [0.55, 0.33] on the right side of middle shelf and 'apple' at [0.7, 0.33]"),
+        "{err}"
+    );
+    assert!(err.contains("overlap"), "{err}");
+
+    // And the binary plans the apple with it.
+    let (ok, out, err) = run(&dir, &["plan", "--case", &case, "--catalog", &catalog], "");
+    assert!(ok, "plan failed: {err}");
+    let line = out.lines().find(|l| l.trim_start().starts_with("apple ")).unwrap_or_else(|| panic!("{out}"));
+    assert!(line.contains("(0.3 × 0.1)"), "{line}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_console_journal_keeps_the_catalog_for_resume_and_the_settings_may_name_one() {
+    let dir = temp_dir();
+    let (catalog, case) = write_inputs(&dir, KOMBUCHA);
+    let journal = dir.join("journal.json").display().to_string();
+    let spec = format!("{case}:7");
+    let (ok, out, err) =
+        run(&dir, &["tui", "--plain", "--case", &spec, "--catalog", &catalog, "--journal", &journal], "y\n");
+    assert!(ok, "console failed: {err}\n{out}");
+    assert!(out.contains("Q1:"), "{out}");
+    let saved: Value = serde_json::from_str(&std::fs::read_to_string(&journal).unwrap()).unwrap();
+    // The path is kept absolute (it already is here), so that a resume from elsewhere finds it.
+    assert!(saved["engine"].as_array().unwrap().contains(&json!(["catalog", catalog])), "{saved}");
+    assert_eq!(saved["answers"], json!(["yes"]));
+
+    // Resumed without the flag, from another folder: the journal's catalog is used.
+    let elsewhere = temp_dir();
+    let (ok, out, err) = run(&elsewhere, &["tui", "--plain", "--resume", "--journal", &journal], "");
+    assert!(ok, "resume failed: {err}\n{out}");
+    assert!(out.contains("Q2:") || out.contains("accept the plan?"), "{out}");
+
+    // The settings file may name the catalog; the flag still wins over it.
+    let config = dir.join("config.toml");
+    std::fs::write(&config, format!("catalog = {:?}\n", catalog)).unwrap();
+    let config = config.display().to_string();
+    let other_journal = dir.join("other.json").display().to_string();
+    let (ok, out, err) =
+        run(&dir, &["tui", "--plain", "--case", &spec, "--config", &config, "--journal", &other_journal], "");
+    assert!(ok, "console with a catalog in its settings failed: {err}\n{out}");
+    let (ok, _, err) = run(
+        &dir,
+        &[
+            "tui",
+            "--plain",
+            "--case",
+            &spec,
+            "--config",
+            &config,
+            "--catalog",
+            "missing.tsv",
+            "--journal",
+            &other_journal,
+        ],
+        "",
+    );
+    assert!(!ok && err.contains("catalog missing.tsv: cannot read"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::remove_dir_all(&elsewhere).ok();
+}
+
+#[test]
+fn a_generated_dataset_draws_the_operators_objects_and_reads_back_with_them() {
+    let dir = temp_dir();
+    let (catalog, _) = write_inputs(&dir, KOMBUCHA);
+    let (ok, out, err) = run(
+        &dir,
+        &["dataset", "generate", "--seed", "3", "--per-group", "4", "--out", "mine.json", "--catalog", &catalog],
+        "",
+    );
+    assert!(ok, "generate failed: {err}\n{out}");
+    let text = std::fs::read_to_string(dir.join("mine.json")).unwrap();
+    assert!(text.contains("kombucha"), "no case drew the new object");
+    let objects = Catalog::load(Path::new(&catalog)).unwrap();
+    assert_eq!(dataset::format::parse("mine.json", &text, &objects).unwrap().len(), 20);
+    std::fs::remove_dir_all(&dir).ok();
+}
