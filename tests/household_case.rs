@@ -2,13 +2,18 @@
 //! case loads, learns from a person at the terminal, plans, and opens in the console; only the
 //! benchmark, which must judge, refuses it and names it.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
 
 use apricot::dataset;
 use apricot::fridge::Catalog;
 use serde_json::Value;
+
+#[path = "common/binary.rs"]
+mod binary;
+
+fn run(args: &[&str], input: &str) -> (bool, String, String) {
+    binary::run(&std::env::temp_dir(), args, input)
+}
 
 /// The shipped set's first case without its type and answer key, written to a temp file.
 fn case_without_truth(name: &str) -> PathBuf {
@@ -23,21 +28,6 @@ fn case_without_truth(name: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, serde_json::json!({ "home": case }).to_string()).unwrap();
     path
-}
-
-/// Runs the binary with `input` on stdin; (success, stdout, stderr).
-fn run(args: &[&str], input: &str) -> (bool, String, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_apricot"))
-        .args(args)
-        .env("XDG_STATE_HOME", std::env::temp_dir())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
-    let out = child.wait_with_output().unwrap();
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
 }
 
 #[test]

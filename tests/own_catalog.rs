@@ -4,68 +4,37 @@
 //! the world model use; the console's journal keeps the catalog for `--resume`, and its settings
 //! file may name one.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use apricot::dataset;
 use apricot::fridge::{Catalog, Category, Subcategory};
 use apricot::world::{Fridge2D, World};
 use serde_json::{Value, json};
 
+#[path = "common/binary.rs"]
+mod binary;
+#[path = "common/cases.rs"]
+mod cases;
+#[path = "common/temp.rs"]
+mod temp;
+use binary::run;
+use cases::good_case;
+
 const HEADER: &str = "name\tcategory\tsubcategory\twidth\theight\n";
 const KOMBUCHA: &str = "kombucha\tjuice and soft drinks\tsoft drinks\t0.1\t0.25\n";
 
-const GT: &str = "I want fruits on the right side of middle shelf, dairy products on the left side of middle shelf, \
-juice and soft drinks on the right side of bottom shelf, condiments on the left side of bottom shelf, \
-vegetables on the left side of top shelf.";
-
-/// A small case (id 7) whose first demonstration puts away a kombucha and whose scenario puts
-/// away another, beside an apple.
+/// The shared small case (id 7) with a kombucha put away in its first demonstration where it
+/// had a coke bottle, and another kombucha and an apple to put away in its scenario.
 fn kombucha_case() -> Value {
-    json!({"7": {
-        "type": "specific_location",
-        "gt_preference": GT,
-        "demonstrations": [
-            {
-                "objects_to_put_away": ["mango", "kombucha"],
-                "initial_state": {"left side of middle shelf": [["butter", [0.2, 0.33]]]},
-                "final_state": {
-                    "left side of middle shelf": [["butter", [0.2, 0.33]]],
-                    "right side of middle shelf": [["mango", [0.85, 0.33]]],
-                    "right side of bottom shelf": [["kombucha", [0.86, 0.0]]]
-                }
-            },
-            {
-                "objects_to_put_away": ["corn", "yogurt"],
-                "initial_state": {"right side of middle shelf": [["cherries", [0.86, 0.33]]]},
-                "final_state": {
-                    "right side of middle shelf": [["cherries", [0.86, 0.33]]],
-                    "left side of top shelf": [["corn", [0.42, 0.66]]],
-                    "left side of middle shelf": [["yogurt", [0.27, 0.33]]]
-                }
-            }
-        ],
-        "scenarios": [
-            {
-                "objects_to_put_away": ["kombucha", "apple", "ketchup"],
-                "initial_state": {"left side of top shelf": [["carrot", [0.3, 0.66]]]}
-            }
-        ]
-    }})
+    let mut case = good_case();
+    case["demonstrations"][0]["objects_to_put_away"][1] = json!("kombucha");
+    case["demonstrations"][0]["final_state"]["right side of bottom shelf"][0][0] = json!("kombucha");
+    case["scenarios"][0]["objects_to_put_away"] = json!(["kombucha", "apple", "ketchup"]);
+    json!({ "7": case })
 }
 
-/// A fresh folder under the system's temp dir, unique to this process and call.
 fn temp_dir() -> PathBuf {
-    static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let dir = std::env::temp_dir().join(format!(
-        "apricot-own-catalog-{}-{}",
-        std::process::id(),
-        NEXT.fetch_add(1, Ordering::SeqCst)
-    ));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    temp::temp_dir("own-catalog")
 }
 
 /// The catalog `rows` and the kombucha case, written into `dir`; (catalog, case) paths.
@@ -75,24 +44,6 @@ fn write_inputs(dir: &Path, rows: &str) -> (String, String) {
     let case = dir.join("cases.json");
     std::fs::write(&case, kombucha_case().to_string()).unwrap();
     (catalog.display().to_string(), case.display().to_string())
-}
-
-/// Runs the binary in `dir` with `input` on stdin and no user settings; (success, stdout, stderr).
-fn run(dir: &Path, args: &[&str], input: &str) -> (bool, String, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_apricot"))
-        .args(args)
-        .current_dir(dir)
-        .env("XDG_STATE_HOME", dir)
-        .env("XDG_CONFIG_HOME", dir)
-        .env_remove("APRICOT_CONFIG")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
-    let out = child.wait_with_output().unwrap();
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
 }
 
 #[test]
