@@ -480,7 +480,8 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
     };
     let _log_guard = start_log(&log, level)?;
     tracing::info!(journal = %journal.display(), "console starting");
-    if args.engine.objects.catalog.is_none() && !config.catalog.is_empty() {
+    let catalog_flag = args.engine.objects.catalog.clone();
+    if catalog_flag.is_none() && !config.catalog.is_empty() {
         args.engine.objects.catalog = Some(PathBuf::from(&config.catalog));
     }
     let (spec, scenario, replay) = if args.resume {
@@ -489,6 +490,10 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
             eprintln!("warning: --resume takes the case from the journal; --case is ignored");
         }
         args.engine.apply(&j.engine)?;
+        let journalled = args.engine.objects.catalog.as_deref().and_then(|p| std::path::absolute(p).ok());
+        if catalog_flag.is_some_and(|flag| std::path::absolute(flag).ok() != journalled) {
+            eprintln!("warning: --resume takes the catalog from the journal; --catalog is ignored");
+        }
         (if j.case.is_empty() { None } else { Some(j.case) }, j.scenario, answers)
     } else {
         (args.case.clone(), args.scenario, Vec::new())

@@ -193,6 +193,11 @@ fn the_console_journal_keeps_the_catalog_for_resume_and_the_settings_may_name_on
     let (ok, out, err) = run(&elsewhere, &["tui", "--plain", "--resume", "--journal", &journal], "");
     assert!(ok, "resume failed: {err}\n{out}");
     assert!(out.contains("Q2:") || out.contains("accept the plan?"), "{out}");
+    assert!(!err.contains("warning"), "{err}");
+    // A --catalog given with --resume gives way to the journal's, and says so.
+    let (ok, _, err) =
+        run(&elsewhere, &["tui", "--plain", "--resume", "--journal", &journal, "--catalog", "other.tsv"], "");
+    assert!(ok && err.contains("--resume takes the catalog from the journal; --catalog is ignored"), "{err}");
 
     // The settings file may name the catalog; the flag still wins over it.
     let config = dir.join("config.toml");
