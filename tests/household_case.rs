@@ -2,12 +2,18 @@
 //! case loads, learns from a person at the terminal, plans, and opens in the console; only the
 //! benchmark, which must judge, refuses it and names it.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
 
 use apricot::dataset;
+use apricot::fridge::Catalog;
 use serde_json::Value;
+
+#[path = "common/binary.rs"]
+mod binary;
+
+fn run(args: &[&str], input: &str) -> (bool, String, String) {
+    binary::run(&std::env::temp_dir(), args, input)
+}
 
 /// The shipped set's first case without its type and answer key, written to a temp file.
 fn case_without_truth(name: &str) -> PathBuf {
@@ -24,25 +30,10 @@ fn case_without_truth(name: &str) -> PathBuf {
     path
 }
 
-/// Runs the binary with `input` on stdin; (success, stdout, stderr).
-fn run(args: &[&str], input: &str) -> (bool, String, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_apricot"))
-        .args(args)
-        .env("XDG_STATE_HOME", std::env::temp_dir())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
-    let out = child.wait_with_output().unwrap();
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
-}
-
 #[test]
 fn a_case_without_an_answer_key_loads_with_neither_field() {
     let path = case_without_truth("load.json");
-    let cases = dataset::load(&path).unwrap();
+    let cases = dataset::load(&path, Catalog::builtin()).unwrap();
     assert_eq!((cases[0].kind, cases[0].gt_preference.as_deref()), (None, None));
     assert_eq!(cases[0].group_name(), "unlabelled");
     let err = cases[0].ground_truth().unwrap_err().to_string();

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use apricot::dataset;
-use apricot::fridge::Category;
+use apricot::fridge::{Catalog, Category};
 use apricot::generator::planner as planner_cases;
 use apricot::learner::Answer;
 use apricot::preference::{Preference, Rule, all_rules, text};
@@ -233,17 +233,18 @@ proptest! {
     /// Generated datasets written in the reference format read back as the same cases.
     #[test]
     fn a_written_dataset_reads_back_equal(seed in any::<u64>()) {
-        let cases = apricot::generator::generate(apricot::generator::Profile::Households, seed, 1);
-        let text = dataset::format::to_json(&cases).to_string();
-        prop_assert_eq!(dataset::format::parse("generated.json", &text).unwrap(), cases);
+        let cases =
+            apricot::generator::generate(apricot::generator::Profile::Households, seed, 1, Catalog::builtin()).unwrap();
+        let text = dataset::format::to_json(&cases, Catalog::builtin()).to_string();
+        prop_assert_eq!(dataset::format::parse("generated.json", &text, Catalog::builtin()).unwrap(), cases);
     }
 
     /// The planner dataset reads back as the same cases and the same levels.
     #[test]
     fn a_written_planner_dataset_reads_back_equal(seed in 0..1000u64) {
-        let cases = planner_cases::generate(seed, 1);
-        let json = planner_cases::to_json(&cases);
-        let read = dataset::format::parse("planner.json", &json.to_string()).unwrap();
+        let cases = planner_cases::generate(seed, 1, Catalog::builtin()).unwrap();
+        let json = planner_cases::to_json(&cases, Catalog::builtin());
+        let read = dataset::format::parse("planner.json", &json.to_string(), Catalog::builtin()).unwrap();
         prop_assert_eq!(&read, &cases.iter().map(|(c, _)| c.clone()).collect::<Vec<_>>());
         let levels = planner_cases::levels(&json);
         for (case, level) in &cases {
@@ -257,11 +258,11 @@ proptest! {
 
     #[test]
     fn any_or_mutated_text_is_a_dataset_or_an_error(edits in edits(), s in "\\PC{0,80}") {
-        let _ = dataset::format::parse("random.json", &s);
+        let _ = dataset::format::parse("random.json", &s, Catalog::builtin());
         // A small part of the shipped set, so that mutations reach every kind of field.
         let root: Value = serde_json::from_str(SHIPPED).unwrap();
         let one = serde_json::json!({ "3": root["3"] }).to_string();
-        let _ = dataset::format::parse("mutated.json", &mutate_text(&one, &edits));
+        let _ = dataset::format::parse("mutated.json", &mutate_text(&one, &edits), Catalog::builtin());
     }
 
     /// Any JSON value put anywhere in a valid case: a case or an error naming the file.
@@ -274,7 +275,7 @@ proptest! {
         let root: Value = serde_json::from_str(SHIPPED).unwrap();
         let mut one = serde_json::json!({ id: root[id] });
         replace_node(&mut one, &path, with);
-        if let Err(e) = dataset::format::parse("replaced.json", &one.to_string()) {
+        if let Err(e) = dataset::format::parse("replaced.json", &one.to_string(), Catalog::builtin()) {
             prop_assert!(e.to_string().starts_with("replaced.json: "), "{}", e);
         }
     }
@@ -288,7 +289,7 @@ proptest! {
         let mut root: Value = serde_json::from_str(PLANNER).unwrap();
         replace_node(&mut root, &path, with);
         let _ = planner_cases::levels(&root);
-        let _ = dataset::format::parse("planner.json", &root.to_string());
+        let _ = dataset::format::parse("planner.json", &root.to_string(), Catalog::builtin());
     }
 }
 
@@ -357,7 +358,9 @@ proptest! {
 /// A fresh file path under the system's temp folder, unique to this process and call.
 /// The first case of the shipped benchmark set.
 fn bundled() -> dataset::Case {
-    dataset::format::parse("bundled", include_str!("../assets/benchmark-seed1.json")).unwrap().swap_remove(0)
+    dataset::format::parse("bundled", include_str!("../assets/benchmark-seed1.json"), Catalog::builtin())
+        .unwrap()
+        .swap_remove(0)
 }
 
 fn temp_file(name: &str) -> PathBuf {
@@ -401,11 +404,11 @@ proptest! {
         let path = temp_file("journal.json");
         let exchanges: Vec<Exchange> =
             transcript.iter().map(|(question, answer)| Exchange { question: question.clone(), answer: *answer }).collect();
-        journal::Target::new(path.clone(), "", &bundled(), scenario, engine.clone()).write(&exchanges).unwrap();
+        journal::Target::new(path.clone(), "", (&bundled(), Catalog::builtin()), scenario, engine.clone()).write(&exchanges).unwrap();
         let (read, answers) = journal::read(&path).unwrap();
         std::fs::remove_file(&path).ok();
         prop_assert_eq!((read.case, read.scenario, read.engine), (String::new(), scenario, engine));
-        prop_assert_eq!(read.case_hash, Some(journal::fingerprint(&bundled())));
+        prop_assert_eq!(read.case_hash, Some(journal::fingerprint(&bundled(), Catalog::builtin())));
         prop_assert_eq!(answers, transcript);
     }
 
@@ -417,7 +420,7 @@ proptest! {
         let path = temp_file("journal.json");
         let exchanges: Vec<Exchange> =
             transcript.into_iter().map(|(question, answer)| Exchange { question, answer }).collect();
-        journal::Target::new(path.clone(), "", &bundled(), 0, vec![("epsilon".into(), "0.04".into())])
+        journal::Target::new(path.clone(), "", (&bundled(), Catalog::builtin()), 0, vec![("epsilon".into(), "0.04".into())])
             .write(&exchanges)
             .unwrap();
         let written = std::fs::read(&path).unwrap();

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::app::Exchange;
 use crate::dataset::Case;
 use crate::dataset::format::{load_case, split_case_spec, to_json};
+use crate::fridge::Catalog;
 use crate::learner::Answer;
 
 #[derive(Debug, PartialEq, Serialize, Deserialize)]
@@ -33,8 +34,8 @@ pub struct Journal {
 }
 
 /// A hash of the case's content (FNV-1a over its JSON form): it changes when the case does.
-pub fn fingerprint(case: &Case) -> String {
-    let text = to_json(std::slice::from_ref(case)).to_string();
+pub fn fingerprint(case: &Case, catalog: &Catalog) -> String {
+    let text = to_json(std::slice::from_ref(case), catalog).to_string();
     let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
     format!("fnv1a64:{hash:016x}")
 }
@@ -63,8 +64,14 @@ pub struct Target {
 
 impl Target {
     /// `spec` is the case as given (FILE:ID, or empty for the bundled one).
-    pub fn new(path: PathBuf, spec: &str, case: &Case, scenario: usize, engine: Vec<(String, String)>) -> Target {
-        Target { path, case: absolute(spec), case_hash: fingerprint(case), scenario, engine }
+    pub fn new(
+        path: PathBuf,
+        spec: &str,
+        (case, catalog): (&Case, &Catalog),
+        scenario: usize,
+        engine: Vec<(String, String)>,
+    ) -> Target {
+        Target { path, case: absolute(spec), case_hash: fingerprint(case, catalog), scenario, engine }
     }
 
     /// Writes the answers so far.
@@ -132,7 +139,18 @@ fn parse(path: &Path) -> Result<Journal, String> {
 pub fn read(path: &Path) -> Result<(Journal, Vec<Recorded>), String> {
     let journal = parse(path)?;
     if !journal.case.is_empty() {
-        load_case(&journal.case).map_err(|e| {
+        // The case is read with the objects it was recorded with (`--catalog`, kept among the
+        // engine settings).
+        let own;
+        let catalog = match journal.engine.iter().find(|(k, v)| k == "catalog" && !v.is_empty()) {
+            Some((_, file)) => {
+                own = Catalog::load(Path::new(file))
+                    .map_err(|e| format!("journal {}: its catalog {e}", path.display()))?;
+                &own
+            }
+            None => Catalog::builtin(),
+        };
+        load_case(&journal.case, catalog).map_err(|e| {
             let hint = if Path::new(split_case_spec(&journal.case).0).is_absolute() {
                 "was it moved or deleted? Put it back, or start a new session without --resume"
             } else {
@@ -169,7 +187,8 @@ mod tests {
     use super::*;
 
     fn bundled() -> Vec<Case> {
-        crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json")).unwrap()
+        crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json"), Catalog::builtin())
+            .unwrap()
     }
 
     #[test]
@@ -183,15 +202,22 @@ mod tests {
         let engine = vec![("epsilon".to_string(), "0.03".to_string())];
         let case = bundled().swap_remove(3);
         // Tests run in the crate's folder, so the relative path names the shipped file.
-        let target = Target::new(path.clone(), "assets/benchmark-seed1.json:3", &case, 0, engine.clone());
+        let target =
+            Target::new(path.clone(), "assets/benchmark-seed1.json:3", (&case, Catalog::builtin()), 0, engine.clone());
         target.check().unwrap();
         target.write(&t).unwrap();
         let (j, answers) = read(&path).unwrap();
         assert!(Path::new(&j.case).is_absolute() && j.case.ends_with("assets/benchmark-seed1.json:3"), "{}", j.case);
-        assert_eq!((j.case_hash, j.engine), (Some(fingerprint(&case)), engine));
+        assert_eq!((j.case_hash, j.engine), (Some(fingerprint(&case, Catalog::builtin())), engine));
         assert_eq!(answers, vec![("q1".to_string(), Some(Answer::Yes)), ("q2".to_string(), None)]);
         target.same_case().unwrap();
-        let other = Target::new(path.clone(), "assets/benchmark-seed1.json:4", &bundled()[4], 0, Vec::new());
+        let other = Target::new(
+            path.clone(),
+            "assets/benchmark-seed1.json:4",
+            (&bundled()[4], Catalog::builtin()),
+            0,
+            Vec::new(),
+        );
         assert!(other.same_case().unwrap_err().contains("has changed"));
         // A journal from before the hash reads, and so does its replay.
         std::fs::write(&path, r#"{"case": "", "scenario": 0, "answers": ["no"]}"#).unwrap();
@@ -208,10 +234,10 @@ mod tests {
     #[test]
     fn the_fingerprint_follows_the_content() {
         let mut cases = bundled();
-        assert_eq!(fingerprint(&cases[0]), fingerprint(&cases[0].clone()));
-        assert_ne!(fingerprint(&cases[0]), fingerprint(&cases[1]));
-        let before = fingerprint(&cases[0]);
+        assert_eq!(fingerprint(&cases[0], Catalog::builtin()), fingerprint(&cases[0].clone(), Catalog::builtin()));
+        assert_ne!(fingerprint(&cases[0], Catalog::builtin()), fingerprint(&cases[1], Catalog::builtin()));
+        let before = fingerprint(&cases[0], Catalog::builtin());
         cases[0].scenarios[0].objects_to_put_away.reverse();
-        assert_ne!(fingerprint(&cases[0]), before);
+        assert_ne!(fingerprint(&cases[0], Catalog::builtin()), before);
     }
 }
