@@ -37,7 +37,7 @@ pub struct Row {
 /// One random instance with `n` objects to put away.
 pub fn instance(catalog: &Catalog, n: usize, rng: &mut Rng) -> (World, Preference, Vec<ObjectId>) {
     let width = n as f64 / 6.0;
-    let fridge = Fridge2D { width, ceiling: 1.0, floors: [0.0, 0.33, 0.66], split: width / 2.0 };
+    let fridge = Fridge2D { width, split: width / 2.0, ..Fridge2D::benchmark() };
     let mut homes: Vec<Location> = Location::ALL.to_vec();
     rng.shuffle(&mut homes);
     let pref = Category::ALL.into_iter().zip(&homes).fold(Preference::new(), |p, (c, &l)| p.with(c, Rule::Specific(l)));
