@@ -11,6 +11,7 @@ pub mod dataset;
 pub mod fridge;
 pub mod generator;
 pub mod geometry;
+pub mod joined;
 pub mod learner;
 pub mod plan;
 pub mod preference;

@@ -4,6 +4,7 @@
 
 use std::collections::HashMap;
 
+use crate::joined::Join;
 use crate::preference::Preference;
 
 #[derive(Clone, Debug)]
@@ -49,6 +50,9 @@ pub fn first_max(indices: impl Iterator<Item = usize>, weight: &[f64]) -> usize 
         })
         .unwrap_or(0)
 }
+
+/// A row weighed by a part's P(yes) and by 1 − P(yes): each normalized, with its mass.
+type Weighed = [(Vec<f64>, f64); 2];
 
 /// The posterior as a mixture of factorized components: P(θ) = Σ_m π_m Π_f w[m][f](θ_f).
 /// One component is an ordinary factorized belief; several let a reasoner state joint
@@ -134,6 +138,150 @@ impl Mixture {
         if total > 0.0 {
             self.pi.iter_mut().zip(&self.class).for_each(|(p, c)| *p *= evidence[c[f]] / total);
         }
+    }
+
+    /// Bayes' rule for an answer to a question about several factors at once, yes only if every
+    /// part is: P(yes | θ) = Π_i p_i(θ_{f_i}), one `(f_i, p_i)` per part. A yes is each part's
+    /// yes in turn. A no is "part j is the first to fail" for some j, so each component splits
+    /// into one per part: rows before j weighed by p, row j by 1 − p, the rest unchanged.
+    pub fn update_all(&mut self, parts: &[(usize, &[f64])], yes: bool) {
+        self.update_joined(parts, yes);
+    }
+
+    /// Bayes' rule for a joined question (`crate::joined`): "all of these" as `update_all`; "at
+    /// least one of these" is "not all of their negations".
+    pub fn update_joined_as(&mut self, mode: Join, parts: &[(usize, &[f64])], yes: bool) {
+        match mode {
+            Join::All => self.update_joined(parts, yes),
+            Join::Any => {
+                let negated: Vec<(usize, Vec<f64>)> =
+                    parts.iter().map(|(f, p)| (*f, p.iter().map(|x| 1.0 - x).collect())).collect();
+                let negated: Vec<(usize, &[f64])> = negated.iter().map(|(f, p)| (*f, &p[..])).collect();
+                self.update_joined(&negated, !yes);
+            }
+        }
+    }
+
+    fn update_joined(&mut self, parts: &[(usize, &[f64])], yes: bool) {
+        if yes || parts.len() < 2 {
+            parts.iter().for_each(|(f, p)| self.update(*f, p, yes));
+            return;
+        }
+        // For each part, each row of its factor weighed by p (index 0) and by 1 − p (index 1):
+        // the weighed row, normalized, and its mass.
+        let weighed: Vec<Vec<Weighed>> = parts
+            .iter()
+            .map(|(f, p)| {
+                self.rows[*f]
+                    .iter()
+                    .map(|row| {
+                        let side = |yes: bool| {
+                            let w: Vec<f64> =
+                                row.iter().zip(p.iter()).map(|(w, &q)| w * if yes { q } else { 1.0 - q }).collect();
+                            let mass: f64 = w.iter().sum();
+                            let w = if mass > 0.0 { w.iter().map(|x| x / mass).collect() } else { w };
+                            (w, mass)
+                        };
+                        [side(true), side(false)]
+                    })
+                    .collect()
+            })
+            .collect();
+        // New rows are appended per (part, side, old row), so they are shared as before.
+        let mut new_class: Vec<Vec<[usize; 2]>> = Vec::with_capacity(parts.len());
+        for (i, (f, _)) in parts.iter().enumerate() {
+            let mut classes = Vec::with_capacity(weighed[i].len());
+            for pair in &weighed[i] {
+                let mut c = [0; 2];
+                for (side, (row, _)) in pair.iter().enumerate() {
+                    self.rows[*f].push(row.clone());
+                    c[side] = self.rows[*f].len() - 1;
+                }
+                classes.push(c);
+            }
+            new_class.push(classes);
+        }
+        let (mut pi, mut class) = (Vec::new(), Vec::new());
+        for (m, classes) in self.class.iter().enumerate() {
+            for j in 0..parts.len() {
+                let mut weight = self.pi[m];
+                let mut row_of = classes.clone();
+                for (i, (f, _)) in parts.iter().enumerate().take(j + 1) {
+                    let side = usize::from(i == j);
+                    let old = classes[*f];
+                    weight *= weighed[i][old][side].1;
+                    row_of[*f] = new_class[i][old][side];
+                }
+                if weight > 0.0 {
+                    pi.push(weight);
+                    class.push(row_of);
+                }
+            }
+        }
+        let total: f64 = pi.iter().sum();
+        if total > 0.0 {
+            pi.iter_mut().for_each(|p| *p /= total);
+            // Branches that carry nothing could never change a decision.
+            let keep: Vec<bool> = pi.iter().map(|p| *p > 1e-12).collect();
+            self.pi = pi.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(p, _)| p).collect();
+            self.class = class.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(c, _)| c).collect();
+        }
+    }
+
+    /// P(yes) for a joined question.
+    pub fn p_yes_joined(&self, mode: Join, parts: &[(usize, &[f64])]) -> f64 {
+        match mode {
+            Join::All => self.p_yes_all(parts),
+            Join::Any => {
+                let negated: Vec<(usize, Vec<f64>)> =
+                    parts.iter().map(|(f, p)| (*f, p.iter().map(|x| 1.0 - x).collect())).collect();
+                let negated: Vec<(usize, &[f64])> = negated.iter().map(|(f, p)| (*f, &p[..])).collect();
+                1.0 - self.p_yes_all(&negated)
+            }
+        }
+    }
+
+    /// P(yes) for a question about several factors (see `update_all`).
+    pub fn p_yes_all(&self, parts: &[(usize, &[f64])]) -> f64 {
+        let masses: Vec<Vec<f64>> = parts
+            .iter()
+            .map(|(f, p)| self.rows[*f].iter().map(|row| row.iter().zip(p.iter()).map(|(w, q)| w * q).sum()).collect())
+            .collect();
+        self.pi
+            .iter()
+            .zip(&self.class)
+            .map(|(pi, c)| pi * parts.iter().enumerate().map(|(i, (f, _))| masses[i][c[*f]]).product::<f64>())
+            .sum()
+    }
+
+    /// Σ_f H(groups of f): the uncertainty the questions are chosen to reduce.
+    pub fn group_entropy(&self, factors: &[FactorBelief]) -> f64 {
+        (0..factors.len())
+            .map(|f| {
+                let marginal = self.marginal(f);
+                entropy(
+                    &factors[f]
+                        .groups
+                        .iter()
+                        .map(|g| g.members.iter().map(|&h| marginal[h]).sum())
+                        .collect::<Vec<f64>>(),
+                )
+            })
+            .sum()
+    }
+
+    /// The expected reduction of Σ_f H(groups of f) from a question about several factors,
+    /// by updating a copy for each answer.
+    pub fn information_gain_all(&self, factors: &[FactorBelief], mode: Join, parts: &[(usize, &[f64])]) -> f64 {
+        let p = self.p_yes_joined(mode, parts);
+        let after = |yes: bool| {
+            let mut copy = self.clone();
+            copy.update_joined_as(mode, parts, yes);
+            copy.group_entropy(factors)
+        };
+        let expected =
+            if p > 0.0 { p * after(true) } else { 0.0 } + if p < 1.0 { (1.0 - p) * after(false) } else { 0.0 };
+        self.group_entropy(factors) - expected
     }
 
     /// Group masses per component, with the components that agree on a factor pooled; computed
@@ -352,6 +500,55 @@ mod tests {
         m.update(0, &[0.0, 1.0], false); // A is not special…
         assert!(m.marginal(1)[1] > before); // …so B must be.
         assert!((m.marginal(1)[1] - 1.0).abs() < 1e-12);
+    }
+
+    /// A question about two factors updates exactly as the joint likelihood Π p_i says, for
+    /// either answer, and its gain is computed from those updates.
+    #[test]
+    fn a_question_about_two_factors_is_bayes_rule_on_the_joint() {
+        let factors = vec![factor(2), factor(3)];
+        let m = Mixture::new(
+            vec![0.6, 0.4],
+            vec![vec![vec![0.7, 0.3], vec![0.2, 0.5, 0.3]], vec![vec![0.1, 0.9], vec![0.6, 0.2, 0.2]]],
+        );
+        let (p0, p1) = ([0.95, 0.05], [0.9, 0.1, 0.2]);
+        let parts: [(usize, &[f64]); 2] = [(0, &p0), (1, &p1)];
+        // The joint over (h0, h1) before, and the likelihood of each answer.
+        let joint = |m: &Mixture| -> Vec<Vec<f64>> {
+            (0..2)
+                .map(|a| {
+                    (0..3).map(|b| (0..m.pi.len()).map(|k| m.pi[k] * m.row(k, 0)[a] * m.row(k, 1)[b]).sum()).collect()
+                })
+                .collect()
+        };
+        let before = joint(&m);
+        for yes in [true, false] {
+            let mut after = m.clone();
+            after.update_all(&parts, yes);
+            let got = joint(&after);
+            let like = |a: usize, b: usize| if yes { p0[a] * p1[b] } else { 1.0 - p0[a] * p1[b] };
+            let z: f64 = (0..2).flat_map(|a| (0..3).map(move |b| (a, b))).map(|(a, b)| before[a][b] * like(a, b)).sum();
+            for a in 0..2 {
+                for b in 0..3 {
+                    let want = before[a][b] * like(a, b) / z;
+                    assert!((got[a][b] - want).abs() < 1e-12, "{yes} {a} {b}: {} vs {want}", got[a][b]);
+                }
+            }
+        }
+        let p = m.p_yes_all(&parts);
+        let direct: f64 =
+            (0..2).flat_map(|a| (0..3).map(move |b| (a, b))).map(|(a, b)| before[a][b] * p0[a] * p1[b]).sum();
+        assert!((p - direct).abs() < 1e-12);
+        assert!(m.information_gain_all(&factors, Join::All, &parts) > 0.0);
+        // "At least one" is "not all of the negations".
+        let mut any = m.clone();
+        any.update_joined_as(Join::Any, &parts, false);
+        let (q0, q1) = (p0.map(|x| 1.0 - x), p1.map(|x| 1.0 - x));
+        let mut all = m.clone();
+        all.update_all(&[(0, &q0), (1, &q1)], true);
+        assert_eq!(joint(&any), joint(&all));
+        let p_any = m.p_yes_joined(Join::Any, &parts);
+        assert!((p_any - (1.0 - m.p_yes_all(&[(0, &q0), (1, &q1)]))).abs() < 1e-12);
     }
 
     /// The pooled computation agrees with the definition: updating a copy of the mixture for

@@ -49,6 +49,9 @@ pub struct LearnerConfig {
     /// Questions generated per pair of candidate groups.
     pub questions_per_pair: usize,
     pub selection: Selection,
+    /// Whether a question may ask about two or three categories at once ("Do your A always go on
+    /// X and your B always on Y, whatever else is in the fridge?").
+    pub join_questions: bool,
 }
 
 impl Default for LearnerConfig {
@@ -58,6 +61,7 @@ impl Default for LearnerConfig {
             max_questions: 10,
             questions_per_pair: usize::MAX,
             selection: Selection::InfoGain,
+            join_questions: true,
         }
     }
 }

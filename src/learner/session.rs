@@ -9,6 +9,7 @@ use futures::future::join_all;
 use super::belief::{FactorBelief, Group, Mixture};
 use super::{Answer, LearnerConfig, Selection, StopReason};
 use crate::fridge::ObjectId;
+use crate::joined::{self, Join};
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
 use crate::reasoner::{Context, ErrorKind, Question, Reasoner, ReasonerError, Role};
@@ -17,10 +18,21 @@ use crate::rng::Rng;
 #[derive(Clone, Debug)]
 pub struct QuestionEntry {
     pub question: Question,
+    /// The factor asked about (the first one, for a question about several).
     pub factor: usize,
     /// P(yes | hypothesis) for each hypothesis of the factor.
     pub p_yes: Vec<f64>,
+    /// For a question about several categories at once (`crate::joined`), how the parts' answers
+    /// make its answer and the single questions it joins.
+    pub joins: Option<(Join, Vec<usize>)>,
 }
+
+/// The most categories one question asks about at once.
+const MOST_PARTS: usize = 3;
+/// Joined questions are made from up to this many categories' best questions.
+const JOINABLE: usize = 4;
+/// A part joins when its answer is expected with at least this probability.
+const LIKELY: f64 = 0.8;
 
 #[derive(Clone, Debug)]
 struct LogEntry {
@@ -222,7 +234,7 @@ impl Session {
                     .into_iter()
                     .map(|p| checked(Role::Likelihood, "an answer likelihood", p, 1.0))
                     .collect::<Result<Vec<f64>, _>>()?;
-                self.questions.push(QuestionEntry { question, factor: fi, p_yes });
+                self.questions.push(QuestionEntry { question, factor: fi, p_yes, joins: None });
             }
         }
         Ok(())
@@ -273,9 +285,6 @@ impl Session {
     fn factor_disadvantage(&self, fi: usize, best: &[f64], plan: usize) -> f64 {
         let f = &self.factors[fi];
         let row = &self.reward[fi][plan];
-        if std::env::var("BINARY_ED").is_ok() {
-            return f.weight.iter().zip(best).zip(row).map(|((w, b), r)| if b - r > 1e-9 { *w } else { 0.0 }).sum();
-        }
         f.weight.iter().zip(best).zip(row).map(|((w, b), r)| w * (b - r)).sum()
     }
 
@@ -313,8 +322,87 @@ impl Session {
         })
     }
 
-    pub fn asked(&self) -> usize {
+    pub fn asked_count(&self) -> usize {
         self.log.len()
+    }
+
+    /// Whether question `q` (or one with the same text) was asked.
+    fn asked(&self, q: usize) -> bool {
+        let text = &self.questions[q].question.text;
+        self.log.iter().any(|e| e.question == q || self.questions[e.question].question.text == *text)
+    }
+
+    /// An entry's parts as the mixture takes them: (factor, P(yes | hypothesis)).
+    fn parts_of(&self, parts: &[usize]) -> Vec<(usize, &[f64])> {
+        parts.iter().map(|&i| (self.questions[i].factor, &self.questions[i].p_yes[..])).collect()
+    }
+
+    /// Questions about two or three categories at once. For each category the learner would
+    /// ask about (its most informative question), the expected answer: nearly sure yes, those
+    /// join as "are all of these so?"; nearly sure no, as "is at least one of these so?". When,
+    /// as usual, every such category keeps its plain place, one answer settles them all. Each
+    /// join is scored by its information gain, as a single question is.
+    fn joined_questions(&self, singles: &[(usize, f64)]) -> Vec<(Join, Vec<usize>, f64)> {
+        let mut out = Vec::new();
+        for mode in [Join::All, Join::Any] {
+            let mut best: Vec<(usize, f64)> = Vec::new(); // (question, its gain), one per factor
+            for fi in 0..self.factors.len() {
+                let top = singles
+                    .iter()
+                    .filter(|(q, _)| self.questions[*q].factor == fi)
+                    .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
+                if let Some(&(q, gain)) = top {
+                    let p: f64 = self.factors[fi].weight.iter().zip(&self.questions[q].p_yes).map(|(w, p)| w * p).sum();
+                    let expected = match mode {
+                        Join::All => p >= LIKELY,
+                        Join::Any => p <= 1.0 - LIKELY,
+                    };
+                    if expected {
+                        best.push((q, gain));
+                    }
+                }
+            }
+            best.sort_by(|a, b| b.1.total_cmp(&a.1));
+            best.truncate(JOINABLE);
+            let n = best.len();
+            for mask in 1u32..(1 << n) {
+                let chosen: Vec<usize> = (0..n).filter(|i| mask & (1 << i) != 0).map(|i| best[i].0).collect();
+                if (2..=MOST_PARTS).contains(&chosen.len()) {
+                    let gain = self.mixture.information_gain_all(&self.factors, mode, &self.parts_of(&chosen));
+                    out.push((mode, chosen, gain));
+                }
+            }
+        }
+        out
+    }
+
+    /// The entry for a question joining `parts`, made (and kept) the first time it is asked.
+    fn joined_entry(&mut self, mode: Join, parts: Vec<usize>) -> usize {
+        let texts: Vec<String> = parts.iter().map(|&i| self.questions[i].question.text.clone()).collect();
+        let question = Question { text: joined::join(mode, &texts), query: None };
+        if let Some(i) = self.questions.iter().position(|e| e.question == question) {
+            return i;
+        }
+        let first = &self.questions[parts[0]];
+        let entry =
+            QuestionEntry { question, factor: first.factor, p_yes: first.p_yes.clone(), joins: Some((mode, parts)) };
+        self.questions.push(entry);
+        self.questions.len() - 1
+    }
+
+    /// Bayes' rule for an answer to entry `q`.
+    fn update_for(&mut self, q: usize, yes: bool) {
+        let entry = &self.questions[q];
+        match &entry.joins {
+            None => self.mixture.update(entry.factor, &entry.p_yes, yes),
+            Some((mode, parts)) => {
+                let mode = *mode;
+                let owned: Vec<(usize, Vec<f64>)> =
+                    self.parts_of(parts).into_iter().map(|(f, p)| (f, p.to_vec())).collect();
+                let parts: Vec<(usize, &[f64])> = owned.iter().map(|(f, p)| (*f, &p[..])).collect();
+                self.mixture.update_joined_as(mode, &parts, yes);
+            }
+        }
     }
 
     /// `Some(reason)` when the learner should stop asking.
@@ -342,7 +430,7 @@ impl Session {
     fn candidate_questions(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
         let masses = self.mixture.group_masses(&self.factors);
         (0..self.questions.len())
-            .filter(|q| !self.log.iter().any(|e| e.question == *q))
+            .filter(|q| self.questions[*q].joins.is_none() && !self.asked(*q))
             .map(move |q| {
                 let e = &self.questions[q];
                 (q, self.mixture.information_gain(&self.factors, &masses, e.factor, &e.p_yes))
@@ -361,7 +449,17 @@ impl Session {
     pub fn next_question(&mut self) -> Option<usize> {
         let options = self.stop_unless(|| self.candidate_questions().collect()).ok()?;
         match self.config.selection {
-            Selection::InfoGain => options.iter().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0))).map(|o| o.0),
+            Selection::InfoGain => {
+                let single = options.iter().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0))).copied()?;
+                if !self.config.join_questions {
+                    return Some(single.0);
+                }
+                let joined = self.joined_questions(&options).into_iter().max_by(|a, b| a.2.total_cmp(&b.2));
+                match joined {
+                    Some((mode, parts, gain)) if gain > single.1 + 1e-12 => Some(self.joined_entry(mode, parts)),
+                    _ => Some(single.0),
+                }
+            }
             Selection::Random { .. } => Some(self.rng.pick(&options).0),
         }
     }
@@ -376,8 +474,7 @@ impl Session {
     ) -> Result<(), ReasonerError> {
         self.log.push(LogEntry { question: q, answer, library_before: self.plans.len() });
         if let Some(a) = answer {
-            let entry = &self.questions[q];
-            self.mixture.update(entry.factor, &entry.p_yes, a == Answer::Yes);
+            self.update_for(q, a == Answer::Yes);
             self.refresh_marginals();
         }
         self.extend_library(reasoner, ctx).await
@@ -392,11 +489,9 @@ impl Session {
         self.plans.truncate(last.library_before);
         self.plan_preferences.truncate(last.library_before);
         self.mixture = self.prior_mixture.clone();
-        for e in &self.log {
-            if let Some(a) = e.answer {
-                let entry = &self.questions[e.question];
-                self.mixture.update(entry.factor, &entry.p_yes, a == Answer::Yes);
-            }
+        let replay: Vec<(usize, Answer)> = self.log.iter().filter_map(|e| e.answer.map(|a| (e.question, a))).collect();
+        for (q, a) in replay {
+            self.update_for(q, a == Answer::Yes);
         }
         self.refresh_marginals();
         Some(last.question)

@@ -22,14 +22,23 @@ impl LiteralUser {
     }
 }
 
+impl LiteralUser {
+    /// This person's answer to one question, or to each part of a joined one ("Are all of these
+    /// so? (1) … (2) …").
+    fn says(&self, question: &str) -> Option<bool> {
+        if let Some((mode, parts)) = crate::joined::split(question) {
+            let answers: Option<Vec<bool>> = parts.iter().map(|p| self.says(p)).collect();
+            return answers.map(|a| crate::joined::combine(mode, a));
+        }
+        let meaning = Meaning::read(question)?;
+        let rule = self.truth.rule(meaning.category())?;
+        Some(meaning.holds(&Behaviour::of(&self.catalog, meaning.category(), &rule)))
+    }
+}
+
 impl User for LiteralUser {
     fn answer(&mut self, question: &str) -> Result<Option<Answer>, Gone> {
-        let Some((meaning, rule)) = Meaning::read(question).and_then(|m| Some((m, self.truth.rule(m.category())?)))
-        else {
-            return Ok(None);
-        };
-        let behaviour = Behaviour::of(&self.catalog, meaning.category(), &rule);
-        Ok(Some(if meaning.holds(&behaviour) { Answer::Yes } else { Answer::No }))
+        Ok(self.says(question).map(|yes| if yes { Answer::Yes } else { Answer::No }))
     }
 }
 

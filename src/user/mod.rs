@@ -8,6 +8,7 @@ pub mod literal;
 use std::io::{BufRead, Write};
 
 use crate::fridge::Catalog;
+use crate::joined;
 use crate::learner::Answer;
 use crate::preference::Preference;
 use crate::question::Query;
@@ -44,11 +45,20 @@ impl SimulatedUser {
     }
 }
 
+impl SimulatedUser {
+    /// The truthful answer to one question, or to each part of a joined one.
+    fn truthful(&self, question: &str) -> Option<bool> {
+        if let Some((mode, parts)) = joined::split(question) {
+            let answers: Option<Vec<bool>> = parts.iter().map(|p| self.truthful(p)).collect();
+            return answers.map(|a| joined::combine(mode, a));
+        }
+        Query::parse(question).and_then(|q| q.truth_for(&self.catalog, &self.truth))
+    }
+}
+
 impl User for SimulatedUser {
     fn answer(&mut self, question: &str) -> Result<Option<Answer>, Gone> {
-        let Some(truthful) = Query::parse(question).and_then(|q| q.truth_for(&self.catalog, &self.truth)) else {
-            return Ok(None);
-        };
+        let Some(truthful) = self.truthful(question) else { return Ok(None) };
         let said = truthful != self.rng.chance(self.flip);
         Ok(Some(if said { Answer::Yes } else { Answer::No }))
     }
