@@ -39,6 +39,14 @@ impl Rect {
     }
 }
 
+/// Removes floating-point noise from sums of positions and widths written to 3 decimals
+/// (0.35000000000000003 → 0.35), so that a written dataset reads back bit for bit and prints as
+/// it was meant; any other value is left as it is.
+pub fn tidy(x: f64) -> f64 {
+    let r = (x * 1000.0).round() / 1000.0;
+    if (r - x).abs() < TOUCH { r } else { x }
+}
+
 /// Every pair `(i, j)` with `i < j` of `rects` that collide, in order.
 pub fn collisions(rects: &[Rect]) -> impl Iterator<Item = (usize, usize)> + '_ {
     rects.iter().enumerate().flat_map(move |(i, a)| {

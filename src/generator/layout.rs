@@ -3,6 +3,7 @@
 //! Knows positions and widths; which half-shelves a rule allows is `Rule::allowed`'s call.
 
 use crate::fridge::{Catalog, FridgeState, Item, Location, LocationSet, ObjectId};
+use crate::geometry::tidy;
 use crate::preference::Preference;
 use crate::rng::Rng;
 use crate::world::{Fridge2D, Placement, Rect, World};
@@ -86,13 +87,6 @@ pub(super) fn draw_x(rng: &mut Rng, spans: &[(f64, f64)], width: f64) -> Option<
     let gap = rng.below(steps + 1) as f64 * GRID;
     let x = if rng.chance(0.5) { a + gap } else { b - width - gap };
     Some(tidy(x))
-}
-
-/// Removes floating-point noise from sums of grid values (0.35000000000000003 → 0.35) so that a
-/// written dataset reads back bit for bit; any other value is left as it is.
-pub(super) fn tidy(x: f64) -> f64 {
-    let r = (x * 1000.0).round() / 1000.0;
-    if (r - x).abs() < EPS { r } else { x }
 }
 
 /// Left edges for `widths` inside `spans`, or `None` when they cannot all fit. Each object goes

@@ -60,10 +60,7 @@ pub fn plan(
         matches!(preference.rule(c).map(|r| r.kind()), Some(RuleKind::IfSpace | RuleKind::Together | RuleKind::NextTo))
             || preference.rules().any(|(_, r)| matches!(r, crate::preference::Rule::NextTo(d) if d == c))
     });
-    let mut state = FridgeState::new();
-    for p in &world.placed {
-        state.add(p.location, Item { object: p.object, position: Some([p.rect.x, p.rect.y]) });
-    }
+    let state = world.state();
     let mut search = Search {
         world,
         catalog,

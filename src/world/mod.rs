@@ -13,8 +13,10 @@ pub mod ply;
 pub mod refine;
 pub mod replan;
 
-use crate::fridge::{Catalog, FridgeState, Location, ObjectId, Shelf, Side};
-use crate::geometry::{TOUCH, collisions};
+use std::fmt;
+
+use crate::fridge::{Catalog, FridgeState, Item, Location, ObjectId, Shelf, Side};
+use crate::geometry::{TOUCH, collisions, tidy};
 
 pub use crate::geometry::Rect;
 
@@ -62,6 +64,35 @@ pub enum WorldError {
     #[error("{object} on the {location} stands at y = {y}, which is not that shelf's floor")]
     OffShelf { object: String, location: Location, y: f64 },
 }
+
+/// Why an object cannot stand on a half-shelf, with the room there is.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NoRoom {
+    /// Taller than the space between the shelf's floor and the limit above it.
+    TooTall { shelf: Shelf, height: f64, room: f64 },
+    /// No free stretch of the half-shelf's floor is as wide as the object.
+    TooWide { location: Location, width: f64, widest: f64, free: f64 },
+}
+
+impl fmt::Display for NoRoom {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            NoRoom::TooTall { shelf, height, room } => {
+                write!(f, "too tall for the {}: it is {height} high and the shelf has {room}", shelf.name())
+            }
+            NoRoom::TooWide { location, width, free, .. } if free <= TOUCH => {
+                write!(f, "no free stretch wide enough: it needs {width} and the {location} is full")
+            }
+            NoRoom::TooWide { location, width, widest, free } => write!(
+                f,
+                "no free stretch wide enough: it needs {width}; the widest free stretch on the {location} is \
+                 {widest} ({free} free in all)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for NoRoom {}
 
 impl Fridge2D {
     /// The fridge of spec §1: 1 × 1, floors at 0, 0.33 and 0.66, split at x = 0.5.
@@ -127,6 +158,38 @@ impl World {
             world.placed.push(Placement { object: item.object, location, rect: Rect { x, y: floor, w, h } });
         }
         Ok(world)
+    }
+
+    /// The dataset state of this world: every object at its half-shelf and position, in the
+    /// order placed (what `from_state` reads).
+    pub fn state(&self) -> FridgeState {
+        let mut state = FridgeState::new();
+        for p in &self.placed {
+            state.add(p.location, Item { object: p.object, position: Some([p.rect.x, p.rect.y]) });
+        }
+        state
+    }
+
+    /// Where a `w` × `h` object stands on half-shelf `l` packed flush: at the left end of the
+    /// first free stretch of floor, left to right, that is wide enough (so it stays inside its
+    /// half-shelf). Refused, saying why and how much room there is, when it is too tall for
+    /// the shelf or no free stretch is wide enough.
+    pub fn flush(&self, l: Location, w: f64, h: f64) -> Result<Rect, NoRoom> {
+        let a = self.fridge.area(l);
+        if h > a.top - a.floor + TOUCH {
+            return Err(NoRoom::TooTall { shelf: l.shelf(), height: h, room: tidy(a.top - a.floor) });
+        }
+        let stretches = self.free_stretches(l);
+        let at = |&(x, len): &(f64, f64)| {
+            let r = Rect { x: tidy(x), y: a.floor, w, h };
+            (len + TOUCH >= w && self.fits(&r)).then_some(r)
+        };
+        stretches.iter().find_map(at).ok_or_else(|| NoRoom::TooWide {
+            location: l,
+            width: w,
+            widest: tidy(stretches.iter().map(|g| g.1).fold(0.0, f64::max)),
+            free: tidy(stretches.iter().map(|g| g.1).sum()),
+        })
     }
 
     /// Whether `r` can stand here now: inside the fridge and overlapping nothing.
@@ -225,5 +288,35 @@ mod tests {
         world.placed.push(Placement { object: ObjectId(0), location: Location::MiddleRight, rect: at(0.7) });
         assert!((world.widest_gap(Location::MiddleRight) - 0.2).abs() < 1e-12);
         assert!(!world.fits(&at(0.75)) && world.fits(&at(0.8)));
+    }
+
+    #[test]
+    fn objects_pack_flush_left_and_what_does_not_fit_is_refused_with_the_room_left() {
+        let mut world = World::empty(Fridge2D::benchmark());
+        let put = |world: &mut World, w: f64| {
+            let r = world.flush(Location::TopRight, w, 0.1)?;
+            world.placed.push(Placement { object: ObjectId(0), location: Location::TopRight, rect: r });
+            Ok::<f64, NoRoom>(r.x)
+        };
+        // Flush from the half-shelf's left edge, with no floating-point noise in the edges.
+        assert_eq!(put(&mut world, 0.1), Ok(0.5));
+        assert_eq!(put(&mut world, 0.2), Ok(0.6));
+        assert_eq!(put(&mut world, 0.15), Ok(0.8));
+        let refused = put(&mut world, 0.1).unwrap_err();
+        assert_eq!(refused, NoRoom::TooWide { location: Location::TopRight, width: 0.1, widest: 0.05, free: 0.05 });
+        assert_eq!(
+            refused.to_string(),
+            "no free stretch wide enough: it needs 0.1; the widest free stretch on the right side of top shelf is \
+             0.05 (0.05 free in all)"
+        );
+        // A gap left by an object taken out is filled first; a full half-shelf says so.
+        world.placed.remove(1);
+        assert_eq!(put(&mut world, 0.15), Ok(0.6));
+        assert_eq!(put(&mut world, 0.05), Ok(0.75));
+        assert_eq!(put(&mut world, 0.05), Ok(0.95));
+        assert!(put(&mut world, 0.05).unwrap_err().to_string().ends_with("the right side of top shelf is full"));
+        let tall = world.flush(Location::MiddleLeft, 0.1, 0.4).unwrap_err();
+        assert_eq!(tall.to_string(), "too tall for the middle shelf: it is 0.4 high and the shelf has 0.33");
+        assert_eq!(world.state().at(Location::TopRight).len(), 5);
     }
 }
