@@ -78,15 +78,13 @@ impl Target {
             engine: self.engine.clone(),
         };
         let text = serde_json::to_string_pretty(&journal).map_err(|e| format!("journal: {e}"))?;
-        let tmp = write_temporary(&self.path, &text)?;
-        std::fs::rename(&tmp, &self.path)
-            .map_err(|e| format!("journal {}: cannot replace it: {e}", self.path.display()))
+        replace("journal", &self.path, &text)
     }
 
     /// Whether a journal can be written here, tried before the first question (with the
     /// temporary file a write uses, so an existing journal is left as it is).
     pub fn check(&self) -> Result<(), String> {
-        let tmp = write_temporary(&self.path, "")?;
+        let tmp = write_temporary("journal", &self.path, "")?;
         std::fs::remove_file(&tmp)
             .map_err(|e| format!("journal {}: cannot remove {}: {e}", self.path.display(), tmp.display()))
     }
@@ -107,15 +105,23 @@ impl Target {
     }
 }
 
+/// Replaces `path` with `text` through a temporary file beside it (its folder made if need
+/// be), so that nobody ever reads half a file: the journal, and the case editor's file. `what`
+/// names the file in errors.
+pub(super) fn replace(what: &str, path: &Path, text: &str) -> Result<(), String> {
+    let tmp = write_temporary(what, path, text)?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("{what} {}: cannot replace it: {e}", path.display()))
+}
+
 /// Writes `text` to the temporary file beside `path` (its folder made if need be); returns it.
-fn write_temporary(path: &Path, text: &str) -> Result<std::path::PathBuf, String> {
+fn write_temporary(what: &str, path: &Path, text: &str) -> Result<std::path::PathBuf, String> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
-            .map_err(|e| format!("journal {}: cannot make its folder {}: {e}", path.display(), dir.display()))?;
+            .map_err(|e| format!("{what} {}: cannot make its folder {}: {e}", path.display(), dir.display()))?;
     }
     let tmp = path.with_extension("json.tmp");
     std::fs::write(&tmp, text)
-        .map_err(|e| format!("journal {}: cannot write {}: {e}", path.display(), tmp.display()))?;
+        .map_err(|e| format!("{what} {}: cannot write {}: {e}", path.display(), tmp.display()))?;
     Ok(tmp)
 }
 

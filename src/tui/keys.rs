@@ -1,5 +1,7 @@
 //! The console's keys, declared once: the table below both handles key presses and is what the
-//! help overlay and the status line show, so help never drifts from the real bindings.
+//! help overlay and the status line show, so help never drifts from the real bindings. The
+//! machinery (`Binding`, `find`, `offered_in`, `hints_in`) serves any screen's table: the case
+//! editor declares its own with it (`editor::keys`).
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
@@ -22,17 +24,22 @@ pub enum Command {
     ForceQuit,
 }
 
-pub struct Binding {
-    pub key: char,
+/// One key of a screen whose state is `S`, meaning command `C` while `active` says so.
+pub struct Binding<S: 'static, C: 'static> {
+    /// The key as `find` sees it: letters in lower case, Ctrl-C as `CTRL_C`.
+    pub key: KeyCode,
     /// How the key is written in help ("y", "Esc", "Ctrl-C").
     pub label: &'static str,
-    pub command: Command,
+    pub command: C,
     /// One word for the status line.
     pub hint: &'static str,
     pub does: &'static str,
     /// Whether the key does something now.
-    pub active: fn(&App) -> bool,
+    pub active: fn(&S) -> bool,
 }
+
+/// Ctrl-C in a table: it always interrupts, so status lines leave it out.
+pub const CTRL_C: KeyCode = KeyCode::Char('\u{3}');
 
 /// Keys that act on what is on screen do nothing while an overlay hides it.
 fn visible(app: &App) -> bool {
@@ -67,13 +74,34 @@ fn overlay(app: &App) -> bool {
     (app.help || app.error.is_some()) && !app.confirm_quit
 }
 
-/// Every key the console knows. `\u{1b}` stands for Esc and `\u{3}` for Ctrl-C.
-pub const KEYS: &[Binding] = &[
-    Binding { key: 'y', label: "y", command: Command::Yes, hint: "yes", does: "answer yes", active: asking },
-    Binding { key: 'n', label: "n", command: Command::No, hint: "no", does: "answer no", active: asking },
-    Binding { key: 's', label: "s", command: Command::Skip, hint: "skip", does: "skip the question", active: asking },
+/// Every key the console knows.
+pub const KEYS: &[Binding<App, Command>] = &[
     Binding {
-        key: 'u',
+        key: KeyCode::Char('y'),
+        label: "y",
+        command: Command::Yes,
+        hint: "yes",
+        does: "answer yes",
+        active: asking,
+    },
+    Binding {
+        key: KeyCode::Char('n'),
+        label: "n",
+        command: Command::No,
+        hint: "no",
+        does: "answer no",
+        active: asking,
+    },
+    Binding {
+        key: KeyCode::Char('s'),
+        label: "s",
+        command: Command::Skip,
+        hint: "skip",
+        does: "skip the question",
+        active: asking,
+    },
+    Binding {
+        key: KeyCode::Char('u'),
         label: "u",
         command: Command::Undo,
         hint: "undo",
@@ -81,7 +109,7 @@ pub const KEYS: &[Binding] = &[
         active: can_undo,
     },
     Binding {
-        key: 'a',
+        key: KeyCode::Char('a'),
         label: "a",
         command: Command::Accept,
         hint: "accept",
@@ -89,7 +117,7 @@ pub const KEYS: &[Binding] = &[
         active: plan_shown,
     },
     Binding {
-        key: '?',
+        key: KeyCode::Char('?'),
         label: "?",
         command: Command::Help,
         hint: "help",
@@ -97,7 +125,7 @@ pub const KEYS: &[Binding] = &[
         active: unless_confirming,
     },
     Binding {
-        key: '\u{1b}',
+        key: KeyCode::Esc,
         label: "Esc",
         command: Command::Close,
         hint: "close",
@@ -105,7 +133,7 @@ pub const KEYS: &[Binding] = &[
         active: overlay,
     },
     Binding {
-        key: 'q',
+        key: KeyCode::Char('q'),
         label: "q",
         command: Command::Quit,
         hint: "quit",
@@ -113,7 +141,7 @@ pub const KEYS: &[Binding] = &[
         active: unless_confirming,
     },
     Binding {
-        key: '\u{3}',
+        key: CTRL_C,
         label: "Ctrl-C",
         command: Command::ForceQuit,
         hint: "quit",
@@ -121,7 +149,7 @@ pub const KEYS: &[Binding] = &[
         active: always,
     },
     Binding {
-        key: 'y',
+        key: KeyCode::Char('y'),
         label: "y",
         command: Command::QuitNow,
         hint: "quit now",
@@ -129,7 +157,7 @@ pub const KEYS: &[Binding] = &[
         active: confirming,
     },
     Binding {
-        key: 'n',
+        key: KeyCode::Char('n'),
         label: "n",
         command: Command::KeepWorking,
         hint: "keep working",
@@ -137,7 +165,7 @@ pub const KEYS: &[Binding] = &[
         active: confirming,
     },
     Binding {
-        key: '\u{1b}',
+        key: KeyCode::Esc,
         label: "Esc",
         command: Command::KeepWorking,
         hint: "keep working",
@@ -148,20 +176,28 @@ pub const KEYS: &[Binding] = &[
 
 /// The command a key press means now, if any.
 pub fn command_for(app: &App, key: KeyEvent) -> Option<Command> {
-    let ch = match key.code {
-        KeyCode::Char('c') if key.modifiers.contains(KeyModifiers::CONTROL) => '\u{3}',
-        KeyCode::Char(c) => c.to_ascii_lowercase(),
-        KeyCode::Esc => '\u{1b}',
-        _ => return None,
-    };
-    KEYS.iter().find(|b| b.key == ch && (b.active)(app)).map(|b| b.command)
+    find(KEYS, app, key)
 }
 
-/// The keys that do something now and pass `keep`, with the labels of keys for the same command
-/// joined ("n/Esc"), each with its command and hint.
-fn grouped(app: &App, keep: impl Fn(&Binding) -> bool) -> Vec<(Command, String, &'static str)> {
-    let mut entries: Vec<(Command, Vec<&str>, &'static str)> = Vec::new();
-    for b in KEYS.iter().filter(|b| keep(b) && (b.active)(app)) {
+/// The command of the first binding of `table` for `key` that is active in `state`.
+pub fn find<S, C: Copy>(table: &[Binding<S, C>], state: &S, key: KeyEvent) -> Option<C> {
+    let code = match key.code {
+        KeyCode::Char('c') if key.modifiers.contains(KeyModifiers::CONTROL) => CTRL_C,
+        KeyCode::Char(c) => KeyCode::Char(c.to_ascii_lowercase()),
+        other => other,
+    };
+    table.iter().find(|b| b.key == code && (b.active)(state)).map(|b| b.command)
+}
+
+/// The keys of `table` that do something now and pass `keep`, with the labels of keys for the
+/// same command joined ("n/Esc"), each with its command and hint.
+fn grouped<S, C: Copy + PartialEq>(
+    table: &[Binding<S, C>],
+    state: &S,
+    keep: impl Fn(&Binding<S, C>) -> bool,
+) -> Vec<(C, String, &'static str)> {
+    let mut entries: Vec<(C, Vec<&str>, &'static str)> = Vec::new();
+    for b in table.iter().filter(|b| keep(b) && (b.active)(state)) {
         match entries.iter_mut().find(|(c, ..)| *c == b.command) {
             Some((_, labels, _)) => labels.push(b.label),
             None => entries.push((b.command, vec![b.label], b.hint)),
@@ -172,7 +208,12 @@ fn grouped(app: &App, keep: impl Fn(&Binding) -> bool) -> Vec<(Command, String, 
 
 /// The keys for `commands` that do something now, in that order, as "[y] yes  [n/Esc] no".
 pub fn offered(app: &App, commands: &[Command]) -> String {
-    let mut keys = grouped(app, |b| commands.contains(&b.command));
+    offered_in(KEYS, app, commands)
+}
+
+/// `offered` for any screen's table.
+pub fn offered_in<S, C: Copy + PartialEq>(table: &[Binding<S, C>], state: &S, commands: &[C]) -> String {
+    let mut keys = grouped(table, state, |b| commands.contains(&b.command));
     keys.sort_by_key(|(c, ..)| commands.iter().position(|x| x == c));
     keys.iter().map(|(_, k, hint)| format!("[{k}] {hint}")).collect::<Vec<_>>().join("  ")
 }
@@ -185,5 +226,10 @@ pub fn prompt(app: &App) -> String {
 
 /// The keys that do something now, as ("y", "yes") pairs for the status line.
 pub fn hints(app: &App) -> Vec<(String, &'static str)> {
-    grouped(app, |b| b.command != Command::ForceQuit).into_iter().map(|(_, k, hint)| (k, hint)).collect()
+    hints_in(KEYS, app)
+}
+
+/// `hints` for any screen's table: every active key but Ctrl-C, which always interrupts.
+pub fn hints_in<S, C: Copy + PartialEq>(table: &[Binding<S, C>], state: &S) -> Vec<(String, &'static str)> {
+    grouped(table, state, |b| b.key != CTRL_C).into_iter().map(|(_, k, hint)| (k, hint)).collect()
 }

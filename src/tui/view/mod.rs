@@ -12,7 +12,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Borders, Clear, Paragraph};
 
 use super::app::{App, Phase};
-use super::keys::{self, Command, KEYS};
+use super::keys::{self, Binding, Command, KEYS};
 use super::theme::Theme;
 use crate::fridge::Location;
 use fit::Overflow;
@@ -60,7 +60,7 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     if app.confirm_quit {
         confirm_quit(frame, area, app, theme);
     } else if app.help {
-        help(frame, area, app, theme);
+        help(frame, area, KEYS, app, theme);
     } else if let Some(e) = &app.error {
         error(frame, area, e, theme);
     }
@@ -143,11 +143,12 @@ pub(in crate::tui) fn centred(area: Rect, width: u16, height: u16) -> Rect {
     Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h }
 }
 
-fn help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
-    let lines: Vec<Line> = KEYS
+/// Every key of `table`, with what it does and whether it does it now.
+pub(in crate::tui) fn help<S, C>(frame: &mut Frame, area: Rect, table: &[Binding<S, C>], state: &S, theme: &Theme) {
+    let lines: Vec<Line> = table
         .iter()
         .map(|b| {
-            let now = if (b.active)(app) { "" } else { "  (not now)" };
+            let now = if (b.active)(state) { "" } else { "  (not now)" };
             Line::from(vec![
                 Span::styled(format!(" {:>7}  ", b.label), theme.accent()),
                 Span::styled(format!("{}{now}", b.does), theme.text()),

@@ -9,7 +9,7 @@ use ratatui::text::{Line, Span};
 
 use super::fit::{self, Overflow};
 use super::{short, show};
-use crate::fridge::{Category, Shelf};
+use crate::fridge::{Catalog, Category, Location, Shelf, Side};
 use crate::tui::app::{App, Phase};
 use crate::tui::theme::Theme;
 use crate::world::Placement;
@@ -55,82 +55,95 @@ pub fn map(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let catalog = app.catalog;
     let planned: &[Placement] = app.plan.as_ref().map_or(&[], |p| &p.placements);
     let done = done(app);
-    let mut lines = Vec::new();
-    for shelf in [Shelf::Top, Shelf::Middle, Shelf::Bottom] {
-        let floor = shelf.floor();
-        let mut row: Vec<Cell> = vec![(' ', theme.text()); inner_w];
-        let split = inner_w / 2;
-        if split < row.len() {
-            row[split] = ('┆', theme.dim());
-        }
-        let col = |x: f64| ((x.clamp(0.0, 1.0)) * inner_w as f64).round() as usize;
-        for p in app.world.placed.iter().filter(|p| (p.rect.y - floor).abs() < 1e-6) {
-            let style = theme.category(catalog.category(p.object));
-            paint(
-                &mut row,
-                col(p.rect.x),
-                col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1),
-                catalog.name(p.object),
-                style,
-                fill(catalog.category(p.object)),
-            );
-        }
-        for (i, p) in planned.iter().enumerate().filter(|(_, p)| (p.rect.y - floor).abs() < 1e-6) {
-            let base = theme.category(catalog.category(p.object));
-            let style = if i < done {
-                base.add_modifier(Modifier::UNDERLINED | Modifier::BOLD)
-            } else {
-                base.add_modifier(Modifier::REVERSED)
-            };
-            paint(
-                &mut row,
-                col(p.rect.x),
-                col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1),
-                catalog.name(p.object),
-                style,
-                fill(catalog.category(p.object)),
-            );
-        }
-        lines.push(Line::from(row.into_iter().map(|(c, s)| Span::styled(c.to_string(), s)).collect::<Vec<_>>()));
-        // The shelf's floor, with its name on it.
-        let name = format!("▔{}", shelf.name());
-        let rest = inner_w.saturating_sub(name.chars().count());
-        lines.push(Line::from(Span::styled(format!("{name}{}", "▔".repeat(rest)), theme.dim())));
-    }
+    let mut painted: Vec<(Placement, Style)> =
+        app.world.placed.iter().map(|p| (*p, theme.category(catalog.category(p.object)))).collect();
+    painted.extend(planned.iter().enumerate().map(|(i, p)| {
+        let base = theme.category(catalog.category(p.object));
+        let style = if i < done {
+            base.add_modifier(Modifier::UNDERLINED | Modifier::BOLD)
+        } else {
+            base.add_modifier(Modifier::REVERSED)
+        };
+        (*p, style)
+    }));
+    let mut lines = shelves(catalog, &painted, None, inner_w, theme);
     // What did not fit comes first: it must show even when the legend is cut off.
     if let Some(plan) = app.plan.as_ref().filter(|p| !p.unplaced.is_empty()) {
         let names: Vec<&str> = plan.unplaced.iter().map(|&o| catalog.name(o)).collect();
         lines.push(Line::from(Span::styled(format!("⚠ did not fit: {}", names.join(", ")), theme.error())));
     }
     let room = (area.height.saturating_sub(2) as usize).saturating_sub(lines.len());
-    lines.extend(legend(inner_w, room, theme));
+    lines.extend(legend(inner_w, room, &[("planned", Modifier::REVERSED), ("placed", Modifier::UNDERLINED)], theme));
     show(frame, area, "Shelf map", lines, Overflow::Wrap, theme);
 }
 
-/// The categories' fills and what reversed and underlined mean, in words where `room` lines
-/// of `width` cells allow, else shorter: the styles shown on the words themselves.
-fn legend(width: usize, room: usize, theme: &Theme) -> Vec<Line<'static>> {
+/// The three shelves drawn to scale in `width` cells, top first, each over its named floor:
+/// the `painted` objects in order (a later one over an earlier), each its name over its
+/// category's fill in its own style, and the empty floor of half-shelf `marked` dotted in the
+/// accent (where the case editor is about to put something).
+pub(in crate::tui) fn shelves(
+    catalog: &Catalog,
+    painted: &[(Placement, Style)],
+    marked: Option<Location>,
+    width: usize,
+    theme: &Theme,
+) -> Vec<Line<'static>> {
+    let mut lines = Vec::new();
+    for shelf in [Shelf::Top, Shelf::Middle, Shelf::Bottom] {
+        let floor = shelf.floor();
+        let mut row: Vec<Cell> = vec![(' ', theme.text()); width];
+        let split = width / 2;
+        if let Some(l) = marked.filter(|l| l.shelf() == shelf) {
+            let (from, to) = if l.side() == Side::Left { (0, split) } else { (split + 1, width) };
+            row.iter_mut().take(to).skip(from).for_each(|c| *c = ('·', theme.accent()));
+        }
+        if split < row.len() {
+            row[split] = ('┆', theme.dim());
+        }
+        let col = |x: f64| ((x.clamp(0.0, 1.0)) * width as f64).round() as usize;
+        for (p, style) in painted.iter().filter(|(p, _)| (p.rect.y - floor).abs() < 1e-6) {
+            let (from, to) = (col(p.rect.x), col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1));
+            paint(&mut row, from, to, catalog.name(p.object), *style, fill(catalog.category(p.object)));
+        }
+        lines.push(Line::from(row.into_iter().map(|(c, s)| Span::styled(c.to_string(), s)).collect::<Vec<_>>()));
+        // The shelf's floor, with its name on it.
+        let name = format!("▔{}", shelf.name());
+        let rest = width.saturating_sub(name.chars().count());
+        lines.push(Line::from(Span::styled(format!("{name}{}", "▔".repeat(rest)), theme.dim())));
+    }
+    lines
+}
+
+/// The categories' fills and what the `styles` (a modifier each, with what it marks) mean, in
+/// words where `room` lines of `width` cells allow, else shorter: the styles shown on the words
+/// themselves.
+pub(in crate::tui) fn legend(
+    width: usize,
+    room: usize,
+    styles: &[(&str, Modifier)],
+    theme: &Theme,
+) -> Vec<Line<'static>> {
     // A no-break space keeps each fill with its name when the legend wraps.
     let entry = |c: Category, name: &str| Span::styled(format!("{}\u{a0}{name}  ", fill(c)), theme.category(c));
+    let said = |m: Modifier| if m == Modifier::REVERSED { "reversed" } else { "underlined" };
+    let meanings: Vec<String> = styles.iter().map(|&(what, m)| format!("{}: {what}", said(m))).collect();
     let full: Vec<Span> = Category::ALL
         .iter()
         .map(|&c| entry(c, c.name()))
-        .chain([Span::styled("reversed: planned · underlined: placed", theme.dim())])
+        .chain([Span::styled(meanings.join(" · "), theme.dim())])
         .collect();
     let short_name = |c: Category| match c {
         Category::JuiceAndSoftDrinks => "drinks",
         Category::DairyProducts => "dairy",
         other => other.name(),
     };
-    let brief: Vec<Span> = Category::ALL
-        .iter()
-        .map(|&c| entry(c, short_name(c)))
-        .chain([
-            Span::styled("planned", theme.dim().add_modifier(Modifier::REVERSED)),
-            Span::raw(" "),
-            Span::styled("placed", theme.dim().add_modifier(Modifier::UNDERLINED)),
-        ])
-        .collect();
+    let mut brief: Vec<Span> = Category::ALL.iter().map(|&c| entry(c, short_name(c))).collect();
+    for (i, &(what, m)) in styles.iter().enumerate() {
+        if i > 0 {
+            brief.push(Span::raw(" "));
+        }
+        brief.push(Span::styled(what.to_string(), theme.dim().add_modifier(m)));
+    }
     let full = fit::wrap(Line::from(full), width);
     if full.len() <= room { full } else { fit::wrap(Line::from(brief), width) }
 }
