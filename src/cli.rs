@@ -99,6 +99,10 @@ pub struct LearnArgs {
     /// The case: FILE or FILE:ID (default: the bundled dataset's first case).
     #[arg(long)]
     pub case: Option<String>,
+    /// Build a case in the editor (objects from the catalog put on half-shelves), save it to
+    /// FILE (a new file, or a dataset to add it to) and learn from it.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["case", "resume"])]
+    pub new: Option<PathBuf>,
     /// Which scenario of the case to solve.
     #[arg(long, default_value_t = 0)]
     pub scenario: usize,
@@ -119,6 +123,10 @@ pub struct TuiArgs {
     /// The case: FILE or FILE:ID (default: the bundled dataset's first case).
     #[arg(long)]
     pub case: Option<String>,
+    /// Build a case in the editor (objects from the catalog put on half-shelves), save it to
+    /// FILE (a new file, or a dataset to add it to) and learn from it.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["case", "resume"])]
+    pub new: Option<PathBuf>,
     #[arg(long, default_value_t = 0)]
     pub scenario: usize,
     /// Line by line, no full-screen drawing: for screen readers and logs (also used when there
@@ -179,6 +187,10 @@ pub struct PlanArgs {
     /// The case: FILE or FILE:ID (default: the bundled dataset's first case).
     #[arg(long)]
     pub case: Option<String>,
+    /// Build a case in the editor (objects from the catalog put on half-shelves), save it to
+    /// FILE (a new file, or a dataset to add it to) and learn from it.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["case", "resume"])]
+    pub new: Option<PathBuf>,
     #[arg(long, default_value_t = 0)]
     pub scenario: usize,
     /// Whose preference to plan for: `gt` (the case's ground truth), `learned` (what apricot
@@ -446,17 +458,31 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
     let theme = crate::tui::theme::Theme::choose(args.theme.as_deref().unwrap_or(&config.theme), no_color)
         .map_err(anyhow::Error::msg)?;
     let plain = args.plain || !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal();
-    // A file of several cases without an id: let the operator choose one.
+    // A file of several cases without an id: let the operator choose one, or make a new one.
+    use crate::tui::picker::Pick;
+    let spec = match &args.new {
+        Some(file) => {
+            let Some(spec) = new_case(file, &theme, plain).await? else { return Ok(()) };
+            Some(spec)
+        }
+        None => spec,
+    };
     let spec = match spec {
         Some(s) if dataset::format::split_case_spec(&s).1.is_none() => {
             let cases = dataset::load(std::path::Path::new(&s))?;
             let chosen = match cases.len() {
-                1 => Some(0),
-                _ if plain => crate::tui::picker::choose_plain(&s, &cases)?,
+                1 => Some(Pick::Case(0)),
+                _ if plain => crate::tui::picker::choose_plain(&s, &cases)?.map(Pick::Case),
                 _ => crate::tui::picker::choose(&s, &cases, &theme).await?,
             };
-            let Some(i) = chosen else { return Ok(()) };
-            Some(format!("{s}:{}", cases[i].id))
+            match chosen {
+                None => return Ok(()),
+                Some(Pick::Case(i)) => Some(format!("{s}:{}", cases[i].id)),
+                Some(Pick::New) => {
+                    let Some(spec) = new_case(std::path::Path::new(&s), &theme, plain).await? else { return Ok(()) };
+                    Some(spec)
+                }
+            }
         }
         other => other,
     };
@@ -475,6 +501,21 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         robot_step,
     })
     .await
+}
+
+/// The case editor on `file` (a new file, or a dataset to add a case to): the saved case as
+/// FILE:ID when the operator goes on to learn from it. A file the case could not be saved to is
+/// refused first, naming it, so that no editing is lost.
+async fn new_case(file: &std::path::Path, theme: &crate::tui::theme::Theme, plain: bool) -> Result<Option<String>> {
+    check_writable(file)?;
+    let editor = crate::tui::editor::open(Catalog::builtin(), file).map_err(anyhow::Error::msg)?;
+    if plain {
+        bail!(
+            "{}: the case editor needs a terminal (it draws full screen); run it in one, without --plain",
+            file.display()
+        );
+    }
+    crate::tui::editor::run(editor, file, theme).await
 }
 
 /// Logs go to a file, never to the terminal the console draws on.

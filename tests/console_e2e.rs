@@ -49,6 +49,11 @@ impl Tmux {
         Command::new("tmux").args(["send-keys", "-t", &self.name, keys]).status().unwrap();
     }
 
+    /// Types `text` as it is (spaces and all), not as key names.
+    fn type_text(&self, text: &str) {
+        Command::new("tmux").args(["send-keys", "-t", &self.name, "-l", text]).status().unwrap();
+    }
+
     /// Waits until the screen shows `text`, and returns the screen.
     fn wait_for(&self, text: &str) -> String {
         let start = Instant::now();
@@ -252,4 +257,139 @@ fn ctrl_c_ends_the_console_and_the_picker_as_an_interrupt() {
     t.keys("C-c");
     t.wait_for("exit status 130");
     std::fs::remove_file(&j).ok();
+}
+
+/// In the case editor: adds `name` (typed into the catalog's filter) on the half-shelf at
+/// `downs` shelves below the top on `side` ("Left" or "Right"), with `key` ("Enter": already
+/// there; "p": put away), and waits for the editor to say it was placed.
+fn add(t: &Tmux, name: &str, side: &str, downs: usize, key: &str, done: &str) {
+    t.keys("a");
+    t.wait_for("Catalog: type to filter");
+    t.type_text(name);
+    t.wait_for(&format!("filter: {name}▏"));
+    t.keys("Enter");
+    t.wait_for(&format!("Where does {name} go?"));
+    for k in ["Up", "Up", side].into_iter().chain(std::iter::repeat_n("Down", downs)) {
+        t.keys(k);
+    }
+    t.keys(key);
+    t.wait_for(done);
+}
+
+#[test]
+fn an_operator_builds_a_case_in_the_editor_saves_it_and_answers_a_question_about_it() {
+    let dir = std::env::temp_dir().join(format!("apricot-e2e-editor-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("my-fridge.json");
+    std::fs::remove_file(&file).ok();
+    let j = journal("editor");
+    let t = Tmux::start("apricot-editor", &["tui", "--new", file.to_str().unwrap(), "--journal", j.to_str().unwrap()]);
+    t.wait_for("Nothing here yet");
+    add(&t, "apple", "Left", 0, "Enter", "✓ apple on the left side of top shelf at x = 0: already there");
+    add(
+        &t,
+        "whole milk",
+        "Right",
+        1,
+        "p",
+        "✓ whole milk on the right side of middle shelf at x = 0.5: put away (number 1)",
+    );
+    add(&t, "ketchup", "Left", 2, "p", "✓ ketchup on the left side of bottom shelf at x = 0: put away (number 2)");
+    t.keys("Tab");
+    t.wait_for("Demo 2: 0 objects");
+    add(&t, "pear", "Left", 0, "Enter", "✓ pear on the left side of top shelf at x = 0: already there");
+    add(&t, "yogurt", "Right", 1, "p", "✓ yogurt on the right side of middle shelf at x = 0.5: put away (number 1)");
+    add(&t, "mustard", "Left", 2, "p", "✓ mustard on the left side of bottom shelf at x = 0: put away (number 2)");
+    t.keys("Tab");
+    t.wait_for("Fridge to solve: 0 objects");
+    add(&t, "orange", "Left", 0, "Enter", "✓ orange on the left side of top shelf at x = 0: already there");
+    add(&t, "cheese block", "Left", 0, "p", "✓ cheese block: to put away (number 1)");
+    add(&t, "hot sauce", "Left", 0, "p", "✓ hot sauce: to put away (number 2)");
+    let s = t.wait_for("Fridge to solve: 1 object, 2 to put away");
+    assert!(s.contains("unsaved"), "{s}");
+    t.keys("w");
+    t.wait_for("reads back the same with");
+    // What was saved is a case the project's loader reads, without type or answer key.
+    let cases = apricot::dataset::load(&file).unwrap();
+    assert_eq!((cases.len(), cases[0].id.as_str(), cases[0].gt_preference.as_deref()), (1, "1", None));
+    let demo = &cases[0].demonstrations[0];
+    assert_eq!((demo.initial.total(), demo.final_state.total(), demo.objects_to_put_away.len()), (1, 3, 2));
+    // Learning starts on it in the same console, and a question about it is answered.
+    t.keys("Enter");
+    let s = t.wait_for("Question 1");
+    assert!(s.contains("Demonstrations (case 1)") && s.contains("+whole milk"), "{s}");
+    t.keys("n");
+    t.wait_for("1 asked");
+    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&j).unwrap()).unwrap();
+    assert_eq!(saved["answers"], serde_json::json!(["no"]), "{saved}");
+    assert!(saved["case"].as_str().unwrap().ends_with("my-fridge.json:1"), "{saved}");
+    t.keys("q");
+    t.wait_for("exit status 0");
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::remove_file(&j).ok();
+}
+
+#[test]
+fn the_editor_asks_before_losing_changes_and_ctrl_c_ends_it_with_130() {
+    let dir = std::env::temp_dir().join(format!("apricot-e2e-editor-quit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("unsaved.json");
+    let j = journal("editor-quit");
+    let args = ["tui", "--new", file.to_str().unwrap(), "--journal", j.to_str().unwrap()];
+    let t = Tmux::start("apricot-editor-quit", &args);
+    t.wait_for("Nothing here yet");
+    add(&t, "apple", "Left", 0, "Enter", "✓ apple on the left side of top shelf at x = 0: already there");
+    t.keys("q");
+    t.wait_for("Quit without saving?");
+    t.keys("n");
+    t.wait_for("a add");
+    t.keys("q");
+    t.wait_for("Quit without saving?");
+    t.keys("y");
+    t.wait_for("exit status 0");
+    assert!(!file.exists(), "nothing was written");
+    let t = Tmux::start("apricot-editor-ctrl-c", &args);
+    t.wait_for("Nothing here yet");
+    t.keys("a");
+    t.wait_for("Catalog: type to filter");
+    t.keys("C-c");
+    t.wait_for("exit status 130");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_picker_opens_the_editor_on_its_file_for_a_new_case() {
+    let dir = std::env::temp_dir().join(format!("apricot-e2e-editor-picker-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("cases.json");
+    std::fs::copy(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/benchmark-seed1.json"), &file).unwrap();
+    let j = journal("editor-picker");
+    let t = Tmux::start(
+        "apricot-editor-picker",
+        &["tui", "--case", file.to_str().unwrap(), "--journal", j.to_str().unwrap()],
+    );
+    t.wait_for("n new case");
+    t.keys("n");
+    // The file's ids end at 99: the new case is the next.
+    t.wait_for("✎ case 100 → ");
+    t.keys("q");
+    t.wait_for("exit status 0");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_file_the_editor_could_not_save_to_is_refused_with_its_name_before_any_editing() {
+    let dir = std::env::temp_dir().join(format!("apricot-e2e-editor-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let log = dir.join("console.log");
+    let not_json = dir.join("notes.json");
+    std::fs::write(&not_json, "my shopping list").unwrap();
+    let missing = dir.join("no-such-folder").join("case.json");
+    for (file, why) in [(&dir, "folder"), (&missing, "cannot create"), (&not_json, "malformed JSON")] {
+        let args = ["--new", file.to_str().unwrap(), "--log", log.to_str().unwrap()];
+        let (ok, out, err) = plain_in(&dir, &args, "");
+        assert!(!ok && err.contains(file.to_str().unwrap()) && err.contains(why), "{out}\n{err}");
+    }
+    assert_eq!(std::fs::read_to_string(&not_json).unwrap(), "my shopping list");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -190,7 +190,8 @@ pub fn find<S, C: Copy>(table: &[Binding<S, C>], state: &S, key: KeyEvent) -> Op
 }
 
 /// The keys of `table` that do something now and pass `keep`, with the labels of keys for the
-/// same command joined ("n/Esc"), each with its command and hint.
+/// same command, or with the same hint, joined ("n/Esc", "↑/↓ choose"), each with its
+/// (first) command and hint.
 fn grouped<S, C: Copy + PartialEq>(
     table: &[Binding<S, C>],
     state: &S,
@@ -198,7 +199,7 @@ fn grouped<S, C: Copy + PartialEq>(
 ) -> Vec<(C, String, &'static str)> {
     let mut entries: Vec<(C, Vec<&str>, &'static str)> = Vec::new();
     for b in table.iter().filter(|b| keep(b) && (b.active)(state)) {
-        match entries.iter_mut().find(|(c, ..)| *c == b.command) {
+        match entries.iter_mut().find(|(c, _, hint)| *c == b.command || (!hint.is_empty() && *hint == b.hint)) {
             Some((_, labels, _)) => labels.push(b.label),
             None => entries.push((b.command, vec![b.label], b.hint)),
         }

@@ -6,9 +6,11 @@
 pub mod ahead;
 pub mod app;
 pub mod config;
+pub mod editor;
 pub mod journal;
 pub mod keys;
 pub mod picker;
+pub mod screen;
 pub mod theme;
 pub mod view;
 

@@ -1,9 +1,9 @@
 //! The case picker, shown before the console when `--case FILE` names a file of several cases
 //! without an id: the cases listed with their group and what they put away, moved through with
-//! the keys of `KEYS` (which also make its help). It never shows a case's ground truth.
+//! the keys of `KEYS` (which also make its help); `n` opens the case editor to add a case to the
+//! file instead. It never shows a case's ground truth.
 
-use crossterm::event::{Event, EventStream, KeyCode, KeyEventKind, KeyModifiers};
-use futures::StreamExt;
+use crossterm::event::{KeyCode, KeyModifiers};
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::Modifier;
@@ -31,6 +31,7 @@ enum Act {
     First,
     Last,
     Open,
+    New,
     Help,
     Quit,
 }
@@ -58,6 +59,13 @@ const KEYS: &[Key] = &[
     Key { label: "Home", does: "the first case", codes: &[KeyCode::Home], act: Act::First, hint: None },
     Key { label: "End", does: "the last case", codes: &[KeyCode::End], act: Act::Last, hint: None },
     Key { label: "Enter", does: "open the case", codes: &[KeyCode::Enter], act: Act::Open, hint: Some("open") },
+    Key {
+        label: "n",
+        does: "a new case, in the editor",
+        codes: &[KeyCode::Char('n')],
+        act: Act::New,
+        hint: Some("new case"),
+    },
     Key {
         label: "?",
         does: "show or hide these keys",
@@ -120,12 +128,23 @@ pub fn draw(frame: &mut Frame, picker: &Picker, theme: &Theme) {
     }
 }
 
-/// The picker's answer to a key: move, choose, give up, or stop at once (Ctrl-C).
+/// The picker's answer to a key: move, choose, make a new case, give up, or stop at once
+/// (Ctrl-C).
 pub enum Step {
     Stay,
     Open(usize),
+    New,
     Quit,
     Interrupt,
+}
+
+/// What the operator chose in the picker.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pick {
+    /// The case at this index.
+    Case(usize),
+    /// A new case, made in the editor.
+    New,
 }
 
 pub fn key(picker: &mut Picker, code: KeyCode, modifiers: KeyModifiers) -> Step {
@@ -144,6 +163,7 @@ pub fn key(picker: &mut Picker, code: KeyCode, modifiers: KeyModifiers) -> Step 
         Some(Act::First) => picker.selected = 0,
         Some(Act::Last) => picker.selected = last,
         Some(Act::Open) if !picker.cases.is_empty() => return Step::Open(picker.selected),
+        Some(Act::New) => return Step::New,
         Some(Act::Help) => picker.help = !picker.help,
         Some(Act::Quit) => return Step::Quit,
         Some(Act::Open) | None => {}
@@ -152,28 +172,21 @@ pub fn key(picker: &mut Picker, code: KeyCode, modifiers: KeyModifiers) -> Step 
 }
 
 /// Runs the picker full screen; `None` when the operator quits, `Interrupted` for Ctrl-C.
-pub async fn choose(file: &str, cases: &[Case], theme: &Theme) -> anyhow::Result<Option<usize>> {
-    let mut terminal = ratatui::init();
+pub async fn choose(file: &str, cases: &[Case], theme: &Theme) -> anyhow::Result<Option<Pick>> {
     let mut picker = Picker { file, cases, selected: 0, help: false };
-    let mut events = EventStream::new();
-    let result = loop {
-        if let Err(e) = terminal.draw(|f| draw(f, &picker, theme)) {
-            break Err(e.into());
-        }
-        match events.next().await {
-            Some(Ok(Event::Key(k))) if k.kind == KeyEventKind::Press => match key(&mut picker, k.code, k.modifiers) {
-                Step::Stay => {}
-                Step::Open(i) => break Ok(Some(i)),
-                Step::Quit => break Ok(None),
-                Step::Interrupt => break Err(anyhow::Error::new(super::Interrupted)),
-            },
-            Some(Ok(_)) => {}
-            Some(Err(e)) => break Err(e.into()),
-            None => break Ok(None),
-        }
-    };
-    ratatui::restore();
-    result
+    let end = super::screen::run(
+        &mut picker,
+        |f, p| draw(f, p, theme),
+        |p, k| match key(p, k.code, k.modifiers) {
+            Step::Stay => None,
+            Step::Open(i) => Some(Ok(Some(Pick::Case(i)))),
+            Step::New => Some(Ok(Some(Pick::New))),
+            Step::Quit => Some(Ok(None)),
+            Step::Interrupt => Some(Err(anyhow::Error::new(super::Interrupted))),
+        },
+    )
+    .await?;
+    end.unwrap_or(Ok(None))
 }
 
 /// The line-by-line picker: the list, then a case id read from standard input.
@@ -218,6 +231,7 @@ mod tests {
         let screen = format!("{}", terminal.backend());
         assert!(screen.contains("▶   24") && !screen.contains("I want"), "{screen}");
         assert!(matches!(key(&mut picker, KeyCode::Enter, KeyModifiers::NONE), Step::Open(24)));
+        assert!(matches!(key(&mut picker, KeyCode::Char('n'), KeyModifiers::NONE), Step::New));
         assert!(matches!(key(&mut picker, KeyCode::Char('q'), KeyModifiers::NONE), Step::Quit));
     }
 

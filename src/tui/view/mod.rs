@@ -3,7 +3,7 @@
 
 pub mod fit;
 mod panels;
-mod shelf;
+pub(in crate::tui) mod shelf;
 
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Direction, Layout, Rect};
@@ -26,7 +26,7 @@ const SPINNER: [&str; 4] = ["|", "/", "-", "\\"];
 pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     let area = frame.area();
     if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
-        too_small(frame, area, theme);
+        too_small(frame, area, " (or run with --plain)", theme);
         return;
     }
     let tall = area.height >= 36;
@@ -60,7 +60,7 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     if app.confirm_quit {
         confirm_quit(frame, area, app, theme);
     } else if app.help {
-        help(frame, area, KEYS, app, theme);
+        help(frame, area, KEYS, app, true, theme);
     } else if let Some(e) = &app.error {
         error(frame, area, e, theme);
     }
@@ -89,7 +89,7 @@ pub(in crate::tui) fn show(
 }
 
 /// Short names for half-shelves, for where the full ones do not fit.
-fn short(l: Location) -> &'static str {
+pub(in crate::tui) fn short(l: Location) -> &'static str {
     match l {
         Location::TopLeft => "top L",
         Location::TopRight => "top R",
@@ -143,14 +143,24 @@ pub(in crate::tui) fn centred(area: Rect, width: u16, height: u16) -> Rect {
     Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h }
 }
 
-/// Every key of `table`, with what it does and whether it does it now.
-pub(in crate::tui) fn help<S, C>(frame: &mut Frame, area: Rect, table: &[Binding<S, C>], state: &S, theme: &Theme) {
-    let lines: Vec<Line> = table
-        .iter()
+/// Every key of `table`, with what it does and whether it does it now; or, unless `all`, only
+/// the keys that do something now.
+pub(in crate::tui) fn help<S, C>(
+    frame: &mut Frame,
+    area: Rect,
+    table: &[Binding<S, C>],
+    state: &S,
+    all: bool,
+    theme: &Theme,
+) {
+    let shown: Vec<&Binding<S, C>> = table.iter().filter(|b| all || (b.active)(state)).collect();
+    let room = shown.iter().map(|b| fit::width(b.label)).max().unwrap_or(0).max(7);
+    let lines: Vec<Line> = shown
+        .into_iter()
         .map(|b| {
             let now = if (b.active)(state) { "" } else { "  (not now)" };
             Line::from(vec![
-                Span::styled(format!(" {:>7}  ", b.label), theme.accent()),
+                Span::styled(format!(" {:>room$}  ", b.label), theme.accent()),
                 Span::styled(format!("{}{now}", b.does), theme.text()),
             ])
         })
@@ -161,7 +171,7 @@ pub(in crate::tui) fn help<S, C>(frame: &mut Frame, area: Rect, table: &[Binding
 }
 
 /// A box over the middle of the screen, as tall as its text needs (while the screen has room).
-fn message_box(frame: &mut Frame, area: Rect, title: &str, text: &[Line], theme: &Theme) {
+pub(in crate::tui) fn message_box(frame: &mut Frame, area: Rect, title: &str, text: &[Line], theme: &Theme) {
     let room = 70.min(area.width).saturating_sub(2) as usize;
     let lines: Vec<Line> = text.iter().flat_map(|l| fit::wrap(l.clone(), room)).collect();
     let rect = centred(area, 70, lines.len() as u16 + 2);
@@ -196,9 +206,10 @@ fn confirm_quit(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     message_box(frame, area, "Quit while the robot works?", &text, theme);
 }
 
-fn too_small(frame: &mut Frame, area: Rect, theme: &Theme) {
+/// Says the terminal is too small; `or` is what else the operator can do (", or …").
+pub(in crate::tui) fn too_small(frame: &mut Frame, area: Rect, or: &str, theme: &Theme) {
     let text = format!(
-        "The terminal is {}×{}; the console needs at least {MIN_WIDTH}×{MIN_HEIGHT}. Make the window larger (or run with --plain).",
+        "The terminal is {}×{}; the console needs at least {MIN_WIDTH}×{MIN_HEIGHT}. Make the window larger{or}.",
         area.width, area.height
     );
     let lines = fit::fit(

@@ -132,20 +132,24 @@ pub(in crate::tui) fn legend(
         .map(|&c| entry(c, c.name()))
         .chain([Span::styled(meanings.join(" · "), theme.dim())])
         .collect();
-    let short_name = |c: Category| match c {
+    let mut short: Vec<Span> = Category::ALL.iter().map(|&c| entry(c, brief(c))).collect();
+    for (i, &(what, m)) in styles.iter().enumerate() {
+        if i > 0 {
+            short.push(Span::raw(" "));
+        }
+        short.push(Span::styled(what.to_string(), theme.dim().add_modifier(m)));
+    }
+    let full = fit::wrap(Line::from(full), width);
+    if full.len() <= room { full } else { fit::wrap(Line::from(short), width) }
+}
+
+/// A category in a word, where its name does not fit.
+pub(in crate::tui) fn brief(c: Category) -> &'static str {
+    match c {
         Category::JuiceAndSoftDrinks => "drinks",
         Category::DairyProducts => "dairy",
         other => other.name(),
-    };
-    let mut brief: Vec<Span> = Category::ALL.iter().map(|&c| entry(c, short_name(c))).collect();
-    for (i, &(what, m)) in styles.iter().enumerate() {
-        if i > 0 {
-            brief.push(Span::raw(" "));
-        }
-        brief.push(Span::styled(what.to_string(), theme.dim().add_modifier(m)));
     }
-    let full = fit::wrap(Line::from(full), width);
-    if full.len() <= room { full } else { fit::wrap(Line::from(brief), width) }
 }
 
 /// The plan in the order the robot places it: `✓` placed, `…` next, and what did not fit. A

@@ -1,0 +1,179 @@
+//! The case editor's keys, declared once with the console's key machinery (`tui::keys`): this
+//! table handles the key presses and makes the status line and the help, so they never drift.
+//! Where the operator is decides what a key means: the list of a fridge's objects (letters are
+//! commands), the catalog (letters filter it), the map (arrows choose a half-shelf), or a box.
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+use super::state::{Editor, Focus, Modal, Row};
+use crate::tui::keys::{Binding, CTRL_C, find};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Command {
+    Up,
+    Down,
+    Left,
+    Right,
+    /// Open the catalog to add an object.
+    Add,
+    /// Pick the catalog's chosen object and go to the map.
+    Pick,
+    /// Put the object being placed on the chosen half-shelf: already there.
+    Put,
+    /// Put away: on the map, put it there as put away (the fridge to solve: to put away, not
+    /// placed); in the list, mark or unmark the chosen object.
+    PutAway,
+    Earlier,
+    Later,
+    TakeOut,
+    NextFridge,
+    PreviousFridge,
+    /// Take back a typed character (the filter, the case id).
+    Erase,
+    /// A character typed into the filter or the case id.
+    Type,
+    Undo,
+    Id,
+    Save,
+    Help,
+    /// Leave the catalog or the map, close help or a box.
+    Back,
+    Quit,
+    QuitAnyway,
+    KeepEditing,
+    /// Set the case id typed.
+    SetId,
+    /// Start learning from the saved case.
+    Learn,
+    Interrupt,
+}
+
+fn listing(e: &Editor) -> bool {
+    e.modal.is_none() && e.focus == Focus::List
+}
+fn in_catalog(e: &Editor) -> bool {
+    e.modal.is_none() && e.focus == Focus::Catalog
+}
+fn placing(e: &Editor) -> bool {
+    e.modal.is_none() && matches!(e.focus, Focus::Place(_))
+}
+fn list_or_catalog(e: &Editor) -> bool {
+    listing(e) || in_catalog(e)
+}
+fn a_row(e: &Editor) -> bool {
+    listing(e) && e.row().is_some()
+}
+/// In the list, `p` marks what was there as put away, unmarks a demonstration's object put
+/// away, and makes an object of the fridge to solve one to put away.
+fn can_mark(e: &Editor) -> bool {
+    match e.row() {
+        Some(Row::There(_)) => listing(e),
+        Some(Row::Away(_)) => listing(e) && e.part.is_demonstration(),
+        None => false,
+    }
+}
+fn can_move_earlier(e: &Editor) -> bool {
+    listing(e) && matches!(e.row(), Some(Row::Away(k)) if k > 0)
+}
+fn can_move_later(e: &Editor) -> bool {
+    listing(e) && matches!(e.row(), Some(Row::Away(k)) if k + 1 < e.sheet().put_away())
+}
+fn can_undo(e: &Editor) -> bool {
+    listing(e) && e.can_undo()
+}
+fn typing(e: &Editor) -> bool {
+    in_catalog(e) || matches!(e.modal, Some(Modal::Id { .. }))
+}
+fn can_pick(e: &Editor) -> bool {
+    in_catalog(e) && e.picked().is_some()
+}
+fn open_box(e: &Editor) -> bool {
+    matches!(e.modal, Some(Modal::Help | Modal::Id { .. }))
+}
+/// `?` is help everywhere but in the id's box: no object's name holds it, so the filter never
+/// needs it.
+fn help_key(e: &Editor) -> bool {
+    matches!(e.modal, None | Some(Modal::Help))
+}
+fn asking_to_quit(e: &Editor) -> bool {
+    e.modal == Some(Modal::Quit)
+}
+fn naming(e: &Editor) -> bool {
+    matches!(e.modal, Some(Modal::Id { .. }))
+}
+fn saved(e: &Editor) -> bool {
+    e.modal == Some(Modal::Saved)
+}
+fn can_quit(e: &Editor) -> bool {
+    listing(e) || saved(e)
+}
+fn always(_: &Editor) -> bool {
+    true
+}
+
+const fn key(
+    key: KeyCode,
+    label: &'static str,
+    command: Command,
+    hint: &'static str,
+    does: &'static str,
+    active: fn(&Editor) -> bool,
+) -> Binding<Editor, Command> {
+    Binding { key, label, command, hint, does, active }
+}
+
+use Command as C;
+use KeyCode as K;
+
+/// Every key the editor knows, in the order help lists them.
+pub const KEYS: &[Binding<Editor, Command>] = &[
+    key(K::Char('a'), "a", C::Add, "add", "add an object from the catalog", listing),
+    key(K::Up, "↑", C::Up, "", "the previous object", listing),
+    key(K::Down, "↓", C::Down, "", "the next object", listing),
+    key(K::Char('p'), "p", C::PutAway, "put away", "mark or unmark the object as put away", can_mark),
+    key(K::Char('<'), "<", C::Earlier, "order", "put away earlier", can_move_earlier),
+    key(K::Char('>'), ">", C::Later, "order", "put away later", can_move_later),
+    key(K::Char('x'), "x", C::TakeOut, "take out", "take the object out of the fridge", a_row),
+    key(K::Tab, "Tab", C::NextFridge, "fridge", "the next fridge (Demo 1, Demo 2, to solve)", list_or_catalog),
+    key(K::BackTab, "Shift-Tab", C::PreviousFridge, "", "the previous fridge", list_or_catalog),
+    key(K::Char('u'), "u", C::Undo, "undo", "undo the last change", can_undo),
+    key(K::Char('i'), "i", C::Id, "", "set the case id", listing),
+    key(K::Char('w'), "w", C::Save, "save", "save the case, checked by loading it back", listing),
+    key(K::Null, "letters", C::Type, "", "filter the catalog by name, category or subcategory", in_catalog),
+    key(K::Backspace, "Backspace", C::Erase, "erase", "erase the last letter", typing),
+    key(K::Up, "↑", C::Up, "choose", "the previous match", in_catalog),
+    key(K::Down, "↓", C::Down, "choose", "the next match", in_catalog),
+    key(K::Enter, "Enter", C::Pick, "to the map", "put the chosen object on the map", can_pick),
+    key(K::Esc, "Esc", C::Back, "back", "back to the list", in_catalog),
+    key(K::Up, "↑", C::Up, "half-shelf", "the shelf above", placing),
+    key(K::Down, "↓", C::Down, "half-shelf", "the shelf below", placing),
+    key(K::Left, "←", C::Left, "half-shelf", "the left side", placing),
+    key(K::Right, "→", C::Right, "half-shelf", "the right side", placing),
+    key(K::Enter, "Enter", C::Put, "already there", "put it here: it was already there", placing),
+    key(K::Char('p'), "p", C::PutAway, "put away", "put it here as put away (to solve: to put away)", placing),
+    key(K::Esc, "Esc", C::Back, "back", "back to the catalog", placing),
+    key(K::Enter, "Enter", C::SetId, "set", "set the case id typed", naming),
+    key(K::Char('y'), "y", C::QuitAnyway, "quit without saving", "quit, losing the changes", asking_to_quit),
+    key(K::Char('n'), "n", C::KeepEditing, "keep editing", "do not quit", asking_to_quit),
+    key(K::Esc, "Esc", C::KeepEditing, "keep editing", "do not quit", asking_to_quit),
+    key(K::Enter, "Enter", C::Learn, "learn from it", "start learning from the saved case", saved),
+    key(K::Esc, "Esc", C::KeepEditing, "keep editing", "go on editing", saved),
+    key(K::Char('?'), "?", C::Help, "help", "show or hide these keys", help_key),
+    key(K::Esc, "Esc", C::Back, "close", "close this", open_box),
+    key(K::Char('q'), "q", C::Quit, "quit", "quit (asks first when there are unsaved changes)", can_quit),
+    key(CTRL_C, "Ctrl-C", C::Interrupt, "quit", "quit at once", always),
+];
+
+/// The command a key press means now, if any: a binding of `KEYS`, else a character typed into
+/// the filter or the case id. Letters typed there are never commands (`?` in the filter aside).
+pub fn command_for(e: &Editor, key: KeyEvent) -> Option<(Command, Option<char>)> {
+    if let Some(c) = find(KEYS, e, key) {
+        return Some((c, None));
+    }
+    match key.code {
+        KeyCode::Char(c) if typing(e) && !key.modifiers.contains(KeyModifiers::CONTROL) && !c.is_control() => {
+            Some((Command::Type, Some(c)))
+        }
+        _ => None,
+    }
+}

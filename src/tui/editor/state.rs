@@ -1,0 +1,574 @@
+//! The case editor's state and the only place it changes, `update(editor, action)`: the case
+//! being built (two demonstrations and the fridge to solve), where the operator is (which
+//! fridge, the list, the catalog or the map), every change kept for undo, and what was said
+//! last. The world model packs each object and refuses what does not fit. Saving is an `Effect`
+//! that the loop carries out, its result coming back as an `Action`; nothing here draws or
+//! touches a file.
+
+use super::filter;
+use super::keys::Command;
+use crate::dataset::{Case, Demonstration, Scenario};
+use crate::fridge::{Catalog, Location, ObjectId, Shelf, Side};
+use crate::world::{Fridge2D, NoRoom, Placement, Rect, World};
+
+/// The three fridges a case needs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    First,
+    Second,
+    Solve,
+}
+
+impl Part {
+    pub const ALL: [Part; 3] = [Part::First, Part::Second, Part::Solve];
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Part::First => "Demo 1",
+            Part::Second => "Demo 2",
+            Part::Solve => "Fridge to solve",
+        }
+    }
+
+    pub fn is_demonstration(self) -> bool {
+        self != Part::Solve
+    }
+
+    /// The part `step` places further on, round the three.
+    fn after(self, step: usize) -> Part {
+        Part::ALL[(self.index() + step) % Part::ALL.len()]
+    }
+}
+
+/// One fridge of the case.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sheet {
+    /// What stands in it, in the order placed: a demonstration's fridge after the person put
+    /// things away, or the fridge to solve as it is now.
+    pub world: World,
+    /// A demonstration's objects put away, in the order put away: indices into `world.placed`.
+    pub marked: Vec<usize>,
+    /// The fridge to solve's objects to put away, in order: not in the fridge yet, not placed.
+    pub waiting: Vec<ObjectId>,
+}
+
+/// A line of a fridge's list: the `i`th object placed, already there; or the `k`th put away.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Row {
+    There(usize),
+    Away(usize),
+}
+
+impl Sheet {
+    fn new() -> Sheet {
+        Sheet { world: World::empty(Fridge2D::benchmark()), marked: Vec::new(), waiting: Vec::new() }
+    }
+
+    /// Its lines: what was already there (in the order placed), then what was put away, in order.
+    pub fn rows(&self) -> Vec<Row> {
+        let there = (0..self.world.placed.len()).filter(|i| !self.marked.contains(i)).map(Row::There);
+        there.chain((0..self.put_away()).map(Row::Away)).collect()
+    }
+
+    /// How many objects were put away.
+    pub fn put_away(&self) -> usize {
+        self.marked.len() + self.waiting.len()
+    }
+
+    /// The objects put away, in order.
+    pub fn order(&self) -> Vec<ObjectId> {
+        self.marked.iter().map(|&i| self.world.placed[i].object).chain(self.waiting.iter().copied()).collect()
+    }
+
+    /// The `k`th object put away, and where it stands (the fridge to solve's stand nowhere).
+    pub fn away(&self, k: usize) -> (ObjectId, Option<&Placement>) {
+        match self.marked.get(k) {
+            Some(&i) => (self.world.placed[i].object, Some(&self.world.placed[i])),
+            None => (self.waiting[k - self.marked.len()], None),
+        }
+    }
+
+    /// The object of row `r`.
+    pub fn object(&self, r: Row) -> ObjectId {
+        match r {
+            Row::There(i) => self.world.placed[i].object,
+            Row::Away(k) => self.away(k).0,
+        }
+    }
+
+    /// The row that shows the `i`th object placed.
+    fn row_of(&self, i: usize) -> Row {
+        self.marked.iter().position(|&m| m == i).map_or(Row::There(i), Row::Away)
+    }
+
+    /// Takes the object of row `r` out (of the fridge, or off the list to put away).
+    fn take_out(&mut self, r: Row) {
+        let placed = match r {
+            Row::There(i) => i,
+            Row::Away(k) if k < self.marked.len() => self.marked[k],
+            Row::Away(k) => {
+                self.waiting.remove(k - self.marked.len());
+                return;
+            }
+        };
+        self.world.placed.remove(placed);
+        self.marked.retain(|&m| m != placed);
+        self.marked.iter_mut().filter(|m| **m > placed).for_each(|m| *m -= 1);
+    }
+
+    /// Swaps the `k`th and `k + 1`th objects put away.
+    fn swap_away(&mut self, k: usize) {
+        match self.marked.len() {
+            0 => self.waiting.swap(k, k + 1),
+            _ => self.marked.swap(k, k + 1),
+        }
+    }
+}
+
+/// The case being built: what a save writes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Doc {
+    pub id: String,
+    pub sheets: [Sheet; 3],
+}
+
+impl Doc {
+    pub fn new(id: &str) -> Doc {
+        Doc { id: id.to_string(), sheets: [Sheet::new(), Sheet::new(), Sheet::new()] }
+    }
+
+    /// The case in the dataset's terms (no type, no answer key), or what it still lacks to teach
+    /// anything: each demonstration must put something away, and so must the fridge to solve. A
+    /// demonstration's fridge before is its fridge after without what was put away.
+    pub fn case(&self) -> Result<Case, String> {
+        let [first, second, solve] = &self.sheets;
+        for (part, sheet) in [(Part::First, first), (Part::Second, second)] {
+            if sheet.marked.is_empty() {
+                return Err(format!(
+                    "{}: nothing is marked put away (p marks what the person put away; the rest was there before)",
+                    part.name()
+                ));
+            }
+        }
+        if solve.waiting.is_empty() {
+            return Err("the fridge to solve has nothing to put away (on its map, p adds an object to put away)".into());
+        }
+        let demonstration = |s: &Sheet| {
+            let kept = s.world.placed.iter().enumerate().filter(|(i, _)| !s.marked.contains(i));
+            let before = World { fridge: s.world.fridge, placed: kept.map(|(_, p)| *p).collect() };
+            Demonstration { objects_to_put_away: s.order(), initial: before.state(), final_state: s.world.state() }
+        };
+        Ok(Case {
+            id: self.id.clone(),
+            kind: None,
+            label: None,
+            gt_preference: None,
+            demonstrations: vec![demonstration(first), demonstration(second)],
+            scenarios: vec![Scenario { objects_to_put_away: solve.order(), initial: solve.world.state() }],
+        })
+    }
+}
+
+/// Where the operator is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Focus {
+    /// The fridge's list of objects: letters are commands.
+    List,
+    /// The catalog: letters filter it.
+    Catalog,
+    /// The map, placing this object: arrows choose a half-shelf.
+    Place(ObjectId),
+}
+
+/// A box over the editor that takes only its own keys.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Modal {
+    Help,
+    /// `q` with unsaved changes: quit anyway?
+    Quit,
+    /// The case was saved and read back: learn from it?
+    Saved,
+    /// The case id being typed, and why the last one was refused.
+    Id {
+        text: String,
+        problem: Option<String>,
+    },
+}
+
+/// What the editor said last.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Said {
+    Done(String),
+    Refused(String),
+    Failed(String),
+}
+
+#[derive(Clone, Debug)]
+pub enum Action {
+    /// A key's command, with the character typed for `Command::Type`.
+    Command(Command, Option<char>),
+    /// The save finished: the case as FILE:ID, read back equal; or why not.
+    Saved(Result<String, String>),
+}
+
+/// Work the loop must do.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Effect {
+    /// Write `case` to the file (replacing the case this editor saved before, `replacing`).
+    Save { case: Case, replacing: Option<String> },
+}
+
+#[derive(Clone)]
+pub struct Editor {
+    pub catalog: &'static Catalog,
+    /// The file the case goes to, as the operator named it.
+    pub file: String,
+    pub doc: Doc,
+    /// Every change, with the case as it was before and what the change did.
+    history: Vec<(Doc, String)>,
+    /// The case as last saved (empty before the first save).
+    saved: Doc,
+    /// The id the case was last saved under: a later save replaces that case.
+    pub saved_id: Option<String>,
+    /// The saved case as FILE:ID, for learning from it.
+    pub saved_as: Option<String>,
+    pub part: Part,
+    pub focus: Focus,
+    pub filter: String,
+    /// The chosen match of the filter.
+    pub chosen: usize,
+    /// The half-shelf chosen on the map.
+    pub target: Location,
+    /// The chosen row of the list.
+    pub selected: usize,
+    pub said: Option<Said>,
+    pub modal: Option<Modal>,
+    pub quit: bool,
+    /// Quit with Ctrl-C: the program ends as an interrupted one.
+    pub interrupted: bool,
+    /// Start learning from the saved case.
+    pub learn: bool,
+}
+
+impl Editor {
+    /// An empty case `id` for `file`.
+    pub fn new(catalog: &'static Catalog, file: &str, id: &str) -> Editor {
+        Editor {
+            catalog,
+            file: file.to_string(),
+            doc: Doc::new(id),
+            history: Vec::new(),
+            saved: Doc::new(id),
+            saved_id: None,
+            saved_as: None,
+            part: Part::First,
+            focus: Focus::List,
+            filter: String::new(),
+            chosen: 0,
+            target: Location::TopLeft,
+            selected: 0,
+            said: None,
+            modal: None,
+            quit: false,
+            interrupted: false,
+            learn: false,
+        }
+    }
+
+    pub fn sheet(&self) -> &Sheet {
+        &self.doc.sheets[self.part.index()]
+    }
+
+    /// Whether the case differs from what was last saved (an empty new case has nothing to lose).
+    pub fn unsaved(&self) -> bool {
+        self.doc != self.saved
+    }
+
+    pub fn can_undo(&self) -> bool {
+        !self.history.is_empty()
+    }
+
+    pub fn rows(&self) -> Vec<Row> {
+        self.sheet().rows()
+    }
+
+    /// The chosen row of the list.
+    pub fn row(&self) -> Option<Row> {
+        self.rows().get(self.selected).copied()
+    }
+
+    /// The catalog's objects that the filter matches, best first.
+    pub fn matches(&self) -> Vec<ObjectId> {
+        filter::matching(self.catalog, &self.filter)
+    }
+
+    /// The catalog's chosen object.
+    pub fn picked(&self) -> Option<ObjectId> {
+        self.matches().get(self.chosen).copied()
+    }
+
+    /// Where the object being placed would stand on the chosen half-shelf, or why it cannot.
+    pub fn preview(&self) -> Option<(ObjectId, Result<Rect, NoRoom>)> {
+        let Focus::Place(object) = self.focus else { return None };
+        let info = self.catalog.get(object);
+        Some((object, self.sheet().world.flush(self.target, info.width, info.height)))
+    }
+
+    /// Makes a change to the case, kept for undo and said as `what`.
+    fn edit(&mut self, what: String, change: impl FnOnce(&mut Sheet)) {
+        self.history.push((self.doc.clone(), what.clone()));
+        change(&mut self.doc.sheets[self.part.index()]);
+        self.said = Some(Said::Done(what));
+    }
+
+    fn name(&self, object: ObjectId) -> &'static str {
+        self.catalog.name(object)
+    }
+
+    /// Puts `object` on the chosen half-shelf, packed flush, or refuses it saying why; `away`
+    /// marks it put away (the fridge to solve: to put away, so it is not placed at all).
+    fn put(&mut self, object: ObjectId, away: bool) {
+        let name = self.name(object);
+        if away && !self.part.is_demonstration() {
+            let k = self.sheet().put_away();
+            self.edit(format!("{name}: to put away (number {})", k + 1), |s| s.waiting.push(object));
+            self.placed();
+            self.select(Row::Away(k));
+            return;
+        }
+        let l = self.target;
+        let info = self.catalog.get(object);
+        let rect = match self.sheet().world.flush(l, info.width, info.height) {
+            Ok(rect) => rect,
+            Err(why) => {
+                self.said = Some(Said::Refused(format!("{name} cannot go on the {l}: {why}")));
+                return;
+            }
+        };
+        let i = self.sheet().world.placed.len();
+        let how =
+            if away { format!("put away (number {})", self.sheet().marked.len() + 1) } else { "already there".into() };
+        self.edit(format!("{name} on the {l} at x = {}: {how}", rect.x), |s| {
+            s.world.placed.push(Placement { object, location: l, rect });
+            if away {
+                s.marked.push(i);
+            }
+        });
+        self.placed();
+        self.select(self.sheet().row_of(i));
+    }
+
+    /// After an object is put somewhere: back to the list, and a fresh filter for the next.
+    fn placed(&mut self) {
+        self.focus = Focus::List;
+        self.filter.clear();
+        self.chosen = 0;
+    }
+
+    /// `p` in the list: marks what was there as put away (the fridge to solve: takes it out, to
+    /// be put away), or unmarks a demonstration's object put away. The choice follows the object.
+    fn mark(&mut self) {
+        let Some(row) = self.row() else { return };
+        let name = self.name(self.sheet().object(row));
+        let next = self.sheet().put_away();
+        match row {
+            Row::There(i) if self.part.is_demonstration() => {
+                self.edit(format!("{name}: put away (number {})", next + 1), |s| s.marked.push(i));
+                self.select(Row::Away(next));
+            }
+            Row::There(_) => {
+                let object = self.sheet().object(row);
+                self.edit(format!("{name}: out of the fridge, to put away (number {})", next + 1), |s| {
+                    s.take_out(row);
+                    s.waiting.push(object);
+                });
+                self.select(Row::Away(next));
+            }
+            Row::Away(k) if self.part.is_demonstration() => {
+                let i = self.sheet().marked[k];
+                self.edit(format!("{name}: already there, not put away"), |s| {
+                    s.marked.remove(k);
+                });
+                self.select(Row::There(i));
+            }
+            Row::Away(_) => {}
+        }
+    }
+
+    /// Moves the chosen object put away one place earlier or later in the order.
+    fn reorder(&mut self, earlier: bool) {
+        let Some(Row::Away(k)) = self.row() else { return };
+        let to = if earlier { k.checked_sub(1) } else { Some(k + 1).filter(|&t| t < self.sheet().put_away()) };
+        let Some(to) = to else { return };
+        let name = self.name(self.sheet().away(k).0);
+        self.edit(format!("{name}: put away as number {}", to + 1), |s| s.swap_away(k.min(to)));
+        self.select(Row::Away(to));
+    }
+
+    /// Chooses row `r` of the list.
+    fn select(&mut self, r: Row) {
+        self.selected = self.rows().iter().position(|&x| x == r).unwrap_or(0);
+    }
+
+    fn take_out(&mut self) {
+        let Some(row) = self.row() else { return };
+        let name = self.name(self.sheet().object(row));
+        let part = self.part.name();
+        self.edit(format!("{name}: taken out of {part}"), |s| s.take_out(row));
+        self.selected = self.selected.min(self.rows().len().saturating_sub(1));
+    }
+
+    fn undo(&mut self) {
+        let Some((doc, what)) = self.history.pop() else { return };
+        self.doc = doc;
+        self.selected = self.selected.min(self.rows().len().saturating_sub(1));
+        self.said = Some(Said::Done(format!("undone: {what}")));
+    }
+
+    /// Moves the map's choice of half-shelf one shelf up or down, or to a side.
+    fn aim(&mut self, c: Command) {
+        let shelves = Shelf::ALL;
+        let at = shelves.iter().position(|&s| s == self.target.shelf()).unwrap_or(0);
+        let (shelf, side) = match c {
+            Command::Up => (shelves[at.saturating_sub(1)], self.target.side()),
+            Command::Down => (shelves[(at + 1).min(shelves.len() - 1)], self.target.side()),
+            Command::Left => (self.target.shelf(), Side::Left),
+            _ => (self.target.shelf(), Side::Right),
+        };
+        self.target = Location::at(shelf, side);
+    }
+
+    /// The id typed, once checked: it names the case in FILE:ID, so it cannot be empty or hold
+    /// `:` or `/`.
+    fn set_id(&mut self, text: &str) {
+        let id = text.trim();
+        let problem = if id.is_empty() {
+            Some("the id cannot be empty".to_string())
+        } else if id.contains([':', '/']) {
+            Some("the id cannot hold ':' or '/' (it names the case as FILE:ID)".to_string())
+        } else {
+            None
+        };
+        if let Some(problem) = problem {
+            self.modal = Some(Modal::Id { text: text.to_string(), problem: Some(problem) });
+            return;
+        }
+        self.modal = None;
+        if id != self.doc.id {
+            self.history.push((self.doc.clone(), format!("case id {}", self.doc.id)));
+            self.doc.id = id.to_string();
+            self.said = Some(Said::Done(format!("case id {id}")));
+        }
+    }
+
+    fn save(&mut self) -> Vec<Effect> {
+        match self.doc.case() {
+            Ok(case) => vec![Effect::Save { case, replacing: self.saved_id.clone() }],
+            Err(why) => {
+                self.said = Some(Said::Refused(format!("not saved: {why}")));
+                Vec::new()
+            }
+        }
+    }
+
+    /// A choice among `len` items moved one down or up, staying among them.
+    fn moved(at: usize, len: usize, down: bool) -> usize {
+        if down { (at + 1).min(len.saturating_sub(1)) } else { at.saturating_sub(1) }
+    }
+}
+
+/// The one place the editor changes. Returns the work to do.
+pub fn update(e: &mut Editor, action: Action) -> Vec<Effect> {
+    let (c, typed) = match action {
+        Action::Saved(Ok(spec)) => {
+            e.saved = e.doc.clone();
+            e.saved_id = Some(e.doc.id.clone());
+            e.said = Some(Said::Done(format!("saved case {} to {}, read back the same", e.doc.id, e.file)));
+            e.modal = Some(Modal::Saved);
+            e.saved_as = Some(spec);
+            return Vec::new();
+        }
+        Action::Saved(Err(why)) => {
+            e.said = Some(Said::Failed(format!("not saved: {why}")));
+            return Vec::new();
+        }
+        Action::Command(c, typed) => (c, typed),
+    };
+    match c {
+        Command::Interrupt => {
+            e.quit = true;
+            e.interrupted = true;
+        }
+        Command::Help => e.modal = if e.modal == Some(Modal::Help) { None } else { Some(Modal::Help) },
+        Command::Quit if e.unsaved() && e.modal.is_none() => e.modal = Some(Modal::Quit),
+        Command::Quit | Command::QuitAnyway => e.quit = true,
+        Command::KeepEditing => e.modal = None,
+        Command::Learn => {
+            e.learn = true;
+            e.quit = true;
+        }
+        Command::Back if e.modal.is_some() => e.modal = None,
+        Command::Back => {
+            e.focus = match e.focus {
+                Focus::Place(_) => Focus::Catalog,
+                _ => Focus::List,
+            }
+        }
+        Command::Id => e.modal = Some(Modal::Id { text: e.doc.id.clone(), problem: None }),
+        Command::SetId => {
+            if let Some(Modal::Id { text, .. }) = e.modal.clone() {
+                e.set_id(&text);
+            }
+        }
+        Command::Type | Command::Erase => {
+            let text = match &mut e.modal {
+                Some(Modal::Id { text, .. }) => text,
+                _ if e.focus == Focus::Catalog => {
+                    e.chosen = 0;
+                    &mut e.filter
+                }
+                _ => return Vec::new(),
+            };
+            match (c, typed) {
+                (Command::Erase, _) => drop(text.pop()),
+                (_, Some(ch)) => text.push(ch),
+                (_, None) => {}
+            }
+        }
+        Command::Add => {
+            e.focus = Focus::Catalog;
+            e.filter.clear();
+            e.chosen = 0;
+        }
+        Command::Pick => {
+            if let Some(object) = e.picked() {
+                e.focus = Focus::Place(object);
+            }
+        }
+        Command::Up | Command::Down | Command::Left | Command::Right => {
+            let down = c == Command::Down;
+            match e.focus {
+                Focus::List => e.selected = Editor::moved(e.selected, e.rows().len(), down),
+                Focus::Catalog => e.chosen = Editor::moved(e.chosen, e.matches().len(), down),
+                Focus::Place(_) => e.aim(c),
+            }
+        }
+        Command::Put | Command::PutAway => match e.focus {
+            Focus::Place(object) => e.put(object, c == Command::PutAway),
+            _ => e.mark(),
+        },
+        Command::Earlier | Command::Later => e.reorder(c == Command::Earlier),
+        Command::TakeOut => e.take_out(),
+        Command::NextFridge | Command::PreviousFridge => {
+            e.part = e.part.after(if c == Command::NextFridge { 1 } else { Part::ALL.len() - 1 });
+            e.selected = 0;
+        }
+        Command::Undo => e.undo(),
+        Command::Save => return e.save(),
+    }
+    Vec::new()
+}
