@@ -259,6 +259,14 @@ fn ctrl_c_ends_the_console_and_the_picker_as_an_interrupt() {
     std::fs::remove_file(&j).ok();
 }
 
+/// A fresh folder for one test's files.
+fn folder(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("apricot-e2e-{name}-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 /// In the case editor: adds `name` (typed into the catalog's filter) on the half-shelf at
 /// `downs` shelves below the top on `side` ("Left" or "Right"), with `key` ("Enter": already
 /// there; "p": put away), and waits for the editor to say it was placed.
@@ -278,10 +286,8 @@ fn add(t: &Tmux, name: &str, side: &str, downs: usize, key: &str, done: &str) {
 
 #[test]
 fn an_operator_builds_a_case_in_the_editor_saves_it_and_answers_a_question_about_it() {
-    let dir = std::env::temp_dir().join(format!("apricot-e2e-editor-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = folder("editor");
     let file = dir.join("my-fridge.json");
-    std::fs::remove_file(&file).ok();
     let j = journal("editor");
     let t = Tmux::start("apricot-editor", &["tui", "--new", file.to_str().unwrap(), "--journal", j.to_str().unwrap()]);
     t.wait_for("Nothing here yet");
@@ -331,8 +337,7 @@ fn an_operator_builds_a_case_in_the_editor_saves_it_and_answers_a_question_about
 
 #[test]
 fn the_editor_asks_before_losing_changes_and_ctrl_c_ends_it_with_130() {
-    let dir = std::env::temp_dir().join(format!("apricot-e2e-editor-quit-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = folder("editor-quit");
     let file = dir.join("unsaved.json");
     let j = journal("editor-quit");
     let args = ["tui", "--new", file.to_str().unwrap(), "--journal", j.to_str().unwrap()];
@@ -359,8 +364,7 @@ fn the_editor_asks_before_losing_changes_and_ctrl_c_ends_it_with_130() {
 
 #[test]
 fn the_picker_opens_the_editor_on_its_file_for_a_new_case() {
-    let dir = std::env::temp_dir().join(format!("apricot-e2e-editor-picker-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = folder("editor-picker");
     let file = dir.join("cases.json");
     std::fs::copy(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/benchmark-seed1.json"), &file).unwrap();
     let j = journal("editor-picker");
@@ -379,8 +383,7 @@ fn the_picker_opens_the_editor_on_its_file_for_a_new_case() {
 
 #[test]
 fn a_file_the_editor_could_not_save_to_is_refused_with_its_name_before_any_editing() {
-    let dir = std::env::temp_dir().join(format!("apricot-e2e-editor-bad-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = folder("editor-bad");
     let log = dir.join("console.log");
     let not_json = dir.join("notes.json");
     std::fs::write(&not_json, "my shopping list").unwrap();
