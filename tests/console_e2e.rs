@@ -388,11 +388,15 @@ fn a_file_the_editor_could_not_save_to_is_refused_with_its_name_before_any_editi
     let not_json = dir.join("notes.json");
     std::fs::write(&not_json, "my shopping list").unwrap();
     let missing = dir.join("no-such-folder").join("case.json");
-    for (file, why) in [(&dir, "folder"), (&missing, "cannot create"), (&not_json, "malformed JSON")] {
+    let fine = dir.join("fine.json");
+    let cases =
+        [(&dir, "folder"), (&missing, "cannot create"), (&not_json, "malformed JSON"), (&fine, "needs a terminal")];
+    for (file, why) in cases {
         let args = ["--new", file.to_str().unwrap(), "--log", log.to_str().unwrap()];
         let (ok, out, err) = plain_in(&dir, &args, "");
         assert!(!ok && err.contains(file.to_str().unwrap()) && err.contains(why), "{out}\n{err}");
     }
     assert_eq!(std::fs::read_to_string(&not_json).unwrap(), "my shopping list");
+    assert!(!fine.exists(), "the check leaves no file behind");
     std::fs::remove_dir_all(&dir).ok();
 }
