@@ -3,59 +3,19 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use apricot::dataset::{self, format::split_case_spec};
+use apricot::fridge::Catalog;
 use serde_json::{Value, json};
 
-const GT: &str = "I want fruits on the right side of middle shelf, dairy products on the left side of middle shelf, \
-juice and soft drinks on the right side of bottom shelf, condiments on the left side of bottom shelf, \
-vegetables on the left side of top shelf.";
+#[path = "common/cases.rs"]
+mod cases;
+#[path = "common/temp.rs"]
+mod temp;
+use cases::good_case;
 
-/// A small valid case (id 7, so that the id is not confused with a list index).
-fn good_case() -> Value {
-    json!({
-        "type": "specific_location",
-        "gt_preference": GT,
-        "demonstrations": [
-            {
-                "objects_to_put_away": ["mango", "coke bottle"],
-                "initial_state": {"left side of middle shelf": [["butter", [0.2, 0.33]]]},
-                "final_state": {
-                    "left side of middle shelf": [["butter", [0.2, 0.33]]],
-                    "right side of middle shelf": [["mango", [0.85, 0.33]]],
-                    "right side of bottom shelf": [["coke bottle", [0.86, 0.0]]]
-                }
-            },
-            {
-                "objects_to_put_away": ["corn", "yogurt"],
-                "initial_state": {"right side of middle shelf": [["cherries", [0.86, 0.33]]], "right side of top shelf": []},
-                "final_state": {
-                    "right side of middle shelf": [["cherries", [0.86, 0.33]]],
-                    "left side of top shelf": [["corn", [0.42, 0.66]]],
-                    "left side of middle shelf": [["yogurt", [0.27, 0.33]]]
-                }
-            }
-        ],
-        "scenarios": [
-            {
-                "objects_to_put_away": ["apple juice", "ketchup"],
-                "initial_state": {"left side of top shelf": [["carrot", [0.3, 0.66]]], "right side of top shelf": []}
-            }
-        ]
-    })
-}
-
-/// A fresh folder under the system's temp dir, unique to this process and call.
 fn temp_dir() -> PathBuf {
-    static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let dir = std::env::temp_dir().join(format!(
-        "apricot-bad-input-{}-{}",
-        std::process::id(),
-        NEXT.fetch_add(1, Ordering::SeqCst)
-    ));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    temp::temp_dir("bad-input")
 }
 
 /// A written file; its folder is removed when this is dropped.
@@ -92,7 +52,7 @@ fn write_case(name: &str, edit: impl FnOnce(&mut Value)) -> (Written, String) {
 }
 
 fn load_error(path: &Path) -> String {
-    match dataset::load(path) {
+    match dataset::load(path, Catalog::builtin()) {
         Ok(cases) => {
             panic!("{} loaded {}; expected an error", path.display(), apricot::words::count(cases.len(), "case"))
         }
@@ -121,17 +81,17 @@ fn spec(file: &str, id: &str) -> String {
 #[test]
 fn the_good_case_loads() {
     let (path, file) = write_case("good.json", |_| {});
-    let cases = dataset::load(&path).unwrap();
+    let cases = dataset::load(&path, Catalog::builtin()).unwrap();
     assert_eq!(cases.len(), 1);
     assert_eq!(cases[0].id, "7");
-    assert_eq!(dataset::load_case(&spec(&file, "7")).unwrap().id, "7");
-    assert_eq!(dataset::load_case(&file).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&spec(&file, "7"), Catalog::builtin()).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&file, Catalog::builtin()).unwrap().id, "7");
 }
 
 #[test]
 fn an_empty_scenario_is_legal() {
     let (path, _) = write_case("empty-scenario.json", |c| c["scenarios"][0]["objects_to_put_away"] = json!([]));
-    let cases = dataset::load(&path).unwrap();
+    let cases = dataset::load(&path, Catalog::builtin()).unwrap();
     assert!(cases[0].scenarios[0].objects_to_put_away.is_empty());
 }
 
@@ -225,7 +185,7 @@ fn an_unknown_object_name_is_named() {
     let (path, file) =
         write_case("durian.json", |c| c["demonstrations"][1]["objects_to_put_away"][0] = json!("durian"));
     let expected = format!(
-        "{file}: case 7: demonstrations[1].objects_to_put_away[0]: unknown object 'durian' (not in assets/objects.tsv)"
+        "{file}: case 7: demonstrations[1].objects_to_put_away[0]: unknown object 'durian' (not in the builtin catalog; add it with --catalog FILE)"
     );
     assert_eq!(load_error(&path), expected);
     assert_eq!(run_fails(&["learn", "--case", &spec(&file, "7"), "--user", "oracle"]), format!("error: {expected}"));
@@ -236,7 +196,7 @@ fn an_unknown_object_name_is_named() {
     assert_eq!(
         load_error(&path),
         format!(
-            "{file}: case 7: scenarios[0].initial_state.left side of top shelf[0]: unknown object 'durian' (not in assets/objects.tsv)"
+            "{file}: case 7: scenarios[0].initial_state.left side of top shelf[0]: unknown object 'durian' (not in the builtin catalog; add it with --catalog FILE)"
         )
     );
 
@@ -407,22 +367,25 @@ fn case_specs_split_at_the_last_colon() {
 #[test]
 fn an_unknown_case_id_is_named() {
     let (_written, file) = write_case("ids.json", |_| {});
-    let err = dataset::load_case(&spec(&file, "99")).unwrap_err().to_string();
+    let err = dataset::load_case(&spec(&file, "99"), Catalog::builtin()).unwrap_err().to_string();
     assert_eq!(err, format!("{file}: no case with id '99' (cases in the file: 7)"));
     assert_eq!(run_fails(&["learn", "--case", &spec(&file, "99"), "--user", "oracle"]), format!("error: {err}"));
 
-    let err = dataset::load_case(&format!("{file}:")).unwrap_err().to_string();
+    let err = dataset::load_case(&format!("{file}:"), Catalog::builtin()).unwrap_err().to_string();
     assert_eq!(err, format!("{file}: no case id after ':' (use FILE or FILE:ID)"));
 
     let (_empty, empty) = write("no-cases.json", "{}");
-    assert_eq!(dataset::load_case(&empty).unwrap_err().to_string(), format!("{empty}: the dataset has no cases"));
+    assert_eq!(
+        dataset::load_case(&empty, Catalog::builtin()).unwrap_err().to_string(),
+        format!("{empty}: the dataset has no cases")
+    );
 }
 
 #[test]
 fn a_file_name_with_a_colon_still_loads() {
     let (_written, file) = write_case("cases:v2.json", |_| {});
-    assert_eq!(dataset::load_case(&file).unwrap().id, "7");
-    assert_eq!(dataset::load_case(&spec(&file, "7")).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&file, Catalog::builtin()).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&spec(&file, "7"), Catalog::builtin()).unwrap().id, "7");
 }
 
 // ---- command-line values ----
@@ -645,5 +608,5 @@ fn touching_objects_and_objects_sticking_out_past_the_split_are_fine() {
         fin["right side of middle shelf"] = json!([["mango", [0.55, 0.33]]]);
         c["demonstrations"][0]["initial_state"]["left side of middle shelf"] = json!([["butter", [0.35, 0.33]]]);
     });
-    assert_eq!(dataset::load(&path).unwrap().len(), 1);
+    assert_eq!(dataset::load(&path, Catalog::builtin()).unwrap().len(), 1);
 }

@@ -18,6 +18,8 @@ use crate::fridge::Catalog;
 pub struct Picker<'a> {
     pub file: &'a str,
     pub cases: &'a [Case],
+    /// The catalog the cases' objects are named in.
+    pub catalog: &'a Catalog,
     pub selected: usize,
     /// The keys are shown over the list.
     pub help: bool,
@@ -83,8 +85,7 @@ const KEYS: &[Key] = &[
 ];
 
 /// One line per case: id, group, and the first scenario's objects to put away.
-fn describe(case: &Case) -> String {
-    let catalog = Catalog::builtin();
+fn describe(catalog: &Catalog, case: &Case) -> String {
     let objects: Vec<&str> = case
         .scenarios
         .first()
@@ -104,7 +105,10 @@ pub fn draw(frame: &mut Frame, picker: &Picker, theme: &Theme) {
     for (i, case) in picker.cases.iter().enumerate().skip(first).take(room) {
         let chosen = i == picker.selected;
         let style = if chosen { theme.accent().add_modifier(Modifier::REVERSED) } else { theme.text() };
-        lines.push(Line::from(Span::styled(format!("{} {}", if chosen { "▶" } else { " " }, describe(case)), style)));
+        lines.push(Line::from(Span::styled(
+            format!("{} {}", if chosen { "▶" } else { " " }, describe(picker.catalog, case)),
+            style,
+        )));
     }
     let title = format!("{} — {} cases", picker.file, picker.cases.len());
     show(frame, area, &title, lines, Overflow::Cut, theme);
@@ -172,8 +176,8 @@ pub fn key(picker: &mut Picker, code: KeyCode, modifiers: KeyModifiers) -> Step 
 }
 
 /// Runs the picker full screen; `None` when the operator quits, `Interrupted` for Ctrl-C.
-pub async fn choose(file: &str, cases: &[Case], theme: &Theme) -> anyhow::Result<Option<Pick>> {
-    let mut picker = Picker { file, cases, selected: 0, help: false };
+pub async fn choose(file: &str, cases: &[Case], catalog: &Catalog, theme: &Theme) -> anyhow::Result<Option<Pick>> {
+    let mut picker = Picker { file, cases, catalog, selected: 0, help: false };
     let end = super::screen::run(
         &mut picker,
         |f, p| draw(f, p, theme),
@@ -190,10 +194,10 @@ pub async fn choose(file: &str, cases: &[Case], theme: &Theme) -> anyhow::Result
 }
 
 /// The line-by-line picker: the list, then a case id read from standard input.
-pub fn choose_plain(file: &str, cases: &[Case]) -> std::io::Result<Option<usize>> {
+pub fn choose_plain(file: &str, cases: &[Case], catalog: &Catalog) -> std::io::Result<Option<usize>> {
     println!("{file}: {} cases", cases.len());
     for c in cases {
-        println!("{}", describe(c));
+        println!("{}", describe(catalog, c));
     }
     loop {
         println!("which case? (an id; empty to quit)");
@@ -216,9 +220,11 @@ mod tests {
 
     #[test]
     fn the_picker_lists_cases_without_their_truth_and_moves_the_selection() {
+        let catalog = Catalog::builtin();
         let cases =
-            crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json")).unwrap();
-        let mut picker = Picker { file: "benchmark-seed1.json", cases: &cases, selected: 0, help: false };
+            crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json"), catalog)
+                .unwrap();
+        let mut picker = Picker { file: "benchmark-seed1.json", cases: &cases, catalog, selected: 0, help: false };
         for _ in 0..25 {
             key(&mut picker, KeyCode::Down, KeyModifiers::NONE);
         }
@@ -237,9 +243,19 @@ mod tests {
 
     #[test]
     fn home_end_and_help_work_and_ctrl_c_is_an_interrupt() {
-        let cases =
-            crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json")).unwrap();
-        let mut picker = Picker { file: "benchmark-seed1.json", cases: &cases, selected: 3, help: false };
+        let cases = crate::dataset::format::parse(
+            "bundled",
+            include_str!("../../assets/benchmark-seed1.json"),
+            Catalog::builtin(),
+        )
+        .unwrap();
+        let mut picker = Picker {
+            file: "benchmark-seed1.json",
+            cases: &cases,
+            catalog: Catalog::builtin(),
+            selected: 3,
+            help: false,
+        };
         key(&mut picker, KeyCode::End, KeyModifiers::NONE);
         assert_eq!(picker.selected, cases.len() - 1);
         key(&mut picker, KeyCode::Home, KeyModifiers::NONE);

@@ -98,7 +98,7 @@ fn objects_are_packed_flush_and_what_does_not_fit_is_refused_saying_why() {
 #[test]
 fn an_object_too_tall_for_the_shelf_is_refused_saying_so() {
     let text = "name\tcategory\tsubcategory\twidth\theight\ntall bottle\tjuice and soft drinks\tjuice\t0.1\t0.36\n";
-    let catalog: &'static Catalog = Box::leak(Box::new(Catalog::parse(text).unwrap()));
+    let catalog: &'static Catalog = Box::leak(Box::new(Catalog::parse("tall.tsv", text).unwrap()));
     let mut e = Editor::new(catalog, "tall.json", "1");
     add(&mut e, "tall", Location::TopLeft, false);
     assert_eq!(
@@ -287,7 +287,7 @@ fn a_saved_case_loads_back_equal_and_another_save_replaces_it() {
     assert_eq!(e.modal, Some(Modal::Saved), "{:?}", e.said);
     assert!(!e.unsaved());
     assert_eq!(e.saved_as, Some(format!("{}:1", file.display())));
-    let loaded = format::load(&file).unwrap();
+    let loaded = format::load(&file, Catalog::builtin()).unwrap();
     assert_eq!(loaded, [case]);
     assert!(loaded[0].gt_preference.is_none() && loaded[0].kind.is_none());
     // Edited and saved again, under another id: the file still holds the one case.
@@ -297,19 +297,19 @@ fn a_saved_case_loads_back_equal_and_another_save_replaces_it() {
     typed(&mut e, "0");
     key(&mut e, KeyCode::Enter);
     step(&mut e, Action::Command(Command::Save, None), &file);
-    let loaded = format::load(&file).unwrap();
+    let loaded = format::load(&file, Catalog::builtin()).unwrap();
     assert_eq!(loaded, [e.doc.case().unwrap()]);
     assert_eq!(loaded[0].id, "10");
     // A second editor on the same file adds a case beside it, with the next id.
     let mut other = open(Catalog::builtin(), &file).unwrap();
     assert_eq!(other.doc.id, "11");
     other.doc.sheets = small_case().doc.sheets;
-    assert_eq!(save(&file, &other.doc.case().unwrap(), None).map(|_| ()), Ok(()));
-    let ids: Vec<String> = format::load(&file).unwrap().into_iter().map(|c| c.id).collect();
+    assert_eq!(save(&file, Catalog::builtin(), &other.doc.case().unwrap(), None).map(|_| ()), Ok(()));
+    let ids: Vec<String> = format::load(&file, Catalog::builtin()).unwrap().into_iter().map(|c| c.id).collect();
     assert_eq!(ids, ["10", "11"]);
     // Its id taken, a case is refused, and the file is left as it was.
     let text = std::fs::read_to_string(&file).unwrap();
-    let refused = save(&file, &other.doc.case().unwrap(), None).unwrap_err();
+    let refused = save(&file, Catalog::builtin(), &other.doc.case().unwrap(), None).unwrap_err();
     assert!(refused.contains("already has a case 11"), "{refused}");
     assert_eq!(std::fs::read_to_string(&file).unwrap(), text);
     std::fs::remove_dir_all(file.parent().unwrap()).ok();
