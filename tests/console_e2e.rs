@@ -5,6 +5,10 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
+#[path = "common/temp.rs"]
+mod temp;
+use temp::temp_dir;
+
 struct Tmux {
     name: String,
 }
@@ -259,14 +263,6 @@ fn ctrl_c_ends_the_console_and_the_picker_as_an_interrupt() {
     std::fs::remove_file(&j).ok();
 }
 
-/// A fresh folder for one test's files.
-fn folder(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("apricot-e2e-{name}-{}", std::process::id()));
-    std::fs::remove_dir_all(&dir).ok();
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 /// In the case editor: adds `name` (typed into the catalog's filter) on the half-shelf at
 /// `downs` shelves below the top on `side` ("Left" or "Right"), with `key` ("Enter": already
 /// there; "p": put away), and waits for the editor to say it was placed.
@@ -286,7 +282,7 @@ fn add(t: &Tmux, name: &str, side: &str, downs: usize, key: &str, done: &str) {
 
 #[test]
 fn an_operator_builds_a_case_in_the_editor_saves_it_and_answers_a_question_about_it() {
-    let dir = folder("editor");
+    let dir = temp_dir("e2e-editor");
     let file = dir.join("my-fridge.json");
     let j = journal("editor");
     let t = Tmux::start("apricot-editor", &["tui", "--new", file.to_str().unwrap(), "--journal", j.to_str().unwrap()]);
@@ -315,7 +311,9 @@ fn an_operator_builds_a_case_in_the_editor_saves_it_and_answers_a_question_about
     assert!(s.contains("unsaved"), "{s}");
     t.keys("w");
     t.wait_for("reads back the same with");
-    // What was saved is a case the project's loader reads, without type or answer key.
+    // What was saved is a case the project's loader reads, without type or answer key: the
+    // file the editor's own test pins (and the schema test checks).
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), include_str!("data/editor-case.json"));
     let cases = apricot::dataset::load(&file, apricot::fridge::Catalog::builtin()).unwrap();
     assert_eq!((cases.len(), cases[0].id.as_str(), cases[0].gt_preference.as_deref()), (1, "1", None));
     let demo = &cases[0].demonstrations[0];
@@ -337,7 +335,7 @@ fn an_operator_builds_a_case_in_the_editor_saves_it_and_answers_a_question_about
 
 #[test]
 fn the_editor_asks_before_losing_changes_and_ctrl_c_ends_it_with_130() {
-    let dir = folder("editor-quit");
+    let dir = temp_dir("e2e-editor-quit");
     let file = dir.join("unsaved.json");
     let j = journal("editor-quit");
     let args = ["tui", "--new", file.to_str().unwrap(), "--journal", j.to_str().unwrap()];
@@ -364,7 +362,7 @@ fn the_editor_asks_before_losing_changes_and_ctrl_c_ends_it_with_130() {
 
 #[test]
 fn the_picker_opens_the_editor_on_its_file_for_a_new_case() {
-    let dir = folder("editor-picker");
+    let dir = temp_dir("e2e-editor-picker");
     let file = dir.join("cases.json");
     std::fs::copy(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/benchmark-seed1.json"), &file).unwrap();
     let j = journal("editor-picker");
@@ -383,7 +381,7 @@ fn the_picker_opens_the_editor_on_its_file_for_a_new_case() {
 
 #[test]
 fn a_file_the_editor_could_not_save_to_is_refused_with_its_name_before_any_editing() {
-    let dir = folder("editor-bad");
+    let dir = temp_dir("e2e-editor-bad");
     let log = dir.join("console.log");
     let not_json = dir.join("notes.json");
     std::fs::write(&not_json, "my shopping list").unwrap();

@@ -315,6 +315,19 @@ fn a_saved_case_loads_back_equal_and_another_save_replaces_it() {
     std::fs::remove_dir_all(file.parent().unwrap()).ok();
 }
 
+/// What the editor writes is the reference format: `tests/data/editor-case.json` is this very
+/// file, so `tests/case_schema.rs` also checks it against `assets/case.schema.json`.
+#[test]
+fn the_saved_file_is_the_reference_format_that_the_schema_test_checks() {
+    let file = temp("format");
+    std::fs::remove_file(&file).ok();
+    let mut e = small_case();
+    step(&mut e, Action::Command(Command::Save, None), &file);
+    let written = std::fs::read_to_string(&file).unwrap();
+    assert_eq!(written, include_str!("../../../tests/data/editor-case.json"), "written to {}", file.display());
+    std::fs::remove_dir_all(file.parent().unwrap()).ok();
+}
+
 #[test]
 fn an_incomplete_case_is_not_saved_and_says_what_it_lacks() {
     let file = temp("incomplete");
