@@ -63,8 +63,10 @@ fn small_case() -> Editor {
     e
 }
 
+/// `case.json` in a fresh folder of its own (not there yet).
 fn temp(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("apricot-editor-{}-{name}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
     std::fs::create_dir_all(&dir).unwrap();
     dir.join("case.json")
 }
@@ -280,7 +282,6 @@ fn quitting_with_unsaved_changes_asks_first_and_ctrl_c_interrupts() {
 #[test]
 fn a_saved_case_loads_back_equal_and_another_save_replaces_it() {
     let file = temp("save");
-    std::fs::remove_file(&file).ok();
     let mut e = small_case();
     let case = e.doc.case().unwrap();
     step(&mut e, Action::Command(Command::Save, None), &file);
@@ -320,7 +321,6 @@ fn a_saved_case_loads_back_equal_and_another_save_replaces_it() {
 #[test]
 fn the_saved_file_is_the_reference_format_that_the_schema_test_checks() {
     let file = temp("format");
-    std::fs::remove_file(&file).ok();
     let mut e = small_case();
     step(&mut e, Action::Command(Command::Save, None), &file);
     let written = std::fs::read_to_string(&file).unwrap();
@@ -331,7 +331,6 @@ fn the_saved_file_is_the_reference_format_that_the_schema_test_checks() {
 #[test]
 fn an_incomplete_case_is_not_saved_and_says_what_it_lacks() {
     let file = temp("incomplete");
-    std::fs::remove_file(&file).ok();
     let mut e = editor();
     add(&mut e, "apple", Location::TopLeft, false);
     step(&mut e, Action::Command(Command::Save, None), &file);
@@ -362,6 +361,72 @@ fn a_file_that_cannot_take_the_case_is_refused_with_its_name_and_a_failed_save_l
     assert!(said(&e).contains("malformed JSON"), "{}", said(&e));
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "not json");
     std::fs::remove_dir_all(&folder).ok();
+}
+
+/// Any keys at all, in any order: the editor never panics, its marks always name objects in the
+/// fridge, its choice stays in its list, and a case it can build reads back equal.
+mod any_keys {
+    use proptest::prelude::*;
+
+    use super::*;
+
+    /// Mostly the keys that build a case (so that cases get built), and now and then any other.
+    fn a_key() -> impl Strategy<Value = KeyCode> {
+        let building = [
+            KeyCode::Char('a'),
+            KeyCode::Enter,
+            KeyCode::Enter,
+            KeyCode::Char('p'),
+            KeyCode::Up,
+            KeyCode::Down,
+            KeyCode::Left,
+            KeyCode::Right,
+            KeyCode::Tab,
+        ];
+        let other = [
+            KeyCode::Esc,
+            KeyCode::BackTab,
+            KeyCode::Backspace,
+            KeyCode::Null,
+            KeyCode::Char('u'),
+            KeyCode::Char('w'),
+            KeyCode::Char('i'),
+            KeyCode::Char('x'),
+            KeyCode::Char('q'),
+            KeyCode::Char('<'),
+            KeyCode::Char('>'),
+            KeyCode::Char('?'),
+            KeyCode::Char('y'),
+            KeyCode::Char('n'),
+            KeyCode::Char(':'),
+            KeyCode::Char('e'),
+            KeyCode::Char(' '),
+        ];
+        prop_oneof![6 => proptest::sample::select(building.to_vec()), 1 => proptest::sample::select(other.to_vec())]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(128))]
+        #[test]
+        fn keep_the_editor_whole(keys in proptest::collection::vec(a_key(), 0..300)) {
+            let mut e = editor();
+            for code in keys {
+                key(&mut e, code);
+                for sheet in &e.doc.sheets {
+                    prop_assert!(sheet.marked.iter().all(|&i| i < sheet.world.placed.len()));
+                    prop_assert!(sheet.world.violations().is_empty(), "{:?}", sheet.world.violations());
+                }
+                prop_assert!(e.rows().is_empty() || e.selected < e.rows().len());
+            }
+            if let Ok(case) = e.doc.case() {
+                let text = format::to_json(std::slice::from_ref(&case), e.catalog).to_string();
+                prop_assert_eq!(format::parse("any keys", &text, e.catalog).unwrap(), vec![case]);
+            }
+            let theme = Theme::builtin("default").unwrap();
+            let mut terminal = Terminal::new(TestBackend::new(80, 24)).unwrap();
+            terminal.draw(|f| super::super::view::draw(f, &e, &theme)).unwrap();
+        }
+    }
 }
 
 // The screens.
