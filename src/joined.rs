@@ -16,12 +16,17 @@ pub enum Join {
 const ALL: &str = "Are all of these so?";
 const ANY: &str = "Is at least one of these so?";
 
-/// The question joining `parts` (each a whole question, ending in `?`).
-pub fn join(mode: Join, parts: &[String]) -> String {
-    let lead = match mode {
+/// The words that open a joined question.
+pub fn lead(mode: Join) -> &'static str {
+    match mode {
         Join::All => ALL,
         Join::Any => ANY,
-    };
+    }
+}
+
+/// The question joining `parts` (each a whole question, ending in `?`).
+pub fn join(mode: Join, parts: &[String]) -> String {
+    let lead = lead(mode);
     let items: Vec<String> = parts.iter().enumerate().map(|(i, p)| format!("({}) {p}", i + 1)).collect();
     format!("{lead} {}", items.join(" "))
 }

@@ -160,10 +160,10 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
 /// title and lines wrapped to `room` cells: the caller sizes the panel to them.
 pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'static>>) {
     let n = app.asked();
-    let (title, text, keys): (String, Line, Option<Line>) = match (&app.phase, &app.session) {
+    let (title, text, keys): (String, Vec<Line>, Option<Line>) = match (&app.phase, &app.session) {
         (Phase::Asking(q), Some(s)) => (
             format!("Question {}", n + 1),
-            Line::from(Span::styled(s.questions[*q].question.text.clone(), theme.accent())),
+            question_lines(&s.questions[*q].question.text, theme),
             Some(Line::from(Span::styled(
                 keys::offered(app, &[Command::Yes, Command::No, Command::Skip, Command::Undo]),
                 theme.dim(),
@@ -179,7 +179,7 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
                 0 => String::new(),
                 n => format!("   {n} answers typed ahead wait for their questions"),
             };
-            ("Question".to_string(), Line::from(Span::styled(format!("{doing}{waiting}"), theme.dim())), None)
+            ("Question".to_string(), vec![Line::from(Span::styled(format!("{doing}{waiting}"), theme.dim()))], None)
         }
         (Phase::Planning(r) | Phase::PlanShown(r), _) => {
             // A stop short of confidence (the question limit, or nothing left to ask while the
@@ -198,7 +198,7 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
             };
             (
                 format!("Stopped after {n} question{}", if n == 1 { "" } else { "s" }),
-                Line::from(reason),
+                vec![Line::from(reason)],
                 Some(Line::from(Span::styled(next, theme.dim()))),
             )
         }
@@ -206,7 +206,7 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
             let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
             (
                 "Robot".to_string(),
-                Line::from(Span::styled(format!("placing: {done} of {total} done"), theme.accent())),
+                vec![Line::from(Span::styled(format!("placing: {done} of {total} done"), theme.accent()))],
                 None,
             )
         }
@@ -214,18 +214,21 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
             let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
             (
                 "Done".to_string(),
-                Line::from(Span::styled(format!("✓ the robot placed all {total} objects of the plan"), theme.accent())),
+                vec![Line::from(Span::styled(
+                    format!("✓ the robot placed all {total} objects of the plan"),
+                    theme.accent(),
+                ))],
                 None,
             )
         }
-        (Phase::Asking(_), None) => ("Question".to_string(), Line::default(), None),
+        (Phase::Asking(_), None) => ("Question".to_string(), vec![Line::default()], None),
         (Phase::Failed, _) => (
             "Stopped".to_string(),
-            Line::from(Span::styled("✗ the work cannot go on (see the log); q quits", theme.error())),
+            vec![Line::from(Span::styled("✗ the work cannot go on (see the log); q quits", theme.error()))],
             None,
         ),
     };
-    let mut lines = fit::wrap(text, room);
+    let mut lines: Vec<Line> = text.into_iter().flat_map(|t| fit::wrap(t, room)).collect();
     if let Some(keys) = keys {
         // On a line of their own, unless that would make the panel taller than its two lines
         // and the text's last line has room for them.
@@ -239,6 +242,17 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
         }
     }
     (title, lines)
+}
+
+/// The question's text; one about several categories shows each part on a line of its own.
+pub(super) fn question_lines(asked: &str, theme: &Theme) -> Vec<Line<'static>> {
+    let parts = match crate::joined::split(asked) {
+        Some((mode, parts)) => std::iter::once(crate::joined::lead(mode).to_string())
+            .chain(parts.iter().enumerate().map(|(i, p)| format!("({}) {p}", i + 1)))
+            .collect(),
+        None => vec![asked.to_string()],
+    };
+    parts.into_iter().map(|p| Line::from(Span::styled(p, theme.accent()))).collect()
 }
 
 /// The latest lines of the log: what the engine did, the transcript, errors.

@@ -576,3 +576,25 @@ fn a_journal_that_cannot_be_written_is_said_once_and_stays_on_the_status_line() 
     update(&mut app, Action::JournalSaved);
     assert!(!status(&app).contains("not saved") && app.log.last().unwrap().contains("written again"));
 }
+
+/// A question about several categories shows its lead and each part on lines of their own.
+#[test]
+fn a_joined_question_shows_each_part_on_its_own_line() {
+    let theme = Theme::builtin("default").unwrap();
+    let text = crate::joined::join(
+        crate::joined::Join::Any,
+        &["Do you put dairy products next to the condiments?".into(), "Do you keep milk apart?".into()],
+    );
+    let lines: Vec<String> = super::panels::question_lines(&text, &theme)
+        .iter()
+        .map(|l| l.spans.iter().map(|s| s.content.to_string()).collect())
+        .collect();
+    assert_eq!(
+        lines,
+        [
+            "Is at least one of these so?",
+            "(1) Do you put dairy products next to the condiments?",
+            "(2) Do you keep milk apart?"
+        ]
+    );
+}
