@@ -12,6 +12,7 @@ pub mod fridge;
 pub mod generator;
 pub mod geometry;
 pub mod learner;
+pub mod llm;
 pub mod plan;
 pub mod preference;
 pub mod question;

@@ -1,0 +1,581 @@
+//! The Chat Completions client: one `POST {url}/chat/completions` per call, in the dialect the
+//! config names, through the cache, the bound on requests in flight, and retries for timeouts,
+//! 429 and 5xx (401, 403, 404 and other 4xx fail at once, saying what to fix). On top of single
+//! calls: `ask_json` (read and check a JSON answer, re-asking at most twice with the problem fed
+//! back) and `p_yes` (log-probabilities, else k sampled answers). Every text that came from the
+//! server is scrubbed of the API key before it reaches an error or a log line.
+
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value, json};
+
+use super::cache::Cache;
+use super::config::{LlmConfig, StructuredOutput};
+use super::error::excerpt;
+use super::limit::{CancellationToken, Limiter};
+use super::logprobs::{TokenLogprobs, p_yes_from_logprobs, p_yes_from_samples, tokens_of, yes_or_no};
+use super::prompts::Prompts;
+use super::reader::read_json;
+use super::retry::{Backoff, Sleep, TokioSleep, retry_after};
+use super::usage::{RoleUsage, Usage, estimate_tokens};
+use super::{LlmError, Role};
+
+/// How much of a model's or server's text an error quotes.
+const EXCERPT: usize = 160;
+/// Asks per JSON answer: the first and at most two re-asks.
+pub const MAX_ASKS: u32 = 3;
+
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Message {
+    pub role: String,
+    pub content: String,
+}
+
+impl Message {
+    pub fn system(content: impl Into<String>) -> Message {
+        Message { role: "system".into(), content: content.into() }
+    }
+    pub fn user(content: impl Into<String>) -> Message {
+        Message { role: "user".into(), content: content.into() }
+    }
+    pub fn assistant(content: impl Into<String>) -> Message {
+        Message { role: "assistant".into(), content: content.into() }
+    }
+}
+
+/// One call: the role decides the model, the length cap and the temperature (from the config);
+/// the rest is per call.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChatRequest {
+    pub role: Role,
+    pub messages: Vec<Message>,
+    /// The answer's JSON schema, sent as `response_format` when the config allows.
+    pub schema: Option<Value>,
+    pub logprobs: bool,
+    /// Distinguishes samples of the same request (and seeds servers that take one).
+    pub seed: Option<u64>,
+}
+
+impl ChatRequest {
+    pub fn new(role: Role, messages: Vec<Message>) -> ChatRequest {
+        ChatRequest { role, messages, schema: None, logprobs: false, seed: None }
+    }
+
+    pub fn with_schema(mut self, schema: Option<Value>) -> ChatRequest {
+        self.schema = schema;
+        self
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChatResponse {
+    pub content: String,
+    pub finish_reason: Option<String>,
+    /// The answer's tokens with their alternatives, when asked for and sent.
+    pub logprobs: Option<Vec<TokenLogprobs>>,
+    /// What this call cost (zero calls when it came from the cache).
+    pub usage: RoleUsage,
+}
+
+/// P(yes) and how it was found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PYes {
+    pub p: f64,
+    pub source: PYesSource,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PYesSource {
+    Logprobs,
+    /// Estimated from this many answers that said yes or no.
+    Samples(usize),
+}
+
+/// A shared handle: clones share the HTTP connections, the cache, the bound on requests in
+/// flight and the usage meter.
+#[derive(Clone)]
+pub struct LlmClient {
+    inner: Arc<Inner>,
+    limiter: Limiter,
+}
+
+struct Inner {
+    http: reqwest::Client,
+    config: LlmConfig,
+    cache: Option<Cache>,
+    usage: Mutex<Usage>,
+    sleep: Arc<dyn Sleep>,
+    backoff: Backoff,
+    prompts: Prompts,
+}
+
+impl std::fmt::Debug for LlmClient {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LlmClient").field("config", &self.inner.config).field("limiter", &self.limiter).finish()
+    }
+}
+
+/// Why one try failed, before deciding whether to try again.
+enum Failure {
+    Timeout,
+    /// A status other than 2xx, with its (scrubbed) body.
+    Status {
+        status: u16,
+        retry_after: Option<Duration>,
+        body: String,
+    },
+    /// Not worth another try: the error as the operator will see it.
+    Final(LlmError),
+}
+
+impl LlmClient {
+    pub fn new(config: LlmConfig) -> Result<LlmClient, LlmError> {
+        config.check()?;
+        let http = reqwest::Client::builder()
+            .timeout(config.timeout)
+            .connect_timeout(config.connect_timeout)
+            .user_agent(concat!("apricot/", env!("CARGO_PKG_VERSION")))
+            .build()
+            .map_err(|e| {
+                LlmError::configuration(format!("cannot set up HTTP: {e}"), "check the TLS setup of this machine")
+            })?;
+        let cache = config.cache_dir.clone().map(Cache::new);
+        let limiter = Limiter::new(config.max_in_flight);
+        let inner = Inner {
+            http,
+            cache,
+            usage: Mutex::new(Usage::default()),
+            sleep: Arc::new(TokioSleep),
+            backoff: Backoff::unseeded(Duration::from_millis(500), Duration::from_secs(8)),
+            prompts: Prompts::builtin(),
+            config,
+        };
+        Ok(LlmClient { inner: Arc::new(inner), limiter })
+    }
+
+    /// Waits between retries through `sleep`, with this backoff: tests record instead of waiting.
+    /// Call before cloning the client.
+    pub fn with_waits(mut self, sleep: Arc<dyn Sleep>, backoff: Backoff) -> LlmClient {
+        let inner = Arc::get_mut(&mut self.inner).expect("with_waits is called before the client is shared");
+        inner.sleep = sleep;
+        inner.backoff = backoff;
+        self
+    }
+
+    /// The same client, its calls stopped by `token` (the bound on requests stays shared).
+    pub fn with_cancellation(&self, token: CancellationToken) -> LlmClient {
+        LlmClient { inner: self.inner.clone(), limiter: self.limiter.with_token(token) }
+    }
+
+    pub fn config(&self) -> &LlmConfig {
+        &self.inner.config
+    }
+
+    pub fn prompts(&self) -> &Prompts {
+        &self.inner.prompts
+    }
+
+    pub fn limiter(&self) -> &Limiter {
+        &self.limiter
+    }
+
+    /// What the calls made through this client and its clones cost so far.
+    pub fn usage(&self) -> Usage {
+        self.inner.usage.lock().expect("no panic while holding the lock").clone()
+    }
+
+    fn record(&self, role: Role, usage: RoleUsage) {
+        self.inner.usage.lock().expect("no panic while holding the lock").record(role, usage);
+    }
+
+    /// `text` with the API key cut out, for anything the server or model said.
+    fn scrub(&self, text: &str) -> String {
+        match &self.inner.config.api_key {
+            Some(key) if !key.expose().is_empty() => text.replace(key.expose(), "<redacted>"),
+            _ => text.to_string(),
+        }
+    }
+
+    /// The request body, exactly as sent and as the cache keys it.
+    pub fn body(&self, req: &ChatRequest) -> Value {
+        let config = &self.inner.config;
+        let mut body = Map::new();
+        body.insert("model".into(), json!(config.model_for(req.role)));
+        body.insert("messages".into(), json!(req.messages));
+        if let Some(t) = config.temperature_for(req.role) {
+            body.insert("temperature".into(), json!(t));
+        }
+        body.insert(config.max_tokens_field.name().into(), json!(config.max_tokens_for(req.role)));
+        if let Some(schema) = &req.schema {
+            let format = match config.structured_output {
+                StructuredOutput::JsonSchema => Some(
+                    json!({"type": "json_schema", "json_schema": {"name": req.role.name(), "schema": schema, "strict": true}}),
+                ),
+                StructuredOutput::JsonObjectSchema => Some(json!({"type": "json_object", "schema": schema})),
+                StructuredOutput::JsonObject => Some(json!({"type": "json_object"})),
+                StructuredOutput::Off => None,
+            };
+            if let Some(format) = format {
+                body.insert("response_format".into(), format);
+            }
+        }
+        if req.logprobs {
+            body.insert("logprobs".into(), json!(true));
+            body.insert("top_logprobs".into(), json!(config.top_logprobs));
+        }
+        if let Some(seed) = req.seed {
+            body.insert("seed".into(), json!(seed));
+        }
+        for (k, v) in &config.extra {
+            body.insert(k.clone(), v.clone());
+        }
+        Value::Object(body)
+    }
+
+    /// One answer: from the cache, else from the server (with retries), then cached.
+    pub async fn chat(&self, req: &ChatRequest) -> Result<ChatResponse, LlmError> {
+        let body = self.body(req);
+        let role = req.role;
+        if let Some(cached) = self.inner.cache.as_ref().and_then(|c| c.get(&body)) {
+            let usage = RoleUsage { cache_hits: 1, ..RoleUsage::default() };
+            self.record(role, usage);
+            tracing::debug!(role = %role, "llm answer from the cache");
+            return self.response(role, &cached, req, usage);
+        }
+        let (answer, mut usage) = self.send(role, &body).await?;
+        self.count_tokens(&answer, req, &mut usage);
+        self.record(role, usage);
+        let response = self.response(role, &answer, req, usage)?;
+        if let Some(cache) = &self.inner.cache
+            && let Err(e) = cache.put(&body, &answer)
+        {
+            tracing::warn!(role = %role, dir = %cache.dir().display(), "cannot write the llm cache: {e}");
+        }
+        Ok(response)
+    }
+
+    /// Tokens from the answer's `usage`, else estimated from the text (and marked).
+    fn count_tokens(&self, answer: &Value, req: &ChatRequest, usage: &mut RoleUsage) {
+        let reported = |field: &str| answer.get("usage").and_then(|u| u.get(field)).and_then(Value::as_u64);
+        match (reported("prompt_tokens"), reported("completion_tokens")) {
+            (Some(p), Some(c)) => {
+                usage.prompt_tokens = p;
+                usage.completion_tokens = c;
+            }
+            _ => {
+                let prompt: String = req.messages.iter().map(|m| m.content.as_str()).collect();
+                usage.prompt_tokens = estimate_tokens(&prompt);
+                usage.completion_tokens = estimate_tokens(content_of(answer).unwrap_or_default());
+                usage.estimated = 1;
+            }
+        }
+    }
+
+    /// The first choice of a Chat Completions answer; a refusal is an error.
+    fn response(
+        &self,
+        role: Role,
+        answer: &Value,
+        req: &ChatRequest,
+        usage: RoleUsage,
+    ) -> Result<ChatResponse, LlmError> {
+        let url = self.scrub(&self.url());
+        let Some(choice) = answer.get("choices").and_then(|c| c.get(0)) else {
+            let detail = format!("the answer has no choices: {}", excerpt(&self.scrub(&answer.to_string()), EXCERPT));
+            return Err(LlmError::Transport { role, url, detail });
+        };
+        let finish_reason = choice.get("finish_reason").and_then(Value::as_str).map(str::to_string);
+        if let Some(refusal) = choice.get("message").and_then(|m| m.get("refusal")).and_then(Value::as_str) {
+            return Err(LlmError::Refused { role, reason: excerpt(&self.scrub(refusal), EXCERPT) });
+        }
+        if finish_reason.as_deref() == Some("content_filter") {
+            return Err(LlmError::Refused { role, reason: "the server's content filter stopped the answer".into() });
+        }
+        let logprobs = if req.logprobs { choice.get("logprobs").and_then(tokens_of) } else { None };
+        Ok(ChatResponse { content: content_of(answer).unwrap_or_default().to_string(), finish_reason, logprobs, usage })
+    }
+
+    fn url(&self) -> String {
+        format!("{}/chat/completions", self.inner.config.base_url())
+    }
+
+    /// The HTTP exchange with retries: the answer's JSON and what the tries cost in calls and time.
+    async fn send(&self, role: Role, body: &Value) -> Result<(Value, RoleUsage), LlmError> {
+        let config = &self.inner.config;
+        let url = self.url();
+        let mut usage = RoleUsage::default();
+        for tries in 1..=config.max_tries {
+            let started = Instant::now();
+            let outcome = self.limiter.run(role, async { Ok(self.try_once(role, &url, body).await) }).await?;
+            usage.time += started.elapsed();
+            usage.calls += 1;
+            let failure = match outcome {
+                Ok(answer) => {
+                    tracing::debug!(role = %role, tries, ms = started.elapsed().as_millis() as u64, "llm call answered");
+                    return Ok((answer, usage));
+                }
+                Err(Failure::Final(e)) => return Err(self.failed(role, usage, e)),
+                Err(f) => f,
+            };
+            let (wait_for, last) = match &failure {
+                Failure::Status { retry_after: Some(r), .. } if *r > config.max_retry_wait => (Some(*r), true),
+                Failure::Status { retry_after, .. } => (*retry_after, tries == config.max_tries),
+                _ => (None, tries == config.max_tries),
+            };
+            if last {
+                let e = self.give_up(role, failure, tries, wait_for);
+                return Err(self.failed(role, usage, e));
+            }
+            let wait = self.inner.backoff.delay(tries, wait_for);
+            tracing::warn!(role = %role, tries, wait_ms = wait.as_millis() as u64, "llm call failed ({}); trying again", summary(&failure));
+            usage.retries += 1;
+            let sleep = self.inner.sleep.sleep(wait);
+            let waited = self.limiter.unless_cancelled(role, async {
+                sleep.await;
+                Ok(())
+            });
+            waited.await.inspect_err(|_| self.record(role, usage))?;
+        }
+        unreachable!("the last try returns")
+    }
+
+    /// Records what a failed call cost and passes its error on.
+    fn failed(&self, role: Role, usage: RoleUsage, e: LlmError) -> LlmError {
+        self.record(role, usage);
+        tracing::warn!(role = %role, "llm call failed: {e}");
+        e
+    }
+
+    async fn try_once(&self, role: Role, url: &str, body: &Value) -> Result<Value, Failure> {
+        let mut request = self.inner.http.post(url).header("content-type", "application/json").body(body.to_string());
+        if let Some(key) = &self.inner.config.api_key {
+            let mut value =
+                reqwest::header::HeaderValue::from_str(&format!("Bearer {}", key.expose())).map_err(|_| {
+                    Failure::Final(LlmError::configuration(
+                        "the API key holds characters a header cannot carry",
+                        "check APRICOT_LLM_KEY (or api_key in the config file) for stray spaces or quotes",
+                    ))
+                })?;
+            value.set_sensitive(true);
+            request = request.header(reqwest::header::AUTHORIZATION, value);
+        }
+        let response = request.send().await.map_err(|e| self.transport(role, url, &e))?;
+        let status = response.status().as_u16();
+        let retry_after = retry_after(response.headers());
+        let text = response.text().await.map_err(|e| self.transport(role, url, &e))?;
+        let text = self.scrub(&text);
+        if !(200..300).contains(&status) {
+            // Worth another try: the server timing out (408), rate limits that pass, and its own
+            // failures. Everything else needs the operator.
+            let passing = status == 408 || status >= 500 || (status == 429 && !quota_exhausted(&text));
+            return Err(match passing {
+                true => Failure::Status { status, retry_after, body: text },
+                false => Failure::Final(self.status_error(role, status, &text)),
+            });
+        }
+        serde_json::from_str(&text).map_err(|_| {
+            let detail = format!("the server's answer is not Chat Completions JSON: \"{}\"", excerpt(&text, EXCERPT));
+            Failure::Final(LlmError::Transport { role, url: self.scrub(url), detail })
+        })
+    }
+
+    fn transport(&self, role: Role, url: &str, e: &reqwest::Error) -> Failure {
+        if e.is_timeout() {
+            return Failure::Timeout;
+        }
+        let mut detail = e.to_string();
+        let mut source = std::error::Error::source(e);
+        while let Some(s) = source {
+            detail = format!("{detail}: {s}");
+            source = s.source();
+        }
+        let fix = if e.is_connect() { " (is the server running, and is the URL right?)" } else { "" };
+        Failure::Final(LlmError::Transport {
+            role,
+            url: self.scrub(url),
+            detail: format!("{}{fix}", self.scrub(&detail)),
+        })
+    }
+
+    /// The error for a failure that is worth retrying when no try is left, or when the server
+    /// asks for a longer wait than allowed.
+    fn give_up(&self, role: Role, failure: Failure, tries: u32, retry_after: Option<Duration>) -> LlmError {
+        let url = self.scrub(&self.url());
+        match failure {
+            Failure::Timeout => LlmError::Timeout { role, url, after: self.inner.config.timeout, tries },
+            Failure::Status { status: 429, body, .. } => LlmError::RateLimited {
+                role,
+                quota_exhausted: false,
+                retry_after,
+                tries,
+                detail: server_message(&body),
+            },
+            Failure::Status { status, body, .. } => LlmError::Transport {
+                role,
+                url,
+                detail: format!(
+                    "the server failed with HTTP {status} on {}: {}",
+                    if tries == 1 { "the only try".to_string() } else { format!("each of {tries} tries") },
+                    server_message(&body)
+                ),
+            },
+            Failure::Final(e) => e,
+        }
+    }
+
+    /// Sends `req` and reads its answer as JSON checked by `check`; an unusable answer is sent
+    /// back with the problem, at most twice. Still unusable: `InvalidOutput` naming the role.
+    pub async fn ask_json<T>(
+        &self,
+        mut req: ChatRequest,
+        check: impl Fn(&Value) -> Result<T, String> + Send + Sync,
+    ) -> Result<T, LlmError> {
+        let mut last = (String::new(), String::new());
+        for asks in 1..=MAX_ASKS {
+            let response = self.chat(&req).await?;
+            let problem = match read_json(&response.content) {
+                Ok(v) => match check(&v) {
+                    Ok(t) => return Ok(t),
+                    Err(p) => p,
+                },
+                Err(e) if response.finish_reason.as_deref() == Some("length") => {
+                    format!("{e}; the answer was cut off at the length limit, so keep it shorter")
+                }
+                Err(e) => e.0,
+            };
+            tracing::info!(role = %req.role, asks, "llm answer unusable: {}", self.scrub(&problem));
+            if asks < MAX_ASKS {
+                req.messages.push(Message::assistant(response.content.clone()));
+                req.messages.push(self.inner.prompts.reask(&problem)?);
+            }
+            last = (problem, response.content);
+        }
+        Err(LlmError::InvalidOutput {
+            role: req.role,
+            problem: self.scrub(&last.0),
+            excerpt: excerpt(&self.scrub(&last.1), EXCERPT),
+            asks: MAX_ASKS,
+        })
+    }
+
+    /// P(yes) for a likelihood prompt: from the first answer token's log-probabilities when the
+    /// server sends them, else from `likelihood_samples` sampled answers (seeds 1..=k).
+    pub async fn p_yes(&self, messages: Vec<Message>) -> Result<PYes, LlmError> {
+        let config = &self.inner.config;
+        let mut req = ChatRequest::new(Role::Likelihood, messages);
+        let mut first_answer = None;
+        if config.logprobs {
+            req.logprobs = true;
+            let response = self.chat(&req).await?;
+            if let Some(p) = response.logprobs.as_deref().and_then(p_yes_from_logprobs) {
+                return Ok(PYes { p, source: PYesSource::Logprobs });
+            }
+            first_answer = Some(response.content);
+            req.logprobs = false;
+        }
+        let k = config.likelihood_samples;
+        let samples = (1..=k as u64).map(|seed| {
+            let req = ChatRequest { seed: Some(seed), ..req.clone() };
+            async move { self.chat(&req).await }
+        });
+        let mut answers: Vec<String> = first_answer.into_iter().collect();
+        for response in futures::future::join_all(samples).await {
+            answers.push(response?.content);
+        }
+        let said: Vec<Option<bool>> = answers.iter().map(|a| yes_or_no(a)).collect();
+        match p_yes_from_samples(&said) {
+            Some(p) => Ok(PYes { p, source: PYesSource::Samples(said.iter().flatten().count()) }),
+            None => Err(LlmError::InvalidOutput {
+                role: Role::Likelihood,
+                problem: format!("none of {} answers began with yes or no", answers.len()),
+                excerpt: excerpt(&self.scrub(answers.last().map_or("", String::as_str)), EXCERPT),
+                asks: answers.len() as u32,
+            }),
+        }
+    }
+
+    /// The error for a status that no retry can fix: what to change, by status.
+    fn status_error(&self, role: Role, status: u16, body: &str) -> LlmError {
+        let config = &self.inner.config;
+        let url = self.scrub(&self.url());
+        let model = config.model_for(role);
+        let said = server_message(body);
+        let lower = body.to_lowercase();
+        match status {
+            401 => {
+                let problem = format!("the server at {url} refused the API key (HTTP 401)");
+                match config.api_key {
+                    None => LlmError::configuration(
+                        problem,
+                        "no key was sent: set APRICOT_LLM_KEY (or api_key in the LLM config file)",
+                    ),
+                    Some(_) => LlmError::configuration(
+                        problem,
+                        "set APRICOT_LLM_KEY (or api_key in the LLM config file) to a valid key for this server",
+                    ),
+                }
+            }
+            403 => LlmError::configuration(
+                format!("the API key may not use model '{model}' at {url} (HTTP 403)"),
+                "check the key's permissions, or choose another model (APRICOT_LLM_MODEL, or model in the LLM config file)",
+            ),
+            404 if lower.contains("model") => LlmError::configuration(
+                format!("the server at {url} has no model '{model}' (HTTP 404: {said})"),
+                "set APRICOT_LLM_MODEL (or model, or [roles.NAME] model in the LLM config file) to a model the server serves",
+            ),
+            404 => LlmError::configuration(
+                format!("{url} does not exist (HTTP 404: {said})"),
+                "check APRICOT_LLM_URL: it is the base URL up to and including /v1 (OpenAI, vLLM, llama.cpp and Ollama all serve /v1/chat/completions)",
+            ),
+            429 => LlmError::RateLimited { role, quota_exhausted: true, retry_after: None, tries: 1, detail: said },
+            _ => {
+                let fix = if lower.contains("max_tokens") || lower.contains("max_completion_tokens") {
+                    "set max_tokens_field in the LLM config file to the other name (max_tokens or max_completion_tokens)"
+                } else if lower.contains("response_format") || lower.contains("json_schema") || lower.contains("schema")
+                {
+                    "set structured_output in the LLM config file to another form, or to \"off\""
+                } else if lower.contains("logprobs") {
+                    "set logprobs = false in the LLM config file: P(yes) is then estimated from sampled answers"
+                } else {
+                    "check the request fields in the LLM config file ([extra] is sent as is)"
+                };
+                LlmError::configuration(
+                    format!("the server at {url} rejected the request (HTTP {status}: {said})"),
+                    fix,
+                )
+            }
+        }
+    }
+}
+
+/// The text of a Chat Completions answer's first choice.
+fn content_of(answer: &Value) -> Option<&str> {
+    answer.get("choices")?.get(0)?.get("message")?.get("content")?.as_str()
+}
+
+/// The server's own message in an error body (`{"error": {"message": ...}}` or `{"error": "..."}`),
+/// else the start of the body.
+fn server_message(body: &str) -> String {
+    let parsed: Option<Value> = serde_json::from_str(body).ok();
+    let error = parsed.as_ref().and_then(|v| v.get("error"));
+    let message = error.and_then(|e| e.get("message").and_then(Value::as_str).or_else(|| e.as_str()));
+    excerpt(message.unwrap_or(body), EXCERPT)
+}
+
+/// A used-up quota, as OpenAI and others say it: waiting for it will not help.
+fn quota_exhausted(body: &str) -> bool {
+    let lower = body.to_lowercase();
+    lower.contains("insufficient_quota")
+        || lower.contains("exceeded your current quota")
+        || lower.contains("quota exceeded")
+}
+
+fn summary(f: &Failure) -> String {
+    match f {
+        Failure::Timeout => "timed out".into(),
+        Failure::Status { status, .. } => format!("HTTP {status}"),
+        Failure::Final(e) => e.to_string(),
+    }
+}
