@@ -442,7 +442,7 @@ max_tokens = 4096
         assert_eq!(c.model_for(Role::Propose), "big");
         assert_eq!(c.model_for(Role::Score), "env-model");
         assert_eq!(c.max_tokens_for(Role::Propose), 4096);
-        assert_eq!(c.max_tokens_for(Role::Likelihood), 1);
+        assert_eq!(c.max_tokens_for(Role::Likelihood), 3);
         assert_eq!(c.max_tokens_field.name(), "max_completion_tokens");
         assert_eq!(c.structured_output, StructuredOutput::Off);
         assert_eq!(c.temperature, None);

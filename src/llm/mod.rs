@@ -70,14 +70,15 @@ impl Role {
     }
 
     /// Room for the answer unless the config says otherwise: proposals and plans think aloud
-    /// before their JSON; a likelihood needs only its first token.
+    /// before their JSON; a likelihood needs only its first word (three tokens leave room for a
+    /// blank or a quote before it).
     pub fn default_max_tokens(self) -> u32 {
         match self {
             Role::Propose => 2048,
             Role::Plan | Role::Score => 1024,
             Role::Questions | Role::Read => 512,
             Role::User => 256,
-            Role::Likelihood => 1,
+            Role::Likelihood => 3,
         }
     }
 }

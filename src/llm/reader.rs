@@ -43,20 +43,23 @@ pub fn read_json(text: &str) -> Result<Value, ReadError> {
     Err(ReadError(first_error.unwrap_or_else(|| "the answer holds no JSON object or array".into())))
 }
 
-/// The contents of each ``` fence (with or without a language tag), in order.
+/// The contents of each ``` fence (with or without a language tag), in order. Fences are
+/// lines of their own, so a string that holds three backticks does not end one.
 fn fenced_blocks(text: &str) -> Vec<&str> {
     let mut blocks = Vec::new();
-    let mut rest = text;
-    while let Some(open) = rest.find("```") {
-        let after = &rest[open + 3..];
-        let body_start = after.find('\n').map_or(after.len(), |i| i + 1);
-        let body = &after[body_start..];
-        let Some(close) = body.find("```") else {
-            blocks.push(body);
-            break;
-        };
-        blocks.push(&body[..close]);
-        rest = &body[close + 3..];
+    let mut open: Option<usize> = None;
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        if line.trim_start().starts_with("```") {
+            match open.take() {
+                Some(body) => blocks.push(&text[body..offset]),
+                None => open = Some(offset + line.len()),
+            }
+        }
+        offset += line.len();
+    }
+    if let Some(body) = open {
+        blocks.push(&text[body..]);
     }
     blocks
 }
@@ -405,6 +408,9 @@ mod tests {
         // Prose with brackets before the JSON, and a broken first attempt.
         assert_eq!(read_json("See [note] and {bad} then [\"x\"]"), Ok(json!(["x"])));
         assert_eq!(read_json("a quote ' in prose {\"k\": 1}"), Ok(json!({"k": 1})));
+        // Three backticks inside a string neither open nor close a fence.
+        assert_eq!(read_json("```json\n[\n  [],\n  \"```\"\n]\n```"), Ok(json!([[], "```"])));
+        assert_eq!(read_json("So [[], \"```\"] it is"), Ok(json!([[], "```"])));
     }
 
     #[test]
