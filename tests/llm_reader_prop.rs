@@ -53,6 +53,14 @@ fn read_everything(v: &Value) {
 }
 
 proptest! {
+    // The search is cheap: 1024 cases a property by default (PROPTEST_CASES overrides), and
+    // failures are reported, not stored, as in tests/parsers_prop.rs.
+    #![proptest_config(ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES").ok().and_then(|n| n.parse().ok()).unwrap_or(1024),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
     #[test]
     fn any_text_reads_without_panicking(text in any::<String>()) {
         if let Ok(v) = read_json(&text) {
