@@ -13,6 +13,8 @@ use apricot::llm::error::ErrorKind;
 use apricot::llm::fault::{FaultServer, Reply};
 use apricot::llm::reader::{read_plan, read_questions};
 use apricot::llm::retry::{Backoff, RecordedSleeps};
+use serde_json::Value;
+
 use apricot::llm::{ApiKey, LlmClient, LlmConfig, LlmError, MaxTokensField, Message, Role, StructuredOutput};
 
 const KEY: &str = "sk-planted-0123456789abcdef";
@@ -205,6 +207,15 @@ async fn a_server_that_hangs_times_out_on_each_of_three_tries() {
 }
 
 #[tokio::test]
+async fn a_server_side_timeout_counts_as_a_timeout() {
+    let server = FaultServer::start([Reply::status(408, ""), Reply::status(408, ""), Reply::status(408, "")]).await;
+    let (client, sleeps) = client_of(config(&server.url()));
+    let e = client.chat(&ask(Role::Score)).await.unwrap_err();
+    assert!(matches!(e, LlmError::Timeout { tries: 3, .. }), "{e:?}");
+    assert_eq!((server.count(), sleeps.waits().len()), (3, 2));
+}
+
+#[tokio::test]
 async fn a_connection_cut_mid_body_is_a_transport_error() {
     let server = FaultServer::start([Reply::ResetMidBody, Reply::text(GOOD)]).await;
     let (client, _) = client_of(config(&server.url()));
@@ -326,6 +337,52 @@ async fn the_request_speaks_the_configured_dialect() {
     llama.chat(&ask(Role::Score).with_schema(schema)).await.unwrap();
     assert_eq!(server.requests()[2].body["response_format"]["type"], "json_object");
     assert!(server.requests()[2].body["response_format"]["schema"].is_object());
+}
+
+#[tokio::test]
+async fn a_server_that_rejects_the_schema_form_gets_a_less_exact_one() {
+    // llama-cpp-python answers a json_schema response_format with HTTP 500 and this message.
+    let rejected = r#"{"error": {"message": "response_format.type: Input should be 'text' or 'json_object'"}}"#;
+    let server = FaultServer::start([Reply::status(500, rejected), Reply::text(GOOD), Reply::text(GOOD)]).await;
+    let (client, sleeps) = client_of(config(&server.url()));
+    let schema = apricot::llm::reader::schema(Role::Questions, &[]);
+    client.ask_json(ask(Role::Questions).with_schema(schema.clone()), |v| read_questions(v, 2)).await.unwrap();
+    client.ask_json(ask(Role::Questions).with_schema(schema.clone()), |v| read_questions(v, 2)).await.unwrap();
+    let formats: Vec<Value> = server.requests().iter().map(|r| r.body["response_format"]["type"].clone()).collect();
+    assert_eq!(formats, ["json_schema", "json_object", "json_object"]);
+    assert!(sleeps.waits().is_empty(), "a rejected form is not retried as it was");
+    assert_eq!(client.structured_output(), StructuredOutput::JsonObjectSchema);
+
+    // A server that takes no response_format at all ends up with none.
+    let server = FaultServer::start([
+        Reply::status(400, rejected),
+        Reply::status(400, rejected),
+        Reply::status(400, rejected),
+        Reply::text(GOOD),
+    ])
+    .await;
+    let (client, _) = client_of(config(&server.url()));
+    client.ask_json(ask(Role::Questions).with_schema(schema), |v| read_questions(v, 2)).await.unwrap();
+    assert_eq!(server.count(), 4);
+    assert!(server.requests()[3].body.get("response_format").is_none());
+    assert_eq!(client.structured_output(), StructuredOutput::Off);
+
+    // The cache remembers the rejection too: a rerun asks nothing, not even the rejected form.
+    let dir = temp_dir("rejected-format");
+    let server = FaultServer::start([Reply::status(500, rejected), Reply::text(GOOD)]).await;
+    let (client, _) = client_of(LlmConfig { cache_dir: Some(dir.clone()), ..config(&server.url()) });
+    questions_with_schema(&client).await;
+    assert_eq!(server.count(), 2);
+    let rerun = FaultServer::start(Vec::<Reply>::new()).await;
+    let (client, _) = client_of(LlmConfig { cache_dir: Some(dir.clone()), ..config(&rerun.url()) });
+    questions_with_schema(&client).await;
+    assert_eq!((rerun.count(), client.structured_output()), (0, StructuredOutput::JsonObjectSchema));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+async fn questions_with_schema(client: &LlmClient) {
+    let schema = apricot::llm::reader::schema(Role::Questions, &[]);
+    client.ask_json(ask(Role::Questions).with_schema(schema), |v| read_questions(v, 2)).await.unwrap();
 }
 
 fn temp_dir(name: &str) -> std::path::PathBuf {

@@ -5,6 +5,7 @@
 //! back) and `p_yes` (log-probabilities, else k sampled answers). Every text that came from the
 //! server is scrubbed of the API key before it reaches an error or a log line.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -109,7 +110,22 @@ struct Inner {
     sleep: Arc<dyn Sleep>,
     backoff: Backoff,
     prompts: Prompts,
+    /// Index into `FORMATS` of the structured-output form in use: it starts at the configured
+    /// one and moves down when the server rejects it.
+    format: AtomicUsize,
 }
+
+/// The cache's record that the server rejected a request's `response_format` (never a field of
+/// a Chat Completions answer).
+const REJECTED_FORMAT: &str = "apricot_rejected_response_format";
+
+/// Structured-output forms from the most to the least exact.
+const FORMATS: [StructuredOutput; 4] = [
+    StructuredOutput::JsonSchema,
+    StructuredOutput::JsonObjectSchema,
+    StructuredOutput::JsonObject,
+    StructuredOutput::Off,
+];
 
 impl std::fmt::Debug for LlmClient {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -128,6 +144,14 @@ enum Failure {
     },
     /// Not worth another try: the error as the operator will see it.
     Final(LlmError),
+    /// The server rejected the request's `response_format`.
+    FormatRejected(LlmError),
+}
+
+/// What the HTTP exchange came to, short of an error.
+enum Sent {
+    Answer(Value, RoleUsage),
+    FormatRejected(LlmError),
 }
 
 impl LlmClient {
@@ -150,6 +174,7 @@ impl LlmClient {
             sleep: Arc::new(TokioSleep),
             backoff: Backoff::unseeded(Duration::from_millis(500), Duration::from_secs(8)),
             prompts: Prompts::builtin(),
+            format: AtomicUsize::new(FORMATS.iter().position(|f| *f == config.structured_output).unwrap_or(0)),
             config,
         };
         Ok(LlmClient { inner: Arc::new(inner), limiter })
@@ -209,7 +234,7 @@ impl LlmClient {
         }
         body.insert(config.max_tokens_field.name().into(), json!(config.max_tokens_for(req.role)));
         if let Some(schema) = &req.schema {
-            let format = match config.structured_output {
+            let format = match self.structured_output() {
                 StructuredOutput::JsonSchema => Some(
                     json!({"type": "json_schema", "json_schema": {"name": req.role.name(), "schema": schema, "strict": true}}),
                 ),
@@ -234,26 +259,71 @@ impl LlmClient {
         Value::Object(body)
     }
 
-    /// One answer: from the cache, else from the server (with retries), then cached.
-    pub async fn chat(&self, req: &ChatRequest) -> Result<ChatResponse, LlmError> {
-        let body = self.body(req);
-        let role = req.role;
-        if let Some(cached) = self.inner.cache.as_ref().and_then(|c| c.get(&body)) {
-            let usage = RoleUsage { cache_hits: 1, ..RoleUsage::default() };
-            self.record(role, usage);
-            tracing::debug!(role = %role, "llm answer from the cache");
-            return self.response(role, &cached, req, usage);
+    /// The structured-output form requests are sent with now.
+    pub fn structured_output(&self) -> StructuredOutput {
+        FORMATS[self.inner.format.load(Ordering::Relaxed)]
+    }
+
+    /// Moves to the next less exact structured-output form; false when there is none left.
+    fn downgrade_format(&self, role: Role, rejected: usize) -> bool {
+        let next = rejected + 1;
+        if next >= FORMATS.len() {
+            return false;
         }
-        let (answer, mut usage) = self.send(role, &body).await?;
+        // Another call may have moved already: then this one just uses the new form.
+        let _ = self.inner.format.compare_exchange(rejected, next, Ordering::Relaxed, Ordering::Relaxed);
+        tracing::warn!(role = %role, "the server rejected response_format as {:?}; trying {:?}", FORMATS[rejected], self.structured_output());
+        true
+    }
+
+    /// One answer: from the cache, else from the server (with retries), then cached. A server
+    /// that rejects the structured-output form gets the next less exact one, down to none.
+    pub async fn chat(&self, req: &ChatRequest) -> Result<ChatResponse, LlmError> {
+        let role = req.role;
+        let (body, answer, mut usage) = loop {
+            let format = self.inner.format.load(Ordering::Relaxed);
+            let body = self.body(req);
+            let cached = self.inner.cache.as_ref().and_then(|c| c.get(&body));
+            let sent = match cached {
+                // The server rejected exactly this request's format before: learn it again for free.
+                Some(answer) if answer.get(REJECTED_FORMAT).is_some() => {
+                    let problem = answer[REJECTED_FORMAT].as_str().unwrap_or_default().to_string();
+                    Sent::FormatRejected(LlmError::configuration(
+                        problem,
+                        "set structured_output in the LLM config file",
+                    ))
+                }
+                Some(answer) => {
+                    let usage = RoleUsage { cache_hits: 1, ..RoleUsage::default() };
+                    self.record(role, usage);
+                    tracing::debug!(role = %role, "llm answer from the cache");
+                    return self.response(role, &answer, req, usage);
+                }
+                None => self.send(role, &body).await?,
+            };
+            match sent {
+                Sent::Answer(answer, usage) => break (body, answer, usage),
+                Sent::FormatRejected(e) => {
+                    self.store(role, &body, &json!({ REJECTED_FORMAT: e.to_string() }));
+                    if !self.downgrade_format(role, format) {
+                        return Err(e);
+                    }
+                }
+            }
+        };
         self.count_tokens(&answer, req, &mut usage);
         self.record(role, usage);
         let response = self.response(role, &answer, req, usage)?;
+        self.store(role, &body, &answer);
+        Ok(response)
+    }
+
+    fn store(&self, role: Role, body: &Value, answer: &Value) {
         if let Some(cache) = &self.inner.cache
-            && let Err(e) = cache.put(&body, &answer)
+            && let Err(e) = cache.put(body, answer)
         {
             tracing::warn!(role = %role, dir = %cache.dir().display(), "cannot write the llm cache: {e}");
         }
-        Ok(response)
     }
 
     /// Tokens from the answer's `usage`, else estimated from the text (and marked).
@@ -302,7 +372,7 @@ impl LlmClient {
     }
 
     /// The HTTP exchange with retries: the answer's JSON and what the tries cost in calls and time.
-    async fn send(&self, role: Role, body: &Value) -> Result<(Value, RoleUsage), LlmError> {
+    async fn send(&self, role: Role, body: &Value) -> Result<Sent, LlmError> {
         let config = &self.inner.config;
         let url = self.url();
         let mut usage = RoleUsage::default();
@@ -314,9 +384,10 @@ impl LlmClient {
             let failure = match outcome {
                 Ok(answer) => {
                     tracing::debug!(role = %role, tries, ms = started.elapsed().as_millis() as u64, "llm call answered");
-                    return Ok((answer, usage));
+                    return Ok(Sent::Answer(answer, usage));
                 }
                 Err(Failure::Final(e)) => return Err(self.failed(role, usage, e)),
+                Err(Failure::FormatRejected(e)) => return Ok(Sent::FormatRejected(self.failed(role, usage, e))),
                 Err(f) => f,
             };
             let (wait_for, last) = match &failure {
@@ -367,6 +438,12 @@ impl LlmClient {
         let text = response.text().await.map_err(|e| self.transport(role, url, &e))?;
         let text = self.scrub(&text);
         if !(200..300).contains(&status) {
+            let lower = text.to_lowercase();
+            if body.get("response_format").is_some()
+                && (lower.contains("response_format") || lower.contains("json_schema"))
+            {
+                return Err(Failure::FormatRejected(self.status_error(role, status, &text)));
+            }
             // Worth another try: the server timing out (408), rate limits that pass, and its own
             // failures. Everything else needs the operator.
             let passing = status == 408 || status >= 500 || (status == 429 && !quota_exhausted(&text));
@@ -404,7 +481,9 @@ impl LlmClient {
     fn give_up(&self, role: Role, failure: Failure, tries: u32, retry_after: Option<Duration>) -> LlmError {
         let url = self.scrub(&self.url());
         match failure {
-            Failure::Timeout => LlmError::Timeout { role, url, after: self.inner.config.timeout, tries },
+            Failure::Timeout | Failure::Status { status: 408, .. } => {
+                LlmError::Timeout { role, url, after: self.inner.config.timeout, tries }
+            }
             Failure::Status { status: 429, body, .. } => LlmError::RateLimited {
                 role,
                 quota_exhausted: false,
@@ -421,7 +500,7 @@ impl LlmClient {
                     server_message(&body)
                 ),
             },
-            Failure::Final(e) => e,
+            Failure::Final(e) | Failure::FormatRejected(e) => e,
         }
     }
 
@@ -576,6 +655,6 @@ fn summary(f: &Failure) -> String {
     match f {
         Failure::Timeout => "timed out".into(),
         Failure::Status { status, .. } => format!("HTTP {status}"),
-        Failure::Final(e) => e.to_string(),
+        Failure::Final(e) | Failure::FormatRejected(e) => e.to_string(),
     }
 }

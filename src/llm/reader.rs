@@ -328,7 +328,8 @@ pub fn read_questions(v: &Value, max: usize) -> Result<Vec<String>, String> {
 /// A preference in the rule language, from its clauses; `None` when the model said (with an
 /// empty list) that the sentence cannot be put in the rule language: it stays free text.
 pub fn read_rules(v: &Value) -> Result<Option<Preference>, String> {
-    let clauses: Vec<&str> = list(v, "clauses")?.iter().filter_map(|c| text_of(c, "clause")).collect();
+    let clauses: Vec<&str> =
+        list(v, "clauses")?.iter().filter_map(|c| text_of(c, "clause")).filter(|c| !c.is_empty()).collect();
     if clauses.is_empty() {
         return Ok(None);
     }
@@ -496,6 +497,7 @@ mod tests {
         .unwrap()
         .unwrap();
         assert_eq!(read_rules(&json!({"clauses": []})), Ok(None));
+        assert_eq!(read_rules(&json!({"clauses": [""]})), Ok(None));
         assert_eq!(p.rule(Category::Fruits), Some(Rule::General(crate::fridge::GeneralLocation::TopShelf)));
         assert_eq!(p.rule(Category::DairyProducts), Some(Rule::Specific(Location::MiddleLeft)));
         let e = read_rules(&json!({"clauses": ["snacks on the top shelf"]})).unwrap_err();
