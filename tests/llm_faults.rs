@@ -284,6 +284,45 @@ async fn without_logprobs_p_yes_is_estimated_from_sampled_answers() {
 }
 
 #[tokio::test]
+async fn a_server_that_rejects_logprobs_gets_none_and_p_yes_is_sampled() {
+    // llama-cpp-python's words when it runs without --logits_all, with HTTP 500.
+    let rejected = r#"{"error": {"message": "logprobs is not supported for models created with logits_all=False"}}"#;
+    let mut script = vec![Reply::status(500, rejected)];
+    script.extend(["Yes", "No", "Yes", "Yes", "No", "Yes"].map(Reply::text));
+    script.extend(["No"; 5].map(Reply::text));
+    let server = FaultServer::start(script).await;
+    let (client, sleeps) = client_of(config(&server.url()));
+    let p = client.p_yes(vec![Message::user("Would you?")]).await.unwrap();
+    assert_eq!(p.source, PYesSource::Samples(6));
+    assert!((p.p - 4.5 / 7.0).abs() < 1e-9, "{p:?}");
+    assert!(sleeps.waits().is_empty(), "a rejection is not retried as it was");
+    let requests = server.requests();
+    assert_eq!(requests.len(), 7);
+    assert_eq!(requests[0].body["logprobs"], true);
+    assert!(requests[1..].iter().all(|r| r.body.get("logprobs").is_none()));
+    assert!(!client.asks_for_logprobs());
+    // From now on no request asks for them.
+    client.p_yes(vec![Message::user("Would you not?")]).await.unwrap();
+    assert_eq!(server.count(), 12);
+}
+
+#[tokio::test]
+async fn a_role_can_have_its_own_server() {
+    let main = FaultServer::start([Reply::text(GOOD)]).await;
+    let logprobs = FaultServer::start([Reply::text("Yes").with_logprobs(&[("Yes", 0.9), ("No", 0.1)])]).await;
+    let mut both = config(&main.url());
+    both.roles.insert(
+        Role::Likelihood,
+        apricot::llm::config::RoleSettings { url: Some(logprobs.url()), ..Default::default() },
+    );
+    let (client, _) = client_of(both);
+    questions(&client).await.unwrap();
+    let p = client.p_yes(vec![Message::user("Would you?")]).await.unwrap();
+    assert_eq!(p.source, PYesSource::Logprobs);
+    assert_eq!((main.count(), logprobs.count()), (1, 1));
+}
+
+#[tokio::test]
 async fn tokens_come_from_the_servers_usage_or_are_estimated_and_marked() {
     let server = FaultServer::start([Reply::text(GOOD), Reply::text(GOOD).without_usage()]).await;
     let (client, _) = client_of(config(&server.url()));

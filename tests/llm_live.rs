@@ -38,17 +38,32 @@ async fn a_live_model_answers_with_logprobs_and_a_rerun_makes_no_call() {
 
     let asked = ChatRequest { logprobs: true, ..ChatRequest::new(Role::Likelihood, messages.clone()) };
     let response = client.chat(&asked).await.unwrap();
-    let tokens = response.logprobs.expect("the server sends logprobs when asked");
-    let first = tokens.first().expect("at least one token");
-    let top: Vec<String> = first.top.iter().map(|(t, l)| format!("{t:?} {:.3}", l.exp())).collect();
-    say(&format!("answer {:?}; first token {:?}, alternatives: {}", response.content, first.token, top.join(", ")));
-    assert!(!first.top.is_empty(), "top_logprobs are sent");
+    match response.logprobs {
+        Some(tokens) => {
+            let first = tokens.first().expect("at least one token");
+            let top: Vec<String> = first.top.iter().map(|(t, l)| format!("{t:?} {:.3}", l.exp())).collect();
+            say(&format!(
+                "answer {:?}; first token {:?}, alternatives: {}",
+                response.content,
+                first.token,
+                top.join(", ")
+            ));
+            assert!(!first.top.is_empty(), "top_logprobs are sent");
+        }
+        None => {
+            // Only a server that rejected them may send none (then the client stopped asking).
+            assert!(!client.asks_for_logprobs(), "logprobs were asked for and accepted, but none came");
+            say(&format!("answer {:?}; this server takes no logprobs, so P(yes) is sampled", response.content));
+        }
+    }
 
     // The same request through p_yes comes from the cache.
     let p = client.p_yes(messages).await.unwrap();
     say(&format!("P(yes) = {:.3} ({:?})", p.p, p.source));
     assert!((0.0..=1.0).contains(&p.p));
-    assert_eq!(client.usage().role(Role::Likelihood).cache_hits, if p.source == PYesSource::Logprobs { 1 } else { 0 });
+    if p.source == PYesSource::Logprobs {
+        assert_eq!(client.usage().role(Role::Likelihood).cache_hits, 1, "the same request came from the cache");
+    }
 
     // A JSON role: a tiny model may not manage it, and then the reader says so after its re-asks.
     let read = ChatRequest::new(Role::Read, prompts.read(preference).unwrap()).with_schema(schema(Role::Read, &[]));

@@ -5,7 +5,7 @@
 //! back) and `p_yes` (log-probabilities, else k sampled answers). Every text that came from the
 //! server is scrubbed of the API key before it reaches an error or a log line.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -113,11 +113,40 @@ struct Inner {
     /// Index into `FORMATS` of the structured-output form in use: it starts at the configured
     /// one and moves down when the server rejects it.
     format: AtomicUsize,
+    /// Whether likelihood requests still ask for logprobs: off once the server rejects them.
+    logprobs: AtomicBool,
 }
 
-/// The cache's record that the server rejected a request's `response_format` (never a field of
-/// a Chat Completions answer).
-const REJECTED_FORMAT: &str = "apricot_rejected_response_format";
+/// The cache's record that the server rejected a part of a request (never a field of a Chat
+/// Completions answer): `{"apricot_rejected": {"field": ..., "problem": ...}}`.
+const REJECTED: &str = "apricot_rejected";
+
+/// Parts of a request that a server may not take; once it rejects one, the client sends a less
+/// exact form of it, or none.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Feature {
+    ResponseFormat,
+    Logprobs,
+}
+
+impl Feature {
+    const ALL: [Feature; 2] = [Feature::ResponseFormat, Feature::Logprobs];
+
+    fn field(self) -> &'static str {
+        match self {
+            Feature::ResponseFormat => "response_format",
+            Feature::Logprobs => "logprobs",
+        }
+    }
+
+    /// Whether a server's error message (lower-cased) is about this part of the request.
+    fn named_in(self, message: &str) -> bool {
+        match self {
+            Feature::ResponseFormat => message.contains("response_format") || message.contains("json_schema"),
+            Feature::Logprobs => message.contains("logprobs") || message.contains("logits_all"),
+        }
+    }
+}
 
 /// Structured-output forms from the most to the least exact.
 const FORMATS: [StructuredOutput; 4] = [
@@ -144,14 +173,14 @@ enum Failure {
     },
     /// Not worth another try: the error as the operator will see it.
     Final(LlmError),
-    /// The server rejected the request's `response_format`.
-    FormatRejected(LlmError),
+    /// The server does not take this part of the request.
+    Rejected(Feature, LlmError),
 }
 
 /// What the HTTP exchange came to, short of an error.
 enum Sent {
     Answer(Value, RoleUsage),
-    FormatRejected(LlmError),
+    Rejected(Feature, LlmError),
 }
 
 impl LlmClient {
@@ -175,6 +204,7 @@ impl LlmClient {
             backoff: Backoff::unseeded(Duration::from_millis(500), Duration::from_secs(8)),
             prompts: Prompts::builtin(),
             format: AtomicUsize::new(FORMATS.iter().position(|f| *f == config.structured_output).unwrap_or(0)),
+            logprobs: AtomicBool::new(config.logprobs),
             config,
         };
         Ok(LlmClient { inner: Arc::new(inner), limiter })
@@ -246,7 +276,7 @@ impl LlmClient {
                 body.insert("response_format".into(), format);
             }
         }
-        if req.logprobs {
+        if req.logprobs && self.inner.logprobs.load(Ordering::Relaxed) {
             body.insert("logprobs".into(), json!(true));
             body.insert("top_logprobs".into(), json!(config.top_logprobs));
         }
@@ -264,20 +294,37 @@ impl LlmClient {
         FORMATS[self.inner.format.load(Ordering::Relaxed)]
     }
 
-    /// Moves to the next less exact structured-output form; false when there is none left.
-    fn downgrade_format(&self, role: Role, rejected: usize) -> bool {
-        let next = rejected + 1;
-        if next >= FORMATS.len() {
-            return false;
+    /// Whether likelihood requests ask for logprobs (the config's choice, until the server rejects them).
+    pub fn asks_for_logprobs(&self) -> bool {
+        self.inner.logprobs.load(Ordering::Relaxed)
+    }
+
+    /// Sends a less exact form of a rejected part from now on (the next structured-output form,
+    /// no logprobs); false when there is nothing less to send. `format` is the form the rejected
+    /// request used: another call may have moved on already, and then this one just follows.
+    fn do_without(&self, role: Role, feature: Feature, format: usize) -> bool {
+        match feature {
+            Feature::ResponseFormat => {
+                if format + 1 >= FORMATS.len() {
+                    return false;
+                }
+                let _ = self.inner.format.compare_exchange(format, format + 1, Ordering::Relaxed, Ordering::Relaxed);
+            }
+            Feature::Logprobs => self.inner.logprobs.store(false, Ordering::Relaxed),
         }
-        // Another call may have moved already: then this one just uses the new form.
-        let _ = self.inner.format.compare_exchange(rejected, next, Ordering::Relaxed, Ordering::Relaxed);
-        tracing::warn!(role = %role, "the server rejected response_format as {:?}; trying {:?}", FORMATS[rejected], self.structured_output());
+        tracing::warn!(
+            role = %role,
+            "the server rejected {}; from now on: structured output {:?}, logprobs {}",
+            feature.field(),
+            self.structured_output(),
+            self.asks_for_logprobs()
+        );
         true
     }
 
     /// One answer: from the cache, else from the server (with retries), then cached. A server
-    /// that rejects the structured-output form gets the next less exact one, down to none.
+    /// that rejects the structured-output form gets the next less exact one, down to none, and
+    /// one that rejects logprobs gets none (P(yes) then comes from samples).
     pub async fn chat(&self, req: &ChatRequest) -> Result<ChatResponse, LlmError> {
         let role = req.role;
         let (body, answer, mut usage) = loop {
@@ -285,13 +332,16 @@ impl LlmClient {
             let body = self.body(req);
             let cached = self.inner.cache.as_ref().and_then(|c| c.get(&body));
             let sent = match cached {
-                // The server rejected exactly this request's format before: learn it again for free.
-                Some(answer) if answer.get(REJECTED_FORMAT).is_some() => {
-                    let problem = answer[REJECTED_FORMAT].as_str().unwrap_or_default().to_string();
-                    Sent::FormatRejected(LlmError::configuration(
-                        problem,
-                        "set structured_output in the LLM config file",
-                    ))
+                // The server rejected a part of exactly this request before: learn it again for free.
+                Some(answer) if answer.get(REJECTED).is_some() => {
+                    let field = answer[REJECTED]["field"].as_str().unwrap_or_default();
+                    let feature =
+                        Feature::ALL.into_iter().find(|f| f.field() == field).unwrap_or(Feature::ResponseFormat);
+                    let problem = answer[REJECTED]["problem"].as_str().unwrap_or_default();
+                    Sent::Rejected(
+                        feature,
+                        LlmError::configuration(problem, format!("leave {field} out of the requests")),
+                    )
                 }
                 Some(answer) => {
                     let usage = RoleUsage { cache_hits: 1, ..RoleUsage::default() };
@@ -303,9 +353,9 @@ impl LlmClient {
             };
             match sent {
                 Sent::Answer(answer, usage) => break (body, answer, usage),
-                Sent::FormatRejected(e) => {
-                    self.store(role, &body, &json!({ REJECTED_FORMAT: e.to_string() }));
-                    if !self.downgrade_format(role, format) {
+                Sent::Rejected(feature, e) => {
+                    self.store(role, &body, &json!({ REJECTED: {"field": feature.field(), "problem": e.to_string()} }));
+                    if !self.do_without(role, feature, format) {
                         return Err(e);
                     }
                 }
@@ -351,7 +401,7 @@ impl LlmClient {
         req: &ChatRequest,
         usage: RoleUsage,
     ) -> Result<ChatResponse, LlmError> {
-        let url = self.scrub(&self.url());
+        let url = self.scrub(&self.url(role));
         let Some(choice) = answer.get("choices").and_then(|c| c.get(0)) else {
             let detail = format!("the answer has no choices: {}", excerpt(&self.scrub(&answer.to_string()), EXCERPT));
             return Err(LlmError::Transport { role, url, detail });
@@ -367,14 +417,14 @@ impl LlmClient {
         Ok(ChatResponse { content: content_of(answer).unwrap_or_default().to_string(), finish_reason, logprobs, usage })
     }
 
-    fn url(&self) -> String {
-        format!("{}/chat/completions", self.inner.config.base_url())
+    fn url(&self, role: Role) -> String {
+        format!("{}/chat/completions", self.inner.config.base_url_for(role))
     }
 
     /// The HTTP exchange with retries: the answer's JSON and what the tries cost in calls and time.
     async fn send(&self, role: Role, body: &Value) -> Result<Sent, LlmError> {
         let config = &self.inner.config;
-        let url = self.url();
+        let url = self.url(role);
         let mut usage = RoleUsage::default();
         for tries in 1..=config.max_tries {
             let started = Instant::now();
@@ -387,7 +437,7 @@ impl LlmClient {
                     return Ok(Sent::Answer(answer, usage));
                 }
                 Err(Failure::Final(e)) => return Err(self.failed(role, usage, e)),
-                Err(Failure::FormatRejected(e)) => return Ok(Sent::FormatRejected(self.failed(role, usage, e))),
+                Err(Failure::Rejected(feature, e)) => return Ok(Sent::Rejected(feature, self.failed(role, usage, e))),
                 Err(f) => f,
             };
             let (wait_for, last) = match &failure {
@@ -439,10 +489,8 @@ impl LlmClient {
         let text = self.scrub(&text);
         if !(200..300).contains(&status) {
             let lower = text.to_lowercase();
-            if body.get("response_format").is_some()
-                && (lower.contains("response_format") || lower.contains("json_schema"))
-            {
-                return Err(Failure::FormatRejected(self.status_error(role, status, &text)));
+            if let Some(f) = Feature::ALL.into_iter().find(|f| body.get(f.field()).is_some() && f.named_in(&lower)) {
+                return Err(Failure::Rejected(f, self.status_error(role, status, &text)));
             }
             // Worth another try: the server timing out (408), rate limits that pass, and its own
             // failures. Everything else needs the operator.
@@ -479,7 +527,7 @@ impl LlmClient {
     /// The error for a failure that is worth retrying when no try is left, or when the server
     /// asks for a longer wait than allowed.
     fn give_up(&self, role: Role, failure: Failure, tries: u32, retry_after: Option<Duration>) -> LlmError {
-        let url = self.scrub(&self.url());
+        let url = self.scrub(&self.url(role));
         match failure {
             Failure::Timeout | Failure::Status { status: 408, .. } => {
                 LlmError::Timeout { role, url, after: self.inner.config.timeout, tries }
@@ -500,7 +548,7 @@ impl LlmClient {
                     server_message(&body)
                 ),
             },
-            Failure::Final(e) | Failure::FormatRejected(e) => e,
+            Failure::Final(e) | Failure::Rejected(_, e) => e,
         }
     }
 
@@ -545,7 +593,7 @@ impl LlmClient {
         let config = &self.inner.config;
         let mut req = ChatRequest::new(Role::Likelihood, messages);
         let mut first_answer = None;
-        if config.logprobs {
+        if self.asks_for_logprobs() {
             req.logprobs = true;
             let response = self.chat(&req).await?;
             if let Some(p) = response.logprobs.as_deref().and_then(p_yes_from_logprobs) {
@@ -578,7 +626,7 @@ impl LlmClient {
     /// The error for a status that no retry can fix: what to change, by status.
     fn status_error(&self, role: Role, status: u16, body: &str) -> LlmError {
         let config = &self.inner.config;
-        let url = self.scrub(&self.url());
+        let url = self.scrub(&self.url(role));
         let model = config.model_for(role);
         let said = server_message(body);
         let lower = body.to_lowercase();
@@ -655,6 +703,6 @@ fn summary(f: &Failure) -> String {
     match f {
         Failure::Timeout => "timed out".into(),
         Failure::Status { status, .. } => format!("HTTP {status}"),
-        Failure::Final(e) | Failure::FormatRejected(e) => e.to_string(),
+        Failure::Final(e) | Failure::Rejected(_, e) => e.to_string(),
     }
 }

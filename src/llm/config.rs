@@ -76,6 +76,8 @@ pub enum StructuredOutput {
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RoleSettings {
+    /// Another server for this role (e.g. one that sends logprobs for the likelihood).
+    pub url: Option<String>,
     pub model: Option<String>,
     pub max_tokens: Option<u32>,
     pub temperature: Option<f64>,
@@ -316,14 +318,14 @@ impl LlmConfig {
 
     /// Numbers in range and a usable URL; the client calls this before its first request.
     pub fn check(&self) -> Result<(), LlmError> {
-        let url = self.url.trim();
-        if url.is_empty() {
+        if self.url.trim().is_empty() {
             return Err(LlmError::configuration(
                 "no language model URL is set",
                 "set APRICOT_LLM_URL (or url in the LLM config file) to the server's base URL, e.g. http://127.0.0.1:8080/v1",
             ));
         }
-        if !(url.starts_with("http://") || url.starts_with("https://")) {
+        let urls = std::iter::once(self.url.as_str()).chain(self.roles.values().filter_map(|r| r.url.as_deref()));
+        if let Some(url) = urls.map(str::trim).find(|u| !(u.starts_with("http://") || u.starts_with("https://"))) {
             return Err(LlmError::configuration(
                 format!("the language model URL '{url}' is not an http:// or https:// URL"),
                 "give the server's base URL, e.g. https://api.openai.com/v1",
@@ -353,8 +355,12 @@ impl LlmConfig {
 
     /// The base URL without a trailing slash or a pasted `/chat/completions`.
     pub fn base_url(&self) -> &str {
-        let url = self.url.trim().trim_end_matches('/');
-        url.strip_suffix("/chat/completions").unwrap_or(url)
+        base(&self.url)
+    }
+
+    /// The role's own server if it has one, else the base URL.
+    pub fn base_url_for(&self, role: Role) -> &str {
+        self.roles.get(&role).and_then(|r| r.url.as_deref()).map_or_else(|| self.base_url(), base)
     }
 
     pub fn model_for(&self, role: Role) -> &str {
@@ -368,6 +374,11 @@ impl LlmConfig {
     pub fn temperature_for(&self, role: Role) -> Option<f64> {
         self.roles.get(&role).and_then(|r| r.temperature).or(self.temperature)
     }
+}
+
+fn base(url: &str) -> &str {
+    let url = url.trim().trim_end_matches('/');
+    url.strip_suffix("/chat/completions").unwrap_or(url)
 }
 
 fn set<T>(slot: &mut T, value: Option<T>) {
@@ -432,12 +443,16 @@ top_k = 40
 [roles.propose]
 model = "big"
 max_tokens = 4096
+[roles.likelihood]
+url = "http://other:2/v1"
 "#,
         )
         .unwrap();
         let env = env_of(&[("APRICOT_LLM_MODEL", "env-model"), ("HOME", "/home/x")]);
         let c = LlmConfig::load(Some(&file), &env).unwrap();
         assert_eq!(c.base_url(), "http://file:1/v1");
+        assert_eq!(c.base_url_for(Role::Score), "http://file:1/v1");
+        assert_eq!(c.base_url_for(Role::Likelihood), "http://other:2/v1");
         assert_eq!(c.model, "env-model");
         assert_eq!(c.model_for(Role::Propose), "big");
         assert_eq!(c.model_for(Role::Score), "env-model");
