@@ -158,6 +158,23 @@ async fn server_errors_are_retried_with_growing_jittered_waits() {
     assert_eq!(server.peak_in_flight(), 1);
 }
 
+/// With real waits, the server sees requests spaced at least as the client meant to wait (a
+/// lower bound only: a sleep never ends early, however loaded the machine).
+#[tokio::test]
+async fn the_server_sees_the_retries_spaced_out() {
+    let slow_down =
+        Reply::Status { status: 429, headers: vec![("retry-after-ms".into(), "150".into())], body: String::new() };
+    let server = FaultServer::start([slow_down, Reply::status(503, "busy"), Reply::text(GOOD)]).await;
+    let backoff = Backoff::new(Duration::from_millis(40), Duration::from_secs(1), 3);
+    let client =
+        LlmClient::new(config(&server.url())).unwrap().with_waits(Arc::new(apricot::llm::retry::TokioSleep), backoff);
+    questions(&client).await.unwrap();
+    let gaps = server.gaps();
+    assert_eq!(gaps.len(), 2);
+    assert!(gaps[0] >= Duration::from_millis(150), "Retry-After honoured: {gaps:?}");
+    assert!(gaps[1] >= Duration::from_millis(40), "the second wait is at least half of 2 × 40 ms: {gaps:?}");
+}
+
 #[tokio::test]
 async fn a_server_that_always_fails_is_reported_after_three_tries() {
     let body = r#"{"error": {"message": "upstream exploded"}}"#;
