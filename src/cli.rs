@@ -7,12 +7,14 @@ use std::path::PathBuf;
 use anyhow::{Context as _, Result, bail};
 use clap::{Args, Parser, Subcommand};
 
+use crate::bench::Solved;
 use crate::bench::report::{CaseRecord, Results, table};
 use crate::bench::{Method, solve};
 use crate::dataset::{self, Case, Scenario};
 use crate::fridge::Catalog;
 use crate::generator::Profile;
 use crate::learner::LearnerConfig;
+use crate::llm::LlmConfig;
 use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
 use crate::reasoner::prior::Prior;
 use crate::reasoner::{Context, Reasoner};
@@ -84,8 +86,26 @@ pub struct EngineArgs {
     /// `uniform` (every rule equally likely), or a TOML file like either.
     #[arg(long, default_value = "household")]
     pub prior: String,
+    /// Who proposes the candidate preferences: `embedded` (the exact offline engine, the
+    /// default) or `llm` (an OpenAI-compatible server, docs/llm.md; its candidates are read into
+    /// the rule language and learned from exactly).
+    #[arg(long, default_value = "embedded", value_parser = ["embedded", "llm"])]
+    pub reasoner: String,
+    /// The server's base URL, up to and including /v1 (else APRICOT_LLM_URL or the config file).
+    #[arg(long, value_name = "URL")]
+    pub llm_url: Option<String>,
+    /// The LLM config file (else APRICOT_LLM_CONFIG, or $XDG_CONFIG_HOME/apricot/llm.toml). The
+    /// API key comes from APRICOT_LLM_KEY or this file, never from a flag.
+    #[arg(long, value_name = "FILE")]
+    pub llm_config: Option<PathBuf>,
     #[command(flatten)]
     pub objects: CatalogArgs,
+}
+
+/// Which reasoner the engine flags choose.
+pub enum Backend {
+    Embedded(EmbeddedConfig),
+    Llm { llm: Box<LlmConfig>, exact: EmbeddedConfig },
 }
 
 /// `--catalog`: the operator's own objects, over the builtin ones.
@@ -117,6 +137,22 @@ impl EngineArgs {
     fn reasoner(&self) -> Result<EmbeddedConfig> {
         let prior = Prior::named(&self.prior).map_err(|e| anyhow::anyhow!("--prior: {e}"))?;
         Ok(EmbeddedConfig { prior, answer_noise: self.answer_noise, candidates: None })
+    }
+
+    /// The reasoner the flags choose, with its configuration checked.
+    fn backend(&self) -> Result<Backend> {
+        let exact = self.reasoner()?;
+        if self.reasoner != "llm" {
+            return Ok(Backend::Embedded(exact));
+        }
+        let env = |name: &str| std::env::var(name).ok();
+        let path = self.llm_config.clone().or_else(|| LlmConfig::user_path(&env));
+        let mut llm = LlmConfig::load(path.as_deref(), &env).map_err(|e| anyhow::anyhow!("--reasoner llm: {e}"))?;
+        if let Some(url) = &self.llm_url {
+            llm.url = url.trim_end_matches('/').to_string();
+        }
+        llm.check().map_err(|e| anyhow::anyhow!("--reasoner llm: {e}"))?;
+        Ok(Backend::Llm { llm: Box::new(llm), exact })
     }
 
     fn learner(&self) -> Result<LearnerConfig> {
@@ -639,7 +675,8 @@ async fn learn(args: LearnArgs) -> Result<()> {
         scenario.objects_to_put_away.iter().map(|&o| catalog.name(o)).collect::<Vec<_>>().join(", ")
     );
     let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
-    let solved = solve(method, &args.engine.reasoner()?, args.engine.learner()?, ctx, user.as_mut(), args.seed).await?;
+    let (solved, usage) =
+        solve_on(&args.engine.backend()?, method, args.engine.learner()?, ctx, user.as_mut(), args.seed).await?;
     for (i, step) in solved.queries.iter().enumerate() {
         println!("Q{}: {}\n    answer: {}", i + 1, step.question, step.answer.map_or("skipped", |a| a.word()));
         for (candidate, p) in step.posterior.iter().take(3) {
@@ -660,6 +697,7 @@ async fn learn(args: LearnArgs) -> Result<()> {
     for a in &solved.plan.actions {
         println!("  pickandplace({}, {})", catalog.name(a.object), a.region);
     }
+    println!("reasoning: {}", usage.summary());
     if args.user != "interactive" {
         let record = CaseRecord::new(catalog, &case, args.scenario, &solved)?;
         println!(
@@ -692,7 +730,7 @@ async fn plan(args: PlanArgs) -> Result<()> {
         "learned" => {
             let truth = case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id))?;
             let mut user = SimulatedUser::oracle(truth, catalog);
-            solve(Method::Apricot, &reasoner.config, args.engine.learner()?, ctx, &mut user, 0).await?.preference
+            solve(Method::Apricot, &reasoner, args.engine.learner()?, ctx, &mut user, 0).await?.preference
         }
         other => bail!("--preference: expected auto, gt, learned or map, got '{other}'"),
     };
@@ -837,7 +875,7 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
                 };
                 let mut user = SimulatedUser::oracle(truth, catalog);
                 let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
-                solve(Method::Apricot, &reasoner.config, args.engine.learner()?, ctx, &mut user, 0).await?.preference
+                solve(Method::Apricot, &reasoner, args.engine.learner()?, ctx, &mut user, 0).await?.preference
             }
             other => bail!("--preference: expected gt or learned, got '{other}'"),
         });
@@ -874,7 +912,7 @@ async fn bench(args: BenchArgs) -> Result<()> {
             case.id
         );
     }
-    let reasoner = args.engine.reasoner()?;
+    let backend = args.engine.backend()?;
     let mut results = Results::default();
     let started = std::time::Instant::now();
     for &method in &methods {
@@ -893,21 +931,62 @@ async fn bench(args: BenchArgs) -> Result<()> {
                     Box::new(SimulatedUser::noisy(truth, catalog, args.noise, seed))
                 };
                 let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &case.scenarios[si] };
-                let solved =
-                    solve(method, &reasoner, args.engine.learner()?, ctx, user.as_mut(), seed).await.with_context(
+                let (solved, usage) =
+                    solve_on(&backend, method, args.engine.learner()?, ctx, user.as_mut(), seed).await.with_context(
                         || format!("{}: case {} scenario {si}: {}", dataset.display(), case.id, method.name()),
                     )?;
+                record.usage += usage;
                 record.cases.push(CaseRecord::new(catalog, case, si, &solved)?);
             }
         }
     }
     print!("{}", table(&results));
+    for (name, m) in &results.methods {
+        let cases = m.cases.len().max(1) as f64;
+        let total = m.usage.total();
+        println!(
+            "{name}: reasoning calls per case {:.1}, tokens per case {:.0}, time per case {:.2} s",
+            total.calls as f64 / cases,
+            total.tokens() as f64 / cases,
+            total.time.as_secs_f64() / cases
+        );
+        if matches!(backend, Backend::Llm { .. }) {
+            print!("{}", m.usage);
+        }
+    }
     println!("total wall time: {:.2} s", started.elapsed().as_secs_f64());
     if let Some(out) = &args.out {
         write_json(out, &serde_json::to_value(&results)?)?;
         println!("wrote {}", out.display());
     }
     Ok(())
+}
+
+/// Solves a scenario with `method` on the chosen back end; also what its reasoning cost.
+async fn solve_on(
+    backend: &Backend,
+    method: Method,
+    learner: LearnerConfig,
+    ctx: Context<'_>,
+    user: &mut dyn User,
+    seed: u64,
+) -> Result<(Solved, crate::usage::Usage)> {
+    Ok(match backend {
+        Backend::Embedded(config) => {
+            let reasoner = method.reasoner(config);
+            (solve(method, &reasoner, learner, ctx, user, seed).await?, reasoner.usage())
+        }
+        Backend::Llm { llm, exact } => {
+            let reasoner = method.llm_reasoner(llm, exact)?;
+            let solved = solve(method, &reasoner, learner, ctx, user, seed).await?;
+            if reasoner.fallbacks() > 0 {
+                eprintln!(
+                    "warning: the model proposed no usable candidate; the embedded engine's candidates were used"
+                );
+            }
+            (solved, reasoner.usage())
+        }
+    })
 }
 
 fn cannot_create(path: &std::path::Path) -> String {

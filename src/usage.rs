@@ -68,7 +68,8 @@ pub struct RoleUsage {
     /// Calls whose tokens were estimated because the server reported none.
     pub estimated: u64,
     /// Time from sending each call to its answer, summed: calls in flight together overlap, so
-    /// this can exceed the wall time that passed.
+    /// this can exceed the wall time that passed. Written in seconds.
+    #[serde(rename = "seconds", serialize_with = "as_seconds")]
     pub time: Duration,
 }
 
@@ -172,6 +173,10 @@ impl Sum for Usage {
     fn sum<I: Iterator<Item = Usage>>(iter: I) -> Usage {
         iter.fold(Usage::default(), Add::add)
     }
+}
+
+fn as_seconds<S: serde::Serializer>(d: &Duration, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_f64(d.as_secs_f64())
 }
 
 /// Tokens in a text when the server does not say: about four characters a token for English

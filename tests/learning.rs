@@ -29,10 +29,11 @@ fn accuracy(method: Method, cases: &[Case], coin: bool) -> (f64, f64) {
         } else {
             Box::new(SimulatedUser::oracle(case.ground_truth().unwrap(), Catalog::builtin()))
         };
+        let reasoner = method.reasoner(&EmbeddedConfig::default());
         let solved = rt
             .block_on(solve(
                 method,
-                &EmbeddedConfig::default(),
+                &reasoner,
                 LearnerConfig::default(),
                 Context {
                     catalog: Catalog::builtin(),

@@ -4,9 +4,11 @@
 use std::time::Instant;
 
 use crate::learner::{Answer, LearnerConfig, Selection, Session, StopReason};
+use crate::llm::LlmConfig;
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
 use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
+use crate::reasoner::llm::LlmReasoner;
 use crate::reasoner::{Context, Reasoner, ReasonerError};
 use crate::user::User;
 
@@ -45,6 +47,13 @@ impl Method {
             config.candidates = Some(5);
         }
         Embedded::new(config)
+    }
+
+    /// The method on a language model: its candidates (the config's N), read into the rule
+    /// language; `apricot-paper` weighs them equally, as the paper does.
+    pub fn llm_reasoner(self, llm: &LlmConfig, exact: &EmbeddedConfig) -> Result<LlmReasoner, ReasonerError> {
+        let reasoner = LlmReasoner::new(llm.clone(), exact.clone())?;
+        Ok(if self == Method::ApricotPaper { reasoner.uniform() } else { reasoner })
     }
 
     pub fn learner(self, base: LearnerConfig, seed: u64) -> LearnerConfig {
@@ -101,21 +110,20 @@ pub async fn converse<R: Reasoner>(
 
 /// Solves the scenario of `ctx` (a case's demonstrations and one of its scenarios, objects named
 /// in the run's catalog) with `method`, asking `user`.
-pub async fn solve(
+pub async fn solve<R: Reasoner>(
     method: Method,
-    reasoner_config: &EmbeddedConfig,
+    reasoner: &R,
     learner_config: LearnerConfig,
     ctx: Context<'_>,
     user: &mut dyn User,
     seed: u64,
 ) -> Result<Solved, ReasonerError> {
     let start = Instant::now();
-    let reasoner = method.reasoner(reasoner_config);
-    let mut session = Session::prepare(&reasoner, ctx, method.learner(learner_config, seed)).await?;
+    let mut session = Session::prepare(reasoner, ctx, method.learner(learner_config, seed)).await?;
     let (outcome, queries, user_gone) = if method == Method::NonInteractive {
         (session.map_outcome(), Vec::new(), false)
     } else {
-        let (steps, gone) = converse(&mut session, &reasoner, ctx, user).await?;
+        let (steps, gone) = converse(&mut session, reasoner, ctx, user).await?;
         (session.outcome(), steps, gone)
     };
     Ok(Solved {

@@ -82,6 +82,8 @@ impl CaseRecord {
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct MethodRecord {
     pub cases: Vec<CaseRecord>,
+    /// What the reasoning cost over all cases, per role.
+    pub usage: crate::usage::Usage,
 }
 
 #[derive(Clone, Debug, Default, Serialize)]

@@ -56,6 +56,19 @@ impl LlmError {
         }
     }
 
+    /// The role whose request failed (`None` for a configuration error, which is no one role's).
+    pub fn role(&self) -> Option<Role> {
+        match self {
+            LlmError::Transport { role, .. }
+            | LlmError::Timeout { role, .. }
+            | LlmError::RateLimited { role, .. }
+            | LlmError::InvalidOutput { role, .. }
+            | LlmError::Refused { role, .. }
+            | LlmError::Cancelled { role } => Some(*role),
+            LlmError::Configuration { .. } => None,
+        }
+    }
+
     pub(crate) fn configuration(problem: impl Into<String>, fix: impl Into<String>) -> LlmError {
         LlmError::Configuration { problem: problem.into(), fix: fix.into() }
     }

@@ -7,6 +7,7 @@
 
 pub mod embedded;
 pub mod evidence;
+pub mod llm;
 pub mod prior;
 pub mod usage;
 
@@ -105,6 +106,8 @@ pub enum ErrorKind {
     Refused,
     /// The back end is set up wrongly (key, model name, URL).
     Configuration,
+    /// The operator cancelled the work (a key, Ctrl-C).
+    Cancelled,
     /// The case itself cannot be reasoned about (e.g. a demonstration that cannot be replayed).
     Input,
 }

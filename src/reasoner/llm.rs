@@ -1,0 +1,207 @@
+//! The language-model reasoner: any OpenAI-compatible server (`crate::llm`) proposes candidate
+//! preferences in plain language, the paper's N at a time, and each is read into the rule
+//! language — by the project's parser, or else by the model's `read` role. From there everything
+//! is exact, from the embedded engine: plans, rewards, questions and answer likelihoods need no
+//! further call, so a case costs a handful of requests, made concurrently (at most the client's
+//! bound in flight).
+//!
+//! A candidate the rule language cannot express is dropped (free-text candidates, planned and
+//! scored by the model, are not supported yet), as is one the demonstrations contradict; a
+//! candidate that leaves categories out gets the engine's most probable rule for them. When no
+//! candidate survives, the engine's own candidates are used and the log says so.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use futures::future::join_all;
+
+use super::embedded::{Embedded, EmbeddedConfig};
+use super::{
+    Context, ErrorKind, Factor, Hypothesis, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError, Role,
+    Usage,
+};
+use crate::fridge::Category;
+use crate::llm::{self, ChatRequest, LlmClient, LlmConfig, LlmError, reader};
+use crate::plan::SemanticPlan;
+use crate::preference::{Preference, text};
+
+pub struct LlmReasoner {
+    client: LlmClient,
+    exact: Embedded,
+    /// Candidates to ask for (the paper's N).
+    candidates: usize,
+    /// Weigh the candidates equally, as the paper does, instead of by the evidence.
+    uniform: bool,
+    /// Cases whose candidates all failed, so that the engine's own were used.
+    fallbacks: AtomicUsize,
+}
+
+impl LlmReasoner {
+    pub fn new(config: LlmConfig, exact: EmbeddedConfig) -> Result<LlmReasoner, ReasonerError> {
+        let candidates = config.candidates.max(1);
+        let client = LlmClient::new(config).map_err(from_llm)?;
+        Ok(LlmReasoner {
+            client,
+            exact: Embedded::new(exact),
+            candidates,
+            uniform: false,
+            fallbacks: AtomicUsize::new(0),
+        })
+    }
+
+    /// Candidates weighed equally (the paper's uniform prior over its N samples).
+    pub fn uniform(mut self) -> LlmReasoner {
+        self.uniform = true;
+        self
+    }
+
+    pub fn client(&self) -> &LlmClient {
+        &self.client
+    }
+
+    /// How many times the model proposed nothing usable and the engine's candidates were used.
+    pub fn fallbacks(&self) -> usize {
+        self.fallbacks.load(Ordering::Relaxed)
+    }
+
+    /// A sentence in the rule language: parsed directly when it is written that way, else
+    /// restated by the model's `read` role. `None` when it cannot be said in the language.
+    async fn read(&self, sentence: &str) -> Result<Option<Preference>, ReasonerError> {
+        if let Ok(p) = text::parse(sentence) {
+            return Ok(Some(p));
+        }
+        let messages = self.client.prompts().read(sentence).map_err(|e| prompt_error(Role::Read, e))?;
+        let req = ChatRequest::new(Role::Read, messages).with_schema(reader::schema(Role::Read, &[]));
+        match self.client.ask_json(req, reader::read_rules).await {
+            Ok(p) => Ok(p),
+            // A model that cannot restate it leaves it unreadable, not the whole case.
+            Err(LlmError::InvalidOutput { .. }) => Ok(None),
+            Err(e) => Err(from_llm(e)),
+        }
+    }
+}
+
+impl Reasoner for LlmReasoner {
+    async fn propose(&self, ctx: Context<'_>) -> Result<HypothesisSpace, ReasonerError> {
+        let engine = self.exact.propose(ctx).await?;
+        let messages = self
+            .client
+            .prompts()
+            .propose(ctx.catalog, ctx.demonstrations, self.candidates)
+            .map_err(|e| prompt_error(Role::Propose, e))?;
+        let req = ChatRequest::new(Role::Propose, messages).with_schema(reader::schema(Role::Propose, &[]));
+        let n = self.candidates;
+        let sentences = self.client.ask_json(req, move |v| reader::read_preferences(v, n)).await.map_err(from_llm)?;
+        let read = join_all(sentences.iter().map(|s| self.read(s))).await;
+        // Each category's weights as the engine sees them, to complete and weigh candidates.
+        let weight_of = |c: Category, p: &Preference| -> Option<f64> {
+            let f = engine.factors.iter().find(|f| f.label == c.name())?;
+            let rule = p.rule(c)?;
+            f.hypotheses.iter().find(|h| h.preference.rule(c) == Some(rule)).map(|h| h.prior)
+        };
+        let most_probable = |c: Category| -> Option<Preference> {
+            let f = engine.factors.iter().find(|f| f.label == c.name())?;
+            f.hypotheses.iter().max_by(|a, b| a.prior.total_cmp(&b.prior)).map(|h| h.preference)
+        };
+        let mut hypotheses: Vec<Hypothesis> = Vec::new();
+        for (sentence, candidate) in sentences.iter().zip(read) {
+            let Some(mut p) = candidate? else {
+                tracing::info!(%sentence, "candidate cannot be said in the rule language; dropped");
+                continue;
+            };
+            for c in Category::ALL {
+                if p.rule(c).is_none()
+                    && let Some(m) = most_probable(c)
+                {
+                    p = p.merged(&m);
+                }
+            }
+            let canonical = Category::ALL.into_iter().fold(Preference::new(), |q, c| match p.rule(c) {
+                Some(r) => q.with(c, r.canonical(ctx.catalog, c)),
+                None => q,
+            });
+            let weight: f64 = Category::ALL.into_iter().map(|c| weight_of(c, &canonical).unwrap_or(0.0)).product();
+            if weight <= 0.0 {
+                tracing::info!(%sentence, "candidate contradicts the demonstrations; dropped");
+                continue;
+            }
+            match hypotheses.iter_mut().find(|h| h.preference == canonical) {
+                Some(_) => {}
+                None => hypotheses.push(Hypothesis { preference: canonical, prior: weight }),
+            }
+        }
+        if hypotheses.is_empty() {
+            self.fallbacks.fetch_add(1, Ordering::Relaxed);
+            tracing::warn!("the model proposed no candidate the engine can use; the engine's own candidates are used");
+            return Ok(engine);
+        }
+        if self.uniform {
+            let n = hypotheses.len() as f64;
+            hypotheses.iter_mut().for_each(|h| h.prior = 1.0 / n);
+        }
+        Ok(HypothesisSpace { factors: vec![Factor { label: "preference".into(), hypotheses }], components: Vec::new() })
+    }
+
+    async fn plan(
+        &self,
+        ctx: Context<'_>,
+        pref: &Preference,
+        feedback: Option<&PlanFeedback>,
+    ) -> Result<SemanticPlan, ReasonerError> {
+        self.exact.plan(ctx, pref, feedback).await
+    }
+
+    async fn score(
+        &self,
+        ctx: Context<'_>,
+        plan: &SemanticPlan,
+        prefs: &[Preference],
+    ) -> Result<Vec<f64>, ReasonerError> {
+        self.exact.score(ctx, plan, prefs).await
+    }
+
+    async fn questions(
+        &self,
+        ctx: Context<'_>,
+        a: &Preference,
+        b: &Preference,
+        max: usize,
+    ) -> Result<Vec<Question>, ReasonerError> {
+        self.exact.questions(ctx, a, b, max).await
+    }
+
+    async fn p_yes(
+        &self,
+        ctx: Context<'_>,
+        question: &Question,
+        prefs: &[Preference],
+    ) -> Result<Vec<f64>, ReasonerError> {
+        self.exact.p_yes(ctx, question, prefs).await
+    }
+
+    /// The model's requests, per role (the engine's exact work costs nothing worth counting).
+    fn usage(&self) -> Usage {
+        self.client.usage()
+    }
+}
+
+/// The language model's failure as the reasoner reports it: the same role and kind.
+pub fn from_llm(e: LlmError) -> ReasonerError {
+    let kind = match e.kind() {
+        llm::error::ErrorKind::Transport => ErrorKind::Transport,
+        llm::error::ErrorKind::Timeout => ErrorKind::Timeout,
+        llm::error::ErrorKind::RateLimited => ErrorKind::RateLimited,
+        llm::error::ErrorKind::InvalidOutput => ErrorKind::InvalidOutput,
+        llm::error::ErrorKind::Refused => ErrorKind::Refused,
+        llm::error::ErrorKind::Configuration => ErrorKind::Configuration,
+        llm::error::ErrorKind::Cancelled => ErrorKind::Cancelled,
+    };
+    let role = e.role().unwrap_or(Role::Propose);
+    // The LLM error already says which role failed; keep its words as they are.
+    let message = e.to_string();
+    let message = message.strip_prefix(&format!("{role}: ")).map(str::to_string).unwrap_or(message);
+    ReasonerError::new(role, kind, message)
+}
+
+fn prompt_error(role: Role, e: impl std::fmt::Display) -> ReasonerError {
+    ReasonerError::new(role, ErrorKind::Configuration, format!("the prompt cannot be written: {e}"))
+}
