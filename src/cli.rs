@@ -15,7 +15,8 @@ use crate::fridge::Catalog;
 use crate::generator::Profile;
 use crate::learner::LearnerConfig;
 use crate::llm::LlmConfig;
-use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
+use crate::reasoner::chosen::{Backend, Chosen};
+use crate::reasoner::embedded::EmbeddedConfig;
 use crate::reasoner::prior::Prior;
 use crate::reasoner::{Context, Reasoner};
 use crate::rng::Rng;
@@ -102,12 +103,6 @@ pub struct EngineArgs {
     pub objects: CatalogArgs,
 }
 
-/// Which reasoner the engine flags choose.
-pub enum Backend {
-    Embedded(EmbeddedConfig),
-    Llm { llm: Box<LlmConfig>, exact: EmbeddedConfig },
-}
-
 /// `--catalog`: the operator's own objects, over the builtin ones.
 #[derive(Args, Clone, Default)]
 pub struct CatalogArgs {
@@ -145,14 +140,20 @@ impl EngineArgs {
         if self.reasoner != "llm" {
             return Ok(Backend::Embedded(exact));
         }
+        Ok(Backend::Llm { llm: Box::new(self.llm("--reasoner llm")?), exact })
+    }
+
+    /// The language model's configuration (`--llm-config`, `--llm-url`, the environment),
+    /// checked; `flag` is what asked for it, for the error.
+    fn llm(&self, flag: &str) -> Result<LlmConfig> {
         let env = |name: &str| std::env::var(name).ok();
         let path = self.llm_config.clone().or_else(|| LlmConfig::user_path(&env));
-        let mut llm = LlmConfig::load(path.as_deref(), &env).map_err(|e| anyhow::anyhow!("--reasoner llm: {e}"))?;
+        let mut llm = LlmConfig::load(path.as_deref(), &env).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
         if let Some(url) = &self.llm_url {
             llm.url = url.trim_end_matches('/').to_string();
         }
-        llm.check().map_err(|e| anyhow::anyhow!("--reasoner llm: {e}"))?;
-        Ok(Backend::Llm { llm: Box::new(llm), exact })
+        llm.check().map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
+        Ok(llm)
     }
 
     fn learner(&self) -> Result<LearnerConfig> {
@@ -172,7 +173,8 @@ pub struct LearnArgs {
     /// Which scenario of the case to solve.
     #[arg(long, default_value_t = 0)]
     pub scenario: usize,
-    /// Who answers: interactive, oracle, literal (reads the words with its own semantics), noisy:P or coin.
+    /// Who answers: interactive, oracle, literal (reads the words with its own semantics), llm (a
+    /// language model role-plays the person, from the case's ground truth), noisy:P or coin.
     #[arg(long, default_value = "oracle")]
     pub user: String,
     /// Which method learns.
@@ -339,6 +341,13 @@ pub struct BenchArgs {
     /// (`user::literal`), instead of the engine's question language.
     #[arg(long, conflicts_with = "coin")]
     pub literal: bool,
+    /// Answer as the paper's simulated user does: a language model (the `--llm-url` /
+    /// `--llm-config` server) role-plays a person who holds each case's ground truth.
+    #[arg(long, conflicts_with_all = ["coin", "literal"])]
+    pub llm_user: bool,
+    /// Only the dataset's first N cases.
+    #[arg(long, value_name = "N", value_parser = values::CASES.parser(), allow_negative_numbers = true)]
+    pub cases: Option<usize>,
     /// Methods to run, comma-separated (default: all).
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<String>,
@@ -458,9 +467,14 @@ fn parse_method(name: &str) -> Result<Method> {
     })
 }
 
-fn make_user(spec: &str, case: &Case, catalog: &Catalog, seed: u64) -> Result<Box<dyn User>> {
+fn make_user(spec: &str, case: &Case, catalog: &Catalog, seed: u64, engine: &EngineArgs) -> Result<Box<dyn User>> {
     let truth = || case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id));
     Ok(match spec {
+        "llm" => {
+            let client = crate::llm::LlmClient::new(engine.llm("--user llm")?)
+                .map_err(|e| anyhow::anyhow!("--user llm: {e}"))?;
+            Box::new(crate::user::llm::LlmUser::new(client, &truth()?))
+        }
         "interactive" => Box::new(TerminalUser::new(std::io::stdin().lock(), std::io::stdout())),
         "oracle" => Box::new(SimulatedUser::oracle(truth()?, catalog)),
         "coin" => Box::new(CoinFlipUser(Rng::new(seed))),
@@ -468,7 +482,7 @@ fn make_user(spec: &str, case: &Case, catalog: &Catalog, seed: u64) -> Result<Bo
         s => match s.strip_prefix("noisy:").map(|p| values::NOISE.parse(p)) {
             Some(Ok(p)) => Box::new(SimulatedUser::noisy(truth()?, catalog, p, seed)),
             _ => bail!(
-                "--user: expected interactive, oracle, literal, coin or noisy:P with P {}, got '{spec}'",
+                "--user: expected interactive, oracle, literal, llm, coin or noisy:P with P {}, got '{spec}'",
                 values::NOISE.describe()
             ),
         },
@@ -593,7 +607,7 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         catalog,
         case_spec: spec.unwrap_or_default(),
         scenario,
-        reasoner: Embedded::new(args.engine.reasoner()?),
+        reasoner: Method::Apricot.chosen(&args.engine.backend()?)?,
         learner: args.engine.learner()?,
         theme,
         plain,
@@ -666,7 +680,7 @@ async fn learn(args: LearnArgs) -> Result<()> {
     let (case, scenario) = case_and_scenario(catalog, args.case.as_deref(), args.scenario)?;
     let scenario = &scenario;
     let method = parse_method(&args.method)?;
-    let mut user = make_user(&args.user, &case, catalog, args.seed)?;
+    let mut user = make_user(&args.user, &case, catalog, args.seed, &args.engine)?;
     println!(
         "case {} ({}), scenario {}: put away {}",
         case.id,
@@ -682,6 +696,13 @@ async fn learn(args: LearnArgs) -> Result<()> {
         for (candidate, p) in step.posterior.iter().take(3) {
             println!("    {:>5.1}%  {candidate}", 100.0 * p);
         }
+    }
+    if solved.user_gone && args.user != "interactive" {
+        bail!(
+            "--user {}: the user stopped answering before question {}: the session stops here, without a plan",
+            args.user,
+            solved.queries.len() + 1
+        );
     }
     if solved.user_gone {
         bail!(
@@ -715,7 +736,7 @@ async fn plan(args: PlanArgs) -> Result<()> {
     }
     let catalog = args.engine.objects.load()?;
     let (case, scenario) = case_and_scenario(catalog, args.case.as_deref(), args.scenario)?;
-    let reasoner = Embedded::new(args.engine.reasoner()?);
+    let reasoner = Method::Apricot.chosen(&args.engine.backend()?)?;
     let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &scenario };
     let choice = match args.preference.as_str() {
         "auto" if case.gt_preference.is_none() => "map",
@@ -861,7 +882,7 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
     let text =
         std::fs::read_to_string(&args.dataset).with_context(|| format!("{}: cannot read", args.dataset.display()))?;
     let levels = crate::generator::planner::levels(&serde_json::from_str(&text)?);
-    let reasoner = Embedded::new(args.engine.reasoner()?);
+    let reasoner = Method::Apricot.chosen(&args.engine.backend()?)?;
     let mut preferences = Vec::with_capacity(cases.len());
     for case in &cases {
         let truth = case
@@ -899,7 +920,15 @@ async fn bench(args: BenchArgs) -> Result<()> {
         check_writable(out)?;
     }
     let catalog = args.engine.objects.load()?;
-    let cases = dataset::load(&dataset, catalog)?;
+    let mut cases = dataset::load(&dataset, catalog)?;
+    cases.truncate(args.cases.unwrap_or(usize::MAX));
+    let llm_user = match args.llm_user {
+        true => Some(
+            crate::llm::LlmClient::new(args.engine.llm("--llm-user")?)
+                .map_err(|e| anyhow::anyhow!("--llm-user: {e}"))?,
+        ),
+        false => None,
+    };
     let methods: Vec<Method> = if args.methods.is_empty() {
         Method::ALL.to_vec()
     } else {
@@ -927,6 +956,8 @@ async fn bench(args: BenchArgs) -> Result<()> {
                     Box::new(CoinFlipUser(Rng::new(seed)))
                 } else if args.literal {
                     Box::new(LiteralUser::new(truth, catalog))
+                } else if let Some(client) = &llm_user {
+                    Box::new(crate::user::llm::LlmUser::new(client.clone(), &truth))
                 } else {
                     Box::new(SimulatedUser::noisy(truth, catalog, args.noise, seed))
                 };
@@ -950,9 +981,12 @@ async fn bench(args: BenchArgs) -> Result<()> {
             total.tokens() as f64 / cases,
             total.time.as_secs_f64() / cases
         );
-        if matches!(backend, Backend::Llm { .. }) {
+        if backend.is_llm() {
             print!("{}", m.usage);
         }
+    }
+    if let Some(client) = &llm_user {
+        println!("simulated user (language model): {}", client.usage().summary());
     }
     println!("total wall time: {:.2} s", started.elapsed().as_secs_f64());
     if let Some(out) = &args.out {
@@ -971,22 +1005,17 @@ async fn solve_on(
     user: &mut dyn User,
     seed: u64,
 ) -> Result<(Solved, crate::usage::Usage)> {
-    Ok(match backend {
-        Backend::Embedded(config) => {
-            let reasoner = method.reasoner(config);
-            (solve(method, &reasoner, learner, ctx, user, seed).await?, reasoner.usage())
-        }
-        Backend::Llm { llm, exact } => {
-            let reasoner = method.llm_reasoner(llm, exact)?;
-            let solved = solve(method, &reasoner, learner, ctx, user, seed).await?;
-            if reasoner.fallbacks() > 0 {
-                eprintln!(
-                    "warning: the model proposed no usable candidate; the embedded engine's candidates were used"
-                );
-            }
-            (solved, reasoner.usage())
-        }
-    })
+    let reasoner = method.chosen(backend)?;
+    let solved = solve(method, &reasoner, learner, ctx, user, seed).await?;
+    warn_fallbacks(&reasoner);
+    Ok((solved, reasoner.usage()))
+}
+
+/// Says so when the model's candidates were replaced by the engine's.
+fn warn_fallbacks(reasoner: &Chosen) {
+    if reasoner.fallbacks() > 0 {
+        eprintln!("warning: the model proposed no usable candidate; the embedded engine's candidates were used");
+    }
 }
 
 fn cannot_create(path: &std::path::Path) -> String {

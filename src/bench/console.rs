@@ -28,7 +28,8 @@ pub struct RenderTiming {
 pub async fn plan_shown(case: Case, catalog: &'static Catalog) -> Result<App, String> {
     let scenario = case.scenarios.first().ok_or("the case has no scenario")?;
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).map_err(|e| e.to_string())?;
-    let worker = Worker::new(Embedded::default(), LearnerConfig::default(), catalog, case.clone(), 0, Duration::ZERO);
+    let worker =
+        Worker::new(Embedded::default().into(), LearnerConfig::default(), catalog, case.clone(), 0, Duration::ZERO);
     let mut app = App::new(case, 0, catalog, world);
     settle(&mut app, &worker, vec![Effect::Prepare]).await;
     while matches!(app.phase, Phase::Asking(_)) {

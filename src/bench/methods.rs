@@ -7,6 +7,7 @@ use crate::learner::{Answer, LearnerConfig, Selection, Session, StopReason};
 use crate::llm::LlmConfig;
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
+use crate::reasoner::chosen::{Backend, Chosen};
 use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
 use crate::reasoner::llm::LlmReasoner;
 use crate::reasoner::{Context, Reasoner, ReasonerError};
@@ -54,6 +55,14 @@ impl Method {
     pub fn llm_reasoner(self, llm: &LlmConfig, exact: &EmbeddedConfig) -> Result<LlmReasoner, ReasonerError> {
         let reasoner = LlmReasoner::new(llm.clone(), exact.clone())?;
         Ok(if self == Method::ApricotPaper { reasoner.uniform() } else { reasoner })
+    }
+
+    /// The method's reasoner on the chosen back end.
+    pub fn chosen(self, backend: &Backend) -> Result<Chosen, ReasonerError> {
+        Ok(match backend {
+            Backend::Embedded(config) => Chosen::Embedded(self.reasoner(config)),
+            Backend::Llm { llm, exact } => Chosen::Llm(std::sync::Arc::new(self.llm_reasoner(llm, exact)?)),
+        })
     }
 
     pub fn learner(self, base: LearnerConfig, seed: u64) -> LearnerConfig {

@@ -13,7 +13,6 @@ use crate::dataset::{Case, Scenario};
 use crate::fridge::{Catalog, LocationSet, ObjectId};
 use crate::generator::planner::Level;
 use crate::preference::{Preference, judge};
-use crate::reasoner::embedded::Embedded;
 use crate::reasoner::{Context, Reasoner, ReasonerError};
 use crate::world::{Fridge2D, Placement, World, WorldError, complete, grounding, refine};
 
@@ -98,7 +97,7 @@ pub struct Outcome {
 /// One method's plan for one scenario.
 pub async fn run(
     method: PlannerMethod,
-    reasoner: &Embedded,
+    reasoner: &impl Reasoner,
     catalog: &Catalog,
     case: &Case,
     scenario: &Scenario,
@@ -218,7 +217,7 @@ pub async fn bench(
     cases: &[Case],
     levels: &std::collections::HashMap<String, Level>,
     methods: &[PlannerMethod],
-    reasoner: &Embedded,
+    reasoner: &impl Reasoner,
     catalog: &Catalog,
     preferences: &[Preference],
 ) -> Result<PlannerResults, (String, PlanError)> {

@@ -41,6 +41,8 @@ pub const IDLE_SECONDS: Real = Real { min: Out(0.0), max: In(600.0) };
 pub const INSTANCES: Whole = Whole { min: 1, max: 100 };
 pub const PER_GROUP: Whole = Whole { min: 1, max: 1_000 };
 pub const PER_LEVEL: Whole = Whole { min: 1, max: 1_000 };
+/// How many of a dataset's cases `bench --cases` takes (a dataset holds at most this many).
+pub const CASES: Whole = Whole { min: 1, max: 100_000 };
 
 impl Whole {
     /// The range in words, as `--help` and errors give it: `from 1 to 100`.

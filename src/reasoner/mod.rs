@@ -5,6 +5,7 @@
 //! `Send` futures, so callers can issue many calls at once and spawn them on the runtime; errors
 //! say which role failed and what kind of failure it was, and every back end meters its calls.
 
+pub mod chosen;
 pub mod embedded;
 pub mod evidence;
 pub mod llm;

@@ -71,6 +71,8 @@ pub enum Action {
     WorkFailed(String),
     /// How long a piece of engine work took (sent just before its result).
     EngineTime(Duration),
+    /// What the language model has cost so far (sent before a result, by an LLM back end only).
+    ModelUsage(crate::usage::Usage),
     Tick,
 }
 
@@ -120,6 +122,9 @@ pub struct App {
     /// The time the engine has worked so far (preparing, answering, planning): what the
     /// status line shows, never the operator's own thinking time.
     pub engine_time: Duration,
+    /// The language model's calls, tokens and time per role so far; `None` on the embedded
+    /// engine, which calls no model.
+    pub model_usage: Option<crate::usage::Usage>,
 }
 
 impl App {
@@ -143,6 +148,7 @@ impl App {
             interrupted: false,
             ticks: 0,
             engine_time: Duration::ZERO,
+            model_usage: None,
         }
     }
 
@@ -233,7 +239,14 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             app.engine_time += took;
             Vec::new()
         }
+        Action::ModelUsage(usage) => {
+            app.model_usage = Some(usage);
+            Vec::new()
+        }
         Action::Prepared(Ok(session)) => {
+            if let Some(usage) = &app.model_usage {
+                app.say(format!("model: {}", usage.summary()));
+            }
             let hypotheses: usize = session.factors.iter().map(|f| f.hypotheses.len()).sum();
             app.say(format!(
                 "{hypotheses} candidate rules, {} questions, {} plans",

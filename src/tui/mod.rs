@@ -25,8 +25,8 @@ use tokio::sync::mpsc;
 use crate::dataset::Case;
 use crate::fridge::Catalog;
 use crate::learner::{LearnerConfig, Session};
-use crate::reasoner::Context;
-use crate::reasoner::embedded::Embedded;
+use crate::reasoner::chosen::Chosen;
+use crate::reasoner::{Context, Reasoner};
 use crate::world::{Fridge2D, World, refine};
 use app::{Action, App, Effect, PlanView};
 use theme::Theme;
@@ -53,7 +53,7 @@ pub struct Options {
     /// How to name the case in the journal (FILE:ID, or the bundled set).
     pub case_spec: String,
     pub scenario: usize,
-    pub reasoner: Embedded,
+    pub reasoner: Chosen,
     pub learner: LearnerConfig,
     pub theme: Theme,
     pub plain: bool,
@@ -102,7 +102,7 @@ pub async fn run(opts: Options) -> Result<()> {
 /// Runs the effects' work. Every piece of work owns what it needs, so it can run as a task.
 #[derive(Clone)]
 pub struct Worker {
-    reasoner: Embedded,
+    reasoner: Chosen,
     learner: LearnerConfig,
     catalog: &'static Catalog,
     case: Case,
@@ -112,7 +112,7 @@ pub struct Worker {
 
 impl Worker {
     pub fn new(
-        reasoner: Embedded,
+        reasoner: Chosen,
         learner: LearnerConfig,
         catalog: &'static Catalog,
         case: Case,
@@ -196,6 +196,9 @@ fn start(
                     let began = std::time::Instant::now();
                     if let Some(a) = w.perform(effect).await {
                         let _ = report.send(Action::EngineTime(began.elapsed()));
+                        if let Some(llm) = w.reasoner.llm() {
+                            let _ = report.send(Action::ModelUsage(llm.usage()));
+                        }
                         let _ = report.send(a);
                     }
                 });

@@ -4,6 +4,7 @@
 //! a reading of the questions' words of its own.
 
 pub mod literal;
+pub mod llm;
 
 use std::io::{BufRead, Write};
 

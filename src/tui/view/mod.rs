@@ -121,6 +121,13 @@ fn status(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         Span::styled(format!(" {spin} {word} "), theme.accent().add_modifier(Modifier::REVERSED)),
         Span::styled(format!(" {} asked · engine {} ", app.asked(), duration(app.engine_time)), theme.text()),
     ];
+    if let Some(usage) = &app.model_usage {
+        let total = usage.total();
+        spans.push(Span::styled(
+            format!("· model {}, {} tokens ", crate::words::count(total.calls as usize, "call"), total.tokens()),
+            theme.text(),
+        ));
+    }
     if app.unsaved {
         spans.push(Span::styled(" ⚠ answers not saved ", theme.error()));
     }

@@ -36,7 +36,7 @@ fn new_app() -> App {
 /// Runs effects the way the console's worker does, and feeds their results back.
 fn run(app: &mut App, effects: Vec<Effect>) {
     let worker = Worker::new(
-        Embedded::default(),
+        Embedded::default().into(),
         LearnerConfig::default(),
         app.catalog,
         app.case.clone(),

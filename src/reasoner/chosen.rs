@@ -1,0 +1,126 @@
+//! The reasoner a run chose on its command line (`--reasoner embedded|llm`), as one type that
+//! every face holds: the console, `learn`, `plan` and `bench` work on either back end without
+//! knowing which. `Backend` is the checked configuration; `Chosen` the reasoner built from it.
+
+use std::sync::Arc;
+
+use super::embedded::{Embedded, EmbeddedConfig};
+use super::llm::LlmReasoner;
+use super::{Context, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError, Usage};
+use crate::llm::LlmConfig;
+use crate::plan::SemanticPlan;
+use crate::preference::Preference;
+
+/// Which back end, configured.
+#[derive(Clone)]
+pub enum Backend {
+    Embedded(EmbeddedConfig),
+    /// A language model proposes; the embedded engine (`exact`) does the exact work.
+    Llm {
+        llm: Box<LlmConfig>,
+        exact: EmbeddedConfig,
+    },
+}
+
+impl Backend {
+    pub fn is_llm(&self) -> bool {
+        matches!(self, Backend::Llm { .. })
+    }
+}
+
+/// A reasoner on the chosen back end. Cloning shares the language model's client (its cache,
+/// its bound on requests in flight and its meter).
+#[derive(Clone)]
+pub enum Chosen {
+    Embedded(Embedded),
+    Llm(Arc<LlmReasoner>),
+}
+
+impl From<Embedded> for Chosen {
+    fn from(e: Embedded) -> Chosen {
+        Chosen::Embedded(e)
+    }
+}
+
+impl Chosen {
+    /// How many times the model proposed nothing usable and the engine's candidates were used.
+    pub fn fallbacks(&self) -> usize {
+        match self {
+            Chosen::Embedded(_) => 0,
+            Chosen::Llm(r) => r.fallbacks(),
+        }
+    }
+
+    /// The language model's client, when the back end has one.
+    pub fn llm(&self) -> Option<&LlmReasoner> {
+        match self {
+            Chosen::Embedded(_) => None,
+            Chosen::Llm(r) => Some(r),
+        }
+    }
+}
+
+impl Reasoner for Chosen {
+    async fn propose(&self, ctx: Context<'_>) -> Result<HypothesisSpace, ReasonerError> {
+        match self {
+            Chosen::Embedded(r) => r.propose(ctx).await,
+            Chosen::Llm(r) => r.propose(ctx).await,
+        }
+    }
+
+    async fn plan(
+        &self,
+        ctx: Context<'_>,
+        pref: &Preference,
+        feedback: Option<&PlanFeedback>,
+    ) -> Result<SemanticPlan, ReasonerError> {
+        match self {
+            Chosen::Embedded(r) => r.plan(ctx, pref, feedback).await,
+            Chosen::Llm(r) => r.plan(ctx, pref, feedback).await,
+        }
+    }
+
+    async fn score(
+        &self,
+        ctx: Context<'_>,
+        plan: &SemanticPlan,
+        prefs: &[Preference],
+    ) -> Result<Vec<f64>, ReasonerError> {
+        match self {
+            Chosen::Embedded(r) => r.score(ctx, plan, prefs).await,
+            Chosen::Llm(r) => r.score(ctx, plan, prefs).await,
+        }
+    }
+
+    async fn questions(
+        &self,
+        ctx: Context<'_>,
+        a: &Preference,
+        b: &Preference,
+        max: usize,
+    ) -> Result<Vec<Question>, ReasonerError> {
+        match self {
+            Chosen::Embedded(r) => r.questions(ctx, a, b, max).await,
+            Chosen::Llm(r) => r.questions(ctx, a, b, max).await,
+        }
+    }
+
+    async fn p_yes(
+        &self,
+        ctx: Context<'_>,
+        question: &Question,
+        prefs: &[Preference],
+    ) -> Result<Vec<f64>, ReasonerError> {
+        match self {
+            Chosen::Embedded(r) => r.p_yes(ctx, question, prefs).await,
+            Chosen::Llm(r) => r.p_yes(ctx, question, prefs).await,
+        }
+    }
+
+    fn usage(&self) -> Usage {
+        match self {
+            Chosen::Embedded(r) => r.usage(),
+            Chosen::Llm(r) => r.usage(),
+        }
+    }
+}
