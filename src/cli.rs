@@ -301,6 +301,26 @@ pub enum BenchWhich {
         #[arg(long, default_value_t = 5.0, value_parser = values::IDLE_SECONDS.parser(), allow_negative_numbers = true)]
         idle_seconds: f64,
     },
+    /// What preparing a case costs on the LLM back end against a scripted server on loopback
+    /// that answers every request after a fixed time: calls, requests in flight, wall time,
+    /// and the calls of a rerun on the same cache.
+    Llm {
+        /// The server's time per request, in milliseconds (from 0 to 60000).
+        #[arg(long, default_value_t = 1000, value_parser = values::LATENCY_MS.parser(), allow_negative_numbers = true)]
+        latency_ms: usize,
+        /// The dataset (default: the bundled one).
+        #[arg(long)]
+        dataset: Option<PathBuf>,
+        /// Its first N cases (from 1 to 100000).
+        #[arg(long, default_value_t = 10, value_parser = values::CASES.parser(), allow_negative_numbers = true)]
+        cases: usize,
+        /// Candidates asked for per case (the paper's N).
+        #[arg(long, default_value_t = 5, value_parser = values::CANDIDATES.parser(), allow_negative_numbers = true)]
+        candidates: usize,
+        /// Requests in flight at most (from 1 to 256).
+        #[arg(long, default_value_t = 8, value_parser = values::IN_FLIGHT.parser(), allow_negative_numbers = true)]
+        in_flight: usize,
+    },
     /// The complete planner's cost for 6, 12, 24 and 48 objects in larger fridges.
     Scaling {
         /// Instances per size (from 1 to 100).
@@ -419,6 +439,22 @@ pub async fn run(cli: Cli) -> Result<()> {
                 "idle console waiting on a question: {:.2}% of one core over {:.0} s; resident memory {:.1} MB",
                 idle.cpu_percent, idle.seconds, idle.rss_mb
             );
+            Ok(())
+        }
+        Command::Bench(BenchCmd {
+            which: Some(BenchWhich::Llm { latency_ms, dataset: path, cases, candidates, in_flight }), ..
+        }) => {
+            let catalog = Catalog::builtin();
+            let mut all = match &path {
+                Some(p) => dataset::load(p, catalog)?,
+                None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, catalog)?,
+            };
+            all.truncate(cases);
+            let latency = std::time::Duration::from_millis(latency_ms as u64);
+            let cache = std::env::temp_dir().join(format!("apricot-bench-llm-{}", std::process::id()));
+            let rows = crate::bench::llm::measure(catalog, &all, latency, candidates, in_flight, &cache).await;
+            let _ = std::fs::remove_dir_all(&cache);
+            print!("{}", crate::bench::llm::table(&rows?, latency));
             Ok(())
         }
         Command::Bench(BenchCmd { which: Some(BenchWhich::Scaling { instances, seed }), .. }) => {

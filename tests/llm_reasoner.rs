@@ -124,3 +124,31 @@ fn garbage_falls_back_to_the_engines_candidates_and_a_dead_server_is_a_transport
         assert_eq!((err.role, err.kind), (Role::Propose, ErrorKind::Transport), "{err}");
     });
 }
+
+#[test]
+fn preparing_costs_a_few_concurrent_requests_and_a_rerun_none() {
+    // `apricot bench llm` with a short latency: what it counts, not how long it takes.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
+    let cases: Vec<Case> = dataset::load(&path, Catalog::builtin()).unwrap().into_iter().take(3).collect();
+    let cache = std::env::temp_dir().join(format!("apricot-bench-llm-test-{}", std::process::id()));
+    let rows = block_on(apricot::bench::llm::measure(
+        Catalog::builtin(),
+        &cases,
+        Duration::from_millis(20),
+        5,
+        8,
+        &cache,
+    ))
+    .unwrap();
+    let _ = std::fs::remove_dir_all(&cache);
+    assert_eq!(rows.len(), 3);
+    for r in &rows {
+        // One proposal, then each of the five candidates read by the model, all at once.
+        assert_eq!(r.calls, 6, "case {}", r.id);
+        assert!(r.peak_in_flight >= 2, "the reads run concurrently: {}", r.peak_in_flight);
+        assert_eq!(r.rerun_calls, 0, "a rerun is served by the cache");
+        assert!(r.candidates >= 1);
+    }
+    let table = apricot::bench::llm::table(&rows, Duration::from_millis(20));
+    assert!(table.contains("rerun calls in all: 0"), "{table}");
+}

@@ -41,6 +41,12 @@ pub const IDLE_SECONDS: Real = Real { min: Out(0.0), max: In(600.0) };
 pub const INSTANCES: Whole = Whole { min: 1, max: 100 };
 pub const PER_GROUP: Whole = Whole { min: 1, max: 1_000 };
 pub const PER_LEVEL: Whole = Whole { min: 1, max: 1_000 };
+/// A scripted server's time per request.
+pub const LATENCY_MS: Whole = Whole { min: 0, max: 60_000 };
+/// Candidate preferences asked of a language model per case.
+pub const CANDIDATES: Whole = Whole { min: 1, max: 50 };
+/// Requests to a language model in flight at once.
+pub const IN_FLIGHT: Whole = Whole { min: 1, max: 256 };
 /// How many of a dataset's cases `bench --cases` takes (a dataset holds at most this many).
 pub const CASES: Whole = Whole { min: 1, max: 100_000 };
 
