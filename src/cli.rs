@@ -442,7 +442,8 @@ pub async fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Bench(BenchCmd {
-            which: Some(BenchWhich::Llm { latency_ms, dataset: path, cases, candidates, in_flight }), ..
+            which: Some(BenchWhich::Llm { latency_ms, dataset: path, cases, candidates, in_flight }),
+            ..
         }) => {
             let catalog = Catalog::builtin();
             let mut all = match &path {

@@ -131,15 +131,9 @@ fn preparing_costs_a_few_concurrent_requests_and_a_rerun_none() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
     let cases: Vec<Case> = dataset::load(&path, Catalog::builtin()).unwrap().into_iter().take(3).collect();
     let cache = std::env::temp_dir().join(format!("apricot-bench-llm-test-{}", std::process::id()));
-    let rows = block_on(apricot::bench::llm::measure(
-        Catalog::builtin(),
-        &cases,
-        Duration::from_millis(20),
-        5,
-        8,
-        &cache,
-    ))
-    .unwrap();
+    let rows =
+        block_on(apricot::bench::llm::measure(Catalog::builtin(), &cases, Duration::from_millis(20), 5, 8, &cache))
+            .unwrap();
     let _ = std::fs::remove_dir_all(&cache);
     assert_eq!(rows.len(), 3);
     for r in &rows {
@@ -151,4 +145,20 @@ fn preparing_costs_a_few_concurrent_requests_and_a_rerun_none() {
     }
     let table = apricot::bench::llm::table(&rows, Duration::from_millis(20));
     assert!(table.contains("rerun calls in all: 0"), "{table}");
+}
+
+#[test]
+fn a_proposal_still_unreadable_after_the_reasks_falls_back_to_the_engine() {
+    let case = case();
+    block_on(async {
+        let broken = Reply::text(r#"```json { "preferences": [ { "id": 1 "name": "fruits" } ] }"#);
+        let server = FaultServer::start([broken.clone(), broken.clone(), broken]).await;
+        let reasoner = LlmReasoner::new(config(&server.url(), None), EmbeddedConfig::default()).unwrap();
+        let ctx =
+            Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+        let session = Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap();
+        assert_eq!(server.count(), 3, "the proposal and two re-asks");
+        assert_eq!(reasoner.fallbacks(), 1);
+        assert_eq!(session.factors.len(), 5, "the engine's per-category factors");
+    });
 }

@@ -5,7 +5,8 @@
 //! further call, so a case costs a handful of requests, made concurrently (at most the client's
 //! bound in flight).
 //!
-//! A candidate the rule language cannot express is dropped (free-text candidates, planned and
+//! A proposal still unusable after the client's re-asks falls back to the engine's candidates,
+//! as does one whose every candidate is dropped. A candidate the rule language cannot express is dropped (free-text candidates, planned and
 //! scored by the model, are not supported yet), as is one the demonstrations contradict; a
 //! candidate that leaves categories out gets the engine's most probable rule for them. When no
 //! candidate survives, the engine's own candidates are used and the log says so.
@@ -90,7 +91,16 @@ impl Reasoner for LlmReasoner {
             .map_err(|e| prompt_error(Role::Propose, e))?;
         let req = ChatRequest::new(Role::Propose, messages).with_schema(reader::schema(Role::Propose, &[]));
         let n = self.candidates;
-        let sentences = self.client.ask_json(req, move |v| reader::read_preferences(v, n)).await.map_err(from_llm)?;
+        let sentences = match self.client.ask_json(req, move |v| reader::read_preferences(v, n)).await {
+            Ok(s) => s,
+            // Still unusable after the re-asks: the case goes on with the engine's candidates.
+            Err(e @ LlmError::InvalidOutput { .. }) => {
+                self.fallbacks.fetch_add(1, Ordering::Relaxed);
+                tracing::warn!("{e}; the engine's own candidates are used");
+                return Ok(engine);
+            }
+            Err(e) => return Err(from_llm(e)),
+        };
         let read = join_all(sentences.iter().map(|s| self.read(s))).await;
         // Each category's weights as the engine sees them, to complete and weigh candidates.
         let weight_of = |c: Category, p: &Preference| -> Option<f64> {

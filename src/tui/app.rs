@@ -93,6 +93,8 @@ pub enum Effect {
     },
     /// Write the answers so far to the session journal.
     Journal,
+    /// Stop the engine's work in progress: it reports back as failed, cancelled.
+    Cancel,
 }
 
 #[derive(Clone)]
@@ -370,6 +372,16 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
                 app.quit = true;
             }
             Vec::new()
+        }
+        Command::Cancel => {
+            app.say("cancelling the engine's work");
+            vec![Effect::Cancel]
+        }
+        Command::Retry => {
+            app.phase = Phase::Preparing;
+            app.error = None;
+            app.say("preparing again");
+            vec![Effect::Prepare]
         }
         Command::ForceQuit => {
             app.quit = true;

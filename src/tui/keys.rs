@@ -22,6 +22,10 @@ pub enum Command {
     /// Do not quit: the robot carries on.
     KeepWorking,
     ForceQuit,
+    /// Stop the engine's work in progress (a language model's requests too).
+    Cancel,
+    /// Prepare again, after preparing failed or was cancelled.
+    Retry,
 }
 
 /// One key of a screen whose state is `S`, meaning command `C` while `active` says so.
@@ -63,6 +67,14 @@ fn plan_shown(app: &App) -> bool {
     matches!(app.phase, Phase::PlanShown(_))
         && app.plan.as_ref().is_some_and(|p| !p.placements.is_empty())
         && visible(app)
+}
+/// The engine is working towards a question or a plan.
+fn working(app: &App) -> bool {
+    matches!(app.phase, Phase::Preparing | Phase::Thinking(_) | Phase::Planning(_)) && visible(app)
+}
+/// Preparing failed (or was cancelled): there is no session yet to go on with.
+fn prepare_failed(app: &App) -> bool {
+    matches!(app.phase, Phase::Failed) && app.session.is_none() && visible(app)
 }
 fn always(_: &App) -> bool {
     true
@@ -115,6 +127,22 @@ pub const KEYS: &[Binding<App, Command>] = &[
         hint: "accept",
         does: "accept the plan and send it to the robot",
         active: plan_shown,
+    },
+    Binding {
+        key: KeyCode::Char('c'),
+        label: "c",
+        command: Command::Cancel,
+        hint: "cancel",
+        does: "cancel the engine's work in progress",
+        active: working,
+    },
+    Binding {
+        key: KeyCode::Char('r'),
+        label: "r",
+        command: Command::Retry,
+        hint: "retry",
+        does: "prepare again after it failed",
+        active: prepare_failed,
     },
     Binding {
         key: KeyCode::Char('?'),

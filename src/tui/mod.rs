@@ -15,12 +15,15 @@ pub mod theme;
 pub mod view;
 
 use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use anyhow::{Context as _, Result};
 use crossterm::event::{Event, EventStream, KeyEventKind};
 use futures::StreamExt;
+use futures::future::BoxFuture;
 use tokio::sync::mpsc;
+use tokio_util::sync::CancellationToken;
 
 use crate::dataset::Case;
 use crate::fridge::Catalog;
@@ -108,7 +111,12 @@ pub struct Worker {
     case: Case,
     scenario: usize,
     robot_step: Duration,
+    /// Cancels the engine work in progress; replaced by a fresh one each time it is used.
+    cancel: Arc<Mutex<CancellationToken>>,
 }
+
+/// What a piece of engine work reports when the operator cancelled it.
+const CANCELLED: &str = "cancelled by the operator";
 
 impl Worker {
     pub fn new(
@@ -119,17 +127,32 @@ impl Worker {
         scenario: usize,
         robot_step: Duration,
     ) -> Worker {
-        Worker { reasoner, learner, catalog, case, scenario, robot_step }
+        Worker { reasoner, learner, catalog, case, scenario, robot_step, cancel: Arc::default() }
+    }
+
+    /// Stops the engine work in progress (its requests are dropped); later work runs as usual.
+    pub fn cancel(&self) {
+        if let Ok(mut token) = self.cancel.lock() {
+            token.cancel();
+            *token = CancellationToken::new();
+        }
     }
 
     /// The result of one piece of engine work; `None` for the robot and the journal, which the
     /// loop handles itself.
     pub async fn perform(&self, effect: Effect) -> Option<Action> {
-        Some(match effect {
-            Effect::Prepare => self.prepare().await,
-            Effect::Answer { session, question, answer } => self.answer(*session, question, answer).await,
-            Effect::Plan { session } => self.plan(*session).await,
-            Effect::Execute { .. } | Effect::Journal => return None,
+        let token = self.cancel.lock().map(|t| t.clone()).unwrap_or_default();
+        let (work, cancelled): (BoxFuture<'_, Action>, Action) = match effect {
+            Effect::Prepare => (Box::pin(self.prepare()), Action::Prepared(Err(CANCELLED.into()))),
+            Effect::Answer { session, question, answer } => {
+                (Box::pin(self.answer(*session, question, answer)), Action::Answered(Err(CANCELLED.into())))
+            }
+            Effect::Plan { session } => (Box::pin(self.plan(*session)), Action::Planned(Err(CANCELLED.into()))),
+            Effect::Execute { .. } | Effect::Journal | Effect::Cancel => return None,
+        };
+        Some(tokio::select! {
+            done = work => done,
+            () = token.cancelled() => cancelled,
         })
     }
 
@@ -208,6 +231,7 @@ fn start(
                     }
                 });
             }
+            Effect::Cancel => worker.cancel(),
             Effect::Execute { plan } => {
                 tokio::spawn(async move { w.execute(plan, tx).await });
             }

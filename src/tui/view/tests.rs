@@ -598,3 +598,69 @@ fn a_joined_question_shows_each_part_on_its_own_line() {
         ]
     );
 }
+
+#[test]
+fn cancelling_preparation_offers_a_retry_that_prepares_again() {
+    let mut app = new_app();
+    let effects = update(&mut app, Action::Command(Command::Cancel));
+    assert!(matches!(effects.as_slice(), [Effect::Cancel]), "{effects:?}");
+    update(&mut app, Action::Prepared(Err("cancelled by the operator".into())));
+    assert!(matches!(app.phase, Phase::Failed));
+    assert_eq!(crate::tui::keys::command_for(&app, key('r')), None, "the error box is in front");
+    press(&mut app, Command::Close);
+    assert_eq!(crate::tui::keys::command_for(&app, key('r')), Some(Command::Retry));
+    press(&mut app, Command::Retry);
+    assert!(matches!(app.phase, Phase::Asking(_)), "{:?}", app.phase);
+}
+
+#[test]
+fn cancel_is_offered_only_while_the_engine_works() {
+    let mut app = prepared();
+    assert_eq!(crate::tui::keys::command_for(&app, key('c')), None, "a question waits: nothing to cancel");
+    update(&mut app, Action::Command(Command::Yes));
+    assert_eq!(crate::tui::keys::command_for(&app, key('c')), Some(Command::Cancel));
+}
+
+#[test]
+fn the_worker_drops_work_in_progress_when_cancelled_and_later_work_runs() {
+    use crate::llm::LlmConfig;
+    use crate::llm::fault::{FaultServer, Reply};
+    use crate::reasoner::chosen::Chosen;
+    use crate::reasoner::embedded::EmbeddedConfig;
+    use crate::reasoner::llm::LlmReasoner;
+    let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap();
+    rt.block_on(async {
+        // The first request hangs; the one after the cancel is answered with nonsense, so the
+        // retry falls back to the engine's candidates and prepares.
+        let nonsense = Reply::text("no JSON here");
+        let server = FaultServer::start([Reply::Hang, nonsense.clone(), nonsense.clone(), nonsense]).await;
+        let config = LlmConfig { url: server.url(), cache_dir: None, ..LlmConfig::default() };
+        let reasoner = LlmReasoner::new(config, EmbeddedConfig::default()).unwrap();
+        let app = new_app();
+        let worker = Worker::new(
+            Chosen::Llm(std::sync::Arc::new(reasoner)),
+            LearnerConfig::default(),
+            app.catalog,
+            app.case.clone(),
+            app.scenario,
+            Duration::ZERO,
+        );
+        let w = worker.clone();
+        let work = tokio::spawn(async move { w.perform(Effect::Prepare).await });
+        while server.count() == 0 {
+            tokio::task::yield_now().await;
+            tokio::time::sleep(Duration::from_millis(5)).await;
+        }
+        worker.cancel();
+        match work.await.unwrap() {
+            Some(Action::Prepared(Err(e))) => assert!(e.contains("cancelled"), "{e}"),
+            other => panic!("expected a cancelled preparation, got {}", other.is_some()),
+        }
+        let again = worker.perform(Effect::Prepare).await;
+        assert!(matches!(again, Some(Action::Prepared(Ok(_)))), "the next work is not cancelled");
+    });
+}
+
+fn key(c: char) -> crossterm::event::KeyEvent {
+    crossterm::event::KeyEvent::new(crossterm::event::KeyCode::Char(c), crossterm::event::KeyModifiers::NONE)
+}
