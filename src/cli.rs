@@ -499,7 +499,7 @@ fn parse_profile(name: &str) -> std::result::Result<Profile, String> {
 
 fn parse_method(name: &str) -> Result<Method> {
     Method::parse(name).with_context(|| {
-        let known: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        let known: Vec<&str> = Method::ALL.iter().chain(&Method::LLM_ONLY).map(|m| m.name()).collect();
         format!("unknown method '{name}' (known: {})", known.join(", "))
     })
 }
@@ -966,7 +966,9 @@ async fn bench(args: BenchArgs) -> Result<()> {
         ),
         false => None,
     };
-    let methods: Vec<Method> = if args.methods.is_empty() {
+    let methods: Vec<Method> = if args.methods.is_empty() && args.engine.reasoner == "llm" {
+        Method::ALL.into_iter().chain(Method::LLM_ONLY).collect()
+    } else if args.methods.is_empty() {
         Method::ALL.to_vec()
     } else {
         args.methods.iter().map(|m| parse_method(m)).collect::<Result<_>>()?
@@ -1043,7 +1045,7 @@ async fn solve_on(
     seed: u64,
 ) -> Result<(Solved, crate::usage::Usage)> {
     let reasoner = method.chosen(backend)?;
-    let solved = solve(method, &reasoner, learner, ctx, user, seed).await?;
+    let solved = crate::bench::methods::solve_chosen(method, &reasoner, learner, ctx, user, seed).await?;
     warn_fallbacks(&reasoner);
     Ok((solved, reasoner.usage()))
 }

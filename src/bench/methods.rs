@@ -23,6 +23,12 @@ pub enum Method {
     RandomQuestions,
     /// The most probable preference from the demonstrations; no questions.
     NonInteractive,
+    /// The paper's baseline: a language model asks questions of its own choosing, then states
+    /// the preference (`bench::qa`). Needs `--reasoner llm`.
+    LlmQa,
+    /// The paper's baseline: a language model proposes candidates, asks questions of its own
+    /// choosing, then picks one (`bench::qa`). Needs `--reasoner llm`.
+    CandLlmQa,
 }
 
 impl Method {
@@ -35,11 +41,20 @@ impl Method {
             Method::ApricotPaper => "apricot-paper",
             Method::RandomQuestions => "random-questions",
             Method::NonInteractive => "non-interactive",
+            Method::LlmQa => "llm-qa",
+            Method::CandLlmQa => "cand-llm-qa",
         }
     }
 
+    /// The methods that only a language model can run.
+    pub const LLM_ONLY: [Method; 2] = [Method::LlmQa, Method::CandLlmQa];
+
+    pub fn needs_llm(self) -> bool {
+        Method::LLM_ONLY.contains(&self)
+    }
+
     pub fn parse(text: &str) -> Option<Method> {
-        Method::ALL.into_iter().find(|m| m.name() == text.trim())
+        Method::ALL.into_iter().chain(Method::LLM_ONLY).find(|m| m.name() == text.trim())
     }
 
     pub fn reasoner(self, base: &EmbeddedConfig) -> Embedded {
@@ -67,7 +82,7 @@ impl Method {
 
     pub fn learner(self, base: LearnerConfig, seed: u64) -> LearnerConfig {
         match self {
-            Method::Apricot | Method::NonInteractive => base,
+            Method::Apricot | Method::NonInteractive | Method::LlmQa | Method::CandLlmQa => base,
             Method::ApricotPaper => {
                 LearnerConfig { questions_per_pair: 2, epsilon: crate::learner::PAPER_EPSILON, ..base }
             }
@@ -144,4 +159,27 @@ pub async fn solve<R: Reasoner>(
         expected_disadvantage: outcome.expected_disadvantage,
         seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// [`solve`] on the chosen back end, where the language-model baselines can run too (on the
+/// embedded engine they are a configuration error that says which flag they need).
+pub async fn solve_chosen(
+    method: Method,
+    reasoner: &Chosen,
+    learner_config: LearnerConfig,
+    ctx: Context<'_>,
+    user: &mut dyn User,
+    seed: u64,
+) -> Result<Solved, ReasonerError> {
+    if !method.needs_llm() {
+        return solve(method, reasoner, learner_config, ctx, user, seed).await;
+    }
+    match reasoner.llm() {
+        Some(llm) => super::qa::solve(method, llm, learner_config.max_questions, ctx, user).await,
+        None => Err(ReasonerError::new(
+            crate::reasoner::Role::Questions,
+            crate::reasoner::ErrorKind::Configuration,
+            format!("the {} method asks a language model: run it with --reasoner llm", method.name()),
+        )),
+    }
 }

@@ -5,6 +5,7 @@ pub mod console;
 pub mod llm;
 pub mod methods;
 pub mod planner;
+pub mod qa;
 pub mod report;
 pub mod scaling;
 pub mod speed;

@@ -73,7 +73,12 @@ impl CaseRecord {
             correct: r == 1.0,
             reward: r,
             expected_disadvantage: solved.expected_disadvantage,
-            stop: solved.stop.map_or("no questions asked".to_string(), |s| s.to_string()),
+            stop: match (solved.stop, solved.queries.is_empty()) {
+                (Some(s), _) => s.to_string(),
+                (None, true) => "no questions asked".to_string(),
+                // The language-model baselines stop when the model says it knows enough.
+                (None, false) => "the method's own judgement".to_string(),
+            },
             seconds: solved.seconds,
         })
     }

@@ -17,7 +17,8 @@ use crate::preference::text::render_clause;
 use crate::preference::{Rule, RuleKind};
 
 /// Every template by name: the roles', the re-ask, and the shared pieces they include.
-const TEMPLATES: [(&str, &str); 10] = [
+const TEMPLATES: [(&str, &str); 11] = [
+    ("interview", include_str!("../../prompts/interview.j2")),
     ("propose", include_str!("../../prompts/propose.j2")),
     ("plan", include_str!("../../prompts/plan.j2")),
     ("score", include_str!("../../prompts/score.j2")),
@@ -112,33 +113,63 @@ impl Prompts {
         demonstrations: &[Demonstration],
         n: usize,
     ) -> Result<Vec<Message>, PromptError> {
-        let shown: Vec<ObjectId> = demonstrations
-            .iter()
-            .flat_map(|d| {
-                d.initial
-                    .items()
-                    .chain(d.final_state.items())
-                    .map(|(_, it)| it.object)
-                    .chain(d.objects_to_put_away.iter().copied())
-            })
-            .collect();
-        let demos: Vec<Value> = demonstrations
-            .iter()
-            .map(|d| {
-                json!({
-                    "before": shelves(catalog, &d.initial),
-                    "after": shelves(catalog, &d.final_state),
-                    "put_away": names(catalog, &d.objects_to_put_away),
-                })
-            })
-            .collect();
-        let mut vars = language();
-        vars["objects"] = json!(glossary(catalog, &shown));
-        vars["demonstrations"] = json!(demos);
+        let mut vars = demonstration_vars(catalog, demonstrations);
         vars["n"] = json!(n);
         self.render(Role::Propose.name(), &vars)
     }
 
+    /// The paper's question-asking baselines: the next question (or none), or with `decide` the
+    /// preference (`candidates` empty: in words) or the chosen candidate. `transcript` holds each
+    /// question asked and its answer ("yes", "no", "not sure").
+    pub fn interview(
+        &self,
+        catalog: &Catalog,
+        demonstrations: &[Demonstration],
+        candidates: &[String],
+        transcript: &[(String, &str)],
+        decide: bool,
+        questions_left: usize,
+    ) -> Result<Vec<Message>, PromptError> {
+        let mut vars = demonstration_vars(catalog, demonstrations);
+        vars["candidates"] = json!(candidates);
+        vars["transcript"] =
+            json!(transcript.iter().map(|(q, a)| json!({"question": q, "answer": a})).collect::<Vec<_>>());
+        vars["decide"] = json!(decide);
+        vars["questions_left"] = json!(questions_left);
+        self.render("interview", &vars)
+    }
+}
+
+/// The rule language and the demonstrations (their objects glossed), as every prompt that reads
+/// the demonstrations shows them.
+fn demonstration_vars(catalog: &Catalog, demonstrations: &[Demonstration]) -> Value {
+    let shown: Vec<ObjectId> = demonstrations
+        .iter()
+        .flat_map(|d| {
+            d.initial
+                .items()
+                .chain(d.final_state.items())
+                .map(|(_, it)| it.object)
+                .chain(d.objects_to_put_away.iter().copied())
+        })
+        .collect();
+    let demos: Vec<Value> = demonstrations
+        .iter()
+        .map(|d| {
+            json!({
+                "before": shelves(catalog, &d.initial),
+                "after": shelves(catalog, &d.final_state),
+                "put_away": names(catalog, &d.objects_to_put_away),
+            })
+        })
+        .collect();
+    let mut vars = language();
+    vars["objects"] = json!(glossary(catalog, &shown));
+    vars["demonstrations"] = json!(demos);
+    vars
+}
+
+impl Prompts {
     /// A plan for the scenario under a preference; after a failed attempt, what did not fit and
     /// which half-shelves to leave to objects without a choice.
     pub fn plan(

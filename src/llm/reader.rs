@@ -325,6 +325,37 @@ pub fn read_questions(v: &Value, max: usize) -> Result<Vec<String>, String> {
     Ok(out)
 }
 
+/// The interviewer's next step (`{"question": "…?"}` or `{"done": true}`): the question, or
+/// `None` when it knows enough.
+pub fn read_next_question(v: &Value) -> Result<Option<String>, String> {
+    if v.get("done").and_then(Value::as_bool) == Some(true) {
+        return Ok(None);
+    }
+    match v.get("question").and_then(Value::as_str).map(str::trim) {
+        Some(q) if q.ends_with('?') => Ok(Some(q.to_string())),
+        Some(q) if !q.is_empty() => Err(format!("\"{q}\" is not a question: end it with a question mark")),
+        _ => Err("expected {\"question\": \"...?\"} or {\"done\": true}".into()),
+    }
+}
+
+/// A preference stated in words (`{"preference": "…"}`).
+pub fn read_stated(v: &Value) -> Result<String, String> {
+    text_of(v, "preference")
+        .filter(|s| !s.is_empty())
+        .map(str::to_string)
+        .ok_or_else(|| "expected {\"preference\": \"...\"} with the preference in words".into())
+}
+
+/// The number of the chosen candidate (`{"choice": k}`, 1 to `n`), from 0.
+pub fn read_choice(v: &Value, n: usize) -> Result<usize, String> {
+    let k = v.get("choice").unwrap_or(v);
+    let k = k.as_u64().or_else(|| k.as_str().and_then(|s| s.trim().parse().ok()));
+    match k {
+        Some(k) if (1..=n as u64).contains(&k) => Ok(k as usize - 1),
+        _ => Err(format!("expected {{\"choice\": k}} with k a whole number from 1 to {n}")),
+    }
+}
+
 /// A preference in the rule language, from its clauses; `None` when the model said (with an
 /// empty list) that the sentence cannot be put in the rule language: it stays free text.
 pub fn read_rules(v: &Value) -> Result<Option<Preference>, String> {

@@ -66,7 +66,7 @@ impl LlmReasoner {
 
     /// A sentence in the rule language: parsed directly when it is written that way, else
     /// restated by the model's `read` role. `None` when it cannot be said in the language.
-    async fn read(&self, sentence: &str) -> Result<Option<Preference>, ReasonerError> {
+    pub async fn read(&self, sentence: &str) -> Result<Option<Preference>, ReasonerError> {
         if let Ok(p) = text::parse(sentence) {
             return Ok(Some(p));
         }
@@ -79,11 +79,15 @@ impl LlmReasoner {
             Err(e) => Err(from_llm(e)),
         }
     }
-}
 
-impl Reasoner for LlmReasoner {
-    async fn propose(&self, ctx: Context<'_>) -> Result<HypothesisSpace, ReasonerError> {
-        let engine = self.exact.propose(ctx).await?;
+    /// The model's candidates, each with its sentence, read into the rule language, completed
+    /// and weighed by the engine's evidence (`engine`, the engine's own proposal); empty when it
+    /// proposed nothing usable.
+    pub async fn proposals(
+        &self,
+        ctx: Context<'_>,
+        engine: &HypothesisSpace,
+    ) -> Result<Vec<(String, Hypothesis)>, ReasonerError> {
         let messages = self
             .client
             .prompts()
@@ -95,50 +99,44 @@ impl Reasoner for LlmReasoner {
             Ok(s) => s,
             // Still unusable after the re-asks: the case goes on with the engine's candidates.
             Err(e @ LlmError::InvalidOutput { .. }) => {
-                self.fallbacks.fetch_add(1, Ordering::Relaxed);
-                tracing::warn!("{e}; the engine's own candidates are used");
-                return Ok(engine);
+                tracing::warn!("{e}");
+                return Ok(Vec::new());
             }
             Err(e) => return Err(from_llm(e)),
         };
         let read = join_all(sentences.iter().map(|s| self.read(s))).await;
-        // Each category's weights as the engine sees them, to complete and weigh candidates.
-        let weight_of = |c: Category, p: &Preference| -> Option<f64> {
-            let f = engine.factors.iter().find(|f| f.label == c.name())?;
-            let rule = p.rule(c)?;
-            f.hypotheses.iter().find(|h| h.preference.rule(c) == Some(rule)).map(|h| h.prior)
-        };
-        let most_probable = |c: Category| -> Option<Preference> {
-            let f = engine.factors.iter().find(|f| f.label == c.name())?;
-            f.hypotheses.iter().max_by(|a, b| a.prior.total_cmp(&b.prior)).map(|h| h.preference)
-        };
-        let mut hypotheses: Vec<Hypothesis> = Vec::new();
+        let mut hypotheses: Vec<(String, Hypothesis)> = Vec::new();
         for (sentence, candidate) in sentences.iter().zip(read) {
-            let Some(mut p) = candidate? else {
+            let Some(p) = candidate? else {
                 tracing::info!(%sentence, "candidate cannot be said in the rule language; dropped");
                 continue;
             };
-            for c in Category::ALL {
-                if p.rule(c).is_none()
-                    && let Some(m) = most_probable(c)
-                {
-                    p = p.merged(&m);
-                }
-            }
-            let canonical = Category::ALL.into_iter().fold(Preference::new(), |q, c| match p.rule(c) {
-                Some(r) => q.with(c, r.canonical(ctx.catalog, c)),
-                None => q,
-            });
-            let weight: f64 = Category::ALL.into_iter().map(|c| weight_of(c, &canonical).unwrap_or(0.0)).product();
-            if weight <= 0.0 {
+            let Some(h) = complete(ctx, engine, p) else {
                 tracing::info!(%sentence, "candidate contradicts the demonstrations; dropped");
                 continue;
-            }
-            match hypotheses.iter_mut().find(|h| h.preference == canonical) {
-                Some(_) => {}
-                None => hypotheses.push(Hypothesis { preference: canonical, prior: weight }),
+            };
+            if !hypotheses.iter().any(|(_, known)| known.preference == h.preference) {
+                hypotheses.push((sentence.clone(), h));
             }
         }
+        Ok(hypotheses)
+    }
+
+    /// Counts a case whose candidates came from the engine instead of the model.
+    pub fn fell_back(&self) {
+        self.fallbacks.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// The embedded engine that does the exact work.
+    pub fn exact(&self) -> &Embedded {
+        &self.exact
+    }
+}
+
+impl Reasoner for LlmReasoner {
+    async fn propose(&self, ctx: Context<'_>) -> Result<HypothesisSpace, ReasonerError> {
+        let engine = self.exact.propose(ctx).await?;
+        let mut hypotheses: Vec<Hypothesis> = self.proposals(ctx, &engine).await?.into_iter().map(|(_, h)| h).collect();
         if hypotheses.is_empty() {
             self.fallbacks.fetch_add(1, Ordering::Relaxed);
             tracing::warn!("the model proposed no candidate the engine can use; the engine's own candidates are used");
@@ -192,6 +190,30 @@ impl Reasoner for LlmReasoner {
     fn usage(&self) -> Usage {
         self.client.usage()
     }
+}
+
+/// A candidate as the engine would hold it: the categories it leaves out get the engine's most
+/// probable rule, every rule is put in its canonical form, and its weight is the engine's
+/// (`engine`, its own proposal) for each rule. `None` when the demonstrations rule it out.
+pub fn complete(ctx: Context<'_>, engine: &HypothesisSpace, mut p: Preference) -> Option<Hypothesis> {
+    let factor = |c: Category| engine.factors.iter().find(|f| f.label == c.name());
+    for c in Category::ALL {
+        if p.rule(c).is_none()
+            && let Some(m) = factor(c).and_then(|f| f.hypotheses.iter().max_by(|a, b| a.prior.total_cmp(&b.prior)))
+        {
+            p = p.merged(&m.preference);
+        }
+    }
+    let canonical = Category::ALL.into_iter().fold(Preference::new(), |q, c| match p.rule(c) {
+        Some(r) => q.with(c, r.canonical(ctx.catalog, c)),
+        None => q,
+    });
+    let weight_of = |c: Category| -> Option<f64> {
+        let rule = canonical.rule(c)?;
+        factor(c)?.hypotheses.iter().find(|h| h.preference.rule(c) == Some(rule)).map(|h| h.prior)
+    };
+    let weight: f64 = Category::ALL.into_iter().map(|c| weight_of(c).unwrap_or(0.0)).product();
+    (weight > 0.0).then_some(Hypothesis { preference: canonical, prior: weight })
 }
 
 /// The language model's failure as the reasoner reports it: the same role and kind.

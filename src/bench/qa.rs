@@ -1,0 +1,105 @@
+//! The paper's two question-asking baselines on a language model, beside APRICOT in `bench
+//! --reasoner llm`. `llm-qa`: the model reads the demonstrations, asks yes/no questions of its
+//! own choosing until it says it knows enough (or the question limit), then states the
+//! preference in words, which is read into the rule language. `cand-llm-qa`: the same, but the
+//! model first proposes its N candidates (as APRICOT's LLM back end does) and at the end picks
+//! one of them. Neither keeps a posterior or estimates what an answer is worth: that is what
+//! APRICOT adds. Plans come from the embedded engine, so the comparison is of learning alone.
+//! When the model's final word cannot be used, the engine's most probable preference is taken
+//! and counted as a fallback.
+
+use std::time::Instant;
+
+use super::methods::{Method, Solved, Step};
+use crate::learner::{LearnerConfig, Session};
+use crate::llm::{ChatRequest, LlmError, reader};
+use crate::preference::Preference;
+use crate::reasoner::llm::{LlmReasoner, complete, from_llm};
+use crate::reasoner::{Context, ErrorKind, Hypothesis, Reasoner, ReasonerError, Role};
+use crate::user::User;
+
+/// Runs `method` (`llm-qa` or `cand-llm-qa`) on the scenario of `ctx`, asking `user` at most
+/// `max_questions` questions.
+pub async fn solve(
+    method: Method,
+    llm: &LlmReasoner,
+    max_questions: usize,
+    ctx: Context<'_>,
+    user: &mut dyn User,
+) -> Result<Solved, ReasonerError> {
+    let start = Instant::now();
+    let prompts = llm.client().prompts();
+    let prompt_failed = |e| ReasonerError::new(Role::Questions, ErrorKind::Configuration, format!("{e}"));
+    let engine = llm.exact().propose(ctx).await?;
+    let candidates: Vec<(String, Hypothesis)> = match method {
+        Method::CandLlmQa => llm.proposals(ctx, &engine).await?,
+        _ => Vec::new(),
+    };
+    if method == Method::CandLlmQa && candidates.is_empty() {
+        // Nothing to choose between: the model states the preference, as in llm-qa.
+        llm.fell_back();
+    }
+    let sentences: Vec<String> = candidates.iter().map(|(s, _)| s.clone()).collect();
+    let mut transcript: Vec<(String, &str)> = Vec::new();
+    let mut steps = Vec::new();
+    let mut user_gone = false;
+    while steps.len() < max_questions {
+        let left = max_questions - steps.len();
+        let messages = prompts
+            .interview(ctx.catalog, ctx.demonstrations, &sentences, &transcript, false, left)
+            .map_err(prompt_failed)?;
+        let question = match llm
+            .client()
+            .ask_json(ChatRequest::new(Role::Questions, messages), reader::read_next_question)
+            .await
+        {
+            Ok(q) => q,
+            // A model that cannot say what to ask has nothing more to ask.
+            Err(LlmError::InvalidOutput { .. }) => None,
+            Err(e) => return Err(from_llm(e)),
+        };
+        let Some(question) = question else { break };
+        let Ok(answer) = user.answer(&question) else {
+            user_gone = true;
+            break;
+        };
+        transcript.push((question.clone(), answer.map_or("not sure", |a| a.word())));
+        steps.push(Step { question, answer, posterior: Vec::new() });
+    }
+    let messages =
+        prompts.interview(ctx.catalog, ctx.demonstrations, &sentences, &transcript, true, 0).map_err(prompt_failed)?;
+    let req = ChatRequest::new(Role::Propose, messages);
+    let decided: Option<Preference> = if candidates.is_empty() {
+        match llm.client().ask_json(req, reader::read_stated).await {
+            Ok(sentence) => llm.read(&sentence).await?.and_then(|p| complete(ctx, &engine, p)).map(|h| h.preference),
+            Err(LlmError::InvalidOutput { .. }) => None,
+            Err(e) => return Err(from_llm(e)),
+        }
+    } else {
+        let n = candidates.len();
+        match llm.client().ask_json(req, move |v| reader::read_choice(v, n)).await {
+            Ok(k) => Some(candidates[k].1.preference),
+            Err(LlmError::InvalidOutput { .. }) => None,
+            Err(e) => return Err(from_llm(e)),
+        }
+    };
+    let preference = match decided {
+        Some(p) => p,
+        None => {
+            llm.fell_back();
+            tracing::warn!(method = method.name(), "the model's final answer could not be used; the engine's is taken");
+            Session::prepare(llm.exact(), ctx, LearnerConfig::default()).await?.map_outcome().preference
+        }
+    };
+    let plan = llm.plan(ctx, &preference, None).await?;
+    Ok(Solved {
+        queries: steps,
+        user_gone,
+        preference,
+        plan,
+        stop: None,
+        // These methods keep no posterior, so they have no expected disadvantage to report.
+        expected_disadvantage: f64::NAN,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
