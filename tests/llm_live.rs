@@ -81,3 +81,51 @@ async fn a_live_model_answers_with_logprobs_and_a_rerun_makes_no_call() {
     assert_eq!(again.usage().total().calls, 0, "{}", again.usage());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A whole case on the live model, learned with APRICOT and with the paper's `llm-qa`, the
+/// person played by the model too: each finishes with a plan for every object (a tiny model's
+/// invalid output is the test of the reader, the re-asks and the fallbacks). Correctness is
+/// reported, not asserted: a 135M model is not expected to be right.
+#[test]
+fn a_live_model_learns_a_whole_case_end_to_end() {
+    if std::env::var("APRICOT_LLM_URL").is_err() {
+        say("APRICOT_LLM_URL is not set, so no case was learned live");
+        return;
+    }
+    use apricot::bench::Method;
+    use apricot::bench::methods::solve_chosen;
+    use apricot::fridge::Catalog;
+    use apricot::learner::LearnerConfig;
+    use apricot::reasoner::chosen::{Backend, Chosen};
+    use apricot::reasoner::embedded::EmbeddedConfig;
+    use apricot::reasoner::{Context, Reasoner};
+    let env = |name: &str| std::env::var(name).ok();
+    let config = LlmConfig {
+        cache_dir: None,
+        timeout: Duration::from_secs(300),
+        ..LlmConfig::load(LlmConfig::user_path(&env).as_deref(), &env).unwrap()
+    };
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
+    let case = apricot::dataset::load(&path, Catalog::builtin()).unwrap().swap_remove(0);
+    let truth = case.ground_truth().unwrap();
+    let ctx =
+        Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+    let backend = Backend::Llm { llm: Box::new(config.clone()), exact: EmbeddedConfig::default() };
+    let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap();
+    for method in [Method::Apricot, Method::LlmQa] {
+        let reasoner: Chosen = method.chosen(&backend).unwrap();
+        let mut user = apricot::user::llm::LlmUser::new(LlmClient::new(config.clone()).unwrap(), &truth);
+        let learner = LearnerConfig { max_questions: 2, ..LearnerConfig::default() };
+        let solved = rt.block_on(solve_chosen(method, &reasoner, learner, ctx, &mut user, 0)).unwrap();
+        assert_eq!(solved.plan.actions.len(), case.scenarios[0].objects_to_put_away.len(), "{}", method.name());
+        let reward = apricot::preference::reward(Catalog::builtin(), &truth, &case.scenarios[0].initial, &solved.plan);
+        say(&format!(
+            "{}: {} asked, R = {reward:.2} against the truth, fallbacks {}; model: {}; user: {}",
+            method.name(),
+            solved.queries.len(),
+            reasoner.fallbacks(),
+            reasoner.usage().summary(),
+            user.usage().summary()
+        ));
+    }
+}
