@@ -314,7 +314,7 @@ pub enum BenchWhich {
         /// Its first N cases (from 1 to 100000).
         #[arg(long, default_value_t = 10, value_parser = values::CASES.parser(), allow_negative_numbers = true)]
         cases: usize,
-        /// Candidates asked for per case (the paper's N).
+        /// Candidates asked for per case, the paper's N (from 1 to 50).
         #[arg(long, default_value_t = 5, value_parser = values::CANDIDATES.parser(), allow_negative_numbers = true)]
         candidates: usize,
         /// Requests in flight at most (from 1 to 256).
@@ -365,7 +365,7 @@ pub struct BenchArgs {
     /// `--llm-config` server) role-plays a person who holds each case's ground truth.
     #[arg(long, conflicts_with_all = ["coin", "literal"])]
     pub llm_user: bool,
-    /// Only the dataset's first N cases.
+    /// Only the dataset's first N cases (from 1 to 100000).
     #[arg(long, value_name = "N", value_parser = values::CASES.parser(), allow_negative_numbers = true)]
     pub cases: Option<usize>,
     /// Methods to run, comma-separated (default: all).
