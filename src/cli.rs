@@ -60,6 +60,11 @@ pub enum Command {
     },
     /// Where an object can stand in a scanned fridge: its box checked against a PLY point cloud.
     Scan(ScanArgs),
+    /// The robot bridge: protocol v1 over HTTP in front of the simulator (docs/bridge.md).
+    Bridge {
+        #[command(subcommand)]
+        command: crate::bridge::command::BridgeCommand,
+    },
     /// Datasets in the reference format.
     Dataset {
         #[command(subcommand)]
@@ -351,6 +356,7 @@ pub async fn run(cli: Cli) -> Result<()> {
         Command::Learn(args) => learn(args).await,
         Command::Plan(args) => plan(args).await,
         Command::Scan(args) => scan(&args),
+        Command::Bridge { command } => crate::bridge::command::run(command).await,
         Command::Bench(BenchCmd { which: Some(BenchWhich::Planner(args)), .. }) => bench_planner(args).await,
         Command::Bench(BenchCmd { which: Some(BenchWhich::Console { frames, idle_seconds }), .. }) => {
             use crate::bench::console;
@@ -606,7 +612,7 @@ fn start_log(path: &std::path::Path, level: tracing::Level) -> Result<tracing_ap
 
 /// The case a `--case` flag names (the bundled dataset's first case without one), its objects
 /// named in `catalog`, and its scenario `index`.
-fn case_and_scenario(catalog: &Catalog, spec: Option<&str>, index: usize) -> Result<(Case, Scenario)> {
+pub(crate) fn case_and_scenario(catalog: &Catalog, spec: Option<&str>, index: usize) -> Result<(Case, Scenario)> {
     let case = match spec {
         Some(spec) => dataset::load_case(spec, catalog)?,
         None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, catalog)?

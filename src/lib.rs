@@ -6,6 +6,7 @@
 //! and the learner never sees a simulated user's ground truth.
 
 pub mod bench;
+pub mod bridge;
 pub mod cli;
 pub mod dataset;
 pub mod fridge;

@@ -32,12 +32,14 @@ fn src(module: &str) -> PathBuf {
 
 #[test]
 fn lower_layers_never_import_higher_ones() {
-    let rules: [(&str, &[&str]); 5] = [
+    let rules: [(&str, &[&str]); 6] = [
         ("fridge", &["crate::preference", "crate::dataset", "crate::world", "crate::generator", "crate::learner"]),
         ("preference", &["crate::dataset", "crate::world", "crate::generator", "crate::learner", "crate::reasoner"]),
         ("dataset", &["crate::world", "crate::generator", "crate::learner", "crate::reasoner", "crate::tui"]),
-        ("world", &["crate::generator", "crate::bench", "crate::tui", "crate::cli"]),
+        ("world", &["crate::generator", "crate::bench", "crate::tui", "crate::cli", "crate::bridge"]),
         ("learner", &["crate::world", "crate::generator", "crate::bench", "crate::tui", "crate::cli", "crate::user"]),
+        // The robot bridge is a face the console drives; it never reaches into the console.
+        ("bridge", &["crate::tui", "crate::learner", "crate::user"]),
     ];
     let mut found = Vec::new();
     for (module, forbidden) in rules {

@@ -1,0 +1,401 @@
+//! The plan book over any robot: what protocol v1 promises about plans, kept once for the
+//! simulator and the ROS 1 peer alike. Plans are named by their client's id (the same id again
+//! is the same plan, never run twice); one runs at a time; a plan made for another world
+//! revision is refused; each plan's events are numbered from 1 and kept, so a stream can resume
+//! after any of them; cancel and the emergency stop take effect before the next action starts.
+//!
+//! The revision is the book's count of the world states it has seen: every observation that
+//! differs from the one before raises it. Before each action and after it the book looks at the
+//! world; a change the plan's own action does not explain (a person took something out) ends the
+//! plan as `cancelled` with reason `world-changed`, so the client replans from what is there.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use futures::StreamExt;
+use futures::future::BoxFuture;
+use tokio::sync::watch;
+
+use super::{
+    ActionState, ActionStatus, BridgeError, COUNTER, Capabilities, Event, EventKind, Events, Failure, PICK_AND_PLACE,
+    PROTOCOL, PlanAction, PlanRequest, PlanState, PlanStatus, RobotBridge, Submitted, WorldObject, WorldView, changes,
+};
+use crate::world::fridge3d::Fridge3D;
+
+/// The longest plan id the book takes (ids travel in URL paths).
+const MAX_ID: usize = 128;
+
+/// A robot's body: what it sees, and taking one action.
+pub trait Robot: Send + Sync + 'static {
+    /// `sim` or `ros1`.
+    fn kind(&self) -> &'static str;
+    /// The robot's skills, as its own interface names them.
+    fn skills(&self) -> Vec<String>;
+    fn fridge(&self) -> &Fridge3D;
+    fn observe(&self) -> BoxFuture<'_, Result<Vec<WorldObject>, String>>;
+    /// Takes `action` (its object, location and pose are not checked before: the robot says what
+    /// it cannot do).
+    fn act<'a>(&'a self, action: &'a PlanAction) -> BoxFuture<'a, Result<(), Failure>>;
+}
+
+struct Record {
+    request: PlanRequest,
+    status: PlanStatus,
+    events: Vec<Event>,
+    cancel: bool,
+}
+
+#[derive(Default)]
+struct Book {
+    plans: HashMap<String, Record>,
+    active: Option<String>,
+    estopped: bool,
+}
+
+/// What the book last saw, and its revision.
+#[derive(Default)]
+struct Seen {
+    revision: u64,
+    objects: Option<Vec<WorldObject>>,
+}
+
+struct Inner<R> {
+    robot: R,
+    book: Mutex<Book>,
+    seen: tokio::sync::Mutex<Seen>,
+    /// One submission at a time, so that checks and creation do not interleave.
+    submitting: tokio::sync::Mutex<()>,
+    /// Raised with every new event, so that streams wake.
+    bump: watch::Sender<u64>,
+}
+
+/// Protocol v1's plans over robot `R`.
+pub struct Executor<R> {
+    inner: Arc<Inner<R>>,
+}
+
+impl<R> Clone for Executor<R> {
+    fn clone(&self) -> Self {
+        Executor { inner: self.inner.clone() }
+    }
+}
+
+fn lock(book: &Mutex<Book>) -> MutexGuard<'_, Book> {
+    // A panic elsewhere never leaves the book half-changed: every change is a single assignment.
+    book.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// Checks a plan's shape: an id fit for a path, at least one action, only pick-and-place.
+fn check(request: &PlanRequest) -> Result<(), BridgeError> {
+    let id = &request.id;
+    if id.is_empty() || id.len() > MAX_ID || !id.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) {
+        return Err(BridgeError::BadRequest(format!(
+            "id: '{id}' must be 1 to {MAX_ID} letters, digits, '-', '_' or '.'"
+        )));
+    }
+    if request.actions.is_empty() {
+        return Err(BridgeError::BadRequest("actions: a plan needs at least one action".into()));
+    }
+    if let Some((i, a)) = request.actions.iter().enumerate().find(|(_, a)| a.kind != PICK_AND_PLACE) {
+        return Err(BridgeError::BadRequest(format!(
+            "actions[{i}].kind: '{}' is not an action protocol v1 knows ({PICK_AND_PLACE})",
+            a.kind
+        )));
+    }
+    Ok(())
+}
+
+impl<R: Robot> Executor<R> {
+    pub fn new(robot: R) -> Executor<R> {
+        Executor {
+            inner: Arc::new(Inner {
+                robot,
+                book: Mutex::new(Book::default()),
+                seen: tokio::sync::Mutex::new(Seen::default()),
+                submitting: tokio::sync::Mutex::new(()),
+                bump: watch::channel(0).0,
+            }),
+        }
+    }
+
+    pub fn robot(&self) -> &R {
+        &self.inner.robot
+    }
+
+    /// Looks at the world: its revision (raised if it changed since the last look) and objects.
+    async fn observe(&self) -> Result<(u64, Vec<WorldObject>), BridgeError> {
+        let mut seen = self.inner.seen.lock().await;
+        let objects = self.inner.robot.observe().await.map_err(BridgeError::Robot)?;
+        let changed = seen.objects.as_ref().is_none_or(|before| !changes(before, &objects).is_empty());
+        if changed {
+            seen.revision += 1;
+            seen.objects = Some(objects.clone());
+        }
+        Ok((seen.revision, objects))
+    }
+
+    fn emit(&self, id: &str, kind: EventKind) {
+        let mut book = lock(&self.inner.book);
+        if let Some(r) = book.plans.get_mut(id) {
+            let event = Event { id: r.events.len() as u64 + 1, plan: id.to_string(), kind: kind.clone() };
+            match &kind {
+                EventKind::ActionStarted { action, .. } => r.status.actions[*action].state = ActionState::Running,
+                EventKind::ActionSucceeded { action, .. } => r.status.actions[*action].state = ActionState::Succeeded,
+                EventKind::ActionFailed { action, failure, .. } => {
+                    r.status.actions[*action].state = ActionState::Failed;
+                    r.status.actions[*action].reason = Some(failure.reason.clone());
+                }
+                EventKind::PlanFinished { state, reason } => {
+                    r.status.state = *state;
+                    r.status.reason = reason.clone();
+                    for a in &mut r.status.actions {
+                        if matches!(a.state, ActionState::Pending | ActionState::Running) {
+                            a.state = ActionState::NotRun;
+                        }
+                    }
+                    if book.active.as_deref() == Some(id) {
+                        book.active = None;
+                    }
+                }
+                EventKind::WorldChanged { .. } => {}
+            }
+            if let Some(r) = book.plans.get_mut(id) {
+                r.events.push(event);
+            }
+        }
+        drop(book);
+        self.inner.bump.send_modify(|n| *n += 1);
+    }
+
+    fn finish(&self, id: &str, state: PlanState, reason: Option<&str>) {
+        self.emit(id, EventKind::PlanFinished { state, reason: reason.map(str::to_string) });
+    }
+
+    /// Why the plan must stop before its next action, if it must.
+    fn stop_reason(&self, id: &str) -> Option<&'static str> {
+        let book = lock(&self.inner.book);
+        if book.estopped {
+            Some("estop")
+        } else if book.plans.get(id).is_some_and(|r| r.cancel) {
+            Some("cancelled")
+        } else {
+            None
+        }
+    }
+
+    /// Runs plan `id`, whose world is `known` at the start.
+    async fn run(self, id: String, actions: Vec<PlanAction>, mut known: Vec<WorldObject>) {
+        {
+            let mut book = lock(&self.inner.book);
+            if let Some(r) = book.plans.get_mut(&id) {
+                r.status.state = PlanState::Running;
+            }
+        }
+        for (i, action) in actions.iter().enumerate() {
+            if let Some(reason) = self.stop_reason(&id) {
+                return self.finish(&id, PlanState::Cancelled, Some(reason));
+            }
+            // Someone may have changed the world between two actions.
+            let now = match self.observe().await {
+                Ok((_, objects)) => objects,
+                Err(e) => return self.failed_robot(&id, i, action, e),
+            };
+            let theirs = changes(&known, &now);
+            if !theirs.is_empty() {
+                let revision = self.inner.seen.lock().await.revision;
+                self.emit(&id, EventKind::WorldChanged { world_revision: revision, changes: theirs, by_robot: false });
+                return self.finish(&id, PlanState::Cancelled, Some("world-changed"));
+            }
+            self.emit(&id, EventKind::ActionStarted { action: i, object: action.object.clone() });
+            if let Err(failure) = self.inner.robot.act(action).await {
+                self.emit(&id, EventKind::ActionFailed { action: i, object: action.object.clone(), failure });
+                return self.finish(&id, PlanState::Failed, Some("action-failed"));
+            }
+            self.emit(&id, EventKind::ActionSucceeded { action: i, object: action.object.clone() });
+            let (revision, after) = match self.observe().await {
+                Ok(seen) => seen,
+                Err(e) => return self.failed_robot(&id, i + 1, action, e),
+            };
+            let expected = moved(&known, action);
+            let mut said = changes(&known, &expected);
+            let theirs = changes(&expected, &after);
+            let by_robot = theirs.is_empty();
+            said.extend(theirs);
+            self.emit(&id, EventKind::WorldChanged { world_revision: revision, changes: said, by_robot });
+            known = after;
+            if !by_robot && i + 1 < actions.len() {
+                return self.finish(&id, PlanState::Cancelled, Some("world-changed"));
+            }
+        }
+        self.finish(&id, PlanState::Succeeded, None);
+    }
+
+    /// The robot could not be asked what it sees: action `i` (or, past the last, none) fails.
+    fn failed_robot(&self, id: &str, i: usize, action: &PlanAction, e: BridgeError) {
+        if i < lock(&self.inner.book).plans.get(id).map_or(0, |r| r.request.actions.len()) {
+            let failure = Failure::new("robot-error", e.to_string());
+            self.emit(id, EventKind::ActionFailed { action: i, object: action.object.clone(), failure });
+        }
+        self.finish(id, PlanState::Failed, Some("robot-error"));
+    }
+
+    async fn submit_plan(&self, request: PlanRequest) -> Result<Submitted, BridgeError> {
+        check(&request)?;
+        let _one = self.inner.submitting.lock().await;
+        {
+            let book = lock(&self.inner.book);
+            if let Some(r) = book.plans.get(&request.id) {
+                return if r.request == request {
+                    Ok(Submitted { status: r.status.clone(), created: false })
+                } else {
+                    Err(BridgeError::PlanIdTaken(request.id.clone()))
+                };
+            }
+            if book.estopped {
+                return Err(BridgeError::Estopped);
+            }
+            if let Some(running) = &book.active {
+                return Err(BridgeError::PlanConflict { running: running.clone() });
+            }
+        }
+        let (current, known) = self.observe().await?;
+        if request.world_revision != current {
+            return Err(BridgeError::StaleWorld { planned: request.world_revision, current });
+        }
+        let status = PlanStatus {
+            id: request.id.clone(),
+            state: PlanState::Queued,
+            world_revision: request.world_revision,
+            actions: request
+                .actions
+                .iter()
+                .map(|a| ActionStatus {
+                    object: a.object.clone(),
+                    location: a.location.clone(),
+                    state: ActionState::Pending,
+                    reason: None,
+                })
+                .collect(),
+            reason: None,
+        };
+        let id = request.id.clone();
+        let actions = request.actions.clone();
+        {
+            let mut book = lock(&self.inner.book);
+            book.plans
+                .insert(id.clone(), Record { request, status: status.clone(), events: Vec::new(), cancel: false });
+            book.active = Some(id.clone());
+        }
+        tokio::spawn(self.clone().run(id, actions, known));
+        Ok(Submitted { status, created: true })
+    }
+
+    fn status(&self, id: &str) -> Result<PlanStatus, BridgeError> {
+        lock(&self.inner.book).plans.get(id).map(|r| r.status.clone()).ok_or_else(|| unknown(id))
+    }
+
+    fn stream(&self, id: String, after: u64) -> Result<Events, BridgeError> {
+        self.status(&id)?;
+        let state = (self.clone(), id, after, self.inner.bump.subscribe());
+        let stream = futures::stream::unfold(state, |(exec, id, cursor, mut wake)| async move {
+            loop {
+                wake.borrow_and_update();
+                let next = {
+                    let book = lock(&exec.inner.book);
+                    let r = book.plans.get(&id)?;
+                    match r.events.get(cursor as usize) {
+                        Some(e) => Some(e.clone()),
+                        // Every event sent, the last being plan_finished: the stream ends.
+                        None if r.status.state.finished() => return None,
+                        None => None,
+                    }
+                };
+                match next {
+                    Some(e) => return Some((Ok(e), (exec, id, cursor + 1, wake))),
+                    None => wake.changed().await.ok()?,
+                }
+            }
+        });
+        Ok(stream.boxed())
+    }
+}
+
+/// `known` with the action's object taken from the counter to its place.
+fn moved(known: &[WorldObject], action: &PlanAction) -> Vec<WorldObject> {
+    let mut out = known.to_vec();
+    if let Some(i) = out.iter().position(|o| o.name == action.object && o.location == COUNTER) {
+        out.remove(i);
+    }
+    out.push(WorldObject { name: action.object.clone(), location: action.location.clone(), pose: Some(action.pose) });
+    out
+}
+
+fn unknown(id: &str) -> BridgeError {
+    BridgeError::NotFound(format!("no plan with id '{id}'"))
+}
+
+impl<R: Robot> RobotBridge for Executor<R> {
+    fn capabilities(&self) -> BoxFuture<'_, Result<Capabilities, BridgeError>> {
+        Box::pin(async move {
+            let robot = &self.inner.robot;
+            Ok(Capabilities {
+                protocol: PROTOCOL.into(),
+                robot: robot.kind().into(),
+                skills: robot.skills(),
+                actions: vec![PICK_AND_PLACE.into()],
+                fridge: super::pose::model(robot.fridge()),
+            })
+        })
+    }
+
+    fn world(&self) -> BoxFuture<'_, Result<WorldView, BridgeError>> {
+        Box::pin(async move {
+            let (revision, objects) = self.observe().await?;
+            Ok(WorldView { revision, objects })
+        })
+    }
+
+    fn submit(&self, plan: PlanRequest) -> BoxFuture<'_, Result<Submitted, BridgeError>> {
+        Box::pin(self.submit_plan(plan))
+    }
+
+    fn plan(&self, id: String) -> BoxFuture<'_, Result<PlanStatus, BridgeError>> {
+        Box::pin(async move { self.status(&id) })
+    }
+
+    fn events(&self, id: String, after: u64) -> BoxFuture<'_, Result<Events, BridgeError>> {
+        Box::pin(async move { self.stream(id, after) })
+    }
+
+    fn cancel(&self, id: String) -> BoxFuture<'_, Result<PlanStatus, BridgeError>> {
+        Box::pin(async move {
+            let mut book = lock(&self.inner.book);
+            let r = book.plans.get_mut(&id).ok_or_else(|| unknown(&id))?;
+            if !r.status.state.finished() {
+                r.cancel = true;
+            }
+            Ok(r.status.clone())
+        })
+    }
+
+    fn estop(&self) -> BoxFuture<'_, Result<(), BridgeError>> {
+        Box::pin(async move {
+            lock(&self.inner.book).estopped = true;
+            Ok(())
+        })
+    }
+
+    fn reset(&self) -> BoxFuture<'_, Result<(), BridgeError>> {
+        Box::pin(async move {
+            lock(&self.inner.book).estopped = false;
+            Ok(())
+        })
+    }
+}
+
+impl<R: Robot> Executor<R> {
+    /// Whether the emergency stop is on.
+    pub fn estopped(&self) -> bool {
+        lock(&self.inner.book).estopped
+    }
+}

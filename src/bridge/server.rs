@@ -1,0 +1,304 @@
+//! Protocol v1 over HTTP (axum): any `RobotBridge` served as `docs/bridge.openapi.yaml` says.
+//! Owns the wire only — the bearer token, problem+json errors, the world's ETag, server-sent
+//! events with ids and `Last-Event-ID` — and none of the plans' rules, which live in the bridge
+//! it serves. The simulator's own endpoints (`/v1/sim/...`) are served when a `SimControl` is given.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use axum::extract::rejection::JsonRejection;
+use axum::extract::{Path, Request, State};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::middleware::Next;
+use axum::response::sse::{Event as SseEvent, KeepAlive, Sse};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{MethodRouter, get, post};
+use axum::{Json, Router};
+use futures::StreamExt;
+use serde::Deserialize;
+use serde_json::json;
+
+use super::sim::{Disturbance, Script, SimControl};
+use super::{BridgeError, PROTOCOL, PlanRequest, RobotBridge, problem_type};
+
+/// How often an idle event stream sends a comment, so that clients and proxies know it lives.
+const KEEP_ALIVE: Duration = Duration::from_secs(2);
+
+/// What the handlers share.
+#[derive(Clone)]
+struct Served {
+    bridge: Arc<dyn RobotBridge>,
+    token: Arc<str>,
+    sim: Option<SimControl>,
+    /// Cancelled when the server stops: open event streams end with it.
+    stopping: tokio_util::sync::CancellationToken,
+}
+
+/// A problem+json answer (RFC 9457) for `e`, with the fields a client needs to act on it.
+fn problem(e: &BridgeError) -> Response {
+    let status = StatusCode::from_u16(e.status()).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
+    let mut body = json!({
+        "type": problem_type(e.name()),
+        "title": e.name().replace('-', " "),
+        "status": status.as_u16(),
+        "detail": e.to_string(),
+    });
+    match e {
+        BridgeError::StaleWorld { planned, current } => {
+            body["planned_revision"] = json!(planned);
+            body["current_revision"] = json!(current);
+        }
+        BridgeError::PlanConflict { running } => body["running_plan"] = json!(running),
+        BridgeError::PlanIdTaken(id) => body["plan_id"] = json!(id),
+        _ => {}
+    }
+    let mut response = (status, body.to_string()).into_response();
+    response.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static("application/problem+json"));
+    if matches!(e, BridgeError::Unauthorized) {
+        response.headers_mut().insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+    }
+    response
+}
+
+struct Problem(BridgeError);
+
+impl IntoResponse for Problem {
+    fn into_response(self) -> Response {
+        problem(&self.0)
+    }
+}
+
+impl From<BridgeError> for Problem {
+    fn from(e: BridgeError) -> Problem {
+        Problem(e)
+    }
+}
+
+/// A JSON body that did not read, as a 400 naming what was wrong with it.
+fn body_problem(what: &str, rejection: JsonRejection) -> Problem {
+    Problem(BridgeError::BadRequest(format!("{what}: {}", rejection.body_text())))
+}
+
+type Answer = Result<Response, Problem>;
+
+fn json_response(status: StatusCode, value: &impl serde::Serialize) -> Response {
+    (status, Json(value)).into_response()
+}
+
+/// Every endpoint as the OpenAPI file names it (method, path), with its handler; the router is
+/// built from this list and a test holds it against `docs/bridge.openapi.yaml`.
+fn endpoints(sim: bool) -> Vec<(&'static str, &'static str, MethodRouter<Served>)> {
+    let mut list: Vec<(&'static str, &'static str, MethodRouter<Served>)> = vec![
+        ("get", "/v1/health", get(health)),
+        ("get", "/v1/capabilities", get(capabilities)),
+        ("get", "/v1/world", get(world)),
+        ("post", "/v1/plans", post(submit)),
+        ("get", "/v1/plans/{id}", get(plan)),
+        ("get", "/v1/plans/{id}/events", get(events)),
+        ("post", "/v1/plans/{id}/cancel", post(cancel)),
+        ("post", "/v1/estop", post(estop)),
+        ("post", "/v1/estop/reset", post(reset)),
+    ];
+    if sim {
+        list.extend([
+            ("post", "/v1/sim/script", post(sim_script)),
+            ("post", "/v1/sim/disturb", post(sim_disturb)),
+            ("post", "/v1/sim/hold", post(sim_hold)),
+        ]);
+    }
+    list
+}
+
+/// The (method, path) pairs served, the simulator's included when `sim`.
+pub fn served_paths(sim: bool) -> Vec<(&'static str, &'static str)> {
+    endpoints(sim).into_iter().map(|(m, p, _)| (m, p)).collect()
+}
+
+/// The protocol's router; requests other than health need `Bearer token`.
+fn router(served: Served) -> Router {
+    let mut router = Router::new();
+    for (_, path, handler) in endpoints(served.sim.is_some()) {
+        router = router.route(path, handler);
+    }
+    router
+        .fallback(|| async { Problem(BridgeError::NotFound("no such endpoint in protocol v1".into())) })
+        .method_not_allowed_fallback(|| async {
+            Problem(BridgeError::BadRequest("this endpoint does not take that method".into()))
+        })
+        .layer(axum::middleware::from_fn_with_state(served.clone(), authorize))
+        .with_state(served)
+}
+
+/// Whether `given` is `expected`, taking as long whatever the first differing byte.
+fn same_secret(given: &[u8], expected: &[u8]) -> bool {
+    given.len() == expected.len() && given.iter().zip(expected).fold(0u8, |acc, (a, b)| acc | (a ^ b)) == 0
+}
+
+async fn authorize(State(served): State<Served>, request: Request, next: Next) -> Response {
+    if request.uri().path() == "/v1/health" {
+        return next.run(request).await;
+    }
+    let given = request
+        .headers()
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.strip_prefix("Bearer "))
+        .map(str::trim);
+    match given {
+        Some(t) if same_secret(t.as_bytes(), served.token.as_bytes()) => next.run(request).await,
+        _ => problem(&BridgeError::Unauthorized),
+    }
+}
+
+async fn health() -> Response {
+    json_response(StatusCode::OK, &json!({"status": "ok", "protocol": PROTOCOL}))
+}
+
+async fn capabilities(State(s): State<Served>) -> Answer {
+    Ok(json_response(StatusCode::OK, &s.bridge.capabilities().await?))
+}
+
+/// The world's entity tag: its revision, which changes exactly when what the robot sees does.
+fn etag(revision: u64) -> String {
+    format!("\"{revision}\"")
+}
+
+async fn world(State(s): State<Served>, headers: HeaderMap) -> Answer {
+    let view = s.bridge.world().await?;
+    let tag = etag(view.revision);
+    let unchanged = headers
+        .get(header::IF_NONE_MATCH)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.split(',').any(|t| t.trim() == tag || t.trim() == "*"));
+    let mut response =
+        if unchanged { StatusCode::NOT_MODIFIED.into_response() } else { json_response(StatusCode::OK, &view) };
+    if let Ok(v) = HeaderValue::from_str(&tag) {
+        response.headers_mut().insert(header::ETAG, v);
+    }
+    Ok(response)
+}
+
+async fn submit(State(s): State<Served>, body: Result<Json<PlanRequest>, JsonRejection>) -> Answer {
+    let Json(request) = body.map_err(|r| body_problem("plan", r))?;
+    let submitted = s.bridge.submit(request).await?;
+    let status = if submitted.created { StatusCode::ACCEPTED } else { StatusCode::OK };
+    let mut response = json_response(status, &submitted.status);
+    if let Ok(v) = HeaderValue::from_str(&format!("/v1/plans/{}", submitted.status.id)) {
+        response.headers_mut().insert(header::LOCATION, v);
+    }
+    Ok(response)
+}
+
+async fn plan(State(s): State<Served>, Path(id): Path<String>) -> Answer {
+    Ok(json_response(StatusCode::OK, &s.bridge.plan(id).await?))
+}
+
+async fn events(State(s): State<Served>, Path(id): Path<String>, headers: HeaderMap) -> Answer {
+    let after = match headers.get("last-event-id") {
+        None => 0,
+        Some(v) => v.to_str().ok().and_then(|t| t.trim().parse::<u64>().ok()).ok_or_else(|| {
+            BridgeError::BadRequest("Last-Event-ID: expected the number of the last event received".into())
+        })?,
+    };
+    let stream = s.bridge.events(id, after).await?.take_until(s.stopping.clone().cancelled_owned()).map(|item| {
+        let e = item.map_err(|e| axum::Error::new(e.to_string()))?;
+        SseEvent::default().id(e.id.to_string()).event(e.kind.name()).json_data(&e)
+    });
+    Ok(Sse::new(stream).keep_alive(KeepAlive::new().interval(KEEP_ALIVE)).into_response())
+}
+
+async fn cancel(State(s): State<Served>, Path(id): Path<String>) -> Answer {
+    Ok(json_response(StatusCode::OK, &s.bridge.cancel(id).await?))
+}
+
+async fn estop(State(s): State<Served>) -> Answer {
+    s.bridge.estop().await?;
+    Ok(json_response(StatusCode::OK, &json!({"estopped": true})))
+}
+
+async fn reset(State(s): State<Served>) -> Answer {
+    s.bridge.reset().await?;
+    Ok(json_response(StatusCode::OK, &json!({"estopped": false})))
+}
+
+fn sim_of(s: &Served) -> Result<&SimControl, Problem> {
+    s.sim.as_ref().ok_or_else(|| Problem(BridgeError::NotFound("this bridge is not the simulator".into())))
+}
+
+async fn sim_script(State(s): State<Served>, body: Result<Json<Script>, JsonRejection>) -> Answer {
+    let Json(script) = body.map_err(|r| body_problem("script", r))?;
+    sim_of(&s)?.robot().add_script(script).map_err(|e| Problem(BridgeError::BadRequest(format!("script: {e}"))))?;
+    Ok(StatusCode::NO_CONTENT.into_response())
+}
+
+async fn sim_disturb(State(s): State<Served>, body: Result<Json<Disturbance>, JsonRejection>) -> Answer {
+    let Json(d) = body.map_err(|r| body_problem("disturbance", r))?;
+    let problems =
+        sim_of(&s)?.robot().disturb(&d).map_err(|e| Problem(BridgeError::BadRequest(format!("disturbance: {e}"))))?;
+    Ok(json_response(StatusCode::OK, &json!({ "problems": problems })))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Hold {
+    hold: bool,
+}
+
+async fn sim_hold(State(s): State<Served>, body: Result<Json<Hold>, JsonRejection>) -> Answer {
+    let Json(Hold { hold }) = body.map_err(|r| body_problem("hold", r))?;
+    sim_of(&s)?.robot().hold(hold);
+    Ok(StatusCode::NO_CONTENT.into_response())
+}
+
+/// A running server: its address, and a way to stop it.
+pub struct Running {
+    pub addr: std::net::SocketAddr,
+    stopping: tokio_util::sync::CancellationToken,
+    task: tokio::task::JoinHandle<()>,
+}
+
+impl Running {
+    /// Stops listening and ends the open connections (a bridge that goes away).
+    pub async fn stop(self) {
+        self.stopping.cancel();
+        let _ = self.task.await;
+    }
+
+    /// Waits until the server ends (it ends only when stopped, or its listener fails).
+    pub async fn wait(self) -> anyhow::Result<()> {
+        self.task.await.map_err(|e| anyhow::anyhow!("the bridge's server task ended: {e}"))
+    }
+}
+
+/// Serves protocol v1 over `bridge` on `listener` in a task of its own; every request but
+/// health needs `Authorization: Bearer token`, and the simulator's endpoints are there when
+/// `sim` is given.
+pub fn start(
+    listener: tokio::net::TcpListener,
+    bridge: Arc<dyn RobotBridge>,
+    token: &str,
+    sim: Option<SimControl>,
+) -> std::io::Result<Running> {
+    let addr = listener.local_addr()?;
+    let stopping = tokio_util::sync::CancellationToken::new();
+    let app = router(Served { bridge, token: token.into(), sim, stopping: stopping.clone() });
+    let stopped = stopping.clone();
+    let task = tokio::spawn(async move {
+        let serve = axum::serve(listener, app).with_graceful_shutdown(stopped.cancelled_owned());
+        if let Err(e) = serve.await {
+            tracing::error!("bridge server on {addr}: {e}");
+        }
+    });
+    Ok(Running { addr, stopping, task })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn secrets_compare_whole() {
+        assert!(same_secret(b"abc", b"abc"));
+        assert!(!same_secret(b"abd", b"abc") && !same_secret(b"ab", b"abc") && !same_secret(b"", b"abc"));
+    }
+}

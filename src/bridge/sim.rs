@@ -1,0 +1,296 @@
+//! The simulated robot: a case's scenario on the world model (its objects in the fridge, its
+//! objects to put away on the counter), one action per `step`, checked as the world model checks
+//! a placement (the object must be on the counter, the pose on its half-shelf's floor, the spot
+//! free). A script injects faults (a grasp that fails, an object dropped on the way) and
+//! disturbances (a person adds or takes out objects after the robot's n-th action: the paper's two
+//! replanning examples). `pause` holds every action at its start until `resume`, so that tests
+//! can act at a known point of a plan without timing it.
+
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
+
+use futures::future::BoxFuture;
+use serde::{Deserialize, Serialize};
+use tokio::sync::watch;
+
+use super::plans::Robot;
+use super::pose::{foot, rect_at};
+use super::{COUNTER, Failure, PlanAction, WorldObject};
+use crate::dataset::Scenario;
+use crate::fridge::{Catalog, Location, ObjectId};
+use crate::world::fridge3d::Fridge3D;
+use crate::world::{Fridge2D, Placement, World, WorldError};
+
+/// Something that goes wrong for the robot, once per entry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Fault {
+    /// The gripper closes on nothing: the object stays on the counter.
+    GraspFailure { object: String },
+    /// The object slips on the way and ends back on the counter.
+    Drop { object: String },
+}
+
+/// A person changing the fridge: objects put in (packed flush on their half-shelf) and taken
+/// out (by name).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Disturbance {
+    /// After how many of the robot's successful actions (counted over every plan) it happens;
+    /// ignored for a change made now.
+    #[serde(default)]
+    pub after_actions: usize,
+    #[serde(default)]
+    pub add: Vec<Put>,
+    #[serde(default)]
+    pub remove: Vec<String>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Put {
+    pub object: String,
+    pub location: String,
+}
+
+/// What goes wrong and who interferes, as `--script FILE` and `POST /v1/sim/script` give it.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Script {
+    #[serde(default)]
+    pub faults: Vec<Fault>,
+    #[serde(default)]
+    pub disturbances: Vec<Disturbance>,
+}
+
+struct State {
+    world: World,
+    counter: Vec<ObjectId>,
+    script: Script,
+    /// The robot's successful actions so far.
+    done: usize,
+}
+
+/// The simulated robot (use it through `plans::Executor`).
+pub struct SimRobot {
+    catalog: &'static Catalog,
+    fridge: Fridge3D,
+    step: Duration,
+    state: Mutex<State>,
+    hold: watch::Sender<bool>,
+}
+
+/// A handle to drive a simulator from outside (tests, the server's sim endpoints).
+#[derive(Clone)]
+pub struct SimControl(Arc<SimRobot>);
+
+impl SimRobot {
+    /// The robot in front of `scenario`'s fridge with its objects to put away on the counter.
+    pub fn new(
+        catalog: &'static Catalog,
+        fridge: Fridge3D,
+        scenario: &Scenario,
+        step: Duration,
+    ) -> Result<SimRobot, WorldError> {
+        let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)?;
+        Ok(SimRobot {
+            catalog,
+            fridge,
+            step,
+            state: Mutex::new(State {
+                world,
+                counter: scenario.objects_to_put_away.clone(),
+                script: Script::default(),
+                done: 0,
+            }),
+            hold: watch::channel(false).0,
+        })
+    }
+
+    fn lock(&self) -> MutexGuard<'_, State> {
+        self.state.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    fn object(&self, name: &str) -> Result<ObjectId, String> {
+        self.catalog.id(name).ok_or_else(|| self.catalog.unknown(name))
+    }
+
+    /// Adds `script`'s faults and disturbances to those waiting.
+    pub fn add_script(&self, script: Script) -> Result<(), String> {
+        for name in script.faults.iter().map(|f| match f {
+            Fault::GraspFailure { object } | Fault::Drop { object } => object,
+        }) {
+            self.object(name).map_err(|e| format!("faults: {e}"))?;
+        }
+        for d in &script.disturbances {
+            self.check(d)?;
+        }
+        let mut state = self.lock();
+        state.script.faults.extend(script.faults);
+        state.script.disturbances.extend(script.disturbances);
+        Ok(())
+    }
+
+    fn check(&self, d: &Disturbance) -> Result<(), String> {
+        for p in &d.add {
+            self.object(&p.object).map_err(|e| format!("add: {e}"))?;
+            parse_location(&p.location).map_err(|e| format!("add {}: {e}", p.object))?;
+        }
+        for name in &d.remove {
+            self.object(name).map_err(|e| format!("remove: {e}"))?;
+        }
+        Ok(())
+    }
+
+    /// A person changes the fridge now; says what could not be done (an object with no room,
+    /// one that is not there).
+    pub fn disturb(&self, d: &Disturbance) -> Result<Vec<String>, String> {
+        self.check(d)?;
+        Ok(self.apply(&mut self.lock(), d))
+    }
+
+    fn apply(&self, state: &mut State, d: &Disturbance) -> Vec<String> {
+        let mut problems = Vec::new();
+        for name in &d.remove {
+            let Ok(id) = self.object(name) else { continue };
+            match state.world.placed.iter().position(|p| p.object == id) {
+                Some(i) => drop(state.world.placed.remove(i)),
+                None => problems.push(format!("{name} is not in the fridge")),
+            }
+        }
+        for put in &d.add {
+            let (Ok(id), Ok(location)) = (self.object(&put.object), parse_location(&put.location)) else { continue };
+            let info = self.catalog.get(id);
+            match state.world.flush(location, info.width, info.height) {
+                Ok(rect) => state.world.placed.push(Placement { object: id, location, rect }),
+                Err(why) => problems.push(format!("{} on the {}: {why}", put.object, location)),
+            }
+        }
+        problems
+    }
+
+    /// Holds every action at its start (`true`) or lets them go.
+    pub fn hold(&self, on: bool) {
+        self.hold.send_replace(on);
+    }
+
+    /// Takes the action on the world, or says why not.
+    fn place(&self, action: &PlanAction) -> Result<(), Failure> {
+        let id = self.object(&action.object).map_err(|e| Failure::new("unknown-object", e))?;
+        let location = parse_location(&action.location).map_err(|e| Failure::new("bad-location", e))?;
+        let mut state = self.lock();
+        let Some(on_counter) = state.counter.iter().position(|&o| o == id) else {
+            return Err(Failure::new("not-on-counter", format!("{} is not on the counter", action.object)));
+        };
+        let fault = state.script.faults.iter().position(|f| match f {
+            Fault::GraspFailure { object } | Fault::Drop { object } => object == &action.object,
+        });
+        if let Some(f) = fault {
+            return Err(match state.script.faults.remove(f) {
+                Fault::GraspFailure { .. } => Failure::new(
+                    "grasp-failed",
+                    format!("the gripper closed on nothing: {} is still on the counter", action.object),
+                ),
+                Fault::Drop { .. } => Failure::new(
+                    "dropped",
+                    format!("{} slipped from the gripper and is back on the counter", action.object),
+                ),
+            });
+        }
+        let rect = rect_at(&self.fridge, self.catalog, id, location, action.pose)
+            .map_err(|e| Failure::new("bad-pose", format!("{}: {e}", action.object)))?;
+        let area = state.world.fridge.area(location);
+        let inside =
+            rect.x >= area.left - crate::geometry::TOUCH && rect.x + rect.w <= area.right + crate::geometry::TOUCH;
+        if !inside || !state.world.fits(&rect) {
+            let why = match state.world.flush(location, rect.w, rect.h) {
+                Err(no_room) => no_room.to_string(),
+                Ok(_) => format!("the spot at x = {:.3} is taken or sticks out of the half-shelf", rect.x),
+            };
+            return Err(Failure::new("no-room", format!("{} on the {location}: {why}", action.object)));
+        }
+        state.counter.remove(on_counter);
+        state.world.placed.push(Placement { object: id, location, rect });
+        state.done += 1;
+        let done = state.done;
+        let due: Vec<Disturbance> =
+            state.script.disturbances.iter().filter(|d| d.after_actions == done).cloned().collect();
+        state.script.disturbances.retain(|d| d.after_actions != done);
+        for d in &due {
+            for problem in self.apply(&mut state, d) {
+                tracing::warn!("simulated person: {problem}");
+            }
+        }
+        Ok(())
+    }
+}
+
+fn parse_location(text: &str) -> Result<Location, String> {
+    Location::parse(text).ok_or_else(|| format!("'{text}' is not a half-shelf (e.g. 'left side of top shelf')"))
+}
+
+impl Robot for Arc<SimRobot> {
+    fn kind(&self) -> &'static str {
+        "sim"
+    }
+
+    fn skills(&self) -> Vec<String> {
+        ["move", "pick", "place"].map(String::from).to_vec()
+    }
+
+    fn fridge(&self) -> &Fridge3D {
+        &self.fridge
+    }
+
+    fn observe(&self) -> BoxFuture<'_, Result<Vec<WorldObject>, String>> {
+        Box::pin(async move {
+            let state = self.lock();
+            let mut out: Vec<WorldObject> = state
+                .world
+                .placed
+                .iter()
+                .map(|p| WorldObject {
+                    name: self.catalog.name(p.object).into(),
+                    location: p.location.name().into(),
+                    pose: Some(foot(&self.fridge, p)),
+                })
+                .collect();
+            out.extend(state.counter.iter().map(|&o| WorldObject {
+                name: self.catalog.name(o).into(),
+                location: COUNTER.into(),
+                pose: None,
+            }));
+            Ok(out)
+        })
+    }
+
+    fn act<'a>(&'a self, action: &'a PlanAction) -> BoxFuture<'a, Result<(), Failure>> {
+        Box::pin(async move {
+            let mut hold = self.hold.subscribe();
+            // A closed channel cannot happen (the robot owns the sender); go on if it did.
+            let _ = hold.wait_for(|held| !held).await;
+            tokio::time::sleep(self.step).await;
+            self.place(action)
+        })
+    }
+}
+
+/// The simulator behind protocol v1: its plans and a handle to script it.
+pub type SimBridge = super::plans::Executor<Arc<SimRobot>>;
+
+/// A simulated robot before `scenario` (the builtin fridge), `step` per action.
+pub fn simulator(
+    catalog: &'static Catalog,
+    scenario: &Scenario,
+    step: Duration,
+) -> Result<(SimBridge, SimControl), String> {
+    let fridge = Fridge3D::builtin().map_err(|e| e.to_string())?;
+    let robot = Arc::new(SimRobot::new(catalog, fridge, scenario, step).map_err(|e| format!("the scenario: {e}"))?);
+    Ok((super::plans::Executor::new(robot.clone()), SimControl(robot)))
+}
+
+impl SimControl {
+    pub fn robot(&self) -> &Arc<SimRobot> {
+        &self.0
+    }
+}

@@ -1,0 +1,558 @@
+//! The robot bridge as another program sees it: protocol v1 over loopback HTTP. `contract`
+//! holds what every bridge must do (a plan runs, an action fails, the world is stale, e-stop
+//! mid-plan, a restart or a dropped connection mid-plan, a missing or wrong token, a resubmitted
+//! plan, a plan conflict), run against the simulator; `wire` checks the HTTP details
+//! (problem+json, ETag, Last-Event-ID, the OpenAPI file, the binary, a malformed or silent peer).
+
+#[path = "common/bridge_rig.rs"]
+mod rig;
+
+use apricot::bridge::sim::{Disturbance, Fault, Put, Script};
+use apricot::bridge::{BridgeError, COUNTER, Event, EventKind, PlanState, RobotBridge};
+use rig::{Rig, TOKEN, all_events, finished, plan_for, request, until};
+
+/// The kinds of `events`, as their SSE names.
+fn kinds(events: &[Event]) -> Vec<&'static str> {
+    events.iter().map(|e| e.kind.name()).collect()
+}
+
+/// Ids count from 1 with no gap and no repeat.
+fn assert_numbered(events: &[Event]) {
+    let ids: Vec<u64> = events.iter().map(|e| e.id).collect();
+    assert_eq!(ids, (1..=events.len() as u64).collect::<Vec<_>>(), "{events:#?}");
+}
+
+/// How many times each action was started.
+fn starts(events: &[Event], n: usize) -> Vec<usize> {
+    let mut count = vec![0; n];
+    for e in events {
+        if let EventKind::ActionStarted { action, .. } = e.kind {
+            count[action] += 1;
+        }
+    }
+    count
+}
+
+fn finish_of(events: &[Event]) -> (PlanState, Option<String>) {
+    match &events.last().expect("events").kind {
+        EventKind::PlanFinished { state, reason } => (*state, reason.clone()),
+        other => panic!("the last event is {other:?}"),
+    }
+}
+
+/// The tests every bridge passes, each a function of the rig it runs on.
+mod contract {
+    use super::*;
+
+    pub async fn a_plan_runs_and_the_world_shows_it(rig: &mut impl Rig) {
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        assert_eq!(world.objects.iter().filter(|o| o.location == COUNTER).count(), 6, "{world:?}");
+        let actions = plan_for(&world);
+        let submitted = bridge.submit(request("all", &world, actions.clone())).await.unwrap();
+        assert!(submitted.created);
+        let events = all_events(&bridge, "all").await;
+        assert_numbered(&events);
+        assert_eq!(starts(&events, 6), vec![1; 6]);
+        assert_eq!(finish_of(&events), (PlanState::Succeeded, None));
+        assert_eq!(kinds(&events[..4]), ["action_started", "action_succeeded", "world_changed", "action_started"]);
+        let status = bridge.plan("all".into()).await.unwrap();
+        assert_eq!(status.state, PlanState::Succeeded);
+        let after = bridge.world().await.unwrap();
+        assert!(after.revision > world.revision);
+        for a in &actions {
+            let seen: Vec<_> = after.objects.iter().filter(|o| o.name == a.object).collect();
+            assert_eq!(seen.len(), 1, "{} once", a.object);
+            assert_eq!(seen[0].location, a.location);
+            let p = seen[0].pose.unwrap();
+            assert!((p.x - a.pose.x).abs() < 1e-6 && (p.y - a.pose.y).abs() < 1e-6, "{p:?} vs {:?}", a.pose);
+        }
+    }
+
+    pub async fn a_failed_action_ends_the_plan_and_can_be_retried(rig: &mut impl Rig) {
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        let actions = plan_for(&world);
+        let second = actions[1].object.clone();
+        rig.script(&Script { faults: vec![Fault::GraspFailure { object: second.clone() }], ..Script::default() }).await;
+        bridge.submit(request("p1", &world, actions.clone())).await.unwrap();
+        let events = all_events(&bridge, "p1").await;
+        assert_numbered(&events);
+        let failed = events.iter().find_map(|e| match &e.kind {
+            EventKind::ActionFailed { action, failure, .. } => Some((*action, failure.reason.clone())),
+            _ => None,
+        });
+        assert_eq!(failed, Some((1, "grasp-failed".to_string())));
+        assert_eq!(finish_of(&events), (PlanState::Failed, Some("action-failed".into())));
+        let status = bridge.plan("p1".into()).await.unwrap();
+        let states: Vec<_> = status.actions.iter().map(|a| format!("{:?}", a.state)).collect();
+        assert_eq!(states, ["Succeeded", "Failed", "NotRun", "NotRun", "NotRun", "NotRun"]);
+        // The object is still on the counter; the rest is sent again for the world as it is.
+        let now = bridge.world().await.unwrap();
+        assert!(now.objects.iter().any(|o| o.name == second && o.location == COUNTER));
+        let rest = plan_for(&now);
+        assert_eq!(rest.len(), 5);
+        bridge.submit(request("p2", &now, rest)).await.unwrap();
+        assert_eq!(finish_of(&all_events(&bridge, "p2").await).0, PlanState::Succeeded);
+    }
+
+    pub async fn a_dropped_object_is_back_on_the_counter(rig: &mut impl Rig) {
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        let actions = plan_for(&world);
+        let first = actions[0].object.clone();
+        rig.script(&Script { faults: vec![Fault::Drop { object: first.clone() }], ..Script::default() }).await;
+        bridge.submit(request("drop", &world, actions)).await.unwrap();
+        let events = all_events(&bridge, "drop").await;
+        assert!(
+            events
+                .iter()
+                .any(|e| matches!(&e.kind, EventKind::ActionFailed { failure, .. } if failure.reason == "dropped"))
+        );
+        let now = bridge.world().await.unwrap();
+        assert!(now.objects.iter().any(|o| o.name == first && o.location == COUNTER));
+    }
+
+    pub async fn a_plan_for_a_stale_world_is_refused(rig: &mut impl Rig) {
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        let actions = plan_for(&world);
+        rig.disturb(&Disturbance {
+            add: vec![Put { object: "lettuce".into(), location: "left side of top shelf".into() }],
+            ..Disturbance::default()
+        })
+        .await;
+        let e = bridge.submit(request("old", &world, actions)).await.unwrap_err();
+        assert_eq!(e, BridgeError::StaleWorld { planned: world.revision, current: world.revision + 1 });
+        let now = bridge.world().await.unwrap();
+        assert!(now.objects.iter().any(|o| o.name == "lettuce" && o.location == "left side of top shelf"));
+        bridge.submit(request("new", &now, plan_for(&now))).await.unwrap();
+        assert_eq!(finish_of(&all_events(&bridge, "new").await).0, PlanState::Succeeded);
+    }
+
+    pub async fn a_person_who_changes_the_fridge_mid_plan_stops_it(rig: &mut impl Rig) {
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        let script = Script {
+            disturbances: vec![Disturbance {
+                after_actions: 1,
+                remove: vec!["mango".into()],
+                ..Disturbance::default()
+            }],
+            ..Script::default()
+        };
+        rig.script(&script).await;
+        bridge.submit(request("moved", &world, plan_for(&world))).await.unwrap();
+        let events = all_events(&bridge, "moved").await;
+        assert_eq!(kinds(&events), ["action_started", "action_succeeded", "world_changed", "plan_finished"]);
+        let EventKind::WorldChanged { changes, by_robot, .. } = &events[2].kind else { unreachable!() };
+        assert!(!by_robot);
+        assert!(changes.iter().any(|c| c == "removed mango from the left side of bottom shelf"), "{changes:?}");
+        assert_eq!(finish_of(&events), (PlanState::Cancelled, Some("world-changed".into())));
+    }
+
+    pub async fn an_estop_mid_plan_stops_before_the_next_action(rig: &mut impl Rig) {
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        rig.hold(true).await;
+        bridge.submit(request("stopped", &world, plan_for(&world))).await.unwrap();
+        let mut events = bridge.events("stopped".into(), 0).await.unwrap();
+        let first = until(&mut events, |e| e.kind.name() == "action_started").await;
+        assert_eq!(first.len(), 1);
+        bridge.estop().await.unwrap();
+        rig.hold(false).await;
+        let rest = until(&mut events, finished).await;
+        assert_eq!(kinds(&rest), ["action_succeeded", "world_changed", "plan_finished"]);
+        assert_eq!(finish_of(&rest), (PlanState::Cancelled, Some("estop".into())));
+        let now = bridge.world().await.unwrap();
+        assert_eq!(bridge.submit(request("after", &now, plan_for(&now))).await.unwrap_err(), BridgeError::Estopped);
+        bridge.reset().await.unwrap();
+        bridge.submit(request("after", &now, plan_for(&now))).await.unwrap();
+        assert_eq!(finish_of(&all_events(&bridge, "after").await).0, PlanState::Succeeded);
+    }
+
+    pub async fn a_cancelled_plan_ends_after_the_running_action(rig: &mut impl Rig) {
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        rig.hold(true).await;
+        bridge.submit(request("c", &world, plan_for(&world))).await.unwrap();
+        let mut events = bridge.events("c".into(), 0).await.unwrap();
+        until(&mut events, |e| e.kind.name() == "action_started").await;
+        bridge.cancel("c".into()).await.unwrap();
+        rig.hold(false).await;
+        assert_eq!(finish_of(&until(&mut events, finished).await), (PlanState::Cancelled, Some("cancelled".into())));
+        let status = bridge.plan("c".into()).await.unwrap();
+        assert_eq!(status.actions.iter().filter(|a| format!("{:?}", a.state) == "Succeeded").count(), 1);
+    }
+
+    /// A connection that drops (`restart`: the server goes away and comes back) while an action
+    /// runs: the stream resumes where it was, no event is lost or repeated, no action runs twice.
+    pub async fn the_stream_resumes_after_a_break_mid_plan(rig: &mut impl Rig, restart: bool) {
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        let actions = plan_for(&world);
+        rig.hold(true).await;
+        bridge.submit(request("resumed", &world, actions.clone())).await.unwrap();
+        let mut events = bridge.events("resumed".into(), 0).await.unwrap();
+        let mut seen = until(&mut events, |e| e.kind.name() == "action_started").await;
+        if restart {
+            rig.restart().await;
+        } else {
+            rig.cut();
+        }
+        // The plan is sent again after the break too, as a console that lost its answer would.
+        assert!(!bridge.submit(request("resumed", &world, actions)).await.unwrap().created);
+        rig.hold(false).await;
+        seen.extend(until(&mut events, finished).await);
+        assert_numbered(&seen);
+        assert_eq!(starts(&seen, 6), vec![1; 6]);
+        assert_eq!(finish_of(&seen).0, PlanState::Succeeded);
+        let now = bridge.world().await.unwrap();
+        assert!(now.objects.iter().all(|o| o.location != COUNTER), "{now:?}");
+        assert_eq!(now.objects.len(), world.objects.len());
+    }
+
+    pub async fn a_missing_or_wrong_token_is_refused(rig: &mut impl Rig) {
+        for token in [None, Some("wrong")] {
+            let bridge = rig.client(token);
+            assert_eq!(bridge.world().await.unwrap_err(), BridgeError::Unauthorized, "{token:?}");
+            assert_eq!(bridge.estop().await.unwrap_err(), BridgeError::Unauthorized);
+            bridge.health().await.unwrap();
+        }
+        // Nothing was stopped by the refused call.
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        bridge.submit(request("ok", &world, plan_for(&world))).await.unwrap();
+    }
+
+    pub async fn a_plan_sent_twice_runs_once(rig: &mut impl Rig) {
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        let plan = request("twice", &world, plan_for(&world));
+        assert!(bridge.submit(plan.clone()).await.unwrap().created);
+        let again = bridge.submit(plan.clone()).await.unwrap();
+        assert!(!again.created);
+        assert_eq!(again.status.id, "twice");
+        let events = all_events(&bridge, "twice").await;
+        assert_eq!(starts(&events, 6), vec![1; 6]);
+        // After it finished, too: the same plan, not run again.
+        let late = bridge.submit(plan.clone()).await.unwrap();
+        assert!(!late.created && late.status.state == PlanState::Succeeded);
+        let mut other = plan;
+        other.actions.pop();
+        assert_eq!(bridge.submit(other).await.unwrap_err(), BridgeError::PlanIdTaken("twice".into()));
+    }
+
+    pub async fn a_second_plan_while_one_runs_is_a_conflict(rig: &mut impl Rig) {
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        rig.hold(true).await;
+        bridge.submit(request("first", &world, plan_for(&world))).await.unwrap();
+        let e = bridge.submit(request("second", &world, plan_for(&world))).await.unwrap_err();
+        assert_eq!(e, BridgeError::PlanConflict { running: "first".into() });
+        assert!(e.to_string().contains("plan first is still running"), "{e}");
+        rig.hold(false).await;
+        assert_eq!(finish_of(&all_events(&bridge, "first").await).0, PlanState::Succeeded);
+        assert!(matches!(bridge.plan("second".into()).await.unwrap_err(), BridgeError::NotFound(_)));
+    }
+}
+
+/// Runs each contract test against a fresh rig made by `$make` (None: skipped, said why).
+macro_rules! contract_on {
+    (@cases $make:expr; $($name:ident),*) => {
+        $(
+            #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+            async fn $name() {
+                let Some(mut rig) = $make else { return };
+                contract::$name(&mut rig).await;
+            }
+        )*
+    };
+    ($module:ident, $make:expr) => {
+        mod $module {
+            use super::*;
+
+            contract_on!(@cases $make;
+                a_plan_runs_and_the_world_shows_it,
+                a_failed_action_ends_the_plan_and_can_be_retried,
+                a_dropped_object_is_back_on_the_counter,
+                a_plan_for_a_stale_world_is_refused,
+                a_person_who_changes_the_fridge_mid_plan_stops_it,
+                an_estop_mid_plan_stops_before_the_next_action,
+                a_cancelled_plan_ends_after_the_running_action,
+                a_missing_or_wrong_token_is_refused,
+                a_plan_sent_twice_runs_once,
+                a_second_plan_while_one_runs_is_a_conflict
+            );
+
+            #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+            async fn the_stream_resumes_after_a_dropped_connection_mid_plan() {
+                let Some(mut rig) = $make else { return };
+                contract::the_stream_resumes_after_a_break_mid_plan(&mut rig, false).await;
+            }
+
+            #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+            async fn the_stream_resumes_after_a_bridge_restart_mid_plan() {
+                let Some(mut rig) = $make else { return };
+                contract::the_stream_resumes_after_a_break_mid_plan(&mut rig, true).await;
+            }
+        }
+    };
+}
+
+contract_on!(sim, Some(rig::SimRig::start().await));
+
+/// The HTTP details, on the simulator's server and on peers that misbehave.
+mod wire {
+    use super::*;
+    use apricot::bridge::client::{HttpBridge, Patience};
+    use std::io::{BufRead, BufReader};
+    use std::time::Duration;
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+
+    async fn raw(rig: &rig::SimRig, method: &str, path: &str, token: Option<&str>) -> reqwest::RequestBuilder {
+        let r = reqwest::Client::new().request(method.parse().unwrap(), format!("{}{path}", rig.url()));
+        match token {
+            Some(t) => r.bearer_auth(t),
+            None => r,
+        }
+    }
+
+    /// (status, content type, body as JSON) of a request.
+    async fn answer(r: reqwest::RequestBuilder) -> (u16, String, serde_json::Value) {
+        let response = r.send().await.unwrap();
+        let status = response.status().as_u16();
+        let kind = response.headers().get("content-type").map(|v| v.to_str().unwrap().to_string()).unwrap_or_default();
+        let body = response.bytes().await.unwrap();
+        (status, kind, serde_json::from_slice(&body).unwrap_or(serde_json::Value::Null))
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn problems_are_rfc9457_and_their_type_ends_in_the_name() {
+        let rig = rig::SimRig::start().await;
+        let (status, kind, body) = answer(raw(&rig, "GET", "/v1/world", None).await).await;
+        assert_eq!((status, kind.as_str()), (401, "application/problem+json"));
+        assert!(body["type"].as_str().unwrap().ends_with(":unauthorized"), "{body}");
+        assert_eq!(body["status"], 401);
+        let (status, ..) = answer(raw(&rig, "GET", "/v1/health", None).await).await;
+        assert_eq!(status, 200);
+        let plan = r#"{"id": "x", "world_revision": 0, "actions": [{"kind": "pick_and_place", "object": "fanta"}]}"#;
+        let r = raw(&rig, "POST", "/v1/plans", Some(TOKEN)).await.header("content-type", "application/json").body(plan);
+        let (status, kind, body) = answer(r).await;
+        assert_eq!((status, kind.as_str()), (400, "application/problem+json"));
+        assert!(body["type"].as_str().unwrap().ends_with(":bad-request"), "{body}");
+        assert!(body["detail"].as_str().unwrap().contains("missing field `location`"), "{body}");
+        let r = raw(&rig, "POST", "/v1/plans", Some(TOKEN))
+            .await
+            .header("content-type", "application/json")
+            .body(serde_json::to_string(&request("stale", &rig.bridge.world().await.unwrap(), vec![])).unwrap());
+        let (_, _, body) = answer(r).await;
+        assert!(body["detail"].as_str().unwrap().contains("actions: a plan needs at least one action"), "{body}");
+        let world = rig.bridge.world().await.unwrap();
+        let mut plan = request("stale", &world, plan_for(&world));
+        plan.world_revision += 7;
+        let r = raw(&rig, "POST", "/v1/plans", Some(TOKEN))
+            .await
+            .header("content-type", "application/json")
+            .body(serde_json::to_string(&plan).unwrap());
+        let (status, _, body) = answer(r).await;
+        assert_eq!(status, 409);
+        assert!(body["type"].as_str().unwrap().ends_with(":stale-world"), "{body}");
+        assert_eq!(body["current_revision"], world.revision);
+        let (status, _, body) = answer(raw(&rig, "GET", "/v1/plans/nope", Some(TOKEN)).await).await;
+        assert_eq!(status, 404);
+        assert!(body["detail"].as_str().unwrap().contains("no plan with id 'nope'"), "{body}");
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn the_world_has_an_etag_that_changes_with_it() {
+        let rig = rig::SimRig::start().await;
+        let first = raw(&rig, "GET", "/v1/world", Some(TOKEN)).await.send().await.unwrap();
+        let tag = first.headers()["etag"].to_str().unwrap().to_string();
+        let again =
+            raw(&rig, "GET", "/v1/world", Some(TOKEN)).await.header("if-none-match", &tag).send().await.unwrap();
+        assert_eq!(again.status().as_u16(), 304);
+        rig.disturb(&Disturbance { remove: vec!["mango".into()], ..Disturbance::default() }).await;
+        let changed =
+            raw(&rig, "GET", "/v1/world", Some(TOKEN)).await.header("if-none-match", &tag).send().await.unwrap();
+        assert_eq!(changed.status().as_u16(), 200);
+        assert_ne!(changed.headers()["etag"].to_str().unwrap(), tag);
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn last_event_id_resumes_after_that_event() {
+        let rig = rig::SimRig::start().await;
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        bridge.submit(request("r", &world, plan_for(&world))).await.unwrap();
+        let all = all_events(&bridge, "r").await;
+        let text = raw(&rig, "GET", "/v1/plans/r/events", Some(TOKEN))
+            .await
+            .header("last-event-id", "3")
+            .send()
+            .await
+            .unwrap()
+            .text()
+            .await
+            .unwrap();
+        let ids: Vec<&str> = text.lines().filter_map(|l| l.strip_prefix("id: ")).collect();
+        let expected: Vec<String> = (4..=all.len()).map(|i| i.to_string()).collect();
+        assert_eq!(ids, expected);
+        assert!(text.contains("event: plan_finished\n"), "{text}");
+        let (status, _, body) =
+            answer(raw(&rig, "GET", "/v1/plans/r/events", Some(TOKEN)).await.header("last-event-id", "x")).await;
+        assert_eq!(status, 400);
+        assert!(body["detail"].as_str().unwrap().contains("Last-Event-ID"), "{body}");
+    }
+
+    /// The (method, path) pairs of docs/bridge.openapi.yaml's `paths`.
+    fn documented() -> Vec<(String, String)> {
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/bridge.openapi.yaml")).unwrap();
+        let mut out = Vec::new();
+        let mut path = None;
+        let mut inside = false;
+        for line in text.lines() {
+            if !line.starts_with(' ') {
+                inside = line == "paths:";
+                continue;
+            }
+            if !inside {
+                continue;
+            }
+            if let Some(p) = line.strip_prefix("  /").and_then(|p| p.strip_suffix(':')) {
+                path = Some(format!("/{p}"));
+            } else if let (Some(m), Some(p)) = (line.strip_prefix("    ").and_then(|m| m.strip_suffix(':')), &path)
+                && ["get", "post", "put", "delete", "patch"].contains(&m)
+            {
+                out.push((m.to_string(), p.clone()));
+            }
+        }
+        out
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn the_openapi_file_and_the_served_endpoints_agree() {
+        let mut documented = documented();
+        let mut served: Vec<(String, String)> =
+            apricot::bridge::server::served_paths(true).into_iter().map(|(m, p)| (m.into(), p.into())).collect();
+        documented.sort();
+        served.sort();
+        assert_eq!(documented, served);
+        assert!(served.len() >= 12);
+        // Each is really answered by its handler, not by the router's fallbacks.
+        let rig = rig::SimRig::start().await;
+        for (method, path) in &served {
+            let path = path.replace("{id}", "nope");
+            let r = raw(&rig, &method.to_uppercase(), &path, Some(TOKEN))
+                .await
+                .header("content-type", "application/json")
+                .body("{}");
+            let (status, _, body) = answer(r).await;
+            let detail = body["detail"].as_str().unwrap_or("");
+            assert!(
+                !detail.contains("no such endpoint") && !detail.contains("does not take that method"),
+                "{method} {path}: {status} {body}"
+            );
+        }
+        let (status, _, body) = answer(raw(&rig, "GET", "/v1/nothing", Some(TOKEN)).await).await;
+        assert_eq!(status, 404);
+        assert!(body["detail"].as_str().unwrap().contains("no such endpoint"));
+    }
+
+    /// A peer on loopback that answers every connection with `reply` (None: never answers).
+    async fn peer(reply: Option<&'static str>) -> String {
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let addr = listener.local_addr().unwrap();
+        tokio::spawn(async move {
+            let mut held = Vec::new();
+            while let Ok((mut s, _)) = listener.accept().await {
+                let mut buf = [0u8; 4096];
+                let _ = s.read(&mut buf).await;
+                if let Some(r) = reply {
+                    let _ = s.write_all(r.as_bytes()).await;
+                }
+                held.push(s);
+            }
+        });
+        format!("http://{addr}")
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn malformed_event_data_is_an_error_naming_the_stream() {
+        let url = peer(Some(
+            "HTTP/1.1 200 OK\r\ncontent-type: text/event-stream\r\ntransfer-encoding: chunked\r\n\r\n\
+             25\r\nid: 1\nevent: action_started\ndata: {\n\n\r\n",
+        ))
+        .await;
+        let bridge = HttpBridge::new(&url, Some(TOKEN.into()), rig::patient()).unwrap();
+        let mut events = bridge.events("p".into(), 0).await.unwrap();
+        use futures::StreamExt;
+        let e = events.next().await.unwrap().unwrap_err();
+        assert!(matches!(e, BridgeError::Protocol(_)), "{e:?}");
+        let text = e.to_string();
+        assert!(text.contains("GET /v1/plans/p/events") && text.contains("data does not read"), "{text}");
+        assert!(events.next().await.is_none());
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn a_bridge_that_never_answers_times_out_with_a_clear_message() {
+        let url = peer(None).await;
+        let patience =
+            Patience { timeout: Duration::from_millis(200), attempts: 2, backoff: Duration::from_millis(10) };
+        let bridge = HttpBridge::new(&url, Some(TOKEN.into()), patience).unwrap();
+        let e = bridge.world().await.unwrap_err();
+        assert!(matches!(e, BridgeError::Timeout(_)), "{e:?}");
+        assert!(e.transient());
+        let text = e.to_string();
+        assert!(text.contains("did not answer within 200ms") && text.contains("GET /v1/world"), "{text}");
+        let gone = HttpBridge::new("http://127.0.0.1:9", None, patience).unwrap();
+        let e = gone.world().await.unwrap_err();
+        assert!(e.to_string().contains("cannot reach the bridge at http://127.0.0.1:9"), "{e}");
+    }
+
+    struct Child(std::process::Child);
+
+    impl Drop for Child {
+        fn drop(&mut self) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+
+    fn serve(token: Option<&str>, args: &[&str]) -> std::process::Command {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_apricot"));
+        c.args(["bridge", "serve"]).args(args).env_remove("APRICOT_BRIDGE_TOKEN");
+        if let Some(t) = token {
+            c.env("APRICOT_BRIDGE_TOKEN", t);
+        }
+        c
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn the_binary_serves_the_protocol_and_needs_a_token() {
+        let out = serve(None, &["--sim", "--addr", "127.0.0.1:0"]).output().unwrap();
+        assert!(!out.status.success());
+        assert!(String::from_utf8_lossy(&out.stderr).contains("APRICOT_BRIDGE_TOKEN is not set"));
+        let out = serve(Some(TOKEN), &["--sim", "--addr", "127.0.0.1:0", "--case", "nowhere.json:1"]).output().unwrap();
+        assert!(!out.status.success());
+        assert!(String::from_utf8_lossy(&out.stderr).contains("nowhere.json"));
+        let child = serve(Some(TOKEN), &["--sim", "--addr", "127.0.0.1:0", "--step-ms", "0"])
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut child = Child(child);
+        let mut line = String::new();
+        BufReader::new(child.0.stdout.take().unwrap()).read_line(&mut line).unwrap();
+        let url = line.trim().rsplit(' ').next().unwrap().to_string();
+        assert!(url.starts_with("http://127.0.0.1:"), "{line}");
+        let bridge = HttpBridge::new(&url, Some(TOKEN.into()), rig::patient()).unwrap();
+        let world = bridge.world().await.unwrap();
+        assert_eq!(world.objects.len(), 10);
+        let caps = bridge.capabilities().await.unwrap();
+        assert_eq!((caps.robot.as_str(), caps.fridge.half_shelves.len()), ("sim", 6));
+        bridge.submit(request("cli", &world, plan_for(&world))).await.unwrap();
+        assert_eq!(finish_of(&all_events(&bridge, "cli").await).0, PlanState::Succeeded);
+        let stranger = HttpBridge::new(&url, None, rig::patient()).unwrap();
+        assert_eq!(stranger.world().await.unwrap_err(), BridgeError::Unauthorized);
+    }
+}

@@ -1,0 +1,231 @@
+//! A robot bridge on loopback for the bridge's tests (included with `#[path]`): the simulator
+//! served over HTTP behind a proxy that can cut every open connection, a way to restart the
+//! server, plans made from the bundled case's scenario, and event helpers.
+
+#![allow(dead_code)]
+
+use std::net::SocketAddr;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use apricot::bridge::client::{HttpBridge, Patience};
+use apricot::bridge::sim::{Disturbance, Script, SimBridge, simulator};
+use apricot::bridge::{Event, Events, PlanAction, PlanRequest, RobotBridge, WorldView, plan_actions, server};
+use apricot::dataset::Scenario;
+use apricot::fridge::{Catalog, Location};
+use apricot::world::fridge3d::Fridge3D;
+use apricot::world::{Fridge2D, Placement, World};
+use futures::StreamExt;
+use tokio::net::{TcpListener, TcpStream};
+use tokio::task::JoinHandle;
+
+pub const TOKEN: &str = "test-token-7f3a";
+
+/// The bundled dataset's first case's scenario: four objects in the fridge, six on the counter.
+pub fn scenario() -> Scenario {
+    let text = include_str!("../../assets/benchmark-seed1.json");
+    let cases = apricot::dataset::format::parse("benchmark-seed1.json", text, Catalog::builtin()).unwrap();
+    cases[0].scenarios[0].clone()
+}
+
+/// Actions that put every counter object of `world` somewhere it fits (the first half-shelf
+/// with room, flush left), as the planner's placements would be sent.
+pub fn plan_for(world: &WorldView) -> Vec<PlanAction> {
+    let catalog = Catalog::builtin();
+    let fridge = Fridge3D::builtin().unwrap();
+    let mut model = World::empty(Fridge2D::benchmark());
+    let mut on_counter = Vec::new();
+    for o in &world.objects {
+        let id = catalog.id(&o.name).unwrap();
+        match Location::parse(&o.location) {
+            Some(location) => {
+                let rect = apricot::bridge::pose::rect_at(&fridge, catalog, id, location, o.pose.unwrap()).unwrap();
+                model.placed.push(Placement { object: id, location, rect });
+            }
+            None => on_counter.push(id),
+        }
+    }
+    let mut placements = Vec::new();
+    for id in on_counter {
+        let info = catalog.get(id);
+        let spot = Location::ALL.into_iter().find_map(|l| model.flush(l, info.width, info.height).ok().map(|r| (l, r)));
+        let (location, rect) = spot.expect("room for every object of the scenario");
+        let p = Placement { object: id, location, rect };
+        model.placed.push(p);
+        placements.push(p);
+    }
+    plan_actions(&fridge, catalog, &placements)
+}
+
+pub fn request(id: &str, world: &WorldView, actions: Vec<PlanAction>) -> PlanRequest {
+    PlanRequest { id: id.into(), world_revision: world.revision, actions }
+}
+
+/// Takes events from `events` up to and including the first that `stop` accepts.
+pub async fn until(events: &mut Events, stop: impl Fn(&Event) -> bool) -> Vec<Event> {
+    let mut out = Vec::new();
+    // A guard against a hang, not a measurement: the events come in milliseconds.
+    let taking = async {
+        while let Some(e) = events.next().await {
+            let e = e.expect("an event");
+            let last = stop(&e);
+            out.push(e);
+            if last {
+                break;
+            }
+        }
+    };
+    tokio::time::timeout(Duration::from_secs(60), taking).await.expect("the events came");
+    out
+}
+
+pub fn finished(e: &Event) -> bool {
+    e.kind.name() == "plan_finished"
+}
+
+/// Every event of a plan until it finishes.
+pub async fn all_events(bridge: &impl RobotBridge, id: &str) -> Vec<Event> {
+    let mut events = bridge.events(id.into(), 0).await.unwrap();
+    until(&mut events, finished).await
+}
+
+/// A loopback TCP proxy that can cut every open connection at once.
+pub struct Proxy {
+    pub addr: SocketAddr,
+    upstream: Arc<Mutex<SocketAddr>>,
+    open: Arc<Mutex<Vec<JoinHandle<()>>>>,
+    accept: JoinHandle<()>,
+}
+
+impl Proxy {
+    pub async fn start(upstream: SocketAddr) -> Proxy {
+        let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let addr = listener.local_addr().unwrap();
+        let upstream = Arc::new(Mutex::new(upstream));
+        let open: Arc<Mutex<Vec<JoinHandle<()>>>> = Arc::default();
+        let (to, conns) = (upstream.clone(), open.clone());
+        let accept = tokio::spawn(async move {
+            while let Ok((mut inbound, _)) = listener.accept().await {
+                let target = *to.lock().unwrap();
+                let pipe = tokio::spawn(async move {
+                    if let Ok(mut outbound) = TcpStream::connect(target).await {
+                        let _ = tokio::io::copy_bidirectional(&mut inbound, &mut outbound).await;
+                    }
+                });
+                conns.lock().unwrap().push(pipe);
+            }
+        });
+        Proxy { addr, upstream, open, accept }
+    }
+
+    /// Drops every open connection, as a network that fails does.
+    pub fn cut(&self) {
+        for c in self.open.lock().unwrap().drain(..) {
+            c.abort();
+        }
+    }
+
+    pub fn point_at(&self, upstream: SocketAddr) {
+        *self.upstream.lock().unwrap() = upstream;
+    }
+}
+
+impl Drop for Proxy {
+    fn drop(&mut self) {
+        self.cut();
+        self.accept.abort();
+    }
+}
+
+/// A bridge under test, reached over HTTP as another program would reach it.
+pub trait Rig {
+    /// A client of the bridge with `token` (None: none sent).
+    fn client(&self, token: Option<&str>) -> HttpBridge;
+    /// Adds faults and disturbances to the robot's script.
+    async fn script(&self, script: &Script);
+    /// Holds every action at its start, or lets them go.
+    async fn hold(&self, on: bool);
+    /// A person changes the fridge now.
+    async fn disturb(&self, d: &Disturbance);
+    /// Drops every open connection.
+    fn cut(&self);
+    /// Stops the bridge's server and starts it again; the robot and its plans stay.
+    async fn restart(&mut self);
+}
+
+pub fn patient() -> Patience {
+    Patience { timeout: Duration::from_secs(10), attempts: 40, backoff: Duration::from_millis(20) }
+}
+
+/// The simulator behind `apricot::bridge::server`, behind a proxy.
+pub struct SimRig {
+    pub bridge: SimBridge,
+    control: apricot::bridge::sim::SimControl,
+    server: Option<server::Running>,
+    pub proxy: Proxy,
+    http: reqwest::Client,
+}
+
+impl SimRig {
+    pub async fn start() -> SimRig {
+        let (bridge, control) = simulator(Catalog::builtin(), &scenario(), Duration::ZERO).unwrap();
+        let server = Self::serve(&bridge, &control).await;
+        let proxy = Proxy::start(server.addr).await;
+        SimRig { bridge, control, server: Some(server), proxy, http: reqwest::Client::new() }
+    }
+
+    async fn serve(bridge: &SimBridge, control: &apricot::bridge::sim::SimControl) -> server::Running {
+        let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
+        server::start(listener, Arc::new(bridge.clone()), TOKEN, Some(control.clone())).unwrap()
+    }
+
+    pub fn url(&self) -> String {
+        format!("http://{}", self.proxy.addr)
+    }
+
+    /// A POST to a simulator endpoint, which must succeed.
+    async fn sim(&self, path: &str, body: String) {
+        let r = self
+            .http
+            .post(format!("{}{path}", self.url()))
+            .bearer_auth(TOKEN)
+            .header("content-type", "application/json")
+            .body(body)
+            .send()
+            .await
+            .unwrap();
+        assert!(r.status().is_success(), "{path}: {}", r.text().await.unwrap());
+    }
+}
+
+impl Rig for SimRig {
+    fn client(&self, token: Option<&str>) -> HttpBridge {
+        HttpBridge::new(&self.url(), token.map(String::from), patient()).unwrap()
+    }
+
+    async fn script(&self, script: &Script) {
+        self.sim("/v1/sim/script", serde_json::to_string(script).unwrap()).await
+    }
+
+    async fn hold(&self, on: bool) {
+        self.sim("/v1/sim/hold", format!(r#"{{"hold":{on}}}"#)).await
+    }
+
+    async fn disturb(&self, d: &Disturbance) {
+        self.sim("/v1/sim/disturb", serde_json::to_string(d).unwrap()).await
+    }
+
+    fn cut(&self) {
+        self.proxy.cut()
+    }
+
+    async fn restart(&mut self) {
+        if let Some(s) = self.server.take() {
+            s.stop().await;
+        }
+        self.proxy.cut();
+        let server = Self::serve(&self.bridge, &self.control).await;
+        self.proxy.point_at(server.addr);
+        self.server = Some(server);
+    }
+}
