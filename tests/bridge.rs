@@ -3,6 +3,8 @@
 //! mid-plan, a restart or a dropped connection mid-plan, a missing or wrong token, a resubmitted
 //! plan, a plan conflict), run against the simulator; `wire` checks the HTTP details
 //! (problem+json, ETag, Last-Event-ID, the OpenAPI file, the binary, a malformed or silent peer).
+//! With the `ros1` feature the contract runs against the ROS 1 peer too, each test before a fake
+//! Stretch of its own (skipped with a note when no roscore runs, except under CI).
 
 #[path = "common/bridge_rig.rs"]
 mod rig;
@@ -301,6 +303,8 @@ macro_rules! contract_on {
 }
 
 contract_on!(sim, Some(rig::SimRig::start().await));
+#[cfg(feature = "ros1")]
+contract_on!(ros1, rig::ros_rig().await);
 
 /// The HTTP details, on the simulator's server and on peers that misbehave.
 mod wire {

@@ -1,6 +1,7 @@
 //! `apricot bridge serve`: protocol v1 on an address, in front of the simulator (a case's
-//! scenario, optionally a script of faults and disturbances). Reads its flags and the token and
-//! hands over to `server`; what the protocol does lives there and in `plans`.
+//! scenario, optionally a script of faults and disturbances) or of a ROS 1 robot (`--ros1`, in a
+//! build with the `ros1` feature). Reads its flags and the token and hands over to `server`;
+//! what the protocol does lives there and in `plans`.
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -10,8 +11,8 @@ use std::time::Duration;
 use anyhow::{Context as _, Result, bail};
 use clap::{Args, Subcommand};
 
-use super::sim::{Script, simulator};
-use super::{DEFAULT_ADDR, TOKEN_VAR, server};
+use super::sim::{Script, Scripted, SimBridge, SimControl, simulator};
+use super::{DEFAULT_ADDR, RobotBridge, TOKEN_VAR, server};
 use crate::fridge::Catalog;
 
 #[derive(Subcommand)]
@@ -22,9 +23,15 @@ pub enum BridgeCommand {
 
 #[derive(Args)]
 pub struct ServeArgs {
-    /// Put the simulated robot behind the protocol (the only robot this build serves).
-    #[arg(long)]
+    /// Put the simulated robot behind the protocol.
+    #[arg(long, conflicts_with = "ros1")]
     pub sim: bool,
+    /// Put a ROS 1 robot behind the protocol: its master's URI (e.g. http://localhost:11311).
+    #[arg(long, value_name = "MASTER_URI")]
+    pub ros1: Option<String>,
+    /// The namespace of the ROS 1 robot's services (move, pick, place, get_world).
+    #[arg(long, default_value = "/fake_stretch", requires = "ros1")]
+    pub ros_ns: String,
     /// Where to listen (loopback by default; port 0 picks a free one, printed at start).
     #[arg(long, default_value = DEFAULT_ADDR)]
     pub addr: SocketAddr,
@@ -54,12 +61,27 @@ pub fn token_from_env() -> Option<String> {
 }
 
 async fn serve(args: ServeArgs) -> Result<()> {
-    if !args.sim {
-        bail!("bridge serve: say which robot to serve: --sim (the simulator)");
-    }
     let Some(token) = token_from_env() else {
         bail!("bridge serve: {TOKEN_VAR} is not set: choose a token and export it for the bridge and its clients");
     };
+    let listener = tokio::net::TcpListener::bind(args.addr)
+        .await
+        .with_context(|| format!("--addr {}: cannot listen", args.addr))?;
+    let (bridge, scripted, what): (Arc<dyn RobotBridge>, Option<Arc<dyn Scripted>>, String) = match &args.ros1 {
+        Some(master) => ros1(master, &args.ros_ns).await?,
+        None if args.sim => {
+            let (bridge, control, what) = sim(&args)?;
+            (Arc::new(bridge), Some(Arc::new(control)), what)
+        }
+        None => bail!("bridge serve: say which robot to serve: --sim (the simulator) or --ros1 MASTER_URI"),
+    };
+    let running = server::start(listener, bridge, &token, scripted).with_context(|| format!("--addr {}", args.addr))?;
+    println!("bridge: protocol v1, {what}, listening on http://{}", running.addr);
+    running.wait().await
+}
+
+/// The simulator before the case's scenario, with its script.
+fn sim(args: &ServeArgs) -> Result<(SimBridge, SimControl, String)> {
     let catalog = Catalog::builtin();
     let (case, scenario) = crate::cli::case_and_scenario(catalog, args.case.as_deref(), args.scenario)?;
     let (bridge, control) = simulator(catalog, &scenario, Duration::from_millis(args.step_ms))
@@ -71,14 +93,26 @@ async fn serve(args: ServeArgs) -> Result<()> {
             .with_context(|| format!("--script {}: not a simulator script", path.display()))?;
         control.robot().add_script(script).map_err(|e| anyhow::anyhow!("--script {}: {e}", path.display()))?;
     }
-    let listener = tokio::net::TcpListener::bind(args.addr)
-        .await
-        .with_context(|| format!("--addr {}: cannot listen", args.addr))?;
-    let running = server::start(listener, Arc::new(bridge), &token, Some(control))
-        .with_context(|| format!("--addr {}", args.addr))?;
-    println!(
-        "bridge: protocol v1, simulated robot on case {} scenario {}, listening on http://{}",
-        case.id, args.scenario, running.addr
-    );
-    running.wait().await
+    Ok((bridge, control, format!("simulated robot on case {} scenario {}", case.id, args.scenario)))
+}
+
+type Served = (Arc<dyn RobotBridge>, Option<Arc<dyn Scripted>>, String);
+
+#[cfg(feature = "ros1")]
+async fn ros1(master: &str, ns: &str) -> Result<Served> {
+    use super::ros1::{Ros1Control, Ros1Robot};
+    let fridge = crate::world::fridge3d::Fridge3D::builtin()?;
+    let node = format!("/apricot_bridge_{}", std::process::id());
+    let robot =
+        Arc::new(Ros1Robot::connect(master, &node, ns, fridge).await.map_err(|e| anyhow::anyhow!("--ros1: {e}"))?);
+    let scripted: Option<Arc<dyn Scripted>> =
+        if robot.scriptable() { Some(Arc::new(Ros1Control(robot.clone()))) } else { None };
+    Ok((Arc::new(super::plans::Executor::new(robot)), scripted, format!("ROS 1 robot {ns} via {master}")))
+}
+
+#[cfg(not(feature = "ros1"))]
+async fn ros1(_master: &str, _ns: &str) -> Result<Served> {
+    bail!(
+        "--ros1: this apricot was built without the ROS 1 peer: build it with `cargo build --release --features ros1`"
+    )
 }

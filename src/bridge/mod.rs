@@ -13,6 +13,8 @@ pub mod client;
 pub mod command;
 pub mod plans;
 pub mod pose;
+#[cfg(feature = "ros1")]
+pub mod ros1;
 pub mod server;
 pub mod sim;
 pub mod sse;

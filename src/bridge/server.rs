@@ -18,7 +18,7 @@ use futures::StreamExt;
 use serde::Deserialize;
 use serde_json::json;
 
-use super::sim::{Disturbance, Script, SimControl};
+use super::sim::{Disturbance, Script, Scripted};
 use super::{BridgeError, PROTOCOL, PlanRequest, RobotBridge, problem_type};
 
 /// How often an idle event stream sends a comment, so that clients and proxies know it lives.
@@ -29,7 +29,7 @@ const KEEP_ALIVE: Duration = Duration::from_secs(2);
 struct Served {
     bridge: Arc<dyn RobotBridge>,
     token: Arc<str>,
-    sim: Option<SimControl>,
+    sim: Option<Arc<dyn Scripted>>,
     /// Cancelled when the server stops: open event streams end with it.
     stopping: tokio_util::sync::CancellationToken,
 }
@@ -221,20 +221,20 @@ async fn reset(State(s): State<Served>) -> Answer {
     Ok(json_response(StatusCode::OK, &json!({"estopped": false})))
 }
 
-fn sim_of(s: &Served) -> Result<&SimControl, Problem> {
-    s.sim.as_ref().ok_or_else(|| Problem(BridgeError::NotFound("this bridge is not the simulator".into())))
+fn sim_of(s: &Served) -> Result<&dyn Scripted, Problem> {
+    s.sim.as_deref().ok_or_else(|| Problem(BridgeError::NotFound("this robot cannot be scripted".into())))
 }
 
 async fn sim_script(State(s): State<Served>, body: Result<Json<Script>, JsonRejection>) -> Answer {
     let Json(script) = body.map_err(|r| body_problem("script", r))?;
-    sim_of(&s)?.robot().add_script(script).map_err(|e| Problem(BridgeError::BadRequest(format!("script: {e}"))))?;
+    sim_of(&s)?.script(script).await.map_err(|e| Problem(BridgeError::BadRequest(format!("script: {e}"))))?;
     Ok(StatusCode::NO_CONTENT.into_response())
 }
 
 async fn sim_disturb(State(s): State<Served>, body: Result<Json<Disturbance>, JsonRejection>) -> Answer {
     let Json(d) = body.map_err(|r| body_problem("disturbance", r))?;
     let problems =
-        sim_of(&s)?.robot().disturb(&d).map_err(|e| Problem(BridgeError::BadRequest(format!("disturbance: {e}"))))?;
+        sim_of(&s)?.disturb(d).await.map_err(|e| Problem(BridgeError::BadRequest(format!("disturbance: {e}"))))?;
     Ok(json_response(StatusCode::OK, &json!({ "problems": problems })))
 }
 
@@ -246,7 +246,7 @@ struct Hold {
 
 async fn sim_hold(State(s): State<Served>, body: Result<Json<Hold>, JsonRejection>) -> Answer {
     let Json(Hold { hold }) = body.map_err(|r| body_problem("hold", r))?;
-    sim_of(&s)?.robot().hold(hold);
+    sim_of(&s)?.hold(hold).await.map_err(|e| Problem(BridgeError::BadRequest(format!("hold: {e}"))))?;
     Ok(StatusCode::NO_CONTENT.into_response())
 }
 
@@ -272,12 +272,12 @@ impl Running {
 
 /// Serves protocol v1 over `bridge` on `listener` in a task of its own; every request but
 /// health needs `Authorization: Bearer token`, and the simulator's endpoints are there when
-/// `sim` is given.
+/// `sim` (a robot tests can script) is given.
 pub fn start(
     listener: tokio::net::TcpListener,
     bridge: Arc<dyn RobotBridge>,
     token: &str,
-    sim: Option<SimControl>,
+    sim: Option<Arc<dyn Scripted>>,
 ) -> std::io::Result<Running> {
     let addr = listener.local_addr()?;
     let stopping = tokio_util::sync::CancellationToken::new();

@@ -294,3 +294,30 @@ impl SimControl {
         &self.0
     }
 }
+
+/// A robot whose faults, people and pace tests can script: the simulator, or a fake robot
+/// behind the ROS 1 peer. The server's `/v1/sim/...` endpoints drive it.
+pub trait Scripted: Send + Sync {
+    fn script(&self, script: Script) -> BoxFuture<'_, Result<(), String>>;
+    /// A person changes the fridge now; says what could not be done.
+    fn disturb(&self, d: Disturbance) -> BoxFuture<'_, Result<Vec<String>, String>>;
+    /// Holds every action at its start (`true`) or lets them go.
+    fn hold(&self, on: bool) -> BoxFuture<'_, Result<(), String>>;
+}
+
+impl Scripted for SimControl {
+    fn script(&self, script: Script) -> BoxFuture<'_, Result<(), String>> {
+        Box::pin(async move { self.0.add_script(script) })
+    }
+
+    fn disturb(&self, d: Disturbance) -> BoxFuture<'_, Result<Vec<String>, String>> {
+        Box::pin(async move { self.0.disturb(&d) })
+    }
+
+    fn hold(&self, on: bool) -> BoxFuture<'_, Result<(), String>> {
+        Box::pin(async move {
+            self.0.hold(on);
+            Ok(())
+        })
+    }
+}

@@ -9,7 +9,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use apricot::bridge::client::{HttpBridge, Patience};
-use apricot::bridge::sim::{Disturbance, Script, SimBridge, simulator};
+use apricot::bridge::sim::{Disturbance, Script, Scripted, simulator};
 use apricot::bridge::{Event, Events, PlanAction, PlanRequest, RobotBridge, WorldView, plan_actions, server};
 use apricot::dataset::Scenario;
 use apricot::fridge::{Catalog, Location};
@@ -157,26 +157,45 @@ pub fn patient() -> Patience {
     Patience { timeout: Duration::from_secs(10), attempts: 40, backoff: Duration::from_millis(20) }
 }
 
-/// The simulator behind `apricot::bridge::server`, behind a proxy.
-pub struct SimRig {
-    pub bridge: SimBridge,
-    control: apricot::bridge::sim::SimControl,
+/// A bridge served by `apricot::bridge::server` on loopback, behind a proxy.
+pub struct Served {
+    pub bridge: Arc<dyn RobotBridge>,
+    scripted: Arc<dyn Scripted>,
     server: Option<server::Running>,
     pub proxy: Proxy,
     http: reqwest::Client,
+    /// The robot's own process, ended with the rig.
+    _robot: Option<ChildGuard>,
 }
 
-impl SimRig {
-    pub async fn start() -> SimRig {
-        let (bridge, control) = simulator(Catalog::builtin(), &scenario(), Duration::ZERO).unwrap();
-        let server = Self::serve(&bridge, &control).await;
+/// The simulator served.
+pub type SimRig = Served;
+
+pub struct ChildGuard(pub std::process::Child);
+
+impl Drop for ChildGuard {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+impl Served {
+    pub async fn new(bridge: Arc<dyn RobotBridge>, scripted: Arc<dyn Scripted>, robot: Option<ChildGuard>) -> Served {
+        let server = Self::serve(&bridge, &scripted).await;
         let proxy = Proxy::start(server.addr).await;
-        SimRig { bridge, control, server: Some(server), proxy, http: reqwest::Client::new() }
+        Served { bridge, scripted, server: Some(server), proxy, http: reqwest::Client::new(), _robot: robot }
     }
 
-    async fn serve(bridge: &SimBridge, control: &apricot::bridge::sim::SimControl) -> server::Running {
+    /// The simulator before the bundled case's first scenario, no time per action.
+    pub async fn start() -> Served {
+        let (bridge, control) = simulator(Catalog::builtin(), &scenario(), Duration::ZERO).unwrap();
+        Served::new(Arc::new(bridge), Arc::new(control), None).await
+    }
+
+    async fn serve(bridge: &Arc<dyn RobotBridge>, scripted: &Arc<dyn Scripted>) -> server::Running {
         let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
-        server::start(listener, Arc::new(bridge.clone()), TOKEN, Some(control.clone())).unwrap()
+        server::start(listener, bridge.clone(), TOKEN, Some(scripted.clone())).unwrap()
     }
 
     pub fn url(&self) -> String {
@@ -198,7 +217,7 @@ impl SimRig {
     }
 }
 
-impl Rig for SimRig {
+impl Rig for Served {
     fn client(&self, token: Option<&str>) -> HttpBridge {
         HttpBridge::new(&self.url(), token.map(String::from), patient()).unwrap()
     }
@@ -224,8 +243,47 @@ impl Rig for SimRig {
             s.stop().await;
         }
         self.proxy.cut();
-        let server = Self::serve(&self.bridge, &self.control).await;
+        let server = Self::serve(&self.bridge, &self.scripted).await;
         self.proxy.point_at(server.addr);
         self.server = Some(server);
     }
+}
+
+/// The ROS 1 peer before a fake Stretch of its own (`scripts/fake_stretch.py` under a fresh
+/// namespace), or None when no roscore answers on localhost:11311 — which fails under CI.
+#[cfg(feature = "ros1")]
+pub async fn ros_rig() -> Option<Served> {
+    use apricot::bridge::plans::Executor;
+    use apricot::bridge::ros1::{Ros1Control, Ros1Robot};
+    use std::io::BufRead;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    const MASTER: &str = "127.0.0.1:11311";
+    if std::net::TcpStream::connect_timeout(&MASTER.parse().unwrap(), Duration::from_secs(1)).is_err() {
+        assert!(
+            std::env::var("CI").map_or(true, |v| v != "true"),
+            "no roscore on {MASTER}: CI must start one (.ci/run)"
+        );
+        eprintln!("note: no roscore on {MASTER}; the ROS 1 bridge tests are skipped (start roscore to run them)");
+        return None;
+    }
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let n = NEXT.fetch_add(1, Ordering::Relaxed);
+    let ns = format!("/fake_stretch_{}_{n}", std::process::id());
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/fake_stretch.py");
+    let mut child = std::process::Command::new("/usr/bin/python3")
+        .args([script, "--ns", &ns])
+        .env("ROS_MASTER_URI", format!("http://{MASTER}"))
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("/usr/bin/python3 with rospy (Debian's python3-rospy)");
+    let mut line = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+    let guard = ChildGuard(child);
+    assert!(line.contains("ready"), "fake_stretch did not start: {line:?}");
+    let node = format!("/apricot_test_{}_{n}", std::process::id());
+    let robot = Arc::new(
+        Ros1Robot::connect(&format!("http://{MASTER}"), &node, &ns, Fridge3D::builtin().unwrap()).await.unwrap(),
+    );
+    let control = Arc::new(Ros1Control(robot.clone()));
+    Some(Served::new(Arc::new(Executor::new(robot)), control, Some(guard)).await)
 }
