@@ -268,6 +268,12 @@ pub enum BenchWhich {
         #[arg(long, default_value_t = 5.0, value_parser = values::IDLE_SECONDS.parser(), allow_negative_numbers = true)]
         idle_seconds: f64,
     },
+    /// What the robot bridge costs over loopback HTTP: event latency, submissions, plans per second.
+    Bridge {
+        /// Plans sent one after another (from 1 to 100000).
+        #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u64).range(1..=100000))]
+        plans: u64,
+    },
     /// The complete planner's cost for 6, 12, 24 and 48 objects in larger fridges.
     Scaling {
         /// Instances per size (from 1 to 100).
@@ -380,6 +386,11 @@ pub async fn run(cli: Cli) -> Result<()> {
                 "idle console waiting on a question: {:.2}% of one core over {:.0} s; resident memory {:.1} MB",
                 idle.cpu_percent, idle.seconds, idle.rss_mb
             );
+            Ok(())
+        }
+        Command::Bench(BenchCmd { which: Some(BenchWhich::Bridge { plans }), .. }) => {
+            let report = crate::bridge::bench::run(plans as usize).await?;
+            report.lines().iter().for_each(|l| println!("{l}"));
             Ok(())
         }
         Command::Bench(BenchCmd { which: Some(BenchWhich::Scaling { instances, seed }), .. }) => {

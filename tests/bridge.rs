@@ -559,4 +559,24 @@ mod wire {
         let stranger = HttpBridge::new(&url, None, rig::patient()).unwrap();
         assert_eq!(stranger.world().await.unwrap_err(), BridgeError::Unauthorized);
     }
+
+    #[test]
+    fn the_bridge_bench_reports_latency_and_throughput() {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_apricot"))
+            .args(["bench", "bridge", "--plans", "5"])
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success(), "{text}");
+        assert!(text.contains("5 plans of one action"), "{text}");
+        for line in ["event latency", "submission (POST /v1/plans", "plans per second"] {
+            assert!(text.contains(line), "{line}: {text}");
+        }
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_apricot"))
+            .args(["bench", "bridge", "--plans", "0"])
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        assert!(String::from_utf8_lossy(&out.stderr).contains("--plans"));
+    }
 }

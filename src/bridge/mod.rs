@@ -9,6 +9,7 @@
 //! remote robot. Poses come from the 3D fridge model (`pose`). This is a face: it calls down into
 //! the world model and the fridge, and nothing below it imports it.
 
+pub mod bench;
 pub mod client;
 pub mod command;
 pub mod plans;

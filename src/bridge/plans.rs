@@ -42,6 +42,8 @@ struct Record {
     request: PlanRequest,
     status: PlanStatus,
     events: Vec<Event>,
+    /// When each event was emitted (for `apricot bench bridge`).
+    emitted: Vec<std::time::Instant>,
     cancel: bool,
 }
 
@@ -118,10 +120,6 @@ impl<R: Robot> Executor<R> {
         }
     }
 
-    pub fn robot(&self) -> &R {
-        &self.inner.robot
-    }
-
     /// Looks at the world: its revision (raised if it changed since the last look) and objects.
     async fn observe(&self) -> Result<(u64, Vec<WorldObject>), BridgeError> {
         let mut seen = self.inner.seen.lock().await;
@@ -161,6 +159,7 @@ impl<R: Robot> Executor<R> {
             }
             if let Some(r) = book.plans.get_mut(id) {
                 r.events.push(event);
+                r.emitted.push(std::time::Instant::now());
             }
         }
         drop(book);
@@ -282,8 +281,10 @@ impl<R: Robot> Executor<R> {
         let actions = request.actions.clone();
         {
             let mut book = lock(&self.inner.book);
-            book.plans
-                .insert(id.clone(), Record { request, status: status.clone(), events: Vec::new(), cancel: false });
+            book.plans.insert(
+                id.clone(),
+                Record { request, status: status.clone(), events: Vec::new(), emitted: Vec::new(), cancel: false },
+            );
             book.active = Some(id.clone());
         }
         tokio::spawn(self.clone().run(id, actions, known));
@@ -394,8 +395,9 @@ impl<R: Robot> RobotBridge for Executor<R> {
 }
 
 impl<R: Robot> Executor<R> {
-    /// Whether the emergency stop is on.
-    pub fn estopped(&self) -> bool {
-        lock(&self.inner.book).estopped
+    /// When event `event` (its id) of plan `id` was emitted.
+    pub fn emitted_at(&self, id: &str, event: u64) -> Option<std::time::Instant> {
+        let book = lock(&self.inner.book);
+        book.plans.get(id)?.emitted.get(usize::try_from(event).ok()?.checked_sub(1)?).copied()
     }
 }

@@ -283,6 +283,12 @@ pub fn start(
     let stopping = tokio_util::sync::CancellationToken::new();
     let app = router(Served { bridge, token: token.into(), sim, stopping: stopping.clone() });
     let stopped = stopping.clone();
+    // Events are small writes: without TCP_NODELAY each waits for the peer's delayed ACK (~40 ms).
+    let listener = axum::serve::ListenerExt::tap_io(listener, |tcp: &mut tokio::net::TcpStream| {
+        if let Err(e) = tcp.set_nodelay(true) {
+            tracing::warn!("bridge server: cannot set TCP_NODELAY: {e}");
+        }
+    });
     let task = tokio::spawn(async move {
         let serve = axum::serve(listener, app).with_graceful_shutdown(stopped.cancelled_owned());
         if let Err(e) = serve.await {
