@@ -7,13 +7,16 @@ use std::path::PathBuf;
 use anyhow::{Context as _, Result, bail};
 use clap::{Args, Parser, Subcommand};
 
+use crate::bench::Solved;
 use crate::bench::report::{CaseRecord, Results, table};
 use crate::bench::{Method, solve};
 use crate::dataset::{self, Case, Scenario};
 use crate::fridge::Catalog;
 use crate::generator::Profile;
 use crate::learner::LearnerConfig;
-use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
+use crate::llm::LlmConfig;
+use crate::reasoner::chosen::{Backend, Chosen};
+use crate::reasoner::embedded::EmbeddedConfig;
 use crate::reasoner::prior::Prior;
 use crate::reasoner::{Context, Reasoner};
 use crate::rng::Rng;
@@ -89,6 +92,18 @@ pub struct EngineArgs {
     /// `uniform` (every rule equally likely), or a TOML file like either.
     #[arg(long, default_value = "household")]
     pub prior: String,
+    /// Who proposes the candidate preferences: `embedded` (the exact offline engine, the
+    /// default) or `llm` (an OpenAI-compatible server, docs/llm.md; its candidates are read into
+    /// the rule language and learned from exactly).
+    #[arg(long, default_value = "embedded", value_parser = ["embedded", "llm"])]
+    pub reasoner: String,
+    /// The server's base URL, up to and including /v1 (else APRICOT_LLM_URL or the config file).
+    #[arg(long, value_name = "URL")]
+    pub llm_url: Option<String>,
+    /// The LLM config file (else APRICOT_LLM_CONFIG, or $XDG_CONFIG_HOME/apricot/llm.toml). The
+    /// API key comes from APRICOT_LLM_KEY or this file, never from a flag.
+    #[arg(long, value_name = "FILE")]
+    pub llm_config: Option<PathBuf>,
     #[command(flatten)]
     pub objects: CatalogArgs,
 }
@@ -124,6 +139,28 @@ impl EngineArgs {
         Ok(EmbeddedConfig { prior, answer_noise: self.answer_noise, candidates: None })
     }
 
+    /// The reasoner the flags choose, with its configuration checked.
+    fn backend(&self) -> Result<Backend> {
+        let exact = self.reasoner()?;
+        if self.reasoner != "llm" {
+            return Ok(Backend::Embedded(exact));
+        }
+        Ok(Backend::Llm { llm: Box::new(self.llm("--reasoner llm")?), exact })
+    }
+
+    /// The language model's configuration (`--llm-config`, `--llm-url`, the environment),
+    /// checked; `flag` is what asked for it, for the error.
+    fn llm(&self, flag: &str) -> Result<LlmConfig> {
+        let env = |name: &str| std::env::var(name).ok();
+        let path = self.llm_config.clone().or_else(|| LlmConfig::user_path(&env));
+        let mut llm = LlmConfig::load(path.as_deref(), &env).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
+        if let Some(url) = &self.llm_url {
+            llm.url = url.trim_end_matches('/').to_string();
+        }
+        llm.check().map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
+        Ok(llm)
+    }
+
     fn learner(&self) -> Result<LearnerConfig> {
         Ok(LearnerConfig { epsilon: self.epsilon, max_questions: self.max_questions, ..LearnerConfig::default() })
     }
@@ -141,7 +178,8 @@ pub struct LearnArgs {
     /// Which scenario of the case to solve.
     #[arg(long, default_value_t = 0)]
     pub scenario: usize,
-    /// Who answers: interactive, oracle, literal (reads the words with its own semantics), noisy:P or coin.
+    /// Who answers: interactive, oracle, literal (reads the words with its own semantics), llm (a
+    /// language model role-plays the person, from the case's ground truth), noisy:P or coin.
     #[arg(long, default_value = "oracle")]
     pub user: String,
     /// Which method learns.
@@ -274,6 +312,26 @@ pub enum BenchWhich {
         #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u64).range(1..=100000))]
         plans: u64,
     },
+    /// What preparing a case costs on the LLM back end against a scripted server on loopback
+    /// that answers every request after a fixed time: calls, requests in flight, wall time,
+    /// and the calls of a rerun on the same cache.
+    Llm {
+        /// The server's time per request, in milliseconds (from 0 to 60000).
+        #[arg(long, default_value_t = 1000, value_parser = values::LATENCY_MS.parser(), allow_negative_numbers = true)]
+        latency_ms: usize,
+        /// The dataset (default: the bundled one).
+        #[arg(long)]
+        dataset: Option<PathBuf>,
+        /// Its first N cases (from 1 to 100000).
+        #[arg(long, default_value_t = 10, value_parser = values::CASES.parser(), allow_negative_numbers = true)]
+        cases: usize,
+        /// Candidates asked for per case (the paper's N).
+        #[arg(long, default_value_t = 5, value_parser = values::CANDIDATES.parser(), allow_negative_numbers = true)]
+        candidates: usize,
+        /// Requests in flight at most (from 1 to 256).
+        #[arg(long, default_value_t = 8, value_parser = values::IN_FLIGHT.parser(), allow_negative_numbers = true)]
+        in_flight: usize,
+    },
     /// The complete planner's cost for 6, 12, 24 and 48 objects in larger fridges.
     Scaling {
         /// Instances per size (from 1 to 100).
@@ -314,6 +372,13 @@ pub struct BenchArgs {
     /// (`user::literal`), instead of the engine's question language.
     #[arg(long, conflicts_with = "coin")]
     pub literal: bool,
+    /// Answer as the paper's simulated user does: a language model (the `--llm-url` /
+    /// `--llm-config` server) role-plays a person who holds each case's ground truth.
+    #[arg(long, conflicts_with_all = ["coin", "literal"])]
+    pub llm_user: bool,
+    /// Only the dataset's first N cases.
+    #[arg(long, value_name = "N", value_parser = values::CASES.parser(), allow_negative_numbers = true)]
+    pub cases: Option<usize>,
     /// Methods to run, comma-separated (default: all).
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<String>,
@@ -393,6 +458,23 @@ pub async fn run(cli: Cli) -> Result<()> {
             report.lines().iter().for_each(|l| println!("{l}"));
             Ok(())
         }
+        Command::Bench(BenchCmd {
+            which: Some(BenchWhich::Llm { latency_ms, dataset: path, cases, candidates, in_flight }),
+            ..
+        }) => {
+            let catalog = Catalog::builtin();
+            let mut all = match &path {
+                Some(p) => dataset::load(p, catalog)?,
+                None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, catalog)?,
+            };
+            all.truncate(cases);
+            let latency = std::time::Duration::from_millis(latency_ms as u64);
+            let cache = std::env::temp_dir().join(format!("apricot-bench-llm-{}", std::process::id()));
+            let rows = crate::bench::llm::measure(catalog, &all, latency, candidates, in_flight, &cache).await;
+            let _ = std::fs::remove_dir_all(&cache);
+            print!("{}", crate::bench::llm::table(&rows?, latency));
+            Ok(())
+        }
         Command::Bench(BenchCmd { which: Some(BenchWhich::Scaling { instances, seed }), .. }) => {
             // Random instances of the builtin objects, so that runs compare.
             let rows = crate::bench::scaling::measure(Catalog::builtin(), instances, seed);
@@ -434,14 +516,19 @@ fn parse_profile(name: &str) -> std::result::Result<Profile, String> {
 
 fn parse_method(name: &str) -> Result<Method> {
     Method::parse(name).with_context(|| {
-        let known: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        let known: Vec<&str> = Method::ALL.iter().chain(&Method::LLM_ONLY).map(|m| m.name()).collect();
         format!("unknown method '{name}' (known: {})", known.join(", "))
     })
 }
 
-fn make_user(spec: &str, case: &Case, catalog: &Catalog, seed: u64) -> Result<Box<dyn User>> {
+fn make_user(spec: &str, case: &Case, catalog: &Catalog, seed: u64, engine: &EngineArgs) -> Result<Box<dyn User>> {
     let truth = || case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id));
     Ok(match spec {
+        "llm" => {
+            let client = crate::llm::LlmClient::new(engine.llm("--user llm")?)
+                .map_err(|e| anyhow::anyhow!("--user llm: {e}"))?;
+            Box::new(crate::user::llm::LlmUser::new(client, &truth()?))
+        }
         "interactive" => Box::new(TerminalUser::new(std::io::stdin().lock(), std::io::stdout())),
         "oracle" => Box::new(SimulatedUser::oracle(truth()?, catalog)),
         "coin" => Box::new(CoinFlipUser(Rng::new(seed))),
@@ -449,7 +536,7 @@ fn make_user(spec: &str, case: &Case, catalog: &Catalog, seed: u64) -> Result<Bo
         s => match s.strip_prefix("noisy:").map(|p| values::NOISE.parse(p)) {
             Some(Ok(p)) => Box::new(SimulatedUser::noisy(truth()?, catalog, p, seed)),
             _ => bail!(
-                "--user: expected interactive, oracle, literal, coin or noisy:P with P {}, got '{spec}'",
+                "--user: expected interactive, oracle, literal, llm, coin or noisy:P with P {}, got '{spec}'",
                 values::NOISE.describe()
             ),
         },
@@ -574,7 +661,7 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         catalog,
         case_spec: spec.unwrap_or_default(),
         scenario,
-        reasoner: Embedded::new(args.engine.reasoner()?),
+        reasoner: Method::Apricot.chosen(&args.engine.backend()?)?,
         learner: args.engine.learner()?,
         theme,
         plain,
@@ -647,7 +734,7 @@ async fn learn(args: LearnArgs) -> Result<()> {
     let (case, scenario) = case_and_scenario(catalog, args.case.as_deref(), args.scenario)?;
     let scenario = &scenario;
     let method = parse_method(&args.method)?;
-    let mut user = make_user(&args.user, &case, catalog, args.seed)?;
+    let mut user = make_user(&args.user, &case, catalog, args.seed, &args.engine)?;
     println!(
         "case {} ({}), scenario {}: put away {}",
         case.id,
@@ -656,12 +743,20 @@ async fn learn(args: LearnArgs) -> Result<()> {
         scenario.objects_to_put_away.iter().map(|&o| catalog.name(o)).collect::<Vec<_>>().join(", ")
     );
     let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
-    let solved = solve(method, &args.engine.reasoner()?, args.engine.learner()?, ctx, user.as_mut(), args.seed).await?;
+    let (solved, usage) =
+        solve_on(&args.engine.backend()?, method, args.engine.learner()?, ctx, user.as_mut(), args.seed).await?;
     for (i, step) in solved.queries.iter().enumerate() {
         println!("Q{}: {}\n    answer: {}", i + 1, step.question, step.answer.map_or("skipped", |a| a.word()));
         for (candidate, p) in step.posterior.iter().take(3) {
             println!("    {:>5.1}%  {candidate}", 100.0 * p);
         }
+    }
+    if solved.user_gone && args.user != "interactive" {
+        bail!(
+            "--user {}: the user stopped answering before question {}: the session stops here, without a plan",
+            args.user,
+            solved.queries.len() + 1
+        );
     }
     if solved.user_gone {
         bail!(
@@ -677,6 +772,7 @@ async fn learn(args: LearnArgs) -> Result<()> {
     for a in &solved.plan.actions {
         println!("  pickandplace({}, {})", catalog.name(a.object), a.region);
     }
+    println!("reasoning: {}", usage.summary());
     if args.user != "interactive" {
         let record = CaseRecord::new(catalog, &case, args.scenario, &solved)?;
         println!(
@@ -694,7 +790,7 @@ async fn plan(args: PlanArgs) -> Result<()> {
     }
     let catalog = args.engine.objects.load()?;
     let (case, scenario) = case_and_scenario(catalog, args.case.as_deref(), args.scenario)?;
-    let reasoner = Embedded::new(args.engine.reasoner()?);
+    let reasoner = Method::Apricot.chosen(&args.engine.backend()?)?;
     let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &scenario };
     let choice = match args.preference.as_str() {
         "auto" if case.gt_preference.is_none() => "map",
@@ -709,7 +805,7 @@ async fn plan(args: PlanArgs) -> Result<()> {
         "learned" => {
             let truth = case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id))?;
             let mut user = SimulatedUser::oracle(truth, catalog);
-            solve(Method::Apricot, &reasoner.config, args.engine.learner()?, ctx, &mut user, 0).await?.preference
+            solve(Method::Apricot, &reasoner, args.engine.learner()?, ctx, &mut user, 0).await?.preference
         }
         other => bail!("--preference: expected auto, gt, learned or map, got '{other}'"),
     };
@@ -840,7 +936,7 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
     let text =
         std::fs::read_to_string(&args.dataset).with_context(|| format!("{}: cannot read", args.dataset.display()))?;
     let levels = crate::generator::planner::levels(&serde_json::from_str(&text)?);
-    let reasoner = Embedded::new(args.engine.reasoner()?);
+    let reasoner = Method::Apricot.chosen(&args.engine.backend()?)?;
     let mut preferences = Vec::with_capacity(cases.len());
     for case in &cases {
         let truth = case
@@ -854,7 +950,7 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
                 };
                 let mut user = SimulatedUser::oracle(truth, catalog);
                 let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
-                solve(Method::Apricot, &reasoner.config, args.engine.learner()?, ctx, &mut user, 0).await?.preference
+                solve(Method::Apricot, &reasoner, args.engine.learner()?, ctx, &mut user, 0).await?.preference
             }
             other => bail!("--preference: expected gt or learned, got '{other}'"),
         });
@@ -878,8 +974,18 @@ async fn bench(args: BenchArgs) -> Result<()> {
         check_writable(out)?;
     }
     let catalog = args.engine.objects.load()?;
-    let cases = dataset::load(&dataset, catalog)?;
-    let methods: Vec<Method> = if args.methods.is_empty() {
+    let mut cases = dataset::load(&dataset, catalog)?;
+    cases.truncate(args.cases.unwrap_or(usize::MAX));
+    let llm_user = match args.llm_user {
+        true => Some(
+            crate::llm::LlmClient::new(args.engine.llm("--llm-user")?)
+                .map_err(|e| anyhow::anyhow!("--llm-user: {e}"))?,
+        ),
+        false => None,
+    };
+    let methods: Vec<Method> = if args.methods.is_empty() && args.engine.reasoner == "llm" {
+        Method::ALL.into_iter().chain(Method::LLM_ONLY).collect()
+    } else if args.methods.is_empty() {
         Method::ALL.to_vec()
     } else {
         args.methods.iter().map(|m| parse_method(m)).collect::<Result<_>>()?
@@ -891,7 +997,7 @@ async fn bench(args: BenchArgs) -> Result<()> {
             case.id
         );
     }
-    let reasoner = args.engine.reasoner()?;
+    let backend = args.engine.backend()?;
     let mut results = Results::default();
     let started = std::time::Instant::now();
     for &method in &methods {
@@ -906,25 +1012,66 @@ async fn bench(args: BenchArgs) -> Result<()> {
                     Box::new(CoinFlipUser(Rng::new(seed)))
                 } else if args.literal {
                     Box::new(LiteralUser::new(truth, catalog))
+                } else if let Some(client) = &llm_user {
+                    Box::new(crate::user::llm::LlmUser::new(client.clone(), &truth))
                 } else {
                     Box::new(SimulatedUser::noisy(truth, catalog, args.noise, seed))
                 };
                 let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &case.scenarios[si] };
-                let solved =
-                    solve(method, &reasoner, args.engine.learner()?, ctx, user.as_mut(), seed).await.with_context(
+                let (solved, usage) =
+                    solve_on(&backend, method, args.engine.learner()?, ctx, user.as_mut(), seed).await.with_context(
                         || format!("{}: case {} scenario {si}: {}", dataset.display(), case.id, method.name()),
                     )?;
+                record.usage += usage;
                 record.cases.push(CaseRecord::new(catalog, case, si, &solved)?);
             }
         }
     }
     print!("{}", table(&results));
+    for (name, m) in &results.methods {
+        let cases = m.cases.len().max(1) as f64;
+        let total = m.usage.total();
+        println!(
+            "{name}: reasoning calls per case {:.1}, tokens per case {:.0}, time per case {:.2} s",
+            total.calls as f64 / cases,
+            total.tokens() as f64 / cases,
+            total.time.as_secs_f64() / cases
+        );
+        if backend.is_llm() {
+            print!("{}", m.usage);
+        }
+    }
+    if let Some(client) = &llm_user {
+        println!("simulated user (language model): {}", client.usage().summary());
+    }
     println!("total wall time: {:.2} s", started.elapsed().as_secs_f64());
     if let Some(out) = &args.out {
         write_json(out, &serde_json::to_value(&results)?)?;
         println!("wrote {}", out.display());
     }
     Ok(())
+}
+
+/// Solves a scenario with `method` on the chosen back end; also what its reasoning cost.
+async fn solve_on(
+    backend: &Backend,
+    method: Method,
+    learner: LearnerConfig,
+    ctx: Context<'_>,
+    user: &mut dyn User,
+    seed: u64,
+) -> Result<(Solved, crate::usage::Usage)> {
+    let reasoner = method.chosen(backend)?;
+    let solved = crate::bench::methods::solve_chosen(method, &reasoner, learner, ctx, user, seed).await?;
+    warn_fallbacks(&reasoner);
+    Ok((solved, reasoner.usage()))
+}
+
+/// Says so when the model's candidates were replaced by the engine's.
+fn warn_fallbacks(reasoner: &Chosen) {
+    if reasoner.fallbacks() > 0 {
+        eprintln!("warning: the model proposed no usable candidate; the embedded engine's candidates were used");
+    }
 }
 
 fn cannot_create(path: &std::path::Path) -> String {

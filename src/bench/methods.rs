@@ -4,9 +4,12 @@
 use std::time::Instant;
 
 use crate::learner::{Answer, LearnerConfig, Selection, Session, StopReason};
+use crate::llm::LlmConfig;
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
+use crate::reasoner::chosen::{Backend, Chosen};
 use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
+use crate::reasoner::llm::LlmReasoner;
 use crate::reasoner::{Context, Reasoner, ReasonerError};
 use crate::user::User;
 
@@ -20,6 +23,12 @@ pub enum Method {
     RandomQuestions,
     /// The most probable preference from the demonstrations; no questions.
     NonInteractive,
+    /// The paper's baseline: a language model asks questions of its own choosing, then states
+    /// the preference (`bench::qa`). Needs `--reasoner llm`.
+    LlmQa,
+    /// The paper's baseline: a language model proposes candidates, asks questions of its own
+    /// choosing, then picks one (`bench::qa`). Needs `--reasoner llm`.
+    CandLlmQa,
 }
 
 impl Method {
@@ -32,11 +41,20 @@ impl Method {
             Method::ApricotPaper => "apricot-paper",
             Method::RandomQuestions => "random-questions",
             Method::NonInteractive => "non-interactive",
+            Method::LlmQa => "llm-qa",
+            Method::CandLlmQa => "cand-llm-qa",
         }
     }
 
+    /// The methods that only a language model can run.
+    pub const LLM_ONLY: [Method; 2] = [Method::LlmQa, Method::CandLlmQa];
+
+    pub fn needs_llm(self) -> bool {
+        Method::LLM_ONLY.contains(&self)
+    }
+
     pub fn parse(text: &str) -> Option<Method> {
-        Method::ALL.into_iter().find(|m| m.name() == text.trim())
+        Method::ALL.into_iter().chain(Method::LLM_ONLY).find(|m| m.name() == text.trim())
     }
 
     pub fn reasoner(self, base: &EmbeddedConfig) -> Embedded {
@@ -47,9 +65,24 @@ impl Method {
         Embedded::new(config)
     }
 
+    /// The method on a language model: its candidates (the config's N), read into the rule
+    /// language; `apricot-paper` weighs them equally, as the paper does.
+    pub fn llm_reasoner(self, llm: &LlmConfig, exact: &EmbeddedConfig) -> Result<LlmReasoner, ReasonerError> {
+        let reasoner = LlmReasoner::new(llm.clone(), exact.clone())?;
+        Ok(if self == Method::ApricotPaper { reasoner.uniform() } else { reasoner })
+    }
+
+    /// The method's reasoner on the chosen back end.
+    pub fn chosen(self, backend: &Backend) -> Result<Chosen, ReasonerError> {
+        Ok(match backend {
+            Backend::Embedded(config) => Chosen::Embedded(self.reasoner(config)),
+            Backend::Llm { llm, exact } => Chosen::Llm(std::sync::Arc::new(self.llm_reasoner(llm, exact)?)),
+        })
+    }
+
     pub fn learner(self, base: LearnerConfig, seed: u64) -> LearnerConfig {
         match self {
-            Method::Apricot | Method::NonInteractive => base,
+            Method::Apricot | Method::NonInteractive | Method::LlmQa | Method::CandLlmQa => base,
             Method::ApricotPaper => {
                 LearnerConfig { questions_per_pair: 2, epsilon: crate::learner::PAPER_EPSILON, ..base }
             }
@@ -101,21 +134,20 @@ pub async fn converse<R: Reasoner>(
 
 /// Solves the scenario of `ctx` (a case's demonstrations and one of its scenarios, objects named
 /// in the run's catalog) with `method`, asking `user`.
-pub async fn solve(
+pub async fn solve<R: Reasoner>(
     method: Method,
-    reasoner_config: &EmbeddedConfig,
+    reasoner: &R,
     learner_config: LearnerConfig,
     ctx: Context<'_>,
     user: &mut dyn User,
     seed: u64,
 ) -> Result<Solved, ReasonerError> {
     let start = Instant::now();
-    let reasoner = method.reasoner(reasoner_config);
-    let mut session = Session::prepare(&reasoner, ctx, method.learner(learner_config, seed)).await?;
+    let mut session = Session::prepare(reasoner, ctx, method.learner(learner_config, seed)).await?;
     let (outcome, queries, user_gone) = if method == Method::NonInteractive {
         (session.map_outcome(), Vec::new(), false)
     } else {
-        let (steps, gone) = converse(&mut session, &reasoner, ctx, user).await?;
+        let (steps, gone) = converse(&mut session, reasoner, ctx, user).await?;
         (session.outcome(), steps, gone)
     };
     Ok(Solved {
@@ -127,4 +159,27 @@ pub async fn solve(
         expected_disadvantage: outcome.expected_disadvantage,
         seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// [`solve`] on the chosen back end, where the language-model baselines can run too (on the
+/// embedded engine they are a configuration error that says which flag they need).
+pub async fn solve_chosen(
+    method: Method,
+    reasoner: &Chosen,
+    learner_config: LearnerConfig,
+    ctx: Context<'_>,
+    user: &mut dyn User,
+    seed: u64,
+) -> Result<Solved, ReasonerError> {
+    if !method.needs_llm() {
+        return solve(method, reasoner, learner_config, ctx, user, seed).await;
+    }
+    match reasoner.llm() {
+        Some(llm) => super::qa::solve(method, llm, learner_config.max_questions, ctx, user).await,
+        None => Err(ReasonerError::new(
+            crate::reasoner::Role::Questions,
+            crate::reasoner::ErrorKind::Configuration,
+            format!("the {} method asks a language model: run it with --reasoner llm", method.name()),
+        )),
+    }
 }

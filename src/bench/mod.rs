@@ -2,8 +2,10 @@
 //! simulated users; correctness judged against the ground truth here, outside the learner.
 
 pub mod console;
+pub mod llm;
 pub mod methods;
 pub mod planner;
+pub mod qa;
 pub mod report;
 pub mod scaling;
 pub mod speed;

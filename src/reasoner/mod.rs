@@ -5,8 +5,10 @@
 //! `Send` futures, so callers can issue many calls at once and spawn them on the runtime; errors
 //! say which role failed and what kind of failure it was, and every back end meters its calls.
 
+pub mod chosen;
 pub mod embedded;
 pub mod evidence;
+pub mod llm;
 pub mod prior;
 pub mod usage;
 
@@ -105,6 +107,8 @@ pub enum ErrorKind {
     Refused,
     /// The back end is set up wrongly (key, model name, URL).
     Configuration,
+    /// The operator cancelled the work (a key, Ctrl-C).
+    Cancelled,
     /// The case itself cannot be reasoned about (e.g. a demonstration that cannot be replayed).
     Input,
 }

@@ -15,18 +15,21 @@ pub mod theme;
 pub mod view;
 
 use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use anyhow::{Context as _, Result};
 use crossterm::event::{Event, EventStream, KeyEventKind};
 use futures::StreamExt;
+use futures::future::BoxFuture;
 use tokio::sync::mpsc;
+use tokio_util::sync::CancellationToken;
 
 use crate::dataset::Case;
 use crate::fridge::Catalog;
 use crate::learner::{LearnerConfig, Session};
-use crate::reasoner::Context;
-use crate::reasoner::embedded::Embedded;
+use crate::reasoner::chosen::Chosen;
+use crate::reasoner::{Context, Reasoner};
 use crate::world::{Fridge2D, World, refine};
 use app::{Action, App, Effect, PlanView};
 use theme::Theme;
@@ -53,7 +56,7 @@ pub struct Options {
     /// How to name the case in the journal (FILE:ID, or the bundled set).
     pub case_spec: String,
     pub scenario: usize,
-    pub reasoner: Embedded,
+    pub reasoner: Chosen,
     pub learner: LearnerConfig,
     pub theme: Theme,
     pub plain: bool,
@@ -102,34 +105,54 @@ pub async fn run(opts: Options) -> Result<()> {
 /// Runs the effects' work. Every piece of work owns what it needs, so it can run as a task.
 #[derive(Clone)]
 pub struct Worker {
-    reasoner: Embedded,
+    reasoner: Chosen,
     learner: LearnerConfig,
     catalog: &'static Catalog,
     case: Case,
     scenario: usize,
     robot_step: Duration,
+    /// Cancels the engine work in progress; replaced by a fresh one each time it is used.
+    cancel: Arc<Mutex<CancellationToken>>,
 }
+
+/// What a piece of engine work reports when the operator cancelled it.
+const CANCELLED: &str = "cancelled by the operator";
 
 impl Worker {
     pub fn new(
-        reasoner: Embedded,
+        reasoner: Chosen,
         learner: LearnerConfig,
         catalog: &'static Catalog,
         case: Case,
         scenario: usize,
         robot_step: Duration,
     ) -> Worker {
-        Worker { reasoner, learner, catalog, case, scenario, robot_step }
+        Worker { reasoner, learner, catalog, case, scenario, robot_step, cancel: Arc::default() }
+    }
+
+    /// Stops the engine work in progress (its requests are dropped); later work runs as usual.
+    pub fn cancel(&self) {
+        if let Ok(mut token) = self.cancel.lock() {
+            token.cancel();
+            *token = CancellationToken::new();
+        }
     }
 
     /// The result of one piece of engine work; `None` for the robot and the journal, which the
     /// loop handles itself.
     pub async fn perform(&self, effect: Effect) -> Option<Action> {
-        Some(match effect {
-            Effect::Prepare => self.prepare().await,
-            Effect::Answer { session, question, answer } => self.answer(*session, question, answer).await,
-            Effect::Plan { session } => self.plan(*session).await,
-            Effect::Execute { .. } | Effect::Journal => return None,
+        let token = self.cancel.lock().map(|t| t.clone()).unwrap_or_default();
+        let (work, cancelled): (BoxFuture<'_, Action>, Action) = match effect {
+            Effect::Prepare => (Box::pin(self.prepare()), Action::Prepared(Err(CANCELLED.into()))),
+            Effect::Answer { session, question, answer } => {
+                (Box::pin(self.answer(*session, question, answer)), Action::Answered(Err(CANCELLED.into())))
+            }
+            Effect::Plan { session } => (Box::pin(self.plan(*session)), Action::Planned(Err(CANCELLED.into()))),
+            Effect::Execute { .. } | Effect::Journal | Effect::Cancel => return None,
+        };
+        Some(tokio::select! {
+            done = work => done,
+            () = token.cancelled() => cancelled,
         })
     }
 
@@ -196,6 +219,9 @@ fn start(
                     let began = std::time::Instant::now();
                     if let Some(a) = w.perform(effect).await {
                         let _ = report.send(Action::EngineTime(began.elapsed()));
+                        if let Some(llm) = w.reasoner.llm() {
+                            let _ = report.send(Action::ModelUsage(llm.usage()));
+                        }
                         let _ = report.send(a);
                     }
                 });
@@ -205,6 +231,7 @@ fn start(
                     }
                 });
             }
+            Effect::Cancel => worker.cancel(),
             Effect::Execute { plan } => {
                 tokio::spawn(async move { w.execute(plan, tx).await });
             }
