@@ -46,6 +46,16 @@ fn finish_of(events: &[Event]) -> (PlanState, Option<String>) {
 mod contract {
     use super::*;
 
+    /// A client with the token, the world as it is, and a plan that puts every counter object away.
+    async fn begin(
+        rig: &impl Rig,
+    ) -> (apricot::bridge::client::HttpBridge, apricot::bridge::WorldView, Vec<apricot::bridge::PlanAction>) {
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        let actions = plan_for(&world);
+        (bridge, world, actions)
+    }
+
     pub async fn a_plan_runs_and_the_world_shows_it(rig: &mut impl Rig) {
         let bridge = rig.client(Some(TOKEN));
         let world = bridge.world().await.unwrap();
@@ -72,9 +82,7 @@ mod contract {
     }
 
     pub async fn a_failed_action_ends_the_plan_and_can_be_retried(rig: &mut impl Rig) {
-        let bridge = rig.client(Some(TOKEN));
-        let world = bridge.world().await.unwrap();
-        let actions = plan_for(&world);
+        let (bridge, world, actions) = begin(rig).await;
         let second = actions[1].object.clone();
         rig.script(&Script { faults: vec![Fault::GraspFailure { object: second.clone() }], ..Script::default() }).await;
         bridge.submit(request("p1", &world, actions.clone())).await.unwrap();
@@ -99,9 +107,7 @@ mod contract {
     }
 
     pub async fn a_dropped_object_is_back_on_the_counter(rig: &mut impl Rig) {
-        let bridge = rig.client(Some(TOKEN));
-        let world = bridge.world().await.unwrap();
-        let actions = plan_for(&world);
+        let (bridge, world, actions) = begin(rig).await;
         let first = actions[0].object.clone();
         rig.script(&Script { faults: vec![Fault::Drop { object: first.clone() }], ..Script::default() }).await;
         bridge.submit(request("drop", &world, actions)).await.unwrap();
@@ -116,9 +122,7 @@ mod contract {
     }
 
     pub async fn a_plan_for_a_stale_world_is_refused(rig: &mut impl Rig) {
-        let bridge = rig.client(Some(TOKEN));
-        let world = bridge.world().await.unwrap();
-        let actions = plan_for(&world);
+        let (bridge, world, actions) = begin(rig).await;
         rig.disturb(&Disturbance {
             add: vec![Put { object: "lettuce".into(), location: "left side of top shelf".into() }],
             ..Disturbance::default()
@@ -153,14 +157,23 @@ mod contract {
         assert_eq!(finish_of(&events), (PlanState::Cancelled, Some("world-changed".into())));
     }
 
-    pub async fn an_estop_mid_plan_stops_before_the_next_action(rig: &mut impl Rig) {
-        let bridge = rig.client(Some(TOKEN));
-        let world = bridge.world().await.unwrap();
+    /// Plan `id` submitted with every action held at its start, its stream past the first
+    /// `action_started` (and nothing else).
+    async fn held_at_first_action(
+        rig: &impl Rig,
+        id: &str,
+    ) -> (apricot::bridge::client::HttpBridge, apricot::bridge::Events) {
+        let (bridge, world, actions) = begin(rig).await;
         rig.hold(true).await;
-        bridge.submit(request("stopped", &world, plan_for(&world))).await.unwrap();
-        let mut events = bridge.events("stopped".into(), 0).await.unwrap();
+        bridge.submit(request(id, &world, actions)).await.unwrap();
+        let mut events = bridge.events(id.into(), 0).await.unwrap();
         let first = until(&mut events, |e| e.kind.name() == "action_started").await;
         assert_eq!(first.len(), 1);
+        (bridge, events)
+    }
+
+    pub async fn an_estop_mid_plan_stops_before_the_next_action(rig: &mut impl Rig) {
+        let (bridge, mut events) = held_at_first_action(rig, "stopped").await;
         bridge.estop().await.unwrap();
         rig.hold(false).await;
         let rest = until(&mut events, finished).await;
@@ -174,12 +187,7 @@ mod contract {
     }
 
     pub async fn a_cancelled_plan_ends_after_the_running_action(rig: &mut impl Rig) {
-        let bridge = rig.client(Some(TOKEN));
-        let world = bridge.world().await.unwrap();
-        rig.hold(true).await;
-        bridge.submit(request("c", &world, plan_for(&world))).await.unwrap();
-        let mut events = bridge.events("c".into(), 0).await.unwrap();
-        until(&mut events, |e| e.kind.name() == "action_started").await;
+        let (bridge, mut events) = held_at_first_action(rig, "c").await;
         bridge.cancel("c".into()).await.unwrap();
         rig.hold(false).await;
         assert_eq!(finish_of(&until(&mut events, finished).await), (PlanState::Cancelled, Some("cancelled".into())));
@@ -190,9 +198,7 @@ mod contract {
     /// A connection that drops (`restart`: the server goes away and comes back) while an action
     /// runs: the stream resumes where it was, no event is lost or repeated, no action runs twice.
     pub async fn the_stream_resumes_after_a_break_mid_plan(rig: &mut impl Rig, restart: bool) {
-        let bridge = rig.client(Some(TOKEN));
-        let world = bridge.world().await.unwrap();
-        let actions = plan_for(&world);
+        let (bridge, world, actions) = begin(rig).await;
         rig.hold(true).await;
         bridge.submit(request("resumed", &world, actions.clone())).await.unwrap();
         let mut events = bridge.events("resumed".into(), 0).await.unwrap();
