@@ -25,7 +25,7 @@ use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
 use crate::words::count;
 use crate::world::{Fridge2D, World, complete, grounding, picture, refine};
 
-mod values;
+pub(crate) mod values;
 
 /// The bundled dataset (100 generated cases), built into the binary so that `apricot learn`
 /// works with no arguments from any folder.
@@ -219,6 +219,10 @@ pub struct TuiArgs {
     /// to 60000).
     #[arg(long, value_parser = values::ROBOT_STEP_MS.parser(), allow_negative_numbers = true)]
     pub robot_step_ms: Option<usize>,
+    /// Where accepted plans go: sim, or a robot bridge's address such as http://127.0.0.1:8765
+    /// (config: robot; the token from APRICOT_BRIDGE_TOKEN).
+    #[arg(long)]
+    pub robot: Option<String>,
     /// The log file (config: log_file; default $XDG_STATE_HOME/apricot/console.log).
     #[arg(long)]
     pub log: Option<PathBuf>,
@@ -309,8 +313,8 @@ pub enum BenchWhich {
     /// What the robot bridge costs over loopback HTTP: event latency, submissions, plans per second.
     Bridge {
         /// Plans sent one after another (from 1 to 100000).
-        #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u64).range(1..=100000))]
-        plans: u64,
+        #[arg(long, default_value_t = 500, value_parser = values::PLANS.parser(), allow_negative_numbers = true)]
+        plans: usize,
     },
     /// What preparing a case costs on the LLM back end against a scripted server on loopback
     /// that answers every request after a fixed time: calls, requests in flight, wall time,
@@ -454,7 +458,7 @@ pub async fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Bench(BenchCmd { which: Some(BenchWhich::Bridge { plans }), .. }) => {
-            let report = crate::bridge::bench::run(plans as usize).await?;
+            let report = crate::bridge::bench::run(plans).await?;
             report.lines().iter().for_each(|l| println!("{l}"));
             Ok(())
         }
@@ -592,6 +596,8 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         })?,
     };
     let robot_step = std::time::Duration::from_millis(robot_step_ms as u64);
+    let robot = crate::bridge::link::Target::parse(args.robot.as_deref().unwrap_or(&config.robot))
+        .map_err(|e| anyhow::anyhow!("--robot (config: robot): {e}"))?;
     let journal = args.journal.clone().unwrap_or_else(|| Config::state_path(&config.journal, "journal.json"));
     let log = args.log.clone().unwrap_or_else(|| Config::state_path(&config.log_file, "console.log"));
     let level = match &args.log_level {
@@ -669,6 +675,7 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         replay,
         engine_settings: args.engine.settings(),
         robot_step,
+        robot,
     })
     .await
 }

@@ -585,4 +585,61 @@ mod wire {
         assert!(!out.status.success());
         assert!(String::from_utf8_lossy(&out.stderr).contains("--plans"));
     }
+
+    /// The console in plain mode, every question answered yes and the plan accepted, its robot
+    /// the bridge at `url`: (success, what it printed, its errors).
+    async fn console_against(url: String) -> (bool, String, String) {
+        tokio::task::spawn_blocking(move || {
+            static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+            let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let dir = std::env::temp_dir().join(format!("apricot-bridge-console-{}-{n}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_apricot"))
+                .args(["tui", "--plain", "--robot", &url])
+                .env("APRICOT_BRIDGE_TOKEN", TOKEN)
+                .env("XDG_STATE_HOME", &dir)
+                .env("XDG_CONFIG_HOME", &dir)
+                .env_remove("APRICOT_CONFIG")
+                .stdin(std::process::Stdio::piped())
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap();
+            use std::io::Write;
+            let answers = "y\n".repeat(10) + "a\na\n";
+            child.stdin.take().unwrap().write_all(answers.as_bytes()).unwrap();
+            let out = child.wait_with_output().unwrap();
+            let _ = std::fs::remove_dir_all(&dir);
+            (
+                out.status.success(),
+                String::from_utf8_lossy(&out.stdout).into(),
+                String::from_utf8_lossy(&out.stderr).into(),
+            )
+        })
+        .await
+        .unwrap()
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn the_console_sends_its_plan_through_the_bridge_at_its_robot_address() {
+        let rig = rig::SimRig::start().await;
+        let (ok, out, err) = console_against(format!("{}/", rig.url())).await;
+        assert!(ok, "{out}\n{err}");
+        assert!(out.contains("robot: every placement done"), "{out}");
+        let world = rig.bridge.world().await.unwrap();
+        assert!(world.objects.iter().all(|o| o.location != COUNTER), "{world:?}");
+        // A robot whose grasps fail: the console says which object and why, and stops.
+        let rig = rig::SimRig::start().await;
+        let world = rig.bridge.world().await.unwrap();
+        let faults = world
+            .objects
+            .iter()
+            .filter(|o| o.location == COUNTER)
+            .map(|o| Fault::GraspFailure { object: o.name.clone() })
+            .collect();
+        rig.script(&Script { faults, ..Script::default() }).await;
+        let (ok, out, err) = console_against(rig.url()).await;
+        assert!(!ok, "{out}");
+        assert!(err.contains("failed (action-failed)") && err.contains("(grasp-failed)"), "{err}");
+    }
 }

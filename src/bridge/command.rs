@@ -42,8 +42,8 @@ pub struct ServeArgs {
     #[arg(long, default_value_t = 0)]
     pub scenario: usize,
     /// The simulated robot's time per action, in milliseconds (0 to 60000).
-    #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u64).range(0..=60000))]
-    pub step_ms: u64,
+    #[arg(long, default_value_t = 500, value_parser = crate::cli::values::ROBOT_STEP_MS.parser(), allow_negative_numbers = true)]
+    pub step_ms: usize,
     /// Faults and disturbances for the simulator, as JSON (the body of POST /v1/sim/script).
     #[arg(long, value_name = "FILE")]
     pub script: Option<PathBuf>,
@@ -84,7 +84,7 @@ async fn serve(args: ServeArgs) -> Result<()> {
 fn sim(args: &ServeArgs) -> Result<(SimBridge, SimControl, String)> {
     let catalog = Catalog::builtin();
     let (case, scenario) = crate::cli::case_and_scenario(catalog, args.case.as_deref(), args.scenario)?;
-    let (bridge, control) = simulator(catalog, &scenario, Duration::from_millis(args.step_ms))
+    let (bridge, control) = simulator(catalog, &scenario, Duration::from_millis(args.step_ms as u64))
         .map_err(|e| anyhow::anyhow!("case {}: {e}", case.id))?;
     if let Some(path) = &args.script {
         let text =

@@ -12,6 +12,7 @@
 pub mod bench;
 pub mod client;
 pub mod command;
+pub mod link;
 pub mod plans;
 pub mod pose;
 #[cfg(feature = "ros1")]

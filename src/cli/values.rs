@@ -49,6 +49,8 @@ pub const CANDIDATES: Whole = Whole { min: 1, max: 50 };
 pub const IN_FLIGHT: Whole = Whole { min: 1, max: 256 };
 /// How many of a dataset's cases `bench --cases` takes (a dataset holds at most this many).
 pub const CASES: Whole = Whole { min: 1, max: 100_000 };
+/// `bench bridge --plans`.
+pub const PLANS: Whole = Whole { min: 1, max: 100_000 };
 
 impl Whole {
     /// The range in words, as `--help` and errors give it: `from 1 to 100`.

@@ -13,6 +13,8 @@ const DEFAULTS: &str = include_str!("../../assets/console.toml");
 pub struct Config {
     pub theme: String,
     pub robot_step_ms: u64,
+    /// `sim` or a robot bridge's address (docs/bridge.md).
+    pub robot: String,
     pub journal: String,
     pub log_file: String,
     pub log_level: String,

@@ -68,6 +68,8 @@ pub struct Options {
     pub engine_settings: Vec<(String, String)>,
     /// The simulated robot's time per placement.
     pub robot_step: Duration,
+    /// The robot the plan goes to (`--robot`): the simulator, or a bridge's address.
+    pub robot: crate::bridge::link::Target,
 }
 
 const TICK: Duration = Duration::from_millis(250);
@@ -94,7 +96,8 @@ pub async fn run(opts: Options) -> Result<()> {
         app::update(&mut app, Action::JournalFailed(e));
     }
     let worker =
-        Worker::new(opts.reasoner.clone(), opts.learner, catalog, opts.case.clone(), opts.scenario, opts.robot_step);
+        Worker::new(opts.reasoner.clone(), opts.learner, catalog, opts.case.clone(), opts.scenario, opts.robot_step)
+            .with_robot(opts.robot.clone());
     if opts.plain {
         plain(&mut app, &worker, &journal).await
     } else {
@@ -111,6 +114,7 @@ pub struct Worker {
     case: Case,
     scenario: usize,
     robot_step: Duration,
+    robot: crate::bridge::link::Target,
     /// Cancels the engine work in progress; replaced by a fresh one each time it is used.
     cancel: Arc<Mutex<CancellationToken>>,
 }
@@ -127,7 +131,13 @@ impl Worker {
         scenario: usize,
         robot_step: Duration,
     ) -> Worker {
-        Worker { reasoner, learner, catalog, case, scenario, robot_step, cancel: Arc::default() }
+        let robot = crate::bridge::link::Target::Sim;
+        Worker { reasoner, learner, catalog, case, scenario, robot_step, robot, cancel: Arc::default() }
+    }
+
+    /// The same worker, sending plans to `robot`.
+    pub fn with_robot(self, robot: crate::bridge::link::Target) -> Worker {
+        Worker { robot, ..self }
     }
 
     /// Stops the engine work in progress (its requests are dropped); later work runs as usual.
@@ -189,15 +199,21 @@ impl Worker {
         Action::Planned(result.await)
     }
 
-    /// The simulated robot: one placement per step, reported as it goes.
+    /// The plan to the robot through its bridge (`bridge::link`), each placement reported as it
+    /// is done, then the end: every placement, or why not.
     async fn execute(&self, plan: PlanView, tx: mpsc::UnboundedSender<Action>) {
-        for i in 0..plan.placements.len() {
-            tokio::time::sleep(self.robot_step).await;
-            if tx.send(Action::RobotStep(i)).is_err() {
-                return;
-            }
+        use crate::bridge::link::{Progress, execute};
+        let send = |p: Progress| {
+            tx.send(match p {
+                Progress::Placed(i) => Action::RobotStep(i),
+                Progress::Finished(end) => Action::RobotFinished(end),
+            })
+            .is_ok()
+        };
+        match self.robot.connect(self.catalog, &self.case.scenarios[self.scenario], self.robot_step) {
+            Ok(bridge) => execute(&*bridge, self.catalog, &plan.placements, send).await,
+            Err(e) => drop(send(Progress::Finished(Err(e)))),
         }
-        let _ = tx.send(Action::RobotFinished(Ok(())));
     }
 }
 
