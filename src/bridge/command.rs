@@ -41,7 +41,7 @@ pub struct ServeArgs {
     /// Which of the case's scenarios.
     #[arg(long, default_value_t = 0)]
     pub scenario: usize,
-    /// The simulated robot's time per action, in milliseconds (0 to 60000).
+    /// The simulated robot's time per action, in milliseconds (from 0 to 60000).
     #[arg(long, default_value_t = 500, value_parser = crate::cli::values::ROBOT_STEP_MS.parser(), allow_negative_numbers = true)]
     pub step_ms: usize,
     /// Faults and disturbances for the simulator, as JSON (the body of POST /v1/sim/script).
