@@ -25,7 +25,7 @@ use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
 use crate::words::count;
 use crate::world::{Fridge2D, World, complete, grounding, picture, refine};
 
-mod values;
+pub(crate) mod values;
 
 /// The bundled dataset (100 generated cases), built into the binary so that `apricot learn`
 /// works with no arguments from any folder.
@@ -63,6 +63,11 @@ pub enum Command {
     },
     /// Where an object can stand in a scanned fridge: its box checked against a PLY point cloud.
     Scan(ScanArgs),
+    /// The robot bridge: protocol v1 over HTTP in front of the simulator (docs/bridge.md).
+    Bridge {
+        #[command(subcommand)]
+        command: crate::bridge::command::BridgeCommand,
+    },
     /// Datasets in the reference format.
     Dataset {
         #[command(subcommand)]
@@ -214,6 +219,10 @@ pub struct TuiArgs {
     /// to 60000).
     #[arg(long, value_parser = values::ROBOT_STEP_MS.parser(), allow_negative_numbers = true)]
     pub robot_step_ms: Option<usize>,
+    /// Where accepted plans go: sim, or a robot bridge's address such as http://127.0.0.1:8765
+    /// (config: robot; the token from APRICOT_BRIDGE_TOKEN).
+    #[arg(long)]
+    pub robot: Option<String>,
     /// The log file (config: log_file; default $XDG_STATE_HOME/apricot/console.log).
     #[arg(long)]
     pub log: Option<PathBuf>,
@@ -300,6 +309,12 @@ pub enum BenchWhich {
         /// How long the idle console is watched, in seconds (above 0 and at most 600).
         #[arg(long, default_value_t = 5.0, value_parser = values::IDLE_SECONDS.parser(), allow_negative_numbers = true)]
         idle_seconds: f64,
+    },
+    /// What the robot bridge costs over loopback HTTP: event latency, submissions, plans per second.
+    Bridge {
+        /// Plans sent one after another (from 1 to 100000).
+        #[arg(long, default_value_t = 500, value_parser = values::PLANS.parser(), allow_negative_numbers = true)]
+        plans: usize,
     },
     /// What preparing a case costs on the LLM back end against a scripted server on loopback
     /// that answers every request after a fixed time: calls, requests in flight, wall time,
@@ -416,6 +431,7 @@ pub async fn run(cli: Cli) -> Result<()> {
         Command::Learn(args) => learn(args).await,
         Command::Plan(args) => plan(args).await,
         Command::Scan(args) => scan(&args),
+        Command::Bridge { command } => crate::bridge::command::run(command).await,
         Command::Bench(BenchCmd { which: Some(BenchWhich::Planner(args)), .. }) => bench_planner(args).await,
         Command::Bench(BenchCmd { which: Some(BenchWhich::Console { frames, idle_seconds }), .. }) => {
             use crate::bench::console;
@@ -439,6 +455,11 @@ pub async fn run(cli: Cli) -> Result<()> {
                 "idle console waiting on a question: {:.2}% of one core over {:.0} s; resident memory {:.1} MB",
                 idle.cpu_percent, idle.seconds, idle.rss_mb
             );
+            Ok(())
+        }
+        Command::Bench(BenchCmd { which: Some(BenchWhich::Bridge { plans }), .. }) => {
+            let report = crate::bridge::bench::run(plans).await?;
+            report.lines().iter().for_each(|l| println!("{l}"));
             Ok(())
         }
         Command::Bench(BenchCmd {
@@ -575,6 +596,8 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         })?,
     };
     let robot_step = std::time::Duration::from_millis(robot_step_ms as u64);
+    let robot = crate::bridge::link::Target::parse(args.robot.as_deref().unwrap_or(&config.robot))
+        .map_err(|e| anyhow::anyhow!("--robot (config: robot): {e}"))?;
     let journal = args.journal.clone().unwrap_or_else(|| Config::state_path(&config.journal, "journal.json"));
     let log = args.log.clone().unwrap_or_else(|| Config::state_path(&config.log_file, "console.log"));
     let level = match &args.log_level {
@@ -652,6 +675,7 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         replay,
         engine_settings: args.engine.settings(),
         robot_step,
+        robot,
     })
     .await
 }
@@ -693,7 +717,7 @@ fn start_log(path: &std::path::Path, level: tracing::Level) -> Result<tracing_ap
 
 /// The case a `--case` flag names (the bundled dataset's first case without one), its objects
 /// named in `catalog`, and its scenario `index`.
-fn case_and_scenario(catalog: &Catalog, spec: Option<&str>, index: usize) -> Result<(Case, Scenario)> {
+pub(crate) fn case_and_scenario(catalog: &Catalog, spec: Option<&str>, index: usize) -> Result<(Case, Scenario)> {
     let case = match spec {
         Some(spec) => dataset::load_case(spec, catalog)?,
         None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, catalog)?
