@@ -469,13 +469,17 @@ mod wire {
         assert!(body["detail"].as_str().unwrap().contains("no such endpoint"));
     }
 
-    /// A peer on loopback that answers every connection with `reply` (None: never answers).
-    async fn peer(reply: Option<&'static str>) -> String {
+    /// A peer on loopback that answers every connection with `reply` (None: never answers),
+    /// and how many connections it took.
+    async fn peer(reply: Option<&'static str>) -> (String, std::sync::Arc<std::sync::atomic::AtomicUsize>) {
         let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
         let addr = listener.local_addr().unwrap();
+        let taken = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        let count = taken.clone();
         tokio::spawn(async move {
             let mut held = Vec::new();
             while let Ok((mut s, _)) = listener.accept().await {
+                count.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                 let mut buf = [0u8; 4096];
                 let _ = s.read(&mut buf).await;
                 if let Some(r) = reply {
@@ -484,12 +488,12 @@ mod wire {
                 held.push(s);
             }
         });
-        format!("http://{addr}")
+        (format!("http://{addr}"), taken)
     }
 
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn malformed_event_data_is_an_error_naming_the_stream() {
-        let url = peer(Some(
+        let (url, _) = peer(Some(
             "HTTP/1.1 200 OK\r\ncontent-type: text/event-stream\r\ntransfer-encoding: chunked\r\n\r\n\
              25\r\nid: 1\nevent: action_started\ndata: {\n\n\r\n",
         ))
@@ -506,16 +510,19 @@ mod wire {
 
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn a_bridge_that_never_answers_times_out_with_a_clear_message() {
-        let url = peer(None).await;
+        let (url, taken) = peer(None).await;
         let patience =
-            Patience { timeout: Duration::from_millis(200), attempts: 2, backoff: Duration::from_millis(10) };
+            Patience { timeout: Duration::from_millis(200), attempts: 20, backoff: Duration::from_millis(10) };
         let bridge = HttpBridge::new(&url, Some(TOKEN.into()), patience).unwrap();
         let e = bridge.world().await.unwrap_err();
         assert!(matches!(e, BridgeError::Timeout(_)), "{e:?}");
         assert!(e.transient());
         let text = e.to_string();
         assert!(text.contains("did not answer within 200ms") && text.contains("GET /v1/world"), "{text}");
-        let gone = HttpBridge::new("http://127.0.0.1:9", None, patience).unwrap();
+        // Asked once: a bridge that takes calls and says nothing is not asked 20 times.
+        assert_eq!(taken.load(std::sync::atomic::Ordering::SeqCst), 1);
+        let brief = Patience { attempts: 3, ..patience };
+        let gone = HttpBridge::new("http://127.0.0.1:9", None, brief).unwrap();
         let e = gone.world().await.unwrap_err();
         assert!(e.to_string().contains("cannot reach the bridge at http://127.0.0.1:9"), "{e}");
     }

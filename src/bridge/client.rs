@@ -19,7 +19,8 @@ use super::{
     BridgeError, Capabilities, Event, EventKind, Events, PlanRequest, PlanStatus, RobotBridge, Submitted, WorldView,
 };
 
-/// How hard the client tries before it says the bridge is gone.
+/// How hard the client tries before it says the bridge is gone: a call that gets no answer
+/// within `timeout` fails at once; a connection refused or dropped is tried again.
 #[derive(Clone, Copy, Debug)]
 pub struct Patience {
     /// The longest one call may take (the event stream: the longest silence, its keep-alives
@@ -155,7 +156,9 @@ impl HttpBridge {
                 Err(e) => transport(&e, &self.base, &endpoint, self.patience.timeout),
             };
             failures += 1;
-            if failures >= self.patience.attempts {
+            // A bridge that is away refuses at once and is asked again; one that takes the call
+            // and says nothing has had its time.
+            if failures >= self.patience.attempts || matches!(e, BridgeError::Timeout(_)) {
                 return Err(e);
             }
             tracing::warn!("bridge: {e}; trying again");
