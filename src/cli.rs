@@ -161,6 +161,11 @@ impl EngineArgs {
         Ok(llm)
     }
 
+    /// A client for the language model `llm` configures (for the simulated user on a model).
+    fn llm_client(&self, flag: &str) -> Result<crate::llm::LlmClient> {
+        crate::llm::LlmClient::new(self.llm(flag)?).map_err(|e| anyhow::anyhow!("{flag}: {e}"))
+    }
+
     fn learner(&self) -> Result<LearnerConfig> {
         Ok(LearnerConfig { epsilon: self.epsilon, max_questions: self.max_questions, ..LearnerConfig::default() })
     }
@@ -528,11 +533,7 @@ fn parse_method(name: &str) -> Result<Method> {
 fn make_user(spec: &str, case: &Case, catalog: &Catalog, seed: u64, engine: &EngineArgs) -> Result<Box<dyn User>> {
     let truth = || case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id));
     Ok(match spec {
-        "llm" => {
-            let client = crate::llm::LlmClient::new(engine.llm("--user llm")?)
-                .map_err(|e| anyhow::anyhow!("--user llm: {e}"))?;
-            Box::new(crate::user::llm::LlmUser::new(client, &truth()?))
-        }
+        "llm" => Box::new(crate::user::llm::LlmUser::new(engine.llm_client("--user llm")?, &truth()?)),
         "interactive" => Box::new(TerminalUser::new(std::io::stdin().lock(), std::io::stdout())),
         "oracle" => Box::new(SimulatedUser::oracle(truth()?, catalog)),
         "coin" => Box::new(CoinFlipUser(Rng::new(seed))),
@@ -983,13 +984,7 @@ async fn bench(args: BenchArgs) -> Result<()> {
     let catalog = args.engine.objects.load()?;
     let mut cases = dataset::load(&dataset, catalog)?;
     cases.truncate(args.cases.unwrap_or(usize::MAX));
-    let llm_user = match args.llm_user {
-        true => Some(
-            crate::llm::LlmClient::new(args.engine.llm("--llm-user")?)
-                .map_err(|e| anyhow::anyhow!("--llm-user: {e}"))?,
-        ),
-        false => None,
-    };
+    let llm_user = if args.llm_user { Some(args.engine.llm_client("--llm-user")?) } else { None };
     let methods: Vec<Method> = if args.methods.is_empty() && args.engine.reasoner == "llm" {
         Method::ALL.into_iter().chain(Method::LLM_ONLY).collect()
     } else if args.methods.is_empty() {

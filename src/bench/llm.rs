@@ -81,17 +81,17 @@ pub async fn measure(
         let cold = LlmReasoner::new(config.clone(), EmbeddedConfig::default())?;
         let session = Session::prepare(&cold, ctx, LearnerConfig::default()).await?;
         let seconds = started.elapsed().as_secs_f64();
-        let calls = cold.usage().total().calls;
+        // Counted where they arrive: the server sees every request, retries included.
+        let calls = (server.count() - before) as u64;
         let warm = LlmReasoner::new(config, EmbeddedConfig::default())?;
         Session::prepare(&warm, ctx, LearnerConfig::default()).await?;
         let _ = std::fs::remove_dir_all(&dir);
-        let served = (server.count() - before) as u64;
         out.push(CaseCost {
             id: case.id.clone(),
-            calls: calls.max(served),
+            calls,
             peak_in_flight: server.peak_in_flight(),
             seconds,
-            rerun_calls: warm.usage().total().calls,
+            rerun_calls: (server.count() - before) as u64 - calls,
             candidates: session.factors.iter().map(|f| f.hypotheses.len()).sum(),
         });
     }

@@ -12,10 +12,10 @@ use std::time::Instant;
 
 use super::methods::{Method, Solved, Step};
 use crate::learner::{LearnerConfig, Session};
-use crate::llm::{ChatRequest, LlmError, reader};
+use crate::llm::{ChatRequest, reader};
 use crate::preference::Preference;
-use crate::reasoner::llm::{LlmReasoner, complete, from_llm};
-use crate::reasoner::{Context, ErrorKind, Hypothesis, Reasoner, ReasonerError, Role};
+use crate::reasoner::llm::{LlmReasoner, complete, prompt_error};
+use crate::reasoner::{Context, Hypothesis, Reasoner, ReasonerError, Role};
 use crate::user::User;
 
 /// Runs `method` (`llm-qa` or `cand-llm-qa`) on the scenario of `ctx`, asking `user` at most
@@ -29,7 +29,6 @@ pub async fn solve(
 ) -> Result<Solved, ReasonerError> {
     let start = Instant::now();
     let prompts = llm.client().prompts();
-    let prompt_failed = |e| ReasonerError::new(Role::Questions, ErrorKind::Configuration, format!("{e}"));
     let engine = llm.exact().propose(ctx).await?;
     let candidates: Vec<(String, Hypothesis)> = match method {
         Method::CandLlmQa => llm.proposals(ctx, &engine).await?,
@@ -47,18 +46,10 @@ pub async fn solve(
         let left = max_questions - steps.len();
         let messages = prompts
             .interview(ctx.catalog, ctx.demonstrations, &sentences, &transcript, false, left)
-            .map_err(prompt_failed)?;
-        let question = match llm
-            .client()
-            .ask_json(ChatRequest::new(Role::Questions, messages), reader::read_next_question)
-            .await
-        {
-            Ok(q) => q,
-            // A model that cannot say what to ask has nothing more to ask.
-            Err(LlmError::InvalidOutput { .. }) => None,
-            Err(e) => return Err(from_llm(e)),
-        };
-        let Some(question) = question else { break };
+            .map_err(|e| prompt_error(Role::Questions, e))?;
+        // A model that cannot say what to ask has nothing more to ask.
+        let next = llm.ask_usable(ChatRequest::new(Role::Questions, messages), reader::read_next_question).await?;
+        let Some(question) = next.flatten() else { break };
         let Ok(answer) = user.answer(&question) else {
             user_gone = true;
             break;
@@ -66,22 +57,18 @@ pub async fn solve(
         transcript.push((question.clone(), answer.map_or("not sure", |a| a.word())));
         steps.push(Step { question, answer, posterior: Vec::new() });
     }
-    let messages =
-        prompts.interview(ctx.catalog, ctx.demonstrations, &sentences, &transcript, true, 0).map_err(prompt_failed)?;
+    let messages = prompts
+        .interview(ctx.catalog, ctx.demonstrations, &sentences, &transcript, true, 0)
+        .map_err(|e| prompt_error(Role::Questions, e))?;
     let req = ChatRequest::new(Role::Propose, messages);
     let decided: Option<Preference> = if candidates.is_empty() {
-        match llm.client().ask_json(req, reader::read_stated).await {
-            Ok(sentence) => llm.read(&sentence).await?.and_then(|p| complete(ctx, &engine, p)).map(|h| h.preference),
-            Err(LlmError::InvalidOutput { .. }) => None,
-            Err(e) => return Err(from_llm(e)),
+        match llm.ask_usable(req, reader::read_stated).await? {
+            Some(sentence) => llm.read(&sentence).await?.and_then(|p| complete(ctx, &engine, p)).map(|h| h.preference),
+            None => None,
         }
     } else {
         let n = candidates.len();
-        match llm.client().ask_json(req, move |v| reader::read_choice(v, n)).await {
-            Ok(k) => Some(candidates[k].1.preference),
-            Err(LlmError::InvalidOutput { .. }) => None,
-            Err(e) => return Err(from_llm(e)),
-        }
+        llm.ask_usable(req, move |v| reader::read_choice(v, n)).await?.map(|k| candidates[k].1.preference)
     };
     let preference = match decided {
         Some(p) => p,

@@ -72,10 +72,23 @@ impl LlmReasoner {
         }
         let messages = self.client.prompts().read(sentence).map_err(|e| prompt_error(Role::Read, e))?;
         let req = ChatRequest::new(Role::Read, messages).with_schema(reader::schema(Role::Read, &[]));
-        match self.client.ask_json(req, reader::read_rules).await {
-            Ok(p) => Ok(p),
-            // A model that cannot restate it leaves it unreadable, not the whole case.
-            Err(LlmError::InvalidOutput { .. }) => Ok(None),
+        // A model that cannot restate it leaves it unreadable, not the whole case.
+        Ok(self.ask_usable(req, reader::read_rules).await?.flatten())
+    }
+
+    /// The client's `ask_json`, with an answer still unusable after the re-asks as `None` (the
+    /// caller falls back, and the log says why) and every other failure as the reasoner's error.
+    pub async fn ask_usable<T>(
+        &self,
+        req: ChatRequest,
+        check: impl Fn(&serde_json::Value) -> Result<T, String> + Send + Sync,
+    ) -> Result<Option<T>, ReasonerError> {
+        match self.client.ask_json(req, check).await {
+            Ok(t) => Ok(Some(t)),
+            Err(e @ LlmError::InvalidOutput { .. }) => {
+                tracing::warn!("{e}");
+                Ok(None)
+            }
             Err(e) => Err(from_llm(e)),
         }
     }
@@ -95,14 +108,9 @@ impl LlmReasoner {
             .map_err(|e| prompt_error(Role::Propose, e))?;
         let req = ChatRequest::new(Role::Propose, messages).with_schema(reader::schema(Role::Propose, &[]));
         let n = self.candidates;
-        let sentences = match self.client.ask_json(req, move |v| reader::read_preferences(v, n)).await {
-            Ok(s) => s,
-            // Still unusable after the re-asks: the case goes on with the engine's candidates.
-            Err(e @ LlmError::InvalidOutput { .. }) => {
-                tracing::warn!("{e}");
-                return Ok(Vec::new());
-            }
-            Err(e) => return Err(from_llm(e)),
+        // Still unusable after the re-asks: the case goes on with the engine's candidates.
+        let Some(sentences) = self.ask_usable(req, move |v| reader::read_preferences(v, n)).await? else {
+            return Ok(Vec::new());
         };
         let read = join_all(sentences.iter().map(|s| self.read(s))).await;
         let mut hypotheses: Vec<(String, Hypothesis)> = Vec::new();
@@ -234,6 +242,7 @@ pub fn from_llm(e: LlmError) -> ReasonerError {
     ReasonerError::new(role, kind, message)
 }
 
-fn prompt_error(role: Role, e: impl std::fmt::Display) -> ReasonerError {
+/// A prompt that could not be rendered: a configuration error of `role` (a template edited wrongly).
+pub fn prompt_error(role: Role, e: impl std::fmt::Display) -> ReasonerError {
     ReasonerError::new(role, ErrorKind::Configuration, format!("the prompt cannot be written: {e}"))
 }
