@@ -613,7 +613,7 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
     if catalog_flag.is_none() && !config.catalog.is_empty() {
         args.engine.objects.catalog = Some(PathBuf::from(&config.catalog));
     }
-    let (spec, scenario, replay) = if args.resume {
+    let (spec, scenario, replay, done) = if args.resume {
         let (j, answers) = crate::tui::journal::read(&journal).map_err(anyhow::Error::msg)?;
         if args.case.is_some() {
             eprintln!("warning: --resume takes the case from the journal; --case is ignored");
@@ -623,9 +623,10 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         if catalog_flag.is_some_and(|flag| std::path::absolute(flag).ok() != journalled) {
             eprintln!("warning: --resume takes the catalog from the journal; --catalog is ignored");
         }
-        (if j.case.is_empty() { None } else { Some(j.case) }, j.scenario, answers)
+        let case = if j.case.is_empty() { None } else { Some(j.case.clone()) };
+        (case, j.scenario, answers, Some(j))
     } else {
-        (args.case.clone(), args.scenario, Vec::new())
+        (args.case.clone(), args.scenario, Vec::new(), None)
     };
     let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
     let theme = crate::tui::theme::Theme::choose(args.theme.as_deref().unwrap_or(&config.theme), no_color)
@@ -663,6 +664,11 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         other => other,
     };
     let (case, _) = case_and_scenario(catalog, spec.as_deref(), scenario)?;
+    // What the robot finished before the resume: the plan is for the rest.
+    let placed = match &done {
+        Some(j) => j.placements(&journal, catalog).map_err(anyhow::Error::msg)?,
+        None => Vec::new(),
+    };
     crate::tui::run(crate::tui::Options {
         case,
         catalog,
@@ -677,6 +683,7 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         engine_settings: args.engine.settings(),
         robot_step,
         robot,
+        placed,
     })
     .await
 }

@@ -613,7 +613,8 @@ mod wire {
                 .spawn()
                 .unwrap();
             use std::io::Write;
-            let answers = "y\n".repeat(10) + "a\na\n";
+            // Yes to every question, accept, and retry whatever fails.
+            let answers = "y\n".repeat(10) + "a\n" + &"r\n".repeat(10);
             child.stdin.take().unwrap().write_all(answers.as_bytes()).unwrap();
             let out = child.wait_with_output().unwrap();
             let _ = std::fs::remove_dir_all(&dir);
@@ -635,7 +636,8 @@ mod wire {
         assert!(out.contains("robot: every placement done"), "{out}");
         let world = rig.bridge.world().await.unwrap();
         assert!(world.objects.iter().all(|o| o.location != COUNTER), "{world:?}");
-        // A robot whose grasps fail: the console says which object and why, and stops.
+        // A robot whose grasps each fail once: the console says which object and why, and the
+        // operator's retry puts it away.
         let rig = rig::SimRig::start().await;
         let world = rig.bridge.world().await.unwrap();
         let faults = world
@@ -646,7 +648,14 @@ mod wire {
             .collect();
         rig.script(&Script { faults, ..Script::default() }).await;
         let (ok, out, err) = console_against(rig.url()).await;
-        assert!(!ok, "{out}");
-        assert!(err.contains("failed (action-failed)") && err.contains("(grasp-failed)"), "{err}");
+        assert!(ok, "{out}\n{err}");
+        assert_eq!(
+            out.matches("the gripper closed on nothing").count(),
+            2 * 6,
+            "said in the log and the prompt:\n{out}"
+        );
+        assert!(out.contains("(grasp-failed)") && out.contains("robot: every placement done"), "{out}");
+        let world = rig.bridge.world().await.unwrap();
+        assert!(world.objects.iter().all(|o| o.location != COUNTER), "{world:?}");
     }
 }

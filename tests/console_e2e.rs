@@ -1,5 +1,6 @@
 //! The console as a person uses it: the real binary in tmux, keys sent with `send-keys`, the
-//! screen read with `capture-pane`. Needs tmux (`.ci/run` installs it).
+//! screen read with `capture-pane` (and, against a robot bridge, `apricot bridge serve --sim` on
+//! loopback). Needs tmux (`.ci/run` installs it).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -15,12 +16,23 @@ struct Tmux {
 
 impl Tmux {
     fn start(name: &str, args: &[&str]) -> Tmux {
+        Tmux::start_with(name, &[], args)
+    }
+
+    /// The log file of session `name` (as `start` was given it).
+    fn log(name: &str) -> PathBuf {
+        std::env::temp_dir().join(format!("{name}-{}.log", std::process::id()))
+    }
+
+    /// `start`, with `env` (NAME=value) set for the console.
+    fn start_with(name: &str, env: &[&str], args: &[&str]) -> Tmux {
         let bin = env!("CARGO_BIN_EXE_apricot");
+        // Logs go to a temporary file, never to the tester's home.
+        let log = Tmux::log(name);
         let name = format!("{name}-{}", std::process::id());
         let _ = Command::new("tmux").args(["kill-session", "-t", &name]).output();
-        // Logs go to a temporary file, never to the tester's home.
-        let log = std::env::temp_dir().join(format!("{name}.log"));
-        let cmd = std::iter::once(bin.to_string())
+        let env = if env.is_empty() { String::new() } else { format!("env {} ", env.join(" ")) };
+        let cmd = std::iter::once(format!("{env}{bin}"))
             .chain(args.iter().map(|a| a.to_string()))
             .chain(["--log".to_string(), log.display().to_string()])
             .collect::<Vec<_>>()
@@ -86,10 +98,8 @@ fn journal(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("apricot-e2e-{name}-{}.json", std::process::id()))
 }
 
-#[test]
-fn an_operator_answers_accepts_and_watches_the_robot_finish() {
-    let j = journal("accept");
-    let t = Tmux::start("apricot-accept", &["tui", "--robot-step-ms", "30", "--journal", j.to_str().unwrap()]);
+/// Answers yes to every question until the engine stops.
+fn answer_yes_until_stopped(t: &Tmux) {
     t.wait_for("Question 1");
     let mut asked = 0;
     while !t.screen().contains("Stopped after") {
@@ -103,6 +113,13 @@ fn an_operator_answers_accepts_and_watches_the_robot_finish() {
             std::thread::sleep(Duration::from_millis(50));
         }
     }
+}
+
+#[test]
+fn an_operator_answers_accepts_and_watches_the_robot_finish() {
+    let j = journal("accept");
+    let t = Tmux::start("apricot-accept", &["tui", "--robot-step-ms", "30", "--journal", j.to_str().unwrap()]);
+    answer_yes_until_stopped(&t);
     let s = t.wait_for("plan ready");
     assert!(s.contains("[a] accept"), "{s}");
     t.keys("a");
@@ -396,5 +413,76 @@ fn a_file_the_editor_could_not_save_to_is_refused_with_its_name_before_any_editi
     }
     assert_eq!(std::fs::read_to_string(&not_json).unwrap(), "my shopping list");
     assert!(!fine.exists(), "the check leaves no file behind");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `apricot bridge serve --sim` on a free loopback port, ended with the test.
+struct Bridge {
+    child: std::process::Child,
+    url: String,
+}
+
+impl Bridge {
+    fn serve(token: &str, args: &[&str]) -> Bridge {
+        use std::io::BufRead;
+        let mut child = Command::new(env!("CARGO_BIN_EXE_apricot"))
+            .args(["bridge", "serve", "--sim", "--addr", "127.0.0.1:0"])
+            .args(args)
+            .env("APRICOT_BRIDGE_TOKEN", token)
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+        let url = line.trim().rsplit(' ').next().unwrap_or_default().to_string();
+        assert!(url.starts_with("http://127.0.0.1:"), "{line}");
+        Bridge { child, url }
+    }
+}
+
+impl Drop for Bridge {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+#[test]
+fn a_person_who_changes_the_fridge_mid_plan_is_seen_and_the_rest_replanned_through_the_bridge() {
+    let dir = temp_dir("e2e-bridge");
+    let script = dir.join("person.json");
+    // After the robot's second placement a person takes the mango out.
+    std::fs::write(&script, r#"{"disturbances": [{"after_actions": 2, "remove": ["mango"]}]}"#).unwrap();
+    let token = "e2e-token-51c2";
+    let bridge = Bridge::serve(token, &["--step-ms", "300", "--script", script.to_str().unwrap()]);
+    let j = dir.join("journal.json");
+    let t = Tmux::start_with(
+        "apricot-bridge",
+        &[&format!("APRICOT_BRIDGE_TOKEN={token}")],
+        &["tui", "--robot", &bridge.url, "--journal", j.to_str().unwrap()],
+    );
+    answer_yes_until_stopped(&t);
+    t.wait_for("[a] accept");
+    t.keys("a");
+    let s = t.wait_for("robot working");
+    assert!(s.contains("[e] E-STOP") && s.contains("[c] cancel plan"), "the robot's keys are offered:\n{s}");
+    t.wait_for("robot: the fridge changed: removed mango");
+    t.wait_for("replanned: ");
+    let s = t.wait_for("✓ the robot placed all");
+    assert!(s.contains("Shelf map: 6 of 6 placed"), "{s}");
+    let log = std::fs::read_to_string(Tmux::log("apricot-bridge")).unwrap();
+    for line in [
+        "robot: the fridge changed: removed mango",
+        "replanning the 4 objects left",
+        "replanned: ",
+        "robot: every placement done",
+    ] {
+        assert!(log.contains(line), "{line}:\n{log}");
+    }
+    // The journal holds every placement the robot finished.
+    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&j).unwrap()).unwrap();
+    assert_eq!(saved["placed"].as_array().map(Vec::len), Some(6), "{saved}");
+    t.keys("q");
+    t.wait_for("exit status 0");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -374,6 +374,13 @@ fn answer() -> impl Strategy<Value = Option<Answer>> {
     prop_oneof![Just(Some(Answer::Yes)), Just(Some(Answer::No)), Just(None)]
 }
 
+/// A placement the robot finished: any catalog object, any half-shelf, any left edge in the fridge.
+fn placed() -> impl Strategy<Value = journal::Placed> {
+    let names: Vec<String> = Catalog::builtin().ids().map(|id| Catalog::builtin().name(id).to_string()).collect();
+    (proptest::sample::select(names), proptest::sample::select(apricot::fridge::Location::ALL.to_vec()), 0.0..=1.0f64)
+        .prop_map(|(object, l, x)| journal::Placed { object, location: l.name().to_string(), x })
+}
+
 proptest! {
     #![proptest_config(config(64))]
 
@@ -400,13 +407,18 @@ proptest! {
         scenario in any::<usize>(),
         engine in proptest::collection::vec(("[a-z_]{1,12}", "\\PC{0,12}"), 0..4),
         transcript in proptest::collection::vec(("\\PC{0,40}", answer()), 0..6),
+        placed in proptest::collection::vec(placed(), 0..4),
     ) {
         let path = temp_file("journal.json");
         let exchanges: Vec<Exchange> =
             transcript.iter().map(|(question, answer)| Exchange { question: question.clone(), answer: *answer }).collect();
-        journal::Target::new(path.clone(), "", (&bundled(), Catalog::builtin()), scenario, engine.clone()).write(&exchanges).unwrap();
+        journal::Target::new(path.clone(), "", (&bundled(), Catalog::builtin()), scenario, engine.clone()).write(&exchanges, placed.clone()).unwrap();
         let (read, answers) = journal::read(&path).unwrap();
         std::fs::remove_file(&path).ok();
+        // The placements read back as the ones they were.
+        let back = read.placements(&path, Catalog::builtin()).unwrap();
+        prop_assert_eq!(&journal::placed(Catalog::builtin(), &back), &placed);
+        prop_assert_eq!(&read.placed, &placed);
         prop_assert_eq!((read.case, read.scenario, read.engine), (String::new(), scenario, engine));
         prop_assert_eq!(read.case_hash, Some(journal::fingerprint(&bundled(), Catalog::builtin())));
         prop_assert_eq!(answers, transcript);
@@ -421,7 +433,7 @@ proptest! {
         let exchanges: Vec<Exchange> =
             transcript.into_iter().map(|(question, answer)| Exchange { question, answer }).collect();
         journal::Target::new(path.clone(), "", (&bundled(), Catalog::builtin()), 0, vec![("epsilon".into(), "0.04".into())])
-            .write(&exchanges)
+            .write(&exchanges, vec![journal::Placed { object: "pepsi".into(), location: "left side of top shelf".into(), x: 0.25 }])
             .unwrap();
         let written = std::fs::read(&path).unwrap();
         std::fs::write(&path, mutate_bytes(&written, &edits)).unwrap();

@@ -26,11 +26,22 @@ pub struct RenderTiming {
 
 /// A console that has asked until the engine stopped and shows its plan.
 pub async fn plan_shown(case: Case, catalog: &'static Catalog) -> Result<App, String> {
+    resumed_plan_shown(case, catalog, Vec::new()).await
+}
+
+/// The same, for a session whose robot had already finished `placed` (as `--resume` brings it
+/// back): the plan keeps them and places the rest.
+pub async fn resumed_plan_shown(
+    case: Case,
+    catalog: &'static Catalog,
+    placed: Vec<crate::world::Placement>,
+) -> Result<App, String> {
     let scenario = case.scenarios.first().ok_or("the case has no scenario")?;
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).map_err(|e| e.to_string())?;
     let worker =
         Worker::new(Embedded::default().into(), LearnerConfig::default(), catalog, case.clone(), 0, Duration::ZERO);
     let mut app = App::new(case, 0, catalog, world);
+    app.robot.placed = placed;
     settle(&mut app, &worker, vec![Effect::Prepare]).await;
     while matches!(app.phase, Phase::Asking(_)) {
         let effects = update(&mut app, Action::Command(Command::Yes));

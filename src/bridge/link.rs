@@ -1,9 +1,11 @@
-//! Sending a grounded plan to a robot through any `RobotBridge` and following it to its end, as
-//! the console does when the operator accepts: the world's revision read first, the placements
-//! turned into actions with poses from the 3D fridge model, one submission under an id that is
-//! the plan's content (a plan sent again, by a resumed console say, is the same plan and is
-//! never run twice), and the events turned into progress. Knows nothing of the console: it
-//! reports through a callback.
+//! Sending part of a grounded plan to a robot through any `RobotBridge` and following it to its
+//! end, as the console does in its closed loop: the world read first and held against what the
+//! console expects (what a person changed is said, not run over), the placements turned into
+//! actions with poses from the 3D fridge model, one submission under an id made of the world's
+//! revision, the console's attempt and the actions (a plan sent again, by a console that lost its
+//! answer, is the same plan and is never run twice), and the events turned into progress. After
+//! each action the world is read again; a change the plan does not explain cancels the rest, so
+//! that the console replans it. Knows nothing of the console: it reports through a callback.
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -13,11 +15,15 @@ use sha2::{Digest, Sha256};
 
 use super::client::{HttpBridge, Patience};
 use super::command::token_from_env;
-use super::{BridgeError, EventKind, PlanRequest, PlanState, RobotBridge, plan_actions};
+use super::pose::{foot, rect_at};
+use super::{
+    BridgeError, COUNTER, EventKind, Failure, PlanAction, PlanRequest, PlanState, RobotBridge, WorldObject, WorldView,
+    changes, plan_actions,
+};
 use crate::dataset::Scenario;
-use crate::fridge::Catalog;
-use crate::world::Placement;
+use crate::fridge::{Catalog, Location, ObjectId};
 use crate::world::fridge3d::Fridge3D;
+use crate::world::{Placement, World};
 
 /// Where the console's robot is: `sim` (in process, before the case's scenario) or a bridge's URL.
 #[derive(Clone, Debug, PartialEq)]
@@ -52,82 +58,362 @@ impl Target {
     }
 }
 
-/// What the robot did, as it happens.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Progress {
-    /// Placement `index` of the plan is in the fridge.
-    Placed(usize),
-    /// The plan ended: every placement done, or why not (which object, what the robot said).
-    Finished(Result<(), String>),
+/// The fridge as the console believes it is (or as the robot saw it): what stands in it, and
+/// what waits on the counter.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Fridge {
+    pub placed: Vec<Placement>,
+    pub counter: Vec<ObjectId>,
 }
 
-/// The id of the plan that carries out `request`'s actions: their content, hashed.
-fn plan_id(request: &PlanRequest) -> String {
-    let text = serde_json::to_string(&request.actions).unwrap_or_default();
-    let digest = Sha256::digest(text.as_bytes());
+impl Fridge {
+    /// The same, as a scenario: a simulator started before it shows this fridge.
+    pub fn scenario(&self) -> Scenario {
+        let world = World { fridge: crate::world::Fridge2D::benchmark(), placed: self.placed.clone() };
+        Scenario { objects_to_put_away: self.counter.clone(), initial: world.state() }
+    }
+
+    /// As the protocol's world objects, poses from `fridge`.
+    fn objects(&self, fridge: &Fridge3D, catalog: &Catalog) -> Vec<WorldObject> {
+        let mut out: Vec<WorldObject> = self
+            .placed
+            .iter()
+            .map(|p| WorldObject {
+                name: catalog.name(p.object).into(),
+                location: p.location.name().into(),
+                pose: Some(foot(fridge, p)),
+            })
+            .collect();
+        out.extend(self.counter.iter().map(|&o| WorldObject {
+            name: catalog.name(o).into(),
+            location: COUNTER.into(),
+            pose: None,
+        }));
+        out
+    }
+
+    /// The world a bridge reported, read into the console's terms; an object the catalog does
+    /// not know, or a pose off its half-shelf, is an error naming it.
+    pub fn observed(world: &WorldView, fridge: &Fridge3D, catalog: &Catalog) -> Result<Fridge, String> {
+        let mut out = Fridge::default();
+        for (i, o) in world.objects.iter().enumerate() {
+            let at = || format!("the robot's world (GET /v1/world), objects[{i}] '{}'", o.name);
+            let id = catalog.id(&o.name).ok_or_else(|| format!("{}: {}", at(), catalog.unknown(&o.name)))?;
+            if o.location == COUNTER {
+                out.counter.push(id);
+                continue;
+            }
+            let location = Location::parse(&o.location)
+                .ok_or_else(|| format!("{}: location '{}' is not a half-shelf", at(), o.location))?;
+            let pose = o.pose.ok_or_else(|| format!("{}: no pose on the {location}", at()))?;
+            let rect = rect_at(fridge, catalog, id, location, pose).map_err(|e| format!("{}: {e}", at()))?;
+            out.placed.push(Placement { object: id, location, rect });
+        }
+        Ok(out)
+    }
+}
+
+/// What the robot did, as it happens; an index counts the placements given to `execute`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Progress {
+    /// The plan went to the bridge under this id.
+    Submitted(String),
+    /// The robot began placement `index`.
+    Started(usize),
+    /// Placement `index` is in the fridge (also said, before anything is sent, of a placement
+    /// the robot's world already shows done).
+    Placed(usize),
+    /// The fridge changed in a way the plan does not explain: in words.
+    Changed(Vec<String>),
+    Finished(Outcome),
+}
+
+/// How a plan ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// Every placement is in the fridge.
+    Done,
+    /// Placement `index` could not be taken (the ones after it were not run).
+    Failed { index: usize, failure: Failure },
+    /// The fridge is not what the plan expected (`Progress::Changed` said how): the rest needs a
+    /// new plan from the world as it is.
+    Changed,
+    /// The plan was stopped before its end: `cancelled` or `estop`, as the bridge says.
+    Stopped(String),
+    /// The bridge could not be asked (unreachable, silent, the token refused, a broken
+    /// protocol): what failed, naming the endpoint.
+    Lost(String),
+}
+
+/// The id of the plan that carries out `actions` for world `revision`, on the console's
+/// `attempt`: their content, hashed.
+fn plan_id(revision: u64, attempt: u64, actions: &[PlanAction]) -> String {
+    let text = serde_json::to_string(actions).unwrap_or_default();
+    let digest = Sha256::digest(format!("{revision}/{attempt}/{text}").as_bytes());
     format!("apricot-{}", digest.iter().take(12).map(|b| format!("{b:02x}")).collect::<String>())
 }
 
-/// Sends `placements` to `bridge` and reports each placed one, then the end; stops early when
-/// `report` returns false (nobody listens any more).
+/// Whether `o` stands where `action` puts its object.
+fn done_by(o: &WorldObject, action: &PlanAction) -> bool {
+    o.name == action.object
+        && o.location == action.location
+        && o.pose.is_some_and(|p| {
+            (p.x - action.pose.x).abs() < 1e-3
+                && (p.y - action.pose.y).abs() < 1e-3
+                && (p.z - action.pose.z).abs() < 1e-3
+        })
+}
+
+/// What in `observed` neither `expected` nor the plan's own `actions` explain: each object the
+/// plan has put where it planned counts as still on the counter, and counter objects the
+/// console does not expect (someone's other shopping) are not its business.
+pub fn unexplained(expected: &[WorldObject], actions: &[PlanAction], observed: &[WorldObject]) -> Vec<String> {
+    let ours = |o: &WorldObject| expected.iter().any(|e| e.location == COUNTER && e.name == o.name);
+    let seen: Vec<WorldObject> = observed
+        .iter()
+        .filter(|o| o.location != COUNTER || ours(o))
+        .map(|o| match actions.iter().any(|a| done_by(o, a)) {
+            true => WorldObject { name: o.name.clone(), location: COUNTER.into(), pose: None },
+            false => o.clone(),
+        })
+        .collect();
+    changes(expected, &seen)
+}
+
+/// Sends `placements` to `bridge` for a fridge that the console believes is `expected`, on its
+/// `attempt`-th submission, and reports what happens until the end; stops early when `report`
+/// returns false (nobody listens any more).
 pub async fn execute(
     bridge: &dyn RobotBridge,
     catalog: &Catalog,
+    expected: &Fridge,
     placements: &[Placement],
+    attempt: u64,
     mut report: impl FnMut(Progress) -> bool,
 ) {
-    let end = follow(bridge, catalog, placements, &mut report).await;
+    let end = match Fridge3D::builtin() {
+        Ok(fridge) => follow(bridge, &fridge, catalog, expected, placements, attempt, &mut report).await,
+        Err(e) => Outcome::Lost(format!("the 3D fridge model: {e}")),
+    };
     report(Progress::Finished(end));
+}
+
+/// Reads the world and holds it against `expected`: the placements the robot has already done
+/// (said as placed), or what changed.
+async fn look(
+    bridge: &dyn RobotBridge,
+    expected: &[WorldObject],
+    actions: &[PlanAction],
+    report: &mut impl FnMut(Progress) -> bool,
+) -> Result<(WorldView, Vec<usize>), Outcome> {
+    let world = bridge.world().await.map_err(|e| Outcome::Lost(e.to_string()))?;
+    let changed = unexplained(expected, actions, &world.objects);
+    if !changed.is_empty() {
+        report(Progress::Changed(changed));
+        return Err(Outcome::Changed);
+    }
+    let done = (0..actions.len()).filter(|&i| world.objects.iter().any(|o| done_by(o, &actions[i]))).collect();
+    Ok((world, done))
+}
+
+/// What in the robot's world now the plan does not explain.
+async fn noticed(
+    bridge: &dyn RobotBridge,
+    expected: &[WorldObject],
+    actions: &[PlanAction],
+) -> Result<Vec<String>, Outcome> {
+    let world = bridge.world().await.map_err(|e| Outcome::Lost(e.to_string()))?;
+    Ok(unexplained(expected, actions, &world.objects))
 }
 
 async fn follow(
     bridge: &dyn RobotBridge,
+    fridge: &Fridge3D,
     catalog: &Catalog,
+    expected: &Fridge,
     placements: &[Placement],
+    attempt: u64,
     report: &mut impl FnMut(Progress) -> bool,
-) -> Result<(), String> {
-    let fridge = Fridge3D::builtin().map_err(|e| e.to_string())?;
-    let say = |e: BridgeError| e.to_string();
-    let world = bridge.world().await.map_err(say)?;
-    let mut request = PlanRequest {
-        id: String::new(),
-        world_revision: world.revision,
-        actions: plan_actions(&fridge, catalog, placements),
+) -> Outcome {
+    let expected = expected.objects(fridge, catalog);
+    let all = plan_actions(fridge, catalog, placements);
+    // A plan for a world that changed between the look and the submission is refused: look again.
+    let mut tries = 0;
+    let (id, sent) = loop {
+        let (world, done) = match look(bridge, &expected, &all, report).await {
+            Ok(seen) => seen,
+            Err(end) => return end,
+        };
+        for &i in &done {
+            if !report(Progress::Placed(i)) {
+                return Outcome::Stopped("the console went away".into());
+            }
+        }
+        let sent: Vec<usize> = (0..all.len()).filter(|i| !done.contains(i)).collect();
+        if sent.is_empty() {
+            return Outcome::Done;
+        }
+        let actions: Vec<PlanAction> = sent.iter().map(|&i| all[i].clone()).collect();
+        let request =
+            PlanRequest { id: plan_id(world.revision, attempt, &actions), world_revision: world.revision, actions };
+        let id = request.id.clone();
+        match bridge.submit(request).await {
+            Ok(_) => break (id, sent),
+            Err(BridgeError::StaleWorld { .. }) if tries < 3 => tries += 1,
+            Err(e) => return Outcome::Lost(e.to_string()),
+        }
     };
-    request.id = plan_id(&request);
-    let id = request.id.clone();
-    bridge.submit(request).await.map_err(say)?;
-    let mut events = bridge.events(id.clone(), 0).await.map_err(say)?;
-    let mut why = Vec::new();
+    if !report(Progress::Submitted(id.clone())) {
+        return Outcome::Stopped("the console went away".into());
+    }
+    let mut events = match bridge.events(id.clone(), 0).await {
+        Ok(events) => events,
+        Err(e) => return Outcome::Lost(e.to_string()),
+    };
+    let mut changed = false;
+    let mut failed = None;
     while let Some(event) = events.next().await {
-        match event.map_err(say)?.kind {
-            EventKind::ActionSucceeded { action, .. } if !report(Progress::Placed(action)) => return Ok(()),
-            EventKind::ActionFailed { object, failure, .. } => {
-                why.push(format!("{object}: {} ({})", failure.message, failure.reason))
+        let kind = match event {
+            Ok(e) => e.kind,
+            Err(e) => return Outcome::Lost(e.to_string()),
+        };
+        let going = match kind {
+            EventKind::ActionStarted { action, .. } => sent.get(action).is_none_or(|&i| report(Progress::Started(i))),
+            EventKind::ActionSucceeded { action, .. } => {
+                let Some(&i) = sent.get(action) else { continue };
+                if !report(Progress::Placed(i)) {
+                    return Outcome::Stopped("the console went away".into());
+                }
+                // The robot says only what it did: whether anyone else changed the fridge, the
+                // console sees for itself.
+                let seen = match changed {
+                    true => Vec::new(),
+                    false => match noticed(bridge, &expected, &all).await {
+                        Ok(seen) => seen,
+                        Err(end) => return end,
+                    },
+                };
+                if !seen.is_empty() {
+                    changed = true;
+                    report(Progress::Changed(seen));
+                    if action + 1 < sent.len()
+                        && let Err(e) = bridge.cancel(id.clone()).await
+                    {
+                        tracing::warn!("plan {id}: cancelling after the fridge changed: {e}");
+                    }
+                }
+                true
             }
-            EventKind::WorldChanged { changes, by_robot: false, .. } => {
-                why.push(format!("the fridge changed: {}", changes.join(", ")))
+            EventKind::ActionFailed { action, failure, .. } => {
+                failed = sent.get(action).map(|&i| (i, failure));
+                true
             }
-            EventKind::PlanFinished { state: PlanState::Succeeded, .. } => return Ok(()),
+            // The bridge's words count the robot's own move too: what nobody planned is said.
+            EventKind::WorldChanged { changes, by_robot: false, .. } if !changed => {
+                changed = true;
+                let seen = match noticed(bridge, &expected, &all).await {
+                    Ok(seen) => seen,
+                    Err(end) => return end,
+                };
+                report(Progress::Changed(if seen.is_empty() { changes } else { seen }))
+            }
+            EventKind::WorldChanged { .. } => true,
             EventKind::PlanFinished { state, reason } => {
-                let reason = reason.unwrap_or_else(|| state.name().to_string());
-                why.insert(0, format!("plan {id} {} ({reason})", state.name()));
-                return Err(why.join("; "));
+                return match (state, failed) {
+                    (PlanState::Succeeded, _) => Outcome::Done,
+                    (_, Some((index, failure))) => Outcome::Failed { index, failure },
+                    _ if changed || reason.as_deref() == Some("world-changed") => Outcome::Changed,
+                    (state, None) => Outcome::Stopped(reason.unwrap_or_else(|| state.name().to_string())),
+                };
             }
-            _ => {}
+        };
+        if !going {
+            return Outcome::Stopped("the console went away".into());
         }
     }
-    Err(format!("plan {id}: the event stream ended before the plan finished"))
+    Outcome::Lost(format!("plan {id}: the event stream ended before the plan finished"))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bridge::Pose;
 
     #[test]
     fn targets_read_as_sim_or_an_address() {
         assert_eq!(Target::parse("sim"), Ok(Target::Sim));
         assert_eq!(Target::parse("http://127.0.0.1:8765"), Ok(Target::Url("http://127.0.0.1:8765".into())));
         assert!(Target::parse("robot.local").unwrap_err().contains("neither sim nor"));
+    }
+
+    fn at(name: &str, location: &str, x: f64) -> WorldObject {
+        WorldObject { name: name.into(), location: location.into(), pose: Some(Pose { x, y: 0.5, z: 0.25 }) }
+    }
+
+    fn counter(name: &str) -> WorldObject {
+        WorldObject { name: name.into(), location: COUNTER.into(), pose: None }
+    }
+
+    #[test]
+    fn only_what_the_plan_does_not_explain_is_a_change() {
+        let expected = vec![at("carrot", "left side of top shelf", 0.1), counter("pepsi"), counter("apple")];
+        let put = |o: &WorldObject| PlanAction {
+            kind: crate::bridge::PICK_AND_PLACE.into(),
+            object: o.name.clone(),
+            location: o.location.clone(),
+            pose: o.pose.unwrap(),
+        };
+        let pepsi = at("pepsi", "right side of top shelf", 0.4);
+        let actions = vec![put(&pepsi), put(&at("apple", "left side of top shelf", 0.3))];
+        // The plan's own work, and someone's other shopping on the counter: nothing to say.
+        let observed = vec![expected[0].clone(), pepsi.clone(), counter("apple"), counter("lettuce")];
+        assert!(unexplained(&expected, &actions, &observed).is_empty());
+        // A person took the carrot out and put the apple somewhere else.
+        let observed = vec![pepsi, at("apple", "left side of middle shelf", 0.1)];
+        assert_eq!(
+            unexplained(&expected, &actions, &observed),
+            vec![
+                "removed carrot from the left side of top shelf",
+                "moved apple from the counter to the left side of middle shelf"
+            ]
+        );
+    }
+
+    #[test]
+    fn a_plan_id_changes_with_the_world_the_attempt_and_the_actions() {
+        let a = vec![PlanAction {
+            kind: "pick_and_place".into(),
+            object: "pepsi".into(),
+            location: "left side of top shelf".into(),
+            pose: Pose { x: 0.1, y: 0.5, z: 0.25 },
+        }];
+        assert_eq!(plan_id(3, 0, &a), plan_id(3, 0, &a.clone()));
+        assert_ne!(plan_id(3, 0, &a), plan_id(4, 0, &a));
+        assert_ne!(plan_id(3, 0, &a), plan_id(3, 1, &a));
+        assert_ne!(plan_id(3, 0, &a), plan_id(3, 0, &[]));
+    }
+
+    #[test]
+    fn a_world_from_a_bridge_reads_back_or_names_what_does_not() {
+        let catalog = Catalog::builtin();
+        let fridge = Fridge3D::builtin().unwrap();
+        let pepsi = catalog.id("pepsi").unwrap();
+        let ours = Fridge {
+            placed: vec![Placement {
+                object: pepsi,
+                location: Location::TopLeft,
+                rect: crate::world::Rect { x: 0.1, y: Location::TopLeft.shelf().floor(), w: 0.1, h: 0.2 },
+            }],
+            counter: vec![catalog.id("apple").unwrap()],
+        };
+        let mut ours = ours;
+        ours.placed[0].rect.w = catalog.get(pepsi).width;
+        ours.placed[0].rect.h = catalog.get(pepsi).height;
+        let view = WorldView { revision: 1, objects: ours.objects(&fridge, catalog) };
+        assert_eq!(Fridge::observed(&view, &fridge, catalog).unwrap(), ours);
+        let mut bad = view.clone();
+        bad.objects[1].name = "unicorn".into();
+        let e = Fridge::observed(&bad, &fridge, catalog).unwrap_err();
+        assert!(e.contains("objects[1] 'unicorn'"), "{e}");
     }
 }

@@ -1,6 +1,7 @@
 //! The console's state and the only place it changes: `update(state, action)`. Slow work
 //! (preparing the learner, answering, planning, the robot) is described as an `Effect` that the
-//! loop runs as a task; its result comes back as another `Action`. Nothing here draws.
+//! loop runs as a task; its result comes back as another `Action`. The robot's closed loop
+//! (progress, failures, replanning, stops) is `robot`'s part of the update. Nothing here draws.
 
 use std::time::Duration;
 
@@ -11,6 +12,8 @@ use crate::world::{Placement, World};
 
 use super::ahead::Ahead;
 use super::keys::Command;
+use super::robot::{Control, Robot};
+use crate::bridge::link::{Fridge, Progress};
 
 /// Where the console is in its work.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,8 +28,16 @@ pub enum Phase {
     Planning(StopReason),
     /// The plan is on the map, waiting to be accepted.
     PlanShown(StopReason),
-    /// The robot is putting objects away: `done` of the plan's placements are in.
-    Executing { done: usize },
+    /// The robot is putting objects away (`App::robot` says how far it got).
+    Executing,
+    /// The fridge changed under the plan (or the operator asked): the rest is being planned
+    /// again from the world as the robot sees it.
+    Replanning,
+    /// The robot could not place `object` (`message` says why): retry, replan or skip.
+    ActionFailed { object: ObjectId, message: String },
+    /// The robot stopped before the plan's end (cancelled, emergency-stopped, or the bridge did
+    /// not answer): it waits for the operator.
+    Halted,
     /// Every placement is done.
     Done,
     /// The work cannot go on (the engine could not prepare, the robot failed): only quitting.
@@ -59,10 +70,12 @@ pub enum Action {
     Prepared(Result<Session, String>),
     Answered(Result<Session, String>),
     Planned(Result<PlanView, String>),
-    /// The robot finished placement `index` of the plan.
-    RobotStep(usize),
-    /// The robot stopped: every placement done, or an error.
-    RobotFinished(Result<(), String>),
+    /// What the robot did with the plan last sent.
+    Robot(Progress),
+    /// The rest of the plan, made again: the fridge as the robot saw it, and the new plan.
+    Replanned(Result<(Fridge, PlanView), String>),
+    /// The robot's answer to a control (cancel, e-stop, reset).
+    RobotControlled(Control, Result<(), String>),
     /// The journal could not be written: the session goes on, but says so (once).
     JournalFailed(String),
     /// The journal was written again after it had failed.
@@ -85,12 +98,26 @@ pub enum Effect {
         question: usize,
         answer: Option<Answer>,
     },
+    /// Plan where the objects go; those the robot already `placed` (a resumed session) stay
+    /// where they are.
     Plan {
         session: Box<Session>,
+        placed: Vec<Placement>,
     },
+    /// Send `send` to the robot, for a fridge the console believes is `expected`, as its
+    /// `attempt`-th plan.
     Execute {
-        plan: PlanView,
+        send: Vec<Placement>,
+        expected: Fridge,
+        attempt: u64,
     },
+    /// Plan `remaining` again from the world as the robot sees it.
+    Replan {
+        session: Box<Session>,
+        remaining: Vec<ObjectId>,
+    },
+    /// Cancel the plan, stop the robot, or reset the stop.
+    Robot(Control),
     /// Write the answers so far to the session journal.
     Journal,
     /// Stop the engine's work in progress: it reports back as failed, cancelled.
@@ -127,6 +154,8 @@ pub struct App {
     /// The language model's calls, tokens and time per role so far; `None` on the embedded
     /// engine, which calls no model.
     pub model_usage: Option<crate::usage::Usage>,
+    /// What the robot has done, and how it stands.
+    pub robot: Robot,
 }
 
 impl App {
@@ -151,6 +180,7 @@ impl App {
             ticks: 0,
             engine_time: Duration::ZERO,
             model_usage: None,
+            robot: Robot::default(),
         }
     }
 
@@ -164,14 +194,17 @@ impl App {
 
     /// Whether something is in progress (the spinner turns).
     pub fn busy(&self) -> bool {
-        matches!(self.phase, Phase::Preparing | Phase::Thinking(_) | Phase::Planning(_) | Phase::Executing { .. })
+        matches!(
+            self.phase,
+            Phase::Preparing | Phase::Thinking(_) | Phase::Planning(_) | Phase::Executing | Phase::Replanning
+        )
     }
 
-    fn say(&mut self, line: impl Into<String>) {
+    pub(super) fn say(&mut self, line: impl Into<String>) {
         self.log.push(line.into());
     }
 
-    fn fail(&mut self, what: &str, message: String) {
+    pub(super) fn fail(&mut self, what: &str, message: String) {
         self.say(format!("error: {what}: {message}"));
         self.error = Some(format!("{what}: {message}"));
     }
@@ -219,7 +252,7 @@ impl App {
             }
             None => {
                 let reason = session.stop_reason().unwrap_or(StopReason::NothingToAsk { expected_disadvantage: 0.0 });
-                let effect = Effect::Plan { session: Box::new(session.clone()) };
+                let effect = Effect::Plan { session: Box::new(session.clone()), placed: self.robot.placed.clone() };
                 let stopped = if confident(&reason) { "stopped" } else { "warning: stopped before being sure" };
                 self.say(format!("{stopped}: {reason}"));
                 self.refuse_waiting("the engine stopped asking");
@@ -272,7 +305,8 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
                     app.phase = Phase::Asking(q);
                 }
                 Phase::Planning(r) => app.phase = Phase::PlanShown(r),
-                Phase::Preparing | Phase::Executing { .. } => app.phase = Phase::Failed,
+                Phase::Preparing => app.phase = Phase::Failed,
+                Phase::Executing | Phase::Replanning => app.phase = Phase::Halted,
                 _ => {}
             }
             app.fail("background work", e);
@@ -296,12 +330,17 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             app.refuse_waiting("the answer before them failed");
             effects
         }
-        Action::Planned(Ok(plan)) => {
+        Action::Planned(Ok(mut plan)) => {
             let reason = match &app.phase {
                 Phase::Planning(r) => *r,
                 _ => return Vec::new(),
             };
             app.say(format!("plan: {} placements, {} did not fit", plan.placements.len(), plan.unplaced.len()));
+            if !app.robot.placed.is_empty() {
+                let names: Vec<&str> = app.robot.placed.iter().map(|p| app.catalog.name(p.object)).collect();
+                app.say(format!("already placed before the resume, not sent again: {}", names.join(", ")));
+                plan.placements.splice(0..0, app.robot.placed.iter().copied());
+            }
             app.plan = Some(plan);
             app.phase = Phase::PlanShown(reason);
             Vec::new()
@@ -314,28 +353,9 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             app.fail("planning", e);
             Vec::new()
         }
-        Action::RobotStep(i) => {
-            if let (Phase::Executing { done }, Some(plan)) = (&mut app.phase, &app.plan) {
-                *done = (i + 1).max(*done);
-                if let Some(p) = plan.placements.get(i) {
-                    let line = format!("robot: placed {} on the {}", app.catalog.name(p.object), p.location);
-                    app.log.push(line);
-                }
-            }
-            Vec::new()
-        }
-        Action::RobotFinished(Ok(())) => {
-            app.say("robot: every placement done");
-            app.phase = Phase::Done;
-            app.confirm_quit = false;
-            Vec::new()
-        }
-        Action::RobotFinished(Err(e)) => {
-            app.phase = Phase::Failed;
-            app.confirm_quit = false;
-            app.fail("robot", e);
-            Vec::new()
-        }
+        Action::Robot(progress) => app.robot_progress(progress),
+        Action::Replanned(result) => app.replanned(result),
+        Action::RobotControlled(control, result) => app.controlled(control, result),
         Action::JournalFailed(e) => {
             if !app.unsaved {
                 app.say(format!("warning: {e}; answers are not being saved"));
@@ -365,8 +385,9 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
             app.error = None;
             Vec::new()
         }
+        Command::Robot(c) => app.robot_command(c),
         Command::Quit => {
-            if matches!(app.phase, Phase::Executing { .. }) {
+            if matches!(app.phase, Phase::Executing | Phase::Replanning) {
                 app.confirm_quit = true;
             } else {
                 app.quit = true;
@@ -443,10 +464,8 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
                 app.say("nothing to send: no object of the plan fits");
                 return Vec::new();
             }
-            let plan = plan.clone();
-            app.say(format!("accepted: sending {} placements to the robot", plan.placements.len()));
-            app.phase = Phase::Executing { done: 0 };
-            vec![Effect::Execute { plan }]
+            app.say(format!("accepted: sending {} placements to the robot", app.rest().len()));
+            app.send_rest()
         }
     }
 }

@@ -1,6 +1,7 @@
-//! The session journal: the case and every answer, written as each is given (atomically, via a
-//! temporary file), so that `apricot tui --resume` brings a session back after a crash or a
-//! closed terminal with the same answers and so the same posterior. The case is stored by its
+//! The session journal: the case, every answer and every placement the robot finished, written
+//! as each is given or done (atomically, via a temporary file), so that `apricot tui --resume`
+//! brings a session back after a crash or a closed terminal with the same answers and so the
+//! same posterior, and never sends a placed object again. The case is stored by its
 //! absolute path and its content's hash, so a resume works from any folder and a case that
 //! changed since is reported instead of being replayed.
 
@@ -11,8 +12,9 @@ use serde::{Deserialize, Serialize};
 use super::app::Exchange;
 use crate::dataset::Case;
 use crate::dataset::format::{load_case, split_case_spec, to_json};
-use crate::fridge::Catalog;
+use crate::fridge::{Catalog, Location};
 use crate::learner::Answer;
+use crate::world::{Placement, Rect};
 
 #[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Journal {
@@ -31,6 +33,51 @@ pub struct Journal {
     /// The engine's settings (`--epsilon` and the like), so that a resume asks the same.
     #[serde(default)]
     pub engine: Vec<(String, String)>,
+    /// What the robot finished, in order: a resume plans only the rest.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub placed: Vec<Placed>,
+}
+
+/// One placement the robot finished: the object, its half-shelf and its left edge there
+/// (benchmark units; it stands on the shelf's floor).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Placed {
+    pub object: String,
+    pub location: String,
+    pub x: f64,
+}
+
+/// `placements` as the journal writes them.
+pub fn placed(catalog: &Catalog, placements: &[Placement]) -> Vec<Placed> {
+    placements
+        .iter()
+        .map(|p| Placed { object: catalog.name(p.object).into(), location: p.location.name().into(), x: p.rect.x })
+        .collect()
+}
+
+impl Journal {
+    /// The placements the robot finished, read back; an entry that does not read is named
+    /// (the journal's file, which entry, which field).
+    pub fn placements(&self, path: &Path, catalog: &Catalog) -> Result<Vec<Placement>, String> {
+        self.placed
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let at = format!("journal {}: placed[{i}]", path.display());
+                let object =
+                    catalog.id(&p.object).ok_or_else(|| format!("{at}.object: {}", catalog.unknown(&p.object)))?;
+                let location = Location::parse(&p.location)
+                    .ok_or_else(|| format!("{at}.location: '{}' is not a half-shelf", p.location))?;
+                if !(0.0..=1.0).contains(&p.x) {
+                    return Err(format!("{at}.x: {} is outside the fridge (0 to 1)", p.x));
+                }
+                let info = catalog.get(object);
+                let rect = Rect { x: p.x, y: location.shelf().floor(), w: info.width, h: info.height };
+                Ok(Placement { object, location, rect })
+            })
+            .collect()
+    }
 }
 
 /// A hash of the case's content (FNV-1a over its JSON form): it changes when the case does.
@@ -74,8 +121,8 @@ impl Target {
         Target { path, case: absolute(spec), case_hash: fingerprint(case, catalog), scenario, engine }
     }
 
-    /// Writes the answers so far.
-    pub fn write(&self, transcript: &[Exchange]) -> Result<(), String> {
+    /// Writes the answers and the robot's finished placements so far.
+    pub fn write(&self, transcript: &[Exchange], placed: Vec<Placed>) -> Result<(), String> {
         let journal = Journal {
             case: self.case.clone(),
             case_hash: Some(self.case_hash.clone()),
@@ -83,6 +130,7 @@ impl Target {
             answers: transcript.iter().map(|e| e.answer.map_or("skip", |a| a.word()).to_string()).collect(),
             questions: transcript.iter().map(|e| e.question.clone()).collect(),
             engine: self.engine.clone(),
+            placed,
         };
         let text = serde_json::to_string_pretty(&journal).map_err(|e| format!("journal: {e}"))?;
         replace("journal", &self.path, &text)
@@ -211,7 +259,7 @@ mod tests {
         let target =
             Target::new(path.clone(), "assets/benchmark-seed1.json:3", (&case, Catalog::builtin()), 0, engine.clone());
         target.check().unwrap();
-        target.write(&t).unwrap();
+        target.write(&t, Vec::new()).unwrap();
         let (j, answers) = read(&path).unwrap();
         assert!(Path::new(&j.case).is_absolute() && j.case.ends_with("assets/benchmark-seed1.json:3"), "{}", j.case);
         assert_eq!((j.case_hash, j.engine), (Some(fingerprint(&case, Catalog::builtin())), engine));

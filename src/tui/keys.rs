@@ -6,6 +6,7 @@
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 use super::app::{App, Phase};
+use super::robot::RobotCommand;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Command {
@@ -26,6 +27,8 @@ pub enum Command {
     Cancel,
     /// Prepare again, after preparing failed or was cancelled.
     Retry,
+    /// Something for the robot: cancel, e-stop, and what to do after a failure or a stop.
+    Robot(RobotCommand),
 }
 
 /// One key of a screen whose state is `S`, meaning command `C` while `active` says so.
@@ -76,6 +79,27 @@ fn working(app: &App) -> bool {
 fn prepare_failed(app: &App) -> bool {
     matches!(app.phase, Phase::Failed) && app.session.is_none() && visible(app)
 }
+/// The robot is carrying out a plan.
+fn executing(app: &App) -> bool {
+    matches!(app.phase, Phase::Executing) && visible(app)
+}
+/// The emergency stop works whenever the robot has a plan, over any box on screen, and needs
+/// no confirmation.
+fn can_estop(app: &App) -> bool {
+    !app.robot.estopped
+        && matches!(app.phase, Phase::Executing | Phase::Replanning | Phase::ActionFailed { .. } | Phase::Halted)
+}
+fn estopped(app: &App) -> bool {
+    app.robot.estopped && matches!(app.phase, Phase::Halted) && visible(app)
+}
+/// An action failed: the operator chooses what happens to it.
+fn action_failed(app: &App) -> bool {
+    matches!(app.phase, Phase::ActionFailed { .. }) && visible(app)
+}
+/// The robot stopped before the plan's end and may go on.
+fn halted(app: &App) -> bool {
+    matches!(app.phase, Phase::Halted) && !app.robot.estopped && !app.rest().is_empty() && visible(app)
+}
 fn always(_: &App) -> bool {
     true
 }
@@ -88,6 +112,14 @@ fn overlay(app: &App) -> bool {
 
 /// Every key the console knows.
 pub const KEYS: &[Binding<App, Command>] = &[
+    Binding {
+        key: KeyCode::Char('e'),
+        label: "e",
+        command: Command::Robot(RobotCommand::Estop),
+        hint: "E-STOP",
+        does: "emergency stop, at once (no confirmation)",
+        active: can_estop,
+    },
     Binding {
         key: KeyCode::Char('y'),
         label: "y",
@@ -143,6 +175,54 @@ pub const KEYS: &[Binding<App, Command>] = &[
         hint: "retry",
         does: "prepare again after it failed",
         active: prepare_failed,
+    },
+    Binding {
+        key: KeyCode::Char('c'),
+        label: "c",
+        command: Command::Robot(RobotCommand::Cancel),
+        hint: "cancel plan",
+        does: "cancel the robot's plan after this action",
+        active: executing,
+    },
+    Binding {
+        key: KeyCode::Char('r'),
+        label: "r",
+        command: Command::Robot(RobotCommand::Retry),
+        hint: "retry it",
+        does: "after a failed action: try it again",
+        active: action_failed,
+    },
+    Binding {
+        key: KeyCode::Char('p'),
+        label: "p",
+        command: Command::Robot(RobotCommand::Replan),
+        hint: "replan",
+        does: "after a failed action: replan the rest",
+        active: action_failed,
+    },
+    Binding {
+        key: KeyCode::Char('s'),
+        label: "s",
+        command: Command::Robot(RobotCommand::Skip),
+        hint: "skip it",
+        does: "after a failed action: skip that object",
+        active: action_failed,
+    },
+    Binding {
+        key: KeyCode::Char('a'),
+        label: "a",
+        command: Command::Robot(RobotCommand::Continue),
+        hint: "send the rest",
+        does: "after a stop: send the rest of the plan",
+        active: halted,
+    },
+    Binding {
+        key: KeyCode::Char('o'),
+        label: "o",
+        command: Command::Robot(RobotCommand::Reset),
+        hint: "reset stop",
+        does: "reset the emergency stop",
+        active: estopped,
     },
     Binding {
         key: KeyCode::Char('?'),

@@ -1,6 +1,7 @@
 //! The operator console. `run` owns the terminal: one loop over key events, the results of
 //! background work and a tick, redrawing only when something changed. The state and its update
-//! live in `app`, the keys in `keys`, the drawing in `view`, the colours in `theme`. `--plain`
+//! live in `app` (the robot's closed loop in `robot`), the keys in `keys`, the drawing in `view`,
+//! the colours in `theme`; the `Worker` runs the effects' work, the `Runner` starts it. `--plain`
 //! (or no terminal) runs the same state machine line by line, for screen readers and logs.
 
 pub mod ahead;
@@ -10,6 +11,7 @@ pub mod editor;
 pub mod journal;
 pub mod keys;
 pub mod picker;
+pub mod robot;
 pub mod screen;
 pub mod theme;
 pub mod view;
@@ -25,6 +27,8 @@ use futures::future::BoxFuture;
 use tokio::sync::mpsc;
 use tokio_util::sync::CancellationToken;
 
+use crate::bridge::RobotBridge;
+use crate::bridge::link::Fridge;
 use crate::dataset::Case;
 use crate::fridge::Catalog;
 use crate::learner::{LearnerConfig, Session};
@@ -32,6 +36,7 @@ use crate::reasoner::chosen::Chosen;
 use crate::reasoner::{Context, Reasoner};
 use crate::world::{Fridge2D, World, refine};
 use app::{Action, App, Effect, PlanView};
+use robot::Control;
 use theme::Theme;
 
 /// The operator pressed Ctrl-C: the program ends as an interrupted one does (status 130).
@@ -70,6 +75,8 @@ pub struct Options {
     pub robot_step: Duration,
     /// The robot the plan goes to (`--robot`): the simulator, or a bridge's address.
     pub robot: crate::bridge::link::Target,
+    /// What the robot had finished before (from `--resume`): never sent again.
+    pub placed: Vec<crate::world::Placement>,
 }
 
 const TICK: Duration = Duration::from_millis(250);
@@ -80,6 +87,7 @@ pub async fn run(opts: Options) -> Result<()> {
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
         .with_context(|| format!("case {}: scenario {}", opts.case.id, opts.scenario))?;
     let mut app = App::new(opts.case.clone(), opts.scenario, catalog, world);
+    app.robot.placed = opts.placed.clone();
     let journal = journal::Target::new(
         opts.journal.clone(),
         &opts.case_spec,
@@ -98,11 +106,8 @@ pub async fn run(opts: Options) -> Result<()> {
     let worker =
         Worker::new(opts.reasoner.clone(), opts.learner, catalog, opts.case.clone(), opts.scenario, opts.robot_step)
             .with_robot(opts.robot.clone());
-    if opts.plain {
-        plain(&mut app, &worker, &journal).await
-    } else {
-        console(&mut app, &worker, &journal, &opts.theme).await
-    }
+    let mut runner = Runner::new(worker, Some(journal));
+    if opts.plain { plain(&mut app, &mut runner).await } else { console(&mut app, &mut runner, &opts.theme).await }
 }
 
 /// Runs the effects' work. Every piece of work owns what it needs, so it can run as a task.
@@ -115,6 +120,10 @@ pub struct Worker {
     scenario: usize,
     robot_step: Duration,
     robot: crate::bridge::link::Target,
+    /// The bridge, once connected (the simulator in process lives as long as the console).
+    bridge: Arc<Mutex<Option<Arc<dyn RobotBridge>>>>,
+    /// The id of the plan the robot was last given, for cancel.
+    current: Arc<Mutex<Option<String>>>,
     /// Cancels the engine work in progress; replaced by a fresh one each time it is used.
     cancel: Arc<Mutex<CancellationToken>>,
 }
@@ -132,12 +141,40 @@ impl Worker {
         robot_step: Duration,
     ) -> Worker {
         let robot = crate::bridge::link::Target::Sim;
-        Worker { reasoner, learner, catalog, case, scenario, robot_step, robot, cancel: Arc::default() }
+        Worker {
+            reasoner,
+            learner,
+            catalog,
+            case,
+            scenario,
+            robot_step,
+            robot,
+            bridge: Arc::default(),
+            current: Arc::default(),
+            cancel: Arc::default(),
+        }
     }
 
     /// The same worker, sending plans to `robot`.
     pub fn with_robot(self, robot: crate::bridge::link::Target) -> Worker {
-        Worker { robot, ..self }
+        Worker { robot, bridge: Arc::default(), ..self }
+    }
+
+    /// The same worker, sending plans to `bridge` (any `RobotBridge`: tests give their own).
+    pub fn with_bridge(self, bridge: Arc<dyn RobotBridge>) -> Worker {
+        Worker { bridge: Arc::new(Mutex::new(Some(bridge))), ..self }
+    }
+
+    /// The bridge, connected the first time it is needed: a simulator starts before `start`.
+    fn bridge(&self, start: &Fridge) -> Result<Arc<dyn RobotBridge>, String> {
+        let mut held =
+            self.bridge.lock().map_err(|_| "the robot's connection was lost (a task panicked)".to_string())?;
+        if let Some(b) = held.as_ref() {
+            return Ok(b.clone());
+        }
+        let b = self.robot.connect(self.catalog, &start.scenario(), self.robot_step)?;
+        *held = Some(b.clone());
+        Ok(b)
     }
 
     /// Stops the engine work in progress (its requests are dropped); later work runs as usual.
@@ -157,8 +194,13 @@ impl Worker {
             Effect::Answer { session, question, answer } => {
                 (Box::pin(self.answer(*session, question, answer)), Action::Answered(Err(CANCELLED.into())))
             }
-            Effect::Plan { session } => (Box::pin(self.plan(*session)), Action::Planned(Err(CANCELLED.into()))),
-            Effect::Execute { .. } | Effect::Journal | Effect::Cancel => return None,
+            Effect::Plan { session, placed } => {
+                (Box::pin(self.plan(*session, placed)), Action::Planned(Err(CANCELLED.into())))
+            }
+            Effect::Replan { session, remaining } => {
+                (Box::pin(self.replan(*session, remaining)), Action::Replanned(Err(CANCELLED.into())))
+            }
+            Effect::Execute { .. } | Effect::Robot(_) | Effect::Journal | Effect::Cancel => return None,
         };
         Some(tokio::select! {
             done = work => done,
@@ -185,85 +227,196 @@ impl Worker {
         )
     }
 
-    async fn plan(&self, session: Session) -> Action {
+    /// The plan for the scenario; with placements the robot already finished (a resumed
+    /// session), the plan for the rest, in the fridge that holds them.
+    async fn plan(&self, session: Session, placed: Vec<crate::world::Placement>) -> Action {
         let ctx = self.ctx();
         let preference = session.outcome().preference;
         let result = async {
-            let world = World::from_state(Fridge2D::benchmark(), ctx.catalog, &ctx.scenario.initial)
+            let mut world = World::from_state(Fridge2D::benchmark(), ctx.catalog, &ctx.scenario.initial)
                 .map_err(|e| e.to_string())?;
-            let r = refine::plan_and_ground(&self.reasoner, ctx, &preference, &world, refine::ATTEMPTS)
-                .await
-                .map_err(|e| e.to_string())?;
-            Ok(PlanView { placements: r.grounded.placements, unplaced: r.grounded.unplaced })
+            if placed.is_empty() {
+                let r = refine::plan_and_ground(&self.reasoner, ctx, &preference, &world, refine::ATTEMPTS)
+                    .await
+                    .map_err(|e| e.to_string())?;
+                return Ok(PlanView { placements: r.grounded.placements, unplaced: r.grounded.unplaced });
+            }
+            world.placed.extend(placed.iter().copied());
+            let rest: Vec<_> = ctx
+                .scenario
+                .objects_to_put_away
+                .iter()
+                .copied()
+                .filter(|&o| !placed.iter().any(|p| p.object == o))
+                .collect();
+            self.plan_in(&preference, &world, &rest).await
         };
         Action::Planned(result.await)
     }
 
-    /// The plan to the robot through its bridge (`bridge::link`), each placement reported as it
-    /// is done, then the end: every placement, or why not.
-    async fn execute(&self, plan: PlanView, tx: mpsc::UnboundedSender<Action>) {
-        use crate::bridge::link::{Progress, execute};
-        let send = |p: Progress| {
-            tx.send(match p {
-                Progress::Placed(i) => Action::RobotStep(i),
-                Progress::Finished(end) => Action::RobotFinished(end),
-            })
-            .is_ok()
+    /// The plan for `remaining` in `world`, by the planner the console always uses.
+    async fn plan_in(
+        &self,
+        preference: &crate::preference::Preference,
+        world: &World,
+        remaining: &[crate::fridge::ObjectId],
+    ) -> Result<PlanView, String> {
+        let (_, r) = crate::world::replan::replan(
+            &self.reasoner,
+            self.catalog,
+            &self.case.demonstrations,
+            preference,
+            &world.state(),
+            remaining,
+        )
+        .await
+        .map_err(|e| e.to_string())?;
+        Ok(PlanView { placements: r.grounded.placements, unplaced: r.grounded.unplaced })
+    }
+
+    /// The rest made again from the world as the robot sees it now: those of `remaining` still
+    /// on its counter, in the fridge it shows.
+    async fn replan(&self, session: Session, remaining: Vec<crate::fridge::ObjectId>) -> Action {
+        let result = async {
+            let bridge = self.bridge(&Fridge::default())?;
+            let fridge = crate::world::fridge3d::Fridge3D::builtin().map_err(|e| e.to_string())?;
+            let view = bridge.world().await.map_err(|e| e.to_string())?;
+            let seen = Fridge::observed(&view, &fridge, self.catalog)?;
+            let left: Vec<_> = remaining.into_iter().filter(|o| seen.counter.contains(o)).collect();
+            let world = World { fridge: Fridge2D::benchmark(), placed: seen.placed.clone() };
+            let plan = self.plan_in(&session.outcome().preference, &world, &left).await?;
+            Ok((seen, plan))
         };
-        match self.robot.connect(self.catalog, &self.case.scenarios[self.scenario], self.robot_step) {
-            Ok(bridge) => execute(&*bridge, self.catalog, &plan.placements, send).await,
-            Err(e) => drop(send(Progress::Finished(Err(e)))),
+        Action::Replanned(result.await)
+    }
+
+    /// Part of the plan to the robot through its bridge (`bridge::link`), reported as it
+    /// happens until its end.
+    async fn execute(
+        &self,
+        send: Vec<crate::world::Placement>,
+        expected: Fridge,
+        attempt: u64,
+        tx: mpsc::UnboundedSender<Action>,
+    ) {
+        use crate::bridge::link::{Outcome, Progress, execute};
+        let report = |p: Progress| {
+            if let (Progress::Submitted(id), Ok(mut current)) = (&p, self.current.lock()) {
+                *current = Some(id.clone());
+            }
+            tx.send(Action::Robot(p)).is_ok()
+        };
+        match self.bridge(&expected) {
+            Ok(bridge) => execute(&*bridge, self.catalog, &expected, &send, attempt, report).await,
+            Err(e) => drop(report(Progress::Finished(Outcome::Lost(e)))),
         }
+    }
+
+    /// Cancel, e-stop or reset, sent to the bridge.
+    async fn control(&self, control: Control) -> Action {
+        let result = async {
+            let bridge = self.bridge(&Fridge::default())?;
+            let say = |e: crate::bridge::BridgeError| e.to_string();
+            match control {
+                Control::Cancel => {
+                    let id = self.current.lock().ok().and_then(|c| c.clone()).ok_or("no plan was sent yet")?;
+                    bridge.cancel(id).await.map(drop).map_err(say)
+                }
+                Control::Estop => bridge.estop().await.map_err(say),
+                Control::Reset => bridge.reset().await.map_err(say),
+            }
+        };
+        Action::RobotControlled(control, result.await)
     }
 }
 
-/// Starts each effect as a task that reports back on `tx` (a task that dies reports that too);
-/// the journal is written at once.
-fn start(
-    effects: Vec<Effect>,
-    app: &App,
-    worker: &Worker,
-    journal: &journal::Target,
-    tx: &mpsc::UnboundedSender<Action>,
-) {
-    for effect in effects {
-        let (w, tx) = (worker.clone(), tx.clone());
-        match effect {
-            Effect::Prepare | Effect::Answer { .. } | Effect::Plan { .. } => {
-                let report = tx.clone();
-                let task = tokio::spawn(async move {
-                    let began = std::time::Instant::now();
-                    if let Some(a) = w.perform(effect).await {
-                        let _ = report.send(Action::EngineTime(began.elapsed()));
-                        if let Some(llm) = w.reasoner.llm() {
-                            let _ = report.send(Action::ModelUsage(llm.usage()));
+/// Starts the effects' work and hands its results back: the console's loops and tests that
+/// drive the console without a terminal share it.
+pub struct Runner {
+    pub worker: Worker,
+    journal: Option<journal::Target>,
+    tx: mpsc::UnboundedSender<Action>,
+    rx: mpsc::UnboundedReceiver<Action>,
+}
+
+impl Runner {
+    /// `journal`: where the session is written (None: nowhere, for tests).
+    pub fn new(worker: Worker, journal: Option<journal::Target>) -> Runner {
+        let (tx, rx) = mpsc::unbounded_channel();
+        Runner { worker, journal, tx, rx }
+    }
+
+    /// Starts each effect as a task that reports back (a task that dies reports that too); the
+    /// journal is written at once.
+    pub fn start(&self, effects: Vec<Effect>, app: &App) {
+        for effect in effects {
+            let (w, tx) = (self.worker.clone(), self.tx.clone());
+            match effect {
+                Effect::Prepare | Effect::Answer { .. } | Effect::Plan { .. } | Effect::Replan { .. } => {
+                    let report = tx.clone();
+                    let task = tokio::spawn(async move {
+                        let began = std::time::Instant::now();
+                        if let Some(a) = w.perform(effect).await {
+                            let _ = report.send(Action::EngineTime(began.elapsed()));
+                            if let Some(llm) = w.reasoner.llm() {
+                                let _ = report.send(Action::ModelUsage(llm.usage()));
+                            }
+                            let _ = report.send(a);
                         }
-                        let _ = report.send(a);
+                    });
+                    tokio::spawn(async move {
+                        if let Err(e) = task.await {
+                            let _ = tx.send(Action::WorkFailed(e.to_string()));
+                        }
+                    });
+                }
+                Effect::Cancel => self.worker.cancel(),
+                Effect::Execute { send, expected, attempt } => {
+                    tokio::spawn(async move { w.execute(send, expected, attempt, tx).await });
+                }
+                Effect::Robot(control) => {
+                    tokio::spawn(async move { drop(tx.send(w.control(control).await)) });
+                }
+                Effect::Journal => {
+                    let Some(journal) = &self.journal else { continue };
+                    match journal.write(&app.transcript, journal::placed(app.catalog, &app.robot.placed)) {
+                        Err(e) => drop(self.tx.send(Action::JournalFailed(e))),
+                        Ok(()) if app.unsaved => drop(self.tx.send(Action::JournalSaved)),
+                        Ok(()) => {}
                     }
-                });
-                tokio::spawn(async move {
-                    if let Err(e) = task.await {
-                        let _ = tx.send(Action::WorkFailed(e.to_string()));
-                    }
-                });
+                }
             }
-            Effect::Cancel => worker.cancel(),
-            Effect::Execute { plan } => {
-                tokio::spawn(async move { w.execute(plan, tx).await });
-            }
-            Effect::Journal => match journal.write(&app.transcript) {
-                Err(e) => drop(tx.send(Action::JournalFailed(e))),
-                Ok(()) if app.unsaved => drop(tx.send(Action::JournalSaved)),
-                Ok(()) => {}
-            },
+        }
+    }
+
+    /// Applies `action` and starts the work it leads to.
+    pub fn apply(&self, app: &mut App, action: Action) {
+        let effects = app::update(app, action);
+        self.start(effects, app);
+    }
+
+    /// The next result of background work (None: no work can report any more).
+    pub async fn next(&mut self) -> Option<Action> {
+        self.rx.recv().await
+    }
+
+    /// A result already back, if any.
+    fn ready(&mut self) -> Option<Action> {
+        self.rx.try_recv().ok()
+    }
+
+    /// Applies results as they come until `done` holds for the state.
+    pub async fn until(&mut self, app: &mut App, done: impl Fn(&App) -> bool) {
+        while !done(app) {
+            let Some(a) = self.next().await else { return };
+            self.apply(app, a);
         }
     }
 }
 
-async fn console(app: &mut App, worker: &Worker, journal: &journal::Target, theme: &Theme) -> Result<()> {
+async fn console(app: &mut App, runner: &mut Runner, theme: &Theme) -> Result<()> {
     let mut terminal = ratatui::init();
-    let (tx, mut rx) = mpsc::unbounded_channel();
-    start(vec![Effect::Prepare], app, worker, journal, &tx);
+    runner.start(vec![Effect::Prepare], app);
     let mut events = EventStream::new();
     let mut ticks = tokio::time::interval(TICK);
     // The tick only turns the spinner: after an idle spell it must not fire the missed ones.
@@ -285,12 +438,11 @@ async fn console(app: &mut App, worker: &Worker, journal: &journal::Target, them
                     Event::Resize(..) => { dirty = true; None }
                     _ => None,
                 },
-                Some(a) = rx.recv() => Some(a),
+                Some(a) = runner.next() => Some(a),
                 _ = ticks.tick(), if app.busy() => Some(Action::Tick),
             };
             if let Some(a) = action {
-                let effects = app::update(app, a);
-                start(effects, app, worker, journal, &tx);
+                runner.apply(app, a);
                 logged = trace_new_lines(app, logged);
                 dirty = true;
             }
@@ -325,31 +477,39 @@ fn trace_new_lines(app: &App, from: usize) -> usize {
 }
 
 /// The line-oriented console: the same states and keys, printed and read a line at a time.
-async fn plain(app: &mut App, worker: &Worker, journal: &journal::Target) -> Result<()> {
+async fn plain(app: &mut App, runner: &mut Runner) -> Result<()> {
     use tokio::io::{AsyncBufReadExt, BufReader};
-    let (tx, mut rx) = mpsc::unbounded_channel();
     let mut input = BufReader::new(tokio::io::stdin()).lines();
     let mut printed = 0;
-    start(vec![Effect::Prepare], app, worker, journal, &tx);
+    runner.start(vec![Effect::Prepare], app);
     loop {
         // What has already come back (a journal that failed, say) is taken in before anything
         // is printed or asked.
-        while let Ok(a) = rx.try_recv() {
-            let effects = app::update(app, a);
-            start(effects, app, worker, journal, &tx);
+        while let Some(a) = runner.ready() {
+            runner.apply(app, a);
         }
         for line in &app.log[printed..] {
             println!("{line}");
         }
         printed = trace_new_lines(app, printed);
+        // The robot waiting for the operator has said what went wrong in the log; there is no
+        // box to close here.
+        let robot_waits = matches!(app.phase, app::Phase::Halted | app::Phase::ActionFailed { .. });
+        if robot_waits {
+            app.error = None;
+        }
         if app.quit || matches!(app.phase, app::Phase::Done) || app.error.is_some() {
             return app.error.clone().map_or(Ok(()), |e| Err(anyhow::anyhow!(e)));
         }
-        // The robot's work is watched, not interrupted: input is read only when a question or
-        // the plan waits.
-        let waiting = matches!(app.phase, app::Phase::Asking(_) | app::Phase::PlanShown(_));
+        // The robot's work is watched, not interrupted: input is read only when a question, the
+        // plan or the robot waits.
+        let waiting = robot_waits || matches!(app.phase, app::Phase::Asking(_) | app::Phase::PlanShown(_));
         let action = if waiting {
-            if let (app::Phase::Asking(q), Some(s)) = (&app.phase, &app.session) {
+            if let app::Phase::ActionFailed { message, .. } = &app.phase {
+                println!("the robot could not place {message}: {}", keys::prompt(app));
+            } else if matches!(app.phase, app::Phase::Halted) {
+                println!("the robot stopped: {}", keys::prompt(app));
+            } else if let (app::Phase::Asking(q), Some(s)) = (&app.phase, &app.session) {
                 // What the candidates panel shows, in words: the asked category's leading groups.
                 let f = s.questions[*q].factor;
                 let top: Vec<String> =
@@ -380,11 +540,10 @@ async fn plain(app: &mut App, worker: &Worker, journal: &journal::Target) -> Res
                 }
             }
         } else {
-            rx.recv().await
+            runner.next().await
         };
         if let Some(a) = action {
-            let effects = app::update(app, a);
-            start(effects, app, worker, journal, &tx);
+            runner.apply(app, a);
         }
     }
 }

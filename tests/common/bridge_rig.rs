@@ -202,17 +202,22 @@ impl Served {
         format!("http://{}", self.proxy.addr)
     }
 
-    /// A POST to a simulator endpoint, which must succeed.
+    /// A POST to a simulator endpoint, which must succeed. Right after a `cut` the rig's own
+    /// pooled connection is dead too: a request that could not be sent goes once more.
     async fn sim(&self, path: &str, body: String) {
-        let r = self
-            .http
-            .post(format!("{}{path}", self.url()))
-            .bearer_auth(TOKEN)
-            .header("content-type", "application/json")
-            .body(body)
-            .send()
-            .await
-            .unwrap();
+        let send = || {
+            self.http
+                .post(format!("{}{path}", self.url()))
+                .bearer_auth(TOKEN)
+                .header("content-type", "application/json")
+                .body(body.clone())
+                .send()
+        };
+        let r = match send().await {
+            Ok(r) => r,
+            Err(e) if e.is_request() => send().await.unwrap(),
+            Err(e) => panic!("{path}: {e}"),
+        };
         assert!(r.status().is_success(), "{path}: {}", r.text().await.unwrap());
     }
 }

@@ -108,7 +108,11 @@ fn stage(app: &App) -> (String, bool) {
         Phase::Thinking(_) => ("updating beliefs".into(), true),
         Phase::Planning(_) => ("planning".into(), true),
         Phase::PlanShown(_) => ("plan ready".into(), false),
-        Phase::Executing { done } => (format!("robot working ({done} done)"), true),
+        Phase::Executing => (format!("robot working ({} done)", app.placed_count()), true),
+        Phase::Replanning => ("replanning".into(), true),
+        Phase::ActionFailed { .. } => ("action failed".into(), false),
+        Phase::Halted if app.robot.estopped => ("E-STOPPED".into(), false),
+        Phase::Halted => ("robot stopped".into(), false),
         Phase::Done => ("done".into(), false),
         Phase::Failed => ("stopped by an error".into(), false),
     }
@@ -198,10 +202,7 @@ fn error(frame: &mut Frame, area: Rect, message: &str, theme: &Theme) {
 /// Asks whether to quit while the robot works; the robot's progress goes on under it.
 fn confirm_quit(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
-    let done = match app.phase {
-        Phase::Executing { done } => done,
-        _ => total,
-    };
+    let done = app.placed_count();
     let text = [
         Line::from(Span::styled(
             format!("The robot has placed {done} of {total} objects; quitting stops it where it is."),

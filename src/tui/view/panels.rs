@@ -11,6 +11,7 @@ use super::{SPINNER, short, show};
 use crate::fridge::{Category, Location};
 use crate::tui::app::{App, Phase, confident};
 use crate::tui::keys::{self, Command};
+use crate::tui::robot::RobotCommand;
 use crate::tui::theme::Theme;
 
 /// Each demonstration's fridge after, per half-shelf; `+` marks what the person put away, so
@@ -202,13 +203,52 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
                 Some(Line::from(Span::styled(next, theme.dim()))),
             )
         }
-        (Phase::Executing { done }, _) => {
+        (Phase::Executing | Phase::Replanning, _) => {
             let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
-            (
-                "Robot".to_string(),
-                vec![Line::from(Span::styled(format!("placing: {done} of {total} done"), theme.accent()))],
-                None,
-            )
+            let done = app.placed_count();
+            let doing = match (&app.phase, app.robot.running) {
+                (Phase::Replanning, _) => {
+                    format!("{done} of {total} placed; planning the rest again from the fridge as it is…")
+                }
+                (_, Some(o)) => format!("placing {}: {done} of {total} done", app.catalog.name(o)),
+                _ => format!("placing: {done} of {total} done"),
+            };
+            let keys = keys::offered(app, &[Command::Robot(RobotCommand::Cancel), Command::Robot(RobotCommand::Estop)]);
+            ("Robot".to_string(), vec![Line::from(Span::styled(doing, theme.accent()))], Some(dim(keys, theme)))
+        }
+        (Phase::ActionFailed { message, .. }, _) => (
+            "Action failed".to_string(),
+            vec![Line::from(Span::styled(format!("✗ the robot could not place {message}"), theme.error()))],
+            Some(dim(
+                keys::offered(
+                    app,
+                    &[
+                        Command::Robot(RobotCommand::Retry),
+                        Command::Robot(RobotCommand::Replan),
+                        Command::Robot(RobotCommand::Skip),
+                        Command::Robot(RobotCommand::Estop),
+                    ],
+                ),
+                theme,
+            )),
+        ),
+        (Phase::Halted, _) => {
+            let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
+            let placed = format!("{} of {total} placed", app.placed_count());
+            let text = if app.robot.estopped {
+                Span::styled(
+                    format!("■ EMERGENCY STOP: the robot stays still until the stop is reset ({placed})"),
+                    theme.error(),
+                )
+            } else {
+                let why = app.robot.halted.as_deref().unwrap_or("stopped");
+                Span::styled(format!("■ the robot stopped: {why} ({placed})"), theme.accent())
+            };
+            let keys = keys::offered(
+                app,
+                &[Command::Robot(RobotCommand::Reset), Command::Robot(RobotCommand::Continue), Command::Quit],
+            );
+            ("Robot stopped".to_string(), vec![Line::from(text)], Some(dim(keys, theme)))
         }
         (Phase::Done, _) => {
             let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
@@ -242,6 +282,11 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
         }
     }
     (title, lines)
+}
+
+/// The keys offered under a panel's text.
+fn dim(text: String, theme: &Theme) -> Line<'static> {
+    Line::from(Span::styled(text, theme.dim()))
 }
 
 /// The question's text; one about several categories shows each part on a line of its own.

@@ -1,6 +1,8 @@
 //! The shelf map: the fridge's three shelves drawn to scale in characters, the objects already
 //! in it, the planned placements at their positions (reversed until the robot has placed them,
-//! then underlined), coloured and filled by category with a legend; and the plan as a list.
+//! then underlined; the one in progress in the accent), coloured and filled by category with a
+//! legend, and the robot's progress in the title; and the plan as a list (✓ placed, … in
+//! progress, ✗ failed, – skipped).
 
 use ratatui::Frame;
 use ratatui::layout::Rect;
@@ -17,9 +19,21 @@ use crate::world::Placement;
 /// How far the robot has got: placements before this index are in the fridge.
 fn done(app: &App) -> usize {
     match app.phase {
-        Phase::Executing { done } => done,
         Phase::Done => usize::MAX,
-        _ => 0,
+        _ => app.placed_count(),
+    }
+}
+
+/// The map's title: with the robot's progress once it has a plan.
+fn title(app: &App) -> String {
+    let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
+    let placed = app.placed_count().min(total);
+    let now = app.robot.running.map(|o| format!(", placing {}", app.catalog.name(o)));
+    match app.phase {
+        Phase::Executing | Phase::Replanning | Phase::ActionFailed { .. } | Phase::Halted | Phase::Done => {
+            format!("Shelf map: {placed} of {total} placed{}", now.unwrap_or_default())
+        }
+        _ => "Shelf map".to_string(),
     }
 }
 
@@ -61,6 +75,8 @@ pub fn map(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         let base = theme.category(catalog.category(p.object));
         let style = if i < done {
             base.add_modifier(Modifier::UNDERLINED | Modifier::BOLD)
+        } else if app.robot.running == Some(p.object) {
+            theme.accent().add_modifier(Modifier::REVERSED | Modifier::BOLD)
         } else {
             base.add_modifier(Modifier::REVERSED)
         };
@@ -74,7 +90,7 @@ pub fn map(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     }
     let room = (area.height.saturating_sub(2) as usize).saturating_sub(lines.len());
     lines.extend(legend(inner_w, room, &[("planned", Modifier::REVERSED), ("placed", Modifier::UNDERLINED)], theme));
-    show(frame, area, "Shelf map", lines, Overflow::Wrap, theme);
+    show(frame, area, &title(app), lines, Overflow::Wrap, theme);
 }
 
 /// The three shelves drawn to scale in `width` cells, top first, each over its named floor:
@@ -167,12 +183,11 @@ pub fn plan_list(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let mark = if i < done {
-                "✓"
-            } else if i == done && matches!(app.phase, Phase::Executing { .. }) {
-                "…"
-            } else {
-                " "
+            let mark = match &app.phase {
+                _ if i < done => "✓",
+                Phase::Executing if app.robot.running == Some(p.object) => "…",
+                Phase::ActionFailed { object, .. } if *object == p.object => "✗",
+                _ => " ",
             };
             let row = |place: &str| {
                 Line::from(vec![
@@ -189,6 +204,10 @@ pub fn plan_list(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         .collect();
     for &o in &plan.unplaced {
         lines.push(Line::from(Span::styled(format!("✗ {}: did not fit", app.catalog.name(o)), theme.error())));
+    }
+    for &o in &app.robot.skipped {
+        lines
+            .push(Line::from(Span::styled(format!("– {}: skipped, on the counter", app.catalog.name(o)), theme.dim())));
     }
     show(frame, area, "Plan", lines, Overflow::Cut, theme);
 }

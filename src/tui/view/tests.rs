@@ -10,11 +10,12 @@ use ratatui::buffer::Buffer;
 use ratatui::style::{Color, Modifier};
 
 use super::draw;
+use crate::bridge::link::{Outcome, Progress};
 use crate::dataset::format::parse;
 use crate::fridge::Catalog;
 use crate::learner::LearnerConfig;
 use crate::reasoner::embedded::Embedded;
-use crate::tui::app::{Action, App, Effect, Phase, update};
+use crate::tui::app::{Action, App, Effect, Phase, PlanView, update};
 use crate::tui::keys::Command;
 use crate::tui::theme::Theme;
 use crate::tui::{Worker, settle};
@@ -64,6 +65,14 @@ fn stopped() -> App {
         futures::executor::block_on(crate::bench::console::plan_shown(bundled_case(), Catalog::builtin())).unwrap();
     assert!(matches!(app.phase, Phase::PlanShown(_)), "{:?}", app.phase);
     app
+}
+
+/// The robot places everything sent and says the plan is done.
+fn finish(app: &mut App) {
+    for i in 0..app.robot.sent.len() {
+        update(app, Action::Robot(Progress::Placed(i)));
+    }
+    update(app, Action::Robot(Progress::Finished(Outcome::Done)));
 }
 
 fn render(app: &App, theme: &Theme, (w, h): (u16, u16)) -> Terminal<TestBackend> {
@@ -136,15 +145,11 @@ fn plan_shown() {
 fn executing_and_done() {
     let mut app = stopped();
     press(&mut app, Command::Accept);
-    assert!(matches!(app.phase, Phase::Executing { done: 0 }));
-    update(&mut app, Action::RobotStep(0));
-    update(&mut app, Action::RobotStep(1));
+    assert!(matches!(app.phase, Phase::Executing));
+    update(&mut app, Action::Robot(Progress::Placed(0)));
+    update(&mut app, Action::Robot(Progress::Placed(1)));
     snapshot("executing", &app);
-    let n = app.plan.as_ref().unwrap().placements.len();
-    for i in 2..n {
-        update(&mut app, Action::RobotStep(i));
-    }
-    update(&mut app, Action::RobotFinished(Ok(())));
+    finish(&mut app);
     assert_eq!(app.phase, Phase::Done);
     snapshot("done", &app);
 }
@@ -230,7 +235,7 @@ fn planned_objects_are_reversed_and_placed_ones_underlined_in_their_category_col
         let buf = t.backend().buffer().clone();
         // The name on the map (left panel), not in the plan list.
         let rows = text_rows(&buf);
-        let map_start = rows.iter().position(|r| r.contains(" Shelf map ")).unwrap();
+        let map_start = rows.iter().position(|r| r.contains(" Shelf map")).unwrap();
         let (x, y) = (map_start..rows.len())
             .find_map(|y| {
                 rows[y].find(&name).filter(|&x| x < 70).map(|x| (rows[y][..x].chars().count() as u16, y as u16))
@@ -242,7 +247,7 @@ fn planned_objects_are_reversed_and_placed_ones_underlined_in_their_category_col
     assert_eq!(shown.fg, colour);
     assert!(shown.modifier.contains(Modifier::REVERSED));
     press(&mut app, Command::Accept);
-    update(&mut app, Action::RobotStep(0));
+    update(&mut app, Action::Robot(Progress::Placed(0)));
     let placed = cell(&app);
     assert!(placed.modifier.contains(Modifier::UNDERLINED) && !placed.modifier.contains(Modifier::REVERSED));
 }
@@ -298,7 +303,7 @@ fn keys_only_act_where_they_make_sense() {
     let mut app = stopped();
     press(&mut app, Command::Accept);
     press(&mut app, Command::Quit);
-    update(&mut app, Action::RobotFinished(Ok(())));
+    finish(&mut app);
     assert!(!app.confirm_quit && app.phase == Phase::Done);
 }
 
@@ -496,7 +501,7 @@ fn quitting_while_the_robot_works_asks_in_a_box_with_its_own_keys() {
     assert!(!app.quit);
     // The robot goes on working and logging; the question stays on screen.
     for i in 0..3 {
-        update(&mut app, Action::RobotStep(i));
+        update(&mut app, Action::Robot(Progress::Placed(i)));
     }
     let theme = Theme::builtin("default").unwrap();
     for size in SIZES {
@@ -663,4 +668,101 @@ fn the_worker_drops_work_in_progress_when_cancelled_and_later_work_runs() {
 
 fn key(c: char) -> crossterm::event::KeyEvent {
     crossterm::event::KeyEvent::new(crossterm::event::KeyCode::Char(c), crossterm::event::KeyModifiers::NONE)
+}
+
+/// Accepted, and the robot has placed the plan's first `n` objects.
+fn placing(n: usize) -> App {
+    let mut app = stopped();
+    press(&mut app, Command::Accept);
+    for i in 0..n {
+        update(&mut app, Action::Robot(Progress::Started(i)));
+        update(&mut app, Action::Robot(Progress::Placed(i)));
+    }
+    app
+}
+
+#[test]
+fn a_failed_action_offers_retry_replan_and_skip_and_each_does_what_it_says() {
+    use crate::bridge::Failure;
+    use crate::tui::keys::command_for;
+    use crate::tui::robot::RobotCommand;
+    let mut app = placing(1);
+    update(&mut app, Action::Robot(Progress::Started(1)));
+    let second = app.robot.sent[1].object;
+    let why = Failure::new("grasp-failed", "the gripper closed on nothing: it is still on the counter");
+    update(&mut app, Action::Robot(Progress::Finished(Outcome::Failed { index: 1, failure: why })));
+    assert!(matches!(app.phase, Phase::ActionFailed { object, .. } if object == second), "{:?}", app.phase);
+    for (k, c) in [('r', RobotCommand::Retry), ('p', RobotCommand::Replan), ('s', RobotCommand::Skip)] {
+        assert_eq!(command_for(&app, key(k)), Some(Command::Robot(c)));
+    }
+    snapshot("action_failed", &app);
+    // Retry: the failed object and the rest go again, as a new plan (its attempt counts up).
+    let mut retried = app.clone();
+    let effects = update(&mut retried, Action::Command(Command::Robot(RobotCommand::Retry)));
+    let [Effect::Execute { send, attempt, expected }] = effects.as_slice() else { panic!("{effects:?}") };
+    assert_eq!((send[0].object, *attempt), (second, 2));
+    assert!(expected.counter.contains(&second) && !expected.counter.contains(&app.robot.placed[0].object));
+    // Skip: the object stays on the counter and the rest goes.
+    let mut skipped = app.clone();
+    let effects = update(&mut skipped, Action::Command(Command::Robot(RobotCommand::Skip)));
+    let [Effect::Execute { send, .. }] = effects.as_slice() else { panic!("{effects:?}") };
+    assert!(send.iter().all(|p| p.object != second) && skipped.robot.skipped == vec![second]);
+    // Replan: the rest, the failed object with it, from the world as the robot sees it.
+    let effects = update(&mut app, Action::Command(Command::Robot(RobotCommand::Replan)));
+    let [Effect::Replan { remaining, .. }] = effects.as_slice() else { panic!("{effects:?}") };
+    assert_eq!(remaining[0], second);
+    assert_eq!(app.phase, Phase::Replanning);
+}
+
+#[test]
+fn the_emergency_stop_needs_no_confirmation_and_waits_for_its_reset() {
+    use crate::tui::keys::command_for;
+    use crate::tui::robot::{Control, RobotCommand};
+    let mut app = placing(1);
+    update(&mut app, Action::Robot(Progress::Started(1)));
+    // Even over the box that asks whether to quit.
+    press(&mut app, Command::Quit);
+    assert_eq!(command_for(&app, key('e')), Some(Command::Robot(RobotCommand::Estop)));
+    let effects = update(&mut app, Action::Command(Command::Robot(RobotCommand::Estop)));
+    assert!(matches!(effects.as_slice(), [Effect::Robot(Control::Estop)]), "{effects:?}");
+    update(&mut app, Action::RobotControlled(Control::Estop, Ok(())));
+    update(&mut app, Action::Robot(Progress::Placed(1)));
+    update(&mut app, Action::Robot(Progress::Finished(Outcome::Stopped("estop".into()))));
+    assert_eq!((app.phase.clone(), app.robot.estopped, app.placed_count()), (Phase::Halted, true, 2));
+    assert!(!app.confirm_quit);
+    assert_eq!(command_for(&app, key('a')), None, "nothing is sent while stopped");
+    assert_eq!(command_for(&app, key('o')), Some(Command::Robot(RobotCommand::Reset)));
+    snapshot("estopped", &app);
+    let effects = update(&mut app, Action::Command(Command::Robot(RobotCommand::Reset)));
+    assert!(matches!(effects.as_slice(), [Effect::Robot(Control::Reset)]), "{effects:?}");
+    update(&mut app, Action::RobotControlled(Control::Reset, Ok(())));
+    assert_eq!(command_for(&app, key('a')), Some(Command::Robot(RobotCommand::Continue)));
+    let effects = update(&mut app, Action::Command(Command::Robot(RobotCommand::Continue)));
+    let [Effect::Execute { send, .. }] = effects.as_slice() else { panic!("{effects:?}") };
+    assert_eq!(send.len(), app.plan.as_ref().unwrap().placements.len() - 2, "the placed ones are not sent again");
+}
+
+#[test]
+fn a_changed_fridge_replans_the_rest_and_says_what_changed() {
+    let mut app = placing(2);
+    let gone = app.world.placed[0].object;
+    let change = format!("removed {} from the {}", app.catalog.name(gone), app.world.placed[0].location);
+    update(&mut app, Action::Robot(Progress::Changed(vec![change.clone()])));
+    let effects = update(&mut app, Action::Robot(Progress::Finished(Outcome::Changed)));
+    let [Effect::Replan { remaining, .. }] = effects.as_slice() else { panic!("{effects:?}") };
+    assert_eq!(remaining.len(), app.rest().len() + app.plan.as_ref().unwrap().unplaced.len());
+    // The robot's world: the person took the object out; the rest goes in reverse order.
+    let mut seen = app.expected();
+    seen.placed.retain(|p| p.object != gone);
+    let mut rest = app.rest().to_vec();
+    rest.reverse();
+    let effects =
+        update(&mut app, Action::Replanned(Ok((seen, PlanView { placements: rest.clone(), unplaced: vec![] }))));
+    let [Effect::Execute { send, .. }] = effects.as_slice() else { panic!("{effects:?}") };
+    assert_eq!(send, &rest);
+    assert!(app.world.placed.iter().all(|p| p.object != gone), "the map shows the fridge as observed");
+    update(&mut app, Action::Robot(Progress::Started(0)));
+    assert!(app.log.iter().any(|l| l.contains(&change)), "{:?}", app.log);
+    assert!(app.log.iter().any(|l| l.starts_with("replanned: ")), "{:?}", app.log);
+    snapshot("replanned", &app);
 }

@@ -1,0 +1,311 @@
+//! The console's closed loop with the robot: what the robot has placed (over every plan sent;
+//! the journal keeps it, so a resume never sends it again), what the operator left on the
+//! counter, and what the console does when the robot starts, places, fails, meets a fridge a
+//! person changed, or is stopped. Part of `app::update`: it changes the state and returns the
+//! work to start; it draws nothing and talks to no robot itself.
+
+use crate::bridge::link::{Fridge, Outcome, Progress};
+use crate::fridge::ObjectId;
+use crate::world::Placement;
+
+use super::app::{App, Effect, Phase, PlanView};
+
+/// The robot's side of the session.
+#[derive(Clone, Debug, Default)]
+pub struct Robot {
+    /// Placements the robot has finished, in order, over every plan sent. The plan on the map
+    /// always begins with them.
+    pub placed: Vec<Placement>,
+    /// Objects the operator chose to leave on the counter after their action failed.
+    pub skipped: Vec<ObjectId>,
+    /// The placements of the plan last sent, as the robot's progress numbers them.
+    pub sent: Vec<Placement>,
+    /// The object the robot is placing now.
+    pub running: Option<ObjectId>,
+    /// Plans sent so far: part of each plan's id, so that a retry is a new plan while a plan
+    /// sent again after a lost answer is the same one.
+    pub attempts: u64,
+    /// The emergency stop was sent and not reset.
+    pub estopped: bool,
+    /// Why the robot stopped, while it waits.
+    pub halted: Option<String>,
+}
+
+/// What the operator can ask of the robot itself (not of a plan's content).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Control {
+    Cancel,
+    Estop,
+    Reset,
+}
+
+impl Control {
+    pub fn name(self) -> &'static str {
+        match self {
+            Control::Cancel => "cancelling the plan",
+            Control::Estop => "the emergency stop",
+            Control::Reset => "resetting the emergency stop",
+        }
+    }
+}
+
+impl App {
+    /// How many placements of the plan are in the fridge (the plan's first ones).
+    pub fn placed_count(&self) -> usize {
+        self.robot.placed.len()
+    }
+
+    /// The placements still to do.
+    pub fn rest(&self) -> &[Placement] {
+        self.plan.as_ref().map_or(&[], |p| p.placements.get(self.placed_count()..).unwrap_or(&[]))
+    }
+
+    /// The fridge as the console believes it is now: the case's objects and what the robot
+    /// placed in it; on the counter, every object to put away that is not placed yet.
+    pub fn expected(&self) -> Fridge {
+        let mut placed = self.world.placed.clone();
+        placed.extend(self.robot.placed.iter().copied());
+        let counter = self
+            .scenario()
+            .objects_to_put_away
+            .iter()
+            .copied()
+            .filter(|&o| !placed.iter().any(|p| p.object == o))
+            .collect();
+        Fridge { placed, counter }
+    }
+
+    /// Sends what is left of the plan, or finishes when nothing is.
+    pub(super) fn send_rest(&mut self) -> Vec<Effect> {
+        let rest = self.rest().to_vec();
+        if rest.is_empty() {
+            self.say("robot: every placement done");
+            self.phase = Phase::Done;
+            return Vec::new();
+        }
+        self.robot.attempts += 1;
+        self.robot.halted = None;
+        self.robot.running = None;
+        self.robot.sent = rest.clone();
+        self.phase = Phase::Executing;
+        vec![Effect::Execute { send: rest, expected: self.expected(), attempt: self.robot.attempts }]
+    }
+
+    /// The rest of the plan, made again from the fridge as the robot sees it.
+    fn replan(&mut self) -> Vec<Effect> {
+        let Some(session) = &self.session else { return Vec::new() };
+        let mut remaining: Vec<ObjectId> = self.rest().iter().map(|p| p.object).collect();
+        remaining.extend(self.plan.as_ref().map_or(&[][..], |p| &p.unplaced).iter().copied());
+        remaining.retain(|o| !self.robot.skipped.contains(o));
+        let effect = Effect::Replan { session: Box::new(session.clone()), remaining };
+        self.phase = Phase::Replanning;
+        vec![effect]
+    }
+
+    fn name(&self, o: ObjectId) -> String {
+        self.catalog.name(o).to_string()
+    }
+
+    /// What the robot reported.
+    pub(super) fn robot_progress(&mut self, progress: Progress) -> Vec<Effect> {
+        if !matches!(self.phase, Phase::Executing) {
+            return Vec::new();
+        }
+        match progress {
+            Progress::Submitted(id) => {
+                self.say(format!("robot: plan {id} sent ({} actions)", self.robot.sent.len()));
+                Vec::new()
+            }
+            Progress::Started(i) => {
+                self.robot.running = self.robot.sent.get(i).map(|p| p.object);
+                Vec::new()
+            }
+            Progress::Placed(i) => {
+                let Some(&p) = self.robot.sent.get(i) else { return Vec::new() };
+                if self.robot.placed.iter().any(|q| q.object == p.object) {
+                    return Vec::new();
+                }
+                let at = self.placed_count();
+                if let Some(plan) = self.plan.as_mut()
+                    && let Some(j) = plan.placements[at..].iter().position(|q| q.object == p.object)
+                {
+                    plan.placements.remove(at + j);
+                    plan.placements.insert(at, p);
+                }
+                self.robot.placed.push(p);
+                self.robot.running = None;
+                let total = self.plan.as_ref().map_or(0, |p| p.placements.len());
+                self.say(format!(
+                    "robot: placed {} on the {} ({} of {total})",
+                    self.name(p.object),
+                    p.location,
+                    at + 1
+                ));
+                vec![Effect::Journal]
+            }
+            Progress::Changed(changes) => {
+                self.say(format!("robot: the fridge changed: {}", changes.join(", ")));
+                Vec::new()
+            }
+            Progress::Finished(end) => self.robot_finished(end),
+        }
+    }
+
+    fn robot_finished(&mut self, end: Outcome) -> Vec<Effect> {
+        self.robot.running = None;
+        self.confirm_quit = false;
+        match end {
+            Outcome::Done => self.send_rest(),
+            Outcome::Changed if self.rest().is_empty() => {
+                self.say("robot: nothing was left to put away; the fridge is as the log says");
+                self.send_rest()
+            }
+            Outcome::Changed => {
+                let names: Vec<String> = self.rest().iter().map(|p| self.name(p.object)).collect();
+                self.say(format!(
+                    "replanning the {} left ({}) from the fridge as observed",
+                    crate::words::count(names.len(), "object"),
+                    names.join(", ")
+                ));
+                self.replan()
+            }
+            Outcome::Failed { index, failure } => {
+                let object = self.robot.sent.get(index).map(|p| p.object).or(self.rest().first().map(|p| p.object));
+                let Some(object) = object else { return self.send_rest() };
+                let message = format!("{}: {} ({})", self.name(object), failure.message, failure.reason);
+                self.say(format!("robot: could not place {message}; r retries it, p replans the rest, s skips it"));
+                self.phase = Phase::ActionFailed { object, message };
+                Vec::new()
+            }
+            Outcome::Stopped(reason) => {
+                let why = match reason.as_str() {
+                    "estop" => "emergency-stopped".to_string(),
+                    "cancelled" => "the plan was cancelled".to_string(),
+                    other => other.to_string(),
+                };
+                self.robot.estopped |= reason == "estop";
+                self.say(format!("robot: stopped ({why}) with {} of {} placed", self.placed_count(), self.total()));
+                self.robot.halted = Some(why);
+                self.phase = Phase::Halted;
+                Vec::new()
+            }
+            Outcome::Lost(e) => {
+                self.robot.halted = Some("the bridge did not answer".into());
+                self.phase = Phase::Halted;
+                self.fail("robot", format!("{e}; nothing placed is lost: a sends the rest when the bridge is back"));
+                Vec::new()
+            }
+        }
+    }
+
+    fn total(&self) -> usize {
+        self.plan.as_ref().map_or(0, |p| p.placements.len())
+    }
+
+    /// The rest of the plan made again: the fridge as the robot saw it, and the new placements.
+    pub(super) fn replanned(&mut self, result: Result<(Fridge, PlanView), String>) -> Vec<Effect> {
+        if !matches!(self.phase, Phase::Replanning) {
+            return Vec::new();
+        }
+        let (seen, new) = match result {
+            Ok(r) => r,
+            Err(e) => {
+                self.robot.halted = Some("replanning failed".into());
+                self.phase = Phase::Halted;
+                self.fail("replanning", e);
+                return Vec::new();
+            }
+        };
+        let ours: Vec<ObjectId> = self.robot.placed.iter().map(|p| p.object).collect();
+        self.world.placed = seen.placed.iter().copied().filter(|p| !ours.contains(&p.object)).collect();
+        let planned: Vec<String> =
+            new.placements.iter().map(|p| format!("{} → {}", self.name(p.object), p.location)).collect();
+        let mut line = match planned.is_empty() {
+            true => "replanned: nothing left to place".to_string(),
+            false => format!("replanned: {}", planned.join(", ")),
+        };
+        if !new.unplaced.is_empty() {
+            let names: Vec<String> = new.unplaced.iter().map(|&o| self.name(o)).collect();
+            line.push_str(&format!("; did not fit: {}", names.join(", ")));
+        }
+        self.say(line);
+        if let Some(plan) = self.plan.as_mut() {
+            plan.placements.truncate(ours.len());
+            plan.placements.extend(new.placements);
+            plan.unplaced = new.unplaced;
+        }
+        self.send_rest()
+    }
+
+    /// The answer to a control sent to the robot.
+    pub(super) fn controlled(&mut self, control: Control, result: Result<(), String>) -> Vec<Effect> {
+        match (control, result) {
+            (Control::Reset, Ok(())) => {
+                self.robot.estopped = false;
+                self.say("robot: the emergency stop is reset; a sends the rest of the plan");
+            }
+            (Control::Estop, Ok(())) => self.say("robot: the emergency stop is in force"),
+            (Control::Cancel, Ok(())) => {}
+            (Control::Estop, Err(e)) => {
+                self.robot.estopped = false;
+                self.fail("robot", format!("{} did not reach the robot: {e}", control.name()));
+            }
+            (_, Err(e)) => self.fail("robot", format!("{}: {e}", control.name())),
+        }
+        Vec::new()
+    }
+
+    /// The operator's commands to the robot.
+    pub(super) fn robot_command(&mut self, c: RobotCommand) -> Vec<Effect> {
+        match (c, self.phase.clone()) {
+            (RobotCommand::Estop, _) => {
+                self.robot.estopped = true;
+                self.say("robot: EMERGENCY STOP sent");
+                if !matches!(self.phase, Phase::Executing) {
+                    self.robot.halted = Some("emergency-stopped".into());
+                    self.phase = Phase::Halted;
+                }
+                vec![Effect::Robot(Control::Estop)]
+            }
+            (RobotCommand::Reset, Phase::Halted) if self.robot.estopped => vec![Effect::Robot(Control::Reset)],
+            (RobotCommand::Cancel, Phase::Executing) => {
+                self.say("robot: cancelling the plan; the action in progress completes");
+                vec![Effect::Robot(Control::Cancel)]
+            }
+            (RobotCommand::Retry, Phase::ActionFailed { object, .. }) => {
+                self.say(format!("robot: trying {} again", self.name(object)));
+                self.send_rest()
+            }
+            (RobotCommand::Replan, Phase::ActionFailed { .. }) => {
+                self.say("replanning the rest from the fridge as observed");
+                self.replan()
+            }
+            (RobotCommand::Skip, Phase::ActionFailed { object, .. }) => {
+                if let Some(plan) = self.plan.as_mut() {
+                    plan.placements.retain(|p| p.object != object);
+                }
+                self.robot.skipped.push(object);
+                self.say(format!("robot: skipped {}: it stays on the counter", self.name(object)));
+                self.send_rest()
+            }
+            (RobotCommand::Continue, Phase::Halted) if !self.robot.estopped => {
+                self.say(format!("robot: sending the rest ({} placements)", self.rest().len()));
+                self.send_rest()
+            }
+            _ => Vec::new(),
+        }
+    }
+}
+
+/// The robot's commands, as `keys` names them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RobotCommand {
+    Cancel,
+    Estop,
+    Reset,
+    Retry,
+    Replan,
+    Skip,
+    /// After a stop: send the rest of the plan.
+    Continue,
+}
