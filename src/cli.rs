@@ -775,7 +775,7 @@ async fn learn(args: LearnArgs) -> Result<()> {
     if let Some(stop) = solved.stop {
         println!("stopped: {stop}");
     }
-    println!("preference: {}", crate::preference::text::render(&solved.preference));
+    println!("preference: {}", solved.preference);
     println!("plan:");
     for a in &solved.plan.actions {
         println!("  pickandplace({}, {})", catalog.name(a.object), a.region);
@@ -806,7 +806,7 @@ async fn plan(args: PlanArgs) -> Result<()> {
         other => other,
     };
     let preference = match choice {
-        "gt" => case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id))?,
+        "gt" => case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id))?.into(),
         "map" => {
             crate::learner::Session::prepare(&reasoner, ctx, args.engine.learner()?).await?.map_outcome().preference
         }
@@ -827,15 +827,12 @@ async fn plan(args: PlanArgs) -> Result<()> {
         count(world.placed.len(), "object")
     );
     let grounded = if args.complete {
-        let hint = reasoner.plan(ctx, &preference, None).await?;
-        let r = complete::plan(
-            &world,
-            catalog,
-            &preference,
-            &scenario.objects_to_put_away,
-            Some(&hint),
-            complete::NODE_BUDGET,
-        );
+        let Some(rules) = preference.rules() else {
+            bail!("--complete searches over the rule language; the {choice} preference is free text: {preference}")
+        };
+        let hint = reasoner.plan(ctx, rules, None).await?;
+        let r =
+            complete::plan(&world, catalog, rules, &scenario.objects_to_put_away, Some(&hint), complete::NODE_BUDGET);
         match r.verdict {
             complete::Verdict::Optimal => {
                 println!("complete planner: best possible plan ({})", count(r.nodes, "search node"))
@@ -855,7 +852,7 @@ async fn plan(args: PlanArgs) -> Result<()> {
         );
         refined.grounded
     };
-    println!("preference ({}): {}", args.preference, crate::preference::text::render(&preference));
+    println!("preference ({}): {preference}", args.preference);
     println!("placements (x = left edge, y = shelf floor):");
     for p in &grounded.placements {
         println!(
@@ -958,7 +955,14 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
                 };
                 let mut user = SimulatedUser::oracle(truth, catalog);
                 let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
-                solve(Method::Apricot, &reasoner, args.engine.learner()?, ctx, &mut user, 0).await?.preference
+                match solve(Method::Apricot, &reasoner, args.engine.learner()?, ctx, &mut user, 0).await?.preference {
+                    crate::reasoner::Candidate::Rules(p) => p,
+                    text => bail!(
+                        "{}: case {}: the planners work in the rule language; the learned preference is free text: {text}",
+                        args.dataset.display(),
+                        case.id
+                    ),
+                }
             }
             other => bail!("--preference: expected gt or learned, got '{other}'"),
         });

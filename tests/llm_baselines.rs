@@ -70,7 +70,7 @@ fn llm_qa_asks_until_done_then_its_stated_preference_is_read_and_planned() {
         let solved = solve_chosen(Method::LlmQa, &reasoner, LearnerConfig::default(), ctx, &mut user, 0).await.unwrap();
         assert_eq!(user.0, vec!["Question number 0?", "Question number 1?"], "only the questions reach the user");
         assert_eq!(solved.queries.len(), 2);
-        assert_eq!(solved.preference, truth);
+        assert_eq!(solved.preference, truth.into());
         assert_eq!(solved.plan.actions.len(), case.scenarios[0].objects_to_put_away.len());
         assert_eq!(reasoner.fallbacks(), 0);
         // Two questions, the "done", the stated preference: its sentence is in the rule language.
@@ -109,7 +109,7 @@ fn cand_llm_qa_picks_a_candidate_and_an_unusable_pick_falls_back_to_the_engine()
                 solve_chosen(Method::CandLlmQa, &reasoner, LearnerConfig::default(), ctx, &mut user, 0).await.unwrap();
             assert!(solved.queries.is_empty(), "the model said it was done at once");
             if pick == "1" {
-                assert_eq!((solved.preference, reasoner.fallbacks()), (truth, 0));
+                assert_eq!((solved.preference, reasoner.fallbacks()), (truth.into(), 0));
             } else {
                 assert_eq!(reasoner.fallbacks(), 1, "an unusable pick is the engine's preference, counted");
             }

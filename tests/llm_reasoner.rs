@@ -2,7 +2,7 @@
 //! into the rule language (directly, or through the model's read role), weighed by the
 //! evidence, and learned from exactly; a case costs a handful of requests, a rerun none (the
 //! cache); garbage falls back to the engine's own candidates; a server fault is an error that
-//! names the role and its kind.
+//! names the role and its kind. (Free-text candidates: `tests/llm_free_text.rs`.)
 
 use std::time::Duration;
 
@@ -60,7 +60,7 @@ fn candidates_in_the_rule_language_cost_one_request_and_a_rerun_none() {
             let session = Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap();
             assert_eq!(session.factors.len(), 1, "one factor of whole candidates");
             let truth = case.ground_truth().unwrap();
-            assert!(session.factors[0].hypotheses.contains(&truth), "the truth is among the candidates");
+            assert!(session.factors[0].hypotheses.contains(&truth.into()), "the truth is among the candidates");
             assert_eq!(reasoner.fallbacks(), 0);
             let usage = reasoner.usage();
             if run == 0 {
@@ -75,7 +75,7 @@ fn candidates_in_the_rule_language_cost_one_request_and_a_rerun_none() {
 }
 
 #[test]
-fn a_candidate_in_other_words_is_read_by_the_model_and_one_it_cannot_say_is_dropped() {
+fn a_candidate_in_other_words_is_read_by_the_model_and_one_it_can_neither_say_nor_plan_for_is_dropped() {
     let case = case();
     let truth = case.ground_truth().unwrap();
     let clauses: Vec<String> = truth.rules().map(|(c, r)| text::render_clause(c, &r)).collect();
@@ -96,9 +96,11 @@ fn a_candidate_in_other_words_is_read_by_the_model_and_one_it_cannot_say_is_drop
         let ctx =
             Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
         let session = Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap();
-        assert_eq!(session.factors[0].hypotheses, vec![truth]);
+        assert_eq!(session.factors[0].hypotheses, vec![truth.into()]);
         let usage = reasoner.usage();
         assert_eq!((usage.role(Role::Propose).calls, usage.role(Role::Read).calls), (1, 2));
+        // The tidy fridge stayed free text, but the model answered its plan with clauses, three times.
+        assert_eq!((usage.role(Role::Plan).calls, reasoner.unplannable()), (3, 1));
     });
 }
 
@@ -108,12 +110,14 @@ fn garbage_falls_back_to_the_engines_candidates_and_a_dead_server_is_a_transport
     block_on(async {
         let nonsense = answer(&["The moon is made of cheese.".into()]);
         let read_nothing = Reply::text(r#"{"clauses": []}"#);
-        let server = FaultServer::start([nonsense, read_nothing]).await;
+        // Kept as free text, the cheese moon gets three plans that place nothing it was asked to.
+        let no_plan = Reply::text(r#"{"placements": [{"object": "moon", "location": "sky"}]}"#);
+        let server = FaultServer::start([nonsense, read_nothing, no_plan.clone(), no_plan.clone(), no_plan]).await;
         let reasoner = LlmReasoner::new(config(&server.url(), None), EmbeddedConfig::default()).unwrap();
         let ctx =
             Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
         let session = Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap();
-        assert_eq!(reasoner.fallbacks(), 1);
+        assert_eq!((reasoner.fallbacks(), reasoner.unplannable()), (1, 1));
         assert_eq!(session.factors.len(), 5, "the engine's per-category factors");
 
         let dead = LlmReasoner::new(config("http://127.0.0.1:9/v1", None), EmbeddedConfig::default()).unwrap();

@@ -32,7 +32,8 @@ async fn refined_ground_truth_plans_are_collision_free_and_account_for_every_obj
         for scenario in &case.scenarios {
             let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
             let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).unwrap();
-            let refined = refine::plan_and_ground(&reasoner, ctx, &truth, &world, refine::ATTEMPTS).await.unwrap();
+            let refined =
+                refine::plan_and_ground(&reasoner, ctx, &truth.into(), &world, refine::ATTEMPTS).await.unwrap();
             let (plan, g) = (&refined.semantic, &refined.grounded);
             assert_eq!(g.placements.len() + g.unplaced.len(), plan.actions.len(), "case {}", case.id);
             let mut after = world.clone();

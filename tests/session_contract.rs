@@ -38,7 +38,7 @@ fn the_map_outcome_is_the_plan_of_the_map_preference() {
             let session = block_on(Session::prepare(&reasoner, ctx, config)).unwrap();
             let outcome = session.map_outcome();
             assert_eq!(outcome.preference, session.map_preference(), "case {}", case.id);
-            let direct = block_on(reasoner.plan(ctx, &outcome.preference, None)).unwrap();
+            let direct = block_on(reasoner.plan_for(ctx, &outcome.preference, None)).unwrap();
             assert_eq!(outcome.plan, direct, "{} case {}", method.name(), case.id);
         }
     }

@@ -61,7 +61,7 @@ pub async fn measure(
             .factors
             .iter()
             .flat_map(|f| &f.hypotheses)
-            .map(|h| format!("{OTHER_WORDS}{}", text::render(&h.preference)))
+            .map(|h| format!("{OTHER_WORDS}{}", h.candidate.sentence()))
             .collect();
         if let Ok(mut s) = said.lock() {
             *s = sentences;

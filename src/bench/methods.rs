@@ -6,11 +6,10 @@ use std::time::Instant;
 use crate::learner::{Answer, LearnerConfig, Selection, Session, StopReason};
 use crate::llm::LlmConfig;
 use crate::plan::SemanticPlan;
-use crate::preference::Preference;
 use crate::reasoner::chosen::{Backend, Chosen};
 use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
 use crate::reasoner::llm::LlmReasoner;
-use crate::reasoner::{Context, Reasoner, ReasonerError};
+use crate::reasoner::{Candidate, Context, Reasoner, ReasonerError};
 use crate::user::User;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -106,7 +105,8 @@ pub struct Solved {
     /// The user was gone (their input ended) when question `queries.len() + 1` was put: the
     /// session stopped there, short of its own termination test.
     pub user_gone: bool,
-    pub preference: Preference,
+    /// The winning candidate: in the rule language or free text.
+    pub preference: Candidate,
     pub plan: SemanticPlan,
     pub stop: Option<StopReason>,
     pub expected_disadvantage: f64,

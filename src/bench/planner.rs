@@ -118,7 +118,7 @@ pub async fn run(
             (g.placements, g.unplaced, None)
         }
         PlannerMethod::Apricot => {
-            let r = refine::plan_and_ground(reasoner, ctx, preference, &world, refine::ATTEMPTS).await?;
+            let r = refine::plan_and_ground(reasoner, ctx, &(*preference).into(), &world, refine::ATTEMPTS).await?;
             (r.grounded.placements, r.grounded.unplaced, None)
         }
         PlannerMethod::Complete => {

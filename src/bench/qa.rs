@@ -4,7 +4,8 @@
 //! preference in words, which is read into the rule language. `cand-llm-qa`: the same, but the
 //! model first proposes its N candidates (as APRICOT's LLM back end does) and at the end picks
 //! one of them. Neither keeps a posterior or estimates what an answer is worth: that is what
-//! APRICOT adds. Plans come from the embedded engine, so the comparison is of learning alone.
+//! APRICOT adds. Plans come from the embedded engine, so the comparison is of learning alone
+//! (a free-text candidate that `cand-llm-qa` picks is planned by the model, as APRICOT's are).
 //! When the model's final word cannot be used, the engine's most probable preference is taken
 //! and counted as a fallback.
 
@@ -13,9 +14,8 @@ use std::time::Instant;
 use super::methods::{Method, Solved, Step};
 use crate::learner::{LearnerConfig, Session};
 use crate::llm::{ChatRequest, reader};
-use crate::preference::Preference;
 use crate::reasoner::llm::{LlmReasoner, complete, prompt_error};
-use crate::reasoner::{Context, Hypothesis, Reasoner, ReasonerError, Role};
+use crate::reasoner::{Candidate, Context, Hypothesis, Reasoner, ReasonerError, Role};
 use crate::user::User;
 
 /// Runs `method` (`llm-qa` or `cand-llm-qa`) on the scenario of `ctx`, asking `user` at most
@@ -61,14 +61,14 @@ pub async fn solve(
         .interview(ctx.catalog, ctx.demonstrations, &sentences, &transcript, true, 0)
         .map_err(|e| prompt_error(Role::Questions, e))?;
     let req = ChatRequest::new(Role::Propose, messages);
-    let decided: Option<Preference> = if candidates.is_empty() {
+    let decided: Option<Candidate> = if candidates.is_empty() {
         match llm.ask_usable(req, reader::read_stated).await? {
-            Some(sentence) => llm.read(&sentence).await?.and_then(|p| complete(ctx, &engine, p)).map(|h| h.preference),
+            Some(sentence) => llm.read(&sentence).await?.and_then(|p| complete(ctx, &engine, p)).map(|h| h.candidate),
             None => None,
         }
     } else {
         let n = candidates.len();
-        llm.ask_usable(req, move |v| reader::read_choice(v, n)).await?.map(|k| candidates[k].1.preference)
+        llm.ask_usable(req, move |v| reader::read_choice(v, n)).await?.map(|k| candidates[k].1.candidate.clone())
     };
     let preference = match decided {
         Some(p) => p,
@@ -78,7 +78,7 @@ pub async fn solve(
             Session::prepare(llm.exact(), ctx, LearnerConfig::default()).await?.map_outcome().preference
         }
     };
-    let plan = llm.plan(ctx, &preference, None).await?;
+    let plan = llm.plan_for(ctx, &preference, None).await?;
     Ok(Solved {
         queries: steps,
         user_gone,

@@ -8,7 +8,7 @@ use serde::Serialize;
 use super::methods::Solved;
 use crate::dataset::{Case, TruthError};
 use crate::fridge::Catalog;
-use crate::preference::{reward, text};
+use crate::preference::reward;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct QueryRecord {
@@ -33,6 +33,8 @@ pub struct CaseRecord {
     pub num_queries: usize,
     pub queries: Vec<QueryRecord>,
     pub preference: String,
+    /// Which kind of candidate won: `rules` (the rule language) or `text` (free text).
+    pub preference_kind: &'static str,
     pub plan: Vec<PlacementRecord>,
     pub correct: bool,
     pub reward: f64,
@@ -60,7 +62,8 @@ impl CaseRecord {
                     posterior: s.posterior.clone(),
                 })
                 .collect(),
-            preference: text::render(&solved.preference),
+            preference: solved.preference.sentence(),
+            preference_kind: solved.preference.kind(),
             plan: solved
                 .plan
                 .actions

@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 
 use crate::joined::Join;
-use crate::preference::Preference;
+use crate::reasoner::Candidate;
 
 #[derive(Clone, Debug)]
 pub struct Group {
@@ -18,7 +18,7 @@ pub struct Group {
 #[derive(Clone, Debug)]
 pub struct FactorBelief {
     pub label: String,
-    pub hypotheses: Vec<Preference>,
+    pub hypotheses: Vec<Candidate>,
     pub prior: Vec<f64>,
     pub weight: Vec<f64>,
     pub groups: Vec<Group>,
@@ -460,7 +460,7 @@ mod tests {
     fn factor(n: usize) -> FactorBelief {
         FactorBelief {
             label: "t".into(),
-            hypotheses: vec![Preference::new(); n],
+            hypotheses: vec![Candidate::Rules(crate::preference::Preference::new()); n],
             prior: vec![1.0 / n as f64; n],
             weight: vec![1.0 / n as f64; n],
             groups: (0..n).map(|i| Group { members: vec![i], plan: i }).collect(),

@@ -12,7 +12,7 @@ use crate::fridge::ObjectId;
 use crate::joined::{self, Join};
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
-use crate::reasoner::{Context, ErrorKind, Question, Reasoner, ReasonerError, Role};
+use crate::reasoner::{Candidate, Context, ErrorKind, Question, Reasoner, ReasonerError, Role};
 use crate::rng::Rng;
 
 #[derive(Clone, Debug)]
@@ -41,11 +41,11 @@ struct LogEntry {
     library_before: usize,
 }
 
-/// The plan the learner settles on, and the preference that produced it.
+/// The plan the learner settles on, and the candidate (rules or free text) that produced it.
 #[derive(Clone, Debug)]
 pub struct Outcome {
     pub plan: SemanticPlan,
-    pub preference: Preference,
+    pub preference: Candidate,
     pub expected_disadvantage: f64,
 }
 
@@ -53,7 +53,7 @@ pub struct Outcome {
 pub struct Session {
     pub factors: Vec<FactorBelief>,
     pub plans: Vec<SemanticPlan>,
-    pub plan_preferences: Vec<Preference>,
+    pub plan_preferences: Vec<Candidate>,
     /// The library index of the plan made for the most probable preference before any answer.
     map_plan: usize,
     /// `reward[f][j][h]` = R(plan j, hypothesis h of factor f).
@@ -102,7 +102,7 @@ impl Session {
             let prior: Vec<f64> = f.hypotheses.iter().map(|h| h.prior / total).collect();
             factors.push(FactorBelief {
                 label: f.label,
-                hypotheses: f.hypotheses.into_iter().map(|h| h.preference).collect(),
+                hypotheses: f.hypotheses.into_iter().map(|h| h.candidate).collect(),
                 weight: prior.clone(),
                 prior,
                 groups: Vec::new(),
@@ -133,7 +133,7 @@ impl Session {
         session.reward = vec![Vec::new(); session.factors.len()];
         session.build_groups(reasoner, ctx).await?;
         let map = session.map_preference();
-        let map_plan = reasoner.plan(ctx, &map, None).await?;
+        let map_plan = reasoner.plan_for(ctx, &map, None).await?;
         session.map_plan = session.add_plan(reasoner, ctx, map_plan, map).await?;
         session.build_questions(reasoner, ctx).await?;
         session.extend_library(reasoner, ctx).await?;
@@ -141,8 +141,8 @@ impl Session {
     }
 
     /// The MAP hypothesis of every factor, merged into one preference.
-    pub fn map_preference(&self) -> Preference {
-        self.factors.iter().fold(Preference::new(), |p, f| p.merged(&f.hypotheses[f.map_hypothesis()]))
+    pub fn map_preference(&self) -> Candidate {
+        self.factors.iter().fold(Candidate::Rules(Preference::new()), |p, f| f.hypotheses[f.map_hypothesis()].over(&p))
     }
 
     /// Plans every hypothesis in the context of the others' most probable ones, groups the
@@ -151,8 +151,8 @@ impl Session {
     async fn build_groups<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>) -> Result<(), ReasonerError> {
         let base = self.map_preference();
         for fi in 0..self.factors.len() {
-            let prefs: Vec<Preference> = self.factors[fi].hypotheses.iter().map(|h| base.merged(h)).collect();
-            let plans = join_all(prefs.iter().map(|p| reasoner.plan(ctx, p, None))).await;
+            let prefs: Vec<Candidate> = self.factors[fi].hypotheses.iter().map(|h| h.over(&base)).collect();
+            let plans = join_all(prefs.iter().map(|p| reasoner.plan_for(ctx, p, None))).await;
             let mut by_signature: HashMap<Vec<(ObjectId, crate::fridge::Region)>, usize> = HashMap::new();
             let mut order: Vec<usize> = (0..prefs.len()).collect();
             let prior = self.factors[fi].prior.clone();
@@ -165,13 +165,14 @@ impl Session {
                 let signature: Vec<_> = plan
                     .actions
                     .iter()
-                    .filter(|a| own.rule(ctx.catalog.category(a.object)).is_some())
+                    // A free-text candidate speaks for every object.
+                    .filter(|a| own.rules().is_none_or(|p| p.rule(ctx.catalog.category(a.object)).is_some()))
                     .map(|a| (a.object, a.region))
                     .collect();
                 match by_signature.get(&signature) {
                     Some(&g) => groups[g].members.push(h),
                     None => {
-                        let j = self.add_plan(reasoner, ctx, plan, prefs[h]).await?;
+                        let j = self.add_plan(reasoner, ctx, plan, prefs[h].clone()).await?;
                         by_signature.insert(signature, groups.len());
                         groups.push(Group { members: vec![h], plan: j });
                     }
@@ -188,14 +189,14 @@ impl Session {
         reasoner: &R,
         ctx: Context<'_>,
         plan: SemanticPlan,
-        source: Preference,
+        source: Candidate,
     ) -> Result<usize, ReasonerError> {
         if let Some(j) = self.plans.iter().position(|p| *p == plan) {
             return Ok(j);
         }
         for fi in 0..self.factors.len() {
             let hyps = &self.factors[fi].hypotheses;
-            let row = reasoner.score(ctx, &plan, hyps).await?;
+            let row = reasoner.score_for(ctx, &plan, hyps).await?;
             let row = answers_for(Role::Score, "reward", row, hyps.len())?
                 .into_iter()
                 .map(|s| checked(Role::Score, "a plan's reward", s, 1.0))
@@ -212,11 +213,11 @@ impl Session {
         let mut seen: HashSet<String> = HashSet::new();
         for fi in 0..self.factors.len() {
             let f = &self.factors[fi];
-            let reps: Vec<Preference> = f.groups.iter().map(|g| f.hypotheses[g.members[0]]).collect();
+            let reps: Vec<Candidate> = f.groups.iter().map(|g| f.hypotheses[g.members[0]].clone()).collect();
             let mut pairs = Vec::new();
             for a in 0..reps.len() {
                 for b in a + 1..reps.len() {
-                    pairs.push(reasoner.questions(ctx, &reps[a], &reps[b], self.config.questions_per_pair));
+                    pairs.push(reasoner.questions_for(ctx, &reps[a], &reps[b], self.config.questions_per_pair));
                 }
             }
             let mut fresh = Vec::new();
@@ -228,7 +229,7 @@ impl Session {
                 }
             }
             let hyps = &self.factors[fi].hypotheses;
-            let likelihoods = join_all(fresh.iter().map(|q| reasoner.p_yes(ctx, q, hyps))).await;
+            let likelihoods = join_all(fresh.iter().map(|q| reasoner.p_yes_for(ctx, q, hyps))).await;
             for (question, ps) in fresh.into_iter().zip(likelihoods) {
                 let p_yes = answers_for(Role::Likelihood, "answer likelihood", ps?, hyps.len())?
                     .into_iter()
@@ -247,12 +248,10 @@ impl Session {
             return Ok(());
         }
         let best = self.best_groups();
-        let pref = self
-            .factors
-            .iter()
-            .zip(&best)
-            .fold(Preference::new(), |p, (f, &g)| p.merged(&f.hypotheses[f.representative(&f.groups[g])]));
-        let plan = reasoner.plan(ctx, &pref, None).await?;
+        let pref = self.factors.iter().zip(&best).fold(Candidate::Rules(Preference::new()), |p, (f, &g)| {
+            f.hypotheses[f.representative(&f.groups[g])].over(&p)
+        });
+        let plan = reasoner.plan_for(ctx, &pref, None).await?;
         self.add_plan(reasoner, ctx, plan, pref).await?;
         Ok(())
     }
@@ -301,7 +300,11 @@ impl Session {
     pub fn outcome(&self) -> Outcome {
         let eds = self.expected_disadvantages();
         let j = (0..eds.len()).min_by(|&a, &b| eds[a].total_cmp(&eds[b])).unwrap_or(0);
-        Outcome { plan: self.plans[j].clone(), preference: self.plan_preferences[j], expected_disadvantage: eds[j] }
+        Outcome {
+            plan: self.plans[j].clone(),
+            preference: self.plan_preferences[j].clone(),
+            expected_disadvantage: eds[j],
+        }
     }
 
     /// The plan made for the preference that was most probable before any question (the
@@ -316,9 +319,9 @@ impl Session {
     }
 
     /// The most probable hypothesis of every factor under the prior, merged.
-    fn prior_map_preference(&self) -> Preference {
-        self.factors.iter().fold(Preference::new(), |p, f| {
-            p.merged(&f.hypotheses[super::belief::first_max(0..f.prior.len(), &f.prior)])
+    fn prior_map_preference(&self) -> Candidate {
+        self.factors.iter().fold(Candidate::Rules(Preference::new()), |p, f| {
+            f.hypotheses[super::belief::first_max(0..f.prior.len(), &f.prior)].over(&p)
         })
     }
 
@@ -498,19 +501,11 @@ impl Session {
     }
 
     /// A factor's groups as (description, posterior mass), most probable first. A group is
-    /// described by its most probable hypothesis' clause for the factor's category.
+    /// described by its most probable hypothesis: its clauses, or its words after the `[text]` mark.
     pub fn candidates(&self, factor: usize) -> Vec<(String, f64)> {
         let f = &self.factors[factor];
-        let mut out: Vec<(String, f64)> = f
-            .groups
-            .iter()
-            .map(|g| {
-                let rep = f.hypotheses[f.representative(g)];
-                let text: Vec<String> =
-                    rep.rules().map(|(c, r)| crate::preference::text::render_clause(c, &r)).collect();
-                (text.join(", "), f.group_mass(g))
-            })
-            .collect();
+        let mut out: Vec<(String, f64)> =
+            f.groups.iter().map(|g| (f.hypotheses[f.representative(g)].describe(), f.group_mass(g))).collect();
         out.sort_by(|a, b| b.1.total_cmp(&a.1));
         out
     }

@@ -1,8 +1,9 @@
 //! P(yes) for a yes/no question from what the model would say first. With log-probabilities:
 //! the first answer token's `top_logprobs`, every spelling of yes ("Yes", " yes", "YES") summed
-//! against every spelling of no, renormalised over the two. That is the paper's Bradley–Terry form
-//! σ(ℓ_yes − ℓ_no) with log-probabilities as the scores. Without them: the share of yes among k
-//! sampled answers, smoothed so that k answers alike never give certainty.
+//! against every spelling of no, and the two compared by the paper's Bradley–Terry form
+//! σ(ℓ_yes − ℓ_no), the scores ℓ being the log-probabilities of the two answers (which is the
+//! same as renormalising over the two). Without them: the share of yes among k sampled answers,
+//! smoothed so that k answers alike never give certainty.
 
 /// One generated token and the most likely alternatives at its position (natural-log probabilities).
 #[derive(Clone, Debug, PartialEq)]
@@ -27,6 +28,16 @@ fn words(text: &str) -> impl Iterator<Item = String> + '_ {
     text.split(|c: char| !c.is_alphanumeric()).filter(|w| !w.is_empty()).map(str::to_lowercase)
 }
 
+/// The Bradley–Terry probability that the option scored `a` is preferred over the one scored
+/// `b`: σ(a − b) = 1 / (1 + e^(b − a)). The paper uses it with no temperature. Scores of −∞ (an
+/// option never said) give 0 or 1, as the limit does; two of them give ½ (nothing to compare).
+pub fn bradley_terry(a: f64, b: f64) -> f64 {
+    if a == b {
+        return 0.5;
+    }
+    1.0 / (1.0 + (b - a).exp())
+}
+
 /// P(yes) at the first token that is not blank or punctuation, if its alternatives include a
 /// yes or a no; `None` when there are no log-probabilities or the model began otherwise.
 pub fn p_yes_from_logprobs(tokens: &[TokenLogprobs]) -> Option<f64> {
@@ -46,7 +57,7 @@ pub fn p_yes_from_logprobs(tokens: &[TokenLogprobs]) -> Option<f64> {
             None => {}
         }
     }
-    (yes + no > 0.0).then(|| yes / (yes + no))
+    (yes + no > 0.0).then(|| bradley_terry(yes.ln(), no.ln()))
 }
 
 /// P(yes) from sampled answers (`None`: an answer that was neither): (yes + ½) / (answers + 1),
@@ -111,6 +122,19 @@ mod tests {
         )];
         let p = p_yes_from_logprobs(&tokens).unwrap();
         assert!((p - 0.7 / 0.95).abs() < 1e-12, "{p}");
+    }
+
+    #[test]
+    fn bradley_terry_is_the_logistic_of_the_score_difference() {
+        assert_eq!(bradley_terry(0.3, 0.3), 0.5);
+        assert!((bradley_terry(1.0, 0.0) - 0.731_058_578_630_004_9).abs() < 1e-15);
+        assert!((bradley_terry(0.0, 1.0) - 0.268_941_421_369_995_1).abs() < 1e-15);
+        // Log-probabilities 0.6 and 0.2: three to one.
+        assert!((bradley_terry(0.6f64.ln(), 0.2f64.ln()) - 0.75).abs() < 1e-12);
+        assert!((bradley_terry(2.0, -1.0) + bradley_terry(-1.0, 2.0) - 1.0).abs() < 1e-15);
+        assert_eq!(bradley_terry(0.0, f64::NEG_INFINITY), 1.0);
+        assert_eq!(bradley_terry(f64::NEG_INFINITY, 0.0), 0.0);
+        assert_eq!(bradley_terry(f64::NEG_INFINITY, f64::NEG_INFINITY), 0.5);
     }
 
     #[test]

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use super::embedded::{Embedded, EmbeddedConfig};
 use super::llm::LlmReasoner;
-use super::{Context, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError, Usage};
+use super::{Candidate, Context, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError, Usage};
 use crate::llm::LlmConfig;
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
@@ -121,6 +121,55 @@ impl Reasoner for Chosen {
         match self {
             Chosen::Embedded(r) => r.usage(),
             Chosen::Llm(r) => r.usage(),
+        }
+    }
+
+    async fn plan_for(
+        &self,
+        ctx: Context<'_>,
+        candidate: &Candidate,
+        feedback: Option<&PlanFeedback>,
+    ) -> Result<SemanticPlan, ReasonerError> {
+        match self {
+            Chosen::Embedded(r) => r.plan_for(ctx, candidate, feedback).await,
+            Chosen::Llm(r) => r.plan_for(ctx, candidate, feedback).await,
+        }
+    }
+
+    async fn score_for(
+        &self,
+        ctx: Context<'_>,
+        plan: &SemanticPlan,
+        candidates: &[Candidate],
+    ) -> Result<Vec<f64>, ReasonerError> {
+        match self {
+            Chosen::Embedded(r) => r.score_for(ctx, plan, candidates).await,
+            Chosen::Llm(r) => r.score_for(ctx, plan, candidates).await,
+        }
+    }
+
+    async fn questions_for(
+        &self,
+        ctx: Context<'_>,
+        a: &Candidate,
+        b: &Candidate,
+        max: usize,
+    ) -> Result<Vec<Question>, ReasonerError> {
+        match self {
+            Chosen::Embedded(r) => r.questions_for(ctx, a, b, max).await,
+            Chosen::Llm(r) => r.questions_for(ctx, a, b, max).await,
+        }
+    }
+
+    async fn p_yes_for(
+        &self,
+        ctx: Context<'_>,
+        question: &Question,
+        candidates: &[Candidate],
+    ) -> Result<Vec<f64>, ReasonerError> {
+        match self {
+            Chosen::Embedded(r) => r.p_yes_for(ctx, question, candidates).await,
+            Chosen::Llm(r) => r.p_yes_for(ctx, question, candidates).await,
         }
     }
 }

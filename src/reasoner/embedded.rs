@@ -258,7 +258,7 @@ impl Embedded {
                     label: c.name().to_string(),
                     hypotheses: hyps
                         .into_iter()
-                        .map(|(r, w)| Hypothesis { preference: Preference::single(c, r), prior: w })
+                        .map(|(r, w)| Hypothesis { candidate: Preference::single(c, r).into(), prior: w })
                         .collect(),
                 })
                 .collect::<Vec<_>>(),
@@ -270,7 +270,10 @@ impl Embedded {
                 let uniform = 1.0 / joint.len() as f64;
                 vec![Factor {
                     label: "preference".into(),
-                    hypotheses: joint.into_iter().map(|(p, _)| Hypothesis { preference: p, prior: uniform }).collect(),
+                    hypotheses: joint
+                        .into_iter()
+                        .map(|(p, _)| Hypothesis { candidate: p.into(), prior: uniform })
+                        .collect(),
                 }]
             }
         };

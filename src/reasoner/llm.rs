@@ -1,15 +1,14 @@
 //! The language-model reasoner: any OpenAI-compatible server (`crate::llm`) proposes candidate
 //! preferences in plain language, the paper's N at a time, and each is read into the rule
-//! language — by the project's parser, or else by the model's `read` role. From there everything
-//! is exact, from the embedded engine: plans, rewards, questions and answer likelihoods need no
-//! further call, so a case costs a handful of requests, made concurrently (at most the client's
-//! bound in flight).
+//! language — by the project's parser, or else by the model's `read` role. A candidate read that
+//! way is exact, from the embedded engine: its plans, rewards, questions and answer likelihoods
+//! need no further call. One the rule language cannot say stays free text, and the model plans,
+//! scores, asks and answers for it (`free_text`); the learner weighs both kinds together.
 //!
 //! A proposal still unusable after the client's re-asks falls back to the engine's candidates,
-//! as does one whose every candidate is dropped. A candidate the rule language cannot express is dropped (free-text candidates, planned and
-//! scored by the model, are not supported yet), as is one the demonstrations contradict; a
-//! candidate that leaves categories out gets the engine's most probable rule for them. When no
-//! candidate survives, the engine's own candidates are used and the log says so.
+//! as does one whose every candidate is dropped. A candidate the demonstrations contradict is
+//! dropped, and so is a free-text one the model cannot plan for (the log says which); a
+//! candidate that leaves categories out gets the engine's most probable rule for them.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -17,19 +16,27 @@ use futures::future::join_all;
 
 use super::embedded::{Embedded, EmbeddedConfig};
 use super::{
-    Context, ErrorKind, Factor, Hypothesis, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError, Role,
-    Usage,
+    Candidate, Context, ErrorKind, Factor, Hypothesis, HypothesisSpace, PlanFeedback, Question, Reasoner,
+    ReasonerError, Role, Usage,
 };
 use crate::fridge::Category;
 use crate::llm::{self, ChatRequest, LlmClient, LlmConfig, LlmError, reader};
 use crate::plan::SemanticPlan;
 use crate::preference::{Preference, text};
 
+mod free_text;
+
 pub struct LlmReasoner {
     client: LlmClient,
     exact: Embedded,
     /// Candidates to ask for (the paper's N).
     candidates: usize,
+    /// Questions to ask for per pair of candidates when one is free text (the paper's M).
+    questions_per_pair: usize,
+    /// What the model said for free-text candidates, so that it is asked once per case.
+    memo: free_text::Memo,
+    /// Free-text candidates dropped because the model could not plan for them.
+    unplannable: AtomicUsize,
     /// Weigh the candidates equally, as the paper does, instead of by the evidence.
     uniform: bool,
     /// Cases whose candidates all failed, so that the engine's own were used.
@@ -39,11 +46,15 @@ pub struct LlmReasoner {
 impl LlmReasoner {
     pub fn new(config: LlmConfig, exact: EmbeddedConfig) -> Result<LlmReasoner, ReasonerError> {
         let candidates = config.candidates.max(1);
+        let questions_per_pair = config.questions_per_pair.max(1);
         let client = LlmClient::new(config).map_err(from_llm)?;
         Ok(LlmReasoner {
             client,
             exact: Embedded::new(exact),
             candidates,
+            questions_per_pair,
+            memo: free_text::Memo::default(),
+            unplannable: AtomicUsize::new(0),
             uniform: false,
             fallbacks: AtomicUsize::new(0),
         })
@@ -62,6 +73,11 @@ impl LlmReasoner {
     /// How many times the model proposed nothing usable and the engine's candidates were used.
     pub fn fallbacks(&self) -> usize {
         self.fallbacks.load(Ordering::Relaxed)
+    }
+
+    /// How many free-text candidates were dropped because the model could not plan for them.
+    pub fn unplannable(&self) -> usize {
+        self.unplannable.load(Ordering::Relaxed)
     }
 
     /// A sentence in the rule language: parsed directly when it is written that way, else
@@ -93,9 +109,11 @@ impl LlmReasoner {
         }
     }
 
-    /// The model's candidates, each with its sentence, read into the rule language, completed
-    /// and weighed by the engine's evidence (`engine`, the engine's own proposal); empty when it
-    /// proposed nothing usable.
+    /// The model's candidates, each with its sentence: read into the rule language, completed
+    /// and weighed by the engine's evidence (`engine`, the engine's own proposal), or kept as
+    /// free text when the model can plan for them; empty when it proposed nothing usable. Each
+    /// of the N is a priori as likely as the model's others (the paper's uniform prior): the
+    /// free-text ones get 1/N each, and the evidence shares the rest among the readable ones.
     pub async fn proposals(
         &self,
         ctx: Context<'_>,
@@ -115,19 +133,55 @@ impl LlmReasoner {
         let read = join_all(sentences.iter().map(|s| self.read(s))).await;
         let mut hypotheses: Vec<(String, Hypothesis)> = Vec::new();
         for (sentence, candidate) in sentences.iter().zip(read) {
-            let Some(p) = candidate? else {
-                tracing::info!(%sentence, "candidate cannot be said in the rule language; dropped");
-                continue;
+            let h = match candidate? {
+                Some(p) => match complete(ctx, engine, p) {
+                    Some(h) => h,
+                    None => {
+                        tracing::info!(%sentence, "candidate contradicts the demonstrations; dropped");
+                        continue;
+                    }
+                },
+                None => {
+                    tracing::info!(%sentence, "candidate cannot be said in the rule language; kept as free text");
+                    Hypothesis { candidate: Candidate::text(sentence), prior: 0.0 }
+                }
             };
-            let Some(h) = complete(ctx, engine, p) else {
-                tracing::info!(%sentence, "candidate contradicts the demonstrations; dropped");
-                continue;
-            };
-            if !hypotheses.iter().any(|(_, known)| known.preference == h.preference) {
+            if !hypotheses.iter().any(|(_, known)| known.candidate == h.candidate) {
                 hypotheses.push((sentence.clone(), h));
             }
         }
-        Ok(hypotheses)
+        let hypotheses = self.plannable(ctx, hypotheses).await?;
+        Ok(weighed(hypotheses))
+    }
+
+    /// The candidates without the free-text ones the model cannot plan for after the re-asks:
+    /// each is said in the log and counted (`unplannable`).
+    async fn plannable(
+        &self,
+        ctx: Context<'_>,
+        hypotheses: Vec<(String, Hypothesis)>,
+    ) -> Result<Vec<(String, Hypothesis)>, ReasonerError> {
+        let plans = join_all(hypotheses.iter().map(|(_, h)| async move {
+            match &h.candidate {
+                Candidate::Text(words) => self.first_plan(ctx, words).await.map(|p| p.is_some()),
+                Candidate::Rules(_) => Ok(true),
+            }
+        }))
+        .await;
+        let mut kept = Vec::new();
+        for ((sentence, h), planned) in hypotheses.into_iter().zip(plans) {
+            if planned? {
+                kept.push((sentence, h));
+            } else {
+                self.unplannable.fetch_add(1, Ordering::Relaxed);
+                tracing::warn!(
+                    "plan: the model gave no usable plan for the free-text candidate \"{}\" after the re-asks; \
+                     it is removed from the candidates",
+                    llm::error::excerpt(&sentence, 80)
+                );
+            }
+        }
+        Ok(kept)
     }
 
     /// Counts a case whose candidates came from the engine instead of the model.
@@ -198,6 +252,61 @@ impl Reasoner for LlmReasoner {
     fn usage(&self) -> Usage {
         self.client.usage()
     }
+
+    async fn plan_for(
+        &self,
+        ctx: Context<'_>,
+        candidate: &Candidate,
+        feedback: Option<&PlanFeedback>,
+    ) -> Result<SemanticPlan, ReasonerError> {
+        match candidate {
+            Candidate::Rules(p) => self.exact.plan(ctx, p, feedback).await,
+            Candidate::Text(words) => self.plan_words(ctx, words, feedback).await,
+        }
+    }
+
+    async fn score_for(
+        &self,
+        ctx: Context<'_>,
+        plan: &SemanticPlan,
+        candidates: &[Candidate],
+    ) -> Result<Vec<f64>, ReasonerError> {
+        self.score_words(ctx, plan, candidates).await
+    }
+
+    async fn questions_for(
+        &self,
+        ctx: Context<'_>,
+        a: &Candidate,
+        b: &Candidate,
+        max: usize,
+    ) -> Result<Vec<Question>, ReasonerError> {
+        match (a, b) {
+            (Candidate::Rules(a), Candidate::Rules(b)) => self.exact.questions(ctx, a, b, max).await,
+            _ => self.questions_words(ctx, a, b, max.min(self.questions_per_pair)).await,
+        }
+    }
+
+    async fn p_yes_for(
+        &self,
+        ctx: Context<'_>,
+        question: &Question,
+        candidates: &[Candidate],
+    ) -> Result<Vec<f64>, ReasonerError> {
+        self.p_yes_words(ctx, question, candidates).await
+    }
+}
+
+/// The candidates' priors: 1/N for each free-text one, the rest shared among the readable ones
+/// in proportion to the engine's evidence.
+fn weighed(mut hypotheses: Vec<(String, Hypothesis)>) -> Vec<(String, Hypothesis)> {
+    let n = hypotheses.len() as f64;
+    let readable = hypotheses.iter().filter(|(_, h)| !h.candidate.is_text()).count() as f64;
+    let evidence: f64 = hypotheses.iter().filter(|(_, h)| !h.candidate.is_text()).map(|(_, h)| h.prior).sum();
+    for (_, h) in &mut hypotheses {
+        h.prior = if h.candidate.is_text() { 1.0 / n } else { h.prior / evidence * readable / n };
+    }
+    hypotheses
 }
 
 /// A candidate as the engine would hold it: the categories it leaves out get the engine's most
@@ -208,8 +317,9 @@ pub fn complete(ctx: Context<'_>, engine: &HypothesisSpace, mut p: Preference) -
     for c in Category::ALL {
         if p.rule(c).is_none()
             && let Some(m) = factor(c).and_then(|f| f.hypotheses.iter().max_by(|a, b| a.prior.total_cmp(&b.prior)))
+            && let Some(best) = m.candidate.rules()
         {
-            p = p.merged(&m.preference);
+            p = p.merged(best);
         }
     }
     let canonical = Category::ALL.into_iter().fold(Preference::new(), |q, c| match p.rule(c) {
@@ -218,10 +328,14 @@ pub fn complete(ctx: Context<'_>, engine: &HypothesisSpace, mut p: Preference) -
     });
     let weight_of = |c: Category| -> Option<f64> {
         let rule = canonical.rule(c)?;
-        factor(c)?.hypotheses.iter().find(|h| h.preference.rule(c) == Some(rule)).map(|h| h.prior)
+        factor(c)?
+            .hypotheses
+            .iter()
+            .find(|h| h.candidate.rules().and_then(|p| p.rule(c)) == Some(rule))
+            .map(|h| h.prior)
     };
     let weight: f64 = Category::ALL.into_iter().map(|c| weight_of(c).unwrap_or(0.0)).product();
-    (weight > 0.0).then_some(Hypothesis { preference: canonical, prior: weight })
+    (weight > 0.0).then_some(Hypothesis { candidate: Candidate::Rules(canonical), prior: weight })
 }
 
 /// The language model's failure as the reasoner reports it: the same role and kind.

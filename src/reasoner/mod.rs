@@ -4,7 +4,10 @@
 //! engine; an HTTP-backed implementation plugs in beside it. Methods take `&self` and return
 //! `Send` futures, so callers can issue many calls at once and spawn them on the runtime; errors
 //! say which role failed and what kind of failure it was, and every back end meters its calls.
+//! The learner reasons over `Candidate`s, in the rule language or free text; the `*_for` roles
+//! take them, and a back end that has no words for free text keeps their defaults (rules only).
 
+pub mod candidate;
 pub mod chosen;
 pub mod embedded;
 pub mod evidence;
@@ -12,6 +15,7 @@ pub mod llm;
 pub mod prior;
 pub mod usage;
 
+pub use candidate::Candidate;
 pub use usage::{Meter, Role, RoleUsage, Usage};
 
 use crate::dataset::{Demonstration, Scenario};
@@ -28,10 +32,10 @@ pub struct Context<'a> {
     pub scenario: &'a Scenario,
 }
 
-/// One candidate: a (possibly partial) preference and its prior weight.
+/// One candidate: a (possibly partial) preference, or free text, and its prior weight.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hypothesis {
-    pub preference: Preference,
+    pub candidate: Candidate,
     pub prior: f64,
 }
 
@@ -172,4 +176,71 @@ pub trait Reasoner: Sync {
 
     /// What the roles have cost so far.
     fn usage(&self) -> Usage;
+
+    /// `plan` for a candidate of either kind; free text needs a back end with words.
+    fn plan_for(
+        &self,
+        ctx: Context<'_>,
+        candidate: &Candidate,
+        feedback: Option<&PlanFeedback>,
+    ) -> impl Future<Output = Result<SemanticPlan, ReasonerError>> + Send {
+        async move { self.plan(ctx, rules_only(Role::Plan, std::slice::from_ref(candidate))?[0], feedback).await }
+    }
+
+    /// `score` for candidates of either kind.
+    fn score_for(
+        &self,
+        ctx: Context<'_>,
+        plan: &SemanticPlan,
+        candidates: &[Candidate],
+    ) -> impl Future<Output = Result<Vec<f64>, ReasonerError>> + Send {
+        async move {
+            let prefs: Vec<Preference> = rules_only(Role::Score, candidates)?.into_iter().copied().collect();
+            self.score(ctx, plan, &prefs).await
+        }
+    }
+
+    /// `questions` for candidates of either kind.
+    fn questions_for(
+        &self,
+        ctx: Context<'_>,
+        a: &Candidate,
+        b: &Candidate,
+        max: usize,
+    ) -> impl Future<Output = Result<Vec<Question>, ReasonerError>> + Send {
+        async move {
+            let pair = [a.clone(), b.clone()];
+            let rules = rules_only(Role::Questions, &pair)?;
+            self.questions(ctx, rules[0], rules[1], max).await
+        }
+    }
+
+    /// `p_yes` for candidates of either kind.
+    fn p_yes_for(
+        &self,
+        ctx: Context<'_>,
+        question: &Question,
+        candidates: &[Candidate],
+    ) -> impl Future<Output = Result<Vec<f64>, ReasonerError>> + Send {
+        async move {
+            let prefs: Vec<Preference> = rules_only(Role::Likelihood, candidates)?.into_iter().copied().collect();
+            self.p_yes(ctx, question, &prefs).await
+        }
+    }
+}
+
+/// The candidates' rules, or the error for a back end that cannot reason about free text.
+fn rules_only(role: Role, candidates: &[Candidate]) -> Result<Vec<&Preference>, ReasonerError> {
+    candidates
+        .iter()
+        .map(|c| {
+            c.rules().ok_or_else(|| {
+                ReasonerError::new(
+                    role,
+                    ErrorKind::Input,
+                    format!("this back end cannot reason about the free-text candidate \"{}\"", c.sentence()),
+                )
+            })
+        })
+        .collect()
 }

@@ -1,14 +1,15 @@
 //! Plan, ground, and refine, as the paper's task planner does: when objects do not fit where the
 //! semantic plan put them, the reasoner's plan step is told which (object, half-shelf) pairs
 //! failed and plans again, up to a number of attempts. The best attempt is kept: most objects
-//! placed, then the highest reward under the preference.
+//! placed, then the highest reward under the preference (exact for rules, the reasoner's score
+//! for a free-text candidate).
 
 use super::World;
 use super::grounding::{self, Grounded};
 use crate::fridge::{Item, LocationSet};
 use crate::plan::SemanticPlan;
-use crate::preference::{Preference, reward};
-use crate::reasoner::{Context, PlanFeedback, Reasoner, ReasonerError};
+use crate::preference::Preference;
+use crate::reasoner::{Candidate, Context, PlanFeedback, Reasoner, ReasonerError};
 
 /// The paper's limit on attempts.
 pub const ATTEMPTS: usize = 4;
@@ -26,7 +27,7 @@ pub struct Refined {
 pub async fn plan_and_ground<R: Reasoner>(
     reasoner: &R,
     ctx: Context<'_>,
-    preference: &Preference,
+    preference: &Candidate,
     world: &World,
     attempts: usize,
 ) -> Result<Refined, ReasonerError> {
@@ -34,11 +35,12 @@ pub async fn plan_and_ground<R: Reasoner>(
         PlanFeedback { room: crate::fridge::Location::ALL.map(|l| world.widest_gap(l)), ..PlanFeedback::default() };
     let mut best: Option<Refined> = None;
     for attempt in 1..=attempts.max(1) {
-        let semantic = reasoner.plan(ctx, preference, (attempt > 1).then_some(&feedback)).await?;
+        let semantic = reasoner.plan_for(ctx, preference, (attempt > 1).then_some(&feedback)).await?;
         let grounded = grounding::ground(world, ctx.catalog, &semantic, grounding::BEAM, grounding::SAMPLES);
         // The reward of the placements made, at the half-shelves they landed on.
         let placed = super::as_plan(&grounded.placements);
-        let r = reward(ctx.catalog, preference, &ctx.scenario.initial, &placed);
+        let r =
+            reasoner.score_for(ctx, &placed, std::slice::from_ref(preference)).await?.first().copied().unwrap_or(0.0);
         let better =
             best.as_ref().is_none_or(|b| (grounded.placements.len(), r) > (b.grounded.placements.len(), b.reward));
         let done = grounded.unplaced.is_empty() && r >= 1.0;
@@ -51,7 +53,9 @@ pub async fn plan_and_ground<R: Reasoner>(
                 }
             }
         }
-        feedback.keep_free = feedback.keep_free.union(needed_but_taken(ctx, preference, &placed));
+        if let Some(rules) = preference.rules() {
+            feedback.keep_free = feedback.keep_free.union(needed_but_taken(ctx, rules, &placed));
+        }
         if better {
             best = Some(Refined { semantic, grounded, reward: r, attempts: attempt });
         }
@@ -108,7 +112,7 @@ mod tests {
         let pref = Preference::new().with(Category::Fruits, Rule::General(GeneralLocation::TopShelf));
         let first = Embedded::default().plan(ctx, &pref, None).await.unwrap();
         assert_eq!(first.actions[0].region, Region::Specific(Location::TopLeft));
-        let r = plan_and_ground(&Embedded::default(), ctx, &pref, &world, ATTEMPTS).await.unwrap();
+        let r = plan_and_ground(&Embedded::default(), ctx, &pref.into(), &world, ATTEMPTS).await.unwrap();
         assert_eq!(r.attempts, 2);
         assert_eq!(r.grounded.placements[0].location, Location::TopRight);
         assert_eq!(r.reward, 1.0);

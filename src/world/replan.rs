@@ -29,6 +29,6 @@ pub async fn replan<R: Reasoner>(
     let world = World::from_state(Fridge2D::benchmark(), catalog, now)?;
     let scenario = Scenario { objects_to_put_away: remaining.to_vec(), initial: now.clone() };
     let ctx = Context { catalog, demonstrations, scenario: &scenario };
-    let refined = refine::plan_and_ground(reasoner, ctx, preference, &world, refine::ATTEMPTS).await?;
+    let refined = refine::plan_and_ground(reasoner, ctx, &(*preference).into(), &world, refine::ATTEMPTS).await?;
     Ok((scenario, refined))
 }

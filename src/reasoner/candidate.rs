@@ -1,0 +1,114 @@
+//! A candidate preference as the learner holds it: in the rule language (its plans, rewards and
+//! answer likelihoods are exact) or free text, a sentence the rule language cannot say, which
+//! only a language model can plan, score and answer for. Owns how the two kinds combine, how a
+//! candidate is described to people and to prompts, and the `[text]` mark; nothing about how
+//! either kind is reasoned about.
+
+use std::sync::Arc;
+
+use crate::preference::{Preference, text};
+
+/// What marks a free-text candidate wherever candidates are listed (the console, plain mode, the
+/// posterior in results).
+pub const TEXT_TAG: &str = "[text]";
+
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Candidate {
+    /// In the rule language: exact.
+    Rules(Preference),
+    /// A whole preference in words, as the model proposed it.
+    Text(Arc<str>),
+}
+
+impl From<Preference> for Candidate {
+    fn from(p: Preference) -> Candidate {
+        Candidate::Rules(p)
+    }
+}
+
+impl Candidate {
+    pub fn text(sentence: &str) -> Candidate {
+        Candidate::Text(sentence.trim().into())
+    }
+
+    /// The rules, when the candidate is in the rule language.
+    pub fn rules(&self) -> Option<&Preference> {
+        match self {
+            Candidate::Rules(p) => Some(p),
+            Candidate::Text(_) => None,
+        }
+    }
+
+    pub fn is_text(&self) -> bool {
+        matches!(self, Candidate::Text(_))
+    }
+
+    /// `rules` or `text`, as results files name the kind.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Candidate::Rules(_) => "rules",
+            Candidate::Text(_) => "text",
+        }
+    }
+
+    /// `self` over `base` (a factor's hypothesis in the context of the other factors' most
+    /// probable ones). Rules over rules merge, category by category. A free-text candidate is a
+    /// whole preference, so it replaces whatever it goes over, and rules over free text are the
+    /// rules alone: words and rules cannot be combined (the language model's candidates form
+    /// one factor of whole preferences, where this never loses anything).
+    pub fn over(&self, base: &Candidate) -> Candidate {
+        match (base, self) {
+            (Candidate::Rules(b), Candidate::Rules(p)) => Candidate::Rules(b.merged(p)),
+            _ => self.clone(),
+        }
+    }
+
+    /// The sentence a prompt or a person reads: the rule language's own, or the words.
+    pub fn sentence(&self) -> String {
+        match self {
+            Candidate::Rules(p) => text::render(p),
+            Candidate::Text(t) => t.to_string(),
+        }
+    }
+
+    /// How a list of candidates shows it: its clauses, or the words after the `[text]` mark.
+    pub fn describe(&self) -> String {
+        match self {
+            Candidate::Rules(p) => p.rules().map(|(c, r)| text::render_clause(c, &r)).collect::<Vec<_>>().join(", "),
+            Candidate::Text(t) => format!("{TEXT_TAG} {t}"),
+        }
+    }
+}
+
+/// The sentence, with the `[text]` mark before free text.
+impl std::fmt::Display for Candidate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Candidate::Rules(p) => f.write_str(&text::render(p)),
+            Candidate::Text(t) => write!(f, "{TEXT_TAG} {t}"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fridge::{Category, Location};
+    use crate::preference::Rule;
+
+    #[test]
+    fn rules_merge_and_free_text_replaces() {
+        let fruits = Preference::single(Category::Fruits, Rule::Specific(Location::TopLeft));
+        let dairy = Preference::single(Category::DairyProducts, Rule::Specific(Location::TopRight));
+        let both = Candidate::from(dairy).over(&fruits.into());
+        assert_eq!(both, Candidate::Rules(fruits.merged(&dairy)));
+        let words = Candidate::text("  Everything cold goes low. ");
+        assert_eq!(words.over(&both), words);
+        assert_eq!(both.over(&words), both);
+        assert_eq!(words.describe(), "[text] Everything cold goes low.");
+        assert_eq!(words.to_string(), words.describe());
+        assert_eq!(Candidate::from(fruits).to_string(), "I want fruits on the left side of top shelf.");
+        assert_eq!((words.kind(), both.kind()), ("text", "rules"));
+        assert_eq!(Candidate::from(fruits).describe(), "fruits on the left side of top shelf");
+    }
+}
