@@ -38,15 +38,6 @@ fn block_on<T>(f: impl std::future::Future<Output = T>) -> T {
     tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap().block_on(f)
 }
 
-/// The role a request is for: the name of its response schema, or the likelihood's one word.
-fn role_of(req: &Recorded) -> String {
-    match req.body["response_format"]["json_schema"]["name"].as_str() {
-        Some(name) => name.to_string(),
-        None if req.last_message().contains("Answer with one word") => "likelihood".into(),
-        None => "unknown".into(),
-    }
-}
-
 /// A model that proposes the truth and the grandmother's fridge, cannot read the latter into
 /// rules, plans for it with `plan` (every object to the left of the top shelf, or garbage),
 /// judges a placement good for it only on the left of the top shelf, asks one question, and
@@ -58,16 +49,16 @@ fn model(case: &Case, garbage_plans: bool) -> impl Fn(&Recorded) -> Step + Send 
     move |req: &Recorded| {
         let asked = req.last_message();
         let json = |v: serde_json::Value| Reply::text(v.to_string());
-        let reply = match role_of(req).as_str() {
-            "propose" => json(serde_json::json!({ "preferences": [truth, WORDS] })),
-            "read" => json(serde_json::json!({ "clauses": [] })),
-            "plan" if garbage_plans => {
+        let reply = match req.role() {
+            Some(Role::Propose) => json(serde_json::json!({ "preferences": [truth, WORDS] })),
+            Some(Role::Read) => json(serde_json::json!({ "clauses": [] })),
+            Some(Role::Plan) if garbage_plans => {
                 json(serde_json::json!({ "placements": [{"object": "moon", "location": "sky"}] }))
             }
-            "plan" => json(serde_json::json!({
+            Some(Role::Plan) => json(serde_json::json!({
                 "placements": objects.iter().map(|o| serde_json::json!({"object": o, "location": "left side of top shelf"})).collect::<Vec<_>>()
             })),
-            "score" => {
+            Some(Role::Score) => {
                 // The placements are listed as "N. object on the place"; one judgement each.
                 let judged: Vec<serde_json::Value> = asked
                     .lines()
@@ -76,13 +67,13 @@ fn model(case: &Case, garbage_plans: bool) -> impl Fn(&Recorded) -> Step + Send 
                     .collect();
                 json(serde_json::json!({ "judgements": judged }))
             }
-            "questions" => json(serde_json::json!({ "questions": [QUESTION] })),
-            "likelihood" => {
+            Some(Role::Questions) => json(serde_json::json!({ "questions": [QUESTION] })),
+            Some(Role::Likelihood) => {
                 let grandmother = asked.contains("grandmother kept it: all of it");
                 let (yes, no) = if grandmother { (0.9f64, 0.1f64) } else { (0.1, 0.9) };
                 Reply::text(if grandmother { "Yes" } else { "No" }).with_logprobs(&[("Yes", yes), ("No", no)])
             }
-            other => Reply::status(400, format!("the scripted model has no answer for role {other}")),
+            other => Reply::status(400, format!("the scripted model has no answer for {other:?}")),
         };
         reply.into()
     }

@@ -23,6 +23,8 @@ use hyper::{Request, Response};
 use hyper_util::rt::TokioIo;
 use serde_json::{Value, json};
 use tokio::net::TcpListener;
+
+use super::Role;
 use tokio_util::sync::CancellationToken;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -152,6 +154,16 @@ pub struct Recorded {
 impl Recorded {
     pub fn header(&self, name: &str) -> Option<&str> {
         self.headers.iter().find(|(k, _)| k.eq_ignore_ascii_case(name)).map(|(_, v)| v.as_str())
+    }
+
+    /// The role the request is for: the name of its response schema (every role but the
+    /// likelihood sends one when structured output is on, as it is by default), else the
+    /// likelihood, whose answer is one bare word.
+    pub fn role(&self) -> Option<Role> {
+        match &self.body["response_format"] {
+            Value::Null => self.body.get("messages").map(|_| Role::Likelihood),
+            format => serde_json::from_value(format["json_schema"]["name"].clone()).ok(),
+        }
     }
 
     /// The text of the last message: what a responder usually decides on.

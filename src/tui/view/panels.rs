@@ -9,6 +9,7 @@ use ratatui::text::{Line, Span};
 use super::fit::{self, Overflow};
 use super::{SPINNER, short, show};
 use crate::fridge::{Category, Location};
+use crate::reasoner::candidate::TEXT_TAG;
 use crate::tui::app::{App, Phase, confident};
 use crate::tui::keys::{self, Command};
 use crate::tui::theme::Theme;
@@ -104,7 +105,8 @@ fn candidate_texts(texts: Vec<String>, room: usize) -> Vec<String> {
 
 /// The candidates per category, grouped as the engine groups them (by where they put this
 /// scenario's objects): the category being asked about first, then the undecided ones, then
-/// one line for each settled one. `▶` marks the favoured group.
+/// one line for each settled one. `▶` marks the favoured group, and an accented `[text]` a
+/// free-text candidate (one the rule language cannot say; the model reasons about it).
 pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let Some(session) = &app.session else {
         let spin = SPINNER[(app.ticks % 4) as usize];
@@ -133,7 +135,7 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         if settled {
             let mut spans = vec![Span::styled(format!("{label}: "), style)];
             spans.push(Span::styled(format!("({:.0}%) ", 100.0 * groups[0].1), theme.dim()));
-            spans.push(Span::styled(strip(&groups[0].0), theme.text()));
+            spans.extend(marked(strip(&groups[0].0), theme.text(), theme));
             lines.push(Line::from(spans));
             continue;
         }
@@ -149,11 +151,19 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             let mut spans = vec![Span::styled(if favoured { " ▶ " } else { "   " }, theme.accent())];
             spans.extend(bar(*p, theme, favoured));
             let t = if favoured { theme.text().add_modifier(Modifier::BOLD) } else { theme.text() };
-            spans.push(Span::styled(text, t));
+            spans.extend(marked(text, t, theme));
             lines.push(Line::from(spans));
         }
     }
     show(frame, area, "Candidates", lines, Overflow::Cut, theme);
+}
+
+/// A candidate's text in `style`, its free-text mark (if any) in the accent colour.
+fn marked(text: String, style: ratatui::style::Style, theme: &Theme) -> Vec<Span<'static>> {
+    match text.strip_prefix(TEXT_TAG) {
+        Some(rest) => vec![Span::styled(TEXT_TAG, theme.accent()), Span::styled(rest.to_string(), style)],
+        None => vec![Span::styled(text, style)],
+    }
 }
 
 /// The current question and its keys (or what the engine is doing, or why it stopped), as a

@@ -127,6 +127,74 @@ fn stopped_while_planning() {
     snapshot("stopped", &app);
 }
 
+/// A session over the truth and a candidate the rule language cannot say, from a scripted model
+/// on loopback that plans everything onto the left of the top shelf for the words, judges only
+/// such a plan good for them, and asks one question that favours the words.
+fn with_free_text() -> App {
+    use crate::llm::LlmConfig;
+    use crate::llm::fault::{FaultServer, Reply};
+    use crate::reasoner::Role;
+    use crate::reasoner::llm::LlmReasoner;
+
+    let mut app = new_app();
+    let case = bundled_case();
+    let truth = crate::preference::text::render(&case.ground_truth().unwrap());
+    let objects: Vec<String> =
+        case.scenarios[0].objects_to_put_away.iter().map(|o| app.catalog.name(*o).to_string()).collect();
+    let words = "Whatever I buy goes where my grandmother kept it.";
+    let session = tokio::runtime::Runtime::new().unwrap().block_on(async {
+        let server = FaultServer::respond_with(move |req| {
+            let json = |v: serde_json::Value| Reply::text(v.to_string());
+            let reply = match req.role() {
+                Some(Role::Propose) => json(serde_json::json!({ "preferences": [truth, words] })),
+                Some(Role::Plan) => json(serde_json::json!({ "placements": objects.iter().map(|o| serde_json::json!({"object": o, "location": "left side of top shelf"})).collect::<Vec<_>>() })),
+                Some(Role::Score) => {
+                    // Good for the words only when every placement is on the left of the top shelf.
+                    let placed = req.last_message().split("What the robot did").nth(1).unwrap_or_default();
+                    let all_there = placed
+                        .lines()
+                        .filter(|l| l.starts_with(|c: char| c.is_ascii_digit()))
+                        .all(|l| l.ends_with("left side of top shelf"));
+                    json(serde_json::json!({ "judgements": vec![if all_there { "yes" } else { "no" }; objects.len()] }))
+                }
+                Some(Role::Questions) => json(serde_json::json!({ "questions": ["Do you keep things as your grandmother did?"] })),
+                Some(Role::Likelihood) if req.last_message().contains("grandmother kept") => {
+                    Reply::text("Yes").with_logprobs(&[("Yes", 0.8), ("No", 0.2)])
+                }
+                Some(Role::Likelihood) => Reply::text("No").with_logprobs(&[("Yes", 0.3), ("No", 0.7)]),
+                _ => json(serde_json::json!({ "clauses": [] })),
+            };
+            reply.into()
+        })
+        .await;
+        let config = LlmConfig { url: server.url(), cache_dir: None, ..LlmConfig::default() };
+        let reasoner = LlmReasoner::new(config, crate::reasoner::embedded::EmbeddedConfig::default()).unwrap();
+        let ctx = crate::reasoner::Context {
+            catalog: app.catalog,
+            demonstrations: &case.demonstrations,
+            scenario: &case.scenarios[0],
+        };
+        crate::learner::Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap()
+    });
+    let _ = update(&mut app, Action::Prepared(Ok(session)));
+    assert!(matches!(app.phase, Phase::Asking(_)), "{:?}", app.phase);
+    app
+}
+
+#[test]
+fn a_free_text_candidate_is_marked() {
+    let app = with_free_text();
+    snapshot("free_text", &app);
+    let theme = Theme::builtin("default").unwrap();
+    for size in SIZES {
+        let terminal = render(&app, &theme, size);
+        let buffer = terminal.backend().buffer();
+        let (x, y) = find(buffer, "[text]").expect("the mark is shown");
+        // The mark carries the accent colour, so that it stands out from the words after it.
+        assert_eq!(buffer[(x, y)].fg, theme.accent().fg.unwrap_or(Color::Reset), "{size:?}");
+    }
+}
+
 #[test]
 fn plan_shown() {
     snapshot("plan_shown", &stopped());
