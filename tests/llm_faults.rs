@@ -4,13 +4,13 @@
 //! no test depends on the wall clock; the only real waits are the short timeouts of the
 //! hanging-server test.
 
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::Duration;
 
 use apricot::fridge::Catalog;
 use apricot::llm::client::{ChatRequest, PYesSource};
 use apricot::llm::error::ErrorKind;
-use apricot::llm::fault::{FaultServer, Reply};
+use apricot::llm::fault::{FaultServer, Logs, Reply};
 use apricot::llm::reader::{read_plan, read_questions};
 use apricot::llm::retry::{Backoff, RecordedSleeps};
 use serde_json::Value;
@@ -507,30 +507,9 @@ async fn cancelling_stops_running_and_waiting_requests() {
     assert!(!client.limiter().token().is_cancelled());
 }
 
-/// Everything `tracing` writes while the test runs, at every level.
-#[derive(Clone, Default)]
-struct Captured(Arc<Mutex<Vec<u8>>>);
-
-impl std::io::Write for Captured {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.0.lock().unwrap().extend_from_slice(buf);
-        Ok(buf.len())
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
 #[tokio::test]
 async fn a_planted_key_appears_in_no_error_log_line_or_cache_file() {
-    let logs = Captured::default();
-    let writer = logs.clone();
-    let subscriber = tracing_subscriber::fmt()
-        .with_max_level(tracing::Level::TRACE)
-        .with_writer(move || writer.clone())
-        .with_ansi(false)
-        .finish();
-    let _guard = tracing::subscriber::set_default(subscriber);
+    let (logs, _guard) = Logs::capture();
     let dir = temp_dir("planted");
     let echo = |status| Reply::EchoHeaders { status };
     // The server echoes the request's headers, Authorization included, in every way it can.
@@ -557,7 +536,7 @@ async fn a_planted_key_appears_in_no_error_log_line_or_cache_file() {
     }
     assert!(errors[3].to_string().contains("<redacted>"), "the echo reached the error, scrubbed: {}", errors[3]);
     assert!(!format!("{client:?}").contains(KEY));
-    let logged = String::from_utf8(logs.0.lock().unwrap().clone()).unwrap();
+    let logged = logs.text();
     assert!(logged.contains("llm call"), "the test saw the client's log lines: {logged}");
     assert!(!logged.contains(KEY), "{logged}");
     let mut files = 0;

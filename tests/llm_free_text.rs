@@ -13,7 +13,7 @@ use apricot::dataset::{self, Case};
 use apricot::fridge::{Catalog, Location};
 use apricot::learner::{Answer, LearnerConfig, Session};
 use apricot::llm::LlmConfig;
-use apricot::llm::fault::{FaultServer, Recorded, Reply, Step};
+use apricot::llm::fault::{FaultServer, Logs, Recorded, Reply, Step};
 use apricot::preference::text;
 use apricot::reasoner::embedded::EmbeddedConfig;
 use apricot::reasoner::llm::LlmReasoner;
@@ -79,6 +79,18 @@ fn model(case: &Case, garbage_plans: bool) -> impl Fn(&Recorded) -> Step + Send 
     }
 }
 
+fn ctx(case: &Case) -> Context<'_> {
+    Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] }
+}
+
+/// The case's first scenario prepared on the scripted model (the server lives as long as it is kept).
+async fn prepared(case: &Case, garbage_plans: bool) -> (FaultServer, LlmReasoner, Session) {
+    let server = FaultServer::respond_with(model(case, garbage_plans)).await;
+    let reasoner = LlmReasoner::new(config(&server.url()), EmbeddedConfig::default()).unwrap();
+    let session = Session::prepare(&reasoner, ctx(case), LearnerConfig::default()).await.unwrap();
+    (server, reasoner, session)
+}
+
 /// Says yes to every question, and records what it was asked.
 struct SaysYes(Arc<Mutex<Vec<String>>>);
 
@@ -94,11 +106,7 @@ fn one_readable_and_one_unreadable_candidate_give_a_belief_over_both_kinds() {
     let case = case();
     let truth = case.ground_truth().unwrap();
     block_on(async {
-        let server = FaultServer::respond_with(model(&case, false)).await;
-        let reasoner = LlmReasoner::new(config(&server.url()), EmbeddedConfig::default()).unwrap();
-        let ctx =
-            Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
-        let session = Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap();
+        let (_server, reasoner, session) = prepared(&case, false).await;
         assert_eq!(session.factors.len(), 1);
         let f = &session.factors[0];
         assert_eq!(f.hypotheses, vec![Candidate::Rules(truth), Candidate::text(WORDS)]);
@@ -129,11 +137,8 @@ fn one_readable_and_one_unreadable_candidate_give_a_belief_over_both_kinds() {
 fn answers_move_the_mass_onto_the_free_text_candidate_whose_likelihoods_say_so() {
     let case = case();
     block_on(async {
-        let server = FaultServer::respond_with(model(&case, false)).await;
-        let reasoner = LlmReasoner::new(config(&server.url()), EmbeddedConfig::default()).unwrap();
-        let ctx =
-            Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
-        let mut session = Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap();
+        let (_server, reasoner, mut session) = prepared(&case, false).await;
+        let ctx = ctx(&case);
         let q = session.questions.iter().position(|e| e.question.text == QUESTION).unwrap();
         assert_eq!(session.next_question(), Some(q), "the one informative question");
         session.answer(&reasoner, ctx, q, Some(Answer::Yes)).await.unwrap();
@@ -164,11 +169,8 @@ fn a_no_keeps_the_mass_on_the_candidate_in_the_rule_language() {
     let case = case();
     let truth = case.ground_truth().unwrap();
     block_on(async {
-        let server = FaultServer::respond_with(model(&case, false)).await;
-        let reasoner = LlmReasoner::new(config(&server.url()), EmbeddedConfig::default()).unwrap();
-        let ctx =
-            Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
-        let mut session = Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap();
+        let (_server, reasoner, mut session) = prepared(&case, false).await;
+        let ctx = ctx(&case);
         let q = session.questions.iter().position(|e| e.question.text == QUESTION).unwrap();
         session.answer(&reasoner, ctx, q, Some(Answer::No)).await.unwrap();
         assert!((session.factors[0].weight[0] - 0.9).abs() < 1e-9, "{:?}", session.factors[0].weight);
@@ -176,34 +178,13 @@ fn a_no_keeps_the_mass_on_the_candidate_in_the_rule_language() {
     });
 }
 
-/// Everything `tracing` writes while a test runs.
-#[derive(Clone, Default)]
-struct Captured(Arc<Mutex<Vec<u8>>>);
-
-impl std::io::Write for Captured {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.0.lock().unwrap().extend_from_slice(buf);
-        Ok(buf.len())
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
 #[test]
 fn a_free_text_candidate_whose_plans_are_garbage_is_removed_and_the_log_says_so() {
     let case = case();
     let truth = case.ground_truth().unwrap();
-    let logs = Captured::default();
-    let writer = logs.clone();
-    let subscriber = tracing_subscriber::fmt().with_writer(move || writer.clone()).with_ansi(false).finish();
-    let _guard = tracing::subscriber::set_default(subscriber);
+    let (logs, _guard) = Logs::capture();
     block_on(async {
-        let server = FaultServer::respond_with(model(&case, true)).await;
-        let reasoner = LlmReasoner::new(config(&server.url()), EmbeddedConfig::default()).unwrap();
-        let ctx =
-            Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
-        let session = Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap();
+        let (_server, reasoner, session) = prepared(&case, true).await;
         assert_eq!(session.factors[0].hypotheses, vec![Candidate::Rules(truth)]);
         assert_eq!((reasoner.unplannable(), reasoner.fallbacks()), (1, 0));
         // The plan and its two re-asks, and nothing more for a candidate that is gone.
@@ -211,7 +192,7 @@ fn a_free_text_candidate_whose_plans_are_garbage_is_removed_and_the_log_says_so(
         assert_eq!((usage.role(Role::Plan).calls, usage.role(Role::Score).calls), (3, 0));
         assert_eq!(usage.role(Role::Likelihood).calls, 0);
     });
-    let text = String::from_utf8(logs.0.lock().unwrap().clone()).unwrap();
+    let text = logs.text();
     let line = text.lines().find(|l| l.contains("removed from the candidates")).unwrap_or_else(|| panic!("{text}"));
     assert!(line.contains("WARN") && line.contains("plan:") && line.contains("grandmother kept it"), "{line}");
     assert!(text.contains("\"moon\" is not one of the objects to put away"), "the re-asks say what was wrong: {text}");

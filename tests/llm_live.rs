@@ -120,10 +120,13 @@ fn a_live_model_learns_a_whole_case_end_to_end() {
         assert_eq!(solved.plan.actions.len(), case.scenarios[0].objects_to_put_away.len(), "{}", method.name());
         let reward = apricot::preference::reward(Catalog::builtin(), &truth, &case.scenarios[0].initial, &solved.plan);
         say(&format!(
-            "{}: {} asked, R = {reward:.2} against the truth, fallbacks {}; model: {}; user: {}",
+            "{}: {} asked, R = {reward:.2} against the truth, a {} candidate won, fallbacks {}, free-text \
+             candidates it could not plan for {}; model: {}; user: {}",
             method.name(),
             solved.queries.len(),
+            solved.preference.kind(),
             reasoner.fallbacks(),
+            reasoner.llm().map_or(0, |r| r.unplannable()),
             reasoner.usage().summary(),
             user.usage().summary()
         ));

@@ -4,7 +4,8 @@
 //! without log-probabilities and `usage`, a refusal, any status with any headers and body (429
 //! with `Retry-After`, 500, 401), a hang past any timeout, or a connection cut mid-body. It
 //! records every request (arrival time, path, headers, JSON body) and the most requests it had in
-//! flight at once. It listens on 127.0.0.1 on a free port and stops when dropped.
+//! flight at once. It listens on 127.0.0.1 on a free port and stops when dropped. `Logs`
+//! captures what `tracing` writes meanwhile, for tests that check what the log says.
 
 use std::collections::VecDeque;
 use std::convert::Infallible;
@@ -169,6 +170,41 @@ impl Recorded {
     /// The text of the last message: what a responder usually decides on.
     pub fn last_message(&self) -> &str {
         self.body["messages"].as_array().and_then(|m| m.last()).and_then(|m| m["content"].as_str()).unwrap_or("")
+    }
+}
+
+/// Everything `tracing` writes on this thread, at every level, while the guard of `Logs::capture`
+/// lives.
+#[derive(Clone, Default)]
+pub struct Logs(Arc<Mutex<Vec<u8>>>);
+
+impl Logs {
+    pub fn capture() -> (Logs, tracing::subscriber::DefaultGuard) {
+        let logs = Logs::default();
+        let writer = logs.clone();
+        let subscriber = tracing_subscriber::fmt()
+            .with_max_level(tracing::Level::TRACE)
+            .with_writer(move || writer.clone())
+            .with_ansi(false)
+            .finish();
+        (logs, tracing::subscriber::set_default(subscriber))
+    }
+
+    /// What was written so far.
+    pub fn text(&self) -> String {
+        self.0.lock().map(|b| String::from_utf8_lossy(&b).into_owned()).unwrap_or_default()
+    }
+}
+
+impl std::io::Write for Logs {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if let Ok(mut b) = self.0.lock() {
+            b.extend_from_slice(buf);
+        }
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
     }
 }
 

@@ -60,12 +60,19 @@ impl Chosen {
     }
 }
 
+/// The same call on whichever back end this is.
+macro_rules! on_backend {
+    ($self:ident, $r:ident => $call:expr) => {
+        match $self {
+            Chosen::Embedded($r) => $call,
+            Chosen::Llm($r) => $call,
+        }
+    };
+}
+
 impl Reasoner for Chosen {
     async fn propose(&self, ctx: Context<'_>) -> Result<HypothesisSpace, ReasonerError> {
-        match self {
-            Chosen::Embedded(r) => r.propose(ctx).await,
-            Chosen::Llm(r) => r.propose(ctx).await,
-        }
+        on_backend!(self, r => r.propose(ctx).await)
     }
 
     async fn plan(
@@ -74,10 +81,7 @@ impl Reasoner for Chosen {
         pref: &Preference,
         feedback: Option<&PlanFeedback>,
     ) -> Result<SemanticPlan, ReasonerError> {
-        match self {
-            Chosen::Embedded(r) => r.plan(ctx, pref, feedback).await,
-            Chosen::Llm(r) => r.plan(ctx, pref, feedback).await,
-        }
+        on_backend!(self, r => r.plan(ctx, pref, feedback).await)
     }
 
     async fn score(
@@ -86,10 +90,7 @@ impl Reasoner for Chosen {
         plan: &SemanticPlan,
         prefs: &[Preference],
     ) -> Result<Vec<f64>, ReasonerError> {
-        match self {
-            Chosen::Embedded(r) => r.score(ctx, plan, prefs).await,
-            Chosen::Llm(r) => r.score(ctx, plan, prefs).await,
-        }
+        on_backend!(self, r => r.score(ctx, plan, prefs).await)
     }
 
     async fn questions(
@@ -99,10 +100,7 @@ impl Reasoner for Chosen {
         b: &Preference,
         max: usize,
     ) -> Result<Vec<Question>, ReasonerError> {
-        match self {
-            Chosen::Embedded(r) => r.questions(ctx, a, b, max).await,
-            Chosen::Llm(r) => r.questions(ctx, a, b, max).await,
-        }
+        on_backend!(self, r => r.questions(ctx, a, b, max).await)
     }
 
     async fn p_yes(
@@ -111,17 +109,11 @@ impl Reasoner for Chosen {
         question: &Question,
         prefs: &[Preference],
     ) -> Result<Vec<f64>, ReasonerError> {
-        match self {
-            Chosen::Embedded(r) => r.p_yes(ctx, question, prefs).await,
-            Chosen::Llm(r) => r.p_yes(ctx, question, prefs).await,
-        }
+        on_backend!(self, r => r.p_yes(ctx, question, prefs).await)
     }
 
     fn usage(&self) -> Usage {
-        match self {
-            Chosen::Embedded(r) => r.usage(),
-            Chosen::Llm(r) => r.usage(),
-        }
+        on_backend!(self, r => r.usage())
     }
 
     async fn plan_for(
@@ -130,10 +122,7 @@ impl Reasoner for Chosen {
         candidate: &Candidate,
         feedback: Option<&PlanFeedback>,
     ) -> Result<SemanticPlan, ReasonerError> {
-        match self {
-            Chosen::Embedded(r) => r.plan_for(ctx, candidate, feedback).await,
-            Chosen::Llm(r) => r.plan_for(ctx, candidate, feedback).await,
-        }
+        on_backend!(self, r => r.plan_for(ctx, candidate, feedback).await)
     }
 
     async fn score_for(
@@ -142,10 +131,7 @@ impl Reasoner for Chosen {
         plan: &SemanticPlan,
         candidates: &[Candidate],
     ) -> Result<Vec<f64>, ReasonerError> {
-        match self {
-            Chosen::Embedded(r) => r.score_for(ctx, plan, candidates).await,
-            Chosen::Llm(r) => r.score_for(ctx, plan, candidates).await,
-        }
+        on_backend!(self, r => r.score_for(ctx, plan, candidates).await)
     }
 
     async fn questions_for(
@@ -155,10 +141,7 @@ impl Reasoner for Chosen {
         b: &Candidate,
         max: usize,
     ) -> Result<Vec<Question>, ReasonerError> {
-        match self {
-            Chosen::Embedded(r) => r.questions_for(ctx, a, b, max).await,
-            Chosen::Llm(r) => r.questions_for(ctx, a, b, max).await,
-        }
+        on_backend!(self, r => r.questions_for(ctx, a, b, max).await)
     }
 
     async fn p_yes_for(
@@ -167,9 +150,6 @@ impl Reasoner for Chosen {
         question: &Question,
         candidates: &[Candidate],
     ) -> Result<Vec<f64>, ReasonerError> {
-        match self {
-            Chosen::Embedded(r) => r.p_yes_for(ctx, question, candidates).await,
-            Chosen::Llm(r) => r.p_yes_for(ctx, question, candidates).await,
-        }
+        on_backend!(self, r => r.p_yes_for(ctx, question, candidates).await)
     }
 }
