@@ -41,14 +41,14 @@ async fn added_vegetables_push_the_bell_pepper_to_another_allowed_place() {
         put(&mut now, catalog, drink, Location::TopLeft, 0.15 * i as f64);
     }
     let pepper = catalog.id("bell pepper").unwrap();
-    let (_, before) = replan(&reasoner, catalog, &[], &pref, &now, &[pepper]).await.unwrap();
+    let (_, before) = replan(&reasoner, catalog, &[], &pref.into(), &now, &[pepper]).await.unwrap();
     assert_eq!(location_of(&before, catalog, "bell pepper"), Location::MiddleLeft);
 
     // The person fills the left side of the middle shelf with vegetables.
     for (i, veg) in ["lettuce", "cabbage"].into_iter().enumerate() {
         put(&mut now, catalog, veg, Location::MiddleLeft, 0.1 + 0.2 * i as f64);
     }
-    let (_, after) = replan(&reasoner, catalog, &[], &pref, &now, &[pepper]).await.unwrap();
+    let (_, after) = replan(&reasoner, catalog, &[], &pref.into(), &now, &[pepper]).await.unwrap();
     assert_eq!(location_of(&after, catalog, "bell pepper"), Location::BottomLeft);
     assert_eq!(after.reward, 1.0);
     assert_fits(&now, catalog, &after);
@@ -66,7 +66,7 @@ async fn removed_bottles_free_the_preferred_place_for_the_relish() {
     put(&mut now, catalog, "coke bottle", Location::TopRight, 0.5);
     put(&mut now, catalog, "pepsi", Location::TopRight, 0.65);
     let (mustard, relish) = (catalog.id("mustard").unwrap(), catalog.id("relish").unwrap());
-    let (_, before) = replan(&reasoner, catalog, &[], &pref, &now, &[mustard, relish]).await.unwrap();
+    let (_, before) = replan(&reasoner, catalog, &[], &pref.into(), &now, &[mustard, relish]).await.unwrap();
     assert_eq!(location_of(&before, catalog, "mustard"), Location::MiddleRight);
     assert_eq!(location_of(&before, catalog, "relish"), Location::MiddleRight);
 
@@ -76,7 +76,7 @@ async fn removed_bottles_free_the_preferred_place_for_the_relish() {
     for bottle in ["coke bottle", "pepsi"] {
         now.remove(Location::TopRight, catalog.id(bottle).unwrap()).unwrap();
     }
-    let (_, after) = replan(&reasoner, catalog, &[], &pref, &now, &[relish]).await.unwrap();
+    let (_, after) = replan(&reasoner, catalog, &[], &pref.into(), &now, &[relish]).await.unwrap();
     assert_eq!(location_of(&after, catalog, "relish"), Location::TopRight);
     assert_eq!(after.reward, 1.0);
     assert_fits(&now, catalog, &after);

@@ -257,7 +257,7 @@ impl Worker {
     /// The plan for `remaining` in `world`, by the planner the console always uses.
     async fn plan_in(
         &self,
-        preference: &crate::preference::Preference,
+        preference: &crate::reasoner::Candidate,
         world: &World,
         remaining: &[crate::fridge::ObjectId],
     ) -> Result<PlanView, String> {

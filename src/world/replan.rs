@@ -6,8 +6,7 @@ use super::refine::{self, Refined};
 use super::{Fridge2D, World, WorldError};
 use crate::dataset::{Demonstration, Scenario};
 use crate::fridge::{Catalog, FridgeState, ObjectId};
-use crate::preference::Preference;
-use crate::reasoner::{Context, Reasoner, ReasonerError};
+use crate::reasoner::{Candidate, Context, Reasoner, ReasonerError};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReplanError {
@@ -22,13 +21,13 @@ pub async fn replan<R: Reasoner>(
     reasoner: &R,
     catalog: &Catalog,
     demonstrations: &[Demonstration],
-    preference: &Preference,
+    preference: &Candidate,
     now: &FridgeState,
     remaining: &[ObjectId],
 ) -> Result<(Scenario, Refined), ReplanError> {
     let world = World::from_state(Fridge2D::benchmark(), catalog, now)?;
     let scenario = Scenario { objects_to_put_away: remaining.to_vec(), initial: now.clone() };
     let ctx = Context { catalog, demonstrations, scenario: &scenario };
-    let refined = refine::plan_and_ground(reasoner, ctx, &(*preference).into(), &world, refine::ATTEMPTS).await?;
+    let refined = refine::plan_and_ground(reasoner, ctx, preference, &world, refine::ATTEMPTS).await?;
     Ok((scenario, refined))
 }
