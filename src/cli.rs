@@ -613,7 +613,7 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
     if catalog_flag.is_none() && !config.catalog.is_empty() {
         args.engine.objects.catalog = Some(PathBuf::from(&config.catalog));
     }
-    let (spec, scenario, replay, done) = if args.resume {
+    let (spec, bundled_id, scenario, replay, done) = if args.resume {
         let (j, answers) = crate::tui::journal::read(&journal).map_err(anyhow::Error::msg)?;
         if args.case.is_some() {
             eprintln!("warning: --resume takes the case from the journal; --case is ignored");
@@ -624,9 +624,9 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
             eprintln!("warning: --resume takes the catalog from the journal; --catalog is ignored");
         }
         let case = if j.case.is_empty() { None } else { Some(j.case.clone()) };
-        (case, j.scenario, answers, Some(j))
+        (case, j.bundled_id.clone(), j.scenario, answers, Some(j))
     } else {
-        (args.case.clone(), args.scenario, Vec::new(), None)
+        (args.case.clone(), None, args.scenario, Vec::new(), None)
     };
     let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
     let theme = crate::tui::theme::Theme::choose(args.theme.as_deref().unwrap_or(&config.theme), no_color)
@@ -663,16 +663,17 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         }
         other => other,
     };
-    let (case, _) = case_and_scenario(catalog, spec.as_deref(), scenario)?;
+    let series = console_series(catalog, spec.as_deref(), bundled_id.as_deref())
+        .map_err(|e| if args.resume { e.context(format!("journal {}", journal.display())) } else { e })?;
+    scenario_of(&series.cases[series.index], scenario, spec.as_deref())?;
     // What the robot finished before the resume: the plan is for the rest.
     let placed = match &done {
         Some(j) => j.placements(&journal, catalog).map_err(anyhow::Error::msg)?,
         None => Vec::new(),
     };
     crate::tui::run(crate::tui::Options {
-        case,
+        series,
         catalog,
-        case_spec: spec.unwrap_or_default(),
         scenario,
         reasoner: Method::Apricot.chosen(&args.engine.backend()?)?,
         learner: args.engine.learner()?,
@@ -733,6 +734,12 @@ pub(crate) fn case_and_scenario(catalog: &Catalog, spec: Option<&str>, index: us
             .next()
             .context("the bundled dataset is empty")?,
     };
+    let scenario = scenario_of(&case, index, spec)?;
+    Ok((case, scenario))
+}
+
+/// Scenario `index` of `case` (from `spec`, or the bundled set), or an error naming both.
+fn scenario_of(case: &Case, index: usize, spec: Option<&str>) -> Result<Scenario> {
     let Some(scenario) = case.scenarios.get(index).cloned() else {
         bail!(
             "{}: case {} has {}, no scenario {index}",
@@ -741,7 +748,30 @@ pub(crate) fn case_and_scenario(catalog: &Catalog, spec: Option<&str>, index: us
             count(case.scenarios.len(), "scenario")
         );
     };
-    Ok((case, scenario))
+    Ok(scenario)
+}
+
+/// The console's series: every case of the file `spec` names (or of the bundled set, at the
+/// case `bundled` names by id, else its first), at the case `spec` or `bundled` names.
+fn console_series(catalog: &Catalog, spec: Option<&str>, bundled: Option<&str>) -> Result<crate::tui::series::Series> {
+    use crate::tui::series::{Series, Source};
+    let Some(spec) = spec else {
+        let cases = dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, catalog)?;
+        let index = match bundled {
+            None => 0,
+            Some(id) => cases.iter().position(|c| c.id == id).with_context(|| {
+                format!(
+                    "its case {id} of the bundled set is not in this build's set; start a new session without --resume"
+                )
+            })?,
+        };
+        return Ok(Series::new(Source::Bundled, cases, index));
+    };
+    let case = dataset::load_case(spec, catalog)?;
+    let file = if std::path::Path::new(spec).is_file() { spec } else { dataset::format::split_case_spec(spec).0 };
+    let cases = dataset::load(std::path::Path::new(file), catalog)?;
+    let index = cases.iter().position(|c| c.id == case.id).unwrap_or(0);
+    Ok(Series::new(Source::File(file.to_string()), cases, index))
 }
 
 async fn learn(args: LearnArgs) -> Result<()> {

@@ -126,6 +126,23 @@ fn an_operator_answers_accepts_and_watches_the_robot_finish() {
     let s = t.wait_for("✓ the robot placed all");
     assert!(s.contains("robot: every placement done"), "{s}");
     assert!(s.contains("✓ 1."), "the plan list marks placed objects:\n{s}");
+    // n starts the bundled set's next case: a new session, its journal written afresh.
+    assert!(s.contains("[n] next") && s.contains("next: n starts case 1 (2 of 100 in the bundled set)"), "{s}");
+    t.keys("n");
+    t.wait_for("Demonstrations (case 1)");
+    t.wait_for("Question 1");
+    t.wait_for("robot: the simulator starts again");
+    let saved = std::fs::read_to_string(&j).unwrap();
+    assert!(saved.contains("\"bundled_id\": \"1\""), "{saved}");
+    t.keys("y");
+    t.wait_for("1 asked");
+    t.keys("q");
+    t.wait_for("exit status 0");
+    // --resume brings back that case (not the set's first) with its answer.
+    let t = Tmux::start("apricot-accept-resume", &["tui", "--resume", "--journal", j.to_str().unwrap()]);
+    t.wait_for("Demonstrations (case 1)");
+    let s = t.wait_for("1 asked");
+    assert_eq!(s.matches("— yes").count(), 1, "the answer is back:\n{s}");
     t.keys("q");
     t.wait_for("exit status 0");
     std::fs::remove_file(&j).ok();

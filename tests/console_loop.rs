@@ -59,7 +59,7 @@ async fn until(runner: &mut Runner, app: &mut App, what: &str, done: impl Fn(&Ap
     }
 }
 
-fn press(runner: &Runner, app: &mut App, c: Command) {
+fn press(runner: &mut Runner, app: &mut App, c: Command) {
     runner.apply(app, Action::Command(c));
 }
 
@@ -115,7 +115,7 @@ async fn a_person_who_changes_the_fridge_mid_plan_gets_the_rest_replanned() {
     };
     rig.script(&script).await;
     let (mut app, mut runner) = shown(Arc::new(rig.client(Some(TOKEN)))).await;
-    press(&runner, &mut app, Command::Accept);
+    press(&mut runner, &mut app, Command::Accept);
     until(&mut runner, &mut app, "the plan's end", done).await;
     assert!(logged(&app, "robot: the fridge changed: ") && logged(&app, "removed mango"), "{:?}", app.log);
     assert!(logged(&app, "replanning the 4 objects left"), "{:?}", app.log);
@@ -167,18 +167,18 @@ async fn a_failed_action_is_retried_skipped_or_replanned_as_the_operator_chooses
         Fault::GraspFailure { object: fifth.clone() },
     ];
     rig.script(&Script { faults, ..Script::default() }).await;
-    press(&runner, &mut app, Command::Accept);
+    press(&mut runner, &mut app, Command::Accept);
     let failed = |a: &App| matches!(a.phase, Phase::ActionFailed { .. });
     until(&mut runner, &mut app, "the first failure", failed).await;
     assert!(logged(&app, &format!("could not place {first}: the gripper closed on nothing")), "{:?}", app.log);
     assert_eq!(command_for(&app, key('r')), Some(robot(RobotCommand::Retry)));
-    press(&runner, &mut app, robot(RobotCommand::Retry));
+    press(&mut runner, &mut app, robot(RobotCommand::Retry));
     until(&mut runner, &mut app, "the second failure", failed).await;
     assert!(logged(&app, &format!("could not place {third}")) && logged(&app, "(dropped)"), "{:?}", app.log);
     assert_eq!(app.placed_count(), 2, "the retried one and the next are in");
-    press(&runner, &mut app, robot(RobotCommand::Skip));
+    press(&mut runner, &mut app, robot(RobotCommand::Skip));
     until(&mut runner, &mut app, "the third failure", failed).await;
-    press(&runner, &mut app, robot(RobotCommand::Replan));
+    press(&mut runner, &mut app, robot(RobotCommand::Replan));
     until(&mut runner, &mut app, "the plan's end", done).await;
     assert!(logged(&app, &format!("skipped {third}: it stays on the counter")), "{:?}", app.log);
     assert!(logged(&app, "replanned: ") && logged(&app, &fifth), "{:?}", app.log);
@@ -233,7 +233,7 @@ async fn a_stale_world_is_read_again_and_the_plan_made_for_it() {
     let rig = rig::SimRig::start().await;
     let (mut app, mut runner) = shown(Arc::new(rig.client(Some(TOKEN)))).await;
     rig.disturb(&Disturbance { remove: vec!["mango".into()], ..Disturbance::default() }).await;
-    press(&runner, &mut app, Command::Accept);
+    press(&mut runner, &mut app, Command::Accept);
     until(&mut runner, &mut app, "the plan's end", done).await;
     assert!(logged(&app, "robot: the fridge changed: removed mango"), "{:?}", app.log);
     let first = |start: &str| app.log.iter().position(|l| l.starts_with(start));
@@ -244,7 +244,7 @@ async fn a_stale_world_is_read_again_and_the_plan_made_for_it() {
     let sim: Arc<dyn RobotBridge> = Arc::new(sim);
     let meddling = Meddling { bridge: sim.clone(), control, once: Default::default() };
     let (mut app, mut runner) = shown(Arc::new(meddling)).await;
-    press(&runner, &mut app, Command::Accept);
+    press(&mut runner, &mut app, Command::Accept);
     until(&mut runner, &mut app, "the plan's end", done).await;
     assert!(logged(&app, "robot: the fridge changed: removed mango") && logged(&app, "replanned: "), "{:?}", app.log);
     all_in_once(&sim.world().await.unwrap(), &app, &[]);
@@ -255,7 +255,7 @@ async fn an_estop_mid_plan_stops_before_the_next_action_until_it_is_reset() {
     let rig = rig::SimRig::start().await;
     let (mut app, mut runner) = shown(Arc::new(rig.client(Some(TOKEN)))).await;
     held_at_first_action(&rig, &mut runner, &mut app).await;
-    press(&runner, &mut app, robot(RobotCommand::Estop));
+    press(&mut runner, &mut app, robot(RobotCommand::Estop));
     until(&mut runner, &mut app, "the stop in force", |a| logged(a, "the emergency stop is in force")).await;
     rig.hold(false).await;
     until(&mut runner, &mut app, "the halt", |a| a.phase == Phase::Halted).await;
@@ -266,9 +266,9 @@ async fn an_estop_mid_plan_stops_before_the_next_action_until_it_is_reset() {
         app.scenario().objects_to_put_away.len() - 1
     );
     assert_eq!(command_for(&app, key('a')), None);
-    press(&runner, &mut app, robot(RobotCommand::Reset));
+    press(&mut runner, &mut app, robot(RobotCommand::Reset));
     until(&mut runner, &mut app, "the reset", |a| !a.robot.estopped).await;
-    press(&runner, &mut app, robot(RobotCommand::Continue));
+    press(&mut runner, &mut app, robot(RobotCommand::Continue));
     until(&mut runner, &mut app, "the plan's end", done).await;
     all_in_once(&rig.bridge.world().await.unwrap(), &app, &[]);
 }
@@ -277,11 +277,11 @@ async fn an_estop_mid_plan_stops_before_the_next_action_until_it_is_reset() {
 /// and the operator can close it and go on.
 async fn refused(bridge: Arc<dyn RobotBridge>) -> String {
     let (mut app, mut runner) = shown(bridge).await;
-    press(&runner, &mut app, Command::Accept);
+    press(&mut runner, &mut app, Command::Accept);
     until(&mut runner, &mut app, "the halt", |a| a.phase == Phase::Halted).await;
     let error = app.error.clone().expect("the error is shown");
     assert!(error.contains("nothing placed is lost"), "{error}");
-    press(&runner, &mut app, Command::Close);
+    press(&mut runner, &mut app, Command::Close);
     assert_eq!(command_for(&app, key('a')), Some(robot(RobotCommand::Continue)), "the operator can try again");
     assert_eq!(command_for(&app, key('q')), Some(Command::Quit));
     error
@@ -353,13 +353,20 @@ async fn a_resumed_session_never_sends_a_placed_object_again() {
     let rig = rig::SimRig::start().await;
     let dir = std::env::temp_dir().join(format!("apricot-loop-resume-{}", std::process::id()));
     let path = dir.join("journal.json");
-    let target = || apricot::tui::journal::Target::new(path.clone(), "", (&case(), Catalog::builtin()), 0, Vec::new());
+    let target = || {
+        apricot::tui::journal::Target::new(
+            path.clone(),
+            (&apricot::tui::series::Series::single(case()), Catalog::builtin()),
+            0,
+            Vec::new(),
+        )
+    };
     let app = apricot::bench::console::plan_shown(case(), Catalog::builtin()).await.unwrap();
     let (mut app, mut runner) = (app, runner_for(Arc::new(rig.client(Some(TOKEN))), Some(target())));
     // The third action fails; the console is closed there, two objects in.
     let third = app.catalog.name(app.rest()[2].object).to_string();
     rig.script(&Script { faults: vec![Fault::GraspFailure { object: third.clone() }], ..Script::default() }).await;
-    press(&runner, &mut app, Command::Accept);
+    press(&mut runner, &mut app, Command::Accept);
     until(&mut runner, &mut app, "the failure", |a| matches!(a.phase, Phase::ActionFailed { .. })).await;
     let before = app.robot.placed.clone();
     drop((app, runner));
@@ -374,11 +381,43 @@ async fn a_resumed_session_never_sends_a_placed_object_again() {
     assert!(app.rest().iter().all(|p| placed.iter().all(|q| q.object != p.object)));
     assert!(logged(&app, "already placed before the resume, not sent again"), "{:?}", app.log);
     let mut runner = runner_for(Arc::new(rig.client(Some(TOKEN))), Some(target()));
-    press(&runner, &mut app, Command::Accept);
+    press(&mut runner, &mut app, Command::Accept);
     until(&mut runner, &mut app, "the plan's end", done).await;
     assert!(app.robot.sent.iter().all(|p| placed.iter().all(|q| q.object != p.object)), "{:?}", app.log);
     all_in_once(&rig.bridge.world().await.unwrap(), &app, &[]);
     let (journal, _) = apricot::tui::journal::read(&path).unwrap();
     assert_eq!(journal.placed.len(), app.scenario().objects_to_put_away.len());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn after_a_plan_through_a_bridge_n_starts_the_next_case_on_the_same_bridge_with_a_fresh_journal() {
+    use apricot::tui::series::{Series, Source};
+    let rig = rig::SimRig::start().await;
+    let text = include_str!("../assets/benchmark-seed1.json");
+    let cases = apricot::dataset::format::parse("benchmark-seed1.json", text, Catalog::builtin()).unwrap();
+    let series = Series::new(Source::Bundled, cases, 0);
+    let dir = std::env::temp_dir().join(format!("apricot-next-{}", std::process::id()));
+    let path = dir.join("journal.json");
+    let journal = apricot::tui::journal::Target::new(path.clone(), (&series, Catalog::builtin()), 0, Vec::new());
+    let (mut app, _) = shown(Arc::new(rig.client(Some(TOKEN)))).await;
+    app.series = series.clone();
+    let mut runner = runner_for(Arc::new(rig.client(Some(TOKEN))), Some(journal));
+    assert_eq!(command_for(&app, key('n')), None, "not before the plan has run");
+    press(&mut runner, &mut app, Command::Accept);
+    until(&mut runner, &mut app, "the plan's end", done).await;
+    let first = std::fs::read_to_string(&path).unwrap();
+    assert!(first.contains(&format!("\"bundled_id\": \"{}\"", series.cases[0].id)), "{first}");
+
+    let next = command_for(&app, key('n')).expect("n is offered after the plan");
+    press(&mut runner, &mut app, next);
+    until(&mut runner, &mut app, "the next case's first question", |a| matches!(a.phase, Phase::Asking(_))).await;
+    assert_eq!((app.case.id.as_str(), app.scenario), (series.cases[1].id.as_str(), 0));
+    assert!(logged(&app, &format!("journal: started afresh for this case in {}", path.display())), "{:?}", app.log);
+    assert!(logged(&app, "robot: the same bridge; the fridge is read from the robot"), "{:?}", app.log);
+    // The journal names the new case, by its id in the bundled set, with nothing answered yet.
+    let (j, answers) = apricot::tui::journal::read(&path).unwrap();
+    assert_eq!((j.case.as_str(), j.bundled_id.as_deref()), ("", Some(series.cases[1].id.as_str())));
+    assert!(answers.is_empty() && j.placed.is_empty(), "{j:?}");
     std::fs::remove_dir_all(&dir).ok();
 }

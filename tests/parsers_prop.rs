@@ -401,7 +401,7 @@ proptest! {
     }
 
     /// What the console writes to its journal reads back equal: scenario, settings and every
-    /// question with its answer (for the bundled case, whose spec is empty).
+    /// question with its answer (for a case of the bundled set, named by its id).
     #[test]
     fn a_written_journal_reads_back_equal(
         scenario in any::<usize>(),
@@ -412,7 +412,10 @@ proptest! {
         let path = temp_file("journal.json");
         let exchanges: Vec<Exchange> =
             transcript.iter().map(|(question, answer)| Exchange { question: question.clone(), answer: *answer }).collect();
-        journal::Target::new(path.clone(), "", (&bundled(), Catalog::builtin()), scenario, engine.clone()).write(&exchanges, placed.clone()).unwrap();
+        let series = apricot::tui::series::Series::single(bundled());
+        journal::Target::new(path.clone(), (&series, Catalog::builtin()), scenario, engine.clone())
+            .write(&exchanges, placed.clone())
+            .unwrap();
         let (read, answers) = journal::read(&path).unwrap();
         std::fs::remove_file(&path).ok();
         // The placements read back as the ones they were.
@@ -420,6 +423,7 @@ proptest! {
         prop_assert_eq!(&journal::placed(Catalog::builtin(), &back), &placed);
         prop_assert_eq!(&read.placed, &placed);
         prop_assert_eq!((read.case, read.scenario, read.engine), (String::new(), scenario, engine));
+        prop_assert_eq!(read.bundled_id, Some(bundled().id));
         prop_assert_eq!(read.case_hash, Some(journal::fingerprint(&bundled(), Catalog::builtin())));
         prop_assert_eq!(answers, transcript);
     }
@@ -432,7 +436,8 @@ proptest! {
         let path = temp_file("journal.json");
         let exchanges: Vec<Exchange> =
             transcript.into_iter().map(|(question, answer)| Exchange { question, answer }).collect();
-        journal::Target::new(path.clone(), "", (&bundled(), Catalog::builtin()), 0, vec![("epsilon".into(), "0.04".into())])
+        let series = apricot::tui::series::Series::single(bundled());
+        journal::Target::new(path.clone(), (&series, Catalog::builtin()), 0, vec![("epsilon".into(), "0.04".into())])
             .write(&exchanges, vec![journal::Placed { object: "pepsi".into(), location: "left side of top shelf".into(), x: 0.25 }])
             .unwrap();
         let written = std::fs::read(&path).unwrap();

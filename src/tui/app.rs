@@ -13,6 +13,7 @@ use crate::world::{Placement, World};
 use super::ahead::Ahead;
 use super::keys::Command;
 use super::robot::{Control, Robot};
+use super::series::Series;
 use crate::bridge::link::{Fridge, Progress};
 
 /// Where the console is in its work.
@@ -82,6 +83,12 @@ pub enum Action {
     JournalSaved,
     /// A piece of background work died without an answer (it panicked).
     WorkFailed(String),
+    /// The loop now works on the case `Effect::Begin` named: its journal (if any) is written
+    /// afresh there, and `simulator` says whether the robot is a simulator started again.
+    Began {
+        journal: Option<std::path::PathBuf>,
+        simulator: bool,
+    },
     /// How long a piece of engine work took (sent just before its result).
     EngineTime(Duration),
     /// What the language model has cost so far (sent before a result, by an LLM back end only).
@@ -122,6 +129,12 @@ pub enum Effect {
     Journal,
     /// Stop the engine's work in progress: it reports back as failed, cancelled.
     Cancel,
+    /// A new session on `scenario` of the series' case: the worker and the journal follow it
+    /// (the loop answers with `Action::Began`).
+    Begin {
+        series: Series,
+        scenario: usize,
+    },
 }
 
 #[derive(Clone)]
@@ -156,11 +169,15 @@ pub struct App {
     pub model_usage: Option<crate::usage::Usage>,
     /// What the robot has done, and how it stands.
     pub robot: Robot,
+    /// The file's cases (or the bundled set's), for what `n` starts after the plan.
+    pub series: Series,
 }
 
 impl App {
+    /// The session on `scenario` of `case`, alone in its series (`run` sets the file's).
     pub fn new(case: Case, scenario: usize, catalog: &'static Catalog, world: World) -> App {
         App {
+            series: Series::single(case.clone()),
             case,
             scenario,
             catalog,
@@ -363,6 +380,16 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             app.unsaved = true;
             Vec::new()
         }
+        Action::Began { journal, simulator } => {
+            if let Some(path) = journal {
+                app.say(format!("journal: started afresh for this case in {}", path.display()));
+            }
+            app.say(match simulator {
+                true => "robot: the simulator starts again, from this case's fridge",
+                false => "robot: the same bridge; the fridge is read from the robot before the plan is sent",
+            });
+            Vec::new()
+        }
         Action::JournalSaved => {
             if app.unsaved {
                 app.say("the journal is written again: answers are being saved");
@@ -386,6 +413,7 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
             Vec::new()
         }
         Command::Robot(c) => app.robot_command(c),
+        Command::Next => app.go_on(),
         Command::Quit => {
             if matches!(app.phase, Phase::Executing | Phase::Replanning) {
                 app.confirm_quit = true;

@@ -3,13 +3,15 @@
 //! brings a session back after a crash or a closed terminal with the same answers and so the
 //! same posterior, and never sends a placed object again. The case is stored by its
 //! absolute path and its content's hash, so a resume works from any folder and a case that
-//! changed since is reported instead of being replayed.
+//! changed since is reported instead of being replayed; a case of the bundled set, which has no
+//! path, by its id (`bundled_id`; journals before it had none, and meant the set's first case).
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use super::app::Exchange;
+use super::series::{Series, Source};
 use crate::dataset::Case;
 use crate::dataset::format::{load_case, split_case_spec, to_json};
 use crate::fridge::{Catalog, Location};
@@ -19,8 +21,12 @@ use crate::world::{Placement, Rect};
 #[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Journal {
     /// The case as FILE:ID with FILE absolute (journals before the hash kept it as typed), or
-    /// empty for the bundled one.
+    /// empty for a case of the bundled set.
     pub case: String,
+    /// Which case of the bundled set, by id, when `case` is empty; journals written before it
+    /// have none, which means the set's first case.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bundled_id: Option<String>,
     /// The case's content hash (`fingerprint`); journals written before it have none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub case_hash: Option<String>,
@@ -87,16 +93,19 @@ pub fn fingerprint(case: &Case, catalog: &Catalog) -> String {
     format!("fnv1a64:{hash:016x}")
 }
 
-/// `FILE:ID` with FILE made absolute, so the journal can be resumed from another folder.
-fn absolute(spec: &str) -> String {
-    if spec.is_empty() {
-        return String::new();
-    }
-    let (file, id) = if Path::new(spec).is_file() { (spec, None) } else { split_case_spec(spec) };
+/// `file` made absolute, so the journal can be resumed from another folder.
+fn absolute(file: &str) -> String {
     let path = std::fs::canonicalize(file).or_else(|_| std::path::absolute(file)).unwrap_or_else(|_| file.into());
-    match id {
-        Some(id) => format!("{}:{id}", path.display()),
-        None => path.display().to_string(),
+    path.display().to_string()
+}
+
+/// The session's case as the journal names it: FILE:ID with FILE absolute, or (empty, its id)
+/// for a case of the bundled set.
+fn name(series: &Series) -> (String, Option<String>) {
+    let id = series.cases.get(series.index).map_or(String::new(), |c| c.id.clone());
+    match &series.source {
+        Source::File(file) => (format!("{}:{id}", absolute(file)), None),
+        Source::Bundled => (String::new(), Some(id)),
     }
 }
 
@@ -104,27 +113,44 @@ fn absolute(spec: &str) -> String {
 pub struct Target {
     pub path: PathBuf,
     case: String,
+    bundled_id: Option<String>,
     case_hash: String,
     scenario: usize,
     engine: Vec<(String, String)>,
 }
 
 impl Target {
-    /// `spec` is the case as given (FILE:ID, or empty for the bundled one).
+    /// The journal at `path` for `scenario` of the series' case (its objects named in `catalog`).
     pub fn new(
         path: PathBuf,
-        spec: &str,
-        (case, catalog): (&Case, &Catalog),
+        (series, catalog): (&Series, &Catalog),
         scenario: usize,
         engine: Vec<(String, String)>,
     ) -> Target {
-        Target { path, case: absolute(spec), case_hash: fingerprint(case, catalog), scenario, engine }
+        let (case, bundled_id) = name(series);
+        let case_hash = series.cases.get(series.index).map_or(String::new(), |c| fingerprint(c, catalog));
+        Target { path, case, bundled_id, case_hash, scenario, engine }
+    }
+
+    /// The same file and engine settings, for a new session on `scenario` of the series' case.
+    pub fn afresh(&self, (series, catalog): (&Series, &Catalog), scenario: usize) -> Target {
+        Target::new(self.path.clone(), (series, catalog), scenario, self.engine.clone())
+    }
+
+    /// The case in words, for messages.
+    fn named(&self) -> String {
+        match &self.bundled_id {
+            _ if !self.case.is_empty() => self.case.clone(),
+            Some(id) => format!("{id} of the bundled set"),
+            None => "(the bundled one)".into(),
+        }
     }
 
     /// Writes the answers and the robot's finished placements so far.
     pub fn write(&self, transcript: &[Exchange], placed: Vec<Placed>) -> Result<(), String> {
         let journal = Journal {
             case: self.case.clone(),
+            bundled_id: self.bundled_id.clone(),
             case_hash: Some(self.case_hash.clone()),
             scenario: self.scenario,
             answers: transcript.iter().map(|e| e.answer.map_or("skip", |a| a.word()).to_string()).collect(),
@@ -152,7 +178,7 @@ impl Target {
                 "journal {}: case {} has changed since the session was saved (content {hash}, now {}); its answers \
                  may not fit it. Restore the file, or start a new session without --resume",
                 self.path.display(),
-                if self.case.is_empty() { "(the bundled one)" } else { &self.case },
+                self.named(),
                 self.case_hash
             )),
             _ => Ok(()),
@@ -254,24 +280,25 @@ mod tests {
             Exchange { question: "q2".into(), answer: None },
         ];
         let engine = vec![("epsilon".to_string(), "0.03".to_string())];
-        let case = bundled().swap_remove(3);
+        let file = Source::File("assets/benchmark-seed1.json".into());
+        let series = Series::new(file.clone(), bundled(), 3);
+        let case = series.cases[3].clone();
         // Tests run in the crate's folder, so the relative path names the shipped file.
-        let target =
-            Target::new(path.clone(), "assets/benchmark-seed1.json:3", (&case, Catalog::builtin()), 0, engine.clone());
+        let target = Target::new(path.clone(), (&series, Catalog::builtin()), 0, engine.clone());
         target.check().unwrap();
         target.write(&t, Vec::new()).unwrap();
         let (j, answers) = read(&path).unwrap();
-        assert!(Path::new(&j.case).is_absolute() && j.case.ends_with("assets/benchmark-seed1.json:3"), "{}", j.case);
+        let id = &case.id;
+        assert!(
+            Path::new(&j.case).is_absolute() && j.case.ends_with(&format!("benchmark-seed1.json:{id}")),
+            "{}",
+            j.case
+        );
+        assert_eq!(j.bundled_id, None);
         assert_eq!((j.case_hash, j.engine), (Some(fingerprint(&case, Catalog::builtin())), engine));
         assert_eq!(answers, vec![("q1".to_string(), Some(Answer::Yes)), ("q2".to_string(), None)]);
         target.same_case().unwrap();
-        let other = Target::new(
-            path.clone(),
-            "assets/benchmark-seed1.json:4",
-            (&bundled()[4], Catalog::builtin()),
-            0,
-            Vec::new(),
-        );
+        let other = Target::new(path.clone(), (&Series::new(file, bundled(), 4), Catalog::builtin()), 0, Vec::new());
         assert!(other.same_case().unwrap_err().contains("has changed"));
         // A journal from before the hash reads, and so does its replay.
         std::fs::write(&path, r#"{"case": "", "scenario": 0, "answers": ["no"]}"#).unwrap();
@@ -293,5 +320,25 @@ mod tests {
         let before = fingerprint(&cases[0], Catalog::builtin());
         cases[0].scenarios[0].objects_to_put_away.reverse();
         assert_ne!(fingerprint(&cases[0], Catalog::builtin()), before);
+    }
+
+    #[test]
+    fn a_case_of_the_bundled_set_is_named_by_its_id_and_an_older_journal_means_the_first() {
+        let dir = std::env::temp_dir().join(format!("apricot-journal-bundled-{}", std::process::id()));
+        let path = dir.join("j.json");
+        let series = Series::new(Source::Bundled, bundled(), 5);
+        let target = Target::new(path.clone(), (&series, Catalog::builtin()), 0, Vec::new());
+        target.write(&[], Vec::new()).unwrap();
+        let (j, _) = read(&path).unwrap();
+        assert_eq!((j.case.as_str(), j.bundled_id.as_deref()), ("", Some(series.cases[5].id.as_str())));
+        target.same_case().unwrap();
+        // Another case of the set, in the same file: named, and its answers are not taken.
+        let first =
+            Target::new(path.clone(), (&Series::new(Source::Bundled, bundled(), 0), Catalog::builtin()), 0, Vec::new());
+        let e = first.same_case().unwrap_err();
+        assert!(e.contains(&format!("{} of the bundled set", series.cases[0].id)), "{e}");
+        std::fs::write(&path, r#"{"case": "", "scenario": 0, "answers": []}"#).unwrap();
+        assert_eq!(read(&path).unwrap().0.bundled_id, None);
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

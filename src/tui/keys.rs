@@ -29,6 +29,8 @@ pub enum Command {
     Retry,
     /// Something for the robot: cancel, e-stop, and what to do after a failure or a stop.
     Robot(RobotCommand),
+    /// After the plan finished: a new session on the next scenario, or the next case.
+    Next,
 }
 
 /// One key of a screen whose state is `S`, meaning command `C` while `active` says so.
@@ -99,6 +101,10 @@ fn action_failed(app: &App) -> bool {
 /// The robot stopped before the plan's end and may go on.
 fn halted(app: &App) -> bool {
     matches!(app.phase, Phase::Halted) && !app.robot.estopped && !app.rest().is_empty() && visible(app)
+}
+/// The plan finished and a scenario or case comes after this one.
+fn can_go_on(app: &App) -> bool {
+    app.upcoming().is_some() && visible(app)
 }
 fn always(_: &App) -> bool {
     true
@@ -223,6 +229,14 @@ pub const KEYS: &[Binding<App, Command>] = &[
         hint: "reset stop",
         does: "reset the emergency stop",
         active: estopped,
+    },
+    Binding {
+        key: KeyCode::Char('n'),
+        label: "n",
+        command: Command::Next,
+        hint: "next",
+        does: "after a plan: the next scenario or case",
+        active: can_go_on,
     },
     Binding {
         key: KeyCode::Char('?'),

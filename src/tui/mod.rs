@@ -1,8 +1,9 @@
 //! The operator console. `run` owns the terminal: one loop over key events, the results of
 //! background work and a tick, redrawing only when something changed. The state and its update
-//! live in `app` (the robot's closed loop in `robot`), the keys in `keys`, the drawing in `view`,
-//! the colours in `theme`; the `Worker` runs the effects' work, the `Runner` starts it. `--plain`
-//! (or no terminal) runs the same state machine line by line, for screen readers and logs.
+//! live in `app` (the robot's closed loop in `robot`, what follows a finished plan in `next`
+//! and `series`), the keys in `keys`, the drawing in `view`, the colours in `theme`; the
+//! `Worker` runs the effects' work, the `Runner` starts it. `--plain` (or no terminal) runs the
+//! same state machine line by line, for screen readers and logs.
 
 pub mod ahead;
 pub mod app;
@@ -10,9 +11,11 @@ pub mod config;
 pub mod editor;
 pub mod journal;
 pub mod keys;
+pub mod next;
 pub mod picker;
 pub mod robot;
 pub mod screen;
+pub mod series;
 pub mod theme;
 pub mod view;
 
@@ -55,11 +58,11 @@ pub fn exit_if_interrupted(result: Result<()>) -> Result<()> {
 
 /// How the console is started.
 pub struct Options {
-    pub case: Case,
+    /// The case's file (or the bundled set), at the case: the journal names the case by it,
+    /// and `n` goes on to the next one.
+    pub series: series::Series,
     /// The run's catalog (`--catalog`, or the builtin one): the case's objects are named in it.
     pub catalog: &'static Catalog,
-    /// How to name the case in the journal (FILE:ID, or the bundled set).
-    pub case_spec: String,
     pub scenario: usize,
     pub reasoner: Chosen,
     pub learner: LearnerConfig,
@@ -83,15 +86,16 @@ const TICK: Duration = Duration::from_millis(250);
 
 pub async fn run(opts: Options) -> Result<()> {
     let catalog = opts.catalog;
-    let scenario = opts.case.scenarios.get(opts.scenario).context("the case has no such scenario")?;
+    let case = opts.series.cases.get(opts.series.index).context("the case file has no cases")?.clone();
+    let scenario = case.scenarios.get(opts.scenario).context("the case has no such scenario")?;
     let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
-        .with_context(|| format!("case {}: scenario {}", opts.case.id, opts.scenario))?;
-    let mut app = App::new(opts.case.clone(), opts.scenario, catalog, world);
+        .with_context(|| format!("case {}: scenario {}", case.id, opts.scenario))?;
+    let mut app = App::new(case.clone(), opts.scenario, catalog, world);
+    app.series = opts.series.clone();
     app.robot.placed = opts.placed.clone();
     let journal = journal::Target::new(
         opts.journal.clone(),
-        &opts.case_spec,
-        (&opts.case, catalog),
+        (&opts.series, catalog),
         opts.scenario,
         opts.engine_settings.clone(),
     );
@@ -103,9 +107,8 @@ pub async fn run(opts: Options) -> Result<()> {
     if let Err(e) = journal.check() {
         app::update(&mut app, Action::JournalFailed(e));
     }
-    let worker =
-        Worker::new(opts.reasoner.clone(), opts.learner, catalog, opts.case.clone(), opts.scenario, opts.robot_step)
-            .with_robot(opts.robot.clone());
+    let worker = Worker::new(opts.reasoner.clone(), opts.learner, catalog, case, opts.scenario, opts.robot_step)
+        .with_robot(opts.robot.clone());
     let mut runner = Runner::new(worker, Some(journal));
     if opts.plain { plain(&mut app, &mut runner).await } else { console(&mut app, &mut runner, &opts.theme).await }
 }
@@ -120,8 +123,10 @@ pub struct Worker {
     scenario: usize,
     robot_step: Duration,
     robot: crate::bridge::link::Target,
-    /// The bridge, once connected (the simulator in process lives as long as the console).
+    /// The bridge, once connected (the simulator in process lives as long as its case).
     bridge: Arc<Mutex<Option<Arc<dyn RobotBridge>>>>,
+    /// The bridge was given (`with_bridge`): it is kept for the next case, as a URL's is.
+    lent: bool,
     /// The id of the plan the robot was last given, for cancel.
     current: Arc<Mutex<Option<String>>>,
     /// Cancels the engine work in progress; replaced by a fresh one each time it is used.
@@ -150,19 +155,32 @@ impl Worker {
             robot_step,
             robot,
             bridge: Arc::default(),
+            lent: false,
             current: Arc::default(),
             cancel: Arc::default(),
         }
     }
 
+    /// Whether a new case starts the robot again: the simulator this worker started does (from
+    /// the new case's fridge); a bridge's robot keeps its own world.
+    pub fn restarts_robot(&self) -> bool {
+        matches!(self.robot, crate::bridge::link::Target::Sim) && !self.lent
+    }
+
+    /// The same engine and robot, working on `scenario` of `case`.
+    pub fn for_case(&self, case: Case, scenario: usize) -> Worker {
+        let bridge = if self.restarts_robot() { Arc::default() } else { self.bridge.clone() };
+        Worker { case, scenario, bridge, current: Arc::default(), cancel: Arc::default(), ..self.clone() }
+    }
+
     /// The same worker, sending plans to `robot`.
     pub fn with_robot(self, robot: crate::bridge::link::Target) -> Worker {
-        Worker { robot, bridge: Arc::default(), ..self }
+        Worker { robot, bridge: Arc::default(), lent: false, ..self }
     }
 
     /// The same worker, sending plans to `bridge` (any `RobotBridge`: tests give their own).
     pub fn with_bridge(self, bridge: Arc<dyn RobotBridge>) -> Worker {
-        Worker { bridge: Arc::new(Mutex::new(Some(bridge))), ..self }
+        Worker { bridge: Arc::new(Mutex::new(Some(bridge))), lent: true, ..self }
     }
 
     /// The bridge, connected the first time it is needed: a simulator starts before `start`.
@@ -200,7 +218,9 @@ impl Worker {
             Effect::Replan { session, remaining } => {
                 (Box::pin(self.replan(*session, remaining)), Action::Replanned(Err(CANCELLED.into())))
             }
-            Effect::Execute { .. } | Effect::Robot(_) | Effect::Journal | Effect::Cancel => return None,
+            Effect::Execute { .. } | Effect::Robot(_) | Effect::Journal | Effect::Cancel | Effect::Begin { .. } => {
+                return None;
+            }
         };
         Some(tokio::select! {
             done = work => done,
@@ -347,8 +367,8 @@ impl Runner {
     }
 
     /// Starts each effect as a task that reports back (a task that dies reports that too); the
-    /// journal is written at once.
-    pub fn start(&self, effects: Vec<Effect>, app: &App) {
+    /// journal is written at once, and a new case is taken on at once.
+    pub fn start(&mut self, effects: Vec<Effect>, app: &App) {
         for effect in effects {
             let (w, tx) = (self.worker.clone(), self.tx.clone());
             match effect {
@@ -371,6 +391,7 @@ impl Runner {
                     });
                 }
                 Effect::Cancel => self.worker.cancel(),
+                Effect::Begin { series, scenario } => self.begin(&series, scenario),
                 Effect::Execute { send, expected, attempt } => {
                     tokio::spawn(async move { w.execute(send, expected, attempt, tx).await });
                 }
@@ -389,8 +410,22 @@ impl Runner {
         }
     }
 
+    /// The worker and the journal follow `scenario` of the series' case: the same engine,
+    /// robot and journal file, the journal written afresh.
+    fn begin(&mut self, series: &series::Series, scenario: usize) {
+        let Some(case) = series.cases.get(series.index) else { return };
+        self.worker = self.worker.for_case(case.clone(), scenario);
+        let journal = self.journal.take().map(|j| j.afresh((series, self.worker.catalog), scenario));
+        let began = Action::Began {
+            journal: journal.as_ref().map(|j| j.path.clone()),
+            simulator: self.worker.restarts_robot(),
+        };
+        self.journal = journal;
+        drop(self.tx.send(began));
+    }
+
     /// Applies `action` and starts the work it leads to.
-    pub fn apply(&self, app: &mut App, action: Action) {
+    pub fn apply(&mut self, app: &mut App, action: Action) {
         let effects = app::update(app, action);
         self.start(effects, app);
     }
@@ -498,14 +533,18 @@ async fn plain(app: &mut App, runner: &mut Runner) -> Result<()> {
         if robot_waits {
             app.error = None;
         }
-        if app.quit || matches!(app.phase, app::Phase::Done) || app.error.is_some() {
+        // A finished plan with a case after it waits for `n`; the last one ends the console.
+        let done = matches!(app.phase, app::Phase::Done);
+        if app.quit || (done && app.upcoming().is_none()) || app.error.is_some() {
             return app.error.clone().map_or(Ok(()), |e| Err(anyhow::anyhow!(e)));
         }
         // The robot's work is watched, not interrupted: input is read only when a question, the
         // plan or the robot waits.
-        let waiting = robot_waits || matches!(app.phase, app::Phase::Asking(_) | app::Phase::PlanShown(_));
+        let waiting = robot_waits || done || matches!(app.phase, app::Phase::Asking(_) | app::Phase::PlanShown(_));
         let action = if waiting {
-            if let app::Phase::ActionFailed { message, .. } = &app.phase {
+            if done {
+                println!("the plan is done: {}", keys::prompt(app));
+            } else if let app::Phase::ActionFailed { message, .. } = &app.phase {
                 println!("the robot could not place {message}: {}", keys::prompt(app));
             } else if matches!(app.phase, app::Phase::Halted) {
                 println!("the robot stopped: {}", keys::prompt(app));

@@ -81,6 +81,7 @@ impl App {
         if rest.is_empty() {
             self.say("robot: every placement done");
             self.phase = Phase::Done;
+            self.say_whats_next();
             return Vec::new();
         }
         self.robot.attempts += 1;
@@ -187,6 +188,9 @@ impl App {
                 self.say(format!("robot: stopped ({why}) with {} of {} placed", self.placed_count(), self.total()));
                 self.robot.halted = Some(why);
                 self.phase = Phase::Halted;
+                if self.finished() {
+                    self.say_whats_next();
+                }
                 Vec::new()
             }
             Outcome::Lost(e) => {
@@ -240,6 +244,11 @@ impl App {
     /// The answer to a control sent to the robot.
     pub(super) fn controlled(&mut self, control: Control, result: Result<(), String>) -> Vec<Effect> {
         match (control, result) {
+            (Control::Reset, Ok(())) if self.rest().is_empty() && matches!(self.phase, Phase::Halted) => {
+                self.robot.estopped = false;
+                self.say("robot: the emergency stop is reset; nothing of the plan is left to send");
+                self.say_whats_next();
+            }
             (Control::Reset, Ok(())) => {
                 self.robot.estopped = false;
                 self.say("robot: the emergency stop is reset; a sends the rest of the plan");

@@ -256,7 +256,12 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
             };
             let keys = keys::offered(
                 app,
-                &[Command::Robot(RobotCommand::Reset), Command::Robot(RobotCommand::Continue), Command::Quit],
+                &[
+                    Command::Robot(RobotCommand::Reset),
+                    Command::Robot(RobotCommand::Continue),
+                    Command::Next,
+                    Command::Quit,
+                ],
             );
             ("Robot stopped".to_string(), vec![Line::from(text)], Some(dim(keys, theme)))
         }
@@ -268,7 +273,7 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
                     format!("✓ the robot placed all {total} objects of the plan"),
                     theme.accent(),
                 ))],
-                None,
+                Some(dim(keys::offered(app, &[Command::Next, Command::Quit]), theme)),
             )
         }
         (Phase::Asking(_), None) => ("Question".to_string(), vec![Line::default()], None),

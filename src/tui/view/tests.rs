@@ -217,6 +217,9 @@ fn executing_and_done() {
     update(&mut app, Action::Robot(Progress::Placed(0)));
     update(&mut app, Action::Robot(Progress::Placed(1)));
     snapshot("executing", &app);
+    // In the bundled set, a case comes after this one: the panel offers it.
+    let all = parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Catalog::builtin()).unwrap();
+    app.series = crate::tui::series::Series::new(crate::tui::series::Source::Bundled, all, 0);
     finish(&mut app);
     assert_eq!(app.phase, Phase::Done);
     snapshot("done", &app);
