@@ -301,9 +301,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             }
             let hypotheses: usize = session.factors.iter().map(|f| f.hypotheses.len()).sum();
             app.say(format!(
-                "{hypotheses} candidate rules, {} questions, {} plans",
-                session.questions.len(),
-                session.plans.len()
+                "{}, {}, {}",
+                crate::words::count(hypotheses, "candidate"),
+                crate::words::count(session.questions.len(), "question"),
+                crate::words::count(session.plans.len(), "plan")
             ));
             app.session = Some(session);
             app.next_step()
