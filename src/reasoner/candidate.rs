@@ -84,8 +84,8 @@ impl Candidate {
 impl std::fmt::Display for Candidate {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Candidate::Rules(p) => f.write_str(&text::render(p)),
-            Candidate::Text(t) => write!(f, "{TEXT_TAG} {t}"),
+            Candidate::Rules(_) => f.write_str(&self.sentence()),
+            Candidate::Text(_) => f.write_str(&self.describe()),
         }
     }
 }

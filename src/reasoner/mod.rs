@@ -184,7 +184,7 @@ pub trait Reasoner: Sync {
         candidate: &Candidate,
         feedback: Option<&PlanFeedback>,
     ) -> impl Future<Output = Result<SemanticPlan, ReasonerError>> + Send {
-        async move { self.plan(ctx, rules_only(Role::Plan, std::slice::from_ref(candidate))?[0], feedback).await }
+        async move { self.plan(ctx, &rules_only(Role::Plan, [candidate])?[0], feedback).await }
     }
 
     /// `score` for candidates of either kind.
@@ -194,10 +194,7 @@ pub trait Reasoner: Sync {
         plan: &SemanticPlan,
         candidates: &[Candidate],
     ) -> impl Future<Output = Result<Vec<f64>, ReasonerError>> + Send {
-        async move {
-            let prefs: Vec<Preference> = rules_only(Role::Score, candidates)?.into_iter().copied().collect();
-            self.score(ctx, plan, &prefs).await
-        }
+        async move { self.score(ctx, plan, &rules_only(Role::Score, candidates)?).await }
     }
 
     /// `questions` for candidates of either kind.
@@ -209,9 +206,8 @@ pub trait Reasoner: Sync {
         max: usize,
     ) -> impl Future<Output = Result<Vec<Question>, ReasonerError>> + Send {
         async move {
-            let pair = [a.clone(), b.clone()];
-            let rules = rules_only(Role::Questions, &pair)?;
-            self.questions(ctx, rules[0], rules[1], max).await
+            let rules = rules_only(Role::Questions, [a, b])?;
+            self.questions(ctx, &rules[0], &rules[1], max).await
         }
     }
 
@@ -222,19 +218,19 @@ pub trait Reasoner: Sync {
         question: &Question,
         candidates: &[Candidate],
     ) -> impl Future<Output = Result<Vec<f64>, ReasonerError>> + Send {
-        async move {
-            let prefs: Vec<Preference> = rules_only(Role::Likelihood, candidates)?.into_iter().copied().collect();
-            self.p_yes(ctx, question, &prefs).await
-        }
+        async move { self.p_yes(ctx, question, &rules_only(Role::Likelihood, candidates)?).await }
     }
 }
 
 /// The candidates' rules, or the error for a back end that cannot reason about free text.
-fn rules_only(role: Role, candidates: &[Candidate]) -> Result<Vec<&Preference>, ReasonerError> {
+fn rules_only<'a>(
+    role: Role,
+    candidates: impl IntoIterator<Item = &'a Candidate>,
+) -> Result<Vec<Preference>, ReasonerError> {
     candidates
-        .iter()
+        .into_iter()
         .map(|c| {
-            c.rules().ok_or_else(|| {
+            c.rules().copied().ok_or_else(|| {
                 ReasonerError::new(
                     role,
                     ErrorKind::Input,
