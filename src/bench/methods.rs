@@ -82,9 +82,12 @@ impl Method {
     pub fn learner(self, base: LearnerConfig, seed: u64) -> LearnerConfig {
         match self {
             Method::Apricot | Method::NonInteractive | Method::LlmQa | Method::CandLlmQa => base,
-            Method::ApricotPaper => {
-                LearnerConfig { questions_per_pair: 2, epsilon: crate::learner::PAPER_EPSILON, ..base }
-            }
+            Method::ApricotPaper => LearnerConfig {
+                questions_per_pair: 2,
+                every_question: false,
+                epsilon: crate::learner::PAPER_EPSILON,
+                ..base
+            },
             Method::RandomQuestions => LearnerConfig { selection: Selection::Random { seed }, ..base },
         }
     }

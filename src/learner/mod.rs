@@ -48,6 +48,10 @@ pub struct LearnerConfig {
     pub max_questions: usize,
     /// Questions generated per pair of candidate groups.
     pub questions_per_pair: usize,
+    /// Ask from every question that tells some of a factor's candidates apart, when the back end
+    /// can list them (the embedded engine's whole question language), rather than only from the
+    /// questions written for each pair of groups' representatives (the paper's way).
+    pub every_question: bool,
     pub selection: Selection,
     /// Whether a question may ask about two or three categories at once ("Do your A always go on
     /// X and your B always on Y, whatever else is in the fridge?").
@@ -60,6 +64,7 @@ impl Default for LearnerConfig {
             epsilon: DEFAULT_EPSILON,
             max_questions: 10,
             questions_per_pair: usize::MAX,
+            every_question: true,
             selection: Selection::InfoGain,
             join_questions: true,
         }

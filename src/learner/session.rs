@@ -39,6 +39,9 @@ struct LogEntry {
     question: usize,
     answer: Option<Answer>,
     library_before: usize,
+    /// The groups before the answer, and the preference they were planned with.
+    groups_before: Vec<Vec<Group>>,
+    grouped_with_before: Candidate,
 }
 
 /// The plan the learner settles on, and the candidate (rules or free text) that produced it.
@@ -64,6 +67,10 @@ pub struct Session {
     log: Vec<LogEntry>,
     config: LearnerConfig,
     rng: Rng,
+    /// The other factors' hypotheses the groups were planned with: the MAP preference then.
+    grouped_with: Candidate,
+    /// Per factor, whether its questions are every question that tells its candidates apart.
+    every_question: Vec<bool>,
 }
 
 impl Session {
@@ -113,6 +120,7 @@ impl Session {
             Selection::Random { seed } => seed,
             Selection::InfoGain => 0,
         });
+        let factor_count = factors.len();
         let mut session = Session {
             factors,
             plans: Vec::new(),
@@ -125,6 +133,8 @@ impl Session {
             log: Vec::new(),
             config,
             rng,
+            grouped_with: Candidate::Rules(Preference::new()),
+            every_question: vec![false; factor_count],
         };
         session.refresh_marginals();
         for f in &mut session.factors {
@@ -150,6 +160,7 @@ impl Session {
     /// the library.
     async fn build_groups<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>) -> Result<(), ReasonerError> {
         let base = self.map_preference();
+        self.grouped_with = base.clone();
         for fi in 0..self.factors.len() {
             let prefs: Vec<Candidate> = self.factors[fi].hypotheses.iter().map(|h| h.over(&base)).collect();
             let plans = join_all(prefs.iter().map(|p| reasoner.plan_for(ctx, p, None))).await;
@@ -208,26 +219,37 @@ impl Session {
         Ok(self.plans.len() - 1)
     }
 
-    /// Questions for every pair of groups within a factor, with their answer likelihoods.
+    /// The questions about each factor, with their answer likelihoods: every question that
+    /// tells some of its candidates apart when the back end can list them (then once), else
+    /// those written for every pair of groups (again after a regrouping, for the new pairs).
     async fn build_questions<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>) -> Result<(), ReasonerError> {
-        let mut seen: HashSet<String> = HashSet::new();
+        let mut seen: HashSet<String> = self.questions.iter().map(|e| e.question.text.clone()).collect();
         for fi in 0..self.factors.len() {
+            if self.every_question[fi] {
+                continue;
+            }
             let f = &self.factors[fi];
-            let reps: Vec<Candidate> = f.groups.iter().map(|g| f.hypotheses[g.members[0]].clone()).collect();
-            let mut pairs = Vec::new();
-            for a in 0..reps.len() {
-                for b in a + 1..reps.len() {
-                    pairs.push(reasoner.questions_for(ctx, &reps[a], &reps[b], self.config.questions_per_pair));
+            let listed = match self.config.every_question {
+                true => reasoner.every_question(ctx, &f.hypotheses).await?,
+                false => None,
+            };
+            let asked = match listed {
+                Some(all) => {
+                    self.every_question[fi] = true;
+                    all
                 }
-            }
-            let mut fresh = Vec::new();
-            for qs in join_all(pairs).await {
-                for q in qs? {
-                    if seen.insert(q.text.clone()) {
-                        fresh.push(q);
+                None => {
+                    let reps: Vec<Candidate> = f.groups.iter().map(|g| f.hypotheses[g.members[0]].clone()).collect();
+                    let mut pairs = Vec::new();
+                    for a in 0..reps.len() {
+                        for b in a + 1..reps.len() {
+                            pairs.push(reasoner.questions_for(ctx, &reps[a], &reps[b], self.config.questions_per_pair));
+                        }
                     }
+                    join_all(pairs).await.into_iter().collect::<Result<Vec<_>, _>>()?.concat()
                 }
-            }
+            };
+            let fresh: Vec<Question> = asked.into_iter().filter(|q| seen.insert(q.text.clone())).collect();
             let hyps = &self.factors[fi].hypotheses;
             let likelihoods = join_all(fresh.iter().map(|q| reasoner.p_yes_for(ctx, q, hyps))).await;
             for (question, ps) in fresh.into_iter().zip(likelihoods) {
@@ -475,12 +497,31 @@ impl Session {
         q: usize,
         answer: Option<Answer>,
     ) -> Result<(), ReasonerError> {
-        self.log.push(LogEntry { question: q, answer, library_before: self.plans.len() });
+        self.log.push(LogEntry {
+            question: q,
+            answer,
+            library_before: self.plans.len(),
+            groups_before: self.factors.iter().map(|f| f.groups.clone()).collect(),
+            grouped_with_before: self.grouped_with.clone(),
+        });
         if let Some(a) = answer {
             self.update_for(q, a == Answer::Yes);
             self.refresh_marginals();
         }
+        self.regroup_if_stale(reasoner, ctx).await?;
         self.extend_library(reasoner, ctx).await
+    }
+
+    /// A factor's groups hold the hypotheses that lead to the same placements with the other
+    /// factors at their most probable rules. When an answer changes those, the groups are
+    /// planned again: a conditional that counts another category's objects may now overflow
+    /// where it did not, and the learner must be able to ask about it.
+    async fn regroup_if_stale<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>) -> Result<(), ReasonerError> {
+        if self.factors.len() < 2 || self.map_preference() == self.grouped_with {
+            return Ok(());
+        }
+        self.build_groups(reasoner, ctx).await?;
+        self.build_questions(reasoner, ctx).await
     }
 
     /// Takes back the last answer: the posterior and the library return exactly to before it.
@@ -490,6 +531,10 @@ impl Session {
             self.reward[fi].truncate(last.library_before);
         }
         self.plans.truncate(last.library_before);
+        for (f, groups) in self.factors.iter_mut().zip(last.groups_before) {
+            f.groups = groups;
+        }
+        self.grouped_with = last.grouped_with_before;
         self.plan_preferences.truncate(last.library_before);
         self.mixture = self.prior_mixture.clone();
         let replay: Vec<(usize, Answer)> = self.log.iter().filter_map(|e| e.answer.map(|a| (e.question, a))).collect();

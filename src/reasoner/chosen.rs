@@ -152,4 +152,12 @@ impl Reasoner for Chosen {
     ) -> Result<Vec<f64>, ReasonerError> {
         on_backend!(self, r => r.p_yes_for(ctx, question, candidates).await)
     }
+
+    async fn every_question(
+        &self,
+        ctx: Context<'_>,
+        candidates: &[Candidate],
+    ) -> Result<Option<Vec<Question>>, ReasonerError> {
+        on_backend!(self, r => r.every_question(ctx, candidates).await)
+    }
 }

@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 
 use super::prior::Prior;
 use super::{
-    Context, ErrorKind, Factor, Hypothesis, HypothesisSpace, Meter, PlanFeedback, Question, Reasoner, ReasonerError,
-    Role, Usage, evidence,
+    Candidate, Context, ErrorKind, Factor, Hypothesis, HypothesisSpace, Meter, PlanFeedback, Question, Reasoner,
+    ReasonerError, Role, Usage, evidence,
 };
 use crate::fridge::{Category, Item, Location, LocationSet, Region};
 use crate::plan::{Action, SemanticPlan};
@@ -374,6 +374,23 @@ impl Embedded {
         Ok(out)
     }
 
+    /// The whole question language about the candidates' categories, less the questions
+    /// every candidate answers alike. `None` when a candidate is free text.
+    fn every_question_now(&self, ctx: Context<'_>, candidates: &[Candidate]) -> Option<Vec<Question>> {
+        let rules: Vec<&Preference> = candidates.iter().map(Candidate::rules).collect::<Option<_>>()?;
+        let mut out = Vec::new();
+        for c in Category::ALL.into_iter().filter(|&c| rules.iter().any(|p| p.rule(c).is_some())) {
+            for q in Query::all_for(c) {
+                let mut answers = rules.iter().map(|p| q.truth_for(ctx.catalog, p));
+                let first = answers.next().flatten();
+                if answers.any(|a| a != first) {
+                    out.push(Question::from_query(q));
+                }
+            }
+        }
+        Some(out)
+    }
+
     fn p_yes_now(&self, ctx: Context<'_>, question: &Question, pref: &Preference) -> f64 {
         let eta = self.config.answer_noise;
         match question.meaning().and_then(|q| q.truth_for(ctx.catalog, pref)) {
@@ -427,6 +444,14 @@ impl Reasoner for Embedded {
         self.metered(Role::Likelihood, prefs.len(), || {
             Ok(prefs.iter().map(|p| self.p_yes_now(ctx, question, p)).collect())
         })
+    }
+
+    async fn every_question(
+        &self,
+        ctx: Context<'_>,
+        candidates: &[Candidate],
+    ) -> Result<Option<Vec<Question>>, ReasonerError> {
+        self.metered(Role::Questions, 1, || Ok(self.every_question_now(ctx, candidates)))
     }
 
     fn usage(&self) -> Usage {

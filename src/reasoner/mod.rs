@@ -174,6 +174,17 @@ pub trait Reasoner: Sync {
         prefs: &[Preference],
     ) -> impl Future<Output = Result<Vec<f64>, ReasonerError>> + Send;
 
+    /// Every question this back end can ask that some two of `candidates` (one factor's)
+    /// answer differently, when it can list them all; `None` (the default) when it can only
+    /// write questions for a pair at a time (`questions`).
+    fn every_question(
+        &self,
+        _ctx: Context<'_>,
+        _candidates: &[Candidate],
+    ) -> impl Future<Output = Result<Option<Vec<Question>>, ReasonerError>> + Send {
+        async { Ok(None) }
+    }
+
     /// What the roles have cost so far.
     fn usage(&self) -> Usage;
 
