@@ -55,6 +55,20 @@ pub enum Query {
         location: Location,
         count: u8,
     },
+    /// Once this half-shelf holds `count` or more objects, does the category go to `other`?
+    FullTo {
+        category: Category,
+        location: Location,
+        count: u8,
+        other: Location,
+    },
+    /// Once this half-shelf holds `count` or more objects, does the category go within `general`?
+    FullWithin {
+        category: Category,
+        location: Location,
+        count: u8,
+        general: GeneralLocation,
+    },
     /// When `location` is full, does the category go to `other`?
     OverflowTo {
         category: Category,
@@ -77,6 +91,8 @@ impl Query {
             | Query::NextTo { category, .. }
             | Query::Overflow { category, .. }
             | Query::FullAt { category, .. }
+            | Query::FullTo { category, .. }
+            | Query::FullWithin { category, .. }
             | Query::OverflowTo { category, .. }
             | Query::OverflowWithin { category, .. } => category,
             Query::Apart { attribute } | Query::AttributeAt { attribute, .. } | Query::OthersAt { attribute, .. } => {
@@ -115,6 +131,12 @@ impl Query {
             (Query::FullAt { location, count, .. }, Rule::IfSpace { limit, first, .. }) => {
                 first == location && limit <= count
             }
+            (Query::FullTo { location, count, other, .. }, Rule::IfSpace { limit, first, otherwise }) => {
+                first == location && limit <= count && otherwise == other
+            }
+            (Query::FullWithin { location, count, general, .. }, Rule::IfSpace { limit, first, otherwise }) => {
+                first == location && limit <= count && general.members().contains(otherwise)
+            }
             (Query::OverflowTo { location, other, .. }, Rule::IfSpace { first, otherwise, .. }) => {
                 first == location && otherwise == other
             }
@@ -149,6 +171,20 @@ impl Query {
                 location,
                 other,
             }));
+            for count in 1..=3 {
+                qs.extend(Location::ALL.into_iter().filter(|&o| o != location).map(|other| Query::FullTo {
+                    category: c,
+                    location,
+                    count,
+                    other,
+                }));
+                qs.extend(GeneralLocation::ALL.into_iter().map(|general| Query::FullWithin {
+                    category: c,
+                    location,
+                    count,
+                    general,
+                }));
+            }
             qs.extend(GeneralLocation::ALL.into_iter().map(|general| Query::OverflowWithin {
                 category: c,
                 location,
@@ -201,6 +237,17 @@ impl fmt::Display for Query {
             Query::FullAt { category, location, count } => write!(
                 f,
                 "Do your {category} normally go on the {location}, but somewhere else once it holds {} or more objects?",
+                count_word(count)
+            ),
+            Query::FullTo { category, location, count, other } => write!(
+                f,
+                "Do your {category} normally go on the {location}, but on the {other} once it holds {} or more objects?",
+                count_word(count)
+            ),
+            Query::FullWithin { category, location, count, general } => write!(
+                f,
+                "Do your {category} normally go on the {location}, but somewhere on the {} once it holds {} or more objects?",
+                general.name(),
                 count_word(count)
             ),
             Query::OverflowTo { category, location, other } => {

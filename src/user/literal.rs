@@ -175,14 +175,22 @@ impl Meaning {
             if let Some(l) = rest.strip_suffix(" and move elsewhere only when it is full") {
                 return Some(Meaning::Overflow { category: c, at: place(l)?, count: None, to: None });
             }
+            let count = |n: &str| match n.strip_suffix(" or more objects")? {
+                "one" => Some(1),
+                "two" => Some(2),
+                "three" => Some(3),
+                w => w.parse().ok(),
+            };
             if let Some((l, n)) = rest.split_once(" but somewhere else once it holds ") {
-                let n = match n.strip_suffix(" or more objects")? {
-                    "one" => 1,
-                    "two" => 2,
-                    "three" => 3,
-                    w => w.parse().ok()?,
+                return Some(Meaning::Overflow { category: c, at: place(l)?, count: Some(count(n)?), to: None });
+            }
+            if let Some((l, rest)) = rest.split_once(" but ") {
+                let (to, n) = rest.split_once(" once it holds ")?;
+                let to = match to.strip_prefix("somewhere on ") {
+                    Some(g) => GeneralLocation::parse(g.trim())?.members(),
+                    None => LocationSet::single(place(to.strip_prefix("on the ")?)?),
                 };
-                return Some(Meaning::Overflow { category: c, at: place(l)?, count: Some(n), to: None });
+                return Some(Meaning::Overflow { category: c, at: place(l)?, count: Some(count(n)?), to: Some(to) });
             }
             let (l, to) = rest.strip_suffix(" when it is full")?.split_once(" and ")?;
             let to = match to.strip_prefix("somewhere on ") {
