@@ -171,7 +171,9 @@ impl Query {
                 location,
                 other,
             }));
-            for count in 1..=3 {
+            // "Once it holds three or more" is "when it is full" for every limit the language
+            // has (1–3): those are the questions just above and below.
+            for count in 1..=2 {
                 qs.extend(Location::ALL.into_iter().filter(|&o| o != location).map(|other| Query::FullTo {
                     category: c,
                     location,
