@@ -52,21 +52,21 @@ fn run_to_the_end(
 fn the_embedded_pool_holds_every_question_that_tells_candidates_apart() {
     let case = shipped("97");
     let (_rt, _reasoner, session) = prepare(&case, LearnerConfig::default());
-    let pool: HashSet<&str> =
-        session.questions.iter().filter(|e| e.joins.is_none()).map(|e| e.question.text.as_str()).collect();
     for (fi, f) in session.factors.iter().enumerate() {
         let rules: Vec<_> = f.hypotheses.iter().map(|h| h.rules().unwrap()).collect();
+        let answers = |q: &Query| rules.iter().map(|p| q.truth_for(Catalog::builtin(), p)).collect::<Vec<_>>();
         let category = Category::ALL.into_iter().find(|&c| rules[0].rule(c).is_some()).unwrap();
-        let mut separating = 0;
-        for q in Query::all_for(category) {
-            let answers: HashSet<Option<bool>> = rules.iter().map(|p| q.truth_for(Catalog::builtin(), p)).collect();
-            if answers.len() > 1 {
-                separating += 1;
-                assert!(pool.contains(q.to_string().as_str()), "{}: missing {q}", f.label);
-            }
-        }
-        let about_it = session.questions.iter().filter(|e| e.joins.is_none() && e.factor == fi).count();
-        assert_eq!(about_it, separating, "{}: only questions some candidates answer differently", f.label);
+        // Every way some question of the language tells the candidates apart...
+        let ways: HashSet<Vec<Option<bool>>> =
+            Query::all_for(category).iter().map(answers).filter(|a| a.iter().any(|x| *x != a[0])).collect();
+        // ...is in the pool, and the pool holds nothing else.
+        let pool: HashSet<Vec<Option<bool>>> = session
+            .questions
+            .iter()
+            .filter(|e| e.joins.is_none() && e.factor == fi)
+            .map(|e| answers(&Query::parse(&e.question.text).unwrap()))
+            .collect();
+        assert_eq!(pool, ways, "{}", f.label);
     }
 }
 

@@ -261,6 +261,8 @@ pub async fn measure(catalog: &Catalog, cases: &[Case], repeats: usize) -> Resul
             plans: session.plans.len(),
         });
 
+        // The session as it was when a question was chosen: choosing a joined question adds
+        // its entry to the session, so the answer must go to that session, not to the prepared one.
         let mut chosen = None;
         let (mut some, mut none) = (Vec::new(), Vec::new());
         for _ in 0..NEXT_QUESTION_SAMPLES * repeats {
@@ -273,18 +275,17 @@ pub async fn measure(catalog: &Catalog, cases: &[Case], repeats: usize) -> Resul
             } else {
                 none.push(elapsed)
             }
-            chosen = q;
-            drop(s);
+            chosen = q.map(|q| (q, s));
         }
         chose.case(&case.id, &some);
         stopped.case(&case.id, &none);
 
-        if let Some(q) = chosen {
+        if let Some((q, asked)) = chosen {
             asking += 1;
             let mut library = 0;
             let mut times = Vec::with_capacity(ANSWER_SAMPLES * repeats);
             for _ in 0..ANSWER_SAMPLES * repeats {
-                let mut s = session.clone();
+                let mut s = asked.clone();
                 let start = Instant::now();
                 s.answer(&reasoner, ctx, q, Some(Answer::Yes)).await?;
                 times.push(start.elapsed());

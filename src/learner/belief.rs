@@ -273,15 +273,117 @@ impl Mixture {
     /// The expected reduction of Σ_f H(groups of f) from a question about several factors,
     /// by updating a copy for each answer.
     pub fn information_gain_all(&self, factors: &[FactorBelief], mode: Join, parts: &[(usize, &[f64])]) -> f64 {
+        self.information_gain_joined(factors, self.group_entropy(factors), mode, parts)
+    }
+
+    /// `information_gain_all` given Σ_f H(groups of f) now (`group_entropy`), which a caller
+    /// scoring many joined questions computes once.
+    pub fn information_gain_joined(
+        &self,
+        factors: &[FactorBelief],
+        entropy_now: f64,
+        mode: Join,
+        parts: &[(usize, &[f64])],
+    ) -> f64 {
+        let distinct = parts.iter().enumerate().all(|(i, (f, _))| parts[..i].iter().all(|(g, _)| g != f));
+        if !distinct {
+            return entropy_now - self.expected_entropy_by_updating(factors, mode, parts);
+        }
+        // "At least one of these" is "not all of their negations", and the expectation is over
+        // both answers: work with "all".
+        let negated: Vec<(usize, Vec<f64>)>;
+        let all: Vec<(usize, &[f64])> = match mode {
+            Join::All => parts.to_vec(),
+            Join::Any => {
+                negated = parts.iter().map(|(f, p)| (*f, p.iter().map(|x| 1.0 - x).collect())).collect();
+                negated.iter().map(|(f, p)| (*f, &p[..])).collect()
+            }
+        };
+        let (p_all, given_all) = self.marginals_if_all(&all);
+        let now: Vec<Vec<f64>> = (0..self.rows.len()).map(|f| self.marginal(f)).collect();
+        // P(θ | not all) = (P(θ) − P(all) · P(θ | all)) / P(not all), factor by factor.
+        let given_not: Vec<Vec<f64>> = now
+            .iter()
+            .zip(&given_all)
+            .map(|(m, a)| m.iter().zip(a).map(|(m, a)| ((m - p_all * a) / (1.0 - p_all)).max(0.0)).collect())
+            .collect();
+        let entropy_of = |marginals: &[Vec<f64>]| -> f64 {
+            factors
+                .iter()
+                .zip(marginals)
+                .map(|(f, m)| {
+                    entropy(&f.groups.iter().map(|g| g.members.iter().map(|&h| m[h]).sum()).collect::<Vec<_>>())
+                })
+                .sum()
+        };
+        let mut expected = 0.0;
+        if p_all > 0.0 {
+            expected += p_all * entropy_of(&given_all);
+        }
+        if p_all < 1.0 {
+            expected += (1.0 - p_all) * entropy_of(&given_not);
+        }
+        entropy_now - expected
+    }
+
+    /// The expected Σ_f H(groups of f) after a joined question, by updating a copy of the
+    /// mixture for each answer (the definition; used when two parts ask about one factor).
+    fn expected_entropy_by_updating(&self, factors: &[FactorBelief], mode: Join, parts: &[(usize, &[f64])]) -> f64 {
         let p = self.p_yes_joined(mode, parts);
         let after = |yes: bool| {
             let mut copy = self.clone();
             copy.update_joined_as(mode, parts, yes);
             copy.group_entropy(factors)
         };
-        let expected =
-            if p > 0.0 { p * after(true) } else { 0.0 } + if p < 1.0 { (1.0 - p) * after(false) } else { 0.0 };
-        self.group_entropy(factors) - expected
+        (if p > 0.0 { p * after(true) } else { 0.0 }) + if p < 1.0 { (1.0 - p) * after(false) } else { 0.0 }
+    }
+
+    /// P(every part holds) and, given that it does, every factor's marginal: computed from the
+    /// distinct rows, without updating a copy of the mixture.
+    fn marginals_if_all(&self, parts: &[(usize, &[f64])]) -> (f64, Vec<Vec<f64>>) {
+        // Per part, each distinct row's mass under P(yes | h).
+        let evidence: Vec<Vec<f64>> = parts
+            .iter()
+            .map(|(f, p)| self.rows[*f].iter().map(|row| row.iter().zip(p.iter()).map(|(w, q)| w * q).sum()).collect())
+            .collect();
+        // Each distinct row's weight after the answer, summed over the components holding it.
+        let mut weight: Vec<Vec<f64>> = self.rows.iter().map(|rows| vec![0.0; rows.len()]).collect();
+        let mut total = 0.0;
+        let all_weight: f64 = self.pi.iter().sum();
+        for (pi, classes) in self.pi.iter().zip(&self.class) {
+            let w = pi * parts.iter().enumerate().map(|(i, (f, _))| evidence[i][classes[*f]]).product::<f64>();
+            total += w;
+            for (f, &c) in classes.iter().enumerate() {
+                weight[f][c] += w;
+            }
+        }
+        let marginals = (0..self.rows.len())
+            .map(|f| {
+                let part = parts.iter().position(|(g, _)| *g == f);
+                let mut out = vec![0.0; self.rows[f].first().map_or(0, Vec::len)];
+                if total <= 0.0 {
+                    return out;
+                }
+                for (c, row) in self.rows[f].iter().enumerate() {
+                    let w = weight[f][c] / total;
+                    if w == 0.0 {
+                        continue;
+                    }
+                    match part {
+                        // This factor's row, reweighed by the part's P(yes | h) and normalized.
+                        Some(i) if evidence[i][c] > 0.0 => {
+                            let (_, p) = parts[i];
+                            let scale = w / evidence[i][c];
+                            out.iter_mut().zip(row).zip(p.iter()).for_each(|((o, x), q)| *o += scale * x * q);
+                        }
+                        Some(_) => {}
+                        None => out.iter_mut().zip(row).for_each(|(o, x)| *o += w * x),
+                    }
+                }
+                out
+            })
+            .collect();
+        (if all_weight > 0.0 { total / all_weight } else { 0.0 }, marginals)
     }
 
     /// Group masses per component, with the components that agree on a factor pooled; computed
@@ -549,6 +651,32 @@ mod tests {
         assert_eq!(joint(&any), joint(&all));
         let p_any = m.p_yes_joined(Join::Any, &parts);
         assert!((p_any - (1.0 - m.p_yes_all(&[(0, &q0), (1, &q1)]))).abs() < 1e-12);
+    }
+
+    /// A joined question's gain, computed from the rows, is the definition's: updating a copy
+    /// of the mixture for each answer, in both modes, with parts on two of three factors.
+    #[test]
+    fn joined_information_gain_matches_updating_for_each_answer() {
+        let mut factors = vec![factor(3), factor(2), factor(3)];
+        factors[0].groups = vec![Group { members: vec![0, 1], plan: 0 }, Group { members: vec![2], plan: 1 }];
+        let m = Mixture::new(
+            vec![0.5, 0.3, 0.2],
+            vec![
+                vec![vec![0.2, 0.3, 0.5], vec![0.6, 0.4], vec![0.1, 0.1, 0.8]],
+                vec![vec![0.7, 0.2, 0.1], vec![0.5, 0.5], vec![0.3, 0.3, 0.4]],
+                vec![vec![0.2, 0.3, 0.5], vec![0.1, 0.9], vec![0.6, 0.2, 0.2]],
+            ],
+        );
+        let (p0, p2) = ([0.9, 0.2, 0.05], [0.1, 0.95, 0.5]);
+        for parts in [vec![(0, &p0[..]), (2, &p2[..])], vec![(2, &p2[..]), (0, &p0[..]), (2, &p2[..])]] {
+            for mode in [Join::All, Join::Any] {
+                let now = m.group_entropy(&factors);
+                let got = m.information_gain_joined(&factors, now, mode, &parts);
+                let want = now - m.expected_entropy_by_updating(&factors, mode, &parts);
+                assert!((got - want).abs() < 1e-12, "{mode:?} {}: {got} vs {want}", parts.len());
+                assert!(got > 0.0);
+            }
+        }
     }
 
     /// The pooled computation agrees with the definition: updating a copy of the mixture for

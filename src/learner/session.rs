@@ -369,6 +369,7 @@ impl Session {
     /// join is scored by its information gain, as a single question is.
     fn joined_questions(&self, singles: &[(usize, f64)]) -> Vec<(Join, Vec<usize>, f64)> {
         let mut out = Vec::new();
+        let now = self.mixture.group_entropy(&self.factors);
         for mode in [Join::All, Join::Any] {
             let mut best: Vec<(usize, f64)> = Vec::new(); // (question, its gain), one per factor
             for fi in 0..self.factors.len() {
@@ -393,7 +394,7 @@ impl Session {
             for mask in 1u32..(1 << n) {
                 let chosen: Vec<usize> = (0..n).filter(|i| mask & (1 << i) != 0).map(|i| best[i].0).collect();
                 if (2..=MOST_PARTS).contains(&chosen.len()) {
-                    let gain = self.mixture.information_gain_all(&self.factors, mode, &self.parts_of(&chosen));
+                    let gain = self.mixture.information_gain_joined(&self.factors, now, mode, &self.parts_of(&chosen));
                     out.push((mode, chosen, gain));
                 }
             }
