@@ -154,10 +154,8 @@ impl Mixture {
         match mode {
             Join::All => self.update_joined(parts, yes),
             Join::Any => {
-                let negated: Vec<(usize, Vec<f64>)> =
-                    parts.iter().map(|(f, p)| (*f, p.iter().map(|x| 1.0 - x).collect())).collect();
-                let negated: Vec<(usize, &[f64])> = negated.iter().map(|(f, p)| (*f, &p[..])).collect();
-                self.update_joined(&negated, !yes);
+                let negated = negations(parts);
+                self.update_joined(&borrowed(&negated), !yes);
             }
         }
     }
@@ -233,10 +231,8 @@ impl Mixture {
         match mode {
             Join::All => self.p_yes_all(parts),
             Join::Any => {
-                let negated: Vec<(usize, Vec<f64>)> =
-                    parts.iter().map(|(f, p)| (*f, p.iter().map(|x| 1.0 - x).collect())).collect();
-                let negated: Vec<(usize, &[f64])> = negated.iter().map(|(f, p)| (*f, &p[..])).collect();
-                1.0 - self.p_yes_all(&negated)
+                let negated = negations(parts);
+                1.0 - self.p_yes_all(&borrowed(&negated))
             }
         }
     }
@@ -295,8 +291,8 @@ impl Mixture {
         let all: Vec<(usize, &[f64])> = match mode {
             Join::All => parts.to_vec(),
             Join::Any => {
-                negated = parts.iter().map(|(f, p)| (*f, p.iter().map(|x| 1.0 - x).collect())).collect();
-                negated.iter().map(|(f, p)| (*f, &p[..])).collect()
+                negated = negations(parts);
+                borrowed(&negated)
             }
         };
         let (p_all, given_all) = self.marginals_if_all(&all);
@@ -504,6 +500,16 @@ struct FactorMasses {
     group_of: Vec<usize>,
     /// The weight of the components sharing each distinct row.
     row_weight: Vec<f64>,
+}
+
+/// Each part's question negated: P(no | h) in place of P(yes | h).
+fn negations(parts: &[(usize, &[f64])]) -> Vec<(usize, Vec<f64>)> {
+    parts.iter().map(|(f, p)| (*f, p.iter().map(|x| 1.0 - x).collect())).collect()
+}
+
+/// Parts as the mixture takes them.
+fn borrowed(parts: &[(usize, Vec<f64>)]) -> Vec<(usize, &[f64])> {
+    parts.iter().map(|(f, p)| (*f, &p[..])).collect()
 }
 
 /// The value most entries of `ps` share (the first one on a tie).
