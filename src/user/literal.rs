@@ -184,20 +184,18 @@ impl Meaning {
             if let Some((l, n)) = rest.split_once(" but somewhere else once it holds ") {
                 return Some(Meaning::Overflow { category: c, at: place(l)?, count: Some(count(n)?), to: None });
             }
+            // "somewhere on the G" or "on the O".
+            let destination = |to: &str| match to.strip_prefix("somewhere on ") {
+                Some(g) => Some(GeneralLocation::parse(g.trim())?.members()),
+                None => Some(LocationSet::single(place(to.strip_prefix("on the ")?)?)),
+            };
             if let Some((l, rest)) = rest.split_once(" but ") {
                 let (to, n) = rest.split_once(" once it holds ")?;
-                let to = match to.strip_prefix("somewhere on ") {
-                    Some(g) => GeneralLocation::parse(g.trim())?.members(),
-                    None => LocationSet::single(place(to.strip_prefix("on the ")?)?),
-                };
-                return Some(Meaning::Overflow { category: c, at: place(l)?, count: Some(count(n)?), to: Some(to) });
+                let (at, count, to) = (place(l)?, Some(count(n)?), Some(destination(to)?));
+                return Some(Meaning::Overflow { category: c, at, count, to });
             }
             let (l, to) = rest.strip_suffix(" when it is full")?.split_once(" and ")?;
-            let to = match to.strip_prefix("somewhere on ") {
-                Some(g) => GeneralLocation::parse(g.trim())?.members(),
-                None => LocationSet::single(place(to.strip_prefix("on the ")?)?),
-            };
-            return Some(Meaning::Overflow { category: c, at: place(l)?, count: None, to: Some(to) });
+            return Some(Meaning::Overflow { category: c, at: place(l)?, count: None, to: Some(destination(to)?) });
         }
         let (a, l) = rest.split_once(" always go on the ")?;
         Some(Meaning::AttributeAt(attribute(a)?, place(l)?))
