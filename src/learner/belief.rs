@@ -250,37 +250,31 @@ impl Mixture {
             .sum()
     }
 
+    /// Every factor's marginal (`marginal`).
+    pub fn marginals(&self) -> Vec<Vec<f64>> {
+        (0..self.rows.len()).map(|f| self.marginal(f)).collect()
+    }
+
     /// Σ_f H(groups of f): the uncertainty the questions are chosen to reduce.
     pub fn group_entropy(&self, factors: &[FactorBelief]) -> f64 {
-        (0..factors.len())
-            .map(|f| {
-                let marginal = self.marginal(f);
-                entropy(
-                    &factors[f]
-                        .groups
-                        .iter()
-                        .map(|g| g.members.iter().map(|&h| marginal[h]).sum())
-                        .collect::<Vec<f64>>(),
-                )
-            })
-            .sum()
+        groups_entropy(factors, &self.marginals())
     }
 
-    /// The expected reduction of Σ_f H(groups of f) from a question about several factors,
-    /// by updating a copy for each answer.
+    /// The expected reduction of Σ_f H(groups of f) from a question about several factors.
     pub fn information_gain_all(&self, factors: &[FactorBelief], mode: Join, parts: &[(usize, &[f64])]) -> f64 {
-        self.information_gain_joined(factors, self.group_entropy(factors), mode, parts)
+        self.information_gain_joined(factors, &self.marginals(), mode, parts)
     }
 
-    /// `information_gain_all` given Σ_f H(groups of f) now (`group_entropy`), which a caller
+    /// `information_gain_all` given every factor's marginal now (`marginals`), which a caller
     /// scoring many joined questions computes once.
     pub fn information_gain_joined(
         &self,
         factors: &[FactorBelief],
-        entropy_now: f64,
+        now: &[Vec<f64>],
         mode: Join,
         parts: &[(usize, &[f64])],
     ) -> f64 {
+        let entropy_now = groups_entropy(factors, now);
         let distinct = parts.iter().enumerate().all(|(i, (f, _))| parts[..i].iter().all(|(g, _)| g != f));
         if !distinct {
             return entropy_now - self.expected_entropy_by_updating(factors, mode, parts);
@@ -296,28 +290,18 @@ impl Mixture {
             }
         };
         let (p_all, given_all) = self.marginals_if_all(&all);
-        let now: Vec<Vec<f64>> = (0..self.rows.len()).map(|f| self.marginal(f)).collect();
         // P(θ | not all) = (P(θ) − P(all) · P(θ | all)) / P(not all), factor by factor.
         let given_not: Vec<Vec<f64>> = now
             .iter()
             .zip(&given_all)
             .map(|(m, a)| m.iter().zip(a).map(|(m, a)| ((m - p_all * a) / (1.0 - p_all)).max(0.0)).collect())
             .collect();
-        let entropy_of = |marginals: &[Vec<f64>]| -> f64 {
-            factors
-                .iter()
-                .zip(marginals)
-                .map(|(f, m)| {
-                    entropy(&f.groups.iter().map(|g| g.members.iter().map(|&h| m[h]).sum()).collect::<Vec<_>>())
-                })
-                .sum()
-        };
         let mut expected = 0.0;
         if p_all > 0.0 {
-            expected += p_all * entropy_of(&given_all);
+            expected += p_all * groups_entropy(factors, &given_all);
         }
         if p_all < 1.0 {
-            expected += (1.0 - p_all) * entropy_of(&given_not);
+            expected += (1.0 - p_all) * groups_entropy(factors, &given_not);
         }
         entropy_now - expected
     }
@@ -502,6 +486,15 @@ struct FactorMasses {
     row_weight: Vec<f64>,
 }
 
+/// Σ_f H(groups of f) for the factors' marginals `marginals`.
+fn groups_entropy(factors: &[FactorBelief], marginals: &[Vec<f64>]) -> f64 {
+    factors
+        .iter()
+        .zip(marginals)
+        .map(|(f, m)| entropy(&f.groups.iter().map(|g| g.members.iter().map(|&h| m[h]).sum()).collect::<Vec<_>>()))
+        .sum()
+}
+
 /// Each part's question negated: P(no | h) in place of P(yes | h).
 fn negations(parts: &[(usize, &[f64])]) -> Vec<(usize, Vec<f64>)> {
     parts.iter().map(|(f, p)| (*f, p.iter().map(|x| 1.0 - x).collect())).collect()
@@ -676,9 +669,8 @@ mod tests {
         let (p0, p2) = ([0.9, 0.2, 0.05], [0.1, 0.95, 0.5]);
         for parts in [vec![(0, &p0[..]), (2, &p2[..])], vec![(2, &p2[..]), (0, &p0[..]), (2, &p2[..])]] {
             for mode in [Join::All, Join::Any] {
-                let now = m.group_entropy(&factors);
-                let got = m.information_gain_joined(&factors, now, mode, &parts);
-                let want = now - m.expected_entropy_by_updating(&factors, mode, &parts);
+                let got = m.information_gain_joined(&factors, &m.marginals(), mode, &parts);
+                let want = m.group_entropy(&factors) - m.expected_entropy_by_updating(&factors, mode, &parts);
                 assert!((got - want).abs() < 1e-12, "{mode:?} {}: {got} vs {want}", parts.len());
                 assert!(got > 0.0);
             }

@@ -39,9 +39,9 @@ struct LogEntry {
     question: usize,
     answer: Option<Answer>,
     library_before: usize,
-    /// The groups before the answer, and the preference they were planned with.
-    groups_before: Vec<Vec<Group>>,
-    grouped_with_before: Candidate,
+    /// When the answer regrouped the factors: the groups before it, and the preference they
+    /// were planned with.
+    regrouped_from: Option<(Vec<Vec<Group>>, Candidate)>,
 }
 
 /// The plan the learner settles on, and the candidate (rules or free text) that produced it.
@@ -229,10 +229,8 @@ impl Session {
                 continue;
             }
             let f = &self.factors[fi];
-            let listed = match self.config.every_question {
-                true => reasoner.every_question(ctx, &f.hypotheses).await?,
-                false => None,
-            };
+            let listed =
+                if self.config.every_question { reasoner.every_question(ctx, &f.hypotheses).await? } else { None };
             let asked = match listed {
                 Some(all) => {
                     self.every_question[fi] = true;
@@ -369,7 +367,7 @@ impl Session {
     /// join is scored by its information gain, as a single question is.
     fn joined_questions(&self, singles: &[(usize, f64)]) -> Vec<(Join, Vec<usize>, f64)> {
         let mut out = Vec::new();
-        let now = self.mixture.group_entropy(&self.factors);
+        let now = self.mixture.marginals();
         for mode in [Join::All, Join::Any] {
             let mut best: Vec<(usize, f64)> = Vec::new(); // (question, its gain), one per factor
             for fi in 0..self.factors.len() {
@@ -394,7 +392,7 @@ impl Session {
             for mask in 1u32..(1 << n) {
                 let chosen: Vec<usize> = (0..n).filter(|i| mask & (1 << i) != 0).map(|i| best[i].0).collect();
                 if (2..=MOST_PARTS).contains(&chosen.len()) {
-                    let gain = self.mixture.information_gain_joined(&self.factors, now, mode, &self.parts_of(&chosen));
+                    let gain = self.mixture.information_gain_joined(&self.factors, &now, mode, &self.parts_of(&chosen));
                     out.push((mode, chosen, gain));
                 }
             }
@@ -498,31 +496,35 @@ impl Session {
         q: usize,
         answer: Option<Answer>,
     ) -> Result<(), ReasonerError> {
-        self.log.push(LogEntry {
-            question: q,
-            answer,
-            library_before: self.plans.len(),
-            groups_before: self.factors.iter().map(|f| f.groups.clone()).collect(),
-            grouped_with_before: self.grouped_with.clone(),
-        });
+        self.log.push(LogEntry { question: q, answer, library_before: self.plans.len(), regrouped_from: None });
         if let Some(a) = answer {
             self.update_for(q, a == Answer::Yes);
             self.refresh_marginals();
         }
-        self.regroup_if_stale(reasoner, ctx).await?;
+        let before = self.regroup_if_stale(reasoner, ctx).await?;
+        if let Some(entry) = self.log.last_mut() {
+            entry.regrouped_from = before;
+        }
         self.extend_library(reasoner, ctx).await
     }
 
     /// A factor's groups hold the hypotheses that lead to the same placements with the other
     /// factors at their most probable rules. When an answer changes those, the groups are
     /// planned again: a conditional that counts another category's objects may now overflow
-    /// where it did not, and the learner must be able to ask about it.
-    async fn regroup_if_stale<R: Reasoner>(&mut self, reasoner: &R, ctx: Context<'_>) -> Result<(), ReasonerError> {
+    /// where it did not, and the learner must be able to ask about it. Returns the groups it
+    /// replaced, and the preference they were planned with.
+    async fn regroup_if_stale<R: Reasoner>(
+        &mut self,
+        reasoner: &R,
+        ctx: Context<'_>,
+    ) -> Result<Option<(Vec<Vec<Group>>, Candidate)>, ReasonerError> {
         if self.factors.len() < 2 || self.map_preference() == self.grouped_with {
-            return Ok(());
+            return Ok(None);
         }
+        let before = (self.factors.iter().map(|f| f.groups.clone()).collect(), self.grouped_with.clone());
         self.build_groups(reasoner, ctx).await?;
-        self.build_questions(reasoner, ctx).await
+        self.build_questions(reasoner, ctx).await?;
+        Ok(Some(before))
     }
 
     /// Takes back the last answer: the posterior and the library return exactly to before it.
@@ -532,10 +534,12 @@ impl Session {
             self.reward[fi].truncate(last.library_before);
         }
         self.plans.truncate(last.library_before);
-        for (f, groups) in self.factors.iter_mut().zip(last.groups_before) {
-            f.groups = groups;
+        if let Some((groups, grouped_with)) = last.regrouped_from {
+            for (f, groups) in self.factors.iter_mut().zip(groups) {
+                f.groups = groups;
+            }
+            self.grouped_with = grouped_with;
         }
-        self.grouped_with = last.grouped_with_before;
         self.plan_preferences.truncate(last.library_before);
         self.mixture = self.prior_mixture.clone();
         let replay: Vec<(usize, Answer)> = self.log.iter().filter_map(|e| e.answer.map(|a| (e.question, a))).collect();
