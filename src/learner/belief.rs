@@ -384,12 +384,18 @@ impl Mixture {
                 for (k, g) in factors[f].groups.iter().enumerate() {
                     g.members.iter().for_each(|&h| group_of[h] = k);
                 }
+                let row_weight = self.row_weight(f);
+                let mut marginal = vec![0.0; group_of.len()];
+                for (row, w) in self.rows[f].iter().zip(&row_weight) {
+                    marginal.iter_mut().zip(row).for_each(|(m, x)| *m += w * x);
+                }
                 FactorMasses {
                     class_of: self.class.iter().map(|c| c[f]).collect(),
                     masses,
                     row_masses,
                     group_of,
-                    row_weight: self.row_weight(f),
+                    row_weight,
+                    marginal,
                 }
             })
             .collect();
@@ -410,6 +416,31 @@ impl Mixture {
             })
             .collect();
         GroupMasses { per_factor, entropy_now, joint }
+    }
+
+    /// An upper bound on `information_gain`, at a fraction of its cost, so that the learner can
+    /// skip questions that cannot be the best. The gain is Σ_g I(groups of g; A) over f and the
+    /// factors coupled to it, and each term is at most H(groups of g) and at most
+    /// H(A) − H(A | groups of g) ≤ H(A) − H_b(ρ), where every P(yes | h) lies in [ρ, 1 − ρ].
+    pub fn information_gain_bound(&self, masses: &GroupMasses, f: usize, p_yes: &[f64]) -> f64 {
+        let fm = &masses.per_factor[f];
+        let (mut mass, mut yes, mut rho) = (0.0, 0.0, 0.5f64);
+        for (h, &p) in p_yes.iter().enumerate() {
+            if fm.group_of[h] != usize::MAX {
+                mass += fm.marginal[h];
+                yes += fm.marginal[h] * p;
+                rho = rho.min(p.min(1.0 - p));
+            }
+        }
+        if mass <= 0.0 {
+            return 0.0;
+        }
+        let p = (yes / mass).clamp(0.0, 1.0);
+        let cap = (entropy(&[p, 1.0 - p]) - entropy(&[rho, 1.0 - rho])).max(0.0);
+        (0..masses.per_factor.len())
+            .filter(|&g| g == f || masses.per_factor[g].masses.vectors.len() > 1)
+            .map(|g| masses.entropy_now[g].min(cap))
+            .sum()
     }
 
     /// Expected reduction of Σ_f H(groups of f) from asking a question about factor `f`.
@@ -484,6 +515,8 @@ struct FactorMasses {
     group_of: Vec<usize>,
     /// The weight of the components sharing each distinct row.
     row_weight: Vec<f64>,
+    /// The factor's marginal over its hypotheses.
+    marginal: Vec<f64>,
 }
 
 /// Σ_f H(groups of f) for the factors' marginals `marginals`.
@@ -717,5 +750,40 @@ mod tests {
         let masses = m.group_masses(&factors);
         let gain = m.information_gain(&factors, &masses, 0, &p_yes);
         assert!(expected > 0.0 && (gain - expected).abs() < 1e-12, "{gain} vs {expected}");
+    }
+
+    /// The bound the learner prunes with holds: over random mixtures of three coupled factors and
+    /// random questions (noisy or not), no question gains more than its bound, and a noiseless
+    /// question that splits one factor evenly, with nothing coupled, meets it.
+    #[test]
+    fn the_gain_never_exceeds_its_bound() {
+        let mut rng = crate::rng::Rng::new(7);
+        let mut draw = |n: usize| -> Vec<f64> {
+            let v: Vec<f64> = (0..n).map(|_| rng.unit() + 1e-3).collect();
+            let z: f64 = v.iter().sum();
+            v.into_iter().map(|x| x / z).collect()
+        };
+        for trial in 0..200 {
+            let mut factors = vec![factor(4), factor(3), factor(2)];
+            factors[0].groups = vec![Group { members: vec![0, 1], plan: 0 }, Group { members: vec![2, 3], plan: 1 }];
+            let pi = draw(3);
+            let w = (0..3).map(|_| vec![draw(4), draw(3), draw(2)]).collect();
+            let m = Mixture::new(pi, w);
+            let masses = m.group_masses(&factors);
+            for f in 0..3 {
+                let n = factors[f].hypotheses.len();
+                let noise = if trial % 2 == 0 { 0.02 } else { 0.0 };
+                let p_yes: Vec<f64> =
+                    draw(n).iter().map(|&x| if x > 1.0 / n as f64 { 1.0 - noise } else { noise }).collect();
+                let gain = m.information_gain(&factors, &masses, f, &p_yes);
+                let bound = m.information_gain_bound(&masses, f, &p_yes);
+                assert!(gain <= bound + 1e-12, "trial {trial}, factor {f}: gain {gain} > bound {bound}");
+            }
+        }
+        let factors = vec![factor(2)];
+        let m = Mixture::new(vec![1.0], vec![vec![vec![0.5, 0.5]]]);
+        let masses = m.group_masses(&factors);
+        let bound = m.information_gain_bound(&masses, 0, &[1.0, 0.0]);
+        assert!((bound - m.information_gain(&factors, &masses, 0, &[1.0, 0.0])).abs() < 1e-12);
     }
 }

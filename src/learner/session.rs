@@ -431,7 +431,7 @@ impl Session {
 
     /// `Some(reason)` when the learner should stop asking.
     pub fn stop_reason(&self) -> Option<StopReason> {
-        self.stop_unless(|| self.candidate_questions().collect()).err()
+        self.stop_unless(|| self.candidate_questions(true)).err()
     }
 
     /// The stop test. The informative questions are needed only when the cheap tests (ε, the
@@ -451,15 +451,42 @@ impl Session {
         Ok(options)
     }
 
-    fn candidate_questions(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+    /// The unasked single questions with their information gains, those above zero. With `prune`,
+    /// only those that may be their factor's most informative: questions are taken in order of an
+    /// upper bound on their gain, and one whose bound is below its factor's best gain so far is
+    /// skipped without computing the gain. The best question of every factor (what the choice
+    /// and the joined questions use) is the same either way.
+    fn candidate_questions(&self, prune: bool) -> Vec<(usize, f64)> {
         let masses = self.mixture.group_masses(&self.factors);
-        (0..self.questions.len())
+        let mut open: Vec<(usize, f64)> = (0..self.questions.len())
             .filter(|q| self.questions[*q].joins.is_none() && !self.asked(*q))
-            .map(move |q| {
+            .map(|q| {
                 let e = &self.questions[q];
-                (q, self.mixture.information_gain(&self.factors, &masses, e.factor, &e.p_yes))
+                (
+                    q,
+                    if prune {
+                        self.mixture.information_gain_bound(&masses, e.factor, &e.p_yes)
+                    } else {
+                        f64::INFINITY
+                    },
+                )
             })
-            .filter(|(_, g)| *g > 1e-9)
+            .collect();
+        open.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        let mut best = vec![0.0f64; self.factors.len()];
+        let mut out = Vec::new();
+        for (q, bound) in open {
+            let f = self.questions[q].factor;
+            if bound <= 1e-9 || bound + 1e-12 < best[f] {
+                continue;
+            }
+            let gain = self.mixture.information_gain(&self.factors, &masses, f, &self.questions[q].p_yes);
+            if gain > 1e-9 {
+                best[f] = best[f].max(gain);
+                out.push((q, gain));
+            }
+        }
+        out
     }
 
     /// The factors' weights are the mixture's marginals.
@@ -471,7 +498,8 @@ impl Session {
 
     /// The next question to ask, or `None` when the learner should stop.
     pub fn next_question(&mut self) -> Option<usize> {
-        let options = self.stop_unless(|| self.candidate_questions().collect()).ok()?;
+        let prune = matches!(self.config.selection, Selection::InfoGain);
+        let options = self.stop_unless(|| self.candidate_questions(prune)).ok()?;
         match self.config.selection {
             Selection::InfoGain => {
                 let single = options.iter().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0))).copied()?;
@@ -608,4 +636,57 @@ fn prior_mixture(components: &[crate::reasoner::Component], factors: &[FactorBel
         normalized(&usable.iter().map(|c| c.weight).collect::<Vec<_>>()),
         usable.iter().map(|c| c.factor_weights.iter().map(|w| normalized(w)).collect()).collect(),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+    use crate::fridge::Catalog;
+    use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
+    use crate::user::{SimulatedUser, User};
+
+    /// The best gain of each factor among `options`.
+    fn best_per_factor(session: &Session, options: &[(usize, f64)]) -> Vec<Option<(usize, f64)>> {
+        (0..session.factors.len())
+            .map(|f| {
+                options
+                    .iter()
+                    .filter(|(q, _)| session.questions[*q].factor == f)
+                    .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))
+                    .copied()
+            })
+            .collect()
+    }
+
+    /// Skipping questions by their bound changes nothing the learner uses: at every step of
+    /// oracle sessions on shipped cases of every group, each factor's best question and its gain
+    /// are the same with and without pruning, and pruning does skip questions.
+    #[test]
+    fn pruning_by_the_bound_keeps_every_factors_best_question() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
+        let cases = crate::dataset::load(&path, Catalog::builtin()).unwrap();
+        let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
+        let reasoner = Embedded::new(EmbeddedConfig::default());
+        let (mut steps, mut skipped) = (0, 0);
+        for case in cases.iter().step_by(10) {
+            let ctx = Context {
+                catalog: Catalog::builtin(),
+                demonstrations: &case.demonstrations,
+                scenario: &case.scenarios[0],
+            };
+            let mut session = rt.block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())).unwrap();
+            let mut user = SimulatedUser::oracle(case.ground_truth().unwrap(), Catalog::builtin());
+            while let Some(q) = session.next_question() {
+                let (pruned, all) = (session.candidate_questions(true), session.candidate_questions(false));
+                assert_eq!(best_per_factor(&session, &pruned), best_per_factor(&session, &all), "case {}", case.id);
+                steps += 1;
+                skipped += all.len() - pruned.len();
+                let answer = user.answer(&session.questions[q].question.text.clone()).unwrap();
+                rt.block_on(session.answer(&reasoner, ctx, q, answer)).unwrap();
+            }
+        }
+        assert!(steps >= 10 && skipped > steps, "{steps} steps, {skipped} questions skipped");
+    }
 }
