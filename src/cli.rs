@@ -767,11 +767,8 @@ fn console_series(catalog: &Catalog, spec: Option<&str>, bundled: Option<&str>) 
         };
         return Ok(Series::new(Source::Bundled, cases, index));
     };
-    let case = dataset::load_case(spec, catalog)?;
-    let file = if std::path::Path::new(spec).is_file() { spec } else { dataset::format::split_case_spec(spec).0 };
-    let cases = dataset::load(std::path::Path::new(file), catalog)?;
-    let index = cases.iter().position(|c| c.id == case.id).unwrap_or(0);
-    Ok(Series::new(Source::File(file.to_string()), cases, index))
+    let picked = dataset::format::load_case_in(spec, catalog)?;
+    Ok(Series::new(Source::File(picked.file.to_string()), picked.cases, picked.index))
 }
 
 async fn learn(args: LearnArgs) -> Result<()> {
@@ -1142,4 +1139,33 @@ fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<()> {
     serde_json::to_writer_pretty(&mut f, value)?;
     writeln!(f)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The console's series starts at the case asked for, read from one file or the bundled set,
+    /// and a bundled case this build does not have is refused with what to do instead.
+    #[test]
+    fn the_console_series_starts_at_the_named_case() {
+        let catalog = Catalog::builtin();
+        let bundled = console_series(catalog, None, None).unwrap();
+        assert_eq!(bundled.index, 0);
+        let id = bundled.cases[3].id.clone();
+        assert_eq!(console_series(catalog, None, Some(&id)).unwrap().index, 3);
+        let err = console_series(catalog, None, Some("no-such-case")).unwrap_err().to_string();
+        assert!(err.contains("no-such-case") && err.contains("without --resume"), "{err}");
+
+        let file = std::env::temp_dir().join(format!("apricot-series-{}.json", std::process::id()));
+        std::fs::write(&file, BUNDLED_TEXT).unwrap();
+        let path = file.to_str().unwrap();
+        let series = console_series(catalog, Some(&format!("{path}:{id}")), None).unwrap();
+        assert_eq!((series.index, series.cases.len()), (3, bundled.cases.len()));
+        assert!(matches!(&series.source, crate::tui::series::Source::File(f) if f == path));
+        assert_eq!(console_series(catalog, Some(path), None).unwrap().index, 0);
+        let err = console_series(catalog, Some(&format!("{path}:no-such-case")), None).unwrap_err().to_string();
+        assert!(err.contains("no case with id 'no-such-case'"), "{err}");
+        std::fs::remove_file(&file).unwrap();
+    }
 }

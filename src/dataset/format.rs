@@ -65,20 +65,35 @@ pub fn parse(file: &str, text: &str, catalog: &Catalog) -> Result<Vec<Case>, Dat
 /// Picks one case from a file given `FILE` or `FILE:ID` (the first case when no id is given).
 /// A spec that names an existing file as a whole is that file, even if its name holds a `:`.
 pub fn load_case(spec: &str, catalog: &Catalog) -> Result<Case, DatasetError> {
+    let mut picked = load_case_in(spec, catalog)?;
+    Ok(picked.cases.swap_remove(picked.index))
+}
+
+/// A case picked from its file, with the whole file: what a series of cases starts from.
+pub struct Picked<'a> {
+    /// The file part of the spec.
+    pub file: &'a str,
+    pub cases: Vec<Case>,
+    /// Where the picked case is in `cases`.
+    pub index: usize,
+}
+
+/// `load_case`, keeping the file's other cases (one read of the file).
+pub fn load_case_in<'a>(spec: &'a str, catalog: &Catalog) -> Result<Picked<'a>, DatasetError> {
     if let Some(path) = spec.strip_suffix(':') {
         return Err(DatasetError::Other {
             file: path.into(),
             message: "no case id after ':' (use FILE or FILE:ID)".into(),
         });
     }
-    let (path, id) = if Path::new(spec).is_file() { (spec, None) } else { split_case_spec(spec) };
-    let cases = load(Path::new(path), catalog)?;
-    match id {
-        None => cases
-            .into_iter()
-            .next()
-            .ok_or_else(|| DatasetError::Other { file: path.into(), message: "the dataset has no cases".into() }),
-        Some(id) => {
+    let (file, id) = if Path::new(spec).is_file() { (spec, None) } else { split_case_spec(spec) };
+    let cases = load(Path::new(file), catalog)?;
+    let index = match id {
+        None if cases.is_empty() => {
+            return Err(DatasetError::Other { file: file.into(), message: "the dataset has no cases".into() });
+        }
+        None => 0,
+        Some(id) => cases.iter().position(|c| c.id == id).ok_or_else(|| {
             let ids: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
             let listed = match ids.as_slice() {
                 few if few.len() <= 10 => format!("cases in the file: {}", few.join(", ")),
@@ -89,10 +104,10 @@ pub fn load_case(spec: &str, catalog: &Catalog) -> Result<Case, DatasetError> {
                     many[many.len() - 1]
                 ),
             };
-            let message = format!("no case with id '{id}' ({listed})");
-            cases.into_iter().find(|c| c.id == id).ok_or(DatasetError::Other { file: path.into(), message })
-        }
-    }
+            DatasetError::Other { file: file.into(), message: format!("no case with id '{id}' ({listed})") }
+        })?,
+    };
+    Ok(Picked { file, cases, index })
 }
 
 /// `data.json:7` → (`data.json`, Some(`7`)); a path without `:ID` selects no case.
