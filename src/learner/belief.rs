@@ -39,6 +39,31 @@ impl FactorBelief {
     }
 }
 
+/// P(yes | h) for each hypothesis of a factor, with the value most hypotheses share and the
+/// hypotheses whose value differs from it: sums over the hypotheses then cost only as many terms
+/// as differ (most questions tell a few hypotheses from all the rest). Reads as a slice.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Likelihood {
+    values: Vec<f64>,
+    common: f64,
+    differing: Vec<usize>,
+}
+
+impl Likelihood {
+    pub fn new(values: Vec<f64>) -> Likelihood {
+        let common = most_common(&values);
+        let differing = (0..values.len()).filter(|&h| values[h] != common).collect();
+        Likelihood { values, common, differing }
+    }
+}
+
+impl std::ops::Deref for Likelihood {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.values
+    }
+}
+
 /// The index with the greatest weight; among tied maxima, the first. Every "most probable"
 /// choice breaks ties this way, so the MAP hypothesis, a group's representative and the order
 /// groups are built in agree.
@@ -389,6 +414,8 @@ impl Mixture {
                 for (row, w) in self.rows[f].iter().zip(&row_weight) {
                     marginal.iter_mut().zip(row).for_each(|(m, x)| *m += w * x);
                 }
+                let grouped_mass =
+                    (0..marginal.len()).filter(|&h| group_of[h] != usize::MAX).map(|h| marginal[h]).sum();
                 FactorMasses {
                     class_of: self.class.iter().map(|c| c[f]).collect(),
                     masses,
@@ -396,6 +423,7 @@ impl Mixture {
                     group_of,
                     row_weight,
                     marginal,
+                    grouped_mass,
                 }
             })
             .collect();
@@ -422,14 +450,14 @@ impl Mixture {
     /// skip questions that cannot be the best. The gain is Σ_g I(groups of g; A) over f and the
     /// factors coupled to it, and each term is at most H(groups of g) and at most
     /// H(A) − H(A | groups of g) ≤ H(A) − H_b(ρ), where every P(yes | h) lies in [ρ, 1 − ρ].
-    pub fn information_gain_bound(&self, masses: &GroupMasses, f: usize, p_yes: &[f64]) -> f64 {
+    pub fn information_gain_bound(&self, masses: &GroupMasses, f: usize, p_yes: &Likelihood) -> f64 {
         let fm = &masses.per_factor[f];
-        let (mut mass, mut yes, mut rho) = (0.0, 0.0, 0.5f64);
-        for (h, &p) in p_yes.iter().enumerate() {
+        let mass = fm.grouped_mass;
+        let (mut yes, mut rho) = (p_yes.common * mass, p_yes.common.min(1.0 - p_yes.common));
+        for &h in &p_yes.differing {
             if fm.group_of[h] != usize::MAX {
-                mass += fm.marginal[h];
-                yes += fm.marginal[h] * p;
-                rho = rho.min(p.min(1.0 - p));
+                yes += fm.marginal[h] * (p_yes[h] - p_yes.common);
+                rho = rho.min(p_yes[h].min(1.0 - p_yes[h]));
             }
         }
         if mass <= 0.0 {
@@ -447,16 +475,21 @@ impl Mixture {
     /// An answer reweighs the components only through their rows for factor f, so everything is
     /// computed per distinct row of f (see `GroupMasses`); a factor on which all components
     /// agree is skipped: its entropy cannot change.
-    pub fn information_gain(&self, factors: &[FactorBelief], masses: &GroupMasses, f: usize, p_yes: &[f64]) -> f64 {
+    pub fn information_gain(
+        &self,
+        factors: &[FactorBelief],
+        masses: &GroupMasses,
+        f: usize,
+        p_yes: &Likelihood,
+    ) -> f64 {
         let coupled: Vec<usize> =
             (0..factors.len()).filter(|&g| g != f && masses.per_factor[g].masses.vectors.len() > 1).collect();
         let before: f64 = masses.entropy_now[f] + coupled.iter().map(|&g| masses.entropy_now[g]).sum::<f64>();
         let fm = &masses.per_factor[f];
         // P(yes | h) takes one common value for most hypotheses: start every group from that
         // value times its mass and correct only for the hypotheses that differ.
-        let common = most_common(p_yes);
-        let differing: Vec<usize> =
-            (0..p_yes.len()).filter(|&h| p_yes[h] != common && fm.group_of[h] != usize::MAX).collect();
+        let common = p_yes.common;
+        let differing: Vec<usize> = p_yes.differing.iter().copied().filter(|&h| fm.group_of[h] != usize::MAX).collect();
         let mut after = 0.0;
         let mut own = vec![0.0; factors[f].groups.len()];
         let mut part = vec![0.0; own.len()];
@@ -517,6 +550,8 @@ struct FactorMasses {
     row_weight: Vec<f64>,
     /// The factor's marginal over its hypotheses.
     marginal: Vec<f64>,
+    /// The marginal mass of the hypotheses in some group.
+    grouped_mass: f64,
 }
 
 /// Σ_f H(groups of f) for the factors' marginals `marginals`.
@@ -606,9 +641,9 @@ mod tests {
         let factors = vec![factor(2)];
         let m = Mixture::new(vec![1.0], vec![vec![vec![0.5, 0.5]]]);
         let masses = m.group_masses(&factors);
-        let gain = m.information_gain(&factors, &masses, 0, &[1.0, 0.0]);
+        let gain = m.information_gain(&factors, &masses, 0, &Likelihood::new(vec![1.0, 0.0]));
         assert!((gain - std::f64::consts::LN_2).abs() < 1e-12, "{gain}");
-        assert!(m.information_gain(&factors, &masses, 0, &[0.5, 0.5]).abs() < 1e-12);
+        assert!(m.information_gain(&factors, &masses, 0, &Likelihood::new(vec![0.5, 0.5])).abs() < 1e-12);
     }
 
     #[test]
@@ -630,7 +665,7 @@ mod tests {
         );
         let before = m.marginal(1)[1];
         let masses = m.group_masses(&factors);
-        assert!(m.information_gain(&factors, &masses, 0, &[0.0, 1.0]) > 0.0);
+        assert!(m.information_gain(&factors, &masses, 0, &Likelihood::new(vec![0.0, 1.0])) > 0.0);
         m.update(0, &[0.0, 1.0], false); // A is not special…
         assert!(m.marginal(1)[1] > before); // …so B must be.
         assert!((m.marginal(1)[1] - 1.0).abs() < 1e-12);
@@ -748,7 +783,7 @@ mod tests {
         }
         let expected = group_entropy(&m) - after;
         let masses = m.group_masses(&factors);
-        let gain = m.information_gain(&factors, &masses, 0, &p_yes);
+        let gain = m.information_gain(&factors, &masses, 0, &Likelihood::new(p_yes.to_vec()));
         assert!(expected > 0.0 && (gain - expected).abs() < 1e-12, "{gain} vs {expected}");
     }
 
@@ -773,8 +808,9 @@ mod tests {
             for f in 0..3 {
                 let n = factors[f].hypotheses.len();
                 let noise = if trial % 2 == 0 { 0.02 } else { 0.0 };
-                let p_yes: Vec<f64> =
-                    draw(n).iter().map(|&x| if x > 1.0 / n as f64 { 1.0 - noise } else { noise }).collect();
+                let p_yes = Likelihood::new(
+                    draw(n).iter().map(|&x| if x > 1.0 / n as f64 { 1.0 - noise } else { noise }).collect(),
+                );
                 let gain = m.information_gain(&factors, &masses, f, &p_yes);
                 let bound = m.information_gain_bound(&masses, f, &p_yes);
                 assert!(gain <= bound + 1e-12, "trial {trial}, factor {f}: gain {gain} > bound {bound}");
@@ -783,7 +819,7 @@ mod tests {
         let factors = vec![factor(2)];
         let m = Mixture::new(vec![1.0], vec![vec![vec![0.5, 0.5]]]);
         let masses = m.group_masses(&factors);
-        let bound = m.information_gain_bound(&masses, 0, &[1.0, 0.0]);
-        assert!((bound - m.information_gain(&factors, &masses, 0, &[1.0, 0.0])).abs() < 1e-12);
+        let bound = m.information_gain_bound(&masses, 0, &Likelihood::new(vec![1.0, 0.0]));
+        assert!((bound - m.information_gain(&factors, &masses, 0, &Likelihood::new(vec![1.0, 0.0]))).abs() < 1e-12);
     }
 }

@@ -6,7 +6,7 @@ use std::collections::{HashMap, HashSet};
 
 use futures::future::join_all;
 
-use super::belief::{FactorBelief, Group, Mixture};
+use super::belief::{FactorBelief, Group, Likelihood, Mixture};
 use super::{Answer, LearnerConfig, Selection, StopReason};
 use crate::fridge::ObjectId;
 use crate::joined::{self, Join};
@@ -21,7 +21,7 @@ pub struct QuestionEntry {
     /// The factor asked about (the first one, for a question about several).
     pub factor: usize,
     /// P(yes | hypothesis) for each hypothesis of the factor.
-    pub p_yes: Vec<f64>,
+    pub p_yes: Likelihood,
     /// For a question about several categories at once (`crate::joined`), how the parts' answers
     /// make its answer and the single questions it joins.
     pub joins: Option<(Join, Vec<usize>)>,
@@ -255,7 +255,7 @@ impl Session {
                     .into_iter()
                     .map(|p| checked(Role::Likelihood, "an answer likelihood", p, 1.0))
                     .collect::<Result<Vec<f64>, _>>()?;
-                self.questions.push(QuestionEntry { question, factor: fi, p_yes, joins: None });
+                self.questions.push(QuestionEntry { question, factor: fi, p_yes: Likelihood::new(p_yes), joins: None });
             }
         }
         Ok(())
@@ -376,7 +376,8 @@ impl Session {
                     .filter(|(q, _)| self.questions[*q].factor == fi)
                     .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
                 if let Some(&(q, gain)) = top {
-                    let p: f64 = self.factors[fi].weight.iter().zip(&self.questions[q].p_yes).map(|(w, p)| w * p).sum();
+                    let p: f64 =
+                        self.factors[fi].weight.iter().zip(self.questions[q].p_yes.iter()).map(|(w, p)| w * p).sum();
                     let expected = match mode {
                         Join::All => p >= LIKELY,
                         Join::Any => p <= 1.0 - LIKELY,
