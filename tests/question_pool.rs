@@ -3,7 +3,6 @@
 //! a factor's groups follow the other factors' most probable rules as answers change them.
 //! Runs on cases of the shipped dataset (`assets/benchmark-seed1.json`).
 
-use std::collections::HashSet;
 use std::path::Path;
 
 use apricot::dataset::{self, Case};
@@ -56,17 +55,26 @@ fn the_embedded_pool_holds_every_question_that_tells_candidates_apart() {
         let rules: Vec<_> = f.hypotheses.iter().map(|h| h.rules().unwrap()).collect();
         let answers = |q: &Query| rules.iter().map(|p| q.truth_for(Catalog::builtin(), p)).collect::<Vec<_>>();
         let category = Category::ALL.into_iter().find(|&c| rules[0].rule(c).is_some()).unwrap();
-        // Every way some question of the language tells the candidates apart...
-        let ways: HashSet<Vec<Option<bool>>> =
-            Query::all_for(category).iter().map(answers).filter(|a| a.iter().any(|x| *x != a[0])).collect();
+        // Every question of the language that some candidates answer differently...
+        let separating: Vec<String> = Query::all_for(category)
+            .into_iter()
+            .filter(|q| {
+                let a = answers(q);
+                a.iter().any(|x| *x != a[0])
+            })
+            .map(|q| q.to_string())
+            .collect();
         // ...is in the pool, and the pool holds nothing else.
-        let pool: HashSet<Vec<Option<bool>>> = session
+        let mut pool: Vec<String> = session
             .questions
             .iter()
             .filter(|e| e.joins.is_none() && e.factor == fi)
-            .map(|e| answers(&Query::parse(&e.question.text).unwrap()))
+            .map(|e| e.question.text.clone())
             .collect();
-        assert_eq!(pool, ways, "{}", f.label);
+        let mut wanted = separating;
+        pool.sort();
+        wanted.sort();
+        assert_eq!(pool, wanted, "{}", f.label);
     }
 }
 
