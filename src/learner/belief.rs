@@ -409,11 +409,7 @@ impl Mixture {
                 for (k, g) in factors[f].groups.iter().enumerate() {
                     g.members.iter().for_each(|&h| group_of[h] = k);
                 }
-                let row_weight = self.row_weight(f);
-                let mut marginal = vec![0.0; group_of.len()];
-                for (row, w) in self.rows[f].iter().zip(&row_weight) {
-                    marginal.iter_mut().zip(row).for_each(|(m, x)| *m += w * x);
-                }
+                let marginal = self.marginal(f);
                 let grouped_mass =
                     (0..marginal.len()).filter(|&h| group_of[h] != usize::MAX).map(|h| marginal[h]).sum();
                 FactorMasses {
@@ -421,7 +417,7 @@ impl Mixture {
                     masses,
                     row_masses,
                     group_of,
-                    row_weight,
+                    row_weight: self.row_weight(f),
                     marginal,
                     grouped_mass,
                 }
@@ -453,15 +449,15 @@ impl Mixture {
     pub fn information_gain_bound(&self, masses: &GroupMasses, f: usize, p_yes: &Likelihood) -> f64 {
         let fm = &masses.per_factor[f];
         let mass = fm.grouped_mass;
+        if mass <= 0.0 {
+            return 0.0;
+        }
         let (mut yes, mut rho) = (p_yes.common * mass, p_yes.common.min(1.0 - p_yes.common));
         for &h in &p_yes.differing {
             if fm.group_of[h] != usize::MAX {
                 yes += fm.marginal[h] * (p_yes[h] - p_yes.common);
                 rho = rho.min(p_yes[h].min(1.0 - p_yes[h]));
             }
-        }
-        if mass <= 0.0 {
-            return 0.0;
         }
         let p = (yes / mass).clamp(0.0, 1.0);
         let cap = (entropy(&[p, 1.0 - p]) - entropy(&[rho, 1.0 - rho])).max(0.0);

@@ -368,14 +368,11 @@ impl Session {
     fn joined_questions(&self, singles: &[(usize, f64)]) -> Vec<(Join, Vec<usize>, f64)> {
         let mut out = Vec::new();
         let now = self.mixture.marginals();
+        let tops = self.best_per_factor(singles);
         for mode in [Join::All, Join::Any] {
             let mut best: Vec<(usize, f64)> = Vec::new(); // (question, its gain), one per factor
-            for fi in 0..self.factors.len() {
-                let top = singles
-                    .iter()
-                    .filter(|(q, _)| self.questions[*q].factor == fi)
-                    .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
-                if let Some(&(q, gain)) = top {
+            for (fi, top) in tops.iter().enumerate() {
+                if let Some((q, gain)) = *top {
                     let p: f64 =
                         self.factors[fi].weight.iter().zip(self.questions[q].p_yes.iter()).map(|(w, p)| w * p).sum();
                     let expected = match mode {
@@ -399,6 +396,19 @@ impl Session {
             }
         }
         out
+    }
+
+    /// Each factor's most informative question among `options` (on a tie, the first), if any.
+    fn best_per_factor(&self, options: &[(usize, f64)]) -> Vec<Option<(usize, f64)>> {
+        (0..self.factors.len())
+            .map(|fi| {
+                options
+                    .iter()
+                    .filter(|(q, _)| self.questions[*q].factor == fi)
+                    .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))
+                    .copied()
+            })
+            .collect()
     }
 
     /// The entry for a question joining `parts`, made (and kept) the first time it is asked.
@@ -648,19 +658,6 @@ mod tests {
     use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
     use crate::user::{SimulatedUser, User};
 
-    /// The best gain of each factor among `options`.
-    fn best_per_factor(session: &Session, options: &[(usize, f64)]) -> Vec<Option<(usize, f64)>> {
-        (0..session.factors.len())
-            .map(|f| {
-                options
-                    .iter()
-                    .filter(|(q, _)| session.questions[*q].factor == f)
-                    .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))
-                    .copied()
-            })
-            .collect()
-    }
-
     /// Skipping questions by their bound changes nothing the learner uses: at every step of
     /// oracle sessions on shipped cases of every group, each factor's best question and its gain
     /// are the same with and without pruning, and pruning does skip questions.
@@ -681,7 +678,7 @@ mod tests {
             let mut user = SimulatedUser::oracle(case.ground_truth().unwrap(), Catalog::builtin());
             while let Some(q) = session.next_question() {
                 let (pruned, all) = (session.candidate_questions(true), session.candidate_questions(false));
-                assert_eq!(best_per_factor(&session, &pruned), best_per_factor(&session, &all), "case {}", case.id);
+                assert_eq!(session.best_per_factor(&pruned), session.best_per_factor(&all), "case {}", case.id);
                 steps += 1;
                 skipped += all.len() - pruned.len();
                 let answer = user.answer(&session.questions[q].question.text.clone()).unwrap();
