@@ -93,10 +93,13 @@ impl Method {
     }
 }
 
-/// One question asked, its answer, and the asked-about factor's posterior right after it.
+/// One question asked, the learner's chance of a yes before it, its answer, and the asked-about
+/// factor's posterior right after it.
 #[derive(Clone, Debug)]
 pub struct Step {
     pub question: String,
+    /// `None` for methods that keep no posterior.
+    pub expected_yes: Option<f64>,
     pub answer: Option<Answer>,
     pub posterior: Vec<(String, f64)>,
 }
@@ -127,10 +130,11 @@ pub async fn converse<R: Reasoner>(
     let mut steps = Vec::new();
     while let Some(q) = session.next_question() {
         let question = session.questions[q].question.text.clone();
+        let expected_yes = Some(session.p_yes(q));
         let Ok(answer) = user.answer(&question) else { return Ok((steps, true)) };
         session.answer(reasoner, ctx, q, answer).await?;
         let posterior = session.candidates(session.questions[q].factor);
-        steps.push(Step { question, answer, posterior });
+        steps.push(Step { question, expected_yes, answer, posterior });
     }
     Ok((steps, false))
 }

@@ -55,7 +55,7 @@ pub async fn solve(
             break;
         };
         transcript.push((question.clone(), answer.map_or("not sure", |a| a.word())));
-        steps.push(Step { question, answer, posterior: Vec::new() });
+        steps.push(Step { question, expected_yes: None, answer, posterior: Vec::new() });
     }
     let messages = prompts
         .interview(ctx.catalog, ctx.demonstrations, &sentences, &transcript, true, 0)

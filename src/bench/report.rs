@@ -13,6 +13,9 @@ use crate::preference::reward;
 #[derive(Clone, Debug, Serialize)]
 pub struct QueryRecord {
     pub question: String,
+    /// The learner's chance of a yes before the answer (absent for methods without a posterior).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub expected_yes: Option<f64>,
     pub answer: String,
     /// The asked-about category's candidates and their probabilities after the answer.
     pub posterior: Vec<(String, f64)>,
@@ -58,6 +61,7 @@ impl CaseRecord {
                 .iter()
                 .map(|s| QueryRecord {
                     question: s.question.clone(),
+                    expected_yes: s.expected_yes,
                     answer: s.answer.map_or("skipped", |a| a.word()).to_string(),
                     posterior: s.posterior.clone(),
                 })

@@ -425,6 +425,15 @@ impl Session {
         self.questions.len() - 1
     }
 
+    /// The learner's chance that the person answers yes to entry `q`, under the posterior now.
+    pub fn p_yes(&self, q: usize) -> f64 {
+        let entry = &self.questions[q];
+        match &entry.joins {
+            None => self.mixture.p_yes_all(&[(entry.factor, &entry.p_yes[..])]),
+            Some((mode, parts)) => self.mixture.p_yes_joined(*mode, &self.parts_of(parts)),
+        }
+    }
+
     /// Bayes' rule for an answer to entry `q`.
     fn update_for(&mut self, q: usize, yes: bool) {
         let entry = &self.questions[q];
@@ -686,5 +695,56 @@ mod tests {
             }
         }
         assert!(steps >= 10 && skipped > steps, "{steps} steps, {skipped} questions skipped");
+    }
+
+    /// The chance of a yes that the learner states before a question (and the benchmark
+    /// records) is the one its update divides by: after a yes, each hypothesis of the asked
+    /// factor has its probability times its likelihood over that chance, and after a no, times
+    /// one minus its likelihood over one minus that chance (Bayes' rule). Joined questions'
+    /// chances lie between 0 and 1 and are not those of their first part.
+    #[test]
+    fn the_stated_chance_of_a_yes_is_the_one_bayes_rule_uses() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/households-seed1.json");
+        let cases = crate::dataset::load(&path, Catalog::builtin()).unwrap();
+        let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
+        let reasoner = Embedded::new(EmbeddedConfig::default());
+        let (mut singles, mut joins) = (0, 0);
+        for case in cases.iter().step_by(7) {
+            let ctx = Context {
+                catalog: Catalog::builtin(),
+                demonstrations: &case.demonstrations,
+                scenario: &case.scenarios[0],
+            };
+            let mut session = rt.block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())).unwrap();
+            let mut user = SimulatedUser::oracle(case.ground_truth().unwrap(), Catalog::builtin());
+            while let Some(q) = session.next_question() {
+                let p = session.p_yes(q);
+                let entry = session.questions[q].clone();
+                match &entry.joins {
+                    None => {
+                        singles += 1;
+                        let before = session.mixture.marginal(entry.factor);
+                        for yes in [true, false] {
+                            let mut after = session.clone();
+                            after.update_for(q, yes);
+                            let (chance, lik): (f64, Box<dyn Fn(f64) -> f64>) =
+                                if yes { (p, Box::new(|l| l)) } else { (1.0 - p, Box::new(|l| 1.0 - l)) };
+                            for (h, (b, a)) in before.iter().zip(after.mixture.marginal(entry.factor)).enumerate() {
+                                let expected = b * lik(entry.p_yes[h]) / chance;
+                                assert!((a - expected).abs() < 1e-9, "case {}: {} vs {expected}", case.id, a);
+                            }
+                        }
+                    }
+                    Some((_, parts)) => {
+                        joins += 1;
+                        let first = session.p_yes(parts[0]);
+                        assert!((0.0..=1.0).contains(&p) && (p - first).abs() > 1e-9, "case {}: {p}", case.id);
+                    }
+                }
+                let answer = user.answer(&entry.question.text).unwrap();
+                rt.block_on(session.answer(&reasoner, ctx, q, answer)).unwrap();
+            }
+        }
+        assert!(singles >= 10 && joins >= 1, "{singles} single and {joins} joined questions checked");
     }
 }
