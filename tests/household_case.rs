@@ -48,6 +48,7 @@ fn learn_plan_and_the_console_work_without_an_answer_key() {
     let (ok, out, err) = run(&["learn", "--case", &case, "--user", "interactive"], &answers);
     assert!(ok, "learn failed: {err}");
     assert!(out.contains("preference: I want"), "{out}");
+    assert!(out.contains("answer: yes (the engine gave it "), "each answer shows the chance it had: {out}");
     assert!(!out.contains("judged against the ground truth"), "{out}");
 
     let (ok, out, err) = run(&["plan", "--case", &case], "");

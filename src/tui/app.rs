@@ -16,6 +16,10 @@ use super::robot::{Control, Robot};
 use super::series::Series;
 use crate::bridge::link::{Fridge, Progress};
 
+/// An answer the engine gave less than this chance is pointed out in the log, with the way to
+/// take it back: a slip is the likeliest reason (one in a few dozen answers on the shipped sets).
+const SURPRISE: f64 = 0.1;
+
 /// Where the console is in its work.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Phase {
@@ -242,8 +246,15 @@ impl App {
     fn answer(&mut self, q: usize, answer: Option<Answer>) -> Vec<Effect> {
         let Some(session) = &self.session else { return Vec::new() };
         let question = session.questions[q].question.text.clone();
+        let chance = answer.map(|a| if a == Answer::Yes { session.p_yes(q) } else { 1.0 - session.p_yes(q) });
         let mut effects = vec![Effect::Answer { session: Box::new(session.clone()), question: q, answer }];
         self.say(format!("Q{}: {question} — {}", self.asked() + 1, answer.map_or("skipped", |a| a.word())));
+        if let Some(c) = chance.filter(|c| *c < SURPRISE) {
+            self.say(format!(
+                "  the engine gave that answer a {:.0}% chance: if it was a slip, u takes it back",
+                c * 100.0
+            ));
+        }
         self.transcript.push(Exchange { question, answer });
         self.phase = Phase::Thinking(q);
         effects.extend(self.journal());

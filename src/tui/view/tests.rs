@@ -108,6 +108,22 @@ fn after_an_answer() {
     snapshot("after_answer", &app);
 }
 
+/// An answer the engine thought unlikely is pointed out, with the way to take it back; an
+/// expected one is not. (Case 0's first question is whether sweet condiments are kept apart,
+/// which its demonstrations make unlikely.)
+#[test]
+fn an_unexpected_answer_is_pointed_out_with_the_way_to_take_it_back() {
+    let note = |app: &App| app.log.iter().any(|l| l.contains("chance: if it was a slip, u takes it back"));
+    for (command, surprising) in [(Command::Yes, true), (Command::No, false)] {
+        let mut app = prepared();
+        let Phase::Asking(q) = app.phase else { unreachable!() };
+        let p = app.session.as_ref().unwrap().p_yes(q);
+        assert!(p < 0.1, "the first question's chance of a yes is {p}");
+        press(&mut app, command);
+        assert_eq!(note(&app), surprising, "{:?}: {:?}", command, app.log);
+    }
+}
+
 #[test]
 fn after_undo_the_screen_is_the_one_before_the_answer() {
     let before = prepared();
