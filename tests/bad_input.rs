@@ -467,7 +467,7 @@ fn learn_interactively(input: &str) -> std::process::Output {
 
 #[test]
 fn the_end_of_the_input_stops_an_interactive_session_with_an_error() {
-    for (input, asked) in [("", 1), ("y\n", 2)] {
+    for (input, asked) in [("", 1), ("n\n", 2)] {
         let out = learn_interactively(input);
         let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
         assert_eq!(out.status.code(), Some(1), "{input:?}: {stderr}");
@@ -553,7 +553,8 @@ fn counts_in_messages_are_grammatical() {
         assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
         String::from_utf8_lossy(&out.stdout).to_string()
     };
-    let text = run(&["learn", "--max-questions", "1"]);
+    // A conditional case of the shipped set, which asks more than one question.
+    let text = run(&["learn", "--case", "assets/benchmark-seed1.json:80", "--max-questions", "1"]);
     assert!(text.contains("question limit reached after 1 question ("), "{text}");
     // The good case's scenario has one object standing in the fridge.
     let text = run(&["plan", "--case", &file]);

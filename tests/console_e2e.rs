@@ -134,7 +134,7 @@ fn an_operator_answers_accepts_and_watches_the_robot_finish() {
     t.wait_for("robot: the simulator starts again");
     let saved = std::fs::read_to_string(&j).unwrap();
     assert!(saved.contains("\"bundled_id\": \"1\""), "{saved}");
-    t.keys("y");
+    t.keys("n");
     t.wait_for("1 asked");
     t.keys("q");
     t.wait_for("exit status 0");
@@ -142,7 +142,7 @@ fn an_operator_answers_accepts_and_watches_the_robot_finish() {
     let t = Tmux::start("apricot-accept-resume", &["tui", "--resume", "--journal", j.to_str().unwrap()]);
     t.wait_for("Demonstrations (case 1)");
     let s = t.wait_for("1 asked");
-    assert_eq!(s.matches("— yes").count(), 1, "the answer is back:\n{s}");
+    assert_eq!(s.matches(" no: ").count(), 1, "the answer is back:\n{s}");
     t.keys("q");
     t.wait_for("exit status 0");
     std::fs::remove_file(&j).ok();
@@ -154,19 +154,19 @@ fn a_killed_session_resumes_with_its_answers() {
     let args = ["tui", "--journal", j.to_str().unwrap()];
     let t = Tmux::start("apricot-kill", &args);
     t.wait_for("Question 1");
-    t.keys("y");
+    t.keys("n");
     t.wait_for("1 asked");
-    t.keys("y");
+    t.keys("n");
     let before = t.wait_for("Question 3");
     t.kill();
     let saved = std::fs::read_to_string(&j).expect("the journal was written");
-    assert_eq!(saved.matches("\"yes\"").count(), 2, "{saved}");
+    assert_eq!(saved.matches("\"no\"").count(), 2, "{saved}");
 
     let mut resumed_args = args.to_vec();
     resumed_args.push("--resume");
     let t = Tmux::start("apricot-resume", &resumed_args);
     let after = t.wait_for("Question 3");
-    assert_eq!(after.matches("— yes").count(), 2, "the transcript is back:\n{after}");
+    assert!(after.contains("Q1 no: ") && after.contains("Q2 no: "), "the transcript is back:\n{after}");
     // The same question is waiting, with the same candidates as before the kill.
     let question = |s: &str| s.lines().find(|l| l.contains("Question 3")).map(str::to_string);
     assert_eq!(question(&before), question(&after), "before:\n{before}\nafter:\n{after}");
@@ -257,7 +257,7 @@ fn a_session_resumes_from_another_folder_and_a_moved_or_changed_case_is_named() 
     assert!(ok, "{err}");
     // Resumed from another folder: the same case, the answer replayed.
     let (ok, out, err) = run(&elsewhere, with(&["--resume"]));
-    assert!(ok && out.contains("Q1:") && out.contains("— no"), "{out}\n{err}");
+    assert!(ok && out.contains("Q1 no: "), "{out}\n{err}");
     // Another case of the file changed: still the same case, still resumes.
     let mut cases: serde_json::Value = serde_json::from_str(&shipped).unwrap();
     let reverse = |cases: &mut serde_json::Value, id: &str| {

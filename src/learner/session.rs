@@ -360,30 +360,25 @@ impl Session {
         parts.iter().map(|&i| (self.questions[i].factor, &self.questions[i].p_yes[..])).collect()
     }
 
-    /// Questions about two or three categories at once. For each category the learner would
-    /// ask about (its most informative question), the expected answer: nearly sure yes, those
+    /// Questions about two or three categories at once. For each category, the learner's most
+    /// informative question among those whose answer it nearly expects: nearly sure yes, those
     /// join as "are all of these so?"; nearly sure no, as "is at least one of these so?". When,
     /// as usual, every such category keeps its plain place, one answer settles them all. Each
     /// join is scored by its information gain, as a single question is.
-    fn joined_questions(&self, singles: &[(usize, f64)]) -> Vec<(Join, Vec<usize>, f64)> {
+    fn joined_questions(&self) -> Vec<(Join, Vec<usize>, f64)> {
         let mut out = Vec::new();
         let now = self.mixture.marginals();
-        let tops = self.best_per_factor(singles);
         for mode in [Join::All, Join::Any] {
-            let mut best: Vec<(usize, f64)> = Vec::new(); // (question, its gain), one per factor
-            for (fi, top) in tops.iter().enumerate() {
-                if let Some((q, gain)) = *top {
-                    let p: f64 =
-                        self.factors[fi].weight.iter().zip(self.questions[q].p_yes.iter()).map(|(w, p)| w * p).sum();
-                    let expected = match mode {
-                        Join::All => p >= LIKELY,
-                        Join::Any => p <= 1.0 - LIKELY,
-                    };
-                    if expected {
-                        best.push((q, gain));
-                    }
+            let expected = self.candidates_among(true, |q| {
+                let e = &self.questions[q];
+                let p: f64 = self.factors[e.factor].weight.iter().zip(e.p_yes.iter()).map(|(w, p)| w * p).sum();
+                match mode {
+                    Join::All => p >= LIKELY,
+                    Join::Any => p <= 1.0 - LIKELY,
                 }
-            }
+            });
+            // (question, its gain), one per factor
+            let mut best: Vec<(usize, f64)> = self.best_per_factor(&expected).into_iter().flatten().collect();
             best.sort_by(|a, b| b.1.total_cmp(&a.1));
             best.truncate(JOINABLE);
             let n = best.len();
@@ -477,9 +472,14 @@ impl Session {
     /// skipped without computing the gain. The best question of every factor (what the choice
     /// and the joined questions use) is the same either way.
     fn candidate_questions(&self, prune: bool) -> Vec<(usize, f64)> {
+        self.candidates_among(prune, |_| true)
+    }
+
+    /// [`Self::candidate_questions`] among the single questions `keep` accepts.
+    fn candidates_among(&self, prune: bool, keep: impl Fn(usize) -> bool) -> Vec<(usize, f64)> {
         let masses = self.mixture.group_masses(&self.factors);
         let mut open: Vec<(usize, f64)> = (0..self.questions.len())
-            .filter(|q| self.questions[*q].joins.is_none() && !self.asked(*q))
+            .filter(|&q| self.questions[q].joins.is_none() && !self.asked(q) && keep(q))
             .map(|q| {
                 let e = &self.questions[q];
                 (
@@ -526,7 +526,7 @@ impl Session {
                 if !self.config.join_questions {
                     return Some(single.0);
                 }
-                let joined = self.joined_questions(&options).into_iter().max_by(|a, b| a.2.total_cmp(&b.2));
+                let joined = self.joined_questions().into_iter().max_by(|a, b| a.2.total_cmp(&b.2));
                 match joined {
                     Some((mode, parts, gain)) if gain > single.1 + 1e-12 => Some(self.joined_entry(mode, parts)),
                     _ => Some(single.0),
@@ -746,5 +746,65 @@ mod tests {
             }
         }
         assert!(singles >= 10 && joins >= 1, "{singles} single and {joins} joined questions checked");
+    }
+
+    /// A joined question's parts are, for each category, its most informative question among
+    /// those whose answer the learner nearly expects (yes for "are all of these so?", no for "is
+    /// at least one so?"), for the categories whose such questions inform most. A category whose
+    /// most informative question is uncertain still joins by its expected ones: the test counts
+    /// those, so that joining only categories whose best question is expected fails it.
+    #[test]
+    fn a_join_takes_each_categorys_best_question_among_those_it_expects() {
+        let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
+        let reasoner = Embedded::new(EmbeddedConfig::default());
+        let (mut checked, mut widened) = (0, 0);
+        for set in ["assets/benchmark-seed1.json", "assets/households-seed1.json"] {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(set);
+            let cases = crate::dataset::load(&path, Catalog::builtin()).unwrap();
+            for case in cases.iter().step_by(9) {
+                let ctx = Context {
+                    catalog: Catalog::builtin(),
+                    demonstrations: &case.demonstrations,
+                    scenario: &case.scenarios[0],
+                };
+                let mut session = rt.block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())).unwrap();
+                let mut user = SimulatedUser::oracle(case.ground_truth().unwrap(), Catalog::builtin());
+                while let Some(q) = session.next_question() {
+                    let all = session.candidate_questions(false);
+                    let overall = session.best_per_factor(&all);
+                    let joins = session.joined_questions();
+                    for mode in [Join::All, Join::Any] {
+                        let expected: Vec<(usize, f64)> = all
+                            .iter()
+                            .copied()
+                            .filter(|&(q, _)| match mode {
+                                Join::All => session.p_yes(q) >= LIKELY - 1e-9,
+                                Join::Any => session.p_yes(q) <= 1.0 - LIKELY + 1e-9,
+                            })
+                            .collect();
+                        let mut tops: Vec<(usize, f64)> =
+                            session.best_per_factor(&expected).into_iter().flatten().collect();
+                        tops.sort_by(|a, b| b.1.total_cmp(&a.1));
+                        tops.truncate(JOINABLE);
+                        let mut want: Vec<usize> = tops.iter().map(|t| t.0).collect();
+                        let mut used: Vec<usize> =
+                            joins.iter().filter(|j| j.0 == mode).flat_map(|j| j.1.iter().copied()).collect();
+                        want.sort();
+                        used.sort();
+                        used.dedup();
+                        if want.len() >= 2 {
+                            assert_eq!(used, want, "case {}", case.id);
+                            checked += 1;
+                            widened += tops.iter().filter(|t| !overall.contains(&Some(**t))).count();
+                        } else {
+                            assert!(used.is_empty(), "case {}", case.id);
+                        }
+                    }
+                    let answer = user.answer(&session.questions[q].question.text.clone()).unwrap();
+                    rt.block_on(session.answer(&reasoner, ctx, q, answer)).unwrap();
+                }
+            }
+        }
+        assert!(checked >= 10 && widened >= 1, "{checked} joins checked, {widened} parts not their category's best");
     }
 }

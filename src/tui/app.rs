@@ -248,7 +248,9 @@ impl App {
         let question = session.questions[q].question.text.clone();
         let chance = answer.map(|a| if a == Answer::Yes { session.p_yes(q) } else { 1.0 - session.p_yes(q) });
         let mut effects = vec![Effect::Answer { session: Box::new(session.clone()), question: q, answer }];
-        self.say(format!("Q{}: {question} — {}", self.asked() + 1, answer.map_or("skipped", |a| a.word())));
+        // The answer before the question, so that a long question cut off by the log's width
+        // does not hide it.
+        self.say(format!("Q{} {}: {question}", self.asked() + 1, answer.map_or("skipped", |a| a.word())));
         if let Some(c) = chance.filter(|c| *c < SURPRISE) {
             self.say(format!(
                 "  the engine gave that answer a {:.0}% chance: if it was a slip, u takes it back",

@@ -23,13 +23,20 @@ use crate::world::{Fridge2D, World};
 
 const SIZES: [(u16, u16); 2] = [(80, 24), (120, 40)];
 
+fn bundled_cases() -> Vec<crate::dataset::Case> {
+    parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Catalog::builtin()).unwrap()
+}
+
 fn bundled_case() -> crate::dataset::Case {
-    parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Catalog::builtin()).unwrap().swap_remove(0)
+    bundled_cases().swap_remove(0)
 }
 
 fn new_app() -> App {
+    app_for(bundled_case())
+}
+
+fn app_for(case: crate::dataset::Case) -> App {
     let catalog = Catalog::builtin();
-    let case = bundled_case();
     let world = World::from_state(Fridge2D::benchmark(), catalog, &case.scenarios[0].initial).unwrap();
     App::new(case, 0, catalog, world)
 }
@@ -48,7 +55,10 @@ fn run(app: &mut App, effects: Vec<Effect>) {
 }
 
 fn prepared() -> App {
-    let mut app = new_app();
+    prepare(new_app())
+}
+
+fn prepare(mut app: App) -> App {
     run(&mut app, vec![Effect::Prepare]);
     assert!(matches!(app.phase, Phase::Asking(_)), "{:?}", app.phase);
     app
@@ -109,18 +119,29 @@ fn after_an_answer() {
 }
 
 /// An answer the engine thought unlikely is pointed out, with the way to take it back; an
-/// expected one is not. (Case 0's first question is whether sweet condiments are kept apart,
-/// which its demonstrations make unlikely.)
+/// expected one is not. (The first bundled case whose first question's answer the engine is
+/// nearly sure of.)
 #[test]
 fn an_unexpected_answer_is_pointed_out_with_the_way_to_take_it_back() {
     let note = |app: &App| app.log.iter().any(|l| l.contains("chance: if it was a slip, u takes it back"));
+    let p_first = |app: &App| match app.phase {
+        Phase::Asking(q) => app.session.as_ref().map(|s| s.p_yes(q)),
+        _ => None,
+    };
+    let case = bundled_cases()
+        .into_iter()
+        .take(30)
+        .find(|case| {
+            let mut app = app_for(case.clone());
+            run(&mut app, vec![Effect::Prepare]);
+            p_first(&app).is_some_and(|p| !(0.1..=0.9).contains(&p))
+        })
+        .expect("one of the first 30 cases starts with a question whose answer is nearly sure");
     for (command, surprising) in [(Command::Yes, true), (Command::No, false)] {
-        let mut app = prepared();
-        let Phase::Asking(q) = app.phase else { unreachable!() };
-        let p = app.session.as_ref().unwrap().p_yes(q);
-        assert!(p < 0.1, "the first question's chance of a yes is {p}");
+        let mut app = prepare(app_for(case.clone()));
+        let yes_is_unlikely = p_first(&app).unwrap() < 0.1;
         press(&mut app, command);
-        assert_eq!(note(&app), surprising, "{:?}: {:?}", command, app.log);
+        assert_eq!(note(&app), surprising == yes_is_unlikely, "case {}, {:?}: {:?}", case.id, command, app.log);
     }
 }
 
@@ -341,16 +362,18 @@ fn planned_objects_are_reversed_and_placed_ones_underlined_in_their_category_col
 
 #[test]
 fn the_monochrome_theme_uses_no_colour_but_keeps_the_glyphs_and_modifiers() {
-    let app = stopped();
     let theme = Theme::builtin("mono").unwrap();
-    let t = render(&app, &theme, (120, 40));
-    let buf = t.backend().buffer();
-    for y in 0..buf.area.height {
-        for x in 0..buf.area.width {
-            assert!(matches!(buf[(x, y)].fg, Color::Reset), "colour at {x},{y}");
+    let (asking, stopped) = (render(&prepared(), &theme, (120, 40)), render(&stopped(), &theme, (120, 40)));
+    for buf in [asking.backend().buffer(), stopped.backend().buffer()] {
+        for y in 0..buf.area.height {
+            for x in 0..buf.area.width {
+                assert!(matches!(buf[(x, y)].fg, Color::Reset), "colour at {x},{y}");
+            }
         }
     }
-    assert!(find(buf, "▶").is_some() && find(buf, "%").is_some());
+    let buf = asking.backend().buffer();
+    assert!(find(buf, "▶").is_some() && find(buf, "%").is_some(), "the posterior bars keep their glyphs");
+    let buf = stopped.backend().buffer();
     let reversed =
         (0..buf.area.height).any(|y| (0..buf.area.width).any(|x| buf[(x, y)].modifier.contains(Modifier::REVERSED)));
     assert!(reversed, "planned objects still stand out");
@@ -540,11 +563,11 @@ fn the_status_line_counts_engine_time_not_the_operators_idle_time() {
     assert!(status(&app).contains("engine 1.5 s"), "{}", status(&app));
 }
 
-/// Answers yes, then types `keys` as keys while the engine takes that in; returns the work to run.
+/// Answers no, then types `keys` as keys while the engine takes that in; returns the work to run.
 fn answer_and_type_ahead(app: &mut App, keys: &str) -> Vec<Effect> {
     use crate::tui::keys::command_for;
     use crossterm::event::{KeyCode, KeyEvent};
-    let mut effects = update(app, Action::Command(Command::Yes));
+    let mut effects = update(app, Action::Command(Command::No));
     assert!(matches!(app.phase, Phase::Thinking(_)));
     for c in keys.chars() {
         let command = command_for(app, KeyEvent::from(KeyCode::Char(c))).expect("an answer key works while thinking");
@@ -561,7 +584,7 @@ fn answers_typed_while_the_engine_works_are_queued_and_applied_in_order() {
     assert_eq!(app.asked(), 1, "typed-ahead answers wait for their questions");
     run(&mut app, effects);
     let answers: Vec<Option<Answer>> = app.transcript.iter().map(|e| e.answer).collect();
-    assert_eq!(answers[..4], [Some(Answer::Yes), Some(Answer::No), None, Some(Answer::No)]);
+    assert_eq!(answers[..4], [Some(Answer::No), Some(Answer::No), None, Some(Answer::No)]);
     assert!(app.log.iter().any(|l| l.starts_with("typed ahead")), "{:?}", app.log);
 }
 
