@@ -37,9 +37,10 @@ pub const PAPER_EPSILON: f64 = 0.07;
 /// The same rule for a household's fridge: a wrong plan there usually misplaces one object of
 /// the six or so being put away (x = 1/6), and the household prior assumes nothing about how
 /// the scenario was chosen, so the learner must itself insure against a special rule it has not
-/// seen. Stopping only when a one-object error has at most a 6% chance gives ε = 0.06 / 6 = 0.01
-/// (docs/engine.md shows the trade-off on generated sets of both profiles).
-pub const DEFAULT_EPSILON: f64 = 0.01;
+/// seen. Stopping only when a one-object error has at most a 9% chance gives ε = 0.09 / 6 =
+/// 0.015: over five generated sets of each profile, the largest ε tried that keeps both at 97% or
+/// more (docs/benchmark.md shows the trade-off).
+pub const DEFAULT_EPSILON: f64 = 0.015;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LearnerConfig {

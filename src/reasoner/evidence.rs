@@ -17,8 +17,9 @@ const STANDING_VIOLATION: f64 = 1e-3;
 /// when it went in before any of that category did, or when their half-shelf was emptied.
 const NEXT_TO_STRAY: f64 = 0.25;
 
-/// Under a conditional rule, the chance that a standing object is one that overflowed to the
-/// second place rather than one at the first: most objects of a category fit where it wants them.
+/// Under a conditional rule, the weight of an object of the category standing at the second
+/// place: it came while the first was full, and the first may have emptied since, so nothing
+/// in the fridge now says when; most objects of a category fit where it wants them.
 const OVERFLOW_SHARE: f64 = 0.25;
 
 /// P(evidence | rule) for category `c`: the demonstrations' placements, then every state's
@@ -76,22 +77,28 @@ fn standing_likelihood(catalog: &Catalog, c: Category, rule: &Rule, state: &Frid
                 .product()
         }
         Rule::IfSpace { limit, first, otherwise } => {
-            // Most objects of c stand at the first place; only those that came once it was full
-            // went on. The rule never puts more than `limit` of them at the first place.
-            // While the first place holds fewer than `limit` objects in all, the rule had no
-            // choice: an object there is as certain as under a specific rule.
+            // The rule sends an object of c to the first place only while that place holds fewer
+            // than `limit` objects in all, and to the second place otherwise. The first place's
+            // k objects arrived in an unknown order, each one equally likely to be any; c's n
+            // (`at_first`) objects there had to be among the first `limit` to arrive:
+            // C(min(k, limit), n) / C(k, n), which is 1 when the place holds no more than `limit` (every object there
+            // came while it had room) and 0 when c alone has more than `limit` there (each one
+            // too many is then an odd object). An object at the second place is one that came
+            // while the first was full, which it may no longer be (OVERFLOW_SHARE).
+            let limit = limit as usize;
             let at_first = own.iter().filter(|(l, _)| *l == first).count();
-            let excess = at_first.saturating_sub(limit as usize);
-            let below_limit = state.count(first) < limit as usize;
-            own.iter()
-                .map(|(l, _)| match *l {
-                    l if l == first && below_limit => 1.0,
-                    l if l == first => 1.0 - OVERFLOW_SHARE,
-                    l if l == otherwise => OVERFLOW_SHARE,
-                    _ => STANDING_VIOLATION,
-                })
-                .product::<f64>()
-                * STANDING_VIOLATION.powi(excess as i32)
+            let k = state.count(first);
+            let arrived_in_time = if at_first > limit {
+                STANDING_VIOLATION.powi((at_first - limit) as i32)
+            } else {
+                choose(k.min(limit), at_first) / choose(k, at_first)
+            };
+            let elsewhere: f64 = own
+                .iter()
+                .filter(|(l, _)| *l != first)
+                .map(|(l, _)| if *l == otherwise { OVERFLOW_SHARE } else { STANDING_VIOLATION })
+                .product();
+            arrived_in_time * elsewhere
         }
         _ => own
             .iter()
@@ -101,6 +108,14 @@ fn standing_likelihood(catalog: &Catalog, c: Category, rule: &Rule, state: &Frid
             })
             .product(),
     }
+}
+
+/// The binomial coefficient C(n, k) as a float (0 when k > n).
+fn choose(n: usize, k: usize) -> f64 {
+    if k > n {
+        return 0.0;
+    }
+    (0..k).map(|i| (n - i) as f64 / (k - i) as f64).product()
 }
 
 #[cfg(test)]
@@ -125,5 +140,53 @@ mod tests {
         assert!(standing(&[Location::MiddleLeft]) <= STANDING_VIOLATION);
         let too_many = standing(&[Location::TopLeft; 3]);
         assert!(too_many < standing(&[Location::TopLeft; 2]) * STANDING_VIOLATION * 1.01);
+    }
+
+    /// The conditional's weight for a first place holding k objects, n of them c's, against its
+    /// definition: the share of the orders in which those k objects could have arrived in which
+    /// the rule sends each of c's objects there (the others go there by their own rules).
+    #[test]
+    fn a_conditionals_first_place_is_weighed_by_the_orders_that_fill_it() {
+        let catalog = Catalog::builtin();
+        let apple = catalog.id("apple").unwrap();
+        let butter = catalog.id("butter").unwrap();
+        let first = Location::TopLeft;
+        for limit in 1..=3u8 {
+            let rule = Rule::IfSpace { limit, first, otherwise: Location::BottomRight };
+            for k in 0..=5usize {
+                for n in 0..=k {
+                    let (mut orders, mut filling) = (0usize, 0usize);
+                    for mask in 0u32..1 << k {
+                        if mask.count_ones() as usize != n {
+                            continue;
+                        }
+                        orders += 1;
+                        let mut state = FridgeState::new();
+                        let mut all_there = true;
+                        for i in 0..k {
+                            let object = if mask >> i & 1 == 1 { apple } else { butter };
+                            if object == apple
+                                && !rule.allowed(catalog, Category::Fruits, apple, &state).contains(first)
+                            {
+                                all_there = false;
+                            }
+                            state.add(first, Item { object, position: None });
+                        }
+                        filling += usize::from(all_there);
+                    }
+                    let mut state = FridgeState::new();
+                    (0..k).for_each(|i| {
+                        state.add(first, Item { object: if i < n { apple } else { butter }, position: None })
+                    });
+                    let got = standing_likelihood(catalog, Category::Fruits, &rule, &state);
+                    let want = filling as f64 / orders as f64;
+                    if want == 0.0 {
+                        assert!(got <= STANDING_VIOLATION, "limit {limit}, {n} of {k}: {got}");
+                    } else {
+                        assert!((got - want).abs() < 1e-12, "limit {limit}, {n} of {k}: {got} against {want}");
+                    }
+                }
+            }
+        }
     }
 }

@@ -130,13 +130,12 @@ fn an_unexpected_answer_is_pointed_out_with_the_way_to_take_it_back() {
     };
     let case = bundled_cases()
         .into_iter()
-        .take(30)
         .find(|case| {
             let mut app = app_for(case.clone());
             run(&mut app, vec![Effect::Prepare]);
             p_first(&app).is_some_and(|p| !(0.1..=0.9).contains(&p))
         })
-        .expect("one of the first 30 cases starts with a question whose answer is nearly sure");
+        .expect("some bundled case starts with a question whose answer is nearly sure");
     for (command, surprising) in [(Command::Yes, true), (Command::No, false)] {
         let mut app = prepare(app_for(case.clone()));
         let yes_is_unlikely = p_first(&app).unwrap() < 0.1;
