@@ -667,17 +667,15 @@ mod tests {
     use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
     use crate::user::{SimulatedUser, User};
 
-    /// Skipping questions by their bound changes nothing the learner uses: at every step of
-    /// oracle sessions on shipped cases of every group, each factor's best question and its gain
-    /// are the same with and without pruning, and pruning does skip questions.
-    #[test]
-    fn pruning_by_the_bound_keeps_every_factors_best_question() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
+    /// Runs an oracle session on every `step`-th case of the shipped `set` with the default
+    /// settings, calling `check` with the case, the session and the question it chose, before
+    /// that question is answered.
+    fn on_every_question(set: &str, step: usize, mut check: impl FnMut(&crate::dataset::Case, &Session, usize)) {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(set);
         let cases = crate::dataset::load(&path, Catalog::builtin()).unwrap();
         let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
         let reasoner = Embedded::new(EmbeddedConfig::default());
-        let (mut steps, mut skipped) = (0, 0);
-        for case in cases.iter().step_by(10) {
+        for case in cases.iter().step_by(step) {
             let ctx = Context {
                 catalog: Catalog::builtin(),
                 demonstrations: &case.demonstrations,
@@ -686,14 +684,25 @@ mod tests {
             let mut session = rt.block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())).unwrap();
             let mut user = SimulatedUser::oracle(case.ground_truth().unwrap(), Catalog::builtin());
             while let Some(q) = session.next_question() {
-                let (pruned, all) = (session.candidate_questions(true), session.candidate_questions(false));
-                assert_eq!(session.best_per_factor(&pruned), session.best_per_factor(&all), "case {}", case.id);
-                steps += 1;
-                skipped += all.len() - pruned.len();
+                check(case, &session, q);
                 let answer = user.answer(&session.questions[q].question.text.clone()).unwrap();
                 rt.block_on(session.answer(&reasoner, ctx, q, answer)).unwrap();
             }
         }
+    }
+
+    /// Skipping questions by their bound changes nothing the learner uses: at every step of
+    /// oracle sessions on shipped cases of every group, each factor's best question and its gain
+    /// are the same with and without pruning, and pruning does skip questions.
+    #[test]
+    fn pruning_by_the_bound_keeps_every_factors_best_question() {
+        let (mut steps, mut skipped) = (0, 0);
+        on_every_question("assets/benchmark-seed1.json", 10, |case, session, _| {
+            let (pruned, all) = (session.candidate_questions(true), session.candidate_questions(false));
+            assert_eq!(session.best_per_factor(&pruned), session.best_per_factor(&all), "case {}", case.id);
+            steps += 1;
+            skipped += all.len() - pruned.len();
+        });
         assert!(steps >= 10 && skipped > steps, "{steps} steps, {skipped} questions skipped");
     }
 
@@ -704,47 +713,32 @@ mod tests {
     /// chances lie between 0 and 1 and are not those of their first part.
     #[test]
     fn the_stated_chance_of_a_yes_is_the_one_bayes_rule_uses() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/households-seed1.json");
-        let cases = crate::dataset::load(&path, Catalog::builtin()).unwrap();
-        let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
-        let reasoner = Embedded::new(EmbeddedConfig::default());
         let (mut singles, mut joins) = (0, 0);
-        for case in cases.iter().step_by(7) {
-            let ctx = Context {
-                catalog: Catalog::builtin(),
-                demonstrations: &case.demonstrations,
-                scenario: &case.scenarios[0],
-            };
-            let mut session = rt.block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())).unwrap();
-            let mut user = SimulatedUser::oracle(case.ground_truth().unwrap(), Catalog::builtin());
-            while let Some(q) = session.next_question() {
-                let p = session.p_yes(q);
-                let entry = session.questions[q].clone();
-                match &entry.joins {
-                    None => {
-                        singles += 1;
-                        let before = session.mixture.marginal(entry.factor);
-                        for yes in [true, false] {
-                            let mut after = session.clone();
-                            after.update_for(q, yes);
-                            let (chance, lik): (f64, Box<dyn Fn(f64) -> f64>) =
-                                if yes { (p, Box::new(|l| l)) } else { (1.0 - p, Box::new(|l| 1.0 - l)) };
-                            for (h, (b, a)) in before.iter().zip(after.mixture.marginal(entry.factor)).enumerate() {
-                                let expected = b * lik(entry.p_yes[h]) / chance;
-                                assert!((a - expected).abs() < 1e-9, "case {}: {} vs {expected}", case.id, a);
-                            }
+        on_every_question("assets/households-seed1.json", 7, |case, session, q| {
+            let p = session.p_yes(q);
+            let entry = &session.questions[q];
+            match &entry.joins {
+                None => {
+                    singles += 1;
+                    let before = session.mixture.marginal(entry.factor);
+                    for yes in [true, false] {
+                        let mut after = session.clone();
+                        after.update_for(q, yes);
+                        let (chance, lik): (f64, Box<dyn Fn(f64) -> f64>) =
+                            if yes { (p, Box::new(|l| l)) } else { (1.0 - p, Box::new(|l| 1.0 - l)) };
+                        for (h, (b, a)) in before.iter().zip(after.mixture.marginal(entry.factor)).enumerate() {
+                            let expected = b * lik(entry.p_yes[h]) / chance;
+                            assert!((a - expected).abs() < 1e-9, "case {}: {} vs {expected}", case.id, a);
                         }
                     }
-                    Some((_, parts)) => {
-                        joins += 1;
-                        let first = session.p_yes(parts[0]);
-                        assert!((0.0..=1.0).contains(&p) && (p - first).abs() > 1e-9, "case {}: {p}", case.id);
-                    }
                 }
-                let answer = user.answer(&entry.question.text).unwrap();
-                rt.block_on(session.answer(&reasoner, ctx, q, answer)).unwrap();
+                Some((_, parts)) => {
+                    joins += 1;
+                    let first = session.p_yes(parts[0]);
+                    assert!((0.0..=1.0).contains(&p) && (p - first).abs() > 1e-9, "case {}: {p}", case.id);
+                }
             }
-        }
+        });
         assert!(singles >= 10 && joins >= 1, "{singles} single and {joins} joined questions checked");
     }
 
@@ -755,55 +749,40 @@ mod tests {
     /// those, so that joining only categories whose best question is expected fails it.
     #[test]
     fn a_join_takes_each_categorys_best_question_among_those_it_expects() {
-        let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
-        let reasoner = Embedded::new(EmbeddedConfig::default());
         let (mut checked, mut widened) = (0, 0);
         for set in ["assets/benchmark-seed1.json", "assets/households-seed1.json"] {
-            let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(set);
-            let cases = crate::dataset::load(&path, Catalog::builtin()).unwrap();
-            for case in cases.iter().step_by(9) {
-                let ctx = Context {
-                    catalog: Catalog::builtin(),
-                    demonstrations: &case.demonstrations,
-                    scenario: &case.scenarios[0],
-                };
-                let mut session = rt.block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())).unwrap();
-                let mut user = SimulatedUser::oracle(case.ground_truth().unwrap(), Catalog::builtin());
-                while let Some(q) = session.next_question() {
-                    let all = session.candidate_questions(false);
-                    let overall = session.best_per_factor(&all);
-                    let joins = session.joined_questions();
-                    for mode in [Join::All, Join::Any] {
-                        let expected: Vec<(usize, f64)> = all
-                            .iter()
-                            .copied()
-                            .filter(|&(q, _)| match mode {
-                                Join::All => session.p_yes(q) >= LIKELY - 1e-9,
-                                Join::Any => session.p_yes(q) <= 1.0 - LIKELY + 1e-9,
-                            })
-                            .collect();
-                        let mut tops: Vec<(usize, f64)> =
-                            session.best_per_factor(&expected).into_iter().flatten().collect();
-                        tops.sort_by(|a, b| b.1.total_cmp(&a.1));
-                        tops.truncate(JOINABLE);
-                        let mut want: Vec<usize> = tops.iter().map(|t| t.0).collect();
-                        let mut used: Vec<usize> =
-                            joins.iter().filter(|j| j.0 == mode).flat_map(|j| j.1.iter().copied()).collect();
-                        want.sort();
-                        used.sort();
-                        used.dedup();
-                        if want.len() >= 2 {
-                            assert_eq!(used, want, "case {}", case.id);
-                            checked += 1;
-                            widened += tops.iter().filter(|t| !overall.contains(&Some(**t))).count();
-                        } else {
-                            assert!(used.is_empty(), "case {}", case.id);
-                        }
+            on_every_question(set, 9, |case, session, _| {
+                let all = session.candidate_questions(false);
+                let overall = session.best_per_factor(&all);
+                let joins = session.joined_questions();
+                for mode in [Join::All, Join::Any] {
+                    let expected: Vec<(usize, f64)> = all
+                        .iter()
+                        .copied()
+                        .filter(|&(q, _)| match mode {
+                            Join::All => session.p_yes(q) >= LIKELY - 1e-9,
+                            Join::Any => session.p_yes(q) <= 1.0 - LIKELY + 1e-9,
+                        })
+                        .collect();
+                    let mut tops: Vec<(usize, f64)> =
+                        session.best_per_factor(&expected).into_iter().flatten().collect();
+                    tops.sort_by(|a, b| b.1.total_cmp(&a.1));
+                    tops.truncate(JOINABLE);
+                    let mut want: Vec<usize> = tops.iter().map(|t| t.0).collect();
+                    let mut used: Vec<usize> =
+                        joins.iter().filter(|j| j.0 == mode).flat_map(|j| j.1.iter().copied()).collect();
+                    want.sort();
+                    used.sort();
+                    used.dedup();
+                    if want.len() >= 2 {
+                        assert_eq!(used, want, "case {}", case.id);
+                        checked += 1;
+                        widened += tops.iter().filter(|t| !overall.contains(&Some(**t))).count();
+                    } else {
+                        assert!(used.is_empty(), "case {}", case.id);
                     }
-                    let answer = user.answer(&session.questions[q].question.text.clone()).unwrap();
-                    rt.block_on(session.answer(&reasoner, ctx, q, answer)).unwrap();
                 }
-            }
+            });
         }
         assert!(checked >= 10 && widened >= 1, "{checked} joins checked, {widened} parts not their category's best");
     }
