@@ -13,7 +13,7 @@ use crate::bench::{Method, solve};
 use crate::dataset::{self, Case, Scenario};
 use crate::fridge::Catalog;
 use crate::generator::Profile;
-use crate::learner::{Answer, LearnerConfig};
+use crate::learner::LearnerConfig;
 use crate::llm::LlmConfig;
 use crate::reasoner::chosen::{Backend, Chosen};
 use crate::reasoner::embedded::EmbeddedConfig;
@@ -789,8 +789,7 @@ async fn learn(args: LearnArgs) -> Result<()> {
         solve_on(&args.engine.backend()?, method, args.engine.learner()?, ctx, user.as_mut(), args.seed).await?;
     for (i, step) in solved.queries.iter().enumerate() {
         let chance = match (step.answer, step.expected_yes) {
-            (Some(Answer::Yes), Some(p)) => format!(" (the engine gave it {:.0}%)", 100.0 * p),
-            (Some(Answer::No), Some(p)) => format!(" (the engine gave it {:.0}%)", 100.0 * (1.0 - p)),
+            (Some(a), Some(p)) => format!(" (the engine gave it {:.0}%)", 100.0 * a.chance(p)),
             _ => String::new(),
         };
         println!("Q{}: {}\n    answer: {}{chance}", i + 1, step.question, step.answer.map_or("skipped", |a| a.word()));

@@ -20,6 +20,14 @@ impl Answer {
             Answer::No => "no",
         }
     }
+
+    /// The chance of this answer, given the chance `p_yes` of a yes.
+    pub fn chance(self, p_yes: f64) -> f64 {
+        match self {
+            Answer::Yes => p_yes,
+            Answer::No => 1.0 - p_yes,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -81,10 +81,11 @@ fn standing_likelihood(catalog: &Catalog, c: Category, rule: &Rule, state: &Frid
             // than `limit` objects in all, and to the second place otherwise. The first place's
             // k objects arrived in an unknown order, each one equally likely to be any; c's n
             // (`at_first`) objects there had to be among the first `limit` to arrive:
-            // C(min(k, limit), n) / C(k, n), which is 1 when the place holds no more than `limit` (every object there
-            // came while it had room) and 0 when c alone has more than `limit` there (each one
-            // too many is then an odd object). An object at the second place is one that came
-            // while the first was full, which it may no longer be (OVERFLOW_SHARE).
+            // C(min(k, limit), n) / C(k, n), which is 1 when the place holds no more than
+            // `limit` (every object there came while it had room) and 0 when c alone has more
+            // than `limit` there (each one too many is then an odd object). An object at the
+            // second place is one that came while the first was full, which it may no longer be
+            // (OVERFLOW_SHARE).
             let limit = limit as usize;
             let at_first = own.iter().filter(|(l, _)| *l == first).count();
             let k = state.count(first);

@@ -246,7 +246,7 @@ impl App {
     fn answer(&mut self, q: usize, answer: Option<Answer>) -> Vec<Effect> {
         let Some(session) = &self.session else { return Vec::new() };
         let question = session.questions[q].question.text.clone();
-        let chance = answer.map(|a| if a == Answer::Yes { session.p_yes(q) } else { 1.0 - session.p_yes(q) });
+        let chance = answer.map(|a| a.chance(session.p_yes(q)));
         let mut effects = vec![Effect::Answer { session: Box::new(session.clone()), question: q, answer }];
         // The answer before the question, so that a long question cut off by the log's width
         // does not hide it.
