@@ -83,6 +83,11 @@ pub struct EngineArgs {
     /// The most questions to ask in one case (from 0 to 100).
     #[arg(long, default_value_t = 10, value_parser = values::MAX_QUESTIONS.parser(), allow_negative_numbers = true)]
     pub max_questions: usize,
+    /// Among the questions whose information gain is within this share of the most informative
+    /// one's, ask the one most likely to let the learner stop after its answer (at least 0 and
+    /// below 1; 0 always asks the most informative).
+    #[arg(long, default_value_t = crate::learner::NEAR_BEST, value_parser = values::NEAR_BEST.parser(), allow_negative_numbers = true)]
+    pub near_best: f64,
     /// The answer model's noise: P(a person answers against their preference) (at least 0 and
     /// below 0.5).
     #[arg(long, default_value_t = crate::reasoner::embedded::DEFAULT_ANSWER_NOISE, value_parser = values::ANSWER_NOISE.parser(), allow_negative_numbers = true)]
@@ -167,7 +172,12 @@ impl EngineArgs {
     }
 
     fn learner(&self) -> Result<LearnerConfig> {
-        Ok(LearnerConfig { epsilon: self.epsilon, max_questions: self.max_questions, ..LearnerConfig::default() })
+        Ok(LearnerConfig {
+            epsilon: self.epsilon,
+            max_questions: self.max_questions,
+            near_best: self.near_best,
+            ..LearnerConfig::default()
+        })
     }
 }
 
@@ -554,6 +564,7 @@ impl EngineArgs {
         vec![
             ("epsilon".into(), self.epsilon.to_string()),
             ("max_questions".into(), self.max_questions.to_string()),
+            ("near_best".into(), self.near_best.to_string()),
             ("answer_noise".into(), self.answer_noise.to_string()),
             ("prior".into(), self.prior.clone()),
             // Absolute, so that a resume from another folder finds it; empty for the builtin one.
@@ -573,6 +584,7 @@ impl EngineArgs {
             match key.as_str() {
                 "epsilon" => self.epsilon = values::EPSILON.parse(value).map_err(bad)?,
                 "max_questions" => self.max_questions = values::MAX_QUESTIONS.parse(value).map_err(bad)?,
+                "near_best" => self.near_best = values::NEAR_BEST.parse(value).map_err(bad)?,
                 "answer_noise" => self.answer_noise = values::ANSWER_NOISE.parse(value).map_err(bad)?,
                 "prior" => self.prior = value.clone(),
                 "catalog" => self.objects.catalog = Some(value).filter(|v| !v.is_empty()).map(PathBuf::from),

@@ -111,7 +111,7 @@ fn a_limit_the_demonstrations_cannot_settle_is_asked_about() {
 /// Case 86: once the answers say dairy products overflow to the left of the bottom shelf,
 /// the fruits that go there may find it full. Grouped with dairy's first guess, every fruit
 /// rule made one plan and nothing about fruits could be asked; grouped again, the learner
-/// asks whether the fruits move when their place is full.
+/// asks whether the fruits move when their place is full (alone or as part of a joined question).
 #[test]
 fn groups_follow_the_other_factors_most_probable_rules() {
     let case = shipped("86");
@@ -121,7 +121,7 @@ fn groups_follow_the_other_factors_most_probable_rules() {
     let asked = run_to_the_end(&case, &rt, &reasoner, &mut session);
     assert!(session.factors[fruits].groups.len() > 1, "after dairy's overflow is known, fruit rules differ");
     assert!(
-        asked.iter().any(|q| q.starts_with("Do your fruits normally go on the left side of bottom shelf")),
+        asked.iter().any(|q| q.contains("Do your fruits normally go on the left side of bottom shelf")),
         "asked: {asked:#?}"
     );
 }

@@ -86,6 +86,7 @@ impl Method {
                 questions_per_pair: 2,
                 every_question: false,
                 epsilon: crate::learner::PAPER_EPSILON,
+                near_best: 0.0,
                 ..base
             },
             Method::RandomQuestions => LearnerConfig { selection: Selection::Random { seed }, ..base },

@@ -26,6 +26,8 @@ pub struct Real {
 use End::{In, Out};
 
 pub const EPSILON: Real = Real { min: In(0.0), max: In(1.0) };
+/// A share of the best question's information gain.
+pub const NEAR_BEST: Real = Real { min: In(0.0), max: Out(1.0) };
 pub const ANSWER_NOISE: Real = Real { min: In(0.0), max: Out(0.5) };
 /// A probability: a simulated user's chance of flipping an answer.
 pub const NOISE: Real = Real { min: In(0.0), max: In(1.0) };

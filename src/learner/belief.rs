@@ -87,7 +87,7 @@ type Weighed = [(Vec<f64>, f64); 2];
 /// Components share rows: many hold the same weights for a factor (all the household
 /// components that give a category the same kind), so each factor's distinct rows are stored
 /// once, and an answer updates each distinct row once, whatever the number of components.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mixture {
     pub pi: Vec<f64>,
     /// `rows[f][c][h]`: factor f's distinct row c, a weight per hypothesis h (each sums to 1).

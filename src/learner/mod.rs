@@ -1,6 +1,7 @@
 //! Bayesian active preference learning (the paper's Algorithm 1): beliefs over candidate
 //! preferences, a plan library, expected disadvantage for termination, and greedy
-//! information-gain question choice. Talks to a `Reasoner`; never to a user directly.
+//! information-gain question choice (among nearly equally informative questions, the one most
+//! likely to end the session). Talks to a `Reasoner`; never to a user directly.
 
 pub mod belief;
 pub mod session;
@@ -50,6 +51,10 @@ pub const PAPER_EPSILON: f64 = 0.07;
 /// more (docs/benchmark.md shows the trade-off).
 pub const DEFAULT_EPSILON: f64 = 0.015;
 
+/// Questions within 15% of the most informative one's gain count as nearly as informative; among
+/// them the learner asks the one most likely to end the session (docs/engine.md).
+pub const NEAR_BEST: f64 = 0.15;
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LearnerConfig {
     /// Stop once some plan's expected disadvantage is at most this.
@@ -65,6 +70,10 @@ pub struct LearnerConfig {
     /// Whether a question may ask about two or three categories at once ("Do your A always go on
     /// X and your B always on Y, whatever else is in the fridge?").
     pub join_questions: bool,
+    /// Among the questions whose information gain is within this share of the best one's, ask
+    /// the one most likely to let the learner stop after its answer (0: always the most
+    /// informative, the paper's choice).
+    pub near_best: f64,
 }
 
 impl Default for LearnerConfig {
@@ -76,6 +85,7 @@ impl Default for LearnerConfig {
             every_question: true,
             selection: Selection::InfoGain,
             join_questions: true,
+            near_best: NEAR_BEST,
         }
     }
 }

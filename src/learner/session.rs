@@ -34,6 +34,14 @@ const JOINABLE: usize = 4;
 /// A part joins when its answer is expected with at least this probability.
 const LIKELY: f64 = 0.8;
 
+/// A question the learner may ask next: one it holds, or a join of some it holds (made into an
+/// entry only when asked).
+#[derive(Clone, Debug, PartialEq)]
+enum Offer {
+    Single(usize),
+    Joined(Join, Vec<usize>),
+}
+
 #[derive(Clone, Debug)]
 struct LogEntry {
     question: usize,
@@ -302,18 +310,27 @@ impl Session {
     }
 
     fn factor_disadvantage(&self, fi: usize, best: &[f64], plan: usize) -> f64 {
-        let f = &self.factors[fi];
-        let row = &self.reward[fi][plan];
-        f.weight.iter().zip(best).zip(row).map(|((w, b), r)| w * (b - r)).sum()
+        disadvantage(&self.factors[fi].weight, best, &self.reward[fi][plan])
     }
 
     /// Σ_θ P(θ) DisAdv(ξ_j, θ) for every plan j. With several factors, max_ξ R(ξ, θ) is taken
     /// factor by factor, which equals the paper's definition whenever the library holds a
     /// perfect plan for θ and is conservative otherwise.
     pub fn expected_disadvantages(&self) -> Vec<f64> {
-        let best: Vec<Vec<f64>> = (0..self.factors.len()).map(|fi| self.best_rewards(fi)).collect();
+        let weights: Vec<&[f64]> = self.factors.iter().map(|f| &f.weight[..]).collect();
+        self.expected_disadvantages_under(&weights, &self.every_best_reward())
+    }
+
+    /// [`Self::best_rewards`] of every factor.
+    fn every_best_reward(&self) -> Vec<Vec<f64>> {
+        (0..self.factors.len()).map(|fi| self.best_rewards(fi)).collect()
+    }
+
+    /// [`Self::expected_disadvantages`] with the factors' hypotheses weighed by `weights`, given
+    /// [`Self::every_best_reward`].
+    fn expected_disadvantages_under(&self, weights: &[&[f64]], best: &[Vec<f64>]) -> Vec<f64> {
         (0..self.plans.len())
-            .map(|j| (0..self.factors.len()).map(|fi| self.factor_disadvantage(fi, &best[fi], j)).sum())
+            .map(|j| (0..self.factors.len()).map(|fi| disadvantage(weights[fi], &best[fi], &self.reward[fi][j])).sum())
             .collect()
     }
 
@@ -422,26 +439,65 @@ impl Session {
 
     /// The learner's chance that the person answers yes to entry `q`, under the posterior now.
     pub fn p_yes(&self, q: usize) -> f64 {
-        let entry = &self.questions[q];
-        match &entry.joins {
-            None => self.mixture.p_yes_all(&[(entry.factor, &entry.p_yes[..])]),
-            Some((mode, parts)) => self.mixture.p_yes_joined(*mode, &self.parts_of(parts)),
-        }
+        self.p_yes_under(&self.mixture, &self.offer_of(q))
     }
 
     /// Bayes' rule for an answer to entry `q`.
     fn update_for(&mut self, q: usize, yes: bool) {
-        let entry = &self.questions[q];
-        match &entry.joins {
-            None => self.mixture.update(entry.factor, &entry.p_yes, yes),
-            Some((mode, parts)) => {
-                let mode = *mode;
-                let owned: Vec<(usize, Vec<f64>)> =
-                    self.parts_of(parts).into_iter().map(|(f, p)| (f, p.to_vec())).collect();
-                let parts: Vec<(usize, &[f64])> = owned.iter().map(|(f, p)| (*f, &p[..])).collect();
-                self.mixture.update_joined_as(mode, &parts, yes);
-            }
+        let mut mixture = std::mem::take(&mut self.mixture);
+        self.update_under(&mut mixture, &self.offer_of(q), yes);
+        self.mixture = mixture;
+    }
+
+    /// Entry `q` as an offer.
+    fn offer_of(&self, q: usize) -> Offer {
+        match &self.questions[q].joins {
+            None => Offer::Single(q),
+            Some((mode, parts)) => Offer::Joined(*mode, parts.clone()),
         }
+    }
+
+    /// P(yes) to `offer` under `mixture`.
+    fn p_yes_under(&self, mixture: &Mixture, offer: &Offer) -> f64 {
+        match offer {
+            Offer::Single(q) => {
+                let e = &self.questions[*q];
+                mixture.p_yes_all(&[(e.factor, &e.p_yes[..])])
+            }
+            Offer::Joined(mode, parts) => mixture.p_yes_joined(*mode, &self.parts_of(parts)),
+        }
+    }
+
+    /// Bayes' rule for an answer to `offer`, applied to `mixture`.
+    fn update_under(&self, mixture: &mut Mixture, offer: &Offer, yes: bool) {
+        match offer {
+            Offer::Single(q) => {
+                let e = &self.questions[*q];
+                mixture.update(e.factor, &e.p_yes, yes);
+            }
+            Offer::Joined(mode, parts) => mixture.update_joined_as(*mode, &self.parts_of(parts), yes),
+        }
+    }
+
+    /// The chance that, after its answer, some plan's expected disadvantage is at most ε, so
+    /// that the learner stops.
+    fn ending_chance(&self, offer: &Offer, best: &[Vec<f64>]) -> f64 {
+        let p_yes = self.p_yes_under(&self.mixture, offer);
+        [true, false]
+            .into_iter()
+            .map(|yes| {
+                let chance = if yes { p_yes } else { 1.0 - p_yes };
+                if chance <= 0.0 {
+                    return 0.0;
+                }
+                let mut after = self.mixture.clone();
+                self.update_under(&mut after, offer, yes);
+                let weights = after.marginals();
+                let weights: Vec<&[f64]> = weights.iter().map(|w| &w[..]).collect();
+                let least = self.expected_disadvantages_under(&weights, best).into_iter().fold(f64::INFINITY, f64::min);
+                if least <= self.config.epsilon { chance } else { 0.0 }
+            })
+            .sum()
     }
 
     /// `Some(reason)` when the learner should stop asking.
@@ -475,11 +531,36 @@ impl Session {
         self.candidates_among(prune, |_| true)
     }
 
+    /// The single questions not asked yet.
+    fn open_questions(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.questions.len()).filter(|&q| self.questions[q].joins.is_none() && !self.asked(q))
+    }
+
+    /// Every unasked single question whose information gain is at least `floor` (> 0), with its
+    /// gain, whatever pruning skipped: gains in `known` are taken as computed, and a question
+    /// whose bound is below the floor cannot reach it.
+    fn singles_at_least(&self, floor: f64, known: &[(usize, f64)]) -> Vec<(usize, f64)> {
+        let known: HashMap<usize, f64> = known.iter().copied().collect();
+        let masses = self.mixture.group_masses(&self.factors);
+        self.open_questions()
+            .filter_map(|q| {
+                let e = &self.questions[q];
+                let gain = match known.get(&q) {
+                    Some(&gain) => gain,
+                    None if self.mixture.information_gain_bound(&masses, e.factor, &e.p_yes) < floor => return None,
+                    None => self.mixture.information_gain(&self.factors, &masses, e.factor, &e.p_yes),
+                };
+                (gain >= floor).then_some((q, gain))
+            })
+            .collect()
+    }
+
     /// [`Self::candidate_questions`] among the single questions `keep` accepts.
     fn candidates_among(&self, prune: bool, keep: impl Fn(usize) -> bool) -> Vec<(usize, f64)> {
         let masses = self.mixture.group_masses(&self.factors);
-        let mut open: Vec<(usize, f64)> = (0..self.questions.len())
-            .filter(|&q| self.questions[q].joins.is_none() && !self.asked(q) && keep(q))
+        let mut open: Vec<(usize, f64)> = self
+            .open_questions()
+            .filter(|&q| keep(q))
             .map(|q| {
                 let e = &self.questions[q];
                 (
@@ -521,19 +602,48 @@ impl Session {
         let prune = matches!(self.config.selection, Selection::InfoGain);
         let options = self.stop_unless(|| self.candidate_questions(prune)).ok()?;
         match self.config.selection {
-            Selection::InfoGain => {
-                let single = options.iter().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0))).copied()?;
-                if !self.config.join_questions {
-                    return Some(single.0);
-                }
-                let joined = self.joined_questions().into_iter().max_by(|a, b| a.2.total_cmp(&b.2));
-                match joined {
-                    Some((mode, parts, gain)) if gain > single.1 + 1e-12 => Some(self.joined_entry(mode, parts)),
-                    _ => Some(single.0),
-                }
-            }
+            Selection::InfoGain => match self.choose(&options)? {
+                Offer::Single(q) => Some(q),
+                Offer::Joined(mode, parts) => Some(self.joined_entry(mode, parts)),
+            },
             Selection::Random { .. } => Some(self.rng.pick(&options).0),
         }
+    }
+
+    /// The question to ask among the informative single questions `options` and, when allowed,
+    /// the joins: the most informative; or, with `near_best`, among those whose gain is within
+    /// that share of the best, the one most likely to let the learner stop after its answer.
+    fn choose(&self, options: &[(usize, f64)]) -> Option<Offer> {
+        let single = options.iter().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0))).copied()?;
+        let mut offers = vec![(Offer::Single(single.0), single.1)];
+        if self.config.join_questions {
+            let joined = self.joined_questions().into_iter().map(|(mode, parts, g)| (Offer::Joined(mode, parts), g));
+            // The most informative join goes first only when it gains more than the best single.
+            let mut joined: Vec<(Offer, f64)> = joined.collect();
+            let top = (0..joined.len()).max_by(|&a, &b| joined[a].1.total_cmp(&joined[b].1));
+            if let Some(top) = top.filter(|&t| joined[t].1 > single.1 + 1e-12) {
+                offers.insert(0, joined.remove(top));
+            }
+            offers.extend(joined);
+        }
+        if self.config.near_best > 0.0 {
+            let floor = offers[0].1 * (1.0 - self.config.near_best);
+            let near_singles = self.singles_at_least(floor, options);
+            offers.extend(near_singles.into_iter().filter(|o| o.0 != single.0).map(|(q, g)| (Offer::Single(q), g)));
+            let near: Vec<(Offer, f64)> = offers.into_iter().filter(|o| o.1 >= floor).collect();
+            let best_reward = self.every_best_reward();
+            let scored: Vec<(f64, f64, Offer)> =
+                near.into_iter().map(|(offer, gain)| (self.ending_chance(&offer, &best_reward), gain, offer)).collect();
+            // On equal chances, the higher gain; on equal gains too, the one offered first.
+            let mut best: Option<(f64, f64, Offer)> = None;
+            for s in scored {
+                if best.as_ref().is_none_or(|b| (s.0, s.1) > (b.0, b.1)) {
+                    best = Some(s);
+                }
+            }
+            return best.map(|b| b.2);
+        }
+        offers.into_iter().next().map(|o| o.0)
     }
 
     /// Records the person's answer (`None` = skipped), updates the posterior and the library.
@@ -611,6 +721,11 @@ impl Session {
 
 /// A number a reasoner returned, checked to be finite and in [0, `max`]: a bad value is a
 /// clear error naming the role, never a panic or a silent NaN further on.
+/// Σ_h w_h (max_ξ R(ξ, h) − R(plan, h)) for one factor.
+fn disadvantage(weights: &[f64], best: &[f64], plan_reward: &[f64]) -> f64 {
+    weights.iter().zip(best).zip(plan_reward).map(|((w, b), r)| w * (b - r)).sum()
+}
+
 fn checked(role: Role, what: &str, value: f64, max: f64) -> Result<f64, ReasonerError> {
     if value.is_finite() && (0.0..=max).contains(&value) {
         Ok(value)
@@ -740,6 +855,62 @@ mod tests {
             }
         });
         assert!(singles >= 10 && joins >= 1, "{singles} single and {joins} joined questions checked");
+    }
+
+    /// The chance that answering `entry` of `session` (yes or no, by the learner's own chances)
+    /// leaves some plan with an expected disadvantage of at most ε: updated on a copy and read
+    /// from `outcome`, not from the choice's own arithmetic.
+    fn chance_to_end(session: &Session, entry: usize) -> f64 {
+        let p = session.p_yes(entry);
+        [(true, p), (false, 1.0 - p)]
+            .into_iter()
+            .filter(|&(yes, chance)| {
+                let mut after = session.clone();
+                after.update_for(entry, yes);
+                after.refresh_marginals();
+                chance > 0.0 && after.outcome().expected_disadvantage <= after.config.epsilon
+            })
+            .map(|(_, chance)| chance)
+            .sum()
+    }
+
+    /// The learner asks, among the questions whose gain is within `NEAR_BEST` of the most
+    /// informative one's (single questions, unpruned, and joins), one that is the most likely to
+    /// let it stop after its answer. The test counts the questions that are not the most
+    /// informative, so that choosing by gain alone fails it.
+    #[test]
+    fn the_learner_asks_the_likeliest_to_end_of_the_nearly_most_informative_questions() {
+        let (mut steps, mut not_the_most_informative) = (0, 0);
+        for set in ["assets/benchmark-seed1.json", "assets/households-seed1.json"] {
+            on_every_question(set, 9, |case, session, q| {
+                let singles = session.candidate_questions(false);
+                let joins = session.joined_questions();
+                let best = singles.iter().map(|s| s.1).chain(joins.iter().map(|j| j.2)).fold(0.0, f64::max);
+                let floor = best * (1.0 - crate::learner::NEAR_BEST);
+                let mut scratch = session.clone();
+                let mut near: Vec<(usize, f64)> = singles.iter().copied().filter(|s| s.1 >= floor).collect();
+                for (mode, parts, gain) in joins.iter().filter(|j| j.2 >= floor) {
+                    near.push((scratch.joined_entry(*mode, parts.clone()), *gain));
+                }
+                let gain = match &session.questions[q].joins {
+                    None => singles.iter().find(|s| s.0 == q).map(|s| s.1),
+                    Some((mode, parts)) => joins.iter().find(|j| j.0 == *mode && j.1 == *parts).map(|j| j.2),
+                };
+                let gain = gain.unwrap_or_else(|| panic!("case {}: the chosen question is not offered", case.id));
+                assert!(gain >= floor - 1e-12, "case {}: gain {gain} below {floor}", case.id);
+                let mine = chance_to_end(session, q);
+                for &(other, _) in &near {
+                    let theirs = chance_to_end(&scratch, other);
+                    assert!(mine >= theirs - 1e-9, "case {}: chance {mine} to end, another has {theirs}", case.id);
+                }
+                steps += 1;
+                not_the_most_informative += usize::from(gain < best - 1e-12);
+            });
+        }
+        assert!(
+            steps >= 10 && not_the_most_informative >= 1,
+            "{steps} steps, {not_the_most_informative} not the most informative"
+        );
     }
 
     /// A joined question's parts are, for each category, its most informative question among
