@@ -300,12 +300,34 @@ impl Mixture {
         parts: &[(usize, &[f64])],
     ) -> f64 {
         let entropy_now = groups_entropy(factors, now);
+        let Some((p_yes, [given_yes, given_no])) = self.answer_marginals(now, mode, parts) else {
+            return entropy_now - self.expected_entropy_by_updating(factors, mode, parts);
+        };
+        let mut expected = 0.0;
+        if p_yes > 0.0 {
+            expected += p_yes * groups_entropy(factors, &given_yes);
+        }
+        if p_yes < 1.0 {
+            expected += (1.0 - p_yes) * groups_entropy(factors, &given_no);
+        }
+        entropy_now - expected
+    }
+
+    /// For a question about `parts` (one part: a single question), given every factor's
+    /// marginal now (`marginals`): P(yes), and every factor's marginal after a yes and after a
+    /// no, computed from the distinct rows without updating a copy of the mixture. `None` when
+    /// two parts ask about one factor (then only updating a copy gives them).
+    pub fn answer_marginals(
+        &self,
+        now: &[Vec<f64>],
+        mode: Join,
+        parts: &[(usize, &[f64])],
+    ) -> Option<(f64, [Vec<Vec<f64>>; 2])> {
         let distinct = parts.iter().enumerate().all(|(i, (f, _))| parts[..i].iter().all(|(g, _)| g != f));
         if !distinct {
-            return entropy_now - self.expected_entropy_by_updating(factors, mode, parts);
+            return None;
         }
-        // "At least one of these" is "not all of their negations", and the expectation is over
-        // both answers: work with "all".
+        // "At least one of these" is "not all of their negations": work with "all".
         let negated: Vec<(usize, Vec<f64>)>;
         let all: Vec<(usize, &[f64])> = match mode {
             Join::All => parts.to_vec(),
@@ -321,14 +343,10 @@ impl Mixture {
             .zip(&given_all)
             .map(|(m, a)| m.iter().zip(a).map(|(m, a)| ((m - p_all * a) / (1.0 - p_all)).max(0.0)).collect())
             .collect();
-        let mut expected = 0.0;
-        if p_all > 0.0 {
-            expected += p_all * groups_entropy(factors, &given_all);
-        }
-        if p_all < 1.0 {
-            expected += (1.0 - p_all) * groups_entropy(factors, &given_not);
-        }
-        entropy_now - expected
+        Some(match mode {
+            Join::All => (p_all, [given_all, given_not]),
+            Join::Any => (1.0 - p_all, [given_not, given_all]),
+        })
     }
 
     /// The expected Σ_f H(groups of f) after a joined question, by updating a copy of the
@@ -649,6 +667,34 @@ mod tests {
         assert!((m.marginal(0)[0] - 0.9).abs() < 1e-12);
         m.update(0, &[0.9, 0.1], false);
         assert!((m.marginal(0)[0] - 0.5).abs() < 1e-12);
+    }
+
+    /// The chance of a yes and the marginals after each answer, as `answer_marginals` computes
+    /// them from the distinct rows, are those of updating a copy: for a single question and for
+    /// joins of both modes, on a mixture whose components disagree.
+    #[test]
+    fn answer_marginals_are_those_of_updating_a_copy() {
+        let m = Mixture::new(
+            vec![0.3, 0.7],
+            vec![vec![vec![0.2, 0.8], vec![0.5, 0.25, 0.25]], vec![vec![0.6, 0.4], vec![0.1, 0.1, 0.8]]],
+        );
+        let (a, b) = (vec![0.95, 0.05], vec![0.05, 0.95, 0.5]);
+        let single: Vec<(usize, &[f64])> = vec![(1, &b)];
+        let both: Vec<(usize, &[f64])> = vec![(0, &a), (1, &b)];
+        for (mode, parts) in [(Join::All, &single), (Join::All, &both), (Join::Any, &both)] {
+            let (p, after) = m.answer_marginals(&m.marginals(), mode, parts).unwrap();
+            assert!((p - m.p_yes_joined(mode, parts)).abs() < 1e-12, "{mode:?}");
+            for (i, yes) in [true, false].into_iter().enumerate() {
+                let mut copy = m.clone();
+                copy.update_joined_as(mode, parts, yes);
+                for (want, got) in copy.marginals().iter().flatten().zip(after[i].iter().flatten()) {
+                    assert!((want - got).abs() < 1e-9, "{mode:?}, yes {yes}: {want} vs {got}");
+                }
+                assert_ne!(after[i], m.marginals(), "the answer moves the marginals");
+            }
+        }
+        let same_factor: Vec<(usize, &[f64])> = vec![(0, &a), (0, &a)];
+        assert!(m.answer_marginals(&m.marginals(), Join::All, &same_factor).is_none());
     }
 
     #[test]

@@ -386,7 +386,7 @@ impl Session {
         let mut out = Vec::new();
         let now = self.mixture.marginals();
         for mode in [Join::All, Join::Any] {
-            let expected = self.candidates_among(true, |q| {
+            let expected = self.candidates_among(true, 0.0, |q| {
                 let e = &self.questions[q];
                 let p: f64 = self.factors[e.factor].weight.iter().zip(e.p_yes.iter()).map(|(w, p)| w * p).sum();
                 match mode {
@@ -480,24 +480,30 @@ impl Session {
     }
 
     /// The chance that, after its answer, some plan's expected disadvantage is at most ε, so
-    /// that the learner stops.
-    fn ending_chance(&self, offer: &Offer, best: &[Vec<f64>]) -> f64 {
-        let p_yes = self.p_yes_under(&self.mixture, offer);
-        [true, false]
-            .into_iter()
-            .map(|yes| {
-                let chance = if yes { p_yes } else { 1.0 - p_yes };
-                if chance <= 0.0 {
-                    return 0.0;
-                }
-                let mut after = self.mixture.clone();
-                self.update_under(&mut after, offer, yes);
-                let weights = after.marginals();
-                let weights: Vec<&[f64]> = weights.iter().map(|w| &w[..]).collect();
-                let least = self.expected_disadvantages_under(&weights, best).into_iter().fold(f64::INFINITY, f64::min);
-                if least <= self.config.epsilon { chance } else { 0.0 }
-            })
-            .sum()
+    /// that the learner stops; `now` is every factor's marginal now.
+    fn ending_chance(&self, offer: &Offer, now: &[Vec<f64>], best: &[Vec<f64>]) -> f64 {
+        let ends = |weights: &[Vec<f64>]| {
+            let weights: Vec<&[f64]> = weights.iter().map(|w| &w[..]).collect();
+            let least = self.expected_disadvantages_under(&weights, best).into_iter().fold(f64::INFINITY, f64::min);
+            least <= self.config.epsilon
+        };
+        let (mode, parts) = match offer {
+            Offer::Single(q) => (Join::All, vec![(self.questions[*q].factor, &self.questions[*q].p_yes[..])]),
+            Offer::Joined(mode, parts) => (*mode, self.parts_of(parts)),
+        };
+        let (p_yes, after) = match self.mixture.answer_marginals(now, mode, &parts) {
+            Some(found) => found,
+            None => {
+                let given = |yes: bool| {
+                    let mut after = self.mixture.clone();
+                    self.update_under(&mut after, offer, yes);
+                    after.marginals()
+                };
+                (self.p_yes_under(&self.mixture, offer), [given(true), given(false)])
+            }
+        };
+        let [yes, no] = after;
+        (if p_yes > 0.0 && ends(&yes) { p_yes } else { 0.0 }) + if p_yes < 1.0 && ends(&no) { 1.0 - p_yes } else { 0.0 }
     }
 
     /// `Some(reason)` when the learner should stop asking.
@@ -523,12 +529,14 @@ impl Session {
     }
 
     /// The unasked single questions with their information gains, those above zero. With `prune`,
-    /// only those that may be their factor's most informative: questions are taken in order of an
-    /// upper bound on their gain, and one whose bound is below its factor's best gain so far is
-    /// skipped without computing the gain. The best question of every factor (what the choice
-    /// and the joined questions use) is the same either way.
+    /// only those that may be their factor's most informative or within `near_best` of the most
+    /// informative of all: questions are taken in order of an upper bound on their gain, and one
+    /// whose bound is below both its factor's best gain so far and (1 − `near_best`) times the
+    /// best gain so far is skipped without computing the gain. Every factor's best question and
+    /// every question near the best (what the choice and the joined questions use) are the same
+    /// either way.
     fn candidate_questions(&self, prune: bool) -> Vec<(usize, f64)> {
-        self.candidates_among(prune, |_| true)
+        self.candidates_among(prune, self.config.near_best, |_| true)
     }
 
     /// The single questions not asked yet.
@@ -536,27 +544,9 @@ impl Session {
         (0..self.questions.len()).filter(|&q| self.questions[q].joins.is_none() && !self.asked(q))
     }
 
-    /// Every unasked single question whose information gain is at least `floor` (> 0), with its
-    /// gain, whatever pruning skipped: gains in `known` are taken as computed, and a question
-    /// whose bound is below the floor cannot reach it.
-    fn singles_at_least(&self, floor: f64, known: &[(usize, f64)]) -> Vec<(usize, f64)> {
-        let known: HashMap<usize, f64> = known.iter().copied().collect();
-        let masses = self.mixture.group_masses(&self.factors);
-        self.open_questions()
-            .filter_map(|q| {
-                let e = &self.questions[q];
-                let gain = match known.get(&q) {
-                    Some(&gain) => gain,
-                    None if self.mixture.information_gain_bound(&masses, e.factor, &e.p_yes) < floor => return None,
-                    None => self.mixture.information_gain(&self.factors, &masses, e.factor, &e.p_yes),
-                };
-                (gain >= floor).then_some((q, gain))
-            })
-            .collect()
-    }
-
-    /// [`Self::candidate_questions`] among the single questions `keep` accepts.
-    fn candidates_among(&self, prune: bool, keep: impl Fn(usize) -> bool) -> Vec<(usize, f64)> {
+    /// [`Self::candidate_questions`] among the single questions `keep` accepts, keeping those
+    /// within `near` of the best.
+    fn candidates_among(&self, prune: bool, near: f64, keep: impl Fn(usize) -> bool) -> Vec<(usize, f64)> {
         let masses = self.mixture.group_masses(&self.factors);
         let mut open: Vec<(usize, f64)> = self
             .open_questions()
@@ -575,15 +565,17 @@ impl Session {
             .collect();
         open.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
         let mut best = vec![0.0f64; self.factors.len()];
+        let mut top = 0.0f64;
         let mut out = Vec::new();
         for (q, bound) in open {
             let f = self.questions[q].factor;
-            if bound <= 1e-9 || bound + 1e-12 < best[f] {
+            if bound <= 1e-9 || (bound + 1e-12 < best[f] && bound + 1e-12 < top * (1.0 - near)) {
                 continue;
             }
             let gain = self.mixture.information_gain(&self.factors, &masses, f, &self.questions[q].p_yes);
             if gain > 1e-9 {
                 best[f] = best[f].max(gain);
+                top = top.max(gain);
                 out.push((q, gain));
             }
         }
@@ -628,12 +620,14 @@ impl Session {
         }
         if self.config.near_best > 0.0 {
             let floor = offers[0].1 * (1.0 - self.config.near_best);
-            let near_singles = self.singles_at_least(floor, options);
-            offers.extend(near_singles.into_iter().filter(|o| o.0 != single.0).map(|(q, g)| (Offer::Single(q), g)));
+            let others = options.iter().filter(|o| o.0 != single.0 && o.1 >= floor);
+            offers.extend(others.map(|&(q, g)| (Offer::Single(q), g)));
             let near: Vec<(Offer, f64)> = offers.into_iter().filter(|o| o.1 >= floor).collect();
-            let best_reward = self.every_best_reward();
-            let scored: Vec<(f64, f64, Offer)> =
-                near.into_iter().map(|(offer, gain)| (self.ending_chance(&offer, &best_reward), gain, offer)).collect();
+            let (now, best_reward) = (self.mixture.marginals(), self.every_best_reward());
+            let scored: Vec<(f64, f64, Offer)> = near
+                .into_iter()
+                .map(|(offer, gain)| (self.ending_chance(&offer, &now, &best_reward), gain, offer))
+                .collect();
             // On equal chances, the higher gain; on equal gains too, the one offered first.
             let mut best: Option<(f64, f64, Offer)> = None;
             for s in scored {
@@ -806,6 +800,13 @@ mod tests {
         }
     }
 
+    /// [`on_every_question`] on the shipped benchmark set, then the shipped households set.
+    fn on_both_shipped_sets(step: usize, mut check: impl FnMut(&crate::dataset::Case, &Session, usize)) {
+        for set in ["assets/benchmark-seed1.json", "assets/households-seed1.json"] {
+            on_every_question(set, step, &mut check);
+        }
+    }
+
     /// Skipping questions by their bound changes nothing the learner uses: at every step of
     /// oracle sessions on shipped cases of every group, each factor's best question and its gain
     /// are the same with and without pruning, and pruning does skip questions.
@@ -881,32 +882,30 @@ mod tests {
     #[test]
     fn the_learner_asks_the_likeliest_to_end_of_the_nearly_most_informative_questions() {
         let (mut steps, mut not_the_most_informative) = (0, 0);
-        for set in ["assets/benchmark-seed1.json", "assets/households-seed1.json"] {
-            on_every_question(set, 9, |case, session, q| {
-                let singles = session.candidate_questions(false);
-                let joins = session.joined_questions();
-                let best = singles.iter().map(|s| s.1).chain(joins.iter().map(|j| j.2)).fold(0.0, f64::max);
-                let floor = best * (1.0 - crate::learner::NEAR_BEST);
-                let mut scratch = session.clone();
-                let mut near: Vec<(usize, f64)> = singles.iter().copied().filter(|s| s.1 >= floor).collect();
-                for (mode, parts, gain) in joins.iter().filter(|j| j.2 >= floor) {
-                    near.push((scratch.joined_entry(*mode, parts.clone()), *gain));
-                }
-                let gain = match &session.questions[q].joins {
-                    None => singles.iter().find(|s| s.0 == q).map(|s| s.1),
-                    Some((mode, parts)) => joins.iter().find(|j| j.0 == *mode && j.1 == *parts).map(|j| j.2),
-                };
-                let gain = gain.unwrap_or_else(|| panic!("case {}: the chosen question is not offered", case.id));
-                assert!(gain >= floor - 1e-12, "case {}: gain {gain} below {floor}", case.id);
-                let mine = chance_to_end(session, q);
-                for &(other, _) in &near {
-                    let theirs = chance_to_end(&scratch, other);
-                    assert!(mine >= theirs - 1e-9, "case {}: chance {mine} to end, another has {theirs}", case.id);
-                }
-                steps += 1;
-                not_the_most_informative += usize::from(gain < best - 1e-12);
-            });
-        }
+        on_both_shipped_sets(9, |case, session, q| {
+            let singles = session.candidate_questions(false);
+            let joins = session.joined_questions();
+            let best = singles.iter().map(|s| s.1).chain(joins.iter().map(|j| j.2)).fold(0.0, f64::max);
+            let floor = best * (1.0 - crate::learner::NEAR_BEST);
+            let mut scratch = session.clone();
+            let mut near: Vec<(usize, f64)> = singles.iter().copied().filter(|s| s.1 >= floor).collect();
+            for (mode, parts, gain) in joins.iter().filter(|j| j.2 >= floor) {
+                near.push((scratch.joined_entry(*mode, parts.clone()), *gain));
+            }
+            let gain = match &session.questions[q].joins {
+                None => singles.iter().find(|s| s.0 == q).map(|s| s.1),
+                Some((mode, parts)) => joins.iter().find(|j| j.0 == *mode && j.1 == *parts).map(|j| j.2),
+            };
+            let gain = gain.unwrap_or_else(|| panic!("case {}: the chosen question is not offered", case.id));
+            assert!(gain >= floor - 1e-12, "case {}: gain {gain} below {floor}", case.id);
+            let mine = chance_to_end(session, q);
+            for &(other, _) in &near {
+                let theirs = chance_to_end(&scratch, other);
+                assert!(mine >= theirs - 1e-9, "case {}: chance {mine} to end, another has {theirs}", case.id);
+            }
+            steps += 1;
+            not_the_most_informative += usize::from(gain < best - 1e-12);
+        });
         assert!(
             steps >= 10 && not_the_most_informative >= 1,
             "{steps} steps, {not_the_most_informative} not the most informative"
@@ -921,40 +920,37 @@ mod tests {
     #[test]
     fn a_join_takes_each_categorys_best_question_among_those_it_expects() {
         let (mut checked, mut widened) = (0, 0);
-        for set in ["assets/benchmark-seed1.json", "assets/households-seed1.json"] {
-            on_every_question(set, 9, |case, session, _| {
-                let all = session.candidate_questions(false);
-                let overall = session.best_per_factor(&all);
-                let joins = session.joined_questions();
-                for mode in [Join::All, Join::Any] {
-                    let expected: Vec<(usize, f64)> = all
-                        .iter()
-                        .copied()
-                        .filter(|&(q, _)| match mode {
-                            Join::All => session.p_yes(q) >= LIKELY - 1e-9,
-                            Join::Any => session.p_yes(q) <= 1.0 - LIKELY + 1e-9,
-                        })
-                        .collect();
-                    let mut tops: Vec<(usize, f64)> =
-                        session.best_per_factor(&expected).into_iter().flatten().collect();
-                    tops.sort_by(|a, b| b.1.total_cmp(&a.1));
-                    tops.truncate(JOINABLE);
-                    let mut want: Vec<usize> = tops.iter().map(|t| t.0).collect();
-                    let mut used: Vec<usize> =
-                        joins.iter().filter(|j| j.0 == mode).flat_map(|j| j.1.iter().copied()).collect();
-                    want.sort();
-                    used.sort();
-                    used.dedup();
-                    if want.len() >= 2 {
-                        assert_eq!(used, want, "case {}", case.id);
-                        checked += 1;
-                        widened += tops.iter().filter(|t| !overall.contains(&Some(**t))).count();
-                    } else {
-                        assert!(used.is_empty(), "case {}", case.id);
-                    }
+        on_both_shipped_sets(9, |case, session, _| {
+            let all = session.candidate_questions(false);
+            let overall = session.best_per_factor(&all);
+            let joins = session.joined_questions();
+            for mode in [Join::All, Join::Any] {
+                let expected: Vec<(usize, f64)> = all
+                    .iter()
+                    .copied()
+                    .filter(|&(q, _)| match mode {
+                        Join::All => session.p_yes(q) >= LIKELY - 1e-9,
+                        Join::Any => session.p_yes(q) <= 1.0 - LIKELY + 1e-9,
+                    })
+                    .collect();
+                let mut tops: Vec<(usize, f64)> = session.best_per_factor(&expected).into_iter().flatten().collect();
+                tops.sort_by(|a, b| b.1.total_cmp(&a.1));
+                tops.truncate(JOINABLE);
+                let mut want: Vec<usize> = tops.iter().map(|t| t.0).collect();
+                let mut used: Vec<usize> =
+                    joins.iter().filter(|j| j.0 == mode).flat_map(|j| j.1.iter().copied()).collect();
+                want.sort();
+                used.sort();
+                used.dedup();
+                if want.len() >= 2 {
+                    assert_eq!(used, want, "case {}", case.id);
+                    checked += 1;
+                    widened += tops.iter().filter(|t| !overall.contains(&Some(**t))).count();
+                } else {
+                    assert!(used.is_empty(), "case {}", case.id);
                 }
-            });
-        }
+            }
+        });
         assert!(checked >= 10 && widened >= 1, "{checked} joins checked, {widened} parts not their category's best");
     }
 }
