@@ -577,8 +577,13 @@ impl EngineArgs {
         ]
     }
 
-    /// Takes the settings a journal recorded (resuming asks the same questions as before).
+    /// Takes the settings a journal recorded (resuming asks the same questions as before). A
+    /// journal from before `near_best` was recorded was written by the pure information-gain
+    /// choice, so it resumes with that choice.
     fn apply(&mut self, settings: &[(String, String)]) -> Result<()> {
+        if !settings.iter().any(|(key, _)| key == "near_best") {
+            self.near_best = 0.0;
+        }
         for (key, value) in settings {
             let bad = |why: String| anyhow::anyhow!("journal: engine setting {key} = '{value}': {why}");
             match key.as_str() {
@@ -1160,6 +1165,30 @@ fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The engine's flags as the command line gives them with nothing set.
+    fn default_engine() -> EngineArgs {
+        #[derive(clap::Parser)]
+        struct Only {
+            #[command(flatten)]
+            engine: EngineArgs,
+        }
+        <Only as clap::Parser>::try_parse_from(["apricot"]).unwrap().engine
+    }
+
+    /// A journal that records the near-best share resumes with it; one from before it was
+    /// recorded resumes with the pure information-gain choice that wrote it.
+    #[test]
+    fn a_journal_without_near_best_resumes_with_the_choice_that_wrote_it() {
+        let mut engine = default_engine();
+        assert_eq!(engine.near_best, crate::learner::NEAR_BEST);
+        engine.apply(&[("near_best".into(), "0.1".into())]).unwrap();
+        assert_eq!(engine.near_best, 0.1);
+        engine.apply(&[("epsilon".into(), "0.02".into())]).unwrap();
+        assert_eq!((engine.near_best, engine.epsilon), (0.0, 0.02));
+        let err = engine.apply(&[("near_best".into(), "1.5".into())]).unwrap_err().to_string();
+        assert!(err.contains("near_best") && err.contains("1.5"), "{err}");
+    }
 
     /// The console's series starts at the case asked for, read from one file or the bundled set,
     /// and a bundled case this build does not have is refused with what to do instead.
