@@ -300,9 +300,7 @@ impl Mixture {
         parts: &[(usize, &[f64])],
     ) -> f64 {
         let entropy_now = groups_entropy(factors, now);
-        let Some((p_yes, [given_yes, given_no])) = self.answer_marginals(now, mode, parts) else {
-            return entropy_now - self.expected_entropy_by_updating(factors, mode, parts);
-        };
+        let (p_yes, [given_yes, given_no]) = self.answer_marginals(now, mode, parts);
         let mut expected = 0.0;
         if p_yes > 0.0 {
             expected += p_yes * groups_entropy(factors, &given_yes);
@@ -315,17 +313,22 @@ impl Mixture {
 
     /// For a question about `parts` (one part: a single question), given every factor's
     /// marginal now (`marginals`): P(yes), and every factor's marginal after a yes and after a
-    /// no, computed from the distinct rows without updating a copy of the mixture. `None` when
-    /// two parts ask about one factor (then only updating a copy gives them).
+    /// no. Computed from the distinct rows without updating a copy of the mixture, except when
+    /// two parts ask about one factor: then by updating a copy for each answer (the definition).
     pub fn answer_marginals(
         &self,
         now: &[Vec<f64>],
         mode: Join,
         parts: &[(usize, &[f64])],
-    ) -> Option<(f64, [Vec<Vec<f64>>; 2])> {
+    ) -> (f64, [Vec<Vec<f64>>; 2]) {
         let distinct = parts.iter().enumerate().all(|(i, (f, _))| parts[..i].iter().all(|(g, _)| g != f));
         if !distinct {
-            return None;
+            let after = |yes: bool| {
+                let mut copy = self.clone();
+                copy.update_joined_as(mode, parts, yes);
+                copy.marginals()
+            };
+            return (self.p_yes_joined(mode, parts), [after(true), after(false)]);
         }
         // "At least one of these" is "not all of their negations": work with "all".
         let negated: Vec<(usize, Vec<f64>)>;
@@ -343,22 +346,10 @@ impl Mixture {
             .zip(&given_all)
             .map(|(m, a)| m.iter().zip(a).map(|(m, a)| ((m - p_all * a) / (1.0 - p_all)).max(0.0)).collect())
             .collect();
-        Some(match mode {
+        match mode {
             Join::All => (p_all, [given_all, given_not]),
             Join::Any => (1.0 - p_all, [given_not, given_all]),
-        })
-    }
-
-    /// The expected Σ_f H(groups of f) after a joined question, by updating a copy of the
-    /// mixture for each answer (the definition; used when two parts ask about one factor).
-    fn expected_entropy_by_updating(&self, factors: &[FactorBelief], mode: Join, parts: &[(usize, &[f64])]) -> f64 {
-        let p = self.p_yes_joined(mode, parts);
-        let after = |yes: bool| {
-            let mut copy = self.clone();
-            copy.update_joined_as(mode, parts, yes);
-            copy.group_entropy(factors)
-        };
-        (if p > 0.0 { p * after(true) } else { 0.0 }) + if p < 1.0 { (1.0 - p) * after(false) } else { 0.0 }
+        }
     }
 
     /// P(every part holds) and, given that it does, every factor's marginal: computed from the
@@ -670,8 +661,9 @@ mod tests {
     }
 
     /// The chance of a yes and the marginals after each answer, as `answer_marginals` computes
-    /// them from the distinct rows, are those of updating a copy: for a single question and for
-    /// joins of both modes, on a mixture whose components disagree.
+    /// them from the distinct rows, are those of updating a copy: for a single question, for
+    /// joins of both modes, and for two parts about one factor, on a mixture whose components
+    /// disagree.
     #[test]
     fn answer_marginals_are_those_of_updating_a_copy() {
         let m = Mixture::new(
@@ -681,8 +673,10 @@ mod tests {
         let (a, b) = (vec![0.95, 0.05], vec![0.05, 0.95, 0.5]);
         let single: Vec<(usize, &[f64])> = vec![(1, &b)];
         let both: Vec<(usize, &[f64])> = vec![(0, &a), (1, &b)];
-        for (mode, parts) in [(Join::All, &single), (Join::All, &both), (Join::Any, &both)] {
-            let (p, after) = m.answer_marginals(&m.marginals(), mode, parts).unwrap();
+        let same_factor: Vec<(usize, &[f64])> = vec![(0, &a), (0, &a[..])];
+        let cases = [(Join::All, &single), (Join::All, &both), (Join::Any, &both), (Join::All, &same_factor)];
+        for (mode, parts) in cases {
+            let (p, after) = m.answer_marginals(&m.marginals(), mode, parts);
             assert!((p - m.p_yes_joined(mode, parts)).abs() < 1e-12, "{mode:?}");
             for (i, yes) in [true, false].into_iter().enumerate() {
                 let mut copy = m.clone();
@@ -693,8 +687,6 @@ mod tests {
                 assert_ne!(after[i], m.marginals(), "the answer moves the marginals");
             }
         }
-        let same_factor: Vec<(usize, &[f64])> = vec![(0, &a), (0, &a)];
-        assert!(m.answer_marginals(&m.marginals(), Join::All, &same_factor).is_none());
     }
 
     #[test]
@@ -762,6 +754,23 @@ mod tests {
         assert!((p_any - (1.0 - m.p_yes_all(&[(0, &q0), (1, &q1)]))).abs() < 1e-12);
     }
 
+    /// The expected Σ_f H(groups of f) after a joined question, by updating a copy of the
+    /// mixture for each answer (the definition).
+    fn expected_entropy_by_updating(
+        m: &Mixture,
+        factors: &[FactorBelief],
+        mode: Join,
+        parts: &[(usize, &[f64])],
+    ) -> f64 {
+        let p = m.p_yes_joined(mode, parts);
+        let after = |yes: bool| {
+            let mut copy = m.clone();
+            copy.update_joined_as(mode, parts, yes);
+            copy.group_entropy(factors)
+        };
+        (if p > 0.0 { p * after(true) } else { 0.0 }) + if p < 1.0 { (1.0 - p) * after(false) } else { 0.0 }
+    }
+
     /// A joined question's gain, computed from the rows, is the definition's: updating a copy
     /// of the mixture for each answer, in both modes, with parts on two of three factors.
     #[test]
@@ -780,7 +789,7 @@ mod tests {
         for parts in [vec![(0, &p0[..]), (2, &p2[..])], vec![(2, &p2[..]), (0, &p0[..]), (2, &p2[..])]] {
             for mode in [Join::All, Join::Any] {
                 let got = m.information_gain_joined(&factors, &m.marginals(), mode, &parts);
-                let want = m.group_entropy(&factors) - m.expected_entropy_by_updating(&factors, mode, &parts);
+                let want = m.group_entropy(&factors) - expected_entropy_by_updating(&m, &factors, mode, &parts);
                 assert!((got - want).abs() < 1e-12, "{mode:?} {}: {got} vs {want}", parts.len());
                 assert!(got > 0.0);
             }

@@ -439,13 +439,15 @@ impl Session {
 
     /// The learner's chance that the person answers yes to entry `q`, under the posterior now.
     pub fn p_yes(&self, q: usize) -> f64 {
-        self.p_yes_under(&self.mixture, &self.offer_of(q))
+        self.p_yes_of(&self.offer_of(q))
     }
 
     /// Bayes' rule for an answer to entry `q`.
     fn update_for(&mut self, q: usize, yes: bool) {
+        // Taken out while the parts borrow the questions.
         let mut mixture = std::mem::take(&mut self.mixture);
-        self.update_under(&mut mixture, &self.offer_of(q), yes);
+        let (mode, parts) = self.answer_parts(&self.offer_of(q));
+        mixture.update_joined_as(mode, &parts, yes);
         self.mixture = mixture;
     }
 
@@ -457,26 +459,19 @@ impl Session {
         }
     }
 
-    /// P(yes) to `offer` under `mixture`.
-    fn p_yes_under(&self, mixture: &Mixture, offer: &Offer) -> f64 {
+    /// What the mixture takes for an answer to `offer`: a single question is a join of one part
+    /// ("all of these", which for one part is that part).
+    fn answer_parts(&self, offer: &Offer) -> (Join, Vec<(usize, &[f64])>) {
         match offer {
-            Offer::Single(q) => {
-                let e = &self.questions[*q];
-                mixture.p_yes_all(&[(e.factor, &e.p_yes[..])])
-            }
-            Offer::Joined(mode, parts) => mixture.p_yes_joined(*mode, &self.parts_of(parts)),
+            Offer::Single(q) => (Join::All, self.parts_of(&[*q])),
+            Offer::Joined(mode, parts) => (*mode, self.parts_of(parts)),
         }
     }
 
-    /// Bayes' rule for an answer to `offer`, applied to `mixture`.
-    fn update_under(&self, mixture: &mut Mixture, offer: &Offer, yes: bool) {
-        match offer {
-            Offer::Single(q) => {
-                let e = &self.questions[*q];
-                mixture.update(e.factor, &e.p_yes, yes);
-            }
-            Offer::Joined(mode, parts) => mixture.update_joined_as(*mode, &self.parts_of(parts), yes),
-        }
+    /// P(yes) to `offer` under the posterior now.
+    fn p_yes_of(&self, offer: &Offer) -> f64 {
+        let (mode, parts) = self.answer_parts(offer);
+        self.mixture.p_yes_joined(mode, &parts)
     }
 
     /// The chance that, after its answer, some plan's expected disadvantage is at most ε, so
@@ -487,28 +482,15 @@ impl Session {
             let least = self.expected_disadvantages_under(&weights, best).into_iter().fold(f64::INFINITY, f64::min);
             least <= self.config.epsilon
         };
-        let (mode, parts) = match offer {
-            Offer::Single(q) => (Join::All, vec![(self.questions[*q].factor, &self.questions[*q].p_yes[..])]),
-            Offer::Joined(mode, parts) => (*mode, self.parts_of(parts)),
-        };
-        let (p_yes, after) = match self.mixture.answer_marginals(now, mode, &parts) {
-            Some(found) => found,
-            None => {
-                let given = |yes: bool| {
-                    let mut after = self.mixture.clone();
-                    self.update_under(&mut after, offer, yes);
-                    after.marginals()
-                };
-                (self.p_yes_under(&self.mixture, offer), [given(true), given(false)])
-            }
-        };
-        let [yes, no] = after;
+        let (mode, parts) = self.answer_parts(offer);
+        let (p_yes, [yes, no]) = self.mixture.answer_marginals(now, mode, &parts);
         (if p_yes > 0.0 && ends(&yes) { p_yes } else { 0.0 }) + if p_yes < 1.0 && ends(&no) { 1.0 - p_yes } else { 0.0 }
     }
 
     /// `Some(reason)` when the learner should stop asking.
     pub fn stop_reason(&self) -> Option<StopReason> {
-        self.stop_unless(|| self.candidate_questions(true)).err()
+        // Whether any question is left does not depend on which are near the best.
+        self.stop_unless(|| self.candidates_among(true, 0.0, |_| true)).err()
     }
 
     /// The stop test. The informative questions are needed only when the cheap tests (ε, the
@@ -624,15 +606,12 @@ impl Session {
             offers.extend(others.map(|&(q, g)| (Offer::Single(q), g)));
             let near: Vec<(Offer, f64)> = offers.into_iter().filter(|o| o.1 >= floor).collect();
             let (now, best_reward) = (self.mixture.marginals(), self.every_best_reward());
-            let scored: Vec<(f64, f64, Offer)> = near
-                .into_iter()
-                .map(|(offer, gain)| (self.ending_chance(&offer, &now, &best_reward), gain, offer))
-                .collect();
             // On equal chances, the higher gain; on equal gains too, the one offered first.
             let mut best: Option<(f64, f64, Offer)> = None;
-            for s in scored {
-                if best.as_ref().is_none_or(|b| (s.0, s.1) > (b.0, b.1)) {
-                    best = Some(s);
+            for (offer, gain) in near {
+                let chance = self.ending_chance(&offer, &now, &best_reward);
+                if best.as_ref().is_none_or(|b| (chance, gain) > (b.0, b.1)) {
+                    best = Some((chance, gain, offer));
                 }
             }
             return best.map(|b| b.2);
@@ -713,13 +692,13 @@ impl Session {
     }
 }
 
-/// A number a reasoner returned, checked to be finite and in [0, `max`]: a bad value is a
-/// clear error naming the role, never a panic or a silent NaN further on.
 /// Σ_h w_h (max_ξ R(ξ, h) − R(plan, h)) for one factor.
 fn disadvantage(weights: &[f64], best: &[f64], plan_reward: &[f64]) -> f64 {
     weights.iter().zip(best).zip(plan_reward).map(|((w, b), r)| w * (b - r)).sum()
 }
 
+/// A number a reasoner returned, checked to be finite and in [0, `max`]: a bad value is a
+/// clear error naming the role, never a panic or a silent NaN further on.
 fn checked(role: Role, what: &str, value: f64, max: f64) -> Result<f64, ReasonerError> {
     if value.is_finite() && (0.0..=max).contains(&value) {
         Ok(value)
