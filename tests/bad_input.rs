@@ -8,10 +8,8 @@ use apricot::dataset::{self, format::split_case_spec};
 use apricot::fridge::Catalog;
 use serde_json::{Value, json};
 
-#[path = "common/cases.rs"]
-mod cases;
-#[path = "common/temp.rs"]
-mod temp;
+use crate::common::cases;
+use crate::common::temp;
 use cases::good_case;
 
 fn temp_dir() -> PathBuf {

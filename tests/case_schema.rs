@@ -10,8 +10,7 @@ use apricot::fridge::Catalog;
 use apricot::generator as generate;
 use serde_json::{Value, json};
 
-#[path = "common/cases.rs"]
-mod cases;
+use crate::common::cases;
 use cases::good_case;
 
 fn repo(path: &str) -> PathBuf {

@@ -6,8 +6,7 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-#[path = "common/temp.rs"]
-mod temp;
+use crate::common::temp;
 use temp::temp_dir;
 
 struct Tmux {

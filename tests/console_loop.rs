@@ -6,8 +6,7 @@
 //! failed action (retry, replan, skip), a stale world, an emergency stop, a missing or wrong
 //! token, malformed events, a bridge that never answers; and a resumed session.
 
-#[path = "common/bridge_rig.rs"]
-mod rig;
+use crate::common::bridge_rig as rig;
 
 use std::sync::Arc;
 use std::time::Duration;

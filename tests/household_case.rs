@@ -8,8 +8,7 @@ use apricot::dataset;
 use apricot::fridge::Catalog;
 use serde_json::Value;
 
-#[path = "common/binary.rs"]
-mod binary;
+use crate::common::binary;
 
 fn run(args: &[&str], input: &str) -> (bool, String, String) {
     binary::run(&std::env::temp_dir(), args, input)

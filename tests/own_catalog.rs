@@ -11,12 +11,9 @@ use apricot::fridge::{Catalog, Category, Subcategory};
 use apricot::world::{Fridge2D, World};
 use serde_json::{Value, json};
 
-#[path = "common/binary.rs"]
-mod binary;
-#[path = "common/cases.rs"]
-mod cases;
-#[path = "common/temp.rs"]
-mod temp;
+use crate::common::binary;
+use crate::common::cases;
+use crate::common::temp;
 use binary::run;
 use cases::good_case;
 

@@ -16,7 +16,8 @@ use crate::user::User;
 pub enum Method {
     /// The full hypothesis space of the embedded engine.
     Apricot,
-    /// The paper's hyperparameters: N = 5 candidates, M = 2 questions per pair, ε = 0.07.
+    /// The paper's method and hyperparameters: N = 5 candidates, M = 2 questions per pair,
+    /// ε = 0.07, each question about one category, always the most informative one.
     ApricotPaper,
     /// APRICOT's candidates and termination, questions chosen at random.
     RandomQuestions,
@@ -86,6 +87,7 @@ impl Method {
                 questions_per_pair: 2,
                 every_question: false,
                 epsilon: crate::learner::PAPER_EPSILON,
+                join_questions: false,
                 near_best: 0.0,
                 ..base
             },

@@ -1,4 +1,4 @@
-//! Running the real binary from an integration test (included with `#[path]`).
+//! Running the real binary from an integration test (`common::binary` of tests/suite.rs).
 
 use std::io::Write;
 use std::path::Path;

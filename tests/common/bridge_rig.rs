@@ -1,4 +1,5 @@
-//! A robot bridge on loopback for the bridge's tests (included with `#[path]`): the simulator
+//! A robot bridge on loopback for the bridge's tests (tests/bridge.rs includes it with `#[path]`,
+//! the console's loop as `common::bridge_rig` of tests/suite.rs): the simulator
 //! served over HTTP behind a proxy that can cut every open connection, a way to restart the
 //! server, plans made from the bundled case's scenario, and event helpers.
 

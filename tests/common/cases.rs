@@ -1,5 +1,5 @@
-//! A small valid case shared by the integration tests that edit one (included with `#[path]`,
-//! so each test crate takes only what it uses).
+//! A small valid case shared by the integration tests that edit one (`common::cases` of
+//! tests/suite.rs).
 
 use serde_json::{Value, json};
 

@@ -1,4 +1,4 @@
-//! Fresh temporary folders for integration tests (included with `#[path]`).
+//! Fresh temporary folders for integration tests (`common::temp` of tests/suite.rs).
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -1,0 +1,40 @@
+//! Every integration test but the bridge's, as one test binary: linked once instead of once per
+//! file, which saved about two minutes of a fresh build. A new test file is a `mod` line here
+//! (`Cargo.toml` turns off cargo's one binary per file). Run one file's tests with its module
+//! name as the filter: `cargo test --release --test suite parsers_prop::`. The bridge's tests
+//! (`tests/bridge.rs`) stay a binary of their own, which CI builds again with the `ros1` feature.
+
+/// Helpers the test files share (`tests/common/`), each loaded once.
+mod common {
+    pub mod binary;
+    pub mod bridge_rig;
+    pub mod cases;
+    pub mod temp;
+}
+
+mod bad_input;
+mod case_schema;
+mod cli_bounds;
+mod console_e2e;
+mod console_loop;
+mod household_case;
+mod layers;
+mod learning;
+mod llm_baselines;
+mod llm_faults;
+mod llm_free_text;
+mod llm_live;
+mod llm_reader_prop;
+mod llm_reasoner;
+mod llm_user;
+mod own_catalog;
+mod parsers_prop;
+mod planner_bench;
+mod planning;
+mod question_meaning;
+mod question_pool;
+mod reference_data;
+mod replanning;
+mod self_contained;
+mod session_contract;
+mod shipped_data;
