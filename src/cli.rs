@@ -81,7 +81,7 @@ pub struct EngineArgs {
     #[arg(long, default_value_t = crate::learner::DEFAULT_EPSILON, value_parser = values::EPSILON.parser(), allow_negative_numbers = true)]
     pub epsilon: f64,
     /// The most questions to ask in one case (from 0 to 100).
-    #[arg(long, default_value_t = 10, value_parser = values::MAX_QUESTIONS.parser(), allow_negative_numbers = true)]
+    #[arg(long, default_value_t = crate::learner::DEFAULT_MAX_QUESTIONS, value_parser = values::MAX_QUESTIONS.parser(), allow_negative_numbers = true)]
     pub max_questions: usize,
     /// Among the questions whose information gain is within this share of the most informative
     /// one's, ask the one most likely to let the learner stop after its answer (at least 0 and

@@ -178,7 +178,7 @@ fn a_killed_session_resumes_with_its_answers() {
 #[test]
 fn answers_typed_ahead_are_all_kept_or_refused_visibly() {
     let j = journal("ahead");
-    let t = Tmux::start("apricot-ahead", &["tui", "--journal", j.to_str().unwrap()]);
+    let t = Tmux::start("apricot-ahead", &["tui", "--max-questions", "10", "--journal", j.to_str().unwrap()]);
     t.wait_for("Question 1");
     // Twelve answers at once: the engine is still working on the first when the others arrive.
     t.keys("nnnnnnnnnnnn");
@@ -193,7 +193,7 @@ fn answers_typed_ahead_are_all_kept_or_refused_visibly() {
     let journal: serde_json::Value = serde_json::from_str(&saved).unwrap();
     assert_eq!(journal["answers"].as_array().unwrap().len(), asked, "every answer used is saved:\n{saved}");
     assert!(journal["answers"].as_array().unwrap().iter().all(|a| a == "no"), "{saved}");
-    // The default limit is 10 questions: what was typed past the stop is said, not lost.
+    // At most 10 questions: what was typed past the stop is said, not lost.
     t.wait_for(&format!("{} answers typed ahead were not used", 12 - asked));
     t.keys("q");
     std::fs::remove_file(&j).ok();

@@ -51,6 +51,14 @@ pub const PAPER_EPSILON: f64 = 0.07;
 /// more (docs/benchmark.md shows the trade-off).
 pub const DEFAULT_EPSILON: f64 = 0.015;
 
+/// The most questions in one case. Consistent answers seldom come near it (of the 1,000 cases
+/// of ten generated sets, 5 asked 10 or more and none more than 14); it binds when answers
+/// contradict each other, and then more questions are how the learner finds the slip. With one
+/// answer in ten flipped, a cap of 10 stopped 23 of 600 runs of the shipped households set
+/// there with a wrong plan; 20 is the smallest cap tried (10, 15, 20, 30) past which accuracy
+/// no longer rose (docs/engine.md).
+pub const DEFAULT_MAX_QUESTIONS: usize = 20;
+
 /// Questions within 15% of the most informative one's gain count as nearly as informative; among
 /// them the learner asks the one most likely to end the session (docs/engine.md).
 pub const NEAR_BEST: f64 = 0.15;
@@ -80,7 +88,7 @@ impl Default for LearnerConfig {
     fn default() -> Self {
         LearnerConfig {
             epsilon: DEFAULT_EPSILON,
-            max_questions: 10,
+            max_questions: DEFAULT_MAX_QUESTIONS,
             questions_per_pair: usize::MAX,
             every_question: true,
             selection: Selection::InfoGain,
