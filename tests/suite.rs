@@ -38,3 +38,18 @@ mod replanning;
 mod self_contained;
 mod session_contract;
 mod shipped_data;
+
+/// With cargo's one binary per file turned off, a test file missing above would never run.
+#[test]
+fn every_test_file_is_a_module_of_the_suite_or_the_bridge() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests");
+    let listed = include_str!("suite.rs");
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        let Some(module) = name.strip_suffix(".rs") else { continue };
+        if module == "suite" || module == "bridge" {
+            continue;
+        }
+        assert!(listed.contains(&format!("\nmod {module};\n")), "tests/{name} is not a `mod` line of tests/suite.rs");
+    }
+}
