@@ -243,9 +243,16 @@ fn a_bad_position_is_named() {
 }
 
 #[test]
-fn an_unknown_case_type_is_named() {
-    let (path, file) = write_case("fancy.json", |c| c["type"] = json!("fancy"));
-    assert_eq!(load_error(&path), format!("{file}: case 7: type: unknown case type 'fancy'"));
+fn a_case_type_the_spec_does_not_name_labels_the_case_instead_of_refusing_it() {
+    let (path, _file) = write_case("fancy.json", |c| c["type"] = json!("fancy"));
+    let cases = dataset::load(&path, Catalog::builtin()).unwrap();
+    assert_eq!((cases[0].kind, cases[0].group_name()), (None, "fancy"));
+    let (path, _file) = write_case("fancy-grouped.json", |c| {
+        c["type"] = json!("fancy");
+        c["group"] = json!("mixed_kinds");
+    });
+    let cases = dataset::load(&path, Catalog::builtin()).unwrap();
+    assert_eq!(cases[0].group_name(), "mixed_kinds");
 }
 
 #[test]

@@ -106,7 +106,7 @@ fn malformed_files_are_rejected_by_the_schema_and_by_the_loader() {
         ("a blank id", json!({ " ": good_case() })),
         ("no demonstrations", edited(&|c| drop(c.as_object_mut().unwrap().remove("demonstrations")))),
         ("no scenario", edited(&|c| c["scenarios"] = json!([]))),
-        ("an unknown type", edited(&|c| c["type"] = json!("tidy"))),
+        ("a number for a type", edited(&|c| c["type"] = json!(5))),
         ("a number for an answer key", edited(&|c| c["gt_preference"] = json!(3))),
         ("an unknown location", edited(&|c| c["scenarios"][0]["initial_state"]["door"] = json!([]))),
         (
@@ -139,4 +139,8 @@ fn malformed_files_are_rejected_by_the_schema_and_by_the_loader() {
     let found = problems(&validator, &misspelt);
     assert!(found.iter().any(|p| p.contains("gt_prefrence")), "{found:?}");
     assert!(dataset::format::parse("misspelt.json", &misspelt.to_string(), catalog).is_ok());
+    // Another generator's group name as the type: a label, valid for both.
+    let foreign = edited(&|c| c["type"] = json!("mixed_kinds"));
+    assert_eq!(problems(&validator, &foreign), Vec::<String>::new());
+    assert!(dataset::format::parse("foreign.json", &foreign.to_string(), catalog).is_ok());
 }

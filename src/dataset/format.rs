@@ -152,13 +152,14 @@ impl Reader<'_> {
                 ),
             });
         }
-        let kind = match self.optional_string(v, "type")? {
-            Some(kind) => {
-                Some(Group::parse(kind).ok_or_else(|| self.fail("type", format!("unknown case type '{kind}'")))?)
-            }
-            None => None,
+        // `type` only labels a case for reports (the learner never reads it), so a value the spec
+        // does not name (another generator's group) is kept as the label instead of refused.
+        let type_name = self.optional_string(v, "type")?;
+        let kind = type_name.and_then(Group::parse);
+        let label = match self.optional_string(v, "group")? {
+            Some(group) => Some(group.to_string()),
+            None => type_name.filter(|_| kind.is_none()).map(|t| t.trim().to_string()),
         };
-        let label = self.optional_string(v, "group")?.map(str::to_string);
         let gt = self.optional_string(v, "gt_preference")?.map(str::to_string);
         if let Some(gt) = &gt {
             self.ground_truth(gt)?;
