@@ -2,7 +2,7 @@
 //! and `dataset generate`. Parses arguments and prints; the work happens in the library.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context as _, Result, bail};
 use clap::{Args, Parser, Subcommand};
@@ -1061,32 +1061,50 @@ async fn bench(args: BenchArgs) -> Result<()> {
     let backend = args.engine.backend()?;
     let mut results = Results::default();
     let started = std::time::Instant::now();
-    for &method in &methods {
-        let record = results.methods.entry(method.name().to_string()).or_default();
-        for (ci, case) in cases.iter().enumerate() {
-            for si in 0..case.scenarios.len() {
-                let seed = Rng::new(args.seed).fork(ci as u64 * 1000 + si as u64).next_u64();
-                let truth = case
-                    .ground_truth()
-                    .with_context(|| format!("{}: case {}: gt_preference", dataset.display(), case.id))?;
-                let mut user: Box<dyn User> = if args.coin {
-                    Box::new(CoinFlipUser(Rng::new(seed)))
-                } else if args.literal {
-                    Box::new(LiteralUser::new(truth, catalog))
-                } else if let Some(client) = &llm_user {
-                    Box::new(crate::user::llm::LlmUser::new(client.clone(), &truth))
-                } else {
-                    Box::new(SimulatedUser::noisy(truth, catalog, args.noise, seed))
-                };
-                let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &case.scenarios[si] };
-                let (solved, usage) =
-                    solve_on(&backend, method, args.engine.learner()?, ctx, user.as_mut(), seed).await.with_context(
-                        || format!("{}: case {} scenario {si}: {}", dataset.display(), case.id, method.name()),
-                    )?;
-                record.usage += usage;
-                record.cases.push(CaseRecord::new(catalog, case, si, &solved)?);
+    let run = async {
+        for &method in &methods {
+            let record = results.methods.entry(method.name().to_string()).or_default();
+            for (ci, case) in cases.iter().enumerate() {
+                for si in 0..case.scenarios.len() {
+                    let seed = Rng::new(args.seed).fork(ci as u64 * 1000 + si as u64).next_u64();
+                    let truth = case
+                        .ground_truth()
+                        .with_context(|| format!("{}: case {}: gt_preference", dataset.display(), case.id))?;
+                    let mut user: Box<dyn User> = if args.coin {
+                        Box::new(CoinFlipUser(Rng::new(seed)))
+                    } else if args.literal {
+                        Box::new(LiteralUser::new(truth, catalog))
+                    } else if let Some(client) = &llm_user {
+                        Box::new(crate::user::llm::LlmUser::new(client.clone(), &truth))
+                    } else {
+                        Box::new(SimulatedUser::noisy(truth, catalog, args.noise, seed))
+                    };
+                    let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &case.scenarios[si] };
+                    let (solved, usage) = solve_on(&backend, method, args.engine.learner()?, ctx, user.as_mut(), seed)
+                        .await
+                        .with_context(|| {
+                            format!("{}: case {} scenario {si}: {}", dataset.display(), case.id, method.name())
+                        })?;
+                    // Only a simulated user on a language model can go (its server failed, as said
+                    // above): a case it left half asked cannot be judged, so the run stops there.
+                    if solved.user_gone {
+                        bail!(
+                            "{}: case {} scenario {si}: {}: the simulated user stopped answering before question {}",
+                            dataset.display(),
+                            case.id,
+                            method.name(),
+                            solved.queries.len() + 1
+                        );
+                    }
+                    record.usage += usage;
+                    record.cases.push(CaseRecord::new(catalog, case, si, &solved)?);
+                }
             }
         }
+        Ok::<(), anyhow::Error>(())
+    };
+    if let Err(e) = run.await {
+        return Err(keep_partial(results, args.out.as_deref(), e));
     }
     print!("{}", table(&results));
     for (name, m) in &results.methods {
@@ -1111,6 +1129,26 @@ async fn bench(args: BenchArgs) -> Result<()> {
         println!("wrote {}", out.display());
     }
     Ok(())
+}
+
+/// A benchmark stopped by an error (a language model server gone, say) keeps what it had done:
+/// the summary of the scenarios finished so far is printed and, with `--out`, written with the
+/// reason it stopped, and the error says where they are.
+fn keep_partial(mut results: Results, out: Option<&Path>, e: anyhow::Error) -> anyhow::Error {
+    results.methods.retain(|_, m| !m.cases.is_empty());
+    let done: usize = results.methods.values().map(|m| m.cases.len()).sum();
+    if done == 0 {
+        return e;
+    }
+    print!("{}", table(&results));
+    let Some(out) = out else {
+        return anyhow::anyhow!("{e:#}; the {done} scenarios finished before it are in the table above");
+    };
+    results.stopped = Some(format!("{e:#}"));
+    match serde_json::to_value(&results).map_err(anyhow::Error::from).and_then(|v| write_json(out, &v)) {
+        Ok(()) => anyhow::anyhow!("{e:#}; the {done} scenarios finished before it are in {}", out.display()),
+        Err(write) => anyhow::anyhow!("{e:#}; writing the {done} scenarios finished before it failed: {write:#}"),
+    }
 }
 
 /// Solves a scenario with `method` on the chosen back end; also what its reasoning cost.
@@ -1155,7 +1193,7 @@ fn check_writable(path: &std::path::Path) -> Result<()> {
     Ok(())
 }
 
-fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<()> {
+fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
     let mut f = std::fs::File::create(path).with_context(|| cannot_create(path))?;
     serde_json::to_writer_pretty(&mut f, value)?;
     writeln!(f)?;

@@ -1,8 +1,8 @@
 //! The paper's simulated user on a language model, against a scripted server on loopback: the
 //! model is told the ground truth in words and the question, and its yes or no is the answer; a
 //! joined question is put to it part by part; an answer it cannot give readably is a skip; a
-//! server that is gone ends the session (the user is gone), and nothing else passes to the
-//! learner.
+//! server that is gone ends the session (the user is gone; a benchmark stops there and keeps the
+//! scenarios it finished), and nothing else passes to the learner.
 
 use std::time::Duration;
 
@@ -13,6 +13,9 @@ use apricot::preference::text;
 use apricot::usage::Role;
 use apricot::user::User;
 use apricot::user::llm::LlmUser;
+
+use crate::common::binary;
+use crate::common::temp::temp_dir;
 
 fn client(url: &str) -> LlmClient {
     LlmClient::new(LlmConfig {
@@ -67,4 +70,39 @@ fn an_unreadable_answer_is_a_skip_and_a_dead_server_ends_the_session() {
         assert!(said.is_err(), "{said:?}");
         assert!(gone.failure().is_some_and(|f| f.contains("user")), "{:?}", gone.failure());
     });
+}
+
+#[test]
+fn a_benchmark_whose_user_is_gone_keeps_the_scenarios_it_finished() {
+    let dir = temp_dir("llm-user-bench");
+    let dataset = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/benchmark-seed1.json");
+    // Non-interactive asks nothing, so it finishes; apricot's first question finds no server.
+    let args = [
+        "bench",
+        "--dataset",
+        dataset,
+        "--cases",
+        "3",
+        "--methods",
+        "non-interactive,apricot",
+        "--llm-user",
+        "--llm-url",
+        "http://127.0.0.1:9/v1",
+        "--out",
+        "results.json",
+    ];
+    let (ok, stdout, stderr) = binary::run(&dir, &args, "");
+    assert!(!ok, "{stdout}");
+    assert!(stdout.contains("non-interactive") && stdout.contains("all"), "the finished part's table: {stdout}");
+    assert!(
+        stderr.contains(
+            "case 0 scenario 0: apricot: the simulated user stopped answering before question 1; the 3 scenarios finished before it are in results.json"
+        ),
+        "{stderr}"
+    );
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap();
+    assert_eq!(written["methods"]["non-interactive"]["cases"].as_array().unwrap().len(), 3);
+    assert!(written["methods"].get("apricot").is_none(), "a method with nothing finished is left out");
+    assert!(written["stopped"].as_str().is_some_and(|why| why.contains("apricot")), "{written}");
 }

@@ -101,6 +101,9 @@ pub struct MethodRecord {
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Results {
     pub methods: BTreeMap<String, MethodRecord>,
+    /// Why the run stopped before every scenario was done (absent when it finished).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stopped: Option<String>,
 }
 
 /// One row of the summary: accuracy, mean questions and time over some cases.
