@@ -1061,11 +1061,21 @@ async fn bench(args: BenchArgs) -> Result<()> {
     let backend = args.engine.backend()?;
     let mut results = Results::default();
     let started = std::time::Instant::now();
+    let interrupted = watch_interrupt()?;
+    let scenarios: usize = cases.iter().map(|c| c.scenarios.len()).sum();
+    eprintln!(
+        "bench: {} on {} (Ctrl-C stops after the scenario under way and keeps the finished ones)",
+        count(methods.len(), "method"),
+        count(scenarios, "scenario")
+    );
     let run = async {
         for &method in &methods {
             let record = results.methods.entry(method.name().to_string()).or_default();
             for (ci, case) in cases.iter().enumerate() {
                 for si in 0..case.scenarios.len() {
+                    if interrupted.load(std::sync::atomic::Ordering::SeqCst) {
+                        bail!("interrupted (Ctrl-C) before case {} scenario {si}: {}", case.id, method.name());
+                    }
                     let seed = Rng::new(args.seed).fork(ci as u64 * 1000 + si as u64).next_u64();
                     let truth = case
                         .ground_truth()
@@ -1131,6 +1141,26 @@ async fn bench(args: BenchArgs) -> Result<()> {
     Ok(())
 }
 
+/// The first Ctrl-C sets the flag (the benchmark stops between scenarios and keeps what it has
+/// done); a second one quits at once, as Ctrl-C would without the watcher.
+fn watch_interrupt() -> Result<std::sync::Arc<std::sync::atomic::AtomicBool>> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let flag = std::sync::Arc::new(AtomicBool::new(false));
+    let mut signals =
+        tokio::signal::unix::signal(tokio::signal::unix::SignalKind::interrupt()).context("cannot watch for Ctrl-C")?;
+    let set = flag.clone();
+    tokio::spawn(async move {
+        if signals.recv().await.is_some() {
+            set.store(true, Ordering::SeqCst);
+            eprintln!("bench: interrupted: stopping after the scenario under way (Ctrl-C again quits now)");
+            if signals.recv().await.is_some() {
+                std::process::exit(130);
+            }
+        }
+    });
+    Ok(flag)
+}
+
 /// A benchmark stopped by an error (a language model server gone, say) keeps what it had done:
 /// the summary of the scenarios finished so far is printed and, with `--out`, written with the
 /// reason it stopped, and the error says where they are.
@@ -1142,12 +1172,16 @@ fn keep_partial(mut results: Results, out: Option<&Path>, e: anyhow::Error) -> a
     }
     print!("{}", table(&results));
     let Some(out) = out else {
-        return anyhow::anyhow!("{e:#}; the {done} scenarios finished before it are in the table above");
+        return anyhow::anyhow!("{e:#}; what finished before it ({}) is in the table above", count(done, "scenario"));
     };
     results.stopped = Some(format!("{e:#}"));
     match serde_json::to_value(&results).map_err(anyhow::Error::from).and_then(|v| write_json(out, &v)) {
-        Ok(()) => anyhow::anyhow!("{e:#}; the {done} scenarios finished before it are in {}", out.display()),
-        Err(write) => anyhow::anyhow!("{e:#}; writing the {done} scenarios finished before it failed: {write:#}"),
+        Ok(()) => {
+            anyhow::anyhow!("{e:#}; what finished before it ({}) is in {}", count(done, "scenario"), out.display())
+        }
+        Err(write) => {
+            anyhow::anyhow!("{e:#}; writing what finished before it ({}) failed: {write:#}", count(done, "scenario"))
+        }
     }
 }
 

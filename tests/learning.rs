@@ -126,3 +126,52 @@ fn bench_writes_results_in_the_promised_shape() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn ctrl_c_stops_a_benchmark_between_scenarios_and_keeps_the_finished_ones() {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+    let dir = crate::common::temp::temp_dir("bench-interrupt");
+    let dataset = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/households-seed1.json");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["bench", "--out", "results.json", "--dataset"])
+        .arg(&dataset)
+        .current_dir(&dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The first line comes once the watcher is in place.
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    stderr.read_line(&mut line).unwrap();
+    assert!(line.starts_with("bench: 4 methods on 100 scenarios (Ctrl-C stops"), "{line}");
+    let sent = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(sent.success());
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(!out.status.success(), "the run says it did not finish: {rest}");
+    assert!(rest.contains("error: interrupted (Ctrl-C) before case "), "{rest}");
+    // Unless the signal came before the first scenario ended, what was done is on disk.
+    let finished = rest
+        .split("what finished before it (")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .map(|n| n.parse::<usize>().unwrap());
+    match finished {
+        None => assert!(rest.contains("before case 0 scenario 0: apricot"), "{rest}"),
+        Some(n) => {
+            let scenarios = if n == 1 { "scenario" } else { "scenarios" };
+            assert!(rest.contains(&format!("what finished before it ({n} {scenarios}) is in results.json")), "{rest}");
+            let text = std::fs::read_to_string(dir.join("results.json")).unwrap();
+            let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+            let kept: usize =
+                v["methods"].as_object().unwrap().values().map(|m| m["cases"].as_array().unwrap().len()).sum();
+            assert_eq!(kept, n);
+            assert!(n < 400, "the run stopped early");
+            assert!(v["stopped"].as_str().unwrap().starts_with("interrupted (Ctrl-C)"), "{v}");
+            assert!(String::from_utf8_lossy(&out.stdout).contains(" all "), "the finished part's table");
+        }
+    }
+}

@@ -96,7 +96,7 @@ fn a_benchmark_whose_user_is_gone_keeps_the_scenarios_it_finished() {
     assert!(stdout.contains("non-interactive") && stdout.contains("all"), "the finished part's table: {stdout}");
     assert!(
         stderr.contains(
-            "case 0 scenario 0: apricot: the simulated user stopped answering before question 1; the 3 scenarios finished before it are in results.json"
+            "case 0 scenario 0: apricot: the simulated user stopped answering before question 1; what finished before it (3 scenarios) is in results.json"
         ),
         "{stderr}"
     );
