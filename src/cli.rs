@@ -1142,7 +1142,9 @@ async fn bench(args: BenchArgs) -> Result<()> {
 }
 
 /// The first Ctrl-C sets the flag (the benchmark stops between scenarios and keeps what it has
-/// done); a second one quits at once, as Ctrl-C would without the watcher.
+/// done); a second one quits at once, as Ctrl-C would without the watcher. The handler is in
+/// place when this returns, so a Ctrl-C after the run's first line is never the default one.
+#[cfg(unix)]
 fn watch_interrupt() -> Result<std::sync::Arc<std::sync::atomic::AtomicBool>> {
     use std::sync::atomic::{AtomicBool, Ordering};
     let flag = std::sync::Arc::new(AtomicBool::new(false));
@@ -1159,6 +1161,12 @@ fn watch_interrupt() -> Result<std::sync::Arc<std::sync::atomic::AtomicBool>> {
         }
     });
     Ok(flag)
+}
+
+/// Elsewhere Ctrl-C keeps its default meaning.
+#[cfg(not(unix))]
+fn watch_interrupt() -> Result<std::sync::Arc<std::sync::atomic::AtomicBool>> {
+    Ok(Default::default())
 }
 
 /// A benchmark stopped by an error (a language model server gone, say) keeps what it had done:
