@@ -1076,6 +1076,7 @@ async fn bench(args: BenchArgs) -> Result<()> {
                     if interrupted.load(std::sync::atomic::Ordering::SeqCst) {
                         bail!("interrupted (Ctrl-C) before case {} scenario {si}: {}", case.id, method.name());
                     }
+                    let at = || format!("{}: case {} scenario {si}: {}", dataset.display(), case.id, method.name());
                     let seed = Rng::new(args.seed).fork(ci as u64 * 1000 + si as u64).next_u64();
                     let truth = case
                         .ground_truth()
@@ -1092,17 +1093,13 @@ async fn bench(args: BenchArgs) -> Result<()> {
                     let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &case.scenarios[si] };
                     let (solved, usage) = solve_on(&backend, method, args.engine.learner()?, ctx, user.as_mut(), seed)
                         .await
-                        .with_context(|| {
-                            format!("{}: case {} scenario {si}: {}", dataset.display(), case.id, method.name())
-                        })?;
+                        .with_context(at)?;
                     // Only a simulated user on a language model can go (its server failed, as said
                     // above): a case it left half asked cannot be judged, so the run stops there.
                     if solved.user_gone {
                         bail!(
-                            "{}: case {} scenario {si}: {}: the simulated user stopped answering before question {}",
-                            dataset.display(),
-                            case.id,
-                            method.name(),
+                            "{}: the simulated user stopped answering before question {}",
+                            at(),
                             solved.queries.len() + 1
                         );
                     }
@@ -1179,17 +1176,14 @@ fn keep_partial(mut results: Results, out: Option<&Path>, e: anyhow::Error) -> a
         return e;
     }
     print!("{}", table(&results));
+    let finished = count(done, "scenario");
     let Some(out) = out else {
-        return anyhow::anyhow!("{e:#}; what finished before it ({}) is in the table above", count(done, "scenario"));
+        return anyhow::anyhow!("{e:#}; what finished before it ({finished}) is in the table above");
     };
     results.stopped = Some(format!("{e:#}"));
     match serde_json::to_value(&results).map_err(anyhow::Error::from).and_then(|v| write_json(out, &v)) {
-        Ok(()) => {
-            anyhow::anyhow!("{e:#}; what finished before it ({}) is in {}", count(done, "scenario"), out.display())
-        }
-        Err(write) => {
-            anyhow::anyhow!("{e:#}; writing what finished before it ({}) failed: {write:#}", count(done, "scenario"))
-        }
+        Ok(()) => anyhow::anyhow!("{e:#}; what finished before it ({finished}) is in {}", out.display()),
+        Err(write) => anyhow::anyhow!("{e:#}; writing what finished before it ({finished}) failed: {write:#}"),
     }
 }
 
