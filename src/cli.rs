@@ -11,7 +11,7 @@ use crate::bench::Solved;
 use crate::bench::report::{CaseRecord, Results, table};
 use crate::bench::{Method, solve};
 use crate::dataset::{self, Case, Scenario};
-use crate::fridge::Catalog;
+use crate::fridge::Home;
 use crate::generator::Profile;
 use crate::learner::LearnerConfig;
 use crate::llm::LlmConfig;
@@ -23,7 +23,7 @@ use crate::rng::Rng;
 use crate::user::literal::LiteralUser;
 use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
 use crate::words::count;
-use crate::world::{Fridge2D, World, complete, grounding, picture, refine};
+use crate::world::{World, complete, grounding, picture, refine};
 
 pub(crate) mod values;
 
@@ -127,12 +127,12 @@ impl CatalogArgs {
     /// The run's catalog: the builtin one, or the builtin one with the file merged over it. It
     /// is kept for the rest of the run, as the builtin one is, so that the console's state and
     /// its background work can borrow it (one catalog a command, so leaking it costs nothing).
-    fn load(&self) -> Result<&'static Catalog> {
+    fn load(&self) -> Result<&'static Home> {
         match &self.catalog {
-            None => Ok(Catalog::builtin()),
+            None => Ok(Home::paper()),
             Some(path) => {
-                let catalog = Catalog::load(path).map_err(|e| anyhow::anyhow!("catalog {e}"))?;
-                Ok(Box::leak(Box::new(catalog)))
+                let home = Home::paper().with_catalog_file(path).map_err(|e| anyhow::anyhow!("catalog {e}"))?;
+                Ok(Box::leak(Box::new(home)))
             }
         }
     }
@@ -451,9 +451,9 @@ pub async fn run(cli: Cli) -> Result<()> {
         Command::Bench(BenchCmd { which: Some(BenchWhich::Console { frames, idle_seconds }), .. }) => {
             use crate::bench::console;
             // Fixed inputs (the bundled case, the builtin objects), so that runs compare.
-            let catalog = Catalog::builtin();
-            let (case, _) = case_and_scenario(catalog, None, 0)?;
-            let app = console::plan_shown(case, catalog).await.map_err(anyhow::Error::msg)?;
+            let home = Home::paper();
+            let (case, _) = case_and_scenario(home, None, 0)?;
+            let app = console::plan_shown(case, home).await.map_err(anyhow::Error::msg)?;
             for size in [(200, 60), (120, 40), (80, 24)] {
                 let t = console::render(&app, frames, size);
                 println!(
@@ -481,45 +481,45 @@ pub async fn run(cli: Cli) -> Result<()> {
             which: Some(BenchWhich::Llm { latency_ms, dataset: path, cases, candidates, in_flight }),
             ..
         }) => {
-            let catalog = Catalog::builtin();
+            let home = Home::paper();
             let mut all = match &path {
-                Some(p) => dataset::load(p, catalog)?,
-                None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, catalog)?,
+                Some(p) => dataset::load(p, home)?,
+                None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, home)?,
             };
             all.truncate(cases);
             let latency = std::time::Duration::from_millis(latency_ms as u64);
             let cache = std::env::temp_dir().join(format!("apricot-bench-llm-{}", std::process::id()));
-            let rows = crate::bench::llm::measure(catalog, &all, latency, candidates, in_flight, &cache).await;
+            let rows = crate::bench::llm::measure(home, &all, latency, candidates, in_flight, &cache).await;
             let _ = std::fs::remove_dir_all(&cache);
             print!("{}", crate::bench::llm::table(&rows?, latency));
             Ok(())
         }
         Command::Bench(BenchCmd { which: Some(BenchWhich::Scaling { instances, seed }), .. }) => {
             // Random instances of the builtin objects, so that runs compare.
-            let rows = crate::bench::scaling::measure(Catalog::builtin(), instances, seed);
+            let rows = crate::bench::scaling::measure(Home::paper(), instances, seed);
             print!("{}", crate::bench::scaling::table(&rows));
             Ok(())
         }
         Command::Bench(BenchCmd { args, .. }) => bench(args).await,
         Command::BenchSpeed { dataset: path, repeats, objects } => {
-            let catalog = objects.load()?;
-            let cases = dataset::load(&path, catalog)?;
-            print!("{}", crate::bench::speed::measure(catalog, &cases, repeats).await?.table());
+            let home = objects.load()?;
+            let cases = dataset::load(&path, home)?;
+            print!("{}", crate::bench::speed::measure(home, &cases, repeats).await?.table());
             Ok(())
         }
         Command::Dataset { command: DatasetCommand::Generate { seed, out, planner: true, per_level, objects, .. } } => {
             check_writable(&out)?;
-            let catalog = objects.load()?;
-            let cases = crate::generator::planner::generate(seed, per_level, catalog)?;
-            write_json(&out, &crate::generator::planner::to_json(&cases, catalog))?;
+            let home = objects.load()?;
+            let cases = crate::generator::planner::generate(seed, per_level, home)?;
+            write_json(&out, &crate::generator::planner::to_json(&cases, home))?;
             println!("wrote {} ({per_level} per level) to {}", count(cases.len(), "planner case"), out.display());
             Ok(())
         }
         Command::Dataset { command: DatasetCommand::Generate { seed, per_group, out, profile, objects, .. } } => {
             check_writable(&out)?;
-            let catalog = objects.load()?;
-            let cases = crate::generator::generate(profile, seed, per_group, catalog)?;
-            write_json(&out, &dataset::format::to_json(&cases, catalog))?;
+            let home = objects.load()?;
+            let cases = crate::generator::generate(profile, seed, per_group, home)?;
+            write_json(&out, &dataset::format::to_json(&cases, home))?;
             println!("wrote {} to {}", count(cases.len(), &format!("{} case", profile.name())), out.display());
             Ok(())
         }
@@ -540,16 +540,16 @@ fn parse_method(name: &str) -> Result<Method> {
     })
 }
 
-fn make_user(spec: &str, case: &Case, catalog: &Catalog, seed: u64, engine: &EngineArgs) -> Result<Box<dyn User>> {
-    let truth = || case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id));
+fn make_user(spec: &str, case: &Case, home: &Home, seed: u64, engine: &EngineArgs) -> Result<Box<dyn User>> {
+    let truth = || case.ground_truth(home).with_context(|| format!("case {}: gt_preference", case.id));
     Ok(match spec {
-        "llm" => Box::new(crate::user::llm::LlmUser::new(engine.llm_client("--user llm")?, &truth()?)),
+        "llm" => Box::new(crate::user::llm::LlmUser::new(engine.llm_client("--user llm")?, home, &truth()?)),
         "interactive" => Box::new(TerminalUser::new(std::io::stdin().lock(), std::io::stdout())),
-        "oracle" => Box::new(SimulatedUser::oracle(truth()?, catalog)),
+        "oracle" => Box::new(SimulatedUser::oracle(truth()?, home)),
         "coin" => Box::new(CoinFlipUser(Rng::new(seed))),
-        "literal" => Box::new(LiteralUser::new(truth()?, catalog)),
+        "literal" => Box::new(LiteralUser::new(truth()?, home)),
         s => match s.strip_prefix("noisy:").map(|p| values::NOISE.parse(p)) {
-            Some(Ok(p)) => Box::new(SimulatedUser::noisy(truth()?, catalog, p, seed)),
+            Some(Ok(p)) => Box::new(SimulatedUser::noisy(truth()?, home, p, seed)),
             _ => bail!(
                 "--user: expected interactive, oracle, literal, llm, coin or noisy:P with P {}, got '{spec}'",
                 values::NOISE.describe()
@@ -649,29 +649,29 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
     let theme = crate::tui::theme::Theme::choose(args.theme.as_deref().unwrap_or(&config.theme), no_color)
         .map_err(anyhow::Error::msg)?;
     let plain = args.plain || !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal();
-    let catalog = args.engine.objects.load()?;
+    let home = args.engine.objects.load()?;
     // A file of several cases without an id: let the operator choose one, or make a new one.
     use crate::tui::picker::Pick;
     let spec = match &args.new {
         Some(file) => {
-            let Some(spec) = new_case(file, catalog, &theme, plain).await? else { return Ok(()) };
+            let Some(spec) = new_case(file, home, &theme, plain).await? else { return Ok(()) };
             Some(spec)
         }
         None => spec,
     };
     let spec = match spec {
         Some(s) if dataset::format::split_case_spec(&s).1.is_none() => {
-            let cases = dataset::load(std::path::Path::new(&s), catalog)?;
+            let cases = dataset::load(std::path::Path::new(&s), home)?;
             let chosen = match cases.len() {
                 1 => Some(Pick::Case(0)),
-                _ if plain => crate::tui::picker::choose_plain(&s, &cases, catalog)?.map(Pick::Case),
-                _ => crate::tui::picker::choose(&s, &cases, catalog, &theme).await?,
+                _ if plain => crate::tui::picker::choose_plain(&s, &cases, home)?.map(Pick::Case),
+                _ => crate::tui::picker::choose(&s, &cases, home, &theme).await?,
             };
             match chosen {
                 None => return Ok(()),
                 Some(Pick::Case(i)) => Some(format!("{s}:{}", cases[i].id)),
                 Some(Pick::New) => {
-                    let Some(spec) = new_case(std::path::Path::new(&s), catalog, &theme, plain).await? else {
+                    let Some(spec) = new_case(std::path::Path::new(&s), home, &theme, plain).await? else {
                         return Ok(());
                     };
                     Some(spec)
@@ -680,17 +680,17 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         }
         other => other,
     };
-    let series = console_series(catalog, spec.as_deref(), bundled_id.as_deref())
+    let series = console_series(home, spec.as_deref(), bundled_id.as_deref())
         .map_err(|e| if args.resume { e.context(format!("journal {}", journal.display())) } else { e })?;
     scenario_of(&series.cases[series.index], scenario, spec.as_deref())?;
     // What the robot finished before the resume: the plan is for the rest.
     let placed = match &done {
-        Some(j) => j.placements(&journal, catalog).map_err(anyhow::Error::msg)?,
+        Some(j) => j.placements(&journal, home).map_err(anyhow::Error::msg)?,
         None => Vec::new(),
     };
     crate::tui::run(crate::tui::Options {
         series,
-        catalog,
+        home,
         scenario,
         reasoner: Method::Apricot.chosen(&args.engine.backend()?)?,
         learner: args.engine.learner()?,
@@ -711,12 +711,12 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
 /// refused first, naming it, so that no editing is lost.
 async fn new_case(
     file: &std::path::Path,
-    catalog: &'static Catalog,
+    home: &'static Home,
     theme: &crate::tui::theme::Theme,
     plain: bool,
 ) -> Result<Option<String>> {
     check_writable(file)?;
-    let editor = crate::tui::editor::open(catalog, file).map_err(anyhow::Error::msg)?;
+    let editor = crate::tui::editor::open(home, file).map_err(anyhow::Error::msg)?;
     if plain {
         bail!(
             "{}: the case editor needs a terminal (it draws full screen); run it in one, without --plain",
@@ -743,10 +743,10 @@ fn start_log(path: &std::path::Path, level: tracing::Level) -> Result<tracing_ap
 
 /// The case a `--case` flag names (the bundled dataset's first case without one), its objects
 /// named in `catalog`, and its scenario `index`.
-pub(crate) fn case_and_scenario(catalog: &Catalog, spec: Option<&str>, index: usize) -> Result<(Case, Scenario)> {
+pub(crate) fn case_and_scenario(home: &Home, spec: Option<&str>, index: usize) -> Result<(Case, Scenario)> {
     let case = match spec {
-        Some(spec) => dataset::load_case(spec, catalog)?,
-        None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, catalog)?
+        Some(spec) => dataset::load_case(spec, home)?,
+        None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, home)?
             .into_iter()
             .next()
             .context("the bundled dataset is empty")?,
@@ -770,10 +770,10 @@ fn scenario_of(case: &Case, index: usize, spec: Option<&str>) -> Result<Scenario
 
 /// The console's series: every case of the file `spec` names (or of the bundled set, at the
 /// case `bundled` names by id, else its first), at the case `spec` or `bundled` names.
-fn console_series(catalog: &Catalog, spec: Option<&str>, bundled: Option<&str>) -> Result<crate::tui::series::Series> {
+fn console_series(home: &Home, spec: Option<&str>, bundled: Option<&str>) -> Result<crate::tui::series::Series> {
     use crate::tui::series::{Series, Source};
     let Some(spec) = spec else {
-        let cases = dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, catalog)?;
+        let cases = dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, home)?;
         let index = match bundled {
             None => 0,
             Some(id) => cases.iter().position(|c| c.id == id).with_context(|| {
@@ -784,24 +784,24 @@ fn console_series(catalog: &Catalog, spec: Option<&str>, bundled: Option<&str>) 
         };
         return Ok(Series::new(Source::Bundled, cases, index));
     };
-    let picked = dataset::format::load_case_in(spec, catalog)?;
+    let picked = dataset::format::load_case_in(spec, home)?;
     Ok(Series::new(Source::File(picked.file.to_string()), picked.cases, picked.index))
 }
 
 async fn learn(args: LearnArgs) -> Result<()> {
-    let catalog = args.engine.objects.load()?;
-    let (case, scenario) = case_and_scenario(catalog, args.case.as_deref(), args.scenario)?;
+    let home = args.engine.objects.load()?;
+    let (case, scenario) = case_and_scenario(home, args.case.as_deref(), args.scenario)?;
     let scenario = &scenario;
     let method = parse_method(&args.method)?;
-    let mut user = make_user(&args.user, &case, catalog, args.seed, &args.engine)?;
+    let mut user = make_user(&args.user, &case, home, args.seed, &args.engine)?;
     println!(
         "case {} ({}), scenario {}: put away {}",
         case.id,
         case.group_name(),
         args.scenario,
-        scenario.objects_to_put_away.iter().map(|&o| catalog.name(o)).collect::<Vec<_>>().join(", ")
+        scenario.objects_to_put_away.iter().map(|&o| home.name(o)).collect::<Vec<_>>().join(", ")
     );
-    let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
+    let ctx = Context { home, demonstrations: &case.demonstrations, scenario };
     let (solved, usage) =
         solve_on(&args.engine.backend()?, method, args.engine.learner()?, ctx, user.as_mut(), args.seed).await?;
     for (i, step) in solved.queries.iter().enumerate() {
@@ -830,14 +830,14 @@ async fn learn(args: LearnArgs) -> Result<()> {
     if let Some(stop) = solved.stop {
         println!("stopped: {stop}");
     }
-    println!("preference: {}", solved.preference);
+    println!("preference: {}", solved.preference.shown(home));
     println!("plan:");
     for a in &solved.plan.actions {
-        println!("  pickandplace({}, {})", catalog.name(a.object), a.region);
+        println!("  pickandplace({}, {})", home.name(a.object), home.region_name(a.region));
     }
     println!("reasoning: {}", usage.summary());
     if args.user != "interactive" {
-        let record = CaseRecord::new(catalog, &case, args.scenario, &solved)?;
+        let record = CaseRecord::new(home, &case, args.scenario, &solved)?;
         println!(
             "judged against the ground truth: R = {:.3} ({})",
             record.reward,
@@ -851,28 +851,28 @@ async fn plan(args: PlanArgs) -> Result<()> {
     if let Some(png) = &args.png {
         check_writable(png)?;
     }
-    let catalog = args.engine.objects.load()?;
-    let (case, scenario) = case_and_scenario(catalog, args.case.as_deref(), args.scenario)?;
+    let home = args.engine.objects.load()?;
+    let (case, scenario) = case_and_scenario(home, args.case.as_deref(), args.scenario)?;
     let reasoner = Method::Apricot.chosen(&args.engine.backend()?)?;
-    let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &scenario };
+    let ctx = Context { home, demonstrations: &case.demonstrations, scenario: &scenario };
     let choice = match args.preference.as_str() {
         "auto" if case.gt_preference.is_none() => "map",
         "auto" => "gt",
         other => other,
     };
     let preference = match choice {
-        "gt" => case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id))?.into(),
+        "gt" => case.ground_truth(home).with_context(|| format!("case {}: gt_preference", case.id))?.into(),
         "map" => {
             crate::learner::Session::prepare(&reasoner, ctx, args.engine.learner()?).await?.map_outcome().preference
         }
         "learned" => {
-            let truth = case.ground_truth().with_context(|| format!("case {}: gt_preference", case.id))?;
-            let mut user = SimulatedUser::oracle(truth, catalog);
+            let truth = case.ground_truth(home).with_context(|| format!("case {}: gt_preference", case.id))?;
+            let mut user = SimulatedUser::oracle(truth, home);
             solve(Method::Apricot, &reasoner, args.engine.learner()?, ctx, &mut user, 0).await?.preference
         }
         other => bail!("--preference: expected auto, gt, learned or map, got '{other}'"),
     };
-    let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
+    let world = World::from_state(home, &scenario.initial)
         .with_context(|| format!("case {}: scenario {}", case.id, args.scenario))?;
     println!(
         "case {} ({}), scenario {}, {} already in the fridge",
@@ -883,11 +883,11 @@ async fn plan(args: PlanArgs) -> Result<()> {
     );
     let grounded = if args.complete {
         let Some(rules) = preference.rules() else {
+            let preference = preference.shown(home);
             bail!("--complete searches over the rule language; the {choice} preference is free text: {preference}")
         };
         let hint = reasoner.plan(ctx, rules, None).await?;
-        let r =
-            complete::plan(&world, catalog, rules, &scenario.objects_to_put_away, Some(&hint), complete::NODE_BUDGET);
+        let r = complete::plan(&world, home, rules, &scenario.objects_to_put_away, Some(&hint), complete::NODE_BUDGET);
         match r.verdict {
             complete::Verdict::Optimal => {
                 println!("complete planner: best possible plan ({})", count(r.nodes, "search node"))
@@ -907,13 +907,13 @@ async fn plan(args: PlanArgs) -> Result<()> {
         );
         refined.grounded
     };
-    println!("preference ({}): {preference}", args.preference);
+    println!("preference ({}): {}", args.preference, preference.shown(home));
     println!("placements (x = left edge, y = shelf floor):");
     for p in &grounded.placements {
         println!(
             "  {:<16} {:<26} x = {:.3}  y = {:.2}  ({} × {})",
-            catalog.name(p.object),
-            p.location.name(),
+            home.name(p.object),
+            home.place_name(p.location),
             p.rect.x,
             p.rect.y,
             p.rect.w,
@@ -923,11 +923,11 @@ async fn plan(args: PlanArgs) -> Result<()> {
     if grounded.unplaced.is_empty() {
         println!("every object fits");
     } else {
-        let names: Vec<&str> = grounded.unplaced.iter().map(|&o| catalog.name(o)).collect();
+        let names: Vec<&str> = grounded.unplaced.iter().map(|&o| home.name(o)).collect();
         println!("did not fit: {}", names.join(", "));
     }
     if let Some(path) = &args.png {
-        picture::save_png(path, &picture::render(catalog, &world, &grounded.placements, &grounded.unplaced))
+        picture::save_png(path, &picture::render(home, &world, &grounded.placements, &grounded.unplaced))
             .map_err(anyhow::Error::msg)?;
         println!("wrote {}", path.display());
     }
@@ -936,13 +936,13 @@ async fn plan(args: PlanArgs) -> Result<()> {
 
 fn scan(args: &ScanArgs) -> Result<()> {
     use crate::world::fridge3d::{Depths, Fridge3D, PointCloud};
-    let catalog = args.objects.load()?;
+    let home = args.objects.load()?;
     let fridge = match &args.fridge {
         Some(path) => Fridge3D::load(path)?,
         None => Fridge3D::builtin()?,
     };
-    let object = catalog.id(&args.object).with_context(|| format!("--object: {}", catalog.unknown(&args.object)))?;
-    let shape = fridge.object_box(catalog, &Depths::builtin()?, object)?;
+    let object = home.id(&args.object).with_context(|| format!("--object: {}", home.unknown(&args.object)))?;
+    let shape = fridge.object_box(home, &Depths::builtin()?, object)?;
     let (cloud, cloud_name) = match &args.cloud {
         Some(path) => (PointCloud::load_ply(path)?, path.display().to_string()),
         None => (PointCloud::sample()?, crate::world::fridge3d::SAMPLE_NAME.to_string()),
@@ -967,20 +967,21 @@ fn scan(args: &ScanArgs) -> Result<()> {
         size.y,
         size.z
     );
-    for l in crate::fridge::Location::ALL {
-        let grid = fridge.grid(l, &shape, args.nx, args.nz).len();
-        let free = fridge.free_placements(&cloud, l, &shape, args.nx, args.nz, args.margin);
+    for l in home.places() {
+        let region = fridge.region(&home.layout, l);
+        let grid = fridge.grid(region, &shape, args.nx, args.nz).len();
+        let free = fridge.free_placements(&cloud, region, &shape, args.nx, args.nz, args.margin);
         match free.first() {
             Some(f) => println!(
                 "  {:<26} {:>3} of {:>3} free, e.g. foot at x = {:.3}, y = {:.3}, z = {:.3}",
-                l.name(),
+                home.place_name(l),
                 free.len(),
                 grid,
                 f.x,
                 f.y,
                 f.z
             ),
-            None => println!("  {:<26} {:>3} of {:>3} free", l.name(), 0, grid),
+            None => println!("  {:<26} {:>3} of {:>3} free", home.place_name(l), 0, grid),
         }
     }
     Ok(())
@@ -991,8 +992,8 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
     if let Some(out) = &args.out {
         check_writable(out)?;
     }
-    let catalog = args.engine.objects.load()?;
-    let cases = dataset::load(&args.dataset, catalog)?;
+    let home = args.engine.objects.load()?;
+    let cases = dataset::load(&args.dataset, home)?;
     let text =
         std::fs::read_to_string(&args.dataset).with_context(|| format!("{}: cannot read", args.dataset.display()))?;
     let levels = crate::generator::planner::levels(&serde_json::from_str(&text)?);
@@ -1000,7 +1001,7 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
     let mut preferences = Vec::with_capacity(cases.len());
     for case in &cases {
         let truth = case
-            .ground_truth()
+            .ground_truth(home)
             .with_context(|| format!("{}: case {}: gt_preference", args.dataset.display(), case.id))?;
         preferences.push(match args.preference.as_str() {
             "gt" => truth,
@@ -1008,14 +1009,15 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
                 let Some(scenario) = case.scenarios.first() else {
                     bail!("{}: case {} has no scenario", args.dataset.display(), case.id)
                 };
-                let mut user = SimulatedUser::oracle(truth, catalog);
-                let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
+                let mut user = SimulatedUser::oracle(truth, home);
+                let ctx = Context { home, demonstrations: &case.demonstrations, scenario };
                 match solve(Method::Apricot, &reasoner, args.engine.learner()?, ctx, &mut user, 0).await?.preference {
                     crate::reasoner::Candidate::Rules(p) => p,
                     text => bail!(
-                        "{}: case {}: the planners work in the rule language; the learned preference is free text: {text}",
+                        "{}: case {}: the planners work in the rule language; the learned preference is free text: {}",
                         args.dataset.display(),
-                        case.id
+                        case.id,
+                        text.shown(home)
                     ),
                 }
             }
@@ -1023,7 +1025,7 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
         });
     }
     let started = std::time::Instant::now();
-    let results = planner::bench(&cases, &levels, &PlannerMethod::ALL, &reasoner, catalog, &preferences)
+    let results = planner::bench(&cases, &levels, &PlannerMethod::ALL, &reasoner, home, &preferences)
         .await
         .map_err(|(at, e)| anyhow::anyhow!("{}: {at}: {e}", args.dataset.display()))?;
     print!("{}", planner::table(&results));
@@ -1040,8 +1042,8 @@ async fn bench(args: BenchArgs) -> Result<()> {
     if let Some(out) = &args.out {
         check_writable(out)?;
     }
-    let catalog = args.engine.objects.load()?;
-    let mut cases = dataset::load(&dataset, catalog)?;
+    let home = args.engine.objects.load()?;
+    let mut cases = dataset::load(&dataset, home)?;
     cases.truncate(args.cases.unwrap_or(usize::MAX));
     let llm_user = if args.llm_user { Some(args.engine.llm_client("--llm-user")?) } else { None };
     let methods: Vec<Method> = if args.methods.is_empty() && args.engine.reasoner == "llm" {
@@ -1079,18 +1081,18 @@ async fn bench(args: BenchArgs) -> Result<()> {
                     let at = || format!("{}: case {} scenario {si}: {}", dataset.display(), case.id, method.name());
                     let seed = Rng::new(args.seed).fork(ci as u64 * 1000 + si as u64).next_u64();
                     let truth = case
-                        .ground_truth()
+                        .ground_truth(home)
                         .with_context(|| format!("{}: case {}: gt_preference", dataset.display(), case.id))?;
                     let mut user: Box<dyn User> = if args.coin {
                         Box::new(CoinFlipUser(Rng::new(seed)))
                     } else if args.literal {
-                        Box::new(LiteralUser::new(truth, catalog))
+                        Box::new(LiteralUser::new(truth, home))
                     } else if let Some(client) = &llm_user {
-                        Box::new(crate::user::llm::LlmUser::new(client.clone(), &truth))
+                        Box::new(crate::user::llm::LlmUser::new(client.clone(), home, &truth))
                     } else {
-                        Box::new(SimulatedUser::noisy(truth, catalog, args.noise, seed))
+                        Box::new(SimulatedUser::noisy(truth, home, args.noise, seed))
                     };
-                    let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario: &case.scenarios[si] };
+                    let ctx = Context { home, demonstrations: &case.demonstrations, scenario: &case.scenarios[si] };
                     let (solved, usage) = solve_on(&backend, method, args.engine.learner()?, ctx, user.as_mut(), seed)
                         .await
                         .with_context(at)?;
@@ -1104,7 +1106,7 @@ async fn bench(args: BenchArgs) -> Result<()> {
                         );
                     }
                     record.usage += usage;
-                    record.cases.push(CaseRecord::new(catalog, case, si, &solved)?);
+                    record.cases.push(CaseRecord::new(home, case, si, &solved)?);
                 }
             }
         }
@@ -1268,22 +1270,22 @@ mod tests {
     /// and a bundled case this build does not have is refused with what to do instead.
     #[test]
     fn the_console_series_starts_at_the_named_case() {
-        let catalog = Catalog::builtin();
-        let bundled = console_series(catalog, None, None).unwrap();
+        let home = Home::paper();
+        let bundled = console_series(home, None, None).unwrap();
         assert_eq!(bundled.index, 0);
         let id = bundled.cases[3].id.clone();
-        assert_eq!(console_series(catalog, None, Some(&id)).unwrap().index, 3);
-        let err = console_series(catalog, None, Some("no-such-case")).unwrap_err().to_string();
+        assert_eq!(console_series(home, None, Some(&id)).unwrap().index, 3);
+        let err = console_series(home, None, Some("no-such-case")).unwrap_err().to_string();
         assert!(err.contains("no-such-case") && err.contains("without --resume"), "{err}");
 
         let file = std::env::temp_dir().join(format!("apricot-series-{}.json", std::process::id()));
         std::fs::write(&file, BUNDLED_TEXT).unwrap();
         let path = file.to_str().unwrap();
-        let series = console_series(catalog, Some(&format!("{path}:{id}")), None).unwrap();
+        let series = console_series(home, Some(&format!("{path}:{id}")), None).unwrap();
         assert_eq!((series.index, series.cases.len()), (3, bundled.cases.len()));
         assert!(matches!(&series.source, crate::tui::series::Source::File(f) if f == path));
-        assert_eq!(console_series(catalog, Some(path), None).unwrap().index, 0);
-        let err = console_series(catalog, Some(&format!("{path}:no-such-case")), None).unwrap_err().to_string();
+        assert_eq!(console_series(home, Some(path), None).unwrap().index, 0);
+        let err = console_series(home, Some(&format!("{path}:no-such-case")), None).unwrap_err().to_string();
         assert!(err.contains("no case with id 'no-such-case'"), "{err}");
         std::fs::remove_file(&file).unwrap();
     }

@@ -1,6 +1,6 @@
 //! Semantic plans: ordered `pickandplace(object, location)` actions, before any geometry.
 
-use crate::fridge::{Location, ObjectId, Region};
+use crate::fridge::{Home, Location, ObjectId, Region};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Action {
@@ -9,11 +9,11 @@ pub struct Action {
 }
 
 impl Action {
-    /// The half-shelf the object ends up on. A placement at a general location lands on its
-    /// first half-shelf in canonical order (top before bottom, left before right); our own
-    /// planners always name a half-shelf, so this only matters for plans read from outside.
-    pub fn landing(&self) -> Location {
-        self.region.members().iter().next().expect("every region has a half-shelf")
+    /// The place the object ends up on. A placement at a general location lands on its first
+    /// place in canonical order (the layout's order); our own planners always name a place, so
+    /// this only matters for plans read from outside.
+    pub fn landing(&self, home: &Home) -> Location {
+        home.members(self.region).first().expect("every region has a place (the layout checks)")
     }
 }
 

@@ -3,10 +3,8 @@
 //! and what the truthful answer is under a rule. The learner's answer model and the simulated
 //! user both read meaning from here; only the text passes between them.
 
-use std::fmt;
-
-use crate::fridge::location::normalize;
-use crate::fridge::{Catalog, Category, GeneralLocation, Location, Region, Subcategory};
+use crate::fridge::layout::normalize;
+use crate::fridge::{Category, GeneralLocation, Home, Location, Region, Subcategory};
 use crate::preference::{Preference, Rule};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -104,12 +102,13 @@ impl Query {
     /// The answer of a person who holds `rule` for the question's category, as they would give
     /// it reading the question's words (`tests/question_meaning.rs` checks this against the
     /// rule's behaviour in sample fridges). Rules that behave alike get the same answers.
-    pub fn truth(&self, catalog: &Catalog, rule: &Rule) -> bool {
+    pub fn truth(&self, home: &Home, rule: &Rule) -> bool {
         let own = self.category();
         // Two attributes that split the category: what is not one is the other.
-        let complement = |a: Subcategory| crate::preference::rule::complement(catalog, own, a);
-        match (*self, rule.canonical(catalog, own)) {
-            (Query::Within { region, .. }, r) => r.reachable(None).is_subset(region.members()),
+        let complement = |a: Subcategory| crate::preference::rule::complement(home, own, a);
+        let within = |g: GeneralLocation| home.layout.group(g).members;
+        match (*self, rule.canonical(home, own)) {
+            (Query::Within { region, .. }, r) => r.reachable(home, None).is_subset(home.members(region)),
             (Query::AnySpot { general, .. }, Rule::General(g)) => g == general,
             (Query::Apart { attribute }, Rule::Except { attribute: a, .. }) => {
                 a == attribute || complement(attribute) == Some(a)
@@ -135,38 +134,40 @@ impl Query {
                 first == location && limit <= count && otherwise == other
             }
             (Query::FullWithin { location, count, general, .. }, Rule::IfSpace { limit, first, otherwise }) => {
-                first == location && limit <= count && general.members().contains(otherwise)
+                first == location && limit <= count && within(general).contains(otherwise)
             }
             (Query::OverflowTo { location, other, .. }, Rule::IfSpace { first, otherwise, .. }) => {
                 first == location && otherwise == other
             }
             (Query::OverflowWithin { location, general, .. }, Rule::IfSpace { first, otherwise, .. }) => {
-                first == location && general.members().contains(otherwise)
+                first == location && within(general).contains(otherwise)
             }
             _ => false,
         }
     }
 
     /// The truthful answer under a preference; `None` if it has no rule for the category.
-    pub fn truth_for(&self, catalog: &Catalog, pref: &Preference) -> Option<bool> {
-        pref.rule(self.category()).map(|r| self.truth(catalog, &r))
+    pub fn truth_for(&self, home: &Home, pref: &Preference) -> Option<bool> {
+        pref.rule(self.category()).map(|r| self.truth(home, &r))
     }
 
-    /// Every question the language can ask about a category.
-    pub fn all_for(c: Category) -> Vec<Query> {
-        let mut qs: Vec<Query> = Region::all().map(|region| Query::Within { category: c, region }).collect();
-        qs.extend(GeneralLocation::ALL.into_iter().map(|general| Query::AnySpot { category: c, general }));
-        for &attribute in c.subcategories() {
+    /// Every question the language can ask about a category of `home`.
+    pub fn all_for(home: &Home, c: Category) -> Vec<Query> {
+        let places = || home.places();
+        let groups = || home.layout.groups();
+        let mut qs: Vec<Query> = home.layout.regions().map(|region| Query::Within { category: c, region }).collect();
+        qs.extend(groups().map(|general| Query::AnySpot { category: c, general }));
+        for attribute in home.taxonomy().subcategories(c) {
             qs.push(Query::Apart { attribute });
-            qs.extend(Location::ALL.into_iter().map(|location| Query::AttributeAt { attribute, location }));
-            qs.extend(Location::ALL.into_iter().map(|location| Query::OthersAt { attribute, location }));
+            qs.extend(places().map(|location| Query::AttributeAt { attribute, location }));
+            qs.extend(places().map(|location| Query::OthersAt { attribute, location }));
         }
         qs.push(Query::Together { category: c });
-        qs.extend(Category::ALL.into_iter().filter(|&d| d != c).map(|other| Query::NextTo { category: c, other }));
-        for location in Location::ALL {
+        qs.extend(home.categories().filter(|&d| d != c).map(|other| Query::NextTo { category: c, other }));
+        for location in places() {
             qs.push(Query::Overflow { category: c, location });
             qs.extend((1..=3).map(|count| Query::FullAt { category: c, location, count }));
-            qs.extend(Location::ALL.into_iter().filter(|&o| o != location).map(|other| Query::OverflowTo {
+            qs.extend(places().filter(|&o| o != location).map(|other| Query::OverflowTo {
                 category: c,
                 location,
                 other,
@@ -174,101 +175,102 @@ impl Query {
             // "Once it holds three or more" is "when it is full" for every limit the language
             // has (1–3): those are the questions just above and below.
             for count in 1..=2 {
-                qs.extend(Location::ALL.into_iter().filter(|&o| o != location).map(|other| Query::FullTo {
+                qs.extend(places().filter(|&o| o != location).map(|other| Query::FullTo {
                     category: c,
                     location,
                     count,
                     other,
                 }));
-                qs.extend(GeneralLocation::ALL.into_iter().map(|general| Query::FullWithin {
-                    category: c,
-                    location,
-                    count,
-                    general,
-                }));
+                qs.extend(groups().map(|general| Query::FullWithin { category: c, location, count, general }));
             }
-            qs.extend(GeneralLocation::ALL.into_iter().map(|general| Query::OverflowWithin {
-                category: c,
-                location,
-                general,
-            }));
+            qs.extend(groups().map(|general| Query::OverflowWithin { category: c, location, general }));
         }
         qs
     }
 
-    /// Reads a question written by `Display` (case, spacing and `the` do not matter).
-    pub fn parse(text: &str) -> Option<Query> {
+    /// Reads a question written by [`Query::text`] (case, spacing and `the` do not matter).
+    pub fn parse(home: &Home, text: &str) -> Option<Query> {
         let key = |t: &str| normalize(&t.replace([',', '?'], " "));
         let t = key(text);
-        Query::all_for_every_category().into_iter().find(|q| key(&q.to_string()) == t)
+        home.categories().flat_map(|c| Query::all_for(home, c)).find(|q| key(&q.text(home)) == t)
     }
 
-    fn all_for_every_category() -> Vec<Query> {
-        Category::ALL.into_iter().flat_map(Query::all_for).collect()
-    }
-}
-
-impl fmt::Display for Query {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+    /// The question in words, naming the home's places and categories.
+    pub fn text(&self, home: &Home) -> String {
+        let tax = home.taxonomy();
+        let cat = |c: Category| tax.name(c);
+        let at = |l: Location| home.place_name(l);
+        let group = |g: GeneralLocation| home.group_name(g);
+        let attr = |a: Subcategory| tax.attribute_name(a);
         match *self {
-            Query::Within { category, region } => {
-                write!(f, "Do all of your {category} always go on the {region}, whatever else is in the fridge?")
-            }
+            Query::Within { category, region } => format!(
+                "Do all of your {} always go on the {}, whatever else is in the fridge?",
+                cat(category),
+                home.region_name(region)
+            ),
             Query::AnySpot { category, general } => {
-                write!(f, "Is any spot on the {} fine for your {category}?", general.name())
+                format!("Is any spot on the {} fine for your {}?", group(general), cat(category))
             }
-            Query::Apart { attribute } => {
-                write!(f, "Do you keep {attribute} in a different place from your other {}?", attribute.category())
-            }
+            Query::Apart { attribute } => format!(
+                "Do you keep {} in a different place from your other {}?",
+                attr(attribute),
+                cat(attribute.category())
+            ),
             Query::AttributeAt { attribute, location } => {
-                write!(f, "{} your {attribute} always go on the {location}?", does(attribute))
+                let does = if tax.attribute(attribute).is_mass() { "Does" } else { "Do" };
+                format!("{does} your {} always go on the {}?", attr(attribute), at(location))
             }
-            Query::OthersAt { attribute, location } => {
-                write!(f, "Apart from {attribute}, do your {} always go on the {location}?", attribute.category())
-            }
-            Query::Together { category } => write!(
-                f,
-                "Do you put {category} next to the {category} already in the fridge, whichever shelf they are on?"
+            Query::OthersAt { attribute, location } => format!(
+                "Apart from {}, do your {} always go on the {}?",
+                attr(attribute),
+                cat(attribute.category()),
+                at(location)
             ),
+            Query::Together { category } => {
+                let c = cat(category);
+                format!("Do you put {c} next to the {c} already in the fridge, whichever shelf they are on?")
+            }
             Query::NextTo { category, other } => {
-                write!(f, "Do you put {category} next to the {other}, whichever shelf those are on?")
+                format!("Do you put {} next to the {}, whichever shelf those are on?", cat(category), cat(other))
             }
-            Query::Overflow { category, location } => {
-                write!(f, "Do your {category} normally go on the {location}, and move elsewhere only when it is full?")
-            }
-            Query::FullAt { category, location, count } => write!(
-                f,
-                "Do your {category} normally go on the {location}, but somewhere else once it holds {} or more objects?",
+            Query::Overflow { category, location } => format!(
+                "Do your {} normally go on the {}, and move elsewhere only when it is full?",
+                cat(category),
+                at(location)
+            ),
+            Query::FullAt { category, location, count } => format!(
+                "Do your {} normally go on the {}, but somewhere else once it holds {} or more objects?",
+                cat(category),
+                at(location),
                 count_word(count)
             ),
-            Query::FullTo { category, location, count, other } => write!(
-                f,
-                "Do your {category} normally go on the {location}, but on the {other} once it holds {} or more objects?",
+            Query::FullTo { category, location, count, other } => format!(
+                "Do your {} normally go on the {}, but on the {} once it holds {} or more objects?",
+                cat(category),
+                at(location),
+                at(other),
                 count_word(count)
             ),
-            Query::FullWithin { category, location, count, general } => write!(
-                f,
-                "Do your {category} normally go on the {location}, but somewhere on the {} once it holds {} or more objects?",
-                general.name(),
+            Query::FullWithin { category, location, count, general } => format!(
+                "Do your {} normally go on the {}, but somewhere on the {} once it holds {} or more objects?",
+                cat(category),
+                at(location),
+                group(general),
                 count_word(count)
             ),
-            Query::OverflowTo { category, location, other } => {
-                write!(f, "Do your {category} normally go on the {location}, and on the {other} when it is full?")
-            }
-            Query::OverflowWithin { category, location, general } => write!(
-                f,
-                "Do your {category} normally go on the {location}, and somewhere on the {} when it is full?",
-                general.name()
+            Query::OverflowTo { category, location, other } => format!(
+                "Do your {} normally go on the {}, and on the {} when it is full?",
+                cat(category),
+                at(location),
+                at(other)
+            ),
+            Query::OverflowWithin { category, location, general } => format!(
+                "Do your {} normally go on the {}, and somewhere on the {} when it is full?",
+                cat(category),
+                at(location),
+                group(general)
             ),
         }
-    }
-}
-
-/// "Does" for an attribute that names a mass (milk, cheese, juice), "Do" for a plural.
-fn does(attribute: Subcategory) -> &'static str {
-    match attribute {
-        Subcategory::Milk | Subcategory::Cheese | Subcategory::Juice => "Does",
-        _ => "Do",
     }
 }
 
@@ -285,29 +287,31 @@ fn count_word(n: u8) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fridge::testing::*;
     use crate::preference::all_rules;
 
     #[test]
     fn every_question_parses_back_from_its_text() {
-        for c in Category::ALL {
-            for q in Query::all_for(c) {
-                assert_eq!(Query::parse(&q.to_string()), Some(q), "{q}");
+        let home = Home::paper();
+        for c in home.categories() {
+            for q in Query::all_for(home, c) {
+                assert_eq!(Query::parse(home, &q.text(home)), Some(q), "{}", q.text(home));
             }
         }
-        assert_eq!(Query::parse("Do you like pizza?"), None);
+        assert_eq!(Query::parse(home, "Do you like pizza?"), None);
     }
 
     #[test]
     fn every_pair_of_behaviourally_different_rules_is_separated_by_some_question() {
-        let catalog = Catalog::builtin();
-        for c in Category::ALL {
-            let rules = all_rules(c);
-            let qs = Query::all_for(c);
+        let home = Home::paper();
+        for c in home.categories() {
+            let rules = all_rules(home, c);
+            let qs = Query::all_for(home, c);
             for (i, a) in rules.iter().enumerate() {
                 for b in &rules[i + 1..] {
-                    let same = a.canonical(catalog, c) == b.canonical(catalog, c);
-                    let separated = qs.iter().any(|q| q.truth(catalog, a) != q.truth(catalog, b));
-                    assert_eq!(separated, !same, "{c}: {a:?} vs {b:?}");
+                    let same = a.canonical(home, c) == b.canonical(home, c);
+                    let separated = qs.iter().any(|q| q.truth(home, a) != q.truth(home, b));
+                    assert_eq!(separated, !same, "{c:?}: {a:?} vs {b:?}");
                 }
             }
         }
@@ -316,9 +320,10 @@ mod tests {
     /// Agreement and plurals: "Does your milk", "Do your heavy fruits", counts in words.
     #[test]
     fn every_question_is_grammatical() {
-        for c in Category::ALL {
-            for q in Query::all_for(c) {
-                let text = q.to_string();
+        let home = Home::paper();
+        for c in home.categories() {
+            for q in Query::all_for(home, c) {
+                let text = q.text(home);
                 for mass in ["milk", "cheese", "juice"] {
                     assert!(!text.contains(&format!("Do your {mass} always")), "{text}");
                 }
@@ -332,33 +337,19 @@ mod tests {
 
     #[test]
     fn answers_follow_the_rule() {
-        let rule = Rule::Except {
-            usual: Location::TopLeft,
-            attribute: Subcategory::HeavyFruits,
-            other: Location::BottomRight,
-        };
-        let catalog = Catalog::builtin();
-        assert!(Query::Apart { attribute: Subcategory::HeavyFruits }.truth(catalog, &rule));
-        assert!(
-            Query::AttributeAt { attribute: Subcategory::HeavyFruits, location: Location::BottomRight }
-                .truth(catalog, &rule)
-        );
-        assert!(
-            !Query::Within { category: Category::Fruits, region: Region::Specific(Location::TopLeft) }
-                .truth(catalog, &rule)
-        );
-        let cond = Rule::IfSpace { limit: 2, first: Location::MiddleLeft, otherwise: Location::TopRight };
-        let full = |count| Query::FullAt { category: Category::Fruits, location: Location::MiddleLeft, count };
-        assert!(!full(1).truth(catalog, &cond));
-        assert!(full(2).truth(catalog, &cond) && full(3).truth(catalog, &cond));
+        let rule = Rule::Except { usual: TOP_LEFT, attribute: HEAVY_FRUITS, other: BOTTOM_RIGHT };
+        let home = Home::paper();
+        assert!(Query::Apart { attribute: HEAVY_FRUITS }.truth(home, &rule));
+        assert!(Query::AttributeAt { attribute: HEAVY_FRUITS, location: BOTTOM_RIGHT }.truth(home, &rule));
+        assert!(!Query::Within { category: FRUITS, region: Region::Specific(TOP_LEFT) }.truth(home, &rule));
+        let cond = Rule::IfSpace { limit: 2, first: MIDDLE_LEFT, otherwise: TOP_RIGHT };
+        let full = |count| Query::FullAt { category: FRUITS, location: MIDDLE_LEFT, count };
+        assert!(!full(1).truth(home, &cond));
+        assert!(full(2).truth(home, &cond) && full(3).truth(home, &cond));
         // Sweet and savory split the condiments: keeping savory ones apart is keeping sweet ones apart.
-        let savory = Rule::Except {
-            usual: Location::TopLeft,
-            attribute: Subcategory::SavoryCondiments,
-            other: Location::BottomRight,
-        };
-        assert!(Query::Apart { attribute: Subcategory::SweetCondiments }.truth(catalog, &savory));
-        let others = Query::OthersAt { attribute: Subcategory::SweetCondiments, location: Location::BottomRight };
-        assert!(others.truth(catalog, &savory));
+        let savory = Rule::Except { usual: TOP_LEFT, attribute: SAVORY_CONDIMENTS, other: BOTTOM_RIGHT };
+        assert!(Query::Apart { attribute: SWEET_CONDIMENTS }.truth(home, &savory));
+        let others = Query::OthersAt { attribute: SWEET_CONDIMENTS, location: BOTTOM_RIGHT };
+        assert!(others.truth(home, &savory));
     }
 }

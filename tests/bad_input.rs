@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use apricot::dataset::{self, format::split_case_spec};
-use apricot::fridge::Catalog;
+use apricot::fridge::Home;
 use serde_json::{Value, json};
 
 use crate::common::cases;
@@ -50,7 +50,7 @@ fn write_case(name: &str, edit: impl FnOnce(&mut Value)) -> (Written, String) {
 }
 
 fn load_error(path: &Path) -> String {
-    match dataset::load(path, Catalog::builtin()) {
+    match dataset::load(path, Home::paper()) {
         Ok(cases) => {
             panic!("{} loaded {}; expected an error", path.display(), apricot::words::count(cases.len(), "case"))
         }
@@ -79,17 +79,17 @@ fn spec(file: &str, id: &str) -> String {
 #[test]
 fn the_good_case_loads() {
     let (path, file) = write_case("good.json", |_| {});
-    let cases = dataset::load(&path, Catalog::builtin()).unwrap();
+    let cases = dataset::load(&path, Home::paper()).unwrap();
     assert_eq!(cases.len(), 1);
     assert_eq!(cases[0].id, "7");
-    assert_eq!(dataset::load_case(&spec(&file, "7"), Catalog::builtin()).unwrap().id, "7");
-    assert_eq!(dataset::load_case(&file, Catalog::builtin()).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&spec(&file, "7"), Home::paper()).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&file, Home::paper()).unwrap().id, "7");
 }
 
 #[test]
 fn an_empty_scenario_is_legal() {
     let (path, _) = write_case("empty-scenario.json", |c| c["scenarios"][0]["objects_to_put_away"] = json!([]));
-    let cases = dataset::load(&path, Catalog::builtin()).unwrap();
+    let cases = dataset::load(&path, Home::paper()).unwrap();
     assert!(cases[0].scenarios[0].objects_to_put_away.is_empty());
 }
 
@@ -228,7 +228,7 @@ fn a_bad_position_is_named() {
         (
             "wrong-floor.json",
             json!(["carrot", [0.3, 0.33]]),
-            "y = 0.33 is not the floor of the top shelf (0.66)".into(),
+            "y = 0.33 is not the floor of the left side of top shelf (0.66)".into(),
         ),
     ];
     for (name, item, reason) in cases {
@@ -239,19 +239,22 @@ fn a_bad_position_is_named() {
         c["scenarios"][0]["initial_state"]["left side of top shelf"][0] = json!(["carrot", [0.3, 0.0]]);
     });
     let line = run_fails(&["learn", "--case", &file, "--user", "oracle"]);
-    assert_eq!(line, format!("error: {file}: case 7: {at}: y = 0 is not the floor of the top shelf (0.66)"));
+    assert_eq!(
+        line,
+        format!("error: {file}: case 7: {at}: y = 0 is not the floor of the left side of top shelf (0.66)")
+    );
 }
 
 #[test]
 fn a_case_type_the_spec_does_not_name_labels_the_case_instead_of_refusing_it() {
     let (path, _file) = write_case("fancy.json", |c| c["type"] = json!("fancy"));
-    let cases = dataset::load(&path, Catalog::builtin()).unwrap();
+    let cases = dataset::load(&path, Home::paper()).unwrap();
     assert_eq!((cases[0].kind, cases[0].group_name()), (None, "fancy"));
     let (path, _file) = write_case("fancy-grouped.json", |c| {
         c["type"] = json!("fancy");
         c["group"] = json!("mixed_kinds");
     });
-    let cases = dataset::load(&path, Catalog::builtin()).unwrap();
+    let cases = dataset::load(&path, Home::paper()).unwrap();
     assert_eq!(cases[0].group_name(), "mixed_kinds");
 }
 
@@ -372,16 +375,16 @@ fn case_specs_split_at_the_last_colon() {
 #[test]
 fn an_unknown_case_id_is_named() {
     let (_written, file) = write_case("ids.json", |_| {});
-    let err = dataset::load_case(&spec(&file, "99"), Catalog::builtin()).unwrap_err().to_string();
+    let err = dataset::load_case(&spec(&file, "99"), Home::paper()).unwrap_err().to_string();
     assert_eq!(err, format!("{file}: no case with id '99' (cases in the file: 7)"));
     assert_eq!(run_fails(&["learn", "--case", &spec(&file, "99"), "--user", "oracle"]), format!("error: {err}"));
 
-    let err = dataset::load_case(&format!("{file}:"), Catalog::builtin()).unwrap_err().to_string();
+    let err = dataset::load_case(&format!("{file}:"), Home::paper()).unwrap_err().to_string();
     assert_eq!(err, format!("{file}: no case id after ':' (use FILE or FILE:ID)"));
 
     let (_empty, empty) = write("no-cases.json", "{}");
     assert_eq!(
-        dataset::load_case(&empty, Catalog::builtin()).unwrap_err().to_string(),
+        dataset::load_case(&empty, Home::paper()).unwrap_err().to_string(),
         format!("{empty}: the dataset has no cases")
     );
 }
@@ -389,8 +392,8 @@ fn an_unknown_case_id_is_named() {
 #[test]
 fn a_file_name_with_a_colon_still_loads() {
     let (_written, file) = write_case("cases:v2.json", |_| {});
-    assert_eq!(dataset::load_case(&file, Catalog::builtin()).unwrap().id, "7");
-    assert_eq!(dataset::load_case(&spec(&file, "7"), Catalog::builtin()).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&file, Home::paper()).unwrap().id, "7");
+    assert_eq!(dataset::load_case(&spec(&file, "7"), Home::paper()).unwrap().id, "7");
 }
 
 // ---- command-line values ----
@@ -614,5 +617,5 @@ fn touching_objects_and_objects_sticking_out_past_the_split_are_fine() {
         fin["right side of middle shelf"] = json!([["mango", [0.55, 0.33]]]);
         c["demonstrations"][0]["initial_state"]["left side of middle shelf"] = json!([["butter", [0.35, 0.33]]]);
     });
-    assert_eq!(dataset::load(&path, Catalog::builtin()).unwrap().len(), 1);
+    assert_eq!(dataset::load(&path, Home::paper()).unwrap().len(), 1);
 }

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use apricot::dataset;
-use apricot::fridge::Catalog;
+use apricot::fridge::Home;
 use apricot::generator as generate;
 use serde_json::{Value, json};
 
@@ -61,23 +61,23 @@ fn every_shipped_case_file_is_valid() {
         let value = read_json(&file);
         assert_eq!(problems(&validator, &value), Vec::<String>::new(), "{}", file.display());
         // The loader agrees: what the schema passes here, it reads.
-        dataset::load(&file, Catalog::builtin()).unwrap_or_else(|e| panic!("{e}"));
+        dataset::load(&file, Home::paper()).unwrap_or_else(|e| panic!("{e}"));
     }
 }
 
 #[test]
 fn a_generated_household_case_without_an_answer_key_is_valid() {
-    let catalog = Catalog::builtin();
-    let mut cases = generate::generate(generate::Profile::Households, 5, 1, catalog).unwrap();
+    let home = Home::paper();
+    let mut cases = generate::generate(generate::Profile::Households, 5, 1, home).unwrap();
     for case in &mut cases {
         case.kind = None;
         case.gt_preference = None;
     }
-    let value = dataset::format::to_json(&cases, catalog);
+    let value = dataset::format::to_json(&cases, home);
     let first = value.as_object().unwrap().values().next().unwrap();
     assert!(first.get("type").is_none() && first.get("gt_preference").is_none(), "{first}");
     assert_eq!(problems(&validator(), &value), Vec::<String>::new());
-    assert_eq!(dataset::format::parse("generated.json", &value.to_string(), catalog).unwrap(), cases);
+    assert_eq!(dataset::format::parse("generated.json", &value.to_string(), home).unwrap(), cases);
     // The smallest such file: one case, one demonstration, one scenario, no answer key.
     let minimal = json!({"kitchen": {
         "demonstrations": [{
@@ -88,13 +88,13 @@ fn a_generated_household_case_without_an_answer_key_is_valid() {
         "scenarios": [{"objects_to_put_away": ["banana"], "initial_state": {}}]
     }});
     assert_eq!(problems(&validator(), &minimal), Vec::<String>::new());
-    dataset::format::parse("minimal.json", &minimal.to_string(), catalog).unwrap();
+    dataset::format::parse("minimal.json", &minimal.to_string(), home).unwrap();
 }
 
 #[test]
 fn malformed_files_are_rejected_by_the_schema_and_by_the_loader() {
     let validator = validator();
-    let catalog = Catalog::builtin();
+    let home = Home::paper();
     let edited = |edit: &dyn Fn(&mut Value)| {
         let mut case = good_case();
         edit(&mut case);
@@ -129,7 +129,7 @@ fn malformed_files_are_rejected_by_the_schema_and_by_the_loader() {
     ];
     for (what, value) in &cases {
         assert!(!problems(&validator, value).is_empty(), "the schema accepts {what}: {value}");
-        assert!(dataset::format::parse("bad.json", &value.to_string(), catalog).is_err(), "the loader accepts {what}");
+        assert!(dataset::format::parse("bad.json", &value.to_string(), home).is_err(), "the loader accepts {what}");
     }
     // A misspelt optional field: the loader ignores fields it does not know, the schema names it.
     let misspelt = edited(&|c| {
@@ -138,9 +138,9 @@ fn malformed_files_are_rejected_by_the_schema_and_by_the_loader() {
     });
     let found = problems(&validator, &misspelt);
     assert!(found.iter().any(|p| p.contains("gt_prefrence")), "{found:?}");
-    assert!(dataset::format::parse("misspelt.json", &misspelt.to_string(), catalog).is_ok());
+    assert!(dataset::format::parse("misspelt.json", &misspelt.to_string(), home).is_ok());
     // Another generator's group name as the type: a label, valid for both.
     let foreign = edited(&|c| c["type"] = json!("mixed_kinds"));
     assert_eq!(problems(&validator, &foreign), Vec::<String>::new());
-    assert!(dataset::format::parse("foreign.json", &foreign.to_string(), catalog).is_ok());
+    assert!(dataset::format::parse("foreign.json", &foreign.to_string(), home).is_ok());
 }

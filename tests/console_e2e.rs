@@ -347,7 +347,7 @@ fn an_operator_builds_a_case_in_the_editor_saves_it_and_answers_a_question_about
     // What was saved is a case the project's loader reads, without type or answer key: the
     // file the editor's own test pins (and the schema test checks).
     assert_eq!(std::fs::read_to_string(&file).unwrap(), include_str!("data/editor-case.json"));
-    let cases = apricot::dataset::load(&file, apricot::fridge::Catalog::builtin()).unwrap();
+    let cases = apricot::dataset::load(&file, apricot::fridge::Home::paper()).unwrap();
     assert_eq!((cases.len(), cases[0].id.as_str(), cases[0].gt_preference.as_deref()), (1, "1", None));
     let demo = &cases[0].demonstrations[0];
     assert_eq!((demo.initial.total(), demo.final_state.total(), demo.objects_to_put_away.len()), (1, 3, 2));

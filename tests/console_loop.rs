@@ -17,7 +17,7 @@ use apricot::bridge::{
     BridgeError, COUNTER, Capabilities, Events, PlanRequest, PlanStatus, RobotBridge, Submitted, WorldView,
 };
 use apricot::dataset::Case;
-use apricot::fridge::Catalog;
+use apricot::fridge::Home;
 use apricot::learner::LearnerConfig;
 use apricot::reasoner::embedded::Embedded;
 use apricot::tui::app::{Action, App, Phase};
@@ -29,24 +29,18 @@ use rig::{Rig, TOKEN};
 
 fn case() -> Case {
     let text = include_str!("../assets/benchmark-seed1.json");
-    apricot::dataset::format::parse("benchmark-seed1.json", text, Catalog::builtin()).unwrap().swap_remove(0)
+    apricot::dataset::format::parse("benchmark-seed1.json", text, Home::paper()).unwrap().swap_remove(0)
 }
 
 /// The console with its plan on the map, its robot `bridge`.
 async fn shown(bridge: Arc<dyn RobotBridge>) -> (App, Runner) {
-    let app = apricot::bench::console::plan_shown(case(), Catalog::builtin()).await.unwrap();
+    let app = apricot::bench::console::plan_shown(case(), Home::paper()).await.unwrap();
     (app, runner_for(bridge, None))
 }
 
 fn runner_for(bridge: Arc<dyn RobotBridge>, journal: Option<apricot::tui::journal::Target>) -> Runner {
-    let worker = Worker::new(
-        Embedded::default().into(),
-        LearnerConfig::default(),
-        Catalog::builtin(),
-        case(),
-        0,
-        Duration::ZERO,
-    );
+    let worker =
+        Worker::new(Embedded::default().into(), LearnerConfig::default(), Home::paper(), case(), 0, Duration::ZERO);
     Runner::new(worker.with_bridge(bridge), journal)
 }
 
@@ -81,9 +75,9 @@ fn logged(app: &App, text: &str) -> bool {
 /// Every object the case puts away is in the robot's fridge exactly once (none on the counter
 /// but `left`), and the console placed each at most once.
 fn all_in_once(world: &WorldView, app: &App, left: &[&str]) {
-    let catalog = app.catalog;
+    let home = app.home;
     for &o in &app.scenario().objects_to_put_away {
-        let name = catalog.name(o);
+        let name = home.name(o);
         let seen: Vec<_> = world.objects.iter().filter(|w| w.name == name).collect();
         assert_eq!(seen.len(), 1, "{name} once: {world:?}");
         assert_eq!(seen[0].location == COUNTER, left.contains(&name), "{name}: {:?}", seen[0]);
@@ -124,7 +118,7 @@ async fn a_person_who_changes_the_fridge_mid_plan_gets_the_rest_replanned() {
     assert!(!world.objects.iter().any(|o| o.name == "mango"), "{world:?}");
     all_in_once(&world, &app, &[]);
     // The map shows the fridge as the robot saw it: without the mango.
-    let mango = Catalog::builtin().id("mango").unwrap();
+    let mango = Home::paper().id("mango").unwrap();
     assert!(app.world.placed.iter().all(|p| p.object != mango));
 }
 
@@ -158,7 +152,7 @@ async fn a_bridge_restart_mid_plan_loses_and_repeats_nothing() {
 async fn a_failed_action_is_retried_skipped_or_replanned_as_the_operator_chooses() {
     let rig = rig::SimRig::start().await;
     let (mut app, mut runner) = shown(Arc::new(rig.client(Some(TOKEN)))).await;
-    let name = |i: usize| app.catalog.name(app.rest()[i].object).to_string();
+    let name = |i: usize| app.home.name(app.rest()[i].object).to_string();
     let (first, third, fifth) = (name(0), name(2), name(4));
     let faults = vec![
         Fault::GraspFailure { object: first.clone() },
@@ -239,7 +233,7 @@ async fn a_stale_world_is_read_again_and_the_plan_made_for_it() {
     assert!(first("replanned: ") < first("robot: placed"), "replanned before anything is sent: {:?}", app.log);
     all_in_once(&rig.bridge.world().await.unwrap(), &app, &[]);
     // Changed between the console's look and its plan reaching the robot: 409, looked at again.
-    let (sim, control) = apricot::bridge::sim::simulator(Catalog::builtin(), &rig::scenario(), Duration::ZERO).unwrap();
+    let (sim, control) = apricot::bridge::sim::simulator(Home::paper(), &rig::scenario(), Duration::ZERO).unwrap();
     let sim: Arc<dyn RobotBridge> = Arc::new(sim);
     let meddling = Meddling { bridge: sim.clone(), control, once: Default::default() };
     let (mut app, mut runner) = shown(Arc::new(meddling)).await;
@@ -300,7 +294,7 @@ async fn a_missing_or_wrong_token_is_said_and_the_operator_can_go_on() {
 /// stream with `events` (None: it never answers anything).
 async fn peer(events: Option<&'static str>) -> String {
     use tokio::io::{AsyncReadExt, AsyncWriteExt};
-    let (sim, _) = apricot::bridge::sim::simulator(Catalog::builtin(), &rig::scenario(), Duration::ZERO).unwrap();
+    let (sim, _) = apricot::bridge::sim::simulator(Home::paper(), &rig::scenario(), Duration::ZERO).unwrap();
     let world = serde_json::to_string(&sim.world().await.unwrap()).unwrap();
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let url = format!("http://{}", listener.local_addr().unwrap());
@@ -355,26 +349,25 @@ async fn a_resumed_session_never_sends_a_placed_object_again() {
     let target = || {
         apricot::tui::journal::Target::new(
             path.clone(),
-            (&apricot::tui::series::Series::single(case()), Catalog::builtin()),
+            (&apricot::tui::series::Series::single(case()), Home::paper()),
             0,
             Vec::new(),
         )
     };
-    let app = apricot::bench::console::plan_shown(case(), Catalog::builtin()).await.unwrap();
+    let app = apricot::bench::console::plan_shown(case(), Home::paper()).await.unwrap();
     let (mut app, mut runner) = (app, runner_for(Arc::new(rig.client(Some(TOKEN))), Some(target())));
     // The third action fails; the console is closed there, two objects in.
-    let third = app.catalog.name(app.rest()[2].object).to_string();
+    let third = app.home.name(app.rest()[2].object).to_string();
     rig.script(&Script { faults: vec![Fault::GraspFailure { object: third.clone() }], ..Script::default() }).await;
     press(&mut runner, &mut app, Command::Accept);
     until(&mut runner, &mut app, "the failure", |a| matches!(a.phase, Phase::ActionFailed { .. })).await;
     let before = app.robot.placed.clone();
     drop((app, runner));
     let (journal, _) = apricot::tui::journal::read(&path).unwrap();
-    let placed = journal.placements(&path, Catalog::builtin()).unwrap();
+    let placed = journal.placements(&path, Home::paper()).unwrap();
     assert_eq!(placed, before, "the journal holds each finished action");
     // Resumed: the plan keeps them where they are and sends only the rest.
-    let mut app =
-        apricot::bench::console::resumed_plan_shown(case(), Catalog::builtin(), placed.clone()).await.unwrap();
+    let mut app = apricot::bench::console::resumed_plan_shown(case(), Home::paper(), placed.clone()).await.unwrap();
     let plan = app.plan.clone().unwrap();
     assert_eq!(&plan.placements[..2], &placed[..]);
     assert!(app.rest().iter().all(|p| placed.iter().all(|q| q.object != p.object)));
@@ -394,11 +387,11 @@ async fn after_a_plan_through_a_bridge_n_starts_the_next_case_on_the_same_bridge
     use apricot::tui::series::{Series, Source};
     let rig = rig::SimRig::start().await;
     let text = include_str!("../assets/benchmark-seed1.json");
-    let cases = apricot::dataset::format::parse("benchmark-seed1.json", text, Catalog::builtin()).unwrap();
+    let cases = apricot::dataset::format::parse("benchmark-seed1.json", text, Home::paper()).unwrap();
     let series = Series::new(Source::Bundled, cases, 0);
     let dir = std::env::temp_dir().join(format!("apricot-next-{}", std::process::id()));
     let path = dir.join("journal.json");
-    let journal = apricot::tui::journal::Target::new(path.clone(), (&series, Catalog::builtin()), 0, Vec::new());
+    let journal = apricot::tui::journal::Target::new(path.clone(), (&series, Home::paper()), 0, Vec::new());
     let (mut app, _) = shown(Arc::new(rig.client(Some(TOKEN)))).await;
     app.series = series.clone();
     let mut runner = runner_for(Arc::new(rig.client(Some(TOKEN))), Some(journal));

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use apricot::dataset;
-use apricot::fridge::Catalog;
+use apricot::fridge::Home;
 use serde_json::Value;
 
 use crate::common::binary;
@@ -31,11 +31,12 @@ fn case_without_truth(name: &str) -> PathBuf {
 
 #[test]
 fn a_case_without_an_answer_key_loads_with_neither_field() {
+    let home = apricot::fridge::Home::paper();
     let path = case_without_truth("load.json");
-    let cases = dataset::load(&path, Catalog::builtin()).unwrap();
+    let cases = dataset::load(&path, Home::paper()).unwrap();
     assert_eq!((cases[0].kind, cases[0].gt_preference.as_deref()), (None, None));
     assert_eq!(cases[0].group_name(), "unlabelled");
-    let err = cases[0].ground_truth().unwrap_err().to_string();
+    let err = cases[0].ground_truth(home).unwrap_err().to_string();
     assert!(err.contains("case home has no gt_preference"), "{err}");
 }
 

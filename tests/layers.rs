@@ -56,11 +56,10 @@ fn lower_layers_never_import_higher_ones() {
 }
 
 #[test]
-fn the_fridge_geometry_is_defined_once() {
-    let home = src("fridge/location.rs");
+fn the_fridge_geometry_is_data_not_code() {
     let mut found = Vec::new();
     for file in sources(&src("")) {
-        if file == home || file.ends_with("tests.rs") {
+        if file.ends_with("tests.rs") {
             continue;
         }
         for (i, line) in code(&file).lines().enumerate() {
@@ -70,5 +69,84 @@ fn the_fridge_geometry_is_defined_once() {
             }
         }
     }
-    assert!(found.is_empty(), "shelf floors written outside fridge/location.rs:\n{}", found.join("\n"));
+    assert!(found.is_empty(), "shelf floors written in code, not in assets/fridges/:\n{}", found.join("\n"));
+}
+
+/// The names a bundled layout or catalog gives its places, general locations, categories and
+/// attributes (and every word declared for them), and the names of its objects.
+fn bundled_names() -> (Vec<String>, Vec<String>) {
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
+    let (mut names, mut objects) = (Vec::new(), Vec::new());
+    for entry in std::fs::read_dir(assets.join("fridges")).unwrap() {
+        let text = std::fs::read_to_string(entry.unwrap().path()).unwrap();
+        // Names inside [[place]] and [[group]] tables, not the layout's own.
+        let mut inside = false;
+        for line in text.lines().map(str::trim) {
+            if line.starts_with('[') {
+                inside = line == "[[place]]" || line == "[[group]]";
+            }
+            let value = |key: &str| line.strip_prefix(key).and_then(|n| n.strip_suffix('"')).map(str::to_string);
+            if inside {
+                names.extend(value("name = \"").or_else(|| value("short = \"")));
+            }
+        }
+    }
+    for entry in std::fs::read_dir(&assets).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "tsv") || path.ends_with("depths.tsv") {
+            continue;
+        }
+        for line in std::fs::read_to_string(&path).unwrap().lines() {
+            let cells: Vec<&str> = line.split('\t').collect();
+            if cells.len() == 5 && cells[0] != "name" {
+                objects.push(cells[0].to_string());
+            }
+            if matches!(cells[0], "category" | "attribute") {
+                names.push(cells[1].to_string());
+                for cell in &cells[2..] {
+                    if let Some(words) = cell.strip_prefix("also=").or_else(|| cell.strip_prefix("short=")) {
+                        names.extend(words.split(',').map(|w| w.trim().to_string()));
+                    }
+                }
+            }
+        }
+    }
+    names.retain(|n| !n.is_empty());
+    (names, objects)
+}
+
+/// Whether `text` holds `name` as whole words.
+fn names(text: &str, name: &str) -> bool {
+    let words = |t: &str| {
+        t.split(|c: char| !c.is_alphanumeric()).filter(|w| !w.is_empty()).map(str::to_lowercase).collect::<Vec<_>>()
+    };
+    let (text, name) = (words(text), words(name));
+    text.windows(name.len()).any(|w| w == name.as_slice())
+}
+
+#[test]
+fn nothing_in_the_code_names_a_particular_place_or_category() {
+    let (names_found, objects) = bundled_names();
+    assert!(names_found.iter().any(|n| n == "left side of top shelf") && names_found.iter().any(|n| n == "dairy"));
+    assert!(objects.iter().any(|n| n == "whole milk"));
+    let mut found = Vec::new();
+    for file in sources(&src("")) {
+        if file.ends_with("tests.rs") || file.ends_with("paper_ids.rs") {
+            continue;
+        }
+        for (i, line) in code(&file).lines().enumerate() {
+            let code_part = match line.find("//") {
+                Some(at) if !line[..at].contains('"') => &line[..at],
+                _ => line,
+            };
+            // An object's name may hold a category's word ("whole milk"): objects are data too,
+            // and a sample scene may name one.
+            for literal in code_part.split('"').skip(1).step_by(2).filter(|l| !objects.iter().any(|o| o == l)) {
+                if let Some(name) = names_found.iter().find(|n| names(literal, n)) {
+                    found.push(format!("{}:{}: '{name}' in {}", file.display(), i + 1, line.trim()));
+                }
+            }
+        }
+    }
+    assert!(found.is_empty(), "names from the bundled files written in code:\n{}", found.join("\n"));
 }

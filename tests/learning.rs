@@ -7,7 +7,7 @@ use std::path::Path;
 use apricot::bench::report::CaseRecord;
 use apricot::bench::{Method, solve};
 use apricot::dataset::{self, Case};
-use apricot::fridge::Catalog;
+use apricot::fridge::Home;
 use apricot::learner::{Answer, LearnerConfig, Session};
 use apricot::reasoner::Context;
 use apricot::reasoner::embedded::{Embedded, EmbeddedConfig};
@@ -17,17 +17,18 @@ use apricot::user::{CoinFlipUser, SimulatedUser, User};
 /// Every fourth case of the shipped dataset (`assets/benchmark-seed1.json`): all five groups.
 fn shipped_sample() -> Vec<Case> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
-    dataset::load(&path, Catalog::builtin()).unwrap().into_iter().step_by(4).collect()
+    dataset::load(&path, Home::paper()).unwrap().into_iter().step_by(4).collect()
 }
 
 fn accuracy(method: Method, cases: &[Case], coin: bool) -> (f64, f64) {
+    let home = apricot::fridge::Home::paper();
     let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
     let (mut correct, mut queries) = (0usize, 0usize);
     for (i, case) in cases.iter().enumerate() {
         let mut user: Box<dyn User> = if coin {
             Box::new(CoinFlipUser(Rng::new(i as u64)))
         } else {
-            Box::new(SimulatedUser::oracle(case.ground_truth().unwrap(), Catalog::builtin()))
+            Box::new(SimulatedUser::oracle(case.ground_truth(home).unwrap(), Home::paper()))
         };
         let reasoner = method.reasoner(&EmbeddedConfig::default());
         let solved = rt
@@ -35,16 +36,12 @@ fn accuracy(method: Method, cases: &[Case], coin: bool) -> (f64, f64) {
                 method,
                 &reasoner,
                 LearnerConfig::default(),
-                Context {
-                    catalog: Catalog::builtin(),
-                    demonstrations: &case.demonstrations,
-                    scenario: &case.scenarios[0],
-                },
+                Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] },
                 user.as_mut(),
                 i as u64,
             ))
             .unwrap();
-        let record = CaseRecord::new(Catalog::builtin(), case, 0, &solved).unwrap();
+        let record = CaseRecord::new(Home::paper(), case, 0, &solved).unwrap();
         correct += record.correct as usize;
         queries += record.num_queries;
     }
@@ -71,21 +68,21 @@ fn a_coin_flipping_user_teaches_nothing() {
 
 #[test]
 fn undo_restores_the_posterior_exactly() {
+    let home = apricot::fridge::Home::paper();
     let cases = shipped_sample();
     let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
     let case = cases.iter().find(|c| c.kind == Some(dataset::Group::Conditional)).unwrap();
     let reasoner = Embedded::new(EmbeddedConfig::default());
-    let ctx =
-        Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+    let ctx = Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
     let mut session = rt.block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())).unwrap();
-    let before: Vec<_> = (0..session.factors.len()).map(|f| session.candidates(f)).collect();
+    let before: Vec<_> = (0..session.factors.len()).map(|f| session.candidates(home, f)).collect();
     let ed_before = session.outcome().expected_disadvantage;
     let q = session.next_question().expect("a conditional case asks something");
     rt.block_on(session.answer(&reasoner, ctx, q, Some(Answer::Yes))).unwrap();
-    let during: Vec<_> = (0..session.factors.len()).map(|f| session.candidates(f)).collect();
+    let during: Vec<_> = (0..session.factors.len()).map(|f| session.candidates(home, f)).collect();
     assert_ne!(before, during, "an answer moves the posterior");
     assert_eq!(session.undo(), Some(q));
-    let after: Vec<_> = (0..session.factors.len()).map(|f| session.candidates(f)).collect();
+    let after: Vec<_> = (0..session.factors.len()).map(|f| session.candidates(home, f)).collect();
     assert_eq!(before, after);
     assert_eq!(session.outcome().expected_disadvantage, ed_before);
 }

@@ -9,7 +9,7 @@ use std::time::Duration;
 use apricot::bench::Method;
 use apricot::bench::methods::solve_chosen;
 use apricot::dataset::{self, Case};
-use apricot::fridge::Catalog;
+use apricot::fridge::Home;
 use apricot::learner::{Answer, LearnerConfig};
 use apricot::llm::LlmConfig;
 use apricot::llm::fault::{FaultServer, Reply};
@@ -22,7 +22,7 @@ use apricot::user::{Gone, User};
 
 fn case() -> Case {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
-    dataset::load(&path, Catalog::builtin()).unwrap().swap_remove(0)
+    dataset::load(&path, Home::paper()).unwrap().swap_remove(0)
 }
 
 fn llm(url: &str) -> Chosen {
@@ -46,9 +46,10 @@ fn block_on<T>(f: impl std::future::Future<Output = T>) -> T {
 
 #[test]
 fn llm_qa_asks_until_done_then_its_stated_preference_is_read_and_planned() {
+    let home = apricot::fridge::Home::paper();
     let case = case();
-    let truth = case.ground_truth().unwrap();
-    let stated = text::render(&truth);
+    let truth = case.ground_truth(home).unwrap();
+    let stated = text::render(home, &truth);
     block_on(async {
         let server = FaultServer::respond_with(move |req| {
             let prompt = req.last_message();
@@ -63,8 +64,7 @@ fn llm_qa_asks_until_done_then_its_stated_preference_is_read_and_planned() {
             Reply::text(reply).into()
         })
         .await;
-        let ctx =
-            Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+        let ctx = Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
         let reasoner = llm(&server.url());
         let mut user = Recorder(Vec::new());
         let solved = solve_chosen(Method::LlmQa, &reasoner, LearnerConfig::default(), ctx, &mut user, 0).await.unwrap();
@@ -80,9 +80,10 @@ fn llm_qa_asks_until_done_then_its_stated_preference_is_read_and_planned() {
 
 #[test]
 fn cand_llm_qa_picks_a_candidate_and_an_unusable_pick_falls_back_to_the_engine() {
+    let home = apricot::fridge::Home::paper();
     let case = case();
-    let truth = case.ground_truth().unwrap();
-    let candidates = vec![text::render(&truth)];
+    let truth = case.ground_truth(home).unwrap();
+    let candidates = vec![text::render(home, &truth)];
     block_on(async {
         for pick in ["1", "seven"] {
             let (c, said) = (candidates.clone(), pick.to_string());
@@ -98,11 +99,8 @@ fn cand_llm_qa_picks_a_candidate_and_an_unusable_pick_falls_back_to_the_engine()
                 Reply::text(reply).into()
             })
             .await;
-            let ctx = Context {
-                catalog: Catalog::builtin(),
-                demonstrations: &case.demonstrations,
-                scenario: &case.scenarios[0],
-            };
+            let ctx =
+                Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
             let reasoner = llm(&server.url());
             let mut user = Recorder(Vec::new());
             let solved =
@@ -120,8 +118,7 @@ fn cand_llm_qa_picks_a_candidate_and_an_unusable_pick_falls_back_to_the_engine()
 #[test]
 fn on_the_embedded_engine_the_baselines_name_the_flag_they_need() {
     let case = case();
-    let ctx =
-        Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+    let ctx = Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
     let reasoner = Chosen::Embedded(Embedded::default());
     let mut user = Recorder(Vec::new());
     let err =

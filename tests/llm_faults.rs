@@ -7,7 +7,7 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use apricot::fridge::Catalog;
+use apricot::fridge::Home;
 use apricot::llm::client::{ChatRequest, PYesSource};
 use apricot::llm::error::ErrorKind;
 use apricot::llm::fault::{FaultServer, Logs, Reply};
@@ -84,9 +84,9 @@ async fn json_inside_prose_and_fences_is_read_without_asking_again() {
 
 #[tokio::test]
 async fn unknown_objects_are_fed_back_and_a_corrected_plan_is_taken() {
-    let catalog = Catalog::builtin();
-    let objects: Vec<_> = catalog.ids().take(2).collect();
-    let (a, b) = (catalog.name(objects[0]), catalog.name(objects[1]));
+    let home = Home::paper();
+    let objects: Vec<_> = home.ids().take(2).collect();
+    let (a, b) = (home.name(objects[0]), home.name(objects[1]));
     let wrong = format!(
         r#"{{"placements": [{{"object": "banana split", "location": "top shelf"}}, {{"object": "{b}", "location": "top shelf"}}]}}"#
     );
@@ -95,7 +95,7 @@ async fn unknown_objects_are_fed_back_and_a_corrected_plan_is_taken() {
     );
     let server = FaultServer::start([Reply::text(wrong), Reply::text(right)]).await;
     let (client, _) = client_of(config(&server.url()));
-    let plan = client.ask_json(ask(Role::Plan), |v| read_plan(v, catalog, &objects)).await.unwrap();
+    let plan = client.ask_json(ask(Role::Plan), |v| read_plan(v, home, &objects)).await.unwrap();
     assert_eq!(plan.actions.len(), 2);
     assert_eq!(server.count(), 2);
     let reask = server.requests()[1].last_message().to_string();
@@ -354,6 +354,7 @@ async fn tokens_come_from_the_servers_usage_or_are_estimated_and_marked() {
 
 #[tokio::test]
 async fn the_request_speaks_the_configured_dialect() {
+    let home = apricot::fridge::Home::paper();
     let server = FaultServer::start([Reply::text(GOOD), Reply::text(GOOD), Reply::text(GOOD)]).await;
     let mut extra = serde_json::Map::new();
     extra.insert("top_k".into(), 40.into());
@@ -368,7 +369,7 @@ async fn the_request_speaks_the_configured_dialect() {
         apricot::llm::config::RoleSettings { model: Some("big".into()), ..Default::default() },
     );
     let (client, _) = client_of(dialect);
-    let schema = apricot::llm::reader::schema(Role::Questions, &[]);
+    let schema = apricot::llm::reader::schema(home, Role::Questions, &[]);
     client.chat(&ask(Role::Questions).with_schema(schema.clone())).await.unwrap();
     let first = &server.requests()[0];
     assert_eq!(first.path, "/v1/chat/completions");
@@ -397,11 +398,12 @@ async fn the_request_speaks_the_configured_dialect() {
 
 #[tokio::test]
 async fn a_server_that_rejects_the_schema_form_gets_a_less_exact_one() {
+    let home = apricot::fridge::Home::paper();
     // llama-cpp-python answers a json_schema response_format with HTTP 500 and this message.
     let rejected = r#"{"error": {"message": "response_format.type: Input should be 'text' or 'json_object'"}}"#;
     let server = FaultServer::start([Reply::status(500, rejected), Reply::text(GOOD), Reply::text(GOOD)]).await;
     let (client, sleeps) = client_of(config(&server.url()));
-    let schema = apricot::llm::reader::schema(Role::Questions, &[]);
+    let schema = apricot::llm::reader::schema(home, Role::Questions, &[]);
     client.ask_json(ask(Role::Questions).with_schema(schema.clone()), |v| read_questions(v, 2)).await.unwrap();
     client.ask_json(ask(Role::Questions).with_schema(schema.clone()), |v| read_questions(v, 2)).await.unwrap();
     let formats: Vec<Value> = server.requests().iter().map(|r| r.body["response_format"]["type"].clone()).collect();
@@ -437,7 +439,8 @@ async fn a_server_that_rejects_the_schema_form_gets_a_less_exact_one() {
 }
 
 async fn questions_with_schema(client: &LlmClient) {
-    let schema = apricot::llm::reader::schema(Role::Questions, &[]);
+    let home = apricot::fridge::Home::paper();
+    let schema = apricot::llm::reader::schema(home, Role::Questions, &[]);
     client.ask_json(ask(Role::Questions).with_schema(schema), |v| read_questions(v, 2)).await.unwrap();
 }
 

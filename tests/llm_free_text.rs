@@ -7,10 +7,11 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use crate::common::paper::*;
 use apricot::bench::report::CaseRecord;
 use apricot::bench::{Method, solve};
 use apricot::dataset::{self, Case};
-use apricot::fridge::{Catalog, Location};
+use apricot::fridge::Home;
 use apricot::learner::{Answer, LearnerConfig, Session};
 use apricot::llm::LlmConfig;
 use apricot::llm::fault::{FaultServer, Logs, Recorded, Reply, Step};
@@ -27,7 +28,7 @@ const QUESTION: &str = "Does everything you buy go where your grandmother kept i
 
 fn case() -> Case {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
-    dataset::load(&path, Catalog::builtin()).unwrap().swap_remove(0)
+    dataset::load(&path, Home::paper()).unwrap().swap_remove(0)
 }
 
 fn config(url: &str) -> LlmConfig {
@@ -43,9 +44,10 @@ fn block_on<T>(f: impl std::future::Future<Output = T>) -> T {
 /// judges a placement good for it only on the left of the top shelf, asks one question, and
 /// answers it yes for the grandmother and no for anyone else (with logprobs 0.9 / 0.1).
 fn model(case: &Case, garbage_plans: bool) -> impl Fn(&Recorded) -> Step + Send + Sync + 'static {
-    let truth = text::render(&case.ground_truth().unwrap());
+    let home = apricot::fridge::Home::paper();
+    let truth = text::render(home, &case.ground_truth(home).unwrap());
     let objects: Vec<String> =
-        case.scenarios[0].objects_to_put_away.iter().map(|o| Catalog::builtin().name(*o).to_string()).collect();
+        case.scenarios[0].objects_to_put_away.iter().map(|o| Home::paper().name(*o).to_string()).collect();
     move |req: &Recorded| {
         let asked = req.last_message();
         let json = |v: serde_json::Value| Reply::text(v.to_string());
@@ -80,7 +82,7 @@ fn model(case: &Case, garbage_plans: bool) -> impl Fn(&Recorded) -> Step + Send 
 }
 
 fn ctx(case: &Case) -> Context<'_> {
-    Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] }
+    Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] }
 }
 
 /// The case's first scenario prepared on the scripted model (the server lives as long as it is kept).
@@ -103,8 +105,9 @@ impl User for SaysYes {
 
 #[test]
 fn one_readable_and_one_unreadable_candidate_give_a_belief_over_both_kinds() {
+    let home = apricot::fridge::Home::paper();
     let case = case();
-    let truth = case.ground_truth().unwrap();
+    let truth = case.ground_truth(home).unwrap();
     block_on(async {
         let (_server, reasoner, session) = prepared(&case, false).await;
         assert_eq!(session.factors.len(), 1);
@@ -115,13 +118,13 @@ fn one_readable_and_one_unreadable_candidate_give_a_belief_over_both_kinds() {
         assert_eq!(f.groups.len(), 2, "the two plans differ");
         // The free-text candidate's plan came from the model: everything on the left of the top shelf.
         let words_plan = session.plan_preferences.iter().position(|c| c.is_text()).unwrap();
-        assert!(session.plans[words_plan].actions.iter().all(|a| a.region.members().iter().eq([Location::TopLeft])));
+        assert!(session.plans[words_plan].actions.iter().all(|a| home.members(a.region).iter().eq([TOP_LEFT])));
         // The model's question, with likelihoods from the model for both candidates (the
         // engine cannot read it): yes for the grandmother's fridge, no for the truth.
         let q = session.questions.iter().find(|e| e.question.text == QUESTION).expect("the model's question");
         assert_eq!(q.p_yes.len(), 2);
         assert!((q.p_yes[0] - 0.1).abs() < 1e-9 && (q.p_yes[1] - 0.9).abs() < 1e-9, "{:?}", q.p_yes);
-        let listed = session.candidates(0);
+        let listed = session.candidates(home, 0);
         assert!(listed.iter().any(|(text, _)| text == &format!("[text] {WORDS}")), "{listed:?}");
         let usage = reasoner.usage();
         // One plan and two scores (its own plan and the truth's) for the free text, asked once
@@ -156,7 +159,7 @@ fn answers_move_the_mass_onto_the_free_text_candidate_whose_likelihoods_say_so()
         let solved = solve(Method::Apricot, &reasoner, LearnerConfig::default(), ctx, &mut user, 0).await.unwrap();
         assert_eq!(*asked.lock().unwrap(), vec![QUESTION.to_string()], "only the question's words reach the person");
         assert_eq!(solved.preference, Candidate::text(WORDS));
-        let record = CaseRecord::new(Catalog::builtin(), &case, 0, &solved).unwrap();
+        let record = CaseRecord::new(Home::paper(), &case, 0, &solved).unwrap();
         assert_eq!((record.preference_kind, record.preference.as_str()), ("text", WORDS));
         let json = serde_json::to_value(&record).unwrap();
         assert_eq!(json["preference_kind"], "text");
@@ -166,8 +169,9 @@ fn answers_move_the_mass_onto_the_free_text_candidate_whose_likelihoods_say_so()
 
 #[test]
 fn a_no_keeps_the_mass_on_the_candidate_in_the_rule_language() {
+    let home = apricot::fridge::Home::paper();
     let case = case();
-    let truth = case.ground_truth().unwrap();
+    let truth = case.ground_truth(home).unwrap();
     block_on(async {
         let (_server, reasoner, mut session) = prepared(&case, false).await;
         let ctx = ctx(&case);
@@ -180,8 +184,9 @@ fn a_no_keeps_the_mass_on_the_candidate_in_the_rule_language() {
 
 #[test]
 fn a_free_text_candidate_whose_plans_are_garbage_is_removed_and_the_log_says_so() {
+    let home = apricot::fridge::Home::paper();
     let case = case();
-    let truth = case.ground_truth().unwrap();
+    let truth = case.ground_truth(home).unwrap();
     let (logs, _guard) = Logs::capture();
     block_on(async {
         let (_server, reasoner, session) = prepared(&case, true).await;

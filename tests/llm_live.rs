@@ -18,6 +18,7 @@ fn say(text: &str) {
 
 #[tokio::test]
 async fn a_live_model_answers_with_logprobs_and_a_rerun_makes_no_call() {
+    let home = apricot::fridge::Home::paper();
     if std::env::var("APRICOT_LLM_URL").is_err() {
         say("APRICOT_LLM_URL is not set, so no live request was made (scripts/local-llm.sh start prints one)");
         return;
@@ -66,8 +67,12 @@ async fn a_live_model_answers_with_logprobs_and_a_rerun_makes_no_call() {
     }
 
     // A JSON role: a tiny model may not manage it, and then the reader says so after its re-asks.
-    let read = ChatRequest::new(Role::Read, prompts.read(preference).unwrap()).with_schema(schema(Role::Read, &[]));
-    match client.ask_json(read.clone(), read_rules).await {
+    let read = ChatRequest::new(Role::Read, prompts.read(home, preference).unwrap()).with_schema(schema(
+        home,
+        Role::Read,
+        &[],
+    ));
+    match client.ask_json(read.clone(), |v| read_rules(v, home)).await {
         Ok(rules) => say(&format!("read into the rule language: {rules:?}")),
         Err(e) if e.kind() == ErrorKind::InvalidOutput => say(&format!("the model's reading was unusable: {e}")),
         Err(e) => panic!("{e}"),
@@ -77,7 +82,7 @@ async fn a_live_model_answers_with_logprobs_and_a_rerun_makes_no_call() {
     // A rerun of everything is served from the cache.
     let again = LlmClient::new(config).unwrap();
     again.chat(&asked).await.unwrap();
-    let _ = again.ask_json(read, read_rules).await;
+    let _ = again.ask_json(read, |v| read_rules(v, home)).await;
     assert_eq!(again.usage().total().calls, 0, "{}", again.usage());
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -88,13 +93,14 @@ async fn a_live_model_answers_with_logprobs_and_a_rerun_makes_no_call() {
 /// reported, not asserted: a 135M model is not expected to be right.
 #[test]
 fn a_live_model_learns_a_whole_case_end_to_end() {
+    let home = apricot::fridge::Home::paper();
     if std::env::var("APRICOT_LLM_URL").is_err() {
         say("APRICOT_LLM_URL is not set, so no case was learned live");
         return;
     }
     use apricot::bench::Method;
     use apricot::bench::methods::solve_chosen;
-    use apricot::fridge::Catalog;
+    use apricot::fridge::Home;
     use apricot::learner::LearnerConfig;
     use apricot::reasoner::chosen::{Backend, Chosen};
     use apricot::reasoner::embedded::EmbeddedConfig;
@@ -106,19 +112,18 @@ fn a_live_model_learns_a_whole_case_end_to_end() {
         ..LlmConfig::load(LlmConfig::user_path(&env).as_deref(), &env).unwrap()
     };
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
-    let case = apricot::dataset::load(&path, Catalog::builtin()).unwrap().swap_remove(0);
-    let truth = case.ground_truth().unwrap();
-    let ctx =
-        Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+    let case = apricot::dataset::load(&path, Home::paper()).unwrap().swap_remove(0);
+    let truth = case.ground_truth(home).unwrap();
+    let ctx = Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
     let backend = Backend::Llm { llm: Box::new(config.clone()), exact: EmbeddedConfig::default() };
     let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap();
     for method in [Method::Apricot, Method::LlmQa] {
         let reasoner: Chosen = method.chosen(&backend).unwrap();
-        let mut user = apricot::user::llm::LlmUser::new(LlmClient::new(config.clone()).unwrap(), &truth);
+        let mut user = apricot::user::llm::LlmUser::new(LlmClient::new(config.clone()).unwrap(), home, &truth);
         let learner = LearnerConfig { max_questions: 2, ..LearnerConfig::default() };
         let solved = rt.block_on(solve_chosen(method, &reasoner, learner, ctx, &mut user, 0)).unwrap();
         assert_eq!(solved.plan.actions.len(), case.scenarios[0].objects_to_put_away.len(), "{}", method.name());
-        let reward = apricot::preference::reward(Catalog::builtin(), &truth, &case.scenarios[0].initial, &solved.plan);
+        let reward = apricot::preference::reward(Home::paper(), &truth, &case.scenarios[0].initial, &solved.plan);
         say(&format!(
             "{}: {} asked, R = {reward:.2} against the truth, a {} candidate won, fallbacks {}, free-text \
              candidates it could not plan for {}; model: {}; user: {}",

@@ -3,7 +3,8 @@
 //! wrapped in prose or a code fence too, and P(yes) is always a probability.
 //! `PROPTEST_CASES=5000 cargo test --release --test llm_reader_prop` searches deeper.
 
-use apricot::fridge::{Catalog, Location, Region};
+use crate::common::paper::*;
+use apricot::fridge::{Home, Region};
 use apricot::llm::logprobs::{TokenLogprobs, p_yes_from_logprobs, p_yes_from_samples};
 use apricot::llm::reader::{
     read_answer, read_json, read_judgements, read_plan, read_preferences, read_questions, read_rules,
@@ -39,16 +40,16 @@ const ALPHABET: &str = "[\\[\\]{}\"',:\\\\`a-zA-Z0-9 \\n\\t.TrueFalsNn-]{0,120}"
 
 /// Every reader of a role, on any JSON: none may panic.
 fn read_everything(v: &Value) {
-    let catalog = Catalog::builtin();
-    let objects: Vec<_> = catalog.ids().take(3).collect();
+    let home = Home::paper();
+    let objects: Vec<_> = home.ids().take(3).collect();
     let plan = SemanticPlan {
-        actions: objects.iter().map(|o| Action { object: *o, region: Region::Specific(Location::TopLeft) }).collect(),
+        actions: objects.iter().map(|o| Action { object: *o, region: Region::Specific(TOP_LEFT) }).collect(),
     };
     let _ = read_preferences(v, 5);
-    let _ = read_plan(v, catalog, &objects);
-    let _ = read_judgements(v, catalog, &plan);
+    let _ = read_plan(v, home, &objects);
+    let _ = read_judgements(v, home, &plan);
     let _ = read_questions(v, 2);
-    let _ = read_rules(v);
+    let _ = read_rules(v, home);
     let _ = read_answer(v);
 }
 

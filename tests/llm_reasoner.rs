@@ -6,8 +6,9 @@
 
 use std::time::Duration;
 
+use crate::common::paper::*;
 use apricot::dataset::{self, Case};
-use apricot::fridge::Catalog;
+use apricot::fridge::Home;
 use apricot::learner::{LearnerConfig, Session};
 use apricot::llm::LlmConfig;
 use apricot::llm::fault::{FaultServer, Reply};
@@ -18,7 +19,7 @@ use apricot::reasoner::{Context, ErrorKind, Reasoner, Role};
 
 fn case() -> Case {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
-    dataset::load(&path, Catalog::builtin()).unwrap().swap_remove(0)
+    dataset::load(&path, Home::paper()).unwrap().swap_remove(0)
 }
 
 fn config(url: &str, cache: Option<std::path::PathBuf>) -> LlmConfig {
@@ -27,11 +28,12 @@ fn config(url: &str, cache: Option<std::path::PathBuf>) -> LlmConfig {
 
 /// The case's truth and four variants, as the model might propose them.
 fn proposals(case: &Case) -> Vec<String> {
-    let truth = case.ground_truth().unwrap();
-    let mut out = vec![text::render(&truth)];
+    let home = apricot::fridge::Home::paper();
+    let truth = case.ground_truth(home).unwrap();
+    let mut out = vec![text::render(home, &truth)];
     for (i, (c, _)) in truth.rules().enumerate().take(4) {
-        let other = apricot::fridge::Location::ALL[(i + 2) % 6];
-        out.push(text::render(&truth.with(c, apricot::preference::Rule::Specific(other))));
+        let other = PLACES[(i + 2) % 6];
+        out.push(text::render(home, &truth.with(c, apricot::preference::Rule::Specific(other))));
     }
     out
 }
@@ -46,20 +48,20 @@ fn block_on<T>(f: impl std::future::Future<Output = T>) -> T {
 
 #[test]
 fn candidates_in_the_rule_language_cost_one_request_and_a_rerun_none() {
+    let home = apricot::fridge::Home::paper();
     let case = case();
     let cache = std::env::temp_dir().join(format!("apricot-llm-reasoner-cache-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&cache);
     let said = proposals(&case);
     block_on(async {
         let server = FaultServer::start([answer(&said)]).await;
-        let ctx =
-            Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+        let ctx = Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
         for run in 0..2 {
             let reasoner =
                 LlmReasoner::new(config(&server.url(), Some(cache.clone())), EmbeddedConfig::default()).unwrap();
             let session = Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap();
             assert_eq!(session.factors.len(), 1, "one factor of whole candidates");
-            let truth = case.ground_truth().unwrap();
+            let truth = case.ground_truth(home).unwrap();
             assert!(session.factors[0].hypotheses.contains(&truth.into()), "the truth is among the candidates");
             assert_eq!(reasoner.fallbacks(), 0);
             let usage = reasoner.usage();
@@ -76,9 +78,10 @@ fn candidates_in_the_rule_language_cost_one_request_and_a_rerun_none() {
 
 #[test]
 fn a_candidate_in_other_words_is_read_by_the_model_and_one_it_can_neither_say_nor_plan_for_is_dropped() {
+    let home = apricot::fridge::Home::paper();
     let case = case();
-    let truth = case.ground_truth().unwrap();
-    let clauses: Vec<String> = truth.rules().map(|(c, r)| text::render_clause(c, &r)).collect();
+    let truth = case.ground_truth(home).unwrap();
+    let clauses: Vec<String> = truth.rules().map(|(c, r)| text::render_clause(home, c, &r)).collect();
     block_on(async {
         let server = FaultServer::respond_with(move |req| {
             let asked = req.last_message().to_string();
@@ -93,8 +96,7 @@ fn a_candidate_in_other_words_is_read_by_the_model_and_one_it_can_neither_say_no
         })
         .await;
         let reasoner = LlmReasoner::new(config(&server.url(), None), EmbeddedConfig::default()).unwrap();
-        let ctx =
-            Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+        let ctx = Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
         let session = Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap();
         assert_eq!(session.factors[0].hypotheses, vec![truth.into()]);
         let usage = reasoner.usage();
@@ -114,8 +116,7 @@ fn garbage_falls_back_to_the_engines_candidates_and_a_dead_server_is_a_transport
         let no_plan = Reply::text(r#"{"placements": [{"object": "moon", "location": "sky"}]}"#);
         let server = FaultServer::start([nonsense, read_nothing, no_plan.clone(), no_plan.clone(), no_plan]).await;
         let reasoner = LlmReasoner::new(config(&server.url(), None), EmbeddedConfig::default()).unwrap();
-        let ctx =
-            Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+        let ctx = Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
         let session = Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap();
         assert_eq!((reasoner.fallbacks(), reasoner.unplannable()), (1, 1));
         assert_eq!(session.factors.len(), 5, "the engine's per-category factors");
@@ -133,11 +134,10 @@ fn garbage_falls_back_to_the_engines_candidates_and_a_dead_server_is_a_transport
 fn preparing_costs_a_few_concurrent_requests_and_a_rerun_none() {
     // `apricot bench llm` with a short latency: what it counts, not how long it takes.
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
-    let cases: Vec<Case> = dataset::load(&path, Catalog::builtin()).unwrap().into_iter().take(3).collect();
+    let cases: Vec<Case> = dataset::load(&path, Home::paper()).unwrap().into_iter().take(3).collect();
     let cache = std::env::temp_dir().join(format!("apricot-bench-llm-test-{}", std::process::id()));
     let rows =
-        block_on(apricot::bench::llm::measure(Catalog::builtin(), &cases, Duration::from_millis(20), 5, 8, &cache))
-            .unwrap();
+        block_on(apricot::bench::llm::measure(Home::paper(), &cases, Duration::from_millis(20), 5, 8, &cache)).unwrap();
     let _ = std::fs::remove_dir_all(&cache);
     assert_eq!(rows.len(), 3);
     for r in &rows {
@@ -158,8 +158,7 @@ fn a_proposal_still_unreadable_after_the_reasks_falls_back_to_the_engine() {
         let broken = Reply::text(r#"```json { "preferences": [ { "id": 1 "name": "fruits" } ] }"#);
         let server = FaultServer::start([broken.clone(), broken.clone(), broken]).await;
         let reasoner = LlmReasoner::new(config(&server.url(), None), EmbeddedConfig::default()).unwrap();
-        let ctx =
-            Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+        let ctx = Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
         let session = Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap();
         assert_eq!(server.count(), 3, "the proposal and two re-asks");
         assert_eq!(reasoner.fallbacks(), 1);

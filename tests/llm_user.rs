@@ -33,7 +33,8 @@ fn runtime() -> tokio::runtime::Runtime {
 
 #[test]
 fn the_model_answers_from_the_truth_it_was_told_and_joined_questions_part_by_part() {
-    let truth = text::parse("I want fruits on the left side of top shelf.").unwrap();
+    let home = apricot::fridge::Home::paper();
+    let truth = text::parse(home, "I want fruits on the left side of top shelf.").unwrap();
     runtime().block_on(async {
         // A model that says yes exactly when the question names the place its preference names.
         let server = FaultServer::respond_with(|req| {
@@ -43,10 +44,10 @@ fn the_model_answers_from_the_truth_it_was_told_and_joined_questions_part_by_par
             Reply::text(format!(r#"{{"reasoning": "-", "answer": "{}"}}"#, if yes { "yes" } else { "no" })).into()
         })
         .await;
-        let mut user = LlmUser::new(client(&server.url()), &truth);
+        let mut user = LlmUser::new(client(&server.url()), home, &truth);
         assert_eq!(user.answer("Do your fruits go on the left side of top shelf?"), Ok(Some(Answer::Yes)));
         assert_eq!(user.answer("Do your fruits go on the right side of bottom shelf?"), Ok(Some(Answer::No)));
-        assert!(server.requests()[0].last_message().contains(&text::render(&truth)), "the truth is in the prompt");
+        assert!(server.requests()[0].last_message().contains(&text::render(home, &truth)), "the truth is in the prompt");
         // Parts not asked before (an answer already given comes from the client's cache).
         let joined = "Are all of these so? (1) Do your fruits always go on the left side of top shelf? (2) Do your fruits always go on the right side of bottom shelf?";
         let before = server.count();
@@ -58,14 +59,15 @@ fn the_model_answers_from_the_truth_it_was_told_and_joined_questions_part_by_par
 
 #[test]
 fn an_unreadable_answer_is_a_skip_and_a_dead_server_ends_the_session() {
-    let truth = text::parse("I want fruits on the left side of top shelf.").unwrap();
+    let home = apricot::fridge::Home::paper();
+    let truth = text::parse(home, "I want fruits on the left side of top shelf.").unwrap();
     runtime().block_on(async {
         let server = FaultServer::respond_with(|_| Reply::text("I like turtles.").into()).await;
-        let mut user = LlmUser::new(client(&server.url()), &truth);
+        let mut user = LlmUser::new(client(&server.url()), home, &truth);
         assert_eq!(user.answer("Do your fruits go on the left side of top shelf?"), Ok(None));
         assert_eq!(server.count(), 3, "the question and at most two re-asks");
 
-        let mut gone = LlmUser::new(client("http://127.0.0.1:9/v1"), &truth);
+        let mut gone = LlmUser::new(client("http://127.0.0.1:9/v1"), home, &truth);
         let said = gone.answer("Do your fruits go on the left side of top shelf?");
         assert!(said.is_err(), "{said:?}");
         assert!(gone.failure().is_some_and(|f| f.contains("user")), "{:?}", gone.failure());

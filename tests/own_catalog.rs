@@ -6,9 +6,10 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::common::paper::*;
 use apricot::dataset;
-use apricot::fridge::{Catalog, Category, Subcategory};
-use apricot::world::{Fridge2D, World};
+use apricot::fridge::Home;
+use apricot::world::World;
 use serde_json::{Value, json};
 
 use crate::common::binary;
@@ -47,10 +48,10 @@ fn write_inputs(dir: &Path, rows: &str) -> (String, String) {
 fn a_new_object_loads_and_the_binary_learns_and_plans_with_it() {
     let dir = temp_dir();
     let (catalog, case) = write_inputs(&dir, KOMBUCHA);
-    let objects = Catalog::load(Path::new(&catalog)).unwrap();
+    let objects = Home::paper().with_catalog_file(Path::new(&catalog)).unwrap();
     let kombucha = objects.id("kombucha").unwrap();
     let info = objects.get(kombucha);
-    assert_eq!((info.category, info.subcategory), (Category::JuiceAndSoftDrinks, Some(Subcategory::SoftDrinks)));
+    assert_eq!((info.category, info.subcategory), (DRINKS, Some(SOFT_DRINKS)));
     let cases = dataset::load(Path::new(&case), &objects).unwrap();
     assert_eq!(cases[0].scenarios[0].objects_to_put_away[0], kombucha);
     // What is written names the object as the file does, and reads back equal.
@@ -85,7 +86,7 @@ fn without_the_catalog_the_error_names_the_object_the_case_and_the_flag() {
     let expected = format!(
         "{case}: case 7: demonstrations[0].objects_to_put_away[1]: unknown object 'kombucha' (not in the builtin catalog; add it with --catalog FILE)"
     );
-    assert_eq!(dataset::load(Path::new(&case), Catalog::builtin()).unwrap_err().to_string(), expected);
+    assert_eq!(dataset::load(Path::new(&case), Home::paper()).unwrap_err().to_string(), expected);
     for command in ["learn", "plan", "tui"] {
         let args: Vec<&str> = match command {
             "tui" => vec!["tui", "--plain", "--case", &case],
@@ -134,18 +135,18 @@ fn a_bad_catalog_row_is_named_with_its_file_line_and_column() {
 fn an_override_changes_a_builtin_objects_size_for_the_loader_and_the_world_model() {
     let dir = temp_dir();
     let (catalog, case) = write_inputs(&dir, &format!("{KOMBUCHA}apple\tfruits\t\t0.3\t0.1\n"));
-    let objects = Catalog::load(Path::new(&catalog)).unwrap();
+    let objects = Home::paper().with_catalog_file(Path::new(&catalog)).unwrap();
     let apple = objects.id("apple").unwrap();
-    assert_eq!(Catalog::builtin().id("apple"), Some(apple), "an override keeps the object's id");
+    assert_eq!(Home::paper().id("apple"), Some(apple), "an override keeps the object's id");
     assert_eq!(objects.get(apple).width, 0.3);
 
     // The world model stands the apple with its new width.
     let mut state = apricot::fridge::FridgeState::new();
-    let at = apricot::fridge::Location::MiddleRight;
+    let at = MIDDLE_RIGHT;
     state.add(at, apricot::fridge::Item { object: apple, position: Some([0.55, 0.33]) });
-    let world = World::from_state(Fridge2D::benchmark(), &objects, &state).unwrap();
+    let world = World::from_state(&objects, &state).unwrap();
     assert_eq!(world.placed[0].rect.w, 0.3);
-    let builtin_world = World::from_state(Fridge2D::benchmark(), Catalog::builtin(), &state).unwrap();
+    let builtin_world = World::from_state(Home::paper(), &state).unwrap();
     assert_eq!(builtin_world.placed[0].rect.w, 0.1);
 
     // The loader's geometry too: apples 0.15 apart overlap once they are 0.3 wide.
@@ -154,7 +155,7 @@ fn an_override_changes_a_builtin_objects_size_for_the_loader_and_the_world_model
         json!([["apple", [0.55, 0.33]], ["apple", [0.7, 0.33]]]);
     let two_path = dir.join("two-apples.json");
     std::fs::write(&two_path, two.to_string()).unwrap();
-    assert!(dataset::load(&two_path, Catalog::builtin()).is_err(), "kombucha is unknown without the file");
+    assert!(dataset::load(&two_path, Home::paper()).is_err(), "kombucha is unknown without the file");
     let err = dataset::load(&two_path, &objects).unwrap_err().to_string();
     assert!(
         err.contains("'apple' at [0.55, 0.33] on the right side of middle shelf and 'apple' at [0.7, 0.33]"),
@@ -237,7 +238,7 @@ fn a_generated_dataset_draws_the_operators_objects_and_reads_back_with_them() {
     assert!(ok, "generate failed: {err}\n{out}");
     let text = std::fs::read_to_string(dir.join("mine.json")).unwrap();
     assert!(text.contains("kombucha"), "no case drew the new object");
-    let objects = Catalog::load(Path::new(&catalog)).unwrap();
+    let objects = Home::paper().with_catalog_file(Path::new(&catalog)).unwrap();
     assert_eq!(dataset::format::parse("mine.json", &text, &objects).unwrap().len(), 20);
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -7,8 +7,9 @@
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use crate::common::paper::*;
 use apricot::dataset;
-use apricot::fridge::{Catalog, Category};
+use apricot::fridge::{Category, Home};
 use apricot::generator::planner as planner_cases;
 use apricot::learner::Answer;
 use apricot::preference::{Preference, Rule, all_rules, text};
@@ -157,7 +158,8 @@ fn replace_node(node: &mut Value, path: &[usize], with: Value) {
 // ---- preference sentences ----
 
 fn rule_for(c: Category) -> impl Strategy<Value = Rule> {
-    let rules = all_rules(c);
+    let home = apricot::fridge::Home::paper();
+    let rules = all_rules(home, c);
     (0..rules.len(), 1..=u8::MAX).prop_map(move |(i, limit)| match rules[i] {
         // Any limit the language can write, not only the generator's 1 to 3.
         Rule::IfSpace { first, otherwise, .. } => Rule::IfSpace { limit, first, otherwise },
@@ -167,10 +169,11 @@ fn rule_for(c: Category) -> impl Strategy<Value = Rule> {
 
 /// A preference with a rule for some of the categories (possibly all).
 fn preference() -> impl Strategy<Value = Preference> {
-    let per_category: Vec<_> = Category::ALL.into_iter().map(|c| proptest::option::of(rule_for(c))).collect();
+    let home = apricot::fridge::Home::paper();
+    let per_category: Vec<_> = home.categories().map(|c| proptest::option::of(rule_for(c))).collect();
     per_category.prop_filter_map("at least one rule", |rules| {
         let mut p = Preference::new();
-        for (c, rule) in Category::ALL.into_iter().zip(rules) {
+        for (c, rule) in home.categories().zip(rules) {
             if let Some(rule) = rule {
                 p.set(c, rule);
             }
@@ -184,25 +187,28 @@ proptest! {
 
     #[test]
     fn a_written_preference_reads_back_equal(p in preference()) {
-        let sentence = text::render(&p);
-        prop_assert_eq!(text::parse(&sentence), Ok(p), "{}", sentence);
+        let home = apricot::fridge::Home::paper();
+        let sentence = text::render(home, &p);
+        prop_assert_eq!(text::parse(home, &sentence), Ok(p), "{}", sentence);
     }
 
     #[test]
     fn any_text_is_a_preference_or_an_error(s in "\\PC{0,80}") {
-        let _ = text::parse(&s);
+        let _ = text::parse(apricot::fridge::Home::paper(), &s);
     }
 
     #[test]
     fn a_mutated_sentence_is_a_preference_or_an_error(p in preference(), edits in edits()) {
-        let _ = text::parse(&mutate_text(&text::render(&p), &edits));
+        let home = apricot::fridge::Home::paper();
+        let _ = text::parse(home, &mutate_text(&text::render(home, &p), &edits));
     }
 }
 
 // ---- question text ----
 
 fn query() -> impl Strategy<Value = Query> {
-    let all: Vec<Query> = Category::ALL.into_iter().flat_map(Query::all_for).collect();
+    let home = apricot::fridge::Home::paper();
+    let all: Vec<Query> = home.categories().flat_map(|c| Query::all_for(home, c)).collect();
     (0..all.len()).prop_map(move |i| all[i])
 }
 
@@ -212,16 +218,18 @@ proptest! {
     /// Case and spacing do not matter to the parser.
     #[test]
     fn a_written_question_reads_back_equal_however_it_is_cased(q in query(), upper in any::<bool>(), pad in 0..3usize) {
-        let text = q.to_string();
+        let home = apricot::fridge::Home::paper();
+        let text = q.text(home);
         let text = if upper { text.to_uppercase() } else { text };
         let spaced = text.replace(' ', &" ".repeat(pad + 1));
-        prop_assert_eq!(Query::parse(&spaced), Some(q));
+        prop_assert_eq!(Query::parse(home, &spaced), Some(q));
     }
 
     #[test]
     fn any_or_mutated_text_is_a_question_or_none(q in query(), edits in edits(), s in "\\PC{0,60}") {
-        let _ = Query::parse(&s);
-        let _ = Query::parse(&mutate_text(&q.to_string(), &edits));
+        let home = apricot::fridge::Home::paper();
+        let _ = Query::parse(home, &s);
+        let _ = Query::parse(home, &mutate_text(&q.text(home), &edits));
     }
 }
 
@@ -234,17 +242,17 @@ proptest! {
     #[test]
     fn a_written_dataset_reads_back_equal(seed in any::<u64>()) {
         let cases =
-            apricot::generator::generate(apricot::generator::Profile::Households, seed, 1, Catalog::builtin()).unwrap();
-        let text = dataset::format::to_json(&cases, Catalog::builtin()).to_string();
-        prop_assert_eq!(dataset::format::parse("generated.json", &text, Catalog::builtin()).unwrap(), cases);
+            apricot::generator::generate(apricot::generator::Profile::Households, seed, 1, Home::paper()).unwrap();
+        let text = dataset::format::to_json(&cases, Home::paper()).to_string();
+        prop_assert_eq!(dataset::format::parse("generated.json", &text, Home::paper()).unwrap(), cases);
     }
 
     /// The planner dataset reads back as the same cases and the same levels.
     #[test]
     fn a_written_planner_dataset_reads_back_equal(seed in 0..1000u64) {
-        let cases = planner_cases::generate(seed, 1, Catalog::builtin()).unwrap();
-        let json = planner_cases::to_json(&cases, Catalog::builtin());
-        let read = dataset::format::parse("planner.json", &json.to_string(), Catalog::builtin()).unwrap();
+        let cases = planner_cases::generate(seed, 1, Home::paper()).unwrap();
+        let json = planner_cases::to_json(&cases, Home::paper());
+        let read = dataset::format::parse("planner.json", &json.to_string(), Home::paper()).unwrap();
         prop_assert_eq!(&read, &cases.iter().map(|(c, _)| c.clone()).collect::<Vec<_>>());
         let levels = planner_cases::levels(&json);
         for (case, level) in &cases {
@@ -258,11 +266,11 @@ proptest! {
 
     #[test]
     fn any_or_mutated_text_is_a_dataset_or_an_error(edits in edits(), s in "\\PC{0,80}") {
-        let _ = dataset::format::parse("random.json", &s, Catalog::builtin());
+        let _ = dataset::format::parse("random.json", &s, Home::paper());
         // A small part of the shipped set, so that mutations reach every kind of field.
         let root: Value = serde_json::from_str(SHIPPED).unwrap();
         let one = serde_json::json!({ "3": root["3"] }).to_string();
-        let _ = dataset::format::parse("mutated.json", &mutate_text(&one, &edits), Catalog::builtin());
+        let _ = dataset::format::parse("mutated.json", &mutate_text(&one, &edits), Home::paper());
     }
 
     /// Any JSON value put anywhere in a valid case: a case or an error naming the file.
@@ -275,7 +283,7 @@ proptest! {
         let root: Value = serde_json::from_str(SHIPPED).unwrap();
         let mut one = serde_json::json!({ id: root[id] });
         replace_node(&mut one, &path, with);
-        if let Err(e) = dataset::format::parse("replaced.json", &one.to_string(), Catalog::builtin()) {
+        if let Err(e) = dataset::format::parse("replaced.json", &one.to_string(), Home::paper()) {
             prop_assert!(e.to_string().starts_with("replaced.json: "), "{}", e);
         }
     }
@@ -289,7 +297,7 @@ proptest! {
         let mut root: Value = serde_json::from_str(PLANNER).unwrap();
         replace_node(&mut root, &path, with);
         let _ = planner_cases::levels(&root);
-        let _ = dataset::format::parse("planner.json", &root.to_string(), Catalog::builtin());
+        let _ = dataset::format::parse("planner.json", &root.to_string(), Home::paper());
     }
 }
 
@@ -358,7 +366,7 @@ proptest! {
 /// A fresh file path under the system's temp folder, unique to this process and call.
 /// The first case of the shipped benchmark set.
 fn bundled() -> dataset::Case {
-    dataset::format::parse("bundled", include_str!("../assets/benchmark-seed1.json"), Catalog::builtin())
+    dataset::format::parse("bundled", include_str!("../assets/benchmark-seed1.json"), Home::paper())
         .unwrap()
         .swap_remove(0)
 }
@@ -376,9 +384,9 @@ fn answer() -> impl Strategy<Value = Option<Answer>> {
 
 /// A placement the robot finished: any catalog object, any half-shelf, any left edge in the fridge.
 fn placed() -> impl Strategy<Value = journal::Placed> {
-    let names: Vec<String> = Catalog::builtin().ids().map(|id| Catalog::builtin().name(id).to_string()).collect();
-    (proptest::sample::select(names), proptest::sample::select(apricot::fridge::Location::ALL.to_vec()), 0.0..=1.0f64)
-        .prop_map(|(object, l, x)| journal::Placed { object, location: l.name().to_string(), x })
+    let names: Vec<String> = Home::paper().ids().map(|id| Home::paper().name(id).to_string()).collect();
+    (proptest::sample::select(names), proptest::sample::select(PLACES.to_vec()), 0.0..=1.0f64)
+        .prop_map(|(object, l, x)| journal::Placed { object, location: Home::paper().place_name(l).to_string(), x })
 }
 
 proptest! {
@@ -413,18 +421,18 @@ proptest! {
         let exchanges: Vec<Exchange> =
             transcript.iter().map(|(question, answer)| Exchange { question: question.clone(), answer: *answer }).collect();
         let series = apricot::tui::series::Series::single(bundled());
-        journal::Target::new(path.clone(), (&series, Catalog::builtin()), scenario, engine.clone())
+        journal::Target::new(path.clone(), (&series, Home::paper()), scenario, engine.clone())
             .write(&exchanges, placed.clone())
             .unwrap();
         let (read, answers) = journal::read(&path).unwrap();
         std::fs::remove_file(&path).ok();
         // The placements read back as the ones they were.
-        let back = read.placements(&path, Catalog::builtin()).unwrap();
-        prop_assert_eq!(&journal::placed(Catalog::builtin(), &back), &placed);
+        let back = read.placements(&path, Home::paper()).unwrap();
+        prop_assert_eq!(&journal::placed(Home::paper(), &back), &placed);
         prop_assert_eq!(&read.placed, &placed);
         prop_assert_eq!((read.case, read.scenario, read.engine), (String::new(), scenario, engine));
         prop_assert_eq!(read.bundled_id, Some(bundled().id));
-        prop_assert_eq!(read.case_hash, Some(journal::fingerprint(&bundled(), Catalog::builtin())));
+        prop_assert_eq!(read.case_hash, Some(journal::fingerprint(&bundled(), Home::paper())));
         prop_assert_eq!(answers, transcript);
     }
 
@@ -437,7 +445,7 @@ proptest! {
         let exchanges: Vec<Exchange> =
             transcript.into_iter().map(|(question, answer)| Exchange { question, answer }).collect();
         let series = apricot::tui::series::Series::single(bundled());
-        journal::Target::new(path.clone(), (&series, Catalog::builtin()), 0, vec![("epsilon".into(), "0.04".into())])
+        journal::Target::new(path.clone(), (&series, Home::paper()), 0, vec![("epsilon".into(), "0.04".into())])
             .write(&exchanges, vec![journal::Placed { object: "pepsi".into(), location: "left side of top shelf".into(), x: 0.25 }])
             .unwrap();
         let written = std::fs::read(&path).unwrap();

@@ -6,10 +6,10 @@ use std::path::Path;
 use std::process::Command;
 
 use apricot::dataset;
-use apricot::fridge::Catalog;
+use apricot::fridge::Home;
 use apricot::reasoner::embedded::Embedded;
 use apricot::reasoner::{Context, Reasoner};
-use apricot::world::{Fridge2D, World, refine};
+use apricot::world::{World, refine};
 
 fn shipped() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json")
@@ -17,21 +17,21 @@ fn shipped() -> std::path::PathBuf {
 
 /// The case the `plan` command tests use, and the name of an object its scenario puts away.
 fn planned_case() -> (String, String) {
-    let case = dataset::load_case(&format!("{}:81", shipped().display()), Catalog::builtin()).unwrap();
-    let object = Catalog::builtin().name(case.scenarios[0].objects_to_put_away[0]).to_string();
+    let case = dataset::load_case(&format!("{}:81", shipped().display()), Home::paper()).unwrap();
+    let object = Home::paper().name(case.scenarios[0].objects_to_put_away[0]).to_string();
     (format!("{}:81", shipped().display()), object)
 }
 
 #[tokio::test]
 async fn refined_ground_truth_plans_are_collision_free_and_account_for_every_object() {
-    let catalog = Catalog::builtin();
+    let home = Home::paper();
     let reasoner = Embedded::default();
     let (mut placed, mut total) = (0, 0);
-    for case in dataset::load(&shipped(), Catalog::builtin()).unwrap() {
-        let truth = case.ground_truth().unwrap();
+    for case in dataset::load(&shipped(), Home::paper()).unwrap() {
+        let truth = case.ground_truth(home).unwrap();
         for scenario in &case.scenarios {
-            let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
-            let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).unwrap();
+            let ctx = Context { home, demonstrations: &case.demonstrations, scenario };
+            let world = World::from_state(home, &scenario.initial).unwrap();
             let refined =
                 refine::plan_and_ground(&reasoner, ctx, &truth.into(), &world, refine::ATTEMPTS).await.unwrap();
             let (plan, g) = (&refined.semantic, &refined.grounded);
@@ -40,7 +40,7 @@ async fn refined_ground_truth_plans_are_collision_free_and_account_for_every_obj
             after.placed.extend(g.placements.iter().copied());
             assert!(after.violations().is_empty(), "case {}: {:?}", case.id, after.violations());
             for (p, a) in g.placements.iter().zip(plan.actions.iter().filter(|a| !g.unplaced.contains(&a.object))) {
-                assert!(a.region.members().contains(p.location), "case {}: placed off its region", case.id);
+                assert!(home.members(a.region).contains(p.location), "case {}: placed off its region", case.id);
             }
             placed += g.placements.len();
             total += plan.actions.len();
@@ -68,22 +68,16 @@ fn the_plan_command_prints_positions_and_rejects_an_unknown_preference_source() 
 #[tokio::test]
 async fn the_complete_planner_finds_a_fitting_r_equal_one_plan_for_every_shipped_scenario() {
     use apricot::world::complete;
-    let catalog = Catalog::builtin();
+    let home = Home::paper();
     let reasoner = Embedded::default();
-    for case in dataset::load(&shipped(), Catalog::builtin()).unwrap() {
-        let truth = case.ground_truth().unwrap();
+    for case in dataset::load(&shipped(), Home::paper()).unwrap() {
+        let truth = case.ground_truth(home).unwrap();
         for scenario in &case.scenarios {
-            let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
-            let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).unwrap();
+            let ctx = Context { home, demonstrations: &case.demonstrations, scenario };
+            let world = World::from_state(home, &scenario.initial).unwrap();
             let hint = reasoner.plan(ctx, &truth, None).await.unwrap();
-            let result = complete::plan(
-                &world,
-                catalog,
-                &truth,
-                &scenario.objects_to_put_away,
-                Some(&hint),
-                complete::NODE_BUDGET,
-            );
+            let result =
+                complete::plan(&world, home, &truth, &scenario.objects_to_put_away, Some(&hint), complete::NODE_BUDGET);
             assert_eq!(result.satisfied, scenario.objects_to_put_away.len(), "case {}: {:?}", case.id, result.verdict);
             assert!(result.unplaced.is_empty(), "case {}", case.id);
             let mut after = world.clone();
@@ -91,12 +85,7 @@ async fn the_complete_planner_finds_a_fitting_r_equal_one_plan_for_every_shipped
             assert!(after.violations().is_empty(), "case {}: {:?}", case.id, after.violations());
             // Judged again by the reward, in the order placed: R = 1.
             let placed = apricot::world::as_plan(&result.placements);
-            assert_eq!(
-                apricot::preference::reward(catalog, &truth, &scenario.initial, &placed),
-                1.0,
-                "case {}",
-                case.id
-            );
+            assert_eq!(apricot::preference::reward(home, &truth, &scenario.initial, &placed), 1.0, "case {}", case.id);
         }
     }
 }

@@ -3,7 +3,7 @@
 //! words literally (the `literal` user, whose reading is its own and looks only at how the rule
 //! behaves in sample fridges) gives the answer the engine takes as true.
 
-use apricot::fridge::{Catalog, Category};
+use apricot::fridge::Home;
 use apricot::learner::Answer;
 use apricot::preference::{Preference, all_rules};
 use apricot::question::Query;
@@ -12,18 +12,21 @@ use apricot::user::literal::LiteralUser;
 
 #[test]
 fn a_literal_reader_answers_every_question_as_the_engine_expects() {
-    let catalog = Catalog::builtin();
+    let home = Home::paper();
     let mut disagreements = Vec::new();
-    for c in Category::ALL {
-        let questions: Vec<(Query, String)> = Query::all_for(c).into_iter().map(|q| (q, q.to_string())).collect();
-        for rule in all_rules(c) {
-            let mut person = LiteralUser::new(Preference::single(c, rule), catalog);
+    for c in home.categories() {
+        let questions: Vec<(Query, String)> = Query::all_for(home, c).into_iter().map(|q| (q, q.text(home))).collect();
+        for rule in all_rules(home, c) {
+            let mut person = LiteralUser::new(Preference::single(c, rule), home);
             for (q, text) in &questions {
                 let said = person.answer(text).expect("a simulated person is never gone");
                 assert!(said.is_some(), "the literal reader cannot read '{text}'");
-                let engine = q.truth(catalog, &rule);
+                let engine = q.truth(home, &rule);
                 if said != Some(if engine { Answer::Yes } else { Answer::No }) {
-                    disagreements.push(format!("{c}: {rule:?}: '{text}': person {said:?}, engine {engine}"));
+                    disagreements.push(format!(
+                        "{}: {rule:?}: '{text}': person {said:?}, engine {engine}",
+                        home.category_name(c)
+                    ));
                 }
             }
         }

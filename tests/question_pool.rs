@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use apricot::dataset::{self, Case};
-use apricot::fridge::{Catalog, Category};
+use apricot::fridge::Home;
 use apricot::learner::{LearnerConfig, Session};
 use apricot::question::Query;
 use apricot::reasoner::Context;
@@ -15,11 +15,11 @@ use apricot::user::{SimulatedUser, User};
 
 fn shipped(id: &str) -> Case {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json");
-    dataset::load(&path, Catalog::builtin()).unwrap().into_iter().find(|c| c.id == id).unwrap()
+    dataset::load(&path, Home::paper()).unwrap().into_iter().find(|c| c.id == id).unwrap()
 }
 
 fn context(case: &Case) -> Context<'_> {
-    Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] }
+    Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] }
 }
 
 fn prepare(case: &Case, config: LearnerConfig) -> (tokio::runtime::Runtime, Embedded, Session) {
@@ -36,7 +36,8 @@ fn run_to_the_end(
     reasoner: &Embedded,
     session: &mut Session,
 ) -> Vec<String> {
-    let mut user = SimulatedUser::oracle(case.ground_truth().unwrap(), Catalog::builtin());
+    let home = apricot::fridge::Home::paper();
+    let mut user = SimulatedUser::oracle(case.ground_truth(home).unwrap(), Home::paper());
     let mut asked = Vec::new();
     while let Some(q) = session.next_question() {
         let text = session.questions[q].question.text.clone();
@@ -49,20 +50,21 @@ fn run_to_the_end(
 
 #[test]
 fn the_embedded_pool_holds_every_question_that_tells_candidates_apart() {
+    let home = apricot::fridge::Home::paper();
     let case = shipped("97");
     let (_rt, _reasoner, session) = prepare(&case, LearnerConfig::default());
     for (fi, f) in session.factors.iter().enumerate() {
         let rules: Vec<_> = f.hypotheses.iter().map(|h| h.rules().unwrap()).collect();
-        let answers = |q: &Query| rules.iter().map(|p| q.truth_for(Catalog::builtin(), p)).collect::<Vec<_>>();
-        let category = Category::ALL.into_iter().find(|&c| rules[0].rule(c).is_some()).unwrap();
+        let answers = |q: &Query| rules.iter().map(|p| q.truth_for(Home::paper(), p)).collect::<Vec<_>>();
+        let category = home.categories().find(|&c| rules[0].rule(c).is_some()).unwrap();
         // Every question of the language that some candidates answer differently...
-        let separating: Vec<String> = Query::all_for(category)
+        let separating: Vec<String> = Query::all_for(home, category)
             .into_iter()
             .filter(|q| {
                 let a = answers(q);
                 a.iter().any(|x| *x != a[0])
             })
-            .map(|q| q.to_string())
+            .map(|q| q.text(home))
             .collect();
         // ...is in the pool, and the pool holds nothing else.
         let mut pool: Vec<String> = session
@@ -94,6 +96,7 @@ fn the_paper_method_keeps_questions_written_for_pairs() {
 /// pair of the groups' first members would give; the learner must find and ask it.
 #[test]
 fn a_limit_the_demonstrations_cannot_settle_is_asked_about() {
+    let home = apricot::fridge::Home::paper();
     let case = shipped("97");
     let (rt, reasoner, mut session) = prepare(&case, LearnerConfig::default());
     let asked = run_to_the_end(&case, &rt, &reasoner, &mut session);
@@ -103,8 +106,8 @@ fn a_limit_the_demonstrations_cannot_settle_is_asked_about() {
         "asked: {asked:#?}"
     );
     let plan = session.outcome().plan;
-    let truth = case.ground_truth().unwrap();
-    let reward = apricot::preference::reward(Catalog::builtin(), &truth, &case.scenarios[0].initial, &plan);
+    let truth = case.ground_truth(home).unwrap();
+    let reward = apricot::preference::reward(Home::paper(), &truth, &case.scenarios[0].initial, &plan);
     assert_eq!(reward, 1.0, "the plan follows the person's rule: {plan:?}");
 }
 
@@ -130,10 +133,11 @@ fn groups_follow_the_other_factors_most_probable_rules() {
 /// groups, the candidates and the expected disadvantage are those before the first question.
 #[test]
 fn undo_takes_back_a_regrouping() {
+    let home = apricot::fridge::Home::paper();
     let case = shipped("86");
     let (rt, reasoner, mut session) = prepare(&case, LearnerConfig::default());
     let groups = |s: &Session| s.factors.iter().map(|f| f.groups.len()).collect::<Vec<_>>();
-    let candidates = |s: &Session| (0..s.factors.len()).map(|f| s.candidates(f)).collect::<Vec<_>>();
+    let candidates = |s: &Session| (0..s.factors.len()).map(|f| s.candidates(home, f)).collect::<Vec<_>>();
     let before = (groups(&session), candidates(&session), session.outcome().expected_disadvantage);
     let asked = run_to_the_end(&case, &rt, &reasoner, &mut session);
     assert_ne!(groups(&session), before.0, "the answers regrouped some factor");

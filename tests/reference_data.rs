@@ -7,27 +7,26 @@
 use std::path::Path;
 
 use apricot::dataset::{self, Case};
-use apricot::fridge::Catalog;
+use apricot::fridge::Home;
 use apricot::preference::reward;
-use apricot::world::{Fridge2D, World};
+use apricot::world::World;
 
 /// Checks `cases` (named `file` in failures); returns how many placements its states hold.
 fn check(file: &str, cases: &[Case]) -> usize {
-    let catalog = Catalog::builtin();
+    let home = Home::paper();
     assert!(!cases.is_empty(), "{file}");
     let mut placed = 0;
     for case in cases {
-        let truth = case.ground_truth().unwrap_or_else(|e| panic!("{file} case {}: {e}", case.id));
-        assert!(truth.is_complete(), "{file} case {}", case.id);
+        let truth = case.ground_truth(home).unwrap_or_else(|e| panic!("{file} case {}: {e}", case.id));
+        assert!(truth.is_complete(home), "{file} case {}", case.id);
         for demo in &case.demonstrations {
-            let plan = demo.as_plan(catalog).unwrap();
-            assert_eq!(reward(catalog, &truth, &demo.initial, &plan), 1.0, "{file} case {}", case.id);
+            let plan = demo.as_plan(home).unwrap();
+            assert_eq!(reward(home, &truth, &demo.initial, &plan), 1.0, "{file} case {}", case.id);
         }
         // Spec §1: no overlaps, inside the walls, below the shelf above, including objects that
         // stick out of their half-shelf.
         for state in case.states() {
-            let world = World::from_state(Fridge2D::benchmark(), catalog, state)
-                .unwrap_or_else(|e| panic!("{file} case {}: {e}", case.id));
+            let world = World::from_state(home, state).unwrap_or_else(|e| panic!("{file} case {}: {e}", case.id));
             assert!(world.violations().is_empty(), "{file} case {}: {:?}", case.id, world.violations());
             placed += world.placed.len();
         }
@@ -36,7 +35,7 @@ fn check(file: &str, cases: &[Case]) -> usize {
 }
 
 fn load(path: &Path) -> Vec<Case> {
-    dataset::load(path, Catalog::builtin()).unwrap_or_else(|e| panic!("{e}"))
+    dataset::load(path, Home::paper()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]
@@ -47,10 +46,9 @@ fn shipped_and_freshly_generated_sets_replay_and_are_collision_free() {
         placed += check(file, &load(&root.join(file)));
     }
     // Written and read back as any user would: the text of the reference format.
-    let fresh = apricot::generator::generate(apricot::generator::Profile::Benchmark, 3, 2, Catalog::builtin()).unwrap();
-    let text = dataset::format::to_json(&fresh, Catalog::builtin()).to_string();
-    placed +=
-        check("generated seed 3", &dataset::format::parse("generated seed 3", &text, Catalog::builtin()).unwrap());
+    let fresh = apricot::generator::generate(apricot::generator::Profile::Benchmark, 3, 2, Home::paper()).unwrap();
+    let text = dataset::format::to_json(&fresh, Home::paper()).to_string();
+    placed += check("generated seed 3", &dataset::format::parse("generated seed 3", &text, Home::paper()).unwrap());
     assert!(placed > 2000, "{placed}");
 }
 

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use apricot::bench::Method;
 use apricot::dataset::{self, Case};
-use apricot::fridge::Catalog;
+use apricot::fridge::Home;
 use apricot::learner::{LearnerConfig, Session};
 use apricot::plan::SemanticPlan;
 use apricot::preference::Preference;
@@ -14,8 +14,7 @@ use apricot::reasoner::embedded::{Embedded, EmbeddedConfig};
 use apricot::reasoner::{Context, ErrorKind, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError, Usage};
 
 fn shipped() -> Vec<Case> {
-    dataset::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json"), Catalog::builtin())
-        .unwrap()
+    dataset::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/benchmark-seed1.json"), Home::paper()).unwrap()
 }
 
 fn block_on<T>(f: impl std::future::Future<Output = T>) -> T {
@@ -29,11 +28,8 @@ fn the_map_outcome_is_the_plan_of_the_map_preference() {
     for method in [Method::ApricotPaper, Method::Apricot] {
         let reasoner = method.reasoner(&EmbeddedConfig::default());
         for case in shipped().iter().step_by(5) {
-            let ctx = Context {
-                catalog: Catalog::builtin(),
-                demonstrations: &case.demonstrations,
-                scenario: &case.scenarios[0],
-            };
+            let ctx =
+                Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
             let config = method.learner(LearnerConfig::default(), 0);
             let session = block_on(Session::prepare(&reasoner, ctx, config)).unwrap();
             let outcome = session.map_outcome();
@@ -122,8 +118,7 @@ impl Reasoner for Faulty {
 fn a_reasoners_bad_numbers_are_errors_that_name_the_role() {
     let cases = shipped();
     let case = &cases[0];
-    let ctx =
-        Context { catalog: Catalog::builtin(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+    let ctx = Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
     for (fault, role, words) in [
         (Fault::NoFactors, "propose", "no candidate"),
         (Fault::NanPrior, "propose", "NaN"),
@@ -156,11 +151,8 @@ fn preparing_is_send_and_metered() {
     let spawned = reasoner.clone();
     let prepared = rt.block_on(async move {
         tokio::spawn(assert_send(async move {
-            let ctx = Context {
-                catalog: Catalog::builtin(),
-                demonstrations: &case.demonstrations,
-                scenario: &case.scenarios[0],
-            };
+            let ctx =
+                Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
             Session::prepare(spawned.as_ref(), ctx, LearnerConfig::default()).await.map(|s| s.plans.len())
         }))
         .await

@@ -9,6 +9,7 @@ mod common {
     pub mod binary;
     pub mod bridge_rig;
     pub mod cases;
+    pub mod paper;
     pub mod temp;
 }
 

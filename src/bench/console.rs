@@ -9,14 +9,14 @@ use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 
 use crate::dataset::Case;
-use crate::fridge::Catalog;
+use crate::fridge::Home;
 use crate::learner::LearnerConfig;
 use crate::reasoner::embedded::Embedded;
 use crate::tui::app::{Action, App, Effect, Phase, update};
 use crate::tui::keys::Command;
 use crate::tui::theme::Theme;
 use crate::tui::{Worker, settle, view};
-use crate::world::{Fridge2D, World};
+use crate::world::World;
 
 pub struct RenderTiming {
     pub frames: usize,
@@ -25,22 +25,22 @@ pub struct RenderTiming {
 }
 
 /// A console that has asked until the engine stopped and shows its plan.
-pub async fn plan_shown(case: Case, catalog: &'static Catalog) -> Result<App, String> {
-    resumed_plan_shown(case, catalog, Vec::new()).await
+pub async fn plan_shown(case: Case, home: &'static Home) -> Result<App, String> {
+    resumed_plan_shown(case, home, Vec::new()).await
 }
 
 /// The same, for a session whose robot had already finished `placed` (as `--resume` brings it
 /// back): the plan keeps them and places the rest.
 pub async fn resumed_plan_shown(
     case: Case,
-    catalog: &'static Catalog,
+    home: &'static Home,
     placed: Vec<crate::world::Placement>,
 ) -> Result<App, String> {
     let scenario = case.scenarios.first().ok_or("the case has no scenario")?;
-    let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).map_err(|e| e.to_string())?;
+    let world = World::from_state(home, &scenario.initial).map_err(|e| e.to_string())?;
     let worker =
-        Worker::new(Embedded::default().into(), LearnerConfig::default(), catalog, case.clone(), 0, Duration::ZERO);
-    let mut app = App::new(case, 0, catalog, world);
+        Worker::new(Embedded::default().into(), LearnerConfig::default(), home, case.clone(), 0, Duration::ZERO);
+    let mut app = App::new(case, 0, home, world);
     app.robot.placed = placed;
     settle(&mut app, &worker, vec![Effect::Prepare]).await;
     while matches!(app.phase, Phase::Asking(_)) {

@@ -9,7 +9,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use crate::dataset::Case;
-use crate::fridge::Catalog;
+use crate::fridge::Home;
 use crate::learner::{LearnerConfig, Session};
 use crate::llm::LlmConfig;
 use crate::llm::fault::{FaultServer, Reply};
@@ -36,15 +36,16 @@ pub struct CaseCost {
 /// Prepares each case's first scenario on the LLM back end against a server that answers every
 /// request after `latency`. `n` candidates are asked for, at most `in_flight` requests at once.
 pub async fn measure(
-    catalog: &Catalog,
+    home: &Home,
     cases: &[Case],
     latency: Duration,
     n: usize,
     in_flight: usize,
     cache: &std::path::Path,
 ) -> Result<Vec<CaseCost>, ReasonerError> {
-    // What the scripted model proposes for the case being prepared.
-    let said: Arc<Mutex<Vec<String>>> = Arc::default();
+    // What the scripted model proposes for the case being prepared: each candidate's sentence
+    // with the clauses its read role gives for it.
+    let said: Arc<Mutex<Vec<Said>>> = Arc::default();
     let script = said.clone();
     let server = FaultServer::respond_with(move |req| {
         let candidates = script.lock().map(|s| s.clone()).unwrap_or_default();
@@ -55,13 +56,19 @@ pub async fn measure(
     let mut out = Vec::with_capacity(cases.len());
     for (i, case) in cases.iter().enumerate() {
         let Some(scenario) = case.scenarios.first() else { continue };
-        let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
+        let ctx = Context { home, demonstrations: &case.demonstrations, scenario };
         let proposed = engine.propose(ctx).await?;
-        let sentences: Vec<String> = proposed
+        let sentences: Vec<Said> = proposed
             .factors
             .iter()
             .flat_map(|f| &f.hypotheses)
-            .map(|h| format!("{OTHER_WORDS}{}", h.candidate.sentence()))
+            .map(|h| {
+                let rules = h.candidate.rules().into_iter().flat_map(|p| p.rules());
+                Said {
+                    sentence: format!("{OTHER_WORDS}{}", h.candidate.sentence(home)),
+                    clauses: rules.map(|(c, r)| text::render_clause(home, c, &r)).collect(),
+                }
+            })
             .collect();
         if let Ok(mut s) = said.lock() {
             *s = sentences;
@@ -98,17 +105,22 @@ pub async fn measure(
     Ok(out)
 }
 
+/// One candidate the scripted model proposes: its sentence in other words, and the clauses of
+/// the rule language it reads back as.
+#[derive(Clone)]
+struct Said {
+    sentence: String,
+    clauses: Vec<String>,
+}
+
 /// The scripted model's answer to one request: the candidates for a propose prompt, and for a
 /// read prompt the clauses of the candidate it quotes.
-fn reply(prompt: &str, candidates: &[String]) -> Reply {
-    if let Some(sentence) = candidates.iter().find(|s| prompt.contains(s.as_str())) {
-        let plain = sentence.trim_start_matches(OTHER_WORDS);
-        let clauses: Vec<String> = text::parse(plain)
-            .map(|p| p.rules().map(|(c, r)| text::render_clause(c, &r)).collect())
-            .unwrap_or_default();
-        return Reply::text(serde_json::json!({ "clauses": clauses }).to_string());
+fn reply(prompt: &str, candidates: &[Said]) -> Reply {
+    if let Some(said) = candidates.iter().find(|s| prompt.contains(s.sentence.as_str())) {
+        return Reply::text(serde_json::json!({ "clauses": said.clauses }).to_string());
     }
-    Reply::text(serde_json::json!({ "preferences": candidates }).to_string())
+    let sentences: Vec<&str> = candidates.iter().map(|s| s.sentence.as_str()).collect();
+    Reply::text(serde_json::json!({ "preferences": sentences }).to_string())
 }
 
 /// The table `apricot bench llm` prints, with the means and the worst case.

@@ -136,7 +136,7 @@ pub async fn converse<R: Reasoner>(
         let expected_yes = Some(session.p_yes(q));
         let Ok(answer) = user.answer(&question) else { return Ok((steps, true)) };
         session.answer(reasoner, ctx, q, answer).await?;
-        let posterior = session.candidates(session.questions[q].factor);
+        let posterior = session.candidates(ctx.home, session.questions[q].factor);
         steps.push(Step { question, expected_yes, answer, posterior });
     }
     Ok((steps, false))

@@ -10,11 +10,11 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::dataset::{Case, Scenario};
-use crate::fridge::{Catalog, LocationSet, ObjectId};
+use crate::fridge::{Home, LocationSet, ObjectId};
 use crate::generator::planner::Level;
 use crate::preference::{Preference, judge};
 use crate::reasoner::{Context, Reasoner, ReasonerError};
-use crate::world::{Fridge2D, Placement, World, WorldError, complete, grounding, refine};
+use crate::world::{Placement, World, WorldError, complete, grounding, refine};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum PlannerMethod {
@@ -98,23 +98,23 @@ pub struct Outcome {
 pub async fn run(
     method: PlannerMethod,
     reasoner: &impl Reasoner,
-    catalog: &Catalog,
+    home: &Home,
     case: &Case,
     scenario: &Scenario,
     preference: &Preference,
 ) -> Result<Outcome, PlanError> {
-    let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)?;
-    let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
+    let world = World::from_state(home, &scenario.initial)?;
+    let ctx = Context { home, demonstrations: &case.demonstrations, scenario };
     let (placements, unplaced, exhaustive) = match method {
         PlannerMethod::FeasibilityOnly => {
             let steps: Vec<(ObjectId, LocationSet)> =
-                scenario.objects_to_put_away.iter().map(|&o| (o, LocationSet::ALL)).collect();
-            let g = grounding::ground_steps(&world, catalog, &steps, grounding::BEAM, grounding::SAMPLES);
+                scenario.objects_to_put_away.iter().map(|&o| (o, home.all_places())).collect();
+            let g = grounding::ground_steps(&world, home, &steps, grounding::BEAM, grounding::SAMPLES);
             (g.placements, g.unplaced, None)
         }
         PlannerMethod::PreferenceOnly => {
             let plan = reasoner.plan(ctx, preference, None).await?;
-            let g = grounding::ground(&world, catalog, &plan, grounding::BEAM, grounding::SAMPLES);
+            let g = grounding::ground(&world, home, &plan, grounding::BEAM, grounding::SAMPLES);
             (g.placements, g.unplaced, None)
         }
         PlannerMethod::Apricot => {
@@ -125,7 +125,7 @@ pub async fn run(
             let hint = reasoner.plan(ctx, preference, None).await?;
             let r = complete::plan(
                 &world,
-                catalog,
+                home,
                 preference,
                 &scenario.objects_to_put_away,
                 Some(&hint),
@@ -149,7 +149,7 @@ pub enum PlanError {
 /// The record of one method's plan: positions, and whether each placement satisfies the
 /// preference when made.
 pub fn record(
-    catalog: &Catalog,
+    home: &Home,
     case: &Case,
     si: usize,
     level: &str,
@@ -160,12 +160,12 @@ pub fn record(
     let Outcome { placements, unplaced, exhaustive } = outcome;
     let initial = &case.scenarios[si].initial;
     let plan = crate::world::as_plan(placements);
-    let verdicts = judge(catalog, preference, initial, &plan);
+    let verdicts = judge(home, preference, initial, &plan);
     let truth = case
-        .ground_truth()
-        .map(|t| judge(catalog, &t, initial, &plan))
+        .ground_truth(home)
+        .map(|t| judge(home, &t, initial, &plan))
         .unwrap_or_else(|_| vec![None; plan.actions.len()]);
-    let feasible = feasibility(catalog, initial, placements);
+    let feasible = feasibility(home, initial, placements);
     PlannerCase {
         id: case.id.clone(),
         scenario: si,
@@ -175,8 +175,8 @@ pub fn record(
             .zip(verdicts)
             .zip(truth.into_iter().zip(feasible))
             .map(|((p, v), (t, f))| PlacementOut {
-                object: catalog.name(p.object).to_string(),
-                location: p.location.name().to_string(),
+                object: home.name(p.object).to_string(),
+                location: home.place_name(p.location).to_string(),
                 x: p.rect.x,
                 y: p.rect.y,
                 width: p.rect.w,
@@ -186,7 +186,7 @@ pub fn record(
                 feasible: f,
             })
             .collect(),
-        unplaced: unplaced.iter().map(|&o| catalog.name(o).to_string()).collect(),
+        unplaced: unplaced.iter().map(|&o| home.name(o).to_string()).collect(),
         exhaustive: *exhaustive,
         seconds,
     }
@@ -194,14 +194,14 @@ pub fn record(
 
 /// Per placement, in order: whether it fits where it was put, given the fridge and everything
 /// placed before it, and stays inside its named half-shelf.
-fn feasibility(catalog: &Catalog, initial: &crate::fridge::FridgeState, placements: &[Placement]) -> Vec<bool> {
-    let Ok(mut world) = World::from_state(Fridge2D::benchmark(), catalog, initial) else {
+fn feasibility(home: &Home, initial: &crate::fridge::FridgeState, placements: &[Placement]) -> Vec<bool> {
+    let Ok(mut world) = World::from_state(home, initial) else {
         return vec![false; placements.len()];
     };
     placements
         .iter()
         .map(|p| {
-            let area = world.fridge.area(p.location);
+            let area = world.area(p.location);
             let inside = p.rect.x >= area.left - 1e-9
                 && p.rect.x + p.rect.w <= area.right + 1e-9
                 && (p.rect.y - area.floor).abs() < 1e-9;
@@ -218,7 +218,7 @@ pub async fn bench(
     levels: &std::collections::HashMap<String, Level>,
     methods: &[PlannerMethod],
     reasoner: &impl Reasoner,
-    catalog: &Catalog,
+    home: &Home,
     preferences: &[Preference],
 ) -> Result<PlannerResults, (String, PlanError)> {
     let mut results = PlannerResults::default();
@@ -228,11 +228,11 @@ pub async fn bench(
             let level = levels.get(&case.id).map_or("all", |l| l.name());
             for (si, scenario) in case.scenarios.iter().enumerate() {
                 let start = Instant::now();
-                let outcome = run(method, reasoner, catalog, case, scenario, preference)
+                let outcome = run(method, reasoner, home, case, scenario, preference)
                     .await
                     .map_err(|e| (format!("case {} scenario {si}: {}", case.id, method.name()), e))?;
                 let seconds = start.elapsed().as_secs_f64();
-                out.cases.push(record(catalog, case, si, level, preference, &outcome, seconds));
+                out.cases.push(record(home, case, si, level, preference, &outcome, seconds));
             }
         }
     }

@@ -45,7 +45,7 @@ pub async fn solve(
     while steps.len() < max_questions {
         let left = max_questions - steps.len();
         let messages = prompts
-            .interview(ctx.catalog, ctx.demonstrations, &sentences, &transcript, false, left)
+            .interview(ctx.home, ctx.demonstrations, &sentences, &transcript, false, left)
             .map_err(|e| prompt_error(Role::Questions, e))?;
         // A model that cannot say what to ask has nothing more to ask.
         let next = llm.ask_usable(ChatRequest::new(Role::Questions, messages), reader::read_next_question).await?;
@@ -58,12 +58,14 @@ pub async fn solve(
         steps.push(Step { question, expected_yes: None, answer, posterior: Vec::new() });
     }
     let messages = prompts
-        .interview(ctx.catalog, ctx.demonstrations, &sentences, &transcript, true, 0)
+        .interview(ctx.home, ctx.demonstrations, &sentences, &transcript, true, 0)
         .map_err(|e| prompt_error(Role::Questions, e))?;
     let req = ChatRequest::new(Role::Propose, messages);
     let decided: Option<Candidate> = if candidates.is_empty() {
         match llm.ask_usable(req, reader::read_stated).await? {
-            Some(sentence) => llm.read(&sentence).await?.and_then(|p| complete(ctx, &engine, p)).map(|h| h.candidate),
+            Some(sentence) => {
+                llm.read(ctx.home, &sentence).await?.and_then(|p| complete(ctx, &engine, p)).map(|h| h.candidate)
+            }
             None => None,
         }
     } else {

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::methods::Solved;
 use crate::dataset::{Case, TruthError};
-use crate::fridge::Catalog;
+use crate::fridge::Home;
 use crate::preference::reward;
 
 #[derive(Clone, Debug, Serialize)]
@@ -48,9 +48,9 @@ pub struct CaseRecord {
 
 impl CaseRecord {
     /// Judges the plan against the ground truth: correct when R(plan, θ*) = 1.
-    pub fn new(catalog: &Catalog, case: &Case, scenario: usize, solved: &Solved) -> Result<CaseRecord, TruthError> {
-        let truth = case.ground_truth()?;
-        let r = reward(catalog, &truth, &case.scenarios[scenario].initial, &solved.plan);
+    pub fn new(home: &Home, case: &Case, scenario: usize, solved: &Solved) -> Result<CaseRecord, TruthError> {
+        let truth = case.ground_truth(home)?;
+        let r = reward(home, &truth, &case.scenarios[scenario].initial, &solved.plan);
         Ok(CaseRecord {
             id: case.id.clone(),
             group: case.group_name().to_string(),
@@ -66,15 +66,15 @@ impl CaseRecord {
                     posterior: s.posterior.clone(),
                 })
                 .collect(),
-            preference: solved.preference.sentence(),
+            preference: solved.preference.sentence(home),
             preference_kind: solved.preference.kind(),
             plan: solved
                 .plan
                 .actions
                 .iter()
                 .map(|a| PlacementRecord {
-                    object: catalog.name(a.object).to_string(),
-                    location: a.region.name().to_string(),
+                    object: home.name(a.object).to_string(),
+                    location: home.region_name(a.region).to_string(),
                 })
                 .collect(),
             correct: r == 1.0,

@@ -6,10 +6,10 @@
 
 use std::time::Instant;
 
-use crate::fridge::{Catalog, Category, Location, ObjectId};
+use crate::fridge::{Home, Location, ObjectId};
 use crate::preference::{Preference, Rule};
 use crate::rng::Rng;
-use crate::world::{Fridge2D, Placement, Rect, World, complete};
+use crate::world::{Placement, Rect, World, complete};
 
 /// The sizes measured.
 pub const SIZES: [usize; 4] = [6, 12, 24, 48];
@@ -35,29 +35,30 @@ pub struct Row {
 }
 
 /// One random instance with `n` objects to put away.
-pub fn instance(catalog: &Catalog, n: usize, rng: &mut Rng) -> (World, Preference, Vec<ObjectId>) {
-    let width = n as f64 / 6.0;
-    let fridge = Fridge2D { width, split: width / 2.0, ..Fridge2D::benchmark() };
-    let mut homes: Vec<Location> = Location::ALL.to_vec();
+pub fn instance(home: &Home, n: usize, rng: &mut Rng) -> (World, Preference, Vec<ObjectId>) {
+    let width = n as f64 / home.layout.len() as f64;
+    let (left, _, right, _) = home.layout.extent();
+    let fridge = std::sync::Arc::new(home.layout.widened(width / (right - left)));
+    let mut homes: Vec<Location> = home.places().collect();
     rng.shuffle(&mut homes);
-    let pref = Category::ALL.into_iter().zip(&homes).fold(Preference::new(), |p, (c, &l)| p.with(c, Rule::Specific(l)));
-    let all: Vec<ObjectId> = catalog.ids().collect();
+    let pref = home.categories().zip(&homes).fold(Preference::new(), |p, (c, &l)| p.with(c, Rule::Specific(l)));
+    let all: Vec<ObjectId> = home.ids().collect();
     let objects: Vec<ObjectId> = (0..n).map(|_| *rng.pick(&all)).collect();
-    let mut world = World::empty(fridge);
-    for l in Location::ALL {
+    let mut world = World::empty(&fridge);
+    for l in home.places() {
         let need: f64 = objects
             .iter()
-            .filter(|&&o| pref.rule(catalog.category(o)) == Some(Rule::Specific(l)))
-            .map(|&o| catalog.get(o).width)
+            .filter(|&&o| pref.rule(home.category(o)) == Some(Rule::Specific(l)))
+            .map(|&o| home.get(o).width)
             .sum();
-        let area = fridge.area(l);
+        let area = crate::world::area(&fridge, l);
         // One block of standing objects from the left end, then one filler of the exact width
         // left over, so that `need × (1 ± SPARE)` stays free.
         let free = (need * (1.0 + SPARE * (2.0 * rng.unit() - 1.0))).min(area.right - area.left);
         let end = area.right - free;
         let mut x = area.left;
-        while let Some(&o) = (0..20).map(|_| rng.pick(&all)).find(|&&o| x + catalog.get(o).width <= end + 1e-9) {
-            let info = catalog.get(o);
+        while let Some(&o) = (0..20).map(|_| rng.pick(&all)).find(|&&o| x + home.get(o).width <= end + 1e-9) {
+            let info = home.get(o);
             world.placed.push(Placement {
                 object: o,
                 location: l,
@@ -79,7 +80,7 @@ pub fn instance(catalog: &Catalog, n: usize, rng: &mut Rng) -> (World, Preferenc
 }
 
 /// Measures `instances` random instances per size.
-pub fn measure(catalog: &Catalog, instances: usize, seed: u64) -> Vec<Row> {
+pub fn measure(home: &Home, instances: usize, seed: u64) -> Vec<Row> {
     let root = Rng::new(seed);
     SIZES
         .iter()
@@ -89,9 +90,9 @@ pub fn measure(catalog: &Catalog, instances: usize, seed: u64) -> Vec<Row> {
             let (mut exhaustive, mut ok, mut total) = (0, 0, 0);
             for i in 0..instances.max(1) {
                 let mut rng = root.fork((n * 1000 + i) as u64);
-                let (world, pref, objects) = instance(catalog, n, &mut rng);
+                let (world, pref, objects) = instance(home, n, &mut rng);
                 let start = Instant::now();
-                let r = complete::plan(&world, catalog, &pref, &objects, None, complete::NODE_BUDGET);
+                let r = complete::plan(&world, home, &pref, &objects, None, complete::NODE_BUDGET);
                 times.push(start.elapsed().as_secs_f64() * 1000.0);
                 nodes.push(r.nodes);
                 exhaustive += usize::from(r.verdict == complete::Verdict::Optimal);
@@ -148,28 +149,28 @@ mod tests {
 
     #[test]
     fn instances_are_valid_worlds_with_the_requested_size_and_the_planner_solves_small_ones() {
-        let catalog = Catalog::builtin();
+        let home = Home::paper();
         for n in SIZES {
-            let (world, pref, objects) = instance(catalog, n, &mut Rng::new(n as u64));
+            let (world, pref, objects) = instance(home, n, &mut Rng::new(n as u64));
             assert_eq!(objects.len(), n);
             assert!(world.violations().is_empty());
             // Each half-shelf's free floor is within ±SPARE of what its objects need.
-            for l in Location::ALL {
+            for l in home.places() {
                 let need: f64 = objects
                     .iter()
-                    .filter(|&&o| pref.rule(catalog.category(o)) == Some(Rule::Specific(l)))
-                    .map(|&o| catalog.get(o).width)
+                    .filter(|&&o| pref.rule(home.category(o)) == Some(Rule::Specific(l)))
+                    .map(|&o| home.get(o).width)
                     .sum();
                 let free = world.widest_gap(l);
                 assert!(
                     free <= need * (1.0 + SPARE) + 1e-9
                         && (free >= need * (1.0 - SPARE) - 1e-9
-                            || need * (1.0 - SPARE) > world.fridge.area(l).right - world.fridge.area(l).left),
-                    "{n} objects, {l}: free {free}, need {need}"
+                            || need * (1.0 - SPARE) > world.area(l).right - world.area(l).left),
+                    "{n} objects, {l:?}: free {free}, need {need}"
                 );
             }
         }
-        let rows = measure(Catalog::builtin(), 2, 1);
+        let rows = measure(Home::paper(), 2, 1);
         assert_eq!(rows.len(), SIZES.len());
         // Six objects are always searched to the end; most of them find their place.
         assert!(rows[0].exhaustive == 2 && rows[0].satisfied > 0.5, "{rows:?}");

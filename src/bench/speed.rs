@@ -17,12 +17,12 @@ use std::time::{Duration, Instant};
 
 use super::methods::Method;
 use crate::dataset::Case;
-use crate::fridge::Catalog;
+use crate::fridge::Home;
 use crate::learner::{Answer, LearnerConfig, Session};
 use crate::reasoner::embedded::EmbeddedConfig;
 use crate::reasoner::{Context, Reasoner, ReasonerError};
 use crate::words::count;
-use crate::world::{Fridge2D, World, grounding};
+use crate::world::{World, grounding};
 
 /// Timed next_question calls per case and repeat.
 pub const NEXT_QUESTION_SAMPLES: usize = 20;
@@ -212,7 +212,7 @@ impl SpeedReport {
 
 /// Times prepare `repeats` times per case, next_question `NEXT_QUESTION_SAMPLES × repeats` times
 /// and answer `ANSWER_SAMPLES × repeats` times, each on the case's first scenario.
-pub async fn measure(catalog: &Catalog, cases: &[Case], repeats: usize) -> Result<SpeedReport, ReasonerError> {
+pub async fn measure(home: &Home, cases: &[Case], repeats: usize) -> Result<SpeedReport, ReasonerError> {
     let method = Method::Apricot;
     let reasoner = method.reasoner(&EmbeddedConfig::default());
     let config = method.learner(LearnerConfig::default(), 0);
@@ -232,7 +232,7 @@ pub async fn measure(catalog: &Catalog, cases: &[Case], repeats: usize) -> Resul
             continue;
         };
         measured += 1;
-        let ctx = Context { catalog, demonstrations: &case.demonstrations, scenario };
+        let ctx = Context { home, demonstrations: &case.demonstrations, scenario };
 
         let mut session = None;
         let mut times = Vec::with_capacity(repeats);
@@ -296,14 +296,12 @@ pub async fn measure(catalog: &Catalog, cases: &[Case], repeats: usize) -> Resul
             plans_after.push(library);
         }
 
-        if let (Ok(truth), Ok(world)) =
-            (case.ground_truth(), World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial))
-        {
+        if let (Ok(truth), Ok(world)) = (case.ground_truth(home), World::from_state(home, &scenario.initial)) {
             let plan = reasoner.plan(ctx, &truth, None).await?;
             let times: Vec<Duration> = (0..GROUND_SAMPLES * repeats)
                 .map(|_| {
                     let start = Instant::now();
-                    black_box(grounding::ground(&world, catalog, &plan, grounding::BEAM, grounding::SAMPLES));
+                    black_box(grounding::ground(&world, home, &plan, grounding::BEAM, grounding::SAMPLES));
                     start.elapsed()
                 })
                 .collect();
@@ -339,7 +337,7 @@ mod tests {
     /// The shipped dataset (`assets/benchmark-seed1.json`).
     fn shipped_cases() -> Vec<Case> {
         let text = include_str!("../../assets/benchmark-seed1.json");
-        crate::dataset::format::parse("assets/benchmark-seed1.json", text, Catalog::builtin())
+        crate::dataset::format::parse("assets/benchmark-seed1.json", text, Home::paper())
             .unwrap_or_else(|e| panic!("{e}"))
     }
 
@@ -356,7 +354,7 @@ mod tests {
     fn measure_counts_samples_and_sizes() {
         let cases = shipped_cases();
         let two = &cases[..2];
-        let r = futures::executor::block_on(measure(Catalog::builtin(), two, 1)).unwrap();
+        let r = futures::executor::block_on(measure(Home::paper(), two, 1)).unwrap();
         assert_eq!((r.cases, r.skipped, r.repeats), (2, 0, 1));
         assert_eq!(r.prepare.count, 2);
         assert_eq!(
@@ -392,7 +390,7 @@ mod tests {
     #[ignore]
     fn print_speed_table_for_shipped_cases() {
         let cases = shipped_cases();
-        let r = futures::executor::block_on(measure(Catalog::builtin(), &cases, 3)).unwrap();
+        let r = futures::executor::block_on(measure(Home::paper(), &cases, 3)).unwrap();
         println!("{}", r.table());
     }
 }

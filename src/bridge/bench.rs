@@ -13,7 +13,7 @@ use futures::StreamExt;
 use super::client::{HttpBridge, Patience};
 use super::sim::{Scripted, simulator};
 use super::{COUNTER, EventKind, PICK_AND_PLACE, PlanAction, PlanRequest, Pose, RobotBridge, server};
-use crate::fridge::Catalog;
+use crate::fridge::Home;
 
 /// What was measured.
 pub struct Report {
@@ -62,9 +62,9 @@ impl Report {
 
 /// Runs `plans` plans through the HTTP bridge and measures them.
 pub async fn run(plans: usize) -> Result<Report> {
-    let catalog = Catalog::builtin();
-    let case = crate::cli::case_and_scenario(catalog, None, 0)?.1;
-    let (bridge, control) = simulator(catalog, &case, Duration::ZERO).map_err(anyhow::Error::msg)?;
+    let home = Home::paper();
+    let case = crate::cli::case_and_scenario(home, None, 0)?.1;
+    let (bridge, control) = simulator(home, &case, Duration::ZERO).map_err(anyhow::Error::msg)?;
     let token = format!("bench-{}", std::process::id());
     let listener =
         tokio::net::TcpListener::bind("127.0.0.1:0").await.context("bench bridge: cannot listen on loopback")?;

@@ -13,7 +13,7 @@ use clap::{Args, Subcommand};
 
 use super::sim::{Script, Scripted, SimBridge, SimControl, simulator};
 use super::{DEFAULT_ADDR, RobotBridge, TOKEN_VAR, server};
-use crate::fridge::Catalog;
+use crate::fridge::Home;
 
 #[derive(Subcommand)]
 pub enum BridgeCommand {
@@ -68,7 +68,7 @@ async fn serve(args: ServeArgs) -> Result<()> {
         .await
         .with_context(|| format!("--addr {}: cannot listen", args.addr))?;
     let (bridge, scripted, what): (Arc<dyn RobotBridge>, Option<Arc<dyn Scripted>>, String) = match &args.ros1 {
-        Some(master) => ros1(master, &args.ros_ns).await?,
+        Some(master) => ros1(master, &args.ros_ns, Home::paper()).await?,
         None if args.sim => {
             let (bridge, control, what) = sim(&args)?;
             (Arc::new(bridge), Some(Arc::new(control)), what)
@@ -82,9 +82,9 @@ async fn serve(args: ServeArgs) -> Result<()> {
 
 /// The simulator before the case's scenario, with its script.
 fn sim(args: &ServeArgs) -> Result<(SimBridge, SimControl, String)> {
-    let catalog = Catalog::builtin();
-    let (case, scenario) = crate::cli::case_and_scenario(catalog, args.case.as_deref(), args.scenario)?;
-    let (bridge, control) = simulator(catalog, &scenario, Duration::from_millis(args.step_ms as u64))
+    let home = Home::paper();
+    let (case, scenario) = crate::cli::case_and_scenario(home, args.case.as_deref(), args.scenario)?;
+    let (bridge, control) = simulator(home, &scenario, Duration::from_millis(args.step_ms as u64))
         .map_err(|e| anyhow::anyhow!("case {}: {e}", case.id))?;
     if let Some(path) = &args.script {
         let text =
@@ -98,20 +98,21 @@ fn sim(args: &ServeArgs) -> Result<(SimBridge, SimControl, String)> {
 
 type Served = (Arc<dyn RobotBridge>, Option<Arc<dyn Scripted>>, String);
 
+/// A ROS 1 robot working in `home`'s fridge.
 #[cfg(feature = "ros1")]
-async fn ros1(master: &str, ns: &str) -> Result<Served> {
+async fn ros1(master: &str, ns: &str, home: &Home) -> Result<Served> {
     use super::ros1::{Ros1Control, Ros1Robot};
     let fridge = crate::world::fridge3d::Fridge3D::builtin()?;
     let node = format!("/apricot_bridge_{}", std::process::id());
-    let robot =
-        Arc::new(Ros1Robot::connect(master, &node, ns, fridge).await.map_err(|e| anyhow::anyhow!("--ros1: {e}"))?);
+    let robot = Ros1Robot::connect(master, &node, ns, fridge, home.layout.clone()).await;
+    let robot = Arc::new(robot.map_err(|e| anyhow::anyhow!("--ros1: {e}"))?);
     let scripted: Option<Arc<dyn Scripted>> =
         if robot.scriptable() { Some(Arc::new(Ros1Control(robot.clone()))) } else { None };
     Ok((Arc::new(super::plans::Executor::new(robot)), scripted, format!("ROS 1 robot {ns} via {master}")))
 }
 
 #[cfg(not(feature = "ros1"))]
-async fn ros1(_master: &str, _ns: &str) -> Result<Served> {
+async fn ros1(_master: &str, _ns: &str, _home: &Home) -> Result<Served> {
     bail!(
         "--ros1: this apricot was built without the ROS 1 peer: build it with `cargo build --release --features ros1`"
     )

@@ -21,9 +21,9 @@ use super::{
     changes, plan_actions,
 };
 use crate::dataset::Scenario;
-use crate::fridge::{Catalog, Location, ObjectId};
+use crate::fridge::{FridgeState, Home, Item, ObjectId};
+use crate::world::Placement;
 use crate::world::fridge3d::Fridge3D;
-use crate::world::{Placement, World};
 
 /// Where the console's robot is: `sim` (in process, before the case's scenario) or a bridge's URL.
 #[derive(Clone, Debug, PartialEq)]
@@ -45,12 +45,12 @@ impl Target {
     /// with the token from the environment.
     pub fn connect(
         &self,
-        catalog: &'static Catalog,
+        home: &'static Home,
         scenario: &Scenario,
         step: Duration,
     ) -> Result<Arc<dyn RobotBridge>, String> {
         match self {
-            Target::Sim => Ok(Arc::new(super::sim::simulator(catalog, scenario, step)?.0)),
+            Target::Sim => Ok(Arc::new(super::sim::simulator(home, scenario, step)?.0)),
             Target::Url(url) => {
                 Ok(Arc::new(HttpBridge::new(url, token_from_env(), Patience::default()).map_err(|e| e.to_string())?))
             }
@@ -69,23 +69,26 @@ pub struct Fridge {
 impl Fridge {
     /// The same, as a scenario: a simulator started before it shows this fridge.
     pub fn scenario(&self) -> Scenario {
-        let world = World { fridge: crate::world::Fridge2D::benchmark(), placed: self.placed.clone() };
-        Scenario { objects_to_put_away: self.counter.clone(), initial: world.state() }
+        let mut initial = FridgeState::new();
+        for p in &self.placed {
+            initial.add(p.location, Item { object: p.object, position: Some([p.rect.x, p.rect.y]) });
+        }
+        Scenario { objects_to_put_away: self.counter.clone(), initial }
     }
 
     /// As the protocol's world objects, poses from `fridge`.
-    fn objects(&self, fridge: &Fridge3D, catalog: &Catalog) -> Vec<WorldObject> {
+    fn objects(&self, fridge: &Fridge3D, home: &Home) -> Vec<WorldObject> {
         let mut out: Vec<WorldObject> = self
             .placed
             .iter()
             .map(|p| WorldObject {
-                name: catalog.name(p.object).into(),
-                location: p.location.name().into(),
-                pose: Some(foot(fridge, p)),
+                name: home.name(p.object).into(),
+                location: home.place_name(p.location).into(),
+                pose: Some(foot(fridge, &home.layout, p)),
             })
             .collect();
         out.extend(self.counter.iter().map(|&o| WorldObject {
-            name: catalog.name(o).into(),
+            name: home.name(o).into(),
             location: COUNTER.into(),
             pose: None,
         }));
@@ -93,20 +96,22 @@ impl Fridge {
     }
 
     /// The world a bridge reported, read into the console's terms; an object the catalog does
-    /// not know, or a pose off its half-shelf, is an error naming it.
-    pub fn observed(world: &WorldView, fridge: &Fridge3D, catalog: &Catalog) -> Result<Fridge, String> {
+    /// not know, a place the layout does not have, or a pose off its place, is an error naming it.
+    pub fn observed(world: &WorldView, fridge: &Fridge3D, home: &Home) -> Result<Fridge, String> {
         let mut out = Fridge::default();
         for (i, o) in world.objects.iter().enumerate() {
             let at = || format!("the robot's world (GET /v1/world), objects[{i}] '{}'", o.name);
-            let id = catalog.id(&o.name).ok_or_else(|| format!("{}: {}", at(), catalog.unknown(&o.name)))?;
+            let id = home.id(&o.name).ok_or_else(|| format!("{}: {}", at(), home.unknown(&o.name)))?;
             if o.location == COUNTER {
                 out.counter.push(id);
                 continue;
             }
-            let location = Location::parse(&o.location)
-                .ok_or_else(|| format!("{}: location '{}' is not a half-shelf", at(), o.location))?;
-            let pose = o.pose.ok_or_else(|| format!("{}: no pose on the {location}", at()))?;
-            let rect = rect_at(fridge, catalog, id, location, pose).map_err(|e| format!("{}: {e}", at()))?;
+            let location = home
+                .layout
+                .find(&o.location)
+                .ok_or_else(|| format!("{}: location '{}' is not a place in the fridge", at(), o.location))?;
+            let pose = o.pose.ok_or_else(|| format!("{}: no pose on the {}", at(), home.place_name(location)))?;
+            let rect = rect_at(fridge, home, id, location, pose).map_err(|e| format!("{}: {e}", at()))?;
             out.placed.push(Placement { object: id, location, rect });
         }
         Ok(out)
@@ -185,14 +190,14 @@ pub fn unexplained(expected: &[WorldObject], actions: &[PlanAction], observed: &
 /// returns false (nobody listens any more).
 pub async fn execute(
     bridge: &dyn RobotBridge,
-    catalog: &Catalog,
+    home: &Home,
     expected: &Fridge,
     placements: &[Placement],
     attempt: u64,
     mut report: impl FnMut(Progress) -> bool,
 ) {
     let end = match Fridge3D::builtin() {
-        Ok(fridge) => follow(bridge, &fridge, catalog, expected, placements, attempt, &mut report).await,
+        Ok(fridge) => follow(bridge, &fridge, home, expected, placements, attempt, &mut report).await,
         Err(e) => Outcome::Lost(format!("the 3D fridge model: {e}")),
     };
     report(Progress::Finished(end));
@@ -229,14 +234,14 @@ async fn noticed(
 async fn follow(
     bridge: &dyn RobotBridge,
     fridge: &Fridge3D,
-    catalog: &Catalog,
+    home: &Home,
     expected: &Fridge,
     placements: &[Placement],
     attempt: u64,
     report: &mut impl FnMut(Progress) -> bool,
 ) -> Outcome {
-    let expected = expected.objects(fridge, catalog);
-    let all = plan_actions(fridge, catalog, placements);
+    let expected = expected.objects(fridge, home);
+    let all = plan_actions(fridge, home, placements);
     // A plan for a world that changed between the look and the submission is refused: look again.
     let mut tries = 0;
     let (id, sent) = loop {
@@ -338,6 +343,7 @@ async fn follow(
 mod tests {
     use super::*;
     use crate::bridge::Pose;
+    use crate::fridge::testing::*;
 
     #[test]
     fn targets_read_as_sim_or_an_address() {
@@ -395,25 +401,25 @@ mod tests {
 
     #[test]
     fn a_world_from_a_bridge_reads_back_or_names_what_does_not() {
-        let catalog = Catalog::builtin();
+        let home = Home::paper();
         let fridge = Fridge3D::builtin().unwrap();
-        let pepsi = catalog.id("pepsi").unwrap();
+        let pepsi = home.id("pepsi").unwrap();
         let ours = Fridge {
             placed: vec![Placement {
                 object: pepsi,
-                location: Location::TopLeft,
-                rect: crate::world::Rect { x: 0.1, y: Location::TopLeft.shelf().floor(), w: 0.1, h: 0.2 },
+                location: TOP_LEFT,
+                rect: crate::world::Rect { x: 0.1, y: home.layout.place(TOP_LEFT).floor, w: 0.1, h: 0.2 },
             }],
-            counter: vec![catalog.id("apple").unwrap()],
+            counter: vec![home.id("apple").unwrap()],
         };
         let mut ours = ours;
-        ours.placed[0].rect.w = catalog.get(pepsi).width;
-        ours.placed[0].rect.h = catalog.get(pepsi).height;
-        let view = WorldView { revision: 1, objects: ours.objects(&fridge, catalog) };
-        assert_eq!(Fridge::observed(&view, &fridge, catalog).unwrap(), ours);
+        ours.placed[0].rect.w = home.get(pepsi).width;
+        ours.placed[0].rect.h = home.get(pepsi).height;
+        let view = WorldView { revision: 1, objects: ours.objects(&fridge, home) };
+        assert_eq!(Fridge::observed(&view, &fridge, home).unwrap(), ours);
         let mut bad = view.clone();
         bad.objects[1].name = "unicorn".into();
-        let e = Fridge::observed(&bad, &fridge, catalog).unwrap_err();
+        let e = Fridge::observed(&bad, &fridge, home).unwrap_err();
         assert!(e.contains("objects[1] 'unicorn'"), "{e}");
     }
 }

@@ -6,8 +6,9 @@
 //! Implementations: `plans::Executor` keeps the plans (ids, states, events, cancel, e-stop, the
 //! world's revision) over any `plans::Robot` — the simulator (`sim`) or the ROS 1 peer (`ros1`);
 //! `server` serves any bridge over HTTP; `client` is the HTTP bridge the console uses for a
-//! remote robot. Poses come from the 3D fridge model (`pose`). This is a face: it calls down into
-//! the world model and the fridge, and nothing below it imports it.
+//! remote robot. Places are the home's layout's, by name; poses come from the 3D fridge model,
+//! which gives each place its box (`pose`). This is a face: it calls down into the world model
+//! and the fridge, and nothing below it imports it.
 
 pub mod bench;
 pub mod client;
@@ -45,7 +46,7 @@ pub struct Pose {
     pub z: f64,
 }
 
-/// One object the robot sees: in the fridge (a half-shelf's name and its pose) or on the counter
+/// One object the robot sees: in the fridge (a place's name and its pose) or on the counter
 /// (`location` is `counter`, no pose).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct WorldObject {
@@ -219,7 +220,8 @@ pub struct Capabilities {
     pub fridge: FridgeModel,
 }
 
-/// The 3D fridge model and its frame, as a client needs it to compute poses.
+/// The 3D fridge model and its frame, as a client needs it to compute poses: the box of every
+/// place of the layout (`half_shelves` is protocol v1's name for them, whatever the places are).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FridgeModel {
     pub frame: String,
@@ -230,6 +232,7 @@ pub struct FridgeModel {
     pub half_shelves: Vec<HalfShelf>,
 }
 
+/// One place (by its layout name) and its box.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HalfShelf {
     pub location: String,
@@ -335,26 +338,27 @@ pub trait RobotBridge: Send + Sync {
     fn reset(&self) -> BoxFuture<'_, Result<(), BridgeError>>;
 }
 
-/// The actions that carry out `placements` in order, each object's pose its foot in `fridge`.
+/// The actions that carry out `placements` in order, each at its place's name in `home` and with
+/// the object's foot in `fridge` as its pose.
 pub fn plan_actions(
     fridge: &crate::world::fridge3d::Fridge3D,
-    catalog: &crate::fridge::Catalog,
+    home: &crate::fridge::Home,
     placements: &[crate::world::Placement],
 ) -> Vec<PlanAction> {
     placements
         .iter()
         .map(|p| PlanAction {
             kind: PICK_AND_PLACE.into(),
-            object: catalog.name(p.object).into(),
-            location: p.location.name().into(),
-            pose: pose::foot(fridge, p),
+            object: home.name(p.object).into(),
+            location: home.place_name(p.location).into(),
+            pose: pose::foot(fridge, &home.layout, p),
         })
         .collect()
 }
 
-/// How the world went from `before` to `after`, in words ("added lettuce on the left side of
-/// middle shelf", "removed pepsi from the right side of top shelf", "moved …"); empty when the
-/// same objects stand in the same places. Poses closer than a millimetre are the same.
+/// How the world went from `before` to `after`, in words ("added lettuce on the PLACE",
+/// "removed pepsi from the PLACE", "moved …", each place by its name); empty when the same
+/// objects stand in the same places. Poses closer than a millimetre are the same.
 pub fn changes(before: &[WorldObject], after: &[WorldObject]) -> Vec<String> {
     let same = |a: &WorldObject, b: &WorldObject| {
         a.name == b.name
@@ -434,7 +438,7 @@ mod tests {
             kind: EventKind::ActionFailed {
                 action: 1,
                 object: "apple".into(),
-                failure: Failure::new("no-room", "the half-shelf is full"),
+                failure: Failure::new("no-room", "the place is full"),
             },
         };
         let text = serde_json::to_string(&e).unwrap();

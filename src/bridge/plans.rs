@@ -20,6 +20,7 @@ use super::{
     ActionState, ActionStatus, BridgeError, COUNTER, Capabilities, Event, EventKind, Events, Failure, PICK_AND_PLACE,
     PROTOCOL, PlanAction, PlanRequest, PlanState, PlanStatus, RobotBridge, Submitted, WorldObject, WorldView, changes,
 };
+use crate::fridge::Layout;
 use crate::world::fridge3d::Fridge3D;
 
 /// The longest plan id the book takes (ids travel in URL paths).
@@ -32,6 +33,8 @@ pub trait Robot: Send + Sync + 'static {
     /// The robot's skills, as its own interface names them.
     fn skills(&self) -> Vec<String>;
     fn fridge(&self) -> &Fridge3D;
+    /// The layout whose places the robot's world and actions name.
+    fn layout(&self) -> &Layout;
     fn observe(&self) -> BoxFuture<'_, Result<Vec<WorldObject>, String>>;
     /// Takes `action` (its object, location and pose are not checked before: the robot says what
     /// it cannot do).
@@ -344,7 +347,7 @@ impl<R: Robot> RobotBridge for Executor<R> {
                 robot: robot.kind().into(),
                 skills: robot.skills(),
                 actions: vec![PICK_AND_PLACE.into()],
-                fridge: super::pose::model(robot.fridge()),
+                fridge: super::pose::model(robot.fridge(), robot.layout()),
             })
         })
     }

@@ -1,57 +1,60 @@
-//! Poses from the 3D fridge model: a planned 2D placement (benchmark units, left edge on a shelf
-//! floor) becomes the foot of the object's box in the real fridge (metres; the frame of
-//! `world::fridge3d`), and a pose the robot is sent reads back as the 2D rectangle it stands on.
-//! The foot is the centre of the object's bottom face, halfway back on the shelf (the benchmark
-//! has no depth).
+//! Poses from the 3D fridge model: a planned 2D placement (in the home's layout units, left edge
+//! on a place's floor) becomes the foot of the object's box in the real fridge (metres; the
+//! frame of `world::fridge3d`, which gives each of the layout's places its box), and a pose the
+//! robot is sent reads back as the 2D rectangle it stands on. The foot is the centre of the
+//! object's bottom face, halfway back in its place (the layout's plan has no depth).
 
 use super::{FridgeModel, HalfShelf, Pose};
-use crate::fridge::{Catalog, Location, ObjectId};
-use crate::world::fridge3d::Fridge3D;
-use crate::world::{Fridge2D, Placement, Rect};
+use crate::fridge::{Home, Layout, Location, ObjectId};
+use crate::world::fridge3d::{Aabb3, Fridge3D};
+use crate::world::{Placement, Rect};
 
-/// Poses closer than this (metres) to a shelf floor or a half-shelf's edge are on it.
+/// Poses closer than this (metres) to a place's floor or edge are on it.
 const SLACK: f64 = 1e-3;
 
+/// A place's box in the real fridge, and metres per layout unit across it.
+fn across(fridge: &Fridge3D, layout: &Layout, location: Location) -> (Aabb3, f64) {
+    let region = fridge.region(layout, location);
+    let scale = (region.max.x - region.min.x) / layout.place(location).width();
+    (region, scale)
+}
+
 /// The foot of `placement`'s object in the real fridge.
-pub fn foot(fridge: &Fridge3D, placement: &Placement) -> Pose {
-    let scale = fridge.metres_per_unit();
+pub fn foot(fridge: &Fridge3D, layout: &Layout, placement: &Placement) -> Pose {
+    let (region, scale) = across(fridge, layout, placement.location);
+    let centre = placement.rect.x + placement.rect.w / 2.0;
     Pose {
-        x: (placement.rect.x + placement.rect.w / 2.0) * scale,
-        y: fridge.level(placement.location.shelf()).floor,
-        z: fridge.depth / 2.0,
+        x: region.min.x + (centre - layout.place(placement.location).left) * scale,
+        y: region.min.y,
+        z: (region.min.z + region.max.z) / 2.0,
     }
 }
 
 /// The 2D rectangle that object `object` stands on when its foot is at `pose` on `location`, or
-/// why the pose is not on that half-shelf's floor.
+/// why the pose is not on that place's floor.
 pub fn rect_at(
     fridge: &Fridge3D,
-    catalog: &Catalog,
+    home: &Home,
     object: ObjectId,
     location: Location,
     pose: Pose,
 ) -> Result<Rect, String> {
-    let region = fridge.region(location);
+    let (region, scale) = across(fridge, &home.layout, location);
+    let place = home.layout.place(location);
     let inside = |v: f64, lo: f64, hi: f64| v >= lo - SLACK && v <= hi + SLACK;
     if (pose.y - region.min.y).abs() > SLACK {
-        return Err(format!(
-            "y = {:.3} m is not the {}'s floor ({:.3} m)",
-            pose.y,
-            location.shelf().name(),
-            region.min.y
-        ));
+        return Err(format!("y = {:.3} m is not the floor of the {} ({:.3} m)", pose.y, place.name, region.min.y));
     }
     if !inside(pose.x, region.min.x, region.max.x) || !inside(pose.z, region.min.z, region.max.z) {
-        return Err(format!("x = {:.3} m, z = {:.3} m is outside the {}", pose.x, pose.z, location.name()));
+        return Err(format!("x = {:.3} m, z = {:.3} m is outside the {}", pose.x, pose.z, place.name));
     }
-    let info = catalog.get(object);
-    let x = pose.x / fridge.metres_per_unit() - info.width / 2.0;
-    let floor = Fridge2D::benchmark().area(location).floor;
-    Ok(Rect { x: crate::geometry::tidy(x), y: floor, w: info.width, h: info.height })
+    let info = home.get(object);
+    let x = place.left + (pose.x - region.min.x) / scale - info.width / 2.0;
+    Ok(Rect { x: crate::geometry::tidy(x), y: place.floor, w: info.width, h: info.height })
 }
 
-/// The fridge as `capabilities` describes it: its frame and every half-shelf's box.
-pub fn model(fridge: &Fridge3D) -> FridgeModel {
+/// The fridge as `capabilities` describes it: its frame and the box of every place of `layout`.
+pub fn model(fridge: &Fridge3D, layout: &Layout) -> FridgeModel {
     let point = |p: nalgebra::Point3<f64>| Pose { x: p.x, y: p.y, z: p.z };
     FridgeModel {
         frame: "fridge".into(),
@@ -61,11 +64,11 @@ pub fn model(fridge: &Fridge3D) -> FridgeModel {
             .into(),
         width: fridge.width,
         depth: fridge.depth,
-        half_shelves: Location::ALL
-            .into_iter()
+        half_shelves: layout
+            .places()
             .map(|l| {
-                let r = fridge.region(l);
-                HalfShelf { location: l.name().into(), min: point(r.min), max: point(r.max) }
+                let r = fridge.region(layout, l);
+                HalfShelf { location: layout.name(l).into(), min: point(r.min), max: point(r.max) }
             })
             .collect(),
     }
@@ -74,22 +77,54 @@ pub fn model(fridge: &Fridge3D) -> FridgeModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fridge::testing::*;
 
     #[test]
     fn a_placement_goes_to_its_foot_and_back() {
         let fridge = Fridge3D::builtin().unwrap();
-        let catalog = Catalog::builtin();
-        let milk = catalog.id("whole milk").unwrap();
-        let l = Location::TopRight;
-        let floor = Fridge2D::benchmark().area(l).floor;
-        let info = catalog.get(milk);
+        let home = Home::paper();
+        let layout = &home.layout;
+        let milk = home.id("whole milk").unwrap();
+        let l = TOP_RIGHT;
+        let floor = layout.place(l).floor;
+        let info = home.get(milk);
         let rect = Rect { x: 0.6, y: floor, w: info.width, h: info.height };
-        let pose = foot(&fridge, &Placement { object: milk, location: l, rect });
-        assert!((pose.x - (0.6 + info.width / 2.0) * 0.6).abs() < 1e-12 && pose.y == fridge.level(l.shelf()).floor);
-        assert_eq!(rect_at(&fridge, catalog, milk, l, pose), Ok(rect));
-        let e = rect_at(&fridge, catalog, milk, Location::TopLeft, pose).unwrap_err();
+        let pose = foot(&fridge, layout, &Placement { object: milk, location: l, rect });
+        assert!((pose.x - (0.6 + info.width / 2.0) * 0.6).abs() < 1e-12, "{pose:?}");
+        assert_eq!(pose.y, fridge.region(layout, l).min.y);
+        assert_eq!(rect_at(&fridge, home, milk, l, pose), Ok(rect));
+        let e = rect_at(&fridge, home, milk, TOP_LEFT, pose).unwrap_err();
         assert!(e.contains("outside the left side of top shelf"), "{e}");
-        let e = rect_at(&fridge, catalog, milk, Location::MiddleRight, pose).unwrap_err();
-        assert!(e.contains("not the middle shelf's floor"), "{e}");
+        let e = rect_at(&fridge, home, milk, MIDDLE_RIGHT, pose).unwrap_err();
+        assert!(e.contains("not the floor of the right side of middle shelf"), "{e}");
+    }
+
+    #[test]
+    fn poses_follow_any_layout() {
+        let text = "name = \"two\"\nmetres_per_unit = 1.0\n\
+            [[place]]\nname = \"upper shelf\"\nkind = \"shelf\"\nx = [0.0, 0.5]\nfloor = 0.4\nheight = 0.3\ndepth = 0.4\n\
+            [[place]]\nname = \"crisper\"\nkind = \"drawer\"\nx = [0.0, 0.5]\nfloor = 0.0\nheight = 0.3\ndepth = 0.4\n";
+        let layout = crate::fridge::Layout::parse("two.toml", text).unwrap();
+        let home = Home::new(layout, Home::paper().catalog.clone()).unwrap();
+        let fridge = Fridge3D::builtin().unwrap();
+        let apple = home.id("apple").unwrap();
+        let info = home.get(apple);
+        let names: Vec<String> = model(&fridge, &home.layout).half_shelves.into_iter().map(|h| h.location).collect();
+        assert_eq!(names, ["upper shelf", "crisper"]);
+        for l in home.places() {
+            let rect = Rect { x: 0.2, y: home.layout.place(l).floor, w: info.width, h: info.height };
+            let pose = foot(&fridge, &home.layout, &Placement { object: apple, location: l, rect });
+            assert_eq!(rect_at(&fridge, &home, apple, l, pose), Ok(rect), "{}", home.place_name(l));
+        }
+    }
+
+    #[test]
+    fn the_model_has_a_box_for_every_place() {
+        let fridge = Fridge3D::builtin().unwrap();
+        let home = Home::paper();
+        let model = model(&fridge, &home.layout);
+        let names: Vec<&str> = model.half_shelves.iter().map(|h| h.location.as_str()).collect();
+        assert_eq!(names, PLACES.map(|l| home.place_name(l)));
+        assert!(model.half_shelves.iter().all(|h| h.min.x < h.max.x && h.min.y < h.max.y));
     }
 }

@@ -1,10 +1,11 @@
 //! The ROS 1 peer: a `plans::Robot` that takes each action by calling a Stretch-like robot's ROS 1
-//! services over native TCPROS (roslibrust): `move` to the half-shelf, `pick` the object from the
+//! services over native TCPROS (roslibrust): `move` to the place, `pick` the object from the
 //! counter, `place` it with its foot at x, y, z; `get_world` says what the robot sees. Their types
 //! are `ros/apricot_stretch/srv/*.srv`; `scripts/fake_stretch.py` offers them (and `control`,
 //! the fake robot's test hooks, which this peer passes on as `Scripted`). Owns the ROS side only:
 //! the plans' rules are `plans::Executor`'s.
 
+use std::sync::Arc;
 use std::time::Duration;
 
 use futures::future::BoxFuture;
@@ -13,6 +14,7 @@ use roslibrust::ros1::{NodeHandle, ServiceClient};
 use super::plans::Robot;
 use super::sim::{Disturbance, Script, Scripted};
 use super::{COUNTER, Failure, PlanAction, Pose, WorldObject};
+use crate::fridge::Layout;
 use crate::world::fridge3d::Fridge3D;
 
 /// The service types of `ros/apricot_stretch` (generated at build time).
@@ -47,6 +49,8 @@ fn failure(skill: &str, status: i32, message: String) -> Failure {
 /// A robot behind ROS 1 services under one namespace (e.g. `/fake_stretch`).
 pub struct Ros1Robot {
     fridge: Fridge3D,
+    /// The layout whose places the robot's services name.
+    layout: Arc<Layout>,
     ns: String,
     // Kept so that the node stays registered with the master while the clients live.
     _node: NodeHandle,
@@ -70,8 +74,14 @@ async fn timed<T, E: std::fmt::Display>(
 
 impl Ros1Robot {
     /// Connects to the ROS master at `master` as node `node` and to the robot's services under
-    /// `ns`; says which one is missing.
-    pub async fn connect(master: &str, node: &str, ns: &str, fridge: Fridge3D) -> Result<Ros1Robot, String> {
+    /// `ns`, for a fridge with `layout`'s places; says which service is missing.
+    pub async fn connect(
+        master: &str,
+        node: &str,
+        ns: &str,
+        fridge: Fridge3D,
+        layout: Arc<Layout>,
+    ) -> Result<Ros1Robot, String> {
         let nh = timed(&format!("ROS master {master}"), NodeHandle::new(master, node)).await?;
         let ns = ns.trim_end_matches('/').to_string();
         let name = |s: &str| format!("{ns}/{s}");
@@ -80,7 +90,7 @@ impl Ros1Robot {
         let places = timed(&name("place"), nh.service_client::<Place>(&name("place"))).await?;
         let worlds = timed(&name("get_world"), nh.service_client::<GetWorld>(&name("get_world"))).await?;
         let control = nh.service_client::<Control>(&name("control")).await.ok();
-        Ok(Ros1Robot { fridge, ns, _node: nh, moves, picks, places, worlds, control })
+        Ok(Ros1Robot { fridge, layout, ns, _node: nh, moves, picks, places, worlds, control })
     }
 
     /// Whether the robot offers the fake robot's test controls.
@@ -115,6 +125,10 @@ impl Robot for std::sync::Arc<Ros1Robot> {
 
     fn fridge(&self) -> &Fridge3D {
         &self.fridge
+    }
+
+    fn layout(&self) -> &Layout {
+        &self.layout
     }
 
     fn observe(&self) -> BoxFuture<'_, Result<Vec<WorldObject>, String>> {

@@ -1,6 +1,6 @@
 //! The simulated robot: a case's scenario on the world model (its objects in the fridge, its
 //! objects to put away on the counter), one action per `step`, checked as the world model checks
-//! a placement (the object must be on the counter, the pose on its half-shelf's floor, the spot
+//! a placement (the object must be on the counter, the pose on its place's floor, the spot
 //! free). A script injects faults (a grasp that fails, an object dropped on the way) and
 //! disturbances (a person adds or takes out objects after the robot's n-th action: the paper's two
 //! replanning examples). `pause` holds every action at its start until `resume`, so that tests
@@ -17,9 +17,9 @@ use super::plans::Robot;
 use super::pose::{foot, rect_at};
 use super::{COUNTER, Failure, PlanAction, WorldObject};
 use crate::dataset::Scenario;
-use crate::fridge::{Catalog, Location, ObjectId};
+use crate::fridge::{Home, Layout, Location, ObjectId};
 use crate::world::fridge3d::Fridge3D;
-use crate::world::{Fridge2D, Placement, World, WorldError};
+use crate::world::{Placement, World, WorldError};
 
 /// Something that goes wrong for the robot, once per entry.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -31,7 +31,7 @@ pub enum Fault {
     Drop { object: String },
 }
 
-/// A person changing the fridge: objects put in (packed flush on their half-shelf) and taken
+/// A person changing the fridge: objects put in (packed flush on their place) and taken
 /// out (by name).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -73,7 +73,7 @@ struct State {
 
 /// The simulated robot (use it through `plans::Executor`).
 pub struct SimRobot {
-    catalog: &'static Catalog,
+    home: &'static Home,
     fridge: Fridge3D,
     step: Duration,
     state: Mutex<State>,
@@ -87,14 +87,14 @@ pub struct SimControl(Arc<SimRobot>);
 impl SimRobot {
     /// The robot in front of `scenario`'s fridge with its objects to put away on the counter.
     pub fn new(
-        catalog: &'static Catalog,
+        home: &'static Home,
         fridge: Fridge3D,
         scenario: &Scenario,
         step: Duration,
     ) -> Result<SimRobot, WorldError> {
-        let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)?;
+        let world = World::from_state(home, &scenario.initial)?;
         Ok(SimRobot {
-            catalog,
+            home,
             fridge,
             step,
             state: Mutex::new(State {
@@ -112,7 +112,16 @@ impl SimRobot {
     }
 
     fn object(&self, name: &str) -> Result<ObjectId, String> {
-        self.catalog.id(name).ok_or_else(|| self.catalog.unknown(name))
+        self.home.id(name).ok_or_else(|| self.home.unknown(name))
+    }
+
+    /// A place of the fridge by its name.
+    fn location(&self, text: &str) -> Result<Location, String> {
+        let layout = &self.home.layout;
+        layout.find(text).ok_or_else(|| {
+            let first = layout.places().next().map(|l| layout.name(l)).unwrap_or_default();
+            format!("'{text}' is not a place in the fridge (e.g. '{first}')")
+        })
     }
 
     /// Adds `script`'s faults and disturbances to those waiting.
@@ -134,7 +143,7 @@ impl SimRobot {
     fn check(&self, d: &Disturbance) -> Result<(), String> {
         for p in &d.add {
             self.object(&p.object).map_err(|e| format!("add: {e}"))?;
-            parse_location(&p.location).map_err(|e| format!("add {}: {e}", p.object))?;
+            self.location(&p.location).map_err(|e| format!("add {}: {e}", p.object))?;
         }
         for name in &d.remove {
             self.object(name).map_err(|e| format!("remove: {e}"))?;
@@ -159,11 +168,11 @@ impl SimRobot {
             }
         }
         for put in &d.add {
-            let (Ok(id), Ok(location)) = (self.object(&put.object), parse_location(&put.location)) else { continue };
-            let info = self.catalog.get(id);
+            let (Ok(id), Ok(location)) = (self.object(&put.object), self.location(&put.location)) else { continue };
+            let info = self.home.get(id);
             match state.world.flush(location, info.width, info.height) {
                 Ok(rect) => state.world.placed.push(Placement { object: id, location, rect }),
-                Err(why) => problems.push(format!("{} on the {}: {why}", put.object, location)),
+                Err(why) => problems.push(format!("{} on the {}: {why}", put.object, self.home.place_name(location))),
             }
         }
         problems
@@ -177,7 +186,7 @@ impl SimRobot {
     /// Takes the action on the world, or says why not.
     fn place(&self, action: &PlanAction) -> Result<(), Failure> {
         let id = self.object(&action.object).map_err(|e| Failure::new("unknown-object", e))?;
-        let location = parse_location(&action.location).map_err(|e| Failure::new("bad-location", e))?;
+        let location = self.location(&action.location).map_err(|e| Failure::new("bad-location", e))?;
         let mut state = self.lock();
         let Some(on_counter) = state.counter.iter().position(|&o| o == id) else {
             return Err(Failure::new("not-on-counter", format!("{} is not on the counter", action.object)));
@@ -197,17 +206,18 @@ impl SimRobot {
                 ),
             });
         }
-        let rect = rect_at(&self.fridge, self.catalog, id, location, action.pose)
+        let rect = rect_at(&self.fridge, self.home, id, location, action.pose)
             .map_err(|e| Failure::new("bad-pose", format!("{}: {e}", action.object)))?;
-        let area = state.world.fridge.area(location);
+        let area = state.world.area(location);
+        let place = self.home.place_name(location);
         let inside =
             rect.x >= area.left - crate::geometry::TOUCH && rect.x + rect.w <= area.right + crate::geometry::TOUCH;
         if !inside || !state.world.fits(&rect) {
             let why = match state.world.flush(location, rect.w, rect.h) {
                 Err(no_room) => no_room.to_string(),
-                Ok(_) => format!("the spot at x = {:.3} is taken or sticks out of the half-shelf", rect.x),
+                Ok(_) => format!("the spot at x = {:.3} is taken or sticks out of the {place}", rect.x),
             };
-            return Err(Failure::new("no-room", format!("{} on the {location}: {why}", action.object)));
+            return Err(Failure::new("no-room", format!("{} on the {place}: {why}", action.object)));
         }
         state.counter.remove(on_counter);
         state.world.placed.push(Placement { object: id, location, rect });
@@ -225,10 +235,6 @@ impl SimRobot {
     }
 }
 
-fn parse_location(text: &str) -> Result<Location, String> {
-    Location::parse(text).ok_or_else(|| format!("'{text}' is not a half-shelf (e.g. 'left side of top shelf')"))
-}
-
 impl Robot for Arc<SimRobot> {
     fn kind(&self) -> &'static str {
         "sim"
@@ -242,6 +248,10 @@ impl Robot for Arc<SimRobot> {
         &self.fridge
     }
 
+    fn layout(&self) -> &Layout {
+        &self.home.layout
+    }
+
     fn observe(&self) -> BoxFuture<'_, Result<Vec<WorldObject>, String>> {
         Box::pin(async move {
             let state = self.lock();
@@ -250,13 +260,13 @@ impl Robot for Arc<SimRobot> {
                 .placed
                 .iter()
                 .map(|p| WorldObject {
-                    name: self.catalog.name(p.object).into(),
-                    location: p.location.name().into(),
-                    pose: Some(foot(&self.fridge, p)),
+                    name: self.home.name(p.object).into(),
+                    location: self.home.place_name(p.location).into(),
+                    pose: Some(foot(&self.fridge, &self.home.layout, p)),
                 })
                 .collect();
             out.extend(state.counter.iter().map(|&o| WorldObject {
-                name: self.catalog.name(o).into(),
+                name: self.home.name(o).into(),
                 location: COUNTER.into(),
                 pose: None,
             }));
@@ -278,14 +288,11 @@ impl Robot for Arc<SimRobot> {
 /// The simulator behind protocol v1: its plans and a handle to script it.
 pub type SimBridge = super::plans::Executor<Arc<SimRobot>>;
 
-/// A simulated robot before `scenario` (the builtin fridge), `step` per action.
-pub fn simulator(
-    catalog: &'static Catalog,
-    scenario: &Scenario,
-    step: Duration,
-) -> Result<(SimBridge, SimControl), String> {
+/// A simulated robot in `home`'s fridge (its places boxed by the builtin 3D model) before
+/// `scenario`, `step` per action.
+pub fn simulator(home: &'static Home, scenario: &Scenario, step: Duration) -> Result<(SimBridge, SimControl), String> {
     let fridge = Fridge3D::builtin().map_err(|e| e.to_string())?;
-    let robot = Arc::new(SimRobot::new(catalog, fridge, scenario, step).map_err(|e| format!("the scenario: {e}"))?);
+    let robot = Arc::new(SimRobot::new(home, fridge, scenario, step).map_err(|e| format!("the scenario: {e}"))?);
     Ok((super::plans::Executor::new(robot.clone()), SimControl(robot)))
 }
 

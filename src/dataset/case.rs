@@ -77,9 +77,9 @@ pub enum TruthError {
 
 impl Case {
     /// The ground truth as rules. For evaluators and simulated users only.
-    pub fn ground_truth(&self) -> Result<Preference, TruthError> {
+    pub fn ground_truth(&self, home: &crate::fridge::Home) -> Result<Preference, TruthError> {
         let sentence = self.gt_preference.as_deref().ok_or_else(|| TruthError::Missing(self.id.clone()))?;
-        Ok(text::parse(sentence)?)
+        Ok(text::parse(home, sentence)?)
     }
 
     /// The name reports group the case under: its label, else its type, else `unlabelled`.
@@ -101,9 +101,9 @@ impl Demonstration {
     /// The person's placements as a plan: each object put away, in order, at the half-shelf
     /// where the final state shows it newly standing. Fails (naming the object) when the final
     /// state does not show it, which makes the demonstration impossible to replay.
-    pub fn as_plan(&self, catalog: &crate::fridge::Catalog) -> Result<crate::plan::SemanticPlan, String> {
-        use crate::fridge::{Location, Region};
-        let mut extra = vec![[0usize; 6]; catalog.len()];
+    pub fn as_plan(&self, home: &crate::fridge::Home) -> Result<crate::plan::SemanticPlan, String> {
+        use crate::fridge::Region;
+        let mut extra = vec![vec![0usize; home.layout.len()]; home.catalog.len()];
         for (l, it) in self.final_state.items() {
             extra[it.object.0 as usize][l.index()] += 1;
         }
@@ -114,8 +114,8 @@ impl Demonstration {
         let mut actions = Vec::with_capacity(self.objects_to_put_away.len());
         for &object in &self.objects_to_put_away {
             let counts = &mut extra[object.0 as usize];
-            let Some(l) = Location::ALL.into_iter().find(|l| counts[l.index()] > 0) else {
-                return Err(format!("'{}' is put away but the final state does not show it", catalog.name(object)));
+            let Some(l) = home.places().find(|l| counts[l.index()] > 0) else {
+                return Err(format!("'{}' is put away but the final state does not show it", home.name(object)));
             };
             counts[l.index()] -= 1;
             actions.push(crate::plan::Action { object, region: Region::Specific(l) });
@@ -127,14 +127,16 @@ impl Demonstration {
 /// The naive guess, per category: the half-shelves where the demonstrations' final states most
 /// often show it, ties kept (empty when it never shows). The engine takes the first in canonical
 /// order; the generator tries every tie when it checks that a scenario defeats the guess.
-pub fn naive_guess(catalog: &crate::fridge::Catalog, demos: &[Demonstration]) -> [crate::fridge::LocationSet; 5] {
-    use crate::fridge::Location;
-    let mut counts = [[0usize; 6]; 5];
+pub fn naive_guess(home: &crate::fridge::Home, demos: &[Demonstration]) -> Vec<crate::fridge::LocationSet> {
+    let mut counts = vec![vec![0usize; home.layout.len()]; home.taxonomy().len()];
     for (l, it) in demos.iter().flat_map(|d| d.final_state.items()) {
-        counts[catalog.category(it.object).index()][l.index()] += 1;
+        counts[home.category(it.object).index()][l.index()] += 1;
     }
-    counts.map(|row| {
-        let best = row.iter().copied().max().unwrap_or(0);
-        Location::ALL.into_iter().filter(|l| best > 0 && row[l.index()] == best).collect()
-    })
+    counts
+        .into_iter()
+        .map(|row| {
+            let best = row.iter().copied().max().unwrap_or(0);
+            home.places().filter(|l| best > 0 && row[l.index()] == best).collect()
+        })
+        .collect()
 }

@@ -13,7 +13,7 @@ use std::path::Path;
 use serde_json::{Map, Value, json};
 
 use super::case::{Case, Demonstration, Group, Scenario};
-use crate::fridge::{Catalog, Category, FridgeState, Item, Location, ObjectId};
+use crate::fridge::{FridgeState, Home, Item, Location, ObjectId};
 use crate::geometry::{Rect, collisions};
 
 #[derive(Debug, thiserror::Error)]
@@ -31,14 +31,14 @@ pub enum DatasetError {
 
 /// Loads every case of a dataset file, in numeric id order, its objects named in `catalog`; a
 /// file without cases is an error.
-pub fn load(path: &Path, catalog: &Catalog) -> Result<Vec<Case>, DatasetError> {
+pub fn load(path: &Path, home: &Home) -> Result<Vec<Case>, DatasetError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|error| DatasetError::Io { file: file.clone(), error })?;
-    parse(&file, &text, catalog)
+    parse(&file, &text, home)
 }
 
 /// Parses dataset text; `file` names it in errors.
-pub fn parse(file: &str, text: &str, catalog: &Catalog) -> Result<Vec<Case>, DatasetError> {
+pub fn parse(file: &str, text: &str, home: &Home) -> Result<Vec<Case>, DatasetError> {
     let root: Value = serde_json::from_str(text)
         .map_err(|e| DatasetError::Json { file: file.to_string(), message: e.to_string() })?;
     let Value::Object(cases) = root else {
@@ -55,7 +55,7 @@ pub fn parse(file: &str, text: &str, catalog: &Catalog) -> Result<Vec<Case>, Dat
         if id.trim().is_empty() {
             return Err(DatasetError::Other { file: file.into(), message: "a case has an empty id".into() });
         }
-        let mut reader = Reader { file, case: id, catalog };
+        let mut reader = Reader { file, case: id, home };
         out.push(reader.case(value)?);
     }
     out.sort_by_key(|c| (c.id.parse::<u64>().unwrap_or(u64::MAX), c.id.clone()));
@@ -64,8 +64,8 @@ pub fn parse(file: &str, text: &str, catalog: &Catalog) -> Result<Vec<Case>, Dat
 
 /// Picks one case from a file given `FILE` or `FILE:ID` (the first case when no id is given).
 /// A spec that names an existing file as a whole is that file, even if its name holds a `:`.
-pub fn load_case(spec: &str, catalog: &Catalog) -> Result<Case, DatasetError> {
-    let mut picked = load_case_in(spec, catalog)?;
+pub fn load_case(spec: &str, home: &Home) -> Result<Case, DatasetError> {
+    let mut picked = load_case_in(spec, home)?;
     Ok(picked.cases.swap_remove(picked.index))
 }
 
@@ -79,7 +79,7 @@ pub struct Picked<'a> {
 }
 
 /// `load_case`, keeping the file's other cases (one read of the file).
-pub fn load_case_in<'a>(spec: &'a str, catalog: &Catalog) -> Result<Picked<'a>, DatasetError> {
+pub fn load_case_in<'a>(spec: &'a str, home: &Home) -> Result<Picked<'a>, DatasetError> {
     if let Some(path) = spec.strip_suffix(':') {
         return Err(DatasetError::Other {
             file: path.into(),
@@ -87,7 +87,7 @@ pub fn load_case_in<'a>(spec: &'a str, catalog: &Catalog) -> Result<Picked<'a>, 
         });
     }
     let (file, id) = if Path::new(spec).is_file() { (spec, None) } else { split_case_spec(spec) };
-    let cases = load(Path::new(file), catalog)?;
+    let cases = load(Path::new(file), home)?;
     let index = match id {
         None if cases.is_empty() => {
             return Err(DatasetError::Other { file: file.into(), message: "the dataset has no cases".into() });
@@ -121,7 +121,7 @@ pub fn split_case_spec(spec: &str) -> (&str, Option<&str>) {
 struct Reader<'a> {
     file: &'a str,
     case: &'a str,
-    catalog: &'a Catalog,
+    home: &'a Home,
 }
 
 impl Reader<'_> {
@@ -205,9 +205,11 @@ impl Reader<'_> {
 
     /// The sentence must read as a preference that gives every category a rule (spec §3).
     fn ground_truth(&self, sentence: &str) -> Result<(), DatasetError> {
-        let truth = crate::preference::text::parse(sentence).map_err(|e| self.fail("gt_preference", e.to_string()))?;
-        let missing: Vec<String> =
-            Category::ALL.into_iter().filter(|&c| truth.rule(c).is_none()).map(|c| c.to_string()).collect();
+        let home = self.home;
+        let truth =
+            crate::preference::text::parse(home, sentence).map_err(|e| self.fail("gt_preference", e.to_string()))?;
+        let missing: Vec<&str> =
+            home.categories().filter(|&c| truth.rule(c).is_none()).map(|c| home.category_name(c)).collect();
         if !missing.is_empty() {
             return Err(self.fail(
                 "gt_preference",
@@ -223,18 +225,19 @@ impl Reader<'_> {
     fn check_demonstration(&self, path: &str, d: &Demonstration) -> Result<(), DatasetError> {
         use crate::fridge::Region;
         let field = join(path, "final_state");
-        let name = |o: ObjectId| self.catalog.name(o);
+        let name = |o: ObjectId| self.home.name(o);
         // What the final state shows beyond the initial state, per half-shelf.
         let mut added: Vec<(Location, ObjectId)> = Vec::new();
-        for l in Location::ALL {
+        for l in self.home.places() {
             let mut left: Vec<ObjectId> = d.final_state.at(l).iter().map(|it| it.object).collect();
             for it in d.initial.at(l) {
                 let Some(k) = left.iter().position(|&o| o == it.object) else {
                     return Err(self.fail(
                         &field,
                         format!(
-                            "'{}' was on the {l} in the initial state but the final state does not show it there",
-                            name(it.object)
+                            "'{}' was on the {} in the initial state but the final state does not show it there",
+                            name(it.object),
+                            self.home.place_name(l)
                         ),
                     ));
                 };
@@ -242,7 +245,7 @@ impl Reader<'_> {
             }
             added.extend(left.into_iter().map(|o| (l, o)));
         }
-        let plan = d.as_plan(self.catalog).map_err(|m| self.fail(&field, m))?;
+        let plan = d.as_plan(self.home).map_err(|m| self.fail(&field, m))?;
         for a in &plan.actions {
             let Region::Specific(l) = a.region else { continue };
             if let Some(k) = added.iter().position(|&p| p == (l, a.object)) {
@@ -252,7 +255,11 @@ impl Reader<'_> {
         if let Some(&(l, o)) = added.first() {
             return Err(self.fail(
                 &field,
-                format!("'{}' on the {l} is neither in the initial state nor among objects_to_put_away", name(o)),
+                format!(
+                    "'{}' on the {} is neither in the initial state nor among objects_to_put_away",
+                    name(o),
+                    self.home.place_name(l)
+                ),
             ));
         }
         Ok(())
@@ -276,7 +283,7 @@ impl Reader<'_> {
 
     fn object_id(&self, v: &Value, path: &str) -> Result<ObjectId, DatasetError> {
         let name = self.string(v, path)?;
-        self.catalog.id(name).ok_or_else(|| self.fail(path, self.catalog.unknown(name)))
+        self.home.id(name).ok_or_else(|| self.fail(path, self.home.unknown(name)))
     }
 
     fn names(&self, v: &Value, path: &str) -> Result<Vec<ObjectId>, DatasetError> {
@@ -291,7 +298,10 @@ impl Reader<'_> {
         let mut standing = Vec::new();
         for (loc_name, items) in map {
             let loc_path = join(path, loc_name);
-            let at = Location::parse(loc_name)
+            let at = self
+                .home
+                .layout
+                .find(loc_name)
                 .ok_or_else(|| self.fail(&loc_path, format!("unknown location '{loc_name}'")))?;
             for (i, item) in self.array(items, &loc_path)?.iter().enumerate() {
                 let item_path = format!("{loc_path}[{i}]");
@@ -313,13 +323,15 @@ impl Reader<'_> {
                     })
                 };
                 let (x, y) = (coord(0)?, coord(1)?);
-                if !(0.0..=1.0).contains(&x) {
-                    return Err(self.fail(&item_path, format!("x = {x} is outside the fridge (0 to 1)")));
+                let (left, _, right, _) = self.home.layout.extent();
+                if !(left..=right).contains(&x) {
+                    return Err(self.fail(&item_path, format!("x = {x} is outside the fridge ({left} to {right})")));
                 }
-                let floor = at.shelf().floor();
+                let place = self.home.layout.place(at);
+                let floor = place.floor;
                 if (y - floor).abs() > 1e-6 {
-                    return Err(self
-                        .fail(&item_path, format!("y = {y} is not the floor of the {} ({floor})", at.shelf().name())));
+                    let name = &place.name;
+                    return Err(self.fail(&item_path, format!("y = {y} is not the floor of the {name} ({floor})")));
                 }
                 state.add(at, Item { object, position: Some([x, y]) });
                 standing.push((at, object, [x, y]));
@@ -335,13 +347,13 @@ impl Reader<'_> {
         let rects: Vec<Rect> = standing
             .iter()
             .map(|&(at, object, [x, _])| {
-                let info = self.catalog.get(object);
-                Rect { x, y: at.shelf().floor(), w: info.width, h: info.height }
+                let info = self.home.get(object);
+                Rect { x, y: self.home.layout.place(at).floor, w: info.width, h: info.height }
             })
             .collect();
         let Some((i, j)) = collisions(&rects).next() else { return Ok(()) };
         let describe = |(at, object, [x, y]): (Location, ObjectId, [f64; 2])| {
-            format!("'{}' at [{x}, {y}] on the {at}", self.catalog.name(object))
+            format!("'{}' at [{x}, {y}] on the {}", self.home.name(object), self.home.place_name(at))
         };
         Err(self.fail(path, format!("{} and {} overlap", describe(standing[i]), describe(standing[j]))))
     }
@@ -363,7 +375,7 @@ fn kind_of(v: &Value) -> &'static str {
 }
 
 /// Writes cases in the reference format (keys are the case ids), naming objects as `catalog` does.
-pub fn to_json(cases: &[Case], catalog: &Catalog) -> Value {
+pub fn to_json(cases: &[Case], home: &Home) -> Value {
     let mut root = Map::new();
     for case in cases {
         let demos: Vec<Value> = case
@@ -371,9 +383,9 @@ pub fn to_json(cases: &[Case], catalog: &Catalog) -> Value {
             .iter()
             .map(|d| {
                 json!({
-                    "objects_to_put_away": names_json(catalog, &d.objects_to_put_away),
-                    "initial_state": state_json(catalog, &d.initial),
-                    "final_state": state_json(catalog, &d.final_state),
+                    "objects_to_put_away": names_json(home, &d.objects_to_put_away),
+                    "initial_state": state_json(home, &d.initial),
+                    "final_state": state_json(home, &d.final_state),
                 })
             })
             .collect();
@@ -382,8 +394,8 @@ pub fn to_json(cases: &[Case], catalog: &Catalog) -> Value {
             .iter()
             .map(|s| {
                 json!({
-                    "objects_to_put_away": names_json(catalog, &s.objects_to_put_away),
-                    "initial_state": state_json(catalog, &s.initial),
+                    "objects_to_put_away": names_json(home, &s.objects_to_put_away),
+                    "initial_state": state_json(home, &s.initial),
                 })
             })
             .collect();
@@ -404,15 +416,16 @@ pub fn to_json(cases: &[Case], catalog: &Catalog) -> Value {
     Value::Object(root)
 }
 
-fn names_json(catalog: &Catalog, ids: &[ObjectId]) -> Value {
-    Value::Array(ids.iter().map(|&id| Value::String(catalog.name(id).to_string())).collect())
+fn names_json(home: &Home, ids: &[ObjectId]) -> Value {
+    Value::Array(ids.iter().map(|&id| Value::String(home.name(id).to_string())).collect())
 }
 
-fn state_json(catalog: &Catalog, state: &FridgeState) -> Value {
+fn state_json(home: &Home, state: &FridgeState) -> Value {
     let mut by_loc: BTreeMap<&str, Vec<Value>> = BTreeMap::new();
     for (l, it) in state.items() {
-        let [x, y] = it.position.unwrap_or([0.0, l.shelf().floor()]);
-        by_loc.entry(l.name()).or_default().push(json!([catalog.name(it.object), [x, y]]));
+        let place = home.layout.place(l);
+        let [x, y] = it.position.unwrap_or([place.left, place.floor]);
+        by_loc.entry(place.name.as_str()).or_default().push(json!([home.name(it.object), [x, y]]));
     }
     Value::Object(by_loc.into_iter().map(|(k, v)| (k.to_string(), Value::Array(v))).collect())
 }

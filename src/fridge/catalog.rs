@@ -1,134 +1,12 @@
-//! Object facts: the five categories, the subcategories (attributes) used by exception rules,
-//! and the catalog of every known object with its size, loaded from `assets/objects.tsv`.
+//! The catalog: the taxonomy its file declares (categories and attributes, `taxonomy.rs`) and
+//! every known object with its category, attribute and size, loaded from a TSV file. The paper's
+//! catalog is the bundled `assets/objects.tsv`.
 
 use std::collections::HashMap;
 use std::fmt;
 use std::sync::OnceLock;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Category {
-    Fruits,
-    Vegetables,
-    JuiceAndSoftDrinks,
-    DairyProducts,
-    Condiments,
-}
-
-/// An attribute that an exception rule can single out within its category.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Subcategory {
-    HeavyFruits,
-    Milk,
-    Cheese,
-    Juice,
-    SoftDrinks,
-    SweetCondiments,
-    SavoryCondiments,
-    HeavyVegetables,
-}
-
-impl Category {
-    pub const ALL: [Category; 5] = [
-        Category::Fruits,
-        Category::Vegetables,
-        Category::JuiceAndSoftDrinks,
-        Category::DairyProducts,
-        Category::Condiments,
-    ];
-
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Category::Fruits => "fruits",
-            Category::Vegetables => "vegetables",
-            Category::JuiceAndSoftDrinks => "juice and soft drinks",
-            Category::DairyProducts => "dairy products",
-            Category::Condiments => "condiments",
-        }
-    }
-
-    /// Reads a category name, also the variants people write: singular forms and `drinks`.
-    pub fn parse(text: &str) -> Option<Category> {
-        let t = super::location::normalize(text);
-        let found = match t.as_str() {
-            "fruits" | "fruit" => Category::Fruits,
-            "vegetables" | "vegetable" | "veggies" => Category::Vegetables,
-            "juice and soft drinks" | "juices and soft drinks" | "drinks" | "beverages" => Category::JuiceAndSoftDrinks,
-            "dairy products" | "dairy product" | "dairy" => Category::DairyProducts,
-            "condiments" | "condiment" => Category::Condiments,
-            _ => return None,
-        };
-        Some(found)
-    }
-
-    /// The attributes an exception rule may name for this category.
-    pub fn subcategories(self) -> &'static [Subcategory] {
-        match self {
-            Category::Fruits => &[Subcategory::HeavyFruits],
-            Category::Vegetables => &[Subcategory::HeavyVegetables],
-            Category::JuiceAndSoftDrinks => &[Subcategory::Juice, Subcategory::SoftDrinks],
-            Category::DairyProducts => &[Subcategory::Milk, Subcategory::Cheese],
-            Category::Condiments => &[Subcategory::SweetCondiments, Subcategory::SavoryCondiments],
-        }
-    }
-}
-
-impl Subcategory {
-    pub const ALL: [Subcategory; 8] = [
-        Subcategory::HeavyFruits,
-        Subcategory::Milk,
-        Subcategory::Cheese,
-        Subcategory::Juice,
-        Subcategory::SoftDrinks,
-        Subcategory::SweetCondiments,
-        Subcategory::SavoryCondiments,
-        Subcategory::HeavyVegetables,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Subcategory::HeavyFruits => "heavy fruits",
-            Subcategory::Milk => "milk",
-            Subcategory::Cheese => "cheese",
-            Subcategory::Juice => "juice",
-            Subcategory::SoftDrinks => "soft drinks",
-            Subcategory::SweetCondiments => "sweet condiments",
-            Subcategory::SavoryCondiments => "savory condiments",
-            Subcategory::HeavyVegetables => "heavy vegetables",
-        }
-    }
-
-    pub fn category(self) -> Category {
-        Category::ALL
-            .into_iter()
-            .find(|c| c.subcategories().contains(&self))
-            .expect("every subcategory belongs to a category")
-    }
-
-    /// Reads an attribute name, also singular forms (`heavy fruit`, `soft drink`).
-    pub fn parse(text: &str) -> Option<Subcategory> {
-        let t = super::location::normalize(text);
-        Subcategory::ALL.into_iter().find(|s| {
-            let name = s.name();
-            t == name || format!("{t}s") == name || t == format!("{name}s")
-        })
-    }
-}
-
-impl fmt::Display for Category {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl fmt::Display for Subcategory {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
+use super::taxonomy::{Category, Declaration, Subcategory, Taxonomy};
 
 /// An index into the catalog; cheap to copy and compare.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -146,13 +24,14 @@ pub struct ObjectInfo {
 
 #[derive(Clone, Debug)]
 pub struct Catalog {
+    taxonomy: Taxonomy,
     objects: Vec<ObjectInfo>,
     by_name: HashMap<String, ObjectId>,
     /// The operator's own file merged over the builtin objects (`--catalog`), named in messages.
     own: Option<String>,
 }
 
-/// The columns of a catalog file, in order; its first line names them.
+/// The columns of a catalog file's object rows, in order; the header line names them.
 pub const COLUMNS: [&str; 5] = ["name", "category", "subcategory", "width", "height"];
 
 /// Where the builtin objects come from, as messages name it.
@@ -185,8 +64,8 @@ impl fmt::Display for CatalogError {
 impl std::error::Error for CatalogError {}
 
 impl Catalog {
-    /// The catalog shipped in `assets/objects.tsv`, parsed once: the default wherever no
-    /// catalog file is given.
+    /// The paper's catalog shipped in `assets/objects.tsv`, parsed once: the default wherever
+    /// no catalog file is given.
     pub fn builtin() -> &'static Catalog {
         static CATALOG: OnceLock<Catalog> = OnceLock::new();
         CATALOG.get_or_init(|| {
@@ -197,24 +76,28 @@ impl Catalog {
 
     /// Parses a catalog file on its own; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<Catalog, CatalogError> {
-        Catalog { objects: Vec::new(), by_name: HashMap::new(), own: None }.merge(file, text)
+        let empty = Catalog { taxonomy: Taxonomy::default(), objects: Vec::new(), by_name: HashMap::new(), own: None };
+        let cat = empty.merge(file, text)?;
+        if cat.taxonomy.is_empty() {
+            return Err(CatalogError {
+                file: file.into(),
+                line: 1,
+                column: None,
+                message: "the file declares no categories (a 'category<TAB>NAME' line before the header)".into(),
+            });
+        }
+        Ok(cat)
     }
 
     /// The builtin catalog with the operator's file at `path` merged over it (see [`Catalog::with_file`]).
     pub fn load(path: &std::path::Path) -> Result<Catalog, CatalogError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| CatalogError {
-            file: file.clone(),
-            line: 0,
-            column: None,
-            message: format!("cannot read: {e}"),
-        })?;
+        let (file, text) = read(path)?;
         Catalog::builtin().with_file(&file, &text)
     }
 
-    /// This catalog with the objects of a catalog file merged over it: an object whose name it
-    /// already holds is replaced and keeps its id (so cases read before still mean the same
-    /// objects), a new name is appended. Messages about unknown objects then name `file`.
+    /// This catalog with a catalog file merged over it: a category, attribute or object whose
+    /// name it already holds is replaced and keeps its id (so cases read before still mean the
+    /// same objects), a new name is appended. Messages about unknown objects then name `file`.
     pub fn with_file(&self, file: &str, text: &str) -> Result<Catalog, CatalogError> {
         let mut merged = self.clone().merge(file, text)?;
         merged.own = Some(file.to_string());
@@ -222,9 +105,48 @@ impl Catalog {
     }
 
     fn merge(mut self, file: &str, text: &str) -> Result<Catalog, CatalogError> {
+        let fail = |line: usize, column: Option<usize>, message: String| CatalogError {
+            file: file.to_string(),
+            line,
+            column,
+            message,
+        };
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l)).filter(|(_, l)| !l.trim().is_empty());
+        let expected = format!("the header '{}' (tab-separated)", COLUMNS.join("<TAB>"));
+        // Declarations first, then the header.
+        loop {
+            let Some((n, line)) = lines.next() else {
+                return Err(fail(1, None, format!("the file is empty; expected {expected}")));
+            };
+            let cells: Vec<&str> = line.split('\t').map(str::trim).collect();
+            if cells[0].starts_with('#') {
+                continue;
+            }
+            match cells[0] {
+                "category" | "attribute" => {
+                    let d = declaration(&cells).map_err(|m| fail(n, None, m))?;
+                    self.taxonomy.declare(d).map_err(|m| fail(n, None, m))?;
+                }
+                _ => {
+                    if cells.len() != COLUMNS.len() {
+                        return Err(fail(n, None, format!("expected {expected}, found '{line}'")));
+                    }
+                    if let Some(c) = (0..COLUMNS.len()).find(|&c| !cells[c].eq_ignore_ascii_case(COLUMNS[c])) {
+                        return Err(fail(
+                            n,
+                            Some(c),
+                            format!("expected '{}' in the header, found '{}'", COLUMNS[c], cells[c]),
+                        ));
+                    }
+                    break;
+                }
+            }
+        }
         let mut seen: HashMap<String, usize> = HashMap::new();
-        for (line, info) in rows(file, text)? {
-            let err = |message: String| CatalogError { file: file.to_string(), line, column: Some(0), message };
+        for (line, row) in lines {
+            let info = self.row(row).map_err(|(column, message)| fail(line, column, message))?;
+            let err = |message: String| fail(line, Some(0), message);
             if let Some(first) = seen.insert(info.name.clone(), line) {
                 return Err(err(format!("object '{}' is listed twice (first on line {first})", info.name)));
             }
@@ -240,6 +162,55 @@ impl Catalog {
             }
         }
         Ok(self)
+    }
+
+    /// One object row: its columns separated by tabs; what is wrong names the column.
+    fn row(&self, line: &str) -> Result<ObjectInfo, (Option<usize>, String)> {
+        let at = |c: usize, message: String| (Some(c), message);
+        let cols: Vec<&str> = line.split('\t').map(str::trim).collect();
+        if cols.len() != COLUMNS.len() {
+            let hint = if cols.len() == 1 { " (columns are separated by tabs)" } else { "" };
+            return Err((None, format!("expected {} columns, found {}{hint}", COLUMNS.len(), cols.len())));
+        }
+        if cols[0].is_empty() {
+            return Err(at(0, "the name is empty".into()));
+        }
+        let tax = &self.taxonomy;
+        let category = tax.parse(cols[1]).ok_or_else(|| {
+            let known: Vec<&str> = tax.categories().map(|c| tax.name(c)).collect();
+            at(1, format!("unknown category '{}' (known: {})", cols[1], known.join(", ")))
+        })?;
+        let subcategory = match cols[2] {
+            "" => None,
+            s => match tax.parse_attribute(s) {
+                Some(sub) if sub.category == category => Some(sub),
+                _ => {
+                    let own: Vec<&str> =
+                        tax.subcategories(category).into_iter().map(|s| tax.attribute_name(s)).collect();
+                    let listed = if own.is_empty() {
+                        "it has none; leave it empty".to_string()
+                    } else {
+                        format!("{}, or empty for none", own.join(", "))
+                    };
+                    return Err(at(2, format!("'{s}' is not a subcategory of {} ({listed})", tax.name(category))));
+                }
+            },
+        };
+        let size = |c: usize| {
+            let value = cols[c].parse::<f64>().map_err(|_| at(c, format!("'{}' is not a number", cols[c])))?;
+            if value > 0.0 && value <= 1.0 {
+                Ok(value)
+            } else {
+                Err(at(c, format!("{value} must be above 0 and at most 1 (in the fridge's units)")))
+            }
+        };
+        let (width, height) = (size(3)?, size(4)?);
+        Ok(ObjectInfo { name: cols[0].to_string(), category, subcategory, width, height })
+    }
+
+    /// The categories and attributes this catalog's file declared.
+    pub fn taxonomy(&self) -> &Taxonomy {
+        &self.taxonomy
     }
 
     /// What to say when a case names an object this catalog does not hold, and what to do.
@@ -279,99 +250,78 @@ impl Catalog {
     }
 }
 
-/// The objects of a catalog file with their line numbers: the header naming [`COLUMNS`] first,
-/// then one object a line, its columns separated by tabs; blank lines are skipped.
-fn rows(file: &str, text: &str) -> Result<Vec<(usize, ObjectInfo)>, CatalogError> {
-    let fail = |line: usize, column: Option<usize>, message: String| CatalogError {
-        file: file.to_string(),
-        line,
-        column,
-        message,
-    };
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
-    let expected = format!("the header '{}' (tab-separated)", COLUMNS.join("<TAB>"));
-    match lines.next() {
-        None => return Err(fail(1, None, format!("the file is empty; expected {expected}"))),
-        Some((_, first)) => {
-            let cols: Vec<&str> = first.split('\t').map(str::trim).collect();
-            if cols.len() != COLUMNS.len() {
-                return Err(fail(1, None, format!("expected {expected}, found '{first}'")));
-            }
-            if let Some(c) = (0..COLUMNS.len()).find(|&c| !cols[c].eq_ignore_ascii_case(COLUMNS[c])) {
-                return Err(fail(1, Some(c), format!("expected '{}' in the header, found '{}'", COLUMNS[c], cols[c])));
-            }
-        }
+/// A catalog file's name and text, or why it cannot be read.
+pub fn read(path: &std::path::Path) -> Result<(String, String), CatalogError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| CatalogError {
+        file: file.clone(),
+        line: 0,
+        column: None,
+        message: format!("cannot read: {e}"),
+    })?;
+    Ok((file, text))
+}
+
+/// A declaration row: `category<TAB>NAME` with optional `singular=`, `short=` and `also=` (words
+/// separated by commas) cells, or `attribute<TAB>NAME<TAB>of=CATEGORY` with an optional
+/// `singular=` cell.
+fn declaration<'a>(cells: &[&'a str]) -> Result<Declaration<'a>, String> {
+    let kind = cells[0];
+    let name = cells.get(1).copied().unwrap_or("");
+    if name.is_empty() {
+        return Err(format!("a {kind} line needs a name in its second cell"));
     }
-    let mut out = Vec::new();
-    for (n, line) in lines {
-        if line.trim().is_empty() {
-            continue;
+    let mut fields: HashMap<&str, &str> = HashMap::new();
+    for cell in cells[2..].iter().filter(|c| !c.is_empty()) {
+        let (key, value) = cell.split_once('=').ok_or_else(|| format!("'{cell}' is not KEY=VALUE"))?;
+        let allowed: &[&str] = if kind == "category" { &["singular", "short", "also"] } else { &["singular", "of"] };
+        if !allowed.contains(&key.trim()) {
+            return Err(format!("'{}' is not a field of a {kind} line ({})", key.trim(), allowed.join(", ")));
         }
-        let at = |c: usize, message: String| fail(n, Some(c), message);
-        let cols: Vec<&str> = line.split('\t').map(str::trim).collect();
-        if cols.len() != COLUMNS.len() {
-            let hint = if cols.len() == 1 { " (columns are separated by tabs)" } else { "" };
-            return Err(fail(n, None, format!("expected {} columns, found {}{hint}", COLUMNS.len(), cols.len())));
-        }
-        if cols[0].is_empty() {
-            return Err(at(0, "the name is empty".into()));
-        }
-        let category = Category::parse(cols[1]).ok_or_else(|| {
-            let known: Vec<&str> = Category::ALL.iter().map(|c| c.name()).collect();
-            at(1, format!("unknown category '{}' (known: {})", cols[1], known.join(", ")))
-        })?;
-        let own: Vec<&str> = category.subcategories().iter().map(|s| s.name()).collect();
-        let subcategory = match cols[2] {
-            "" => None,
-            s => match Subcategory::parse(s) {
-                Some(sub) if sub.category() == category => Some(sub),
-                _ => {
-                    return Err(at(
-                        2,
-                        format!("'{s}' is not a subcategory of {category} ({}, or empty for none)", own.join(", ")),
-                    ));
-                }
-            },
-        };
-        let size = |c: usize| {
-            let value = cols[c].parse::<f64>().map_err(|_| at(c, format!("'{}' is not a number", cols[c])))?;
-            if value > 0.0 && value <= 1.0 {
-                Ok(value)
-            } else {
-                Err(at(c, format!("{value} must be above 0 and at most 1 (the fridge is 1 × 1)")))
-            }
-        };
-        let (width, height) = (size(3)?, size(4)?);
-        out.push((n, ObjectInfo { name: cols[0].to_string(), category, subcategory, width, height }));
+        fields.insert(key.trim(), value.trim());
     }
-    Ok(out)
+    let get = |k: &str| fields.get(k).copied().filter(|v| !v.is_empty());
+    Ok(match kind {
+        "category" => Declaration::Category {
+            plural: name,
+            singular: get("singular"),
+            short: get("short"),
+            also: get("also").map(|a| a.split(',').map(str::trim).collect()).unwrap_or_default(),
+        },
+        _ => Declaration::Attribute {
+            plural: name,
+            singular: get("singular"),
+            of: get("of").ok_or_else(|| format!("attribute '{name}' needs of=CATEGORY"))?,
+        },
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fridge::testing::*;
 
     #[test]
     fn builtin_catalog_covers_the_shared_object_list() {
         let cat = Catalog::builtin();
         assert_eq!(cat.len(), 68);
         let milk = cat.get(cat.id("strawberry milk").unwrap());
-        assert_eq!(milk.category, Category::JuiceAndSoftDrinks);
+        assert_eq!(milk.category, DRINKS);
         assert_eq!(milk.subcategory, None);
         let tomato = cat.get(cat.id("tomato").unwrap());
-        assert_eq!(tomato.category, Category::Vegetables);
+        assert_eq!(tomato.category, VEGETABLES);
         let melon = cat.get(cat.id("watermelon").unwrap());
-        assert_eq!(melon.subcategory, Some(Subcategory::HeavyFruits));
+        assert_eq!(melon.subcategory, Some(HEAVY_FRUITS));
         assert_eq!((melon.width, melon.height), (0.2, 0.25));
     }
 
     #[test]
     fn category_variants_parse() {
-        assert_eq!(Category::parse("Dairy Product"), Some(Category::DairyProducts));
-        assert_eq!(Category::parse("drinks"), Some(Category::JuiceAndSoftDrinks));
-        assert_eq!(Subcategory::parse("soft drink"), Some(Subcategory::SoftDrinks));
-        assert_eq!(Category::parse("meat"), None);
+        let tax = Catalog::builtin().taxonomy();
+        assert_eq!(tax.parse("Dairy Product"), Some(DAIRY));
+        assert_eq!(tax.parse("drinks"), Some(DRINKS));
+        assert_eq!(tax.parse_attribute("soft drink"), Some(SOFT_DRINKS));
+        assert_eq!(tax.parse("meat"), None);
     }
 
     const HEADER: &str = "name\tcategory\tsubcategory\twidth\theight\n";
@@ -391,7 +341,7 @@ mod tests {
         assert_eq!(base.get(apple).width, 0.1, "the builtin catalog is left as it was");
         let kombucha = cat.id("kombucha").unwrap();
         assert_eq!(kombucha, ObjectId(base.len() as u16));
-        assert_eq!(cat.get(kombucha).subcategory, Some(Subcategory::SoftDrinks));
+        assert_eq!(cat.get(kombucha).subcategory, Some(SOFT_DRINKS));
         assert_eq!(cat.name(base.id("tomato").unwrap()), "tomato");
         // Windows line ends and a byte-order mark, as spreadsheets write them.
         let crlf = format!("\u{feff}{}kombucha\tdrinks\t\t0.1\t0.25\r\n", HEADER.replace('\n', "\r\n"));
@@ -429,7 +379,7 @@ mod tests {
         assert_eq!(err("kombucha\tdrinks\t\t0,1\t0.25\n"), "mine.tsv: line 2, column 4 (width): '0,1' is not a number");
         assert_eq!(
             err("kombucha\tdrinks\t\t0.1\t0\n"),
-            "mine.tsv: line 2, column 5 (height): 0 must be above 0 and at most 1 (the fridge is 1 × 1)"
+            "mine.tsv: line 2, column 5 (height): 0 must be above 0 and at most 1 (in the fridge's units)"
         );
         assert!(err("kombucha\tdrinks\t\t0.1\tNaN\n").contains("column 5 (height): NaN must be above 0"));
         assert_eq!(err("\tdrinks\t\t0.1\t0.2\n"), "mine.tsv: line 2, column 1 (name): the name is empty");

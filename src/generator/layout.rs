@@ -2,11 +2,11 @@
 //! preference would, the free stretches of a half-shelf, and packing widths into them exactly.
 //! Knows positions and widths; which half-shelves a rule allows is `Rule::allowed`'s call.
 
-use crate::fridge::{Catalog, FridgeState, Item, Location, LocationSet, ObjectId};
+use crate::fridge::{FridgeState, Home, Item, Location, LocationSet, ObjectId};
 use crate::geometry::tidy;
 use crate::preference::Preference;
 use crate::rng::Rng;
-use crate::world::{Fridge2D, Placement, Rect, World};
+use crate::world::{Placement, Rect, World};
 
 /// Gaps between objects are drawn on this grid. Every catalog width is a multiple of it, so
 /// packed edges meet exactly and positions print as short decimals.
@@ -27,39 +27,39 @@ pub(super) enum Steer {
 /// at random), at a random free position there. `None` when no allowed half-shelf has room.
 pub(super) fn place(
     rng: &mut Rng,
-    catalog: &Catalog,
+    home: &Home,
     truth: &Preference,
     state: &mut FridgeState,
     object: ObjectId,
     steer: Steer,
 ) -> Option<()> {
-    let info = catalog.get(object);
+    let info = home.get(object);
     let allowed = match steer {
         Steer::Force(l) => LocationSet::single(l),
-        _ => truth.rule(info.category)?.allowed(catalog, info.category, object, state),
+        _ => truth.rule(info.category)?.allowed(home, info.category, object, state),
     };
     let roomy: Vec<Location> = allowed
         .iter()
-        .filter(|&l| free_spans(catalog, state, l).iter().any(|&(a, b)| b - a >= info.width - EPS))
+        .filter(|&l| free_spans(home, state, l).iter().any(|&(a, b)| b - a >= info.width - EPS))
         .collect();
     let at = match steer {
         Steer::Prefer(l) if roomy.contains(&l) => l,
         _ if roomy.is_empty() => return None,
         _ => *rng.pick(&roomy),
     };
-    let x = draw_x(rng, &free_spans(catalog, state, at), info.width)?;
-    state.add(at, Item { object, position: Some([x, at.shelf().floor()]) });
+    let x = draw_x(rng, &free_spans(home, state, at), info.width)?;
+    state.add(at, Item { object, position: Some([x, home.layout.place(at).floor]) });
     Some(())
 }
 
 /// The stretches of a half-shelf no object covers, left to right, as the world model sees them
 /// (an object sticking out of the half-shelf next door takes room here too). Objects without a
 /// position take no room: there is nothing to lay out around.
-pub(super) fn free_spans(catalog: &Catalog, state: &FridgeState, l: Location) -> Vec<(f64, f64)> {
-    let mut world = World::empty(Fridge2D::benchmark());
+pub(super) fn free_spans(home: &Home, state: &FridgeState, l: Location) -> Vec<(f64, f64)> {
+    let mut world = World::empty(&home.layout);
     for (at, it) in state.items() {
         if let Some([x, y]) = it.position {
-            let info = catalog.get(it.object);
+            let info = home.get(it.object);
             world.placed.push(Placement {
                 object: it.object,
                 location: at,
@@ -110,13 +110,14 @@ pub(super) fn pack(spans: &[(f64, f64)], widths: &[f64]) -> Option<Vec<f64>> {
 /// Room left on each half-shelf for the objects a search puts there: the free spans of the
 /// fridge the search started from, and the widths placed on each so far, in placement order.
 pub(super) struct Room {
-    pub(super) spans: [Vec<(f64, f64)>; 6],
-    pub(super) placed: [Vec<f64>; 6],
+    pub(super) spans: Vec<Vec<(f64, f64)>>,
+    pub(super) placed: Vec<Vec<f64>>,
 }
 
 impl Room {
-    pub(super) fn new(catalog: &Catalog, state: &FridgeState) -> Room {
-        Room { spans: Location::ALL.map(|l| free_spans(catalog, state, l)), placed: Default::default() }
+    pub(super) fn new(home: &Home, state: &FridgeState) -> Room {
+        let spans: Vec<Vec<(f64, f64)>> = home.places().map(|l| free_spans(home, state, l)).collect();
+        Room { placed: vec![Vec::new(); spans.len()], spans }
     }
 
     pub(super) fn fits(&self, l: Location, width: f64) -> bool {

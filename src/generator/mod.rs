@@ -8,7 +8,7 @@
 //! `Rule::allowed`'s call — and reads nothing from disk.
 
 use crate::dataset::{Case, Demonstration, Group, Scenario};
-use crate::fridge::{Catalog, Category, FridgeState, GeneralLocation, Location, LocationSet, ObjectId, ObjectInfo};
+use crate::fridge::{Category, FridgeState, GeneralLocation, Home, Location, LocationSet, ObjectId, ObjectInfo};
 use crate::plan::SemanticPlan;
 use crate::preference::{Preference, Rule, RuleKind, text};
 use crate::rng::Rng;
@@ -89,14 +89,14 @@ impl Profile {
 
 /// `5 * per_group` cases with ids `"0"`, `"1"`, … in group order, their objects drawn from
 /// `catalog`, the same for the same profile, seed and catalog.
-pub fn generate(profile: Profile, seed: u64, per_group: usize, catalog: &Catalog) -> Result<Vec<Case>, DrawError> {
+pub fn generate(profile: Profile, seed: u64, per_group: usize, home: &Home) -> Result<Vec<Case>, DrawError> {
     let root = profile.root(seed);
     let designs = profile.designs();
     let mut cases = Vec::with_capacity(designs.len() * per_group);
     for (g, design) in designs.into_iter().enumerate() {
         for variant in design.variants(&mut root.fork(u64::MAX - g as u64), per_group) {
             let id = cases.len();
-            cases.push(draw_case(&mut root.fork(id as u64), catalog, id.to_string(), design, &variant)?);
+            cases.push(draw_case(&mut root.fork(id as u64), home, id.to_string(), design, &variant)?);
         }
     }
     Ok(cases)
@@ -112,22 +112,22 @@ pub struct Witness {
 
 /// Searches for a witness for `case.scenarios[scenario]`. `None` when the ground truth does not
 /// parse, the scenario does not exist, or no plan both satisfies the truth and fits.
-pub fn witness(catalog: &Catalog, case: &Case, scenario: usize) -> Option<Witness> {
-    let truth = case.ground_truth().ok()?;
-    find_witness(catalog, &truth, case.scenarios.get(scenario)?)
+pub fn witness(home: &Home, case: &Case, scenario: usize) -> Option<Witness> {
+    let truth = case.ground_truth(home).ok()?;
+    find_witness(home, &truth, case.scenarios.get(scenario)?)
 }
 
 /// The plan of [`witness`].
-pub fn witness_plan(catalog: &Catalog, case: &Case, scenario: usize) -> Option<SemanticPlan> {
-    witness(catalog, case, scenario).map(|w| w.plan)
+pub fn witness_plan(home: &Home, case: &Case, scenario: usize) -> Option<SemanticPlan> {
+    witness(home, case, scenario).map(|w| w.plan)
 }
 
 /// Whether the naive guess — every category at the half-shelf where the demonstrations most
 /// often show it, ties broken any way — cannot put the scenario's objects away with R = 1 in a
 /// way that fits, whatever the order.
-pub fn is_discriminating(catalog: &Catalog, case: &Case, scenario: usize) -> bool {
-    match (case.ground_truth(), case.scenarios.get(scenario)) {
-        (Ok(truth), Some(s)) => naive_fails(catalog, &truth, &naive_guess(catalog, &case.demonstrations), s),
+pub fn is_discriminating(home: &Home, case: &Case, scenario: usize) -> bool {
+    match (case.ground_truth(home), case.scenarios.get(scenario)) {
+        (Ok(truth), Some(s)) => naive_fails(home, &truth, &naive_guess(home, &case.demonstrations), s),
         _ => false,
     }
 }
@@ -249,19 +249,13 @@ fn draw_count(rng: &mut Rng, (lo, hi): (usize, usize)) -> usize {
 /// Rejection sampling: each attempt draws a fresh preference, demonstrations and scenarios. With
 /// the builtin catalog a fair share of attempts succeed (the tests generate hundreds of cases);
 /// a catalog that leaves no room gives up after [`CASE_TRIES`].
-fn draw_case(
-    rng: &mut Rng,
-    catalog: &Catalog,
-    id: String,
-    design: Design,
-    variant: &Variant,
-) -> Result<Case, DrawError> {
+fn draw_case(rng: &mut Rng, home: &Home, id: String, design: Design, variant: &Variant) -> Result<Case, DrawError> {
     let discriminating = design.discriminating() && !variant.specials.is_empty();
     for _ in 0..CASE_TRIES {
-        let truth = draw_preference(rng, variant);
-        let Some(demonstrations) = draw_demonstrations(rng, catalog, &truth, design.demos()) else { continue };
-        let naive = naive_guess(catalog, &demonstrations);
-        let scenario = (0..SCENARIO_TRIES).find_map(|_| draw_scenario(rng, catalog, &truth, &naive, discriminating));
+        let truth = draw_preference(rng, home, variant);
+        let Some(demonstrations) = draw_demonstrations(rng, home, &truth, design.demos()) else { continue };
+        let naive = naive_guess(home, &demonstrations);
+        let scenario = (0..SCENARIO_TRIES).find_map(|_| draw_scenario(rng, home, &truth, &naive, discriminating));
         if let Some(scenario) = scenario {
             let (kind, label) = match design {
                 Design::Benchmark(group) => (Some(group), None),
@@ -271,7 +265,7 @@ fn draw_case(
                 id,
                 kind,
                 label,
-                gt_preference: Some(text::render(&truth)),
+                gt_preference: Some(text::render(home, &truth)),
                 demonstrations,
                 scenarios: vec![scenario],
             });
@@ -289,20 +283,21 @@ fn draw_case(
 /// its usual place and a conditional as its first place. So the categories not named by a
 /// special rule sit on distinct half-shelves, and no two homes collide, unless the variant has
 /// the last two categories (plain ones: at most three are special) share one.
-fn draw_preference(rng: &mut Rng, variant: &Variant) -> Preference {
-    let mut cats = Category::ALL;
+fn draw_preference(rng: &mut Rng, home: &Home, variant: &Variant) -> Preference {
+    let mut cats: Vec<Category> = home.categories().collect();
     rng.shuffle(&mut cats);
-    let mut homes = Location::ALL;
+    let mut homes: Vec<Location> = home.places().collect();
     rng.shuffle(&mut homes);
     let mut pref = Preference::new();
-    for (&c, &home) in cats.iter().zip(&homes) {
-        pref.set(c, Rule::Specific(home));
+    for (&c, &own) in cats.iter().zip(&homes) {
+        pref.set(c, Rule::Specific(own));
     }
+    let n = cats.len();
     if variant.shared_home {
-        pref.set(cats[4], Rule::Specific(homes[3]));
+        pref.set(cats[n - 1], Rule::Specific(homes[n - 2]));
     }
     let k = variant.specials.len();
-    let mut places = GeneralLocation::ALL;
+    let mut places: Vec<GeneralLocation> = home.layout.groups().collect();
     if variant.specials.contains(&RuleKind::General) {
         rng.shuffle(&mut places);
     }
@@ -310,24 +305,29 @@ fn draw_preference(rng: &mut Rng, variant: &Variant) -> Preference {
     let mut places = places.into_iter();
     // Overflow never lands on a conditional's first place, so that one conditional does not
     // trip the other.
-    let firsts: Vec<Location> =
-        variant.specials.iter().zip(homes).filter(|(kind, _)| **kind == RuleKind::IfSpace).map(|(_, l)| l).collect();
-    let spill: Vec<Location> = Location::ALL.into_iter().filter(|l| !firsts.contains(l)).collect();
-    for (i, (&kind, (&c, &home))) in variant.specials.iter().zip(cats.iter().zip(&homes)).enumerate() {
+    let firsts: Vec<Location> = variant
+        .specials
+        .iter()
+        .zip(homes.iter().copied())
+        .filter(|(kind, _)| **kind == RuleKind::IfSpace)
+        .map(|(_, l)| l)
+        .collect();
+    let spill: Vec<Location> = home.places().filter(|l| !firsts.contains(l)).collect();
+    for (i, (&kind, (&c, &own))) in variant.specials.iter().zip(cats.iter().zip(&homes)).enumerate() {
         let rule = match kind {
-            RuleKind::Specific => Rule::Specific(home),
-            RuleKind::General => Rule::General(places.next().expect("at most five general rules")),
+            RuleKind::Specific => Rule::Specific(own),
+            RuleKind::General => Rule::General(places.next().expect("fewer general rules than general locations")),
             RuleKind::Together => Rule::Together,
             // A plain category, whose rule is specific; several next-to rules take turns.
             RuleKind::NextTo => Rule::NextTo(cats[k + i % (cats.len() - k)]),
             RuleKind::Except => {
-                let attribute = *rng.pick(c.subcategories());
-                let others: Vec<Location> = Location::ALL.into_iter().filter(|&l| l != home).collect();
-                Rule::Except { usual: home, attribute, other: *rng.pick(&others) }
+                let attribute = *rng.pick(&home.taxonomy().subcategories(c));
+                let others: Vec<Location> = home.places().filter(|&l| l != own).collect();
+                Rule::Except { usual: own, attribute, other: *rng.pick(&others) }
             }
             RuleKind::IfSpace => {
                 let limit = 1 + rng.below(3) as u8;
-                Rule::IfSpace { limit, first: home, otherwise: *rng.pick(&spill) }
+                Rule::IfSpace { limit, first: own, otherwise: *rng.pick(&spill) }
             }
         };
         pref.set(c, rule);
@@ -340,17 +340,11 @@ fn special_rules(truth: &Preference) -> Vec<(Category, Rule)> {
     truth.rules().filter(|(_, r)| !matches!(r, Rule::Specific(_))).collect()
 }
 
-fn draw_demonstrations(
-    rng: &mut Rng,
-    catalog: &Catalog,
-    truth: &Preference,
-    shape: DemoShape,
-) -> Option<Vec<Demonstration>> {
+fn draw_demonstrations(rng: &mut Rng, home: &Home, truth: &Preference, shape: DemoShape) -> Option<Vec<Demonstration>> {
     (0..DEMO_TRIES).find_map(|_| {
-        let demos = (0..DEMONSTRATIONS)
-            .map(|i| draw_demonstration(rng, catalog, truth, shape, i))
-            .collect::<Option<Vec<_>>>()?;
-        shows_enough(catalog, truth, &demos, shape.every_category).then_some(demos)
+        let demos =
+            (0..DEMONSTRATIONS).map(|i| draw_demonstration(rng, home, truth, shape, i)).collect::<Option<Vec<_>>>()?;
+        shows_enough(home, truth, &demos, shape.every_category).then_some(demos)
     })
 }
 
@@ -360,7 +354,7 @@ fn draw_demonstrations(
 /// preference.
 fn draw_demonstration(
     rng: &mut Rng,
-    catalog: &Catalog,
+    home: &Home,
     truth: &Preference,
     shape: DemoShape,
     index: usize,
@@ -374,22 +368,22 @@ fn draw_demonstration(
     for (c, rule) in special_rules(truth) {
         match rule {
             Rule::Except { attribute, .. } => {
-                picker.pick(rng, catalog, |o| o.category == c && (o.subcategory == Some(attribute)) == (index == 0))?
+                picker.pick(rng, home, |o| o.category == c && (o.subcategory == Some(attribute)) == (index == 0))?
             }
-            _ => picker.pick(rng, catalog, |o| o.category == c)?,
+            _ => picker.pick(rng, home, |o| o.category == c)?,
         };
     }
     while picker.taken.len() < size {
-        picker.pick(rng, catalog, |_| true)?;
+        picker.pick(rng, home, |_| true)?;
     }
     let mut objects = picker.taken;
     rng.shuffle(&mut objects);
     let mut full = FridgeState::new();
     for &object in &objects {
-        place(rng, catalog, truth, &mut full, object, Steer::Free)?;
+        place(rng, home, truth, &mut full, object, Steer::Free)?;
     }
 
-    let emptied = pick_emptied(rng, &full, put_away_count)?;
+    let emptied = pick_emptied(rng, home, &full, put_away_count)?;
     let mut initial = FridgeState::new();
     let mut put_away = Vec::new();
     for (l, item) in full.items() {
@@ -403,7 +397,7 @@ fn draw_demonstration(
     // Each object goes back where it stood; the search only finds an order that works.
     let (ids, spots): (Vec<ObjectId>, Vec<LocationSet>) =
         put_away.iter().map(|&(o, l)| (o, LocationSet::single(l))).unzip();
-    let mut search = Search::new(catalog, truth, &ids, spots, None);
+    let mut search = Search::new(home, truth, &ids, spots, None);
     search.run(&initial).then(|| Demonstration {
         objects_to_put_away: search.steps.iter().map(|&(i, _)| ids[i]).collect(),
         initial,
@@ -412,8 +406,8 @@ fn draw_demonstration(
 }
 
 /// A random set of occupied half-shelves holding exactly `count` objects, to put away.
-fn pick_emptied(rng: &mut Rng, state: &FridgeState, count: usize) -> Option<LocationSet> {
-    let occupied: Vec<Location> = Location::ALL.into_iter().filter(|&l| state.count(l) > 0).collect();
+fn pick_emptied(rng: &mut Rng, home: &Home, state: &FridgeState, count: usize) -> Option<LocationSet> {
+    let occupied: Vec<Location> = home.places().filter(|&l| state.count(l) > 0).collect();
     let choices: Vec<LocationSet> = (1u32..1 << occupied.len())
         .map(|mask| occupied.iter().enumerate().filter(|(i, _)| mask >> i & 1 == 1).map(|(_, &l)| l).collect())
         .filter(|set: &LocationSet| set.iter().map(|l| state.count(l)).sum::<usize>() == count)
@@ -424,11 +418,11 @@ fn pick_emptied(rng: &mut Rng, state: &FridgeState, count: usize) -> Option<Loca
 /// Whether the demonstrations give a learner something to go on: every category shows (so the
 /// naive guess is defined for each) when `every_category` asks it, each special category at
 /// least twice, and an exception both with and without its attribute.
-fn shows_enough(catalog: &Catalog, truth: &Preference, demos: &[Demonstration], every_category: bool) -> bool {
+fn shows_enough(home: &Home, truth: &Preference, demos: &[Demonstration], every_category: bool) -> bool {
     let shown: Vec<&ObjectInfo> =
-        demos.iter().flat_map(|d| d.final_state.items().map(|(_, it)| catalog.get(it.object))).collect();
+        demos.iter().flat_map(|d| d.final_state.items().map(|(_, it)| home.get(it.object))).collect();
     let count = |keep: &dyn Fn(&ObjectInfo) -> bool| shown.iter().filter(|o| keep(o)).count();
-    (!every_category || Category::ALL.into_iter().all(|c| count(&|o| o.category == c) > 0))
+    (!every_category || home.categories().all(|c| count(&|o| o.category == c) > 0))
         && special_rules(truth).into_iter().all(|(c, rule)| {
             count(&|o| o.category == c) >= 2
                 && match rule {
@@ -453,19 +447,19 @@ struct Recipe {
 /// be `discriminating`, defeats the naive guess.
 fn draw_scenario(
     rng: &mut Rng,
-    catalog: &Catalog,
+    home: &Home,
     truth: &Preference,
-    naive: &[LocationSet; 5],
+    naive: &[LocationSet],
     discriminating: bool,
 ) -> Option<Scenario> {
-    let recipe = recipe(rng, catalog, truth, naive, discriminating)?;
+    let recipe = recipe(rng, home, truth, naive, discriminating)?;
     let mut initial = FridgeState::new();
     for (object, steer) in recipe.initial {
-        place(rng, catalog, truth, &mut initial, object, steer)?;
+        place(rng, home, truth, &mut initial, object, steer)?;
     }
     let scenario = Scenario { objects_to_put_away: recipe.put_away, initial };
-    find_witness(catalog, truth, &scenario)?;
-    if discriminating && !naive_fails(catalog, truth, naive, &scenario) {
+    find_witness(home, truth, &scenario)?;
+    if discriminating && !naive_fails(home, truth, naive, &scenario) {
         return None;
     }
     Some(scenario)
@@ -476,9 +470,9 @@ fn draw_scenario(
 /// all, are random objects.
 fn recipe(
     rng: &mut Rng,
-    catalog: &Catalog,
+    home: &Home,
     truth: &Preference,
-    naive: &[LocationSet; 5],
+    naive: &[LocationSet],
     discriminating: bool,
 ) -> Option<Recipe> {
     let mut picker = Picker::default();
@@ -499,21 +493,21 @@ fn recipe(
                 // no longer fits there, while the rest of the general location has room.
                 let crowded = only(guess)?;
                 for _ in 0..3 {
-                    initial.push((picker.pick(rng, catalog, of_c)?, Steer::Prefer(crowded)));
+                    initial.push((picker.pick(rng, home, of_c)?, Steer::Prefer(crowded)));
                 }
                 for _ in 0..2 {
-                    put_away.push(picker.pick(rng, catalog, of_c)?);
+                    put_away.push(picker.pick(rng, home, of_c)?);
                 }
             }
             Rule::Together => {
                 // The category already stands away from where the demonstrations showed it, so
                 // its new objects must join it there.
-                let spot = pick_location(rng, minus(LocationSet::ALL, guess))?;
+                let spot = pick_location(rng, minus(home.all_places(), guess))?;
                 for _ in 0..1 + rng.below(2) {
-                    initial.push((picker.pick(rng, catalog, of_c)?, Steer::Prefer(spot)));
+                    initial.push((picker.pick(rng, home, of_c)?, Steer::Prefer(spot)));
                 }
                 for _ in 0..1 + rng.below(2) {
-                    put_away.push(picker.pick(rng, catalog, of_c)?);
+                    put_away.push(picker.pick(rng, home, of_c)?);
                 }
             }
             Rule::NextTo(d) => {
@@ -521,16 +515,16 @@ fn recipe(
                 // follow it there, not go where the demonstrations showed it (next to the
                 // neighbour at home). No other object of the neighbour may show up, or home
                 // would be next to it again.
-                let Some(Rule::Specific(home)) = truth.rule(d) else { return None };
-                let spot = pick_location(rng, minus(minus(LocationSet::ALL, guess), LocationSet::single(home)))?;
+                let Some(Rule::Specific(its_own)) = truth.rule(d) else { return None };
+                let spot = pick_location(rng, minus(minus(home.all_places(), guess), LocationSet::single(its_own)))?;
                 for _ in 0..1 + rng.below(2) {
-                    initial.push((picker.pick(rng, catalog, |o| o.category == d)?, Steer::Force(spot)));
+                    initial.push((picker.pick(rng, home, |o| o.category == d)?, Steer::Force(spot)));
                 }
                 if rng.chance(0.5) {
-                    initial.push((picker.pick(rng, catalog, of_c)?, Steer::Free));
+                    initial.push((picker.pick(rng, home, of_c)?, Steer::Free));
                 }
                 for _ in 0..1 + rng.below(2) {
-                    put_away.push(picker.pick(rng, catalog, of_c)?);
+                    put_away.push(picker.pick(rng, home, of_c)?);
                 }
                 banned = Some(d);
             }
@@ -541,7 +535,7 @@ fn recipe(
                     o.category == c && !guess.contains(place)
                 };
                 for _ in 0..1 + rng.below(2) {
-                    put_away.push(picker.pick(rng, catalog, misplaced)?);
+                    put_away.push(picker.pick(rng, home, misplaced)?);
                 }
             }
             Rule::IfSpace { limit, first, otherwise } => {
@@ -557,10 +551,10 @@ fn recipe(
                     return None;
                 };
                 for _ in 0..before {
-                    initial.push((picker.pick(rng, catalog, of_c)?, Steer::Free));
+                    initial.push((picker.pick(rng, home, of_c)?, Steer::Free));
                 }
                 for _ in 0..after {
-                    put_away.push(picker.pick(rng, catalog, of_c)?);
+                    put_away.push(picker.pick(rng, home, of_c)?);
                 }
             }
         }
@@ -570,10 +564,10 @@ fn recipe(
     }
     let other = |o: &ObjectInfo| Some(o.category) != banned;
     while initial.len() < SCENARIO_INITIAL {
-        initial.push((picker.pick(rng, catalog, other)?, Steer::Free));
+        initial.push((picker.pick(rng, home, other)?, Steer::Free));
     }
     while put_away.len() < SCENARIO_PUT_AWAY {
-        put_away.push(picker.pick(rng, catalog, other)?);
+        put_away.push(picker.pick(rng, home, other)?);
     }
     rng.shuffle(&mut put_away);
     Some(Recipe { initial, put_away })
@@ -600,22 +594,17 @@ pub(super) struct Picker {
 }
 
 impl Picker {
-    pub(super) fn pick(
-        &mut self,
-        rng: &mut Rng,
-        catalog: &Catalog,
-        keep: impl Fn(&ObjectInfo) -> bool,
-    ) -> Option<ObjectId> {
-        self.pick_where(rng, catalog, |id| keep(catalog.get(id)))
+    pub(super) fn pick(&mut self, rng: &mut Rng, home: &Home, keep: impl Fn(&ObjectInfo) -> bool) -> Option<ObjectId> {
+        self.pick_where(rng, home, |id| keep(home.get(id)))
     }
 
     pub(super) fn pick_where(
         &mut self,
         rng: &mut Rng,
-        catalog: &Catalog,
+        home: &Home,
         keep: impl Fn(ObjectId) -> bool,
     ) -> Option<ObjectId> {
-        let options: Vec<ObjectId> = catalog.ids().filter(|id| !self.taken.contains(id) && keep(*id)).collect();
+        let options: Vec<ObjectId> = home.ids().filter(|id| !self.taken.contains(id) && keep(*id)).collect();
         if options.is_empty() {
             return None;
         }

@@ -5,7 +5,7 @@
 use super::Witness;
 use super::layout::Room;
 use crate::dataset::{Demonstration, Scenario};
-use crate::fridge::{Catalog, Category, FridgeState, Item, Location, LocationSet, ObjectId, Region};
+use crate::fridge::{FridgeState, Home, Item, Location, LocationSet, ObjectId, Region};
 use crate::plan::{Action, SemanticPlan};
 use crate::preference::Preference;
 
@@ -14,8 +14,11 @@ use crate::preference::Preference;
 const SEARCH_BUDGET: usize = 200_000;
 
 /// The naive guess with a category that never shows allowed anywhere.
-pub(super) fn naive_guess(catalog: &Catalog, demos: &[Demonstration]) -> [LocationSet; 5] {
-    crate::dataset::naive_guess(catalog, demos).map(|s| if s.is_empty() { LocationSet::ALL } else { s })
+pub(super) fn naive_guess(home: &Home, demos: &[Demonstration]) -> Vec<LocationSet> {
+    crate::dataset::naive_guess(home, demos)
+        .into_iter()
+        .map(|s| if s.is_empty() { home.all_places() } else { s })
+        .collect()
 }
 
 /// A depth-first search for an order of `objects`, and a half-shelf for each among its
@@ -23,7 +26,7 @@ pub(super) fn naive_guess(catalog: &Catalog, demos: &[Demonstration]) -> [Locati
 /// `room`, everything fits. Objects are tried in list order first, so a list that already works
 /// comes back unchanged.
 pub(super) struct Search<'a> {
-    catalog: &'a Catalog,
+    home: &'a Home,
     truth: &'a Preference,
     objects: &'a [ObjectId],
     options: Vec<LocationSet>,
@@ -36,14 +39,14 @@ pub(super) struct Search<'a> {
 
 impl<'a> Search<'a> {
     pub(super) fn new(
-        catalog: &'a Catalog,
+        home: &'a Home,
         truth: &'a Preference,
         objects: &'a [ObjectId],
         options: Vec<LocationSet>,
         room: Option<Room>,
     ) -> Search<'a> {
         Search {
-            catalog,
+            home,
             truth,
             objects,
             options,
@@ -68,10 +71,10 @@ impl<'a> Search<'a> {
                 continue;
             }
             let object = self.objects[i];
-            let info = self.catalog.get(object);
+            let info = self.home.get(object);
             let Some(rule) = self.truth.rule(info.category) else { return false };
             let options = self.options[i];
-            let allowed = rule.allowed(self.catalog, info.category, object, state);
+            let allowed = rule.allowed(self.home, info.category, object, state);
             for l in allowed.iter().filter(|&l| options.contains(l)) {
                 if self.budget == 0 {
                     return false;
@@ -102,22 +105,22 @@ impl<'a> Search<'a> {
 }
 
 /// A plan for the scenario scoring R = 1 under `truth` that fits, with its final fridge.
-pub(super) fn find_witness(catalog: &Catalog, truth: &Preference, scenario: &Scenario) -> Option<Witness> {
+pub(super) fn find_witness(home: &Home, truth: &Preference, scenario: &Scenario) -> Option<Witness> {
     let objects = &scenario.objects_to_put_away;
-    let room = Room::new(catalog, &scenario.initial);
-    let mut search = Search::new(catalog, truth, objects, vec![LocationSet::ALL; objects.len()], Some(room));
+    let room = Room::new(home, &scenario.initial);
+    let mut search = Search::new(home, truth, objects, vec![home.all_places(); objects.len()], Some(room));
     if !search.run(&scenario.initial) {
         return None;
     }
     let room = search.room?;
-    let xs = Location::ALL.map(|l| room.layout(l));
-    let mut next = [0usize; 6];
+    let xs: Vec<Vec<f64>> = home.places().map(|l| room.layout(l)).collect();
+    let mut next = vec![0usize; xs.len()];
     let mut final_state = scenario.initial.clone();
     let mut actions = Vec::with_capacity(objects.len());
     for &(i, l) in &search.steps {
         let x = *xs[l.index()].get(next[l.index()])?;
         next[l.index()] += 1;
-        final_state.add(l, Item { object: objects[i], position: Some([x, l.shelf().floor()]) });
+        final_state.add(l, Item { object: objects[i], position: Some([x, home.layout.place(l).floor]) });
         actions.push(Action { object: objects[i], region: Region::Specific(l) });
     }
     Some(Witness { plan: SemanticPlan { actions }, final_state })
@@ -126,15 +129,10 @@ pub(super) fn find_witness(catalog: &Catalog, truth: &Preference, scenario: &Sce
 /// Whether every way of breaking the naive guess's ties fails: no order of putting the
 /// scenario's objects at their guessed half-shelves scores R = 1 and fits. A search that runs
 /// out of budget proves nothing, so it counts as the guess succeeding.
-pub(super) fn naive_fails(
-    catalog: &Catalog,
-    truth: &Preference,
-    naive: &[LocationSet; 5],
-    scenario: &Scenario,
-) -> bool {
+pub(super) fn naive_fails(home: &Home, truth: &Preference, naive: &[LocationSet], scenario: &Scenario) -> bool {
     let objects = &scenario.objects_to_put_away;
-    let mut guesses = vec![[LocationSet::ALL; 5]];
-    for c in Category::ALL.into_iter().filter(|&c| objects.iter().any(|&o| catalog.category(o) == c)) {
+    let mut guesses = vec![[home.all_places(); 5]];
+    for c in home.categories().filter(|&c| objects.iter().any(|&o| home.category(o) == c)) {
         guesses = guesses
             .into_iter()
             .flat_map(|g| {
@@ -147,9 +145,9 @@ pub(super) fn naive_fails(
             .collect();
     }
     guesses.iter().all(|guess| {
-        let options = objects.iter().map(|&o| guess[catalog.category(o).index()]).collect();
-        let room = Room::new(catalog, &scenario.initial);
-        let mut search = Search::new(catalog, truth, objects, options, Some(room));
+        let options = objects.iter().map(|&o| guess[home.category(o).index()]).collect();
+        let room = Room::new(home, &scenario.initial);
+        let mut search = Search::new(home, truth, objects, options, Some(room));
         !search.run(&scenario.initial) && search.budget > 0
     })
 }

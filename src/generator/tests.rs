@@ -27,7 +27,7 @@ fn dataset(profile: Profile, seed: u64) -> &'static [Case] {
     let sets = SETS.get_or_init(|| {
         Profile::ALL
             .iter()
-            .flat_map(|&p| SEEDS.iter().map(move |&s| generate(p, s, per_group(p), Catalog::builtin()).unwrap()))
+            .flat_map(|&p| SEEDS.iter().map(move |&s| generate(p, s, per_group(p), Home::paper()).unwrap()))
             .collect()
     });
     let p = Profile::ALL.iter().position(|&p| p == profile).expect("a profile");
@@ -52,7 +52,8 @@ fn who(case: &Case) -> String {
 }
 
 fn truth(case: &Case) -> Preference {
-    case.ground_truth().unwrap_or_else(|e| panic!("{}: {e}", who(case)))
+    let home = Home::paper();
+    case.ground_truth(home).unwrap_or_else(|e| panic!("{}: {e}", who(case)))
 }
 
 /// The kinds of the case's special rules, sorted.
@@ -64,25 +65,27 @@ fn special_kinds(case: &Case) -> Vec<RuleKind> {
 
 /// The objects the case's demonstrations show in their final states.
 fn shown(case: &Case) -> Vec<&'static ObjectInfo> {
-    let catalog = Catalog::builtin();
-    case.demonstrations.iter().flat_map(|d| d.final_state.items().map(|(_, it)| catalog.get(it.object))).collect()
+    let home = Home::paper();
+    case.demonstrations.iter().flat_map(|d| d.final_state.items().map(|(_, it)| home.get(it.object))).collect()
 }
 
 /// Every object has a position on its shelf floor, inside its half-shelf and under the shelf
 /// above, and no two objects on a half-shelf overlap (touching is fine).
 fn layout_problems(state: &FridgeState) -> Vec<String> {
-    let catalog = Catalog::builtin();
+    let home = Home::paper();
     let mut problems = Vec::new();
-    for l in Location::ALL {
-        let (lo, hi) = l.x_range();
+    for l in home.places() {
+        let place = home.layout.place(l);
+        let (lo, hi) = (place.left, place.right);
         let mut boxes = Vec::new();
         for it in state.at(l) {
-            let info = catalog.get(it.object);
+            let l = &place.name;
+            let info = home.get(it.object);
             let Some([x, y]) = it.position else {
                 problems.push(format!("{} at {l} has no position", info.name));
                 continue;
             };
-            if (y - l.shelf().floor()).abs() > EPS || y + info.height > l.shelf().ceiling() + EPS {
+            if (y - place.floor).abs() > EPS || y + info.height > place.top() + EPS {
                 problems.push(format!("{} at {l} stands at y = {y}", info.name));
             }
             if x < lo - EPS || x + info.width > hi + EPS {
@@ -93,7 +96,7 @@ fn layout_problems(state: &FridgeState) -> Vec<String> {
         for (i, a) in boxes.iter().enumerate() {
             for b in &boxes[i + 1..] {
                 if a.0 < b.1 - EPS && b.0 < a.1 - EPS {
-                    problems.push(format!("{} and {} overlap at {l}", a.2, b.2));
+                    problems.push(format!("{} and {} overlap at {}", a.2, b.2, place.name));
                 }
             }
         }
@@ -234,27 +237,27 @@ fn homes_are_distinct_and_special_rules_well_formed() {
 
 #[test]
 fn demonstrations_replay_with_full_reward() {
-    let catalog = Catalog::builtin();
+    let home = Home::paper();
     for case in all_cases() {
         let t = truth(case);
         for (i, d) in case.demonstrations.iter().enumerate() {
-            let plan = d.as_plan(catalog).unwrap_or_else(|e| panic!("{} demo {i}: {e}", who(case)));
-            assert_eq!(reward(catalog, &t, &d.initial, &plan), 1.0, "{} demo {i}", who(case));
+            let plan = d.as_plan(home).unwrap_or_else(|e| panic!("{} demo {i}: {e}", who(case)));
+            assert_eq!(reward(home, &t, &d.initial, &plan), 1.0, "{} demo {i}", who(case));
         }
     }
 }
 
 #[test]
 fn every_scenario_has_a_witness_that_scores_one_and_fits() {
-    let catalog = Catalog::builtin();
+    let home = Home::paper();
     for case in all_cases() {
         let s = &case.scenarios[0];
-        let w = witness(catalog, case, 0).unwrap_or_else(|| panic!("{}: no witness", who(case)));
+        let w = witness(home, case, 0).unwrap_or_else(|| panic!("{}: no witness", who(case)));
         assert_eq!(w.plan.actions.len(), s.objects_to_put_away.len());
-        assert_eq!(reward(catalog, &truth(case), &s.initial, &w.plan), 1.0, "{}", who(case));
+        assert_eq!(reward(home, &truth(case), &s.initial, &w.plan), 1.0, "{}", who(case));
         assert_eq!(w.final_state.total(), s.initial.total() + s.objects_to_put_away.len());
         assert_eq!(layout_problems(&w.final_state), Vec::<String>::new(), "{}", who(case));
-        assert_eq!(witness_plan(catalog, case, 0), Some(w.plan));
+        assert_eq!(witness_plan(home, case, 0), Some(w.plan));
     }
 }
 
@@ -272,7 +275,7 @@ fn scenarios_defeat_the_naive_guess() {
     let random = |c: &Case| c.label.as_deref() == Some(H::RandomScenarios.name());
     for case in all_cases().filter(|c| !special_kinds(c).is_empty() && !random(c)) {
         assert!(
-            is_discriminating(Catalog::builtin(), case, 0),
+            is_discriminating(Home::paper(), case, 0),
             "{} ({})",
             who(case),
             case.gt_preference.as_deref().unwrap_or("")
@@ -281,31 +284,28 @@ fn scenarios_defeat_the_naive_guess() {
     // Where every rule is a specific location the demonstrations show it exactly (or, for a
     // category they never show, leave every half-shelf a guess).
     for case in all_cases().filter(|c| special_kinds(c).is_empty()) {
-        assert!(!is_discriminating(Catalog::builtin(), case, 0), "{}", who(case));
+        assert!(!is_discriminating(Home::paper(), case, 0), "{}", who(case));
     }
     // Scenarios not chosen to discriminate sometimes do not, even with a special rule.
     assert!(
-        in_group(H::RandomScenarios)
-            .any(|c| !special_kinds(c).is_empty() && !is_discriminating(Catalog::builtin(), c, 0))
+        in_group(H::RandomScenarios).any(|c| !special_kinds(c).is_empty() && !is_discriminating(Home::paper(), c, 0))
     );
 }
 
 #[test]
 fn ground_truth_sentences_round_trip() {
+    let home = Home::paper();
     for case in all_cases() {
         let t = truth(case);
-        assert!(t.is_complete(), "{}", who(case));
-        assert_eq!(Some(text::render(&t)), case.gt_preference);
+        assert!(t.is_complete(home), "{}", who(case));
+        assert_eq!(Some(text::render(home, &t)), case.gt_preference);
     }
 }
 
 #[test]
 fn same_seed_same_cases_other_seed_differs() {
     for profile in Profile::ALL {
-        assert_eq!(
-            generate(profile, SEEDS[0], per_group(profile), Catalog::builtin()).unwrap(),
-            dataset(profile, SEEDS[0])
-        );
+        assert_eq!(generate(profile, SEEDS[0], per_group(profile), Home::paper()).unwrap(), dataset(profile, SEEDS[0]));
         assert_ne!(dataset(profile, SEEDS[0]), dataset(profile, SEEDS[1]));
     }
 }
@@ -314,8 +314,8 @@ fn same_seed_same_cases_other_seed_differs() {
 /// (tests/shipped_data.rs checks the command; this catches a change without building it).
 #[test]
 fn the_benchmark_profile_still_draws_the_shipped_set() {
-    let cases = generate(Profile::Benchmark, 1, PER_GROUP, Catalog::builtin()).unwrap();
-    let written = serde_json::to_string_pretty(&format::to_json(&cases, Catalog::builtin())).expect("JSON") + "\n";
+    let cases = generate(Profile::Benchmark, 1, PER_GROUP, Home::paper()).unwrap();
+    let written = serde_json::to_string_pretty(&format::to_json(&cases, Home::paper())).expect("JSON") + "\n";
     assert!(written == include_str!("../../assets/benchmark-seed1.json"), "assets/benchmark-seed1.json differs");
 }
 
@@ -323,8 +323,8 @@ fn the_benchmark_profile_still_draws_the_shipped_set() {
 fn written_cases_read_back_equal() {
     for profile in Profile::ALL {
         for seed in SEEDS {
-            let text = format::to_json(dataset(profile, seed), Catalog::builtin()).to_string();
-            let back = format::parse("generated.json", &text, Catalog::builtin()).expect("the written dataset parses");
+            let text = format::to_json(dataset(profile, seed), Home::paper()).to_string();
+            let back = format::parse("generated.json", &text, Home::paper()).expect("the written dataset parses");
             assert_eq!(back, dataset(profile, seed));
         }
     }
@@ -333,13 +333,13 @@ fn written_cases_read_back_equal() {
 #[test]
 fn other_group_sizes_scale_the_proportions() {
     use RuleKind as K;
-    assert!(generate(Profile::Benchmark, 1, 0, Catalog::builtin()).unwrap().is_empty());
+    assert!(generate(Profile::Benchmark, 1, 0, Home::paper()).unwrap().is_empty());
     assert_eq!(variants(Group::RelativePosition, 1), vec![Variant::of(&[K::Together])]);
     assert_eq!(
         variants(Group::RelativePosition, 4),
         [&[K::Together][..], &[K::Together], &[K::Together; 2], &[K::NextTo]].map(Variant::of)
     );
-    let cases = generate(Profile::Benchmark, 3, 3, Catalog::builtin()).unwrap();
+    let cases = generate(Profile::Benchmark, 3, 3, Home::paper()).unwrap();
     assert_eq!(cases.len(), 15);
     assert_eq!(cases.iter().map(|c| c.kind).collect::<Vec<_>>()[3..6], [Some(Group::GeneralLocation); 3]);
 }

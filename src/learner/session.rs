@@ -8,7 +8,7 @@ use futures::future::join_all;
 
 use super::belief::{FactorBelief, Group, Likelihood, Mixture};
 use super::{Answer, LearnerConfig, Selection, StopReason};
-use crate::fridge::ObjectId;
+use crate::fridge::{Home, ObjectId};
 use crate::joined::{self, Join};
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
@@ -185,7 +185,7 @@ impl Session {
                     .actions
                     .iter()
                     // A free-text candidate speaks for every object.
-                    .filter(|a| own.rules().is_none_or(|p| p.rule(ctx.catalog.category(a.object)).is_some()))
+                    .filter(|a| own.rules().is_none_or(|p| p.rule(ctx.home.category(a.object)).is_some()))
                     .map(|a| (a.object, a.region))
                     .collect();
                 match by_signature.get(&signature) {
@@ -683,10 +683,10 @@ impl Session {
 
     /// A factor's groups as (description, posterior mass), most probable first. A group is
     /// described by its most probable hypothesis: its clauses, or its words after the `[text]` mark.
-    pub fn candidates(&self, factor: usize) -> Vec<(String, f64)> {
+    pub fn candidates(&self, home: &Home, factor: usize) -> Vec<(String, f64)> {
         let f = &self.factors[factor];
         let mut out: Vec<(String, f64)> =
-            f.groups.iter().map(|g| (f.hypotheses[f.representative(g)].describe(), f.group_mass(g))).collect();
+            f.groups.iter().map(|g| (f.hypotheses[f.representative(g)].describe(home), f.group_mass(g))).collect();
         out.sort_by(|a, b| b.1.total_cmp(&a.1));
         out
     }
@@ -751,7 +751,7 @@ mod tests {
     use std::path::Path;
 
     use super::*;
-    use crate::fridge::Catalog;
+    use crate::fridge::Home;
     use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
     use crate::user::{SimulatedUser, User};
 
@@ -759,18 +759,16 @@ mod tests {
     /// settings, calling `check` with the case, the session and the question it chose, before
     /// that question is answered.
     fn on_every_question(set: &str, step: usize, mut check: impl FnMut(&crate::dataset::Case, &Session, usize)) {
+        let home = Home::paper();
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(set);
-        let cases = crate::dataset::load(&path, Catalog::builtin()).unwrap();
+        let cases = crate::dataset::load(&path, Home::paper()).unwrap();
         let rt = tokio::runtime::Builder::new_current_thread().build().unwrap();
         let reasoner = Embedded::new(EmbeddedConfig::default());
         for case in cases.iter().step_by(step) {
-            let ctx = Context {
-                catalog: Catalog::builtin(),
-                demonstrations: &case.demonstrations,
-                scenario: &case.scenarios[0],
-            };
+            let ctx =
+                Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
             let mut session = rt.block_on(Session::prepare(&reasoner, ctx, LearnerConfig::default())).unwrap();
-            let mut user = SimulatedUser::oracle(case.ground_truth().unwrap(), Catalog::builtin());
+            let mut user = SimulatedUser::oracle(case.ground_truth(home).unwrap(), Home::paper());
             while let Some(q) = session.next_question() {
                 check(case, &session, q);
                 let answer = user.answer(&session.questions[q].question.text.clone()).unwrap();

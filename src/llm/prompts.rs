@@ -2,7 +2,8 @@
 //! strictly: a variable the caller did not give is an error naming the template and the
 //! variable, never silent empty text. A template's output is the user message; the text it sets
 //! as `system` is the system message. The typed helpers turn the fridge, plans and
-//! demonstrations into the plain lists the templates read (names, never ids).
+//! demonstrations into the plain lists the templates read, in the home's words (names, never
+//! ids): its layout's places and general locations and its taxonomy's categories and attributes.
 
 use minijinja::{Environment, UndefinedBehavior, Value as Jinja};
 use serde::Serialize;
@@ -11,7 +12,7 @@ use serde_json::{Value, json};
 use super::client::Message;
 use super::{LlmError, Role};
 use crate::dataset::{Demonstration, Scenario};
-use crate::fridge::{Catalog, Category, FridgeState, GeneralLocation, Location, ObjectId, Subcategory};
+use crate::fridge::{Category, FridgeState, Home, Location, ObjectId};
 use crate::plan::SemanticPlan;
 use crate::preference::text::render_clause;
 use crate::preference::{Rule, RuleKind};
@@ -109,11 +110,11 @@ impl Prompts {
     /// Candidate preferences from the demonstrations (the paper's N = `n`).
     pub fn propose(
         &self,
-        catalog: &Catalog,
+        home: &Home,
         demonstrations: &[Demonstration],
         n: usize,
     ) -> Result<Vec<Message>, PromptError> {
-        let mut vars = demonstration_vars(catalog, demonstrations);
+        let mut vars = demonstration_vars(home, demonstrations);
         vars["n"] = json!(n);
         self.render(Role::Propose.name(), &vars)
     }
@@ -123,14 +124,14 @@ impl Prompts {
     /// question asked and its answer ("yes", "no", "not sure").
     pub fn interview(
         &self,
-        catalog: &Catalog,
+        home: &Home,
         demonstrations: &[Demonstration],
         candidates: &[String],
         transcript: &[(String, &str)],
         decide: bool,
         questions_left: usize,
     ) -> Result<Vec<Message>, PromptError> {
-        let mut vars = demonstration_vars(catalog, demonstrations);
+        let mut vars = demonstration_vars(home, demonstrations);
         vars["candidates"] = json!(candidates);
         vars["transcript"] =
             json!(transcript.iter().map(|(q, a)| json!({"question": q, "answer": a})).collect::<Vec<_>>());
@@ -142,7 +143,7 @@ impl Prompts {
 
 /// The rule language and the demonstrations (their objects glossed), as every prompt that reads
 /// the demonstrations shows them.
-fn demonstration_vars(catalog: &Catalog, demonstrations: &[Demonstration]) -> Value {
+fn demonstration_vars(home: &Home, demonstrations: &[Demonstration]) -> Value {
     let shown: Vec<ObjectId> = demonstrations
         .iter()
         .flat_map(|d| {
@@ -157,55 +158,55 @@ fn demonstration_vars(catalog: &Catalog, demonstrations: &[Demonstration]) -> Va
         .iter()
         .map(|d| {
             json!({
-                "before": shelves(catalog, &d.initial),
-                "after": shelves(catalog, &d.final_state),
-                "put_away": names(catalog, &d.objects_to_put_away),
+                "before": contents(home, &d.initial),
+                "after": contents(home, &d.final_state),
+                "put_away": names(home, &d.objects_to_put_away),
             })
         })
         .collect();
-    let mut vars = language();
-    vars["objects"] = json!(glossary(catalog, &shown));
+    let mut vars = language(home);
+    vars["objects"] = json!(glossary(home, &shown));
     vars["demonstrations"] = json!(demos);
     vars
 }
 
 impl Prompts {
     /// A plan for the scenario under a preference; after a failed attempt, what did not fit and
-    /// which half-shelves to leave to objects without a choice.
+    /// which places to leave to objects without a choice.
     pub fn plan(
         &self,
-        catalog: &Catalog,
+        home: &Home,
         scenario: &Scenario,
         preference: &str,
         did_not_fit: &[(ObjectId, Location)],
         keep_free: &[Location],
     ) -> Result<Vec<Message>, PromptError> {
-        let mut vars = language();
+        let mut vars = language(home);
         vars["preference"] = json!(preference);
-        vars["initial"] = json!(shelves(catalog, &scenario.initial));
-        vars["objects"] = json!(described(catalog, &scenario.objects_to_put_away));
+        vars["initial"] = json!(contents(home, &scenario.initial));
+        vars["objects"] = json!(described(home, &scenario.objects_to_put_away));
         vars["did_not_fit"] = json!(
             did_not_fit
                 .iter()
-                .map(|(o, l)| json!({"object": catalog.name(*o), "location": l.name()}))
+                .map(|(o, l)| json!({"object": home.name(*o), "location": home.place_name(*l)}))
                 .collect::<Vec<_>>()
         );
-        vars["keep_free"] = json!(keep_free.iter().map(|l| l.name()).collect::<Vec<_>>());
+        vars["keep_free"] = json!(keep_free.iter().map(|l| home.place_name(*l)).collect::<Vec<_>>());
         self.render(Role::Plan.name(), &vars)
     }
 
     /// Whether each placement of `plan`, made from `initial`, satisfies the preference.
     pub fn score(
         &self,
-        catalog: &Catalog,
+        home: &Home,
         initial: &FridgeState,
         preference: &str,
         plan: &SemanticPlan,
     ) -> Result<Vec<Message>, PromptError> {
         let vars = json!({
             "preference": preference,
-            "initial": shelves(catalog, initial),
-            "placements": steps(catalog, plan),
+            "initial": contents(home, initial),
+            "placements": steps(home, plan),
         });
         self.render(Role::Score.name(), &vars)
     }
@@ -213,7 +214,7 @@ impl Prompts {
     /// `n` questions that tell candidates A and B apart, shown with their plans in the scenario.
     pub fn questions(
         &self,
-        catalog: &Catalog,
+        home: &Home,
         scenario: &Scenario,
         guesses: [Guess<'_>; 2],
         n: usize,
@@ -225,15 +226,15 @@ impl Prompts {
                 json!({
                     "name": name,
                     "preference": g.preference,
-                    "plan": steps(catalog, g.plan),
+                    "plan": steps(home, g.plan),
                     "score_a": format!("{:.2}", g.scores[0]),
                     "score_b": format!("{:.2}", g.scores[1]),
                 })
             })
             .collect();
-        let mut vars = language();
-        vars["initial"] = json!(shelves(catalog, &scenario.initial));
-        vars["objects"] = json!(names(catalog, &scenario.objects_to_put_away));
+        let mut vars = language(home);
+        vars["initial"] = json!(contents(home, &scenario.initial));
+        vars["objects"] = json!(names(home, &scenario.objects_to_put_away));
         vars["guesses"] = json!(guesses);
         vars["n"] = json!(n);
         self.render(Role::Questions.name(), &vars)
@@ -250,8 +251,8 @@ impl Prompts {
     }
 
     /// A preference sentence restated as clauses of the rule language.
-    pub fn read(&self, sentence: &str) -> Result<Vec<Message>, PromptError> {
-        let mut vars = language();
+    pub fn read(&self, home: &Home, sentence: &str) -> Result<Vec<Message>, PromptError> {
+        let mut vars = language(home);
         vars["sentence"] = json!(sentence);
         self.render(Role::Read.name(), &vars)
     }
@@ -272,24 +273,16 @@ fn describe(e: &minijinja::Error) -> String {
     }
 }
 
-/// The vocabulary of the preference language, for the templates that explain it.
-fn language() -> Value {
-    let forms = [
-        (RuleKind::Specific, Category::Fruits, Rule::Specific(Location::TopLeft)),
-        (RuleKind::General, Category::Vegetables, Rule::General(GeneralLocation::BottomShelf)),
-        (RuleKind::Together, Category::DairyProducts, Rule::Together),
-        (RuleKind::NextTo, Category::Fruits, Rule::NextTo(Category::Vegetables)),
-        (
-            RuleKind::Except,
-            Category::DairyProducts,
-            Rule::Except { usual: Location::MiddleLeft, attribute: Subcategory::Cheese, other: Location::TopRight },
-        ),
-        (
-            RuleKind::IfSpace,
-            Category::Condiments,
-            Rule::IfSpace { limit: 3, first: Location::BottomLeft, otherwise: Location::BottomRight },
-        ),
-    ];
+/// The vocabulary of the preference language in the home's words, for the templates that
+/// explain it: every place, every general location with its places, every category and
+/// attribute, and an example clause of each rule form.
+fn language(home: &Home) -> Value {
+    let place_names = |l: Location| home.place_name(l).to_string();
+    let group = |g| {
+        let places: Vec<String> = home.layout.group(g).members.iter().map(place_names).collect();
+        json!({"name": home.group_name(g), "places": places})
+    };
+    let general: Vec<Value> = home.layout.groups().map(group).collect();
     let kind = |k: RuleKind| match k {
         RuleKind::Specific => "specific",
         RuleKind::General => "general",
@@ -298,25 +291,69 @@ fn language() -> Value {
         RuleKind::Except => "except",
         RuleKind::IfSpace => "if_space",
     };
+    let forms: Vec<Value> = examples(home)
+        .iter()
+        .map(|(c, r)| json!({"kind": kind(r.kind()), "example": render_clause(home, *c, r)}))
+        .collect();
     json!({
-        "locations": Location::ALL.map(Location::name),
-        "general": GeneralLocation::ALL.map(GeneralLocation::name),
-        "categories": Category::ALL.map(Category::name),
-        "attributes": Subcategory::ALL.map(Subcategory::name),
-        "rule_forms": forms.iter().map(|(k, c, r)| json!({"kind": kind(*k), "example": render_clause(*c, r)})).collect::<Vec<_>>(),
+        "locations": home.places().map(place_names).collect::<Vec<_>>(),
+        "general": general,
+        "categories": home.categories().map(|c| home.category_name(c)).collect::<Vec<_>>(),
+        "attributes": home.taxonomy().all_attributes().map(|a| home.attribute_name(a)).collect::<Vec<_>>(),
+        "rule_forms": forms,
     })
 }
 
+/// An example of each rule form (a category and its rule), built from the home so that it holds
+/// for any layout and taxonomy: the simple forms take the first categories and the first place,
+/// the others the last categories and places (on the paper's fridge: fruits on the left side of
+/// top shelf, vegetables on the bottom shelf, …, condiments on the two halves of the bottom
+/// shelf). A form the home cannot show is left out: `general` without general locations,
+/// `next_to` with one category, `except` without an attribute, `except` and `if_space` with one
+/// place.
+fn examples(home: &Home) -> Vec<(Category, Rule)> {
+    let categories: Vec<Category> = home.categories().collect();
+    let places: Vec<Location> = home.places().collect();
+    let (n, m) = (categories.len(), places.len());
+    let first = categories[0];
+    let second = categories[1.min(n - 1)];
+    let late = categories[n.saturating_sub(2)];
+    let last = categories[n - 1];
+    let mut forms = vec![(first, Rule::Specific(places[0]))];
+    // A general location that holds the last place, else the last one.
+    let groups = || home.layout.groups();
+    let around_last = groups().find(|&g| home.layout.group(g).members.contains(places[m - 1]));
+    if let Some(g) = around_last.or_else(|| groups().last()) {
+        forms.push((second, Rule::General(g)));
+    }
+    forms.push((late, Rule::Together));
+    if n > 1 {
+        forms.push((first, Rule::NextTo(second)));
+    }
+    if m > 1 {
+        let tax = home.taxonomy();
+        let with_attribute =
+            std::iter::once(late).chain(categories.iter().copied()).find(|&c| !tax.subcategories(c).is_empty());
+        if let Some(c) = with_attribute {
+            let attribute = *tax.subcategories(c).last().expect("the category has an attribute");
+            let usual = places[if m > 2 { 2 } else { 0 }];
+            forms.push((c, Rule::Except { usual, attribute, other: places[1] }));
+        }
+        forms.push((last, Rule::IfSpace { limit: 3, first: places[m - 2], otherwise: places[m - 1] }));
+    }
+    forms
+}
+
+/// One place and what stands on it, as the templates list a fridge.
 #[derive(Serialize)]
-struct Shelf {
-    location: &'static str,
+struct Contents<'a> {
+    location: &'a str,
     objects: Vec<String>,
 }
 
-/// The half-shelves in canonical order, each with its objects from left to right.
-fn shelves(catalog: &Catalog, state: &FridgeState) -> Vec<Shelf> {
-    Location::ALL
-        .into_iter()
+/// The places in canonical order, each with its objects from left to right.
+fn contents<'a>(home: &'a Home, state: &FridgeState) -> Vec<Contents<'a>> {
+    home.places()
         .map(|l| {
             let mut items: Vec<_> = state.at(l).iter().enumerate().collect();
             // Objects with positions in left-to-right order; the rest as they were added.
@@ -324,55 +361,58 @@ fn shelves(catalog: &Catalog, state: &FridgeState) -> Vec<Shelf> {
                 (Some(p), Some(q)) => p[0].total_cmp(&q[0]),
                 _ => i.cmp(j),
             });
-            Shelf {
-                location: l.name(),
-                objects: items.into_iter().map(|(_, it)| catalog.name(it.object).to_string()).collect(),
+            Contents {
+                location: home.place_name(l),
+                objects: items.into_iter().map(|(_, it)| home.name(it.object).to_string()).collect(),
             }
         })
         .collect()
 }
 
-fn names(catalog: &Catalog, objects: &[ObjectId]) -> Vec<String> {
-    objects.iter().map(|o| catalog.name(*o).to_string()).collect()
+fn names(home: &Home, objects: &[ObjectId]) -> Vec<String> {
+    objects.iter().map(|o| home.name(*o).to_string()).collect()
 }
 
 /// Each distinct object once, with its category and attribute, in order of appearance.
-fn glossary(catalog: &Catalog, objects: &[ObjectId]) -> Vec<Value> {
+fn glossary(home: &Home, objects: &[ObjectId]) -> Vec<Value> {
     let mut seen: Vec<ObjectId> = Vec::new();
     for o in objects {
         if !seen.contains(o) {
             seen.push(*o);
         }
     }
-    described(catalog, &seen)
+    described(home, &seen)
 }
 
 /// Every object in order (repeats kept), with its category and attribute.
-fn described(catalog: &Catalog, objects: &[ObjectId]) -> Vec<Value> {
+fn described(home: &Home, objects: &[ObjectId]) -> Vec<Value> {
     objects
         .iter()
         .map(|o| {
-            let info = catalog.get(*o);
-            json!({"name": info.name, "category": info.category.name(), "attribute": info.subcategory.map(Subcategory::name)})
+            let info = home.get(*o);
+            let attribute = info.subcategory.map(|a| home.attribute_name(a));
+            json!({"name": info.name, "category": home.category_name(info.category), "attribute": attribute})
         })
         .collect()
 }
 
-fn steps(catalog: &Catalog, plan: &SemanticPlan) -> Vec<Value> {
-    plan.actions.iter().map(|a| json!({"object": catalog.name(a.object), "location": a.region.name()})).collect()
+fn steps(home: &Home, plan: &SemanticPlan) -> Vec<Value> {
+    plan.actions
+        .iter()
+        .map(|a| json!({"object": home.name(a.object), "location": home.region_name(a.region)}))
+        .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::fridge::Region;
+    use crate::fridge::testing::*;
     use crate::plan::Action;
 
     fn case() -> crate::dataset::Case {
         let text = include_str!("../../assets/benchmark-seed1.json");
-        crate::dataset::format::parse("benchmark-seed1.json", text, crate::fridge::Catalog::builtin())
-            .unwrap()
-            .remove(0)
+        crate::dataset::format::parse("benchmark-seed1.json", text, crate::fridge::Home::paper()).unwrap().remove(0)
     }
 
     fn user_text(messages: &[Message]) -> &str {
@@ -383,7 +423,7 @@ mod tests {
     #[test]
     fn every_role_renders_with_sample_inputs() {
         let prompts = Prompts::builtin();
-        let catalog = Catalog::builtin();
+        let home = Home::paper();
         let case = case();
         let scenario = &case.scenarios[0];
         let first = scenario.objects_to_put_away[0];
@@ -391,12 +431,12 @@ mod tests {
             actions: scenario
                 .objects_to_put_away
                 .iter()
-                .map(|o| Action { object: *o, region: Region::Specific(Location::TopLeft) })
+                .map(|o| Action { object: *o, region: Region::Specific(TOP_LEFT) })
                 .collect(),
         };
         let pref = "I want fruits on the top shelf.";
 
-        let m = prompts.propose(catalog, &case.demonstrations, 5).unwrap();
+        let m = prompts.propose(home, &case.demonstrations, 5).unwrap();
         assert_eq!(m.len(), 2);
         assert_eq!(m[0].role, "system");
         let text = user_text(&m);
@@ -405,14 +445,15 @@ mod tests {
                 && text.contains("\"preferences\"")
                 && text.contains("write 5 candidate")
         );
-        assert!(text.contains(catalog.name(case.demonstrations[0].objects_to_put_away[0])));
+        assert!(text.contains(home.name(case.demonstrations[0].objects_to_put_away[0])));
         assert!(
             text.contains("\"fruits on the left side of top shelf\""),
             "rule forms come from the parser's own clauses"
         );
+        assert!(text.contains("- top shelf: left side of top shelf, right side of top shelf\n"), "{text}");
         assert!(!text.contains("{{") && !text.contains("{%"));
 
-        let m = prompts.plan(catalog, scenario, pref, &[(first, Location::BottomLeft)], &[Location::TopRight]).unwrap();
+        let m = prompts.plan(home, scenario, pref, &[(first, BOTTOM_LEFT)], &[TOP_RIGHT]).unwrap();
         let text = user_text(&m);
         assert!(
             text.contains(pref)
@@ -420,18 +461,18 @@ mod tests {
                 && text.contains("found no room on the left side of bottom shelf")
         );
         assert!(text.contains("leave them to those objects where you can: right side of top shelf"));
-        let calm = prompts.plan(catalog, scenario, pref, &[], &[]).unwrap();
+        let calm = prompts.plan(home, scenario, pref, &[], &[]).unwrap();
         assert!(!user_text(&calm).contains("did not fit"));
         assert_eq!(
-            user_text(&calm).matches(&format!("- {}:", catalog.name(first))).count(),
+            user_text(&calm).matches(&format!("- {}:", home.name(first))).count(),
             scenario.objects_to_put_away.iter().filter(|o| **o == first).count(),
             "every object to put away is listed, repeats too"
         );
 
-        let m = prompts.score(catalog, &scenario.initial, pref, &plan).unwrap();
+        let m = prompts.score(home, &scenario.initial, pref, &plan).unwrap();
         let text = user_text(&m);
         assert!(
-            text.contains(&format!("1. {} on the left side of top shelf", catalog.name(first)))
+            text.contains(&format!("1. {} on the left side of top shelf", home.name(first)))
                 && text.contains("judgements")
         );
 
@@ -439,7 +480,7 @@ mod tests {
             Guess { preference: pref, plan: &plan, scores: [1.0, 0.5] },
             Guess { preference: "I want fruits on the bottom shelf.", plan: &plan, scores: [0.25, 1.0] },
         ];
-        let m = prompts.questions(catalog, scenario, guesses, 2).unwrap();
+        let m = prompts.questions(home, scenario, guesses, 2).unwrap();
         let text = user_text(&m);
         assert!(
             text.contains("# Guess A") && text.contains("# Guess B") && text.contains("guess A accepts: 0.25"),
@@ -454,9 +495,15 @@ mod tests {
             let text = user_text(&m);
             assert!(text.contains(pref) && text.contains("Do you keep fruits on top?") && text.contains("narrower"));
         }
-        let text = user_text(&prompts.read("Fruit goes up top.").unwrap()).to_string();
+        let text = user_text(&prompts.read(home, "Fruit goes up top.").unwrap()).to_string();
         assert!(
             text.contains("Fruit goes up top.") && text.contains("left side of bottom shelf if it holds fewer than 3")
+        );
+        assert!(
+            text.contains(
+                "\"dairy products on the left side of middle shelf but cheese on the right side of top shelf\""
+            ),
+            "{text}"
         );
 
         let again = prompts.reask("\"freezer\" is not a place.").unwrap();
@@ -468,6 +515,38 @@ mod tests {
         );
     }
 
+    /// A fridge unlike the paper's: a shelf over a drawer, no general locations.
+    fn shelf_and_drawer() -> Home {
+        let places = "name = \"two\"\nmetres_per_unit = 1.0\n\
+            [[place]]\nname = \"upper shelf\"\nkind = \"shelf\"\nx = [0.0, 0.5]\nfloor = 0.4\nheight = 0.3\ndepth = 0.4\n\
+            [[place]]\nname = \"crisper\"\nkind = \"drawer\"\nx = [0.0, 0.5]\nfloor = 0.0\nheight = 0.3\ndepth = 0.4\n";
+        let layout = crate::fridge::Layout::parse("two.toml", places).unwrap();
+        Home::new(layout, Home::paper().catalog.clone()).unwrap()
+    }
+
+    #[test]
+    fn the_language_is_the_homes_own_and_its_examples_read_back() {
+        let other = shelf_and_drawer();
+        for home in [Home::paper(), &other] {
+            let vars = language(home);
+            let kinds: Vec<&str> =
+                vars["rule_forms"].as_array().unwrap().iter().map(|f| f["kind"].as_str().unwrap()).collect();
+            let expected = if home.layout.groups().next().is_some() { 6 } else { 5 };
+            assert_eq!(kinds.len(), expected, "{kinds:?}");
+            for form in vars["rule_forms"].as_array().unwrap() {
+                let example = form["example"].as_str().unwrap();
+                assert!(crate::preference::text::parse_clause(home, example).is_ok(), "{example}");
+            }
+        }
+        let vars = language(&other);
+        assert_eq!(vars["locations"], json!(["upper shelf", "crisper"]));
+        assert_eq!(vars["general"], json!([]));
+        let text = user_text(&Prompts::builtin().read(&other, "Fruit goes up top.").unwrap()).to_string();
+        assert!(text.contains("- upper shelf\n- crisper\n") && !text.contains("general location"), "{text}");
+        assert!(text.contains("on the upper shelf but cheese on the crisper"), "{text}");
+        assert!(!text.contains("left side") && !text.contains("half"), "{text}");
+    }
+
     #[test]
     fn a_missing_variable_is_an_error_naming_the_template_and_the_variable() {
         let prompts = Prompts::builtin();
@@ -475,7 +554,7 @@ mod tests {
         assert_eq!(e.template, "likelihood");
         assert!(e.problem.contains("'question'"), "{e}");
         // A field missing inside a list the template walks: caught while rendering.
-        let mut vars = language();
+        let mut vars = language(Home::paper());
         vars["sentence"] = json!("s");
         vars["rule_forms"] = json!([{"kind": "specific"}]);
         let e = prompts.render("read", &vars).unwrap_err();

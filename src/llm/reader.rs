@@ -2,16 +2,17 @@
 //! commonly get wrong: a code fence around it, prose before and after, trailing commas, single
 //! quotes where a string plainly begins and ends, Python's `True`/`False`/`None`, raw line breaks
 //! inside strings. The `read_*` functions then check the JSON against what the role needs and the
-//! catalog (objects of this scenario, `Location::parse`, `Category::parse` through the preference
-//! parser), with messages meant to be fed back to the model when it is asked again. `schema`
-//! gives each role's JSON schema for servers that constrain output. Nothing here panics on any
-//! input (`tests/llm_reader_prop.rs`).
+//! home (objects of this scenario, its layout's places and general locations, its categories
+//! through the preference parser), with messages meant to be fed back to the model when it is
+//! asked again. `schema` gives each role's JSON schema for servers that constrain output (a
+//! plan's locations are the home's places). Nothing here panics on any input
+//! (`tests/llm_reader_prop.rs`).
 
 use serde_json::{Value, json};
 
 use super::Role;
 use super::logprobs::yes_or_no;
-use crate::fridge::{Catalog, Location, ObjectId, Region};
+use crate::fridge::{Home, ObjectId};
 use crate::plan::{Action, SemanticPlan};
 use crate::preference::{Preference, text};
 
@@ -248,13 +249,13 @@ pub fn read_preferences(v: &Value, n: usize) -> Result<Vec<String>, String> {
 }
 
 /// A plan that puts each of `objects` away exactly once, at a place the fridge has.
-pub fn read_plan(v: &Value, catalog: &Catalog, objects: &[ObjectId]) -> Result<SemanticPlan, String> {
-    let names = || objects.iter().map(|o| catalog.name(*o)).collect::<Vec<_>>().join(", ");
+pub fn read_plan(v: &Value, home: &Home, objects: &[ObjectId]) -> Result<SemanticPlan, String> {
+    let names = || objects.iter().map(|o| home.name(*o)).collect::<Vec<_>>().join(", ");
     let mut left: Vec<ObjectId> = objects.to_vec();
     let mut actions = Vec::new();
     for (i, step) in list(v, "placements")?.iter().enumerate() {
         let object = text_of(step, "object").ok_or_else(|| format!("placement {} has no \"object\"", i + 1))?;
-        let id = catalog
+        let id = home
             .id(object)
             .filter(|id| objects.contains(id))
             .ok_or_else(|| format!("\"{object}\" is not one of the objects to put away ({})", names()))?;
@@ -263,37 +264,37 @@ pub fn read_plan(v: &Value, catalog: &Catalog, objects: &[ObjectId]) -> Result<S
         };
         left.remove(at);
         let place = step.get("location").and_then(Value::as_str).map(str::trim).unwrap_or_default();
-        let region = place_of(place).ok_or_else(|| {
-            format!("\"{place}\" (for {object}) is not a place in the fridge; use one of: {}", half_shelves())
+        let region = home.layout.find_region(place).ok_or_else(|| {
+            format!("\"{place}\" (for {object}) is not a place in the fridge; use one of: {}", places(home))
         })?;
         actions.push(Action { object: id, region });
     }
     if !left.is_empty() {
-        let missing: Vec<&str> = left.iter().map(|o| catalog.name(*o)).collect();
+        let missing: Vec<&str> = left.iter().map(|o| home.name(*o)).collect();
         return Err(format!("the plan leaves out {}", missing.join(", ")));
     }
     Ok(SemanticPlan { actions })
 }
 
-/// A half-shelf, else a general location (a shelf or a side).
-fn place_of(text: &str) -> Option<Region> {
-    Location::parse(text).map(Region::Specific).or_else(|| Region::parse(text))
+/// The home's places, as a message lists them.
+fn places(home: &Home) -> String {
+    place_names(home).join(", ")
 }
 
-fn half_shelves() -> String {
-    Location::ALL.map(Location::name).join(", ")
+fn place_names(home: &Home) -> Vec<&str> {
+    home.places().map(|l| home.place_name(l)).collect()
 }
 
 /// Per placement of `plan`, in order, whether it satisfies the preference.
-pub fn read_judgements(v: &Value, catalog: &Catalog, plan: &SemanticPlan) -> Result<Vec<bool>, String> {
+pub fn read_judgements(v: &Value, home: &Home, plan: &SemanticPlan) -> Result<Vec<bool>, String> {
     let items = list(v, "judgements")?;
     if items.len() != plan.actions.len() {
         return Err(format!("expected one judgement per placement ({}), got {}", plan.actions.len(), items.len()));
     }
     let judge = |(i, (item, action)): (usize, (&Value, &Action))| {
-        let expected = catalog.name(action.object);
+        let expected = home.name(action.object);
         if let Some(named) = item.get("object").and_then(Value::as_str)
-            && catalog.id(named) != Some(action.object)
+            && home.id(named) != Some(action.object)
         {
             return Err(format!("judgement {} is about \"{named}\", but placement {} is {expected}", i + 1, i + 1));
         }
@@ -358,13 +359,13 @@ pub fn read_choice(v: &Value, n: usize) -> Result<usize, String> {
 
 /// A preference in the rule language, from its clauses; `None` when the model said (with an
 /// empty list) that the sentence cannot be put in the rule language: it stays free text.
-pub fn read_rules(v: &Value) -> Result<Option<Preference>, String> {
+pub fn read_rules(v: &Value, home: &Home) -> Result<Option<Preference>, String> {
     let clauses: Vec<&str> =
         list(v, "clauses")?.iter().filter_map(|c| text_of(c, "clause")).filter(|c| !c.is_empty()).collect();
     if clauses.is_empty() {
         return Ok(None);
     }
-    text::parse(&format!("I want {}.", clauses.join(", "))).map(Some).map_err(|e| e.to_string())
+    text::parse(home, &format!("I want {}.", clauses.join(", "))).map(Some).map_err(|e| e.to_string())
 }
 
 /// A yes or no answer.
@@ -378,9 +379,9 @@ pub fn read_answer(v: &Value) -> Result<bool, String> {
 }
 
 /// The JSON schema of each role's answer, for servers that constrain output to it. `objects`
-/// narrows the plan's and the score's object names to those of the request; `None` for the
-/// likelihood, which answers with a bare word.
-pub fn schema(role: Role, objects: &[&str]) -> Option<Value> {
+/// narrows the plan's and the score's object names to those of the request, and a plan's
+/// locations are `home`'s places; `None` for the likelihood, which answers with a bare word.
+pub fn schema(home: &Home, role: Role, objects: &[&str]) -> Option<Value> {
     let strings = json!({"type": "array", "items": {"type": "string"}, "minItems": 1});
     let object_name = if objects.is_empty() { json!({"type": "string"}) } else { json!({"enum": objects}) };
     let list_of = |field: &str, items: Value| json!({"type": "object", "properties": {field: items}, "required": [field], "additionalProperties": false});
@@ -391,7 +392,7 @@ pub fn schema(role: Role, objects: &[&str]) -> Option<Value> {
         Role::Plan => {
             let place = json!({
                 "type": "object",
-                "properties": {"object": object_name, "location": {"enum": Location::ALL.map(Location::name)}},
+                "properties": {"object": object_name, "location": {"enum": place_names(home)}},
                 "required": ["object", "location"],
                 "additionalProperties": false
             });
@@ -419,7 +420,8 @@ pub fn schema(role: Role, objects: &[&str]) -> Option<Value> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fridge::Category;
+    use crate::fridge::Region;
+    use crate::fridge::testing::*;
     use crate::preference::Rule;
 
     #[test]
@@ -454,59 +456,56 @@ mod tests {
     }
 
     fn some_objects() -> Vec<ObjectId> {
-        let catalog = Catalog::builtin();
-        let fruit = catalog.ids().find(|i| catalog.category(*i) == Category::Fruits).unwrap();
-        let dairy = catalog.ids().find(|i| catalog.category(*i) == Category::DairyProducts).unwrap();
+        let home = Home::paper();
+        let fruit = home.ids().find(|i| home.category(*i) == FRUITS).unwrap();
+        let dairy = home.ids().find(|i| home.category(*i) == DAIRY).unwrap();
         vec![fruit, dairy]
     }
 
     #[test]
     fn plans_are_checked_against_the_scenario_and_the_fridge() {
-        let catalog = Catalog::builtin();
+        let home = Home::paper();
         let objects = some_objects();
-        let (a, b) = (catalog.name(objects[0]), catalog.name(objects[1]));
+        let (a, b) = (home.name(objects[0]), home.name(objects[1]));
         let v = json!({"placements": [
             {"object": a, "location": "left side of the top shelf"},
             {"object": b, "location": "middle shelf"}
         ]});
-        let plan = read_plan(&v, catalog, &objects).unwrap();
-        assert_eq!(plan.actions[0].region, Region::Specific(Location::TopLeft));
-        assert_eq!(plan.actions[1].region, Region::parse("middle shelf").unwrap());
+        let plan = read_plan(&v, home, &objects).unwrap();
+        assert_eq!(plan.actions[0].region, Region::Specific(TOP_LEFT));
+        assert_eq!(plan.actions[1].region, home.layout.find_region("middle shelf").unwrap());
         let bare = json!([{"object": a, "location": "left side of top shelf"}, {"object": b, "location": "right side of top shelf"}]);
-        assert!(read_plan(&bare, catalog, &objects).is_ok());
+        assert!(read_plan(&bare, home, &objects).is_ok());
         let unknown = json!({"placements": [{"object": "banana split", "location": "top shelf"}]});
-        let e = read_plan(&unknown, catalog, &objects).unwrap_err();
+        let e = read_plan(&unknown, home, &objects).unwrap_err();
         assert!(e.contains("\"banana split\" is not one of the objects to put away") && e.contains(a), "{e}");
         let nowhere =
             json!({"placements": [{"object": a, "location": "freezer"}, {"object": b, "location": "top shelf"}]});
-        let e = read_plan(&nowhere, catalog, &objects).unwrap_err();
+        let e = read_plan(&nowhere, home, &objects).unwrap_err();
         assert!(e.contains("\"freezer\"") && e.contains("left side of top shelf"), "{e}");
         let short = json!({"placements": [{"object": a, "location": "top shelf"}]});
-        assert!(read_plan(&short, catalog, &objects).unwrap_err().contains("leaves out"));
+        assert!(read_plan(&short, home, &objects).unwrap_err().contains("leaves out"));
         let twice =
             json!({"placements": [{"object": a, "location": "top shelf"}, {"object": a, "location": "top shelf"}]});
-        assert!(read_plan(&twice, catalog, &objects).unwrap_err().contains("more often"));
+        assert!(read_plan(&twice, home, &objects).unwrap_err().contains("more often"));
     }
 
     #[test]
     fn judgements_follow_the_plan() {
-        let catalog = Catalog::builtin();
+        let home = Home::paper();
         let objects = some_objects();
         let plan = SemanticPlan {
-            actions: objects
-                .iter()
-                .map(|o| Action { object: *o, region: Region::Specific(Location::TopLeft) })
-                .collect(),
+            actions: objects.iter().map(|o| Action { object: *o, region: Region::Specific(TOP_LEFT) }).collect(),
         };
-        let (a, b) = (catalog.name(objects[0]), catalog.name(objects[1]));
+        let (a, b) = (home.name(objects[0]), home.name(objects[1]));
         let v = json!({"judgements": [{"object": a, "satisfied": "Yes"}, {"object": b, "satisfied": false}]});
-        assert_eq!(read_judgements(&v, catalog, &plan), Ok(vec![true, false]));
+        assert_eq!(read_judgements(&v, home, &plan), Ok(vec![true, false]));
         let swapped = json!({"judgements": [{"object": b, "satisfied": "yes"}, {"object": a, "satisfied": "no"}]});
-        assert!(read_judgements(&swapped, catalog, &plan).unwrap_err().contains("is about"));
+        assert!(read_judgements(&swapped, home, &plan).unwrap_err().contains("is about"));
         let short = json!({"judgements": [{"object": a, "satisfied": "yes"}]});
-        assert!(read_judgements(&short, catalog, &plan).unwrap_err().contains("one judgement per placement"));
+        assert!(read_judgements(&short, home, &plan).unwrap_err().contains("one judgement per placement"));
         let vague = json!({"judgements": [{"satisfied": "maybe"}, {"satisfied": "no"}]});
-        assert!(read_judgements(&vague, catalog, &plan).unwrap_err().contains("not yes or no"));
+        assert!(read_judgements(&vague, home, &plan).unwrap_err().contains("not yes or no"));
     }
 
     #[test]
@@ -522,16 +521,18 @@ mod tests {
         assert_eq!(read_questions(&json!(["Do you keep fruits on top?"]), 2).unwrap().len(), 1);
         assert!(read_questions(&json!({"questions": ["Fruits on top"]}), 2).unwrap_err().contains("question mark"));
 
+        let home = Home::paper();
         let p = read_rules(
             &json!({"clauses": ["fruits on the top shelf", "dairy products on the left side of the middle shelf"]}),
+            home,
         )
         .unwrap()
         .unwrap();
-        assert_eq!(read_rules(&json!({"clauses": []})), Ok(None));
-        assert_eq!(read_rules(&json!({"clauses": [""]})), Ok(None));
-        assert_eq!(p.rule(Category::Fruits), Some(Rule::General(crate::fridge::GeneralLocation::TopShelf)));
-        assert_eq!(p.rule(Category::DairyProducts), Some(Rule::Specific(Location::MiddleLeft)));
-        let e = read_rules(&json!({"clauses": ["snacks on the top shelf"]})).unwrap_err();
+        assert_eq!(read_rules(&json!({"clauses": []}), home), Ok(None));
+        assert_eq!(read_rules(&json!({"clauses": [""]}), home), Ok(None));
+        assert_eq!(p.rule(FRUITS), Some(Rule::General(TOP_SHELF)));
+        assert_eq!(p.rule(DAIRY), Some(Rule::Specific(MIDDLE_LEFT)));
+        let e = read_rules(&json!({"clauses": ["snacks on the top shelf"]}), home).unwrap_err();
         assert!(e.contains("unknown category 'snacks'"), "{e}");
 
         assert_eq!(read_answer(&json!({"reasoning": "...", "answer": "No"})), Ok(false));
@@ -541,14 +542,14 @@ mod tests {
 
     #[test]
     fn every_json_role_has_a_schema_and_plans_name_their_objects() {
+        let home = Home::paper();
         for role in Role::ALL {
-            assert_eq!(schema(role, &[]).is_some(), role != Role::Likelihood, "{role}");
+            assert_eq!(schema(home, role, &[]).is_some(), role != Role::Likelihood, "{role}");
         }
-        let s = schema(Role::Plan, &["whole milk"]).unwrap();
+        let s = schema(home, Role::Plan, &["whole milk"]).unwrap();
         assert_eq!(s["properties"]["placements"]["items"]["properties"]["object"]["enum"][0], "whole milk");
-        assert_eq!(
-            s["properties"]["placements"]["items"]["properties"]["location"]["enum"].as_array().unwrap().len(),
-            6
-        );
+        let locations = &s["properties"]["placements"]["items"]["properties"]["location"]["enum"];
+        assert_eq!(locations.as_array().unwrap().len(), PLACES.len());
+        assert_eq!(locations[0], home.place_name(TOP_LEFT));
     }
 }

@@ -8,24 +8,26 @@ pub mod text;
 pub use reward::{judge, judge_action, reward};
 pub use rule::{Preference, Rule, RuleKind};
 
-use crate::fridge::{Category, GeneralLocation, Location};
+use crate::fridge::{Category, Home};
 
-/// Every well-formed rule for a category, in a fixed order: the whole hypothesis language.
-pub fn all_rules(c: Category) -> Vec<Rule> {
-    let mut rules: Vec<Rule> = Location::ALL.into_iter().map(Rule::Specific).collect();
-    rules.extend(GeneralLocation::ALL.into_iter().map(Rule::General));
+/// Every well-formed rule for a category of `home`, in a fixed order: the whole hypothesis
+/// language.
+pub fn all_rules(home: &Home, c: Category) -> Vec<Rule> {
+    let places = || home.places();
+    let mut rules: Vec<Rule> = places().map(Rule::Specific).collect();
+    rules.extend(home.layout.groups().map(Rule::General));
     rules.push(Rule::Together);
-    rules.extend(Category::ALL.into_iter().filter(|&d| d != c).map(Rule::NextTo));
-    for &attribute in c.subcategories() {
-        for usual in Location::ALL {
-            for other in Location::ALL.into_iter().filter(|&o| o != usual) {
+    rules.extend(home.categories().filter(|&d| d != c).map(Rule::NextTo));
+    for attribute in home.taxonomy().subcategories(c) {
+        for usual in places() {
+            for other in places().filter(|&o| o != usual) {
                 rules.push(Rule::Except { usual, attribute, other });
             }
         }
     }
     for limit in 1..=3 {
-        for first in Location::ALL {
-            for otherwise in Location::ALL.into_iter().filter(|&o| o != first) {
+        for first in places() {
+            for otherwise in places().filter(|&o| o != first) {
                 rules.push(Rule::IfSpace { limit, first, otherwise });
             }
         }

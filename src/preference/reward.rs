@@ -2,26 +2,26 @@
 //! so far (spec §3). The one place that decides whether a placement satisfies a preference.
 
 use super::rule::Preference;
-use crate::fridge::{Catalog, FridgeState, Item, LocationSet};
+use crate::fridge::{FridgeState, Home, Item, LocationSet};
 use crate::plan::{Action, SemanticPlan};
 
 /// Whether one placement satisfies the preference; `None` when the preference has no rule for
 /// the object's category (a partial preference).
-pub fn judge_action(catalog: &Catalog, pref: &Preference, state: &FridgeState, action: &Action) -> Option<bool> {
-    let c = catalog.category(action.object);
+pub fn judge_action(home: &Home, pref: &Preference, state: &FridgeState, action: &Action) -> Option<bool> {
+    let c = home.category(action.object);
     let rule = pref.rule(c)?;
-    let allowed: LocationSet = rule.allowed(catalog, c, action.object, state);
-    Some(action.region.members().is_subset(allowed))
+    let allowed: LocationSet = rule.allowed(home, c, action.object, state);
+    Some(home.members(action.region).is_subset(allowed))
 }
 
 /// Judges every placement of `plan` in order, starting from `initial`.
-pub fn judge(catalog: &Catalog, pref: &Preference, initial: &FridgeState, plan: &SemanticPlan) -> Vec<Option<bool>> {
+pub fn judge(home: &Home, pref: &Preference, initial: &FridgeState, plan: &SemanticPlan) -> Vec<Option<bool>> {
     let mut state = initial.clone();
     plan.actions
         .iter()
         .map(|action| {
-            let verdict = judge_action(catalog, pref, &state, action);
-            state.add(action.landing(), Item { object: action.object, position: None });
+            let verdict = judge_action(home, pref, &state, action);
+            state.add(action.landing(home), Item { object: action.object, position: None });
             verdict
         })
         .collect()
@@ -30,22 +30,23 @@ pub fn judge(catalog: &Catalog, pref: &Preference, initial: &FridgeState, plan: 
 /// R(plan, θ): satisfied placements over all placements. Placements the (partial) preference
 /// does not cover count as unsatisfied, so the rewards of partial preferences over disjoint
 /// categories add up to the reward of their union. An empty plan scores 1.
-pub fn reward(catalog: &Catalog, pref: &Preference, initial: &FridgeState, plan: &SemanticPlan) -> f64 {
+pub fn reward(home: &Home, pref: &Preference, initial: &FridgeState, plan: &SemanticPlan) -> f64 {
     if plan.actions.is_empty() {
         return 1.0;
     }
-    let ok = judge(catalog, pref, initial, plan).into_iter().filter(|v| *v == Some(true)).count();
+    let ok = judge(home, pref, initial, plan).into_iter().filter(|v| *v == Some(true)).count();
     ok as f64 / plan.actions.len() as f64
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fridge::{Category, Location, Region};
+    use crate::fridge::testing::*;
+    use crate::fridge::{Location, Region};
     use crate::preference::Rule;
 
     fn plan(items: &[(&str, Location)]) -> SemanticPlan {
-        let cat = Catalog::builtin();
+        let cat = Home::paper();
         SemanticPlan {
             actions: items
                 .iter()
@@ -56,35 +57,28 @@ mod tests {
 
     #[test]
     fn conditional_rule_counts_objects_placed_earlier_in_the_plan() {
-        let cat = Catalog::builtin();
-        let pref = Preference::single(
-            Category::Fruits,
-            Rule::IfSpace { limit: 2, first: Location::TopLeft, otherwise: Location::BottomRight },
-        );
-        let p = plan(&[("apple", Location::TopLeft), ("pear", Location::TopLeft), ("peach", Location::BottomRight)]);
+        let cat = Home::paper();
+        let pref = Preference::single(FRUITS, Rule::IfSpace { limit: 2, first: TOP_LEFT, otherwise: BOTTOM_RIGHT });
+        let p = plan(&[("apple", TOP_LEFT), ("pear", TOP_LEFT), ("peach", BOTTOM_RIGHT)]);
         assert_eq!(judge(cat, &pref, &FridgeState::new(), &p), vec![Some(true), Some(true), Some(true)]);
-        let p = plan(&[("apple", Location::TopLeft), ("pear", Location::TopLeft), ("peach", Location::TopLeft)]);
+        let p = plan(&[("apple", TOP_LEFT), ("pear", TOP_LEFT), ("peach", TOP_LEFT)]);
         assert_eq!(reward(cat, &pref, &FridgeState::new(), &p), 2.0 / 3.0);
     }
 
     #[test]
     fn together_allows_anywhere_until_the_first_object_lands() {
-        let cat = Catalog::builtin();
-        let pref = Preference::single(Category::Vegetables, Rule::Together);
-        let p =
-            plan(&[("onion", Location::MiddleRight), ("carrot", Location::MiddleRight), ("potato", Location::TopLeft)]);
+        let cat = Home::paper();
+        let pref = Preference::single(VEGETABLES, Rule::Together);
+        let p = plan(&[("onion", MIDDLE_RIGHT), ("carrot", MIDDLE_RIGHT), ("potato", TOP_LEFT)]);
         assert_eq!(judge(cat, &pref, &FridgeState::new(), &p), vec![Some(true), Some(true), Some(false)]);
     }
 
     #[test]
     fn general_placement_must_be_wholly_allowed() {
-        let cat = Catalog::builtin();
-        let pref = Preference::single(Category::Fruits, Rule::General(crate::fridge::GeneralLocation::TopShelf));
-        let mut p = plan(&[("apple", Location::TopRight)]);
-        p.actions.push(Action {
-            object: cat.id("pear").unwrap(),
-            region: Region::General(crate::fridge::GeneralLocation::LeftSide),
-        });
+        let cat = Home::paper();
+        let pref = Preference::single(FRUITS, Rule::General(TOP_SHELF));
+        let mut p = plan(&[("apple", TOP_RIGHT)]);
+        p.actions.push(Action { object: cat.id("pear").unwrap(), region: Region::General(LEFT_SIDE) });
         assert_eq!(judge(cat, &pref, &FridgeState::new(), &p), vec![Some(true), Some(false)]);
         assert_eq!(judge(cat, &Preference::new(), &FridgeState::new(), &p), vec![None, None]);
     }

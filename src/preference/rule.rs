@@ -1,7 +1,9 @@
-//! The preference language's meaning: one rule per category, and which half-shelves a rule
-//! allows for an object given the fridge as it is at that moment (spec §3).
+//! The preference language's meaning: one rule per category, and which places a rule allows
+//! for an object given the fridge as it is at that moment (spec §3). Places, general locations,
+//! categories and attributes are the home's (`crate::fridge::Home`).
 
-use crate::fridge::{Catalog, Category, FridgeState, GeneralLocation, Location, LocationSet, ObjectId, Subcategory};
+use crate::fridge::taxonomy::MAX_CATEGORIES;
+use crate::fridge::{Category, FridgeState, GeneralLocation, Home, Location, LocationSet, ObjectId, Subcategory};
 
 /// How one category's objects should be placed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -56,18 +58,18 @@ impl Rule {
 
     /// The half-shelves where placing `object` (of this rule's category `own`) satisfies the rule,
     /// judged against `state` as it is just before the placement.
-    pub fn allowed(&self, catalog: &Catalog, own: Category, object: ObjectId, state: &FridgeState) -> LocationSet {
+    pub fn allowed(&self, home: &Home, own: Category, object: ObjectId, state: &FridgeState) -> LocationSet {
         let near = |c: Category| {
-            let there = state.locations_of(catalog, c);
-            if there.is_empty() { LocationSet::ALL } else { there }
+            let there = state.locations_of(home, c);
+            if there.is_empty() { home.all_places() } else { there }
         };
         match *self {
             Rule::Specific(l) => LocationSet::single(l),
-            Rule::General(g) => g.members(),
+            Rule::General(g) => home.layout.group(g).members,
             Rule::Together => near(own),
             Rule::NextTo(d) => near(d),
             Rule::Except { usual, attribute, other } => {
-                if catalog.get(object).subcategory == Some(attribute) {
+                if home.get(object).subcategory == Some(attribute) {
                     LocationSet::single(other)
                 } else {
                     LocationSet::single(usual)
@@ -88,21 +90,17 @@ impl Rule {
     /// every object has is its other place, and when two attributes split the category between
     /// them ("condiments on X but savory on Y" is "condiments on Y but sweet on X") the
     /// exception names the first of them.
-    pub fn canonical(self, catalog: &Catalog, own: Category) -> Rule {
+    pub fn canonical(self, home: &Home, own: Category) -> Rule {
         let Rule::Except { usual, attribute, other } = self else { return self };
-        let (with, without) = catalog
+        let (with, without) = home
             .ids()
-            .filter(|&o| catalog.category(o) == own)
-            .partition::<Vec<ObjectId>, _>(|&o| catalog.get(o).subcategory == Some(attribute));
-        match complement(catalog, own, attribute) {
+            .filter(|&o| home.category(o) == own)
+            .partition::<Vec<ObjectId>, _>(|&o| home.get(o).subcategory == Some(attribute));
+        match complement(home, own, attribute) {
             _ if with.is_empty() => Rule::Specific(usual),
             _ if without.is_empty() => Rule::Specific(other),
-            Some(b)
-                if own.subcategories().iter().position(|&s| s == b)
-                    < own.subcategories().iter().position(|&s| s == attribute) =>
-            {
-                Rule::Except { usual: other, attribute: b, other: usual }
-            }
+            // Attributes are declared in order: the first of the two comes first.
+            Some(b) if b.index < attribute.index => Rule::Except { usual: other, attribute: b, other: usual },
             _ => self,
         }
     }
@@ -110,16 +108,16 @@ impl Rule {
     /// Where the rule could ever send an object of its category, whatever the fridge holds.
     /// `subcategory` narrows it to one object's attribute (`Some(None)`: an object without one);
     /// `None` means any object of the category.
-    pub fn reachable(&self, subcategory: Option<Option<Subcategory>>) -> LocationSet {
+    pub fn reachable(&self, home: &Home, subcategory: Option<Option<Subcategory>>) -> LocationSet {
         match *self {
             Rule::Specific(l) => LocationSet::single(l),
-            Rule::General(g) => g.members(),
+            Rule::General(g) => home.layout.group(g).members,
             Rule::Except { usual, attribute, other } => match subcategory {
                 None => [usual, other].into_iter().collect(),
                 Some(s) => LocationSet::single(if s == Some(attribute) { other } else { usual }),
             },
             Rule::IfSpace { first, otherwise, .. } => [first, otherwise].into_iter().collect(),
-            Rule::Together | Rule::NextTo(_) => LocationSet::ALL,
+            Rule::Together | Rule::NextTo(_) => home.all_places(),
         }
     }
 
@@ -136,11 +134,17 @@ impl Rule {
     }
 }
 
-/// A preference: a rule for each category it covers. A complete preference covers all five;
-/// a partial one (a hypothesis about a single category, say) covers fewer.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash)]
+/// A preference: a rule for each category it covers. A complete preference covers every
+/// category of its home; a partial one (a hypothesis about a single category, say) covers fewer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct Preference {
-    rules: [Option<Rule>; 5],
+    rules: [Option<Rule>; MAX_CATEGORIES],
+}
+
+impl Default for Preference {
+    fn default() -> Preference {
+        Preference { rules: [None; MAX_CATEGORIES] }
+    }
 }
 
 impl Preference {
@@ -167,13 +171,14 @@ impl Preference {
         self.rules[c.index()]
     }
 
-    pub fn is_complete(&self) -> bool {
-        self.rules.iter().all(Option::is_some)
+    /// Whether every category of `home` has a rule.
+    pub fn is_complete(&self, home: &Home) -> bool {
+        home.categories().all(|c| self.rule(c).is_some())
     }
 
     /// The covered categories with their rules, in canonical category order.
     pub fn rules(&self) -> impl Iterator<Item = (Category, Rule)> + '_ {
-        Category::ALL.into_iter().filter_map(|c| self.rule(c).map(|r| (c, r)))
+        self.rules.iter().enumerate().filter_map(|(i, r)| r.map(|r| (Category(i as u8), r)))
     }
 
     /// Combines two preferences; rules of `other` win where both speak.
@@ -187,11 +192,11 @@ impl Preference {
 
 /// The attribute that every object of `own` without `attribute` has, when there is one: the two
 /// then split the category between them (with the builtin catalog, sweet and savory condiments).
-pub fn complement(catalog: &Catalog, own: Category, attribute: Subcategory) -> Option<Subcategory> {
-    let mut others = catalog
+pub fn complement(home: &Home, own: Category, attribute: Subcategory) -> Option<Subcategory> {
+    let mut others = home
         .ids()
-        .filter(|&o| catalog.category(o) == own && catalog.get(o).subcategory != Some(attribute))
-        .map(|o| catalog.get(o).subcategory);
+        .filter(|&o| home.category(o) == own && home.get(o).subcategory != Some(attribute))
+        .map(|o| home.get(o).subcategory);
     let first = others.next()??;
     others.all(|s| s == Some(first)).then_some(first)
 }

@@ -1,9 +1,10 @@
-//! The preference language as text: canonical sentences (spec §3) rendered from rules, and a
-//! parser that reads them back, plus the variants people naturally write.
+//! The preference language as text: canonical sentences (spec §3) rendered from rules in the
+//! words of a home's layout and taxonomy, and a parser that reads them back, plus the variants
+//! people naturally write.
 
 use super::rule::{Preference, Rule};
-use crate::fridge::location::normalize;
-use crate::fridge::{Category, Location, Region, Subcategory};
+use crate::fridge::layout::normalize;
+use crate::fridge::{Category, Home, Region};
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("cannot read the clause '{clause}': {reason}")]
@@ -15,30 +16,36 @@ pub struct ParseError {
 const REGARDLESS: &str = "regardless of which shelf they are on";
 
 /// The clause for one category, e.g. `fruits on the top shelf`.
-pub fn render_clause(c: Category, rule: &Rule) -> String {
+pub fn render_clause(home: &Home, c: Category, rule: &Rule) -> String {
+    let c = home.category_name(c);
+    let at = |l| home.place_name(l);
     match *rule {
-        Rule::Specific(l) => format!("{c} on the {l}"),
-        Rule::General(g) => format!("{c} on the {}", g.name()),
+        Rule::Specific(l) => format!("{c} on the {}", at(l)),
+        Rule::General(g) => format!("{c} on the {}", home.group_name(g)),
         Rule::Together => format!("{c} together next to existing {c} {REGARDLESS}"),
-        Rule::NextTo(d) => format!("{c} next to {d} {REGARDLESS}"),
+        Rule::NextTo(d) => format!("{c} next to {} {REGARDLESS}", home.category_name(d)),
         Rule::Except { usual, attribute, other } => {
-            format!("{c} on the {usual} but {attribute} on the {other}")
+            format!("{c} on the {} but {} on the {}", at(usual), home.attribute_name(attribute), at(other))
         }
         Rule::IfSpace { limit, first, otherwise } => {
-            format!("{c} on the {first} if it holds fewer than {limit} objects otherwise on the {otherwise}")
+            format!(
+                "{c} on the {} if it holds fewer than {limit} objects otherwise on the {}",
+                at(first),
+                at(otherwise)
+            )
         }
     }
 }
 
 /// The whole sentence: `I want ` + clauses joined by `, ` + `.`
-pub fn render(p: &Preference) -> String {
-    let clauses: Vec<String> = p.rules().map(|(c, r)| render_clause(c, &r)).collect();
+pub fn render(home: &Home, p: &Preference) -> String {
+    let clauses: Vec<String> = p.rules().map(|(c, r)| render_clause(home, c, &r)).collect();
     format!("I want {}.", clauses.join(", "))
 }
 
 /// Reads a preference sentence. Every clause must be readable and no category may appear twice;
 /// the result may be partial if the sentence leaves categories out (check `is_complete`).
-pub fn parse(sentence: &str) -> Result<Preference, ParseError> {
+pub fn parse(home: &Home, sentence: &str) -> Result<Preference, ParseError> {
     let mut body = sentence.trim().trim_end_matches('.').trim();
     for prefix in ["I want", "i want", "I would like", "i would like"] {
         if let Some(rest) = body.strip_prefix(prefix) {
@@ -49,9 +56,10 @@ pub fn parse(sentence: &str) -> Result<Preference, ParseError> {
     let mut pref = Preference::new();
     for raw in body.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let clause = raw.strip_prefix("and ").unwrap_or(raw);
-        let (c, rule) = parse_clause(clause)?;
+        let (c, rule) = parse_clause(home, clause)?;
         if pref.rule(c).is_some() {
-            return Err(ParseError { clause: raw.to_string(), reason: format!("{c} already has a rule") });
+            let reason = format!("{} already has a rule", home.category_name(c));
+            return Err(ParseError { clause: raw.to_string(), reason });
         }
         pref.set(c, rule);
     }
@@ -62,15 +70,16 @@ pub fn parse(sentence: &str) -> Result<Preference, ParseError> {
 }
 
 /// Reads one clause such as `dairy products on the top shelf`.
-pub fn parse_clause(clause: &str) -> Result<(Category, Rule), ParseError> {
+pub fn parse_clause(home: &Home, clause: &str) -> Result<(Category, Rule), ParseError> {
     let fail = |reason: &str| ParseError { clause: clause.trim().to_string(), reason: reason.to_string() };
     let t = normalize(clause);
     let t = t.strip_suffix(REGARDLESS).map(str::trim).unwrap_or(&t).to_string();
-    let category = |s: &str| Category::parse(s).ok_or_else(|| fail(&format!("unknown category '{s}'")));
+    let tax = home.taxonomy();
+    let category = |s: &str| tax.parse(s).ok_or_else(|| fail(&format!("unknown category '{s}'")));
     let place = |s: &str| {
         let s = s.trim();
         let s = s.strip_prefix("on ").or_else(|| s.strip_prefix("in ")).unwrap_or(s);
-        Location::parse(s).ok_or_else(|| fail(&format!("'{s}' is not a half-shelf")))
+        home.layout.find(s).ok_or_else(|| fail(&format!("'{s}' is not a specific location")))
     };
 
     if let Some((c, rest)) = t.split_once(" together") {
@@ -83,6 +92,7 @@ pub fn parse_clause(clause: &str) -> Result<(Category, Rule), ParseError> {
             None => rest.is_empty(),
         };
         if !same {
+            let c = tax.name(c);
             return Err(fail(&format!("expected '{c} together next to existing {c}'")));
         }
         return Ok((c, Rule::Together));
@@ -110,14 +120,14 @@ pub fn parse_clause(clause: &str) -> Result<(Category, Rule), ParseError> {
             .split_once(" on ")
             .or_else(|| exception.split_once(" in "))
             .ok_or_else(|| fail("an exception needs '<attribute> on <location>'"))?;
-        let attribute = Subcategory::parse(attr).ok_or_else(|| fail(&format!("unknown attribute '{attr}'")))?;
+        let attribute = tax.parse_attribute(attr).ok_or_else(|| fail(&format!("unknown attribute '{attr}'")))?;
         if attribute.category() != c {
-            return Err(fail(&format!("{attribute} are not {c}")));
+            return Err(fail(&format!("{} are not {}", tax.attribute_name(attribute), tax.name(c))));
         }
         let rule = Rule::Except { usual: place(usual)?, attribute, other: place(&format!("on {other}"))? };
         return valid(c, rule).ok_or_else(|| fail("the two places of an exception must differ"));
     }
-    match Region::parse(rest) {
+    match home.layout.find_region(rest) {
         Some(Region::Specific(l)) => Ok((c, Rule::Specific(l))),
         Some(Region::General(g)) => Ok((c, Rule::General(g))),
         None => Err(fail(&format!("'{rest}' is not a location"))),
@@ -143,14 +153,15 @@ fn parse_count(word: &str) -> Option<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fridge::GeneralLocation;
+    use crate::fridge::testing::*;
 
     #[test]
     fn every_rule_round_trips_through_its_canonical_clause() {
-        for c in Category::ALL {
-            for rule in crate::preference::all_rules(c) {
-                let text = render_clause(c, &rule);
-                assert_eq!(parse_clause(&text), Ok((c, rule)), "{text}");
+        let home = Home::paper();
+        for c in home.categories() {
+            for rule in crate::preference::all_rules(home, c) {
+                let text = render_clause(home, c, &rule);
+                assert_eq!(parse_clause(home, &text), Ok((c, rule)), "{text}");
                 assert!(!text.contains(','), "{text}");
             }
         }
@@ -158,59 +169,54 @@ mod tests {
 
     #[test]
     fn natural_variants_are_accepted() {
+        let home = Home::paper();
         let cases = [
-            ("dairy product on top shelf", Category::DairyProducts, Rule::General(GeneralLocation::TopShelf)),
-            (
-                "drinks on the right side of the middle shelf",
-                Category::JuiceAndSoftDrinks,
-                Rule::Specific(Location::MiddleRight),
-            ),
+            ("dairy product on top shelf", DAIRY, Rule::General(TOP_SHELF)),
+            ("drinks on the right side of the middle shelf", DRINKS, Rule::Specific(MIDDLE_RIGHT)),
             (
                 "fruit on the left side of top shelf if it holds less than two objects otherwise on the right side of bottom shelf",
-                Category::Fruits,
-                Rule::IfSpace { limit: 2, first: Location::TopLeft, otherwise: Location::BottomRight },
+                FRUITS,
+                Rule::IfSpace { limit: 2, first: TOP_LEFT, otherwise: BOTTOM_RIGHT },
             ),
             (
                 "condiments on left side of bottom shelf but sweet condiment on right side of the top shelf",
-                Category::Condiments,
-                Rule::Except {
-                    usual: Location::BottomLeft,
-                    attribute: Subcategory::SweetCondiments,
-                    other: Location::TopRight,
-                },
+                CONDIMENTS,
+                Rule::Except { usual: BOTTOM_LEFT, attribute: SWEET_CONDIMENTS, other: TOP_RIGHT },
             ),
-            ("vegetables together", Category::Vegetables, Rule::Together),
+            ("vegetables together", VEGETABLES, Rule::Together),
         ];
         for (text, c, rule) in cases {
-            assert_eq!(parse_clause(text), Ok((c, rule)), "{text}");
+            assert_eq!(parse_clause(home, text), Ok((c, rule)), "{text}");
         }
     }
 
     #[test]
     fn errors_name_the_clause() {
-        let err = parse("I want fruits on the top shelf, meat on the bottom shelf.").unwrap_err();
+        let home = Home::paper();
+        let err = parse(home, "I want fruits on the top shelf, meat on the bottom shelf.").unwrap_err();
         assert_eq!(err.clause, "meat on the bottom shelf");
         assert!(err.to_string().contains("unknown category 'meat'"), "{err}");
-        let err = parse("I want fruits on the roof.").unwrap_err();
+        let err = parse(home, "I want fruits on the roof.").unwrap_err();
         assert!(err.to_string().contains("'roof' is not a location"), "{err}");
-        let err = parse("I want fruits on the top shelf but milk on the bottom shelf.").unwrap_err();
+        let err = parse(home, "I want fruits on the top shelf but milk on the bottom shelf.").unwrap_err();
         assert!(err.to_string().contains("milk are not fruits"), "{err}");
         // "together" in other wording is not a together rule.
         for clause in
             ["fruits together with vegetables on the top shelf", "fruits together next to existing vegetables"]
         {
-            let err = parse_clause(clause).unwrap_err();
+            let err = parse_clause(home, clause).unwrap_err();
             assert_eq!(err.clause, clause);
             assert!(err.to_string().contains("expected 'fruits together next to existing fruits'"), "{err}");
         }
-        assert_eq!(parse_clause("fruits kept together").unwrap_err().clause, "fruits kept together");
+        assert_eq!(parse_clause(home, "fruits kept together").unwrap_err().clause, "fruits kept together");
     }
 
     #[test]
     fn sentences_round_trip() {
+        let home = Home::paper();
         let s = "I want fruits on the right side of middle shelf, dairy products on the left side of middle shelf, juice and soft drinks on the right side of bottom shelf, condiments on the left side of bottom shelf, vegetables on the left side of top shelf.";
-        let p = parse(s).unwrap();
-        assert!(p.is_complete());
-        assert_eq!(parse(&render(&p)), Ok(p));
+        let p = parse(home, s).unwrap();
+        assert!(p.is_complete(home));
+        assert_eq!(parse(home, &render(home, &p)), Ok(p));
     }
 }

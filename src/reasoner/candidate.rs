@@ -6,6 +6,7 @@
 
 use std::sync::Arc;
 
+use crate::fridge::Home;
 use crate::preference::{Preference, text};
 
 /// What marks a free-text candidate wherever candidates are listed (the console, plain mode, the
@@ -64,28 +65,36 @@ impl Candidate {
     }
 
     /// The sentence a prompt or a person reads: the rule language's own, or the words.
-    pub fn sentence(&self) -> String {
+    pub fn sentence(&self, home: &Home) -> String {
         match self {
-            Candidate::Rules(p) => text::render(p),
+            Candidate::Rules(p) => text::render(home, p),
             Candidate::Text(t) => t.to_string(),
         }
     }
 
     /// How a list of candidates shows it: its clauses, or the words after the `[text]` mark.
-    pub fn describe(&self) -> String {
+    pub fn describe(&self, home: &Home) -> String {
         match self {
-            Candidate::Rules(p) => p.rules().map(|(c, r)| text::render_clause(c, &r)).collect::<Vec<_>>().join(", "),
+            Candidate::Rules(p) => {
+                p.rules().map(|(c, r)| text::render_clause(home, c, &r)).collect::<Vec<_>>().join(", ")
+            }
             Candidate::Text(t) => format!("{TEXT_TAG} {t}"),
         }
     }
-}
 
-/// The sentence, with the `[text]` mark before free text.
-impl std::fmt::Display for Candidate {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+    /// The words of a free-text candidate; `None` for one in the rule language.
+    pub fn words(&self) -> Option<&str> {
         match self {
-            Candidate::Rules(_) => f.write_str(&self.sentence()),
-            Candidate::Text(_) => f.write_str(&self.describe()),
+            Candidate::Rules(_) => None,
+            Candidate::Text(t) => Some(t),
+        }
+    }
+
+    /// The sentence, with the `[text]` mark before free text.
+    pub fn shown(&self, home: &Home) -> String {
+        match self {
+            Candidate::Rules(_) => self.sentence(home),
+            Candidate::Text(_) => self.describe(home),
         }
     }
 }
@@ -93,22 +102,23 @@ impl std::fmt::Display for Candidate {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fridge::{Category, Location};
+    use crate::fridge::testing::*;
     use crate::preference::Rule;
 
     #[test]
     fn rules_merge_and_free_text_replaces() {
-        let fruits = Preference::single(Category::Fruits, Rule::Specific(Location::TopLeft));
-        let dairy = Preference::single(Category::DairyProducts, Rule::Specific(Location::TopRight));
+        let home = Home::paper();
+        let fruits = Preference::single(FRUITS, Rule::Specific(TOP_LEFT));
+        let dairy = Preference::single(DAIRY, Rule::Specific(TOP_RIGHT));
         let both = Candidate::from(dairy).over(&fruits.into());
         assert_eq!(both, Candidate::Rules(fruits.merged(&dairy)));
         let words = Candidate::text("  Everything cold goes low. ");
         assert_eq!(words.over(&both), words);
         assert_eq!(both.over(&words), both);
-        assert_eq!(words.describe(), "[text] Everything cold goes low.");
-        assert_eq!(words.to_string(), words.describe());
-        assert_eq!(Candidate::from(fruits).to_string(), "I want fruits on the left side of top shelf.");
+        assert_eq!(words.describe(home), "[text] Everything cold goes low.");
+        assert_eq!(words.shown(home), words.describe(home));
+        assert_eq!(Candidate::from(fruits).shown(home), "I want fruits on the left side of top shelf.");
         assert_eq!((words.kind(), both.kind()), ("text", "rules"));
-        assert_eq!(Candidate::from(fruits).describe(), "fruits on the left side of top shelf");
+        assert_eq!(Candidate::from(fruits).describe(home), "fruits on the left side of top shelf");
     }
 }

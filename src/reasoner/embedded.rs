@@ -64,8 +64,8 @@ impl Embedded {
     ) -> Vec<(Rule, f64)> {
         // Rules that behave alike with this catalog's objects are one hypothesis.
         let mut rules: Vec<Rule> = Vec::new();
-        for r in all_rules(c) {
-            let r = r.canonical(ctx.catalog, c);
+        for r in all_rules(ctx.home, c) {
+            let r = r.canonical(ctx.home, c);
             if !rules.contains(&r) {
                 rules.push(r);
             }
@@ -79,8 +79,8 @@ impl Embedded {
         let mut weighted: Vec<(Rule, f64)> = rules
             .into_iter()
             .map(|r| {
-                let prior = self.config.prior.rule_weight(r.kind(), per_kind[&r.kind()], Category::ALL.len());
-                (r, prior * evidence::likelihood(ctx.catalog, c, &r, demos, &standing))
+                let prior = self.config.prior.rule_weight(r.kind(), per_kind[&r.kind()], ctx.home.taxonomy().len());
+                (r, prior * evidence::likelihood(ctx.home, c, &r, demos, &standing))
             })
             .filter(|(_, w)| *w > 0.0)
             .collect();
@@ -97,7 +97,7 @@ impl Embedded {
         per_category: &[(Category, Vec<(Rule, f64)>)],
     ) -> Result<Vec<Vec<bool>>, ReasonerError> {
         let base = per_category.iter().fold(Preference::new(), |p, (c, hyps)| p.with(*c, hyps[0].0));
-        let naive_guess = crate::dataset::naive_guess(ctx.catalog, ctx.demonstrations);
+        let naive_guess = crate::dataset::naive_guess(ctx.home, ctx.demonstrations);
         let mut flags: Vec<Vec<bool>> = Vec::with_capacity(per_category.len());
         for (c, hyps) in per_category {
             let naive = naive_guess[c.index()].iter().next();
@@ -109,7 +109,7 @@ impl Embedded {
                         let plan = self.plan_now(ctx, &base.with(*c, *r), None)?;
                         plan.actions
                             .iter()
-                            .any(|a| ctx.catalog.category(a.object) == *c && a.region != Region::Specific(naive))
+                            .any(|a| ctx.home.category(a.object) == *c && a.region != Region::Specific(naive))
                     }
                 };
                 row.push(moved);
@@ -121,7 +121,7 @@ impl Embedded {
 
     /// How often the evidence shows category `c` at each half-shelf: the planner's tie-break
     /// when a rule allows several places, so that plans agree with the habit seen.
-    fn habit(ctx: Context<'_>, c: Category) -> [usize; 6] {
+    fn habit(ctx: Context<'_>, c: Category) -> Vec<usize> {
         let states = ctx.demonstrations.iter().map(|d| &d.final_state).chain(std::iter::once(&ctx.scenario.initial));
         category_counts(ctx, states, c)
     }
@@ -179,11 +179,11 @@ fn category_counts<'a>(
     ctx: Context<'_>,
     states: impl Iterator<Item = &'a crate::fridge::FridgeState>,
     c: Category,
-) -> [usize; 6] {
-    let mut counts = [0usize; 6];
+) -> Vec<usize> {
+    let mut counts = vec![0usize; ctx.home.layout.len()];
     for s in states {
         for (l, it) in s.items() {
-            if ctx.catalog.category(it.object) == c {
+            if ctx.home.category(it.object) == c {
                 counts[l.index()] += 1;
             }
         }
@@ -217,15 +217,16 @@ impl Embedded {
             .iter()
             .enumerate()
             .map(|(i, d)| {
-                d.as_plan(ctx.catalog)
+                d.as_plan(ctx.home)
                     .map(|p| (d.clone(), p))
                     .map_err(|e| failed(Role::Propose, format!("demonstration {i}: {e}")))
             })
             .collect::<Result<Vec<_>, _>>()?;
         let mut per_category = Vec::new();
-        for c in Category::ALL {
+        for c in ctx.home.categories() {
             let hyps = self.category_hypotheses(ctx, &demos, c);
             if hyps.is_empty() {
+                let c = ctx.home.category_name(c);
                 return Err(failed(Role::Propose, format!("no rule for {c} explains the demonstrations")));
             }
             per_category.push((c, hyps));
@@ -235,7 +236,7 @@ impl Embedded {
         let rows: Vec<Vec<(Rule, f64)>> = per_category.iter().map(|(_, hyps)| hyps.clone()).collect();
         let eligible: Vec<bool> = per_category
             .iter()
-            .map(|(c, _)| ctx.scenario.objects_to_put_away.iter().any(|&o| ctx.catalog.category(o) == *c))
+            .map(|(c, _)| ctx.scenario.objects_to_put_away.iter().any(|&o| ctx.home.category(o) == *c))
             .collect();
         let moving = if prior.discriminating > 0.0 { self.moving(ctx, &per_category)? } else { Vec::new() };
         let mut components = prior.components(&rows, &eligible, &moving);
@@ -255,7 +256,7 @@ impl Embedded {
             None => per_category
                 .into_iter()
                 .map(|(c, hyps)| Factor {
-                    label: c.name().to_string(),
+                    label: ctx.home.category_name(c).to_string(),
                     hypotheses: hyps
                         .into_iter()
                         .map(|(r, w)| Hypothesis { candidate: Preference::single(c, r).into(), prior: w })
@@ -287,27 +288,27 @@ impl Embedded {
         pref: &Preference,
         feedback: Option<&PlanFeedback>,
     ) -> Result<SemanticPlan, ReasonerError> {
-        let catalog = ctx.catalog;
+        let home = ctx.home;
         // A next-to rule is easiest to honour once its anchor category is in the fridge.
         let anchors: Vec<Category> =
             pref.rules().filter_map(|(_, r)| if let Rule::NextTo(d) = r { Some(d) } else { None }).collect();
         let mut order = ctx.scenario.objects_to_put_away.clone();
         order.sort_by_key(|&o| {
-            let c = catalog.category(o);
+            let c = home.category(o);
             (!anchors.contains(&c), matches!(pref.rule(c), Some(Rule::NextTo(_))))
         });
-        let habits: Vec<[usize; 6]> = Category::ALL.into_iter().map(|c| Embedded::habit(ctx, c)).collect();
+        let habits: Vec<Vec<usize>> = home.categories().map(|c| Embedded::habit(ctx, c)).collect();
         // With feedback, the room the world model reported, used up as this plan fills it, and
         // the width of each category's objects still to place.
-        let mut room = feedback.map(|fb| fb.room);
-        let mut pending = [0.0f64; 5];
-        order.iter().for_each(|&o| pending[catalog.category(o).index()] += catalog.get(o).width);
+        let mut room = feedback.map(|fb| fb.room.clone());
+        let mut pending = vec![0.0f64; home.taxonomy().len()];
+        order.iter().for_each(|&o| pending[home.category(o).index()] += home.get(o).width);
         let mut state = ctx.scenario.initial.clone();
         let mut actions = Vec::with_capacity(order.len());
         for object in order {
-            let c = catalog.category(object);
-            let mut allowed = pref.rule(c).map_or(LocationSet::ALL, |r| r.allowed(catalog, c, object, &state));
-            if let (Some(fb), Some(room)) = (feedback, room) {
+            let c = home.category(object);
+            let mut allowed = pref.rule(c).map_or(home.all_places(), |r| r.allowed(home, c, object, &state));
+            if let (Some(fb), Some(room)) = (feedback, room.as_ref()) {
                 let untried = |set: LocationSet| -> LocationSet {
                     set.iter().filter(|&l| !fb.did_not_fit.contains(&(object, l))).collect()
                 };
@@ -321,7 +322,7 @@ impl Embedded {
                 } else if !fits.is_empty() {
                     allowed = fits;
                 } else if let Some(roomiest) =
-                    untried(LocationSet::ALL).iter().max_by(|a, b| room[a.index()].total_cmp(&room[b.index()]))
+                    untried(home.all_places()).iter().max_by(|a, b| room[a.index()].total_cmp(&room[b.index()]))
                 {
                     allowed = LocationSet::single(roomiest);
                 }
@@ -329,12 +330,12 @@ impl Embedded {
             // Among the places left: one with room for the rest of the category (when the room is
             // known), then the habit seen in the evidence.
             let habit = &habits[c.index()];
-            let roomy = |l: Location| room.is_none_or(|r| r[l.index()] + 1e-9 >= pending[c.index()]);
+            let roomy = |l: Location| room.as_ref().is_none_or(|r| r[l.index()] + 1e-9 >= pending[c.index()]);
             let at = allowed
                 .iter()
                 .max_by_key(|&l| (roomy(l), habit[l.index()], std::cmp::Reverse(l.index())))
-                .unwrap_or(Location::TopLeft);
-            let width = catalog.get(object).width;
+                .unwrap_or(Location(0));
+            let width = home.get(object).width;
             if let Some(r) = room.as_mut() {
                 r[at.index()] -= width;
             }
@@ -346,7 +347,7 @@ impl Embedded {
     }
 
     fn score_now(&self, ctx: Context<'_>, plan: &SemanticPlan, pref: &Preference) -> f64 {
-        reward(ctx.catalog, pref, &ctx.scenario.initial, plan)
+        reward(ctx.home, pref, &ctx.scenario.initial, plan)
     }
 
     fn questions_now(
@@ -357,17 +358,17 @@ impl Embedded {
         max: usize,
     ) -> Result<Vec<Question>, ReasonerError> {
         let mut out = Vec::new();
-        for c in Category::ALL {
+        for c in ctx.home.categories() {
             let (Some(ra), Some(rb)) = (a.rule(c), b.rule(c)) else { continue };
             if ra == rb {
                 continue;
             }
-            for q in Query::all_for(c) {
+            for q in Query::all_for(ctx.home, c) {
                 if out.len() >= max {
                     return Ok(out);
                 }
-                if q.truth(ctx.catalog, &ra) != q.truth(ctx.catalog, &rb) {
-                    out.push(Question::from_query(q));
+                if q.truth(ctx.home, &ra) != q.truth(ctx.home, &rb) {
+                    out.push(Question::from_query(ctx.home, q));
                 }
             }
         }
@@ -379,12 +380,12 @@ impl Embedded {
     fn every_question_now(&self, ctx: Context<'_>, candidates: &[Candidate]) -> Option<Vec<Question>> {
         let rules: Vec<&Preference> = candidates.iter().map(Candidate::rules).collect::<Option<_>>()?;
         let mut out = Vec::new();
-        for c in Category::ALL.into_iter().filter(|&c| rules.iter().any(|p| p.rule(c).is_some())) {
-            for q in Query::all_for(c) {
-                let mut answers = rules.iter().map(|p| q.truth_for(ctx.catalog, p));
+        for c in ctx.home.categories().filter(|&c| rules.iter().any(|p| p.rule(c).is_some())) {
+            for q in Query::all_for(ctx.home, c) {
+                let mut answers = rules.iter().map(|p| q.truth_for(ctx.home, p));
                 let first = answers.next().flatten();
                 if answers.any(|a| a != first) {
-                    out.push(Question::from_query(q));
+                    out.push(Question::from_query(ctx.home, q));
                 }
             }
         }
@@ -393,7 +394,7 @@ impl Embedded {
 
     fn p_yes_now(&self, ctx: Context<'_>, question: &Question, pref: &Preference) -> f64 {
         let eta = self.config.answer_noise;
-        match question.meaning().and_then(|q| q.truth_for(ctx.catalog, pref)) {
+        match question.meaning(ctx.home).and_then(|q| q.truth_for(ctx.home, pref)) {
             Some(true) => 1.0 - eta,
             Some(false) => eta,
             None => 0.5,

@@ -6,7 +6,7 @@
 //! preference in an unknown order: weaker evidence, judged by where a rule could ever put them.
 
 use crate::dataset::Demonstration;
-use crate::fridge::{Catalog, Category, FridgeState, Item, Location};
+use crate::fridge::{Category, FridgeState, Home, Item, Location};
 use crate::preference::Rule;
 
 /// Likelihood of an already-standing object at a place its rule could not have put it. Not zero,
@@ -25,7 +25,7 @@ const OVERFLOW_SHARE: f64 = 0.25;
 /// P(evidence | rule) for category `c`: the demonstrations' placements, then every state's
 /// standing objects (the demonstrations' initial states and the scenario's).
 pub fn likelihood(
-    catalog: &Catalog,
+    home: &Home,
     c: Category,
     rule: &Rule,
     demos: &[(Demonstration, crate::plan::SemanticPlan)],
@@ -35,9 +35,9 @@ pub fn likelihood(
     for (demo, plan) in demos {
         let mut state = demo.initial.clone();
         for action in &plan.actions {
-            let at = action.landing();
-            if catalog.category(action.object) == c {
-                let allowed = rule.allowed(catalog, c, action.object, &state);
+            let at = action.landing(home);
+            if home.category(action.object) == c {
+                let allowed = rule.allowed(home, c, action.object, &state);
                 if !allowed.contains(at) {
                     return 0.0;
                 }
@@ -47,32 +47,35 @@ pub fn likelihood(
         }
     }
     for state in standing {
-        p *= standing_likelihood(catalog, c, rule, state);
+        p *= standing_likelihood(home, c, rule, state);
     }
     p
 }
 
-fn standing_likelihood(catalog: &Catalog, c: Category, rule: &Rule, state: &FridgeState) -> f64 {
-    let own: Vec<(Location, &Item)> = state.items().filter(|(_, it)| catalog.category(it.object) == c).collect();
+fn standing_likelihood(home: &Home, c: Category, rule: &Rule, state: &FridgeState) -> f64 {
+    let own: Vec<(Location, &Item)> = state.items().filter(|(_, it)| home.category(it.object) == c).collect();
     if own.is_empty() {
         return 1.0;
     }
+    // Where nothing narrows it, any of the fridge's places is equally likely.
+    let places = home.layout.len() as f64;
+    let anywhere = 1.0 / places;
     match *rule {
         Rule::Together => {
             // Filled one by one, a together-rule puts every object of c at the first one's place.
-            let mut counts = [0usize; 6];
+            let mut counts = vec![0usize; home.layout.len()];
             own.iter().for_each(|(l, _)| counts[l.index()] += 1);
             let modal = counts.iter().max().copied().unwrap_or(0);
             let strays = own.len() - modal;
-            (1.0 / 6.0) * STANDING_VIOLATION.powi(strays as i32)
+            anywhere * STANDING_VIOLATION.powi(strays as i32)
         }
         Rule::NextTo(d) => {
-            let near = state.locations_of(catalog, d);
+            let near = state.locations_of(home, d);
             own.iter()
                 .map(|(l, _)| match () {
-                    _ if near.is_empty() => 1.0 / 6.0,
+                    _ if near.is_empty() => anywhere,
                     _ if near.contains(*l) => 1.0 / near.len() as f64,
-                    _ => NEXT_TO_STRAY / 6.0,
+                    _ => NEXT_TO_STRAY / places,
                 })
                 .product()
         }
@@ -104,8 +107,8 @@ fn standing_likelihood(catalog: &Catalog, c: Category, rule: &Rule, state: &Frid
         _ => own
             .iter()
             .map(|(l, it)| {
-                let home = rule.reachable(Some(catalog.get(it.object).subcategory));
-                if home.contains(*l) { 1.0 / home.len() as f64 } else { STANDING_VIOLATION }
+                let reach = rule.reachable(home, Some(home.get(it.object).subcategory));
+                if reach.contains(*l) { 1.0 / reach.len() as f64 } else { STANDING_VIOLATION }
             })
             .product(),
     }
@@ -122,25 +125,26 @@ fn choose(n: usize, k: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fridge::testing::*;
 
     /// Apples standing at a conditional rule's first place support it more than apples at its
     /// second place, and more of them at the first place than its limit allows rule it out.
     #[test]
     fn standing_objects_weigh_a_conditional_rule_by_where_they_stand() {
-        let catalog = Catalog::builtin();
-        let apple = catalog.id("apple").unwrap();
-        let rule = Rule::IfSpace { limit: 2, first: Location::TopLeft, otherwise: Location::BottomRight };
+        let home = Home::paper();
+        let apple = home.id("apple").unwrap();
+        let rule = Rule::IfSpace { limit: 2, first: TOP_LEFT, otherwise: BOTTOM_RIGHT };
         let standing = |places: &[Location]| {
             let mut s = FridgeState::new();
             places.iter().for_each(|&l| s.add(l, Item { object: apple, position: None }));
-            standing_likelihood(catalog, Category::Fruits, &rule, &s)
+            standing_likelihood(home, FRUITS, &rule, &s)
         };
-        let at_first = standing(&[Location::TopLeft]);
-        let overflowed = standing(&[Location::BottomRight]);
+        let at_first = standing(&[TOP_LEFT]);
+        let overflowed = standing(&[BOTTOM_RIGHT]);
         assert!(at_first > overflowed && overflowed > STANDING_VIOLATION);
-        assert!(standing(&[Location::MiddleLeft]) <= STANDING_VIOLATION);
-        let too_many = standing(&[Location::TopLeft; 3]);
-        assert!(too_many < standing(&[Location::TopLeft; 2]) * STANDING_VIOLATION * 1.01);
+        assert!(standing(&[MIDDLE_LEFT]) <= STANDING_VIOLATION);
+        let too_many = standing(&[TOP_LEFT; 3]);
+        assert!(too_many < standing(&[TOP_LEFT; 2]) * STANDING_VIOLATION * 1.01);
     }
 
     /// The conditional's weight for a first place holding k objects, n of them c's, against its
@@ -148,12 +152,12 @@ mod tests {
     /// the rule sends each of c's objects there (the others go there by their own rules).
     #[test]
     fn a_conditionals_first_place_is_weighed_by_the_orders_that_fill_it() {
-        let catalog = Catalog::builtin();
-        let apple = catalog.id("apple").unwrap();
-        let butter = catalog.id("butter").unwrap();
-        let first = Location::TopLeft;
+        let home = Home::paper();
+        let apple = home.id("apple").unwrap();
+        let butter = home.id("butter").unwrap();
+        let first = TOP_LEFT;
         for limit in 1..=3u8 {
-            let rule = Rule::IfSpace { limit, first, otherwise: Location::BottomRight };
+            let rule = Rule::IfSpace { limit, first, otherwise: BOTTOM_RIGHT };
             for k in 0..=5usize {
                 for n in 0..=k {
                     let (mut orders, mut filling) = (0usize, 0usize);
@@ -166,9 +170,7 @@ mod tests {
                         let mut all_there = true;
                         for i in 0..k {
                             let object = if mask >> i & 1 == 1 { apple } else { butter };
-                            if object == apple
-                                && !rule.allowed(catalog, Category::Fruits, apple, &state).contains(first)
-                            {
+                            if object == apple && !rule.allowed(home, FRUITS, apple, &state).contains(first) {
                                 all_there = false;
                             }
                             state.add(first, Item { object, position: None });
@@ -179,7 +181,7 @@ mod tests {
                     (0..k).for_each(|i| {
                         state.add(first, Item { object: if i < n { apple } else { butter }, position: None })
                     });
-                    let got = standing_likelihood(catalog, Category::Fruits, &rule, &state);
+                    let got = standing_likelihood(home, FRUITS, &rule, &state);
                     let want = filling as f64 / orders as f64;
                     if want == 0.0 {
                         assert!(got <= STANDING_VIOLATION, "limit {limit}, {n} of {k}: {got}");

@@ -19,7 +19,7 @@ use super::{
     Candidate, Context, ErrorKind, Factor, Hypothesis, HypothesisSpace, PlanFeedback, Question, Reasoner,
     ReasonerError, Role, Usage,
 };
-use crate::fridge::Category;
+use crate::fridge::{Category, Home};
 use crate::llm::{self, ChatRequest, LlmClient, LlmConfig, LlmError, reader};
 use crate::plan::SemanticPlan;
 use crate::preference::{Preference, text};
@@ -80,16 +80,16 @@ impl LlmReasoner {
         self.unplannable.load(Ordering::Relaxed)
     }
 
-    /// A sentence in the rule language: parsed directly when it is written that way, else
-    /// restated by the model's `read` role. `None` when it cannot be said in the language.
-    pub async fn read(&self, sentence: &str) -> Result<Option<Preference>, ReasonerError> {
-        if let Ok(p) = text::parse(sentence) {
+    /// A sentence in the rule language of `home`: parsed directly when it is written that way,
+    /// else restated by the model's `read` role. `None` when it cannot be said in the language.
+    pub async fn read(&self, home: &Home, sentence: &str) -> Result<Option<Preference>, ReasonerError> {
+        if let Ok(p) = text::parse(home, sentence) {
             return Ok(Some(p));
         }
-        let messages = self.client.prompts().read(sentence).map_err(|e| prompt_error(Role::Read, e))?;
-        let req = ChatRequest::new(Role::Read, messages).with_schema(reader::schema(Role::Read, &[]));
+        let messages = self.client.prompts().read(home, sentence).map_err(|e| prompt_error(Role::Read, e))?;
+        let req = ChatRequest::new(Role::Read, messages).with_schema(reader::schema(home, Role::Read, &[]));
         // A model that cannot restate it leaves it unreadable, not the whole case.
-        Ok(self.ask_usable(req, reader::read_rules).await?.flatten())
+        Ok(self.ask_usable(req, |v| reader::read_rules(v, home)).await?.flatten())
     }
 
     /// The client's `ask_json`, with an answer still unusable after the re-asks as `None` (the
@@ -122,15 +122,15 @@ impl LlmReasoner {
         let messages = self
             .client
             .prompts()
-            .propose(ctx.catalog, ctx.demonstrations, self.candidates)
+            .propose(ctx.home, ctx.demonstrations, self.candidates)
             .map_err(|e| prompt_error(Role::Propose, e))?;
-        let req = ChatRequest::new(Role::Propose, messages).with_schema(reader::schema(Role::Propose, &[]));
+        let req = ChatRequest::new(Role::Propose, messages).with_schema(reader::schema(ctx.home, Role::Propose, &[]));
         let n = self.candidates;
         // Still unusable after the re-asks: the case goes on with the engine's candidates.
         let Some(sentences) = self.ask_usable(req, move |v| reader::read_preferences(v, n)).await? else {
             return Ok(Vec::new());
         };
-        let read = join_all(sentences.iter().map(|s| self.read(s))).await;
+        let read = join_all(sentences.iter().map(|s| self.read(ctx.home, s))).await;
         let mut hypotheses: Vec<(String, Hypothesis)> = Vec::new();
         for (sentence, candidate) in sentences.iter().zip(read) {
             let h = match candidate? {
@@ -313,8 +313,9 @@ fn weighed(mut hypotheses: Vec<(String, Hypothesis)>) -> Vec<(String, Hypothesis
 /// probable rule, every rule is put in its canonical form, and its weight is the engine's
 /// (`engine`, its own proposal) for each rule. `None` when the demonstrations rule it out.
 pub fn complete(ctx: Context<'_>, engine: &HypothesisSpace, mut p: Preference) -> Option<Hypothesis> {
-    let factor = |c: Category| engine.factors.iter().find(|f| f.label == c.name());
-    for c in Category::ALL {
+    let home = ctx.home;
+    let factor = |c: Category| engine.factors.iter().find(|f| f.label == home.category_name(c));
+    for c in home.categories() {
         if p.rule(c).is_none()
             && let Some(m) = factor(c).and_then(|f| f.hypotheses.iter().max_by(|a, b| a.prior.total_cmp(&b.prior)))
             && let Some(best) = m.candidate.rules()
@@ -322,8 +323,8 @@ pub fn complete(ctx: Context<'_>, engine: &HypothesisSpace, mut p: Preference) -
             p = p.merged(best);
         }
     }
-    let canonical = Category::ALL.into_iter().fold(Preference::new(), |q, c| match p.rule(c) {
-        Some(r) => q.with(c, r.canonical(ctx.catalog, c)),
+    let canonical = home.categories().fold(Preference::new(), |q, c| match p.rule(c) {
+        Some(r) => q.with(c, r.canonical(home, c)),
         None => q,
     });
     let weight_of = |c: Category| -> Option<f64> {
@@ -334,7 +335,7 @@ pub fn complete(ctx: Context<'_>, engine: &HypothesisSpace, mut p: Preference) -
             .find(|h| h.candidate.rules().and_then(|p| p.rule(c)) == Some(rule))
             .map(|h| h.prior)
     };
-    let weight: f64 = Category::ALL.into_iter().map(|c| weight_of(c).unwrap_or(0.0)).product();
+    let weight: f64 = home.categories().map(|c| weight_of(c).unwrap_or(0.0)).product();
     (weight > 0.0).then_some(Hypothesis { candidate: Candidate::Rules(canonical), prior: weight })
 }
 

@@ -19,7 +19,7 @@ pub use candidate::Candidate;
 pub use usage::{Meter, Role, RoleUsage, Usage};
 
 use crate::dataset::{Demonstration, Scenario};
-use crate::fridge::{Catalog, Location, LocationSet, ObjectId};
+use crate::fridge::{Home, Location, LocationSet, ObjectId};
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
 use crate::question::Query;
@@ -27,7 +27,7 @@ use crate::question::Query;
 /// What every role sees: the demonstrations and the scenario to solve. Never the ground truth.
 #[derive(Clone, Copy)]
 pub struct Context<'a> {
-    pub catalog: &'a Catalog,
+    pub home: &'a Home,
     pub demonstrations: &'a [Demonstration],
     pub scenario: &'a Scenario,
 }
@@ -73,23 +73,23 @@ pub struct Question {
 }
 
 impl Question {
-    pub fn from_query(query: Query) -> Question {
-        Question { text: query.to_string(), query: Some(query) }
+    pub fn from_query(home: &Home, query: Query) -> Question {
+        Question { text: query.text(home), query: Some(query) }
     }
 
     /// The structured form, read from the text when the asker did not supply it.
-    pub fn meaning(&self) -> Option<Query> {
-        self.query.or_else(|| Query::parse(&self.text))
+    pub fn meaning(&self, home: &Home) -> Option<Query> {
+        self.query.or_else(|| Query::parse(home, &self.text))
     }
 }
 
 /// What the planner learned from a failed attempt: objects that did not fit where planned, and
-/// how much room the world model found on each half-shelf (the widest free stretch of floor, in
+/// how much room the world model found at each place (the widest free stretch of floor, in
 /// `Location::index` order) before the attempt.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PlanFeedback {
     pub did_not_fit: Vec<(ObjectId, Location)>,
-    pub room: [f64; 6],
+    pub room: Vec<f64>,
     /// Half-shelves that an object needed (the only places its rule allowed) but found taken:
     /// objects with a choice should go elsewhere.
     pub keep_free: LocationSet,
@@ -245,7 +245,10 @@ fn rules_only<'a>(
                 ReasonerError::new(
                     role,
                     ErrorKind::Input,
-                    format!("this back end cannot reason about the free-text candidate \"{}\"", c.sentence()),
+                    format!(
+                        "this back end cannot reason about the free-text candidate \"{}\"",
+                        c.words().unwrap_or("")
+                    ),
                 )
             })
         })

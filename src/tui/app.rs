@@ -6,7 +6,7 @@
 use std::time::Duration;
 
 use crate::dataset::{Case, Scenario};
-use crate::fridge::{Catalog, ObjectId};
+use crate::fridge::{Home, ObjectId};
 use crate::learner::{Answer, Session, StopReason};
 use crate::world::{Placement, World};
 
@@ -145,7 +145,7 @@ pub enum Effect {
 pub struct App {
     pub case: Case,
     pub scenario: usize,
-    pub catalog: &'static Catalog,
+    pub home: &'static Home,
     pub world: World,
     pub session: Option<Session>,
     pub phase: Phase,
@@ -179,12 +179,12 @@ pub struct App {
 
 impl App {
     /// The session on `scenario` of `case`, alone in its series (`run` sets the file's).
-    pub fn new(case: Case, scenario: usize, catalog: &'static Catalog, world: World) -> App {
+    pub fn new(case: Case, scenario: usize, home: &'static Home, world: World) -> App {
         App {
             series: Series::single(case.clone()),
             case,
             scenario,
-            catalog,
+            home,
             world,
             session: None,
             phase: Phase::Preparing,
@@ -368,7 +368,7 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             };
             app.say(format!("plan: {} placements, {} did not fit", plan.placements.len(), plan.unplaced.len()));
             if !app.robot.placed.is_empty() {
-                let names: Vec<&str> = app.robot.placed.iter().map(|p| app.catalog.name(p.object)).collect();
+                let names: Vec<&str> = app.robot.placed.iter().map(|p| app.home.name(p.object)).collect();
                 app.say(format!("already placed before the resume, not sent again: {}", names.join(", ")));
                 plan.placements.splice(0..0, app.robot.placed.iter().copied());
             }

@@ -77,7 +77,9 @@ pub fn merged<T: serde::de::DeserializeOwned>(defaults: &str, user: &str, name: 
         }
         table.insert(key, value);
     }
-    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| format!("{name}: {}", e.message()))
+    // The error's text names the key at fault on a line of its own ("in `key`"): kept, on one line.
+    let said = |e: toml::de::Error| e.to_string().lines().collect::<Vec<_>>().join(" ");
+    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| format!("{name}: {}", said(e)))
 }
 
 #[cfg(test)]
@@ -95,7 +97,8 @@ mod tests {
         std::fs::write(&path, "colour = \"red\"\n").unwrap();
         assert!(Config::load(Some(&path)).unwrap_err().contains("unknown setting 'colour'"));
         std::fs::write(&path, "robot_step_ms = \"fast\"\n").unwrap();
-        assert!(Config::load(Some(&path)).unwrap_err().contains("config.toml"));
+        let wrong = Config::load(Some(&path)).unwrap_err();
+        assert!(wrong.contains("config.toml") && wrong.contains("robot_step_ms"), "{wrong}");
         std::fs::write(&path, "log_level = \"loud\"\n").unwrap();
         assert!(Config::load(Some(&path)).unwrap_err().contains("'loud'"));
         std::fs::remove_dir_all(&dir).ok();

@@ -14,7 +14,7 @@ use super::app::Exchange;
 use super::series::{Series, Source};
 use crate::dataset::Case;
 use crate::dataset::format::{load_case, split_case_spec, to_json};
-use crate::fridge::{Catalog, Location};
+use crate::fridge::Home;
 use crate::learner::Answer;
 use crate::world::{Placement, Rect};
 
@@ -44,8 +44,8 @@ pub struct Journal {
     pub placed: Vec<Placed>,
 }
 
-/// One placement the robot finished: the object, its half-shelf and its left edge there
-/// (benchmark units; it stands on the shelf's floor).
+/// One placement the robot finished: the object, its place and its left edge there (in the
+/// layout's units; it stands on the place's floor).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Placed {
@@ -55,31 +55,37 @@ pub struct Placed {
 }
 
 /// `placements` as the journal writes them.
-pub fn placed(catalog: &Catalog, placements: &[Placement]) -> Vec<Placed> {
+pub fn placed(home: &Home, placements: &[Placement]) -> Vec<Placed> {
     placements
         .iter()
-        .map(|p| Placed { object: catalog.name(p.object).into(), location: p.location.name().into(), x: p.rect.x })
+        .map(|p| Placed {
+            object: home.name(p.object).into(),
+            location: home.place_name(p.location).into(),
+            x: p.rect.x,
+        })
         .collect()
 }
 
 impl Journal {
     /// The placements the robot finished, read back; an entry that does not read is named
     /// (the journal's file, which entry, which field).
-    pub fn placements(&self, path: &Path, catalog: &Catalog) -> Result<Vec<Placement>, String> {
+    pub fn placements(&self, path: &Path, home: &Home) -> Result<Vec<Placement>, String> {
         self.placed
             .iter()
             .enumerate()
             .map(|(i, p)| {
                 let at = format!("journal {}: placed[{i}]", path.display());
-                let object =
-                    catalog.id(&p.object).ok_or_else(|| format!("{at}.object: {}", catalog.unknown(&p.object)))?;
-                let location = Location::parse(&p.location)
-                    .ok_or_else(|| format!("{at}.location: '{}' is not a half-shelf", p.location))?;
-                if !(0.0..=1.0).contains(&p.x) {
-                    return Err(format!("{at}.x: {} is outside the fridge (0 to 1)", p.x));
+                let object = home.id(&p.object).ok_or_else(|| format!("{at}.object: {}", home.unknown(&p.object)))?;
+                let location = home
+                    .layout
+                    .find(&p.location)
+                    .ok_or_else(|| format!("{at}.location: '{}' is not a place of the fridge", p.location))?;
+                let (left, _, right, _) = home.layout.extent();
+                if !(left..=right).contains(&p.x) {
+                    return Err(format!("{at}.x: {} is outside the fridge ({left} to {right})", p.x));
                 }
-                let info = catalog.get(object);
-                let rect = Rect { x: p.x, y: location.shelf().floor(), w: info.width, h: info.height };
+                let info = home.get(object);
+                let rect = Rect { x: p.x, y: home.layout.place(location).floor, w: info.width, h: info.height };
                 Ok(Placement { object, location, rect })
             })
             .collect()
@@ -87,8 +93,8 @@ impl Journal {
 }
 
 /// A hash of the case's content (FNV-1a over its JSON form): it changes when the case does.
-pub fn fingerprint(case: &Case, catalog: &Catalog) -> String {
-    let text = to_json(std::slice::from_ref(case), catalog).to_string();
+pub fn fingerprint(case: &Case, home: &Home) -> String {
+    let text = to_json(std::slice::from_ref(case), home).to_string();
     let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
     format!("fnv1a64:{hash:016x}")
 }
@@ -120,21 +126,21 @@ pub struct Target {
 }
 
 impl Target {
-    /// The journal at `path` for `scenario` of the series' case (its objects named in `catalog`).
+    /// The journal at `path` for `scenario` of the series' case (its objects named in `home`).
     pub fn new(
         path: PathBuf,
-        (series, catalog): (&Series, &Catalog),
+        (series, home): (&Series, &Home),
         scenario: usize,
         engine: Vec<(String, String)>,
     ) -> Target {
         let (case, bundled_id) = name(series);
-        let case_hash = series.cases.get(series.index).map_or(String::new(), |c| fingerprint(c, catalog));
+        let case_hash = series.cases.get(series.index).map_or(String::new(), |c| fingerprint(c, home));
         Target { path, case, bundled_id, case_hash, scenario, engine }
     }
 
     /// The same file and engine settings, for a new session on `scenario` of the series' case.
-    pub fn afresh(&self, (series, catalog): (&Series, &Catalog), scenario: usize) -> Target {
-        Target::new(self.path.clone(), (series, catalog), scenario, self.engine.clone())
+    pub fn afresh(&self, (series, home): (&Series, &Home), scenario: usize) -> Target {
+        Target::new(self.path.clone(), (series, home), scenario, self.engine.clone())
     }
 
     /// The case in words, for messages.
@@ -222,15 +228,16 @@ pub fn read(path: &Path) -> Result<(Journal, Vec<Recorded>), String> {
         // The case is read with the objects it was recorded with (`--catalog`, kept among the
         // engine settings).
         let own;
-        let catalog = match journal.engine.iter().find(|(k, v)| k == "catalog" && !v.is_empty()) {
+        let home = match journal.engine.iter().find(|(k, v)| k == "catalog" && !v.is_empty()) {
             Some((_, file)) => {
-                own = Catalog::load(Path::new(file))
+                own = Home::paper()
+                    .with_catalog_file(Path::new(file))
                     .map_err(|e| format!("journal {}: its catalog {e}", path.display()))?;
                 &own
             }
-            None => Catalog::builtin(),
+            None => Home::paper(),
         };
-        load_case(&journal.case, catalog).map_err(|e| {
+        load_case(&journal.case, home).map_err(|e| {
             let hint = if Path::new(split_case_spec(&journal.case).0).is_absolute() {
                 "was it moved or deleted? Put it back, or start a new session without --resume"
             } else {
@@ -267,7 +274,7 @@ mod tests {
     use super::*;
 
     fn bundled() -> Vec<Case> {
-        crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json"), Catalog::builtin())
+        crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json"), Home::paper())
             .unwrap()
     }
 
@@ -284,7 +291,7 @@ mod tests {
         let series = Series::new(file.clone(), bundled(), 3);
         let case = series.cases[3].clone();
         // Tests run in the crate's folder, so the relative path names the shipped file.
-        let target = Target::new(path.clone(), (&series, Catalog::builtin()), 0, engine.clone());
+        let target = Target::new(path.clone(), (&series, Home::paper()), 0, engine.clone());
         target.check().unwrap();
         target.write(&t, Vec::new()).unwrap();
         let (j, answers) = read(&path).unwrap();
@@ -295,10 +302,10 @@ mod tests {
             j.case
         );
         assert_eq!(j.bundled_id, None);
-        assert_eq!((j.case_hash, j.engine), (Some(fingerprint(&case, Catalog::builtin())), engine));
+        assert_eq!((j.case_hash, j.engine), (Some(fingerprint(&case, Home::paper())), engine));
         assert_eq!(answers, vec![("q1".to_string(), Some(Answer::Yes)), ("q2".to_string(), None)]);
         target.same_case().unwrap();
-        let other = Target::new(path.clone(), (&Series::new(file, bundled(), 4), Catalog::builtin()), 0, Vec::new());
+        let other = Target::new(path.clone(), (&Series::new(file, bundled(), 4), Home::paper()), 0, Vec::new());
         assert!(other.same_case().unwrap_err().contains("has changed"));
         // A journal from before the hash reads, and so does its replay.
         std::fs::write(&path, r#"{"case": "", "scenario": 0, "answers": ["no"]}"#).unwrap();
@@ -315,11 +322,11 @@ mod tests {
     #[test]
     fn the_fingerprint_follows_the_content() {
         let mut cases = bundled();
-        assert_eq!(fingerprint(&cases[0], Catalog::builtin()), fingerprint(&cases[0].clone(), Catalog::builtin()));
-        assert_ne!(fingerprint(&cases[0], Catalog::builtin()), fingerprint(&cases[1], Catalog::builtin()));
-        let before = fingerprint(&cases[0], Catalog::builtin());
+        assert_eq!(fingerprint(&cases[0], Home::paper()), fingerprint(&cases[0].clone(), Home::paper()));
+        assert_ne!(fingerprint(&cases[0], Home::paper()), fingerprint(&cases[1], Home::paper()));
+        let before = fingerprint(&cases[0], Home::paper());
         cases[0].scenarios[0].objects_to_put_away.reverse();
-        assert_ne!(fingerprint(&cases[0], Catalog::builtin()), before);
+        assert_ne!(fingerprint(&cases[0], Home::paper()), before);
     }
 
     #[test]
@@ -327,14 +334,14 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("apricot-journal-bundled-{}", std::process::id()));
         let path = dir.join("j.json");
         let series = Series::new(Source::Bundled, bundled(), 5);
-        let target = Target::new(path.clone(), (&series, Catalog::builtin()), 0, Vec::new());
+        let target = Target::new(path.clone(), (&series, Home::paper()), 0, Vec::new());
         target.write(&[], Vec::new()).unwrap();
         let (j, _) = read(&path).unwrap();
         assert_eq!((j.case.as_str(), j.bundled_id.as_deref()), ("", Some(series.cases[5].id.as_str())));
         target.same_case().unwrap();
         // Another case of the set, in the same file: named, and its answers are not taken.
         let first =
-            Target::new(path.clone(), (&Series::new(Source::Bundled, bundled(), 0), Catalog::builtin()), 0, Vec::new());
+            Target::new(path.clone(), (&Series::new(Source::Bundled, bundled(), 0), Home::paper()), 0, Vec::new());
         let e = first.same_case().unwrap_err();
         assert!(e.contains(&format!("{} of the bundled set", series.cases[0].id)), "{e}");
         std::fs::write(&path, r#"{"case": "", "scenario": 0, "answers": []}"#).unwrap();

@@ -13,6 +13,7 @@ pub mod journal;
 pub mod keys;
 pub mod next;
 pub mod picker;
+pub mod places;
 pub mod robot;
 pub mod screen;
 pub mod series;
@@ -33,11 +34,11 @@ use tokio_util::sync::CancellationToken;
 use crate::bridge::RobotBridge;
 use crate::bridge::link::Fridge;
 use crate::dataset::Case;
-use crate::fridge::Catalog;
+use crate::fridge::Home;
 use crate::learner::{LearnerConfig, Session};
 use crate::reasoner::chosen::Chosen;
 use crate::reasoner::{Context, Reasoner};
-use crate::world::{Fridge2D, World, refine};
+use crate::world::{World, refine};
 use app::{Action, App, Effect, PlanView};
 use robot::Control;
 use theme::Theme;
@@ -62,7 +63,7 @@ pub struct Options {
     /// and `n` goes on to the next one.
     pub series: series::Series,
     /// The run's catalog (`--catalog`, or the builtin one): the case's objects are named in it.
-    pub catalog: &'static Catalog,
+    pub home: &'static Home,
     pub scenario: usize,
     pub reasoner: Chosen,
     pub learner: LearnerConfig,
@@ -85,20 +86,16 @@ pub struct Options {
 const TICK: Duration = Duration::from_millis(250);
 
 pub async fn run(opts: Options) -> Result<()> {
-    let catalog = opts.catalog;
+    let home = opts.home;
     let case = opts.series.cases.get(opts.series.index).context("the case file has no cases")?.clone();
     let scenario = case.scenarios.get(opts.scenario).context("the case has no such scenario")?;
-    let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial)
+    let world = World::from_state(home, &scenario.initial)
         .with_context(|| format!("case {}: scenario {}", case.id, opts.scenario))?;
-    let mut app = App::new(case.clone(), opts.scenario, catalog, world);
+    let mut app = App::new(case.clone(), opts.scenario, home, world);
     app.series = opts.series.clone();
     app.robot.placed = opts.placed.clone();
-    let journal = journal::Target::new(
-        opts.journal.clone(),
-        (&opts.series, catalog),
-        opts.scenario,
-        opts.engine_settings.clone(),
-    );
+    let journal =
+        journal::Target::new(opts.journal.clone(), (&opts.series, home), opts.scenario, opts.engine_settings.clone());
     if !opts.replay.is_empty() {
         journal.same_case().map_err(anyhow::Error::msg)?;
     }
@@ -107,7 +104,7 @@ pub async fn run(opts: Options) -> Result<()> {
     if let Err(e) = journal.check() {
         app::update(&mut app, Action::JournalFailed(e));
     }
-    let worker = Worker::new(opts.reasoner.clone(), opts.learner, catalog, case, opts.scenario, opts.robot_step)
+    let worker = Worker::new(opts.reasoner.clone(), opts.learner, home, case, opts.scenario, opts.robot_step)
         .with_robot(opts.robot.clone());
     let mut runner = Runner::new(worker, Some(journal));
     if opts.plain { plain(&mut app, &mut runner).await } else { console(&mut app, &mut runner, &opts.theme).await }
@@ -118,7 +115,7 @@ pub async fn run(opts: Options) -> Result<()> {
 pub struct Worker {
     reasoner: Chosen,
     learner: LearnerConfig,
-    catalog: &'static Catalog,
+    home: &'static Home,
     case: Case,
     scenario: usize,
     robot_step: Duration,
@@ -140,7 +137,7 @@ impl Worker {
     pub fn new(
         reasoner: Chosen,
         learner: LearnerConfig,
-        catalog: &'static Catalog,
+        home: &'static Home,
         case: Case,
         scenario: usize,
         robot_step: Duration,
@@ -149,7 +146,7 @@ impl Worker {
         Worker {
             reasoner,
             learner,
-            catalog,
+            home,
             case,
             scenario,
             robot_step,
@@ -190,7 +187,7 @@ impl Worker {
         if let Some(b) = held.as_ref() {
             return Ok(b.clone());
         }
-        let b = self.robot.connect(self.catalog, &start.scenario(), self.robot_step)?;
+        let b = self.robot.connect(self.home, &start.scenario(), self.robot_step)?;
         *held = Some(b.clone());
         Ok(b)
     }
@@ -231,7 +228,7 @@ impl Worker {
     /// The case's demonstrations and scenario, as every engine call needs them.
     fn ctx(&self) -> Context<'_> {
         Context {
-            catalog: self.catalog,
+            home: self.home,
             demonstrations: &self.case.demonstrations,
             scenario: &self.case.scenarios[self.scenario],
         }
@@ -253,8 +250,7 @@ impl Worker {
         let ctx = self.ctx();
         let preference = session.outcome().preference;
         let result = async {
-            let mut world = World::from_state(Fridge2D::benchmark(), ctx.catalog, &ctx.scenario.initial)
-                .map_err(|e| e.to_string())?;
+            let mut world = World::from_state(ctx.home, &ctx.scenario.initial).map_err(|e| e.to_string())?;
             if placed.is_empty() {
                 let r = refine::plan_and_ground(&self.reasoner, ctx, &preference, &world, refine::ATTEMPTS)
                     .await
@@ -283,7 +279,7 @@ impl Worker {
     ) -> Result<PlanView, String> {
         let (_, r) = crate::world::replan::replan(
             &self.reasoner,
-            self.catalog,
+            self.home,
             &self.case.demonstrations,
             preference,
             &world.state(),
@@ -301,9 +297,9 @@ impl Worker {
             let bridge = self.bridge(&Fridge::default())?;
             let fridge = crate::world::fridge3d::Fridge3D::builtin().map_err(|e| e.to_string())?;
             let view = bridge.world().await.map_err(|e| e.to_string())?;
-            let seen = Fridge::observed(&view, &fridge, self.catalog)?;
+            let seen = Fridge::observed(&view, &fridge, self.home)?;
             let left: Vec<_> = remaining.into_iter().filter(|o| seen.counter.contains(o)).collect();
-            let world = World { fridge: Fridge2D::benchmark(), placed: seen.placed.clone() };
+            let world = World { fridge: self.home.layout.clone(), placed: seen.placed.clone() };
             let plan = self.plan_in(&session.outcome().preference, &world, &left).await?;
             Ok((seen, plan))
         };
@@ -327,7 +323,7 @@ impl Worker {
             tx.send(Action::Robot(p)).is_ok()
         };
         match self.bridge(&expected) {
-            Ok(bridge) => execute(&*bridge, self.catalog, &expected, &send, attempt, report).await,
+            Ok(bridge) => execute(&*bridge, self.home, &expected, &send, attempt, report).await,
             Err(e) => drop(report(Progress::Finished(Outcome::Lost(e)))),
         }
     }
@@ -400,7 +396,7 @@ impl Runner {
                 }
                 Effect::Journal => {
                     let Some(journal) = &self.journal else { continue };
-                    match journal.write(&app.transcript, journal::placed(app.catalog, &app.robot.placed)) {
+                    match journal.write(&app.transcript, journal::placed(app.home, &app.robot.placed)) {
                         Err(e) => drop(self.tx.send(Action::JournalFailed(e))),
                         Ok(()) if app.unsaved => drop(self.tx.send(Action::JournalSaved)),
                         Ok(()) => {}
@@ -415,7 +411,7 @@ impl Runner {
     fn begin(&mut self, series: &series::Series, scenario: usize) {
         let Some(case) = series.cases.get(series.index) else { return };
         self.worker = self.worker.for_case(case.clone(), scenario);
-        let journal = self.journal.take().map(|j| j.afresh((series, self.worker.catalog), scenario));
+        let journal = self.journal.take().map(|j| j.afresh((series, self.worker.home), scenario));
         let began = Action::Began {
             journal: journal.as_ref().map(|j| j.path.clone()),
             simulator: self.worker.restarts_robot(),
@@ -551,8 +547,12 @@ async fn plain(app: &mut App, runner: &mut Runner) -> Result<()> {
             } else if let (app::Phase::Asking(q), Some(s)) = (&app.phase, &app.session) {
                 // What the candidates panel shows, in words: the asked category's leading groups.
                 let f = s.questions[*q].factor;
-                let top: Vec<String> =
-                    s.candidates(f).iter().take(3).map(|(text, p)| format!("{:.0}% {text}", 100.0 * p)).collect();
+                let top: Vec<String> = s
+                    .candidates(app.home, f)
+                    .iter()
+                    .take(3)
+                    .map(|(text, p)| format!("{:.0}% {text}", 100.0 * p))
+                    .collect();
                 println!("candidates for {}: {}", s.factors[f].label, top.join("; "));
                 println!("Q{}: {}  {}", app.asked() + 1, s.questions[*q].question.text, keys::prompt(app));
             } else {
@@ -590,9 +590,15 @@ async fn plain(app: &mut App, runner: &mut Runner) -> Result<()> {
 fn print_plan(app: &App) {
     let Some(plan) = &app.plan else { return };
     for (i, p) in plan.placements.iter().enumerate() {
-        println!("  {}. {} → {} (x = {:.3})", i + 1, app.catalog.name(p.object), p.location, p.rect.x);
+        println!(
+            "  {}. {} → {} (x = {:.3})",
+            i + 1,
+            app.home.name(p.object),
+            app.home.place_name(p.location),
+            p.rect.x
+        );
     }
     for &o in &plan.unplaced {
-        println!("  did not fit: {}", app.catalog.name(o));
+        println!("  did not fit: {}", app.home.name(o));
     }
 }

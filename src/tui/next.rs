@@ -3,7 +3,7 @@
 //! same engine settings and robot. The state is made afresh (the log goes on); the loop is told
 //! to point its worker and journal at the new case (`Effect::Begin`).
 
-use crate::world::{Fridge2D, World};
+use crate::world::World;
 
 use super::app::{App, Effect, Phase};
 use super::series::Step;
@@ -43,14 +43,14 @@ impl App {
         let what = self.series.describe(step);
         let series = self.series.at(step);
         let case = series.cases[index].clone();
-        let world = match World::from_state(Fridge2D::benchmark(), self.catalog, &case.scenarios[scenario].initial) {
+        let world = match World::from_state(self.home, &case.scenarios[scenario].initial) {
             Ok(w) => w,
             Err(e) => {
                 self.fail("the next case", format!("case {}, scenario {scenario}: {e}", case.id));
                 return Vec::new();
             }
         };
-        let mut next = App::new(case, scenario, self.catalog, world);
+        let mut next = App::new(case, scenario, self.home, world);
         next.series = series.clone();
         next.log = std::mem::take(&mut self.log);
         next.model_usage = self.model_usage.take();
@@ -72,7 +72,7 @@ mod tests {
     use super::*;
     use crate::bridge::link::{Outcome, Progress};
     use crate::dataset::Case;
-    use crate::fridge::Catalog;
+    use crate::fridge::Home;
     use crate::learner::LearnerConfig;
     use crate::reasoner::embedded::Embedded;
     use crate::tui::Worker;
@@ -84,7 +84,7 @@ mod tests {
     /// one object fewer to put away).
     fn cases() -> Vec<Case> {
         let text = include_str!("../../assets/benchmark-seed1.json");
-        let mut cases = crate::dataset::format::parse("bundled", text, Catalog::builtin()).unwrap();
+        let mut cases = crate::dataset::format::parse("bundled", text, Home::paper()).unwrap();
         cases.truncate(3);
         let mut other = cases[1].scenarios[0].clone();
         other.objects_to_put_away.pop();
@@ -101,7 +101,7 @@ mod tests {
         let worker = Worker::new(
             Embedded::default().into(),
             LearnerConfig::default(),
-            Catalog::builtin(),
+            Home::paper(),
             app.case.clone(),
             app.scenario,
             Duration::ZERO,
@@ -130,7 +130,7 @@ mod tests {
         let cases = cases();
         let ids: Vec<String> = cases.iter().map(|c| c.id.clone()).collect();
         let series = Series::new(Source::File("cases.json".into()), cases, 0);
-        let mut app = block_on(crate::bench::console::plan_shown(series.cases[0].clone(), Catalog::builtin())).unwrap();
+        let mut app = block_on(crate::bench::console::plan_shown(series.cases[0].clone(), Home::paper())).unwrap();
         app.series = series;
 
         // Mid-plan: the key means nothing, and the command changes nothing.

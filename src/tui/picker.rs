@@ -13,13 +13,13 @@ use ratatui::widgets::Clear;
 use super::theme::Theme;
 use super::view::{centred, fit::Overflow, show};
 use crate::dataset::Case;
-use crate::fridge::Catalog;
+use crate::fridge::Home;
 
 pub struct Picker<'a> {
     pub file: &'a str,
     pub cases: &'a [Case],
     /// The catalog the cases' objects are named in.
-    pub catalog: &'a Catalog,
+    pub home: &'a Home,
     pub selected: usize,
     /// The keys are shown over the list.
     pub help: bool,
@@ -85,11 +85,11 @@ const KEYS: &[Key] = &[
 ];
 
 /// One line per case: id, group, and the first scenario's objects to put away.
-fn describe(catalog: &Catalog, case: &Case) -> String {
+fn describe(home: &Home, case: &Case) -> String {
     let objects: Vec<&str> = case
         .scenarios
         .first()
-        .map(|s| s.objects_to_put_away.iter().map(|&o| catalog.name(o)).collect())
+        .map(|s| s.objects_to_put_away.iter().map(|&o| home.name(o)).collect())
         .unwrap_or_default();
     format!("{:>4}  {:<22} put away: {}", case.id, case.group_name(), objects.join(", "))
 }
@@ -106,7 +106,7 @@ pub fn draw(frame: &mut Frame, picker: &Picker, theme: &Theme) {
         let chosen = i == picker.selected;
         let style = if chosen { theme.accent().add_modifier(Modifier::REVERSED) } else { theme.text() };
         lines.push(Line::from(Span::styled(
-            format!("{} {}", if chosen { "▶" } else { " " }, describe(picker.catalog, case)),
+            format!("{} {}", if chosen { "▶" } else { " " }, describe(picker.home, case)),
             style,
         )));
     }
@@ -176,8 +176,8 @@ pub fn key(picker: &mut Picker, code: KeyCode, modifiers: KeyModifiers) -> Step 
 }
 
 /// Runs the picker full screen; `None` when the operator quits, `Interrupted` for Ctrl-C.
-pub async fn choose(file: &str, cases: &[Case], catalog: &Catalog, theme: &Theme) -> anyhow::Result<Option<Pick>> {
-    let mut picker = Picker { file, cases, catalog, selected: 0, help: false };
+pub async fn choose(file: &str, cases: &[Case], home: &Home, theme: &Theme) -> anyhow::Result<Option<Pick>> {
+    let mut picker = Picker { file, cases, home, selected: 0, help: false };
     let end = super::screen::run(
         &mut picker,
         |f, p| draw(f, p, theme),
@@ -194,10 +194,10 @@ pub async fn choose(file: &str, cases: &[Case], catalog: &Catalog, theme: &Theme
 }
 
 /// The line-by-line picker: the list, then a case id read from standard input.
-pub fn choose_plain(file: &str, cases: &[Case], catalog: &Catalog) -> std::io::Result<Option<usize>> {
+pub fn choose_plain(file: &str, cases: &[Case], home: &Home) -> std::io::Result<Option<usize>> {
     println!("{file}: {} cases", cases.len());
     for c in cases {
-        println!("{}", describe(catalog, c));
+        println!("{}", describe(home, c));
     }
     loop {
         println!("which case? (an id; empty to quit)");
@@ -220,11 +220,10 @@ mod tests {
 
     #[test]
     fn the_picker_lists_cases_without_their_truth_and_moves_the_selection() {
-        let catalog = Catalog::builtin();
+        let home = Home::paper();
         let cases =
-            crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json"), catalog)
-                .unwrap();
-        let mut picker = Picker { file: "benchmark-seed1.json", cases: &cases, catalog, selected: 0, help: false };
+            crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json"), home).unwrap();
+        let mut picker = Picker { file: "benchmark-seed1.json", cases: &cases, home, selected: 0, help: false };
         for _ in 0..25 {
             key(&mut picker, KeyCode::Down, KeyModifiers::NONE);
         }
@@ -243,19 +242,11 @@ mod tests {
 
     #[test]
     fn home_end_and_help_work_and_ctrl_c_is_an_interrupt() {
-        let cases = crate::dataset::format::parse(
-            "bundled",
-            include_str!("../../assets/benchmark-seed1.json"),
-            Catalog::builtin(),
-        )
-        .unwrap();
-        let mut picker = Picker {
-            file: "benchmark-seed1.json",
-            cases: &cases,
-            catalog: Catalog::builtin(),
-            selected: 3,
-            help: false,
-        };
+        let cases =
+            crate::dataset::format::parse("bundled", include_str!("../../assets/benchmark-seed1.json"), Home::paper())
+                .unwrap();
+        let mut picker =
+            Picker { file: "benchmark-seed1.json", cases: &cases, home: Home::paper(), selected: 3, help: false };
         key(&mut picker, KeyCode::End, KeyModifiers::NONE);
         assert_eq!(picker.selected, cases.len() - 1);
         key(&mut picker, KeyCode::Home, KeyModifiers::NONE);

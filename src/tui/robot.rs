@@ -104,7 +104,7 @@ impl App {
     }
 
     fn name(&self, o: ObjectId) -> String {
-        self.catalog.name(o).to_string()
+        self.home.name(o).to_string()
     }
 
     /// What the robot reported.
@@ -139,7 +139,7 @@ impl App {
                 self.say(format!(
                     "robot: placed {} on the {} ({} of {total})",
                     self.name(p.object),
-                    p.location,
+                    self.home.place_name(p.location),
                     at + 1
                 ));
                 vec![Effect::Journal]
@@ -222,8 +222,11 @@ impl App {
         };
         let ours: Vec<ObjectId> = self.robot.placed.iter().map(|p| p.object).collect();
         self.world.placed = seen.placed.iter().copied().filter(|p| !ours.contains(&p.object)).collect();
-        let planned: Vec<String> =
-            new.placements.iter().map(|p| format!("{} → {}", self.name(p.object), p.location)).collect();
+        let planned: Vec<String> = new
+            .placements
+            .iter()
+            .map(|p| format!("{} → {}", self.name(p.object), self.home.place_name(p.location)))
+            .collect();
         let mut line = match planned.is_empty() {
             true => "replanned: nothing left to place".to_string(),
             false => format!("replanned: {}", planned.join(", ")),

@@ -82,11 +82,11 @@ impl Series {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fridge::Catalog;
+    use crate::fridge::Home;
 
     fn cases(n: usize) -> Vec<Case> {
         let text = include_str!("../../assets/benchmark-seed1.json");
-        let mut all = crate::dataset::format::parse("bundled", text, Catalog::builtin()).unwrap();
+        let mut all = crate::dataset::format::parse("bundled", text, Home::paper()).unwrap();
         all.truncate(n);
         all
     }

@@ -1,7 +1,9 @@
 //! Colours and styles of the console, read from `themes/*.toml` (semantic keys, ANSI colour names
-//! or #rrggbb). `default` follows the terminal's palette, `light` suits pale backgrounds, and
-//! `mono` (chosen whenever NO_COLOR is set) uses no colour: every panel also carries its meaning
-//! in glyphs, numbers and modifiers, so nothing is lost.
+//! or #rrggbb; the categories' colours are a palette, one for each category in the taxonomy's
+//! order, used again from the start when there are more categories than colours). `default`
+//! follows the terminal's palette, `light` suits pale backgrounds, and `mono` (chosen whenever
+//! NO_COLOR is set) uses no colour: every panel also carries its meaning in glyphs, numbers and
+//! modifiers, so nothing is lost.
 
 use std::str::FromStr;
 
@@ -24,11 +26,8 @@ struct ThemeFile {
     bar_high: String,
     bar_low: String,
     error: String,
-    fruits: String,
-    vegetables: String,
-    juice_and_soft_drinks: String,
-    dairy_products: String,
-    condiments: String,
+    /// The categories' colours, by category index.
+    categories: Vec<String>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -43,7 +42,8 @@ pub struct Theme {
     pub bar_high: Color,
     pub bar_low: Color,
     pub error: Color,
-    categories: [Color; 5],
+    /// The categories' colours, by category index (cycling); never empty.
+    categories: Vec<Color>,
 }
 
 /// The themes built into the binary, by name.
@@ -92,18 +92,14 @@ impl Theme {
             bar_high: colour("bar_high", &f.bar_high)?,
             bar_low: colour("bar_low", &f.bar_low)?,
             error: colour("error", &f.error)?,
-            categories: [
-                colour("fruits", &f.fruits)?,
-                colour("vegetables", &f.vegetables)?,
-                colour("juice_and_soft_drinks", &f.juice_and_soft_drinks)?,
-                colour("dairy_products", &f.dairy_products)?,
-                colour("condiments", &f.condiments)?,
-            ],
+            categories: palette(name, &f.categories)?,
         })
     }
 
+    /// A category's colour: the palette's, by the category's index, from the start again past
+    /// its end.
     pub fn category(&self, c: Category) -> Style {
-        Style::default().fg(self.categories[c.index()])
+        Style::default().fg(self.categories[c.index() % self.categories.len()])
     }
 
     pub fn border(&self) -> Style {
@@ -137,6 +133,18 @@ impl Theme {
     }
 }
 
+/// The `categories` key's colours; an empty list or a bad colour is named with the key.
+fn palette(name: &str, colours: &[String]) -> Result<Vec<Color>, String> {
+    if colours.is_empty() {
+        return Err(format!("theme {name}: categories = [] needs at least one colour"));
+    }
+    colours
+        .iter()
+        .enumerate()
+        .map(|(i, v)| Color::from_str(v).map_err(|_| format!("theme {name}: categories[{i}] = '{v}' is not a colour")))
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -156,6 +164,24 @@ mod tests {
         assert!(Theme::parse("t", &text).unwrap_err().contains("border = 'plaid'"));
         assert!(Theme::choose("no-such-theme", false).unwrap_err().contains("no-such-theme"));
         assert!(Theme::parse("t", "sparkle = \"red\"").unwrap_err().contains("sparkle"), "unknown keys are named");
+        let bad = Theme::parse("t", "categories = [\"red\", \"plaid\"]\n").unwrap_err();
+        assert_eq!(bad, "theme t: categories[1] = 'plaid' is not a colour");
+        assert!(Theme::parse("t", "categories = []\n").unwrap_err().contains("categories = []"));
+        let wrong = Theme::parse("t", "categories = \"red\"\n").unwrap_err();
+        assert!(wrong.starts_with("theme t: ") && wrong.contains("categories"), "{wrong}");
+    }
+
+    #[test]
+    fn the_categories_take_the_palette_in_order_and_cycle_past_its_end() {
+        use crate::fridge::Category;
+        let default = Theme::builtin("default").unwrap();
+        let five = [Color::LightRed, Color::Green, Color::Blue, Color::Yellow, Color::Magenta];
+        assert_eq!(default.categories, five, "the bundled themes keep their five colours in order");
+        assert_eq!(default.category(Category(6)).fg, Some(Color::Green));
+        let two = Theme::parse("two.toml", "categories = [\"red\", \"#00ff00\"]\n").unwrap();
+        let colours: Vec<_> = (0..5).map(|i| two.category(Category(i)).fg.unwrap()).collect();
+        let (red, green) = (Color::Red, Color::Rgb(0, 255, 0));
+        assert_eq!(colours, [red, green, red, green, red]);
     }
 
     #[test]

@@ -7,18 +7,18 @@
 
 use super::{Gone, User};
 use crate::fridge::Subcategory;
-use crate::fridge::{Catalog, Category, FridgeState, GeneralLocation, Item, Location, LocationSet, ObjectId, Region};
+use crate::fridge::{Category, FridgeState, Home, Item, Location, LocationSet, ObjectId};
 use crate::learner::Answer;
 use crate::preference::{Preference, Rule};
 
 pub struct LiteralUser {
     truth: Preference,
-    catalog: Catalog,
+    home: Home,
 }
 
 impl LiteralUser {
-    pub fn new(truth: Preference, catalog: &Catalog) -> LiteralUser {
-        LiteralUser { truth, catalog: catalog.clone() }
+    pub fn new(truth: Preference, home: &Home) -> LiteralUser {
+        LiteralUser { truth, home: home.clone() }
     }
 }
 
@@ -30,9 +30,9 @@ impl LiteralUser {
             let answers: Option<Vec<bool>> = parts.iter().map(|p| self.says(p)).collect();
             return answers.map(|a| crate::joined::combine(mode, a));
         }
-        let meaning = Meaning::read(question)?;
+        let meaning = Meaning::read(&self.home, question)?;
         let rule = self.truth.rule(meaning.category())?;
-        Some(meaning.holds(&Behaviour::of(&self.catalog, meaning.category(), &rule)))
+        Some(meaning.holds(&Behaviour::of(&self.home, meaning.category(), &rule)))
     }
 }
 
@@ -50,22 +50,17 @@ pub struct Behaviour {
     states: Vec<FridgeState>,
     /// `allowed[s][o]`: for sample state s and object o.
     allowed: Vec<Vec<LocationSet>>,
-    catalog: Catalog,
+    home: Home,
 }
 
 impl Behaviour {
-    pub fn of(catalog: &Catalog, category: Category, rule: &Rule) -> Behaviour {
-        let objects: Vec<(ObjectId, Option<Subcategory>)> = catalog
-            .ids()
-            .filter(|&o| catalog.category(o) == category)
-            .map(|o| (o, catalog.get(o).subcategory))
-            .collect();
-        let states = sample_states(catalog, category);
-        let allowed = states
-            .iter()
-            .map(|s| objects.iter().map(|&(o, _)| rule.allowed(catalog, category, o, s)).collect())
-            .collect();
-        Behaviour { category, objects, states, allowed, catalog: catalog.clone() }
+    pub fn of(home: &Home, category: Category, rule: &Rule) -> Behaviour {
+        let objects: Vec<(ObjectId, Option<Subcategory>)> =
+            home.ids().filter(|&o| home.category(o) == category).map(|o| (o, home.get(o).subcategory)).collect();
+        let states = sample_states(home, category);
+        let allowed =
+            states.iter().map(|s| objects.iter().map(|&(o, _)| rule.allowed(home, category, o, s)).collect()).collect();
+        Behaviour { category, objects, states, allowed, home: home.clone() }
     }
 
     /// Whether `test(state, subcategory, allowed)` holds for every object in every sample state.
@@ -83,12 +78,12 @@ impl Behaviour {
 
 /// An empty fridge; each half-shelf holding one to three objects of each other category; each
 /// half-shelf holding one to three of the category's own objects.
-fn sample_states(catalog: &Catalog, own: Category) -> Vec<FridgeState> {
+fn sample_states(home: &Home, own: Category) -> Vec<FridgeState> {
     let _ = own;
     let mut states = vec![FridgeState::new()];
-    for c in Category::ALL {
-        let Some(object) = catalog.ids().find(|&o| catalog.category(o) == c) else { continue };
-        for l in Location::ALL {
+    for c in home.categories() {
+        let Some(object) = home.ids().find(|&o| home.category(o) == c) else { continue };
+        for l in home.places() {
             for k in 1..=3 {
                 let mut s = FridgeState::new();
                 (0..k).for_each(|_| s.add(l, Item { object, position: None }));
@@ -134,20 +129,21 @@ impl Meaning {
     }
 
     /// Reads the question's words; `None` for a question this person does not understand.
-    fn read(question: &str) -> Option<Meaning> {
+    fn read(home: &Home, question: &str) -> Option<Meaning> {
         let t =
             question.replace(['?', ','], " ").split_whitespace().map(str::to_lowercase).collect::<Vec<_>>().join(" ");
-        let place = |s: &str| Location::parse(s.trim());
-        let region = |s: &str| Region::parse(s.trim()).map(|r| r.members());
-        let category = |s: &str| Category::parse(s.trim());
-        let attribute = |s: &str| Subcategory::parse(s.trim());
+        let place = |s: &str| home.layout.find(s.trim());
+        let region = |s: &str| home.layout.find_region(s.trim()).map(|r| home.members(r));
+        let group = |s: &str| home.layout.find_group(s.trim()).map(|g| home.layout.group(g).members);
+        let category = |s: &str| home.taxonomy().parse(s.trim());
+        let attribute = |s: &str| home.taxonomy().parse_attribute(s.trim());
         if let Some(rest) = t.strip_prefix("do all of your ") {
             let (c, r) = rest.strip_suffix(" whatever else is in the fridge")?.split_once(" always go on the ")?;
             return Some(Meaning::AlwaysWithin(category(c)?, region(r)?));
         }
         if let Some(rest) = t.strip_prefix("is any spot on the ") {
             let (g, c) = rest.split_once(" fine for your ")?;
-            return Some(Meaning::AnySpot(category(c)?, GeneralLocation::parse(g.trim())?.members()));
+            return Some(Meaning::AnySpot(category(c)?, group(g)?));
         }
         if let Some(rest) = t.strip_prefix("do you keep ") {
             let (a, c) = rest.split_once(" in a different place from your other ")?;
@@ -186,7 +182,7 @@ impl Meaning {
             }
             // "somewhere on the G" or "on the O".
             let destination = |to: &str| match to.strip_prefix("somewhere on ") {
-                Some(g) => Some(GeneralLocation::parse(g.trim())?.members()),
+                Some(g) => group(g),
                 None => Some(LocationSet::single(place(to.strip_prefix("on the ")?)?)),
             };
             if let Some((l, rest)) = rest.split_once(" but ") {
@@ -220,11 +216,11 @@ impl Meaning {
             Meaning::AttributeAt(attr, l) => b.always(|_, sub, a| sub != Some(attr) || a == LocationSet::single(l)),
             Meaning::OthersAt(attr, l) => b.always(|_, sub, a| sub == Some(attr) || a == LocationSet::single(l)),
             Meaning::JoinOwn(_) => b.always(|s, _, a| {
-                let there = s.locations_of(&b.catalog, own);
+                let there = s.locations_of(&b.home, own);
                 there.is_empty() || a == there
             }),
             Meaning::Follow(_, d) => b.always(|s, _, a| {
-                let there = s.locations_of(&b.catalog, d);
+                let there = s.locations_of(&b.home, d);
                 there.is_empty() || a == there
             }),
             Meaning::Overflow { at, count, to, .. } => {

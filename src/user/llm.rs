@@ -7,6 +7,7 @@
 use tokio::runtime::Handle;
 
 use super::{Gone, User};
+use crate::fridge::Home;
 use crate::joined;
 use crate::learner::Answer;
 use crate::llm::{ChatRequest, LlmClient, LlmError, reader};
@@ -17,13 +18,17 @@ pub struct LlmUser {
     client: LlmClient,
     /// The ground truth in words: all the model knows.
     truth: String,
+    /// The JSON schema of an answer.
+    schema: Option<serde_json::Value>,
     /// Why the user stopped answering, when it did (a server fault, not an unreadable answer).
     failure: Option<String>,
 }
 
 impl LlmUser {
-    pub fn new(client: LlmClient, truth: &Preference) -> LlmUser {
-        LlmUser { client, truth: text::render(truth), failure: None }
+    /// A person holding `truth`, which the model is told in `home`'s words.
+    pub fn new(client: LlmClient, home: &Home, truth: &Preference) -> LlmUser {
+        let schema = reader::schema(home, Role::User, &[]);
+        LlmUser { client, truth: text::render(home, truth), schema, failure: None }
     }
 
     /// What the role-played person's answers cost.
@@ -40,7 +45,7 @@ impl LlmUser {
     /// readable even after the re-asks.
     async fn ask(&self, question: &str) -> Result<Option<bool>, LlmError> {
         let messages = self.client.prompts().user(&self.truth, question)?;
-        let req = ChatRequest::new(Role::User, messages).with_schema(reader::schema(Role::User, &[]));
+        let req = ChatRequest::new(Role::User, messages).with_schema(self.schema.clone());
         match self.client.ask_json(req, reader::read_answer).await {
             Ok(yes) => Ok(Some(yes)),
             Err(LlmError::InvalidOutput { .. }) => Ok(None),

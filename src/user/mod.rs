@@ -8,7 +8,7 @@ pub mod llm;
 
 use std::io::{BufRead, Write};
 
-use crate::fridge::Catalog;
+use crate::fridge::Home;
 use crate::joined;
 use crate::learner::Answer;
 use crate::preference::Preference;
@@ -30,19 +30,19 @@ pub struct Gone;
 pub struct SimulatedUser {
     truth: Preference,
     /// The objects the person owns: whether two attributes split a category depends on them.
-    catalog: Catalog,
+    home: Home,
     flip: f64,
     rng: Rng,
 }
 
 impl SimulatedUser {
     /// A person who owns the objects of `catalog` (the run's catalog) and never slips.
-    pub fn oracle(truth: Preference, catalog: &Catalog) -> SimulatedUser {
-        SimulatedUser::noisy(truth, catalog, 0.0, 0)
+    pub fn oracle(truth: Preference, home: &Home) -> SimulatedUser {
+        SimulatedUser::noisy(truth, home, 0.0, 0)
     }
 
-    pub fn noisy(truth: Preference, catalog: &Catalog, flip: f64, seed: u64) -> SimulatedUser {
-        SimulatedUser { truth, catalog: catalog.clone(), flip, rng: Rng::new(seed) }
+    pub fn noisy(truth: Preference, home: &Home, flip: f64, seed: u64) -> SimulatedUser {
+        SimulatedUser { truth, home: home.clone(), flip, rng: Rng::new(seed) }
     }
 }
 
@@ -53,7 +53,7 @@ impl SimulatedUser {
             let answers: Option<Vec<bool>> = parts.iter().map(|p| self.truthful(p)).collect();
             return answers.map(|a| joined::combine(mode, a));
         }
-        Query::parse(question).and_then(|q| q.truth_for(&self.catalog, &self.truth))
+        Query::parse(&self.home, question).and_then(|q| q.truth_for(&self.home, &self.truth))
     }
 }
 
@@ -116,17 +116,17 @@ impl<R: BufRead, W: Write> User for TerminalUser<R, W> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fridge::{Category, Location};
+    use crate::fridge::testing::*;
     use crate::preference::Rule;
 
     #[test]
     fn oracle_answers_from_the_text_alone() {
-        let truth = Preference::single(Category::Fruits, Rule::Specific(Location::TopLeft));
-        let mut user = SimulatedUser::oracle(truth, Catalog::builtin());
+        let home = Home::paper();
+        let truth = Preference::single(FRUITS, Rule::Specific(TOP_LEFT));
+        let mut user = SimulatedUser::oracle(truth, Home::paper());
         assert_eq!(user.answer("Do your fruits always go on the left side of top shelf?"), Ok(None));
-        let q =
-            Query::Within { category: Category::Fruits, region: crate::fridge::Region::Specific(Location::TopLeft) };
-        assert_eq!(user.answer(&q.to_string()), Ok(Some(Answer::Yes)));
+        let q = Query::Within { category: FRUITS, region: crate::fridge::Region::Specific(TOP_LEFT) };
+        assert_eq!(user.answer(&q.text(home)), Ok(Some(Answer::Yes)));
         assert_eq!(user.answer("What is your name?"), Ok(None));
     }
 

@@ -11,7 +11,7 @@
 use std::collections::HashMap;
 
 use super::{Placement, Rect, World, packing};
-use crate::fridge::{Catalog, FridgeState, Item, Location, LocationSet, ObjectId};
+use crate::fridge::{FridgeState, Home, Item, Location, LocationSet, ObjectId};
 use crate::plan::SemanticPlan;
 use crate::preference::{Preference, RuleKind};
 
@@ -42,7 +42,7 @@ pub struct CompletePlan {
 /// orders the search so that a good plan is usually found first.
 pub fn plan(
     world: &World,
-    catalog: &Catalog,
+    home: &Home,
     preference: &Preference,
     objects: &[ObjectId],
     hint: Option<&SemanticPlan>,
@@ -53,17 +53,17 @@ pub fn plan(
         order.sort_by_key(|o| h.actions.iter().position(|a| a.object == *o).unwrap_or(usize::MAX));
     }
     let hinted: HashMap<ObjectId, Location> =
-        hint.map(|h| h.actions.iter().map(|a| (a.object, a.landing())).collect()).unwrap_or_default();
+        hint.map(|h| h.actions.iter().map(|a| (a.object, a.landing(home))).collect()).unwrap_or_default();
     // Order matters only for rules that look at what is already in the fridge.
     let order_matters = order.iter().any(|&o| {
-        let c = catalog.category(o);
+        let c = home.category(o);
         matches!(preference.rule(c).map(|r| r.kind()), Some(RuleKind::IfSpace | RuleKind::Together | RuleKind::NextTo))
             || preference.rules().any(|(_, r)| matches!(r, crate::preference::Rule::NextTo(d) if d == c))
     });
     let state = world.state();
     let mut search = Search {
         world,
-        catalog,
+        home,
         preference,
         order,
         hinted,
@@ -73,20 +73,20 @@ pub fn plan(
         seen: HashMap::new(),
         best: None,
         state,
-        added: [const { Vec::new() }; 6],
+        added: vec![Vec::new(); home.layout.len()],
         path: Vec::new(),
-        home: Vec::new(),
+        usual_place: Vec::new(),
         ruled: Vec::new(),
-        floor: Location::ALL.map(|l| world.free_stretches(l).iter().map(|s| s.1).sum()),
+        floor: home.places().map(|l| world.free_stretches(l).iter().map(|s| s.1).sum()).collect(),
     };
     let empty = FridgeState::new();
     for &o in &search.order {
-        let c = catalog.category(o);
+        let c = home.category(o);
         let rule = preference.rule(c);
         search.ruled.push(rule.is_some());
-        search.home.push(
+        search.usual_place.push(
             rule.filter(|r| matches!(r.kind(), RuleKind::Specific | RuleKind::Except))
-                .and_then(|r| r.allowed(catalog, c, o, &empty).iter().next()),
+                .and_then(|r| r.allowed(home, c, o, &empty).iter().next()),
         );
     }
     let n = search.order.len();
@@ -94,7 +94,7 @@ pub fn plan(
     let perfect = search.best.as_ref().is_some_and(|b| b.satisfied == n);
     let gave_up = search.nodes >= budget && !perfect;
     let (path, satisfied) = search.best.take().map(|b| (b.path, b.satisfied)).unwrap_or_default();
-    let (placements, unplaced) = realize(world, catalog, &path, objects);
+    let (placements, unplaced) = realize(world, home, &path, objects);
     CompletePlan {
         placements,
         unplaced,
@@ -119,11 +119,11 @@ struct Best {
 
 /// A search state: which objects are placed or left out, and what this search put on each
 /// half-shelf (sorted).
-type StateKey = (Vec<bool>, [Vec<ObjectId>; 6]);
+type StateKey = (Vec<bool>, Vec<Vec<ObjectId>>);
 
 struct Search<'a> {
     world: &'a World,
-    catalog: &'a Catalog,
+    home: &'a Home,
     preference: &'a Preference,
     order: Vec<ObjectId>,
     hinted: HashMap<ObjectId, Location>,
@@ -135,15 +135,15 @@ struct Search<'a> {
     best: Option<Best>,
     state: FridgeState,
     /// The objects this search has put on each half-shelf.
-    added: [Vec<ObjectId>; 6],
+    added: Vec<Vec<ObjectId>>,
     path: Vec<Step>,
     /// Per object of `order`: the one half-shelf that can satisfy it whatever else is in the
     /// fridge (specific and exception rules), `None` otherwise.
-    home: Vec<Option<Location>>,
+    usual_place: Vec<Option<Location>>,
     /// Per object: whether it can satisfy the preference at all (its category has a rule).
     ruled: Vec<bool>,
     /// Total free floor of each half-shelf before the search.
-    floor: [f64; 6],
+    floor: Vec<f64>,
 }
 
 impl Search<'_> {
@@ -186,11 +186,11 @@ impl Search<'_> {
             }
             let object = self.order[i];
             tried.push(object);
-            let c = self.catalog.category(object);
+            let c = self.home.category(object);
             // Without a rule for its category an object can go anywhere, but (as the reward
             // judges it) never counts as satisfying the preference.
             let rule = self.preference.rule(c);
-            let allowed = rule.map_or(LocationSet::ALL, |r| r.allowed(self.catalog, c, object, &self.state));
+            let allowed = rule.map_or(self.home.all_places(), |r| r.allowed(self.home, c, object, &self.state));
             let mut next = used.clone();
             next[i] = true;
             for (location, ok) in self.candidates(object, allowed) {
@@ -222,16 +222,16 @@ impl Search<'_> {
     /// narrowest first), the others all count, objects without a rule never do.
     fn could_still_satisfy(&self, used: &[bool]) -> usize {
         let mut bound = 0;
-        let mut widths: [Vec<f64>; 6] = Default::default();
+        let mut widths: Vec<Vec<f64>> = vec![Vec::new(); self.home.layout.len()];
         for (i, &o) in self.order.iter().enumerate().filter(|(i, _)| !used[*i] && self.ruled[*i]) {
-            match self.home[i] {
-                Some(l) => widths[l.index()].push(self.catalog.get(o).width),
+            match self.usual_place[i] {
+                Some(l) => widths[l.index()].push(self.home.get(o).width),
                 None => bound += 1,
             }
         }
-        for l in Location::ALL {
+        for l in self.home.places() {
             let w = &mut widths[l.index()];
-            let taken: f64 = self.added[l.index()].iter().map(|&o| self.catalog.get(o).width).sum();
+            let taken: f64 = self.added[l.index()].iter().map(|&o| self.home.get(o).width).sum();
             let mut room = self.floor[l.index()] - taken + 1e-9;
             w.sort_by(f64::total_cmp);
             for x in w.iter() {
@@ -251,16 +251,16 @@ impl Search<'_> {
         let first = self.hinted.get(&object).copied().filter(|h| allowed.contains(*h));
         let mut out: Vec<(Location, bool)> = first.map(|h| (h, true)).into_iter().collect();
         out.extend(allowed.iter().filter(|l| Some(*l) != first).map(|l| (l, true)));
-        out.extend(Location::ALL.into_iter().filter(|l| !allowed.contains(*l)).map(|l| (l, false)));
+        out.extend(self.home.places().filter(|l| !allowed.contains(*l)).map(|l| (l, false)));
         out
     }
 
     /// Whether the objects this search put on half-shelf `l`, plus `object`, fit there.
     fn fits(&self, l: Location, object: ObjectId) -> bool {
-        let mut widths: Vec<f64> = self.added[l.index()].iter().map(|&o| self.catalog.get(o).width).collect();
-        widths.push(self.catalog.get(object).width);
-        let area = self.world.fridge.area(l);
-        if self.catalog.get(object).height > area.top - area.floor + 1e-9 {
+        let mut widths: Vec<f64> = self.added[l.index()].iter().map(|&o| self.home.get(o).width).collect();
+        widths.push(self.home.get(object).width);
+        let area = self.world.area(l);
+        if self.home.get(object).height > area.top - area.floor + 1e-9 {
             return false;
         }
         packing::assign(&lengths(&self.world.free_stretches(l)), &widths).is_some()
@@ -275,21 +275,21 @@ fn lengths(stretches: &[(f64, f64)]) -> Vec<f64> {
 /// Every one of `objects` ends up either placed or unplaced: those the path leaves out, and
 /// those of a half-shelf whose packing fails (the search checks every placement, so that
 /// happens only for a path it did not make).
-fn realize(world: &World, catalog: &Catalog, path: &[Step], objects: &[ObjectId]) -> (Vec<Placement>, Vec<ObjectId>) {
+fn realize(world: &World, home: &Home, path: &[Step], objects: &[ObjectId]) -> (Vec<Placement>, Vec<ObjectId>) {
     let mut at: HashMap<(Location, usize), Rect> = HashMap::new();
-    for l in Location::ALL {
+    for l in home.places() {
         let members: Vec<(usize, ObjectId)> =
             path.iter().enumerate().filter(|(_, s)| s.location == Some(l)).map(|(i, s)| (i, s.object)).collect();
         if members.is_empty() {
             continue;
         }
-        let widths: Vec<f64> = members.iter().map(|(_, o)| catalog.get(*o).width).collect();
+        let widths: Vec<f64> = members.iter().map(|(_, o)| home.get(*o).width).collect();
         let gaps = world.free_stretches(l);
         let Some(assign) = packing::assign(&lengths(&gaps), &widths) else { continue };
         let mut cursor: Vec<f64> = gaps.iter().map(|g| g.0).collect();
-        let floor = world.fridge.area(l).floor;
+        let floor = world.area(l).floor;
         for (k, (i, o)) in members.iter().enumerate() {
-            let info = catalog.get(*o);
+            let info = home.get(*o);
             let g = assign[k];
             at.insert((l, *i), Rect { x: cursor[g], y: floor, w: info.width, h: info.height });
             cursor[g] += info.width;
@@ -314,26 +314,25 @@ fn realize(world: &World, catalog: &Catalog, path: &[Step], objects: &[ObjectId]
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fridge::{Category, GeneralLocation};
+    use crate::fridge::testing::*;
     use crate::preference::Rule;
-    use crate::world::Fridge2D;
 
     /// Where beam search on a 10-point grid may fail, the complete planner packs exactly: five
     /// 0.1-wide apples fill a half-shelf.
     #[test]
     fn fills_a_half_shelf_exactly_and_finds_r_equal_one_when_it_exists() {
-        let catalog = Catalog::builtin();
-        let apple = catalog.id("apple").unwrap();
-        let world = World::empty(Fridge2D::benchmark());
-        let pref = Preference::new().with(Category::Fruits, Rule::Specific(Location::TopLeft));
-        let result = plan(&world, catalog, &pref, &[apple; 5], None, NODE_BUDGET);
+        let home = Home::paper();
+        let apple = home.id("apple").unwrap();
+        let world = World::empty(&Home::paper().layout);
+        let pref = Preference::new().with(FRUITS, Rule::Specific(TOP_LEFT));
+        let result = plan(&world, home, &pref, &[apple; 5], None, NODE_BUDGET);
         assert_eq!(result.verdict, Verdict::Optimal);
         assert_eq!((result.placements.len(), result.satisfied), (5, 5));
         let mut check = world.clone();
         check.placed.extend(result.placements.iter().copied());
         assert!(check.violations().is_empty());
         // A sixth apple cannot go there: it is placed elsewhere, breaking the preference.
-        let result = plan(&world, catalog, &pref, &[apple; 6], None, NODE_BUDGET);
+        let result = plan(&world, home, &pref, &[apple; 6], None, NODE_BUDGET);
         assert_eq!((result.placements.len(), result.satisfied, result.unplaced.len()), (6, 5, 0));
     }
 
@@ -341,39 +340,38 @@ mod tests {
     /// object: what cannot be packed is reported unplaced, not dropped.
     #[test]
     fn every_object_is_placed_or_reported_unplaced() {
-        let catalog = Catalog::builtin();
-        let (apple, melon) = (catalog.id("apple").unwrap(), catalog.id("watermelon").unwrap());
-        let world = World::empty(Fridge2D::benchmark());
+        let home = Home::paper();
+        let (apple, melon) = (home.id("apple").unwrap(), home.id("watermelon").unwrap());
+        let world = World::empty(&Home::paper().layout);
         let objects = [apple; 7];
-        let mut path: Vec<Step> =
-            objects.iter().map(|&o| Step { object: o, location: Some(Location::TopLeft) }).collect();
+        let mut path: Vec<Step> = objects.iter().map(|&o| Step { object: o, location: Some(TOP_LEFT) }).collect();
         path.push(Step { object: melon, location: None });
-        let (placements, unplaced) = realize(&world, catalog, &path, &[&objects[..], &[melon]].concat());
+        let (placements, unplaced) = realize(&world, home, &path, &[&objects[..], &[melon]].concat());
         assert!(placements.is_empty(), "seven 0.1-wide apples do not pack into 0.5");
         assert_eq!(unplaced.len(), 8);
         path.truncate(3);
-        let (placements, unplaced) = realize(&world, catalog, &path, &[apple, apple, apple, melon]);
+        let (placements, unplaced) = realize(&world, home, &path, &[apple, apple, apple, melon]);
         assert_eq!((placements.len(), unplaced), (3, vec![melon]));
     }
 
     #[test]
     fn a_general_rule_spreads_objects_over_its_half_shelves() {
-        let catalog = Catalog::builtin();
-        let melon = catalog.id("watermelon").unwrap();
-        let world = World::empty(Fridge2D::benchmark());
-        let pref = Preference::new().with(Category::Fruits, Rule::General(GeneralLocation::BottomShelf));
-        let result = plan(&world, catalog, &pref, &[melon; 4], None, NODE_BUDGET);
+        let home = Home::paper();
+        let melon = home.id("watermelon").unwrap();
+        let world = World::empty(&Home::paper().layout);
+        let pref = Preference::new().with(FRUITS, Rule::General(BOTTOM_SHELF));
+        let result = plan(&world, home, &pref, &[melon; 4], None, NODE_BUDGET);
         assert_eq!(result.satisfied, 4);
-        assert!(result.placements.iter().all(|p| p.location.shelf() == crate::fridge::Shelf::Bottom));
+        assert!(result.placements.iter().all(|p| [BOTTOM_LEFT, BOTTOM_RIGHT].contains(&p.location)));
     }
 
     #[test]
     fn a_tiny_budget_gives_up_and_says_so() {
-        let catalog = Catalog::builtin();
-        let apple = catalog.id("apple").unwrap();
-        let world = World::empty(Fridge2D::benchmark());
-        let pref = Preference::new().with(Category::Fruits, Rule::Specific(Location::TopLeft));
-        let result = plan(&world, catalog, &pref, &[apple; 6], None, 3);
+        let home = Home::paper();
+        let apple = home.id("apple").unwrap();
+        let world = World::empty(&Home::paper().layout);
+        let pref = Preference::new().with(FRUITS, Rule::Specific(TOP_LEFT));
+        let result = plan(&world, home, &pref, &[apple; 6], None, 3);
         assert!(matches!(result.verdict, Verdict::GaveUp { nodes: 3 }), "{:?}", result.verdict);
     }
 }

@@ -33,7 +33,7 @@ use parry3d_f64::shape::Cuboid;
 use serde::Deserialize;
 
 use super::ply::{self, PlyError};
-use crate::fridge::{Catalog, Location, ObjectId, Shelf, Side};
+use crate::fridge::{Home, Layout, Location, ObjectId};
 use crate::rng::Rng;
 
 /// Overlaps and overhangs smaller than this (metres) are touching.
@@ -152,12 +152,13 @@ pub struct Standing {
     pub surface: Surface,
 }
 
-/// The sample scene: object, half-shelf, foot's x and z from the half-shelf's front-left
-/// corner (metres), surface.
+/// The sample scene in the paper's fridge: object, place (by index: its middle shelf's left
+/// half and its bottom shelf's right half), foot's x and z from the place's front-left corner
+/// (metres), surface.
 const SAMPLE_SCENE: [(&str, Location, f64, f64, Surface); 3] = [
-    ("whole milk", Location::MiddleLeft, 0.10, 0.20, Surface::Box),
-    ("apple", Location::BottomRight, 0.08, 0.10, Surface::Ellipsoid),
-    ("apple", Location::BottomRight, 0.16, 0.30, Surface::Ellipsoid),
+    ("whole milk", Location(2), 0.10, 0.20, Surface::Box),
+    ("apple", Location(5), 0.08, 0.10, Surface::Ellipsoid),
+    ("apple", Location(5), 0.16, 0.30, Surface::Ellipsoid),
 ];
 
 impl Fridge3D {
@@ -215,18 +216,9 @@ impl Fridge3D {
         Ok(())
     }
 
-    pub fn level(&self, shelf: Shelf) -> ShelfLevel {
-        let i = match shelf {
-            Shelf::Bottom => 0,
-            Shelf::Middle => 1,
-            Shelf::Top => 2,
-        };
-        self.shelves[i]
-    }
-
     /// Height of the inner ceiling.
     pub fn ceiling(&self) -> f64 {
-        let top = self.level(Shelf::Top);
+        let top = self.shelves[self.shelves.len() - 1];
         top.floor + top.clearance
     }
 
@@ -237,18 +229,23 @@ impl Fridge3D {
 
     /// The whole inside, from the bottom shelf's floor to the ceiling.
     pub fn interior(&self) -> Aabb3 {
-        let floor = self.level(Shelf::Bottom).floor;
+        let floor = self.shelves[0].floor;
         Aabb3 { min: Point3::new(0.0, floor, 0.0), max: Point3::new(self.width, self.ceiling(), self.depth) }
     }
 
-    /// A half-shelf's room: its half of the width, the full depth, from its floor to the
-    /// underside of the shelf above.
-    pub fn region(&self, location: Location) -> Aabb3 {
-        let level = self.level(location.shelf());
-        let (left, right) = match location.side() {
-            Side::Left => (0.0, self.width / 2.0),
-            Side::Right => (self.width / 2.0, self.width),
-        };
+    /// A place's room: its stretch of the width (the layout's extent scaled to this fridge's
+    /// width), the full depth, from the floor of the shelf level it stands on (the layout's
+    /// floors counted from the bottom) to the underside of the shelf above.
+    pub fn region(&self, layout: &Layout, location: Location) -> Aabb3 {
+        let place = layout.place(location);
+        let mut floors: Vec<f64> = layout.places().map(|l| layout.place(l).floor).collect();
+        floors.sort_by(f64::total_cmp);
+        floors.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        let rank = floors.iter().position(|f| (f - place.floor).abs() < 1e-9).unwrap_or(0);
+        let level = self.shelves[rank.min(self.shelves.len() - 1)];
+        let (extent_left, _, extent_right, _) = layout.extent();
+        let scale = self.width / (extent_right - extent_left);
+        let (left, right) = ((place.left - extent_left) * scale, (place.right - extent_left) * scale);
         Aabb3 {
             min: Point3::new(left, level.floor, 0.0),
             max: Point3::new(right, level.floor + level.clearance, self.depth),
@@ -256,18 +253,17 @@ impl Fridge3D {
     }
 
     /// The real size of a catalog object: benchmark width and height scaled, depth from `depths`.
-    pub fn object_box(&self, catalog: &Catalog, depths: &Depths, id: ObjectId) -> Result<ObjectBox, Fridge3DError> {
-        let info = catalog.get(id);
+    pub fn object_box(&self, home: &Home, depths: &Depths, id: ObjectId) -> Result<ObjectBox, Fridge3DError> {
+        let info = home.get(id);
         let scale = self.metres_per_unit();
         let depth = depths.get(&info.name)?;
         Ok(ObjectBox { size: Vector3::new(info.width * scale, info.height * scale, depth) })
     }
 
-    /// Up to `nx` × `nz` feet evenly spread over half-shelf `location`'s floor such that the
-    /// object stays wholly inside the half-shelf (none when it does not fit; a single row where
-    /// it fits exactly), whether or not they are free.
-    pub fn grid(&self, location: Location, object: &ObjectBox, nx: usize, nz: usize) -> Vec<Point3<f64>> {
-        let region = self.region(location);
+    /// Up to `nx` × `nz` feet evenly spread over the floor of a place's `region` such that the
+    /// object stays wholly inside it (none when it does not fit; a single row where it fits
+    /// exactly), whether or not they are free.
+    pub fn grid(&self, region: Aabb3, object: &ObjectBox, nx: usize, nz: usize) -> Vec<Point3<f64>> {
         let room = region.size() - object.size;
         if nx == 0 || nz == 0 || room.iter().any(|r| *r < -TOUCH) {
             return Vec::new();
@@ -277,18 +273,18 @@ impl Fridge3D {
         xs.iter().flat_map(|&x| zs.iter().map(move |&z| Point3::new(x, region.min.y, z))).collect()
     }
 
-    /// The grid feet on half-shelf `location` where the object's box touches no cloud point
+    /// The grid feet in a place's `region` (see [`Fridge3D::region`]) where the object's box touches no cloud point
     /// (see [`PointCloud::box_collides`] for `margin`); all of them keep it inside the half-shelf.
     pub fn free_placements(
         &self,
         cloud: &PointCloud,
-        location: Location,
+        region: Aabb3,
         object: &ObjectBox,
         nx: usize,
         nz: usize,
         margin: f64,
     ) -> Vec<Point3<f64>> {
-        let mut feet = self.grid(location, object, nx, nz);
+        let mut feet = self.grid(region, object, nx, nz);
         feet.retain(|&foot| !object.hits_cloud(foot, cloud, margin));
         feet
     }
@@ -587,13 +583,13 @@ fn unit_direction(rng: &mut Rng) -> Vector3<f64> {
 
 /// The objects of the sample scene: a milk carton on the middle shelf's left and two apples on
 /// the bottom shelf's right.
-pub fn sample_scene(fridge: &Fridge3D, catalog: &Catalog, depths: &Depths) -> Result<Vec<Standing>, Fridge3DError> {
+pub fn sample_scene(fridge: &Fridge3D, home: &Home, depths: &Depths) -> Result<Vec<Standing>, Fridge3DError> {
     SAMPLE_SCENE
         .iter()
         .map(|&(name, location, x, z, surface)| {
-            let object = catalog.id(name).ok_or_else(|| Fridge3DError::UnknownObject(name.into()))?;
-            let size = fridge.object_box(catalog, depths, object)?;
-            let foot = fridge.region(location).min + Vector3::new(x, 0.0, z);
+            let object = home.id(name).ok_or_else(|| Fridge3DError::UnknownObject(name.into()))?;
+            let size = fridge.object_box(home, depths, object)?;
+            let foot = fridge.region(&home.layout, location).min + Vector3::new(x, 0.0, z);
             Ok(Standing { object, location, foot, size, surface })
         })
         .collect()
@@ -603,7 +599,7 @@ pub fn sample_scene(fridge: &Fridge3D, catalog: &Catalog, depths: &Depths) -> Re
 /// shelves, and on the surfaces of the scene's objects; the same for the same seed.
 pub fn sample_cloud(
     fridge: &Fridge3D,
-    catalog: &Catalog,
+    home: &Home,
     depths: &Depths,
     seed: u64,
 ) -> Result<Vec<Point3<f64>>, Fridge3DError> {
@@ -612,7 +608,7 @@ pub fn sample_cloud(
     for face in fridge.surfaces() {
         face.sample(&mut rng, FRIDGE_DENSITY, &mut points);
     }
-    for standing in sample_scene(fridge, catalog, depths)? {
+    for standing in sample_scene(fridge, home, depths)? {
         standing.sample(&mut rng, &mut points);
     }
     Ok(points)
@@ -621,13 +617,14 @@ pub fn sample_cloud(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fridge::testing::*;
     use std::path::PathBuf;
 
     /// Cloud points within 2 mm of a box's surface are touching, not colliding.
     const MARGIN: f64 = 0.002;
 
-    fn setup() -> (Fridge3D, &'static Catalog, Depths) {
-        (Fridge3D::builtin().unwrap(), Catalog::builtin(), Depths::builtin().unwrap())
+    fn setup() -> (Fridge3D, &'static Home, Depths) {
+        (Fridge3D::builtin().unwrap(), Home::paper(), Depths::builtin().unwrap())
     }
 
     fn asset(name: &str) -> PathBuf {
@@ -639,8 +636,8 @@ mod tests {
     }
 
     fn shipped_cloud_bytes() -> Vec<u8> {
-        let (fridge, catalog, depths) = setup();
-        let points = sample_cloud(&fridge, catalog, &depths, SAMPLE_SEED).unwrap();
+        let (fridge, home, depths) = setup();
+        let points = sample_cloud(&fridge, home, &depths, SAMPLE_SEED).unwrap();
         ply::encode(&points, ply::Format::BinaryLittleEndian)
     }
 
@@ -669,7 +666,7 @@ mod tests {
     fn the_shipped_toml_loads() {
         let fridge = Fridge3D::builtin().unwrap();
         assert_eq!((fridge.width, fridge.depth, fridge.shelf_thickness), (0.6, 0.5, 0.01));
-        assert_eq!(fridge.level(Shelf::Middle), ShelfLevel { floor: 0.29, clearance: 0.24 });
+        assert_eq!(fridge.shelves[1], ShelfLevel { floor: 0.29, clearance: 0.24 });
         assert!((fridge.ceiling() - 0.76).abs() < 1e-12);
         assert_eq!(Fridge3D::load(&asset("fridge3d.toml")).unwrap(), fridge);
         assert_eq!(Fridge3D::parse(TOML, "test.toml").unwrap(), fridge);
@@ -693,24 +690,25 @@ mod tests {
 
     #[test]
     fn every_object_has_a_depth_and_a_box_that_fits_some_shelf() {
-        let (fridge, catalog, depths) = setup();
-        assert_eq!(depths.len(), catalog.len(), "depths.tsv lists objects the catalog does not");
-        assert!(depths.names().all(|name| catalog.id(name).is_some()));
-        for id in catalog.ids() {
-            let object = fridge.object_box(catalog, &depths, id).unwrap();
-            assert!(object.size.iter().all(|s| *s > 0.0), "{}", catalog.name(id));
-            let fits = Location::ALL.iter().any(|&l| !fridge.grid(l, &object, 1, 1).is_empty());
-            assert!(fits, "{} fits nowhere", catalog.name(id));
+        let (fridge, home, depths) = setup();
+        assert_eq!(depths.len(), home.catalog.len(), "depths.tsv lists objects the catalog does not");
+        assert!(depths.names().all(|name| home.id(name).is_some()));
+        for id in home.ids() {
+            let object = fridge.object_box(home, &depths, id).unwrap();
+            assert!(object.size.iter().all(|s| *s > 0.0), "{}", home.name(id));
+            let fits =
+                PLACES.iter().any(|&l| !fridge.grid(fridge.region(&Home::paper().layout, l), &object, 1, 1).is_empty());
+            assert!(fits, "{} fits nowhere", home.name(id));
         }
-        let apple = fridge.object_box(catalog, &depths, catalog.id("apple").unwrap()).unwrap();
+        let apple = fridge.object_box(home, &depths, home.id("apple").unwrap()).unwrap();
         assert!((apple.size - Vector3::new(0.06, 0.06, 0.08)).norm() < 1e-12);
     }
 
     #[test]
     fn missing_depths_and_bad_depth_lines_are_named() {
-        let (fridge, catalog, _) = setup();
+        let (fridge, home, _) = setup();
         let depths = Depths::parse("# only pears\nname\tdepth_m\npear\t0.07\n", "d.tsv").unwrap();
-        let err = fridge.object_box(catalog, &depths, catalog.id("apple").unwrap()).unwrap_err();
+        let err = fridge.object_box(home, &depths, home.id("apple").unwrap()).unwrap_err();
         assert_eq!(err.to_string(), "d.tsv has no depth for object 'apple'");
         let bad = Depths::parse("name\tdepth_m\npear\tdeep\n", "d.tsv").unwrap_err().to_string();
         assert!(bad.starts_with("d.tsv line 2: depth 'deep'"), "{bad}");
@@ -724,16 +722,16 @@ mod tests {
     fn half_shelf_regions_do_not_overlap_and_lie_inside_the_fridge() {
         let fridge = Fridge3D::builtin().unwrap();
         let interior = fridge.interior();
-        for (i, a) in Location::ALL.iter().enumerate() {
-            let region = fridge.region(*a);
-            assert!(interior.contains(&region), "{a}");
+        for (i, a) in PLACES.iter().enumerate() {
+            let region = fridge.region(&Home::paper().layout, *a);
+            assert!(interior.contains(&region), "{a:?}");
             assert!((region.size().x - 0.3).abs() < 1e-12 && (region.size().z - 0.5).abs() < 1e-12);
-            for b in &Location::ALL[i + 1..] {
-                assert!(!region.overlaps(&fridge.region(*b)), "{a} and {b} overlap");
+            for b in &PLACES[i + 1..] {
+                assert!(!region.overlaps(&fridge.region(&Home::paper().layout, *b)), "{a:?} and {b:?} overlap");
             }
         }
-        let bottom = fridge.region(Location::BottomLeft);
-        let middle = fridge.region(Location::MiddleLeft);
+        let bottom = fridge.region(&Home::paper().layout, BOTTOM_LEFT);
+        let middle = fridge.region(&Home::paper().layout, MIDDLE_LEFT);
         assert!((middle.min.y - bottom.max.y - fridge.shelf_thickness).abs() < 1e-9);
     }
 
@@ -750,18 +748,18 @@ mod tests {
     #[test]
     fn the_grid_spreads_feet_over_the_floor_and_keeps_the_object_inside() {
         let fridge = Fridge3D::builtin().unwrap();
-        let region = fridge.region(Location::MiddleRight);
+        let region = fridge.region(&Home::paper().layout, MIDDLE_RIGHT);
         let object = ObjectBox { size: Vector3::new(0.1, 0.2, 0.1) };
-        let grid = fridge.grid(Location::MiddleRight, &object, 5, 4);
+        let grid = fridge.grid(fridge.region(&Home::paper().layout, MIDDLE_RIGHT), &object, 5, 4);
         assert_eq!(grid.len(), 20);
         assert!(grid.iter().all(|&f| region.contains(&object.at(f)) && f.y == region.min.y));
         assert!((grid[0] - Point3::new(0.35, 0.29, 0.05)).norm() < 1e-12);
         assert!((grid[19] - Point3::new(0.55, 0.29, 0.45)).norm() < 1e-12);
         let exact = ObjectBox { size: Vector3::new(0.3, 0.1, 0.1) };
-        assert_eq!(fridge.grid(Location::MiddleRight, &exact, 5, 4).len(), 4);
+        assert_eq!(fridge.grid(fridge.region(&Home::paper().layout, MIDDLE_RIGHT), &exact, 5, 4).len(), 4);
         let tall = ObjectBox { size: Vector3::new(0.1, 0.25, 0.1) };
-        assert!(fridge.grid(Location::MiddleRight, &tall, 5, 4).is_empty());
-        assert!(fridge.grid(Location::MiddleRight, &object, 0, 4).is_empty());
+        assert!(fridge.grid(fridge.region(&Home::paper().layout, MIDDLE_RIGHT), &tall, 5, 4).is_empty());
+        assert!(fridge.grid(fridge.region(&Home::paper().layout, MIDDLE_RIGHT), &object, 0, 4).is_empty());
     }
 
     #[test]
@@ -801,21 +799,21 @@ mod tests {
 
     #[test]
     fn a_box_where_the_sample_cloud_has_an_object_collides_and_in_empty_space_does_not() {
-        let (fridge, catalog, depths) = setup();
+        let (fridge, home, depths) = setup();
         let cloud = sample();
-        let scene = sample_scene(&fridge, catalog, &depths).unwrap();
+        let scene = sample_scene(&fridge, home, &depths).unwrap();
         for (i, s) in scene.iter().enumerate() {
-            assert!(fridge.region(s.location).contains(&s.aabb()));
+            assert!(fridge.region(&Home::paper().layout, s.location).contains(&s.aabb()));
             let others: Vec<Aabb3> = scene.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, o)| o.aabb()).collect();
             assert!(!s.size.hits_boxes(s.foot, &others));
             let shifted = s.foot + Vector3::x() * (s.size.size.x / 3.0);
-            assert!(s.size.hits_cloud(shifted, &cloud, MARGIN), "{}", catalog.name(s.object));
+            assert!(s.size.hits_cloud(shifted, &cloud, MARGIN), "{}", home.name(s.object));
         }
         let milk = scene[0];
-        for empty in [Location::TopLeft, Location::TopRight, Location::MiddleRight] {
-            let region = fridge.region(empty);
+        for empty in [TOP_LEFT, TOP_RIGHT, MIDDLE_RIGHT] {
+            let region = fridge.region(&Home::paper().layout, empty);
             let foot = Point3::new(region.centre().x, region.min.y, region.centre().z);
-            assert!(!milk.size.hits_cloud(foot, &cloud, MARGIN), "{empty}");
+            assert!(!milk.size.hits_cloud(foot, &cloud, MARGIN), "{empty:?}");
         }
         let touching_the_floor_and_wall = Point3::new(milk.size.size.x / 2.0, milk.foot.y, 0.4);
         assert!(!milk.size.hits_cloud(touching_the_floor_and_wall, &cloud, MARGIN));
@@ -824,13 +822,14 @@ mod tests {
 
     #[test]
     fn free_placements_are_collision_free_and_inside_the_region() {
-        let (fridge, catalog, depths) = setup();
+        let (fridge, home, depths) = setup();
         let cloud = sample();
-        for (name, location) in [("apple", Location::BottomRight), ("yogurt", Location::MiddleLeft)] {
-            let object = fridge.object_box(catalog, &depths, catalog.id(name).unwrap()).unwrap();
-            let region = fridge.region(location);
-            let grid = fridge.grid(location, &object, 8, 8);
-            let free = fridge.free_placements(&cloud, location, &object, 8, 8, MARGIN);
+        for (name, location) in [("apple", BOTTOM_RIGHT), ("yogurt", MIDDLE_LEFT)] {
+            let object = fridge.object_box(home, &depths, home.id(name).unwrap()).unwrap();
+            let region = fridge.region(&Home::paper().layout, location);
+            let grid = fridge.grid(fridge.region(&Home::paper().layout, location), &object, 8, 8);
+            let free =
+                fridge.free_placements(&cloud, fridge.region(&Home::paper().layout, location), &object, 8, 8, MARGIN);
             assert!(!free.is_empty() && free.len() < grid.len(), "{name}: {} of {}", free.len(), grid.len());
             for foot in &grid {
                 let clear = !linear_scan(&cloud, object.centre_at(*foot), object.half_extents(), MARGIN);
@@ -843,14 +842,14 @@ mod tests {
     #[test]
     #[ignore = "timing; run with --ignored --nocapture"]
     fn box_check_timing() {
-        let (fridge, catalog, depths) = setup();
+        let (fridge, home, depths) = setup();
         let cloud = sample();
         let mut rng = Rng::new(3);
-        let ids: Vec<ObjectId> = catalog.ids().collect();
+        let ids: Vec<ObjectId> = home.ids().collect();
         let placements: Vec<(Point3<f64>, Vector3<f64>)> = (0..100_000)
             .map(|_| {
-                let object = fridge.object_box(catalog, &depths, *rng.pick(&ids)).unwrap();
-                let region = fridge.region(*rng.pick(&Location::ALL));
+                let object = fridge.object_box(home, &depths, *rng.pick(&ids)).unwrap();
+                let region = fridge.region(&Home::paper().layout, *rng.pick(&PLACES));
                 let foot = region.min + Vector3::new(rng.unit() * region.size().x, 0.0, rng.unit() * region.size().z);
                 (object.centre_at(foot), object.half_extents())
             })

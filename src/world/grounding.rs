@@ -4,7 +4,7 @@
 //! much room they leave for the rest. Objects with no free position are reported, not forced.
 
 use super::{Placement, World};
-use crate::fridge::{Catalog, Location, LocationSet, ObjectId};
+use crate::fridge::{Home, Location, LocationSet, ObjectId};
 use crate::plan::SemanticPlan;
 
 /// The paper's settings: a beam of 10, 10 positions per region.
@@ -27,15 +27,15 @@ struct Partial {
 }
 
 /// Positions for every action of `plan` that fits in `world`, by beam search.
-pub fn ground(world: &World, catalog: &Catalog, plan: &SemanticPlan, beam: usize, samples: usize) -> Grounded {
-    let steps: Vec<(ObjectId, LocationSet)> = plan.actions.iter().map(|a| (a.object, a.region.members())).collect();
-    ground_steps(world, catalog, &steps, beam, samples)
+pub fn ground(world: &World, home: &Home, plan: &SemanticPlan, beam: usize, samples: usize) -> Grounded {
+    let steps: Vec<(ObjectId, LocationSet)> = plan.actions.iter().map(|a| (a.object, home.members(a.region))).collect();
+    ground_steps(world, home, &steps, beam, samples)
 }
 
 /// Beam search over `steps`: each object, in order, tried on every half-shelf of its set.
 pub fn ground_steps(
     world: &World,
-    catalog: &Catalog,
+    home: &Home,
     steps: &[(ObjectId, LocationSet)],
     beam: usize,
     samples: usize,
@@ -43,7 +43,7 @@ pub fn ground_steps(
     let start = Partial { world: world.clone(), placements: Vec::new(), unplaced: Vec::new(), room: room(world) };
     let mut frontier = vec![start];
     for &(object, locations) in steps {
-        let info = catalog.get(object);
+        let info = home.get(object);
         let mut next: Vec<Partial> = Vec::new();
         for partial in &frontier {
             let mut any = false;
@@ -93,39 +93,40 @@ fn candidates(world: &World, l: Location, w: f64, h: f64, samples: usize) -> Vec
 
 /// Room left for objects still to come: the widest free stretch of every half-shelf, summed.
 fn room(world: &World) -> f64 {
-    Location::ALL.into_iter().map(|l| world.widest_gap(l)).sum()
+    world.fridge.places().map(|l| world.widest_gap(l)).sum()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::fridge::Region;
+    use crate::fridge::testing::*;
     use crate::plan::Action;
-    use crate::world::{Fridge2D, Rect};
+    use crate::world::Rect;
 
-    fn action(catalog: &Catalog, name: &str, l: Location) -> Action {
-        Action { object: catalog.id(name).unwrap(), region: Region::Specific(l) }
+    fn action(home: &Home, name: &str, l: Location) -> Action {
+        Action { object: home.id(name).unwrap(), region: Region::Specific(l) }
     }
 
     #[test]
     fn objects_that_fit_are_placed_without_overlap_and_the_rest_are_reported() {
-        let catalog = Catalog::builtin();
-        let mut world = World::empty(Fridge2D::benchmark());
-        let melon = catalog.id("watermelon").unwrap();
+        let home = Home::paper();
+        let mut world = World::empty(&Home::paper().layout);
+        let melon = home.id("watermelon").unwrap();
         // A 0.2-wide watermelon in the middle of the left bottom half-shelf leaves two 0.15 gaps.
         world.placed.push(Placement {
             object: melon,
-            location: Location::BottomLeft,
+            location: BOTTOM_LEFT,
             rect: Rect { x: 0.15, y: 0.0, w: 0.2, h: 0.25 },
         });
         let plan = SemanticPlan {
             actions: vec![
-                action(catalog, "apple", Location::BottomLeft),
-                action(catalog, "apple", Location::BottomLeft),
-                action(catalog, "watermelon", Location::BottomLeft),
+                action(home, "apple", BOTTOM_LEFT),
+                action(home, "apple", BOTTOM_LEFT),
+                action(home, "watermelon", BOTTOM_LEFT),
             ],
         };
-        let g = ground(&world, catalog, &plan, BEAM, SAMPLES);
+        let g = ground(&world, home, &plan, BEAM, SAMPLES);
         assert_eq!(g.placements.len(), 2);
         assert_eq!(g.unplaced, vec![melon]);
         let mut check = world.clone();
@@ -135,18 +136,16 @@ mod tests {
 
     #[test]
     fn a_general_location_lands_on_whichever_of_its_half_shelves_has_room() {
-        let catalog = Catalog::builtin();
-        let apple = catalog.id("apple").unwrap();
-        let mut world = World::empty(Fridge2D::benchmark());
+        let home = Home::paper();
+        let apple = home.id("apple").unwrap();
+        let mut world = World::empty(&Home::paper().layout);
         for i in 0..5 {
             let rect = Rect { x: 0.1 * i as f64, y: 0.66, w: 0.1, h: 0.1 };
-            world.placed.push(Placement { object: apple, location: Location::TopLeft, rect });
+            world.placed.push(Placement { object: apple, location: TOP_LEFT, rect });
         }
-        let plan = SemanticPlan {
-            actions: vec![Action { object: apple, region: Region::General(crate::fridge::GeneralLocation::TopShelf) }],
-        };
-        let g = ground(&world, catalog, &plan, BEAM, SAMPLES);
+        let plan = SemanticPlan { actions: vec![Action { object: apple, region: Region::General(TOP_SHELF) }] };
+        let g = ground(&world, home, &plan, BEAM, SAMPLES);
         assert_eq!(g.placements.len(), 1);
-        assert_eq!(g.placements[0].location, Location::TopRight);
+        assert_eq!(g.placements[0].location, TOP_RIGHT);
     }
 }

@@ -1,5 +1,6 @@
-//! The world model: the benchmark fridge's geometry (spec §1) and what physically fits in it.
-//! Objects are rectangles standing on shelf floors; when two collide is `crate::geometry`'s call
+//! The world model: what physically fits in a fridge whose geometry is its layout's
+//! (`crate::fridge::Layout`; the paper's fridge is spec §1). Objects are rectangles standing on
+//! place floors; when two collide is `crate::geometry`'s call
 //! (parry3d, touching is fine and any overlap of interiors is not), shared with the dataset
 //! loader. The walls and the shelf above are hard limits. Planners in `grounding` ask this module where an
 //! object can go; nothing here knows about preferences.
@@ -14,23 +15,14 @@ pub mod refine;
 pub mod replan;
 
 use std::fmt;
+use std::sync::Arc;
 
-use crate::fridge::{Catalog, FridgeState, Item, Location, ObjectId, Shelf, Side};
+use crate::fridge::{FridgeState, Home, Item, Layout, Location, ObjectId};
 use crate::geometry::{TOUCH, collisions, tidy};
 
 pub use crate::geometry::Rect;
 
-/// The benchmark fridge: `width` × `ceiling`, three shelf floors, each shelf split at `split`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Fridge2D {
-    pub width: f64,
-    pub ceiling: f64,
-    /// Floors of the bottom, middle and top shelves.
-    pub floors: [f64; 3],
-    pub split: f64,
-}
-
-/// A half-shelf's extent: x from `left` to `right`, standing on `floor`, below `top`.
+/// A place's extent: x from `left` to `right`, standing on `floor`, below `top`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Area {
     pub left: f64,
@@ -47,7 +39,7 @@ pub struct Placement {
     pub rect: Rect,
 }
 
-/// Placements as the semantic plan they carry out (each at its half-shelf, in order), for the
+/// Placements as the semantic plan they carry out (each at its place, in order), for the
 /// reward to judge.
 pub fn as_plan(placements: &[Placement]) -> crate::plan::SemanticPlan {
     let actions = placements
@@ -60,32 +52,33 @@ pub fn as_plan(placements: &[Placement]) -> crate::plan::SemanticPlan {
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum WorldError {
     #[error("{object} on the {location} has no position")]
-    Unpositioned { object: String, location: Location },
-    #[error("{object} on the {location} stands at y = {y}, which is not that shelf's floor")]
-    OffShelf { object: String, location: Location, y: f64 },
+    Unpositioned { object: String, location: String },
+    #[error("{object} on the {location} stands at y = {y}, which is not that place's floor")]
+    OffShelf { object: String, location: String, y: f64 },
 }
 
-/// Why an object cannot stand on a half-shelf, with the room there is.
+/// Why an object cannot stand at a place, with the room there is (the place named as the
+/// layout names it).
 #[derive(Clone, Debug, PartialEq)]
 pub enum NoRoom {
-    /// Taller than the space between the shelf's floor and the limit above it.
-    TooTall { shelf: Shelf, height: f64, room: f64 },
-    /// No free stretch of the half-shelf's floor is as wide as the object.
-    TooWide { location: Location, width: f64, widest: f64, free: f64 },
+    /// Taller than the space between the place's floor and the limit above it.
+    TooTall { place: String, height: f64, room: f64 },
+    /// No free stretch of the place's floor is as wide as the object.
+    TooWide { place: String, width: f64, widest: f64, free: f64 },
 }
 
 impl fmt::Display for NoRoom {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            NoRoom::TooTall { shelf, height, room } => {
-                write!(f, "too tall for the {}: it is {height} high and the shelf has {room}", shelf.name())
+        match self {
+            NoRoom::TooTall { place, height, room } => {
+                write!(f, "too tall for the {place}: it is {height} high and there is room for {room}")
             }
-            NoRoom::TooWide { location, width, free, .. } if free <= TOUCH => {
-                write!(f, "no free stretch wide enough: it needs {width} and the {location} is full")
+            NoRoom::TooWide { place, width, free, .. } if *free <= TOUCH => {
+                write!(f, "no free stretch wide enough: it needs {width} and the {place} is full")
             }
-            NoRoom::TooWide { location, width, widest, free } => write!(
+            NoRoom::TooWide { place, width, widest, free } => write!(
                 f,
-                "no free stretch wide enough: it needs {width}; the widest free stretch on the {location} is \
+                "no free stretch wide enough: it needs {width}; the widest free stretch on the {place} is \
                  {widest} ({free} free in all)"
             ),
         }
@@ -94,65 +87,38 @@ impl fmt::Display for NoRoom {
 
 impl std::error::Error for NoRoom {}
 
-impl Fridge2D {
-    /// The fridge of spec §1: 1 × 1, floors at 0, 0.33 and 0.66, split at x = 0.5.
-    pub fn benchmark() -> Fridge2D {
-        use crate::fridge::location::{CEILING, FLOORS, SPLIT, WIDTH};
-        Fridge2D { width: WIDTH, ceiling: CEILING, floors: FLOORS, split: SPLIT }
-    }
-
-    pub fn area(&self, l: Location) -> Area {
-        let (floor, top) = match l.shelf() {
-            Shelf::Bottom => (self.floors[0], self.floors[1]),
-            Shelf::Middle => (self.floors[1], self.floors[2]),
-            Shelf::Top => (self.floors[2], self.ceiling),
-        };
-        let (left, right) = match l.side() {
-            Side::Left => (0.0, self.split),
-            Side::Right => (self.split, self.width),
-        };
-        Area { left, right, floor, top }
-    }
-
-    /// Whether a rectangle stays inside the walls and below the shelf above its floor.
-    pub fn contains(&self, r: &Rect) -> bool {
-        let top = if (r.y - self.floors[0]).abs() < TOUCH {
-            self.floors[1]
-        } else if (r.y - self.floors[1]).abs() < TOUCH {
-            self.floors[2]
-        } else if (r.y - self.floors[2]).abs() < TOUCH {
-            self.ceiling
-        } else {
-            return false;
-        };
-        r.x >= -TOUCH && r.x + r.w <= self.width + TOUCH && r.y + r.h <= top + TOUCH
-    }
+/// A place's extent in the layout.
+pub fn area(layout: &Layout, l: Location) -> Area {
+    let p = layout.place(l);
+    Area { left: p.left, right: p.right, floor: p.floor, top: p.top() }
 }
 
 /// The fridge with the objects standing in it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct World {
-    pub fridge: Fridge2D,
+    pub fridge: Arc<Layout>,
     pub placed: Vec<Placement>,
 }
 
 impl World {
-    pub fn empty(fridge: Fridge2D) -> World {
-        World { fridge, placed: Vec::new() }
+    pub fn empty(fridge: &Arc<Layout>) -> World {
+        World { fridge: fridge.clone(), placed: Vec::new() }
     }
 
-    /// The world of a dataset state; every object must have a position on its shelf's floor.
-    /// Objects already there are taken as they are, even if they stick out of their half-shelf.
-    pub fn from_state(fridge: Fridge2D, catalog: &Catalog, state: &FridgeState) -> Result<World, WorldError> {
-        let mut world = World::empty(fridge);
+    /// The world of a dataset state in `home`'s fridge; every object must have a position on
+    /// its place's floor. Objects already there are taken as they are, even if they stick out
+    /// of their place.
+    pub fn from_state(home: &Home, state: &FridgeState) -> Result<World, WorldError> {
+        let mut world = World::empty(&home.layout);
         for (location, item) in state.items() {
-            let name = || catalog.get(item.object).name.clone();
-            let [x, y] = item.position.ok_or_else(|| WorldError::Unpositioned { object: name(), location })?;
-            let floor = fridge.area(location).floor;
+            let name = || home.get(item.object).name.clone();
+            let place = || home.place_name(location).to_string();
+            let [x, y] = item.position.ok_or_else(|| WorldError::Unpositioned { object: name(), location: place() })?;
+            let floor = world.area(location).floor;
             if (y - floor).abs() > 1e-6 {
-                return Err(WorldError::OffShelf { object: name(), location, y });
+                return Err(WorldError::OffShelf { object: name(), location: place(), y });
             }
-            let info = catalog.get(item.object);
+            let info = home.get(item.object);
             let (w, h) = (info.width, info.height);
             // Stood on the floor exactly, so every check below compares floors alike.
             world.placed.push(Placement { object: item.object, location, rect: Rect { x, y: floor, w, h } });
@@ -175,9 +141,10 @@ impl World {
     /// half-shelf). Refused, saying why and how much room there is, when it is too tall for
     /// the shelf or no free stretch is wide enough.
     pub fn flush(&self, l: Location, w: f64, h: f64) -> Result<Rect, NoRoom> {
-        let a = self.fridge.area(l);
+        let a = self.area(l);
+        let place = || self.fridge.name(l).to_string();
         if h > a.top - a.floor + TOUCH {
-            return Err(NoRoom::TooTall { shelf: l.shelf(), height: h, room: tidy(a.top - a.floor) });
+            return Err(NoRoom::TooTall { place: place(), height: h, room: tidy(a.top - a.floor) });
         }
         let stretches = self.free_stretches(l);
         let at = |&(x, len): &(f64, f64)| {
@@ -185,22 +152,32 @@ impl World {
             (len + TOUCH >= w && self.fits(&r)).then_some(r)
         };
         stretches.iter().find_map(at).ok_or_else(|| NoRoom::TooWide {
-            location: l,
+            place: place(),
             width: w,
             widest: tidy(stretches.iter().map(|g| g.1).fold(0.0, f64::max)),
             free: tidy(stretches.iter().map(|g| g.1).sum()),
         })
     }
 
+    /// A place's extent in this world's fridge.
+    pub fn area(&self, l: Location) -> Area {
+        area(&self.fridge, l)
+    }
+
+    /// Whether `r` stands inside the fridge: on a floor, within its walls, below the limit above.
+    pub fn inside(&self, r: &Rect) -> bool {
+        self.fridge.contains(r.x, r.y, r.w, r.h)
+    }
+
     /// Whether `r` can stand here now: inside the fridge and overlapping nothing.
     pub fn fits(&self, r: &Rect) -> bool {
-        self.fridge.contains(r) && !self.placed.iter().any(|p| p.rect.collides(r))
+        self.inside(r) && !self.placed.iter().any(|p| p.rect.collides(r))
     }
 
     /// Up to `samples` positions for a `w` × `h` object evenly spread along x inside the
     /// half-shelf `l` (the object wholly inside it), whether or not they are free.
     pub fn grid(&self, l: Location, w: f64, h: f64, samples: usize) -> Vec<Rect> {
-        let a = self.fridge.area(l);
+        let a = self.area(l);
         let span = a.right - a.left - w;
         if span < -TOUCH || h > a.top - a.floor + TOUCH || samples == 0 {
             return Vec::new();
@@ -218,7 +195,7 @@ impl World {
     /// The free stretches of floor on half-shelf `l` (inside its bounds), as (start, length),
     /// left to right.
     pub fn free_stretches(&self, l: Location) -> Vec<(f64, f64)> {
-        let a = self.fridge.area(l);
+        let a = self.area(l);
         let mut taken: Vec<(f64, f64)> = self
             .placed
             .iter()
@@ -252,7 +229,7 @@ impl World {
     pub fn violations(&self) -> Vec<String> {
         let mut out = Vec::new();
         for (i, p) in self.placed.iter().enumerate() {
-            if !self.fridge.contains(&p.rect) {
+            if !self.inside(&p.rect) {
                 out.push(format!("object {} at x = {:.3}, y = {:.3} is outside the fridge", i, p.rect.x, p.rect.y));
             }
         }
@@ -265,37 +242,41 @@ impl World {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fridge::testing::*;
 
     #[test]
     fn walls_and_the_shelf_above_are_limits() {
-        let f = Fridge2D::benchmark();
-        assert!(f.contains(&Rect { x: 0.9, y: 0.0, w: 0.1, h: 0.33 }));
-        assert!(!f.contains(&Rect { x: 0.95, y: 0.0, w: 0.1, h: 0.1 }));
-        assert!(!f.contains(&Rect { x: 0.1, y: 0.33, w: 0.1, h: 0.34 }));
-        assert!(!f.contains(&Rect { x: 0.1, y: 0.2, w: 0.1, h: 0.1 }));
+        let f = World::empty(&Home::paper().layout);
+        assert!(f.inside(&Rect { x: 0.9, y: 0.0, w: 0.1, h: 0.33 }));
+        assert!(!f.inside(&Rect { x: 0.95, y: 0.0, w: 0.1, h: 0.1 }));
+        assert!(!f.inside(&Rect { x: 0.1, y: 0.33, w: 0.1, h: 0.34 }));
+        assert!(!f.inside(&Rect { x: 0.1, y: 0.2, w: 0.1, h: 0.1 }));
+        // Sticking out of a half-shelf into the next is fine (spec §1); out of the fridge is not.
+        assert!(f.inside(&Rect { x: 0.45, y: 0.66, w: 0.1, h: 0.34 }));
+        assert!(!f.inside(&Rect { x: 0.45, y: 0.66, w: 0.1, h: 0.35 }));
     }
 
     #[test]
     fn the_grid_spreads_samples_inside_the_half_shelf_and_gaps_shrink_as_it_fills() {
-        let mut world = World::empty(Fridge2D::benchmark());
-        let grid = world.grid(Location::MiddleRight, 0.1, 0.1, 10);
+        let mut world = World::empty(&Home::paper().layout);
+        let grid = world.grid(MIDDLE_RIGHT, 0.1, 0.1, 10);
         assert_eq!(grid.len(), 10);
         assert!((grid[0].x - 0.5).abs() < 1e-12 && (grid[9].x - 0.9).abs() < 1e-12);
-        assert!(world.grid(Location::MiddleRight, 0.6, 0.1, 10).is_empty());
-        assert!((world.widest_gap(Location::MiddleRight) - 0.5).abs() < 1e-12);
+        assert!(world.grid(MIDDLE_RIGHT, 0.6, 0.1, 10).is_empty());
+        assert!((world.widest_gap(MIDDLE_RIGHT) - 0.5).abs() < 1e-12);
         // A 0.1-wide object on the middle shelf's floor at `x`.
         let at = |x| Rect { x, y: 0.33, w: 0.1, h: 0.1 };
-        world.placed.push(Placement { object: ObjectId(0), location: Location::MiddleRight, rect: at(0.7) });
-        assert!((world.widest_gap(Location::MiddleRight) - 0.2).abs() < 1e-12);
+        world.placed.push(Placement { object: ObjectId(0), location: MIDDLE_RIGHT, rect: at(0.7) });
+        assert!((world.widest_gap(MIDDLE_RIGHT) - 0.2).abs() < 1e-12);
         assert!(!world.fits(&at(0.75)) && world.fits(&at(0.8)));
     }
 
     #[test]
     fn objects_pack_flush_left_and_what_does_not_fit_is_refused_with_the_room_left() {
-        let mut world = World::empty(Fridge2D::benchmark());
+        let mut world = World::empty(&Home::paper().layout);
         let put = |world: &mut World, w: f64| {
-            let r = world.flush(Location::TopRight, w, 0.1)?;
-            world.placed.push(Placement { object: ObjectId(0), location: Location::TopRight, rect: r });
+            let r = world.flush(TOP_RIGHT, w, 0.1)?;
+            world.placed.push(Placement { object: ObjectId(0), location: TOP_RIGHT, rect: r });
             Ok::<f64, NoRoom>(r.x)
         };
         // Flush from the half-shelf's left edge, with no floating-point noise in the edges.
@@ -303,7 +284,10 @@ mod tests {
         assert_eq!(put(&mut world, 0.2), Ok(0.6));
         assert_eq!(put(&mut world, 0.15), Ok(0.8));
         let refused = put(&mut world, 0.1).unwrap_err();
-        assert_eq!(refused, NoRoom::TooWide { location: Location::TopRight, width: 0.1, widest: 0.05, free: 0.05 });
+        assert_eq!(
+            refused,
+            NoRoom::TooWide { place: "right side of top shelf".into(), width: 0.1, widest: 0.05, free: 0.05 }
+        );
         assert_eq!(
             refused.to_string(),
             "no free stretch wide enough: it needs 0.1; the widest free stretch on the right side of top shelf is \
@@ -315,8 +299,11 @@ mod tests {
         assert_eq!(put(&mut world, 0.05), Ok(0.75));
         assert_eq!(put(&mut world, 0.05), Ok(0.95));
         assert!(put(&mut world, 0.05).unwrap_err().to_string().ends_with("the right side of top shelf is full"));
-        let tall = world.flush(Location::MiddleLeft, 0.1, 0.4).unwrap_err();
-        assert_eq!(tall.to_string(), "too tall for the middle shelf: it is 0.4 high and the shelf has 0.33");
-        assert_eq!(world.state().at(Location::TopRight).len(), 5);
+        let tall = world.flush(MIDDLE_LEFT, 0.1, 0.4).unwrap_err();
+        assert_eq!(
+            tall.to_string(),
+            "too tall for the left side of middle shelf: it is 0.4 high and there is room for 0.33"
+        );
+        assert_eq!(world.state().at(TOP_RIGHT).len(), 5);
     }
 }

@@ -8,11 +8,11 @@ use std::path::Path;
 
 use image::{Rgb, RgbImage};
 
-use crate::fridge::{Catalog, Category, ObjectId};
+use crate::fridge::{Category, Home, Layout, ObjectId};
 
-use super::{Fridge2D, Placement, Rect, World};
+use super::{Placement, Rect, World};
 
-/// Pixels per fridge unit; the picture is laid out for the benchmark 1 × 1 fridge.
+/// Pixels of the square the fridge is drawn in: the layout's extent, scaled to fit it.
 const SCALE: f64 = 600.0;
 const MARGIN: i64 = 40;
 const LEGEND_WIDTH: i64 = 340;
@@ -48,15 +48,23 @@ const LEGEND_ROW: i64 = 28;
 const LEGEND_GAP: i64 = 16;
 const LIST_INDENT: i64 = 12;
 
-/// The five category colours (Okabe–Ito, chosen to stay distinct for colour-blind viewers).
+/// Category colours in the taxonomy's order (Okabe–Ito, chosen to stay distinct for
+/// colour-blind viewers, then lighter and darker tones of them), repeating past the last.
+const PALETTE: [Rgb<u8>; 10] = [
+    Rgb([230, 159, 0]),
+    Rgb([0, 158, 115]),
+    Rgb([86, 180, 233]),
+    Rgb([240, 228, 66]),
+    Rgb([204, 121, 167]),
+    Rgb([0, 114, 178]),
+    Rgb([213, 94, 0]),
+    Rgb([150, 200, 120]),
+    Rgb([180, 140, 90]),
+    Rgb([120, 120, 200]),
+];
+
 fn category_colour(c: Category) -> Rgb<u8> {
-    match c {
-        Category::Fruits => Rgb([230, 159, 0]),
-        Category::Vegetables => Rgb([0, 158, 115]),
-        Category::JuiceAndSoftDrinks => Rgb([86, 180, 233]),
-        Category::DairyProducts => Rgb([240, 228, 66]),
-        Category::Condiments => Rgb([204, 121, 167]),
-    }
+    PALETTE[c.index() % PALETTE.len()]
 }
 
 /// How an object is drawn: already standing in the fridge, or placed by the plan.
@@ -85,17 +93,18 @@ impl Style {
 
 /// Renders the fridge: `before`'s shelves and objects, the `planned` placements on top and a
 /// legend listing the `unplaced` objects.
-pub fn render(catalog: &Catalog, before: &World, planned: &[Placement], unplaced: &[ObjectId]) -> RgbImage {
+pub fn render(home: &Home, before: &World, planned: &[Placement], unplaced: &[ObjectId]) -> RgbImage {
     let mut img = RgbImage::from_pixel(WIDTH, HEIGHT, WHITE);
-    draw_fridge(&mut img, &before.fridge);
+    let view = View::of(&before.fridge);
+    draw_fridge(&mut img, &view, &before.fridge);
     for p in &before.placed {
-        draw_placement(&mut img, catalog, p, Style::Before);
+        draw_placement(&mut img, &view, home, p, Style::Before);
     }
     for p in planned {
-        draw_placement(&mut img, catalog, p, Style::Planned);
+        draw_placement(&mut img, &view, home, p, Style::Planned);
     }
-    let names: Vec<&str> = unplaced.iter().map(|&id| object_name(catalog, id)).collect();
-    draw_legend(&mut img, &names);
+    let names: Vec<&str> = unplaced.iter().map(|&id| object_name(home, id)).collect();
+    draw_legend(&mut img, home, &names);
     img
 }
 
@@ -107,12 +116,12 @@ pub fn save_png(path: &Path, img: &RgbImage) -> Result<(), String> {
 
 // ---- catalog look-ups that tolerate unknown ids ----
 
-fn object_name(catalog: &Catalog, id: ObjectId) -> &str {
-    if (id.0 as usize) < catalog.len() { catalog.name(id) } else { "?" }
+fn object_name(home: &Home, id: ObjectId) -> &str {
+    if (id.0 as usize) < home.catalog.len() { home.name(id) } else { "?" }
 }
 
-fn object_colour(catalog: &Catalog, id: ObjectId) -> Rgb<u8> {
-    if (id.0 as usize) < catalog.len() { category_colour(catalog.category(id)) } else { NEUTRAL }
+fn object_colour(home: &Home, id: ObjectId) -> Rgb<u8> {
+    if (id.0 as usize) < home.catalog.len() { category_colour(home.category(id)) } else { NEUTRAL }
 }
 
 // ---- geometry: fridge units to pixels ----
@@ -144,25 +153,40 @@ impl PxBox {
     }
 }
 
-/// A length in fridge units as pixels, clamped (NaN becomes 0).
-fn px(v: f64) -> i64 {
-    (v * SCALE).round().clamp(-PX_LIMIT, PX_LIMIT) as i64
+/// How the layout's frame maps to pixels: its extent scaled to fit the drawing square, the
+/// extent's left edge at the margin and its top at the top margin.
+struct View {
+    scale: f64,
+    left: f64,
+    top: f64,
 }
 
-fn column(x: f64) -> i64 {
-    MARGIN + px(x)
-}
+impl View {
+    fn of(layout: &Layout) -> View {
+        let (left, floor, right, top) = layout.extent();
+        View { scale: SCALE / (right - left).max(top - floor).max(f64::MIN_POSITIVE), left, top }
+    }
 
-/// The image row of height `y` (y points up in the fridge, rows point down).
-fn row(y: f64) -> i64 {
-    MARGIN + px(1.0) - px(y)
-}
+    /// A length in layout units as pixels, clamped (NaN becomes 0).
+    fn px(&self, v: f64) -> i64 {
+        (v * self.scale).round().clamp(-PX_LIMIT, PX_LIMIT) as i64
+    }
 
-/// The pixel box of a rectangle in fridge units; negative sizes are normalised.
-fn rect_box(r: &Rect) -> PxBox {
-    let (xa, xb) = (column(r.x), column(r.x + r.w));
-    let (ya, yb) = (row(r.y), row(r.y + r.h));
-    PxBox { x0: xa.min(xb), y0: ya.min(yb), x1: xa.max(xb), y1: ya.max(yb) }
+    fn column(&self, x: f64) -> i64 {
+        MARGIN + self.px(x - self.left)
+    }
+
+    /// The image row of height `y` (y points up in the fridge, rows point down).
+    fn row(&self, y: f64) -> i64 {
+        MARGIN + self.px(self.top) - self.px(y)
+    }
+
+    /// The pixel box of a rectangle in layout units; negative sizes are normalised.
+    fn rect_box(&self, r: &Rect) -> PxBox {
+        let (xa, xb) = (self.column(r.x), self.column(r.x + r.w));
+        let (ya, yb) = (self.row(r.y), self.row(r.y + r.h));
+        PxBox { x0: xa.min(xb), y0: ya.min(yb), x1: xa.max(xb), y1: ya.max(yb) }
+    }
 }
 
 // ---- drawing primitives, all clipped to the image ----
@@ -209,22 +233,30 @@ fn draw_box(img: &mut RgbImage, b: PxBox, colour: Rgb<u8>, style: Style) {
 
 // ---- the fridge and its objects ----
 
-fn draw_fridge(img: &mut RgbImage, fridge: &Fridge2D) {
-    let inside = rect_box(&Rect { x: 0.0, y: 0.0, w: fridge.width, h: fridge.ceiling });
+/// The layout's inside, each place's floor, and a dashed line where two places meet side by side.
+fn draw_fridge(img: &mut RgbImage, view: &View, layout: &Layout) {
+    let (left, floor, right, top) = layout.extent();
+    let inside = view.rect_box(&Rect { x: left, y: floor, w: right - left, h: top - floor });
     fill(img, inside, INTERIOR);
-    for (i, &floor) in fridge.floors.iter().enumerate() {
-        let top = fridge.floors.get(i + 1).copied().unwrap_or(fridge.ceiling);
-        dashed_vline(img, column(fridge.split), row(top), row(floor), SPLIT_THICKNESS, SPLIT);
-        let y = row(floor);
-        fill(img, PxBox { y0: y, y1: y + FLOOR_THICKNESS, ..inside }, DARK);
+    for l in layout.places() {
+        let p = layout.place(l);
+        let neighbour = layout.places().map(|m| layout.place(m)).find(|q| {
+            (q.left - p.right).abs() < 1e-9 && (q.floor - p.floor).abs() < 1e-9 && (q.top() - p.top()).abs() < 1e-9
+        });
+        if neighbour.is_some() {
+            dashed_vline(img, view.column(p.right), view.row(p.top()), view.row(p.floor), SPLIT_THICKNESS, SPLIT);
+        }
+        let y = view.row(p.floor);
+        let (x0, x1) = (view.column(p.left), view.column(p.right));
+        fill(img, PxBox { x0, x1, y0: y, y1: y + FLOOR_THICKNESS }, DARK);
     }
     frame(img, inside.grow(WALL_THICKNESS), WALL_THICKNESS, DARK);
 }
 
-fn draw_placement(img: &mut RgbImage, catalog: &Catalog, p: &Placement, style: Style) {
-    let b = rect_box(&p.rect);
-    draw_box(img, b, object_colour(catalog, p.object), style);
-    draw_label(img, b, object_name(catalog, p.object));
+fn draw_placement(img: &mut RgbImage, view: &View, home: &Home, p: &Placement, style: Style) {
+    let b = view.rect_box(&p.rect);
+    draw_box(img, b, object_colour(home, p.object), style);
+    draw_label(img, b, object_name(home, p.object));
 }
 
 /// Writes `name` inside `b`, top-left, word-wrapped, if it fits at one of the label sizes.
@@ -269,10 +301,10 @@ fn wrap(text: &str, max_chars: usize) -> Option<Vec<String>> {
 
 // ---- the legend ----
 
-fn draw_legend(img: &mut RgbImage, unplaced: &[&str]) {
+fn draw_legend(img: &mut RgbImage, home: &Home, unplaced: &[&str]) {
     let mut y = MARGIN;
-    for c in Category::ALL {
-        draw_legend_row(img, y, category_colour(c), Style::Before, c.name());
+    for c in home.categories() {
+        draw_legend_row(img, y, category_colour(c), Style::Before, home.category_name(c));
         y += LEGEND_ROW;
     }
     y += LEGEND_GAP;
@@ -442,27 +474,28 @@ fn draw_text(img: &mut RgbImage, x: i64, y: i64, text: &str, scale: i64, colour:
 mod tests {
     use super::*;
     use crate::fridge::Location;
+    use crate::fridge::testing::*;
 
-    fn catalog() -> &'static Catalog {
-        Catalog::builtin()
+    fn home() -> &'static Home {
+        Home::paper()
     }
 
     fn id(name: &str) -> ObjectId {
-        catalog().id(name).unwrap()
+        home().id(name).unwrap()
     }
 
     fn placement(name: &str, location: Location, x: f64, y: f64) -> Placement {
-        let info = catalog().get(id(name));
+        let info = home().get(id(name));
         Placement { object: id(name), location, rect: Rect { x, y, w: info.width, h: info.height } }
     }
 
     fn empty_world() -> World {
-        World::empty(Fridge2D::benchmark())
+        World::empty(&Home::paper().layout)
     }
 
     /// A pixel well inside the rectangle, near its bottom-right corner (away from the label).
     fn inner_pixel(img: &RgbImage, r: &Rect) -> Rgb<u8> {
-        let b = rect_box(r);
+        let b = View::of(&Home::paper().layout).rect_box(r);
         *img.get_pixel((b.x1 - 10) as u32, (b.y1 - 10) as u32)
     }
 
@@ -474,39 +507,39 @@ mod tests {
 
     #[test]
     fn the_picture_has_the_fixed_size() {
-        let img = render(catalog(), &empty_world(), &[], &[]);
+        let img = render(home(), &empty_world(), &[], &[]);
         assert_eq!(img.dimensions(), (WIDTH, HEIGHT));
         assert_eq!((WIDTH, HEIGHT), (1020, 680));
     }
 
     #[test]
     fn a_planned_object_is_filled_with_its_category_colour() {
-        let apple = placement("apple", Location::MiddleLeft, 0.1, 0.33);
-        let img = render(catalog(), &empty_world(), &[apple], &[]);
-        let expected = Style::Planned.fill(category_colour(Category::Fruits));
+        let apple = placement("apple", MIDDLE_LEFT, 0.1, 0.33);
+        let img = render(home(), &empty_world(), &[apple], &[]);
+        let expected = Style::Planned.fill(category_colour(FRUITS));
         assert_eq!(inner_pixel(&img, &apple.rect), expected);
     }
 
     #[test]
     fn already_there_and_planned_objects_look_different() {
-        let before = placement("apple", Location::BottomLeft, 0.1, 0.0);
-        let planned = placement("orange", Location::BottomLeft, 0.3, 0.0);
+        let before = placement("apple", BOTTOM_LEFT, 0.1, 0.0);
+        let planned = placement("orange", BOTTOM_LEFT, 0.3, 0.0);
         let mut world = empty_world();
         world.placed.push(before);
-        let img = render(catalog(), &world, &[planned], &[]);
-        assert_eq!(inner_pixel(&img, &before.rect), category_colour(Category::Fruits));
+        let img = render(home(), &world, &[planned], &[]);
+        assert_eq!(inner_pixel(&img, &before.rect), category_colour(FRUITS));
         assert_ne!(inner_pixel(&img, &before.rect), inner_pixel(&img, &planned.rect));
     }
 
     #[test]
     fn two_categories_get_different_colours() {
-        let apple = placement("apple", Location::TopLeft, 0.1, 0.66);
-        let tomato = placement("tomato", Location::TopRight, 0.6, 0.66);
-        let img = render(catalog(), &empty_world(), &[apple, tomato], &[]);
+        let apple = placement("apple", TOP_LEFT, 0.1, 0.66);
+        let tomato = placement("tomato", TOP_RIGHT, 0.6, 0.66);
+        let img = render(home(), &empty_world(), &[apple, tomato], &[]);
         assert_ne!(inner_pixel(&img, &apple.rect), inner_pixel(&img, &tomato.rect));
-        for (i, a) in Category::ALL.iter().enumerate() {
-            for b in &Category::ALL[i + 1..] {
-                assert_ne!(category_colour(*a), category_colour(*b), "{a} and {b}");
+        for (i, a) in CATEGORIES.iter().enumerate() {
+            for b in &CATEGORIES[i + 1..] {
+                assert_ne!(category_colour(*a), category_colour(*b), "{a:?} and {b:?}");
             }
         }
     }
@@ -541,13 +574,13 @@ mod tests {
     #[test]
     fn odd_input_is_clipped_instead_of_panicking() {
         let mut world = empty_world();
-        let mut outside = placement("watermelon", Location::TopRight, 0.95, 0.9);
+        let mut outside = placement("watermelon", TOP_RIGHT, 0.95, 0.9);
         world.placed.push(outside);
         outside.rect = Rect { x: -5.0, y: f64::NAN, w: 1e300, h: -3.0 };
         let unknown = Placement { object: ObjectId(u16::MAX), ..outside };
-        let mut all: Vec<ObjectId> = catalog().ids().collect();
+        let mut all: Vec<ObjectId> = home().ids().collect();
         all.push(ObjectId(u16::MAX));
-        let img = render(catalog(), &world, &[outside, unknown], &all);
+        let img = render(home(), &world, &[outside, unknown], &all);
         assert_eq!(img.dimensions(), (WIDTH, HEIGHT));
         let mut tiny = RgbImage::new(3, 3);
         draw_text(&mut tiny, -7, -3, &"long name ".repeat(1000), 2, BLACK);
@@ -556,7 +589,7 @@ mod tests {
 
     #[test]
     fn save_png_writes_a_file_that_reads_back() {
-        let img = render(catalog(), &empty_world(), &[], &[id("apple")]);
+        let img = render(home(), &empty_world(), &[], &[id("apple")]);
         let path = std::env::temp_dir().join(format!("apricot-picture-test-{}.png", std::process::id()));
         save_png(&path, &img).unwrap();
         let read = image::open(&path).map(|r| (r.width(), r.height()));

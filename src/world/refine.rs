@@ -32,11 +32,11 @@ pub async fn plan_and_ground<R: Reasoner>(
     attempts: usize,
 ) -> Result<Refined, ReasonerError> {
     let mut feedback =
-        PlanFeedback { room: crate::fridge::Location::ALL.map(|l| world.widest_gap(l)), ..PlanFeedback::default() };
+        PlanFeedback { room: ctx.home.places().map(|l| world.widest_gap(l)).collect(), ..PlanFeedback::default() };
     let mut best: Option<Refined> = None;
     for attempt in 1..=attempts.max(1) {
         let semantic = reasoner.plan_for(ctx, preference, (attempt > 1).then_some(&feedback)).await?;
-        let grounded = grounding::ground(world, ctx.catalog, &semantic, grounding::BEAM, grounding::SAMPLES);
+        let grounded = grounding::ground(world, ctx.home, &semantic, grounding::BEAM, grounding::SAMPLES);
         // The reward of the placements made, at the half-shelves they landed on.
         let placed = super::as_plan(&grounded.placements);
         let r =
@@ -46,7 +46,7 @@ pub async fn plan_and_ground<R: Reasoner>(
         let done = grounded.unplaced.is_empty() && r >= 1.0;
         for &object in &grounded.unplaced {
             if let Some(a) = semantic.actions.iter().find(|a| a.object == object) {
-                for l in a.region.members().iter() {
+                for l in ctx.home.members(a.region).iter() {
                     if !feedback.did_not_fit.contains(&(object, l)) {
                         feedback.did_not_fit.push((object, l));
                     }
@@ -75,14 +75,14 @@ fn needed_but_taken(ctx: Context<'_>, preference: &Preference, placed: &Semantic
     let mut state = ctx.scenario.initial.clone();
     let mut out = LocationSet::EMPTY;
     for a in &placed.actions {
-        let c = ctx.catalog.category(a.object);
+        let c = ctx.home.category(a.object);
         if let Some(rule) = preference.rule(c) {
-            let allowed = rule.allowed(ctx.catalog, c, a.object, &state);
-            if !allowed.contains(a.landing()) {
+            let allowed = rule.allowed(ctx.home, c, a.object, &state);
+            if !allowed.contains(a.landing(ctx.home)) {
                 out = out.union(allowed);
             }
         }
-        state.add(a.landing(), Item { object: a.object, position: None });
+        state.add(a.landing(ctx.home), Item { object: a.object, position: None });
     }
     out
 }
@@ -91,30 +91,30 @@ fn needed_but_taken(ctx: Context<'_>, preference: &Preference, placed: &Semantic
 mod tests {
     use super::*;
     use crate::dataset::Scenario;
-    use crate::fridge::{Catalog, Category, FridgeState, GeneralLocation, Location, Region};
+    use crate::fridge::testing::*;
+    use crate::fridge::{FridgeState, Home, Region};
     use crate::preference::Rule;
     use crate::reasoner::embedded::Embedded;
-    use crate::world::Fridge2D;
 
     /// The habit says the left side of the top shelf, which is full; the rule allows the whole
     /// top shelf, so after one failed attempt the apple goes to the right side.
     #[tokio::test]
     async fn feedback_moves_an_object_to_another_place_its_rule_allows() {
-        let catalog = Catalog::builtin();
-        let apple = catalog.id("apple").unwrap();
+        let home = Home::paper();
+        let apple = home.id("apple").unwrap();
         let mut initial = FridgeState::new();
         for i in 0..5 {
-            initial.add(Location::TopLeft, Item { object: apple, position: Some([0.1 * i as f64, 0.66]) });
+            initial.add(TOP_LEFT, Item { object: apple, position: Some([0.1 * i as f64, 0.66]) });
         }
         let scenario = Scenario { objects_to_put_away: vec![apple], initial };
-        let ctx = Context { catalog, demonstrations: &[], scenario: &scenario };
-        let world = World::from_state(Fridge2D::benchmark(), catalog, &scenario.initial).unwrap();
-        let pref = Preference::new().with(Category::Fruits, Rule::General(GeneralLocation::TopShelf));
+        let ctx = Context { home, demonstrations: &[], scenario: &scenario };
+        let world = World::from_state(home, &scenario.initial).unwrap();
+        let pref = Preference::new().with(FRUITS, Rule::General(TOP_SHELF));
         let first = Embedded::default().plan(ctx, &pref, None).await.unwrap();
-        assert_eq!(first.actions[0].region, Region::Specific(Location::TopLeft));
+        assert_eq!(first.actions[0].region, Region::Specific(TOP_LEFT));
         let r = plan_and_ground(&Embedded::default(), ctx, &pref.into(), &world, ATTEMPTS).await.unwrap();
         assert_eq!(r.attempts, 2);
-        assert_eq!(r.grounded.placements[0].location, Location::TopRight);
+        assert_eq!(r.grounded.placements[0].location, TOP_RIGHT);
         assert_eq!(r.reward, 1.0);
     }
 }

@@ -3,9 +3,9 @@
 //! the planner runs again on it. Nothing of the old plan is trusted except what is in the fridge.
 
 use super::refine::{self, Refined};
-use super::{Fridge2D, World, WorldError};
+use super::{World, WorldError};
 use crate::dataset::{Demonstration, Scenario};
-use crate::fridge::{Catalog, FridgeState, ObjectId};
+use crate::fridge::{FridgeState, Home, ObjectId};
 use crate::reasoner::{Candidate, Context, Reasoner, ReasonerError};
 
 #[derive(Debug, thiserror::Error)]
@@ -19,15 +19,15 @@ pub enum ReplanError {
 /// A new plan for `remaining` in the fridge as `now` shows it (every object with its position).
 pub async fn replan<R: Reasoner>(
     reasoner: &R,
-    catalog: &Catalog,
+    home: &Home,
     demonstrations: &[Demonstration],
     preference: &Candidate,
     now: &FridgeState,
     remaining: &[ObjectId],
 ) -> Result<(Scenario, Refined), ReplanError> {
-    let world = World::from_state(Fridge2D::benchmark(), catalog, now)?;
+    let world = World::from_state(home, now)?;
     let scenario = Scenario { objects_to_put_away: remaining.to_vec(), initial: now.clone() };
-    let ctx = Context { catalog, demonstrations, scenario: &scenario };
+    let ctx = Context { home, demonstrations, scenario: &scenario };
     let refined = refine::plan_and_ground(reasoner, ctx, preference, &world, refine::ATTEMPTS).await?;
     Ok((scenario, refined))
 }

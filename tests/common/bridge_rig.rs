@@ -13,9 +13,9 @@ use apricot::bridge::client::{HttpBridge, Patience};
 use apricot::bridge::sim::{Disturbance, Script, Scripted, simulator};
 use apricot::bridge::{Event, Events, PlanAction, PlanRequest, RobotBridge, WorldView, plan_actions, server};
 use apricot::dataset::Scenario;
-use apricot::fridge::{Catalog, Location};
+use apricot::fridge::Home;
 use apricot::world::fridge3d::Fridge3D;
-use apricot::world::{Fridge2D, Placement, World};
+use apricot::world::{Placement, World};
 use futures::StreamExt;
 use tokio::net::{TcpListener, TcpStream};
 use tokio::task::JoinHandle;
@@ -25,22 +25,22 @@ pub const TOKEN: &str = "test-token-7f3a";
 /// The bundled dataset's first case's scenario: four objects in the fridge, six on the counter.
 pub fn scenario() -> Scenario {
     let text = include_str!("../../assets/benchmark-seed1.json");
-    let cases = apricot::dataset::format::parse("benchmark-seed1.json", text, Catalog::builtin()).unwrap();
+    let cases = apricot::dataset::format::parse("benchmark-seed1.json", text, Home::paper()).unwrap();
     cases[0].scenarios[0].clone()
 }
 
 /// Actions that put every counter object of `world` somewhere it fits (the first half-shelf
 /// with room, flush left), as the planner's placements would be sent.
 pub fn plan_for(world: &WorldView) -> Vec<PlanAction> {
-    let catalog = Catalog::builtin();
+    let home = Home::paper();
     let fridge = Fridge3D::builtin().unwrap();
-    let mut model = World::empty(Fridge2D::benchmark());
+    let mut model = World::empty(&Home::paper().layout);
     let mut on_counter = Vec::new();
     for o in &world.objects {
-        let id = catalog.id(&o.name).unwrap();
-        match Location::parse(&o.location) {
+        let id = home.id(&o.name).unwrap();
+        match home.layout.find(&o.location) {
             Some(location) => {
-                let rect = apricot::bridge::pose::rect_at(&fridge, catalog, id, location, o.pose.unwrap()).unwrap();
+                let rect = apricot::bridge::pose::rect_at(&fridge, home, id, location, o.pose.unwrap()).unwrap();
                 model.placed.push(Placement { object: id, location, rect });
             }
             None => on_counter.push(id),
@@ -48,14 +48,14 @@ pub fn plan_for(world: &WorldView) -> Vec<PlanAction> {
     }
     let mut placements = Vec::new();
     for id in on_counter {
-        let info = catalog.get(id);
-        let spot = Location::ALL.into_iter().find_map(|l| model.flush(l, info.width, info.height).ok().map(|r| (l, r)));
+        let info = home.get(id);
+        let spot = home.places().find_map(|l| model.flush(l, info.width, info.height).ok().map(|r| (l, r)));
         let (location, rect) = spot.expect("room for every object of the scenario");
         let p = Placement { object: id, location, rect };
         model.placed.push(p);
         placements.push(p);
     }
-    plan_actions(&fridge, catalog, &placements)
+    plan_actions(&fridge, home, &placements)
 }
 
 pub fn request(id: &str, world: &WorldView, actions: Vec<PlanAction>) -> PlanRequest {
@@ -190,7 +190,7 @@ impl Served {
 
     /// The simulator before the bundled case's first scenario, no time per action.
     pub async fn start() -> Served {
-        let (bridge, control) = simulator(Catalog::builtin(), &scenario(), Duration::ZERO).unwrap();
+        let (bridge, control) = simulator(Home::paper(), &scenario(), Duration::ZERO).unwrap();
         Served::new(Arc::new(bridge), Arc::new(control), None).await
     }
 
@@ -288,7 +288,15 @@ pub async fn ros_rig() -> Option<Served> {
     assert!(line.contains("ready"), "fake_stretch did not start: {line:?}");
     let node = format!("/apricot_test_{}_{n}", std::process::id());
     let robot = Arc::new(
-        Ros1Robot::connect(&format!("http://{MASTER}"), &node, &ns, Fridge3D::builtin().unwrap()).await.unwrap(),
+        Ros1Robot::connect(
+            &format!("http://{MASTER}"),
+            &node,
+            &ns,
+            Fridge3D::builtin().unwrap(),
+            Home::paper().layout.clone(),
+        )
+        .await
+        .unwrap(),
     );
     let control = Arc::new(Ros1Control(robot.clone()));
     Some(Served::new(Arc::new(Executor::new(robot)), control, Some(guard)).await)

@@ -106,7 +106,7 @@ impl LlmReasoner {
     ) -> Result<Vec<Message>, ReasonerError> {
         self.client
             .prompts()
-            .plan(ctx.catalog, ctx.scenario, words, did_not_fit, keep_free)
+            .plan(ctx.home, ctx.scenario, words, did_not_fit, keep_free)
             .map_err(|e| prompt_error(Role::Plan, e))
     }
 
@@ -115,9 +115,9 @@ impl LlmReasoner {
         if objects.is_empty() {
             return Ok(Some(SemanticPlan::default()));
         }
-        let names: Vec<&str> = objects.iter().map(|o| ctx.catalog.name(*o)).collect();
-        let req = ChatRequest::new(Role::Plan, messages).with_schema(reader::schema(Role::Plan, &names));
-        self.ask_usable(req, |v| reader::read_plan(v, ctx.catalog, objects)).await
+        let names: Vec<&str> = objects.iter().map(|o| ctx.home.name(*o)).collect();
+        let req = ChatRequest::new(Role::Plan, messages).with_schema(reader::schema(ctx.home, Role::Plan, &names));
+        self.ask_usable(req, |v| reader::read_plan(v, ctx.home, objects)).await
     }
 
     /// R(plan, candidate) for each candidate: exact for rules (one engine call), the model's
@@ -139,19 +139,19 @@ impl LlmReasoner {
         if plan.actions.is_empty() {
             return Ok(1.0);
         }
-        let words = c.sentence();
+        let words = c.sentence(ctx.home);
         let messages = self
             .client
             .prompts()
-            .score(ctx.catalog, &ctx.scenario.initial, &words, plan)
+            .score(ctx.home, &ctx.scenario.initial, &words, plan)
             .map_err(|e| prompt_error(Role::Score, e))?;
         let k = key(&messages);
         if let Some(known) = recall(&self.memo.scores, &k) {
             return Ok(known);
         }
-        let names: Vec<&str> = plan.actions.iter().map(|a| ctx.catalog.name(a.object)).collect();
-        let req = ChatRequest::new(Role::Score, messages).with_schema(reader::schema(Role::Score, &names));
-        let score = match self.ask_usable(req, |v| reader::read_judgements(v, ctx.catalog, plan)).await? {
+        let names: Vec<&str> = plan.actions.iter().map(|a| ctx.home.name(a.object)).collect();
+        let req = ChatRequest::new(Role::Score, messages).with_schema(reader::schema(ctx.home, Role::Score, &names));
+        let score = match self.ask_usable(req, |v| reader::read_judgements(v, ctx.home, plan)).await? {
             Some(judged) => judged.iter().filter(|ok| **ok).count() as f64 / judged.len() as f64,
             None => {
                 tracing::warn!(
@@ -176,18 +176,18 @@ impl LlmReasoner {
         question: &Question,
         candidates: &[Candidate],
     ) -> Result<Vec<f64>, ReasonerError> {
-        let readable = question.meaning().is_some();
+        let readable = question.meaning(ctx.home).is_some();
         let exact_for = |c: &Candidate| readable && !c.is_text();
         let rules: Vec<Preference> =
             candidates.iter().filter(|c| exact_for(c)).filter_map(|c| c.rules().copied()).collect();
         let exact = if rules.is_empty() { Vec::new() } else { self.exact.p_yes(ctx, question, &rules).await? };
-        let asked = candidates.iter().filter(|c| !exact_for(c)).map(|c| self.p_yes_one(&question.text, c));
+        let asked = candidates.iter().filter(|c| !exact_for(c)).map(|c| self.p_yes_one(ctx, &question.text, c));
         let words = join_all(asked).await;
         interleave(Role::Likelihood, candidates, exact_for, exact, words)
     }
 
-    async fn p_yes_one(&self, question: &str, c: &Candidate) -> Result<f64, ReasonerError> {
-        let words = c.sentence();
+    async fn p_yes_one(&self, ctx: Context<'_>, question: &str, c: &Candidate) -> Result<f64, ReasonerError> {
+        let words = c.sentence(ctx.home);
         let messages =
             self.client.prompts().likelihood(&words, question).map_err(|e| prompt_error(Role::Likelihood, e))?;
         let eta = self.exact.config.answer_noise;
@@ -215,7 +215,7 @@ impl LlmReasoner {
         let pair = [a.clone(), b.clone()];
         let (on_a, on_b) = futures::join!(self.score_for(ctx, &plan_a, &pair), self.score_for(ctx, &plan_b, &pair));
         let (on_a, on_b) = (on_a?, on_b?);
-        let (words_a, words_b) = (a.sentence(), b.sentence());
+        let (words_a, words_b) = (a.sentence(ctx.home), b.sentence(ctx.home));
         let guesses = [
             Guess { preference: &words_a, plan: &plan_a, scores: [on_a[0], on_a[1]] },
             Guess { preference: &words_b, plan: &plan_b, scores: [on_b[0], on_b[1]] },
@@ -223,9 +223,10 @@ impl LlmReasoner {
         let messages = self
             .client
             .prompts()
-            .questions(ctx.catalog, ctx.scenario, guesses, n)
+            .questions(ctx.home, ctx.scenario, guesses, n)
             .map_err(|e| prompt_error(Role::Questions, e))?;
-        let req = ChatRequest::new(Role::Questions, messages).with_schema(reader::schema(Role::Questions, &[]));
+        let req =
+            ChatRequest::new(Role::Questions, messages).with_schema(reader::schema(ctx.home, Role::Questions, &[]));
         match self.ask_usable(req, |v| reader::read_questions(v, n)).await? {
             Some(texts) => Ok(texts.into_iter().map(|text| Question { text, query: None }).collect()),
             None => {

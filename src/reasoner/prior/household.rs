@@ -120,7 +120,7 @@ fn kind_index(k: RuleKind) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fridge::{GeneralLocation, Location};
+    use crate::fridge::testing::*;
 
     fn household(alpha: f64) -> Household {
         Household {
@@ -139,8 +139,8 @@ mod tests {
     #[test]
     fn components_follow_the_polya_urn() {
         let h = household(2.0);
-        let s = Rule::Specific(Location::TopLeft);
-        let g = Rule::General(GeneralLocation::TopShelf);
+        let s = Rule::Specific(TOP_LEFT);
+        let g = Rule::General(TOP_SHELF);
         let row = vec![(s, 0.6), (g, 0.4)];
         let comps = h.components(&[row.clone(), row]);
         assert_eq!(comps.len(), 4);
@@ -157,8 +157,8 @@ mod tests {
     #[test]
     fn kinds_the_evidence_rules_out_get_no_component() {
         let h = household(2.0);
-        let s = Rule::Specific(Location::TopLeft);
-        let comps = h.components(&[vec![(s, 1.0)], vec![(s, 0.5), (Rule::General(GeneralLocation::TopShelf), 0.5)]]);
+        let s = Rule::Specific(TOP_LEFT);
+        let comps = h.components(&[vec![(s, 1.0)], vec![(s, 0.5), (Rule::General(TOP_SHELF), 0.5)]]);
         assert_eq!(comps.len(), 2);
     }
 

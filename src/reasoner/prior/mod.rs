@@ -113,7 +113,7 @@ impl Prior {
         let name = path.display();
         let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
         let prior: Prior = toml::from_str(&text).map_err(|e| format!("{name}: {}", e.message()))?;
-        prior.check(crate::fridge::Category::ALL.len()).map_err(|e| format!("{name}: {e}"))?;
+        prior.check(crate::fridge::taxonomy::MAX_CATEGORIES).map_err(|e| format!("{name}: {e}"))?;
         Ok(prior)
     }
 
@@ -306,12 +306,12 @@ fn prune(mut components: Vec<Component>) -> Vec<Component> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fridge::{Category, Location};
+    use crate::fridge::testing::*;
 
     #[test]
     fn shipped_priors_are_valid_and_their_kind_marginals_sum_to_one() {
         for (p, discriminating) in [(Prior::household(), false), (Prior::benchmark(), true)] {
-            p.check(Category::ALL.len()).unwrap();
+            p.check(CATEGORIES.len()).unwrap();
             let total: f64 = RuleKind::ALL.iter().map(|&k| p.kind_marginal(k, 5).unwrap()).sum();
             assert!((total - 1.0).abs() < 1e-9, "{total}");
             assert_eq!(p.discriminating > 0.0, discriminating);
@@ -345,8 +345,8 @@ mod tests {
             discriminating: 0.0,
             household: None,
         };
-        let g = Rule::General(crate::fridge::GeneralLocation::TopShelf);
-        let s = Rule::Specific(Location::TopLeft);
+        let g = Rule::General(TOP_SHELF);
+        let s = Rule::Specific(TOP_LEFT);
         let rows = vec![vec![(s, 0.5), (g, 0.5)], vec![(s, 0.9), (g, 0.1)]];
         let comps = p.components(&rows, &[true, true], &[]);
         assert_eq!(comps.len(), 2);
@@ -360,7 +360,7 @@ mod tests {
     #[test]
     fn tilt_raises_moving_mass_to_the_target_and_keeps_components_disjoint() {
         let p = Prior { structure: Vec::new(), shared_location: 1.0, discriminating: 0.8, household: None };
-        let rows = vec![vec![(Rule::Specific(Location::TopLeft), 0.9), (Rule::Together, 0.1)]];
+        let rows = vec![vec![(Rule::Specific(TOP_LEFT), 0.9), (Rule::Together, 0.1)]];
         let comps = p.components(&rows, &[true], &[vec![false, true]]);
         let total: f64 = comps.iter().map(|c| c.weight).sum();
         let moving: f64 = comps.iter().map(|c| c.weight * c.factor_weights[0][1]).sum::<f64>() / total;

@@ -3,17 +3,17 @@
 //! the name rank first and letters merely in order (a fuzzy match: `whmk` for `whole milk`) last.
 //! Knows the catalog only.
 
-use crate::fridge::{Catalog, ObjectId, ObjectInfo};
+use crate::fridge::{Home, ObjectId, ObjectInfo};
 
-/// The objects of `catalog` that `query` matches, best first (catalog order among equals); an
+/// The objects of `home`'s catalog that `query` matches, best first (catalog order among equals); an
 /// empty query lists every object.
-pub fn matching(catalog: &Catalog, query: &str) -> Vec<ObjectId> {
+pub fn matching(home: &Home, query: &str) -> Vec<ObjectId> {
     let words: Vec<String> = query.split_whitespace().map(str::to_lowercase).collect();
-    let mut scored: Vec<(u32, ObjectId)> = catalog
+    let mut scored: Vec<(u32, ObjectId)> = home
         .ids()
         .filter_map(|id| {
-            let info = catalog.get(id);
-            let scores: Option<Vec<u32>> = words.iter().map(|w| score(w, info)).collect();
+            let info = home.get(id);
+            let scores: Option<Vec<u32>> = words.iter().map(|w| score(home, w, info)).collect();
             scores.map(|s| (s.iter().sum(), id))
         })
         .collect();
@@ -22,9 +22,9 @@ pub fn matching(catalog: &Catalog, query: &str) -> Vec<ObjectId> {
 }
 
 /// How well one typed word matches an object (lower is better), if at all.
-fn score(word: &str, info: &ObjectInfo) -> Option<u32> {
+fn score(home: &Home, word: &str, info: &ObjectInfo) -> Option<u32> {
     let name = info.name.to_lowercase();
-    let kinds = [Some(info.category.name()), info.subcategory.map(|s| s.name())];
+    let kinds = [Some(home.category_name(info.category)), info.subcategory.map(|s| home.attribute_name(s))];
     if name.starts_with(word) {
         Some(0)
     } else if name.split_whitespace().any(|w| w.starts_with(word)) {
@@ -51,13 +51,13 @@ mod tests {
     use super::*;
 
     fn names(query: &str) -> Vec<String> {
-        let catalog = Catalog::builtin();
-        matching(catalog, query).into_iter().map(|id| catalog.name(id).to_string()).collect()
+        let home = Home::paper();
+        matching(home, query).into_iter().map(|id| home.name(id).to_string()).collect()
     }
 
     #[test]
     fn names_come_first_then_categories_then_letters_in_order() {
-        assert_eq!(names("").len(), Catalog::builtin().len());
+        assert_eq!(names("").len(), Home::paper().catalog.len());
         let milk = names("milk");
         // "milk" starts a word of these names; almond milk is first in the catalog.
         assert_eq!(milk[..2], ["almond milk", "oat milk"]);

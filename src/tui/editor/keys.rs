@@ -1,7 +1,7 @@
 //! The case editor's keys, declared once with the console's key machinery (`tui::keys`): this
 //! table handles the key presses and makes the status line and the help, so they never drift.
 //! Where the operator is decides what a key means: the list of a fridge's objects (letters are
-//! commands), the catalog (letters filter it), the map (arrows choose a half-shelf), or a box.
+//! commands), the catalog (letters filter it), the map (arrows choose a place), or a box.
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
@@ -18,7 +18,7 @@ pub enum Command {
     Add,
     /// Pick the catalog's chosen object and go to the map.
     Pick,
-    /// Put the object being placed on the chosen half-shelf: already there.
+    /// Put the object being placed on the chosen place: already there.
     Put,
     /// Put away: on the map, put it there as put away (the fridge to solve: to put away, not
     /// placed); in the list, mark or unmark the chosen object.
@@ -52,7 +52,7 @@ fn listing(e: &Editor) -> bool {
     e.modal.is_none() && e.focus == Focus::List
 }
 fn in_catalog(e: &Editor) -> bool {
-    e.modal.is_none() && e.focus == Focus::Catalog
+    e.modal.is_none() && e.focus == Focus::Home
 }
 fn placing(e: &Editor) -> bool {
     e.modal.is_none() && matches!(e.focus, Focus::Place(_))
@@ -145,10 +145,10 @@ pub const KEYS: &[Binding<Editor, Command>] = &[
     key(K::Down, "↓", C::Down, "choose", "the next match", in_catalog),
     key(K::Enter, "Enter", C::Pick, "to the map", "put the chosen object on the map", can_pick),
     key(K::Esc, "Esc", C::Back, "back", "back to the list", in_catalog),
-    key(K::Up, "↑", C::Up, "half-shelf", "the shelf above", placing),
-    key(K::Down, "↓", C::Down, "half-shelf", "the shelf below", placing),
-    key(K::Left, "←", C::Left, "half-shelf", "the left side", placing),
-    key(K::Right, "→", C::Right, "half-shelf", "the right side", placing),
+    key(K::Up, "↑", C::Up, "half-shelf", "the place above", placing),
+    key(K::Down, "↓", C::Down, "half-shelf", "the place below", placing),
+    key(K::Left, "←", C::Left, "half-shelf", "the place to the left", placing),
+    key(K::Right, "→", C::Right, "half-shelf", "the place to the right", placing),
     key(K::Enter, "Enter", C::Put, "already there", "put it here: it was already there", placing),
     key(K::Char('p'), "p", C::PutAway, "put away", "put it here as put away (to solve: to put away)", placing),
     key(K::Esc, "Esc", C::Back, "back", "back to the catalog", placing),

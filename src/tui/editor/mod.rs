@@ -1,7 +1,7 @@
 //! The case editor (`apricot tui --new FILE`, or `n` in the case picker): the operator builds a
 //! case without writing JSON (two demonstrations and the fridge to solve) by picking objects
-//! from the catalog and putting them on half-shelves, saves it to FILE, and learns from it in the
-//! console. `state` holds the state and its update, `keys` the keys, `view` the drawing and
+//! from the catalog and putting them in the fridge's places, saves it to FILE, and learns from
+//! it in the console. `state` holds the state and its update, `keys` the keys, `view` the drawing and
 //! `filter` the catalog's filter; this file opens the file, runs the loop and saves.
 
 pub mod filter;
@@ -16,26 +16,26 @@ use std::path::Path;
 
 use super::theme::Theme;
 use crate::dataset::{Case, format};
-use crate::fridge::Catalog;
+use crate::fridge::Home;
 use state::{Action, Editor, Effect, update};
 
 /// The editor for a new case in `file`: a file that does not exist yet, or a dataset to add the
 /// case to (its id then the next free number). Anything else (a folder, a file the loader
 /// refuses) is refused now, naming the file, before any editing can be lost.
-pub fn open(catalog: &'static Catalog, file: &Path) -> Result<Editor, String> {
+pub fn open(home: &'static Home, file: &Path) -> Result<Editor, String> {
     let name = file.display().to_string();
     if file.is_dir() {
         return Err(format!("{name}: it is a folder; --new takes a file to write the case to"));
     }
     let id = if file.exists() {
-        let cases = format::load(file, catalog)
+        let cases = format::load(file, home)
             .map_err(|e| format!("{e} (--new adds a case to a dataset, or makes a new file)"))?;
         let last = cases.iter().filter_map(|c| c.id.parse::<u64>().ok()).max();
         last.map_or(1, |n| n + 1).to_string()
     } else {
         "1".to_string()
     };
-    Ok(Editor::new(catalog, &name, &id))
+    Ok(Editor::new(home, &name, &id))
 }
 
 /// Runs `editor` (from `open`) full screen on `file`. Returns the saved case as FILE:ID when the
@@ -61,7 +61,7 @@ pub async fn run(mut editor: Editor, file: &Path, theme: &Theme) -> anyhow::Resu
 pub fn step(e: &mut Editor, action: Action, file: &Path) {
     for effect in update(e, action) {
         let Effect::Save { case, replacing } = effect;
-        let done = save(file, e.catalog, &case, replacing.as_deref());
+        let done = save(file, e.home, &case, replacing.as_deref());
         update(e, Action::Saved(done));
     }
 }
@@ -70,26 +70,26 @@ pub fn step(e: &mut Editor, action: Action, file: &Path) {
 /// saved before (`replacing`), atomically and only once the whole text reads back with the
 /// project's loader; then reads the file back and checks that every case is the same. Returns
 /// the case as FILE:ID.
-pub fn save(file: &Path, catalog: &Catalog, case: &Case, replacing: Option<&str>) -> Result<String, String> {
+pub fn save(file: &Path, home: &Home, case: &Case, replacing: Option<&str>) -> Result<String, String> {
     let name = file.display().to_string();
-    let mut cases = if file.exists() { format::load(file, catalog).map_err(|e| e.to_string())? } else { Vec::new() };
+    let mut cases = if file.exists() { format::load(file, home).map_err(|e| e.to_string())? } else { Vec::new() };
     cases.retain(|c| Some(c.id.as_str()) != replacing);
     if cases.iter().any(|c| c.id == case.id) {
         return Err(format!("{name} already has a case {}; i sets another id", case.id));
     }
     cases.push(case.clone());
-    let text = serde_json::to_string_pretty(&format::to_json(&cases, catalog)).map_err(|e| e.to_string())? + "\n";
+    let text = serde_json::to_string_pretty(&format::to_json(&cases, home)).map_err(|e| e.to_string())? + "\n";
     // Nothing that would not read back replaces the file.
-    reads_back(&name, &text, &cases, catalog)?;
+    reads_back(&name, &text, &cases, home)?;
     super::journal::replace("case file", file, &text)?;
     let written = std::fs::read_to_string(file).map_err(|e| format!("{name}: cannot read it back: {e}"))?;
-    reads_back(&name, &written, &cases, catalog)?;
+    reads_back(&name, &written, &cases, home)?;
     Ok(format!("{name}:{}", case.id))
 }
 
-/// Whether `text` reads, with the project's loader and `catalog`, as exactly `cases`.
-fn reads_back(name: &str, text: &str, cases: &[Case], catalog: &Catalog) -> Result<(), String> {
-    let read = format::parse(name, text, catalog).map_err(|e| format!("the case would not load: {e}"))?;
+/// Whether `text` reads, with the project's loader and `home`, as exactly `cases`.
+fn reads_back(name: &str, text: &str, cases: &[Case], home: &Home) -> Result<(), String> {
+    let read = format::parse(name, text, home).map_err(|e| format!("the case would not load: {e}"))?;
     let same = read.len() == cases.len() && cases.iter().all(|c| read.contains(c));
     if same { Ok(()) } else { Err(format!("{name}: the cases do not read back as they were written")) }
 }

@@ -5,11 +5,14 @@
 //! that the loop carries out, its result coming back as an `Action`; nothing here draws or
 //! touches a file.
 
+use std::sync::Arc;
+
 use super::filter;
 use super::keys::Command;
 use crate::dataset::{Case, Demonstration, Scenario};
-use crate::fridge::{Catalog, Location, ObjectId, Shelf, Side};
-use crate::world::{Fridge2D, NoRoom, Placement, Rect, World};
+use crate::fridge::{Home, Layout, Location, ObjectId};
+use crate::tui::places::{self, Arrow};
+use crate::world::{NoRoom, Placement, Rect, World};
 
 /// The three fridges a case needs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -64,8 +67,8 @@ pub enum Row {
 }
 
 impl Sheet {
-    fn new() -> Sheet {
-        Sheet { world: World::empty(Fridge2D::benchmark()), marked: Vec::new(), waiting: Vec::new() }
+    fn new(fridge: &Arc<Layout>) -> Sheet {
+        Sheet { world: World::empty(fridge), marked: Vec::new(), waiting: Vec::new() }
     }
 
     /// Its lines: what was already there (in the order placed), then what was put away, in order.
@@ -137,8 +140,9 @@ pub struct Doc {
 }
 
 impl Doc {
-    pub fn new(id: &str) -> Doc {
-        Doc { id: id.to_string(), sheets: [Sheet::new(), Sheet::new(), Sheet::new()] }
+    /// An empty case `id` in `fridge`.
+    pub fn new(id: &str, fridge: &Arc<Layout>) -> Doc {
+        Doc { id: id.to_string(), sheets: [Sheet::new(fridge), Sheet::new(fridge), Sheet::new(fridge)] }
     }
 
     /// The case in the dataset's terms (no type, no answer key), or what it still lacks to teach
@@ -159,7 +163,7 @@ impl Doc {
         }
         let demonstration = |s: &Sheet| {
             let kept = s.world.placed.iter().enumerate().filter(|(i, _)| !s.marked.contains(i));
-            let before = World { fridge: s.world.fridge, placed: kept.map(|(_, p)| *p).collect() };
+            let before = World { fridge: s.world.fridge.clone(), placed: kept.map(|(_, p)| *p).collect() };
             Demonstration { objects_to_put_away: s.order(), initial: before.state(), final_state: s.world.state() }
         };
         Ok(Case {
@@ -179,8 +183,8 @@ pub enum Focus {
     /// The fridge's list of objects: letters are commands.
     List,
     /// The catalog: letters filter it.
-    Catalog,
-    /// The map, placing this object: arrows choose a half-shelf.
+    Home,
+    /// The map, placing this object: arrows choose a place.
     Place(ObjectId),
 }
 
@@ -224,7 +228,7 @@ pub enum Effect {
 
 #[derive(Clone)]
 pub struct Editor {
-    pub catalog: &'static Catalog,
+    pub home: &'static Home,
     /// The file the case goes to, as the operator named it.
     pub file: String,
     pub doc: Doc,
@@ -241,7 +245,7 @@ pub struct Editor {
     pub filter: String,
     /// The chosen match of the filter.
     pub chosen: usize,
-    /// The half-shelf chosen on the map.
+    /// The place chosen on the map.
     pub target: Location,
     /// The chosen row of the list.
     pub selected: usize,
@@ -256,20 +260,20 @@ pub struct Editor {
 
 impl Editor {
     /// An empty case `id` for `file`.
-    pub fn new(catalog: &'static Catalog, file: &str, id: &str) -> Editor {
+    pub fn new(home: &'static Home, file: &str, id: &str) -> Editor {
         Editor {
-            catalog,
+            home,
             file: file.to_string(),
-            doc: Doc::new(id),
+            doc: Doc::new(id, &home.layout),
             history: Vec::new(),
-            saved: Doc::new(id),
+            saved: Doc::new(id, &home.layout),
             saved_id: None,
             saved_as: None,
             part: Part::First,
             focus: Focus::List,
             filter: String::new(),
             chosen: 0,
-            target: Location::TopLeft,
+            target: places::first(&home.layout),
             selected: 0,
             said: None,
             modal: None,
@@ -303,7 +307,7 @@ impl Editor {
 
     /// The catalog's objects that the filter matches, best first.
     pub fn matches(&self) -> Vec<ObjectId> {
-        filter::matching(self.catalog, &self.filter)
+        filter::matching(self.home, &self.filter)
     }
 
     /// The catalog's chosen object.
@@ -311,10 +315,10 @@ impl Editor {
         self.matches().get(self.chosen).copied()
     }
 
-    /// Where the object being placed would stand on the chosen half-shelf, or why it cannot.
+    /// Where the object being placed would stand on the chosen place, or why it cannot.
     pub fn preview(&self) -> Option<(ObjectId, Result<Rect, NoRoom>)> {
         let Focus::Place(object) = self.focus else { return None };
-        let info = self.catalog.get(object);
+        let info = self.home.get(object);
         Some((object, self.sheet().world.flush(self.target, info.width, info.height)))
     }
 
@@ -326,10 +330,10 @@ impl Editor {
     }
 
     fn name(&self, object: ObjectId) -> &'static str {
-        self.catalog.name(object)
+        self.home.name(object)
     }
 
-    /// Puts `object` on the chosen half-shelf, packed flush, or refuses it saying why; `away`
+    /// Puts `object` on the chosen place, packed flush, or refuses it saying why; `away`
     /// marks it put away (the fridge to solve: to put away, so it is not placed at all).
     fn put(&mut self, object: ObjectId, away: bool) {
         let name = self.name(object);
@@ -341,18 +345,19 @@ impl Editor {
             return;
         }
         let l = self.target;
-        let info = self.catalog.get(object);
+        let place = self.home.place_name(l);
+        let info = self.home.get(object);
         let rect = match self.sheet().world.flush(l, info.width, info.height) {
             Ok(rect) => rect,
             Err(why) => {
-                self.said = Some(Said::Refused(format!("{name} cannot go on the {l}: {why}")));
+                self.said = Some(Said::Refused(format!("{name} cannot go on the {place}: {why}")));
                 return;
             }
         };
         let i = self.sheet().world.placed.len();
         let how =
             if away { format!("put away (number {})", self.sheet().marked.len() + 1) } else { "already there".into() };
-        self.edit(format!("{name} on the {l} at x = {}: {how}", rect.x), |s| {
+        self.edit(format!("{name} on the {place} at x = {}: {how}", rect.x), |s| {
             s.world.placed.push(Placement { object, location: l, rect });
             if away {
                 s.marked.push(i);
@@ -429,17 +434,16 @@ impl Editor {
         self.said = Some(Said::Done(format!("undone: {what}")));
     }
 
-    /// Moves the map's choice of half-shelf one shelf up or down, or to a side.
+    /// Moves the map's choice of place to the one beside it, or to the row above or below (see
+    /// `places::step`).
     fn aim(&mut self, c: Command) {
-        let shelves = Shelf::ALL;
-        let at = shelves.iter().position(|&s| s == self.target.shelf()).unwrap_or(0);
-        let (shelf, side) = match c {
-            Command::Up => (shelves[at.saturating_sub(1)], self.target.side()),
-            Command::Down => (shelves[(at + 1).min(shelves.len() - 1)], self.target.side()),
-            Command::Left => (self.target.shelf(), Side::Left),
-            _ => (self.target.shelf(), Side::Right),
+        let arrow = match c {
+            Command::Up => Arrow::Up,
+            Command::Down => Arrow::Down,
+            Command::Left => Arrow::Left,
+            _ => Arrow::Right,
         };
-        self.target = Location::at(shelf, side);
+        self.target = places::step(&self.home.layout, self.target, arrow);
     }
 
     /// The id typed, once checked: it names the case in FILE:ID, so it cannot be empty or hold
@@ -514,7 +518,7 @@ pub fn update(e: &mut Editor, action: Action) -> Vec<Effect> {
         Command::Back if e.modal.is_some() => e.modal = None,
         Command::Back => {
             e.focus = match e.focus {
-                Focus::Place(_) => Focus::Catalog,
+                Focus::Place(_) => Focus::Home,
                 _ => Focus::List,
             }
         }
@@ -527,7 +531,7 @@ pub fn update(e: &mut Editor, action: Action) -> Vec<Effect> {
         Command::Type | Command::Erase => {
             let text = match &mut e.modal {
                 Some(Modal::Id { text, .. }) => text,
-                _ if e.focus == Focus::Catalog => {
+                _ if e.focus == Focus::Home => {
                     e.chosen = 0;
                     &mut e.filter
                 }
@@ -540,7 +544,7 @@ pub fn update(e: &mut Editor, action: Action) -> Vec<Effect> {
             }
         }
         Command::Add => {
-            e.focus = Focus::Catalog;
+            e.focus = Focus::Home;
             e.filter.clear();
             e.chosen = 0;
         }
@@ -553,7 +557,7 @@ pub fn update(e: &mut Editor, action: Action) -> Vec<Effect> {
             let down = c == Command::Down;
             match e.focus {
                 Focus::List => e.selected = Editor::moved(e.selected, e.rows().len(), down),
-                Focus::Catalog => e.chosen = Editor::moved(e.chosen, e.matches().len(), down),
+                Focus::Home => e.chosen = Editor::moved(e.chosen, e.matches().len(), down),
                 Focus::Place(_) => e.aim(c),
             }
         }

@@ -10,11 +10,12 @@ use super::keys::{Command, command_for};
 use super::state::{Action, Editor, Focus, Modal, Part, Row, Said, update};
 use super::{open, save, step};
 use crate::dataset::format;
-use crate::fridge::{Catalog, Location};
+use crate::fridge::testing::*;
+use crate::fridge::{Home, Location};
 use crate::tui::theme::Theme;
 
 fn editor() -> Editor {
-    Editor::new(Catalog::builtin(), "my-fridge.json", "1")
+    Editor::new(Home::paper(), "my-fridge.json", "1")
 }
 
 /// Presses `key` as the loop does: through the key table.
@@ -49,17 +50,17 @@ fn said(e: &Editor) -> String {
 /// holding one object, with two to put away.
 fn small_case() -> Editor {
     let mut e = editor();
-    add(&mut e, "apple", Location::TopLeft, false);
-    add(&mut e, "whole milk", Location::MiddleRight, true);
-    add(&mut e, "ketchup", Location::BottomLeft, true);
+    add(&mut e, "apple", TOP_LEFT, false);
+    add(&mut e, "whole milk", MIDDLE_RIGHT, true);
+    add(&mut e, "ketchup", BOTTOM_LEFT, true);
     key(&mut e, KeyCode::Tab);
-    add(&mut e, "pear", Location::TopLeft, false);
-    add(&mut e, "yogurt", Location::MiddleRight, true);
-    add(&mut e, "mustard", Location::BottomLeft, true);
+    add(&mut e, "pear", TOP_LEFT, false);
+    add(&mut e, "yogurt", MIDDLE_RIGHT, true);
+    add(&mut e, "mustard", BOTTOM_LEFT, true);
     key(&mut e, KeyCode::Tab);
-    add(&mut e, "orange", Location::TopLeft, false);
-    add(&mut e, "cheese block", Location::TopLeft, true);
-    add(&mut e, "hot sauce", Location::TopLeft, true);
+    add(&mut e, "orange", TOP_LEFT, false);
+    add(&mut e, "cheese block", TOP_LEFT, true);
+    add(&mut e, "hot sauce", TOP_LEFT, true);
     e
 }
 
@@ -75,14 +76,14 @@ fn temp(name: &str) -> std::path::PathBuf {
 fn objects_are_packed_flush_and_what_does_not_fit_is_refused_saying_why() {
     let mut e = editor();
     for _ in 0..2 {
-        add(&mut e, "watermelon", Location::TopLeft, false);
+        add(&mut e, "watermelon", TOP_LEFT, false);
     }
     let xs: Vec<f64> = e.sheet().world.placed.iter().map(|p| p.rect.x).collect();
     assert_eq!(xs, [0.0, 0.2], "left to right, flush");
     // A third 0.2-wide watermelon does not fit in the 0.1 left: refused, the room named, the
     // case unchanged and the map still open to choose another half-shelf.
     let before = e.doc.clone();
-    add(&mut e, "watermelon", Location::TopLeft, false);
+    add(&mut e, "watermelon", TOP_LEFT, false);
     assert_eq!(e.doc, before);
     assert!(matches!(e.said, Some(Said::Refused(_))), "{:?}", e.said);
     assert_eq!(
@@ -93,19 +94,22 @@ fn objects_are_packed_flush_and_what_does_not_fit_is_refused_saying_why() {
     assert!(matches!(e.focus, Focus::Place(_)));
     key(&mut e, KeyCode::Right);
     key(&mut e, KeyCode::Enter);
-    assert_eq!(e.sheet().world.placed[2].location, Location::TopRight);
+    assert_eq!(e.sheet().world.placed[2].location, TOP_RIGHT);
     assert_eq!(e.sheet().world.placed[2].rect.x, 0.5);
 }
 
 #[test]
 fn an_object_too_tall_for_the_shelf_is_refused_saying_so() {
     let text = "name\tcategory\tsubcategory\twidth\theight\ntall bottle\tjuice and soft drinks\tjuice\t0.1\t0.36\n";
-    let catalog: &'static Catalog = Box::leak(Box::new(Catalog::parse("tall.tsv", text).unwrap()));
-    let mut e = Editor::new(catalog, "tall.json", "1");
-    add(&mut e, "tall", Location::TopLeft, false);
+    let paper = Home::paper();
+    let catalog = paper.catalog.with_file("tall.tsv", text).unwrap();
+    let home: &'static Home = Box::leak(Box::new(Home::new((*paper.layout).clone(), catalog).unwrap()));
+    let mut e = Editor::new(home, "tall.json", "1");
+    add(&mut e, "tall", TOP_LEFT, false);
     assert_eq!(
         said(&e),
-        "tall bottle cannot go on the left side of top shelf: too tall for the top shelf: it is 0.36 high and the shelf has 0.34"
+        "tall bottle cannot go on the left side of top shelf: too tall for the left side of top shelf: it is 0.36 high \
+         and there is room for 0.34"
     );
     assert!(e.sheet().world.placed.is_empty());
 }
@@ -115,15 +119,15 @@ fn the_map_is_a_three_by_two_grid_of_half_shelves() {
     let mut e = editor();
     key(&mut e, KeyCode::Char('a'));
     key(&mut e, KeyCode::Enter);
-    assert_eq!(e.target, Location::TopLeft);
+    assert_eq!(e.target, TOP_LEFT);
     let moves = [
-        (KeyCode::Up, Location::TopLeft),
-        (KeyCode::Down, Location::MiddleLeft),
-        (KeyCode::Right, Location::MiddleRight),
-        (KeyCode::Right, Location::MiddleRight),
-        (KeyCode::Down, Location::BottomRight),
-        (KeyCode::Down, Location::BottomRight),
-        (KeyCode::Left, Location::BottomLeft),
+        (KeyCode::Up, TOP_LEFT),
+        (KeyCode::Down, MIDDLE_LEFT),
+        (KeyCode::Right, MIDDLE_RIGHT),
+        (KeyCode::Right, MIDDLE_RIGHT),
+        (KeyCode::Down, BOTTOM_RIGHT),
+        (KeyCode::Down, BOTTOM_RIGHT),
+        (KeyCode::Left, BOTTOM_LEFT),
     ];
     for (code, at) in moves {
         key(&mut e, code);
@@ -131,7 +135,7 @@ fn the_map_is_a_three_by_two_grid_of_half_shelves() {
     }
     // Esc goes back one step at a time: the catalog, then the list.
     key(&mut e, KeyCode::Esc);
-    assert_eq!(e.focus, Focus::Catalog);
+    assert_eq!(e.focus, Focus::Home);
     key(&mut e, KeyCode::Esc);
     assert_eq!(e.focus, Focus::List);
 }
@@ -147,7 +151,7 @@ fn letters_filter_the_catalog_and_are_never_commands_there() {
     key(&mut e, KeyCode::Backspace);
     key(&mut e, KeyCode::Backspace);
     typed(&mut e, "Ketch");
-    assert_eq!(e.picked().map(|o| e.catalog.name(o)), Some("ketchup"));
+    assert_eq!(e.picked().map(|o| e.home.name(o)), Some("ketchup"));
     key(&mut e, KeyCode::Char('?'));
     assert_eq!(e.modal, Some(Modal::Help), "? is help even in the catalog");
 }
@@ -155,14 +159,14 @@ fn letters_filter_the_catalog_and_are_never_commands_there() {
 #[test]
 fn put_away_objects_keep_the_order_marked_and_a_demonstration_starts_without_them() {
     let mut e = editor();
-    add(&mut e, "apple", Location::TopLeft, false);
-    add(&mut e, "whole milk", Location::MiddleRight, true);
-    add(&mut e, "ketchup", Location::BottomLeft, false);
+    add(&mut e, "apple", TOP_LEFT, false);
+    add(&mut e, "whole milk", MIDDLE_RIGHT, true);
+    add(&mut e, "ketchup", BOTTOM_LEFT, false);
     // Ketchup was put away too, after the milk: marked in the list.
     assert_eq!(e.row(), Some(Row::There(2)));
     key(&mut e, KeyCode::Char('p'));
     assert_eq!(e.row(), Some(Row::Away(1)), "the choice follows the object");
-    let names = |e: &Editor| e.sheet().order().iter().map(|&o| e.catalog.name(o)).collect::<Vec<_>>();
+    let names = |e: &Editor| e.sheet().order().iter().map(|&o| e.home.name(o)).collect::<Vec<_>>();
     assert_eq!(names(&e), ["whole milk", "ketchup"]);
     // Reordered: ketchup first.
     key(&mut e, KeyCode::Char('<'));
@@ -172,9 +176,9 @@ fn put_away_objects_keep_the_order_marked_and_a_demonstration_starts_without_the
     assert_eq!(names(&e), ["ketchup", "whole milk"], "nothing comes before the first");
     // The case: the fridge before is the fridge after without what was put away.
     let demo = &small_case().doc.case().unwrap().demonstrations[0];
-    let catalog = Catalog::builtin();
-    let before: Vec<&str> = demo.initial.items().map(|(_, it)| catalog.name(it.object)).collect();
-    let after: Vec<&str> = demo.final_state.items().map(|(_, it)| catalog.name(it.object)).collect();
+    let home = Home::paper();
+    let before: Vec<&str> = demo.initial.items().map(|(_, it)| home.name(it.object)).collect();
+    let after: Vec<&str> = demo.final_state.items().map(|(_, it)| home.name(it.object)).collect();
     assert_eq!(before, ["apple"]);
     assert_eq!(after, ["apple", "whole milk", "ketchup"]);
     // Unmarked, it was there before.
@@ -188,9 +192,9 @@ fn the_fridge_to_solve_has_objects_in_it_and_objects_to_put_away_that_are_not_pl
     let mut e = editor();
     key(&mut e, KeyCode::BackTab);
     assert_eq!(e.part, Part::Solve);
-    add(&mut e, "apple", Location::TopLeft, false);
-    add(&mut e, "pear", Location::TopLeft, true);
-    add(&mut e, "banana", Location::TopLeft, false);
+    add(&mut e, "apple", TOP_LEFT, false);
+    add(&mut e, "pear", TOP_LEFT, true);
+    add(&mut e, "banana", TOP_LEFT, false);
     assert_eq!(e.sheet().world.placed.len(), 2, "the pear is to put away, not placed");
     // An object in the fridge made one to put away leaves the fridge.
     assert_eq!(e.row(), Some(Row::There(1)));
@@ -199,12 +203,12 @@ fn the_fridge_to_solve_has_objects_in_it_and_objects_to_put_away_that_are_not_pl
     assert!(scenario.starts_with("Demo 1: nothing is marked put away"), "{scenario}");
     let sheet = e.sheet();
     assert_eq!(sheet.world.placed.len(), 1);
-    let waiting: Vec<&str> = sheet.waiting.iter().map(|&o| e.catalog.name(o)).collect();
+    let waiting: Vec<&str> = sheet.waiting.iter().map(|&o| e.home.name(o)).collect();
     assert_eq!(waiting, ["pear", "banana"]);
     key(&mut e, KeyCode::Char('>'));
     assert_eq!(e.row(), Some(Row::Away(1)), "nothing comes after the last");
     key(&mut e, KeyCode::Char('<'));
-    let waiting: Vec<&str> = e.sheet().waiting.iter().map(|&o| e.catalog.name(o)).collect();
+    let waiting: Vec<&str> = e.sheet().waiting.iter().map(|&o| e.home.name(o)).collect();
     assert_eq!(waiting, ["banana", "pear"]);
 }
 
@@ -212,9 +216,9 @@ fn the_fridge_to_solve_has_objects_in_it_and_objects_to_put_away_that_are_not_pl
 fn undo_takes_back_every_edit_one_at_a_time() {
     let mut e = editor();
     let mut docs = vec![e.doc.clone()];
-    add(&mut e, "apple", Location::TopLeft, false);
+    add(&mut e, "apple", TOP_LEFT, false);
     docs.push(e.doc.clone());
-    add(&mut e, "banana", Location::TopLeft, true);
+    add(&mut e, "banana", TOP_LEFT, true);
     docs.push(e.doc.clone());
     key(&mut e, KeyCode::Up);
     key(&mut e, KeyCode::Char('p'));
@@ -256,7 +260,7 @@ fn quitting_with_unsaved_changes_asks_first_and_ctrl_c_interrupts() {
     key(&mut e, KeyCode::Char('q'));
     assert!(e.quit, "an empty case has nothing to lose");
     let mut e = editor();
-    add(&mut e, "apple", Location::TopLeft, false);
+    add(&mut e, "apple", TOP_LEFT, false);
     key(&mut e, KeyCode::Char('q'));
     assert_eq!((e.modal.clone(), e.quit), (Some(Modal::Quit), false));
     // The box takes only its own keys.
@@ -288,7 +292,7 @@ fn a_saved_case_loads_back_equal_and_another_save_replaces_it() {
     assert_eq!(e.modal, Some(Modal::Saved), "{:?}", e.said);
     assert!(!e.unsaved());
     assert_eq!(e.saved_as, Some(format!("{}:1", file.display())));
-    let loaded = format::load(&file, Catalog::builtin()).unwrap();
+    let loaded = format::load(&file, Home::paper()).unwrap();
     assert_eq!(loaded, [case]);
     assert!(loaded[0].gt_preference.is_none() && loaded[0].kind.is_none());
     // Edited and saved again, under another id: the file still holds the one case.
@@ -298,19 +302,19 @@ fn a_saved_case_loads_back_equal_and_another_save_replaces_it() {
     typed(&mut e, "0");
     key(&mut e, KeyCode::Enter);
     step(&mut e, Action::Command(Command::Save, None), &file);
-    let loaded = format::load(&file, Catalog::builtin()).unwrap();
+    let loaded = format::load(&file, Home::paper()).unwrap();
     assert_eq!(loaded, [e.doc.case().unwrap()]);
     assert_eq!(loaded[0].id, "10");
     // A second editor on the same file adds a case beside it, with the next id.
-    let mut other = open(Catalog::builtin(), &file).unwrap();
+    let mut other = open(Home::paper(), &file).unwrap();
     assert_eq!(other.doc.id, "11");
     other.doc.sheets = small_case().doc.sheets;
-    assert_eq!(save(&file, Catalog::builtin(), &other.doc.case().unwrap(), None).map(|_| ()), Ok(()));
-    let ids: Vec<String> = format::load(&file, Catalog::builtin()).unwrap().into_iter().map(|c| c.id).collect();
+    assert_eq!(save(&file, Home::paper(), &other.doc.case().unwrap(), None).map(|_| ()), Ok(()));
+    let ids: Vec<String> = format::load(&file, Home::paper()).unwrap().into_iter().map(|c| c.id).collect();
     assert_eq!(ids, ["10", "11"]);
     // Its id taken, a case is refused, and the file is left as it was.
     let text = std::fs::read_to_string(&file).unwrap();
-    let refused = save(&file, Catalog::builtin(), &other.doc.case().unwrap(), None).unwrap_err();
+    let refused = save(&file, Home::paper(), &other.doc.case().unwrap(), None).unwrap_err();
     assert!(refused.contains("already has a case 11"), "{refused}");
     assert_eq!(std::fs::read_to_string(&file).unwrap(), text);
     std::fs::remove_dir_all(file.parent().unwrap()).ok();
@@ -332,7 +336,7 @@ fn the_saved_file_is_the_reference_format_that_the_schema_test_checks() {
 fn an_incomplete_case_is_not_saved_and_says_what_it_lacks() {
     let file = temp("incomplete");
     let mut e = editor();
-    add(&mut e, "apple", Location::TopLeft, false);
+    add(&mut e, "apple", TOP_LEFT, false);
     step(&mut e, Action::Command(Command::Save, None), &file);
     assert!(said(&e).starts_with("not saved: Demo 1: nothing is marked put away"), "{}", said(&e));
     let mut e = small_case();
@@ -349,10 +353,10 @@ fn an_incomplete_case_is_not_saved_and_says_what_it_lacks() {
 fn a_file_that_cannot_take_the_case_is_refused_with_its_name_and_a_failed_save_loses_nothing() {
     let file = temp("bad");
     let folder = file.parent().unwrap().to_path_buf();
-    let refused = open(Catalog::builtin(), &folder).map(|_| ()).unwrap_err();
+    let refused = open(Home::paper(), &folder).map(|_| ()).unwrap_err();
     assert!(refused.contains(&folder.display().to_string()) && refused.contains("folder"), "{refused}");
     std::fs::write(&file, "not json").unwrap();
-    let refused = open(Catalog::builtin(), &file).map(|_| ()).unwrap_err();
+    let refused = open(Home::paper(), &file).map(|_| ()).unwrap_err();
     assert!(refused.contains(&file.display().to_string()) && refused.contains("malformed JSON"), "{refused}");
     // The file broke while the editor was open: the save says why and the case stays.
     let mut e = small_case();
@@ -419,8 +423,8 @@ mod any_keys {
                 prop_assert!(e.rows().is_empty() || e.selected < e.rows().len());
             }
             if let Ok(case) = e.doc.case() {
-                let text = format::to_json(std::slice::from_ref(&case), e.catalog).to_string();
-                prop_assert_eq!(format::parse("any keys", &text, e.catalog).unwrap(), vec![case]);
+                let text = format::to_json(std::slice::from_ref(&case), e.home).to_string();
+                prop_assert_eq!(format::parse("any keys", &text, e.home).unwrap(), vec![case]);
             }
             let theme = Theme::builtin("default").unwrap();
             let mut terminal = Terminal::new(TestBackend::new(80, 24)).unwrap();
@@ -467,9 +471,9 @@ fn screen_catalog_filtered() {
 #[test]
 fn screen_refused() {
     let mut e = editor();
-    add(&mut e, "watermelon", Location::BottomRight, false);
-    add(&mut e, "pumpkin", Location::BottomRight, false);
-    add(&mut e, "watermelon", Location::BottomRight, false);
+    add(&mut e, "watermelon", BOTTOM_RIGHT, false);
+    add(&mut e, "pumpkin", BOTTOM_RIGHT, false);
+    add(&mut e, "watermelon", BOTTOM_RIGHT, false);
     assert!(matches!(e.said, Some(Said::Refused(_))));
     snapshot("editor_refused", &e);
 }
@@ -501,6 +505,43 @@ fn no_size_panics() {
         for h in [0, 1, 10, 23, 24, 40] {
             let mut terminal = Terminal::new(TestBackend::new(w, h)).unwrap();
             terminal.draw(|f| super::view::draw(f, &e, &theme)).unwrap();
+        }
+    }
+}
+
+#[test]
+fn any_layout_is_edited_by_its_geometry_and_drawn_whole() {
+    let home = crate::tui::places::testing::home();
+    let at = |name: &str| home.layout.find(name).unwrap();
+    let mut e = Editor::new(home, "mine.json", "1");
+    key(&mut e, KeyCode::Char('a'));
+    typed(&mut e, "apple");
+    key(&mut e, KeyCode::Enter);
+    assert_eq!(e.target, at("upper left"), "the top left place first");
+    let moves = [
+        (KeyCode::Right, "upper right"),
+        (KeyCode::Right, "door bin"),
+        (KeyCode::Right, "door bin"),
+        (KeyCode::Up, "door bin"),
+        (KeyCode::Down, "crisper"),
+        (KeyCode::Left, "crisper"),
+        (KeyCode::Up, "upper left"),
+        (KeyCode::Right, "upper right"),
+        (KeyCode::Right, "door bin"),
+    ];
+    for (code, name) in moves {
+        key(&mut e, code);
+        assert_eq!(e.target, at(name), "{code:?}");
+    }
+    key(&mut e, KeyCode::Enter);
+    assert_eq!(said(&e), "apple on the door bin at x = 1: already there");
+    let theme = Theme::builtin("default").unwrap();
+    for (w, h) in SIZES {
+        let mut terminal = Terminal::new(TestBackend::new(w, h)).unwrap();
+        terminal.draw(|f| super::view::draw(f, &e, &theme)).unwrap();
+        let screen = format!("{}", terminal.backend());
+        for floor in ["▔UL · UR · bin▔", "▔crisper▔", "apple → door bin at x = 1"] {
+            assert!(screen.contains(floor), "{floor:?} at {w}x{h}:\n{screen}");
         }
     }
 }

@@ -1,6 +1,6 @@
 //! Drawing the case editor: a pure function of its state, one function per panel: the three
 //! fridges as tabs, the catalog with its filter, the shelf map (drawn as the console draws it,
-//! with the half-shelf being chosen and where the object would stand), the fridge's list of
+//! with the place being chosen and where the object would stand), the fridge's list of
 //! objects, what the editor said last and the keys; then the box open over them, if any.
 
 use ratatui::Frame;
@@ -13,6 +13,7 @@ use super::keys::{Command, KEYS};
 use super::state::{Editor, Focus, Modal, Part, Row, Said};
 use crate::fridge::ObjectId;
 use crate::tui::keys::{hints_in, offered_in};
+use crate::tui::places;
 use crate::tui::theme::Theme;
 use crate::tui::view::fit::{self, Overflow};
 use crate::tui::view::shelf::{brief, legend, shelves};
@@ -33,14 +34,15 @@ pub fn draw(frame: &mut Frame, e: &Editor, theme: &Theme) {
         .direction(Direction::Horizontal)
         .constraints([Constraint::Percentage(34), Constraint::Percentage(66)])
         .split(rows[1]);
-    // Three shelves of two lines, a line for the legend or the preview (two at 80 columns), the
-    // borders.
+    // Two lines for each row of places, a line for the legend or the preview (two at 80
+    // columns) and one to spare, the borders.
+    let map_height = 2 * places::rows(&e.home.layout).len() as u16 + 5;
     let right = Layout::default()
         .direction(Direction::Vertical)
-        .constraints([Constraint::Length(11), Constraint::Min(4)])
+        .constraints([Constraint::Length(map_height), Constraint::Min(4)])
         .split(main[1]);
     tabs(frame, rows[0], e, theme);
-    catalog(frame, main[0], e, theme);
+    home(frame, main[0], e, theme);
     map(frame, right[0], e, theme);
     list(frame, right[1], e, theme);
     said(frame, rows[2], e, theme);
@@ -118,8 +120,8 @@ fn scrolled(at: usize, room: usize) -> usize {
     at.saturating_sub(room.saturating_sub(1))
 }
 
-fn catalog(frame: &mut Frame, area: Rect, e: &Editor, theme: &Theme) {
-    let focused = e.focus == Focus::Catalog;
+fn home(frame: &mut Frame, area: Rect, e: &Editor, theme: &Theme) {
+    let focused = e.focus == Focus::Home;
     let title = if focused { "Catalog: type to filter" } else { "Catalog (a adds)" };
     let cursor = if focused { "▏" } else { "" };
     let mut lines = vec![Line::from(vec![
@@ -132,10 +134,10 @@ fn catalog(frame: &mut Frame, area: Rect, e: &Editor, theme: &Theme) {
     }
     let room = (area.height as usize).saturating_sub(3);
     for (i, &o) in matches.iter().enumerate().skip(scrolled(e.chosen, room)).take(room) {
-        let info = e.catalog.get(o);
+        let info = e.home.get(o);
         let chosen = focused && i == e.chosen;
         let style = theme.category(info.category);
-        let kind = info.subcategory.map_or(brief(info.category), |s| s.name());
+        let kind = info.subcategory.map_or(brief(e.home, info.category), |s| e.home.attribute_name(s));
         lines.push(Line::from(vec![
             Span::styled(if chosen { "▶ " } else { "  " }, theme.accent()),
             Span::styled(info.name.clone(), if chosen { style.add_modifier(Modifier::REVERSED) } else { style }),
@@ -154,7 +156,7 @@ fn map(frame: &mut Frame, area: Rect, e: &Editor, theme: &Theme) {
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let style = theme.category(e.catalog.category(p.object));
+            let style = theme.category(e.home.category(p.object));
             (*p, if sheet.marked.contains(&i) { style.add_modifier(Modifier::REVERSED) } else { style })
         })
         .collect();
@@ -164,29 +166,29 @@ fn map(frame: &mut Frame, area: Rect, e: &Editor, theme: &Theme) {
         let ghost = theme.accent().add_modifier(Modifier::UNDERLINED | Modifier::BOLD);
         painted.push((Placement { object: *object, location: e.target, rect: *rect }, ghost));
     }
-    let mut lines = shelves(e.catalog, &painted, marked, width, theme);
+    let mut lines = shelves(e.home, &painted, marked, width, theme);
     let title = match &preview {
-        Some((object, _)) => format!("Where does {} go? ({})", e.catalog.name(*object), e.part.name()),
+        Some((object, _)) => format!("Where does {} go? ({})", e.home.name(*object), e.part.name()),
         None if e.part.is_demonstration() => format!("{}: the fridge after", e.part.name()),
         None => format!("{}: the fridge now", e.part.name()),
     };
     match &preview {
         Some((_, Ok(rect))) => {
-            lines.push(Line::from(Span::styled(format!("→ the {} at x = {}", e.target, rect.x), theme.accent())))
+            let place = e.home.place_name(e.target);
+            lines.push(Line::from(Span::styled(format!("→ the {place} at x = {}", rect.x), theme.accent())))
         }
         Some((_, Err(why))) => lines.push(Line::from(Span::styled(format!("✗ {why}"), theme.error()))),
         None => {
             let room = (area.height.saturating_sub(2) as usize).saturating_sub(lines.len());
             let styles: &[(&str, Modifier)] =
                 if e.part.is_demonstration() { &[("put away", Modifier::REVERSED)] } else { &[] };
-            lines.extend(legend(width, room, styles, theme));
+            lines.extend(legend(e.home, width, room, styles, theme));
         }
     }
     show(frame, area, &title, lines, Overflow::Wrap, theme);
 }
 
-/// One row of the list: the object, and where it stands (the half-shelf's short name if
-/// `brief`).
+/// One row of the list: the object, and where it stands (the place's short name if `brief`).
 fn row_line(e: &Editor, r: Row, chosen: bool, brief: bool, theme: &Theme) -> Line<'static> {
     let sheet = e.sheet();
     let object: ObjectId = sheet.object(r);
@@ -194,17 +196,17 @@ fn row_line(e: &Editor, r: Row, chosen: bool, brief: bool, theme: &Theme) -> Lin
         Row::There(i) => (String::new(), Some(&sheet.world.placed[i])),
         Row::Away(k) => (format!("{}. ", k + 1), sheet.away(k).1),
     };
-    let style = theme.category(e.catalog.category(object));
+    let style = theme.category(e.home.category(object));
     let place = match at {
-        Some(p) if brief => format!("→ {} at x = {}", short(p.location), p.rect.x),
-        Some(p) => format!("→ {} at x = {}", p.location, p.rect.x),
+        Some(p) if brief => format!("→ {} at x = {}", short(e.home, p.location), p.rect.x),
+        Some(p) => format!("→ {} at x = {}", e.home.place_name(p.location), p.rect.x),
         None => "(not placed)".into(),
     };
     Line::from(vec![
         Span::styled(if chosen { "▶ " } else { "  " }, theme.accent()),
         Span::styled(number, theme.accent()),
         Span::styled(
-            e.catalog.name(object).to_string(),
+            e.home.name(object).to_string(),
             if chosen { style.add_modifier(Modifier::REVERSED) } else { style },
         ),
         Span::styled(format!(" {place}"), theme.dim()),
@@ -224,7 +226,7 @@ fn list(frame: &mut Frame, area: Rect, e: &Editor, theme: &Theme) {
         let hint = "Nothing here yet: a adds an object from the catalog.";
         return show(frame, area, &title, vec![Line::from(Span::styled(hint, theme.dim()))], Overflow::Wrap, theme);
     }
-    // Short names for the half-shelves on every row if one row needs them.
+    // Short names for the places on every row if one row needs them.
     let room = area.width.saturating_sub(2) as usize;
     let brief = rows.iter().any(|&r| row_line(e, r, true, false, theme).width() > room);
     let mut lines = Vec::new();

@@ -13,8 +13,9 @@ use ratatui::widgets::{Block, Borders, Clear, Paragraph};
 
 use super::app::{App, Phase};
 use super::keys::{self, Binding, Command, KEYS};
+use super::places;
 use super::theme::Theme;
-use crate::fridge::Location;
+use crate::fridge::{Home, Location};
 use fit::Overflow;
 
 /// The smallest terminal the console draws in.
@@ -32,12 +33,16 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     let tall = area.height >= 36;
     // The question panel is as tall as the question and its keys need: they always show.
     let (question_title, question) = panels::question(app, theme, area.width.saturating_sub(2) as usize);
+    // The shelf map: two lines for each row of places (its objects, its floor), its borders and
+    // the legend's two lines (four when tall); never more than half the screen.
+    let rows_of_places = places::rows(&app.home.layout).len() as u16;
+    let map_height = (2 * rows_of_places + if tall { 6 } else { 4 }).min(area.height / 2);
     let rows = Layout::default()
         .direction(Direction::Vertical)
         .constraints([
             Constraint::Min(5),
             Constraint::Length((question.len() as u16 + 2).max(4)),
-            Constraint::Length(if tall { 12 } else { 10 }),
+            Constraint::Length(map_height),
             Constraint::Length(if tall { 7 } else { 3 }),
             Constraint::Length(1),
         ])
@@ -88,16 +93,9 @@ pub(in crate::tui) fn show(
     frame.render_widget(Paragraph::new(lines).block(block), area);
 }
 
-/// Short names for half-shelves, for where the full ones do not fit.
-pub(in crate::tui) fn short(l: Location) -> &'static str {
-    match l {
-        Location::TopLeft => "top L",
-        Location::TopRight => "top R",
-        Location::MiddleLeft => "mid L",
-        Location::MiddleRight => "mid R",
-        Location::BottomLeft => "bot L",
-        Location::BottomRight => "bot R",
-    }
+/// A place's short name (the layout's `short`), for where the full one does not fit.
+pub(in crate::tui) fn short(home: &Home, l: Location) -> &str {
+    home.layout.short(l)
 }
 
 /// What the engine is doing, in a word, with a spinner while it works.

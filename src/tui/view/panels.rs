@@ -8,22 +8,22 @@ use ratatui::text::{Line, Span};
 
 use super::fit::{self, Overflow};
 use super::{SPINNER, short, show};
-use crate::fridge::{Category, Location};
+use crate::fridge::Home;
 use crate::reasoner::candidate::TEXT_TAG;
 use crate::tui::app::{App, Phase, confident};
 use crate::tui::keys::{self, Command};
 use crate::tui::robot::RobotCommand;
 use crate::tui::theme::Theme;
 
-/// Each demonstration's fridge after, per half-shelf; `+` marks what the person put away, so
+/// Each demonstration's fridge after, per place; `+` marks what the person put away, so
 /// the rest is the fridge before.
 pub fn demonstrations(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
-    let catalog = app.catalog;
+    let home = app.home;
     let needed: usize = app
         .case
         .demonstrations
         .iter()
-        .map(|d| 1 + Location::ALL.iter().filter(|&&l| !d.final_state.at(l).is_empty()).count())
+        .map(|d| 1 + home.places().filter(|&l| !d.final_state.at(l).is_empty()).count())
         .sum();
     let title = format!("Demonstrations (case {})", app.case.id);
     if needed > area.height.saturating_sub(2) as usize {
@@ -32,17 +32,17 @@ pub fn demonstrations(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let mut lines = Vec::new();
     for (i, d) in app.case.demonstrations.iter().enumerate() {
         lines.push(Line::from(Span::styled(format!("Demo {} (+ put away)", i + 1), theme.accent())));
-        for l in Location::ALL {
+        for l in home.places() {
             let items = d.final_state.at(l);
             if items.is_empty() {
                 continue;
             }
-            let mut spans = vec![Span::styled(format!(" {} ", short(l)), theme.dim())];
+            let mut spans = vec![Span::styled(format!(" {} ", short(home, l)), theme.dim())];
             for it in items {
                 let put = d.objects_to_put_away.contains(&it.object);
-                let style = theme.category(catalog.category(it.object));
+                let style = theme.category(home.category(it.object));
                 let style = if put { style.add_modifier(Modifier::BOLD) } else { style };
-                spans.push(Span::styled(format!("{}{} ", if put { "+" } else { "" }, catalog.name(it.object)), style));
+                spans.push(Span::styled(format!("{}{} ", if put { "+" } else { "" }, home.name(it.object)), style));
             }
             lines.push(Line::from(spans));
         }
@@ -50,17 +50,17 @@ pub fn demonstrations(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     show(frame, area, &title, lines, Overflow::Cut, theme);
 }
 
-/// When there is no room for every half-shelf: one line per demonstration with only what the
+/// When there is no room for every place: one line per demonstration with only what the
 /// person put away, and where.
 fn demonstrations_compact(app: &App, theme: &Theme) -> Vec<Line<'static>> {
-    let catalog = app.catalog;
+    let home = app.home;
     app.case
         .demonstrations
         .iter()
         .enumerate()
         .map(|(i, d)| {
             let mut spans = vec![Span::styled(format!("Demo {}: ", i + 1), theme.accent())];
-            for l in Location::ALL {
+            for l in home.places() {
                 let put: Vec<_> =
                     d.final_state.at(l).iter().filter(|it| d.objects_to_put_away.contains(&it.object)).collect();
                 if put.is_empty() {
@@ -68,11 +68,11 @@ fn demonstrations_compact(app: &App, theme: &Theme) -> Vec<Line<'static>> {
                 }
                 for it in put {
                     spans.push(Span::styled(
-                        format!("+{} ", catalog.name(it.object)),
-                        theme.category(catalog.category(it.object)).add_modifier(Modifier::BOLD),
+                        format!("+{} ", home.name(it.object)),
+                        theme.category(home.category(it.object)).add_modifier(Modifier::BOLD),
                     ));
                 }
-                spans.push(Span::styled(format!("→ {}  ", short(l)), theme.dim()));
+                spans.push(Span::styled(format!("→ {}  ", short(home, l)), theme.dim()));
             }
             Line::from(spans)
         })
@@ -91,14 +91,17 @@ fn bar(p: f64, theme: &Theme, favoured: bool) -> Vec<Span<'static>> {
 }
 
 /// The candidates' texts as they fit in `room` cells: in full if they all fit, else with short
-/// names for the half-shelves; and never two alike (see `fit::distinct`).
-fn candidate_texts(texts: Vec<String>, room: usize) -> Vec<String> {
+/// names for the places; and never two alike (see `fit::distinct`).
+fn candidate_texts(home: &Home, texts: Vec<String>, room: usize) -> Vec<String> {
     let texts = if texts.iter().all(|t| fit::width(t) <= room) {
         texts
     } else {
+        // The longest names first, so that none is cut inside another that holds it.
+        let mut places: Vec<_> = home.places().collect();
+        places.sort_by_key(|&l| std::cmp::Reverse(home.place_name(l).len()));
         texts
             .into_iter()
-            .map(|t| Location::ALL.iter().fold(t, |t, &l| t.replace(&format!("the {}", l.name()), short(l))))
+            .map(|t| places.iter().fold(t, |t, &l| t.replace(&format!("the {}", home.place_name(l)), short(home, l))))
             .collect()
     };
     fit::distinct(&texts, room)
@@ -109,6 +112,7 @@ fn candidate_texts(texts: Vec<String>, room: usize) -> Vec<String> {
 /// one line for each settled one. `▶` marks the favoured group, and an accented `[text]` a
 /// free-text candidate (one the rule language cannot say; the model reasons about it).
 pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+    let home = app.home;
     let Some(session) = &app.session else {
         let spin = SPINNER[(app.ticks % 4) as usize];
         let text = Line::from(Span::styled(format!("{spin} building the candidates…"), theme.dim()));
@@ -120,19 +124,20 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         _ => None,
     };
     let mut order: Vec<usize> = (0..session.factors.len()).collect();
-    let top = |f: usize| session.candidates(f).first().map_or(1.0, |c| c.1);
+    let top = |f: usize| session.candidates(home, f).first().map_or(1.0, |c| c.1);
     order.sort_by(|&a, &b| (Some(b) == asked).cmp(&(Some(a) == asked)).then(top(a).total_cmp(&top(b))));
     // What is left of a row for the text after the mark, the bar and the percentage.
     let room = (area.width.saturating_sub(2) as usize).saturating_sub(3 + BAR + 6);
     let mut lines = Vec::new();
     for f in order {
         let label = &session.factors[f].label;
-        let groups = session.candidates(f);
+        let groups = session.candidates(home, f);
         let strip = |text: &str| {
             text.strip_prefix(label.as_str()).map(|t| t.trim_start().to_string()).unwrap_or_else(|| text.to_string())
         };
         let settled = groups.first().is_some_and(|g| g.1 >= 0.99) && Some(f) != asked;
-        let style = Category::ALL.iter().find(|c| c.name() == label).map_or(theme.text(), |&c| theme.category(c));
+        let style =
+            home.categories().find(|&c| home.category_name(c) == label).map_or(theme.text(), |c| theme.category(c));
         if settled {
             let mut spans = vec![Span::styled(format!("{label}: "), style)];
             spans.push(Span::styled(format!("({:.0}%) ", 100.0 * groups[0].1), theme.dim()));
@@ -146,7 +151,7 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             Span::styled(mark, theme.accent()),
         ]));
         let shown: Vec<&(String, f64)> = groups.iter().take(3).collect();
-        let texts = candidate_texts(shown.iter().map(|(text, _)| strip(text)).collect(), room);
+        let texts = candidate_texts(home, shown.iter().map(|(text, _)| strip(text)).collect(), room);
         for (i, ((_, p), text)) in shown.into_iter().zip(texts).enumerate() {
             let favoured = i == 0;
             let mut spans = vec![Span::styled(if favoured { " ▶ " } else { "   " }, theme.accent())];
@@ -220,7 +225,7 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
                 (Phase::Replanning, _) => {
                     format!("{done} of {total} placed; planning the rest again from the fridge as it is…")
                 }
-                (_, Some(o)) => format!("placing {}: {done} of {total} done", app.catalog.name(o)),
+                (_, Some(o)) => format!("placing {}: {done} of {total} done", app.home.name(o)),
                 _ => format!("placing: {done} of {total} done"),
             };
             let keys = keys::offered(app, &[Command::Robot(RobotCommand::Cancel), Command::Robot(RobotCommand::Estop)]);

@@ -1,8 +1,8 @@
-//! The shelf map: the fridge's three shelves drawn to scale in characters, the objects already
-//! in it, the planned placements at their positions (reversed until the robot has placed them,
-//! then underlined; the one in progress in the accent), coloured and filled by category with a
-//! legend, and the robot's progress in the title; and the plan as a list (✓ placed, … in
-//! progress, ✗ failed, – skipped).
+//! The shelf map: the fridge's places drawn to scale in characters, a row per floor (the
+//! highest first, see `tui::places`), the objects already in it, the planned placements at
+//! their positions (reversed until the robot has placed them, then underlined; the one in
+//! progress in the accent), coloured and filled by category with a legend, and the robot's
+//! progress in the title; and the plan as a list (✓ placed, … in progress, ✗ failed, – skipped).
 
 use ratatui::Frame;
 use ratatui::layout::Rect;
@@ -11,8 +11,9 @@ use ratatui::text::{Line, Span};
 
 use super::fit::{self, Overflow};
 use super::{short, show};
-use crate::fridge::{Catalog, Category, Location, Shelf, Side};
+use crate::fridge::{Category, Home, Location};
 use crate::tui::app::{App, Phase};
+use crate::tui::places;
 use crate::tui::theme::Theme;
 use crate::world::Placement;
 
@@ -28,7 +29,7 @@ fn done(app: &App) -> usize {
 fn title(app: &App) -> String {
     let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
     let placed = app.placed_count().min(total);
-    let now = app.robot.running.map(|o| format!(", placing {}", app.catalog.name(o)));
+    let now = app.robot.running.map(|o| format!(", placing {}", app.home.name(o)));
     match app.phase {
         Phase::Executing | Phase::Replanning | Phase::ActionFailed { .. } | Phase::Halted | Phase::Done => {
             format!("Shelf map: {placed} of {total} placed{}", now.unwrap_or_default())
@@ -37,16 +38,13 @@ fn title(app: &App) -> String {
     }
 }
 
-/// Each category's fill on the map and in the legend, so that categories can be told apart
-/// without colour (the mono theme, NO_COLOR).
+/// The categories' fills on the map and in the legend, by category index (cycling when there are
+/// more categories), so that categories can be told apart without colour (the mono theme,
+/// NO_COLOR).
+const FILLS: [char; 5] = ['▒', '░', '≈', '▓', '#'];
+
 fn fill(c: Category) -> char {
-    match c {
-        Category::Fruits => '▒',
-        Category::Vegetables => '░',
-        Category::JuiceAndSoftDrinks => '≈',
-        Category::DairyProducts => '▓',
-        Category::Condiments => '#',
-    }
+    FILLS[c.index() % FILLS.len()]
 }
 
 /// One character cell of a shelf row: its text and style.
@@ -66,13 +64,13 @@ fn paint(row: &mut [Cell], from: usize, to: usize, name: &str, style: Style, fil
 
 pub fn map(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let inner_w = area.width.saturating_sub(2) as usize;
-    let catalog = app.catalog;
+    let home = app.home;
     let planned: &[Placement] = app.plan.as_ref().map_or(&[], |p| &p.placements);
     let done = done(app);
     let mut painted: Vec<(Placement, Style)> =
-        app.world.placed.iter().map(|p| (*p, theme.category(catalog.category(p.object)))).collect();
+        app.world.placed.iter().map(|p| (*p, theme.category(home.category(p.object)))).collect();
     painted.extend(planned.iter().enumerate().map(|(i, p)| {
-        let base = theme.category(catalog.category(p.object));
+        let base = theme.category(home.category(p.object));
         let style = if i < done {
             base.add_modifier(Modifier::UNDERLINED | Modifier::BOLD)
         } else if app.robot.running == Some(p.object) {
@@ -82,58 +80,76 @@ pub fn map(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         };
         (*p, style)
     }));
-    let mut lines = shelves(catalog, &painted, None, inner_w, theme);
+    let mut lines = shelves(home, &painted, None, inner_w, theme);
     // What did not fit comes first: it must show even when the legend is cut off.
     if let Some(plan) = app.plan.as_ref().filter(|p| !p.unplaced.is_empty()) {
-        let names: Vec<&str> = plan.unplaced.iter().map(|&o| catalog.name(o)).collect();
+        let names: Vec<&str> = plan.unplaced.iter().map(|&o| home.name(o)).collect();
         lines.push(Line::from(Span::styled(format!("⚠ did not fit: {}", names.join(", ")), theme.error())));
     }
     let room = (area.height.saturating_sub(2) as usize).saturating_sub(lines.len());
-    lines.extend(legend(inner_w, room, &[("planned", Modifier::REVERSED), ("placed", Modifier::UNDERLINED)], theme));
+    lines.extend(legend(
+        home,
+        inner_w,
+        room,
+        &[("planned", Modifier::REVERSED), ("placed", Modifier::UNDERLINED)],
+        theme,
+    ));
     show(frame, area, &title(app), lines, Overflow::Wrap, theme);
 }
 
-/// The three shelves drawn to scale in `width` cells, top first, each over its named floor:
-/// the `painted` objects in order (a later one over an earlier), each its name over its
-/// category's fill in its own style, and the empty floor of half-shelf `marked` dotted in the
-/// accent (where the case editor is about to put something).
+/// The places drawn to scale in `width` cells, a row per floor (see `places::rows`), each over
+/// its named floor: the `painted` objects in order (a later one over an earlier), each its name
+/// over its category's fill in its own style, a dashed line between places side by side, and
+/// the empty floor of place `marked` dotted in the accent (where the case editor is about to
+/// put something).
 pub(in crate::tui) fn shelves(
-    catalog: &Catalog,
+    home: &Home,
     painted: &[(Placement, Style)],
     marked: Option<Location>,
     width: usize,
     theme: &Theme,
 ) -> Vec<Line<'static>> {
+    let layout = &home.layout;
+    let (x0, _, x1, _) = layout.extent();
+    let span = x1 - x0;
+    // A position's cell, rounded (objects) or the cell it falls in (the places' edges).
+    let col = |x: f64| ((x.clamp(x0, x1) - x0) / span * width as f64).round() as usize;
+    let cell = |x: f64| (((x.clamp(x0, x1) - x0) / span * width as f64).floor() as usize).min(width);
     let mut lines = Vec::new();
-    for shelf in [Shelf::Top, Shelf::Middle, Shelf::Bottom] {
-        let floor = shelf.floor();
-        let mut row: Vec<Cell> = vec![(' ', theme.text()); width];
-        let split = width / 2;
-        if let Some(l) = marked.filter(|l| l.shelf() == shelf) {
-            let (from, to) = if l.side() == Side::Left { (0, split) } else { (split + 1, width) };
-            row.iter_mut().take(to).skip(from).for_each(|c| *c = ('·', theme.accent()));
+    for row in places::rows(layout) {
+        let floor = layout.place(row[0]).floor;
+        let mut cells: Vec<Cell> = vec![(' ', theme.text()); width];
+        // Where a place touches the one before it in the row, the cell of their border.
+        let border = |i: usize| {
+            let p = layout.place(row[i]);
+            (i > 0 && (layout.place(row[i - 1]).right - p.left).abs() < 1e-9).then(|| cell(p.left))
+        };
+        if let Some(i) = marked.and_then(|l| row.iter().position(|&r| r == l)) {
+            let p = layout.place(row[i]);
+            let from = border(i).map_or(cell(p.left), |b| b + 1);
+            cells.iter_mut().take(cell(p.right)).skip(from).for_each(|c| *c = ('·', theme.accent()));
         }
-        if split < row.len() {
-            row[split] = ('┆', theme.dim());
+        for b in (0..row.len()).filter_map(border).filter(|&b| b < width) {
+            cells[b] = ('┆', theme.dim());
         }
-        let col = |x: f64| ((x.clamp(0.0, 1.0)) * width as f64).round() as usize;
         for (p, style) in painted.iter().filter(|(p, _)| (p.rect.y - floor).abs() < 1e-6) {
             let (from, to) = (col(p.rect.x), col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1));
-            paint(&mut row, from, to, catalog.name(p.object), *style, fill(catalog.category(p.object)));
+            paint(&mut cells, from, to, home.name(p.object), *style, fill(home.category(p.object)));
         }
-        lines.push(Line::from(row.into_iter().map(|(c, s)| Span::styled(c.to_string(), s)).collect::<Vec<_>>()));
-        // The shelf's floor, with its name on it.
-        let name = format!("▔{}", shelf.name());
-        let rest = width.saturating_sub(name.chars().count());
+        lines.push(Line::from(cells.into_iter().map(|(c, s)| Span::styled(c.to_string(), s)).collect::<Vec<_>>()));
+        // The floor, with its name on it.
+        let name = fit::cut(&format!("▔{}", places::row_name(layout, &row)), width);
+        let rest = width.saturating_sub(fit::width(&name));
         lines.push(Line::from(Span::styled(format!("{name}{}", "▔".repeat(rest)), theme.dim())));
     }
     lines
 }
 
 /// The categories' fills and what the `styles` (a modifier each, with what it marks) mean, in
-/// words where `room` lines of `width` cells allow, else shorter: the styles shown on the words
-/// themselves.
+/// words where `room` lines of `width` cells allow, else shorter: the categories' short words,
+/// the styles shown on the words themselves.
 pub(in crate::tui) fn legend(
+    home: &Home,
     width: usize,
     room: usize,
     styles: &[(&str, Modifier)],
@@ -143,12 +159,12 @@ pub(in crate::tui) fn legend(
     let entry = |c: Category, name: &str| Span::styled(format!("{}\u{a0}{name}  ", fill(c)), theme.category(c));
     let said = |m: Modifier| if m == Modifier::REVERSED { "reversed" } else { "underlined" };
     let meanings: Vec<String> = styles.iter().map(|&(what, m)| format!("{}: {what}", said(m))).collect();
-    let full: Vec<Span> = Category::ALL
-        .iter()
-        .map(|&c| entry(c, c.name()))
+    let full: Vec<Span> = home
+        .categories()
+        .map(|c| entry(c, home.category_name(c)))
         .chain([Span::styled(meanings.join(" · "), theme.dim())])
         .collect();
-    let mut short: Vec<Span> = Category::ALL.iter().map(|&c| entry(c, brief(c))).collect();
+    let mut short: Vec<Span> = home.categories().map(|c| entry(c, brief(home, c))).collect();
     for (i, &(what, m)) in styles.iter().enumerate() {
         if i > 0 {
             short.push(Span::raw(" "));
@@ -159,17 +175,13 @@ pub(in crate::tui) fn legend(
     if full.len() <= room { full } else { fit::wrap(Line::from(short), width) }
 }
 
-/// A category in a word, where its name does not fit.
-pub(in crate::tui) fn brief(c: Category) -> &'static str {
-    match c {
-        Category::JuiceAndSoftDrinks => "drinks",
-        Category::DairyProducts => "dairy",
-        other => other.name(),
-    }
+/// A category in a word, where its name does not fit: the taxonomy's short word for it.
+pub(in crate::tui) fn brief(home: &Home, c: Category) -> &str {
+    &home.taxonomy().category(c).short
 }
 
 /// The plan in the order the robot places it: `✓` placed, `…` next, and what did not fit. A
-/// half-shelf's short name stands in for its full one where that does not fit.
+/// place's short name stands in for its full one where that does not fit.
 pub fn plan_list(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let Some(plan) = &app.plan else {
         let text = Line::from(Span::styled("no plan yet: the engine plans once it stops asking", theme.dim()));
@@ -192,22 +204,18 @@ pub fn plan_list(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             let row = |place: &str| {
                 Line::from(vec![
                     Span::styled(format!("{mark} {}. ", i + 1), theme.accent()),
-                    Span::styled(
-                        app.catalog.name(p.object).to_string(),
-                        theme.category(app.catalog.category(p.object)),
-                    ),
+                    Span::styled(app.home.name(p.object).to_string(), theme.category(app.home.category(p.object))),
                     Span::styled(format!(" → {place}"), theme.text()),
                 ])
             };
-            fit::first_fitting(&[row(p.location.name()), row(short(p.location))], room)
+            fit::first_fitting(&[row(app.home.place_name(p.location)), row(short(app.home, p.location))], room)
         })
         .collect();
     for &o in &plan.unplaced {
-        lines.push(Line::from(Span::styled(format!("✗ {}: did not fit", app.catalog.name(o)), theme.error())));
+        lines.push(Line::from(Span::styled(format!("✗ {}: did not fit", app.home.name(o)), theme.error())));
     }
     for &o in &app.robot.skipped {
-        lines
-            .push(Line::from(Span::styled(format!("– {}: skipped, on the counter", app.catalog.name(o)), theme.dim())));
+        lines.push(Line::from(Span::styled(format!("– {}: skipped, on the counter", app.home.name(o)), theme.dim())));
     }
     show(frame, area, "Plan", lines, Overflow::Cut, theme);
 }

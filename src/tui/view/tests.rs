@@ -12,19 +12,19 @@ use ratatui::style::{Color, Modifier};
 use super::draw;
 use crate::bridge::link::{Outcome, Progress};
 use crate::dataset::format::parse;
-use crate::fridge::Catalog;
+use crate::fridge::Home;
 use crate::learner::LearnerConfig;
 use crate::reasoner::embedded::Embedded;
 use crate::tui::app::{Action, App, Effect, Phase, PlanView, update};
 use crate::tui::keys::Command;
 use crate::tui::theme::Theme;
 use crate::tui::{Worker, settle};
-use crate::world::{Fridge2D, World};
+use crate::world::World;
 
 const SIZES: [(u16, u16); 2] = [(80, 24), (120, 40)];
 
 fn bundled_cases() -> Vec<crate::dataset::Case> {
-    parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Catalog::builtin()).unwrap()
+    parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Home::paper()).unwrap()
 }
 
 fn bundled_case() -> crate::dataset::Case {
@@ -36,9 +36,9 @@ fn new_app() -> App {
 }
 
 fn app_for(case: crate::dataset::Case) -> App {
-    let catalog = Catalog::builtin();
-    let world = World::from_state(Fridge2D::benchmark(), catalog, &case.scenarios[0].initial).unwrap();
-    App::new(case, 0, catalog, world)
+    let home = Home::paper();
+    let world = World::from_state(home, &case.scenarios[0].initial).unwrap();
+    App::new(case, 0, home, world)
 }
 
 /// Runs effects the way the console's worker does, and feeds their results back.
@@ -46,7 +46,7 @@ fn run(app: &mut App, effects: Vec<Effect>) {
     let worker = Worker::new(
         Embedded::default().into(),
         LearnerConfig::default(),
-        app.catalog,
+        app.home,
         app.case.clone(),
         app.scenario,
         Duration::ZERO,
@@ -71,8 +71,7 @@ fn press(app: &mut App, c: Command) {
 
 /// Answers yes until the engine stops; the plan is then on the map.
 fn stopped() -> App {
-    let app =
-        futures::executor::block_on(crate::bench::console::plan_shown(bundled_case(), Catalog::builtin())).unwrap();
+    let app = futures::executor::block_on(crate::bench::console::plan_shown(bundled_case(), Home::paper())).unwrap();
     assert!(matches!(app.phase, Phase::PlanShown(_)), "{:?}", app.phase);
     app
 }
@@ -183,9 +182,10 @@ fn with_free_text() -> App {
 
     let mut app = new_app();
     let case = bundled_case();
-    let truth = crate::preference::text::render(&case.ground_truth().unwrap());
+    let home = app.home;
+    let truth = crate::preference::text::render(home, &case.ground_truth(home).unwrap());
     let objects: Vec<String> =
-        case.scenarios[0].objects_to_put_away.iter().map(|o| app.catalog.name(*o).to_string()).collect();
+        case.scenarios[0].objects_to_put_away.iter().map(|o| app.home.name(*o).to_string()).collect();
     let words = "Whatever I buy goes where my grandmother kept it.";
     let session = tokio::runtime::Runtime::new().unwrap().block_on(async {
         let server = FaultServer::respond_with(move |req| {
@@ -215,7 +215,7 @@ fn with_free_text() -> App {
         let config = LlmConfig { url: server.url(), cache_dir: None, ..LlmConfig::default() };
         let reasoner = LlmReasoner::new(config, crate::reasoner::embedded::EmbeddedConfig::default()).unwrap();
         let ctx = crate::reasoner::Context {
-            catalog: app.catalog,
+            home: app.home,
             demonstrations: &case.demonstrations,
             scenario: &case.scenarios[0],
         };
@@ -254,7 +254,7 @@ fn executing_and_done() {
     update(&mut app, Action::Robot(Progress::Placed(1)));
     snapshot("executing", &app);
     // In the bundled set, a case comes after this one: the panel offers it.
-    let all = parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Catalog::builtin()).unwrap();
+    let all = parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Home::paper()).unwrap();
     app.series = crate::tui::series::Series::new(crate::tui::series::Source::Bundled, all, 0);
     finish(&mut app);
     assert_eq!(app.phase, Phase::Done);
@@ -335,8 +335,8 @@ fn planned_objects_are_reversed_and_placed_ones_underlined_in_their_category_col
     let mut app = stopped();
     let theme = Theme::builtin("default").unwrap();
     let first = app.plan.as_ref().unwrap().placements[0];
-    let name = app.catalog.name(first.object).to_string();
-    let colour = theme.category(app.catalog.category(first.object)).fg.unwrap();
+    let name = app.home.name(first.object).to_string();
+    let colour = theme.category(app.home.category(first.object)).fg.unwrap();
     let cell = |app: &App| {
         let t = render(app, &theme, (120, 40));
         let buf = t.backend().buffer().clone();
@@ -419,7 +419,7 @@ fn keys_only_act_where_they_make_sense() {
 #[test]
 fn objects_that_do_not_fit_are_flagged_on_the_map_even_at_80x24() {
     let mut app = stopped();
-    let melon = app.catalog.id("watermelon").unwrap();
+    let melon = app.home.id("watermelon").unwrap();
     app.plan.as_mut().unwrap().unplaced.push(melon);
     let theme = Theme::builtin("default").unwrap();
     for size in SIZES {
@@ -451,13 +451,13 @@ fn panel_rows(buf: &Buffer, title: &str) -> Vec<String> {
 
 /// Every state the console can be in while it asks, for a few cases and ways of answering.
 fn asking_states() -> Vec<App> {
-    let cases = parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Catalog::builtin()).unwrap();
+    let cases = parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Home::paper()).unwrap();
     let mut states = Vec::new();
     for case in cases.into_iter().take(12) {
         for answers in [[Command::Yes; 3], [Command::No; 3], [Command::No, Command::Yes, Command::No]] {
-            let catalog = Catalog::builtin();
-            let world = World::from_state(Fridge2D::benchmark(), catalog, &case.scenarios[0].initial).unwrap();
-            let mut app = App::new(case.clone(), 0, catalog, world);
+            let home = Home::paper();
+            let world = World::from_state(home, &case.scenarios[0].initial).unwrap();
+            let mut app = App::new(case.clone(), 0, home, world);
             run(&mut app, vec![Effect::Prepare]);
             for a in answers {
                 if !matches!(app.phase, Phase::Asking(_)) {
@@ -523,9 +523,10 @@ fn cut_text_ends_in_a_mark_at_80x24() {
     let t = render(&app, &theme, (80, 24));
     let buf = t.backend().buffer();
     // Each plan row ends with a whole place (its full or short name) or with the mark.
-    let places: Vec<String> = crate::fridge::Location::ALL
-        .iter()
-        .flat_map(|l| [l.name().to_string(), super::short(*l).to_string()])
+    let places: Vec<String> = app
+        .home
+        .places()
+        .flat_map(|l| [app.home.place_name(l).to_string(), super::short(app.home, l).to_string()])
         .collect();
     for row in panel_rows(buf, "Plan").iter().map(|r| r.trim_end()).filter(|r| r.contains('→')) {
         assert!(places.iter().any(|p| row.ends_with(p.as_str())) || row.ends_with('…'), "{row:?}:\n{}", t.backend());
@@ -754,7 +755,7 @@ fn the_worker_drops_work_in_progress_when_cancelled_and_later_work_runs() {
         let worker = Worker::new(
             Chosen::Llm(std::sync::Arc::new(reasoner)),
             LearnerConfig::default(),
-            app.catalog,
+            app.home,
             app.case.clone(),
             app.scenario,
             Duration::ZERO,
@@ -855,7 +856,8 @@ fn the_emergency_stop_needs_no_confirmation_and_waits_for_its_reset() {
 fn a_changed_fridge_replans_the_rest_and_says_what_changed() {
     let mut app = placing(2);
     let gone = app.world.placed[0].object;
-    let change = format!("removed {} from the {}", app.catalog.name(gone), app.world.placed[0].location);
+    let change =
+        format!("removed {} from the {}", app.home.name(gone), app.home.place_name(app.world.placed[0].location));
     update(&mut app, Action::Robot(Progress::Changed(vec![change.clone()])));
     let effects = update(&mut app, Action::Robot(Progress::Finished(Outcome::Changed)));
     let [Effect::Replan { remaining, .. }] = effects.as_slice() else { panic!("{effects:?}") };
@@ -874,4 +876,27 @@ fn a_changed_fridge_replans_the_rest_and_says_what_changed() {
     assert!(app.log.iter().any(|l| l.contains(&change)), "{:?}", app.log);
     assert!(app.log.iter().any(|l| l.starts_with("replanned: ")), "{:?}", app.log);
     snapshot("replanned", &app);
+}
+
+#[test]
+fn the_shelf_map_draws_any_layout_a_row_per_floor_highest_first() {
+    use crate::world::{Placement, Rect};
+    let home = crate::tui::places::testing::home();
+    let theme = Theme::builtin("mono").unwrap();
+    let melon = home.id("watermelon").unwrap();
+    let (crisper, bin) = (home.layout.find("crisper").unwrap(), home.layout.find("door bin").unwrap());
+    let placed = Placement { object: melon, location: crisper, rect: Rect { x: 0.0, y: 0.0, w: 0.3, h: 0.25 } };
+    let lines = super::shelf::shelves(home, &[(placed, theme.text())], Some(bin), 24, &theme);
+    let text: Vec<String> = lines.iter().map(|l| l.spans.iter().map(|s| s.content.as_ref()).collect()).collect();
+    // 20 cells a unit: the upper halves meet at 10, the door bin (dotted: where the editor
+    // would put something) starts at 20; the watermelon takes 6 cells of the crisper.
+    assert_eq!(
+        text,
+        [
+            "          ┆         ┆···",
+            "▔UL · UR · bin▔▔▔▔▔▔▔▔▔▔",
+            "water…                  ",
+            "▔crisper▔▔▔▔▔▔▔▔▔▔▔▔▔▔▔▔",
+        ]
+    );
 }
