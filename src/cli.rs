@@ -11,7 +11,7 @@ use crate::bench::Solved;
 use crate::bench::report::{CaseRecord, Results, table};
 use crate::bench::{Method, solve};
 use crate::dataset::{self, Case, Scenario};
-use crate::fridge::Home;
+use crate::fridge::{Home, WorldName};
 use crate::generator::Profile;
 use crate::learner::LearnerConfig;
 use crate::llm::LlmConfig;
@@ -113,28 +113,56 @@ pub struct EngineArgs {
     pub objects: CatalogArgs,
 }
 
-/// `--catalog`: the operator's own objects, over the builtin ones.
+/// `--fridge` and `--catalog`: the world the cases live in (docs/fridge-format.md). Without
+/// them, what the case file names, else the paper's fridge.
 #[derive(Args, Clone, Default)]
 pub struct CatalogArgs {
-    /// Your own objects: a TSV file with the columns of assets/objects.tsv (name, category,
-    /// subcategory, width, height; that header line first). A name the builtin catalog holds is
-    /// overridden, a new name is added.
+    /// The fridge: a bundled one (paper, top-freezer, french-door; each with its catalog) or a
+    /// layout file of your own (TOML, with --catalog). Default: the one the case file names, else
+    /// paper.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub fridge: Option<String>,
+    /// Your own objects: a TSV file like assets/objects.tsv (the taxonomy's declarations, then
+    /// name, category, subcategory, width, height). Merged over the fridge's bundled catalog (a
+    /// name it holds is overridden, a new one added); with a layout file of your own, the whole
+    /// catalog.
     #[arg(long, value_name = "FILE")]
     pub catalog: Option<PathBuf>,
 }
 
 impl CatalogArgs {
-    /// The run's catalog: the builtin one, or the builtin one with the file merged over it. It
-    /// is kept for the rest of the run, as the builtin one is, so that the console's state and
-    /// its background work can borrow it (one catalog a command, so leaking it costs nothing).
-    fn load(&self) -> Result<&'static Home> {
-        match &self.catalog {
-            None => Ok(Home::paper()),
-            Some(path) => {
-                let home = Home::paper().with_catalog_file(path).map_err(|e| anyhow::anyhow!("catalog {e}"))?;
-                Ok(Box::leak(Box::new(home)))
-            }
+    /// The run's home: the flags over what the case file `file` names (a flag's fridge comes
+    /// with its own catalog unless --catalog is given too). It is kept for the rest of the run,
+    /// as the bundled ones are, so that the console's state and its background work can borrow
+    /// it (one home a command, so leaking it costs nothing).
+    fn home(&self, file: Option<&Path>) -> Result<&'static Home> {
+        let mut name = match file {
+            Some(f) => dataset::format::named_world(f)?,
+            None => WorldName::default(),
+        };
+        if self.fridge.is_some() {
+            name = WorldName { fridge: self.fridge.clone(), catalog: None };
         }
+        if self.catalog.is_some() {
+            name.catalog = self.catalog.clone();
+        }
+        if name.is_default() {
+            return Ok(Home::paper());
+        }
+        if let Some(home) = name.fridge.as_deref().and_then(Home::bundled).filter(|_| name.catalog.is_none()) {
+            return Ok(home);
+        }
+        Ok(Box::leak(Box::new(name.open().map_err(anyhow::Error::msg)?)))
+    }
+
+    /// The home of a run that reads no case file.
+    fn load(&self) -> Result<&'static Home> {
+        self.home(None)
+    }
+
+    /// The home of a run reading the case a `FILE[:ID]` spec names (the bundled set without one).
+    fn home_of_case(&self, spec: Option<&str>) -> Result<&'static Home> {
+        self.home(spec.map(|s| Path::new(dataset::format::case_file(s))))
     }
 }
 
@@ -502,7 +530,7 @@ pub async fn run(cli: Cli) -> Result<()> {
         }
         Command::Bench(BenchCmd { args, .. }) => bench(args).await,
         Command::BenchSpeed { dataset: path, repeats, objects } => {
-            let home = objects.load()?;
+            let home = objects.home(Some(&path))?;
             let cases = dataset::load(&path, home)?;
             print!("{}", crate::bench::speed::measure(home, &cases, repeats).await?.table());
             Ok(())
@@ -511,7 +539,9 @@ pub async fn run(cli: Cli) -> Result<()> {
             check_writable(&out)?;
             let home = objects.load()?;
             let cases = crate::generator::planner::generate(seed, per_level, home)?;
-            write_json(&out, &crate::generator::planner::to_json(&cases, home))?;
+            let mut json = crate::generator::planner::to_json(&cases, home);
+            dataset::format::name_world(&mut json, home, out.parent().unwrap_or(Path::new(".")));
+            write_json(&out, &json)?;
             println!("wrote {} ({per_level} per level) to {}", count(cases.len(), "planner case"), out.display());
             Ok(())
         }
@@ -519,7 +549,9 @@ pub async fn run(cli: Cli) -> Result<()> {
             check_writable(&out)?;
             let home = objects.load()?;
             let cases = crate::generator::generate(profile, seed, per_group, home)?;
-            write_json(&out, &dataset::format::to_json(&cases, home))?;
+            let mut json = dataset::format::to_json(&cases, home);
+            dataset::format::name_world(&mut json, home, out.parent().unwrap_or(Path::new(".")));
+            write_json(&out, &json)?;
             println!("wrote {} to {}", count(cases.len(), &format!("{} case", profile.name())), out.display());
             Ok(())
         }
@@ -567,7 +599,14 @@ impl EngineArgs {
             ("near_best".into(), self.near_best.to_string()),
             ("answer_noise".into(), self.answer_noise.to_string()),
             ("prior".into(), self.prior.clone()),
-            // Absolute, so that a resume from another folder finds it; empty for the builtin one.
+            // Absolute, so that a resume from another folder finds them; empty for the defaults.
+            (
+                "fridge".into(),
+                self.objects.fridge.as_deref().map_or(String::new(), |f| match Home::bundled(f) {
+                    Some(_) => f.to_string(),
+                    None => std::path::absolute(f).map_or_else(|_| f.to_string(), |p| p.display().to_string()),
+                }),
+            ),
             (
                 "catalog".into(),
                 self.objects.catalog.as_deref().map_or(String::new(), |p| {
@@ -592,6 +631,7 @@ impl EngineArgs {
                 "near_best" => self.near_best = values::NEAR_BEST.parse(value).map_err(bad)?,
                 "answer_noise" => self.answer_noise = values::ANSWER_NOISE.parse(value).map_err(bad)?,
                 "prior" => self.prior = value.clone(),
+                "fridge" => self.objects.fridge = Some(value.clone()).filter(|v| !v.is_empty()),
                 "catalog" => self.objects.catalog = Some(value).filter(|v| !v.is_empty()).map(PathBuf::from),
                 _ => return Err(bad("not an engine setting".into())),
             }
@@ -649,7 +689,10 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
     let theme = crate::tui::theme::Theme::choose(args.theme.as_deref().unwrap_or(&config.theme), no_color)
         .map_err(anyhow::Error::msg)?;
     let plain = args.plain || !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal();
-    let home = args.engine.objects.load()?;
+    let home = match &args.new {
+        Some(file) => args.engine.objects.home(Some(file))?,
+        None => args.engine.objects.home_of_case(spec.as_deref())?,
+    };
     // A file of several cases without an id: let the operator choose one, or make a new one.
     use crate::tui::picker::Pick;
     let spec = match &args.new {
@@ -789,7 +832,7 @@ fn console_series(home: &Home, spec: Option<&str>, bundled: Option<&str>) -> Res
 }
 
 async fn learn(args: LearnArgs) -> Result<()> {
-    let home = args.engine.objects.load()?;
+    let home = args.engine.objects.home_of_case(args.case.as_deref())?;
     let (case, scenario) = case_and_scenario(home, args.case.as_deref(), args.scenario)?;
     let scenario = &scenario;
     let method = parse_method(&args.method)?;
@@ -851,7 +894,7 @@ async fn plan(args: PlanArgs) -> Result<()> {
     if let Some(png) = &args.png {
         check_writable(png)?;
     }
-    let home = args.engine.objects.load()?;
+    let home = args.engine.objects.home_of_case(args.case.as_deref())?;
     let (case, scenario) = case_and_scenario(home, args.case.as_deref(), args.scenario)?;
     let reasoner = Method::Apricot.chosen(&args.engine.backend()?)?;
     let ctx = Context { home, demonstrations: &case.demonstrations, scenario: &scenario };
@@ -992,7 +1035,7 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
     if let Some(out) = &args.out {
         check_writable(out)?;
     }
-    let home = args.engine.objects.load()?;
+    let home = args.engine.objects.home(Some(&args.dataset))?;
     let cases = dataset::load(&args.dataset, home)?;
     let text =
         std::fs::read_to_string(&args.dataset).with_context(|| format!("{}: cannot read", args.dataset.display()))?;
@@ -1042,7 +1085,7 @@ async fn bench(args: BenchArgs) -> Result<()> {
     if let Some(out) = &args.out {
         check_writable(out)?;
     }
-    let home = args.engine.objects.load()?;
+    let home = args.engine.objects.home(Some(&dataset))?;
     let mut cases = dataset::load(&dataset, home)?;
     cases.truncate(args.cases.unwrap_or(usize::MAX));
     let llm_user = if args.llm_user { Some(args.engine.llm_client("--llm-user")?) } else { None };

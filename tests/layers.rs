@@ -115,8 +115,13 @@ fn bundled_names() -> (Vec<String>, Vec<String>) {
     (names, objects)
 }
 
-/// Whether `text` holds `name` as whole words.
+/// Whether `text` holds `name`: a name of several words as a phrase of whole words, a name of
+/// one word ("door", "eggs") only as the whole text, so that a kind of place ("door bin") or a
+/// bundled fridge's name ("french-door") is not taken for it.
 fn names(text: &str, name: &str) -> bool {
+    if !name.contains(' ') {
+        return text.trim().eq_ignore_ascii_case(name);
+    }
     let words = |t: &str| {
         t.split(|c: char| !c.is_alphanumeric()).filter(|w| !w.is_empty()).map(str::to_lowercase).collect::<Vec<_>>()
     };

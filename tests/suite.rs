@@ -13,6 +13,7 @@ mod common {
     pub mod temp;
 }
 
+mod any_fridge;
 mod bad_input;
 mod case_schema;
 mod cli_bounds;

@@ -8,12 +8,12 @@
 //! complete preference, so that later steps never meet a broken case.
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde_json::{Map, Value, json};
 
 use super::case::{Case, Demonstration, Group, Scenario};
-use crate::fridge::{FridgeState, Home, Item, Location, ObjectId};
+use crate::fridge::{FridgeState, Home, Item, Location, ObjectId, WorldName};
 use crate::geometry::{Rect, collisions};
 
 #[derive(Debug, thiserror::Error)]
@@ -108,6 +108,57 @@ pub fn load_case_in<'a>(spec: &'a str, home: &Home) -> Result<Picked<'a>, Datase
         })?,
     };
     Ok(Picked { file, cases, index })
+}
+
+/// The world a case file names (its cases' `fridge` and `catalog` fields, which must agree),
+/// with paths made whole from the file's folder; the default when it names none. A file that
+/// cannot be read or parsed names none here: loading it reports what is wrong.
+pub fn named_world(path: &Path) -> Result<WorldName, DatasetError> {
+    let file = path.display().to_string();
+    let Some(Value::Object(cases)) = std::fs::read_to_string(path).ok().and_then(|t| serde_json::from_str(&t).ok())
+    else {
+        return Ok(WorldName::default());
+    };
+    let mut named: Option<(String, WorldName)> = None;
+    for (id, case) in &cases {
+        let field = |key: &str| case.get(key).and_then(Value::as_str).map(str::to_string);
+        let name = WorldName { fridge: field("fridge"), catalog: field("catalog").map(PathBuf::from) };
+        match &named {
+            None => named = Some((id.clone(), name)),
+            Some((first, n)) if *n != name => {
+                return Err(DatasetError::Other {
+                    file,
+                    message: format!(
+                        "case {id} names another fridge or catalog than case {first}: the cases of one file share one world"
+                    ),
+                });
+            }
+            Some(_) => {}
+        }
+    }
+    let dir = path.parent().unwrap_or(Path::new("."));
+    Ok(named.map(|(_, n)| n.relative_to(dir)).unwrap_or_default())
+}
+
+/// Writes into every case of `json` (as [`to_json`] makes it) the world `home` is named by, as a
+/// file in `dir` names it; nothing for the paper's fridge and catalog.
+pub fn name_world(json: &mut Value, home: &Home, dir: &Path) {
+    let name = home.name.written_from(dir);
+    let Value::Object(cases) = json else { return };
+    for case in cases.values_mut().filter_map(Value::as_object_mut) {
+        if let Some(fridge) = &name.fridge {
+            case.insert("fridge".into(), json!(fridge));
+        }
+        if let Some(catalog) = &name.catalog {
+            case.insert("catalog".into(), json!(catalog.display().to_string()));
+        }
+    }
+}
+
+/// The file part of a `FILE` or `FILE:ID` spec, as [`load_case_in`] reads it.
+pub fn case_file(spec: &str) -> &str {
+    let spec = spec.strip_suffix(':').unwrap_or(spec);
+    if Path::new(spec).is_file() { spec } else { split_case_spec(spec).0 }
 }
 
 /// `data.json:7` → (`data.json`, Some(`7`)); a path without `:ID` selects no case.

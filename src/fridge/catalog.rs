@@ -144,7 +144,7 @@ impl Catalog {
             }
         }
         let mut seen: HashMap<String, usize> = HashMap::new();
-        for (line, row) in lines {
+        for (line, row) in lines.filter(|(_, l)| !l.trim_start().starts_with('#')) {
             let info = self.row(row).map_err(|(column, message)| fail(line, column, message))?;
             let err = |message: String| fail(line, Some(0), message);
             if let Some(first) = seen.insert(info.name.clone(), line) {

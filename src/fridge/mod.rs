@@ -5,12 +5,14 @@
 pub mod catalog;
 pub mod home;
 pub mod layout;
+pub mod naming;
 pub mod state;
 pub mod taxonomy;
 
 pub use catalog::{Catalog, CatalogError, ObjectId, ObjectInfo};
 pub use home::Home;
 pub use layout::{GeneralLocation, Layout, Location, LocationSet, Place, PlaceKind, Region};
+pub use naming::WorldName;
 pub use state::{FridgeState, Item};
 pub use taxonomy::{Category, Subcategory, Taxonomy};
 

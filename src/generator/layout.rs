@@ -40,6 +40,7 @@ pub(super) fn place(
     };
     let roomy: Vec<Location> = allowed
         .iter()
+        .filter(|&l| info.height <= home.layout.place(l).height + EPS)
         .filter(|&l| free_spans(home, state, l).iter().any(|&(a, b)| b - a >= info.width - EPS))
         .collect();
     let at = match steer {

@@ -96,11 +96,26 @@ pub fn generate(profile: Profile, seed: u64, per_group: usize, home: &Home) -> R
     for (g, design) in designs.into_iter().enumerate() {
         for variant in design.variants(&mut root.fork(u64::MAX - g as u64), per_group) {
             let id = cases.len();
-            cases.push(draw_case(&mut root.fork(id as u64), home, id.to_string(), design, &variant)?);
+            let mut drawn = draw_case(&mut root.fork(id as u64), home, id.to_string(), design, &variant);
+            // A variant this fridge cannot host (too few places of the right height for it)
+            // gives way to other variants of its group, drawn from the case's own stream
+            // (with the paper's fridge every variant is drawn at once, so nothing changes).
+            let mut again = root.fork(id as u64).fork(u64::MAX);
+            for _ in 0..VARIANT_TRIES {
+                if drawn.is_ok() {
+                    break;
+                }
+                let other = design.variants(&mut again, 1).swap_remove(0);
+                drawn = draw_case(&mut again, home, id.to_string(), design, &other);
+            }
+            cases.push(drawn?);
         }
     }
     Ok(cases)
 }
+
+/// Other variants tried for a case whose own variant cannot be drawn in this fridge.
+const VARIANT_TRIES: usize = 5;
 
 /// A plan for one scenario that scores R = 1 under the case's ground truth, with the fridge it
 /// leaves behind (positions included, every object inside its half-shelf, none overlapping).
@@ -252,7 +267,7 @@ fn draw_count(rng: &mut Rng, (lo, hi): (usize, usize)) -> usize {
 fn draw_case(rng: &mut Rng, home: &Home, id: String, design: Design, variant: &Variant) -> Result<Case, DrawError> {
     let discriminating = design.discriminating() && !variant.specials.is_empty();
     for _ in 0..CASE_TRIES {
-        let truth = draw_preference(rng, home, variant);
+        let Some(truth) = draw_preference(rng, home, variant) else { continue };
         let Some(demonstrations) = draw_demonstrations(rng, home, &truth, design.demos()) else { continue };
         let naive = naive_guess(home, &demonstrations);
         let scenario = (0..SCENARIO_TRIES).find_map(|_| draw_scenario(rng, home, &truth, &naive, discriminating));
@@ -283,20 +298,38 @@ fn draw_case(rng: &mut Rng, home: &Home, id: String, design: Design, variant: &V
 /// its usual place and a conditional as its first place. So the categories not named by a
 /// special rule sit on distinct half-shelves, and no two homes collide, unless the variant has
 /// the last two categories (plain ones: at most three are special) share one.
-fn draw_preference(rng: &mut Rng, home: &Home, variant: &Variant) -> Preference {
+fn draw_preference(rng: &mut Rng, home: &Home, variant: &Variant) -> Option<Preference> {
     let mut cats: Vec<Category> = home.categories().collect();
     rng.shuffle(&mut cats);
+    let k = variant.specials.len();
+    if k >= cats.len() {
+        return None;
+    }
+    // An exception needs a category with attributes: one without swaps with a plain category
+    // that has some (with the paper's catalog every category has one, so nothing moves).
+    let has_attributes = |c: Category| !home.taxonomy().subcategories(c).is_empty();
+    for i in 0..k {
+        if variant.specials[i] == RuleKind::Except && !has_attributes(cats[i]) {
+            let j = (k..cats.len()).find(|&j| has_attributes(cats[j]))?;
+            cats.swap(i, j);
+        }
+    }
     let mut homes: Vec<Location> = home.places().collect();
     rng.shuffle(&mut homes);
     let mut pref = Preference::new();
     for (&c, &own) in cats.iter().zip(&homes) {
         pref.set(c, Rule::Specific(own));
     }
-    let n = cats.len();
-    if variant.shared_home {
-        pref.set(cats[n - 1], Rule::Specific(homes[n - 2]));
+    let n = cats.len().min(homes.len());
+    if cats.len() > homes.len() {
+        // More categories than places: the rest share places, in turn.
+        for (i, &c) in cats.iter().enumerate().skip(n) {
+            pref.set(c, Rule::Specific(homes[i % n]));
+        }
     }
-    let k = variant.specials.len();
+    if variant.shared_home {
+        pref.set(cats[cats.len() - 1], Rule::Specific(homes[n - 2]));
+    }
     let mut places: Vec<GeneralLocation> = home.layout.groups().collect();
     if variant.specials.contains(&RuleKind::General) {
         rng.shuffle(&mut places);
@@ -316,7 +349,7 @@ fn draw_preference(rng: &mut Rng, home: &Home, variant: &Variant) -> Preference 
     for (i, (&kind, (&c, &own))) in variant.specials.iter().zip(cats.iter().zip(&homes)).enumerate() {
         let rule = match kind {
             RuleKind::Specific => Rule::Specific(own),
-            RuleKind::General => Rule::General(places.next().expect("fewer general rules than general locations")),
+            RuleKind::General => Rule::General(places.next()?),
             RuleKind::Together => Rule::Together,
             // A plain category, whose rule is specific; several next-to rules take turns.
             RuleKind::NextTo => Rule::NextTo(cats[k + i % (cats.len() - k)]),
@@ -332,7 +365,7 @@ fn draw_preference(rng: &mut Rng, home: &Home, variant: &Variant) -> Preference 
         };
         pref.set(c, rule);
     }
-    pref
+    Some(pref)
 }
 
 /// The categories whose rule is not a plain specific location.
@@ -359,9 +392,12 @@ fn draw_demonstration(
     shape: DemoShape,
     index: usize,
 ) -> Option<Demonstration> {
-    let size = draw_count(rng, shape.objects);
+    // The shape's sizes are for the paper's five categories: a larger taxonomy gets as many
+    // objects per category (the spec's seven for five; with five categories nothing changes).
+    let drawn = draw_count(rng, shape.objects);
+    let size = (drawn * home.taxonomy().len()).div_ceil(5).max(drawn);
     let put_away_count = draw_count(rng, shape.put_away);
-    let mut picker = Picker::default();
+    let mut picker = Picker::fitting(home, truth);
     // One object of each special category per demonstration, so that its rule shows; an
     // exception's attribute shows in the first demonstration and the rest of its category in
     // the second.
@@ -408,6 +444,9 @@ fn draw_demonstration(
 /// A random set of occupied half-shelves holding exactly `count` objects, to put away.
 fn pick_emptied(rng: &mut Rng, home: &Home, state: &FridgeState, count: usize) -> Option<LocationSet> {
     let occupied: Vec<Location> = home.places().filter(|&l| state.count(l) > 0).collect();
+    if occupied.len() > 16 {
+        return None;
+    }
     let choices: Vec<LocationSet> = (1u32..1 << occupied.len())
         .map(|mask| occupied.iter().enumerate().filter(|(i, _)| mask >> i & 1 == 1).map(|(_, &l)| l).collect())
         .filter(|set: &LocationSet| set.iter().map(|l| state.count(l)).sum::<usize>() == count)
@@ -475,7 +514,7 @@ fn recipe(
     naive: &[LocationSet],
     discriminating: bool,
 ) -> Option<Recipe> {
-    let mut picker = Picker::default();
+    let mut picker = Picker::fitting(home, truth);
     let mut initial = Vec::new();
     let mut put_away = Vec::new();
     // A category that must not appear beyond what the recipe places (a next-to rule's neighbour).
@@ -587,13 +626,31 @@ fn pick_location(rng: &mut Rng, set: LocationSet) -> Option<Location> {
     (!options.is_empty()).then(|| *rng.pick(&options))
 }
 
-/// Draws distinct objects from the catalog.
+/// Draws distinct objects from the catalog; made [`Picker::fitting`] a preference, only objects
+/// that fit under some place its rule could send them to.
 #[derive(Default)]
 pub(super) struct Picker {
     taken: Vec<ObjectId>,
+    unfit: Vec<ObjectId>,
 }
 
 impl Picker {
+    /// A picker that leaves out the objects too tall for every place `truth` could send them
+    /// to (with the paper's catalog every object fits every shelf, so none is left out).
+    pub(super) fn fitting(home: &Home, truth: &Preference) -> Picker {
+        let unfit = home
+            .ids()
+            .filter(|&o| {
+                let info = home.get(o);
+                truth.rule(info.category).is_some_and(|rule| {
+                    let reach = rule.reachable(home, Some(info.subcategory));
+                    !reach.iter().any(|l| info.height <= home.layout.place(l).height + 1e-9)
+                })
+            })
+            .collect();
+        Picker { taken: Vec::new(), unfit }
+    }
+
     pub(super) fn pick(&mut self, rng: &mut Rng, home: &Home, keep: impl Fn(&ObjectInfo) -> bool) -> Option<ObjectId> {
         self.pick_where(rng, home, |id| keep(home.get(id)))
     }
@@ -604,7 +661,8 @@ impl Picker {
         home: &Home,
         keep: impl Fn(ObjectId) -> bool,
     ) -> Option<ObjectId> {
-        let options: Vec<ObjectId> = home.ids().filter(|id| !self.taken.contains(id) && keep(*id)).collect();
+        let options: Vec<ObjectId> =
+            home.ids().filter(|id| !self.taken.contains(id) && !self.unfit.contains(id) && keep(*id)).collect();
         if options.is_empty() {
             return None;
         }

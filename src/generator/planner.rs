@@ -103,7 +103,7 @@ pub fn levels(json: &serde_json::Value) -> std::collections::HashMap<String, Lev
 
 fn draw(rng: &mut Rng, home: &Home, truth: &Preference, level: Level) -> Option<Scenario> {
     let (in_fridge, put_away) = level.counts();
-    let mut picker = Picker::default();
+    let mut picker = Picker::fitting(home, truth);
     let objects: Vec<_> = (0..put_away).map(|_| picker.pick(rng, home, |_| true)).collect::<Option<_>>()?;
     let mut state = FridgeState::new();
     let crowded = if level == Level::Hard {

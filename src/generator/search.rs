@@ -80,7 +80,8 @@ impl<'a> Search<'a> {
                     return false;
                 }
                 self.budget -= 1;
-                if self.room.as_ref().is_some_and(|room| !room.fits(l, info.width)) {
+                let too_tall = info.height > self.home.layout.place(l).height + 1e-9;
+                if self.room.as_ref().is_some_and(|room| too_tall || !room.fits(l, info.width)) {
                     continue;
                 }
                 let mut next = state.clone();
@@ -131,13 +132,13 @@ pub(super) fn find_witness(home: &Home, truth: &Preference, scenario: &Scenario)
 /// out of budget proves nothing, so it counts as the guess succeeding.
 pub(super) fn naive_fails(home: &Home, truth: &Preference, naive: &[LocationSet], scenario: &Scenario) -> bool {
     let objects = &scenario.objects_to_put_away;
-    let mut guesses = vec![[home.all_places(); 5]];
+    let mut guesses = vec![vec![home.all_places(); home.taxonomy().len()]];
     for c in home.categories().filter(|&c| objects.iter().any(|&o| home.category(o) == c)) {
         guesses = guesses
             .into_iter()
             .flat_map(|g| {
                 naive[c.index()].iter().map(move |l| {
-                    let mut g = g;
+                    let mut g = g.clone();
                     g[c.index()] = LocationSet::single(l);
                     g
                 })

@@ -225,18 +225,20 @@ fn parse(path: &Path) -> Result<Journal, String> {
 pub fn read(path: &Path) -> Result<(Journal, Vec<Recorded>), String> {
     let journal = parse(path)?;
     if !journal.case.is_empty() {
-        // The case is read with the objects it was recorded with (`--catalog`, kept among the
-        // engine settings).
-        let own;
-        let home = match journal.engine.iter().find(|(k, v)| k == "catalog" && !v.is_empty()) {
-            Some((_, file)) => {
-                own = Home::paper()
-                    .with_catalog_file(Path::new(file))
-                    .map_err(|e| format!("journal {}: its catalog {e}", path.display()))?;
-                &own
-            }
-            None => Home::paper(),
-        };
+        // The case is read in the world it was recorded with (`--fridge` and `--catalog`, kept
+        // among the engine settings), over what its case file names.
+        let setting = |key: &str| journal.engine.iter().find(|(k, v)| k == key && !v.is_empty()).map(|(_, v)| v);
+        let file = Path::new(split_case_spec(&journal.case).0);
+        let mut name =
+            crate::dataset::format::named_world(file).map_err(|e| format!("journal {}: {e}", path.display()))?;
+        if let Some(fridge) = setting("fridge") {
+            name = crate::fridge::WorldName { fridge: Some(fridge.clone()), catalog: None };
+        }
+        if let Some(catalog) = setting("catalog") {
+            name.catalog = Some(catalog.into());
+        }
+        let own = name.open().map_err(|e| format!("journal {}: {e}", path.display()))?;
+        let home = &own;
         load_case(&journal.case, home).map_err(|e| {
             let hint = if Path::new(split_case_spec(&journal.case).0).is_absolute() {
                 "was it moved or deleted? Put it back, or start a new session without --resume"

@@ -16,6 +16,10 @@ use super::push_normalized;
 use crate::preference::{Rule, RuleKind};
 use crate::reasoner::Component;
 
+/// Most assignments of kinds to categories the prior mixes exactly (the paper's five categories
+/// have at most 6⁵ = 7,776).
+pub const MAX_COMPONENTS: usize = 20_000;
+
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Household {
@@ -58,6 +62,23 @@ impl Household {
     /// kind times its evidence). A component's weight is P(kinds) times, per category, the
     /// evidence its kind's rules gather; kinds without a consistent rule are skipped.
     pub fn components(&self, rows: &[Vec<(Rule, f64)>]) -> Vec<Component> {
+        // One component per assignment of kinds: with many categories that can be millions.
+        // Past the cap the categories' kinds are taken as independent (the urn's α → ∞ limit:
+        // no component, each category keeps its own prior), and the log says so.
+        let assignments: f64 = rows
+            .iter()
+            .map(|row| {
+                RuleKind::ALL.iter().filter(|&&k| row.iter().any(|(r, w)| r.kind() == k && *w > 0.0)).count() as f64
+            })
+            .product();
+        if assignments > MAX_COMPONENTS as f64 {
+            tracing::warn!(
+                assignments,
+                cap = MAX_COMPONENTS,
+                "household prior: too many assignments of kinds to categories to mix exactly; kinds taken as independent"
+            );
+            return Vec::new();
+        }
         let kinds: Vec<Vec<KindRow>> = rows
             .iter()
             .map(|row| {

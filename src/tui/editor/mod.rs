@@ -78,7 +78,10 @@ pub fn save(file: &Path, home: &Home, case: &Case, replacing: Option<&str>) -> R
         return Err(format!("{name} already has a case {}; i sets another id", case.id));
     }
     cases.push(case.clone());
-    let text = serde_json::to_string_pretty(&format::to_json(&cases, home)).map_err(|e| e.to_string())? + "\n";
+    let mut json = format::to_json(&cases, home);
+    // The file names its world, so that later commands need no --fridge or --catalog.
+    format::name_world(&mut json, home, file.parent().unwrap_or(Path::new(".")));
+    let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())? + "\n";
     // Nothing that would not read back replaces the file.
     reads_back(&name, &text, &cases, home)?;
     super::journal::replace("case file", file, &text)?;
