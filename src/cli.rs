@@ -31,6 +31,22 @@ pub(crate) mod values;
 /// works with no arguments from any folder.
 const BUNDLED_NAME: &str = "assets/benchmark-seed1.json (bundled)";
 const BUNDLED_TEXT: &str = include_str!("../assets/benchmark-seed1.json");
+/// The cases bundled for each bundled fridge, what runs without `--case` take: (fridge, how
+/// messages name the file, its text).
+const BUNDLED_CASES: [(&str, &str, &str); 3] = [
+    ("paper", BUNDLED_NAME, BUNDLED_TEXT),
+    ("top-freezer", "assets/cases/top-freezer.json (bundled)", include_str!("../assets/cases/top-freezer.json")),
+    ("french-door", "assets/cases/french-door.json (bundled)", include_str!("../assets/cases/french-door.json")),
+];
+
+/// The bundled cases of `home`'s fridge; a fridge of one's own has none.
+fn bundled_cases(home: &Home) -> Result<Vec<Case>> {
+    let fridge = home.name.fridge.as_deref().unwrap_or(crate::fridge::home::DEFAULT);
+    let Some((_, name, text)) = BUNDLED_CASES.iter().find(|b| b.0 == fridge) else {
+        bail!("the fridge {fridge} has no bundled cases: name one with --case FILE, or build one with --new FILE")
+    };
+    Ok(dataset::format::parse(name, text, home)?)
+}
 
 #[derive(Parser)]
 #[command(name = "apricot", version, about = "Learn where a person wants their groceries, and plan where to put them")]
@@ -789,10 +805,7 @@ fn start_log(path: &std::path::Path, level: tracing::Level) -> Result<tracing_ap
 pub(crate) fn case_and_scenario(home: &Home, spec: Option<&str>, index: usize) -> Result<(Case, Scenario)> {
     let case = match spec {
         Some(spec) => dataset::load_case(spec, home)?,
-        None => dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, home)?
-            .into_iter()
-            .next()
-            .context("the bundled dataset is empty")?,
+        None => bundled_cases(home)?.into_iter().next().context("the bundled dataset is empty")?,
     };
     let scenario = scenario_of(&case, index, spec)?;
     Ok((case, scenario))
@@ -816,7 +829,7 @@ fn scenario_of(case: &Case, index: usize, spec: Option<&str>) -> Result<Scenario
 fn console_series(home: &Home, spec: Option<&str>, bundled: Option<&str>) -> Result<crate::tui::series::Series> {
     use crate::tui::series::{Series, Source};
     let Some(spec) = spec else {
-        let cases = dataset::format::parse(BUNDLED_NAME, BUNDLED_TEXT, home)?;
+        let cases = bundled_cases(home)?;
         let index = match bundled {
             None => 0,
             Some(id) => cases.iter().position(|c| c.id == id).with_context(|| {

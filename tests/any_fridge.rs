@@ -100,6 +100,19 @@ fn a_fridge_of_your_own_with_its_catalog_generates_learns_and_is_named_relative_
 }
 
 #[test]
+fn a_bundled_fridge_without_a_case_runs_on_its_bundled_cases() {
+    let dir = temp_dir("any-fridge");
+    let (ok, out, err) = run(&dir, &["learn", "--fridge", "french-door", "--max-questions", "1"], "");
+    assert!(ok, "{err}");
+    assert!(out.contains("judged against the ground truth"), "{out}");
+    std::fs::write(dir.join("small.toml"), SMALL_LAYOUT).unwrap();
+    std::fs::write(dir.join("small.tsv"), small_catalog()).unwrap();
+    let (ok, _, err) = run(&dir, &["learn", "--fridge", "small.toml", "--catalog", "small.tsv"], "");
+    assert!(!ok && err.contains("has no bundled cases: name one with --case FILE"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn a_world_that_cannot_be_used_is_refused_naming_the_file() {
     let dir = temp_dir("any-fridge");
     let (ok, _, err) = run(&dir, &["learn", "--fridge", "no-such-fridge.toml"], "");

@@ -33,3 +33,11 @@ fn the_households_dataset_regenerates_from_seed_1() {
 fn the_planner_dataset_regenerates_from_seed_1() {
     regenerates(&["--planner", "--seed", "1", "--per-level", "10"], "assets/planner-seed1.json");
 }
+
+#[test]
+fn the_household_fridges_bundled_cases_regenerate_from_seed_1() {
+    for fridge in ["top-freezer", "french-door"] {
+        let args = ["--profile", "households", "--fridge", fridge, "--seed", "1", "--per-group", "4"];
+        regenerates(&args, &format!("assets/cases/{fridge}.json"));
+    }
+}
