@@ -300,9 +300,9 @@ pub struct ScanArgs {
     /// The point cloud (PLY, ASCII or binary; default: assets/sample_fridge.ply, built in).
     #[arg(long)]
     pub cloud: Option<PathBuf>,
-    /// The fridge model (default: assets/fridge3d.toml, built in).
-    #[arg(long)]
-    pub fridge: Option<PathBuf>,
+    /// The real fridge's 3D model in metres (default: assets/fridge3d.toml, built in).
+    #[arg(long, value_name = "FILE.toml")]
+    pub model: Option<PathBuf>,
     /// The object to place, by catalog name.
     #[arg(long)]
     pub object: String,
@@ -993,7 +993,7 @@ async fn plan(args: PlanArgs) -> Result<()> {
 fn scan(args: &ScanArgs) -> Result<()> {
     use crate::world::fridge3d::{Depths, Fridge3D, PointCloud};
     let home = args.objects.load()?;
-    let fridge = match &args.fridge {
+    let fridge = match &args.model {
         Some(path) => Fridge3D::load(path)?,
         None => Fridge3D::builtin()?,
     };
