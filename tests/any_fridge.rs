@@ -113,6 +113,19 @@ fn a_bundled_fridge_without_a_case_runs_on_its_bundled_cases() {
 }
 
 #[test]
+fn the_planner_dataset_and_benchmark_run_on_a_household_fridge() {
+    let dir = temp_dir("any-fridge");
+    let args = ["dataset", "generate", "--planner", "--fridge", "top-freezer", "--per-level", "2", "--out", "pl.json"];
+    let (ok, _, err) = run(&dir, &args, "");
+    assert!(ok, "{err}");
+    let (ok, out, err) = run(&dir, &["bench", "planner", "--dataset", "pl.json", "--out", "pl.results.json"], "");
+    assert!(ok, "{err}");
+    let complete = out.lines().find(|l| l.starts_with("complete") && l.contains(" all ")).unwrap_or_default();
+    assert!(complete.contains("100.0%"), "every placement of the complete planner fits:\n{out}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn a_world_that_cannot_be_used_is_refused_naming_the_file() {
     let dir = temp_dir("any-fridge");
     let (ok, _, err) = run(&dir, &["learn", "--fridge", "no-such-fridge.toml"], "");

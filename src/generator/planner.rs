@@ -164,7 +164,7 @@ fn crowd_preferred_places(
     limit: usize,
 ) -> Option<LocationSet> {
     let empty = FridgeState::new();
-    let (mut demand, mut largest) = ([0.0f64; 6], [0.0f64; 6]);
+    let (mut demand, mut largest) = (vec![0.0f64; home.layout.len()], vec![0.0f64; home.layout.len()]);
     for &o in objects {
         let c = home.category(o);
         let allowed = truth.rule(c)?.allowed(home, c, o, &empty);
