@@ -545,3 +545,34 @@ fn any_layout_is_edited_by_its_geometry_and_drawn_whole() {
         }
     }
 }
+
+/// A household fridge in the editor: the cabinet and its door side by side on the map, the
+/// arrows crossing from one to the other, an object about to go in a door bin.
+#[test]
+fn screen_household() {
+    let home = Home::bundled("top-freezer").unwrap();
+    let at = |name: &str| home.layout.find(name).unwrap();
+    let mut e = Editor::new(home, "my-fridge.json", "1");
+    add(&mut e, "apple", at("left side of top shelf"), false);
+    add(&mut e, "dozen eggs", at("right side of middle shelf"), false);
+    add(&mut e, "gallon of milk", at("bottom door bin"), true);
+    add(&mut e, "strawberries", at("left crisper drawer"), true);
+    key(&mut e, KeyCode::Char('a'));
+    typed(&mut e, "yogurt cup");
+    key(&mut e, KeyCode::Enter);
+    assert_eq!(Editor::new(home, "x.json", "1").target, at("left side of top shelf"), "the cabinet's top left first");
+    e.target = at("left side of top shelf");
+    let moves = [
+        (KeyCode::Right, "right side of top shelf"),
+        (KeyCode::Right, "top door bin"),
+        (KeyCode::Right, "top door bin"),
+        (KeyCode::Down, "upper door bin"),
+        (KeyCode::Left, "right side of middle shelf"),
+        (KeyCode::Right, "upper door bin"),
+    ];
+    for (code, name) in moves {
+        key(&mut e, code);
+        assert_eq!(e.target, at(name), "{code:?}");
+    }
+    snapshot("editor_household", &e);
+}

@@ -36,7 +36,7 @@ pub fn draw(frame: &mut Frame, e: &Editor, theme: &Theme) {
         .split(rows[1]);
     // Two lines for each row of places, a line for the legend or the preview (two at 80
     // columns) and one to spare, the borders.
-    let map_height = 2 * places::rows(&e.home.layout).len() as u16 + 5;
+    let map_height = 2 * places::depth(&e.home.layout) as u16 + 5;
     let right = Layout::default()
         .direction(Direction::Vertical)
         .constraints([Constraint::Length(map_height), Constraint::Min(4)])
@@ -166,7 +166,7 @@ fn map(frame: &mut Frame, area: Rect, e: &Editor, theme: &Theme) {
         let ghost = theme.accent().add_modifier(Modifier::UNDERLINED | Modifier::BOLD);
         painted.push((Placement { object: *object, location: e.target, rect: *rect }, ghost));
     }
-    let mut lines = shelves(e.home, &painted, marked, width, theme);
+    let mut lines = shelves(e.home, &painted, marked, width, false, theme);
     let title = match &preview {
         Some((object, _)) => format!("Where does {} go? ({})", e.home.name(*object), e.part.name()),
         None if e.part.is_demonstration() => format!("{}: the fridge after", e.part.name()),

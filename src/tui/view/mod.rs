@@ -35,7 +35,7 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     let (question_title, question) = panels::question(app, theme, area.width.saturating_sub(2) as usize);
     // The shelf map: two lines for each row of places (its objects, its floor), its borders and
     // the legend's two lines (four when tall); never more than half the screen.
-    let rows_of_places = places::rows(&app.home.layout).len() as u16;
+    let rows_of_places = places::depth(&app.home.layout) as u16;
     let map_height = (2 * rows_of_places + if tall { 6 } else { 4 }).min(area.height / 2);
     let rows = Layout::default()
         .direction(Direction::Vertical)

@@ -1,8 +1,9 @@
-//! The shelf map: the fridge's places drawn to scale in characters, a row per floor (the
-//! highest first, see `tui::places`), the objects already in it, the planned placements at
-//! their positions (reversed until the robot has placed them, then underlined; the one in
-//! progress in the accent), coloured and filled by category with a legend, and the robot's
-//! progress in the title; and the plan as a list (✓ placed, … in progress, ✗ failed, – skipped).
+//! The shelf map: the fridge's places drawn to scale in characters, in columns by x (the
+//! cabinet, a door beside it drawn narrow) and in each a row per floor (the highest first, see
+//! `tui::places`), the objects already in it, the planned placements at their positions
+//! (reversed until the robot has placed them, then underlined; the one in progress in the
+//! accent), coloured and filled by category with a legend, and the robot's progress in the
+//! title; and the plan as a list (✓ placed, … in progress, ✗ failed, – skipped).
 
 use ratatui::Frame;
 use ratatui::layout::Rect;
@@ -13,7 +14,7 @@ use super::fit::{self, Overflow};
 use super::{short, show};
 use crate::fridge::{Category, Home, Location};
 use crate::tui::app::{App, Phase};
-use crate::tui::places;
+use crate::tui::places::{self, Column};
 use crate::tui::theme::Theme;
 use crate::world::Placement;
 
@@ -80,7 +81,9 @@ pub fn map(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         };
         (*p, style)
     }));
-    let mut lines = shelves(home, &painted, None, inner_w, theme);
+    // Two lines a row where they fit, else one.
+    let compact = 2 * places::depth(&home.layout) > area.height.saturating_sub(2) as usize;
+    let mut lines = shelves(home, &painted, None, inner_w, compact, theme);
     // What did not fit comes first: it must show even when the legend is cut off.
     if let Some(plan) = app.plan.as_ref().filter(|p| !p.unplaced.is_empty()) {
         let names: Vec<&str> = plan.unplaced.iter().map(|&o| home.name(o)).collect();
@@ -97,52 +100,141 @@ pub fn map(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     show(frame, area, &title(app), lines, Overflow::Wrap, theme);
 }
 
-/// The places drawn to scale in `width` cells, a row per floor (see `places::rows`), each over
-/// its named floor: the `painted` objects in order (a later one over an earlier), each its name
-/// over its category's fill in its own style, a dashed line between places side by side, and
-/// the empty floor of place `marked` dotted in the accent (where the case editor is about to
-/// put something).
+/// What every row of the map draws from.
+struct Scene<'a> {
+    home: &'a Home,
+    painted: &'a [(Placement, Style)],
+    marked: Option<Location>,
+    /// One line a row: the objects stand on the named floor (where two lines a row do not fit).
+    compact: bool,
+    theme: &'a Theme,
+}
+
+/// The places drawn in `width` cells: the columns of `places::columns` side by side, left to
+/// right, with a light line between them (a door's edge), each to scale in its width (see
+/// `widths`); in each column a row per floor over its named floor, its places' objects (the
+/// `painted` ones in order, a later one over an earlier, each its name over its category's fill
+/// in its own style), a dashed line between places side by side, and the empty floor of place
+/// `marked` dotted in the accent (where the case editor is about to put something). `compact`
+/// draws each row on its floor, in one line.
 pub(in crate::tui) fn shelves(
     home: &Home,
     painted: &[(Placement, Style)],
     marked: Option<Location>,
     width: usize,
+    compact: bool,
     theme: &Theme,
 ) -> Vec<Line<'static>> {
+    let scene = Scene { home, painted, marked, compact, theme };
+    let columns = places::columns(&home.layout);
+    let per_row = if compact { 1 } else { 2 };
+    let mut lines: Vec<Vec<Cell>> = vec![Vec::new(); per_row * places::depth(&home.layout)];
+    for (k, (column, w)) in columns.iter().zip(widths(&columns, width)).enumerate() {
+        for (r, lines) in lines.chunks_mut(per_row).enumerate() {
+            let drawn = match column.rows.get(r) {
+                Some(row) => row_cells(&scene, column, row, w),
+                None => vec![vec![(' ', theme.text()); w]; per_row],
+            };
+            for (line, cells) in lines.iter_mut().zip(drawn) {
+                if k > 0 {
+                    line.push(('│', theme.dim()));
+                }
+                line.extend(cells);
+            }
+        }
+    }
+    let spans = |cells: Vec<Cell>| cells.into_iter().take(width).map(|(c, s)| Span::styled(c.to_string(), s));
+    lines.into_iter().map(|cells| Line::from(spans(cells).collect::<Vec<_>>())).collect()
+}
+
+/// Each column's width in cells, sharing out `width` less the lines between them: to scale by
+/// x, except that a door beside a cabinet takes no more than a fifth, so that the cabinet keeps
+/// room for names.
+fn widths(columns: &[Column], width: usize) -> Vec<usize> {
+    let room = width.saturating_sub(columns.len().saturating_sub(1));
+    let cabinet = columns.iter().any(|c| !c.door);
+    let narrow = |c: &Column| c.door && cabinet;
+    let span = |c: &Column| c.right - c.left;
+    let total: f64 = columns.iter().map(span).sum();
+    let mut widths: Vec<usize> = columns
+        .iter()
+        .map(|c| if narrow(c) { ((room as f64 * span(c) / total).round() as usize).min(room / 5) } else { 0 })
+        .collect();
+    let rest = room.saturating_sub(widths.iter().sum());
+    let wide: f64 = columns.iter().filter(|c| !narrow(c)).map(span).sum();
+    // Rounded where each column ends, so that the widths add up to the rest.
+    let (mut reached, mut given) = (0.0, 0);
+    for (c, w) in columns.iter().zip(&mut widths).filter(|(c, _)| !narrow(c)) {
+        reached += span(c);
+        let end = ((rest as f64 * reached / wide).round() as usize).min(rest);
+        *w = end.saturating_sub(given);
+        given = end;
+    }
+    widths
+}
+
+/// A row of `column` drawn in `width` cells: its objects' line over its named floor, or
+/// (compact) its objects on its named floor.
+fn row_cells(scene: &Scene, column: &Column, row: &[Location], width: usize) -> Vec<Vec<Cell>> {
+    let (home, theme) = (scene.home, scene.theme);
     let layout = &home.layout;
-    let (x0, _, x1, _) = layout.extent();
+    let (x0, x1) = (column.left, column.right);
     let span = x1 - x0;
     // A position's cell, rounded (objects) or the cell it falls in (the places' edges).
     let col = |x: f64| ((x.clamp(x0, x1) - x0) / span * width as f64).round() as usize;
     let cell = |x: f64| (((x.clamp(x0, x1) - x0) / span * width as f64).floor() as usize).min(width);
-    let mut lines = Vec::new();
-    for row in places::rows(layout) {
-        let floor = layout.place(row[0]).floor;
-        let mut cells: Vec<Cell> = vec![(' ', theme.text()); width];
-        // Where a place touches the one before it in the row, the cell of their border.
-        let border = |i: usize| {
-            let p = layout.place(row[i]);
-            (i > 0 && (layout.place(row[i - 1]).right - p.left).abs() < 1e-9).then(|| cell(p.left))
-        };
-        if let Some(i) = marked.and_then(|l| row.iter().position(|&r| r == l)) {
-            let p = layout.place(row[i]);
-            let from = border(i).map_or(cell(p.left), |b| b + 1);
-            cells.iter_mut().take(cell(p.right)).skip(from).for_each(|c| *c = ('·', theme.accent()));
-        }
-        for b in (0..row.len()).filter_map(border).filter(|&b| b < width) {
-            cells[b] = ('┆', theme.dim());
-        }
-        for (p, style) in painted.iter().filter(|(p, _)| (p.rect.y - floor).abs() < 1e-6) {
-            let (from, to) = (col(p.rect.x), col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1));
-            paint(&mut cells, from, to, home.name(p.object), *style, fill(home.category(p.object)));
-        }
-        lines.push(Line::from(cells.into_iter().map(|(c, s)| Span::styled(c.to_string(), s)).collect::<Vec<_>>()));
-        // The floor, with its name on it.
-        let name = fit::cut(&format!("▔{}", places::row_name(layout, &row)), width);
-        let rest = width.saturating_sub(fit::width(&name));
-        lines.push(Line::from(Span::styled(format!("{name}{}", "▔".repeat(rest)), theme.dim())));
+    let ground = if scene.compact { (FLOOR, theme.dim()) } else { (' ', theme.text()) };
+    let mut cells: Vec<Cell> = vec![ground; width];
+    // Between a place and the one before it in the row, the cell where it starts.
+    let border = |i: usize| (i > 0).then(|| cell(layout.place(row[i]).left));
+    if let Some(i) = scene.marked.and_then(|l| row.iter().position(|&r| r == l)) {
+        let p = layout.place(row[i]);
+        let from = border(i).map_or(cell(p.left), |b| b + 1);
+        cells.iter_mut().take(cell(p.right)).skip(from).for_each(|c| *c = ('·', theme.accent()));
     }
-    lines
+    for b in (0..row.len()).filter_map(border).filter(|&b| b < width) {
+        cells[b] = ('┆', theme.dim());
+    }
+    for (p, style) in scene.painted.iter().filter(|(p, _)| row.contains(&p.location)) {
+        let (from, to) = (col(p.rect.x), col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1));
+        paint(&mut cells, from, to, home.name(p.object), *style, fill(home.category(p.object)));
+    }
+    let names = places::row_names(layout, row);
+    if scene.compact {
+        // The row's name, else each place's short name on its own stretch of floor.
+        if !label(&mut cells, &names, theme.dim()) {
+            for &l in row {
+                let p = layout.place(l);
+                label(&mut cells[cell(p.left)..cell(p.right)], &[layout.short(l).to_string()], theme.dim());
+            }
+        }
+        return vec![cells];
+    }
+    // The floor, with its name on it: the longest that fits.
+    let room = width.saturating_sub(1);
+    let name = names.iter().find(|n| fit::width(n) <= room).or(names.last()).map_or("", |n| n.as_str());
+    let name = fit::cut(&format!("{FLOOR}{name}"), width);
+    let rest = width.saturating_sub(fit::width(&name));
+    let floor = format!("{name}{}", FLOOR.to_string().repeat(rest)).chars().map(|c| (c, theme.dim())).collect();
+    vec![cells, floor]
+}
+
+/// What a floor is drawn with.
+const FLOOR: char = '▔';
+
+/// Writes the first of `names` that fits on the bare floor of a compact row: in the first
+/// stretch of it with a cell of floor before the name and after it (or the row's end). Whether
+/// one fitted.
+fn label(cells: &mut [Cell], names: &[String], style: Style) -> bool {
+    let bare = |i: usize| cells.get(i).is_none_or(|c| c.0 == FLOOR);
+    for name in names {
+        let n = name.chars().count();
+        if let Some(at) = (0..cells.len()).find(|&i| (i..=i + n + 1).all(bare) && i + n < cells.len()) {
+            cells.iter_mut().skip(at + 1).zip(name.chars()).for_each(|(cell, c)| *cell = (c, style));
+            return true;
+        }
+    }
+    false
 }
 
 /// The categories' fills and what the `styles` (a modifier each, with what it marks) mean, in

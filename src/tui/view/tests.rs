@@ -1,6 +1,6 @@
-//! Headless snapshots of every panel and state at 80×24 and 120×40 (ratatui's TestBackend and
-//! insta; the `.snap` files are committed and CI only compares), plus cell checks where colour
-//! or style carries meaning.
+//! Headless snapshots of every panel and state at 80×24 and 120×40, and of the household
+//! fridges' maps up to 200×60 (ratatui's TestBackend and insta; the `.snap` files are committed
+//! and CI only compares), plus cell checks where colour or style carries meaning.
 
 use std::time::Duration;
 
@@ -886,7 +886,7 @@ fn the_shelf_map_draws_any_layout_a_row_per_floor_highest_first() {
     let melon = home.id("watermelon").unwrap();
     let (crisper, bin) = (home.layout.find("crisper").unwrap(), home.layout.find("door bin").unwrap());
     let placed = Placement { object: melon, location: crisper, rect: Rect { x: 0.0, y: 0.0, w: 0.3, h: 0.25 } };
-    let lines = super::shelf::shelves(home, &[(placed, theme.text())], Some(bin), 24, &theme);
+    let lines = super::shelf::shelves(home, &[(placed, theme.text())], Some(bin), 24, false, &theme);
     let text: Vec<String> = lines.iter().map(|l| l.spans.iter().map(|s| s.content.as_ref()).collect()).collect();
     // 20 cells a unit: the upper halves meet at 10, the door bin (dotted: where the editor
     // would put something) starts at 20; the watermelon takes 6 cells of the crisper.
@@ -899,4 +899,93 @@ fn the_shelf_map_draws_any_layout_a_row_per_floor_highest_first() {
             "▔crisper▔▔▔▔▔▔▔▔▔▔▔▔▔▔▔▔",
         ]
     );
+}
+
+/// A bundled household fridge's first shipped case, the engine stopped and its plan on the map:
+/// the cabinet and its doors side by side, at every size.
+#[test]
+fn a_household_fridge_is_drawn_in_columns_cabinet_and_doors() {
+    let cases = [
+        ("top-freezer", include_str!("../../../assets/cases/top-freezer.json")),
+        ("french-door", include_str!("../../../assets/cases/french-door.json")),
+    ];
+    let theme = Theme::builtin("default").unwrap();
+    for (name, text) in cases {
+        let home = Home::bundled(name).unwrap();
+        let case = parse(name, text, home).unwrap().swap_remove(0);
+        let app = futures::executor::block_on(crate::bench::console::plan_shown(case, home)).unwrap();
+        for size in [(80, 24), (120, 40), (200, 60)] {
+            let terminal = render(&app, &theme, size);
+            let snap = format!("household_{}_{}x{}", name.replace('-', "_"), size.0, size.1);
+            insta::assert_snapshot!(snap, terminal.backend());
+        }
+    }
+}
+
+/// Layouts unlike any bundled one (one place, a door and no cabinet, very wide, very tall, many
+/// columns) draw at any size and every arrow stays on a place.
+#[test]
+fn odd_layouts_draw_without_panicking() {
+    use crate::tui::editor::state::{Editor, Focus, update as edit};
+    use crate::tui::editor::{keys::Command as Key, state::Action as Edit};
+    use crate::tui::places::{self, Arrow};
+    use crate::world::{Placement, Rect};
+    let place = |kind: &str, x: [f64; 2], floor: f64| {
+        format!(
+            "[[place]]\nname = \"p{x:?}{floor}\"\nkind = \"{kind}\"\nx = [{:?}, {:?}]\nfloor = {floor:?}\n\
+             height = 0.4\ndepth = 0.5\n",
+            x[0], x[1]
+        )
+    };
+    let layouts: Vec<Vec<String>> = vec![
+        vec![place("shelf", [0.0, 1.0], 0.0)],
+        vec![place("door_bin", [0.0, 0.3], 0.0), place("door_bin", [0.0, 0.3], 0.5)],
+        vec![place("shelf", [0.0, 50.0], 0.0), place("door_bin", [50.5, 51.0], 0.0)],
+        (0..64).map(|i| place("shelf", [0.0, 1.0], i as f64 * 0.5)).collect(),
+        (0..20)
+            .map(|i| place(if i % 3 == 0 { "shelf" } else { "door_bin" }, [i as f64, i as f64 + 0.5], 0.0))
+            .collect(),
+        vec![place("door_bin", [-1.0, -0.5], 0.7), place("drawer", [0.0, 0.4], 0.0), place("shelf", [0.6, 1.0], 0.5)],
+    ];
+    let theme = Theme::builtin("default").unwrap();
+    for places_text in layouts {
+        let text = format!("name = \"odd\"\nmetres_per_unit = 1.0\n{}", places_text.concat());
+        let layout = crate::fridge::Layout::parse("odd.toml", &text).unwrap();
+        let home: &'static Home = Box::leak(Box::new(Home::new(layout, Home::paper().catalog.clone()).unwrap()));
+        let apple = home.id("apple").unwrap();
+        let first = places::first(&home.layout);
+        let p = home.layout.place(first);
+        let placed = Placement { object: apple, location: first, rect: Rect { x: p.left, y: p.floor, w: 0.1, h: 0.1 } };
+        for width in 0..60 {
+            for compact in [false, true] {
+                let lines = super::shelf::shelves(home, &[(placed, theme.text())], Some(first), width, compact, &theme);
+                assert!(lines.iter().all(|l| l.width() <= width), "{width}: {lines:?}");
+            }
+        }
+        let world = World { fridge: home.layout.clone(), placed: vec![placed] };
+        let case = crate::dataset::Case {
+            id: "odd".into(),
+            kind: None,
+            label: None,
+            gt_preference: None,
+            demonstrations: Vec::new(),
+            scenarios: vec![crate::dataset::Scenario { objects_to_put_away: vec![apple], initial: world.state() }],
+        };
+        let app = App::new(case, 0, home, world);
+        let mut editor = Editor::new(home, "odd.json", "1");
+        editor.focus = Focus::Place(apple);
+        for size in [(40, 10), (80, 24), (200, 60)] {
+            render(&app, &theme, size);
+            let mut terminal = Terminal::new(TestBackend::new(size.0, size.1)).unwrap();
+            terminal.draw(|f| crate::tui::editor::view::draw(f, &editor, &theme)).unwrap();
+        }
+        for l in home.layout.places() {
+            for arrow in [Arrow::Up, Arrow::Down, Arrow::Left, Arrow::Right] {
+                assert!(places::step(&home.layout, l, arrow).index() < home.layout.len());
+            }
+        }
+        for key in [Key::Left, Key::Right, Key::Up, Key::Down] {
+            edit(&mut editor, Edit::Command(key, None));
+        }
+    }
 }
