@@ -163,7 +163,7 @@ impl Layout {
         }
         let mut places: Vec<Place> = Vec::with_capacity(raw.places.len());
         for p in raw.places {
-            let name = p.name.split_whitespace().collect::<Vec<_>>().join(" ");
+            let name = collapse(&p.name);
             let at = format!("place '{name}'");
             if name.is_empty() {
                 return Err(fail(&format!("place {}", places.len() + 1), "the name is empty".into()));
@@ -215,7 +215,7 @@ impl Layout {
         let find = |name: &str| places.iter().position(|p| normalize(&p.name) == normalize(name));
         let mut groups: Vec<Group> = Vec::with_capacity(raw.groups.len());
         for g in raw.groups {
-            let name = g.name.split_whitespace().collect::<Vec<_>>().join(" ");
+            let name = collapse(&g.name);
             let at = format!("group '{name}'");
             if name.is_empty() {
                 return Err(fail(&format!("group {}", groups.len() + 1), "the name is empty".into()));
@@ -451,6 +451,11 @@ impl fmt::Display for PlaceKind {
             PlaceKind::DoorBin => "door bin",
         })
     }
+}
+
+/// A name as written with its runs of whitespace made single spaces, trimmed.
+pub fn collapse(name: &str) -> String {
+    name.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// Lower-cases, collapses whitespace and drops every standalone `the`, so that

@@ -3,7 +3,7 @@
 //! question may use for each. Declared at the top of a catalog file (`docs/fridge-format.md`);
 //! the paper's five categories are the bundled `assets/objects.tsv`.
 
-use super::layout::normalize;
+use super::layout::{collapse, normalize};
 
 /// Most categories a taxonomy may have: a preference keeps one rule slot for each.
 pub const MAX_CATEGORIES: usize = 32;
@@ -129,7 +129,7 @@ impl Taxonomy {
     pub fn declare(&mut self, d: Declaration<'_>) -> Result<(), String> {
         match d {
             Declaration::Category { plural, singular, short, also } => {
-                let plural = plural.split_whitespace().collect::<Vec<_>>().join(" ");
+                let plural = collapse(plural);
                 if plural.is_empty() {
                     return Err("the category's name is empty".into());
                 }
@@ -155,7 +155,7 @@ impl Taxonomy {
                 }
             }
             Declaration::Attribute { plural, singular, of } => {
-                let plural = plural.split_whitespace().collect::<Vec<_>>().join(" ");
+                let plural = collapse(plural);
                 if plural.is_empty() {
                     return Err("the attribute's name is empty".into());
                 }
