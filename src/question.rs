@@ -103,11 +103,17 @@ impl Query {
     /// it reading the question's words (`tests/question_meaning.rs` checks this against the
     /// rule's behaviour in sample fridges). Rules that behave alike get the same answers.
     pub fn truth(&self, home: &Home, rule: &Rule) -> bool {
+        self.truth_of_canonical(home, rule.canonical(home, self.category()))
+    }
+
+    /// [`Query::truth`] for a rule already in its canonical form ([`Rule::canonical`] for the
+    /// question's category): what a batch of questions about one category works out once.
+    pub fn truth_of_canonical(&self, home: &Home, rule: Rule) -> bool {
         let own = self.category();
         // Two attributes that split the category: what is not one is the other.
         let complement = |a: Subcategory| crate::preference::rule::complement(home, own, a);
         let within = |g: GeneralLocation| home.layout.group(g).members;
-        match (*self, rule.canonical(home, own)) {
+        match (*self, rule) {
             (Query::Within { region, .. }, r) => r.reachable(home, None).is_subset(home.members(region)),
             (Query::AnySpot { general, .. }, Rule::General(g)) => g == general,
             (Query::Apart { attribute }, Rule::Except { attribute: a, .. }) => {

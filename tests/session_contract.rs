@@ -79,7 +79,7 @@ impl Reasoner for Faulty {
         &self,
         ctx: Context<'_>,
         plan: &SemanticPlan,
-        prefs: &[Preference],
+        prefs: &[&Preference],
     ) -> Result<Vec<f64>, ReasonerError> {
         let s = self.inner.score(ctx, plan, prefs).await?;
         Ok(match self.fault {
@@ -103,7 +103,7 @@ impl Reasoner for Faulty {
         &self,
         ctx: Context<'_>,
         question: &Question,
-        prefs: &[Preference],
+        prefs: &[&Preference],
     ) -> Result<Vec<f64>, ReasonerError> {
         let p = self.inner.p_yes(ctx, question, prefs).await?;
         Ok(if matches!(self.fault, Fault::NanLikelihood) { vec![f64::NAN; p.len()] } else { p })

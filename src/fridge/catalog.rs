@@ -29,6 +29,21 @@ pub struct Catalog {
     by_name: HashMap<String, ObjectId>,
     /// The operator's own file merged over the builtin objects (`--catalog`), named in messages.
     own: Option<String>,
+    /// How each attribute divides its category's objects, by attribute index: asked for every
+    /// hypothesis of every question, so worked out once when the file is read.
+    splits: Vec<Split>,
+}
+
+/// How an attribute divides the objects of its category.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Split {
+    /// Some object of the category has the attribute.
+    pub with: bool,
+    /// Some object of the category lacks it.
+    pub without: bool,
+    /// The attribute that every object of the category without this one has, when there is
+    /// one: the two then split the category (with the builtin catalog, sweet and savory).
+    pub complement: Option<Subcategory>,
 }
 
 /// The columns of a catalog file's object rows, in order; the header line names them.
@@ -76,7 +91,13 @@ impl Catalog {
 
     /// Parses a catalog file on its own; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<Catalog, CatalogError> {
-        let empty = Catalog { taxonomy: Taxonomy::default(), objects: Vec::new(), by_name: HashMap::new(), own: None };
+        let empty = Catalog {
+            taxonomy: Taxonomy::default(),
+            objects: Vec::new(),
+            by_name: HashMap::new(),
+            own: None,
+            splits: Vec::new(),
+        };
         let cat = empty.merge(file, text)?;
         if cat.taxonomy.is_empty() {
             return Err(CatalogError {
@@ -161,7 +182,29 @@ impl Catalog {
                 }
             }
         }
+        self.splits = self.taxonomy.all_attributes().map(|a| self.split_of(a.category, a)).collect();
         Ok(self)
+    }
+
+    /// How `attribute` divides the objects of category `own`, counted.
+    fn split_of(&self, own: Category, attribute: Subcategory) -> Split {
+        let members = || self.objects.iter().filter(|o| o.category == own);
+        let mut others = members().filter(|o| o.subcategory != Some(attribute)).map(|o| o.subcategory);
+        let without = others.clone().next().is_some();
+        let complement = match others.next() {
+            Some(Some(first)) => others.all(|s| s == Some(first)).then_some(first),
+            _ => None,
+        };
+        Split { with: members().any(|o| o.subcategory == Some(attribute)), without, complement }
+    }
+
+    /// How `attribute` divides the objects of category `own` (its own category, read from the
+    /// table made when the file was read; any other, counted now).
+    pub fn split(&self, own: Category, attribute: Subcategory) -> Split {
+        match self.splits.get(attribute.index as usize) {
+            Some(&split) if attribute.category == own => split,
+            _ => self.split_of(own, attribute),
+        }
     }
 
     /// One object row: its columns separated by tabs; what is wrong names the column.

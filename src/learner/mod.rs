@@ -4,6 +4,7 @@
 //! likely to end the session). Talks to a `Reasoner`; never to a user directly.
 
 pub mod belief;
+mod rewards;
 pub mod session;
 
 pub use session::{Outcome, QuestionEntry, Session};

@@ -2,11 +2,13 @@
 //! answer likelihoods through a `Reasoner`; then, answer by answer, update the posterior, test
 //! termination (some plan's expected disadvantage ≤ ε) and choose the next question.
 
+use std::cell::Cell;
 use std::collections::{HashMap, HashSet};
 
 use futures::future::join_all;
 
-use super::belief::{FactorBelief, Group, Likelihood, Mixture};
+use super::belief::{FactorBelief, Group, GroupMasses, Likelihood, Mixture};
+use super::rewards::Rewards;
 use super::{Answer, LearnerConfig, Selection, StopReason};
 use crate::fridge::{Home, ObjectId};
 use crate::joined::{self, Join};
@@ -67,8 +69,8 @@ pub struct Session {
     pub plan_preferences: Vec<Candidate>,
     /// The library index of the plan made for the most probable preference before any answer.
     map_plan: usize,
-    /// `reward[f][j][h]` = R(plan j, hypothesis h of factor f).
-    reward: Vec<Vec<Vec<f64>>>,
+    /// R(plan j, hypothesis h of factor f) for every plan of the library.
+    rewards: Rewards,
     pub questions: Vec<QuestionEntry>,
     mixture: Mixture,
     prior_mixture: Mixture,
@@ -134,7 +136,7 @@ impl Session {
             plans: Vec::new(),
             plan_preferences: Vec::new(),
             map_plan: 0,
-            reward: Vec::new(),
+            rewards: Rewards::default(),
             questions: Vec::new(),
             prior_mixture: mixture.clone(),
             mixture,
@@ -148,7 +150,7 @@ impl Session {
         for f in &mut session.factors {
             f.prior.clone_from(&f.weight);
         }
-        session.reward = vec![Vec::new(); session.factors.len()];
+        session.rewards = Rewards::new(session.factors.iter().map(|f| f.hypotheses.len()));
         session.build_groups(reasoner, ctx).await?;
         let map = session.map_preference();
         let map_plan = reasoner.plan_for(ctx, &map, None).await?;
@@ -213,15 +215,16 @@ impl Session {
         if let Some(j) = self.plans.iter().position(|p| *p == plan) {
             return Ok(j);
         }
-        for fi in 0..self.factors.len() {
-            let hyps = &self.factors[fi].hypotheses;
-            let row = reasoner.score_for(ctx, &plan, hyps).await?;
-            let row = answers_for(Role::Score, "reward", row, hyps.len())?
+        let mut rows = Vec::with_capacity(self.factors.len());
+        for f in &self.factors {
+            let row = reasoner.score_for(ctx, &plan, &f.hypotheses).await?;
+            let row = answers_for(Role::Score, "reward", row, f.hypotheses.len())?
                 .into_iter()
                 .map(|s| checked(Role::Score, "a plan's reward", s, 1.0))
                 .collect::<Result<Vec<f64>, _>>()?;
-            self.reward[fi].push(row);
+            rows.push(row);
         }
+        self.rewards.push(rows);
         self.plans.push(plan);
         self.plan_preferences.push(source);
         Ok(self.plans.len() - 1)
@@ -257,12 +260,12 @@ impl Session {
             };
             let fresh: Vec<Question> = asked.into_iter().filter(|q| seen.insert(q.text.clone())).collect();
             let hyps = &self.factors[fi].hypotheses;
-            let likelihoods = join_all(fresh.iter().map(|q| reasoner.p_yes_for(ctx, q, hyps))).await;
+            let likelihoods = reasoner.p_yes_many(ctx, &fresh, hyps).await;
             for (question, ps) in fresh.into_iter().zip(likelihoods) {
-                let p_yes = answers_for(Role::Likelihood, "answer likelihood", ps?, hyps.len())?
-                    .into_iter()
-                    .map(|p| checked(Role::Likelihood, "an answer likelihood", p, 1.0))
-                    .collect::<Result<Vec<f64>, _>>()?;
+                let p_yes = answers_for(Role::Likelihood, "answer likelihood", ps?, hyps.len())?;
+                for &p in &p_yes {
+                    checked(Role::Likelihood, "an answer likelihood", p, 1.0)?;
+                }
                 self.questions.push(QuestionEntry { question, factor: fi, p_yes: Likelihood::new(p_yes), joins: None });
             }
         }
@@ -289,28 +292,10 @@ impl Session {
         (0..self.factors.len())
             .map(|fi| {
                 let f = &self.factors[fi];
-                let best = self.best_rewards(fi);
-                (0..f.groups.len())
-                    .min_by(|&a, &b| {
-                        self.factor_disadvantage(fi, &best, f.groups[a].plan).total_cmp(&self.factor_disadvantage(
-                            fi,
-                            &best,
-                            f.groups[b].plan,
-                        ))
-                    })
-                    .unwrap_or(0)
+                let of = |g: &Group| self.rewards.disadvantage(fi, &f.weight, g.plan);
+                (0..f.groups.len()).min_by(|&a, &b| of(&f.groups[a]).total_cmp(&of(&f.groups[b]))).unwrap_or(0)
             })
             .collect()
-    }
-
-    /// max_ξ R_f(ξ, h) over the library, for every hypothesis h of factor f.
-    fn best_rewards(&self, fi: usize) -> Vec<f64> {
-        let rows = &self.reward[fi];
-        (0..self.factors[fi].hypotheses.len()).map(|h| rows.iter().map(|r| r[h]).fold(0.0, f64::max)).collect()
-    }
-
-    fn factor_disadvantage(&self, fi: usize, best: &[f64], plan: usize) -> f64 {
-        disadvantage(&self.factors[fi].weight, best, &self.reward[fi][plan])
     }
 
     /// Σ_θ P(θ) DisAdv(ξ_j, θ) for every plan j. With several factors, max_ξ R(ξ, θ) is taken
@@ -318,20 +303,7 @@ impl Session {
     /// perfect plan for θ and is conservative otherwise.
     pub fn expected_disadvantages(&self) -> Vec<f64> {
         let weights: Vec<&[f64]> = self.factors.iter().map(|f| &f.weight[..]).collect();
-        self.expected_disadvantages_under(&weights, &self.every_best_reward())
-    }
-
-    /// [`Self::best_rewards`] of every factor.
-    fn every_best_reward(&self) -> Vec<Vec<f64>> {
-        (0..self.factors.len()).map(|fi| self.best_rewards(fi)).collect()
-    }
-
-    /// [`Self::expected_disadvantages`] with the factors' hypotheses weighed by `weights`, given
-    /// [`Self::every_best_reward`].
-    fn expected_disadvantages_under(&self, weights: &[&[f64]], best: &[Vec<f64>]) -> Vec<f64> {
-        (0..self.plans.len())
-            .map(|j| (0..self.factors.len()).map(|fi| disadvantage(weights[fi], &best[fi], &self.reward[fi][j])).sum())
-            .collect()
+        self.rewards.disadvantages(&weights)
     }
 
     pub fn outcome(&self) -> Outcome {
@@ -382,13 +354,29 @@ impl Session {
     /// join as "are all of these so?"; nearly sure no, as "is at least one of these so?". When,
     /// as usual, every such category keeps its plain place, one answer settles them all. Each
     /// join is scored by its information gain, as a single question is.
+    #[cfg(test)]
     fn joined_questions(&self) -> Vec<(Join, Vec<usize>, f64)> {
+        self.joined_among(&self.scan(true))
+    }
+
+    /// [`Self::joined_questions`] from a scan made with pruning.
+    fn joined_among(&self, scan: &Scan) -> Vec<(Join, Vec<usize>, f64)> {
         let mut out = Vec::new();
         let now = self.mixture.marginals();
+        // The learner's chance of a yes to each question, worked out once for both kinds of join.
+        let expected_yes = |q: usize| {
+            let known = scan.expected_yes[q].get();
+            if !known.is_nan() {
+                return known;
+            }
+            let e = &self.questions[q];
+            let p: f64 = self.factors[e.factor].weight.iter().zip(e.p_yes.iter()).map(|(w, p)| w * p).sum();
+            scan.expected_yes[q].set(p);
+            p
+        };
         for mode in [Join::All, Join::Any] {
-            let expected = self.candidates_among(true, 0.0, |q| {
-                let e = &self.questions[q];
-                let p: f64 = self.factors[e.factor].weight.iter().zip(e.p_yes.iter()).map(|(w, p)| w * p).sum();
+            let expected = self.candidates_among(scan, 0.0, |q| {
+                let p = expected_yes(q);
                 match mode {
                     Join::All => p >= LIKELY,
                     Join::Any => p <= 1.0 - LIKELY,
@@ -476,10 +464,10 @@ impl Session {
 
     /// The chance that, after its answer, some plan's expected disadvantage is at most ε, so
     /// that the learner stops; `now` is every factor's marginal now.
-    fn ending_chance(&self, offer: &Offer, now: &[Vec<f64>], best: &[Vec<f64>]) -> f64 {
+    fn ending_chance(&self, offer: &Offer, now: &[Vec<f64>]) -> f64 {
         let ends = |weights: &[Vec<f64>]| {
             let weights: Vec<&[f64]> = weights.iter().map(|w| &w[..]).collect();
-            let least = self.expected_disadvantages_under(&weights, best).into_iter().fold(f64::INFINITY, f64::min);
+            let least = self.rewards.disadvantages(&weights).into_iter().fold(f64::INFINITY, f64::min);
             least <= self.config.epsilon
         };
         let (mode, parts) = self.answer_parts(offer);
@@ -490,7 +478,7 @@ impl Session {
     /// `Some(reason)` when the learner should stop asking.
     pub fn stop_reason(&self) -> Option<StopReason> {
         // Whether any question is left does not depend on which are near the best.
-        self.stop_unless(|| self.candidates_among(true, 0.0, |_| true)).err()
+        self.stop_unless(|| self.candidates_among(&self.scan(true), 0.0, |_| true)).err()
     }
 
     /// The stop test. The informative questions are needed only when the cheap tests (ε, the
@@ -517,8 +505,9 @@ impl Session {
     /// best gain so far is skipped without computing the gain. Every factor's best question and
     /// every question near the best (what the choice and the joined questions use) are the same
     /// either way.
+    #[cfg(test)]
     fn candidate_questions(&self, prune: bool) -> Vec<(usize, f64)> {
-        self.candidates_among(prune, self.config.near_best, |_| true)
+        self.candidates_among(&self.scan(prune), self.config.near_best, |_| true)
     }
 
     /// The single questions not asked yet.
@@ -526,13 +515,12 @@ impl Session {
         (0..self.questions.len()).filter(|&q| self.questions[q].joins.is_none() && !self.asked(q))
     }
 
-    /// [`Self::candidate_questions`] among the single questions `keep` accepts, keeping those
-    /// within `near` of the best.
-    fn candidates_among(&self, prune: bool, near: f64, keep: impl Fn(usize) -> bool) -> Vec<(usize, f64)> {
+    /// The open single questions in order of the bound on their gain (with `prune`; else in
+    /// order), for one choice of question.
+    fn scan(&self, prune: bool) -> Scan {
         let masses = self.mixture.group_masses(&self.factors);
         let mut open: Vec<(usize, f64)> = self
             .open_questions()
-            .filter(|&q| keep(q))
             .map(|q| {
                 let e = &self.questions[q];
                 (
@@ -546,15 +534,27 @@ impl Session {
             })
             .collect();
         open.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        let unknown = || (0..self.questions.len()).map(|_| Cell::new(f64::NAN)).collect();
+        Scan { masses, open, gains: unknown(), expected_yes: unknown() }
+    }
+
+    /// [`Self::candidate_questions`] among the single questions `keep` accepts, keeping those
+    /// within `near` of the best. A question is skipped on its bound before `keep` is asked,
+    /// which changes nothing: a question `keep` refuses moves no best.
+    fn candidates_among(&self, scan: &Scan, near: f64, keep: impl Fn(usize) -> bool) -> Vec<(usize, f64)> {
         let mut best = vec![0.0f64; self.factors.len()];
         let mut top = 0.0f64;
         let mut out = Vec::new();
-        for (q, bound) in open {
+        for &(q, bound) in &scan.open {
             let f = self.questions[q].factor;
-            if bound <= 1e-9 || (bound + 1e-12 < best[f] && bound + 1e-12 < top * (1.0 - near)) {
+            if bound <= 1e-9 || (bound + 1e-12 < best[f] && bound + 1e-12 < top * (1.0 - near)) || !keep(q) {
                 continue;
             }
-            let gain = self.mixture.information_gain(&self.factors, &masses, f, &self.questions[q].p_yes);
+            let mut gain = scan.gains[q].get();
+            if gain.is_nan() {
+                gain = self.mixture.information_gain(&self.factors, &scan.masses, f, &self.questions[q].p_yes);
+                scan.gains[q].set(gain);
+            }
             if gain > 1e-9 {
                 best[f] = best[f].max(gain);
                 top = top.max(gain);
@@ -574,9 +574,17 @@ impl Session {
     /// The next question to ask, or `None` when the learner should stop.
     pub fn next_question(&mut self) -> Option<usize> {
         let prune = matches!(self.config.selection, Selection::InfoGain);
-        let options = self.stop_unless(|| self.candidate_questions(prune)).ok()?;
+        let mut scanned = None;
+        let options = self
+            .stop_unless(|| {
+                let scan = self.scan(prune);
+                let options = self.candidates_among(&scan, self.config.near_best, |_| true);
+                scanned = Some(scan);
+                options
+            })
+            .ok()?;
         match self.config.selection {
-            Selection::InfoGain => match self.choose(&options)? {
+            Selection::InfoGain => match self.choose(&options, scanned.as_ref()?)? {
                 Offer::Single(q) => Some(q),
                 Offer::Joined(mode, parts) => Some(self.joined_entry(mode, parts)),
             },
@@ -587,11 +595,11 @@ impl Session {
     /// The question to ask among the informative single questions `options` and, when allowed,
     /// the joins: the most informative; or, with `near_best`, among those whose gain is within
     /// that share of the best, the one most likely to let the learner stop after its answer.
-    fn choose(&self, options: &[(usize, f64)]) -> Option<Offer> {
+    fn choose(&self, options: &[(usize, f64)], scan: &Scan) -> Option<Offer> {
         let single = options.iter().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0))).copied()?;
         let mut offers = vec![(Offer::Single(single.0), single.1)];
         if self.config.join_questions {
-            let joined = self.joined_questions().into_iter().map(|(mode, parts, g)| (Offer::Joined(mode, parts), g));
+            let joined = self.joined_among(scan).into_iter().map(|(mode, parts, g)| (Offer::Joined(mode, parts), g));
             // The most informative join goes first only when it gains more than the best single.
             let mut joined: Vec<(Offer, f64)> = joined.collect();
             let top = (0..joined.len()).max_by(|&a, &b| joined[a].1.total_cmp(&joined[b].1));
@@ -605,11 +613,11 @@ impl Session {
             let others = options.iter().filter(|o| o.0 != single.0 && o.1 >= floor);
             offers.extend(others.map(|&(q, g)| (Offer::Single(q), g)));
             let near: Vec<(Offer, f64)> = offers.into_iter().filter(|o| o.1 >= floor).collect();
-            let (now, best_reward) = (self.mixture.marginals(), self.every_best_reward());
+            let now = self.mixture.marginals();
             // On equal chances, the higher gain; on equal gains too, the one offered first.
             let mut best: Option<(f64, f64, Offer)> = None;
             for (offer, gain) in near {
-                let chance = self.ending_chance(&offer, &now, &best_reward);
+                let chance = self.ending_chance(&offer, &now);
                 if best.as_ref().is_none_or(|b| (chance, gain) > (b.0, b.1)) {
                     best = Some((chance, gain, offer));
                 }
@@ -661,9 +669,7 @@ impl Session {
     /// Takes back the last answer: the posterior and the library return exactly to before it.
     pub fn undo(&mut self) -> Option<usize> {
         let last = self.log.pop()?;
-        for fi in 0..self.factors.len() {
-            self.reward[fi].truncate(last.library_before);
-        }
+        self.rewards.truncate(last.library_before);
         self.plans.truncate(last.library_before);
         if let Some((groups, grouped_with)) = last.regrouped_from {
             for (f, groups) in self.factors.iter_mut().zip(groups) {
@@ -692,9 +698,16 @@ impl Session {
     }
 }
 
-/// Σ_h w_h (max_ξ R(ξ, h) − R(plan, h)) for one factor.
-fn disadvantage(weights: &[f64], best: &[f64], plan_reward: &[f64]) -> f64 {
-    weights.iter().zip(best).zip(plan_reward).map(|((w, b), r)| w * (b - r)).sum()
+/// The open single questions for one choice of question, with what is worked out about them
+/// (each at most once however many times the choice looks at it).
+struct Scan {
+    masses: GroupMasses,
+    /// (question, upper bound on its gain), the highest bound first.
+    open: Vec<(usize, f64)>,
+    /// By question: its information gain, NaN until computed.
+    gains: Vec<Cell<f64>>,
+    /// By question: the learner's chance of a yes now, NaN until computed.
+    expected_yes: Vec<Cell<f64>>,
 }
 
 /// A number a reasoner returned, checked to be finite and in [0, `max`]: a bad value is a

@@ -31,11 +31,26 @@ pub fn judge(home: &Home, pref: &Preference, initial: &FridgeState, plan: &Seman
 /// does not cover count as unsatisfied, so the rewards of partial preferences over disjoint
 /// categories add up to the reward of their union. An empty plan scores 1.
 pub fn reward(home: &Home, pref: &Preference, initial: &FridgeState, plan: &SemanticPlan) -> f64 {
+    rewards(home, &[pref], initial, plan)[0]
+}
+
+/// R(plan, θ) for each of `prefs`, walking the plan once: the fridge after each placement is
+/// the same whichever preference judges it.
+pub fn rewards(home: &Home, prefs: &[&Preference], initial: &FridgeState, plan: &SemanticPlan) -> Vec<f64> {
     if plan.actions.is_empty() {
-        return 1.0;
+        return vec![1.0; prefs.len()];
     }
-    let ok = judge(home, pref, initial, plan).into_iter().filter(|v| *v == Some(true)).count();
-    ok as f64 / plan.actions.len() as f64
+    let mut satisfied = vec![0usize; prefs.len()];
+    let mut state = initial.clone();
+    for action in &plan.actions {
+        for (ok, pref) in satisfied.iter_mut().zip(prefs) {
+            if judge_action(home, pref, &state, action) == Some(true) {
+                *ok += 1;
+            }
+        }
+        state.add(action.landing(home), Item { object: action.object, position: None });
+    }
+    satisfied.into_iter().map(|ok| ok as f64 / plan.actions.len() as f64).collect()
 }
 
 #[cfg(test)]

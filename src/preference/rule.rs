@@ -92,13 +92,10 @@ impl Rule {
     /// exception names the first of them.
     pub fn canonical(self, home: &Home, own: Category) -> Rule {
         let Rule::Except { usual, attribute, other } = self else { return self };
-        let (with, without) = home
-            .ids()
-            .filter(|&o| home.category(o) == own)
-            .partition::<Vec<ObjectId>, _>(|&o| home.get(o).subcategory == Some(attribute));
-        match complement(home, own, attribute) {
-            _ if with.is_empty() => Rule::Specific(usual),
-            _ if without.is_empty() => Rule::Specific(other),
+        let split = home.catalog.split(own, attribute);
+        match split.complement {
+            _ if !split.with => Rule::Specific(usual),
+            _ if !split.without => Rule::Specific(other),
             // Attributes are declared in order: the first of the two comes first.
             Some(b) if b.index < attribute.index => Rule::Except { usual: other, attribute: b, other: usual },
             _ => self,
@@ -193,10 +190,5 @@ impl Preference {
 /// The attribute that every object of `own` without `attribute` has, when there is one: the two
 /// then split the category between them (with the builtin catalog, sweet and savory condiments).
 pub fn complement(home: &Home, own: Category, attribute: Subcategory) -> Option<Subcategory> {
-    let mut others = home
-        .ids()
-        .filter(|&o| home.category(o) == own && home.get(o).subcategory != Some(attribute))
-        .map(|o| home.get(o).subcategory);
-    let first = others.next()??;
-    others.all(|s| s == Some(first)).then_some(first)
+    home.catalog.split(own, attribute).complement
 }

@@ -88,7 +88,7 @@ impl Reasoner for Chosen {
         &self,
         ctx: Context<'_>,
         plan: &SemanticPlan,
-        prefs: &[Preference],
+        prefs: &[&Preference],
     ) -> Result<Vec<f64>, ReasonerError> {
         on_backend!(self, r => r.score(ctx, plan, prefs).await)
     }
@@ -107,9 +107,18 @@ impl Reasoner for Chosen {
         &self,
         ctx: Context<'_>,
         question: &Question,
-        prefs: &[Preference],
+        prefs: &[&Preference],
     ) -> Result<Vec<f64>, ReasonerError> {
         on_backend!(self, r => r.p_yes(ctx, question, prefs).await)
+    }
+
+    async fn p_yes_many(
+        &self,
+        ctx: Context<'_>,
+        questions: &[Question],
+        candidates: &[Candidate],
+    ) -> Vec<Result<Vec<f64>, ReasonerError>> {
+        on_backend!(self, r => r.p_yes_many(ctx, questions, candidates).await)
     }
 
     fn usage(&self) -> Usage {

@@ -12,7 +12,7 @@ use super::{
 };
 use crate::fridge::{Category, Item, Location, LocationSet, Region};
 use crate::plan::{Action, SemanticPlan};
-use crate::preference::{Preference, Rule, RuleKind, all_rules, reward};
+use crate::preference::{Preference, Rule, RuleKind, all_rules, rewards};
 use crate::question::Query;
 
 /// P(a person answers a question against their own preference), as the answer model assumes
@@ -346,10 +346,6 @@ impl Embedded {
         Ok(SemanticPlan { actions })
     }
 
-    fn score_now(&self, ctx: Context<'_>, plan: &SemanticPlan, pref: &Preference) -> f64 {
-        reward(ctx.home, pref, &ctx.scenario.initial, plan)
-    }
-
     fn questions_now(
         &self,
         ctx: Context<'_>,
@@ -393,14 +389,61 @@ impl Embedded {
     }
 
     fn p_yes_now(&self, ctx: Context<'_>, question: &Question, pref: &Preference) -> f64 {
+        self.likelihood(question.meaning(ctx.home).and_then(|q| q.truth_for(ctx.home, pref)))
+    }
+
+    /// P(yes) of a person whose truthful answer is `truth` (`None`: the question is not about
+    /// anything their preference decides).
+    fn likelihood(&self, truth: Option<bool>) -> f64 {
         let eta = self.config.answer_noise;
-        match question.meaning(ctx.home).and_then(|q| q.truth_for(ctx.home, pref)) {
+        match truth {
             Some(true) => 1.0 - eta,
             Some(false) => eta,
             None => 0.5,
         }
     }
+
+    /// [`Embedded::p_yes_now`] for every question and preference: each preference's rule for a
+    /// category is put in canonical form once for all the questions about that category, and
+    /// the questions are shared out among the machine's cores.
+    fn p_yes_many_now(&self, ctx: Context<'_>, questions: &[Question], prefs: &[&Preference]) -> Vec<Vec<f64>> {
+        let home = ctx.home;
+        let meanings: Vec<Option<Query>> = questions.iter().map(|q| q.meaning(home)).collect();
+        let mut canonical: Vec<Option<Vec<Option<Rule>>>> = vec![None; home.categories().count()];
+        for c in meanings.iter().flatten().map(Query::category) {
+            canonical[c.index()]
+                .get_or_insert_with(|| prefs.iter().map(|p| p.rule(c).map(|r| r.canonical(home, c))).collect());
+        }
+        let one = |meaning: &Option<Query>| match meaning {
+            None => vec![self.likelihood(None); prefs.len()],
+            Some(q) => canonical[q.category().index()]
+                .iter()
+                .flatten()
+                .map(|r| self.likelihood(r.map(|r| q.truth_of_canonical(home, r))))
+                .collect(),
+        };
+        shared_out(&meanings, prefs.len(), one)
+    }
 }
+
+/// `work` on each of `items`, in order, the items shared out among the machine's cores when
+/// there is enough to share (`cost` is the work per item, in the units of [`SHARED_OUT_FROM`]).
+fn shared_out<I: Sync, T: Send>(items: &[I], cost: usize, work: impl Fn(&I) -> T + Sync) -> Vec<T> {
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    if cores < 2 || items.len() < 2 || items.len() * cost < SHARED_OUT_FROM {
+        return items.iter().map(&work).collect();
+    }
+    let chunk = items.len().div_ceil(cores);
+    std::thread::scope(|s| {
+        let work = &work;
+        let parts: Vec<_> =
+            items.chunks(chunk).map(|part| s.spawn(move || part.iter().map(work).collect::<Vec<T>>())).collect();
+        parts.into_iter().flat_map(|p| p.join().unwrap_or_else(|e| std::panic::resume_unwind(e))).collect()
+    })
+}
+
+/// Below this much work (questions × candidates), sharing out costs more than it saves.
+const SHARED_OUT_FROM: usize = 20_000;
 
 /// Each role runs the work at once and meters it.
 impl Reasoner for Embedded {
@@ -421,9 +464,9 @@ impl Reasoner for Embedded {
         &self,
         ctx: Context<'_>,
         plan: &SemanticPlan,
-        prefs: &[Preference],
+        prefs: &[&Preference],
     ) -> Result<Vec<f64>, ReasonerError> {
-        self.metered(Role::Score, prefs.len(), || Ok(prefs.iter().map(|p| self.score_now(ctx, plan, p)).collect()))
+        self.metered(Role::Score, prefs.len(), || Ok(rewards(ctx.home, prefs, &ctx.scenario.initial, plan)))
     }
 
     async fn questions(
@@ -440,11 +483,29 @@ impl Reasoner for Embedded {
         &self,
         ctx: Context<'_>,
         question: &Question,
-        prefs: &[Preference],
+        prefs: &[&Preference],
     ) -> Result<Vec<f64>, ReasonerError> {
         self.metered(Role::Likelihood, prefs.len(), || {
             Ok(prefs.iter().map(|p| self.p_yes_now(ctx, question, p)).collect())
         })
+    }
+
+    async fn p_yes_many(
+        &self,
+        ctx: Context<'_>,
+        questions: &[Question],
+        candidates: &[Candidate],
+    ) -> Vec<Result<Vec<f64>, ReasonerError>> {
+        match super::rules_only(Role::Likelihood, candidates) {
+            Ok(prefs) => self
+                .metered(Role::Likelihood, questions.len() * prefs.len(), || {
+                    self.p_yes_many_now(ctx, questions, &prefs)
+                })
+                .into_iter()
+                .map(Ok)
+                .collect(),
+            Err(e) => questions.iter().map(|_| Err(e.clone())).collect(),
+        }
     }
 
     async fn every_question(

@@ -224,7 +224,7 @@ impl Reasoner for LlmReasoner {
         &self,
         ctx: Context<'_>,
         plan: &SemanticPlan,
-        prefs: &[Preference],
+        prefs: &[&Preference],
     ) -> Result<Vec<f64>, ReasonerError> {
         self.exact.score(ctx, plan, prefs).await
     }
@@ -243,7 +243,7 @@ impl Reasoner for LlmReasoner {
         &self,
         ctx: Context<'_>,
         question: &Question,
-        prefs: &[Preference],
+        prefs: &[&Preference],
     ) -> Result<Vec<f64>, ReasonerError> {
         self.exact.p_yes(ctx, question, prefs).await
     }

@@ -18,6 +18,8 @@ pub mod usage;
 pub use candidate::Candidate;
 pub use usage::{Meter, Role, RoleUsage, Usage};
 
+use futures::future::join_all;
+
 use crate::dataset::{Demonstration, Scenario};
 use crate::fridge::{Home, Location, LocationSet, ObjectId};
 use crate::plan::SemanticPlan;
@@ -154,7 +156,7 @@ pub trait Reasoner: Sync {
         &self,
         ctx: Context<'_>,
         plan: &SemanticPlan,
-        prefs: &[Preference],
+        prefs: &[&Preference],
     ) -> impl Future<Output = Result<Vec<f64>, ReasonerError>> + Send;
 
     /// Up to `max` yes/no questions whose answers differ between `a` and `b`.
@@ -171,7 +173,7 @@ pub trait Reasoner: Sync {
         &self,
         ctx: Context<'_>,
         question: &Question,
-        prefs: &[Preference],
+        prefs: &[&Preference],
     ) -> impl Future<Output = Result<Vec<f64>, ReasonerError>> + Send;
 
     /// Every question this back end can ask that some two of `candidates` (one factor's)
@@ -195,7 +197,7 @@ pub trait Reasoner: Sync {
         candidate: &Candidate,
         feedback: Option<&PlanFeedback>,
     ) -> impl Future<Output = Result<SemanticPlan, ReasonerError>> + Send {
-        async move { self.plan(ctx, &rules_only(Role::Plan, [candidate])?[0], feedback).await }
+        async move { self.plan(ctx, rules_only(Role::Plan, [candidate])?[0], feedback).await }
     }
 
     /// `score` for candidates of either kind.
@@ -218,8 +220,20 @@ pub trait Reasoner: Sync {
     ) -> impl Future<Output = Result<Vec<Question>, ReasonerError>> + Send {
         async move {
             let rules = rules_only(Role::Questions, [a, b])?;
-            self.questions(ctx, &rules[0], &rules[1], max).await
+            self.questions(ctx, rules[0], rules[1], max).await
         }
+    }
+
+    /// [`Reasoner::p_yes_for`] for each of `questions`, about the same candidates: one list of
+    /// likelihoods per question, in order. A back end that can share work across the questions
+    /// (the embedded engine) does it here.
+    fn p_yes_many(
+        &self,
+        ctx: Context<'_>,
+        questions: &[Question],
+        candidates: &[Candidate],
+    ) -> impl Future<Output = Vec<Result<Vec<f64>, ReasonerError>>> + Send {
+        join_all(questions.iter().map(move |q| self.p_yes_for(ctx, q, candidates)))
     }
 
     /// `p_yes` for candidates of either kind.
@@ -234,14 +248,14 @@ pub trait Reasoner: Sync {
 }
 
 /// The candidates' rules, or the error for a back end that cannot reason about free text.
-fn rules_only<'a>(
+pub(crate) fn rules_only<'a>(
     role: Role,
     candidates: impl IntoIterator<Item = &'a Candidate>,
-) -> Result<Vec<Preference>, ReasonerError> {
+) -> Result<Vec<&'a Preference>, ReasonerError> {
     candidates
         .into_iter()
         .map(|c| {
-            c.rules().copied().ok_or_else(|| {
+            c.rules().ok_or_else(|| {
                 ReasonerError::new(
                     role,
                     ErrorKind::Input,

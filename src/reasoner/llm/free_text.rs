@@ -128,7 +128,7 @@ impl LlmReasoner {
         plan: &SemanticPlan,
         candidates: &[Candidate],
     ) -> Result<Vec<f64>, ReasonerError> {
-        let rules: Vec<Preference> = candidates.iter().filter_map(|c| c.rules().copied()).collect();
+        let rules: Vec<&Preference> = candidates.iter().filter_map(Candidate::rules).collect();
         let exact = if rules.is_empty() { Vec::new() } else { self.exact.score(ctx, plan, &rules).await? };
         let words = join_all(candidates.iter().filter(|c| c.is_text()).map(|c| self.score_one(ctx, plan, c))).await;
         interleave(Role::Score, candidates, |c| !c.is_text(), exact, words)
@@ -178,8 +178,7 @@ impl LlmReasoner {
     ) -> Result<Vec<f64>, ReasonerError> {
         let readable = question.meaning(ctx.home).is_some();
         let exact_for = |c: &Candidate| readable && !c.is_text();
-        let rules: Vec<Preference> =
-            candidates.iter().filter(|c| exact_for(c)).filter_map(|c| c.rules().copied()).collect();
+        let rules: Vec<&Preference> = candidates.iter().filter(|c| exact_for(c)).filter_map(Candidate::rules).collect();
         let exact = if rules.is_empty() { Vec::new() } else { self.exact.p_yes(ctx, question, &rules).await? };
         let asked = candidates.iter().filter(|c| !exact_for(c)).map(|c| self.p_yes_one(ctx, &question.text, c));
         let words = join_all(asked).await;
