@@ -395,13 +395,20 @@ pub enum BenchWhich {
         #[arg(long, default_value_t = 8, value_parser = values::IN_FLIGHT.parser(), allow_negative_numbers = true)]
         in_flight: usize,
     },
-    /// The complete planner's cost for 6, 12, 24 and 48 objects in larger fridges.
+    /// The complete planner's cost for 6, 12, 24 and 48 objects in larger fridges; with
+    /// `--learner`, the learner's steps on fridges of 6 to 32 places and 5 to 16 categories.
     Scaling {
         /// Instances per size (from 1 to 100).
         #[arg(long, default_value_t = 10, value_parser = values::INSTANCES.parser(), allow_negative_numbers = true)]
         instances: usize,
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Measure the learner (prepare, choose a question, answer) instead of the planner.
+        #[arg(long)]
+        learner: bool,
+        /// With --learner: generated households cases per world (from 1 to 100).
+        #[arg(long, default_value_t = 5, value_parser = values::INSTANCES.parser(), allow_negative_numbers = true)]
+        cases: usize,
     },
 }
 
@@ -538,7 +545,15 @@ pub async fn run(cli: Cli) -> Result<()> {
             print!("{}", crate::bench::llm::table(&rows?, latency));
             Ok(())
         }
-        Command::Bench(BenchCmd { which: Some(BenchWhich::Scaling { instances, seed }), .. }) => {
+        Command::Bench(BenchCmd { which: Some(BenchWhich::Scaling { seed, learner: true, cases, .. }), .. }) => {
+            let rows = crate::bench::learner_scaling::measure(cases, seed, |row| {
+                eprintln!("measured {} ({} cases)", row.world, row.cases);
+            })
+            .await;
+            print!("{}", crate::bench::learner_scaling::table(&rows));
+            Ok(())
+        }
+        Command::Bench(BenchCmd { which: Some(BenchWhich::Scaling { instances, seed, .. }), .. }) => {
             // Random instances of the builtin objects, so that runs compare.
             let rows = crate::bench::scaling::measure(Home::paper(), instances, seed);
             print!("{}", crate::bench::scaling::table(&rows));

@@ -2,6 +2,7 @@
 //! simulated users; correctness judged against the ground truth here, outside the learner.
 
 pub mod console;
+pub mod learner_scaling;
 pub mod llm;
 pub mod methods;
 pub mod planner;

@@ -70,7 +70,7 @@ impl Profile {
         Profile::ALL.into_iter().find(|p| p.name() == text.trim())
     }
 
-    fn designs(self) -> [Design; 5] {
+    fn designs(self) -> [Design; GROUPS] {
         match self {
             Profile::Benchmark => Group::ALL.map(Design::Benchmark),
             Profile::Households => HouseholdGroup::ALL.map(Design::Households),
@@ -87,7 +87,10 @@ impl Profile {
     }
 }
 
-/// `5 * per_group` cases with ids `"0"`, `"1"`, … in group order, their objects drawn from
+/// How many groups (designs) every profile draws its cases in.
+pub const GROUPS: usize = 5;
+
+/// `GROUPS * per_group` cases with ids `"0"`, `"1"`, … in group order, their objects drawn from
 /// `catalog`, the same for the same profile, seed and catalog.
 pub fn generate(profile: Profile, seed: u64, per_group: usize, home: &Home) -> Result<Vec<Case>, DrawError> {
     let root = profile.root(seed);
