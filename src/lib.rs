@@ -14,6 +14,7 @@ pub mod generator;
 pub mod geometry;
 pub mod joined;
 pub mod learner;
+pub mod likelihood;
 pub mod llm;
 pub mod plan;
 pub mod preference;

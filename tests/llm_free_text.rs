@@ -123,7 +123,7 @@ fn one_readable_and_one_unreadable_candidate_give_a_belief_over_both_kinds() {
         // engine cannot read it): yes for the grandmother's fridge, no for the truth.
         let q = session.questions.iter().find(|e| e.question.text == QUESTION).expect("the model's question");
         assert_eq!(q.p_yes.len(), 2);
-        assert!((q.p_yes[0] - 0.1).abs() < 1e-9 && (q.p_yes[1] - 0.9).abs() < 1e-9, "{:?}", q.p_yes);
+        assert!((q.p_yes.get(0) - 0.1).abs() < 1e-9 && (q.p_yes.get(1) - 0.9).abs() < 1e-9, "{:?}", q.p_yes);
         let listed = session.candidates(home, 0);
         assert!(listed.iter().any(|(text, _)| text == &format!("[text] {WORDS}")), "{listed:?}");
         let usage = reasoner.usage();

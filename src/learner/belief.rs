@@ -5,6 +5,7 @@
 use std::collections::HashMap;
 
 use crate::joined::Join;
+pub use crate::likelihood::Likelihood;
 use crate::reasoner::Candidate;
 
 #[derive(Clone, Debug)]
@@ -36,31 +37,6 @@ impl FactorBelief {
 
     pub fn map_hypothesis(&self) -> usize {
         first_max(0..self.weight.len(), &self.weight)
-    }
-}
-
-/// P(yes | h) for each hypothesis of a factor, with the value most hypotheses share and the
-/// hypotheses whose value differs from it: sums over the hypotheses then cost only as many terms
-/// as differ (most questions tell a few hypotheses from all the rest). Reads as a slice.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Likelihood {
-    values: Vec<f64>,
-    common: f64,
-    differing: Vec<usize>,
-}
-
-impl Likelihood {
-    pub fn new(values: Vec<f64>) -> Likelihood {
-        let common = most_common(&values);
-        let differing = (0..values.len()).filter(|&h| values[h] != common).collect();
-        Likelihood { values, common, differing }
-    }
-}
-
-impl std::ops::Deref for Likelihood {
-    type Target = [f64];
-    fn deref(&self) -> &[f64] {
-        &self.values
     }
 }
 
@@ -461,11 +437,12 @@ impl Mixture {
         if mass <= 0.0 {
             return 0.0;
         }
-        let (mut yes, mut rho) = (p_yes.common * mass, p_yes.common.min(1.0 - p_yes.common));
-        for &h in &p_yes.differing {
+        let common = p_yes.common();
+        let (mut yes, mut rho) = (common * mass, common.min(1.0 - common));
+        for &(h, p) in p_yes.differing() {
             if fm.group_of[h] != usize::MAX {
-                yes += fm.marginal[h] * (p_yes[h] - p_yes.common);
-                rho = rho.min(p_yes[h].min(1.0 - p_yes[h]));
+                yes += fm.marginal[h] * (p - common);
+                rho = rho.min(p.min(1.0 - p));
             }
         }
         let p = (yes / mass).clamp(0.0, 1.0);
@@ -493,8 +470,9 @@ impl Mixture {
         let fm = &masses.per_factor[f];
         // P(yes | h) takes one common value for most hypotheses: start every group from that
         // value times its mass and correct only for the hypotheses that differ.
-        let common = p_yes.common;
-        let differing: Vec<usize> = p_yes.differing.iter().copied().filter(|&h| fm.group_of[h] != usize::MAX).collect();
+        let common = p_yes.common();
+        let differing: Vec<(usize, f64)> =
+            p_yes.differing().iter().copied().filter(|&(h, _)| fm.group_of[h] != usize::MAX).collect();
         let mut after = 0.0;
         let mut own = vec![0.0; factors[f].groups.len()];
         let mut part = vec![0.0; own.len()];
@@ -504,8 +482,8 @@ impl Mixture {
             own.iter_mut().for_each(|o| *o = 0.0);
             for (c, (row, mass)) in self.rows[f].iter().zip(&fm.row_masses).enumerate() {
                 part.iter_mut().zip(mass).for_each(|(p, m)| *p = m * like(common));
-                for &h in &differing {
-                    part[fm.group_of[h]] += row[h] * (like(p_yes[h]) - like(common));
+                for &(h, p) in &differing {
+                    part[fm.group_of[h]] += row[h] * (like(p) - like(common));
                 }
                 evidence[c] = part.iter().sum();
                 own.iter_mut().zip(&part).for_each(|(o, p)| *o += fm.row_weight[c] * p);
@@ -574,15 +552,8 @@ fn negations(parts: &[(usize, &[f64])]) -> Vec<(usize, Vec<f64>)> {
 }
 
 /// Parts as the mixture takes them.
-fn borrowed(parts: &[(usize, Vec<f64>)]) -> Vec<(usize, &[f64])> {
+pub fn borrowed(parts: &[(usize, Vec<f64>)]) -> Vec<(usize, &[f64])> {
     parts.iter().map(|(f, p)| (*f, &p[..])).collect()
-}
-
-/// The value most entries of `ps` share (the first one on a tie).
-fn most_common(ps: &[f64]) -> f64 {
-    let first = ps.first().copied().unwrap_or(0.5);
-    let same = ps.iter().filter(|&&p| p == first).count();
-    if 2 * same >= ps.len() { first } else { ps.iter().copied().find(|&p| p != first).unwrap_or(first) }
 }
 
 /// Vectors, one per component, stored once per distinct value.
@@ -646,9 +617,9 @@ mod tests {
         let factors = vec![factor(2)];
         let m = Mixture::new(vec![1.0], vec![vec![vec![0.5, 0.5]]]);
         let masses = m.group_masses(&factors);
-        let gain = m.information_gain(&factors, &masses, 0, &Likelihood::new(vec![1.0, 0.0]));
+        let gain = m.information_gain(&factors, &masses, 0, &Likelihood::new(&[1.0, 0.0]));
         assert!((gain - std::f64::consts::LN_2).abs() < 1e-12, "{gain}");
-        assert!(m.information_gain(&factors, &masses, 0, &Likelihood::new(vec![0.5, 0.5])).abs() < 1e-12);
+        assert!(m.information_gain(&factors, &masses, 0, &Likelihood::new(&[0.5, 0.5])).abs() < 1e-12);
     }
 
     #[test]
@@ -699,7 +670,7 @@ mod tests {
         );
         let before = m.marginal(1)[1];
         let masses = m.group_masses(&factors);
-        assert!(m.information_gain(&factors, &masses, 0, &Likelihood::new(vec![0.0, 1.0])) > 0.0);
+        assert!(m.information_gain(&factors, &masses, 0, &Likelihood::new(&[0.0, 1.0])) > 0.0);
         m.update(0, &[0.0, 1.0], false); // A is not special…
         assert!(m.marginal(1)[1] > before); // …so B must be.
         assert!((m.marginal(1)[1] - 1.0).abs() < 1e-12);
@@ -834,7 +805,7 @@ mod tests {
         }
         let expected = group_entropy(&m) - after;
         let masses = m.group_masses(&factors);
-        let gain = m.information_gain(&factors, &masses, 0, &Likelihood::new(p_yes.to_vec()));
+        let gain = m.information_gain(&factors, &masses, 0, &Likelihood::new(&p_yes));
         assert!(expected > 0.0 && (gain - expected).abs() < 1e-12, "{gain} vs {expected}");
     }
 
@@ -860,7 +831,7 @@ mod tests {
                 let n = factors[f].hypotheses.len();
                 let noise = if trial % 2 == 0 { 0.02 } else { 0.0 };
                 let p_yes = Likelihood::new(
-                    draw(n).iter().map(|&x| if x > 1.0 / n as f64 { 1.0 - noise } else { noise }).collect(),
+                    &draw(n).iter().map(|&x| if x > 1.0 / n as f64 { 1.0 - noise } else { noise }).collect::<Vec<_>>(),
                 );
                 let gain = m.information_gain(&factors, &masses, f, &p_yes);
                 let bound = m.information_gain_bound(&masses, f, &p_yes);
@@ -870,7 +841,7 @@ mod tests {
         let factors = vec![factor(2)];
         let m = Mixture::new(vec![1.0], vec![vec![vec![0.5, 0.5]]]);
         let masses = m.group_masses(&factors);
-        let bound = m.information_gain_bound(&masses, 0, &Likelihood::new(vec![1.0, 0.0]));
-        assert!((bound - m.information_gain(&factors, &masses, 0, &Likelihood::new(vec![1.0, 0.0]))).abs() < 1e-12);
+        let bound = m.information_gain_bound(&masses, 0, &Likelihood::new(&[1.0, 0.0]));
+        assert!((bound - m.information_gain(&factors, &masses, 0, &Likelihood::new(&[1.0, 0.0]))).abs() < 1e-12);
     }
 }

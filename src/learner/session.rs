@@ -7,7 +7,7 @@ use std::collections::{HashMap, HashSet};
 
 use futures::future::join_all;
 
-use super::belief::{FactorBelief, Group, GroupMasses, Likelihood, Mixture};
+use super::belief::{FactorBelief, Group, GroupMasses, Likelihood, Mixture, borrowed};
 use super::rewards::Rewards;
 use super::{Answer, LearnerConfig, Selection, StopReason};
 use crate::fridge::{Home, ObjectId};
@@ -218,10 +218,10 @@ impl Session {
         let mut rows = Vec::with_capacity(self.factors.len());
         for f in &self.factors {
             let row = reasoner.score_for(ctx, &plan, &f.hypotheses).await?;
-            let row = answers_for(Role::Score, "reward", row, f.hypotheses.len())?
-                .into_iter()
-                .map(|s| checked(Role::Score, "a plan's reward", s, 1.0))
-                .collect::<Result<Vec<f64>, _>>()?;
+            answers_for(Role::Score, "reward", row.len(), f.hypotheses.len())?;
+            for &s in &row {
+                checked(Role::Score, "a plan's reward", s, 1.0)?;
+            }
             rows.push(row);
         }
         self.rewards.push(rows);
@@ -261,12 +261,13 @@ impl Session {
             let fresh: Vec<Question> = asked.into_iter().filter(|q| seen.insert(q.text.clone())).collect();
             let hyps = &self.factors[fi].hypotheses;
             let likelihoods = reasoner.p_yes_many(ctx, &fresh, hyps).await;
-            for (question, ps) in fresh.into_iter().zip(likelihoods) {
-                let p_yes = answers_for(Role::Likelihood, "answer likelihood", ps?, hyps.len())?;
-                for &p in &p_yes {
+            for (question, p_yes) in fresh.into_iter().zip(likelihoods) {
+                let p_yes = p_yes?;
+                answers_for(Role::Likelihood, "answer likelihood", p_yes.len(), hyps.len())?;
+                for p in p_yes.values() {
                     checked(Role::Likelihood, "an answer likelihood", p, 1.0)?;
                 }
-                self.questions.push(QuestionEntry { question, factor: fi, p_yes: Likelihood::new(p_yes), joins: None });
+                self.questions.push(QuestionEntry { question, factor: fi, p_yes, joins: None });
             }
         }
         Ok(())
@@ -344,9 +345,10 @@ impl Session {
         self.log.iter().any(|e| e.question == q || self.questions[e.question].question.text == *text)
     }
 
-    /// An entry's parts as the mixture takes them: (factor, P(yes | hypothesis)).
-    fn parts_of(&self, parts: &[usize]) -> Vec<(usize, &[f64])> {
-        parts.iter().map(|&i| (self.questions[i].factor, &self.questions[i].p_yes[..])).collect()
+    /// An entry's parts as the mixture takes them (through [`borrowed`]): (factor, P(yes |
+    /// hypothesis) for each of its hypotheses).
+    fn parts_of(&self, parts: &[usize]) -> Vec<(usize, Vec<f64>)> {
+        parts.iter().map(|&i| (self.questions[i].factor, self.questions[i].p_yes.dense())).collect()
     }
 
     /// Questions about two or three categories at once. For each category, the learner's most
@@ -390,7 +392,12 @@ impl Session {
             for mask in 1u32..(1 << n) {
                 let chosen: Vec<usize> = (0..n).filter(|i| mask & (1 << i) != 0).map(|i| best[i].0).collect();
                 if (2..=MOST_PARTS).contains(&chosen.len()) {
-                    let gain = self.mixture.information_gain_joined(&self.factors, &now, mode, &self.parts_of(&chosen));
+                    let gain = self.mixture.information_gain_joined(
+                        &self.factors,
+                        &now,
+                        mode,
+                        &borrowed(&self.parts_of(&chosen)),
+                    );
                     out.push((mode, chosen, gain));
                 }
             }
@@ -432,11 +439,8 @@ impl Session {
 
     /// Bayes' rule for an answer to entry `q`.
     fn update_for(&mut self, q: usize, yes: bool) {
-        // Taken out while the parts borrow the questions.
-        let mut mixture = std::mem::take(&mut self.mixture);
         let (mode, parts) = self.answer_parts(&self.offer_of(q));
-        mixture.update_joined_as(mode, &parts, yes);
-        self.mixture = mixture;
+        self.mixture.update_joined_as(mode, &borrowed(&parts), yes);
     }
 
     /// Entry `q` as an offer.
@@ -449,7 +453,7 @@ impl Session {
 
     /// What the mixture takes for an answer to `offer`: a single question is a join of one part
     /// ("all of these", which for one part is that part).
-    fn answer_parts(&self, offer: &Offer) -> (Join, Vec<(usize, &[f64])>) {
+    fn answer_parts(&self, offer: &Offer) -> (Join, Vec<(usize, Vec<f64>)>) {
         match offer {
             Offer::Single(q) => (Join::All, self.parts_of(&[*q])),
             Offer::Joined(mode, parts) => (*mode, self.parts_of(parts)),
@@ -459,7 +463,7 @@ impl Session {
     /// P(yes) to `offer` under the posterior now.
     fn p_yes_of(&self, offer: &Offer) -> f64 {
         let (mode, parts) = self.answer_parts(offer);
-        self.mixture.p_yes_joined(mode, &parts)
+        self.mixture.p_yes_joined(mode, &borrowed(&parts))
     }
 
     /// The chance that, after its answer, some plan's expected disadvantage is at most ε, so
@@ -471,7 +475,7 @@ impl Session {
             least <= self.config.epsilon
         };
         let (mode, parts) = self.answer_parts(offer);
-        let (p_yes, [yes, no]) = self.mixture.answer_marginals(now, mode, &parts);
+        let (p_yes, [yes, no]) = self.mixture.answer_marginals(now, mode, &borrowed(&parts));
         (if p_yes > 0.0 && ends(&yes) { p_yes } else { 0.0 }) + if p_yes < 1.0 && ends(&no) { 1.0 - p_yes } else { 0.0 }
     }
 
@@ -722,14 +726,14 @@ fn checked(role: Role, what: &str, value: f64, max: f64) -> Result<f64, Reasoner
 }
 
 /// A batched role's answers, checked to be one per candidate asked about.
-fn answers_for(role: Role, what: &str, values: Vec<f64>, asked: usize) -> Result<Vec<f64>, ReasonerError> {
-    if values.len() == asked {
-        Ok(values)
+fn answers_for(role: Role, what: &str, answered: usize, asked: usize) -> Result<(), ReasonerError> {
+    if answered == asked {
+        Ok(())
     } else {
         Err(ReasonerError::new(
             role,
             ErrorKind::InvalidOutput,
-            format!("{} for {}", crate::words::count(values.len(), what), crate::words::count(asked, "candidate")),
+            format!("{} for {}", crate::words::count(answered, what), crate::words::count(asked, "candidate")),
         ))
     }
 }
@@ -833,7 +837,7 @@ mod tests {
                         let (chance, lik): (f64, Box<dyn Fn(f64) -> f64>) =
                             if yes { (p, Box::new(|l| l)) } else { (1.0 - p, Box::new(|l| 1.0 - l)) };
                         for (h, (b, a)) in before.iter().zip(after.mixture.marginal(entry.factor)).enumerate() {
-                            let expected = b * lik(entry.p_yes[h]) / chance;
+                            let expected = b * lik(entry.p_yes.get(h)) / chance;
                             assert!((a - expected).abs() < 1e-9, "case {}: {} vs {expected}", case.id, a);
                         }
                     }

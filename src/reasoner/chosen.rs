@@ -7,6 +7,7 @@ use std::sync::Arc;
 use super::embedded::{Embedded, EmbeddedConfig};
 use super::llm::LlmReasoner;
 use super::{Candidate, Context, HypothesisSpace, PlanFeedback, Question, Reasoner, ReasonerError, Usage};
+use crate::likelihood::Likelihood;
 use crate::llm::LlmConfig;
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
@@ -117,7 +118,7 @@ impl Reasoner for Chosen {
         ctx: Context<'_>,
         questions: &[Question],
         candidates: &[Candidate],
-    ) -> Vec<Result<Vec<f64>, ReasonerError>> {
+    ) -> Vec<Result<Likelihood, ReasonerError>> {
         on_backend!(self, r => r.p_yes_many(ctx, questions, candidates).await)
     }
 

@@ -11,6 +11,7 @@ use super::{
     ReasonerError, Role, Usage, evidence,
 };
 use crate::fridge::{Category, Item, Location, LocationSet, Region};
+use crate::likelihood::Likelihood;
 use crate::plan::{Action, SemanticPlan};
 use crate::preference::{Preference, Rule, RuleKind, all_rules, rewards};
 use crate::question::Query;
@@ -372,18 +373,23 @@ impl Embedded {
     }
 
     /// The whole question language about the candidates' categories, less the questions
-    /// every candidate answers alike. `None` when a candidate is free text.
+    /// every candidate answers alike. `None` when a candidate is free text. Each candidate's
+    /// rule is put in canonical form once per category, and the questions are shared out among
+    /// the machine's cores.
     fn every_question_now(&self, ctx: Context<'_>, candidates: &[Candidate]) -> Option<Vec<Question>> {
+        let home = ctx.home;
         let rules: Vec<&Preference> = candidates.iter().map(Candidate::rules).collect::<Option<_>>()?;
         let mut out = Vec::new();
-        for c in ctx.home.categories().filter(|&c| rules.iter().any(|p| p.rule(c).is_some())) {
-            for q in Query::all_for(ctx.home, c) {
-                let mut answers = rules.iter().map(|p| q.truth_for(ctx.home, p));
+        for c in home.categories().filter(|&c| rules.iter().any(|p| p.rule(c).is_some())) {
+            let canonical = canonical_rules(home, &rules, c);
+            let tells_apart = |q: &Query| {
+                let mut answers = canonical.iter().map(|r| r.map(|r| q.truth_of_canonical(home, r)));
                 let first = answers.next().flatten();
-                if answers.any(|a| a != first) {
-                    out.push(Question::from_query(ctx.home, q));
-                }
-            }
+                answers.any(|a| a != first)
+            };
+            let all = Query::all_for(home, c);
+            let kept = shared_out(&all, rules.len(), tells_apart);
+            out.extend(all.into_iter().zip(kept).filter(|(_, k)| *k).map(|(q, _)| Question::from_query(home, q)));
         }
         Some(out)
     }
@@ -406,24 +412,31 @@ impl Embedded {
     /// [`Embedded::p_yes_now`] for every question and preference: each preference's rule for a
     /// category is put in canonical form once for all the questions about that category, and
     /// the questions are shared out among the machine's cores.
-    fn p_yes_many_now(&self, ctx: Context<'_>, questions: &[Question], prefs: &[&Preference]) -> Vec<Vec<f64>> {
+    fn p_yes_many_now(&self, ctx: Context<'_>, questions: &[Question], prefs: &[&Preference]) -> Vec<Likelihood> {
         let home = ctx.home;
         let meanings: Vec<Option<Query>> = questions.iter().map(|q| q.meaning(home)).collect();
         let mut canonical: Vec<Option<Vec<Option<Rule>>>> = vec![None; home.categories().count()];
         for c in meanings.iter().flatten().map(Query::category) {
-            canonical[c.index()]
-                .get_or_insert_with(|| prefs.iter().map(|p| p.rule(c).map(|r| r.canonical(home, c))).collect());
+            canonical[c.index()].get_or_insert_with(|| canonical_rules(home, prefs, c));
         }
-        let one = |meaning: &Option<Query>| match meaning {
-            None => vec![self.likelihood(None); prefs.len()],
-            Some(q) => canonical[q.category().index()]
-                .iter()
-                .flatten()
-                .map(|r| self.likelihood(r.map(|r| q.truth_of_canonical(home, r))))
-                .collect(),
+        let one = |meaning: &Option<Query>| {
+            let values: Vec<f64> = match meaning {
+                None => vec![self.likelihood(None); prefs.len()],
+                Some(q) => canonical[q.category().index()]
+                    .iter()
+                    .flatten()
+                    .map(|r| self.likelihood(r.map(|r| q.truth_of_canonical(home, r))))
+                    .collect(),
+            };
+            Likelihood::new(&values)
         };
         shared_out(&meanings, prefs.len(), one)
     }
+}
+
+/// Each preference's rule for category `c` in canonical form (`None` where it has none).
+fn canonical_rules(home: &crate::fridge::Home, prefs: &[&Preference], c: Category) -> Vec<Option<Rule>> {
+    prefs.iter().map(|p| p.rule(c).map(|r| r.canonical(home, c))).collect()
 }
 
 /// `work` on each of `items`, in order, the items shared out among the machine's cores when
@@ -495,7 +508,7 @@ impl Reasoner for Embedded {
         ctx: Context<'_>,
         questions: &[Question],
         candidates: &[Candidate],
-    ) -> Vec<Result<Vec<f64>, ReasonerError>> {
+    ) -> Vec<Result<Likelihood, ReasonerError>> {
         match super::rules_only(Role::Likelihood, candidates) {
             Ok(prefs) => self
                 .metered(Role::Likelihood, questions.len() * prefs.len(), || {

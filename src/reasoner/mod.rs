@@ -22,6 +22,7 @@ use futures::future::join_all;
 
 use crate::dataset::{Demonstration, Scenario};
 use crate::fridge::{Home, Location, LocationSet, ObjectId};
+use crate::likelihood::Likelihood;
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
 use crate::question::Query;
@@ -232,8 +233,11 @@ pub trait Reasoner: Sync {
         ctx: Context<'_>,
         questions: &[Question],
         candidates: &[Candidate],
-    ) -> impl Future<Output = Vec<Result<Vec<f64>, ReasonerError>>> + Send {
-        join_all(questions.iter().map(move |q| self.p_yes_for(ctx, q, candidates)))
+    ) -> impl Future<Output = Vec<Result<Likelihood, ReasonerError>>> + Send {
+        let each = questions
+            .iter()
+            .map(move |q| async move { Ok(Likelihood::new(&self.p_yes_for(ctx, q, candidates).await?)) });
+        join_all(each)
     }
 
     /// `p_yes` for candidates of either kind.
