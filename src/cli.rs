@@ -297,10 +297,12 @@ pub struct TuiArgs {
 
 #[derive(Args)]
 pub struct ScanArgs {
-    /// The point cloud (PLY, ASCII or binary; default: assets/sample_fridge.ply, built in).
+    /// The point cloud (PLY, ASCII or binary; default: assets/sample_fridge.ply, built in, on the
+    /// paper's fridge; on a fridge without a 3D model file, its empty inside sampled from its layout).
     #[arg(long)]
     pub cloud: Option<PathBuf>,
-    /// The real fridge's 3D model in metres (default: assets/fridge3d.toml, built in).
+    /// The real fridge's 3D model in metres (default: the one the layout names, assets/fridge3d.toml
+    /// for the paper's fridge; for a layout naming none, its own geometry).
     #[arg(long, value_name = "FILE.toml")]
     pub model: Option<PathBuf>,
     /// The object to place, by catalog name.
@@ -1010,12 +1012,17 @@ fn scan(args: &ScanArgs) -> Result<()> {
     let home = args.objects.load()?;
     let fridge = match &args.model {
         Some(path) => Fridge3D::load(path)?,
-        None => Fridge3D::builtin()?,
+        None => Fridge3D::for_layout(&home.layout)?,
     };
     let object = home.id(&args.object).with_context(|| format!("--object: {}", home.unknown(&args.object)))?;
-    let shape = fridge.object_box(home, &Depths::builtin()?, object)?;
+    let depths = Depths::builtin()?;
+    let shape = fridge.object_box(home, &depths, object)?;
     let (cloud, cloud_name) = match &args.cloud {
         Some(path) => (PointCloud::load_ply(path)?, path.display().to_string()),
+        None if fridge.is_own_geometry() => {
+            let points = crate::world::fridge3d::empty_cloud(&fridge, crate::world::fridge3d::SAMPLE_SEED);
+            (PointCloud::from_points(points), format!("the empty {} fridge, sampled from its layout", home.layout.name))
+        }
         None => (PointCloud::sample()?, crate::world::fridge3d::SAMPLE_NAME.to_string()),
     };
     let size = shape.size;
@@ -1038,6 +1045,9 @@ fn scan(args: &ScanArgs) -> Result<()> {
         size.y,
         size.z
     );
+    if fridge.assumes_depth(home, &depths, object) {
+        println!("  (assets/depths.tsv has no depth for {}: taken as its width, {:.3} m)", args.object, size.z);
+    }
     for l in home.places() {
         let region = fridge.region(&home.layout, l);
         let grid = fridge.grid(region, &shape, args.nx, args.nz).len();

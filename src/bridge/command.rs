@@ -102,7 +102,7 @@ type Served = (Arc<dyn RobotBridge>, Option<Arc<dyn Scripted>>, String);
 #[cfg(feature = "ros1")]
 async fn ros1(master: &str, ns: &str, home: &Home) -> Result<Served> {
     use super::ros1::{Ros1Control, Ros1Robot};
-    let fridge = crate::world::fridge3d::Fridge3D::builtin()?;
+    let fridge = crate::world::fridge3d::Fridge3D::for_layout(&home.layout)?;
     let node = format!("/apricot_bridge_{}", std::process::id());
     let robot = Ros1Robot::connect(master, &node, ns, fridge, home.layout.clone()).await;
     let robot = Arc::new(robot.map_err(|e| anyhow::anyhow!("--ros1: {e}"))?);

@@ -196,7 +196,7 @@ pub async fn execute(
     attempt: u64,
     mut report: impl FnMut(Progress) -> bool,
 ) {
-    let end = match Fridge3D::builtin() {
+    let end = match Fridge3D::for_layout(&home.layout) {
         Ok(fridge) => follow(bridge, &fridge, home, expected, placements, attempt, &mut report).await,
         Err(e) => Outcome::Lost(format!("the 3D fridge model: {e}")),
     };

@@ -106,7 +106,7 @@ mod tests {
             [[place]]\nname = \"crisper\"\nkind = \"drawer\"\nx = [0.0, 0.5]\nfloor = 0.0\nheight = 0.3\ndepth = 0.4\n";
         let layout = crate::fridge::Layout::parse("two.toml", text).unwrap();
         let home = Home::new(layout, Home::paper().catalog.clone()).unwrap();
-        let fridge = Fridge3D::builtin().unwrap();
+        let fridge = Fridge3D::for_layout(&home.layout).unwrap();
         let apple = home.id("apple").unwrap();
         let info = home.get(apple);
         let names: Vec<String> = model(&fridge, &home.layout).half_shelves.into_iter().map(|h| h.location).collect();
@@ -115,6 +115,31 @@ mod tests {
             let rect = Rect { x: 0.2, y: home.layout.place(l).floor, w: info.width, h: info.height };
             let pose = foot(&fridge, &home.layout, &Placement { object: apple, location: l, rect });
             assert_eq!(rect_at(&fridge, &home, apple, l, pose), Ok(rect), "{}", home.place_name(l));
+        }
+    }
+
+    #[test]
+    fn every_bundled_fridge_sends_every_place_its_own_box_and_reads_its_poses_back() {
+        for name in Home::bundled_names() {
+            let home = Home::bundled(name).unwrap();
+            let fridge = Fridge3D::for_layout(&home.layout).unwrap();
+            let smallest = home.ids().min_by(|&a, &b| home.get(a).width.total_cmp(&home.get(b).width)).unwrap();
+            let info = home.get(smallest);
+            let boxes = model(&fridge, &home.layout).half_shelves;
+            assert_eq!(boxes.len(), home.layout.len(), "{name}");
+            for (l, b) in home.places().zip(&boxes) {
+                let place = home.layout.place(l);
+                let m = fridge.metres_per_unit();
+                if name != "paper" {
+                    // The layout's own geometry, in metres.
+                    assert!((b.max.x - b.min.x - place.width() * m).abs() < 1e-9, "{name}: {}", place.name);
+                    assert!((b.max.y - b.min.y - place.height * m).abs() < 1e-9, "{name}: {}", place.name);
+                    assert!((b.max.z - place.depth * m).abs() < 1e-9, "{name}: {}", place.name);
+                }
+                let rect = Rect { x: place.left, y: place.floor, w: info.width, h: info.height };
+                let pose = foot(&fridge, &home.layout, &Placement { object: smallest, location: l, rect });
+                assert_eq!(rect_at(&fridge, home, smallest, l, pose), Ok(rect), "{name}: {}", place.name);
+            }
         }
     }
 

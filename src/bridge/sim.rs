@@ -288,10 +288,10 @@ impl Robot for Arc<SimRobot> {
 /// The simulator behind protocol v1: its plans and a handle to script it.
 pub type SimBridge = super::plans::Executor<Arc<SimRobot>>;
 
-/// A simulated robot in `home`'s fridge (its places boxed by the builtin 3D model) before
+/// A simulated robot in `home`'s fridge (its places boxed by its 3D fridge, `Fridge3D::for_layout`) before
 /// `scenario`, `step` per action.
 pub fn simulator(home: &'static Home, scenario: &Scenario, step: Duration) -> Result<(SimBridge, SimControl), String> {
-    let fridge = Fridge3D::builtin().map_err(|e| e.to_string())?;
+    let fridge = Fridge3D::for_layout(&home.layout).map_err(|e| e.to_string())?;
     let robot = Arc::new(SimRobot::new(home, fridge, scenario, step).map_err(|e| format!("the scenario: {e}"))?);
     Ok((super::plans::Executor::new(robot.clone()), SimControl(robot)))
 }

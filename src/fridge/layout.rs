@@ -94,6 +94,9 @@ pub struct Layout {
     pub description: String,
     /// Metres per unit of this layout's frame (the paper's fridge is 1 × 1 units).
     pub metres_per_unit: f64,
+    /// The bundled 3D model of the real fridge this layout stands for, when it has one; without
+    /// one, the 3D fridge is the places' own geometry in metres (`world::fridge3d`).
+    pub model: Option<String>,
     places: Vec<Place>,
     groups: Vec<Group>,
     boards: Vec<Board>,
@@ -116,6 +119,8 @@ struct LayoutFile {
     #[serde(default)]
     description: String,
     metres_per_unit: f64,
+    #[serde(default)]
+    model: Option<String>,
     #[serde(rename = "place")]
     places: Vec<PlaceFile>,
     #[serde(default, rename = "group")]
@@ -244,6 +249,7 @@ impl Layout {
             name: raw.name,
             description: raw.description,
             metres_per_unit: raw.metres_per_unit,
+            model: raw.model,
             places,
             groups,
             boards,

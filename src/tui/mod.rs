@@ -295,7 +295,7 @@ impl Worker {
     async fn replan(&self, session: Session, remaining: Vec<crate::fridge::ObjectId>) -> Action {
         let result = async {
             let bridge = self.bridge(&Fridge::default())?;
-            let fridge = crate::world::fridge3d::Fridge3D::builtin().map_err(|e| e.to_string())?;
+            let fridge = crate::world::fridge3d::Fridge3D::for_layout(&self.home.layout).map_err(|e| e.to_string())?;
             let view = bridge.world().await.map_err(|e| e.to_string())?;
             let seen = Fridge::observed(&view, &fridge, self.home)?;
             let left: Vec<_> = remaining.into_iter().filter(|o| seen.counter.contains(o)).collect();

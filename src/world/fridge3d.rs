@@ -1,5 +1,6 @@
-//! The real robot's fridge in 3D, in metres: its shelves (loaded from `assets/fridge3d.toml`),
-//! the box of each half-shelf, object boxes, placement grids, and collision checks of an object
+//! The real fridge in 3D, in metres: a model file's shelves (`assets/fridge3d.toml`, the real
+//! robot's fridge, which the paper's layout names) or a layout's own geometry (every other
+//! bundled fridge), the box of each place, object boxes, placement grids, and collision checks of an object
 //! box against other boxes (parry3d contact) and against a sensed point cloud (a parry3d BVH
 //! over the points). Also generates the sample cloud shipped as `assets/sample_fridge.ply`.
 //!
@@ -81,15 +82,27 @@ pub struct ShelfLevel {
     pub clearance: f64,
 }
 
-/// The real fridge's inside, in metres.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The real fridge's inside, in metres: either a 3D model file's shelves, onto which a
+/// layout's places map by floor (the paper's fridge and `assets/fridge3d.toml`), or a layout's
+/// own geometry, each place its own box.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Fridge3D {
     pub width: f64,
     pub depth: f64,
     pub shelf_thickness: f64,
-    /// Bottom, middle and top shelves.
-    pub shelves: [ShelfLevel; 3],
+    /// The shelf levels, bottom first: a model file's three, or a layout's distinct floors
+    /// (each as high as its tallest place).
+    pub shelves: Vec<ShelfLevel>,
+    /// For a layout's own geometry, each place's box (by `Location::index`), scaled to metres;
+    /// `None` for a model file's fridge, whose places are stretches of its shelves.
+    own: Option<Vec<Aabb3>>,
+    /// Metres per layout unit: a model's inner width (the paper's fridge is 1 unit wide), or the
+    /// layout's own `metres_per_unit`.
+    unit: f64,
 }
+
+/// The bundled 3D model a layout may name (its `model` key).
+pub const BUILTIN_MODEL: &str = "fridge3d";
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -179,10 +192,57 @@ impl Fridge3D {
             width: raw.width,
             depth: raw.depth,
             shelf_thickness: raw.shelf_thickness,
-            shelves: [raw.shelves.bottom, raw.shelves.middle, raw.shelves.top],
+            shelves: vec![raw.shelves.bottom, raw.shelves.middle, raw.shelves.top],
+            own: None,
+            unit: raw.width,
         };
         fridge.check(file)?;
         Ok(fridge)
+    }
+
+    /// The 3D fridge a layout stands for: the bundled model it names, or else its own geometry
+    /// in metres (every place a box from its floor to its clear height, its depth from the door).
+    pub fn for_layout(layout: &Layout) -> Result<Fridge3D, Fridge3DError> {
+        match layout.model.as_deref() {
+            Some(BUILTIN_MODEL) => Fridge3D::builtin(),
+            Some(other) => Err(Fridge3DError::Field {
+                file: format!("the {} layout", layout.name),
+                field: "model".into(),
+                message: format!("no bundled 3D model '{other}' (the bundled one is '{BUILTIN_MODEL}')"),
+            }),
+            None => Ok(Fridge3D::of_layout(layout)),
+        }
+    }
+
+    /// A layout's own geometry as a 3D fridge (see [`Fridge3D::for_layout`]).
+    pub fn of_layout(layout: &Layout) -> Fridge3D {
+        let m = layout.metres_per_unit;
+        let (left, _, right, _) = layout.extent();
+        let (_, bottom, _, _) = layout.extent();
+        let mut shelves: Vec<ShelfLevel> = Vec::new();
+        let mut by_floor: Vec<&crate::fridge::Place> = layout.places().map(|l| layout.place(l)).collect();
+        by_floor.sort_by(|a, b| a.floor.total_cmp(&b.floor));
+        for p in by_floor {
+            let floor = (p.floor - bottom) * m;
+            match shelves.last_mut() {
+                Some(level) if (level.floor - floor).abs() < 1e-9 => {
+                    level.clearance = level.clearance.max(p.height * m)
+                }
+                _ => shelves.push(ShelfLevel { floor, clearance: p.height * m }),
+            }
+        }
+        let depth = layout.places().map(|l| layout.place(l).depth * m).fold(0.0, f64::max);
+        let boxes = layout
+            .places()
+            .map(|l| {
+                let place = layout.place(l);
+                Aabb3 {
+                    min: Point3::new((place.left - left) * m, (place.floor - bottom) * m, 0.0),
+                    max: Point3::new((place.right - left) * m, (place.top() - bottom) * m, place.depth * m),
+                }
+            })
+            .collect();
+        Fridge3D { width: (right - left) * m, depth, shelf_thickness: 0.0, shelves, own: Some(boxes), unit: m }
     }
 
     /// Sizes are positive and the shelves stack: each floor is the one below plus its
@@ -218,31 +278,35 @@ impl Fridge3D {
 
     /// Height of the inner ceiling.
     pub fn ceiling(&self) -> f64 {
-        let top = self.shelves[self.shelves.len() - 1];
-        top.floor + top.clearance
+        self.shelves.iter().map(|s| s.floor + s.clearance).fold(0.0, f64::max)
     }
 
-    /// Metres per benchmark unit: the fridge's inner width.
+    /// Metres per layout unit (for a model file, its inner width: the paper's fridge is 1 unit
+    /// wide).
     pub fn metres_per_unit(&self) -> f64 {
-        self.width
+        self.unit
     }
 
     /// The whole inside, from the bottom shelf's floor to the ceiling.
     pub fn interior(&self) -> Aabb3 {
-        let floor = self.shelves[0].floor;
+        let floor = self.shelves.first().map_or(0.0, |s| s.floor);
         Aabb3 { min: Point3::new(0.0, floor, 0.0), max: Point3::new(self.width, self.ceiling(), self.depth) }
     }
 
     /// A place's room: its stretch of the width (the layout's extent scaled to this fridge's
     /// width), the full depth, from the floor of the shelf level it stands on (the layout's
     /// floors counted from the bottom) to the underside of the shelf above.
+    /// A fridge of a layout's own geometry boxes each place as the layout does, in metres.
     pub fn region(&self, layout: &Layout, location: Location) -> Aabb3 {
         let place = layout.place(location);
+        if let Some(region) = self.own.as_ref().and_then(|boxes| boxes.get(location.index())) {
+            return *region;
+        }
         let mut floors: Vec<f64> = layout.places().map(|l| layout.place(l).floor).collect();
         floors.sort_by(f64::total_cmp);
         floors.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
         let rank = floors.iter().position(|f| (f - place.floor).abs() < 1e-9).unwrap_or(0);
-        let level = self.shelves[rank.min(self.shelves.len() - 1)];
+        let level = self.shelves[rank.min(self.shelves.len().saturating_sub(1))];
         let (extent_left, _, extent_right, _) = layout.extent();
         let scale = self.width / (extent_right - extent_left);
         let (left, right) = ((place.left - extent_left) * scale, (place.right - extent_left) * scale);
@@ -252,12 +316,29 @@ impl Fridge3D {
         }
     }
 
-    /// The real size of a catalog object: benchmark width and height scaled, depth from `depths`.
+    /// The real size of a catalog object: width and height scaled, depth from `depths`. In a
+    /// fridge of a layout's own geometry an object `depths` does not list is taken to be as deep
+    /// as it is wide (see [`Fridge3D::assumes_depth`]); for a model file's fridge it is an error.
     pub fn object_box(&self, home: &Home, depths: &Depths, id: ObjectId) -> Result<ObjectBox, Fridge3DError> {
         let info = home.get(id);
         let scale = self.metres_per_unit();
-        let depth = depths.get(&info.name)?;
+        let depth = match depths.get(&info.name) {
+            Ok(depth) => depth,
+            Err(_) if self.own.is_some() => info.width * scale,
+            Err(e) => return Err(e),
+        };
         Ok(ObjectBox { size: Vector3::new(info.width * scale, info.height * scale, depth) })
+    }
+
+    /// Whether it is a layout's own geometry (not a model file's shelves).
+    pub fn is_own_geometry(&self) -> bool {
+        self.own.is_some()
+    }
+
+    /// Whether [`Fridge3D::object_box`] takes the object's depth to be its width, `depths`
+    /// having none for it.
+    pub fn assumes_depth(&self, home: &Home, depths: &Depths, id: ObjectId) -> bool {
+        self.own.is_some() && depths.get(&home.get(id).name).is_err()
     }
 
     /// Up to `nx` × `nz` feet evenly spread over the floor of a place's `region` such that the
@@ -289,7 +370,8 @@ impl Fridge3D {
         feet
     }
 
-    /// The walls (not the open front), ceiling, shelf floors and shelf undersides.
+    /// The walls (not the open front), ceiling, shelf floors and shelf undersides; for a
+    /// layout's own geometry, each place's floor instead of the shelves.
     fn surfaces(&self) -> Vec<Face> {
         let inside = self.interior();
         let size = inside.size();
@@ -301,6 +383,13 @@ impl Fridge3D {
             Face { origin: inside.min + back, u: across, v: up },
             horizontal(inside.max.y),
         ];
+        if let Some(boxes) = &self.own {
+            for b in boxes {
+                let size = b.size();
+                faces.push(Face { origin: b.min, u: Vector3::x() * size.x, v: Vector3::z() * size.z });
+            }
+            return faces;
+        }
         for (i, level) in self.shelves.iter().enumerate() {
             faces.push(horizontal(level.floor));
             if i > 0 {
@@ -595,8 +684,22 @@ pub fn sample_scene(fridge: &Fridge3D, home: &Home, depths: &Depths) -> Result<V
         .collect()
 }
 
-/// A synthetic sensed cloud of the sample scene: random points on the walls, ceiling and
-/// shelves, and on the surfaces of the scene's objects; the same for the same seed.
+/// A synthetic sensed cloud of the empty fridge: random points on its walls, ceiling and
+/// shelves (or places' floors); the same for the same seed.
+pub fn empty_cloud(fridge: &Fridge3D, seed: u64) -> Vec<Point3<f64>> {
+    surface_points(fridge, &mut Rng::new(seed))
+}
+
+fn surface_points(fridge: &Fridge3D, rng: &mut Rng) -> Vec<Point3<f64>> {
+    let mut points = Vec::new();
+    for face in fridge.surfaces() {
+        face.sample(rng, FRIDGE_DENSITY, &mut points);
+    }
+    points
+}
+
+/// A synthetic sensed cloud of the sample scene: [`empty_cloud`]'s points, then points on the
+/// surfaces of the scene's objects; the same for the same seed.
 pub fn sample_cloud(
     fridge: &Fridge3D,
     home: &Home,
@@ -604,10 +707,7 @@ pub fn sample_cloud(
     seed: u64,
 ) -> Result<Vec<Point3<f64>>, Fridge3DError> {
     let mut rng = Rng::new(seed);
-    let mut points = Vec::new();
-    for face in fridge.surfaces() {
-        face.sample(&mut rng, FRIDGE_DENSITY, &mut points);
-    }
+    let mut points = surface_points(fridge, &mut rng);
     for standing in sample_scene(fridge, home, depths)? {
         standing.sample(&mut rng, &mut points);
     }
@@ -622,6 +722,58 @@ mod tests {
 
     /// Cloud points within 2 mm of a box's surface are touching, not colliding.
     const MARGIN: f64 = 0.002;
+
+    #[test]
+    fn the_paper_layout_names_the_model_file_and_other_layouts_are_their_own_geometry() {
+        assert_eq!(Fridge3D::for_layout(&Home::paper().layout).unwrap(), Fridge3D::builtin().unwrap());
+        for name in Home::bundled_names().filter(|&n| n != "paper") {
+            let home = Home::bundled(name).unwrap();
+            let fridge = Fridge3D::for_layout(&home.layout).unwrap();
+            assert!(fridge.is_own_geometry(), "{name}");
+            let interior = fridge.interior();
+            let regions: Vec<Aabb3> = home.places().map(|l| fridge.region(&home.layout, l)).collect();
+            for (a, ra) in regions.iter().enumerate() {
+                assert!(interior.contains(ra), "{name}: place {a} sticks out of the inside");
+                for rb in &regions[a + 1..] {
+                    assert!(!ra.overlaps(rb), "{name}: places overlap");
+                }
+            }
+            // The empty fridge's cloud lies on walls and floors: the smallest object stands free
+            // wherever its box fits.
+            let cloud = PointCloud::from_points(empty_cloud(&fridge, SAMPLE_SEED));
+            assert!(!cloud.is_empty());
+            let depths = Depths::builtin().unwrap();
+            let smallest = home.ids().min_by(|&a, &b| home.get(a).width.total_cmp(&home.get(b).width)).unwrap();
+            let object = fridge.object_box(home, &depths, smallest).unwrap();
+            for (l, region) in home.places().zip(&regions) {
+                let grid = fridge.grid(*region, &object, 3, 3).len();
+                let free = fridge.free_placements(&cloud, *region, &object, 3, 3, MARGIN).len();
+                assert_eq!(free, grid, "{name}: {}", home.place_name(l));
+            }
+        }
+    }
+
+    #[test]
+    fn a_layout_naming_an_unknown_model_is_refused_naming_the_field() {
+        let mut layout: Layout = (*Home::paper().layout).clone();
+        layout.model = Some("garage fridge".into());
+        let e = Fridge3D::for_layout(&layout).unwrap_err().to_string();
+        assert!(e.contains("field model") && e.contains("garage fridge") && e.contains(BUILTIN_MODEL), "{e}");
+    }
+
+    #[test]
+    fn an_object_without_a_depth_is_as_deep_as_it_is_wide_only_in_a_layouts_own_fridge() {
+        let home = Home::bundled("top-freezer").unwrap();
+        let depths = Depths::builtin().unwrap();
+        let id = home.ids().find(|&o| depths.get(home.name(o)).is_err()).unwrap();
+        let own = Fridge3D::for_layout(&home.layout).unwrap();
+        assert!(own.assumes_depth(home, &depths, id));
+        let size = own.object_box(home, &depths, id).unwrap().size;
+        assert_eq!(size.z, size.x);
+        let model = Fridge3D::builtin().unwrap();
+        assert!(!model.assumes_depth(home, &depths, id));
+        assert!(matches!(model.object_box(home, &depths, id), Err(Fridge3DError::NoDepth { .. })));
+    }
 
     fn setup() -> (Fridge3D, &'static Home, Depths) {
         (Fridge3D::builtin().unwrap(), Home::paper(), Depths::builtin().unwrap())
