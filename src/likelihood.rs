@@ -26,6 +26,22 @@ impl Likelihood {
         Likelihood { len: values.len(), common, differing }
     }
 
+    /// [`Likelihood::new`] of `len` values, every one `default` but for `exceptions` (each
+    /// hypothesis at most once, in order), without writing out the values when the default is
+    /// the common one.
+    pub fn with_default(len: usize, default: f64, mut exceptions: Vec<(usize, f64)>) -> Likelihood {
+        exceptions.retain(|e| e.1 != default);
+        let starts_with_default = exceptions.first().is_none_or(|e| e.0 > 0);
+        if len > 0 && starts_with_default && 2 * (len - exceptions.len()) >= len {
+            return Likelihood { len, common: default, differing: exceptions };
+        }
+        let mut values = vec![default; len];
+        for (h, p) in exceptions {
+            values[h] = p;
+        }
+        Likelihood::new(&values)
+    }
+
     /// How many hypotheses it speaks for.
     pub fn len(&self) -> usize {
         self.len
@@ -103,6 +119,32 @@ mod tests {
         assert_eq!(Likelihood::new(&[0.9, 0.1, 0.9, 0.1]).common(), 0.9);
         assert_eq!(Likelihood::new(&[0.9, 0.1, 0.1]).common(), 0.1);
         assert_eq!(Likelihood::new(&[0.9, 0.1, 0.1]).differing(), &[(0, 0.9)]);
+    }
+
+    /// Every way the default can fall: common, not common, first or not, exceptions equal
+    /// to it; the result is the one `new` gives for the written-out values.
+    #[test]
+    fn a_default_and_its_exceptions_are_the_values_they_describe() {
+        type Case = (usize, f64, &'static [(usize, f64)]);
+        let cases: &[Case] = &[
+            (0, 0.1, &[]),
+            (3, 0.1, &[]),
+            (4, 0.1, &[(2, 0.9)]),
+            (4, 0.1, &[(0, 0.9)]),
+            (4, 0.1, &[(0, 0.9), (3, 0.9), (1, 0.9)]),
+            (3, 0.1, &[(1, 0.9), (2, 0.5)]),
+            (4, 0.1, &[(1, 0.1), (2, 0.5)]),
+            (2, 0.1, &[(0, 0.9), (1, 0.9)]),
+        ];
+        for &(len, default, exceptions) in cases {
+            let mut sorted = exceptions.to_vec();
+            sorted.sort_by_key(|e| e.0);
+            let mut values = vec![default; len];
+            for &(h, p) in &sorted {
+                values[h] = p;
+            }
+            assert_eq!(Likelihood::with_default(len, default, sorted), Likelihood::new(&values), "{values:?}");
+        }
     }
 
     #[test]

@@ -152,6 +152,26 @@ impl Query {
         }
     }
 
+    /// The place the question is about when only a rule naming that place
+    /// ([`Rule::anchors`]) or naming none can make its answer yes; `None` when any rule may.
+    pub fn anchor(&self) -> Option<Location> {
+        match *self {
+            Query::AttributeAt { location, .. }
+            | Query::OthersAt { location, .. }
+            | Query::Overflow { location, .. }
+            | Query::FullAt { location, .. }
+            | Query::FullTo { location, .. }
+            | Query::FullWithin { location, .. }
+            | Query::OverflowTo { location, .. }
+            | Query::OverflowWithin { location, .. } => Some(location),
+            Query::Within { .. }
+            | Query::AnySpot { .. }
+            | Query::Apart { .. }
+            | Query::Together { .. }
+            | Query::NextTo { .. } => None,
+        }
+    }
+
     /// The truthful answer under a preference; `None` if it has no rule for the category.
     pub fn truth_for(&self, home: &Home, pref: &Preference) -> Option<bool> {
         pref.rule(self.category()).map(|r| self.truth(home, &r))
@@ -318,6 +338,25 @@ mod tests {
                     let same = a.canonical(home, c) == b.canonical(home, c);
                     let separated = qs.iter().any(|q| q.truth(home, a) != q.truth(home, b));
                     assert_eq!(separated, !same, "{c:?}: {a:?} vs {b:?}");
+                }
+            }
+        }
+    }
+
+    /// The batch likelihoods skip, for a question about one place, every rule that names
+    /// another place: sound only if no such rule can make it true.
+    #[test]
+    fn a_question_about_one_place_is_true_only_under_rules_naming_it_or_none() {
+        for name in Home::bundled_names() {
+            let home = Home::bundled(name).unwrap();
+            for c in home.categories() {
+                let rules: Vec<Rule> = all_rules(home, c).into_iter().map(|r| r.canonical(home, c)).collect();
+                for q in Query::all_for(home, c) {
+                    let Some(at) = q.anchor() else { continue };
+                    for r in rules.iter().filter(|r| q.truth_of_canonical(home, **r)) {
+                        let names = r.anchors();
+                        assert!(names == [None, None] || names.contains(&Some(at)), "{name}: {q:?} true under {r:?}");
+                    }
                 }
             }
         }

@@ -173,17 +173,18 @@ impl Session {
         self.grouped_with = base.clone();
         for fi in 0..self.factors.len() {
             let prefs: Vec<Candidate> = self.factors[fi].hypotheses.iter().map(|h| h.over(&base)).collect();
-            let plans = join_all(prefs.iter().map(|p| reasoner.plan_for(ctx, p, None))).await;
+            let mut plans: Vec<SemanticPlan> =
+                reasoner.plan_many(ctx, &prefs).await.into_iter().collect::<Result<_, _>>()?;
             let mut by_signature: HashMap<Vec<(ObjectId, crate::fridge::Region)>, usize> = HashMap::new();
             let mut order: Vec<usize> = (0..prefs.len()).collect();
-            let prior = self.factors[fi].prior.clone();
+            let prior = &self.factors[fi].prior;
             order.sort_by(|&a, &b| prior[b].total_cmp(&prior[a]));
             let mut groups: Vec<Group> = Vec::new();
-            let mut plans: Vec<SemanticPlan> = plans.into_iter().collect::<Result<_, _>>()?;
+            // Each group's plan, in the order the groups were found, for the library.
+            let mut group_plans: Vec<(SemanticPlan, Candidate)> = Vec::new();
             for h in order {
-                let plan = std::mem::take(&mut plans[h]);
                 let own = &self.factors[fi].hypotheses[h];
-                let signature: Vec<_> = plan
+                let signature: Vec<_> = plans[h]
                     .actions
                     .iter()
                     // A free-text candidate speaks for every object.
@@ -193,12 +194,14 @@ impl Session {
                 match by_signature.get(&signature) {
                     Some(&g) => groups[g].members.push(h),
                     None => {
-                        let j = self.add_plan(reasoner, ctx, plan, prefs[h].clone()).await?;
                         by_signature.insert(signature, groups.len());
-                        groups.push(Group { members: vec![h], plan: j });
+                        groups.push(Group { members: vec![h], plan: 0 });
+                        group_plans.push((std::mem::take(&mut plans[h]), prefs[h].clone()));
                     }
                 }
             }
+            let at = self.add_plans(reasoner, ctx, group_plans).await?;
+            groups.iter_mut().zip(at).for_each(|(g, j)| g.plan = j);
             self.factors[fi].groups = groups;
         }
         Ok(())
@@ -212,22 +215,52 @@ impl Session {
         plan: SemanticPlan,
         source: Candidate,
     ) -> Result<usize, ReasonerError> {
-        if let Some(j) = self.plans.iter().position(|p| *p == plan) {
-            return Ok(j);
-        }
-        let mut rows = Vec::with_capacity(self.factors.len());
-        for f in &self.factors {
-            let row = reasoner.score_for(ctx, &plan, &f.hypotheses).await?;
-            answers_for(Role::Score, "reward", row.len(), f.hypotheses.len())?;
-            for &s in &row {
-                checked(Role::Score, "a plan's reward", s, 1.0)?;
+        Ok(self.add_plans(reasoner, ctx, vec![(plan, source)]).await?[0])
+    }
+
+    /// Adds plans to the library, each (if new) with its rewards under every hypothesis, all
+    /// scored in one batch; returns where each one is in the library.
+    async fn add_plans<R: Reasoner>(
+        &mut self,
+        reasoner: &R,
+        ctx: Context<'_>,
+        plans: Vec<(SemanticPlan, Candidate)>,
+    ) -> Result<Vec<usize>, ReasonerError> {
+        let mut at = Vec::with_capacity(plans.len());
+        let mut fresh: Vec<(SemanticPlan, Candidate)> = Vec::new();
+        for (plan, source) in plans {
+            let known = self.plans.iter().chain(fresh.iter().map(|f| &f.0)).position(|p| *p == plan);
+            at.push(known.unwrap_or(self.plans.len() + fresh.len()));
+            if known.is_none() {
+                fresh.push((plan, source));
             }
-            rows.push(row);
         }
-        self.rewards.push(rows);
-        self.plans.push(plan);
-        self.plan_preferences.push(source);
-        Ok(self.plans.len() - 1)
+        let to_score: Vec<&SemanticPlan> = fresh.iter().map(|f| &f.0).collect();
+        let factors: Vec<&[Candidate]> = self.factors.iter().map(|f| &f.hypotheses[..]).collect();
+        let scored = reasoner.score_many(ctx, &to_score, &factors).await?;
+        if scored.len() != to_score.len() || scored.iter().any(|rows| rows.len() != self.factors.len()) {
+            return Err(ReasonerError::new(
+                Role::Score,
+                ErrorKind::InvalidOutput,
+                format!(
+                    "rewards were not given for every plan ({}) and factor ({})",
+                    to_score.len(),
+                    self.factors.len()
+                ),
+            ));
+        }
+        for ((plan, source), rows) in fresh.into_iter().zip(scored) {
+            for (f, row) in self.factors.iter().zip(&rows) {
+                answers_for(Role::Score, "reward", row.len(), f.hypotheses.len())?;
+                for &s in row {
+                    checked(Role::Score, "a plan's reward", s, 1.0)?;
+                }
+            }
+            self.rewards.push(rows);
+            self.plans.push(plan);
+            self.plan_preferences.push(source);
+        }
+        Ok(at)
     }
 
     /// The questions about each factor, with their answer likelihoods: every question that

@@ -102,6 +102,19 @@ impl Rule {
         }
     }
 
+    /// The places the rule names as where its objects go: a specific place, an exception's
+    /// two, a conditional's first. General, together and next-to rules name none. Questions
+    /// about one place ([`crate::question::Query::anchor`]) can only be true under rules that
+    /// name it or name none, which lets a batch of questions skip every other rule.
+    pub fn anchors(&self) -> [Option<Location>; 2] {
+        match *self {
+            Rule::Specific(l) => [Some(l), None],
+            Rule::Except { usual, other, .. } => [Some(usual), Some(other).filter(|&o| o != usual)],
+            Rule::IfSpace { first, .. } => [Some(first), None],
+            Rule::General(_) | Rule::Together | Rule::NextTo(_) => [None, None],
+        }
+    }
+
     /// Where the rule could ever send an object of its category, whatever the fridge holds.
     /// `subcategory` narrows it to one object's attribute (`Some(None)`: an object without one);
     /// `None` means any object of the category.

@@ -144,6 +144,19 @@ impl Reasoner for Chosen {
         on_backend!(self, r => r.score_for(ctx, plan, candidates).await)
     }
 
+    async fn plan_many(&self, ctx: Context<'_>, candidates: &[Candidate]) -> Vec<Result<SemanticPlan, ReasonerError>> {
+        on_backend!(self, r => r.plan_many(ctx, candidates).await)
+    }
+
+    async fn score_many(
+        &self,
+        ctx: Context<'_>,
+        plans: &[&SemanticPlan],
+        factors: &[&[Candidate]],
+    ) -> Result<Vec<Vec<Vec<f64>>>, ReasonerError> {
+        on_backend!(self, r => r.score_many(ctx, plans, factors).await)
+    }
+
     async fn questions_for(
         &self,
         ctx: Context<'_>,

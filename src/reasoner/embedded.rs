@@ -410,27 +410,79 @@ impl Embedded {
     }
 
     /// [`Embedded::p_yes_now`] for every question and preference: each preference's rule for a
-    /// category is put in canonical form once for all the questions about that category, and
-    /// the questions are shared out among the machine's cores.
+    /// category is put in canonical form once for all the questions about that category, a
+    /// question about one place is worked out only for the rules that name it or none (every
+    /// other rule answers no), and the questions are shared out among the machine's cores.
     fn p_yes_many_now(&self, ctx: Context<'_>, questions: &[Question], prefs: &[&Preference]) -> Vec<Likelihood> {
         let home = ctx.home;
         let meanings: Vec<Option<Query>> = questions.iter().map(|q| q.meaning(home)).collect();
-        let mut canonical: Vec<Option<Vec<Option<Rule>>>> = vec![None; home.categories().count()];
+        let mut rules: Vec<Option<RulesByPlace>> = vec![None; home.categories().count()];
         for c in meanings.iter().flatten().map(Query::category) {
-            canonical[c.index()].get_or_insert_with(|| canonical_rules(home, prefs, c));
+            rules[c.index()].get_or_insert_with(|| RulesByPlace::new(home, canonical_rules(home, prefs, c)));
         }
-        let one = |meaning: &Option<Query>| {
-            let values: Vec<f64> = match meaning {
-                None => vec![self.likelihood(None); prefs.len()],
-                Some(q) => canonical[q.category().index()]
-                    .iter()
-                    .flatten()
-                    .map(|r| self.likelihood(r.map(|r| q.truth_of_canonical(home, r))))
-                    .collect(),
-            };
-            Likelihood::new(&values)
+        let one = |meaning: &Option<Query>| match meaning {
+            None => Likelihood::new(&vec![self.likelihood(None); prefs.len()]),
+            Some(q) => {
+                let Some(rules) = &rules[q.category().index()] else {
+                    // Every question's category is indexed above; this is the long way round.
+                    return Likelihood::new(
+                        &prefs.iter().map(|p| self.likelihood(q.truth_for(home, p))).collect::<Vec<_>>(),
+                    );
+                };
+                let answer = |h: usize| self.likelihood(rules.canonical[h].map(|r| q.truth_of_canonical(home, r)));
+                match q.anchor() {
+                    None => Likelihood::new(&(0..prefs.len()).map(answer).collect::<Vec<_>>()),
+                    Some(at) => {
+                        let mut exceptions: Vec<(usize, f64)> = rules
+                            .could_say_yes(at)
+                            .chain(rules.absent.iter().copied())
+                            .map(|h| (h, answer(h)))
+                            .collect();
+                        exceptions.sort_unstable_by_key(|e| e.0);
+                        Likelihood::with_default(prefs.len(), self.likelihood(Some(false)), exceptions)
+                    }
+                }
+            }
         };
         shared_out(&meanings, prefs.len(), one)
+    }
+}
+
+/// One category's candidate rules in canonical form, indexed by the places they name
+/// ([`Rule::anchors`]).
+#[derive(Clone)]
+struct RulesByPlace {
+    canonical: Vec<Option<Rule>>,
+    /// Per place, the candidates whose rule names it.
+    naming: Vec<Vec<usize>>,
+    /// The candidates whose rule names no place.
+    naming_none: Vec<usize>,
+    /// The candidates with no rule for the category.
+    absent: Vec<usize>,
+}
+
+impl RulesByPlace {
+    fn new(home: &crate::fridge::Home, canonical: Vec<Option<Rule>>) -> RulesByPlace {
+        let mut index = RulesByPlace {
+            naming: vec![Vec::new(); home.places().count()],
+            naming_none: Vec::new(),
+            absent: Vec::new(),
+            canonical: Vec::new(),
+        };
+        for (h, rule) in canonical.iter().enumerate() {
+            match rule.map(|r| r.anchors()) {
+                None => index.absent.push(h),
+                Some([None, None]) => index.naming_none.push(h),
+                Some(places) => places.iter().flatten().for_each(|l| index.naming[l.index()].push(h)),
+            }
+        }
+        index.canonical = canonical;
+        index
+    }
+
+    /// The candidates whose rule could make a question about `at` true.
+    fn could_say_yes(&self, at: Location) -> impl Iterator<Item = usize> + '_ {
+        self.naming.get(at.index()).into_iter().flatten().chain(&self.naming_none).copied()
     }
 }
 
@@ -458,6 +510,9 @@ fn shared_out<I: Sync, T: Send>(items: &[I], cost: usize, work: impl Fn(&I) -> T
 /// Below this much work (questions × candidates), sharing out costs more than it saves.
 const SHARED_OUT_FROM: usize = 20_000;
 
+/// Planning one candidate costs about this many of [`SHARED_OUT_FROM`]'s units.
+const PLAN_COST: usize = 400;
+
 /// Each role runs the work at once and meters it.
 impl Reasoner for Embedded {
     async fn propose(&self, ctx: Context<'_>) -> Result<HypothesisSpace, ReasonerError> {
@@ -480,6 +535,28 @@ impl Reasoner for Embedded {
         prefs: &[&Preference],
     ) -> Result<Vec<f64>, ReasonerError> {
         self.metered(Role::Score, prefs.len(), || Ok(rewards(ctx.home, prefs, &ctx.scenario.initial, plan)))
+    }
+
+    async fn plan_many(&self, ctx: Context<'_>, candidates: &[Candidate]) -> Vec<Result<SemanticPlan, ReasonerError>> {
+        self.metered(Role::Plan, candidates.len(), || {
+            shared_out(candidates, PLAN_COST, |c| self.plan_now(ctx, super::rules_only(Role::Plan, [c])?[0], None))
+        })
+    }
+
+    async fn score_many(
+        &self,
+        ctx: Context<'_>,
+        plans: &[&SemanticPlan],
+        factors: &[&[Candidate]],
+    ) -> Result<Vec<Vec<Vec<f64>>>, ReasonerError> {
+        let prefs: Vec<Vec<&Preference>> =
+            factors.iter().map(|f| super::rules_only(Role::Score, f.iter())).collect::<Result<_, _>>()?;
+        let per_plan: usize = prefs.iter().map(Vec::len).sum();
+        Ok(self.metered(Role::Score, plans.len() * per_plan, || {
+            shared_out(plans, per_plan, |plan| {
+                prefs.iter().map(|p| rewards(ctx.home, p, &ctx.scenario.initial, plan)).collect()
+            })
+        }))
     }
 
     async fn questions(

@@ -211,6 +211,38 @@ pub trait Reasoner: Sync {
         async move { self.score(ctx, plan, &rules_only(Role::Score, candidates)?).await }
     }
 
+    /// `plan_for` (without feedback) for each of `candidates`, in order. A back end that can
+    /// share the work out among the cores (the embedded engine) does it here.
+    fn plan_many(
+        &self,
+        ctx: Context<'_>,
+        candidates: &[Candidate],
+    ) -> impl Future<Output = Vec<Result<SemanticPlan, ReasonerError>>> + Send {
+        join_all(candidates.iter().map(move |c| self.plan_for(ctx, c, None)))
+    }
+
+    /// `score_for` of each of `plans` for each factor's `candidates`: per plan, one reward row
+    /// per factor. The default asks plan by plan, factor by factor; the embedded engine shares
+    /// the plans out among the cores.
+    fn score_many(
+        &self,
+        ctx: Context<'_>,
+        plans: &[&SemanticPlan],
+        factors: &[&[Candidate]],
+    ) -> impl Future<Output = Result<Vec<Vec<Vec<f64>>>, ReasonerError>> + Send {
+        async move {
+            let mut out = Vec::with_capacity(plans.len());
+            for plan in plans {
+                let mut rows = Vec::with_capacity(factors.len());
+                for candidates in factors {
+                    rows.push(self.score_for(ctx, plan, candidates).await?);
+                }
+                out.push(rows);
+            }
+            Ok(out)
+        }
+    }
+
     /// `questions` for candidates of either kind.
     fn questions_for(
         &self,
