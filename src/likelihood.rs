@@ -85,6 +85,13 @@ impl Likelihood {
         })
     }
 
+    /// Σ_h weights[h] · P(yes | h) for weights that sum to one: the chance of a yes. It costs
+    /// the hypotheses that differ from the common value, not all of them.
+    pub fn expected(&self, weights: &[f64]) -> f64 {
+        self.common
+            + self.differing.iter().map(|&(h, p)| weights.get(h).map_or(0.0, |w| w * (p - self.common))).sum::<f64>()
+    }
+
     /// Every hypothesis's value, in order, as one vector.
     pub fn dense(&self) -> Vec<f64> {
         self.iter().collect()
@@ -145,6 +152,14 @@ mod tests {
             }
             assert_eq!(Likelihood::with_default(len, default, sorted), Likelihood::new(&values), "{values:?}");
         }
+    }
+
+    #[test]
+    fn the_chance_of_a_yes_weighs_every_hypothesis() {
+        let values = [0.98, 0.02, 0.02, 0.5, 0.02];
+        let weights = [0.1, 0.2, 0.3, 0.25, 0.15];
+        let direct: f64 = values.iter().zip(weights).map(|(p, w)| p * w).sum();
+        assert!((Likelihood::new(&values).expected(&weights) - direct).abs() < 1e-12);
     }
 
     #[test]

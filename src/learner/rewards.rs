@@ -7,6 +7,8 @@
 //! disadvantages cost the distinct rows, not the plans, and come out bit for bit as summing
 //! plan by plan would.
 
+use std::collections::HashMap;
+
 /// The rewards of every plan in the library, per factor.
 #[derive(Clone, Debug, Default)]
 pub struct Rewards {
@@ -22,15 +24,21 @@ struct FactorRewards {
     row_of: Vec<usize>,
     /// max_j R(plan j, h) for every hypothesis h (0 with no plan).
     best: Vec<f64>,
+    /// Where each distinct row is in `rows`, by its values' bits.
+    index: HashMap<Vec<u64>, usize>,
+}
+
+/// A row's identity: its values bit for bit (rewards are fractions in [0, 1], so equal values
+/// have equal bits).
+fn row_key(row: &[f64]) -> Vec<u64> {
+    row.iter().map(|r| r.to_bits()).collect()
 }
 
 impl Rewards {
     /// An empty library for factors with these numbers of hypotheses.
     pub fn new(hypotheses: impl IntoIterator<Item = usize>) -> Rewards {
-        let factors = hypotheses
-            .into_iter()
-            .map(|n| FactorRewards { rows: Vec::new(), row_of: Vec::new(), best: vec![0.0; n] })
-            .collect();
+        let factors =
+            hypotheses.into_iter().map(|n| FactorRewards { best: vec![0.0; n], ..FactorRewards::default() }).collect();
         Rewards { factors, plans: 0 }
     }
 
@@ -40,13 +48,11 @@ impl Rewards {
         debug_assert_eq!(rows.len(), self.factors.len());
         for (f, row) in self.factors.iter_mut().zip(rows) {
             f.best.iter_mut().zip(&row).for_each(|(b, r)| *b = b.max(*r));
-            let k = match f.rows.iter().position(|known| *known == row) {
-                Some(k) => k,
-                None => {
-                    f.rows.push(row);
-                    f.rows.len() - 1
-                }
-            };
+            let next = f.rows.len();
+            let k = *f.index.entry(row_key(&row)).or_insert(next);
+            if k == next {
+                f.rows.push(row);
+            }
             f.row_of.push(k);
         }
         self.plans += 1;
@@ -83,13 +89,21 @@ impl Rewards {
     /// Every plan's expected disadvantage, summed over the factors, each factor's hypotheses
     /// weighed by `weights[f]`.
     pub fn disadvantages(&self, weights: &[&[f64]]) -> Vec<f64> {
-        let per_row: Vec<Vec<f64>> = self
-            .factors
-            .iter()
-            .zip(weights)
-            .map(|(f, w)| f.rows.iter().map(|row| disadvantage(w, &f.best, row)).collect())
-            .collect();
-        (0..self.plans).map(|j| self.factors.iter().zip(&per_row).map(|(f, d)| d[f.row_of[j]]).sum()).collect()
+        let per_row: Vec<Vec<f64>> = (0..self.factors.len()).map(|f| self.row_disadvantages(f, weights[f])).collect();
+        self.disadvantages_from(&per_row.iter().map(|d| &d[..]).collect::<Vec<_>>())
+    }
+
+    /// Factor `f`'s part of the expected disadvantage of each of its distinct rows, its
+    /// hypotheses weighed by `weights`: what [`Rewards::disadvantages_from`] sums.
+    pub fn row_disadvantages(&self, f: usize, weights: &[f64]) -> Vec<f64> {
+        let f = &self.factors[f];
+        f.rows.iter().map(|row| disadvantage(weights, &f.best, row)).collect()
+    }
+
+    /// Every plan's expected disadvantage from each factor's [`Rewards::row_disadvantages`]:
+    /// a caller weighing many posteriors that share some factors' weights works those out once.
+    pub fn disadvantages_from(&self, per_row: &[&[f64]]) -> Vec<f64> {
+        (0..self.plans).map(|j| self.factors.iter().zip(per_row).map(|(f, d)| d[f.row_of[j]]).sum()).collect()
     }
 }
 

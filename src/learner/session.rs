@@ -405,7 +405,7 @@ impl Session {
                 return known;
             }
             let e = &self.questions[q];
-            let p: f64 = self.factors[e.factor].weight.iter().zip(e.p_yes.iter()).map(|(w, p)| w * p).sum();
+            let p = e.p_yes.expected(&self.factors[e.factor].weight);
             scan.expected_yes[q].set(p);
             p
         };
@@ -501,10 +501,15 @@ impl Session {
 
     /// The chance that, after its answer, some plan's expected disadvantage is at most ε, so
     /// that the learner stops; `now` is every factor's marginal now.
-    fn ending_chance(&self, offer: &Offer, now: &[Vec<f64>]) -> f64 {
+    /// `now_rows` is each factor's [`Rewards::row_disadvantages`] under `now`, which a factor
+    /// the answer leaves as it is keeps.
+    fn ending_chance(&self, offer: &Offer, now: &[Vec<f64>], now_rows: &[Vec<f64>]) -> f64 {
         let ends = |weights: &[Vec<f64>]| {
-            let weights: Vec<&[f64]> = weights.iter().map(|w| &w[..]).collect();
-            let least = self.rewards.disadvantages(&weights).into_iter().fold(f64::INFINITY, f64::min);
+            let fresh: Vec<Option<Vec<f64>>> = (0..weights.len())
+                .map(|f| (weights[f] != now[f]).then(|| self.rewards.row_disadvantages(f, &weights[f])))
+                .collect();
+            let per_row: Vec<&[f64]> = fresh.iter().zip(now_rows).map(|(d, now)| d.as_deref().unwrap_or(now)).collect();
+            let least = self.rewards.disadvantages_from(&per_row).into_iter().fold(f64::INFINITY, f64::min);
             least <= self.config.epsilon
         };
         let (mode, parts) = self.answer_parts(offer);
@@ -651,10 +656,11 @@ impl Session {
             offers.extend(others.map(|&(q, g)| (Offer::Single(q), g)));
             let near: Vec<(Offer, f64)> = offers.into_iter().filter(|o| o.1 >= floor).collect();
             let now = self.mixture.marginals();
+            let now_rows: Vec<Vec<f64>> = (0..now.len()).map(|f| self.rewards.row_disadvantages(f, &now[f])).collect();
             // On equal chances, the higher gain; on equal gains too, the one offered first.
             let mut best: Option<(f64, f64, Offer)> = None;
             for (offer, gain) in near {
-                let chance = self.ending_chance(&offer, &now);
+                let chance = self.ending_chance(&offer, &now, &now_rows);
                 if best.as_ref().is_none_or(|b| (chance, gain) > (b.0, b.1)) {
                     best = Some((chance, gain, offer));
                 }
