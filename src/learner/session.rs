@@ -35,6 +35,11 @@ const MOST_PARTS: usize = 3;
 const JOINABLE: usize = 4;
 /// A part joins when its answer is expected with at least this probability.
 const LIKELY: f64 = 0.8;
+/// A factor whose weights move by at most this much (summed) in answering keeps its
+/// disadvantages in the ending chance's first pass.
+const BARELY_MOVED: f64 = 1e-3;
+/// More than the rounding of any sum of disadvantages: within this of ε, the test is exact.
+const ROUNDING: f64 = 1e-9;
 
 /// A question the learner may ask next: one it holds, or a join of some it holds (made into an
 /// entry only when asked).
@@ -501,16 +506,38 @@ impl Session {
 
     /// The chance that, after its answer, some plan's expected disadvantage is at most ε, so
     /// that the learner stops; `now` is every factor's marginal now.
-    /// `now_rows` is each factor's [`Rewards::row_disadvantages`] under `now`, which a factor
-    /// the answer leaves as it is keeps.
+    /// `now_rows` is each factor's [`Rewards::row_disadvantages`] under `now`.
+    ///
+    /// Only whether the least disadvantage is within ε matters, so a factor the answer barely
+    /// moves keeps its disadvantages from `now`: they differ from its new ones by at most how
+    /// far its weights moved (the sum of the moves, as every reward gap is at most 1), and when
+    /// that slack could decide the test the disadvantages are worked out exactly. The answer is
+    /// always the one the exact sums give.
     fn ending_chance(&self, offer: &Offer, now: &[Vec<f64>], now_rows: &[Vec<f64>]) -> f64 {
+        let epsilon = self.config.epsilon;
+        let least =
+            |per_row: &[&[f64]]| self.rewards.disadvantages_from(per_row).into_iter().fold(f64::INFINITY, f64::min);
         let ends = |weights: &[Vec<f64>]| {
+            let mut slack = 0.0;
             let fresh: Vec<Option<Vec<f64>>> = (0..weights.len())
-                .map(|f| (weights[f] != now[f]).then(|| self.rewards.row_disadvantages(f, &weights[f])))
+                .map(|f| {
+                    let moved: f64 = weights[f].iter().zip(&now[f]).map(|(w, m)| (w - m).abs()).sum();
+                    if moved <= BARELY_MOVED {
+                        slack += moved;
+                        None
+                    } else {
+                        Some(self.rewards.row_disadvantages(f, &weights[f]))
+                    }
+                })
                 .collect();
             let per_row: Vec<&[f64]> = fresh.iter().zip(now_rows).map(|(d, now)| d.as_deref().unwrap_or(now)).collect();
-            let least = self.rewards.disadvantages_from(&per_row).into_iter().fold(f64::INFINITY, f64::min);
-            least <= self.config.epsilon
+            let near = least(&per_row);
+            if slack == 0.0 || (near - epsilon).abs() > slack + ROUNDING {
+                return near <= epsilon;
+            }
+            let exact: Vec<Vec<f64>> =
+                (0..weights.len()).map(|f| self.rewards.row_disadvantages(f, &weights[f])).collect();
+            least(&exact.iter().map(|d| &d[..]).collect::<Vec<_>>()) <= epsilon
         };
         let (mode, parts) = self.answer_parts(offer);
         let (p_yes, [yes, no]) = self.mixture.answer_marginals(now, mode, &borrowed(&parts));
