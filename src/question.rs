@@ -5,7 +5,7 @@
 
 use crate::fridge::layout::normalize;
 use crate::fridge::{Category, GeneralLocation, Home, Location, Region, Subcategory};
-use crate::preference::{Preference, Rule};
+use crate::preference::{Preference, Rule, RuleKind};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Query {
@@ -152,18 +152,20 @@ impl Query {
         }
     }
 
-    /// The place the question is about when only a rule naming that place
-    /// ([`Rule::anchors`]) or naming none can make its answer yes; `None` when any rule may.
-    pub fn anchor(&self) -> Option<Location> {
+    /// The place the question is about and the kinds of rule that can make its answer yes:
+    /// only a rule of one of those kinds that names the place ([`Rule::anchors`]) can. `None`
+    /// when any rule may.
+    pub fn anchor(&self) -> Option<(Location, &'static [RuleKind])> {
+        const PLACED: &[RuleKind] = &[RuleKind::Specific, RuleKind::Except];
+        const CONDITIONAL: &[RuleKind] = &[RuleKind::IfSpace];
         match *self {
-            Query::AttributeAt { location, .. }
-            | Query::OthersAt { location, .. }
-            | Query::Overflow { location, .. }
+            Query::AttributeAt { location, .. } | Query::OthersAt { location, .. } => Some((location, PLACED)),
+            Query::Overflow { location, .. }
             | Query::FullAt { location, .. }
             | Query::FullTo { location, .. }
             | Query::FullWithin { location, .. }
             | Query::OverflowTo { location, .. }
-            | Query::OverflowWithin { location, .. } => Some(location),
+            | Query::OverflowWithin { location, .. } => Some((location, CONDITIONAL)),
             Query::Within { .. }
             | Query::AnySpot { .. }
             | Query::Apart { .. }
@@ -343,8 +345,8 @@ mod tests {
         }
     }
 
-    /// The batch likelihoods skip, for a question about one place, every rule that names
-    /// another place: sound only if no such rule can make it true.
+    /// The batch likelihoods skip, for a question about one place, every rule of another kind
+    /// or naming another place: sound only if no such rule can make it true.
     #[test]
     fn a_question_about_one_place_is_true_only_under_rules_naming_it_or_none() {
         for name in Home::bundled_names() {
@@ -352,10 +354,10 @@ mod tests {
             for c in home.categories() {
                 let rules: Vec<Rule> = all_rules(home, c).into_iter().map(|r| r.canonical(home, c)).collect();
                 for q in Query::all_for(home, c) {
-                    let Some(at) = q.anchor() else { continue };
+                    let Some((at, kinds)) = q.anchor() else { continue };
                     for r in rules.iter().filter(|r| q.truth_of_canonical(home, **r)) {
-                        let names = r.anchors();
-                        assert!(names == [None, None] || names.contains(&Some(at)), "{name}: {q:?} true under {r:?}");
+                        let named = kinds.contains(&r.kind()) && r.anchors().contains(&Some(at));
+                        assert!(named, "{name}: {q:?} true under {r:?}");
                     }
                 }
             }

@@ -5,7 +5,7 @@ pub mod reward;
 pub mod rule;
 pub mod text;
 
-pub use reward::{judge, judge_action, reward, rewards};
+pub use reward::{Judges, judge, judge_action, reward, rewards};
 pub use rule::{Preference, Rule, RuleKind};
 
 use crate::fridge::{Category, Home};

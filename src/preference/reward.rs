@@ -37,20 +37,46 @@ pub fn reward(home: &Home, pref: &Preference, initial: &FridgeState, plan: &Sema
 /// R(plan, θ) for each of `prefs`, walking the plan once: the fridge after each placement is
 /// the same whichever preference judges it.
 pub fn rewards(home: &Home, prefs: &[&Preference], initial: &FridgeState, plan: &SemanticPlan) -> Vec<f64> {
-    if plan.actions.is_empty() {
-        return vec![1.0; prefs.len()];
-    }
-    let mut satisfied = vec![0usize; prefs.len()];
-    let mut state = initial.clone();
-    for action in &plan.actions {
-        for (ok, pref) in satisfied.iter_mut().zip(prefs) {
-            if judge_action(home, pref, &state, action) == Some(true) {
-                *ok += 1;
+    Judges::new(home, prefs).rewards(home, initial, plan)
+}
+
+/// Preferences that score many plans: per category, the ones with a rule for it, worked out
+/// once, since a placement is judged only by those.
+pub struct Judges<'a> {
+    prefs: &'a [&'a Preference],
+    ruled: Vec<Vec<usize>>,
+}
+
+impl<'a> Judges<'a> {
+    pub fn new(home: &Home, prefs: &'a [&'a Preference]) -> Judges<'a> {
+        let mut ruled = vec![Vec::new(); home.taxonomy().len()];
+        for (i, pref) in prefs.iter().enumerate() {
+            for (c, _) in pref.rules() {
+                if let Some(r) = ruled.get_mut(c.index()) {
+                    r.push(i);
+                }
             }
         }
-        state.add(action.landing(home), Item { object: action.object, position: None });
+        Judges { prefs, ruled }
     }
-    satisfied.into_iter().map(|ok| ok as f64 / plan.actions.len() as f64).collect()
+
+    /// [`rewards`] of `plan` for each preference.
+    pub fn rewards(&self, home: &Home, initial: &FridgeState, plan: &SemanticPlan) -> Vec<f64> {
+        if plan.actions.is_empty() {
+            return vec![1.0; self.prefs.len()];
+        }
+        let mut satisfied = vec![0usize; self.prefs.len()];
+        let mut state = initial.clone();
+        for action in &plan.actions {
+            for &i in self.ruled.get(home.category(action.object).index()).into_iter().flatten() {
+                if judge_action(home, self.prefs[i], &state, action) == Some(true) {
+                    satisfied[i] += 1;
+                }
+            }
+            state.add(action.landing(home), Item { object: action.object, position: None });
+        }
+        satisfied.into_iter().map(|ok| ok as f64 / plan.actions.len() as f64).collect()
+    }
 }
 
 #[cfg(test)]

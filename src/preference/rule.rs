@@ -103,9 +103,9 @@ impl Rule {
     }
 
     /// The places the rule names as where its objects go: a specific place, an exception's
-    /// two, a conditional's first. General, together and next-to rules name none. Questions
+    /// two, a conditional's first. General, together and next-to rules name none. A question
     /// about one place ([`crate::question::Query::anchor`]) can only be true under rules that
-    /// name it or name none, which lets a batch of questions skip every other rule.
+    /// name it, which lets a batch of questions skip every other rule.
     pub fn anchors(&self) -> [Option<Location>; 2] {
         match *self {
             Rule::Specific(l) => [Some(l), None],

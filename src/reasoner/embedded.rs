@@ -3,7 +3,7 @@
 //! category, keeps those consistent with the demonstrations, and weighs them by a prior over
 //! rule kinds (`assets/prior.toml`, see `prior`) times how well they explain what was seen (`evidence`).
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 use super::prior::Prior;
 use super::{
@@ -13,7 +13,7 @@ use super::{
 use crate::fridge::{Category, Item, Location, LocationSet, Region};
 use crate::likelihood::Likelihood;
 use crate::plan::{Action, SemanticPlan};
-use crate::preference::{Preference, Rule, RuleKind, all_rules, rewards};
+use crate::preference::{Judges, Preference, Rule, RuleKind, all_rules, rewards};
 use crate::question::Query;
 
 /// P(a person answers a question against their own preference), as the answer model assumes
@@ -64,13 +64,9 @@ impl Embedded {
         c: Category,
     ) -> Vec<(Rule, f64)> {
         // Rules that behave alike with this catalog's objects are one hypothesis.
-        let mut rules: Vec<Rule> = Vec::new();
-        for r in all_rules(ctx.home, c) {
-            let r = r.canonical(ctx.home, c);
-            if !rules.contains(&r) {
-                rules.push(r);
-            }
-        }
+        let mut seen = std::collections::HashSet::new();
+        let rules: Vec<Rule> =
+            all_rules(ctx.home, c).into_iter().map(|r| r.canonical(ctx.home, c)).filter(|r| seen.insert(*r)).collect();
         let mut per_kind: BTreeMap<RuleKind, usize> = BTreeMap::new();
         for r in &rules {
             *per_kind.entry(r.kind()).or_default() += 1;
@@ -99,25 +95,23 @@ impl Embedded {
     ) -> Result<Vec<Vec<bool>>, ReasonerError> {
         let base = per_category.iter().fold(Preference::new(), |p, (c, hyps)| p.with(*c, hyps[0].0));
         let naive_guess = crate::dataset::naive_guess(ctx.home, ctx.demonstrations);
-        let mut flags: Vec<Vec<bool>> = Vec::with_capacity(per_category.len());
-        for (c, hyps) in per_category {
-            let naive = naive_guess[c.index()].iter().next();
-            let mut row = Vec::with_capacity(hyps.len());
-            for (r, _) in hyps {
-                let moved = match (r.kind(), naive) {
-                    (RuleKind::Specific, _) | (_, None) => false,
-                    (_, Some(naive)) => {
-                        let plan = self.plan_now(ctx, &base.with(*c, *r), None)?;
-                        plan.actions
-                            .iter()
-                            .any(|a| ctx.home.category(a.object) == *c && a.region != Region::Specific(naive))
-                    }
-                };
-                row.push(moved);
+        let habits = Embedded::habits(ctx);
+        let tasks: Vec<(Category, Rule)> =
+            per_category.iter().flat_map(|(c, hyps)| hyps.iter().map(|(r, _)| (*c, *r))).collect();
+        let moved = shared_out(&tasks, PLAN_COST, |&(c, r)| match (r.kind(), naive_guess[c.index()].iter().next()) {
+            (RuleKind::Specific, _) | (_, None) => Ok(false),
+            (_, Some(naive)) => {
+                let plan = self.plan_with(ctx, &base.with(c, r), None, &habits)?;
+                Ok(plan.actions.iter().any(|a| ctx.home.category(a.object) == c && a.region != Region::Specific(naive)))
             }
-            flags.push(row);
-        }
-        Ok(flags)
+        });
+        let mut moved = moved.into_iter();
+        per_category.iter().map(|(_, hyps)| moved.by_ref().take(hyps.len()).collect()).collect()
+    }
+
+    /// [`Embedded::habit`] of every category, for planning many candidates in one context.
+    fn habits(ctx: Context<'_>) -> Vec<Vec<usize>> {
+        ctx.home.categories().map(|c| Embedded::habit(ctx, c)).collect()
     }
 
     /// How often the evidence shows category `c` at each half-shelf: the planner's tie-break
@@ -289,6 +283,17 @@ impl Embedded {
         pref: &Preference,
         feedback: Option<&PlanFeedback>,
     ) -> Result<SemanticPlan, ReasonerError> {
+        self.plan_with(ctx, pref, feedback, &Embedded::habits(ctx))
+    }
+
+    /// [`Embedded::plan_now`] with the context's [`Embedded::habits`] worked out.
+    fn plan_with(
+        &self,
+        ctx: Context<'_>,
+        pref: &Preference,
+        feedback: Option<&PlanFeedback>,
+        habits: &[Vec<usize>],
+    ) -> Result<SemanticPlan, ReasonerError> {
         let home = ctx.home;
         // A next-to rule is easiest to honour once its anchor category is in the fridge.
         let anchors: Vec<Category> =
@@ -298,7 +303,6 @@ impl Embedded {
             let c = home.category(o);
             (!anchors.contains(&c), matches!(pref.rule(c), Some(Rule::NextTo(_))))
         });
-        let habits: Vec<Vec<usize>> = home.categories().map(|c| Embedded::habit(ctx, c)).collect();
         // With feedback, the room the world model reported, used up as this plan fills it, and
         // the width of each category's objects still to place.
         let mut room = feedback.map(|fb| fb.room.clone());
@@ -381,11 +385,15 @@ impl Embedded {
         let rules: Vec<&Preference> = candidates.iter().map(Candidate::rules).collect::<Option<_>>()?;
         let mut out = Vec::new();
         for c in home.categories().filter(|&c| rules.iter().any(|p| p.rule(c).is_some())) {
-            let canonical = canonical_rules(home, &rules, c);
-            let tells_apart = |q: &Query| {
-                let mut answers = canonical.iter().map(|r| r.map(|r| q.truth_of_canonical(home, r)));
-                let first = answers.next().flatten();
-                answers.any(|a| a != first)
+            let index = RulesByPlace::new(canonical_rules(home, &rules, c));
+            let tells_apart = |q: &Query| match index.answers(home, q) {
+                Answers::Every(all) => all.iter().any(|a| *a != all[0]),
+                Answers::Some(some) => {
+                    let no = (some.len() < rules.len()).then_some(Some(false));
+                    let mut answers = some.iter().map(|s| s.1).chain(no);
+                    let first = answers.next();
+                    answers.any(|a| Some(a) != first)
+                }
             };
             let all = Query::all_for(home, c);
             let kept = shared_out(&all, rules.len(), tells_apart);
@@ -416,74 +424,85 @@ impl Embedded {
     fn p_yes_many_now(&self, ctx: Context<'_>, questions: &[Question], prefs: &[&Preference]) -> Vec<Likelihood> {
         let home = ctx.home;
         let meanings: Vec<Option<Query>> = questions.iter().map(|q| q.meaning(home)).collect();
-        let mut rules: Vec<Option<RulesByPlace>> = vec![None; home.categories().count()];
+        let mut rules: Vec<Option<RulesByPlace>> = home.categories().map(|_| None).collect();
         for c in meanings.iter().flatten().map(Query::category) {
-            rules[c.index()].get_or_insert_with(|| RulesByPlace::new(home, canonical_rules(home, prefs, c)));
+            rules[c.index()].get_or_insert_with(|| RulesByPlace::new(canonical_rules(home, prefs, c)));
         }
-        let one = |meaning: &Option<Query>| match meaning {
-            None => Likelihood::new(&vec![self.likelihood(None); prefs.len()]),
-            Some(q) => {
-                let Some(rules) = &rules[q.category().index()] else {
-                    // Every question's category is indexed above; this is the long way round.
-                    return Likelihood::new(
-                        &prefs.iter().map(|p| self.likelihood(q.truth_for(home, p))).collect::<Vec<_>>(),
-                    );
-                };
-                let answer = |h: usize| self.likelihood(rules.canonical[h].map(|r| q.truth_of_canonical(home, r)));
-                match q.anchor() {
-                    None => Likelihood::new(&(0..prefs.len()).map(answer).collect::<Vec<_>>()),
-                    Some(at) => {
-                        let mut exceptions: Vec<(usize, f64)> = rules
-                            .could_say_yes(at)
-                            .chain(rules.absent.iter().copied())
-                            .map(|h| (h, answer(h)))
-                            .collect();
-                        exceptions.sort_unstable_by_key(|e| e.0);
-                        Likelihood::with_default(prefs.len(), self.likelihood(Some(false)), exceptions)
-                    }
+        let one = |meaning: &Option<Query>| {
+            let Some(q) = meaning else { return Likelihood::new(&vec![self.likelihood(None); prefs.len()]) };
+            let Some(rules) = &rules[q.category().index()] else {
+                // Every question's category is indexed above; this is the long way round.
+                return Likelihood::new(
+                    &prefs.iter().map(|p| self.likelihood(q.truth_for(home, p))).collect::<Vec<_>>(),
+                );
+            };
+            match rules.answers(home, q) {
+                Answers::Every(all) => {
+                    Likelihood::new(&all.into_iter().map(|a| self.likelihood(a)).collect::<Vec<_>>())
                 }
+                Answers::Some(some) => Likelihood::with_default(
+                    prefs.len(),
+                    self.likelihood(Some(false)),
+                    some.into_iter().map(|(h, a)| (h, self.likelihood(a))).collect(),
+                ),
             }
         };
         shared_out(&meanings, prefs.len(), one)
     }
 }
 
-/// One category's candidate rules in canonical form, indexed by the places they name
-/// ([`Rule::anchors`]).
-#[derive(Clone)]
+/// One category's candidate rules in canonical form, indexed by their kind and the places
+/// they name ([`Rule::anchors`]).
 struct RulesByPlace {
     canonical: Vec<Option<Rule>>,
-    /// Per place, the candidates whose rule names it.
-    naming: Vec<Vec<usize>>,
-    /// The candidates whose rule names no place.
-    naming_none: Vec<usize>,
+    /// Per kind of rule and place, the candidates whose rule is of that kind and names it.
+    naming: HashMap<(RuleKind, Location), Vec<usize>>,
     /// The candidates with no rule for the category.
     absent: Vec<usize>,
 }
 
 impl RulesByPlace {
-    fn new(home: &crate::fridge::Home, canonical: Vec<Option<Rule>>) -> RulesByPlace {
-        let mut index = RulesByPlace {
-            naming: vec![Vec::new(); home.places().count()],
-            naming_none: Vec::new(),
-            absent: Vec::new(),
-            canonical: Vec::new(),
-        };
+    fn new(canonical: Vec<Option<Rule>>) -> RulesByPlace {
+        let mut naming: HashMap<(RuleKind, Location), Vec<usize>> = HashMap::new();
+        let mut absent = Vec::new();
         for (h, rule) in canonical.iter().enumerate() {
-            match rule.map(|r| r.anchors()) {
-                None => index.absent.push(h),
-                Some([None, None]) => index.naming_none.push(h),
-                Some(places) => places.iter().flatten().for_each(|l| index.naming[l.index()].push(h)),
+            match rule {
+                None => absent.push(h),
+                Some(r) => r.anchors().iter().flatten().for_each(|&l| naming.entry((r.kind(), l)).or_default().push(h)),
             }
         }
-        index.canonical = canonical;
-        index
+        RulesByPlace { canonical, naming, absent }
     }
 
-    /// The candidates whose rule could make a question about `at` true.
-    fn could_say_yes(&self, at: Location) -> impl Iterator<Item = usize> + '_ {
-        self.naming.get(at.index()).into_iter().flatten().chain(&self.naming_none).copied()
+    /// The candidates whose rule could make true a question about `at` that only rules of
+    /// `kinds` can make true ([`Query::anchor`]), in order.
+    fn could_say_yes(&self, at: Location, kinds: &[RuleKind]) -> Vec<usize> {
+        let mut out: Vec<usize> = kinds.iter().filter_map(|&k| self.naming.get(&(k, at))).flatten().copied().collect();
+        out.sort_unstable();
+        out
     }
+
+    /// Every candidate's answer to `q`, unless it is one about one place: then only those of
+    /// the candidates that could say yes or have no rule, in order (every other says no).
+    fn answers(&self, home: &crate::fridge::Home, q: &Query) -> Answers {
+        let answer = |h: usize| self.canonical[h].map(|r| q.truth_of_canonical(home, r));
+        match q.anchor() {
+            None => Answers::Every((0..self.canonical.len()).map(answer).collect()),
+            Some((at, kinds)) => {
+                let mut worked_out = self.could_say_yes(at, kinds);
+                worked_out.extend(&self.absent);
+                worked_out.sort_unstable();
+                Answers::Some(worked_out.into_iter().map(|h| (h, answer(h))).collect())
+            }
+        }
+    }
+}
+
+/// One question's truthful answers under a category's candidate rules (`None`: no rule).
+enum Answers {
+    Every(Vec<Option<bool>>),
+    /// The candidates worked out, in order; every other answers no.
+    Some(Vec<(usize, Option<bool>)>),
 }
 
 /// Each preference's rule for category `c` in canonical form (`None` where it has none).
@@ -538,8 +557,11 @@ impl Reasoner for Embedded {
     }
 
     async fn plan_many(&self, ctx: Context<'_>, candidates: &[Candidate]) -> Vec<Result<SemanticPlan, ReasonerError>> {
+        let habits = Embedded::habits(ctx);
         self.metered(Role::Plan, candidates.len(), || {
-            shared_out(candidates, PLAN_COST, |c| self.plan_now(ctx, super::rules_only(Role::Plan, [c])?[0], None))
+            shared_out(candidates, PLAN_COST, |c| {
+                self.plan_with(ctx, super::rules_only(Role::Plan, [c])?[0], None, &habits)
+            })
         })
     }
 
@@ -552,9 +574,10 @@ impl Reasoner for Embedded {
         let prefs: Vec<Vec<&Preference>> =
             factors.iter().map(|f| super::rules_only(Role::Score, f.iter())).collect::<Result<_, _>>()?;
         let per_plan: usize = prefs.iter().map(Vec::len).sum();
+        let judges: Vec<Judges> = prefs.iter().map(|p| Judges::new(ctx.home, p)).collect();
         Ok(self.metered(Role::Score, plans.len() * per_plan, || {
             shared_out(plans, per_plan, |plan| {
-                prefs.iter().map(|p| rewards(ctx.home, p, &ctx.scenario.initial, plan)).collect()
+                judges.iter().map(|j| j.rewards(ctx.home, &ctx.scenario.initial, plan)).collect()
             })
         }))
     }
