@@ -24,14 +24,13 @@ struct FactorRewards {
     row_of: Vec<usize>,
     /// max_j R(plan j, h) for every hypothesis h (0 with no plan).
     best: Vec<f64>,
-    /// Where each distinct row is in `rows`, by its values' bits.
-    index: HashMap<Vec<u64>, usize>,
+    /// The distinct rows (indices into `rows`) by a digest of their values.
+    index: HashMap<u64, Vec<usize>>,
 }
 
-/// A row's identity: its values bit for bit (rewards are fractions in [0, 1], so equal values
-/// have equal bits).
-fn row_key(row: &[f64]) -> Vec<u64> {
-    row.iter().map(|r| r.to_bits()).collect()
+/// A cheap digest of a row's values (FNV-1a over their bits): equal rows have equal digests.
+fn digest(row: &[f64]) -> u64 {
+    row.iter().fold(0xcbf2_9ce4_8422_2325, |h, r| (h ^ r.to_bits()).wrapping_mul(0x0100_0000_01b3))
 }
 
 impl Rewards {
@@ -48,11 +47,15 @@ impl Rewards {
         debug_assert_eq!(rows.len(), self.factors.len());
         for (f, row) in self.factors.iter_mut().zip(rows) {
             f.best.iter_mut().zip(&row).for_each(|(b, r)| *b = b.max(*r));
-            let next = f.rows.len();
-            let k = *f.index.entry(row_key(&row)).or_insert(next);
-            if k == next {
-                f.rows.push(row);
-            }
+            let same = f.index.entry(digest(&row)).or_default();
+            let k = match same.iter().copied().find(|&k| f.rows[k] == row) {
+                Some(k) => k,
+                None => {
+                    same.push(f.rows.len());
+                    f.rows.push(row);
+                    f.rows.len() - 1
+                }
+            };
             f.row_of.push(k);
         }
         self.plans += 1;

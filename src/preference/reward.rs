@@ -2,7 +2,9 @@
 //! so far (spec §3). The one place that decides whether a placement satisfies a preference.
 
 use super::rule::Preference;
-use crate::fridge::{FridgeState, Home, Item, LocationSet};
+use std::sync::OnceLock;
+
+use crate::fridge::{Category, FridgeState, Home, Item, LocationSet};
 use crate::plan::{Action, SemanticPlan};
 
 /// Whether one placement satisfies the preference; `None` when the preference has no rule for
@@ -40,24 +42,22 @@ pub fn rewards(home: &Home, prefs: &[&Preference], initial: &FridgeState, plan: 
     Judges::new(home, prefs).rewards(home, initial, plan)
 }
 
-/// Preferences that score many plans: per category, the ones with a rule for it, worked out
-/// once, since a placement is judged only by those.
+/// Preferences that score many plans: per category, the ones with a rule for it, found the
+/// first time a placement of that category is judged, since it is judged only by those.
 pub struct Judges<'a> {
     prefs: &'a [&'a Preference],
-    ruled: Vec<Vec<usize>>,
+    ruled: Vec<OnceLock<Vec<usize>>>,
 }
 
 impl<'a> Judges<'a> {
     pub fn new(home: &Home, prefs: &'a [&'a Preference]) -> Judges<'a> {
-        let mut ruled = vec![Vec::new(); home.taxonomy().len()];
-        for (i, pref) in prefs.iter().enumerate() {
-            for (c, _) in pref.rules() {
-                if let Some(r) = ruled.get_mut(c.index()) {
-                    r.push(i);
-                }
-            }
-        }
-        Judges { prefs, ruled }
+        Judges { prefs, ruled: (0..home.taxonomy().len()).map(|_| OnceLock::new()).collect() }
+    }
+
+    /// The preferences with a rule for category `c`.
+    fn ruled(&self, c: Category) -> &[usize] {
+        let Some(once) = self.ruled.get(c.index()) else { return &[] };
+        once.get_or_init(|| (0..self.prefs.len()).filter(|&i| self.prefs[i].rule(c).is_some()).collect())
     }
 
     /// [`rewards`] of `plan` for each preference.
@@ -68,7 +68,7 @@ impl<'a> Judges<'a> {
         let mut satisfied = vec![0usize; self.prefs.len()];
         let mut state = initial.clone();
         for action in &plan.actions {
-            for &i in self.ruled.get(home.category(action.object).index()).into_iter().flatten() {
+            for &i in self.ruled(home.category(action.object)) {
                 if judge_action(home, self.prefs[i], &state, action) == Some(true) {
                     satisfied[i] += 1;
                 }

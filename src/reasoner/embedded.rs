@@ -3,7 +3,7 @@
 //! category, keeps those consistent with the demonstrations, and weighs them by a prior over
 //! rule kinds (`assets/prior.toml`, see `prior`) times how well they explain what was seen (`evidence`).
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 
 use super::prior::Prior;
 use super::{
@@ -385,7 +385,7 @@ impl Embedded {
         let rules: Vec<&Preference> = candidates.iter().map(Candidate::rules).collect::<Option<_>>()?;
         let mut out = Vec::new();
         for c in home.categories().filter(|&c| rules.iter().any(|p| p.rule(c).is_some())) {
-            let index = RulesByPlace::new(canonical_rules(home, &rules, c));
+            let index = RulesByPlace::new(home, canonical_rules(home, &rules, c));
             let tells_apart = |q: &Query| match index.answers(home, q) {
                 Answers::Every(all) => all.iter().any(|a| *a != all[0]),
                 Answers::Some(some) => {
@@ -426,7 +426,7 @@ impl Embedded {
         let meanings: Vec<Option<Query>> = questions.iter().map(|q| q.meaning(home)).collect();
         let mut rules: Vec<Option<RulesByPlace>> = home.categories().map(|_| None).collect();
         for c in meanings.iter().flatten().map(Query::category) {
-            rules[c.index()].get_or_insert_with(|| RulesByPlace::new(canonical_rules(home, prefs, c)));
+            rules[c.index()].get_or_insert_with(|| RulesByPlace::new(home, canonical_rules(home, prefs, c)));
         }
         let one = |meaning: &Option<Query>| {
             let Some(q) = meaning else { return Likelihood::new(&vec![self.likelihood(None); prefs.len()]) };
@@ -455,29 +455,37 @@ impl Embedded {
 /// they name ([`Rule::anchors`]).
 struct RulesByPlace {
     canonical: Vec<Option<Rule>>,
-    /// Per kind of rule and place, the candidates whose rule is of that kind and names it.
-    naming: HashMap<(RuleKind, Location), Vec<usize>>,
+    /// Per kind of rule and place (at `kind × places + place`), the candidates whose rule is
+    /// of that kind and names it.
+    naming: Vec<Vec<usize>>,
+    places: usize,
     /// The candidates with no rule for the category.
     absent: Vec<usize>,
 }
 
 impl RulesByPlace {
-    fn new(canonical: Vec<Option<Rule>>) -> RulesByPlace {
-        let mut naming: HashMap<(RuleKind, Location), Vec<usize>> = HashMap::new();
+    fn new(home: &crate::fridge::Home, canonical: Vec<Option<Rule>>) -> RulesByPlace {
+        let places = home.places().count();
+        let mut naming = vec![Vec::new(); RuleKind::ALL.len() * places];
         let mut absent = Vec::new();
         for (h, rule) in canonical.iter().enumerate() {
             match rule {
                 None => absent.push(h),
-                Some(r) => r.anchors().iter().flatten().for_each(|&l| naming.entry((r.kind(), l)).or_default().push(h)),
+                Some(r) => {
+                    for l in r.anchors().into_iter().flatten() {
+                        naming[r.kind() as usize * places + l.index()].push(h);
+                    }
+                }
             }
         }
-        RulesByPlace { canonical, naming, absent }
+        RulesByPlace { canonical, naming, places, absent }
     }
 
     /// The candidates whose rule could make true a question about `at` that only rules of
     /// `kinds` can make true ([`Query::anchor`]), in order.
     fn could_say_yes(&self, at: Location, kinds: &[RuleKind]) -> Vec<usize> {
-        let mut out: Vec<usize> = kinds.iter().filter_map(|&k| self.naming.get(&(k, at))).flatten().copied().collect();
+        let naming = |k: RuleKind| self.naming.get(k as usize * self.places + at.index());
+        let mut out: Vec<usize> = kinds.iter().filter_map(|&k| naming(k)).flatten().copied().collect();
         out.sort_unstable();
         out
     }
@@ -513,10 +521,10 @@ fn canonical_rules(home: &crate::fridge::Home, prefs: &[&Preference], c: Categor
 /// `work` on each of `items`, in order, the items shared out among the machine's cores when
 /// there is enough to share (`cost` is the work per item, in the units of [`SHARED_OUT_FROM`]).
 fn shared_out<I: Sync, T: Send>(items: &[I], cost: usize, work: impl Fn(&I) -> T + Sync) -> Vec<T> {
-    let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    if cores < 2 || items.len() < 2 || items.len() * cost < SHARED_OUT_FROM {
+    if items.len() < 2 || items.len() * cost < SHARED_OUT_FROM || cores() < 2 {
         return items.iter().map(&work).collect();
     }
+    let cores = cores();
     let chunk = items.len().div_ceil(cores);
     std::thread::scope(|s| {
         let work = &work;
@@ -526,11 +534,18 @@ fn shared_out<I: Sync, T: Send>(items: &[I], cost: usize, work: impl Fn(&I) -> T
     })
 }
 
+/// The machine's cores, found once: finding them reads the control-group files, which costs
+/// more than a small batch of work.
+fn cores() -> usize {
+    static CORES: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, usize::from))
+}
+
 /// Below this much work (questions × candidates), sharing out costs more than it saves.
 const SHARED_OUT_FROM: usize = 20_000;
 
 /// Planning one candidate costs about this many of [`SHARED_OUT_FROM`]'s units.
-const PLAN_COST: usize = 400;
+const PLAN_COST: usize = 200;
 
 /// Each role runs the work at once and meters it.
 impl Reasoner for Embedded {
