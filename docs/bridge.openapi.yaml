@@ -140,7 +140,12 @@ paths:
         "404": {$ref: "#/components/responses/Problem"}
   /v1/estop:
     post:
-      summary: Emergency stop. The running plan stops before its next action; new plans get 409 estopped.
+      summary: >
+        Emergency stop, at once: latches, preempts the action in motion (it ends action_failed with
+        reason estopped, never action_succeeded; the plan ends cancelled with reason estop) and
+        halts the robot; answers after the halt reached the robot (502 robot-unavailable if it
+        could not, the stop still latched). New plans get 409 estopped until reset. A convenience
+        beside the robot's hardware stop, not a safety function.
       responses:
         "200":
           description: Stopped.
@@ -148,6 +153,7 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/Estop"}
         "401": {$ref: "#/components/responses/Problem"}
+        "502": {$ref: "#/components/responses/Problem"}
   /v1/estop/reset:
     post:
       summary: Release the emergency stop.
@@ -300,7 +306,7 @@ components:
       description: >
         action_started / action_succeeded (action, object); action_failed (action, object, reason,
         message; reason one of not-on-counter, no-room, grasp-failed, dropped, unknown-object,
-        bad-location, bad-pose, robot-error); world_changed (world_revision, changes, by_robot:
+        bad-location, bad-pose, estopped, robot-error); world_changed (world_revision, changes, by_robot:
         false when someone else changed the world, which ends the plan as cancelled with reason
         world-changed unless it was the last action); plan_finished (state, reason).
       properties:

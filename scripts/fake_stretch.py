@@ -4,9 +4,13 @@ ROS 1 bridge peer (move, pick, place) and keeps its own world (the fridge of a c
 and the counter), plus test controls: faults, a person who changes the fridge, holding a skill.
 
 Services, under the node's namespace (default /fake_stretch): move, pick, place, get_world,
-control; their types are ros/apricot_stretch/srv/*.srv, generated here with genpy at start.
+control, and stop_the_robot (std_srvs/Trigger, as the Stretch driver names its stop); their types
+are ros/apricot_stretch/srv/*.srv and ros/vendor/std_srvs, generated here with genpy at start.
+Each skill takes --latency seconds; stop_the_robot ends the skills in motion at once (status
+ESTOPPED: a picked object goes back to the counter, nothing is placed).
 
     /usr/bin/python3 scripts/fake_stretch.py [--ns /fake_stretch] [--case FILE[:ID]] [--scenario N]
+        [--latency SECONDS]
 
 Needs Debian's python3-rospy and python3-genpy, and a roscore (ROS_MASTER_URI, default
 http://localhost:11311). Geometry follows apricot's world model: benchmark units scaled by the
@@ -23,7 +27,10 @@ import tomllib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-SRV_DIR = os.path.join(ROOT, "ros", "apricot_stretch", "srv")
+SRV_DIRS = {
+    "apricot_stretch": os.path.join(ROOT, "ros", "apricot_stretch", "srv"),
+    "std_srvs": os.path.join(ROOT, "ros", "vendor", "std_srvs", "srv"),
+}
 COUNTER = "counter"
 SLACK = 1e-3  # metres: a pose this close to a floor or an edge is on it
 TOUCH = 1e-9  # overlaps smaller than this (metres) are touching
@@ -35,19 +42,22 @@ LOCATIONS = [
 
 
 def generate_types():
-    """Generates the Python service classes of apricot_stretch into a temp dir; the module."""
+    """Generates the Python service classes of apricot_stretch and std_srvs into a temp dir; the
+    two modules."""
     import genpy.generator
     import genpy.generate_initpy
     out = tempfile.mkdtemp(prefix="apricot_stretch_")
-    srv_out = os.path.join(out, "apricot_stretch", "srv")
-    files = sorted(os.path.join(SRV_DIR, f) for f in os.listdir(SRV_DIR) if f.endswith(".srv"))
-    if genpy.generator.SrvGenerator().generate_messages("apricot_stretch", files, srv_out, {}) != 0:
-        sys.exit("fake_stretch: cannot generate the service types from " + SRV_DIR)
-    genpy.generate_initpy.write_modules(srv_out)
-    open(os.path.join(out, "apricot_stretch", "__init__.py"), "w").close()
+    for package, srv_dir in SRV_DIRS.items():
+        srv_out = os.path.join(out, package, "srv")
+        files = sorted(os.path.join(srv_dir, f) for f in os.listdir(srv_dir) if f.endswith(".srv"))
+        if genpy.generator.SrvGenerator().generate_messages(package, files, srv_out, {}) != 0:
+            sys.exit("fake_stretch: cannot generate the service types from " + srv_dir)
+        genpy.generate_initpy.write_modules(srv_out)
+        open(os.path.join(out, package, "__init__.py"), "w").close()
     sys.path.insert(0, out)
     import apricot_stretch.srv as srv
-    return srv
+    import std_srvs.srv as std_srv
+    return srv, std_srv
 
 
 def load_catalog():
@@ -95,8 +105,29 @@ class World:
         self.faults = []
         self.disturbances = []
         self.done = 0
-        self.released = threading.Event()
-        self.released.set()
+        # Holding skills at their start, and the robot's stops: both wake every waiting skill.
+        self.motion = threading.Condition()
+        self.held = False
+        self.halts = 0
+
+    def wait(self, seconds, halts):
+        """Waits while held, then `seconds`; False if the robot was stopped meanwhile (the
+        skill begun after `halts` stops must end)."""
+        with self.motion:
+            self.motion.wait_for(lambda: not self.held or self.halts != halts)
+            if seconds > 0:
+                self.motion.wait_for(lambda: self.halts != halts, timeout=seconds)
+            return self.halts == halts
+
+    def hold(self, on):
+        with self.motion:
+            self.held = on
+            self.motion.notify_all()
+
+    def halt(self):
+        with self.motion:
+            self.halts += 1
+            self.motion.notify_all()
 
     def size(self, name):
         w, h = self.sizes.get(name, (0.1, 0.1))
@@ -160,9 +191,10 @@ def main():
     parser.add_argument("--ns", default="/fake_stretch")
     parser.add_argument("--case", default=os.path.join(ROOT, "assets", "benchmark-seed1.json"))
     parser.add_argument("--scenario", type=int, default=0)
+    parser.add_argument("--latency", type=float, default=0.0, help="seconds each skill takes")
     args, _ = parser.parse_known_args()
 
-    srv = generate_types()
+    srv, std_srv = generate_types()
     import rospy
 
     with open(os.path.join(ROOT, "assets", "fridge3d.toml"), "rb") as f:
@@ -174,13 +206,19 @@ def main():
     def answer(cls, status, message=""):
         return cls(status=status, message=message)
 
+    def stopped(cls):
+        return answer(cls, codes.ESTOPPED, "the robot was stopped (stop_the_robot)")
+
     def move(req):
+        if not world.wait(args.latency, world.halts):
+            return stopped(srv.MoveResponse)
         if req.location not in LOCATIONS:
             return answer(srv.MoveResponse, codes.BAD_LOCATION, "'%s' is not a half-shelf" % req.location)
         return answer(srv.MoveResponse, codes.OK)
 
     def pick(req):
-        world.released.wait()
+        if not world.wait(args.latency, world.halts):
+            return stopped(srv.PickResponse)
         with world.lock:
             if req.object not in world.sizes:
                 return answer(srv.PickResponse, codes.UNKNOWN_OBJECT, "no object called '%s'" % req.object)
@@ -195,6 +233,10 @@ def main():
             return answer(srv.PickResponse, codes.OK)
 
     def place(req):
+        if not world.wait(args.latency, world.halts):
+            with world.lock:
+                world.holding = None  # the halted arm lets go over the counter
+            return stopped(srv.PlaceResponse)
         with world.lock:
             if world.holding != req.object:
                 return answer(srv.PlaceResponse, codes.NOT_HOLDING, "the gripper does not hold %s" % req.object)
@@ -240,7 +282,7 @@ def main():
                 if req.command == "disturb":
                     return answer(srv.ControlResponse, codes.OK, json.dumps(world.disturb(arg)))
             if req.command == "hold":
-                (world.released.clear if arg else world.released.set)()
+                world.hold(bool(arg))
                 return answer(srv.ControlResponse, codes.OK)
             return answer(srv.ControlResponse, codes.BAD_LOCATION, "unknown command '%s'" % req.command)
         except (ValueError, KeyError, TypeError, AttributeError) as e:
@@ -253,6 +295,12 @@ def main():
     rospy.Service(ns + "/place", srv.Place, place)
     rospy.Service(ns + "/get_world", srv.GetWorld, get_world)
     rospy.Service(ns + "/control", srv.Control, control)
+
+    def stop_the_robot(_req):
+        world.halt()
+        return std_srv.TriggerResponse(success=True, message="stopped")
+
+    rospy.Service(ns + "/stop_the_robot", std_srv.Trigger, stop_the_robot)
     print("fake_stretch: ready under %s" % ns, flush=True)
     rospy.spin()
 

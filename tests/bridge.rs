@@ -1,6 +1,6 @@
 //! The robot bridge as another program sees it: protocol v1 over loopback HTTP. `contract`
 //! holds what every bridge must do (a plan runs, an action fails, the world is stale, e-stop
-//! mid-plan, a restart or a dropped connection mid-plan, a missing or wrong token, a resubmitted
+//! mid-action, a restart or a dropped connection mid-plan, a missing or wrong token, a resubmitted
 //! plan, a plan conflict), run against the simulator; `wire` checks the HTTP details
 //! (problem+json, ETag, Last-Event-ID, the OpenAPI file, the binary, a malformed or silent peer).
 //! With the `ros1` feature the contract runs against the ROS 1 peer too, each test before a fake
@@ -172,18 +172,34 @@ mod contract {
         (bridge, events)
     }
 
-    pub async fn an_estop_mid_plan_stops_before_the_next_action(rig: &mut impl Rig) {
+    /// The e-stop preempts the action in motion: the robot is still held in that action (it
+    /// would never end by itself), yet it fails `estopped` and the plan ends, and nothing of it
+    /// is ever reported as succeeded.
+    pub async fn an_estop_mid_action_halts_it(rig: &mut impl Rig) {
         let (bridge, mut events) = held_at_first_action(rig, "stopped").await;
+        let first = bridge.plan("stopped".into()).await.unwrap().actions[0].object.clone();
         bridge.estop().await.unwrap();
-        rig.hold(false).await;
         let rest = until(&mut events, finished).await;
-        assert_eq!(kinds(&rest), ["action_succeeded", "world_changed", "plan_finished"]);
+        assert_eq!(kinds(&rest), ["action_failed", "plan_finished"], "{rest:#?}");
+        assert!(
+            matches!(&rest[0].kind, EventKind::ActionFailed { action: 0, failure, .. } if failure.reason == "estopped"),
+            "{rest:#?}"
+        );
         assert_eq!(finish_of(&rest), (PlanState::Cancelled, Some("estop".into())));
+        rig.hold(false).await;
+        // Released, the halted action still never completes: its object is on the counter.
         let now = bridge.world().await.unwrap();
+        assert!(now.objects.iter().any(|o| o.name == first && o.location == COUNTER), "{now:?}");
+        let status = bridge.plan("stopped".into()).await.unwrap();
+        let states: Vec<_> = status.actions.iter().map(|a| format!("{:?}", a.state)).collect();
+        assert_eq!(states, ["Failed", "NotRun", "NotRun", "NotRun", "NotRun", "NotRun"]);
+        assert_eq!(status.actions[0].reason.as_deref(), Some("estopped"));
         assert_eq!(bridge.submit(request("after", &now, plan_for(&now))).await.unwrap_err(), BridgeError::Estopped);
         bridge.reset().await.unwrap();
         bridge.submit(request("after", &now, plan_for(&now))).await.unwrap();
-        assert_eq!(finish_of(&all_events(&bridge, "after").await).0, PlanState::Succeeded);
+        let after = all_events(&bridge, "after").await;
+        assert_eq!(starts(&after, 6), vec![1; 6]);
+        assert_eq!(finish_of(&after).0, PlanState::Succeeded);
     }
 
     pub async fn a_cancelled_plan_ends_after_the_running_action(rig: &mut impl Rig) {
@@ -286,7 +302,7 @@ macro_rules! contract_on {
                 a_dropped_object_is_back_on_the_counter,
                 a_plan_for_a_stale_world_is_refused,
                 a_person_who_changes_the_fridge_mid_plan_stops_it,
-                an_estop_mid_plan_stops_before_the_next_action,
+                an_estop_mid_action_halts_it,
                 a_cancelled_plan_ends_after_the_running_action,
                 a_missing_or_wrong_token_is_refused,
                 a_plan_sent_twice_runs_once,
@@ -311,6 +327,33 @@ macro_rules! contract_on {
 contract_on!(sim, Some(rig::SimRig::start().await));
 #[cfg(feature = "ros1")]
 contract_on!(ros1, rig::ros_rig().await);
+
+/// The ROS 1 peer's halt reaches the robot: a skill held in motion on the fake Stretch ends
+/// `estopped` when the peer calls the robot's stop, though nothing else releases it.
+#[cfg(feature = "ros1")]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_ros1_halt_calls_the_robots_stop_and_preempts_the_skill() {
+    use apricot::bridge::plans::Robot;
+    use apricot::bridge::ros1::Ros1Control;
+    use apricot::bridge::sim::Scripted;
+    let Some((robot, _guard)) = rig::ros_robot().await else { return };
+    let world = robot.observe().await.unwrap();
+    let view = apricot::bridge::WorldView { revision: 1, objects: world };
+    let action = plan_for(&view).remove(0);
+    Ros1Control(robot.clone()).hold(true).await.unwrap();
+    let acting = {
+        let (robot, action) = (robot.clone(), action.clone());
+        tokio::spawn(async move { robot.act(&action).await })
+    };
+    // The skill is in flight and held; only the robot's stop can end it.
+    tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+    assert!(!acting.is_finished());
+    robot.halt().await.unwrap();
+    let failure = tokio::time::timeout(std::time::Duration::from_secs(30), acting).await.unwrap().unwrap().unwrap_err();
+    assert_eq!(failure.reason, "estopped", "{failure:?}");
+    let now = robot.observe().await.unwrap();
+    assert!(now.iter().any(|o| o.name == action.object && o.location == COUNTER), "{now:?}");
+}
 
 /// The HTTP details, on the simulator's server and on peers that misbehave.
 mod wire {
@@ -584,6 +627,11 @@ mod wire {
         assert!(text.contains("5 plans of one action"), "{text}");
         for line in ["event latency", "submission (POST /v1/plans", "plans per second"] {
             assert!(text.contains(line), "{line}: {text}");
+        }
+        // Five e-stops, each reaching the robot and failing the action in motion.
+        for line in ["e-stop → halt reaches the robot", "e-stop → client has the action_failed"] {
+            let row = text.lines().find(|l| l.contains(line)).unwrap_or_else(|| panic!("{line}: {text}"));
+            assert!(row.ends_with("(5 samples)"), "{row}");
         }
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_apricot"))
             .args(["bench", "bridge", "--plans", "0"])

@@ -244,19 +244,22 @@ async fn a_stale_world_is_read_again_and_the_plan_made_for_it() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn an_estop_mid_plan_stops_before_the_next_action_until_it_is_reset() {
+async fn an_estop_mid_action_halts_it_until_it_is_reset() {
     let rig = rig::SimRig::start().await;
     let (mut app, mut runner) = shown(Arc::new(rig.client(Some(TOKEN)))).await;
     held_at_first_action(&rig, &mut runner, &mut app).await;
     press(&mut runner, &mut app, robot(RobotCommand::Estop));
     until(&mut runner, &mut app, "the stop in force", |a| logged(a, "the emergency stop is in force")).await;
-    rig.hold(false).await;
+    // The action in motion is halted without being let go.
     until(&mut runner, &mut app, "the halt", |a| a.phase == Phase::Halted).await;
-    assert!(app.robot.estopped && app.placed_count() == 1, "{:?}", app.log);
+    rig.hold(false).await;
+    assert!(app.robot.estopped && app.placed_count() == 0, "{:?}", app.log);
+    assert!(logged(&app, "robot: the emergency stop halted it while it put away "), "{:?}", app.log);
+    assert!(logged(&app, "robot: stopped (emergency-stopped) with 0 of "), "{:?}", app.log);
     let world = rig.bridge.world().await.unwrap();
     assert_eq!(
         world.objects.iter().filter(|o| o.location == COUNTER).count(),
-        app.scenario().objects_to_put_away.len() - 1
+        app.scenario().objects_to_put_away.len()
     );
     assert_eq!(command_for(&app, key('a')), None);
     press(&mut runner, &mut app, robot(RobotCommand::Reset));

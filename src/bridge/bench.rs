@@ -2,7 +2,9 @@
 //! action) is served by `server` and driven through `client` as the console drives a robot;
 //! each plan is one action the simulator refuses (its object is not on the counter), which takes
 //! a plan's whole path — checks, observations, events — and leaves the world as it was, so that
-//! plans can follow one another without end.
+//! plans can follow one another without end. Then as many emergency stops, each while an action
+//! is in motion (held at its start): from `POST /v1/estop` being sent to the halt reaching the
+//! simulated robot, and to the client holding the halted action's `action_failed`.
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -25,6 +27,10 @@ pub struct Report {
     pub submit: Vec<Duration>,
     /// Plans one after another, each from its submission to its `plan_finished` in hand.
     pub plans_per_second: f64,
+    /// From sending `POST /v1/estop` to the halt reaching the robot.
+    pub estop_to_halt: Vec<Duration>,
+    /// From sending `POST /v1/estop` to the client holding the halted action's `action_failed`.
+    pub estop_to_failed: Vec<Duration>,
 }
 
 fn percentile(sorted: &[Duration], p: f64) -> Duration {
@@ -56,6 +62,8 @@ impl Report {
             row("event latency (bridge emits → client has it)", &self.event_latency),
             row("submission (POST /v1/plans round trip)", &self.submit),
             format!("  {:<44} {:.0}", "plans per second (submit → plan_finished)", self.plans_per_second),
+            row("e-stop → halt reaches the robot", &self.estop_to_halt),
+            row("e-stop → client has the action_failed", &self.estop_to_failed),
         ]
     }
 }
@@ -68,6 +76,7 @@ pub async fn run(plans: usize) -> Result<Report> {
     let token = format!("bench-{}", std::process::id());
     let listener =
         tokio::net::TcpListener::bind("127.0.0.1:0").await.context("bench bridge: cannot listen on loopback")?;
+    let sim = control.clone();
     let control: Arc<dyn Scripted> = Arc::new(control);
     let running = server::start(listener, Arc::new(bridge.clone()), &token, Some(control.clone()))?;
     let client = HttpBridge::new(&format!("http://{}", running.addr), Some(token), Patience::default())?;
@@ -81,7 +90,14 @@ pub async fn run(plans: usize) -> Result<Report> {
         location: absent.location.clone(),
         pose: absent.pose.unwrap_or(Pose { x: 0.0, y: 0.0, z: 0.0 }),
     };
-    let mut report = Report { plans, event_latency: Vec::new(), submit: Vec::new(), plans_per_second: 0.0 };
+    let mut report = Report {
+        plans,
+        event_latency: Vec::new(),
+        submit: Vec::new(),
+        plans_per_second: 0.0,
+        estop_to_halt: Vec::new(),
+        estop_to_failed: Vec::new(),
+    };
     let began = Instant::now();
     for i in 0..plans {
         let id = format!("bench-{i}");
@@ -107,6 +123,33 @@ pub async fn run(plans: usize) -> Result<Report> {
         }
     }
     report.plans_per_second = plans as f64 / began.elapsed().as_secs_f64().max(1e-9);
+    for i in 0..plans {
+        let id = format!("estop-{i}");
+        control.hold(true).await.map_err(anyhow::Error::msg)?;
+        client
+            .submit(PlanRequest { id: id.clone(), world_revision: world.revision, actions: vec![action.clone()] })
+            .await?;
+        let mut events = client.events(id.clone(), 0).await?;
+        // The action is in motion (held at its start, it would never end by itself).
+        while let Some(e) = events.next().await {
+            if matches!(e?.kind, EventKind::ActionStarted { .. }) {
+                break;
+            }
+        }
+        let sent = Instant::now();
+        client.estop().await?;
+        let halted = sim.robot().halted_at().filter(|&at| at >= sent).context("the e-stop never reached the robot")?;
+        report.estop_to_halt.push(halted.saturating_duration_since(sent));
+        while let Some(e) = events.next().await {
+            match e?.kind {
+                EventKind::ActionFailed { .. } => report.estop_to_failed.push(sent.elapsed()),
+                EventKind::PlanFinished { .. } => break,
+                _ => {}
+            }
+        }
+        client.reset().await?;
+        control.hold(false).await.map_err(anyhow::Error::msg)?;
+    }
     running.stop().await;
     Ok(report)
 }

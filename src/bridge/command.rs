@@ -32,6 +32,10 @@ pub struct ServeArgs {
     /// The namespace of the ROS 1 robot's services (move, pick, place, get_world).
     #[arg(long, default_value = "/fake_stretch", requires = "ros1")]
     pub ros_ns: String,
+    /// The ROS 1 robot's own stop (std_srvs/Trigger), which the emergency stop calls: a name
+    /// relative to --ros-ns, or absolute (e.g. /stop_the_robot for the Stretch driver).
+    #[arg(long, default_value = "stop_the_robot", requires = "ros1")]
+    pub ros_stop: String,
     /// Where to listen (loopback by default; port 0 picks a free one, printed at start).
     #[arg(long, default_value = DEFAULT_ADDR)]
     pub addr: SocketAddr,
@@ -68,7 +72,7 @@ async fn serve(args: ServeArgs) -> Result<()> {
         .await
         .with_context(|| format!("--addr {}: cannot listen", args.addr))?;
     let (bridge, scripted, what): (Arc<dyn RobotBridge>, Option<Arc<dyn Scripted>>, String) = match &args.ros1 {
-        Some(master) => ros1(master, &args.ros_ns, Home::paper()).await?,
+        Some(master) => ros1(master, &args.ros_ns, &args.ros_stop, Home::paper()).await?,
         None if args.sim => {
             let (bridge, control, what) = sim(&args)?;
             (Arc::new(bridge), Some(Arc::new(control)), what)
@@ -100,11 +104,11 @@ type Served = (Arc<dyn RobotBridge>, Option<Arc<dyn Scripted>>, String);
 
 /// A ROS 1 robot working in `home`'s fridge.
 #[cfg(feature = "ros1")]
-async fn ros1(master: &str, ns: &str, home: &Home) -> Result<Served> {
+async fn ros1(master: &str, ns: &str, stop: &str, home: &Home) -> Result<Served> {
     use super::ros1::{Ros1Control, Ros1Robot};
     let fridge = crate::world::fridge3d::Fridge3D::for_layout(&home.layout)?;
     let node = format!("/apricot_bridge_{}", std::process::id());
-    let robot = Ros1Robot::connect(master, &node, ns, fridge, home.layout.clone()).await;
+    let robot = Ros1Robot::connect(master, &node, ns, stop, fridge, home.layout.clone()).await;
     let robot = Arc::new(robot.map_err(|e| anyhow::anyhow!("--ros1: {e}"))?);
     let scripted: Option<Arc<dyn Scripted>> =
         if robot.scriptable() { Some(Arc::new(Ros1Control(robot.clone()))) } else { None };
@@ -112,7 +116,7 @@ async fn ros1(master: &str, ns: &str, home: &Home) -> Result<Served> {
 }
 
 #[cfg(not(feature = "ros1"))]
-async fn ros1(_master: &str, _ns: &str, _home: &Home) -> Result<Served> {
+async fn ros1(_master: &str, _ns: &str, _stop: &str, _home: &Home) -> Result<Served> {
     bail!(
         "--ros1: this apricot was built without the ROS 1 peer: build it with `cargo build --release --features ros1`"
     )

@@ -145,6 +145,9 @@ pub enum Outcome {
     Changed,
     /// The plan was stopped before its end: `cancelled` or `estop`, as the bridge says.
     Stopped(String),
+    /// The emergency stop ended the plan; `during`: the placement it halted in motion (not
+    /// placed: the robot left it where the world now says).
+    Estopped { during: Option<usize> },
     /// The bridge could not be asked (unreachable, silent, the token refused, a broken
     /// protocol): what failed, naming the endpoint.
     Lost(String),
@@ -326,6 +329,9 @@ async fn follow(
             EventKind::PlanFinished { state, reason } => {
                 return match (state, failed) {
                     (PlanState::Succeeded, _) => Outcome::Done,
+                    (_, failed) if reason.as_deref() == Some("estop") => {
+                        Outcome::Estopped { during: failed.filter(|(_, f)| f.reason == "estopped").map(|(i, _)| i) }
+                    }
                     (_, Some((index, failure))) => Outcome::Failed { index, failure },
                     _ if changed || reason.as_deref() == Some("world-changed") => Outcome::Changed,
                     (state, None) => Outcome::Stopped(reason.unwrap_or_else(|| state.name().to_string())),

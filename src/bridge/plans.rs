@@ -2,7 +2,10 @@
 //! simulator and the ROS 1 peer alike. Plans are named by their client's id (the same id again
 //! is the same plan, never run twice); one runs at a time; a plan made for another world
 //! revision is refused; each plan's events are numbered from 1 and kept, so a stream can resume
-//! after any of them; cancel and the emergency stop take effect before the next action starts.
+//! after any of them. Cancel takes effect before the next action starts; the emergency stop at
+//! once: it latches, halts the robot (`Robot::halt`) and preempts the action in motion, which
+//! ends `action_failed` with reason `estopped` (never `action_succeeded`), the plan `cancelled`
+//! with reason `estop`.
 //!
 //! The revision is the book's count of the world states it has seen: every observation that
 //! differs from the one before raises it. Before each action and after it the book looks at the
@@ -37,8 +40,11 @@ pub trait Robot: Send + Sync + 'static {
     fn layout(&self) -> &Layout;
     fn observe(&self) -> BoxFuture<'_, Result<Vec<WorldObject>, String>>;
     /// Takes `action` (its object, location and pose are not checked before: the robot says what
-    /// it cannot do).
+    /// it cannot do). The executor drops the future when an emergency stop preempts the action.
     fn act<'a>(&'a self, action: &'a PlanAction) -> BoxFuture<'a, Result<(), Failure>>;
+    /// Stops the robot at once, whatever it is doing: the action in motion does not complete,
+    /// and the robot is left where it is (the world then says where its object is).
+    fn halt(&self) -> BoxFuture<'_, Result<(), String>>;
 }
 
 struct Record {
@@ -54,7 +60,6 @@ struct Record {
 struct Book {
     plans: HashMap<String, Record>,
     active: Option<String>,
-    estopped: bool,
 }
 
 /// What the book last saw, and its revision.
@@ -72,6 +77,8 @@ struct Inner<R> {
     submitting: tokio::sync::Mutex<()>,
     /// Raised with every new event, so that streams wake.
     bump: watch::Sender<u64>,
+    /// The emergency stop's latch: the action in motion waits on it too.
+    estop: watch::Sender<bool>,
 }
 
 /// Protocol v1's plans over robot `R`.
@@ -119,6 +126,7 @@ impl<R: Robot> Executor<R> {
                 seen: tokio::sync::Mutex::new(Seen::default()),
                 submitting: tokio::sync::Mutex::new(()),
                 bump: watch::channel(0).0,
+                estop: watch::channel(false).0,
             }),
         }
     }
@@ -175,10 +183,9 @@ impl<R: Robot> Executor<R> {
 
     /// Why the plan must stop before its next action, if it must.
     fn stop_reason(&self, id: &str) -> Option<&'static str> {
-        let book = lock(&self.inner.book);
-        if book.estopped {
+        if self.estopped() {
             Some("estop")
-        } else if book.plans.get(id).is_some_and(|r| r.cancel) {
+        } else if lock(&self.inner.book).plans.get(id).is_some_and(|r| r.cancel) {
             Some("cancelled")
         } else {
             None
@@ -209,9 +216,20 @@ impl<R: Robot> Executor<R> {
                 return self.finish(&id, PlanState::Cancelled, Some("world-changed"));
             }
             self.emit(&id, EventKind::ActionStarted { action: i, object: action.object.clone() });
-            if let Err(failure) = self.inner.robot.act(action).await {
-                self.emit(&id, EventKind::ActionFailed { action: i, object: action.object.clone(), failure });
-                return self.finish(&id, PlanState::Failed, Some("action-failed"));
+            let mut estop = self.inner.estop.subscribe();
+            let acted = tokio::select! {
+                biased;
+                // The latch never closes while the executor lives.
+                _ = estop.wait_for(|on| *on) => None,
+                done = self.inner.robot.act(action) => Some(done),
+            };
+            match acted {
+                None => return self.estopped_during(&id, i, action, &known).await,
+                Some(Err(failure)) => {
+                    self.emit(&id, EventKind::ActionFailed { action: i, object: action.object.clone(), failure });
+                    return self.finish(&id, PlanState::Failed, Some("action-failed"));
+                }
+                Some(Ok(())) => {}
             }
             self.emit(&id, EventKind::ActionSucceeded { action: i, object: action.object.clone() });
             let (revision, after) = match self.observe().await {
@@ -230,6 +248,31 @@ impl<R: Robot> Executor<R> {
             }
         }
         self.finish(&id, PlanState::Succeeded, None);
+    }
+
+    /// The emergency stop preempted action `i`: it failed, the world is read again and what the
+    /// halted robot left is said, and the plan is cancelled.
+    async fn estopped_during(&self, id: &str, i: usize, action: &PlanAction, known: &[WorldObject]) {
+        let failure = Failure::new(
+            "estopped",
+            format!(
+                "the emergency stop halted the robot while it put away {}; the world says where it is",
+                action.object
+            ),
+        );
+        self.emit(id, EventKind::ActionFailed { action: i, object: action.object.clone(), failure });
+        if let Ok((revision, now)) = self.observe().await {
+            let left = changes(known, &now);
+            if !left.is_empty() {
+                self.emit(id, EventKind::WorldChanged { world_revision: revision, changes: left, by_robot: true });
+            }
+        }
+        self.finish(id, PlanState::Cancelled, Some("estop"));
+    }
+
+    /// Whether the emergency stop is latched.
+    fn estopped(&self) -> bool {
+        *self.inner.estop.borrow()
     }
 
     /// The robot could not be asked what it sees: action `i` (or, past the last, none) fails.
@@ -253,7 +296,7 @@ impl<R: Robot> Executor<R> {
                     Err(BridgeError::PlanIdTaken(request.id.clone()))
                 };
             }
-            if book.estopped {
+            if self.estopped() {
                 return Err(BridgeError::Estopped);
             }
             if let Some(running) = &book.active {
@@ -384,14 +427,16 @@ impl<R: Robot> RobotBridge for Executor<R> {
 
     fn estop(&self) -> BoxFuture<'_, Result<(), BridgeError>> {
         Box::pin(async move {
-            lock(&self.inner.book).estopped = true;
-            Ok(())
+            // Latched first (the action in motion is dropped, no new plan starts), then the
+            // robot's own stop; a robot that cannot be reached leaves the latch on.
+            self.inner.estop.send_replace(true);
+            self.inner.robot.halt().await.map_err(|e| BridgeError::Robot(format!("halting the robot: {e}")))
         })
     }
 
     fn reset(&self) -> BoxFuture<'_, Result<(), BridgeError>> {
         Box::pin(async move {
-            lock(&self.inner.book).estopped = false;
+            self.inner.estop.send_replace(false);
             Ok(())
         })
     }

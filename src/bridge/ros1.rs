@@ -2,8 +2,10 @@
 //! services over native TCPROS (roslibrust): `move` to the place, `pick` the object from the
 //! counter, `place` it with its foot at x, y, z; `get_world` says what the robot sees. Their types
 //! are `ros/apricot_stretch/srv/*.srv`; `scripts/fake_stretch.py` offers them (and `control`,
-//! the fake robot's test hooks, which this peer passes on as `Scripted`). Owns the ROS side only:
-//! the plans' rules are `plans::Executor`'s.
+//! the fake robot's test hooks, which this peer passes on as `Scripted`). The emergency stop
+//! calls the robot's own stop (`std_srvs/Trigger`, the Stretch driver's `stop_the_robot` by
+//! default) while the executor drops the skill call in flight. Owns the ROS side only: the plans'
+//! rules are `plans::Executor`'s.
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -20,15 +22,21 @@ use crate::world::fridge3d::Fridge3D;
 /// The service types of `ros/apricot_stretch` (generated at build time).
 #[allow(clippy::all, missing_docs, non_snake_case, non_camel_case_types, dead_code)]
 mod types {
-    roslibrust::generate_ros_types!("ros/apricot_stretch");
+    roslibrust::generate_ros_types!("ros/apricot_stretch", "ros/vendor/std_srvs");
 }
 
 use types::apricot_stretch::{
     Control, ControlRequest, GetWorld, GetWorldRequest, Move, MoveRequest, Pick, PickRequest, Place, PlaceRequest,
 };
+use types::std_srvs::{Trigger, TriggerRequest};
 
 /// The longest a ROS call may take before the peer says the robot did not answer.
 const CALL_TIMEOUT: Duration = Duration::from_secs(30);
+/// The longest the robot's stop may take to answer.
+const STOP_TIMEOUT: Duration = Duration::from_secs(2);
+/// The robot's stop service unless told otherwise (relative to the namespace): the Stretch
+/// driver's name.
+pub const DEFAULT_STOP: &str = "stop_the_robot";
 
 /// The failure a skill's status code stands for (the codes of `Move.srv`).
 fn failure(skill: &str, status: i32, message: String) -> Failure {
@@ -40,6 +48,7 @@ fn failure(skill: &str, status: i32, message: String) -> Failure {
         5 => "bad-pose",
         6 => "bad-location",
         7 => "unknown-object",
+        9 => "estopped",
         _ => "robot-error",
     };
     let message = if message.is_empty() { format!("{skill} answered status {status}") } else { message };
@@ -58,6 +67,9 @@ pub struct Ros1Robot {
     picks: ServiceClient<Pick>,
     places: ServiceClient<Place>,
     worlds: ServiceClient<GetWorld>,
+    /// The robot's own stop, and its name.
+    stop: ServiceClient<Trigger>,
+    stop_name: String,
     control: Option<ServiceClient<Control>>,
 }
 
@@ -74,11 +86,13 @@ async fn timed<T, E: std::fmt::Display>(
 
 impl Ros1Robot {
     /// Connects to the ROS master at `master` as node `node` and to the robot's services under
-    /// `ns`, for a fridge with `layout`'s places; says which service is missing.
+    /// `ns` and its stop `stop` (a name relative to `ns` unless it starts with `/`), for a fridge
+    /// with `layout`'s places; says which service is missing (a robot without a stop is refused).
     pub async fn connect(
         master: &str,
         node: &str,
         ns: &str,
+        stop: &str,
         fridge: Fridge3D,
         layout: Arc<Layout>,
     ) -> Result<Ros1Robot, String> {
@@ -89,8 +103,10 @@ impl Ros1Robot {
         let picks = timed(&name("pick"), nh.service_client::<Pick>(&name("pick"))).await?;
         let places = timed(&name("place"), nh.service_client::<Place>(&name("place"))).await?;
         let worlds = timed(&name("get_world"), nh.service_client::<GetWorld>(&name("get_world"))).await?;
+        let stop_name = if stop.starts_with('/') { stop.to_string() } else { name(stop) };
+        let stop = timed(&format!("the robot's stop {stop_name}"), nh.service_client::<Trigger>(&stop_name)).await?;
         let control = nh.service_client::<Control>(&name("control")).await.ok();
-        Ok(Ros1Robot { fridge, layout, ns, _node: nh, moves, picks, places, worlds, control })
+        Ok(Ros1Robot { fridge, layout, ns, _node: nh, moves, picks, places, worlds, stop, stop_name, control })
     }
 
     /// Whether the robot offers the fake robot's test controls.
@@ -174,6 +190,18 @@ impl Robot for std::sync::Arc<Ros1Robot> {
                 return Err(failure("place", placed.status, placed.message));
             }
             Ok(())
+        })
+    }
+
+    fn halt(&self) -> BoxFuture<'_, Result<(), String>> {
+        Box::pin(async move {
+            let call = tokio::time::timeout(STOP_TIMEOUT, self.stop.call(&TriggerRequest {}));
+            match call.await {
+                Ok(Ok(answer)) if answer.success => Ok(()),
+                Ok(Ok(answer)) => Err(format!("{} refused: {}", self.stop_name, answer.message)),
+                Ok(Err(e)) => Err(format!("{}: {e}", self.stop_name)),
+                Err(_) => Err(format!("{}: no answer within {STOP_TIMEOUT:?}", self.stop_name)),
+            }
         })
     }
 }

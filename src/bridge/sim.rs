@@ -3,8 +3,10 @@
 //! a placement (the object must be on the counter, the pose on its place's floor, the spot
 //! free). A script injects faults (a grasp that fails, an object dropped on the way) and
 //! disturbances (a person adds or takes out objects after the robot's n-th action: the paper's two
-//! replanning examples). `pause` holds every action at its start until `resume`, so that tests
-//! can act at a known point of a plan without timing it.
+//! replanning examples). `hold` keeps every action at its start until released, so that tests
+//! can act at a known point of a plan without timing it. `halt` (the emergency stop) stops the
+//! motion at once: an action not yet placed never is, and its object stays on the counter (the
+//! simulator does not model an object held in the gripper).
 
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
@@ -69,6 +71,10 @@ struct State {
     script: Script,
     /// The robot's successful actions so far.
     done: usize,
+    /// How many times the robot was halted: an action started before a halt never places.
+    halts: u64,
+    /// When the last halt reached the robot (for `apricot bench bridge`).
+    halted_at: Option<std::time::Instant>,
 }
 
 /// The simulated robot (use it through `plans::Executor`).
@@ -102,6 +108,8 @@ impl SimRobot {
                 counter: scenario.objects_to_put_away.clone(),
                 script: Script::default(),
                 done: 0,
+                halts: 0,
+                halted_at: None,
             }),
             hold: watch::channel(false).0,
         })
@@ -183,11 +191,29 @@ impl SimRobot {
         self.hold.send_replace(on);
     }
 
-    /// Takes the action on the world, or says why not.
-    fn place(&self, action: &PlanAction) -> Result<(), Failure> {
+    /// Stops the robot: whatever action is in motion never places its object.
+    pub fn halt(&self) {
+        let mut state = self.lock();
+        state.halts += 1;
+        state.halted_at = Some(std::time::Instant::now());
+    }
+
+    /// When the last halt reached the robot.
+    pub fn halted_at(&self) -> Option<std::time::Instant> {
+        self.lock().halted_at
+    }
+
+    /// Takes the action begun after `halts` halts on the world, or says why not.
+    fn place(&self, action: &PlanAction, halts: u64) -> Result<(), Failure> {
         let id = self.object(&action.object).map_err(|e| Failure::new("unknown-object", e))?;
         let location = self.location(&action.location).map_err(|e| Failure::new("bad-location", e))?;
         let mut state = self.lock();
+        if state.halts != halts {
+            return Err(Failure::new(
+                "estopped",
+                format!("the robot was halted: {} is still on the counter", action.object),
+            ));
+        }
         let Some(on_counter) = state.counter.iter().position(|&o| o == id) else {
             return Err(Failure::new("not-on-counter", format!("{} is not on the counter", action.object)));
         };
@@ -276,11 +302,19 @@ impl Robot for Arc<SimRobot> {
 
     fn act<'a>(&'a self, action: &'a PlanAction) -> BoxFuture<'a, Result<(), Failure>> {
         Box::pin(async move {
+            let halts = self.lock().halts;
             let mut hold = self.hold.subscribe();
             // A closed channel cannot happen (the robot owns the sender); go on if it did.
             let _ = hold.wait_for(|held| !held).await;
             tokio::time::sleep(self.step).await;
-            self.place(action)
+            self.place(action, halts)
+        })
+    }
+
+    fn halt(&self) -> BoxFuture<'_, Result<(), String>> {
+        Box::pin(async move {
+            SimRobot::halt(self);
+            Ok(())
         })
     }
 }

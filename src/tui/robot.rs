@@ -178,6 +178,15 @@ impl App {
                 self.phase = Phase::ActionFailed { object, message };
                 Vec::new()
             }
+            Outcome::Estopped { during } => {
+                if let Some(object) = during.and_then(|i| self.robot.sent.get(i)).map(|p| p.object) {
+                    self.say(format!(
+                        "robot: the emergency stop halted it while it put away {}, which was not placed",
+                        self.name(object)
+                    ));
+                }
+                self.robot_finished(Outcome::Stopped("estop".into()))
+            }
             Outcome::Stopped(reason) => {
                 let why = match reason.as_str() {
                     "estop" => "emergency-stopped".to_string(),

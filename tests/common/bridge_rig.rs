@@ -260,7 +260,17 @@ impl Rig for Served {
 #[cfg(feature = "ros1")]
 pub async fn ros_rig() -> Option<Served> {
     use apricot::bridge::plans::Executor;
-    use apricot::bridge::ros1::{Ros1Control, Ros1Robot};
+    use apricot::bridge::ros1::Ros1Control;
+    let (robot, guard) = ros_robot().await?;
+    let control = Arc::new(Ros1Control(robot.clone()));
+    Some(Served::new(Arc::new(Executor::new(robot)), control, Some(guard)).await)
+}
+
+/// The ROS 1 peer's robot before a fake Stretch of its own, and the fake's process; None as
+/// for `ros_rig`.
+#[cfg(feature = "ros1")]
+pub async fn ros_robot() -> Option<(Arc<apricot::bridge::ros1::Ros1Robot>, ChildGuard)> {
+    use apricot::bridge::ros1::Ros1Robot;
     use std::io::BufRead;
     use std::sync::atomic::{AtomicUsize, Ordering};
     const MASTER: &str = "127.0.0.1:11311";
@@ -287,17 +297,15 @@ pub async fn ros_rig() -> Option<Served> {
     let guard = ChildGuard(child);
     assert!(line.contains("ready"), "fake_stretch did not start: {line:?}");
     let node = format!("/apricot_test_{}_{n}", std::process::id());
-    let robot = Arc::new(
-        Ros1Robot::connect(
-            &format!("http://{MASTER}"),
-            &node,
-            &ns,
-            Fridge3D::builtin().unwrap(),
-            Home::paper().layout.clone(),
-        )
-        .await
-        .unwrap(),
-    );
-    let control = Arc::new(Ros1Control(robot.clone()));
-    Some(Served::new(Arc::new(Executor::new(robot)), control, Some(guard)).await)
+    let robot = Ros1Robot::connect(
+        &format!("http://{MASTER}"),
+        &node,
+        &ns,
+        apricot::bridge::ros1::DEFAULT_STOP,
+        Fridge3D::builtin().unwrap(),
+        Home::paper().layout.clone(),
+    )
+    .await
+    .unwrap();
+    Some((Arc::new(robot), guard))
 }
