@@ -336,6 +336,12 @@ components:
         robot: {enum: [sim, ros1]}
         skills: {type: array, items: {type: string}}
         actions: {type: array, items: {const: pick_and_place}}
+        pose_tolerance:
+          type: number
+          description: >
+            Metres, on each axis: two poses of one object this close are the same place (the
+            world's revision does not change, an action counts as done, no person moved it).
+            Default 0.03 (bridge serve --pose-tolerance); absent from an older bridge, take 0.03.
         fridge:
           type: object
           required: [frame, units, axes, width, depth, half_shelves]

@@ -10,7 +10,11 @@ Each skill takes --latency seconds; stop_the_robot ends the skills in motion at 
 ESTOPPED: a picked object goes back to the counter, nothing is placed).
 
     /usr/bin/python3 scripts/fake_stretch.py [--ns /fake_stretch] [--case FILE[:ID]] [--scenario N]
-        [--latency SECONDS]
+        [--latency SECONDS] [--pose-noise METRES]
+
+--pose-noise (or a script's "pose_noise") makes get_world report every pose off by up to that
+many metres on each axis, drawn anew each time, as real perception is; a place may then overlap a
+neighbour by that much (the object nudges it aside).
 
 Needs Debian's python3-rospy and python3-genpy, and a roscore (ROS_MASTER_URI, default
 http://localhost:11311). Geometry follows apricot's world model: benchmark units scaled by the
@@ -20,6 +24,7 @@ fridge's inner width (assets/fridge3d.toml), an object's foot at the centre of i
 import argparse
 import json
 import os
+import random
 import sys
 import tempfile
 import threading
@@ -102,6 +107,8 @@ class World:
         for name in counter:
             self.objects[name] = (COUNTER, 0.0, 0.0, 0.0)
         self.holding = None
+        self.noise = 0.0  # metres: how far off get_world's poses may be
+        self.rng = random.Random(0x5EED)
         self.faults = []
         self.disturbances = []
         self.done = 0
@@ -152,11 +159,12 @@ class World:
             return "it sticks out of the %s" % loc
         if h > self.shelves[self.shelf(loc)]["clearance"] + SLACK:
             return "it is taller than the %s shelf" % self.shelf(loc)
+        nudge = min(self.noise, w / 4)  # a plan from noisy poses may overlap by the noise
         for other, (l, ox, _, _) in self.objects.items():
             if other == name or l != loc:
                 continue
             ow = self.size(other)[0] * self.scale
-            if x - w / 2 < ox + ow / 2 - TOUCH and ox - ow / 2 < x + w / 2 - TOUCH:
+            if x - w / 2 + nudge < ox + ow / 2 - TOUCH and ox - ow / 2 < x + w / 2 - nudge - TOUCH:
                 return "it would hit %s" % other
         return None
 
@@ -192,6 +200,7 @@ def main():
     parser.add_argument("--case", default=os.path.join(ROOT, "assets", "benchmark-seed1.json"))
     parser.add_argument("--scenario", type=int, default=0)
     parser.add_argument("--latency", type=float, default=0.0, help="seconds each skill takes")
+    parser.add_argument("--pose-noise", type=float, default=0.0, help="metres get_world's poses may be off")
     args, _ = parser.parse_known_args()
 
     srv, std_srv = generate_types()
@@ -201,6 +210,7 @@ def main():
         fridge = tomllib.load(f)
     placed, counter = load_scenario(args.case, args.scenario)
     world = World(fridge, load_catalog(), placed, counter)
+    world.noise = args.pose_noise
     codes = srv.MoveResponse
 
     def answer(cls, status, message=""):
@@ -267,9 +277,13 @@ def main():
     def get_world(_req):
         with world.lock:
             items = sorted(world.objects.items())
+
+            def seen(v, i):
+                exact = v[i]
+                return exact if v[0] == COUNTER else exact + world.rng.uniform(-world.noise, world.noise)
             return srv.GetWorldResponse(
                 names=[n for n, _ in items], locations=[v[0] for _, v in items],
-                x=[v[1] for _, v in items], y=[v[2] for _, v in items], z=[v[3] for _, v in items])
+                x=[seen(v, 1) for _, v in items], y=[seen(v, 2) for _, v in items], z=[seen(v, 3) for _, v in items])
 
     def control(req):
         try:
@@ -278,6 +292,8 @@ def main():
                 if req.command == "script":
                     world.faults.extend(arg.get("faults", []))
                     world.disturbances.extend(arg.get("disturbances", []))
+                    if arg.get("pose_noise") is not None:
+                        world.noise = float(arg["pose_noise"])
                     return answer(srv.ControlResponse, codes.OK)
                 if req.command == "disturb":
                     return answer(srv.ControlResponse, codes.OK, json.dumps(world.disturb(arg)))

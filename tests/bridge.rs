@@ -202,6 +202,32 @@ mod contract {
         assert_eq!(finish_of(&after).0, PlanState::Succeeded);
     }
 
+    /// Perception a few millimetres off on every look (5 mm, drawn anew each time): a whole plan
+    /// runs, every change is the robot's own, and looking again does not make a new revision.
+    pub async fn plans_run_cleanly_with_pose_noise(rig: &mut impl Rig) {
+        rig.script(&Script { pose_noise: Some(0.005), ..Script::default() }).await;
+        let bridge = rig.client(Some(TOKEN));
+        let caps = bridge.capabilities().await.unwrap();
+        assert!(caps.pose_tolerance >= 0.01, "{caps:?}");
+        let world = bridge.world().await.unwrap();
+        for _ in 0..5 {
+            assert_eq!(bridge.world().await.unwrap().revision, world.revision, "noise alone is no change");
+        }
+        bridge.submit(request("noisy", &world, plan_for(&world))).await.unwrap();
+        let events = all_events(&bridge, "noisy").await;
+        assert_eq!(starts(&events, 6), vec![1; 6]);
+        assert_eq!(finish_of(&events), (PlanState::Succeeded, None), "{events:#?}");
+        for e in &events {
+            if let EventKind::WorldChanged { by_robot, changes, .. } = &e.kind {
+                assert!(*by_robot, "{changes:?}");
+                assert_eq!(changes.len(), 1, "only the robot's own move: {changes:?}");
+            }
+        }
+        let after = bridge.world().await.unwrap();
+        assert!(after.objects.iter().all(|o| o.location != COUNTER), "{after:?}");
+        assert_eq!(bridge.world().await.unwrap().revision, after.revision);
+    }
+
     pub async fn a_cancelled_plan_ends_after_the_running_action(rig: &mut impl Rig) {
         let (bridge, mut events) = held_at_first_action(rig, "c").await;
         bridge.cancel("c".into()).await.unwrap();
@@ -304,6 +330,7 @@ macro_rules! contract_on {
                 a_person_who_changes_the_fridge_mid_plan_stops_it,
                 an_estop_mid_action_halts_it,
                 a_cancelled_plan_ends_after_the_running_action,
+                plans_run_cleanly_with_pose_noise,
                 a_missing_or_wrong_token_is_refused,
                 a_plan_sent_twice_runs_once,
                 a_second_plan_while_one_runs_is_a_conflict

@@ -293,12 +293,13 @@ async fn a_missing_or_wrong_token_is_said_and_the_operator_can_go_on() {
     assert!(rig.bridge.world().await.unwrap().objects.iter().any(|o| o.location == COUNTER), "nothing moved");
 }
 
-/// A peer on loopback that answers the world and a submission as a bridge does, and the event
-/// stream with `events` (None: it never answers anything).
+/// A peer on loopback that answers the world, its capabilities and a submission as a bridge
+/// does, and the event stream with `events` (None: it never answers anything).
 async fn peer(events: Option<&'static str>) -> String {
     use tokio::io::{AsyncReadExt, AsyncWriteExt};
     let (sim, _) = apricot::bridge::sim::simulator(Home::paper(), &rig::scenario(), Duration::ZERO).unwrap();
     let world = serde_json::to_string(&sim.world().await.unwrap()).unwrap();
+    let capabilities = serde_json::to_string(&sim.capabilities().await.unwrap()).unwrap();
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let url = format!("http://{}", listener.local_addr().unwrap());
     tokio::spawn(async move {
@@ -314,6 +315,8 @@ async fn peer(events: Option<&'static str>) -> String {
             let line = request.lines().next().unwrap_or("").to_string();
             let (kind, body) = if line.starts_with("GET /v1/world") {
                 ("200 OK\r\ncontent-type: application/json", world.clone())
+            } else if line.starts_with("GET /v1/capabilities") {
+                ("200 OK\r\ncontent-type: application/json", capabilities.clone())
             } else if line.starts_with("POST /v1/plans ") {
                 let status = r#"{"id":"p","state":"queued","world_revision":1,"actions":[]}"#;
                 ("202 Accepted\r\ncontent-type: application/json", status.to_string())

@@ -11,7 +11,7 @@ use std::time::Duration;
 use anyhow::{Context as _, Result, bail};
 use clap::{Args, Subcommand};
 
-use super::sim::{Script, Scripted, SimBridge, SimControl, simulator};
+use super::sim::{Script, Scripted, SimBridge, SimControl, simulator_within};
 use super::{DEFAULT_ADDR, RobotBridge, TOKEN_VAR, server};
 use crate::fridge::Home;
 
@@ -51,6 +51,14 @@ pub struct ServeArgs {
     /// Faults and disturbances for the simulator, as JSON (the body of POST /v1/sim/script).
     #[arg(long, value_name = "FILE")]
     pub script: Option<PathBuf>,
+    /// The simulator's perception is off by up to this many metres on each axis, as a real
+    /// robot's is (from 0 to 0.02).
+    #[arg(long, value_name = "METRES", conflicts_with = "ros1", value_parser = crate::cli::values::POSE_NOISE.parser(), allow_negative_numbers = true)]
+    pub pose_noise: Option<f64>,
+    /// Poses of one object that differ by at most this many metres on each axis are the same
+    /// place (stated in capabilities): what the robot's perception is good to (from 0 to 0.2).
+    #[arg(long, value_name = "METRES", default_value_t = super::DEFAULT_POSE_TOLERANCE, value_parser = crate::cli::values::POSE_TOLERANCE.parser(), allow_negative_numbers = true)]
+    pub pose_tolerance: f64,
 }
 
 pub async fn run(command: BridgeCommand) -> Result<()> {
@@ -72,7 +80,7 @@ async fn serve(args: ServeArgs) -> Result<()> {
         .await
         .with_context(|| format!("--addr {}: cannot listen", args.addr))?;
     let (bridge, scripted, what): (Arc<dyn RobotBridge>, Option<Arc<dyn Scripted>>, String) = match &args.ros1 {
-        Some(master) => ros1(master, &args.ros_ns, &args.ros_stop, Home::paper()).await?,
+        Some(master) => ros1(master, &args.ros_ns, &args.ros_stop, args.pose_tolerance, Home::paper()).await?,
         None if args.sim => {
             let (bridge, control, what) = sim(&args)?;
             (Arc::new(bridge), Some(Arc::new(control)), what)
@@ -88,8 +96,13 @@ async fn serve(args: ServeArgs) -> Result<()> {
 fn sim(args: &ServeArgs) -> Result<(SimBridge, SimControl, String)> {
     let home = Home::paper();
     let (case, scenario) = crate::cli::case_and_scenario(home, args.case.as_deref(), args.scenario)?;
-    let (bridge, control) = simulator(home, &scenario, Duration::from_millis(args.step_ms as u64))
+    let step = Duration::from_millis(args.step_ms as u64);
+    let (bridge, control) = simulator_within(home, &scenario, step, args.pose_tolerance)
         .map_err(|e| anyhow::anyhow!("case {}: {e}", case.id))?;
+    if let Some(m) = args.pose_noise {
+        let noise = Script { pose_noise: Some(m), ..Script::default() };
+        control.robot().add_script(noise).map_err(|e| anyhow::anyhow!("--pose-noise: {e}"))?;
+    }
     if let Some(path) = &args.script {
         let text =
             std::fs::read_to_string(path).with_context(|| format!("--script {}: cannot read", path.display()))?;
@@ -104,7 +117,7 @@ type Served = (Arc<dyn RobotBridge>, Option<Arc<dyn Scripted>>, String);
 
 /// A ROS 1 robot working in `home`'s fridge.
 #[cfg(feature = "ros1")]
-async fn ros1(master: &str, ns: &str, stop: &str, home: &Home) -> Result<Served> {
+async fn ros1(master: &str, ns: &str, stop: &str, tolerance: f64, home: &Home) -> Result<Served> {
     use super::ros1::{Ros1Control, Ros1Robot};
     let fridge = crate::world::fridge3d::Fridge3D::for_layout(&home.layout)?;
     let node = format!("/apricot_bridge_{}", std::process::id());
@@ -112,11 +125,12 @@ async fn ros1(master: &str, ns: &str, stop: &str, home: &Home) -> Result<Served>
     let robot = Arc::new(robot.map_err(|e| anyhow::anyhow!("--ros1: {e}"))?);
     let scripted: Option<Arc<dyn Scripted>> =
         if robot.scriptable() { Some(Arc::new(Ros1Control(robot.clone()))) } else { None };
-    Ok((Arc::new(super::plans::Executor::new(robot)), scripted, format!("ROS 1 robot {ns} via {master}")))
+    let bridge = super::plans::Executor::with_pose_tolerance(robot, tolerance);
+    Ok((Arc::new(bridge), scripted, format!("ROS 1 robot {ns} via {master}")))
 }
 
 #[cfg(not(feature = "ros1"))]
-async fn ros1(_master: &str, _ns: &str, _stop: &str, _home: &Home) -> Result<Served> {
+async fn ros1(_master: &str, _ns: &str, _stop: &str, _tolerance: f64, _home: &Home) -> Result<Served> {
     bail!(
         "--ros1: this apricot was built without the ROS 1 peer: build it with `cargo build --release --features ros1`"
     )

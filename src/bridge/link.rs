@@ -15,10 +15,10 @@ use sha2::{Digest, Sha256};
 
 use super::client::{HttpBridge, Patience};
 use super::command::token_from_env;
-use super::pose::{foot, rect_at};
+use super::pose::{foot, rect_near};
 use super::{
     BridgeError, COUNTER, EventKind, Failure, PlanAction, PlanRequest, PlanState, RobotBridge, WorldObject, WorldView,
-    changes, plan_actions,
+    changes, plan_actions, same_pose,
 };
 use crate::dataset::Scenario;
 use crate::fridge::{FridgeState, Home, Item, ObjectId};
@@ -96,8 +96,9 @@ impl Fridge {
     }
 
     /// The world a bridge reported, read into the console's terms; an object the catalog does
-    /// not know, a place the layout does not have, or a pose off its place, is an error naming it.
-    pub fn observed(world: &WorldView, fridge: &Fridge3D, home: &Home) -> Result<Fridge, String> {
+    /// not know, a place the layout does not have, or a pose off its place by more than the
+    /// robot's `tolerance` (metres), is an error naming it.
+    pub fn observed(world: &WorldView, fridge: &Fridge3D, home: &Home, tolerance: f64) -> Result<Fridge, String> {
         let mut out = Fridge::default();
         for (i, o) in world.objects.iter().enumerate() {
             let at = || format!("the robot's world (GET /v1/world), objects[{i}] '{}'", o.name);
@@ -111,7 +112,7 @@ impl Fridge {
                 .find(&o.location)
                 .ok_or_else(|| format!("{}: location '{}' is not a place in the fridge", at(), o.location))?;
             let pose = o.pose.ok_or_else(|| format!("{}: no pose on the {}", at(), home.place_name(location)))?;
-            let rect = rect_at(fridge, home, id, location, pose).map_err(|e| format!("{}: {e}", at()))?;
+            let rect = rect_near(fridge, home, id, location, pose, tolerance).map_err(|e| format!("{}: {e}", at()))?;
             out.placed.push(Placement { object: id, location, rect });
         }
         Ok(out)
@@ -161,31 +162,33 @@ fn plan_id(revision: u64, attempt: u64, actions: &[PlanAction]) -> String {
     format!("apricot-{}", digest.iter().take(12).map(|b| format!("{b:02x}")).collect::<String>())
 }
 
-/// Whether `o` stands where `action` puts its object.
-fn done_by(o: &WorldObject, action: &PlanAction) -> bool {
+/// Whether `o` stands where `action` puts its object, to within `tolerance` metres.
+fn done_by(o: &WorldObject, action: &PlanAction, tolerance: f64) -> bool {
     o.name == action.object
         && o.location == action.location
-        && o.pose.is_some_and(|p| {
-            (p.x - action.pose.x).abs() < 1e-3
-                && (p.y - action.pose.y).abs() < 1e-3
-                && (p.z - action.pose.z).abs() < 1e-3
-        })
+        && o.pose.is_some_and(|p| same_pose(p, action.pose, tolerance))
 }
 
 /// What in `observed` neither `expected` nor the plan's own `actions` explain: each object the
 /// plan has put where it planned counts as still on the counter, and counter objects the
-/// console does not expect (someone's other shopping) are not its business.
-pub fn unexplained(expected: &[WorldObject], actions: &[PlanAction], observed: &[WorldObject]) -> Vec<String> {
+/// console does not expect (someone's other shopping) are not its business. Poses within
+/// `tolerance` metres are the same.
+pub fn unexplained(
+    expected: &[WorldObject],
+    actions: &[PlanAction],
+    observed: &[WorldObject],
+    tolerance: f64,
+) -> Vec<String> {
     let ours = |o: &WorldObject| expected.iter().any(|e| e.location == COUNTER && e.name == o.name);
     let seen: Vec<WorldObject> = observed
         .iter()
         .filter(|o| o.location != COUNTER || ours(o))
-        .map(|o| match actions.iter().any(|a| done_by(o, a)) {
+        .map(|o| match actions.iter().any(|a| done_by(o, a, tolerance)) {
             true => WorldObject { name: o.name.clone(), location: COUNTER.into(), pose: None },
             false => o.clone(),
         })
         .collect();
-    changes(expected, &seen)
+    changes(expected, &seen, tolerance)
 }
 
 /// Sends `placements` to `bridge` for a fridge that the console believes is `expected`, on its
@@ -212,16 +215,32 @@ async fn look(
     bridge: &dyn RobotBridge,
     expected: &[WorldObject],
     actions: &[PlanAction],
+    tolerance: &mut Option<f64>,
     report: &mut impl FnMut(Progress) -> bool,
 ) -> Result<(WorldView, Vec<usize>), Outcome> {
     let world = bridge.world().await.map_err(|e| Outcome::Lost(e.to_string()))?;
-    let changed = unexplained(expected, actions, &world.objects);
+    let tolerance = match *tolerance {
+        Some(t) => t,
+        None => *tolerance.insert(pose_tolerance(bridge).await.map_err(Outcome::Lost)?),
+    };
+    let changed = unexplained(expected, actions, &world.objects, tolerance);
     if !changed.is_empty() {
         report(Progress::Changed(changed));
         return Err(Outcome::Changed);
     }
-    let done = (0..actions.len()).filter(|&i| world.objects.iter().any(|o| done_by(o, &actions[i]))).collect();
+    let done =
+        (0..actions.len()).filter(|&i| world.objects.iter().any(|o| done_by(o, &actions[i], tolerance))).collect();
     Ok((world, done))
+}
+
+/// What the robot's perception is good to (its capabilities): poses that close are the same
+/// place. A bridge without capabilities (404) has the default.
+pub async fn pose_tolerance(bridge: &dyn RobotBridge) -> Result<f64, String> {
+    match bridge.capabilities().await {
+        Ok(c) => Ok(c.pose_tolerance),
+        Err(BridgeError::NotFound(_)) => Ok(super::DEFAULT_POSE_TOLERANCE),
+        Err(e) => Err(e.to_string()),
+    }
 }
 
 /// What in the robot's world now the plan does not explain.
@@ -229,9 +248,10 @@ async fn noticed(
     bridge: &dyn RobotBridge,
     expected: &[WorldObject],
     actions: &[PlanAction],
+    tolerance: f64,
 ) -> Result<Vec<String>, Outcome> {
     let world = bridge.world().await.map_err(|e| Outcome::Lost(e.to_string()))?;
-    Ok(unexplained(expected, actions, &world.objects))
+    Ok(unexplained(expected, actions, &world.objects, tolerance))
 }
 
 async fn follow(
@@ -245,10 +265,11 @@ async fn follow(
 ) -> Outcome {
     let expected = expected.objects(fridge, home);
     let all = plan_actions(fridge, home, placements);
+    let mut tolerance = None;
     // A plan for a world that changed between the look and the submission is refused: look again.
     let mut tries = 0;
     let (id, sent) = loop {
-        let (world, done) = match look(bridge, &expected, &all, report).await {
+        let (world, done) = match look(bridge, &expected, &all, &mut tolerance, report).await {
             Ok(seen) => seen,
             Err(end) => return end,
         };
@@ -271,6 +292,8 @@ async fn follow(
             Err(e) => return Outcome::Lost(e.to_string()),
         }
     };
+    // Found by the first look.
+    let tolerance = tolerance.unwrap_or(super::DEFAULT_POSE_TOLERANCE);
     if !report(Progress::Submitted(id.clone())) {
         return Outcome::Stopped("the console went away".into());
     }
@@ -296,7 +319,7 @@ async fn follow(
                 // console sees for itself.
                 let seen = match changed {
                     true => Vec::new(),
-                    false => match noticed(bridge, &expected, &all).await {
+                    false => match noticed(bridge, &expected, &all, tolerance).await {
                         Ok(seen) => seen,
                         Err(end) => return end,
                     },
@@ -319,7 +342,7 @@ async fn follow(
             // The bridge's words count the robot's own move too: what nobody planned is said.
             EventKind::WorldChanged { changes, by_robot: false, .. } if !changed => {
                 changed = true;
-                let seen = match noticed(bridge, &expected, &all).await {
+                let seen = match noticed(bridge, &expected, &all, tolerance).await {
                     Ok(seen) => seen,
                     Err(end) => return end,
                 };
@@ -379,11 +402,11 @@ mod tests {
         let actions = vec![put(&pepsi), put(&at("apple", "left side of top shelf", 0.3))];
         // The plan's own work, and someone's other shopping on the counter: nothing to say.
         let observed = vec![expected[0].clone(), pepsi.clone(), counter("apple"), counter("lettuce")];
-        assert!(unexplained(&expected, &actions, &observed).is_empty());
+        assert!(unexplained(&expected, &actions, &observed, crate::bridge::DEFAULT_POSE_TOLERANCE).is_empty());
         // A person took the carrot out and put the apple somewhere else.
         let observed = vec![pepsi, at("apple", "left side of middle shelf", 0.1)];
         assert_eq!(
-            unexplained(&expected, &actions, &observed),
+            unexplained(&expected, &actions, &observed, crate::bridge::DEFAULT_POSE_TOLERANCE),
             vec![
                 "removed carrot from the left side of top shelf",
                 "moved apple from the counter to the left side of middle shelf"
@@ -422,10 +445,10 @@ mod tests {
         ours.placed[0].rect.w = home.get(pepsi).width;
         ours.placed[0].rect.h = home.get(pepsi).height;
         let view = WorldView { revision: 1, objects: ours.objects(&fridge, home) };
-        assert_eq!(Fridge::observed(&view, &fridge, home).unwrap(), ours);
+        assert_eq!(Fridge::observed(&view, &fridge, home, crate::bridge::DEFAULT_POSE_TOLERANCE).unwrap(), ours);
         let mut bad = view.clone();
         bad.objects[1].name = "unicorn".into();
-        let e = Fridge::observed(&bad, &fridge, home).unwrap_err();
+        let e = Fridge::observed(&bad, &fridge, home, crate::bridge::DEFAULT_POSE_TOLERANCE).unwrap_err();
         assert!(e.contains("objects[1] 'unicorn'"), "{e}");
     }
 }

@@ -36,6 +36,10 @@ pub const TOKEN_VAR: &str = "APRICOT_BRIDGE_TOKEN";
 pub const COUNTER: &str = "counter";
 /// The one kind of action protocol v1 knows.
 pub const PICK_AND_PLACE: &str = "pick_and_place";
+/// How far (metres, on each axis) a pose the robot reports may be from another and still be
+/// the same, unless the robot says otherwise (`Capabilities::pose_tolerance`): real perception
+/// reports an object a few millimetres off after every place.
+pub const DEFAULT_POSE_TOLERANCE: f64 = 0.03;
 
 /// A point in the fridge's frame, in metres (see `world::fridge3d`): for an object, its foot, the
 /// centre of its bottom face.
@@ -218,6 +222,14 @@ pub struct Capabilities {
     pub skills: Vec<String>,
     pub actions: Vec<String>,
     pub fridge: FridgeModel,
+    /// How far (metres, on each axis) two poses of one object may differ and be the same place
+    /// (`changes`); a bridge that does not say has `DEFAULT_POSE_TOLERANCE`.
+    #[serde(default = "default_pose_tolerance")]
+    pub pose_tolerance: f64,
+}
+
+fn default_pose_tolerance() -> f64 {
+    DEFAULT_POSE_TOLERANCE
 }
 
 /// The 3D fridge model and its frame, as a client needs it to compute poses: the box of every
@@ -356,15 +368,20 @@ pub fn plan_actions(
         .collect()
 }
 
+/// Whether two poses are the same place to within `tolerance` metres on each axis.
+pub fn same_pose(p: Pose, q: Pose, tolerance: f64) -> bool {
+    (p.x - q.x).abs() <= tolerance && (p.y - q.y).abs() <= tolerance && (p.z - q.z).abs() <= tolerance
+}
+
 /// How the world went from `before` to `after`, in words ("added lettuce on the PLACE",
 /// "removed pepsi from the PLACE", "moved …", each place by its name); empty when the same
-/// objects stand in the same places. Poses closer than a millimetre are the same.
-pub fn changes(before: &[WorldObject], after: &[WorldObject]) -> Vec<String> {
+/// objects stand in the same places, poses within `tolerance` metres being the same.
+pub fn changes(before: &[WorldObject], after: &[WorldObject], tolerance: f64) -> Vec<String> {
     let same = |a: &WorldObject, b: &WorldObject| {
         a.name == b.name
             && a.location == b.location
             && match (a.pose, b.pose) {
-                (Some(p), Some(q)) => (p.x - q.x).abs() < 1e-3 && (p.y - q.y).abs() < 1e-3 && (p.z - q.z).abs() < 1e-3,
+                (Some(p), Some(q)) => same_pose(p, q, tolerance),
                 (None, None) => true,
                 _ => false,
             }
@@ -411,12 +428,17 @@ mod tests {
     fn changes_name_what_was_added_removed_and_moved() {
         let before = vec![at("carrot", "left side of middle shelf", 0.1), at("pepsi", "right side of top shelf", 0.4)];
         let mut after = before.clone();
-        assert!(changes(&before, &after).is_empty());
+        assert!(changes(&before, &after, 1e-3).is_empty());
+        // Moved by less than the tolerance: the same; by more: moved.
+        after[0].pose = Some(Pose { x: 0.104, y: 0.0, z: 0.25 });
+        assert!(changes(&before, &after, 0.005).is_empty());
+        assert_eq!(changes(&before, &after, 0.003), ["moved carrot within the left side of middle shelf"]);
+        after[0].pose = before[0].pose;
         after.remove(1);
         after.push(at("lettuce", "left side of middle shelf", 0.2));
         after[0].pose = Some(Pose { x: 0.15, y: 0.0, z: 0.25 });
         assert_eq!(
-            changes(&before, &after),
+            changes(&before, &after, DEFAULT_POSE_TOLERANCE),
             vec![
                 "moved carrot within the left side of middle shelf",
                 "removed pepsi from the right side of top shelf",
@@ -425,7 +447,7 @@ mod tests {
         );
         let on_counter = WorldObject { name: "apple".into(), location: COUNTER.into(), pose: None };
         assert_eq!(
-            changes(&[on_counter], &[at("apple", "left side of top shelf", 0.1)]),
+            changes(&[on_counter], &[at("apple", "left side of top shelf", 0.1)], DEFAULT_POSE_TOLERANCE),
             vec!["moved apple from the counter to the left side of top shelf"]
         );
     }

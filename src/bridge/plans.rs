@@ -20,8 +20,9 @@ use futures::future::BoxFuture;
 use tokio::sync::watch;
 
 use super::{
-    ActionState, ActionStatus, BridgeError, COUNTER, Capabilities, Event, EventKind, Events, Failure, PICK_AND_PLACE,
-    PROTOCOL, PlanAction, PlanRequest, PlanState, PlanStatus, RobotBridge, Submitted, WorldObject, WorldView, changes,
+    ActionState, ActionStatus, BridgeError, COUNTER, Capabilities, DEFAULT_POSE_TOLERANCE, Event, EventKind, Events,
+    Failure, PICK_AND_PLACE, PROTOCOL, PlanAction, PlanRequest, PlanState, PlanStatus, RobotBridge, Submitted,
+    WorldObject, WorldView,
 };
 use crate::fridge::Layout;
 use crate::world::fridge3d::Fridge3D;
@@ -45,6 +46,11 @@ pub trait Robot: Send + Sync + 'static {
     /// Stops the robot at once, whatever it is doing: the action in motion does not complete,
     /// and the robot is left where it is (the world then says where its object is).
     fn halt(&self) -> BoxFuture<'_, Result<(), String>>;
+    /// How far (metres, on each axis) the poses it reports of one object may differ and be the
+    /// same place: what its perception is good to.
+    fn pose_tolerance(&self) -> f64 {
+        DEFAULT_POSE_TOLERANCE
+    }
 }
 
 struct Record {
@@ -79,6 +85,8 @@ struct Inner<R> {
     bump: watch::Sender<u64>,
     /// The emergency stop's latch: the action in motion waits on it too.
     estop: watch::Sender<bool>,
+    /// Poses of one object this close (metres, each axis) are the same place.
+    tolerance: f64,
 }
 
 /// Protocol v1's plans over robot `R`.
@@ -118,7 +126,14 @@ fn check(request: &PlanRequest) -> Result<(), BridgeError> {
 }
 
 impl<R: Robot> Executor<R> {
+    /// The plans over `robot`, its poses the same within its own tolerance.
     pub fn new(robot: R) -> Executor<R> {
+        let tolerance = robot.pose_tolerance();
+        Executor::with_pose_tolerance(robot, tolerance)
+    }
+
+    /// The plans over `robot`, poses within `tolerance` metres the same place.
+    pub fn with_pose_tolerance(robot: R, tolerance: f64) -> Executor<R> {
         Executor {
             inner: Arc::new(Inner {
                 robot,
@@ -127,6 +142,7 @@ impl<R: Robot> Executor<R> {
                 submitting: tokio::sync::Mutex::new(()),
                 bump: watch::channel(0).0,
                 estop: watch::channel(false).0,
+                tolerance,
             }),
         }
     }
@@ -135,7 +151,7 @@ impl<R: Robot> Executor<R> {
     async fn observe(&self) -> Result<(u64, Vec<WorldObject>), BridgeError> {
         let mut seen = self.inner.seen.lock().await;
         let objects = self.inner.robot.observe().await.map_err(BridgeError::Robot)?;
-        let changed = seen.objects.as_ref().is_none_or(|before| !changes(before, &objects).is_empty());
+        let changed = seen.objects.as_ref().is_none_or(|before| !self.changes(before, &objects).is_empty());
         if changed {
             seen.revision += 1;
             seen.objects = Some(objects.clone());
@@ -209,7 +225,7 @@ impl<R: Robot> Executor<R> {
                 Ok((_, objects)) => objects,
                 Err(e) => return self.failed_robot(&id, i, action, e),
             };
-            let theirs = changes(&known, &now);
+            let theirs = self.changes(&known, &now);
             if !theirs.is_empty() {
                 let revision = self.inner.seen.lock().await.revision;
                 self.emit(&id, EventKind::WorldChanged { world_revision: revision, changes: theirs, by_robot: false });
@@ -237,8 +253,8 @@ impl<R: Robot> Executor<R> {
                 Err(e) => return self.failed_robot(&id, i + 1, action, e),
             };
             let expected = moved(&known, action);
-            let mut said = changes(&known, &expected);
-            let theirs = changes(&expected, &after);
+            let mut said = self.changes(&known, &expected);
+            let theirs = self.changes(&expected, &after);
             let by_robot = theirs.is_empty();
             said.extend(theirs);
             self.emit(&id, EventKind::WorldChanged { world_revision: revision, changes: said, by_robot });
@@ -262,12 +278,17 @@ impl<R: Robot> Executor<R> {
         );
         self.emit(id, EventKind::ActionFailed { action: i, object: action.object.clone(), failure });
         if let Ok((revision, now)) = self.observe().await {
-            let left = changes(known, &now);
+            let left = self.changes(known, &now);
             if !left.is_empty() {
                 self.emit(id, EventKind::WorldChanged { world_revision: revision, changes: left, by_robot: true });
             }
         }
         self.finish(id, PlanState::Cancelled, Some("estop"));
+    }
+
+    /// `super::changes` within the robot's pose tolerance.
+    fn changes(&self, before: &[WorldObject], after: &[WorldObject]) -> Vec<String> {
+        super::changes(before, after, self.inner.tolerance)
     }
 
     /// Whether the emergency stop is latched.
@@ -391,6 +412,7 @@ impl<R: Robot> RobotBridge for Executor<R> {
                 skills: robot.skills(),
                 actions: vec![PICK_AND_PLACE.into()],
                 fridge: super::pose::model(robot.fridge(), robot.layout()),
+                pose_tolerance: self.inner.tolerance,
             })
         })
     }

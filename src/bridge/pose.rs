@@ -39,10 +39,23 @@ pub fn rect_at(
     location: Location,
     pose: Pose,
 ) -> Result<Rect, String> {
+    rect_near(fridge, home, object, location, pose, SLACK)
+}
+
+/// As [`rect_at`], for a pose the robot saw: within `slack` metres of the floor and the place.
+pub fn rect_near(
+    fridge: &Fridge3D,
+    home: &Home,
+    object: ObjectId,
+    location: Location,
+    pose: Pose,
+    slack: f64,
+) -> Result<Rect, String> {
+    let slack = slack.max(SLACK);
     let (region, scale) = across(fridge, &home.layout, location);
     let place = home.layout.place(location);
-    let inside = |v: f64, lo: f64, hi: f64| v >= lo - SLACK && v <= hi + SLACK;
-    if (pose.y - region.min.y).abs() > SLACK {
+    let inside = |v: f64, lo: f64, hi: f64| v >= lo - slack && v <= hi + slack;
+    if (pose.y - region.min.y).abs() > slack {
         return Err(format!("y = {:.3} m is not the floor of the {} ({:.3} m)", pose.y, place.name, region.min.y));
     }
     if !inside(pose.x, region.min.x, region.max.x) || !inside(pose.z, region.min.z, region.max.z) {
@@ -50,6 +63,9 @@ pub fn rect_at(
     }
     let info = home.get(object);
     let x = place.left + (pose.x - region.min.x) / scale - info.width / 2.0;
+    // A pose a little off (within the slack) that would put the object past its place's side
+    // stands at that side.
+    let x = if info.width <= place.width() { x.clamp(place.left, place.right - info.width) } else { x };
     Ok(Rect { x: crate::geometry::tidy(x), y: place.floor, w: info.width, h: info.height })
 }
 

@@ -17,7 +17,7 @@ use tokio::sync::watch;
 
 use super::plans::Robot;
 use super::pose::{foot, rect_at};
-use super::{COUNTER, Failure, PlanAction, WorldObject};
+use super::{COUNTER, Failure, PlanAction, Pose, WorldObject};
 use crate::dataset::Scenario;
 use crate::fridge::{Home, Layout, Location, ObjectId};
 use crate::world::fridge3d::Fridge3D;
@@ -63,7 +63,14 @@ pub struct Script {
     pub faults: Vec<Fault>,
     #[serde(default)]
     pub disturbances: Vec<Disturbance>,
+    /// From now on the robot's perception is off by up to this many metres on each axis (drawn
+    /// anew for every pose it reports), as a real robot's is; 0 to `MAX_POSE_NOISE`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pose_noise: Option<f64>,
 }
+
+/// The most pose noise a script may ask for (metres): beyond it, objects would seem to jump.
+pub const MAX_POSE_NOISE: f64 = 0.02;
 
 struct State {
     world: World,
@@ -75,6 +82,9 @@ struct State {
     halts: u64,
     /// When the last halt reached the robot (for `apricot bench bridge`).
     halted_at: Option<std::time::Instant>,
+    /// How far off (metres) each reported pose may be, and the draws.
+    noise: f64,
+    rng: crate::rng::Rng,
 }
 
 /// The simulated robot (use it through `plans::Executor`).
@@ -110,6 +120,8 @@ impl SimRobot {
                 done: 0,
                 halts: 0,
                 halted_at: None,
+                noise: 0.0,
+                rng: crate::rng::Rng::new(0x5eed),
             }),
             hold: watch::channel(false).0,
         })
@@ -142,7 +154,13 @@ impl SimRobot {
         for d in &script.disturbances {
             self.check(d)?;
         }
+        if let Some(m) = script.pose_noise.filter(|m| !(0.0..=MAX_POSE_NOISE).contains(m)) {
+            return Err(format!("pose_noise: {m} m is not from 0 to {MAX_POSE_NOISE} m"));
+        }
         let mut state = self.lock();
+        if let Some(m) = script.pose_noise {
+            state.noise = m;
+        }
         state.script.faults.extend(script.faults);
         state.script.disturbances.extend(script.disturbances);
         Ok(())
@@ -238,7 +256,11 @@ impl SimRobot {
         let place = self.home.place_name(location);
         let inside =
             rect.x >= area.left - crate::geometry::TOUCH && rect.x + rect.w <= area.right + crate::geometry::TOUCH;
-        if !inside || !state.world.fits(&rect) {
+        // A plan made from noisy poses may overlap a neighbour by up to the noise: the object
+        // nudges it that far aside, as on a real shelf.
+        let nudge = (state.noise / self.fridge.metres_per_unit()).min(rect.w / 4.0);
+        let core = crate::world::Rect { x: rect.x + nudge, w: rect.w - 2.0 * nudge, ..rect };
+        if !inside || !state.world.fits(&core) {
             let why = match state.world.flush(location, rect.w, rect.h) {
                 Err(no_room) => no_room.to_string(),
                 Ok(_) => format!("the spot at x = {:.3} is taken or sticks out of the {place}", rect.x),
@@ -280,15 +302,20 @@ impl Robot for Arc<SimRobot> {
 
     fn observe(&self) -> BoxFuture<'_, Result<Vec<WorldObject>, String>> {
         Box::pin(async move {
-            let state = self.lock();
-            let mut out: Vec<WorldObject> = state
-                .world
+            let mut state = self.lock();
+            let State { world, rng, noise, .. } = &mut *state;
+            let mut off = || (rng.unit() * 2.0 - 1.0) * *noise;
+            let mut out: Vec<WorldObject> = world
                 .placed
                 .iter()
                 .map(|p| WorldObject {
                     name: self.home.name(p.object).into(),
                     location: self.home.place_name(p.location).into(),
-                    pose: Some(foot(&self.fridge, &self.home.layout, p)),
+                    pose: Some(foot(&self.fridge, &self.home.layout, p)).map(|f| Pose {
+                        x: f.x + off(),
+                        y: f.y + off(),
+                        z: f.z + off(),
+                    }),
                 })
                 .collect();
             out.extend(state.counter.iter().map(|&o| WorldObject {
@@ -325,9 +352,19 @@ pub type SimBridge = super::plans::Executor<Arc<SimRobot>>;
 /// A simulated robot in `home`'s fridge (its places boxed by its 3D fridge, `Fridge3D::for_layout`) before
 /// `scenario`, `step` per action.
 pub fn simulator(home: &'static Home, scenario: &Scenario, step: Duration) -> Result<(SimBridge, SimControl), String> {
+    simulator_within(home, scenario, step, super::DEFAULT_POSE_TOLERANCE)
+}
+
+/// As [`simulator`], poses within `tolerance` metres the same place.
+pub fn simulator_within(
+    home: &'static Home,
+    scenario: &Scenario,
+    step: Duration,
+    tolerance: f64,
+) -> Result<(SimBridge, SimControl), String> {
     let fridge = Fridge3D::for_layout(&home.layout).map_err(|e| e.to_string())?;
     let robot = Arc::new(SimRobot::new(home, fridge, scenario, step).map_err(|e| format!("the scenario: {e}"))?);
-    Ok((super::plans::Executor::new(robot.clone()), SimControl(robot)))
+    Ok((super::plans::Executor::with_pose_tolerance(robot.clone(), tolerance), SimControl(robot)))
 }
 
 impl SimControl {

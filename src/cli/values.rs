@@ -53,6 +53,10 @@ pub const IN_FLIGHT: Whole = Whole { min: 1, max: 256 };
 pub const CASES: Whole = Whole { min: 1, max: 100_000 };
 /// `bench bridge --plans`.
 pub const PLANS: Whole = Whole { min: 1, max: 100_000 };
+/// Metres: `bridge serve --pose-tolerance`.
+pub const POSE_TOLERANCE: Real = Real { min: In(0.0), max: In(0.2) };
+/// Metres: `bridge serve --pose-noise` (the simulator's `MAX_POSE_NOISE`).
+pub const POSE_NOISE: Real = Real { min: In(0.0), max: In(0.02) };
 
 impl Whole {
     /// The range in words, as `--help` and errors give it: `from 1 to 100`.

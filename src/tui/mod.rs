@@ -297,7 +297,8 @@ impl Worker {
             let bridge = self.bridge(&Fridge::default())?;
             let fridge = crate::world::fridge3d::Fridge3D::for_layout(&self.home.layout).map_err(|e| e.to_string())?;
             let view = bridge.world().await.map_err(|e| e.to_string())?;
-            let seen = Fridge::observed(&view, &fridge, self.home)?;
+            let tolerance = crate::bridge::link::pose_tolerance(bridge.as_ref()).await?;
+            let seen = Fridge::observed(&view, &fridge, self.home, tolerance)?;
             let left: Vec<_> = remaining.into_iter().filter(|o| seen.counter.contains(o)).collect();
             let world = World { fridge: self.home.layout.clone(), placed: seen.placed.clone() };
             let plan = self.plan_in(&session.outcome().preference, &world, &left).await?;

@@ -40,7 +40,9 @@ pub fn plan_for(world: &WorldView) -> Vec<PlanAction> {
         let id = home.id(&o.name).unwrap();
         match home.layout.find(&o.location) {
             Some(location) => {
-                let rect = apricot::bridge::pose::rect_at(&fridge, home, id, location, o.pose.unwrap()).unwrap();
+                let pose = o.pose.unwrap();
+                let tolerance = apricot::bridge::DEFAULT_POSE_TOLERANCE;
+                let rect = apricot::bridge::pose::rect_near(&fridge, home, id, location, pose, tolerance).unwrap();
                 model.placed.push(Placement { object: id, location, rect });
             }
             None => on_counter.push(id),
