@@ -14,7 +14,7 @@ security:
 paths:
   /v1/health:
     get:
-      summary: The bridge is up (no token needed).
+      summary: The bridge is up, whether its robot answers and whether the e-stop is latched (no token needed).
       security: []
       responses:
         "200":
@@ -23,10 +23,12 @@ paths:
             application/json:
               schema:
                 type: object
-                required: [status, protocol]
+                required: [status, protocol, robot, estopped]
                 properties:
                   status: {const: ok}
                   protocol: {const: "1"}
+                  robot: {type: string, description: "ok, or unavailable: why (the robot was asked what it sees, within 2 s)"}
+                  estopped: {type: [boolean, "null"]}
   /v1/capabilities:
     get:
       summary: The robot's skills and the fridge model with its frame.
@@ -60,6 +62,21 @@ paths:
         "401": {$ref: "#/components/responses/Problem"}
         "502": {$ref: "#/components/responses/Problem"}
   /v1/plans:
+    get:
+      summary: The plans the bridge knows (kept across restarts with --state-dir), in the order accepted.
+      parameters:
+        - name: state
+          in: query
+          schema: {enum: [queued, running, succeeded, failed, cancelled, aborted]}
+          description: Only the plans in this state (running - the plan under way, if any).
+      responses:
+        "200":
+          description: The plans.
+          content:
+            application/json:
+              schema: {type: array, items: {$ref: "#/components/schemas/PlanStatus"}}
+        "400": {$ref: "#/components/responses/Problem"}
+        "401": {$ref: "#/components/responses/Problem"}
     post:
       summary: Run a plan made for a world revision (idempotent by the client's id).
       requestBody:
@@ -139,6 +156,15 @@ paths:
         "401": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}
   /v1/estop:
+    get:
+      summary: Whether the emergency stop is latched (it stays latched across restarts with --state-dir).
+      responses:
+        "200":
+          description: The latch.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Estop"}
+        "401": {$ref: "#/components/responses/Problem"}
     post:
       summary: >
         Emergency stop, at once: latches, preempts the action in motion (it ends action_failed with
@@ -296,10 +322,10 @@ components:
       required: [id, state, world_revision, actions]
       properties:
         id: {type: string}
-        state: {enum: [queued, running, succeeded, failed, cancelled]}
+        state: {enum: [queued, running, succeeded, failed, cancelled, aborted]}
         world_revision: {type: integer}
         actions: {type: array, items: {$ref: "#/components/schemas/ActionStatus"}}
-        reason: {enum: [cancelled, estop, world-changed, action-failed, robot-error]}
+        reason: {enum: [cancelled, estop, world-changed, action-failed, robot-error, bridge-restarted]}
     Event:
       type: object
       required: [id, plan, event]
@@ -320,7 +346,7 @@ components:
         world_revision: {type: integer}
         changes: {type: array, items: {type: string}}
         by_robot: {type: boolean}
-        state: {enum: [succeeded, failed, cancelled]}
+        state: {enum: [succeeded, failed, cancelled, aborted]}
     HalfShelf:
       type: object
       required: [location, min, max]

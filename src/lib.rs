@@ -26,3 +26,4 @@ pub mod usage;
 pub mod user;
 pub mod words;
 pub mod world;
+pub mod xdg;

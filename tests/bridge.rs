@@ -643,6 +643,108 @@ mod wire {
         assert_eq!(stranger.world().await.unwrap_err(), BridgeError::Unauthorized);
     }
 
+    /// `bridge serve --state-dir DIR` started: its client and the process.
+    fn durable(dir: &std::path::Path) -> (HttpBridge, Child, String) {
+        let child = serve(Some(TOKEN), &["--sim", "--addr", "127.0.0.1:0", "--step-ms", "0", "--state-dir"])
+            .arg(dir)
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut child = Child(child);
+        let mut line = String::new();
+        BufReader::new(child.0.stdout.take().unwrap()).read_line(&mut line).unwrap();
+        let url = line.trim().rsplit(' ').next().unwrap().to_string();
+        assert!(url.starts_with("http://127.0.0.1:"), "{line}");
+        (HttpBridge::new(&url, Some(TOKEN.into()), rig::patient()).unwrap(), child, url)
+    }
+
+    async fn hold(url: &str, on: bool) {
+        let r = reqwest::Client::new()
+            .post(format!("{url}/v1/sim/hold"))
+            .bearer_auth(TOKEN)
+            .header("content-type", "application/json")
+            .body(format!(r#"{{"hold":{on}}}"#))
+            .send()
+            .await
+            .unwrap();
+        assert!(r.status().is_success());
+    }
+
+    /// Killed (SIGKILL) mid-plan and started again on its state folder, the bridge reports the
+    /// running plan as aborted, answers a finished plan sent again with 200 without running it,
+    /// never gives a revision twice, and, killed again, keeps its e-stop latched.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn a_bridge_killed_mid_plan_comes_back_with_its_state() {
+        let dir = std::env::temp_dir().join(format!("apricot-bridge-state-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let (bridge, mut child, url) = durable(&dir);
+        let world = bridge.world().await.unwrap();
+        let actions = plan_for(&world);
+        let done = request("done", &world, actions[..1].to_vec());
+        bridge.submit(done.clone()).await.unwrap();
+        let done_events = all_events(&bridge, "done").await;
+        assert_eq!(finish_of(&done_events).0, PlanState::Succeeded);
+        let now = bridge.world().await.unwrap();
+        hold(&url, true).await;
+        bridge.submit(request("running", &now, plan_for(&now))).await.unwrap();
+        let mut events = bridge.events("running".into(), 0).await.unwrap();
+        until(&mut events, |e| e.kind.name() == "action_started").await;
+        let running = bridge.plans(Some(PlanState::Running)).await.unwrap();
+        assert_eq!(running.iter().map(|p| p.id.as_str()).collect::<Vec<_>>(), ["running"]);
+        let last_revision = bridge.world().await.unwrap().revision;
+        child.0.kill().unwrap();
+        child.0.wait().unwrap();
+
+        let (bridge, mut child, _) = durable(&dir);
+        let status = bridge.plan("running".into()).await.unwrap();
+        assert_eq!((status.state, status.reason.as_deref()), (PlanState::Aborted, Some("bridge-restarted")));
+        assert!(bridge.plans(Some(PlanState::Running)).await.unwrap().is_empty());
+        let events = all_events(&bridge, "running").await;
+        assert_numbered(&events);
+        assert_eq!(kinds(&events), ["action_started", "plan_finished"]);
+        // The finished plan sent again: the same plan, with its events, not run again.
+        let again = bridge.submit(done.clone()).await.unwrap();
+        assert!(!again.created && again.status.state == PlanState::Succeeded);
+        assert_eq!(all_events(&bridge, "done").await, done_events);
+        let mut other = done;
+        other.actions[0].pose.x += 0.05;
+        assert_eq!(bridge.submit(other).await.unwrap_err(), BridgeError::PlanIdTaken("done".into()));
+        let revision = bridge.world().await.unwrap().revision;
+        assert!(revision > last_revision, "revision {revision} after {last_revision}");
+        assert!(!bridge.estopped().await.unwrap());
+        bridge.estop().await.unwrap();
+        child.0.kill().unwrap();
+        child.0.wait().unwrap();
+
+        let (bridge, _child, _) = durable(&dir);
+        assert!(bridge.estopped().await.unwrap(), "the e-stop stays latched across a crash");
+        let world = bridge.world().await.unwrap();
+        assert!(world.revision > revision);
+        assert_eq!(bridge.submit(request("new", &world, plan_for(&world))).await.unwrap_err(), BridgeError::Estopped);
+        bridge.reset().await.unwrap();
+        bridge.submit(request("new", &world, plan_for(&world))).await.unwrap();
+        assert_eq!(finish_of(&all_events(&bridge, "new").await).0, PlanState::Succeeded);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// Health says whether the robot answers and whether the e-stop is latched, without a token.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn health_reports_the_robot_and_the_estop() {
+        let rig = rig::SimRig::start().await;
+        let health = || async {
+            let r = reqwest::get(format!("{}/v1/health", rig.url())).await.unwrap();
+            assert_eq!(r.status(), 200);
+            serde_json::from_slice::<serde_json::Value>(&r.bytes().await.unwrap()).unwrap()
+        };
+        let h = health().await;
+        assert_eq!((h["robot"].as_str(), h["estopped"].as_bool()), (Some("ok"), Some(false)), "{h}");
+        rig.client(Some(TOKEN)).estop().await.unwrap();
+        assert_eq!(health().await["estopped"].as_bool(), Some(true));
+        let (code, _, body) = answer(raw(&rig, "GET", "/v1/plans?state=sleeping", Some(TOKEN)).await).await;
+        assert_eq!(code, 400, "{body}");
+        assert!(body["detail"].as_str().unwrap().contains("'sleeping' is not a plan state"), "{body}");
+    }
+
     #[test]
     fn the_bridge_bench_reports_latency_and_throughput() {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_apricot"))

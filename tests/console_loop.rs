@@ -218,6 +218,14 @@ impl RobotBridge for Meddling {
     fn reset(&self) -> Answer<'_, ()> {
         self.bridge.reset()
     }
+
+    fn estopped(&self) -> Answer<'_, bool> {
+        self.bridge.estopped()
+    }
+
+    fn plans(&self, state: Option<apricot::bridge::PlanState>) -> Answer<'_, Vec<apricot::bridge::PlanStatus>> {
+        self.bridge.plans(state)
+    }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

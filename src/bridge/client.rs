@@ -16,7 +16,8 @@ use serde::de::DeserializeOwned;
 
 use super::sse::{Frame, Parser};
 use super::{
-    BridgeError, Capabilities, Event, EventKind, Events, PlanRequest, PlanStatus, RobotBridge, Submitted, WorldView,
+    BridgeError, Capabilities, Event, EventKind, Events, PlanRequest, PlanState, PlanStatus, RobotBridge, Submitted,
+    WorldView,
 };
 
 /// How hard the client tries before it says the bridge is gone: a call that gets no answer
@@ -360,6 +361,24 @@ impl RobotBridge for HttpBridge {
 
     fn reset(&self) -> BoxFuture<'_, Result<(), BridgeError>> {
         Box::pin(async move { self.post::<serde_json::Value>("/v1/estop/reset", None).await.map(drop) })
+    }
+
+    fn estopped(&self) -> BoxFuture<'_, Result<bool, BridgeError>> {
+        Box::pin(async move {
+            let answer: serde_json::Value = self.get("/v1/estop").await?;
+            answer["estopped"]
+                .as_bool()
+                .ok_or_else(|| BridgeError::Protocol("GET /v1/estop: no boolean 'estopped'".into()))
+        })
+    }
+
+    fn plans(&self, state: Option<PlanState>) -> BoxFuture<'_, Result<Vec<PlanStatus>, BridgeError>> {
+        Box::pin(async move {
+            match state {
+                Some(s) => self.get(&format!("/v1/plans?state={}", s.name())).await,
+                None => self.get("/v1/plans").await,
+            }
+        })
     }
 }
 

@@ -4,7 +4,7 @@
 //! what the protocol does lives there and in `plans`.
 
 use std::net::SocketAddr;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -59,6 +59,12 @@ pub struct ServeArgs {
     /// place (stated in capabilities): what the robot's perception is good to (from 0 to 0.2).
     #[arg(long, value_name = "METRES", default_value_t = super::DEFAULT_POSE_TOLERANCE, value_parser = crate::cli::values::POSE_TOLERANCE.parser(), allow_negative_numbers = true)]
     pub pose_tolerance: f64,
+    /// Where the bridge keeps its plans, their events, the e-stop and the world's revisions, so
+    /// that they survive a restart or a crash (journal.jsonl). A ROS 1 robot's default:
+    /// $XDG_STATE_HOME/apricot/bridge; the simulator keeps none unless given one (its world
+    /// starts again from the case).
+    #[arg(long, value_name = "DIR")]
+    pub state_dir: Option<PathBuf>,
 }
 
 pub async fn run(command: BridgeCommand) -> Result<()> {
@@ -80,7 +86,10 @@ async fn serve(args: ServeArgs) -> Result<()> {
         .await
         .with_context(|| format!("--addr {}: cannot listen", args.addr))?;
     let (bridge, scripted, what): (Arc<dyn RobotBridge>, Option<Arc<dyn Scripted>>, String) = match &args.ros1 {
-        Some(master) => ros1(master, &args.ros_ns, &args.ros_stop, args.pose_tolerance, Home::paper()).await?,
+        Some(master) => {
+            let dir = args.state_dir.clone().unwrap_or_else(|| crate::xdg::state_home().join("bridge"));
+            ros1(master, &args.ros_ns, &args.ros_stop, args.pose_tolerance, &dir, Home::paper()).await?
+        }
         None if args.sim => {
             let (bridge, control, what) = sim(&args)?;
             (Arc::new(bridge), Some(Arc::new(control)), what)
@@ -97,7 +106,7 @@ fn sim(args: &ServeArgs) -> Result<(SimBridge, SimControl, String)> {
     let home = Home::paper();
     let (case, scenario) = crate::cli::case_and_scenario(home, args.case.as_deref(), args.scenario)?;
     let step = Duration::from_millis(args.step_ms as u64);
-    let (bridge, control) = simulator_within(home, &scenario, step, args.pose_tolerance)
+    let (bridge, control) = simulator_within(home, &scenario, step, args.pose_tolerance, args.state_dir.as_deref())
         .map_err(|e| anyhow::anyhow!("case {}: {e}", case.id))?;
     if let Some(m) = args.pose_noise {
         let noise = Script { pose_noise: Some(m), ..Script::default() };
@@ -117,7 +126,7 @@ type Served = (Arc<dyn RobotBridge>, Option<Arc<dyn Scripted>>, String);
 
 /// A ROS 1 robot working in `home`'s fridge.
 #[cfg(feature = "ros1")]
-async fn ros1(master: &str, ns: &str, stop: &str, tolerance: f64, home: &Home) -> Result<Served> {
+async fn ros1(master: &str, ns: &str, stop: &str, tolerance: f64, dir: &Path, home: &Home) -> Result<Served> {
     use super::ros1::{Ros1Control, Ros1Robot};
     let fridge = crate::world::fridge3d::Fridge3D::for_layout(&home.layout)?;
     let node = format!("/apricot_bridge_{}", std::process::id());
@@ -125,12 +134,12 @@ async fn ros1(master: &str, ns: &str, stop: &str, tolerance: f64, home: &Home) -
     let robot = Arc::new(robot.map_err(|e| anyhow::anyhow!("--ros1: {e}"))?);
     let scripted: Option<Arc<dyn Scripted>> =
         if robot.scriptable() { Some(Arc::new(Ros1Control(robot.clone()))) } else { None };
-    let bridge = super::plans::Executor::with_pose_tolerance(robot, tolerance);
+    let bridge = super::plans::Executor::durable(robot, tolerance, dir).map_err(anyhow::Error::msg)?;
     Ok((Arc::new(bridge), scripted, format!("ROS 1 robot {ns} via {master}")))
 }
 
 #[cfg(not(feature = "ros1"))]
-async fn ros1(_master: &str, _ns: &str, _stop: &str, _tolerance: f64, _home: &Home) -> Result<Served> {
+async fn ros1(_master: &str, _ns: &str, _stop: &str, _tolerance: f64, _dir: &Path, _home: &Home) -> Result<Served> {
     bail!(
         "--ros1: this apricot was built without the ROS 1 peer: build it with `cargo build --release --features ros1`"
     )

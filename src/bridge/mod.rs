@@ -13,6 +13,7 @@
 pub mod bench;
 pub mod client;
 pub mod command;
+pub mod journal;
 pub mod link;
 pub mod plans;
 pub mod pose;
@@ -93,11 +94,14 @@ pub enum PlanState {
     Succeeded,
     Failed,
     Cancelled,
+    /// It was running when the bridge stopped (a crash, a restart): the bridge, started again
+    /// on its state folder, ended it without running any more of it.
+    Aborted,
 }
 
 impl PlanState {
     pub fn finished(self) -> bool {
-        matches!(self, PlanState::Succeeded | PlanState::Failed | PlanState::Cancelled)
+        matches!(self, PlanState::Succeeded | PlanState::Failed | PlanState::Cancelled | PlanState::Aborted)
     }
 
     pub fn name(self) -> &'static str {
@@ -107,6 +111,7 @@ impl PlanState {
             PlanState::Succeeded => "succeeded",
             PlanState::Failed => "failed",
             PlanState::Cancelled => "cancelled",
+            PlanState::Aborted => "aborted",
         }
     }
 }
@@ -348,6 +353,11 @@ pub trait RobotBridge: Send + Sync {
     fn cancel(&self, id: String) -> BoxFuture<'_, Result<PlanStatus, BridgeError>>;
     fn estop(&self) -> BoxFuture<'_, Result<(), BridgeError>>;
     fn reset(&self) -> BoxFuture<'_, Result<(), BridgeError>>;
+    /// Whether the emergency stop is latched.
+    fn estopped(&self) -> BoxFuture<'_, Result<bool, BridgeError>>;
+    /// The plans the bridge knows, in the order they were accepted; only those in `state` when
+    /// given (`running`: the plan under way, if any).
+    fn plans(&self, state: Option<PlanState>) -> BoxFuture<'_, Result<Vec<PlanStatus>, BridgeError>>;
 }
 
 /// The actions that carry out `placements` in order, each at its place's name in `home` and with

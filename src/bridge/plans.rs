@@ -7,18 +7,24 @@
 //! ends `action_failed` with reason `estopped` (never `action_succeeded`), the plan `cancelled`
 //! with reason `estop`.
 //!
+//! With a journal (`Executor::durable`, `journal`) the book outlives the process: read back on
+//! start, a plan that was running becomes `aborted`, ids stay idempotent, event ids go on, the
+//! e-stop stays latched, and the revision goes on from the last one written.
+//!
 //! The revision is the book's count of the world states it has seen: every observation that
 //! differs from the one before raises it. Before each action and after it the book looks at the
 //! world; a change the plan's own action does not explain (a person took something out) ends the
 //! plan as `cancelled` with reason `world-changed`, so the client replans from what is there.
 
 use std::collections::HashMap;
+use std::path::Path;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use futures::StreamExt;
 use futures::future::BoxFuture;
 use tokio::sync::watch;
 
+use super::journal::{Entry, Journal};
 use super::{
     ActionState, ActionStatus, BridgeError, COUNTER, Capabilities, DEFAULT_POSE_TOLERANCE, Event, EventKind, Events,
     Failure, PICK_AND_PLACE, PROTOCOL, PlanAction, PlanRequest, PlanState, PlanStatus, RobotBridge, Submitted,
@@ -65,7 +71,67 @@ struct Record {
 #[derive(Default)]
 struct Book {
     plans: HashMap<String, Record>,
+    /// Plan ids in the order they were accepted.
+    order: Vec<String>,
     active: Option<String>,
+}
+
+impl Book {
+    fn accept(&mut self, request: PlanRequest) {
+        let id = request.id.clone();
+        let status = queued(&request);
+        self.plans
+            .insert(id.clone(), Record { request, status, events: Vec::new(), emitted: Vec::new(), cancel: false });
+        self.order.push(id);
+    }
+
+    /// `event` kept with its plan, whose status follows it.
+    fn apply(&mut self, event: Event) {
+        let Some(r) = self.plans.get_mut(&event.plan) else { return };
+        match &event.kind {
+            EventKind::ActionStarted { action, .. } => r.status.actions[*action].state = ActionState::Running,
+            EventKind::ActionSucceeded { action, .. } => r.status.actions[*action].state = ActionState::Succeeded,
+            EventKind::ActionFailed { action, failure, .. } => {
+                r.status.actions[*action].state = ActionState::Failed;
+                r.status.actions[*action].reason = Some(failure.reason.clone());
+            }
+            EventKind::PlanFinished { state, reason } => {
+                r.status.state = *state;
+                r.status.reason = reason.clone();
+                for a in &mut r.status.actions {
+                    if matches!(a.state, ActionState::Pending | ActionState::Running) {
+                        a.state = ActionState::NotRun;
+                    }
+                }
+            }
+            EventKind::WorldChanged { .. } => {}
+        }
+        if r.status.state.finished() && self.active.as_deref() == Some(event.plan.as_str()) {
+            self.active = None;
+        }
+        r.events.push(event);
+        r.emitted.push(std::time::Instant::now());
+    }
+}
+
+/// A plan's status as it is accepted: queued, every action pending.
+fn queued(request: &PlanRequest) -> PlanStatus {
+    PlanStatus {
+        id: request.id.clone(),
+        state: PlanState::Queued,
+        world_revision: request.world_revision,
+        actions: request
+            .actions
+            .iter()
+            .map(|a| ActionStatus {
+                object: a.object.clone(),
+                location: a.location.clone(),
+                state: ActionState::Pending,
+                reason: None,
+            })
+            .collect(),
+        reason: None,
+    }
 }
 
 /// What the book last saw, and its revision.
@@ -87,6 +153,8 @@ struct Inner<R> {
     estop: watch::Sender<bool>,
     /// Poses of one object this close (metres, each axis) are the same place.
     tolerance: f64,
+    /// Where the book is written, when it outlives the process.
+    journal: Option<Journal>,
 }
 
 /// Protocol v1's plans over robot `R`.
@@ -134,6 +202,40 @@ impl<R: Robot> Executor<R> {
 
     /// The plans over `robot`, poses within `tolerance` metres the same place.
     pub fn with_pose_tolerance(robot: R, tolerance: f64) -> Executor<R> {
+        Executor::build(robot, tolerance, None)
+    }
+
+    /// The plans over `robot` kept in the journal in `dir`, read back first: a plan that was
+    /// running when the bridge stopped is ended as `aborted` (reason `bridge-restarted`), the
+    /// e-stop is as it was left, and the revision goes on from the last one.
+    pub fn durable(robot: R, tolerance: f64, dir: &Path) -> Result<Executor<R>, String> {
+        let (journal, entries) = Journal::open(dir)?;
+        let exec = Executor::build(robot, tolerance, Some(journal));
+        let mut revision = 0;
+        {
+            let mut book = lock(&exec.inner.book);
+            for entry in entries {
+                match entry {
+                    Entry::Plan { request } => book.accept(request),
+                    Entry::Event { event } => book.apply(event),
+                    Entry::Estop { on } => drop(exec.inner.estop.send_replace(on)),
+                    Entry::Revision { revision: r } => revision = revision.max(r),
+                }
+            }
+        }
+        exec.inner.seen.try_lock().map_err(|e| e.to_string())?.revision = revision;
+        let unfinished: Vec<String> = {
+            let book = lock(&exec.inner.book);
+            book.order.iter().filter(|id| !book.plans[*id].status.state.finished()).cloned().collect()
+        };
+        for id in unfinished {
+            tracing::warn!("plan {id} was running when the bridge stopped: it is aborted");
+            exec.finish(&id, PlanState::Aborted, Some("bridge-restarted"));
+        }
+        Ok(exec)
+    }
+
+    fn build(robot: R, tolerance: f64, journal: Option<Journal>) -> Executor<R> {
         Executor {
             inner: Arc::new(Inner {
                 robot,
@@ -143,6 +245,7 @@ impl<R: Robot> Executor<R> {
                 bump: watch::channel(0).0,
                 estop: watch::channel(false).0,
                 tolerance,
+                journal,
             }),
         }
     }
@@ -155,40 +258,27 @@ impl<R: Robot> Executor<R> {
         if changed {
             seen.revision += 1;
             seen.objects = Some(objects.clone());
+            // Written before anyone is told it, so that no revision is ever given twice.
+            self.write(&Entry::Revision { revision: seen.revision }).map_err(BridgeError::Robot)?;
         }
         Ok((seen.revision, objects))
     }
 
+    /// Appends `entry` to the journal, if there is one.
+    fn write(&self, entry: &Entry) -> Result<(), String> {
+        self.inner.journal.as_ref().map_or(Ok(()), |j| j.append(entry))
+    }
+
     fn emit(&self, id: &str, kind: EventKind) {
         let mut book = lock(&self.inner.book);
-        if let Some(r) = book.plans.get_mut(id) {
-            let event = Event { id: r.events.len() as u64 + 1, plan: id.to_string(), kind: kind.clone() };
-            match &kind {
-                EventKind::ActionStarted { action, .. } => r.status.actions[*action].state = ActionState::Running,
-                EventKind::ActionSucceeded { action, .. } => r.status.actions[*action].state = ActionState::Succeeded,
-                EventKind::ActionFailed { action, failure, .. } => {
-                    r.status.actions[*action].state = ActionState::Failed;
-                    r.status.actions[*action].reason = Some(failure.reason.clone());
-                }
-                EventKind::PlanFinished { state, reason } => {
-                    r.status.state = *state;
-                    r.status.reason = reason.clone();
-                    for a in &mut r.status.actions {
-                        if matches!(a.state, ActionState::Pending | ActionState::Running) {
-                            a.state = ActionState::NotRun;
-                        }
-                    }
-                    if book.active.as_deref() == Some(id) {
-                        book.active = None;
-                    }
-                }
-                EventKind::WorldChanged { .. } => {}
-            }
-            if let Some(r) = book.plans.get_mut(id) {
-                r.events.push(event);
-                r.emitted.push(std::time::Instant::now());
-            }
+        let Some(r) = book.plans.get(id) else { return };
+        let event = Event { id: r.events.len() as u64 + 1, plan: id.to_string(), kind };
+        // Journaled in order, under the book's lock; a journal that cannot be written is said
+        // and the plan goes on (what the robot does must still be reported).
+        if let Err(e) = self.write(&Entry::Event { event: event.clone() }) {
+            tracing::error!("plan {id}: event {} not journaled: {e}", event.id);
         }
+        book.apply(event);
         drop(book);
         self.inner.bump.send_modify(|n| *n += 1);
     }
@@ -328,30 +418,15 @@ impl<R: Robot> Executor<R> {
         if request.world_revision != current {
             return Err(BridgeError::StaleWorld { planned: request.world_revision, current });
         }
-        let status = PlanStatus {
-            id: request.id.clone(),
-            state: PlanState::Queued,
-            world_revision: request.world_revision,
-            actions: request
-                .actions
-                .iter()
-                .map(|a| ActionStatus {
-                    object: a.object.clone(),
-                    location: a.location.clone(),
-                    state: ActionState::Pending,
-                    reason: None,
-                })
-                .collect(),
-            reason: None,
-        };
+        let status = queued(&request);
         let id = request.id.clone();
         let actions = request.actions.clone();
+        // Journaled before it is accepted: a plan the bridge cannot remember is not run.
+        self.write(&Entry::Plan { request: request.clone() })
+            .map_err(|e| BridgeError::Robot(format!("the bridge cannot keep the plan: {e}")))?;
         {
             let mut book = lock(&self.inner.book);
-            book.plans.insert(
-                id.clone(),
-                Record { request, status: status.clone(), events: Vec::new(), emitted: Vec::new(), cancel: false },
-            );
+            book.accept(request);
             book.active = Some(id.clone());
         }
         tokio::spawn(self.clone().run(id, actions, known));
@@ -450,16 +525,40 @@ impl<R: Robot> RobotBridge for Executor<R> {
     fn estop(&self) -> BoxFuture<'_, Result<(), BridgeError>> {
         Box::pin(async move {
             // Latched first (the action in motion is dropped, no new plan starts), then the
-            // robot's own stop; a robot that cannot be reached leaves the latch on.
+            // robot's own stop, then the journal; a robot that cannot be reached leaves the
+            // latch on.
             self.inner.estop.send_replace(true);
-            self.inner.robot.halt().await.map_err(|e| BridgeError::Robot(format!("halting the robot: {e}")))
+            let halted = self.inner.robot.halt().await;
+            if let Err(e) = self.write(&Entry::Estop { on: true }) {
+                tracing::error!("the e-stop is latched but not journaled: {e}");
+            }
+            halted.map_err(|e| BridgeError::Robot(format!("halting the robot: {e}")))
         })
     }
 
     fn reset(&self) -> BoxFuture<'_, Result<(), BridgeError>> {
         Box::pin(async move {
+            // Journaled first: a release the bridge could not remember does not happen.
+            self.write(&Entry::Estop { on: false })
+                .map_err(|e| BridgeError::Robot(format!("the e-stop stays latched: {e}")))?;
             self.inner.estop.send_replace(false);
             Ok(())
+        })
+    }
+
+    fn estopped(&self) -> BoxFuture<'_, Result<bool, BridgeError>> {
+        Box::pin(async move { Ok(Executor::estopped(self)) })
+    }
+
+    fn plans(&self, state: Option<PlanState>) -> BoxFuture<'_, Result<Vec<PlanStatus>, BridgeError>> {
+        Box::pin(async move {
+            let book = lock(&self.inner.book);
+            Ok(book
+                .order
+                .iter()
+                .map(|id| book.plans[id].status.clone())
+                .filter(|s| state.is_none_or(|want| s.state == want))
+                .collect())
         })
     }
 }

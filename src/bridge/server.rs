@@ -19,7 +19,7 @@ use serde::Deserialize;
 use serde_json::json;
 
 use super::sim::{Disturbance, Script, Scripted};
-use super::{BridgeError, PROTOCOL, PlanRequest, RobotBridge, problem_type};
+use super::{BridgeError, PROTOCOL, PlanRequest, PlanState, RobotBridge, problem_type};
 
 /// How often an idle event stream sends a comment, so that clients and proxies know it lives.
 const KEEP_ALIVE: Duration = Duration::from_secs(2);
@@ -92,10 +92,12 @@ fn endpoints(sim: bool) -> Vec<(&'static str, &'static str, MethodRouter<Served>
         ("get", "/v1/health", get(health)),
         ("get", "/v1/capabilities", get(capabilities)),
         ("get", "/v1/world", get(world)),
+        ("get", "/v1/plans", get(list)),
         ("post", "/v1/plans", post(submit)),
         ("get", "/v1/plans/{id}", get(plan)),
         ("get", "/v1/plans/{id}/events", get(events)),
         ("post", "/v1/plans/{id}/cancel", post(cancel)),
+        ("get", "/v1/estop", get(estop_state)),
         ("post", "/v1/estop", post(estop)),
         ("post", "/v1/estop/reset", post(reset)),
     ];
@@ -150,8 +152,45 @@ async fn authorize(State(served): State<Served>, request: Request, next: Next) -
     }
 }
 
-async fn health() -> Response {
-    json_response(StatusCode::OK, &json!({"status": "ok", "protocol": PROTOCOL}))
+/// How long health waits for the robot to say what it sees.
+const HEALTH_LOOK: Duration = Duration::from_secs(2);
+
+/// The server answers, and says whether the robot does and whether the e-stop is latched
+/// (without the token: nothing of the world is shown).
+async fn health(State(s): State<Served>) -> Response {
+    let robot = match tokio::time::timeout(HEALTH_LOOK, s.bridge.world()).await {
+        Ok(Ok(_)) => "ok".to_string(),
+        Ok(Err(e)) => format!("unavailable: {e}"),
+        Err(_) => format!("unavailable: no answer within {HEALTH_LOOK:?}"),
+    };
+    let estopped = s.bridge.estopped().await.ok();
+    json_response(StatusCode::OK, &json!({"status": "ok", "protocol": PROTOCOL, "robot": robot, "estopped": estopped}))
+}
+
+/// The plan state a listing asks for (`?state=running`), if any; anything else is refused.
+fn listing_state(query: Option<&str>) -> Result<Option<PlanState>, BridgeError> {
+    let mut state = None;
+    for pair in query.unwrap_or("").split('&').filter(|p| !p.is_empty()) {
+        let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
+        if key != "state" {
+            return Err(BridgeError::BadRequest(format!("query: '{key}' is not a parameter here (state)")));
+        }
+        state = Some(serde_json::from_value::<PlanState>(json!(value)).map_err(|_| {
+            BridgeError::BadRequest(format!(
+                "state: '{value}' is not a plan state (queued, running, succeeded, failed, cancelled, aborted)"
+            ))
+        })?);
+    }
+    Ok(state)
+}
+
+async fn list(State(s): State<Served>, uri: axum::http::Uri) -> Answer {
+    let state = listing_state(uri.query())?;
+    Ok(json_response(StatusCode::OK, &s.bridge.plans(state).await?))
+}
+
+async fn estop_state(State(s): State<Served>) -> Answer {
+    Ok(json_response(StatusCode::OK, &json!({"estopped": s.bridge.estopped().await?})))
 }
 
 async fn capabilities(State(s): State<Served>) -> Answer {

@@ -352,19 +352,25 @@ pub type SimBridge = super::plans::Executor<Arc<SimRobot>>;
 /// A simulated robot in `home`'s fridge (its places boxed by its 3D fridge, `Fridge3D::for_layout`) before
 /// `scenario`, `step` per action.
 pub fn simulator(home: &'static Home, scenario: &Scenario, step: Duration) -> Result<(SimBridge, SimControl), String> {
-    simulator_within(home, scenario, step, super::DEFAULT_POSE_TOLERANCE)
+    simulator_within(home, scenario, step, super::DEFAULT_POSE_TOLERANCE, None)
 }
 
-/// As [`simulator`], poses within `tolerance` metres the same place.
+/// As [`simulator`], poses within `tolerance` metres the same place, and its plans kept in the
+/// journal in `state` when given (`plans::Executor::durable`).
 pub fn simulator_within(
     home: &'static Home,
     scenario: &Scenario,
     step: Duration,
     tolerance: f64,
+    state: Option<&std::path::Path>,
 ) -> Result<(SimBridge, SimControl), String> {
     let fridge = Fridge3D::for_layout(&home.layout).map_err(|e| e.to_string())?;
     let robot = Arc::new(SimRobot::new(home, fridge, scenario, step).map_err(|e| format!("the scenario: {e}"))?);
-    Ok((super::plans::Executor::with_pose_tolerance(robot.clone(), tolerance), SimControl(robot)))
+    let bridge = match state {
+        Some(dir) => super::plans::Executor::durable(robot.clone(), tolerance, dir)?,
+        None => super::plans::Executor::with_pose_tolerance(robot.clone(), tolerance),
+    };
+    Ok((bridge, SimControl(robot)))
 }
 
 impl SimControl {

@@ -57,11 +57,7 @@ impl Config {
         if !value.is_empty() {
             return PathBuf::from(value);
         }
-        let base = std::env::var_os("XDG_STATE_HOME")
-            .map(PathBuf::from)
-            .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/state")))
-            .unwrap_or_else(|| PathBuf::from("."));
-        base.join("apricot").join(file)
+        crate::xdg::state_home().join(file)
     }
 }
 
