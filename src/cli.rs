@@ -10,7 +10,7 @@ use clap::{Args, Parser, Subcommand};
 use crate::bench::Solved;
 use crate::bench::report::{CaseRecord, Results, table};
 use crate::bench::{Method, solve};
-use crate::dataset::{self, Case, Scenario};
+use crate::dataset::{self, Case};
 use crate::fridge::{Home, WorldName};
 use crate::generator::Profile;
 use crate::learner::LearnerConfig;
@@ -25,28 +25,9 @@ use crate::user::{CoinFlipUser, SimulatedUser, TerminalUser, User};
 use crate::words::count;
 use crate::world::{World, complete, grounding, picture, refine};
 
-pub(crate) mod values;
-
-/// The bundled dataset (100 generated cases), built into the binary so that `apricot learn`
-/// works with no arguments from any folder.
-const BUNDLED_NAME: &str = "assets/benchmark-seed1.json (bundled)";
-const BUNDLED_TEXT: &str = include_str!("../assets/benchmark-seed1.json");
-/// The cases bundled for each bundled fridge, what runs without `--case` take: (fridge, how
-/// messages name the file, its text).
-const BUNDLED_CASES: [(&str, &str, &str); 3] = [
-    ("paper", BUNDLED_NAME, BUNDLED_TEXT),
-    ("top-freezer", "assets/cases/top-freezer.json (bundled)", include_str!("../assets/cases/top-freezer.json")),
-    ("french-door", "assets/cases/french-door.json (bundled)", include_str!("../assets/cases/french-door.json")),
-];
-
-/// The bundled cases of `home`'s fridge; a fridge of one's own has none.
-fn bundled_cases(home: &Home) -> Result<Vec<Case>> {
-    let fridge = home.name.fridge.as_deref().unwrap_or(crate::fridge::home::DEFAULT);
-    let Some((_, name, text)) = BUNDLED_CASES.iter().find(|b| b.0 == fridge) else {
-        bail!("the fridge {fridge} has no bundled cases: name one with --case FILE, or build one with --new FILE")
-    };
-    Ok(dataset::format::parse(name, text, home)?)
-}
+pub(crate) use crate::dataset::bundled::case_and_scenario;
+use crate::dataset::bundled::{BUNDLED_NAME, BUNDLED_TEXT, bundled_cases, scenario_of};
+pub(crate) use crate::values;
 
 #[derive(Parser)]
 #[command(name = "apricot", version, about = "Learn where a person wants their groceries, and plan where to put them")]
@@ -815,30 +796,6 @@ fn start_log(path: &std::path::Path, level: tracing::Level) -> Result<tracing_ap
     // A second console in the same process (tests) keeps the first subscriber.
     let _ = tracing_subscriber::fmt().with_writer(writer).with_max_level(level).with_ansi(false).try_init();
     Ok(guard)
-}
-
-/// The case a `--case` flag names (the bundled dataset's first case without one), its objects
-/// named in `catalog`, and its scenario `index`.
-pub(crate) fn case_and_scenario(home: &Home, spec: Option<&str>, index: usize) -> Result<(Case, Scenario)> {
-    let case = match spec {
-        Some(spec) => dataset::load_case(spec, home)?,
-        None => bundled_cases(home)?.into_iter().next().context("the bundled dataset is empty")?,
-    };
-    let scenario = scenario_of(&case, index, spec)?;
-    Ok((case, scenario))
-}
-
-/// Scenario `index` of `case` (from `spec`, or the bundled set), or an error naming both.
-fn scenario_of(case: &Case, index: usize, spec: Option<&str>) -> Result<Scenario> {
-    let Some(scenario) = case.scenarios.get(index).cloned() else {
-        bail!(
-            "{}: case {} has {}, no scenario {index}",
-            spec.unwrap_or(BUNDLED_NAME),
-            case.id,
-            count(case.scenarios.len(), "scenario")
-        );
-    };
-    Ok(scenario)
 }
 
 /// The console's series: every case of the file `spec` names (or of the bundled set, at the

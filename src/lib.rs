@@ -24,6 +24,7 @@ pub mod rng;
 pub mod tui;
 pub mod usage;
 pub mod user;
+pub mod values;
 pub mod words;
 pub mod world;
 pub mod xdg;

@@ -38,8 +38,9 @@ fn lower_layers_never_import_higher_ones() {
         ("dataset", &["crate::world", "crate::generator", "crate::learner", "crate::reasoner", "crate::tui"]),
         ("world", &["crate::generator", "crate::bench", "crate::tui", "crate::cli", "crate::bridge"]),
         ("learner", &["crate::world", "crate::generator", "crate::bench", "crate::tui", "crate::cli", "crate::user"]),
-        // The robot bridge is a face the console drives; it never reaches into the console.
-        ("bridge", &["crate::tui", "crate::learner", "crate::user"]),
+        // The robot bridge is a face the console drives; it never reaches into the console or
+        // the command line.
+        ("bridge", &["crate::tui", "crate::cli", "crate::learner", "crate::user"]),
     ];
     let mut found = Vec::new();
     for (module, forbidden) in rules {

@@ -71,7 +71,7 @@ impl Report {
 /// Runs `plans` plans through the HTTP bridge and measures them.
 pub async fn run(plans: usize) -> Result<Report> {
     let home = Home::paper();
-    let case = crate::cli::case_and_scenario(home, None, 0)?.1;
+    let case = crate::dataset::bundled::case_and_scenario(home, None, 0)?.1;
     let (bridge, control) = simulator(home, &case, Duration::ZERO).map_err(anyhow::Error::msg)?;
     let token = format!("bench-{}", std::process::id());
     let listener =

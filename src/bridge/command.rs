@@ -46,18 +46,18 @@ pub struct ServeArgs {
     #[arg(long, default_value_t = 0)]
     pub scenario: usize,
     /// The simulated robot's time per action, in milliseconds (from 0 to 60000).
-    #[arg(long, default_value_t = 500, value_parser = crate::cli::values::ROBOT_STEP_MS.parser(), allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 500, value_parser = crate::values::ROBOT_STEP_MS.parser(), allow_negative_numbers = true)]
     pub step_ms: usize,
     /// Faults and disturbances for the simulator, as JSON (the body of POST /v1/sim/script).
     #[arg(long, value_name = "FILE")]
     pub script: Option<PathBuf>,
     /// The simulator's perception is off by up to this many metres on each axis, as a real
     /// robot's is (from 0 to 0.02).
-    #[arg(long, value_name = "METRES", conflicts_with = "ros1", value_parser = crate::cli::values::POSE_NOISE.parser(), allow_negative_numbers = true)]
+    #[arg(long, value_name = "METRES", conflicts_with = "ros1", value_parser = crate::values::POSE_NOISE.parser(), allow_negative_numbers = true)]
     pub pose_noise: Option<f64>,
     /// Poses of one object that differ by at most this many metres on each axis are the same
     /// place (stated in capabilities): what the robot's perception is good to (from 0 to 0.2).
-    #[arg(long, value_name = "METRES", default_value_t = super::DEFAULT_POSE_TOLERANCE, value_parser = crate::cli::values::POSE_TOLERANCE.parser(), allow_negative_numbers = true)]
+    #[arg(long, value_name = "METRES", default_value_t = super::DEFAULT_POSE_TOLERANCE, value_parser = crate::values::POSE_TOLERANCE.parser(), allow_negative_numbers = true)]
     pub pose_tolerance: f64,
     /// Where the bridge keeps its plans, their events, the e-stop and the world's revisions, so
     /// that they survive a restart or a crash (journal.jsonl). A ROS 1 robot's default:
@@ -104,7 +104,7 @@ async fn serve(args: ServeArgs) -> Result<()> {
 /// The simulator before the case's scenario, with its script.
 fn sim(args: &ServeArgs) -> Result<(SimBridge, SimControl, String)> {
     let home = Home::paper();
-    let (case, scenario) = crate::cli::case_and_scenario(home, args.case.as_deref(), args.scenario)?;
+    let (case, scenario) = crate::dataset::bundled::case_and_scenario(home, args.case.as_deref(), args.scenario)?;
     let step = Duration::from_millis(args.step_ms as u64);
     let (bridge, control) = simulator_within(home, &scenario, step, args.pose_tolerance, args.state_dir.as_deref())
         .map_err(|e| anyhow::anyhow!("case {}: {e}", case.id))?;

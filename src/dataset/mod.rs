@@ -1,5 +1,6 @@
 //! Datasets of test cases: the in-memory case types, and the reference JSON format.
 
+pub mod bundled;
 pub mod case;
 pub mod format;
 
