@@ -99,6 +99,10 @@ paths:
               schema: {$ref: "#/components/schemas/PlanStatus"}
         "400": {$ref: "#/components/responses/Problem"}
         "401": {$ref: "#/components/responses/Problem"}
+        "405": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "415": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
         "409":
           description: >
             `stale-world` (the world's revision is not the plan's; `current_revision` says which it is),
@@ -265,7 +269,12 @@ components:
           type: string
           description: >
             urn:apricot:bridge:problem:NAME, NAME one of unauthorized, not-found, bad-request,
-            stale-world, plan-conflict, plan-id-taken, estopped, robot-unavailable.
+            stale-world, plan-conflict, plan-id-taken, estopped, robot-unavailable, too-large (413: a body
+            over 128 KiB or a plan of more than 256 actions), not-json (415), method-not-allowed (405,
+            with an Allow header and `allow`), invalid-plan (422: an action names an object the robot
+            does not see, a place the fridge does not have, or a pose off its place's floor; with
+            `action_index`). Unknown fields in a plan are refused (400). The scheme `Bearer` is matched
+            without regard to case.
         title: {type: string}
         status: {type: integer}
         detail: {type: string, description: What went wrong, naming the field or endpoint.}

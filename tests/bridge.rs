@@ -444,6 +444,64 @@ mod wire {
         assert!(body["detail"].as_str().unwrap().contains("no plan with id 'nope'"), "{body}");
     }
 
+    /// Each class of bad request has its status and a problem naming what was wrong.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn bad_requests_get_their_own_status_codes() {
+        let rig = rig::SimRig::start().await;
+        let world = rig.bridge.world().await.unwrap();
+        let post = |body: String, kind: &'static str| {
+            let rig = &rig;
+            async move {
+                let r = raw(rig, "POST", "/v1/plans", Some(TOKEN)).await.header("content-type", kind).body(body);
+                answer(r).await
+            }
+        };
+        let name = |body: &serde_json::Value| body["type"].as_str().unwrap().rsplit(':').next().unwrap().to_string();
+        let good = request("ok", &world, plan_for(&world));
+        // 415: not JSON.
+        let (status, kind, body) = post(serde_json::to_string(&good).unwrap(), "text/plain").await;
+        assert_eq!((status, kind.as_str(), name(&body).as_str()), (415, "application/problem+json", "not-json"));
+        // 413: over the body limit, and over the actions a plan may have.
+        let big = "x".repeat(apricot::bridge::server::MAX_BODY + 1024);
+        let (status, _, body) = post(format!("{{\"id\":\"{big}\"}}"), "application/json").await;
+        assert_eq!((status, name(&body).as_str()), (413, "too-large"), "{body}");
+        let mut long = good.clone();
+        long.actions = vec![good.actions[0].clone(); apricot::bridge::plans::MAX_ACTIONS + 1];
+        let (status, _, body) = post(serde_json::to_string(&long).unwrap(), "application/json").await;
+        assert_eq!((status, name(&body).as_str()), (413, "too-large"), "{body}");
+        // 400: an unknown field.
+        let mut extra = serde_json::to_value(&good).unwrap();
+        extra["priority"] = serde_json::json!(1);
+        let (status, _, body) = post(extra.to_string(), "application/json").await;
+        assert_eq!(status, 400, "{body}");
+        assert!(body["detail"].as_str().unwrap().contains("unknown field `priority`"), "{body}");
+        // 422: an object, a place or a pose that is not there, with the action's index.
+        for (i, change) in [
+            (1, Box::new(|a: &mut apricot::bridge::PlanAction| a.object = "unicorn".into()) as Box<dyn Fn(&mut _)>),
+            (2, Box::new(|a: &mut apricot::bridge::PlanAction| a.location = "the attic".into())),
+            (3, Box::new(|a: &mut apricot::bridge::PlanAction| a.pose.y += 0.2)),
+        ] {
+            let mut bad = good.clone();
+            change(&mut bad.actions[i]);
+            let (status, _, body) = post(serde_json::to_string(&bad).unwrap(), "application/json").await;
+            assert_eq!((status, name(&body).as_str()), (422, "invalid-plan"), "{body}");
+            assert_eq!(body["action_index"], i, "{body}");
+            let e = rig.client(Some(TOKEN)).submit(bad).await.unwrap_err();
+            assert!(matches!(e, BridgeError::InvalidPlan { action, .. } if action == i), "{e:?}");
+        }
+        // 405, with the methods the endpoint takes.
+        let response = raw(&rig, "DELETE", "/v1/plans/ok", Some(TOKEN)).await.send().await.unwrap();
+        assert_eq!(response.status(), 405);
+        assert_eq!(response.headers()["allow"], "GET");
+        let (status, _, body) = answer(raw(&rig, "PUT", "/v1/estop", Some(TOKEN)).await).await;
+        assert_eq!((status, body["allow"].as_str()), (405, Some("GET, POST")), "{body}");
+        // The scheme is matched without regard to case; nothing above ran a plan.
+        let r = raw(&rig, "GET", "/v1/world", None).await.header("authorization", format!("bearer {TOKEN}"));
+        assert_eq!(answer(r).await.0, 200);
+        assert!(rig.bridge.plans(None).await.unwrap().is_empty());
+        rig.client(Some(TOKEN)).submit(good).await.unwrap();
+    }
+
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn the_world_has_an_etag_that_changes_with_it() {
         let rig = rig::SimRig::start().await;
@@ -724,6 +782,22 @@ mod wire {
         bridge.reset().await.unwrap();
         bridge.submit(request("new", &world, plan_for(&world))).await.unwrap();
         assert_eq!(finish_of(&all_events(&bridge, "new").await).0, PlanState::Succeeded);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// SIGTERM halts the robot (the e-stop, journaled) and ends the bridge cleanly.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn sigterm_halts_journals_and_exits() {
+        let dir = std::env::temp_dir().join(format!("apricot-bridge-term-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let (bridge, mut child, _) = durable(&dir);
+        assert!(!bridge.estopped().await.unwrap());
+        let pid = child.0.id().to_string();
+        assert!(std::process::Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
+        let status = child.0.wait().unwrap();
+        assert!(status.success(), "{status:?}");
+        let (bridge, _child, _) = durable(&dir);
+        assert!(bridge.estopped().await.unwrap(), "stopped by SIGTERM, it comes back stopped");
         let _ = std::fs::remove_dir_all(&dir);
     }
 

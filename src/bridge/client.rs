@@ -79,6 +79,13 @@ fn read_problem(status: StatusCode, body: &[u8], endpoint: &str) -> BridgeError 
         _ if status == StatusCode::UNAUTHORIZED => BridgeError::Unauthorized,
         "not-found" => BridgeError::NotFound(format!("{endpoint}: {detail}")),
         "bad-request" => BridgeError::BadRequest(format!("{endpoint}: {detail}")),
+        "too-large" => BridgeError::TooLarge(format!("{endpoint}: {detail}")),
+        "not-json" => BridgeError::NotJson(format!("{endpoint}: {detail}")),
+        "method-not-allowed" => BridgeError::MethodNotAllowed { allow: text("allow") },
+        "invalid-plan" => BridgeError::InvalidPlan {
+            action: number("action_index") as usize,
+            message: detail.split_once(": ").map_or(detail.clone(), |(_, m)| m.to_string()),
+        },
         "stale-world" => {
             BridgeError::StaleWorld { planned: number("planned_revision"), current: number("current_revision") }
         }

@@ -96,9 +96,49 @@ async fn serve(args: ServeArgs) -> Result<()> {
         }
         None => bail!("bridge serve: say which robot to serve: --sim (the simulator) or --ros1 MASTER_URI"),
     };
-    let running = server::start(listener, bridge, &token, scripted).with_context(|| format!("--addr {}", args.addr))?;
+    if !args.addr.ip().is_loopback() {
+        eprintln!(
+            "bridge: warning: serving on {} reaches beyond this machine: anyone with the token can move the robot, \
+             and the traffic is not encrypted (put TLS in front of it)",
+            args.addr
+        );
+    }
+    let running =
+        server::start(listener, bridge.clone(), &token, scripted).with_context(|| format!("--addr {}", args.addr))?;
     println!("bridge: protocol v1, {what}, listening on http://{}", running.addr);
-    running.wait().await
+    tokio::select! {
+        served = running.wait() => served,
+        signal = terminated() => {
+            // Asked to stop: the robot is halted first (the e-stop, journaled when there is a
+            // state folder), then the bridge goes.
+            let halted = bridge.estop().await;
+            match halted {
+                Ok(()) => eprintln!("bridge: {signal}: the robot is halted and the e-stop latched; stopping"),
+                Err(e) => eprintln!("bridge: {signal}: halting the robot failed ({e}); stopping"),
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Waits for SIGTERM or Ctrl-C; which it was.
+async fn terminated() -> &'static str {
+    #[cfg(unix)]
+    {
+        let Ok(mut term) = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) else {
+            let _ = tokio::signal::ctrl_c().await;
+            return "Ctrl-C";
+        };
+        tokio::select! {
+            _ = term.recv() => "SIGTERM",
+            _ = tokio::signal::ctrl_c() => "Ctrl-C",
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = tokio::signal::ctrl_c().await;
+        "Ctrl-C"
+    }
 }
 
 /// The simulator before the case's scenario, with its script.

@@ -45,6 +45,7 @@ pub const DEFAULT_POSE_TOLERANCE: f64 = 0.03;
 /// A point in the fridge's frame, in metres (see `world::fridge3d`): for an object, its foot, the
 /// centre of its bottom face.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Pose {
     pub x: f64,
     pub y: f64,
@@ -70,6 +71,7 @@ pub struct WorldView {
 
 /// One action of a plan: take `object` from the counter and put it at `pose` on `location`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlanAction {
     pub kind: String,
     pub object: String,
@@ -80,6 +82,7 @@ pub struct PlanAction {
 /// A plan as the client sends it: its own id (sending the same id again never runs it twice) and
 /// the world revision it was made for.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlanRequest {
     pub id: String,
     pub world_revision: u64,
@@ -276,6 +279,19 @@ pub enum BridgeError {
     NotFound(String),
     #[error("{0}")]
     BadRequest(String),
+    /// The body is over the bridge's limit.
+    #[error("{0}")]
+    TooLarge(String),
+    /// The body is not JSON (its content type).
+    #[error("{0}")]
+    NotJson(String),
+    /// The endpoint does not take that method; `allow` lists the ones it takes.
+    #[error("this endpoint does not take that method (it takes {allow})")]
+    MethodNotAllowed { allow: String },
+    /// A plan that reads but cannot be run in this world and fridge: action `action` (its
+    /// index) names an object, a place or a pose that is not there.
+    #[error("actions[{action}]: {message}")]
+    InvalidPlan { action: usize, message: String },
     #[error(
         "the world changed since the plan was made: it was made for revision {planned}, the robot sees revision {current}"
     )]
@@ -303,6 +319,10 @@ impl BridgeError {
             BridgeError::Unauthorized => "unauthorized",
             BridgeError::NotFound(_) => "not-found",
             BridgeError::BadRequest(_) => "bad-request",
+            BridgeError::TooLarge(_) => "too-large",
+            BridgeError::NotJson(_) => "not-json",
+            BridgeError::MethodNotAllowed { .. } => "method-not-allowed",
+            BridgeError::InvalidPlan { .. } => "invalid-plan",
             BridgeError::StaleWorld { .. } => "stale-world",
             BridgeError::PlanConflict { .. } => "plan-conflict",
             BridgeError::PlanIdTaken(_) => "plan-id-taken",
@@ -319,6 +339,10 @@ impl BridgeError {
             BridgeError::Unauthorized => 401,
             BridgeError::NotFound(_) => 404,
             BridgeError::BadRequest(_) => 400,
+            BridgeError::TooLarge(_) => 413,
+            BridgeError::NotJson(_) => 415,
+            BridgeError::MethodNotAllowed { .. } => 405,
+            BridgeError::InvalidPlan { .. } => 422,
             BridgeError::StaleWorld { .. }
             | BridgeError::PlanConflict { .. }
             | BridgeError::PlanIdTaken(_)

@@ -35,6 +35,8 @@ use crate::world::fridge3d::Fridge3D;
 
 /// The longest plan id the book takes (ids travel in URL paths).
 const MAX_ID: usize = 128;
+/// The most actions a plan may have (a fridge holds far fewer objects).
+pub const MAX_ACTIONS: usize = 256;
 
 /// A robot's body: what it sees, and taking one action.
 pub trait Robot: Send + Sync + 'static {
@@ -183,6 +185,12 @@ fn check(request: &PlanRequest) -> Result<(), BridgeError> {
     }
     if request.actions.is_empty() {
         return Err(BridgeError::BadRequest("actions: a plan needs at least one action".into()));
+    }
+    if request.actions.len() > MAX_ACTIONS {
+        return Err(BridgeError::TooLarge(format!(
+            "actions: {} actions, at most {MAX_ACTIONS} a plan",
+            request.actions.len()
+        )));
     }
     if let Some((i, a)) = request.actions.iter().enumerate().find(|(_, a)| a.kind != PICK_AND_PLACE) {
         return Err(BridgeError::BadRequest(format!(
@@ -340,7 +348,11 @@ impl<R: Robot> Executor<R> {
             self.emit(&id, EventKind::ActionSucceeded { action: i, object: action.object.clone() });
             let (revision, after) = match self.observe().await {
                 Ok(seen) => seen,
-                Err(e) => return self.failed_robot(&id, i + 1, action, e),
+                Err(e) => {
+                    // Action i was done; the next never started: the plan fails on the look.
+                    tracing::warn!("plan {id}: the world could not be read after action {i}: {e}");
+                    return self.finish(&id, PlanState::Failed, Some("robot-error"));
+                }
             };
             let expected = moved(&known, action);
             let mut said = self.changes(&known, &expected);
@@ -386,13 +398,37 @@ impl<R: Robot> Executor<R> {
         *self.inner.estop.borrow()
     }
 
-    /// The robot could not be asked what it sees: action `i` (or, past the last, none) fails.
+    /// The robot could not be asked what it sees before action `i`: it fails, and the plan.
     fn failed_robot(&self, id: &str, i: usize, action: &PlanAction, e: BridgeError) {
-        if i < lock(&self.inner.book).plans.get(id).map_or(0, |r| r.request.actions.len()) {
-            let failure = Failure::new("robot-error", e.to_string());
-            self.emit(id, EventKind::ActionFailed { action: i, object: action.object.clone(), failure });
-        }
+        let failure = Failure::new("robot-error", e.to_string());
+        self.emit(id, EventKind::ActionFailed { action: i, object: action.object.clone(), failure });
         self.finish(id, PlanState::Failed, Some("robot-error"));
+    }
+
+    /// Whether each action names an object the robot sees, a place of its fridge, and a pose in
+    /// that place (on its floor, within the pose tolerance); the first that does not is refused
+    /// with its index.
+    fn check_against(&self, actions: &[PlanAction], world: &[WorldObject]) -> Result<(), BridgeError> {
+        let (robot, t) = (&self.inner.robot, self.inner.tolerance.max(1e-3));
+        for (i, a) in actions.iter().enumerate() {
+            let invalid = |message: String| BridgeError::InvalidPlan { action: i, message };
+            if !world.iter().any(|o| o.name == a.object) {
+                return Err(invalid(format!("object '{}' is not in the robot's world", a.object)));
+            }
+            let Some(place) = robot.layout().find(&a.location) else {
+                return Err(invalid(format!("location '{}' is not a place of the fridge", a.location)));
+            };
+            let r = robot.fridge().region(robot.layout(), place);
+            let p = a.pose;
+            let inside = |v: f64, lo: f64, hi: f64| v >= lo - t && v <= hi + t;
+            if (p.y - r.min.y).abs() > t || !inside(p.x, r.min.x, r.max.x) || !inside(p.z, r.min.z, r.max.z) {
+                return Err(invalid(format!(
+                    "pose x = {:.3}, y = {:.3}, z = {:.3} m is not on the floor of the {}",
+                    p.x, p.y, p.z, a.location
+                )));
+            }
+        }
+        Ok(())
     }
 
     async fn submit_plan(&self, request: PlanRequest) -> Result<Submitted, BridgeError> {
@@ -418,6 +454,7 @@ impl<R: Robot> Executor<R> {
         if request.world_revision != current {
             return Err(BridgeError::StaleWorld { planned: request.world_revision, current });
         }
+        self.check_against(&request.actions, &known)?;
         let status = queued(&request);
         let id = request.id.clone();
         let actions = request.actions.clone();

@@ -21,6 +21,10 @@ use serde_json::json;
 use super::sim::{Disturbance, Script, Scripted};
 use super::{BridgeError, PROTOCOL, PlanRequest, PlanState, RobotBridge, problem_type};
 
+/// The largest request body the bridge reads (a plan of `plans::MAX_ACTIONS` actions is about
+/// 45 KiB); a larger one is 413.
+pub const MAX_BODY: usize = 128 * 1024;
+
 /// How often an idle event stream sends a comment, so that clients and proxies know it lives.
 const KEEP_ALIVE: Duration = Duration::from_secs(2);
 
@@ -50,12 +54,19 @@ fn problem(e: &BridgeError) -> Response {
         }
         BridgeError::PlanConflict { running } => body["running_plan"] = json!(running),
         BridgeError::PlanIdTaken(id) => body["plan_id"] = json!(id),
+        BridgeError::InvalidPlan { action, .. } => body["action_index"] = json!(action),
+        BridgeError::MethodNotAllowed { allow } => body["allow"] = json!(allow),
         _ => {}
     }
     let mut response = (status, body.to_string()).into_response();
     response.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static("application/problem+json"));
     if matches!(e, BridgeError::Unauthorized) {
         response.headers_mut().insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+    }
+    if let BridgeError::MethodNotAllowed { allow } = e
+        && let Ok(v) = HeaderValue::from_str(allow)
+    {
+        response.headers_mut().insert(header::ALLOW, v);
     }
     response
 }
@@ -74,9 +85,15 @@ impl From<BridgeError> for Problem {
     }
 }
 
-/// A JSON body that did not read, as a 400 naming what was wrong with it.
+/// A JSON body that did not read, as the problem naming what was wrong with it: over the limit
+/// (413), not JSON (415), or not what the endpoint takes (400, unknown fields included).
 fn body_problem(what: &str, rejection: JsonRejection) -> Problem {
-    Problem(BridgeError::BadRequest(format!("{what}: {}", rejection.body_text())))
+    let text = format!("{what}: {}", rejection.body_text());
+    Problem(match rejection.status() {
+        StatusCode::PAYLOAD_TOO_LARGE => BridgeError::TooLarge(text),
+        StatusCode::UNSUPPORTED_MEDIA_TYPE => BridgeError::NotJson(text),
+        _ => BridgeError::BadRequest(text),
+    })
 }
 
 type Answer = Result<Response, Problem>;
@@ -119,16 +136,35 @@ pub fn served_paths(sim: bool) -> Vec<(&'static str, &'static str)> {
 /// The protocol's router; requests other than health need `Bearer token`.
 fn router(served: Served) -> Router {
     let mut router = Router::new();
-    for (_, path, handler) in endpoints(served.sim.is_some()) {
+    let list = endpoints(served.sim.is_some());
+    let allowed = |path: &str| {
+        let methods: Vec<String> = list.iter().filter(|e| e.1 == path).map(|e| e.0.to_uppercase()).collect();
+        methods.join(", ")
+    };
+    let mut allow: Vec<(&'static str, String)> = list.iter().map(|e| (e.1, allowed(e.1))).collect();
+    allow.dedup();
+    for (_, path, handler) in list {
         router = router.route(path, handler);
     }
+    let allow = Arc::new(allow);
     router
         .fallback(|| async { Problem(BridgeError::NotFound("no such endpoint in protocol v1".into())) })
-        .method_not_allowed_fallback(|| async {
-            Problem(BridgeError::BadRequest("this endpoint does not take that method".into()))
+        .method_not_allowed_fallback(move |uri: axum::http::Uri| {
+            let allow = allow.clone();
+            async move {
+                let methods = allow.iter().find(|(p, _)| path_matches(p, uri.path())).map(|(_, m)| m.clone());
+                Problem(BridgeError::MethodNotAllowed { allow: methods.unwrap_or_default() })
+            }
         })
+        .layer(axum::extract::DefaultBodyLimit::max(MAX_BODY))
         .layer(axum::middleware::from_fn_with_state(served.clone(), authorize))
         .with_state(served)
+}
+
+/// Whether a request path fits an endpoint's path (`{id}` takes any one segment).
+fn path_matches(pattern: &str, path: &str) -> bool {
+    let (p, q): (Vec<&str>, Vec<&str>) = (pattern.split('/').collect(), path.split('/').collect());
+    p.len() == q.len() && p.iter().zip(&q).all(|(a, b)| a.starts_with('{') || a == b)
 }
 
 /// Whether `given` is `expected`, taking as long whatever the first differing byte.
@@ -144,8 +180,9 @@ async fn authorize(State(served): State<Served>, request: Request, next: Next) -
         .headers()
         .get(header::AUTHORIZATION)
         .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.strip_prefix("Bearer "))
-        .map(str::trim);
+        .and_then(|v| v.split_once(' '))
+        .filter(|(scheme, _)| scheme.eq_ignore_ascii_case("bearer"))
+        .map(|(_, t)| t.trim());
     match given {
         Some(t) if same_secret(t.as_bytes(), served.token.as_bytes()) => next.run(request).await,
         _ => problem(&BridgeError::Unauthorized),
