@@ -143,6 +143,8 @@ paths:
             text/event-stream:
               schema: {type: string}
               x-event-data: {$ref: "#/components/schemas/Event"}
+        "204":
+          description: The plan has finished and every event after Last-Event-ID was had (an EventSource stops reconnecting).
         "400": {$ref: "#/components/responses/Problem"}
         "401": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}

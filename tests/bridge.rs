@@ -444,6 +444,25 @@ mod wire {
         assert!(body["detail"].as_str().unwrap().contains("no plan with id 'nope'"), "{body}");
     }
 
+    /// A finished plan's stream resumed past its end is 204 (an EventSource stops there), and
+    /// the client's stream for it ends at once.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn a_finished_stream_resumed_past_its_end_is_204() {
+        use futures::StreamExt;
+        let rig = rig::SimRig::start().await;
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        bridge.submit(request("over", &world, plan_for(&world))).await.unwrap();
+        let events = all_events(&bridge, "over").await;
+        let last = events.len().to_string();
+        let r = raw(&rig, "GET", "/v1/plans/over/events", Some(TOKEN)).await.header("last-event-id", last.as_str());
+        assert_eq!(r.send().await.unwrap().status(), 204);
+        let r = raw(&rig, "GET", "/v1/plans/over/events", Some(TOKEN)).await.header("last-event-id", "1");
+        assert_eq!(r.send().await.unwrap().status(), 200, "events remain after 1");
+        let mut rest = bridge.events("over".into(), events.len() as u64).await.unwrap();
+        assert!(rest.next().await.is_none());
+    }
+
     /// Each class of bad request has its status and a problem naming what was wrong.
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn bad_requests_get_their_own_status_codes() {

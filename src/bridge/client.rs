@@ -193,8 +193,9 @@ impl HttpBridge {
         self.call(Method::GET, "/v1/health", None).await.map(drop)
     }
 
-    /// The plan's event stream after event `after`, as raw bytes.
-    async fn open(&self, id: &str, after: u64) -> Result<BoxStream<'static, reqwest::Result<Bytes>>, BridgeError> {
+    /// The plan's event stream after event `after`, as raw bytes; None when the bridge says
+    /// there is nothing more (204: the plan finished and its last event was had).
+    async fn open(&self, id: &str, after: u64) -> Result<Option<Body>, BridgeError> {
         let path = format!("/v1/plans/{id}/events");
         let endpoint = format!("GET {path}");
         let mut r =
@@ -208,16 +209,14 @@ impl HttpBridge {
             let body = response.bytes().await.unwrap_or_default();
             return Err(read_problem(status, &body, &endpoint));
         }
-        Ok(response.bytes_stream().boxed())
+        if status == StatusCode::NO_CONTENT {
+            return Ok(None);
+        }
+        Ok(Some(response.bytes_stream().boxed()))
     }
 
     /// Opens the stream again after a drop, as often as patience allows.
-    async fn reopen(
-        &self,
-        id: &str,
-        after: u64,
-        failures: &mut u32,
-    ) -> Result<BoxStream<'static, reqwest::Result<Bytes>>, BridgeError> {
+    async fn reopen(&self, id: &str, after: u64, failures: &mut u32) -> Result<Option<Body>, BridgeError> {
         loop {
             *failures += 1;
             tokio::time::sleep(self.patience.wait(*failures)).await;
@@ -231,6 +230,9 @@ impl HttpBridge {
         }
     }
 }
+
+/// An event stream's bytes as they come.
+type Body = BoxStream<'static, reqwest::Result<Bytes>>;
 
 /// Where a plan's event stream is.
 struct Follow {
@@ -307,7 +309,9 @@ impl Follow {
                     self.body = None;
                     self.parser = Parser::default();
                     match self.bridge.reopen(&self.id, self.last, &mut self.failures).await {
-                        Ok(body) => self.body = Some(body),
+                        Ok(Some(body)) => self.body = Some(body),
+                        // Nothing more: the plan had finished.
+                        Ok(None) => self.done = true,
                         Err(e) => {
                             self.done = true;
                             return Some(Err(e));
@@ -347,11 +351,11 @@ impl RobotBridge for HttpBridge {
                 bridge: self.clone(),
                 id,
                 last: after,
-                body: Some(body),
+                done: body.is_none(),
+                body,
                 parser: Parser::default(),
                 frames: VecDeque::new(),
                 failures: 0,
-                done: false,
             };
             let stream = futures::stream::unfold(follow, |mut f| async move { f.next().await.map(|e| (e, f)) });
             Ok(stream.boxed())

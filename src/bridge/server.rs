@@ -276,7 +276,16 @@ async fn events(State(s): State<Served>, Path(id): Path<String>, headers: Header
             BridgeError::BadRequest("Last-Event-ID: expected the number of the last event received".into())
         })?,
     };
-    let stream = s.bridge.events(id, after).await?.take_until(s.stopping.clone().cancelled_owned()).map(|item| {
+    let mut events = s.bridge.events(id, after).await?;
+    // A finished plan's stream resumed past its last event: 204, which tells a browser's
+    // EventSource to stop reconnecting, rather than an empty 200 it would open again forever.
+    let first = match futures::FutureExt::now_or_never(events.next()) {
+        Some(None) => return Ok(StatusCode::NO_CONTENT.into_response()),
+        Some(Some(e)) => Some(e),
+        None => None,
+    };
+    let events = futures::stream::iter(first).chain(events);
+    let stream = events.take_until(s.stopping.clone().cancelled_owned()).map(|item| {
         let e = item.map_err(|e| axum::Error::new(e.to_string()))?;
         SseEvent::default().id(e.id.to_string()).event(e.kind.name()).json_data(&e)
     });
