@@ -444,16 +444,23 @@ mod wire {
         assert!(body["detail"].as_str().unwrap().contains("no plan with id 'nope'"), "{body}");
     }
 
+    /// A fresh simulator that has run plan `id` (every counter object put away) to its end: the
+    /// rig, a client, and the plan's events.
+    async fn finished_plan(id: &str) -> (rig::SimRig, HttpBridge, Vec<Event>) {
+        let rig = rig::SimRig::start().await;
+        let bridge = rig.client(Some(TOKEN));
+        let world = bridge.world().await.unwrap();
+        bridge.submit(request(id, &world, plan_for(&world))).await.unwrap();
+        let events = all_events(&bridge, id).await;
+        (rig, bridge, events)
+    }
+
     /// A finished plan's stream resumed past its end is 204 (an EventSource stops there), and
     /// the client's stream for it ends at once.
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn a_finished_stream_resumed_past_its_end_is_204() {
         use futures::StreamExt;
-        let rig = rig::SimRig::start().await;
-        let bridge = rig.client(Some(TOKEN));
-        let world = bridge.world().await.unwrap();
-        bridge.submit(request("over", &world, plan_for(&world))).await.unwrap();
-        let events = all_events(&bridge, "over").await;
+        let (rig, bridge, events) = finished_plan("over").await;
         let last = events.len().to_string();
         let r = raw(&rig, "GET", "/v1/plans/over/events", Some(TOKEN)).await.header("last-event-id", last.as_str());
         assert_eq!(r.send().await.unwrap().status(), 204);
@@ -538,11 +545,7 @@ mod wire {
 
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn last_event_id_resumes_after_that_event() {
-        let rig = rig::SimRig::start().await;
-        let bridge = rig.client(Some(TOKEN));
-        let world = bridge.world().await.unwrap();
-        bridge.submit(request("r", &world, plan_for(&world))).await.unwrap();
-        let all = all_events(&bridge, "r").await;
+        let (rig, _, all) = finished_plan("r").await;
         let text = raw(&rig, "GET", "/v1/plans/r/events", Some(TOKEN))
             .await
             .header("last-event-id", "3")

@@ -409,7 +409,7 @@ impl<R: Robot> Executor<R> {
     /// that place (on its floor, within the pose tolerance); the first that does not is refused
     /// with its index.
     fn check_against(&self, actions: &[PlanAction], world: &[WorldObject]) -> Result<(), BridgeError> {
-        let (robot, t) = (&self.inner.robot, self.inner.tolerance.max(1e-3));
+        let robot = &self.inner.robot;
         for (i, a) in actions.iter().enumerate() {
             let invalid = |message: String| BridgeError::InvalidPlan { action: i, message };
             if !world.iter().any(|o| o.name == a.object) {
@@ -418,15 +418,8 @@ impl<R: Robot> Executor<R> {
             let Some(place) = robot.layout().find(&a.location) else {
                 return Err(invalid(format!("location '{}' is not a place of the fridge", a.location)));
             };
-            let r = robot.fridge().region(robot.layout(), place);
-            let p = a.pose;
-            let inside = |v: f64, lo: f64, hi: f64| v >= lo - t && v <= hi + t;
-            if (p.y - r.min.y).abs() > t || !inside(p.x, r.min.x, r.max.x) || !inside(p.z, r.min.z, r.max.z) {
-                return Err(invalid(format!(
-                    "pose x = {:.3}, y = {:.3}, z = {:.3} m is not on the floor of the {}",
-                    p.x, p.y, p.z, a.location
-                )));
-            }
+            super::pose::on_place(robot.fridge(), robot.layout(), place, a.pose, self.inner.tolerance)
+                .map_err(|e| invalid(format!("pose: {e}")))?;
         }
         Ok(())
     }

@@ -51,22 +51,31 @@ pub fn rect_near(
     pose: Pose,
     slack: f64,
 ) -> Result<Rect, String> {
-    let slack = slack.max(SLACK);
+    on_place(fridge, &home.layout, location, pose, slack)?;
     let (region, scale) = across(fridge, &home.layout, location);
     let place = home.layout.place(location);
-    let inside = |v: f64, lo: f64, hi: f64| v >= lo - slack && v <= hi + slack;
-    if (pose.y - region.min.y).abs() > slack {
-        return Err(format!("y = {:.3} m is not the floor of the {} ({:.3} m)", pose.y, place.name, region.min.y));
-    }
-    if !inside(pose.x, region.min.x, region.max.x) || !inside(pose.z, region.min.z, region.max.z) {
-        return Err(format!("x = {:.3} m, z = {:.3} m is outside the {}", pose.x, pose.z, place.name));
-    }
     let info = home.get(object);
     let x = place.left + (pose.x - region.min.x) / scale - info.width / 2.0;
     // A pose a little off (within the slack) that would put the object past its place's side
     // stands at that side.
     let x = if info.width <= place.width() { x.clamp(place.left, place.right - info.width) } else { x };
     Ok(Rect { x: crate::geometry::tidy(x), y: place.floor, w: info.width, h: info.height })
+}
+
+/// Whether `pose` stands on the floor of `location`'s box and inside it, to within `slack`
+/// metres (at least a millimetre), or why not.
+pub fn on_place(fridge: &Fridge3D, layout: &Layout, location: Location, pose: Pose, slack: f64) -> Result<(), String> {
+    let slack = slack.max(SLACK);
+    let region = fridge.region(layout, location);
+    let name = &layout.place(location).name;
+    let inside = |v: f64, lo: f64, hi: f64| v >= lo - slack && v <= hi + slack;
+    if (pose.y - region.min.y).abs() > slack {
+        return Err(format!("y = {:.3} m is not the floor of the {name} ({:.3} m)", pose.y, region.min.y));
+    }
+    if !inside(pose.x, region.min.x, region.max.x) || !inside(pose.z, region.min.z, region.max.z) {
+        return Err(format!("x = {:.3} m, z = {:.3} m is outside the {name}", pose.x, pose.z));
+    }
+    Ok(())
 }
 
 /// The fridge as `capabilities` describes it: its frame and the box of every place of `layout`.
