@@ -745,6 +745,11 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         Some(j) => j.placements(&journal, home).map_err(anyhow::Error::msg)?,
         None => Vec::new(),
     };
+    // A plan the console before left running: followed, never sent again.
+    let running = match &done {
+        Some(j) => j.running(&journal, home).map_err(anyhow::Error::msg)?,
+        None => None,
+    };
     crate::tui::run(crate::tui::Options {
         series,
         home,
@@ -759,6 +764,7 @@ async fn tui(mut args: TuiArgs) -> Result<()> {
         robot_step,
         robot,
         placed,
+        running,
     })
     .await
 }

@@ -502,3 +502,178 @@ fn a_person_who_changes_the_fridge_mid_plan_is_seen_and_the_rest_replanned_throu
     t.wait_for("exit status 0");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// What the bridge at `url` says now: its plans and whether its e-stop is latched.
+fn bridge_state(url: &str, token: &str) -> (Vec<apricot::bridge::PlanStatus>, bool) {
+    use apricot::bridge::RobotBridge;
+    use apricot::bridge::client::{HttpBridge, Patience};
+    let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    runtime.block_on(async {
+        let b = HttpBridge::new(url, Some(token.to_string()), Patience::default()).unwrap();
+        (b.plans(None).await.unwrap(), b.estopped().await.unwrap())
+    })
+}
+
+/// The journal's placements, and the plan it names as running (if any).
+fn journaled(j: &std::path::Path) -> (usize, Option<String>) {
+    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(j).unwrap()).unwrap();
+    let placed = saved["placed"].as_array().map_or(0, Vec::len);
+    (placed, saved["running"]["plan"].as_str().map(str::to_string))
+}
+
+/// How many of the plan's actions the robot finished.
+fn succeeded(plan: &apricot::bridge::PlanStatus) -> usize {
+    plan.actions.iter().filter(|a| a.state == apricot::bridge::ActionState::Succeeded).count()
+}
+
+/// A console on a bridge (`--step-ms` per action) whose robot is working on its plan, with the
+/// quit box open.
+fn quitting_while_working(name: &str, dir: &std::path::Path, token: &str, keys: &[&str]) -> (Bridge, Tmux) {
+    let bridge = Bridge::serve(token, &["--step-ms", "400"]);
+    let j = dir.join(format!("{name}.json"));
+    let t = Tmux::start_with(
+        name,
+        &[&format!("APRICOT_BRIDGE_TOKEN={token}")],
+        &["tui", "--robot", &bridge.url, "--journal", j.to_str().unwrap()],
+    );
+    t.wait_for("robot ✓ sim");
+    answer_yes_until_stopped(&t);
+    t.wait_for("[a] accept");
+    t.keys("a");
+    t.wait_for("(1 of 6)");
+    for k in keys {
+        t.keys(k);
+    }
+    (bridge, t)
+}
+
+#[test]
+fn quitting_while_the_robot_works_cancels_after_the_action_and_the_journal_has_what_was_placed() {
+    let dir = temp_dir("e2e-quit-cancel");
+    let token = "e2e-token-quit-cancel";
+    let (bridge, t) = quitting_while_working("apricot-quit-cancel", &dir, token, &["q"]);
+    let s = t.wait_for("Quit while the robot works?");
+    for choice in ["[c] cancel after this action, then quit", "[e] e-stop now, then quit", "[l] leave it running"] {
+        assert!(s.contains(choice), "{choice}:\n{s}");
+    }
+    t.keys("c");
+    t.wait_for("exit status 0");
+    let (plans, estopped) = bridge_state(&bridge.url, token);
+    assert_eq!(plans.len(), 1);
+    assert_eq!(plans[0].state, apricot::bridge::PlanState::Cancelled, "{plans:?}");
+    assert!(!estopped);
+    // Every placement the robot finished, the one under way at the quit too, is in the journal.
+    let (placed, running) = journaled(&dir.join("apricot-quit-cancel.json"));
+    assert!((2..6).contains(&placed), "{placed}");
+    assert_eq!((placed, running), (succeeded(&plans[0]), None));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn ctrl_c_twice_while_the_robot_works_stops_it_then_quits_as_an_interrupt() {
+    let dir = temp_dir("e2e-quit-estop");
+    let token = "e2e-token-quit-estop";
+    let (bridge, t) = quitting_while_working("apricot-quit-estop", &dir, token, &["C-c"]);
+    t.wait_for("Quit while the robot works?");
+    t.keys("C-c");
+    t.wait_for("exit status 130");
+    let (plans, estopped) = bridge_state(&bridge.url, token);
+    assert!(estopped, "the e-stop is latched at the bridge");
+    assert_eq!(plans[0].state, apricot::bridge::PlanState::Cancelled, "{plans:?}");
+    let log = std::fs::read_to_string(Tmux::log("apricot-quit-estop")).unwrap();
+    assert!(log.contains("EMERGENCY STOP sent; quitting once the robot has stopped"), "{log}");
+    assert!(log.contains("the emergency stop halted it while it put away"), "{log}");
+    let (placed, running) = journaled(&dir.join("apricot-quit-estop.json"));
+    assert_eq!((placed, running), (succeeded(&plans[0]), None));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_plan_left_running_is_followed_by_the_resumed_console_to_its_end() {
+    let dir = temp_dir("e2e-quit-leave");
+    let token = "e2e-token-quit-leave";
+    let (bridge, t) = quitting_while_working("apricot-quit-leave", &dir, token, &["q"]);
+    t.wait_for("[l] leave it running");
+    t.keys("l");
+    t.wait_for("exit status 0");
+    let j = dir.join("apricot-quit-leave.json");
+    let (placed, running) = journaled(&j);
+    let plans = bridge_state(&bridge.url, token).0;
+    assert_eq!(running.as_deref(), Some(plans[0].id.as_str()), "the journal names the plan left running");
+    assert!(placed < 6);
+    // The resumed console follows that plan (it sends no other) and journals what it placed.
+    let t = Tmux::start_with(
+        "apricot-quit-leave-resume",
+        &[&format!("APRICOT_BRIDGE_TOKEN={token}")],
+        &["tui", "--robot", &bridge.url, "--journal", j.to_str().unwrap(), "--resume"],
+    );
+    t.wait_for("robot: following plan apricot-");
+    let s = t.wait_for("✓ the robot placed all");
+    assert!(s.contains("Shelf map: 6 of 6 placed"), "{s}");
+    let plans = bridge_state(&bridge.url, token).0;
+    assert_eq!(plans.len(), 1, "no second plan was sent: {plans:?}");
+    assert_eq!(journaled(&j), (6, None));
+    t.keys("q");
+    t.wait_for("exit status 0");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_wrong_token_or_no_bridge_is_said_at_start_before_any_question_is_answered() {
+    let bridge = Bridge::serve("e2e-token-right", &[]);
+    let t = Tmux::start_with(
+        "apricot-wrong-token",
+        &["APRICOT_BRIDGE_TOKEN=e2e-token-wrong"],
+        &["tui", "--robot", &bridge.url, "--journal", journal("wrong-token").to_str().unwrap()],
+    );
+    let s = t.wait_for("robot ✗ token refused");
+    assert!(s.contains("refused the token"), "{s}");
+    t.wait_for("Question 1");
+    t.keys("q");
+    t.wait_for("exit status 0");
+    // Nothing listening: said as unreachable, with what to do.
+    let free = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap();
+    let url = format!("http://{free}");
+    let t = Tmux::start_with(
+        "apricot-no-bridge",
+        &["APRICOT_BRIDGE_TOKEN=e2e-token-wrong"],
+        &["tui", "--robot", &url, "--journal", journal("no-bridge").to_str().unwrap()],
+    );
+    t.wait_for("robot ✗ unreachable");
+    // Accepting anyway says it is connecting, not that the robot works.
+    answer_yes_until_stopped(&t);
+    t.wait_for("[a] accept");
+    t.keys("a");
+    t.wait_for("connecting (try");
+    // Ctrl-C asks; again sends the e-stop and waits for it; a third quits without waiting.
+    t.keys("C-c");
+    t.wait_for("Quit while the robot works?");
+    t.keys("C-c");
+    // (Unless the plan's own tries gave up first, which ends the wait by itself.)
+    let start = Instant::now();
+    while !t.screen().contains("exit status 130") {
+        if t.screen().contains("quits when the robot has stopped") {
+            t.keys("C-c");
+            break;
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "{}", t.screen());
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    t.wait_for("exit status 130");
+}
+
+#[test]
+fn the_line_by_line_console_reads_e_while_the_robot_works() {
+    let dir = temp_dir("e2e-plain-estop");
+    let j = dir.join("journal.json");
+    let args = ["--journal", j.to_str().unwrap(), "--robot-step-ms", "400"];
+    // The answers, then `a` sends the plan, and `e` is read while the robot works.
+    let (ok, out, err) = plain_in(&dir, &args, "y\ny\ny\ny\na\ne\n");
+    assert!(ok, "{out}\n{err}");
+    let sent = out.find("accepted: sending").unwrap_or_else(|| panic!("not sent:\n{out}"));
+    let stop = out.find("robot: EMERGENCY STOP sent").unwrap_or_else(|| panic!("no e-stop:\n{out}"));
+    assert!(sent < stop, "{out}");
+    assert!(out.contains("robot: stopped (emergency-stopped) with "), "{out}");
+    assert!(!out.contains("robot: every placement done"), "{out}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -422,7 +422,7 @@ proptest! {
             transcript.iter().map(|(question, answer)| Exchange { question: question.clone(), answer: *answer }).collect();
         let series = apricot::tui::series::Series::single(bundled());
         journal::Target::new(path.clone(), (&series, Home::paper()), scenario, engine.clone())
-            .write(&exchanges, placed.clone())
+            .write(&exchanges, placed.clone(), None)
             .unwrap();
         let (read, answers) = journal::read(&path).unwrap();
         std::fs::remove_file(&path).ok();
@@ -446,7 +446,7 @@ proptest! {
             transcript.into_iter().map(|(question, answer)| Exchange { question, answer }).collect();
         let series = apricot::tui::series::Series::single(bundled());
         journal::Target::new(path.clone(), (&series, Home::paper()), 0, vec![("epsilon".into(), "0.04".into())])
-            .write(&exchanges, vec![journal::Placed { object: "pepsi".into(), location: "left side of top shelf".into(), x: 0.25 }])
+            .write(&exchanges, vec![journal::Placed { object: "pepsi".into(), location: "left side of top shelf".into(), x: 0.25 }], None)
             .unwrap();
         let written = std::fs::read(&path).unwrap();
         std::fs::write(&path, mutate_bytes(&written, &edits)).unwrap();

@@ -45,6 +45,9 @@ impl Patience {
     }
 }
 
+/// Told of each retry: how many calls in a row have failed, and why the last did.
+pub type OnRetry = std::sync::Arc<dyn Fn(u32, &BridgeError) + Send + Sync>;
+
 /// A protocol v1 bridge at `base` (e.g. `http://127.0.0.1:8765`).
 #[derive(Clone)]
 pub struct HttpBridge {
@@ -53,6 +56,7 @@ pub struct HttpBridge {
     patience: Patience,
     calls: reqwest::Client,
     streams: reqwest::Client,
+    on_retry: Option<OnRetry>,
 }
 
 fn transport(e: &reqwest::Error, base: &str, endpoint: &str, timeout: Duration) -> BridgeError {
@@ -127,7 +131,20 @@ impl HttpBridge {
             patience,
             calls: build(reqwest::Client::builder().timeout(patience.timeout))?,
             streams: build(reqwest::Client::builder().read_timeout(patience.timeout))?,
+            on_retry: None,
         })
+    }
+
+    /// The same client, telling `on_retry` each time it tries a call or the stream again (the
+    /// console says "connecting (try N)").
+    pub fn with_on_retry(self, on_retry: OnRetry) -> HttpBridge {
+        HttpBridge { on_retry: Some(on_retry), ..self }
+    }
+
+    fn retrying(&self, failures: u32, e: &BridgeError) {
+        if let Some(tell) = &self.on_retry {
+            tell(failures, e);
+        }
     }
 
     fn request(&self, client: &reqwest::Client, method: Method, path: &str) -> reqwest::RequestBuilder {
@@ -170,6 +187,7 @@ impl HttpBridge {
                 return Err(e);
             }
             tracing::warn!("bridge: {e}; trying again");
+            self.retrying(failures, &e);
             tokio::time::sleep(self.patience.wait(failures)).await;
         }
     }
@@ -188,9 +206,9 @@ impl HttpBridge {
         Ok((status, decode(&answer, &format!("POST {path}"))?))
     }
 
-    /// Whether the bridge answers its health check.
-    pub async fn health(&self) -> Result<(), BridgeError> {
-        self.call(Method::GET, "/v1/health", None).await.map(drop)
+    /// The bridge's health check, as it answered (`robot`, `estopped`, ...; it needs no token).
+    pub async fn health(&self) -> Result<serde_json::Value, BridgeError> {
+        self.get("/v1/health").await
     }
 
     /// The plan's event stream after event `after`, as raw bytes; None when the bridge says
@@ -224,6 +242,7 @@ impl HttpBridge {
                 Ok(body) => return Ok(body),
                 Err(e) if e.transient() && *failures < self.patience.attempts => {
                     tracing::warn!("bridge: events of plan {id}: {e}; trying again");
+                    self.retrying(*failures, &e);
                 }
                 Err(e) => return Err(e),
             }

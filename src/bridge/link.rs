@@ -13,7 +13,7 @@ use std::time::Duration;
 use futures::StreamExt;
 use sha2::{Digest, Sha256};
 
-use super::client::{HttpBridge, Patience};
+use super::client::{HttpBridge, OnRetry, Patience};
 use super::command::token_from_env;
 use super::pose::{foot, rect_near};
 use super::{
@@ -42,20 +42,79 @@ impl Target {
     }
 
     /// The bridge: a fresh simulator before `scenario` (`step` per action), or an HTTP client
-    /// with the token from the environment.
+    /// with the token from the environment that tells `on_retry` of each retry.
     pub fn connect(
         &self,
         home: &'static Home,
         scenario: &Scenario,
         step: Duration,
+        on_retry: Option<OnRetry>,
     ) -> Result<Arc<dyn RobotBridge>, String> {
         match self {
             Target::Sim => Ok(Arc::new(super::sim::simulator(home, scenario, step)?.0)),
             Target::Url(url) => {
-                Ok(Arc::new(HttpBridge::new(url, token_from_env(), Patience::default()).map_err(|e| e.to_string())?))
+                let mut client =
+                    HttpBridge::new(url, token_from_env(), Patience::default()).map_err(|e| e.to_string())?;
+                if let Some(tell) = on_retry {
+                    client = client.with_on_retry(tell);
+                }
+                Ok(Arc::new(client))
             }
         }
     }
+}
+
+/// What a bridge said when the console first asked it (`check`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Checked {
+    /// The robot's kind (`sim`, `ros1`), from its capabilities.
+    pub robot: String,
+    /// Whether the robot answers the bridge, or what the bridge says is wrong with it.
+    pub robot_ok: Result<(), String>,
+    /// The bridge's emergency stop is latched: plans are refused until it is reset.
+    pub estopped: bool,
+}
+
+/// Why a bridge could not be used, in a word for a badge, and in words with what to do.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unusable {
+    pub cause: &'static str,
+    pub message: String,
+}
+
+/// Asks the bridge at `url` once, at once (no retries), whether it answers and takes `token`:
+/// its health (no token needed), then its capabilities (with the token).
+pub async fn check(url: &str, token: Option<String>) -> Result<Checked, Unusable> {
+    let patience = Patience { timeout: Duration::from_secs(5), attempts: 1, backoff: Duration::from_millis(50) };
+    let unusable = |e: BridgeError| {
+        let (cause, what) = match &e {
+            BridgeError::Unreachable(_) => {
+                ("unreachable", "; start the bridge (`apricot bridge serve`) or give --robot its address")
+            }
+            BridgeError::Timeout(_) => ("timeout", "; is that address a protocol v1 bridge?"),
+            BridgeError::Unauthorized => ("token refused", ""),
+            _ => ("not a bridge", "; is that address a protocol v1 bridge?"),
+        };
+        Unusable { cause, message: format!("{e}{what}") }
+    };
+    let bridge = HttpBridge::new(url, token.clone(), patience).map_err(unusable)?;
+    let health = bridge.health().await.map_err(unusable)?;
+    if token.is_none() {
+        return Err(Unusable {
+            cause: "no token",
+            message: format!(
+                "the bridge at {url} answers, but no token is set: set {} to the bridge's token",
+                super::TOKEN_VAR
+            ),
+        });
+    }
+    let robot = bridge.capabilities().await.map_err(unusable)?.robot;
+    let robot_ok = match health.get("robot").and_then(|r| r.as_str()) {
+        None | Some("ok") => Ok(()),
+        Some(other) => Err(other.to_string()),
+    };
+    let estopped = health.get("estopped").and_then(|e| e.as_bool()).unwrap_or(false);
+    Ok(Checked { robot, robot_ok, estopped })
 }
 
 /// The fridge as the console believes it is (or as the robot saw it): what stands in it, and
@@ -289,6 +348,8 @@ async fn follow(
         match bridge.submit(request).await {
             Ok(_) => break (id, sent),
             Err(BridgeError::StaleWorld { .. }) if tries < 3 => tries += 1,
+            // The e-stop came first (the operator pressed it while the plan was on its way).
+            Err(BridgeError::Estopped) => return Outcome::Stopped("estop".into()),
             Err(e) => return Outcome::Lost(e.to_string()),
         }
     };
@@ -297,6 +358,45 @@ async fn follow(
     if !report(Progress::Submitted(id.clone())) {
         return Outcome::Stopped("the console went away".into());
     }
+    watch(bridge, &id, &sent, &all, &expected, tolerance, report).await
+}
+
+/// Follows a plan that an earlier console sent and left running (its id, and its `placements`
+/// in order), from its first event: what it placed meanwhile is reported as placed, then it is
+/// followed to its end like a plan just sent.
+pub async fn adopt(
+    bridge: &dyn RobotBridge,
+    home: &Home,
+    expected: &Fridge,
+    placements: &[Placement],
+    id: &str,
+    mut report: impl FnMut(Progress) -> bool,
+) {
+    let end = async {
+        let fridge =
+            Fridge3D::for_layout(&home.layout).map_err(|e| Outcome::Lost(format!("the 3D fridge model: {e}")))?;
+        let tolerance = pose_tolerance(bridge).await.map_err(Outcome::Lost)?;
+        let expected = expected.objects(&fridge, home);
+        let all = plan_actions(&fridge, home, placements);
+        let sent: Vec<usize> = (0..all.len()).collect();
+        Ok::<_, Outcome>(watch(bridge, id, &sent, &all, &expected, tolerance, &mut report).await)
+    };
+    let end = end.await.unwrap_or_else(|e| e);
+    report(Progress::Finished(end));
+}
+
+/// Follows plan `id`'s events to its end: `sent[k]` is the placement its action k carries out,
+/// `all` the actions of every placement, `expected` the fridge the console believes in.
+async fn watch(
+    bridge: &dyn RobotBridge,
+    id: &str,
+    sent: &[usize],
+    all: &[PlanAction],
+    expected: &[WorldObject],
+    tolerance: f64,
+    report: &mut impl FnMut(Progress) -> bool,
+) -> Outcome {
+    let id = id.to_string();
     let mut events = match bridge.events(id.clone(), 0).await {
         Ok(events) => events,
         Err(e) => return Outcome::Lost(e.to_string()),
@@ -319,7 +419,7 @@ async fn follow(
                 // console sees for itself.
                 let seen = match changed {
                     true => Vec::new(),
-                    false => match noticed(bridge, &expected, &all, tolerance).await {
+                    false => match noticed(bridge, expected, all, tolerance).await {
                         Ok(seen) => seen,
                         Err(end) => return end,
                     },
@@ -342,7 +442,7 @@ async fn follow(
             // The bridge's words count the robot's own move too: what nobody planned is said.
             EventKind::WorldChanged { changes, by_robot: false, .. } if !changed => {
                 changed = true;
-                let seen = match noticed(bridge, &expected, &all, tolerance).await {
+                let seen = match noticed(bridge, expected, all, tolerance).await {
                     Ok(seen) => seen,
                     Err(end) => return end,
                 };

@@ -49,6 +49,17 @@ pub enum Phase {
     Failed,
 }
 
+/// Quitting while the robot works: the robot is never left without the operator saying so.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Leaving {
+    /// The box asks: cancel after the action under way, e-stop now, or leave it running.
+    Asking,
+    /// The plan is cancelled after the action under way; the console quits when it ends.
+    AfterCancel,
+    /// The emergency stop was sent; the console quits when the plan has ended.
+    AfterEstop,
+}
+
 /// Whether the engine stopped because it was sure enough (not at a limit, nor out of questions
 /// with the plan still in doubt).
 pub fn confident(reason: &StopReason) -> bool {
@@ -81,6 +92,10 @@ pub enum Action {
     Replanned(Result<(Fridge, PlanView), String>),
     /// The robot's answer to a control (cancel, e-stop, reset).
     RobotControlled(Control, Result<(), String>),
+    /// What the bridge said when the console first asked it.
+    RobotChecked(Result<crate::bridge::link::Checked, crate::bridge::link::Unusable>),
+    /// The bridge did not answer: the client tries again (its try, and why).
+    RobotRetrying(u32, String),
     /// The journal could not be written: the session goes on, but says so (once).
     JournalFailed(String),
     /// The journal was written again after it had failed.
@@ -129,6 +144,15 @@ pub enum Effect {
     },
     /// Cancel the plan, stop the robot, or reset the stop.
     Robot(Control),
+    /// Ask the bridge whether it answers and takes the token (at start).
+    CheckRobot,
+    /// Follow plan `id`, left running by an earlier console, whose placements are `sent`, for
+    /// a fridge the console believes is `expected`.
+    Adopt {
+        id: String,
+        sent: Vec<Placement>,
+        expected: Fridge,
+    },
     /// Write the answers so far to the session journal.
     Journal,
     /// Stop the engine's work in progress: it reports back as failed, cancelled.
@@ -156,8 +180,9 @@ pub struct App {
     pub log: Vec<String>,
     pub error: Option<String>,
     pub help: bool,
-    /// `q` was pressed while the robot works: a box asks whether to quit, with its own keys.
-    pub confirm_quit: bool,
+    /// `q` or Ctrl-C was pressed while the robot works: what becomes of the robot before the
+    /// console quits (a box asks, with its own keys, then the console waits for the robot).
+    pub leaving: Option<Leaving>,
     /// The journal cannot be written: the operator's answers are not being saved.
     pub unsaved: bool,
     pub quit: bool,
@@ -194,7 +219,7 @@ impl App {
             log: vec!["reading the demonstrations".into()],
             error: None,
             help: false,
-            confirm_quit: false,
+            leaving: None,
             unsaved: false,
             quit: false,
             interrupted: false,
@@ -219,6 +244,16 @@ impl App {
             self.phase,
             Phase::Preparing | Phase::Thinking(_) | Phase::Planning(_) | Phase::Executing | Phase::Replanning
         )
+    }
+
+    /// Whether the robot has work under way (a plan running, or the rest being planned).
+    pub fn robot_busy(&self) -> bool {
+        matches!(self.phase, Phase::Executing | Phase::Replanning)
+    }
+
+    /// Whether the box that asks what becomes of the robot is open.
+    pub fn asking_to_quit(&self) -> bool {
+        self.leaving == Some(Leaving::Asking)
     }
 
     pub(super) fn say(&mut self, line: impl Into<String>) {
@@ -282,6 +317,11 @@ impl App {
             }
             None => {
                 let reason = session.stop_reason().unwrap_or(StopReason::NothingToAsk { expected_disadvantage: 0.0 });
+                if let Some((id, sent)) = self.robot.adopt.take() {
+                    self.say(format!("stopped: {reason}"));
+                    self.refuse_waiting("the engine stopped asking");
+                    return self.adopt(id, sent);
+                }
                 let effect = Effect::Plan { session: Box::new(session.clone()), placed: self.robot.placed.clone() };
                 let stopped = if confident(&reason) { "stopped" } else { "warning: stopped before being sure" };
                 self.say(format!("{stopped}: {reason}"));
@@ -387,6 +427,11 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
         Action::Robot(progress) => app.robot_progress(progress),
         Action::Replanned(result) => app.replanned(result),
         Action::RobotControlled(control, result) => app.controlled(control, result),
+        Action::RobotChecked(result) => app.checked(result),
+        Action::RobotRetrying(n, why) => {
+            app.robot.connecting = Some((n, why));
+            Vec::new()
+        }
         Action::JournalFailed(e) => {
             if !app.unsaved {
                 app.say(format!("warning: {e}; answers are not being saved"));
@@ -428,12 +473,12 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
         }
         Command::Robot(c) => app.robot_command(c),
         Command::Next => app.go_on(),
+        Command::Quit if app.robot_busy() => {
+            app.leaving = Some(Leaving::Asking);
+            Vec::new()
+        }
         Command::Quit => {
-            if matches!(app.phase, Phase::Executing | Phase::Replanning) {
-                app.confirm_quit = true;
-            } else {
-                app.quit = true;
-            }
+            app.quit = true;
             Vec::new()
         }
         Command::Cancel => {
@@ -446,22 +491,7 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
             app.say("preparing again");
             vec![Effect::Prepare]
         }
-        Command::ForceQuit => {
-            app.quit = true;
-            app.interrupted = true;
-            Vec::new()
-        }
-        Command::QuitNow if app.confirm_quit => {
-            app.say("quitting while the robot works");
-            app.quit = true;
-            Vec::new()
-        }
-        Command::KeepWorking if app.confirm_quit => {
-            app.confirm_quit = false;
-            app.say("not quitting: the robot carries on");
-            Vec::new()
-        }
-        Command::QuitNow | Command::KeepWorking => Vec::new(),
+        Command::ForceQuit | Command::QuitNow | Command::KeepWorking | Command::Leave(_) => app.leave(c),
         Command::Yes | Command::No | Command::Skip => {
             let answer = match c {
                 Command::Yes => Some(Answer::Yes),

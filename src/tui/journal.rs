@@ -42,6 +42,19 @@ pub struct Journal {
     /// What the robot finished, in order: a resume plans only the rest.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub placed: Vec<Placed>,
+    /// The plan the robot was given and had not finished when this was written (the console
+    /// quit and left it running, or died): a resume follows it instead of sending another.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub running: Option<Running>,
+}
+
+/// A plan under way at the robot: its id at the bridge, and its placements in order (the
+/// robot's events number them).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Running {
+    pub plan: String,
+    pub sent: Vec<Placed>,
 }
 
 /// One placement the robot finished: the object, its place and its left edge there (in the
@@ -66,30 +79,47 @@ pub fn placed(home: &Home, placements: &[Placement]) -> Vec<Placed> {
         .collect()
 }
 
+/// The plan `robot` runs now, as the journal writes it.
+pub fn running(home: &Home, robot: &super::robot::Robot) -> Option<Running> {
+    robot.plan_id.as_ref().map(|plan| Running { plan: plan.clone(), sent: placed(home, &robot.sent) })
+}
+
 impl Journal {
     /// The placements the robot finished, read back; an entry that does not read is named
     /// (the journal's file, which entry, which field).
     pub fn placements(&self, path: &Path, home: &Home) -> Result<Vec<Placement>, String> {
-        self.placed
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                let at = format!("journal {}: placed[{i}]", path.display());
-                let object = home.id(&p.object).ok_or_else(|| format!("{at}.object: {}", home.unknown(&p.object)))?;
-                let location = home
-                    .layout
-                    .find(&p.location)
-                    .ok_or_else(|| format!("{at}.location: '{}' is not a place of the fridge", p.location))?;
-                let (left, _, right, _) = home.layout.extent();
-                if !(left..=right).contains(&p.x) {
-                    return Err(format!("{at}.x: {} is outside the fridge ({left} to {right})", p.x));
-                }
-                let info = home.get(object);
-                let rect = Rect { x: p.x, y: home.layout.place(location).floor, w: info.width, h: info.height };
-                Ok(Placement { object, location, rect })
-            })
-            .collect()
+        read_placed(&self.placed, &format!("journal {}: placed", path.display()), home)
     }
+
+    /// The plan left running at the robot, read back (its id and placements), if any.
+    pub fn running(&self, path: &Path, home: &Home) -> Result<Option<(String, Vec<Placement>)>, String> {
+        let Some(r) = &self.running else { return Ok(None) };
+        let sent = read_placed(&r.sent, &format!("journal {}: running.sent", path.display()), home)?;
+        Ok(Some((r.plan.clone(), sent)))
+    }
+}
+
+/// `placed` read back into placements; `field` names the list in errors.
+fn read_placed(placed: &[Placed], field: &str, home: &Home) -> Result<Vec<Placement>, String> {
+    placed
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let at = format!("{field}[{i}]");
+            let object = home.id(&p.object).ok_or_else(|| format!("{at}.object: {}", home.unknown(&p.object)))?;
+            let location = home
+                .layout
+                .find(&p.location)
+                .ok_or_else(|| format!("{at}.location: '{}' is not a place of the fridge", p.location))?;
+            let (left, _, right, _) = home.layout.extent();
+            if !(left..=right).contains(&p.x) {
+                return Err(format!("{at}.x: {} is outside the fridge ({left} to {right})", p.x));
+            }
+            let info = home.get(object);
+            let rect = Rect { x: p.x, y: home.layout.place(location).floor, w: info.width, h: info.height };
+            Ok(Placement { object, location, rect })
+        })
+        .collect()
 }
 
 /// A hash of the case's content (FNV-1a over its JSON form): it changes when the case does.
@@ -152,8 +182,8 @@ impl Target {
         }
     }
 
-    /// Writes the answers and the robot's finished placements so far.
-    pub fn write(&self, transcript: &[Exchange], placed: Vec<Placed>) -> Result<(), String> {
+    /// Writes the answers, the robot's finished placements so far and the plan it runs now.
+    pub fn write(&self, transcript: &[Exchange], placed: Vec<Placed>, running: Option<Running>) -> Result<(), String> {
         let journal = Journal {
             case: self.case.clone(),
             bundled_id: self.bundled_id.clone(),
@@ -163,6 +193,7 @@ impl Target {
             questions: transcript.iter().map(|e| e.question.clone()).collect(),
             engine: self.engine.clone(),
             placed,
+            running,
         };
         let text = serde_json::to_string_pretty(&journal).map_err(|e| format!("journal: {e}"))?;
         replace("journal", &self.path, &text)
@@ -295,7 +326,7 @@ mod tests {
         // Tests run in the crate's folder, so the relative path names the shipped file.
         let target = Target::new(path.clone(), (&series, Home::paper()), 0, engine.clone());
         target.check().unwrap();
-        target.write(&t, Vec::new()).unwrap();
+        target.write(&t, Vec::new(), None).unwrap();
         let (j, answers) = read(&path).unwrap();
         let id = &case.id;
         assert!(
@@ -337,7 +368,7 @@ mod tests {
         let path = dir.join("j.json");
         let series = Series::new(Source::Bundled, bundled(), 5);
         let target = Target::new(path.clone(), (&series, Home::paper()), 0, Vec::new());
-        target.write(&[], Vec::new()).unwrap();
+        target.write(&[], Vec::new(), None).unwrap();
         let (j, _) = read(&path).unwrap();
         assert_eq!((j.case.as_str(), j.bundled_id.as_deref()), ("", Some(series.cases[5].id.as_str())));
         target.same_case().unwrap();

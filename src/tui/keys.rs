@@ -5,7 +5,8 @@
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
-use super::app::{App, Phase};
+use super::app::{App, Leaving, Phase};
+use super::leaving::Choice;
 use super::robot::RobotCommand;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,10 +19,12 @@ pub enum Command {
     Help,
     Close,
     Quit,
-    /// Quit after all, while the robot works.
+    /// Quit after all, once the robot's plan has ended under the box that asked.
     QuitNow,
     /// Do not quit: the robot carries on.
     KeepWorking,
+    /// Quit while the robot works, with what becomes of it.
+    Leave(Choice),
     ForceQuit,
     /// Stop the engine's work in progress (a language model's requests too).
     Cancel,
@@ -52,11 +55,26 @@ pub const CTRL_C: KeyCode = KeyCode::Char('\u{3}');
 
 /// Keys that act on what is on screen do nothing while an overlay hides it.
 fn visible(app: &App) -> bool {
-    !app.help && app.error.is_none() && !app.confirm_quit
+    !app.help && app.error.is_none() && app.leaving.is_none()
 }
-/// The box that asks whether to quit while the robot works takes only its own keys.
+/// The box that asks what becomes of the robot takes only its own keys.
 fn confirming(app: &App) -> bool {
-    app.confirm_quit
+    app.asking_to_quit()
+}
+/// The box's choices while the robot works: cancel needs a plan at the robot, leaving it
+/// running a robot that outlives the console.
+fn can_cancel_and_quit(app: &App) -> bool {
+    app.asking_to_quit() && matches!(app.phase, Phase::Executing)
+}
+fn can_estop_and_quit(app: &App) -> bool {
+    (app.asking_to_quit() && app.robot_busy()) || app.leaving == Some(Leaving::AfterCancel)
+}
+fn can_leave_running(app: &App) -> bool {
+    app.asking_to_quit() && app.robot_busy() && app.robot.remote
+}
+/// The robot's plan ended under the box: nothing is left to decide.
+fn can_quit_now(app: &App) -> bool {
+    app.asking_to_quit() && !app.robot_busy()
 }
 /// Answers are taken while a question waits, and queued while the engine works towards one.
 fn asking(app: &App) -> bool {
@@ -88,7 +106,9 @@ fn executing(app: &App) -> bool {
 /// The emergency stop works whenever the robot has a plan, over any box on screen, and needs
 /// no confirmation.
 fn can_estop(app: &App) -> bool {
+    // Under the box that asks what becomes of the robot, its own `e` stops it.
     !app.robot.estopped
+        && !can_estop_and_quit(app)
         && matches!(app.phase, Phase::Executing | Phase::Replanning | Phase::ActionFailed { .. } | Phase::Halted)
 }
 fn estopped(app: &App) -> bool {
@@ -110,14 +130,22 @@ fn always(_: &App) -> bool {
     true
 }
 fn unless_confirming(app: &App) -> bool {
-    !app.confirm_quit
+    app.leaving.is_none()
 }
 fn overlay(app: &App) -> bool {
-    (app.help || app.error.is_some()) && !app.confirm_quit
+    (app.help || app.error.is_some()) && app.leaving.is_none()
 }
 
 /// Every key the console knows.
 pub const KEYS: &[Binding<App, Command>] = &[
+    Binding {
+        key: KeyCode::Char('e'),
+        label: "e",
+        command: Command::Leave(Choice::Estop),
+        hint: "e-stop now, then quit",
+        does: "when quitting: the emergency stop now, then quit",
+        active: can_estop_and_quit,
+    },
     Binding {
         key: KeyCode::Char('e'),
         label: "e",
@@ -259,7 +287,7 @@ pub const KEYS: &[Binding<App, Command>] = &[
         label: "q",
         command: Command::Quit,
         hint: "quit",
-        does: "quit (asks first while the robot works)",
+        does: "quit (asks what becomes of a working robot)",
         active: unless_confirming,
     },
     Binding {
@@ -267,23 +295,39 @@ pub const KEYS: &[Binding<App, Command>] = &[
         label: "Ctrl-C",
         command: Command::ForceQuit,
         hint: "quit",
-        does: "quit at once, restoring the terminal",
+        does: "quit at once (asks what becomes of a working robot)",
         active: always,
+    },
+    Binding {
+        key: KeyCode::Char('c'),
+        label: "c",
+        command: Command::Leave(Choice::Cancel),
+        hint: "cancel after this action, then quit",
+        does: "when quitting: cancel after this action, then quit",
+        active: can_cancel_and_quit,
+    },
+    Binding {
+        key: KeyCode::Char('l'),
+        label: "l",
+        command: Command::Leave(Choice::Running),
+        hint: "leave it running",
+        does: "when quitting: leave the plan running (--resume follows it)",
+        active: can_leave_running,
     },
     Binding {
         key: KeyCode::Char('y'),
         label: "y",
         command: Command::QuitNow,
         hint: "quit now",
-        does: "quit after all (when q asks)",
-        active: confirming,
+        does: "when quitting: quit (the robot's plan has ended)",
+        active: can_quit_now,
     },
     Binding {
         key: KeyCode::Char('n'),
         label: "n",
         command: Command::KeepWorking,
         hint: "keep working",
-        does: "do not quit (when q asks)",
+        does: "when quitting: do not quit; the robot carries on",
         active: confirming,
     },
     Binding {
@@ -291,7 +335,7 @@ pub const KEYS: &[Binding<App, Command>] = &[
         label: "Esc",
         command: Command::KeepWorking,
         hint: "keep working",
-        does: "do not quit (when q asks)",
+        does: "when quitting: do not quit; the robot carries on",
         active: confirming,
     },
 ];

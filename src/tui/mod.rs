@@ -11,9 +11,11 @@ pub mod config;
 pub mod editor;
 pub mod journal;
 pub mod keys;
+pub mod leaving;
 pub mod next;
 pub mod picker;
 pub mod places;
+mod plain;
 pub mod robot;
 pub mod screen;
 pub mod series;
@@ -81,6 +83,9 @@ pub struct Options {
     pub robot: crate::bridge::link::Target,
     /// What the robot had finished before (from `--resume`): never sent again.
     pub placed: Vec<crate::world::Placement>,
+    /// A plan the console before left running at the robot (from `--resume`): its id and
+    /// placements, followed once the answers are replayed.
+    pub running: Option<(String, Vec<crate::world::Placement>)>,
 }
 
 const TICK: Duration = Duration::from_millis(250);
@@ -94,6 +99,12 @@ pub async fn run(opts: Options) -> Result<()> {
     let mut app = App::new(case.clone(), opts.scenario, home, world);
     app.series = opts.series.clone();
     app.robot.placed = opts.placed.clone();
+    app.robot.remote = matches!(opts.robot, crate::bridge::link::Target::Url(_));
+    // A simulator dies with its console: what it was doing is not there to follow.
+    app.robot.adopt = opts.running.clone().filter(|_| app.robot.remote);
+    if !app.robot.remote {
+        app.robot.link = robot::Link::Simulator;
+    }
     let journal =
         journal::Target::new(opts.journal.clone(), (&opts.series, home), opts.scenario, opts.engine_settings.clone());
     if !opts.replay.is_empty() {
@@ -107,7 +118,10 @@ pub async fn run(opts: Options) -> Result<()> {
     let worker = Worker::new(opts.reasoner.clone(), opts.learner, home, case, opts.scenario, opts.robot_step)
         .with_robot(opts.robot.clone());
     let mut runner = Runner::new(worker, Some(journal));
-    if opts.plain { plain(&mut app, &mut runner).await } else { console(&mut app, &mut runner, &opts.theme).await }
+    // The bridge is asked at once, while the engine prepares: a wrong address or token is said
+    // before the first question, not after the plan is accepted.
+    runner.start(vec![Effect::CheckRobot], &app);
+    if opts.plain { plain::run(&mut app, &mut runner).await } else { console(&mut app, &mut runner, &opts.theme).await }
 }
 
 /// Runs the effects' work. Every piece of work owns what it needs, so it can run as a task.
@@ -126,6 +140,8 @@ pub struct Worker {
     lent: bool,
     /// The id of the plan the robot was last given, for cancel.
     current: Arc<Mutex<Option<String>>>,
+    /// Where the bridge's client says it is trying again (the runner's channel).
+    retries: Option<mpsc::UnboundedSender<Action>>,
     /// Cancels the engine work in progress; replaced by a fresh one each time it is used.
     cancel: Arc<Mutex<CancellationToken>>,
 }
@@ -154,6 +170,7 @@ impl Worker {
             bridge: Arc::default(),
             lent: false,
             current: Arc::default(),
+            retries: None,
             cancel: Arc::default(),
         }
     }
@@ -180,6 +197,21 @@ impl Worker {
         Worker { bridge: Arc::new(Mutex::new(Some(bridge))), lent: true, ..self }
     }
 
+    /// The bridge if it is connected already.
+    fn connected(&self) -> Option<Arc<dyn RobotBridge>> {
+        self.bridge.lock().ok().and_then(|held| held.clone())
+    }
+
+    /// The bridge for a control or a look at the world: a bridge at a URL connects now, but
+    /// a simulator starts only with a plan (from the fridge the console expects), never empty.
+    fn bridge_for_control(&self) -> Result<Arc<dyn RobotBridge>, String> {
+        match (self.connected(), &self.robot) {
+            (Some(b), _) => Ok(b),
+            (None, crate::bridge::link::Target::Sim) => Err("the simulator has had no plan yet".into()),
+            (None, _) => self.bridge(&Fridge::default()),
+        }
+    }
+
     /// The bridge, connected the first time it is needed: a simulator starts before `start`.
     fn bridge(&self, start: &Fridge) -> Result<Arc<dyn RobotBridge>, String> {
         let mut held =
@@ -187,7 +219,12 @@ impl Worker {
         if let Some(b) = held.as_ref() {
             return Ok(b.clone());
         }
-        let b = self.robot.connect(self.home, &start.scenario(), self.robot_step)?;
+        let on_retry = self.retries.clone().map(|tx| {
+            let tell: crate::bridge::client::OnRetry =
+                Arc::new(move |n, e| drop(tx.send(Action::RobotRetrying(n, e.to_string()))));
+            tell
+        });
+        let b = self.robot.connect(self.home, &start.scenario(), self.robot_step, on_retry)?;
         *held = Some(b.clone());
         Ok(b)
     }
@@ -215,7 +252,13 @@ impl Worker {
             Effect::Replan { session, remaining } => {
                 (Box::pin(self.replan(*session, remaining)), Action::Replanned(Err(CANCELLED.into())))
             }
-            Effect::Execute { .. } | Effect::Robot(_) | Effect::Journal | Effect::Cancel | Effect::Begin { .. } => {
+            Effect::Execute { .. }
+            | Effect::Adopt { .. }
+            | Effect::Robot(_)
+            | Effect::CheckRobot
+            | Effect::Journal
+            | Effect::Cancel
+            | Effect::Begin { .. } => {
                 return None;
             }
         };
@@ -294,7 +337,7 @@ impl Worker {
     /// on its counter, in the fridge it shows.
     async fn replan(&self, session: Session, remaining: Vec<crate::fridge::ObjectId>) -> Action {
         let result = async {
-            let bridge = self.bridge(&Fridge::default())?;
+            let bridge = self.bridge_for_control()?;
             let fridge = crate::world::fridge3d::Fridge3D::for_layout(&self.home.layout).map_err(|e| e.to_string())?;
             let view = bridge.world().await.map_err(|e| e.to_string())?;
             let tolerance = crate::bridge::link::pose_tolerance(bridge.as_ref()).await?;
@@ -329,10 +372,36 @@ impl Worker {
         }
     }
 
+    /// Follows plan `id`, which an earlier console left running (`bridge::link::adopt`).
+    async fn adopt(
+        &self,
+        id: String,
+        sent: Vec<crate::world::Placement>,
+        expected: Fridge,
+        tx: mpsc::UnboundedSender<Action>,
+    ) {
+        use crate::bridge::link::{Outcome, Progress, adopt};
+        if let Ok(mut current) = self.current.lock() {
+            *current = Some(id.clone());
+        }
+        let report = |p: Progress| tx.send(Action::Robot(p)).is_ok();
+        match self.bridge(&expected) {
+            Ok(bridge) => adopt(&*bridge, self.home, &expected, &sent, &id, report).await,
+            Err(e) => drop(report(Progress::Finished(Outcome::Lost(e)))),
+        }
+    }
+
+    /// Whether the bridge answers and takes the token (the simulator always does).
+    async fn check_robot(&self) -> Option<Action> {
+        let crate::bridge::link::Target::Url(url) = &self.robot else { return None };
+        let token = crate::bridge::command::token_from_env();
+        Some(Action::RobotChecked(crate::bridge::link::check(url, token).await))
+    }
+
     /// Cancel, e-stop or reset, sent to the bridge.
     async fn control(&self, control: Control) -> Action {
         let result = async {
-            let bridge = self.bridge(&Fridge::default())?;
+            let bridge = self.bridge_for_control()?;
             let say = |e: crate::bridge::BridgeError| e.to_string();
             match control {
                 Control::Cancel => {
@@ -360,6 +429,7 @@ impl Runner {
     /// `journal`: where the session is written (None: nowhere, for tests).
     pub fn new(worker: Worker, journal: Option<journal::Target>) -> Runner {
         let (tx, rx) = mpsc::unbounded_channel();
+        let worker = Worker { retries: Some(tx.clone()), ..worker };
         Runner { worker, journal, tx, rx }
     }
 
@@ -390,14 +460,30 @@ impl Runner {
                 Effect::Cancel => self.worker.cancel(),
                 Effect::Begin { series, scenario } => self.begin(&series, scenario),
                 Effect::Execute { send, expected, attempt } => {
+                    // Connected now, so that a control sent next (an e-stop) finds this robot.
+                    // A failure is the task's to report.
+                    let _ = w.bridge(&expected);
                     tokio::spawn(async move { w.execute(send, expected, attempt, tx).await });
                 }
                 Effect::Robot(control) => {
                     tokio::spawn(async move { drop(tx.send(w.control(control).await)) });
                 }
+                Effect::Adopt { id, sent, expected } => {
+                    let _ = w.bridge(&expected);
+                    tokio::spawn(async move { w.adopt(id, sent, expected, tx).await });
+                }
+                Effect::CheckRobot => {
+                    tokio::spawn(async move {
+                        if let Some(a) = w.check_robot().await {
+                            drop(tx.send(a));
+                        }
+                    });
+                }
                 Effect::Journal => {
                     let Some(journal) = &self.journal else { continue };
-                    match journal.write(&app.transcript, journal::placed(app.home, &app.robot.placed)) {
+                    let (placed, running) =
+                        (journal::placed(app.home, &app.robot.placed), journal::running(app.home, &app.robot));
+                    match journal.write(&app.transcript, placed, running) {
                         Err(e) => drop(self.tx.send(Action::JournalFailed(e))),
                         Ok(()) if app.unsaved => drop(self.tx.send(Action::JournalSaved)),
                         Ok(()) => {}
@@ -497,7 +583,7 @@ pub async fn settle(app: &mut App, worker: &Worker, effects: Vec<Effect>) {
 }
 
 /// Sends the log lines from `from` on to the log file; returns how many are now logged.
-fn trace_new_lines(app: &App, from: usize) -> usize {
+pub(super) fn trace_new_lines(app: &App, from: usize) -> usize {
     for line in &app.log[from.min(app.log.len())..] {
         if line.starts_with("error") {
             tracing::error!("{line}");
@@ -506,100 +592,4 @@ fn trace_new_lines(app: &App, from: usize) -> usize {
         }
     }
     app.log.len()
-}
-
-/// The line-oriented console: the same states and keys, printed and read a line at a time.
-async fn plain(app: &mut App, runner: &mut Runner) -> Result<()> {
-    use tokio::io::{AsyncBufReadExt, BufReader};
-    let mut input = BufReader::new(tokio::io::stdin()).lines();
-    let mut printed = 0;
-    runner.start(vec![Effect::Prepare], app);
-    loop {
-        // What has already come back (a journal that failed, say) is taken in before anything
-        // is printed or asked.
-        while let Some(a) = runner.ready() {
-            runner.apply(app, a);
-        }
-        for line in &app.log[printed..] {
-            println!("{line}");
-        }
-        printed = trace_new_lines(app, printed);
-        // The robot waiting for the operator has said what went wrong in the log; there is no
-        // box to close here.
-        let robot_waits = matches!(app.phase, app::Phase::Halted | app::Phase::ActionFailed { .. });
-        if robot_waits {
-            app.error = None;
-        }
-        // A finished plan with a case after it waits for `n`; the last one ends the console.
-        let done = matches!(app.phase, app::Phase::Done);
-        if app.quit || (done && app.upcoming().is_none()) || app.error.is_some() {
-            return app.error.clone().map_or(Ok(()), |e| Err(anyhow::anyhow!(e)));
-        }
-        // The robot's work is watched, not interrupted: input is read only when a question, the
-        // plan or the robot waits.
-        let waiting = robot_waits || done || matches!(app.phase, app::Phase::Asking(_) | app::Phase::PlanShown(_));
-        let action = if waiting {
-            if done {
-                println!("the plan is done: {}", keys::prompt(app));
-            } else if let app::Phase::ActionFailed { message, .. } = &app.phase {
-                println!("the robot could not place {message}: {}", keys::prompt(app));
-            } else if matches!(app.phase, app::Phase::Halted) {
-                println!("the robot stopped: {}", keys::prompt(app));
-            } else if let (app::Phase::Asking(q), Some(s)) = (&app.phase, &app.session) {
-                // What the candidates panel shows, in words: the asked category's leading groups.
-                let f = s.questions[*q].factor;
-                let top: Vec<String> = s
-                    .candidates(app.home, f)
-                    .iter()
-                    .take(3)
-                    .map(|(text, p)| format!("{:.0}% {text}", 100.0 * p))
-                    .collect();
-                println!("candidates for {}: {}", s.factors[f].label, top.join("; "));
-                println!("Q{}: {}  {}", app.asked() + 1, s.questions[*q].question.text, keys::prompt(app));
-            } else {
-                print_plan(app);
-                match &app.plan {
-                    Some(p) if p.placements.is_empty() => {
-                        println!("nothing to send: no object of the plan fits {}", keys::prompt(app))
-                    }
-                    _ => println!("accept the plan? {}", keys::prompt(app)),
-                }
-            }
-            let Some(line) = input.next_line().await? else { return Ok(()) };
-            let key = line.trim().chars().next().unwrap_or(' ');
-            let event = crossterm::event::KeyEvent::from(crossterm::event::KeyCode::Char(key));
-            match keys::command_for(app, event) {
-                Some(keys::Command::Help) => {
-                    keys::KEYS.iter().for_each(|b| println!("  {:>7}  {}", b.label, b.does));
-                    None
-                }
-                Some(c) => Some(Action::Command(c)),
-                None => {
-                    println!("'{}' does nothing now; ? lists the keys", line.trim());
-                    None
-                }
-            }
-        } else {
-            runner.next().await
-        };
-        if let Some(a) = action {
-            runner.apply(app, a);
-        }
-    }
-}
-
-fn print_plan(app: &App) {
-    let Some(plan) = &app.plan else { return };
-    for (i, p) in plan.placements.iter().enumerate() {
-        println!(
-            "  {}. {} → {} (x = {:.3})",
-            i + 1,
-            app.home.name(p.object),
-            app.home.place_name(p.location),
-            p.rect.x
-        );
-    }
-    for &o in &plan.unplaced {
-        println!("  did not fit: {}", app.home.name(o));
-    }
 }

@@ -4,7 +4,7 @@
 //! person changed, or is stopped. Part of `app::update`: it changes the state and returns the
 //! work to start; it draws nothing and talks to no robot itself.
 
-use crate::bridge::link::{Fridge, Outcome, Progress};
+use crate::bridge::link::{Checked, Fridge, Outcome, Progress, Unusable};
 use crate::fridge::ObjectId;
 use crate::world::Placement;
 
@@ -29,6 +29,34 @@ pub struct Robot {
     pub estopped: bool,
     /// Why the robot stopped, while it waits.
     pub halted: Option<String>,
+    /// The bridge's id of the plan the robot runs now (the journal names it, so that a resume
+    /// follows it).
+    pub plan_id: Option<String>,
+    /// The robot is behind a bridge that outlives the console (not the simulator in process):
+    /// a plan can be left running at it.
+    pub remote: bool,
+    /// What the console found when it first asked the bridge (the status badge).
+    pub link: Link,
+    /// The bridge does not answer and the console is trying again: the try, and why.
+    pub connecting: Option<(u32, String)>,
+    /// A plan left running by an earlier console (from `--resume`): its id and placements, to
+    /// follow instead of sending a new plan once the answers are replayed.
+    pub adopt: Option<(String, Vec<Placement>)>,
+}
+
+/// What the console knows of its link to the robot.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum Link {
+    /// Not asked yet.
+    #[default]
+    Unknown,
+    /// The simulator, in process.
+    Simulator,
+    /// The bridge answered with the token: its robot's kind, whether the robot answers it, and
+    /// whether its e-stop is latched.
+    Up { robot: String, robot_ok: bool, estopped: bool },
+    /// The bridge could not be used: what failed and what to do.
+    Down(String),
 }
 
 /// What the operator can ask of the robot itself (not of a plan's content).
@@ -97,6 +125,9 @@ impl App {
         let Some(session) = &self.session else { return Vec::new() };
         let mut remaining: Vec<ObjectId> = self.rest().iter().map(|p| p.object).collect();
         remaining.extend(self.plan.as_ref().map_or(&[][..], |p| &p.unplaced).iter().copied());
+        // What the robot placed is planned again if a person put it back on the counter (the
+        // worker plans only what the robot sees there).
+        remaining.extend(self.robot.placed.iter().map(|p| p.object));
         remaining.retain(|o| !self.robot.skipped.contains(o));
         let effect = Effect::Replan { session: Box::new(session.clone()), remaining };
         self.phase = Phase::Replanning;
@@ -107,15 +138,64 @@ impl App {
         self.home.name(o).to_string()
     }
 
+    /// What the bridge said when the console first asked it: the badge, and a line that says
+    /// what is wrong and what to do.
+    pub(super) fn checked(&mut self, result: Result<Checked, Unusable>) -> Vec<Effect> {
+        match result {
+            Ok(c) => {
+                let robot = match &c.robot_ok {
+                    Ok(()) => "its robot answers".to_string(),
+                    Err(why) => format!("but its robot does not answer ({why})"),
+                };
+                self.say(format!("robot: the bridge answers and takes the token ({}); {robot}", c.robot));
+                if c.estopped {
+                    self.say(
+                        "warning: robot: the bridge's emergency stop is latched: it refuses plans until it is reset",
+                    );
+                }
+                self.robot.link = Link::Up { robot: c.robot, robot_ok: c.robot_ok.is_ok(), estopped: c.estopped };
+            }
+            Err(u) => {
+                self.say(format!("warning: robot: {}", u.message));
+                self.robot.link = Link::Down(u.cause.to_string());
+            }
+        }
+        Vec::new()
+    }
+
+    /// A plan left running by an earlier console (`--resume`), followed instead of sending a
+    /// new one: the plan on the map is what the robot finished and that plan's placements.
+    pub(super) fn adopt(&mut self, id: String, sent: Vec<Placement>) -> Vec<Effect> {
+        // The plan's events are followed from its first, so what it placed is said placed again:
+        // the fridge the console expects is the one before the plan.
+        self.robot.placed.retain(|p| !sent.iter().any(|s| s.object == p.object));
+        let mut placements = self.robot.placed.clone();
+        placements.extend(sent.iter().copied());
+        self.plan = Some(PlanView { placements, unplaced: Vec::new() });
+        self.say(format!(
+            "robot: following plan {id}, left running by the console before ({}); c cancels it, e stops the robot",
+            crate::words::count(sent.len(), "action")
+        ));
+        self.robot.attempts += 1;
+        self.robot.halted = None;
+        self.robot.running = None;
+        self.robot.sent = sent.clone();
+        self.robot.plan_id = Some(id.clone());
+        self.phase = Phase::Executing;
+        vec![Effect::Adopt { id, sent, expected: self.expected() }]
+    }
+
     /// What the robot reported.
     pub(super) fn robot_progress(&mut self, progress: Progress) -> Vec<Effect> {
         if !matches!(self.phase, Phase::Executing) {
             return Vec::new();
         }
+        self.robot.connecting = None;
         match progress {
             Progress::Submitted(id) => {
                 self.say(format!("robot: plan {id} sent ({} actions)", self.robot.sent.len()));
-                Vec::new()
+                self.robot.plan_id = Some(id);
+                vec![Effect::Journal]
             }
             Progress::Started(i) => {
                 self.robot.running = self.robot.sent.get(i).map(|p| p.object);
@@ -152,9 +232,23 @@ impl App {
         }
     }
 
+    /// The plan's end: what it leads to, unless the console was waiting for it to quit. The
+    /// journal no longer names it as running.
     fn robot_finished(&mut self, end: Outcome) -> Vec<Effect> {
+        let had_plan = self.robot.plan_id.take().is_some();
+        let mut effects = self.robot_ended(end);
+        if self.quitting_after_robot() {
+            return self.quit_after_robot(effects);
+        }
+        if had_plan && !effects.iter().any(|e| matches!(e, Effect::Journal)) {
+            effects.push(Effect::Journal);
+        }
+        effects
+    }
+
+    fn robot_ended(&mut self, end: Outcome) -> Vec<Effect> {
         self.robot.running = None;
-        self.confirm_quit = false;
+        self.robot.connecting = None;
         match end {
             Outcome::Done => self.send_rest(),
             Outcome::Changed if self.rest().is_empty() => {
@@ -185,7 +279,7 @@ impl App {
                         self.name(object)
                     ));
                 }
-                self.robot_finished(Outcome::Stopped("estop".into()))
+                self.robot_ended(Outcome::Stopped("estop".into()))
             }
             Outcome::Stopped(reason) => {
                 let why = match reason.as_str() {
@@ -220,6 +314,10 @@ impl App {
         if !matches!(self.phase, Phase::Replanning) {
             return Vec::new();
         }
+        if self.quitting_after_robot() {
+            self.phase = Phase::Halted;
+            return self.quit_after_robot(Vec::new());
+        }
         let (seen, new) = match result {
             Ok(r) => r,
             Err(e) => {
@@ -229,6 +327,24 @@ impl App {
                 return Vec::new();
             }
         };
+        // What the robot placed is where the robot sees it now: moved by a person, or back on
+        // the counter, and then no longer placed (the new plan puts it away again).
+        let back: Vec<String> = self
+            .robot
+            .placed
+            .iter()
+            .filter(|p| seen.counter.contains(&p.object))
+            .map(|p| self.name(p.object))
+            .collect();
+        self.robot.placed.retain(|p| !seen.counter.contains(&p.object));
+        for p in self.robot.placed.iter_mut() {
+            if let Some(q) = seen.placed.iter().find(|q| q.object == p.object) {
+                *p = *q;
+            }
+        }
+        if !back.is_empty() {
+            self.say(format!("robot: back on the counter, so planned again: {}", back.join(", ")));
+        }
         let ours: Vec<ObjectId> = self.robot.placed.iter().map(|p| p.object).collect();
         self.world.placed = seen.placed.iter().copied().filter(|p| !ours.contains(&p.object)).collect();
         let planned: Vec<String> = new
@@ -246,15 +362,18 @@ impl App {
         }
         self.say(line);
         if let Some(plan) = self.plan.as_mut() {
-            plan.placements.truncate(ours.len());
+            plan.placements = self.robot.placed.clone();
             plan.placements.extend(new.placements);
             plan.unplaced = new.unplaced;
         }
-        self.send_rest()
+        let mut effects = self.send_rest();
+        effects.push(Effect::Journal);
+        effects
     }
 
     /// The answer to a control sent to the robot.
     pub(super) fn controlled(&mut self, control: Control, result: Result<(), String>) -> Vec<Effect> {
+        let failed = result.is_err();
         match (control, result) {
             (Control::Reset, Ok(())) if self.rest().is_empty() && matches!(self.phase, Phase::Halted) => {
                 self.robot.estopped = false;
@@ -265,13 +384,25 @@ impl App {
                 self.robot.estopped = false;
                 self.say("robot: the emergency stop is reset; a sends the rest of the plan");
             }
-            (Control::Estop, Ok(())) => self.say("robot: the emergency stop is in force"),
+            (Control::Estop, Ok(())) => {
+                self.say("robot: the emergency stop is in force");
+                // No plan to wait for: the robot has stopped.
+                if self.quitting_after_robot() && !matches!(self.phase, Phase::Executing) {
+                    return self.quit_after_robot(Vec::new());
+                }
+            }
             (Control::Cancel, Ok(())) => {}
             (Control::Estop, Err(e)) => {
                 self.robot.estopped = false;
-                self.fail("robot", format!("{} did not reach the robot: {e}", control.name()));
+                let more =
+                    if self.quitting_after_robot() { "; the robot may still be moving: use its own stop" } else { "" };
+                self.fail("robot", format!("{} did not reach the robot: {e}{more}", control.name()));
             }
             (_, Err(e)) => self.fail("robot", format!("{}: {e}", control.name())),
+        }
+        // What was sent to let the console quit did not take: the operator chooses again.
+        if self.quitting_after_robot() && failed {
+            self.leaving = Some(super::app::Leaving::Asking);
         }
         Vec::new()
     }

@@ -11,9 +11,11 @@ use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Borders, Clear, Paragraph};
 
-use super::app::{App, Phase};
+use super::app::{App, Leaving, Phase};
 use super::keys::{self, Binding, Command, KEYS};
+use super::leaving::Choice;
 use super::places;
+use super::robot::Link;
 use super::theme::Theme;
 use crate::fridge::{Home, Location};
 use fit::Overflow;
@@ -62,8 +64,8 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     shelf::plan_list(frame, bottom[1], app, theme);
     panels::log(frame, rows[3], app, theme);
     status(frame, rows[4], app, theme);
-    if app.confirm_quit {
-        confirm_quit(frame, area, app, theme);
+    if app.leaving.is_some() {
+        leaving(frame, area, app, theme);
     } else if app.help {
         help(frame, area, KEYS, app, true, theme);
     } else if let Some(e) = &app.error {
@@ -106,7 +108,10 @@ fn stage(app: &App) -> (String, bool) {
         Phase::Thinking(_) => ("updating beliefs".into(), true),
         Phase::Planning(_) => ("planning".into(), true),
         Phase::PlanShown(_) => ("plan ready".into(), false),
-        Phase::Executing => (format!("robot working ({} done)", app.placed_count()), true),
+        Phase::Executing => match &app.robot.connecting {
+            Some((n, _)) => (format!("connecting (try {n})"), true),
+            None => (format!("robot working ({} done)", app.placed_count()), true),
+        },
         Phase::Replanning => ("replanning".into(), true),
         Phase::ActionFailed { .. } => ("action failed".into(), false),
         Phase::Halted if app.robot.estopped => ("E-STOPPED".into(), false),
@@ -133,12 +138,27 @@ fn status(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     if app.unsaved {
         spans.push(Span::styled(" ⚠ answers not saved ", theme.error()));
     }
+    if let Some((text, ok)) = badge(&app.robot.link) {
+        spans.push(Span::styled(format!(" {text} "), if ok { theme.dim() } else { theme.error() }));
+    }
     for (key, hint) in keys::hints(app) {
         spans.push(Span::styled(format!(" {key}"), theme.accent()));
         spans.push(Span::styled(format!(" {hint}"), theme.dim()));
     }
     let lines = fit::fit(vec![Line::from(spans)], area.width as usize, area.height as usize, Overflow::Cut);
     frame.render_widget(Paragraph::new(lines), area);
+}
+
+/// The robot link's badge for the status line, and whether all is well.
+fn badge(link: &Link) -> Option<(String, bool)> {
+    match link {
+        Link::Unknown => None,
+        Link::Simulator => Some(("robot: simulator".into(), true)),
+        Link::Up { estopped: true, .. } => Some(("robot ⚠ e-stop latched".into(), false)),
+        Link::Up { robot, robot_ok: true, .. } => Some((format!("robot ✓ {robot}"), true)),
+        Link::Up { robot, .. } => Some((format!("robot ⚠ {robot} not answering"), false)),
+        Link::Down(cause) => Some((format!("robot ✗ {cause}"), false)),
+    }
 }
 
 /// A duration as the operator reads it: milliseconds below a second, else tenths of seconds.
@@ -197,19 +217,56 @@ fn error(frame: &mut Frame, area: Rect, message: &str, theme: &Theme) {
     message_box(frame, area, "Error", &text, theme);
 }
 
-/// Asks whether to quit while the robot works; the robot's progress goes on under it.
-fn confirm_quit(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+/// Asks what becomes of the robot when the console quits while it works, then says what the
+/// console waits for; the robot's progress goes on under it.
+fn leaving(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let total = app.plan.as_ref().map_or(0, |p| p.placements.len());
     let done = app.placed_count();
-    let text = [
-        Line::from(Span::styled(
-            format!("The robot has placed {done} of {total} objects; quitting stops it where it is."),
-            theme.text(),
-        )),
-        Line::from(""),
-        Line::from(Span::styled(keys::offered(app, &[Command::QuitNow, Command::KeepWorking]), theme.accent())),
-    ];
-    message_box(frame, area, "Quit while the robot works?", &text, theme);
+    let now = app.robot.running.map_or(String::new(), |o| format!("; now putting away {}", app.home.name(o)));
+    let (title, said, keys): (&str, String, &[Command]) = match app.leaving {
+        Some(Leaving::Asking) if app.robot_busy() => (
+            "Quit while the robot works?",
+            format!("The robot has placed {done} of {total}{now}. What becomes of it when the console quits?"),
+            &[
+                Command::Leave(Choice::Cancel),
+                Command::Leave(Choice::Estop),
+                Command::Leave(Choice::Running),
+                Command::KeepWorking,
+            ],
+        ),
+        Some(Leaving::Asking) => (
+            "Quit?",
+            format!("The robot's plan has ended with {done} of {total} placed."),
+            &[Command::QuitNow, Command::KeepWorking],
+        ),
+        Some(Leaving::AfterCancel) => (
+            "Quitting",
+            format!(
+                "The plan is cancelled after the action under way ({done} of {total} placed{now}); the console quits when it has ended."
+            ),
+            &[Command::Leave(Choice::Estop)],
+        ),
+        _ => (
+            "Quitting",
+            format!(
+                "The emergency stop was sent ({done} of {total} placed); the console quits when the robot has stopped."
+            ),
+            &[],
+        ),
+    };
+    let mut text = vec![Line::from(Span::styled(said, theme.text()))];
+    if app.asking_to_quit() && app.robot_busy() && !app.robot.remote {
+        text.push(Line::from(Span::styled("The simulated robot stops with the console.", theme.dim())));
+    }
+    if let Some(e) = &app.error {
+        text.push(Line::from(Span::styled(format!("error: {e}"), theme.error())));
+    }
+    text.push(Line::from(""));
+    text.push(Line::from(Span::styled(keys::offered(app, keys), theme.accent())));
+    if !app.asking_to_quit() {
+        text.push(Line::from(Span::styled("Ctrl-C quits without waiting.", theme.dim())));
+    }
+    message_box(frame, area, title, &text, theme);
 }
 
 /// Says the terminal is too small; `or` is what else the operator can do (", or …").

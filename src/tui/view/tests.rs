@@ -17,6 +17,8 @@ use crate::learner::LearnerConfig;
 use crate::reasoner::embedded::Embedded;
 use crate::tui::app::{Action, App, Effect, Phase, PlanView, update};
 use crate::tui::keys::Command;
+use crate::tui::leaving::Choice;
+use crate::tui::robot::Control;
 use crate::tui::theme::Theme;
 use crate::tui::{Worker, settle};
 use crate::world::World;
@@ -399,21 +401,29 @@ fn keys_only_act_where_they_make_sense() {
     assert_eq!(command_for(&app, key('u')), Some(Command::Undo));
     update(&mut app, Action::Command(Command::Undo));
     assert!(app.ahead.is_empty() && app.asked() == 1);
-    // Accepting twice sends the plan once; during the robot's work q asks, Ctrl-C quits at once.
+    // Accepting twice sends the plan once; during the robot's work q and Ctrl-C ask what becomes
+    // of it, and Ctrl-C again stops the robot before quitting.
     let mut app = stopped();
     assert_eq!(update(&mut app, Action::Command(Command::Accept)).len(), 1);
     assert!(update(&mut app, Action::Command(Command::Accept)).is_empty());
     press(&mut app, Command::Quit);
-    assert!(app.confirm_quit && !app.quit);
+    assert!(app.asking_to_quit() && !app.quit);
     let c = command_for(&app, ctrl_c).unwrap();
-    press(&mut app, c);
+    let effects = update(&mut app, Action::Command(c));
+    assert!(matches!(effects.as_slice(), [Effect::Robot(Control::Estop)]), "{effects:?}");
+    assert!(!app.quit && app.interrupted, "it waits for the robot to stop");
+    update(&mut app, Action::Robot(Progress::Finished(Outcome::Estopped { during: None })));
     assert!(app.quit);
-    // A robot that finishes while the question is open clears it.
+    // A robot that finishes while the box is open leaves it open: its `n` keeps the console,
+    // and does not start the next case.
     let mut app = stopped();
     press(&mut app, Command::Accept);
     press(&mut app, Command::Quit);
     finish(&mut app);
-    assert!(!app.confirm_quit && app.phase == Phase::Done);
+    assert!(app.asking_to_quit() && app.phase == Phase::Done);
+    assert_eq!(command_for(&app, key('n')), Some(Command::KeepWorking));
+    assert_eq!(command_for(&app, key('y')), Some(Command::QuitNow));
+    assert_eq!(command_for(&app, key('c')), None, "nothing runs to cancel");
 }
 
 #[test]
@@ -600,12 +610,14 @@ fn answers_typed_ahead_past_the_last_question_are_refused_visibly() {
 }
 
 #[test]
-fn quitting_while_the_robot_works_asks_in_a_box_with_its_own_keys() {
+fn quitting_while_the_robot_works_asks_what_becomes_of_it_in_a_box_with_its_own_keys() {
     use crate::tui::keys::command_for;
     use crossterm::event::{KeyCode, KeyEvent};
     let key = |c: char| KeyEvent::from(KeyCode::Char(c));
     let mut app = stopped();
+    app.robot.remote = true;
     press(&mut app, Command::Accept);
+    update(&mut app, Action::Robot(Progress::Submitted("plan-7".into())));
     let q = command_for(&app, key('q')).unwrap();
     press(&mut app, q);
     assert!(!app.quit);
@@ -613,32 +625,82 @@ fn quitting_while_the_robot_works_asks_in_a_box_with_its_own_keys() {
     for i in 0..3 {
         update(&mut app, Action::Robot(Progress::Placed(i)));
     }
+    update(&mut app, Action::Robot(Progress::Started(3)));
     let theme = Theme::builtin("default").unwrap();
     for size in SIZES {
         let t = render(&app, &theme, size);
         let box_rows = panel_rows(t.backend().buffer(), "Quit while the robot works?").join("\n");
-        assert!(
-            box_rows.contains("[y] quit now") && box_rows.contains("[n/Esc] keep working"),
-            "{size:?}:\n{}",
-            t.backend()
-        );
+        for choice in ["[c] cancel after this action, then quit", "[e] e-stop now, then quit", "[l] leave it running"] {
+            assert!(box_rows.contains(choice), "{choice} at {size:?}:\n{}", t.backend());
+        }
+        assert!(box_rows.contains("[n/Esc] keep working"), "{size:?}:\n{}", t.backend());
     }
     snapshot("quit_confirm", &app);
-    // Only its keys act: s, u or a do nothing, n and Esc carry on, y quits.
-    for other in ['s', 'u', 'a', 'q', '?'] {
+    // Only its keys act: s, u, a, q or y do nothing, n and Esc carry on.
+    for other in ['s', 'u', 'a', 'q', '?', 'y'] {
         assert_eq!(command_for(&app, key(other)), None, "{other}");
     }
     let n = command_for(&app, key('n')).unwrap();
     press(&mut app, n);
-    assert!(!app.confirm_quit && !app.quit);
+    assert!(app.leaving.is_none() && !app.quit);
     press(&mut app, q);
     let esc = command_for(&app, KeyEvent::from(KeyCode::Esc)).unwrap();
     press(&mut app, esc);
-    assert!(!app.confirm_quit && !app.quit);
+    assert!(app.leaving.is_none() && !app.quit);
+    let asked = app.clone();
+
+    // Cancel after this action: the cancel is sent, the placement under way still reaches the
+    // journal, and the console quits when the plan has ended.
+    let mut app = asked.clone();
     press(&mut app, q);
-    let y = command_for(&app, key('y')).unwrap();
-    press(&mut app, y);
-    assert!(app.quit);
+    let chosen = command_for(&app, key('c')).unwrap();
+    let effects = update(&mut app, Action::Command(chosen));
+    assert!(matches!(effects.as_slice(), [Effect::Robot(Control::Cancel)]), "{effects:?}");
+    assert!(!app.quit);
+    assert_eq!(command_for(&app, key('e')), Some(Command::Leave(Choice::Estop)), "e still stops the robot");
+    snapshot("quit_waiting", &app);
+    let effects = update(&mut app, Action::Robot(Progress::Placed(3)));
+    assert!(matches!(effects.as_slice(), [Effect::Journal]), "{effects:?}");
+    let effects = update(&mut app, Action::Robot(Progress::Finished(Outcome::Stopped("cancelled".into()))));
+    assert!(app.quit && !app.interrupted && app.placed_count() == 4);
+    assert!(matches!(effects.as_slice(), [Effect::Journal]), "only the journal, no next plan: {effects:?}");
+
+    // E-stop now: sent at once; the console quits once the robot has stopped.
+    let mut app = asked.clone();
+    press(&mut app, q);
+    let chosen = command_for(&app, key('e')).unwrap();
+    let effects = update(&mut app, Action::Command(chosen));
+    assert!(matches!(effects.as_slice(), [Effect::Robot(Control::Estop)]), "{effects:?}");
+    update(&mut app, Action::RobotControlled(Control::Estop, Ok(())));
+    assert!(!app.quit, "the plan has not ended yet");
+    update(&mut app, Action::Robot(Progress::Finished(Outcome::Estopped { during: Some(3) })));
+    assert!(app.quit && app.robot.estopped);
+    // An e-stop that did not reach the robot asks again, and says so.
+    let mut app = asked.clone();
+    press(&mut app, q);
+    press(&mut app, Command::Leave(Choice::Estop));
+    update(&mut app, Action::RobotControlled(Control::Estop, Err("bridge gone".into())));
+    assert!(app.asking_to_quit() && !app.quit);
+    assert!(
+        app.error.as_deref().is_some_and(|e| e.contains("bridge gone") && e.contains("own stop")),
+        "{:?}",
+        app.error
+    );
+
+    // Leave it running: the console quits at once and the journal names the plan.
+    let mut app = asked.clone();
+    press(&mut app, q);
+    let chosen = command_for(&app, key('l')).unwrap();
+    let effects = update(&mut app, Action::Command(chosen));
+    assert!(app.quit && matches!(effects.as_slice(), [Effect::Journal]), "{effects:?}");
+    let running = crate::tui::journal::running(app.home, &app.robot).unwrap();
+    assert_eq!((running.plan.as_str(), running.sent.len()), ("plan-7", app.robot.sent.len()));
+
+    // The simulator dies with the console: leaving it running is not offered.
+    let mut app = asked;
+    app.robot.remote = false;
+    press(&mut app, q);
+    assert_eq!(command_for(&app, key('l')), None);
 }
 
 #[test]
@@ -830,16 +892,12 @@ fn the_emergency_stop_needs_no_confirmation_and_waits_for_its_reset() {
     use crate::tui::robot::{Control, RobotCommand};
     let mut app = placing(1);
     update(&mut app, Action::Robot(Progress::Started(1)));
-    // Even over the box that asks whether to quit.
-    press(&mut app, Command::Quit);
-    assert_eq!(command_for(&app, key('e')), Some(Command::Robot(RobotCommand::Estop)));
     let effects = update(&mut app, Action::Command(Command::Robot(RobotCommand::Estop)));
     assert!(matches!(effects.as_slice(), [Effect::Robot(Control::Estop)]), "{effects:?}");
     update(&mut app, Action::RobotControlled(Control::Estop, Ok(())));
     update(&mut app, Action::Robot(Progress::Placed(1)));
     update(&mut app, Action::Robot(Progress::Finished(Outcome::Stopped("estop".into()))));
     assert_eq!((app.phase.clone(), app.robot.estopped, app.placed_count()), (Phase::Halted, true, 2));
-    assert!(!app.confirm_quit);
     assert_eq!(command_for(&app, key('a')), None, "nothing is sent while stopped");
     assert_eq!(command_for(&app, key('o')), Some(Command::Robot(RobotCommand::Reset)));
     snapshot("estopped", &app);
@@ -861,7 +919,10 @@ fn a_changed_fridge_replans_the_rest_and_says_what_changed() {
     update(&mut app, Action::Robot(Progress::Changed(vec![change.clone()])));
     let effects = update(&mut app, Action::Robot(Progress::Finished(Outcome::Changed)));
     let [Effect::Replan { remaining, .. }] = effects.as_slice() else { panic!("{effects:?}") };
-    assert_eq!(remaining.len(), app.rest().len() + app.plan.as_ref().unwrap().unplaced.len());
+    // The rest, what did not fit, and what the robot placed (planned again if it is back on the
+    // counter).
+    let plan = app.plan.as_ref().unwrap();
+    assert_eq!(remaining.len(), app.rest().len() + plan.unplaced.len() + app.placed_count());
     // The robot's world: the person took the object out; the rest goes in reverse order.
     let mut seen = app.expected();
     seen.placed.retain(|p| p.object != gone);
@@ -869,13 +930,40 @@ fn a_changed_fridge_replans_the_rest_and_says_what_changed() {
     rest.reverse();
     let effects =
         update(&mut app, Action::Replanned(Ok((seen, PlanView { placements: rest.clone(), unplaced: vec![] }))));
-    let [Effect::Execute { send, .. }] = effects.as_slice() else { panic!("{effects:?}") };
+    let [Effect::Execute { send, .. }, Effect::Journal] = effects.as_slice() else { panic!("{effects:?}") };
     assert_eq!(send, &rest);
     assert!(app.world.placed.iter().all(|p| p.object != gone), "the map shows the fridge as observed");
     update(&mut app, Action::Robot(Progress::Started(0)));
     assert!(app.log.iter().any(|l| l.contains(&change)), "{:?}", app.log);
     assert!(app.log.iter().any(|l| l.starts_with("replanned: ")), "{:?}", app.log);
     snapshot("replanned", &app);
+}
+
+#[test]
+fn an_object_the_robot_placed_that_a_person_put_back_on_the_counter_is_planned_again() {
+    let mut app = placing(2);
+    let back = app.robot.placed[0];
+    update(&mut app, Action::Robot(Progress::Changed(vec!["moved it back to the counter".into()])));
+    let effects = update(&mut app, Action::Robot(Progress::Finished(Outcome::Changed)));
+    let [Effect::Replan { remaining, .. }] = effects.as_slice() else { panic!("{effects:?}") };
+    assert!(remaining.contains(&back.object), "{remaining:?}");
+    // The robot sees it on the counter; the new plan puts it away again, with the rest.
+    let mut seen = app.expected();
+    seen.placed.retain(|p| p.object != back.object);
+    seen.counter.push(back.object);
+    let mut again = app.rest().to_vec();
+    again.push(back);
+    let effects =
+        update(&mut app, Action::Replanned(Ok((seen, PlanView { placements: again.clone(), unplaced: vec![] }))));
+    let [Effect::Execute { send, expected, .. }, Effect::Journal] = effects.as_slice() else { panic!("{effects:?}") };
+    assert_eq!(send, &again);
+    assert!(expected.counter.contains(&back.object), "the console expects it on the counter");
+    assert_eq!(app.placed_count(), 1, "it is no longer counted as placed");
+    let said = format!("back on the counter, so planned again: {}", app.home.name(back.object));
+    assert!(app.log.iter().any(|l| l.contains(&said)), "{:?}", app.log);
+    // Placed again, it counts again.
+    update(&mut app, Action::Robot(Progress::Placed(send.len() - 1)));
+    assert!(app.robot.placed.iter().any(|p| p.object == back.object));
 }
 
 #[test]

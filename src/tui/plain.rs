@@ -1,0 +1,171 @@
+//! The line-oriented console (`--plain`, or no terminal): the same state machine and keys as
+//! the full-screen one, printed and read a line at a time, for screen readers, logs and pipes.
+//! A line's first letter is the key. Input is read whenever the console waits for the
+//! operator and while the robot works (so `e` stops it and `q` asks what becomes of it);
+//! Ctrl-C is the same key as in the full-screen console.
+
+use anyhow::Result;
+use tokio::io::{AsyncBufReadExt, BufReader};
+
+use super::app::{Action, App, Effect, Phase};
+use super::{Interrupted, Runner, keys, trace_new_lines};
+
+pub(super) async fn run(app: &mut App, runner: &mut Runner) -> Result<()> {
+    let mut input = BufReader::new(tokio::io::stdin()).lines();
+    let mut printed = 0;
+    // The prompt last printed: it is printed again only when it or the log changes.
+    let mut prompted = String::new();
+    // Once stdin ends, the robot's work is still followed to its end.
+    let mut input_closed = false;
+    // Lines read while the robot worked that were not its keys, for the prompts after.
+    let mut pending: std::collections::VecDeque<String> = std::collections::VecDeque::new();
+    // Ctrl-C is a key here too: a robot at work is never left by a stray interrupt.
+    let tx = runner.tx.clone();
+    tokio::spawn(async move {
+        while tokio::signal::ctrl_c().await.is_ok() {
+            if tx.send(Action::Command(keys::Command::ForceQuit)).is_err() {
+                return;
+            }
+        }
+    });
+    runner.start(vec![Effect::Prepare], app);
+    loop {
+        // What has already come back (a journal that failed, say) is taken in before anything
+        // is printed or asked.
+        while let Some(a) = runner.ready() {
+            runner.apply(app, a);
+        }
+        let logged = printed;
+        for line in &app.log[printed..] {
+            println!("{line}");
+        }
+        printed = trace_new_lines(app, printed);
+        // The robot waiting for the operator has said what went wrong in the log; there is no
+        // box to close here.
+        let robot_waits = matches!(app.phase, Phase::Halted | Phase::ActionFailed { .. });
+        if robot_waits {
+            app.error = None;
+        }
+        // A finished plan with a case after it waits for `n`; the last one ends the console.
+        let done = matches!(app.phase, Phase::Done);
+        if app.quit && app.interrupted {
+            return Err(Interrupted.into());
+        }
+        if app.quit || (done && app.upcoming().is_none()) || app.error.is_some() {
+            return app.error.clone().map_or(Ok(()), |e| Err(anyhow::anyhow!(e)));
+        }
+        let prompt = prompt(app);
+        let prompt_shown = prompt.is_some();
+        let reading = prompt_shown || (app.robot_busy() && app.leaving.is_none());
+        if let Some(p) = prompt.filter(|p| *p != prompted || printed > logged) {
+            if matches!(app.phase, Phase::PlanShown(_)) && !app.asking_to_quit() {
+                print_plan(app);
+            }
+            println!("{p}");
+            prompted = p;
+        }
+        let action = if let Some(line) = if prompt_shown { pending.pop_front() } else { None } {
+            // A line typed while the robot worked that meant nothing then: it is for this prompt.
+            key(app, &line)
+        } else if reading && !input_closed {
+            tokio::select! {
+                line = input.next_line() => match line? {
+                    // While the robot works only its keys act; any other line waits for the
+                    // next prompt (a script's answers for later are not lost).
+                    Some(line) if !prompt_shown && command(app, &line).is_none() => {
+                        pending.push_back(line);
+                        None
+                    }
+                    Some(line) => key(app, &line),
+                    // Nobody can answer any more: the console ends, unless the robot works, which
+                    // is followed to its end.
+                    None if app.robot_busy() => {
+                        input_closed = true;
+                        None
+                    }
+                    None => return Ok(()),
+                },
+                a = runner.next() => a,
+            }
+        } else if reading && !app.robot_busy() {
+            return Ok(());
+        } else {
+            runner.next().await
+        };
+        if let Some(a) = action {
+            runner.apply(app, a);
+        }
+    }
+}
+
+/// What the console asks now, with its keys; None while it waits for work it started.
+fn prompt(app: &App) -> Option<String> {
+    let keys = keys::prompt(app);
+    if app.asking_to_quit() {
+        return Some(match app.robot_busy() {
+            true => format!("the robot is working: what becomes of it? {keys}"),
+            false => format!("the robot's plan has ended: quit? {keys}"),
+        });
+    }
+    Some(match &app.phase {
+        Phase::Done => format!("the plan is done: {keys}"),
+        Phase::ActionFailed { message, .. } => format!("the robot could not place {message}: {keys}"),
+        Phase::Halted => format!("the robot stopped: {keys}"),
+        Phase::Asking(q) => {
+            let s = app.session.as_ref()?;
+            // What the candidates panel shows, in words: the asked category's leading groups.
+            let f = s.questions[*q].factor;
+            let top: Vec<String> =
+                s.candidates(app.home, f).iter().take(3).map(|(text, p)| format!("{:.0}% {text}", 100.0 * p)).collect();
+            format!(
+                "candidates for {}: {}\nQ{}: {}  {keys}",
+                s.factors[f].label,
+                top.join("; "),
+                app.asked() + 1,
+                s.questions[*q].question.text
+            )
+        }
+        Phase::PlanShown(_) => match &app.plan {
+            Some(p) if p.placements.is_empty() => format!("nothing to send: no object of the plan fits {keys}"),
+            _ => format!("accept the plan? {keys}"),
+        },
+        _ => return None,
+    })
+}
+
+/// The command a line typed means now, if any.
+fn command(app: &App, line: &str) -> Option<keys::Command> {
+    let key = line.trim().chars().next().unwrap_or(' ');
+    keys::command_for(app, crossterm::event::KeyEvent::from(crossterm::event::KeyCode::Char(key)))
+}
+
+/// What a line typed does now (help is printed here, and a line that does nothing says so).
+fn key(app: &App, line: &str) -> Option<Action> {
+    match command(app, line) {
+        Some(keys::Command::Help) => {
+            keys::KEYS.iter().for_each(|b| println!("  {:>7}  {}", b.label, b.does));
+            None
+        }
+        Some(c) => Some(Action::Command(c)),
+        None => {
+            println!("'{}' does nothing now; ? lists the keys", line.trim());
+            None
+        }
+    }
+}
+
+fn print_plan(app: &App) {
+    let Some(plan) = &app.plan else { return };
+    for (i, p) in plan.placements.iter().enumerate() {
+        println!(
+            "  {}. {} → {} (x = {:.3})",
+            i + 1,
+            app.home.name(p.object),
+            app.home.place_name(p.location),
+            p.rect.x
+        );
+    }
+    for &o in &plan.unplaced {
+        println!("  did not fit: {}", app.home.name(o));
+    }
+}
