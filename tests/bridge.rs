@@ -823,7 +823,8 @@ mod wire {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
-    /// Health says whether the robot answers and whether the e-stop is latched, without a token.
+    /// Health says whether the robot answers, how its link is and whether the e-stop is latched,
+    /// without a token.
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn health_reports_the_robot_and_the_estop() {
         let rig = rig::SimRig::start().await;
@@ -834,6 +835,8 @@ mod wire {
         };
         let h = health().await;
         assert_eq!((h["robot"].as_str(), h["estopped"].as_bool()), (Some("ok"), Some(false)), "{h}");
+        // The simulator's link is always up.
+        assert_eq!(h["link"], serde_json::json!({"state": "up", "summary": "up"}), "{h}");
         rig.client(Some(TOKEN)).estop().await.unwrap();
         assert_eq!(health().await["estopped"].as_bool(), Some(true));
         let (code, _, body) = answer(raw(&rig, "GET", "/v1/plans?state=sleeping", Some(TOKEN)).await).await;
