@@ -109,9 +109,12 @@ pub async fn check(url: &str, token: Option<String>) -> Result<Checked, Unusable
         });
     }
     let robot = bridge.capabilities().await.map_err(unusable)?.robot;
-    let robot_ok = match health.get("robot").and_then(|r| r.as_str()) {
-        None | Some("ok") => Ok(()),
-        Some(other) => Err(other.to_string()),
+    // The robot's link as the bridge keeps it (a ROS peer reconnecting), then whether it answered.
+    let link = health.get("link").filter(|l| l.get("state").and_then(|s| s.as_str()).is_some_and(|s| s != "up"));
+    let robot_ok = match (link, health.get("robot").and_then(|r| r.as_str())) {
+        (Some(l), _) => Err(l.get("summary").and_then(|s| s.as_str()).unwrap_or("its link is down").to_string()),
+        (None, None | Some("ok")) => Ok(()),
+        (None, Some(other)) => Err(other.to_string()),
     };
     let estopped = health.get("estopped").and_then(|e| e.as_bool()).unwrap_or(false);
     Ok(Checked { robot, robot_ok, estopped })
