@@ -14,7 +14,7 @@ security:
 paths:
   /v1/health:
     get:
-      summary: The bridge is up, whether its robot answers, how its link to the robot is, and whether the e-stop is latched (no token needed).
+      summary: The bridge is up, whether its robot answers and whether the e-stop is latched (no token needed).
       security: []
       responses:
         "200":
@@ -29,7 +29,6 @@ paths:
                   protocol: {const: "1"}
                   robot: {type: string, description: "ok, or unavailable: why (the robot was asked what it sees, within 2 s)"}
                   estopped: {type: [boolean, "null"]}
-                  link: {$ref: "#/components/schemas/Link"}
   /v1/capabilities:
     get:
       summary: The robot's skills and the fridge model with its frame.
@@ -390,20 +389,6 @@ components:
             width: {type: number}
             depth: {type: number}
             half_shelves: {type: array, items: {$ref: "#/components/schemas/HalfShelf"}}
-    Link:
-      description: >-
-        The bridge's link to its robot's body, as last known (health looks at the world first, which may
-        find the link lost or make it again). The simulator's is always up. A ROS 1 peer's goes down when a
-        call through it fails (the robot's node or the ROS master went away) and reconnects by itself: on
-        the next call, and in the background with a backoff (250 ms doubling to 5 s).
-      type: object
-      required: [state, summary]
-      properties:
-        state: {enum: [up, down, reconnecting]}
-        reason: {type: string, description: "down or reconnecting: why the link went down, or why the last try failed"}
-        since: {type: string, format: date-time, description: "down or reconnecting: when it went down (UTC)"}
-        attempt: {type: integer, minimum: 1, description: "reconnecting: the try under way, or the last one, since it went down"}
-        summary: {type: string, description: "in words: up, down since T: why, reconnecting (try N) since T: why"}
     Estop:
       type: object
       required: [estopped]

@@ -1,14 +1,13 @@
 #!/usr/bin/python3
 """A fake Stretch: a ROS 1 node (rospy) that offers the skills of the robot behind apricot's
-ROS 1 bridge peer and keeps its own world (the fridge of a case's scenario and the counter), plus
-test controls: faults, a person who changes the fridge, holding a skill, what it was asked.
+ROS 1 bridge peer (move, pick, place) and keeps its own world (the fridge of a case's scenario
+and the counter), plus test controls: faults, a person who changes the fridge, holding a skill.
 
-Under the node's namespace (default /fake_stretch) it serves the action put_away
-(apricot_stretch/PutAway, actionlib: move, pick and place as one preemptible goal, its stage as
-feedback; a cancelled goal ends PREEMPTED where it is: a picked object goes back to the counter,
-nothing is placed), the services move, pick, place, get_world and control, and stop_the_robot
-(std_srvs/Trigger, as the Stretch driver names its stop). Each stage takes --latency seconds;
-stop_the_robot ends whatever is in motion at once (status ESTOPPED).
+Services, under the node's namespace (default /fake_stretch): move, pick, place, get_world,
+control, and stop_the_robot (std_srvs/Trigger, as the Stretch driver names its stop); their types
+are ros/apricot_stretch/srv/*.srv and ros/vendor/std_srvs, generated here with genpy at start.
+Each skill takes --latency seconds; stop_the_robot ends the skills in motion at once (status
+ESTOPPED: a picked object goes back to the counter, nothing is placed).
 
     /usr/bin/python3 scripts/fake_stretch.py [--ns /fake_stretch] [--case FILE[:ID]] [--scenario N]
         [--latency SECONDS] [--pose-noise METRES]
@@ -17,25 +16,26 @@ stop_the_robot ends whatever is in motion at once (status ESTOPPED).
 many metres on each axis, drawn anew each time, as real perception is; a place may then overlap a
 neighbour by that much (the object nudges it aside).
 
-The types are ros/apricot_stretch's, built by catkin (scripts/ros-build.sh, into .cache/catkin_ws,
-reused when it is up to date); std_srvs and actionlib come from Debian. Needs python3-rospy,
-python3-actionlib, python3-std-srvs and catkin with ros-message-generation, libactionlib-msgs-dev
-and libstd-msgs-dev, and a roscore (ROS_MASTER_URI, default http://localhost:11311). Geometry
-follows apricot's world model: benchmark units scaled by the fridge's inner width
-(assets/fridge3d.toml), an object's foot at the centre of its bottom face.
+Needs Debian's python3-rospy and python3-genpy, and a roscore (ROS_MASTER_URI, default
+http://localhost:11311). Geometry follows apricot's world model: benchmark units scaled by the
+fridge's inner width (assets/fridge3d.toml), an object's foot at the centre of its bottom face.
 """
 
 import argparse
 import json
 import os
 import random
-import subprocess
 import sys
+import tempfile
 import threading
 import tomllib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
+SRV_DIRS = {
+    "apricot_stretch": os.path.join(ROOT, "ros", "apricot_stretch", "srv"),
+    "std_srvs": os.path.join(ROOT, "ros", "vendor", "std_srvs", "srv"),
+}
 COUNTER = "counter"
 SLACK = 1e-3  # metres: a pose this close to a floor or an edge is on it
 TOUCH = 1e-9  # overlaps smaller than this (metres) are touching
@@ -46,16 +46,23 @@ LOCATIONS = [
 ]
 
 
-def built_types():
-    """The Python messages of apricot_stretch as catkin built them (building them first when the
-    workspace is missing or older than the sources): its srv and msg modules."""
-    build = subprocess.run([os.path.join(HERE, "ros-build.sh")], stdout=subprocess.PIPE, text=True)
-    if build.returncode != 0:
-        sys.exit("fake_stretch: ros/apricot_stretch could not be built (scripts/ros-build.sh said why above)")
-    sys.path.insert(0, build.stdout.strip())
-    import apricot_stretch.msg as msg
+def generate_types():
+    """Generates the Python service classes of apricot_stretch and std_srvs into a temp dir; the
+    two modules."""
+    import genpy.generator
+    import genpy.generate_initpy
+    out = tempfile.mkdtemp(prefix="apricot_stretch_")
+    for package, srv_dir in SRV_DIRS.items():
+        srv_out = os.path.join(out, package, "srv")
+        files = sorted(os.path.join(srv_dir, f) for f in os.listdir(srv_dir) if f.endswith(".srv"))
+        if genpy.generator.SrvGenerator().generate_messages(package, files, srv_out, {}) != 0:
+            sys.exit("fake_stretch: cannot generate the service types from " + srv_dir)
+        genpy.generate_initpy.write_modules(srv_out)
+        open(os.path.join(out, package, "__init__.py"), "w").close()
+    sys.path.insert(0, out)
     import apricot_stretch.srv as srv
-    return srv, msg
+    import std_srvs.srv as std_srv
+    return srv, std_srv
 
 
 def load_catalog():
@@ -109,42 +116,25 @@ class World:
         self.motion = threading.Condition()
         self.held = False
         self.halts = 0
-        self.seen = []  # what the robot was asked and how each goal ended, in order
-        self.seen_lock = threading.Lock()
 
-    def wait(self, seconds, interrupted):
-        """Waits while held, then `seconds`; False if `interrupted()` came true meanwhile (the
-        robot was stopped, or its goal cancelled): the stage in motion must end."""
+    def wait(self, seconds, halts):
+        """Waits while held, then `seconds`; False if the robot was stopped meanwhile (the
+        skill begun after `halts` stops must end)."""
         with self.motion:
-            self.motion.wait_for(lambda: not self.held or interrupted())
-            if seconds > 0 and not interrupted():
-                self.motion.wait_for(interrupted, timeout=seconds)
-            return not interrupted()
-
-    def stopped_after(self, halts):
-        """Whether the robot was stopped since its count of stops was `halts`."""
-        return lambda: self.halts != halts
+            self.motion.wait_for(lambda: not self.held or self.halts != halts)
+            if seconds > 0:
+                self.motion.wait_for(lambda: self.halts != halts, timeout=seconds)
+            return self.halts == halts
 
     def hold(self, on):
         with self.motion:
             self.held = on
             self.motion.notify_all()
 
-    def wake(self):
-        """Every waiting stage looks again whether it must end."""
-        with self.motion:
-            self.motion.notify_all()
-
     def halt(self):
-        self.note("stop")
         with self.motion:
             self.halts += 1
             self.motion.notify_all()
-
-    def note(self, what):
-        """Keeps `what` happened (the control service's "seen" tells the tests, in order)."""
-        with self.seen_lock:
-            self.seen.append(what)
 
     def size(self, name):
         w, h = self.sizes.get(name, (0.1, 0.1))
@@ -213,11 +203,8 @@ def main():
     parser.add_argument("--pose-noise", type=float, default=0.0, help="metres get_world's poses may be off")
     args, _ = parser.parse_known_args()
 
-    srv, msg = built_types()
-    import actionlib
+    srv, std_srv = generate_types()
     import rospy
-    from actionlib_msgs.msg import GoalID
-    import std_srvs.srv as std_srv
 
     with open(os.path.join(ROOT, "assets", "fridge3d.toml"), "rb") as f:
         fridge = tomllib.load(f)
@@ -225,69 +212,67 @@ def main():
     world = World(fridge, load_catalog(), placed, counter)
     world.noise = args.pose_noise
     codes = srv.MoveResponse
-    stopped = (codes.ESTOPPED, "the robot was stopped (stop_the_robot)")
 
-    # The three stages, each (status, message); the services and the action share them.
-    # `interrupted()` says whether the stage must end (a stop, or the goal cancelled).
-    def move(location, interrupted):
-        if not world.wait(args.latency, interrupted):
-            return stopped
-        if location not in LOCATIONS:
-            return codes.BAD_LOCATION, "'%s' is not a half-shelf" % location
-        return codes.OK, ""
+    def answer(cls, status, message=""):
+        return cls(status=status, message=message)
 
-    def pick(obj, interrupted):
-        if not world.wait(args.latency, interrupted):
-            return stopped
+    def stopped(cls):
+        return answer(cls, codes.ESTOPPED, "the robot was stopped (stop_the_robot)")
+
+    def move(req):
+        if not world.wait(args.latency, world.halts):
+            return stopped(srv.MoveResponse)
+        if req.location not in LOCATIONS:
+            return answer(srv.MoveResponse, codes.BAD_LOCATION, "'%s' is not a half-shelf" % req.location)
+        return answer(srv.MoveResponse, codes.OK)
+
+    def pick(req):
+        if not world.wait(args.latency, world.halts):
+            return stopped(srv.PickResponse)
         with world.lock:
-            if obj not in world.sizes:
-                return codes.UNKNOWN_OBJECT, "no object called '%s'" % obj
-            if world.objects.get(obj, ("",))[0] != COUNTER:
-                return codes.NOT_ON_COUNTER, "%s is not on the counter" % obj
+            if req.object not in world.sizes:
+                return answer(srv.PickResponse, codes.UNKNOWN_OBJECT, "no object called '%s'" % req.object)
+            if world.objects.get(req.object, ("",))[0] != COUNTER:
+                return answer(srv.PickResponse, codes.NOT_ON_COUNTER, "%s is not on the counter" % req.object)
             for i, fault in enumerate(world.faults):
-                if fault["object"] == obj and fault["kind"] == "grasp_failure":
+                if fault["object"] == req.object and fault["kind"] == "grasp_failure":
                     del world.faults[i]
-                    return codes.GRASP_FAILED, "the gripper closed on nothing: %s is still on the counter" % obj
-            world.holding = obj
-            return codes.OK, ""
+                    return answer(srv.PickResponse, codes.GRASP_FAILED,
+                                  "the gripper closed on nothing: %s is still on the counter" % req.object)
+            world.holding = req.object
+            return answer(srv.PickResponse, codes.OK)
 
-    def place(req, interrupted):
-        if not world.wait(args.latency, interrupted):
+    def place(req):
+        if not world.wait(args.latency, world.halts):
             with world.lock:
                 world.holding = None  # the halted arm lets go over the counter
-            return stopped
+            return stopped(srv.PlaceResponse)
         with world.lock:
             if world.holding != req.object:
-                return codes.NOT_HOLDING, "the gripper does not hold %s" % req.object
+                return answer(srv.PlaceResponse, codes.NOT_HOLDING, "the gripper does not hold %s" % req.object)
             world.holding = None
             for i, fault in enumerate(world.faults):
                 if fault["object"] == req.object and fault["kind"] == "drop":
                     del world.faults[i]
-                    return codes.DROPPED, "%s slipped from the gripper and is back on the counter" % req.object
+                    return answer(srv.PlaceResponse, codes.DROPPED,
+                                  "%s slipped from the gripper and is back on the counter" % req.object)
             if req.location not in LOCATIONS:
-                return codes.BAD_LOCATION, "'%s' is not a half-shelf" % req.location
+                return answer(srv.PlaceResponse, codes.BAD_LOCATION, "'%s' is not a half-shelf" % req.location)
             floor = world.floor(req.location)
             lo, hi = world.span(req.location)
             if abs(req.y - floor) > SLACK or not (lo - SLACK <= req.x <= hi + SLACK) or not (-SLACK <= req.z <= world.depth + SLACK):
-                return codes.BAD_POSE, "%s: x = %.3f m, y = %.3f m, z = %.3f m is not on the %s's floor" % (
-                    req.object, req.x, req.y, req.z, req.location)
+                return answer(srv.PlaceResponse, codes.BAD_POSE,
+                              "%s: x = %.3f m, y = %.3f m, z = %.3f m is not on the %s's floor" % (req.object, req.x, req.y, req.z, req.location))
             why = world.fits(req.object, req.location, req.x)
             if why is not None:
-                return codes.NO_ROOM, "%s on the %s: %s" % (req.object, req.location, why)
+                return answer(srv.PlaceResponse, codes.NO_ROOM, "%s on the %s: %s" % (req.object, req.location, why))
             world.objects[req.object] = (req.location, req.x, req.y, req.z)
             world.done += 1
             for d in [d for d in world.disturbances if d.get("after_actions", 0) == world.done]:
                 world.disturbances.remove(d)
                 for problem in world.disturb(d):
                     rospy.logwarn("simulated person: %s", problem)
-            return codes.OK, ""
-
-    def service(cls, stage):
-        """A skill as a service: the stage, ended by a stop of the robot."""
-        def call(req):
-            status, message = stage(req, world.stopped_after(world.halts))
-            return cls(status=status, message=message)
-        return call
+            return answer(srv.PlaceResponse, codes.OK)
 
     def get_world(_req):
         with world.lock:
@@ -301,7 +286,6 @@ def main():
                 x=[seen(v, 1) for _, v in items], y=[seen(v, 2) for _, v in items], z=[seen(v, 3) for _, v in items])
 
     def control(req):
-        answer = srv.ControlResponse
         try:
             arg = json.loads(req.argument) if req.argument else None
             with world.lock:
@@ -310,64 +294,21 @@ def main():
                     world.disturbances.extend(arg.get("disturbances", []))
                     if arg.get("pose_noise") is not None:
                         world.noise = float(arg["pose_noise"])
-                    return answer(status=codes.OK)
+                    return answer(srv.ControlResponse, codes.OK)
                 if req.command == "disturb":
-                    return answer(status=codes.OK, message=json.dumps(world.disturb(arg)))
+                    return answer(srv.ControlResponse, codes.OK, json.dumps(world.disturb(arg)))
             if req.command == "hold":
                 world.hold(bool(arg))
-                return answer(status=codes.OK)
-            if req.command == "seen":
-                with world.seen_lock:
-                    return answer(status=codes.OK, message=json.dumps(world.seen))
-            return answer(status=codes.BAD_LOCATION, message="unknown command '%s'" % req.command)
+                return answer(srv.ControlResponse, codes.OK)
+            return answer(srv.ControlResponse, codes.BAD_LOCATION, "unknown command '%s'" % req.command)
         except (ValueError, KeyError, TypeError, AttributeError) as e:
-            return answer(status=codes.BAD_LOCATION, message="%s: %s" % (req.command, e))
+            return answer(srv.ControlResponse, codes.BAD_LOCATION, "%s: %s" % (req.command, e))
 
     ns = args.ns.rstrip("/")
     rospy.init_node(ns.strip("/").replace("/", "_") or "fake_stretch", anonymous=False, disable_signals=False)
-
-    # put_away: the three stages as one goal, its stage as feedback; a cancel (or a stop) ends it
-    # where it is.
-    server = None
-
-    def put_away(goal):
-        halts = world.halts
-        cancelled = server.is_preempt_requested
-        interrupted = lambda: world.halts != halts or cancelled()  # noqa: E731
-        world.note("goal %s %s" % (server.current_goal.get_goal_id().id, goal.object))
-        stages = [("move", lambda: move(goal.location, interrupted)),
-                  ("pick", lambda: pick(goal.object, interrupted)),
-                  ("place", lambda: place(goal, interrupted))]
-        for stage, run in stages:
-            server.publish_feedback(msg.PutAwayFeedback(stage=stage))
-            status, message = run() if not interrupted() else stopped
-            if status == codes.OK and stage != "place" and interrupted():
-                status, message = stopped
-            if status != codes.OK:
-                with world.lock:
-                    world.holding = None  # whatever was picked goes back to the counter
-                result = msg.PutAwayResult(status=status, message=message, stage=stage)
-                if cancelled():
-                    world.note("preempted %s at %s" % (goal.object, stage))
-                    result.message = "cancelled during %s" % stage
-                    result.status = codes.ESTOPPED
-                    server.set_preempted(result, result.message)
-                else:
-                    world.note("aborted %s at %s: %d" % (goal.object, stage, status))
-                    server.set_aborted(result, message)
-                return
-        world.note("succeeded %s" % goal.object)
-        server.set_succeeded(msg.PutAwayResult(status=codes.OK, message="", stage=""))
-
-    server = actionlib.SimpleActionServer(ns + "/put_away", msg.PutAwayAction, execute_cb=put_away, auto_start=False)
-
-    server.register_preempt_callback(world.wake)
-    server.start()
-    # Every cancel that reaches the action's topic, whatever the goal's state by then.
-    rospy.Subscriber(ns + "/put_away/cancel", GoalID, lambda c: world.note("cancel %s" % c.id))
-    rospy.Service(ns + "/move", srv.Move, service(srv.MoveResponse, lambda req, i: move(req.location, i)))
-    rospy.Service(ns + "/pick", srv.Pick, service(srv.PickResponse, lambda req, i: pick(req.object, i)))
-    rospy.Service(ns + "/place", srv.Place, service(srv.PlaceResponse, place))
+    rospy.Service(ns + "/move", srv.Move, move)
+    rospy.Service(ns + "/pick", srv.Pick, pick)
+    rospy.Service(ns + "/place", srv.Place, place)
     rospy.Service(ns + "/get_world", srv.GetWorld, get_world)
     rospy.Service(ns + "/control", srv.Control, control)
 

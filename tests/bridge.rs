@@ -232,8 +232,7 @@ mod contract {
         let (bridge, mut events) = held_at_first_action(rig, "c").await;
         bridge.cancel("c".into()).await.unwrap();
         rig.hold(false).await;
-        let rest = until(&mut events, finished).await;
-        assert_eq!(finish_of(&rest), (PlanState::Cancelled, Some("cancelled".into())), "{rest:#?}");
+        assert_eq!(finish_of(&until(&mut events, finished).await), (PlanState::Cancelled, Some("cancelled".into())));
         let status = bridge.plan("c".into()).await.unwrap();
         assert_eq!(status.actions.iter().filter(|a| format!("{:?}", a.state) == "Succeeded").count(), 1);
     }
@@ -285,7 +284,7 @@ mod contract {
         assert!(!again.created);
         assert_eq!(again.status.id, "twice");
         let events = all_events(&bridge, "twice").await;
-        assert_eq!(starts(&events, 6), vec![1; 6], "{events:#?}");
+        assert_eq!(starts(&events, 6), vec![1; 6]);
         // After it finished, too: the same plan, not run again.
         let late = bridge.submit(plan.clone()).await.unwrap();
         assert!(!late.created && late.status.state == PlanState::Succeeded);
@@ -303,8 +302,7 @@ mod contract {
         assert_eq!(e, BridgeError::PlanConflict { running: "first".into() });
         assert!(e.to_string().contains("plan first is still running"), "{e}");
         rig.hold(false).await;
-        let events = all_events(&bridge, "first").await;
-        assert_eq!(finish_of(&events).0, PlanState::Succeeded, "{events:#?}");
+        assert_eq!(finish_of(&all_events(&bridge, "first").await).0, PlanState::Succeeded);
         assert!(matches!(bridge.plan("second".into()).await.unwrap_err(), BridgeError::NotFound(_)));
     }
 }
@@ -382,248 +380,6 @@ async fn the_ros1_halt_calls_the_robots_stop_and_preempts_the_skill() {
     assert_eq!(failure.reason, "estopped", "{failure:?}");
     let now = robot.observe().await.unwrap();
     assert!(now.iter().any(|o| o.name == action.object && o.location == COUNTER), "{now:?}");
-}
-
-/// The ROS 1 peer's own promises: a goal given up is cancelled and the robot stopped, and the
-/// link to the robot comes back by itself after the robot's node or the master restarts.
-#[cfg(feature = "ros1")]
-mod ros1_peer {
-    use super::*;
-    use apricot::bridge::plans::{Executor, Robot};
-    use apricot::bridge::ros1::{Ros1Control, Ros1Robot};
-    use apricot::bridge::sim::Scripted;
-    use std::sync::Arc;
-    use std::time::Duration;
-
-    /// Asks `check` again and again until it answers (a guard against a hang, not a measure of
-    /// time: the answer comes within milliseconds to a few seconds).
-    async fn eventually<T, F: std::future::Future<Output = Option<T>>>(what: &str, mut check: impl FnMut() -> F) -> T {
-        for _ in 0..600 {
-            if let Some(v) = check().await {
-                return v;
-            }
-            tokio::time::sleep(Duration::from_millis(50)).await;
-        }
-        panic!("{what} never happened");
-    }
-
-    /// What the fake Stretch saw, once it saw `last` (its first words).
-    async fn seen_until(control: &Ros1Control, last: &str) -> Vec<String> {
-        eventually(&format!("the fake Stretch saw '{last}'"), || async {
-            let seen = control.seen().await.unwrap();
-            seen.iter().any(|s| s.starts_with(last)).then_some(seen)
-        })
-        .await
-    }
-
-    /// Where in `seen` the first entry starting with `what` is.
-    fn at(seen: &[String], what: &str) -> usize {
-        seen.iter().position(|s| s.starts_with(what)).unwrap_or_else(|| panic!("no '{what}' in {seen:?}"))
-    }
-
-    /// The goal the fake Stretch took for `object`: its id.
-    fn goal_of(seen: &[String], object: &str) -> String {
-        let goal = &seen[at(seen, "goal ")];
-        assert!(goal.ends_with(&format!(" {object}")), "{seen:?}");
-        goal.split(' ').nth(1).unwrap().to_string()
-    }
-
-    /// The goal was cancelled (by its id) and the robot stopped, both after it was taken; it ended
-    /// preempted or stopped, never succeeded, and nothing was placed.
-    async fn assert_given_up(control: &Ros1Control, robot: &Arc<Ros1Robot>, object: &str) {
-        let goal = goal_of(&seen_until(control, "goal ").await, object);
-        let cancel = format!("cancel {goal}");
-        let ended = |s: &String| s.starts_with("preempted ") || s.starts_with("aborted ");
-        let seen = eventually("the goal cancelled, the robot stopped and the goal ended", || async {
-            let seen = control.seen().await.unwrap();
-            let all = seen.contains(&cancel) && seen.iter().any(|s| s == "stop") && seen.iter().any(ended);
-            all.then_some(seen)
-        })
-        .await;
-        let (taken, cancelled, stopped) = (at(&seen, "goal "), at(&seen, &cancel), at(&seen, "stop"));
-        assert!(taken < cancelled && taken < stopped, "{seen:?}");
-        let end = seen.iter().find(|s| ended(s)).unwrap();
-        assert!(end.starts_with("preempted ") || end.ends_with(": 9"), "stopped, not failed: {seen:?}");
-        assert!(!seen.iter().any(|s| s.starts_with("succeeded ")), "{seen:?}");
-        let now = robot.observe().await.unwrap();
-        assert!(now.iter().any(|o| o.name == object && o.location == COUNTER), "{now:?}");
-    }
-
-    /// An e-stop while the goal is held in motion: the plan's action fails `estopped`, and the
-    /// robot saw its goal cancelled and its stop called.
-    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-    async fn an_estop_cancels_the_goal_and_stops_the_robot() {
-        let Some((robot, guard)) = rig::ros_robot().await else { return };
-        let control = Ros1Control(robot.clone());
-        let rig =
-            rig::Served::new(Arc::new(Executor::new(robot.clone())), Arc::new(Ros1Control(robot.clone())), Some(guard))
-                .await;
-        let bridge = rig.client(Some(TOKEN));
-        let world = bridge.world().await.unwrap();
-        let actions = plan_for(&world);
-        rig.hold(true).await;
-        bridge.submit(request("held", &world, actions.clone())).await.unwrap();
-        let mut events = bridge.events("held".into(), 0).await.unwrap();
-        until(&mut events, |e| e.kind.name() == "action_started").await;
-        seen_until(&control, "goal ").await;
-        bridge.estop().await.unwrap();
-        let rest = until(&mut events, finished).await;
-        assert!(
-            matches!(&rest[0].kind, EventKind::ActionFailed { action: 0, failure, .. } if failure.reason == "estopped"),
-            "{rest:#?}"
-        );
-        assert!(!rest.iter().any(|e| e.kind.name() == "action_succeeded"), "{rest:#?}");
-        assert_eq!(finish_of(&rest), (PlanState::Cancelled, Some("estop".into())));
-        assert_given_up(&control, &robot, &actions[0].object).await;
-        rig.hold(false).await;
-    }
-
-    /// The goal's future dropped while the goal is held in motion (as the executor drops it on an
-    /// e-stop), with no halt: the peer cancels the goal and stops the robot by itself.
-    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-    async fn a_goal_given_up_is_cancelled_and_the_robot_stopped() {
-        let Some((robot, _guard)) = rig::ros_robot().await else { return };
-        let control = Ros1Control(robot.clone());
-        let view = apricot::bridge::WorldView { revision: 1, objects: robot.observe().await.unwrap() };
-        let action = plan_for(&view).remove(0);
-        control.hold(true).await.unwrap();
-        let acting = {
-            let (robot, action) = (robot.clone(), action.clone());
-            tokio::spawn(async move { robot.act(&action).await })
-        };
-        seen_until(&control, "goal ").await;
-        acting.abort();
-        assert!(acting.await.unwrap_err().is_cancelled());
-        // Still held: only the cancel or the stop can end the goal.
-        assert_given_up(&control, &robot, &action.object).await;
-        control.hold(false).await.unwrap();
-    }
-
-    /// GET /v1/health's `link`, and its `robot`.
-    async fn health(url: &str) -> (serde_json::Value, String) {
-        let r = reqwest::get(format!("{url}/v1/health")).await.unwrap();
-        assert_eq!(r.status(), 200);
-        let h: serde_json::Value = serde_json::from_slice(&r.bytes().await.unwrap()).unwrap();
-        (h["link"].clone(), h["robot"].as_str().unwrap_or_default().to_string())
-    }
-
-    /// Health says the link is down (or being made again), why and since when.
-    fn assert_down(link: &serde_json::Value) {
-        let state = link["state"].as_str().unwrap_or_default();
-        assert!(state == "down" || state == "reconnecting", "{link}");
-        assert!(!link["reason"].as_str().unwrap_or_default().is_empty(), "{link}");
-        assert!(link["since"].as_str().is_some_and(|s| s.ends_with('Z')), "{link}");
-        assert!(link["summary"].as_str().unwrap().starts_with(state), "{link}");
-    }
-
-    /// A bridge before the robot under `ns` (through `master`): `down` takes the robot away, and
-    /// the world is 502 and health says the link is down; `up` brings it back (what it returns
-    /// lives to the end), and with nothing done to the bridge the world is read again, health
-    /// says the link is up, and a whole plan runs.
-    async fn comes_back<T>(master: &str, ns: &str, down: impl FnOnce(), up: impl FnOnce() -> T) {
-        let robot = rig::ros_peer(master, ns).await;
-        let rig = rig::Served::new(Arc::new(Executor::new(robot.clone())), Arc::new(Ros1Control(robot)), None).await;
-        let bridge = rig.client(Some(TOKEN));
-        let before = bridge.world().await.unwrap();
-        let (link, robot_says) = health(&rig.url()).await;
-        assert_eq!((link["state"].as_str(), robot_says.as_str()), (Some("up"), "ok"), "{link}");
-        down();
-        let e = bridge.world().await.unwrap_err();
-        assert!(matches!(&e, BridgeError::Robot(_)), "{e:?}");
-        let (link, robot_says) = health(&rig.url()).await;
-        assert_down(&link);
-        assert!(robot_says.starts_with("unavailable"), "{robot_says}");
-        let _back = up();
-        let after = eventually("the world read again", || async { bridge.world().await.ok() }).await;
-        assert_eq!(after.objects.len(), before.objects.len(), "{after:?}");
-        let (link, robot_says) = health(&rig.url()).await;
-        assert_eq!((link["state"].as_str(), robot_says.as_str()), (Some("up"), "ok"), "{link}");
-        let world = bridge.world().await.unwrap();
-        bridge.submit(request("again", &world, plan_for(&world))).await.unwrap();
-        let events = all_events(&bridge, "again").await;
-        assert_eq!(finish_of(&events), (PlanState::Succeeded, None), "{events:#?}");
-    }
-
-    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-    async fn the_link_comes_back_after_the_robots_node_restarts() {
-        if !rig::ros_master_up(rig::MASTER) {
-            return;
-        }
-        let ns = rig::fresh_ns();
-        let mut fake = Some(rig::fake_stretch(rig::MASTER, &ns));
-        comes_back(rig::MASTER, &ns, || drop(fake.take()), || rig::fake_stretch(rig::MASTER, &ns)).await;
-    }
-
-    /// A roscore of this test's own on a port of its own (the other tests share the usual one).
-    struct Roscore(std::process::Child);
-
-    impl Roscore {
-        /// roscore on `port`, once it answers there. A master that is still going away holds the
-        /// port (a new roscore then ends at once, refusing to run beside it): wait for it to go,
-        /// and start again.
-        fn start(port: u16) -> Roscore {
-            let addr = format!("127.0.0.1:{port}").parse().unwrap();
-            let answers = || std::net::TcpStream::connect_timeout(&addr, Duration::from_millis(200)).is_ok();
-            for _ in 0..5 {
-                for _ in 0..200 {
-                    if !answers() {
-                        break;
-                    }
-                    std::thread::sleep(Duration::from_millis(50));
-                }
-                let child = std::process::Command::new("roscore")
-                    .args(["-p", &port.to_string()])
-                    .env("ROS_MASTER_URI", format!("http://127.0.0.1:{port}"))
-                    .stdout(std::process::Stdio::null())
-                    .stderr(std::process::Stdio::null())
-                    .spawn()
-                    .expect("roscore (Debian's ros-core)");
-                let mut core = Roscore(child);
-                for _ in 0..400 {
-                    if answers() {
-                        return core;
-                    }
-                    if core.0.try_wait().unwrap().is_some() {
-                        break;
-                    }
-                    std::thread::sleep(Duration::from_millis(50));
-                }
-            }
-            panic!("roscore -p {port} did not start");
-        }
-    }
-
-    impl Drop for Roscore {
-        fn drop(&mut self) {
-            // SIGINT, as Ctrl-C: roscore ends its master and rosout with it.
-            let _ = std::process::Command::new("kill").args(["-INT", &self.0.id().to_string()]).status();
-            let _ = self.0.wait();
-        }
-    }
-
-    /// The master restarts: a ROS 1 master forgets every registration and rospy nodes do not
-    /// register again, so the robot's node restarts with it; the link comes back by itself.
-    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-    async fn the_link_comes_back_after_the_master_restarts() {
-        if !rig::ros_master_up(rig::MASTER) {
-            return;
-        }
-        let port = 20_000 + (std::process::id() % 20_000) as u16;
-        let master = format!("127.0.0.1:{port}");
-        let ns = rig::fresh_ns();
-        let mut core = Some(Roscore::start(port));
-        let mut fake = Some(rig::fake_stretch(&master, &ns));
-        let down = || {
-            drop(fake.take());
-            drop(core.take());
-        };
-        // The fake before its master, as the tuple drops them.
-        let up = || {
-            let core = Roscore::start(port);
-            (rig::fake_stretch(&master, &ns), core)
-        };
-        comes_back(&master, &ns, down, up).await;
-    }
 }
 
 /// The HTTP details, on the simulator's server and on peers that misbehave.
@@ -1067,8 +823,7 @@ mod wire {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
-    /// Health says whether the robot answers, how its link is and whether the e-stop is latched,
-    /// without a token.
+    /// Health says whether the robot answers and whether the e-stop is latched, without a token.
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn health_reports_the_robot_and_the_estop() {
         let rig = rig::SimRig::start().await;
@@ -1079,8 +834,6 @@ mod wire {
         };
         let h = health().await;
         assert_eq!((h["robot"].as_str(), h["estopped"].as_bool()), (Some("ok"), Some(false)), "{h}");
-        // The simulator's link is always up.
-        assert_eq!(h["link"], serde_json::json!({"state": "up", "summary": "up"}), "{h}");
         rig.client(Some(TOKEN)).estop().await.unwrap();
         assert_eq!(health().await["estopped"].as_bool(), Some(true));
         let (code, _, body) = answer(raw(&rig, "GET", "/v1/plans?state=sleeping", Some(TOKEN)).await).await;

@@ -173,7 +173,7 @@ async fn ros1(master: &str, ns: &str, stop: &str, tolerance: f64, dir: &Path, ho
     let robot = Ros1Robot::connect(master, &node, ns, stop, fridge, home.layout.clone()).await;
     let robot = Arc::new(robot.map_err(|e| anyhow::anyhow!("--ros1: {e}"))?);
     let scripted: Option<Arc<dyn Scripted>> =
-        if robot.scriptable().await { Some(Arc::new(Ros1Control(robot.clone()))) } else { None };
+        if robot.scriptable() { Some(Arc::new(Ros1Control(robot.clone()))) } else { None };
     let bridge = super::plans::Executor::durable(robot, tolerance, dir).map_err(anyhow::Error::msg)?;
     Ok((Arc::new(bridge), scripted, format!("ROS 1 robot {ns} via {master}")))
 }

@@ -17,7 +17,6 @@ pub mod journal;
 pub mod link;
 pub mod plans;
 pub mod pose;
-pub mod robot_link;
 #[cfg(feature = "ros1")]
 pub mod ros1;
 pub mod server;
@@ -383,11 +382,6 @@ pub trait RobotBridge: Send + Sync {
     /// The plans the bridge knows, in the order they were accepted; only those in `state` when
     /// given (`running`: the plan under way, if any).
     fn plans(&self, state: Option<PlanState>) -> BoxFuture<'_, Result<Vec<PlanStatus>, BridgeError>>;
-    /// The link to the robot as the bridge last knew it (up, down since when and why,
-    /// reconnecting); None when this side of the wire cannot know it (the HTTP client's default).
-    fn link(&self) -> BoxFuture<'_, Option<robot_link::LinkState>> {
-        Box::pin(async { None })
-    }
 }
 
 /// The actions that carry out `placements` in order, each at its place's name in `home` and with

@@ -25,7 +25,6 @@ use futures::future::BoxFuture;
 use tokio::sync::watch;
 
 use super::journal::{Entry, Journal};
-use super::robot_link::LinkState;
 use super::{
     ActionState, ActionStatus, BridgeError, COUNTER, Capabilities, DEFAULT_POSE_TOLERANCE, Event, EventKind, Events,
     Failure, PICK_AND_PLACE, PROTOCOL, PlanAction, PlanRequest, PlanState, PlanStatus, RobotBridge, Submitted,
@@ -59,10 +58,6 @@ pub trait Robot: Send + Sync + 'static {
     /// same place: what its perception is good to.
     fn pose_tolerance(&self) -> f64 {
         DEFAULT_POSE_TOLERANCE
-    }
-    /// The link to the robot's body now: always up for a robot in process.
-    fn link(&self) -> LinkState {
-        LinkState::Up
     }
 }
 
@@ -595,10 +590,6 @@ impl<R: Robot> RobotBridge for Executor<R> {
                 .filter(|s| state.is_none_or(|want| s.state == want))
                 .collect())
         })
-    }
-
-    fn link(&self) -> BoxFuture<'_, Option<LinkState>> {
-        Box::pin(async move { Some(self.inner.robot.link()) })
     }
 }
 

@@ -192,26 +192,16 @@ async fn authorize(State(served): State<Served>, request: Request, next: Next) -
 /// How long health waits for the robot to say what it sees.
 const HEALTH_LOOK: Duration = Duration::from_secs(2);
 
-/// The server answers, and says whether the robot does, how its link is (after that look, which
-/// may have found it lost or made it again) and whether the e-stop is latched (without the
-/// token: nothing of the world is shown).
+/// The server answers, and says whether the robot does and whether the e-stop is latched
+/// (without the token: nothing of the world is shown).
 async fn health(State(s): State<Served>) -> Response {
     let robot = match tokio::time::timeout(HEALTH_LOOK, s.bridge.world()).await {
         Ok(Ok(_)) => "ok".to_string(),
         Ok(Err(e)) => format!("unavailable: {e}"),
         Err(_) => format!("unavailable: no answer within {HEALTH_LOOK:?}"),
     };
-    let link = s.bridge.link().await.map(|state| {
-        let mut v = json!(state);
-        v["summary"] = json!(state.summary());
-        v
-    });
     let estopped = s.bridge.estopped().await.ok();
-    let mut body = json!({"status": "ok", "protocol": PROTOCOL, "robot": robot, "estopped": estopped});
-    if let Some(link) = link {
-        body["link"] = link;
-    }
-    json_response(StatusCode::OK, &body)
+    json_response(StatusCode::OK, &json!({"status": "ok", "protocol": PROTOCOL, "robot": robot, "estopped": estopped}))
 }
 
 /// The plan state a listing asks for (`?state=running`), if any; anything else is refused.

@@ -268,39 +268,29 @@ pub async fn ros_rig() -> Option<Served> {
     Some(Served::new(Arc::new(Executor::new(robot)), control, Some(guard)).await)
 }
 
-/// The ROS master the ROS 1 tests share.
+/// The ROS 1 peer's robot before a fake Stretch of its own, and the fake's process; None as
+/// for `ros_rig`.
 #[cfg(feature = "ros1")]
-pub const MASTER: &str = "127.0.0.1:11311";
-
-/// Whether a ROS master answers on `master` (host:port); without one the ROS 1 tests are skipped
-/// with a note, except under CI, where that fails.
-#[cfg(feature = "ros1")]
-pub fn ros_master_up(master: &str) -> bool {
-    if std::net::TcpStream::connect_timeout(&master.parse().unwrap(), Duration::from_secs(1)).is_ok() {
-        return true;
-    }
-    assert!(std::env::var("CI").map_or(true, |v| v != "true"), "no roscore on {master}: CI must start one (.ci/run)");
-    eprintln!("note: no roscore on {master}; the ROS 1 bridge tests are skipped (start roscore to run them)");
-    false
-}
-
-/// A fresh namespace for a fake Stretch of this test process.
-#[cfg(feature = "ros1")]
-pub fn fresh_ns() -> String {
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    static NEXT: AtomicUsize = AtomicUsize::new(0);
-    format!("/fake_stretch_{}_{}", std::process::id(), NEXT.fetch_add(1, Ordering::Relaxed))
-}
-
-/// `scripts/fake_stretch.py` under `ns`, registered with the master at `master` (host:port),
-/// once it says it is ready.
-#[cfg(feature = "ros1")]
-pub fn fake_stretch(master: &str, ns: &str) -> ChildGuard {
+pub async fn ros_robot() -> Option<(Arc<apricot::bridge::ros1::Ros1Robot>, ChildGuard)> {
+    use apricot::bridge::ros1::Ros1Robot;
     use std::io::BufRead;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    const MASTER: &str = "127.0.0.1:11311";
+    if std::net::TcpStream::connect_timeout(&MASTER.parse().unwrap(), Duration::from_secs(1)).is_err() {
+        assert!(
+            std::env::var("CI").map_or(true, |v| v != "true"),
+            "no roscore on {MASTER}: CI must start one (.ci/run)"
+        );
+        eprintln!("note: no roscore on {MASTER}; the ROS 1 bridge tests are skipped (start roscore to run them)");
+        return None;
+    }
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let n = NEXT.fetch_add(1, Ordering::Relaxed);
+    let ns = format!("/fake_stretch_{}_{n}", std::process::id());
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/fake_stretch.py");
     let mut child = std::process::Command::new("/usr/bin/python3")
-        .args([script, "--ns", ns])
-        .env("ROS_MASTER_URI", format!("http://{master}"))
+        .args([script, "--ns", &ns])
+        .env("ROS_MASTER_URI", format!("http://{MASTER}"))
         .stdout(std::process::Stdio::piped())
         .spawn()
         .expect("/usr/bin/python3 with rospy (Debian's python3-rospy)");
@@ -308,34 +298,16 @@ pub fn fake_stretch(master: &str, ns: &str) -> ChildGuard {
     std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
     let guard = ChildGuard(child);
     assert!(line.contains("ready"), "fake_stretch did not start: {line:?}");
-    guard
-}
-
-/// The ROS 1 peer's robot under `ns`, through the master at `master` (host:port).
-#[cfg(feature = "ros1")]
-pub async fn ros_peer(master: &str, ns: &str) -> Arc<apricot::bridge::ros1::Ros1Robot> {
-    let node = format!("/apricot_test{}", ns.replace('/', "_"));
-    let robot = apricot::bridge::ros1::Ros1Robot::connect(
-        &format!("http://{master}"),
+    let node = format!("/apricot_test_{}_{n}", std::process::id());
+    let robot = Ros1Robot::connect(
+        &format!("http://{MASTER}"),
         &node,
-        ns,
+        &ns,
         apricot::bridge::ros1::DEFAULT_STOP,
         Fridge3D::builtin().unwrap(),
         Home::paper().layout.clone(),
     )
     .await
     .unwrap();
-    Arc::new(robot)
-}
-
-/// The ROS 1 peer's robot before a fake Stretch of its own, and the fake's process; None as
-/// for `ros_rig`.
-#[cfg(feature = "ros1")]
-pub async fn ros_robot() -> Option<(Arc<apricot::bridge::ros1::Ros1Robot>, ChildGuard)> {
-    if !ros_master_up(MASTER) {
-        return None;
-    }
-    let ns = fresh_ns();
-    let guard = fake_stretch(MASTER, &ns);
-    Some((ros_peer(MASTER, &ns).await, guard))
+    Some((Arc::new(robot), guard))
 }
