@@ -93,7 +93,7 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/PlanStatus"}
         "200":
-          description: A plan with this id and these actions exists already; it is returned as it is and not run again.
+          description: A plan with this id and these actions exists already (kept, or evicted beyond the last 256 finished plans, whose content is remembered as a digest); it is returned as it is and not run again.
           content:
             application/json:
               schema: {$ref: "#/components/schemas/PlanStatus"}
@@ -275,7 +275,8 @@ components:
             over 128 KiB or a plan of more than 256 actions), not-json (415), method-not-allowed (405,
             with an Allow header and `allow`), invalid-plan (422: an action names an object the robot
             does not see, a place the fridge does not have, or a pose off its place's floor; with
-            `action_index`). Unknown fields in a plan are refused (400). The scheme `Bearer` is matched
+            `action_index`), timeout (504: the bridge did not answer within 30 s; an event stream's answer
+            starts at once). Unknown fields in a plan are refused (400). The scheme `Bearer` is matched
             without regard to case.
         title: {type: string}
         status: {type: integer}

@@ -932,3 +932,70 @@ mod wire {
         assert!(world.objects.iter().all(|o| o.location != COUNTER), "{world:?}");
     }
 }
+
+/// A robot whose perception fails: the plan's events say what happened, blaming no action that
+/// never ran.
+mod blind {
+    use super::*;
+    use apricot::bridge::plans::{Executor, Robot};
+    use apricot::bridge::sim::SimRobot;
+    use apricot::bridge::{Failure, PlanAction, WorldObject};
+    use apricot::fridge::Home;
+    use apricot::world::fridge3d::Fridge3D;
+    use futures::future::BoxFuture;
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// The simulated robot, whose looks fail after the first `sees` of them.
+    struct Blinded {
+        robot: Arc<SimRobot>,
+        looks: Arc<AtomicUsize>,
+        sees: usize,
+    }
+
+    impl Robot for Blinded {
+        fn kind(&self) -> &'static str {
+            "sim"
+        }
+        fn skills(&self) -> Vec<String> {
+            self.robot.skills()
+        }
+        fn fridge(&self) -> &Fridge3D {
+            self.robot.fridge()
+        }
+        fn layout(&self) -> &apricot::fridge::Layout {
+            self.robot.layout()
+        }
+        fn observe(&self) -> BoxFuture<'_, Result<Vec<WorldObject>, String>> {
+            match self.looks.fetch_add(1, Ordering::SeqCst) < self.sees {
+                true => self.robot.observe(),
+                false => Box::pin(async { Err("the camera is unplugged".to_string()) }),
+            }
+        }
+        fn act<'a>(&'a self, action: &'a PlanAction) -> BoxFuture<'a, Result<(), Failure>> {
+            self.robot.act(action)
+        }
+        fn halt(&self) -> BoxFuture<'_, Result<(), String>> {
+            self.robot.halt()
+        }
+    }
+
+    #[tokio::test]
+    async fn a_world_that_cannot_be_read_after_an_action_fails_the_plan_without_blaming_the_next() {
+        let robot = SimRobot::new(Home::paper(), Fridge3D::builtin().unwrap(), &rig::scenario(), Default::default());
+        // Two looks: the submission's and the one before action 0; the look after it fails.
+        let looks = Arc::new(AtomicUsize::new(0));
+        let bridge = Executor::new(Blinded { robot: Arc::new(robot.unwrap()), looks: looks.clone(), sees: 2 });
+        let world = bridge.world().await.unwrap();
+        looks.store(0, Ordering::SeqCst);
+        let actions = plan_for(&world);
+        assert!(actions.len() > 1);
+        bridge.submit(request("blind", &world, actions)).await.unwrap();
+        let events = all_events(&bridge, "blind").await;
+        assert_eq!(kinds(&events), ["action_started", "action_succeeded", "plan_finished"], "{events:#?}");
+        assert_eq!(finish_of(&events), (PlanState::Failed, Some("robot-error".into())));
+        let status = bridge.plan("blind".into()).await.unwrap();
+        assert_eq!(status.actions[0].state, apricot::bridge::ActionState::Succeeded);
+        assert!(status.actions[1..].iter().all(|a| a.state == apricot::bridge::ActionState::NotRun), "{status:?}");
+    }
+}

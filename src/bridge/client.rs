@@ -97,6 +97,7 @@ fn read_problem(status: StatusCode, body: &[u8], endpoint: &str) -> BridgeError 
         "plan-id-taken" => BridgeError::PlanIdTaken(text("plan_id")),
         "estopped" => BridgeError::Estopped,
         "robot-unavailable" => BridgeError::Robot(detail),
+        "timeout" => BridgeError::Timeout(detail),
         _ => BridgeError::Protocol(format!(
             "{endpoint}: HTTP {} without a problem v1 knows{}",
             status.as_u16(),

@@ -15,6 +15,9 @@ use super::{Event, PlanRequest};
 
 /// The journal's name in its folder.
 pub const FILE: &str = "journal.jsonl";
+/// The lock a bridge holds on its folder while it runs (released by the system when the bridge
+/// ends, a crash too): two bridges never write one journal.
+pub const LOCK: &str = "journal.lock";
 
 /// One line of the journal.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -34,6 +37,28 @@ pub enum Entry {
 pub struct Journal {
     path: PathBuf,
     file: Mutex<File>,
+    /// Held for as long as the journal is open.
+    _lock: File,
+}
+
+/// Takes the folder's lock, or says which bridge-held file stands in the way.
+fn lock(dir: &Path) -> Result<File, String> {
+    let path = dir.join(LOCK);
+    let file = OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| format!("{}: cannot open: {e}", path.display()))?;
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(std::fs::TryLockError::WouldBlock) => Err(format!(
+            "--state-dir {}: another bridge is using it ({} is locked): stop it, or give this one a folder of its own",
+            dir.display(),
+            path.display()
+        )),
+        Err(std::fs::TryLockError::Error(e)) => Err(format!("{}: cannot lock: {e}", path.display())),
+    }
 }
 
 impl Journal {
@@ -42,6 +67,7 @@ impl Journal {
     /// read is an error naming the file and the line.
     pub fn open(dir: &Path) -> Result<(Journal, Vec<Entry>), String> {
         std::fs::create_dir_all(dir).map_err(|e| format!("--state-dir {}: cannot create it: {e}", dir.display()))?;
+        let held = lock(dir)?;
         let path = dir.join(FILE);
         let text = match std::fs::read_to_string(&path) {
             Ok(text) => text,
@@ -73,7 +99,7 @@ impl Journal {
             // A whole last entry whose newline was not written: the next one starts a line.
             file.write_all(b"\n").map_err(|e| format!("{}: {e}", path.display()))?;
         }
-        Ok((Journal { path, file: Mutex::new(file) }, entries))
+        Ok((Journal { path, file: Mutex::new(file), _lock: held }, entries))
     }
 
     /// Appends `entry` and syncs it to disk.
@@ -114,6 +140,10 @@ mod tests {
         let (j, back) = Journal::open(&d).unwrap();
         assert_eq!(back, [Entry::Estop { on: true }, Entry::Revision { revision: 7 }]);
         j.append(&Entry::Estop { on: false }).unwrap();
+        // While one bridge holds the folder, another is refused, naming it; once it ends, fine.
+        let e = Journal::open(&d).err().unwrap();
+        assert!(e.contains("another bridge is using it") && e.contains(LOCK), "{e}");
+        drop(j);
         let (_, again) = Journal::open(&d).unwrap();
         assert_eq!(again.last(), Some(&Entry::Estop { on: false }));
         let _ = std::fs::remove_dir_all(&d);

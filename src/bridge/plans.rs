@@ -61,8 +61,18 @@ pub trait Robot: Send + Sync + 'static {
     }
 }
 
+/// How many finished plans keep their events and actions; older ones keep only their status and
+/// their content's digest, so that their ids stay idempotent (docs/bridge.md).
+pub const KEEP_FINISHED: usize = 256;
+
 struct Record {
+    /// The plan as submitted (its actions dropped once evicted).
     request: PlanRequest,
+    /// The request's content, hashed: a submission under the same id is the same plan if and
+    /// only if its digest is this, evicted or not.
+    digest: [u8; 32],
+    /// Its events and actions were dropped (`KEEP_FINISHED`).
+    evicted: bool,
     status: PlanStatus,
     events: Vec<Event>,
     /// When each event was emitted (for `apricot bench bridge`).
@@ -70,21 +80,59 @@ struct Record {
     cancel: bool,
 }
 
-#[derive(Default)]
 struct Book {
     plans: HashMap<String, Record>,
     /// Plan ids in the order they were accepted.
     order: Vec<String>,
     active: Option<String>,
+    /// How many finished plans keep their events (`KEEP_FINISHED`; tests make it smaller).
+    keep: usize,
+    /// How many plans of `order` from its start are evicted or running (eviction goes on from
+    /// there).
+    swept: usize,
+}
+
+impl Default for Book {
+    fn default() -> Book {
+        Book { plans: HashMap::new(), order: Vec::new(), active: None, keep: KEEP_FINISHED, swept: 0 }
+    }
+}
+
+/// The digest of a plan's content, as submissions under one id are compared.
+fn digest(request: &PlanRequest) -> [u8; 32] {
+    use sha2::Digest;
+    sha2::Sha256::digest(serde_json::to_vec(request).unwrap_or_default().as_slice()).into()
 }
 
 impl Book {
     fn accept(&mut self, request: PlanRequest) {
         let id = request.id.clone();
         let status = queued(&request);
-        self.plans
-            .insert(id.clone(), Record { request, status, events: Vec::new(), emitted: Vec::new(), cancel: false });
+        let digest = digest(&request);
+        let record =
+            Record { request, digest, evicted: false, status, events: Vec::new(), emitted: Vec::new(), cancel: false };
+        self.plans.insert(id.clone(), record);
         self.order.push(id);
+    }
+
+    /// Drops the events and actions of the oldest finished plans beyond `keep`.
+    fn evict(&mut self) {
+        let kept = |b: &Book| b.order.iter().filter(|id| b.plans.get(*id).is_some_and(|r| !r.evicted)).count();
+        let mut kept_now = kept(self);
+        while kept_now > self.keep && self.swept < self.order.len() {
+            let id = &self.order[self.swept];
+            if let Some(r) = self.plans.get_mut(id).filter(|r| r.status.state.finished() && !r.evicted) {
+                r.events = Vec::new();
+                r.emitted = Vec::new();
+                r.request.actions = Vec::new();
+                r.evicted = true;
+                kept_now -= 1;
+            } else if self.plans.get(id).is_some_and(|r| !r.status.state.finished()) {
+                // A plan still running stays, and so does everything after it.
+                break;
+            }
+            self.swept += 1;
+        }
     }
 
     /// `event` kept with its plan, whose status follows it.
@@ -111,8 +159,12 @@ impl Book {
         if r.status.state.finished() && self.active.as_deref() == Some(event.plan.as_str()) {
             self.active = None;
         }
+        let finished = r.status.state.finished();
         r.events.push(event);
         r.emitted.push(std::time::Instant::now());
+        if finished {
+            self.evict();
+        }
     }
 }
 
@@ -430,7 +482,7 @@ impl<R: Robot> Executor<R> {
         {
             let book = lock(&self.inner.book);
             if let Some(r) = book.plans.get(&request.id) {
-                return if r.request == request {
+                return if r.digest == digest(&request) {
                     Ok(Submitted { status: r.status.clone(), created: false })
                 } else {
                     Err(BridgeError::PlanIdTaken(request.id.clone()))
@@ -468,6 +520,12 @@ impl<R: Robot> Executor<R> {
     }
 
     fn stream(&self, id: String, after: u64) -> Result<Events, BridgeError> {
+        if lock(&self.inner.book).plans.get(&id).is_some_and(|r| r.evicted) {
+            return Err(BridgeError::NotFound(format!(
+                "plan '{id}' finished long ago: its events are no longer kept (the bridge keeps those of the last \
+                 {KEEP_FINISHED} finished plans); GET /v1/plans/{id} has its status"
+            )));
+        }
         self.status(&id)?;
         let state = (self.clone(), id, after, self.inner.bump.subscribe());
         let stream = futures::stream::unfold(state, |(exec, id, cursor, mut wake)| async move {
@@ -476,6 +534,9 @@ impl<R: Robot> Executor<R> {
                 let next = {
                     let book = lock(&exec.inner.book);
                     let r = book.plans.get(&id)?;
+                    if r.evicted {
+                        return None;
+                    }
                     match r.events.get(cursor as usize) {
                         Some(e) => Some(e.clone()),
                         // Every event sent, the last being plan_finished: the stream ends.
@@ -598,5 +659,52 @@ impl<R: Robot> Executor<R> {
     pub fn emitted_at(&self, id: &str, event: u64) -> Option<std::time::Instant> {
         let book = lock(&self.inner.book);
         book.plans.get(id)?.emitted.get(usize::try_from(event).ok()?.checked_sub(1)?).copied()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bridge::Pose;
+
+    fn request(id: &str, object: &str) -> PlanRequest {
+        let pose = Pose { x: 0.1, y: 0.5, z: 0.25 };
+        let action = PlanAction {
+            kind: PICK_AND_PLACE.into(),
+            object: object.into(),
+            location: "left side of top shelf".into(),
+            pose,
+        };
+        PlanRequest { id: id.into(), world_revision: 1, actions: vec![action] }
+    }
+
+    fn finished(book: &mut Book, id: &str, event: u64) {
+        book.apply(Event {
+            id: event,
+            plan: id.into(),
+            kind: EventKind::PlanFinished { state: PlanState::Succeeded, reason: None },
+        });
+    }
+
+    #[test]
+    fn finished_plans_beyond_the_bound_lose_their_events_but_keep_their_status_and_digest() {
+        let mut book = Book { keep: 2, ..Book::default() };
+        for (i, id) in ["a", "b", "c", "d"].iter().enumerate() {
+            book.accept(request(id, "pepsi"));
+            finished(&mut book, id, i as u64 + 1);
+        }
+        let evicted: Vec<bool> = ["a", "b", "c", "d"].iter().map(|id| book.plans[*id].evicted).collect();
+        assert_eq!(evicted, [true, true, false, false]);
+        let a = &book.plans["a"];
+        assert!(a.events.is_empty() && a.request.actions.is_empty());
+        assert_eq!(a.status.state, PlanState::Succeeded);
+        // The same content still matches the evicted plan's digest; other content does not.
+        assert_eq!(a.digest, digest(&request("a", "pepsi")));
+        assert_ne!(a.digest, digest(&request("a", "fanta")));
+        // A running plan is never evicted, nor anything after it.
+        book.accept(request("e", "pepsi"));
+        book.accept(request("f", "pepsi"));
+        finished(&mut book, "f", 9);
+        assert!(!book.plans["e"].evicted && !book.plans["f"].evicted && book.plans["c"].evicted);
     }
 }

@@ -24,6 +24,11 @@ use super::{BridgeError, PROTOCOL, PlanRequest, PlanState, RobotBridge, problem_
 /// The largest request body the bridge reads (a plan of `plans::MAX_ACTIONS` actions is about
 /// 45 KiB); a larger one is 413.
 pub const MAX_BODY: usize = 128 * 1024;
+/// The longest the bridge takes over one request (its body read, the robot asked) before it
+/// answers 504: a client that sends its body slowly, or a robot that does not answer, cannot
+/// hold a request open for ever. An event stream's answer starts at once; its body is not
+/// bounded (keep-alives show it lives).
+pub const REQUEST_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// How often an idle event stream sends a comment, so that clients and proxies know it lives.
 const KEEP_ALIVE: Duration = Duration::from_secs(2);
@@ -158,6 +163,7 @@ fn router(served: Served) -> Router {
         })
         .layer(axum::extract::DefaultBodyLimit::max(MAX_BODY))
         .layer(axum::middleware::from_fn_with_state(served.clone(), authorize))
+        .layer(axum::middleware::from_fn_with_state(REQUEST_TIMEOUT, deadline))
         .with_state(served)
 }
 
@@ -170,6 +176,15 @@ fn path_matches(pattern: &str, path: &str) -> bool {
 /// Whether `given` is `expected`, taking as long whatever the first differing byte.
 fn same_secret(given: &[u8], expected: &[u8]) -> bool {
     given.len() == expected.len() && given.iter().zip(expected).fold(0u8, |acc, (a, b)| acc | (a ^ b)) == 0
+}
+
+/// Answers 504 (problem `timeout`) when a request takes longer than `limit`.
+async fn deadline(State(limit): State<Duration>, request: Request, next: Next) -> Response {
+    let endpoint = format!("{} {}", request.method(), request.uri().path());
+    match tokio::time::timeout(limit, next.run(request)).await {
+        Ok(response) => response,
+        Err(_) => problem(&BridgeError::Timeout(format!("{limit:?} ({endpoint}, on the bridge's side)"))),
+    }
 }
 
 async fn authorize(State(served): State<Served>, request: Request, next: Next) -> Response {
@@ -386,6 +401,29 @@ pub fn start(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[tokio::test]
+    async fn a_request_over_the_deadline_is_answered_504_with_a_problem() {
+        let slow = || async {
+            tokio::time::sleep(Duration::from_millis(500)).await;
+            "late"
+        };
+        let app: Router = Router::new()
+            .route("/slow", get(slow))
+            .route("/quick", get(|| async { "ok" }))
+            .layer(axum::middleware::from_fn_with_state(Duration::from_millis(50), deadline));
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let url = format!("http://{}", listener.local_addr().unwrap());
+        tokio::spawn(async move { axum::serve(listener, app).await });
+        let client = reqwest::Client::builder().no_proxy().build().unwrap();
+        let quick = client.get(format!("{url}/quick")).send().await.unwrap();
+        assert_eq!(quick.status(), 200);
+        let late = client.get(format!("{url}/slow")).send().await.unwrap();
+        assert_eq!(late.status(), 504);
+        let body: serde_json::Value = serde_json::from_slice(&late.bytes().await.unwrap()).unwrap();
+        assert_eq!(body["type"], problem_type("timeout"));
+        assert!(body["detail"].as_str().unwrap().contains("GET /slow"), "{body}");
+    }
 
     #[test]
     fn secrets_compare_whole() {
