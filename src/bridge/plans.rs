@@ -117,8 +117,9 @@ impl Book {
 
     /// Drops the events and actions of the oldest finished plans beyond `keep`.
     fn evict(&mut self) {
-        let kept = |b: &Book| b.order.iter().filter(|id| b.plans.get(*id).is_some_and(|r| !r.evicted)).count();
-        let mut kept_now = kept(self);
+        // Every plan before `swept` is evicted: only those after it are counted.
+        let mut kept_now =
+            self.order[self.swept..].iter().filter(|id| self.plans.get(*id).is_some_and(|r| !r.evicted)).count();
         while kept_now > self.keep && self.swept < self.order.len() {
             let id = &self.order[self.swept];
             if let Some(r) = self.plans.get_mut(id).filter(|r| r.status.state.finished() && !r.evicted) {
