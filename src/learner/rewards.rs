@@ -5,7 +5,9 @@
 //! categories, so most plans of a large library share their rows with others. Each distinct
 //! row is stored once and every sum over a row is taken once per distinct row: the expected
 //! disadvantages cost the distinct rows, not the plans, and come out bit for bit as summing
-//! plan by plan would.
+//! plan by plan would. For those sums the shortfalls max_ξ R(ξ, h) − R(row, h) are also kept
+//! hypothesis by hypothesis across the rows, so that all rows are summed at once (the
+//! processor adds several rows in one instruction) while each row is still summed in order.
 
 use std::collections::HashMap;
 
@@ -26,11 +28,55 @@ struct FactorRewards {
     best: Vec<f64>,
     /// The distinct rows (indices into `rows`) by a digest of their values.
     index: HashMap<u64, Vec<usize>>,
+    /// `best[h] − rows[k][h]` for `LANES` rows at a time: row k at `[k / LANES * hypotheses +
+    /// h][k % LANES]` (0 past the last row), kept up to date as rows come and the best rises.
+    shortfalls: Vec<[f64; LANES]>,
 }
 
-/// A cheap digest of a row's values (FNV-1a over their bits): equal rows have equal digests.
+impl FactorRewards {
+    /// Where `row` is among the distinct rows, adding it (and raising the best rewards) if new.
+    fn add(&mut self, row: Vec<f64>) -> usize {
+        let same = self.index.entry(digest(&row)).or_default();
+        if let Some(k) = same.iter().copied().find(|&k| self.rows[k] == row) {
+            return k;
+        }
+        let k = self.rows.len();
+        same.push(k);
+        let hypotheses = self.best.len();
+        if k.is_multiple_of(LANES) {
+            self.shortfalls.resize(self.shortfalls.len() + hypotheses, [0.0; LANES]);
+        }
+        for h in 0..hypotheses {
+            if row[h] > self.best[h] {
+                self.best[h] = row[h];
+                // Every row's shortfall at h is measured from the new best.
+                for (j, earlier) in self.rows.iter().enumerate() {
+                    self.shortfalls[j / LANES * hypotheses + h][j % LANES] = self.best[h] - earlier[h];
+                }
+            }
+            self.shortfalls[k / LANES * hypotheses + h][k % LANES] = self.best[h] - row[h];
+        }
+        self.rows.push(row);
+        k
+    }
+}
+
+/// How many rows' sums are taken side by side.
+const LANES: usize = 4;
+
+/// A cheap digest of a row's values (FNV-1a over their bits, four lanes at a time so that the
+/// multiplications do not wait on each other): equal rows have equal digests.
 fn digest(row: &[f64]) -> u64 {
-    row.iter().fold(0xcbf2_9ce4_8422_2325, |h, r| (h ^ r.to_bits()).wrapping_mul(0x0100_0000_01b3))
+    const PRIME: u64 = 0x0100_0000_01b3;
+    let mut lanes = [0xcbf2_9ce4_8422_2325u64; 4];
+    let mut chunks = row.chunks_exact(4);
+    for chunk in &mut chunks {
+        for (h, r) in lanes.iter_mut().zip(chunk) {
+            *h = (*h ^ r.to_bits()).wrapping_mul(PRIME);
+        }
+    }
+    let tail = chunks.remainder().iter().fold(lanes[0], |h, r| (h ^ r.to_bits()).wrapping_mul(PRIME));
+    lanes[1..].iter().fold(tail, |h, &l| (h ^ l).wrapping_mul(PRIME))
 }
 
 impl Rewards {
@@ -46,16 +92,7 @@ impl Rewards {
     pub fn push(&mut self, rows: Vec<Vec<f64>>) {
         debug_assert_eq!(rows.len(), self.factors.len());
         for (f, row) in self.factors.iter_mut().zip(rows) {
-            f.best.iter_mut().zip(&row).for_each(|(b, r)| *b = b.max(*r));
-            let same = f.index.entry(digest(&row)).or_default();
-            let k = match same.iter().copied().find(|&k| f.rows[k] == row) {
-                Some(k) => k,
-                None => {
-                    same.push(f.rows.len());
-                    f.rows.push(row);
-                    f.rows.len() - 1
-                }
-            };
+            let k = f.add(row);
             f.row_of.push(k);
         }
         self.plans += 1;
@@ -100,7 +137,21 @@ impl Rewards {
     /// hypotheses weighed by `weights`: what [`Rewards::disadvantages_from`] sums.
     pub fn row_disadvantages(&self, f: usize, weights: &[f64]) -> Vec<f64> {
         let f = &self.factors[f];
-        f.rows.iter().map(|row| disadvantage(weights, &f.best, row)).collect()
+        let hypotheses = f.best.len();
+        if hypotheses == 0 {
+            return vec![-0.0; f.rows.len()];
+        }
+        // Row by row this is `disadvantage`: the same products added in the same order from the
+        // same start, so the same bits.
+        let mut sums = Vec::with_capacity(f.rows.len());
+        for (b, block) in f.shortfalls.chunks_exact(hypotheses).enumerate() {
+            let mut acc = [-0.0; LANES];
+            for (w, d) in weights.iter().zip(block) {
+                acc.iter_mut().zip(d).for_each(|(a, d)| *a += w * d);
+            }
+            sums.extend_from_slice(&acc[..LANES.min(f.rows.len() - b * LANES)]);
+        }
+        sums
     }
 
     /// Every plan's expected disadvantage from each factor's [`Rewards::row_disadvantages`]:
@@ -111,7 +162,7 @@ impl Rewards {
 }
 
 fn disadvantage(weights: &[f64], best: &[f64], plan_reward: &[f64]) -> f64 {
-    weights.iter().zip(best).zip(plan_reward).map(|((w, b), r)| w * (b - r)).sum()
+    weights.iter().zip(best).zip(plan_reward).fold(-0.0, |s, ((w, b), r)| s + w * (b - r))
 }
 
 #[cfg(test)]
@@ -146,6 +197,24 @@ mod tests {
         assert_eq!(r.row(0, 2), r.row(0, 0));
         assert_eq!(r.factors[0].rows.len(), 2, "plans 0 and 2 share factor 0's row");
         assert_eq!(r.disadvantage(1, weights[1], 2), disadvantage(weights[1], r.best(1), &rows[2][1]));
+    }
+
+    #[test]
+    fn all_rows_at_once_are_each_row_summed_in_order() {
+        // Irregular values, more hypotheses than a processor lane holds, rows added after sums.
+        let mut rng = crate::rng::Rng::new(7);
+        let mut r = Rewards::new([37]);
+        let weights: Vec<f64> = (0..37).map(|_| rng.unit()).collect();
+        for round in 0..3 {
+            for _ in 0..5 {
+                r.push(vec![(0..37).map(|_| (rng.unit() * 7.0).floor() / 7.0).collect()]);
+            }
+            let at_once = r.row_disadvantages(0, &weights);
+            assert_eq!(at_once.len(), r.factors[0].rows.len(), "round {round}");
+            for (k, row) in r.factors[0].rows.iter().enumerate() {
+                assert_eq!(at_once[k].to_bits(), disadvantage(&weights, r.best(0), row).to_bits(), "row {k}");
+            }
+        }
     }
 
     #[test]

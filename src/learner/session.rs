@@ -257,8 +257,8 @@ impl Session {
         for ((plan, source), rows) in fresh.into_iter().zip(scored) {
             for (f, row) in self.factors.iter().zip(&rows) {
                 answers_for(Role::Score, "reward", row.len(), f.hypotheses.len())?;
-                for &s in row {
-                    checked(Role::Score, "a plan's reward", s, 1.0)?;
+                if let Some(&bad) = row.iter().find(|s| !(0.0..=1.0).contains(*s)) {
+                    checked(Role::Score, "a plan's reward", bad, 1.0)?;
                 }
             }
             self.rewards.push(rows);

@@ -1,10 +1,10 @@
 //! The exact reward R(plan, θ): each placement judged against the fridge as the plan has left it
 //! so far (spec §3). The one place that decides whether a placement satisfies a preference.
 
-use super::rule::Preference;
+use super::rule::{Preference, Rule};
 use std::sync::OnceLock;
 
-use crate::fridge::{Category, FridgeState, Home, Item, LocationSet};
+use crate::fridge::{Category, FridgeState, Home, Item};
 use crate::plan::{Action, SemanticPlan};
 
 /// Whether one placement satisfies the preference; `None` when the preference has no rule for
@@ -12,8 +12,7 @@ use crate::plan::{Action, SemanticPlan};
 pub fn judge_action(home: &Home, pref: &Preference, state: &FridgeState, action: &Action) -> Option<bool> {
     let c = home.category(action.object);
     let rule = pref.rule(c)?;
-    let allowed: LocationSet = rule.allowed(home, c, action.object, state);
-    Some(home.members(action.region).is_subset(allowed))
+    Some(home.members(action.region).is_subset(rule.allowed(home, c, action.object, state)))
 }
 
 /// Judges every placement of `plan` in order, starting from `initial`.
@@ -42,11 +41,13 @@ pub fn rewards(home: &Home, prefs: &[&Preference], initial: &FridgeState, plan: 
     Judges::new(home, prefs).rewards(home, initial, plan)
 }
 
-/// Preferences that score many plans: per category, the ones with a rule for it, found the
-/// first time a placement of that category is judged, since it is judged only by those.
+/// Preferences that score many plans: per category, the ones with a rule for it and that rule,
+/// found the first time a placement of that category is judged, since it is judged only by
+/// those.
 pub struct Judges<'a> {
     prefs: &'a [&'a Preference],
-    ruled: Vec<OnceLock<Vec<usize>>>,
+    /// Per category, the preferences with a rule for it and that rule, side by side in memory.
+    ruled: Vec<OnceLock<Vec<(usize, Rule)>>>,
 }
 
 impl<'a> Judges<'a> {
@@ -54,28 +55,43 @@ impl<'a> Judges<'a> {
         Judges { prefs, ruled: (0..home.taxonomy().len()).map(|_| OnceLock::new()).collect() }
     }
 
-    /// The preferences with a rule for category `c`.
-    fn ruled(&self, c: Category) -> &[usize] {
+    /// The preferences with a rule for category `c`, each with that rule.
+    fn ruled(&self, c: Category) -> &[(usize, Rule)] {
         let Some(once) = self.ruled.get(c.index()) else { return &[] };
-        once.get_or_init(|| (0..self.prefs.len()).filter(|&i| self.prefs[i].rule(c).is_some()).collect())
+        once.get_or_init(|| self.prefs.iter().enumerate().filter_map(|(i, p)| Some((i, p.rule(c)?))).collect())
     }
 
     /// [`rewards`] of `plan` for each preference.
     pub fn rewards(&self, home: &Home, initial: &FridgeState, plan: &SemanticPlan) -> Vec<f64> {
+        Judges::rewards_of_each(std::slice::from_ref(self), home, initial, plan).pop().unwrap_or_default()
+    }
+
+    /// [`Judges::rewards`] for each of `judges`, walking the plan once for all of them.
+    pub fn rewards_of_each(
+        judges: &[Judges],
+        home: &Home,
+        initial: &FridgeState,
+        plan: &SemanticPlan,
+    ) -> Vec<Vec<f64>> {
         if plan.actions.is_empty() {
-            return vec![1.0; self.prefs.len()];
+            return judges.iter().map(|j| vec![1.0; j.prefs.len()]).collect();
         }
-        let mut satisfied = vec![0usize; self.prefs.len()];
+        let mut satisfied: Vec<Vec<usize>> = judges.iter().map(|j| vec![0; j.prefs.len()]).collect();
         let mut state = initial.clone();
         for action in &plan.actions {
-            for &i in self.ruled(home.category(action.object)) {
-                if judge_action(home, self.prefs[i], &state, action) == Some(true) {
-                    satisfied[i] += 1;
+            let c = home.category(action.object);
+            let placed = home.members(action.region);
+            for (judge, satisfied) in judges.iter().zip(&mut satisfied) {
+                for (i, rule) in judge.ruled(c) {
+                    if placed.is_subset(rule.allowed(home, c, action.object, &state)) {
+                        satisfied[*i] += 1;
+                    }
                 }
             }
             state.add(action.landing(home), Item { object: action.object, position: None });
         }
-        satisfied.into_iter().map(|ok| ok as f64 / plan.actions.len() as f64).collect()
+        let n = plan.actions.len() as f64;
+        satisfied.into_iter().map(|row| row.into_iter().map(|ok| ok as f64 / n).collect()).collect()
     }
 }
 
@@ -84,7 +100,6 @@ mod tests {
     use super::*;
     use crate::fridge::testing::*;
     use crate::fridge::{Location, Region};
-    use crate::preference::Rule;
 
     fn plan(items: &[(&str, Location)]) -> SemanticPlan {
         let cat = Home::paper();
@@ -122,5 +137,38 @@ mod tests {
         p.actions.push(Action { object: cat.id("pear").unwrap(), region: Region::General(LEFT_SIDE) });
         assert_eq!(judge(cat, &pref, &FridgeState::new(), &p), vec![Some(true), Some(false)]);
         assert_eq!(judge(cat, &Preference::new(), &FridgeState::new(), &p), vec![None, None]);
+    }
+
+    #[test]
+    fn judging_for_several_factors_at_once_gives_what_judging_each_alone_gives() {
+        let cat = Home::paper();
+        // Rules that read the fridge (a conditional's count, together's places, next to another
+        // kind) beside one that does not.
+        let fruit_rules = [
+            Preference::single(FRUITS, Rule::IfSpace { limit: 1, first: TOP_LEFT, otherwise: BOTTOM_RIGHT }),
+            Preference::single(FRUITS, Rule::Together),
+            Preference::single(FRUITS, Rule::NextTo(VEGETABLES)),
+            Preference::single(FRUITS, Rule::Specific(TOP_LEFT)),
+        ];
+        let veg_rules = [
+            Preference::single(VEGETABLES, Rule::Together),
+            Preference::single(VEGETABLES, Rule::Specific(MIDDLE_RIGHT)),
+        ];
+        let fruits: Vec<&Preference> = fruit_rules.iter().collect();
+        let veg: Vec<&Preference> = veg_rules.iter().collect();
+        let judges = [Judges::new(cat, &fruits), Judges::new(cat, &veg)];
+        let plans = [
+            plan(&[("apple", TOP_LEFT), ("onion", MIDDLE_RIGHT), ("pear", TOP_LEFT)]),
+            // The vegetable elsewhere (the pear sees another fridge)...
+            plan(&[("apple", TOP_LEFT), ("onion", BOTTOM_LEFT), ("pear", TOP_LEFT)]),
+            // ...the first plan again, and the vegetable first.
+            plan(&[("apple", TOP_LEFT), ("onion", MIDDLE_RIGHT), ("pear", TOP_LEFT)]),
+            plan(&[("onion", TOP_LEFT), ("apple", TOP_LEFT), ("pear", TOP_LEFT)]),
+        ];
+        let initial = FridgeState::new();
+        for p in &plans {
+            let shared = Judges::rewards_of_each(&judges, cat, &initial, p);
+            assert_eq!(shared, vec![rewards(cat, &fruits, &initial, p), rewards(cat, &veg, &initial, p)]);
+        }
     }
 }

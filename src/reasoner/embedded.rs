@@ -591,9 +591,7 @@ impl Reasoner for Embedded {
         let per_plan: usize = prefs.iter().map(Vec::len).sum();
         let judges: Vec<Judges> = prefs.iter().map(|p| Judges::new(ctx.home, p)).collect();
         Ok(self.metered(Role::Score, plans.len() * per_plan, || {
-            shared_out(plans, per_plan, |plan| {
-                judges.iter().map(|j| j.rewards(ctx.home, &ctx.scenario.initial, plan)).collect()
-            })
+            shared_out(plans, per_plan, |plan| Judges::rewards_of_each(&judges, ctx.home, &ctx.scenario.initial, plan))
         }))
     }
 
