@@ -4,7 +4,7 @@
 use super::rule::{Preference, Rule};
 use std::sync::OnceLock;
 
-use crate::fridge::{Category, FridgeState, Home, Item};
+use crate::fridge::{Category, FridgeState, Home, Item, LocationSet};
 use crate::plan::{Action, SemanticPlan};
 
 /// Whether one placement satisfies the preference; `None` when the preference has no rule for
@@ -12,7 +12,12 @@ use crate::plan::{Action, SemanticPlan};
 pub fn judge_action(home: &Home, pref: &Preference, state: &FridgeState, action: &Action) -> Option<bool> {
     let c = home.category(action.object);
     let rule = pref.rule(c)?;
-    Some(home.members(action.region).is_subset(rule.allowed(home, c, action.object, state)))
+    Some(fits(home, &rule, c, home.members(action.region), action, state))
+}
+
+/// Whether `rule` (category `c`'s) allows `action`, whose region covers the places `placed`.
+fn fits(home: &Home, rule: &Rule, c: Category, placed: LocationSet, action: &Action, state: &FridgeState) -> bool {
+    placed.is_subset(rule.allowed(home, c, action.object, state))
 }
 
 /// Judges every placement of `plan` in order, starting from `initial`.
@@ -83,7 +88,7 @@ impl<'a> Judges<'a> {
             let placed = home.members(action.region);
             for (judge, satisfied) in judges.iter().zip(&mut satisfied) {
                 for (i, rule) in judge.ruled(c) {
-                    if placed.is_subset(rule.allowed(home, c, action.object, &state)) {
+                    if fits(home, rule, c, placed, action, &state) {
                         satisfied[*i] += 1;
                     }
                 }
@@ -166,9 +171,17 @@ mod tests {
             plan(&[("onion", TOP_LEFT), ("apple", TOP_LEFT), ("pear", TOP_LEFT)]),
         ];
         let initial = FridgeState::new();
+        // Each preference alone, placement by placement (`judge`, its own walk of the plan).
+        let alone = |prefs: &[&Preference], p: &SemanticPlan| -> Vec<f64> {
+            let n = p.actions.len() as f64;
+            prefs
+                .iter()
+                .map(|&q| judge(cat, q, &initial, p).iter().filter(|v| **v == Some(true)).count() as f64 / n)
+                .collect()
+        };
         for p in &plans {
             let shared = Judges::rewards_of_each(&judges, cat, &initial, p);
-            assert_eq!(shared, vec![rewards(cat, &fruits, &initial, p), rewards(cat, &veg, &initial, p)]);
+            assert_eq!(shared, vec![alone(&fruits, p), alone(&veg, p)]);
         }
     }
 }
