@@ -14,7 +14,7 @@ security:
 paths:
   /v1/health:
     get:
-      summary: The bridge is up, whether its robot answers and whether the e-stop is latched (no token needed).
+      summary: The bridge is up, whether its robot answers, whether the e-stop is latched and the robot's link (no token needed).
       security: []
       responses:
         "200":
@@ -29,6 +29,17 @@ paths:
                   protocol: {const: "1"}
                   robot: {type: string, description: "ok, or unavailable: why (the robot was asked what it sees, within 2 s)"}
                   estopped: {type: [boolean, "null"]}
+                  link:
+                    type: object
+                    description: >-
+                      Only for a robot behind a connection that can break (the ROS 1 peer): up, or
+                      down while the peer connects again at each call (tries counts the failed tries
+                      since it went down; summary says what the last one said).
+                    required: [state, summary, tries]
+                    properties:
+                      state: {enum: [up, down]}
+                      summary: {type: string}
+                      tries: {type: integer, minimum: 0}
   /v1/capabilities:
     get:
       summary: The robot's skills and the fridge model with its frame.

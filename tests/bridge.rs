@@ -382,6 +382,140 @@ async fn the_ros1_halt_calls_the_robots_stop_and_preempts_the_skill() {
     assert!(now.iter().any(|o| o.name == action.object && o.location == COUNTER), "{now:?}");
 }
 
+/// The peer's health (`GET /v1/health`) on `served`.
+#[cfg(feature = "ros1")]
+async fn health_of(served: &rig::Served) -> serde_json::Value {
+    let r = reqwest::get(format!("{}/v1/health", served.url())).await.unwrap();
+    serde_json::from_slice(&r.bytes().await.unwrap()).unwrap()
+}
+
+/// The world as `robot` sees it, once it answers again (up to 20 s: the peer connects again at
+/// the next call after the link broke).
+#[cfg(feature = "ros1")]
+async fn seen_again(robot: &std::sync::Arc<apricot::bridge::ros1::Ros1Robot>) -> Vec<apricot::bridge::WorldObject> {
+    use apricot::bridge::plans::Robot;
+    let mut last = String::new();
+    for _ in 0..80 {
+        match robot.observe().await {
+            Ok(world) => return world,
+            Err(e) => last = e,
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(250)).await;
+    }
+    panic!("the peer never reached the robot again: {last}");
+}
+
+/// When the robot's node restarts, the peer's link goes down (health says so, and what the last
+/// try said), then comes back by itself: the world is read and an action taken, with no restart
+/// of the bridge.
+#[cfg(feature = "ros1")]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_ros1_peer_connects_again_when_the_robots_node_restarts() {
+    use apricot::bridge::plans::{Executor, Robot};
+    use apricot::bridge::ros1::Ros1Control;
+    if !rig::roscore_up() {
+        return;
+    }
+    let ns = rig::unique("fake_stretch");
+    let fake = rig::fake_stretch(rig::MASTER, &ns);
+    let robot = rig::ros_peer(rig::MASTER, &ns).await;
+    let served = rig::Served::new(
+        std::sync::Arc::new(Executor::new(robot.clone())),
+        std::sync::Arc::new(Ros1Control(robot.clone())),
+        None,
+    )
+    .await;
+    let h = health_of(&served).await;
+    assert_eq!((h["robot"].as_str(), h["link"]["state"].as_str()), (Some("ok"), Some("up")), "{h}");
+    drop(fake);
+    assert!(robot.observe().await.is_err(), "the robot's node is gone");
+    let h = health_of(&served).await;
+    assert_eq!(h["link"]["state"].as_str(), Some("down"), "{h}");
+    assert!(h["robot"].as_str().unwrap().starts_with("unavailable"), "{h}");
+    assert!(h["link"]["summary"].as_str().unwrap().contains(&ns), "{h}");
+    assert!(h["link"]["tries"].as_u64().unwrap() >= 1, "{h}");
+    let _fake = rig::fake_stretch(rig::MASTER, &ns);
+    let world = seen_again(&robot).await;
+    let view = apricot::bridge::WorldView { revision: 1, objects: world };
+    robot.act(&plan_for(&view).remove(0)).await.unwrap();
+    let h = health_of(&served).await;
+    assert_eq!((h["robot"].as_str(), h["link"]["state"].as_str()), (Some("ok"), Some("up")), "{h}");
+}
+
+/// The service types catkin builds from `ros/apricot_stretch` (`.ci/run` builds the package into
+/// `APRICOT_CATKIN_DEVEL`) have the checksums the peer sends, so a robot node built with catkin
+/// and the bridge agree on the wire.
+#[cfg(feature = "ros1")]
+#[test]
+fn catkins_service_types_match_the_peers() {
+    let Ok(devel) = std::env::var("APRICOT_CATKIN_DEVEL") else {
+        assert!(std::env::var("CI").map_or(true, |v| v != "true"), "CI must build ros/apricot_stretch (.ci/run)");
+        eprintln!("note: APRICOT_CATKIN_DEVEL is not set; catkin's build of ros/apricot_stretch is not checked");
+        return;
+    };
+    let ours = apricot::bridge::ros1::service_checksums();
+    let names: Vec<&str> = ours.iter().map(|(name, _)| name.rsplit('/').next().unwrap()).collect();
+    let script = format!(
+        "import apricot_stretch.srv as s\nfor n in {names:?}:\n    t = getattr(s, n)\n    print(t._type, t._md5sum)"
+    );
+    let out = std::process::Command::new("/usr/bin/python3")
+        .args(["-c", &script])
+        .env("PYTHONPATH", format!("{devel}/lib/python3/dist-packages"))
+        .output()
+        .expect("/usr/bin/python3");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let theirs: Vec<(String, String)> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.split_once(' ').map(|(a, b)| (a.to_string(), b.to_string())))
+        .collect();
+    let ours: Vec<(String, String)> = ours.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
+    assert_eq!(theirs, ours);
+}
+
+/// A ROS master of this test's own on a free port (`rosmaster --core`), answering.
+#[cfg(feature = "ros1")]
+fn own_master(port: u16) -> rig::ChildGuard {
+    let child = std::process::Command::new("rosmaster")
+        .args(["--core", "-p", &port.to_string()])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("rosmaster (Debian's ros-core)");
+    let guard = rig::ChildGuard(child);
+    let addr: std::net::SocketAddr = format!("127.0.0.1:{port}").parse().unwrap();
+    for _ in 0..100 {
+        if std::net::TcpStream::connect_timeout(&addr, std::time::Duration::from_millis(200)).is_ok() {
+            return guard;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    panic!("rosmaster did not answer on port {port}");
+}
+
+/// When the ROS master restarts (and the robot's node with it, as a launch file respawns it),
+/// the peer registers again and reaches the robot, with no restart of the bridge.
+#[cfg(feature = "ros1")]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_ros1_peer_connects_again_when_the_master_restarts() {
+    use apricot::bridge::plans::Robot;
+    if !rig::roscore_up() {
+        return;
+    }
+    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let master_at = format!("127.0.0.1:{port}");
+    let ns = rig::unique("fake_stretch");
+    let (master, fake) = (own_master(port), rig::fake_stretch(&master_at, &ns));
+    let robot = rig::ros_peer(&master_at, &ns).await;
+    let before = robot.observe().await.unwrap();
+    drop((fake, master));
+    assert!(robot.observe().await.is_err(), "the master and the robot are gone");
+    assert_eq!(robot.link().unwrap().state, apricot::bridge::LinkState::Down);
+    let _master = own_master(port);
+    let _fake = rig::fake_stretch(&master_at, &ns);
+    assert_eq!(seen_again(&robot).await, before, "the same robot, seen again");
+    assert_eq!(robot.link().unwrap().state, apricot::bridge::LinkState::Up);
+}
+
 /// The HTTP details, on the simulator's server and on peers that misbehave.
 mod wire {
     use super::*;

@@ -221,6 +221,24 @@ impl EventKind {
     }
 }
 
+/// Whether a robot behind a connection (the ROS 1 peer) can be reached: `up`, or `down` while
+/// the peer tries to connect again.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinkState {
+    Up,
+    Down,
+}
+
+/// The robot's link as health reports it: its state, what the last try said, and how many tries
+/// to connect again have failed since it went down.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RobotLink {
+    pub state: LinkState,
+    pub summary: String,
+    pub tries: u32,
+}
+
 /// What a bridge can do and the fridge it works in.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Capabilities {
@@ -382,6 +400,10 @@ pub trait RobotBridge: Send + Sync {
     /// The plans the bridge knows, in the order they were accepted; only those in `state` when
     /// given (`running`: the plan under way, if any).
     fn plans(&self, state: Option<PlanState>) -> BoxFuture<'_, Result<Vec<PlanStatus>, BridgeError>>;
+    /// The robot's link, for a robot behind a connection that can break and be made again.
+    fn link(&self) -> Option<RobotLink> {
+        None
+    }
 }
 
 /// The actions that carry out `placements` in order, each at its place's name in `home` and with

@@ -59,6 +59,10 @@ pub trait Robot: Send + Sync + 'static {
     fn pose_tolerance(&self) -> f64 {
         DEFAULT_POSE_TOLERANCE
     }
+    /// The link to the robot, if it is behind a connection that can break (the ROS 1 peer).
+    fn link(&self) -> Option<super::RobotLink> {
+        None
+    }
 }
 
 /// How many finished plans keep their events and actions; older ones keep only their status and
@@ -640,6 +644,10 @@ impl<R: Robot> RobotBridge for Executor<R> {
 
     fn estopped(&self) -> BoxFuture<'_, Result<bool, BridgeError>> {
         Box::pin(async move { Ok(Executor::estopped(self)) })
+    }
+
+    fn link(&self) -> Option<super::RobotLink> {
+        self.inner.robot.link()
     }
 
     fn plans(&self, state: Option<PlanState>) -> BoxFuture<'_, Result<Vec<PlanStatus>, BridgeError>> {

@@ -15,7 +15,7 @@ use roslibrust::ros1::{NodeHandle, ServiceClient};
 
 use super::plans::Robot;
 use super::sim::{Disturbance, Script, Scripted};
-use super::{COUNTER, Failure, PlanAction, Pose, WorldObject};
+use super::{COUNTER, Failure, LinkState, PlanAction, Pose, RobotLink, WorldObject};
 use crate::fridge::Layout;
 use crate::world::fridge3d::Fridge3D;
 
@@ -26,9 +26,21 @@ mod types {
 }
 
 use types::apricot_stretch::{
-    Control, ControlRequest, GetWorld, GetWorldRequest, Move, MoveRequest, Pick, PickRequest, Place, PlaceRequest,
+    Control, ControlRequest, GetWorld, GetWorldRequest, GetWorldResponse, Move, MoveRequest, Pick, PickRequest, Place,
+    PlaceRequest,
 };
 use types::std_srvs::{Trigger, TriggerRequest};
+
+/// Each service type of `ros/apricot_stretch` by its ROS name, with the checksum the peer sends:
+/// a robot whose types catkin built from the same files has the same (`tests/bridge.rs` holds
+/// them against a catkin build).
+pub fn service_checksums() -> Vec<(&'static str, &'static str)> {
+    use roslibrust::RosServiceType;
+    fn of<T: RosServiceType>() -> (&'static str, &'static str) {
+        (T::ROS_SERVICE_NAME, T::MD5SUM)
+    }
+    vec![of::<Control>(), of::<GetWorld>(), of::<Move>(), of::<Pick>(), of::<Place>()]
+}
 
 /// The longest a ROS call may take before the peer says the robot did not answer.
 const CALL_TIMEOUT: Duration = Duration::from_secs(30);
@@ -55,22 +67,67 @@ fn failure(skill: &str, status: i32, message: String) -> Failure {
     Failure::new(reason, message)
 }
 
-/// A robot behind ROS 1 services under one namespace (e.g. `/fake_stretch`).
-pub struct Ros1Robot {
-    fridge: Fridge3D,
-    /// The layout whose places the robot's services name.
-    layout: Arc<Layout>,
+/// Where the robot is: what the peer needs to connect again after the robot's node or the ROS
+/// master restarts.
+struct Address {
+    master: String,
+    node: String,
     ns: String,
+    /// The robot's stop, by its full name.
+    stop_name: String,
+}
+
+impl Address {
+    fn name(&self, service: &str) -> String {
+        format!("{}/{service}", self.ns)
+    }
+}
+
+/// The robot's services as one connection found them; replaced whole when one of them breaks.
+struct Services {
     // Kept so that the node stays registered with the master while the clients live.
     _node: NodeHandle,
     moves: ServiceClient<Move>,
     picks: ServiceClient<Pick>,
     places: ServiceClient<Place>,
     worlds: ServiceClient<GetWorld>,
-    /// The robot's own stop, and its name.
     stop: ServiceClient<Trigger>,
-    stop_name: String,
     control: Option<ServiceClient<Control>>,
+}
+
+/// Registers with the master and looks up every service; says which one is missing (a robot
+/// without a stop is refused).
+async fn open(a: &Address) -> Result<Services, String> {
+    let nh = timed(&format!("ROS master {}", a.master), NodeHandle::new(&a.master, &a.node)).await?;
+    let moves = timed(&a.name("move"), nh.service_client::<Move>(&a.name("move"))).await?;
+    let picks = timed(&a.name("pick"), nh.service_client::<Pick>(&a.name("pick"))).await?;
+    let places = timed(&a.name("place"), nh.service_client::<Place>(&a.name("place"))).await?;
+    let worlds = timed(&a.name("get_world"), nh.service_client::<GetWorld>(&a.name("get_world"))).await?;
+    let stop_name = &a.stop_name;
+    let stop = timed(&format!("the robot's stop {stop_name}"), nh.service_client::<Trigger>(stop_name)).await?;
+    let control = nh.service_client::<Control>(&a.name("control")).await.ok();
+    Ok(Services { _node: nh, moves, picks, places, worlds, stop, control })
+}
+
+/// The link as the peer keeps it: the services while they answer, else how many times it has
+/// tried to connect again and what the last try said.
+struct Link {
+    services: Option<Arc<Services>>,
+    tries: u32,
+    summary: String,
+}
+
+/// A robot behind ROS 1 services under one namespace (e.g. `/fake_stretch`). When a call finds
+/// the connection broken (the robot's node or the master restarted), the link is dropped and the
+/// next call connects again; `get_world`, which changes nothing, is tried once more at once.
+pub struct Ros1Robot {
+    fridge: Fridge3D,
+    /// The layout whose places the robot's services name.
+    layout: Arc<Layout>,
+    address: Address,
+    /// Whether the robot offered the fake robot's test controls when the peer first connected.
+    scriptable: bool,
+    link: std::sync::Mutex<Link>,
 }
 
 async fn timed<T, E: std::fmt::Display>(
@@ -84,6 +141,9 @@ async fn timed<T, E: std::fmt::Display>(
     }
 }
 
+/// The longest one try to connect again may take.
+const RECONNECT_TIMEOUT: Duration = Duration::from_secs(3);
+
 impl Ros1Robot {
     /// Connects to the ROS master at `master` as node `node` and to the robot's services under
     /// `ns` and its stop `stop` (a name relative to `ns` unless it starts with `/`), for a fridge
@@ -96,36 +156,90 @@ impl Ros1Robot {
         fridge: Fridge3D,
         layout: Arc<Layout>,
     ) -> Result<Ros1Robot, String> {
-        let nh = timed(&format!("ROS master {master}"), NodeHandle::new(master, node)).await?;
         let ns = ns.trim_end_matches('/').to_string();
-        let name = |s: &str| format!("{ns}/{s}");
-        let moves = timed(&name("move"), nh.service_client::<Move>(&name("move"))).await?;
-        let picks = timed(&name("pick"), nh.service_client::<Pick>(&name("pick"))).await?;
-        let places = timed(&name("place"), nh.service_client::<Place>(&name("place"))).await?;
-        let worlds = timed(&name("get_world"), nh.service_client::<GetWorld>(&name("get_world"))).await?;
-        let stop_name = if stop.starts_with('/') { stop.to_string() } else { name(stop) };
-        let stop = timed(&format!("the robot's stop {stop_name}"), nh.service_client::<Trigger>(&stop_name)).await?;
-        let control = nh.service_client::<Control>(&name("control")).await.ok();
-        Ok(Ros1Robot { fridge, layout, ns, _node: nh, moves, picks, places, worlds, stop, stop_name, control })
+        let stop_name = if stop.starts_with('/') { stop.to_string() } else { format!("{ns}/{stop}") };
+        let address = Address { master: master.into(), node: node.into(), ns, stop_name };
+        let services = open(&address).await?;
+        let scriptable = services.control.is_some();
+        let link = Link { services: Some(Arc::new(services)), tries: 0, summary: String::new() };
+        Ok(Ros1Robot { fridge, layout, address, scriptable, link: std::sync::Mutex::new(link) })
     }
 
     /// Whether the robot offers the fake robot's test controls.
     pub fn scriptable(&self) -> bool {
-        self.control.is_some()
+        self.scriptable
     }
 
-    async fn skill<T>(
-        &self,
-        name: &str,
-        call: impl std::future::Future<Output = Result<T, String>>,
-    ) -> Result<T, Failure> {
-        call.await.map_err(|e| Failure::new("robot-error", format!("{}/{name}: {e}", self.ns)))
+    fn lock(&self) -> std::sync::MutexGuard<'_, Link> {
+        self.link.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    /// The services, connecting again first when the link is down (one try, at most
+    /// `RECONNECT_TIMEOUT`).
+    async fn services(&self) -> Result<Arc<Services>, String> {
+        if let Some(s) = self.lock().services.clone() {
+            return Ok(s);
+        }
+        let tried = match tokio::time::timeout(RECONNECT_TIMEOUT, open(&self.address)).await {
+            Ok(result) => result,
+            Err(_) => Err(format!("no answer within {RECONNECT_TIMEOUT:?}")),
+        };
+        let mut link = self.lock();
+        match tried {
+            Ok(fresh) => {
+                let services = link.services.get_or_insert_with(|| Arc::new(fresh)).clone();
+                link.tries = 0;
+                Ok(services)
+            }
+            Err(e) => {
+                link.tries += 1;
+                link.summary = format!("{} is unreachable (try {}): {e}", self.address.ns, link.tries);
+                Err(link.summary.clone())
+            }
+        }
+    }
+
+    /// Drops `broken` (if it is still the link) after a call through it failed with `error`, so
+    /// that the next call connects again.
+    fn broke(&self, broken: &Arc<Services>, error: &str) {
+        let mut link = self.lock();
+        if link.services.as_ref().is_some_and(|s| Arc::ptr_eq(s, broken)) {
+            link.services = None;
+            link.summary = format!("{} stopped answering: {error}", self.address.ns);
+        }
+    }
+
+    /// `call` on the current services; a failure drops the link.
+    async fn through<T>(&self, call: impl AsyncFnOnce(&Services) -> Result<T, String>) -> Result<T, String> {
+        let services = self.services().await?;
+        let answer = call(&services).await;
+        if let Err(e) = &answer {
+            self.broke(&services, e);
+        }
+        answer
+    }
+
+    async fn skill<T>(&self, name: &str, call: impl AsyncFnOnce(&Services) -> Result<T, String>) -> Result<T, Failure> {
+        self.through(call).await.map_err(|e| Failure::new("robot-error", format!("{}/{name}: {e}", self.address.ns)))
+    }
+
+    async fn look(&self) -> Result<GetWorldResponse, String> {
+        let what = self.address.name("get_world");
+        self.through(async |s: &Services| timed(&what, s.worlds.call(&GetWorldRequest {})).await).await
     }
 
     async fn command(&self, command: &str, argument: String) -> Result<String, String> {
-        let control = self.control.as_ref().ok_or_else(|| format!("{}/control is not offered", self.ns))?;
+        let what = self.address.name("control");
+        if !self.scriptable {
+            return Err(format!("{what} is not offered"));
+        }
         let request = ControlRequest { command: command.into(), argument };
-        let answer = timed(&format!("{}/control", self.ns), control.call(&request)).await?;
+        let answer = self
+            .through(async |s: &Services| {
+                let control = s.control.as_ref().ok_or_else(|| format!("{what} is not offered"))?;
+                timed(&what, control.call(&request)).await
+            })
+            .await?;
         if answer.status == 0 { Ok(answer.message) } else { Err(answer.message) }
     }
 }
@@ -136,7 +250,7 @@ impl Robot for std::sync::Arc<Ros1Robot> {
     }
 
     fn skills(&self) -> Vec<String> {
-        ["move", "pick", "place", "get_world"].map(|s| format!("{}/{s}", self.ns)).to_vec()
+        ["move", "pick", "place", "get_world"].map(|s| self.address.name(s)).to_vec()
     }
 
     fn fridge(&self) -> &Fridge3D {
@@ -147,12 +261,27 @@ impl Robot for std::sync::Arc<Ros1Robot> {
         &self.layout
     }
 
+    fn link(&self) -> Option<RobotLink> {
+        let link = self.lock();
+        Some(match link.services {
+            Some(_) => RobotLink { state: LinkState::Up, summary: format!("{} answers", self.address.ns), tries: 0 },
+            None => RobotLink { state: LinkState::Down, summary: link.summary.clone(), tries: link.tries },
+        })
+    }
+
     fn observe(&self) -> BoxFuture<'_, Result<Vec<WorldObject>, String>> {
         Box::pin(async move {
-            let w = timed(&format!("{}/get_world", self.ns), self.worlds.call(&GetWorldRequest {})).await?;
+            // Looking changes nothing, so a link found broken is tried again at once.
+            let w = match self.look().await {
+                Ok(w) => w,
+                Err(_) => self.look().await?,
+            };
             let n = w.names.len();
             if [w.locations.len(), w.x.len(), w.y.len(), w.z.len()].iter().any(|&l| l != n) {
-                return Err(format!("{}/get_world: names, locations, x, y and z differ in length", self.ns));
+                return Err(format!(
+                    "{}: names, locations, x, y and z differ in length",
+                    self.address.name("get_world")
+                ));
             }
             Ok((0..n)
                 .map(|i| WorldObject {
@@ -166,15 +295,13 @@ impl Robot for std::sync::Arc<Ros1Robot> {
 
     fn act<'a>(&'a self, action: &'a PlanAction) -> BoxFuture<'a, Result<(), Failure>> {
         Box::pin(async move {
-            let moved = self
-                .skill("move", timed("move", self.moves.call(&MoveRequest { location: action.location.clone() })))
-                .await?;
+            let request = MoveRequest { location: action.location.clone() };
+            let moved = self.skill("move", async |s: &Services| timed("move", s.moves.call(&request)).await).await?;
             if moved.status != 0 {
                 return Err(failure("move", moved.status, moved.message));
             }
-            let picked = self
-                .skill("pick", timed("pick", self.picks.call(&PickRequest { object: action.object.clone() })))
-                .await?;
+            let request = PickRequest { object: action.object.clone() };
+            let picked = self.skill("pick", async |s: &Services| timed("pick", s.picks.call(&request)).await).await?;
             if picked.status != 0 {
                 return Err(failure("pick", picked.status, picked.message));
             }
@@ -185,7 +312,8 @@ impl Robot for std::sync::Arc<Ros1Robot> {
                 y: action.pose.y,
                 z: action.pose.z,
             };
-            let placed = self.skill("place", timed("place", self.places.call(&request))).await?;
+            let placed =
+                self.skill("place", async |s: &Services| timed("place", s.places.call(&request)).await).await?;
             if placed.status != 0 {
                 return Err(failure("place", placed.status, placed.message));
             }
@@ -195,12 +323,15 @@ impl Robot for std::sync::Arc<Ros1Robot> {
 
     fn halt(&self) -> BoxFuture<'_, Result<(), String>> {
         Box::pin(async move {
-            let call = tokio::time::timeout(STOP_TIMEOUT, self.stop.call(&TriggerRequest {}));
-            match call.await {
-                Ok(Ok(answer)) if answer.success => Ok(()),
-                Ok(Ok(answer)) => Err(format!("{} refused: {}", self.stop_name, answer.message)),
-                Ok(Err(e)) => Err(format!("{}: {e}", self.stop_name)),
-                Err(_) => Err(format!("{}: no answer within {STOP_TIMEOUT:?}", self.stop_name)),
+            let name = &self.address.stop_name;
+            let stopping = self.through(async |s: &Services| match s.stop.call(&TriggerRequest {}).await {
+                Ok(answer) if answer.success => Ok(Ok(())),
+                Ok(answer) => Ok(Err(format!("{name} refused: {}", answer.message))),
+                Err(e) => Err(format!("{name}: {e}")),
+            });
+            match tokio::time::timeout(STOP_TIMEOUT, stopping).await {
+                Ok(answer) => answer?,
+                Err(_) => Err(format!("{name}: no answer within {STOP_TIMEOUT:?}")),
             }
         })
     }
@@ -221,7 +352,7 @@ impl Scripted for Ros1Control {
     fn disturb(&self, d: Disturbance) -> BoxFuture<'_, Result<Vec<String>, String>> {
         Box::pin(async move {
             let problems = self.0.command("disturb", json(&d)).await?;
-            serde_json::from_str(&problems).map_err(|e| format!("{}/control disturb: {e}", self.0.ns))
+            serde_json::from_str(&problems).map_err(|e| format!("{}/control disturb: {e}", self.0.address.ns))
         })
     }
 

@@ -207,8 +207,8 @@ async fn authorize(State(served): State<Served>, request: Request, next: Next) -
 /// How long health waits for the robot to say what it sees.
 const HEALTH_LOOK: Duration = Duration::from_secs(2);
 
-/// The server answers, and says whether the robot does and whether the e-stop is latched
-/// (without the token: nothing of the world is shown).
+/// The server answers, and says whether the robot does, whether the e-stop is latched and, for a
+/// robot behind a connection, its link (without the token: nothing of the world is shown).
 async fn health(State(s): State<Served>) -> Response {
     let robot = match tokio::time::timeout(HEALTH_LOOK, s.bridge.world()).await {
         Ok(Ok(_)) => "ok".to_string(),
@@ -216,7 +216,11 @@ async fn health(State(s): State<Served>) -> Response {
         Err(_) => format!("unavailable: no answer within {HEALTH_LOOK:?}"),
     };
     let estopped = s.bridge.estopped().await.ok();
-    json_response(StatusCode::OK, &json!({"status": "ok", "protocol": PROTOCOL, "robot": robot, "estopped": estopped}))
+    let mut body = json!({"status": "ok", "protocol": PROTOCOL, "robot": robot, "estopped": estopped});
+    if let Some(link) = s.bridge.link() {
+        body["link"] = json!(link);
+    }
+    json_response(StatusCode::OK, &body)
 }
 
 /// The plan state a listing asks for (`?state=running`), if any; anything else is refused.

@@ -268,29 +268,18 @@ pub async fn ros_rig() -> Option<Served> {
     Some(Served::new(Arc::new(Executor::new(robot)), control, Some(guard)).await)
 }
 
-/// The ROS 1 peer's robot before a fake Stretch of its own, and the fake's process; None as
-/// for `ros_rig`.
+/// The ROS master every ROS test but the master-restart one shares (`.ci/run` starts it).
 #[cfg(feature = "ros1")]
-pub async fn ros_robot() -> Option<(Arc<apricot::bridge::ros1::Ros1Robot>, ChildGuard)> {
-    use apricot::bridge::ros1::Ros1Robot;
+pub const MASTER: &str = "127.0.0.1:11311";
+
+/// A fake Stretch under `ns`, registered with the master at `master` (host:port) and ready.
+#[cfg(feature = "ros1")]
+pub fn fake_stretch(master: &str, ns: &str) -> ChildGuard {
     use std::io::BufRead;
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    const MASTER: &str = "127.0.0.1:11311";
-    if std::net::TcpStream::connect_timeout(&MASTER.parse().unwrap(), Duration::from_secs(1)).is_err() {
-        assert!(
-            std::env::var("CI").map_or(true, |v| v != "true"),
-            "no roscore on {MASTER}: CI must start one (.ci/run)"
-        );
-        eprintln!("note: no roscore on {MASTER}; the ROS 1 bridge tests are skipped (start roscore to run them)");
-        return None;
-    }
-    static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let n = NEXT.fetch_add(1, Ordering::Relaxed);
-    let ns = format!("/fake_stretch_{}_{n}", std::process::id());
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/fake_stretch.py");
     let mut child = std::process::Command::new("/usr/bin/python3")
-        .args([script, "--ns", &ns])
-        .env("ROS_MASTER_URI", format!("http://{MASTER}"))
+        .args([script, "--ns", ns])
+        .env("ROS_MASTER_URI", format!("http://{master}"))
         .stdout(std::process::Stdio::piped())
         .spawn()
         .expect("/usr/bin/python3 with rospy (Debian's python3-rospy)");
@@ -298,16 +287,52 @@ pub async fn ros_robot() -> Option<(Arc<apricot::bridge::ros1::Ros1Robot>, Child
     std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
     let guard = ChildGuard(child);
     assert!(line.contains("ready"), "fake_stretch did not start: {line:?}");
-    let node = format!("/apricot_test_{}_{n}", std::process::id());
-    let robot = Ros1Robot::connect(
-        &format!("http://{MASTER}"),
-        &node,
-        &ns,
+    guard
+}
+
+/// A name no other test of this run uses (`what` then the process and a counter).
+#[cfg(feature = "ros1")]
+pub fn unique(what: &str) -> String {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    format!("/{what}_{}_{}", std::process::id(), NEXT.fetch_add(1, Ordering::Relaxed))
+}
+
+/// The ROS 1 peer's robot under `ns`, through the master at `master` (host:port).
+#[cfg(feature = "ros1")]
+pub async fn ros_peer(master: &str, ns: &str) -> Arc<apricot::bridge::ros1::Ros1Robot> {
+    let robot = apricot::bridge::ros1::Ros1Robot::connect(
+        &format!("http://{master}"),
+        &unique("apricot_test"),
+        ns,
         apricot::bridge::ros1::DEFAULT_STOP,
         Fridge3D::builtin().unwrap(),
         Home::paper().layout.clone(),
     )
     .await
     .unwrap();
-    Some((Arc::new(robot), guard))
+    Arc::new(robot)
+}
+
+/// Whether a roscore answers on `MASTER`; without one (outside CI) the ROS tests are skipped.
+#[cfg(feature = "ros1")]
+pub fn roscore_up() -> bool {
+    if std::net::TcpStream::connect_timeout(&MASTER.parse().unwrap(), Duration::from_secs(1)).is_ok() {
+        return true;
+    }
+    assert!(std::env::var("CI").map_or(true, |v| v != "true"), "no roscore on {MASTER}: CI must start one (.ci/run)");
+    eprintln!("note: no roscore on {MASTER}; the ROS 1 bridge tests are skipped (start roscore to run them)");
+    false
+}
+
+/// The ROS 1 peer's robot before a fake Stretch of its own, and the fake's process; None as
+/// for `ros_rig`.
+#[cfg(feature = "ros1")]
+pub async fn ros_robot() -> Option<(Arc<apricot::bridge::ros1::Ros1Robot>, ChildGuard)> {
+    if !roscore_up() {
+        return None;
+    }
+    let ns = unique("fake_stretch");
+    let guard = fake_stretch(MASTER, &ns);
+    Some((ros_peer(MASTER, &ns).await, guard))
 }
