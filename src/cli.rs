@@ -106,6 +106,11 @@ pub struct EngineArgs {
     /// API key comes from APRICOT_LLM_KEY or this file, never from a flag.
     #[arg(long, value_name = "FILE")]
     pub llm_config: Option<PathBuf>,
+    /// Whether the engine fills the categories a model's candidate leaves out with its most
+    /// probable rule (on, the default, or `complete` in the config file) or the candidates are
+    /// learned from as the model said them (off). Each case's record says what was completed.
+    #[arg(long, value_name = "on|off", value_parser = ["on", "off"])]
+    pub llm_complete: Option<String>,
     #[command(flatten)]
     pub objects: CatalogArgs,
 }
@@ -186,6 +191,9 @@ impl EngineArgs {
         let mut llm = LlmConfig::load(path.as_deref(), &env).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
         if let Some(url) = &self.llm_url {
             llm.url = url.trim_end_matches('/').to_string();
+        }
+        if let Some(complete) = &self.llm_complete {
+            llm.complete = complete == "on";
         }
         llm.check().map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
         Ok(llm)
@@ -342,7 +350,7 @@ pub struct BenchCmd {
 #[derive(Subcommand)]
 pub enum BenchWhich {
     /// Feasibility-Only, Preference-Only, APRICOT and the complete planner on every scenario.
-    Planner(PlannerBenchArgs),
+    Planner(Box<PlannerBenchArgs>),
     /// How fast the console draws (200×60) and what it costs while it waits.
     Console {
         /// Frames drawn per size (from 1 to 100000).
@@ -415,6 +423,11 @@ pub struct BenchArgs {
     pub dataset: Option<PathBuf>,
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Judge the plans of cases where the engine stood in for the language model (it proposed
+    /// nothing usable) like any other; without it such a case counts as a failure and the run
+    /// exits with status 1 after writing its results.
+    #[arg(long)]
+    pub allow_fallback: bool,
     /// Probability that the simulated user flips an answer (from 0 to 1).
     #[arg(long, default_value_t = 0.0, value_parser = values::NOISE.parser(), allow_negative_numbers = true)]
     pub noise: f64,
@@ -481,7 +494,7 @@ pub async fn run(cli: Cli) -> Result<()> {
         Command::Plan(args) => plan(args).await,
         Command::Scan(args) => scan(&args),
         Command::Bridge { command } => crate::bridge::command::run(command).await,
-        Command::Bench(BenchCmd { which: Some(BenchWhich::Planner(args)), .. }) => bench_planner(args).await,
+        Command::Bench(BenchCmd { which: Some(BenchWhich::Planner(args)), .. }) => bench_planner(*args).await,
         Command::Bench(BenchCmd { which: Some(BenchWhich::Console { frames, idle_seconds }), .. }) => {
             use crate::bench::console;
             // Fixed inputs (the bundled case, the builtin objects), so that runs compare.
@@ -866,6 +879,9 @@ async fn learn(args: LearnArgs) -> Result<()> {
     if let Some(stop) = solved.stop {
         println!("stopped: {stop}");
     }
+    if solved.provenance != crate::reasoner::Provenance::Engine {
+        println!("{}", solved.provenance.summary());
+    }
     println!("preference: {}", solved.preference.shown(home));
     println!("plan:");
     for a in &solved.plan.actions {
@@ -873,7 +889,8 @@ async fn learn(args: LearnArgs) -> Result<()> {
     }
     println!("reasoning: {}", usage.summary());
     if args.user != "interactive" {
-        let record = CaseRecord::new(home, &case, args.scenario, &solved)?;
+        // The plan itself is judged here; the line above says whether the engine stood in.
+        let record = CaseRecord::new(home, &case, args.scenario, &solved, true)?;
         println!(
             "judged against the ground truth: R = {:.3} ({})",
             record.reward,
@@ -1150,7 +1167,7 @@ async fn bench(args: BenchArgs) -> Result<()> {
                         );
                     }
                     record.usage += usage;
-                    record.cases.push(CaseRecord::new(home, case, si, &solved)?);
+                    record.cases.push(CaseRecord::new(home, case, si, &solved, args.allow_fallback)?);
                 }
             }
         }
@@ -1180,6 +1197,15 @@ async fn bench(args: BenchArgs) -> Result<()> {
     if let Some(out) = &args.out {
         write_json(out, &serde_json::to_value(&results)?)?;
         println!("wrote {}", out.display());
+    }
+    let cases: Vec<&CaseRecord> = results.methods.values().flat_map(|m| &m.cases).collect();
+    let fell_back = cases.iter().filter(|r| r.provenance.fell_back()).count();
+    if fell_back > 0 && !args.allow_fallback {
+        bail!(
+            "the engine stood in for the language model in {fell_back} of {} cases; they count as failures \
+             (the fallback column; each record's provenance says why): pass --allow-fallback to judge their plans",
+            cases.len()
+        );
     }
     Ok(())
 }

@@ -41,7 +41,7 @@ fn accuracy(method: Method, cases: &[Case], coin: bool) -> (f64, f64) {
                 i as u64,
             ))
             .unwrap();
-        let record = CaseRecord::new(Home::paper(), case, 0, &solved).unwrap();
+        let record = CaseRecord::new(Home::paper(), case, 0, &solved, false).unwrap();
         correct += record.correct as usize;
         queries += record.num_queries;
     }

@@ -159,7 +159,7 @@ fn answers_move_the_mass_onto_the_free_text_candidate_whose_likelihoods_say_so()
         let solved = solve(Method::Apricot, &reasoner, LearnerConfig::default(), ctx, &mut user, 0).await.unwrap();
         assert_eq!(*asked.lock().unwrap(), vec![QUESTION.to_string()], "only the question's words reach the person");
         assert_eq!(solved.preference, Candidate::text(WORDS));
-        let record = CaseRecord::new(Home::paper(), &case, 0, &solved).unwrap();
+        let record = CaseRecord::new(Home::paper(), &case, 0, &solved, false).unwrap();
         assert_eq!((record.preference_kind, record.preference.as_str()), ("text", WORDS));
         let json = serde_json::to_value(&record).unwrap();
         assert_eq!(json["preference_kind"], "text");

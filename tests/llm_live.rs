@@ -124,12 +124,20 @@ fn a_live_model_learns_a_whole_case_end_to_end() {
         let solved = rt.block_on(solve_chosen(method, &reasoner, learner, ctx, &mut user, 0)).unwrap();
         assert_eq!(solved.plan.actions.len(), case.scenarios[0].objects_to_put_away.len(), "{}", method.name());
         let reward = apricot::preference::reward(Home::paper(), &truth, &case.scenarios[0].initial, &solved.plan);
+        // What the record says is what happened: the engine stood in exactly when it was counted,
+        // and a case the model proposed for has the model's sentences on record.
+        assert_eq!(solved.provenance.fell_back(), reasoner.fallbacks() > 0, "{:?}", solved.provenance);
+        if let apricot::reasoner::Provenance::Model { candidates } = &solved.provenance {
+            assert!(!candidates.is_empty() && candidates.iter().all(|c| !c.sentence.is_empty()));
+        }
+        assert_ne!(solved.provenance, apricot::reasoner::Provenance::Engine, "an LLM run is never the engine's own");
         say(&format!(
-            "{}: {} asked, R = {reward:.2} against the truth, a {} candidate won, fallbacks {}, free-text \
+            "{}: {} asked, R = {reward:.2} against the truth, a {} candidate won, {}, fallbacks {}, free-text \
              candidates it could not plan for {}; model: {}; user: {}",
             method.name(),
             solved.queries.len(),
             solved.preference.kind(),
+            solved.provenance.summary(),
             reasoner.fallbacks(),
             reasoner.llm().map_or(0, |r| r.unplannable()),
             reasoner.usage().summary(),

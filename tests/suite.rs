@@ -26,6 +26,7 @@ mod llm_baselines;
 mod llm_faults;
 mod llm_free_text;
 mod llm_live;
+mod llm_provenance;
 mod llm_reader_prop;
 mod llm_reasoner;
 mod llm_user;

@@ -9,7 +9,7 @@ use crate::plan::SemanticPlan;
 use crate::reasoner::chosen::{Backend, Chosen};
 use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
 use crate::reasoner::llm::LlmReasoner;
-use crate::reasoner::{Candidate, Context, Reasoner, ReasonerError};
+use crate::reasoner::{Candidate, Context, Provenance, Reasoner, ReasonerError};
 use crate::user::User;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -120,6 +120,8 @@ pub struct Solved {
     pub stop: Option<StopReason>,
     pub expected_disadvantage: f64,
     pub seconds: f64,
+    /// Who proposed the candidates (or, for the language-model baselines, the final answer).
+    pub provenance: Provenance,
 }
 
 /// Runs a prepared learner against a user until it stops or the user is gone (then the flag is
@@ -168,6 +170,7 @@ pub async fn solve<R: Reasoner>(
         stop: session.stop_reason(),
         expected_disadvantage: outcome.expected_disadvantage,
         seconds: start.elapsed().as_secs_f64(),
+        provenance: session.provenance().clone(),
     })
 }
 

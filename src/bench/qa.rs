@@ -15,7 +15,8 @@ use super::methods::{Method, Solved, Step};
 use crate::learner::{LearnerConfig, Session};
 use crate::llm::{ChatRequest, reader};
 use crate::reasoner::llm::{LlmReasoner, complete, prompt_error};
-use crate::reasoner::{Candidate, Context, Hypothesis, Reasoner, ReasonerError, Role};
+use crate::reasoner::provenance::Origin;
+use crate::reasoner::{Candidate, Context, Hypothesis, Provenance, Reasoner, ReasonerError, Role};
 use crate::user::User;
 
 /// Runs `method` (`llm-qa` or `cand-llm-qa`) on the scenario of `ctx`, asking `user` at most
@@ -30,15 +31,15 @@ pub async fn solve(
     let start = Instant::now();
     let prompts = llm.client().prompts();
     let engine = llm.exact().propose(ctx).await?;
-    let candidates: Vec<(String, Hypothesis)> = match method {
-        Method::CandLlmQa => llm.proposals(ctx, &engine).await?,
+    let candidates: Vec<(Origin, Hypothesis)> = match method {
+        Method::CandLlmQa => llm.proposals(ctx, &engine).await?.kept,
         _ => Vec::new(),
     };
     if method == Method::CandLlmQa && candidates.is_empty() {
         // Nothing to choose between: the model states the preference, as in llm-qa.
         llm.fell_back();
     }
-    let sentences: Vec<String> = candidates.iter().map(|(s, _)| s.clone()).collect();
+    let sentences: Vec<String> = candidates.iter().map(|(o, _)| o.sentence.clone()).collect();
     let mut transcript: Vec<(String, &str)> = Vec::new();
     let mut steps = Vec::new();
     let mut user_gone = false;
@@ -61,23 +62,27 @@ pub async fn solve(
         .interview(ctx.home, ctx.demonstrations, &sentences, &transcript, true, 0)
         .map_err(|e| prompt_error(Role::Questions, e))?;
     let req = ChatRequest::new(Role::Propose, messages);
-    let decided: Option<Candidate> = if candidates.is_empty() {
+    let decided: Option<(Candidate, Origin)> = if candidates.is_empty() {
         match llm.ask_usable(req, reader::read_stated).await? {
-            Some(sentence) => {
-                llm.read(ctx.home, &sentence).await?.and_then(|p| complete(ctx, &engine, p)).map(|h| h.candidate)
-            }
+            Some(sentence) => llm.read(ctx.home, &sentence).await?.and_then(|(p, read_by)| {
+                let (h, completed) = complete(ctx, &engine, p, true)?;
+                let completed = completed.into_iter().map(|c| ctx.home.category_name(c).to_string()).collect();
+                Some((h.candidate, Origin { sentence, read_by, completed }))
+            }),
             None => None,
         }
     } else {
         let n = candidates.len();
-        llm.ask_usable(req, move |v| reader::read_choice(v, n)).await?.map(|k| candidates[k].1.candidate.clone())
+        let chosen = llm.ask_usable(req, move |v| reader::read_choice(v, n)).await?;
+        chosen.map(|k| (candidates[k].1.candidate.clone(), candidates[k].0.clone()))
     };
-    let preference = match decided {
-        Some(p) => p,
+    let (preference, provenance) = match decided {
+        Some((p, origin)) => (p, Provenance::Model { candidates: vec![origin] }),
         None => {
             llm.fell_back();
             tracing::warn!(method = method.name(), "the model's final answer could not be used; the engine's is taken");
-            Session::prepare(llm.exact(), ctx, LearnerConfig::default()).await?.map_outcome().preference
+            let engine = Session::prepare(llm.exact(), ctx, LearnerConfig::default()).await?.map_outcome().preference;
+            (engine, Provenance::Fallback { why: "the model's final answer could not be used".into() })
         }
     };
     let plan = llm.plan_for(ctx, &preference, None).await?;
@@ -90,5 +95,6 @@ pub async fn solve(
         // These methods keep no posterior, so they have no expected disadvantage to report.
         expected_disadvantage: f64::NAN,
         seconds: start.elapsed().as_secs_f64(),
+        provenance,
     })
 }

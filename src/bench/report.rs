@@ -9,6 +9,7 @@ use super::methods::Solved;
 use crate::dataset::{Case, TruthError};
 use crate::fridge::Home;
 use crate::preference::reward;
+use crate::reasoner::Provenance;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct QueryRecord {
@@ -44,13 +45,28 @@ pub struct CaseRecord {
     pub expected_disadvantage: f64,
     pub stop: String,
     pub seconds: f64,
+    /// Who proposed the candidates: the engine, the model (each candidate's sentence, how it
+    /// was read, what the engine completed), or the engine standing in for the model.
+    pub provenance: Provenance,
+    /// The plan was right (R = 1) but the engine stood in for the model, so the case counts as a
+    /// failure (`correct` false) unless the run allowed fallbacks (`bench --allow-fallback`).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub fallback_counted_as_failure: bool,
 }
 
 impl CaseRecord {
-    /// Judges the plan against the ground truth: correct when R(plan, θ*) = 1.
-    pub fn new(home: &Home, case: &Case, scenario: usize, solved: &Solved) -> Result<CaseRecord, TruthError> {
+    /// Judges the plan against the ground truth: correct when R(plan, θ*) = 1 and, unless
+    /// `allow_fallback`, the candidates were not the engine's standing in for the model.
+    pub fn new(
+        home: &Home,
+        case: &Case,
+        scenario: usize,
+        solved: &Solved,
+        allow_fallback: bool,
+    ) -> Result<CaseRecord, TruthError> {
         let truth = case.ground_truth(home)?;
         let r = reward(home, &truth, &case.scenarios[scenario].initial, &solved.plan);
+        let refused = solved.provenance.fell_back() && !allow_fallback;
         Ok(CaseRecord {
             id: case.id.clone(),
             group: case.group_name().to_string(),
@@ -77,7 +93,7 @@ impl CaseRecord {
                     location: home.region_name(a.region).to_string(),
                 })
                 .collect(),
-            correct: r == 1.0,
+            correct: r == 1.0 && !refused,
             reward: r,
             expected_disadvantage: solved.expected_disadvantage,
             stop: match (solved.stop, solved.queries.is_empty()) {
@@ -87,6 +103,8 @@ impl CaseRecord {
                 (None, false) => "the method's own judgement".to_string(),
             },
             seconds: solved.seconds,
+            provenance: solved.provenance.clone(),
+            fallback_counted_as_failure: refused && r == 1.0,
         })
     }
 }
@@ -113,6 +131,10 @@ pub struct Summary {
     pub accuracy: f64,
     pub mean_queries: f64,
     pub seconds: f64,
+    /// Cases where the engine stood in for the model.
+    pub fallbacks: usize,
+    /// Categories the engine completed in the model's candidates, over the cases.
+    pub completed: usize,
 }
 
 pub fn summarize<'a>(records: impl Iterator<Item = &'a CaseRecord>) -> Summary {
@@ -123,15 +145,22 @@ pub fn summarize<'a>(records: impl Iterator<Item = &'a CaseRecord>) -> Summary {
         accuracy: rs.iter().filter(|r| r.correct).count() as f64 / n,
         mean_queries: rs.iter().map(|r| r.num_queries as f64).sum::<f64>() / n,
         seconds: rs.iter().map(|r| r.seconds).sum(),
+        fallbacks: rs.iter().filter(|r| r.provenance.fell_back()).count(),
+        completed: rs.iter().map(|r| r.provenance.completed()).sum(),
     }
 }
 
-/// The table printed after a run: per method, per group and overall.
+/// The table printed after a run: per method, per group and overall; when a language model
+/// proposed candidates, also how many cases the engine stood in for it (`fallback`) and how many
+/// categories it completed in the model's candidates (`completed`).
 pub fn table(results: &Results) -> String {
-    let mut out = format!(
-        "{:<18} {:<22} {:>5} {:>9} {:>9} {:>9}\n",
-        "method", "group", "cases", "accuracy", "queries", "time (s)"
-    );
+    let llm = results.methods.values().flat_map(|m| &m.cases).any(|r| r.provenance != Provenance::Engine);
+    let mut out =
+        format!("{:<18} {:<22} {:>5} {:>9} {:>9} {:>9}", "method", "group", "cases", "accuracy", "queries", "time (s)");
+    if llm {
+        out += &format!(" {:>8} {:>9}", "fallback", "completed");
+    }
+    out += "\n";
     for (name, m) in &results.methods {
         let mut names: Vec<&str> = Vec::new();
         for r in &m.cases {
@@ -147,7 +176,7 @@ pub fn table(results: &Results) -> String {
                 continue;
             }
             out += &format!(
-                "{:<18} {:<22} {:>5} {:>8.1}% {:>9.2} {:>9.3}\n",
+                "{:<18} {:<22} {:>5} {:>8.1}% {:>9.2} {:>9.3}",
                 name,
                 label,
                 s.cases,
@@ -155,6 +184,10 @@ pub fn table(results: &Results) -> String {
                 s.mean_queries,
                 s.seconds
             );
+            if llm {
+                out += &format!(" {:>8} {:>9}", s.fallbacks, s.completed);
+            }
+            out += "\n";
         }
     }
     out

@@ -14,7 +14,7 @@ use crate::fridge::{Home, ObjectId};
 use crate::joined::{self, Join};
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
-use crate::reasoner::{Candidate, Context, ErrorKind, Question, Reasoner, ReasonerError, Role};
+use crate::reasoner::{Candidate, Context, ErrorKind, Provenance, Question, Reasoner, ReasonerError, Role};
 use crate::rng::Rng;
 
 #[derive(Clone, Debug)]
@@ -86,9 +86,16 @@ pub struct Session {
     grouped_with: Candidate,
     /// Per factor, whether its questions are every question that tells its candidates apart.
     every_question: Vec<bool>,
+    /// Who proposed the candidates.
+    provenance: Provenance,
 }
 
 impl Session {
+    /// Who proposed the candidates this session learns among.
+    pub fn provenance(&self) -> &Provenance {
+        &self.provenance
+    }
+
     pub async fn prepare<R: Reasoner>(
         reasoner: &R,
         ctx: Context<'_>,
@@ -108,6 +115,7 @@ impl Session {
                 checked(Role::Propose, "a mixture component's hypothesis weight", *w, f64::INFINITY)?;
             }
         }
+        let provenance = space.provenance;
         let mut factors: Vec<FactorBelief> = Vec::new();
         for f in space.factors {
             for h in &f.hypotheses {
@@ -150,6 +158,7 @@ impl Session {
             rng,
             grouped_with: Candidate::Rules(Preference::new()),
             every_question: vec![false; factor_count],
+            provenance,
         };
         session.refresh_marginals();
         for f in &mut session.factors {

@@ -103,6 +103,9 @@ pub struct LlmConfig {
     pub candidates: usize,
     /// Questions asked for each pair of candidates (the paper's M).
     pub questions_per_pair: usize,
+    /// Fill the categories a candidate leaves out with the engine's most probable rule (`complete`
+    /// in the file, `--llm-complete on|off`); off scores the model's candidates as it said them.
+    pub complete: bool,
     /// The whole request, from connecting to the last byte of the answer.
     pub timeout: Duration,
     pub connect_timeout: Duration,
@@ -131,6 +134,7 @@ impl Default for LlmConfig {
             likelihood_samples: 5,
             temperature: Some(0.7),
             candidates: 5,
+            complete: true,
             questions_per_pair: 2,
             timeout: Duration::from_secs(120),
             connect_timeout: Duration::from_secs(10),
@@ -160,6 +164,7 @@ struct FileConfig {
     temperature: Option<Temperature>,
     candidates: Option<usize>,
     questions_per_pair: Option<usize>,
+    complete: Option<bool>,
     timeout_secs: Option<f64>,
     connect_timeout_secs: Option<f64>,
     max_in_flight: Option<usize>,
@@ -252,6 +257,7 @@ impl LlmConfig {
             temperature,
             candidates,
             questions_per_pair,
+            complete,
             timeout_secs,
             connect_timeout_secs,
             max_in_flight,
@@ -274,6 +280,7 @@ impl LlmConfig {
         set(&mut self.likelihood_samples, likelihood_samples);
         set(&mut self.candidates, candidates);
         set(&mut self.questions_per_pair, questions_per_pair);
+        set(&mut self.complete, complete);
         set(&mut self.max_in_flight, max_in_flight);
         set(&mut self.max_tries, max_tries);
         match temperature {
@@ -313,18 +320,28 @@ impl LlmConfig {
         if let Some(roles) = roles {
             self.roles = roles;
         }
-        self.check()
+        // The file's own values are checked here, so that an error names the file; whether a URL
+        // is set is checked once every layer (environment, flags) is applied (`check`).
+        self.check_values()
     }
 
-    /// Numbers in range and a usable URL; the client calls this before its first request.
+    /// A URL set, numbers in range and usable URLs: called once the file, the environment and
+    /// the flags are all applied, and by the client before its first request.
     pub fn check(&self) -> Result<(), LlmError> {
         if self.url.trim().is_empty() {
             return Err(LlmError::configuration(
                 "no language model URL is set",
-                "set APRICOT_LLM_URL (or url in the LLM config file) to the server's base URL, e.g. http://127.0.0.1:8080/v1",
+                "set APRICOT_LLM_URL (or url in the LLM config file, or --llm-url) to the server's base URL, e.g. http://127.0.0.1:8080/v1",
             ));
         }
-        let urls = std::iter::once(self.url.as_str()).chain(self.roles.values().filter_map(|r| r.url.as_deref()));
+        self.check_values()
+    }
+
+    /// Numbers in range, and every URL given an http:// or https:// one.
+    fn check_values(&self) -> Result<(), LlmError> {
+        let urls = std::iter::once(self.url.as_str())
+            .filter(|u| !u.trim().is_empty())
+            .chain(self.roles.values().filter_map(|r| r.url.as_deref()));
         if let Some(url) = urls.map(str::trim).find(|u| !(u.starts_with("http://") || u.starts_with("https://"))) {
             return Err(LlmError::configuration(
                 format!("the language model URL '{url}' is not an http:// or https:// URL"),
@@ -488,6 +505,25 @@ url = "http://other:2/v1"
         assert!(!e.to_string().contains("sk-planted-1234"), "{e}");
         let e = c.apply_file("api_key = sk-planted-1234\n").unwrap_err();
         assert!(!e.to_string().contains("sk-planted-1234"), "{e}");
+    }
+
+    /// A file without `url` is fine when the environment (or a flag, applied after `load`) gives
+    /// one: the URL is checked once, after every layer.
+    #[test]
+    fn a_file_without_a_url_takes_the_environments() {
+        let dir = std::env::temp_dir().join(format!("apricot-llm-config-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("llm.toml");
+        std::fs::write(&path, "model = \"small\"\nmax_tries = 2\n").unwrap();
+        let env = env_of(&[("APRICOT_LLM_URL", "http://127.0.0.1:8080/v1")]);
+        let c = LlmConfig::load(Some(&path), &env).unwrap();
+        assert_eq!((c.url.as_str(), c.model.as_str(), c.max_tries), ("http://127.0.0.1:8080/v1", "small", 2));
+        c.check().unwrap();
+        let c = LlmConfig::load(Some(&path), &env_of(&[])).unwrap();
+        assert!(c.check().unwrap_err().to_string().contains("--llm-url"));
+        let c = LlmConfig { url: "http://flag/v1".into(), ..c };
+        c.check().unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

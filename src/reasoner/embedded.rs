@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 
 use super::prior::Prior;
 use super::{
-    Candidate, Context, ErrorKind, Factor, Hypothesis, HypothesisSpace, Meter, PlanFeedback, Question, Reasoner,
-    ReasonerError, Role, Usage, evidence,
+    Candidate, Context, ErrorKind, Factor, Hypothesis, HypothesisSpace, Meter, PlanFeedback, Provenance, Question,
+    Reasoner, ReasonerError, Role, Usage, evidence,
 };
 use crate::fridge::{Category, Item, Location, LocationSet, Region};
 use crate::likelihood::Likelihood;
@@ -274,7 +274,7 @@ impl Embedded {
             }
         };
         let components = if self.config.candidates.is_some() { Vec::new() } else { components };
-        Ok(HypothesisSpace { factors, components })
+        Ok(HypothesisSpace { factors, components, provenance: Provenance::Engine })
     }
 
     pub fn plan_now(

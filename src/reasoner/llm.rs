@@ -8,13 +8,15 @@
 //! A proposal still unusable after the client's re-asks falls back to the engine's candidates,
 //! as does one whose every candidate is dropped. A candidate the demonstrations contradict is
 //! dropped, and so is a free-text one the model cannot plan for (the log says which); a
-//! candidate that leaves categories out gets the engine's most probable rule for them.
+//! candidate that leaves categories out gets the engine's most probable rule for them (unless
+//! `complete` is off). The hypothesis space says all of it (`provenance`).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use futures::future::join_all;
 
 use super::embedded::{Embedded, EmbeddedConfig};
+use super::provenance::{Origin, Provenance, ReadBy};
 use super::{
     Candidate, Context, ErrorKind, Factor, Hypothesis, HypothesisSpace, PlanFeedback, Question, Reasoner,
     ReasonerError, Role, Usage,
@@ -41,12 +43,22 @@ pub struct LlmReasoner {
     uniform: bool,
     /// Cases whose candidates all failed, so that the engine's own were used.
     fallbacks: AtomicUsize,
+    /// Fill the categories a candidate leaves out with the engine's most probable rule
+    /// (`--llm-complete`).
+    complete: bool,
+}
+
+/// The model's usable candidates with where each came from, and, for when there are none, why.
+pub struct Proposals {
+    pub kept: Vec<(Origin, Hypothesis)>,
+    pub why_none: String,
 }
 
 impl LlmReasoner {
     pub fn new(config: LlmConfig, exact: EmbeddedConfig) -> Result<LlmReasoner, ReasonerError> {
         let candidates = config.candidates.max(1);
         let questions_per_pair = config.questions_per_pair.max(1);
+        let complete = config.complete;
         let client = LlmClient::new(config).map_err(from_llm)?;
         Ok(LlmReasoner {
             client,
@@ -57,6 +69,7 @@ impl LlmReasoner {
             unplannable: AtomicUsize::new(0),
             uniform: false,
             fallbacks: AtomicUsize::new(0),
+            complete,
         })
     }
 
@@ -80,16 +93,17 @@ impl LlmReasoner {
         self.unplannable.load(Ordering::Relaxed)
     }
 
-    /// A sentence in the rule language of `home`: parsed directly when it is written that way,
-    /// else restated by the model's `read` role. `None` when it cannot be said in the language.
-    pub async fn read(&self, home: &Home, sentence: &str) -> Result<Option<Preference>, ReasonerError> {
+    /// A sentence in the rule language of `home`, and who read it: the project's parser when it
+    /// is written that way, else the model's `read` role. `None` when it cannot be said in the
+    /// language.
+    pub async fn read(&self, home: &Home, sentence: &str) -> Result<Option<(Preference, ReadBy)>, ReasonerError> {
         if let Ok(p) = text::parse(home, sentence) {
-            return Ok(Some(p));
+            return Ok(Some((p, ReadBy::Parser)));
         }
         let messages = self.client.prompts().read(home, sentence).map_err(|e| prompt_error(Role::Read, e))?;
         let req = ChatRequest::new(Role::Read, messages).with_schema(reader::schema(home, Role::Read, &[]));
         // A model that cannot restate it leaves it unreadable, not the whole case.
-        Ok(self.ask_usable(req, |v| reader::read_rules(v, home)).await?.flatten())
+        Ok(self.ask_usable(req, |v| reader::read_rules(v, home)).await?.flatten().map(|p| (p, ReadBy::Model)))
     }
 
     /// The client's `ask_json`, with an answer still unusable after the re-asks as `None` (the
@@ -109,16 +123,13 @@ impl LlmReasoner {
         }
     }
 
-    /// The model's candidates, each with its sentence: read into the rule language, completed
-    /// and weighed by the engine's evidence (`engine`, the engine's own proposal), or kept as
-    /// free text when the model can plan for them; empty when it proposed nothing usable. Each
-    /// of the N is a priori as likely as the model's others (the paper's uniform prior): the
-    /// free-text ones get 1/N each, and the evidence shares the rest among the readable ones.
-    pub async fn proposals(
-        &self,
-        ctx: Context<'_>,
-        engine: &HypothesisSpace,
-    ) -> Result<Vec<(String, Hypothesis)>, ReasonerError> {
+    /// The model's candidates, each with where it came from: read into the rule language,
+    /// completed (unless `complete` is off) and weighed by the engine's evidence (`engine`, the
+    /// engine's own proposal), or kept as free text when the model can plan for them; none, and
+    /// why, when it proposed nothing usable. Each of the N is a priori as likely as the model's
+    /// others (the paper's uniform prior): the free-text ones get 1/N each, and the evidence
+    /// shares the rest among the readable ones.
+    pub async fn proposals(&self, ctx: Context<'_>, engine: &HypothesisSpace) -> Result<Proposals, ReasonerError> {
         let messages = self
             .client
             .prompts()
@@ -128,30 +139,46 @@ impl LlmReasoner {
         let n = self.candidates;
         // Still unusable after the re-asks: the case goes on with the engine's candidates.
         let Some(sentences) = self.ask_usable(req, move |v| reader::read_preferences(v, n)).await? else {
-            return Ok(Vec::new());
+            return Ok(Proposals {
+                kept: Vec::new(),
+                why_none: "the model's proposal was unusable after the re-asks".into(),
+            });
         };
         let read = join_all(sentences.iter().map(|s| self.read(ctx.home, s))).await;
-        let mut hypotheses: Vec<(String, Hypothesis)> = Vec::new();
+        let mut hypotheses: Vec<(Origin, Hypothesis)> = Vec::new();
+        let mut contradicted = 0;
         for (sentence, candidate) in sentences.iter().zip(read) {
-            let h = match candidate? {
-                Some(p) => match complete(ctx, engine, p) {
-                    Some(h) => h,
+            let (h, origin) = match candidate? {
+                Some((p, read_by)) => match complete(ctx, engine, p, self.complete) {
+                    Some((h, completed)) => {
+                        let completed = completed.into_iter().map(|c| ctx.home.category_name(c).to_string()).collect();
+                        (h, Origin { sentence: sentence.clone(), read_by, completed })
+                    }
                     None => {
                         tracing::info!(%sentence, "candidate contradicts the demonstrations; dropped");
+                        contradicted += 1;
                         continue;
                     }
                 },
                 None => {
                     tracing::info!(%sentence, "candidate cannot be said in the rule language; kept as free text");
-                    Hypothesis { candidate: Candidate::text(sentence), prior: 0.0 }
+                    let origin =
+                        Origin { sentence: sentence.clone(), read_by: ReadBy::FreeText, completed: Vec::new() };
+                    (Hypothesis { candidate: Candidate::text(sentence), prior: 0.0 }, origin)
                 }
             };
             if !hypotheses.iter().any(|(_, known)| known.candidate == h.candidate) {
-                hypotheses.push((sentence.clone(), h));
+                hypotheses.push((origin, h));
             }
         }
-        let hypotheses = self.plannable(ctx, hypotheses).await?;
-        Ok(weighed(hypotheses))
+        let proposed = hypotheses.len();
+        let kept = weighed(self.plannable(ctx, hypotheses).await?);
+        let why_none = format!(
+            "of the model's {} sentences, {contradicted} contradict the demonstrations and {} free-text ones could not be planned for",
+            sentences.len(),
+            proposed - kept.len()
+        );
+        Ok(Proposals { kept, why_none })
     }
 
     /// The candidates without the free-text ones the model cannot plan for after the re-asks:
@@ -159,8 +186,8 @@ impl LlmReasoner {
     async fn plannable(
         &self,
         ctx: Context<'_>,
-        hypotheses: Vec<(String, Hypothesis)>,
-    ) -> Result<Vec<(String, Hypothesis)>, ReasonerError> {
+        hypotheses: Vec<(Origin, Hypothesis)>,
+    ) -> Result<Vec<(Origin, Hypothesis)>, ReasonerError> {
         let plans = join_all(hypotheses.iter().map(|(_, h)| async move {
             match &h.candidate {
                 Candidate::Text(words) => self.first_plan(ctx, words).await.map(|p| p.is_some()),
@@ -169,15 +196,15 @@ impl LlmReasoner {
         }))
         .await;
         let mut kept = Vec::new();
-        for ((sentence, h), planned) in hypotheses.into_iter().zip(plans) {
+        for ((origin, h), planned) in hypotheses.into_iter().zip(plans) {
             if planned? {
-                kept.push((sentence, h));
+                kept.push((origin, h));
             } else {
                 self.unplannable.fetch_add(1, Ordering::Relaxed);
                 tracing::warn!(
                     "plan: the model gave no usable plan for the free-text candidate \"{}\" after the re-asks; \
                      it is removed from the candidates",
-                    llm::error::excerpt(&sentence, 80)
+                    llm::error::excerpt(&origin.sentence, 80)
                 );
             }
         }
@@ -198,17 +225,24 @@ impl LlmReasoner {
 impl Reasoner for LlmReasoner {
     async fn propose(&self, ctx: Context<'_>) -> Result<HypothesisSpace, ReasonerError> {
         let engine = self.exact.propose(ctx).await?;
-        let mut hypotheses: Vec<Hypothesis> = self.proposals(ctx, &engine).await?.into_iter().map(|(_, h)| h).collect();
-        if hypotheses.is_empty() {
+        let Proposals { kept, why_none } = self.proposals(ctx, &engine).await?;
+        if kept.is_empty() {
             self.fallbacks.fetch_add(1, Ordering::Relaxed);
-            tracing::warn!("the model proposed no candidate the engine can use; the engine's own candidates are used");
-            return Ok(engine);
+            tracing::warn!(
+                "the model proposed no candidate the engine can use ({why_none}); the engine's own candidates are used"
+            );
+            return Ok(HypothesisSpace { provenance: Provenance::Fallback { why: why_none }, ..engine });
         }
+        let (origins, mut hypotheses): (Vec<Origin>, Vec<Hypothesis>) = kept.into_iter().unzip();
         if self.uniform {
             let n = hypotheses.len() as f64;
             hypotheses.iter_mut().for_each(|h| h.prior = 1.0 / n);
         }
-        Ok(HypothesisSpace { factors: vec![Factor { label: "preference".into(), hypotheses }], components: Vec::new() })
+        Ok(HypothesisSpace {
+            factors: vec![Factor { label: "preference".into(), hypotheses }],
+            components: Vec::new(),
+            provenance: Provenance::Model { candidates: origins },
+        })
     }
 
     async fn plan(
@@ -299,7 +333,7 @@ impl Reasoner for LlmReasoner {
 
 /// The candidates' priors: 1/N for each free-text one, the rest shared among the readable ones
 /// in proportion to the engine's evidence.
-fn weighed(mut hypotheses: Vec<(String, Hypothesis)>) -> Vec<(String, Hypothesis)> {
+fn weighed(mut hypotheses: Vec<(Origin, Hypothesis)>) -> Vec<(Origin, Hypothesis)> {
     let n = hypotheses.len() as f64;
     let readable = hypotheses.iter().filter(|(_, h)| !h.candidate.is_text()).count() as f64;
     let evidence: f64 = hypotheses.iter().filter(|(_, h)| !h.candidate.is_text()).map(|(_, h)| h.prior).sum();
@@ -309,18 +343,27 @@ fn weighed(mut hypotheses: Vec<(String, Hypothesis)>) -> Vec<(String, Hypothesis
     hypotheses
 }
 
-/// A candidate as the engine would hold it: the categories it leaves out get the engine's most
-/// probable rule, every rule is put in its canonical form, and its weight is the engine's
-/// (`engine`, its own proposal) for each rule. `None` when the demonstrations rule it out.
-pub fn complete(ctx: Context<'_>, engine: &HypothesisSpace, mut p: Preference) -> Option<Hypothesis> {
+/// A candidate as the engine would hold it, and the categories the engine completed: with `fill`,
+/// the categories it leaves out get the engine's most probable rule (without, they stay out and
+/// its plans place their objects anywhere); every rule is put in its canonical form, and its
+/// weight is the engine's (`engine`, its own proposal) for each rule it has. `None` when the
+/// demonstrations rule it out.
+pub fn complete(
+    ctx: Context<'_>,
+    engine: &HypothesisSpace,
+    mut p: Preference,
+    fill: bool,
+) -> Option<(Hypothesis, Vec<Category>)> {
     let home = ctx.home;
     let factor = |c: Category| engine.factors.iter().find(|f| f.label == home.category_name(c));
-    for c in home.categories() {
+    let mut completed = Vec::new();
+    for c in home.categories().filter(|_| fill) {
         if p.rule(c).is_none()
             && let Some(m) = factor(c).and_then(|f| f.hypotheses.iter().max_by(|a, b| a.prior.total_cmp(&b.prior)))
             && let Some(best) = m.candidate.rules()
         {
             p = p.merged(best);
+            completed.push(c);
         }
     }
     let canonical = home.categories().fold(Preference::new(), |q, c| match p.rule(c) {
@@ -328,7 +371,10 @@ pub fn complete(ctx: Context<'_>, engine: &HypothesisSpace, mut p: Preference) -
         None => q,
     });
     let weight_of = |c: Category| -> Option<f64> {
-        let rule = canonical.rule(c)?;
+        let Some(rule) = canonical.rule(c) else {
+            // A category the candidate leaves out (not filled) is not judged by the evidence.
+            return Some(1.0);
+        };
         factor(c)?
             .hypotheses
             .iter()
@@ -336,7 +382,7 @@ pub fn complete(ctx: Context<'_>, engine: &HypothesisSpace, mut p: Preference) -
             .map(|h| h.prior)
     };
     let weight: f64 = home.categories().map(|c| weight_of(c).unwrap_or(0.0)).product();
-    (weight > 0.0).then_some(Hypothesis { candidate: Candidate::Rules(canonical), prior: weight })
+    (weight > 0.0).then_some((Hypothesis { candidate: Candidate::Rules(canonical), prior: weight }, completed))
 }
 
 /// The language model's failure as the reasoner reports it: the same role and kind.

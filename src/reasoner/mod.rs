@@ -13,9 +13,11 @@ pub mod embedded;
 pub mod evidence;
 pub mod llm;
 pub mod prior;
+pub mod provenance;
 pub mod usage;
 
 pub use candidate::Candidate;
+pub use provenance::Provenance;
 pub use usage::{Meter, Role, RoleUsage, Usage};
 
 use futures::future::join_all;
@@ -65,6 +67,8 @@ pub struct Component {
 pub struct HypothesisSpace {
     pub factors: Vec<Factor>,
     pub components: Vec<Component>,
+    /// Who proposed the candidates (the engine, the model, or the engine standing in).
+    pub provenance: Provenance,
 }
 
 /// A yes/no question: the text a person reads and, when the asker built it from the question

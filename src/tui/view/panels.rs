@@ -9,6 +9,7 @@ use ratatui::text::{Line, Span};
 use super::fit::{self, Overflow};
 use super::{SPINNER, short, show};
 use crate::fridge::Home;
+use crate::reasoner::Provenance;
 use crate::reasoner::candidate::TEXT_TAG;
 use crate::tui::app::{App, Phase, confident};
 use crate::tui::keys::{self, Command};
@@ -110,7 +111,10 @@ fn candidate_texts(home: &Home, texts: Vec<String>, room: usize) -> Vec<String> 
 /// The candidates per category, grouped as the engine groups them (by where they put this
 /// scenario's objects): the category being asked about first, then the undecided ones, then
 /// one line for each settled one. `▶` marks the favoured group, and an accented `[text]` a
-/// free-text candidate (one the rule language cannot say; the model reasons about it).
+/// free-text candidate (one the rule language cannot say; the model reasons about it). On a
+/// language model, a first line says whose candidates they are: a banner in the error colour
+/// when the engine stood in for the model, else how many were the model's and what the engine
+/// completed in them.
 pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let home = app.home;
     let Some(session) = &app.session else {
@@ -129,6 +133,13 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     // What is left of a row for the text after the mark, the bar and the percentage.
     let room = (area.width.saturating_sub(2) as usize).saturating_sub(3 + BAR + 6);
     let mut lines = Vec::new();
+    if let Some(headline) = session.provenance().headline() {
+        let style = match session.provenance() {
+            Provenance::Fallback { .. } => theme.error().add_modifier(Modifier::BOLD),
+            _ => theme.dim(),
+        };
+        lines.push(Line::from(Span::styled(headline, style)));
+    }
     for f in order {
         let label = &session.factors[f].label;
         let groups = session.candidates(home, f);

@@ -242,6 +242,38 @@ fn a_free_text_candidate_is_marked() {
     }
 }
 
+/// A model that answers only prose: the engine's candidates stand in, and the candidates panel
+/// says so first, in the error colour, at every size.
+#[test]
+fn the_engine_standing_in_for_the_model_is_a_banner() {
+    use crate::llm::LlmConfig;
+    use crate::llm::fault::{FaultServer, Reply};
+    use crate::reasoner::llm::LlmReasoner;
+
+    let mut app = new_app();
+    let case = bundled_case();
+    let session = tokio::runtime::Runtime::new().unwrap().block_on(async {
+        let server = FaultServer::respond_with(|_| Reply::text("A tidy fridge, I would say.").into()).await;
+        let config = LlmConfig { url: server.url(), cache_dir: None, max_tries: 1, ..LlmConfig::default() };
+        let reasoner = LlmReasoner::new(config, crate::reasoner::embedded::EmbeddedConfig::default()).unwrap();
+        let ctx = crate::reasoner::Context {
+            home: app.home,
+            demonstrations: &case.demonstrations,
+            scenario: &case.scenarios[0],
+        };
+        crate::learner::Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap()
+    });
+    assert!(session.provenance().fell_back());
+    let _ = update(&mut app, Action::Prepared(Ok(session)));
+    let theme = Theme::builtin("default").unwrap();
+    for size in SIZES {
+        let terminal = render(&app, &theme, size);
+        let buffer = terminal.backend().buffer();
+        let (x, y) = find(buffer, "⚠ the engine stood").expect("the banner is shown");
+        assert_eq!(buffer[(x, y)].fg, theme.error().fg.unwrap_or(Color::Reset), "{size:?}");
+    }
+}
+
 #[test]
 fn plan_shown() {
     snapshot("plan_shown", &stopped());
