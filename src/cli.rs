@@ -1107,13 +1107,22 @@ async fn bench(args: BenchArgs) -> Result<()> {
     let mut cases = dataset::load(&dataset, home)?;
     cases.truncate(args.cases.unwrap_or(usize::MAX));
     let llm_user = if args.llm_user { Some(args.engine.llm_client("--llm-user")?) } else { None };
-    let methods: Vec<Method> = if args.methods.is_empty() && args.engine.reasoner == "llm" {
+    // The paper's baselines ask free-form questions: only a person on a model can hear them.
+    let methods: Vec<Method> = if args.methods.is_empty() && args.engine.reasoner == "llm" && args.llm_user {
         Method::ALL.into_iter().chain(Method::LLM_ONLY).collect()
     } else if args.methods.is_empty() {
         Method::ALL.to_vec()
     } else {
         args.methods.iter().map(|m| parse_method(m)).collect::<Result<_>>()?
     };
+    if let Some(m) = methods.iter().find(|m| m.needs_llm()).filter(|_| !args.llm_user) {
+        bail!(
+            "--methods {}: the paper's LLM baselines ask questions of their own, in words only a person \
+             can answer, and the default simulated user answers only the engine's question language; \
+             add --llm-user (a person played by the model, as in the paper) or leave them out",
+            m.name()
+        );
+    }
     if let Some(case) = cases.iter().find(|c| c.gt_preference.is_none()) {
         bail!(
             "{}: case {} has no gt_preference (answer key): the benchmark judges every case against its truth",

@@ -1,8 +1,8 @@
 //! The paper's baselines `llm-qa` and `cand-llm-qa` against a scripted server on loopback: the
 //! model asks its own questions (only their text reaches the user) until it says it is done or
-//! the limit is reached, then states the preference or picks a candidate; an unusable final
-//! answer falls back to the engine's and is counted; on the embedded engine they are a
-//! configuration error.
+//! the limit is reached, then states the preference or picks a candidate, scored as said; an
+//! unusable final answer falls back to the engine's and is counted; on the embedded engine they
+//! are a configuration error, and `bench` runs them only with a person on a model.
 
 use std::time::Duration;
 
@@ -125,4 +125,55 @@ fn on_the_embedded_engine_the_baselines_name_the_flag_they_need() {
         block_on(solve_chosen(Method::LlmQa, &reasoner, LearnerConfig::default(), ctx, &mut user, 0)).unwrap_err();
     assert_eq!(err.kind, ErrorKind::Configuration);
     assert!(err.to_string().contains("--reasoner llm"), "{err}");
+}
+
+/// `llm-qa` is scored on what the model finally said, as said: a stated preference about fruits
+/// only is learned as fruits only (nothing completed, the record says it was the model's
+/// words), and one that is wrong about the case's categories is judged wrong.
+#[test]
+fn llm_qa_is_scored_on_its_final_words_as_said_and_a_wrong_answer_is_wrong() {
+    use apricot::bench::report::CaseRecord;
+    use apricot::reasoner::Provenance;
+    let home = apricot::fridge::Home::paper();
+    let case = case();
+    // The first case's objects: juice and soft drinks, dairy, condiments and a vegetable; the
+    // statement puts every one of those categories on a shelf the truth does not.
+    let wrong = "I want fruits on the right side of top shelf, vegetables on the left side of top shelf, juice and \
+                 soft drinks on the right side of bottom shelf, dairy products on the left side of bottom shelf, \
+                 condiments on the right side of top shelf.";
+    block_on(async {
+        let server = FaultServer::respond_with(move |req| {
+            let prompt = req.last_message();
+            let reply = if prompt.contains("{\"preference\"") {
+                serde_json::json!({ "preference": wrong }).to_string()
+            } else {
+                r#"{"done": true}"#.to_string()
+            };
+            Reply::text(reply).into()
+        })
+        .await;
+        let ctx = Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+        let reasoner = llm(&server.url());
+        let mut user = Recorder(Vec::new());
+        let solved = solve_chosen(Method::LlmQa, &reasoner, LearnerConfig::default(), ctx, &mut user, 0).await.unwrap();
+        let Provenance::Model { candidates } = &solved.provenance else { panic!("{:?}", solved.provenance) };
+        assert_eq!((candidates.len(), candidates[0].sentence.as_str()), (1, wrong));
+        assert!(candidates[0].completed.is_empty());
+        assert_eq!(reasoner.fallbacks(), 0, "the model's own words, though the demonstrations contradict them");
+        let record = CaseRecord::new(home, &case, 0, &solved, false).unwrap();
+        assert!(!record.correct && record.reward < 1.0, "{record:?}");
+    });
+}
+
+/// The baselines' questions are free-form: `bench` refuses them without a person on a model,
+/// saying why and what to add.
+#[test]
+fn bench_refuses_the_llm_baselines_without_a_person_on_a_model() {
+    let dir = crate::common::temp::temp_dir("llm-baselines-user");
+    let dataset = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/benchmark-seed1.json");
+    let args =
+        ["bench", "--dataset", dataset, "--cases", "1", "--reasoner", "llm", "--llm-url", "http://127.0.0.1:9/v1"];
+    let (ok, _, stderr) = crate::common::binary::run(&dir, &[&args[..], &["--methods", "llm-qa"]].concat(), "");
+    assert!(!ok);
+    assert!(stderr.contains("--methods llm-qa") && stderr.contains("--llm-user"), "{stderr}");
 }

@@ -62,7 +62,12 @@ fn a_model_that_answers_only_prose_is_reported_as_the_engine_standing_in() {
             .iter()
             .map(|s| s.to_string())
             .collect();
-        a.extend(["apricot", "--cases", "3", "--llm-config", config.to_str().unwrap(), "--out"].map(String::from));
+        // The flag, not only the file: a URL in the environment (CI's live model) outranks the file.
+        let url = server.url();
+        a.extend(
+            ["apricot", "--cases", "3", "--llm-config", config.to_str().unwrap(), "--llm-url", &url, "--out"]
+                .map(String::from),
+        );
         a.push(out.to_str().unwrap().into());
         a.extend(extra.iter().map(|s| s.to_string()));
         a
@@ -91,7 +96,9 @@ fn a_model_that_answers_only_prose_is_reported_as_the_engine_standing_in() {
         assert_eq!(c["correct"], c["reward"] == 1.0, "{c}");
         assert_eq!(c["provenance"]["source"], "fallback");
     }
-    let learn = ["learn", "--reasoner", "llm", "--llm-config", config.to_str().unwrap(), "--user", "oracle"];
+    let url = server.url();
+    let learn =
+        ["learn", "--reasoner", "llm", "--llm-config", config.to_str().unwrap(), "--llm-url", &url, "--user", "oracle"];
     let (ok, stdout, stderr) = run(&dir, &learn, "");
     assert!(ok, "{stdout}\n{stderr}");
     assert!(stdout.contains("the ENGINE STOOD IN for the model"), "{stdout}");

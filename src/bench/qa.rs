@@ -1,26 +1,31 @@
 //! The paper's two question-asking baselines on a language model, beside APRICOT in `bench
 //! --reasoner llm`. `llm-qa`: the model reads the demonstrations, asks yes/no questions of its
 //! own choosing until it says it knows enough (or the question limit), then states the
-//! preference in words, which is read into the rule language. `cand-llm-qa`: the same, but the
-//! model first proposes its N candidates (as APRICOT's LLM back end does) and at the end picks
-//! one of them. Neither keeps a posterior or estimates what an answer is worth: that is what
-//! APRICOT adds. Plans come from the embedded engine, so the comparison is of learning alone
-//! (a free-text candidate that `cand-llm-qa` picks is planned by the model, as APRICOT's are).
-//! When the model's final word cannot be used, the engine's most probable preference is taken
-//! and counted as a fallback.
+//! preference in words. `cand-llm-qa`: the same, but the model first proposes its N candidates
+//! and at the end picks one of them. Neither keeps a posterior or estimates what an answer is
+//! worth: that is what APRICOT adds. Each is scored on its final words as said (nothing
+//! completed, nothing filtered): read into the rule language and planned by the engine, so the
+//! comparison is of learning alone, or, when they cannot be read so, planned by the model, as
+//! APRICOT's free-text candidates are. When the model's final word cannot be used, the engine's
+//! most probable preference is taken and recorded as a fallback (a failure in a strict bench).
 
 use std::time::Instant;
 
 use super::methods::{Method, Solved, Step};
 use crate::learner::{LearnerConfig, Session};
 use crate::llm::{ChatRequest, reader};
-use crate::reasoner::llm::{LlmReasoner, complete, prompt_error};
-use crate::reasoner::provenance::Origin;
-use crate::reasoner::{Candidate, Context, Hypothesis, Provenance, Reasoner, ReasonerError, Role};
+use crate::plan::SemanticPlan;
+use crate::reasoner::llm::{LlmReasoner, prompt_error};
+use crate::reasoner::provenance::{Origin, ReadBy};
+use crate::reasoner::{Candidate, Context, Provenance, Reasoner, ReasonerError, Role};
 use crate::user::User;
 
 /// Runs `method` (`llm-qa` or `cand-llm-qa`) on the scenario of `ctx`, asking `user` at most
-/// `max_questions` questions.
+/// `max_questions` questions. Scored on what the model finally said, as it said it: its
+/// sentence read into the rule language (by the parser or the `read` role, nothing completed),
+/// or else kept as free text and planned by the model. A final answer that cannot be used (none,
+/// or words the model then cannot plan for) is the engine's most probable preference, recorded
+/// as a fallback: `bench` counts it a failure unless `--allow-fallback`.
 pub async fn solve(
     method: Method,
     llm: &LlmReasoner,
@@ -30,16 +35,14 @@ pub async fn solve(
 ) -> Result<Solved, ReasonerError> {
     let start = Instant::now();
     let prompts = llm.client().prompts();
-    let engine = llm.exact().propose(ctx).await?;
-    let candidates: Vec<(Origin, Hypothesis)> = match method {
-        Method::CandLlmQa => llm.proposals(ctx, &engine).await?.kept,
+    let sentences: Vec<String> = match method {
+        Method::CandLlmQa => llm.sentences(ctx).await?.unwrap_or_default(),
         _ => Vec::new(),
     };
-    if method == Method::CandLlmQa && candidates.is_empty() {
+    if method == Method::CandLlmQa && sentences.is_empty() {
         // Nothing to choose between: the model states the preference, as in llm-qa.
-        llm.fell_back();
+        tracing::warn!("cand-llm-qa: the model proposed no usable candidates; it states the preference instead");
     }
-    let sentences: Vec<String> = candidates.iter().map(|(o, _)| o.sentence.clone()).collect();
     let mut transcript: Vec<(String, &str)> = Vec::new();
     let mut steps = Vec::new();
     let mut user_gone = false;
@@ -62,30 +65,26 @@ pub async fn solve(
         .interview(ctx.home, ctx.demonstrations, &sentences, &transcript, true, 0)
         .map_err(|e| prompt_error(Role::Questions, e))?;
     let req = ChatRequest::new(Role::Propose, messages);
-    let decided: Option<(Candidate, Origin)> = if candidates.is_empty() {
-        match llm.ask_usable(req, reader::read_stated).await? {
-            Some(sentence) => llm.read(ctx.home, &sentence).await?.and_then(|(p, read_by)| {
-                let (h, completed) = complete(ctx, &engine, p, true)?;
-                let completed = completed.into_iter().map(|c| ctx.home.category_name(c).to_string()).collect();
-                Some((h.candidate, Origin { sentence, read_by, completed }))
-            }),
-            None => None,
-        }
+    let said: Option<String> = if sentences.is_empty() {
+        llm.ask_usable(req, reader::read_stated).await?
     } else {
-        let n = candidates.len();
-        let chosen = llm.ask_usable(req, move |v| reader::read_choice(v, n)).await?;
-        chosen.map(|k| (candidates[k].1.candidate.clone(), candidates[k].0.clone()))
+        let n = sentences.len();
+        llm.ask_usable(req, move |v| reader::read_choice(v, n)).await?.map(|k| sentences[k].clone())
     };
-    let (preference, provenance) = match decided {
-        Some((p, origin)) => (p, Provenance::Model { candidates: vec![origin] }),
+    let decided = match said {
+        Some(sentence) => as_said(llm, ctx, sentence).await?,
+        None => None,
+    };
+    let (preference, plan, provenance) = match decided {
+        Some((preference, plan, origin)) => (preference, plan, Provenance::Model { candidates: vec![origin] }),
         None => {
             llm.fell_back();
             tracing::warn!(method = method.name(), "the model's final answer could not be used; the engine's is taken");
             let engine = Session::prepare(llm.exact(), ctx, LearnerConfig::default()).await?.map_outcome().preference;
-            (engine, Provenance::Fallback { why: "the model's final answer could not be used".into() })
+            let plan = llm.plan_for(ctx, &engine, None).await?;
+            (engine, plan, Provenance::Fallback { why: "the model's final answer could not be used".into() })
         }
     };
-    let plan = llm.plan_for(ctx, &preference, None).await?;
     Ok(Solved {
         queries: steps,
         user_gone,
@@ -97,4 +96,23 @@ pub async fn solve(
         seconds: start.elapsed().as_secs_f64(),
         provenance,
     })
+}
+
+/// The model's final sentence as the candidate it says, its plan and where it came from: in the
+/// rule language when it can be read so (planned by the engine), else free text planned by the
+/// model; `None` when the model cannot plan for its own words.
+async fn as_said(
+    llm: &LlmReasoner,
+    ctx: Context<'_>,
+    sentence: String,
+) -> Result<Option<(Candidate, SemanticPlan, Origin)>, ReasonerError> {
+    let (candidate, read_by) = match llm.read(ctx.home, &sentence).await? {
+        Some((p, read_by)) => (Candidate::Rules(p), read_by),
+        None => (Candidate::text(&sentence), ReadBy::FreeText),
+    };
+    let plan = match &candidate {
+        Candidate::Rules(p) => Some(llm.plan(ctx, p, None).await?),
+        Candidate::Text(words) => llm.plan_said(ctx, words).await?,
+    };
+    Ok(plan.map(|plan| (candidate, plan, Origin { sentence, read_by, completed: Vec::new() })))
 }

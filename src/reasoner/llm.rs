@@ -123,13 +123,9 @@ impl LlmReasoner {
         }
     }
 
-    /// The model's candidates, each with where it came from: read into the rule language,
-    /// completed (unless `complete` is off) and weighed by the engine's evidence (`engine`, the
-    /// engine's own proposal), or kept as free text when the model can plan for them; none, and
-    /// why, when it proposed nothing usable. Each of the N is a priori as likely as the model's
-    /// others (the paper's uniform prior): the free-text ones get 1/N each, and the evidence
-    /// shares the rest among the readable ones.
-    pub async fn proposals(&self, ctx: Context<'_>, engine: &HypothesisSpace) -> Result<Proposals, ReasonerError> {
+    /// The model's N candidate sentences, as it wrote them; `None` when its proposal is still
+    /// unusable after the re-asks.
+    pub async fn sentences(&self, ctx: Context<'_>) -> Result<Option<Vec<String>>, ReasonerError> {
         let messages = self
             .client
             .prompts()
@@ -137,8 +133,24 @@ impl LlmReasoner {
             .map_err(|e| prompt_error(Role::Propose, e))?;
         let req = ChatRequest::new(Role::Propose, messages).with_schema(reader::schema(ctx.home, Role::Propose, &[]));
         let n = self.candidates;
+        self.ask_usable(req, move |v| reader::read_preferences(v, n)).await
+    }
+
+    /// The model's plan for a preference it said in words the rule language cannot say, or
+    /// `None` when it gave no usable plan after the re-asks.
+    pub async fn plan_said(&self, ctx: Context<'_>, words: &str) -> Result<Option<SemanticPlan>, ReasonerError> {
+        self.first_plan(ctx, words).await
+    }
+
+    /// The model's candidates, each with where it came from: read into the rule language,
+    /// completed (unless `complete` is off) and weighed by the engine's evidence (`engine`, the
+    /// engine's own proposal), or kept as free text when the model can plan for them; none, and
+    /// why, when it proposed nothing usable. Each of the N is a priori as likely as the model's
+    /// others (the paper's uniform prior): the free-text ones get 1/N each, and the evidence
+    /// shares the rest among the readable ones.
+    pub async fn proposals(&self, ctx: Context<'_>, engine: &HypothesisSpace) -> Result<Proposals, ReasonerError> {
         // Still unusable after the re-asks: the case goes on with the engine's candidates.
-        let Some(sentences) = self.ask_usable(req, move |v| reader::read_preferences(v, n)).await? else {
+        let Some(sentences) = self.sentences(ctx).await? else {
             return Ok(Proposals {
                 kept: Vec::new(),
                 why_none: "the model's proposal was unusable after the re-asks".into(),
