@@ -44,6 +44,15 @@ fn block_on<T>(f: impl std::future::Future<Output = T>) -> T {
     tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap().block_on(f)
 }
 
+/// `llm-qa` on `case`'s first scenario against `server`, with a user who says yes to all.
+async fn llm_qa_on(server: &FaultServer, case: &Case) -> (apricot::bench::methods::Solved, Chosen, Recorder) {
+    let ctx = Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+    let reasoner = llm(&server.url());
+    let mut user = Recorder(Vec::new());
+    let solved = solve_chosen(Method::LlmQa, &reasoner, LearnerConfig::default(), ctx, &mut user, 0).await.unwrap();
+    (solved, reasoner, user)
+}
+
 #[test]
 fn llm_qa_asks_until_done_then_its_stated_preference_is_read_and_planned() {
     let home = apricot::fridge::Home::paper();
@@ -64,10 +73,7 @@ fn llm_qa_asks_until_done_then_its_stated_preference_is_read_and_planned() {
             Reply::text(reply).into()
         })
         .await;
-        let ctx = Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
-        let reasoner = llm(&server.url());
-        let mut user = Recorder(Vec::new());
-        let solved = solve_chosen(Method::LlmQa, &reasoner, LearnerConfig::default(), ctx, &mut user, 0).await.unwrap();
+        let (solved, reasoner, user) = llm_qa_on(&server, &case).await;
         assert_eq!(user.0, vec!["Question number 0?", "Question number 1?"], "only the questions reach the user");
         assert_eq!(solved.queries.len(), 2);
         assert_eq!(solved.preference, truth.into());
@@ -152,10 +158,7 @@ fn llm_qa_is_scored_on_its_final_words_as_said_and_a_wrong_answer_is_wrong() {
             Reply::text(reply).into()
         })
         .await;
-        let ctx = Context { home: Home::paper(), demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
-        let reasoner = llm(&server.url());
-        let mut user = Recorder(Vec::new());
-        let solved = solve_chosen(Method::LlmQa, &reasoner, LearnerConfig::default(), ctx, &mut user, 0).await.unwrap();
+        let (solved, reasoner, _) = llm_qa_on(&server, &case).await;
         let Provenance::Model { candidates } = &solved.provenance else { panic!("{:?}", solved.provenance) };
         assert_eq!((candidates.len(), candidates[0].sentence.as_str()), (1, wrong));
         assert!(candidates[0].completed.is_empty());

@@ -7,7 +7,7 @@ use crate::common::paper::*;
 use apricot::fridge::{Home, Region};
 use apricot::llm::logprobs::{TokenLogprobs, p_yes_from_logprobs, p_yes_from_samples};
 use apricot::llm::reader::{
-    read_answer, read_json, read_judgements, read_plan, read_preferences, read_questions, read_rules,
+    read_answer, read_json, read_json_values, read_judgements, read_plan, read_preferences, read_questions, read_rules,
 };
 use apricot::plan::{Action, SemanticPlan};
 use proptest::prelude::*;
@@ -67,11 +67,18 @@ proptest! {
         if let Ok(v) = read_json(&text) {
             read_everything(&v);
         }
+        for v in read_json_values(&text).unwrap_or_default() {
+            read_everything(&v);
+        }
     }
 
     #[test]
     fn json_like_text_reads_without_panicking(text in ALPHABET) {
         if let Ok(v) = read_json(&text) {
+            prop_assert!(v.is_object() || v.is_array());
+            read_everything(&v);
+        }
+        for v in read_json_values(&text).unwrap_or_default() {
             prop_assert!(v.is_object() || v.is_array());
             read_everything(&v);
         }
@@ -133,5 +140,35 @@ proptest! {
         if let Some(p) = p_yes_from_samples(&samples) {
             prop_assert!(p > 0.0 && p < 1.0, "{p}");
         }
+    }
+
+    /// A model that reasons first may quote JSON on the way ("a list like [1, 2]", an object it
+    /// considered): the answer is the last value that passes the role's check, whatever came
+    /// before it, in prose or in a fence.
+    #[test]
+    fn reasoning_with_json_fragments_then_the_answer_reads_the_answer(
+        fragments in prop::collection::vec((container(), "[a-zA-Z ,.:\n]{0,40}"), 0..5),
+        preferences in prop::collection::vec("[a-z]([a-z ]{0,30}[a-z])?", 1..6),
+        fenced in any::<bool>(),
+        after in "[a-zA-Z ,.\n]{0,40}",
+    ) {
+        let mut distinct: Vec<String> = Vec::new();
+        for p in preferences {
+            if !distinct.iter().any(|d| d.eq_ignore_ascii_case(&p)) {
+                distinct.push(p);
+            }
+        }
+        let answer = serde_json::json!({ "reasoning": "done", "preferences": distinct });
+        let mut text = String::from("Let me think category by category.\n");
+        for (fragment, prose) in &fragments {
+            text += &format!("{prose} {} ", serde_json::to_string(fragment).unwrap());
+        }
+        let body = serde_json::to_string_pretty(&answer).unwrap();
+        text += &if fenced { format!("\n```json\n{body}\n```\n") } else { format!("\n{body}\n") };
+        text += &after;
+        let values = read_json_values(&text).unwrap();
+        let read = values.iter().rev().find_map(|v| read_preferences(v, 10).ok());
+        prop_assert_eq!(read, Some(distinct));
+        prop_assert_eq!(values.last(), Some(&answer));
     }
 }

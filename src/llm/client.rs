@@ -18,7 +18,7 @@ use super::error::excerpt;
 use super::limit::{CancellationToken, Limiter};
 use super::logprobs::{TokenLogprobs, p_yes_from_logprobs, p_yes_from_samples, tokens_of, yes_or_no};
 use super::prompts::Prompts;
-use super::reader::read_json;
+use super::reader::read_json_values;
 use super::retry::{Backoff, Sleep, TokioSleep, retry_after};
 use super::{LlmError, Role};
 use crate::usage::{RoleUsage, Usage, estimate_tokens};
@@ -562,11 +562,21 @@ impl LlmClient {
         let mut last = (String::new(), String::new());
         for asks in 1..=MAX_ASKS {
             let response = self.chat(&req).await?;
-            let problem = match read_json(&response.content) {
-                Ok(v) => match check(&v) {
-                    Ok(t) => return Ok(t),
-                    Err(p) => p,
-                },
+            // The last JSON value that passes the role's check: what a model that reasons first
+            // ends with, after any fragments it quoted on the way.
+            let problem = match read_json_values(&response.content) {
+                Ok(values) => {
+                    let mut problem = String::new();
+                    for v in values.iter().rev() {
+                        match check(v) {
+                            Ok(t) => return Ok(t),
+                            // The last value's problem is the one fed back to the model.
+                            Err(p) if problem.is_empty() => problem = p,
+                            Err(_) => {}
+                        }
+                    }
+                    problem
+                }
                 Err(e) if response.finish_reason.as_deref() == Some("length") => {
                     format!("{e}; the answer was cut off at the length limit, so keep it shorter")
                 }

@@ -44,6 +44,36 @@ pub fn read_json(text: &str) -> Result<Value, ReadError> {
     Err(ReadError(first_error.unwrap_or_else(|| "the answer holds no JSON object or array".into())))
 }
 
+/// Every JSON object or array in `text`, in the order they appear (one inside another is part
+/// of it, not listed apart), repaired as `read_json` repairs them; or why there is none. A model
+/// that reasons before it answers may quote fragments of JSON on the way: the caller takes the
+/// last value that passes its role's check (`LlmClient::ask_json`).
+pub fn read_json_values(text: &str) -> Result<Vec<Value>, ReadError> {
+    let mut values = Vec::new();
+    let mut first_error: Option<String> = None;
+    let mut after = 0;
+    let starts = text.char_indices().filter(|(_, c)| *c == '{' || *c == '[').map(|(i, _)| i).take(MAX_STARTS);
+    for start in starts {
+        if start < after {
+            continue;
+        }
+        let Some(end) = balanced_end(text, start) else { continue };
+        match serde_json::from_str::<Value>(&repair(&text[start..end])) {
+            Ok(v) => {
+                values.push(v);
+                after = end;
+            }
+            Err(e) => {
+                first_error.get_or_insert_with(|| format!("the JSON is not valid ({e})"));
+            }
+        }
+    }
+    if values.is_empty() {
+        return Err(ReadError(first_error.unwrap_or_else(|| "the answer holds no JSON object or array".into())));
+    }
+    Ok(values)
+}
+
 /// The contents of each ``` fence (with or without a language tag), in order. Fences are
 /// lines of their own, so a string that holds three backticks does not end one.
 fn fenced_blocks(text: &str) -> Vec<&str> {
@@ -386,7 +416,14 @@ pub fn schema(home: &Home, role: Role, objects: &[&str]) -> Option<Value> {
     let object_name = if objects.is_empty() { json!({"type": "string"}) } else { json!({"enum": objects}) };
     let list_of = |field: &str, items: Value| json!({"type": "object", "properties": {field: items}, "required": [field], "additionalProperties": false});
     Some(match role {
-        Role::Propose => list_of("preferences", strings),
+        // The propose prompt asks the model to reason first: a leading free-text field leaves it
+        // room to, under a strict schema too.
+        Role::Propose => json!({
+            "type": "object",
+            "properties": {"reasoning": {"type": "string"}, "preferences": strings},
+            "required": ["reasoning", "preferences"],
+            "additionalProperties": false
+        }),
         Role::Questions => list_of("questions", strings),
         Role::Read => list_of("clauses", strings),
         Role::Plan => {

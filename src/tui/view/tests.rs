@@ -173,14 +173,26 @@ fn stopped_while_planning() {
     snapshot("stopped", &app);
 }
 
+/// A session of `case`'s first scenario prepared on the LLM back end against `server`.
+async fn prepared_on(
+    server: &crate::llm::fault::FaultServer,
+    app: &App,
+    case: &crate::dataset::Case,
+) -> crate::learner::Session {
+    let config = crate::llm::LlmConfig { url: server.url(), cache_dir: None, ..crate::llm::LlmConfig::default() };
+    let reasoner =
+        crate::reasoner::llm::LlmReasoner::new(config, crate::reasoner::embedded::EmbeddedConfig::default()).unwrap();
+    let ctx =
+        crate::reasoner::Context { home: app.home, demonstrations: &case.demonstrations, scenario: &case.scenarios[0] };
+    crate::learner::Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap()
+}
+
 /// A session over the truth and a candidate the rule language cannot say, from a scripted model
 /// on loopback that plans everything onto the left of the top shelf for the words, judges only
 /// such a plan good for them, and asks one question that favours the words.
 fn with_free_text() -> App {
-    use crate::llm::LlmConfig;
     use crate::llm::fault::{FaultServer, Reply};
     use crate::reasoner::Role;
-    use crate::reasoner::llm::LlmReasoner;
 
     let mut app = new_app();
     let case = bundled_case();
@@ -214,14 +226,7 @@ fn with_free_text() -> App {
             reply.into()
         })
         .await;
-        let config = LlmConfig { url: server.url(), cache_dir: None, ..LlmConfig::default() };
-        let reasoner = LlmReasoner::new(config, crate::reasoner::embedded::EmbeddedConfig::default()).unwrap();
-        let ctx = crate::reasoner::Context {
-            home: app.home,
-            demonstrations: &case.demonstrations,
-            scenario: &case.scenarios[0],
-        };
-        crate::learner::Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap()
+        prepared_on(&server, &app, &case).await
     });
     let _ = update(&mut app, Action::Prepared(Ok(session)));
     assert!(matches!(app.phase, Phase::Asking(_)), "{:?}", app.phase);
@@ -246,22 +251,13 @@ fn a_free_text_candidate_is_marked() {
 /// says so first, in the error colour, at every size.
 #[test]
 fn the_engine_standing_in_for_the_model_is_a_banner() {
-    use crate::llm::LlmConfig;
     use crate::llm::fault::{FaultServer, Reply};
-    use crate::reasoner::llm::LlmReasoner;
 
     let mut app = new_app();
     let case = bundled_case();
     let session = tokio::runtime::Runtime::new().unwrap().block_on(async {
         let server = FaultServer::respond_with(|_| Reply::text("A tidy fridge, I would say.").into()).await;
-        let config = LlmConfig { url: server.url(), cache_dir: None, max_tries: 1, ..LlmConfig::default() };
-        let reasoner = LlmReasoner::new(config, crate::reasoner::embedded::EmbeddedConfig::default()).unwrap();
-        let ctx = crate::reasoner::Context {
-            home: app.home,
-            demonstrations: &case.demonstrations,
-            scenario: &case.scenarios[0],
-        };
-        crate::learner::Session::prepare(&reasoner, ctx, LearnerConfig::default()).await.unwrap()
+        prepared_on(&server, &app, &case).await
     });
     assert!(session.provenance().fell_back());
     let _ = update(&mut app, Action::Prepared(Ok(session)));
