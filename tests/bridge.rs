@@ -435,6 +435,9 @@ async fn the_ros1_peer_connects_again_when_the_robots_node_restarts() {
     assert!(h["link"]["summary"].as_str().unwrap().contains(&ns), "{h}");
     assert!(h["link"]["tries"].as_u64().unwrap() >= 1, "{h}");
     let _fake = rig::fake_stretch(rig::MASTER, &ns);
+    // Callers who find the link down at once make one connection between them, and all see.
+    let looks = futures::future::join_all((0..4).map(|_| robot.observe())).await;
+    assert!(looks.iter().all(Result::is_ok), "{looks:?}");
     let world = seen_again(&robot).await;
     let view = apricot::bridge::WorldView { revision: 1, objects: world };
     robot.act(&plan_for(&view).remove(0)).await.unwrap();

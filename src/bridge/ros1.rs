@@ -128,6 +128,9 @@ pub struct Ros1Robot {
     /// Whether the robot offered the fake robot's test controls when the peer first connected.
     scriptable: bool,
     link: std::sync::Mutex<Link>,
+    /// Held while connecting again, so that callers who find the link down at once make one
+    /// connection between them, not one each.
+    connecting: tokio::sync::Mutex<()>,
 }
 
 async fn timed<T, E: std::fmt::Display>(
@@ -162,7 +165,8 @@ impl Ros1Robot {
         let services = open(&address).await?;
         let scriptable = services.control.is_some();
         let link = Link { services: Some(Arc::new(services)), tries: 0, summary: String::new() };
-        Ok(Ros1Robot { fridge, layout, address, scriptable, link: std::sync::Mutex::new(link) })
+        let (link, connecting) = (std::sync::Mutex::new(link), tokio::sync::Mutex::new(()));
+        Ok(Ros1Robot { fridge, layout, address, scriptable, link, connecting })
     }
 
     /// Whether the robot offers the fake robot's test controls.
@@ -175,8 +179,12 @@ impl Ros1Robot {
     }
 
     /// The services, connecting again first when the link is down (one try, at most
-    /// `RECONNECT_TIMEOUT`).
+    /// `RECONNECT_TIMEOUT`; a caller who finds another connecting waits for its try).
     async fn services(&self) -> Result<Arc<Services>, String> {
+        if let Some(s) = self.lock().services.clone() {
+            return Ok(s);
+        }
+        let _one = self.connecting.lock().await;
         if let Some(s) = self.lock().services.clone() {
             return Ok(s);
         }
@@ -187,7 +195,8 @@ impl Ros1Robot {
         let mut link = self.lock();
         match tried {
             Ok(fresh) => {
-                let services = link.services.get_or_insert_with(|| Arc::new(fresh)).clone();
+                let services = Arc::new(fresh);
+                link.services = Some(services.clone());
                 link.tries = 0;
                 Ok(services)
             }
