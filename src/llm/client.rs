@@ -196,13 +196,17 @@ impl LlmClient {
             })?;
         let cache = config.cache_dir.clone().map(Cache::new);
         let limiter = Limiter::new(config.max_in_flight);
+        let prompts = match &config.prompts_dir {
+            Some(dir) => Prompts::with_overrides(dir)?,
+            None => Prompts::builtin(),
+        };
         let inner = Inner {
             http,
             cache,
             usage: Mutex::new(Usage::default()),
             sleep: Arc::new(TokioSleep),
             backoff: Backoff::unseeded(Duration::from_millis(500), Duration::from_secs(8)),
-            prompts: Prompts::builtin(),
+            prompts,
             format: AtomicUsize::new(FORMATS.iter().position(|f| *f == config.structured_output).unwrap_or(0)),
             logprobs: AtomicBool::new(config.logprobs),
             config,

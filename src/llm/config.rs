@@ -118,6 +118,9 @@ pub struct LlmConfig {
     pub cache_dir: Option<PathBuf>,
     /// Vendor fields merged into every request body; a field named here replaces apricot's own.
     pub extra: serde_json::Map<String, serde_json::Value>,
+    /// A folder of templates that replace the shipped prompts of the same name
+    /// (`APRICOT_PROMPTS_DIR`).
+    pub prompts_dir: Option<PathBuf>,
     pub roles: BTreeMap<Role, RoleSettings>,
 }
 
@@ -143,6 +146,7 @@ impl Default for LlmConfig {
             max_retry_wait: Duration::from_secs(60),
             cache_dir: super::Cache::default_dir(),
             extra: serde_json::Map::new(),
+            prompts_dir: None,
             roles: BTreeMap::new(),
         }
     }
@@ -222,6 +226,9 @@ impl LlmConfig {
         }
         if let Some(dir) = env("APRICOT_LLM_CACHE_DIR").filter(|d| !d.is_empty()) {
             config.cache_dir = Some(PathBuf::from(dir));
+        }
+        if let Some(dir) = env("APRICOT_PROMPTS_DIR").filter(|d| !d.is_empty()) {
+            config.prompts_dir = Some(PathBuf::from(dir));
         }
         Ok(config)
     }

@@ -32,6 +32,16 @@ const TEMPLATES: [(&str, &str); 11] = [
     ("_macros.j2", include_str!("../../prompts/_macros.j2")),
 ];
 
+/// A strict environment with the templates' syntax, and no template yet.
+fn environment() -> Environment<'static> {
+    let mut env = Environment::new();
+    env.set_undefined_behavior(UndefinedBehavior::Strict);
+    let syntax = minijinja::syntax::SyntaxConfig::builder().trim_blocks(true).lstrip_blocks(true).build();
+    env.set_syntax(syntax.expect("the default delimiters are valid"));
+    env.set_debug(true);
+    env
+}
+
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("prompt template '{template}': {problem}")]
 pub struct PromptError {
@@ -67,15 +77,43 @@ pub struct Guess<'a> {
 impl Prompts {
     /// The templates shipped in `prompts/`.
     pub fn builtin() -> Prompts {
-        let mut env = Environment::new();
-        env.set_undefined_behavior(UndefinedBehavior::Strict);
-        let syntax = minijinja::syntax::SyntaxConfig::builder().trim_blocks(true).lstrip_blocks(true).build();
-        env.set_syntax(syntax.expect("the default delimiters are valid"));
-        env.set_debug(true);
+        let mut env = environment();
         for (name, source) in TEMPLATES {
             env.add_template(name, source).expect("the shipped templates parse (checked by a test)");
         }
         Prompts { env }
+    }
+
+    /// The templates of `dir` where it has them (`propose.j2`, `_fridge.j2`, … as in
+    /// `prompts/`), the shipped ones for the rest (`APRICOT_PROMPTS_DIR`). A file that cannot be
+    /// read or parsed, or one whose name is no template's, is an error naming it.
+    pub fn with_overrides(dir: &std::path::Path) -> Result<Prompts, LlmError> {
+        let file_of = |name: &str| if name.ends_with(".j2") { name.to_string() } else { format!("{name}.j2") };
+        let bad = |path: &std::path::Path, problem: String| {
+            LlmError::configuration(
+                format!("APRICOT_PROMPTS_DIR: {}: {problem}", path.display()),
+                "fix the file, or remove it to use the shipped template",
+            )
+        };
+        let entries = std::fs::read_dir(dir).map_err(|e| bad(dir, format!("cannot read the folder ({e})")))?;
+        for entry in entries.flatten() {
+            let file = entry.file_name().to_string_lossy().to_string();
+            if !TEMPLATES.iter().any(|(name, _)| file_of(name) == file) {
+                let known: Vec<String> = TEMPLATES.iter().map(|(name, _)| file_of(name)).collect();
+                return Err(bad(&entry.path(), format!("is no template's file (they are {})", known.join(", "))));
+            }
+        }
+        let mut env = environment();
+        for (name, shipped) in TEMPLATES {
+            let path = dir.join(file_of(name));
+            let source = match std::fs::read_to_string(&path) {
+                Ok(text) => text,
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => shipped.to_string(),
+                Err(e) => return Err(bad(&path, format!("cannot be read ({e})"))),
+            };
+            env.add_template_owned(name, source).map_err(|e| bad(&path, describe(&e)))?;
+        }
+        Ok(Prompts { env })
     }
 
     /// The role's template with `vars`: its system message (if it sets one) and its user message.
@@ -418,6 +456,30 @@ mod tests {
     fn user_text(messages: &[Message]) -> &str {
         assert_eq!(messages.last().unwrap().role, "user");
         &messages.last().unwrap().content
+    }
+
+    /// `APRICOT_PROMPTS_DIR`: a template there replaces the shipped one of its name, the others
+    /// stay; a template that does not parse, or a file that is no template's, names the file.
+    #[test]
+    fn a_prompts_folder_overrides_the_templates_it_has() {
+        let dir = std::env::temp_dir().join(format!("apricot-prompts-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("reask.j2");
+        std::fs::write(&path, "MINE: {{ problem }}").unwrap();
+        let prompts = Prompts::with_overrides(&dir).unwrap();
+        assert_eq!(prompts.reask("too long").unwrap().content, "MINE: too long");
+        let home = Home::paper();
+        let shipped = Prompts::builtin().read(home, "Fruit goes up top.").unwrap();
+        assert_eq!(prompts.read(home, "Fruit goes up top.").unwrap(), shipped, "the others are the shipped ones");
+        std::fs::write(&path, "{% if %}").unwrap();
+        let e = Prompts::with_overrides(&dir).unwrap_err().to_string();
+        assert!(e.contains("reask.j2"), "{e}");
+        std::fs::remove_file(&path).unwrap();
+        std::fs::write(dir.join("propse.j2"), "typo").unwrap();
+        let e = Prompts::with_overrides(&dir).unwrap_err().to_string();
+        assert!(e.contains("propse.j2") && e.contains("propose.j2"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
