@@ -261,6 +261,8 @@ fn the_engine_standing_in_for_the_model_is_a_banner() {
     });
     assert!(session.provenance().fell_back());
     let _ = update(&mut app, Action::Prepared(Ok(session)));
+    // The log says it too, and so the line-by-line console prints it.
+    assert!(app.log.iter().any(|l| l.contains("the ENGINE STOOD IN for the model")), "{:?}", app.log);
     let theme = Theme::builtin("default").unwrap();
     for size in SIZES {
         let terminal = render(&app, &theme, size);
