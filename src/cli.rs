@@ -879,8 +879,8 @@ async fn learn(args: LearnArgs) -> Result<()> {
     if let Some(stop) = solved.stop {
         println!("stopped: {stop}");
     }
-    if solved.provenance != crate::reasoner::Provenance::Engine {
-        println!("{}", solved.provenance.summary());
+    if let Some(line) = solved.provenance.summary() {
+        println!("{line}");
     }
     println!("preference: {}", solved.preference.shown(home));
     println!("plan:");

@@ -137,7 +137,7 @@ fn a_live_model_learns_a_whole_case_end_to_end() {
             method.name(),
             solved.queries.len(),
             solved.preference.kind(),
-            solved.provenance.summary(),
+            solved.provenance.summary().unwrap_or_default(),
             reasoner.fallbacks(),
             reasoner.llm().map_or(0, |r| r.unplannable()),
             reasoner.usage().summary(),

@@ -69,10 +69,11 @@ impl Provenance {
         }
     }
 
-    /// One line for a transcript or a log: who proposed the candidates, and what the engine did.
-    pub fn summary(&self) -> String {
-        match self {
-            Provenance::Engine => "candidates: the embedded engine's".into(),
+    /// One line for a transcript or a log on a language model: who proposed the candidates, and
+    /// what the engine did (nothing for the engine's own, where there is nothing to tell).
+    pub fn summary(&self) -> Option<String> {
+        Some(match self {
+            Provenance::Engine => return None,
             Provenance::Fallback { why } => format!("candidates: the ENGINE STOOD IN for the model ({why})"),
             Provenance::Model { candidates } => {
                 let count = |by: ReadBy| candidates.iter().filter(|c| c.read_by == by).count();
@@ -90,7 +91,7 @@ impl Provenance {
                 }
                 line
             }
-        }
+        })
     }
 }
 
@@ -109,12 +110,14 @@ mod tests {
         };
         assert_eq!((p.fell_back(), p.completed()), (false, 2));
         assert_eq!(
-            p.summary(),
+            p.summary().unwrap(),
             "candidates: the model's 2 (1 parsed, 0 restated by the model, 1 free text); \
              the engine completed 2 categories in 1 of them"
         );
         let f = Provenance::Fallback { why: "no usable answer".into() };
-        assert!(f.fell_back() && f.summary().contains("ENGINE STOOD IN") && f.summary().contains("no usable answer"));
+        let said = f.summary().unwrap();
+        assert!(f.fell_back() && said.contains("ENGINE STOOD IN") && said.contains("no usable answer"));
+        assert_eq!(Provenance::Engine.summary(), None);
         assert_eq!(p.headline().unwrap(), "the model's 2 candidates, 2 categories completed");
         assert_eq!(Provenance::Engine.headline(), None);
         let json = serde_json::to_value(&p).unwrap();

@@ -360,8 +360,8 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
                 crate::words::count(session.plans.len(), "plan")
             ));
             // On a language model, whose candidates they are (the engine's, standing in, says so).
-            if *session.provenance() != crate::reasoner::Provenance::Engine {
-                app.say(session.provenance().summary());
+            if let Some(line) = session.provenance().summary() {
+                app.say(line);
             }
             app.session = Some(session);
             app.next_step()
