@@ -126,6 +126,30 @@ async fn three_rate_limits_give_up_saying_so() {
 }
 
 #[tokio::test]
+async fn a_rate_limit_without_retry_after_waits_seconds_not_a_moment() {
+    let busy = r#"{"error": {"message": "Rate limit reached for requests"}}"#;
+    let server = FaultServer::start([Reply::status(429, busy), Reply::status(429, busy), Reply::text(GOOD)]).await;
+    let (client, sleeps) = client_of(config(&server.url()));
+    questions(&client).await.unwrap();
+    let waits = sleeps.waits();
+    assert!(waits[0] >= Duration::from_millis(2500) && waits[1] >= Duration::from_secs(5), "{waits:?}");
+}
+
+#[tokio::test]
+async fn a_rate_limit_reset_header_is_waited_for() {
+    let headers = vec![
+        ("x-ratelimit-remaining-requests".into(), "0".into()),
+        ("x-ratelimit-reset-requests".into(), "7.5s".into()),
+        ("x-ratelimit-reset-tokens".into(), "120ms".into()),
+    ];
+    let limited = Reply::Status { status: 429, headers, body: String::new() };
+    let server = FaultServer::start([limited, Reply::text(GOOD)]).await;
+    let (client, sleeps) = client_of(config(&server.url()));
+    questions(&client).await.unwrap();
+    assert!(sleeps.waits()[0] >= Duration::from_millis(7500), "{:?}", sleeps.waits());
+}
+
+#[tokio::test]
 async fn a_used_up_quota_fails_at_once_and_says_so_plainly() {
     let server = FaultServer::start([Reply::quota_exhausted()]).await;
     let (client, sleeps) = client_of(config(&server.url()));
@@ -204,6 +228,10 @@ async fn unauthorised_forbidden_and_not_found_fail_at_once_saying_what_to_fix() 
         let e = client.chat(&ask(Role::Plan)).await.unwrap_err();
         assert_eq!(e.kind(), ErrorKind::Configuration, "{reply:?}");
         assert!(e.to_string().contains(fix), "{e}");
+        assert_eq!(e.role(), Some(Role::Plan), "the role whose request showed it");
+        assert!(e.to_string().starts_with("plan: "), "{e}");
+        let reasoned = apricot::reasoner::llm::from_llm(e);
+        assert_eq!(reasoned.role, Some(Role::Plan), "not reported as propose's");
         assert_eq!(server.count(), 1, "no retry for {reply:?}");
         assert!(sleeps.waits().is_empty());
     }
@@ -224,6 +252,21 @@ async fn a_server_that_hangs_times_out_on_each_of_three_tries() {
 }
 
 #[tokio::test]
+async fn a_role_has_its_own_timeout() {
+    let server = FaultServer::start([Reply::Hang, Reply::text(GOOD)]).await;
+    let mut quick = LlmConfig { max_tries: 1, ..config(&server.url()) };
+    quick.roles.insert(
+        Role::Likelihood,
+        apricot::llm::config::RoleSettings { timeout_secs: Some(0.25), ..Default::default() },
+    );
+    let (client, _) = client_of(quick);
+    let e = client.chat(&ask(Role::Likelihood)).await.unwrap_err();
+    assert!(e.to_string().contains("likelihood: ") && e.to_string().contains("within 0.25 s"), "{e}");
+    assert_eq!(client.config().timeout_for(Role::Score), Duration::from_secs(10), "the others keep the global one");
+    assert!(client.chat(&ask(Role::Score)).await.is_ok());
+}
+
+#[tokio::test]
 async fn a_server_side_timeout_counts_as_a_timeout() {
     let server = FaultServer::start([Reply::status(408, ""), Reply::status(408, ""), Reply::status(408, "")]).await;
     let (client, sleeps) = client_of(config(&server.url()));
@@ -233,12 +276,61 @@ async fn a_server_side_timeout_counts_as_a_timeout() {
 }
 
 #[tokio::test]
-async fn a_connection_cut_mid_body_is_a_transport_error() {
+async fn a_connection_cut_mid_body_is_tried_again() {
     let server = FaultServer::start([Reply::ResetMidBody, Reply::text(GOOD)]).await;
+    let (client, sleeps) = client_of(config(&server.url()));
+    let answer = client.chat(&ask(Role::Score)).await.unwrap();
+    assert_eq!(answer.content, GOOD);
+    assert_eq!((server.count(), sleeps.waits().len()), (2, 1));
+    assert_eq!(client.usage().role(Role::Score).retries, 1);
+}
+
+#[tokio::test]
+async fn connections_closed_without_an_answer_are_tried_again_within_the_bound() {
+    let server = FaultServer::start([Reply::Close, Reply::text(GOOD)]).await;
     let (client, _) = client_of(config(&server.url()));
+    assert_eq!(client.chat(&ask(Role::Score)).await.unwrap().content, GOOD);
+    assert_eq!(server.count(), 2);
+
+    let server = FaultServer::start([Reply::Close, Reply::Close, Reply::ResetMidBody, Reply::text(GOOD)]).await;
+    let (client, sleeps) = client_of(config(&server.url()));
     let e = client.chat(&ask(Role::Score)).await.unwrap_err();
     assert_eq!(e.kind(), ErrorKind::Transport, "{e:?}");
-    assert_eq!(server.count(), 1);
+    assert!(e.to_string().starts_with("score: ") && e.to_string().contains("on each of 3 tries"), "{e}");
+    assert_eq!((server.count(), sleeps.waits().len()), (3, 2), "max_tries bounds these too");
+}
+
+/// A sleep that brings the server up at `addr` when the client first waits: a server that was
+/// restarting when the first request came.
+struct ServerComesUp {
+    addr: std::net::SocketAddr,
+    server: Arc<tokio::sync::Mutex<Option<FaultServer>>>,
+    waits: std::sync::Mutex<Vec<Duration>>,
+}
+
+impl apricot::llm::retry::Sleep for ServerComesUp {
+    fn sleep(&self, d: Duration) -> std::pin::Pin<Box<dyn std::future::Future<Output = ()> + Send>> {
+        self.waits.lock().unwrap().push(d);
+        let (addr, server) = (self.addr, self.server.clone());
+        Box::pin(async move {
+            let mut server = server.lock().await;
+            if server.is_none() {
+                *server = Some(FaultServer::start_at(addr, [Reply::text(GOOD)]).await);
+            }
+        })
+    }
+}
+
+#[tokio::test]
+async fn a_refused_connection_is_tried_again_and_reaches_a_server_that_came_up() {
+    let addr = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap();
+    let url = format!("http://{addr}/v1");
+    let sleep = Arc::new(ServerComesUp { addr, server: Default::default(), waits: Default::default() });
+    let backoff = Backoff::new(Duration::from_millis(500), Duration::from_secs(8), 1);
+    let client = LlmClient::new(config(&url)).unwrap().with_waits(sleep.clone(), backoff);
+    assert_eq!(client.chat(&ask(Role::Questions)).await.unwrap().content, GOOD);
+    assert_eq!(sleep.waits.lock().unwrap().len(), 1, "one refusal, one wait");
+    assert_eq!(sleep.server.lock().await.as_ref().unwrap().count(), 1);
 }
 
 #[tokio::test]
@@ -248,10 +340,12 @@ async fn no_server_at_the_url_says_to_check_it() {
         server.url()
     };
     tokio::task::yield_now().await;
-    let (client, _) = client_of(LlmConfig { connect_timeout: Duration::from_secs(2), ..config(&url) });
+    let (client, sleeps) = client_of(LlmConfig { connect_timeout: Duration::from_secs(2), ..config(&url) });
     let e = client.chat(&ask(Role::Score)).await.unwrap_err();
     assert_eq!(e.kind(), ErrorKind::Transport, "{e:?}");
     assert!(e.to_string().contains("is the server running"), "{e}");
+    assert!(e.to_string().contains("on each of 3 tries"), "{e}");
+    assert_eq!(sleeps.waits().len(), 2, "a refusal is tried again");
 }
 
 #[tokio::test]

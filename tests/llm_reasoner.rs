@@ -126,8 +126,17 @@ fn garbage_falls_back_to_the_engines_candidates_and_a_dead_server_is_a_transport
             Ok(_) => panic!("a dead server gave candidates"),
             Err(e) => e,
         };
-        assert_eq!((err.role, err.kind), (Role::Propose, ErrorKind::Transport), "{err}");
+        assert_eq!((err.role, err.kind), (Some(Role::Propose), ErrorKind::Transport), "{err}");
     });
+}
+
+#[test]
+fn a_back_end_that_cannot_be_set_up_is_no_roles_failure() {
+    let Err(err) = LlmReasoner::new(config("", None), EmbeddedConfig::default()) else {
+        panic!("a reasoner with no URL was set up");
+    };
+    assert_eq!((err.role, err.kind), (None, ErrorKind::Configuration), "{err}");
+    assert!(err.to_string().starts_with("no language model URL is set"), "not blamed on propose: {err}");
 }
 
 #[test]

@@ -1,6 +1,8 @@
 //! The Chat Completions client: one `POST {url}/chat/completions` per call, in the dialect the
 //! config names, through the cache, the bound on requests in flight, and retries for timeouts,
-//! 429 and 5xx (401, 403, 404 and other 4xx fail at once, saying what to fix). On top of single
+//! refused, reset or cut connections, 429 and 5xx (every request is a question without side
+//! effects, so asking again is safe; 401, 403, 404 and other 4xx fail at once, saying what to
+//! fix). On top of single
 //! calls: `ask_json` (read and check a JSON answer, re-asking at most twice with the problem fed
 //! back) and `p_yes` (log-probabilities, else k sampled answers). Every text that came from the
 //! server is scrubbed of the API key before it reaches an error or a log line.
@@ -165,6 +167,8 @@ impl std::fmt::Debug for LlmClient {
 /// Why one try failed, before deciding whether to try again.
 enum Failure {
     Timeout,
+    /// The connection was refused, reset, or cut before the whole answer came.
+    Broken(String),
     /// A status other than 2xx, with its (scrubbed) body.
     Status {
         status: u16,
@@ -344,7 +348,7 @@ impl LlmClient {
                     let problem = answer[REJECTED]["problem"].as_str().unwrap_or_default();
                     Sent::Rejected(
                         feature,
-                        LlmError::configuration(problem, format!("leave {field} out of the requests")),
+                        LlmError::configuration(problem, format!("leave {field} out of the requests")).of(role),
                     )
                 }
                 Some(answer) => {
@@ -453,7 +457,10 @@ impl LlmClient {
                 let e = self.give_up(role, failure, tries, wait_for);
                 return Err(self.failed(role, usage, e));
             }
-            let wait = self.inner.backoff.delay(tries, wait_for);
+            let wait = match &failure {
+                Failure::Status { status: 429, retry_after: None, .. } => self.inner.backoff.rate_limited(tries),
+                _ => self.inner.backoff.delay(tries, wait_for),
+            };
             tracing::warn!(role = %role, tries, wait_ms = wait.as_millis() as u64, "llm call failed ({}); trying again", summary(&failure));
             usage.retries += 1;
             let sleep = self.inner.sleep.sleep(wait);
@@ -474,14 +481,23 @@ impl LlmClient {
     }
 
     async fn try_once(&self, role: Role, url: &str, body: &Value) -> Result<Value, Failure> {
-        let mut request = self.inner.http.post(url).header("content-type", "application/json").body(body.to_string());
+        let mut request = self
+            .inner
+            .http
+            .post(url)
+            .timeout(self.inner.config.timeout_for(role))
+            .header("content-type", "application/json")
+            .body(body.to_string());
         if let Some(key) = &self.inner.config.api_key {
             let mut value =
                 reqwest::header::HeaderValue::from_str(&format!("Bearer {}", key.expose())).map_err(|_| {
-                    Failure::Final(LlmError::configuration(
-                        "the API key holds characters a header cannot carry",
-                        "check APRICOT_LLM_KEY (or api_key in the config file) for stray spaces or quotes",
-                    ))
+                    Failure::Final(
+                        LlmError::configuration(
+                            "the API key holds characters a header cannot carry",
+                            "check APRICOT_LLM_KEY (or api_key in the config file) for stray spaces or quotes",
+                        )
+                        .of(role),
+                    )
                 })?;
             value.set_sensitive(true);
             request = request.header(reqwest::header::AUTHORIZATION, value);
@@ -510,6 +526,8 @@ impl LlmClient {
         })
     }
 
+    /// A failed exchange: a timeout, a broken connection (worth another try: the request has no
+    /// side effects), or a request that could not be built or sent at all.
     fn transport(&self, role: Role, url: &str, e: &reqwest::Error) -> Failure {
         if e.is_timeout() {
             return Failure::Timeout;
@@ -521,11 +539,11 @@ impl LlmClient {
             source = s.source();
         }
         let fix = if e.is_connect() { " (is the server running, and is the URL right?)" } else { "" };
-        Failure::Final(LlmError::Transport {
-            role,
-            url: self.scrub(url),
-            detail: format!("{}{fix}", self.scrub(&detail)),
-        })
+        let detail = format!("{}{fix}", self.scrub(&detail));
+        if e.is_connect() || e.is_request() || e.is_body() || e.is_decode() {
+            return Failure::Broken(detail);
+        }
+        Failure::Final(LlmError::Transport { role, url: self.scrub(url), detail })
     }
 
     /// The error for a failure that is worth retrying when no try is left, or when the server
@@ -534,8 +552,16 @@ impl LlmClient {
         let url = self.scrub(&self.url(role));
         match failure {
             Failure::Timeout | Failure::Status { status: 408, .. } => {
-                LlmError::Timeout { role, url, after: self.inner.config.timeout, tries }
+                LlmError::Timeout { role, url, after: self.inner.config.timeout_for(role), tries }
             }
+            Failure::Broken(detail) => LlmError::Transport {
+                role,
+                url,
+                detail: match tries {
+                    1 => detail,
+                    n => format!("{detail} (on each of {n} tries)"),
+                },
+            },
             Failure::Status { status: 429, body, .. } => LlmError::RateLimited {
                 role,
                 quota_exhausted: false,
@@ -589,7 +615,7 @@ impl LlmClient {
             tracing::info!(role = %req.role, asks, "llm answer unusable: {}", self.scrub(&problem));
             if asks < MAX_ASKS {
                 req.messages.push(Message::assistant(response.content.clone()));
-                req.messages.push(self.inner.prompts.reask(&problem)?);
+                req.messages.push(self.inner.prompts.reask(&problem).map_err(|e| LlmError::from(e).of(req.role))?);
             }
             last = (problem, response.content);
         }
@@ -639,6 +665,10 @@ impl LlmClient {
 
     /// The error for a status that no retry can fix: what to change, by status.
     fn status_error(&self, role: Role, status: u16, body: &str) -> LlmError {
+        self.status_problem(role, status, body).of(role)
+    }
+
+    fn status_problem(&self, role: Role, status: u16, body: &str) -> LlmError {
         let config = &self.inner.config;
         let url = self.scrub(&self.url(role));
         let model = config.model_for(role);
@@ -716,6 +746,7 @@ fn quota_exhausted(body: &str) -> bool {
 fn summary(f: &Failure) -> String {
     match f {
         Failure::Timeout => "timed out".into(),
+        Failure::Broken(detail) => detail.clone(),
         Failure::Status { status, .. } => format!("HTTP {status}"),
         Failure::Final(e) | Failure::Rejected(_, e) => e.to_string(),
     }

@@ -81,6 +81,9 @@ pub struct RoleSettings {
     pub model: Option<String>,
     pub max_tokens: Option<u32>,
     pub temperature: Option<f64>,
+    /// This role's whole-request timeout, instead of `timeout_secs` (a reasoning model's propose
+    /// may need minutes, a one-token likelihood seconds).
+    pub timeout_secs: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -209,9 +212,11 @@ impl LlmConfig {
                 )
             })?;
             config.apply_file(&text).map_err(|e| match e {
-                LlmError::Configuration { problem, fix } => {
-                    LlmError::Configuration { problem: format!("LLM config file {}: {problem}", path.display()), fix }
-                }
+                LlmError::Configuration { role, problem, fix } => LlmError::Configuration {
+                    role,
+                    problem: format!("LLM config file {}: {problem}", path.display()),
+                    fix,
+                },
                 other => other,
             })?;
         }
@@ -371,6 +376,16 @@ impl LlmConfig {
                 ));
             }
         }
+        for (role, settings) in &self.roles {
+            if let Some(v) =
+                settings.timeout_secs.filter(|v| Duration::try_from_secs_f64(*v).map_or(true, |d| d.is_zero()))
+            {
+                return Err(LlmError::configuration(
+                    format!("[roles.{role}] timeout_secs = {v} is not a positive number of seconds"),
+                    "use e.g. 30",
+                ));
+            }
+        }
         if let Some(t) = self.temperature.filter(|t| !(0.0..=2.0).contains(t)) {
             return Err(LlmError::configuration(format!("temperature = {t} is out of range"), "use 0 to 2"));
         }
@@ -385,6 +400,12 @@ impl LlmConfig {
     /// The role's own server if it has one, else the base URL.
     pub fn base_url_for(&self, role: Role) -> &str {
         self.roles.get(&role).and_then(|r| r.url.as_deref()).map_or_else(|| self.base_url(), base)
+    }
+
+    /// The role's own timeout if it has one, else `timeout`.
+    pub fn timeout_for(&self, role: Role) -> Duration {
+        let own = self.roles.get(&role).and_then(|r| r.timeout_secs);
+        own.and_then(|v| Duration::try_from_secs_f64(v).ok()).filter(|d| !d.is_zero()).unwrap_or(self.timeout)
     }
 
     pub fn model_for(&self, role: Role) -> &str {
@@ -469,6 +490,7 @@ model = "big"
 max_tokens = 4096
 [roles.likelihood]
 url = "http://other:2/v1"
+timeout_secs = 20
 "#,
         )
         .unwrap();
@@ -486,6 +508,8 @@ url = "http://other:2/v1"
         assert_eq!(c.structured_output, StructuredOutput::Off);
         assert_eq!(c.temperature, None);
         assert_eq!(c.timeout, Duration::from_millis(2500));
+        assert_eq!(c.timeout_for(Role::Likelihood), Duration::from_secs(20));
+        assert_eq!(c.timeout_for(Role::Propose), Duration::from_millis(2500));
         assert_eq!(c.cache_dir, None);
         assert_eq!(c.extra["top_k"], 40);
         assert_eq!(c.api_key, Some(ApiKey::new("file-key")));
@@ -540,6 +564,8 @@ url = "http://other:2/v1"
         assert!(e.to_string().contains("max_in_flight = 0 is out of range; use 1 to 256"), "{e}");
         let e = c.apply_file("url = \"http://x/v1\"\ntimeout_secs = -1\n").unwrap_err();
         assert!(e.to_string().contains("timeout_secs"), "{e}");
+        let e = LlmConfig::default().apply_file("[roles.plan]\ntimeout_secs = 0\n").unwrap_err();
+        assert!(e.to_string().contains("[roles.plan] timeout_secs = 0"), "{e}");
         let e = LlmConfig::default().check().unwrap_err();
         assert!(e.to_string().contains("APRICOT_LLM_URL"), "{e}");
         let e = LlmConfig { url: "localhost:8080".into(), ..LlmConfig::default() }.check().unwrap_err();

@@ -23,9 +23,10 @@ pub enum LlmError {
     /// The model declined (a refusal or a content filter).
     #[error("{role}: the model refused: {reason}")]
     Refused { role: Role, reason: String },
-    /// Something the operator must change: the URL, the key, the model, a config field.
-    #[error("{problem}; {fix}")]
-    Configuration { problem: String, fix: String },
+    /// Something the operator must change: the URL, the key, the model, a config field. `role`:
+    /// the role whose request showed it (none for a config file or setting read before any request).
+    #[error("{}{problem}; {fix}", role.map_or(String::new(), |r| format!("{r}: ")))]
+    Configuration { role: Option<Role>, problem: String, fix: String },
     /// The caller cancelled the request (a key in the console, Ctrl-C) before it finished.
     #[error("{role}: cancelled")]
     Cancelled { role: Role },
@@ -65,12 +66,22 @@ impl LlmError {
             | LlmError::InvalidOutput { role, .. }
             | LlmError::Refused { role, .. }
             | LlmError::Cancelled { role } => Some(*role),
-            LlmError::Configuration { .. } => None,
+            LlmError::Configuration { role, .. } => *role,
         }
     }
 
     pub(crate) fn configuration(problem: impl Into<String>, fix: impl Into<String>) -> LlmError {
-        LlmError::Configuration { problem: problem.into(), fix: fix.into() }
+        LlmError::Configuration { role: None, problem: problem.into(), fix: fix.into() }
+    }
+
+    /// The same error, said to be `role`'s where it is a configuration error of no role yet.
+    pub(crate) fn of(self, role: Role) -> LlmError {
+        match self {
+            LlmError::Configuration { role: None, problem, fix } => {
+                LlmError::Configuration { role: Some(role), problem, fix }
+            }
+            other => other,
+        }
     }
 }
 

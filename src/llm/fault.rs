@@ -2,13 +2,13 @@
 //! that misbehaves on cue: each request takes the next scripted step (or, once the script is
 //! used up, asks a responder function), waits the step's latency and replies: an answer with or
 //! without log-probabilities and `usage`, a refusal, any status with any headers and body (429
-//! with `Retry-After`, 500, 401), a hang past any timeout, or a connection cut mid-body. It
+//! with `Retry-After`, 500, 401), a hang past any timeout, a connection closed with no answer, or
+//! one cut mid-body. It
 //! records every request (arrival time, path, headers, JSON body) and the most requests it had in
 //! flight at once. It listens on 127.0.0.1 on a free port and stops when dropped. `Logs`
 //! captures what `tracing` writes meanwhile, for tests that check what the log says.
 
 use std::collections::VecDeque;
-use std::convert::Infallible;
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -45,6 +45,8 @@ pub enum Reply {
     Hang,
     /// Starts a 200 answer, then cuts the connection before the body is complete.
     ResetMidBody,
+    /// Closes the connection without a word, as a server that crashed or reset it does.
+    Close,
     /// Answers with the request's headers as the model's text, or as the body of an error status.
     EchoHeaders { status: u16 },
 }
@@ -271,8 +273,18 @@ impl FaultServer {
         FaultServer::launch(VecDeque::new(), Some(Arc::new(responder))).await
     }
 
+    /// A server at `addr` (a port a test saw refuse connections), answering with `script`.
+    pub async fn start_at<S: Into<Step>>(addr: SocketAddr, script: impl IntoIterator<Item = S>) -> FaultServer {
+        let listener = TcpListener::bind(addr).await.expect("the port is free again");
+        FaultServer::serve(listener, script.into_iter().map(Into::into).collect(), None)
+    }
+
     async fn launch(script: VecDeque<Step>, responder: Option<Responder>) -> FaultServer {
         let listener = TcpListener::bind("127.0.0.1:0").await.expect("a free loopback port");
+        FaultServer::serve(listener, script, responder)
+    }
+
+    fn serve(listener: TcpListener, script: VecDeque<Step>, responder: Option<Responder>) -> FaultServer {
         let addr = listener.local_addr().expect("a bound listener has an address");
         let shared = Arc::new(Shared {
             script: Mutex::new(script),
@@ -358,7 +370,7 @@ impl Drop for InFlight {
 
 type Body = BoxBody<Bytes, std::io::Error>;
 
-async fn handle(shared: Arc<Shared>, req: Request<Incoming>) -> Result<Response<Body>, Infallible> {
+async fn handle(shared: Arc<Shared>, req: Request<Incoming>) -> Result<Response<Body>, std::io::Error> {
     let guard = InFlight::enter(&shared);
     let at = shared.started.elapsed();
     let path = req.uri().path().to_string();
@@ -385,6 +397,7 @@ async fn handle(shared: Arc<Shared>, req: Request<Incoming>) -> Result<Response<
             shared.stop.cancelled().await;
             respond(503, &[], "stopped".into())
         }
+        Reply::Close => return Err(std::io::Error::other("connection closed by the fault server")),
         Reply::ResetMidBody => {
             let start = Bytes::from_static(b"{\"choices\": [{\"message\": {\"content\": \"The ans");
             let parts = vec![Ok(Frame::data(start)), Err(std::io::Error::other("connection cut by the fault server"))];

@@ -408,11 +408,15 @@ pub fn from_llm(e: LlmError) -> ReasonerError {
         llm::error::ErrorKind::Configuration => ErrorKind::Configuration,
         llm::error::ErrorKind::Cancelled => ErrorKind::Cancelled,
     };
-    let role = e.role().unwrap_or(Role::Propose);
     // The LLM error already says which role failed; keep its words as they are.
     let message = e.to_string();
-    let message = message.strip_prefix(&format!("{role}: ")).map(str::to_string).unwrap_or(message);
-    ReasonerError::new(role, kind, message)
+    match e.role() {
+        Some(role) => {
+            let message = message.strip_prefix(&format!("{role}: ")).map(str::to_string).unwrap_or(message);
+            ReasonerError::new(role, kind, message)
+        }
+        None => ReasonerError::setup(kind, message),
+    }
 }
 
 /// A prompt that could not be rendered: a configuration error of `role` (a template edited wrongly).

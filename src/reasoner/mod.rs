@@ -124,18 +124,24 @@ pub enum ErrorKind {
     Input,
 }
 
-/// A reasoning role's failure: which role, what kind, and a message for the operator.
+/// A reasoning role's failure: which role (none for a back end that could not be set up at all),
+/// what kind, and a message for the operator.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{role}: {message}")]
+#[error("{}{message}", role.map_or(String::new(), |r| format!("{r}: ")))]
 pub struct ReasonerError {
-    pub role: Role,
+    pub role: Option<Role>,
     pub kind: ErrorKind,
     pub message: String,
 }
 
 impl ReasonerError {
     pub fn new(role: Role, kind: ErrorKind, message: impl Into<String>) -> ReasonerError {
-        ReasonerError { role, kind, message: message.into() }
+        ReasonerError { role: Some(role), kind, message: message.into() }
+    }
+
+    /// A failure before any role ran: the back end's configuration.
+    pub fn setup(kind: ErrorKind, message: impl Into<String>) -> ReasonerError {
+        ReasonerError { role: None, kind, message: message.into() }
     }
 }
 
