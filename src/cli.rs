@@ -111,6 +111,13 @@ pub struct EngineArgs {
     /// learned from as the model said them (off). Each case's record says what was completed.
     #[arg(long, value_name = "on|off", value_parser = ["on", "off"])]
     pub llm_complete: Option<String>,
+    /// The model-answer cache: on (the default: a rerun asks nothing it asked before), off (ask
+    /// everything, keep nothing), or refresh (ask everything again and keep the new answers).
+    #[arg(long, value_name = "on|off|refresh", value_parser = ["on", "off", "refresh"])]
+    pub llm_cache: Option<String>,
+    /// The run's seed for sampled model requests (set from `--seed` by the commands that have one).
+    #[arg(skip)]
+    pub sample_seed: Option<u64>,
     #[command(flatten)]
     pub objects: CatalogArgs,
 }
@@ -195,6 +202,12 @@ impl EngineArgs {
         if let Some(complete) = &self.llm_complete {
             llm.complete = complete == "on";
         }
+        match self.llm_cache.as_deref() {
+            Some("off") => llm.cache_dir = None,
+            Some("refresh") => llm.cache_refresh = true,
+            _ => {}
+        }
+        llm.sample_seed = self.sample_seed;
         llm.check().map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
         Ok(llm)
     }
@@ -837,7 +850,8 @@ fn console_series(home: &Home, spec: Option<&str>, bundled: Option<&str>) -> Res
     Ok(Series::new(Source::File(picked.file.to_string()), picked.cases, picked.index))
 }
 
-async fn learn(args: LearnArgs) -> Result<()> {
+async fn learn(mut args: LearnArgs) -> Result<()> {
+    args.engine.sample_seed = Some(args.seed);
     let home = args.engine.objects.home_of_case(args.case.as_deref())?;
     let (case, scenario) = case_and_scenario(home, args.case.as_deref(), args.scenario)?;
     let scenario = &scenario;
@@ -1098,7 +1112,8 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
     Ok(())
 }
 
-async fn bench(args: BenchArgs) -> Result<()> {
+async fn bench(mut args: BenchArgs) -> Result<()> {
+    args.engine.sample_seed = Some(args.seed);
     let dataset = args.dataset.clone().context("--dataset is required")?;
     if let Some(out) = &args.out {
         check_writable(out)?;

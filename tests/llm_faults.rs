@@ -372,7 +372,7 @@ async fn p_yes_comes_from_the_first_tokens_logprobs_when_the_server_sends_them()
 #[tokio::test]
 async fn without_logprobs_p_yes_is_estimated_from_sampled_answers() {
     let replies = ["No", "Yes", "yes.", "No", "maybe", "YES"].map(|t| Reply::text(t).without_usage());
-    let server = FaultServer::start(replies).await;
+    let server = FaultServer::start(replies.into_iter().chain(["Yes"; 5].map(Reply::text))).await;
     let (client, _) = client_of(config(&server.url()));
     let p = client.p_yes(vec![Message::user("Would you?")]).await.unwrap();
     // Five of six answers say yes or no: three yes.
@@ -387,6 +387,11 @@ async fn without_logprobs_p_yes_is_estimated_from_sampled_answers() {
     let usage = client.usage().role(Role::Likelihood);
     assert_eq!((usage.calls, usage.estimated), (6, 6));
     assert!(usage.prompt_tokens > 0);
+    // The server dropped them silently: the next likelihood costs k requests, not 1 + k.
+    assert!(!client.asks_for_logprobs());
+    let p = client.p_yes(vec![Message::user("And would you?")]).await.unwrap();
+    assert_eq!((p.source, server.count()), (PYesSource::Samples(5), 11));
+    assert!(server.requests()[6..].iter().all(|r| r.body.get("logprobs").is_none()));
     // With logprobs off in the config, no request asks for them.
     let server = FaultServer::start(["Yes", "Yes", "No", "Yes", "Yes"].map(Reply::text)).await;
     let (client, _) = client_of(LlmConfig { logprobs: false, ..config(&server.url()) });
@@ -521,14 +526,40 @@ async fn a_server_that_rejects_the_schema_form_gets_a_less_exact_one() {
 
     // The cache remembers the rejection too: a rerun asks nothing, not even the rejected form.
     let dir = temp_dir("rejected-format");
-    let server = FaultServer::start([Reply::status(500, rejected), Reply::text(GOOD)]).await;
+    let server = FaultServer::start([Reply::status(400, rejected), Reply::text(GOOD)]).await;
     let (client, _) = client_of(LlmConfig { cache_dir: Some(dir.clone()), ..config(&server.url()) });
     questions_with_schema(&client).await;
     assert_eq!(server.count(), 2);
-    let rerun = FaultServer::start(Vec::<Reply>::new()).await;
+    let rerun = FaultServer::start_at(server.shut_down().await, Vec::<Reply>::new()).await;
     let (client, _) = client_of(LlmConfig { cache_dir: Some(dir.clone()), ..config(&rerun.url()) });
     questions_with_schema(&client).await;
     assert_eq!((rerun.count(), client.structured_output()), (0, StructuredOutput::JsonObjectSchema));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[tokio::test]
+async fn a_5xx_naming_logprobs_is_tried_again_and_never_cached_as_a_rejection() {
+    let dir = temp_dir("transient-logprobs");
+    let failing = r#"{"error": {"message": "logprobs: the worker crashed"}}"#;
+    let yes = || Reply::text("Yes").with_logprobs(&[("Yes", 0.9), ("No", 0.1)]);
+    let server = FaultServer::start([Reply::status(503, failing), yes()]).await;
+    let (client, sleeps) = client_of(LlmConfig { cache_dir: Some(dir.clone()), ..config(&server.url()) });
+    let p = client.p_yes(vec![Message::user("Would you?")]).await.unwrap();
+    assert_eq!(p.source, PYesSource::Logprobs, "one 503 is a passing fault, not a verdict");
+    assert_eq!((server.count(), sleeps.waits().len()), (2, 1));
+
+    // Failing on every try: this run does without logprobs, the next one asks for them again.
+    let question = vec![Message::user("Would you, really?")];
+    let mut script = vec![Reply::status(503, failing), Reply::status(503, failing), Reply::status(503, failing)];
+    script.extend((0..6).map(|_| Reply::text("Yes")));
+    let server = FaultServer::start(script).await;
+    let (client, _) = client_of(LlmConfig { cache_dir: Some(dir.clone()), ..config(&server.url()) });
+    assert!(matches!(client.p_yes(question.clone()).await.unwrap().source, PYesSource::Samples(_)));
+    assert!(!client.asks_for_logprobs());
+    let rerun = FaultServer::start_at(server.shut_down().await, [yes()]).await;
+    let (client, _) = client_of(LlmConfig { cache_dir: Some(dir.clone()), ..config(&rerun.url()) });
+    assert_eq!(client.p_yes(question).await.unwrap().source, PYesSource::Logprobs);
+    assert_eq!(rerun.requests()[0].body["logprobs"], true);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -552,13 +583,67 @@ async fn a_rerun_is_served_from_the_cache_with_no_call() {
     let asked = questions(&client).await.unwrap();
     assert_eq!(first.count(), 2);
 
-    // Another run, another server (the local server's port changes): nothing is asked.
-    let second = FaultServer::start(Vec::<Reply>::new()).await;
+    // Another run against the same server: nothing is asked.
+    let second = FaultServer::start_at(first.shut_down().await, Vec::<Reply>::new()).await;
     let (again, _) = client_of(LlmConfig { cache_dir: Some(dir.clone()), ..config(&second.url()) });
     assert_eq!(questions(&again).await.unwrap(), asked);
     assert_eq!(second.count(), 0);
     let usage = again.usage().role(Role::Questions);
     assert_eq!((usage.calls, usage.cache_hits, usage.tokens()), (0, 2, 0));
+
+    // `--llm-cache refresh` asks again and keeps the new answer.
+    let third = FaultServer::start_at(second.shut_down().await, [Reply::text(OTHER)]).await;
+    let (refreshed, _) =
+        client_of(LlmConfig { cache_dir: Some(dir.clone()), cache_refresh: true, ..config(&third.url()) });
+    assert_eq!(refreshed.chat(&ask(Role::Questions)).await.unwrap().content, OTHER);
+    let (plain, _) = client_of(LlmConfig { cache_dir: Some(dir.clone()), ..config(&third.url()) });
+    assert_eq!(plain.chat(&ask(Role::Questions)).await.unwrap().content, OTHER, "the refreshed entry");
+    assert_eq!(third.count(), 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+const OTHER: &str = r#"{"questions": ["Do you keep vegetables in the door?"]}"#;
+
+#[tokio::test]
+async fn another_server_or_another_served_model_is_asked_not_answered_from_the_cache() {
+    let dir = temp_dir("scope");
+    let cached = |url: &str| client_of(LlmConfig { cache_dir: Some(dir.clone()), ..config(url) }).0;
+    let first = FaultServer::start([Reply::text(GOOD)]).await;
+    first.serve_models(&["smollm2-135m"]);
+    assert_eq!(cached(&first.url()).chat(&ask(Role::Score)).await.unwrap().content, GOOD);
+
+    // Same request, same model name `default`, another server: its own answer.
+    let elsewhere = FaultServer::start([Reply::text(OTHER)]).await;
+    assert_eq!(cached(&elsewhere.url()).chat(&ask(Role::Score)).await.unwrap().content, OTHER);
+
+    // The same URL now serving another model under `default`: asked, not replayed.
+    let swapped = FaultServer::start_at(first.shut_down().await, [Reply::text(OTHER)]).await;
+    swapped.serve_models(&["qwen2.5-0.5b"]);
+    let client = cached(&swapped.url());
+    assert_eq!(client.chat(&ask(Role::Score)).await.unwrap().content, OTHER);
+    assert_eq!(client.chat(&ask(Role::Score)).await.unwrap().content, OTHER, "now from the cache");
+    assert_eq!((swapped.count(), swapped.models_asked()), (1, 1), "the list is asked once a client");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[tokio::test]
+async fn the_runs_seed_reaches_sampled_requests_and_seeds_are_cached_apart() {
+    let dir = temp_dir("seeds");
+    let server =
+        FaultServer::respond_with(|r| Reply::text(format!("{{\"questions\": [\"seed {}\"]}}", r.body["seed"])).into())
+            .await;
+    let seeded = |seed: Option<u64>| {
+        client_of(LlmConfig { cache_dir: Some(dir.clone()), sample_seed: seed, ..config(&server.url()) }).0
+    };
+    let said = |client: LlmClient| async move { client.chat(&ask(Role::Questions)).await.unwrap().content };
+    let unseeded = said(seeded(None)).await;
+    assert!(unseeded.contains("seed null"), "no run seed, no seed field: {unseeded}");
+    let (one, two) = (said(seeded(Some(1))).await, said(seeded(Some(2))).await);
+    assert_ne!(one, two, "two seeds, two samples");
+    assert_eq!(said(seeded(Some(1))).await, one);
+    assert_eq!(server.count(), 3, "seed 1 again comes from the cache");
+    let greedy = LlmConfig { temperature: Some(0.0), sample_seed: Some(5), ..config(&server.url()) };
+    assert!(client_of(greedy).0.body(&ask(Role::Questions)).get("seed").is_none(), "nothing sampled");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -662,4 +747,13 @@ fn calls_can_be_spawned() {
     send(&client.chat(&ask(Role::Score)));
     send(&client.ask_json(ask(Role::Questions), |v| read_questions(v, 2)));
     send(&client.p_yes(vec![Message::user("?")]));
+}
+
+#[test]
+fn the_model_name_default_is_warned_about_at_start() {
+    let (logs, _guard) = Logs::capture();
+    let _ = client_of(LlmConfig { model: "smollm2".into(), ..config("http://127.0.0.1:9/v1") });
+    assert!(!logs.text().contains("model name is `default`"), "{}", logs.text());
+    let _ = client_of(config("http://127.0.0.1:9/v1"));
+    assert!(logs.text().contains("model name is `default`") && logs.text().contains("APRICOT_LLM_MODEL"));
 }

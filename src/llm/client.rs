@@ -7,6 +7,7 @@
 //! back) and `p_yes` (log-probabilities, else k sampled answers). Every text that came from the
 //! server is scrubbed of the API key before it reaches an error or a log line.
 
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -117,6 +118,9 @@ struct Inner {
     format: AtomicUsize,
     /// Whether likelihood requests still ask for logprobs: off once the server rejects them.
     logprobs: AtomicBool,
+    /// The models each base URL lists at `GET /models` (`None`: it lists none), asked once, for
+    /// the cache's scope.
+    served: tokio::sync::Mutex<HashMap<String, Option<Vec<String>>>>,
 }
 
 /// The cache's record that the server rejected a part of a request (never a field of a Chat
@@ -184,7 +188,13 @@ enum Failure {
 /// What the HTTP exchange came to, short of an error.
 enum Sent {
     Answer(Value, RoleUsage),
-    Rejected(Feature, LlmError),
+    /// The server does not take this part of the request. `lasting`: it said so with a 4xx (or
+    /// the cache remembers it did), not with a 5xx that may pass, which is never cached.
+    Rejected {
+        feature: Feature,
+        error: LlmError,
+        lasting: bool,
+    },
 }
 
 impl LlmClient {
@@ -213,8 +223,15 @@ impl LlmClient {
             prompts,
             format: AtomicUsize::new(FORMATS.iter().position(|f| *f == config.structured_output).unwrap_or(0)),
             logprobs: AtomicBool::new(config.logprobs),
+            served: tokio::sync::Mutex::new(HashMap::new()),
             config,
         };
+        if let Some(role) = Role::ALL.into_iter().find(|r| inner.config.model_for(*r) == "default") {
+            tracing::warn!(
+                role = %role,
+                "the model name is `default`: the server picks the model, and cached answers are told apart only by the model it lists at /models (where it lists one); set APRICOT_LLM_MODEL (or model in the LLM config file) to the model's name"
+            );
+        }
         Ok(LlmClient { inner: Arc::new(inner), limiter })
     }
 
@@ -288,13 +305,79 @@ impl LlmClient {
             body.insert("logprobs".into(), json!(true));
             body.insert("top_logprobs".into(), json!(config.top_logprobs));
         }
-        if let Some(seed) = req.seed {
+        if let Some(seed) = self.seed(req) {
             body.insert("seed".into(), json!(seed));
         }
         for (k, v) in &config.extra {
             body.insert(k.clone(), v.clone());
         }
         Value::Object(body)
+    }
+
+    /// The request's seed: its own (a sample's number), mixed with the run's `sample_seed` when
+    /// the role samples (a temperature other than 0), so that runs with other seeds draw other
+    /// samples, and their answers are cached apart.
+    fn seed(&self, req: &ChatRequest) -> Option<u64> {
+        let config = &self.inner.config;
+        let samples = config.temperature_for(req.role) != Some(0.0);
+        match config.sample_seed.filter(|_| samples) {
+            // Below 2³¹: servers read the seed as a 32-bit integer.
+            Some(run) => Some(crate::rng::Rng::new(run).fork(req.seed.unwrap_or(0)).next_u64() >> 33),
+            None => req.seed,
+        }
+    }
+
+    /// Where a request of `role` is cached: the server's scheme, host and port, and the model it
+    /// lists at `/models` under the name asked for (or its only one), when it lists any.
+    async fn scope(&self, role: Role) -> Value {
+        let base = self.inner.config.base_url_for(role).to_string();
+        let server = reqwest::Url::parse(&base).map_or_else(|_| base.clone(), |u| u.origin().ascii_serialization());
+        let model = self.inner.config.model_for(role);
+        let served = match self.served_models(&base).await.as_deref() {
+            Some(ids) if ids.iter().any(|id| id == model) => Some(model.to_string()),
+            Some([only]) => Some(only.clone()),
+            _ => None,
+        };
+        json!({ "server": server, "served": served })
+    }
+
+    async fn served_models(&self, base: &str) -> Option<Vec<String>> {
+        let mut known = self.inner.served.lock().await;
+        if let Some(ids) = known.get(base) {
+            return ids.clone();
+        }
+        let ids = self.list_models(base).await;
+        tracing::debug!(base, models = ?ids, "the models the server lists");
+        known.insert(base.to_string(), ids.clone());
+        ids
+    }
+
+    /// `GET {base}/models`, one try within the connect timeout: a server that lists nothing is
+    /// no error (the cache then keys by the name asked for alone).
+    async fn list_models(&self, base: &str) -> Option<Vec<String>> {
+        let request = self.inner.http.get(format!("{base}/models")).timeout(self.inner.config.connect_timeout);
+        let response = self.authorised(request).ok()?.send().await.ok()?;
+        if !response.status().is_success() {
+            return None;
+        }
+        let listed: Value = serde_json::from_str(&response.text().await.ok()?).ok()?;
+        let ids = listed.get("data")?.as_array()?.iter();
+        Some(ids.filter_map(|m| Some(m.get("id")?.as_str()?.to_string())).collect())
+    }
+
+    /// The request with the API key in its header, if there is one.
+    fn authorised(&self, request: reqwest::RequestBuilder) -> Result<reqwest::RequestBuilder, LlmError> {
+        let Some(key) = &self.inner.config.api_key else {
+            return Ok(request);
+        };
+        let mut value = reqwest::header::HeaderValue::from_str(&format!("Bearer {}", key.expose())).map_err(|_| {
+            LlmError::configuration(
+                "the API key holds characters a header cannot carry",
+                "check APRICOT_LLM_KEY (or api_key in the config file) for stray spaces or quotes",
+            )
+        })?;
+        value.set_sensitive(true);
+        Ok(request.header(reqwest::header::AUTHORIZATION, value))
     }
 
     /// The structured-output form requests are sent with now.
@@ -335,10 +418,17 @@ impl LlmClient {
     /// one that rejects logprobs gets none (P(yes) then comes from samples).
     pub async fn chat(&self, req: &ChatRequest) -> Result<ChatResponse, LlmError> {
         let role = req.role;
+        let scope = match &self.inner.cache {
+            Some(_) => self.scope(role).await,
+            None => Value::Null,
+        };
         let (body, answer, mut usage) = loop {
             let format = self.inner.format.load(Ordering::Relaxed);
             let body = self.body(req);
-            let cached = self.inner.cache.as_ref().and_then(|c| c.get(&body));
+            let cached = match &self.inner.cache {
+                Some(cache) if !self.inner.config.cache_refresh => cache.get(&scope, &body),
+                _ => None,
+            };
             let sent = match cached {
                 // The server rejected a part of exactly this request before: learn it again for free.
                 Some(answer) if answer.get(REJECTED).is_some() => {
@@ -346,10 +436,8 @@ impl LlmClient {
                     let feature =
                         Feature::ALL.into_iter().find(|f| f.field() == field).unwrap_or(Feature::ResponseFormat);
                     let problem = answer[REJECTED]["problem"].as_str().unwrap_or_default();
-                    Sent::Rejected(
-                        feature,
-                        LlmError::configuration(problem, format!("leave {field} out of the requests")).of(role),
-                    )
+                    let error = LlmError::configuration(problem, format!("leave {field} out of the requests")).of(role);
+                    Sent::Rejected { feature, error, lasting: true }
                 }
                 Some(answer) => {
                     let usage = RoleUsage { cache_hits: 1, ..RoleUsage::default() };
@@ -361,10 +449,13 @@ impl LlmClient {
             };
             match sent {
                 Sent::Answer(answer, usage) => break (body, answer, usage),
-                Sent::Rejected(feature, e) => {
-                    self.store(role, &body, &json!({ REJECTED: {"field": feature.field(), "problem": e.to_string()} }));
+                Sent::Rejected { feature, error, lasting } => {
+                    if lasting {
+                        let rejected = json!({ REJECTED: {"field": feature.field(), "problem": error.to_string()} });
+                        self.store(role, &scope, &body, &rejected);
+                    }
                     if !self.do_without(role, feature, format) {
-                        return Err(e);
+                        return Err(error);
                     }
                 }
             }
@@ -372,13 +463,13 @@ impl LlmClient {
         self.count_tokens(&answer, req, &mut usage);
         self.record(role, usage);
         let response = self.response(role, &answer, req, usage)?;
-        self.store(role, &body, &answer);
+        self.store(role, &scope, &body, &answer);
         Ok(response)
     }
 
-    fn store(&self, role: Role, body: &Value, answer: &Value) {
+    fn store(&self, role: Role, scope: &Value, body: &Value, answer: &Value) {
         if let Some(cache) = &self.inner.cache
-            && let Err(e) = cache.put(body, answer)
+            && let Err(e) = cache.put(scope, body, answer)
         {
             tracing::warn!(role = %role, dir = %cache.dir().display(), "cannot write the llm cache: {e}");
         }
@@ -445,7 +536,9 @@ impl LlmClient {
                     return Ok(Sent::Answer(answer, usage));
                 }
                 Err(Failure::Final(e)) => return Err(self.failed(role, usage, e)),
-                Err(Failure::Rejected(feature, e)) => return Ok(Sent::Rejected(feature, self.failed(role, usage, e))),
+                Err(Failure::Rejected(feature, e)) => {
+                    return Ok(Sent::Rejected { feature, error: self.failed(role, usage, e), lasting: true });
+                }
                 Err(f) => f,
             };
             let (wait_for, last) = match &failure {
@@ -454,6 +547,14 @@ impl LlmClient {
                 _ => (None, tries == config.max_tries),
             };
             if last {
+                // A server failing on every try while naming a part of the request: do without it
+                // for this run, but do not remember it (a 5xx may pass).
+                if let Failure::Status { status: 500.., body: text, .. } = &failure
+                    && let Some(feature) = named_feature(body, &text.to_lowercase())
+                {
+                    let error = self.status_error(role, 400, text);
+                    return Ok(Sent::Rejected { feature, error: self.failed(role, usage, error), lasting: false });
+                }
                 let e = self.give_up(role, failure, tries, wait_for);
                 return Err(self.failed(role, usage, e));
             }
@@ -481,27 +582,14 @@ impl LlmClient {
     }
 
     async fn try_once(&self, role: Role, url: &str, body: &Value) -> Result<Value, Failure> {
-        let mut request = self
+        let request = self
             .inner
             .http
             .post(url)
             .timeout(self.inner.config.timeout_for(role))
             .header("content-type", "application/json")
             .body(body.to_string());
-        if let Some(key) = &self.inner.config.api_key {
-            let mut value =
-                reqwest::header::HeaderValue::from_str(&format!("Bearer {}", key.expose())).map_err(|_| {
-                    Failure::Final(
-                        LlmError::configuration(
-                            "the API key holds characters a header cannot carry",
-                            "check APRICOT_LLM_KEY (or api_key in the config file) for stray spaces or quotes",
-                        )
-                        .of(role),
-                    )
-                })?;
-            value.set_sensitive(true);
-            request = request.header(reqwest::header::AUTHORIZATION, value);
-        }
+        let request = self.authorised(request).map_err(|e| Failure::Final(e.of(role)))?;
         let response = request.send().await.map_err(|e| self.transport(role, url, &e))?;
         let status = response.status().as_u16();
         let retry_after = retry_after(response.headers());
@@ -509,7 +597,9 @@ impl LlmClient {
         let text = self.scrub(&text);
         if !(200..300).contains(&status) {
             let lower = text.to_lowercase();
-            if let Some(f) = Feature::ALL.into_iter().find(|f| body.get(f.field()).is_some() && f.named_in(&lower)) {
+            // A 4xx naming a part of the request rejects it; so does a 5xx that says the part is
+            // not taken (llama-cpp-python's way). Any other 5xx may pass, and is tried again.
+            if let Some(f) = named_feature(body, &lower).filter(|_| status < 500 || refuses_a_part(&lower)) {
                 return Err(Failure::Rejected(f, self.status_error(role, status, &text)));
             }
             // Worth another try: the server timing out (408), rate limits that pass, and its own
@@ -639,6 +729,11 @@ impl LlmClient {
             if let Some(p) = response.logprobs.as_deref().and_then(p_yes_from_logprobs) {
                 return Ok(PYes { p, source: PYesSource::Logprobs });
             }
+            // A server that takes the field and sends nothing back will not start to: stop
+            // asking, so that each later likelihood costs k requests, not 1 + k.
+            if response.logprobs.is_none() && self.inner.logprobs.swap(false, Ordering::Relaxed) {
+                tracing::warn!(role = %Role::Likelihood, "the server sent no logprobs though asked; from now on P(yes) comes from sampled answers");
+            }
             first_answer = Some(response.content);
             req.logprobs = false;
         }
@@ -719,6 +814,19 @@ impl LlmClient {
             }
         }
     }
+}
+
+/// The part of the request `body` that a server's error message (lower-cased) is about, if any.
+fn named_feature(body: &Value, message: &str) -> Option<Feature> {
+    Feature::ALL.into_iter().find(|f| body.get(f.field()).is_some() && f.named_in(message))
+}
+
+/// Whether a server's error message (lower-cased) says that something it was sent is not taken,
+/// as against a failure that may pass.
+fn refuses_a_part(message: &str) -> bool {
+    ["not supported", "unsupported", "should be", "invalid", "not allowed", "unrecognized", "unknown"]
+        .iter()
+        .any(|words| message.contains(words))
 }
 
 /// The text of a Chat Completions answer's first choice.

@@ -119,6 +119,11 @@ pub struct LlmConfig {
     pub max_retry_wait: Duration,
     /// `None`: no cache. The default is the XDG cache folder (`Cache::default_dir`).
     pub cache_dir: Option<PathBuf>,
+    /// Ask the server again and replace what the cache holds (`--llm-cache refresh`).
+    pub cache_refresh: bool,
+    /// The run's seed (`bench --seed`), mixed into every sampled request's seed, so that runs
+    /// with other seeds draw other samples; `None` sends only a sample's own number.
+    pub sample_seed: Option<u64>,
     /// Vendor fields merged into every request body; a field named here replaces apricot's own.
     pub extra: serde_json::Map<String, serde_json::Value>,
     /// A folder of templates that replace the shipped prompts of the same name
@@ -148,6 +153,8 @@ impl Default for LlmConfig {
             max_tries: 3,
             max_retry_wait: Duration::from_secs(60),
             cache_dir: super::Cache::default_dir(),
+            cache_refresh: false,
+            sample_seed: None,
             extra: serde_json::Map::new(),
             prompts_dir: None,
             roles: BTreeMap::new(),

@@ -5,7 +5,9 @@
 //! with `Retry-After`, 500, 401), a hang past any timeout, a connection closed with no answer, or
 //! one cut mid-body. It
 //! records every request (arrival time, path, headers, JSON body) and the most requests it had in
-//! flight at once. It listens on 127.0.0.1 on a free port and stops when dropped. `Logs`
+//! flight at once. `GET /v1/models` lists the models `serve_models` names (404 until then),
+//! outside the script and the record. It listens on 127.0.0.1 on a free port and stops when
+//! dropped (or `shut_down`, which frees the port for another server at it). `Logs`
 //! captures what `tracing` writes meanwhile, for tests that check what the log says.
 
 use std::collections::VecDeque;
@@ -255,11 +257,15 @@ struct Shared {
     peak: AtomicUsize,
     started: Instant,
     stop: CancellationToken,
+    /// What `GET /v1/models` lists; `None`: 404.
+    models: Mutex<Option<Vec<String>>>,
+    models_asked: AtomicUsize,
 }
 
 pub struct FaultServer {
     addr: SocketAddr,
     shared: Arc<Shared>,
+    accepting: Option<tokio::task::JoinHandle<()>>,
 }
 
 impl FaultServer {
@@ -294,9 +300,11 @@ impl FaultServer {
             peak: AtomicUsize::new(0),
             started: Instant::now(),
             stop: CancellationToken::new(),
+            models: Mutex::new(None),
+            models_asked: AtomicUsize::new(0),
         });
         let serving = shared.clone();
-        tokio::spawn(async move {
+        let accepting = tokio::spawn(async move {
             loop {
                 let stream = tokio::select! {
                     _ = serving.stop.cancelled() => break,
@@ -317,7 +325,27 @@ impl FaultServer {
                 });
             }
         });
-        FaultServer { addr, shared }
+        FaultServer { addr, shared, accepting: Some(accepting) }
+    }
+
+    /// `GET /v1/models` lists these from now on.
+    pub fn serve_models(&self, ids: &[&str]) {
+        *self.shared.models.lock().expect("no panic while holding the lock") =
+            Some(ids.iter().map(|id| id.to_string()).collect());
+    }
+
+    /// How many times `GET /v1/models` was asked.
+    pub fn models_asked(&self) -> usize {
+        self.shared.models_asked.load(Ordering::SeqCst)
+    }
+
+    /// Stops and waits until the port is free again: its address, for `start_at`.
+    pub async fn shut_down(mut self) -> SocketAddr {
+        self.shared.stop.cancel();
+        if let Some(accepting) = self.accepting.take() {
+            let _ = accepting.await;
+        }
+        self.addr
     }
 
     /// The base URL to configure a client with.
@@ -371,9 +399,20 @@ impl Drop for InFlight {
 type Body = BoxBody<Bytes, std::io::Error>;
 
 async fn handle(shared: Arc<Shared>, req: Request<Incoming>) -> Result<Response<Body>, std::io::Error> {
+    let path = req.uri().path().to_string();
+    if req.method() == hyper::Method::GET && path.ends_with("/models") {
+        shared.models_asked.fetch_add(1, Ordering::SeqCst);
+        let listed = shared.models.lock().expect("no panic while holding the lock").clone();
+        return Ok(match listed {
+            Some(ids) => {
+                let data: Vec<Value> = ids.iter().map(|id| json!({"id": id, "object": "model"})).collect();
+                respond(200, &[], json!({"object": "list", "data": data}).to_string())
+            }
+            None => respond(404, &[], "no model list here".into()),
+        });
+    }
     let guard = InFlight::enter(&shared);
     let at = shared.started.elapsed();
-    let path = req.uri().path().to_string();
     let headers = req
         .headers()
         .iter()
