@@ -249,7 +249,37 @@ pub struct LearnArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     #[command(flatten)]
+    pub log: StderrLog,
+    #[command(flatten)]
     pub engine: EngineArgs,
+}
+
+/// `--log-level`: what `learn` and `bench` say on standard error beside their results (what a
+/// language model's roles had to repair or drop, retries, downgrades).
+#[derive(Args, Clone, Default)]
+pub struct StderrLog {
+    /// The standard-error log: error, warn (the default), info, debug or trace; without it,
+    /// RUST_LOG (e.g. `apricot=debug`) when set.
+    #[arg(long, value_name = "LEVEL")]
+    pub log_level: Option<String>,
+}
+
+impl StderrLog {
+    /// Installs the log for this process (a second call, in tests, keeps the first).
+    fn start(&self) -> Result<()> {
+        use tracing_subscriber::EnvFilter;
+        let filter = match self.log_level.as_deref() {
+            Some(l) => {
+                let level: tracing::Level = l
+                    .parse()
+                    .map_err(|_| anyhow::anyhow!("--log-level: '{l}' is not error, warn, info, debug or trace"))?;
+                EnvFilter::new(level.as_str())
+            }
+            None => EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("warn")),
+        };
+        let _ = tracing_subscriber::fmt().with_writer(std::io::stderr).with_env_filter(filter).try_init();
+        Ok(())
+    }
 }
 
 #[derive(Args)]
@@ -463,6 +493,8 @@ pub struct BenchArgs {
     pub methods: Vec<String>,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    #[command(flatten)]
+    pub log: StderrLog,
     #[command(flatten)]
     pub engine: EngineArgs,
 }
@@ -851,6 +883,7 @@ fn console_series(home: &Home, spec: Option<&str>, bundled: Option<&str>) -> Res
 }
 
 async fn learn(mut args: LearnArgs) -> Result<()> {
+    args.log.start()?;
     args.engine.sample_seed = Some(args.seed);
     let home = args.engine.objects.home_of_case(args.case.as_deref())?;
     let (case, scenario) = case_and_scenario(home, args.case.as_deref(), args.scenario)?;
@@ -865,7 +898,7 @@ async fn learn(mut args: LearnArgs) -> Result<()> {
         scenario.objects_to_put_away.iter().map(|&o| home.name(o)).collect::<Vec<_>>().join(", ")
     );
     let ctx = Context { home, demonstrations: &case.demonstrations, scenario };
-    let (solved, usage) =
+    let (solved, usage, health) =
         solve_on(&args.engine.backend()?, method, args.engine.learner()?, ctx, user.as_mut(), args.seed).await?;
     for (i, step) in solved.queries.iter().enumerate() {
         let chance = match (step.answer, step.expected_yes) {
@@ -902,6 +935,9 @@ async fn learn(mut args: LearnArgs) -> Result<()> {
         println!("  pickandplace({}, {})", home.name(a.object), home.region_name(a.region));
     }
     println!("reasoning: {}", usage.summary());
+    if let Some(health) = health {
+        println!("{health}");
+    }
     if args.user != "interactive" {
         // The plan itself is judged here; the line above says whether the engine stood in.
         let record = CaseRecord::new(home, &case, args.scenario, &solved, true)?;
@@ -1113,6 +1149,7 @@ async fn bench_planner(args: PlannerBenchArgs) -> Result<()> {
 }
 
 async fn bench(mut args: BenchArgs) -> Result<()> {
+    args.log.start()?;
     args.engine.sample_seed = Some(args.seed);
     let dataset = args.dataset.clone().context("--dataset is required")?;
     if let Some(out) = &args.out {
@@ -1178,9 +1215,10 @@ async fn bench(mut args: BenchArgs) -> Result<()> {
                         Box::new(SimulatedUser::noisy(truth, home, args.noise, seed))
                     };
                     let ctx = Context { home, demonstrations: &case.demonstrations, scenario: &case.scenarios[si] };
-                    let (solved, usage) = solve_on(&backend, method, args.engine.learner()?, ctx, user.as_mut(), seed)
-                        .await
-                        .with_context(at)?;
+                    let (solved, usage, health) =
+                        solve_on(&backend, method, args.engine.learner()?, ctx, user.as_mut(), seed)
+                            .await
+                            .with_context(at)?;
                     // Only a simulated user on a language model can go (its server failed, as said
                     // above): a case it left half asked cannot be judged, so the run stops there.
                     if solved.user_gone {
@@ -1191,6 +1229,9 @@ async fn bench(mut args: BenchArgs) -> Result<()> {
                         );
                     }
                     record.usage += usage;
+                    if let Some(health) = health {
+                        *record.health.get_or_insert_default() += health;
+                    }
                     record.cases.push(CaseRecord::new(home, case, si, &solved, args.allow_fallback)?);
                 }
             }
@@ -1212,6 +1253,9 @@ async fn bench(mut args: BenchArgs) -> Result<()> {
         );
         if backend.is_llm() {
             print!("{}", m.usage);
+        }
+        if let Some(health) = &m.health {
+            println!("{name}: {health}");
         }
     }
     if let Some(client) = &llm_user {
@@ -1291,11 +1335,11 @@ async fn solve_on(
     ctx: Context<'_>,
     user: &mut dyn User,
     seed: u64,
-) -> Result<(Solved, crate::usage::Usage)> {
+) -> Result<(Solved, crate::usage::Usage, Option<crate::reasoner::llm::health::Health>)> {
     let reasoner = method.chosen(backend)?;
     let solved = crate::bench::methods::solve_chosen(method, &reasoner, learner, ctx, user, seed).await?;
     warn_fallbacks(&reasoner);
-    Ok((solved, reasoner.usage()))
+    Ok((solved, reasoner.usage(), reasoner.llm().map(|r| r.health())))
 }
 
 /// Says so when the model's candidates were replaced by the engine's.

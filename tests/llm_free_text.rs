@@ -202,3 +202,27 @@ fn a_free_text_candidate_whose_plans_are_garbage_is_removed_and_the_log_says_so(
     assert!(line.contains("WARN") && line.contains("plan:") && line.contains("grandmother kept it"), "{line}");
     assert!(text.contains("\"moon\" is not one of the objects to put away"), "the re-asks say what was wrong: {text}");
 }
+
+/// The model cannot say whether the grandmother would answer yes: that likelihood carries no
+/// evidence (the other candidate's value for the question), not ½, and the health line counts it.
+#[test]
+fn a_likelihood_the_model_cannot_give_carries_no_evidence() {
+    let case = case();
+    block_on(async {
+        let scripted = model(&case, false);
+        let server = FaultServer::respond_with(move |req: &Recorded| {
+            let unsure =
+                req.role() == Some(Role::Likelihood) && req.last_message().contains("grandmother kept it: all of it");
+            if unsure { Reply::text("Hard to say, really.").into() } else { scripted(req) }
+        })
+        .await;
+        let reasoner = LlmReasoner::new(config(&server.url()), EmbeddedConfig::default()).unwrap();
+        let session = Session::prepare(&reasoner, ctx(&case), LearnerConfig::default()).await.unwrap();
+        let q = session.questions.iter().find(|e| e.question.text == QUESTION).expect("the model's question");
+        assert!((q.p_yes.get(0) - 0.1).abs() < 1e-9, "the truth's, from the model: {:?}", q.p_yes);
+        assert_eq!(q.p_yes.get(1), q.p_yes.get(0), "no evidence either way, where ½ would be: {:?}", q.p_yes);
+        let health = reasoner.health();
+        assert_eq!(health.likelihoods_unestimated, 1, "{health}");
+        assert!(health.to_string().contains("1 likelihood"), "{health}");
+    });
+}

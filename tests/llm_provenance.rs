@@ -79,7 +79,12 @@ fn a_model_that_answers_only_prose_is_reported_as_the_engine_standing_in() {
     let all = stdout.lines().find(|l| l.starts_with("apricot") && l.contains(" all ")).unwrap();
     assert!(all.contains("0.0%"), "every case is a failure: {all}");
     assert!(stdout.lines().next().unwrap().contains("fallback"), "{stdout}");
+    // The health line and the log say what the model cost and what had to be repaired.
+    let health = stdout.lines().find(|l| l.starts_with("apricot: llm health:")).expect("a health line");
+    assert!(health.contains("6 re-asks") && health.contains("3 cases where the engine stood in"), "{health}");
+    assert!(stderr.contains("the model's answer could not be used after 3 asks"), "the log on stderr: {stderr}");
     let results: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(results["methods"]["apricot"]["health"]["fallbacks"], 3, "{}", results["methods"]["apricot"]["health"]);
     let cases = results["methods"]["apricot"]["cases"].as_array().unwrap();
     assert_eq!(cases.len(), 3);
     for c in cases {
@@ -102,6 +107,10 @@ fn a_model_that_answers_only_prose_is_reported_as_the_engine_standing_in() {
     let (ok, stdout, stderr) = run(&dir, &learn, "");
     assert!(ok, "{stdout}\n{stderr}");
     assert!(stdout.contains("the ENGINE STOOD IN for the model"), "{stdout}");
+    assert!(stdout.contains("llm health:") && stdout.contains("1 case where the engine stood in"), "{stdout}");
+    let quiet = [&learn[..], &["--log-level", "error"]].concat();
+    let (ok, _, stderr) = run(&dir, &quiet, "");
+    assert!(ok && !stderr.contains("could not be used"), "--log-level error keeps warnings out: {stderr}");
     drop(server);
 }
 

@@ -114,6 +114,9 @@ pub struct MethodRecord {
     pub cases: Vec<CaseRecord>,
     /// What the reasoning cost over all cases, per role.
     pub usage: crate::usage::Usage,
+    /// How the language model fared over all cases (absent on the embedded engine).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub health: Option<crate::reasoner::llm::health::Health>,
 }
 
 #[derive(Clone, Debug, Default, Serialize)]

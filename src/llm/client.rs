@@ -8,7 +8,7 @@
 //! server is scrubbed of the API key before it reaches an error or a log line.
 
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -121,6 +121,8 @@ struct Inner {
     /// The models each base URL lists at `GET /models` (`None`: it lists none), asked once, for
     /// the cache's scope.
     served: tokio::sync::Mutex<HashMap<String, Option<Vec<String>>>>,
+    /// Unusable answers sent back to the model with the problem.
+    reasks: AtomicU64,
 }
 
 /// The cache's record that the server rejected a part of a request (never a field of a Chat
@@ -224,6 +226,7 @@ impl LlmClient {
             format: AtomicUsize::new(FORMATS.iter().position(|f| *f == config.structured_output).unwrap_or(0)),
             logprobs: AtomicBool::new(config.logprobs),
             served: tokio::sync::Mutex::new(HashMap::new()),
+            reasks: AtomicU64::new(0),
             config,
         };
         if let Some(role) = Role::ALL.into_iter().find(|r| inner.config.model_for(*r) == "default") {
@@ -378,6 +381,28 @@ impl LlmClient {
         })?;
         value.set_sensitive(true);
         Ok(request.header(reqwest::header::AUTHORIZATION, value))
+    }
+
+    /// How many unusable answers were sent back to the model to be said again.
+    pub fn reasks(&self) -> u64 {
+        self.inner.reasks.load(Ordering::Relaxed)
+    }
+
+    /// What the client sends less exactly than configured because the server did not take it.
+    pub fn downgrades(&self) -> Vec<String> {
+        let config = &self.inner.config;
+        let mut out = Vec::new();
+        if self.structured_output() != config.structured_output {
+            out.push(format!(
+                "structured output {} instead of {}",
+                self.structured_output().name(),
+                config.structured_output.name()
+            ));
+        }
+        if config.logprobs && !self.asks_for_logprobs() {
+            out.push("likelihoods sampled: the server sends no logprobs".to_string());
+        }
+        out
     }
 
     /// The structured-output form requests are sent with now.
@@ -704,6 +729,7 @@ impl LlmClient {
             };
             tracing::info!(role = %req.role, asks, "llm answer unusable: {}", self.scrub(&problem));
             if asks < MAX_ASKS {
+                self.inner.reasks.fetch_add(1, Ordering::Relaxed);
                 req.messages.push(Message::assistant(response.content.clone()));
                 req.messages.push(self.inner.prompts.reask(&problem).map_err(|e| LlmError::from(e).of(req.role))?);
             }

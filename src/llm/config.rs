@@ -72,6 +72,18 @@ pub enum StructuredOutput {
     Off,
 }
 
+impl StructuredOutput {
+    /// The name the config file uses.
+    pub fn name(self) -> &'static str {
+        match self {
+            StructuredOutput::JsonSchema => "json_schema",
+            StructuredOutput::JsonObjectSchema => "json_object_schema",
+            StructuredOutput::JsonObject => "json_object",
+            StructuredOutput::Off => "off",
+        }
+    }
+}
+
 /// Per-role overrides (`[roles.propose]` in the file).
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]

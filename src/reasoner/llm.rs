@@ -11,8 +11,6 @@
 //! candidate that leaves categories out gets the engine's most probable rule for them (unless
 //! `complete` is off). The hypothesis space says all of it (`provenance`).
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use futures::future::join_all;
 
 use super::embedded::{Embedded, EmbeddedConfig};
@@ -27,6 +25,9 @@ use crate::plan::SemanticPlan;
 use crate::preference::{Preference, text};
 
 mod free_text;
+pub mod health;
+
+use health::{Health, Tally};
 
 pub struct LlmReasoner {
     client: LlmClient,
@@ -37,12 +38,10 @@ pub struct LlmReasoner {
     questions_per_pair: usize,
     /// What the model said for free-text candidates, so that it is asked once per case.
     memo: free_text::Memo,
-    /// Free-text candidates dropped because the model could not plan for them.
-    unplannable: AtomicUsize,
+    /// What the engine had to do in the model's place (fallbacks, dropped candidates, ...).
+    tally: Tally,
     /// Weigh the candidates equally, as the paper does, instead of by the evidence.
     uniform: bool,
-    /// Cases whose candidates all failed, so that the engine's own were used.
-    fallbacks: AtomicUsize,
     /// Fill the categories a candidate leaves out with the engine's most probable rule
     /// (`--llm-complete`).
     complete: bool,
@@ -66,9 +65,8 @@ impl LlmReasoner {
             candidates,
             questions_per_pair,
             memo: free_text::Memo::default(),
-            unplannable: AtomicUsize::new(0),
+            tally: Tally::default(),
             uniform: false,
-            fallbacks: AtomicUsize::new(0),
             complete,
         })
     }
@@ -85,12 +83,31 @@ impl LlmReasoner {
 
     /// How many times the model proposed nothing usable and the engine's candidates were used.
     pub fn fallbacks(&self) -> usize {
-        self.fallbacks.load(Ordering::Relaxed)
+        Tally::read(&self.tally.fallbacks) as usize
     }
 
     /// How many free-text candidates were dropped because the model could not plan for them.
     pub fn unplannable(&self) -> usize {
-        self.unplannable.load(Ordering::Relaxed)
+        Tally::read(&self.tally.unplannable) as usize
+    }
+
+    /// How the model fared so far: the client's calls and repairs, and the reasoner's tally.
+    pub fn health(&self) -> Health {
+        let usage = self.client.usage().total();
+        let t = &self.tally;
+        Health {
+            calls: usage.calls,
+            retries: usage.retries,
+            cache_hits: usage.cache_hits,
+            reasks: self.client.reasks(),
+            fallbacks: Tally::read(&t.fallbacks),
+            contradicted: Tally::read(&t.contradicted),
+            unplannable: Tally::read(&t.unplannable),
+            completed: Tally::read(&t.completed),
+            likelihoods_unestimated: Tally::read(&t.likelihoods_unestimated),
+            rewards_unestimated: Tally::read(&t.rewards_unestimated),
+            downgrades: self.client.downgrades().into_iter().collect(),
+        }
     }
 
     /// A sentence in the rule language of `home`, and who read it: the project's parser when it
@@ -163,11 +180,13 @@ impl LlmReasoner {
             let (h, origin) = match candidate? {
                 Some((p, read_by)) => match complete(ctx, engine, p, self.complete) {
                     Some((h, completed)) => {
+                        Tally::add(&self.tally.completed, completed.len());
                         let completed = completed.into_iter().map(|c| ctx.home.category_name(c).to_string()).collect();
                         (h, Origin { sentence: sentence.clone(), read_by, completed })
                     }
                     None => {
                         tracing::info!(%sentence, "candidate contradicts the demonstrations; dropped");
+                        Tally::add(&self.tally.contradicted, 1);
                         contradicted += 1;
                         continue;
                     }
@@ -212,7 +231,7 @@ impl LlmReasoner {
             if planned? {
                 kept.push((origin, h));
             } else {
-                self.unplannable.fetch_add(1, Ordering::Relaxed);
+                Tally::add(&self.tally.unplannable, 1);
                 tracing::warn!(
                     "plan: the model gave no usable plan for the free-text candidate \"{}\" after the re-asks; \
                      it is removed from the candidates",
@@ -225,7 +244,7 @@ impl LlmReasoner {
 
     /// Counts a case whose candidates came from the engine instead of the model.
     pub fn fell_back(&self) {
-        self.fallbacks.fetch_add(1, Ordering::Relaxed);
+        Tally::add(&self.tally.fallbacks, 1);
     }
 
     /// The embedded engine that does the exact work.
@@ -239,7 +258,7 @@ impl Reasoner for LlmReasoner {
         let engine = self.exact.propose(ctx).await?;
         let Proposals { kept, why_none } = self.proposals(ctx, &engine).await?;
         if kept.is_empty() {
-            self.fallbacks.fetch_add(1, Ordering::Relaxed);
+            self.fell_back();
             tracing::warn!(
                 "the model proposed no candidate the engine can use ({why_none}); the engine's own candidates are used"
             );

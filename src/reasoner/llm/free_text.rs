@@ -5,8 +5,9 @@
 //! for questions the engine cannot read (the model's own): the model answers those for them too,
 //! from their sentence. What the model said is kept per prompt for the reasoner's life (`Memo`),
 //! so the learner's repeated asks cost one request. An answer still unusable after the re-asks is
-//! said in the log: no plan (the caller drops the candidate, or keeps its first plan), a reward
-//! or a likelihood of one half (it moves no belief), no questions for that pair.
+//! said in the log and counted in the run's health line: no plan (the caller drops the candidate,
+//! or keeps its first plan), a reward of one half, a likelihood that carries no evidence (the
+//! others' mean for that question), no questions for that pair.
 
 use std::collections::HashMap;
 use std::sync::Mutex;
@@ -22,7 +23,7 @@ use crate::plan::SemanticPlan;
 use crate::preference::Preference;
 use crate::reasoner::{Candidate, Context, ErrorKind, PlanFeedback, Question, Reasoner, ReasonerError, Role};
 
-/// A reward or a likelihood the model's answer could not give: it moves no belief either way.
+/// A reward the model's answer could not give.
 const UNKNOWN: f64 = 0.5;
 
 /// How much of a candidate's words a log line or an error quotes.
@@ -159,6 +160,7 @@ impl LlmReasoner {
                      its reward is taken as {UNKNOWN}",
                     excerpt(&words, QUOTED)
                 );
+                super::Tally::add(&self.tally.rewards_unestimated, 1);
                 UNKNOWN
             }
         };
@@ -169,7 +171,10 @@ impl LlmReasoner {
     /// P(yes | question, candidate) for each candidate: exact for rules when the engine can read
     /// the question, else the model's (from the candidate's sentence). Likelihoods from the model
     /// keep the engine's answer noise η at each end (P in [η, 1 − η]), so that one slip of the
-    /// person rules a free-text candidate out no more than one in the rule language.
+    /// person rules a free-text candidate out no more than one in the rule language. One the
+    /// model's answers could not give is the mean of the others' for the question: the answer
+    /// then moves that candidate no more than the average one (against a single other candidate,
+    /// not at all), where ½ beside exact 0.98 / 0.02 would make a "no" raise it 25-fold.
     pub(super) async fn p_yes_words(
         &self,
         ctx: Context<'_>,
@@ -181,20 +186,29 @@ impl LlmReasoner {
         let rules: Vec<&Preference> = candidates.iter().filter(|c| exact_for(c)).filter_map(Candidate::rules).collect();
         let exact = if rules.is_empty() { Vec::new() } else { self.exact.p_yes(ctx, question, &rules).await? };
         let asked = candidates.iter().filter(|c| !exact_for(c)).map(|c| self.p_yes_one(ctx, &question.text, c));
-        let words = join_all(asked).await;
+        let words = join_all(asked).await.into_iter().collect::<Result<Vec<Option<f64>>, _>>()?;
+        let known: Vec<f64> = exact.iter().copied().chain(words.iter().flatten().copied()).collect();
+        let neutral = if known.is_empty() { 0.5 } else { known.iter().sum::<f64>() / known.len() as f64 };
+        let unestimated = words.iter().filter(|w| w.is_none()).count();
+        super::Tally::add(&self.tally.likelihoods_unestimated, unestimated);
+        let words = words.into_iter().map(|w| Ok(w.unwrap_or(neutral))).collect();
         interleave(Role::Likelihood, candidates, exact_for, exact, words)
     }
 
-    async fn p_yes_one(&self, ctx: Context<'_>, question: &str, c: &Candidate) -> Result<f64, ReasonerError> {
+    /// The model's P(yes) for one candidate's sentence; `None` when its answers gave none.
+    async fn p_yes_one(&self, ctx: Context<'_>, question: &str, c: &Candidate) -> Result<Option<f64>, ReasonerError> {
         let words = c.sentence(ctx.home);
         let messages =
             self.client.prompts().likelihood(&words, question).map_err(|e| prompt_error(Role::Likelihood, e))?;
         let eta = self.exact.config.answer_noise;
         match self.client.p_yes(messages).await {
-            Ok(said) => Ok(said.p.clamp(eta, 1.0 - eta)),
+            Ok(said) => Ok(Some(said.p.clamp(eta, 1.0 - eta))),
             Err(e @ LlmError::InvalidOutput { .. }) => {
-                tracing::warn!("{e}; P(yes) for \"{}\" is taken as {UNKNOWN}", excerpt(&words, QUOTED));
-                Ok(UNKNOWN)
+                tracing::warn!(
+                    "{e}; P(yes) for \"{}\" is not known: the answer carries no evidence about it",
+                    excerpt(&words, QUOTED)
+                );
+                Ok(None)
             }
             Err(e) => Err(from_llm(e)),
         }
