@@ -677,3 +677,63 @@ fn the_line_by_line_console_reads_e_while_the_robot_works() {
     assert!(!out.contains("robot: every placement done"), "{out}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The help box's line for `key`, as the screen shows it.
+fn help_line(screen: &str, key: &str, does: &str) -> String {
+    let needle = format!(" {key:>7}  {does}");
+    let line = screen.lines().find(|l| l.contains(&needle));
+    line.unwrap_or_else(|| panic!("no help line {needle:?}:\n{screen}")).to_string()
+}
+
+/// How many rows of the help box list `key`.
+fn help_rows_for(screen: &str, key: &str) -> usize {
+    screen.lines().filter(|l| l.contains(&format!("│ {key:>7}  "))).count()
+}
+
+#[test]
+fn help_says_what_acts_at_each_phase_and_lists_each_key_once() {
+    let j = journal("help");
+    let t = Tmux::start("apricot-help", &["tui", "--robot-step-ms", "700", "--journal", j.to_str().unwrap()]);
+    t.wait_for("Question 1");
+    // Asking: the answers act; accepting does not.
+    t.keys("?");
+    let s = t.wait_for("Keys now: asking");
+    assert!(!help_line(&s, "y", "answer yes").contains("(not now)"), "{s}");
+    assert!(help_line(&s, "a", "accept the plan").contains("(not now)"), "{s}");
+    for key in ["c", "r", "s", "a", "n", "y", "Esc"] {
+        assert_eq!(help_rows_for(&s, key), 1, "{key} once:\n{s}");
+    }
+    for group in ["Answering", "Plan", "Robot", "View"] {
+        assert!(s.contains(&format!("│ {group} ")), "{group}:\n{s}");
+    }
+    // A key under help does nothing: y, pressed before Esc, has not answered once help is gone.
+    t.keys("y");
+    t.keys("Escape");
+    let s = t.wait_for("[y] yes");
+    assert!(s.contains("0 asked"), "{s}");
+    answer_yes_until_stopped(&t);
+    // The plan is ready: accepting acts, answering does not.
+    t.wait_for("[a] accept");
+    t.keys("?");
+    let s = t.wait_for("Keys now: plan ready");
+    assert!(!help_line(&s, "a", "accept the plan").contains("(not now)"), "{s}");
+    assert!(help_line(&s, "y", "answer yes").contains("(not now)"), "{s}");
+    t.keys("Escape");
+    t.wait_for("[a] accept");
+    t.keys("a");
+    // The robot works: the e-stop and cancel act.
+    t.wait_for("robot working");
+    t.keys("?");
+    let s = t.wait_for("Keys now: robot working");
+    assert!(!help_line(&s, "e", "emergency stop").contains("(not now)"), "{s}");
+    assert!(!help_line(&s, "c", "cancel the robot's plan").contains("(not now)"), "{s}");
+    // Done, with the help still open: the next case acts.
+    let s = t.wait_for("Keys now: done");
+    assert!(!help_line(&s, "n", "after a plan: the next scenario").contains("(not now)"), "{s}");
+    assert!(help_line(&s, "e", "emergency stop").contains("(not now)"), "{s}");
+    t.keys("Escape");
+    t.wait_for("[n] next");
+    t.keys("q");
+    t.wait_for("exit status 0");
+    std::fs::remove_file(&j).ok();
+}

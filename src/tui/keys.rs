@@ -1,7 +1,8 @@
 //! The console's keys, declared once: the table below both handles key presses and is what the
-//! help overlay and the status line show, so help never drifts from the real bindings. The
-//! machinery (`Binding`, `find`, `offered_in`, `hints_in`) serves any screen's table: the case
-//! editor declares its own with it (`editor::keys`).
+//! help overlay and the status line show, so help never drifts from the real bindings. Each
+//! binding's `active` test describes the screen; what covers it (the help overlay) is judged
+//! apart, by `reaches`, so that help can say what acts on the screen under it. The machinery (`Binding`, `find`, `offered_in`, `hints_in`, `each_key`)
+//! serves any screen's table: the case editor declares its own with it (`editor::keys`).
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
@@ -53,9 +54,10 @@ pub struct Binding<S: 'static, C: 'static> {
 /// Ctrl-C in a table: it always interrupts, so status lines leave it out.
 pub const CTRL_C: KeyCode = KeyCode::Char('\u{3}');
 
-/// Keys that act on what is on screen do nothing while an overlay hides it.
+/// Keys that act on what is on screen do nothing while a box hides it (the error, the quit
+/// box). Help is not one of these: it lists what acts under it (see `reaches`).
 fn visible(app: &App) -> bool {
-    !app.help && app.error.is_none() && app.leaving.is_none()
+    app.error.is_none() && app.leaving.is_none()
 }
 /// The box that asks what becomes of the robot takes only its own keys.
 fn confirming(app: &App) -> bool {
@@ -340,19 +342,77 @@ pub const KEYS: &[Binding<App, Command>] = &[
     },
 ];
 
+/// The part of the console a key belongs to: help lists the keys under these headings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Group {
+    Answering,
+    Plan,
+    Robot,
+    View,
+}
+
+impl Group {
+    pub const ALL: [Group; 4] = [Group::Answering, Group::Plan, Group::Robot, Group::View];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Group::Answering => "Answering",
+            Group::Plan => "Plan",
+            Group::Robot => "Robot",
+            Group::View => "View",
+        }
+    }
+
+    /// The group of `c`; `None` for the quit box's own keys, which that box lists (help never
+    /// shows over it).
+    pub fn of(c: Command) -> Option<Group> {
+        match c {
+            Command::Yes | Command::No | Command::Skip | Command::Undo => Some(Group::Answering),
+            Command::Accept | Command::Cancel | Command::Retry | Command::Next => Some(Group::Plan),
+            Command::Robot(_) => Some(Group::Robot),
+            Command::Help | Command::Close | Command::Quit | Command::ForceQuit => Some(Group::View),
+            Command::QuitNow | Command::KeepWorking | Command::Leave(_) => None,
+        }
+    }
+}
+
+/// Whether binding `b` reaches the screen through what covers it. While help shows, only help's
+/// own keys, quitting (and the box it opens over help) and the emergency stop do: the rest act
+/// on the screen under help, which help lists but the operator cannot see.
+fn reaches(app: &App, b: &Binding<App, Command>) -> bool {
+    let over_help =
+        matches!(Group::of(b.command), Some(Group::View) | None) || b.command == Command::Robot(RobotCommand::Estop);
+    !app.help || over_help
+}
+
 /// The command a key press means now, if any.
 pub fn command_for(app: &App, key: KeyEvent) -> Option<Command> {
-    find(KEYS, app, key)
+    find_where(KEYS, app, key, |b| reaches(app, b))
+}
+
+/// A key press as tables name keys: letters in lower case, Ctrl-C as `CTRL_C`.
+pub fn code(key: KeyEvent) -> KeyCode {
+    match key.code {
+        KeyCode::Char('c') if key.modifiers.contains(KeyModifiers::CONTROL) => CTRL_C,
+        KeyCode::Char(c) => KeyCode::Char(c.to_ascii_lowercase()),
+        other => other,
+    }
 }
 
 /// The command of the first binding of `table` for `key` that is active in `state`.
 pub fn find<S, C: Copy>(table: &[Binding<S, C>], state: &S, key: KeyEvent) -> Option<C> {
-    let code = match key.code {
-        KeyCode::Char('c') if key.modifiers.contains(KeyModifiers::CONTROL) => CTRL_C,
-        KeyCode::Char(c) => KeyCode::Char(c.to_ascii_lowercase()),
-        other => other,
-    };
-    table.iter().find(|b| b.key == code && (b.active)(state)).map(|b| b.command)
+    find_where(table, state, key, |_| true)
+}
+
+/// `find` among the bindings that pass `keep`.
+pub fn find_where<S, C: Copy>(
+    table: &[Binding<S, C>],
+    state: &S,
+    key: KeyEvent,
+    keep: impl Fn(&Binding<S, C>) -> bool,
+) -> Option<C> {
+    let code = code(key);
+    table.iter().find(|b| b.key == code && keep(b) && (b.active)(state)).map(|b| b.command)
 }
 
 /// The keys of `table` that do something now and pass `keep`, with the labels of keys for the
@@ -375,12 +435,21 @@ fn grouped<S, C: Copy + PartialEq>(
 
 /// The keys for `commands` that do something now, in that order, as "[y] yes  [n/Esc] no".
 pub fn offered(app: &App, commands: &[Command]) -> String {
-    offered_in(KEYS, app, commands)
+    offered_where(KEYS, app, commands, |b| reaches(app, b))
 }
 
 /// `offered` for any screen's table.
 pub fn offered_in<S, C: Copy + PartialEq>(table: &[Binding<S, C>], state: &S, commands: &[C]) -> String {
-    let mut keys = grouped(table, state, |b| commands.contains(&b.command));
+    offered_where(table, state, commands, |_| true)
+}
+
+fn offered_where<S, C: Copy + PartialEq>(
+    table: &[Binding<S, C>],
+    state: &S,
+    commands: &[C],
+    keep: impl Fn(&Binding<S, C>) -> bool,
+) -> String {
+    let mut keys = grouped(table, state, |b| commands.contains(&b.command) && keep(b));
     keys.sort_by_key(|(c, ..)| commands.iter().position(|x| x == c));
     keys.iter().map(|(_, k, hint)| format!("[{k}] {hint}")).collect::<Vec<_>>().join("  ")
 }
@@ -393,10 +462,58 @@ pub fn prompt(app: &App) -> String {
 
 /// The keys that do something now, as ("y", "yes") pairs for the status line.
 pub fn hints(app: &App) -> Vec<(String, &'static str)> {
-    hints_in(KEYS, app)
+    hints_where(KEYS, app, |b| reaches(app, b))
 }
 
 /// `hints` for any screen's table: every active key but Ctrl-C, which always interrupts.
 pub fn hints_in<S, C: Copy + PartialEq>(table: &[Binding<S, C>], state: &S) -> Vec<(String, &'static str)> {
-    grouped(table, state, |b| b.key != CTRL_C).into_iter().map(|(_, k, hint)| (k, hint)).collect()
+    hints_where(table, state, |_| true)
+}
+
+/// `hints_in` among the bindings that pass `keep`.
+pub fn hints_where<S, C: Copy + PartialEq>(
+    table: &[Binding<S, C>],
+    state: &S,
+    keep: impl Fn(&Binding<S, C>) -> bool,
+) -> Vec<(String, &'static str)> {
+    grouped(table, state, |b| b.key != CTRL_C && keep(b)).into_iter().map(|(_, k, hint)| (k, hint)).collect()
+}
+
+/// One row of a help overlay: a key, what it does, and whether it does that now.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct HelpRow<C> {
+    pub label: &'static str,
+    pub command: C,
+    pub does: &'static str,
+    pub now: bool,
+}
+
+/// Each key of `table` that passes `keep`, once, in the table's order: with what it does in
+/// `state`, or, where it does nothing there, with its first meaning, not now.
+pub fn each_key<S, C: Copy>(
+    table: &[Binding<S, C>],
+    state: &S,
+    keep: impl Fn(&Binding<S, C>) -> bool,
+) -> Vec<HelpRow<C>> {
+    let kept: Vec<&Binding<S, C>> = table.iter().filter(|b| keep(b)).collect();
+    let mut rows: Vec<HelpRow<C>> = Vec::new();
+    for (i, b) in kept.iter().enumerate() {
+        if kept[..i].iter().any(|a| a.key == b.key) {
+            continue;
+        }
+        let now = kept[i..].iter().find(|a| a.key == b.key && (a.active)(state));
+        let shown = now.unwrap_or(b);
+        rows.push(HelpRow { label: shown.label, command: shown.command, does: shown.does, now: now.is_some() });
+    }
+    rows
+}
+
+/// The console's help: each key once, under the group of what it does, judged against the
+/// screen under the help (what acts there once help is closed; help's own keys act now).
+pub fn help(app: &App) -> Vec<(Group, Vec<HelpRow<Command>>)> {
+    let rows = each_key(KEYS, app, |b| Group::of(b.command).is_some());
+    Group::ALL
+        .into_iter()
+        .map(|g| (g, rows.iter().filter(|r| Group::of(r.command) == Some(g)).cloned().collect()))
+        .collect()
 }

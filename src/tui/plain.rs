@@ -143,7 +143,12 @@ fn command(app: &App, line: &str) -> Option<keys::Command> {
 fn key(app: &App, line: &str) -> Option<Action> {
     match command(app, line) {
         Some(keys::Command::Help) => {
-            keys::KEYS.iter().for_each(|b| println!("  {:>7}  {}", b.label, b.does));
+            for (group, rows) in keys::help(app) {
+                println!("{}", group.name());
+                for r in rows {
+                    println!("  {:>7}  {}{}", r.label, r.does, if r.now { "" } else { "  (not now)" });
+                }
+            }
             None
         }
         Some(c) => Some(Action::Command(c)),

@@ -12,7 +12,7 @@ use ratatui::widgets::Paragraph;
 use super::keys::{Command, KEYS};
 use super::state::{Editor, Focus, Modal, Part, Row, Said};
 use crate::fridge::ObjectId;
-use crate::tui::keys::{hints_in, offered_in};
+use crate::tui::keys::{each_key, hints_in, offered_in};
 use crate::tui::places;
 use crate::tui::theme::Theme;
 use crate::tui::view::fit::{self, Overflow};
@@ -50,10 +50,11 @@ pub fn draw(frame: &mut Frame, e: &Editor, theme: &Theme) {
     match &e.modal {
         None => {}
         Some(Modal::Help) => {
-            // The keys of what the help covers, as if it were closed.
+            // The keys of what the help covers, as if it were closed: those that act there.
             let mut under = e.clone();
             under.modal = None;
-            help(frame, area, KEYS, &under, false, theme);
+            let rows = each_key(KEYS, &under, |_| true).into_iter().filter(|r| r.now).collect();
+            help(frame, area, "Keys (? or Esc to close)", &[(None, rows)], theme);
         }
         Some(Modal::Quit) => {
             let text = format!("Case {} has changes that are not saved to {}; quitting loses them.", e.doc.id, e.file);

@@ -12,7 +12,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Borders, Clear, Paragraph};
 
 use super::app::{App, Leaving, Phase};
-use super::keys::{self, Binding, Command, KEYS};
+use super::keys::{self, Command, HelpRow};
 use super::leaving::Choice;
 use super::places;
 use super::robot::Link;
@@ -67,7 +67,8 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     if app.leaving.is_some() {
         leaving(frame, area, app, theme);
     } else if app.help {
-        help(frame, area, KEYS, app, true, theme);
+        let sections: Vec<_> = keys::help(app).into_iter().map(|(g, rows)| (Some(g.name()), rows)).collect();
+        help(frame, area, &format!("Keys now: {} (? or Esc to close)", stage(app).0), &sections, theme);
     } else if let Some(e) = &app.error {
         error(frame, area, e, theme);
     }
@@ -172,31 +173,34 @@ pub(in crate::tui) fn centred(area: Rect, width: u16, height: u16) -> Rect {
     Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h }
 }
 
-/// Every key of `table`, with what it does and whether it does it now; or, unless `all`, only
-/// the keys that do something now.
-pub(in crate::tui) fn help<S, C>(
+/// A help overlay: `sections` of keys, each under its heading (if any); a key that does not
+/// act now is dim and says so. As wide as its longest line, so that the mark always shows.
+pub(in crate::tui) fn help<C>(
     frame: &mut Frame,
     area: Rect,
-    table: &[Binding<S, C>],
-    state: &S,
-    all: bool,
+    title: &str,
+    sections: &[(Option<&str>, Vec<HelpRow<C>>)],
     theme: &Theme,
 ) {
-    let shown: Vec<&Binding<S, C>> = table.iter().filter(|b| all || (b.active)(state)).collect();
-    let room = shown.iter().map(|b| fit::width(b.label)).max().unwrap_or(0).max(7);
-    let lines: Vec<Line> = shown
-        .into_iter()
-        .map(|b| {
-            let now = if (b.active)(state) { "" } else { "  (not now)" };
-            Line::from(vec![
-                Span::styled(format!(" {:>room$}  ", b.label), theme.accent()),
-                Span::styled(format!("{}{now}", b.does), theme.text()),
-            ])
-        })
-        .collect();
-    let rect = centred(area, 64, lines.len() as u16 + 2);
+    let room = sections.iter().flat_map(|(_, rows)| rows).map(|r| fit::width(r.label)).max().unwrap_or(0).max(7);
+    let mut lines: Vec<Line> = Vec::new();
+    for (heading, rows) in sections.iter().filter(|(_, rows)| !rows.is_empty()) {
+        if let Some(heading) = heading {
+            lines.push(Line::from(Span::styled(format!(" {heading}"), theme.title())));
+        }
+        for r in rows {
+            let (key, text, now) =
+                if r.now { (theme.accent(), theme.text(), "") } else { (theme.dim(), theme.dim(), "  (not now)") };
+            lines.push(Line::from(vec![
+                Span::styled(format!(" {:>room$}  ", r.label), key),
+                Span::styled(format!("{}{now} ", r.does), text),
+            ]));
+        }
+    }
+    let width = lines.iter().map(Line::width).max().unwrap_or(0).max(fit::width(title) + 4) as u16 + 2;
+    let rect = centred(area, width, lines.len() as u16 + 2);
     frame.render_widget(Clear, rect);
-    show(frame, rect, "Keys (? or Esc to close)", lines, Overflow::Cut, theme);
+    show(frame, rect, title, lines, Overflow::Cut, theme);
 }
 
 /// A box over the middle of the screen, as tall as its text needs (while the screen has room).

@@ -293,11 +293,75 @@ fn executing_and_done() {
     snapshot("done", &app);
 }
 
+/// The key press that means `label` in the console's table.
+fn key_of(label: &str) -> crossterm::event::KeyEvent {
+    use crate::tui::keys::{CTRL_C, KEYS};
+    use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+    match KEYS.iter().find(|b| b.label == label).map(|b| b.key) {
+        Some(CTRL_C) => KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL),
+        Some(code) => KeyEvent::from(code),
+        None => panic!("no key {label}"),
+    }
+}
+
+/// The four phases an operator meets: a question waits, the plan is ready, the robot works,
+/// the plan is done (with a case after it).
+fn phases() -> Vec<(&'static str, App)> {
+    let plan = stopped();
+    let mut working = plan.clone();
+    press(&mut working, Command::Accept);
+    update(&mut working, Action::Robot(Progress::Placed(0)));
+    let mut done = working.clone();
+    let all = parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Home::paper()).unwrap();
+    done.series = crate::tui::series::Series::new(crate::tui::series::Source::Bundled, all, 0);
+    finish(&mut done);
+    assert_eq!((&working.phase, &done.phase), (&Phase::Executing, &Phase::Done));
+    vec![("asking", prepared()), ("plan_ready", plan), ("robot_working", working), ("done", done)]
+}
+
+/// Help tells the truth: in each phase it lists each key once, under its group, and marks as
+/// acting now exactly the keys that act on the screen under it once help is closed (help's own
+/// keys, the view's, act with help open); what it says is a snapshot per phase.
 #[test]
-fn help_overlay() {
-    let mut app = prepared();
-    press(&mut app, Command::Help);
-    snapshot("help", &app);
+fn help_at_each_phase_marks_what_acts_on_the_screen_under_it() {
+    use crate::tui::keys::{Group, command_for, help};
+    let theme = Theme::builtin("default").unwrap();
+    let expected_now: [(&str, &[&str]); 4] =
+        [("asking", &["y", "n", "s"]), ("plan_ready", &["u", "a"]), ("robot_working", &["e", "c"]), ("done", &["n"])];
+    for ((name, under), (phase, keys_now)) in phases().into_iter().zip(expected_now) {
+        assert_eq!(name, phase);
+        let mut app = under.clone();
+        press(&mut app, Command::Help);
+        snapshot(&format!("help_{name}"), &app);
+        let sections = help(&app);
+        let rows: Vec<_> = sections.iter().flat_map(|(_, rows)| rows).collect();
+        let mut labels: Vec<&str> = rows.iter().map(|r| r.label).collect();
+        labels.sort();
+        let count = labels.len();
+        labels.dedup();
+        assert_eq!(labels.len(), count, "{name}: each key once: {labels:?}");
+        for (group, rows) in &sections {
+            for r in rows {
+                let judged = if *group == Group::View { &app } else { &under };
+                let acts = command_for(judged, key_of(r.label)) == Some(r.command);
+                assert_eq!(r.now, acts, "{name}: {} ({}) is marked {}", r.label, r.does, r.now);
+            }
+        }
+        for key in keys_now {
+            assert!(rows.iter().any(|r| r.label == *key && r.now), "{name}: {key} acts now");
+        }
+        // On screen: each key's line says "(not now)" exactly when it does not act now.
+        for size in SIZES {
+            let screen = text_rows(render(&app, &theme, size).backend().buffer()).join("\n");
+            for r in &rows {
+                let line = format!(" {:>7}  {}", r.label, r.does);
+                let at = screen.find(&line).unwrap_or_else(|| panic!("{name} {size:?}: {line}\n{screen}"));
+                let rest = &screen[at + line.len()..];
+                let marked = rest.lines().next().is_some_and(|l| l.trim_start().starts_with("(not now)"));
+                assert_eq!(marked, !r.now, "{name} {size:?}: {line}");
+            }
+        }
+    }
 }
 
 #[test]
