@@ -82,6 +82,26 @@ impl Tmux {
         }
     }
 
+    /// Makes the window `width`×`height`, as an operator dragging its corner would.
+    fn resize(&self, width: u16, height: u16) {
+        let (w, h) = (width.to_string(), height.to_string());
+        let ok = Command::new("tmux").args(["resize-window", "-t", &self.name, "-x", &w, "-y", &h]).status().unwrap();
+        assert!(ok.success());
+    }
+
+    /// Waits until the session's log file holds `text`, and returns the log.
+    fn wait_for_log(name: &str, text: &str) -> String {
+        let start = Instant::now();
+        loop {
+            let log = std::fs::read_to_string(Tmux::log(name)).unwrap_or_default();
+            if log.contains(text) {
+                return log;
+            }
+            assert!(start.elapsed() < Duration::from_secs(20), "waited for {text:?} in the log:\n{log}");
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+
     fn kill(&self) {
         let _ = Command::new("tmux").args(["kill-session", "-t", &self.name]).output();
     }
@@ -736,4 +756,62 @@ fn help_says_what_acts_at_each_phase_and_lists_each_key_once() {
     t.keys("q");
     t.wait_for("exit status 0");
     std::fs::remove_file(&j).ok();
+}
+
+#[test]
+fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c_and_shows_the_robots_state() {
+    // The plan ready at 40×10: a, y and u are dropped (a used to send the plan unseen); q,
+    // pressed after them, quits at once, as it does when no robot works.
+    let j = journal("small");
+    let t = Tmux::start("apricot-small", &["tui", "--robot-step-ms", "1500", "--journal", j.to_str().unwrap()]);
+    answer_yes_until_stopped(&t);
+    t.wait_for("[a] accept");
+    t.resize(40, 10);
+    let s = t.wait_for("plan ready; robot idle");
+    assert!(s.contains("q = quit") && s.contains("this screen needs") && !s.contains("[a] accept"), "{s}");
+    for k in ["a", "y", "u", "?"] {
+        t.keys(k);
+    }
+    t.keys("q");
+    t.wait_for("exit status 0");
+    let log = std::fs::read_to_string(Tmux::log("apricot-small")).unwrap();
+    assert!(!log.contains("accepted: sending") && !log.contains("undone"), "{log}");
+
+    // The robot working at 40×10: its state and the e-stop show; c is dropped, e stops it.
+    let t = Tmux::start("apricot-small-e", &["tui", "--robot-step-ms", "1500", "--journal", j.to_str().unwrap()]);
+    answer_yes_until_stopped(&t);
+    t.wait_for("[a] accept");
+    t.keys("a");
+    t.wait_for("robot working");
+    t.resize(40, 10);
+    let s = t.wait_for("e = E-STOP");
+    assert!(s.contains("robot working"), "{s}");
+    t.keys("c");
+    t.keys("e");
+    t.wait_for("robot E-STOPPED");
+    let log = Tmux::wait_for_log("apricot-small-e", "robot: EMERGENCY STOP sent");
+    assert!(!log.contains("cancelling the plan"), "c was dropped:\n{log}");
+    // Large again, the screen and its keys come back.
+    t.resize(120, 40);
+    let s = t.wait_for("reset stop");
+    assert!(s.contains("E-STOPPED"), "{s}");
+    t.keys("q");
+    t.wait_for("exit status 0");
+    std::fs::remove_file(&j).ok();
+
+    // The case editor at 40×10: a does not open the catalog unseen, so the q after it quits.
+    let dir = temp_dir("e2e-small-editor");
+    let file = dir.join("case.json");
+    let t = Tmux::start("apricot-small-editor", &["tui", "--new", file.to_str().unwrap()]);
+    t.wait_for("Nothing here yet");
+    t.resize(40, 10);
+    let s = t.wait_for("no robot at work");
+    assert!(s.contains("q = quit"), "{s}");
+    for k in ["a", "Enter", "p", "Enter"] {
+        t.keys(k);
+    }
+    t.keys("q");
+    t.wait_for("exit status 0");
+    assert!(!file.exists());
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -112,6 +112,11 @@ pub enum Action {
     EngineTime(Duration),
     /// What the language model has cost so far (sent before a result, by an LLM back end only).
     ModelUsage(crate::usage::Usage),
+    /// The screen was drawn at this size: keys are judged against what was drawn.
+    Drawn {
+        width: u16,
+        height: u16,
+    },
     Tick,
 }
 
@@ -180,6 +185,9 @@ pub struct App {
     pub log: Vec<String>,
     pub error: Option<String>,
     pub help: bool,
+    /// The terminal was last drawn below the console's minimum size: the screen is one status
+    /// line, and only the keys that need no screen act (`keys::WHEN_TOO_SMALL`).
+    pub cramped: bool,
     /// `q` or Ctrl-C was pressed while the robot works: what becomes of the robot before the
     /// console quits (a box asks, with its own keys, then the console waits for the robot).
     pub leaving: Option<Leaving>,
@@ -219,6 +227,7 @@ impl App {
             log: vec!["reading the demonstrations".into()],
             error: None,
             help: false,
+            cramped: false,
             leaving: None,
             unsaved: false,
             quit: false,
@@ -338,6 +347,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
     match action {
         Action::Tick => {
             app.ticks += 1;
+            Vec::new()
+        }
+        Action::Drawn { width, height } => {
+            app.cramped = super::screen::too_small(width, height);
             Vec::new()
         }
         Action::EngineTime(took) => {

@@ -1,7 +1,8 @@
 //! The console's keys, declared once: the table below both handles key presses and is what the
 //! help overlay and the status line show, so help never drifts from the real bindings. Each
-//! binding's `active` test describes the screen; what covers it (the help overlay) is judged
-//! apart, by `reaches`, so that help can say what acts on the screen under it. The machinery (`Binding`, `find`, `offered_in`, `hints_in`, `each_key`)
+//! binding's `active` test describes the screen; what covers it (the help overlay, a terminal
+//! too small to show it) is judged apart, by `reaches`, so that help can say what acts on the
+//! screen under it. The machinery (`Binding`, `find`, `offered_in`, `hints_in`, `each_key`)
 //! serves any screen's table: the case editor declares its own with it (`editor::keys`).
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
@@ -324,6 +325,15 @@ pub const KEYS: &[Binding<App, Command>] = &[
         does: "when quitting: quit (the robot's plan has ended)",
         active: can_quit_now,
     },
+    // So that `q` quits where `y` is not taken (a terminal too small to show the box).
+    Binding {
+        key: KeyCode::Char('q'),
+        label: "q",
+        command: Command::QuitNow,
+        hint: "quit now",
+        does: "when quitting: quit (the robot's plan has ended)",
+        active: can_quit_now,
+    },
     Binding {
         key: KeyCode::Char('n'),
         label: "n",
@@ -341,6 +351,10 @@ pub const KEYS: &[Binding<App, Command>] = &[
         active: confirming,
     },
 ];
+
+/// The keys that act while the terminal is too small to show the screen: the emergency stop
+/// and quitting. Every other key would act on a screen the operator cannot see.
+pub const WHEN_TOO_SMALL: [KeyCode; 3] = [KeyCode::Char('e'), KeyCode::Char('q'), CTRL_C];
 
 /// The part of the console a key belongs to: help lists the keys under these headings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -376,13 +390,14 @@ impl Group {
     }
 }
 
-/// Whether binding `b` reaches the screen through what covers it. While help shows, only help's
-/// own keys, quitting (and the box it opens over help) and the emergency stop do: the rest act
-/// on the screen under help, which help lists but the operator cannot see.
+/// Whether binding `b` reaches the screen through what covers it. While the terminal is too
+/// small only `WHEN_TOO_SMALL` does; while help shows, only help's own keys, quitting (and the
+/// box it opens over help) and the emergency stop: the rest act on the screen under help,
+/// which help lists but the operator cannot see.
 fn reaches(app: &App, b: &Binding<App, Command>) -> bool {
     let over_help =
         matches!(Group::of(b.command), Some(Group::View) | None) || b.command == Command::Robot(RobotCommand::Estop);
-    !app.help || over_help
+    (!app.cramped || WHEN_TOO_SMALL.contains(&b.key)) && (!app.help || over_help)
 }
 
 /// The command a key press means now, if any.
@@ -477,6 +492,12 @@ pub fn hints_where<S, C: Copy + PartialEq>(
     keep: impl Fn(&Binding<S, C>) -> bool,
 ) -> Vec<(String, &'static str)> {
     grouped(table, state, |b| b.key != CTRL_C && keep(b)).into_iter().map(|(_, k, hint)| (k, hint)).collect()
+}
+
+/// The keys of `table` that act in `state` on a terminal too small to show it (`WHEN_TOO_SMALL`:
+/// these reach through help as well), as `hints_in` gives them.
+pub fn hints_when_too_small<S, C: Copy + PartialEq>(table: &[Binding<S, C>], state: &S) -> Vec<(String, &'static str)> {
+    hints_where(table, state, |b| WHEN_TOO_SMALL.contains(&b.key))
 }
 
 /// One row of a help overlay: a key, what it does, and whether it does that now.

@@ -543,9 +543,13 @@ async fn console(app: &mut App, runner: &mut Runner, theme: &Theme) -> Result<()
         let mut dirty = true;
         let mut logged = 0;
         loop {
-            if dirty {
-                terminal.draw(|f| view::draw(f, app, theme))?;
-                dirty = false;
+            while dirty {
+                let area = terminal.draw(|f| view::draw(f, app, theme))?.area;
+                // Keys are judged against the screen drawn; drawn again if that changed which
+                // keys act (the status line and the question panel offer them).
+                let cramped = app.cramped;
+                runner.apply(app, Action::Drawn { width: area.width, height: area.height });
+                dirty = app.cramped != cramped;
             }
             if app.quit {
                 return if app.interrupted { Err(Interrupted.into()) } else { Ok(()) };

@@ -181,6 +181,7 @@ pub async fn choose(file: &str, cases: &[Case], home: &Home, theme: &Theme) -> a
     let end = super::screen::run(
         &mut picker,
         |f, p| draw(f, p, theme),
+        |_, _, _| {},
         |p, k| match key(p, k.code, k.modifiers) {
             Step::Stay => None,
             Step::Open(i) => Some(Ok(Some(Pick::Case(i)))),

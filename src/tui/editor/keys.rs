@@ -6,7 +6,7 @@
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 use super::state::{Editor, Focus, Modal, Row};
-use crate::tui::keys::{Binding, CTRL_C, find};
+use crate::tui::keys::{Binding, CTRL_C, WHEN_TOO_SMALL, find, find_where};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Command {
@@ -166,7 +166,12 @@ pub const KEYS: &[Binding<Editor, Command>] = &[
 
 /// The command a key press means now, if any: a binding of `KEYS`, else a character typed into
 /// the filter or the case id. Letters typed there are never commands (`?` in the filter aside).
+/// While the terminal is too small to show the editor, only `WHEN_TOO_SMALL` act, and nothing
+/// is typed.
 pub fn command_for(e: &Editor, key: KeyEvent) -> Option<(Command, Option<char>)> {
+    if e.cramped {
+        return find_where(KEYS, e, key, |b| WHEN_TOO_SMALL.contains(&b.key)).map(|c| (c, None));
+    }
     if let Some(c) = find(KEYS, e, key) {
         return Some((c, None));
     }

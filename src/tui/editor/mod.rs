@@ -44,6 +44,7 @@ pub async fn run(mut editor: Editor, file: &Path, theme: &Theme) -> anyhow::Resu
     super::screen::run(
         &mut editor,
         |f, e| view::draw(f, e, theme),
+        |e, width, height| step(e, Action::Drawn { width, height }, file),
         |e, key| {
             let (command, typed) = keys::command_for(e, key)?;
             step(e, Action::Command(command, typed), file);

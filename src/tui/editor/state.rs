@@ -217,6 +217,8 @@ pub enum Action {
     Command(Command, Option<char>),
     /// The save finished: the case as FILE:ID, read back equal; or why not.
     Saved(Result<String, String>),
+    /// The editor was drawn at this size: keys are judged against what was drawn.
+    Drawn { width: u16, height: u16 },
 }
 
 /// Work the loop must do.
@@ -251,6 +253,9 @@ pub struct Editor {
     pub selected: usize,
     pub said: Option<Said>,
     pub modal: Option<Modal>,
+    /// The terminal was last drawn below the minimum size: the screen is one status line, and
+    /// only `q` and Ctrl-C act (`keys::command_for`).
+    pub cramped: bool,
     pub quit: bool,
     /// Quit with Ctrl-C: the program ends as an interrupted one.
     pub interrupted: bool,
@@ -277,6 +282,7 @@ impl Editor {
             selected: 0,
             said: None,
             modal: None,
+            cramped: false,
             quit: false,
             interrupted: false,
             learn: false,
@@ -498,6 +504,10 @@ pub fn update(e: &mut Editor, action: Action) -> Vec<Effect> {
         }
         Action::Saved(Err(why)) => {
             e.said = Some(Said::Failed(format!("not saved: {why}")));
+            return Vec::new();
+        }
+        Action::Drawn { width, height } => {
+            e.cramped = crate::tui::screen::too_small(width, height);
             return Vec::new();
         }
         Action::Command(c, typed) => (c, typed),

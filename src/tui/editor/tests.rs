@@ -283,6 +283,52 @@ fn quitting_with_unsaved_changes_asks_first_and_ctrl_c_interrupts() {
     assert!(e.quit && e.interrupted, "Ctrl-C ends the editor as an interrupt, even in the catalog");
 }
 
+/// Below 80×24 the editor is one status line and takes only `q` and Ctrl-C: at 40×10 `a`
+/// used to open the catalog unseen, letters to filter it and Enter or `p` to place objects.
+#[test]
+fn a_terminal_too_small_drops_every_key_but_q_and_ctrl_c() {
+    let theme = Theme::builtin("default").unwrap();
+    let mut e = small_case();
+    let before = e.clone();
+    update(&mut e, Action::Drawn { width: 40, height: 10 });
+    assert!(e.cramped);
+    for code in [KeyCode::Char('a'), KeyCode::Char('p'), KeyCode::Char('x'), KeyCode::Char('u'), KeyCode::Char('w')]
+        .into_iter()
+        .chain([KeyCode::Enter, KeyCode::Tab, KeyCode::Up, KeyCode::Down, KeyCode::Esc, KeyCode::Char('?')])
+    {
+        assert_eq!(command_for(&e, KeyEvent::from(code)), None, "{code:?}");
+    }
+    // In the catalog (opened while the window was large) letters neither filter nor act.
+    let mut cataloged = before.clone();
+    key(&mut cataloged, KeyCode::Char('a'));
+    update(&mut cataloged, Action::Drawn { width: 40, height: 10 });
+    typed(&mut cataloged, "apple");
+    key(&mut cataloged, KeyCode::Enter);
+    assert_eq!((cataloged.filter.as_str(), cataloged.focus), ("", Focus::Home));
+    // The screen: the case, that no robot is at work, and the keys that act.
+    let mut terminal = Terminal::new(TestBackend::new(40, 10)).unwrap();
+    terminal.draw(|f| super::view::draw(f, &e, &theme)).unwrap();
+    insta::assert_snapshot!("editor_too_small_40x10", terminal.backend());
+    let screen = format!("{}", terminal.backend());
+    assert!(screen.contains("no robot at work") && screen.contains("q = quit"), "{screen}");
+    // q asks, as it would on a larger screen (the box waits, and says so); Ctrl-C interrupts.
+    key(&mut e, KeyCode::Char('q'));
+    assert_eq!((e.modal.clone(), e.quit), (Some(Modal::Quit), false));
+    key(&mut e, KeyCode::Char('y'));
+    assert!(!e.quit, "the box's y is dropped while it cannot be seen");
+    terminal.draw(|f| super::view::draw(f, &e, &theme)).unwrap();
+    assert!(format!("{}", terminal.backend()).contains("a box waits"));
+    let (c, typed) = command_for(&e, KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL)).unwrap();
+    update(&mut e, Action::Command(c, typed));
+    assert!(e.quit && e.interrupted);
+    // Large again: every key acts as before.
+    let mut e = before.clone();
+    update(&mut e, Action::Drawn { width: 40, height: 10 });
+    update(&mut e, Action::Drawn { width: 80, height: 24 });
+    key(&mut e, KeyCode::Char('a'));
+    assert_eq!(e.focus, Focus::Home);
+}
+
 #[test]
 fn a_saved_case_loads_back_equal_and_another_save_replaces_it() {
     let file = temp("save");

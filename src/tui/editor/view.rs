@@ -12,18 +12,19 @@ use ratatui::widgets::Paragraph;
 use super::keys::{Command, KEYS};
 use super::state::{Editor, Focus, Modal, Part, Row, Said};
 use crate::fridge::ObjectId;
-use crate::tui::keys::{each_key, hints_in, offered_in};
+use crate::tui::keys::{each_key, hints_in, hints_when_too_small, offered_in};
 use crate::tui::places;
+use crate::tui::screen;
 use crate::tui::theme::Theme;
 use crate::tui::view::fit::{self, Overflow};
 use crate::tui::view::shelf::{brief, legend, shelves};
-use crate::tui::view::{MIN_HEIGHT, MIN_WIDTH, help, message_box, short, show, too_small};
+use crate::tui::view::{cramped_keys, help, message_box, short, show, too_small};
 use crate::world::Placement;
 
 pub fn draw(frame: &mut Frame, e: &Editor, theme: &Theme) {
     let area = frame.area();
-    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
-        too_small(frame, area, "", theme);
+    if screen::too_small(area.width, area.height) {
+        too_small(frame, area, cramped_status(e, theme), "", theme);
         return;
     }
     let rows = Layout::default()
@@ -81,6 +82,21 @@ pub fn draw(frame: &mut Frame, e: &Editor, theme: &Theme) {
             message_box(frame, area, "Case id", &lines, theme);
         }
     }
+}
+
+/// The editor's one line when the terminal is too small: the case, that no robot is at work,
+/// the box that waits (if any), and the keys that still act.
+fn cramped_status(e: &Editor, theme: &Theme) -> Vec<Span<'static>> {
+    let unsaved = if e.unsaved() { " · unsaved" } else { "" };
+    let mut spans = vec![
+        Span::styled(format!(" ✎ case {}{unsaved} ", e.doc.id), theme.accent().add_modifier(Modifier::REVERSED)),
+        Span::styled("no robot at work", theme.dim()),
+    ];
+    spans.extend(cramped_keys(hints_when_too_small(KEYS, e), theme));
+    if e.modal.is_some() {
+        spans.push(Span::styled("a box waits: make the window larger", theme.error()));
+    }
+    spans
 }
 
 /// A box with `text` and the keys for `commands`.

@@ -130,6 +130,23 @@ pub fn wrap(line: Line, room: usize) -> Vec<Line> {
     lines.iter().map(|l| join(l)).collect()
 }
 
+/// `pieces` side by side, `gap` apart, in lines of at most `room` cells: a piece goes on the next
+/// line rather than being split (one wider than a line is cut).
+pub fn pack(pieces: Vec<Span<'static>>, gap: &str, room: usize) -> Vec<Line<'static>> {
+    let mut lines: Vec<Vec<Span<'static>>> = Vec::new();
+    for piece in pieces {
+        let used = lines.last().map(|l| l.iter().map(Span::width).sum::<usize>());
+        match (lines.last_mut(), used) {
+            (Some(line), Some(used)) if used + width(gap) + piece.width() <= room => {
+                line.push(Span::raw(gap.to_string()));
+                line.push(piece);
+            }
+            _ => lines.push(vec![piece]),
+        }
+    }
+    lines.into_iter().map(|l| cut_line(Line::from(l), room)).collect()
+}
+
 /// At most `height` lines of at most `room` cells; when lines are left out, the last one kept
 /// ends in `…`.
 pub fn clip(mut lines: Vec<Line>, room: usize, height: usize) -> Vec<Line> {

@@ -1,5 +1,6 @@
 //! Drawing the console: a pure function of the state (`draw`), one function per panel. The
-//! layout fits 80×24 and shows everything at 120×40; smaller terminals get a message instead.
+//! layout fits 80×24 and shows everything at 120×40; smaller terminals get one status line (the
+//! robot's state and the keys that still act) and a message instead.
 
 pub mod fit;
 mod panels;
@@ -16,20 +17,17 @@ use super::keys::{self, Command, HelpRow};
 use super::leaving::Choice;
 use super::places;
 use super::robot::Link;
+use super::screen::{self, MIN_HEIGHT, MIN_WIDTH};
 use super::theme::Theme;
 use crate::fridge::{Home, Location};
 use fit::Overflow;
-
-/// The smallest terminal the console draws in.
-pub const MIN_WIDTH: u16 = 80;
-pub const MIN_HEIGHT: u16 = 24;
 
 const SPINNER: [&str; 4] = ["|", "/", "-", "\\"];
 
 pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     let area = frame.area();
-    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
-        too_small(frame, area, " (or run with --plain)", theme);
+    if screen::too_small(area.width, area.height) {
+        too_small(frame, area, cramped_status(app, theme), " (or run with --plain)", theme);
         return;
     }
     let tall = area.height >= 36;
@@ -273,19 +271,47 @@ fn leaving(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     message_box(frame, area, title, &text, theme);
 }
 
-/// Says the terminal is too small; `or` is what else the operator can do (", or …").
-pub(in crate::tui) fn too_small(frame: &mut Frame, area: Rect, or: &str, theme: &Theme) {
+/// What a terminal too small for a screen shows: the status, its `pieces` on one line (on more
+/// where the width is too small for them, never split), then how large the window must be; `or`
+/// is what else the operator can do (", or …").
+pub(in crate::tui) fn too_small(frame: &mut Frame, area: Rect, pieces: Vec<Span<'static>>, or: &str, theme: &Theme) {
     let text = format!(
-        "The terminal is {}×{}; the console needs at least {MIN_WIDTH}×{MIN_HEIGHT}. Make the window larger{or}.",
+        "The terminal is {}×{}; this screen needs at least {MIN_WIDTH}×{MIN_HEIGHT}. Make the window larger{or}; until then no other key acts.",
         area.width, area.height
     );
-    let lines = fit::fit(
-        vec![Line::from(Span::styled(text, theme.error()))],
-        area.width as usize,
-        area.height as usize,
-        Overflow::Wrap,
-    );
-    frame.render_widget(Paragraph::new(lines), area);
+    let (width, height) = (area.width as usize, area.height as usize);
+    let mut lines = fit::pack(pieces, "  ", width);
+    lines.push(Line::from(""));
+    lines.push(Line::from(Span::styled(text, theme.dim())));
+    frame.render_widget(Paragraph::new(fit::fit(lines, width, height, Overflow::Wrap)), area);
+}
+
+/// The console's status when the terminal is too small: the robot's state, the keys that still
+/// act ("e = E-STOP"), and the box that waits (if any).
+fn cramped_status(app: &App, theme: &Theme) -> Vec<Span<'static>> {
+    let robot = match &app.phase {
+        Phase::Halted if app.robot.estopped => "robot E-STOPPED".into(),
+        Phase::Executing | Phase::Halted => stage(app).0,
+        Phase::Replanning => "robot waits: replanning".into(),
+        Phase::ActionFailed { .. } => "robot: an action failed".into(),
+        Phase::Done => format!("robot done ({} placed)", app.placed_count()),
+        _ => format!("{}; robot idle", stage(app).0),
+    };
+    let waits = match app.leaving {
+        Some(Leaving::Asking) => Some("quit? make the window larger to choose"),
+        Some(Leaving::AfterCancel) => Some("quitting after the action under way"),
+        Some(Leaving::AfterEstop) => Some("quitting once the robot has stopped"),
+        None => app.error.as_ref().map(|_| "an error waits: make the window larger"),
+    };
+    let mut spans = vec![Span::styled(format!(" {robot} "), theme.accent().add_modifier(Modifier::REVERSED))];
+    spans.extend(cramped_keys(keys::hints_when_too_small(keys::KEYS, app), theme));
+    spans.extend(waits.map(|w| Span::styled(w, theme.error())));
+    spans
+}
+
+/// The keys that act on a terminal too small for the screen, as "e = E-STOP".
+pub(in crate::tui) fn cramped_keys(hints: Vec<(String, &'static str)>, theme: &Theme) -> Vec<Span<'static>> {
+    hints.into_iter().map(|(key, hint)| Span::styled(format!("{key} = {hint}"), theme.accent())).collect()
 }
 
 #[cfg(test)]

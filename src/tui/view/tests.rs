@@ -387,10 +387,55 @@ fn a_failed_answer_asks_the_same_question_again_and_keeps_the_transcript_honest(
     assert_eq!(app.asked(), 1);
 }
 
+/// Below 80×24 the screen is one status line (the robot's state, the keys that still act) and
+/// every key but `e`, `q` and Ctrl-C is dropped: nothing acts on a screen the operator cannot
+/// see (at 40×10 `a` used to send the plan and `y` to answer). The keys come back at 80×24.
+#[test]
+fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c() {
+    use crate::tui::keys::{KEYS, command_for};
+    use crossterm::event::{KeyCode, KeyEvent};
+    let theme = Theme::builtin("default").unwrap();
+    let mut quitting = stopped();
+    press(&mut quitting, Command::Accept);
+    press(&mut quitting, Command::Quit);
+    let states = phases().into_iter().chain([("quit_box", quitting)]);
+    for (name, seen) in states {
+        let mut app = seen.clone();
+        update(&mut app, Action::Drawn { width: 40, height: 10 });
+        assert!(app.cramped, "{name}");
+        let mut all: Vec<KeyEvent> = KEYS.iter().map(|b| key_of(b.label)).collect();
+        all.extend("bdfghijkmtvwxz1 ".chars().map(|c| KeyEvent::from(KeyCode::Char(c))));
+        for k in all {
+            let (small, large) = (command_for(&app, k), command_for(&seen, k));
+            let kept = ['e', 'q'].map(|c| KeyEvent::from(KeyCode::Char(c))).contains(&k) || key_of("Ctrl-C") == k;
+            assert_eq!(small, if kept { large } else { None }, "{name}: {k:?}");
+        }
+        // The status: the robot's state first, then the keys that act, the e-stop among them
+        // whenever the robot works.
+        let screen = text_rows(render(&app, &theme, (40, 10)).backend().buffer());
+        let status: String = screen.iter().take_while(|l| !l.trim().is_empty()).cloned().collect();
+        let robot_works = matches!(app.phase, Phase::Executing);
+        assert_eq!(status.contains("e = E-STOP") || status.contains("e = e-stop"), robot_works, "{name}: {screen:?}");
+        let robot = ["robot idle", "robot working", "robot done"];
+        assert!(robot.iter().any(|r| screen[0].contains(r)), "{name}: the robot's state: {screen:?}");
+        insta::assert_snapshot!(format!("too_small_{name}_40x10"), render(&app, &theme, (40, 10)).backend());
+        update(&mut app, Action::Drawn { width: 80, height: 24 });
+        assert!(KEYS.iter().all(|b| command_for(&app, key_of(b.label)) == command_for(&seen, key_of(b.label))));
+    }
+    // At 40×10 `a` no longer sends the plan, nor `y` answers.
+    let mut app = stopped();
+    update(&mut app, Action::Drawn { width: 40, height: 10 });
+    assert_eq!(command_for(&app, key_of("a")), None);
+    let mut app = prepared();
+    update(&mut app, Action::Drawn { width: 40, height: 10 });
+    assert_eq!(command_for(&app, key_of("y")), None);
+}
+
 #[test]
 fn too_small_says_so_at_any_size_without_panicking() {
-    let app = prepared();
+    let mut app = prepared();
     let theme = Theme::builtin("default").unwrap();
+    update(&mut app, Action::Drawn { width: 60, height: 20 });
     insta::assert_snapshot!("too_small_60x20", render(&app, &theme, (60, 20)).backend());
     for w in 0..90 {
         for h in [0, 1, 5, 23, 24, 30] {
