@@ -815,3 +815,26 @@ fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c_and_shows_the_robots_
     assert!(!file.exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_quit_box_outlives_the_robots_plan_and_its_n_keeps_the_console_on_this_case() {
+    let j = journal("quit-box");
+    let t = Tmux::start("apricot-quit-box", &["tui", "--robot-step-ms", "500", "--journal", j.to_str().unwrap()]);
+    answer_yes_until_stopped(&t);
+    t.wait_for("[a] accept");
+    t.keys("a");
+    t.wait_for("robot working");
+    t.keys("q");
+    t.wait_for("Quit while the robot works?");
+    // The plan ends under the box: the box stays, saying so, with its keys.
+    let s = t.wait_for("The robot's plan has ended with 6 of 6 placed");
+    assert!(s.contains("[y/q] quit now  [n/Esc] keep working"), "{s}");
+    // Its n keeps the console on this case; it does not start the next.
+    t.keys("n");
+    Tmux::wait_for_log("apricot-quit-box", "not quitting");
+    let s = t.wait_for("[n] next");
+    assert!(s.contains("Demonstrations (case 0)") && !s.contains("Quit?"), "{s}");
+    t.keys("q");
+    t.wait_for("exit status 0");
+    std::fs::remove_file(&j).ok();
+}

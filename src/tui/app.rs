@@ -183,6 +183,7 @@ pub struct App {
     /// Answers waiting for their questions (typed ahead, or replayed from the journal).
     pub ahead: Ahead,
     pub log: Vec<String>,
+    /// The error box's text: the errors since it was last closed, a line each.
     pub error: Option<String>,
     pub help: bool,
     /// The terminal was last drawn below the console's minimum size: the screen is one status
@@ -269,9 +270,15 @@ impl App {
         self.log.push(line.into());
     }
 
+    /// Says an error in the log and in the error box; one already on screen stays in the box,
+    /// above it (a line each), until the operator closes the box.
     pub(super) fn fail(&mut self, what: &str, message: String) {
         self.say(format!("error: {what}: {message}"));
-        self.error = Some(format!("{what}: {message}"));
+        let error = format!("{what}: {message}");
+        self.error = Some(match self.error.take() {
+            Some(shown) => format!("{shown}\n{error}"),
+            None => error,
+        });
     }
 
     /// The journal is written after each change, except while it is being replayed.
@@ -403,8 +410,8 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             effects
         }
         Action::Answered(Ok(session)) => {
+            // An error on screen stays until the operator closes it.
             app.session = Some(session);
-            app.error = None;
             app.next_step()
         }
         Action::Answered(Err(e)) => {
@@ -483,8 +490,12 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
             app.help = !app.help;
             Vec::new()
         }
-        Command::Close => {
+        // The box on top closes: an error under help stays, to be read once help is closed.
+        Command::Close if app.help => {
             app.help = false;
+            Vec::new()
+        }
+        Command::Close => {
             app.error = None;
             Vec::new()
         }

@@ -57,7 +57,7 @@ impl App {
             (Command::KeepWorking, Some(Leaving::Asking)) => {
                 self.leaving = None;
                 self.interrupted = false;
-                self.say("not quitting: the robot carries on");
+                self.say(if self.robot_busy() { "not quitting: the robot carries on" } else { "not quitting" });
                 Vec::new()
             }
             (Command::Leave(choice), Some(Leaving::Asking)) if self.robot_busy() => self.chosen(choice),

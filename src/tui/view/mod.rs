@@ -211,11 +211,10 @@ pub(in crate::tui) fn message_box(frame: &mut Frame, area: Rect, title: &str, te
 }
 
 fn error(frame: &mut Frame, area: Rect, message: &str, theme: &Theme) {
-    let text = [
-        Line::from(Span::styled(format!("✗ {message}"), theme.error())),
-        Line::from(""),
-        Line::from(Span::styled("Esc closes this; your answers so far are kept.", theme.dim())),
-    ];
+    let mut text: Vec<Line> =
+        message.lines().map(|e| Line::from(Span::styled(format!("✗ {e}"), theme.error()))).collect();
+    text.push(Line::from(""));
+    text.push(Line::from(Span::styled("Esc closes this; your answers so far are kept.", theme.dim())));
     message_box(frame, area, "Error", &text, theme);
 }
 
@@ -260,7 +259,7 @@ fn leaving(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     if app.asking_to_quit() && app.robot_busy() && !app.robot.remote {
         text.push(Line::from(Span::styled("The simulated robot stops with the console.", theme.dim())));
     }
-    if let Some(e) = &app.error {
+    for e in app.error.iter().flat_map(|e| e.lines()) {
         text.push(Line::from(Span::styled(format!("error: {e}"), theme.error())));
     }
     text.push(Line::from(""));

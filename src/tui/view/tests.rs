@@ -519,6 +519,57 @@ fn the_monochrome_theme_uses_no_colour_but_keeps_the_glyphs_and_modifiers() {
     assert!(reversed, "planned objects still stand out");
 }
 
+/// A box stays until the operator answers it: the quit box outlives the robot's plan (and its
+/// `n` keeps the console, with a case after this one), an error stays when an answer comes
+/// back, a second error joins the first instead of replacing it, and Esc closes only the box
+/// on top (help), never an error hidden under it.
+#[test]
+fn boxes_stay_until_the_operator_answers_them() {
+    use crate::tui::keys::command_for;
+    use crossterm::event::{KeyCode, KeyEvent};
+    let theme = Theme::builtin("default").unwrap();
+    let (_, mut app) = phases().swap_remove(2);
+    assert!(app.upcoming().is_none() && app.phase == Phase::Executing);
+    let all = parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Home::paper()).unwrap();
+    app.series = crate::tui::series::Series::new(crate::tui::series::Source::Bundled, all, 0);
+    press(&mut app, Command::Quit);
+    finish(&mut app);
+    assert!(app.asking_to_quit() && app.upcoming().is_some(), "{:?}", app.phase);
+    for size in SIZES {
+        let screen = text_rows(render(&app, &theme, size).backend().buffer()).join("\n");
+        assert!(screen.contains("The robot's plan has ended with 6 of 6 placed"), "{size:?}:\n{screen}");
+        assert!(screen.contains("[y/q] quit now  [n/Esc] keep working"), "{size:?}:\n{screen}");
+    }
+    let n = command_for(&app, KeyEvent::from(KeyCode::Char('n'))).unwrap();
+    press(&mut app, n);
+    assert_eq!((app.case.id.as_str(), &app.phase, app.leaving), ("0", &Phase::Done, None));
+    assert_eq!(app.log.last().map(String::as_str), Some("not quitting"), "nothing runs to carry on");
+
+    // An error that came while the engine took an answer in is still there once it is in.
+    let mut app = prepared();
+    let effects = update(&mut app, Action::Command(Command::No));
+    update(&mut app, Action::RobotControlled(Control::Reset, Err("bridge gone".into())));
+    run(&mut app, effects);
+    assert!(matches!(app.phase, Phase::Asking(_)) && app.asked() == 1, "{:?}", app.phase);
+    assert!(app.error.as_deref().is_some_and(|e| e.contains("bridge gone")), "{:?}", app.error);
+    // A second error joins it, each on its own line of the box.
+    update(&mut app, Action::WorkFailed("the task died".into()));
+    let screen = text_rows(render(&app, &theme, (80, 24)).backend().buffer()).join("\n");
+    assert!(screen.contains("✗ robot: resetting the emergency stop: bridge gone"), "{screen}");
+    assert!(screen.contains("✗ background work: the task died"), "{screen}");
+    // Help over the error: Esc closes help, and the error shows until Esc again.
+    press(&mut app, Command::Help);
+    let esc = |app: &App| command_for(app, KeyEvent::from(KeyCode::Esc)).unwrap();
+    let close = esc(&app);
+    press(&mut app, close);
+    assert!(!app.help && app.error.is_some());
+    let screen = text_rows(render(&app, &theme, (80, 24)).backend().buffer()).join("\n");
+    assert!(screen.contains("✗ background work: the task died"), "{screen}");
+    let close = esc(&app);
+    press(&mut app, close);
+    assert!(app.error.is_none());
+}
+
 #[test]
 fn keys_only_act_where_they_make_sense() {
     use crate::tui::keys::command_for;
