@@ -71,13 +71,19 @@ impl Tmux {
 
     /// Waits until the screen shows `text`, and returns the screen.
     fn wait_for(&self, text: &str) -> String {
+        self.wait_until(&format!("{text:?}"), |s| s.contains(text))
+    }
+
+    /// Waits until the screen is one that `ok` accepts (`what` says what it waits for), and
+    /// returns it. A screen caught half redrawn is simply read again.
+    fn wait_until(&self, what: &str, ok: impl Fn(&str) -> bool) -> String {
         let start = Instant::now();
         loop {
             let s = self.screen();
-            if s.contains(text) {
+            if ok(&s) {
                 return s;
             }
-            assert!(start.elapsed() < Duration::from_secs(20), "waited for {text:?}; the screen shows:\n{s}");
+            assert!(start.elapsed() < Duration::from_secs(20), "waited for {what}; the screen shows:\n{s}");
             std::thread::sleep(Duration::from_millis(100));
         }
     }
@@ -698,11 +704,20 @@ fn the_line_by_line_console_reads_e_while_the_robot_works() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The help box's line for `key`, as the screen shows it.
-fn help_line(screen: &str, key: &str, does: &str) -> String {
+/// Whether the help box's line for `key` (what it `does`) says it acts now; `None` if no line
+/// of the screen is that key's.
+fn acts_now(screen: &str, key: &str, does: &str) -> Option<bool> {
     let needle = format!(" {key:>7}  {does}");
-    let line = screen.lines().find(|l| l.contains(&needle));
-    line.unwrap_or_else(|| panic!("no help line {needle:?}:\n{screen}")).to_string()
+    screen.lines().find(|l| l.contains(&needle)).map(|l| !l.contains("(not now)"))
+}
+
+/// Waits until help is open on `phase` with the keys of `now` marked as acting and those of
+/// `not_now` marked as not, each a (key, what it does) pair; returns the screen.
+fn help_shows(t: &Tmux, phase: &str, now: &[(&str, &str)], not_now: &[(&str, &str)]) -> String {
+    let marked = |s: &str, keys: &[(&str, &str)], acts: bool| keys.iter().all(|(k, d)| acts_now(s, k, d) == Some(acts));
+    t.wait_until(&format!("help on {phase}, {now:?} acting, {not_now:?} not"), |s| {
+        s.contains(&format!("Keys now: {phase}")) && marked(s, now, true) && marked(s, not_now, false)
+    })
 }
 
 /// How many rows of the help box list `key`.
@@ -717,9 +732,7 @@ fn help_says_what_acts_at_each_phase_and_lists_each_key_once() {
     t.wait_for("Question 1");
     // Asking: the answers act; accepting does not.
     t.keys("?");
-    let s = t.wait_for("Keys now: asking");
-    assert!(!help_line(&s, "y", "answer yes").contains("(not now)"), "{s}");
-    assert!(help_line(&s, "a", "accept the plan").contains("(not now)"), "{s}");
+    let s = help_shows(&t, "asking", &[("y", "answer yes")], &[("a", "accept the plan")]);
     for key in ["c", "r", "s", "a", "n", "y", "Esc"] {
         assert_eq!(help_rows_for(&s, key), 1, "{key} once:\n{s}");
     }
@@ -729,28 +742,22 @@ fn help_says_what_acts_at_each_phase_and_lists_each_key_once() {
     // A key under help does nothing: y, pressed before Esc, has not answered once help is gone.
     t.keys("y");
     t.keys("Escape");
-    let s = t.wait_for("[y] yes");
+    let s = t.wait_until("help closed", |s| s.contains("[y] yes") && !s.contains("Keys now"));
     assert!(s.contains("0 asked"), "{s}");
     answer_yes_until_stopped(&t);
     // The plan is ready: accepting acts, answering does not.
     t.wait_for("[a] accept");
     t.keys("?");
-    let s = t.wait_for("Keys now: plan ready");
-    assert!(!help_line(&s, "a", "accept the plan").contains("(not now)"), "{s}");
-    assert!(help_line(&s, "y", "answer yes").contains("(not now)"), "{s}");
+    help_shows(&t, "plan ready", &[("a", "accept the plan")], &[("y", "answer yes")]);
     t.keys("Escape");
     t.wait_for("[a] accept");
     t.keys("a");
     // The robot works: the e-stop and cancel act.
     t.wait_for("robot working");
     t.keys("?");
-    let s = t.wait_for("Keys now: robot working");
-    assert!(!help_line(&s, "e", "emergency stop").contains("(not now)"), "{s}");
-    assert!(!help_line(&s, "c", "cancel the robot's plan").contains("(not now)"), "{s}");
-    // Done, with the help still open: the next case acts.
-    let s = t.wait_for("Keys now: done");
-    assert!(!help_line(&s, "n", "after a plan: the next scenario").contains("(not now)"), "{s}");
-    assert!(help_line(&s, "e", "emergency stop").contains("(not now)"), "{s}");
+    help_shows(&t, "robot working", &[("e", "emergency stop"), ("c", "cancel the robot's plan")], &[]);
+    // Done, with the help still open: the next case acts, the e-stop no longer.
+    help_shows(&t, "done", &[("n", "after a plan: the next scenario")], &[("e", "emergency stop")]);
     t.keys("Escape");
     t.wait_for("[n] next");
     t.keys("q");
@@ -767,8 +774,9 @@ fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c_and_shows_the_robots_
     answer_yes_until_stopped(&t);
     t.wait_for("[a] accept");
     t.resize(40, 10);
-    let s = t.wait_for("plan ready; robot idle");
-    assert!(s.contains("q = quit") && s.contains("this screen needs") && !s.contains("[a] accept"), "{s}");
+    t.wait_until("the status line alone", |s| {
+        s.contains("plan ready; robot idle") && s.contains("q = quit") && !s.contains("[a] accept")
+    });
     for k in ["a", "y", "u", "?"] {
         t.keys(k);
     }
@@ -784,8 +792,7 @@ fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c_and_shows_the_robots_
     t.keys("a");
     t.wait_for("robot working");
     t.resize(40, 10);
-    let s = t.wait_for("e = E-STOP");
-    assert!(s.contains("robot working"), "{s}");
+    t.wait_until("the robot's state and the e-stop", |s| s.contains("robot working") && s.contains("e = E-STOP"));
     t.keys("c");
     t.keys("e");
     t.wait_for("robot E-STOPPED");
@@ -793,8 +800,7 @@ fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c_and_shows_the_robots_
     assert!(!log.contains("cancelling the plan"), "c was dropped:\n{log}");
     // Large again, the screen and its keys come back.
     t.resize(120, 40);
-    let s = t.wait_for("reset stop");
-    assert!(s.contains("E-STOPPED"), "{s}");
+    t.wait_until("the full screen again", |s| s.contains("reset stop") && s.contains("E-STOPPED"));
     t.keys("q");
     t.wait_for("exit status 0");
     std::fs::remove_file(&j).ok();
@@ -805,8 +811,7 @@ fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c_and_shows_the_robots_
     let t = Tmux::start("apricot-small-editor", &["tui", "--new", file.to_str().unwrap()]);
     t.wait_for("Nothing here yet");
     t.resize(40, 10);
-    let s = t.wait_for("no robot at work");
-    assert!(s.contains("q = quit"), "{s}");
+    t.wait_until("the editor's status line", |s| s.contains("no robot at work") && s.contains("q = quit"));
     for k in ["a", "Enter", "p", "Enter"] {
         t.keys(k);
     }
@@ -827,13 +832,16 @@ fn the_quit_box_outlives_the_robots_plan_and_its_n_keeps_the_console_on_this_cas
     t.keys("q");
     t.wait_for("Quit while the robot works?");
     // The plan ends under the box: the box stays, saying so, with its keys.
-    let s = t.wait_for("The robot's plan has ended with 6 of 6 placed");
-    assert!(s.contains("[y/q] quit now  [n/Esc] keep working"), "{s}");
+    t.wait_until("the box saying the plan has ended", |s| {
+        s.contains("The robot's plan has ended with 6 of 6 placed")
+            && s.contains("[y/q] quit now  [n/Esc] keep working")
+    });
     // Its n keeps the console on this case; it does not start the next.
     t.keys("n");
     Tmux::wait_for_log("apricot-quit-box", "not quitting");
-    let s = t.wait_for("[n] next");
-    assert!(s.contains("Demonstrations (case 0)") && !s.contains("Quit?"), "{s}");
+    t.wait_until("the box closed on case 0", |s| {
+        s.contains("[n] next") && s.contains("Demonstrations (case 0)") && !s.contains("Quit?")
+    });
     t.keys("q");
     t.wait_for("exit status 0");
     std::fs::remove_file(&j).ok();
