@@ -71,13 +71,39 @@ impl Tmux {
 
     /// Waits until the screen shows `text`, and returns the screen.
     fn wait_for(&self, text: &str) -> String {
+        self.wait_until(&format!("{text:?}"), |s| s.contains(text))
+    }
+
+    /// Waits until the screen is one that `ok` accepts (`what` says what it waits for), and
+    /// returns it. A screen caught half redrawn is simply read again.
+    fn wait_until(&self, what: &str, ok: impl Fn(&str) -> bool) -> String {
         let start = Instant::now();
         loop {
             let s = self.screen();
-            if s.contains(text) {
+            if ok(&s) {
                 return s;
             }
-            assert!(start.elapsed() < Duration::from_secs(20), "waited for {text:?}; the screen shows:\n{s}");
+            assert!(start.elapsed() < Duration::from_secs(20), "waited for {what}; the screen shows:\n{s}");
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+
+    /// Makes the window `width`×`height`, as an operator dragging its corner would.
+    fn resize(&self, width: u16, height: u16) {
+        let (w, h) = (width.to_string(), height.to_string());
+        let ok = Command::new("tmux").args(["resize-window", "-t", &self.name, "-x", &w, "-y", &h]).status().unwrap();
+        assert!(ok.success());
+    }
+
+    /// Waits until the session's log file holds `text`, and returns the log.
+    fn wait_for_log(name: &str, text: &str) -> String {
+        let start = Instant::now();
+        loop {
+            let log = std::fs::read_to_string(Tmux::log(name)).unwrap_or_default();
+            if log.contains(text) {
+                return log;
+            }
+            assert!(start.elapsed() < Duration::from_secs(20), "waited for {text:?} in the log:\n{log}");
             std::thread::sleep(Duration::from_millis(100));
         }
     }
@@ -676,4 +702,147 @@ fn the_line_by_line_console_reads_e_while_the_robot_works() {
     assert!(out.contains("robot: stopped (emergency-stopped) with "), "{out}");
     assert!(!out.contains("robot: every placement done"), "{out}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Whether the help box's line for `key` (what it `does`) says it acts now; `None` if no line
+/// of the screen is that key's.
+fn acts_now(screen: &str, key: &str, does: &str) -> Option<bool> {
+    let needle = format!(" {key:>7}  {does}");
+    screen.lines().find(|l| l.contains(&needle)).map(|l| !l.contains("(not now)"))
+}
+
+/// Waits until help is open on `phase` with the keys of `now` marked as acting and those of
+/// `not_now` marked as not, each a (key, what it does) pair; returns the screen.
+fn help_shows(t: &Tmux, phase: &str, now: &[(&str, &str)], not_now: &[(&str, &str)]) -> String {
+    let marked = |s: &str, keys: &[(&str, &str)], acts: bool| keys.iter().all(|(k, d)| acts_now(s, k, d) == Some(acts));
+    t.wait_until(&format!("help on {phase}, {now:?} acting, {not_now:?} not"), |s| {
+        s.contains(&format!("Keys now: {phase}")) && marked(s, now, true) && marked(s, not_now, false)
+    })
+}
+
+/// How many rows of the help box list `key`.
+fn help_rows_for(screen: &str, key: &str) -> usize {
+    screen.lines().filter(|l| l.contains(&format!("│ {key:>7}  "))).count()
+}
+
+#[test]
+fn help_says_what_acts_at_each_phase_and_lists_each_key_once() {
+    let j = journal("help");
+    let t = Tmux::start("apricot-help", &["tui", "--robot-step-ms", "700", "--journal", j.to_str().unwrap()]);
+    t.wait_for("Question 1");
+    // Asking: the answers act; accepting does not.
+    t.keys("?");
+    let s = help_shows(&t, "asking", &[("y", "answer yes")], &[("a", "accept the plan")]);
+    for key in ["c", "r", "s", "a", "n", "y", "Esc"] {
+        assert_eq!(help_rows_for(&s, key), 1, "{key} once:\n{s}");
+    }
+    for group in ["Answering", "Plan", "Robot", "View"] {
+        assert!(s.contains(&format!("│ {group} ")), "{group}:\n{s}");
+    }
+    // A key under help does nothing: y, pressed before Esc, has not answered once help is gone.
+    t.keys("y");
+    t.keys("Escape");
+    let s = t.wait_until("help closed", |s| s.contains("[y] yes") && !s.contains("Keys now"));
+    assert!(s.contains("0 asked"), "{s}");
+    answer_yes_until_stopped(&t);
+    // The plan is ready: accepting acts, answering does not.
+    t.wait_for("[a] accept");
+    t.keys("?");
+    help_shows(&t, "plan ready", &[("a", "accept the plan")], &[("y", "answer yes")]);
+    t.keys("Escape");
+    t.wait_for("[a] accept");
+    t.keys("a");
+    // The robot works: the e-stop and cancel act.
+    t.wait_for("robot working");
+    t.keys("?");
+    help_shows(&t, "robot working", &[("e", "emergency stop"), ("c", "cancel the robot's plan")], &[]);
+    // Done, with the help still open: the next case acts, the e-stop no longer.
+    help_shows(&t, "done", &[("n", "after a plan: the next scenario")], &[("e", "emergency stop")]);
+    t.keys("Escape");
+    t.wait_for("[n] next");
+    t.keys("q");
+    t.wait_for("exit status 0");
+    std::fs::remove_file(&j).ok();
+}
+
+#[test]
+fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c_and_shows_the_robots_state() {
+    // The plan ready at 40×10: a, y and u are dropped (a used to send the plan unseen); q,
+    // pressed after them, quits at once, as it does when no robot works.
+    let j = journal("small");
+    let t = Tmux::start("apricot-small", &["tui", "--robot-step-ms", "1500", "--journal", j.to_str().unwrap()]);
+    answer_yes_until_stopped(&t);
+    t.wait_for("[a] accept");
+    t.resize(40, 10);
+    t.wait_until("the status line alone", |s| {
+        s.contains("plan ready; robot idle") && s.contains("q = quit") && !s.contains("[a] accept")
+    });
+    for k in ["a", "y", "u", "?"] {
+        t.keys(k);
+    }
+    t.keys("q");
+    t.wait_for("exit status 0");
+    let log = std::fs::read_to_string(Tmux::log("apricot-small")).unwrap();
+    assert!(!log.contains("accepted: sending") && !log.contains("undone"), "{log}");
+
+    // The robot working at 40×10: its state and the e-stop show; c is dropped, e stops it.
+    let t = Tmux::start("apricot-small-e", &["tui", "--robot-step-ms", "1500", "--journal", j.to_str().unwrap()]);
+    answer_yes_until_stopped(&t);
+    t.wait_for("[a] accept");
+    t.keys("a");
+    t.wait_for("robot working");
+    t.resize(40, 10);
+    t.wait_until("the robot's state and the e-stop", |s| s.contains("robot working") && s.contains("e = E-STOP"));
+    t.keys("c");
+    t.keys("e");
+    t.wait_for("robot E-STOPPED");
+    let log = Tmux::wait_for_log("apricot-small-e", "robot: EMERGENCY STOP sent");
+    assert!(!log.contains("cancelling the plan"), "c was dropped:\n{log}");
+    // Large again, the screen and its keys come back.
+    t.resize(120, 40);
+    t.wait_until("the full screen again", |s| s.contains("reset stop") && s.contains("E-STOPPED"));
+    t.keys("q");
+    t.wait_for("exit status 0");
+    std::fs::remove_file(&j).ok();
+
+    // The case editor at 40×10: a does not open the catalog unseen, so the q after it quits.
+    let dir = temp_dir("e2e-small-editor");
+    let file = dir.join("case.json");
+    let t = Tmux::start("apricot-small-editor", &["tui", "--new", file.to_str().unwrap()]);
+    t.wait_for("Nothing here yet");
+    t.resize(40, 10);
+    t.wait_until("the editor's status line", |s| s.contains("no robot at work") && s.contains("q = quit"));
+    for k in ["a", "Enter", "p", "Enter"] {
+        t.keys(k);
+    }
+    t.keys("q");
+    t.wait_for("exit status 0");
+    assert!(!file.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_quit_box_outlives_the_robots_plan_and_its_n_keeps_the_console_on_this_case() {
+    let j = journal("quit-box");
+    let t = Tmux::start("apricot-quit-box", &["tui", "--robot-step-ms", "500", "--journal", j.to_str().unwrap()]);
+    answer_yes_until_stopped(&t);
+    t.wait_for("[a] accept");
+    t.keys("a");
+    t.wait_for("robot working");
+    t.keys("q");
+    t.wait_for("Quit while the robot works?");
+    // The plan ends under the box: the box stays, saying so, with its keys.
+    t.wait_until("the box saying the plan has ended", |s| {
+        s.contains("The robot's plan has ended with 6 of 6 placed")
+            && s.contains("[y/q] quit now  [n/Esc] keep working")
+    });
+    // Its n keeps the console on this case; it does not start the next.
+    t.keys("n");
+    Tmux::wait_for_log("apricot-quit-box", "not quitting");
+    t.wait_until("the box closed on case 0", |s| {
+        s.contains("[n] next") && s.contains("Demonstrations (case 0)") && !s.contains("Quit?")
+    });
+    t.keys("q");
+    t.wait_for("exit status 0");
+    std::fs::remove_file(&j).ok();
 }

@@ -112,6 +112,11 @@ pub enum Action {
     EngineTime(Duration),
     /// What the language model has cost so far (sent before a result, by an LLM back end only).
     ModelUsage(crate::usage::Usage),
+    /// The screen was drawn at this size: keys are judged against what was drawn.
+    Drawn {
+        width: u16,
+        height: u16,
+    },
     Tick,
 }
 
@@ -178,8 +183,12 @@ pub struct App {
     /// Answers waiting for their questions (typed ahead, or replayed from the journal).
     pub ahead: Ahead,
     pub log: Vec<String>,
+    /// The error box's text: the errors since it was last closed, a line each.
     pub error: Option<String>,
     pub help: bool,
+    /// The terminal was last drawn below the console's minimum size: the screen is one status
+    /// line, and only the keys that need no screen act (`keys::WHEN_TOO_SMALL`).
+    pub cramped: bool,
     /// `q` or Ctrl-C was pressed while the robot works: what becomes of the robot before the
     /// console quits (a box asks, with its own keys, then the console waits for the robot).
     pub leaving: Option<Leaving>,
@@ -219,6 +228,7 @@ impl App {
             log: vec!["reading the demonstrations".into()],
             error: None,
             help: false,
+            cramped: false,
             leaving: None,
             unsaved: false,
             quit: false,
@@ -260,9 +270,15 @@ impl App {
         self.log.push(line.into());
     }
 
+    /// Says an error in the log and in the error box; one already on screen stays in the box,
+    /// above it (a line each), until the operator closes the box.
     pub(super) fn fail(&mut self, what: &str, message: String) {
         self.say(format!("error: {what}: {message}"));
-        self.error = Some(format!("{what}: {message}"));
+        let error = format!("{what}: {message}");
+        self.error = Some(match self.error.take() {
+            Some(shown) => format!("{shown}\n{error}"),
+            None => error,
+        });
     }
 
     /// The journal is written after each change, except while it is being replayed.
@@ -340,6 +356,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             app.ticks += 1;
             Vec::new()
         }
+        Action::Drawn { width, height } => {
+            app.cramped = super::screen::too_small(width, height);
+            Vec::new()
+        }
         Action::EngineTime(took) => {
             app.engine_time += took;
             Vec::new()
@@ -390,8 +410,8 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             effects
         }
         Action::Answered(Ok(session)) => {
+            // An error on screen stays until the operator closes it.
             app.session = Some(session);
-            app.error = None;
             app.next_step()
         }
         Action::Answered(Err(e)) => {
@@ -470,8 +490,12 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
             app.help = !app.help;
             Vec::new()
         }
-        Command::Close => {
+        // The box on top closes: an error under help stays, to be read once help is closed.
+        Command::Close if app.help => {
             app.help = false;
+            Vec::new()
+        }
+        Command::Close => {
             app.error = None;
             Vec::new()
         }

@@ -1,5 +1,6 @@
 //! Drawing the console: a pure function of the state (`draw`), one function per panel. The
-//! layout fits 80×24 and shows everything at 120×40; smaller terminals get a message instead.
+//! layout fits 80×24 and shows everything at 120×40; smaller terminals get one status line (the
+//! robot's state and the keys that still act) and a message instead.
 
 pub mod fit;
 mod panels;
@@ -12,24 +13,21 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Borders, Clear, Paragraph};
 
 use super::app::{App, Leaving, Phase};
-use super::keys::{self, Binding, Command, KEYS};
+use super::keys::{self, Command, HelpRow};
 use super::leaving::Choice;
 use super::places;
 use super::robot::Link;
+use super::screen::{self, MIN_HEIGHT, MIN_WIDTH};
 use super::theme::Theme;
 use crate::fridge::{Home, Location};
 use fit::Overflow;
-
-/// The smallest terminal the console draws in.
-pub const MIN_WIDTH: u16 = 80;
-pub const MIN_HEIGHT: u16 = 24;
 
 const SPINNER: [&str; 4] = ["|", "/", "-", "\\"];
 
 pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     let area = frame.area();
-    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
-        too_small(frame, area, " (or run with --plain)", theme);
+    if screen::too_small(area.width, area.height) {
+        too_small(frame, area, cramped_status(app, theme), " (or run with --plain)", theme);
         return;
     }
     let tall = area.height >= 36;
@@ -67,7 +65,8 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     if app.leaving.is_some() {
         leaving(frame, area, app, theme);
     } else if app.help {
-        help(frame, area, KEYS, app, true, theme);
+        let sections: Vec<_> = keys::help(app).into_iter().map(|(g, rows)| (Some(g.name()), rows)).collect();
+        help(frame, area, &format!("Keys now: {} (? or Esc to close)", stage(app).0), &sections, theme);
     } else if let Some(e) = &app.error {
         error(frame, area, e, theme);
     }
@@ -172,31 +171,34 @@ pub(in crate::tui) fn centred(area: Rect, width: u16, height: u16) -> Rect {
     Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h }
 }
 
-/// Every key of `table`, with what it does and whether it does it now; or, unless `all`, only
-/// the keys that do something now.
-pub(in crate::tui) fn help<S, C>(
+/// A help overlay: `sections` of keys, each under its heading (if any); a key that does not
+/// act now is dim and says so. As wide as its longest line, so that the mark always shows.
+pub(in crate::tui) fn help<C>(
     frame: &mut Frame,
     area: Rect,
-    table: &[Binding<S, C>],
-    state: &S,
-    all: bool,
+    title: &str,
+    sections: &[(Option<&str>, Vec<HelpRow<C>>)],
     theme: &Theme,
 ) {
-    let shown: Vec<&Binding<S, C>> = table.iter().filter(|b| all || (b.active)(state)).collect();
-    let room = shown.iter().map(|b| fit::width(b.label)).max().unwrap_or(0).max(7);
-    let lines: Vec<Line> = shown
-        .into_iter()
-        .map(|b| {
-            let now = if (b.active)(state) { "" } else { "  (not now)" };
-            Line::from(vec![
-                Span::styled(format!(" {:>room$}  ", b.label), theme.accent()),
-                Span::styled(format!("{}{now}", b.does), theme.text()),
-            ])
-        })
-        .collect();
-    let rect = centred(area, 64, lines.len() as u16 + 2);
+    let room = sections.iter().flat_map(|(_, rows)| rows).map(|r| fit::width(r.label)).max().unwrap_or(0).max(7);
+    let mut lines: Vec<Line> = Vec::new();
+    for (heading, rows) in sections.iter().filter(|(_, rows)| !rows.is_empty()) {
+        if let Some(heading) = heading {
+            lines.push(Line::from(Span::styled(format!(" {heading}"), theme.title())));
+        }
+        for r in rows {
+            let (key, text, now) =
+                if r.now { (theme.accent(), theme.text(), "") } else { (theme.dim(), theme.dim(), "  (not now)") };
+            lines.push(Line::from(vec![
+                Span::styled(format!(" {:>room$}  ", r.label), key),
+                Span::styled(format!("{}{now} ", r.does), text),
+            ]));
+        }
+    }
+    let width = lines.iter().map(Line::width).max().unwrap_or(0).max(fit::width(title) + 4) as u16 + 2;
+    let rect = centred(area, width, lines.len() as u16 + 2);
     frame.render_widget(Clear, rect);
-    show(frame, rect, "Keys (? or Esc to close)", lines, Overflow::Cut, theme);
+    show(frame, rect, title, lines, Overflow::Cut, theme);
 }
 
 /// A box over the middle of the screen, as tall as its text needs (while the screen has room).
@@ -209,11 +211,10 @@ pub(in crate::tui) fn message_box(frame: &mut Frame, area: Rect, title: &str, te
 }
 
 fn error(frame: &mut Frame, area: Rect, message: &str, theme: &Theme) {
-    let text = [
-        Line::from(Span::styled(format!("✗ {message}"), theme.error())),
-        Line::from(""),
-        Line::from(Span::styled("Esc closes this; your answers so far are kept.", theme.dim())),
-    ];
+    let mut text: Vec<Line> =
+        message.lines().map(|e| Line::from(Span::styled(format!("✗ {e}"), theme.error()))).collect();
+    text.push(Line::from(""));
+    text.push(Line::from(Span::styled("Esc closes this; your answers so far are kept.", theme.dim())));
     message_box(frame, area, "Error", &text, theme);
 }
 
@@ -258,7 +259,7 @@ fn leaving(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     if app.asking_to_quit() && app.robot_busy() && !app.robot.remote {
         text.push(Line::from(Span::styled("The simulated robot stops with the console.", theme.dim())));
     }
-    if let Some(e) = &app.error {
+    for e in app.error.iter().flat_map(|e| e.lines()) {
         text.push(Line::from(Span::styled(format!("error: {e}"), theme.error())));
     }
     text.push(Line::from(""));
@@ -269,19 +270,47 @@ fn leaving(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     message_box(frame, area, title, &text, theme);
 }
 
-/// Says the terminal is too small; `or` is what else the operator can do (", or …").
-pub(in crate::tui) fn too_small(frame: &mut Frame, area: Rect, or: &str, theme: &Theme) {
+/// What a terminal too small for a screen shows: the status, its `pieces` on one line (on more
+/// where the width is too small for them, never split), then how large the window must be; `or`
+/// is what else the operator can do (", or …").
+pub(in crate::tui) fn too_small(frame: &mut Frame, area: Rect, pieces: Vec<Span<'static>>, or: &str, theme: &Theme) {
     let text = format!(
-        "The terminal is {}×{}; the console needs at least {MIN_WIDTH}×{MIN_HEIGHT}. Make the window larger{or}.",
+        "The terminal is {}×{}; this screen needs at least {MIN_WIDTH}×{MIN_HEIGHT}. Make the window larger{or}; until then no other key acts.",
         area.width, area.height
     );
-    let lines = fit::fit(
-        vec![Line::from(Span::styled(text, theme.error()))],
-        area.width as usize,
-        area.height as usize,
-        Overflow::Wrap,
-    );
-    frame.render_widget(Paragraph::new(lines), area);
+    let (width, height) = (area.width as usize, area.height as usize);
+    let mut lines = fit::pack(pieces, "  ", width);
+    lines.push(Line::from(""));
+    lines.push(Line::from(Span::styled(text, theme.dim())));
+    frame.render_widget(Paragraph::new(fit::fit(lines, width, height, Overflow::Wrap)), area);
+}
+
+/// The console's status when the terminal is too small: the robot's state, the keys that still
+/// act ("e = E-STOP"), and the box that waits (if any).
+fn cramped_status(app: &App, theme: &Theme) -> Vec<Span<'static>> {
+    let robot = match &app.phase {
+        Phase::Halted if app.robot.estopped => "robot E-STOPPED".into(),
+        Phase::Executing | Phase::Halted => stage(app).0,
+        Phase::Replanning => "robot waits: replanning".into(),
+        Phase::ActionFailed { .. } => "robot: an action failed".into(),
+        Phase::Done => format!("robot done ({} placed)", app.placed_count()),
+        _ => format!("{}; robot idle", stage(app).0),
+    };
+    let waits = match app.leaving {
+        Some(Leaving::Asking) => Some("quit? make the window larger to choose"),
+        Some(Leaving::AfterCancel) => Some("quitting after the action under way"),
+        Some(Leaving::AfterEstop) => Some("quitting once the robot has stopped"),
+        None => app.error.as_ref().map(|_| "an error waits: make the window larger"),
+    };
+    let mut spans = vec![Span::styled(format!(" {robot} "), theme.accent().add_modifier(Modifier::REVERSED))];
+    spans.extend(cramped_keys(keys::hints_when_too_small(keys::KEYS, app), theme));
+    spans.extend(waits.map(|w| Span::styled(w, theme.error())));
+    spans
+}
+
+/// The keys that act on a terminal too small for the screen, as "e = E-STOP".
+pub(in crate::tui) fn cramped_keys(hints: Vec<(String, &'static str)>, theme: &Theme) -> Vec<Span<'static>> {
+    hints.into_iter().map(|(key, hint)| Span::styled(format!("{key} = {hint}"), theme.accent())).collect()
 }
 
 #[cfg(test)]

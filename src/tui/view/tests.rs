@@ -293,11 +293,75 @@ fn executing_and_done() {
     snapshot("done", &app);
 }
 
+/// The key press that means `label` in the console's table.
+fn key_of(label: &str) -> crossterm::event::KeyEvent {
+    use crate::tui::keys::{CTRL_C, KEYS};
+    use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+    match KEYS.iter().find(|b| b.label == label).map(|b| b.key) {
+        Some(CTRL_C) => KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL),
+        Some(code) => KeyEvent::from(code),
+        None => panic!("no key {label}"),
+    }
+}
+
+/// The four phases an operator meets: a question waits, the plan is ready, the robot works,
+/// the plan is done (with a case after it).
+fn phases() -> Vec<(&'static str, App)> {
+    let plan = stopped();
+    let mut working = plan.clone();
+    press(&mut working, Command::Accept);
+    update(&mut working, Action::Robot(Progress::Placed(0)));
+    let mut done = working.clone();
+    let all = parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Home::paper()).unwrap();
+    done.series = crate::tui::series::Series::new(crate::tui::series::Source::Bundled, all, 0);
+    finish(&mut done);
+    assert_eq!((&working.phase, &done.phase), (&Phase::Executing, &Phase::Done));
+    vec![("asking", prepared()), ("plan_ready", plan), ("robot_working", working), ("done", done)]
+}
+
+/// Help tells the truth: in each phase it lists each key once, under its group, and marks as
+/// acting now exactly the keys that act on the screen under it once help is closed (help's own
+/// keys, the view's, act with help open); what it says is a snapshot per phase.
 #[test]
-fn help_overlay() {
-    let mut app = prepared();
-    press(&mut app, Command::Help);
-    snapshot("help", &app);
+fn help_at_each_phase_marks_what_acts_on_the_screen_under_it() {
+    use crate::tui::keys::{Group, command_for, help};
+    let theme = Theme::builtin("default").unwrap();
+    let expected_now: [(&str, &[&str]); 4] =
+        [("asking", &["y", "n", "s"]), ("plan_ready", &["u", "a"]), ("robot_working", &["e", "c"]), ("done", &["n"])];
+    for ((name, under), (phase, keys_now)) in phases().into_iter().zip(expected_now) {
+        assert_eq!(name, phase);
+        let mut app = under.clone();
+        press(&mut app, Command::Help);
+        snapshot(&format!("help_{name}"), &app);
+        let sections = help(&app);
+        let rows: Vec<_> = sections.iter().flat_map(|(_, rows)| rows).collect();
+        let mut labels: Vec<&str> = rows.iter().map(|r| r.label).collect();
+        labels.sort();
+        let count = labels.len();
+        labels.dedup();
+        assert_eq!(labels.len(), count, "{name}: each key once: {labels:?}");
+        for (group, rows) in &sections {
+            for r in rows {
+                let judged = if *group == Group::View { &app } else { &under };
+                let acts = command_for(judged, key_of(r.label)) == Some(r.command);
+                assert_eq!(r.now, acts, "{name}: {} ({}) is marked {}", r.label, r.does, r.now);
+            }
+        }
+        for key in keys_now {
+            assert!(rows.iter().any(|r| r.label == *key && r.now), "{name}: {key} acts now");
+        }
+        // On screen: each key's line says "(not now)" exactly when it does not act now.
+        for size in SIZES {
+            let screen = text_rows(render(&app, &theme, size).backend().buffer()).join("\n");
+            for r in &rows {
+                let line = format!(" {:>7}  {}", r.label, r.does);
+                let at = screen.find(&line).unwrap_or_else(|| panic!("{name} {size:?}: {line}\n{screen}"));
+                let rest = &screen[at + line.len()..];
+                let marked = rest.lines().next().is_some_and(|l| l.trim_start().starts_with("(not now)"));
+                assert_eq!(marked, !r.now, "{name} {size:?}: {line}");
+            }
+        }
+    }
 }
 
 #[test]
@@ -323,10 +387,55 @@ fn a_failed_answer_asks_the_same_question_again_and_keeps_the_transcript_honest(
     assert_eq!(app.asked(), 1);
 }
 
+/// Below 80×24 the screen is one status line (the robot's state, the keys that still act) and
+/// every key but `e`, `q` and Ctrl-C is dropped: nothing acts on a screen the operator cannot
+/// see (at 40×10 `a` used to send the plan and `y` to answer). The keys come back at 80×24.
+#[test]
+fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c() {
+    use crate::tui::keys::{KEYS, command_for};
+    use crossterm::event::{KeyCode, KeyEvent};
+    let theme = Theme::builtin("default").unwrap();
+    let mut quitting = stopped();
+    press(&mut quitting, Command::Accept);
+    press(&mut quitting, Command::Quit);
+    let states = phases().into_iter().chain([("quit_box", quitting)]);
+    for (name, seen) in states {
+        let mut app = seen.clone();
+        update(&mut app, Action::Drawn { width: 40, height: 10 });
+        assert!(app.cramped, "{name}");
+        let mut all: Vec<KeyEvent> = KEYS.iter().map(|b| key_of(b.label)).collect();
+        all.extend("bdfghijkmtvwxz1 ".chars().map(|c| KeyEvent::from(KeyCode::Char(c))));
+        for k in all {
+            let (small, large) = (command_for(&app, k), command_for(&seen, k));
+            let kept = ['e', 'q'].map(|c| KeyEvent::from(KeyCode::Char(c))).contains(&k) || key_of("Ctrl-C") == k;
+            assert_eq!(small, if kept { large } else { None }, "{name}: {k:?}");
+        }
+        // The status: the robot's state first, then the keys that act, the e-stop among them
+        // whenever the robot works.
+        let screen = text_rows(render(&app, &theme, (40, 10)).backend().buffer());
+        let status: String = screen.iter().take_while(|l| !l.trim().is_empty()).cloned().collect();
+        let robot_works = matches!(app.phase, Phase::Executing);
+        assert_eq!(status.contains("e = E-STOP") || status.contains("e = e-stop"), robot_works, "{name}: {screen:?}");
+        let robot = ["robot idle", "robot working", "robot done"];
+        assert!(robot.iter().any(|r| screen[0].contains(r)), "{name}: the robot's state: {screen:?}");
+        insta::assert_snapshot!(format!("too_small_{name}_40x10"), render(&app, &theme, (40, 10)).backend());
+        update(&mut app, Action::Drawn { width: 80, height: 24 });
+        assert!(KEYS.iter().all(|b| command_for(&app, key_of(b.label)) == command_for(&seen, key_of(b.label))));
+    }
+    // At 40×10 `a` no longer sends the plan, nor `y` answers.
+    let mut app = stopped();
+    update(&mut app, Action::Drawn { width: 40, height: 10 });
+    assert_eq!(command_for(&app, key_of("a")), None);
+    let mut app = prepared();
+    update(&mut app, Action::Drawn { width: 40, height: 10 });
+    assert_eq!(command_for(&app, key_of("y")), None);
+}
+
 #[test]
 fn too_small_says_so_at_any_size_without_panicking() {
-    let app = prepared();
+    let mut app = prepared();
     let theme = Theme::builtin("default").unwrap();
+    update(&mut app, Action::Drawn { width: 60, height: 20 });
     insta::assert_snapshot!("too_small_60x20", render(&app, &theme, (60, 20)).backend());
     for w in 0..90 {
         for h in [0, 1, 5, 23, 24, 30] {
@@ -408,6 +517,57 @@ fn the_monochrome_theme_uses_no_colour_but_keeps_the_glyphs_and_modifiers() {
     let reversed =
         (0..buf.area.height).any(|y| (0..buf.area.width).any(|x| buf[(x, y)].modifier.contains(Modifier::REVERSED)));
     assert!(reversed, "planned objects still stand out");
+}
+
+/// A box stays until the operator answers it: the quit box outlives the robot's plan (and its
+/// `n` keeps the console, with a case after this one), an error stays when an answer comes
+/// back, a second error joins the first instead of replacing it, and Esc closes only the box
+/// on top (help), never an error hidden under it.
+#[test]
+fn boxes_stay_until_the_operator_answers_them() {
+    use crate::tui::keys::command_for;
+    use crossterm::event::{KeyCode, KeyEvent};
+    let theme = Theme::builtin("default").unwrap();
+    let (_, mut app) = phases().swap_remove(2);
+    assert!(app.upcoming().is_none() && app.phase == Phase::Executing);
+    let all = parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Home::paper()).unwrap();
+    app.series = crate::tui::series::Series::new(crate::tui::series::Source::Bundled, all, 0);
+    press(&mut app, Command::Quit);
+    finish(&mut app);
+    assert!(app.asking_to_quit() && app.upcoming().is_some(), "{:?}", app.phase);
+    for size in SIZES {
+        let screen = text_rows(render(&app, &theme, size).backend().buffer()).join("\n");
+        assert!(screen.contains("The robot's plan has ended with 6 of 6 placed"), "{size:?}:\n{screen}");
+        assert!(screen.contains("[y/q] quit now  [n/Esc] keep working"), "{size:?}:\n{screen}");
+    }
+    let n = command_for(&app, KeyEvent::from(KeyCode::Char('n'))).unwrap();
+    press(&mut app, n);
+    assert_eq!((app.case.id.as_str(), &app.phase, app.leaving), ("0", &Phase::Done, None));
+    assert_eq!(app.log.last().map(String::as_str), Some("not quitting"), "nothing runs to carry on");
+
+    // An error that came while the engine took an answer in is still there once it is in.
+    let mut app = prepared();
+    let effects = update(&mut app, Action::Command(Command::No));
+    update(&mut app, Action::RobotControlled(Control::Reset, Err("bridge gone".into())));
+    run(&mut app, effects);
+    assert!(matches!(app.phase, Phase::Asking(_)) && app.asked() == 1, "{:?}", app.phase);
+    assert!(app.error.as_deref().is_some_and(|e| e.contains("bridge gone")), "{:?}", app.error);
+    // A second error joins it, each on its own line of the box.
+    update(&mut app, Action::WorkFailed("the task died".into()));
+    let screen = text_rows(render(&app, &theme, (80, 24)).backend().buffer()).join("\n");
+    assert!(screen.contains("✗ robot: resetting the emergency stop: bridge gone"), "{screen}");
+    assert!(screen.contains("✗ background work: the task died"), "{screen}");
+    // Help over the error: Esc closes help, and the error shows until Esc again.
+    press(&mut app, Command::Help);
+    let esc = |app: &App| command_for(app, KeyEvent::from(KeyCode::Esc)).unwrap();
+    let close = esc(&app);
+    press(&mut app, close);
+    assert!(!app.help && app.error.is_some());
+    let screen = text_rows(render(&app, &theme, (80, 24)).backend().buffer()).join("\n");
+    assert!(screen.contains("✗ background work: the task died"), "{screen}");
+    let close = esc(&app);
+    press(&mut app, close);
+    assert!(app.error.is_none());
 }
 
 #[test]
