@@ -31,11 +31,22 @@ pub enum Role {
     Read,
     /// The simulated user: a person holding a preference answers a question.
     User,
+    /// The paper's LLM baselines (`llm-qa`, `cand-llm-qa`): the interview's next question, and
+    /// the preference the model settles on at its end.
+    Interview,
 }
 
 impl Role {
-    pub const ALL: [Role; 7] =
-        [Role::Propose, Role::Plan, Role::Score, Role::Questions, Role::Likelihood, Role::Read, Role::User];
+    pub const ALL: [Role; 8] = [
+        Role::Propose,
+        Role::Plan,
+        Role::Score,
+        Role::Questions,
+        Role::Likelihood,
+        Role::Read,
+        Role::User,
+        Role::Interview,
+    ];
 
     /// The name used in config files (`[roles.NAME]`), prompt file names, errors and reports.
     pub fn name(self) -> &'static str {
@@ -47,6 +58,7 @@ impl Role {
             Role::Likelihood => "likelihood",
             Role::Read => "read",
             Role::User => "user",
+            Role::Interview => "interview",
         }
     }
 }

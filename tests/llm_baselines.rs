@@ -17,7 +17,7 @@ use apricot::preference::text;
 use apricot::reasoner::chosen::Chosen;
 use apricot::reasoner::embedded::{Embedded, EmbeddedConfig};
 use apricot::reasoner::llm::LlmReasoner;
-use apricot::reasoner::{Context, ErrorKind};
+use apricot::reasoner::{Context, ErrorKind, Role};
 use apricot::user::{Gone, User};
 
 fn case() -> Case {
@@ -81,6 +81,10 @@ fn llm_qa_asks_until_done_then_its_stated_preference_is_read_and_planned() {
         assert_eq!(reasoner.fallbacks(), 0);
         // Two questions, the "done", the stated preference: its sentence is in the rule language.
         assert_eq!(server.count(), 4);
+        // All of it on the baselines' own role, its own line in the usage table.
+        let usage = apricot::reasoner::Reasoner::usage(&reasoner);
+        assert_eq!(usage.role(Role::Interview).calls, 4, "{usage:?}");
+        assert_eq!(usage.role(Role::Questions).calls + usage.role(Role::Propose).calls, 0);
     });
 }
 

@@ -50,9 +50,9 @@ pub async fn solve(
         let left = max_questions - steps.len();
         let messages = prompts
             .interview(ctx.home, ctx.demonstrations, &sentences, &transcript, false, left)
-            .map_err(|e| prompt_error(Role::Questions, e))?;
+            .map_err(|e| prompt_error(Role::Interview, e))?;
         // A model that cannot say what to ask has nothing more to ask.
-        let next = llm.ask_usable(ChatRequest::new(Role::Questions, messages), reader::read_next_question).await?;
+        let next = llm.ask_usable(ChatRequest::new(Role::Interview, messages), reader::read_next_question).await?;
         let Some(question) = next.flatten() else { break };
         let Ok(answer) = user.answer(&question) else {
             user_gone = true;
@@ -63,8 +63,8 @@ pub async fn solve(
     }
     let messages = prompts
         .interview(ctx.home, ctx.demonstrations, &sentences, &transcript, true, 0)
-        .map_err(|e| prompt_error(Role::Questions, e))?;
-    let req = ChatRequest::new(Role::Propose, messages);
+        .map_err(|e| prompt_error(Role::Interview, e))?;
+    let req = ChatRequest::new(Role::Interview, messages);
     let said: Option<String> = if sentences.is_empty() {
         llm.ask_usable(req, reader::read_stated).await?
     } else {

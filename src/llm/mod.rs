@@ -42,6 +42,7 @@ impl RoleTokens for Role {
             Role::Plan | Role::Score => 1024,
             Role::Questions | Role::Read => 512,
             Role::User => 256,
+            Role::Interview => 1024,
             Role::Likelihood => 3,
         }
     }

@@ -410,7 +410,8 @@ pub fn read_answer(v: &Value) -> Result<bool, String> {
 
 /// The JSON schema of each role's answer, for servers that constrain output to it. `objects`
 /// narrows the plan's and the score's object names to those of the request, and a plan's
-/// locations are `home`'s places; `None` for the likelihood, which answers with a bare word.
+/// locations are `home`'s places; `None` for the likelihood, which answers with a bare word, and
+/// for the baselines' interview.
 pub fn schema(home: &Home, role: Role, objects: &[&str]) -> Option<Value> {
     let strings = json!({"type": "array", "items": {"type": "string"}, "minItems": 1});
     let object_name = if objects.is_empty() { json!({"type": "string"}) } else { json!({"enum": objects}) };
@@ -450,7 +451,8 @@ pub fn schema(home: &Home, role: Role, objects: &[&str]) -> Option<Value> {
             "required": ["reasoning", "answer"],
             "additionalProperties": false
         }),
-        Role::Likelihood => return None,
+        // A bare word; and the interview's answers take two shapes (a question, or the end).
+        Role::Likelihood | Role::Interview => return None,
     })
 }
 
@@ -581,7 +583,11 @@ mod tests {
     fn every_json_role_has_a_schema_and_plans_name_their_objects() {
         let home = Home::paper();
         for role in Role::ALL {
-            assert_eq!(schema(home, role, &[]).is_some(), role != Role::Likelihood, "{role}");
+            assert_eq!(
+                schema(home, role, &[]).is_some(),
+                !matches!(role, Role::Likelihood | Role::Interview),
+                "{role}"
+            );
         }
         let s = schema(home, Role::Plan, &["whole milk"]).unwrap();
         assert_eq!(s["properties"]["placements"]["items"]["properties"]["object"]["enum"][0], "whole milk");
