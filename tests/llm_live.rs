@@ -1,5 +1,5 @@
 //! Against a real model: runs when `APRICOT_LLM_URL` is set (`scripts/local-llm.sh start` prints
-//! one for a local SmolLM2; `.ci/run` starts it), and otherwise passes with a note saying so.
+//! one for a local SmolLM2; `.ci/run` starts it), and otherwise passes printing "SKIPPED" and why.
 //! The config comes from the environment as for any run (`APRICOT_LLM_MODEL`, `APRICOT_LLM_KEY`,
 //! `APRICOT_LLM_CONFIG`), with a fresh cache. What the model said goes to standard error, past
 //! the test harness's capture, so that a CI log shows it.
@@ -20,7 +20,7 @@ fn say(text: &str) {
 async fn a_live_model_answers_with_logprobs_and_a_rerun_makes_no_call() {
     let home = apricot::fridge::Home::paper();
     if std::env::var("APRICOT_LLM_URL").is_err() {
-        say("APRICOT_LLM_URL is not set, so no live request was made (scripts/local-llm.sh start prints one)");
+        say("SKIPPED: APRICOT_LLM_URL is not set, so no live request was made (scripts/local-llm.sh start prints one)");
         return;
     }
     let env = |name: &str| std::env::var(name).ok();
@@ -95,7 +95,7 @@ async fn a_live_model_answers_with_logprobs_and_a_rerun_makes_no_call() {
 fn a_live_model_learns_a_whole_case_end_to_end() {
     let home = apricot::fridge::Home::paper();
     if std::env::var("APRICOT_LLM_URL").is_err() {
-        say("APRICOT_LLM_URL is not set, so no case was learned live");
+        say("SKIPPED: APRICOT_LLM_URL is not set, so no case was learned live");
         return;
     }
     use apricot::bench::Method;

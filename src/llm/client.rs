@@ -355,10 +355,11 @@ impl LlmClient {
         ids
     }
 
-    /// `GET {base}/models`, one try within the connect timeout: a server that lists nothing is
-    /// no error (the cache then keys by the name asked for alone).
+    /// `GET {base}/models`, one try within the request timeout (a busy local server answers it
+    /// only between generations, seconds later): a server that lists nothing is no error (the
+    /// cache then keys by the name asked for alone).
     async fn list_models(&self, base: &str) -> Option<Vec<String>> {
-        let request = self.inner.http.get(format!("{base}/models")).timeout(self.inner.config.connect_timeout);
+        let request = self.inner.http.get(format!("{base}/models")).timeout(self.inner.config.timeout);
         let response = self.authorised(request).ok()?.send().await.ok()?;
         if !response.status().is_success() {
             return None;
