@@ -752,8 +752,12 @@ fn calls_can_be_spawned() {
 #[test]
 fn the_model_name_default_is_warned_about_at_start() {
     let (logs, _guard) = Logs::capture();
-    let _ = client_of(LlmConfig { model: "smollm2".into(), ..config("http://127.0.0.1:9/v1") });
+    // A URL of this test's own: the warning comes once per server a process.
+    let url = "http://127.0.0.1:7/warned/v1";
+    let _ = client_of(LlmConfig { model: "smollm2".into(), ..config(url) });
     assert!(!logs.text().contains("model name is `default`"), "{}", logs.text());
-    let _ = client_of(config("http://127.0.0.1:9/v1"));
+    let _ = client_of(config(url));
     assert!(logs.text().contains("model name is `default`") && logs.text().contains("APRICOT_LLM_MODEL"));
+    let _ = client_of(config(url));
+    assert_eq!(logs.text().matches("model name is `default`").count(), 1, "once, not per client");
 }

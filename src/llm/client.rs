@@ -229,7 +229,18 @@ impl LlmClient {
             reasks: AtomicU64::new(0),
             config,
         };
-        if let Some(role) = Role::ALL.into_iter().find(|r| inner.config.model_for(*r) == "default") {
+        // Once per server a process: a benchmark makes a client per scenario.
+        static WARNED: Mutex<Vec<String>> = Mutex::new(Vec::new());
+        let unnamed = Role::ALL.into_iter().find(|r| inner.config.model_for(*r) == "default");
+        let first_time = |url: &str| {
+            let mut warned = WARNED.lock().expect("no panic while holding the lock");
+            let new = !warned.iter().any(|w| w == url);
+            if new {
+                warned.push(url.to_string());
+            }
+            new
+        };
+        if let Some(role) = unnamed.filter(|r| first_time(inner.config.base_url_for(*r))) {
             tracing::warn!(
                 role = %role,
                 "the model name is `default`: the server picks the model, and cached answers are told apart only by the model it lists at /models (where it lists one); set APRICOT_LLM_MODEL (or model in the LLM config file) to the model's name"
