@@ -193,28 +193,47 @@ fn common_prefix(a: &[char], b: &[char]) -> usize {
 }
 
 /// Each of `texts` in at most `room` cells, such that texts that differ still differ once cut:
-/// a text whose plain cut would look like another's keeps its beginning, then `…`, then the
-/// words from where it differs from the others.
+/// a text whose plain cut would look like another's keeps as much of its beginning as the room
+/// allows (whole words), then `…`, then the words from the one before where it differs from the
+/// others to its end (cut if even that is too long, keeping a third of the room for the start).
 pub fn distinct(texts: &[String], room: usize) -> Vec<String> {
     let plain: Vec<String> = texts.iter().map(|t| cut(t, room)).collect();
     let chars: Vec<Vec<char>> = texts.iter().map(|t| t.chars().collect()).collect();
-    let head = room / 3;
     (0..texts.len())
         .map(|i| {
             let alike = (0..texts.len()).filter(|&j| j != i && texts[j] != texts[i] && plain[j] == plain[i]);
             let Some(differs) = alike.map(|j| common_prefix(&chars[i], &chars[j])).max() else {
                 return plain[i].clone();
             };
-            let t = &chars[i];
-            // From the start of the word where it differs, and never before the head ends.
-            let from = (0..=differs.min(t.len())).rev().find(|&k| k == 0 || t[k - 1] == ' ').unwrap_or(0).max(head);
-            let start: String = t[..head].iter().collect();
-            let rest: String = t[from..].iter().collect();
-            let shown = format!("{}{MARK}", start.trim_end());
-            let left = room.saturating_sub(width(&shown));
-            format!("{shown}{}", cut(&rest, left))
+            middle_cut(&chars[i], differs, room)
         })
         .collect()
+}
+
+/// `text` in `room` cells keeping the words from the one before character `differs` to the end.
+fn middle_cut(t: &[char], differs: usize, room: usize) -> String {
+    let word_start = |k: usize| (0..=k.min(t.len())).rev().find(|&k| k == 0 || t[k - 1] == ' ').unwrap_or(0);
+    let at = word_start(differs);
+    // One word of context before the one that differs ("bot R", "than 3 objects").
+    let from = if at >= 2 { word_start(at - 2) } else { at };
+    let head_least = room / 3;
+    let rest: String = t[from..].iter().collect();
+    let rest = cut(rest.trim_start(), room.saturating_sub(head_least + 1));
+    let head_room = room.saturating_sub(width(&rest) + 1);
+    // The longest start that fits and ends at a word (else cut where the room ends).
+    let (mut used, mut end, mut word_end) = (0, 0, None);
+    for (k, &c) in t[..from].iter().enumerate() {
+        if used + cells(c) > head_room {
+            break;
+        }
+        used += cells(c);
+        end = k + 1;
+        if t.get(k + 1) == Some(&' ') && used >= head_least {
+            word_end = Some(end);
+        }
+    }
+    let start: String = t[..word_end.unwrap_or(end)].iter().collect();
+    format!("{}{MARK}{rest}", start.trim_end())
 }
 
 #[cfg(test)]
@@ -268,5 +287,22 @@ mod tests {
             }
             assert_eq!(shown[3], "on top R");
         }
+    }
+
+    #[test]
+    fn texts_alike_but_for_their_end_use_the_room_and_keep_the_words_that_differ() {
+        let texts: Vec<String> = [
+            "on mid L if it holds fewer than 2 objects otherwise on bot L",
+            "on mid L if it holds fewer than 2 objects otherwise on bot R",
+        ]
+        .map(String::from)
+        .to_vec();
+        let shown = distinct(&texts, 49);
+        assert_eq!(
+            shown,
+            ["on mid L if it holds fewer than 2 objects…bot L", "on mid L if it holds fewer than 2 objects…bot R"]
+        );
+        let shown = distinct(&texts, 20);
+        assert_eq!(shown, ["on mid L if it…bot L", "on mid L if it…bot R"]);
     }
 }

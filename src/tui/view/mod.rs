@@ -3,6 +3,7 @@
 //! robot's state and the keys that still act) and a message instead.
 
 pub mod fit;
+mod known;
 mod panels;
 pub(in crate::tui) mod shelf;
 

@@ -7,6 +7,7 @@ use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
 
 use super::fit::{self, Overflow};
+use super::known::{self, Known};
 use super::{SPINNER, short, show};
 use crate::fridge::Home;
 use crate::reasoner::Provenance;
@@ -110,7 +111,8 @@ fn candidate_texts(home: &Home, texts: Vec<String>, room: usize) -> Vec<String> 
 
 /// The candidates per category, grouped as the engine groups them (by where they put this
 /// scenario's objects): the category being asked about first, then the undecided ones, then
-/// one line for each settled one. `▶` marks the favoured group, and an accented `[text]` a
+/// one line for each settled one, and last, dimmed, those with nothing to put away (saying
+/// whether any demonstration shows one). `▶` marks the favoured group, and an accented `[text]` a
 /// free-text candidate (one the rule language cannot say; the model reasons about it). On a
 /// language model, a first line says whose candidates they are: a banner in the error colour
 /// when the engine stood in for the model, else how many were the model's and what the engine
@@ -127,9 +129,14 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         Phase::Asking(q) => Some(session.questions[q].factor),
         _ => None,
     };
+    let known = |f: usize| known::known(home, &app.case, app.scenario, &session.factors[f].label);
+    // Nothing of the category to put away (and not asked about): its one group's 100% is empty.
+    let idle = |f: usize| Some(f) != asked && known(f).is_some_and(|k| !k.to_put_away);
     let mut order: Vec<usize> = (0..session.factors.len()).collect();
     let top = |f: usize| session.candidates(home, f).first().map_or(1.0, |c| c.1);
-    order.sort_by(|&a, &b| (Some(b) == asked).cmp(&(Some(a) == asked)).then(top(a).total_cmp(&top(b))));
+    order.sort_by(|&a, &b| {
+        (Some(b) == asked).cmp(&(Some(a) == asked)).then(idle(a).cmp(&idle(b))).then(top(a).total_cmp(&top(b)))
+    });
     // What is left of a row for the text after the mark, the bar and the percentage.
     let room = (area.width.saturating_sub(2) as usize).saturating_sub(3 + BAR + 6);
     let mut lines = Vec::new();
@@ -149,10 +156,27 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         let settled = groups.first().is_some_and(|g| g.1 >= 0.99) && Some(f) != asked;
         let style =
             home.categories().find(|&c| home.category_name(c) == label).map_or(theme.text(), |c| theme.category(c));
+        // A one-line category's rule, with short place names where the full ones do not fit.
+        let line_room = |lead: &str| (area.width.saturating_sub(2) as usize).saturating_sub(fit::width(lead));
+        if idle(f) {
+            let lead = format!("{label}: nothing to put away; ");
+            let what = match (known(f), groups.first()) {
+                (Some(Known { evidence: true, .. }), Some((rule, _))) => {
+                    let room = line_room(&format!("{lead}learned: "));
+                    let rule = candidate_texts(home, vec![strip(rule)], room).into_iter().next().unwrap_or_default();
+                    format!("learned: {rule}")
+                }
+                _ => "no demonstration shows one".to_string(),
+            };
+            lines.push(Line::from(Span::styled(format!("{lead}{what}"), theme.dim())));
+            continue;
+        }
         if settled {
+            let percent = format!("({:.0}%) ", 100.0 * groups[0].1);
+            let rule = candidate_texts(home, vec![strip(&groups[0].0)], line_room(&format!("{label}: {percent}")));
             let mut spans = vec![Span::styled(format!("{label}: "), style)];
-            spans.push(Span::styled(format!("({:.0}%) ", 100.0 * groups[0].1), theme.dim()));
-            spans.extend(marked(strip(&groups[0].0), theme.text(), theme));
+            spans.push(Span::styled(percent, theme.dim()));
+            spans.extend(marked(rule.into_iter().next().unwrap_or_default(), theme.text(), theme));
             lines.push(Line::from(spans));
             continue;
         }

@@ -1267,3 +1267,49 @@ fn odd_layouts_draw_without_panicking() {
         }
     }
 }
+
+/// `state` without the objects of `c`.
+fn without(home: &Home, state: &crate::fridge::FridgeState, c: crate::fridge::Category) -> crate::fridge::FridgeState {
+    let mut out = crate::fridge::FridgeState::new();
+    for (l, it) in state.items().filter(|(_, it)| home.category(it.object) != c) {
+        out.add(l, *it);
+    }
+    out
+}
+
+#[test]
+fn a_category_with_no_evidence_and_nothing_to_put_away_says_so_dimmed_not_as_a_rule() {
+    let home = Home::paper();
+    let mut case = bundled_case();
+    let condiments = home.categories().find(|&c| home.category_name(c) == "condiments").unwrap();
+    let others = |objects: &mut Vec<crate::fridge::ObjectId>| objects.retain(|&o| home.category(o) != condiments);
+    for d in &mut case.demonstrations {
+        d.initial = without(home, &d.initial, condiments);
+        d.final_state = without(home, &d.final_state, condiments);
+        others(&mut d.objects_to_put_away);
+    }
+    for s in &mut case.scenarios {
+        s.initial = without(home, &s.initial, condiments);
+        others(&mut s.objects_to_put_away);
+    }
+    let app = prepare(app_for(case));
+    let theme = Theme::builtin("default").unwrap();
+    // At 80×24 the panel shows only the category asked about.
+    for size in [(120, 40), (200, 60)] {
+        let t = render(&app, &theme, size);
+        let rows = panel_rows(t.backend().buffer(), "Candidates");
+        let row = rows.iter().find(|r| r.starts_with("condiments")).unwrap_or_else(|| panic!("{}", t.backend()));
+        assert!(row.starts_with("condiments: nothing to put away"), "{row:?}");
+        assert!(!row.contains('%'), "no percentage for a category with nothing to put away: {row:?}");
+        let (x, y) = find(t.backend().buffer(), "condiments: nothing").unwrap();
+        assert_eq!(t.backend().buffer()[(x, y)].fg, theme.dim, "dimmed");
+        let last = rows.iter().rposition(|r| !r.trim().is_empty()).unwrap();
+        assert!(rows[last].starts_with("condiments"), "after the categories that have something to put away: {rows:?}");
+    }
+    let t = render(&app, &theme, (120, 40));
+    assert!(
+        panel_rows(t.backend().buffer(), "Candidates").iter().any(|r| r.contains("no demonstration shows one")),
+        "{}",
+        t.backend()
+    );
+}
