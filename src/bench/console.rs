@@ -59,7 +59,11 @@ pub fn render(app: &App, frames: usize, (w, h): (u16, u16)) -> RenderTiming {
     let mut times: Vec<f64> = (0..frames.max(1))
         .map(|_| {
             let start = Instant::now();
-            terminal.draw(|f| view::draw(f, app, &theme)).expect("test backend draws");
+            terminal
+                .draw(|f| {
+                    view::draw(f, app, &theme);
+                })
+                .expect("test backend draws");
             start.elapsed().as_secs_f64() * 1e6
         })
         .collect();

@@ -13,6 +13,7 @@ use crate::world::{Placement, World};
 use super::ahead::Ahead;
 use super::keys::Command;
 use super::robot::{Control, Robot};
+use super::scroll::Scroll;
 use super::series::Series;
 use crate::bridge::link::{Fridge, Progress};
 
@@ -112,10 +113,12 @@ pub enum Action {
     EngineTime(Duration),
     /// What the language model has cost so far (sent before a result, by an LLM back end only).
     ModelUsage(crate::usage::Usage),
-    /// The screen was drawn at this size: keys are judged against what was drawn.
+    /// The screen was drawn at this size, the log holding `log`: keys are judged against what
+    /// was drawn.
     Drawn {
         width: u16,
         height: u16,
+        log: super::scroll::Extent,
     },
     Tick,
 }
@@ -183,6 +186,8 @@ pub struct App {
     /// Answers waiting for their questions (typed ahead, or replayed from the journal).
     pub ahead: Ahead,
     pub log: Vec<String>,
+    /// Where the log pane's view stands (following the newest lines unless scrolled back).
+    pub log_view: Scroll,
     /// The error box's text: the errors since it was last closed, a line each.
     pub error: Option<String>,
     pub help: bool,
@@ -226,6 +231,7 @@ impl App {
             plan: None,
             ahead: Ahead::default(),
             log: vec!["reading the demonstrations".into()],
+            log_view: Scroll::default(),
             error: None,
             help: false,
             cramped: false,
@@ -356,8 +362,9 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             app.ticks += 1;
             Vec::new()
         }
-        Action::Drawn { width, height } => {
+        Action::Drawn { width, height, log } => {
             app.cramped = super::screen::too_small(width, height);
+            app.log_view.drawn(log);
             Vec::new()
         }
         Action::EngineTime(took) => {
@@ -488,6 +495,10 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
     match c {
         Command::Help => {
             app.help = !app.help;
+            Vec::new()
+        }
+        Command::Scroll(m) => {
+            app.log_view.apply(m);
             Vec::new()
         }
         // The box on top closes: an error under help stays, to be read once help is closed.

@@ -10,6 +10,7 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use super::app::{App, Leaving, Phase};
 use super::leaving::Choice;
 use super::robot::RobotCommand;
+use super::scroll::Move;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Command {
@@ -36,6 +37,8 @@ pub enum Command {
     Robot(RobotCommand),
     /// After the plan finished: a new session on the next scenario, or the next case.
     Next,
+    /// Scroll the log.
+    Scroll(Move),
 }
 
 /// One key of a screen whose state is `S`, meaning command `C` while `active` says so.
@@ -134,6 +137,13 @@ fn always(_: &App) -> bool {
 }
 fn unless_confirming(app: &App) -> bool {
     app.leaving.is_none()
+}
+/// The log holds older lines than it shows, or is scrolled back from the newest.
+fn log_above(app: &App) -> bool {
+    app.log_view.can_go_up() && visible(app)
+}
+fn log_below(app: &App) -> bool {
+    app.log_view.can_go_down() && visible(app)
 }
 fn overlay(app: &App) -> bool {
     (app.help || app.error.is_some()) && app.leaving.is_none()
@@ -302,6 +312,22 @@ pub const KEYS: &[Binding<App, Command>] = &[
         active: always,
     },
     Binding {
+        key: KeyCode::PageUp,
+        label: "PgUp",
+        command: Command::Scroll(Move::PageUp),
+        hint: "scroll",
+        does: "scroll the log back a page (older lines)",
+        active: log_above,
+    },
+    Binding {
+        key: KeyCode::PageDown,
+        label: "PgDn",
+        command: Command::Scroll(Move::PageDown),
+        hint: "scroll",
+        does: "scroll the log on a page (back to the newest)",
+        active: log_below,
+    },
+    Binding {
         key: KeyCode::Char('c'),
         label: "c",
         command: Command::Leave(Choice::Cancel),
@@ -384,7 +410,9 @@ impl Group {
             Command::Yes | Command::No | Command::Skip | Command::Undo => Some(Group::Answering),
             Command::Accept | Command::Cancel | Command::Retry | Command::Next => Some(Group::Plan),
             Command::Robot(_) => Some(Group::Robot),
-            Command::Help | Command::Close | Command::Quit | Command::ForceQuit => Some(Group::View),
+            Command::Help | Command::Close | Command::Quit | Command::ForceQuit | Command::Scroll(_) => {
+                Some(Group::View)
+            }
             Command::QuitNow | Command::KeepWorking | Command::Leave(_) => None,
         }
     }
@@ -392,11 +420,13 @@ impl Group {
 
 /// Whether binding `b` reaches the screen through what covers it. While the terminal is too
 /// small only `WHEN_TOO_SMALL` does; while help shows, only help's own keys, quitting (and the
-/// box it opens over help) and the emergency stop: the rest act on the screen under help,
+/// box it opens over help) and the emergency stop: the rest (scrolling the log too) act on the
+/// screen under help,
 /// which help lists but the operator cannot see.
 fn reaches(app: &App, b: &Binding<App, Command>) -> bool {
-    let over_help =
-        matches!(Group::of(b.command), Some(Group::View) | None) || b.command == Command::Robot(RobotCommand::Estop);
+    let over_help = (matches!(Group::of(b.command), Some(Group::View) | None)
+        && !matches!(b.command, Command::Scroll(_)))
+        || b.command == Command::Robot(RobotCommand::Estop);
     (!app.cramped || WHEN_TOO_SMALL.contains(&b.key)) && (!app.help || over_help)
 }
 

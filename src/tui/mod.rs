@@ -18,6 +18,7 @@ pub mod places;
 mod plain;
 pub mod robot;
 pub mod screen;
+pub mod scroll;
 pub mod series;
 pub mod theme;
 pub mod view;
@@ -544,12 +545,13 @@ async fn console(app: &mut App, runner: &mut Runner, theme: &Theme) -> Result<()
         let mut logged = 0;
         loop {
             while dirty {
-                let area = terminal.draw(|f| view::draw(f, app, theme))?.area;
+                let mut log = scroll::Extent::default();
+                let area = terminal.draw(|f| log = view::draw(f, app, theme))?.area;
                 // Keys are judged against the screen drawn; drawn again if that changed which
-                // keys act (the status line and the question panel offer them).
-                let cramped = app.cramped;
-                runner.apply(app, Action::Drawn { width: area.width, height: area.height });
-                dirty = app.cramped != cramped;
+                // keys act (the status line, the question panel and the log's title offer them).
+                let before = keys::hints(app);
+                runner.apply(app, Action::Drawn { width: area.width, height: area.height, log });
+                dirty = keys::hints(app) != before;
             }
             if app.quit {
                 return if app.interrupted { Err(Interrupted.into()) } else { Ok(()) };

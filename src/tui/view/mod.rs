@@ -19,17 +19,25 @@ use super::leaving::Choice;
 use super::places;
 use super::robot::Link;
 use super::screen::{self, MIN_HEIGHT, MIN_WIDTH};
+use super::scroll::Extent;
 use super::theme::Theme;
 use crate::fridge::{Home, Location};
 use fit::Overflow;
 
 const SPINNER: [&str; 4] = ["|", "/", "-", "\\"];
 
-pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
+/// The log's share of the rows left over by the question, the map and the status line: two
+/// fifths, at least its borders and a line, never leaving the top panels fewer than 5 rows.
+fn log_height(free: u16) -> u16 {
+    (free * 2 / 5).min(free.saturating_sub(5)).max(3)
+}
+
+/// Draws the console; returns what the log held, which its keys are judged against.
+pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) -> Extent {
     let area = frame.area();
     if screen::too_small(area.width, area.height) {
         too_small(frame, area, cramped_status(app, theme), " (or run with --plain)", theme);
-        return;
+        return Extent::default();
     }
     let tall = area.height >= 36;
     // The question panel is as tall as the question and its keys need: they always show.
@@ -38,13 +46,15 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     // the legend's two lines (four when tall); never more than half the screen.
     let rows_of_places = places::depth(&app.home.layout) as u16;
     let map_height = (2 * rows_of_places + if tall { 6 } else { 4 }).min(area.height / 2);
+    let question_height = (question.len() as u16 + 2).max(4);
+    let free = area.height.saturating_sub(question_height + map_height + 1);
     let rows = Layout::default()
         .direction(Direction::Vertical)
         .constraints([
             Constraint::Min(5),
-            Constraint::Length((question.len() as u16 + 2).max(4)),
+            Constraint::Length(question_height),
             Constraint::Length(map_height),
-            Constraint::Length(if tall { 7 } else { 3 }),
+            Constraint::Length(log_height(free)),
             Constraint::Length(1),
         ])
         .split(area);
@@ -61,7 +71,7 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     show(frame, rows[1], &question_title, question, Overflow::Wrap, theme);
     shelf::map(frame, bottom[0], app, theme);
     shelf::plan_list(frame, bottom[1], app, theme);
-    panels::log(frame, rows[3], app, theme);
+    let shown = panels::log(frame, rows[3], app, theme);
     status(frame, rows[4], app, theme);
     if app.leaving.is_some() {
         leaving(frame, area, app, theme);
@@ -71,6 +81,7 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) {
     } else if let Some(e) = &app.error {
         error(frame, area, e, theme);
     }
+    shown
 }
 
 /// A bordered block with a title that fits its width, in the theme's colours.

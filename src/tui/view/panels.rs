@@ -15,6 +15,7 @@ use crate::reasoner::candidate::TEXT_TAG;
 use crate::tui::app::{App, Phase, confident};
 use crate::tui::keys::{self, Command};
 use crate::tui::robot::RobotCommand;
+use crate::tui::scroll::{Extent, Move};
 use crate::tui::theme::Theme;
 
 /// Each demonstration's fridge after, per place; `+` marks what the person put away, so
@@ -355,13 +356,29 @@ pub(super) fn question_lines(asked: &str, theme: &Theme) -> Vec<Line<'static>> {
     parts.into_iter().map(|p| Line::from(Span::styled(p, theme.accent()))).collect()
 }
 
-/// The latest lines of the log: what the engine did, the transcript, errors.
-pub fn log(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
-    let room = area.height.saturating_sub(2) as usize;
-    let start = app.log.len().saturating_sub(room);
-    let lines: Vec<Line> = app.log[start..]
-        .iter()
-        .map(|l| Line::from(Span::styled(l.clone(), if l.starts_with("error") { theme.error() } else { theme.text() })))
-        .collect();
-    show(frame, area, "Log", lines, Overflow::Cut, theme);
+/// The log: what the engine did, the transcript, errors, each line wrapped so that it reads in
+/// full; the newest rows, unless the operator scrolled back (the title then says where the view
+/// is and which keys move it).
+pub fn log(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) -> Extent {
+    let room = area.width.saturating_sub(2) as usize;
+    let page = area.height.saturating_sub(2) as usize;
+    let mut rows: Vec<Line> = Vec::new();
+    let mut newest = 0;
+    for l in &app.log {
+        newest = rows.len();
+        let style = if l.starts_with("error") { theme.error() } else { theme.text() };
+        rows.extend(fit::wrap(Line::from(Span::styled(l.clone(), style)), room));
+    }
+    let extent = Extent { rows: rows.len(), page, newest };
+    let first = app.log_view.first(extent);
+    let title = if rows.len() > page {
+        let last = (first + page).min(rows.len());
+        let keys = keys::offered(app, &[Command::Scroll(Move::PageUp), Command::Scroll(Move::PageDown)]);
+        let lines = format!("Log: lines {}–{last} of {}", first + 1, rows.len());
+        if keys.is_empty() { lines } else { format!("{lines}   {keys}") }
+    } else {
+        "Log".to_string()
+    };
+    show(frame, area, &title, rows.into_iter().skip(first).take(page).collect(), Overflow::Cut, theme);
+    extent
 }

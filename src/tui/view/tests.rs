@@ -88,7 +88,11 @@ fn finish(app: &mut App) {
 
 fn render(app: &App, theme: &Theme, (w, h): (u16, u16)) -> Terminal<TestBackend> {
     let mut terminal = Terminal::new(TestBackend::new(w, h)).unwrap();
-    terminal.draw(|f| draw(f, app, theme)).unwrap();
+    terminal
+        .draw(|f| {
+            draw(f, app, theme);
+        })
+        .unwrap();
     terminal
 }
 
@@ -157,7 +161,7 @@ fn after_undo_the_screen_is_the_one_before_the_answer() {
         // The log keeps the history; every other panel is as it was.
         let (a, b) = (render(&before, &theme, size), render(&app, &theme, size));
         let rows = |t: &Terminal<TestBackend>| -> Vec<String> { text_rows(t.backend().buffer()) };
-        let log_start = rows(&a).iter().position(|r| r.contains(" Log ")).unwrap();
+        let log_start = rows(&a).iter().position(|r| r.starts_with("┌ Log")).unwrap();
         assert_eq!(rows(&a)[..log_start], rows(&b)[..log_start], "{size:?}");
     }
 }
@@ -401,7 +405,7 @@ fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c() {
     let states = phases().into_iter().chain([("quit_box", quitting)]);
     for (name, seen) in states {
         let mut app = seen.clone();
-        update(&mut app, Action::Drawn { width: 40, height: 10 });
+        update(&mut app, Action::Drawn { width: 40, height: 10, log: Default::default() });
         assert!(app.cramped, "{name}");
         let mut all: Vec<KeyEvent> = KEYS.iter().map(|b| key_of(b.label)).collect();
         all.extend("bdfghijkmtvwxz1 ".chars().map(|c| KeyEvent::from(KeyCode::Char(c))));
@@ -419,15 +423,15 @@ fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c() {
         let robot = ["robot idle", "robot working", "robot done"];
         assert!(robot.iter().any(|r| screen[0].contains(r)), "{name}: the robot's state: {screen:?}");
         insta::assert_snapshot!(format!("too_small_{name}_40x10"), render(&app, &theme, (40, 10)).backend());
-        update(&mut app, Action::Drawn { width: 80, height: 24 });
+        update(&mut app, Action::Drawn { width: 80, height: 24, log: Default::default() });
         assert!(KEYS.iter().all(|b| command_for(&app, key_of(b.label)) == command_for(&seen, key_of(b.label))));
     }
     // At 40×10 `a` no longer sends the plan, nor `y` answers.
     let mut app = stopped();
-    update(&mut app, Action::Drawn { width: 40, height: 10 });
+    update(&mut app, Action::Drawn { width: 40, height: 10, log: Default::default() });
     assert_eq!(command_for(&app, key_of("a")), None);
     let mut app = prepared();
-    update(&mut app, Action::Drawn { width: 40, height: 10 });
+    update(&mut app, Action::Drawn { width: 40, height: 10, log: Default::default() });
     assert_eq!(command_for(&app, key_of("y")), None);
 }
 
@@ -435,7 +439,7 @@ fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c() {
 fn too_small_says_so_at_any_size_without_panicking() {
     let mut app = prepared();
     let theme = Theme::builtin("default").unwrap();
-    update(&mut app, Action::Drawn { width: 60, height: 20 });
+    update(&mut app, Action::Drawn { width: 60, height: 20, log: Default::default() });
     insta::assert_snapshot!("too_small_60x20", render(&app, &theme, (60, 20)).backend());
     for w in 0..90 {
         for h in [0, 1, 5, 23, 24, 30] {
@@ -735,16 +739,17 @@ fn cut_text_ends_in_a_mark_at_80x24() {
     let map = panel_rows(buf, "Shelf map");
     let last = map.iter().rev().map(|r| r.trim_end()).find(|r| !r.is_empty()).unwrap();
     assert!(last.ends_with("placed") || last.ends_with('…'), "{last:?}:\n{}", t.backend());
-    // Each log row is its whole line, or the line's beginning and the mark.
+    // The log is not cut but wrapped: a line longer than the pane shows from its beginning,
+    // and the title says where the view is (PgDn shows the rest).
     let mut app = prepared();
-    app.log.push(format!("a long line that cannot fit in the log at this width {}", "and goes on ".repeat(6)));
-    let t = render(&app, &theme, (80, 24));
-    for row in panel_rows(t.backend().buffer(), "Log") {
-        let row = row.trim_end();
-        let whole = app.log.iter().any(|l| l == row);
-        let marked = row.strip_suffix('…').is_some_and(|r| app.log.iter().any(|l| l.starts_with(r)));
-        assert!(whole || marked, "{row:?}:\n{}", t.backend());
-    }
+    let long = format!("a long line that cannot fit in the log at this width {}", "and goes on ".repeat(6));
+    app.log.push(long.clone());
+    drawn(&mut app, &theme, (80, 24));
+    let t = drawn(&mut app, &theme, (80, 24));
+    let rows = log_rows(&t);
+    assert!(!rows.is_empty() && rows.iter().all(|r| !r.ends_with('…')), "{}", t.backend());
+    assert!(long.starts_with(rows[0].trim_end()), "{:?}:\n{}", rows[0], t.backend());
+    assert!(text_rows(t.backend().buffer()).iter().any(|r| r.contains("┌ Log: lines") && r.contains("PgDn")));
 }
 
 #[test]
@@ -1312,4 +1317,74 @@ fn a_category_with_no_evidence_and_nothing_to_put_away_says_so_dimmed_not_as_a_r
         "{}",
         t.backend()
     );
+}
+
+/// Draws `app` and tells it what was drawn, as the console's loop does.
+fn drawn(app: &mut App, theme: &Theme, (w, h): (u16, u16)) -> Terminal<TestBackend> {
+    let mut terminal = Terminal::new(TestBackend::new(w, h)).unwrap();
+    let mut log = Default::default();
+    terminal.draw(|f| log = draw(f, app, theme)).unwrap();
+    update(app, Action::Drawn { width: w, height: h, log });
+    terminal
+}
+
+fn log_rows(t: &Terminal<TestBackend>) -> Vec<String> {
+    let buf = t.backend().buffer();
+    let rows = text_rows(buf);
+    let Some(top) = rows.iter().position(|r| r.starts_with("┌ Log")) else { return Vec::new() };
+    rows[top + 1..]
+        .iter()
+        .take_while(|r| r.starts_with('│'))
+        .map(|r| r.trim_matches('│').trim_end().to_string())
+        .collect()
+}
+
+#[test]
+fn the_log_grows_with_the_window_wraps_its_lines_and_scrolls_back_with_pgup() {
+    let theme = Theme::builtin("default").unwrap();
+    let mut app = prepared();
+    let long = format!("replanned: {}", "pepsi → the left side of top shelf, ".repeat(6));
+    for i in 0..40 {
+        app.log.push(format!("line {i}"));
+    }
+    app.log.push(long.clone());
+    // Taller windows show more of the log.
+    let heights: Vec<usize> = [(80, 24), (120, 40), (200, 60)]
+        .into_iter()
+        .map(|s| log_rows(&drawn(&mut app.clone(), &theme, s)).len())
+        .collect();
+    assert!(heights[0] >= 1 && heights[1] > 5 && heights[2] > heights[1], "{heights:?}");
+    // The newest line reads in full, wrapped (drawn again, as the loop does, once the keys that
+    // act have changed).
+    drawn(&mut app, &theme, (120, 40));
+    let t = drawn(&mut app, &theme, (120, 40));
+    let words = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(words(&log_rows(&t).join(" ")).contains(&words(&long)), "{}", t.backend());
+    assert!(
+        text_rows(t.backend().buffer()).iter().any(|r| r.contains("PgUp")),
+        "the keys are offered:\n{}",
+        t.backend()
+    );
+    // PgUp shows older lines; the view stays put as lines come; PgDn goes back to the newest.
+    let newest = log_rows(&t);
+    press(&mut app, Command::Scroll(crate::tui::scroll::Move::PageUp));
+    let t = drawn(&mut app, &theme, (120, 40));
+    let back = log_rows(&t);
+    assert_ne!(back, newest);
+    assert!(back.iter().any(|r| r == "line 30"), "{back:?}");
+    app.log.push("a line that comes while the operator reads".into());
+    assert_eq!(log_rows(&drawn(&mut app, &theme, (120, 40))), back, "the view stays where the operator put it");
+    while crate::tui::keys::command_for(&app, key_of("PgDn")).is_some() {
+        press(&mut app, Command::Scroll(crate::tui::scroll::Move::PageDown));
+        drawn(&mut app, &theme, (120, 40));
+    }
+    let end = log_rows(&drawn(&mut app, &theme, (120, 40)));
+    assert_eq!(end.last().map(String::as_str), Some("a line that comes while the operator reads"));
+    // At the top, PgUp no longer acts.
+    for _ in 0..20 {
+        press(&mut app, Command::Scroll(crate::tui::scroll::Move::PageUp));
+        drawn(&mut app, &theme, (120, 40));
+    }
+    assert!(log_rows(&drawn(&mut app, &theme, (120, 40))).iter().any(|r| r == "reading the demonstrations"));
+    assert_eq!(crate::tui::keys::command_for(&app, key_of("PgUp")), None);
 }
