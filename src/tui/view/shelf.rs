@@ -44,7 +44,7 @@ fn title(app: &App) -> String {
 /// NO_COLOR).
 const FILLS: [char; 5] = ['▒', '░', '≈', '▓', '#'];
 
-fn fill(c: Category) -> char {
+pub(super) fn fill(c: Category) -> char {
     FILLS[c.index() % FILLS.len()]
 }
 
@@ -272,13 +272,51 @@ pub(in crate::tui) fn brief(home: &Home, c: Category) -> &str {
     &home.taxonomy().category(c).short
 }
 
+/// Before the plan exists: the objects to put away, in their category's colour and fill, a line
+/// each (or one wrapped list where the panel has fewer rows than objects), and when the plan
+/// comes.
+fn to_put_away(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+    let home = app.home;
+    let objects = &app.scenario().objects_to_put_away;
+    // No-break spaces keep each object whole where the list wraps.
+    let entry = |o| {
+        let c = home.category(o);
+        Span::styled(format!("{}\u{a0}{}", fill(c), home.name(o).replace(' ', "\u{a0}")), theme.category(c))
+    };
+    let note = match app.phase {
+        Phase::Planning(_) => "no plan yet: the engine is planning where each goes…",
+        _ => "no plan yet: the engine plans once it stops asking",
+    };
+    let note = Line::from(Span::styled(note, theme.dim()));
+    let room = area.height.saturating_sub(2) as usize;
+    let mut lines: Vec<Line> = if objects.len() < room {
+        objects.iter().map(|&o| Line::from(entry(o))).collect()
+    } else {
+        let mut spans = Vec::new();
+        for (i, &o) in objects.iter().enumerate() {
+            if i > 0 {
+                spans.push(Span::raw(", "));
+            }
+            spans.push(entry(o));
+        }
+        vec![Line::from(spans)]
+    };
+    lines.push(note);
+    show(
+        frame,
+        area,
+        &format!("To put away: {}", crate::words::count(objects.len(), "object")),
+        lines,
+        Overflow::Wrap,
+        theme,
+    );
+}
+
 /// The plan in the order the robot places it: `✓` placed, `…` next, and what did not fit. A
 /// place's short name stands in for its full one where that does not fit.
 pub fn plan_list(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let Some(plan) = &app.plan else {
-        let text = Line::from(Span::styled("no plan yet: the engine plans once it stops asking", theme.dim()));
-        show(frame, area, "Plan", vec![text], Overflow::Wrap, theme);
-        return;
+        return to_put_away(frame, area, app, theme);
     };
     let done = done(app);
     let room = area.width.saturating_sub(2) as usize;

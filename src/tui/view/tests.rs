@@ -1388,3 +1388,27 @@ fn the_log_grows_with_the_window_wraps_its_lines_and_scrolls_back_with_pgup() {
     assert!(log_rows(&drawn(&mut app, &theme, (120, 40))).iter().any(|r| r == "reading the demonstrations"));
     assert_eq!(crate::tui::keys::command_for(&app, key_of("PgUp")), None);
 }
+
+#[test]
+fn the_objects_to_put_away_are_listed_before_the_plan_exists() {
+    let theme = Theme::builtin("default").unwrap();
+    let app = prepared();
+    let objects = &app.scenario().objects_to_put_away;
+    assert!(objects.len() > 1);
+    for size in SIZES {
+        let t = render(&app, &theme, size);
+        let title = format!("To put away: {} objects", objects.len());
+        let shown = panel_rows(t.backend().buffer(), &title).join(" ").replace('\u{a0}', " ");
+        for &o in objects {
+            let name = app.home.name(o);
+            assert!(shown.contains(name), "{name} at {size:?}:\n{}", t.backend());
+            let c = app.home.category(o);
+            let first = format!("{}\u{a0}{}", super::shelf::fill(c), name.split(' ').next().unwrap());
+            let (x, y) = find(t.backend().buffer(), &first).unwrap();
+            assert_eq!(t.backend().buffer()[(x, y)].fg, theme.category(c).fg.unwrap(), "{name}");
+        }
+    }
+    // Once the plan exists, the panel is the plan.
+    let t = render(&stopped(), &theme, (120, 40));
+    assert!(!text_rows(t.backend().buffer()).iter().any(|r| r.contains("To put away")), "{}", t.backend());
+}
