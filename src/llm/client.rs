@@ -586,10 +586,10 @@ impl LlmClient {
             if last {
                 // A server failing on every try while naming a part of the request: do without it
                 // for this run, but do not remember it (a 5xx may pass).
-                if let Failure::Status { status: 500.., body: text, .. } = &failure
+                if let Failure::Status { status: status @ 500.., body: text, .. } = &failure
                     && let Some(feature) = named_feature(body, &text.to_lowercase())
                 {
-                    let error = self.status_error(role, 400, text);
+                    let error = self.status_error(role, *status, text);
                     return Ok(Sent::Rejected { feature, error: self.failed(role, usage, error), lasting: false });
                 }
                 let e = self.give_up(role, failure, tries, wait_for);
