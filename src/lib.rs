@@ -2,8 +2,9 @@
 //! groceries away in a fridge. Layers, lowest first: `fridge`, `geometry` (rectangles and their
 //! collisions) and `words` → `preference` → `dataset`/`plan` → `reasoner` → `learner`, `world` →
 //! `generator` (synthetic datasets, checked with the world model) → the faces (`cli`, `bench`,
-//! `tui`). Lower layers never import higher ones,
-//! and the learner never sees a simulated user's ground truth.
+//! `tui`). Lower layers never import higher ones, no file of the faces or of the language-model
+//! modules is on a circle of imports (`tests/layers.rs`, which lists the console's last few), and
+//! the learner never sees a simulated user's ground truth.
 
 pub mod bench;
 pub mod bridge;

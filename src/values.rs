@@ -40,6 +40,8 @@ pub const MARGIN: Real = Real { min: In(0.0), max: In(0.1) };
 pub const REPEATS: Whole = Whole { min: 1, max: 100 };
 pub const FRAMES: Whole = Whole { min: 1, max: 100_000 };
 pub const IDLE_SECONDS: Real = Real { min: Out(0.0), max: In(600.0) };
+/// Search nodes the complete planner may spend (`plan --budget`).
+pub const PLAN_BUDGET: Whole = Whole { min: 1, max: 100_000_000 };
 pub const INSTANCES: Whole = Whole { min: 1, max: 100 };
 pub const PER_GROUP: Whole = Whole { min: 1, max: 1_000 };
 pub const PER_LEVEL: Whole = Whole { min: 1, max: 1_000 };

@@ -538,9 +538,10 @@ fn an_unwritable_output_path_fails_before_the_work() {
         assert!(stderr.starts_with(&format!("error: {out}: cannot create: ")), "{full:?}: {stderr}");
         assert!(out_run.stdout.is_empty(), "{full:?} worked first: {}", String::from_utf8_lossy(&out_run.stdout));
     }
-    // A writable path is checked without creating or changing anything.
+    // A writable path is checked without creating or changing anything (one that exists, to be
+    // replaced, with --force).
     let (kept, kept_name) = write("kept.json", "old");
-    let run = run_fails(&["bench", "--dataset", "/no/such/cases.json", "--out", &kept_name]);
+    let run = run_fails(&["bench", "--dataset", "/no/such/cases.json", "--out", &kept_name, "--force"]);
     assert!(run.contains("/no/such/cases.json"), "{run}");
     assert_eq!(std::fs::read_to_string(&*kept).unwrap(), "old");
     let fresh = dir.parent().unwrap().join("fresh.json");

@@ -31,9 +31,12 @@ impl Tmux {
         let name = format!("{name}-{}", std::process::id());
         let _ = Command::new("tmux").args(["kill-session", "-t", &name]).output();
         let env = if env.is_empty() { String::new() } else { format!("env {} ", env.join(" ")) };
+        // The console's log flag; the other commands log to standard error.
+        let log =
+            if args.first() == Some(&"tui") { vec!["--log".to_string(), log.display().to_string()] } else { vec![] };
         let cmd = std::iter::once(format!("{env}{bin}"))
             .chain(args.iter().map(|a| a.to_string()))
-            .chain(["--log".to_string(), log.display().to_string()])
+            .chain(log)
             .collect::<Vec<_>>()
             .join(" ");
         let ok = Command::new("tmux")
@@ -125,11 +128,16 @@ fn journal(name: &str) -> PathBuf {
 
 /// Answers yes to every question until the engine stops.
 fn answer_yes_until_stopped(t: &Tmux) {
+    answer_until_stopped(t, "y");
+}
+
+/// Answers `key` to every question until the engine stops.
+fn answer_until_stopped(t: &Tmux, key: &str) {
     t.wait_for("Question 1");
     let mut asked = 0;
     while !t.screen().contains("Stopped after") {
         assert!(asked < 12, "never stopped:\n{}", t.screen());
-        t.keys("y");
+        t.keys(key);
         asked += 1;
         // The next question, or the stop.
         let start = Instant::now();
@@ -243,6 +251,28 @@ fn plain_mode_warns_that_answers_are_not_saved_before_the_first_question() {
     std::fs::remove_file(&log).ok();
 }
 
+#[test]
+fn plain_mode_says_an_unfinished_journal_was_found_and_takes_f_or_q_first() {
+    let j = journal("found-plain");
+    let log = j.with_extension("log");
+    let earlier = r#"{"case": "", "scenario": 0, "answers": ["no", "no"]}"#;
+    std::fs::write(&j, earlier).unwrap();
+    let args = ["--journal", j.to_str().unwrap(), "--log", log.to_str().unwrap()];
+    // Input ends before f or q: the journal is kept as it was.
+    let (ok, out, err) = plain_in(&std::env::temp_dir(), &args, "y\n");
+    assert!(ok && out.contains("did not finish (case (the bundled one), scenario 0: 2 answers"), "{out}");
+    assert!(out.contains("[f/q]") && out.contains("'y' does nothing now"), "{out}");
+    assert!(err.contains("is kept: `apricot tui --resume` brings it back"), "{err}");
+    assert_eq!(std::fs::read_to_string(&j).unwrap(), earlier);
+    // f, then an answer: this session writes over it.
+    let (ok, out, _) = plain_in(&std::env::temp_dir(), &args, "f\ny\n");
+    assert!(ok && out.contains("writes over the unfinished one"), "{out}");
+    let journal: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&j).unwrap()).unwrap();
+    assert_eq!(journal["answers"], serde_json::json!(["yes"]), "{journal}");
+    std::fs::remove_file(&j).ok();
+    std::fs::remove_file(&log).ok();
+}
+
 /// Runs the console line by line in `dir` with `input`; returns its exit status, output and errors.
 fn plain_in(dir: &std::path::Path, args: &[&str], input: &str) -> (bool, String, String) {
     use std::io::Write;
@@ -306,6 +336,51 @@ fn a_session_resumes_from_another_folder_and_a_moved_or_changed_case_is_named() 
 }
 
 #[test]
+fn an_unfinished_journal_found_at_start_is_said_and_kept_until_the_operator_says() {
+    let j = journal("found");
+    let args = ["tui", "--journal", j.to_str().unwrap()];
+    // A session that did not finish: two answers, then q at the third question.
+    let t = Tmux::start("apricot-found-first", &args);
+    t.wait_for("Question 1");
+    t.keys("n");
+    t.wait_for("Question 2");
+    t.keys("n");
+    t.wait_for("Question 3");
+    t.keys("q");
+    t.wait_for("exit status 0");
+    let saved = std::fs::read_to_string(&j).unwrap();
+    // A plain start says so, with how to resume, and takes no answer meanwhile.
+    let t = Tmux::start("apricot-found", &args);
+    let s = t
+        .wait_until("the box, whole", |s| s.contains("Unfinished session found") && s.contains("[q] quit, keeping it"));
+    assert!(s.contains("2 answers") && s.contains("apricot tui --resume"), "{s}");
+    t.keys("y");
+    t.keys("n");
+    t.keys("q");
+    let s = t.wait_for("exit status 0");
+    assert!(s.contains("is kept: `apricot tui --resume` brings it back"), "{s}");
+    assert_eq!(std::fs::read_to_string(&j).unwrap(), saved, "the journal is as it was");
+    // --resume takes it up: no box.
+    let t = Tmux::start("apricot-found-resume", &["tui", "--resume", "--journal", j.to_str().unwrap()]);
+    let s = t.wait_for("Question 3");
+    assert!(!s.contains("Unfinished session found"), "{s}");
+    t.keys("q");
+    t.wait_for("exit status 0");
+    // f starts afresh: this session's first answer writes over it.
+    let t = Tmux::start("apricot-found-afresh", &args);
+    t.wait_for("Unfinished session found");
+    t.keys("f");
+    t.wait_until("the box closed", |s| s.contains("Question 1") && !s.contains("Unfinished session found"));
+    t.keys("y");
+    t.wait_for("1 asked");
+    t.keys("q");
+    t.wait_for("exit status 0");
+    let journal: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&j).unwrap()).unwrap();
+    assert_eq!(journal["answers"], serde_json::json!(["yes"]), "{journal}");
+    std::fs::remove_file(&j).ok();
+}
+
+#[test]
 fn ctrl_c_ends_the_console_and_the_picker_as_an_interrupt() {
     let j = journal("ctrl-c");
     let t = Tmux::start("apricot-ctrl-c", &["tui", "--journal", j.to_str().unwrap()]);
@@ -317,6 +392,43 @@ fn ctrl_c_ends_the_console_and_the_picker_as_an_interrupt() {
     t.wait_for("Enter open");
     t.keys("End");
     t.wait_for("▶   99");
+    t.keys("C-c");
+    t.wait_for("exit status 130");
+    std::fs::remove_file(&j).ok();
+}
+
+#[test]
+fn the_picker_filters_with_slash_and_takes_no_key_but_q_when_too_small() {
+    let j = journal("picker-filter");
+    let cases = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/benchmark-seed1.json");
+    let t = Tmux::start("apricot-picker-filter", &["tui", "--case", cases, "--journal", j.to_str().unwrap()]);
+    t.wait_for("Enter open");
+    t.keys("/");
+    t.wait_for("Enter keep the filter");
+    // Letters go to the filter, q and n too.
+    t.type_text("general cabbage");
+    let s = t.wait_for("of 100 cases · filter /general cabbage");
+    let listed: Vec<&str> = s.lines().filter(|l| l.contains("put away:")).collect();
+    assert!(!listed.is_empty(), "{s}");
+    assert!(listed.iter().all(|l| l.contains("general_location") && l.contains("cabbage")), "{s}");
+    t.keys("Enter");
+    t.wait_for("Esc clear the filter");
+    // Too small: a status line, and j and Enter are dropped.
+    t.resize(40, 10);
+    t.wait_until("the picker's status line", |s| s.contains("case picker") && s.contains("q = quit"));
+    t.keys("j");
+    t.keys("Enter");
+    t.resize(120, 40);
+    let s = t.wait_for("of 100 cases · filter /general cabbage");
+    assert!(s.lines().find(|l| l.contains('▶')).is_some_and(|l| *l == *listed[0]), "nothing moved:\n{s}");
+    // j moves among the cases shown; Enter opens the one chosen.
+    t.keys("j");
+    let s = t.wait_until("the second case chosen", |s| s.lines().any(|l| l.contains('▶') && *l != *listed[0]));
+    let chosen = s.lines().find(|l| l.contains('▶')).unwrap();
+    let id = chosen.split_whitespace().nth(1).unwrap().to_string();
+    assert!(listed.iter().any(|l| l.contains(&format!(" {id} "))), "{chosen}");
+    t.keys("Enter");
+    t.wait_for(&format!("Demonstrations (case {id})"));
     t.keys("C-c");
     t.wait_for("exit status 130");
     std::fs::remove_file(&j).ok();
@@ -393,7 +505,7 @@ fn an_operator_builds_a_case_in_the_editor_saves_it_and_answers_a_question_about
 }
 
 #[test]
-fn the_editor_asks_before_losing_changes_and_ctrl_c_ends_it_with_130() {
+fn the_editor_asks_before_losing_changes_ctrl_c_opens_a_box_and_the_autosave_is_offered_back() {
     let dir = temp_dir("e2e-editor-quit");
     let file = dir.join("unsaved.json");
     let j = journal("editor-quit");
@@ -410,12 +522,40 @@ fn the_editor_asks_before_losing_changes_and_ctrl_c_ends_it_with_130() {
     t.keys("y");
     t.wait_for("exit status 0");
     assert!(!file.exists(), "nothing was written");
+    let kept = dir.join("unsaved.json.autosave.json");
+    assert!(!kept.exists(), "quitting without saving loses the autosave too");
+    // Nothing unsaved: Ctrl-C ends the editor at once, as an interrupt.
     let t = Tmux::start("apricot-editor-ctrl-c", &args);
     t.wait_for("Nothing here yet");
     t.keys("a");
     t.wait_for("Catalog: type to filter");
     t.keys("C-c");
     t.wait_for("exit status 130");
+    // With unsaved changes, Ctrl-C opens the box; a second one quits with 130, keeping them.
+    let t = Tmux::start("apricot-editor-ctrl-c-box", &args);
+    t.wait_for("Nothing here yet");
+    add(&t, "apple", "Left", 0, "Enter", "✓ apple on the left side of top shelf at x = 0: already there");
+    t.keys("C-c");
+    t.wait_until("the quit box, whole", |s| s.contains("Quit without saving?") && s.contains("[n/Esc] keep editing"));
+    t.keys("n");
+    t.wait_until("the box closed", |s| !s.contains("Quit without saving?") && s.contains("a add"));
+    t.keys("C-c");
+    t.wait_for("Ctrl-C again quits");
+    t.keys("C-c");
+    let s = t.wait_for("exit status 130");
+    assert!(s.contains("the unsaved case is kept in") && kept.exists(), "{s}");
+    assert!(!file.exists(), "nothing was saved");
+    // The next editor on the file offers the case back; r restores it.
+    let t = Tmux::start("apricot-editor-restore", &args);
+    t.wait_until("the restore box", |s| s.contains("Restore the unsaved case?") && s.contains("[r] restore it"));
+    t.keys("r");
+    t.wait_for("restored case 1 from");
+    t.wait_for("apple → left side of top shelf");
+    t.keys("q");
+    t.wait_for("Quit without saving?");
+    t.keys("y");
+    t.wait_for("exit status 0");
+    assert!(!kept.exists());
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -455,6 +595,59 @@ fn a_file_the_editor_could_not_save_to_is_refused_with_its_name_before_any_editi
     }
     assert_eq!(std::fs::read_to_string(&not_json).unwrap(), "my shopping list");
     assert!(!fine.exists(), "the check leaves no file behind");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Builds the smallest case the editor saves (one object put away in each demonstration, one to
+/// put away in the fridge to solve), saves it and goes on with it (Enter).
+fn build_and_go_on(t: &Tmux) {
+    t.wait_for("Nothing here yet");
+    add(
+        t,
+        "whole milk",
+        "Right",
+        1,
+        "p",
+        "✓ whole milk on the right side of middle shelf at x = 0.5: put away (number 1)",
+    );
+    t.keys("Tab");
+    t.wait_for("Demo 2: 0 objects");
+    add(t, "yogurt", "Right", 1, "p", "✓ yogurt on the right side of middle shelf at x = 0.5: put away (number 1)");
+    t.keys("Tab");
+    t.wait_for("Fridge to solve: 0 objects");
+    add(t, "cheese block", "Left", 0, "p", "✓ cheese block: to put away (number 1)");
+    t.keys("w");
+    t.wait_for("reads back the same with");
+    t.keys("Enter");
+}
+
+#[test]
+fn plan_new_plans_for_the_case_built_in_the_editor() {
+    let dir = temp_dir("e2e-plan-new");
+    let file = dir.join("mine.json");
+    let t = Tmux::start("apricot-plan-new", &["plan", "--new", file.to_str().unwrap()]);
+    build_and_go_on(&t);
+    let s = t.wait_for("exit status 0");
+    assert!(s.contains("case 1 (unlabelled), scenario 0") && s.contains("preference (auto): "), "{s}");
+    assert!(s.contains("cheese block") && s.contains("every object fits"), "{s}");
+    assert_eq!(apricot::dataset::load(&file, apricot::fridge::Home::paper()).unwrap().len(), 1);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn learn_new_learns_from_the_case_built_in_the_editor_asking_the_operator() {
+    let dir = temp_dir("e2e-learn-new");
+    let file = dir.join("mine.json");
+    let f = file.to_str().unwrap();
+    let args = ["learn", "--new", f, "--user", "interactive", "--epsilon", "0", "--max-questions", "1"];
+    let t = Tmux::start("apricot-learn-new", &args);
+    build_and_go_on(&t);
+    let s = t.wait_for("[y/n/s]");
+    assert!(s.contains("case 1 (unlabelled), scenario 0: put away cheese block"), "{s}");
+    t.type_text("yes");
+    t.keys("Enter");
+    let s = t.wait_for("exit status 0");
+    assert!(s.contains("Q1: ") && s.contains("answer: yes") && s.contains("pickandplace(cheese block, "), "{s}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -785,6 +978,8 @@ fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c_and_shows_the_robots_
     let log = std::fs::read_to_string(Tmux::log("apricot-small")).unwrap();
     assert!(!log.contains("accepted: sending") && !log.contains("undone"), "{log}");
 
+    std::fs::remove_file(&j).ok();
+
     // The robot working at 40×10: its state and the e-stop show; c is dropped, e stops it.
     let t = Tmux::start("apricot-small-e", &["tui", "--robot-step-ms", "1500", "--journal", j.to_str().unwrap()]);
     answer_yes_until_stopped(&t);
@@ -842,6 +1037,27 @@ fn the_quit_box_outlives_the_robots_plan_and_its_n_keeps_the_console_on_this_cas
     t.wait_until("the box closed on case 0", |s| {
         s.contains("[n] next") && s.contains("Demonstrations (case 0)") && !s.contains("Quit?")
     });
+    t.keys("q");
+    t.wait_for("exit status 0");
+    std::fs::remove_file(&j).ok();
+}
+
+/// The issue's bananas (tests/data/banana-case.json): one demonstration puts fruit on the right
+/// side of the middle shelf, and three 0.2-wide bananas are to be put away. The operator says no
+/// to every exception; the plan puts the two that fit on the learned place, and marks the third
+/// with why it is elsewhere.
+#[test]
+fn the_console_plans_the_bananas_on_the_place_the_demonstration_showed() {
+    let j = journal("bananas");
+    let case = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/banana-case.json");
+    let t =
+        Tmux::start("apricot-bananas", &["tui", "--case", case.to_str().unwrap(), "--journal", j.to_str().unwrap()]);
+    answer_until_stopped(&t, "n");
+    let s = t.wait_for("Plan (complete planner)");
+    let on_mid_r = s.lines().filter(|l| l.contains("banana → right side of middle shelf")).count();
+    assert_eq!(on_mid_r, 2, "{s}");
+    assert_eq!(s.matches("⚠ no room on mid R").count(), 1, "{s}");
+    assert!(s.contains("[a] accept"), "{s}");
     t.keys("q");
     t.wait_for("exit status 0");
     std::fs::remove_file(&j).ok();

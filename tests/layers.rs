@@ -1,6 +1,9 @@
 //! The layering `src/lib.rs` promises, checked on the source: data flows one way (the dataset
-//! layer below the world model below the generators), and the benchmark fridge's geometry is
-//! written down in one place.
+//! layer below the world model below the generators), the console, the command line, the
+//! benchmarks and the language-model modules import one way only (no file on a circle of
+//! imports, read by `imports`), and the benchmark fridge's geometry is written down in one place.
+
+mod imports;
 
 use std::path::{Path, PathBuf};
 
@@ -54,6 +57,81 @@ fn lower_layers_never_import_higher_ones() {
         }
     }
     assert!(found.is_empty(), "{}", found.join("\n"));
+}
+
+/// The modules where no file may be on a circle of imports: the console, the command line, the
+/// benchmarks and the language-model back end and reasoner.
+const ONE_WAY: [&str; 5] = ["tui", "cli", "bench", "llm", "reasoner::llm"];
+
+/// Circles among the console's own files, there before this test and left for the console's
+/// work (issue 25): the rule holds for every other file, and this list may only shrink (the test
+/// says when one is gone, or smaller, so that it is taken off). The journal and the editor's
+/// autosave joined two of them when the console's issue-25 branches met (journal uses
+/// `app::Exchange`, app `journal::Unfinished`; autosave and state share `Doc` and `Found`):
+/// untangling them is open work.
+const CONSOLE_TANGLES: [&[&str]; 4] = [
+    &["tui", "tui::plain"],
+    &["tui::app", "tui::journal", "tui::keys", "tui::leaving", "tui::robot"],
+    &["tui::editor::autosave", "tui::editor::keys", "tui::editor::state"],
+    &["tui::view", "tui::view::panels", "tui::view::shelf"],
+];
+
+#[test]
+fn the_faces_and_the_language_model_modules_import_one_way() {
+    let graph = imports::Graph::of_crate(&src(""), &sources(&src("")), code);
+    let watched = |m: &str| ONE_WAY.iter().any(|w| m == *w || m.strip_prefix(w).is_some_and(|r| r.starts_with("::")));
+    let tangles: Vec<Vec<String>> = graph.tangles().into_iter().filter(|t| t.iter().any(|m| watched(m))).collect();
+    let mut found = Vec::new();
+    for tangle in &tangles {
+        let known = CONSOLE_TANGLES.iter().find(|k| tangle.iter().all(|m| k.contains(&m.as_str())));
+        match known {
+            Some(k) if k.len() == tangle.len() => {}
+            Some(k) => found.push(format!("{k:?} is down to {tangle:?}: take it off CONSOLE_TANGLES, or shrink it")),
+            None => {
+                let start = tangle.iter().find(|m| watched(m)).unwrap();
+                let circle = graph.circle_through(start).unwrap_or_default().join(" -> ");
+                found.push(format!("import circle: {circle} (all of it: {})", tangle.join(", ")));
+            }
+        }
+    }
+    for k in CONSOLE_TANGLES {
+        if !tangles.iter().any(|t| t.iter().any(|m| k.contains(&m.as_str()))) {
+            found.push(format!("{k:?} is no longer a circle: take it off CONSOLE_TANGLES"));
+        }
+    }
+    assert!(found.is_empty(), "{}", found.join("\n"));
+}
+
+/// The reader behind the test above sees the ways a file names another (a `use` tree, a path in
+/// the code, a module brought in by name, a re-export followed to its source), and not a comment,
+/// a string, a visibility or a `pub use` of the module's own child.
+#[test]
+fn the_import_reader_sees_every_way_a_file_names_another() {
+    let file = |module: &str, text: &str| {
+        let path = if module.is_empty() { Vec::new() } else { module.split("::").map(String::from).collect() };
+        (path, text.to_string())
+    };
+    let graph = imports::Graph::new(&[
+        file("", "pub mod a;\npub mod b;\npub mod c;\npub mod d;"),
+        file("a", "mod x;\nmod y;\npub use x::Thing;\npub(crate) use y::*;"),
+        file("a::x", "pub struct Thing;\nfn f() { super::y::g() }"),
+        file("a::y", "use crate::{b::{self, Q}, c as see};\npub fn g() { b::h(); }"),
+        file(
+            "b",
+            "//! crate::c::Said in a comment\npub(in crate::c) fn h() { let _ = \"crate::c\"; }\n\
+             use crate::a::Thing;",
+        ),
+        file("c", "pub fn k() {}"),
+        file("d", "const C: char = '\"';\nfn m<'a>(_: &'a str) { crate::b::h(); crate::c::k(); }"),
+    ]);
+    assert_eq!(graph.imports_of("a"), Vec::<String>::new(), "a pub use of its own child is not an import");
+    assert_eq!(graph.imports_of("a::x"), ["a::y"]);
+    assert_eq!(graph.imports_of("a::y"), ["b", "c"]);
+    assert_eq!(graph.imports_of("b"), ["a::x"], "through the re-export, never the comment, string or pub(in)");
+    assert_eq!(graph.imports_of("d"), ["b", "c"], "after a character literal and a lifetime");
+    assert_eq!(graph.tangles(), [["a::x", "a::y", "b"]]);
+    assert_eq!(graph.circle_through("b").unwrap(), ["b", "a::x", "a::y", "b"]);
+    assert_eq!(graph.circle_through("d"), None);
 }
 
 #[test]

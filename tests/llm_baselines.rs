@@ -7,7 +7,7 @@
 use std::time::Duration;
 
 use apricot::bench::Method;
-use apricot::bench::methods::solve_chosen;
+use apricot::bench::solve_chosen;
 use apricot::dataset::{self, Case};
 use apricot::fridge::Home;
 use apricot::learner::{Answer, LearnerConfig};

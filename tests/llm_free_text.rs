@@ -20,6 +20,7 @@ use apricot::reasoner::embedded::EmbeddedConfig;
 use apricot::reasoner::llm::LlmReasoner;
 use apricot::reasoner::{Candidate, Context, Reasoner, Role};
 use apricot::user::{Gone, User};
+use apricot::world::default_planner;
 
 /// The candidate the rule language cannot say.
 const WORDS: &str = "Whatever I buy goes where my grandmother kept it: all of it up top on the left.";
@@ -164,6 +165,20 @@ fn answers_move_the_mass_onto_the_free_text_candidate_whose_likelihoods_say_so()
         let json = serde_json::to_value(&record).unwrap();
         assert_eq!(json["preference_kind"], "text");
         assert!(!record.correct, "the grandmother's fridge is not this person's");
+
+        // Where the objects go: the default planner cannot search free text, so beam search with
+        // refinement plans it on the model's words alone, says so, and judges nothing.
+        let world = apricot::world::World::from_state(Home::paper(), &case.scenarios[0].initial).unwrap();
+        let planned =
+            default_planner::plan(&reasoner, ctx, &solved.preference, &world, default_planner::BUDGET).await.unwrap();
+        assert_eq!(planned.made, default_planner::Made::FreeText);
+        assert!(!planned.placements.is_empty() && planned.placements.iter().all(|p| p.location == TOP_LEFT));
+        assert!(planned.against.is_empty());
+        assert!(
+            planned.report(Home::paper())[0].contains("the preference is free text"),
+            "{:?}",
+            planned.report(Home::paper())
+        );
     });
 }
 

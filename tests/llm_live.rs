@@ -99,7 +99,7 @@ fn a_live_model_learns_a_whole_case_end_to_end() {
         return;
     }
     use apricot::bench::Method;
-    use apricot::bench::methods::solve_chosen;
+    use apricot::bench::solve_chosen;
     use apricot::fridge::Home;
     use apricot::learner::LearnerConfig;
     use apricot::reasoner::chosen::{Backend, Chosen};

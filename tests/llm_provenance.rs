@@ -8,8 +8,8 @@ use std::path::Path;
 use std::time::Duration;
 
 use apricot::bench::Method;
-use apricot::bench::methods::solve_chosen;
 use apricot::bench::report::CaseRecord;
+use apricot::bench::solve_chosen;
 use apricot::dataset::{self, Case};
 use apricot::fridge::Home;
 use apricot::learner::LearnerConfig;
@@ -93,7 +93,7 @@ fn a_model_that_answers_only_prose_is_reported_as_the_engine_standing_in() {
         assert_eq!(c["correct"], false);
         assert_eq!(c["fallback_counted_as_failure"].as_bool().unwrap_or(false), c["reward"] == 1.0, "{c}");
     }
-    let lenient = args(&["--allow-fallback"]);
+    let lenient = args(&["--allow-fallback", "--force"]);
     let (ok, stdout, stderr) = run(&dir, &lenient.iter().map(String::as_str).collect::<Vec<_>>(), "");
     assert!(ok, "{stdout}\n{stderr}");
     let results: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();

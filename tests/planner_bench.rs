@@ -71,10 +71,16 @@ fn bench_planner(tag: &str) -> (String, Value) {
 fn every_method_s_placements_are_really_collision_free_and_complete_places_everything() {
     let (table, results) = bench_planner("all");
     assert!(table.contains("hard") && table.contains("R = 1"), "{table}");
+    // The console's planner is as good as the complete one wherever that places everything
+    // where the preference allows.
+    assert!(
+        table.contains("the default planner places every object where the preference allows on 23 of those 23"),
+        "{table}"
+    );
     let dataset = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/planner-seed1.json");
     let cases: Value = serde_json::from_str(&std::fs::read_to_string(&dataset).unwrap()).unwrap();
     let sizes = sizes();
-    for method in ["feasibility-only", "preference-only", "apricot", "complete"] {
+    for method in ["feasibility-only", "preference-only", "apricot", "complete", "default"] {
         let records = results["methods"][method]["cases"].as_array().unwrap_or_else(|| panic!("{method} missing"));
         assert_eq!(records.len(), 30, "{method}");
         for r in records {
@@ -96,8 +102,8 @@ fn every_method_s_placements_are_really_collision_free_and_complete_places_every
             feasible(&all).unwrap_or_else(|e| panic!("{method} case {id}: {e}"));
             let put_away = cases[id]["scenarios"][0]["objects_to_put_away"].as_array().unwrap().len();
             assert_eq!(r["placements"].as_array().unwrap().len() + r["unplaced"].as_array().unwrap().len(), put_away);
-            if method == "complete" {
-                assert!(r["unplaced"].as_array().unwrap().is_empty(), "complete left objects out in case {id}");
+            if method == "complete" || method == "default" {
+                assert!(r["unplaced"].as_array().unwrap().is_empty(), "{method} left objects out in case {id}");
                 // Easy and medium scenarios are made to have a fitting R = 1 plan: complete finds it.
                 if r["level"] != "hard" {
                     assert!(r["placements"].as_array().unwrap().iter().all(|p| p["satisfies"] == true), "case {id}");

@@ -91,15 +91,16 @@ async fn the_complete_planner_finds_a_fitting_r_equal_one_plan_for_every_shipped
 }
 
 #[test]
-fn the_plan_command_draws_a_png_and_can_use_the_complete_planner() {
+fn the_plan_command_draws_a_png_and_plans_with_the_complete_planner_by_default() {
     let (case, _) = planned_case();
     let png = std::env::temp_dir().join(format!("apricot-plan-{}.png", std::process::id()));
     let out = Command::new(env!("CARGO_BIN_EXE_apricot"))
-        .args(["plan", "--complete", "--case", &case, "--png", png.to_str().unwrap()])
+        .args(["plan", "--case", &case, "--png", png.to_str().unwrap()])
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("complete planner: best possible plan"));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("planner: the complete planner's plan, the best there is"), "{text}");
     let img = image::open(&png).unwrap();
     std::fs::remove_file(&png).ok();
     assert_eq!((img.width(), img.height()), (apricot::world::picture::WIDTH, apricot::world::picture::HEIGHT));
@@ -152,4 +153,106 @@ fn scan_without_a_cloud_uses_the_built_in_sample_from_any_folder() {
     // The same counts per half-shelf as the shipped file gives.
     let counts = |out: &[u8]| String::from_utf8_lossy(out).lines().skip(1).map(str::to_string).collect::<Vec<_>>();
     assert_eq!(counts(&built_in.stdout), counts(&from_file.stdout));
+}
+
+/// `plan` on the issue's bananas (tests/data/banana-case.json): one demonstration puts fruit on
+/// the right side of the middle shelf, and three 0.2-wide bananas are to be put away. The
+/// default planner puts the two that fit there and says why the third is elsewhere; the paper's
+/// beam search (`--beam`) puts none there; a budget too small says it ran out.
+#[test]
+fn the_plan_command_puts_the_bananas_that_fit_where_fruit_was_shown() {
+    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/banana-case.json");
+    let plan = |extra: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_apricot"))
+            .args(["plan", "--case", case.to_str().unwrap()])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8_lossy(&out.stdout).to_string()
+    };
+    let on_mid_r = |text: &str| {
+        text.lines()
+            .filter(|l| l.trim_start().starts_with("banana ") && l.contains(" right side of middle shelf x = "))
+            .count()
+    };
+    let text = plan(&[]);
+    assert!(text.contains("preference (auto): I want fruits on the right side of middle shelf"), "{text}");
+    assert!(text.contains("planner: the complete planner's plan, the best there is"), "{text}");
+    assert_eq!(on_mid_r(&text), 2, "{text}");
+    assert_eq!(text.matches("⚠ against the preference").count(), 1, "{text}");
+    assert!(
+        text.contains("not where the preference wants it: no free stretch wide enough: it needs 0.2; the widest free stretch on the right side of middle shelf is 0.1"),
+        "{text}"
+    );
+    let beam = plan(&["--beam"]);
+    assert!(beam.contains("planner: beam search with refinement's plan (the paper's planner), as asked"), "{beam}");
+    assert_eq!(on_mid_r(&beam), 0, "{beam}");
+    assert!(beam.contains("the right side of middle shelf has room for it, but the plan left it unused"), "{beam}");
+    let starved = plan(&["--budget", "1"]);
+    assert!(starved.contains("the complete planner's budget ran out after 1 search node;"), "{starved}");
+    // `learn` ends with the same plan for the preference it learned (a person who says no to
+    // the exception).
+    use std::io::Write;
+    let mut learn = Command::new(env!("CARGO_BIN_EXE_apricot"))
+        .args(["learn", "--case", case.to_str().unwrap(), "--user", "interactive"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    learn.stdin.take().unwrap().write_all(b"n\nn\nn\n").unwrap();
+    let out = learn.wait_with_output().unwrap();
+    let learned = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{learned}");
+    assert!(learned.contains("planner: the complete planner's plan, the best there is"), "{learned}");
+    assert_eq!(on_mid_r(&learned), 2, "{learned}");
+    assert_eq!(learned.matches("⚠ against the preference").count(), 1, "{learned}");
+}
+
+/// The shipped sets, each case planned for its ground truth: wherever the complete planner puts
+/// every object where the truth allows, the console's default planner does too, and it never
+/// places fewer where the truth allows. Beam search with refinement (the paper's planner) does
+/// not always: the check tells the two apart.
+#[tokio::test]
+async fn the_default_planner_places_everything_where_the_truth_allows_whenever_the_complete_planner_can() {
+    use apricot::bench::planner::{self, PlannerCase, PlannerMethod, everything_allowed};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let sets = [
+        ("assets/benchmark-seed1.json", Home::paper()),
+        ("assets/households-seed1.json", Home::paper()),
+        ("assets/planner-seed1.json", Home::paper()),
+        ("assets/cases/french-door.json", Home::bundled("french-door").unwrap()),
+        ("assets/cases/top-freezer.json", Home::bundled("top-freezer").unwrap()),
+    ];
+    let methods = [PlannerMethod::Apricot, PlannerMethod::Complete, PlannerMethod::Default];
+    let (mut scenarios, mut full, mut beam_short) = (0, 0, 0);
+    for (file, home) in sets {
+        let cases = dataset::load(&root.join(file), home).unwrap();
+        let truths: Vec<_> = cases.iter().map(|c| c.ground_truth(home).unwrap()).collect();
+        let results = planner::bench(&cases, &Default::default(), &methods, &Embedded::default(), home, &truths)
+            .await
+            .unwrap_or_else(|(at, e)| panic!("{file}: {at}: {e}"));
+        let of = |m: PlannerMethod| &results.methods[m.name()].cases;
+        let allowed = |c: &PlannerCase| c.placements.iter().filter(|p| p.satisfies && p.feasible).count();
+        for ((complete, default), beam) in
+            of(PlannerMethod::Complete).iter().zip(of(PlannerMethod::Default)).zip(of(PlannerMethod::Apricot))
+        {
+            assert_eq!((&complete.id, complete.scenario), (&default.id, default.scenario));
+            let at = format!("{file}: case {} scenario {}", complete.id, complete.scenario);
+            assert!(allowed(default) >= allowed(complete), "{at}: {} < {}", allowed(default), allowed(complete));
+            if everything_allowed(complete) {
+                full += 1;
+                assert!(everything_allowed(default), "{at}: the default planner left an object elsewhere");
+                beam_short += usize::from(!everything_allowed(beam));
+            }
+            scenarios += 1;
+        }
+    }
+    eprintln!(
+        "{scenarios} scenarios; the complete planner places every object where the truth allows on {full}, the \
+         default planner on all of them, beam search with refinement on {}",
+        full - beam_short
+    );
+    assert_eq!(scenarios, 270);
+    assert!(beam_short > 0, "beam search now places everything where the complete planner does: update the docs");
 }

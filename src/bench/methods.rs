@@ -1,5 +1,6 @@
 //! The methods compared by the benchmark, each one reasoner configuration plus one learner
-//! configuration, and how one of them solves one scenario with one user.
+//! configuration, and how one of the engine's solves one scenario with one user (`chosen` runs
+//! any method, the language-model baselines of `qa` too).
 
 use std::time::Instant;
 
@@ -172,27 +173,4 @@ pub async fn solve<R: Reasoner>(
         seconds: start.elapsed().as_secs_f64(),
         provenance: session.provenance().clone(),
     })
-}
-
-/// [`solve`] on the chosen back end, where the language-model baselines can run too (on the
-/// embedded engine they are a configuration error that says which flag they need).
-pub async fn solve_chosen(
-    method: Method,
-    reasoner: &Chosen,
-    learner_config: LearnerConfig,
-    ctx: Context<'_>,
-    user: &mut dyn User,
-    seed: u64,
-) -> Result<Solved, ReasonerError> {
-    if !method.needs_llm() {
-        return solve(method, reasoner, learner_config, ctx, user, seed).await;
-    }
-    match reasoner.llm() {
-        Some(llm) => super::qa::solve(method, llm, learner_config.max_questions, ctx, user).await,
-        None => Err(ReasonerError::new(
-            crate::reasoner::Role::Questions,
-            crate::reasoner::ErrorKind::Configuration,
-            format!("the {} method asks a language model: run it with --reasoner llm", method.name()),
-        )),
-    }
 }

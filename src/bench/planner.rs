@@ -1,4 +1,4 @@
-//! The planner benchmark: four task planners side by side on every scenario of a dataset, for
+//! The planner benchmark: five task planners side by side on every scenario of a dataset, for
 //! a given preference per case. Reported per method and level: the share of objects with a
 //! collision-free placement, and the share placed where the preference allows (judged
 //! placement by placement, in the order placed). Writes per-case placements in the
@@ -14,7 +14,7 @@ use crate::fridge::{Home, LocationSet, ObjectId};
 use crate::generator::planner::Level;
 use crate::preference::{Preference, judge};
 use crate::reasoner::{Context, Reasoner, ReasonerError};
-use crate::world::{Placement, World, WorldError, complete, grounding, refine};
+use crate::world::{Placement, World, WorldError, complete, default_planner, grounding, refine};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum PlannerMethod {
@@ -26,14 +26,18 @@ pub enum PlannerMethod {
     Apricot,
     /// The complete search of `world::complete`.
     Complete,
+    /// The planner the console and the commands use (`world::default_planner`): the complete
+    /// search within its budget, beam search with refinement where that runs out.
+    Default,
 }
 
 impl PlannerMethod {
-    pub const ALL: [PlannerMethod; 4] = [
+    pub const ALL: [PlannerMethod; 5] = [
         PlannerMethod::FeasibilityOnly,
         PlannerMethod::PreferenceOnly,
         PlannerMethod::Apricot,
         PlannerMethod::Complete,
+        PlannerMethod::Default,
     ];
 
     pub fn name(self) -> &'static str {
@@ -42,6 +46,7 @@ impl PlannerMethod {
             PlannerMethod::PreferenceOnly => "preference-only",
             PlannerMethod::Apricot => "apricot",
             PlannerMethod::Complete => "complete",
+            PlannerMethod::Default => "default",
         }
     }
 }
@@ -70,7 +75,7 @@ pub struct PlannerCase {
     pub level: String,
     pub placements: Vec<PlacementOut>,
     pub unplaced: Vec<String>,
-    /// Only for `complete`: whether the search was exhaustive.
+    /// Only for `complete` and `default`: whether the complete search was exhaustive.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub exhaustive: Option<bool>,
     pub seconds: f64,
@@ -90,7 +95,7 @@ pub struct PlannerResults {
 pub struct Outcome {
     pub placements: Vec<Placement>,
     pub unplaced: Vec<ObjectId>,
-    /// Only for `complete`: whether the search was exhaustive.
+    /// Only for `complete` and `default`: whether the complete search was exhaustive.
     pub exhaustive: Option<bool>,
 }
 
@@ -132,6 +137,12 @@ pub async fn run(
                 complete::NODE_BUDGET,
             );
             let exhaustive = r.verdict == complete::Verdict::Optimal;
+            (r.placements, r.unplaced, Some(exhaustive))
+        }
+        PlannerMethod::Default => {
+            let r =
+                default_planner::plan(reasoner, ctx, &(*preference).into(), &world, default_planner::BUDGET).await?;
+            let exhaustive = matches!(r.made, default_planner::Made::Complete { .. });
             (r.placements, r.unplaced, Some(exhaustive))
         }
     };
@@ -274,18 +285,29 @@ pub fn table(results: &PlannerResults) -> String {
         }
     }
     if let Some(c) = results.methods.get(PlannerMethod::Complete.name()) {
-        let full = c.cases.iter().filter(|k| k.unplaced.is_empty() && k.placements.iter().all(|p| p.satisfies)).count();
-        let open = c
-            .cases
-            .iter()
-            .filter(|k| {
-                k.exhaustive == Some(false) && !(k.unplaced.is_empty() && k.placements.iter().all(|p| p.satisfies))
-            })
-            .count();
+        let full = c.cases.iter().filter(|k| everything_allowed(k)).count();
+        let open = c.cases.iter().filter(|k| k.exhaustive == Some(false) && !everything_allowed(k)).count();
         out += &format!(
             "scenarios with a collision-free plan that has R = 1: {full} of {} (found by the complete planner; {open} undecided when its budget ran out)\n",
             c.cases.len()
         );
+        // The default planner against the complete one, scenario by scenario.
+        if let Some(d) = results.methods.get(PlannerMethod::Default.name()) {
+            let both = c
+                .cases
+                .iter()
+                .filter(|k| everything_allowed(k))
+                .filter(|k| d.cases.iter().any(|j| (&j.id, j.scenario) == (&k.id, k.scenario) && everything_allowed(j)))
+                .count();
+            out += &format!(
+                "the default planner places every object where the preference allows on {both} of those {full}\n"
+            );
+        }
     }
     out
+}
+
+/// Whether a method placed every object of the scenario where the preference allows.
+pub fn everything_allowed(c: &PlannerCase) -> bool {
+    c.unplaced.is_empty() && c.placements.iter().all(|p| p.satisfies)
 }

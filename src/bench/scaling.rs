@@ -32,6 +32,9 @@ pub struct Row {
     pub exhaustive: usize,
     /// Share of objects placed where the preference allows, over all instances.
     pub satisfied: f64,
+    /// Search nodes and milliseconds summed over the instances: what a node costs in time.
+    pub total_nodes: usize,
+    pub total_ms: f64,
 }
 
 /// One random instance with `n` objects to put away.
@@ -111,6 +114,8 @@ pub fn measure(home: &Home, instances: usize, seed: u64) -> Vec<Row> {
                 max_nodes: nodes[nodes.len() - 1],
                 exhaustive,
                 satisfied: ok as f64 / total.max(1) as f64,
+                total_nodes: nodes.iter().sum(),
+                total_ms: times.iter().sum(),
             }
         })
         .collect()
@@ -123,12 +128,21 @@ pub fn table(rows: &[Row]) -> String {
         100.0 * SPARE
     );
     out += &format!(
-        "{:>8} {:>7} {:>10} {:>10} {:>10} {:>12} {:>12} {:>11} {:>10}\n",
-        "objects", "width", "instances", "median ms", "max ms", "median nodes", "max nodes", "exhaustive", "satisfied"
+        "{:>8} {:>7} {:>10} {:>10} {:>10} {:>12} {:>12} {:>11} {:>10} {:>8}\n",
+        "objects",
+        "width",
+        "instances",
+        "median ms",
+        "max ms",
+        "median nodes",
+        "max nodes",
+        "exhaustive",
+        "satisfied",
+        "µs/node"
     );
     for r in rows {
         out += &format!(
-            "{:>8} {:>7.1} {:>10} {:>10.2} {:>10.2} {:>12} {:>12} {:>11} {:>9.1}%\n",
+            "{:>8} {:>7.1} {:>10} {:>10.2} {:>10.2} {:>12} {:>12} {:>11} {:>9.1}% {:>8.2}\n",
             r.objects,
             r.fridge_width,
             r.instances,
@@ -137,10 +151,23 @@ pub fn table(rows: &[Row]) -> String {
             r.median_nodes,
             r.max_nodes,
             r.exhaustive,
-            100.0 * r.satisfied
+            100.0 * r.satisfied,
+            us_per_node(r.total_ms, r.total_nodes)
         );
     }
+    // What the budget the console and the commands give the complete planner costs in time, at
+    // the rate over every instance (the large ones, which search the most, weigh the most).
+    let rate = us_per_node(rows.iter().map(|r| r.total_ms).sum(), rows.iter().map(|r| r.total_nodes).sum());
+    let budget = crate::world::default_planner::BUDGET;
+    out += &format!(
+        "the default planner's budget of {budget} nodes: about {:.0} ms at {rate:.2} µs a node (all instances)\n",
+        rate * budget as f64 / 1000.0
+    );
     out
+}
+
+fn us_per_node(ms: f64, nodes: usize) -> f64 {
+    1000.0 * ms / nodes.max(1) as f64
 }
 
 #[cfg(test)]
@@ -174,5 +201,7 @@ mod tests {
         assert_eq!(rows.len(), SIZES.len());
         // Six objects are always searched to the end; most of them find their place.
         assert!(rows[0].exhaustive == 2 && rows[0].satisfied > 0.5, "{rows:?}");
+        // The table says what the default budget costs at the measured rate.
+        assert!(table(&rows).contains("the default planner's budget of 200000 nodes: about "), "{}", table(&rows));
     }
 }

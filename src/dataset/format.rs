@@ -80,13 +80,7 @@ pub struct Picked<'a> {
 
 /// `load_case`, keeping the file's other cases (one read of the file).
 pub fn load_case_in<'a>(spec: &'a str, home: &Home) -> Result<Picked<'a>, DatasetError> {
-    if let Some(path) = spec.strip_suffix(':') {
-        return Err(DatasetError::Other {
-            file: path.into(),
-            message: "no case id after ':' (use FILE or FILE:ID)".into(),
-        });
-    }
-    let (file, id) = if Path::new(spec).is_file() { (spec, None) } else { split_case_spec(spec) };
+    let (file, id) = case_spec(spec)?;
     let cases = load(Path::new(file), home)?;
     let index = match id {
         None if cases.is_empty() => {
@@ -155,10 +149,17 @@ pub fn name_world(json: &mut Value, home: &Home, dir: &Path) {
     }
 }
 
-/// The file part of a `FILE` or `FILE:ID` spec, as [`load_case_in`] reads it.
-pub fn case_file(spec: &str) -> &str {
-    let spec = spec.strip_suffix(':').unwrap_or(spec);
-    if Path::new(spec).is_file() { spec } else { split_case_spec(spec).0 }
+/// A `--case FILE[:ID]` spec as every command reads it: its file and case id (`None`: the file
+/// names no case). A spec that names an existing file as a whole is that file, even if its name
+/// holds a `:`; one that ends in `:` names no case and is refused, naming the file.
+pub fn case_spec(spec: &str) -> Result<(&str, Option<&str>), DatasetError> {
+    if let Some(file) = spec.strip_suffix(':').filter(|_| !Path::new(spec).is_file()) {
+        return Err(DatasetError::Other {
+            file: file.into(),
+            message: "no case id after ':' (use FILE or FILE:ID)".into(),
+        });
+    }
+    Ok(if Path::new(spec).is_file() { (spec, None) } else { split_case_spec(spec) })
 }
 
 /// `data.json:7` → (`data.json`, Some(`7`)); a path without `:ID` selects no case.

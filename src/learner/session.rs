@@ -767,11 +767,20 @@ impl Session {
     }
 
     /// A factor's groups as (description, posterior mass), most probable first. A group is
-    /// described by its most probable hypothesis: its clauses, or its words after the `[text]` mark.
+    /// described by its most probable hypothesis: its clauses, or its words after the `[text]` mark;
+    /// one of the model's candidates after its provenance mark (`[read]`, `[+N]`), if any.
     pub fn candidates(&self, home: &Home, factor: usize) -> Vec<(String, f64)> {
         let f = &self.factors[factor];
+        let described = |h: usize| {
+            let text = f.hypotheses[h].describe(home);
+            // The model's candidates form the one factor; their marks say what was not the model's.
+            match self.provenance().mark(h).filter(|_| factor == 0) {
+                Some(mark) => format!("{mark} {text}"),
+                None => text,
+            }
+        };
         let mut out: Vec<(String, f64)> =
-            f.groups.iter().map(|g| (f.hypotheses[f.representative(g)].describe(home), f.group_mass(g))).collect();
+            f.groups.iter().map(|g| (described(f.representative(g)), f.group_mass(g))).collect();
         out.sort_by(|a, b| b.1.total_cmp(&a.1));
         out
     }

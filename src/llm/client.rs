@@ -12,7 +12,6 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
 
 use super::cache::Cache;
@@ -20,6 +19,7 @@ use super::config::{LlmConfig, StructuredOutput};
 use super::error::excerpt;
 use super::limit::{CancellationToken, Limiter};
 use super::logprobs::{TokenLogprobs, p_yes_from_logprobs, p_yes_from_samples, tokens_of, yes_or_no};
+use super::message::Message;
 use super::prompts::Prompts;
 use super::reader::read_json_values;
 use super::retry::{Backoff, Sleep, TokioSleep, retry_after};
@@ -30,24 +30,6 @@ use crate::usage::{RoleUsage, Usage, estimate_tokens};
 const EXCERPT: usize = 160;
 /// Asks per JSON answer: the first and at most two re-asks.
 pub const MAX_ASKS: u32 = 3;
-
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Message {
-    pub role: String,
-    pub content: String,
-}
-
-impl Message {
-    pub fn system(content: impl Into<String>) -> Message {
-        Message { role: "system".into(), content: content.into() }
-    }
-    pub fn user(content: impl Into<String>) -> Message {
-        Message { role: "user".into(), content: content.into() }
-    }
-    pub fn assistant(content: impl Into<String>) -> Message {
-        Message { role: "assistant".into(), content: content.into() }
-    }
-}
 
 /// One call: the role decides the model, the length cap and the temperature (from the config);
 /// the rest is per call.

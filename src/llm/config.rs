@@ -121,6 +121,9 @@ pub struct LlmConfig {
     /// Fill the categories a candidate leaves out with the engine's most probable rule (`complete`
     /// in the file, `--llm-complete on|off`); off scores the model's candidates as it said them.
     pub complete: bool,
+    /// Calibrate the model's P(yes) against the engine's exact answers in the same case
+    /// (`calibrate` in the file; see `reasoner::llm::calibration`); off takes it as said.
+    pub calibrate: bool,
     /// The whole request, from connecting to the last byte of the answer.
     pub timeout: Duration,
     pub connect_timeout: Duration,
@@ -158,13 +161,14 @@ impl Default for LlmConfig {
             temperature: Some(0.7),
             candidates: 5,
             complete: true,
+            calibrate: true,
             questions_per_pair: 2,
             timeout: Duration::from_secs(120),
             connect_timeout: Duration::from_secs(10),
             max_in_flight: 8,
             max_tries: 3,
             max_retry_wait: Duration::from_secs(60),
-            cache_dir: super::Cache::default_dir(),
+            cache_dir: default_cache_dir(),
             cache_refresh: false,
             sample_seed: None,
             extra: serde_json::Map::new(),
@@ -191,6 +195,7 @@ struct FileConfig {
     candidates: Option<usize>,
     questions_per_pair: Option<usize>,
     complete: Option<bool>,
+    calibrate: Option<bool>,
     timeout_secs: Option<f64>,
     connect_timeout_secs: Option<f64>,
     max_in_flight: Option<usize>,
@@ -289,6 +294,7 @@ impl LlmConfig {
             candidates,
             questions_per_pair,
             complete,
+            calibrate,
             timeout_secs,
             connect_timeout_secs,
             max_in_flight,
@@ -312,6 +318,7 @@ impl LlmConfig {
         set(&mut self.candidates, candidates);
         set(&mut self.questions_per_pair, questions_per_pair);
         set(&mut self.complete, complete);
+        set(&mut self.calibrate, calibrate);
         set(&mut self.max_in_flight, max_in_flight);
         set(&mut self.max_tries, max_tries);
         match temperature {

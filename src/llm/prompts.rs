@@ -9,7 +9,7 @@ use minijinja::{Environment, UndefinedBehavior, Value as Jinja};
 use serde::Serialize;
 use serde_json::{Value, json};
 
-use super::client::Message;
+use super::message::Message;
 use super::{LlmError, Role};
 use crate::dataset::{Demonstration, Scenario};
 use crate::fridge::{Category, FridgeState, Home, Location, ObjectId};

@@ -24,8 +24,11 @@ use crate::llm::{self, ChatRequest, LlmClient, LlmConfig, LlmError, reader};
 use crate::plan::SemanticPlan;
 use crate::preference::{Preference, text};
 
+pub mod calibration;
 mod free_text;
 pub mod health;
+mod likelihood;
+mod memo;
 
 use health::{Health, Tally};
 
@@ -37,7 +40,7 @@ pub struct LlmReasoner {
     /// Questions to ask for per pair of candidates when one is free text (the paper's M).
     questions_per_pair: usize,
     /// What the model said for free-text candidates, so that it is asked once per case.
-    memo: free_text::Memo,
+    memo: memo::Memo,
     /// What the engine had to do in the model's place (fallbacks, dropped candidates, ...).
     tally: Tally,
     /// Weigh the candidates equally, as the paper does, instead of by the evidence.
@@ -45,6 +48,8 @@ pub struct LlmReasoner {
     /// Fill the categories a candidate leaves out with the engine's most probable rule
     /// (`--llm-complete`).
     complete: bool,
+    /// Calibrate the model's P(yes) against the engine's exact answers (`likelihood`).
+    calibrate: bool,
 }
 
 /// The model's usable candidates with where each came from, and, for when there are none, why.
@@ -57,17 +62,18 @@ impl LlmReasoner {
     pub fn new(config: LlmConfig, exact: EmbeddedConfig) -> Result<LlmReasoner, ReasonerError> {
         let candidates = config.candidates.max(1);
         let questions_per_pair = config.questions_per_pair.max(1);
-        let complete = config.complete;
+        let (complete, calibrate) = (config.complete, config.calibrate);
         let client = LlmClient::new(config).map_err(from_llm)?;
         Ok(LlmReasoner {
             client,
             exact: Embedded::new(exact),
             candidates,
             questions_per_pair,
-            memo: free_text::Memo::default(),
+            memo: memo::Memo::default(),
             tally: Tally::default(),
             uniform: false,
             complete,
+            calibrate,
         })
     }
 
@@ -106,6 +112,7 @@ impl LlmReasoner {
             completed: Tally::read(&t.completed),
             likelihoods_unestimated: Tally::read(&t.likelihoods_unestimated),
             rewards_unestimated: Tally::read(&t.rewards_unestimated),
+            calibration_pairs: Tally::read(&t.calibration_pairs),
             downgrades: self.client.downgrades().into_iter().collect(),
         }
     }
@@ -358,7 +365,20 @@ impl Reasoner for LlmReasoner {
         question: &Question,
         candidates: &[Candidate],
     ) -> Result<Vec<f64>, ReasonerError> {
-        self.p_yes_words(ctx, question, candidates).await
+        let mut one = self.p_yes_batch(ctx, std::slice::from_ref(question), candidates).await;
+        one.pop()
+            .unwrap_or_else(|| Err(ReasonerError::new(Role::Likelihood, ErrorKind::InvalidOutput, "no likelihoods")))
+    }
+
+    /// All of a factor's questions at once, so that the model's calibration sees every pair.
+    async fn p_yes_many(
+        &self,
+        ctx: Context<'_>,
+        questions: &[Question],
+        candidates: &[Candidate],
+    ) -> Vec<Result<super::Likelihood, ReasonerError>> {
+        let batch = self.p_yes_batch(ctx, questions, candidates).await;
+        batch.into_iter().map(|p| p.map(|p| super::Likelihood::new(&p))).collect()
     }
 }
 

@@ -62,10 +62,41 @@ impl Provenance {
         match self {
             Provenance::Engine => None,
             Provenance::Fallback { why } => Some(format!("⚠ the engine stood in for the model ({why})")),
-            Provenance::Model { candidates } => Some(match self.completed() {
-                0 => format!("the model's {} candidates", candidates.len()),
-                k => format!("the model's {} candidates, {k} categories completed", candidates.len()),
-            }),
+            Provenance::Model { candidates } => {
+                let n = crate::words::count(candidates.len(), "candidate");
+                Some(match self.completed() {
+                    0 => format!("the model's {n}"),
+                    k => format!("the model's {n}, {} completed", crate::words::count(k, "category")),
+                })
+            }
+        }
+    }
+
+    /// What the marks on the model's candidates mean, when some have one ([`Provenance::mark`]).
+    pub fn legend(&self) -> Option<String> {
+        let Provenance::Model { candidates } = self else { return None };
+        let mut said = Vec::new();
+        if candidates.iter().any(|c| c.read_by == ReadBy::Model) {
+            said.push("[read] restated by the model");
+        }
+        if self.completed() > 0 {
+            said.push("[+N] N categories the engine filled");
+        }
+        (!said.is_empty()).then(|| said.join(" · "))
+    }
+
+    /// The mark for the model's `index`th candidate, where the model did not give it alone in
+    /// the rule language: `[read]` when its `read` role restated it, `[+N]` when the engine
+    /// filled N categories, both as `[read +N]`. None for the engine's own candidates.
+    pub fn mark(&self, index: usize) -> Option<String> {
+        let Provenance::Model { candidates } = self else { return None };
+        let origin = candidates.get(index)?;
+        let read = origin.read_by == ReadBy::Model;
+        match (read, origin.completed.len()) {
+            (false, 0) => None,
+            (true, 0) => Some("[read]".into()),
+            (false, k) => Some(format!("[+{k}]")),
+            (true, k) => Some(format!("[read +{k}]")),
         }
     }
 
@@ -119,6 +150,14 @@ mod tests {
         assert!(f.fell_back() && said.contains("ENGINE STOOD IN") && said.contains("no usable answer"));
         assert_eq!(Provenance::Engine.summary(), None);
         assert_eq!(p.headline().unwrap(), "the model's 2 candidates, 2 categories completed");
+        assert_eq!(p.legend().unwrap(), "[+N] N categories the engine filled");
+        assert_eq!((p.mark(0).as_deref(), p.mark(1), p.mark(2)), (Some("[+2]"), None, None));
+        let read =
+            Provenance::Model { candidates: vec![origin(ReadBy::Model, &[]), origin(ReadBy::Model, &["dairy"])] };
+        assert_eq!((read.mark(0).as_deref(), read.mark(1).as_deref()), (Some("[read]"), Some("[read +1]")));
+        assert_eq!(read.legend().unwrap(), "[read] restated by the model · [+N] N categories the engine filled");
+        assert_eq!((Provenance::Engine.legend(), f.legend()), (None, None));
+        assert_eq!(f.mark(0), None);
         assert_eq!(Provenance::Engine.headline(), None);
         let json = serde_json::to_value(&p).unwrap();
         assert_eq!(json["source"], "model");

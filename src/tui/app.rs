@@ -8,6 +8,8 @@ use std::time::Duration;
 use crate::dataset::{Case, Scenario};
 use crate::fridge::{Home, ObjectId};
 use crate::learner::{Answer, Session, StopReason};
+use crate::world::against::Against;
+use crate::world::default_planner::{Made, Planned};
 use crate::world::{Placement, World};
 
 use super::ahead::Ahead;
@@ -48,6 +50,8 @@ pub enum Phase {
     Done,
     /// The work cannot go on (the engine could not prepare, the robot failed): only quitting.
     Failed,
+    /// The operator cancelled preparing: there is no session; `r` prepares again.
+    Cancelled,
 }
 
 /// Quitting while the robot works: the robot is never left without the operator saying so.
@@ -74,11 +78,21 @@ pub struct Exchange {
     pub answer: Option<Answer>,
 }
 
-/// A finished plan: positions for what fits, and the rest.
-#[derive(Clone, Debug, PartialEq)]
+/// A finished plan: positions for what fits, and the rest; who made it and which placements go
+/// against the preference, and why.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct PlanView {
     pub placements: Vec<Placement>,
     pub unplaced: Vec<ObjectId>,
+    /// Which planner made it; `None` for a plan followed from an earlier console.
+    pub made: Option<Made>,
+    pub against: Vec<Against>,
+}
+
+impl From<Planned> for PlanView {
+    fn from(p: Planned) -> PlanView {
+        PlanView { placements: p.placements, unplaced: p.unplaced, made: Some(p.made), against: p.against }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -101,6 +115,9 @@ pub enum Action {
     JournalFailed(String),
     /// The journal was written again after it had failed.
     JournalSaved,
+    /// At start, the journal holds an earlier session that did not finish: a box asks before
+    /// this one writes over it.
+    JournalFound(super::journal::Unfinished),
     /// A piece of background work died without an answer (it panicked).
     WorkFailed(String),
     /// The loop now works on the case `Effect::Begin` named: its journal (if any) is written
@@ -111,6 +128,12 @@ pub enum Action {
     },
     /// How long a piece of engine work took (sent just before its result).
     EngineTime(Duration),
+    /// `action`, sent by engine work started in run `run` of the runner: the runner takes it
+    /// only while that run lasts (a cancel ends it), and `update` takes what it holds.
+    Engine {
+        run: u64,
+        action: Box<Action>,
+    },
     /// What the language model has cost so far (sent before a result, by an LLM back end only).
     ModelUsage(crate::usage::Usage),
     /// The screen was drawn at this size, the log holding `log`: keys are judged against what
@@ -163,7 +186,8 @@ pub enum Effect {
     },
     /// Write the answers so far to the session journal.
     Journal,
-    /// Stop the engine's work in progress: it reports back as failed, cancelled.
+    /// Abort the engine's work in progress; whatever it still sends is dropped (the state has
+    /// already gone back to where the operator can act).
     Cancel,
     /// A new session on `scenario` of the series' case: the worker and the journal follow it
     /// (the loop answers with `Action::Began`).
@@ -199,6 +223,9 @@ pub struct App {
     pub leaving: Option<Leaving>,
     /// The journal cannot be written: the operator's answers are not being saved.
     pub unsaved: bool,
+    /// An earlier session's unfinished journal, found at start: nothing writes over it, and a
+    /// box takes only its own keys, until the operator says (`f` starts afresh, `q` quits).
+    pub found: Option<super::journal::Unfinished>,
     pub quit: bool,
     /// Quit with Ctrl-C: the program ends as an interrupted one.
     pub interrupted: bool,
@@ -237,6 +264,7 @@ impl App {
             cramped: false,
             leaving: None,
             unsaved: false,
+            found: None,
             quit: false,
             interrupted: false,
             ticks: 0,
@@ -288,12 +316,12 @@ impl App {
     }
 
     /// The journal is written after each change, except while it is being replayed.
-    fn journal(&self) -> Vec<Effect> {
+    pub(super) fn journal(&self) -> Vec<Effect> {
         if self.ahead.replaying() { Vec::new() } else { vec![Effect::Journal] }
     }
 
     /// Drops the answers that wait, saying so.
-    fn refuse_waiting(&mut self, why: &str) {
+    pub(super) fn refuse_waiting(&mut self, why: &str) {
         for line in self.ahead.drop_all(why) {
             self.say(line);
         }
@@ -367,6 +395,7 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             app.log_view.drawn(log);
             Vec::new()
         }
+        Action::Engine { action, .. } => update(app, *action),
         Action::EngineTime(took) => {
             app.engine_time += took;
             Vec::new()
@@ -438,6 +467,13 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
                 _ => return Vec::new(),
             };
             app.say(format!("plan: {} placements, {} did not fit", plan.placements.len(), plan.unplaced.len()));
+            if let Some(made) = &plan.made {
+                app.say(format!("plan: {}", made.said()));
+            }
+            for a in &plan.against {
+                let (o, l) = (app.home.name(a.placement.object), app.home.place_name(a.placement.location));
+                app.say(format!("plan: {o} on the {l}, not where the preference wants it: {}", a.detail(app.home)));
+            }
             if !app.robot.placed.is_empty() {
                 let names: Vec<&str> = app.robot.placed.iter().map(|p| app.home.name(p.object)).collect();
                 app.say(format!("already placed before the resume, not sent again: {}", names.join(", ")));
@@ -480,6 +516,17 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             });
             Vec::new()
         }
+        Action::JournalFound(found) => {
+            app.say(format!(
+                "warning: the journal {} holds a session that did not finish ({}); it is kept until you say: f starts \
+                 afresh (this session writes over it from its first answer), q quits and keeps it (then `apricot tui \
+                 --resume` brings it back)",
+                found.path.display(),
+                found.summary
+            ));
+            app.found = Some(found);
+            Vec::new()
+        }
         Action::JournalSaved => {
             if app.unsaved {
                 app.say("the journal is written again: answers are being saved");
@@ -510,6 +557,15 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
             app.error = None;
             Vec::new()
         }
+        Command::StartAfresh => {
+            if let Some(found) = app.found.take() {
+                app.say(format!(
+                    "journal: this session writes over the unfinished one in {} from its first answer",
+                    found.path.display()
+                ));
+            }
+            Vec::new()
+        }
         Command::Robot(c) => app.robot_command(c),
         Command::Next => app.go_on(),
         Command::Quit if app.robot_busy() => {
@@ -520,16 +576,8 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
             app.quit = true;
             Vec::new()
         }
-        Command::Cancel => {
-            app.say("cancelling the engine's work");
-            vec![Effect::Cancel]
-        }
-        Command::Retry => {
-            app.phase = Phase::Preparing;
-            app.error = None;
-            app.say("preparing again");
-            vec![Effect::Prepare]
-        }
+        Command::Cancel => app.cancel(),
+        Command::Retry => app.retry(),
         Command::ForceQuit | Command::QuitNow | Command::KeepWorking | Command::Leave(_) => app.leave(c),
         Command::Yes | Command::No | Command::Skip => {
             let answer = match c {

@@ -5,6 +5,8 @@
 //! absolute path and its content's hash, so a resume works from any folder and a case that
 //! changed since is reported instead of being replayed; a case of the bundled set, which has no
 //! path, by its id (`bundled_id`; journals before it had none, and meant the set's first case).
+//! A session that ends (every placement of its plan done) is marked `finished`; one that did not
+//! is `unfinished`, and a new session asks before it writes over it.
 
 use std::path::{Path, PathBuf};
 
@@ -46,6 +48,10 @@ pub struct Journal {
     /// quit and left it running, or died): a resume follows it instead of sending another.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub running: Option<Running>,
+    /// Every placement of the session's plan is done: there is nothing to resume. Journals
+    /// written before it have none, and count as unfinished when they hold anything.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub finished: bool,
 }
 
 /// A plan under way at the robot: its id at the bridge, and its placements in order (the
@@ -100,7 +106,7 @@ impl Journal {
 }
 
 /// `placed` read back into placements; `field` names the list in errors.
-fn read_placed(placed: &[Placed], field: &str, home: &Home) -> Result<Vec<Placement>, String> {
+pub(in crate::tui) fn read_placed(placed: &[Placed], field: &str, home: &Home) -> Result<Vec<Placement>, String> {
     placed
         .iter()
         .enumerate()
@@ -175,15 +181,26 @@ impl Target {
 
     /// The case in words, for messages.
     fn named(&self) -> String {
-        match &self.bundled_id {
-            _ if !self.case.is_empty() => self.case.clone(),
-            Some(id) => format!("{id} of the bundled set"),
-            None => "(the bundled one)".into(),
-        }
+        named(&self.case, self.bundled_id.as_deref())
     }
 
     /// Writes the answers, the robot's finished placements so far and the plan it runs now.
     pub fn write(&self, transcript: &[Exchange], placed: Vec<Placed>, running: Option<Running>) -> Result<(), String> {
+        self.save(transcript, placed, running, false)
+    }
+
+    /// Writes the session as finished: every placement of its plan is done.
+    pub fn write_finished(&self, transcript: &[Exchange], placed: Vec<Placed>) -> Result<(), String> {
+        self.save(transcript, placed, None, true)
+    }
+
+    fn save(
+        &self,
+        transcript: &[Exchange],
+        placed: Vec<Placed>,
+        running: Option<Running>,
+        finished: bool,
+    ) -> Result<(), String> {
         let journal = Journal {
             case: self.case.clone(),
             bundled_id: self.bundled_id.clone(),
@@ -194,6 +211,7 @@ impl Target {
             engine: self.engine.clone(),
             placed,
             running,
+            finished,
         };
         let text = serde_json::to_string_pretty(&journal).map_err(|e| format!("journal: {e}"))?;
         replace("journal", &self.path, &text)
@@ -223,10 +241,52 @@ impl Target {
     }
 }
 
+/// A journal's case in words: FILE:ID, or its id in the bundled set.
+fn named(case: &str, bundled_id: Option<&str>) -> String {
+    match bundled_id {
+        _ if !case.is_empty() => case.to_string(),
+        Some(id) => format!("{id} of the bundled set"),
+        None => "(the bundled one)".into(),
+    }
+}
+
+/// A journal an earlier session left unfinished, which a new session would write over.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Unfinished {
+    pub path: PathBuf,
+    /// What it holds, in words: its case, its answers and placements, a plan left running;
+    /// or why it does not read.
+    pub summary: String,
+}
+
+/// The journal at `path` if it holds a session that did not finish (answers given, placements
+/// made or a plan left running, and not marked finished), or if it is there but does not read
+/// as a journal: either way, something a new session must not write over unasked.
+pub fn unfinished(path: &Path) -> Option<Unfinished> {
+    if !path.exists() {
+        return None;
+    }
+    let summary = match parse(path) {
+        Err(e) => format!("it does not read as a journal ({e})"),
+        Ok(j) if j.finished || (j.answers.is_empty() && j.placed.is_empty() && j.running.is_none()) => return None,
+        Ok(j) => {
+            let running = j.running.as_ref().map_or(String::new(), |r| format!("; plan {} left running", r.plan));
+            format!(
+                "case {}, scenario {}: {}, {} placed{running}",
+                named(&j.case, j.bundled_id.as_deref()),
+                j.scenario,
+                crate::words::count(j.answers.len(), "answer"),
+                j.placed.len()
+            )
+        }
+    };
+    Some(Unfinished { path: path.to_path_buf(), summary })
+}
+
 /// Replaces `path` with `text` through a temporary file beside it (its folder made if need
 /// be), so that nobody ever reads half a file: the journal, and the case editor's file. `what`
 /// names the file in errors.
-pub(super) fn replace(what: &str, path: &Path, text: &str) -> Result<(), String> {
+pub(in crate::tui) fn replace(what: &str, path: &Path, text: &str) -> Result<(), String> {
     let tmp = write_temporary(what, path, text)?;
     std::fs::rename(&tmp, path).map_err(|e| format!("{what} {}: cannot replace it: {e}", path.display()))
 }
@@ -379,6 +439,89 @@ mod tests {
         assert!(e.contains(&format!("{} of the bundled set", series.cases[0].id)), "{e}");
         std::fs::write(&path, r#"{"case": "", "scenario": 0, "answers": []}"#).unwrap();
         assert_eq!(read(&path).unwrap().0.bundled_id, None);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_session_that_did_not_finish_is_found_and_a_finished_or_empty_one_is_not() {
+        let dir = std::env::temp_dir().join(format!("apricot-journal-unfinished-{}", std::process::id()));
+        let path = dir.join("j.json");
+        assert_eq!(unfinished(&path), None, "no journal: nothing to keep");
+        let series = Series::new(Source::Bundled, bundled(), 2);
+        let target = Target::new(path.clone(), (&series, Home::paper()), 0, Vec::new());
+        target.write(&[], Vec::new(), None).unwrap();
+        assert_eq!(unfinished(&path), None, "a session with nothing in it");
+        let t = vec![Exchange { question: "q1".into(), answer: Some(Answer::Yes) }];
+        let placed = vec![Placed { object: "pepsi".into(), location: "left side of top shelf".into(), x: 0.25 }];
+        let running = Some(Running { plan: "p-7".into(), sent: placed.clone() });
+        target.write(&t, placed.clone(), running).unwrap();
+        let found = unfinished(&path).expect("answers given and a plan left running");
+        let id = &series.cases[2].id;
+        assert_eq!(
+            found.summary,
+            format!("case {id} of the bundled set, scenario 0: 1 answer, 1 placed; plan p-7 left running")
+        );
+        assert_eq!(found.path, path);
+        target.write_finished(&t, placed).unwrap();
+        assert!(read(&path).unwrap().0.finished);
+        assert_eq!(unfinished(&path), None, "every placement done: nothing to resume");
+        // One from before `finished` counts as unfinished when it holds answers.
+        std::fs::write(&path, r#"{"case": "", "scenario": 0, "answers": ["no"]}"#).unwrap();
+        assert!(unfinished(&path).is_some());
+        // One that does not read is kept too, saying why.
+        std::fs::write(&path, "{ not json").unwrap();
+        let found = unfinished(&path).unwrap();
+        assert!(found.summary.starts_with("it does not read as a journal"), "{}", found.summary);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn the_journal_found_at_start_is_kept_until_the_operator_says_and_f_writes_over_it() {
+        use crate::tui::app::{Action, Effect, update};
+        use crate::tui::keys::{Command, command_for};
+        use crate::tui::view::tests::{key, new_app, snapshot};
+        let dir = std::env::temp_dir().join(format!("apricot-journal-found-{}", std::process::id()));
+        let path = dir.join("j.json");
+        std::fs::create_dir_all(&dir).unwrap();
+        let earlier = r#"{"case": "", "bundled_id": "9", "scenario": 0, "answers": ["no", "yes"]}"#;
+        std::fs::write(&path, earlier).unwrap();
+        let mut app = new_app();
+        update(&mut app, Action::JournalFound(unfinished(&path).unwrap()));
+        assert!(app.log.iter().any(|l| l.contains("did not finish") && l.contains("--resume")), "{:?}", app.log);
+        // The box takes only its own keys: no answer, no help.
+        for c in ['y', 'n', 's', 'u', '?', 'c'] {
+            assert_eq!(command_for(&app, key(c)), None, "{c}");
+        }
+        assert_eq!(command_for(&app, key('f')), Some(Command::StartAfresh));
+        assert_eq!(command_for(&app, key('q')), Some(Command::Quit));
+        let mut shown = new_app();
+        let named = Unfinished { path: "journal.json".into(), ..unfinished(&path).unwrap() };
+        update(&mut shown, Action::JournalFound(named));
+        snapshot("journal_found", &shown);
+        // Nothing writes over it meanwhile.
+        let series = app.series.clone();
+        let target = Target::new(path.clone(), (&series, Home::paper()), 0, Vec::new());
+        let worker = crate::tui::Worker::new(
+            crate::reasoner::embedded::Embedded::default().into(),
+            crate::learner::LearnerConfig::default(),
+            app.home,
+            app.case.clone(),
+            0,
+            std::time::Duration::ZERO,
+        );
+        let mut runner = crate::tui::Runner::new(worker, Some(target));
+        runner.start(vec![Effect::Journal], &app);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), earlier);
+        // q quits and keeps it.
+        let mut quitting = app.clone();
+        update(&mut quitting, Action::Command(Command::Quit));
+        assert!(quitting.quit && quitting.found.is_some());
+        // f: this session writes over it.
+        update(&mut app, Action::Command(Command::StartAfresh));
+        assert!(app.found.is_none() && !app.quit);
+        assert_eq!(command_for(&app, key('y')), Some(Command::Yes), "answers are taken (typed ahead) again");
+        runner.start(vec![Effect::Journal], &app);
+        assert_eq!(read(&path).unwrap().0.bundled_id.as_deref(), Some(app.case.id.as_str()));
         std::fs::remove_dir_all(&dir).ok();
     }
 }

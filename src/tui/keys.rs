@@ -39,6 +39,8 @@ pub enum Command {
     Next,
     /// Scroll the log.
     Scroll(Move),
+    /// Write over the unfinished journal found at start (this session replaces it).
+    StartAfresh,
 }
 
 /// One key of a screen whose state is `S`, meaning command `C` while `active` says so.
@@ -61,7 +63,11 @@ pub const CTRL_C: KeyCode = KeyCode::Char('\u{3}');
 /// Keys that act on what is on screen do nothing while a box hides it (the error, the quit
 /// box). Help is not one of these: it lists what acts under it (see `reaches`).
 fn visible(app: &App) -> bool {
-    app.error.is_none() && app.leaving.is_none()
+    app.error.is_none() && app.leaving.is_none() && app.found.is_none()
+}
+/// The box that asks about the unfinished journal found at start takes only its own keys.
+fn journal_found(app: &App) -> bool {
+    app.found.is_some() && app.leaving.is_none()
 }
 /// The box that asks what becomes of the robot takes only its own keys.
 fn confirming(app: &App) -> bool {
@@ -103,7 +109,11 @@ fn working(app: &App) -> bool {
 }
 /// Preparing failed (or was cancelled): there is no session yet to go on with.
 fn prepare_failed(app: &App) -> bool {
-    matches!(app.phase, Phase::Failed) && app.session.is_none() && visible(app)
+    matches!(app.phase, Phase::Failed | Phase::Cancelled) && app.session.is_none() && visible(app)
+}
+/// Planning failed (or was cancelled): the engine has stopped asking, and there is no plan.
+fn plan_missing(app: &App) -> bool {
+    matches!(app.phase, Phase::PlanShown(_)) && app.plan.is_none() && app.session.is_some() && visible(app)
 }
 /// The robot is carrying out a plan.
 fn executing(app: &App) -> bool {
@@ -136,6 +146,10 @@ fn always(_: &App) -> bool {
     true
 }
 fn unless_confirming(app: &App) -> bool {
+    app.leaving.is_none() && app.found.is_none()
+}
+/// `q` quits unless the quit box is open (under the journal's box too: it keeps the journal).
+fn can_quit(app: &App) -> bool {
     app.leaving.is_none()
 }
 /// The log holds older lines than it shows, or is scrolled back from the newest.
@@ -220,8 +234,16 @@ pub const KEYS: &[Binding<App, Command>] = &[
         label: "r",
         command: Command::Retry,
         hint: "retry",
-        does: "prepare again after it failed",
+        does: "prepare again after it failed or was cancelled",
         active: prepare_failed,
+    },
+    Binding {
+        key: KeyCode::Char('r'),
+        label: "r",
+        command: Command::Retry,
+        hint: "plan again",
+        does: "plan again after it failed or was cancelled",
+        active: plan_missing,
     },
     Binding {
         key: KeyCode::Char('c'),
@@ -296,12 +318,28 @@ pub const KEYS: &[Binding<App, Command>] = &[
         active: overlay,
     },
     Binding {
+        key: KeyCode::Char('f'),
+        label: "f",
+        command: Command::StartAfresh,
+        hint: "start afresh (writes over it)",
+        does: "start afresh: this session writes over the unfinished journal",
+        active: journal_found,
+    },
+    Binding {
+        key: KeyCode::Char('q'),
+        label: "q",
+        command: Command::Quit,
+        hint: "quit, keeping it",
+        does: "quit, keeping the unfinished journal",
+        active: journal_found,
+    },
+    Binding {
         key: KeyCode::Char('q'),
         label: "q",
         command: Command::Quit,
         hint: "quit",
         does: "quit (asks what becomes of a working robot)",
-        active: unless_confirming,
+        active: can_quit,
     },
     Binding {
         key: CTRL_C,
@@ -413,7 +451,7 @@ impl Group {
             Command::Help | Command::Close | Command::Quit | Command::ForceQuit | Command::Scroll(_) => {
                 Some(Group::View)
             }
-            Command::QuitNow | Command::KeepWorking | Command::Leave(_) => None,
+            Command::QuitNow | Command::KeepWorking | Command::Leave(_) | Command::StartAfresh => None,
         }
     }
 }
@@ -449,6 +487,31 @@ pub fn find<S, C: Copy>(table: &[Binding<S, C>], state: &S, key: KeyEvent) -> Op
     find_where(table, state, key, |_| true)
 }
 
+/// The command a key press means on a screen with a line that letters are typed into (the
+/// editor's catalog, the picker's filter): a binding of `table`, else `typed` with the
+/// character when `typing` holds (Ctrl held down types nothing). While the terminal is too
+/// small (`cramped`) only `WHEN_TOO_SMALL` act, and nothing is typed.
+pub fn typed_or_bound<S, C: Copy>(
+    table: &[Binding<S, C>],
+    state: &S,
+    key: KeyEvent,
+    (cramped, typing): (bool, bool),
+    typed: C,
+) -> Option<(C, Option<char>)> {
+    if cramped {
+        return find_where(table, state, key, |b| WHEN_TOO_SMALL.contains(&b.key)).map(|c| (c, None));
+    }
+    if let Some(c) = find(table, state, key) {
+        return Some((c, None));
+    }
+    match key.code {
+        KeyCode::Char(c) if typing && !key.modifiers.contains(KeyModifiers::CONTROL) && !c.is_control() => {
+            Some((typed, Some(c)))
+        }
+        _ => None,
+    }
+}
+
 /// `find` among the bindings that pass `keep`.
 pub fn find_where<S, C: Copy>(
     table: &[Binding<S, C>],
@@ -471,7 +534,8 @@ fn grouped<S, C: Copy + PartialEq>(
     let mut entries: Vec<(C, Vec<&str>, &'static str)> = Vec::new();
     for b in table.iter().filter(|b| keep(b) && (b.active)(state)) {
         match entries.iter_mut().find(|(c, _, hint)| *c == b.command || (!hint.is_empty() && *hint == b.hint)) {
-            Some((_, labels, _)) => labels.push(b.label),
+            Some((_, labels, _)) if !labels.contains(&b.label) => labels.push(b.label),
+            Some(_) => {}
             None => entries.push((b.command, vec![b.label], b.hint)),
         }
     }

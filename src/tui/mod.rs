@@ -7,6 +7,7 @@
 
 pub mod ahead;
 pub mod app;
+mod cancel;
 pub mod config;
 pub mod editor;
 pub mod journal;
@@ -32,7 +33,6 @@ use crossterm::event::{Event, EventStream, KeyEventKind};
 use futures::StreamExt;
 use futures::future::BoxFuture;
 use tokio::sync::mpsc;
-use tokio_util::sync::CancellationToken;
 
 use crate::bridge::RobotBridge;
 use crate::bridge::link::Fridge;
@@ -41,7 +41,7 @@ use crate::fridge::Home;
 use crate::learner::{LearnerConfig, Session};
 use crate::reasoner::chosen::Chosen;
 use crate::reasoner::{Context, Reasoner};
-use crate::world::{World, refine};
+use crate::world::{World, default_planner};
 use app::{Action, App, Effect, PlanView};
 use robot::Control;
 use theme::Theme;
@@ -112,6 +112,11 @@ pub async fn run(opts: Options) -> Result<()> {
         journal.same_case().map_err(anyhow::Error::msg)?;
     }
     app.ahead.replay(opts.replay.clone());
+    // An earlier session's journal is not written over unasked (a resume takes it up).
+    let resuming = !opts.replay.is_empty() || !opts.placed.is_empty() || opts.running.is_some();
+    if let Some(found) = journal::unfinished(&opts.journal).filter(|_| !resuming) {
+        app::update(&mut app, Action::JournalFound(found));
+    }
     // Said before the first question, not after the first answer is lost.
     if let Err(e) = journal.check() {
         app::update(&mut app, Action::JournalFailed(e));
@@ -122,7 +127,15 @@ pub async fn run(opts: Options) -> Result<()> {
     // The bridge is asked at once, while the engine prepares: a wrong address or token is said
     // before the first question, not after the plan is accepted.
     runner.start(vec![Effect::CheckRobot], &app);
-    if opts.plain { plain::run(&mut app, &mut runner).await } else { console(&mut app, &mut runner, &opts.theme).await }
+    let result = if opts.plain {
+        plain::run(&mut app, &mut runner).await
+    } else {
+        console(&mut app, &mut runner, &opts.theme).await
+    };
+    if let Some(found) = &app.found {
+        eprintln!("the unfinished session in {} is kept: `apricot tui --resume` brings it back", found.path.display());
+    }
+    result
 }
 
 /// Runs the effects' work. Every piece of work owns what it needs, so it can run as a task.
@@ -143,12 +156,7 @@ pub struct Worker {
     current: Arc<Mutex<Option<String>>>,
     /// Where the bridge's client says it is trying again (the runner's channel).
     retries: Option<mpsc::UnboundedSender<Action>>,
-    /// Cancels the engine work in progress; replaced by a fresh one each time it is used.
-    cancel: Arc<Mutex<CancellationToken>>,
 }
-
-/// What a piece of engine work reports when the operator cancelled it.
-const CANCELLED: &str = "cancelled by the operator";
 
 impl Worker {
     pub fn new(
@@ -172,7 +180,6 @@ impl Worker {
             lent: false,
             current: Arc::default(),
             retries: None,
-            cancel: Arc::default(),
         }
     }
 
@@ -185,7 +192,7 @@ impl Worker {
     /// The same engine and robot, working on `scenario` of `case`.
     pub fn for_case(&self, case: Case, scenario: usize) -> Worker {
         let bridge = if self.restarts_robot() { Arc::default() } else { self.bridge.clone() };
-        Worker { case, scenario, bridge, current: Arc::default(), cancel: Arc::default(), ..self.clone() }
+        Worker { case, scenario, bridge, current: Arc::default(), ..self.clone() }
     }
 
     /// The same worker, sending plans to `robot`.
@@ -230,29 +237,14 @@ impl Worker {
         Ok(b)
     }
 
-    /// Stops the engine work in progress (its requests are dropped); later work runs as usual.
-    pub fn cancel(&self) {
-        if let Ok(mut token) = self.cancel.lock() {
-            token.cancel();
-            *token = CancellationToken::new();
-        }
-    }
-
     /// The result of one piece of engine work; `None` for the robot and the journal, which the
-    /// loop handles itself.
+    /// loop handles itself. Cancelling is the runner's (it aborts the task this runs in).
     pub async fn perform(&self, effect: Effect) -> Option<Action> {
-        let token = self.cancel.lock().map(|t| t.clone()).unwrap_or_default();
-        let (work, cancelled): (BoxFuture<'_, Action>, Action) = match effect {
-            Effect::Prepare => (Box::pin(self.prepare()), Action::Prepared(Err(CANCELLED.into()))),
-            Effect::Answer { session, question, answer } => {
-                (Box::pin(self.answer(*session, question, answer)), Action::Answered(Err(CANCELLED.into())))
-            }
-            Effect::Plan { session, placed } => {
-                (Box::pin(self.plan(*session, placed)), Action::Planned(Err(CANCELLED.into())))
-            }
-            Effect::Replan { session, remaining } => {
-                (Box::pin(self.replan(*session, remaining)), Action::Replanned(Err(CANCELLED.into())))
-            }
+        let work: BoxFuture<'_, Action> = match effect {
+            Effect::Prepare => Box::pin(self.prepare()),
+            Effect::Answer { session, question, answer } => Box::pin(self.answer(*session, question, answer)),
+            Effect::Plan { session, placed } => Box::pin(self.plan(*session, placed)),
+            Effect::Replan { session, remaining } => Box::pin(self.replan(*session, remaining)),
             Effect::Execute { .. }
             | Effect::Adopt { .. }
             | Effect::Robot(_)
@@ -263,10 +255,7 @@ impl Worker {
                 return None;
             }
         };
-        Some(tokio::select! {
-            done = work => done,
-            () = token.cancelled() => cancelled,
-        })
+        Some(work.await)
     }
 
     /// The case's demonstrations and scenario, as every engine call needs them.
@@ -296,10 +285,10 @@ impl Worker {
         let result = async {
             let mut world = World::from_state(ctx.home, &ctx.scenario.initial).map_err(|e| e.to_string())?;
             if placed.is_empty() {
-                let r = refine::plan_and_ground(&self.reasoner, ctx, &preference, &world, refine::ATTEMPTS)
+                let r = default_planner::plan(&self.reasoner, ctx, &preference, &world, default_planner::BUDGET)
                     .await
                     .map_err(|e| e.to_string())?;
-                return Ok(PlanView { placements: r.grounded.placements, unplaced: r.grounded.unplaced });
+                return Ok(r.into());
             }
             world.placed.extend(placed.iter().copied());
             let rest: Vec<_> = ctx
@@ -314,7 +303,8 @@ impl Worker {
         Action::Planned(result.await)
     }
 
-    /// The plan for `remaining` in `world`, by the planner the console always uses.
+    /// The plan for `remaining` in `world`, by the planner the console always uses
+    /// (`world::default_planner`).
     async fn plan_in(
         &self,
         preference: &crate::reasoner::Candidate,
@@ -328,10 +318,11 @@ impl Worker {
             preference,
             &world.state(),
             remaining,
+            default_planner::BUDGET,
         )
         .await
         .map_err(|e| e.to_string())?;
-        Ok(PlanView { placements: r.grounded.placements, unplaced: r.grounded.unplaced })
+        Ok(r.into())
     }
 
     /// The rest made again from the world as the robot sees it now: those of `remaining` still
@@ -418,12 +409,24 @@ impl Worker {
 }
 
 /// Starts the effects' work and hands its results back: the console's loops and tests that
-/// drive the console without a terminal share it.
+/// drive the console without a terminal share it. Engine work runs in tasks of the current
+/// *run*; a cancel aborts them and starts a new run, and what they still send (work that had
+/// no await left to stop at finishes its step) is dropped, tagged with its run
+/// (`Action::Engine`).
 pub struct Runner {
     pub worker: Worker,
     journal: Option<journal::Target>,
     tx: mpsc::UnboundedSender<Action>,
     rx: mpsc::UnboundedReceiver<Action>,
+    /// The run of engine work now: its results are taken, an earlier run's dropped.
+    run: u64,
+    /// The engine tasks of this run, aborted by a cancel.
+    engine: Vec<tokio::task::AbortHandle>,
+}
+
+/// `action`, sent by engine work of run `run`.
+pub(super) fn of_run(run: u64, action: Action) -> Action {
+    Action::Engine { run, action: Box::new(action) }
 }
 
 impl Runner {
@@ -431,7 +434,7 @@ impl Runner {
     pub fn new(worker: Worker, journal: Option<journal::Target>) -> Runner {
         let (tx, rx) = mpsc::unbounded_channel();
         let worker = Worker { retries: Some(tx.clone()), ..worker };
-        Runner { worker, journal, tx, rx }
+        Runner { worker, journal, tx, rx, run: 0, engine: Vec::new() }
     }
 
     /// Starts each effect as a task that reports back (a task that dies reports that too); the
@@ -441,24 +444,32 @@ impl Runner {
             let (w, tx) = (self.worker.clone(), self.tx.clone());
             match effect {
                 Effect::Prepare | Effect::Answer { .. } | Effect::Plan { .. } | Effect::Replan { .. } => {
-                    let report = tx.clone();
+                    let (report, run) = (tx.clone(), self.run);
                     let task = tokio::spawn(async move {
                         let began = std::time::Instant::now();
                         if let Some(a) = w.perform(effect).await {
-                            let _ = report.send(Action::EngineTime(began.elapsed()));
+                            let _ = report.send(of_run(run, Action::EngineTime(began.elapsed())));
                             if let Some(llm) = w.reasoner.llm() {
-                                let _ = report.send(Action::ModelUsage(llm.usage()));
+                                let _ = report.send(of_run(run, Action::ModelUsage(llm.usage())));
                             }
-                            let _ = report.send(a);
+                            let _ = report.send(of_run(run, a));
                         }
                     });
+                    self.engine.retain(|t| !t.is_finished());
+                    self.engine.push(task.abort_handle());
                     tokio::spawn(async move {
-                        if let Err(e) = task.await {
-                            let _ = tx.send(Action::WorkFailed(e.to_string()));
+                        match task.await {
+                            Err(e) if !e.is_cancelled() => {
+                                drop(tx.send(of_run(run, Action::WorkFailed(e.to_string()))))
+                            }
+                            _ => {}
                         }
                     });
                 }
-                Effect::Cancel => self.worker.cancel(),
+                Effect::Cancel => {
+                    self.run += 1;
+                    self.engine.drain(..).for_each(|t| t.abort());
+                }
                 Effect::Begin { series, scenario } => self.begin(&series, scenario),
                 Effect::Execute { send, expected, attempt } => {
                     // Connected now, so that a control sent next (an e-stop) finds this robot.
@@ -481,10 +492,15 @@ impl Runner {
                     });
                 }
                 Effect::Journal => {
-                    let Some(journal) = &self.journal else { continue };
+                    // An earlier session's journal stays as it is until the operator says.
+                    let Some(journal) = self.journal.as_ref().filter(|_| app.found.is_none()) else { continue };
                     let (placed, running) =
                         (journal::placed(app.home, &app.robot.placed), journal::running(app.home, &app.robot));
-                    match journal.write(&app.transcript, placed, running) {
+                    let written = match app.phase {
+                        app::Phase::Done => journal.write_finished(&app.transcript, placed),
+                        _ => journal.write(&app.transcript, placed, running),
+                    };
+                    match written {
                         Err(e) => drop(self.tx.send(Action::JournalFailed(e))),
                         Ok(()) if app.unsaved => drop(self.tx.send(Action::JournalSaved)),
                         Ok(()) => {}
@@ -508,8 +524,14 @@ impl Runner {
         drop(self.tx.send(began));
     }
 
-    /// Applies `action` and starts the work it leads to.
+    /// Applies `action` and starts the work it leads to; what engine work of a cancelled run
+    /// sends is dropped.
     pub fn apply(&mut self, app: &mut App, action: Action) {
+        let action = match action {
+            Action::Engine { run, action } if run == self.run => *action,
+            Action::Engine { .. } => return,
+            other => other,
+        };
         let effects = app::update(app, action);
         self.start(effects, app);
     }

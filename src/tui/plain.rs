@@ -162,8 +162,10 @@ fn key(app: &App, line: &str) -> Option<Action> {
 fn print_plan(app: &App) {
     let Some(plan) = &app.plan else { return };
     for (i, p) in plan.placements.iter().enumerate() {
+        let against = plan.against.iter().find(|a| a.placement == *p);
+        let why = against.map_or(String::new(), |a| format!("  ⚠ {}", a.reason(app.home, false)));
         println!(
-            "  {}. {} → {} (x = {:.3})",
+            "  {}. {} → {} (x = {:.3}){why}",
             i + 1,
             app.home.name(p.object),
             app.home.place_name(p.location),

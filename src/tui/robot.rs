@@ -110,7 +110,8 @@ impl App {
             self.say("robot: every placement done");
             self.phase = Phase::Done;
             self.say_whats_next();
-            return Vec::new();
+            // Written as finished: nothing is left to resume.
+            return self.journal();
         }
         self.robot.attempts += 1;
         self.robot.halted = None;
@@ -171,7 +172,7 @@ impl App {
         self.robot.placed.retain(|p| !sent.iter().any(|s| s.object == p.object));
         let mut placements = self.robot.placed.clone();
         placements.extend(sent.iter().copied());
-        self.plan = Some(PlanView { placements, unplaced: Vec::new() });
+        self.plan = Some(PlanView { placements, ..PlanView::default() });
         self.say(format!(
             "robot: following plan {id}, left running by the console before ({}); c cancels it, e stops the robot",
             crate::words::count(sent.len(), "action")
@@ -365,6 +366,11 @@ impl App {
             plan.placements = self.robot.placed.clone();
             plan.placements.extend(new.placements);
             plan.unplaced = new.unplaced;
+            // The marks of what the robot placed stay; the new plan brings its own.
+            let kept = &plan.placements;
+            plan.against.retain(|a| kept.contains(&a.placement));
+            plan.against.extend(new.against);
+            plan.made = new.made;
         }
         let mut effects = self.send_rest();
         effects.push(Effect::Journal);

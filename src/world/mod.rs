@@ -3,9 +3,12 @@
 //! place floors; when two collide is `crate::geometry`'s call
 //! (parry3d, touching is fine and any overlap of interiors is not), shared with the dataset
 //! loader. The walls and the shelf above are hard limits. Planners in `grounding` ask this module where an
-//! object can go; nothing here knows about preferences.
+//! object can go; nothing here knows about preferences. The planners themselves are the
+//! submodules: `default_planner` is the one the console and the commands use.
 
+pub mod against;
 pub mod complete;
+pub mod default_planner;
 pub mod fridge3d;
 pub mod grounding;
 pub mod packing;

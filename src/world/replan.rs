@@ -1,8 +1,9 @@
 //! Closed-loop replanning: the fridge as it is now (a person may have added or taken out
 //! objects since the plan was made) and the objects still to put away give a new scenario, and
-//! the planner runs again on it. Nothing of the old plan is trusted except what is in the fridge.
+//! the default planner (`default_planner`) runs again on it. Nothing of the old plan is trusted
+//! except what is in the fridge.
 
-use super::refine::{self, Refined};
+use super::default_planner::{self, Planned};
 use super::{World, WorldError};
 use crate::dataset::{Demonstration, Scenario};
 use crate::fridge::{FridgeState, Home, ObjectId};
@@ -16,7 +17,8 @@ pub enum ReplanError {
     Reasoner(#[from] ReasonerError),
 }
 
-/// A new plan for `remaining` in the fridge as `now` shows it (every object with its position).
+/// A new plan for `remaining` in the fridge as `now` shows it (every object with its position),
+/// the complete planner spending at most `budget` search nodes.
 pub async fn replan<R: Reasoner>(
     reasoner: &R,
     home: &Home,
@@ -24,10 +26,11 @@ pub async fn replan<R: Reasoner>(
     preference: &Candidate,
     now: &FridgeState,
     remaining: &[ObjectId],
-) -> Result<(Scenario, Refined), ReplanError> {
+    budget: usize,
+) -> Result<(Scenario, Planned), ReplanError> {
     let world = World::from_state(home, now)?;
     let scenario = Scenario { objects_to_put_away: remaining.to_vec(), initial: now.clone() };
     let ctx = Context { home, demonstrations, scenario: &scenario };
-    let refined = refine::plan_and_ground(reasoner, ctx, preference, &world, refine::ATTEMPTS).await?;
-    Ok((scenario, refined))
+    let planned = default_planner::plan(reasoner, ctx, preference, &world, budget).await?;
+    Ok((scenario, planned))
 }

@@ -3,22 +3,20 @@
 //! candidates apart, and P(yes) for a question, through the `plan`, `score`, `questions` and
 //! `likelihood` prompts. Candidates in the rule language stay with the embedded engine, except
 //! for questions the engine cannot read (the model's own): the model answers those for them too,
-//! from their sentence. What the model said is kept per prompt for the reasoner's life (`Memo`),
+//! from their sentence. What the model said is kept per prompt for the reasoner's life (`memo`),
 //! so the learner's repeated asks cost one request. An answer still unusable after the re-asks is
 //! said in the log and counted in the run's health line: no plan (the caller drops the candidate,
-//! or keeps its first plan), a reward of one half, a likelihood that carries no evidence (the
-//! others' mean for that question), no questions for that pair.
-
-use std::collections::HashMap;
-use std::sync::Mutex;
+//! or keeps its first plan), a reward of one half, no questions for that pair. (Likelihoods, for
+//! both kinds of candidate, are `likelihood`'s.)
 
 use futures::future::join_all;
 
-use super::{LlmReasoner, from_llm, prompt_error};
+use super::memo::{keep, key, recall};
+use super::{LlmReasoner, prompt_error};
 use crate::fridge::Location;
 use crate::llm::error::excerpt;
 use crate::llm::prompts::Guess;
-use crate::llm::{ChatRequest, LlmError, Message, reader};
+use crate::llm::{ChatRequest, Message, reader};
 use crate::plan::SemanticPlan;
 use crate::preference::Preference;
 use crate::reasoner::{Candidate, Context, ErrorKind, PlanFeedback, Question, Reasoner, ReasonerError, Role};
@@ -27,30 +25,7 @@ use crate::reasoner::{Candidate, Context, ErrorKind, PlanFeedback, Question, Rea
 const UNKNOWN: f64 = 0.5;
 
 /// How much of a candidate's words a log line or an error quotes.
-const QUOTED: usize = 80;
-
-/// The model's plans and rewards for free-text candidates, by the prompt that asked for them.
-#[derive(Default)]
-pub(super) struct Memo {
-    plans: Mutex<HashMap<String, Option<SemanticPlan>>>,
-    scores: Mutex<HashMap<String, f64>>,
-}
-
-/// A prompt as a memo key: the same messages ask the same thing.
-fn key(messages: &[Message]) -> String {
-    serde_json::to_string(messages).unwrap_or_default()
-}
-
-/// A value kept in a memo, if any (a poisoned lock is a miss: the model is asked again).
-fn recall<V: Clone>(memo: &Mutex<HashMap<String, V>>, k: &str) -> Option<V> {
-    memo.lock().ok()?.get(k).cloned()
-}
-
-fn keep<V>(memo: &Mutex<HashMap<String, V>>, k: String, v: V) {
-    if let Ok(mut m) = memo.lock() {
-        m.insert(k, v);
-    }
-}
+pub(super) const QUOTED: usize = 80;
 
 impl LlmReasoner {
     /// The model's plan for the free-text candidate `words` with no feedback, asked once per
@@ -168,52 +143,6 @@ impl LlmReasoner {
         Ok(score)
     }
 
-    /// P(yes | question, candidate) for each candidate: exact for rules when the engine can read
-    /// the question, else the model's (from the candidate's sentence). Likelihoods from the model
-    /// keep the engine's answer noise η at each end (P in [η, 1 − η]), so that one slip of the
-    /// person rules a free-text candidate out no more than one in the rule language. One the
-    /// model's answers could not give is the mean of the others' for the question: the answer
-    /// then moves that candidate no more than the average one (against a single other candidate,
-    /// not at all), where ½ beside exact 0.98 / 0.02 would make a "no" raise it 25-fold.
-    pub(super) async fn p_yes_words(
-        &self,
-        ctx: Context<'_>,
-        question: &Question,
-        candidates: &[Candidate],
-    ) -> Result<Vec<f64>, ReasonerError> {
-        let readable = question.meaning(ctx.home).is_some();
-        let exact_for = |c: &Candidate| readable && !c.is_text();
-        let rules: Vec<&Preference> = candidates.iter().filter(|c| exact_for(c)).filter_map(Candidate::rules).collect();
-        let exact = if rules.is_empty() { Vec::new() } else { self.exact.p_yes(ctx, question, &rules).await? };
-        let asked = candidates.iter().filter(|c| !exact_for(c)).map(|c| self.p_yes_one(ctx, &question.text, c));
-        let words = join_all(asked).await.into_iter().collect::<Result<Vec<Option<f64>>, _>>()?;
-        let known: Vec<f64> = exact.iter().copied().chain(words.iter().flatten().copied()).collect();
-        let neutral = if known.is_empty() { 0.5 } else { known.iter().sum::<f64>() / known.len() as f64 };
-        let unestimated = words.iter().filter(|w| w.is_none()).count();
-        super::Tally::add(&self.tally.likelihoods_unestimated, unestimated);
-        let words = words.into_iter().map(|w| Ok(w.unwrap_or(neutral))).collect();
-        interleave(Role::Likelihood, candidates, exact_for, exact, words)
-    }
-
-    /// The model's P(yes) for one candidate's sentence; `None` when its answers gave none.
-    async fn p_yes_one(&self, ctx: Context<'_>, question: &str, c: &Candidate) -> Result<Option<f64>, ReasonerError> {
-        let words = c.sentence(ctx.home);
-        let messages =
-            self.client.prompts().likelihood(&words, question).map_err(|e| prompt_error(Role::Likelihood, e))?;
-        let eta = self.exact.config.answer_noise;
-        match self.client.p_yes(messages).await {
-            Ok(said) => Ok(Some(said.p.clamp(eta, 1.0 - eta))),
-            Err(e @ LlmError::InvalidOutput { .. }) => {
-                tracing::warn!(
-                    "{e}; P(yes) for \"{}\" is not known: the answer carries no evidence about it",
-                    excerpt(&words, QUOTED)
-                );
-                Ok(None)
-            }
-            Err(e) => Err(from_llm(e)),
-        }
-    }
-
     /// Up to `n` questions from the model that tell `a` from `b`, at least one of them free text:
     /// shown with each one's plan and the plans' rewards under both (the paper's question prompt).
     pub(super) async fn questions_words(
@@ -255,7 +184,7 @@ impl LlmReasoner {
 }
 
 /// Values in the candidates' order: from `exact` where `is_exact` holds, else from `words`.
-fn interleave(
+pub(super) fn interleave(
     role: Role,
     candidates: &[Candidate],
     is_exact: impl Fn(&Candidate) -> bool,

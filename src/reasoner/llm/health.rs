@@ -30,6 +30,8 @@ pub struct Health {
     pub likelihoods_unestimated: u64,
     /// Plan rewards under a free-text candidate the model's answers could not give (taken as ½).
     pub rewards_unestimated: u64,
+    /// (said, true) pairs the model's P(yes) was calibrated on (`calibration`).
+    pub calibration_pairs: u64,
     /// Parts of the request the server did not take, and what was sent instead.
     pub downgrades: BTreeSet<String>,
 }
@@ -46,6 +48,7 @@ impl std::ops::AddAssign for Health {
         self.completed += o.completed;
         self.likelihoods_unestimated += o.likelihoods_unestimated;
         self.rewards_unestimated += o.rewards_unestimated;
+        self.calibration_pairs += o.calibration_pairs;
         self.downgrades.extend(o.downgrades);
     }
 }
@@ -55,7 +58,7 @@ impl std::fmt::Display for Health {
         let n = |count: u64, what: &str| crate::words::count(count as usize, what);
         write!(
             f,
-            "llm health: {} ({} from the cache), {}, {}; candidates: {} contradicting the demonstrations, {} without a plan, {} completed by the engine; {} where the engine stood in; {} and {} not estimated",
+            "llm health: {} ({} from the cache), {}, {}; candidates: {} contradicting the demonstrations, {} without a plan, {} completed by the engine; {} where the engine stood in; {} and {} not estimated; P(yes) calibrated on {}",
             n(self.calls, "call"),
             self.cache_hits,
             n(self.retries, "retry"),
@@ -66,6 +69,7 @@ impl std::fmt::Display for Health {
             n(self.fallbacks, "case"),
             n(self.likelihoods_unestimated, "likelihood"),
             n(self.rewards_unestimated, "reward"),
+            n(self.calibration_pairs, "pair"),
         )?;
         if !self.downgrades.is_empty() {
             write!(f, "; {}", self.downgrades.iter().cloned().collect::<Vec<_>>().join(", "))?;
@@ -83,6 +87,7 @@ pub(crate) struct Tally {
     pub completed: AtomicU64,
     pub likelihoods_unestimated: AtomicU64,
     pub rewards_unestimated: AtomicU64,
+    pub calibration_pairs: AtomicU64,
 }
 
 impl Tally {

@@ -3,10 +3,10 @@
 //! Where the operator is decides what a key means: the list of a fridge's objects (letters are
 //! commands), the catalog (letters filter it), the map (arrows choose a place), or a box.
 
-use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use crossterm::event::{KeyCode, KeyEvent};
 
 use super::state::{Editor, Focus, Modal, Row};
-use crate::tui::keys::{Binding, CTRL_C, WHEN_TOO_SMALL, find, find_where};
+use crate::tui::keys::{Binding, CTRL_C, typed_or_bound};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Command {
@@ -45,6 +45,10 @@ pub enum Command {
     SetId,
     /// Start learning from the saved case.
     Learn,
+    /// Take the case kept in the autosave found at open.
+    Restore,
+    /// Discard the autosave found at open and start empty.
+    Discard,
     Interrupt,
 }
 
@@ -104,6 +108,12 @@ fn naming(e: &Editor) -> bool {
 fn saved(e: &Editor) -> bool {
     e.modal == Some(Modal::Saved)
 }
+fn restoring(e: &Editor) -> bool {
+    e.modal == Some(Modal::Restore)
+}
+fn can_restore(e: &Editor) -> bool {
+    restoring(e) && e.found.as_ref().is_some_and(|f| f.kept.is_ok())
+}
 fn can_quit(e: &Editor) -> bool {
     listing(e) || saved(e)
 }
@@ -161,7 +171,10 @@ pub const KEYS: &[Binding<Editor, Command>] = &[
     key(K::Char('?'), "?", C::Help, "help", "show or hide these keys", help_key),
     key(K::Esc, "Esc", C::Back, "close", "close this", open_box),
     key(K::Char('q'), "q", C::Quit, "quit", "quit (asks first when there are unsaved changes)", can_quit),
-    key(CTRL_C, "Ctrl-C", C::Interrupt, "quit", "quit at once", always),
+    key(K::Char('r'), "r", C::Restore, "restore it", "restore the unsaved case kept in the autosave", can_restore),
+    key(K::Char('d'), "d", C::Discard, "discard it", "discard the autosave and start empty", restoring),
+    key(K::Char('q'), "q", C::Quit, "quit, keeping it", "quit, keeping the autosave for next time", restoring),
+    key(CTRL_C, "Ctrl-C", C::Interrupt, "quit", "quit (with unsaved changes, a box asks first)", always),
 ];
 
 /// The command a key press means now, if any: a binding of `KEYS`, else a character typed into
@@ -169,16 +182,5 @@ pub const KEYS: &[Binding<Editor, Command>] = &[
 /// While the terminal is too small to show the editor, only `WHEN_TOO_SMALL` act, and nothing
 /// is typed.
 pub fn command_for(e: &Editor, key: KeyEvent) -> Option<(Command, Option<char>)> {
-    if e.cramped {
-        return find_where(KEYS, e, key, |b| WHEN_TOO_SMALL.contains(&b.key)).map(|c| (c, None));
-    }
-    if let Some(c) = find(KEYS, e, key) {
-        return Some((c, None));
-    }
-    match key.code {
-        KeyCode::Char(c) if typing(e) && !key.modifiers.contains(KeyModifiers::CONTROL) && !c.is_control() => {
-            Some((Command::Type, Some(c)))
-        }
-        _ => None,
-    }
+    typed_or_bound(KEYS, e, key, (e.cramped, typing(e)), Command::Type)
 }

@@ -1,14 +1,18 @@
 //! The case editor (`apricot tui --new FILE`, or `n` in the case picker): the operator builds a
 //! case without writing JSON (two demonstrations and the fridge to solve) by picking objects
 //! from the catalog and putting them in the fridge's places, saves it to FILE, and learns from
-//! it in the console. `state` holds the state and its update, `keys` the keys, `view` the drawing and
-//! `filter` the catalog's filter; this file opens the file, runs the loop and saves.
+//! it in the console. `state` holds the state and its update, `keys` the keys, `view` the drawing,
+//! `filter` the catalog's filter and `autosave` the half-built case kept beside the file; this
+//! file opens the file, runs the loop and saves.
 
+pub mod autosave;
 pub mod filter;
 pub mod keys;
 pub mod state;
 pub mod view;
 
+#[cfg(test)]
+mod autosave_tests;
 #[cfg(test)]
 mod tests;
 
@@ -21,7 +25,8 @@ use state::{Action, Editor, Effect, update};
 
 /// The editor for a new case in `file`: a file that does not exist yet, or a dataset to add the
 /// case to (its id then the next free number). Anything else (a folder, a file the loader
-/// refuses) is refused now, naming the file, before any editing can be lost.
+/// refuses) is refused now, naming the file, before any editing can be lost. An autosave beside
+/// the file, left by an editor that did not save, is offered back.
 pub fn open(home: &'static Home, file: &Path) -> Result<Editor, String> {
     let name = file.display().to_string();
     if file.is_dir() {
@@ -35,7 +40,11 @@ pub fn open(home: &'static Home, file: &Path) -> Result<Editor, String> {
     } else {
         "1".to_string()
     };
-    Ok(Editor::new(home, &name, &id))
+    let mut editor = Editor::new(home, &name, &id);
+    if let Some(found) = autosave::find(file, home) {
+        editor.offer(found);
+    }
+    Ok(editor)
 }
 
 /// Runs `editor` (from `open`) full screen on `file`. Returns the saved case as FILE:ID when the
@@ -53,17 +62,32 @@ pub async fn run(mut editor: Editor, file: &Path, theme: &Theme) -> anyhow::Resu
     )
     .await?;
     if editor.interrupted {
+        if editor.unsaved() {
+            eprintln!(
+                "the unsaved case is kept in {}: `apricot tui --new {}` offers it again",
+                autosave::path(file).display(),
+                file.display()
+            );
+        }
         return Err(super::Interrupted.into());
     }
     Ok(editor.saved_as.filter(|_| editor.learn))
 }
 
-/// Takes `action` in and carries out the work it leads to (saving) at once.
+/// Takes `action` in and carries out the work it leads to (saving, the autosave) at once.
 pub fn step(e: &mut Editor, action: Action, file: &Path) {
-    for effect in update(e, action) {
-        let Effect::Save { case, replacing } = effect;
-        let done = save(file, e.home, &case, replacing.as_deref());
-        update(e, Action::Saved(done));
+    let mut work = update(e, action);
+    while !work.is_empty() {
+        for effect in std::mem::take(&mut work) {
+            let done = match effect {
+                Effect::Save { case, replacing } => Action::Saved(save(file, e.home, &case, replacing.as_deref())),
+                Effect::Autosave { doc, replaces } => {
+                    Action::Autosaved(autosave::write(file, e.home, &doc, replaces.as_deref()))
+                }
+                Effect::ForgetAutosave => Action::Autosaved(autosave::remove(file)),
+            };
+            work.extend(update(e, done));
+        }
     }
 }
 

@@ -1,12 +1,13 @@
 //! The case editor's state and the only place it changes, `update(editor, action)`: the case
 //! being built (two demonstrations and the fridge to solve), where the operator is (which
 //! fridge, the list, the catalog or the map), every change kept for undo, and what was said
-//! last. The world model packs each object and refuses what does not fit. Saving is an `Effect`
-//! that the loop carries out, its result coming back as an `Action`; nothing here draws or
-//! touches a file.
+//! last. The world model packs each object and refuses what does not fit. Saving, and keeping
+//! the case in its autosave after each change, are `Effect`s that the loop carries out, their
+//! results coming back as `Action`s; nothing here draws or touches a file.
 
 use std::sync::Arc;
 
+use super::autosave::{Found, Kept};
 use super::filter;
 use super::keys::Command;
 use crate::dataset::{Case, Demonstration, Scenario};
@@ -145,6 +146,14 @@ impl Doc {
         Doc { id: id.to_string(), sheets: [Sheet::new(fridge), Sheet::new(fridge), Sheet::new(fridge)] }
     }
 
+    /// A fridge's name and how much it holds ("Demo 1: 3 objects, 2 put away").
+    pub fn summary(&self, part: Part) -> String {
+        let sheet = &self.sheets[part.index()];
+        let away = if part.is_demonstration() { "put away" } else { "to put away" };
+        let objects = crate::words::count(sheet.world.placed.len(), "object");
+        format!("{}: {objects}, {} {away}", part.name(), sheet.put_away())
+    }
+
     /// The case in the dataset's terms (no type, no answer key), or what it still lacks to teach
     /// anything: each demonstration must put something away, and so must the fridge to solve. A
     /// demonstration's fridge before is its fridge after without what was put away.
@@ -201,6 +210,8 @@ pub enum Modal {
         text: String,
         problem: Option<String>,
     },
+    /// An autosave of an unsaved case was found when the editor opened: restore it?
+    Restore,
 }
 
 /// What the editor said last.
@@ -217,6 +228,8 @@ pub enum Action {
     Command(Command, Option<char>),
     /// The save finished: the case as FILE:ID, read back equal; or why not.
     Saved(Result<String, String>),
+    /// The autosave was written (or removed), or why not.
+    Autosaved(Result<(), String>),
     /// The editor was drawn at this size: keys are judged against what was drawn.
     Drawn { width: u16, height: u16 },
 }
@@ -226,6 +239,10 @@ pub enum Action {
 pub enum Effect {
     /// Write `case` to the file (replacing the case this editor saved before, `replacing`).
     Save { case: Case, replacing: Option<String> },
+    /// Keep `doc` in the autosave beside the file (it replaces case `replaces` there, if any).
+    Autosave { doc: Doc, replaces: Option<String> },
+    /// Remove the autosave: nothing unsaved is left, or the operator chose to lose it.
+    ForgetAutosave,
 }
 
 #[derive(Clone)]
@@ -261,6 +278,10 @@ pub struct Editor {
     pub interrupted: bool,
     /// Start learning from the saved case.
     pub learn: bool,
+    /// The autosave found when the editor opened, until the operator restores or discards it.
+    pub found: Option<Found>,
+    /// The last autosave failed: the changes are only in memory until a save.
+    pub autosave_failed: bool,
 }
 
 impl Editor {
@@ -286,7 +307,28 @@ impl Editor {
             quit: false,
             interrupted: false,
             learn: false,
+            found: None,
+            autosave_failed: false,
         }
+    }
+
+    /// Offers the autosave `found` beside the file: a box asks whether to restore it.
+    pub fn offer(&mut self, found: Found) {
+        self.found = Some(found);
+        self.modal = Some(Modal::Restore);
+    }
+
+    /// Takes the case kept in the autosave in place of this one (`u` takes it back); a later
+    /// save replaces the case it had been saved as.
+    fn restore(&mut self) {
+        let Some(Found { path, kept: Ok(Kept { doc, replaces }) }) = self.found.take() else { return };
+        let what = format!("restored case {} from {}", doc.id, path.display());
+        self.history.push((self.doc.clone(), what.clone()));
+        self.doc = doc;
+        self.saved_id = replaces;
+        self.modal = None;
+        self.selected = 0;
+        self.said = Some(Said::Done(format!("{what}; u takes it back")));
     }
 
     pub fn sheet(&self) -> &Sheet {
@@ -491,8 +533,21 @@ impl Editor {
     }
 }
 
-/// The one place the editor changes. Returns the work to do.
+/// The one place the editor changes. Returns the work to do: after any change to the case, it
+/// is kept in the autosave (removed once nothing is unsaved).
 pub fn update(e: &mut Editor, action: Action) -> Vec<Effect> {
+    let before = e.doc.clone();
+    let mut effects = apply(e, action);
+    if e.doc != before {
+        effects.push(match e.unsaved() {
+            true => Effect::Autosave { doc: e.doc.clone(), replaces: e.saved_id.clone() },
+            false => Effect::ForgetAutosave,
+        });
+    }
+    effects
+}
+
+fn apply(e: &mut Editor, action: Action) -> Vec<Effect> {
     let (c, typed) = match action {
         Action::Saved(Ok(spec)) => {
             e.saved = e.doc.clone();
@@ -500,6 +555,17 @@ pub fn update(e: &mut Editor, action: Action) -> Vec<Effect> {
             e.said = Some(Said::Done(format!("saved case {} to {}, read back the same", e.doc.id, e.file)));
             e.modal = Some(Modal::Saved);
             e.saved_as = Some(spec);
+            return vec![Effect::ForgetAutosave];
+        }
+        Action::Autosaved(Ok(())) => {
+            e.autosave_failed = false;
+            return Vec::new();
+        }
+        Action::Autosaved(Err(why)) => {
+            if !e.autosave_failed {
+                e.said = Some(Said::Failed(format!("{why}; the changes are kept in memory only, until w saves them")));
+            }
+            e.autosave_failed = true;
             return Vec::new();
         }
         Action::Saved(Err(why)) => {
@@ -513,13 +579,26 @@ pub fn update(e: &mut Editor, action: Action) -> Vec<Effect> {
         Action::Command(c, typed) => (c, typed),
     };
     match c {
+        // Unsaved changes are not dropped by one Ctrl-C: the box asks; a second one quits.
+        Command::Interrupt if e.unsaved() && e.modal != Some(Modal::Quit) => e.modal = Some(Modal::Quit),
         Command::Interrupt => {
             e.quit = true;
             e.interrupted = true;
         }
         Command::Help => e.modal = if e.modal == Some(Modal::Help) { None } else { Some(Modal::Help) },
         Command::Quit if e.unsaved() && e.modal.is_none() => e.modal = Some(Modal::Quit),
-        Command::Quit | Command::QuitAnyway => e.quit = true,
+        Command::QuitAnyway => {
+            e.quit = true;
+            return vec![Effect::ForgetAutosave];
+        }
+        Command::Quit => e.quit = true,
+        Command::Restore => e.restore(),
+        Command::Discard => {
+            let path = e.found.take().map(|f| f.path.display().to_string()).unwrap_or_default();
+            e.modal = None;
+            e.said = Some(Said::Done(format!("discarded the autosave {path}; the case starts empty")));
+            return vec![Effect::ForgetAutosave];
+        }
         Command::KeepEditing => e.modal = None,
         Command::Learn => {
             e.learn = true;

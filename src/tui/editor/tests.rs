@@ -14,24 +14,24 @@ use crate::fridge::testing::*;
 use crate::fridge::{Home, Location};
 use crate::tui::theme::Theme;
 
-fn editor() -> Editor {
+pub(super) fn editor() -> Editor {
     Editor::new(Home::paper(), "my-fridge.json", "1")
 }
 
 /// Presses `key` as the loop does: through the key table.
-fn key(e: &mut Editor, code: KeyCode) {
+pub(super) fn key(e: &mut Editor, code: KeyCode) {
     let event = KeyEvent::from(code);
     if let Some((c, typed)) = command_for(e, event) {
         update(e, Action::Command(c, typed));
     }
 }
 
-fn typed(e: &mut Editor, text: &str) {
+pub(super) fn typed(e: &mut Editor, text: &str) {
     text.chars().for_each(|ch| key(e, KeyCode::Char(ch)));
 }
 
 /// Adds the best match of `query` on half-shelf `at`: already there, or put away.
-fn add(e: &mut Editor, query: &str, at: Location, away: bool) {
+pub(super) fn add(e: &mut Editor, query: &str, at: Location, away: bool) {
     key(e, KeyCode::Char('a'));
     typed(e, query);
     key(e, KeyCode::Enter);
@@ -39,7 +39,7 @@ fn add(e: &mut Editor, query: &str, at: Location, away: bool) {
     key(e, if away { KeyCode::Char('p') } else { KeyCode::Enter });
 }
 
-fn said(e: &Editor) -> String {
+pub(super) fn said(e: &Editor) -> String {
     match &e.said {
         Some(Said::Done(t) | Said::Refused(t) | Said::Failed(t)) => t.clone(),
         None => String::new(),
@@ -48,7 +48,7 @@ fn said(e: &Editor) -> String {
 
 /// A small case: two demonstrations of three objects each (two put away) and a fridge to solve
 /// holding one object, with two to put away.
-fn small_case() -> Editor {
+pub(super) fn small_case() -> Editor {
     let mut e = editor();
     add(&mut e, "apple", TOP_LEFT, false);
     add(&mut e, "whole milk", MIDDLE_RIGHT, true);
@@ -65,7 +65,7 @@ fn small_case() -> Editor {
 }
 
 /// `case.json` in a fresh folder of its own (not there yet).
-fn temp(name: &str) -> std::path::PathBuf {
+pub(super) fn temp(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("apricot-editor-{}-{name}", std::process::id()));
     std::fs::remove_dir_all(&dir).ok();
     std::fs::create_dir_all(&dir).unwrap();
@@ -483,7 +483,7 @@ mod any_keys {
 
 const SIZES: [(u16, u16); 2] = [(80, 24), (120, 40)];
 
-fn snapshot(name: &str, e: &Editor) {
+pub(super) fn snapshot(name: &str, e: &Editor) {
     let theme = Theme::builtin("default").unwrap();
     for (w, h) in SIZES {
         let mut terminal = Terminal::new(TestBackend::new(w, h)).unwrap();

@@ -58,8 +58,40 @@ pub fn draw(frame: &mut Frame, e: &Editor, theme: &Theme) {
             help(frame, area, "Keys (? or Esc to close)", &[(None, rows)], theme);
         }
         Some(Modal::Quit) => {
-            let text = format!("Case {} has changes that are not saved to {}; quitting loses them.", e.doc.id, e.file);
+            let kept = super::autosave::path(std::path::Path::new(&e.file));
+            let text = format!(
+                "Case {} has changes that are not saved to {}; quitting without saving loses them (and its \
+                 autosave, {}). Ctrl-C again quits keeping them there, for the editor to offer next time.",
+                e.doc.id,
+                e.file,
+                kept.display()
+            );
             boxed(frame, area, "Quit without saving?", text, &[Command::QuitAnyway, Command::KeepEditing], e, theme);
+        }
+        Some(Modal::Restore) => {
+            let (title, text) = match &e.found {
+                Some(super::autosave::Found { path, kept: Ok(kept) }) => {
+                    let parts: Vec<String> = Part::ALL.iter().map(|&p| kept.doc.summary(p)).collect();
+                    let text = format!(
+                        "An unsaved case for {} was kept in {}: case {} · {}. Restore it, or start empty?",
+                        e.file,
+                        path.display(),
+                        kept.doc.id,
+                        parts.join(" · ")
+                    );
+                    ("Restore the unsaved case?", text)
+                }
+                Some(super::autosave::Found { kept: Err(why), .. }) => (
+                    "An autosave that does not read",
+                    format!(
+                        "An unsaved case for {} was kept, but it does not read: {why}. Discard it and start empty, or \
+                         quit and keep it?",
+                        e.file
+                    ),
+                ),
+                None => ("Restore", String::new()),
+            };
+            boxed(frame, area, title, text, &[Command::Restore, Command::Discard, Command::Quit], e, theme);
         }
         Some(Modal::Saved) => {
             let text =
@@ -109,14 +141,6 @@ fn boxed(frame: &mut Frame, area: Rect, title: &str, text: String, commands: &[C
     message_box(frame, area, title, &lines, theme);
 }
 
-/// A fridge's name and how much it holds.
-fn summary(e: &Editor, part: Part) -> String {
-    let sheet = &e.doc.sheets[part.index()];
-    let away = if part.is_demonstration() { "put away" } else { "to put away" };
-    let objects = crate::words::count(sheet.world.placed.len(), "object");
-    format!("{}: {objects}, {} {away}", part.name(), sheet.put_away())
-}
-
 /// The three fridges, the one being edited standing out, then the case and its file.
 fn tabs(frame: &mut Frame, area: Rect, e: &Editor, theme: &Theme) {
     let mut spans = Vec::new();
@@ -127,6 +151,9 @@ fn tabs(frame: &mut Frame, area: Rect, e: &Editor, theme: &Theme) {
     }
     let unsaved = if e.unsaved() { " · unsaved" } else { "" };
     spans.push(Span::styled(format!(" ✎ case {}{unsaved}", e.doc.id), theme.accent()));
+    if e.autosave_failed {
+        spans.push(Span::styled(" ⚠ not autosaved", theme.error()));
+    }
     spans.push(Span::styled(format!(" → {}", e.file), theme.dim()));
     let lines = fit::fit(vec![Line::from(spans)], area.width as usize, 1, Overflow::Cut);
     frame.render_widget(Paragraph::new(lines), area);
@@ -232,7 +259,7 @@ fn row_line(e: &Editor, r: Row, chosen: bool, brief: bool, theme: &Theme) -> Lin
 
 fn list(frame: &mut Frame, area: Rect, e: &Editor, theme: &Theme) {
     let part = e.part;
-    let title = summary(e, part);
+    let title = e.doc.summary(part);
     let (there, away) = if part.is_demonstration() {
         ("Already there", "Put away, in this order")
     } else {

@@ -78,6 +78,8 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) -> Extent {
     } else if app.help {
         let sections: Vec<_> = keys::help(app).into_iter().map(|(g, rows)| (Some(g.name()), rows)).collect();
         help(frame, area, &format!("Keys now: {} (? or Esc to close)", stage(app).0), &sections, theme);
+    } else if let Some(found) = &app.found {
+        journal_found(frame, area, app, found, theme);
     } else if let Some(e) = &app.error {
         error(frame, area, e, theme);
     }
@@ -129,6 +131,7 @@ fn stage(app: &App) -> (String, bool) {
         Phase::Halted => ("robot stopped".into(), false),
         Phase::Done => ("done".into(), false),
         Phase::Failed => ("stopped by an error".into(), false),
+        Phase::Cancelled => ("cancelled".into(), false),
     }
 }
 
@@ -230,6 +233,25 @@ fn error(frame: &mut Frame, area: Rect, message: &str, theme: &Theme) {
     message_box(frame, area, "Error", &text, theme);
 }
 
+/// Asks before the session writes over the unfinished journal an earlier one left.
+fn journal_found(frame: &mut Frame, area: Rect, app: &App, found: &super::journal::Unfinished, theme: &Theme) {
+    let path = found.path.display();
+    let text = [
+        Line::from(Span::styled(
+            format!("{path} holds a session that did not finish: {}.", found.summary),
+            theme.text(),
+        )),
+        Line::from(Span::styled(
+            "This session would write over it with its first answer. To bring it back instead, quit and run \
+             `apricot tui --resume`; to keep both, run this one with `--journal` and another file.",
+            theme.dim(),
+        )),
+        Line::from(""),
+        Line::from(Span::styled(keys::offered(app, &[Command::StartAfresh, Command::Quit]), theme.accent())),
+    ];
+    message_box(frame, area, "Unfinished session found", &text, theme);
+}
+
 /// Asks what becomes of the robot when the console quits while it works, then says what the
 /// console waits for; the robot's progress goes on under it.
 fn leaving(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
@@ -312,6 +334,7 @@ fn cramped_status(app: &App, theme: &Theme) -> Vec<Span<'static>> {
         Some(Leaving::Asking) => Some("quit? make the window larger to choose"),
         Some(Leaving::AfterCancel) => Some("quitting after the action under way"),
         Some(Leaving::AfterEstop) => Some("quitting once the robot has stopped"),
+        None if app.found.is_some() => Some("an unfinished session was found: make the window larger to choose"),
         None => app.error.as_ref().map(|_| "an error waits: make the window larger"),
     };
     let mut spans = vec![Span::styled(format!(" {robot} "), theme.accent().add_modifier(Modifier::REVERSED))];
@@ -326,4 +349,4 @@ pub(in crate::tui) fn cramped_keys(hints: Vec<(String, &'static str)>, theme: &T
 }
 
 #[cfg(test)]
-mod tests;
+pub(in crate::tui) mod tests;

@@ -11,7 +11,6 @@ use super::known::{self, Known};
 use super::{SPINNER, short, show};
 use crate::fridge::Home;
 use crate::reasoner::Provenance;
-use crate::reasoner::candidate::TEXT_TAG;
 use crate::tui::app::{App, Phase, confident};
 use crate::tui::keys::{self, Command};
 use crate::tui::robot::RobotCommand;
@@ -117,7 +116,7 @@ fn candidate_texts(home: &Home, texts: Vec<String>, room: usize) -> Vec<String> 
 /// free-text candidate (one the rule language cannot say; the model reasons about it). On a
 /// language model, a first line says whose candidates they are: a banner in the error colour
 /// when the engine stood in for the model, else how many were the model's and what the engine
-/// completed in them.
+/// completed in them, and a second what the marks on them mean (`[read]`, `[+N]`), if any has one.
 pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let home = app.home;
     let Some(session) = &app.session else {
@@ -147,6 +146,9 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             _ => theme.dim(),
         };
         lines.push(Line::from(Span::styled(headline, style)));
+    }
+    if let Some(legend) = session.provenance().legend() {
+        lines.push(Line::from(Span::styled(legend, theme.dim())));
     }
     for f in order {
         let label = &session.factors[f].label;
@@ -200,10 +202,15 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     show(frame, area, "Candidates", lines, Overflow::Cut, theme);
 }
 
-/// A candidate's text in `style`, its free-text mark (if any) in the accent colour.
+/// A candidate's text in `style`, its mark (if any: `[text]` for free text, or where a model's
+/// candidate was not the model's alone, `[read]`, `[+N]`) in the accent colour.
 fn marked(text: String, style: ratatui::style::Style, theme: &Theme) -> Vec<Span<'static>> {
-    match text.strip_prefix(TEXT_TAG) {
-        Some(rest) => vec![Span::styled(TEXT_TAG, theme.accent()), Span::styled(rest.to_string(), style)],
+    let tag = text.starts_with('[').then(|| text.find(']')).flatten();
+    match tag {
+        Some(end) => {
+            let (tag, rest) = text.split_at(end + 1);
+            vec![Span::styled(tag.to_string(), theme.accent()), Span::styled(rest.to_string(), style)]
+        }
         None => vec![Span::styled(text, style)],
     }
 }
@@ -246,7 +253,7 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
             } else if app.plan.as_ref().is_some_and(|p| p.placements.is_empty()) {
                 format!("nothing to send: no object of the plan fits   {}", keys::offered(app, &[Command::Undo]))
             } else {
-                keys::offered(app, &[Command::Accept, Command::Undo])
+                keys::offered(app, &[Command::Accept, Command::Retry, Command::Undo])
             };
             (
                 format!("Stopped after {n} question{}", if n == 1 { "" } else { "s" }),
@@ -318,6 +325,14 @@ pub fn question(app: &App, theme: &Theme, room: usize) -> (String, Vec<Line<'sta
             )
         }
         (Phase::Asking(_), None) => ("Question".to_string(), vec![Line::default()], None),
+        (Phase::Cancelled, _) => (
+            "Cancelled".to_string(),
+            vec![Line::from(Span::styled(
+                "■ preparing was cancelled: the engine has no candidates or questions yet",
+                theme.accent(),
+            ))],
+            Some(dim(keys::offered(app, &[Command::Retry, Command::Quit]), theme)),
+        ),
         (Phase::Failed, _) => (
             "Stopped".to_string(),
             vec![Line::from(Span::styled("✗ the work cannot go on (see the log); q quits", theme.error()))],

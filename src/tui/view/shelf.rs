@@ -312,40 +312,43 @@ fn to_put_away(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     );
 }
 
-/// The plan in the order the robot places it: `✓` placed, `…` next, and what did not fit. A
-/// place's short name stands in for its full one where that does not fit.
+/// The plan in the order the robot places it: `✓` placed, `…` next, and what did not fit; under
+/// a placement against the preference, `⚠` and why (`world::against`). A place's short name
+/// stands in for its full one where that does not fit. The title says which planner made it.
 pub fn plan_list(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let Some(plan) = &app.plan else {
         return to_put_away(frame, area, app, theme);
     };
     let done = done(app);
     let room = area.width.saturating_sub(2) as usize;
-    let mut lines: Vec<Line> = plan
-        .placements
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let mark = match &app.phase {
-                _ if i < done => "✓",
-                Phase::Executing if app.robot.running == Some(p.object) => "…",
-                Phase::ActionFailed { object, .. } if *object == p.object => "✗",
-                _ => " ",
-            };
-            let row = |place: &str| {
-                Line::from(vec![
-                    Span::styled(format!("{mark} {}. ", i + 1), theme.accent()),
-                    Span::styled(app.home.name(p.object).to_string(), theme.category(app.home.category(p.object))),
-                    Span::styled(format!(" → {place}"), theme.text()),
-                ])
-            };
-            fit::first_fitting(&[row(app.home.place_name(p.location)), row(short(app.home, p.location))], room)
-        })
-        .collect();
+    let home = app.home;
+    let mut lines: Vec<Line> = Vec::new();
+    for (i, p) in plan.placements.iter().enumerate() {
+        let mark = match &app.phase {
+            _ if i < done => "✓",
+            Phase::Executing if app.robot.running == Some(p.object) => "…",
+            Phase::ActionFailed { object, .. } if *object == p.object => "✗",
+            _ => " ",
+        };
+        let row = |place: &str| {
+            Line::from(vec![
+                Span::styled(format!("{mark} {}. ", i + 1), theme.accent()),
+                Span::styled(home.name(p.object).to_string(), theme.category(home.category(p.object))),
+                Span::styled(format!(" → {place}"), theme.text()),
+            ])
+        };
+        lines.push(fit::first_fitting(&[row(home.place_name(p.location)), row(short(home, p.location))], room));
+        if let Some(a) = plan.against.iter().find(|a| a.placement == *p) {
+            let why = |reason: String| Line::from(Span::styled(format!("     ⚠ {reason}"), theme.error()));
+            lines.push(fit::first_fitting(&[why(a.reason(home, false)), why(a.reason(home, true))], room));
+        }
+    }
     for &o in &plan.unplaced {
         lines.push(Line::from(Span::styled(format!("✗ {}: did not fit", app.home.name(o)), theme.error())));
     }
     for &o in &app.robot.skipped {
         lines.push(Line::from(Span::styled(format!("– {}: skipped, on the counter", app.home.name(o)), theme.dim())));
     }
-    show(frame, area, "Plan", lines, Overflow::Cut, theme);
+    let title = plan.made.as_ref().map_or("Plan".to_string(), |m| format!("Plan ({})", m.brief()));
+    show(frame, area, &title, lines, Overflow::Cut, theme);
 }

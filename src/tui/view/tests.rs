@@ -29,22 +29,22 @@ fn bundled_cases() -> Vec<crate::dataset::Case> {
     parse("bundled", include_str!("../../../assets/benchmark-seed1.json"), Home::paper()).unwrap()
 }
 
-fn bundled_case() -> crate::dataset::Case {
+pub(in crate::tui) fn bundled_case() -> crate::dataset::Case {
     bundled_cases().swap_remove(0)
 }
 
-fn new_app() -> App {
+pub(in crate::tui) fn new_app() -> App {
     app_for(bundled_case())
 }
 
-fn app_for(case: crate::dataset::Case) -> App {
+pub(in crate::tui) fn app_for(case: crate::dataset::Case) -> App {
     let home = Home::paper();
     let world = World::from_state(home, &case.scenarios[0].initial).unwrap();
     App::new(case, 0, home, world)
 }
 
 /// Runs effects the way the console's worker does, and feeds their results back.
-fn run(app: &mut App, effects: Vec<Effect>) {
+pub(in crate::tui) fn run(app: &mut App, effects: Vec<Effect>) {
     let worker = Worker::new(
         Embedded::default().into(),
         LearnerConfig::default(),
@@ -56,7 +56,7 @@ fn run(app: &mut App, effects: Vec<Effect>) {
     futures::executor::block_on(settle(app, &worker, effects));
 }
 
-fn prepared() -> App {
+pub(in crate::tui) fn prepared() -> App {
     prepare(new_app())
 }
 
@@ -66,27 +66,27 @@ fn prepare(mut app: App) -> App {
     app
 }
 
-fn press(app: &mut App, c: Command) {
+pub(in crate::tui) fn press(app: &mut App, c: Command) {
     let effects = update(app, Action::Command(c));
     run(app, effects);
 }
 
 /// Answers yes until the engine stops; the plan is then on the map.
-fn stopped() -> App {
+pub(in crate::tui) fn stopped() -> App {
     let app = futures::executor::block_on(crate::bench::console::plan_shown(bundled_case(), Home::paper())).unwrap();
     assert!(matches!(app.phase, Phase::PlanShown(_)), "{:?}", app.phase);
     app
 }
 
 /// The robot places everything sent and says the plan is done.
-fn finish(app: &mut App) {
+pub(in crate::tui) fn finish(app: &mut App) {
     for i in 0..app.robot.sent.len() {
         update(app, Action::Robot(Progress::Placed(i)));
     }
     update(app, Action::Robot(Progress::Finished(Outcome::Done)));
 }
 
-fn render(app: &App, theme: &Theme, (w, h): (u16, u16)) -> Terminal<TestBackend> {
+pub(in crate::tui) fn render(app: &App, theme: &Theme, (w, h): (u16, u16)) -> Terminal<TestBackend> {
     let mut terminal = Terminal::new(TestBackend::new(w, h)).unwrap();
     terminal
         .draw(|f| {
@@ -96,7 +96,7 @@ fn render(app: &App, theme: &Theme, (w, h): (u16, u16)) -> Terminal<TestBackend>
     terminal
 }
 
-fn snapshot(name: &str, app: &App) {
+pub(in crate::tui) fn snapshot(name: &str, app: &App) {
     let theme = Theme::builtin("default").unwrap();
     for size in SIZES {
         let terminal = render(app, &theme, size);
@@ -249,6 +249,47 @@ fn a_free_text_candidate_is_marked() {
         // The mark carries the accent colour, so that it stands out from the words after it.
         assert_eq!(buffer[(x, y)].fg, theme.accent().fg.unwrap_or(Color::Reset), "{size:?}");
     }
+}
+
+/// A model whose one candidate is in words only its `read` role can restate, and restates as the
+/// truth's rules but the last (the engine fills that category): the mark `[read +1]` shows, in
+/// the accent colour, and a line under the headline says what the marks mean.
+#[test]
+fn the_models_candidates_say_what_the_engine_and_the_reader_did() {
+    use crate::llm::fault::{FaultServer, Reply};
+    use crate::reasoner::Role;
+
+    let mut app = new_app();
+    let case = bundled_case();
+    let home = app.home;
+    let truth = case.ground_truth(home).unwrap();
+    let mut clauses: Vec<String> =
+        truth.rules().map(|(c, r)| crate::preference::text::render_clause(home, c, &r)).collect();
+    clauses.pop();
+    let session = tokio::runtime::Runtime::new().unwrap().block_on(async {
+        let server = FaultServer::respond_with(move |req| {
+            let json = |v: serde_json::Value| Reply::text(v.to_string());
+            match req.role() {
+                Some(Role::Propose) => json(serde_json::json!({ "preferences": ["Just as I showed you, all of it."] })),
+                Some(Role::Read) => json(serde_json::json!({ "clauses": clauses })),
+                _ => Reply::status(400, "nothing else is asked"),
+            }
+            .into()
+        })
+        .await;
+        prepared_on(&server, &app, &case).await
+    });
+    let _ = update(&mut app, Action::Prepared(Ok(session)));
+    snapshot("model_marks", &app);
+    let theme = Theme::builtin("default").unwrap();
+    for size in SIZES {
+        let terminal = render(&app, &theme, size);
+        let buffer = terminal.backend().buffer();
+        let (x, y) = find(buffer, "[read +1]").unwrap_or_else(|| panic!("the mark is shown at {size:?}"));
+        assert_eq!(buffer[(x, y)].fg, theme.accent().fg.unwrap_or(Color::Reset), "{size:?}");
+    }
+    let terminal = render(&app, &theme, SIZES[1]);
+    assert!(find(terminal.backend().buffer(), "[read] restated by the model · [+N] N categories").is_some());
 }
 
 /// A model that answers only prose: the engine's candidates stand in, and the candidates panel
@@ -972,20 +1013,6 @@ fn a_joined_question_shows_each_part_on_its_own_line() {
 }
 
 #[test]
-fn cancelling_preparation_offers_a_retry_that_prepares_again() {
-    let mut app = new_app();
-    let effects = update(&mut app, Action::Command(Command::Cancel));
-    assert!(matches!(effects.as_slice(), [Effect::Cancel]), "{effects:?}");
-    update(&mut app, Action::Prepared(Err("cancelled by the operator".into())));
-    assert!(matches!(app.phase, Phase::Failed));
-    assert_eq!(crate::tui::keys::command_for(&app, key('r')), None, "the error box is in front");
-    press(&mut app, Command::Close);
-    assert_eq!(crate::tui::keys::command_for(&app, key('r')), Some(Command::Retry));
-    press(&mut app, Command::Retry);
-    assert!(matches!(app.phase, Phase::Asking(_)), "{:?}", app.phase);
-}
-
-#[test]
 fn cancel_is_offered_only_while_the_engine_works() {
     let mut app = prepared();
     assert_eq!(crate::tui::keys::command_for(&app, key('c')), None, "a question waits: nothing to cancel");
@@ -993,47 +1020,7 @@ fn cancel_is_offered_only_while_the_engine_works() {
     assert_eq!(crate::tui::keys::command_for(&app, key('c')), Some(Command::Cancel));
 }
 
-#[test]
-fn the_worker_drops_work_in_progress_when_cancelled_and_later_work_runs() {
-    use crate::llm::LlmConfig;
-    use crate::llm::fault::{FaultServer, Reply};
-    use crate::reasoner::chosen::Chosen;
-    use crate::reasoner::embedded::EmbeddedConfig;
-    use crate::reasoner::llm::LlmReasoner;
-    let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap();
-    rt.block_on(async {
-        // The first request hangs; the one after the cancel is answered with nonsense, so the
-        // retry falls back to the engine's candidates and prepares.
-        let nonsense = Reply::text("no JSON here");
-        let server = FaultServer::start([Reply::Hang, nonsense.clone(), nonsense.clone(), nonsense]).await;
-        let config = LlmConfig { url: server.url(), cache_dir: None, ..LlmConfig::default() };
-        let reasoner = LlmReasoner::new(config, EmbeddedConfig::default()).unwrap();
-        let app = new_app();
-        let worker = Worker::new(
-            Chosen::Llm(std::sync::Arc::new(reasoner)),
-            LearnerConfig::default(),
-            app.home,
-            app.case.clone(),
-            app.scenario,
-            Duration::ZERO,
-        );
-        let w = worker.clone();
-        let work = tokio::spawn(async move { w.perform(Effect::Prepare).await });
-        while server.count() == 0 {
-            tokio::task::yield_now().await;
-            tokio::time::sleep(Duration::from_millis(5)).await;
-        }
-        worker.cancel();
-        match work.await.unwrap() {
-            Some(Action::Prepared(Err(e))) => assert!(e.contains("cancelled"), "{e}"),
-            other => panic!("expected a cancelled preparation, got {}", other.is_some()),
-        }
-        let again = worker.perform(Effect::Prepare).await;
-        assert!(matches!(again, Some(Action::Prepared(Ok(_)))), "the next work is not cancelled");
-    });
-}
-
-fn key(c: char) -> crossterm::event::KeyEvent {
+pub(in crate::tui) fn key(c: char) -> crossterm::event::KeyEvent {
     crossterm::event::KeyEvent::new(crossterm::event::KeyCode::Char(c), crossterm::event::KeyModifiers::NONE)
 }
 
@@ -1124,7 +1111,7 @@ fn a_changed_fridge_replans_the_rest_and_says_what_changed() {
     let mut rest = app.rest().to_vec();
     rest.reverse();
     let effects =
-        update(&mut app, Action::Replanned(Ok((seen, PlanView { placements: rest.clone(), unplaced: vec![] }))));
+        update(&mut app, Action::Replanned(Ok((seen, PlanView { placements: rest.clone(), ..PlanView::default() }))));
     let [Effect::Execute { send, .. }, Effect::Journal] = effects.as_slice() else { panic!("{effects:?}") };
     assert_eq!(send, &rest);
     assert!(app.world.placed.iter().all(|p| p.object != gone), "the map shows the fridge as observed");
@@ -1149,7 +1136,7 @@ fn an_object_the_robot_placed_that_a_person_put_back_on_the_counter_is_planned_a
     let mut again = app.rest().to_vec();
     again.push(back);
     let effects =
-        update(&mut app, Action::Replanned(Ok((seen, PlanView { placements: again.clone(), unplaced: vec![] }))));
+        update(&mut app, Action::Replanned(Ok((seen, PlanView { placements: again.clone(), ..PlanView::default() }))));
     let [Effect::Execute { send, expected, .. }, Effect::Journal] = effects.as_slice() else { panic!("{effects:?}") };
     assert_eq!(send, &again);
     assert!(expected.counter.contains(&back.object), "the console expects it on the counter");
@@ -1411,4 +1398,43 @@ fn the_objects_to_put_away_are_listed_before_the_plan_exists() {
     // Once the plan exists, the panel is the plan.
     let t = render(&stopped(), &theme, (120, 40));
     assert!(!text_rows(t.backend().buffer()).iter().any(|r| r.contains("To put away")), "{}", t.backend());
+}
+
+/// The bananas: one demonstration puts fruit on the right side of the middle shelf and
+/// three bananas are to be put away, of which two fit there. The plan puts those two there, and
+/// the third, elsewhere, is marked with the reason the world model gives; the title and the log
+/// say which planner made it.
+#[test]
+fn a_placement_against_the_preference_is_marked_with_why() {
+    let case = parse("banana-case.json", include_str!("../../../tests/data/banana-case.json"), Home::paper())
+        .unwrap()
+        .swap_remove(0);
+    let mut app = prepare(app_for(case));
+    while matches!(app.phase, Phase::Asking(_)) {
+        press(&mut app, Command::No);
+    }
+    assert!(matches!(app.phase, Phase::PlanShown(_)), "{:?}", app.phase);
+    let plan = app.plan.as_ref().unwrap();
+    let mid_r = crate::fridge::testing::MIDDLE_RIGHT;
+    assert_eq!(plan.placements.iter().filter(|p| p.location == mid_r).count(), 2, "{plan:?}");
+    assert_eq!(plan.against.len(), 1, "{plan:?}");
+    assert!(
+        app.log.iter().any(|l| l.starts_with("plan: the complete planner's plan, the best there is")),
+        "{:?}",
+        app.log
+    );
+    assert!(app.log.iter().any(|l| l.contains("not where the preference wants it: no free stretch")), "{:?}", app.log);
+    let theme = Theme::builtin("default").unwrap();
+    // The reason under the third banana, with the place's full name where it fits.
+    for (size, reason) in
+        [((120, 40), "⚠ no room on mid R"), ((200, 60), "⚠ no room on the right side of middle shelf")]
+    {
+        let t = render(&app, &theme, size);
+        let shown = panel_rows(t.backend().buffer(), "Plan (complete planner)");
+        let at = shown.iter().position(|r| r.contains("3. banana → ")).unwrap_or_else(|| panic!("{}", t.backend()));
+        assert!(shown[at + 1].trim_start().starts_with(reason), "{size:?}:\n{}", t.backend());
+        let (x, y) = find(t.backend().buffer(), "⚠ no room").unwrap();
+        assert_eq!(t.backend().buffer()[(x, y)].fg, theme.error().fg.unwrap());
+    }
+    snapshot("plan_against_the_preference", &app);
 }
