@@ -227,14 +227,14 @@ impl Query {
     pub fn text(&self, home: &Home) -> String {
         let tax = home.taxonomy();
         let cat = |c: Category| tax.name(c);
-        let at = |l: Location| home.place_name(l);
-        let group = |g: GeneralLocation| home.group_name(g);
+        let at = |l: Location| home.place_words(l);
+        let group = |g: GeneralLocation| home.group_words(g);
         let attr = |a: Subcategory| tax.attribute_name(a);
         match *self {
             Query::Within { category, region } => format!(
                 "Do all of your {} always go on the {}, whatever else is in the fridge?",
                 cat(category),
-                home.region_name(region)
+                home.region_words(region)
             ),
             Query::AnySpot { category, general } => {
                 format!("Is any spot on the {} fine for your {}?", group(general), cat(category))

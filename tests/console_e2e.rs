@@ -458,24 +458,31 @@ fn an_operator_builds_a_case_in_the_editor_saves_it_and_answers_a_question_about
     let j = journal("editor");
     let t = Tmux::start("apricot-editor", &["tui", "--new", file.to_str().unwrap(), "--journal", j.to_str().unwrap()]);
     t.wait_for("Nothing here yet");
-    add(&t, "apple", "Left", 0, "Enter", "✓ apple on the left side of top shelf at x = 0: already there");
+    add(&t, "apple", "Left", 0, "Enter", "✓ apple on the left side of the top shelf at x = 0: already there");
     add(
         &t,
         "whole milk",
         "Right",
         1,
         "p",
-        "✓ whole milk on the right side of middle shelf at x = 0.5: put away (number 1)",
+        "✓ whole milk on the right side of the middle shelf at x = 0.5: put away (number 1)",
     );
-    add(&t, "ketchup", "Left", 2, "p", "✓ ketchup on the left side of bottom shelf at x = 0: put away (number 2)");
+    add(&t, "ketchup", "Left", 2, "p", "✓ ketchup on the left side of the bottom shelf at x = 0: put away (number 2)");
     t.keys("Tab");
     t.wait_for("Demo 2: 0 objects");
-    add(&t, "pear", "Left", 0, "Enter", "✓ pear on the left side of top shelf at x = 0: already there");
-    add(&t, "yogurt", "Right", 1, "p", "✓ yogurt on the right side of middle shelf at x = 0.5: put away (number 1)");
-    add(&t, "mustard", "Left", 2, "p", "✓ mustard on the left side of bottom shelf at x = 0: put away (number 2)");
+    add(&t, "pear", "Left", 0, "Enter", "✓ pear on the left side of the top shelf at x = 0: already there");
+    add(
+        &t,
+        "yogurt",
+        "Right",
+        1,
+        "p",
+        "✓ yogurt on the right side of the middle shelf at x = 0.5: put away (number 1)",
+    );
+    add(&t, "mustard", "Left", 2, "p", "✓ mustard on the left side of the bottom shelf at x = 0: put away (number 2)");
     t.keys("Tab");
     t.wait_for("Fridge to solve: 0 objects");
-    add(&t, "orange", "Left", 0, "Enter", "✓ orange on the left side of top shelf at x = 0: already there");
+    add(&t, "orange", "Left", 0, "Enter", "✓ orange on the left side of the top shelf at x = 0: already there");
     add(&t, "cheese block", "Left", 0, "p", "✓ cheese block: to put away (number 1)");
     add(&t, "hot sauce", "Left", 0, "p", "✓ hot sauce: to put away (number 2)");
     let s = t.wait_for("Fridge to solve: 1 object, 2 to put away");
@@ -512,7 +519,7 @@ fn the_editor_asks_before_losing_changes_ctrl_c_opens_a_box_and_the_autosave_is_
     let args = ["tui", "--new", file.to_str().unwrap(), "--journal", j.to_str().unwrap()];
     let t = Tmux::start("apricot-editor-quit", &args);
     t.wait_for("Nothing here yet");
-    add(&t, "apple", "Left", 0, "Enter", "✓ apple on the left side of top shelf at x = 0: already there");
+    add(&t, "apple", "Left", 0, "Enter", "✓ apple on the left side of the top shelf at x = 0: already there");
     t.keys("q");
     t.wait_for("Quit without saving?");
     t.keys("n");
@@ -534,7 +541,7 @@ fn the_editor_asks_before_losing_changes_ctrl_c_opens_a_box_and_the_autosave_is_
     // With unsaved changes, Ctrl-C opens the box; a second one quits with 130, keeping them.
     let t = Tmux::start("apricot-editor-ctrl-c-box", &args);
     t.wait_for("Nothing here yet");
-    add(&t, "apple", "Left", 0, "Enter", "✓ apple on the left side of top shelf at x = 0: already there");
+    add(&t, "apple", "Left", 0, "Enter", "✓ apple on the left side of the top shelf at x = 0: already there");
     t.keys("C-c");
     t.wait_until("the quit box, whole", |s| s.contains("Quit without saving?") && s.contains("[n/Esc] keep editing"));
     t.keys("n");
@@ -550,7 +557,7 @@ fn the_editor_asks_before_losing_changes_ctrl_c_opens_a_box_and_the_autosave_is_
     t.wait_until("the restore box", |s| s.contains("Restore the unsaved case?") && s.contains("[r] restore it"));
     t.keys("r");
     t.wait_for("restored case 1 from");
-    t.wait_for("apple → left side of top shelf");
+    t.wait_for("apple → left side of the top shelf");
     t.keys("q");
     t.wait_for("Quit without saving?");
     t.keys("y");
@@ -608,11 +615,11 @@ fn build_and_go_on(t: &Tmux) {
         "Right",
         1,
         "p",
-        "✓ whole milk on the right side of middle shelf at x = 0.5: put away (number 1)",
+        "✓ whole milk on the right side of the middle shelf at x = 0.5: put away (number 1)",
     );
     t.keys("Tab");
     t.wait_for("Demo 2: 0 objects");
-    add(t, "yogurt", "Right", 1, "p", "✓ yogurt on the right side of middle shelf at x = 0.5: put away (number 1)");
+    add(t, "yogurt", "Right", 1, "p", "✓ yogurt on the right side of the middle shelf at x = 0.5: put away (number 1)");
     t.keys("Tab");
     t.wait_for("Fridge to solve: 0 objects");
     add(t, "cheese block", "Left", 0, "p", "✓ cheese block: to put away (number 1)");
@@ -1054,7 +1061,10 @@ fn the_console_plans_the_bananas_on_the_place_the_demonstration_showed() {
         Tmux::start("apricot-bananas", &["tui", "--case", case.to_str().unwrap(), "--journal", j.to_str().unwrap()]);
     answer_until_stopped(&t, "n");
     let s = t.wait_for("Plan (complete planner)");
-    let on_mid_r = s.lines().filter(|l| l.contains("banana → right side of middle shelf")).count();
+    let on_mid_r = s
+        .lines()
+        .filter(|l| l.contains("banana → right side of the middle shelf") || l.contains("banana → mid R"))
+        .count();
     assert_eq!(on_mid_r, 2, "{s}");
     assert_eq!(s.matches("⚠ no room on mid R").count(), 1, "{s}");
     assert!(s.contains("[a] accept"), "{s}");

@@ -177,18 +177,18 @@ fn the_plan_command_puts_the_bananas_that_fit_where_fruit_was_shown() {
             .count()
     };
     let text = plan(&[]);
-    assert!(text.contains("preference (auto): I want fruits on the right side of middle shelf"), "{text}");
+    assert!(text.contains("preference (auto): I want fruits on the right side of the middle shelf"), "{text}");
     assert!(text.contains("planner: the complete planner's plan, the best there is"), "{text}");
     assert_eq!(on_mid_r(&text), 2, "{text}");
     assert_eq!(text.matches("⚠ against the preference").count(), 1, "{text}");
     assert!(
-        text.contains("not where the preference wants it: no free stretch wide enough: it needs 0.2; the widest free stretch on the right side of middle shelf is 0.1"),
+        text.contains("not where the preference wants it: no free stretch wide enough: it needs 0.2; the widest free stretch on the right side of the middle shelf is 0.1"),
         "{text}"
     );
     let beam = plan(&["--beam"]);
     assert!(beam.contains("planner: beam search with refinement's plan (the paper's planner), as asked"), "{beam}");
     assert_eq!(on_mid_r(&beam), 0, "{beam}");
-    assert!(beam.contains("the right side of middle shelf has room for it, but the plan left it unused"), "{beam}");
+    assert!(beam.contains("the right side of the middle shelf has room for it, but the plan left it unused"), "{beam}");
     let starved = plan(&["--budget", "1"]);
     assert!(starved.contains("the complete planner's budget ran out after 1 search node;"), "{starved}");
     // `learn` ends with the same plan for the preference it learned (a person who says no to

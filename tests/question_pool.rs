@@ -101,7 +101,7 @@ fn a_limit_the_demonstrations_cannot_settle_is_asked_about() {
     let (rt, reasoner, mut session) = prepare(&case, LearnerConfig::default());
     let asked = run_to_the_end(&case, &rt, &reasoner, &mut session);
     assert!(
-        asked.iter().any(|q| q.contains("vegetables normally go on the left side of middle shelf")
+        asked.iter().any(|q| q.contains("vegetables normally go on the left side of the middle shelf")
             && q.contains("two or more objects")),
         "asked: {asked:#?}"
     );
@@ -124,7 +124,7 @@ fn groups_follow_the_other_factors_most_probable_rules() {
     let asked = run_to_the_end(&case, &rt, &reasoner, &mut session);
     assert!(session.factors[fruits].groups.len() > 1, "after dairy's overflow is known, fruit rules differ");
     assert!(
-        asked.iter().any(|q| q.contains("Do your fruits normally go on the left side of bottom shelf")),
+        asked.iter().any(|q| q.contains("Do your fruits normally go on the left side of the bottom shelf")),
         "asked: {asked:#?}"
     );
 }

@@ -6,7 +6,7 @@ use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
 use super::catalog::{self, Catalog};
-use super::layout::{GeneralLocation, Layout, Location, LocationSet, Region};
+use super::layout::{self, GeneralLocation, Layout, Location, LocationSet, Region};
 use super::naming::WorldName;
 use super::taxonomy::{Category, Subcategory, Taxonomy};
 
@@ -128,6 +128,21 @@ impl Home {
 
     pub fn attribute_name(&self, a: Subcategory) -> &str {
         self.taxonomy().attribute_name(a)
+    }
+
+    /// The place's name as a person says it (`left side of the top shelf`): for questions, the
+    /// console and the transcript; [`Home::place_name`] is the dataset's and the prompts'.
+    pub fn place_words(&self, l: Location) -> String {
+        layout::in_words(self.place_name(l))
+    }
+
+    /// A general location's name as a person says it (`right side of the fridge`).
+    pub fn group_words(&self, g: GeneralLocation) -> String {
+        layout::in_words(self.group_name(g))
+    }
+
+    pub fn region_words(&self, r: Region) -> String {
+        layout::in_words(self.region_name(r))
     }
 
     pub fn place_name(&self, l: Location) -> &str {

@@ -466,6 +466,22 @@ pub fn collapse(name: &str) -> String {
 
 /// Lower-cases, collapses whitespace and drops every standalone `the`, so that
 /// `Right side of the Middle shelf` and `right side of middle shelf` compare equal.
+/// A place's name as a person says it: the dataset's `left side of top shelf` and `right side
+/// of fridge` become `left side of the top shelf` and `right side of the fridge` (`the` after
+/// every `of` that lacks one); [`normalize`] reads both back alike.
+pub fn in_words(name: &str) -> String {
+    let words: Vec<&str> = name.split_whitespace().collect();
+    let mut out: Vec<&str> = Vec::with_capacity(words.len() + 2);
+    for (i, w) in words.iter().enumerate() {
+        out.push(w);
+        let next = words.get(i + 1).map(|n| n.to_lowercase());
+        if w.eq_ignore_ascii_case("of") && next.is_some_and(|n| n != "the" && n != "a") {
+            out.push("the");
+        }
+    }
+    out.join(" ")
+}
+
 pub fn normalize(text: &str) -> String {
     text.split_whitespace().map(|w| w.to_lowercase()).filter(|w| w != "the").collect::<Vec<_>>().join(" ")
 }
@@ -473,6 +489,15 @@ pub fn normalize(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn names_in_words_have_the_article_and_read_back_as_the_names() {
+        assert_eq!(in_words("left side of top shelf"), "left side of the top shelf");
+        assert_eq!(in_words("right side of fridge"), "right side of the fridge");
+        assert_eq!(in_words("bottom bin of the left door"), "bottom bin of the left door");
+        assert_eq!(in_words("top door bin"), "top door bin");
+        assert_eq!(normalize(&in_words("left side of top shelf")), normalize("left side of top shelf"));
+    }
 
     fn layout(places: &str, groups: &str) -> Result<Layout, LayoutError> {
         Layout::parse("mine.toml", &format!("name = \"mine\"\nmetres_per_unit = 1.0\n{places}\n{groups}"))

@@ -5,6 +5,7 @@
 use super::rule::{Preference, Rule};
 use crate::fridge::layout::normalize;
 use crate::fridge::{Category, Home, Region};
+use crate::words;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("cannot read the clause '{clause}': {reason}")]
@@ -15,12 +16,33 @@ pub struct ParseError {
 
 const REGARDLESS: &str = "regardless of which shelf they are on";
 
-/// The clause for one category, e.g. `fruits on the top shelf`.
+/// Which words a sentence uses: the spec's canonical ones (`on the left side of top shelf`,
+/// `fewer than 1 objects`), which the datasets and the prompts hold, or the same said as a
+/// person says it (`on the left side of the top shelf`, `if it is empty`), for the console and
+/// the transcripts. [`parse`] reads both.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Wording {
+    Canonical,
+    Spoken,
+}
+
+/// The canonical clause for one category, e.g. `fruits on the top shelf`.
 pub fn render_clause(home: &Home, c: Category, rule: &Rule) -> String {
+    clause(home, c, rule, Wording::Canonical)
+}
+
+/// The clause as a person says it, e.g. `fruits on the left side of the top shelf`.
+pub fn spoken_clause(home: &Home, c: Category, rule: &Rule) -> String {
+    clause(home, c, rule, Wording::Spoken)
+}
+
+fn clause(home: &Home, c: Category, rule: &Rule, wording: Wording) -> String {
     let c = home.category_name(c);
-    let at = |l| home.place_name(l);
+    let spoken = wording == Wording::Spoken;
+    let at = |l| if spoken { home.place_words(l) } else { home.place_name(l).to_string() };
     match *rule {
         Rule::Specific(l) => format!("{c} on the {}", at(l)),
+        Rule::General(g) if spoken => format!("{c} on the {}", home.group_words(g)),
         Rule::General(g) => format!("{c} on the {}", home.group_name(g)),
         Rule::Together => format!("{c} together next to existing {c} {REGARDLESS}"),
         Rule::NextTo(d) => format!("{c} next to {} {REGARDLESS}", home.category_name(d)),
@@ -28,18 +50,28 @@ pub fn render_clause(home: &Home, c: Category, rule: &Rule) -> String {
             format!("{c} on the {} but {} on the {}", at(usual), home.attribute_name(attribute), at(other))
         }
         Rule::IfSpace { limit, first, otherwise } => {
-            format!(
-                "{c} on the {} if it holds fewer than {limit} objects otherwise on the {}",
-                at(first),
-                at(otherwise)
-            )
+            let condition = match (spoken, limit) {
+                (true, 1) => "if it is empty".to_string(),
+                (true, _) => format!("if it holds fewer than {}", words::count(limit as usize, "object")),
+                (false, _) => format!("if it holds fewer than {limit} objects"),
+            };
+            format!("{c} on the {} {condition} otherwise on the {}", at(first), at(otherwise))
         }
     }
 }
 
 /// The whole sentence: `I want ` + clauses joined by `, ` + `.`
 pub fn render(home: &Home, p: &Preference) -> String {
-    let clauses: Vec<String> = p.rules().map(|(c, r)| render_clause(home, c, &r)).collect();
+    sentence(home, p, Wording::Canonical)
+}
+
+/// The whole sentence as a person says it.
+pub fn spoken(home: &Home, p: &Preference) -> String {
+    sentence(home, p, Wording::Spoken)
+}
+
+fn sentence(home: &Home, p: &Preference, wording: Wording) -> String {
+    let clauses: Vec<String> = p.rules().map(|(c, r)| clause(home, c, &r, wording)).collect();
     format!("I want {}.", clauses.join(", "))
 }
 
@@ -106,6 +138,10 @@ pub fn parse_clause(home: &Home, clause: &str) -> Result<(Category, Rule), Parse
         return Err(fail("expected '<category> on <location>'"));
     };
     let c = category(c)?;
+    if let Some((first, otherwise)) = rest.split_once(" if it is empty otherwise ") {
+        let rule = Rule::IfSpace { limit: 1, first: place(first)?, otherwise: place(otherwise)? };
+        return valid(c, rule).ok_or_else(|| fail("the two places of a conditional must differ"));
+    }
     if let Some((first, cond)) = rest.split_once(" if it holds ").or_else(|| rest.split_once(" if it has ")) {
         let (count, otherwise) =
             cond.split_once(" otherwise ").ok_or_else(|| fail("a conditional needs 'otherwise on <location>'"))?;
@@ -165,6 +201,28 @@ mod tests {
                 assert!(!text.contains(','), "{text}");
             }
         }
+    }
+
+    #[test]
+    fn every_rule_round_trips_through_its_spoken_clause_which_reads_as_english() {
+        let home = Home::paper();
+        for c in home.categories() {
+            for rule in crate::preference::all_rules(home, c) {
+                let text = spoken_clause(home, c, &rule);
+                assert_eq!(parse_clause(home, &text), Ok((c, rule)), "{text}");
+                assert!(!text.contains(" of top") && !text.contains(" of fridge"), "{text}");
+                assert!(!text.contains("than 1 objects"), "{text}");
+            }
+        }
+        let empty = Rule::IfSpace { limit: 1, first: TOP_LEFT, otherwise: BOTTOM_RIGHT };
+        assert_eq!(
+            spoken_clause(home, FRUITS, &empty),
+            "fruits on the left side of the top shelf if it is empty otherwise on the right side of the bottom shelf"
+        );
+        let two = Rule::IfSpace { limit: 2, first: TOP_LEFT, otherwise: BOTTOM_RIGHT };
+        assert!(spoken_clause(home, FRUITS, &two).contains("if it holds fewer than 2 objects otherwise"));
+        assert_eq!(render_clause(home, FRUITS, &Rule::General(LEFT_SIDE)), "fruits on the left side of fridge");
+        assert_eq!(spoken_clause(home, FRUITS, &Rule::General(LEFT_SIDE)), "fruits on the left side of the fridge");
     }
 
     #[test]

@@ -64,7 +64,7 @@ impl Candidate {
         }
     }
 
-    /// The sentence a prompt or a person reads: the rule language's own, or the words.
+    /// The sentence a prompt reads: the rule language's canonical one, or the words.
     pub fn sentence(&self, home: &Home) -> String {
         match self {
             Candidate::Rules(p) => text::render(home, p),
@@ -72,11 +72,12 @@ impl Candidate {
         }
     }
 
-    /// How a list of candidates shows it: its clauses, or the words after the `[text]` mark.
+    /// How a list of candidates shows it to a person: its clauses as a person says them, or the
+    /// words after the `[text]` mark.
     pub fn describe(&self, home: &Home) -> String {
         match self {
             Candidate::Rules(p) => {
-                p.rules().map(|(c, r)| text::render_clause(home, c, &r)).collect::<Vec<_>>().join(", ")
+                p.rules().map(|(c, r)| text::spoken_clause(home, c, &r)).collect::<Vec<_>>().join(", ")
             }
             Candidate::Text(t) => format!("{TEXT_TAG} {t}"),
         }
@@ -90,10 +91,10 @@ impl Candidate {
         }
     }
 
-    /// The sentence, with the `[text]` mark before free text.
+    /// The sentence as a person reads it, with the `[text]` mark before free text.
     pub fn shown(&self, home: &Home) -> String {
         match self {
-            Candidate::Rules(_) => self.sentence(home),
+            Candidate::Rules(p) => text::spoken(home, p),
             Candidate::Text(_) => self.describe(home),
         }
     }
@@ -117,8 +118,8 @@ mod tests {
         assert_eq!(both.over(&words), both);
         assert_eq!(words.describe(home), "[text] Everything cold goes low.");
         assert_eq!(words.shown(home), words.describe(home));
-        assert_eq!(Candidate::from(fruits).shown(home), "I want fruits on the left side of top shelf.");
+        assert_eq!(Candidate::from(fruits).shown(home), "I want fruits on the left side of the top shelf.");
         assert_eq!((words.kind(), both.kind()), ("text", "rules"));
-        assert_eq!(Candidate::from(fruits).describe(home), "fruits on the left side of top shelf");
+        assert_eq!(Candidate::from(fruits).describe(home), "fruits on the left side of the top shelf");
     }
 }

@@ -471,7 +471,7 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
                 app.say(format!("plan: {}", made.said()));
             }
             for a in &plan.against {
-                let (o, l) = (app.home.name(a.placement.object), app.home.place_name(a.placement.location));
+                let (o, l) = (app.home.name(a.placement.object), app.home.place_words(a.placement.location));
                 app.say(format!("plan: {o} on the {l}, not where the preference wants it: {}", a.detail(app.home)));
             }
             if !app.robot.placed.is_empty() {

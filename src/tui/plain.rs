@@ -168,7 +168,7 @@ fn print_plan(app: &App) {
             "  {}. {} → {} (x = {:.3}){why}",
             i + 1,
             app.home.name(p.object),
-            app.home.place_name(p.location),
+            app.home.place_words(p.location),
             p.rect.x
         );
     }

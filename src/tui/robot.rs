@@ -220,7 +220,7 @@ impl App {
                 self.say(format!(
                     "robot: placed {} on the {} ({} of {total})",
                     self.name(p.object),
-                    self.home.place_name(p.location),
+                    self.home.place_words(p.location),
                     at + 1
                 ));
                 vec![Effect::Journal]
@@ -351,7 +351,7 @@ impl App {
         let planned: Vec<String> = new
             .placements
             .iter()
-            .map(|p| format!("{} → {}", self.name(p.object), self.home.place_name(p.location)))
+            .map(|p| format!("{} → {}", self.name(p.object), self.home.place_words(p.location)))
             .collect();
         let mut line = match planned.is_empty() {
             true => "replanned: nothing left to place".to_string(),

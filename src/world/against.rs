@@ -18,8 +18,8 @@ pub struct Against {
 }
 
 impl Against {
-    /// Why, in a few words: for each wanted place, "no room on the right side of middle shelf"
-    /// or "too tall for the left side of top shelf"; with `short` place names ("no room on mid
+    /// Why, in a few words: for each wanted place, "no room on the right side of the middle
+    /// shelf" or "too tall for the left side of the top shelf"; with `short` place names ("no room on mid
     /// R") where the full ones do not fit.
     pub fn reason(&self, home: &Home, short: bool) -> String {
         if self.wanted.is_empty() {
@@ -27,7 +27,7 @@ impl Against {
         }
         let name = |l: Location| match short {
             true => home.layout.short(l).to_string(),
-            false => format!("the {}", home.place_name(l)),
+            false => format!("the {}", home.place_words(l)),
         };
         let said: Vec<String> = self
             .wanted
@@ -52,7 +52,7 @@ impl Against {
             .iter()
             .map(|(l, why)| match why {
                 Some(no) => no.to_string(),
-                None => format!("the {} has room for it, but the plan left it unused", home.place_name(*l)),
+                None => format!("the {} has room for it, but the plan left it unused", home.place_words(*l)),
             })
             .collect();
         said.join("; ")
@@ -111,9 +111,9 @@ mod tests {
         let marks = against(&world, home, &pref, &plan);
         assert_eq!(marks.len(), 1);
         assert_eq!(marks[0].placement, plan[2]);
-        assert_eq!(marks[0].reason(home, false), "no room on the right side of middle shelf");
+        assert_eq!(marks[0].reason(home, false), "no room on the right side of the middle shelf");
         assert_eq!(marks[0].reason(home, true), "no room on mid R");
-        assert!(marks[0].detail(home).contains("the widest free stretch on the right side of middle shelf is 0.1"));
+        assert!(marks[0].detail(home).contains("the widest free stretch on the right side of the middle shelf is 0.1"));
     }
 
     /// A place the plan left free is not blamed on the fridge: the mark says it was unused.
@@ -125,11 +125,11 @@ mod tests {
         let plan = [at(home, "banana", TOP_LEFT, 0.0)];
         let marks = against(&world, home, &pref, &plan);
         assert_eq!(marks[0].wanted, vec![(MIDDLE_RIGHT, None)]);
-        assert_eq!(marks[0].reason(home, false), "room left on the right side of middle shelf, unused");
+        assert_eq!(marks[0].reason(home, false), "room left on the right side of the middle shelf, unused");
         // No object of the paper's catalog is taller than a shelf; a 0.4-high box is.
         let tall = World::empty(&home.layout).flush(MIDDLE_RIGHT, 0.1, 0.4).unwrap_err();
         let mark = Against { placement: plan[0], wanted: vec![(MIDDLE_RIGHT, Some(tall))] };
-        assert_eq!(mark.reason(home, false), "too tall for the right side of middle shelf");
+        assert_eq!(mark.reason(home, false), "too tall for the right side of the middle shelf");
     }
 
     #[test]

@@ -129,7 +129,7 @@ impl Planned {
             out.push(format!(
                 "⚠ {} on the {}, not where the preference wants it: {}",
                 home.name(p.object),
-                home.place_name(p.location),
+                home.place_words(p.location),
                 a.detail(home)
             ));
         }
@@ -231,7 +231,7 @@ mod tests {
         assert_eq!((there, r.placements.len(), r.unplaced.len()), (2, 3, 0));
         assert_eq!(r.against.len(), 1);
         assert_ne!(r.against[0].placement.location, MIDDLE_RIGHT);
-        assert_eq!(r.against[0].reason(home, false), "no room on the right side of middle shelf");
+        assert_eq!(r.against[0].reason(home, false), "no room on the right side of the middle shelf");
         let beam = refine::plan_and_ground(&Embedded::default(), ctx, &pref, &world, refine::ATTEMPTS).await.unwrap();
         let beam_there = beam.grounded.placements.iter().filter(|p| p.location == MIDDLE_RIGHT).count();
         assert!(beam_there < there, "beam search no longer drops the learned place: fix the docs ({beam_there})");

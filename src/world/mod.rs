@@ -145,7 +145,7 @@ impl World {
     /// the shelf or no free stretch is wide enough.
     pub fn flush(&self, l: Location, w: f64, h: f64) -> Result<Rect, NoRoom> {
         let a = self.area(l);
-        let place = || self.fridge.name(l).to_string();
+        let place = || crate::fridge::layout::in_words(self.fridge.name(l));
         if h > a.top - a.floor + TOUCH {
             return Err(NoRoom::TooTall { place: place(), height: h, room: tidy(a.top - a.floor) });
         }
@@ -289,11 +289,11 @@ mod tests {
         let refused = put(&mut world, 0.1).unwrap_err();
         assert_eq!(
             refused,
-            NoRoom::TooWide { place: "right side of top shelf".into(), width: 0.1, widest: 0.05, free: 0.05 }
+            NoRoom::TooWide { place: "right side of the top shelf".into(), width: 0.1, widest: 0.05, free: 0.05 }
         );
         assert_eq!(
             refused.to_string(),
-            "no free stretch wide enough: it needs 0.1; the widest free stretch on the right side of top shelf is \
+            "no free stretch wide enough: it needs 0.1; the widest free stretch on the right side of the top shelf is \
              0.05 (0.05 free in all)"
         );
         // A gap left by an object taken out is filled first; a full half-shelf says so.
@@ -301,11 +301,11 @@ mod tests {
         assert_eq!(put(&mut world, 0.15), Ok(0.6));
         assert_eq!(put(&mut world, 0.05), Ok(0.75));
         assert_eq!(put(&mut world, 0.05), Ok(0.95));
-        assert!(put(&mut world, 0.05).unwrap_err().to_string().ends_with("the right side of top shelf is full"));
+        assert!(put(&mut world, 0.05).unwrap_err().to_string().ends_with("the right side of the top shelf is full"));
         let tall = world.flush(MIDDLE_LEFT, 0.1, 0.4).unwrap_err();
         assert_eq!(
             tall.to_string(),
-            "too tall for the left side of middle shelf: it is 0.4 high and there is room for 0.33"
+            "too tall for the left side of the middle shelf: it is 0.4 high and there is room for 0.33"
         );
         assert_eq!(world.state().at(TOP_RIGHT).len(), 5);
     }

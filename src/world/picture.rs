@@ -1,8 +1,10 @@
 //! Drawing the fridge as a PNG: the shelves, the objects already there and the planned
-//! placements coloured by category, and a legend with the objects that did not fit. Owns its
-//! own tiny 5 × 7 bitmap font, so no font files or extra crates are needed. Every drawing
-//! primitive clips to the image, so no input (objects outside the fridge, odd sizes, long
-//! names, unknown ids) can make it panic.
+//! placements coloured by category, each labelled (its name inside it, or a number whose name
+//! the legend's key gives when the name does not fit), and a legend whose swatches look like
+//! the objects they explain, with the objects that did not fit. Owns its own tiny 5 × 7 bitmap
+//! font, so no font files or extra crates are needed. Every drawing primitive clips to the
+//! image, so no input (objects outside the fridge, odd sizes, long names, unknown ids) can make
+//! it panic.
 
 use std::path::Path;
 
@@ -30,7 +32,7 @@ const BLACK: Rgb<u8> = Rgb([0, 0, 0]);
 const DARK: Rgb<u8> = Rgb([60, 60, 60]);
 const INTERIOR: Rgb<u8> = Rgb([244, 244, 244]);
 const SPLIT: Rgb<u8> = Rgb([130, 130, 130]);
-/// The colour of objects the catalog does not know, and of the legend's style swatches.
+/// The colour of objects the catalog does not know.
 const NEUTRAL: Rgb<u8> = Rgb([170, 170, 170]);
 
 const WALL_THICKNESS: i64 = 3;
@@ -40,17 +42,22 @@ const DASH_OFF: i64 = 6;
 const SPLIT_THICKNESS: i64 = 2;
 /// Space between an object's edge and its label.
 const LABEL_PAD: i64 = 6;
-/// Label sizes tried in turn: the font at 2×, then at 1× for small objects.
-const LABEL_SCALES: [i64; 2] = [2, 1];
+/// The one size of every label on the fridge (the font at 1×, so that most names fit inside
+/// their object); the legend's text is at [`TEXT_SCALE`].
+const LABEL_SCALE: i64 = 1;
 const TEXT_SCALE: i64 = 2;
 const SWATCH: i64 = 20;
+/// The style swatches are wider: a stripe of each category's colour.
+const STYLE_SWATCH: i64 = 40;
+/// Space around a number drawn on its white tag.
+const TAG_PAD: i64 = 2;
 const LEGEND_ROW: i64 = 28;
 const LEGEND_GAP: i64 = 16;
 const LIST_INDENT: i64 = 12;
 
 /// Category colours in the taxonomy's order (Okabe–Ito, chosen to stay distinct for
 /// colour-blind viewers, then lighter and darker tones of them), repeating past the last.
-const PALETTE: [Rgb<u8>; 10] = [
+const PALETTE: [Rgb<u8>; 14] = [
     Rgb([230, 159, 0]),
     Rgb([0, 158, 115]),
     Rgb([86, 180, 233]),
@@ -61,6 +68,10 @@ const PALETTE: [Rgb<u8>; 10] = [
     Rgb([150, 200, 120]),
     Rgb([180, 140, 90]),
     Rgb([120, 120, 200]),
+    Rgb([250, 160, 160]),
+    Rgb([120, 210, 210]),
+    Rgb([200, 170, 230]),
+    Rgb([160, 160, 60]),
 ];
 
 fn category_colour(c: Category) -> Rgb<u8> {
@@ -97,14 +108,22 @@ pub fn render(home: &Home, before: &World, planned: &[Placement], unplaced: &[Ob
     let mut img = RgbImage::from_pixel(WIDTH, HEIGHT, WHITE);
     let view = View::of(&before.fridge);
     draw_fridge(&mut img, &view, &before.fridge);
-    for p in &before.placed {
-        draw_placement(&mut img, &view, home, p, Style::Before);
+    let drawn: Vec<(&Placement, Style)> =
+        (before.placed.iter().map(|p| (p, Style::Before))).chain(planned.iter().map(|p| (p, Style::Planned))).collect();
+    for &(p, style) in &drawn {
+        draw_box(&mut img, view.rect_box(&p.rect), object_colour(home, p.object), style);
     }
-    for p in planned {
-        draw_placement(&mut img, &view, home, p, Style::Planned);
+    // Labels after every box, so that no box covers a number drawn above its neighbour.
+    let mut key: Vec<String> = Vec::new();
+    for &(p, _) in &drawn {
+        let b = view.rect_box(&p.rect);
+        let name = object_name(home, p.object);
+        if let Label::Keyed(n) = draw_label(&mut img, b, name, key.len() + 1) {
+            key.push(format!("{n} {name}"));
+        }
     }
-    let names: Vec<&str> = unplaced.iter().map(|&id| object_name(home, id)).collect();
-    draw_legend(&mut img, home, &names);
+    let names: Vec<String> = unplaced.iter().map(|&id| object_name(home, id).to_string()).collect();
+    draw_legend(&mut img, home, &key, &names);
     img
 }
 
@@ -253,31 +272,46 @@ fn draw_fridge(img: &mut RgbImage, view: &View, layout: &Layout) {
     frame(img, inside.grow(WALL_THICKNESS), WALL_THICKNESS, DARK);
 }
 
-fn draw_placement(img: &mut RgbImage, view: &View, home: &Home, p: &Placement, style: Style) {
-    let b = view.rect_box(&p.rect);
-    draw_box(img, b, object_colour(home, p.object), style);
-    draw_label(img, b, object_name(home, p.object));
+/// How an object was labelled: its name inside it, or the number `n` the key explains.
+#[derive(Clone, Debug, PartialEq)]
+enum Label {
+    Inside(Vec<String>),
+    Keyed(usize),
 }
 
-/// Writes `name` inside `b`, top-left, word-wrapped, if it fits at one of the label sizes.
-fn draw_label(img: &mut RgbImage, b: PxBox, name: &str) {
+/// Labels the object in `b`: its name inside, top-left and word-wrapped, where it fits, else
+/// the number `next` on a white tag (inside the object if the tag fits there, else just above
+/// it), so that no object is left without a label.
+fn draw_label(img: &mut RgbImage, b: PxBox, name: &str, next: usize) -> Label {
     let inner = b.grow(-LABEL_PAD);
-    let Some((scale, lines)) = fit_label(name, inner.width(), inner.height()) else { return };
-    for (i, line) in lines.iter().enumerate() {
-        draw_text(img, inner.x0, inner.y0 + i as i64 * line_height(scale), line, scale, BLACK);
+    if let Some(lines) = fit_label(name, inner.width(), inner.height()) {
+        for (i, line) in lines.iter().enumerate() {
+            draw_text(img, inner.x0, inner.y0 + i as i64 * line_height(LABEL_SCALE), line, LABEL_SCALE, BLACK);
+        }
+        return Label::Inside(lines);
     }
+    let number = next.to_string();
+    let (w, h) = (text_width(&number, LABEL_SCALE) + 2 * TAG_PAD, GLYPH_HEIGHT * LABEL_SCALE + 2 * TAG_PAD);
+    let inside = w + 2 <= b.width() && h + 2 <= b.height();
+    let tag = if inside {
+        PxBox::new(b.x0 + (b.width() - w) / 2, b.y0 + 2, w, h)
+    } else {
+        PxBox::new(b.x0 + (b.width() - w) / 2, b.y0 - h - 1, w, h)
+    };
+    fill(img, tag, WHITE);
+    frame(img, tag, 1, BLACK);
+    draw_text(img, tag.x0 + TAG_PAD, tag.y0 + TAG_PAD, &number, LABEL_SCALE, BLACK);
+    Label::Keyed(next)
 }
 
-/// The largest label size at which `name`, wrapped at spaces, fits a `w` × `h` pixel area.
-fn fit_label(name: &str, w: i64, h: i64) -> Option<(i64, Vec<String>)> {
+/// `name` wrapped at spaces to fit a `w` × `h` pixel area at the label size, if it does.
+fn fit_label(name: &str, w: i64, h: i64) -> Option<Vec<String>> {
     if name.trim().is_empty() || w <= 0 || h <= 0 {
         return None;
     }
-    LABEL_SCALES.into_iter().find_map(|scale| {
-        let lines = wrap(name, chars_that_fit(w, scale))?;
-        let height = lines.len() as i64 * line_height(scale) - LINE_GAP * scale;
-        (height <= h).then_some((scale, lines))
-    })
+    let lines = wrap(name, chars_that_fit(w, LABEL_SCALE))?;
+    let height = lines.len() as i64 * line_height(LABEL_SCALE) - LINE_GAP * LABEL_SCALE;
+    (height <= h).then_some(lines)
 }
 
 /// Greedy word wrap to lines of at most `max_chars` characters; `None` if a word is longer.
@@ -301,46 +335,83 @@ fn wrap(text: &str, max_chars: usize) -> Option<Vec<String>> {
 
 // ---- the legend ----
 
-fn draw_legend(img: &mut RgbImage, home: &Home, unplaced: &[&str]) {
+fn draw_legend(img: &mut RgbImage, home: &Home, key: &[String], unplaced: &[String]) {
     let mut y = MARGIN;
     for c in home.categories() {
-        draw_legend_row(img, y, category_colour(c), Style::Before, home.category_name(c));
+        draw_box(img, PxBox::new(LEGEND_X, y, SWATCH, SWATCH), category_colour(c), Style::Before);
+        legend_text(img, LEGEND_X + SWATCH, y, home.category_name(c));
         y += LEGEND_ROW;
     }
     y += LEGEND_GAP;
-    draw_legend_row(img, y, NEUTRAL, Style::Before, "already there");
-    y += LEGEND_ROW;
-    draw_legend_row(img, y, NEUTRAL, Style::Planned, "planned");
-    y += LEGEND_ROW + LEGEND_GAP;
-    draw_unplaced(img, y, unplaced);
-}
-
-/// A swatch with its explanation beside it.
-fn draw_legend_row(img: &mut RgbImage, y: i64, colour: Rgb<u8>, style: Style, text: &str) {
-    draw_box(img, PxBox::new(LEGEND_X, y, SWATCH, SWATCH), colour, style);
-    let text_y = y + (SWATCH - GLYPH_HEIGHT * TEXT_SCALE) / 2;
-    draw_text(img, LEGEND_X + SWATCH + 10, text_y, text, TEXT_SCALE, BLACK);
-}
-
-/// "did not fit:" and one name a line from row `y`, or "every object fits"; when the names
-/// run past the bottom of the picture the last line counts the rest.
-fn draw_unplaced(img: &mut RgbImage, y: i64, names: &[&str]) {
-    if names.is_empty() {
-        draw_text(img, LEGEND_X, y, "every object fits", TEXT_SCALE, BLACK);
-        return;
+    let colours: Vec<Rgb<u8>> = home.categories().map(category_colour).collect();
+    for (style, text) in [(Style::Before, "already there"), (Style::Planned, "planned")] {
+        draw_style_swatch(img, PxBox::new(LEGEND_X, y, STYLE_SWATCH, SWATCH), &colours, style);
+        legend_text(img, LEGEND_X + STYLE_SWATCH, y, text);
+        y += LEGEND_ROW;
     }
-    draw_text(img, LEGEND_X, y, "did not fit:", TEXT_SCALE, BLACK);
+    y += LEGEND_GAP;
+    if !key.is_empty() {
+        y = draw_list(img, y, "key:", key) + LEGEND_GAP;
+    }
+    if unplaced.is_empty() {
+        draw_text(img, LEGEND_X, y, "every object fits", TEXT_SCALE, BLACK);
+    } else {
+        draw_list(img, y, "did not fit:", unplaced);
+    }
+}
+
+/// A legend row's words, beside its swatch ending at `x`, centred on the swatch's row `y`.
+fn legend_text(img: &mut RgbImage, x: i64, y: i64, text: &str) {
+    draw_text(img, x + 10, y + (SWATCH - GLYPH_HEIGHT * TEXT_SCALE) / 2, text, TEXT_SCALE, BLACK);
+}
+
+/// A swatch for a style that looks like the objects drawn in it: a stripe of each category's
+/// colour, filled and outlined as the style fills and outlines an object.
+fn draw_style_swatch(img: &mut RgbImage, b: PxBox, colours: &[Rgb<u8>], style: Style) {
+    let n = colours.len().max(1) as i64;
+    for (i, &c) in colours.iter().enumerate() {
+        let i = i as i64;
+        fill(img, PxBox { x0: b.x0 + b.width() * i / n, x1: b.x0 + b.width() * (i + 1) / n, ..b }, style.fill(c));
+    }
+    let (edge, thickness) = style.outline();
+    frame(img, b, thickness, edge);
+}
+
+/// `title` and the `items` after it from row `y`, as many to a line as the legend is wide; when
+/// they run past the bottom of the picture the last line counts the rest. The row after it.
+fn draw_list(img: &mut RgbImage, y: i64, title: &str, items: &[String]) -> i64 {
+    draw_text(img, LEGEND_X, y, title, TEXT_SCALE, BLACK);
     let step = line_height(TEXT_SCALE);
+    let lines = pack(items, chars_that_fit(LEGEND_WIDTH - LIST_INDENT - MARGIN / 2, TEXT_SCALE));
     let first = y + step;
     let room = ((img.height() as i64 - MARGIN / 2 - first + LINE_GAP * TEXT_SCALE) / step).max(0) as usize;
-    let shown = if names.len() <= room { names.len() } else { room.saturating_sub(1) };
-    for (i, name) in names.iter().take(shown).enumerate() {
-        draw_text(img, LEGEND_X + LIST_INDENT, first + i as i64 * step, name, TEXT_SCALE, BLACK);
+    let shown = if lines.len() <= room { lines.len() } else { room.saturating_sub(1) };
+    for (i, (line, _)) in lines.iter().take(shown).enumerate() {
+        draw_text(img, LEGEND_X + LIST_INDENT, first + i as i64 * step, line, TEXT_SCALE, BLACK);
     }
-    if shown < names.len() && room > 0 {
-        let more = format!("(+{} more)", names.len() - shown);
+    if shown < lines.len() && room > 0 {
+        let rest: usize = lines[shown..].iter().map(|(_, n)| n).sum();
+        let more = format!("(+{rest} more)");
         draw_text(img, LEGEND_X + LIST_INDENT, first + shown as i64 * step, &more, TEXT_SCALE, BLACK);
     }
+    first + shown.max(1) as i64 * step
+}
+
+/// The items in lines of at most `max_chars` characters, two spaces between items on a line
+/// (an item longer than a line has one of its own), each line with how many items it holds.
+fn pack(items: &[String], max_chars: usize) -> Vec<(String, usize)> {
+    let mut lines: Vec<(String, usize)> = Vec::new();
+    for item in items {
+        match lines.last_mut() {
+            Some((line, n)) if line.chars().count() + 2 + item.chars().count() <= max_chars => {
+                line.push_str("  ");
+                line.push_str(item);
+                *n += 1;
+            }
+            _ => lines.push((item.clone(), 1)),
+        }
+    }
+    lines
 }
 
 // ---- the built-in bitmap font ----
@@ -432,6 +503,11 @@ fn punctuation_glyph(c: char) -> Option<Glyph> {
         '+' => [0b00000, 0b00100, 0b00100, 0b11111, 0b00100, 0b00100, 0b00000],
         _ => return None,
     })
+}
+
+/// How wide `text` is drawn at `scale`, in pixels.
+fn text_width(text: &str, scale: i64) -> i64 {
+    (text.chars().count() as i64 * advance(scale) - CHAR_GAP * scale).max(0)
 }
 
 fn advance(scale: i64) -> i64 {
@@ -566,9 +642,65 @@ mod tests {
         assert_eq!(wrap("cranberry juice", 9), Some(vec!["cranberry".to_string(), "juice".to_string()]));
         assert_eq!(wrap("oat milk", 8), Some(vec!["oat milk".to_string()]));
         assert_eq!(wrap("watermelon", 5), None);
-        assert_eq!(fit_label("apple", 200, 100).map(|(s, _)| s), Some(2));
-        assert_eq!(fit_label("apple", 40, 20).map(|(s, _)| s), Some(1));
+        assert_eq!(fit_label("apple", 200, 100), Some(vec!["apple".to_string()]));
+        assert_eq!(fit_label("apple", 29, 7), Some(vec!["apple".to_string()]));
+        assert_eq!(fit_label("apple", 28, 7), None, "one label size: no smaller font to fall back to");
         assert_eq!(fit_label("apple", 10, 10), None);
+    }
+
+    #[test]
+    fn an_object_too_small_for_its_name_gets_a_number_on_a_white_tag() {
+        let mut img = RgbImage::from_pixel(200, 200, INTERIOR);
+        let roomy = PxBox::new(10, 100, 60, 60);
+        assert_eq!(draw_label(&mut img, roomy, "apple", 1), Label::Inside(vec!["apple".into()]));
+        let small = PxBox::new(100, 100, 20, 20);
+        assert_eq!(draw_label(&mut img, small, "cranberry juice", 1), Label::Keyed(1));
+        assert_eq!(*img.get_pixel(110, 103), WHITE, "the tag is inside the object");
+        let tiny = PxBox::new(150, 100, 6, 6);
+        assert_eq!(draw_label(&mut img, tiny, "cherries", 2), Label::Keyed(2));
+        assert_eq!(*img.get_pixel(153, (100 - GLYPH_HEIGHT * LABEL_SCALE - 2) as u32), WHITE, "above it");
+        assert!(img.pixels().any(|p| *p == BLACK));
+    }
+
+    #[test]
+    fn every_object_of_a_full_fridge_is_labelled_inside_or_in_the_key() {
+        let mut img = RgbImage::from_pixel(WIDTH, HEIGHT, WHITE);
+        let view = View::of(&Home::paper().layout);
+        let (mut inside, mut keyed) = (0, 0);
+        for (i, object) in home().ids().enumerate() {
+            let info = home().get(object);
+            let rect = Rect { x: 0.0, y: 0.0, w: info.width, h: info.height };
+            match draw_label(&mut img, view.rect_box(&rect), home().name(object), keyed + 1) {
+                Label::Inside(lines) => {
+                    assert_eq!(lines.join(" "), home().name(object).split_whitespace().collect::<Vec<_>>().join(" "));
+                    inside += 1;
+                }
+                Label::Keyed(n) => {
+                    assert_eq!(n, keyed + 1, "object {i}");
+                    keyed += 1;
+                }
+            }
+        }
+        assert!(inside > keyed, "most names fit inside their objects: {inside} inside, {keyed} keyed");
+    }
+
+    #[test]
+    fn the_style_swatches_show_each_category_colour_as_its_objects_are_drawn() {
+        let mut img = RgbImage::from_pixel(100, 40, WHITE);
+        let colours = [category_colour(FRUITS), category_colour(DAIRY)];
+        draw_style_swatch(&mut img, PxBox::new(0, 0, 40, 20), &colours, Style::Planned);
+        assert_eq!(*img.get_pixel(8, 10), Style::Planned.fill(colours[0]));
+        assert_eq!(*img.get_pixel(30, 10), Style::Planned.fill(colours[1]));
+        for p in img.pixels() {
+            assert!(*p != NEUTRAL, "no swatch colour that no object has");
+        }
+    }
+
+    #[test]
+    fn list_items_are_packed_into_lines_and_counted() {
+        let items: Vec<String> = ["1 milk", "2 cranberry juice", "3 egg"].map(String::from).into();
+        assert_eq!(pack(&items, 16), vec![("1 milk".into(), 1), ("2 cranberry juice".into(), 1), ("3 egg".into(), 1)]);
+        assert_eq!(pack(&items, 30), vec![("1 milk  2 cranberry juice".into(), 2), ("3 egg".into(), 1)]);
     }
 
     #[test]

@@ -393,7 +393,7 @@ impl Editor {
             return;
         }
         let l = self.target;
-        let place = self.home.place_name(l);
+        let place = self.home.place_words(l);
         let info = self.home.get(object);
         let rect = match self.sheet().world.flush(l, info.width, info.height) {
             Ok(rect) => rect,

@@ -88,8 +88,8 @@ fn objects_are_packed_flush_and_what_does_not_fit_is_refused_saying_why() {
     assert!(matches!(e.said, Some(Said::Refused(_))), "{:?}", e.said);
     assert_eq!(
         said(&e),
-        "watermelon cannot go on the left side of top shelf: no free stretch wide enough: it needs 0.2; the \
-         widest free stretch on the left side of top shelf is 0.1 (0.1 free in all)"
+        "watermelon cannot go on the left side of the top shelf: no free stretch wide enough: it needs 0.2; the \
+         widest free stretch on the left side of the top shelf is 0.1 (0.1 free in all)"
     );
     assert!(matches!(e.focus, Focus::Place(_)));
     key(&mut e, KeyCode::Right);
@@ -108,7 +108,7 @@ fn an_object_too_tall_for_the_shelf_is_refused_saying_so() {
     add(&mut e, "tall", TOP_LEFT, false);
     assert_eq!(
         said(&e),
-        "tall bottle cannot go on the left side of top shelf: too tall for the left side of top shelf: it is 0.36 high \
+        "tall bottle cannot go on the left side of the top shelf: too tall for the left side of the top shelf: it is 0.36 high \
          and there is room for 0.34"
     );
     assert!(e.sheet().world.placed.is_empty());
@@ -599,21 +599,25 @@ fn screen_household() {
     let home = Home::bundled("top-freezer").unwrap();
     let at = |name: &str| home.layout.find(name).unwrap();
     let mut e = Editor::new(home, "my-fridge.json", "1");
-    add(&mut e, "apple", at("left side of top shelf"), false);
-    add(&mut e, "dozen eggs", at("right side of middle shelf"), false);
+    add(&mut e, "apple", at("left side of the top shelf"), false);
+    add(&mut e, "dozen eggs", at("right side of the middle shelf"), false);
     add(&mut e, "gallon of milk", at("bottom door bin"), true);
     add(&mut e, "strawberries", at("left crisper drawer"), true);
     key(&mut e, KeyCode::Char('a'));
     typed(&mut e, "yogurt cup");
     key(&mut e, KeyCode::Enter);
-    assert_eq!(Editor::new(home, "x.json", "1").target, at("left side of top shelf"), "the cabinet's top left first");
-    e.target = at("left side of top shelf");
+    assert_eq!(
+        Editor::new(home, "x.json", "1").target,
+        at("left side of the top shelf"),
+        "the cabinet's top left first"
+    );
+    e.target = at("left side of the top shelf");
     let moves = [
-        (KeyCode::Right, "right side of top shelf"),
+        (KeyCode::Right, "right side of the top shelf"),
         (KeyCode::Right, "top door bin"),
         (KeyCode::Right, "top door bin"),
         (KeyCode::Down, "upper door bin"),
-        (KeyCode::Left, "right side of middle shelf"),
+        (KeyCode::Left, "right side of the middle shelf"),
         (KeyCode::Right, "upper door bin"),
     ];
     for (code, name) in moves {

@@ -218,7 +218,7 @@ fn map(frame: &mut Frame, area: Rect, e: &Editor, theme: &Theme) {
     };
     match &preview {
         Some((_, Ok(rect))) => {
-            let place = e.home.place_name(e.target);
+            let place = e.home.place_words(e.target);
             lines.push(Line::from(Span::styled(format!("→ the {place} at x = {}", rect.x), theme.accent())))
         }
         Some((_, Err(why))) => lines.push(Line::from(Span::styled(format!("✗ {why}"), theme.error()))),
@@ -243,7 +243,7 @@ fn row_line(e: &Editor, r: Row, chosen: bool, brief: bool, theme: &Theme) -> Lin
     let style = theme.category(e.home.category(object));
     let place = match at {
         Some(p) if brief => format!("→ {} at x = {}", short(e.home, p.location), p.rect.x),
-        Some(p) => format!("→ {} at x = {}", e.home.place_name(p.location), p.rect.x),
+        Some(p) => format!("→ {} at x = {}", e.home.place_words(p.location), p.rect.x),
         None => "(not placed)".into(),
     };
     Line::from(vec![

@@ -100,10 +100,10 @@ fn candidate_texts(home: &Home, texts: Vec<String>, room: usize) -> Vec<String> 
     } else {
         // The longest names first, so that none is cut inside another that holds it.
         let mut places: Vec<_> = home.places().collect();
-        places.sort_by_key(|&l| std::cmp::Reverse(home.place_name(l).len()));
+        places.sort_by_key(|&l| std::cmp::Reverse(home.place_words(l).len()));
         texts
             .into_iter()
-            .map(|t| places.iter().fold(t, |t, &l| t.replace(&format!("the {}", home.place_name(l)), short(home, l))))
+            .map(|t| places.iter().fold(t, |t, &l| t.replace(&format!("the {}", home.place_words(l)), short(home, l))))
             .collect()
     };
     fit::distinct(&texts, room)

@@ -52,10 +52,13 @@ pub(super) fn fill(c: Category) -> char {
 type Cell = (char, Style);
 
 /// Paints `name` over the cells of [from, to), padded with the object's fill; a name longer
-/// than the object is cut with `…`, and an object too narrow for that shows only its fill.
-fn paint(row: &mut [Cell], from: usize, to: usize, name: &str, style: Style, fill: char) {
+/// than the object is cut with `…`, and an object too narrow for that shows only its fill. A
+/// name that would fill the object exactly up to another object's (`touching`) is cut a cell
+/// short, so that two names never run together (`watermel…▒pumpk…`, not `watermelonpumpk…`).
+fn paint(row: &mut [Cell], (from, to): (usize, usize), name: &str, style: Style, fill: char, touching: bool) {
     let to = to.min(row.len());
     let room = to.saturating_sub(from);
+    let room = if touching && fit::width(name) == room { room - 1 } else { room };
     let label = if room >= 3 { fit::cut(name, room) } else { String::new() };
     let mut letters = label.chars();
     for cell in row.iter_mut().take(to).skip(from) {
@@ -195,9 +198,12 @@ fn row_cells(scene: &Scene, column: &Column, row: &[Location], width: usize) -> 
     for b in (0..row.len()).filter_map(border).filter(|&b| b < width) {
         cells[b] = ('┆', theme.dim());
     }
-    for (p, style) in scene.painted.iter().filter(|(p, _)| row.contains(&p.location)) {
-        let (from, to) = (col(p.rect.x), col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1));
-        paint(&mut cells, from, to, home.name(p.object), *style, fill(home.category(p.object)));
+    let span_of = |p: &crate::world::Placement| (col(p.rect.x), col(p.rect.x + p.rect.w).max(col(p.rect.x) + 1));
+    let in_row: Vec<_> = scene.painted.iter().filter(|(p, _)| row.contains(&p.location)).collect();
+    for (i, (p, style)) in in_row.iter().enumerate() {
+        let (from, to) = span_of(p);
+        let touching = in_row.iter().enumerate().any(|(j, (q, _))| j != i && span_of(q).0 == to);
+        paint(&mut cells, (from, to), home.name(p.object), *style, fill(home.category(p.object)), touching);
     }
     let names = places::row_names(layout, row);
     if scene.compact {
@@ -322,27 +328,31 @@ pub fn plan_list(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let done = done(app);
     let room = area.width.saturating_sub(2) as usize;
     let home = app.home;
-    let mut lines: Vec<Line> = Vec::new();
-    for (i, p) in plan.placements.iter().enumerate() {
-        let mark = match &app.phase {
-            _ if i < done => "✓",
-            Phase::Executing if app.robot.running == Some(p.object) => "…",
-            Phase::ActionFailed { object, .. } if *object == p.object => "✗",
-            _ => " ",
-        };
-        let row = |place: &str| {
-            Line::from(vec![
+    // One kind of place name for the whole list: the full ones if every line fits with them.
+    let lines_with = |short_names: bool| {
+        let mut lines: Vec<Line> = Vec::new();
+        for (i, p) in plan.placements.iter().enumerate() {
+            let mark = match &app.phase {
+                _ if i < done => "✓",
+                Phase::Executing if app.robot.running == Some(p.object) => "…",
+                Phase::ActionFailed { object, .. } if *object == p.object => "✗",
+                _ => " ",
+            };
+            let place = if short_names { short(home, p.location).to_string() } else { home.place_words(p.location) };
+            lines.push(Line::from(vec![
                 Span::styled(format!("{mark} {}. ", i + 1), theme.accent()),
                 Span::styled(home.name(p.object).to_string(), theme.category(home.category(p.object))),
                 Span::styled(format!(" → {place}"), theme.text()),
-            ])
-        };
-        lines.push(fit::first_fitting(&[row(home.place_name(p.location)), row(short(home, p.location))], room));
-        if let Some(a) = plan.against.iter().find(|a| a.placement == *p) {
-            let why = |reason: String| Line::from(Span::styled(format!("     ⚠ {reason}"), theme.error()));
-            lines.push(fit::first_fitting(&[why(a.reason(home, false)), why(a.reason(home, true))], room));
+            ]));
+            if let Some(a) = plan.against.iter().find(|a| a.placement == *p) {
+                let why = format!("     ⚠ {}", a.reason(home, short_names));
+                lines.push(Line::from(Span::styled(why, theme.error())));
+            }
         }
-    }
+        lines
+    };
+    let full = lines_with(false);
+    let mut lines = if full.iter().all(|l| l.width() <= room) { full } else { lines_with(true) };
     for &o in &plan.unplaced {
         lines.push(Line::from(Span::styled(format!("✗ {}: did not fit", app.home.name(o)), theme.error())));
     }

@@ -1427,7 +1427,7 @@ fn a_placement_against_the_preference_is_marked_with_why() {
     let theme = Theme::builtin("default").unwrap();
     // The reason under the third banana, with the place's full name where it fits.
     for (size, reason) in
-        [((120, 40), "⚠ no room on mid R"), ((200, 60), "⚠ no room on the right side of middle shelf")]
+        [((120, 40), "⚠ no room on mid R"), ((200, 60), "⚠ no room on the right side of the middle shelf")]
     {
         let t = render(&app, &theme, size);
         let shown = panel_rows(t.backend().buffer(), "Plan (complete planner)");
