@@ -63,18 +63,15 @@ fn lower_layers_never_import_higher_ones() {
 /// benchmarks and the language-model back end and reasoner.
 const ONE_WAY: [&str; 5] = ["tui", "cli", "bench", "llm", "reasoner::llm"];
 
-/// Circles among the console's own files, there before this test and left for the console's
-/// work (issue 25): the rule holds for every other file, and this list may only shrink (the test
-/// says when one is gone, or smaller, so that it is taken off). The journal and the editor's
-/// autosave joined two of them when the console's issue-25 branches met (journal uses
-/// `app::Exchange`, app `journal::Unfinished`; autosave and state share `Doc` and `Found`):
-/// untangling them is open work.
-const CONSOLE_TANGLES: [&[&str]; 4] = [
-    &["tui", "tui::plain"],
-    &["tui::app", "tui::journal", "tui::keys", "tui::leaving", "tui::robot"],
-    &["tui::editor::autosave", "tui::editor::keys", "tui::editor::state"],
-    &["tui::view", "tui::view::panels", "tui::view::shelf"],
-];
+/// Circles among the console's own files, there before this test: the rule holds for every
+/// other file, and this list may only shrink (the test says when one is gone, or smaller, so
+/// that it is taken off). Both are one state split over files: `tui`'s loop (`Runner`) and the
+/// line console that drives it, and the `App` whose `impl` blocks `robot` and `leaving` hold
+/// while `keys` judges it. The editor's (`command`, `doc` taken out of `keys` and `state`), the
+/// journal's (`Exchange` and the running plan's record moved) and the panels' (`view::pane`)
+/// are gone.
+const CONSOLE_TANGLES: [&[&str]; 2] =
+    [&["tui", "tui::plain"], &["tui::app", "tui::keys", "tui::leaving", "tui::robot"]];
 
 #[test]
 fn the_faces_and_the_language_model_modules_import_one_way() {

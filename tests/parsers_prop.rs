@@ -14,7 +14,7 @@ use apricot::generator::planner as planner_cases;
 use apricot::learner::Answer;
 use apricot::preference::{Preference, Rule, all_rules, text};
 use apricot::question::Query;
-use apricot::tui::app::Exchange;
+use apricot::tui::journal::Exchange;
 use apricot::tui::{config::Config, journal, theme::Theme};
 use apricot::world::ply::{self, Format};
 use nalgebra::Point3;

@@ -13,6 +13,7 @@ use crate::world::default_planner::{Made, Planned};
 use crate::world::{Placement, World};
 
 use super::ahead::Ahead;
+use super::journal::Exchange;
 use super::keys::Command;
 use super::robot::{Control, Robot};
 use super::scroll::Scroll;
@@ -69,13 +70,6 @@ pub enum Leaving {
 /// with the plan still in doubt).
 pub fn confident(reason: &StopReason) -> bool {
     matches!(reason, StopReason::Confident { .. })
-}
-
-/// One question asked, and what the operator said (`None`: skipped).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Exchange {
-    pub question: String,
-    pub answer: Option<Answer>,
 }
 
 /// A finished plan: positions for what fits, and the rest; who made it and which placements go

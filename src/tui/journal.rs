@@ -12,7 +12,6 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::app::Exchange;
 use super::series::{Series, Source};
 use crate::dataset::Case;
 use crate::dataset::format::{load_case, split_case_spec, to_json};
@@ -54,6 +53,13 @@ pub struct Journal {
     pub finished: bool,
 }
 
+/// One question asked, and what the operator said (`None`: skipped).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Exchange {
+    pub question: String,
+    pub answer: Option<Answer>,
+}
+
 /// A plan under way at the robot: its id at the bridge, and its placements in order (the
 /// robot's events number them).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -83,11 +89,6 @@ pub fn placed(home: &Home, placements: &[Placement]) -> Vec<Placed> {
             x: p.rect.x,
         })
         .collect()
-}
-
-/// The plan `robot` runs now, as the journal writes it.
-pub fn running(home: &Home, robot: &super::robot::Robot) -> Option<Running> {
-    robot.plan_id.as_ref().map(|plan| Running { plan: plan.clone(), sent: placed(home, &robot.sent) })
 }
 
 impl Journal {

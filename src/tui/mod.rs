@@ -494,8 +494,7 @@ impl Runner {
                 Effect::Journal => {
                     // An earlier session's journal stays as it is until the operator says.
                     let Some(journal) = self.journal.as_ref().filter(|_| app.found.is_none()) else { continue };
-                    let (placed, running) =
-                        (journal::placed(app.home, &app.robot.placed), journal::running(app.home, &app.robot));
+                    let (placed, running) = (journal::placed(app.home, &app.robot.placed), app.robot.running(app.home));
                     let written = match app.phase {
                         app::Phase::Done => journal.write_finished(&app.transcript, placed),
                         _ => journal.write(&app.transcript, placed, running),

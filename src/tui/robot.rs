@@ -5,10 +5,11 @@
 //! work to start; it draws nothing and talks to no robot itself.
 
 use crate::bridge::link::{Checked, Fridge, Outcome, Progress, Unusable};
-use crate::fridge::ObjectId;
+use crate::fridge::{Home, ObjectId};
 use crate::world::Placement;
 
 use super::app::{App, Effect, Phase, PlanView};
+use super::journal::{self, Running};
 
 /// The robot's side of the session.
 #[derive(Clone, Debug, Default)]
@@ -42,6 +43,13 @@ pub struct Robot {
     /// A plan left running by an earlier console (from `--resume`): its id and placements, to
     /// follow instead of sending a new plan once the answers are replayed.
     pub adopt: Option<(String, Vec<Placement>)>,
+}
+
+impl Robot {
+    /// The plan the robot runs now, as the journal writes it.
+    pub fn running(&self, home: &Home) -> Option<Running> {
+        self.plan_id.as_ref().map(|plan| Running { plan: plan.clone(), sent: journal::placed(home, &self.sent) })
+    }
 }
 
 /// What the console knows of its link to the robot.

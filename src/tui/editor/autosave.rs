@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::state::{Doc, Part, Sheet};
+use super::doc::{Doc, Part, Sheet};
 use crate::fridge::Home;
 use crate::tui::journal::{self, Placed};
 use crate::world::World;

@@ -4,7 +4,8 @@
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 use super::autosave::{self, Found};
-use super::keys::{Command, command_for};
+use super::command::Command;
+use super::keys::command_for;
 use super::state::{Action, Editor, Effect, Modal, update};
 use super::tests::{add, editor, key, said, small_case, snapshot, temp};
 use super::{open, step};

@@ -6,6 +6,8 @@
 //! file opens the file, runs the loop and saves.
 
 pub mod autosave;
+pub mod command;
+pub mod doc;
 pub mod filter;
 pub mod keys;
 pub mod state;

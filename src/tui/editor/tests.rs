@@ -6,8 +6,10 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 
-use super::keys::{Command, command_for};
-use super::state::{Action, Editor, Focus, Modal, Part, Row, Said, update};
+use super::command::Command;
+use super::doc::{Part, Row};
+use super::keys::command_for;
+use super::state::{Action, Editor, Focus, Modal, Said, update};
 use super::{open, save, step};
 use crate::dataset::format;
 use crate::fridge::testing::*;

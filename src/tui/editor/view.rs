@@ -9,8 +9,10 @@ use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
-use super::keys::{Command, KEYS};
-use super::state::{Editor, Focus, Modal, Part, Row, Said};
+use super::command::Command;
+use super::doc::{Part, Row};
+use super::keys::KEYS;
+use super::state::{Editor, Focus, Modal, Said};
 use crate::fridge::ObjectId;
 use crate::tui::keys::{each_key, hints_in, hints_when_too_small, offered_in};
 use crate::tui::places;

@@ -4,6 +4,7 @@
 
 pub mod fit;
 mod known;
+mod pane;
 mod panels;
 pub(in crate::tui) mod shelf;
 
@@ -11,7 +12,7 @@ use ratatui::Frame;
 use ratatui::layout::{Constraint, Direction, Layout, Rect};
 use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Borders, Clear, Paragraph};
+use ratatui::widgets::{Clear, Paragraph};
 
 use super::app::{App, Leaving, Phase};
 use super::keys::{self, Command, HelpRow};
@@ -21,10 +22,9 @@ use super::robot::Link;
 use super::screen::{self, MIN_HEIGHT, MIN_WIDTH};
 use super::scroll::Extent;
 use super::theme::Theme;
-use crate::fridge::{Home, Location};
 use fit::Overflow;
-
-const SPINNER: [&str; 4] = ["|", "/", "-", "\\"];
+use pane::SPINNER;
+pub(in crate::tui) use pane::{short, show};
 
 /// The log's share of the rows left over by the question, the map and the status line: two
 /// fifths, at least its borders and a line, never leaving the top panels fewer than 5 rows.
@@ -84,33 +84,6 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) -> Extent {
         error(frame, area, e, theme);
     }
     shown
-}
-
-/// A bordered block with a title that fits its width, in the theme's colours.
-fn panel(title: &str, width: u16, theme: &Theme) -> Block<'static> {
-    let title = fit::cut(&format!(" {title} "), width.saturating_sub(2) as usize);
-    Block::default().borders(Borders::ALL).border_style(theme.border()).title(Span::styled(title, theme.title()))
-}
-
-/// Draws `lines` in a panel, wrapped or cut to its inner width and clipped to its inner height
-/// (see `fit`): the one way every panel puts text on screen.
-pub(in crate::tui) fn show(
-    frame: &mut Frame,
-    area: Rect,
-    title: &str,
-    lines: Vec<Line>,
-    overflow: Overflow,
-    theme: &Theme,
-) {
-    let block = panel(title, area.width, theme);
-    let inner = block.inner(area);
-    let lines = fit::fit(lines, inner.width as usize, inner.height as usize, overflow);
-    frame.render_widget(Paragraph::new(lines).block(block), area);
-}
-
-/// A place's short name (the layout's `short`), for where the full one does not fit.
-pub(in crate::tui) fn short(home: &Home, l: Location) -> &str {
-    home.layout.short(l)
 }
 
 /// What the engine is doing, in a word, with a spinner while it works.

@@ -8,7 +8,7 @@ use ratatui::text::{Line, Span};
 
 use super::fit::{self, Overflow};
 use super::known::{self, Known};
-use super::{SPINNER, short, show};
+use super::pane::{SPINNER, short, show};
 use crate::fridge::Home;
 use crate::reasoner::Provenance;
 use crate::tui::app::{App, Phase, confident};

@@ -11,7 +11,7 @@ use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
 
 use super::fit::{self, Overflow};
-use super::{short, show};
+use super::pane::{short, show};
 use crate::fridge::{Category, Home, Location};
 use crate::tui::app::{App, Phase};
 use crate::tui::places::{self, Column};

@@ -929,7 +929,7 @@ fn quitting_while_the_robot_works_asks_what_becomes_of_it_in_a_box_with_its_own_
     let chosen = command_for(&app, key('l')).unwrap();
     let effects = update(&mut app, Action::Command(chosen));
     assert!(app.quit && matches!(effects.as_slice(), [Effect::Journal]), "{effects:?}");
-    let running = crate::tui::journal::running(app.home, &app.robot).unwrap();
+    let running = app.robot.running(app.home).unwrap();
     assert_eq!((running.plan.as_str(), running.sent.len()), ("plan-7", app.robot.sent.len()));
 
     // The simulator dies with the console: leaving it running is not offered.
@@ -1197,7 +1197,7 @@ fn a_household_fridge_is_drawn_in_columns_cabinet_and_doors() {
 #[test]
 fn odd_layouts_draw_without_panicking() {
     use crate::tui::editor::state::{Editor, Focus, update as edit};
-    use crate::tui::editor::{keys::Command as Key, state::Action as Edit};
+    use crate::tui::editor::{command::Command as Key, state::Action as Edit};
     use crate::tui::places::{self, Arrow};
     use crate::world::{Placement, Rect};
     let place = |kind: &str, x: [f64; 2], floor: f64| {
