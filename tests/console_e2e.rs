@@ -273,6 +273,26 @@ fn plain_mode_says_an_unfinished_journal_was_found_and_takes_f_or_q_first() {
     std::fs::remove_file(&log).ok();
 }
 
+#[test]
+fn plain_mode_takes_whole_words_and_yellow_answers_nothing() {
+    let j = journal("plain-words");
+    let log = j.with_extension("log");
+    let args = ["--journal", j.to_str().unwrap(), "--log", log.to_str().unwrap()];
+    // `yellow` starts with y but is no answer: it is told what the console accepts, nothing acts.
+    let (ok, out, _) = plain_in(&std::env::temp_dir(), &args, "yellow\n");
+    assert!(ok && out.contains("'yellow' is not a key or word here; this accepts y/yes, n/no"), "{out}");
+    assert!(out.contains("Q1:") && !out.contains("Q1 yes") && !out.contains("Q2:"), "nothing answered:\n{out}");
+    // `YES` is a whole word: it answers. ` no ` is one too, but means nothing at the plan.
+    let j2 = journal("plain-words-2");
+    let args = ["--journal", j2.to_str().unwrap(), "--log", log.to_str().unwrap()];
+    let (ok, out, _) = plain_in(&std::env::temp_dir(), &args, "YES\n no \n");
+    assert!(ok && out.contains("Q1 yes:") && !out.contains("is not a key or word"), "{out}");
+    assert!(out.contains("accept the plan?") && out.contains("'no' does nothing now"), "{out}");
+    std::fs::remove_file(&j).ok();
+    std::fs::remove_file(&j2).ok();
+    std::fs::remove_file(&log).ok();
+}
+
 /// Runs the console line by line in `dir` with `input`; returns its exit status, output and errors.
 fn plain_in(dir: &std::path::Path, args: &[&str], input: &str) -> (bool, String, String) {
     use std::io::Write;

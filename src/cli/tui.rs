@@ -27,7 +27,8 @@ pub struct TuiArgs {
     #[arg(long, default_value_t = 0)]
     pub scenario: usize,
     /// Line by line, no full-screen drawing: for screen readers and logs (also used when there
-    /// is no terminal).
+    /// is no terminal). Each line is a key's letter or its whole word, in any case: y/yes,
+    /// n/no, s/skip, u/undo, a/accept, q/quit, ?/help (and the rest in docs/console.md).
     #[arg(long)]
     pub plain: bool,
     /// `default`, `light`, `mono` or a theme file; NO_COLOR forces `mono` (config: theme).

@@ -1,8 +1,13 @@
 //! The line-oriented console (`--plain`, or no terminal): the same state machine and keys as
 //! the full-screen one, printed and read a line at a time, for screen readers, logs and pipes.
-//! A line's first letter is the key. Input is read whenever the console waits for the
-//! operator and while the robot works (so `e` stops it and `q` asks what becomes of it);
-//! Ctrl-C is the same key as in the full-screen console.
+//! A line is a key's letter or a whole word for it, trimmed, in any case: `y`/`yes`, `n`/`no`
+//! (or `next` after a plan, `no` in the quit box), `s`/`skip`, `u`/`undo`, `a`/`accept`
+//! (`continue` after a stop), `c`/`cancel`, `r`/`retry`, `p`/`replan`, `o`/`reset`,
+//! `e`/`estop`/`e-stop`, `l`/`leave`, `f`/`afresh`, `q`/`quit`, `?`/`help`. A word acts only
+//! where its letter means that word (`next` never answers a question), and any other line
+//! (`yellow`) acts on nothing: the console says what it accepts now. Input is read whenever the
+//! console waits for the operator and while the robot works (so `e` stops it and `q` asks what
+//! becomes of it); Ctrl-C is the same key as in the full-screen console.
 
 use anyhow::Result;
 use tokio::io::{AsyncBufReadExt, BufReader};
@@ -133,10 +138,69 @@ fn prompt(app: &App) -> Option<String> {
     })
 }
 
+/// The words a line may be, each with its key and the commands it names.
+const WORDS: &[(&str, char, fn(keys::Command) -> bool)] = {
+    use super::leaving::Choice;
+    use super::robot::RobotCommand as R;
+    use keys::Command as C;
+    &[
+        ("yes", 'y', |c| matches!(c, C::Yes | C::QuitNow)),
+        ("no", 'n', |c| matches!(c, C::No | C::KeepWorking)),
+        ("next", 'n', |c| c == C::Next),
+        ("skip", 's', |c| matches!(c, C::Skip | C::Robot(R::Skip))),
+        ("undo", 'u', |c| c == C::Undo),
+        ("accept", 'a', |c| c == C::Accept),
+        ("continue", 'a', |c| c == C::Robot(R::Continue)),
+        ("cancel", 'c', |c| matches!(c, C::Cancel | C::Robot(R::Cancel) | C::Leave(Choice::Cancel))),
+        ("retry", 'r', |c| matches!(c, C::Retry | C::Robot(R::Retry))),
+        ("replan", 'p', |c| c == C::Robot(R::Replan)),
+        ("reset", 'o', |c| c == C::Robot(R::Reset)),
+        ("estop", 'e', |c| matches!(c, C::Robot(R::Estop) | C::Leave(Choice::Estop))),
+        ("e-stop", 'e', |c| matches!(c, C::Robot(R::Estop) | C::Leave(Choice::Estop))),
+        ("leave", 'l', |c| c == C::Leave(Choice::Running)),
+        ("afresh", 'f', |c| c == C::StartAfresh),
+        ("quit", 'q', |c| matches!(c, C::Quit | C::QuitNow)),
+        ("help", '?', |c| c == C::Help),
+    ]
+};
+
+/// What a line is: a key (its letter, or a word for it) and the commands it may mean (any,
+/// for a letter; a word's own for a word). None for a line that is neither.
+fn parse(line: &str) -> Option<(char, fn(keys::Command) -> bool)> {
+    let line = line.trim().to_lowercase();
+    let mut chars = line.chars();
+    match (chars.next(), chars.next()) {
+        (Some(key), None) => Some((key, |_| true)),
+        _ => WORDS.iter().find(|(w, ..)| *w == line).map(|&(_, key, means)| (key, means)),
+    }
+}
+
+/// The command `key` means now, if any.
+fn command_of(app: &App, key: char) -> Option<keys::Command> {
+    keys::command_for(app, crossterm::event::KeyEvent::from(crossterm::event::KeyCode::Char(key)))
+}
+
 /// The command a line typed means now, if any.
 fn command(app: &App, line: &str) -> Option<keys::Command> {
-    let key = line.trim().chars().next().unwrap_or(' ');
-    keys::command_for(app, crossterm::event::KeyEvent::from(crossterm::event::KeyCode::Char(key)))
+    let (key, means) = parse(line)?;
+    command_of(app, key).filter(|&c| means(c))
+}
+
+/// What a line may be now, as "y/yes, n/no, ?/help": each key that acts, with its words.
+fn accepted(app: &App) -> String {
+    // Each key that acts now, in the order of `WORDS`, as "y/yes".
+    let mut keys: Vec<(char, String)> = Vec::new();
+    for &(word, key, means) in WORDS {
+        let Some(c) = command_of(app, key) else { continue };
+        let i = keys.iter().position(|(k, _)| *k == key).unwrap_or_else(|| {
+            keys.push((key, key.to_string()));
+            keys.len() - 1
+        });
+        if means(c) {
+            keys[i].1 += &format!("/{word}");
+        }
+    }
+    keys.into_iter().map(|(_, said)| said).collect::<Vec<_>>().join(", ")
 }
 
 /// What a line typed does now (help is printed here, and a line that does nothing says so).
@@ -152,8 +216,12 @@ fn key(app: &App, line: &str) -> Option<Action> {
             None
         }
         Some(c) => Some(Action::Command(c)),
-        None => {
+        None if parse(line).is_some() => {
             println!("'{}' does nothing now; ? lists the keys", line.trim());
+            None
+        }
+        None => {
+            println!("'{}' is not a key or word here; this accepts {}", line.trim(), accepted(app));
             None
         }
     }
@@ -174,5 +242,41 @@ fn print_plan(app: &App) {
     }
     for &o in &plan.unplaced {
         println!("  did not fit: {}", app.home.name(o));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse;
+
+    fn key(line: &str) -> Option<char> {
+        parse(line).map(|(k, _)| k)
+    }
+
+    #[test]
+    fn a_line_is_a_letter_or_a_whole_word_trimmed_in_any_case() {
+        for (line, k) in
+            [("y", 'y'), ("yes", 'y'), (" YES \n", 'y'), ("Y", 'y'), ("n", 'n'), ("No", 'n'), ("next", 'n')]
+        {
+            assert_eq!(key(line), Some(k), "{line:?}");
+        }
+        for (line, k) in [("q", 'q'), ("quit", 'q'), ("accept", 'a'), ("e-stop", 'e'), ("?", '?'), ("help", '?')] {
+            assert_eq!(key(line), Some(k), "{line:?}");
+        }
+        // A word that merely starts with a key's letter is no key: `yellow` answers nothing.
+        for line in ["yellow", "nope", "yess", "y es", "quitting", "", "   "] {
+            assert_eq!(key(line), None, "{line:?}");
+        }
+    }
+
+    #[test]
+    fn a_word_means_only_its_own_commands() {
+        use crate::tui::keys::Command;
+        let (_, yes) = parse("yes").unwrap();
+        assert!(yes(Command::Yes) && yes(Command::QuitNow) && !yes(Command::No));
+        let (_, next) = parse("next").unwrap();
+        assert!(next(Command::Next) && !next(Command::No), "`next` never answers a question no");
+        let (_, letter) = parse("n").unwrap();
+        assert!(letter(Command::No) && letter(Command::Next), "a letter is the key, whatever it means now");
     }
 }
