@@ -94,7 +94,9 @@ pub async fn measure(home: &Home, cases: &[Case], reasoner: &LlmReasoner) -> Res
     let eta = reasoner.exact().config.answer_noise;
     let mut report = CalibrationReport::default();
     let (mut said, mut calibrated) = (Vec::new(), Vec::new());
+    let bar = super::progress::Progress::new(cases.len());
     for case in cases {
+        bar.at(format!("case {}", case.id));
         let Some(scenario) = case.scenarios.first() else { continue };
         let ctx = Context { home, demonstrations: &case.demonstrations, scenario };
         let (pairs, unanswered) = pairs_of(reasoner, ctx).await?;

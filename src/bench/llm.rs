@@ -54,7 +54,9 @@ pub async fn measure(
     .await;
     let engine = Embedded::new(EmbeddedConfig { candidates: Some(n), ..EmbeddedConfig::default() });
     let mut out = Vec::with_capacity(cases.len());
+    let bar = super::progress::Progress::new(cases.len());
     for (i, case) in cases.iter().enumerate() {
+        bar.at(format!("case {}", case.id));
         let Some(scenario) = case.scenarios.first() else { continue };
         let ctx = Context { home, demonstrations: &case.demonstrations, scenario };
         let proposed = engine.propose(ctx).await?;

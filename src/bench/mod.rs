@@ -8,6 +8,7 @@ pub mod learner_scaling;
 pub mod llm;
 pub mod methods;
 pub mod planner;
+pub mod progress;
 pub mod qa;
 pub mod report;
 pub mod scaling;

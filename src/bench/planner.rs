@@ -233,11 +233,14 @@ pub async fn bench(
     preferences: &[Preference],
 ) -> Result<PlannerResults, (String, PlanError)> {
     let mut results = PlannerResults::default();
+    let scenarios: usize = cases.iter().map(|c| c.scenarios.len()).sum();
+    let bar = super::progress::Progress::new(methods.len() * scenarios);
     for &method in methods {
         let out = results.methods.entry(method.name().to_string()).or_default();
         for (case, preference) in cases.iter().zip(preferences) {
             let level = levels.get(&case.id).map_or("all", |l| l.name());
             for (si, scenario) in case.scenarios.iter().enumerate() {
+                bar.at(format!("{}: case {} scenario {si}", method.name(), case.id));
                 let start = Instant::now();
                 let outcome = run(method, reasoner, home, case, scenario, preference)
                     .await

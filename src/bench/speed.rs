@@ -226,7 +226,9 @@ pub async fn measure(home: &Home, cases: &[Case], repeats: usize) -> Result<Spee
     let (mut measured, mut skipped, mut asking) = (0, 0, 0);
     let mut per_case = Vec::new();
 
+    let bar = super::progress::Progress::new(cases.len());
     for case in cases {
+        bar.at(format!("case {}", case.id));
         let Some(scenario) = case.scenarios.first() else {
             skipped += 1;
             continue;

@@ -107,6 +107,7 @@ pub(super) async fn bench(mut args: BenchArgs) -> Result<()> {
         count(methods.len(), "method"),
         count(scenarios, "scenario")
     );
+    let bar = crate::bench::progress::Progress::new(methods.len() * scenarios);
     let run = async {
         for &method in &methods {
             let record = results.methods.entry(method.name().to_string()).or_default();
@@ -116,6 +117,7 @@ pub(super) async fn bench(mut args: BenchArgs) -> Result<()> {
                         bail!("interrupted (Ctrl-C) before case {} scenario {si}: {}", case.id, method.name());
                     }
                     let at = || format!("{}: case {} scenario {si}: {}", dataset.display(), case.id, method.name());
+                    bar.at(format!("{}: case {} scenario {si}", method.name(), case.id));
                     let seed = Rng::new(args.seed).fork(ci as u64 * 1000 + si as u64).next_u64();
                     let truth = case
                         .ground_truth(home)
@@ -153,7 +155,9 @@ pub(super) async fn bench(mut args: BenchArgs) -> Result<()> {
         }
         Ok::<(), anyhow::Error>(())
     };
-    if let Err(e) = run.await {
+    let ran = run.await;
+    drop(bar);
+    if let Err(e) = ran {
         return Err(keep_partial(results, args.out.as_deref(), e));
     }
     print!("{}", table(&results));
