@@ -22,6 +22,7 @@ pub mod preference;
 pub mod question;
 pub mod reasoner;
 pub mod rng;
+pub mod toml_error;
 pub mod tui;
 pub mod usage;
 pub mod user;

@@ -105,3 +105,43 @@ fn an_output_file_that_exists_is_refused_before_the_work_unless_forced() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A wrong type in each kind of TOML file a user writes is said with the file, the key's path
+/// (nested tables, dotted keys and arrays of tables alike) and what the key takes.
+#[test]
+fn a_wrong_type_in_a_users_toml_names_the_file_the_key_path_and_the_type() {
+    let dir = temp_dir("cli-toml-types");
+    let write = |name: &str, text: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let console = write("apricot.toml", "theme = 3\n");
+    let e = apricot::tui::config::Config::load(Some(&console)).unwrap_err();
+    assert!(e.ends_with("apricot.toml: key `theme`: expected a string, found an integer"), "{e}");
+
+    let llm = write("llm.toml", "url = \"http://x/v1\"\n[roles.plan]\ntimeout_secs = \"x\"\n");
+    let e = apricot::llm::config::LlmConfig::load(Some(&llm), &|_: &str| None).unwrap_err().to_string();
+    assert!(e.contains("llm.toml: key `roles.plan.timeout_secs`: expected a number, found a string"), "{e}");
+
+    let paper = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/fridges/paper.toml")).unwrap();
+    // The second place's short name (the first's is `top L`).
+    let wrong = paper.replacen("short = \"top R\"", "short = 7", 1);
+    assert_ne!(wrong, paper, "the second place has a short name");
+    let e = apricot::fridge::layout::Layout::parse("paper.toml", &wrong).unwrap_err().to_string();
+    assert!(e.starts_with("paper.toml: key `place[2].short`: expected a string, found an integer"), "{e}");
+
+    let fridge = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/fridge3d.toml")).unwrap();
+    let wrong = fridge.replacen("clearance = 0.24", "clearance = true", 1);
+    assert_ne!(wrong, fridge, "the middle shelf's clearance is in the file");
+    let e = apricot::world::fridge3d::Fridge3D::parse(&wrong, "fridge3d.toml").unwrap_err().to_string();
+    assert!(e.starts_with("fridge3d.toml: key `shelves.middle.clearance`: expected a number, found a boolean"), "{e}");
+
+    let prior = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/prior.toml")).unwrap();
+    let wrong = prior.replacen("specific = 0.65", "specific = \"high\"", 1);
+    assert_ne!(wrong, prior, "the prior's [household] table has `specific`");
+    let path = write("prior.toml", &wrong);
+    let e = apricot::reasoner::prior::Prior::load(&path).unwrap_err();
+    assert!(e.ends_with("prior.toml: key `household.specific`: expected a number, found a string"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -151,11 +151,8 @@ impl Layout {
     pub fn parse(file: &str, text: &str) -> Result<Layout, LayoutError> {
         let fail = |at: &str, message: String| LayoutError { file: file.to_string(), at: at.to_string(), message };
         let raw: LayoutFile = toml::from_str(text).map_err(|e| {
-            let message = e.message().to_string();
-            match e.span().map(|s| text[..s.start].lines().count().max(1)) {
-                Some(line) => fail(&format!("line {line}"), message),
-                None => fail("the file", message),
-            }
+            let e = crate::toml_error::explain(text, &e);
+            fail(&e.at, e.message)
         })?;
         if !(raw.metres_per_unit.is_finite() && raw.metres_per_unit > 0.0) {
             return Err(fail("metres_per_unit", format!("{} must be a positive number", raw.metres_per_unit)));
@@ -511,7 +508,9 @@ mod tests {
             err(&TWO.replace("height = 0.3\ndepth = 0.4\n[[", "height = -1\ndepth = 0.4\n[["), "")
                 .ends_with("place 'upper shelf', field height: -1 must be above 0")
         );
-        assert!(err(&TWO.replace("\"drawer\"", "\"basket\""), "").starts_with("mine.toml: line "));
+        // What serde finds wrong is said at its key's path.
+        let kind = err(&TWO.replace("\"drawer\"", "\"basket\""), "");
+        assert!(kind.starts_with("mine.toml: key `place[2].kind`: unknown variant `basket`"), "{kind}");
         assert!(err("", "").contains("place"), "{}", err("", ""));
     }
 }

@@ -270,9 +270,9 @@ impl LlmConfig {
 
     fn apply_file(&mut self, text: &str) -> Result<(), LlmError> {
         let file: FileConfig = toml::from_str(text).map_err(|e| {
-            let line = e.span().map_or(0, |s| text[..s.start.min(text.len())].lines().count().max(1));
+            let e = crate::toml_error::explain(text, &e);
             LlmError::configuration(
-                format!("line {line}: {}", without_key(e.message(), text)),
+                format!("{}: {}", e.at, without_key(&e.message, text)),
                 "see docs/llm.md for the fields and their types",
             )
         })?;

@@ -6,6 +6,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use crate::toml_error::explain;
+
 const DEFAULTS: &str = include_str!("../../assets/console.toml");
 
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -66,16 +68,18 @@ impl Config {
 /// (`name` says where, `noun` what a key is: "setting").
 pub fn merged<T: serde::de::DeserializeOwned>(defaults: &str, user: &str, name: &str, noun: &str) -> Result<T, String> {
     let mut table: toml::Table = toml::from_str(defaults).map_err(|e| format!("{name}: the built-in {noun}s: {e}"))?;
-    let user: toml::Table = toml::from_str(user).map_err(|e| format!("{name}: {}", e.message()))?;
+    let user_text = user;
+    let user: toml::Table = toml::from_str(user).map_err(|e| format!("{name}: {}", explain(user_text, &e)))?;
     for (key, value) in user {
         if !table.contains_key(&key) {
             return Err(format!("{name}: unknown {noun} '{key}'"));
         }
         table.insert(key, value);
     }
-    // The error's text names the key at fault on a line of its own ("in `key`"): kept, on one line.
-    let said = |e: toml::de::Error| e.to_string().lines().collect::<Vec<_>>().join(" ");
-    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| format!("{name}: {}", said(e)))
+    // Read from the merged text, so that the error's span finds the key at fault (the user's:
+    // the defaults are known to be right).
+    let text = toml::to_string(&table).map_err(|e| format!("{name}: {e}"))?;
+    toml::from_str(&text).map_err(|e| format!("{name}: {}", explain(&text, &e)))
 }
 
 #[cfg(test)]

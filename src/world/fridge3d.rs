@@ -186,8 +186,10 @@ impl Fridge3D {
 
     /// Reads and checks a fridge TOML; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Fridge3D, Fridge3DError> {
-        let raw: FridgeFile =
-            toml::from_str(text).map_err(|e| Fridge3DError::Toml { file: file.into(), message: e.to_string() })?;
+        let raw: FridgeFile = toml::from_str(text).map_err(|e| Fridge3DError::Toml {
+            file: file.into(),
+            message: crate::toml_error::explain(text, &e).to_string(),
+        })?;
         let fridge = Fridge3D {
             width: raw.width,
             depth: raw.depth,

@@ -112,7 +112,8 @@ impl Prior {
     pub fn load(path: &std::path::Path) -> Result<Prior, String> {
         let name = path.display();
         let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
-        let prior: Prior = toml::from_str(&text).map_err(|e| format!("{name}: {}", e.message()))?;
+        let prior: Prior =
+            toml::from_str(&text).map_err(|e| format!("{name}: {}", crate::toml_error::explain(&text, &e)))?;
         prior.check(crate::fridge::taxonomy::MAX_CATEGORIES).map_err(|e| format!("{name}: {e}"))?;
         Ok(prior)
     }
