@@ -138,8 +138,11 @@ fn prompt(app: &App) -> Option<String> {
     })
 }
 
+/// Whether a line means a command: a word means only its own, a letter any its key has.
+type Means = fn(keys::Command) -> bool;
+
 /// The words a line may be, each with its key and the commands it names.
-const WORDS: &[(&str, char, fn(keys::Command) -> bool)] = {
+const WORDS: &[(&str, char, Means)] = {
     use super::leaving::Choice;
     use super::robot::RobotCommand as R;
     use keys::Command as C;
@@ -166,7 +169,7 @@ const WORDS: &[(&str, char, fn(keys::Command) -> bool)] = {
 
 /// What a line is: a key (its letter, or a word for it) and the commands it may mean (any,
 /// for a letter; a word's own for a word). None for a line that is neither.
-fn parse(line: &str) -> Option<(char, fn(keys::Command) -> bool)> {
+fn parse(line: &str) -> Option<(char, Means)> {
     let line = line.trim().to_lowercase();
     let mut chars = line.chars();
     match (chars.next(), chars.next()) {
