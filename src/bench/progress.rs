@@ -35,10 +35,11 @@ impl Progress {
 
     /// The next step starts, named (a method and a case): the one before it is done.
     pub fn at(&self, what: impl Into<String>) {
+        // Named first, so that the count never shows beside the step before.
+        self.bar.set_message(what.into());
         if self.under_way.swap(true, Ordering::Relaxed) {
             self.bar.inc(1);
         }
-        self.bar.set_message(what.into());
     }
 
     /// Steps done.
