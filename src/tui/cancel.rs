@@ -62,8 +62,8 @@ mod tests {
     use crate::learner::LearnerConfig;
     use crate::tui::app::{Action, Effect, Phase, update};
     use crate::tui::keys::{Command, command_for};
+    use crate::tui::runner::{Runner, Worker, of_run};
     use crate::tui::view::tests::{key, new_app, prepared, press, stopped};
-    use crate::tui::{Runner, Worker, of_run};
 
     fn last_line(app: &crate::tui::app::App) -> &str {
         app.log.last().map_or("", String::as_str)

@@ -13,7 +13,8 @@ use anyhow::Result;
 use tokio::io::{AsyncBufReadExt, BufReader};
 
 use super::app::{Action, App, Effect, Phase};
-use super::{Interrupted, Runner, keys, trace_new_lines};
+use super::keys;
+use super::runner::{Interrupted, Runner, trace_new_lines};
 
 pub(super) async fn run(app: &mut App, runner: &mut Runner) -> Result<()> {
     let mut input = BufReader::new(tokio::io::stdin()).lines();
