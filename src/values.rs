@@ -29,6 +29,8 @@ pub const EPSILON: Real = Real { min: In(0.0), max: In(1.0) };
 /// A share of the best question's information gain.
 pub const NEAR_BEST: Real = Real { min: In(0.0), max: Out(1.0) };
 pub const ANSWER_NOISE: Real = Real { min: In(0.0), max: Out(0.5) };
+/// A probability: a demonstrated placement being a slip.
+pub const DEMO_SLIP: Real = Real { min: In(0.0), max: Out(0.5) };
 /// A probability: a simulated user's chance of flipping an answer.
 pub const NOISE: Real = Real { min: In(0.0), max: In(1.0) };
 pub const MAX_QUESTIONS: Whole = Whole { min: 0, max: 100 };

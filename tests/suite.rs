@@ -43,6 +43,7 @@ mod replanning;
 mod self_contained;
 mod session_contract;
 mod shipped_data;
+mod slips;
 
 /// With cargo's one binary per file turned off, a test file missing above would never run.
 #[test]

@@ -10,7 +10,7 @@ use crate::plan::SemanticPlan;
 use crate::reasoner::chosen::{Backend, Chosen};
 use crate::reasoner::embedded::{Embedded, EmbeddedConfig};
 use crate::reasoner::llm::LlmReasoner;
-use crate::reasoner::{Candidate, Context, Provenance, Reasoner, ReasonerError};
+use crate::reasoner::{Candidate, Context, Provenance, Reasoner, ReasonerError, evidence};
 use crate::user::User;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -123,6 +123,8 @@ pub struct Solved {
     pub seconds: f64,
     /// Who proposed the candidates (or, for the language-model baselines, the final answer).
     pub provenance: Provenance,
+    /// The demonstrated placements the learner took for slips.
+    pub slips: Vec<crate::reasoner::evidence::Slip>,
 }
 
 /// Runs a prepared learner against a user until it stops or the user is gone (then the flag is
@@ -163,6 +165,11 @@ pub async fn solve<R: Reasoner>(
         let (steps, gone) = converse(&mut session, reasoner, ctx, user).await?;
         (session.outcome(), steps, gone)
     };
+    // What the learned preference says of the demonstrations: the placements it takes for slips.
+    let slips = match &outcome.preference {
+        Candidate::Rules(p) => evidence::slips(ctx.home, p, ctx.demonstrations),
+        Candidate::Text(_) => Vec::new(),
+    };
     Ok(Solved {
         queries,
         user_gone,
@@ -172,5 +179,6 @@ pub async fn solve<R: Reasoner>(
         expected_disadvantage: outcome.expected_disadvantage,
         seconds: start.elapsed().as_secs_f64(),
         provenance: session.provenance().clone(),
+        slips,
     })
 }

@@ -95,6 +95,8 @@ pub async fn solve(
         expected_disadvantage: f64::NAN,
         seconds: start.elapsed().as_secs_f64(),
         provenance,
+        // The baselines reason in the model's words, not over the demonstrations' placements.
+        slips: Vec::new(),
     })
 }
 

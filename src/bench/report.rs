@@ -52,6 +52,9 @@ pub struct CaseRecord {
     /// failure (`correct` false) unless the run allowed fallbacks (`bench --allow-fallback`).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub fallback_counted_as_failure: bool,
+    /// The demonstrated placements the learner took for slips (absent when none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub slips: Vec<crate::reasoner::evidence::Slip>,
 }
 
 impl CaseRecord {
@@ -105,6 +108,7 @@ impl CaseRecord {
             seconds: solved.seconds,
             provenance: solved.provenance.clone(),
             fallback_counted_as_failure: refused && r == 1.0,
+            slips: solved.slips.clone(),
         })
     }
 }

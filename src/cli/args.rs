@@ -34,6 +34,11 @@ pub struct EngineArgs {
     /// below 0.5).
     #[arg(long, default_value_t = crate::reasoner::embedded::DEFAULT_ANSWER_NOISE, value_parser = values::ANSWER_NOISE.parser(), allow_negative_numbers = true)]
     pub answer_noise: f64,
+    /// P(a demonstrated placement is a slip: the person put the object where their own rule
+    /// would not), as the evidence assumes (at least 0 and below 0.5; 0 takes the
+    /// demonstrations as infallible).
+    #[arg(long, default_value_t = crate::reasoner::embedded::DEFAULT_DEMO_SLIP, value_parser = values::DEMO_SLIP.parser(), allow_negative_numbers = true)]
+    pub demo_slip: f64,
     /// Prior over preferences: `household` (the default, assets/prior.toml: no benchmark design
     /// assumed), `benchmark` (the benchmark's own design, assets/prior-benchmark.toml),
     /// `uniform` (every rule equally likely), or a TOML file like either.
@@ -124,7 +129,12 @@ impl CatalogArgs {
 impl EngineArgs {
     pub(super) fn reasoner(&self) -> Result<EmbeddedConfig> {
         let prior = Prior::named(&self.prior).map_err(|e| anyhow::anyhow!("--prior: {e}"))?;
-        Ok(EmbeddedConfig { prior, answer_noise: self.answer_noise, candidates: None })
+        Ok(EmbeddedConfig {
+            prior,
+            answer_noise: self.answer_noise,
+            demo_slip: self.demo_slip,
+            ..EmbeddedConfig::default()
+        })
     }
 
     /// The reasoner the flags choose, with its configuration checked.
@@ -181,6 +191,7 @@ impl EngineArgs {
             ("max_questions".into(), self.max_questions.to_string()),
             ("near_best".into(), self.near_best.to_string()),
             ("answer_noise".into(), self.answer_noise.to_string()),
+            ("demo_slip".into(), self.demo_slip.to_string()),
             ("prior".into(), self.prior.clone()),
             // Absolute, so that a resume from another folder finds them; empty for the defaults.
             (
@@ -201,10 +212,15 @@ impl EngineArgs {
 
     /// Takes the settings a journal recorded (resuming asks the same questions as before). A
     /// journal from before `near_best` was recorded was written by the pure information-gain
-    /// choice, so it resumes with that choice.
+    /// choice, so it resumes with that choice; one from before `demo_slip`, by evidence that
+    /// took the demonstrations as infallible.
     pub(super) fn apply(&mut self, settings: &[(String, String)]) -> Result<()> {
-        if !settings.iter().any(|(key, _)| key == "near_best") {
+        let recorded = |name: &str| settings.iter().any(|(key, _)| key == name);
+        if !recorded("near_best") {
             self.near_best = 0.0;
+        }
+        if !recorded("demo_slip") {
+            self.demo_slip = 0.0;
         }
         for (key, value) in settings {
             let bad = |why: String| anyhow::anyhow!("journal: engine setting {key} = '{value}': {why}");
@@ -213,6 +229,7 @@ impl EngineArgs {
                 "max_questions" => self.max_questions = values::MAX_QUESTIONS.parse(value).map_err(bad)?,
                 "near_best" => self.near_best = values::NEAR_BEST.parse(value).map_err(bad)?,
                 "answer_noise" => self.answer_noise = values::ANSWER_NOISE.parse(value).map_err(bad)?,
+                "demo_slip" => self.demo_slip = values::DEMO_SLIP.parse(value).map_err(bad)?,
                 "prior" => self.prior = value.clone(),
                 "fridge" => self.objects.fridge = Some(value.clone()).filter(|v| !v.is_empty()),
                 "catalog" => self.objects.catalog = Some(value).filter(|v| !v.is_empty()).map(PathBuf::from),

@@ -16,7 +16,9 @@ use crate::words::count;
 #[derive(Subcommand)]
 pub enum DatasetCommand {
     /// Write a dataset that keeps the spec's invariants, drawn to the spec's groups (`--profile
-    /// benchmark`) or to five groups that break that design (`households`).
+    /// benchmark`), to five groups that break that design (`households`), or to five of what
+    /// fallible people do (`robustness`: one or two slips in the demonstrations, one
+    /// demonstration, four or five categories that follow habits).
     Generate {
         #[arg(long, default_value_t = 1)]
         seed: u64,

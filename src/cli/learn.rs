@@ -77,6 +77,9 @@ pub(super) async fn learn(mut args: LearnArgs) -> Result<()> {
     let ctx = Context { home, demonstrations: &case.demonstrations, scenario };
     let (solved, usage, health) =
         solve_on(&backend, method, args.engine.learner()?, ctx, user.as_mut(), args.seed).await?;
+    for slip in &solved.slips {
+        println!("suspected slip: {}", slip.words());
+    }
     for (i, step) in solved.queries.iter().enumerate() {
         let chance = match (step.answer, step.expected_yes) {
             (Some(a), Some(p)) => format!(" (the engine gave it {:.0}%)", 100.0 * a.chance(p)),

@@ -14,7 +14,7 @@ const SPECIAL_KINDS: [RuleKind; 5] =
 
 /// Four or five objects in each final state, two or three of them put away; a category may be
 /// missing from both demonstrations.
-const SPARSE_DEMOS: DemoShape = DemoShape { objects: (4, 5), put_away: (2, 3), every_category: false };
+const SPARSE_DEMOS: DemoShape = DemoShape { objects: (4, 5), put_away: (2, 3), every_category: false, ..SPEC_DEMOS };
 
 /// The profile's groups, named as the dataset's `group` field names them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

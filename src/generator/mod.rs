@@ -1,8 +1,9 @@
 //! Synthetic cases that keep spec §4's invariants: a ground-truth preference of a variant's
 //! shape, two demonstrations whose fridges the preference filled before some half-shelves were
 //! emptied, and a scenario that has a witness plan (and, where the group wants it, defeats the
-//! naive guess). Two profiles share this one code path: `benchmark` draws spec §5's groups and
-//! proportions, `households` (households.rs) five groups that break that design.
+//! naive guess). Three profiles share this one code path: `benchmark` draws spec §5's groups and
+//! proportions, `households` (households.rs) five groups that break that design, `robustness`
+//! (robustness.rs) five of what real people do (slips, one demonstration, many habits).
 //! Owns the drawing, the layout of positions on half-shelves and the searches that check a case
 //! (a witness plan, the naive guess). It decides no rule semantics — what a placement may do is
 //! `Rule::allowed`'s call — and reads nothing from disk.
@@ -16,12 +17,15 @@ use crate::rng::Rng;
 mod households;
 mod layout;
 pub mod planner;
+mod robustness;
 mod search;
+mod slips;
 #[cfg(test)]
 mod tests;
 
 use households::HouseholdGroup;
 use layout::{Steer, free_spans, place};
+use robustness::RobustnessGroup;
 use search::{Search, find_witness, naive_fails, naive_guess};
 
 const DEMONSTRATIONS: usize = 2;
@@ -54,15 +58,19 @@ pub enum Profile {
     /// Five groups that break §5's design as real households do (households.rs), each case with
     /// a `group` label and no `type`.
     Households,
+    /// Five groups of what real people do: slips in a demonstration, one demonstration, four
+    /// or five categories that follow habits (robustness.rs); `group` labels, no `type`.
+    Robustness,
 }
 
 impl Profile {
-    pub const ALL: [Profile; 2] = [Profile::Benchmark, Profile::Households];
+    pub const ALL: [Profile; 3] = [Profile::Benchmark, Profile::Households, Profile::Robustness];
 
     pub fn name(self) -> &'static str {
         match self {
             Profile::Benchmark => "benchmark",
             Profile::Households => "households",
+            Profile::Robustness => "robustness",
         }
     }
 
@@ -74,6 +82,7 @@ impl Profile {
         match self {
             Profile::Benchmark => Group::ALL.map(Design::Benchmark),
             Profile::Households => HouseholdGroup::ALL.map(Design::Households),
+            Profile::Robustness => RobustnessGroup::ALL.map(Design::Robustness),
         }
     }
 
@@ -83,6 +92,7 @@ impl Profile {
         match self {
             Profile::Benchmark => Rng::new(seed),
             Profile::Households => Rng::new(seed).fork(0x686f_7573_6568_6f6c),
+            Profile::Robustness => Rng::new(seed).fork(0x726f_6275_7374),
         }
     }
 }
@@ -155,6 +165,7 @@ pub fn is_discriminating(home: &Home, case: &Case, scenario: usize) -> bool {
 enum Design {
     Benchmark(Group),
     Households(HouseholdGroup),
+    Robustness(RobustnessGroup),
 }
 
 impl Design {
@@ -168,6 +179,7 @@ impl Design {
                 order
             }
             Design::Households(group) => group.variants(rng, n),
+            Design::Robustness(group) => group.variants(rng, n),
         }
     }
 
@@ -175,6 +187,7 @@ impl Design {
         match self {
             Design::Benchmark(_) => SPEC_DEMOS,
             Design::Households(group) => group.demos(),
+            Design::Robustness(group) => group.demos(),
         }
     }
 
@@ -182,7 +195,7 @@ impl Design {
     /// (without one the demonstrations show every rule exactly, and nothing can defeat it).
     fn discriminating(self) -> bool {
         match self {
-            Design::Benchmark(_) => true,
+            Design::Benchmark(_) | Design::Robustness(_) => true,
             Design::Households(group) => group.discriminating(),
         }
     }
@@ -245,18 +258,23 @@ fn random_benchmark_variant(rng: &mut Rng) -> Variant {
     variants(group, total).swap_remove(rng.below(total))
 }
 
-/// The size of each demonstration: objects in its final state and how many of them are put
-/// away, each drawn from its range (inclusive) per demonstration; and whether the pair must show
-/// every category.
+/// A case's demonstrations: how many; the size of each (objects in its final state and how
+/// many of them are put away, each drawn from its range, inclusive, per demonstration); whether
+/// together they must show every category; and how many of their placements are slips
+/// (slips.rs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct DemoShape {
+    count: usize,
     objects: (usize, usize),
     put_away: (usize, usize),
     every_category: bool,
+    slips: usize,
 }
 
-/// Spec §5: seven objects, four of them put away; together the two show every category.
-const SPEC_DEMOS: DemoShape = DemoShape { objects: (7, 7), put_away: (4, 4), every_category: true };
+/// Spec §5: two demonstrations of seven objects, four of them put away; together the two show
+/// every category; no slips.
+const SPEC_DEMOS: DemoShape =
+    DemoShape { count: DEMONSTRATIONS, objects: (7, 7), put_away: (4, 4), every_category: true, slips: 0 };
 
 /// A count in `lo..=hi`. A fixed count draws nothing, so that the benchmark's fixed sizes leave
 /// its draws, and so its cases, as they were before sizes could vary.
@@ -278,6 +296,7 @@ fn draw_case(rng: &mut Rng, home: &Home, id: String, design: Design, variant: &V
             let (kind, label) = match design {
                 Design::Benchmark(group) => (Some(group), None),
                 Design::Households(group) => (None, Some(group.name().to_string())),
+                Design::Robustness(group) => (None, Some(group.name().to_string())),
             };
             return Ok(Case {
                 id,
@@ -292,6 +311,7 @@ fn draw_case(rng: &mut Rng, home: &Home, id: String, design: Design, variant: &V
     let group = match design {
         Design::Benchmark(group) => group.name(),
         Design::Households(group) => group.name(),
+        Design::Robustness(group) => group.name(),
     };
     Err(DrawError { case: id, group: group.to_string() })
 }
@@ -305,7 +325,7 @@ fn draw_preference(rng: &mut Rng, home: &Home, variant: &Variant) -> Option<Pref
     let mut cats: Vec<Category> = home.categories().collect();
     rng.shuffle(&mut cats);
     let k = variant.specials.len();
-    if k >= cats.len() {
+    if k > cats.len() {
         return None;
     }
     // An exception needs a category with attributes: one without swaps with a plain category
@@ -354,8 +374,17 @@ fn draw_preference(rng: &mut Rng, home: &Home, variant: &Variant) -> Option<Pref
             RuleKind::Specific => Rule::Specific(own),
             RuleKind::General => Rule::General(places.next()?),
             RuleKind::Together => Rule::Together,
-            // A plain category, whose rule is specific; several next-to rules take turns.
-            RuleKind::NextTo => Rule::NextTo(cats[k + i % (cats.len() - k)]),
+            // A plain category, whose rule is specific; several next-to rules take turns. When
+            // every category is special, one whose own rule is not next-to.
+            RuleKind::NextTo if cats.len() > k => Rule::NextTo(cats[k + i % (cats.len() - k)]),
+            RuleKind::NextTo => {
+                let others: Vec<Category> =
+                    (0..k).filter(|&j| j != i && variant.specials[j] != RuleKind::NextTo).map(|j| cats[j]).collect();
+                if others.is_empty() {
+                    return None;
+                }
+                Rule::NextTo(*rng.pick(&others))
+            }
             RuleKind::Except => {
                 let attribute = *rng.pick(&home.taxonomy().subcategories(c));
                 let others: Vec<Location> = home.places().filter(|&l| l != own).collect();
@@ -379,8 +408,11 @@ fn special_rules(truth: &Preference) -> Vec<(Category, Rule)> {
 fn draw_demonstrations(rng: &mut Rng, home: &Home, truth: &Preference, shape: DemoShape) -> Option<Vec<Demonstration>> {
     (0..DEMO_TRIES).find_map(|_| {
         let demos =
-            (0..DEMONSTRATIONS).map(|i| draw_demonstration(rng, home, truth, shape, i)).collect::<Option<Vec<_>>>()?;
-        shows_enough(home, truth, &demos, shape.every_category).then_some(demos)
+            (0..shape.count).map(|i| draw_demonstration(rng, home, truth, shape, i)).collect::<Option<Vec<_>>>()?;
+        if !shows_enough(home, truth, &demos, shape.every_category) {
+            return None;
+        }
+        slips::slip(rng, home, truth, &demos, shape.slips)
     })
 }
 
@@ -403,9 +435,13 @@ fn draw_demonstration(
     let mut picker = Picker::fitting(home, truth);
     // One object of each special category per demonstration, so that its rule shows; an
     // exception's attribute shows in the first demonstration and the rest of its category in
-    // the second.
+    // the second (a lone demonstration shows both).
     for (c, rule) in special_rules(truth) {
         match rule {
+            Rule::Except { attribute, .. } if shape.count == 1 => {
+                picker.pick(rng, home, |o| o.category == c && o.subcategory == Some(attribute))?;
+                picker.pick(rng, home, |o| o.category == c && o.subcategory != Some(attribute))?
+            }
             Rule::Except { attribute, .. } => {
                 picker.pick(rng, home, |o| o.category == c && (o.subcategory == Some(attribute)) == (index == 0))?
             }

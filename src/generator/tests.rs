@@ -3,6 +3,7 @@
 
 use super::households::HouseholdGroup as H;
 use super::layout::{EPS, pack};
+use super::robustness::RobustnessGroup as Rb;
 use super::*;
 use crate::dataset::format;
 use crate::preference::reward;
@@ -18,7 +19,7 @@ const SEEDS: [u64; 2] = [7, 2024];
 fn per_group(profile: Profile) -> usize {
     match profile {
         Profile::Benchmark => PER_GROUP,
-        Profile::Households => HOUSEHOLDS_PER_GROUP,
+        Profile::Households | Profile::Robustness => HOUSEHOLDS_PER_GROUP,
     }
 }
 
@@ -44,6 +45,20 @@ fn all_cases() -> impl Iterator<Item = &'static Case> {
 
 fn in_group(group: H) -> impl Iterator<Item = &'static Case> {
     cases(Profile::Households).filter(move |c| c.label.as_deref() == Some(group.name()))
+}
+
+fn in_robustness_group(group: Rb) -> impl Iterator<Item = &'static Case> {
+    cases(Profile::Robustness).filter(move |c| c.label.as_deref() == Some(group.name()))
+}
+
+/// How many placements of the case's demonstrations its group has slip (none outside the
+/// robustness profile's slip groups).
+fn slips_of(case: &Case) -> usize {
+    match case.label.as_deref() {
+        Some(l) if l == Rb::OneSlip.name() => 1,
+        Some(l) if l == Rb::TwoSlips.name() => 2,
+        _ => 0,
+    }
 }
 
 /// A case named for messages: ids repeat across profiles.
@@ -116,10 +131,12 @@ fn cases_have_their_shape_and_order() {
                 let (kind, label) = match profile {
                     Profile::Benchmark => (Some(Group::ALL[i / n]), None),
                     Profile::Households => (None, Some(H::ALL[i / n].name())),
+                    Profile::Robustness => (None, Some(Rb::ALL[i / n].name())),
                 };
                 assert_eq!((case.kind, case.label.as_deref()), (kind, label));
                 let sparse = label == Some(H::SparseDemonstrations.name());
-                assert_eq!(case.demonstrations.len(), 2);
+                let lone = label == Some(Rb::OneDemonstration.name());
+                assert_eq!(case.demonstrations.len(), if lone { 1 } else { 2 }, "{}", who(case));
                 for d in &case.demonstrations {
                     let sizes = (d.initial.total(), d.final_state.total(), d.objects_to_put_away.len());
                     if sparse {
@@ -214,11 +231,17 @@ fn homes_are_distinct_and_special_rules_well_formed() {
         let t = truth(case);
         let mut homes = Vec::new();
         let mut generals = HashSet::new();
+        let every_special = special_kinds(case).len() == Home::paper().taxonomy().len();
         for (c, rule) in t.rules() {
             assert!(rule.is_valid_for(c), "{}: {rule:?}", who(case));
             match rule {
                 Rule::Specific(l) | Rule::Except { usual: l, .. } | Rule::IfSpace { first: l, .. } => homes.push(l),
-                Rule::NextTo(d) => assert!(matches!(t.rule(d), Some(Rule::Specific(_))), "{}", who(case)),
+                // A plain category, or where every category is special one not itself next-to.
+                Rule::NextTo(d) => match t.rule(d) {
+                    Some(Rule::Specific(_)) => {}
+                    Some(r) if every_special => assert_ne!(r.kind(), RuleKind::NextTo, "{}", who(case)),
+                    other => panic!("{}: next to {d:?}, whose rule is {other:?}", who(case)),
+                },
                 Rule::General(g) => assert!(generals.insert(g), "{}: two rules on {g:?}", who(case)),
                 Rule::Together => {}
             }
@@ -235,16 +258,42 @@ fn homes_are_distinct_and_special_rules_well_formed() {
     }
 }
 
+/// Every placement of a demonstration satisfies the ground truth (R = 1), but for the slips
+/// of the robustness profile's slip groups: exactly their number of placements does not.
 #[test]
-fn demonstrations_replay_with_full_reward() {
+fn demonstrations_replay_with_full_reward_but_for_their_slips() {
     let home = Home::paper();
     for case in all_cases() {
         let t = truth(case);
         for (i, d) in case.demonstrations.iter().enumerate() {
             let plan = d.as_plan(home).unwrap_or_else(|e| panic!("{} demo {i}: {e}", who(case)));
-            assert_eq!(reward(home, &t, &d.initial, &plan), 1.0, "{} demo {i}", who(case));
+            if slips_of(case) == 0 {
+                assert_eq!(reward(home, &t, &d.initial, &plan), 1.0, "{} demo {i}", who(case));
+            }
+        }
+        assert_eq!(slips::against(home, &t, &case.demonstrations), slips_of(case), "{}", who(case));
+    }
+}
+
+/// The robustness groups draw what they promise: slip groups and the lone demonstration keep
+/// a benchmark preference; the habit groups four or five special categories.
+#[test]
+fn robustness_groups_draw_the_cases_they_promise() {
+    let benchmark_shapes: Vec<&[RuleKind]> =
+        Group::ALL.into_iter().flat_map(|g| variant_weights(g).iter().map(|&(kinds, _)| kinds)).collect();
+    for group in [Rb::OneSlip, Rb::TwoSlips, Rb::OneDemonstration] {
+        for case in in_robustness_group(group) {
+            let mut kinds = special_kinds(case);
+            kinds.sort();
+            assert!(benchmark_shapes.iter().any(|s| s == &kinds.as_slice()), "{}: {kinds:?}", who(case));
         }
     }
+    for (group, k) in [(Rb::FourHabits, 4), (Rb::FiveHabits, 5)] {
+        for case in in_robustness_group(group) {
+            assert_eq!(special_kinds(case).len(), k, "{}", who(case));
+        }
+    }
+    assert!(in_robustness_group(Rb::FiveHabits).any(|c| special_kinds(c).contains(&RuleKind::NextTo)));
 }
 
 #[test]

@@ -21,6 +21,15 @@ use crate::question::Query;
 /// ask again what it was already told; docs/engine.md shows the trade-off with real noise.
 pub const DEFAULT_ANSWER_NOISE: f64 = 0.02;
 
+/// P(one placement in a demonstration is a slip: the object put anywhere, whatever the person's
+/// rule), as the evidence assumes unless told otherwise (docs/engine.md measures the choice).
+pub const DEFAULT_DEMO_SLIP: f64 = 0.01;
+
+/// Rules that need a slip to explain the demonstrations are dropped when their weight falls
+/// below this share of their category's best: what only a string of slips explains cannot move
+/// a decision, and the hypothesis space stays small.
+const SLIP_PRUNE: f64 = 1e-4;
+
 #[derive(Clone, Debug)]
 pub struct EmbeddedConfig {
     pub prior: Prior,
@@ -29,11 +38,18 @@ pub struct EmbeddedConfig {
     /// `None`: the full factored hypothesis space. `Some(n)`: the n most probable complete
     /// preferences as one factor with a uniform prior, as the paper samples N candidates.
     pub candidates: Option<usize>,
+    /// P(a demonstrated placement is a slip): the evidence's tolerance for a person's mistake.
+    pub demo_slip: f64,
 }
 
 impl Default for EmbeddedConfig {
     fn default() -> Self {
-        EmbeddedConfig { prior: Prior::household(), answer_noise: DEFAULT_ANSWER_NOISE, candidates: None }
+        EmbeddedConfig {
+            prior: Prior::household(),
+            answer_noise: DEFAULT_ANSWER_NOISE,
+            candidates: None,
+            demo_slip: DEFAULT_DEMO_SLIP,
+        }
     }
 }
 
@@ -56,7 +72,8 @@ impl Embedded {
         out
     }
 
-    /// Every consistent rule of category `c`, with normalized posterior weights given the evidence.
+    /// Every rule of category `c` the evidence leaves in reach (every placement explained, or
+    /// a few as slips), with normalized posterior weights given the evidence.
     fn category_hypotheses(
         &self,
         ctx: Context<'_>,
@@ -73,13 +90,22 @@ impl Embedded {
         }
         let mut standing: Vec<&crate::fridge::FridgeState> = ctx.demonstrations.iter().map(|d| &d.initial).collect();
         standing.push(&ctx.scenario.initial);
-        let mut weighted: Vec<(Rule, f64)> = rules
+        let weighted: Vec<(Rule, f64, usize)> = rules
             .into_iter()
             .map(|r| {
                 let prior = self.config.prior.rule_weight(r.kind(), per_kind[&r.kind()], ctx.home.taxonomy().len());
-                (r, prior * evidence::likelihood(ctx.home, c, &r, demos, &standing))
+                let e = evidence::likelihood(ctx.home, c, &r, demos, &standing, self.config.demo_slip);
+                (r, prior * e.likelihood, e.slips)
             })
-            .filter(|(_, w)| *w > 0.0)
+            .filter(|(_, w, _)| *w > 0.0)
+            .collect();
+        // A rule that explains every placement stays however light; one that needs slips only
+        // while it is within reach of the best.
+        let best = weighted.iter().map(|(_, w, _)| *w).fold(0.0, f64::max);
+        let mut weighted: Vec<(Rule, f64)> = weighted
+            .into_iter()
+            .filter(|(_, w, slips)| *slips == 0 || *w >= best * SLIP_PRUNE)
+            .map(|(r, w, _)| (r, w))
             .collect();
         normalize(&mut weighted);
         weighted
@@ -222,7 +248,10 @@ impl Embedded {
             let hyps = self.category_hypotheses(ctx, &demos, c);
             if hyps.is_empty() {
                 let c = ctx.home.category_name(c);
-                return Err(failed(Role::Propose, format!("no rule for {c} explains the demonstrations")));
+                return Err(failed(
+                    Role::Propose,
+                    format!("no rule for {c} explains the demonstrations, even with slips"),
+                ));
             }
             per_category.push((c, hyps));
         }

@@ -1,12 +1,14 @@
 //! How strongly the demonstrations and the fridge's visible contents support each rule for a
-//! category: P(evidence | rule). Put-away placements are replayed in order and must satisfy the
-//! rule (the spec guarantees R(demo, θ*) = 1); among the places a rule allows, the person is
-//! taken to choose uniformly, so broad rules explain a consistent habit less well than narrow
-//! ones (the size principle). Objects already standing in a fridge were put there by the same
-//! preference in an unknown order: weaker evidence, judged by where a rule could ever put them.
+//! category: P(evidence | rule). Put-away placements are replayed in order; among the places a
+//! rule allows, the person is taken to choose uniformly, so broad rules explain a consistent
+//! habit less well than narrow ones (the size principle). A person may slip: with a small
+//! probability a placement goes to any place at all, whatever their rule, so a rule that one
+//! placement contradicts is weighed down, not ruled out. Objects already standing in a fridge
+//! were put there by the same preference in an unknown order: weaker evidence, judged by where a
+//! rule could ever put them.
 
 use crate::dataset::Demonstration;
-use crate::fridge::{Category, FridgeState, Home, Item, Location};
+use crate::fridge::{Category, FridgeState, Home, Item, Location, ObjectId};
 use crate::preference::Rule;
 
 /// Likelihood of an already-standing object at a place its rule could not have put it. Not zero,
@@ -22,34 +24,133 @@ const NEXT_TO_STRAY: f64 = 0.25;
 /// in the fridge now says when; most objects of a category fit where it wants them.
 const OVERFLOW_SHARE: f64 = 0.25;
 
-/// P(evidence | rule) for category `c`: the demonstrations' placements, then every state's
-/// standing objects (the demonstrations' initial states and the scenario's).
+/// What the evidence says of one rule for a category.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evidence {
+    /// P(evidence | rule).
+    pub likelihood: f64,
+    /// How many demonstrated placements the rule does not allow (each explained as a slip).
+    pub slips: usize,
+}
+
+/// P(evidence | rule) for category `c`: the demonstrations' placements, each a slip with
+/// probability `slip` (then at any of the fridge's places), then every state's standing objects
+/// (the demonstrations' initial states and the scenario's). With `slip` = 0 a placement the rule
+/// does not allow rules it out.
 pub fn likelihood(
     home: &Home,
     c: Category,
     rule: &Rule,
     demos: &[(Demonstration, crate::plan::SemanticPlan)],
     standing: &[&FridgeState],
-) -> f64 {
+    slip: f64,
+) -> Evidence {
+    let anywhere = slip / home.layout.len() as f64;
     let mut p = 1.0;
-    for (demo, plan) in demos {
+    let mut slips = 0;
+    for placement in placements(home, c, rule, demos) {
+        let chosen = if placement.allowed { (1.0 - slip) / placement.choices as f64 } else { 0.0 };
+        slips += usize::from(!placement.allowed);
+        p *= chosen + anywhere;
+    }
+    if p > 0.0 {
+        for state in standing {
+            p *= standing_likelihood(home, c, rule, state);
+        }
+    }
+    Evidence { likelihood: p, slips }
+}
+
+/// One demonstrated placement of a category's object, judged by a rule.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Placement {
+    /// Which demonstration, and which of its placements (both from 0).
+    pub demonstration: usize,
+    pub step: usize,
+    pub object: ObjectId,
+    pub at: Location,
+    /// Whether the rule allowed it, and how many places it allowed then.
+    pub allowed: bool,
+    pub choices: usize,
+}
+
+/// Category `c`'s demonstrated placements in order, each judged by `rule` against the fridge as
+/// the demonstration had left it.
+pub fn placements(
+    home: &Home,
+    c: Category,
+    rule: &Rule,
+    demos: &[(Demonstration, crate::plan::SemanticPlan)],
+) -> Vec<Placement> {
+    let mut out = Vec::new();
+    for (demonstration, (demo, plan)) in demos.iter().enumerate() {
         let mut state = demo.initial.clone();
-        for action in &plan.actions {
+        for (step, action) in plan.actions.iter().enumerate() {
             let at = action.landing(home);
             if home.category(action.object) == c {
                 let allowed = rule.allowed(home, c, action.object, &state);
-                if !allowed.contains(at) {
-                    return 0.0;
-                }
-                p /= allowed.len() as f64;
+                out.push(Placement {
+                    demonstration,
+                    step,
+                    object: action.object,
+                    at,
+                    allowed: allowed.contains(at),
+                    choices: allowed.len(),
+                });
             }
             state.add(at, Item { object: action.object, position: None });
         }
     }
-    for state in standing {
-        p *= standing_likelihood(home, c, rule, state);
+    out
+}
+
+/// A demonstrated placement that a preference's rule for its category does not allow: the
+/// learner, having settled on that preference, takes it for the person's slip, and says so.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Slip {
+    /// Which demonstration (from 0) and which of its placements.
+    pub demonstration: usize,
+    pub step: usize,
+    pub object: String,
+    pub at: String,
+    pub category: String,
+    /// The rule the placement goes against, in words.
+    pub rule: String,
+}
+
+impl Slip {
+    /// One line for a transcript.
+    pub fn words(&self) -> String {
+        format!(
+            "demonstration {} put the {} on the {}, against the learned rule ({})",
+            self.demonstration + 1,
+            self.object,
+            self.at,
+            self.rule
+        )
     }
-    p
+}
+
+/// The placements of `demonstrations` that `pref` does not allow, in order. A demonstration
+/// that cannot be replayed (its final state lacks an object it puts away) has none.
+pub fn slips(home: &Home, pref: &crate::preference::Preference, demonstrations: &[Demonstration]) -> Vec<Slip> {
+    let demos: Vec<(Demonstration, crate::plan::SemanticPlan)> =
+        demonstrations.iter().filter_map(|d| d.as_plan(home).ok().map(|p| (d.clone(), p))).collect();
+    let mut out = Vec::new();
+    for (c, rule) in pref.rules() {
+        for p in placements(home, c, &rule, &demos).into_iter().filter(|p| !p.allowed) {
+            out.push(Slip {
+                demonstration: p.demonstration,
+                step: p.step,
+                object: home.name(p.object).to_string(),
+                at: home.place_words(p.at),
+                category: home.category_name(c).to_string(),
+                rule: crate::preference::text::spoken_clause(home, c, &rule),
+            });
+        }
+    }
+    out.sort_by_key(|s| (s.demonstration, s.step));
+    out
 }
 
 fn standing_likelihood(home: &Home, c: Category, rule: &Rule, state: &FridgeState) -> f64 {
@@ -126,6 +227,34 @@ fn choose(n: usize, k: usize) -> f64 {
 mod tests {
     use super::*;
     use crate::fridge::testing::*;
+
+    /// Three fruits put on the top left and one on the bottom right: a rule for the top left
+    /// explains the fourth as a slip, weighed ε/places, and is ruled out only with ε = 0; the
+    /// rule for the bottom right needs three slips and weighs far less.
+    #[test]
+    fn a_placement_against_a_rule_weighs_it_down_by_a_slip_and_rules_it_out_only_without_slips() {
+        let home = Home::paper();
+        let apples: Vec<ObjectId> = ["apple", "orange", "peach", "pear"].iter().map(|n| home.id(n).unwrap()).collect();
+        let mut final_state = FridgeState::new();
+        for (i, &o) in apples.iter().enumerate() {
+            final_state.add(if i == 3 { BOTTOM_RIGHT } else { TOP_LEFT }, Item { object: o, position: None });
+        }
+        let demo = Demonstration { objects_to_put_away: apples.clone(), initial: FridgeState::new(), final_state };
+        let demos = vec![(demo.clone(), demo.as_plan(home).unwrap())];
+        let top_left = Rule::Specific(TOP_LEFT);
+        let slip = 0.02;
+        let e = likelihood(home, FRUITS, &top_left, &demos, &[], slip);
+        let anywhere = slip / home.layout.len() as f64;
+        let want = ((1.0 - slip) + anywhere).powi(3) * anywhere;
+        assert_eq!(e.slips, 1);
+        assert!((e.likelihood - want).abs() < 1e-15, "{} against {want}", e.likelihood);
+        assert_eq!(likelihood(home, FRUITS, &top_left, &demos, &[], 0.0), Evidence { likelihood: 0.0, slips: 1 });
+        let bottom_right = likelihood(home, FRUITS, &Rule::Specific(BOTTOM_RIGHT), &demos, &[], slip);
+        assert!(bottom_right.slips == 3 && bottom_right.likelihood < e.likelihood * anywhere);
+        let found = slips(home, &crate::preference::Preference::single(FRUITS, top_left), &[demo]);
+        assert_eq!(found.len(), 1);
+        assert_eq!((found[0].demonstration, found[0].step, found[0].object.as_str()), (0, 3, "pear"));
+    }
 
     /// Apples standing at a conditional rule's first place support it more than apples at its
     /// second place, and more of them at the first place than its limit allows rule it out.
