@@ -940,9 +940,10 @@ fn help_shows(t: &Tmux, phase: &str, now: &[(&str, &str)], not_now: &[(&str, &st
     })
 }
 
-/// How many rows of the help box list `key`.
+/// How many rows of the help box list `key` (its keys right-aligned in their column).
 fn help_rows_for(screen: &str, key: &str) -> usize {
-    screen.lines().filter(|l| l.contains(&format!("│ {key:>7}  "))).count()
+    let lists = |cell: &str| cell.starts_with("  ") && cell.trim_start().starts_with(&format!("{key}  "));
+    screen.lines().filter(|l| l.split('│').any(lists)).count()
 }
 
 #[test]
@@ -1088,6 +1089,63 @@ fn the_console_plans_the_bananas_on_the_place_the_demonstration_showed() {
     assert_eq!(on_mid_r, 2, "{s}");
     assert_eq!(s.matches("⚠ no room on mid R").count(), 1, "{s}");
     assert!(s.contains("[a] accept"), "{s}");
+    t.keys("q");
+    t.wait_for("exit status 0");
+    std::fs::remove_file(&j).ok();
+}
+
+/// The rows of the pane whose title is `title` (after the focus mark, if any), as the screen
+/// shows them, and its bottom border.
+fn pane(screen: &str, title: &str) -> (Vec<String>, String) {
+    let lines: Vec<Vec<char>> = screen.lines().map(|l| l.chars().collect()).collect();
+    let starts = |l: &[char], x: usize, t: &str| l[x..].iter().collect::<String>().starts_with(t);
+    let top = lines.iter().enumerate().find_map(|(y, l)| {
+        (0..l.len())
+            .find(|&x| starts(l, x, &format!("┌ {title}")) || starts(l, x, &format!("┌ ▸ {title}")))
+            .map(|x| (y, x))
+    });
+    let Some((y0, x0)) = top else { return (Vec::new(), String::new()) };
+    let x1 = (x0 + 1..lines[y0].len()).find(|&x| lines[y0][x] == '┐').unwrap_or(lines[y0].len());
+    let mut rows = Vec::new();
+    for l in &lines[y0 + 1..] {
+        if l.get(x0) != Some(&'│') {
+            return (rows, l.get(x0..=x1.min(l.len() - 1)).map(|c| c.iter().collect()).unwrap_or_default());
+        }
+        rows.push(l[x0 + 1..x1.min(l.len())].iter().collect::<String>().trim_end().to_string());
+    }
+    (rows, String::new())
+}
+
+/// At 80×24 the candidates hold more rows than their pane shows: Tab gives the pane the focus
+/// (its title marked), ↓ and PgDn scroll it, and a row that was not on screen comes into view,
+/// down to the last one (the bottom border no longer points down).
+#[test]
+fn at_80x24_tab_focuses_the_candidates_and_the_arrows_show_the_rows_below() {
+    let j = journal("focus");
+    let t = Tmux::start("apricot-focus", &["tui", "--journal", j.to_str().unwrap()]);
+    t.wait_for("Question 1");
+    t.resize(80, 24);
+    let s = t.wait_until("the candidates cut at 80×24", |s| pane(s, "Candidates").1.contains('↓'));
+    let (before, _) = pane(&s, "Candidates");
+    assert!(!before.is_empty(), "{s}");
+    t.keys("Tab");
+    t.wait_for("┌ ▸ Candidates");
+    t.keys("Down");
+    t.keys("PageDown");
+    for _ in 0..20 {
+        t.keys("Down");
+    }
+    let s = t.wait_until("the candidates scrolled to their last row", |s| {
+        let (_, bottom) = pane(s, "Candidates");
+        bottom.contains('↑') && !bottom.contains('↓')
+    });
+    let (after, _) = pane(&s, "Candidates");
+    let new: Vec<&String> = after.iter().filter(|r| !r.trim().is_empty() && !before.contains(r)).collect();
+    assert!(!new.is_empty(), "a row not shown before:\nbefore {before:?}\n{s}");
+    // The log kept its place, and the question its keys: y still answers.
+    assert!(s.contains("┌ Log") && !s.contains("┌ ▸ Log"), "{s}");
+    t.keys("y");
+    t.wait_for("1 asked");
     t.keys("q");
     t.wait_for("exit status 0");
     std::fs::remove_file(&j).ok();

@@ -13,10 +13,10 @@ use crate::world::default_planner::{Made, Planned};
 use crate::world::{Placement, World};
 
 use super::ahead::Ahead;
+use super::focus::{Extents, Panes};
 use super::journal::Exchange;
 use super::keys::Command;
 use super::robot::{Control, Robot};
-use super::scroll::Scroll;
 use super::series::Series;
 use crate::bridge::link::{Fridge, Progress};
 
@@ -130,12 +130,12 @@ pub enum Action {
     },
     /// What the language model has cost so far (sent before a result, by an LLM back end only).
     ModelUsage(crate::usage::Usage),
-    /// The screen was drawn at this size, the log holding `log`: keys are judged against what
-    /// was drawn.
+    /// The screen was drawn at this size, its panes holding `panes`: keys are judged against
+    /// what was drawn.
     Drawn {
         width: u16,
         height: u16,
-        log: super::scroll::Extent,
+        panes: Extents,
     },
     Tick,
 }
@@ -204,8 +204,9 @@ pub struct App {
     /// Answers waiting for their questions (typed ahead, or replayed from the journal).
     pub ahead: Ahead,
     pub log: Vec<String>,
-    /// Where the log pane's view stands (following the newest lines unless scrolled back).
-    pub log_view: Scroll,
+    /// Where the views of the panes that scroll stand (the log following its newest lines
+    /// unless scrolled back), and which has the focus.
+    pub panes: Panes,
     /// The error box's text: the errors since it was last closed, a line each.
     pub error: Option<String>,
     pub help: bool,
@@ -252,7 +253,7 @@ impl App {
             plan: None,
             ahead: Ahead::default(),
             log: vec!["reading the demonstrations".into()],
-            log_view: Scroll::default(),
+            panes: Panes::default(),
             error: None,
             help: false,
             cramped: false,
@@ -384,9 +385,9 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             app.ticks += 1;
             Vec::new()
         }
-        Action::Drawn { width, height, log } => {
+        Action::Drawn { width, height, panes } => {
             app.cramped = super::screen::too_small(width, height);
-            app.log_view.drawn(log);
+            app.panes.drawn(panes);
             Vec::new()
         }
         Action::Engine { action, .. } => update(app, *action),
@@ -539,7 +540,11 @@ fn command(app: &mut App, c: Command) -> Vec<Effect> {
             Vec::new()
         }
         Command::Scroll(m) => {
-            app.log_view.apply(m);
+            app.panes.apply(m);
+            Vec::new()
+        }
+        Command::Focus(step) => {
+            app.panes.cycle(step);
             Vec::new()
         }
         // The box on top closes: an error under help stays, to be read once help is closed.

@@ -8,6 +8,7 @@
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 use super::app::{App, Leaving, Phase};
+use super::focus::Step;
 use super::leaving::Choice;
 use super::robot::RobotCommand;
 use super::scroll::Move;
@@ -37,8 +38,10 @@ pub enum Command {
     Robot(RobotCommand),
     /// After the plan finished: a new session on the next scenario, or the next case.
     Next,
-    /// Scroll the log.
+    /// Scroll the focused pane.
     Scroll(Move),
+    /// Move the focus to another pane that scrolls.
+    Focus(Step),
     /// Write over the unfinished journal found at start (this session replaces it).
     StartAfresh,
 }
@@ -152,12 +155,16 @@ fn unless_confirming(app: &App) -> bool {
 fn can_quit(app: &App) -> bool {
     app.leaving.is_none()
 }
-/// The log holds older lines than it shows, or is scrolled back from the newest.
-fn log_above(app: &App) -> bool {
-    app.log_view.can_go_up() && visible(app)
+/// Tab has another pane on screen to give the focus to.
+fn can_focus(app: &App) -> bool {
+    app.panes.can_cycle() && visible(app)
 }
-fn log_below(app: &App) -> bool {
-    app.log_view.can_go_down() && visible(app)
+/// The focused pane holds rows above those it shows (older lines, in the log), or below.
+fn can_scroll_up(app: &App) -> bool {
+    app.panes.can_move(Move::Up) && visible(app)
+}
+fn can_scroll_down(app: &App) -> bool {
+    app.panes.can_move(Move::Down) && visible(app)
 }
 fn overlay(app: &App) -> bool {
     (app.help || app.error.is_some()) && app.leaving.is_none()
@@ -349,21 +356,55 @@ pub const KEYS: &[Binding<App, Command>] = &[
         does: "quit at once (asks what becomes of a working robot)",
         active: always,
     },
+    // Keys that do the same either way share their `does`: help lists them on one row. Those
+    // without a hint are left off the status line, which has no room for every one.
+    Binding {
+        key: KeyCode::Tab,
+        label: "Tab",
+        command: Command::Focus(Step::Next),
+        hint: "focus",
+        does: "move the focus: candidates, plan, log",
+        active: can_focus,
+    },
+    Binding {
+        key: KeyCode::BackTab,
+        label: "Shift-Tab",
+        command: Command::Focus(Step::Back),
+        hint: "",
+        does: "move the focus: candidates, plan, log",
+        active: can_focus,
+    },
+    Binding {
+        key: KeyCode::Up,
+        label: "↑",
+        command: Command::Scroll(Move::Up),
+        hint: "scroll",
+        does: "scroll the focused pane a row",
+        active: can_scroll_up,
+    },
+    Binding {
+        key: KeyCode::Down,
+        label: "↓",
+        command: Command::Scroll(Move::Down),
+        hint: "scroll",
+        does: "scroll the focused pane a row",
+        active: can_scroll_down,
+    },
     Binding {
         key: KeyCode::PageUp,
         label: "PgUp",
         command: Command::Scroll(Move::PageUp),
-        hint: "scroll",
-        does: "scroll the log back a page (older lines)",
-        active: log_above,
+        hint: "",
+        does: "scroll the focused pane a page",
+        active: can_scroll_up,
     },
     Binding {
         key: KeyCode::PageDown,
         label: "PgDn",
         command: Command::Scroll(Move::PageDown),
-        hint: "scroll",
-        does: "scroll the log on a page (back to the newest)",
-        active: log_below,
+        hint: "",
+        does: "scroll the focused pane a page",
+        active: can_scroll_down,
     },
     Binding {
         key: KeyCode::Char('c'),
@@ -448,9 +489,12 @@ impl Group {
             Command::Yes | Command::No | Command::Skip | Command::Undo => Some(Group::Answering),
             Command::Accept | Command::Cancel | Command::Retry | Command::Next => Some(Group::Plan),
             Command::Robot(_) => Some(Group::Robot),
-            Command::Help | Command::Close | Command::Quit | Command::ForceQuit | Command::Scroll(_) => {
-                Some(Group::View)
-            }
+            Command::Help
+            | Command::Close
+            | Command::Quit
+            | Command::ForceQuit
+            | Command::Scroll(_)
+            | Command::Focus(_) => Some(Group::View),
             Command::QuitNow | Command::KeepWorking | Command::Leave(_) | Command::StartAfresh => None,
         }
     }
@@ -458,12 +502,11 @@ impl Group {
 
 /// Whether binding `b` reaches the screen through what covers it. While the terminal is too
 /// small only `WHEN_TOO_SMALL` does; while help shows, only help's own keys, quitting (and the
-/// box it opens over help) and the emergency stop: the rest (scrolling the log too) act on the
-/// screen under help,
-/// which help lists but the operator cannot see.
+/// box it opens over help) and the emergency stop: the rest (scrolling and moving the focus
+/// too) act on the screen under help, which help lists but the operator cannot see.
 fn reaches(app: &App, b: &Binding<App, Command>) -> bool {
     let over_help = (matches!(Group::of(b.command), Some(Group::View) | None)
-        && !matches!(b.command, Command::Scroll(_)))
+        && !matches!(b.command, Command::Scroll(_) | Command::Focus(_)))
         || b.command == Command::Robot(RobotCommand::Estop);
     (!app.cramped || WHEN_TOO_SMALL.contains(&b.key)) && (!app.help || over_help)
 }
@@ -569,9 +612,10 @@ pub fn prompt(app: &App) -> String {
     format!("[{}]", keys.join("/"))
 }
 
-/// The keys that do something now, as ("y", "yes") pairs for the status line.
+/// The keys that do something now, as ("y", "yes") pairs for the status line (those with a
+/// hint: Shift-Tab, PgUp and PgDn are in help).
 pub fn hints(app: &App) -> Vec<(String, &'static str)> {
-    hints_where(KEYS, app, |b| reaches(app, b))
+    hints_where(KEYS, app, |b| reaches(app, b) && !b.hint.is_empty())
 }
 
 /// `hints` for any screen's table: every active key but Ctrl-C, which always interrupts.
@@ -594,17 +638,55 @@ pub fn hints_when_too_small<S, C: Copy + PartialEq>(table: &[Binding<S, C>], sta
     hints_where(table, state, |b| WHEN_TOO_SMALL.contains(&b.key))
 }
 
-/// One row of a help overlay: a key, what it does, and whether it does that now.
+/// A key on a row of a help overlay: its label, what it means, and whether it acts now.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct HelpRow<C> {
+pub struct HelpKey<C> {
     pub label: &'static str,
     pub command: C,
-    pub does: &'static str,
     pub now: bool,
 }
 
+/// One row of a help overlay: what its keys do (one key, or keys side by side in the table
+/// that do the same either way: "↑/↓"), and for each whether it does that now.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct HelpRow<C> {
+    pub keys: Vec<HelpKey<C>>,
+    pub does: &'static str,
+}
+
+impl<C: Copy> HelpRow<C> {
+    /// The first key's command: what the row is grouped by.
+    pub fn command(&self) -> C {
+        self.keys[0].command
+    }
+}
+
+impl<C> HelpRow<C> {
+    /// The keys as help writes them: "y", "↑/↓".
+    pub fn label(&self) -> String {
+        self.keys.iter().map(|k| k.label).collect::<Vec<_>>().join("/")
+    }
+
+    /// Whether a key of the row does something now.
+    pub fn now(&self) -> bool {
+        self.keys.iter().any(|k| k.now)
+    }
+
+    /// What follows the row's text when not all of its keys act now: "  (not now)", or the
+    /// keys that do not ("  (↓ not now)") where another does.
+    pub fn mark(&self) -> String {
+        let idle: Vec<&str> = self.keys.iter().filter(|k| !k.now).map(|k| k.label).collect();
+        match (self.now(), idle.is_empty()) {
+            (_, true) => String::new(),
+            (false, false) => "  (not now)".to_string(),
+            (true, false) => format!("  ({} not now)", idle.join("/")),
+        }
+    }
+}
+
 /// Each key of `table` that passes `keep`, once, in the table's order: with what it does in
-/// `state`, or, where it does nothing there, with its first meaning, not now.
+/// `state`, or, where it does nothing there, with its first meaning, not now. A key that does
+/// the same as the key before it shares that key's row.
 pub fn each_key<S, C: Copy>(
     table: &[Binding<S, C>],
     state: &S,
@@ -618,7 +700,11 @@ pub fn each_key<S, C: Copy>(
         }
         let now = kept[i..].iter().find(|a| a.key == b.key && (a.active)(state));
         let shown = now.unwrap_or(b);
-        rows.push(HelpRow { label: shown.label, command: shown.command, does: shown.does, now: now.is_some() });
+        let key = HelpKey { label: shown.label, command: shown.command, now: now.is_some() };
+        match rows.last_mut() {
+            Some(last) if last.does == shown.does => last.keys.push(key),
+            _ => rows.push(HelpRow { keys: vec![key], does: shown.does }),
+        }
     }
     rows
 }
@@ -629,6 +715,6 @@ pub fn help(app: &App) -> Vec<(Group, Vec<HelpRow<Command>>)> {
     let rows = each_key(KEYS, app, |b| Group::of(b.command).is_some());
     Group::ALL
         .into_iter()
-        .map(|g| (g, rows.iter().filter(|r| Group::of(r.command) == Some(g)).cloned().collect()))
+        .map(|g| (g, rows.iter().filter(|r| Group::of(r.command()) == Some(g)).cloned().collect()))
         .collect()
 }

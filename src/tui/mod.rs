@@ -1,15 +1,17 @@
 //! The operator console. `run` owns the terminal: one loop over key events, the results of
 //! background work and a tick, redrawing only when something changed. The state and its update
 //! live in `app` (the robot's closed loop in `robot`, what follows a finished plan in `next`
-//! and `series`), the keys in `keys`, the drawing in `view`, the colours in `theme`; the
-//! `Worker` runs the effects' work, the `Runner` starts it. `--plain` (or no terminal) runs the
-//! same state machine line by line, for screen readers and logs.
+//! and `series`), the keys in `keys`, which pane they scroll in `focus` and `scroll`, the
+//! drawing in `view`, the colours in `theme`; the `Worker` runs the effects' work, the `Runner`
+//! starts it. `--plain` (or no terminal) runs the same state machine line by line, for screen
+//! readers and logs.
 
 pub mod ahead;
 pub mod app;
 mod cancel;
 pub mod config;
 pub mod editor;
+pub mod focus;
 pub mod journal;
 pub mod keys;
 pub mod leaving;
@@ -140,13 +142,14 @@ async fn console(app: &mut App, runner: &mut Runner, theme: &Theme) -> Result<()
         let mut logged = 0;
         loop {
             while dirty {
-                let mut log = scroll::Extent::default();
-                let area = terminal.draw(|f| log = view::draw(f, app, theme))?.area;
+                let mut panes = focus::Extents::default();
+                let area = terminal.draw(|f| panes = view::draw(f, app, theme))?.area;
                 // Keys are judged against the screen drawn; drawn again if that changed which
-                // keys act (the status line, the question panel and the log's title offer them).
-                let before = keys::hints(app);
-                runner.apply(app, Action::Drawn { width: area.width, height: area.height, log });
-                dirty = keys::hints(app) != before;
+                // keys act (the status line and the question panel offer them) or where a
+                // pane's view stands (a log scrolled to its end follows its newest line again).
+                let before = (keys::hints(app), app.panes.clone());
+                runner.apply(app, Action::Drawn { width: area.width, height: area.height, panes });
+                dirty = (keys::hints(app), app.panes.clone()) != before;
             }
             if app.quit {
                 return if app.interrupted { Err(Interrupted.into()) } else { Ok(()) };

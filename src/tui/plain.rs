@@ -214,7 +214,7 @@ fn key(app: &App, line: &str) -> Option<Action> {
             for (group, rows) in keys::help(app) {
                 println!("{}", group.name());
                 for r in rows {
-                    println!("  {:>7}  {}{}", r.label, r.does, if r.now { "" } else { "  (not now)" });
+                    println!("  {:>7}  {}{}", r.label(), r.does, r.mark());
                 }
             }
             None

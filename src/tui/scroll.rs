@@ -1,6 +1,7 @@
-//! Scrolling a pane of text (the console's log): which of its rows the view starts at, following
-//! the newest unless the operator scrolled back, moved by keys and judged against what the view
-//! last drew. Rows are the pane's lines as wrapped to its width; a line is one entry.
+//! Scrolling a pane of text (the console's log, candidates and plan): which of its rows the view
+//! starts at, following the newest entry unless the operator scrolled away (a list's newest is
+//! its first row, so a list stays at its top), moved by keys and judged against what the view
+//! last drew. Rows are the pane's lines as fitted to its width; a line is one entry.
 
 /// What a pane held when drawn: its rows, how many it showed, and the row its newest entry
 /// starts at.
@@ -30,9 +31,13 @@ pub struct Scroll {
 /// How a key moves the view.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Move {
-    /// A page towards the oldest rows.
+    /// A row towards the first rows.
+    Up,
+    /// A row towards the last rows.
+    Down,
+    /// A page towards the first rows.
     PageUp,
-    /// A page towards the newest rows.
+    /// A page towards the last rows.
     PageDown,
 }
 
@@ -56,21 +61,32 @@ impl Scroll {
     pub fn apply(&mut self, m: Move) {
         let e = self.drawn;
         let first = self.first(e);
-        let step = e.page.max(1);
+        let step = match m {
+            Move::Up | Move::Down => 1,
+            Move::PageUp | Move::PageDown => e.page.max(1),
+        };
         self.top = Some(match m {
-            Move::PageUp => first.saturating_sub(step),
-            Move::PageDown => (first + step).min(e.end()),
+            Move::Up | Move::PageUp => first.saturating_sub(step),
+            Move::Down | Move::PageDown => (first + step).min(e.end()),
         });
     }
 
-    /// Whether there are older rows than those shown.
+    /// Whether there are rows above those shown (older ones, in the log).
     pub fn can_go_up(&self) -> bool {
         self.first(self.drawn) > 0
     }
 
-    /// Whether there are newer rows than those shown.
+    /// Whether there are rows below those shown (newer ones, in the log).
     pub fn can_go_down(&self) -> bool {
         self.first(self.drawn) < self.drawn.end()
+    }
+
+    /// Whether the view moves at all when moved by `m`.
+    pub fn can_move(&self, m: Move) -> bool {
+        match m {
+            Move::Up | Move::PageUp => self.can_go_up(),
+            Move::Down | Move::PageDown => self.can_go_down(),
+        }
     }
 }
 
@@ -121,6 +137,34 @@ mod tests {
         let e = Extent { rows: 12, page: 1, newest: 10 };
         s.drawn(e);
         assert_eq!(s.first(e), 10, "a newer entry: followed, from its beginning");
+    }
+
+    #[test]
+    fn a_list_starts_at_its_top_moves_a_row_or_a_page_and_reaches_its_last_row() {
+        let mut s = Scroll::default();
+        let e = Extent { rows: 12, page: 5, newest: 0 };
+        s.drawn(e);
+        assert_eq!(s.first(e), 0, "a list is read from its top");
+        assert!(!s.can_move(Move::Up) && s.can_move(Move::Down));
+        s.apply(Move::Down);
+        assert_eq!(s.first(e), 1);
+        s.apply(Move::PageDown);
+        assert_eq!(s.first(e), 6);
+        s.apply(Move::Down);
+        s.apply(Move::Down);
+        assert_eq!(s.first(e), 7, "the last view shows the last row (7 + 5 = 12)");
+        assert!(!s.can_move(Move::Down) && !s.can_move(Move::PageDown));
+        s.apply(Move::Up);
+        assert_eq!(s.first(e), 6);
+        s.apply(Move::PageUp);
+        s.apply(Move::PageUp);
+        assert_eq!(s.first(e), 0);
+        // The list grows shorter (a category settles): the view never starts past its end.
+        s.apply(Move::PageDown);
+        let shorter = Extent { rows: 7, page: 5, newest: 0 };
+        s.drawn(shorter);
+        assert_eq!(s.first(shorter), 2);
+        assert!(s.can_go_up() && !s.can_go_down());
     }
 
     #[test]

@@ -56,7 +56,7 @@ pub fn draw(frame: &mut Frame, e: &Editor, theme: &Theme) {
             // The keys of what the help covers, as if it were closed: those that act there.
             let mut under = e.clone();
             under.modal = None;
-            let rows = each_key(KEYS, &under, |_| true).into_iter().filter(|r| r.now).collect();
+            let rows = each_key(KEYS, &under, |_| true).into_iter().filter(|r| r.now()).collect();
             help(frame, area, "Keys (? or Esc to close)", &[(None, rows)], theme);
         }
         Some(Modal::Quit) => {

@@ -15,12 +15,12 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph};
 
 use super::app::{App, Leaving, Phase};
+use super::focus::{Extents, Pane};
 use super::keys::{self, Command, HelpRow};
 use super::leaving::Choice;
 use super::places;
 use super::robot::Link;
 use super::screen::{self, MIN_HEIGHT, MIN_WIDTH};
-use super::scroll::Extent;
 use super::theme::Theme;
 use fit::Overflow;
 use pane::SPINNER;
@@ -32,12 +32,14 @@ fn log_height(free: u16) -> u16 {
     (free * 2 / 5).min(free.saturating_sub(5)).max(3)
 }
 
-/// Draws the console; returns what the log held, which its keys are judged against.
-pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) -> Extent {
+/// Draws the console; returns what the panes that scroll held (none, on a terminal too small),
+/// which their keys are judged against.
+pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) -> Extents {
+    let mut drawn = Extents::default();
     let area = frame.area();
     if screen::too_small(area.width, area.height) {
         too_small(frame, area, cramped_status(app, theme), " (or run with --plain)", theme);
-        return Extent::default();
+        return drawn;
     }
     let tall = area.height >= 36;
     // The question panel is as tall as the question and its keys need: they always show.
@@ -67,11 +69,11 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) -> Extent {
         .constraints([Constraint::Percentage(62), Constraint::Percentage(38)])
         .split(rows[2]);
     panels::demonstrations(frame, top[0], app, theme);
-    panels::candidates(frame, top[1], app, theme);
+    drawn.set(Pane::Candidates, panels::candidates(frame, top[1], app, theme));
     show(frame, rows[1], &question_title, question, Overflow::Wrap, theme);
     shelf::map(frame, bottom[0], app, theme);
-    shelf::plan_list(frame, bottom[1], app, theme);
-    let shown = panels::log(frame, rows[3], app, theme);
+    drawn.set(Pane::Plan, Some(shelf::plan_list(frame, bottom[1], app, theme)));
+    drawn.set(Pane::Log, Some(panels::log(frame, rows[3], app, theme)));
     status(frame, rows[4], app, theme);
     if app.leaving.is_some() {
         leaving(frame, area, app, theme);
@@ -83,7 +85,7 @@ pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) -> Extent {
     } else if let Some(e) = &app.error {
         error(frame, area, e, theme);
     }
-    shown
+    drawn
 }
 
 /// What the engine is doing, in a word, with a spinner while it works.
@@ -168,18 +170,17 @@ pub(in crate::tui) fn help<C>(
     sections: &[(Option<&str>, Vec<HelpRow<C>>)],
     theme: &Theme,
 ) {
-    let room = sections.iter().flat_map(|(_, rows)| rows).map(|r| fit::width(r.label)).max().unwrap_or(0).max(7);
+    let room = sections.iter().flat_map(|(_, rows)| rows).map(|r| fit::width(&r.label())).max().unwrap_or(0).max(7);
     let mut lines: Vec<Line> = Vec::new();
     for (heading, rows) in sections.iter().filter(|(_, rows)| !rows.is_empty()) {
         if let Some(heading) = heading {
             lines.push(Line::from(Span::styled(format!(" {heading}"), theme.title())));
         }
         for r in rows {
-            let (key, text, now) =
-                if r.now { (theme.accent(), theme.text(), "") } else { (theme.dim(), theme.dim(), "  (not now)") };
+            let (key, text) = if r.now() { (theme.accent(), theme.text()) } else { (theme.dim(), theme.dim()) };
             lines.push(Line::from(vec![
-                Span::styled(format!(" {:>room$}  ", r.label), key),
-                Span::styled(format!("{}{now} ", r.does), text),
+                Span::styled(format!(" {:>room$}  ", r.label()), key),
+                Span::styled(format!("{}{} ", r.does, r.mark()), text),
             ]));
         }
     }

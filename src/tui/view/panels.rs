@@ -8,13 +8,14 @@ use ratatui::text::{Line, Span};
 
 use super::fit::{self, Overflow};
 use super::known::{self, Known};
-use super::pane::{SPINNER, short, show};
+use super::pane::{SPINNER, short, show, show_pane};
 use crate::fridge::Home;
 use crate::reasoner::Provenance;
 use crate::tui::app::{App, Phase, confident};
+use crate::tui::focus::Pane;
 use crate::tui::keys::{self, Command};
 use crate::tui::robot::RobotCommand;
-use crate::tui::scroll::{Extent, Move};
+use crate::tui::scroll::Extent;
 use crate::tui::theme::Theme;
 
 /// Each demonstration's fridge after, per place; `+` marks what the person put away, so
@@ -117,13 +118,13 @@ fn candidate_texts(home: &Home, texts: Vec<String>, room: usize) -> Vec<String> 
 /// language model, a first line says whose candidates they are: a banner in the error colour
 /// when the engine stood in for the model, else how many were the model's and what the engine
 /// completed in them, and a second what the marks on them mean (`[read]`, `[+N]`), if any has one.
-pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) -> Option<Extent> {
     let home = app.home;
     let Some(session) = &app.session else {
         let spin = SPINNER[(app.ticks % 4) as usize];
         let text = Line::from(Span::styled(format!("{spin} building the candidates…"), theme.dim()));
         show(frame, area, "Candidates", vec![text], Overflow::Cut, theme);
-        return;
+        return None;
     };
     let asked = match app.phase {
         Phase::Asking(q) => Some(session.questions[q].factor),
@@ -199,7 +200,7 @@ pub fn candidates(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             lines.push(Line::from(spans));
         }
     }
-    show(frame, area, "Candidates", lines, Overflow::Cut, theme);
+    Some(show_pane(frame, area, "Candidates", lines, Overflow::Cut, app.panes.view(Pane::Candidates), theme))
 }
 
 /// A candidate's text in `style`, its mark (if any: `[text]` for free text, or where a model's
@@ -372,28 +373,16 @@ pub(super) fn question_lines(asked: &str, theme: &Theme) -> Vec<Line<'static>> {
 }
 
 /// The log: what the engine did, the transcript, errors, each line wrapped so that it reads in
-/// full; the newest rows, unless the operator scrolled back (the title then says where the view
-/// is and which keys move it).
+/// full; the newest rows, unless the operator scrolled back (the bottom border then says where
+/// the view is).
 pub fn log(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) -> Extent {
-    let room = area.width.saturating_sub(2) as usize;
-    let page = area.height.saturating_sub(2) as usize;
-    let mut rows: Vec<Line> = Vec::new();
-    let mut newest = 0;
-    for l in &app.log {
-        newest = rows.len();
-        let style = if l.starts_with("error") { theme.error() } else { theme.text() };
-        rows.extend(fit::wrap(Line::from(Span::styled(l.clone(), style)), room));
-    }
-    let extent = Extent { rows: rows.len(), page, newest };
-    let first = app.log_view.first(extent);
-    let title = if rows.len() > page {
-        let last = (first + page).min(rows.len());
-        let keys = keys::offered(app, &[Command::Scroll(Move::PageUp), Command::Scroll(Move::PageDown)]);
-        let lines = format!("Log: lines {}–{last} of {}", first + 1, rows.len());
-        if keys.is_empty() { lines } else { format!("{lines}   {keys}") }
-    } else {
-        "Log".to_string()
-    };
-    show(frame, area, &title, rows.into_iter().skip(first).take(page).collect(), Overflow::Cut, theme);
-    extent
+    let lines = app
+        .log
+        .iter()
+        .map(|l| {
+            let style = if l.starts_with("error") { theme.error() } else { theme.text() };
+            Line::from(Span::styled(l.clone(), style))
+        })
+        .collect();
+    show_pane(frame, area, "Log", lines, Overflow::Wrap, app.panes.view(Pane::Log), theme)
 }

@@ -11,10 +11,12 @@ use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
 
 use super::fit::{self, Overflow};
-use super::pane::{short, show};
+use super::pane::{short, show, show_pane};
 use crate::fridge::{Category, Home, Location};
 use crate::tui::app::{App, Phase};
+use crate::tui::focus::Pane;
 use crate::tui::places::{self, Column};
+use crate::tui::scroll::Extent;
 use crate::tui::theme::Theme;
 use crate::world::Placement;
 
@@ -281,7 +283,7 @@ pub(in crate::tui) fn brief(home: &Home, c: Category) -> &str {
 /// Before the plan exists: the objects to put away, in their category's colour and fill, a line
 /// each (or one wrapped list where the panel has fewer rows than objects), and when the plan
 /// comes.
-fn to_put_away(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+fn to_put_away(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) -> Extent {
     let home = app.home;
     let objects = &app.scenario().objects_to_put_away;
     // No-break spaces keep each object whole where the list wraps.
@@ -308,20 +310,14 @@ fn to_put_away(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         vec![Line::from(spans)]
     };
     lines.push(note);
-    show(
-        frame,
-        area,
-        &format!("To put away: {}", crate::words::count(objects.len(), "object")),
-        lines,
-        Overflow::Wrap,
-        theme,
-    );
+    let title = format!("To put away: {}", crate::words::count(objects.len(), "object"));
+    show_pane(frame, area, &title, lines, Overflow::Wrap, app.panes.view(Pane::Plan), theme)
 }
 
 /// The plan in the order the robot places it: `✓` placed, `…` next, and what did not fit; under
 /// a placement against the preference, `⚠` and why (`world::against`). A place's short name
 /// stands in for its full one where that does not fit. The title says which planner made it.
-pub fn plan_list(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+pub fn plan_list(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) -> Extent {
     let Some(plan) = &app.plan else {
         return to_put_away(frame, area, app, theme);
     };
@@ -360,5 +356,5 @@ pub fn plan_list(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         lines.push(Line::from(Span::styled(format!("– {}: skipped, on the counter", app.home.name(o)), theme.dim())));
     }
     let title = plan.made.as_ref().map_or("Plan".to_string(), |m| format!("Plan ({})", m.brief()));
-    show(frame, area, &title, lines, Overflow::Cut, theme);
+    show_pane(frame, area, &title, lines, Overflow::Cut, app.panes.view(Pane::Plan), theme)
 }

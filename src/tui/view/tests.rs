@@ -161,7 +161,7 @@ fn after_undo_the_screen_is_the_one_before_the_answer() {
         // The log keeps the history; every other panel is as it was.
         let (a, b) = (render(&before, &theme, size), render(&app, &theme, size));
         let rows = |t: &Terminal<TestBackend>| -> Vec<String> { text_rows(t.backend().buffer()) };
-        let log_start = rows(&a).iter().position(|r| r.starts_with("┌ Log")).unwrap();
+        let log_start = rows(&a).iter().position(|r| r.starts_with("┌ ▸ Log")).unwrap();
         assert_eq!(rows(&a)[..log_start], rows(&b)[..log_start], "{size:?}");
     }
 }
@@ -375,12 +375,19 @@ fn help_at_each_phase_marks_what_acts_on_the_screen_under_it() {
         [("asking", &["y", "n", "s"]), ("plan_ready", &["u", "a"]), ("robot_working", &["e", "c"]), ("done", &["n"])];
     for ((name, under), (phase, keys_now)) in phases().into_iter().zip(expected_now) {
         assert_eq!(name, phase);
+        // Help judges the keys against the screen last drawn, as the console's loop draws it.
+        for size in SIZES {
+            let mut app = under.clone();
+            drawn(&mut app, &theme, size);
+            press(&mut app, Command::Help);
+            let shown = render(&app, &theme, size);
+            insta::assert_snapshot!(format!("help_{name}_{}x{}", size.0, size.1), shown.backend());
+        }
         let mut app = under.clone();
         press(&mut app, Command::Help);
-        snapshot(&format!("help_{name}"), &app);
         let sections = help(&app);
         let rows: Vec<_> = sections.iter().flat_map(|(_, rows)| rows).collect();
-        let mut labels: Vec<&str> = rows.iter().map(|r| r.label).collect();
+        let mut labels: Vec<&str> = rows.iter().flat_map(|r| r.keys.iter().map(|k| k.label)).collect();
         labels.sort();
         let count = labels.len();
         labels.dedup();
@@ -388,22 +395,26 @@ fn help_at_each_phase_marks_what_acts_on_the_screen_under_it() {
         for (group, rows) in &sections {
             for r in rows {
                 let judged = if *group == Group::View { &app } else { &under };
-                let acts = command_for(judged, key_of(r.label)) == Some(r.command);
-                assert_eq!(r.now, acts, "{name}: {} ({}) is marked {}", r.label, r.does, r.now);
+                for k in &r.keys {
+                    let acts = command_for(judged, key_of(k.label)) == Some(k.command);
+                    assert_eq!(k.now, acts, "{name}: {} ({}) is marked {}", k.label, r.does, k.now);
+                }
             }
         }
         for key in keys_now {
-            assert!(rows.iter().any(|r| r.label == *key && r.now), "{name}: {key} acts now");
+            assert!(rows.iter().any(|r| r.keys.iter().any(|k| k.label == *key && k.now)), "{name}: {key} acts now");
         }
-        // On screen: each key's line says "(not now)" exactly when it does not act now.
+        // On screen: each key's line says "(not now)" exactly when none of its keys acts now,
+        // and names the keys that do not where another does.
         for size in SIZES {
             let screen = text_rows(render(&app, &theme, size).backend().buffer()).join("\n");
             for r in &rows {
-                let line = format!(" {:>7}  {}", r.label, r.does);
+                let line = format!(" {:>7}  {}", r.label(), r.does);
                 let at = screen.find(&line).unwrap_or_else(|| panic!("{name} {size:?}: {line}\n{screen}"));
                 let rest = &screen[at + line.len()..];
                 let marked = rest.lines().next().is_some_and(|l| l.trim_start().starts_with("(not now)"));
-                assert_eq!(marked, !r.now, "{name} {size:?}: {line}");
+                assert_eq!(marked, !r.now(), "{name} {size:?}: {line}");
+                assert!(rest.starts_with(&r.mark()), "{name} {size:?}: {line}{}", r.mark());
             }
         }
     }
@@ -446,7 +457,7 @@ fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c() {
     let states = phases().into_iter().chain([("quit_box", quitting)]);
     for (name, seen) in states {
         let mut app = seen.clone();
-        update(&mut app, Action::Drawn { width: 40, height: 10, log: Default::default() });
+        update(&mut app, Action::Drawn { width: 40, height: 10, panes: Default::default() });
         assert!(app.cramped, "{name}");
         let mut all: Vec<KeyEvent> = KEYS.iter().map(|b| key_of(b.label)).collect();
         all.extend("bdfghijkmtvwxz1 ".chars().map(|c| KeyEvent::from(KeyCode::Char(c))));
@@ -464,15 +475,15 @@ fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c() {
         let robot = ["robot idle", "robot working", "robot done"];
         assert!(robot.iter().any(|r| screen[0].contains(r)), "{name}: the robot's state: {screen:?}");
         insta::assert_snapshot!(format!("too_small_{name}_40x10"), render(&app, &theme, (40, 10)).backend());
-        update(&mut app, Action::Drawn { width: 80, height: 24, log: Default::default() });
+        update(&mut app, Action::Drawn { width: 80, height: 24, panes: Default::default() });
         assert!(KEYS.iter().all(|b| command_for(&app, key_of(b.label)) == command_for(&seen, key_of(b.label))));
     }
     // At 40×10 `a` no longer sends the plan, nor `y` answers.
     let mut app = stopped();
-    update(&mut app, Action::Drawn { width: 40, height: 10, log: Default::default() });
+    update(&mut app, Action::Drawn { width: 40, height: 10, panes: Default::default() });
     assert_eq!(command_for(&app, key_of("a")), None);
     let mut app = prepared();
-    update(&mut app, Action::Drawn { width: 40, height: 10, log: Default::default() });
+    update(&mut app, Action::Drawn { width: 40, height: 10, panes: Default::default() });
     assert_eq!(command_for(&app, key_of("y")), None);
 }
 
@@ -480,7 +491,7 @@ fn a_terminal_too_small_drops_every_key_but_e_q_and_ctrl_c() {
 fn too_small_says_so_at_any_size_without_panicking() {
     let mut app = prepared();
     let theme = Theme::builtin("default").unwrap();
-    update(&mut app, Action::Drawn { width: 60, height: 20, log: Default::default() });
+    update(&mut app, Action::Drawn { width: 60, height: 20, panes: Default::default() });
     insta::assert_snapshot!("too_small_60x20", render(&app, &theme, (60, 20)).backend());
     for w in 0..90 {
         for h in [0, 1, 5, 23, 24, 30] {
@@ -684,8 +695,11 @@ fn panel_rows(buf: &Buffer, title: &str) -> Vec<String> {
     let rows = text_rows(buf);
     let Some((top, x0)) = rows.iter().enumerate().find_map(|(y, r)| {
         let chars: Vec<char> = r.chars().collect();
-        let t: Vec<char> = format!("┌ {title}").chars().collect();
-        (0..chars.len().saturating_sub(t.len() - 1)).find(|&x| chars[x..x + t.len()] == t[..]).map(|x| (y, x))
+        // The focused pane's title starts with its mark.
+        [format!("┌ {title}"), format!("┌ ▸ {title}")].into_iter().find_map(|t| {
+            let t: Vec<char> = t.chars().collect();
+            (0..chars.len().saturating_sub(t.len() - 1)).find(|&x| chars[x..x + t.len()] == t[..]).map(|x| (y, x))
+        })
     }) else {
         return Vec::new();
     };
@@ -781,7 +795,8 @@ fn cut_text_ends_in_a_mark_at_80x24() {
     let last = map.iter().rev().map(|r| r.trim_end()).find(|r| !r.is_empty()).unwrap();
     assert!(last.ends_with("placed") || last.ends_with('…'), "{last:?}:\n{}", t.backend());
     // The log is not cut but wrapped: a line longer than the pane shows from its beginning,
-    // and the title says where the view is (PgDn shows the rest).
+    // and the bottom border says where the view is and that there is more below (PgDn shows
+    // the rest).
     let mut app = prepared();
     let long = format!("a long line that cannot fit in the log at this width {}", "and goes on ".repeat(6));
     app.log.push(long.clone());
@@ -790,7 +805,9 @@ fn cut_text_ends_in_a_mark_at_80x24() {
     let rows = log_rows(&t);
     assert!(!rows.is_empty() && rows.iter().all(|r| !r.ends_with('…')), "{}", t.backend());
     assert!(long.starts_with(rows[0].trim_end()), "{:?}:\n{}", rows[0], t.backend());
-    assert!(text_rows(t.backend().buffer()).iter().any(|r| r.contains("┌ Log: lines") && r.contains("PgDn")));
+    let screen = text_rows(t.backend().buffer());
+    let bottom = screen.iter().rev().find(|r| r.starts_with('└')).unwrap();
+    assert!(bottom.contains('/') && bottom.contains("↑↓ "), "older lines above, the rest below:\n{}", t.backend());
 }
 
 #[test]
@@ -1309,16 +1326,18 @@ fn a_category_with_no_evidence_and_nothing_to_put_away_says_so_dimmed_not_as_a_r
 /// Draws `app` and tells it what was drawn, as the console's loop does.
 fn drawn(app: &mut App, theme: &Theme, (w, h): (u16, u16)) -> Terminal<TestBackend> {
     let mut terminal = Terminal::new(TestBackend::new(w, h)).unwrap();
-    let mut log = Default::default();
-    terminal.draw(|f| log = draw(f, app, theme)).unwrap();
-    update(app, Action::Drawn { width: w, height: h, log });
+    let mut panes = Default::default();
+    terminal.draw(|f| panes = draw(f, app, theme)).unwrap();
+    update(app, Action::Drawn { width: w, height: h, panes });
     terminal
 }
 
 fn log_rows(t: &Terminal<TestBackend>) -> Vec<String> {
     let buf = t.backend().buffer();
     let rows = text_rows(buf);
-    let Some(top) = rows.iter().position(|r| r.starts_with("┌ Log")) else { return Vec::new() };
+    let Some(top) = rows.iter().position(|r| r.starts_with("┌ Log") || r.starts_with("┌ ▸ Log")) else {
+        return Vec::new();
+    };
     rows[top + 1..]
         .iter()
         .take_while(|r| r.starts_with('│'))
@@ -1348,7 +1367,7 @@ fn the_log_grows_with_the_window_wraps_its_lines_and_scrolls_back_with_pgup() {
     let words = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
     assert!(words(&log_rows(&t).join(" ")).contains(&words(&long)), "{}", t.backend());
     assert!(
-        text_rows(t.backend().buffer()).iter().any(|r| r.contains("PgUp")),
+        text_rows(t.backend().buffer()).last().is_some_and(|r| r.contains("↑ scroll")),
         "the keys are offered:\n{}",
         t.backend()
     );
@@ -1437,4 +1456,132 @@ fn a_placement_against_the_preference_is_marked_with_why() {
         assert_eq!(t.backend().buffer()[(x, y)].fg, theme.error().fg.unwrap());
     }
     snapshot("plan_against_the_preference", &app);
+}
+
+/// The rows of the pane titled `title` down to its last that holds text.
+fn filled_rows(buf: &Buffer, title: &str) -> Vec<String> {
+    let mut rows: Vec<String> = panel_rows(buf, title).into_iter().map(|r| r.trim_end().to_string()).collect();
+    while rows.last().is_some_and(|r| r.is_empty()) {
+        rows.pop();
+    }
+    rows
+}
+
+/// The bottom border of the pane whose top-left corner is at `(x, y)`.
+fn bottom_border(buf: &Buffer, (x, y): (u16, u16)) -> String {
+    let rows = text_rows(buf);
+    let below = (y as usize + 1..rows.len()).find(|&r| rows[r].chars().nth(x as usize) == Some('└')).unwrap();
+    rows[below].chars().skip(x as usize).take_while(|&c| c != '┘').collect()
+}
+
+/// At 80×24 the candidates hold more rows than they show. Tab gives them the focus (the title
+/// marked, the border in the accent), ↓ scrolls them a row at a time to their last row, each view
+/// the list's own rows from where it stands, the bottom border saying which show; PgUp goes back
+/// to the top; Shift-Tab gives the log its focus back, and the log has not moved.
+#[test]
+fn tab_gives_the_candidates_the_focus_and_the_arrows_scroll_them_to_their_last_row() {
+    use crate::tui::focus::{Pane, Step};
+    use crate::tui::keys::command_for;
+    use crossterm::event::{KeyCode, KeyEvent};
+    let theme = Theme::builtin("default").unwrap();
+    let mut app = prepared();
+    for i in 0..10 {
+        app.log.push(format!("line {i}"));
+    }
+    // Every row, at the same width, on a screen tall enough to show them all.
+    let all = filled_rows(render(&app, &theme, (80, 120)).backend().buffer(), "Candidates");
+    let t = drawn(&mut app, &theme, (80, 24));
+    let log = log_rows(&t);
+    let shown = filled_rows(t.backend().buffer(), "Candidates");
+    assert!(shown.len() < all.len(), "{}", t.backend());
+    assert_eq!(shown[..], all[..shown.len()]);
+    assert_eq!(app.panes.focus(), Pane::Log);
+    let key = |code| KeyEvent::from(code);
+    assert_eq!(command_for(&app, key(KeyCode::Tab)), Some(Command::Focus(Step::Next)));
+    assert_eq!(command_for(&app, key(KeyCode::Down)), None, "the log follows its newest line");
+    press(&mut app, Command::Focus(Step::Next));
+    let t = drawn(&mut app, &theme, (80, 24));
+    let buf = t.backend().buffer();
+    assert_eq!(app.panes.focus(), Pane::Candidates);
+    let corner = find(buf, "┌ ▸ Candidates").unwrap_or_else(|| panic!("{}", t.backend()));
+    assert_eq!(buf[corner].fg, theme.accent, "the focused pane's border is in the accent");
+    let log_corner = find(buf, "┌ Log").unwrap_or_else(|| panic!("{}", t.backend()));
+    assert_eq!(buf[log_corner].fg, theme.border);
+    assert!(bottom_border(buf, corner).contains(&format!(" 1–{}/{} ↓ ", shown.len(), all.len())));
+    let mut top = 0;
+    while let Some(c) = command_for(&app, key(KeyCode::Down)) {
+        assert_eq!(c, Command::Scroll(crate::tui::scroll::Move::Down));
+        press(&mut app, c);
+        top += 1;
+        let t = drawn(&mut app, &theme, (80, 24));
+        let rows = filled_rows(t.backend().buffer(), "Candidates");
+        assert_eq!(rows[..], all[top..top + rows.len()], "{}", t.backend());
+        assert!(top < all.len(), "never past the last row");
+    }
+    let t = drawn(&mut app, &theme, (80, 24));
+    let rows = filled_rows(t.backend().buffer(), "Candidates");
+    assert_eq!(rows.last(), all.last(), "the last row shows:\n{}", t.backend());
+    let at = bottom_border(t.backend().buffer(), corner);
+    assert!(at.contains(&format!(" {}–{n}/{n} ↑ ", top + 1, n = all.len())), "{at}");
+    assert_eq!(log_rows(&t), log, "the log did not move");
+    insta::assert_snapshot!("candidates_scrolled_80x24", t.backend());
+    while let Some(c) = command_for(&app, key(KeyCode::PageUp)) {
+        press(&mut app, c);
+        drawn(&mut app, &theme, (80, 24));
+    }
+    let t = drawn(&mut app, &theme, (80, 24));
+    assert_eq!(filled_rows(t.backend().buffer(), "Candidates"), shown);
+    assert_eq!(command_for(&app, key(KeyCode::Up)), None);
+    press(&mut app, Command::Focus(Step::Back));
+    assert_eq!(app.panes.focus(), Pane::Log, "round, from the first to the last");
+    assert_eq!(log_rows(&drawn(&mut app, &theme, (80, 24))), log);
+}
+
+/// A plan longer than its pane: Shift-Tab from the log focuses it, and PgDn reaches its last
+/// row (what did not fit, listed after the placements). Help lists the keys, each row marked
+/// as it acts; the status line mentions Tab.
+#[test]
+fn a_plan_longer_than_its_pane_scrolls_to_its_last_row() {
+    use crate::tui::focus::{Pane, Step};
+    use crate::tui::keys::command_for;
+    use crossterm::event::{KeyCode, KeyEvent};
+    let theme = Theme::builtin("default").unwrap();
+    let mut app = stopped();
+    let objects = app.scenario().objects_to_put_away.clone();
+    let plan = app.plan.as_mut().unwrap();
+    plan.unplaced.extend(objects.iter().chain(&objects).copied());
+    let title = "Plan (complete planner)";
+    // Drawn twice, as the loop does once the keys that act have changed.
+    drawn(&mut app, &theme, (80, 24));
+    let t = drawn(&mut app, &theme, (80, 24));
+    assert!(text_rows(t.backend().buffer()).last().unwrap().contains("Tab focus"), "{}", t.backend());
+    // The placements, then what did not fit, a row each.
+    let placed = app.plan.as_ref().unwrap().placements.len();
+    let mut all = filled_rows(t.backend().buffer(), title)[..placed].to_vec();
+    all.extend(app.plan.as_ref().unwrap().unplaced.iter().map(|&o| format!("✗ {}: did not fit", app.home.name(o))));
+    assert!(filled_rows(t.backend().buffer(), title).len() < all.len(), "{}", t.backend());
+    press(&mut app, Command::Focus(Step::Back));
+    assert_eq!(app.panes.focus(), Pane::Plan);
+    drawn(&mut app, &theme, (80, 24));
+    let down = KeyEvent::from(KeyCode::PageDown);
+    for _ in 0..all.len() {
+        if let Some(c) = command_for(&app, down) {
+            press(&mut app, c);
+            drawn(&mut app, &theme, (80, 24));
+        }
+    }
+    let t = drawn(&mut app, &theme, (80, 24));
+    let rows = filled_rows(t.backend().buffer(), title);
+    assert_eq!(rows[..], all[all.len() - rows.len()..], "{}", t.backend());
+    assert_eq!(command_for(&app, down), None);
+    // Help, over the plan scrolled to its end: up acts, down does not, and help says so.
+    press(&mut app, Command::Help);
+    let rows: Vec<_> = crate::tui::keys::help(&app).into_iter().flat_map(|(_, rows)| rows).collect();
+    let row = |label: &str| rows.iter().find(|r| r.label() == label).unwrap_or_else(|| panic!("{label}: {rows:?}"));
+    assert_eq!(row("Tab/Shift-Tab").mark(), "");
+    assert_eq!(row("↑/↓").mark(), "  (↓ not now)");
+    assert_eq!(row("PgUp/PgDn").mark(), "  (PgDn not now)");
+    // Help covers the panes: the keys that scroll them do not act under it.
+    assert_eq!(command_for(&app, KeyEvent::from(KeyCode::Up)), None);
+    assert_eq!(command_for(&app, KeyEvent::from(KeyCode::Tab)), None);
 }
