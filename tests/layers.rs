@@ -65,11 +65,12 @@ const ONE_WAY: [&str; 5] = ["tui", "cli", "bench", "llm", "reasoner::llm"];
 
 /// Circles among the console's own files, there before this test: the rule holds for every
 /// other file, and this list may only shrink (the test says when one is gone, or smaller, so
-/// that it is taken off). The one left is one state split over files: the `App` whose `impl`
-/// blocks `robot` and `leaving` hold while `keys` judges it. The editor's (`command`, `doc`
-/// taken out of `keys` and `state`), the journal's (`Exchange` and the running plan's record
-/// moved), the panels' (`view::pane`) and the line console's (`tui::runner`) are gone.
-const CONSOLE_TANGLES: [&[&str]; 1] = [&["tui::app", "tui::keys", "tui::leaving", "tui::robot"]];
+/// that it is taken off). It is empty: the editor's (`command`, `doc` taken out of `keys` and
+/// `state`), the journal's (`Exchange` and the running plan's record moved), the panels'
+/// (`view::pane`), the line console's (`tui::runner`) and the last, one state split over files
+/// (what the keys mean moved to `tui::command`, the robot's closed loop to `tui::robot_loop`,
+/// so `app` imports neither `keys` nor a file that holds `impl App`), are gone.
+const CONSOLE_TANGLES: [&[&str]; 0] = [];
 
 #[test]
 fn the_faces_and_the_language_model_modules_import_one_way() {

@@ -13,7 +13,7 @@ use crate::fridge::Home;
 use crate::learner::LearnerConfig;
 use crate::reasoner::embedded::Embedded;
 use crate::tui::app::{Action, App, Effect, Phase, update};
-use crate::tui::keys::Command;
+use crate::tui::command::Command;
 use crate::tui::theme::Theme;
 use crate::tui::{Worker, settle, view};
 use crate::world::World;

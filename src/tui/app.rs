@@ -1,7 +1,9 @@
 //! The console's state and the only place it changes: `update(state, action)`. Slow work
 //! (preparing the learner, answering, planning, the robot) is described as an `Effect` that the
 //! loop runs as a task; its result comes back as another `Action`. The robot's closed loop
-//! (progress, failures, replanning, stops) is `robot`'s part of the update. Nothing here draws.
+//! (progress, failures, replanning, stops) is `robot_loop`'s part of the update (`cancel`,
+//! `leaving` and `next` hold other parts); none of them is imported here, so the state's files
+//! import one way. Nothing here draws.
 
 use std::time::Duration;
 
@@ -13,9 +15,9 @@ use crate::world::default_planner::{Made, Planned};
 use crate::world::{Placement, World};
 
 use super::ahead::Ahead;
+use super::command::Command;
 use super::focus::{Extents, Panes};
 use super::journal::Exchange;
-use super::keys::Command;
 use super::robot::{Control, Robot};
 use super::series::Series;
 use crate::bridge::link::{Fridge, Progress};

@@ -61,7 +61,8 @@ mod tests {
 
     use crate::learner::LearnerConfig;
     use crate::tui::app::{Action, Effect, Phase, update};
-    use crate::tui::keys::{Command, command_for};
+    use crate::tui::command::Command;
+    use crate::tui::keys::command_for;
     use crate::tui::runner::{Runner, Worker, of_run};
     use crate::tui::view::tests::{key, new_app, prepared, press, stopped};
 

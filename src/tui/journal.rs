@@ -479,7 +479,8 @@ mod tests {
     #[test]
     fn the_journal_found_at_start_is_kept_until_the_operator_says_and_f_writes_over_it() {
         use crate::tui::app::{Action, Effect, update};
-        use crate::tui::keys::{Command, command_for};
+        use crate::tui::command::Command;
+        use crate::tui::keys::command_for;
         use crate::tui::view::tests::{key, new_app, snapshot};
         let dir = std::env::temp_dir().join(format!("apricot-journal-found-{}", std::process::id()));
         let path = dir.join("j.json");

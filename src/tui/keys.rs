@@ -8,43 +8,9 @@
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 use super::app::{App, Leaving, Phase};
+use super::command::{Choice, Command, RobotCommand};
 use super::focus::Step;
-use super::leaving::Choice;
-use super::robot::RobotCommand;
 use super::scroll::Move;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Command {
-    Yes,
-    No,
-    Skip,
-    Undo,
-    Accept,
-    Help,
-    Close,
-    Quit,
-    /// Quit after all, once the robot's plan has ended under the box that asked.
-    QuitNow,
-    /// Do not quit: the robot carries on.
-    KeepWorking,
-    /// Quit while the robot works, with what becomes of it.
-    Leave(Choice),
-    ForceQuit,
-    /// Stop the engine's work in progress (a language model's requests too).
-    Cancel,
-    /// Prepare again, after preparing failed or was cancelled.
-    Retry,
-    /// Something for the robot: cancel, e-stop, and what to do after a failure or a stop.
-    Robot(RobotCommand),
-    /// After the plan finished: a new session on the next scenario, or the next case.
-    Next,
-    /// Scroll the focused pane.
-    Scroll(Move),
-    /// Move the focus to another pane that scrolls.
-    Focus(Step),
-    /// Write over the unfinished journal found at start (this session replaces it).
-    StartAfresh,
-}
 
 /// One key of a screen whose state is `S`, meaning command `C` while `active` says so.
 pub struct Binding<S: 'static, C: 'static> {

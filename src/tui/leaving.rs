@@ -6,19 +6,8 @@
 //! again. Part of `app::update`: it changes the state and returns the work to start.
 
 use super::app::{App, Effect, Leaving, Phase};
-use super::keys::Command;
+use super::command::{Choice, Command};
 use super::robot::Control;
-
-/// What becomes of the robot when the console quits while it works.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Choice {
-    /// Cancel the plan after the action under way; quit when it has ended.
-    Cancel,
-    /// The emergency stop, now; quit when the robot has stopped.
-    Estop,
-    /// Quit and leave the plan running at the robot (a bridge that outlives the console).
-    Running,
-}
 
 impl App {
     /// The quit keys: Ctrl-C, the box's choices, and `y`/`n` once nothing runs.

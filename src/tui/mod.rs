@@ -1,14 +1,15 @@
 //! The operator console. `run` owns the terminal: one loop over key events, the results of
 //! background work and a tick, redrawing only when something changed. The state and its update
-//! live in `app` (the robot's closed loop in `robot`, what follows a finished plan in `next`
-//! and `series`), the keys in `keys`, which pane they scroll in `focus` and `scroll`, the
-//! drawing in `view`, the colours in `theme`; the `Worker` runs the effects' work, the `Runner`
-//! starts it. `--plain` (or no terminal) runs the same state machine line by line, for screen
-//! readers and logs.
+//! live in `app` (the robot's closed loop in `robot_loop`, what follows a finished plan in
+//! `next` and `series`), what the keys mean in `command`, which key means it when in `keys`,
+//! which pane they scroll in `focus` and `scroll`, the drawing in `view`, the colours in
+//! `theme`; the `Worker` runs the effects' work, the `Runner` starts it. `--plain` (or no
+//! terminal) runs the same state machine line by line, for screen readers and logs.
 
 pub mod ahead;
 pub mod app;
 mod cancel;
+pub mod command;
 pub mod config;
 pub mod editor;
 pub mod focus;
@@ -20,6 +21,7 @@ pub mod picker;
 pub mod places;
 mod plain;
 pub mod robot;
+mod robot_loop;
 mod runner;
 pub mod screen;
 pub mod scroll;

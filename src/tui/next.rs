@@ -77,7 +77,8 @@ mod tests {
     use crate::reasoner::embedded::Embedded;
     use crate::tui::Worker;
     use crate::tui::app::{Action, update};
-    use crate::tui::keys::{Command, command_for, hints};
+    use crate::tui::command::{Command, RobotCommand};
+    use crate::tui::keys::{command_for, hints};
     use crate::tui::series::{Series, Source};
 
     /// The bundled set's first three cases; the second has a second scenario (its first with
@@ -145,7 +146,7 @@ mod tests {
         assert_eq!((&app.phase, n(&app)), (&Phase::Halted, None));
 
         // Sent again and finished: n starts the file's next case, said before it is pressed.
-        update(&mut app, Action::Command(Command::Robot(crate::tui::robot::RobotCommand::Continue)));
+        update(&mut app, Action::Command(Command::Robot(RobotCommand::Continue)));
         for i in 0..app.robot.sent.len() {
             update(&mut app, Action::Robot(Progress::Placed(i)));
         }

@@ -13,6 +13,7 @@ use anyhow::Result;
 use tokio::io::{AsyncBufReadExt, BufReader};
 
 use super::app::{Action, App, Effect, Phase};
+use super::command::Command;
 use super::keys;
 use super::runner::{Interrupted, Runner, trace_new_lines};
 
@@ -29,7 +30,7 @@ pub(super) async fn run(app: &mut App, runner: &mut Runner) -> Result<()> {
     let tx = runner.tx.clone();
     tokio::spawn(async move {
         while tokio::signal::ctrl_c().await.is_ok() {
-            if tx.send(Action::Command(keys::Command::ForceQuit)).is_err() {
+            if tx.send(Action::Command(Command::ForceQuit)).is_err() {
                 return;
             }
         }
@@ -140,13 +141,12 @@ fn prompt(app: &App) -> Option<String> {
 }
 
 /// Whether a line means a command: a word means only its own, a letter any its key has.
-type Means = fn(keys::Command) -> bool;
+type Means = fn(Command) -> bool;
 
 /// The words a line may be, each with its key and the commands it names.
 const WORDS: &[(&str, char, Means)] = {
-    use super::leaving::Choice;
-    use super::robot::RobotCommand as R;
-    use keys::Command as C;
+    use super::command::{Choice, RobotCommand as R};
+    use Command as C;
     &[
         ("yes", 'y', |c| matches!(c, C::Yes | C::QuitNow)),
         ("no", 'n', |c| matches!(c, C::No | C::KeepWorking)),
@@ -180,12 +180,12 @@ fn parse(line: &str) -> Option<(char, Means)> {
 }
 
 /// The command `key` means now, if any.
-fn command_of(app: &App, key: char) -> Option<keys::Command> {
+fn command_of(app: &App, key: char) -> Option<Command> {
     keys::command_for(app, crossterm::event::KeyEvent::from(crossterm::event::KeyCode::Char(key)))
 }
 
 /// The command a line typed means now, if any.
-fn command(app: &App, line: &str) -> Option<keys::Command> {
+fn command(app: &App, line: &str) -> Option<Command> {
     let (key, means) = parse(line)?;
     command_of(app, key).filter(|&c| means(c))
 }
@@ -210,7 +210,7 @@ fn accepted(app: &App) -> String {
 /// What a line typed does now (help is printed here, and a line that does nothing says so).
 fn key(app: &App, line: &str) -> Option<Action> {
     match command(app, line) {
-        Some(keys::Command::Help) => {
+        Some(Command::Help) => {
             for (group, rows) in keys::help(app) {
                 println!("{}", group.name());
                 for r in rows {
@@ -275,7 +275,7 @@ mod tests {
 
     #[test]
     fn a_word_means_only_its_own_commands() {
-        use crate::tui::keys::Command;
+        use crate::tui::command::Command;
         let (_, yes) = parse("yes").unwrap();
         assert!(yes(Command::Yes) && yes(Command::QuitNow) && !yes(Command::No));
         let (_, next) = parse("next").unwrap();

@@ -15,9 +15,9 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph};
 
 use super::app::{App, Leaving, Phase};
+use super::command::{Choice, Command};
 use super::focus::{Extents, Pane};
-use super::keys::{self, Command, HelpRow};
-use super::leaving::Choice;
+use super::keys::{self, HelpRow};
 use super::places;
 use super::robot::Link;
 use super::screen::{self, MIN_HEIGHT, MIN_WIDTH};

@@ -12,9 +12,9 @@ use super::pane::{SPINNER, short, show, show_pane};
 use crate::fridge::Home;
 use crate::reasoner::Provenance;
 use crate::tui::app::{App, Phase, confident};
+use crate::tui::command::{Command, RobotCommand};
 use crate::tui::focus::Pane;
-use crate::tui::keys::{self, Command};
-use crate::tui::robot::RobotCommand;
+use crate::tui::keys;
 use crate::tui::scroll::Extent;
 use crate::tui::theme::Theme;
 

@@ -16,8 +16,7 @@ use crate::fridge::Home;
 use crate::learner::LearnerConfig;
 use crate::reasoner::embedded::Embedded;
 use crate::tui::app::{Action, App, Effect, Phase, PlanView, update};
-use crate::tui::keys::Command;
-use crate::tui::leaving::Choice;
+use crate::tui::command::{Choice, Command};
 use crate::tui::robot::Control;
 use crate::tui::theme::Theme;
 use crate::tui::{Worker, settle};
@@ -1055,8 +1054,8 @@ fn placing(n: usize) -> App {
 #[test]
 fn a_failed_action_offers_retry_replan_and_skip_and_each_does_what_it_says() {
     use crate::bridge::Failure;
+    use crate::tui::command::RobotCommand;
     use crate::tui::keys::command_for;
-    use crate::tui::robot::RobotCommand;
     let mut app = placing(1);
     update(&mut app, Action::Robot(Progress::Started(1)));
     let second = app.robot.sent[1].object;
@@ -1087,8 +1086,9 @@ fn a_failed_action_offers_retry_replan_and_skip_and_each_does_what_it_says() {
 
 #[test]
 fn the_emergency_stop_needs_no_confirmation_and_waits_for_its_reset() {
+    use crate::tui::command::RobotCommand;
     use crate::tui::keys::command_for;
-    use crate::tui::robot::{Control, RobotCommand};
+    use crate::tui::robot::Control;
     let mut app = placing(1);
     update(&mut app, Action::Robot(Progress::Started(1)));
     let effects = update(&mut app, Action::Command(Command::Robot(RobotCommand::Estop)));
