@@ -275,6 +275,22 @@ impl App {
         &self.case.scenarios[self.scenario]
     }
 
+    /// The demonstrated placements the learner's most probable preference takes for slips, as
+    /// (demonstration, object): the demonstrations panel marks them. None before the engine
+    /// has proposed candidates.
+    pub fn suspected_slips(&self) -> Vec<(usize, ObjectId)> {
+        let Some(crate::reasoner::Candidate::Rules(pref)) = self.session.as_ref().map(|s| s.map_preference()) else {
+            return Vec::new();
+        };
+        crate::reasoner::evidence::slips(self.home, &pref, &self.case.demonstrations)
+            .into_iter()
+            .filter_map(|s| {
+                let d = self.case.demonstrations.get(s.demonstration)?;
+                Some((s.demonstration, *d.objects_to_put_away.get(s.step)?))
+            })
+            .collect()
+    }
+
     pub fn asked(&self) -> usize {
         self.transcript.len()
     }

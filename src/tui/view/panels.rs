@@ -3,13 +3,13 @@
 
 use ratatui::Frame;
 use ratatui::layout::Rect;
-use ratatui::style::Modifier;
+use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
 
 use super::fit::{self, Overflow};
 use super::known::{self, Known};
 use super::pane::{SPINNER, short, show, show_pane};
-use crate::fridge::Home;
+use crate::fridge::{Home, ObjectId};
 use crate::reasoner::Provenance;
 use crate::tui::app::{App, Phase, confident};
 use crate::tui::command::{Command, RobotCommand};
@@ -19,9 +19,11 @@ use crate::tui::scroll::Extent;
 use crate::tui::theme::Theme;
 
 /// Each demonstration's fridge after, per place; `+` marks what the person put away, so
-/// the rest is the fridge before.
+/// the rest is the fridge before, and `?` (underlined) a placement the most probable
+/// preference takes for the person's slip.
 pub fn demonstrations(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let home = app.home;
+    let slips = app.suspected_slips();
     let needed: usize = app
         .case
         .demonstrations
@@ -30,7 +32,7 @@ pub fn demonstrations(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         .sum();
     let title = format!("Demonstrations (case {})", app.case.id);
     if needed > area.height.saturating_sub(2) as usize {
-        return show(frame, area, &title, demonstrations_compact(app, theme), Overflow::Wrap, theme);
+        return show(frame, area, &title, demonstrations_compact(app, &slips, theme), Overflow::Wrap, theme);
     }
     let mut lines = Vec::new();
     for (i, d) in app.case.demonstrations.iter().enumerate() {
@@ -45,7 +47,7 @@ pub fn demonstrations(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
                 let put = d.objects_to_put_away.contains(&it.object);
                 let style = theme.category(home.category(it.object));
                 let style = if put { style.add_modifier(Modifier::BOLD) } else { style };
-                spans.push(Span::styled(format!("{}{} ", if put { "+" } else { "" }, home.name(it.object)), style));
+                spans.push(put_away(home, it.object, put, slips.contains(&(i, it.object)), style));
             }
             lines.push(Line::from(spans));
         }
@@ -55,7 +57,7 @@ pub fn demonstrations(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
 
 /// When there is no room for every place: one line per demonstration with only what the
 /// person put away, and where.
-fn demonstrations_compact(app: &App, theme: &Theme) -> Vec<Line<'static>> {
+fn demonstrations_compact(app: &App, slips: &[(usize, ObjectId)], theme: &Theme) -> Vec<Line<'static>> {
     let home = app.home;
     app.case
         .demonstrations
@@ -70,16 +72,22 @@ fn demonstrations_compact(app: &App, theme: &Theme) -> Vec<Line<'static>> {
                     continue;
                 }
                 for it in put {
-                    spans.push(Span::styled(
-                        format!("+{} ", home.name(it.object)),
-                        theme.category(home.category(it.object)).add_modifier(Modifier::BOLD),
-                    ));
+                    let style = theme.category(home.category(it.object)).add_modifier(Modifier::BOLD);
+                    spans.push(put_away(home, it.object, true, slips.contains(&(i, it.object)), style));
                 }
                 spans.push(Span::styled(format!("→ {}  ", short(home, l)), theme.dim()));
             }
             Line::from(spans)
         })
         .collect()
+}
+
+/// One object of a demonstration: `+` when the person put it away, `?` and underlined when
+/// that placement is taken for a slip.
+fn put_away(home: &Home, object: ObjectId, put: bool, slip: bool, style: Style) -> Span<'static> {
+    let (mark, slip_mark) = (if put { "+" } else { "" }, if slip { "?" } else { "" });
+    let style = if slip { style.add_modifier(Modifier::UNDERLINED) } else { style };
+    Span::styled(format!("{mark}{}{slip_mark} ", home.name(object)), style)
 }
 
 const BAR: usize = 10;

@@ -1423,6 +1423,30 @@ fn the_objects_to_put_away_are_listed_before_the_plan_exists() {
 /// three bananas are to be put away, of which two fit there. The plan puts those two there, and
 /// the third, elsewhere, is marked with the reason the world model gives; the title and the log
 /// say which planner made it.
+/// A case whose first demonstration puts the pepsi where no rule for drinks explains it
+/// (tests/slips.rs made it): once the engine has proposed, the demonstrations panel marks that
+/// placement `?`, underlined, and nothing else.
+#[test]
+fn a_placement_taken_for_a_slip_is_marked_on_the_demonstrations() {
+    let case = parse("slip-case.json", include_str!("../../../tests/data/slip-case.json"), Home::paper())
+        .unwrap()
+        .swap_remove(0);
+    let theme = Theme::builtin("default").unwrap();
+    let before = app_for(case.clone());
+    assert!(before.suspected_slips().is_empty(), "nothing is suspected before the engine proposes");
+    let app = prepare(app_for(case));
+    let pepsi = Home::paper().id("pepsi").unwrap();
+    assert_eq!(app.suspected_slips(), vec![(0, pepsi)]);
+    for size in [(80, 24), (120, 40)] {
+        let t = render(&app, &theme, size);
+        let buf = t.backend().buffer();
+        let (x, y) = find(buf, "+pepsi?").unwrap_or_else(|| panic!("{size:?}:\n{}", t.backend()));
+        assert!(buf[(x + 1, y)].modifier.contains(Modifier::UNDERLINED), "{size:?}");
+        let marks = panel_rows(buf, "Demonstrations (case 0)").iter().map(|r| r.matches('?').count()).sum::<usize>();
+        assert_eq!(marks, 1, "{size:?}:\n{}", t.backend());
+    }
+}
+
 #[test]
 fn a_placement_against_the_preference_is_marked_with_why() {
     let case = parse("banana-case.json", include_str!("../../../tests/data/banana-case.json"), Home::paper())
