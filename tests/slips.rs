@@ -52,26 +52,17 @@ fn slipped(case: &Case) -> Vec<String> {
     out
 }
 
-/// The paper's half-shelves: name, shelf, side, left edge, floor.
-const HALF_SHELVES: [(&str, usize, usize, f64, f64); 6] = [
-    ("left side of top shelf", 0, 0, 0.0, 0.66),
-    ("right side of top shelf", 0, 1, 0.5, 0.66),
-    ("left side of middle shelf", 1, 0, 0.0, 0.33),
-    ("right side of middle shelf", 1, 1, 0.5, 0.33),
-    ("left side of bottom shelf", 2, 0, 0.0, 0.0),
-    ("right side of bottom shelf", 2, 1, 0.5, 0.0),
-];
-
 /// A case of the benchmark's specific-location group with one slip made by hand: the first
-/// object the first demonstration puts away moves to an empty half-shelf on another shelf and
-/// the other side, so that no rule of the language explains every placement. The case, the
-/// slipped object and where it went.
+/// object the first demonstration puts away moves to an empty half-shelf that shares no shelf
+/// or side with its own, so that no rule of the language explains every placement. The case, the
+/// slipped object and where it went, in words.
 fn hand_slipped(dir: &Path) -> (PathBuf, String, String) {
     let source = dir.join("benchmark.json");
     let (ok, _, err) =
         run(dir, &["dataset", "generate", "--seed", "3", "--per-group", "4", "--out", source.to_str().unwrap()], "");
     assert!(ok, "{err}");
     let all: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&source).unwrap()).unwrap();
+    let home = Home::paper();
     for id in 0..4 {
         let mut case = all[id.to_string()].clone();
         let demo = &mut case["demonstrations"][0];
@@ -84,16 +75,24 @@ fn hand_slipped(dir: &Path) -> (PathBuf, String, String) {
                 Some((place.clone(), i))
             })
             .unwrap();
-        let &(_, shelf, side, _, _) = HALF_SHELVES.iter().find(|h| h.0 == from).unwrap();
+        let from_place = home.places().find(|&l| home.place_name(l) == from).unwrap();
+        // No shelf or side holds both, so no general location explains the two.
+        let apart = |l| {
+            !home
+                .layout
+                .groups()
+                .any(|g| home.layout.group(g).members.contains(l) && home.layout.group(g).members.contains(from_place))
+        };
         let empty = |name: &str| final_state.get(name).and_then(|v| v.as_array()).is_none_or(|v| v.is_empty());
-        let Some(&(to, _, _, x, y)) = HALF_SHELVES.iter().find(|h| h.1 != shelf && h.2 != side && empty(h.0)) else {
+        let Some(to) = home.places().find(|&l| apart(l) && empty(home.place_name(l))) else {
             continue;
         };
+        let (x, y) = (home.layout.place(to).left, home.layout.place(to).floor);
         final_state.get_mut(&from).unwrap().as_array_mut().unwrap().remove(index);
-        final_state.insert(to.to_string(), serde_json::json!([[object, [x, y]]]));
+        final_state.insert(home.place_name(to).to_string(), serde_json::json!([[object, [x, y]]]));
         let path = dir.join("slipped.json");
         std::fs::write(&path, serde_json::json!({ "0": case }).to_string()).unwrap();
-        return (path, object, to.to_string());
+        return (path, object, home.place_words(to));
     }
     panic!("no case of seed 3 has an empty half-shelf to slip to");
 }
@@ -106,7 +105,7 @@ fn a_case_no_rule_fully_explains_is_learned_and_the_transcript_names_the_slip() 
     let (ok, out, err) = run(&dir, &["learn", "--case", &spec], "");
     assert!(ok, "{err}");
     let slips: Vec<&str> = out.lines().filter(|l| l.starts_with("suspected slip: ")).collect();
-    let named = format!("demonstration 1 put the {object} on the {}", to.replace(" of ", " of the "));
+    let named = format!("demonstration 1 put the {object} on the {to}");
     assert!(slips.len() == 1 && slips[0].contains(&named), "the transcript does not name {named}:\n{out}");
     assert!(out.contains("(correct)"), "{out}");
     // Taken as infallible, the demonstrations are explained by some rule in full (here one

@@ -248,10 +248,14 @@ impl Embedded {
             let hyps = self.category_hypotheses(ctx, &demos, c);
             if hyps.is_empty() {
                 let c = ctx.home.category_name(c);
-                return Err(failed(
-                    Role::Propose,
-                    format!("no rule for {c} explains the demonstrations, even with slips"),
-                ));
+                // With slips allowed every rule keeps some weight, so this is the infallible
+                // evidence's refusal, and the flag that asked for it is named.
+                let why = if self.config.demo_slip > 0.0 {
+                    "even with slips".to_string()
+                } else {
+                    "(--demo-slip 0 takes every placement as intended)".to_string()
+                };
+                return Err(failed(Role::Propose, format!("no rule for {c} explains the demonstrations {why}")));
             }
             per_category.push((c, hyps));
         }
